@@ -1,0 +1,2 @@
+// luz entry point (placeholder while the CLI is written).
+int main() { return 0; }

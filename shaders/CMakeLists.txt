@@ -1,0 +1,31 @@
+# GLSL -> SPIR-V with glslangValidator, embedded into the binary as C arrays so luz never
+# looks for shader files at run time. Nothing is written into the source tree.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(LUZ_SHADER_SOURCES
+  gouraud.vert
+  gouraud.frag
+)
+file(GLOB LUZ_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h)
+
+set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
+file(MAKE_DIRECTORY ${out_dir})
+set(generated)
+foreach(src ${LUZ_SHADER_SOURCES})
+  string(MAKE_C_IDENTIFIER ${src} ident)
+  set(out ${out_dir}/${ident}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR}
+            --vn spirv_${ident} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${LUZ_SHADER_HEADERS}
+    COMMENT "glslang ${src}"
+    VERBATIM)
+  list(APPEND generated ${out})
+endforeach()
+add_custom_target(luz_shaders DEPENDS ${generated})
+
+# Headers shared by C++ and GLSL, plus the generated SPIR-V arrays.
+add_library(luz_shader_headers INTERFACE)
+target_include_directories(luz_shader_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${out_dir})
+add_dependencies(luz_shader_headers luz_shaders)

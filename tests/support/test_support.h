@@ -1,0 +1,25 @@
+// Helpers every test shares: paths to the shipped scenes and test data, a scratch directory,
+// and running the luz binary as a user would (exit status and stderr).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace luz::test {
+
+std::filesystem::path scenePath(const std::string& name);      // scenes/<name>
+std::filesystem::path dataPath(const std::string& name);       // tests/data/<name>
+// A fresh, empty directory for one test (removed and recreated on each call).
+std::filesystem::path scratchDir(const std::string& testName);
+
+struct RunResult {
+    int exitCode = -1;
+    std::string output;  // stdout and stderr together
+};
+// Runs `luz <args>` through /bin/sh with a bounded wall time (timeout(1)).
+RunResult runLuz(const std::string& args, int timeoutSeconds = 300);
+
+// Writes text to a file (for test scenes made on the fly).
+void writeFile(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace luz::test
