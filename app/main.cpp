@@ -1,2 +1,42 @@
-// luz entry point (placeholder while the CLI is written).
-int main() { return 0; }
+// luz entry point: parse the command line, dispatch, turn errors into one line and an exit status.
+#include <cstdio>
+#include <exception>
+
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "core/error.h"
+#include "core/log.h"
+
+int main(int argc, char** argv) {
+    using namespace luz;
+    RenderOptions options;
+    try {
+        options = parseCommandLine(argc, argv);
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "luz: %s\n", e.what());
+        return kExitUsage;
+    }
+    log::setQuiet(options.quiet);
+    try {
+        if (options.command == "help") {
+            std::fputs(usageText().c_str(), stdout);
+            return kExitOk;
+        }
+        if (options.command == "render") return runRender(options);
+        if (options.command == "info") return runInfo(options);
+        std::fprintf(stderr, "luz: '%s' is not implemented yet (see luz --help)\n", options.command.c_str());
+        return kExitUsage;
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "luz: %s\n", e.what());
+        return kExitUsage;
+    } catch (const Error& e) {
+        std::fprintf(stderr, "luz: %s\n", e.what());
+        return kExitRuntime;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "luz: out of memory\n");
+        return kExitRuntime;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "luz: internal error: %s\n", e.what());
+        return kExitRuntime;
+    }
+}

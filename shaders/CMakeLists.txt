@@ -27,5 +27,5 @@ add_custom_target(luz_shaders DEPENDS ${generated})
 
 # Headers shared by C++ and GLSL, plus the generated SPIR-V arrays.
 add_library(luz_shader_headers INTERFACE)
-target_include_directories(luz_shader_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${out_dir})
+target_include_directories(luz_shader_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(luz_shader_headers luz_shaders)

@@ -1,10 +1,17 @@
 #version 450
-// Gouraud raster pass: world-space vertices with per-vertex radiance (W / (m^2 sr)).
-layout(location = 0) in vec3 inPosition;
-layout(location = 1) in vec3 inRadiance;
+// Gouraud raster pass: world-space vertices carrying radiance, interpolated across each patch.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/raster.h"
+
+layout(location = kRasterPositionLocation) in vec3 inPosition;
+layout(location = kRasterRadianceLocation) in vec3 inRadiance;
+layout(location = kRasterEmitterLocation) in float inEmitter;
 layout(location = 0) out vec3 outRadiance;
-layout(push_constant) uniform PushConstants { mat4 clipFromWorld; } pc;
+layout(location = 1) out float outEmitter;
+layout(push_constant) uniform Push { RasterPushConstants pc; };
+
 void main() {
     outRadiance = inRadiance;
+    outEmitter = inEmitter;
     gl_Position = pc.clipFromWorld * vec4(inPosition, 1.0);
 }

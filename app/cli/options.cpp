@@ -1,0 +1,157 @@
+// Strict parsing of luz's command line.
+#include "cli/options.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+#include "core/error.h"
+
+namespace luz {
+namespace {
+
+uint32_t parseUint(const std::string& flag, const std::string& text, uint32_t min, uint32_t max) {
+    uint64_t v = 0;
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size() || v < min || v > max)
+        throw UsageError(flag + ": expected an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+                         "], got '" + text + "'");
+    return uint32_t(v);
+}
+
+double parseDouble(const std::string& flag, const std::string& text, double min, double max) {
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < min || v > max)
+        throw UsageError(flag + ": expected a number in [" + std::to_string(min) + ", " + std::to_string(max) +
+                         "], got '" + text + "'");
+    return v;
+}
+
+template <typename E>
+E parseChoice(const std::string& flag, const std::string& text, const std::map<std::string, E>& choices) {
+    if (auto it = choices.find(text); it != choices.end()) return it->second;
+    std::string names;
+    for (const auto& [k, v] : choices) names += (names.empty() ? "" : "|") + k;
+    throw UsageError(flag + ": expected " + names + ", got '" + text + "'");
+}
+
+}  // namespace
+
+std::string usageText() {
+    return R"(luz: hemicube radiosity and Whitted ray tracing on Vulkan
+
+usage:
+  luz render [SCENE.gltf|.glb] [options]   render to EXR (linear radiance) + PNG
+  luz view   [SCENE] [options]             interactive walkthrough (not implemented yet)
+  luz bench  [...]                         GPU/CPU timing studies (not implemented yet)
+  luz info                                 Vulkan devices and what luz would use
+
+options:
+  -o OUT.exr                   output (default out/<scene>.exr; the PNG is written beside it)
+  --width W --height H         image size (default 512, height from the camera's aspect)
+  --camera K                   glTF camera index or name (default: the first, else a framing view)
+  --device gpu|cpu             where radiosity stages run (default gpu)
+  --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
+  --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
+  --patch-size METRES | --max-patches N            meshing (default by --quality)
+  --tolerance T                residual / unshot fraction to stop at (default 1e-3)
+  --max-iterations N           iteration (or shot) limit (default: solver's own)
+  --precision float|double     solve precision on the GPU (CPU solvers use double)
+  --reflections auto|on|off --max-depth D --min-weight W --accel bvh|grid|none
+                               ray-traced pass (not implemented yet: accepted, warned)
+  --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
+                               high 8000 / 256
+  --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
+  --stats STATS.json           write timings and solver figures as one JSON object
+  --memory-budget MIB          budget for a full form-factor matrix (default: a quarter of RAM)
+  --vk-device K                Vulkan device index or name (also LUZ_DEVICE)
+  --validation                 Khronos validation layer on (also LUZ_VALIDATION=1)
+  --quiet                      no progress on stderr
+  --help                       this text
+
+exit status: 0 success, 1 scene or runtime error, 2 bad arguments
+)";
+}
+
+RenderOptions parseCommandLine(int argc, const char* const* argv) {
+    RenderOptions o;
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.empty()) throw UsageError("no command given (render, view, bench, info; see luz --help)");
+    size_t i = 0;
+    if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+        o.command = "help";
+        return o;
+    }
+    o.command = args[i++];
+    if (o.command != "render" && o.command != "view" && o.command != "bench" && o.command != "info")
+        throw UsageError("unknown command '" + o.command + "' (render, view, bench, info; see luz --help)");
+    bool sawPatchSize = false, sawMaxPatches = false, sawScene = false;
+    auto value = [&](const std::string& flag) -> std::string {
+        if (i >= args.size()) throw UsageError(flag + ": missing value");
+        return args[i++];
+    };
+    while (i < args.size()) {
+        const std::string a = args[i++];
+        if (a == "--help" || a == "-h") o.command = "help";
+        else if (a == "-o" || a == "--output") o.output = value(a), o.outputDefaulted = false;
+        else if (a == "--width") o.width = parseUint(a, value(a), 1, 16384);
+        else if (a == "--height") o.height = parseUint(a, value(a), 1, 16384);
+        else if (a == "--camera") o.camera = value(a);
+        else if (a == "--device") o.device = parseChoice<Device>(a, value(a), {{"gpu", Device::gpu}, {"cpu", Device::cpu}});
+        else if (a == "--solver")
+            o.solver = parseChoice<Solver>(a, value(a), {{"progressive", Solver::progressive}, {"jacobi", Solver::jacobi},
+                                                         {"gauss-seidel", Solver::gaussSeidel}, {"direct", Solver::direct}});
+        else if (a == "--hemicube") {
+            o.hemicube = parseUint(a, value(a), 8, 2048);
+            if (o.hemicube % 2) throw UsageError("--hemicube: must be even (side faces are N x N/2), got " + std::to_string(o.hemicube));
+        } else if (a == "--patch-size") o.patchSize = float(parseDouble(a, value(a), 1e-9, 1e9)), sawPatchSize = true;
+        else if (a == "--max-patches") o.maxPatches = parseUint(a, value(a), 1, 4'000'000), sawMaxPatches = true;
+        else if (a == "--tolerance") o.tolerance = parseDouble(a, value(a), 1e-15, 1.0);
+        else if (a == "--max-iterations") o.maxIterations = parseUint(a, value(a), 1, 2'000'000'000);
+        else if (a == "--precision")
+            o.precision = parseChoice<Precision>(a, value(a), {{"float", Precision::f32}, {"double", Precision::f64}});
+        else if (a == "--reflections")
+            o.reflections = parseChoice<Reflections>(a, value(a), {{"auto", Reflections::automatic}, {"on", Reflections::on},
+                                                                   {"off", Reflections::off}});
+        else if (a == "--max-depth") o.maxDepth = parseUint(a, value(a), 0, 64);
+        else if (a == "--min-weight") o.minWeight = float(parseDouble(a, value(a), 0.0, 1.0));
+        else if (a == "--accel")
+            o.accel = parseChoice<Accel>(a, value(a), {{"bvh", Accel::bvh}, {"grid", Accel::grid}, {"none", Accel::none}});
+        else if (a == "--quality")
+            o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},
+                                                           {"high", Quality::high}});
+        else if (a == "--exposure") o.exposure = float(parseDouble(a, value(a), 1e-30, 1e30));
+        else if (a == "--stats") o.stats = value(a);
+        else if (a == "--memory-budget") o.memoryBudget = uint64_t(parseUint(a, value(a), 1, 1u << 30)) << 20;
+        else if (a == "--vk-device") o.vkDevice = value(a);
+        else if (a == "--validation") o.validation = true;
+        else if (a == "--quiet" || a == "-q") o.quiet = true;
+        else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "' (see luz --help)");
+        else if (!sawScene) o.scene = a, sawScene = true;
+        else throw UsageError("unexpected argument '" + a + "' (one scene at a time)");
+    }
+    if (sawPatchSize && sawMaxPatches) throw UsageError("--patch-size and --max-patches are alternatives: give one");
+    if (!sawScene) {
+        // scenes/cornell_box.gltf relative to the working directory, else the one luz ships.
+        o.scene = "scenes/cornell_box.gltf";
+        if (!std::filesystem::exists(o.scene)) o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / o.scene;
+    }
+    if (o.outputDefaulted) o.output = std::filesystem::path("out") / (o.scene.stem().string() + ".exr");
+    if (o.output.extension() != ".exr") throw UsageError("-o: the output must end in .exr (the PNG is written beside it)");
+    return o;
+}
+
+void applyQualityPreset(RenderOptions& o) {
+    struct Preset {
+        uint32_t hemicube, maxPatches;
+    };
+    const Preset p = o.quality == Quality::draft ? Preset{64, 500} : o.quality == Quality::high ? Preset{256, 8000} : Preset{128, 2000};
+    if (!o.hemicube) o.hemicube = p.hemicube;
+    if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
+}
+
+}  // namespace luz

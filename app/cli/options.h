@@ -1,0 +1,57 @@
+// The command line of CONVENTIONS.md: `luz render|view|bench|info` and their options, parsed
+// strictly (a bad value is a UsageError, exit status 2).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiosity/solvers.h"
+
+namespace luz {
+
+enum class Device { gpu, cpu };
+enum class Precision { f32, f64 };
+enum class Reflections { automatic, on, off };
+enum class Accel { bvh, grid, none };
+enum class Quality { draft, standard, high };
+
+struct RenderOptions {
+    std::string command = "render";
+    std::filesystem::path scene;   // default scenes/cornell_box.gltf
+    std::filesystem::path output;  // default out/<scene>.exr
+    bool outputDefaulted = true;
+    uint32_t width = 512, height = 0;  // height 0: from the camera's aspect ratio, else = width
+    std::string camera;                // index or name; empty: the scene's first camera
+    Device device = Device::gpu;
+    Solver solver = Solver::progressive;
+    uint32_t hemicube = 0;             // 0: from the quality preset
+    float patchSize = 0.0f;            // metres; 0: use maxPatches
+    uint32_t maxPatches = 0;           // 0: from the quality preset
+    double tolerance = 1e-3;
+    uint32_t maxIterations = 0;        // 0: the solver's default
+    Precision precision = Precision::f32;
+    Reflections reflections = Reflections::automatic;
+    uint32_t maxDepth = 5;
+    float minWeight = 0.01f;
+    Accel accel = Accel::bvh;
+    Quality quality = Quality::standard;
+    float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
+    std::filesystem::path stats;
+    bool quiet = false;
+    bool validation = false;           // also on with LUZ_VALIDATION=1
+    std::string vkDevice;              // Vulkan device index or name (also LUZ_DEVICE)
+    uint64_t memoryBudget = 0;         // bytes for a full form-factor matrix; 0: a quarter of memory
+};
+
+// Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".
+RenderOptions parseCommandLine(int argc, const char* const* argv);
+
+// Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
+void applyQualityPreset(RenderOptions& options);
+
+std::string usageText();
+
+}  // namespace luz

@@ -1,0 +1,140 @@
+// `luz render`: load, mesh, form factors, solve, Gouraud raster, EXR + PNG, stats.
+#include <chrono>
+#include <unistd.h>
+
+#include "cli/commands.h"
+#include "cli/stats.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/vertex_radiosity.h"
+#include "render/atomic_file.h"
+#include "render/camera_math.h"
+#include "render/exr_io.h"
+#include "render/gouraud_raster.h"
+#include "render/png_io.h"
+#include "render/raster_mesh.h"
+#include "render/tonemap.h"
+#include "scene/gltf_loader.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+uint64_t defaultMemoryBudget() {
+    const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) / 4 : (uint64_t(1) << 30);
+}
+
+Camera chooseCamera(const Scene& scene, const std::string& wanted) {
+    if (wanted.empty()) return scene.cameras.empty() ? defaultCamera(scene.bounds) : scene.cameras.front();
+    for (size_t i = 0; i < scene.cameras.size(); ++i)
+        if (scene.cameras[i].name == wanted || std::to_string(i) == wanted) return scene.cameras[i];
+    throw UsageError("--camera: the scene has no camera '" + wanted + "' (it has " + std::to_string(scene.cameras.size()) +
+                     (scene.cameras.empty() ? ")" : ": 0.." + std::to_string(scene.cameras.size() - 1) + " or by name)"));
+}
+
+}  // namespace
+
+int runRender(const RenderOptions& optionsIn) {
+    RenderOptions options = optionsIn;
+    applyQualityPreset(options);
+    const auto start = Clock::now();
+    RunStats stats;
+    stats.scene = options.scene.string();
+    stats.hemicube = options.hemicube;
+    stats.solver = solverName(options.solver);
+    stats.precision = options.precision == Precision::f64 ? "double" : "float";
+
+    // Fail on an unusable destination before any work starts.
+    if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
+    const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
+    checkWritableDestination(options.output);
+    if (!options.stats.empty()) checkWritableDestination(options.stats);
+
+    auto t0 = Clock::now();
+    const Scene scene = loadScene(options.scene);
+    stats.seconds["load"] = since(t0);
+    const Camera camera = chooseCamera(scene, options.camera);
+    uint32_t width = options.width, height = options.height;
+    if (!height) height = camera.aspectRatio > 0.0f ? std::max(1u, uint32_t(std::lround(width / camera.aspectRatio))) : width;
+    stats.width = width, stats.height = height;
+    log::info(strf("%s: %zu triangles, %zu materials, %zu cameras, %zu lights", scene.source.string().c_str(),
+                   scene.triangleCount(), scene.materials.size(), scene.cameras.size(), scene.lights.size()));
+    if (options.reflections != Reflections::off && !scene.lights.empty())
+        log::warn("punctual lights are parsed but not yet lit (the ray-traced pass is a later stage)");
+    if (options.reflections != Reflections::off)
+        for (const auto& m : scene.materials)
+            if (m.specular())
+                log::warnOnce("specular", "material '" + m.name +
+                                              "' is specular: the ray-traced reflection pass is not implemented yet, "
+                                              "so it is shown with its diffuse part only");
+
+    t0 = Clock::now();
+    MeshingOptions meshing;
+    meshing.patchSize = options.patchSize;
+    meshing.maxPatches = options.maxPatches;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    stats.seconds["mesh"] = since(t0);
+    stats.patches = mesh.size();
+    stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
+    log::info(strf("%zu patches (%zu degenerate triangles dropped), hemicube %u", mesh.size(),
+                   mesh.degenerateTrianglesDropped, options.hemicube));
+
+    // Radiosity. The GPU path is a later stage: until it lands, --device gpu runs the CPU reference
+    // for these stages and says so in the stats (stage_devices).
+    if (options.device == Device::gpu)
+        log::info("radiosity stages run on the CPU reference (the GPU radiosity path is not implemented yet)");
+    RadiositySettings settings;
+    settings.solver = options.solver;
+    settings.hemicube = options.hemicube;
+    settings.solve.tolerance = options.tolerance;
+    settings.solve.maxIterations = options.maxIterations;
+    settings.matrixBudgetBytes = options.memoryBudget ? options.memoryBudget : defaultMemoryBudget();
+    const RadiositySolution solution = solveRadiosityCpu(scene, mesh, settings);
+    stats.formFactorDevice = stats.solveDevice = "cpu";
+    stats.seconds["form_factors"] = solution.formFactorSeconds;
+    stats.seconds["solve"] = solution.solveSeconds;
+    stats.seconds["reflections"] = std::nullopt;
+    stats.formFactorBytes = solution.matrixBytes;
+    stats.iterations = solution.result.iterations;
+    if (solution.result.residual >= 0.0) stats.residual = solution.result.residual;
+    if (solution.result.unshotFraction >= 0.0) stats.unshotFraction = solution.result.unshotFraction;
+    stats.converged = solution.result.converged;
+    if (solution.result.converged) log::info(solution.result.message);
+    else log::warn(solution.result.message);
+
+    // Gouraud raster on the Vulkan device.
+    t0 = Clock::now();
+    vk::ContextOptions contextOptions = vk::ContextOptions::fromEnvironment();
+    contextOptions.validation = contextOptions.validation || options.validation;
+    if (!options.vkDevice.empty()) contextOptions.device = options.vkDevice;
+    vk::Context context(contextOptions);
+    stats.device = context.report().name;
+    const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
+    const RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+    GouraudRaster raster(context, width, height);
+    double gpuMs = 0.0;
+    const ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
+    if (context.report().timestamps) stats.gpuRasterSeconds = gpuMs / 1e3;
+    stats.seconds["render"] = since(t0);
+    stats.validationErrors = context.validationErrors();
+    if (context.validationErrors() > 0)
+        throw Error(strf("%u Vulkan validation error(s) (printed above); no output written", context.validationErrors()));
+
+    const float exposure = options.exposure > 0.0f ? options.exposure : autoExposure(image);
+    writePng(pngPath, image.width, image.height, toneMapSrgb8(image, exposure));
+    writeExr(options.output, image);
+    stats.seconds["total"] = since(start);
+    if (!options.stats.empty()) writeStats(options.stats, stats);
+    log::info(strf("wrote %s and %s (%.2f s)", options.output.string().c_str(), pngPath.string().c_str(),
+                   *stats.seconds["total"]));
+    return kExitOk;
+}
+
+}  // namespace luz

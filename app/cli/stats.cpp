@@ -1,0 +1,50 @@
+// The --stats JSON object.
+#include "cli/stats.h"
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "render/atomic_file.h"
+
+namespace luz {
+namespace {
+
+template <typename T>
+nlohmann::json orNull(const std::optional<T>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+void writeStats(const std::filesystem::path& path, const RunStats& s) {
+    nlohmann::json j;
+    j["scene"] = s.scene;
+    j["patches"] = s.patches;
+    j["degenerate_triangles_dropped"] = s.degenerateTriangles;
+    j["hemicube"] = s.hemicube;
+    j["solver"] = s.solver;
+    j["device"] = s.device;
+    j["stage_devices"] = {{"form_factors", s.formFactorDevice}, {"solve", s.solveDevice}, {"render", s.device}};
+    j["iterations"] = orNull(s.iterations);
+    j["residual"] = orNull(s.residual);
+    j["unshot_fraction"] = orNull(s.unshotFraction);
+    j["converged"] = orNull(s.converged);
+    j["precision"] = s.precision;
+    j["width"] = s.width;
+    j["height"] = s.height;
+    j["form_factor_bytes"] = s.formFactorBytes;
+    nlohmann::json seconds = nlohmann::json::object();
+    for (const auto& [k, v] : s.seconds) seconds[k] = orNull(v);
+    j["seconds"] = seconds;
+    for (const auto& [k, v] : s.seconds) j[k] = orNull(v);  // also flat, as the contract lists them
+    j["gpu_raster_seconds"] = orNull(s.gpuRasterSeconds);
+    j["validation_errors"] = s.validationErrors;
+    writeAtomically(path, [&](const std::filesystem::path& tmp) {
+        std::ofstream out(tmp);
+        out << j.dump(2) << "\n";
+        if (!out) throw std::runtime_error("write failed");
+    });
+}
+
+}  // namespace luz

@@ -1,0 +1,36 @@
+// The --stats JSON object (CONVENTIONS.md): patches, hemicube, solver, device, iterations,
+// residual, unshot_fraction, and seconds per stage. Unknown figures are null.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+
+namespace luz {
+
+struct RunStats {
+    std::string scene;
+    size_t patches = 0;
+    size_t degenerateTriangles = 0;
+    uint32_t hemicube = 0;
+    std::string solver;
+    std::string device;            // the Vulkan device name, or "cpu"
+    std::string formFactorDevice;  // where each radiosity stage ran
+    std::string solveDevice;
+    std::optional<uint32_t> iterations;
+    std::optional<double> residual;
+    std::optional<double> unshotFraction;
+    std::optional<bool> converged;
+    std::string precision;
+    uint32_t width = 0, height = 0;
+    uint64_t formFactorBytes = 0;
+    std::map<std::string, std::optional<double>> seconds;  // load, form_factors, solve, ...
+    std::optional<double> gpuRasterSeconds;
+    uint32_t validationErrors = 0;
+};
+
+// Writes the JSON atomically (temporary file + rename).
+void writeStats(const std::filesystem::path& path, const RunStats& stats);
+
+}  // namespace luz

@@ -1,0 +1,56 @@
+// The radiosity system: per-patch E, rho, area; residual and unshot fraction.
+#include "radiosity/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <tbb/parallel_for.h>
+
+namespace luz {
+
+RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh& mesh) {
+    RadiosityProblem p;
+    p.emission.reserve(mesh.size());
+    p.rho.reserve(mesh.size());
+    p.area.reserve(mesh.size());
+    for (const auto& patch : mesh.patches) {
+        const Material& m = scene.materials.at(patch.material);
+        p.emission.push_back(glm::dvec3(m.emittedRadiance) * std::numbers::pi);  // Lambertian: E = pi L_e
+        p.rho.push_back(glm::dvec3(m.rho));
+        p.area.push_back(double(patch.area));
+    }
+    return p;
+}
+
+double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B) {
+    const uint32_t n = F.n;
+    std::vector<double> rowResidual(n, 0.0);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t i = r.begin(); i != r.end(); ++i) {
+            glm::dvec3 gathered(0.0);
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+            const glm::dvec3 d = glm::abs(B[i] - problem.emission[i] - problem.rho[i] * gathered);
+            rowResidual[i] = std::max({d.x, d.y, d.z});
+        }
+    });
+    double maxB = 0.0, maxR = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        maxB = std::max({maxB, B[i].x, B[i].y, B[i].z});
+        maxR = std::max(maxR, rowResidual[i]);
+    }
+    return maxB > 0.0 ? maxR / maxB : maxR;
+}
+
+double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
+    double emitted = 0.0, left = 0.0;
+    for (size_t i = 0; i < problem.size(); ++i) {
+        const glm::dvec3 e = problem.emission[i] * problem.area[i], u = unshot[i] * problem.area[i];
+        emitted += e.x + e.y + e.z;
+        left += u.x + u.y + u.z;
+    }
+    return emitted > 0.0 ? left / emitted : 0.0;
+}
+
+}  // namespace luz

@@ -1,0 +1,61 @@
+// The radiosity system B_i = E_i + rho_i sum_j F_ij B_j as the solvers see it: per-patch exitance
+// E (pi L_e for Lambertian emitters), reflectance rho and area, plus the form factors.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/patch_mesh.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct RadiosityProblem {
+    std::vector<glm::dvec3> emission;  // E_i, exitance (W/m^2 or scene units per m^2)
+    std::vector<glm::dvec3> rho;       // diffuse reflectance per channel, < 1
+    std::vector<double> area;          // m^2
+
+    size_t size() const { return area.size(); }
+    static RadiosityProblem fromScene(const Scene& scene, const PatchMesh& mesh);
+};
+
+// Dense F, row-major: F[i * n + j] = F_ij, the fraction of energy leaving i that reaches j.
+struct FormFactorMatrix {
+    uint32_t n = 0;
+    std::vector<float> values;
+    float at(uint32_t i, uint32_t j) const { return values[size_t(i) * n + j]; }
+    std::span<const float> row(uint32_t i) const { return {values.data() + size_t(i) * n, n}; }
+    static size_t bytesFor(size_t n) { return n * n * sizeof(float); }
+};
+
+// Computes row i of F into `row` (size n). Hemicube implementations provide one.
+using FormFactorRowFn = std::function<void(uint32_t patch, std::span<float> row)>;
+
+struct SolveOptions {
+    double tolerance = 1e-3;     // residual (or unshot fraction, for progressive)
+    uint32_t maxIterations = 0;  // 0: the solver's default (see solvers.h)
+};
+
+struct SolveResult {
+    std::string solver;
+    std::vector<glm::dvec3> radiosity;  // B_i to display (progressive: with the ambient term)
+    uint32_t iterations = 0;            // sweeps, or shots for progressive
+    double residual = -1.0;             // CONVENTIONS.md residual; < 0 when not computed
+    double unshotFraction = -1.0;       // progressive only; < 0 otherwise
+    bool converged = false;
+    std::string message;                // one line for the user: how it stopped
+    std::vector<double> history;        // residual or unshot fraction after each iteration/shot
+};
+
+// max_i |B_i - E_i - rho_i sum_j F_ij B_j| / max_i B_i over channels (CONVENTIONS.md).
+double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B);
+
+// Unshot power over emitted power, both summed over channels.
+double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
+
+}  // namespace luz

@@ -1,0 +1,69 @@
+// The CPU reference radiosity stage end to end.
+#include "radiosity/radiosity_cpu.h"
+
+#include <chrono>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/hemicube_cpu.h"
+
+namespace luz {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
+    const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    const HemicubeCpu hemicube(mesh, hemicubeSettings);
+    RadiositySolution out;
+    const uint32_t n = uint32_t(mesh.size());
+
+    if (settings.solver == Solver::progressive) {
+        double hemicubeSeconds = 0.0;
+        const auto rowFn = [&](uint32_t patch, std::span<float> row) {
+            const auto t0 = std::chrono::steady_clock::now();
+            hemicube.formFactorRow(patch, row);
+            hemicubeSeconds += secondsSince(t0);
+        };
+        ProgressiveOptions progressive;
+        if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
+        const auto t0 = std::chrono::steady_clock::now();
+        out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
+        const double total = secondsSince(t0);
+        out.formFactorSeconds = hemicubeSeconds;
+        out.solveSeconds = total - hemicubeSeconds;
+        out.matrixBytes = std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n));
+        return out;
+    }
+
+    const uint64_t bytes = FormFactorMatrix::bytesFor(n);
+    if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
+        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix (%.1f MiB), above the memory budget of "
+                         "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
+                         scene.source.string().c_str(), solverName(settings.solver), n, n, bytes / 1048576.0,
+                         settings.matrixBudgetBytes / 1048576.0));
+    auto t0 = std::chrono::steady_clock::now();
+    FormFactorMatrix F;
+    F.n = n;
+    F.values = hemicube.formFactorMatrix();
+    out.formFactorSeconds = secondsSince(t0);
+    out.matrixBytes = bytes;
+    t0 = std::chrono::steady_clock::now();
+    switch (settings.solver) {
+        case Solver::jacobi: out.result = solveJacobi(F, problem, settings.solve); break;
+        case Solver::gaussSeidel: out.result = solveGaussSeidel(F, problem, settings.solve); break;
+        case Solver::direct: out.result = solveDirect(F, problem); break;
+        case Solver::progressive: break;
+    }
+    out.solveSeconds = secondsSince(t0);
+    return out;
+}
+
+}  // namespace luz

@@ -1,0 +1,31 @@
+// The CPU reference radiosity stage end to end: hemicube form factors (full matrix, or rows on
+// demand for progressive refinement) and the chosen solver, timed. `--device cpu`.
+#pragma once
+
+#include <cstdint>
+
+#include "radiosity/patch_mesh.h"
+#include "radiosity/problem.h"
+#include "radiosity/solvers.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct RadiositySettings {
+    Solver solver = Solver::progressive;
+    uint32_t hemicube = 128;
+    SolveOptions solve;
+    uint64_t matrixBudgetBytes = 0;  // a full F is built only when it fits; 0: no limit
+};
+
+struct RadiositySolution {
+    SolveResult result;
+    double formFactorSeconds = 0.0;  // progressive: the hemicubes of all shots
+    double solveSeconds = 0.0;       // progressive: the shooting without its hemicubes
+    uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
+};
+
+// Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
+RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
+
+}  // namespace luz

@@ -1,0 +1,231 @@
+// CPU radiosity solvers (see solvers.h).
+#include "radiosity/solvers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace luz {
+namespace {
+
+double maxComponent(const std::vector<glm::dvec3>& v) {
+    double m = 0.0;
+    for (const auto& x : v) m = std::max({m, x.x, x.y, x.z});
+    return m;
+}
+
+bool finite(const std::vector<glm::dvec3>& v) {
+    return std::all_of(v.begin(), v.end(), [](const glm::dvec3& x) {
+        return std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z);
+    });
+}
+
+void finish(SolveResult& r, double tolerance, const char* measure, double value) {
+    r.converged = value < tolerance;
+    r.message = r.converged ? strf("%s converged: %s %.3g < %.3g after %u %s", r.solver.c_str(), measure, value,
+                                   tolerance, r.iterations, r.solver == "progressive" ? "shots" : "iterations")
+                            : strf("%s stopped without converging: %s %.3g >= %.3g after %u %s (the limit)",
+                                   r.solver.c_str(), measure, value, tolerance, r.iterations,
+                                   r.solver == "progressive" ? "shots" : "iterations");
+}
+
+uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxIterations : kDefaultMaxSweeps; }
+
+}  // namespace
+
+const char* solverName(Solver s) {
+    switch (s) {
+        case Solver::progressive: return "progressive";
+        case Solver::jacobi: return "jacobi";
+        case Solver::gaussSeidel: return "gauss-seidel";
+        case Solver::direct: return "direct";
+    }
+    return "?";
+}
+
+SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options) {
+    const uint32_t n = F.n;
+    SolveResult r;
+    r.solver = "jacobi";
+    std::vector<glm::dvec3> B = problem.emission, next(n);
+    std::vector<double> rowChange(n);
+    const uint32_t limit = sweepLimit(options);
+    double res = 0.0;
+    for (;;) {
+        // next = E + rho F B; its difference from B is exactly B's residual.
+        tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 32), [&](const tbb::blocked_range<uint32_t>& range) {
+            for (uint32_t i = range.begin(); i != range.end(); ++i) {
+                glm::dvec3 gathered(0.0);
+                const float* row = F.values.data() + size_t(i) * n;
+                for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+                next[i] = problem.emission[i] + problem.rho[i] * gathered;
+                const glm::dvec3 d = glm::abs(next[i] - B[i]);
+                rowChange[i] = std::max({d.x, d.y, d.z});
+            }
+        });
+        const double maxB = maxComponent(B);
+        const double change = *std::max_element(rowChange.begin(), rowChange.end());
+        res = maxB > 0.0 ? change / maxB : change;
+        r.history.push_back(res);
+        if (res < options.tolerance || r.iterations >= limit || !std::isfinite(res)) break;
+        B.swap(next);
+        ++r.iterations;
+    }
+    r.radiosity = std::move(B);  // the iterate whose residual was just measured
+    r.residual = res;
+    finish(r, options.tolerance, "residual", res);
+    return r;
+}
+
+SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options) {
+    const uint32_t n = F.n;
+    SolveResult r;
+    r.solver = "gauss-seidel";
+    std::vector<glm::dvec3> B = problem.emission;
+    const uint32_t limit = sweepLimit(options);
+    double res = residual(F, problem, B);
+    r.history.push_back(res);
+    while (res >= options.tolerance && r.iterations < limit && std::isfinite(res)) {
+        for (uint32_t i = 0; i < n; ++i) {
+            glm::dvec3 gathered(0.0);
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+            // Solve row i for B_i with the self term F_ii (zero for planar patches) moved left.
+            const glm::dvec3 self = problem.rho[i] * double(row[i]);
+            B[i] = (problem.emission[i] + problem.rho[i] * (gathered - double(row[i]) * B[i])) / (1.0 - self);
+        }
+        ++r.iterations;
+        res = residual(F, problem, B);
+        r.history.push_back(res);
+    }
+    r.radiosity = std::move(B);
+    r.residual = res;
+    finish(r, options.tolerance, "residual", res);
+    return r;
+}
+
+SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& problem) {
+    const uint32_t n = F.n;
+    if (n > kDirectSolverMaxPatches)
+        throw Error(strf("the direct solver handles at most %u patches (O(N^3) time, %.1f GiB for this scene); this "
+                         "scene has %u: use --solver jacobi, gauss-seidel or progressive, or fewer patches",
+                         kDirectSolverMaxPatches, double(n) * n * 8 / (1u << 30), n));
+    SolveResult r;
+    r.solver = "direct";
+    r.radiosity.assign(n, glm::dvec3(0.0));
+    std::vector<double> A(size_t(n) * n), b(n);
+    std::vector<uint32_t> perm(n);
+    for (int c = 0; c < 3; ++c) {
+        for (uint32_t i = 0; i < n; ++i) {
+            for (uint32_t j = 0; j < n; ++j) A[size_t(i) * n + j] = -problem.rho[i][c] * double(F.at(i, j));
+            A[size_t(i) * n + i] += 1.0;
+            b[i] = problem.emission[i][c];
+        }
+        // Gaussian elimination with partial pivoting; row updates in parallel.
+        for (uint32_t k = 0; k < n; ++k) {
+            uint32_t pivot = k;
+            for (uint32_t i = k + 1; i < n; ++i)
+                if (std::abs(A[size_t(i) * n + k]) > std::abs(A[size_t(pivot) * n + k])) pivot = i;
+            if (!(std::abs(A[size_t(pivot) * n + k]) > 1e-300))
+                throw Error("direct solver: the radiosity system is singular (is some reflectance 1?)");
+            if (pivot != k) {
+                std::swap_ranges(A.begin() + long(size_t(k) * n), A.begin() + long(size_t(k + 1) * n),
+                                 A.begin() + long(size_t(pivot) * n));
+                std::swap(b[k], b[pivot]);
+            }
+            const double* pivotRow = A.data() + size_t(k) * n;
+            tbb::parallel_for(tbb::blocked_range<uint32_t>(k + 1, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
+                for (uint32_t i = range.begin(); i != range.end(); ++i) {
+                    double* row = A.data() + size_t(i) * n;
+                    const double f = row[k] / pivotRow[k];
+                    if (f == 0.0) continue;
+                    for (uint32_t j = k; j < n; ++j) row[j] -= f * pivotRow[j];
+                    b[i] -= f * b[k];
+                }
+            });
+        }
+        for (uint32_t i = n; i-- > 0;) {
+            double s = b[i];
+            for (uint32_t j = i + 1; j < n; ++j) s -= A[size_t(i) * n + j] * r.radiosity[j][c];
+            r.radiosity[i][c] = s / A[size_t(i) * n + i];
+        }
+    }
+    r.iterations = 1;
+    r.residual = residual(F, problem, r.radiosity);
+    r.history.push_back(r.residual);
+    r.converged = finite(r.radiosity);
+    r.message = strf("direct solve of %u patches: residual %.3g", n, r.residual);
+    return r;
+}
+
+glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
+    double totalArea = 0.0;
+    glm::dvec3 rhoArea(0.0), unshotArea(0.0);
+    for (size_t i = 0; i < problem.size(); ++i) {
+        totalArea += problem.area[i];
+        rhoArea += problem.rho[i] * problem.area[i];
+        unshotArea += unshot[i] * problem.area[i];
+    }
+    if (!(totalArea > 0.0)) return glm::dvec3(0.0);
+    const glm::dvec3 rhoAvg = rhoArea / totalArea;
+    return (unshotArea / totalArea) / (glm::dvec3(1.0) - rhoAvg);
+}
+
+SolveResult solveProgressive(const FormFactorRowFn& rowFn, const RadiosityProblem& problem, const SolveOptions& options,
+                             const ProgressiveOptions& progressive) {
+    const uint32_t n = uint32_t(problem.size());
+    SolveResult r;
+    r.solver = "progressive";
+    std::vector<glm::dvec3> B = problem.emission, unshot = problem.emission;
+    const uint64_t limit = options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
+    const size_t maxCachedRows = std::min<size_t>(n, progressive.cacheBytes / (std::max(n, 1u) * sizeof(float)));
+    std::unordered_map<uint32_t, std::vector<float>> cache;
+    std::vector<float> scratch(n);
+
+    double fraction = unshotFraction(problem, unshot);
+    r.history.push_back(fraction);
+    while (fraction >= options.tolerance && r.iterations < limit) {
+        // The shooter: most unshot power (summed over channels).
+        uint32_t shooter = 0;
+        double best = -1.0;
+        for (uint32_t i = 0; i < n; ++i) {
+            const double power = (unshot[i].x + unshot[i].y + unshot[i].z) * problem.area[i];
+            if (power > best) best = power, shooter = i;
+        }
+        if (!(best > 0.0)) break;
+        const float* row;
+        if (auto it = cache.find(shooter); it != cache.end()) {
+            row = it->second.data();
+        } else {
+            rowFn(shooter, scratch);
+            if (cache.size() < maxCachedRows) row = cache.emplace(shooter, scratch).first->second.data();
+            else row = scratch.data();
+        }
+        // dB_j = rho_j dB_i F_ij A_i / A_j (reciprocity turns the shooter's row into gathering).
+        const glm::dvec3 shot = unshot[shooter];
+        const double shooterArea = problem.area[shooter];
+        unshot[shooter] = glm::dvec3(0.0);
+        for (uint32_t j = 0; j < n; ++j) {
+            if (row[j] == 0.0f || j == shooter) continue;
+            const glm::dvec3 dB = problem.rho[j] * shot * (double(row[j]) * shooterArea / problem.area[j]);
+            B[j] += dB;
+            unshot[j] += dB;
+        }
+        ++r.iterations;
+        fraction = unshotFraction(problem, unshot);
+        r.history.push_back(fraction);
+    }
+    const glm::dvec3 ambient = ambientRadiosity(problem, unshot);
+    r.radiosity.resize(n);
+    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
+    r.unshotFraction = fraction;
+    finish(r, options.tolerance, "unshot fraction", fraction);
+    return r;
+}
+
+}  // namespace luz

@@ -1,0 +1,43 @@
+// CPU radiosity solvers on one RadiosityProblem: Jacobi and Gauss-Seidel iteration, Gaussian
+// elimination with partial pivoting, and progressive refinement shooting (Cohen, Chen, Wallace,
+// Greenberg, "A Progressive Refinement Approach to Fast Radiosity Image Generation", SIGGRAPH 1988).
+#pragma once
+
+#include "radiosity/problem.h"
+
+namespace luz {
+
+enum class Solver { progressive, jacobi, gaussSeidel, direct };
+const char* solverName(Solver s);
+
+// Default iteration limits when SolveOptions::maxIterations is 0.
+constexpr uint32_t kDefaultMaxSweeps = 10000;
+// Progressive refinement: shots per patch, times the patch count.
+constexpr uint32_t kDefaultShotsPerPatch = 50;
+// Gaussian elimination is O(N^3) time and O(N^2) doubles: refused above this size.
+constexpr uint32_t kDirectSolverMaxPatches = 4096;
+
+// B <- E + rho (F B), from B = E, all three channels at once.
+SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options);
+
+// In-place sweeps in patch order; the residual is evaluated exactly after each sweep.
+SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options);
+
+// (I - diag(rho) F) B = E per channel in double precision. Throws luz::Error above
+// kDirectSolverMaxPatches.
+SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& problem);
+
+// Shoots from the patch with the most unshot power, one hemicube row per shot (rowFn), until the
+// unshot fraction is below the tolerance. Rows are cached while they fit cacheBytes. The returned
+// radiosity includes the ambient term (Cohen et al. 1988, section 4) for display.
+struct ProgressiveOptions {
+    size_t cacheBytes = size_t(256) << 20;
+};
+SolveResult solveProgressive(const FormFactorRowFn& rowFn, const RadiosityProblem& problem, const SolveOptions& options,
+                             const ProgressiveOptions& progressive = {});
+
+// The ambient radiosity estimate for display: R * sum_i dB_i A_i / sum_i A_i with the
+// area-weighted mean reflectance's interreflection factor R = 1 / (1 - rho_avg).
+glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
+
+}  // namespace luz

@@ -1,0 +1,17 @@
+// Writing an output file safely: into a temporary name beside it, renamed over the target only
+// when the whole write succeeded (CONVENTIONS.md: a failed run leaves no partial output).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+
+namespace luz {
+
+// Calls write(tmpPath); on success renames tmpPath to path, on any failure removes tmpPath and
+// throws luz::Error naming `path`.
+void writeAtomically(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write);
+
+// Throws luz::Error before any work starts if `path`'s directory is missing or not writable.
+void checkWritableDestination(const std::filesystem::path& path);
+
+}  // namespace luz

@@ -1,0 +1,54 @@
+// The Gouraud raster pass (GPU): z-buffered triangles whose vertices carry radiance, drawn into a
+// float32 offscreen target and read back as linear radiance. Radiosity is view-independent, so
+// this pass is all a new camera costs.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/image.h"
+#include "scene/scene.h"
+#include "vk/buffer.h"
+#include "vk/handle.h"
+#include "vk/image.h"
+
+namespace luz {
+
+namespace vk {
+class Context;
+}
+
+struct RasterVertex {
+    glm::vec3 position;  // world, metres
+    glm::vec3 radiance;  // W / (m^2 sr)
+    float emitter;       // 1 on emitters
+};
+static_assert(sizeof(RasterVertex) == 28);
+
+struct RasterMesh {
+    std::vector<RasterVertex> vertices;
+    std::vector<uint32_t> indices;  // counter-clockwise front faces
+};
+
+class GouraudRaster {
+public:
+    GouraudRaster(vk::Context& context, uint32_t width, uint32_t height);
+
+    // Draws `mesh` from `camera` and reads the image back. gpuMilliseconds gets the GPU time of
+    // the draw when the device has timestamps.
+    ImageRGB render(const RasterMesh& mesh, const Camera& camera, float sceneDiagonal, double* gpuMilliseconds = nullptr);
+
+private:
+    vk::Context& context_;
+    uint32_t width_, height_;
+    vk::Image color_, depth_;
+    vk::RenderPass renderPass_;
+    vk::Framebuffer framebuffer_;
+    vk::PipelineLayout layout_;
+    vk::Pipeline pipeline_;
+    vk::Buffer readback_;
+};
+
+}  // namespace luz

@@ -1,0 +1,24 @@
+// Layouts of the Gouraud raster pass, shared by C++ and GLSL.
+#ifndef LUZ_SHARED_RASTER_H
+#define LUZ_SHARED_RASTER_H
+
+#include "shared/lang.h"
+
+LUZ_NAMESPACE_BEGIN
+
+// Vertex attribute locations.
+const uint kRasterPositionLocation = 0u;  // vec3, world space, metres
+const uint kRasterRadianceLocation = 1u;  // vec3, radiance B / pi (emitters: L_e + reflected)
+const uint kRasterEmitterLocation = 2u;   // float, 1 on emitters (for exposure), else 0
+
+struct RasterPushConstants {
+    mat4 clipFromWorld;
+};
+
+LUZ_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(luz::shared::RasterPushConstants) == 64);
+#endif
+
+#endif

@@ -1,0 +1,232 @@
+#!/usr/bin/env python3
+"""Writes the glTF scenes luz ships (scenes/*.gltf), so each is reproducible from the repo.
+
+    python3 tools/make_scenes.py [OUT_DIR]      (default: scenes/)
+
+Geometry is written as counter-clockwise triangles whose front faces point where light should
+leave them (into a room, out of a block); the script checks each quad's winding against a point
+it must face away from (or towards) and flips it if needed.
+"""
+import base64
+import json
+import math
+import struct
+import sys
+from pathlib import Path
+
+MM = 0.001  # Cornell data is in millimetres; glTF in metres.
+
+
+def sub(a, b): return [a[i] - b[i] for i in range(3)]
+def cross(a, b): return [a[1]*b[2]-a[2]*b[1], a[2]*b[0]-a[0]*b[2], a[0]*b[1]-a[1]*b[0]]
+def dot(a, b): return sum(a[i]*b[i] for i in range(3))
+def centroid(pts): return [sum(p[i] for p in pts) / len(pts) for i in range(3)]
+
+
+class SceneBuilder:
+    def __init__(self, name):
+        self.name = name
+        self.blob = bytearray()
+        self.gltf = {"asset": {"version": "2.0", "generator": "luz tools/make_scenes.py"},
+                     "scene": 0, "scenes": [{"name": name, "nodes": []}], "nodes": [],
+                     "meshes": [], "materials": [], "accessors": [], "bufferViews": [],
+                     "buffers": []}
+        self.extensions = set()
+        self.groups = {}  # material index -> (positions, indices)
+
+    def material(self, name, base=(1, 1, 1), metallic=0.0, roughness=1.0, emissive=None,
+                 strength=1.0, transmission=0.0, ior=None, double_sided=False):
+        m = {"name": name, "pbrMetallicRoughness": {
+            "baseColorFactor": [*base, 1.0], "metallicFactor": metallic, "roughnessFactor": roughness}}
+        if double_sided:
+            m["doubleSided"] = True
+        ext = {}
+        if emissive is not None:
+            m["emissiveFactor"] = list(emissive)
+            if strength != 1.0:
+                ext["KHR_materials_emissive_strength"] = {"emissiveStrength": strength}
+        if transmission > 0:
+            ext["KHR_materials_transmission"] = {"transmissionFactor": transmission}
+        if ior is not None:
+            ext["KHR_materials_ior"] = {"ior": ior}
+        if ext:
+            m["extensions"] = ext
+            self.extensions.update(ext.keys())
+        self.gltf["materials"].append(m)
+        return len(self.gltf["materials"]) - 1
+
+    def triangle_list(self, material, positions, indices):
+        pos, idx = self.groups.setdefault(material, ([], []))
+        base = len(pos)
+        pos.extend(positions)
+        idx.extend(base + i for i in indices)
+
+    def quad(self, material, pts, away_from=None, towards=None):
+        """A planar-ish quad, corners in order around it, front face away from a point."""
+        pts = [list(p) for p in pts]
+        n = cross(sub(pts[1], pts[0]), sub(pts[2], pts[0]))
+        c = centroid(pts)
+        if away_from is not None and dot(n, sub(c, away_from)) < 0:
+            pts.reverse()
+        if towards is not None and dot(n, sub(towards, c)) < 0:
+            pts.reverse()
+        self.triangle_list(material, pts, [0, 1, 2, 0, 2, 3])
+
+    def box(self, material, top, bottom_y):
+        """A block from its four top corners (mm), walls down to bottom_y; faces point out."""
+        bottom = [[p[0], bottom_y, p[2]] for p in top]
+        inside = centroid(top + bottom)
+        self.quad(material, top, away_from=inside)
+        for k in range(4):
+            a, b = k, (k + 1) % 4
+            self.quad(material, [bottom[a], bottom[b], top[b], top[a]], away_from=inside)
+
+    def sphere(self, material, centre, radius, stacks=16, slices=32):
+        pos, idx = [], []
+        for i in range(stacks + 1):
+            theta = math.pi * i / stacks
+            for j in range(slices + 1):
+                phi = 2 * math.pi * j / slices
+                pos.append([centre[0] + radius * math.sin(theta) * math.cos(phi),
+                            centre[1] + radius * math.cos(theta),
+                            centre[2] + radius * math.sin(theta) * math.sin(phi)])
+        for i in range(stacks):
+            for j in range(slices):
+                a = i * (slices + 1) + j
+                b = a + slices + 1
+                # counter-clockwise seen from outside
+                if i != 0:
+                    idx += [a, a + 1, b]
+                if i != stacks - 1:
+                    idx += [a + 1, b + 1, b]
+        self.triangle_list(material, pos, idx)
+
+    def camera(self, name, position, yfov_deg, look_along_plus_z, aspect=None):
+        cam = {"type": "perspective", "perspective": {"yfov": math.radians(yfov_deg), "znear": 0.01}}
+        if aspect:
+            cam["perspective"]["aspectRatio"] = aspect
+        self.gltf.setdefault("cameras", []).append(cam)
+        node = {"name": name, "camera": len(self.gltf["cameras"]) - 1, "translation": list(position)}
+        if look_along_plus_z:
+            node["rotation"] = [0.0, 1.0, 0.0, 0.0]  # glTF cameras look down -Z: turn 180 about Y
+        self._add_node(node)
+
+    def _add_node(self, node):
+        self.gltf["nodes"].append(node)
+        self.gltf["scenes"][0]["nodes"].append(len(self.gltf["nodes"]) - 1)
+
+    def _view(self, data, target):
+        while len(self.blob) % 4:
+            self.blob.append(0)
+        self.gltf["bufferViews"].append({"buffer": 0, "byteOffset": len(self.blob),
+                                         "byteLength": len(data), "target": target})
+        self.blob.extend(data)
+        return len(self.gltf["bufferViews"]) - 1
+
+    def write(self, path):
+        for material, (pos, idx) in self.groups.items():
+            flat = [c for p in pos for c in p]
+            pv = self._view(struct.pack(f"<{len(flat)}f", *flat), 34962)
+            iv = self._view(struct.pack(f"<{len(idx)}I", *idx), 34963)
+            lo = [min(p[i] for p in pos) for i in range(3)]
+            hi = [max(p[i] for p in pos) for i in range(3)]
+            acc = self.gltf["accessors"]
+            acc.append({"bufferView": pv, "componentType": 5126, "count": len(pos),
+                        "type": "VEC3", "min": lo, "max": hi})
+            acc.append({"bufferView": iv, "componentType": 5125, "count": len(idx), "type": "SCALAR"})
+            name = self.gltf["materials"][material]["name"]
+            self.gltf["meshes"].append({"name": name, "primitives": [
+                {"attributes": {"POSITION": len(acc) - 2}, "indices": len(acc) - 1,
+                 "material": material, "mode": 4}]})
+            self._add_node({"name": name, "mesh": len(self.gltf["meshes"]) - 1})
+        self.gltf["buffers"].append({"byteLength": len(self.blob),
+            "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(self.blob)).decode()})
+        if self.extensions:
+            self.gltf["extensionsUsed"] = sorted(self.extensions)
+        path.write_text(json.dumps(self.gltf, indent=1) + "\n")
+
+
+def mm(points): return [[c * MM for c in p] for p in points]
+
+
+def cornell_walls(s, white, red, green):
+    """The Cornell Program of Computer Graphics "Cornell Box" measured data (mm)."""
+    room_centre = [278 * MM, 274.4 * MM, 279.6 * MM]
+    s.quad(white, mm([[552.8, 0, 0], [0, 0, 0], [0, 0, 559.2], [549.6, 0, 559.2]]), towards=room_centre)
+    s.quad(white, mm([[556.0, 548.8, 0], [556.0, 548.8, 559.2], [0, 548.8, 559.2], [0, 548.8, 0]]), towards=room_centre)
+    s.quad(white, mm([[549.6, 0, 559.2], [0, 0, 559.2], [0, 548.8, 559.2], [556.0, 548.8, 559.2]]), towards=room_centre)
+    s.quad(green, mm([[0, 0, 559.2], [0, 0, 0], [0, 548.8, 0], [0, 548.8, 559.2]]), towards=room_centre)
+    s.quad(red, mm([[552.8, 0, 0], [549.6, 0, 559.2], [556.0, 548.8, 559.2], [556.0, 548.8, 0]]), towards=room_centre)
+
+
+def cornell_box(out):
+    s = SceneBuilder("cornell_box")
+    white = s.material("white", (0.725, 0.71, 0.68))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    # Radiance (17, 12, 4) with glTF's emissiveFactor in [0, 1]: factor * strength 17. The light is
+    # black (rho 0) so a pixel that sees it reads exactly L_e.
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 12 / 17, 4 / 17), strength=17.0)
+    cornell_walls(s, white, red, green)
+    blocks = [  # short block, tall block: top corners (mm) and height
+        ([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]], 0),
+        ([[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]], 0)]
+    for top, bottom in blocks:
+        s.box(white, mm(top), bottom * MM)
+    y = 548.7  # 0.1 mm below the ceiling, facing down
+    s.quad(light, mm([[343, y, 227], [343, y, 332], [213, y, 332], [213, y, 227]]),
+           towards=[0.278, 0.0, 0.28])
+    s.camera("cornell_camera", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "cornell_box.gltf")
+
+
+def furnace(out, rho):
+    """A closed unit cube whose every inner face emits radiance 1 and reflects rho."""
+    s = SceneBuilder(f"furnace_{round(rho * 100)}")
+    m = s.material("wall", (rho, rho, rho), emissive=(1.0, 1.0, 1.0))
+    c = [0.5, 0.5, 0.5]
+    for axis in range(3):
+        for side in (0.0, 1.0):
+            pts = []
+            for (u, v) in [(0, 0), (1, 0), (1, 1), (0, 1)]:
+                p = [0.0, 0.0, 0.0]
+                p[axis] = side
+                p[(axis + 1) % 3] = u
+                p[(axis + 2) % 3] = v
+                pts.append(p)
+            s.quad(m, pts, towards=c)
+    s.camera("inside", [0.5, 0.5, 0.9], 60.0, look_along_plus_z=False, aspect=1.0)
+    s.write(out / f"furnace_{round(rho * 100)}.gltf")
+
+
+def mirror_glass(out):
+    """The Cornell room with a mirror on the back wall and a glass sphere, for the ray pass."""
+    s = SceneBuilder("mirror_glass")
+    white = s.material("white", (0.725, 0.71, 0.68))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 12 / 17, 4 / 17), strength=17.0)
+    mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.0)
+    glass = s.material("glass", (1.0, 1.0, 1.0), metallic=0.0, roughness=0.0, transmission=1.0, ior=1.5)
+    cornell_walls(s, white, red, green)
+    s.box(white, mm([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]]), 0.0)
+    z = 559.0  # 0.2 mm in front of the back wall
+    s.quad(mirror, mm([[380, 120, z], [520, 120, z], [520, 420, z], [380, 420, z]]), towards=[0.278, 0.27, 0.0])
+    s.sphere(glass, [0.390, 0.110, 0.260], 0.100)
+    y = 548.7
+    s.quad(light, mm([[343, y, 227], [343, y, 332], [213, y, 332], [213, y, 227]]), towards=[0.278, 0.0, 0.28])
+    s.camera("front", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "mirror_glass.gltf")
+
+
+def main():
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "scenes"
+    out.mkdir(parents=True, exist_ok=True)
+    cornell_box(out)
+    for rho in (0.5, 0.9, 0.99):
+        furnace(out, rho)
+    mirror_glass(out)
+
+
+if __name__ == "__main__":
+    main()
