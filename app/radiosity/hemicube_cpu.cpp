@@ -1,0 +1,326 @@
+// CPU reference of hemicube form factors (Cohen & Greenberg, "The Hemi-Cube", SIGGRAPH 1985).
+#include "radiosity/hemicube_cpu.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "shared/hemicube.h"
+
+namespace luz {
+
+namespace sh = luz::shared;
+
+namespace {
+
+constexpr uint32_t kNoPatch = std::numeric_limits<uint32_t>::max();
+// Guard band: polygons are clipped to |right|, |up| <= kGuard * forward, so projected coordinates
+// stay small (precise edge functions) while the face itself, |a|, |b| <= 1, is never touched.
+constexpr float kGuard = 2.0f;
+// A convex polygon gains at most one vertex per clip plane (4 + 5); a float-noisy, slightly
+// non-convex one at most half its vertex count per plane (4 -> 6 -> 9 -> 13 -> 19 -> 28).
+constexpr int kMaxPolygon = 32;
+
+struct Polygon {
+    glm::vec3 v[kMaxPolygon];
+    int n = 0;
+};
+
+// Sutherland-Hodgman against the half-space plane(v) > 0, with plane(v) = dot(coeff, v) + w.
+// The crossing point of an edge is always interpolated from its inside end towards its outside
+// end, so the two patches sharing an edge get bitwise the same clipped vertex.
+void clipPolygon(const Polygon& in, Polygon& out, glm::vec3 coeff, float w) {
+    float dist[kMaxPolygon];
+    for (int k = 0; k < in.n; ++k) dist[k] = glm::dot(coeff, in.v[k]) + w;
+    out.n = 0;
+    for (int k = 0; k < in.n; ++k) {
+        const int next = k + 1 == in.n ? 0 : k + 1;
+        const bool inside = dist[k] > 0.0f;
+        const bool nextInside = dist[next] > 0.0f;
+        if (inside) out.v[out.n++] = in.v[k];
+        if (inside != nextInside) {
+            const int a = inside ? k : next;  // inside end
+            const int b = inside ? next : k;  // outside end
+            const float t = dist[a] / (dist[a] - dist[b]);
+            out.v[out.n++] = in.v[a] + t * (in.v[b] - in.v[a]);
+        }
+    }
+}
+
+}  // namespace
+
+struct HemicubeCpu::Scratch {
+    std::vector<float> depth;        // inverse distance along the cell's ray, 0 = nothing
+    std::vector<uint32_t> item;      // patch id, kNoPatch for a back face or nothing
+    std::vector<double> rowSum;      // per patch
+    std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
+};
+
+HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
+    : mesh_(mesh), settings_(settings) {
+    const uint32_t n = settings.resolution;
+    if (n < 8 || n > 4096 || n % 2 != 0)
+        throw Error(strf("hemicube: resolution %u must be even and in 8..4096", n));
+    if (!(settings.offsetFraction >= 0.0f) || !std::isfinite(settings.offsetFraction))
+        throw Error(strf("hemicube: offset fraction %g must be finite and >= 0",
+                         double(settings.offsetFraction)));
+    if (mesh.size() >= size_t(kNoPatch)) throw Error("hemicube: too many patches");
+    for (size_t p = 0; p < mesh.size(); ++p) {
+        const Patch& patch = mesh.patches[p];
+        if (patch.cornerCount != 3 && patch.cornerCount != 4)
+            throw Error(strf("hemicube: patch %zu has %u corners", p, patch.cornerCount));
+        for (uint32_t k = 0; k < patch.cornerCount; ++k)
+            if (patch.corners[k] >= mesh.vertices.size())
+                throw Error(strf("hemicube: patch %zu corner %u is out of range", p, k));
+    }
+
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const glm::vec3& v : mesh.vertices) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+    const float diagonal = mesh.vertices.empty() ? 0.0f : glm::length(hi - lo);
+    eyeOffset_ = settings.offsetFraction * diagonal;
+    // Near plane for clipping only (the guard band clip already keeps forward > 0 away from the
+    // eye); far below the eye offset so nothing the offset lets through is cut.
+    nearPlane_ = std::max(1e-9f * diagonal, std::numeric_limits<float>::min());
+
+    faceOffset_[0] = 0;
+    for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+        faceOffset_[face + 1] = faceOffset_[face] + cells.x * cells.y;
+        cellA_[face].resize(cells.x);
+        cellB_[face].resize(cells.y);
+        for (uint32_t i = 0; i < cells.x; ++i) cellA_[face][i] = sh::hemicubeCellCentre(face, i, 0, n).x;
+        for (uint32_t j = 0; j < cells.y; ++j) cellB_[face][j] = sh::hemicubeCellCentre(face, 0, j, n).y;
+    }
+    deltaFormFactors_.resize(faceOffset_[5]);
+    double sum = 0.0;
+    for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+        for (uint32_t j = 0; j < cells.y; ++j)
+            for (uint32_t i = 0; i < cells.x; ++i) {
+                const float dff = sh::hemicubeDeltaFormFactor(face, sh::hemicubeCellCentre(face, i, j, n), n);
+                deltaFormFactors_[faceOffset_[face] + j * cells.x + i] = dff;
+                sum += dff;
+            }
+    }
+    unnormalisedSum_ = sum;
+    for (double& dff : deltaFormFactors_) dff /= sum;
+}
+
+std::span<const double> HemicubeCpu::deltaFormFactors(uint32_t face) const {
+    if (face >= sh::kHemicubeFaces) throw Error(strf("hemicube: no face %u", face));
+    return std::span<const double>(deltaFormFactors_).subspan(
+        faceOffset_[face], faceOffset_[face + 1] - faceOffset_[face]);
+}
+
+HemicubeCpu::Scratch HemicubeCpu::makeScratch() const {
+    Scratch s;
+    s.depth.resize(faceOffset_[5]);
+    s.item.resize(faceOffset_[5]);
+    s.rowSum.resize(mesh_.size());
+    s.vertex.resize(mesh_.vertices.size());
+    return s;
+}
+
+void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row) const {
+    if (patch >= mesh_.size())
+        throw Error(strf("hemicube: patch %u out of range (%zu patches)", patch, mesh_.size()));
+    if (row.size() != mesh_.size())
+        throw Error(strf("hemicube: row has %zu entries, expected %zu", row.size(), mesh_.size()));
+    Scratch scratch = makeScratch();
+    computeRow(patch, row, scratch);
+}
+
+std::vector<float> HemicubeCpu::formFactorMatrix() const {
+    const size_t count = mesh_.size();
+    std::vector<float> matrix(count * count);
+    tbb::enumerable_thread_specific<Scratch> scratch([this] { return makeScratch(); });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count), [&](const tbb::blocked_range<size_t>& r) {
+        Scratch& s = scratch.local();
+        for (size_t i = r.begin(); i != r.end(); ++i)
+            computeRow(uint32_t(i), std::span<float>(matrix.data() + i * count, count), s);
+    });
+    return matrix;
+}
+
+void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) const {
+    const uint32_t n = settings_.resolution;
+    const float cell = 2.0f / float(n);
+    const Patch& sender = mesh_.patches[self];
+
+    // Hemicube frame: z = normal, x = rotated tangent, y = z x x; eye just off the surface.
+    const glm::vec3 z = sender.normal;
+    const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(self));
+    const glm::vec3 y = glm::cross(z, x);
+    const glm::vec3 eye = sender.centre + z * eyeOffset_;
+    for (size_t v = 0; v < mesh_.vertices.size(); ++v) {
+        const glm::vec3 p = mesh_.vertices[v] - eye;
+        s.vertex[v] = glm::vec3(glm::dot(p, x), glm::dot(p, y), glm::dot(p, z));
+    }
+    std::fill(s.depth.begin(), s.depth.end(), 0.0f);
+    std::fill(s.item.begin(), s.item.end(), kNoPatch);
+
+    // Face axes in the hemicube frame (signed permutations, so dot() with them is exact).
+    glm::vec3 right[5], up[5], forward[5];
+    for (uint32_t f = 0; f < sh::kHemicubeFaces; ++f) {
+        right[f] = sh::hemicubeFaceRight(f);
+        up[f] = sh::hemicubeFaceUp(f);
+        forward[f] = sh::hemicubeFaceForward(f);
+    }
+
+    Polygon polyA, polyB;
+    for (uint32_t j = 0; j < mesh_.size(); ++j) {
+        if (j == self) continue;
+        const Patch& patch = mesh_.patches[j];
+        // Plane of patch j relative to the eye: dot(n_j, p - eye) = planeD for p on it.
+        const float planeD = glm::dot(patch.normal, patch.centre - eye);
+        if (!(planeD != 0.0f)) continue;  // plane through the eye (or NaN): no solid angle
+        const bool backFace = planeD > 0.0f;  // the eye is behind patch j: it absorbs
+        const uint32_t itemId = backFace ? kNoPatch : j;
+
+        glm::vec3 corner[4];
+        float maxZ = -std::numeric_limits<float>::max();
+        for (uint32_t k = 0; k < patch.cornerCount; ++k) {
+            corner[k] = s.vertex[patch.corners[k]];
+            maxZ = std::max(maxZ, corner[k].z);
+        }
+        if (maxZ <= 0.0f) continue;  // under the sender's tangent plane: no face sees it
+        const glm::vec3 normalFrame(glm::dot(patch.normal, x), glm::dot(patch.normal, y),
+                                    glm::dot(patch.normal, z));
+
+        for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+            const float lowerB = face == sh::kHemicubeTopFace ? -1.0f : 0.0f;
+            // Face space (right, up, forward) and a cheap cull: all corners outside one plane of
+            // the face's frustum (cell centres are strictly inside it).
+            polyA.n = int(patch.cornerCount);
+            bool allBehind = true, allRight = true, allLeft = true, allAbove = true, allBelow = true;
+            bool needNear = false, needGuard = false;
+            for (uint32_t k = 0; k < patch.cornerCount; ++k) {
+                const glm::vec3 c(glm::dot(corner[k], right[face]), glm::dot(corner[k], up[face]),
+                                  glm::dot(corner[k], forward[face]));
+                polyA.v[k] = c;
+                allBehind = allBehind && c.z <= nearPlane_;
+                allRight = allRight && c.x >= c.z;
+                allLeft = allLeft && c.x <= -c.z;
+                allAbove = allAbove && c.y >= c.z;
+                allBelow = allBelow && c.y <= lowerB * c.z;
+                needNear = needNear || c.z <= nearPlane_;
+                needGuard = needGuard || std::abs(c.x) >= kGuard * c.z || std::abs(c.y) >= kGuard * c.z;
+            }
+            if (allBehind || allRight || allLeft || allAbove || allBelow) continue;
+
+            Polygon* poly = &polyA;
+            Polygon* spare = &polyB;
+            if (needNear) {
+                clipPolygon(*poly, *spare, glm::vec3(0.0f, 0.0f, 1.0f), -nearPlane_);
+                std::swap(poly, spare);
+            }
+            if (needGuard) {
+                const glm::vec3 planes[4] = {{-1.0f, 0.0f, kGuard}, {1.0f, 0.0f, kGuard},
+                                             {0.0f, -1.0f, kGuard}, {0.0f, 1.0f, kGuard}};
+                for (const glm::vec3& plane : planes) {
+                    if (poly->n < 3) break;
+                    clipPolygon(*poly, *spare, plane, 0.0f);
+                    std::swap(poly, spare);
+                }
+            }
+            if (poly->n < 3) continue;
+
+            // Project to face coordinates (a, b) = (right, up) / forward; drop repeated points.
+            glm::vec2 q[kMaxPolygon];
+            int m = 0;
+            for (int k = 0; k < poly->n; ++k) {
+                const glm::vec2 p(poly->v[k].x / poly->v[k].z, poly->v[k].y / poly->v[k].z);
+                if (m == 0 || p != q[m - 1]) q[m++] = p;
+            }
+            while (m > 1 && q[m - 1] == q[0]) --m;
+            if (m < 3) continue;
+            double area2 = 0.0;
+            glm::vec2 lo = q[0], hi = q[0];
+            for (int k = 0; k < m; ++k) {
+                const glm::vec2 a = q[k], b = q[k + 1 == m ? 0 : k + 1];
+                area2 += double(a.x) * double(b.y) - double(b.x) * double(a.y);
+                lo = glm::min(lo, a);
+                hi = glm::max(hi, a);
+            }
+            if (area2 == 0.0) continue;
+            const float orient = area2 > 0.0 ? 1.0f : -1.0f;
+
+            // Edge functions from each edge's lexicographically smaller end, so a shared edge is
+            // bitwise the same line (negated) for both patches; a cell centre exactly on it goes
+            // to the patch whose inside lies left of the canonical direction.
+            float edgeA[kMaxPolygon], edgeB[kMaxPolygon], edgeC[kMaxPolygon];
+            bool inclusive[kMaxPolygon];
+            for (int k = 0; k < m; ++k) {
+                glm::vec2 p0 = q[k], p1 = q[k + 1 == m ? 0 : k + 1];
+                float sign = orient;
+                if (p1.x < p0.x || (p1.x == p0.x && p1.y < p0.y)) {
+                    std::swap(p0, p1);
+                    sign = -sign;
+                }
+                const float a = p0.y - p1.y, b = p1.x - p0.x;
+                const float c = -(a * p0.x + b * p0.y);
+                edgeA[k] = sign * a;
+                edgeB[k] = sign * b;
+                edgeC[k] = sign * c;
+                inclusive[k] = sign > 0.0f;
+            }
+
+            // Cells whose centres can lie in the bounding box (one cell of slack each side).
+            const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+            const int i0 = std::max(0, int(std::floor((lo.x + 1.0f) / cell - 0.5f)));
+            const int i1 = std::min(int(cells.x) - 1, int(std::ceil((hi.x + 1.0f) / cell - 0.5f)));
+            const int j0 = std::max(0, int(std::floor((lo.y - lowerB) / cell - 0.5f)));
+            const int j1 = std::min(int(cells.y) - 1, int(std::ceil((hi.y - lowerB) / cell - 0.5f)));
+            if (i0 > i1 || j0 > j1) continue;
+
+            // Inverse depth 1/t along the ray (a, b, 1): t = planeD / dot(n_j, dir) is exact
+            // distance to the patch's plane in units of the ray's forward length, so 1/t is
+            // affine in (a, b) and positive in front of the eye for either side of the patch.
+            const glm::vec3 nFace(glm::dot(normalFrame, right[face]), glm::dot(normalFrame, up[face]),
+                                  glm::dot(normalFrame, forward[face]));
+            const float wa = nFace.x / planeD, wb = nFace.y / planeD, wc = nFace.z / planeD;
+
+            const float* cellA = cellA_[face].data();
+            float* depth = s.depth.data() + faceOffset_[face];
+            uint32_t* item = s.item.data() + faceOffset_[face];
+            float rowTerm[kMaxPolygon];
+            for (int jj = j0; jj <= j1; ++jj) {
+                const float pb = cellB_[face][jj];
+                for (int k = 0; k < m; ++k) rowTerm[k] = edgeB[k] * pb + edgeC[k];
+                const float wRow = wb * pb + wc;
+                float* depthRow = depth + size_t(jj) * cells.x;
+                uint32_t* itemRow = item + size_t(jj) * cells.x;
+                for (int ii = i0; ii <= i1; ++ii) {
+                    const float pa = cellA[ii];
+                    bool inside = true;
+                    for (int k = 0; k < m && inside; ++k) {
+                        const float e = edgeA[k] * pa + rowTerm[k];
+                        inside = inclusive[k] ? e >= 0.0f : e > 0.0f;
+                    }
+                    if (!inside) continue;
+                    const float w = wa * pa + wRow;
+                    if (w > depthRow[ii]) {
+                        depthRow[ii] = w;
+                        itemRow[ii] = itemId;
+                    }
+                }
+            }
+        }
+    }
+
+    std::fill(s.rowSum.begin(), s.rowSum.end(), 0.0);
+    for (uint32_t c = 0; c < faceOffset_[5]; ++c)
+        if (s.item[c] != kNoPatch) s.rowSum[s.item[c]] += deltaFormFactors_[c];
+    for (size_t j = 0; j < row.size(); ++j) row[j] = float(s.rowSum[j]);
+}
+
+}  // namespace luz

@@ -1,0 +1,61 @@
+// CPU reference of hemicube form factors (Cohen & Greenberg, "The Hemi-Cube", SIGGRAPH 1985).
+//
+// Row i of the form-factor matrix is found by placing a hemicube just above patch i's centre,
+// z-buffering every other patch into its five faces and summing the delta form factors of the
+// cells each patch wins. Back faces (a patch seen from behind) occlude but receive nothing.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "radiosity/patch_mesh.h"
+
+namespace luz {
+
+struct HemicubeSettings {
+    uint32_t resolution = 128;     // cells across the top face; even, 8 ... 4096
+    float offsetFraction = 1e-5f;  // eye offset along the normal, times the scene's bounding diagonal
+};
+
+class HemicubeCpu {
+public:
+    // Keeps a reference to mesh, which must outlive this object. Throws Error on bad settings
+    // or a patch with a corner count other than 3 or 4 or a corner index out of range.
+    HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings);
+
+    // Row `patch` of F: row[j] = F_patch,j for every patch j (row[patch] = 0; the sum is <= 1,
+    // the rest went to back faces or out of the scene). row.size() must equal mesh.size().
+    // Thread-safe and deterministic.
+    void formFactorRow(uint32_t patch, std::span<float> row) const;
+
+    // The whole N x N matrix, row-major, rows computed in parallel with TBB. Each row is computed
+    // by one thread in a fixed order, so the result is bitwise independent of the thread count.
+    std::vector<float> formFactorMatrix() const;
+
+    // Normalised delta form factors of one face (row-major, j * width + i: top face N x N, sides
+    // N x N/2), scaled so that all five faces together sum to exactly 1.
+    std::span<const double> deltaFormFactors(uint32_t face) const;
+    // Sum of the unnormalised delta form factors over the whole hemicube (-> 1 as N grows).
+    double unnormalisedSum() const { return unnormalisedSum_; }
+
+    uint32_t resolution() const { return settings_.resolution; }
+    float eyeOffset() const { return eyeOffset_; }  // metres
+
+private:
+    struct Scratch;
+    Scratch makeScratch() const;
+    void computeRow(uint32_t patch, std::span<float> row, Scratch& scratch) const;
+
+    const PatchMesh& mesh_;
+    HemicubeSettings settings_;
+    float eyeOffset_ = 0.0f;
+    float nearPlane_ = 0.0f;
+    uint32_t faceOffset_[6] = {};  // first cell of each face in the per-cell arrays; [5] = total
+    std::vector<float> cellA_[5];  // first face coordinate of each cell column
+    std::vector<float> cellB_[5];  // second face coordinate of each cell row
+    std::vector<double> deltaFormFactors_;  // normalised, all faces
+    double unnormalisedSum_ = 0.0;
+};
+
+}  // namespace luz
