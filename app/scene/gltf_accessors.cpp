@@ -1,0 +1,223 @@
+// Checked binary reading: the GLB container, bufferViews inside buffers, accessors inside views, typed reads.
+#include "scene/gltf_accessors.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace luz {
+namespace {
+
+using ull = unsigned long long;
+
+uint64_t componentSize(int componentType) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE:
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+        case TINYGLTF_COMPONENT_TYPE_SHORT:
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+        case TINYGLTF_COMPONENT_TYPE_INT:
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+        case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+        default: return 0;
+    }
+}
+
+uint64_t componentCount(int type) {
+    switch (type) {
+        case TINYGLTF_TYPE_SCALAR: return 1;
+        case TINYGLTF_TYPE_VEC2: return 2;
+        case TINYGLTF_TYPE_VEC3: return 3;
+        case TINYGLTF_TYPE_VEC4:
+        case TINYGLTF_TYPE_MAT2: return 4;
+        case TINYGLTF_TYPE_MAT3: return 9;
+        case TINYGLTF_TYPE_MAT4: return 16;
+        default: return 0;
+    }
+}
+
+const char* typeName(int type) {
+    switch (type) {
+        case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+        case TINYGLTF_TYPE_VEC2: return "VEC2";
+        case TINYGLTF_TYPE_VEC3: return "VEC3";
+        case TINYGLTF_TYPE_VEC4: return "VEC4";
+        case TINYGLTF_TYPE_MAT2: return "MAT2";
+        case TINYGLTF_TYPE_MAT3: return "MAT3";
+        case TINYGLTF_TYPE_MAT4: return "MAT4";
+        default: return "unknown type";
+    }
+}
+
+const char* componentName(int componentType) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE: return "byte";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "unsigned byte";
+        case TINYGLTF_COMPONENT_TYPE_SHORT: return "short";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "unsigned short";
+        case TINYGLTF_COMPONENT_TYPE_INT: return "int";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "unsigned int";
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: return "float";
+        case TINYGLTF_COMPONENT_TYPE_DOUBLE: return "double";
+        default: return "unknown component type";
+    }
+}
+
+constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
+constexpr uint32_t kChunkJson = 0x4E4F534A;
+constexpr uint32_t kChunkBin = 0x004E4942;
+
+uint32_t littleEndian32(const unsigned char* p) {
+    return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+
+}  // namespace
+
+std::string_view checkGlb(const std::vector<unsigned char>& bytes) {
+    const uint64_t size = bytes.size();
+    if (size < 12) throw Error(strf("GLB: file is %llu bytes, shorter than the 12-byte header", ull(size)));
+    if (littleEndian32(bytes.data()) != kGlbMagic) throw Error("GLB: bad magic (expected \"glTF\")");
+    const uint32_t version = littleEndian32(bytes.data() + 4);
+    if (version != 2) throw Error(strf("GLB: version %u is not supported (only 2)", version));
+    const uint32_t length = littleEndian32(bytes.data() + 8);
+    if (length != size)
+        throw Error(strf("GLB: header total length %u does not match the file size %llu", length, ull(size)));
+    std::string_view jsonChunk;
+    bool haveBin = false;
+    uint64_t pos = 12;
+    for (int chunk = 0; pos < size; ++chunk) {
+        if (size - pos < 8) throw Error(strf("GLB: chunk %d header is truncated at byte %llu", chunk, ull(pos)));
+        const uint64_t chunkLength = littleEndian32(bytes.data() + pos);
+        const uint32_t type = littleEndian32(bytes.data() + pos + 4);
+        if (chunkLength > size - pos - 8)
+            throw Error(strf("GLB: chunk %d length %llu exceeds the %llu bytes left in the file", chunk,
+                             ull(chunkLength), ull(size - pos - 8)));
+        if (chunkLength % 4 != 0)
+            throw Error(strf("GLB: chunk %d length %llu is not a multiple of 4", chunk, ull(chunkLength)));
+        if (chunk == 0) {
+            if (type != kChunkJson) throw Error("GLB: the first chunk is not JSON");
+            if (chunkLength == 0) throw Error("GLB: the JSON chunk is empty");
+            jsonChunk = std::string_view(reinterpret_cast<const char*>(bytes.data() + pos + 8), chunkLength);
+        } else if (type == kChunkJson) {
+            throw Error(strf("GLB: chunk %d is a second JSON chunk", chunk));
+        } else if (type == kChunkBin) {
+            if (haveBin || chunk != 1) throw Error(strf("GLB: chunk %d: the BIN chunk must be the second chunk", chunk));
+            haveBin = true;
+        } else if (chunk == 1) {
+            // tinygltf reads whatever follows the JSON chunk as BIN.
+            throw Error(strf("GLB: chunk 1 has unknown type 0x%08x (expected BIN)", type));
+        }
+        pos += 8 + chunkLength;
+    }
+    if (jsonChunk.empty()) throw Error("GLB: no JSON chunk");
+    return jsonChunk;
+}
+
+void checkBufferView(const tinygltf::Model& model, int index) {
+    if (index < 0 || size_t(index) >= model.bufferViews.size())
+        throw Error(strf("bufferView %d does not exist (the file has %zu)", index, model.bufferViews.size()));
+    const tinygltf::BufferView& view = model.bufferViews[size_t(index)];
+    if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
+        throw Error(strf("bufferView %d: buffer %d does not exist (the file has %zu)", index, view.buffer,
+                         model.buffers.size()));
+    const uint64_t bufferSize = model.buffers[size_t(view.buffer)].data.size();
+    uint64_t end = 0;
+    if (view.byteLength == 0) throw Error(strf("bufferView %d: byteLength is 0", index));
+    if (__builtin_add_overflow(uint64_t(view.byteOffset), uint64_t(view.byteLength), &end) || end > bufferSize)
+        throw Error(strf("bufferView %d: byteOffset %llu + byteLength %llu exceeds buffer %d (%llu bytes)", index,
+                         ull(view.byteOffset), ull(view.byteLength), view.buffer, ull(bufferSize)));
+}
+
+AccessorView accessorView(const tinygltf::Model& model, int index, const std::string& use) {
+    if (index < 0 || size_t(index) >= model.accessors.size())
+        throw Error(strf("accessor %d (%s) does not exist (the file has %zu)", index, use.c_str(),
+                         model.accessors.size()));
+    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+    const char* u = use.c_str();
+    if (accessor.sparse.isSparse)
+        throw Error(strf("accessor %d (%s): sparse accessors are not supported yet", index, u));
+    if (accessor.bufferView < 0)
+        throw Error(strf("accessor %d (%s): no bufferView (all-zero accessors are not supported)", index, u));
+    checkBufferView(model, accessor.bufferView);
+    const tinygltf::BufferView& view = model.bufferViews[size_t(accessor.bufferView)];
+
+    AccessorView out;
+    out.elementSize = componentSize(accessor.componentType) * componentCount(accessor.type);
+    if (out.elementSize == 0)
+        throw Error(strf("accessor %d (%s): unknown componentType %d or type %d", index, u,
+                         accessor.componentType, accessor.type));
+    out.count = accessor.count;
+    if (out.count == 0) throw Error(strf("accessor %d (%s): count is 0", index, u));
+    out.stride = view.byteStride ? uint64_t(view.byteStride) : out.elementSize;
+    if (out.stride < out.elementSize)
+        throw Error(strf("accessor %d (%s): bufferView %d byteStride %llu is smaller than one element (%llu bytes)",
+                         index, u, accessor.bufferView, ull(out.stride), ull(out.elementSize)));
+
+    // byteOffset + (count - 1) * stride + elementSize <= byteLength, without overflow.
+    uint64_t span = 0, end = 0;
+    const bool overflow = __builtin_mul_overflow(out.count - 1, out.stride, &span) ||
+                          __builtin_add_overflow(span, out.elementSize, &span) ||
+                          __builtin_add_overflow(span, uint64_t(accessor.byteOffset), &end);
+    if (overflow || end > uint64_t(view.byteLength))
+        throw Error(strf("accessor %d (%s): count %llu x stride %llu from byteOffset %llu exceeds bufferView %d "
+                         "(%llu bytes)",
+                         index, u, ull(out.count), ull(out.stride), ull(accessor.byteOffset), accessor.bufferView,
+                         ull(view.byteLength)));
+    const auto& buffer = model.buffers[size_t(view.buffer)].data;
+    out.data = buffer.data() + view.byteOffset + accessor.byteOffset;  // both checked above
+    return out;
+}
+
+std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, const std::string& use) {
+    const AccessorView view = accessorView(model, index, use);
+    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+    if (accessor.type != TINYGLTF_TYPE_VEC3 || accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        throw Error(strf("accessor %d (%s): must be VEC3 float, not %s %s", index, use.c_str(),
+                         typeName(accessor.type), componentName(accessor.componentType)));
+    std::vector<glm::vec3> positions(size_t(view.count));
+    for (uint64_t i = 0; i < view.count; ++i) {
+        float p[3];
+        std::memcpy(p, view.element(i), sizeof p);
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+            throw Error(strf("accessor %d (%s): element %llu is not finite (%g, %g, %g)", index, use.c_str(),
+                             ull(i), double(p[0]), double(p[1]), double(p[2])));
+        positions[size_t(i)] = glm::vec3(p[0], p[1], p[2]);
+    }
+    return positions;
+}
+
+std::vector<uint32_t> readIndices(const tinygltf::Model& model, int index, uint64_t vertexCount,
+                                  const std::string& use) {
+    const AccessorView view = accessorView(model, index, use);
+    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+    const int ct = accessor.componentType;
+    if (accessor.type != TINYGLTF_TYPE_SCALAR ||
+        (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+         ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+        throw Error(strf("accessor %d (%s): indices must be SCALAR unsigned byte/short/int, not %s %s", index,
+                         use.c_str(), typeName(accessor.type), componentName(ct)));
+    std::vector<uint32_t> indices(size_t(view.count));
+    for (uint64_t i = 0; i < view.count; ++i) {
+        const unsigned char* e = view.element(i);
+        uint32_t value = 0;
+        if (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+            value = e[0];
+        } else if (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+            uint16_t v;
+            std::memcpy(&v, e, 2);
+            value = v;
+        } else {
+            std::memcpy(&value, e, 4);
+        }
+        if (value >= vertexCount)
+            throw Error(strf("accessor %d (%s): index %u at element %llu is out of range (vertex count %llu)",
+                             index, use.c_str(), value, ull(i), ull(vertexCount)));
+        indices[size_t(i)] = value;
+    }
+    return indices;
+}
+
+}  // namespace luz

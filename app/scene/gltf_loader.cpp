@@ -1,0 +1,595 @@
+// glTF 2.0 (.gltf / .glb) to luz's Scene, treating the file as hostile: the GLB header and the JSON
+// are checked before tinygltf sees them, every URI goes through folder-confined file access, every
+// range is checked before it is read, images are checked PNG/JPEG with capped dimensions.
+#include "scene/gltf_loader.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "scene/gltf_accessors.h"
+#include "scene/image_decode.h"
+#include "scene/materials.h"
+#include "scene/safe_files.h"
+
+namespace luz {
+namespace {
+
+namespace fs = std::filesystem;
+using ull = unsigned long long;
+using nlohmann::json;
+
+const std::set<std::string> kSupportedExtensions = {
+    "KHR_materials_emissive_strength", "KHR_materials_transmission", "KHR_materials_ior",
+    "KHR_lights_punctual", "KHR_texture_transform"};
+
+std::string oneLine(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '\n' || c == '\r') {
+            if (!out.empty() && out.back() != ' ') out += "; ";
+        } else {
+            out += c;
+        }
+    }
+    while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+    return out;
+}
+
+// tinygltf's reading of an integer property (GetInt): any JSON integer, cast to int.
+std::optional<int> intOf(const json& object, const char* key) {
+    auto it = object.find(key);
+    if (it == object.end() || !it->is_number_integer()) return std::nullopt;
+    return static_cast<int>(it->get<int64_t>());
+}
+
+std::optional<uint64_t> unsignedOf(const json& object, const char* key) {
+    auto it = object.find(key);
+    if (it == object.end() || !it->is_number_unsigned()) return std::nullopt;
+    return it->get<uint64_t>();
+}
+
+const json& arrayOf(const json& doc, const char* key) {
+    static const json empty = json::array();
+    auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? *it : empty;
+}
+
+bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+// tinygltf copies "extras" and "extensions" recursively: deep nesting would overflow the stack.
+constexpr size_t kMaxJsonDepth = 100;
+
+size_t jsonDepth(const json& doc) {
+    size_t deepest = 0;
+    std::vector<std::pair<const json*, size_t>> stack{{&doc, 1}};
+    while (!stack.empty()) {
+        auto [value, depth] = stack.back();
+        stack.pop_back();
+        deepest = std::max(deepest, depth);
+        if (depth > kMaxJsonDepth) break;
+        if (value->is_structured())
+            for (const json& child : *value) stack.push_back({&child, depth + 1});
+    }
+    return deepest;
+}
+
+// Checks what tinygltf would otherwise trust: required extensions, where every URI points, and that
+// image bufferViews lie inside their buffers (tinygltf forms a pointer into the buffer before any
+// image callback can check it).
+void prescan(const json& doc, const ConfinedFolder& folder) {
+    if (!doc.is_object()) throw Error("not a glTF file (the JSON root is not an object)");
+    if (jsonDepth(doc) > kMaxJsonDepth) throw Error(strf("JSON nests deeper than %zu levels", kMaxJsonDepth));
+    auto asset = doc.find("asset");
+    if (asset == doc.end() || !asset->is_object()) throw Error("no \"asset\" object (not a glTF 2.0 file)");
+    auto version = asset->find("version");
+    if (version == asset->end() || !version->is_string() || version->get<std::string>().rfind("2.", 0) != 0)
+        throw Error("asset.version is not \"2.x\" (only glTF 2.0 is supported)");
+
+    for (const json& name : arrayOf(doc, "extensionsRequired")) {
+        if (!name.is_string()) throw Error("extensionsRequired holds a non-string");
+        if (!kSupportedExtensions.contains(name.get<std::string>()))
+            throw Error(strf("required extension '%s' is not supported by luz", name.get<std::string>().c_str()));
+    }
+
+    auto checkUri = [&](const char* what, size_t index, const json& object) {
+        auto it = object.find("uri");
+        if (it == object.end() || !it->is_string()) return;
+        const std::string uri = it->get<std::string>();
+        if (isDataUri(uri)) return;
+        std::string why;
+        if (!folder.locateUri(percentDecode(uri), &why))
+            throw Error(strf("%s %zu: uri '%s' %s", what, index, uri.c_str(), why.c_str()));
+    };
+    const json& buffers = arrayOf(doc, "buffers");
+    const json& views = arrayOf(doc, "bufferViews");
+    for (size_t i = 0; i < buffers.size(); ++i)
+        if (buffers[i].is_object()) checkUri("buffer", i, buffers[i]);
+
+    const json& images = arrayOf(doc, "images");
+    for (size_t i = 0; i < images.size(); ++i) {
+        if (!images[i].is_object()) continue;  // tinygltf reports it
+        checkUri("image", i, images[i]);
+        const auto viewIndex = intOf(images[i], "bufferView");
+        if (!viewIndex || *viewIndex < 0 || size_t(*viewIndex) >= views.size() || !views[*viewIndex].is_object())
+            continue;  // tinygltf refuses these before touching any bytes
+        const json& view = views[*viewIndex];
+        const auto bufferIndex = intOf(view, "buffer");
+        const auto length = unsignedOf(view, "byteLength");
+        const uint64_t offset = unsignedOf(view, "byteOffset").value_or(0);
+        if (!bufferIndex || !length || *bufferIndex < 0 || size_t(*bufferIndex) >= buffers.size()) continue;
+        // tinygltf makes every loaded buffer exactly byteLength bytes long.
+        const uint64_t bufferLength =
+            buffers[*bufferIndex].is_object() ? unsignedOf(buffers[*bufferIndex], "byteLength").value_or(0) : 0;
+        uint64_t end = 0;
+        if (*length == 0 || __builtin_add_overflow(offset, *length, &end) || end > bufferLength)
+            throw Error(strf("image %zu: bufferView %d (byteOffset %llu + byteLength %llu) exceeds buffer %d "
+                             "(%llu bytes)",
+                             i, *viewIndex, ull(offset), ull(*length), *bufferIndex, ull(bufferLength)));
+    }
+}
+
+// What the tinygltf callbacks share.
+struct LoadContext {
+    const ConfinedFolder* folder = nullptr;
+    std::map<int, std::vector<uint8_t>> dataUriImages;  // encoded bytes of data: URI images
+};
+
+// Never reads bufferView image bytes (they are range-checked and decoded after loading); keeps a
+// copy of data: URI images, which tinygltf has decoded into its own vector.
+bool deferImage(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+                const unsigned char* bytes, int size, void* user) {
+    if (image->bufferView >= 0) return true;
+    auto* context = static_cast<LoadContext*>(user);
+    if (bytes && size > 0) context->dataUriImages[index].assign(bytes, bytes + size);
+    return true;
+}
+
+std::string expandFilePath(const std::string& path, void*) { return path; }  // never wordexp
+
+bool fileExists(const std::string& path, void* user) {
+    return static_cast<LoadContext*>(user)->folder->locate(path, nullptr).has_value();
+}
+
+bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    try {
+        *out = static_cast<LoadContext*>(user)->folder->read(path);
+        return true;
+    } catch (const std::exception& e) {
+        if (err) *err = e.what();
+        return false;
+    }
+}
+
+// Turns a loaded tinygltf model into luz's Scene.
+class SceneBuilder {
+public:
+    SceneBuilder(const tinygltf::Model& model, const fs::path& file, const LoadLimits& limits,
+                 const ConfinedFolder& folder, const LoadContext& context)
+        : model_(model), file_(file), limits_(limits), folder_(folder), context_(context) {}
+
+    Scene build();
+
+private:
+    void warnKind(const std::string& message) {
+        if (warned_.insert(message).second) log::warn(file_.string() + ": " + message);
+    }
+    void checkImages();
+    void mapMaterials();
+    uint32_t materialIndex(int gltfMaterial, int mesh, size_t primitive);
+    void checkNodeGraph();
+    glm::dmat4 localMatrix(int index) const;
+    void addNode(int index, const glm::dmat4& world);
+    void addPrimitive(int meshIndex, size_t p, const glm::dmat4& world);
+    void addCamera(int cameraIndex, int nodeIndex, const glm::dmat4& world);
+    void addLight(const tinygltf::Node& node, int nodeIndex, const glm::dmat4& world);
+
+    const tinygltf::Model& model_;
+    const fs::path& file_;
+    const LoadLimits& limits_;
+    const ConfinedFolder& folder_;
+    const LoadContext& context_;
+    Scene scene_;
+    std::vector<int> parent_;
+    int defaultMaterial_ = -1;
+    std::set<std::string> warned_;
+};
+
+void SceneBuilder::checkImages() {
+    for (size_t i = 0; i < model_.images.size(); ++i) {
+        const tinygltf::Image& image = model_.images[i];
+        try {
+            std::vector<unsigned char> owned;
+            std::span<const uint8_t> bytes;
+            if (image.bufferView >= 0) {
+                checkBufferView(model_, image.bufferView);
+                const tinygltf::BufferView& view = model_.bufferViews[size_t(image.bufferView)];
+                bytes = std::span(model_.buffers[size_t(view.buffer)].data).subspan(view.byteOffset, view.byteLength);
+            } else if (auto it = context_.dataUriImages.find(int(i)); it != context_.dataUriImages.end()) {
+                bytes = it->second;
+            } else if (!image.uri.empty()) {
+                std::string why;
+                const auto path = folder_.locateUri(percentDecode(image.uri), &why);
+                if (!path) throw Error(strf("uri '%s' %s", image.uri.c_str(), why.c_str()));
+                owned = readFileCapped(*path, limits_.maxFileBytes);
+                bytes = owned;
+            } else {
+                throw Error("has no data");
+            }
+            decodeImage(bytes, limits_);  // textures are not used yet: checked, then dropped
+        } catch (const Error& e) {
+            throw Error(strf("image %zu: %s", i, e.what()));
+        }
+    }
+    for (size_t i = 0; i < model_.textures.size(); ++i) {
+        const int source = model_.textures[i].source;
+        if (source < -1 || source >= int(model_.images.size()))
+            throw Error(strf("texture %zu: image %d does not exist", i, source));
+    }
+}
+
+float extensionNumber(const tinygltf::ExtensionMap& extensions, const std::string& material, const char* extension,
+                      const char* key, float fallback) {
+    auto it = extensions.find(extension);
+    if (it == extensions.end() || !it->second.IsObject() || !it->second.Has(key)) return fallback;
+    const tinygltf::Value& value = it->second.Get(key);
+    if (!value.IsNumber()) throw Error(strf("material '%s': %s.%s is not a number", material.c_str(), extension, key));
+    return float(value.GetNumberAsDouble());
+}
+
+void SceneBuilder::mapMaterials() {
+    for (size_t i = 0; i < model_.materials.size(); ++i) {
+        const tinygltf::Material& m = model_.materials[i];
+        GltfMaterialFactors f;
+        f.name = m.name.empty() ? strf("#%zu", i) : m.name;
+        const auto& bc = m.pbrMetallicRoughness.baseColorFactor;
+        if (bc.size() != 4) throw Error(strf("material '%s': baseColorFactor must have 4 numbers", f.name.c_str()));
+        f.baseColorFactor = glm::vec4(float(bc[0]), float(bc[1]), float(bc[2]), float(bc[3]));
+        f.metallicFactor = float(m.pbrMetallicRoughness.metallicFactor);
+        f.roughnessFactor = float(m.pbrMetallicRoughness.roughnessFactor);
+        if (m.emissiveFactor.size() == 3)
+            f.emissiveFactor = glm::vec3(float(m.emissiveFactor[0]), float(m.emissiveFactor[1]), float(m.emissiveFactor[2]));
+        else if (!m.emissiveFactor.empty())
+            throw Error(strf("material '%s': emissiveFactor must have 3 numbers", f.name.c_str()));
+        f.emissiveStrength = extensionNumber(m.extensions, f.name, "KHR_materials_emissive_strength", "emissiveStrength", 1.0f);
+        f.transmission = extensionNumber(m.extensions, f.name, "KHR_materials_transmission", "transmissionFactor", 0.0f);
+        f.ior = extensionNumber(m.extensions, f.name, "KHR_materials_ior", "ior", 1.5f);
+        f.doubleSided = m.doubleSided;
+        scene_.materials.push_back(mapMaterial(f));
+    }
+}
+
+uint32_t SceneBuilder::materialIndex(int gltfMaterial, int mesh, size_t primitive) {
+    if (gltfMaterial >= 0) {
+        if (size_t(gltfMaterial) >= model_.materials.size())
+            throw Error(strf("mesh %d primitive %zu: material %d does not exist", mesh, primitive, gltfMaterial));
+        return uint32_t(gltfMaterial);
+    }
+    if (defaultMaterial_ < 0) {  // glTF's default material: every factor at its default
+        GltfMaterialFactors f;
+        f.name = "glTF default";
+        defaultMaterial_ = int(scene_.materials.size());
+        scene_.materials.push_back(mapMaterial(f));
+    }
+    return uint32_t(defaultMaterial_);
+}
+
+void SceneBuilder::checkNodeGraph() {
+    const int n = int(model_.nodes.size());
+    parent_.assign(size_t(n), -1);
+    for (int i = 0; i < n; ++i) {
+        for (int child : model_.nodes[size_t(i)].children) {
+            if (child < 0 || child >= n) throw Error(strf("node %d: child %d does not exist", i, child));
+            if (child == i) throw Error(strf("node %d is its own child", i));
+            if (parent_[size_t(child)] != -1)
+                throw Error(strf("node %d has two parents (nodes %d and %d)", child, parent_[size_t(child)], i));
+            parent_[size_t(child)] = i;
+        }
+    }
+    std::vector<char> state(size_t(n), 0);  // 0 unseen, 1 on the current chain, 2 reaches a root
+    for (int i = 0; i < n; ++i) {
+        std::vector<int> chain;
+        int j = i;
+        while (j != -1 && state[size_t(j)] == 0) {
+            state[size_t(j)] = 1;
+            chain.push_back(j);
+            j = parent_[size_t(j)];
+        }
+        if (j != -1 && state[size_t(j)] == 1) throw Error(strf("node cycle: node %d is its own ancestor", j));
+        for (int c : chain) state[size_t(c)] = 2;
+    }
+}
+
+glm::dmat4 SceneBuilder::localMatrix(int index) const {
+    const tinygltf::Node& node = model_.nodes[size_t(index)];
+    auto finite = [&](const std::vector<double>& v, const char* what) {
+        for (double x : v)
+            if (!std::isfinite(x)) throw Error(strf("node %d: %s is not finite", index, what));
+    };
+    if (!node.matrix.empty()) {
+        if (node.matrix.size() != 16) throw Error(strf("node %d: matrix must have 16 numbers", index));
+        finite(node.matrix, "matrix");
+        return glm::make_mat4(node.matrix.data());  // glTF and glm are both column-major
+    }
+    glm::dmat4 m(1.0);
+    if (!node.translation.empty()) {
+        if (node.translation.size() != 3) throw Error(strf("node %d: translation must have 3 numbers", index));
+        finite(node.translation, "translation");
+        m = glm::translate(m, glm::make_vec3(node.translation.data()));
+    }
+    if (!node.rotation.empty()) {
+        if (node.rotation.size() != 4) throw Error(strf("node %d: rotation must have 4 numbers", index));
+        finite(node.rotation, "rotation");
+        glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+        const double length = glm::length(q);
+        if (length < 1e-12) throw Error(strf("node %d: rotation quaternion is zero", index));
+        m = m * glm::mat4_cast(q / length);
+    }
+    if (!node.scale.empty()) {
+        if (node.scale.size() != 3) throw Error(strf("node %d: scale must have 3 numbers", index));
+        finite(node.scale, "scale");
+        m = glm::scale(m, glm::make_vec3(node.scale.data()));
+    }
+    return m;
+}
+
+void SceneBuilder::addPrimitive(int meshIndex, size_t p, const glm::dmat4& world) {
+    const tinygltf::Mesh& mesh = model_.meshes[size_t(meshIndex)];
+    const tinygltf::Primitive& prim = mesh.primitives[p];
+    static const char* kSkipped[] = {"points", "lines", "line loops", "line strips"};
+    if (prim.mode >= 0 && prim.mode <= 3) {
+        warnKind(strf("%s primitives are skipped (luz renders triangles only)", kSkipped[prim.mode]));
+        return;
+    }
+    if (prim.mode < 0 || prim.mode > 6) throw Error(strf("mesh %d primitive %zu: unknown mode %d", meshIndex, p, prim.mode));
+    if (!prim.targets.empty()) warnKind("morph targets are ignored");
+    const std::string where = strf("mesh %d primitive %zu", meshIndex, p);
+    auto position = prim.attributes.find("POSITION");
+    if (position == prim.attributes.end()) throw Error(where + ": no POSITION attribute");
+    const std::vector<glm::vec3> local = readPositions(model_, position->second, "POSITION of " + where);
+    std::vector<uint32_t> vertices;
+    if (prim.indices >= 0) {
+        vertices = readIndices(model_, prim.indices, local.size(), "indices of " + where);
+    } else {
+        vertices.resize(local.size());
+        for (size_t i = 0; i < vertices.size(); ++i) vertices[i] = uint32_t(i);
+    }
+
+    TriangleMesh out;
+    out.name = mesh.name.empty() ? strf("mesh %d", meshIndex) : mesh.name;
+    out.material = materialIndex(prim.material, meshIndex, p);
+    const size_t n = vertices.size();
+    if (prim.mode == TINYGLTF_MODE_TRIANGLES) {
+        if (n % 3 != 0) throw Error(strf("%s: %zu vertices is not a multiple of 3 for a triangle list", where.c_str(), n));
+        out.indices = std::move(vertices);
+    } else {
+        // Strips and fans as the glTF spec numbers them, skipping the degenerate joins.
+        for (size_t i = 0; i + 2 < n; ++i) {
+            uint32_t a, b, c;
+            if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+                a = vertices[i];
+                b = vertices[i + 1 + i % 2];
+                c = vertices[i + 2 - i % 2];
+            } else {
+                a = vertices[i + 1];
+                b = vertices[i + 2];
+                c = vertices[0];
+            }
+            if (a == b || b == c || a == c) continue;
+            out.indices.insert(out.indices.end(), {a, b, c});
+        }
+    }
+    if (glm::determinant(glm::dmat3(world)) < 0.0)  // a mirroring transform: keep fronts counter-clockwise
+        for (size_t t = 0; t + 2 < out.indices.size(); t += 3) std::swap(out.indices[t + 1], out.indices[t + 2]);
+
+    out.positions.reserve(local.size());
+    for (const glm::vec3& v : local) {
+        const glm::vec3 w = glm::vec3(world * glm::dvec4(glm::dvec3(v), 1.0));
+        if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
+            throw Error(where + ": a world-space position is not finite (node transform too large)");
+        out.positions.push_back(w);
+        scene_.bounds.extend(w);
+    }
+    if (!out.indices.empty()) scene_.meshes.push_back(std::move(out));
+}
+
+void SceneBuilder::addCamera(int cameraIndex, int nodeIndex, const glm::dmat4& world) {
+    if (cameraIndex < 0 || size_t(cameraIndex) >= model_.cameras.size())
+        throw Error(strf("node %d: camera %d does not exist", nodeIndex, cameraIndex));
+    const tinygltf::Camera& camera = model_.cameras[size_t(cameraIndex)];
+    if (camera.type == "orthographic") {
+        warnKind("orthographic cameras are skipped (luz has perspective cameras only)");
+        return;
+    }
+    if (camera.type != "perspective") throw Error(strf("camera %d: unknown type '%s'", cameraIndex, camera.type.c_str()));
+    const tinygltf::PerspectiveCamera& p = camera.perspective;
+    if (!std::isfinite(p.yfov) || p.yfov <= 0.0 || p.yfov >= std::numbers::pi)
+        throw Error(strf("camera %d: yfov %g is not in (0, pi)", cameraIndex, p.yfov));
+    if (!std::isfinite(p.znear) || p.znear <= 0.0) throw Error(strf("camera %d: znear %g is not > 0", cameraIndex, p.znear));
+    if (!std::isfinite(p.zfar) || (p.zfar != 0.0 && p.zfar <= p.znear))
+        throw Error(strf("camera %d: zfar %g is not beyond znear %g", cameraIndex, p.zfar, p.znear));
+    if (!std::isfinite(p.aspectRatio) || p.aspectRatio < 0.0)
+        throw Error(strf("camera %d: aspectRatio %g is not > 0", cameraIndex, p.aspectRatio));
+    const glm::dmat3 basis(world);
+    const glm::dvec3 forward = basis * glm::dvec3(0, 0, -1);
+    glm::dvec3 up = basis * glm::dvec3(0, 1, 0);
+    up -= glm::dot(up, forward) / glm::dot(forward, forward) * forward;
+    if (!(glm::length(forward) > 1e-12) || !(glm::length(up) > 1e-12))
+        throw Error(strf("node %d: camera %d has a singular transform", nodeIndex, cameraIndex));
+    Camera c;
+    c.name = !camera.name.empty() ? camera.name : !model_.nodes[size_t(nodeIndex)].name.empty()
+                                                      ? model_.nodes[size_t(nodeIndex)].name
+                                                      : strf("camera %d", cameraIndex);
+    c.position = glm::vec3(world[3]);
+    c.forward = glm::vec3(glm::normalize(forward));
+    c.up = glm::vec3(glm::normalize(up));
+    c.yfov = float(p.yfov);
+    c.aspectRatio = float(p.aspectRatio);
+    c.znear = float(p.znear);
+    c.zfar = float(p.zfar);
+    scene_.cameras.push_back(c);
+}
+
+void SceneBuilder::addLight(const tinygltf::Node& node, int nodeIndex, const glm::dmat4& world) {
+    auto ext = node.extensions.find("KHR_lights_punctual");
+    if (ext == node.extensions.end()) return;
+    if (!ext->second.IsObject() || !ext->second.Has("light") || !ext->second.Get("light").IsInt())
+        throw Error(strf("node %d: KHR_lights_punctual has no integer \"light\"", nodeIndex));
+    const int index = ext->second.Get("light").GetNumberAsInt();
+    if (index < 0 || size_t(index) >= model_.lights.size())
+        throw Error(strf("node %d: light %d does not exist", nodeIndex, index));
+    const tinygltf::Light& light = model_.lights[size_t(index)];
+    PunctualLight out;
+    out.name = light.name.empty() ? strf("light %d", index) : light.name;
+    if (light.type == "point") out.type = LightType::point;
+    else if (light.type == "spot") out.type = LightType::spot;
+    else if (light.type == "directional") out.type = LightType::directional;
+    else throw Error(strf("light %d: unknown type '%s'", index, light.type.c_str()));
+    glm::dvec3 color(1.0);
+    if (!light.color.empty()) {
+        if (light.color.size() != 3) throw Error(strf("light %d: color must have 3 numbers", index));
+        color = glm::make_vec3(light.color.data());
+    }
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(color[i]) || color[i] < 0.0)
+            throw Error(strf("light %d: color[%d] = %g is not finite and >= 0", index, i, color[i]));
+    if (!std::isfinite(light.intensity) || light.intensity < 0.0)
+        throw Error(strf("light %d: intensity %g is not finite and >= 0", index, light.intensity));
+    if (!std::isfinite(light.range) || light.range < 0.0)
+        throw Error(strf("light %d: range %g is not finite and > 0", index, light.range));
+    const double inner = light.spot.innerConeAngle, outer = light.spot.outerConeAngle;
+    if (out.type == LightType::spot &&
+        !(std::isfinite(inner) && std::isfinite(outer) && inner >= 0.0 && inner < outer && outer <= std::numbers::pi / 2 + 1e-9))
+        throw Error(strf("light %d: spot cone angles %g, %g are not 0 <= inner < outer <= pi/2", index, inner, outer));
+    const glm::dvec3 direction = glm::dmat3(world) * glm::dvec3(0, 0, -1);
+    if (!(glm::length(direction) > 1e-12)) throw Error(strf("node %d: light %d has a singular transform", nodeIndex, index));
+    out.position = glm::vec3(world[3]);
+    out.direction = glm::vec3(glm::normalize(direction));
+    out.intensity = glm::vec3(color * light.intensity);
+    out.range = float(light.range);
+    out.innerConeAngle = float(inner);
+    out.outerConeAngle = float(outer);
+    scene_.lights.push_back(out);
+}
+
+void SceneBuilder::addNode(int root, const glm::dmat4& rootParent) {
+    std::vector<std::pair<int, glm::dmat4>> stack{{root, rootParent}};
+    while (!stack.empty()) {
+        auto [index, parentWorld] = stack.back();
+        stack.pop_back();
+        const tinygltf::Node& node = model_.nodes[size_t(index)];
+        const glm::dmat4 world = parentWorld * localMatrix(index);
+        if (node.skin >= 0) warnKind("skins are ignored (meshes are placed by their node transform)");
+        if (node.mesh >= 0) {
+            if (size_t(node.mesh) >= model_.meshes.size())
+                throw Error(strf("node %d: mesh %d does not exist", index, node.mesh));
+            if (glm::determinant(glm::dmat3(world)) == 0.0)
+                warnKind(strf("node %d has a singular transform; its mesh is flat", index));
+            for (size_t p = 0; p < model_.meshes[size_t(node.mesh)].primitives.size(); ++p)
+                addPrimitive(node.mesh, p, world);
+        }
+        if (node.camera >= 0) addCamera(node.camera, index, world);
+        addLight(node, index, world);
+        for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back({*it, world});
+    }
+}
+
+Scene SceneBuilder::build() {
+    scene_.source = file_;
+    for (const std::string& name : model_.extensionsUsed)
+        if (!kSupportedExtensions.contains(name)) warnKind(strf("extension '%s' is not supported and is ignored", name.c_str()));
+    for (size_t i = 0; i < model_.bufferViews.size(); ++i) checkBufferView(model_, int(i));
+    checkImages();
+    mapMaterials();
+    checkNodeGraph();
+
+    if (model_.scenes.empty()) {
+        if (!model_.nodes.empty()) throw Error("no scene (the file has nodes but no scenes)");
+    } else {
+        const int sceneIndex = model_.defaultScene < 0 ? 0 : model_.defaultScene;
+        if (size_t(sceneIndex) >= model_.scenes.size())
+            throw Error(strf("default scene %d does not exist (the file has %zu)", sceneIndex, model_.scenes.size()));
+        std::set<int> roots;
+        for (int root : model_.scenes[size_t(sceneIndex)].nodes) {
+            if (root < 0 || size_t(root) >= model_.nodes.size())
+                throw Error(strf("scene %d: node %d does not exist", sceneIndex, root));
+            if (parent_[size_t(root)] != -1)
+                throw Error(strf("scene %d: root node %d is also a child of node %d", sceneIndex, root, parent_[size_t(root)]));
+            if (!roots.insert(root).second) throw Error(strf("scene %d lists node %d twice", sceneIndex, root));
+            addNode(root, glm::dmat4(1.0));
+        }
+    }
+    if (scene_.triangleCount() == 0) throw Error("scene has no triangles");
+    return std::move(scene_);
+}
+
+Scene loadUnchecked(const fs::path& file, const LoadLimits& limits) {
+    const std::vector<unsigned char> bytes = readFileCapped(file, limits.maxFileBytes);
+    const ConfinedFolder folder(fs::absolute(file).parent_path(), limits.maxFileBytes);
+    std::string extension = file.extension().string();
+    for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
+    const bool binary = (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) || extension == ".glb";
+
+    std::string_view jsonText = binary ? checkGlb(bytes)
+                                       : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw Error("file is too large for tinygltf (4 GiB)");
+    json doc;
+    try {
+        doc = json::parse(jsonText.begin(), jsonText.end());
+    } catch (const json::exception& e) {
+        throw Error(strf("invalid JSON: %s", e.what()));
+    }
+    prescan(doc, folder);
+    doc = json();
+
+    LoadContext context;
+    context.folder = &folder;
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(deferImage, &context);
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{fileExists, expandFilePath, readWholeFile, nullptr, &context});
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()),
+                                                  folder.root().string())
+                    : loader.LoadASCIIFromString(&model, &err, &warn, jsonText.data(), unsigned(jsonText.size()),
+                                                 folder.root().string());
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(strf("glTF parser: %s", e.what()));
+    }
+    if (!ok) throw Error("glTF parser: " + (err.empty() ? std::string("unknown error") : err));
+    if (!warn.empty()) log::warn(file.string() + ": glTF parser: " + oneLine(warn));
+    return SceneBuilder(model, file, limits, folder, context).build();
+}
+
+}  // namespace
+
+Scene loadScene(const std::filesystem::path& file, const LoadLimits& limits) {
+    try {
+        return loadUnchecked(file, limits);
+    } catch (const std::bad_alloc&) {
+        throw Error(file.string() + ": out of memory while loading");
+    } catch (const std::exception& e) {
+        throw Error(file.string() + ": " + oneLine(e.what()));
+    }
+}
+
+}  // namespace luz
