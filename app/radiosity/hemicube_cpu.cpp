@@ -59,6 +59,7 @@ struct HemicubeCpu::Scratch {
     std::vector<float> depth;        // inverse distance along the cell's ray, 0 = nothing
     std::vector<uint32_t> item;      // patch id, kNoPatch for a back face or nothing
     std::vector<double> rowSum;      // per patch
+    std::vector<double> coverage;    // per patch: delta form factors of every cell it covers
     std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
 };
 
@@ -137,6 +138,16 @@ void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row) const {
         throw Error(strf("hemicube: row has %zu entries, expected %zu", row.size(), mesh_.size()));
     Scratch scratch = makeScratch();
     computeRow(patch, row, scratch);
+}
+
+void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row, std::span<float> unoccluded) const {
+    if (unoccluded.size() != mesh_.size())
+        throw Error(strf("hemicube: unoccluded row has %zu entries, expected %zu", unoccluded.size(), mesh_.size()));
+    if (patch >= mesh_.size() || row.size() != mesh_.size()) return formFactorRow(patch, row);
+    Scratch scratch = makeScratch();
+    scratch.coverage.assign(mesh_.size(), 0.0);
+    computeRow(patch, row, scratch);
+    for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
 }
 
 std::vector<float> HemicubeCpu::formFactorMatrix() const {
@@ -292,6 +303,7 @@ void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) co
             const float* cellA = cellA_[face].data();
             float* depth = s.depth.data() + faceOffset_[face];
             uint32_t* item = s.item.data() + faceOffset_[face];
+            const double* dff = deltaFormFactors_.data() + faceOffset_[face];
             float rowTerm[kMaxPolygon];
             for (int jj = j0; jj <= j1; ++jj) {
                 const float pb = cellB_[face][jj];
@@ -307,6 +319,8 @@ void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) co
                         inside = inclusive[k] ? e >= 0.0f : e > 0.0f;
                     }
                     if (!inside) continue;
+                    if (!s.coverage.empty() && !backFace)
+                        s.coverage[j] += dff[size_t(jj) * cells.x + size_t(ii)];
                     const float w = wa * pa + wRow;
                     if (w > depthRow[ii]) {
                         depthRow[ii] = w;

@@ -28,6 +28,10 @@ public:
     // the rest went to back faces or out of the scene). row.size() must equal mesh.size().
     // Thread-safe and deterministic.
     void formFactorRow(uint32_t patch, std::span<float> row) const;
+    // The same row, plus unoccluded[j]: the delta form factors of every cell patch j covers
+    // before the depth test (what F_ij would be with nothing in between, at the same cells).
+    // row[j] / unoccluded[j] is then the visible fraction with the cell aliasing cancelled.
+    void formFactorRow(uint32_t patch, std::span<float> row, std::span<float> unoccluded) const;
 
     // The whole N x N matrix, row-major, rows computed in parallel with TBB. Each row is computed
     // by one thread in a fixed order, so the result is bitwise independent of the thread count.

@@ -7,6 +7,7 @@
 #include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/hemicube_cpu.h"
+#include "radiosity/shooting.h"
 
 namespace luz {
 namespace {
@@ -27,9 +28,11 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
 
     if (settings.solver == Solver::progressive) {
         double hemicubeSeconds = 0.0;
+        std::vector<float> hemicubeRow(n), coverage(n);
         const auto rowFn = [&](uint32_t patch, std::span<float> row) {
             const auto t0 = std::chrono::steady_clock::now();
-            hemicube.formFactorRow(patch, row);
+            hemicube.formFactorRow(patch, hemicubeRow, coverage);
+            shootingFactors(mesh, patch, hemicubeRow, coverage, row);
             hemicubeSeconds += secondsSince(t0);
         };
         ProgressiveOptions progressive;

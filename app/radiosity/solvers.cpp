@@ -176,7 +176,7 @@ glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<g
     return (unshotArea / totalArea) / (glm::dvec3(1.0) - rhoAvg);
 }
 
-SolveResult solveProgressive(const FormFactorRowFn& rowFn, const RadiosityProblem& problem, const SolveOptions& options,
+SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive) {
     const uint32_t n = uint32_t(problem.size());
     SolveResult r;
@@ -202,17 +202,16 @@ SolveResult solveProgressive(const FormFactorRowFn& rowFn, const RadiosityProble
         if (auto it = cache.find(shooter); it != cache.end()) {
             row = it->second.data();
         } else {
-            rowFn(shooter, scratch);
+            receiverFn(shooter, scratch);
             if (cache.size() < maxCachedRows) row = cache.emplace(shooter, scratch).first->second.data();
             else row = scratch.data();
         }
-        // dB_j = rho_j dB_i F_ij A_i / A_j (reciprocity turns the shooter's row into gathering).
+        // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity.
         const glm::dvec3 shot = unshot[shooter];
-        const double shooterArea = problem.area[shooter];
         unshot[shooter] = glm::dvec3(0.0);
         for (uint32_t j = 0; j < n; ++j) {
             if (row[j] == 0.0f || j == shooter) continue;
-            const glm::dvec3 dB = problem.rho[j] * shot * (double(row[j]) * shooterArea / problem.area[j]);
+            const glm::dvec3 dB = problem.rho[j] * shot * double(row[j]);
             B[j] += dB;
             unshot[j] += dB;
         }

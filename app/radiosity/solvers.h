@@ -27,13 +27,15 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
 // kDirectSolverMaxPatches.
 SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& problem);
 
-// Shoots from the patch with the most unshot power, one hemicube row per shot (rowFn), until the
-// unshot fraction is below the tolerance. Rows are cached while they fit cacheBytes. The returned
-// radiosity includes the ambient term (Cohen et al. 1988, section 4) for display.
+// Shoots from the patch with the most unshot power until the unshot fraction is below the
+// tolerance. receiverFn(i, row) gives, for shooter i, row[j] = F_ji: the form factor of each
+// receiver j to the shooter (from one hemicube at i, see shooting.h), so a shot adds
+// dB_j = rho_j F_ji dB_i. Rows are cached while they fit cacheBytes. The returned radiosity
+// includes the ambient term (Cohen et al. 1988, section 4) for display.
 struct ProgressiveOptions {
     size_t cacheBytes = size_t(256) << 20;
 };
-SolveResult solveProgressive(const FormFactorRowFn& rowFn, const RadiosityProblem& problem, const SolveOptions& options,
+SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive = {});
 
 // The ambient radiosity estimate for display: R * sum_i dB_i A_i / sum_i A_i with the

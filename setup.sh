@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# luz set-up on Debian 12, in one command (idempotent, quick when nothing changed):
+#
+#   ./setup.sh           install missing Debian packages, build (CMake + Ninja, Release) and render
+#                        the default scene to out/cornell_box.exr and out/cornell_box.png
+#   ./setup.sh --test    the same set-up, then the whole test suite with ctest
+#
+# Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the package step.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+mode=render
+case "${1:-}" in
+  "" ) ;;
+  --test|test ) mode=test ;;
+  -h|--help ) sed -n '2,9p' "$0"; exit 0 ;;
+  * ) echo "setup.sh: unknown argument '$1' (use --test or nothing)" >&2; exit 2 ;;
+esac
+
+BUILD_DIR=${BUILD_DIR:-build}
+PACKAGES=(
+  cmake ninja-build g++ pkg-config python3
+  libvulkan-dev vulkan-validationlayers vulkan-validationlayers-dev mesa-vulkan-drivers vulkan-tools
+  glslang-tools libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenexr-dev libtbb-dev
+  libgtest-dev
+)
+
+install_packages() {
+  [ "${LUZ_SKIP_INSTALL:-0}" = 1 ] && return 0
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "setup.sh: installing ${missing[*]}"
+  local sudo=()
+  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+install_packages
+
+# The loader complains without a runtime directory; give it a private one.
+if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "${XDG_RUNTIME_DIR}" ]; then
+  export XDG_RUNTIME_DIR="$PWD/$BUILD_DIR/xdg-runtime"
+  mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+fi
+
+if [ ! -f "$BUILD_DIR/build.ninja" ]; then
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build "$BUILD_DIR" -j"$(nproc)"
+
+if [ "$mode" = render ]; then
+  # Default scene and output: scenes/cornell_box.gltf -> out/cornell_box.exr + .png
+  "./$BUILD_DIR/luz" render
+else
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
+fi

@@ -1,0 +1,121 @@
+// The command line contract (CONVENTIONS.md): exit status 0 / 1 / 2, one clear line naming the
+// file on errors, no partial output, --stats JSON with the contract's fields.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "render/exr_io.h"
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+using test::runLuz;
+
+const std::string kFast = " --quality draft --width 48 --height 48 --hemicube 16 --max-patches 120 --quiet";
+
+TEST(Cli, BadArgumentsExitTwo) {
+    EXPECT_EQ(runLuz("").exitCode, 2);
+    EXPECT_EQ(runLuz("paint").exitCode, 2);
+    EXPECT_EQ(runLuz("render --width abc").exitCode, 2);
+    EXPECT_EQ(runLuz("render --width 0").exitCode, 2);
+    EXPECT_EQ(runLuz("render --hemicube 33").exitCode, 2);
+    EXPECT_EQ(runLuz("render --solver magic").exitCode, 2);
+    EXPECT_EQ(runLuz("render --tolerance nan").exitCode, 2);
+    EXPECT_EQ(runLuz("render --frobnicate").exitCode, 2);
+    EXPECT_EQ(runLuz("render --patch-size 0.1 --max-patches 10").exitCode, 2);
+    EXPECT_EQ(runLuz("render -o out.png").exitCode, 2);
+    const auto r = runLuz("render --width");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.output.find("--width"), std::string::npos) << r.output;
+}
+
+TEST(Cli, HelpAndInfoSucceed) {
+    const auto help = runLuz("--help");
+    EXPECT_EQ(help.exitCode, 0);
+    EXPECT_NE(help.output.find("--max-patches"), std::string::npos);
+    const auto info = runLuz("info");
+    EXPECT_EQ(info.exitCode, 0) << info.output;
+    EXPECT_NE(info.output.find("Vulkan"), std::string::npos) << info.output;
+}
+
+TEST(Cli, MissingSceneIsExitOneNamingTheFile) {
+    const auto dir = test::scratchDir("cli_missing");
+    const auto r = runLuz((dir / "nope.gltf").string() + " -o " + (dir / "x.exr").string() + kFast);
+    // The scene path is positional after the command.
+    const auto r2 = runLuz("render " + (dir / "nope.gltf").string() + " -o " + (dir / "x.exr").string() + kFast);
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_EQ(r2.exitCode, 1);
+    EXPECT_NE(r2.output.find("nope.gltf"), std::string::npos) << r2.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
+TEST(Cli, BadSceneLeavesNoOutputAndKeepsAGoodOne) {
+    const auto dir = test::scratchDir("cli_bad_scene");
+    test::writeFile(dir / "bad.gltf", "{ \"asset\": {\"version\": \"2.0\"}, \"scenes\": [ { \"nodes\": [] } ] }");
+    test::writeFile(dir / "keep.exr", "previous good output");
+    const auto r = runLuz("render " + (dir / "bad.gltf").string() + " -o " + (dir / "keep.exr").string() + kFast);
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("bad.gltf"), std::string::npos) << r.output;
+    std::ifstream in(dir / "keep.exr");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_EQ(text, "previous good output");
+    EXPECT_FALSE(std::filesystem::exists(dir / "keep.png"));
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(Cli, OutputIntoAMissingDirectoryFailsBeforeWork) {
+    const auto dir = test::scratchDir("cli_missing_dir");
+    const auto r = runLuz("render -o " + (dir / "no/such/dir/x.exr").string() + kFast);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("patches"), std::string::npos) << "work started: " << r.output;
+}
+
+TEST(Cli, RenderWritesExrPngAndStats) {
+    const auto dir = test::scratchDir("cli_render");
+    const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() + " -o " + (dir / "c.exr").string() +
+                          " --stats " + (dir / "s.json").string() + kFast);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(r.output.empty()) << "--quiet printed: " << r.output;
+    ASSERT_TRUE(std::filesystem::exists(dir / "c.png"));
+    const ImageRGB image = readExr(dir / "c.exr");
+    EXPECT_EQ(image.width, 48u);
+    EXPECT_EQ(image.height, 48u);
+    std::ifstream in(dir / "s.json");
+    const auto stats = nlohmann::json::parse(in);
+    for (const char* key : {"patches", "hemicube", "solver", "device", "iterations", "residual", "unshot_fraction", "load",
+                            "form_factors", "solve", "reflections", "render", "total"})
+        EXPECT_TRUE(stats.contains(key)) << key;
+    EXPECT_EQ(stats["hemicube"], 16);
+    EXPECT_EQ(stats["solver"], "progressive");
+    EXPECT_LE(stats["patches"].get<int>(), 120);
+    EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
+    EXPECT_EQ(stats["validation_errors"], 0);
+}
+
+TEST(Cli, EverySolverRunsFromTheCommandLine) {
+    const auto dir = test::scratchDir("cli_solvers");
+    for (const char* solver : {"jacobi", "gauss-seidel", "direct", "progressive"}) {
+        const auto r = runLuz("render -o " + (dir / (std::string(solver) + ".exr")).string() + " --solver " + solver +
+                              " --stats " + (dir / "s.json").string() + kFast);
+        ASSERT_EQ(r.exitCode, 0) << solver << ": " << r.output;
+        std::ifstream in(dir / "s.json");
+        const auto stats = nlohmann::json::parse(in);
+        EXPECT_EQ(stats["solver"], solver);
+        EXPECT_TRUE(stats["converged"].get<bool>()) << solver;
+    }
+}
+
+TEST(Cli, UnknownCameraIsABadArgument) {
+    const auto dir = test::scratchDir("cli_camera");
+    const auto r = runLuz("render -o " + (dir / "x.exr").string() + " --camera nosuch" + kFast);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("nosuch"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace luz

@@ -1,0 +1,224 @@
+// Radiosity solvers against physics: furnaces (B = E / (1 - rho) = pi L_e / (1 - rho)), agreement
+// of the four solvers, monotone unshot power in progressive refinement, honest non-convergence.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/shooting.h"
+#include "radiosity/solvers.h"
+#include "scene/gltf_loader.h"
+#include "core/error.h"
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+struct SceneSystem {
+    Scene scene;
+    PatchMesh mesh;
+    RadiosityProblem problem;
+    FormFactorMatrix F;
+};
+
+SceneSystem makeSystem(const std::string& sceneName, uint32_t maxPatches, uint32_t hemicube) {
+    SceneSystem s;
+    s.scene = loadScene(test::scenePath(sceneName));
+    MeshingOptions m;
+    m.maxPatches = maxPatches;
+    s.mesh = meshScene(s.scene, m);
+    s.problem = RadiosityProblem::fromScene(s.scene, s.mesh);
+    HemicubeSettings h;
+    h.resolution = hemicube;
+    s.F.n = uint32_t(s.mesh.size());
+    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
+    return s;
+}
+
+// Progressive refinement as luz runs it: one hemicube at the shooter, receiver factors from it.
+FormFactorRowFn hemicubeShots(const PatchMesh& mesh, const HemicubeCpu& hc) {
+    return [&mesh, &hc](uint32_t i, std::span<float> row) {
+        std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
+        hc.formFactorRow(i, hemicubeRow, coverage);
+        shootingFactors(mesh, i, hemicubeRow, coverage, row);
+    };
+}
+
+// Shots that deliver exactly the gathering matrix's column: progressive then solves the very
+// system the other solvers solve.
+FormFactorRowFn matrixShots(const FormFactorMatrix& F) {
+    return [&F](uint32_t i, std::span<float> row) {
+        for (uint32_t j = 0; j < F.n; ++j) row[j] = F.at(j, i);
+    };
+}
+
+double maxB(const std::vector<glm::dvec3>& B) {
+    double m = 0.0;
+    for (const auto& b : B) m = std::max({m, b.x, b.y, b.z});
+    return m;
+}
+
+// Furnace: a closed cube, every face emitting L_e = 1 and reflecting rho. Exactly
+// B = pi L_e / (1 - rho) everywhere when each row of F sums to 1. Tolerance 0.5 % (the issue's):
+// the solver tolerance is set so the iteration error e <= r / (1 - rho) is far below it
+// (1e-7 / (1 - 0.99) = 1e-5), leaving the hemicube's row-sum error as the only real source.
+class Furnace : public ::testing::TestWithParam<std::tuple<const char*, double, Solver>> {};
+
+TEST_P(Furnace, EveryPatchReachesPiLeOverOneMinusRho) {
+    const auto [name, rho, solver] = GetParam();
+    const SceneSystem s = makeSystem(name, 150, 64);
+    const double expected = std::numbers::pi * 1.0 / (1.0 - rho);
+    SolveOptions o;
+    o.tolerance = 1e-7;
+    o.maxIterations = 200000;
+    SolveResult r;
+    switch (solver) {
+        case Solver::jacobi: r = solveJacobi(s.F, s.problem, o); break;
+        case Solver::gaussSeidel: r = solveGaussSeidel(s.F, s.problem, o); break;
+        case Solver::direct: r = solveDirect(s.F, s.problem); break;
+        case Solver::progressive: {
+            HemicubeSettings h;
+            h.resolution = 64;
+            const HemicubeCpu hc(s.mesh, h);
+            // Unshot fraction 1e-5: the ambient term covers what is left, uniformly in a furnace.
+            o.tolerance = 1e-5;
+            o.maxIterations = 2000000;
+            r = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
+            break;
+        }
+    }
+    EXPECT_TRUE(r.converged) << r.message;
+    for (size_t i = 0; i < r.radiosity.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_NEAR(r.radiosity[i][c], expected, 0.005 * expected) << name << " patch " << i << " " << r.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllSolvers, Furnace,
+    ::testing::Combine(::testing::Values("furnace_50.gltf"), ::testing::Values(0.5),
+                       ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive)));
+INSTANTIATE_TEST_SUITE_P(
+    Rho90, Furnace,
+    ::testing::Combine(::testing::Values("furnace_90.gltf"), ::testing::Values(0.9),
+                       ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive)));
+INSTANTIATE_TEST_SUITE_P(
+    Rho99, Furnace,
+    ::testing::Combine(::testing::Values("furnace_99.gltf"), ::testing::Values(0.99),
+                       ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive)));
+
+// The four solvers on the Cornell box at a size where the direct solver runs, on one matrix. The
+// iterative ones stop at a residual of 1e-5, whose error is below 1e-5 / (1 - rho_max) ~ 4e-5 of
+// max B, far inside the 1e-3 of max B (progressive: unshot fraction 1e-5 plus its
+// ambient term).
+TEST(Solvers, FourSolversAgreeOnTheCornellBox) {
+    const SceneSystem s = makeSystem("cornell_box.gltf", 400, 64);
+    SolveOptions o;
+    o.tolerance = 1e-5;
+    const SolveResult direct = solveDirect(s.F, s.problem);
+    const SolveResult jacobi = solveJacobi(s.F, s.problem, o);
+    const SolveResult gs = solveGaussSeidel(s.F, s.problem, o);
+    HemicubeSettings h;
+    h.resolution = 64;
+    const HemicubeCpu hc(s.mesh, h);
+    const SolveResult prog = solveProgressive(matrixShots(s.F), s.problem, o);
+    ASSERT_TRUE(jacobi.converged && gs.converged && prog.converged);
+    const double scale = maxB(direct.radiosity);
+    ASSERT_GT(scale, 0.0);
+    for (const SolveResult* r : {&jacobi, &gs, &prog})
+        for (size_t i = 0; i < direct.radiosity.size(); ++i)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(r->radiosity[i][c], direct.radiosity[i][c], 1e-3 * scale) << r->solver << " patch " << i;
+    // And as luz runs it, one hemicube per shot from the shooter (visibility seen from the
+    // shooter, see shooting.h): a different discretisation of the same integral. The two agree
+    // within 1e-3 of max B on 95 % of patches. They differ most (up to 0.7 % of max B, measured
+    // at hemicube 64..1024) on floor patches whose centre lies under a block: gathering from that
+    // centre sees only the block's inside (B = 0) while the light still sees the patch's uncovered
+    // part. That is the meshing's light-leak problem (patches straddling contact), bounded here.
+    const SolveResult shots = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
+    size_t within = 0;
+    for (size_t i = 0; i < direct.radiosity.size(); ++i) {
+        double d = 0.0;
+        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(shots.radiosity[i][c] - direct.radiosity[i][c]));
+        EXPECT_LT(d, 1e-2 * scale) << "patch " << i;
+        within += d < 1e-3 * scale;
+    }
+    EXPECT_GE(within, direct.radiosity.size() * 95 / 100);
+    // Gauss-Seidel needs no more sweeps than Jacobi on this diagonally dominant system.
+    EXPECT_LE(gs.iterations, jacobi.iterations);
+    EXPECT_LT(direct.residual, 1e-9);
+}
+
+TEST(Solvers, UnshotPowerNeverIncreases) {
+    const SceneSystem s = makeSystem("cornell_box.gltf", 300, 32);
+    HemicubeSettings h;
+    h.resolution = 32;
+    const HemicubeCpu hc(s.mesh, h);
+    SolveOptions o;
+    o.tolerance = 1e-4;
+    const SolveResult r = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
+    ASSERT_GT(r.history.size(), 10u);
+    for (size_t k = 1; k < r.history.size(); ++k)
+        ASSERT_LE(r.history[k], r.history[k - 1] * (1.0 + 1e-12)) << "shot " << k;
+}
+
+TEST(Solvers, SaysWhenItStopsWithoutConverging) {
+    const SceneSystem s = makeSystem("furnace_99.gltf", 60, 32);
+    SolveOptions o;
+    o.tolerance = 1e-9;
+    o.maxIterations = 5;
+    const SolveResult j = solveJacobi(s.F, s.problem, o);
+    EXPECT_FALSE(j.converged);
+    EXPECT_EQ(j.iterations, 5u);
+    EXPECT_NE(j.message.find("without converging"), std::string::npos) << j.message;
+    const SolveResult g = solveGaussSeidel(s.F, s.problem, o);
+    EXPECT_FALSE(g.converged);
+    EXPECT_NE(g.message.find("without converging"), std::string::npos);
+    for (const auto& b : j.radiosity) EXPECT_TRUE(std::isfinite(b.x));
+}
+
+TEST(Solvers, JacobiResidualMatchesTheDefinition) {
+    const SceneSystem s = makeSystem("cornell_box.gltf", 200, 32);
+    SolveOptions o;
+    o.tolerance = 1e-4;
+    const SolveResult j = solveJacobi(s.F, s.problem, o);
+    EXPECT_NEAR(j.residual, residual(s.F, s.problem, j.radiosity), 1e-12);
+    EXPECT_LT(j.residual, 1e-4);
+}
+
+TEST(Solvers, DirectRefusesAboveItsStatedSize) {
+    FormFactorMatrix F;
+    F.n = kDirectSolverMaxPatches + 1;
+    RadiosityProblem p;
+    try {
+        solveDirect(F, p);
+        FAIL() << "expected a refusal";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(std::to_string(kDirectSolverMaxPatches)), std::string::npos) << e.what();
+    }
+}
+
+TEST(Solvers, MatrixBudgetIsRespected) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 300;
+    const PatchMesh mesh = meshScene(scene, m);
+    RadiositySettings settings;
+    settings.solver = Solver::jacobi;
+    settings.hemicube = 16;
+    settings.matrixBudgetBytes = 1024;  // far too small for any F
+    try {
+        solveRadiosityCpu(scene, mesh, settings);
+        FAIL() << "expected a refusal";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("progressive"), std::string::npos) << e.what();
+    }
+    settings.solver = Solver::progressive;  // O(N) memory: runs under the same budget
+    EXPECT_NO_THROW(solveRadiosityCpu(scene, mesh, settings));
+}
+
+}  // namespace
+}  // namespace luz
