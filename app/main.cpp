@@ -1,6 +1,7 @@
 // luz entry point: parse the command line, dispatch, turn errors into one line and an exit status.
 #include <cstdio>
 #include <exception>
+#include <string_view>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -11,10 +12,14 @@ int main(int argc, char** argv) {
     using namespace luz;
     RenderOptions options;
     try {
+        if (argc > 1 && std::string_view(argv[1]) == "bench") return runBench(argc, argv);
         options = parseCommandLine(argc, argv);
     } catch (const UsageError& e) {
         std::fprintf(stderr, "luz: %s\n", e.what());
         return kExitUsage;
+    } catch (const Error& e) {
+        std::fprintf(stderr, "luz: %s\n", e.what());
+        return kExitRuntime;
     }
     log::setQuiet(options.quiet);
     try {

@@ -7,5 +7,7 @@ namespace luz {
 
 int runRender(const RenderOptions& options);
 int runInfo(const RenderOptions& options);
+// Parses its own arguments (argv[1] == "bench").
+int runBench(int argc, const char* const* argv);
 
 }  // namespace luz

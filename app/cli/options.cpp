@@ -47,7 +47,8 @@ std::string usageText() {
 usage:
   luz render [SCENE.gltf|.glb] [options]   render to EXR (linear radiance) + PNG
   luz view   [SCENE] [options]             interactive walkthrough (not implemented yet)
-  luz bench  [...]                         GPU/CPU timing studies (not implemented yet)
+  luz bench cpu [SCENE] [--patches 500,2000,8000] [--hemicubes 64,128,256] [--csv F]
+                                           CPU reference timings (GPU: a later stage)
   luz info                                 Vulkan devices and what luz would use
 
 options:

@@ -1,0 +1,53 @@
+// `luz bench cpu [SCENE] [--patches 500,2000,8000] [--hemicubes 64,128,256] [--csv FILE]`.
+#include <charconv>
+#include <sstream>
+
+#include "bench/cpu_radiosity_bench.h"
+#include "cli/commands.h"
+#include "core/error.h"
+
+namespace luz {
+namespace {
+
+std::vector<uint32_t> parseList(const std::string& flag, const std::string& text) {
+    std::vector<uint32_t> out;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        uint32_t v = 0;
+        auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+        if (ec != std::errc() || end != item.data() + item.size() || v == 0)
+            throw UsageError(flag + ": expected comma-separated positive integers, got '" + text + "'");
+        out.push_back(v);
+    }
+    if (out.empty()) throw UsageError(flag + ": empty list");
+    return out;
+}
+
+}  // namespace
+
+int runBench(int argc, const char* const* argv) {
+    std::vector<std::string> args(argv + 2, argv + argc);
+    if (args.empty() || args[0] != "cpu")
+        throw UsageError("bench: expected 'luz bench cpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE]' "
+                         "(the GPU benchmarks come with the GPU radiosity path)");
+    CpuBenchOptions o;
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--patches") o.patchCounts = parseList("--patches", value());
+        else if (args[i] == "--hemicubes") {
+            o.hemicubes = parseList("--hemicubes", value());
+            for (uint32_t h : o.hemicubes)
+                if (h % 2 || h < 8 || h > 2048) throw UsageError("--hemicubes: each must be even, 8..2048");
+        } else if (args[i] == "--csv") o.csv = value();
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    return runCpuBench(o);
+}
+
+}  // namespace luz
