@@ -1,0 +1,117 @@
+// Jacobi sweeps in a compute shader.
+#include "radiosity/jacobi_gpu.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "radiosity/solvers.h"
+#include "shared/solver_gpu.h"
+#include "spirv/jacobi_comp.h"
+#include "spirv/jacobi_f64_comp.h"
+#include "vk/compute.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace luz {
+
+SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
+                           const SolveOptions& options, const GpuSolveOptions& gpu) {
+    const uint32_t n = F.n;
+    if (gpu.float64 && !context.report().float64)
+        throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
+    SolveResult r;
+    r.solver = "jacobi";
+    const size_t realBytes = gpu.float64 ? sizeof(double) : sizeof(float);
+
+    std::vector<glm::vec4> emission(n), rho(n);
+    for (uint32_t i = 0; i < n; ++i) {
+        emission[i] = glm::vec4(glm::vec3(problem.emission[i]), 0.0f);
+        rho[i] = glm::vec4(glm::vec3(problem.rho[i]), 0.0f);
+    }
+    // B starts at E, in the solve precision.
+    std::vector<char> initial(size_t(n) * 4 * realBytes);
+    for (uint32_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) {
+            if (gpu.float64) reinterpret_cast<double*>(initial.data())[4 * i + c] = problem.emission[i][c];
+            else reinterpret_cast<float*>(initial.data())[4 * i + c] = float(problem.emission[i][c]);
+        }
+    auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
+    auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
+    auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
+    vk::Buffer bBuffers[2] = {vk::deviceBufferWith(context, initial.data(), initial.size()),
+                              vk::deviceBufferWith(context, initial.data(), initial.size())};
+    auto residualBuffer = vk::Buffer::hostVisible(context, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vk::ComputeKernel kernel = gpu.float64
+                                   ? vk::ComputeKernel(context, spirv_jacobi_f64_comp, 6, sizeof(shared::JacobiPush), 2)
+                                   : vk::ComputeKernel(context, spirv_jacobi_comp, 6, sizeof(shared::JacobiPush), 2);
+    VkDescriptorSet sets[2] = {
+        kernel.makeSet({&fBuffer, &eBuffer, &rhoBuffer, &bBuffers[0], &bBuffers[1], &residualBuffer}),
+        kernel.makeSet({&fBuffer, &eBuffer, &rhoBuffer, &bBuffers[1], &bBuffers[0], &residualBuffer})};
+
+    // Rows per dispatch: bounded work per submission even for huge N (drivers kill long ones).
+    const uint64_t maxCellsPerSubmit = uint64_t(1) << 28;
+    const uint32_t sweepsPerSubmit = uint32_t(std::clamp<uint64_t>(maxCellsPerSubmit / std::max<uint64_t>(uint64_t(n) * n, 1),
+                                                                   1, std::max(gpu.checkEvery, 1u)));
+    const uint32_t limit = options.maxIterations ? options.maxIterations : kDefaultMaxSweeps;
+    vk::GpuTimer timer(context, 2);
+    double gpuMs = 0.0;
+    uint32_t current = 0;  // which buffer holds the latest B
+    double res = INFINITY;
+    for (;;) {
+        // Sweeps of this submission; the residual read back is that of the last sweep's input.
+        const uint32_t sweeps = std::min(sweepsPerSubmit, limit - std::min(limit, r.iterations) + 1);
+        context.submitAndWait("jacobi", [&](VkCommandBuffer cmd) {
+            timer.reset(cmd);
+            const uint32_t scope = timer.begin(cmd, "jacobi");
+            for (uint32_t s = 0; s < sweeps; ++s) {
+                if (s + 1 == sweeps) {
+                    vkCmdFillBuffer(cmd, residualBuffer.handle(), 0, 16, 0);
+                    vk::computeBarrier(cmd);
+                }
+                const shared::JacobiPush push{n, 0, 0, 0};
+                kernel.dispatch(cmd, sets[current], &push, n);
+                vk::computeBarrier(cmd);
+                current ^= 1u;
+            }
+            timer.end(cmd, scope);
+            VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+            toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+            toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0,
+                                 nullptr, 0, nullptr);
+        });
+        for (const auto& scope : timer.read()) gpuMs += scope.milliseconds;
+        uint32_t bits[2];
+        std::memcpy(bits, residualBuffer.mapped(), sizeof(bits));
+        const double change = std::bit_cast<float>(bits[0]), maxB = std::bit_cast<float>(bits[1]);
+        res = maxB > 0.0 ? change / maxB : change;
+        // The last sweep's input (buffer current ^ 1) has residual res; its output is one sweep on.
+        r.iterations += sweeps;
+        r.history.push_back(res);
+        if (res < options.tolerance || r.iterations > limit || !std::isfinite(res)) break;
+    }
+    // Report the iterate whose residual was measured: the input of the last sweep.
+    r.iterations -= 1;
+    std::vector<char> out(initial.size());
+    vk::readBack(context, bBuffers[current ^ 1u], out.data(), out.size());
+    r.radiosity.resize(n);
+    for (uint32_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c)
+            r.radiosity[i][c] = gpu.float64 ? reinterpret_cast<const double*>(out.data())[4 * i + c]
+                                            : double(reinterpret_cast<const float*>(out.data())[4 * i + c]);
+    r.residual = res;
+    r.converged = res < options.tolerance;
+    r.message = r.converged ? strf("jacobi (GPU) converged: residual %.3g < %.3g after %u iterations", res,
+                                   options.tolerance, r.iterations)
+                            : strf("jacobi (GPU) stopped without converging: residual %.3g >= %.3g after %u iterations "
+                                   "(the limit)", res, options.tolerance, r.iterations);
+    if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
+    return r;
+}
+
+}  // namespace luz

@@ -1,0 +1,134 @@
+// Compute kernels over storage buffers, and buffer upload/readback.
+#include "vk/compute.h"
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "vk/check.h"
+#include "vk/context.h"
+
+namespace luz::vk {
+
+ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings,
+                             uint32_t pushConstantBytes, uint32_t maxSets)
+    : device_(context.device()), bindings_(bindings), pushBytes_(pushConstantBytes) {
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    for (uint32_t k = 0; k < bindings; ++k)
+        b[k] = {k, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = bindings;
+    setInfo.pBindings = b.data();
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(device_, &setInfo, nullptr, &setLayout));
+    setLayout_ = DescriptorSetLayout(device_, setLayout);
+
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, bindings * maxSets};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = maxSets;
+    poolInfo.poolSizeCount = 1;
+    poolInfo.pPoolSizes = &size;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(device_, &poolInfo, nullptr, &pool));
+    pool_ = DescriptorPool(device_, pool);
+
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    VkDescriptorSetLayout layouts[] = {setLayout_.get()};
+    layoutInfo.pSetLayouts = layouts;
+    layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
+    layoutInfo.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(device_, &layoutInfo, nullptr, &layout));
+    layout_ = PipelineLayout(device_, layout);
+
+    const ShaderModule module = makeShaderModule(device_, spirv.data(), spirv.size());
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+    info.layout = layout_;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    pipeline_ = Pipeline(device_, pipeline);
+}
+
+VkDescriptorSet ComputeKernel::makeSet(std::initializer_list<const Buffer*> buffers) {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = pool_;
+    alloc.descriptorSetCount = 1;
+    VkDescriptorSetLayout layouts[] = {setLayout_.get()};
+    alloc.pSetLayouts = layouts;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    VK_CHECK(vkAllocateDescriptorSets(device_, &alloc, &set));
+    std::vector<VkDescriptorBufferInfo> infos;
+    for (const Buffer* b : buffers) infos.push_back({b->handle(), 0, VK_WHOLE_SIZE});
+    std::vector<VkWriteDescriptorSet> writes(infos.size());
+    for (uint32_t k = 0; k < infos.size(); ++k) {
+        writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[k].dstSet = set;
+        writes[k].dstBinding = k;
+        writes[k].descriptorCount = 1;
+        writes[k].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[k].pBufferInfo = &infos[k];
+    }
+    vkUpdateDescriptorSets(device_, uint32_t(writes.size()), writes.data(), 0, nullptr);
+    return set;
+}
+
+void ComputeKernel::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX,
+                             uint32_t groupsY) const {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+    if (pushBytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+    vkCmdDispatch(cmd, groupsX, groupsY, 1);
+}
+
+void computeBarrier(VkCommandBuffer cmd) {
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                            VK_ACCESS_TRANSFER_WRITE_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &barrier, 0,
+                         nullptr, 0, nullptr);
+}
+
+namespace {
+constexpr VkBufferUsageFlags kUsage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+void hostToDevice(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkDeviceSize bytes) {
+    VkBufferCopy copy{0, 0, bytes};
+    vkCmdCopyBuffer(cmd, from.handle(), to.handle(), 1, &copy);
+    computeBarrier(cmd);
+}
+}  // namespace
+
+Buffer deviceBufferWith(Context& context, const void* data, VkDeviceSize bytes) {
+    bytes = std::max<VkDeviceSize>(bytes, 16);
+    Buffer device(context, bytes, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    Buffer staging = Buffer::hostVisible(context, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    if (data) std::memcpy(staging.mapped(), data, bytes);
+    else std::memset(staging.mapped(), 0, bytes);
+    context.submitAndWait("upload", [&](VkCommandBuffer cmd) { hostToDevice(cmd, staging, device, bytes); });
+    return device;
+}
+
+Buffer deviceBuffer(Context& context, VkDeviceSize bytes) { return deviceBufferWith(context, nullptr, bytes); }
+
+void readBack(Context& context, const Buffer& buffer, void* out, VkDeviceSize bytes) {
+    Buffer staging = Buffer::hostVisible(context, std::max<VkDeviceSize>(bytes, 16), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    context.submitAndWait("readback", [&](VkCommandBuffer cmd) {
+        computeBarrier(cmd);  // earlier submissions' shader writes, before the copy reads them
+        VkBufferCopy copy{0, 0, bytes};
+        vkCmdCopyBuffer(cmd, buffer.handle(), staging.handle(), 1, &copy);
+        VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                             nullptr);
+    });
+    std::memcpy(out, staging.mapped(), bytes);
+}
+
+}  // namespace luz::vk

@@ -1,0 +1,47 @@
+// A compute kernel: one pipeline whose bindings are all storage buffers (set 0, binding k), a
+// push-constant block, and descriptor sets made on demand from its own pool. Enough for every
+// solver and reduction luz runs; no descriptor indexing (lavapipe lacks it).
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <span>
+
+#include "vk/buffer.h"
+#include "vk/handle.h"
+
+namespace luz::vk {
+
+class Context;
+
+class ComputeKernel {
+public:
+    // spirv: an embedded array from shaders/CMakeLists.txt (converts to the span).
+    ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings, uint32_t pushConstantBytes,
+                  uint32_t maxSets = 8);
+
+    // A descriptor set binding buffers[k] (whole) at binding k.
+    VkDescriptorSet makeSet(std::initializer_list<const Buffer*> buffers);
+    void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX, uint32_t groupsY = 1) const;
+
+private:
+    VkDevice device_;
+    uint32_t bindings_, pushBytes_;
+    DescriptorSetLayout setLayout_;
+    DescriptorPool pool_;
+    PipelineLayout layout_;
+    Pipeline pipeline_;
+};
+
+// Makes compute writes visible to later compute reads and transfers (one global barrier).
+void computeBarrier(VkCommandBuffer cmd);
+
+// A device buffer holding `bytes` of data (uploaded through a staging buffer when the device
+// memory is not host-visible), usable as a storage buffer and transfer source/destination.
+Buffer deviceBufferWith(Context& context, const void* data, VkDeviceSize bytes);
+// A device storage buffer of `bytes`, zero-filled.
+Buffer deviceBuffer(Context& context, VkDeviceSize bytes);
+// Copies a device buffer's first `bytes` back into host memory (one bounded submission).
+void readBack(Context& context, const Buffer& buffer, void* out, VkDeviceSize bytes);
+
+}  // namespace luz::vk

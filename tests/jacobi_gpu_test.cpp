@@ -1,0 +1,119 @@
+// GPU Jacobi (compute shader) against the CPU solvers, on lavapipe with validation on: the same
+// matrix gives the same B within 1e-3 of max B; furnaces reach pi L_e / (1 - rho) within 0.5 %
+// in float and in double; the float32 cost is reported.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/jacobi_gpu.h"
+#include "radiosity/mesher.h"
+#include "radiosity/solvers.h"
+#include "scene/gltf_loader.h"
+#include "support/test_support.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+struct System {
+    PatchMesh mesh;
+    RadiosityProblem problem;
+    FormFactorMatrix F;
+};
+
+System makeSystem(const std::string& name, uint32_t patches, uint32_t hemicube) {
+    const Scene scene = loadScene(test::scenePath(name));
+    System s;
+    MeshingOptions m;
+    m.maxPatches = patches;
+    s.mesh = meshScene(scene, m);
+    s.problem = RadiosityProblem::fromScene(scene, s.mesh);
+    HemicubeSettings h;
+    h.resolution = hemicube;
+    s.F.n = uint32_t(s.mesh.size());
+    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
+    return s;
+}
+
+vk::ContextOptions validated() {
+    auto o = vk::ContextOptions::fromEnvironment();
+    o.validation = true;
+    return o;
+}
+
+double maxAbsDiff(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double* scale) {
+    double d = 0.0, m = 0.0;
+    for (size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            d = std::max(d, std::abs(a[i][c] - b[i][c]));
+            m = std::max(m, b[i][c]);
+        }
+    *scale = m;
+    return d;
+}
+
+TEST(JacobiGpu, MatchesTheCpuSolverOnTheCornellBox) {
+    vk::Context context(validated());
+    const System s = makeSystem("cornell_box.gltf", 400, 32);
+    SolveOptions o;
+    o.tolerance = 1e-5;
+    const SolveResult cpu = solveJacobi(s.F, s.problem, o);
+    for (bool f64 : {false, true}) {
+        GpuSolveOptions g;
+        g.float64 = f64;
+        const SolveResult gpu = solveJacobiGpu(context, s.F, s.problem, o, g);
+        ASSERT_TRUE(gpu.converged) << gpu.message;
+        double scale = 0.0;
+        const double d = maxAbsDiff(gpu.radiosity, cpu.radiosity, &scale);
+        // Both stop at residual 1e-5: each is within ~4e-5 of max B of the exact solution.
+        EXPECT_LT(d, 1e-3 * scale) << (f64 ? "double" : "float");
+        std::printf("GPU jacobi (%s) vs CPU jacobi: max |dB| = %.3g of max B, %u vs %u iterations\n",
+                    f64 ? "double" : "float", d / scale, gpu.iterations, cpu.iterations);
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+TEST(JacobiGpu, FurnacesInFloatAndDouble) {
+    vk::Context context(validated());
+    for (auto [name, rho] : {std::pair{"furnace_50.gltf", 0.5}, std::pair{"furnace_99.gltf", 0.99}}) {
+        const System s = makeSystem(name, 150, 32);
+        const double expected = std::numbers::pi / (1.0 - rho);
+        std::vector<glm::dvec3> results[2];
+        for (bool f64 : {false, true}) {
+            SolveOptions o;
+            // The error after stopping is below r / (1 - rho) of max B: 1e-6 / 0.01 = 1e-4.
+            o.tolerance = 1e-6;
+            o.maxIterations = 100000;
+            GpuSolveOptions g;
+            g.float64 = f64;
+            g.checkEvery = 64;
+            const SolveResult r = solveJacobiGpu(context, s.F, s.problem, o, g);
+            EXPECT_TRUE(r.converged || !f64) << r.message;  // float32 may stall above 1e-6 relative
+            for (const auto& b : r.radiosity)
+                for (int c = 0; c < 3; ++c) ASSERT_NEAR(b[c], expected, 0.005 * expected) << name << " " << r.message;
+            results[f64] = r.radiosity;
+        }
+        double scale = 0.0;
+        const double d = maxAbsDiff(results[0], results[1], &scale);
+        std::printf("%s: float32 vs float64 Jacobi differ by %.3g of max B\n", name, d / scale);
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+TEST(JacobiGpu, SaysWhenItStopsWithoutConverging) {
+    vk::Context context(validated());
+    const System s = makeSystem("furnace_99.gltf", 60, 16);
+    SolveOptions o;
+    o.tolerance = 1e-9;
+    o.maxIterations = 5;
+    const SolveResult r = solveJacobiGpu(context, s.F, s.problem, o);
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.iterations, 5u);
+    EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+}  // namespace
+}  // namespace luz
