@@ -5,6 +5,11 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(LUZ_SHADER_SOURCES
   gouraud.vert
   gouraud.frag
+  jacobi.comp
+)
+# Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
+set(LUZ_SHADER_VARIANTS
+  "jacobi.comp;jacobi_f64_comp;LUZ_F64"
 )
 file(GLOB LUZ_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h)
 
@@ -20,6 +25,25 @@ foreach(src ${LUZ_SHADER_SOURCES})
             --vn spirv_${ident} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${LUZ_SHADER_HEADERS}
     COMMENT "glslang ${src}"
+    VERBATIM)
+  list(APPEND generated ${out})
+endforeach()
+list(LENGTH LUZ_SHADER_VARIANTS variantItems)
+math(EXPR variantCount "${variantItems} / 3")
+foreach(k RANGE 1 ${variantCount})
+  math(EXPR i0 "(${k} - 1) * 3")
+  math(EXPR i1 "${i0} + 1")
+  math(EXPR i2 "${i0} + 2")
+  list(GET LUZ_SHADER_VARIANTS ${i0} src)
+  list(GET LUZ_SHADER_VARIANTS ${i1} ident)
+  list(GET LUZ_SHADER_VARIANTS ${i2} define)
+  set(out ${out_dir}/${ident}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} -D${define}
+            --vn spirv_${ident} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${LUZ_SHADER_HEADERS}
+    COMMENT "glslang ${src} (${define})"
     VERBATIM)
   list(APPEND generated ${out})
 endforeach()
