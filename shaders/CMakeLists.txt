@@ -6,6 +6,9 @@ set(LUZ_SHADER_SOURCES
   gouraud.vert
   gouraud.frag
   jacobi.comp
+  progressive_select.comp
+  progressive_distribute.comp
+  matrix_column.comp
 )
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS

@@ -1,0 +1,146 @@
+// Progressive refinement on the GPU.
+#include "radiosity/progressive_gpu.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/strings.h"
+#include "radiosity/solvers.h"
+#include "shared/progressive_gpu.h"
+#include "spirv/matrix_column_comp.h"
+#include "spirv/progressive_distribute_comp.h"
+#include "spirv/progressive_select_comp.h"
+#include "vk/compute.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace luz {
+
+namespace {
+
+std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh) {
+    std::vector<shared::PatchGpu> out(mesh.size());
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const Patch& p = mesh.patches[i];
+        out[i].centreArea = glm::vec4(p.centre, p.area);
+        out[i].normal = glm::vec4(p.normal, float(p.cornerCount));
+        for (uint32_t k = 0; k < 4; ++k)
+            out[i].corners[k] = glm::vec4(mesh.vertices[p.corners[k < p.cornerCount ? k : 0]], 0.0f);
+    }
+    return out;
+}
+
+std::vector<glm::vec4> toVec4(const std::vector<glm::dvec3>& v) {
+    std::vector<glm::vec4> out(v.size());
+    for (size_t i = 0; i < v.size(); ++i) out[i] = glm::vec4(glm::vec3(v[i]), 0.0f);
+    return out;
+}
+
+}  // namespace
+
+struct MatrixColumnSource::Impl {
+    vk::Buffer F;
+    vk::ComputeKernel kernel;
+    uint32_t n;
+    Impl(vk::Context& c, const FormFactorMatrix& m)
+        : F(vk::deviceBufferWith(c, m.values.data(), m.values.size() * sizeof(float))),
+          kernel(c, spirv_matrix_column_comp, 3, sizeof(shared::ShootPush), 4), n(m.n) {}
+};
+
+MatrixColumnSource::MatrixColumnSource(vk::Context& context, const FormFactorMatrix& F)
+    : impl_(std::make_shared<Impl>(context, F)) {}
+
+RowSource MatrixColumnSource::source() {
+    RowSource s;
+    s.receiverFactors = true;
+    auto impl = impl_;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    s.record = [impl, set](VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer&) mutable {
+        if (!set) set = impl->kernel.makeSet({&impl->F, &state, &row});
+        const shared::ShootPush push{impl->n, 1, 0, 0};
+        impl->kernel.dispatch(cmd, set, &push, (impl->n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
+    };
+    return s;
+}
+
+SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, const RadiosityProblem& problem,
+                                const RowSource& rows, const SolveOptions& options, const ProgressiveGpuOptions& gpu) {
+    const uint32_t n = uint32_t(mesh.size());
+    SolveResult r;
+    r.solver = "progressive";
+    const auto patches = patchesForGpu(mesh);
+    const auto emission = toVec4(problem.emission), rho = toVec4(problem.rho);
+    auto patchBuffer = vk::deviceBufferWith(context, patches.data(), patches.size() * sizeof(shared::PatchGpu));
+    auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
+    auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
+    auto bBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
+    auto unshotBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
+    auto state = vk::Buffer::hostVisible(context, sizeof(shared::ShotState),
+                                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    std::memset(state.mapped(), 0, sizeof(shared::ShotState));
+    auto rowBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
+    auto coverageBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
+
+    vk::ComputeKernel select(context, spirv_progressive_select_comp, 8, sizeof(shared::ShootPush), 1);
+    vk::ComputeKernel distribute(context, spirv_progressive_distribute_comp, 8, sizeof(shared::ShootPush), 1);
+    std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
+                                                         &unshotBuffer, &state, &rowBuffer, &coverageBuffer};
+    VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
+    const shared::ShootPush push{n, rows.receiverFactors ? 1u : 0u, 0, 0};
+
+    double emitted = 0.0;
+    for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
+    const uint64_t limit = options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
+    vk::GpuTimer timer(context, 1);
+    double gpuMs = 0.0;
+    double fraction = 1.0;
+    std::vector<glm::vec4> unshot(n), B(n);
+    auto hostFraction = [&]() {
+        vk::readBack(context, unshotBuffer, unshot.data(), unshot.size() * sizeof(glm::vec4));
+        double left = 0.0;
+        for (uint32_t i = 0; i < n; ++i) left += (double(unshot[i].x) + unshot[i].y + unshot[i].z) * problem.area[i];
+        return emitted > 0.0 ? left / emitted : 0.0;
+    };
+    fraction = hostFraction();
+    r.history.push_back(fraction);
+    while (fraction >= options.tolerance && r.iterations < limit && n > 0) {
+        const uint32_t shots = uint32_t(std::min<uint64_t>(gpu.shotsPerSubmit, limit - r.iterations));
+        context.submitAndWait("progressive refinement", [&](VkCommandBuffer cmd) {
+            timer.reset(cmd);
+            const uint32_t scope = timer.begin(cmd, "shots");
+            for (uint32_t k = 0; k < shots; ++k) {
+                select.dispatch(cmd, selectSet, &push, 1);
+                vkCmdFillBuffer(cmd, rowBuffer.handle(), 0, VK_WHOLE_SIZE, 0);
+                vkCmdFillBuffer(cmd, coverageBuffer.handle(), 0, VK_WHOLE_SIZE, 0);
+                vk::computeBarrier(cmd);
+                rows.record(cmd, state, rowBuffer, coverageBuffer);
+                vk::computeBarrier(cmd);
+                distribute.dispatch(cmd, distributeSet, &push,
+                                    (n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
+                vk::computeBarrier(cmd);
+            }
+            timer.end(cmd, scope);
+        });
+        for (const auto& s : timer.read()) gpuMs += s.milliseconds;
+        r.iterations += shots;
+        fraction = hostFraction();
+        r.history.push_back(fraction);
+    }
+    vk::readBack(context, bBuffer, B.data(), B.size() * sizeof(glm::vec4));
+    std::vector<glm::dvec3> unshotD(n);
+    for (uint32_t i = 0; i < n; ++i) unshotD[i] = glm::dvec3(unshot[i]);
+    const glm::dvec3 ambient = ambientRadiosity(problem, unshotD);
+    r.radiosity.resize(n);
+    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = glm::dvec3(B[i]) + problem.rho[i] * ambient;
+    r.unshotFraction = fraction;
+    r.converged = fraction < options.tolerance;
+    r.message = r.converged ? strf("progressive (GPU) converged: unshot fraction %.3g < %.3g after %u shots", fraction,
+                                   options.tolerance, r.iterations)
+                            : strf("progressive (GPU) stopped without converging: unshot fraction %.3g >= %.3g after %u "
+                                   "shots (the limit)", fraction, options.tolerance, r.iterations);
+    if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
+    return r;
+}
+
+}  // namespace luz

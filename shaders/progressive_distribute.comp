@@ -1,0 +1,62 @@
+#version 450
+// Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter. F_ji is
+// the closed-form factor from j's centre to the shooter polygon (Lambert's formula) times the
+// visibility the shooter's hemicube measured (cells j won over cells j covered), after Baum,
+// Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/progressive_gpu.h"
+
+layout(local_size_x = kDistributeWorkgroupSize) in;
+layout(std430, binding = kShootBindingPatches) readonly buffer Patches { PatchGpu patches[]; };
+layout(std430, binding = kShootBindingRho) readonly buffer Reflectance { vec4 rho[]; };
+layout(std430, binding = kShootBindingB) buffer Radiosity { vec4 B[]; };
+layout(std430, binding = kShootBindingUnshot) buffer Unshot { vec4 unshot[]; };
+layout(std430, binding = kShootBindingState) readonly buffer State { ShotState state; };
+layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
+layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
+layout(push_constant) uniform Push { ShootPush pc; };
+
+// Differential area at p (normal n) to the shooter polygon, clipped to the half-space in front.
+float pointToPolygon(vec3 p, vec3 n, PatchGpu s) {
+    vec3 clipped[8];
+    uint count = 0u;
+    uint m = uint(s.normal.w);
+    for (uint k = 0u; k < m; ++k) {
+        vec3 a = s.corners[k].xyz - p;
+        vec3 b = s.corners[(k + 1u) % m].xyz - p;
+        float da = dot(a, n), db = dot(b, n);
+        if (da > 0.0) clipped[count++] = a;
+        if ((da > 0.0) != (db > 0.0)) clipped[count++] = a + (b - a) * (da / (da - db));
+    }
+    if (count < 3u) return 0.0;
+    float sum = 0.0;
+    for (uint k = 0u; k < count; ++k) {
+        vec3 a = clipped[k], b = clipped[(k + 1u) % count];
+        vec3 c = cross(a, b);
+        float cl = length(c);
+        if (cl > 0.0) sum += atan(cl, dot(a, b)) * dot(n, c) / cl;
+    }
+    return abs(sum) / (2.0 * 3.14159265358979);
+}
+
+void main() {
+    uint j = gl_GlobalInvocationID.x;
+    uint s = state.shooter;
+    if (j >= pc.n || j == s || s >= pc.n) return;
+    float f = float(row[j]) * kRowFixedScale;
+    if (f <= 0.0) return;
+    float receiverFactor;
+    if (pc.rowIsReceiverFactor != 0u) {
+        receiverFactor = f;
+    } else {
+        PatchGpu shooter = patches[s];
+        PatchGpu receiver = patches[j];
+        float covered = float(coverage[j]) * kRowFixedScale;
+        float reverse = pointToPolygon(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+        receiverFactor = (covered > 0.0 && reverse > 0.0) ? reverse * min(1.0, f / covered)
+                                                          : f * shooter.centreArea.w / receiver.centreArea.w;
+    }
+    vec3 dB = rho[j].xyz * state.shot.xyz * receiverFactor;
+    B[j].xyz += dB;
+    unshot[j].xyz += dB;
+}

@@ -1,0 +1,56 @@
+// Layouts of progressive refinement on the GPU (shooter choice, shot distribution), shared by
+// C++ and GLSL. Rows of form factors arrive as 32-bit fixed point (kRowFixedScale), as the GPU
+// hemicube reduction writes them.
+#ifndef LUZ_SHARED_PROGRESSIVE_GPU_H
+#define LUZ_SHARED_PROGRESSIVE_GPU_H
+
+#include "shared/lang.h"
+
+LUZ_NAMESPACE_BEGIN
+
+const uint kSelectWorkgroupSize = 256u;
+const uint kDistributeWorkgroupSize = 64u;
+const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's unit
+
+// A patch as the shaders see it: centre and area, normal, up to four corners.
+struct PatchGpu {
+    vec4 centreArea;  // xyz centre (m), w area (m^2)
+    vec4 normal;      // xyz unit normal, w corner count (3 or 4)
+    vec4 corners[4];  // xyz, w unused
+};
+
+// The state of the shooting, one per solve.
+struct ShotState {
+    vec4 shot;           // unshot radiosity of the current shooter, taken when it was chosen
+    uint shooter;        // patch index
+    uint shots;          // shots so far
+    float unshotPower;   // sum over patches of (dB.r + dB.g + dB.b) A before the current shot
+    float pad;
+};
+
+// Bindings of progressive_select.comp and progressive_distribute.comp (set 0).
+const uint kShootBindingPatches = 0u;   // PatchGpu[n]
+const uint kShootBindingEmission = 1u;  // vec4[n]
+const uint kShootBindingRho = 2u;       // vec4[n]
+const uint kShootBindingB = 3u;         // vec4[n]
+const uint kShootBindingUnshot = 4u;    // vec4[n]
+const uint kShootBindingState = 5u;     // ShotState
+const uint kShootBindingRow = 6u;       // uint[n]: fixed-point F_ij of the shooter's hemicube, or F_ji
+const uint kShootBindingCoverage = 7u;  // uint[n]: fixed-point cells each patch covers before depth
+
+struct ShootPush {
+    uint n;
+    uint rowIsReceiverFactor;  // 1: row already holds F_ji (tests feed a matrix column)
+    uint pad0;
+    uint pad1;
+};
+
+LUZ_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(luz::shared::PatchGpu) == 96);
+static_assert(sizeof(luz::shared::ShotState) == 32);
+static_assert(sizeof(luz::shared::ShootPush) == 16);
+#endif
+
+#endif

@@ -1,0 +1,85 @@
+// GPU progressive refinement (shooter by GPU reduction, distribution in a compute shader) against
+// the CPU solvers, on lavapipe with validation on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/mesher.h"
+#include "radiosity/progressive_gpu.h"
+#include "radiosity/solvers.h"
+#include "scene/gltf_loader.h"
+#include "support/test_support.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+struct System {
+    PatchMesh mesh;
+    RadiosityProblem problem;
+    FormFactorMatrix F;
+};
+
+System makeSystem(const std::string& name, uint32_t patches, uint32_t hemicube) {
+    const Scene scene = loadScene(test::scenePath(name));
+    System s;
+    MeshingOptions m;
+    m.maxPatches = patches;
+    s.mesh = meshScene(scene, m);
+    s.problem = RadiosityProblem::fromScene(scene, s.mesh);
+    HemicubeSettings h;
+    h.resolution = hemicube;
+    s.F.n = uint32_t(s.mesh.size());
+    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
+    return s;
+}
+
+vk::ContextOptions validated() {
+    auto o = vk::ContextOptions::fromEnvironment();
+    o.validation = true;
+    return o;
+}
+
+// Fed the gathering matrix's columns, GPU shooting solves the matrix solvers' system: it must
+// agree with Gaussian elimination within 1e-3 of max B (it stops at unshot fraction 1e-5; float32
+// accumulation over ~10^4 shots adds ~1e-6 relative).
+TEST(ProgressiveGpu, MatchesTheDirectSolverOnTheSameMatrix) {
+    vk::Context context(validated());
+    const System s = makeSystem("cornell_box.gltf", 400, 32);
+    const SolveResult direct = solveDirect(s.F, s.problem);
+    MatrixColumnSource columns(context, s.F);
+    SolveOptions o;
+    o.tolerance = 1e-5;
+    const SolveResult gpu = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o);
+    ASSERT_TRUE(gpu.converged) << gpu.message;
+    double scale = 0.0, worst = 0.0;
+    for (size_t i = 0; i < direct.radiosity.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            scale = std::max(scale, direct.radiosity[i][c]);
+            worst = std::max(worst, std::abs(gpu.radiosity[i][c] - direct.radiosity[i][c]));
+        }
+    EXPECT_LT(worst, 1e-3 * scale);
+    std::printf("GPU progressive vs direct: %.3g of max B after %u shots\n", worst / scale, gpu.iterations);
+    // Unshot power never increases.
+    for (size_t k = 1; k < gpu.history.size(); ++k) EXPECT_LE(gpu.history[k], gpu.history[k - 1] * (1 + 1e-6));
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+TEST(ProgressiveGpu, FurnaceFromMatrixColumns) {
+    vk::Context context(validated());
+    const System s = makeSystem("furnace_90.gltf", 150, 32);
+    MatrixColumnSource columns(context, s.F);
+    SolveOptions o;
+    o.tolerance = 1e-4;  // the ambient term covers the rest, uniformly in a furnace
+    o.maxIterations = 200000;
+    const SolveResult r = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o);
+    ASSERT_TRUE(r.converged) << r.message;
+    const double expected = std::numbers::pi / (1.0 - 0.9);
+    for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 0.005 * expected);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+}  // namespace
+}  // namespace luz
