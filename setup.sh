@@ -3,9 +3,11 @@
 #
 #   ./setup.sh           install missing Debian packages, build (CMake + Ninja, Release) and render
 #                        the default scene to out/cornell_box.exr and out/cornell_box.png
-#   ./setup.sh --test    the same set-up, then the whole test suite with ctest
+#   ./setup.sh --test    the same set-up, then the whole test suite with ctest, then the suite
+#                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build
 #
-# Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the package step.
+# Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the package step,
+# LUZ_SKIP_SANITIZERS=1 to skip the sanitizer pass of --test.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -56,5 +58,16 @@ if [ "$mode" = render ]; then
   # Default scene and output: scenes/cornell_box.gltf -> out/cornell_box.exr + .png
   "./$BUILD_DIR/luz" render
 else
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
+  status=0
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" || status=$?
+  if [ "${LUZ_SKIP_SANITIZERS:-0}" != 1 ]; then
+    SAN_DIR="$BUILD_DIR-sanitize"
+    if [ ! -f "$SAN_DIR/build.ninja" ]; then
+      cmake -S . -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLUZ_SANITIZE=ON
+    fi
+    cmake --build "$SAN_DIR" -j"$(nproc)"
+    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
+    ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" || status=$?
+  fi
+  exit $status
 fi

@@ -17,6 +17,9 @@ target_compile_definitions(luz_core PUBLIC LUZ_VERSION="${PROJECT_VERSION}"
   LUZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(luz main.cpp)
+if(LUZ_SANITIZE)
+  target_sources(luz PRIVATE sanitizer_options.cpp)
+endif()
 target_link_libraries(luz PRIVATE luz_core)
 target_compile_options(luz PRIVATE -Wall -Wextra)
 set_target_properties(luz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -34,11 +34,14 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["width"] = s.width;
     j["height"] = s.height;
     j["form_factor_bytes"] = s.formFactorBytes;
+    j["peak_device_bytes"] = s.peakDeviceBytes;
+    j["peak_host_bytes"] = s.peakHostBytes;
     nlohmann::json seconds = nlohmann::json::object();
     for (const auto& [k, v] : s.seconds) seconds[k] = orNull(v);
     j["seconds"] = seconds;
     for (const auto& [k, v] : s.seconds) j[k] = orNull(v);  // also flat, as the contract lists them
     j["gpu_raster_seconds"] = orNull(s.gpuRasterSeconds);
+    j["validation"] = s.validation;
     j["validation_errors"] = s.validationErrors;
     writeAtomically(path, [&](const std::filesystem::path& tmp) {
         std::ofstream out(tmp);

@@ -25,8 +25,11 @@ struct RunStats {
     std::string precision;
     uint32_t width = 0, height = 0;
     uint64_t formFactorBytes = 0;
+    uint64_t peakDeviceBytes = 0;   // Vulkan memory luz held at most
+    uint64_t peakHostBytes = 0;     // resident set at most
     std::map<std::string, std::optional<double>> seconds;  // load, form_factors, solve, ...
     std::optional<double> gpuRasterSeconds;
+    bool validation = false;  // the Khronos validation layer was on
     uint32_t validationErrors = 0;
 };
 

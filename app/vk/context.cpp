@@ -325,6 +325,13 @@ void Context::destroy() {
     instance_ = VK_NULL_HANDLE;
 }
 
+void Context::noteAllocation(int64_t bytes) const {
+    const int64_t now = liveBytes_.fetch_add(bytes) + bytes;
+    uint64_t peak = peakBytes_.load();
+    while (now > 0 && uint64_t(now) > peak && !peakBytes_.compare_exchange_weak(peak, uint64_t(now))) {
+    }
+}
+
 uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags properties) const {
     for (uint32_t i = 0; i < memoryProperties_.memoryTypeCount; ++i)
         if ((typeBits & (1u << i)) && (memoryProperties_.memoryTypes[i].propertyFlags & properties) == properties) return i;

@@ -72,6 +72,10 @@ public:
     // Error-severity validation messages seen so far (warnings are printed, not counted).
     uint32_t validationErrors() const { return validationErrors_.load(); }
 
+    // Device memory luz holds now and at most so far (Buffer and Image report to it).
+    void noteAllocation(int64_t bytes) const;
+    uint64_t peakDeviceBytes() const { return peakBytes_.load(); }
+
     // Index of a memory type with the given bits and properties; throws if none.
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags properties) const;
 
@@ -119,7 +123,9 @@ private:
     bool validation_ = false;
     uint64_t fenceTimeoutNs_ = 20'000'000'000ull;
     std::atomic<uint32_t> validationErrors_{0};
-    mutable bool timedOut_ = false;  // a wait timed out: work may still be in flight
+    mutable bool timedOut_ = false;
+    mutable std::atomic<int64_t> liveBytes_{0};
+    mutable std::atomic<uint64_t> peakBytes_{0};  // a wait timed out: work may still be in flight
 };
 
 }  // namespace luz::vk

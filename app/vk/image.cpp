@@ -10,7 +10,7 @@ namespace luz::vk {
 
 Image::Image(const Context& context, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
              VkImageAspectFlags aspect, uint32_t layers)
-    : device_(context.device()), format_(format), width_(width), height_(height) {
+    : context_(&context), device_(context.device()), format_(format), width_(width), height_(height) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
@@ -29,6 +29,8 @@ Image::Image(const Context& context, uint32_t width, uint32_t height, VkFormat f
         alloc.allocationSize = req.size;
         alloc.memoryTypeIndex = context.findMemoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
         VK_CHECK(vkAllocateMemory(device_, &alloc, nullptr, &memory_));
+        allocated_ = req.size;
+        context_->noteAllocation(int64_t(allocated_));
         VK_CHECK(vkBindImageMemory(device_, image_, memory_, 0));
         VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
         viewInfo.image = image_;
@@ -49,6 +51,8 @@ Image::Image(Image&& other) noexcept { *this = std::move(other); }
 Image& Image::operator=(Image&& other) noexcept {
     if (this != &other) {
         release();
+        context_ = std::exchange(other.context_, nullptr);
+        allocated_ = std::exchange(other.allocated_, 0);
         device_ = std::exchange(other.device_, VK_NULL_HANDLE);
         image_ = std::exchange(other.image_, VK_NULL_HANDLE);
         memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
@@ -64,6 +68,8 @@ void Image::release() {
     if (view_) vkDestroyImageView(device_, view_, nullptr);
     if (image_) vkDestroyImage(device_, image_, nullptr);
     if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    if (allocated_ && context_) context_->noteAllocation(-int64_t(allocated_));
+    allocated_ = 0;
     view_ = VK_NULL_HANDLE;
     image_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;

@@ -28,6 +28,8 @@ public:
 
 private:
     void release();
+    const Context* context_ = nullptr;  // for device-memory accounting
+    VkDeviceSize allocated_ = 0;
     VkDevice device_ = VK_NULL_HANDLE;
     VkImage image_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
