@@ -5,6 +5,11 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(LUZ_SHADER_SOURCES
   gouraud.vert
   gouraud.frag
+  hemicube.vert
+  hemicube.frag
+  hemicube_reduce.comp
+  hemicube_setup.comp
+  hemicube_compact.comp
   jacobi.comp
   progressive_select.comp
   progressive_distribute.comp

@@ -1,13 +1,25 @@
 // GPU hemicube form factors (Cohen & Greenberg, "The Hemi-Cube", SIGGRAPH 1985), matching the CPU
-// reference (radiosity/hemicube_cpu.h): same hemicube placement, frame, faces, cells and
-// normalised delta form factors.
+// reference (radiosity/hemicube_cpu.h): same hemicube placement, frame, faces, cells, back-face
+// rule, near plane, guard band and normalised delta form factors.
 //
-// Batched: the patches are uploaded once as a triangle list; each submission z-buffers a batch
-// of hemicubes (five face viewports each) into one R32_UINT item-buffer atlas, then a compute pass
-// adds every cell's delta form factor to its patch's entry in that hemicube's row. The sums are
-// 32-bit fixed point (2^-31) with integer atomics, so results are bitwise reproducible. Cells
-// differ from the CPU's only where the rasterizer's snapped edges (subPixelPrecisionBits) and the
-// CPU's exact float edges disagree about a cell centre.
+// Batched, one submission per batch of up to 64 hemicubes: (1) a compute pass sets up every
+// (hemicube, face, patch) as the CPU does (side test, frustum cull, near and guard-band clipping,
+// projection, edge functions, inverse-depth plane, in the same float operations) plus a padded
+// screen box; (2) a compaction lists, per face and in patch order, the patches it sees, as indirect
+// draws; (3) one quad per listed patch is rasterized into that face's viewport of an R32_UINT
+// item-buffer atlas with a D32 depth buffer, and the fragment stage applies the CPU's edge test and
+// inverse depth at the cell centre, so the rasterizer's sub-pixel snapping plays no part; (4) a
+// compute pass adds each cell's delta form factor to its patch's entry of the hemicube's row.
+//
+// Sums are 32-bit fixed point (2^-31, the delta form factors rounded to add up to exactly 2^31)
+// with integer atomics: bitwise reproducible whatever order the device runs them in. On a device
+// with IEEE division and no contraction of `precise` arithmetic (lavapipe), every cell goes to
+// the CPU's patch, and rows differ from the CPU's by fixed-point vs double summation only (measured
+// <= 1e-6 in sum per row). Known departures, none seen in the tests: a polygon's near-plane edge is
+// not kept (it reaches the face only for a patch within ~1e-9 of the scene diagonal of the eye);
+// the orientation sign is taken from planeD and the winding (robust), where the CPU sums it in
+// double (they differ only for a patch seen edge-on to rounding); corners are tracked per edge,
+// which assumes convex patches.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +31,7 @@
 #include "vk/buffer.h"
 #include "vk/handle.h"
 #include "vk/image.h"
+#include "vk/timer.h"
 
 namespace luz {
 
@@ -43,6 +56,12 @@ public:
     uint32_t resolution() const { return settings_.resolution; }
     uint32_t submissions() const { return submissions_; }  // so far
 
+    // Device time of each pass, summed over all submissions so far (zero without timestamps).
+    struct StageTimes {
+        double setupMs = 0.0, rasterMs = 0.0, reduceMs = 0.0;
+    };
+    const StageTimes& stageTimes() const { return stageTimes_; }
+
 private:
     void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count);
 
@@ -51,22 +70,31 @@ private:
     HemicubeSettings settings_;
     float eyeOffset_ = 0.0f;
     float nearPlane_ = 0.0f;
+    float depthScale_ = 0.0f;  // a power of two <= nearPlane_ / 2: inverse depth times it is in (0, 1)
     uint32_t batch_ = 1;
-    uint32_t vertexCount_ = 0;
     uint32_t submissions_ = 0;
+    StageTimes stageTimes_;
+    vk::GpuTimer timer_;
 
-    vk::Buffer vertices_;  // three per triangle: position, patch, patch normal, patch centre
+    vk::Buffer patches_;   // shared::HemicubePatch per patch
+    vk::Buffer frames_;    // shared::HemicubeFrame per hemicube of a batch (host-written)
+    vk::Buffer setups_;    // shared::HemicubeSetup per (hemicube, face, patch) of a batch
+    vk::Buffer seen_;      // per (hemicube, face, patch): seen flags, then the list of patches seen
+    vk::Buffer draws_;     // VkDrawIndexedIndirectCommand per (hemicube, face) of a batch
+    vk::Buffer indices_;   // one quad (4 vertices, 6 indices) per patch
     vk::Buffer delta_;     // fixed-point delta form factors, CPU cell order
     vk::Buffer rows_;      // batch x patches fixed-point sums (device)
     vk::Buffer readback_;  // host copy of rows_
     vk::Image atlas_, depth_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
+    vk::DescriptorSetLayout geometrySetLayout_, reduceSetLayout_;
+    vk::DescriptorPool descriptorPool_;
+    VkDescriptorSet geometrySet_ = VK_NULL_HANDLE, reduceSet_ = VK_NULL_HANDLE;  // freed with the pool
+    vk::PipelineLayout setupLayout_;
+    vk::Pipeline setupPipeline_, compactPipeline_;
     vk::PipelineLayout rasterLayout_;
     vk::Pipeline rasterPipeline_;
-    vk::DescriptorSetLayout reduceSetLayout_;
-    vk::DescriptorPool descriptorPool_;
-    VkDescriptorSet reduceSet_ = VK_NULL_HANDLE;  // freed with the pool
     vk::PipelineLayout reduceLayout_;
     vk::Pipeline reducePipeline_;
 };

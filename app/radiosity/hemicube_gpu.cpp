@@ -1,0 +1,537 @@
+// GPU hemicube form factors: setup, compaction, item-buffer atlas raster and reduction per batch.
+#include "radiosity/hemicube_gpu.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "shared/hemicube.h"
+#include "shared/hemicube_gpu.h"
+#include "spirv/hemicube_compact_comp.h"
+#include "spirv/hemicube_frag.h"
+#include "spirv/hemicube_reduce_comp.h"
+#include "spirv/hemicube_setup_comp.h"
+#include "spirv/hemicube_vert.h"
+#include "vk/check.h"
+#include "vk/context.h"
+
+namespace luz {
+
+namespace sh = luz::shared;
+
+namespace {
+
+constexpr VkFormat kItemFormat = VK_FORMAT_R32_UINT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+// Bounds on one submission, so each stays well under a second on a CPU device (lavapipe) and
+// far under the context's fence timeout anywhere.
+constexpr uint32_t kMaxBatch = 64;
+constexpr uint64_t kMaxCellsPerSubmission = uint64_t(1) << 24;     // item-buffer cells
+constexpr uint64_t kMaxVerticesPerSubmission = uint64_t(1) << 23;  // vertex invocations
+constexpr uint64_t kMaxSetupBytes = uint64_t(64) << 20;              // per-batch setup buffer
+constexpr VkShaderStageFlags kRasterStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+
+// The CPU's normalised delta form factors (all faces, its cell order) as fixed point with
+// kHemicubeFixedBits fraction bits, rounded so that they add up to exactly 2^kHemicubeFixedBits
+// (largest remainders get the leftover units): a row can never overflow 32 bits.
+std::vector<uint32_t> fixedDeltaFormFactors(const HemicubeCpu& cpu) {
+    std::vector<double> scaled;
+    for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        const auto d = cpu.deltaFormFactors(face);
+        scaled.insert(scaled.end(), d.begin(), d.end());
+    }
+    const double one = std::ldexp(1.0, int(sh::kHemicubeFixedBits));
+    std::vector<uint32_t> fixed(scaled.size());
+    std::vector<double> remainder(scaled.size());
+    int64_t total = 0;
+    for (size_t c = 0; c < scaled.size(); ++c) {
+        const double v = scaled[c] * one;
+        const double f = std::floor(v);
+        fixed[c] = uint32_t(f);
+        remainder[c] = v - f;
+        total += int64_t(f);
+    }
+    const int64_t leftover = std::clamp<int64_t>(int64_t(one) - total, 0, int64_t(scaled.size()));
+    std::vector<uint32_t> order(scaled.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return remainder[a] > remainder[b]; });
+    for (int64_t k = 0; k < leftover; ++k) ++fixed[order[size_t(k)]];
+    return fixed;
+}
+
+vk::RenderPass makeRenderPass(VkDevice device) {
+    VkAttachmentDescription attachments[2]{};
+    attachments[0].format = kItemFormat;
+    attachments[0].samples = VK_SAMPLE_COUNT_1_BIT;
+    attachments[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    attachments[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    attachments[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    attachments[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    attachments[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    attachments[0].finalLayout = VK_IMAGE_LAYOUT_GENERAL;  // read as a storage image next
+    attachments[1] = attachments[0];
+    attachments[1].format = kDepthFormat;
+    attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    VkAttachmentReference colorRef{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    VkAttachmentReference depthRef{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription subpass{};
+    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    subpass.colorAttachmentCount = 1;
+    subpass.pColorAttachments = &colorRef;
+    subpass.pDepthStencilAttachment = &depthRef;
+    VkSubpassDependency dependencies[2]{};
+    // The previous batch read the atlas in a compute shader and wrote both attachments.
+    dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[0].dstSubpass = 0;
+    dependencies[0].srcStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dependencies[0].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    dependencies[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    // The reduction reads the item buffer.
+    dependencies[1].srcSubpass = 0;
+    dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    dependencies[1].dstStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    dependencies[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+
+    VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    info.attachmentCount = 2;
+    info.pAttachments = attachments;
+    info.subpassCount = 1;
+    info.pSubpasses = &subpass;
+    info.dependencyCount = 2;
+    info.pDependencies = dependencies;
+    VkRenderPass pass = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateRenderPass(device, &info, nullptr, &pass));
+    return vk::RenderPass(device, pass);
+}
+
+vk::Pipeline makeRasterPipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout) {
+    const auto vert = vk::makeShaderModule(device, spirv_hemicube_vert);
+    const auto frag = vk::makeShaderModule(device, spirv_hemicube_frag);
+    VkPipelineShaderStageCreateInfo stages[2]{};
+    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
+    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"};
+
+    // No vertex attributes: the vertex stage reads its patch from a storage buffer.
+    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_NONE;  // proposal quads; the fragment stage decides coverage
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    // The fragment stage writes the CPU's inverse depth (times a power of two): larger is nearer;
+    // strictly greater keeps the first drawn patch on a tie, as the CPU's strict comparison in
+    // patch order does.
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_GREATER;
+    VkPipelineColorBlendAttachmentState blendAttachment{};
+    blendAttachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
+    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blend.attachmentCount = 1;
+    blend.pAttachments = &blendAttachment;
+    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 2;
+    dynamic.pDynamicStates = dynamicStates;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depth;
+    info.pColorBlendState = &blend;
+    info.pDynamicState = &dynamic;
+    info.layout = layout;
+    info.renderPass = pass;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    return vk::Pipeline(device, pipeline);
+}
+
+template <size_t N>
+vk::Pipeline makeComputePipeline(VkDevice device, VkPipelineLayout layout, const uint32_t (&code)[N]) {
+    const auto comp = vk::makeShaderModule(device, code);
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, comp, "main"};
+    info.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    return vk::Pipeline(device, pipeline);
+}
+
+vk::PipelineLayout makePipelineLayout(VkDevice device, VkShaderStageFlags stages, uint32_t pushBytes,
+                                      const VkDescriptorSetLayout* setLayout) {
+    VkPushConstantRange push{stages, 0, pushBytes};
+    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    info.setLayoutCount = setLayout ? 1 : 0;
+    info.pSetLayouts = setLayout;
+    info.pushConstantRangeCount = 1;
+    info.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &layout));
+    return vk::PipelineLayout(device, layout);
+}
+
+vk::DescriptorSetLayout makeSetLayout(VkDevice device, const VkDescriptorSetLayoutBinding* bindings, uint32_t count) {
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    info.bindingCount = count;
+    info.pBindings = bindings;
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(device, &info, nullptr, &layout));
+    return vk::DescriptorSetLayout(device, layout);
+}
+
+void bufferBarrier(VkCommandBuffer cmd, VkBuffer buffer, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                   VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
+    VkBufferMemoryBarrier barrier{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    barrier.srcAccessMask = srcAccess;
+    barrier.dstAccessMask = dstAccess;
+    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.buffer = buffer;
+    barrier.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 1, &barrier, 0, nullptr);
+}
+
+}  // namespace
+
+HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings)
+    : context_(context), mesh_(mesh), settings_(settings), timer_(context, 3) {
+    // The CPU reference validates settings and patches and owns the delta form factors and the
+    // eye offset; the GPU takes them from it so both agree bit for bit on the inputs.
+    const HemicubeCpu cpu(mesh, settings);
+    const uint32_t n = settings.resolution;
+    eyeOffset_ = cpu.eyeOffset();
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const glm::vec3& v : mesh.vertices) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+    const float diagonal = mesh.vertices.empty() ? 0.0f : glm::length(hi - lo);
+    nearPlane_ = std::max(1e-9f * diagonal, std::numeric_limits<float>::min());  // the CPU's
+    int exponent = 0;
+    std::frexp(nearPlane_, &exponent);  // near = m 2^exponent, m in [0.5, 1)
+    depthScale_ = std::ldexp(1.0f, exponent - 2);  // <= near / 2: depth < 1 even a little inside near
+    if (mesh.size() > (std::numeric_limits<uint32_t>::max() >> 3))
+        throw Error(strf("hemicube (GPU): %zu patches are too many", mesh.size()));
+
+    // Patches as the setup pass reads them. The faces draw them in index order, and the depth
+    // test (strictly greater) keeps the first drawn on a tie, as the CPU keeps the lowest index.
+    std::vector<sh::HemicubePatch> patches(std::max<size_t>(1, mesh.size()));
+    for (size_t p = 0; p < mesh.size(); ++p) {
+        const Patch& patch = mesh.patches[p];
+        sh::HemicubePatch& out = patches[p];
+        for (uint32_t k = 0; k < 4; ++k)
+            out.corner[k] = glm::vec4(k < patch.cornerCount ? mesh.vertices[patch.corners[k]] : glm::vec3(0.0f), 1.0f);
+        out.normal = glm::vec4(patch.normal, 0.0f);
+        out.centre = glm::vec4(patch.centre, 1.0f);
+        out.info = glm::uvec4(patch.cornerCount, 0, 0, 0);
+    }
+    // One quad (two triangles over four vertices) per patch.
+    std::vector<uint32_t> indices;
+    indices.reserve(patches.size() * 6);
+    for (uint32_t p = 0; p < mesh.size(); ++p)
+        for (uint32_t k : {0u, 1u, 2u, 2u, 1u, 3u}) indices.push_back(4 * p + k);
+
+    const VkPhysicalDeviceLimits& limits = context.properties().limits;
+    const uint32_t maxWidth = std::min(limits.maxFramebufferWidth, context.report().maxImageDimension2D);
+    const uint32_t maxHeight = std::min(limits.maxFramebufferHeight, context.report().maxImageDimension2D);
+    if (n > maxWidth || 3 * n > maxHeight)
+        throw Error(strf("hemicube (GPU): resolution %u needs a %u x %u item buffer; %s allows %u x %u", n, n, 3 * n,
+                         context.report().name.c_str(), maxWidth, maxHeight));
+    const uint64_t cells = 3ull * n * n;
+    uint64_t batch = std::min<uint64_t>(kMaxBatch, maxWidth / n);
+    batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxCellsPerSubmission / cells));
+    batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxVerticesPerSubmission / (20ull * std::max<size_t>(1, mesh.size()))));
+    batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxSetupBytes / (5ull * sizeof(sh::HemicubeSetup) *
+                                                                                std::max<size_t>(1, mesh.size()))));
+    batch = std::min<uint64_t>(batch, std::max<size_t>(1, mesh.size()));
+    batch_ = uint32_t(std::max<uint64_t>(1, batch));
+
+    const VkDevice device = context.device();
+    patches_ = vk::Buffer::hostVisible(context, patches.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    patches_.upload(std::span<const sh::HemicubePatch>(patches));
+    frames_ = vk::Buffer::hostVisible(context, VkDeviceSize(batch_) * sizeof(sh::HemicubeFrame), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    setups_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * patches.size() * sizeof(sh::HemicubeSetup),
+                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    seen_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * patches.size() * sizeof(uint32_t),
+                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    draws_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand),
+                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    indices_ = vk::Buffer::hostVisible(context, std::max<VkDeviceSize>(64, indices.size() * sizeof(uint32_t)),
+                                       VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    indices_.upload(std::span<const uint32_t>(indices));
+    const std::vector<uint32_t> delta = fixedDeltaFormFactors(cpu);
+    delta_ = vk::Buffer::hostVisible(context, delta.size() * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    delta_.upload(std::span<const uint32_t>(delta));
+    const VkDeviceSize rowBytes = std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * mesh.size() * sizeof(uint32_t));
+    rows_ = vk::Buffer(context, rowBytes,
+                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                       VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    readback_ = vk::Buffer::hostVisible(context, rowBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+
+    const uint32_t width = batch_ * n, height = 3 * n;
+    atlas_ = vk::Image(context, width, height, kItemFormat,
+                       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    depth_ = vk::Image(context, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                       VK_IMAGE_ASPECT_DEPTH_BIT);
+    renderPass_ = makeRenderPass(device);
+    VkImageView views[2] = {atlas_.view(), depth_.view()};
+    VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fb.renderPass = renderPass_;
+    fb.attachmentCount = 2;
+    fb.pAttachments = views;
+    fb.width = width;
+    fb.height = height;
+    fb.layers = 1;
+    VkFramebuffer framebuffer = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateFramebuffer(device, &fb, nullptr, &framebuffer));
+    framebuffer_ = vk::Framebuffer(device, framebuffer);
+
+    // Two descriptor sets: the geometry (patches, frames, setups, seen, draws) for the setup,
+    // compaction and raster passes,
+    // and the reduction's (atlas, delta form factors, rows).
+    constexpr VkShaderStageFlags setupAndRaster = VK_SHADER_STAGE_COMPUTE_BIT | kRasterStages;
+    const VkDescriptorSetLayoutBinding geometryBindings[5] = {
+        {sh::kHemicubePatchesBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {sh::kHemicubeFramesBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {sh::kHemicubeSetupsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, setupAndRaster, nullptr},
+        {sh::kHemicubeDrawsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {sh::kHemicubeSeenBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+         VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
+    const VkDescriptorSetLayoutBinding reduceBindings[3] = {
+        {sh::kHemicubeAtlasBinding, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {sh::kHemicubeDeltaBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {sh::kHemicubeRowsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
+    geometrySetLayout_ = makeSetLayout(device, geometryBindings, 5);
+    reduceSetLayout_ = makeSetLayout(device, reduceBindings, 3);
+    VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7}};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = 2;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = poolSizes;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
+    descriptorPool_ = vk::DescriptorPool(device, pool);
+    const VkDescriptorSetLayout geometrySetLayout = geometrySetLayout_, reduceSetLayout = reduceSetLayout_;
+    const VkDescriptorSetLayout setLayouts[2] = {geometrySetLayout, reduceSetLayout};
+    VkDescriptorSetAllocateInfo allocInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    allocInfo.descriptorPool = descriptorPool_;
+    allocInfo.descriptorSetCount = 2;
+    allocInfo.pSetLayouts = setLayouts;
+    VkDescriptorSet sets[2] = {};
+    VK_CHECK(vkAllocateDescriptorSets(device, &allocInfo, sets));
+    geometrySet_ = sets[0];
+    reduceSet_ = sets[1];
+    const VkDescriptorBufferInfo patchesInfo{patches_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo framesInfo{frames_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo setupsInfo{setups_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo drawsInfo{draws_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo seenInfo{seen_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorImageInfo atlasInfo{VK_NULL_HANDLE, atlas_.view(), VK_IMAGE_LAYOUT_GENERAL};
+    const VkDescriptorBufferInfo deltaInfo{delta_.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo rowsInfo{rows_.handle(), 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet writes[8]{};
+    auto write = [&](int k, VkDescriptorSet set, uint32_t binding, const VkDescriptorBufferInfo* info) {
+        writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[k].dstSet = set;
+        writes[k].dstBinding = binding;
+        writes[k].descriptorCount = 1;
+        writes[k].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[k].pBufferInfo = info;
+    };
+    write(0, geometrySet_, sh::kHemicubePatchesBinding, &patchesInfo);
+    write(1, geometrySet_, sh::kHemicubeFramesBinding, &framesInfo);
+    write(2, geometrySet_, sh::kHemicubeSetupsBinding, &setupsInfo);
+    write(3, reduceSet_, sh::kHemicubeAtlasBinding, nullptr);
+    writes[3].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    writes[3].pImageInfo = &atlasInfo;
+    write(4, reduceSet_, sh::kHemicubeDeltaBinding, &deltaInfo);
+    write(5, reduceSet_, sh::kHemicubeRowsBinding, &rowsInfo);
+    write(6, geometrySet_, sh::kHemicubeDrawsBinding, &drawsInfo);
+    write(7, geometrySet_, sh::kHemicubeSeenBinding, &seenInfo);
+    vkUpdateDescriptorSets(device, 8, writes, 0, nullptr);
+
+    setupLayout_ = makePipelineLayout(device, VK_SHADER_STAGE_COMPUTE_BIT, sizeof(sh::HemicubeSetupPush), &geometrySetLayout);
+    setupPipeline_ = makeComputePipeline(device, setupLayout_, spirv_hemicube_setup_comp);
+    compactPipeline_ = makeComputePipeline(device, setupLayout_, spirv_hemicube_compact_comp);
+    rasterLayout_ = makePipelineLayout(device, kRasterStages, sizeof(sh::HemicubeRasterPush), &geometrySetLayout);
+    rasterPipeline_ = makeRasterPipeline(device, renderPass_, rasterLayout_);
+    reduceLayout_ = makePipelineLayout(device, VK_SHADER_STAGE_COMPUTE_BIT, sizeof(sh::HemicubeReducePush), &reduceSetLayout);
+    reducePipeline_ = makeComputePipeline(device, reduceLayout_, spirv_hemicube_reduce_comp);
+}
+
+void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count) {
+    const uint32_t n = settings_.resolution;
+    const uint32_t patchCount = uint32_t(mesh_.size());
+    const VkDeviceSize rowBytes = VkDeviceSize(count) * patchCount * sizeof(uint32_t);
+    const float cell = 2.0f / float(n);  // as hemicubeCellCentre computes it
+
+    // Frames of this batch's hemicubes: exactly HemicubeCpu::computeRow's. The previous
+    // submission has completed (its fence was waited on), so the host may overwrite them.
+    auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
+    for (uint32_t h = 0; h < count; ++h) {
+        const uint32_t self = firstPatch + h;
+        const Patch& sender = mesh_.patches[self];
+        const glm::vec3 z = sender.normal;
+        const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(self));
+        const glm::vec3 y = glm::cross(z, x);
+        const glm::vec3 eye = sender.centre + z * eyeOffset_;
+        frames[h] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
+                     glm::uvec4(self, 0, 0, 0)};
+    }
+
+    // The previous batch drew from the setups and draws and reduced into and copied out of the rows.
+    bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                  VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                  VK_ACCESS_TRANSFER_WRITE_BIT);
+    vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes, 0);
+
+    // Setup: one invocation per (patch, hemicube), all five faces; then one per (hemicube, face)
+    // lists the patches the face sees, in patch order.
+    timer_.reset(cmd);
+    uint32_t scope = timer_.begin(cmd, "setup");
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupPipeline_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupLayout_, 0, 1, &geometrySet_, 0, nullptr);
+    const sh::HemicubeSetupPush setupPush{patchCount, count, nearPlane_, cell};
+    vkCmdPushConstants(cmd, setupLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(setupPush), &setupPush);
+    vkCmdDispatch(cmd, (patchCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count, 1);
+    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
+    vkCmdDispatch(cmd, (count * sh::kHemicubeFaces + sh::kHemicubeCompactGroupSize - 1) / sh::kHemicubeCompactGroupSize, 1, 1);
+    timer_.end(cmd, scope);
+    bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    scope = timer_.begin(cmd, "raster");
+
+    // Raster: every face of every hemicube of the batch into its own atlas viewport, one quad per
+    // patch it sees (the setup pass's count).
+    VkClearValue clears[2];
+    clears[0].color.uint32[0] = sh::kHemicubeNoPatch;
+    clears[0].color.uint32[1] = clears[0].color.uint32[2] = clears[0].color.uint32[3] = 0;
+    clears[1].depthStencil = {0.0f, 0};  // inverse depth 0: nothing
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = renderPass_;
+    begin.framebuffer = framebuffer_;
+    begin.renderArea = {{0, 0}, {count * n, 3 * n}};
+    begin.clearValueCount = 2;
+    begin.pClearValues = clears;
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, rasterPipeline_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, rasterLayout_, 0, 1, &geometrySet_, 0, nullptr);
+    vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
+    sh::HemicubeRasterPush push{};
+    push.cell = cell;
+    push.depthScale = depthScale_;
+    for (uint32_t h = 0; h < count; ++h) {
+        for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+            const bool top = face == sh::kHemicubeTopFace;
+            const uint32_t row0 = top ? 0 : n + (face - 1) * (n / 2);
+            const uint32_t rows = top ? n : n / 2;
+            const VkViewport viewport{float(h * n), float(row0), float(n), float(rows), 0.0f, 1.0f};
+            const VkRect2D scissor{{int32_t(h * n), int32_t(row0)}, {n, rows}};
+            vkCmdSetViewport(cmd, 0, 1, &viewport);
+            vkCmdSetScissor(cmd, 0, 1, &scissor);
+            push.face = face;
+            push.setupBase = (h * sh::kHemicubeFaces + face) * patchCount;
+            push.originX = h * n;
+            push.originY = row0;
+            vkCmdPushConstants(cmd, rasterLayout_, kRasterStages, 0, sizeof(push), &push);
+            vkCmdDrawIndexedIndirect(cmd, draws_.handle(),
+                                     VkDeviceSize(h * sh::kHemicubeFaces + face) * sizeof(VkDrawIndexedIndirectCommand), 1,
+                                     sizeof(VkDrawIndexedIndirectCommand));
+        }
+    }
+    vkCmdEndRenderPass(cmd);
+    timer_.end(cmd, scope);
+
+    // Reduction into the rows, then the copy to the host.
+    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    scope = timer_.begin(cmd, "reduce");
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, reducePipeline_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, reduceLayout_, 0, 1, &reduceSet_, 0, nullptr);
+    sh::HemicubeReducePush reduce{};
+    reduce.resolution = n;
+    reduce.patchCount = patchCount;
+    reduce.hemicubes = count;
+    reduce.runsPerRow = (n + sh::kHemicubeReduceRun - 1) / sh::kHemicubeReduceRun;
+    vkCmdPushConstants(cmd, reduceLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(reduce), &reduce);
+    const uint64_t slots = 3ull * n * reduce.runsPerRow;
+    vkCmdDispatch(cmd, uint32_t((slots + sh::kHemicubeReduceGroupSize - 1) / sh::kHemicubeReduceGroupSize), count, 1);
+    timer_.end(cmd, scope);
+
+    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    const VkBufferCopy copy{0, 0, rowBytes};
+    vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
+    bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+}
+
+void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<float> rows) {
+    const size_t patches = mesh_.size();
+    if (uint64_t(firstPatch) + count > patches)
+        throw Error(strf("hemicube (GPU): rows %u..%u are out of range (%zu patches)", firstPatch,
+                         firstPatch + count, patches));
+    if (rows.size() != size_t(count) * patches)
+        throw Error(strf("hemicube (GPU): %zu floats for %u rows of %zu", rows.size(), count, patches));
+    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    for (uint32_t done = 0; done < count;) {
+        const uint32_t batch = std::min(batch_, count - done);
+        context_.submitAndWait("hemicube form factors", [&](VkCommandBuffer cmd) { recordBatch(cmd, firstPatch + done, batch); });
+        ++submissions_;
+        const auto scopes = timer_.read();
+        if (scopes.size() == 3) {
+            stageTimes_.setupMs += scopes[0].milliseconds;
+            stageTimes_.rasterMs += scopes[1].milliseconds;
+            stageTimes_.reduceMs += scopes[2].milliseconds;
+        }
+        const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
+        float* out = rows.data() + size_t(done) * patches;
+        for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
+        done += batch;
+    }
+}
+
+std::vector<float> HemicubeGpu::formFactorMatrix() {
+    std::vector<float> matrix(mesh_.size() * mesh_.size());
+    formFactorRows(0, uint32_t(mesh_.size()), matrix);
+    return matrix;
+}
+
+}  // namespace luz

@@ -1,0 +1,36 @@
+#version 450
+// Hemicube reduction: adds each item-buffer cell's fixed-point delta form factor to its patch's row entry.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/hemicube_gpu.h"
+
+layout(local_size_x = kHemicubeReduceGroupSize) in;
+layout(set = 0, binding = kHemicubeAtlasBinding, r32ui) uniform readonly uimage2D atlas;
+layout(set = 0, binding = kHemicubeDeltaBinding, std430) readonly buffer Delta { uint delta[]; };
+layout(set = 0, binding = kHemicubeRowsBinding, std430) buffer Rows { uint rows[]; };
+layout(push_constant) uniform Push { HemicubeReducePush pc; };
+
+// x: (tile row, run) flattened, y: hemicube of the batch. Integer atomics make the sums exact
+// and independent of the order invocations run in.
+void main() {
+    const uint n = pc.resolution;
+    const uint h = gl_GlobalInvocationID.y;
+    const uint slot = gl_GlobalInvocationID.x;
+    if (h >= pc.hemicubes || slot >= 3u * n * pc.runsPerRow) return;
+    const uint r = slot / pc.runsPerRow;
+    const uint i0 = (slot % pc.runsPerRow) * kHemicubeReduceRun;
+    const uint i1 = min(i0 + kHemicubeReduceRun, n);
+    const uint rowBase = h * pc.patchCount;
+    uint current = kHemicubeNoPatch;
+    uint sum = 0u;
+    for (uint i = i0; i < i1; ++i) {
+        uint item = imageLoad(atlas, ivec2(h * n + i, r)).r;
+        if (item >= pc.patchCount) item = kHemicubeNoPatch;
+        if (item != current) {
+            if (current != kHemicubeNoPatch) atomicAdd(rows[rowBase + current], sum);
+            current = item;
+            sum = 0u;
+        }
+        if (item != kHemicubeNoPatch) sum += delta[r * n + i];
+    }
+    if (current != kHemicubeNoPatch) atomicAdd(rows[rowBase + current], sum);
+}

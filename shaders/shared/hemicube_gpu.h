@@ -1,0 +1,130 @@
+// Layouts of the GPU hemicube (setup, compaction, item-buffer raster, reduction; see
+// radiosity/hemicube_gpu.h), shared by C++ and GLSL.
+//
+// Atlas: one R32_UINT item buffer holding a batch of hemicubes side by side; hemicube h of the
+// batch owns the tile x in [h N, h N + N), y in [0, 3N): the top face in rows [0, N), side face f
+// (1..4) in rows [N + (f - 1) N/2, N + f N/2). Row-major inside a tile this is exactly the CPU's
+// per-cell order (face after face, j * N + i), so tile cell (i, r) has delta form factor r * N + i.
+#ifndef LUZ_SHARED_HEMICUBE_GPU_H
+#define LUZ_SHARED_HEMICUBE_GPU_H
+
+#include "shared/lang.h"
+
+LUZ_NAMESPACE_BEGIN
+
+// Item value of a cell that sees nothing or a back face.
+const uint kHemicubeNoPatch = 0xFFFFFFFFu;
+
+// Delta form factors are summed as 32-bit fixed point with this many fraction bits: integer
+// atomics are associative, so the sums are bitwise reproducible. The host rounds the normalised
+// delta form factors so that all cells of one hemicube add up to exactly 2^31 (no overflow).
+const uint kHemicubeFixedBits = 31u;
+
+// Reduction: each invocation sums a run of this many consecutive cells of one tile row, issuing
+// one atomic per change of patch (neighbouring cells mostly see the same patch).
+const uint kHemicubeReduceRun = 16u;
+const uint kHemicubeReduceGroupSize = 64u;
+
+// Descriptor bindings (set 0). Setup pass: patches, frames -> setups, seen. Compaction: seen ->
+// seen (in place: the ordered list of patches each face sees), draws. Raster pass: setups, seen.
+// Reduction: atlas, delta form factors -> rows.
+const uint kHemicubePatchesBinding = 0u;  // HemicubePatch[patches]
+const uint kHemicubeFramesBinding = 1u;   // HemicubeFrame[hemicubes of the batch]
+const uint kHemicubeSetupsBinding = 2u;   // HemicubeSetup[hemicubes * 5 * patches]
+const uint kHemicubeDrawsBinding = 3u;    // uint[hemicubes * 5 * 5]: VkDrawIndexedIndirectCommand
+const uint kHemicubeSeenBinding = 4u;     // uint[hemicubes * 5 * patches]
+const uint kHemicubeAtlasBinding = 0u;    // uimage2D r32ui, GENERAL layout
+const uint kHemicubeDeltaBinding = 1u;    // uint[3 N^2]: fixed-point delta form factors
+const uint kHemicubeRowsBinding = 2u;     // uint[hemicubes * patches]: fixed-point rows
+
+// The setup pass runs one invocation per (patch, hemicube) for all five faces (seen[] = 1 where a
+// face sees the patch); the compaction one invocation per (hemicube, face), which walks seen[] in
+// patch order (so depth ties go to the lowest index, as on the CPU), rewrites it into the list of
+// patches seen and sets the face's indirect draw. No barriers: cheap on CPU devices too.
+const uint kHemicubeSetupGroupSize = 64u;
+const uint kHemicubeCompactGroupSize = 8u;
+const uint kHemicubeDrawWords = 5u;  // sizeof(VkDrawIndexedIndirectCommand) / 4
+
+// One patch as uploaded once.
+struct HemicubePatch {
+    vec4 corner[4];  // xyz: world corners, counter-clockwise about the normal
+    vec4 normal;     // xyz: unit normal
+    vec4 centre;     // xyz: centre
+    uvec4 info;      // x: corner count (3 or 4)
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubePatch) == 112, "storage buffer layout");
+#endif
+
+// One hemicube of a batch, exactly the CPU's frame and eye (computed on the host).
+struct HemicubeFrame {
+    vec4 eye;    // xyz: patch centre + normal * eyeOffset
+    vec4 axisX;  // xyz: rotated tangent
+    vec4 axisY;  // xyz: normal x tangent
+    vec4 axisZ;  // xyz: the patch normal
+    uvec4 info;  // x: the sending patch (never drawn)
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeFrame) == 80, "storage buffer layout");
+#endif
+
+// What the setup pass finds for one (hemicube, face, patch) the face sees: a padded screen-space
+// box that proposes cells (drawn as one quad) and the CPU's exact tests, which the fragment stage
+// applies to each cell centre (a, b): inside iff every edge has e = x a + (y b + z) >= 0
+// (inclusive edge) or > 0; then inverse depth w = x a + (y b + z) from `depth`.
+const uint kHemicubeMaxEdges = 4u;  // the patch's (clipped) edges that can reject a cell
+struct HemicubeSetup {
+    vec4 box;                        // face coordinates (a0, b0, a1, b1)
+    vec4 edge[kHemicubeMaxEdges];    // xyz: the CPU's edge function coefficients
+    vec4 depth;                      // xyz: the CPU's inverse-depth coefficients
+    uvec4 info;                      // x: item (patch, or kHemicubeNoPatch for a back face);
+                                     // y: edge count | inclusive edge k at bit 8 + k
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeSetup) == 112, "storage buffer layout");
+#endif
+
+// Setup and compaction passes.
+struct HemicubeSetupPush {
+    uint patchCount;
+    uint hemicubes;   // in this batch
+    float near;       // the CPU's near plane, metres
+    float cell;       // 2 / N
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeSetupPush) == 16, "push constant layout");
+#endif
+
+// Flat attributes from the raster pass's vertex stage to its fragment stage (a setup's tests).
+const uint kHemicubeInfoLocation = 0u;   // uvec2: HemicubeSetup::info.xy
+const uint kHemicubeEdgeLocation = 1u;   // vec3[kHemicubeMaxEdges]: edges, locations 1..4
+const uint kHemicubeDepthLocation = 5u;  // vec3: inverse depth plane
+
+// One face of one hemicube (one draw).
+struct HemicubeRasterPush {
+    uint face;        // 0 top, 1..4 sides
+    uint setupBase;   // (hemicube * 5 + face) * patches: the face's first setup
+    uint originX;     // the face's first atlas column
+    uint originY;     // the face's first atlas row
+    float cell;       // 2 / N
+    float depthScale; // a power of two <= near / 2: stored depth = inverse depth * depthScale
+    uint pad0;
+    uint pad1;
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeRasterPush) == 32, "push constant layout");
+#endif
+
+struct HemicubeReducePush {
+    uint resolution;  // N
+    uint patchCount;  // row length
+    uint hemicubes;   // tiles in this batch
+    uint runsPerRow;  // ceil(N / kHemicubeReduceRun)
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeReducePush) == 16, "push constant layout");
+#endif
+
+LUZ_NAMESPACE_END
+
+#endif
