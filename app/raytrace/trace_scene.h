@@ -1,0 +1,42 @@
+// The ray pass's scene: patch-mesh triangles, materials, I_local = B / pi (Wallace et al. 1987 two-pass).
+// Whitted 1980's local term is the radiosity solution, interpolated over each triangle.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/patch_mesh.h"
+#include "raytrace/ray.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+// Flat arrays, one entry per triangle of PatchMesh::triangleIndices() (same order), so the GPU twin
+// can upload them as they are.
+struct TraceScene {
+    TriangleSoup triangles;                 // world space; kFrontOnly on doubleSided materials
+    std::vector<uint32_t> triangleMaterial;  // index into materials
+    std::vector<uint32_t> triangleObject;    // patch-mesh surface: the objects `none` boxes
+    std::vector<glm::vec3> cornerRadiance;   // 3 per triangle: I_local = B / pi at the corners
+    std::vector<Material> materials;
+
+    uint32_t size() const { return triangles.size(); }
+    // I_local at barycentrics (u, v) of corners 1 and 2.
+    glm::vec3 localRadiance(uint32_t triangle, float u, float v) const {
+        const glm::vec3* c = &cornerRadiance[3 * size_t(triangle)];
+        return (1.0f - u - v) * c[0] + u * c[1] + v * c[2];
+    }
+};
+
+// vertexRadiance: I_local per PatchMesh vertex (radiosity / pi). Throws luz::Error on a size
+// mismatch or a material index out of range.
+TraceScene makeTraceScene(std::span<const Material> materials, const PatchMesh& mesh,
+                          std::span<const glm::vec3> vertexRadiance);
+
+// Vertex radiosity B (exitance, as vertexRadiosity() gives it) to radiance B / pi.
+std::vector<glm::vec3> radianceFromRadiosity(std::span<const glm::dvec3> vertexRadiosity);
+
+}  // namespace luz

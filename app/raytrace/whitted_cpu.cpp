@@ -1,0 +1,207 @@
+// Whitted's ray tree (Whitted 1980) walked with an explicit stack: I = I_local + k_r I_r + k_t I_t.
+// Fresnel dielectrics and constant-k_r metals per CONVENTIONS.md; rows in parallel with TBB.
+#include "raytrace/whitted_cpu.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "scene/materials.h"
+
+namespace luz {
+namespace {
+
+float maxChannel(const glm::vec3& v) { return std::max(v.x, std::max(v.y, v.z)); }
+
+}  // namespace
+
+TraceStats& TraceStats::operator+=(const TraceStats& o) {
+    primaryRays += o.primaryRays;
+    rays += o.rays;
+    reflectionRays += o.reflectionRays;
+    transmissionRays += o.transmissionRays;
+    totalInternalReflections += o.totalInternalReflections;
+    cutByWeight += o.cutByWeight;
+    cutByDepth += o.cutByDepth;
+    boxTests += o.boxTests;
+    triangleTests += o.triangleTests;
+    cellVisits += o.cellVisits;
+    buildSeconds += o.buildSeconds;
+    traceSeconds += o.traceSeconds;
+    return *this;
+}
+
+WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& options)
+    : scene_(scene), options_(options), caster_(scene.triangles, options.accel, scene.triangleObject) {}
+
+glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
+                               std::vector<TraceSegment>* path, bool* seesEmitter) const {
+    // The tree is linear in its leaves: the result is the sum over every hit of (product of the k's
+    // on the way down) x I_local there, so a stack of pending rays with their weights is enough.
+    glm::vec3 sum(0.0f);
+    stack.clear();
+    stack.push_back({primary, glm::vec3(1.0f), 0u, SegmentKind::primary});
+    if (seesEmitter) *seesEmitter = false;
+    RayCounters counters;
+    while (!stack.empty()) {
+        const Pending job = stack.back();
+        stack.pop_back();
+        ++stats.rays;
+        const RayHit hit = caster_.closestHit(job.ray, counters);
+        if (path) path->push_back({job.ray, job.weight, job.depth, job.kind, hit});
+        if (!hit.hit()) continue;  // the ray leaves the scene: 0
+
+        const uint32_t tri = hit.triangle;
+        const Material& m = scene_.materials[scene_.triangleMaterial[tri]];
+        const glm::vec3 p0 = scene_.triangles.corner(tri, 0);
+        const glm::vec3 p1 = scene_.triangles.corner(tri, 1);
+        const glm::vec3 p2 = scene_.triangles.corner(tri, 2);
+        const glm::vec3 ng = triangleNormal(p0, p1, p2);
+        const float ngLength = glm::length(ng);
+        if (!(ngLength > 0.0f) || !std::isfinite(ngLength)) continue;  // degenerate: no direction to shade
+        const glm::vec3 normal = ng / ngLength;
+        const glm::vec3 v = glm::normalize(job.ray.dir);
+        const float cosDir = glm::dot(v, normal);
+        const bool front = cosDir < 0.0f;
+        const bool dielectric = m.dielectricWeight > 0.0f;
+        // The back of a one-sided opaque surface has no patches: it neither emits nor reflects.
+        if (!front && !dielectric) continue;
+        if (front) {
+            sum += job.weight * scene_.localRadiance(tri, hit.u, hit.v);
+            if (seesEmitter && job.kind == SegmentKind::primary && m.emits()) *seesEmitter = true;
+        }
+        if (!m.specular()) continue;
+        if (job.depth >= options_.maxDepth) {
+            ++stats.cutByDepth;
+            continue;
+        }
+
+        // Shading frame facing the incoming ray; the hit point from barycentrics (more accurate
+        // than origin + t dir, as Wachter & Binder recommend).
+        const glm::vec3 facing = front ? normal : -normal;
+        const glm::vec3 point = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        const float cosI = std::min(-glm::dot(v, facing), 1.0f);  // >= 0
+        glm::vec3 kr = m.metalReflectance;
+        glm::vec3 kt(0.0f);
+        glm::vec3 transmitted(0.0f);
+        if (dielectric) {
+            // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
+            const float etaI = front ? 1.0f : m.ior;
+            const float etaT = front ? m.ior : 1.0f;
+            const float eta = etaI / etaT;
+            const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
+            float fresnel = 1.0f;
+            if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
+            if (fresnel >= 1.0f) {
+                ++stats.totalInternalReflections;  // all of it goes to reflection
+                fresnel = 1.0f;
+            } else {
+                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * facing);  // Snell
+                kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
+            }
+            kr += glm::vec3(m.dielectricWeight * fresnel);
+        }
+        // Children: transmission pushed first so reflection is walked first (order only affects
+        // the summation order, which is fixed, so results stay deterministic).
+        const uint32_t depth = job.depth + 1;
+        const glm::vec3 wt = job.weight * kt;
+        if (maxChannel(kt) > 0.0f) {
+            if (maxChannel(wt) < options_.minWeight) {
+                ++stats.cutByWeight;
+            } else {
+                ++stats.transmissionRays;
+                stack.push_back({Ray{offsetRayOrigin(point, -facing), transmitted, 0.0f, kRayInfinity}, wt, depth,
+                                 SegmentKind::transmission});
+            }
+        }
+        const glm::vec3 wr = job.weight * kr;
+        if (maxChannel(kr) > 0.0f) {
+            if (maxChannel(wr) < options_.minWeight) {
+                ++stats.cutByWeight;
+            } else {
+                ++stats.reflectionRays;
+                const glm::vec3 reflected = glm::normalize(v - 2.0f * glm::dot(v, facing) * facing);
+                stack.push_back({Ray{offsetRayOrigin(point, facing), reflected, 0.0f, kRayInfinity}, wr, depth,
+                                 SegmentKind::reflection});
+            }
+        }
+    }
+    stats.boxTests += counters.boxTests;
+    stats.triangleTests += counters.triangleTests;
+    stats.cellVisits += counters.cellVisits;
+    return sum;
+}
+
+glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector<TraceSegment>* path) const {
+    std::vector<Pending> stack;
+    stack.reserve(std::min(options_.maxDepth, 64u) + 2);
+    TraceStats local;
+    ++local.primaryRays;
+    const glm::vec3 radiance = trace(ray, stack, local, path, nullptr);
+    if (stats) *stats += local;
+    return radiance;
+}
+
+ImageRGB WhittedTracer::traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats) const {
+    ImageRGB image(width, height);
+    image.emitterMask.assign(size_t(width) * height, 0);
+    std::vector<TraceStats> rowStats(height);
+    const auto start = std::chrono::steady_clock::now();
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, height), [&](const tbb::blocked_range<uint32_t>& rows) {
+        std::vector<Pending> stack;
+        stack.reserve(std::min(options_.maxDepth, 64u) + 2);
+        for (uint32_t y = rows.begin(); y != rows.end(); ++y) {
+            TraceStats& rs = rowStats[y];
+            for (uint32_t x = 0; x < width; ++x) {
+                const Ray ray = primaryRay(camera, width, height, float(x) + 0.5f, float(y) + 0.5f);
+                bool emitter = false;
+                ++rs.primaryRays;
+                image.set(x, y, trace(ray, stack, rs, nullptr, &emitter));
+                image.emitterMask[size_t(y) * width + x] = emitter ? 1 : 0;
+            }
+        }
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (stats) {
+        TraceStats total;
+        for (const TraceStats& rs : rowStats) total += rs;  // in row order: deterministic
+        total.buildSeconds = caster_.buildSeconds();
+        total.traceSeconds = seconds;
+        *stats += total;
+    }
+    return image;
+}
+
+Ray primaryRay(const Camera& camera, uint32_t width, uint32_t height, float px, float py) {
+    const glm::vec3 f = glm::normalize(camera.forward);
+    const glm::vec3 r = glm::normalize(glm::cross(f, camera.up));
+    const glm::vec3 u = glm::cross(r, f);
+    const float aspect = float(width) / float(std::max(height, 1u));
+    const float tanHalf = std::tan(0.5f * camera.yfov);
+    const float sx = (2.0f * px / float(width) - 1.0f) * tanHalf * aspect;
+    const float sy = (1.0f - 2.0f * py / float(height)) * tanHalf;
+    Ray ray;
+    ray.origin = camera.position;
+    ray.dir = glm::normalize(f + sx * r + sy * u);
+    // The raster pass clips at the near (and a finite far) plane, which are depths along f.
+    const float cosF = glm::dot(ray.dir, f);
+    const float znear = camera.znear > 0.0f ? camera.znear : 0.01f;
+    ray.tMin = znear / cosF;
+    ray.tMax = camera.zfar > znear ? camera.zfar / cosF : kRayInfinity;
+    return ray;
+}
+
+ImageRGB traceImage(const TraceScene& scene, const Camera& camera, uint32_t width, uint32_t height,
+                    const TraceOptions& options, TraceStats* stats) {
+    return WhittedTracer(scene, options).traceImage(camera, width, height, stats);
+}
+
+glm::vec3 traceRay(const TraceScene& scene, const glm::vec3& origin, const glm::vec3& dir, const TraceOptions& options,
+                   TraceStats* stats, std::vector<TraceSegment>* path) {
+    return WhittedTracer(scene, options).traceRay(Ray{origin, dir, 0.0f, kRayInfinity}, stats, path);
+}
+
+}  // namespace luz

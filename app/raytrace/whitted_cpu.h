@@ -1,0 +1,101 @@
+// Whitted ray tracing on the CPU (Whitted 1980, "An Improved Illumination Model for Shaded Display").
+// I = I_local + k_r I_r + k_t I_t, the ray tree walked iteratively with an explicit stack.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "raytrace/accel.h"
+#include "raytrace/ray.h"
+#include "raytrace/trace_scene.h"
+#include "render/image.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct TraceOptions {
+    uint32_t maxDepth = 5;    // bounces after the primary ray; 0: I_local only
+    float minWeight = 0.01f;  // a branch whose product of k's (max channel) falls below is not traced
+    Accel accel = Accel::bvh;
+};
+
+struct TraceStats {
+    uint64_t primaryRays = 0;
+    uint64_t rays = 0;               // every ray cast: primary, reflected, transmitted
+    uint64_t reflectionRays = 0;
+    uint64_t transmissionRays = 0;
+    uint64_t totalInternalReflections = 0;
+    uint64_t cutByWeight = 0;        // branches left untraced: weight below minWeight
+    uint64_t cutByDepth = 0;         // specular hits at maxDepth (their branches left untraced)
+    uint64_t boxTests = 0;
+    uint64_t triangleTests = 0;
+    uint64_t cellVisits = 0;         // grid only
+    double buildSeconds = 0.0;       // accelerator build
+    double traceSeconds = 0.0;       // wall time of traceImage's rays
+
+    double boxTestsPerRay() const { return rays ? double(boxTests) / double(rays) : 0.0; }
+    double triangleTestsPerRay() const { return rays ? double(triangleTests) / double(rays) : 0.0; }
+    double cellVisitsPerRay() const { return rays ? double(cellVisits) / double(rays) : 0.0; }
+    double raysPerSecond() const { return traceSeconds > 0.0 ? double(rays) / traceSeconds : 0.0; }
+    TraceStats& operator+=(const TraceStats& o);
+};
+
+enum class SegmentKind : uint8_t { primary, reflection, transmission };
+
+// One ray of the tree, as traceRay's optional path records them (in the order they are cast).
+struct TraceSegment {
+    Ray ray;
+    glm::vec3 weight{1.0f};  // product of the k's above it
+    uint32_t depth = 0;
+    SegmentKind kind = SegmentKind::primary;
+    RayHit hit;
+};
+
+// Builds the chosen accelerator once; keeps a reference to the scene (which must outlive it).
+// At a hit: the front side (counter-clockwise) adds weight x I_local; metals reflect
+// metalReflectance; dielectrics split dielectricWeight by exact Fresnel, entering (index 1/n) when
+// the ray meets the front side, leaving (n) otherwise, all to reflection under total internal
+// reflection. The back of a one-sided non-dielectric surface is black and ends the branch (it has no
+// patches); triangles of doubleSided materials are hit from the front only (their twin covers the
+// back), so a doubleSided dielectric is always "entered". Geometric normals only (flat facets).
+class WhittedTracer {
+public:
+    WhittedTracer(const TraceScene& scene, const TraceOptions& options);
+
+    // Radiance arriving at ray.origin along -ray.dir. stats (added to) and path may be null.
+    glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr) const;
+    // One primary ray per pixel centre, rows in parallel (TBB); the image does not depend on the
+    // thread count. emitterMask marks pixels whose primary ray hits the front of an emitter.
+    ImageRGB traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats = nullptr) const;
+
+    const RayCaster& caster() const { return caster_; }
+    const TraceOptions& options() const { return options_; }
+
+private:
+    struct Pending {
+        Ray ray;
+        glm::vec3 weight;
+        uint32_t depth;
+        SegmentKind kind;
+    };
+    glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
+                    bool* seesEmitter) const;
+
+    const TraceScene& scene_;
+    TraceOptions options_;
+    RayCaster caster_;
+};
+
+// The primary ray through image point (px, py) in pixels (pixel centres at +0.5), row 0 at the top,
+// matching the raster pass's camera (camera_math.h): unit direction, t from the near plane on.
+Ray primaryRay(const Camera& camera, uint32_t width, uint32_t height, float px, float py);
+
+// One-shot forms (build the accelerator, then trace).
+ImageRGB traceImage(const TraceScene& scene, const Camera& camera, uint32_t width, uint32_t height,
+                    const TraceOptions& options, TraceStats* stats = nullptr);
+glm::vec3 traceRay(const TraceScene& scene, const glm::vec3& origin, const glm::vec3& dir, const TraceOptions& options,
+                   TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr);
+
+}  // namespace luz
