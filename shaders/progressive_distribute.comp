@@ -16,7 +16,7 @@ layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
 layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
-// Differential area at p (normal n) to the shooter polygon, clipped to the half-space in front.
+// Differential area at p (normal n) to the polygon of patch s, clipped to the half-space in front.
 float pointToPolygon(vec3 p, vec3 n, PatchGpu s) {
     vec3 clipped[8];
     uint count = 0u;
@@ -44,18 +44,26 @@ void main() {
     uint s = state.shooter;
     if (j >= pc.n || j == s || s >= pc.n) return;
     float f = float(row[j]) * kRowFixedScale;
-    if (f <= 0.0) return;
-    float receiverFactor;
+    float receiverFactor = 0.0;
     if (pc.rowIsReceiverFactor != 0u) {
         receiverFactor = f;
     } else {
         PatchGpu shooter = patches[s];
         PatchGpu receiver = patches[j];
         float covered = float(coverage[j]) * kRowFixedScale;
-        float reverse = pointToPolygon(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
-        receiverFactor = (covered > 0.0 && reverse > 0.0) ? reverse * min(1.0, f / covered)
-                                                          : f * shooter.centreArea.w / receiver.centreArea.w;
+        float visibility;
+        if (covered > 0.0) {
+            visibility = min(1.0, f / covered);
+        } else {
+            // No cell centre on j at this resolution: visible if in front of the shooter at all.
+            visibility = pointToPolygon(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
+        }
+        if (visibility > 0.0) {
+            float reverse = pointToPolygon(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+            receiverFactor = reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
+        }
     }
+    if (receiverFactor <= 0.0) return;
     vec3 dB = rho[j].xyz * state.shot.xyz * receiverFactor;
     B[j].xyz += dB;
     unshot[j].xyz += dB;

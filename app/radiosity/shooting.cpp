@@ -23,19 +23,28 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
     const size_t shooterCorners = corners(mesh, s, shooterPolygon);
     for (size_t j = 0; j < out.size(); ++j) {
         out[j] = 0.0f;
-        if (hemicubeRow[j] <= 0.0f || j == shooter) continue;
+        if (j == shooter) continue;
         const Patch& r = mesh.patches[j];
-        std::array<glm::dvec3, 4> receiverPolygon;
-        const size_t receiverCorners = corners(mesh, r, receiverPolygon);
+        double visibility;
+        if (coverage[j] > 0.0f) {
+            visibility = std::min(1.0, double(hemicubeRow[j]) / double(coverage[j]));
+            if (!(visibility > 0.0)) continue;  // every cell it covers shows something nearer
+        } else {
+            // No cell centre falls on j (small or grazing at this resolution): the hemicube cannot
+            // tell, so j counts as visible when it is in front of the shooter at all. Without this
+            // such receivers get nothing and energy is lost (furnaces came out 0.5 % low at N = 32).
+            std::array<glm::dvec3, 4> receiverPolygon;
+            const size_t receiverCorners = corners(mesh, r, receiverPolygon);
+            if (!(pointToPolygonFormFactor(glm::dvec3(s.centre), glm::dvec3(s.normal),
+                                           std::span(receiverPolygon.data(), receiverCorners)) > 0.0))
+                continue;
+            visibility = 1.0;
+        }
         const double reverse = pointToPolygonFormFactor(glm::dvec3(r.centre), glm::dvec3(r.normal),
                                                         std::span(shooterPolygon.data(), shooterCorners));
-        if (coverage[j] > 0.0f && reverse > 0.0) {
-            const double visibility = std::min(1.0, double(hemicubeRow[j]) / double(coverage[j]));
-            out[j] = float(reverse * visibility);
-        } else {
-            // Grazing: the closed forms vanish where the hemicube still saw a sliver.
+        if (reverse > 0.0) out[j] = float(reverse * visibility);
+        else if (hemicubeRow[j] > 0.0f)  // grazing: the closed form vanishes where a sliver was seen
             out[j] = float(double(hemicubeRow[j]) * double(s.area) / double(r.area));
-        }
     }
 }
 

@@ -4,7 +4,9 @@
 // F_ji is the closed form from receiver j's centre to the shooter polygon, times the visibility
 // the hemicube measured (the cells j wins over the cells j covers before the depth test, so the
 // cell aliasing cancels), after Baum, Rushmeier, Winget (SIGGRAPH 1989). Unoccluded pairs are then
-// exact and the hemicube only decides how much of each receiver the shooter sees.
+// exact and the hemicube only decides how much of each receiver the shooter sees. A receiver no
+// cell centre falls on (too small or grazing for the resolution) counts as visible if it is in
+// front of the shooter: the hemicube has no say there, and dropping it would lose energy.
 #pragma once
 
 #include <cstdint>
