@@ -9,6 +9,10 @@ layout(location = kHemicubeInfoLocation) flat in uvec2 inInfo;  // HemicubeSetup
 layout(location = kHemicubeEdgeLocation) flat in vec3 inEdge[kHemicubeMaxEdges];
 layout(location = kHemicubeDepthLocation) flat in vec3 inDepth;
 layout(location = 0) out uint outItem;
+// Progressive refinement's visibility: every cell a front-facing patch covers, occluded or not.
+// The shader writes depth, so it runs before the depth test for every covered cell.
+layout(set = 0, binding = kHemicubeCoverageBinding, std430) buffer Coverage { uint coverage[]; };
+layout(set = 0, binding = kHemicubeCellDeltaBinding, std430) readonly buffer CellDelta { uint cellDelta[]; };
 
 void main() {
     // The cell centre exactly as hemicubeCellCentre computes it on the CPU.
@@ -30,6 +34,8 @@ void main() {
     precise float wRow = inDepth.y * b + inDepth.z;
     precise float w = inDepth.x * a + wRow;
     if (!(w > 0.0)) discard;  // the CPU's depth test against its cleared 0 rejects these too
+    if (pc.coverage != 0u && inInfo.x != kHemicubeNoPatch)
+        atomicAdd(coverage[inInfo.x], cellDelta[uint(gl_FragCoord.y) * pc.resolution + i]);
     precise float depth = w * pc.depthScale;
     gl_FragDepth = depth;
     outItem = inInfo.x;

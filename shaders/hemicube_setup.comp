@@ -181,6 +181,7 @@ void main() {
     if (patchIndex >= pc.patchCount || h >= pc.hemicubes) return;
     uint slot = h * kHemicubeFaces * pc.patchCount + patchIndex;  // face 0; + patchCount per face
     for (uint face = 0u; face < kHemicubeFaces; ++face) seen[slot + face * pc.patchCount] = 0u;
+    if (frames[h].info.y != 0u) return;  // a shooter whose row is cached: nothing to draw
 
     const vec3 eye = frames[h].eye.xyz;
     const vec3 axisX = frames[h].axisX.xyz, axisY = frames[h].axisY.xyz, axisZ = frames[h].axisZ.xyz;

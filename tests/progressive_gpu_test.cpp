@@ -6,6 +6,8 @@
 #include <numbers>
 
 #include "radiosity/hemicube_cpu.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/shooting.h"
 #include "radiosity/mesher.h"
 #include "radiosity/progressive_gpu.h"
 #include "radiosity/solvers.h"
@@ -75,6 +77,66 @@ TEST(ProgressiveGpu, FurnaceFromMatrixColumns) {
     o.tolerance = 1e-4;  // the ambient term covers the rest, uniformly in a furnace
     o.maxIterations = 200000;
     const SolveResult r = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o);
+    ASSERT_TRUE(r.converged) << r.message;
+    const double expected = std::numbers::pi / (1.0 - 0.9);
+    for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 0.005 * expected);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+}  // namespace
+}  // namespace luz
+
+namespace luz {
+namespace {
+
+// As luz runs it with --device gpu: the shooter's hemicube rasterized on the GPU, its visibility
+// and the analytic receiver factors in the distribution shader. Against the CPU twin of the same
+// algorithm (HemicubeCpu rows + shootingFactors): the same discretisation, so within 1e-3 of max
+// B (float32 on the GPU, the frame's sin/cos may differ in the last bits).
+TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
+    vk::Context context(validated());
+    const System s = makeSystem("cornell_box.gltf", 300, 32);
+    HemicubeSettings h;
+    h.resolution = 32;
+    HemicubeGpu gpuHemicube(context, s.mesh, h);
+    SolveOptions o;
+    o.tolerance = 1e-4;
+    const SolveResult gpu = solveProgressiveGpu(context, s.mesh, s.problem, gpuHemicube.shooterRowSource(), o);
+    ASSERT_TRUE(gpu.converged) << gpu.message;
+    const HemicubeCpu cpuHemicube(s.mesh, h);
+    const SolveResult cpu = solveProgressive(
+        [&](uint32_t i, std::span<float> row) {
+            std::vector<float> f(s.mesh.size()), c(s.mesh.size());
+            cpuHemicube.formFactorRow(i, f, c);
+            shootingFactors(s.mesh, i, f, c, row);
+        },
+        s.problem, o);
+    double scale = 0.0, worst = 0.0;
+    for (size_t i = 0; i < cpu.radiosity.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            scale = std::max(scale, cpu.radiosity[i][c]);
+            worst = std::max(worst, std::abs(gpu.radiosity[i][c] - cpu.radiosity[i][c]));
+        }
+    std::printf("GPU hemicube shooting vs CPU twin: %.3g of max B (%u vs %u shots)\n", worst / scale, gpu.iterations,
+                cpu.iterations);
+    EXPECT_LT(worst, 1e-3 * scale);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// Furnace with GPU hemicubes: every receiver's factors sum to 1 (closed cube, unoccluded), so
+// B = pi L_e / (1 - rho) within 0.5 %.
+TEST(ProgressiveGpu, FurnaceWithGpuHemicubes) {
+    vk::Context context(validated());
+    const System s = makeSystem("furnace_90.gltf", 150, 32);
+    HemicubeSettings h;
+    h.resolution = 32;
+    HemicubeGpu gpuHemicube(context, s.mesh, h);
+    SolveOptions o;
+    o.tolerance = 1e-3;  // the ambient term accounts for the rest, uniformly in a furnace
+    o.maxIterations = 200000;
+    ProgressiveGpuOptions g;
+    g.shotsPerSubmit = 64;
+    const SolveResult r = solveProgressiveGpu(context, s.mesh, s.problem, gpuHemicube.shooterRowSource(), o, g);
     ASSERT_TRUE(r.converged) << r.message;
     const double expected = std::numbers::pi / (1.0 - 0.9);
     for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 0.005 * expected);

@@ -15,6 +15,9 @@
 #include "spirv/hemicube_frag.h"
 #include "spirv/hemicube_reduce_comp.h"
 #include "spirv/hemicube_setup_comp.h"
+#include "spirv/hemicube_shooter_comp.h"
+#include "spirv/hemicube_cache_comp.h"
+#include "shared/progressive_gpu.h"
 #include "spirv/hemicube_vert.h"
 #include "vk/check.h"
 #include "vk/context.h"
@@ -292,6 +295,9 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     readback_ = vk::Buffer::hostVisible(context, rowBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    coverage_ = vk::Buffer(context, std::max<VkDeviceSize>(16, mesh.size() * sizeof(uint32_t)),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
 
     const uint32_t width = batch_ * n, height = 3 * n;
     atlas_ = vk::Image(context, width, height, kItemFormat,
@@ -315,20 +321,22 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     // compaction and raster passes,
     // and the reduction's (atlas, delta form factors, rows).
     constexpr VkShaderStageFlags setupAndRaster = VK_SHADER_STAGE_COMPUTE_BIT | kRasterStages;
-    const VkDescriptorSetLayoutBinding geometryBindings[5] = {
+    const VkDescriptorSetLayoutBinding geometryBindings[7] = {
         {sh::kHemicubePatchesBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {sh::kHemicubeFramesBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {sh::kHemicubeSetupsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, setupAndRaster, nullptr},
         {sh::kHemicubeDrawsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {sh::kHemicubeSeenBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-         VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
+         VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {sh::kHemicubeCoverageBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {sh::kHemicubeCellDeltaBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
     const VkDescriptorSetLayoutBinding reduceBindings[3] = {
         {sh::kHemicubeAtlasBinding, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {sh::kHemicubeDeltaBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {sh::kHemicubeRowsBinding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
-    geometrySetLayout_ = makeSetLayout(device, geometryBindings, 5);
+    geometrySetLayout_ = makeSetLayout(device, geometryBindings, 7);
     reduceSetLayout_ = makeSetLayout(device, reduceBindings, 3);
-    VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7}};
+    VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 9}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = 2;
     poolInfo.poolSizeCount = 2;
@@ -354,7 +362,8 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     const VkDescriptorImageInfo atlasInfo{VK_NULL_HANDLE, atlas_.view(), VK_IMAGE_LAYOUT_GENERAL};
     const VkDescriptorBufferInfo deltaInfo{delta_.handle(), 0, VK_WHOLE_SIZE};
     const VkDescriptorBufferInfo rowsInfo{rows_.handle(), 0, VK_WHOLE_SIZE};
-    VkWriteDescriptorSet writes[8]{};
+    const VkDescriptorBufferInfo coverageInfo{coverage_.handle(), 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet writes[10]{};
     auto write = [&](int k, VkDescriptorSet set, uint32_t binding, const VkDescriptorBufferInfo* info) {
         writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[k].dstSet = set;
@@ -373,7 +382,9 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     write(5, reduceSet_, sh::kHemicubeRowsBinding, &rowsInfo);
     write(6, geometrySet_, sh::kHemicubeDrawsBinding, &drawsInfo);
     write(7, geometrySet_, sh::kHemicubeSeenBinding, &seenInfo);
-    vkUpdateDescriptorSets(device, 8, writes, 0, nullptr);
+    write(8, geometrySet_, sh::kHemicubeCoverageBinding, &coverageInfo);
+    write(9, geometrySet_, sh::kHemicubeCellDeltaBinding, &deltaInfo);
+    vkUpdateDescriptorSets(device, 10, writes, 0, nullptr);
 
     setupLayout_ = makePipelineLayout(device, VK_SHADER_STAGE_COMPUTE_BIT, sizeof(sh::HemicubeSetupPush), &geometrySetLayout);
     setupPipeline_ = makeComputePipeline(device, setupLayout_, spirv_hemicube_setup_comp);
@@ -385,10 +396,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
 }
 
 void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count) {
-    const uint32_t n = settings_.resolution;
-    const uint32_t patchCount = uint32_t(mesh_.size());
-    const VkDeviceSize rowBytes = VkDeviceSize(count) * patchCount * sizeof(uint32_t);
-    const float cell = 2.0f / float(n);  // as hemicubeCellCentre computes it
+    const VkDeviceSize rowBytes = VkDeviceSize(count) * mesh_.size() * sizeof(uint32_t);
 
     // Frames of this batch's hemicubes: exactly HemicubeCpu::computeRow's. The previous
     // submission has completed (its fence was waited on), so the host may overwrite them.
@@ -404,6 +412,18 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
                      glm::uvec4(self, 0, 0, 0)};
     }
 
+    recordPasses(cmd, count, false, true);
+    const VkBufferCopy copy{0, 0, rowBytes};
+    vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
+    bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+}
+
+void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed) {
+    const uint32_t n = settings_.resolution;
+    const uint32_t patchCount = uint32_t(mesh_.size());
+    const VkDeviceSize rowBytes = VkDeviceSize(count) * patchCount * sizeof(uint32_t);
+    const float cell = 2.0f / float(n);  // as hemicubeCellCentre computes it
     // The previous batch drew from the setups and draws and reduced into and copied out of the rows.
     bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
@@ -418,8 +438,8 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
 
     // Setup: one invocation per (patch, hemicube), all five faces; then one per (hemicube, face)
     // lists the patches the face sees, in patch order.
-    timer_.reset(cmd);
-    uint32_t scope = timer_.begin(cmd, "setup");
+    if (timed) timer_.reset(cmd);
+    uint32_t scope = timed ? timer_.begin(cmd, "setup") : 0;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupPipeline_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupLayout_, 0, 1, &geometrySet_, 0, nullptr);
     const sh::HemicubeSetupPush setupPush{patchCount, count, nearPlane_, cell};
@@ -429,14 +449,14 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
     vkCmdDispatch(cmd, (count * sh::kHemicubeFaces + sh::kHemicubeCompactGroupSize - 1) / sh::kHemicubeCompactGroupSize, 1, 1);
-    timer_.end(cmd, scope);
+    if (timed) timer_.end(cmd, scope);
     bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
     bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-    scope = timer_.begin(cmd, "raster");
+    if (timed) scope = timer_.begin(cmd, "raster");
 
     // Raster: every face of every hemicube of the batch into its own atlas viewport, one quad per
     // patch it sees (the setup pass's count).
@@ -457,6 +477,8 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     sh::HemicubeRasterPush push{};
     push.cell = cell;
     push.depthScale = depthScale_;
+    push.coverage = coverage ? 1u : 0u;
+    push.resolution = n;
     for (uint32_t h = 0; h < count; ++h) {
         for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
             const bool top = face == sh::kHemicubeTopFace;
@@ -477,12 +499,12 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
         }
     }
     vkCmdEndRenderPass(cmd);
-    timer_.end(cmd, scope);
+    if (timed) timer_.end(cmd, scope);
 
     // Reduction into the rows, then the copy to the host.
     bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    scope = timer_.begin(cmd, "reduce");
+    if (timed) scope = timer_.begin(cmd, "reduce");
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, reducePipeline_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, reduceLayout_, 0, 1, &reduceSet_, 0, nullptr);
     sh::HemicubeReducePush reduce{};
@@ -493,14 +515,10 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     vkCmdPushConstants(cmd, reduceLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(reduce), &reduce);
     const uint64_t slots = 3ull * n * reduce.runsPerRow;
     vkCmdDispatch(cmd, uint32_t((slots + sh::kHemicubeReduceGroupSize - 1) / sh::kHemicubeReduceGroupSize), count, 1);
-    timer_.end(cmd, scope);
+    if (timed) timer_.end(cmd, scope);
 
     bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-    const VkBufferCopy copy{0, 0, rowBytes};
-    vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
-    bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
 void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<float> rows) {
@@ -526,6 +544,62 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
         for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
         done += batch;
     }
+}
+
+RowSource HemicubeGpu::shooterRowSource(uint64_t cacheBytes) {
+    if (!context_.report().fragmentStoresAndAtomics)
+        throw Error("progressive refinement on " + context_.report().name +
+                    " needs fragmentStoresAndAtomics for hemicube visibility; use --device cpu");
+    const uint64_t n = std::max<size_t>(1, mesh_.size());
+    useCache_ = 8 * n * n <= cacheBytes;
+    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    cached_ = vk::deviceBuffer(context_, n * sizeof(uint32_t));
+    rowCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    shooterKernel_.reset();
+    cacheKernel_.reset();
+    RowSource source;
+    source.receiverFactors = false;
+    source.record = [this](VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage) {
+        recordShooter(cmd, state, row, coverage);
+    };
+    return source;
+}
+
+void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row,
+                                const vk::Buffer& coverage) {
+    const uint32_t patchCount = uint32_t(mesh_.size());
+    if (!shooterKernel_ || shooterState_ != state.handle()) {
+        shooterKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_shooter_comp, 4,
+                                                             uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
+        shooterSet_ = shooterKernel_->makeSet({&patches_, &frames_, &state, &cached_});
+        shooterState_ = state.handle();
+    }
+    if (!cacheKernel_ || cacheRow_ != row.handle()) {
+        cacheKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_cache_comp, 7,
+                                                           uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
+        cacheSet_ = cacheKernel_->makeSet({&frames_, &rows_, &coverage_, &rowCache_, &coverageCache_, &row, &coverage});
+        cacheRow_ = row.handle();
+    }
+    // The frame of the shooter the GPU chose (the previous shot's setup has read the old one).
+    vk::computeBarrier(cmd);
+    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, 0};
+    shooterKernel_->dispatch(cmd, shooterSet_, &push, 1);
+    bufferBarrier(cmd, frames_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    // Coverage starts at zero; the raster pass's fragments add to it.
+    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                  VK_ACCESS_TRANSFER_WRITE_BIT);
+    vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    recordPasses(cmd, 1, true, false);
+    // Rows (reduction: compute) and coverage (fragments) into the cache and the solver's buffers.
+    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    vk::computeBarrier(cmd);
+    cacheKernel_->dispatch(cmd, cacheSet_, &push, (patchCount + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize);
 }
 
 std::vector<float> HemicubeGpu::formFactorMatrix() {

@@ -26,8 +26,12 @@
 #include <span>
 #include <vector>
 
+#include <memory>
+
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
+#include "radiosity/progressive_gpu.h"
+#include "vk/compute.h"
 #include "vk/buffer.h"
 #include "vk/handle.h"
 #include "vk/image.h"
@@ -52,6 +56,13 @@ public:
     // The whole N x N matrix, row-major.
     std::vector<float> formFactorMatrix();
 
+    // For progressive refinement on the GPU: records the hemicube of the shooter the GPU chose
+    // (shared::ShotState) into the solver's row buffer, and the cells each patch covers before
+    // the depth test into its coverage buffer (both fixed point), with no host round trip.
+    // Needs fragmentStoresAndAtomics (throws luz::Error without it).
+    // Rows are cached on the device (2 x 4 N^2 bytes) while that fits cacheBytes.
+    RowSource shooterRowSource(uint64_t cacheBytes = uint64_t(512) << 20);
+
     uint32_t batchSize() const { return batch_; }  // hemicubes per submission
     uint32_t resolution() const { return settings_.resolution; }
     uint32_t submissions() const { return submissions_; }  // so far
@@ -64,6 +75,9 @@ public:
 
 private:
     void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count);
+    // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
+    void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed);
+    void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
 
     vk::Context& context_;
     const PatchMesh& mesh_;
@@ -85,6 +99,14 @@ private:
     vk::Buffer delta_;     // fixed-point delta form factors, CPU cell order
     vk::Buffer rows_;      // batch x patches fixed-point sums (device)
     vk::Buffer readback_;  // host copy of rows_
+    vk::Buffer coverage_;  // per patch: fixed-point cells covered before the depth test (shooter mode)
+    std::unique_ptr<vk::ComputeKernel> shooterKernel_, cacheKernel_;
+    VkDescriptorSet cacheSet_ = VK_NULL_HANDLE;
+    VkBuffer cacheRow_ = VK_NULL_HANDLE;           // the solver buffers the cache set was made for
+    bool useCache_ = false;
+    vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
+    VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;
+    VkBuffer shooterState_ = VK_NULL_HANDLE;
     vk::Image atlas_, depth_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;

@@ -97,6 +97,7 @@ DeviceReport inspect(VkPhysicalDevice device, uint32_t index, const ContextOptio
     vkGetPhysicalDeviceFeatures2(device, &features);
     r.float64 = features.features.shaderFloat64;
     r.geometryShader = features.features.geometryShader;
+    r.fragmentStoresAndAtomics = features.features.fragmentStoresAndAtomics;
     r.multiview = v11.multiview;
     r.atomicFloatAdd = atomicFloat.shaderBufferFloat32AtomicAdd;
 
@@ -279,6 +280,7 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
         VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
         features.features.shaderFloat64 = report_.float64;
         features.features.geometryShader = report_.geometryShader;
+        features.features.fragmentStoresAndAtomics = report_.fragmentStoresAndAtomics;
 
         VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
         deviceInfo.queueCreateInfoCount = 1;

@@ -39,6 +39,7 @@ struct DeviceReport {
     bool geometryShader = false;
     bool multiview = false;
     bool atomicFloatAdd = false;
+    bool fragmentStoresAndAtomics = false;
     bool timestamps = false;
     float timestampPeriodNs = 0.0f;
     uint32_t maxImageDimension2D = 0;

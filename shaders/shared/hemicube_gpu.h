@@ -33,6 +33,8 @@ const uint kHemicubeFramesBinding = 1u;   // HemicubeFrame[hemicubes of the batc
 const uint kHemicubeSetupsBinding = 2u;   // HemicubeSetup[hemicubes * 5 * patches]
 const uint kHemicubeDrawsBinding = 3u;    // uint[hemicubes * 5 * 5]: VkDrawIndexedIndirectCommand
 const uint kHemicubeSeenBinding = 4u;     // uint[hemicubes * 5 * patches]
+const uint kHemicubeCoverageBinding = 5u; // uint[patches]: cells each patch covers before the depth test
+const uint kHemicubeCellDeltaBinding = 6u;  // uint[3 N^2]: the same fixed-point delta form factors
 const uint kHemicubeAtlasBinding = 0u;    // uimage2D r32ui, GENERAL layout
 const uint kHemicubeDeltaBinding = 1u;    // uint[3 N^2]: fixed-point delta form factors
 const uint kHemicubeRowsBinding = 2u;     // uint[hemicubes * patches]: fixed-point rows
@@ -62,7 +64,7 @@ struct HemicubeFrame {
     vec4 axisX;  // xyz: rotated tangent
     vec4 axisY;  // xyz: normal x tangent
     vec4 axisZ;  // xyz: the patch normal
-    uvec4 info;  // x: the sending patch (never drawn)
+    uvec4 info;  // x: the sending patch (never drawn); y: 1 = its row is cached, draw nothing
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeFrame) == 80, "storage buffer layout");
@@ -108,8 +110,8 @@ struct HemicubeRasterPush {
     uint originY;     // the face's first atlas row
     float cell;       // 2 / N
     float depthScale; // a power of two <= near / 2: stored depth = inverse depth * depthScale
-    uint pad0;
-    uint pad1;
+    uint coverage;    // 1: also add every covered cell (before the depth test) to coverage[patch]
+    uint resolution;  // N
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeRasterPush) == 32, "push constant layout");
@@ -123,6 +125,17 @@ struct HemicubeReducePush {
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeReducePush) == 16, "push constant layout");
+#endif
+
+// Frame of a hemicube whose patch the GPU chose (progressive refinement's shooter).
+struct HemicubeShooterPush {
+    float eyeOffset;  // metres along the normal
+    uint patchCount;
+    uint useCache;    // 1: rows of earlier shots of the same shooter are kept and reused
+    uint pad0;
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeShooterPush) == 16, "push constant layout");
 #endif
 
 LUZ_NAMESPACE_END

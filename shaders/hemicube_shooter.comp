@@ -1,0 +1,28 @@
+#version 450
+// The hemicube frame of the patch progressive refinement chose on the GPU (ShotState::shooter):
+// the CPU's placement and rotation (shared/hemicube.h), written where the setup pass reads frames.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/hemicube.h"
+#include "shared/hemicube_gpu.h"
+#include "shared/progressive_gpu.h"
+
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) readonly buffer Patches { HemicubePatch patches[]; };
+layout(std430, binding = 1) writeonly buffer Frames { HemicubeFrame frames[]; };
+layout(std430, binding = 2) readonly buffer State { ShotState state; };
+layout(std430, binding = 3) buffer Cached { uint cached[]; };  // per patch: its row is in the cache
+layout(push_constant) uniform Push { HemicubeShooterPush pc; };
+
+void main() {
+    uint s = min(state.shooter, pc.patchCount - 1u);
+    vec3 z = patches[s].normal.xyz;
+    vec3 x = hemicubeTangent(z, hemicubeRotation(s));
+    vec3 y = cross(z, x);
+    frames[0].eye = vec4(patches[s].centre.xyz + z * pc.eyeOffset, 1.0);
+    frames[0].axisX = vec4(x, 0.0);
+    frames[0].axisY = vec4(y, 0.0);
+    frames[0].axisZ = vec4(z, 0.0);
+    uint hit = pc.useCache != 0u ? cached[s] : 0u;
+    if (pc.useCache != 0u) cached[s] = 1u;  // filled by hemicube_cache.comp after this shot's passes
+    frames[0].info = uvec4(s, hit, 0u, 0u);
+}
