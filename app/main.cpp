@@ -1,5 +1,7 @@
 // luz entry point: parse the command line, dispatch, turn errors into one line and an exit status.
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <exception>
 #include <string_view>
 
@@ -8,8 +10,14 @@
 #include "core/error.h"
 #include "core/log.h"
 
+#include <tbb/global_control.h>
+
 int main(int argc, char** argv) {
     using namespace luz;
+    // LUZ_THREADS caps the CPU worker threads (results do not depend on it; tests check that).
+    std::unique_ptr<tbb::global_control> threads;
+    if (const char* t = std::getenv("LUZ_THREADS"); t && std::atoi(t) > 0)
+        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(std::atoi(t)));
     RenderOptions options;
     try {
         if (argc > 1 && std::string_view(argv[1]) == "bench") return runBench(argc, argv);

@@ -94,6 +94,7 @@ TEST(Cli, RenderWritesExrPngAndStats) {
     EXPECT_EQ(stats["solver"], "progressive");
     EXPECT_LE(stats["patches"].get<int>(), 120);
     EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
+    EXPECT_TRUE(stats["validation"].get<bool>());  // tests always run luz with the layer on
     EXPECT_EQ(stats["validation_errors"], 0);
 }
 
@@ -107,6 +108,30 @@ TEST(Cli, EverySolverRunsFromTheCommandLine) {
         const auto stats = nlohmann::json::parse(in);
         EXPECT_EQ(stats["solver"], solver);
         EXPECT_TRUE(stats["converged"].get<bool>()) << solver;
+    }
+}
+
+std::string fileBytes(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// The same scene and options give byte-identical EXR files on two runs and with 1 or 2 CPU threads.
+TEST(Cli, OutputIsDeterministic) {
+    const auto dir = test::scratchDir("cli_determinism");
+    for (const char* solver : {"progressive", "jacobi"}) {
+        std::string first;
+        int run = 0;
+        for (const char* threads : {"1", "2", "2"}) {
+            const auto out = dir / (std::string(solver) + std::to_string(run++) + ".exr");
+            const auto r = runLuz(std::string("render --device cpu --solver ") + solver + " -o " + out.string() + kFast,
+                                  300, std::string("LUZ_THREADS=") + threads);
+            ASSERT_EQ(r.exitCode, 0) << r.output;
+            const std::string bytes = fileBytes(out);
+            ASSERT_FALSE(bytes.empty());
+            if (first.empty()) first = bytes;
+            else EXPECT_EQ(bytes, first) << solver << " with " << threads << " threads differs";
+        }
     }
 }
 

@@ -1,5 +1,7 @@
 // `luz render`: load, mesh, form factors, solve, Gouraud raster, EXR + PNG, stats.
+#include <algorithm>
 #include <chrono>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "cli/commands.h"
@@ -9,6 +11,7 @@
 #include "core/strings.h"
 #include "radiosity/mesher.h"
 #include "radiosity/radiosity_cpu.h"
+#include "radiosity/radiosity_gpu.h"
 #include "radiosity/vertex_radiosity.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
@@ -85,19 +88,40 @@ int runRender(const RenderOptions& optionsIn) {
     stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
     log::info(strf("%zu patches (%zu degenerate triangles dropped), hemicube %u", mesh.size(),
                    mesh.degenerateTrianglesDropped, options.hemicube));
+    if (!(options.patchSize > 0.0f) && mesh.size() > size_t(options.maxPatches) * 11 / 10)
+        log::warn(strf("%zu patches for a budget of %u: every input triangle is at least one patch (grouping small "
+                       "triangles into patches is not implemented yet)", mesh.size(), options.maxPatches));
+    if (std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); }))
+        log::warn(scene.source.string() + ": no emissive material: the radiosity image will be black");
 
-    // Radiosity. The GPU path is a later stage: until it lands, --device gpu runs the CPU reference
-    // for these stages and says so in the stats (stage_devices).
-    if (options.device == Device::gpu)
-        log::info("radiosity stages run on the CPU reference (the GPU radiosity path is not implemented yet)");
+    // The Vulkan device: the raster pass always runs there, the radiosity stages with --device gpu.
+    t0 = Clock::now();
+    vk::ContextOptions contextOptions = vk::ContextOptions::fromEnvironment();
+    contextOptions.validation = contextOptions.validation || options.validation;
+    if (!options.vkDevice.empty()) contextOptions.device = options.vkDevice;
+    vk::Context context(contextOptions);
+    stats.device = context.report().name;
+    const double contextSeconds = since(t0);
+
     RadiositySettings settings;
     settings.solver = options.solver;
     settings.hemicube = options.hemicube;
     settings.solve.tolerance = options.tolerance;
     settings.solve.maxIterations = options.maxIterations;
     settings.matrixBudgetBytes = options.memoryBudget ? options.memoryBudget : defaultMemoryBudget();
-    const RadiositySolution solution = solveRadiosityCpu(scene, mesh, settings);
-    stats.formFactorDevice = stats.solveDevice = "cpu";
+    RadiositySolution solution;
+    if (options.device == Device::gpu) {
+        if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
+            settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
+        const GpuRadiositySolution gpu =
+            solveRadiosityGpu(context, scene, mesh, settings, options.precision == Precision::f64);
+        solution = gpu.solution;
+        stats.formFactorDevice = context.report().name;
+        stats.solveDevice = std::string(gpu.solveDevice) == "gpu" ? context.report().name : "cpu";
+    } else {
+        solution = solveRadiosityCpu(scene, mesh, settings);
+        stats.formFactorDevice = stats.solveDevice = "cpu";
+    }
     stats.seconds["form_factors"] = solution.formFactorSeconds;
     stats.seconds["solve"] = solution.solveSeconds;
     stats.seconds["reflections"] = std::nullopt;
@@ -111,18 +135,15 @@ int runRender(const RenderOptions& optionsIn) {
 
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
-    vk::ContextOptions contextOptions = vk::ContextOptions::fromEnvironment();
-    contextOptions.validation = contextOptions.validation || options.validation;
-    if (!options.vkDevice.empty()) contextOptions.device = options.vkDevice;
-    vk::Context context(contextOptions);
-    stats.device = context.report().name;
     const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
     const RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
     GouraudRaster raster(context, width, height);
     double gpuMs = 0.0;
     const ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
     if (context.report().timestamps) stats.gpuRasterSeconds = gpuMs / 1e3;
-    stats.seconds["render"] = since(t0);
+    stats.seconds["render"] = since(t0) + contextSeconds;
+    stats.peakDeviceBytes = context.peakDeviceBytes();
+    stats.validation = context.validationEnabled();
     stats.validationErrors = context.validationErrors();
     if (context.validationErrors() > 0)
         throw Error(strf("%u Vulkan validation error(s) (printed above); no output written", context.validationErrors()));
@@ -131,6 +152,9 @@ int runRender(const RenderOptions& optionsIn) {
     writePng(pngPath, image.width, image.height, toneMapSrgb8(image, exposure));
     writeExr(options.output, image);
     stats.seconds["total"] = since(start);
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    stats.peakHostBytes = uint64_t(usage.ru_maxrss) * 1024;
     if (!options.stats.empty()) writeStats(options.stats, stats);
     log::info(strf("wrote %s and %s (%.2f s)", options.output.string().c_str(), pngPath.string().c_str(),
                    *stats.seconds["total"]));

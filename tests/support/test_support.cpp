@@ -19,8 +19,9 @@ std::filesystem::path scratchDir(const std::string& testName) {
     return dir;
 }
 
-RunResult runLuz(const std::string& args, int timeoutSeconds) {
-    std::string command = "timeout " + std::to_string(timeoutSeconds) + " " + LUZ_BINARY + " " + args + " 2>&1";
+RunResult runLuz(const std::string& args, int timeoutSeconds, const std::string& env) {
+    std::string command = (env.empty() ? "" : "env " + env + " ") + "timeout " + std::to_string(timeoutSeconds) + " " +
+                          LUZ_BINARY + " " + args + " 2>&1";
     RunResult result;
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe) throw std::runtime_error("popen failed for: " + command);

@@ -17,7 +17,8 @@ struct RunResult {
     std::string output;  // stdout and stderr together
 };
 // Runs `luz <args>` through /bin/sh with a bounded wall time (timeout(1)).
-RunResult runLuz(const std::string& args, int timeoutSeconds = 300);
+// env: extra "NAME=value" assignments for this run only.
+RunResult runLuz(const std::string& args, int timeoutSeconds = 300, const std::string& env = "");
 
 // Writes text to a file (for test scenes made on the fly).
 void writeFile(const std::filesystem::path& path, const std::string& text);

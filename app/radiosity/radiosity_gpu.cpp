@@ -1,0 +1,80 @@
+// The radiosity stage on the Vulkan device.
+#include "radiosity/radiosity_gpu.h"
+
+#include <chrono>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/jacobi_gpu.h"
+#include "radiosity/progressive_gpu.h"
+
+namespace luz {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
+                                       const RadiositySettings& settings, bool float64) {
+    const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    HemicubeGpu hemicube(context, mesh, hemicubeSettings);
+    GpuRadiositySolution out;
+    RadiositySolution& s = out.solution;
+    const uint32_t n = uint32_t(mesh.size());
+
+    if (settings.solver == Solver::progressive) {
+        // One hemicube per shot, O(N) memory, everything on the device.
+        const auto t0 = std::chrono::steady_clock::now();
+        double gpuSeconds = 0.0;
+        ProgressiveGpuOptions gpu;
+        gpu.gpuSeconds = &gpuSeconds;
+        s.result = solveProgressiveGpu(context, mesh, problem, hemicube.shooterRowSource(), settings.solve, gpu);
+        const double total = secondsSince(t0);
+        // Shots interleave hemicubes and distribution in one submission: the split is not timed.
+        s.formFactorSeconds = total;
+        s.solveSeconds = 0.0;
+        s.matrixBytes = 0;
+        return out;
+    }
+
+    const uint64_t bytes = FormFactorMatrix::bytesFor(n);
+    if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
+        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix (%.1f MiB), above the memory budget of "
+                         "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
+                         scene.source.string().c_str(), solverName(settings.solver), n, n, bytes / 1048576.0,
+                         settings.matrixBudgetBytes / 1048576.0));
+    auto t0 = std::chrono::steady_clock::now();
+    FormFactorMatrix F;
+    F.n = n;
+    F.values = hemicube.formFactorMatrix();
+    s.formFactorSeconds = secondsSince(t0);
+    s.matrixBytes = bytes;
+    t0 = std::chrono::steady_clock::now();
+    switch (settings.solver) {
+        case Solver::jacobi: {
+            GpuSolveOptions gpu;
+            gpu.float64 = float64;
+            s.result = solveJacobiGpu(context, F, problem, settings.solve, gpu);
+            break;
+        }
+        case Solver::gaussSeidel:
+            s.result = solveGaussSeidel(F, problem, settings.solve);
+            out.solveDevice = "cpu";
+            break;
+        case Solver::direct:
+            s.result = solveDirect(F, problem);
+            out.solveDevice = "cpu";
+            break;
+        case Solver::progressive: break;
+    }
+    s.solveSeconds = secondsSince(t0);
+    return out;
+}
+
+}  // namespace luz
