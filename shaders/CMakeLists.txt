@@ -14,6 +14,10 @@ set(LUZ_SHADER_SOURCES
   progressive_select.comp
   progressive_distribute.comp
   matrix_column.comp
+  hemicube_shooter.comp
+  hemicube_cache.comp
+  raw_raster.vert
+  raw_raster.frag
 )
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "bench/cpu_radiosity_bench.h"
+#include "bench/gpu_radiosity_bench.h"
 #include "cli/commands.h"
 #include "core/error.h"
 
@@ -24,13 +25,32 @@ std::vector<uint32_t> parseList(const std::string& flag, const std::string& text
     return out;
 }
 
+int runGpuBenchFromArgs(const std::vector<std::string>& args) {
+    GpuBenchOptions o;
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--patches") o.patchCounts = parseList("--patches", value());
+        else if (args[i] == "--hemicubes") o.hemicubes = parseList("--hemicubes", value());
+        else if (args[i] == "--markdown") o.markdown = value();
+        else if (args[i] == "--no-cpu") o.cpu = false;
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench gpu: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    return runGpuBench(o);
+}
+
 }  // namespace
 
 int runBench(int argc, const char* const* argv) {
     std::vector<std::string> args(argv + 2, argv + argc);
-    if (args.empty() || args[0] != "cpu")
-        throw UsageError("bench: expected 'luz bench cpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE]' "
-                         "(the GPU benchmarks come with the GPU radiosity path)");
+    if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
+        throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
+                         "--markdown FILE]'");
+    if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
     for (size_t i = 1; i < args.size(); ++i) {

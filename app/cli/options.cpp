@@ -48,7 +48,9 @@ usage:
   luz render [SCENE.gltf|.glb] [options]   render to EXR (linear radiance) + PNG
   luz view   [SCENE] [options]             interactive walkthrough (not implemented yet)
   luz bench cpu [SCENE] [--patches 500,2000,8000] [--hemicubes 64,128,256] [--csv F]
-                                           CPU reference timings (GPU: a later stage)
+                                           CPU reference radiosity timings
+  luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
+                                           GPU vs CPU radiosity stages, in one run
   luz info                                 Vulkan devices and what luz would use
 
 options:
