@@ -22,6 +22,8 @@ set(LUZ_SHADER_SOURCES
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
+  "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
+  "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
 )
 file(GLOB LUZ_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h)
 

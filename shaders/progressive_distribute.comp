@@ -2,15 +2,26 @@
 // Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter. F_ji is
 // the closed-form factor from j's centre to the shooter polygon (Lambert's formula) times the
 // visibility the shooter's hemicube measured (cells j won over cells j covered), after Baum,
-// Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU.
+// Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU. LUZ_F64: B and the unshot
+// radiosity accumulate in double precision.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
+
+#ifdef LUZ_F64
+#define REAL double
+#define REAL3 dvec3
+#define REAL4 dvec4
+#else
+#define REAL float
+#define REAL3 vec3
+#define REAL4 vec4
+#endif
 
 layout(local_size_x = kDistributeWorkgroupSize) in;
 layout(std430, binding = kShootBindingPatches) readonly buffer Patches { PatchGpu patches[]; };
 layout(std430, binding = kShootBindingRho) readonly buffer Reflectance { vec4 rho[]; };
-layout(std430, binding = kShootBindingB) buffer Radiosity { vec4 B[]; };
-layout(std430, binding = kShootBindingUnshot) buffer Unshot { vec4 unshot[]; };
+layout(std430, binding = kShootBindingB) buffer Radiosity { REAL4 B[]; };
+layout(std430, binding = kShootBindingUnshot) buffer Unshot { REAL4 unshot[]; };
 layout(std430, binding = kShootBindingState) readonly buffer State { ShotState state; };
 layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
 layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
@@ -64,7 +75,7 @@ void main() {
         }
     }
     if (receiverFactor <= 0.0) return;
-    vec3 dB = rho[j].xyz * state.shot.xyz * receiverFactor;
+    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(receiverFactor);
     B[j].xyz += dB;
     unshot[j].xyz += dB;
 }

@@ -2,28 +2,40 @@
 // Progressive refinement, step 1 (Cohen et al. 1988): choose the shooter, the patch with the most
 // unshot power, by a one-workgroup reduction (ties go to the lowest index, so it is
 // deterministic); take its unshot radiosity as the shot and zero it; record the unshot power.
+// LUZ_F64: radiosity and unshot radiosity are stored in double precision.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
+#ifdef LUZ_F64
+#define REAL double
+#define REAL3 dvec3
+#define REAL4 dvec4
+#else
+#define REAL float
+#define REAL3 vec3
+#define REAL4 vec4
+#endif
+
 layout(local_size_x = kSelectWorkgroupSize) in;
 layout(std430, binding = kShootBindingPatches) readonly buffer Patches { PatchGpu patches[]; };
-layout(std430, binding = kShootBindingUnshot) buffer Unshot { vec4 unshot[]; };
+layout(std430, binding = kShootBindingUnshot) buffer Unshot { REAL4 unshot[]; };
 layout(std430, binding = kShootBindingState) buffer State { ShotState state; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
 shared float bestPower[kSelectWorkgroupSize];
 shared uint bestIndex[kSelectWorkgroupSize];
-shared float totalPower[kSelectWorkgroupSize];
+shared REAL totalPower[kSelectWorkgroupSize];
 
 void main() {
     uint lane = gl_LocalInvocationID.x;
     float best = -1.0;
     uint index = 0xFFFFFFFFu;
-    float total = 0.0;
+    REAL total = REAL(0);
     for (uint i = lane; i < pc.n; i += kSelectWorkgroupSize) {
-        vec4 u = unshot[i];
-        float power = (u.x + u.y + u.z) * patches[i].centreArea.w;
-        total += power;
+        REAL4 u = unshot[i];
+        REAL exact = (u.x + u.y + u.z) * REAL(patches[i].centreArea.w);
+        float power = float(exact);
+        total += exact;
         if (power > best) { best = power; index = i; }
     }
     bestPower[lane] = best;
@@ -45,9 +57,9 @@ void main() {
     if (lane == 0u) {
         uint s = bestIndex[0];
         state.shooter = s;
-        state.unshotPower = totalPower[0];
-        state.shot = s < pc.n ? unshot[s] : vec4(0.0);
-        if (s < pc.n) unshot[s] = vec4(0.0);
+        state.unshotPower = float(totalPower[0]);
+        state.shot = s < pc.n ? vec4(unshot[s]) : vec4(0.0);
+        if (s < pc.n) unshot[s] = REAL4(0);
         state.shots += 1u;
     }
 }

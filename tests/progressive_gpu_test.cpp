@@ -54,16 +54,22 @@ TEST(ProgressiveGpu, MatchesTheDirectSolverOnTheSameMatrix) {
     MatrixColumnSource columns(context, s.F);
     SolveOptions o;
     o.tolerance = 1e-5;
-    const SolveResult gpu = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o);
-    ASSERT_TRUE(gpu.converged) << gpu.message;
-    double scale = 0.0, worst = 0.0;
-    for (size_t i = 0; i < direct.radiosity.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            scale = std::max(scale, direct.radiosity[i][c]);
-            worst = std::max(worst, std::abs(gpu.radiosity[i][c] - direct.radiosity[i][c]));
-        }
-    EXPECT_LT(worst, 1e-3 * scale);
-    std::printf("GPU progressive vs direct: %.3g of max B after %u shots\n", worst / scale, gpu.iterations);
+    SolveResult gpu;
+    for (bool f64 : {true, false}) {
+        ProgressiveGpuOptions g;
+        g.float64 = f64;
+        gpu = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o, g);
+        ASSERT_TRUE(gpu.converged) << gpu.message;
+        double scale = 0.0, worst = 0.0;
+        for (size_t i = 0; i < direct.radiosity.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                scale = std::max(scale, direct.radiosity[i][c]);
+                worst = std::max(worst, std::abs(gpu.radiosity[i][c] - direct.radiosity[i][c]));
+            }
+        EXPECT_LT(worst, 1e-3 * scale);
+        std::printf("GPU progressive (%s) vs direct: %.3g of max B after %u shots\n", f64 ? "double" : "float",
+                    worst / scale, gpu.iterations);
+    }
     // Unshot power never increases.
     for (size_t k = 1; k < gpu.history.size(); ++k) EXPECT_LE(gpu.history[k], gpu.history[k - 1] * (1 + 1e-6));
     EXPECT_EQ(context.validationErrors(), 0u);

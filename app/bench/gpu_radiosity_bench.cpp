@@ -34,9 +34,9 @@ int runGpuBench(const GpuBenchOptions& o) {
     md << strf("Device: %s (%s); CPU reference on %u threads; scene %s; tolerance %g.\n\n", context.report().name.c_str(),
                vk::deviceTypeName(context.report().type), std::thread::hardware_concurrency(),
                o.scene.filename().c_str(), o.tolerance);
-    md << "| patches | hemicube | FF GPU (s) | FF CPU (s) | CPU/GPU | hemicubes/s GPU | raster tri/s | raw tri/s | "
-          "raster px/s | raw px/s | Jacobi GPU (s) | Jacobi CPU (s) | progressive GPU (s) | progressive CPU (s) |\n";
-    md << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| patches | hemicube | FF GPU (s) | FF CPU (s) | GPU/CPU speed | hemicubes/s GPU | GPU setup / raster / reduce (s) | "
+          "raster cells/s | raw fill px/s | Jacobi GPU (s) | Jacobi CPU (s) | progressive GPU (s) | progressive CPU (s) |\n";
+    md << "|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
     std::fputs(md.str().c_str(), stdout);
     for (uint32_t target : o.patchCounts) {
         MeshingOptions m;
@@ -63,14 +63,15 @@ int runGpuBench(const GpuBenchOptions& o) {
                 Fc.values = HemicubeCpu(mesh, h).formFactorMatrix();
                 ffCpu = since(t0);
             }
-            // Rasterizer work of the hemicube pass: every hemicube draws what survives culling;
-            // counted as all triangles times five faces (an upper bound), and the atlas pixels.
-            const double pixels = double(n) * (double(res) * res + 4.0 * res * res / 2.0);
+            // The raster pass against the device's raw fill rate: item-buffer cells per second of
+            // raster time, and a minimal z-buffered draw of triangles about the size of a patch's
+            // footprint on a face (3 N^2 cells shared by the ~patches/4 a face typically sees).
+            const double cells = double(n) * 3.0 * res * res;
             const double rasterSeconds = stages.rasterMs / 1e3;
-            const double triRate = rasterSeconds > 0 ? double(n) * triangles * 5.0 / rasterSeconds : 0.0;
-            const double pxRate = rasterSeconds > 0 ? pixels / rasterSeconds : 0.0;
-            const RasterRate raw = measureRasterRate(context, res * 2, res * 2, uint32_t(std::min<size_t>(triangles * 20, 2'000'000)),
-                                                     double(res) * res * 3.0 / double(triangles * 5), 20);
+            const double cellRate = rasterSeconds > 0 ? cells / rasterSeconds : 0.0;
+            const double pixelsPerTriangle = std::max(1.0, 3.0 * res * res / std::max(1.0, double(triangles) / 4.0));
+            const RasterRate raw = measureRasterRate(context, res, 3 * res, uint32_t(std::min<double>(2e6, 20.0 * 3.0 * res * res / pixelsPerTriangle)),
+                                                     pixelsPerTriangle, 64);
             SolveOptions so;
             so.tolerance = o.tolerance;
             t0 = Clock::now();
@@ -100,9 +101,10 @@ int runGpuBench(const GpuBenchOptions& o) {
             }
             (void)jg;
             const std::string line =
-                strf("| %u | %u | %.3f | %s | %s | %.0f | %.3g | %.3g | %.3g | %.3g | %.3f | %s | %.3f | %s |\n", n, res, ffGpu,
-                     o.cpu ? strf("%.3f", ffCpu).c_str() : "-", o.cpu ? strf("%.2f", ffCpu / ffGpu).c_str() : "-",
-                     n / ffGpu, triRate, raw.trianglesPerSecond, pxRate, raw.pixelsPerSecond, jacobiGpu,
+                strf("| %u | %u | %.3f | %s | %s | %.0f | %.2f / %.2f / %.2f | %.3g | %.3g | %.3f | %s | %.3f | %s |\n", n, res,
+                     ffGpu, o.cpu ? strf("%.3f", ffCpu).c_str() : "-", o.cpu ? strf("%.2f", ffCpu / ffGpu).c_str() : "-",
+                     n / ffGpu, stages.setupMs / 1e3, stages.rasterMs / 1e3, stages.reduceMs / 1e3, cellRate,
+                     raw.pixelsPerSecond, jacobiGpu,
                      o.cpu ? strf("%.3f", jacobiCpu).c_str() : "-", progressiveGpu,
                      progressiveCpu > 0 ? strf("%.3f", progressiveCpu).c_str() : "-");
             std::fputs(line.c_str(), stdout);

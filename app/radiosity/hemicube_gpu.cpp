@@ -2,12 +2,14 @@
 #include "radiosity/hemicube_gpu.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <numeric>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/strings.h"
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
@@ -529,7 +531,12 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
     if (rows.size() != size_t(count) * patches)
         throw Error(strf("hemicube (GPU): %zu floats for %u rows of %zu", rows.size(), count, patches));
     const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    auto lastReport = std::chrono::steady_clock::now();
     for (uint32_t done = 0; done < count;) {
+        if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
+            log::info(strf("form factors (GPU): %u of %u hemicubes", done, count));
+            lastReport = std::chrono::steady_clock::now();
+        }
         const uint32_t batch = std::min(batch_, count - done);
         context_.submitAndWait("hemicube form factors", [&](VkCommandBuffer cmd) { recordBatch(cmd, firstPatch + done, batch); });
         ++submissions_;

@@ -2,15 +2,20 @@
 #include "radiosity/progressive_gpu.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
+#include "core/error.h"
+#include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/solvers.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/matrix_column_comp.h"
 #include "spirv/progressive_distribute_comp.h"
+#include "spirv/progressive_distribute_f64_comp.h"
 #include "spirv/progressive_select_comp.h"
+#include "spirv/progressive_select_f64_comp.h"
 #include "vk/compute.h"
 #include "vk/context.h"
 #include "vk/timer.h"
@@ -34,6 +39,26 @@ std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh) {
 std::vector<glm::vec4> toVec4(const std::vector<glm::dvec3>& v) {
     std::vector<glm::vec4> out(v.size());
     for (size_t i = 0; i < v.size(); ++i) out[i] = glm::vec4(glm::vec3(v[i]), 0.0f);
+    return out;
+}
+
+// Radiosity-sized device data in the solve precision (vec4 or dvec4 per patch).
+std::vector<char> packReal(const std::vector<glm::dvec3>& v, bool f64) {
+    std::vector<char> out(v.size() * 4 * (f64 ? sizeof(double) : sizeof(float)));
+    for (size_t i = 0; i < v.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            if (f64) reinterpret_cast<double*>(out.data())[4 * i + c] = v[i][c];
+            else reinterpret_cast<float*>(out.data())[4 * i + c] = float(v[i][c]);
+        }
+    return out;
+}
+
+std::vector<glm::dvec3> unpackReal(const std::vector<char>& bytes, size_t n, bool f64) {
+    std::vector<glm::dvec3> out(n);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c)
+            out[i][c] = f64 ? reinterpret_cast<const double*>(bytes.data())[4 * i + c]
+                            : double(reinterpret_cast<const float*>(bytes.data())[4 * i + c]);
     return out;
 }
 
@@ -70,20 +95,27 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     SolveResult r;
     r.solver = "progressive";
     const auto patches = patchesForGpu(mesh);
+    if (gpu.float64 && !context.report().float64)
+        throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
     const auto emission = toVec4(problem.emission), rho = toVec4(problem.rho);
+    const auto initial = packReal(problem.emission, gpu.float64);
     auto patchBuffer = vk::deviceBufferWith(context, patches.data(), patches.size() * sizeof(shared::PatchGpu));
     auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
     auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
-    auto bBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
-    auto unshotBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
+    auto bBuffer = vk::deviceBufferWith(context, initial.data(), initial.size());
+    auto unshotBuffer = vk::deviceBufferWith(context, initial.data(), initial.size());
     auto state = vk::Buffer::hostVisible(context, sizeof(shared::ShotState),
                                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     std::memset(state.mapped(), 0, sizeof(shared::ShotState));
     auto rowBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
     auto coverageBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
 
-    vk::ComputeKernel select(context, spirv_progressive_select_comp, 8, sizeof(shared::ShootPush), 1);
-    vk::ComputeKernel distribute(context, spirv_progressive_distribute_comp, 8, sizeof(shared::ShootPush), 1);
+    vk::ComputeKernel select = gpu.float64
+                                   ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, 8, sizeof(shared::ShootPush), 1)
+                                   : vk::ComputeKernel(context, spirv_progressive_select_comp, 8, sizeof(shared::ShootPush), 1);
+    vk::ComputeKernel distribute =
+        gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, 8, sizeof(shared::ShootPush), 1)
+                    : vk::ComputeKernel(context, spirv_progressive_distribute_comp, 8, sizeof(shared::ShootPush), 1);
     std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
                                                          &unshotBuffer, &state, &rowBuffer, &coverageBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
@@ -95,16 +127,23 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     vk::GpuTimer timer(context, 1);
     double gpuMs = 0.0;
     double fraction = 1.0;
-    std::vector<glm::vec4> unshot(n), B(n);
+    std::vector<char> bytes(initial.size());
+    std::vector<glm::dvec3> unshot(n);
     auto hostFraction = [&]() {
-        vk::readBack(context, unshotBuffer, unshot.data(), unshot.size() * sizeof(glm::vec4));
+        vk::readBack(context, unshotBuffer, bytes.data(), bytes.size());
+        unshot = unpackReal(bytes, n, gpu.float64);
         double left = 0.0;
-        for (uint32_t i = 0; i < n; ++i) left += (double(unshot[i].x) + unshot[i].y + unshot[i].z) * problem.area[i];
+        for (uint32_t i = 0; i < n; ++i) left += (unshot[i].x + unshot[i].y + unshot[i].z) * problem.area[i];
         return emitted > 0.0 ? left / emitted : 0.0;
     };
     fraction = hostFraction();
     r.history.push_back(fraction);
+    auto lastReport = std::chrono::steady_clock::now();
     while (fraction >= options.tolerance && r.iterations < limit && n > 0) {
+        if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
+            log::info(strf("progressive (GPU): %u shots, unshot fraction %.3g", r.iterations, fraction));
+            lastReport = std::chrono::steady_clock::now();
+        }
         const uint32_t shots = uint32_t(std::min<uint64_t>(gpu.shotsPerSubmit, limit - r.iterations));
         context.submitAndWait("progressive refinement", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
@@ -127,12 +166,11 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         fraction = hostFraction();
         r.history.push_back(fraction);
     }
-    vk::readBack(context, bBuffer, B.data(), B.size() * sizeof(glm::vec4));
-    std::vector<glm::dvec3> unshotD(n);
-    for (uint32_t i = 0; i < n; ++i) unshotD[i] = glm::dvec3(unshot[i]);
-    const glm::dvec3 ambient = ambientRadiosity(problem, unshotD);
+    vk::readBack(context, bBuffer, bytes.data(), bytes.size());
+    const std::vector<glm::dvec3> B = unpackReal(bytes, n, gpu.float64);
+    const glm::dvec3 ambient = ambientRadiosity(problem, unshot);
     r.radiosity.resize(n);
-    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = glm::dvec3(B[i]) + problem.rho[i] * ambient;
+    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
     r.unshotFraction = fraction;
     r.converged = fraction < options.tolerance;
     r.message = r.converged ? strf("progressive (GPU) converged: unshot fraction %.3g < %.3g after %u shots", fraction,

@@ -26,6 +26,7 @@ struct RowSource {
 
 struct ProgressiveGpuOptions {
     uint32_t shotsPerSubmit = 32;
+    bool float64 = false;  // radiosity and unshot radiosity in double (needs shaderFloat64)
     double* gpuSeconds = nullptr;
 };
 

@@ -34,6 +34,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         double gpuSeconds = 0.0;
         ProgressiveGpuOptions gpu;
         gpu.gpuSeconds = &gpuSeconds;
+        gpu.float64 = float64;
         s.result = solveProgressiveGpu(context, mesh, problem, hemicube.shooterRowSource(), settings.solve, gpu);
         const double total = secondsSince(t0);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
