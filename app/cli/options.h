@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "radiosity/solvers.h"
+#include "raytrace/accel.h"
 
 namespace luz {
 
 enum class Device { gpu, cpu };
 enum class Precision { f32, f64 };
 enum class Reflections { automatic, on, off };
-enum class Accel { bvh, grid, none };
+
 enum class Quality { draft, standard, high };
 
 struct RenderOptions {

@@ -15,6 +15,7 @@
 #include "radiosity/vertex_radiosity.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
+#include "render/composite.h"
 #include "render/exr_io.h"
 #include "render/gouraud_raster.h"
 #include "render/png_io.h"
@@ -71,12 +72,10 @@ int runRender(const RenderOptions& optionsIn) {
                    scene.triangleCount(), scene.materials.size(), scene.cameras.size(), scene.lights.size()));
     if (options.reflections != Reflections::off && !scene.lights.empty())
         log::warn("punctual lights are parsed but not yet lit (the ray-traced pass is a later stage)");
-    if (options.reflections != Reflections::off)
-        for (const auto& m : scene.materials)
-            if (m.specular())
-                log::warnOnce("specular", "material '" + m.name +
-                                              "' is specular: the ray-traced reflection pass is not implemented yet, "
-                                              "so it is shown with its diffuse part only");
+    const bool anySpecular =
+        std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.specular(); });
+    // --reflections auto: the ray pass runs only where a material has k_r or k_t above zero.
+    const bool rayPass = options.reflections == Reflections::on || (options.reflections == Reflections::automatic && anySpecular);
 
     t0 = Clock::now();
     MeshingOptions meshing;
@@ -124,7 +123,6 @@ int runRender(const RenderOptions& optionsIn) {
     }
     stats.seconds["form_factors"] = solution.formFactorSeconds;
     stats.seconds["solve"] = solution.solveSeconds;
-    stats.seconds["reflections"] = std::nullopt;
     stats.formFactorBytes = solution.matrixBytes;
     stats.iterations = solution.result.iterations;
     if (solution.result.residual >= 0.0) stats.residual = solution.result.residual;
@@ -139,9 +137,27 @@ int runRender(const RenderOptions& optionsIn) {
     const RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
     GouraudRaster raster(context, width, height);
     double gpuMs = 0.0;
-    const ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
+    ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
     if (context.report().timestamps) stats.gpuRasterSeconds = gpuMs / 1e3;
     stats.seconds["render"] = since(t0) + contextSeconds;
+
+    // The ray pass (CPU twin) over the same geometry, shaded with the interpolated radiosity.
+    if (rayPass) {
+        TraceOptions trace;
+        trace.maxDepth = options.maxDepth;
+        trace.minWeight = options.minWeight;
+        trace.accel = options.accel;
+        const TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+        const ReflectionPassStats pass = compositeReflections(image, traceScene, camera, trace);
+        stats.seconds["reflections"] = pass.seconds;
+        stats.reflectionPixels = pass.specularPixels;
+        stats.rays = pass.trace.rays;
+        log::info(strf("ray pass (CPU): %zu specular pixels, %llu rays, %.1f box and %.1f triangle tests per ray",
+                       pass.specularPixels, (unsigned long long)pass.trace.rays, pass.trace.boxTestsPerRay(),
+                       pass.trace.triangleTestsPerRay()));
+    } else {
+        stats.seconds["reflections"] = 0.0;  // nothing specular: the pass costs nothing
+    }
     stats.peakDeviceBytes = context.peakDeviceBytes();
     stats.validation = context.validationEnabled();
     stats.validationErrors = context.validationErrors();

@@ -34,6 +34,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["width"] = s.width;
     j["height"] = s.height;
     j["form_factor_bytes"] = s.formFactorBytes;
+    j["reflection_pixels"] = s.reflectionPixels;
+    j["rays"] = s.rays;
     j["peak_device_bytes"] = s.peakDeviceBytes;
     j["peak_host_bytes"] = s.peakHostBytes;
     nlohmann::json seconds = nlohmann::json::object();

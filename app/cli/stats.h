@@ -25,6 +25,8 @@ struct RunStats {
     std::string precision;
     uint32_t width = 0, height = 0;
     uint64_t formFactorBytes = 0;
+    size_t reflectionPixels = 0;   // pixels the ray pass replaced
+    uint64_t rays = 0;
     uint64_t peakDeviceBytes = 0;   // Vulkan memory luz held at most
     uint64_t peakHostBytes = 0;     // resident set at most
     std::map<std::string, std::optional<double>> seconds;  // load, form_factors, solve, ...
