@@ -2,6 +2,7 @@
 // file on errors, no partial output, --stats JSON with the contract's fields.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -132,6 +133,24 @@ TEST(Cli, OutputIsDeterministic) {
             if (first.empty()) first = bytes;
             else EXPECT_EQ(bytes, first) << solver << " with " << threads << " threads differs";
         }
+    }
+}
+
+// --reflections auto: the ray pass runs where a material is specular and costs nothing elsewhere.
+TEST(Cli, RayPassRunsOnlyWhereTheSceneNeedsIt) {
+    const auto dir = test::scratchDir("cli_ray_pass");
+    for (const char* name : {"mirror_glass.gltf", "cornell_box.gltf"}) {
+        const auto out = dir / (std::string(name) + ".exr");
+        const auto r = runLuz("render " + test::scenePath(name).string() + " -o " + out.string() + " --stats " +
+                              (dir / "s.json").string() + kFast);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        std::ifstream in(dir / "s.json");
+        const auto stats = nlohmann::json::parse(in);
+        const bool specular = std::string(name) == "mirror_glass.gltf";
+        EXPECT_EQ(stats["reflection_pixels"].get<int>() > 0, specular) << name;
+        if (!specular) EXPECT_EQ(stats["rays"], 0);
+        const ImageRGB image = readExr(out);
+        for (float v : image.rgb) ASSERT_TRUE(std::isfinite(v)) << name;
     }
 }
 
