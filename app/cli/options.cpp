@@ -57,7 +57,8 @@ options:
   -o OUT.exr                   output (default out/<scene>.exr; the PNG is written beside it)
   --width W --height H         image size (default 512, height from the camera's aspect)
   --camera K                   glTF camera index or name (default: the first, else a framing view)
-  --device gpu|cpu             where radiosity stages run (default gpu)
+  --device gpu|cpu             where radiosity stages run (default gpu; on a CPU Vulkan driver
+                               such as lavapipe, cpu is faster)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
   --patch-size METRES | --max-patches N            meshing (default by --quality)
@@ -65,7 +66,8 @@ options:
   --max-iterations N           iteration (or shot) limit (default: solver's own)
   --precision float|double     solve precision on the GPU (CPU solvers use double)
   --reflections auto|on|off --max-depth D --min-weight W --accel bvh|grid|none
-                               ray-traced pass (not implemented yet: accepted, warned)
+                               Whitted pass for mirrors and glass (auto: only if a material is
+                               specular; CPU twin for now), ray tree depth and weight cuts
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 256
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)

@@ -70,8 +70,9 @@ int runRender(const RenderOptions& optionsIn) {
     stats.width = width, stats.height = height;
     log::info(strf("%s: %zu triangles, %zu materials, %zu cameras, %zu lights", scene.source.string().c_str(),
                    scene.triangleCount(), scene.materials.size(), scene.cameras.size(), scene.lights.size()));
-    if (options.reflections != Reflections::off && !scene.lights.empty())
-        log::warn("punctual lights are parsed but not yet lit (the ray-traced pass is a later stage)");
+    if (!scene.lights.empty())
+        log::warn(strf("%zu punctual light(s) ignored: lighting from KHR_lights_punctual is not implemented yet",
+                       scene.lights.size()));
     const bool anySpecular =
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.specular(); });
     // --reflections auto: the ray pass runs only where a material has k_r or k_t above zero.
