@@ -44,10 +44,9 @@ TEST(Cli, HelpAndInfoSucceed) {
 
 TEST(Cli, MissingSceneIsExitOneNamingTheFile) {
     const auto dir = test::scratchDir("cli_missing");
-    const auto r = runLuz((dir / "nope.gltf").string() + " -o " + (dir / "x.exr").string() + kFast);
-    // The scene path is positional after the command.
+    // Without the command the path is an unknown command: a usage error.
+    EXPECT_EQ(runLuz((dir / "nope.gltf").string() + kFast).exitCode, 2);
     const auto r2 = runLuz("render " + (dir / "nope.gltf").string() + " -o " + (dir / "x.exr").string() + kFast);
-    EXPECT_EQ(r.exitCode, 2);
     EXPECT_EQ(r2.exitCode, 1);
     EXPECT_NE(r2.output.find("nope.gltf"), std::string::npos) << r2.output;
     EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
