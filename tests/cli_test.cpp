@@ -153,6 +153,18 @@ TEST(Cli, RayPassRunsOnlyWhereTheSceneNeedsIt) {
     }
 }
 
+// Bounded waits: a stage that exceeds the fence timeout says which and exits 1, leaving nothing.
+TEST(Cli, AStageThatOverrunsItsTimeoutSaysWhichAndExitsOne) {
+    const auto dir = test::scratchDir("cli_timeout");
+    // 496 hemicubes at N 64 take far longer than 1 ms on any device.
+    const auto r = runLuz("render --device gpu --solver jacobi --quality draft --width 32 -o " + (dir / "x.exr").string(),
+                          120, "LUZ_FENCE_TIMEOUT_MS=1");
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("hemicube form factors: GPU work did not finish within 1 ms"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
 TEST(Cli, UnknownCameraIsABadArgument) {
     const auto dir = test::scratchDir("cli_camera");
     const auto r = runLuz("render -o " + (dir / "x.exr").string() + " --camera nosuch" + kFast);

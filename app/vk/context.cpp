@@ -305,13 +305,9 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
 Context::~Context() { destroy(); }
 
 void Context::destroy() {
-    if (device_ && timedOut_) {
-        // Work is still in flight after a timeout: give it one more bounded wait, and if it is
-        // still running, leave the device to the process exit rather than destroy it under the GPU.
-        if (vkWaitForFences(device_, 1, &fence_, VK_TRUE, fenceTimeoutNs_) != VK_SUCCESS) return;
-    }
     if (device_) {
-        vkDeviceWaitIdle(device_);
+        // No vkDeviceWaitIdle (an unbounded wait): every submission was waited on with the finite
+        // fence timeout before its resources could go, and a hung one ended the process there.
         if (fence_) vkDestroyFence(device_, fence_, nullptr);
         if (commandPool_) vkDestroyCommandPool(device_, commandPool_, nullptr);
         vkDestroyDevice(device_, nullptr);
@@ -359,9 +355,7 @@ void Context::endOneShotAndWait(VkCommandBuffer cmd, const char* stage) {
     struct Free {
         Context* self;
         VkCommandBuffer cmd;
-        ~Free() {
-            if (!self->timedOut_) self->freeOneShot(cmd);
-        }
+        ~Free() { self->freeOneShot(cmd); }
     } freeOnExit{this, cmd};
     VK_CHECK(vkEndCommandBuffer(cmd));
     VK_CHECK(vkResetFences(device_, 1, &fence_));
@@ -375,9 +369,15 @@ void Context::endOneShotAndWait(VkCommandBuffer cmd, const char* stage) {
 void Context::waitFence(VkFence fence, const char* stage) const {
     const VkResult result = vkWaitForFences(device_, 1, &fence, VK_TRUE, fenceTimeoutNs_);
     if (result == VK_TIMEOUT) {
-        timedOut_ = true;
-        throw Error(strf("%s: GPU work did not finish within %.0f ms on %s", stage, fenceTimeoutNs_ / 1e6,
-                         report_.name.c_str()));
+        const std::string message = strf("%s: GPU work did not finish within %.0f ms on %s", stage, fenceTimeoutNs_ / 1e6,
+                                         report_.name.c_str());
+        // Unwinding destroys buffers and images the late work still uses: give it a bounded grace
+        // period to finish first. If it does not (a hung device), leave without destroying anything
+        // rather than crash or hang: nothing partial has been written (outputs are renamed last).
+        const uint64_t grace = std::max<uint64_t>(fenceTimeoutNs_, 2'000'000'000ull);
+        if (vkWaitForFences(device_, 1, &fence, VK_TRUE, grace) == VK_SUCCESS) throw Error(message);
+        std::fprintf(stderr, "luz: %s (still running after a further %.0f ms; exiting)\n", message.c_str(), grace / 1e6);
+        std::_Exit(1);
     }
     if (result == VK_ERROR_DEVICE_LOST) throw Error(strf("%s: Vulkan device lost (%s)", stage, report_.name.c_str()));
     VK_CHECK(result);

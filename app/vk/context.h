@@ -99,7 +99,9 @@ public:
 
     // Finite wait for any GPU work (default 20 s; LUZ_FENCE_TIMEOUT_MS overrides, for tests).
     uint64_t fenceTimeoutNs() const { return fenceTimeoutNs_; }
-    // Waits on a fence with the finite timeout; throws naming the stage on timeout or loss.
+    // Waits on a fence with the finite timeout; throws naming the stage on timeout (after a
+    // bounded grace wait so unwinding never frees resources in use; a device that stays hung
+    // ends the process with exit status 1) or on device loss.
     void waitFence(VkFence fence, const char* stage) const;
 
     static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
@@ -124,7 +126,6 @@ private:
     bool validation_ = false;
     uint64_t fenceTimeoutNs_ = 20'000'000'000ull;
     std::atomic<uint32_t> validationErrors_{0};
-    mutable bool timedOut_ = false;
     mutable std::atomic<int64_t> liveBytes_{0};
     mutable std::atomic<uint64_t> peakBytes_{0};  // a wait timed out: work may still be in flight
 };
