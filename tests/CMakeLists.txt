@@ -4,7 +4,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(luz_test_support STATIC support/test_support.cpp support/test_main.cpp)
+add_library(luz_test_support STATIC support/test_support.cpp support/test_main.cpp support/radiosity_system.cpp)
 target_link_libraries(luz_test_support PUBLIC luz_core GTest::gtest)
 target_include_directories(luz_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(luz_test_support PUBLIC

@@ -11,37 +11,18 @@
 #include "radiosity/mesher.h"
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
+#include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
 namespace luz {
 namespace {
 
-struct System {
-    PatchMesh mesh;
-    RadiosityProblem problem;
-    FormFactorMatrix F;
-};
-
+using System = test::RadiositySystem;
 System makeSystem(const std::string& name, uint32_t patches, uint32_t hemicube) {
-    const Scene scene = loadScene(test::scenePath(name));
-    System s;
-    MeshingOptions m;
-    m.maxPatches = patches;
-    s.mesh = meshScene(scene, m);
-    s.problem = RadiosityProblem::fromScene(scene, s.mesh);
-    HemicubeSettings h;
-    h.resolution = hemicube;
-    s.F.n = uint32_t(s.mesh.size());
-    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
-    return s;
+    return test::makeRadiositySystem(name, patches, hemicube);
 }
-
-vk::ContextOptions validated() {
-    auto o = vk::ContextOptions::fromEnvironment();
-    o.validation = true;
-    return o;
-}
+vk::ContextOptions validated() { return test::validatedContext(); }
 
 double maxAbsDiff(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double* scale) {
     double d = 0.0, m = 0.0;

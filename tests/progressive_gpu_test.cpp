@@ -12,37 +12,18 @@
 #include "radiosity/progressive_gpu.h"
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
+#include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
 namespace luz {
 namespace {
 
-struct System {
-    PatchMesh mesh;
-    RadiosityProblem problem;
-    FormFactorMatrix F;
-};
-
+using System = test::RadiositySystem;
 System makeSystem(const std::string& name, uint32_t patches, uint32_t hemicube) {
-    const Scene scene = loadScene(test::scenePath(name));
-    System s;
-    MeshingOptions m;
-    m.maxPatches = patches;
-    s.mesh = meshScene(scene, m);
-    s.problem = RadiosityProblem::fromScene(scene, s.mesh);
-    HemicubeSettings h;
-    h.resolution = hemicube;
-    s.F.n = uint32_t(s.mesh.size());
-    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
-    return s;
+    return test::makeRadiositySystem(name, patches, hemicube);
 }
-
-vk::ContextOptions validated() {
-    auto o = vk::ContextOptions::fromEnvironment();
-    o.validation = true;
-    return o;
-}
+vk::ContextOptions validated() { return test::validatedContext(); }
 
 // Fed the gathering matrix's columns, GPU shooting solves the matrix solvers' system: it must
 // agree with Gaussian elimination within 1e-3 of max B (it stops at unshot fraction 1e-5; float32

@@ -25,6 +25,10 @@ struct RadiositySolution {
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
 };
 
+// The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
+// progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.
+uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n);
+
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 

@@ -44,12 +44,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         return out;
     }
 
-    const uint64_t bytes = FormFactorMatrix::bytesFor(n);
-    if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
-        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix (%.1f MiB), above the memory budget of "
-                         "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
-                         scene.source.string().c_str(), solverName(settings.solver), n, n, bytes / 1048576.0,
-                         settings.matrixBudgetBytes / 1048576.0));
+    const uint64_t bytes = checkMatrixBudget(scene, settings, n);
     auto t0 = std::chrono::steady_clock::now();
     FormFactorMatrix F;
     F.n = n;
