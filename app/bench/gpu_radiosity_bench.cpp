@@ -35,8 +35,9 @@ int runGpuBench(const GpuBenchOptions& o) {
                vk::deviceTypeName(context.report().type), std::thread::hardware_concurrency(),
                o.scene.filename().c_str(), o.tolerance);
     md << "| patches | hemicube | FF GPU (s) | FF CPU (s) | GPU/CPU speed | hemicubes/s GPU | GPU setup / raster / reduce (s) | "
-          "raster cells/s | raw fill px/s | Jacobi GPU (s) | Jacobi CPU (s) | progressive GPU (s) | progressive CPU (s) |\n";
-    md << "|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
+          "raster tri/s | raw tri/s | raster cells/s | raw fill px/s | Jacobi GPU (s) | Jacobi CPU (s) | progressive GPU (s) | "
+          "progressive CPU (s) |\n";
+    md << "|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     std::fputs(md.str().c_str(), stdout);
     for (uint32_t target : o.patchCounts) {
         MeshingOptions m;
@@ -44,7 +45,6 @@ int runGpuBench(const GpuBenchOptions& o) {
         const PatchMesh mesh = meshScene(scene, m);
         const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
         const uint32_t n = uint32_t(mesh.size());
-        size_t triangles = mesh.triangleIndices().size() / 3;
         for (uint32_t res : o.hemicubes) {
             HemicubeSettings h;
             h.resolution = res;
@@ -63,15 +63,18 @@ int runGpuBench(const GpuBenchOptions& o) {
                 Fc.values = HemicubeCpu(mesh, h).formFactorMatrix();
                 ffCpu = since(t0);
             }
-            // The raster pass against the device's raw fill rate: item-buffer cells per second of
-            // raster time, and a minimal z-buffered draw of triangles about the size of a patch's
-            // footprint on a face (3 N^2 cells shared by the ~patches/4 a face typically sees).
+            // The raster pass against the device's raw rate: the triangles it drew and the
+            // item-buffer cells it filled per second of raster time, and a minimal z-buffered draw
+            // of the same number of triangles per hemicube, each about the average drawn quad's
+            // half (the atlas' cells shared by the quads), on a target of the same size.
             const double cells = double(n) * 3.0 * res * res;
             const double rasterSeconds = stages.rasterMs / 1e3;
             const double cellRate = rasterSeconds > 0 ? cells / rasterSeconds : 0.0;
-            const double pixelsPerTriangle = std::max(1.0, 3.0 * res * res / std::max(1.0, double(triangles) / 4.0));
-            const RasterRate raw = measureRasterRate(context, res, 3 * res, uint32_t(std::min<double>(2e6, 20.0 * 3.0 * res * res / pixelsPerTriangle)),
-                                                     pixelsPerTriangle, 64);
+            const double triRate = rasterSeconds > 0 ? double(stages.trianglesDrawn) / rasterSeconds : 0.0;
+            const double trianglesPerHemicube = std::max(1.0, double(stages.trianglesDrawn) / n);
+            const double pixelsPerTriangle = std::max(1.0, 3.0 * res * res / trianglesPerHemicube);
+            const uint32_t rawTriangles = uint32_t(std::min(2e6, trianglesPerHemicube * gpu.batchCapacity()));
+            const RasterRate raw = measureRasterRate(context, res, 3 * res, rawTriangles, pixelsPerTriangle, 5 * gpu.batchCapacity());
             SolveOptions so;
             so.tolerance = o.tolerance;
             t0 = Clock::now();
@@ -101,9 +104,10 @@ int runGpuBench(const GpuBenchOptions& o) {
             }
             (void)jg;
             const std::string line =
-                strf("| %u | %u | %.3f | %s | %s | %.0f | %.2f / %.2f / %.2f | %.3g | %.3g | %.3f | %s | %.3f | %s |\n", n, res,
-                     ffGpu, o.cpu ? strf("%.3f", ffCpu).c_str() : "-", o.cpu ? strf("%.2f", ffCpu / ffGpu).c_str() : "-",
-                     n / ffGpu, stages.setupMs / 1e3, stages.rasterMs / 1e3, stages.reduceMs / 1e3, cellRate,
+                strf("| %u | %u | %.3f | %s | %s | %.0f | %.2f / %.2f / %.2f | %.3g | %.3g | %.3g | %.3g | %.3f | %s | %.3f | %s |\n",
+                     n, res, ffGpu, o.cpu ? strf("%.3f", ffCpu).c_str() : "-",
+                     o.cpu ? strf("%.2f", ffCpu / ffGpu).c_str() : "-", n / ffGpu, stages.setupMs / 1e3,
+                     stages.rasterMs / 1e3, stages.reduceMs / 1e3, triRate, raw.trianglesPerSecond, cellRate,
                      raw.pixelsPerSecond, jacobiGpu,
                      o.cpu ? strf("%.3f", jacobiCpu).c_str() : "-", progressiveGpu,
                      progressiveCpu > 0 ? strf("%.3f", progressiveCpu).c_str() : "-");

@@ -284,7 +284,8 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     seen_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * patches.size() * sizeof(uint32_t),
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     draws_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand),
-                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
+                            VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                         VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     indices_ = vk::Buffer::hostVisible(context, std::max<VkDeviceSize>(64, indices.size() * sizeof(uint32_t)),
                                        VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
@@ -297,6 +298,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     readback_ = vk::Buffer::hostVisible(context, rowBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    drawsReadback_ = vk::Buffer::hostVisible(context, draws_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     coverage_ = vk::Buffer(context, std::max<VkDeviceSize>(16, mesh.size() * sizeof(uint32_t)),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -417,6 +419,12 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     recordPasses(cmd, count, false, true);
     const VkBufferCopy copy{0, 0, rowBytes};
     vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
+    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    const VkBufferCopy drawsCopy{0, 0, VkDeviceSize(count) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand)};
+    vkCmdCopyBuffer(cmd, draws_.handle(), drawsReadback_.handle(), 1, &drawsCopy);
+    bufferBarrier(cmd, drawsReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
@@ -546,6 +554,9 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
             stageTimes_.rasterMs += scopes[1].milliseconds;
             stageTimes_.reduceMs += scopes[2].milliseconds;
         }
+        const auto* draws = static_cast<const VkDrawIndexedIndirectCommand*>(drawsReadback_.mapped());
+        for (uint32_t d = 0; d < batch * sh::kHemicubeFaces; ++d)
+            stageTimes_.trianglesDrawn += uint64_t(draws[d].indexCount / 3) * draws[d].instanceCount;
         const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
         float* out = rows.data() + size_t(done) * patches;
         for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);

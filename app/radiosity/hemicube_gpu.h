@@ -66,10 +66,12 @@ public:
     uint32_t batchSize() const { return batch_; }  // hemicubes per submission
     uint32_t resolution() const { return settings_.resolution; }
     uint32_t submissions() const { return submissions_; }  // so far
+    uint32_t batchCapacity() const { return batch_; }
 
     // Device time of each pass, summed over all submissions so far (zero without timestamps).
     struct StageTimes {
         double setupMs = 0.0, rasterMs = 0.0, reduceMs = 0.0;
+        uint64_t trianglesDrawn = 0;  // by the raster pass (two per patch a face sees)
     };
     const StageTimes& stageTimes() const { return stageTimes_; }
 
@@ -99,6 +101,7 @@ private:
     vk::Buffer delta_;     // fixed-point delta form factors, CPU cell order
     vk::Buffer rows_;      // batch x patches fixed-point sums (device)
     vk::Buffer readback_;  // host copy of rows_
+    vk::Buffer drawsReadback_;  // host copy of draws_ (for the triangle count)
     vk::Buffer coverage_;  // per patch: fixed-point cells covered before the depth test (shooter mode)
     std::unique_ptr<vk::ComputeKernel> shooterKernel_, cacheKernel_;
     VkDescriptorSet cacheSet_ = VK_NULL_HANDLE;
