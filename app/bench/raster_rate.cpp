@@ -14,6 +14,7 @@
 #include "vk/context.h"
 #include "vk/handle.h"
 #include "vk/image.h"
+#include "vk/render_pass.h"
 #include "vk/timer.h"
 
 namespace luz {
@@ -24,43 +25,11 @@ RasterRate measureRasterRate(vk::Context& context, uint32_t width, uint32_t heig
     vk::Image color(context, width, height, VK_FORMAT_R32_UINT, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
     vk::Image depth(context, width, height, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                     VK_IMAGE_ASPECT_DEPTH_BIT);
-    VkAttachmentDescription attachments[2]{};
-    for (int k = 0; k < 2; ++k) {
-        attachments[k].format = k ? VK_FORMAT_D32_SFLOAT : VK_FORMAT_R32_UINT;
-        attachments[k].samples = VK_SAMPLE_COUNT_1_BIT;
-        attachments[k].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-        attachments[k].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-        attachments[k].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-        attachments[k].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-        attachments[k].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-        attachments[k].finalLayout = k ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    }
-    VkAttachmentReference colorRef{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkAttachmentReference depthRef{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription subpass{};
-    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    subpass.colorAttachmentCount = 1;
-    subpass.pColorAttachments = &colorRef;
-    subpass.pDepthStencilAttachment = &depthRef;
-    VkRenderPassCreateInfo passInfo{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    passInfo.attachmentCount = 2;
-    passInfo.pAttachments = attachments;
-    passInfo.subpassCount = 1;
-    passInfo.pSubpasses = &subpass;
-    VkRenderPass passHandle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateRenderPass(device, &passInfo, nullptr, &passHandle));
-    vk::RenderPass pass(device, passHandle);
-    VkImageView views[2] = {color.view(), depth.view()};
-    VkFramebufferCreateInfo fbInfo{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fbInfo.renderPass = pass;
-    fbInfo.attachmentCount = 2;
-    fbInfo.pAttachments = views;
-    fbInfo.width = width;
-    fbInfo.height = height;
-    fbInfo.layers = 1;
-    VkFramebuffer fbHandle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateFramebuffer(device, &fbInfo, nullptr, &fbHandle));
-    vk::Framebuffer framebuffer(device, fbHandle);
+    vk::ColorDepthPassDesc desc;
+    desc.colorFormat = VK_FORMAT_R32_UINT;
+    desc.depthFormat = VK_FORMAT_D32_SFLOAT;
+    const vk::RenderPass pass = vk::makeColorDepthRenderPass(device, desc);
+    const vk::Framebuffer framebuffer = vk::makeFramebuffer(device, pass, color.view(), depth.view(), width, height);
 
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     VkPipelineLayout layoutHandle = VK_NULL_HANDLE;

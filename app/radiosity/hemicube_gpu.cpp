@@ -22,6 +22,7 @@
 #include "shared/progressive_gpu.h"
 #include "spirv/hemicube_vert.h"
 #include "vk/check.h"
+#include "vk/render_pass.h"
 #include "vk/context.h"
 
 namespace luz {
@@ -69,26 +70,6 @@ std::vector<uint32_t> fixedDeltaFormFactors(const HemicubeCpu& cpu) {
 }
 
 vk::RenderPass makeRenderPass(VkDevice device) {
-    VkAttachmentDescription attachments[2]{};
-    attachments[0].format = kItemFormat;
-    attachments[0].samples = VK_SAMPLE_COUNT_1_BIT;
-    attachments[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    attachments[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    attachments[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    attachments[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    attachments[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    attachments[0].finalLayout = VK_IMAGE_LAYOUT_GENERAL;  // read as a storage image next
-    attachments[1] = attachments[0];
-    attachments[1].format = kDepthFormat;
-    attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-    VkAttachmentReference colorRef{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkAttachmentReference depthRef{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription subpass{};
-    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    subpass.colorAttachmentCount = 1;
-    subpass.pColorAttachments = &colorRef;
-    subpass.pDepthStencilAttachment = &depthRef;
     VkSubpassDependency dependencies[2]{};
     // The previous batch read the atlas in a compute shader and wrote both attachments.
     dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
@@ -108,16 +89,12 @@ vk::RenderPass makeRenderPass(VkDevice device) {
     dependencies[1].dstStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     dependencies[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
 
-    VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    info.attachmentCount = 2;
-    info.pAttachments = attachments;
-    info.subpassCount = 1;
-    info.pSubpasses = &subpass;
-    info.dependencyCount = 2;
-    info.pDependencies = dependencies;
-    VkRenderPass pass = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateRenderPass(device, &info, nullptr, &pass));
-    return vk::RenderPass(device, pass);
+    vk::ColorDepthPassDesc desc;
+    desc.colorFormat = kItemFormat;
+    desc.colorFinalLayout = VK_IMAGE_LAYOUT_GENERAL;
+    desc.depthFormat = kDepthFormat;
+    desc.dependencies = dependencies;
+    return vk::makeColorDepthRenderPass(device, desc);
 }
 
 vk::Pipeline makeRasterPipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout) {
@@ -309,17 +286,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     depth_ = vk::Image(context, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                        VK_IMAGE_ASPECT_DEPTH_BIT);
     renderPass_ = makeRenderPass(device);
-    VkImageView views[2] = {atlas_.view(), depth_.view()};
-    VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fb.renderPass = renderPass_;
-    fb.attachmentCount = 2;
-    fb.pAttachments = views;
-    fb.width = width;
-    fb.height = height;
-    fb.layers = 1;
-    VkFramebuffer framebuffer = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateFramebuffer(device, &fb, nullptr, &framebuffer));
-    framebuffer_ = vk::Framebuffer(device, framebuffer);
+    framebuffer_ = vk::makeFramebuffer(device, renderPass_, atlas_.view(), depth_.view(), width, height);
 
     // Two descriptor sets: the geometry (patches, frames, setups, seen, draws) for the setup,
     // compaction and raster passes,
