@@ -116,21 +116,24 @@ std::string fileBytes(const std::filesystem::path& p) {
     return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
-// The same scene and options give byte-identical EXR files on two runs and with 1 or 2 CPU threads.
+// The same scene and options give byte-identical EXR files on two runs and with 1 or 2 CPU threads
+// (and lavapipe threads), on the CPU path and on the Vulkan device: the GPU sums are fixed point
+// or in a fixed order, so no float atomics decide the result.
 TEST(Cli, OutputIsDeterministic) {
     const auto dir = test::scratchDir("cli_determinism");
-    for (const char* solver : {"progressive", "jacobi"}) {
+    for (const char* config : {"--device cpu --solver progressive", "--device cpu --solver jacobi",
+                               "--device gpu --solver progressive", "--device gpu --solver jacobi"}) {
         std::string first;
         int run = 0;
         for (const char* threads : {"1", "2", "2"}) {
-            const auto out = dir / (std::string(solver) + std::to_string(run++) + ".exr");
-            const auto r = runLuz(std::string("render --device cpu --solver ") + solver + " -o " + out.string() + kFast,
-                                  300, std::string("LUZ_THREADS=") + threads);
+            const auto out = dir / ("run" + std::to_string(run++) + ".exr");
+            const auto r = runLuz(std::string("render ") + config + " -o " + out.string() + kFast, 300,
+                                  std::string("LUZ_THREADS=") + threads + " LP_NUM_THREADS=" + threads);
             ASSERT_EQ(r.exitCode, 0) << r.output;
             const std::string bytes = fileBytes(out);
             ASSERT_FALSE(bytes.empty());
             if (first.empty()) first = bytes;
-            else EXPECT_EQ(bytes, first) << solver << " with " << threads << " threads differs";
+            else EXPECT_EQ(bytes, first) << config << " with " << threads << " threads differs";
         }
     }
 }
