@@ -67,6 +67,20 @@ TEST(Cli, BadSceneLeavesNoOutputAndKeepsAGoodOne) {
         EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// A node scaled to 0 is valid glTF, but leaves nothing with an area to light: exit 1, one line.
+TEST(Cli, SceneScaledToZeroIsAClearError) {
+    const auto dir = test::scratchDir("cli_scale0");
+    std::ifstream in(test::scenePath("furnace_50.gltf"));
+    auto doc = nlohmann::json::parse(in);
+    for (auto& node : doc["nodes"])
+        if (node.contains("mesh")) node["scale"] = {0.0, 0.0, 0.0};
+    test::writeFile(dir / "flat.gltf", doc.dump());
+    const auto r = runLuz("render " + (dir / "flat.gltf").string() + " -o " + (dir / "x.exr").string() + kFast);
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("flat.gltf"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
 TEST(Cli, OutputIntoAMissingDirectoryFailsBeforeWork) {
     const auto dir = test::scratchDir("cli_missing_dir");
     const auto r = runLuz("render -o " + (dir / "no/such/dir/x.exr").string() + kFast);

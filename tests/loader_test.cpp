@@ -1,5 +1,7 @@
 // Scene loader: good scenes built on the fly (.gltf with data: URIs, external files, .glb) load into
 // world space correctly; a table of hostile scenes each fails with its own one-line luz::Error.
+#include <algorithm>
+#include <sstream>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -479,6 +481,20 @@ bool anyPwned(const fs::path& dir) {
     return false;
 }
 
+// As a user meets a bad scene: `luz render` exits 1 with one error line naming the file (a warning
+// about what was skipped on the way may precede it) and writes nothing.
+void expectCliRejects(const fs::path& file, const fs::path& dir, const std::string& name) {
+    const fs::path out = dir / (name + "_out.exr");
+    const auto run = test::runLuz("render " + file.string() + " -o " + out.string() + " --quiet --width 16");
+    EXPECT_EQ(run.exitCode, 1) << name << ": " << run.output;
+    size_t errorLines = 0;
+    std::istringstream lines(run.output);
+    for (std::string line; std::getline(lines, line);) errorLines += line.find("warning:") == std::string::npos;
+    EXPECT_EQ(errorLines, 1u) << name << ": " << run.output;
+    EXPECT_NE(run.output.find(file.string()), std::string::npos) << name << ": " << run.output;
+    EXPECT_FALSE(fs::exists(out) || fs::exists(fs::path(out).replace_extension(".png"))) << name;
+}
+
 TEST(LoaderBad, EachHostileSceneFailsForItsOwnReason) {
     const fs::path root = test::scratchDir("loader_bad");
     const bool pwnedBefore = fs::exists("PWNED");
@@ -494,6 +510,7 @@ TEST(LoaderBad, EachHostileSceneFailsForItsOwnReason) {
         EXPECT_EQ(message.rfind(file.string() + ": ", 0), 0u) << c.name << ": " << message;
         EXPECT_NE(message.find(c.phrase), std::string::npos) << c.name << ": " << message << "\n  wanted: " << c.phrase;
         EXPECT_EQ(message.find('\n'), std::string::npos) << c.name << ": not one line: " << message;
+        expectCliRejects(file, dir, c.name);
     }
     EXPECT_FALSE(anyPwned(root));
     EXPECT_FALSE(!pwnedBefore && fs::exists("PWNED"));
@@ -527,6 +544,7 @@ TEST(LoaderBad, HostileGlbContainers) {
         const std::string message = loadError(file);
         EXPECT_EQ(message.rfind(file.string() + ": ", 0), 0u) << c.name << ": " << message;
         EXPECT_NE(message.find(c.phrase), std::string::npos) << c.name << ": " << message << "\n  wanted: " << c.phrase;
+        expectCliRejects(file, dir, c.name);
     }
 }
 
