@@ -22,6 +22,8 @@ cmake --build build-fuzz --target scene_loader_fuzz
 mkdir -p build-fuzz/corpus build-fuzz/findings
 cp -n scenes/*.gltf build-fuzz/corpus/ 2>/dev/null || true
 export LUZ_FUZZ_DIR=${LUZ_FUZZ_DIR:-/dev/shm}
-exec ./build-fuzz/scene_loader_fuzz build-fuzz/corpus -artifact_prefix=build-fuzz/findings/ \
-  -max_total_time="$seconds" -jobs="$jobs" -workers="$jobs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
-  -print_final_stats=1
+parallel=()
+# libFuzzer writes each job's log to fuzz-N.log in the working directory: keep them in build-fuzz.
+[ "$jobs" -gt 1 ] && parallel=(-jobs="$jobs" -workers="$jobs") && cd build-fuzz && prefix=. || prefix=build-fuzz
+exec "$prefix/scene_loader_fuzz" "$prefix/corpus" -artifact_prefix="$prefix/findings/" \
+  -max_total_time="$seconds" "${parallel[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
