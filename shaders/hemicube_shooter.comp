@@ -11,6 +11,8 @@ layout(std430, binding = 0) readonly buffer Patches { HemicubePatch patches[]; }
 layout(std430, binding = 1) writeonly buffer Frames { HemicubeFrame frames[]; };
 layout(std430, binding = 2) readonly buffer State { ShotState state; };
 layout(std430, binding = 3) buffer Cached { uint cached[]; };  // per patch: its row is in the cache
+layout(std430, binding = 4) writeonly buffer Indirect { uvec4 dispatches[3]; };
+layout(std430, binding = 5) writeonly buffer Draws { uint draws[]; };  // VkDrawIndexedIndirectCommand x 5
 layout(push_constant) uniform Push { HemicubeShooterPush pc; };
 
 void main() {
@@ -25,4 +27,13 @@ void main() {
     uint hit = pc.useCache != 0u ? cached[s] : 0u;
     if (pc.useCache != 0u) cached[s] = 1u;  // filled by hemicube_cache.comp after this shot's passes
     frames[0].info = uvec4(s, hit, 0u, 0u);
+    // The passes of this shot: nothing at all for a cached row (and no stale draws).
+    uint n = pc.resolution;
+    uint runsPerRow = (n + kHemicubeReduceRun - 1u) / kHemicubeReduceRun;
+    uint on = hit != 0u ? 0u : 1u;
+    dispatches[kHemicubeIndirectSetup] = uvec4(on * ((pc.patchCount + kHemicubeSetupGroupSize - 1u) / kHemicubeSetupGroupSize), 1u, 1u, 0u);
+    dispatches[kHemicubeIndirectCompact] = uvec4(on * ((kHemicubeFaces + kHemicubeCompactGroupSize - 1u) / kHemicubeCompactGroupSize), 1u, 1u, 0u);
+    dispatches[kHemicubeIndirectReduce] = uvec4(on * ((3u * n * runsPerRow + kHemicubeReduceGroupSize - 1u) / kHemicubeReduceGroupSize), 1u, 1u, 0u);
+    if (hit != 0u)
+        for (uint k = 0u; k < kHemicubeFaces * kHemicubeDrawWords; ++k) draws[k] = 0u;
 }

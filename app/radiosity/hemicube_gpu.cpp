@@ -396,7 +396,12 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
                   VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
-void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed) {
+void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed,
+                               const vk::Buffer* indirect) {
+    auto dispatch = [&](uint32_t which, uint32_t x, uint32_t y) {
+        if (indirect) vkCmdDispatchIndirect(cmd, indirect->handle(), VkDeviceSize(which) * 16);
+        else vkCmdDispatch(cmd, x, y, 1);
+    };
     const uint32_t n = settings_.resolution;
     const uint32_t patchCount = uint32_t(mesh_.size());
     const VkDeviceSize rowBytes = VkDeviceSize(count) * patchCount * sizeof(uint32_t);
@@ -421,11 +426,11 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupLayout_, 0, 1, &geometrySet_, 0, nullptr);
     const sh::HemicubeSetupPush setupPush{patchCount, count, nearPlane_, cell};
     vkCmdPushConstants(cmd, setupLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(setupPush), &setupPush);
-    vkCmdDispatch(cmd, (patchCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count, 1);
+    dispatch(sh::kHemicubeIndirectSetup, (patchCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count);
     bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
-    vkCmdDispatch(cmd, (count * sh::kHemicubeFaces + sh::kHemicubeCompactGroupSize - 1) / sh::kHemicubeCompactGroupSize, 1, 1);
+    dispatch(sh::kHemicubeIndirectCompact, (count * sh::kHemicubeFaces + sh::kHemicubeCompactGroupSize - 1) / sh::kHemicubeCompactGroupSize, 1);
     if (timed) timer_.end(cmd, scope);
     bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
@@ -491,7 +496,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     reduce.runsPerRow = (n + sh::kHemicubeReduceRun - 1) / sh::kHemicubeReduceRun;
     vkCmdPushConstants(cmd, reduceLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(reduce), &reduce);
     const uint64_t slots = 3ull * n * reduce.runsPerRow;
-    vkCmdDispatch(cmd, uint32_t((slots + sh::kHemicubeReduceGroupSize - 1) / sh::kHemicubeReduceGroupSize), count, 1);
+    dispatch(sh::kHemicubeIndirectReduce, uint32_t((slots + sh::kHemicubeReduceGroupSize - 1) / sh::kHemicubeReduceGroupSize), count);
     if (timed) timer_.end(cmd, scope);
 
     bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
@@ -539,6 +544,8 @@ RowSource HemicubeGpu::shooterRowSource(uint64_t cacheBytes) {
     useCache_ = 8 * n * n <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     cached_ = vk::deviceBuffer(context_, n * sizeof(uint32_t));
+    indirect_ = vk::Buffer(context_, 3 * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                           VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     rowCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     shooterKernel_.reset();
@@ -555,9 +562,9 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
                                 const vk::Buffer& coverage) {
     const uint32_t patchCount = uint32_t(mesh_.size());
     if (!shooterKernel_ || shooterState_ != state.handle()) {
-        shooterKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_shooter_comp, 4,
+        shooterKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_shooter_comp, 6,
                                                              uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
-        shooterSet_ = shooterKernel_->makeSet({&patches_, &frames_, &state, &cached_});
+        shooterSet_ = shooterKernel_->makeSet({&patches_, &frames_, &state, &cached_, &indirect_, &draws_});
         shooterState_ = state.handle();
     }
     if (!cacheKernel_ || cacheRow_ != row.handle()) {
@@ -566,12 +573,22 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
         cacheSet_ = cacheKernel_->makeSet({&frames_, &rows_, &coverage_, &rowCache_, &coverageCache_, &row, &coverage});
         cacheRow_ = row.handle();
     }
-    // The frame of the shooter the GPU chose (the previous shot's setup has read the old one).
+    // The frame of the shooter the GPU chose (the previous shot's setup has read the old one, and
+    // its raster and dispatches the old draws and dispatch sizes).
     vk::computeBarrier(cmd);
-    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, 0};
+    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution};
     shooterKernel_->dispatch(cmd, shooterSet_, &push, 1);
     bufferBarrier(cmd, frames_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                  VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     // Coverage starts at zero; the raster pass's fragments add to it.
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
@@ -579,7 +596,7 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
     vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    recordPasses(cmd, 1, true, false);
+    recordPasses(cmd, 1, true, false, &indirect_);
     // Rows (reduction: compute) and coverage (fragments) into the cache and the solver's buffers.
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);

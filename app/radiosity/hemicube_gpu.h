@@ -78,7 +78,8 @@ public:
 private:
     void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count);
     // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
-    void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed);
+    // indirect: dispatch sizes written on the device (shooter mode), else computed here.
+    void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);
     void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
 
     vk::Context& context_;
@@ -108,6 +109,7 @@ private:
     VkBuffer cacheRow_ = VK_NULL_HANDLE;           // the solver buffers the cache set was made for
     bool useCache_ = false;
     vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
+    vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;
     VkBuffer shooterState_ = VK_NULL_HANDLE;
     vk::Image atlas_, depth_;

@@ -132,8 +132,15 @@ struct HemicubeShooterPush {
     float eyeOffset;  // metres along the normal
     uint patchCount;
     uint useCache;    // 1: rows of earlier shots of the same shooter are kept and reused
-    uint pad0;
+    uint resolution;  // N
 };
+
+// Indirect dispatch sizes the shooter kernel writes for the hemicube passes of its shot: zero
+// groups when the row is cached, so a repeated shooter costs no set-up, compaction or reduction.
+// uvec4 each (x, y, z, pad): setup, compaction, reduction.
+const uint kHemicubeIndirectSetup = 0u;
+const uint kHemicubeIndirectCompact = 1u;
+const uint kHemicubeIndirectReduce = 2u;
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeShooterPush) == 16, "push constant layout");
 #endif
