@@ -139,12 +139,16 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     fraction = hostFraction();
     r.history.push_back(fraction);
     auto lastReport = std::chrono::steady_clock::now();
+    // Shots per submission adapt so each submission takes about a quarter of a second: bounded
+    // work per submission however large the scene (drivers kill long ones), few round trips.
+    uint32_t shotsPerSubmit = std::max(gpu.shotsPerSubmit, 1u);
     while (fraction >= options.tolerance && r.iterations < limit && n > 0) {
         if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
             log::info(strf("progressive (GPU): %u shots, unshot fraction %.3g", r.iterations, fraction));
             lastReport = std::chrono::steady_clock::now();
         }
-        const uint32_t shots = uint32_t(std::min<uint64_t>(gpu.shotsPerSubmit, limit - r.iterations));
+        const uint32_t shots = uint32_t(std::min<uint64_t>(shotsPerSubmit, limit - r.iterations));
+        const auto submitted = std::chrono::steady_clock::now();
         context.submitAndWait("progressive refinement", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
             const uint32_t scope = timer.begin(cmd, "shots");
@@ -162,6 +166,9 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
             timer.end(cmd, scope);
         });
         for (const auto& s : timer.read()) gpuMs += s.milliseconds;
+        const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - submitted).count();
+        if (took > 0.5 && shotsPerSubmit > 1) shotsPerSubmit /= 2;
+        else if (took < 0.1 && shotsPerSubmit < 1024) shotsPerSubmit *= 2;
         r.iterations += shots;
         fraction = hostFraction();
         r.history.push_back(fraction);

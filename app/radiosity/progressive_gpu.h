@@ -25,7 +25,7 @@ struct RowSource {
 };
 
 struct ProgressiveGpuOptions {
-    uint32_t shotsPerSubmit = 32;
+    uint32_t shotsPerSubmit = 32;  // to start with; then adapted to ~0.1-0.5 s per submission
     bool float64 = false;  // radiosity and unshot radiosity in double (needs shaderFloat64)
     double* gpuSeconds = nullptr;
 };
