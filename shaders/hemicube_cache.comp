@@ -26,7 +26,7 @@ void main() {
         return;
     }
     uint k = s * pc.patchCount + j;
-    if (frames[0].info.y != 0u) {
+    if (frames[0].info.y != 0u) {  // cached, or the solve has stopped (the distribution ignores it)
         outRow[j] = rowCache[k];
         outCoverage[j] = coverageCache[k];
     } else {

@@ -16,6 +16,7 @@ layout(std430, binding = 5) writeonly buffer Draws { uint draws[]; };  // VkDraw
 layout(push_constant) uniform Push { HemicubeShooterPush pc; };
 
 void main() {
+    bool stopped = state.shooter >= pc.patchCount;  // the solve has stopped: draw nothing
     uint s = min(state.shooter, pc.patchCount - 1u);
     vec3 z = patches[s].normal.xyz;
     vec3 x = hemicubeTangent(z, hemicubeRotation(s));
@@ -24,8 +25,8 @@ void main() {
     frames[0].axisX = vec4(x, 0.0);
     frames[0].axisY = vec4(y, 0.0);
     frames[0].axisZ = vec4(z, 0.0);
-    uint hit = pc.useCache != 0u ? cached[s] : 0u;
-    if (pc.useCache != 0u) cached[s] = 1u;  // filled by hemicube_cache.comp after this shot's passes
+    uint hit = stopped ? 1u : (pc.useCache != 0u ? cached[s] : 0u);
+    if (pc.useCache != 0u && !stopped) cached[s] = 1u;  // filled by hemicube_cache.comp after this shot's passes
     frames[0].info = uvec4(s, hit, 0u, 0u);
     // The passes of this shot: nothing at all for a cached row (and no stale draws).
     uint n = pc.resolution;

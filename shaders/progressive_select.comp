@@ -55,11 +55,19 @@ void main() {
         barrier();
     }
     if (lane == 0u) {
+        // The stop test on the device, shot by shot: however many shots a submission holds, the
+        // solve stops at the same shot, so the result does not depend on the batching.
         uint s = bestIndex[0];
-        state.shooter = s;
         state.unshotPower = float(totalPower[0]);
-        state.shot = s < pc.n ? vec4(unshot[s]) : vec4(0.0);
-        if (s < pc.n) unshot[s] = REAL4(0);
-        state.shots += 1u;
+        bool stop = s >= pc.n || float(totalPower[0]) < pc.stopPower || state.shots >= pc.maxShots || !(bestPower[0] > 0.0);
+        if (stop) {
+            state.shooter = pc.n;
+            state.shot = vec4(0.0);
+        } else {
+            state.shooter = s;
+            state.shot = vec4(unshot[s]);
+            unshot[s] = REAL4(0);
+            state.shots += 1u;
+        }
     }
 }

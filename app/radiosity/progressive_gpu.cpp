@@ -119,11 +119,11 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
                                                          &unshotBuffer, &state, &rowBuffer, &coverageBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
-    const shared::ShootPush push{n, rows.receiverFactors ? 1u : 0u, 0, 0};
-
     double emitted = 0.0;
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
-    const uint64_t limit = options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
+    const uint64_t limit = std::min<uint64_t>(
+        options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u), UINT32_MAX);
+    const shared::ShootPush push{n, rows.receiverFactors ? 1u : 0u, uint32_t(limit), float(options.tolerance * emitted)};
     vk::GpuTimer timer(context, 1);
     double gpuMs = 0.0;
     double fraction = 1.0;
@@ -164,14 +164,21 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                 vk::computeBarrier(cmd);
             }
             timer.end(cmd, scope);
+            VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // the shot state is read on the host
+            toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+            toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0,
+                                 nullptr, 0, nullptr);
         });
         for (const auto& s : timer.read()) gpuMs += s.milliseconds;
         const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - submitted).count();
         if (took > 0.5 && shotsPerSubmit > 1) shotsPerSubmit /= 2;
         else if (took < 0.1 && shotsPerSubmit < 1024) shotsPerSubmit *= 2;
-        r.iterations += shots;
+        const auto* shotState = static_cast<const shared::ShotState*>(state.mapped());
+        r.iterations = shotState->shots;
         fraction = hostFraction();
         r.history.push_back(fraction);
+        if (shotState->shooter >= n) break;  // the device stopped (its float sum is below the tolerance)
     }
     vk::readBack(context, bBuffer, bytes.data(), bytes.size());
     const std::vector<glm::dvec3> B = unpackReal(bytes, n, gpu.float64);

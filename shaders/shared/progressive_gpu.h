@@ -22,7 +22,7 @@ struct PatchGpu {
 // The state of the shooting, one per solve.
 struct ShotState {
     vec4 shot;           // unshot radiosity of the current shooter, taken when it was chosen
-    uint shooter;        // patch index
+    uint shooter;        // patch index; n once the solve has stopped (a shot then does nothing)
     uint shots;          // shots so far
     float unshotPower;   // sum over patches of (dB.r + dB.g + dB.b) A before the current shot
     float pad;
@@ -41,8 +41,8 @@ const uint kShootBindingCoverage = 7u;  // uint[n]: fixed-point cells each patch
 struct ShootPush {
     uint n;
     uint rowIsReceiverFactor;  // 1: row already holds F_ji (tests feed a matrix column)
-    uint pad0;
-    uint pad1;
+    uint maxShots;             // the shot limit: later shots of a submission do nothing
+    float stopPower;           // tolerance x emitted power: below it later shots do nothing
 };
 
 LUZ_NAMESPACE_END
