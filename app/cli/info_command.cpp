@@ -27,6 +27,8 @@ int runInfo(const RenderOptions& options) {
         } else if (contextOptions.device.empty()) {
             std::printf("    %s\n", int(r.index) == best ? "luz uses this device (best type: discrete > integrated > virtual > CPU)"
                                                         : "usable; luz prefers another device (override with --vk-device or LUZ_DEVICE)");
+            if (r.type == VK_PHYSICAL_DEVICE_TYPE_CPU)
+                std::printf("    a CPU implementation: radiosity is faster with --device cpu here (docs/gpu_radiosity.md)\n");
         }
     }
     if (!contextOptions.device.empty()) std::printf("\ndevice override: '%s'\n", contextOptions.device.c_str());
