@@ -15,70 +15,14 @@
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/mesher.h"
 #include "scene/gltf_loader.h"
+#include "support/patch_builder.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
 namespace luz {
 namespace {
 
-// Builds PatchMeshes by hand: every call to a shape adds one surface.
-struct MeshBuilder {
-    PatchMesh mesh;
-
-    uint32_t vertex(glm::vec3 p) {
-        mesh.vertices.push_back(p);
-        mesh.vertexSurface.push_back(mesh.surfaceCount);
-        return uint32_t(mesh.vertices.size() - 1);
-    }
-
-    // A planar convex patch, corners counter-clockwise about its normal.
-    void patch(std::initializer_list<uint32_t> corners) {
-        Patch p;
-        p.cornerCount = uint32_t(corners.size());
-        std::copy(corners.begin(), corners.end(), p.corners.begin());
-        p.surface = mesh.surfaceCount;
-        const glm::vec3 a = mesh.vertices[p.corners[0]];
-        glm::vec3 weighted(0.0f), normal(0.0f);
-        for (uint32_t k = 1; k + 1 < p.cornerCount; ++k) {
-            const glm::vec3 b = mesh.vertices[p.corners[k]], c = mesh.vertices[p.corners[k + 1]];
-            const glm::vec3 cr = glm::cross(b - a, c - a);
-            const float area = 0.5f * glm::length(cr);
-            weighted += area * (a + b + c) / 3.0f;
-            normal += cr;
-            p.area += area;
-        }
-        p.centre = weighted / p.area;
-        p.normal = glm::normalize(normal);
-        mesh.patches.push_back(p);
-    }
-
-    // The parallelogram origin + s u + t v, s, t in [0, 1], cut into k x k quads; normal u x v.
-    void grid(glm::vec3 origin, glm::vec3 u, glm::vec3 v, uint32_t k) {
-        const uint32_t base = uint32_t(mesh.vertices.size());
-        for (uint32_t t = 0; t <= k; ++t)
-            for (uint32_t s = 0; s <= k; ++s)
-                vertex(origin + u * (float(s) / float(k)) + v * (float(t) / float(k)));
-        auto at = [&](uint32_t s, uint32_t t) { return base + t * (k + 1) + s; };
-        for (uint32_t t = 0; t < k; ++t)
-            for (uint32_t s = 0; s < k; ++s) patch({at(s, t), at(s + 1, t), at(s + 1, t + 1), at(s, t + 1)});
-        ++mesh.surfaceCount;
-    }
-
-    // The box lo + [0, size]^3, each face k x k patches; normals inward (or outward: a block).
-    void box(glm::vec3 lo, float size, uint32_t k, bool inward) {
-        const glm::vec3 x(size, 0, 0), y(0, size, 0), z(0, 0, size);
-        auto face = [&](glm::vec3 o, glm::vec3 u, glm::vec3 v) {
-            if (inward) grid(o, u, v, k);
-            else grid(o, v, u, k);
-        };
-        face(lo, x, y);          // z = lo, +z inward
-        face(lo + z, y, x);      // z = hi, -z
-        face(lo, y, z);          // x = lo, +x
-        face(lo + x, z, y);      // x = hi, -x
-        face(lo, z, x);          // y = lo, +y
-        face(lo + y, x, z);      // y = hi, -y
-    }
-};
+using test::MeshBuilder;
 
 // Per-row L1 distance between two matrices: sum_j |a_ij - b_ij|.
 struct RowDistance {
