@@ -12,6 +12,7 @@
 #include "vk/buffer.h"
 #include "vk/check.h"
 #include "vk/context.h"
+#include "vk/graphics_pipeline.h"
 #include "vk/handle.h"
 #include "vk/image.h"
 #include "vk/render_pass.h"
@@ -25,10 +26,10 @@ RasterRate measureRasterRate(vk::Context& context, uint32_t width, uint32_t heig
     vk::Image color(context, width, height, VK_FORMAT_R32_UINT, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
     vk::Image depth(context, width, height, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                     VK_IMAGE_ASPECT_DEPTH_BIT);
-    vk::ColorDepthPassDesc desc;
-    desc.colorFormat = VK_FORMAT_R32_UINT;
-    desc.depthFormat = VK_FORMAT_D32_SFLOAT;
-    const vk::RenderPass pass = vk::makeColorDepthRenderPass(device, desc);
+    vk::ColorDepthPassDesc passDesc;
+    passDesc.colorFormat = VK_FORMAT_R32_UINT;
+    passDesc.depthFormat = VK_FORMAT_D32_SFLOAT;
+    const vk::RenderPass pass = vk::makeColorDepthRenderPass(device, passDesc);
     const vk::Framebuffer framebuffer = vk::makeFramebuffer(device, pass, color.view(), depth.view(), width, height);
 
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -37,54 +38,19 @@ RasterRate measureRasterRate(vk::Context& context, uint32_t width, uint32_t heig
     vk::PipelineLayout layout(device, layoutHandle);
     const auto vert = vk::makeShaderModule(device, spirv_raw_raster_vert);
     const auto frag = vk::makeShaderModule(device, spirv_raw_raster_frag);
-    VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
-    VkVertexInputBindingDescription binding{0, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX};
-    VkVertexInputAttributeDescription attribute{0, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 0};
-    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = 1;
-    vertexInput.pVertexBindingDescriptions = &binding;
-    vertexInput.vertexAttributeDescriptionCount = 1;
-    vertexInput.pVertexAttributeDescriptions = &attribute;
-    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkViewport viewport{0, 0, float(width), float(height), 0, 1};
-    VkRect2D scissor{{0, 0}, {width, height}};
-    VkPipelineViewportStateCreateInfo viewportState{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewportState.viewportCount = 1;
-    viewportState.pViewports = &viewport;
-    viewportState.scissorCount = 1;
-    viewportState.pScissors = &scissor;
-    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.cullMode = VK_CULL_MODE_NONE;
-    raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo depthState{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depthState.depthTestEnable = VK_TRUE;
-    depthState.depthWriteEnable = VK_TRUE;
-    depthState.depthCompareOp = VK_COMPARE_OP_LESS;
-    VkPipelineColorBlendAttachmentState blendAttachment{};
-    blendAttachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
-    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    blend.attachmentCount = 1;
-    blend.pAttachments = &blendAttachment;
-    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    info.stageCount = 2;
-    info.pStages = stages;
-    info.pVertexInputState = &vertexInput;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewportState;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depthState;
-    info.pColorBlendState = &blend;
-    info.layout = layout;
-    info.renderPass = pass;
-    VkPipeline pipelineHandle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipelineHandle));
-    vk::Pipeline pipeline(device, pipelineHandle);
+    const VkVertexInputBindingDescription binding{0, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX};
+    const VkVertexInputAttributeDescription attribute{0, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 0};
+    vk::GraphicsPipelineDesc desc;
+    desc.vertex = vert;
+    desc.fragment = frag;
+    desc.bindings = std::span(&binding, 1);
+    desc.attributes = std::span(&attribute, 1);
+    desc.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
+    desc.layout = layout;
+    desc.renderPass = pass;
+    const vk::Pipeline pipeline = vk::makeGraphicsPipeline(device, desc);
+    const VkViewport viewport{0, 0, float(width), float(height), 0, 1};
+    const VkRect2D scissor{{0, 0}, {width, height}};
 
     // Right triangles of area pixelsPerTriangle laid on a jittered grid, random depths.
     std::vector<glm::vec4> vertices(size_t(triangles) * 3);
@@ -115,6 +81,8 @@ RasterRate measureRasterRate(vk::Context& context, uint32_t width, uint32_t heig
         begin.pClearValues = clears;
         vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+        vkCmdSetViewport(cmd, 0, 1, &viewport);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
         const VkDeviceSize offset = 0;
         const VkBuffer handle = vb.handle();
         vkCmdBindVertexBuffers(cmd, 0, 1, &handle, &offset);

@@ -1,0 +1,26 @@
+// A graphics pipeline for luz's offscreen passes: one vertex and one fragment shader, triangle
+// lists, dynamic viewport and scissor, one colour attachment (no blending) and a depth test.
+// Callers state only what differs: vertex layout, culling, depth comparison, colour mask.
+#pragma once
+
+#include <span>
+
+#include "vk/handle.h"
+
+namespace luz::vk {
+
+struct GraphicsPipelineDesc {
+    VkShaderModule vertex = VK_NULL_HANDLE;
+    VkShaderModule fragment = VK_NULL_HANDLE;
+    std::span<const VkVertexInputBindingDescription> bindings;
+    std::span<const VkVertexInputAttributeDescription> attributes;
+    VkCullModeFlags cullMode = VK_CULL_MODE_NONE;   // front faces are counter-clockwise
+    VkCompareOp depthCompare = VK_COMPARE_OP_LESS;  // depth test and write always on
+    VkColorComponentFlags colorWriteMask = 0xF;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkRenderPass renderPass = VK_NULL_HANDLE;
+};
+
+Pipeline makeGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc);
+
+}  // namespace luz::vk
