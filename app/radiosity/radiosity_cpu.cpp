@@ -2,6 +2,7 @@
 #include "radiosity/radiosity_cpu.h"
 
 #include <chrono>
+#include <thread>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -37,21 +38,22 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     const uint32_t n = uint32_t(mesh.size());
 
     if (settings.solver == Solver::progressive) {
-        double hemicubeSeconds = 0.0;
-        std::vector<float> hemicubeRow(n), coverage(n);
+        // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
         const auto rowFn = [&](uint32_t patch, std::span<float> row) {
-            const auto t0 = std::chrono::steady_clock::now();
+            std::vector<float> hemicubeRow(n), coverage(n);
             hemicube.formFactorRow(patch, hemicubeRow, coverage);
             shootingFactors(mesh, patch, hemicubeRow, coverage, row);
-            hemicubeSeconds += secondsSince(t0);
         };
+        double rowSeconds = 0.0;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
+        progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+        progressive.rowSeconds = &rowSeconds;
         const auto t0 = std::chrono::steady_clock::now();
         out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
         const double total = secondsSince(t0);
-        out.formFactorSeconds = hemicubeSeconds;
-        out.solveSeconds = total - hemicubeSeconds;
+        out.formFactorSeconds = rowSeconds;
+        out.solveSeconds = total - rowSeconds;
         out.matrixBytes = std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n));
         return out;
     }

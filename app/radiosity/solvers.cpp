@@ -2,6 +2,7 @@
 #include "radiosity/solvers.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -199,13 +200,33 @@ SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityP
         }
         if (!(best > 0.0)) break;
         const float* row;
+        const auto rowStart = std::chrono::steady_clock::now();
         if (auto it = cache.find(shooter); it != cache.end()) {
             row = it->second.data();
+        } else if (progressive.prefetch > 1 && cache.size() + progressive.prefetch <= maxCachedRows) {
+            // A miss: compute the shooter's row and those of the next uncached patches by unshot
+            // power in parallel. Rows do not depend on the order they are made in, and the shooting
+            // order is unchanged, so the result is the same; most of them shoot soon after.
+            std::vector<std::pair<double, uint32_t>> candidates;
+            for (uint32_t i = 0; i < n; ++i)
+                if (i != shooter && !cache.contains(i))
+                    candidates.push_back({(unshot[i].x + unshot[i].y + unshot[i].z) * problem.area[i], i});
+            const size_t extra = std::min(candidates.size(), size_t(progressive.prefetch - 1));
+            std::partial_sort(candidates.begin(), candidates.begin() + long(extra), candidates.end(),
+                              [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+            std::vector<uint32_t> batch{shooter};
+            for (size_t k = 0; k < extra; ++k) batch.push_back(candidates[k].second);
+            std::vector<std::vector<float>> rows(batch.size(), std::vector<float>(n));
+            tbb::parallel_for(size_t(0), batch.size(), [&](size_t k) { receiverFn(batch[k], rows[k]); });
+            for (size_t k = 0; k < batch.size(); ++k) cache.emplace(batch[k], std::move(rows[k]));
+            row = cache.at(shooter).data();
         } else {
             receiverFn(shooter, scratch);
             if (cache.size() < maxCachedRows) row = cache.emplace(shooter, scratch).first->second.data();
             else row = scratch.data();
         }
+        if (progressive.rowSeconds)
+            *progressive.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count();
         // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity.
         const glm::dvec3 shot = unshot[shooter];
         unshot[shooter] = glm::dvec3(0.0);

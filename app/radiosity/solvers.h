@@ -34,6 +34,10 @@ SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& probl
 // includes the ambient term (Cohen et al. 1988, section 4) for display.
 struct ProgressiveOptions {
     size_t cacheBytes = size_t(256) << 20;
+    // Rows made at once on a cache miss (the shooter's and the next uncached ones by unshot
+    // power), in parallel; receiverFn must then be thread-safe. 1: one row at a time.
+    uint32_t prefetch = 1;
+    double* rowSeconds = nullptr;  // if set: wall time spent making rows (the rest is shooting)
 };
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive = {});
