@@ -13,30 +13,15 @@
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
 #include "core/error.h"
+#include "support/radiosity_system.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
 
-struct SceneSystem {
-    Scene scene;
-    PatchMesh mesh;
-    RadiosityProblem problem;
-    FormFactorMatrix F;
-};
-
+using SceneSystem = test::RadiositySystem;
 SceneSystem makeSystem(const std::string& sceneName, uint32_t maxPatches, uint32_t hemicube) {
-    SceneSystem s;
-    s.scene = loadScene(test::scenePath(sceneName));
-    MeshingOptions m;
-    m.maxPatches = maxPatches;
-    s.mesh = meshScene(s.scene, m);
-    s.problem = RadiosityProblem::fromScene(s.scene, s.mesh);
-    HemicubeSettings h;
-    h.resolution = hemicube;
-    s.F.n = uint32_t(s.mesh.size());
-    s.F.values = HemicubeCpu(s.mesh, h).formFactorMatrix();
-    return s;
+    return test::makeRadiositySystem(sceneName, maxPatches, hemicube);
 }
 
 // Progressive refinement as luz runs it: one hemicube at the shooter, receiver factors from it.
