@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/gpu_real.h"
 #include "radiosity/solvers.h"
 #include "shared/solver_gpu.h"
 #include "spirv/jacobi_comp.h"
@@ -25,20 +26,13 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
         throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
     SolveResult r;
     r.solver = "jacobi";
-    const size_t realBytes = gpu.float64 ? sizeof(double) : sizeof(float);
 
     std::vector<glm::vec4> emission(n), rho(n);
     for (uint32_t i = 0; i < n; ++i) {
         emission[i] = glm::vec4(glm::vec3(problem.emission[i]), 0.0f);
         rho[i] = glm::vec4(glm::vec3(problem.rho[i]), 0.0f);
     }
-    // B starts at E, in the solve precision.
-    std::vector<char> initial(size_t(n) * 4 * realBytes);
-    for (uint32_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) {
-            if (gpu.float64) reinterpret_cast<double*>(initial.data())[4 * i + c] = problem.emission[i][c];
-            else reinterpret_cast<float*>(initial.data())[4 * i + c] = float(problem.emission[i][c]);
-        }
+    const std::vector<char> initial = packReal(problem.emission, gpu.float64);  // B starts at E
     auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
     auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
     auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
@@ -99,17 +93,9 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
     r.iterations -= 1;
     std::vector<char> out(initial.size());
     vk::readBack(context, bBuffers[current ^ 1u], out.data(), out.size());
-    r.radiosity.resize(n);
-    for (uint32_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c)
-            r.radiosity[i][c] = gpu.float64 ? reinterpret_cast<const double*>(out.data())[4 * i + c]
-                                            : double(reinterpret_cast<const float*>(out.data())[4 * i + c]);
+    r.radiosity = unpackReal(out, n, gpu.float64);
     r.residual = res;
-    r.converged = res < options.tolerance;
-    r.message = r.converged ? strf("jacobi (GPU) converged: residual %.3g < %.3g after %u iterations", res,
-                                   options.tolerance, r.iterations)
-                            : strf("jacobi (GPU) stopped without converging: residual %.3g >= %.3g after %u iterations "
-                                   "(the limit)", res, options.tolerance, r.iterations);
+    describeStop(r, options.tolerance, "residual", res, "jacobi (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     return r;
 }

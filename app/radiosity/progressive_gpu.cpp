@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/gpu_real.h"
 #include "radiosity/solvers.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/matrix_column_comp.h"
@@ -39,26 +40,6 @@ std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh) {
 std::vector<glm::vec4> toVec4(const std::vector<glm::dvec3>& v) {
     std::vector<glm::vec4> out(v.size());
     for (size_t i = 0; i < v.size(); ++i) out[i] = glm::vec4(glm::vec3(v[i]), 0.0f);
-    return out;
-}
-
-// Radiosity-sized device data in the solve precision (vec4 or dvec4 per patch).
-std::vector<char> packReal(const std::vector<glm::dvec3>& v, bool f64) {
-    std::vector<char> out(v.size() * 4 * (f64 ? sizeof(double) : sizeof(float)));
-    for (size_t i = 0; i < v.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            if (f64) reinterpret_cast<double*>(out.data())[4 * i + c] = v[i][c];
-            else reinterpret_cast<float*>(out.data())[4 * i + c] = float(v[i][c]);
-        }
-    return out;
-}
-
-std::vector<glm::dvec3> unpackReal(const std::vector<char>& bytes, size_t n, bool f64) {
-    std::vector<glm::dvec3> out(n);
-    for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c)
-            out[i][c] = f64 ? reinterpret_cast<const double*>(bytes.data())[4 * i + c]
-                            : double(reinterpret_cast<const float*>(bytes.data())[4 * i + c]);
     return out;
 }
 
@@ -186,11 +167,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     r.radiosity.resize(n);
     for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
     r.unshotFraction = fraction;
-    r.converged = fraction < options.tolerance;
-    r.message = r.converged ? strf("progressive (GPU) converged: unshot fraction %.3g < %.3g after %u shots", fraction,
-                                   options.tolerance, r.iterations)
-                            : strf("progressive (GPU) stopped without converging: unshot fraction %.3g >= %.3g after %u "
-                                   "shots (the limit)", fraction, options.tolerance, r.iterations);
+    describeStop(r, options.tolerance, "unshot fraction", fraction, "progressive (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     return r;
 }

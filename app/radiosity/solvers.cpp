@@ -26,18 +26,19 @@ bool finite(const std::vector<glm::dvec3>& v) {
     });
 }
 
-void finish(SolveResult& r, double tolerance, const char* measure, double value) {
-    r.converged = value < tolerance;
-    r.message = r.converged ? strf("%s converged: %s %.3g < %.3g after %u %s", r.solver.c_str(), measure, value,
-                                   tolerance, r.iterations, r.solver == "progressive" ? "shots" : "iterations")
-                            : strf("%s stopped without converging: %s %.3g >= %.3g after %u %s (the limit)",
-                                   r.solver.c_str(), measure, value, tolerance, r.iterations,
-                                   r.solver == "progressive" ? "shots" : "iterations");
-}
-
 uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxIterations : kDefaultMaxSweeps; }
 
 }  // namespace
+
+void describeStop(SolveResult& r, double tolerance, const char* measure, double value, const std::string& label) {
+    const std::string name = label.empty() ? r.solver : label;
+    const char* steps = r.solver == "progressive" ? "shots" : "iterations";
+    r.converged = value < tolerance;
+    r.message = r.converged ? strf("%s converged: %s %.3g < %.3g after %u %s", name.c_str(), measure, value, tolerance,
+                                   r.iterations, steps)
+                            : strf("%s stopped without converging: %s %.3g >= %.3g after %u %s (the limit)", name.c_str(),
+                                   measure, value, tolerance, r.iterations, steps);
+}
 
 const char* solverName(Solver s) {
     switch (s) {
@@ -79,7 +80,7 @@ SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& probl
     }
     r.radiosity = std::move(B);  // the iterate whose residual was just measured
     r.residual = res;
-    finish(r, options.tolerance, "residual", res);
+    describeStop(r, options.tolerance, "residual", res);
     return r;
 }
 
@@ -106,7 +107,7 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
     }
     r.radiosity = std::move(B);
     r.residual = res;
-    finish(r, options.tolerance, "residual", res);
+    describeStop(r, options.tolerance, "residual", res);
     return r;
 }
 
@@ -244,7 +245,7 @@ SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityP
     r.radiosity.resize(n);
     for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
     r.unshotFraction = fraction;
-    finish(r, options.tolerance, "unshot fraction", fraction);
+    describeStop(r, options.tolerance, "unshot fraction", fraction);
     return r;
 }
 

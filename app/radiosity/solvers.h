@@ -42,6 +42,10 @@ struct ProgressiveOptions {
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive = {});
 
+// Sets r.converged (value < tolerance) and the one-line r.message every solver reports, naming
+// the solver (or label) and the measure: "... stopped without converging ... (the limit)".
+void describeStop(SolveResult& r, double tolerance, const char* measure, double value, const std::string& label = "");
+
 // The ambient radiosity estimate for display: R * sum_i dB_i A_i / sum_i A_i with the
 // area-weighted mean reflectance's interreflection factor R = 1 / (1 - rho_avg).
 glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
