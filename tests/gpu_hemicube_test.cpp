@@ -109,13 +109,9 @@ TEST_F(GpuHemicube, ClosedBoxMatchesCpu) {
     const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
     EXPECT_GE(gpu.submissions(), 2u);
     expectAgreement("closed box", settings.resolution, g, c, count);
-    double worstSum = 0.0;
-    for (size_t i = 0; i < count; ++i) {
-        double sum = 0.0;
-        for (size_t j = 0; j < count; ++j) sum += g[i * count + j];
-        worstSum = std::max(worstSum, std::abs(sum - 1.0));
-        EXPECT_EQ(g[i * count + i], 0.0f);
-    }
+    bool diagonalZero = true;
+    const double worstSum = test::worstRowSumError(g, count, &diagonalZero);
+    EXPECT_TRUE(diagonalZero);
     // Every cell sees a wall from the front, and the fixed-point delta form factors add up to
     // exactly 1: only the float rounding of the ~80 entries remains.
     EXPECT_LT(worstSum, 1e-6);

@@ -195,13 +195,9 @@ TEST(Hemicube, ClosedBoxRowSums) {
     b.box(4);
     const size_t count = b.mesh.size();
     const std::vector<float> f = HemicubeCpu(b.mesh, {128}).formFactorMatrix();
-    double worst = 0.0;
-    for (size_t i = 0; i < count; ++i) {
-        double sum = 0.0;
-        for (size_t j = 0; j < count; ++j) sum += f[i * count + j];
-        worst = std::max(worst, std::abs(sum - 1.0));
-        EXPECT_EQ(f[i * count + i], 0.0f);
-    }
+    bool diagonalZero = true;
+    const double worst = test::worstRowSumError(f, count, &diagonalZero);
+    EXPECT_TRUE(diagonalZero);
     // Every cell's ray meets some wall from the front and shared edges are rasterized exactly
     // once, so each row sums to the normalised 1 up to float rounding of its ~80 entries
     // (measured 2e-8); a lost or doubled top-face cell would cost >= 8.6e-6 (the corner cell,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -93,5 +94,18 @@ struct MeshBuilder {
     // The unit cube [0, 1]^3, each face cut into k x k patches, normals inward.
     void box(uint32_t k) { box(glm::vec3(0.0f), 1.0f, k, true); }
 };
+
+// Largest |row sum - 1| of an N x N row-major form-factor matrix (closed scenes: every row sums
+// to 1); diagonalZero is set false if a patch sees itself.
+inline double worstRowSumError(const std::vector<float>& F, size_t n, bool* diagonalZero = nullptr) {
+    double worst = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (size_t j = 0; j < n; ++j) sum += F[i * n + j];
+        worst = std::max(worst, std::abs(sum - 1.0));
+        if (diagonalZero && F[i * n + i] != 0.0f) *diagonalZero = false;
+    }
+    return worst;
+}
 
 }  // namespace luz::test
