@@ -10,6 +10,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache, when the machine has it, makes rebuilds in several checkouts cheap (set CCACHE_BASEDIR
+# to their common parent for hits across checkouts). It is never required.
+find_program(LUZ_CCACHE ccache)
+if(LUZ_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${LUZ_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${LUZ_CCACHE})
+endif()
+
 option(LUZ_BUILD_TESTS "Build the test suite" ON)
 option(LUZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LUZ_FUZZ "Build the libFuzzer targets (clang): tools/fuzz_loader.sh" OFF)
