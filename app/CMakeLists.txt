@@ -7,7 +7,9 @@ file(GLOB_RECURSE LUZ_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/raytrace/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/raytrace/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/pathtrace/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp)
 
 add_library(luz_core STATIC ${LUZ_CORE_SOURCES})
 target_include_directories(luz_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

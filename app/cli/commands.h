@@ -7,6 +7,8 @@ namespace luz {
 
 int runRender(const RenderOptions& options);
 int runInfo(const RenderOptions& options);
+// `luz reference`: the path-traced ground truth (pathtrace/path_tracer.h).
+int runReference(const RenderOptions& options);
 // Parses its own arguments (argv[1] == "bench").
 int runBench(int argc, const char* const* argv);
 

@@ -51,6 +51,9 @@ usage:
                                            CPU reference radiosity timings
   luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
                                            GPU vs CPU radiosity stages, in one run
+  luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H --camera K]
+                                           path-traced ground truth (CPU): OUT.exr, its
+                                           standard error OUT.stderr.exr, and a PNG
   luz info                                 Vulkan devices and what luz would use
 
 options:
@@ -75,6 +78,7 @@ options:
   --memory-budget MIB          budget for a full form-factor matrix (default: a quarter of RAM)
   --vk-device K                Vulkan device index or name (also LUZ_DEVICE)
   --validation                 Khronos validation layer on (also LUZ_VALIDATION=1)
+  --samples N                  luz reference: paths per pixel (default 256)
   --quiet                      no progress on stderr
   --help                       this text
 
@@ -85,15 +89,16 @@ exit status: 0 success, 1 scene or runtime error, 2 bad arguments
 RenderOptions parseCommandLine(int argc, const char* const* argv) {
     RenderOptions o;
     std::vector<std::string> args(argv + 1, argv + argc);
-    if (args.empty()) throw UsageError("no command given (render, view, bench, info; see luz --help)");
+    if (args.empty()) throw UsageError("no command given (render, view, reference, bench, info; see luz --help)");
     size_t i = 0;
     if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
         o.command = "help";
         return o;
     }
     o.command = args[i++];
-    if (o.command != "render" && o.command != "view" && o.command != "bench" && o.command != "info")
-        throw UsageError("unknown command '" + o.command + "' (render, view, bench, info; see luz --help)");
+    if (o.command != "render" && o.command != "view" && o.command != "bench" && o.command != "info" &&
+        o.command != "reference")
+        throw UsageError("unknown command '" + o.command + "' (render, view, reference, bench, info; see luz --help)");
     bool sawPatchSize = false, sawMaxPatches = false, sawScene = false;
     auto value = [&](const std::string& flag) -> std::string {
         if (i >= args.size()) throw UsageError(flag + ": missing value");
@@ -133,6 +138,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--stats") o.stats = value(a);
         else if (a == "--memory-budget") o.memoryBudget = uint64_t(parseUint(a, value(a), 1, 1u << 30)) << 20;
         else if (a == "--vk-device") o.vkDevice = value(a);
+        else if (a == "--samples") o.samples = parseUint(a, value(a), 1, 1u << 24);
         else if (a == "--validation") o.validation = true;
         else if (a == "--quiet" || a == "-q") o.quiet = true;
         else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "' (see luz --help)");
@@ -145,7 +151,9 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         o.scene = "scenes/cornell_box.gltf";
         if (!std::filesystem::exists(o.scene)) o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / o.scene;
     }
-    if (o.outputDefaulted) o.output = std::filesystem::path("out") / (o.scene.stem().string() + ".exr");
+    if (o.outputDefaulted)
+        o.output = std::filesystem::path("out") /
+                   (o.scene.stem().string() + (o.command == "reference" ? ".reference.exr" : ".exr"));
     if (o.output.extension() != ".exr") throw UsageError("-o: the output must end in .exr (the PNG is written beside it)");
     return o;
 }

@@ -45,6 +45,7 @@ struct RenderOptions {
     bool validation = false;           // also on with LUZ_VALIDATION=1
     std::string vkDevice;              // Vulkan device index or name (also LUZ_DEVICE)
     uint64_t memoryBudget = 0;         // bytes for a full form-factor matrix; 0: a quarter of memory
+    uint32_t samples = 256;            // luz reference: paths per pixel
 };
 
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".

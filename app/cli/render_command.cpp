@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "cli/commands.h"
+#include "cli/scene_camera.h"
 #include "cli/stats.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -35,14 +36,6 @@ uint64_t defaultMemoryBudget() {
     return pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) / 4 : (uint64_t(1) << 30);
 }
 
-Camera chooseCamera(const Scene& scene, const std::string& wanted) {
-    if (wanted.empty()) return scene.cameras.empty() ? defaultCamera(scene.bounds) : scene.cameras.front();
-    for (size_t i = 0; i < scene.cameras.size(); ++i)
-        if (scene.cameras[i].name == wanted || std::to_string(i) == wanted) return scene.cameras[i];
-    throw UsageError("--camera: the scene has no camera '" + wanted + "' (it has " + std::to_string(scene.cameras.size()) +
-                     (scene.cameras.empty() ? ")" : ": 0.." + std::to_string(scene.cameras.size() - 1) + " or by name)"));
-}
-
 }  // namespace
 
 int runRender(const RenderOptions& optionsIn) {
@@ -65,8 +58,7 @@ int runRender(const RenderOptions& optionsIn) {
     const Scene scene = loadScene(options.scene);
     stats.seconds["load"] = since(t0);
     const Camera camera = chooseCamera(scene, options.camera);
-    uint32_t width = options.width, height = options.height;
-    if (!height) height = camera.aspectRatio > 0.0f ? std::max(1u, uint32_t(std::lround(width / camera.aspectRatio))) : width;
+    const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
     stats.width = width, stats.height = height;
     log::info(strf("%s: %zu triangles, %zu materials, %zu cameras, %zu lights", scene.source.string().c_str(),
                    scene.triangleCount(), scene.materials.size(), scene.cameras.size(), scene.lights.size()));

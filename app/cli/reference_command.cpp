@@ -1,0 +1,89 @@
+// `luz reference`: the path-traced ground truth in luz render's units: OUT.exr (mean radiance),
+// OUT.stderr.exr (standard error of each pixel's mean), OUT.png (exposed), optional --stats JSON.
+#include <chrono>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/scene_camera.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "pathtrace/path_tracer.h"
+#include "render/atomic_file.h"
+#include "render/exr_io.h"
+#include "render/png_io.h"
+#include "render/tonemap.h"
+#include "scene/gltf_loader.h"
+
+namespace luz {
+
+std::filesystem::path standardErrorPath(const std::filesystem::path& output) {
+    return std::filesystem::path(output).replace_extension(".stderr.exr");
+}
+
+int runReference(const RenderOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    // Fail on an unusable destination before any work starts (as luz render does).
+    if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
+    const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
+    const auto errorPath = standardErrorPath(options.output);
+    checkWritableDestination(options.output);
+    if (!options.stats.empty()) checkWritableDestination(options.stats);
+
+    const Scene scene = loadScene(options.scene);
+    const Camera camera = chooseCamera(scene, options.camera);
+    const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
+    if (!scene.lights.empty())
+        log::warn(strf("%zu punctual light(s) ignored by the path tracer: KHR_lights_punctual is not implemented yet",
+                       scene.lights.size()));
+
+    PathTraceOptions trace;
+    trace.samplesPerPixel = options.samples;
+    trace.accel = options.accel;
+    const PathTracer tracer(scene, trace);
+    if (tracer.emitterCount() == 0) log::warn(scene.source.string() + ": no emissive material: the image will be black");
+    log::info(strf("%s: path tracing %zu triangles (%zu emitting), %u x %u, %u samples per pixel",
+                   scene.source.string().c_str(), tracer.triangleCount(), tracer.emitterCount(), width, height,
+                   options.samples));
+    const PathTraceImage image = tracer.render(camera, width, height);
+
+    const float exposure = options.exposure > 0.0f ? options.exposure : autoExposure(image.radiance);
+    writePng(pngPath, width, height, toneMapSrgb8(image.radiance, exposure));
+    writeExr(errorPath, image.standardError);
+    writeExr(options.output, image.radiance);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!options.stats.empty()) {
+        nlohmann::json j;
+        j["scene"] = options.scene.string();
+        j["device"] = "cpu";
+        j["solver"] = "path tracing";
+        j["width"] = width;
+        j["height"] = height;
+        j["samples_per_pixel"] = image.samplesPerPixel;
+        j["triangles"] = tracer.triangleCount();
+        j["emitting_triangles"] = tracer.emitterCount();
+        j["rays"] = image.rays;
+        j["mean_standard_error"] = image.meanStandardError;
+        j["mean_relative_standard_error"] = image.meanRelativeStandardError;
+        j["standard_error_image"] = errorPath.string();
+        j["seconds"] = {{"trace", image.seconds}, {"total", total}};
+        j["total"] = total;
+        writeAtomically(options.stats, [&](const std::filesystem::path& tmp) {
+            std::ofstream out(tmp);
+            out << j.dump(2) << "\n";
+            if (!out) throw std::runtime_error("write failed");
+        });
+    }
+    log::info(strf("%u samples per pixel, %.3g rays in %.2f s (%.3g rays/s); mean standard error %.4g "
+                   "(%.3g %% of the pixel, non-emitter pixels)",
+                   image.samplesPerPixel, double(image.rays), image.seconds,
+                   image.seconds > 0 ? double(image.rays) / image.seconds : 0.0, image.meanStandardError,
+                   100.0 * image.meanRelativeStandardError));
+    log::info(strf("wrote %s, %s and %s (%.2f s)", options.output.string().c_str(), errorPath.string().c_str(),
+                   pngPath.string().c_str(), total));
+    return kExitOk;
+}
+
+}  // namespace luz

@@ -1,0 +1,92 @@
+// The ground truth: an unbiased Monte Carlo path tracer (Kajiya 1986, "The Rendering Equation") over
+// the scene's own triangles and luz's material model (CONVENTIONS.md): Lambertian rho, Lambertian
+// emitters, and the Whitted pass's ideal specular terms (metals k_r = m c, dielectrics split by exact
+// Fresnel with entering/leaving and total internal reflection as raytrace/whitted_cpu decides them).
+// Next-event estimation on emissive triangles combined with the BSDF's own samples by multiple
+// importance sampling, power heuristic (Veach & Guibas 1995, "Optimally Combining Sampling
+// Techniques for Monte Carlo Rendering"). Russian roulette by albedo: a path survives a hit with
+// probability mean(rho + k_r + k_t) and its weight is divided by that probability (Arvo & Kirk 1990).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "pathtrace/random.h"
+#include "raytrace/accel.h"
+#include "raytrace/ray.h"
+#include "render/image.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+// How direct light from emissive triangles is found (all unbiased; tests compare them).
+enum class LightSampling { mis, bsdfOnly, lightOnly };
+
+struct PathTraceOptions {
+    uint32_t samplesPerPixel = 256;
+    uint64_t seed = 0;
+    LightSampling lightSampling = LightSampling::mis;
+    Accel accel = Accel::bvh;
+    // A safety cap on the number of surface hits per path. Roulette ends paths long before it where
+    // every surface absorbs something (rho <= 0.999: a path reaches 10 000 hits with probability
+    // below 0.999^10000 = 4.5e-5 and carries no more weight than that).
+    uint32_t maxHits = 10000;
+};
+
+// One pixel's estimate: mean and standard error of the mean per channel.
+struct PixelEstimate {
+    glm::dvec3 mean{0.0};
+    glm::dvec3 standardError{0.0};
+};
+
+struct PathTraceImage {
+    ImageRGB radiance;       // mean of the samples (linear radiance); emitterMask filled
+    ImageRGB standardError;  // per pixel and channel: standard error of that mean
+    uint32_t samplesPerPixel = 0;
+    uint64_t rays = 0;
+    double seconds = 0.0;
+    // Over the pixels that do not see an emitter: the mean standard error (radiance units) and the
+    // mean of standardError / mean radiance per pixel (channels summed), the figure a user quotes.
+    double meanStandardError = 0.0;
+    double meanRelativeStandardError = 0.0;
+};
+
+// Builds the accelerator over every non-degenerate triangle of scene.meshes and the emitter
+// distribution (emissive triangles in proportion to area x sum of L_e). Keeps a reference to scene.
+class PathTracer {
+public:
+    PathTracer(const Scene& scene, const PathTraceOptions& options);
+
+    // One sample of the radiance arriving at ray.origin along -ray.dir. seesEmitter (may be null):
+    // the first hit is the emitting side of an emitter.
+    glm::dvec3 sample(const Ray& ray, Pcg32& rng, uint64_t& rays, bool* seesEmitter = nullptr) const;
+    // samplesPerPixel samples along the same ray, mean and standard error.
+    PixelEstimate estimate(const Ray& ray, uint64_t stream, uint64_t* rays = nullptr) const;
+    PixelEstimate estimate(const Ray& ray, uint64_t stream, uint64_t* rays, bool* seesEmitter) const;
+    // Every pixel centre's primary ray (raytrace/whitted_cpu's primaryRay, the raster pass's camera),
+    // pixels seeded by their index: the image does not depend on the thread count.
+    PathTraceImage render(const Camera& camera, uint32_t width, uint32_t height) const;
+
+    size_t triangleCount() const { return caster_.soup().size(); }
+    size_t emitterCount() const { return emitters_.size(); }
+
+private:
+    struct Emitter {
+        uint32_t triangle;
+        float area;
+    };
+    // Chooses an emitter triangle by the CDF; returns its index in emitters_.
+    uint32_t pickEmitter(float u) const;
+
+    const Scene& scene_;
+    PathTraceOptions options_;
+    std::vector<uint32_t> triangleMaterial_;  // per soup triangle (filled before caster_ is built)
+    RayCaster caster_;
+    std::vector<Emitter> emitters_;
+    std::vector<float> emitterCdf_;         // inclusive prefix sums, last = 1
+    std::vector<float> emitterAreaPdf_;     // per soup triangle: selection probability / area (0: none)
+};
+
+}  // namespace luz
