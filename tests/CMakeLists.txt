@@ -16,7 +16,8 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # Test binaries that load the Vulkan driver (sanitizer leak checking off there, see
 # support/sanitizer_options.cpp).
-set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test)
+set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
+  lights_render_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
@@ -29,3 +30,8 @@ foreach(src ${LUZ_TESTS})
   add_dependencies(${name} luz)
   gtest_discover_tests(${name} PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# Headers shared with GLSL must compile as GLSL too (the C++ side is compiled by every test).
+add_test(NAME shared_punctual_glsl
+  COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR}/shaders
+          -o ${CMAKE_CURRENT_BINARY_DIR}/punctual_check.spv ${CMAKE_CURRENT_SOURCE_DIR}/glsl/punctual_check.comp)

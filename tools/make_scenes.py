@@ -111,6 +111,34 @@ class SceneBuilder:
             node["rotation"] = [0.0, 1.0, 0.0, 0.0]  # glTF cameras look down -Z: turn 180 about Y
         self._add_node(node)
 
+    def light(self, name, kind, position, color, intensity, target=None, inner_deg=None, outer_deg=None,
+              range_m=None):
+        """A KHR_lights_punctual light at a node; spot and directional lights shine towards target."""
+        ext = self.gltf.setdefault("extensions", {}).setdefault("KHR_lights_punctual", {"lights": []})
+        light = {"name": name, "type": kind, "color": list(color), "intensity": intensity}
+        if kind == "spot":
+            light["spot"] = {"innerConeAngle": math.radians(inner_deg), "outerConeAngle": math.radians(outer_deg)}
+        if range_m is not None:
+            light["range"] = range_m
+        ext["lights"].append(light)
+        self.extensions.add("KHR_lights_punctual")
+        node = {"name": name, "translation": list(position),
+                "extensions": {"KHR_lights_punctual": {"light": len(ext["lights"]) - 1}}}
+        if target is not None:  # rotate the light's -Z onto the direction to target
+            d = sub(target, position)
+            d = [c / math.sqrt(dot(d, d)) for c in d]
+            a = [0.0, 0.0, -1.0]
+            axis = cross(a, d)
+            c = dot(a, d)
+            if c < -0.999999:
+                node["rotation"] = [1.0, 0.0, 0.0, 0.0]
+            else:
+                w = 1.0 + c
+                q = [axis[0], axis[1], axis[2], w]
+                norm = math.sqrt(sum(x * x for x in q))
+                node["rotation"] = [x / norm for x in q]
+        self._add_node(node)
+
     def _add_node(self, node):
         self.gltf["nodes"].append(node)
         self.gltf["scenes"][0]["nodes"].append(len(self.gltf["nodes"]) - 1)
@@ -219,6 +247,26 @@ def mirror_glass(out):
     s.write(out / "mirror_glass.gltf")
 
 
+def point_lights(out):
+    """The Cornell room lit only by punctual lights: a point light under the ceiling and a spot light
+    aimed at the tall block; a mirror sphere shows their highlights."""
+    s = SceneBuilder("point_lights")
+    white = s.material("white", (0.725, 0.71, 0.68))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    chrome = s.material("chrome", (0.9, 0.9, 0.9), metallic=1.0, roughness=0.1)
+    cornell_walls(s, white, red, green)
+    s.box(white, mm([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]]), 0.0)
+    s.box(white, mm([[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]]), 0.0)
+    s.sphere(chrome, [0.160, 0.245, 0.170], 0.080, stacks=12, slices=24)
+    # I in W/sr: 4 pi I is about the Cornell light's flux (pi L_e A, 0.73 W in red).
+    s.light("bulb", "point", [0.278, 0.420, 0.280], (1.0, 0.85, 0.6), 0.06)
+    s.light("spot", "spot", [0.080, 0.480, 0.020], (0.8, 0.9, 1.0), 0.35, target=[0.370, 0.200, 0.350],
+            inner_deg=12.0, outer_deg=22.0)
+    s.camera("front", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "point_lights.gltf")
+
+
 def main():
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "scenes"
     out.mkdir(parents=True, exist_ok=True)
@@ -226,6 +274,7 @@ def main():
     for rho in (0.5, 0.9, 0.99):
         furnace(out, rho)
     mirror_glass(out)
+    point_lights(out)
 
 
 if __name__ == "__main__":

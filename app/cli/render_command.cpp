@@ -62,9 +62,6 @@ int runRender(const RenderOptions& optionsIn) {
     stats.width = width, stats.height = height;
     log::info(strf("%s: %zu triangles, %zu materials, %zu cameras, %zu lights", scene.source.string().c_str(),
                    scene.triangleCount(), scene.materials.size(), scene.cameras.size(), scene.lights.size()));
-    if (!scene.lights.empty())
-        log::warn(strf("%zu punctual light(s) ignored: lighting from KHR_lights_punctual is not implemented yet",
-                       scene.lights.size()));
     const bool anySpecular =
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.specular(); });
     // --reflections auto: the ray pass runs only where a material has k_r or k_t above zero.
@@ -83,8 +80,9 @@ int runRender(const RenderOptions& optionsIn) {
     if (!(options.patchSize > 0.0f) && mesh.size() > size_t(options.maxPatches) * 11 / 10)
         log::warn(strf("%zu patches for a budget of %u: every input triangle is at least one patch (grouping small "
                        "triangles into patches is not implemented yet)", mesh.size(), options.maxPatches));
-    if (std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); }))
-        log::warn(scene.source.string() + ": no emissive material: the radiosity image will be black");
+    if (scene.lights.empty() &&
+        std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); }))
+        log::warn(scene.source.string() + ": no emissive material and no punctual light: the radiosity image will be black");
 
     // The Vulkan device: the raster pass always runs there, the radiosity stages with --device gpu.
     t0 = Clock::now();
@@ -113,6 +111,17 @@ int runRender(const RenderOptions& optionsIn) {
     } else {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";
+    }
+    if (!scene.lights.empty()) {
+        const DirectLightStats& d = solution.directLight;
+        stats.lights = d.lights;
+        stats.shadowRays = d.shadow.shadowRays;
+        stats.shadowTestsPerRay = d.shadow.testsPerShadowRay();
+        stats.seconds["direct_light"] = d.seconds;
+        log::info(strf("%zu punctual light(s) as a first shot: %llu shadow rays, %.2f triangle tests per shadow ray "
+                       "(light buffers: %llu entries), %.3f s",
+                       d.lights, (unsigned long long)d.shadow.shadowRays, d.shadow.testsPerShadowRay(),
+                       (unsigned long long)d.lightBufferEntries, d.seconds));
     }
     stats.seconds["form_factors"] = solution.formFactorSeconds;
     stats.seconds["solve"] = solution.solveSeconds;

@@ -36,6 +36,9 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["form_factor_bytes"] = s.formFactorBytes;
     j["reflection_pixels"] = s.reflectionPixels;
     j["rays"] = s.rays;
+    j["lights"] = s.lights;
+    j["shadow_rays"] = s.shadowRays;
+    j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
     j["peak_device_bytes"] = s.peakDeviceBytes;
     j["peak_host_bytes"] = s.peakHostBytes;
     nlohmann::json seconds = nlohmann::json::object();

@@ -27,6 +27,9 @@ struct RunStats {
     uint64_t formFactorBytes = 0;
     size_t reflectionPixels = 0;   // pixels the ray pass replaced
     uint64_t rays = 0;
+    size_t lights = 0;              // KHR_lights_punctual lights
+    uint64_t shadowRays = 0;        // the lights' first shot onto patches (plus highlights, in the ray pass)
+    std::optional<double> shadowTestsPerRay;  // ray-triangle tests per shadow ray (light buffers)
     uint64_t peakDeviceBytes = 0;   // Vulkan memory luz held at most
     uint64_t peakHostBytes = 0;     // resident set at most
     std::map<std::string, std::optional<double>> seconds;  // load, form_factors, solve, ...

@@ -7,6 +7,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/error.h"
+#include "core/strings.h"
+
 namespace luz {
 
 RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh& mesh) {
@@ -21,6 +24,13 @@ RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh
         p.area.push_back(double(patch.area));
     }
     return p;
+}
+
+void RadiosityProblem::addDirectIrradiance(std::span<const glm::dvec3> irradiance) {
+    if (irradiance.empty()) return;
+    if (irradiance.size() != size())
+        throw Error(strf("direct light: %zu irradiances for %zu patches", irradiance.size(), size()));
+    for (size_t i = 0; i < size(); ++i) emission[i] += rho[i] * irradiance[i];
 }
 
 double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B) {

@@ -29,12 +29,22 @@ uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings
     return bytes;
 }
 
+RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
+                                  DirectLightStats* stats) {
+    RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    if (scene.lights.empty()) return problem;
+    const DirectLight direct = computeDirectLight(scene, mesh, options);
+    problem.addDirectIrradiance(direct.irradiance);
+    if (stats) *stats = direct.stats;
+    return problem;
+}
+
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
-    const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    RadiositySolution out;
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     const HemicubeCpu hemicube(mesh, hemicubeSettings);
-    RadiositySolution out;
     const uint32_t n = uint32_t(mesh.size());
 
     if (settings.solver == Solver::progressive) {

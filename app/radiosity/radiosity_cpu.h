@@ -7,6 +7,7 @@
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
 #include "radiosity/solvers.h"
+#include "raytrace/direct_light.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -16,6 +17,7 @@ struct RadiositySettings {
     uint32_t hemicube = 128;
     SolveOptions solve;
     uint64_t matrixBudgetBytes = 0;  // a full F is built only when it fits; 0: no limit
+    DirectLightOptions directLight;  // punctual lights' first shot (only when the scene has lights)
 };
 
 struct RadiositySolution {
@@ -23,7 +25,13 @@ struct RadiositySolution {
     double formFactorSeconds = 0.0;  // progressive: the hemicubes of all shots
     double solveSeconds = 0.0;       // progressive: the shooting without its hemicubes
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
+    DirectLightStats directLight;    // the punctual lights' shadow rays (zero without lights)
 };
+
+// The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct
+// light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any.
+RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
+                                  DirectLightStats* stats);
 
 // The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
 // progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.

@@ -20,12 +20,13 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64) {
-    const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    GpuRadiositySolution out;
+    RadiositySolution& s = out.solution;
+    // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     HemicubeGpu hemicube(context, mesh, hemicubeSettings);
-    GpuRadiositySolution out;
-    RadiositySolution& s = out.solution;
     const uint32_t n = uint32_t(mesh.size());
 
     if (settings.solver == Solver::progressive) {
