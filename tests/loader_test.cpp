@@ -212,6 +212,131 @@ TEST(LoaderGood, StripsAndFansKeepCounterClockwiseFronts) {
     }
 }
 
+// Sparse accessors (glTF 2.0 3.6.2.3): substitutions over a dense base, and over an all-zero base
+// without a bufferView.
+TEST(LoaderGood, SparseAccessorsSubstituteTheirValues) {
+    const fs::path dir = test::scratchDir("loader_sparse");
+    Geometry g;
+    g.positions = {0, 0, 0, 5, 5, 5, 0, 1, 0};  // vertex 1 is replaced by (1, 0, 0)
+    Built b = buildScene(g);
+    const size_t base = b.bin.size();
+    const uint16_t target = 1;
+    const float value[3] = {1, 0, 0};
+    b.bin.append(reinterpret_cast<const char*>(&target), 2);
+    b.bin.append(2, '\0');
+    b.bin.append(reinterpret_cast<const char*>(value), 12);
+    b.doc["buffers"][0] = {{"byteLength", b.bin.size()}, {"uri", dataUri(b.bin)}};
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", base}, {"byteLength", 2}});
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", base + 4}, {"byteLength", 12}});
+    b.doc["accessors"][0]["sparse"] = {{"count", 1},
+                                       {"indices", {{"bufferView", 2}, {"componentType", 5123}}},
+                                       {"values", {{"bufferView", 3}}}};
+    const Scene dense = loadScene(writeScene(dir, "dense.gltf", b.doc.dump()));
+    expectVec(dense.meshes[0].positions[1], {1, 0, 0}, "substituted vertex");
+    expectVec(dense.meshes[0].positions[2], {0, 1, 0}, "kept vertex");
+
+    // No bufferView: zeros, then the substitution (the other two vertices stay at the origin, so
+    // move vertex 2 with a second substitution to keep a triangle).
+    const size_t more = b.bin.size();
+    const uint16_t targets[2] = {1, 2};
+    const float values[6] = {1, 0, 0, 0, 1, 0};
+    b.bin.append(reinterpret_cast<const char*>(targets), 4);
+    b.bin.append(reinterpret_cast<const char*>(values), 24);
+    b.doc["buffers"][0] = {{"byteLength", b.bin.size()}, {"uri", dataUri(b.bin)}};
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", more}, {"byteLength", 4}});
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", more + 4}, {"byteLength", 24}});
+    b.doc["accessors"][0].erase("bufferView");
+    b.doc["accessors"][0]["sparse"] = {{"count", 2},
+                                       {"indices", {{"bufferView", 4}, {"componentType", 5123}}},
+                                       {"values", {{"bufferView", 5}}}};
+    const Scene zero = loadScene(writeScene(dir, "zero.gltf", b.doc.dump()));
+    expectVec(zero.meshes[0].positions[0], {0, 0, 0}, "zero vertex");
+    expectVec(zero.meshes[0].positions[1], {1, 0, 0}, "sparse vertex 1");
+    expectVec(zero.meshes[0].positions[2], {0, 1, 0}, "sparse vertex 2");
+}
+
+// KHR_mesh_quantization: integer positions, normalized ([0, 1] or [-1, 1]) or not.
+TEST(LoaderGood, QuantizedAndNormalizedPositions) {
+    const fs::path dir = test::scratchDir("loader_quantized");
+    struct Case {
+        int componentType;
+        bool normalized;
+        std::vector<int> raw;  // three vertices
+        std::vector<float> expected;
+    };
+    const std::vector<Case> cases = {
+        {5121, true, {0, 0, 0, 255, 0, 0, 0, 255, 0}, {0, 0, 0, 1, 0, 0, 0, 1, 0}},
+        {5120, true, {0, 0, 0, 127, 0, 0, 0, -128, 0}, {0, 0, 0, 1, 0, 0, 0, -1, 0}},
+        {5123, true, {0, 0, 0, 65535, 0, 0, 0, 32768, 0}, {0, 0, 0, 1, 0, 0, 0, 32768.0f / 65535.0f, 0}},
+        {5122, false, {0, 0, 0, 3, 0, 0, 0, -2, 0}, {0, 0, 0, 3, 0, 0, 0, -2, 0}},
+    };
+    for (const Case& c : cases) {
+        Built b = buildScene();
+        const int size = c.componentType <= 5121 ? 1 : 2;
+        std::string bytes;
+        for (size_t v = 0; v < 3; ++v) {  // each vertex padded to 4-byte alignment (glTF 3.6.2.4)
+            for (size_t k = 0; k < 3; ++k) {
+                const int x = c.raw[3 * v + k];
+                bytes.append(reinterpret_cast<const char*>(&x), size_t(size));  // little-endian low bytes
+            }
+            while (bytes.size() % 4) bytes += '\0';
+        }
+        const size_t offset = b.bin.size();
+        b.bin += bytes;
+        b.doc["buffers"][0] = {{"byteLength", b.bin.size()}, {"uri", dataUri(b.bin)}};
+        b.doc["bufferViews"].push_back(
+            {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes.size()}, {"byteStride", bytes.size() / 3}});
+        b.doc["accessors"][0] = {{"bufferView", 2}, {"componentType", c.componentType}, {"normalized", c.normalized},
+                                 {"count", 3}, {"type", "VEC3"}};
+        b.doc["extensionsUsed"] = {"KHR_mesh_quantization"};
+        b.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+        const int before = log::warningCount();
+        const Scene s = loadScene(writeScene(dir, "q" + std::to_string(c.componentType) + ".gltf", b.doc.dump()));
+        EXPECT_EQ(log::warningCount(), before) << "KHR_mesh_quantization is honoured, not warned about";
+        for (size_t v = 0; v < 3; ++v)
+            expectVec(s.meshes[0].positions[v], {c.expected[3 * v], c.expected[3 * v + 1], c.expected[3 * v + 2]},
+                      "quantized vertex");
+    }
+}
+
+// Several scenes: the file's `scene` by default, any by index, and a missing one is a usage error
+// that says how many there are.
+TEST(LoaderGood, SceneChoice) {
+    Built b = buildScene();
+    b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {0, 0, 5}}});
+    b.doc["scenes"] = json::array({{{"nodes", {0}}}, {{"nodes", {1}}}});
+    b.doc["scene"] = 1;
+    const fs::path file = writeScene(test::scratchDir("loader_scenes"), "two.gltf", b.doc.dump());
+    const Scene byDefault = loadScene(file);
+    EXPECT_EQ(byDefault.sceneIndex, 1u);
+    EXPECT_EQ(byDefault.sceneCount, 2u);
+    EXPECT_FLOAT_EQ(byDefault.bounds.min.z, 5.0f);
+    const Scene first = loadScene(file, {}, 0);
+    EXPECT_EQ(first.sceneIndex, 0u);
+    EXPECT_FLOAT_EQ(first.bounds.min.z, 0.0f);
+    try {
+        loadScene(file, {}, 2);
+        ADD_FAILURE() << "--scene 2 of 2 loaded";
+    } catch (const UsageError& e) {
+        EXPECT_NE(std::string(e.what()).find("--scene 2: the file has 2 scenes (0..1)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("two.gltf"), std::string::npos) << e.what();
+    }
+}
+
+// Skins render in the bind pose (the stored positions; the skinned node's own transform is
+// ignored, glTF 2.0 3.7.3.3) and morph targets are left out, each with one warning.
+TEST(LoaderGood, SkinsAndMorphTargetsRenderInTheBindPose) {
+    Built b = buildScene();
+    b.doc["nodes"] = json::array({{{"mesh", 0}, {"skin", 0}, {"translation", {0, 0, 7}}}, {{"name", "joint"}}});
+    b.doc["scenes"][0]["nodes"] = {0, 1};
+    b.doc["skins"] = json::array({{{"joints", {1}}}});
+    b.doc["meshes"][0]["primitives"][0]["targets"] = json::array({{{"POSITION", 0}}});
+    const int before = log::warningCount();
+    const Scene s = loadScene(writeScene(test::scratchDir("loader_skin"), "skin.gltf", b.doc.dump()));
+    EXPECT_EQ(log::warningCount() - before, 2);
+    expectVec(s.meshes[0].positions[1], {1, 0, 0}, "bind pose vertex");
+}
+
 TEST(LoaderGood, CamerasAndPunctualLights) {
     Built b = buildScene();
     json& d = b.doc;
@@ -439,8 +564,8 @@ std::vector<BadCase> badCases() {
          [](json& d, const fs::path&) { addImage(d, pngBytes(4, 4).substr(0, 40)); }},
         {"image_outside", "image 0: uri '../x.png' resolves outside",
          [](json& d, const fs::path&) { d["images"] = json::array({{{"uri", "../x.png"}}}); }},
-        {"lines_only", "scene has no triangles", none, [] { Geometry g; g.mode = 1; return g; }()},
-        {"empty_scene", "scene has no triangles", [](json& d, const fs::path&) { d["scenes"][0]["nodes"] = json::array(); }},
+        {"lines_only", "nothing to draw: scene 0 has no triangles (1 point/line primitive skipped)", none, [] { Geometry g; g.mode = 1; return g; }()},
+        {"empty_scene", "nothing to draw: scene 0 has no triangles", [](json& d, const fs::path&) { d["scenes"][0]["nodes"] = json::array(); }},
         {"no_scene", "no scene",
          [](json& d, const fs::path&) {
              d.erase("scenes");
@@ -451,12 +576,37 @@ std::vector<BadCase> badCases() {
              d["extensionsUsed"] = {"KHR_draco_mesh_compression"};
              d["extensionsRequired"] = {"KHR_draco_mesh_compression"};
          }},
-        {"sparse", "sparse accessors are not supported yet",
+        {"sparse_not_increasing", "sparse index 0 at 1 is out of range or not increasing",
+         [](json& d, const fs::path&) {  // indices bufferView 1 holds 0, 1, 2 as shorts: take 2 bytes from 2
+             d["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 4}});
+             d["accessors"][0]["sparse"] = {{"count", 2},
+                                            {"indices", {{"bufferView", 2}, {"componentType", 5123}}},
+                                            {"values", {{"bufferView", 0}}}};
+         },
+         withIndices({0, 0, 1})},
+        {"sparse_values_past_view", "sparse values: 3 x 12 bytes from byteOffset 12 exceed bufferView 0 (36 bytes)",
          [](json& d, const fs::path&) {
+             d["accessors"][0]["sparse"] = {{"count", 3},
+                                            {"indices", {{"bufferView", 1}, {"componentType", 5123}}},
+                                            {"values", {{"bufferView", 0}, {"byteOffset", 12}}}};
+         }},
+        {"sparse_count_past_accessor", "sparse count 4 is not in [1, 3]",
+         [](json& d, const fs::path&) {
+             d["accessors"][0]["sparse"] = {{"count", 4},
+                                            {"indices", {{"bufferView", 1}, {"componentType", 5123}}},
+                                            {"values", {{"bufferView", 0}}}};
+         }},
+        {"zero_accessor_huge", "count 4294967295 without a bufferView is not in [1, 16777216]",
+         [](json& d, const fs::path&) {
+             d["accessors"][0].erase("bufferView");
+             d["accessors"][0]["count"] = 4294967295u;
              d["accessors"][0]["sparse"] = {{"count", 1},
                                             {"indices", {{"bufferView", 1}, {"componentType", 5123}}},
                                             {"values", {{"bufferView", 0}}}};
          }},
+        {"normalized_float", "a float accessor cannot be normalized",
+         [](json& d, const fs::path&) { d["accessors"][0]["normalized"] = true; }},
+        {"skin_missing", "node 0: skin 4 does not exist", [](json& d, const fs::path&) { d["nodes"][0]["skin"] = 4; }},
         {"missing_position", "mesh 0 primitive 0: no POSITION attribute",
          [](json& d, const fs::path&) { d["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}}; }},
         {"position_vec2", "must be VEC3 float, not VEC2 float",

@@ -60,6 +60,7 @@ options:
   -o OUT.exr                   output (default out/<scene>.exr; the PNG is written beside it)
   --width W --height H         image size (default 512, height from the camera's aspect)
   --camera K                   glTF camera index or name (default: the first, else a framing view)
+  --scene K                    which of the file's glTF scenes (default: the file's "scene", else 0)
   --device gpu|cpu             where radiosity stages run (default gpu; on a CPU Vulkan driver
                                such as lavapipe, cpu is faster)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
@@ -111,6 +112,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--width") o.width = parseUint(a, value(a), 1, 16384);
         else if (a == "--height") o.height = parseUint(a, value(a), 1, 16384);
         else if (a == "--camera") o.camera = value(a);
+        else if (a == "--scene") o.sceneIndex = int(parseUint(a, value(a), 0, 1'000'000));
         else if (a == "--device") o.device = parseChoice<Device>(a, value(a), {{"gpu", Device::gpu}, {"cpu", Device::cpu}});
         else if (a == "--solver")
             o.solver = parseChoice<Solver>(a, value(a), {{"progressive", Solver::progressive}, {"jacobi", Solver::jacobi},

@@ -26,6 +26,7 @@ struct RenderOptions {
     bool outputDefaulted = true;
     uint32_t width = 512, height = 0;  // height 0: from the camera's aspect ratio, else = width
     std::string camera;                // index or name; empty: the scene's first camera
+    int sceneIndex = -1;               // --scene K: which glTF scene; -1: the file's `scene`
     Device device = Device::gpu;
     Solver solver = Solver::progressive;
     uint32_t hemicube = 0;             // 0: from the quality preset

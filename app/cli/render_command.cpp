@@ -55,7 +55,7 @@ int runRender(const RenderOptions& optionsIn) {
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
     auto t0 = Clock::now();
-    const Scene scene = loadScene(options.scene);
+    const Scene scene = loadScene(options.scene, {}, options.sceneIndex);
     stats.seconds["load"] = since(t0);
     const Camera camera = chooseCamera(scene, options.camera);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);

@@ -1,6 +1,7 @@
 // Checked binary reading: the GLB container, bufferViews inside buffers, accessors inside views, typed reads.
 #include "scene/gltf_accessors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -137,10 +138,7 @@ AccessorView accessorView(const tinygltf::Model& model, int index, const std::st
                          model.accessors.size()));
     const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
     const char* u = use.c_str();
-    if (accessor.sparse.isSparse)
-        throw Error(strf("accessor %d (%s): sparse accessors are not supported yet", index, u));
-    if (accessor.bufferView < 0)
-        throw Error(strf("accessor %d (%s): no bufferView (all-zero accessors are not supported)", index, u));
+    if (accessor.bufferView < 0) throw Error(strf("accessor %d (%s): no bufferView", index, u));
     checkBufferView(model, accessor.bufferView);
     const tinygltf::BufferView& view = model.bufferViews[size_t(accessor.bufferView)];
 
@@ -171,51 +169,195 @@ AccessorView accessorView(const tinygltf::Model& model, int index, const std::st
     return out;
 }
 
-std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, const std::string& use) {
-    const AccessorView view = accessorView(model, index, use);
+namespace {
+
+bool isInteger(int componentType) {
+    return componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && componentType != TINYGLTF_COMPONENT_TYPE_DOUBLE;
+}
+
+// One component at p (little-endian, possibly unaligned), normalized when asked (glTF 2.0 3.11).
+double decodeComponent(const unsigned char* p, int componentType, bool normalized) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            const double c = double(int8_t(p[0]));
+            return normalized ? std::max(c / 127.0, -1.0) : c;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? std::max(v / 32767.0, -1.0) : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? v / 65535.0 : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return normalized ? v / 4294967295.0 : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_INT: {
+            int32_t v;
+            std::memcpy(&v, p, 4);
+            return normalized ? std::max(v / 2147483647.0, -1.0) : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+            float v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        default: {
+            double v;
+            std::memcpy(&v, p, 8);
+            return v;
+        }
+    }
+}
+
+// A tightly packed run of `count` elements of `elementSize` bytes from byteOffset in a bufferView.
+const unsigned char* packedRange(const tinygltf::Model& model, int view, int64_t byteOffset, uint64_t count,
+                                 uint64_t elementSize, const std::string& what) {
+    checkBufferView(model, view);
+    const tinygltf::BufferView& v = model.bufferViews[size_t(view)];
+    uint64_t bytes = 0, end = 0;
+    if (byteOffset < 0 || __builtin_mul_overflow(count, elementSize, &bytes) ||
+        __builtin_add_overflow(bytes, uint64_t(byteOffset), &end) || end > uint64_t(v.byteLength))
+        throw Error(strf("%s: %llu x %llu bytes from byteOffset %lld exceed bufferView %d (%llu bytes)", what.c_str(),
+                         ull(count), ull(elementSize), (long long)byteOffset, view, ull(v.byteLength)));
+    return model.buffers[size_t(v.buffer)].data.data() + v.byteOffset + uint64_t(byteOffset);
+}
+
+void applySparse(const tinygltf::Model& model, int index, const std::string& use, AccessorData& out) {
     const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
-    if (accessor.type != TINYGLTF_TYPE_VEC3 || accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-        throw Error(strf("accessor %d (%s): must be VEC3 float, not %s %s", index, use.c_str(),
-                         typeName(accessor.type), componentName(accessor.componentType)));
-    std::vector<glm::vec3> positions(size_t(view.count));
-    for (uint64_t i = 0; i < view.count; ++i) {
-        float p[3];
-        std::memcpy(p, view.element(i), sizeof p);
-        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+    const auto& sparse = accessor.sparse;
+    const std::string where = strf("accessor %d (%s): sparse", index, use.c_str());
+    if (sparse.count < 1 || uint64_t(sparse.count) > out.count)
+        throw Error(strf("%s count %d is not in [1, %llu]", where.c_str(), sparse.count, ull(out.count)));
+    const int it = sparse.indices.componentType;
+    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        throw Error(strf("%s indices must be unsigned byte/short/int, not %s", where.c_str(), componentName(it)));
+    const uint64_t n = uint64_t(sparse.count);
+    const uint64_t indexSize = componentSize(it);
+    const uint64_t valueSize = componentSize(accessor.componentType);
+    const unsigned char* indices =
+        packedRange(model, sparse.indices.bufferView, sparse.indices.byteOffset, n, indexSize, where + " indices");
+    const unsigned char* values = packedRange(model, sparse.values.bufferView, sparse.values.byteOffset, n,
+                                              valueSize * out.components, where + " values");
+    uint64_t previous = 0;
+    for (uint64_t k = 0; k < n; ++k) {
+        const uint64_t target = uint64_t(decodeComponent(indices + k * indexSize, it, false));
+        if (target >= out.count || (k > 0 && target <= previous))
+            throw Error(strf("%s index %llu at %llu is out of range or not increasing (count %llu)", where.c_str(),
+                             ull(target), ull(k), ull(out.count)));
+        previous = target;
+        for (uint32_t c = 0; c < out.components; ++c)
+            out.values[size_t(target * out.components + c)] = decodeComponent(
+                values + (k * out.components + c) * valueSize, accessor.componentType, accessor.normalized);
+    }
+}
+
+}  // namespace
+
+AccessorData readAccessor(const tinygltf::Model& model, int index, const std::string& use) {
+    if (index < 0 || size_t(index) >= model.accessors.size())
+        throw Error(strf("accessor %d (%s) does not exist (the file has %zu)", index, use.c_str(),
+                         model.accessors.size()));
+    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+    const char* u = use.c_str();
+    AccessorData out;
+    out.components = uint32_t(componentCount(accessor.type));
+    const uint64_t size = componentSize(accessor.componentType);
+    if (out.components == 0 || size == 0)
+        throw Error(strf("accessor %d (%s): unknown componentType %d or type %d", index, u, accessor.componentType,
+                         accessor.type));
+    if (accessor.normalized && !isInteger(accessor.componentType))
+        throw Error(strf("accessor %d (%s): a %s accessor cannot be normalized", index, u,
+                         componentName(accessor.componentType)));
+    if (accessor.bufferView >= 0) {
+        const AccessorView view = accessorView(model, index, use);
+        out.count = view.count;
+        out.values.resize(size_t(out.count * out.components));
+        for (uint64_t i = 0; i < out.count; ++i)
+            for (uint32_t c = 0; c < out.components; ++c)
+                out.values[size_t(i * out.components + c)] =
+                    decodeComponent(view.element(i) + c * size, accessor.componentType, accessor.normalized);
+    } else {
+        if (!accessor.sparse.isSparse)
+            throw Error(strf("accessor %d (%s): neither a bufferView nor sparse values", index, u));
+        out.count = accessor.count;
+        if (out.count == 0 || out.count > kMaxZeroAccessorElements)
+            throw Error(strf("accessor %d (%s): count %llu without a bufferView is not in [1, %llu]", index, u,
+                             ull(out.count), ull(kMaxZeroAccessorElements)));
+        out.values.assign(size_t(out.count * out.components), 0.0);
+    }
+    if (accessor.sparse.isSparse) applySparse(model, index, use, out);
+    return out;
+}
+
+std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, const std::string& use) {
+    if (index >= 0 && size_t(index) < model.accessors.size()) {
+        const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+        const int ct = accessor.componentType;
+        if (accessor.type != TINYGLTF_TYPE_VEC3 || ct == TINYGLTF_COMPONENT_TYPE_DOUBLE ||
+            ct == TINYGLTF_COMPONENT_TYPE_INT || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            throw Error(strf("accessor %d (%s): must be VEC3 float, not %s %s", index, use.c_str(),
+                             typeName(accessor.type), componentName(ct)));
+    }
+    const AccessorData data = readAccessor(model, index, use);
+    std::vector<glm::vec3> positions(size_t(data.count));
+    for (uint64_t i = 0; i < data.count; ++i) {
+        const glm::dvec3 p(data.at(i, 0), data.at(i, 1), data.at(i, 2));
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             throw Error(strf("accessor %d (%s): element %llu is not finite (%g, %g, %g)", index, use.c_str(),
-                             ull(i), double(p[0]), double(p[1]), double(p[2])));
-        positions[size_t(i)] = glm::vec3(p[0], p[1], p[2]);
+                             ull(i), p.x, p.y, p.z));
+        positions[size_t(i)] = glm::vec3(p);
     }
     return positions;
 }
 
+std::vector<glm::vec2> readTexcoords(const tinygltf::Model& model, int index, const std::string& use) {
+    if (index >= 0 && size_t(index) < model.accessors.size()) {
+        const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+        const int ct = accessor.componentType;
+        if (accessor.type != TINYGLTF_TYPE_VEC2 || ct == TINYGLTF_COMPONENT_TYPE_DOUBLE ||
+            ct == TINYGLTF_COMPONENT_TYPE_INT || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            throw Error(strf("accessor %d (%s): must be VEC2 float or normalized byte/short, not %s %s", index,
+                             use.c_str(), typeName(accessor.type), componentName(ct)));
+    }
+    const AccessorData data = readAccessor(model, index, use);
+    std::vector<glm::vec2> uv(size_t(data.count));
+    for (uint64_t i = 0; i < data.count; ++i) {
+        const glm::dvec2 t(data.at(i, 0), data.at(i, 1));
+        if (!std::isfinite(t.x) || !std::isfinite(t.y))
+            throw Error(strf("accessor %d (%s): element %llu is not finite", index, use.c_str(), ull(i)));
+        uv[size_t(i)] = glm::vec2(t);
+    }
+    return uv;
+}
+
 std::vector<uint32_t> readIndices(const tinygltf::Model& model, int index, uint64_t vertexCount,
                                   const std::string& use) {
-    const AccessorView view = accessorView(model, index, use);
-    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
-    const int ct = accessor.componentType;
-    if (accessor.type != TINYGLTF_TYPE_SCALAR ||
-        (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-         ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
-        throw Error(strf("accessor %d (%s): indices must be SCALAR unsigned byte/short/int, not %s %s", index,
-                         use.c_str(), typeName(accessor.type), componentName(ct)));
-    std::vector<uint32_t> indices(size_t(view.count));
-    for (uint64_t i = 0; i < view.count; ++i) {
-        const unsigned char* e = view.element(i);
-        uint32_t value = 0;
-        if (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
-            value = e[0];
-        } else if (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
-            uint16_t v;
-            std::memcpy(&v, e, 2);
-            value = v;
-        } else {
-            std::memcpy(&value, e, 4);
-        }
-        if (value >= vertexCount)
-            throw Error(strf("accessor %d (%s): index %u at element %llu is out of range (vertex count %llu)",
+    if (index >= 0 && size_t(index) < model.accessors.size()) {
+        const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+        const int ct = accessor.componentType;
+        if (accessor.type != TINYGLTF_TYPE_SCALAR || accessor.normalized ||
+            (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+             ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+            throw Error(strf("accessor %d (%s): indices must be SCALAR unsigned byte/short/int, not %s%s %s", index,
+                             use.c_str(), accessor.normalized ? "normalized " : "", typeName(accessor.type),
+                             componentName(ct)));
+    }
+    const AccessorData data = readAccessor(model, index, use);
+    std::vector<uint32_t> indices(size_t(data.count));
+    for (uint64_t i = 0; i < data.count; ++i) {
+        const double value = data.values[size_t(i)];
+        if (!(value < double(vertexCount)))
+            throw Error(strf("accessor %d (%s): index %.0f at element %llu is out of range (vertex count %llu)",
                              index, use.c_str(), value, ull(i), ull(vertexCount)));
-        indices[size_t(i)] = value;
+        indices[size_t(i)] = uint32_t(value);
     }
     return indices;
 }

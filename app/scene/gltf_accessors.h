@@ -30,14 +30,35 @@ struct AccessorView {
 };
 
 // `use` says what the accessor is for, for messages ("POSITION of mesh 0 primitive 1").
-// Throws luz::Error("accessor N (use): ...") for a missing/sparse accessor or one whose elements
-// do not all fit inside its bufferView.
+// Throws luz::Error("accessor N (use): ...") for a missing accessor, one without a bufferView, or
+// one whose elements do not all fit inside its bufferView. Sparse substitutions are not applied
+// here (readAccessor applies them).
 AccessorView accessorView(const tinygltf::Model& model, int index, const std::string& use);
 
-// VEC3 float positions, all finite.
+// Elements an accessor without a bufferView (all zeros, then its sparse values) may have: such an
+// accessor costs no file bytes, so its count alone must not decide the allocation.
+constexpr uint64_t kMaxZeroAccessorElements = 1ull << 24;
+
+// Every element of an accessor, as glTF 2.0 section 3.6 defines it: integer components of a
+// normalized accessor mapped to [0, 1] (unsigned) or [-1, 1] (signed, max(c / (2^(b-1) - 1), -1)),
+// other integers as their values; a bufferView-less accessor reads as zeros; sparse substitutions
+// (strictly increasing indices, each below count) applied last.
+struct AccessorData {
+    uint64_t count = 0;
+    uint32_t components = 0;     // per element (3 for VEC3)
+    std::vector<double> values;  // count * components
+    double at(uint64_t element, uint32_t component) const { return values[size_t(element * components + component)]; }
+};
+AccessorData readAccessor(const tinygltf::Model& model, int index, const std::string& use);
+
+// VEC3 positions, all finite: float, or (KHR_mesh_quantization) byte/short, normalized or not.
 std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, const std::string& use);
 
-// SCALAR unsigned byte/short/int indices, each below vertexCount.
+// VEC2 texture coordinates: float, unsigned byte/short normalized (core glTF), or any of
+// KHR_mesh_quantization's integer forms.
+std::vector<glm::vec2> readTexcoords(const tinygltf::Model& model, int index, const std::string& use);
+
+// SCALAR unsigned byte/short/int indices (not normalized), each below vertexCount.
 std::vector<uint32_t> readIndices(const tinygltf::Model& model, int index, uint64_t vertexCount,
                                   const std::string& use);
 

@@ -36,7 +36,7 @@ using nlohmann::json;
 
 const std::set<std::string> kSupportedExtensions = {
     "KHR_materials_emissive_strength", "KHR_materials_transmission", "KHR_materials_ior",
-    "KHR_lights_punctual", "KHR_texture_transform"};
+    "KHR_lights_punctual", "KHR_texture_transform", "KHR_mesh_quantization"};
 
 std::string oneLine(const std::string& text) {
     std::string out;
@@ -180,8 +180,8 @@ bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std:
 class SceneBuilder {
 public:
     SceneBuilder(const tinygltf::Model& model, const fs::path& file, const LoadLimits& limits,
-                 const ConfinedFolder& folder, const LoadContext& context)
-        : model_(model), file_(file), limits_(limits), folder_(folder), context_(context) {}
+                 const ConfinedFolder& folder, const LoadContext& context, int sceneIndex)
+        : model_(model), file_(file), limits_(limits), folder_(folder), context_(context), sceneIndex_(sceneIndex) {}
 
     Scene build();
 
@@ -204,7 +204,9 @@ private:
     const LoadLimits& limits_;
     const ConfinedFolder& folder_;
     const LoadContext& context_;
+    const int sceneIndex_;
     Scene scene_;
+    size_t skippedPrimitives_ = 0;  // points and lines
     std::vector<int> parent_;
     int defaultMaterial_ = -1;
     std::set<std::string> warned_;
@@ -354,10 +356,12 @@ void SceneBuilder::addPrimitive(int meshIndex, size_t p, const glm::dmat4& world
     static const char* kSkipped[] = {"points", "lines", "line loops", "line strips"};
     if (prim.mode >= 0 && prim.mode <= 3) {
         warnKind(strf("%s primitives are skipped (luz renders triangles only)", kSkipped[prim.mode]));
+        ++skippedPrimitives_;
         return;
     }
     if (prim.mode < 0 || prim.mode > 6) throw Error(strf("mesh %d primitive %zu: unknown mode %d", meshIndex, p, prim.mode));
-    if (!prim.targets.empty()) warnKind("morph targets are ignored");
+    if (!prim.targets.empty())
+        warnKind("morph targets are not applied: meshes render in their bind pose (the base positions)");
     const std::string where = strf("mesh %d primitive %zu", meshIndex, p);
     auto position = prim.attributes.find("POSITION");
     if (position == prim.attributes.end()) throw Error(where + ": no POSITION attribute");
@@ -494,14 +498,23 @@ void SceneBuilder::addNode(int root, const glm::dmat4& rootParent) {
         stack.pop_back();
         const tinygltf::Node& node = model_.nodes[size_t(index)];
         const glm::dmat4 world = parentWorld * localMatrix(index);
-        if (node.skin >= 0) warnKind("skins are ignored (meshes are placed by their node transform)");
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= model_.meshes.size())
                 throw Error(strf("node %d: mesh %d does not exist", index, node.mesh));
-            if (glm::determinant(glm::dmat3(world)) == 0.0)
+            // A skinned mesh ignores its node's transform (glTF 2.0 3.7.3.3); in the bind pose every
+            // joint matrix times its inverse bind matrix is the identity, so the stored positions
+            // are already where the bind pose puts them.
+            glm::dmat4 meshWorld = world;
+            if (node.skin >= 0) {
+                if (size_t(node.skin) >= model_.skins.size())
+                    throw Error(strf("node %d: skin %d does not exist", index, node.skin));
+                warnKind("skins are not animated: skinned meshes render in their bind pose");
+                meshWorld = glm::dmat4(1.0);
+            }
+            if (glm::determinant(glm::dmat3(meshWorld)) == 0.0)
                 warnKind(strf("node %d has a singular transform; its mesh is flat", index));
             for (size_t p = 0; p < model_.meshes[size_t(node.mesh)].primitives.size(); ++p)
-                addPrimitive(node.mesh, p, world);
+                addPrimitive(node.mesh, p, meshWorld);
         }
         if (node.camera >= 0) addCamera(node.camera, index, world);
         addLight(node, index, world);
@@ -518,12 +531,18 @@ Scene SceneBuilder::build() {
     mapMaterials();
     checkNodeGraph();
 
+    scene_.sceneCount = uint32_t(model_.scenes.size());
     if (model_.scenes.empty()) {
         if (!model_.nodes.empty()) throw Error("no scene (the file has nodes but no scenes)");
+        if (sceneIndex_ >= 0) throw UsageError(strf("--scene %d: the file has no scenes", sceneIndex_));
     } else {
-        const int sceneIndex = model_.defaultScene < 0 ? 0 : model_.defaultScene;
+        if (sceneIndex_ >= 0 && size_t(sceneIndex_) >= model_.scenes.size())
+            throw UsageError(strf("--scene %d: the file has %zu scene%s (0..%zu)", sceneIndex_, model_.scenes.size(),
+                                  model_.scenes.size() == 1 ? "" : "s", model_.scenes.size() - 1));
+        const int sceneIndex = sceneIndex_ >= 0 ? sceneIndex_ : model_.defaultScene < 0 ? 0 : model_.defaultScene;
         if (size_t(sceneIndex) >= model_.scenes.size())
             throw Error(strf("default scene %d does not exist (the file has %zu)", sceneIndex, model_.scenes.size()));
+        scene_.sceneIndex = uint32_t(sceneIndex);
         std::set<int> roots;
         for (int root : model_.scenes[size_t(sceneIndex)].nodes) {
             if (root < 0 || size_t(root) >= model_.nodes.size())
@@ -534,11 +553,15 @@ Scene SceneBuilder::build() {
             addNode(root, glm::dmat4(1.0));
         }
     }
-    if (scene_.triangleCount() == 0) throw Error("scene has no triangles");
+    if (scene_.triangleCount() == 0)
+        throw Error(skippedPrimitives_ > 0
+                        ? strf("nothing to draw: scene %u has no triangles (%zu point/line primitive%s skipped)",
+                               scene_.sceneIndex, skippedPrimitives_, skippedPrimitives_ == 1 ? "" : "s")
+                        : strf("nothing to draw: scene %u has no triangles", scene_.sceneIndex));
     return std::move(scene_);
 }
 
-Scene loadUnchecked(const fs::path& file, const LoadLimits& limits) {
+Scene loadUnchecked(const fs::path& file, const LoadLimits& limits, int sceneIndex) {
     const std::vector<unsigned char> bytes = readFileCapped(file, limits.maxFileBytes);
     const ConfinedFolder folder(fs::absolute(file).parent_path(), limits.maxFileBytes);
     std::string extension = file.extension().string();
@@ -577,14 +600,16 @@ Scene loadUnchecked(const fs::path& file, const LoadLimits& limits) {
     }
     if (!ok) throw Error("glTF parser: " + (err.empty() ? std::string("unknown error") : err));
     if (!warn.empty()) log::warn(file.string() + ": glTF parser: " + oneLine(warn));
-    return SceneBuilder(model, file, limits, folder, context).build();
+    return SceneBuilder(model, file, limits, folder, context, sceneIndex).build();
 }
 
 }  // namespace
 
-Scene loadScene(const std::filesystem::path& file, const LoadLimits& limits) {
+Scene loadScene(const std::filesystem::path& file, const LoadLimits& limits, int sceneIndex) {
     try {
-        return loadUnchecked(file, limits);
+        return loadUnchecked(file, limits, sceneIndex);
+    } catch (const UsageError& e) {
+        throw UsageError(file.string() + ": " + e.what());
     } catch (const std::bad_alloc&) {
         throw Error(file.string() + ": out of memory while loading");
     } catch (const std::exception& e) {

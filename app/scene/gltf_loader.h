@@ -16,7 +16,9 @@ struct LoadLimits {
     uint32_t maxImageSide = 16384;             // pixels
 };
 
-// Throws luz::Error with one line "<file>: <what is wrong>" on any problem.
-Scene loadScene(const std::filesystem::path& file, const LoadLimits& limits = {});
+// Throws luz::Error with one line "<file>: <what is wrong>" on any problem. sceneIndex picks one
+// of the file's scenes (-1: the file's `scene`, else its first); one the file lacks is a
+// luz::UsageError naming how many it has.
+Scene loadScene(const std::filesystem::path& file, const LoadLimits& limits = {}, int sceneIndex = -1);
 
 }  // namespace luz

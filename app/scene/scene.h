@@ -84,6 +84,8 @@ struct Scene {
     std::vector<Camera> cameras;
     std::vector<PunctualLight> lights;
     Bounds bounds;
+    uint32_t sceneIndex = 0;  // which of the file's scenes this is
+    uint32_t sceneCount = 0;  // how many the file has
 
     size_t triangleCount() const {
         size_t n = 0;
