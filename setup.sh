@@ -3,7 +3,8 @@
 #
 #   ./setup.sh           install missing Debian packages, build (CMake + Ninja, Release) and render
 #                        the default scene to out/cornell_box.exr and out/cornell_box.png
-#   ./setup.sh --test    the same set-up, then the whole test suite with ctest, then the suite
+#   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
+#                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build
 #
 # Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the package step,
@@ -33,6 +34,11 @@ install_packages() {
   for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  # The Khronos glTF validator (tools/validate_gltf.sh, run by --test) needs Node.js: Debian's
+  # nodejs and npm, only where the machine has no node / npm at all (a Node.js installed another
+  # way is used as it is, never replaced).
+  command -v node > /dev/null || missing+=(nodejs)
+  command -v npm > /dev/null || missing+=(npm)
   [ ${#missing[@]} -eq 0 ] && return 0
   echo "setup.sh: installing ${missing[*]}"
   local sudo=()
@@ -60,6 +66,14 @@ if [ "$mode" = render ]; then
 else
   status=0
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" || status=$?
+  # Every shipped scene passes the Khronos glTF validator with no errors (also a ctest entry).
+  validator=0
+  tools/validate_gltf.sh || validator=$?
+  if [ "$validator" = 77 ]; then
+    echo "setup.sh: warning: the glTF validator could not be installed (npm registry unreachable?): scenes not validated" >&2
+  elif [ "$validator" != 0 ]; then
+    status=$validator
+  fi
   if [ "${LUZ_SKIP_SANITIZERS:-0}" != 1 ]; then
     SAN_DIR="$BUILD_DIR-sanitize"
     if [ ! -f "$SAN_DIR/build.ninja" ]; then

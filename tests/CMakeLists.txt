@@ -17,7 +17,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # Test binaries that load the Vulkan driver (sanitizer leak checking off there, see
 # support/sanitizer_options.cpp).
 set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
-  lights_render_test)
+  lights_render_test wild_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
@@ -35,3 +35,12 @@ endforeach()
 add_test(NAME shared_punctual_glsl
   COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR}/shaders
           -o ${CMAKE_CURRENT_BINARY_DIR}/punctual_check.spv ${CMAKE_CURRENT_SOURCE_DIR}/glsl/punctual_check.comp)
+
+# The Khronos glTF validator (npm package gltf-validator, installed locally by the script) over every
+# shipped scene and over the wild test set: no errors allowed. Skipped (exit 77) where node or npm is
+# missing or the package cannot be installed.
+file(GLOB LUZ_WILD_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/wild/*.gltf)
+add_test(NAME GltfValidator.ShippedScenes COMMAND ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh)
+add_test(NAME GltfValidator.WildTestSet COMMAND ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh ${LUZ_WILD_SCENES})
+set_tests_properties(GltfValidator.ShippedScenes GltfValidator.WildTestSet PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK gltf_validator_install)

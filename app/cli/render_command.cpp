@@ -57,6 +57,8 @@ int runRender(const RenderOptions& optionsIn) {
     auto t0 = Clock::now();
     const Scene scene = loadScene(options.scene, {}, options.sceneIndex);
     stats.seconds["load"] = since(t0);
+    stats.triangles = scene.triangleCount();
+    stats.sceneIndex = scene.sceneIndex;
     const Camera camera = chooseCamera(scene, options.camera);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
     stats.width = width, stats.height = height;

@@ -5,12 +5,19 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "render/camera_math.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "render/default_view.h"
 
 namespace luz {
 
 Camera chooseCamera(const Scene& scene, const std::string& wanted) {
-    if (wanted.empty()) return scene.cameras.empty() ? defaultCamera(scene.bounds) : scene.cameras.front();
+    if (wanted.empty()) {
+        if (!scene.cameras.empty()) return scene.cameras.front();
+        const DefaultView view = defaultView(scene);
+        log::info(strf("no camera in the scene: the default view frames its bounds from the %s side", view.side.c_str()));
+        return view.camera;
+    }
     for (size_t i = 0; i < scene.cameras.size(); ++i)
         if (scene.cameras[i].name == wanted || std::to_string(i) == wanted) return scene.cameras[i];
     throw UsageError("--camera: the scene has no camera '" + wanted + "' (it has " + std::to_string(scene.cameras.size()) +

@@ -21,6 +21,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     nlohmann::json j;
     j["scene"] = s.scene;
     j["patches"] = s.patches;
+    j["triangles"] = s.triangles;
+    j["scene_index"] = s.sceneIndex;
     j["degenerate_triangles_dropped"] = s.degenerateTriangles;
     j["hemicube"] = s.hemicube;
     j["solver"] = s.solver;

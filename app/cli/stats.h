@@ -12,6 +12,8 @@ namespace luz {
 struct RunStats {
     std::string scene;
     size_t patches = 0;
+    size_t triangles = 0;          // scene triangles after loading (strips and fans expanded)
+    uint32_t sceneIndex = 0;       // which glTF scene of the file was rendered
     size_t degenerateTriangles = 0;
     uint32_t hemicube = 0;
     std::string solver;

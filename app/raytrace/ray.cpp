@@ -1,6 +1,7 @@
 // Watertight ray-triangle test (Woop, Benthin & Wald 2013), slab test, Wachter & Binder ray offsets.
 #include "raytrace/ray.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <utility>
@@ -95,9 +96,9 @@ glm::vec3 triangleNormal(const glm::vec3& p0, const glm::vec3& p1, const glm::ve
     return glm::cross(p1 - p0, p2 - p0);
 }
 
-glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n) {
-    constexpr float kOrigin = 1.0f / 32.0f;
-    constexpr float kFloatScale = 1.0f / 65536.0f;
+glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n, float scale) {
+    const float kOrigin = scale / 32.0f;
+    const float kFloatScale = scale / 65536.0f;
     constexpr float kIntScale = 256.0f;
     glm::vec3 out;
     for (int i = 0; i < 3; ++i) {
@@ -111,6 +112,15 @@ glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n) {
         out[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(p[i]) + step);
     }
     return out;
+}
+
+float offsetScale(const TriangleSoup& soup) {
+    float largest = 0.0f;
+    for (const glm::vec3& c : soup.corners) largest = std::max({largest, std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)});
+    if (!(largest > 0.0f) || !std::isfinite(largest)) return 1.0f;
+    int exponent = 0;
+    const float mantissa = std::frexp(largest, &exponent);  // largest = mantissa 2^exponent, mantissa in [0.5, 1)
+    return std::ldexp(1.0f, mantissa == 0.5f ? exponent - 1 : exponent);
 }
 
 }  // namespace luz

@@ -106,8 +106,14 @@ inline bool updateClosest(const PreparedRay& ray, const TriangleSoup& soup, uint
 glm::vec3 triangleNormal(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2);
 
 // Wachter & Binder's offset: moves p off its surface to the side n points to, by an integer number
-// of ulps (256 |n_i|) per coordinate, or by 1/65536 |n_i| for coordinates near zero (|p_i| < 1/32),
-// so it scales with the magnitude of the position. n: unit geometric normal on the wanted side.
-glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n);
+// of ulps (256 |n_i|) per coordinate, or by scale / 65536 |n_i| for coordinates near zero
+// (|p_i| < scale / 32), so it scales with the magnitude of the position. n: unit geometric normal
+// on the wanted side. scale: the scene's size (offsetScale), so the fixed step near zero is the same
+// fraction of a model in millimetres as in kilometres (Wachter & Binder's constants assume scale 1).
+glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n, float scale = 1.0f);
+
+// The power of two at or above the largest |coordinate| of the soup (1 for an empty soup): exact to
+// multiply by, and 1 for scenes of about a metre, where Wachter & Binder's constants were chosen.
+float offsetScale(const TriangleSoup& soup);
 
 }  // namespace luz

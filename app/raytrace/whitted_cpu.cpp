@@ -35,7 +35,10 @@ TraceStats& TraceStats::operator+=(const TraceStats& o) {
 }
 
 WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& options)
-    : scene_(scene), options_(options), caster_(scene.triangles, options.accel, scene.triangleObject) {}
+    : scene_(scene),
+      options_(options),
+      caster_(scene.triangles, options.accel, scene.triangleObject),
+      offsetScale_(offsetScale(scene.triangles)) {}
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
                                std::vector<TraceSegment>* path, bool* seesEmitter) const {
@@ -113,7 +116,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
                 ++stats.cutByWeight;
             } else {
                 ++stats.transmissionRays;
-                stack.push_back({Ray{offsetRayOrigin(point, -facing), transmitted, 0.0f, kRayInfinity}, wt, depth,
+                stack.push_back({Ray{offsetRayOrigin(point, -facing, offsetScale_), transmitted, 0.0f, kRayInfinity}, wt, depth,
                                  SegmentKind::transmission});
             }
         }
@@ -124,7 +127,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
             } else {
                 ++stats.reflectionRays;
                 const glm::vec3 reflected = glm::normalize(v - 2.0f * glm::dot(v, facing) * facing);
-                stack.push_back({Ray{offsetRayOrigin(point, facing), reflected, 0.0f, kRayInfinity}, wr, depth,
+                stack.push_back({Ray{offsetRayOrigin(point, facing, offsetScale_), reflected, 0.0f, kRayInfinity}, wr, depth,
                                  SegmentKind::reflection});
             }
         }

@@ -86,6 +86,7 @@ private:
     const TraceScene& scene_;
     TraceOptions options_;
     RayCaster caster_;
+    float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene
 };
 
 // The primary ray through image point (px, py) in pixels (pixel centres at +0.5), row 0 at the top,

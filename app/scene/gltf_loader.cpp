@@ -4,6 +4,7 @@
 #include "scene/gltf_loader.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -206,7 +207,7 @@ private:
     const LoadContext& context_;
     const int sceneIndex_;
     Scene scene_;
-    size_t skippedPrimitives_ = 0;  // points and lines
+    std::array<size_t, 4> skipped_{};  // points, lines, line loops, line strips (glTF modes 0-3)
     std::vector<int> parent_;
     int defaultMaterial_ = -1;
     std::set<std::string> warned_;
@@ -353,10 +354,8 @@ glm::dmat4 SceneBuilder::localMatrix(int index) const {
 void SceneBuilder::addPrimitive(int meshIndex, size_t p, const glm::dmat4& world) {
     const tinygltf::Mesh& mesh = model_.meshes[size_t(meshIndex)];
     const tinygltf::Primitive& prim = mesh.primitives[p];
-    static const char* kSkipped[] = {"points", "lines", "line loops", "line strips"};
     if (prim.mode >= 0 && prim.mode <= 3) {
-        warnKind(strf("%s primitives are skipped (luz renders triangles only)", kSkipped[prim.mode]));
-        ++skippedPrimitives_;
+        ++skipped_[size_t(prim.mode)];  // one warning for all of them, once the scene is built
         return;
     }
     if (prim.mode < 0 || prim.mode > 6) throw Error(strf("mesh %d primitive %zu: unknown mode %d", meshIndex, p, prim.mode));
@@ -553,11 +552,19 @@ Scene SceneBuilder::build() {
             addNode(root, glm::dmat4(1.0));
         }
     }
+    const size_t skipped = skipped_[0] + skipped_[1] + skipped_[2] + skipped_[3];
     if (scene_.triangleCount() == 0)
-        throw Error(skippedPrimitives_ > 0
-                        ? strf("nothing to draw: scene %u has no triangles (%zu point/line primitive%s skipped)",
-                               scene_.sceneIndex, skippedPrimitives_, skippedPrimitives_ == 1 ? "" : "s")
-                        : strf("nothing to draw: scene %u has no triangles", scene_.sceneIndex));
+        throw Error(skipped > 0 ? strf("nothing to draw: scene %u has no triangles (%zu point/line primitive%s skipped)",
+                                       scene_.sceneIndex, skipped, skipped == 1 ? "" : "s")
+                                : strf("nothing to draw: scene %u has no triangles", scene_.sceneIndex));
+    if (skipped > 0) {
+        static const char* kNames[] = {"points", "lines", "line loops", "line strips"};
+        std::string kinds;
+        for (size_t m = 0; m < 4; ++m)
+            if (skipped_[m]) kinds += strf("%s%zu %s", kinds.empty() ? "" : ", ", skipped_[m], kNames[m]);
+        warnKind(strf("%zu point/line primitive%s skipped (%s): luz renders triangles only", skipped,
+                      skipped == 1 ? "" : "s", kinds.c_str()));
+    }
     return std::move(scene_);
 }
 

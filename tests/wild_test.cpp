@@ -1,0 +1,236 @@
+// Scenes from the wild (issue 10): the glTF files tools/make_wild_scenes.py writes into
+// tests/data/wild/ rendered through `luz render`, each held to what its image and stats must show.
+// Most encode the same lit floor (floor_list.gltf, the reference) another way: strips, fans, no
+// indices, sparse or quantized positions, a mirroring node, skins, morph targets, extra point and
+// line primitives, unknown optional extensions. Each must give the reference's triangles and
+// patches and its image.
+//
+// Image metric: relative L1 difference, sum |a - b| / sum |b| over every pixel and channel. The same
+// triangles meshed the same way are solved identically (same patches, same shooting order), so the
+// tolerance is 1e-4 (float rounding of positions that went through another encoding). The fan is a
+// different triangulation of the floor (another patch mesh, same surface), held to 5 %.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "render/exr_io.h"
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runLuz;
+
+const std::string kSettings = " --device cpu --width 64 --height 64 --hemicube 32 --max-patches 150";
+
+fs::path wild(const std::string& name) { return test::dataPath("wild/" + name); }
+
+struct Rendered {
+    test::RunResult run;
+    ImageRGB image;
+    nlohmann::json stats;
+};
+
+Rendered render(const std::string& scene, const std::string& extra = "") {
+    const fs::path dir = test::scratchDir("wild_" + fs::path(scene).stem().string());
+    Rendered r;
+    r.run = runLuz("render " + wild(scene).string() + " -o " + (dir / "out.exr").string() + " --stats " +
+                   (dir / "stats.json").string() + kSettings + extra);
+    if (r.run.exitCode != 0) return r;
+    r.image = readExr(dir / "out.exr");
+    std::ifstream in(dir / "stats.json");
+    r.stats = nlohmann::json::parse(in);
+    return r;
+}
+
+double relativeL1(const ImageRGB& a, const ImageRGB& b) {
+    if (a.rgb.size() != b.rgb.size() || a.rgb.empty()) return 1e30;
+    double diff = 0.0, sum = 0.0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) {
+        diff += std::abs(double(a.rgb[i]) - double(b.rgb[i]));
+        sum += std::abs(double(b.rgb[i]));
+    }
+    return sum > 0.0 ? diff / sum : 1e30;
+}
+
+// Mean radiance (all channels) over the image's lower half, where the reference camera sees the
+// floor and nothing else.
+double lowerHalfMean(const ImageRGB& image) {
+    double sum = 0.0;
+    size_t n = 0;
+    for (uint32_t y = image.height / 2; y < image.height; ++y)
+        for (uint32_t x = 0; x < image.width; ++x, ++n)
+            for (int c = 0; c < 3; ++c) sum += image.rgb[3 * (size_t(y) * image.width + x) + size_t(c)];
+    return n ? sum / double(3 * n) : 0.0;
+}
+
+size_t count(const std::string& text, const std::string& phrase) {
+    size_t n = 0;
+    for (size_t at = text.find(phrase); at != std::string::npos; at = text.find(phrase, at + 1)) ++n;
+    return n;
+}
+
+const Rendered& reference() {
+    static const Rendered r = render("floor_list.gltf");
+    return r;
+}
+
+TEST(Wild, TheCommittedFilesAreWhatTheGeneratorWrites) {
+    if (std::system("python3 --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 is not installed";
+    const fs::path dir = test::scratchDir("wild_generate");
+    const std::string script = (fs::path(LUZ_TEST_DATA_DIR) / "../../tools/make_wild_scenes.py").string();
+    ASSERT_EQ(std::system(("python3 " + script + " " + dir.string()).c_str()), 0);
+    size_t files = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        ++files;
+        std::ifstream a(entry.path()), b(wild(entry.path().filename().string()));
+        const std::string made((std::istreambuf_iterator<char>(a)), {}), kept((std::istreambuf_iterator<char>(b)), {});
+        EXPECT_EQ(made, kept) << entry.path().filename() << " differs: run tools/make_wild_scenes.py";
+    }
+    EXPECT_EQ(files, size_t(std::distance(fs::directory_iterator(wild("")), fs::directory_iterator())));
+}
+
+TEST(Wild, TheReferenceFloorIsLit) {
+    const Rendered& ref = reference();
+    ASSERT_EQ(ref.run.exitCode, 0) << ref.run.output;
+    EXPECT_EQ(ref.stats["triangles"], 10);  // 8 floor, 2 light
+    // The floor (rho 0.8) under a 0.5 m square of radiance 1 at 1 m: irradiance at the centre is
+    // pi L sin^2 of the light's half-angle ~ 0.19 pi (B / pi ~ 0.15 there); the lower half of
+    // the image averages well above a tenth of that and far below L.
+    EXPECT_GT(lowerHalfMean(ref.image), 0.01);
+    EXPECT_LT(lowerHalfMean(ref.image), 0.5);
+}
+
+TEST(Wild, EveryEncodingOfTheFloorGivesTheReference) {
+    const Rendered& ref = reference();
+    ASSERT_EQ(ref.run.exitCode, 0) << ref.run.output;
+    struct Case {
+        const char* file;
+        const char* warning;  // a phrase the one warning must contain, or nullptr for none
+        double tolerance;
+        bool samePatches;
+    };
+    const Case cases[] = {
+        {"floor_strip.gltf", nullptr, 1e-4, true},
+        {"floor_nonindexed.gltf", nullptr, 1e-4, true},
+        {"floor_sparse.gltf", nullptr, 1e-4, true},
+        {"floor_quantized.gltf", nullptr, 1e-4, true},
+        {"floor_mirrored.gltf", nullptr, 1e-4, true},
+        {"floor_skinned.gltf", "skinned meshes render in their bind pose", 1e-4, true},
+        {"floor_morph.gltf", "morph targets are not applied", 1e-4, true},
+        {"floor_points_lines.gltf", "3 point/line primitives skipped", 1e-4, true},
+        {"floor_fan.gltf", nullptr, 0.05, false},
+    };
+    for (const Case& c : cases) {
+        const Rendered r = render(c.file);
+        ASSERT_EQ(r.run.exitCode, 0) << c.file << ": " << r.run.output;
+        EXPECT_EQ(r.stats["triangles"], ref.stats["triangles"]) << c.file;
+        if (c.samePatches) EXPECT_EQ(r.stats["patches"], ref.stats["patches"]) << c.file;
+        EXPECT_LT(relativeL1(r.image, ref.image), c.tolerance) << c.file;
+        // Faces the right way: a floor facing down would be culled and unlit (lower half black).
+        EXPECT_GT(lowerHalfMean(r.image), 0.9 * lowerHalfMean(ref.image)) << c.file;
+        EXPECT_EQ(count(r.run.output, "warning"), c.warning ? 1u : 0u) << c.file << ": " << r.run.output;
+        if (c.warning) EXPECT_NE(r.run.output.find(c.warning), std::string::npos) << c.file << ": " << r.run.output;
+    }
+}
+
+TEST(Wild, NothingToDrawIsExitOne) {
+    const fs::path dir = test::scratchDir("wild_nothing");
+    const auto r = runLuz("render " + wild("nothing_to_draw.gltf").string() + " -o " + (dir / "x.exr").string() + kSettings);
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("nothing_to_draw.gltf: nothing to draw: scene 0 has no triangles (3 point/line primitives "
+                            "skipped)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
+
+TEST(Wild, RequiredExtensionsLuzCannotHonourAreExitOneNamingThem) {
+    for (const auto& [file, extension] : std::map<std::string, std::string>{
+             {"ext_required_draco.gltf", "KHR_draco_mesh_compression"},
+             {"ext_required_meshopt.gltf", "EXT_meshopt_compression"}}) {
+        const fs::path dir = test::scratchDir("wild_required");
+        const auto r = runLuz("render " + wild(file).string() + " -o " + (dir / "x.exr").string() + kSettings);
+        EXPECT_EQ(r.exitCode, 1) << r.output;
+        EXPECT_NE(r.output.find(file + ": required extension '" + extension + "' is not supported"), std::string::npos)
+            << r.output;
+        EXPECT_FALSE(fs::exists(dir / "x.exr"));
+    }
+}
+
+TEST(Wild, UnknownOptionalExtensionsAreIgnoredWithOneWarningEach) {
+    const Rendered r = render("ext_optional_unknown.gltf");
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    EXPECT_EQ(count(r.run.output, "warning"), 2u) << r.run.output;
+    EXPECT_EQ(count(r.run.output, "'EXT_luz_future_a' is not supported and is ignored"), 1u) << r.run.output;
+    EXPECT_EQ(count(r.run.output, "'EXT_luz_future_b' is not supported and is ignored"), 1u) << r.run.output;
+    EXPECT_LT(relativeL1(r.image, reference().image), 1e-4);
+}
+
+TEST(Wild, SceneChoice) {
+    // The file's `scene` is 1, a red floor: red dominates the floor's pixels.
+    const Rendered red = render("two_scenes.gltf");
+    ASSERT_EQ(red.run.exitCode, 0) << red.run.output;
+    EXPECT_EQ(red.stats["scene_index"], 1);
+    double r = 0.0, g = 0.0;
+    for (size_t i = 0; i < red.image.rgb.size(); i += 3) r += red.image.rgb[i], g += red.image.rgb[i + 1];
+    EXPECT_GT(r, 4.0 * g) << "rho (0.8, 0.1, 0.1) under a white light";
+    // --scene 0 is the reference floor.
+    const Rendered grey = render("two_scenes.gltf", " --scene 0");
+    ASSERT_EQ(grey.run.exitCode, 0) << grey.run.output;
+    EXPECT_EQ(grey.stats["scene_index"], 0);
+    EXPECT_LT(relativeL1(grey.image, reference().image), 1e-4);
+    // A scene the file lacks: a usage error (exit 2) that says how many there are.
+    const auto bad = runLuz("render " + wild("two_scenes.gltf").string() + " -o " +
+                            (test::scratchDir("wild_scene2") / "x.exr").string() + kSettings + " --scene 2");
+    EXPECT_EQ(bad.exitCode, 2) << bad.output;
+    EXPECT_NE(bad.output.find("--scene 2: the file has 2 scenes (0..1)"), std::string::npos) << bad.output;
+}
+
+// The same Cornell box in millimetres and in kilometres (a factor 1e6 apart), no camera in either:
+// default meshing follows the scene's size, so both give the same patches, and the default view
+// frames the bounds the same way, so the images agree (relative L1 below 1e-3: the two are solved
+// on float positions 1e6 apart in scale, whose rounding differs).
+TEST(Wild, MillimetresAndKilometresGiveTheSamePatchesAndImage) {
+    const Rendered mm = render("box_mm.gltf");
+    const Rendered km = render("box_km.gltf");
+    ASSERT_EQ(mm.run.exitCode, 0) << mm.run.output;
+    ASSERT_EQ(km.run.exitCode, 0) << km.run.output;
+    EXPECT_EQ(mm.stats["patches"], km.stats["patches"]);
+    EXPECT_GT(mm.stats["patches"].get<int>(), 100);  // the budget was used, not one patch per wall
+    EXPECT_LT(relativeL1(km.image, mm.image), 1e-3);
+    // The box is open towards -Z and its walls face inwards: the default view looks in through the
+    // open side (from +Z it would see the backs of one-sided walls and cull them), so most pixels
+    // see a lit wall.
+    size_t lit = 0;
+    for (size_t i = 0; i < mm.image.rgb.size(); i += 3) lit += mm.image.rgb[i] + mm.image.rgb[i + 1] > 0.01f;
+    EXPECT_GT(double(lit) / double(mm.image.width * mm.image.height), 0.4);
+    EXPECT_NE(mm.run.output.find("from the -Z side"), std::string::npos) << mm.run.output;
+}
+
+// With no camera, the default view frames the bounds: the whole floor is inside the image (no
+// lit pixel on the border) and covers a good part of it.
+TEST(Wild, TheDefaultViewFramesTheBounds) {
+    const Rendered r = render("floor_nocamera.gltf");
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    const ImageRGB& im = r.image;
+    size_t lit = 0, border = 0;
+    for (uint32_t y = 0; y < im.height; ++y)
+        for (uint32_t x = 0; x < im.width; ++x) {
+            const float* p = &im.rgb[3 * (size_t(y) * im.width + x)];
+            const bool on = p[0] + p[1] + p[2] > 0.0f;
+            lit += on;
+            border += on && (x == 0 || y == 0 || x + 1 == im.width || y + 1 == im.height);
+        }
+    EXPECT_EQ(border, 0u);
+    EXPECT_GT(double(lit) / double(im.width * im.height), 0.15);
+}
+
+}  // namespace
+}  // namespace luz
