@@ -150,17 +150,17 @@ TEST(RayOffset, MovesToTheNormalSideByAnAmountThatScalesWithPosition) {
     }
 }
 
-// The scene's scale makes the offset the same fraction of a model in any unit: a model 1e6 times
-// smaller (a power-of-two scale 2^20 apart, so exactly) is offset 2^20 times less near the origin.
+// The scene's scale keeps the near-origin step a negligible fraction of small models (a model in
+// kilometres): a model 2^20 times smaller is offset 2^20 times less near the origin (exactly).
 TEST(RayOffset, NearTheOriginTheStepFollowsTheSceneScale) {
     TriangleSoup soup;
     soup.corners = {{0.56f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}};
     EXPECT_EQ(offsetScale(soup), 1.0f);  // metre-sized scenes keep Wachter & Binder's constants
     soup.corners[0].x = 1000.0f;
-    EXPECT_EQ(offsetScale(soup), 1024.0f);
+    EXPECT_EQ(offsetScale(soup), 1.0f);  // never above 1: large scenes keep the published constants
     soup.corners[0].x = -1e-3f;
     EXPECT_EQ(offsetScale(soup), std::ldexp(1.0f, -9));  // 0.00195 >= 0.001
-    soup.corners[0].x = 0.5f;
+    soup.corners[0].x = 0.3f;
     EXPECT_EQ(offsetScale(soup), 0.5f);
     const glm::vec3 n(0.0f, 1.0f, 0.0f), p(0.001f, 0.0f, 0.0f);
     const float big = offsetRayOrigin(p, n).y, small = offsetRayOrigin(p * std::ldexp(1.0f, -20), n, std::ldexp(1.0f, -20)).y;

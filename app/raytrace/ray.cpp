@@ -117,7 +117,7 @@ glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n, float scale) {
 float offsetScale(const TriangleSoup& soup) {
     float largest = 0.0f;
     for (const glm::vec3& c : soup.corners) largest = std::max({largest, std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)});
-    if (!(largest > 0.0f) || !std::isfinite(largest)) return 1.0f;
+    if (!(largest > 0.0f) || !std::isfinite(largest) || largest >= 0.5f) return 1.0f;
     int exponent = 0;
     const float mantissa = std::frexp(largest, &exponent);  // largest = mantissa 2^exponent, mantissa in [0.5, 1)
     return std::ldexp(1.0f, mantissa == 0.5f ? exponent - 1 : exponent);

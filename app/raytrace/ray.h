@@ -112,8 +112,10 @@ glm::vec3 triangleNormal(const glm::vec3& p0, const glm::vec3& p1, const glm::ve
 // fraction of a model in millimetres as in kilometres (Wachter & Binder's constants assume scale 1).
 glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n, float scale = 1.0f);
 
-// The power of two at or above the largest |coordinate| of the soup (1 for an empty soup): exact to
-// multiply by, and 1 for scenes of about a metre, where Wachter & Binder's constants were chosen.
+// The power of two at or above the largest |coordinate| of the soup, at most 1 (1 for an empty
+// soup): exact to multiply by. Scenes of a metre or more keep Wachter & Binder's constants (their
+// fixed step is then at most 1.5e-5 of the scene); only smaller ones, where that step would be a
+// visible fraction of the model (1.5 % of a 1 m model in kilometres), get a smaller one.
 float offsetScale(const TriangleSoup& soup);
 
 }  // namespace luz
