@@ -12,10 +12,10 @@ layout(push_constant) uniform Push { HemicubeSetupPush pc; };
 void main() {
     const uint drawIndex = gl_GlobalInvocationID.x;  // hemicube * 5 + face
     if (drawIndex >= pc.hemicubes * kHemicubeFaces) return;
-    const uint base = drawIndex * pc.patchCount;
+    const uint base = drawIndex * pc.polygonCount;
     // In place: entry `count` is written only after entries up to p >= count were read.
     uint count = 0u;
-    for (uint p = 0u; p < pc.patchCount; ++p) {
+    for (uint p = 0u; p < pc.polygonCount; ++p) {
         if (seen[base + p] != 0u) {
             seen[base + count] = p;
             ++count;

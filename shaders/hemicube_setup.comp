@@ -1,5 +1,5 @@
 #version 450
-// Hemicube setup: for one patch and hemicube, on each face that sees it, its padded screen box and the CPU's edge, side and depth tests, computed as the CPU computes them.
+// Hemicube setup: for one polygon (a patch, or one of a grouped patch's) and hemicube, on each face that sees it, its padded screen box and the CPU's edge, side and depth tests, computed as the CPU computes them.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
@@ -178,9 +178,9 @@ bool setupFace(uint slot, uint face, const vec3 f[4], uint count, vec3 normalFra
 void main() {
     const uint patchIndex = gl_GlobalInvocationID.x;
     const uint h = gl_GlobalInvocationID.y;
-    if (patchIndex >= pc.patchCount || h >= pc.hemicubes) return;
-    uint slot = h * kHemicubeFaces * pc.patchCount + patchIndex;  // face 0; + patchCount per face
-    for (uint face = 0u; face < kHemicubeFaces; ++face) seen[slot + face * pc.patchCount] = 0u;
+    if (patchIndex >= pc.polygonCount || h >= pc.hemicubes) return;
+    uint slot = h * kHemicubeFaces * pc.polygonCount + patchIndex;  // face 0; + polygonCount per face
+    for (uint face = 0u; face < kHemicubeFaces; ++face) seen[slot + face * pc.polygonCount] = 0u;
     if (frames[h].info.y != 0u) return;  // a shooter whose row is cached: nothing to draw
 
     const vec3 eye = frames[h].eye.xyz;
@@ -190,7 +190,8 @@ void main() {
     // receives nothing); a plane through the eye (or NaN) has no solid angle.
     precise vec3 toCentre = patches[patchIndex].centre.xyz - eye;
     const float planeD = dot3(normal, toCentre);
-    if (patchIndex == frames[h].info.x || !(planeD != 0.0)) return;
+    const uint owner = patches[patchIndex].info.y;  // the polygon's patch: never its own hemicube's
+    if (owner == frames[h].info.x || !(planeD != 0.0)) return;
     const uint count = min(patches[patchIndex].info.x, 4u);
 
     // Corners in the hemicube frame, as the CPU computes them; the CPU's cull of patches under
@@ -204,7 +205,7 @@ void main() {
     }
     if (maxZ <= 0.0) return;
     const vec3 normalFrame = vec3(dot3(normal, axisX), dot3(normal, axisY), dot3(normal, axisZ));
-    const uint item = planeD > 0.0 ? kHemicubeNoPatch : patchIndex;
+    const uint item = planeD > 0.0 ? kHemicubeNoPatch : owner;
 
     // Sign of the projected polygon's area (the CPU sums it, in double, over the clipped corners):
     // for corners in front of the eye it is the sign of det(c0, c1, c2) = N . (c0 - eye), N the
@@ -220,6 +221,6 @@ void main() {
 
     for (uint face = 0u; face < kHemicubeFaces; ++face) {
         if (setupFace(slot, face, f, count, normalFrame, planeD, orient, item)) seen[slot] = 1u;
-        slot += pc.patchCount;
+        slot += pc.polygonCount;
     }
 }

@@ -32,7 +32,7 @@ void main() {
     uint n = pc.resolution;
     uint runsPerRow = (n + kHemicubeReduceRun - 1u) / kHemicubeReduceRun;
     uint on = hit != 0u ? 0u : 1u;
-    dispatches[kHemicubeIndirectSetup] = uvec4(on * ((pc.patchCount + kHemicubeSetupGroupSize - 1u) / kHemicubeSetupGroupSize), 1u, 1u, 0u);
+    dispatches[kHemicubeIndirectSetup] = uvec4(on * ((pc.polygonCount + kHemicubeSetupGroupSize - 1u) / kHemicubeSetupGroupSize), 1u, 1u, 0u);
     dispatches[kHemicubeIndirectCompact] = uvec4(on * ((kHemicubeFaces + kHemicubeCompactGroupSize - 1u) / kHemicubeCompactGroupSize), 1u, 1u, 0u);
     dispatches[kHemicubeIndirectReduce] = uvec4(on * ((3u * n * runsPerRow + kHemicubeReduceGroupSize - 1u) / kHemicubeReduceGroupSize), 1u, 1u, 0u);
     if (hit != 0u)

@@ -1,6 +1,6 @@
 #version 450
 // Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter. F_ji is
-// the closed-form factor from j's centre to the shooter polygon (Lambert's formula) times the
+// the closed-form factor from j's centre to the shooter's polygons (Lambert's formula) times the
 // visibility the shooter's hemicube measured (cells j won over cells j covered), after Baum,
 // Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU. LUZ_F64: B and the unshot
 // radiosity accumulate in double precision.
@@ -25,13 +25,14 @@ layout(std430, binding = kShootBindingUnshot) buffer Unshot { REAL4 unshot[]; };
 layout(std430, binding = kShootBindingState) readonly buffer State { ShotState state; };
 layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
 layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
+layout(std430, binding = kShootBindingPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
-// Differential area at p (normal n) to the polygon of patch s, clipped to the half-space in front.
-float pointToPolygon(vec3 p, vec3 n, PatchGpu s) {
+// Differential area at p (normal n) to polygon s, clipped to the half-space in front.
+float pointToPolygon(vec3 p, vec3 n, PolygonGpu s) {
     vec3 clipped[8];
     uint count = 0u;
-    uint m = uint(s.normal.w);
+    uint m = uint(s.corners[0].w);
     for (uint k = 0u; k < m; ++k) {
         vec3 a = s.corners[k].xyz - p;
         vec3 b = s.corners[(k + 1u) % m].xyz - p;
@@ -48,6 +49,13 @@ float pointToPolygon(vec3 p, vec3 n, PatchGpu s) {
         if (cl > 0.0) sum += atan(cl, dot(a, b)) * dot(n, c) / cl;
     }
     return abs(sum) / (2.0 * 3.14159265358979);
+}
+
+// The same to every polygon of a patch (a group's polygons do not overlap: their factors add).
+float pointToPatch(vec3 p, vec3 n, PatchGpu s) {
+    float sum = 0.0;
+    for (uint k = 0u; k < s.polygons.y; ++k) sum += pointToPolygon(p, n, polygons[s.polygons.x + k]);
+    return sum;
 }
 
 void main() {
@@ -67,10 +75,10 @@ void main() {
             visibility = min(1.0, f / covered);
         } else {
             // No cell centre on j at this resolution: visible if in front of the shooter at all.
-            visibility = pointToPolygon(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
+            visibility = pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
         }
         if (visibility > 0.0) {
-            float reverse = pointToPolygon(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+            float reverse = pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
             receiverFactor = reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
         }
     }

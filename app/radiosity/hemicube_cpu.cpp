@@ -72,13 +72,32 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
         throw Error(strf("hemicube: offset fraction %g must be finite and >= 0",
                          double(settings.offsetFraction)));
     if (mesh.size() >= size_t(kNoPatch)) throw Error("hemicube: too many patches");
-    for (size_t p = 0; p < mesh.size(); ++p) {
+    for (uint32_t p = 0; p < mesh.size(); ++p) {
         const Patch& patch = mesh.patches[p];
-        if (patch.cornerCount != 3 && patch.cornerCount != 4)
-            throw Error(strf("hemicube: patch %zu has %u corners", p, patch.cornerCount));
-        for (uint32_t k = 0; k < patch.cornerCount; ++k)
-            if (patch.corners[k] >= mesh.vertices.size())
-                throw Error(strf("hemicube: patch %zu corner %u is out of range", p, k));
+        if (uint64_t(patch.firstExtra) + patch.extraCount > mesh.extraPolygons.size())
+            throw Error(strf("hemicube: patch %u's polygons are out of range", p));
+        for (uint32_t k = 0; k < patch.polygonCount(); ++k) {
+            const PatchPolygon poly = mesh.polygon(p, k);
+            if (poly.cornerCount != 3 && poly.cornerCount != 4)
+                throw Error(strf("hemicube: patch %u polygon %u has %u corners", p, k, poly.cornerCount));
+            if (poly.patch != p) throw Error(strf("hemicube: patch %u polygon %u names patch %u", p, k, poly.patch));
+            for (uint32_t c = 0; c < poly.cornerCount; ++c)
+                if (poly.corners[c] >= mesh.vertices.size())
+                    throw Error(strf("hemicube: patch %u corner %u is out of range", p, c));
+            DrawPolygon d{poly.corners, poly.cornerCount, p, patch.normal, patch.centre};
+            if (patch.extraCount > 0) {
+                const glm::vec3 a = mesh.vertices[poly.corners[0]];
+                glm::vec3 cr(0.0f), sum(0.0f);
+                for (uint32_t c = 0; c < poly.cornerCount; ++c) sum += mesh.vertices[poly.corners[c]];
+                for (uint32_t c = 1; c + 1 < poly.cornerCount; ++c)
+                    cr += glm::cross(mesh.vertices[poly.corners[c]] - a, mesh.vertices[poly.corners[c + 1]] - a);
+                const float len = glm::length(cr);
+                if (!(len > 0.0f)) continue;  // no area: nothing to draw
+                d.normal = cr / len;
+                d.point = sum / float(poly.cornerCount);
+            }
+            polygons_.push_back(d);
+        }
     }
 
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
@@ -188,11 +207,11 @@ void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) co
     }
 
     Polygon polyA, polyB;
-    for (uint32_t j = 0; j < mesh_.size(); ++j) {
+    for (const DrawPolygon& patch : polygons_) {
+        const uint32_t j = patch.patch;
         if (j == self) continue;
-        const Patch& patch = mesh_.patches[j];
-        // Plane of patch j relative to the eye: dot(n_j, p - eye) = planeD for p on it.
-        const float planeD = glm::dot(patch.normal, patch.centre - eye);
+        // Plane of polygon j relative to the eye: dot(n_j, p - eye) = planeD for p on it.
+        const float planeD = glm::dot(patch.normal, patch.point - eye);
         if (!(planeD != 0.0f)) continue;  // plane through the eye (or NaN): no solid angle
         const bool backFace = planeD > 0.0f;  // the eye is behind patch j: it absorbs
         const uint32_t itemId = backFace ? kNoPatch : j;

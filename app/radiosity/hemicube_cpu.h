@@ -3,8 +3,11 @@
 // Row i of the form-factor matrix is found by placing a hemicube just above patch i's centre,
 // z-buffering every other patch into its five faces and summing the delta form factors of the
 // cells each patch wins. Back faces (a patch seen from behind) occlude but receive nothing.
+// A grouped patch (several polygons) is drawn polygon by polygon under its one patch id, each
+// polygon with its own plane for the back-face and depth tests; a patch never sees its own polygons.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -43,6 +46,18 @@ public:
     // Sum of the unnormalised delta form factors over the whole hemicube (-> 1 as N grows).
     double unnormalisedSum() const { return unnormalisedSum_; }
 
+    // A polygon as drawn: its patch's normal and centre for a single-polygon patch (so those rows
+    // are exactly what they were before grouping existed), its own plane for a group's members.
+    struct DrawPolygon {
+        std::array<uint32_t, 4> corners;
+        uint32_t cornerCount;
+        uint32_t patch;
+        glm::vec3 normal;
+        glm::vec3 point;  // on its plane
+    };
+    // What every hemicube draws, in drawing order (the GPU hemicube uploads the same list).
+    const std::vector<DrawPolygon>& drawPolygons() const { return polygons_; }
+
     uint32_t resolution() const { return settings_.resolution; }
     float eyeOffset() const { return eyeOffset_; }  // metres
 
@@ -52,6 +67,7 @@ private:
     void computeRow(uint32_t patch, std::span<float> row, Scratch& scratch) const;
 
     const PatchMesh& mesh_;
+    std::vector<DrawPolygon> polygons_;
     HemicubeSettings settings_;
     float eyeOffset_ = 0.0f;
     float nearPlane_ = 0.0f;

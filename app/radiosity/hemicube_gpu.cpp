@@ -181,22 +181,32 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     if (mesh.size() > (std::numeric_limits<uint32_t>::max() >> 3))
         throw Error(strf("hemicube (GPU): %zu patches are too many", mesh.size()));
 
-    // Patches as the setup pass reads them. The faces draw them in index order, and the depth
-    // test (strictly greater) keeps the first drawn on a tie, as the CPU keeps the lowest index.
-    std::vector<sh::HemicubePatch> patches(std::max<size_t>(1, mesh.size()));
-    for (size_t p = 0; p < mesh.size(); ++p) {
-        const Patch& patch = mesh.patches[p];
+    // Polygons as the setup pass reads them: the CPU's drawing list (a grouped patch is several
+    // polygons under one item). The faces draw them in list order, and the depth test (strictly
+    // greater) keeps the first drawn on a tie, as the CPU keeps the first.
+    const auto& drawn = cpu.drawPolygons();
+    polygonCount_ = uint32_t(drawn.size());
+    std::vector<sh::HemicubePatch> patches(std::max<size_t>(1, drawn.size()));
+    for (size_t p = 0; p < drawn.size(); ++p) {
+        const HemicubeCpu::DrawPolygon& poly = drawn[p];
         sh::HemicubePatch& out = patches[p];
         for (uint32_t k = 0; k < 4; ++k)
-            out.corner[k] = glm::vec4(k < patch.cornerCount ? mesh.vertices[patch.corners[k]] : glm::vec3(0.0f), 1.0f);
-        out.normal = glm::vec4(patch.normal, 0.0f);
-        out.centre = glm::vec4(patch.centre, 1.0f);
-        out.info = glm::uvec4(patch.cornerCount, 0, 0, 0);
+            out.corner[k] = glm::vec4(k < poly.cornerCount ? mesh.vertices[poly.corners[k]] : glm::vec3(0.0f), 1.0f);
+        out.normal = glm::vec4(poly.normal, 0.0f);
+        out.centre = glm::vec4(poly.point, 1.0f);
+        out.info = glm::uvec4(poly.cornerCount, poly.patch, 0, 0);
     }
-    // One quad (two triangles over four vertices) per patch.
+    // The frames progressive refinement's shooter kernel places hemicubes from: one per patch.
+    std::vector<sh::HemicubePatch> frames(std::max<size_t>(1, mesh.size()));
+    for (size_t p = 0; p < mesh.size(); ++p) {
+        frames[p].normal = glm::vec4(mesh.patches[p].normal, 0.0f);
+        frames[p].centre = glm::vec4(mesh.patches[p].centre, 1.0f);
+        frames[p].info = glm::uvec4(mesh.patches[p].cornerCount, uint32_t(p), 0, 0);
+    }
+    // One quad (two triangles over four vertices) per polygon.
     std::vector<uint32_t> indices;
     indices.reserve(patches.size() * 6);
-    for (uint32_t p = 0; p < mesh.size(); ++p)
+    for (uint32_t p = 0; p < polygonCount_; ++p)
         for (uint32_t k : {0u, 1u, 2u, 2u, 1u, 3u}) indices.push_back(4 * p + k);
 
     const VkPhysicalDeviceLimits& limits = context.properties().limits;
@@ -208,15 +218,17 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     const uint64_t cells = 3ull * n * n;
     uint64_t batch = std::min<uint64_t>(kMaxBatch, maxWidth / n);
     batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxCellsPerSubmission / cells));
-    batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxVerticesPerSubmission / (20ull * std::max<size_t>(1, mesh.size()))));
+    batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxVerticesPerSubmission / (20ull * patches.size())));
     batch = std::min<uint64_t>(batch, std::max<uint64_t>(1, kMaxSetupBytes / (5ull * sizeof(sh::HemicubeSetup) *
-                                                                                std::max<size_t>(1, mesh.size()))));
+                                                                                patches.size())));
     batch = std::min<uint64_t>(batch, std::max<size_t>(1, mesh.size()));
     batch_ = uint32_t(std::max<uint64_t>(1, batch));
 
     const VkDevice device = context.device();
     patches_ = vk::Buffer::hostVisible(context, patches.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     patches_.upload(std::span<const sh::HemicubePatch>(patches));
+    patchFrames_ = vk::Buffer::hostVisible(context, frames.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    patchFrames_.upload(std::span<const sh::HemicubePatch>(frames));
     frames_ = vk::Buffer::hostVisible(context, VkDeviceSize(batch_) * sizeof(sh::HemicubeFrame), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     setups_ = vk::Buffer(context, VkDeviceSize(batch_) * sh::kHemicubeFaces * patches.size() * sizeof(sh::HemicubeSetup),
                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -367,6 +379,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     const uint32_t n = settings_.resolution;
     const uint32_t patchCount = uint32_t(mesh_.size());
     const VkDeviceSize rowBytes = VkDeviceSize(count) * patchCount * sizeof(uint32_t);
+    const uint32_t polygonCount = polygonCount_;
     const float cell = 2.0f / float(n);  // as hemicubeCellCentre computes it
     // The previous batch drew from the setups and draws and reduced into and copied out of the rows.
     bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
@@ -386,9 +399,9 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     uint32_t scope = timed ? timer_.begin(cmd, "setup") : 0;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupPipeline_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupLayout_, 0, 1, &geometrySet_, 0, nullptr);
-    const sh::HemicubeSetupPush setupPush{patchCount, count, nearPlane_, cell};
+    const sh::HemicubeSetupPush setupPush{polygonCount, count, nearPlane_, cell};
     vkCmdPushConstants(cmd, setupLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(setupPush), &setupPush);
-    dispatch(sh::kHemicubeIndirectSetup, (patchCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count);
+    dispatch(sh::kHemicubeIndirectSetup, (polygonCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count);
     bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
@@ -433,7 +446,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
             vkCmdSetViewport(cmd, 0, 1, &viewport);
             vkCmdSetScissor(cmd, 0, 1, &scissor);
             push.face = face;
-            push.setupBase = (h * sh::kHemicubeFaces + face) * patchCount;
+            push.setupBase = (h * sh::kHemicubeFaces + face) * polygonCount;
             push.originX = h * n;
             push.originY = row0;
             vkCmdPushConstants(cmd, rasterLayout_, kRasterStages, 0, sizeof(push), &push);
@@ -526,7 +539,7 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
     if (!shooterKernel_ || shooterState_ != state.handle()) {
         shooterKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_shooter_comp, 6,
                                                              uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
-        shooterSet_ = shooterKernel_->makeSet({&patches_, &frames_, &state, &cached_, &indirect_, &draws_});
+        shooterSet_ = shooterKernel_->makeSet({&patchFrames_, &frames_, &state, &cached_, &indirect_, &draws_});
         shooterState_ = state.handle();
     }
     if (!cacheKernel_ || cacheRow_ != row.handle()) {
@@ -542,7 +555,7 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
     bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution};
+    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution, polygonCount_};
     shooterKernel_->dispatch(cmd, shooterSet_, &push, 1);
     bufferBarrier(cmd, frames_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);

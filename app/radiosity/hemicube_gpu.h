@@ -3,7 +3,7 @@
 // rule, near plane, guard band and normalised delta form factors.
 //
 // Batched, one submission per batch of up to 64 hemicubes: (1) a compute pass sets up every
-// (hemicube, face, patch) as the CPU does (side test, frustum cull, near and guard-band clipping,
+// (hemicube, face, polygon) as the CPU does (a grouped patch is several polygons with one item) (side test, frustum cull, near and guard-band clipping,
 // projection, edge functions, inverse-depth plane, in the same float operations) plus a padded
 // screen box; (2) a compaction lists, per face and in patch order, the patches it sees, as indirect
 // draws; (3) one quad per listed patch is rasterized into that face's viewport of an R32_UINT
@@ -93,7 +93,9 @@ private:
     StageTimes stageTimes_;
     vk::GpuTimer timer_;
 
-    vk::Buffer patches_;   // shared::HemicubePatch per patch
+    uint32_t polygonCount_ = 0;  // what each hemicube draws (HemicubeCpu::drawPolygons)
+    vk::Buffer patches_;   // shared::HemicubePatch per polygon drawn
+    vk::Buffer patchFrames_;  // shared::HemicubePatch per patch (centre, normal): the shooter's frame
     vk::Buffer frames_;    // shared::HemicubeFrame per hemicube of a batch (host-written)
     vk::Buffer setups_;    // shared::HemicubeSetup per (hemicube, face, patch) of a batch
     vk::Buffer seen_;      // per (hemicube, face, patch): seen flags, then the list of patches seen

@@ -346,25 +346,6 @@ private:
 
 }  // namespace
 
-std::vector<uint32_t> PatchMesh::triangleIndices() const {
-    std::vector<uint32_t> out;
-    out.reserve(patches.size() * 6);
-    for (const auto& p : patches) {
-        out.insert(out.end(), {p.corners[0], p.corners[1], p.corners[2]});
-        if (p.cornerCount == 4) out.insert(out.end(), {p.corners[0], p.corners[2], p.corners[3]});
-    }
-    return out;
-}
-
-std::vector<uint32_t> PatchMesh::trianglePatches() const {
-    std::vector<uint32_t> out;
-    for (uint32_t i = 0; i < patches.size(); ++i) {
-        out.push_back(i);
-        if (patches[i].cornerCount == 4) out.push_back(i);
-    }
-    return out;
-}
-
 PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
     const float diagonal = std::max(scene.bounds.diagonal(), 1e-30f);
     const float quantum = diagonal * 1e-6f;

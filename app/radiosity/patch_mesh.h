@@ -1,5 +1,6 @@
 // Patches: the constant-radiosity pieces surfaces are cut into (quads where a surface is made
-// of quads, triangles elsewhere), with the shared vertices Gouraud shading interpolates over.
+// of quads, triangles elsewhere, or groups of small input triangles), with the shared vertices
+// Gouraud shading interpolates over.
 #pragma once
 
 #include <array>
@@ -10,24 +11,45 @@
 
 namespace luz {
 
-struct Patch {
+// One planar convex polygon (triangle or quad) of a patch.
+struct PatchPolygon {
     std::array<uint32_t, 4> corners{};  // indices into PatchMesh::vertices, counter-clockwise
+    uint32_t cornerCount = 3;            // 3 or 4
+    uint32_t patch = 0;                  // the patch it belongs to
+};
+
+struct Patch {
+    std::array<uint32_t, 4> corners{};  // its first polygon: indices into PatchMesh::vertices, counter-clockwise
     uint32_t cornerCount = 3;            // 3 or 4
     uint32_t surface = 0;                // patches of one surface share vertices
     uint32_t material = 0;               // index into Scene::materials
-    glm::vec3 centre{0.0f};              // area centroid, metres
-    glm::vec3 normal{0.0f, 0.0f, 1.0f};  // unit, the side that emits and receives
-    float area = 0.0f;                   // m^2
+    glm::vec3 centre{0.0f};              // a point on the patch, metres: the area centroid of a single
+                                         // polygon, the point of a member nearest the centroid of a group
+    glm::vec3 normal{0.0f, 0.0f, 1.0f};  // unit, the side that emits and receives (area-weighted for a group)
+    float area = 0.0f;                   // m^2 (the sum over its polygons)
+    // A grouped patch (several small input triangles, see mesher.h) has further polygons:
+    // PatchMesh::extraPolygons[firstExtra .. firstExtra + extraCount).
+    uint32_t firstExtra = 0;
+    uint32_t extraCount = 0;
+
+    uint32_t polygonCount() const { return 1 + extraCount; }
 };
 
 struct PatchMesh {
     std::vector<glm::vec3> vertices;        // world space; never shared between surfaces
     std::vector<uint32_t> vertexSurface;    // surface of each vertex
     std::vector<Patch> patches;
+    std::vector<PatchPolygon> extraPolygons;  // the second and later polygons of grouped patches
     uint32_t surfaceCount = 0;
     size_t degenerateTrianglesDropped = 0;  // zero-area input triangles (never divided by)
+    size_t groupedPatches = 0;              // patches made of several small input triangles
+    size_t groupedPolygons = 0;             // the polygons in them
 
     size_t size() const { return patches.size(); }
+    // Polygon k (0 .. polygonCount() - 1) of patch i.
+    PatchPolygon polygon(uint32_t i, uint32_t k) const;
+    // Every polygon of every patch, in patch order (a patch's first polygon, then its extras).
+    std::vector<PatchPolygon> polygons() const;
     // Triangle list (3 indices each) covering every patch, for rasterization.
     std::vector<uint32_t> triangleIndices() const;
     // Patch of each triangle in triangleIndices() order.

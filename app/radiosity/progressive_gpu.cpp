@@ -25,14 +25,21 @@ namespace luz {
 
 namespace {
 
-std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh) {
+std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh, std::vector<shared::PolygonGpu>& polygons) {
     std::vector<shared::PatchGpu> out(mesh.size());
-    for (size_t i = 0; i < mesh.size(); ++i) {
+    for (uint32_t i = 0; i < mesh.size(); ++i) {
         const Patch& p = mesh.patches[i];
         out[i].centreArea = glm::vec4(p.centre, p.area);
-        out[i].normal = glm::vec4(p.normal, float(p.cornerCount));
-        for (uint32_t k = 0; k < 4; ++k)
-            out[i].corners[k] = glm::vec4(mesh.vertices[p.corners[k < p.cornerCount ? k : 0]], 0.0f);
+        out[i].normal = glm::vec4(p.normal, 0.0f);
+        out[i].polygons = glm::uvec4(uint32_t(polygons.size()), p.polygonCount(), 0, 0);
+        for (uint32_t k = 0; k < p.polygonCount(); ++k) {
+            const PatchPolygon poly = mesh.polygon(i, k);
+            shared::PolygonGpu g;
+            for (uint32_t c = 0; c < 4; ++c)
+                g.corners[c] = glm::vec4(mesh.vertices[poly.corners[c < poly.cornerCount ? c : 0]], 0.0f);
+            g.corners[0].w = float(poly.cornerCount);
+            polygons.push_back(g);
+        }
     }
     return out;
 }
@@ -75,12 +82,15 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     const uint32_t n = uint32_t(mesh.size());
     SolveResult r;
     r.solver = "progressive";
-    const auto patches = patchesForGpu(mesh);
+    std::vector<shared::PolygonGpu> polygons;
+    const auto patches = patchesForGpu(mesh, polygons);
+    if (polygons.empty()) polygons.emplace_back();  // no zero-sized buffers
     if (gpu.float64 && !context.report().float64)
         throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
     const auto emission = toVec4(problem.emission), rho = toVec4(problem.rho);
     const auto initial = packReal(problem.emission, gpu.float64);
     auto patchBuffer = vk::deviceBufferWith(context, patches.data(), patches.size() * sizeof(shared::PatchGpu));
+    auto polygonBuffer = vk::deviceBufferWith(context, polygons.data(), polygons.size() * sizeof(shared::PolygonGpu));
     auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
     auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
     auto bBuffer = vk::deviceBufferWith(context, initial.data(), initial.size());
@@ -92,13 +102,14 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     auto coverageBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
 
     vk::ComputeKernel select = gpu.float64
-                                   ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, 8, sizeof(shared::ShootPush), 1)
-                                   : vk::ComputeKernel(context, spirv_progressive_select_comp, 8, sizeof(shared::ShootPush), 1);
+                                   ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, 9, sizeof(shared::ShootPush), 1)
+                                   : vk::ComputeKernel(context, spirv_progressive_select_comp, 9, sizeof(shared::ShootPush), 1);
     vk::ComputeKernel distribute =
-        gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, 8, sizeof(shared::ShootPush), 1)
-                    : vk::ComputeKernel(context, spirv_progressive_distribute_comp, 8, sizeof(shared::ShootPush), 1);
+        gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, 9, sizeof(shared::ShootPush), 1)
+                    : vk::ComputeKernel(context, spirv_progressive_distribute_comp, 9, sizeof(shared::ShootPush), 1);
     std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
-                                                         &unshotBuffer, &state, &rowBuffer, &coverageBuffer};
+                                                         &unshotBuffer, &state, &rowBuffer, &coverageBuffer,
+                                                         &polygonBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
     double emitted = 0.0;
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];

@@ -9,9 +9,21 @@
 namespace luz {
 namespace {
 
-size_t corners(const PatchMesh& mesh, const Patch& p, std::array<glm::dvec3, 4>& out) {
+size_t corners(const PatchMesh& mesh, const PatchPolygon& p, std::array<glm::dvec3, 4>& out) {
     for (uint32_t k = 0; k < p.cornerCount; ++k) out[k] = glm::dvec3(mesh.vertices[p.corners[k]]);
     return p.cornerCount;
+}
+
+// Closed-form factor from the differential area (point, normal) to every polygon of patch i:
+// the polygons of a group do not overlap, so their factors add.
+double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, const glm::dvec3& normal) {
+    double sum = 0.0;
+    std::array<glm::dvec3, 4> polygon;
+    for (uint32_t k = 0; k < mesh.patches[i].polygonCount(); ++k) {
+        const size_t n = corners(mesh, mesh.polygon(i, k), polygon);
+        sum += pointToPolygonFormFactor(point, normal, std::span(polygon.data(), n));
+    }
+    return sum;
 }
 
 }  // namespace
@@ -19,8 +31,6 @@ size_t corners(const PatchMesh& mesh, const Patch& p, std::array<glm::dvec3, 4>&
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
                      std::span<const float> coverage, std::span<float> out) {
     const Patch& s = mesh.patches[shooter];
-    std::array<glm::dvec3, 4> shooterPolygon;
-    const size_t shooterCorners = corners(mesh, s, shooterPolygon);
     for (size_t j = 0; j < out.size(); ++j) {
         out[j] = 0.0f;
         if (j == shooter) continue;
@@ -33,15 +43,10 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
             // No cell centre falls on j (small or grazing at this resolution): the hemicube cannot
             // tell, so j counts as visible when it is in front of the shooter at all. Without this
             // such receivers get nothing and energy is lost (furnaces came out 0.5 % low at N = 32).
-            std::array<glm::dvec3, 4> receiverPolygon;
-            const size_t receiverCorners = corners(mesh, r, receiverPolygon);
-            if (!(pointToPolygonFormFactor(glm::dvec3(s.centre), glm::dvec3(s.normal),
-                                           std::span(receiverPolygon.data(), receiverCorners)) > 0.0))
-                continue;
+            if (!(pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) > 0.0)) continue;
             visibility = 1.0;
         }
-        const double reverse = pointToPolygonFormFactor(glm::dvec3(r.centre), glm::dvec3(r.normal),
-                                                        std::span(shooterPolygon.data(), shooterCorners));
+        const double reverse = pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal));
         if (reverse > 0.0) out[j] = float(reverse * visibility);
         else if (hemicubeRow[j] > 0.0f)  // grazing: the closed form vanishes where a sliver was seen
             out[j] = float(double(hemicubeRow[j]) * double(s.area) / double(r.area));

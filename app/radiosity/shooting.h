@@ -1,7 +1,8 @@
 // What a shot delivers: the receivers' form factors to the shooter, F_ji, from the shooter's own
 // hemicube row F_ij. Plain reciprocity (F_ji = F_ij A_i / A_j) inherits the hemicube's
 // point-sampling error, which is large for near receivers and breaks energy balance; instead
-// F_ji is the closed form from receiver j's centre to the shooter polygon, times the visibility
+// F_ji is the closed form from receiver j's centre to the shooter polygon (summed over the
+// polygons of a grouped shooter), times the visibility
 // the hemicube measured (the cells j wins over the cells j covers before the depth test, so the
 // cell aliasing cancels), after Baum, Rushmeier, Winget (SIGGRAPH 1989). Unoccluded pairs are then
 // exact and the hemicube only decides how much of each receiver the shooter sees. A receiver no

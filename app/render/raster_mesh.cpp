@@ -9,8 +9,8 @@ RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<c
     RasterMesh out;
     out.vertices.resize(mesh.vertices.size());
     std::vector<float> emitter(mesh.vertices.size(), 0.0f);
-    for (const auto& p : mesh.patches)
-        if (scene.materials.at(p.material).emits())
+    for (const PatchPolygon& p : mesh.polygons())
+        if (scene.materials.at(mesh.patches[p.patch].material).emits())
             for (uint32_t k = 0; k < p.cornerCount; ++k) emitter[p.corners[k]] = 1.0f;
     const double invPi = 1.0 / std::numbers::pi;
     for (size_t v = 0; v < mesh.vertices.size(); ++v)

@@ -47,12 +47,12 @@ const uint kHemicubeSetupGroupSize = 64u;
 const uint kHemicubeCompactGroupSize = 8u;
 const uint kHemicubeDrawWords = 5u;  // sizeof(VkDrawIndexedIndirectCommand) / 4
 
-// One patch as uploaded once.
+// One polygon as uploaded once (a patch is one polygon, a grouped patch several).
 struct HemicubePatch {
     vec4 corner[4];  // xyz: world corners, counter-clockwise about the normal
     vec4 normal;     // xyz: unit normal
-    vec4 centre;     // xyz: centre
-    uvec4 info;      // x: corner count (3 or 4)
+    vec4 centre;     // xyz: a point on its plane (the patch centre for a one-polygon patch)
+    uvec4 info;      // x: corner count (3 or 4); y: its patch (the item it writes)
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubePatch) == 112, "storage buffer layout");
@@ -88,7 +88,7 @@ static_assert(sizeof(HemicubeSetup) == 112, "storage buffer layout");
 
 // Setup and compaction passes.
 struct HemicubeSetupPush {
-    uint patchCount;
+    uint polygonCount;  // HemicubePatch entries (setups and seen flags per face)
     uint hemicubes;   // in this batch
     float near;       // the CPU's near plane, metres
     float cell;       // 2 / N
@@ -105,7 +105,7 @@ const uint kHemicubeDepthLocation = 5u;  // vec3: inverse depth plane
 // One face of one hemicube (one draw).
 struct HemicubeRasterPush {
     uint face;        // 0 top, 1..4 sides
-    uint setupBase;   // (hemicube * 5 + face) * patches: the face's first setup
+    uint setupBase;   // (hemicube * 5 + face) * polygons: the face's first setup
     uint originX;     // the face's first atlas column
     uint originY;     // the face's first atlas row
     float cell;       // 2 / N
@@ -133,6 +133,8 @@ struct HemicubeShooterPush {
     uint patchCount;
     uint useCache;    // 1: rows of earlier shots of the same shooter are kept and reused
     uint resolution;  // N
+    uint polygonCount;  // what the setup pass walks
+    uint pad0, pad1, pad2;
 };
 
 // Indirect dispatch sizes the shooter kernel writes for the hemicube passes of its shot: zero
@@ -142,7 +144,7 @@ const uint kHemicubeIndirectSetup = 0u;
 const uint kHemicubeIndirectCompact = 1u;
 const uint kHemicubeIndirectReduce = 2u;
 #ifdef __cplusplus
-static_assert(sizeof(HemicubeShooterPush) == 16, "push constant layout");
+static_assert(sizeof(HemicubeShooterPush) == 32, "push constant layout");
 #endif
 
 LUZ_NAMESPACE_END

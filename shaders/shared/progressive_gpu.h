@@ -12,11 +12,16 @@ const uint kSelectWorkgroupSize = 256u;
 const uint kDistributeWorkgroupSize = 64u;
 const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's unit
 
-// A patch as the shaders see it: centre and area, normal, up to four corners.
+// A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {
     vec4 centreArea;  // xyz centre (m), w area (m^2)
-    vec4 normal;      // xyz unit normal, w corner count (3 or 4)
-    vec4 corners[4];  // xyz, w unused
+    vec4 normal;      // xyz unit normal
+    uvec4 polygons;   // x: its first PolygonGpu, y: how many
+};
+
+// One planar convex polygon of a patch.
+struct PolygonGpu {
+    vec4 corners[4];  // xyz; corners[0].w: corner count (3 or 4)
 };
 
 // The state of the shooting, one per solve.
@@ -37,6 +42,7 @@ const uint kShootBindingUnshot = 4u;    // vec4[n]
 const uint kShootBindingState = 5u;     // ShotState
 const uint kShootBindingRow = 6u;       // uint[n]: fixed-point F_ij of the shooter's hemicube, or F_ji
 const uint kShootBindingCoverage = 7u;  // uint[n]: fixed-point cells each patch covers before depth
+const uint kShootBindingPolygons = 8u;  // PolygonGpu[]: every patch's polygons
 
 struct ShootPush {
     uint n;
@@ -48,7 +54,8 @@ struct ShootPush {
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(luz::shared::PatchGpu) == 96);
+static_assert(sizeof(luz::shared::PatchGpu) == 48);
+static_assert(sizeof(luz::shared::PolygonGpu) == 64);
 static_assert(sizeof(luz::shared::ShotState) == 32);
 static_assert(sizeof(luz::shared::ShootPush) == 16);
 #endif
