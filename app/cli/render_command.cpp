@@ -79,9 +79,13 @@ int runRender(const RenderOptions& optionsIn) {
     stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
     log::info(strf("%zu patches (%zu degenerate triangles dropped), hemicube %u", mesh.size(),
                    mesh.degenerateTrianglesDropped, options.hemicube));
+    if (mesh.groupedPatches > 0)
+        log::info(strf("%zu of the patches group small triangles (%zu polygons in all) into patches of about the "
+                       "patch size", mesh.groupedPatches, mesh.groupedPolygons));
     if (!(options.patchSize > 0.0f) && mesh.size() > size_t(options.maxPatches) * 11 / 10)
-        log::warn(strf("%zu patches for a budget of %u: every input triangle is at least one patch (grouping small "
-                       "triangles into patches is not implemented yet)", mesh.size(), options.maxPatches));
+        log::warn(strf("%zu patches for a budget of %u: the scene has more separate surfaces than the budget (each "
+                       "is at least one patch); raise --max-patches or expect a slower solve", mesh.size(),
+                       options.maxPatches));
     if (scene.lights.empty() &&
         std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); }))
         log::warn(scene.source.string() + ": no emissive material and no punctual light: the radiosity image will be black");

@@ -3,11 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/grouping.h"
 
 namespace luz {
 namespace {
@@ -45,8 +48,25 @@ struct PreparedMesh {
     std::vector<glm::vec3> welded;
     std::vector<Element> elements;
     uint32_t surfaceCount = 0;
-    std::vector<uint32_t> edgeClass;   // per edge id
-    std::vector<float> classLength;    // longest edge in each class, metres
+    std::vector<float> edgeLength;     // per edge id, metres
+    std::vector<float> elementLength;  // per element: its longest edge, metres
+    std::optional<ElementGrouper> grouper;  // the elements' areas, normals and adjacency
+};
+
+constexpr uint32_t kNoGroup = UINT32_MAX;
+
+// How one prepared mesh is cut at one patch size. Elements no longer than the size are "small"
+// and grouped (grouping.h); the others are cut into grids whose counts belong to edge classes
+// (edges that must agree: opposite sides of a quad, all sides of a triangle, both uses of an
+// edge) formed over the large elements only, so small triangles neither take a large
+// neighbour's subdivision nor pass it on. A small element's edge shared with a large one is
+// split as the large one splits it (the small element is then fanned from its centroid), so
+// grouped and gridded regions still meet without T-junctions.
+struct Plan {
+    std::vector<uint32_t> divisions;  // per edge id
+    std::vector<uint32_t> group;      // per element: its group, kNoGroup for a large element
+    uint32_t groupCount = 0;
+    size_t patches = 0;
 };
 
 struct Welder {
@@ -104,17 +124,33 @@ PreparedMesh prepare(const TriangleMesh& mesh, bool backSide, float quantum, flo
     }
 
     // Adjacency: an edge used once in each direction joins two triangles.
-    std::unordered_map<uint64_t, std::vector<std::pair<uint32_t, uint32_t>>> edgeUses;  // key -> (tri, corner)
+    // (A sorted list rather than a hash map of vectors: models of 100k triangles come here.)
+    struct EdgeUse {
+        uint64_t key;
+        uint32_t tri, corner;
+        bool operator<(const EdgeUse& o) const { return key != o.key ? key < o.key : tri != o.tri ? tri < o.tri : corner < o.corner; }
+    };
+    std::vector<EdgeUse> uses;
+    uses.reserve(tris.size() * 3);
     for (uint32_t t = 0; t < tris.size(); ++t)
-        for (uint32_t k = 0; k < 3; ++k) edgeUses[edgeKey(tris[t].v[k], tris[t].v[(k + 1) % 3])].push_back({t, k});
+        for (uint32_t k = 0; k < 3; ++k) uses.push_back({edgeKey(tris[t].v[k], tris[t].v[(k + 1) % 3]), t, k});
+    std::sort(uses.begin(), uses.end());
+    std::vector<int64_t> mate(tris.size() * 3, -1);  // (tri << 2 | corner) across an edge used exactly twice
+    for (size_t a = 0; a < uses.size();) {
+        size_t b = a;
+        while (b < uses.size() && uses[b].key == uses[a].key) ++b;
+        if (b - a == 2 && uses[a].tri != uses[a + 1].tri) {
+            mate[size_t(uses[a].tri) * 3 + uses[a].corner] = int64_t(uses[a + 1].tri) << 2 | uses[a + 1].corner;
+            mate[size_t(uses[a + 1].tri) * 3 + uses[a + 1].corner] = int64_t(uses[a].tri) << 2 | uses[a].corner;
+        }
+        a = b;
+    }
     auto neighbour = [&](uint32_t t, uint32_t k) -> int64_t {
-        const auto& uses = edgeUses[edgeKey(tris[t].v[k], tris[t].v[(k + 1) % 3])];
-        if (uses.size() != 2) return -1;  // boundary or non-manifold edge
-        const auto other = uses[0].first == t ? uses[1] : uses[0];
-        if (other.first == t) return -1;
+        const int64_t other = mate[size_t(t) * 3 + k];  // -1: boundary or non-manifold edge
+        if (other < 0) return -1;
         // Consistent orientation: the neighbour runs the edge the other way.
-        if (tris[other.first].v[other.second] != tris[t].v[(k + 1) % 3]) return -1;
-        return int64_t(other.first) << 2 | other.second;
+        if (tris[size_t(other >> 2)].v[other & 3] != tris[t].v[(k + 1) % 3]) return -1;
+        return other;
     };
 
     UnionFind surfaces(tris.size());
@@ -183,18 +219,43 @@ PreparedMesh prepare(const TriangleMesh& mesh, bool backSide, float quantum, flo
         }
     }
 
-    // Edge classes: edges whose subdivision counts must agree.
+    // Edge ids (both uses of an edge share one) and lengths.
     std::unordered_map<uint64_t, uint32_t> edgeIds;
-    std::vector<float> edgeLength;
     auto edgeId = [&](uint32_t a, uint32_t b) {
-        auto [it, inserted] = edgeIds.try_emplace(edgeKey(a, b), uint32_t(edgeLength.size()));
-        if (inserted) edgeLength.push_back(glm::length(pm.welded[a] - pm.welded[b]));
+        auto [it, inserted] = edgeIds.try_emplace(edgeKey(a, b), uint32_t(pm.edgeLength.size()));
+        if (inserted) pm.edgeLength.push_back(glm::length(pm.welded[a] - pm.welded[b]));
         return it->second;
     };
-    for (auto& e : pm.elements)
-        for (uint32_t k = 0; k < e.count; ++k) e.edges[k] = edgeId(e.v[k], e.v[(k + 1) % e.count]);
-    UnionFind classes(edgeLength.size());
-    for (const auto& e : pm.elements) {
+    for (auto& e : pm.elements) {
+        float longestEdge = 0.0f;
+        for (uint32_t k = 0; k < e.count; ++k) {
+            e.edges[k] = edgeId(e.v[k], e.v[(k + 1) % e.count]);
+            longestEdge = std::max(longestEdge, pm.edgeLength[e.edges[k]]);
+        }
+        pm.elementLength.push_back(longestEdge);
+    }
+    std::vector<GroupElement> groupElements;
+    groupElements.reserve(pm.elements.size());
+    for (const Element& e : pm.elements) groupElements.push_back({e.v, e.count, e.surface});
+    pm.grouper.emplace(pm.welded, groupElements);
+    return pm;
+}
+
+Plan makePlan(const PreparedMesh& pm, float size) {
+    Plan plan;
+    const size_t edges = pm.edgeLength.size();
+    UnionFind classes(edges);
+    std::vector<bool> large(edges, false);
+    std::vector<uint8_t> small(pm.elements.size(), 0);
+    bool anySmall = false;
+    for (uint32_t i = 0; i < pm.elements.size(); ++i) {
+        const Element& e = pm.elements[i];
+        if (pm.elementLength[i] <= size) {
+            small[i] = 1;
+            anySmall = true;
+            continue;
+        }
+        for (uint32_t k = 0; k < e.count; ++k) large[e.edges[k]] = true;
         if (e.count == 4) {
             classes.unite(e.edges[0], e.edges[2]);  // (v0,v1) ~ (v2,v3)
             classes.unite(e.edges[1], e.edges[3]);  // (v1,v2) ~ (v3,v0)
@@ -203,38 +264,123 @@ PreparedMesh prepare(const TriangleMesh& mesh, bool backSide, float quantum, flo
             classes.unite(e.edges[1], e.edges[2]);
         }
     }
-    pm.edgeClass.resize(edgeLength.size());
-    pm.classLength.assign(edgeLength.size(), 0.0f);
-    for (uint32_t i = 0; i < edgeLength.size(); ++i) {
-        pm.edgeClass[i] = classes.find(i);
-        pm.classLength[pm.edgeClass[i]] = std::max(pm.classLength[pm.edgeClass[i]], edgeLength[i]);
+    std::vector<float> classLength(edges, 0.0f);
+    for (uint32_t i = 0; i < edges; ++i)
+        if (large[i]) classLength[classes.find(i)] = std::max(classLength[classes.find(i)], pm.edgeLength[i]);
+    plan.divisions.assign(edges, 1u);
+    for (uint32_t i = 0; i < edges; ++i)
+        if (large[i]) {
+            const double n = std::ceil(double(classLength[classes.find(i)]) / double(size) - 1e-6);
+            plan.divisions[i] = uint32_t(std::clamp(n, 1.0, 1e6));
+        }
+    plan.group.assign(pm.elements.size(), kNoGroup);
+    static_assert(kNoGroup == kUngrouped);
+    for (uint32_t i = 0; i < pm.elements.size(); ++i) {
+        if (pm.elementLength[i] <= size) continue;
+        const Element& e = pm.elements[i];
+        const size_t a = plan.divisions[e.edges[0]], b = plan.divisions[e.edges[1]];
+        plan.patches += e.count == 4 ? a * b : a * a;
     }
-    return pm;
-}
-
-uint32_t divisions(const PreparedMesh& pm, uint32_t edge, float size) {
-    const double n = std::ceil(double(pm.classLength[pm.edgeClass[edge]]) / double(size) - 1e-6);
-    return uint32_t(std::clamp(n, 1.0, 1e6));
+    if (anySmall) {
+        GroupingSettings settings;
+        settings.size = size;
+        plan.group = pm.grouper->group(small, settings, &plan.groupCount);
+        plan.patches += plan.groupCount;
+    }
+    return plan;
 }
 
 size_t countPatches(const std::vector<PreparedMesh>& meshes, float size) {
     size_t total = 0;
-    for (const auto& pm : meshes)
-        for (const auto& e : pm.elements) {
-            const size_t a = divisions(pm, e.edges[0], size), b = divisions(pm, e.edges[1], size);
+    for (const auto& pm : meshes) total += makePlan(pm, size).patches;
+    return total;
+}
+
+// countPatches without running the grouping: the large elements' grids exactly, the small
+// elements' groups estimated from their area (groups fill about 60 % of size^2 on average).
+// Whether any element is small at this size goes to *anySmall.
+size_t estimatePatches(const std::vector<PreparedMesh>& meshes, float size, bool* anySmall) {
+    size_t total = 0;
+    for (const auto& pm : meshes) {
+        std::vector<double> smallArea(pm.surfaceCount, 0.0);
+        UnionFind classes(pm.edgeLength.size());
+        std::vector<bool> large(pm.edgeLength.size(), false);
+        for (uint32_t i = 0; i < pm.elements.size(); ++i) {
+            const Element& e = pm.elements[i];
+            if (pm.elementLength[i] <= size) {
+                const auto& w = pm.welded;
+                double a = 0.5 * glm::length(glm::cross(w[e.v[1]] - w[e.v[0]], w[e.v[2]] - w[e.v[0]]));
+                if (e.count == 4) a += 0.5 * glm::length(glm::cross(w[e.v[2]] - w[e.v[0]], w[e.v[3]] - w[e.v[0]]));
+                smallArea[e.surface] += a;
+                *anySmall = true;
+                continue;
+            }
+            for (uint32_t k = 0; k < e.count; ++k) large[e.edges[k]] = true;
+            if (e.count == 4) {
+                classes.unite(e.edges[0], e.edges[2]);
+                classes.unite(e.edges[1], e.edges[3]);
+            } else {
+                classes.unite(e.edges[0], e.edges[1]);
+                classes.unite(e.edges[1], e.edges[2]);
+            }
+        }
+        std::vector<float> classLength(pm.edgeLength.size(), 0.0f);
+        for (uint32_t i = 0; i < pm.edgeLength.size(); ++i)
+            if (large[i]) classLength[classes.find(i)] = std::max(classLength[classes.find(i)], pm.edgeLength[i]);
+        auto divisions = [&](uint32_t edge) {
+            const double n = std::ceil(double(classLength[classes.find(edge)]) / double(size) - 1e-6);
+            return size_t(std::clamp(n, 1.0, 1e6));
+        };
+        for (uint32_t i = 0; i < pm.elements.size(); ++i) {
+            if (pm.elementLength[i] <= size) continue;
+            const Element& e = pm.elements[i];
+            const size_t a = divisions(e.edges[0]), b = divisions(e.edges[1]);
             total += e.count == 4 ? a * b : a * a;
         }
+        for (double a : smallArea)
+            if (a > 0.0) total += size_t(std::ceil(a / (0.6 * double(size) * double(size))));
+    }
     return total;
+}
+
+// Closest point to p on triangle abc (Ericson, "Real-Time Collision Detection", 5.1.5).
+glm::dvec3 closestPointOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0) return a;
+    const glm::dvec3 bp = p - b;
+    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3) return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + ab * (d1 / (d1 - d3));
+    const glm::dvec3 cp = p - c;
+    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6) return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + ac * (d2 / (d2 - d6));
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    const double denom = 1.0 / (va + vb + vc);
+    return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
 // Emits the patches of one prepared mesh into `out`.
 class Generator {
 public:
-    Generator(const PreparedMesh& pm, PatchMesh& out, float size)
-        : pm_(pm), out_(out), size_(size), surfaceBase_(out.surfaceCount) {}
+    Generator(const PreparedMesh& pm, PatchMesh& out, const Plan& plan)
+        : pm_(pm), out_(out), plan_(plan), surfaceBase_(out.surfaceCount) {}
 
     void run() {
-        for (const auto& e : pm_.elements) e.count == 4 ? quad(e) : triangle(e);
+        std::vector<std::vector<uint32_t>> members(plan_.groupCount);
+        for (uint32_t i = 0; i < pm_.elements.size(); ++i)
+            if (plan_.group[i] != kNoGroup) members[plan_.group[i]].push_back(i);
+        // Patches in element order: a large element's grid, or a group at its first element.
+        for (uint32_t i = 0; i < pm_.elements.size(); ++i) {
+            const Element& e = pm_.elements[i];
+            const uint32_t g = plan_.group[i];
+            if (g == kNoGroup) e.count == 4 ? quad(e) : triangle(e);
+            else if (members[g].front() == i) group(members[g]);
+        }
         out_.surfaceCount += pm_.surfaceCount;
     }
 
@@ -297,7 +443,7 @@ private:
         out_.patches.push_back(p);
     }
     void quad(const Element& e) {
-        const uint32_t nu = divisions(pm_, e.edges[0], size_), nv = divisions(pm_, e.edges[1], size_);
+        const uint32_t nu = plan_.divisions[e.edges[0]], nv = plan_.divisions[e.edges[1]];
         const auto& w = pm_.welded;
         const glm::vec3 a = w[e.v[0]], b = w[e.v[1]], c = w[e.v[2]], d = w[e.v[3]];
         std::vector<uint32_t> grid(size_t(nu + 1) * (nv + 1));
@@ -317,7 +463,7 @@ private:
             for (uint32_t i = 0; i < nu; ++i) emit(e, {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, 4);
     }
     void triangle(const Element& e) {
-        const uint32_t n = divisions(pm_, e.edges[0], size_);
+        const uint32_t n = plan_.divisions[e.edges[0]];
         const auto& w = pm_.welded;
         const glm::vec3 a = w[e.v[0]], b = w[e.v[1]], c = w[e.v[2]];
         // Barycentric grid: point (i, j) = a + i/n (b - a) + j/n (c - a), i + j <= n.
@@ -337,9 +483,89 @@ private:
             }
     }
 
+    // The polygons of a group of small elements as one patch. An element whose edge a large
+    // neighbour splits is fanned from its centroid over the split points (no T-junction).
+    void group(const std::vector<uint32_t>& elements) {
+        std::vector<PatchPolygon> polygons;
+        const uint32_t surface = pm_.elements[elements.front()].surface;
+        for (uint32_t i : elements) {
+            const Element& e = pm_.elements[i];
+            bool split = false;
+            for (uint32_t k = 0; k < e.count; ++k) split = split || plan_.divisions[e.edges[k]] > 1;
+            if (!split) {
+                PatchPolygon p;
+                p.cornerCount = e.count;
+                for (uint32_t k = 0; k < e.count; ++k) p.corners[k] = corner(surface, e.v[k]);
+                polygons.push_back(p);
+                continue;
+            }
+            std::vector<uint32_t> loop;
+            glm::vec3 centroid(0.0f);
+            for (uint32_t k = 0; k < e.count; ++k) {
+                const uint32_t a = e.v[k], b = e.v[(k + 1) % e.count], n = plan_.divisions[e.edges[k]];
+                for (uint32_t t = 0; t < n; ++t) loop.push_back(edgePoint(surface, a, b, t, n));
+                centroid += pm_.welded[a];
+            }
+            const uint32_t apex = addVertex(surface, centroid / float(e.count));
+            for (size_t k = 0; k < loop.size(); ++k) {
+                PatchPolygon p;
+                p.cornerCount = 3;
+                p.corners = {apex, loop[k], loop[(k + 1) % loop.size()], 0};
+                polygons.push_back(p);
+            }
+        }
+        if (polygons.size() == 1) {
+            emit(pm_.elements[elements.front()], polygons[0].corners, polygons[0].cornerCount);
+            return;
+        }
+        // Area, area-weighted normal and centroid over the polygons (quads as two triangles).
+        const auto& v = out_.vertices;
+        double area = 0.0;
+        glm::dvec3 normal(0.0), centroid(0.0);
+        for (const PatchPolygon& p : polygons)
+            for (uint32_t k = 1; k + 1 < p.cornerCount; ++k) {
+                const glm::dvec3 a(v[p.corners[0]]), b(v[p.corners[k]]), c(v[p.corners[k + 1]]);
+                const glm::dvec3 cr = glm::cross(b - a, c - a);
+                const double t = 0.5 * glm::length(cr);
+                area += t;
+                normal += cr;
+                centroid += t * (a + b + c) / 3.0;
+            }
+        if (!(area > 0.0) || !(glm::length(normal) > 0.0)) return;  // cannot happen for valid elements
+        centroid /= area;
+        // The hemicube sits on the patch: at the point of a member nearest the centroid.
+        glm::dvec3 centre(v[polygons[0].corners[0]]);
+        double nearest = std::numeric_limits<double>::max();
+        for (const PatchPolygon& p : polygons)
+            for (uint32_t k = 1; k + 1 < p.cornerCount; ++k) {
+                const glm::dvec3 q = closestPointOnTriangle(centroid, glm::dvec3(v[p.corners[0]]),
+                                                            glm::dvec3(v[p.corners[k]]), glm::dvec3(v[p.corners[k + 1]]));
+                const double d = glm::dot(q - centroid, q - centroid);
+                if (d < nearest) nearest = d, centre = q;
+            }
+        Patch patch;
+        patch.corners = polygons[0].corners;
+        patch.cornerCount = polygons[0].cornerCount;
+        patch.surface = surfaceBase_ + surface;
+        patch.material = pm_.material;
+        patch.centre = glm::vec3(centre);
+        patch.normal = glm::vec3(glm::normalize(normal));
+        patch.area = float(area);
+        patch.firstExtra = uint32_t(out_.extraPolygons.size());
+        patch.extraCount = uint32_t(polygons.size() - 1);
+        const uint32_t index = uint32_t(out_.patches.size());
+        for (size_t k = 1; k < polygons.size(); ++k) {
+            polygons[k].patch = index;
+            out_.extraPolygons.push_back(polygons[k]);
+        }
+        out_.patches.push_back(patch);
+        ++out_.groupedPatches;
+        out_.groupedPolygons += polygons.size();
+    }
+
     const PreparedMesh& pm_;
     PatchMesh& out_;
-    float size_;
+    const Plan& plan_;
     uint32_t surfaceBase_;
     std::unordered_map<Key, uint32_t, KeyHash> shared_;
 };
@@ -370,12 +596,29 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
     if (!(size > 0.0f)) {
         // The largest patch count not above maxPatches: count(size) falls as size grows, so
         // bisect on size between a patch per element and sqrt(area / maxPatches) / 4.
+        // With small elements grouped, the count is estimated during the bisection (grouping is
+        // the expensive part) and then made exact by a short geometric bisection around it.
         const uint32_t target = std::max<uint32_t>(options.maxPatches, 1);
         float lo = float(std::sqrt(area / target)) * 0.25f, hi = diagonal * 2.0f;
-        if (countPatches(prepared, hi) > target) size = hi;  // even one patch per element is too many
+        bool unusedSmall = false;
+        if (estimatePatches(prepared, hi, &unusedSmall) > target) size = hi;  // even the coarsest is too many
         else {
             for (int it = 0; it < 40; ++it) {
                 const float mid = 0.5f * (lo + hi);
+                (estimatePatches(prepared, mid, &unusedSmall) > target ? lo : hi) = mid;
+            }
+            size = hi;
+        }
+        bool grouping = false;
+        estimatePatches(prepared, size, &grouping);
+        if (grouping) {
+            // Bracket [lo, hi] with count(lo) > target >= count(hi), then bisect to 2 %.
+            lo = hi = size;
+            for (int it = 0; it < 30 && countPatches(prepared, hi) > target; ++it) lo = hi, hi *= 1.25f;
+            if (lo == hi)
+                for (int it = 0; it < 30 && countPatches(prepared, lo) <= target; ++it) hi = lo, lo /= 1.25f;
+            while (hi > lo * 1.02f) {
+                const float mid = std::sqrt(lo * hi);
                 (countPatches(prepared, mid) > target ? lo : hi) = mid;
             }
             size = hi;
@@ -389,7 +632,7 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
     PatchMesh out;
     out.degenerateTrianglesDropped = degenerate;
     out.patches.reserve(count);
-    for (const auto& pm : prepared) Generator(pm, out, size).run();
+    for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
     return out;
 }
 

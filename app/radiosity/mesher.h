@@ -7,6 +7,13 @@
 // as quad grids, the rest as triangle grids. Subdivision counts are chosen per edge class (edges
 // that must agree: opposite sides of a quad, all sides of a triangle, and the two uses of a shared
 // edge), so neighbouring elements always split a shared edge the same way: no T-junctions.
+//
+// Elements no longer than the patch size are not cut but grouped (radiosity/grouping.h): a
+// patch is then several neighbouring small triangles of one surface with similar normals, so a
+// model of 100 000 triangles meets a budget of a few thousand patches. A small element that
+// shares an edge with a large one takes the large one's split points on it. With --max-patches
+// the size is found by bisection: on an estimate of the group count first, then on the exact
+// count within a few per cent.
 #pragma once
 
 #include <cstddef>
