@@ -12,6 +12,24 @@ namespace luz {
 std::vector<PatchSample> patchSamples(const PatchMesh& mesh, const Patch& patch, uint32_t k) {
     k = std::max(k, 1u);
     std::vector<PatchSample> out;
+    if (patch.extraCount > 0) {
+        // A grouped patch (radiosity/grouping.h: many small triangles): its polygons are the
+        // strata, one sample at each one's centroid, weighted by its area.
+        double total = 0.0;
+        for (uint32_t q = 0; q < patch.polygonCount(); ++q) {
+            const PatchPolygon poly = q == 0 ? PatchPolygon{patch.corners, patch.cornerCount, 0}
+                                             : mesh.extraPolygons[patch.firstExtra + q - 1];
+            const glm::vec3 a = mesh.vertices[poly.corners[0]];
+            for (uint32_t c = 1; c + 1 < poly.cornerCount; ++c) {
+                const glm::vec3 b = mesh.vertices[poly.corners[c]], d = mesh.vertices[poly.corners[c + 1]];
+                const float w = 0.5f * glm::length(glm::cross(b - a, d - a));
+                out.push_back({(a + b + d) / 3.0f, w});
+                total += w;
+            }
+        }
+        for (PatchSample& s : out) s.weight = total > 0.0 ? float(s.weight / total) : 1.0f / float(out.size());
+        return out;
+    }
     out.reserve(size_t(k) * k);
     const glm::vec3 p0 = mesh.vertices[patch.corners[0]], p1 = mesh.vertices[patch.corners[1]],
                     p2 = mesh.vertices[patch.corners[2]];
