@@ -10,6 +10,8 @@
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/mesher.h"
 #include "radiosity/progressive_gpu.h"
+#include "radiosity/shooting.h"
+#include "radiosity/solvers.h"
 #include "support/fine_meshes.h"
 #include "support/radiosity_system.h"
 #include "vk/context.h"
@@ -69,6 +71,46 @@ TEST(GroupingGpu, ProgressiveFurnaceOfFineTrianglesWithGpuHemicubes) {
     ASSERT_TRUE(r.converged) << r.message;
     const double expected = std::numbers::pi / (1.0 - rho);
     for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 0.005 * expected);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// One shot from a grouped shooter: what the GPU's distribution kernel gives each receiver
+// (float closed-form factors summed over the shooter's polygons, GPU hemicube visibility) against
+// the CPU's shootingFactors (double). Only one patch emits, so both choose it. Metric: max over
+// receivers of |B_gpu - B_cpu| / max B, within 1e-5 (float evaluation of the same formula).
+TEST(GroupingGpu, OneShotFromAGroupedShooterMatchesTheCpu) {
+    vk::Context context(test::validatedContext());
+    const Scene scene = test::sceneOf({test::fineBox(12, 1.0f, true)}, glm::vec3(0.5f));
+    const PatchMesh mesh = groupedFurnaceMesh(scene, 80);
+    RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    uint32_t shooter = 0;
+    while (shooter < mesh.size() && mesh.patches[shooter].extraCount == 0) ++shooter;
+    ASSERT_LT(shooter, mesh.size());
+    problem.emission[shooter] = glm::dvec3(1.0);
+    HemicubeSettings h;
+    h.resolution = 32;
+    SolveOptions o;
+    o.tolerance = 1e-12;
+    o.maxIterations = 1;
+    HemicubeGpu hemicube(context, mesh, h);
+    const SolveResult gpu = solveProgressiveGpu(context, mesh, problem, hemicube.shooterRowSource(), o);
+    const HemicubeCpu cpuHemicube(mesh, h);
+    const SolveResult cpu = solveProgressive(
+        [&](uint32_t i, std::span<float> row) {
+            std::vector<float> f(mesh.size()), c(mesh.size());
+            cpuHemicube.formFactorRow(i, f, c);
+            shootingFactors(mesh, i, f, c, row);
+        },
+        problem, o);
+    ASSERT_EQ(gpu.iterations, 1u);
+    ASSERT_EQ(cpu.iterations, 1u);
+    double maxB = 0.0, worst = 0.0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        maxB = std::max(maxB, cpu.radiosity[i].x);
+        if (i != shooter) worst = std::max(worst, std::abs(gpu.radiosity[i].x - cpu.radiosity[i].x));
+    }
+    std::printf("one grouped shot, GPU vs CPU: %.3g of max B\n", worst / maxB);
+    EXPECT_LT(worst, 1e-5 * maxB);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

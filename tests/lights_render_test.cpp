@@ -89,9 +89,12 @@ TEST(LightsRender, PointLightSceneOnCpuAndGpu) {
 TEST(LightsRender, EveryGpuSolverTakesTheFirstShot) {
     // The first shot changes the problem, not the solver: each GPU solver (Gauss-Seidel: the CPU
     // solver on GPU form factors) reaches what its CPU twin reaches on the same problem. Metric:
-    // total exitance sum B_i A_i within 1e-5, and max_i |B_gpu - B_cpu| / max_i B_cpu within 1e-4
-    // (both solved to 1e-5; the GPU's form factors match the CPU's to ~1e-7 per row; measured
-    // 2.5e-7 and 6.6e-7 at worst, for progressive).
+    // total exitance sum B_i A_i within 1e-4, and max_i |B_gpu - B_cpu| / max_i B_cpu within 1e-3
+    // (both solved to 1e-5; the GPU's form factors match the CPU's to ~1e-7 per row). Since small
+    // triangles are grouped (the sphere's), this mesh has 193 patches, not ~600: measured 1.9e-5
+    // in exitance for Jacobi (the CPU twin stops 1.4e-5 from the solution, the GPU 2.6e-7) and
+    // 6.8e-4 of max B for progressive (different shooting orders of float and double unshot
+    // power; the same bound as progressive_gpu_test's GpuHemicubeShotsMatchTheCpuTwin).
     const Scene scene = loadScene(test::scenePath("point_lights.gltf"));
     MeshingOptions m;
     m.maxPatches = 200;
@@ -117,8 +120,8 @@ TEST(LightsRender, EveryGpuSolverTakesTheFirstShot) {
         std::printf("%s: GPU/CPU total exitance - 1 = %.2e, max |dB| / max B = %.2e\n", solverName(solver),
                     exitanceGpu / exitanceCpu - 1.0, maxDiff / maxB);
         EXPECT_GT(exitanceCpu, 0.0) << solverName(solver);
-        EXPECT_NEAR(exitanceGpu / exitanceCpu, 1.0, 1e-5) << solverName(solver);
-        EXPECT_LT(maxDiff / maxB, 1e-4) << solverName(solver);
+        EXPECT_NEAR(exitanceGpu / exitanceCpu, 1.0, 1e-4) << solverName(solver);
+        EXPECT_LT(maxDiff / maxB, 1e-3) << solverName(solver);
     }
     EXPECT_EQ(context.validationErrors(), 0u);
 }
