@@ -2,6 +2,8 @@
 // (CONVENTIONS.md, "Materials"), and exact unpolarised dielectric Fresnel reflectance.
 #include "scene/materials.h"
 
+#include "shared/ray_math.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -76,22 +78,7 @@ Material mapMaterial(const GltfMaterialFactors& f) {
 float fresnelDielectric(float cosI, float etaI, float etaT) {
     if (!std::isfinite(cosI) || !std::isfinite(etaI) || !std::isfinite(etaT) || etaI <= 0.0f || etaT <= 0.0f)
         return 1.0f;
-    double c = std::clamp(double(cosI), -1.0, 1.0);
-    double ni = etaI, nt = etaT;
-    if (c < 0.0) {  // arriving from the other side: the media swap roles
-        std::swap(ni, nt);
-        c = -c;
-    }
-    const double sinI = std::sqrt(std::max(0.0, 1.0 - c * c));
-    const double sinT = ni / nt * sinI;
-    if (sinT >= 1.0) return 1.0f;  // total internal reflection
-    const double cosT = std::sqrt(std::max(0.0, 1.0 - sinT * sinT));
-    const double sDen = ni * c + nt * cosT;
-    const double pDen = nt * c + ni * cosT;
-    if (sDen <= 0.0 || pDen <= 0.0) return 1.0f;
-    const double rs = (ni * c - nt * cosT) / sDen;
-    const double rp = (nt * c - ni * cosT) / pDen;
-    return float(0.5 * (rs * rs + rp * rp));
+    return shared::fresnelDielectricExact(cosI, etaI, etaT);  // the GPU tracer runs the same code
 }
 
 }  // namespace luz

@@ -4,6 +4,8 @@
 #define LUZ_SHARED_LANG_H
 
 #ifdef __cplusplus
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
@@ -12,7 +14,9 @@ using vec2 = glm::vec2;
 using vec3 = glm::vec3;
 using vec4 = glm::vec4;
 using uvec2 = glm::uvec2;
+using uvec3 = glm::uvec3;
 using uvec4 = glm::uvec4;
+using ivec3 = glm::ivec3;
 using mat4 = glm::mat4;
 using uint = uint32_t;
 using glm::cross;
@@ -21,12 +25,26 @@ using glm::normalize;
 using glm::abs;
 using std::cos;
 using std::sin;
+using std::sqrt;
+using std::clamp;  // scalars (double) only: glm vectors have their own
+using std::max;
+using std::min;
+inline uint floatBitsToUint(float x) { return std::bit_cast<uint32_t>(x); }
+inline float uintBitsToFloat(uint x) { return std::bit_cast<float>(x); }
 }  // namespace luz::shared
 #define LUZ_FN inline
+// Output parameters: references in C++, `out` / `inout` in GLSL.
+#define LUZ_OUT(T) T&
+#define LUZ_INOUT(T) T&
+// GLSL `precise` (no fused multiply-add contraction); C++ builds for x86-64 without FMA.
+#define LUZ_PRECISE
 #define LUZ_NAMESPACE_BEGIN namespace luz::shared {
 #define LUZ_NAMESPACE_END }
 #else
 #define LUZ_FN
+#define LUZ_OUT(T) out T
+#define LUZ_INOUT(T) inout T
+#define LUZ_PRECISE precise
 #define LUZ_NAMESPACE_BEGIN
 #define LUZ_NAMESPACE_END
 #endif
