@@ -156,7 +156,8 @@ int runRender(const RenderOptions& optionsIn) {
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
         const TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
-        const ReflectionPassStats pass = compositeReflections(image, traceScene, camera, trace);
+        const ReflectionPassStats pass =
+            compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);
         stats.seconds["reflections"] = pass.seconds;
         stats.reflectionPixels = pass.specularPixels;
         stats.rays = pass.trace.rays;

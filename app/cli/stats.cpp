@@ -27,7 +27,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["hemicube"] = s.hemicube;
     j["solver"] = s.solver;
     j["device"] = s.device;
-    j["stage_devices"] = {{"form_factors", s.formFactorDevice}, {"solve", s.solveDevice}, {"render", s.device}};
+    j["stage_devices"] = {{"form_factors", s.formFactorDevice}, {"solve", s.solveDevice}, {"render", s.device},
+                          {"reflections", s.reflectionDevice}};
     j["iterations"] = orNull(s.iterations);
     j["residual"] = orNull(s.residual);
     j["unshot_fraction"] = orNull(s.unshotFraction);
@@ -41,6 +42,16 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["lights"] = s.lights;
     j["shadow_rays"] = s.shadowRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
+    j["ray_pass"] = {{"device", s.reflectionDevice},
+                     {"accel", s.accel},
+                     {"rays", s.rays},
+                     {"primary_rays", s.primaryRays},
+                     {"reflection_rays", s.reflectionRays},
+                     {"transmission_rays", s.transmissionRays},
+                     {"box_tests_per_ray", s.boxTestsPerRay},
+                     {"triangle_tests_per_ray", s.triangleTestsPerRay},
+                     {"cell_visits_per_ray", s.cellVisitsPerRay},
+                     {"rays_per_second", s.raysPerSecond}};
     j["peak_device_bytes"] = s.peakDeviceBytes;
     j["peak_host_bytes"] = s.peakHostBytes;
     nlohmann::json seconds = nlohmann::json::object();

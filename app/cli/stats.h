@@ -32,6 +32,14 @@ struct RunStats {
     size_t lights = 0;              // KHR_lights_punctual lights
     uint64_t shadowRays = 0;        // the lights' first shot onto patches (plus highlights, in the ray pass)
     std::optional<double> shadowTestsPerRay;  // ray-triangle tests per shadow ray (light buffers)
+    // The ray pass: where it ran ("cpu", the Vulkan device name, or "none" when it did not run),
+    // its accelerator and what the rays cost (tests per ray over the rays cast).
+    std::string reflectionDevice = "none";
+    std::string accel;
+    uint64_t primaryRays = 0;       // from the visibility buffer: not cast, not in `rays`
+    uint64_t reflectionRays = 0, transmissionRays = 0;
+    double boxTestsPerRay = 0.0, triangleTestsPerRay = 0.0, cellVisitsPerRay = 0.0;
+    double raysPerSecond = 0.0;     // rays / the pass's tracing time
     uint64_t peakDeviceBytes = 0;   // Vulkan memory luz held at most
     uint64_t peakHostBytes = 0;     // resident set at most
     std::map<std::string, std::optional<double>> seconds;  // load, form_factors, solve, ...

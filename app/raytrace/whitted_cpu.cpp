@@ -41,7 +41,7 @@ WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& option
       offsetScale_(offsetScale(scene.triangles)) {}
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
-                               std::vector<TraceSegment>* path, bool* seesEmitter) const {
+                               std::vector<TraceSegment>* path, bool* seesEmitter, const RayHit* firstHit) const {
     // The tree is linear in its leaves: the result is the sum over every hit of (product of the k's
     // on the way down) x I_local there, so a stack of pending rays with their weights is enough.
     glm::vec3 sum(0.0f);
@@ -52,8 +52,13 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
     while (!stack.empty()) {
         const Pending job = stack.back();
         stack.pop_back();
-        ++stats.rays;
-        const RayHit hit = caster_.closestHit(job.ray, counters);
+        RayHit hit;
+        if (firstHit && job.kind == SegmentKind::primary) {
+            hit = *firstHit;  // from the visibility buffer: not cast
+        } else {
+            ++stats.rays;
+            hit = caster_.closestHit(job.ray, counters);
+        }
         if (path) path->push_back({job.ray, job.weight, job.depth, job.kind, hit});
         if (!hit.hit()) continue;  // the ray leaves the scene: 0
 
@@ -144,6 +149,17 @@ glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector
     TraceStats local;
     ++local.primaryRays;
     const glm::vec3 radiance = trace(ray, stack, local, path, nullptr);
+    if (stats) *stats += local;
+    return radiance;
+}
+
+glm::vec3 WhittedTracer::traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats,
+                                      std::vector<TraceSegment>* path) const {
+    std::vector<Pending> stack;
+    stack.reserve(std::min(options_.maxDepth, 64u) + 2);
+    TraceStats local;
+    ++local.primaryRays;
+    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit);
     if (stats) *stats += local;
     return radiance;
 }

@@ -66,6 +66,11 @@ public:
 
     // Radiance arriving at ray.origin along -ray.dir. stats (added to) and path may be null.
     glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr) const;
+    // The same tree when the primary ray's first hit is known already (the visibility buffer):
+    // `firstHit` is taken as the primary ray's hit, which is not cast and not counted in stats.rays
+    // (only in primaryRays); every ray after it is.
+    glm::vec3 traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats = nullptr,
+                           std::vector<TraceSegment>* path = nullptr) const;
     // One primary ray per pixel centre, rows in parallel (TBB); the image does not depend on the
     // thread count. emitterMask marks pixels whose primary ray hits the front of an emitter.
     ImageRGB traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats = nullptr) const;
@@ -81,7 +86,7 @@ private:
         SegmentKind kind;
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
-                    bool* seesEmitter) const;
+                    bool* seesEmitter, const RayHit* firstHit = nullptr) const;
 
     const TraceScene& scene_;
     TraceOptions options_;

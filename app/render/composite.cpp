@@ -2,9 +2,12 @@
 #include "render/composite.h"
 
 #include <chrono>
+#include <string>
 #include <vector>
 
 #include <tbb/parallel_for.h>
+
+#include "core/error.h"
 
 namespace luz {
 
@@ -31,6 +34,51 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
         out.trace += rowStats[y];
         out.specularPixels += rowPixels[y];
     }
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+RayHit firstHitFromVisibility(const TraceScene& scene, const Ray& primary, const VisibilitySample& sample) {
+    RayHit hit;
+    hit.triangle = sample.triangle;
+    hit.u = sample.u;
+    hit.v = sample.v;
+    const TriangleSoup& soup = scene.triangles;
+    const glm::vec3 point = (1.0f - sample.u - sample.v) * soup.corner(sample.triangle, 0) +
+                            sample.u * soup.corner(sample.triangle, 1) + sample.v * soup.corner(sample.triangle, 2);
+    hit.t = glm::dot(point - primary.origin, primary.dir) / glm::dot(primary.dir, primary.dir);
+    return hit;
+}
+
+ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::span<const VisibilitySample> visibility,
+                                                       const TraceScene& scene, const Camera& camera,
+                                                       const TraceOptions& options) {
+    if (visibility.size() != size_t(image.width) * image.height)
+        throw Error("ray pass: visibility buffer of " + std::to_string(visibility.size()) + " samples for a " +
+                    std::to_string(image.width) + " x " + std::to_string(image.height) + " image");
+    const auto t0 = std::chrono::steady_clock::now();
+    const WhittedTracer tracer(scene, options);
+    ReflectionPassStats out;
+    std::vector<TraceStats> rowStats(image.height);
+    std::vector<size_t> rowPixels(image.height, 0);
+    const auto traceStart = std::chrono::steady_clock::now();
+    tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
+        for (uint32_t x = 0; x < image.width; ++x) {
+            const VisibilitySample& s = visibility[size_t(y) * image.width + x];
+            if (!s.hit() || s.triangle >= scene.size()) continue;
+            if (!scene.materials[scene.triangleMaterial[s.triangle]].specular()) continue;
+            const Ray ray = primaryRay(camera, image.width, image.height, float(x) + 0.5f, float(y) + 0.5f);
+            image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y]));
+            ++rowPixels[y];
+        }
+    });
+    const double traceSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - traceStart).count();
+    for (uint32_t y = 0; y < image.height; ++y) {
+        out.trace += rowStats[y];
+        out.specularPixels += rowPixels[y];
+    }
+    out.trace.buildSeconds = tracer.caster().buildSeconds();
+    out.trace.traceSeconds = traceSeconds;
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }

@@ -1,13 +1,16 @@
 // The composite of the two passes (Wallace, Cohen, Greenberg 1987, "A Two-Pass Solution to the
 // Rendering Equation"): the Gouraud radiosity image, with every pixel whose first visible surface
 // is specular (k_r or k_t above zero) replaced by its Whitted ray tree, whose local term is the
-// same interpolated radiosity. This is the CPU twin; first hits come from primary rays.
+// same interpolated radiosity. This is the CPU twin: first hits come from the raster pass's
+// visibility buffer (or, in compositeReflections, from primary rays).
 #pragma once
 
 #include <cstddef>
+#include <span>
 
 #include "raytrace/whitted_cpu.h"
 #include "render/image.h"
+#include "render/visibility.h"
 
 namespace luz {
 
@@ -17,7 +20,19 @@ struct ReflectionPassStats {
     double seconds = 0.0;
 };
 
+// First hits from primary rays cast from the eye.
 ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scene, const Camera& camera,
                                          const TraceOptions& options);
+
+// First hits from the visibility buffer (width x height samples, the image's size): the pixels whose
+// visible triangle is specular are replaced; the primary rays are not cast (stats count them in
+// primaryRays, not in rays).
+ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::span<const VisibilitySample> visibility,
+                                                       const TraceScene& scene, const Camera& camera,
+                                                       const TraceOptions& options);
+
+// The first hit a visibility sample stands for, on the primary ray through that pixel's centre
+// (t from the barycentric point).
+RayHit firstHitFromVisibility(const TraceScene& scene, const Ray& primary, const VisibilitySample& sample);
 
 }  // namespace luz

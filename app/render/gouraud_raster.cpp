@@ -19,6 +19,8 @@ namespace {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr VkFormat kVisibilityFormat = VK_FORMAT_R32G32B32A32_UINT;
+static_assert(shared::kVisibilityNone == kNoTriangle, "one 'no triangle' for the raster and the ray pass");
 
 vk::RenderPass makeRenderPass(VkDevice device) {
     // The colour result is copied out after the pass: make the attachment writes visible to it.
@@ -43,6 +45,7 @@ vk::RenderPass makeRenderPass(VkDevice device) {
     desc.colorFormat = kColorFormat;
     desc.colorFinalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
     desc.depthFormat = kDepthFormat;
+    desc.secondColorFormat = kVisibilityFormat;
     desc.dependencies = dependencies;
     return vk::makeColorDepthRenderPass(device, desc);
 }
@@ -60,6 +63,7 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
     desc.fragment = frag;
     desc.bindings = std::span(&binding, 1);
     desc.attributes = attributes;
+    desc.colorAttachments = 2;
     desc.cullMode = VK_CULL_MODE_BACK_BIT;  // glTF: one-sided unless doubleSided (then both sides are patches)
     desc.layout = layout;
     desc.renderPass = pass;
@@ -79,8 +83,12 @@ GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t heig
                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
     depth_ = vk::Image(context, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                        VK_IMAGE_ASPECT_DEPTH_BIT);
+    visibilityImage_ = vk::Image(context, width, height, kVisibilityFormat,
+                                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                 VK_IMAGE_ASPECT_COLOR_BIT);
     renderPass_ = makeRenderPass(device);
-    framebuffer_ = vk::makeFramebuffer(device, renderPass_, color_.view(), depth_.view(), width, height);
+    framebuffer_ = vk::makeFramebuffer(device, renderPass_, color_.view(), depth_.view(), width, height,
+                                       visibilityImage_.view());
 
     VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -90,7 +98,13 @@ GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t heig
     VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
     layout_ = vk::PipelineLayout(device, layout);
     pipeline_ = makePipeline(device, renderPass_, layout_);
-    readback_ = vk::Buffer::hostVisible(context, VkDeviceSize(width) * height * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    const VkDeviceSize pixelBytes = VkDeviceSize(width) * height * 16;
+    readback_ = vk::Buffer::hostVisible(context, pixelBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    visibilityReadback_ = vk::Buffer::hostVisible(context, pixelBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    visibilityDevice_ = vk::Buffer(context, pixelBytes,
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                                       VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                   VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
 }
 
 ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, float sceneDiagonal, double* gpuMilliseconds) {
@@ -106,14 +120,16 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
     context_.submitAndWait("raster", [&](VkCommandBuffer cmd) {
         timer.reset(cmd);
         const uint32_t scope = timer.begin(cmd, "raster");
-        VkClearValue clears[2];
+        VkClearValue clears[3];
         clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
         clears[1].depthStencil = {1.0f, 0};
+        clears[2].color.uint32[0] = shared::kVisibilityNone;
+        clears[2].color.uint32[1] = clears[2].color.uint32[2] = clears[2].color.uint32[3] = 0u;
         VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         begin.renderPass = renderPass_;
         begin.framebuffer = framebuffer_;
         begin.renderArea = {{0, 0}, {width_, height_}};
-        begin.clearValueCount = 2;
+        begin.clearValueCount = 3;
         begin.pClearValues = clears;
         vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
@@ -132,13 +148,16 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         copy.imageExtent = {width_, height_, 1};
         vkCmdCopyImageToBuffer(cmd, color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1, &copy);
-        VkBufferMemoryBarrier toHost{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-        toHost.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-        toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-        toHost.srcQueueFamilyIndex = toHost.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        toHost.buffer = readback_.handle();
-        toHost.size = VK_WHOLE_SIZE;
-        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &toHost,
+        vkCmdCopyImageToBuffer(cmd, visibilityImage_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               visibilityReadback_.handle(), 1, &copy);
+        vkCmdCopyImageToBuffer(cmd, visibilityImage_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               visibilityDevice_.handle(), 1, &copy);
+        // Host reads of the readbacks; the device copy is for later submissions' compute shaders.
+        VkMemoryBarrier done{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        done.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        done.dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                             VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, nullptr,
                              0, nullptr);
         timer.end(cmd, scope);
     });
@@ -156,6 +175,8 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         image.rgb[3 * i + 2] = texels[4 * i + 2];
         image.emitterMask[i] = texels[4 * i + 3] > 0.5f ? 1 : 0;
     }
+    visibility_.resize(size_t(width_) * height_);
+    std::memcpy(visibility_.data(), visibilityReadback_.mapped(), visibility_.size() * sizeof(VisibilitySample));
     return image;
 }
 

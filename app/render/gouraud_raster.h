@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "render/image.h"
+#include "render/visibility.h"
 #include "scene/scene.h"
 #include "vk/buffer.h"
 #include "vk/handle.h"
@@ -27,10 +28,14 @@ struct RasterVertex {
 };
 static_assert(sizeof(RasterVertex) == 28);
 
+// Vertices 3t, 3t + 1, 3t + 2 are the corners of triangle t (the visibility buffer numbers
+// triangles by gl_VertexIndex / 3); indices are 0, 1, 2, ...
 struct RasterMesh {
     std::vector<RasterVertex> vertices;
     std::vector<uint32_t> indices;  // counter-clockwise front faces
 };
+
+
 
 class GouraudRaster {
 public:
@@ -38,17 +43,25 @@ public:
 
     // Draws `mesh` from `camera` and reads the image back. gpuMilliseconds gets the GPU time of
     // the draw when the device has timestamps.
+    // The visibility buffer of the same draw is read back too (visibility()) and kept on the
+    // device (visibilityBuffer(), a storage buffer of width x height VisibilitySample).
     ImageRGB render(const RasterMesh& mesh, const Camera& camera, float sceneDiagonal, double* gpuMilliseconds = nullptr);
+
+    const std::vector<VisibilitySample>& visibility() const { return visibility_; }
+    const vk::Buffer& visibilityBuffer() const { return visibilityDevice_; }
+    uint32_t width() const { return width_; }
+    uint32_t height() const { return height_; }
 
 private:
     vk::Context& context_;
     uint32_t width_, height_;
-    vk::Image color_, depth_;
+    vk::Image color_, depth_, visibilityImage_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
     vk::PipelineLayout layout_;
     vk::Pipeline pipeline_;
-    vk::Buffer readback_;
+    vk::Buffer readback_, visibilityReadback_, visibilityDevice_;
+    std::vector<VisibilitySample> visibility_;
 };
 
 }  // namespace luz

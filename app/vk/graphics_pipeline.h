@@ -17,6 +17,7 @@ struct GraphicsPipelineDesc {
     VkCullModeFlags cullMode = VK_CULL_MODE_NONE;   // front faces are counter-clockwise
     VkCompareOp depthCompare = VK_COMPARE_OP_LESS;  // depth test and write always on
     VkColorComponentFlags colorWriteMask = 0xF;
+    uint32_t colorAttachments = 1;  // 2 with a ColorDepthPassDesc::secondColorFormat (same mask, no blending)
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkRenderPass renderPass = VK_NULL_HANDLE;
 };

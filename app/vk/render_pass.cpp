@@ -6,7 +6,7 @@
 namespace luz::vk {
 
 RenderPass makeColorDepthRenderPass(VkDevice device, const ColorDepthPassDesc& desc) {
-    VkAttachmentDescription attachments[2]{};
+    VkAttachmentDescription attachments[3]{};
     attachments[0].format = desc.colorFormat;
     attachments[0].samples = VK_SAMPLE_COUNT_1_BIT;
     attachments[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
@@ -19,15 +19,19 @@ RenderPass makeColorDepthRenderPass(VkDevice device, const ColorDepthPassDesc& d
     attachments[1].format = desc.depthFormat;
     attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;  // depth never outlives the pass
     attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-    VkAttachmentReference colorRef{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    attachments[2] = attachments[0];
+    attachments[2].format = desc.secondColorFormat;
+    const bool second = desc.secondColorFormat != VK_FORMAT_UNDEFINED;
+    VkAttachmentReference colorRefs[2] = {{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL},
+                                          {2, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}};
     VkAttachmentReference depthRef{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
     VkSubpassDescription subpass{};
     subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    subpass.colorAttachmentCount = 1;
-    subpass.pColorAttachments = &colorRef;
+    subpass.colorAttachmentCount = second ? 2 : 1;
+    subpass.pColorAttachments = colorRefs;
     subpass.pDepthStencilAttachment = &depthRef;
     VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    info.attachmentCount = 2;
+    info.attachmentCount = second ? 3 : 2;
     info.pAttachments = attachments;
     info.subpassCount = 1;
     info.pSubpasses = &subpass;
@@ -39,11 +43,11 @@ RenderPass makeColorDepthRenderPass(VkDevice device, const ColorDepthPassDesc& d
 }
 
 Framebuffer makeFramebuffer(VkDevice device, VkRenderPass pass, VkImageView color, VkImageView depth, uint32_t width,
-                            uint32_t height) {
-    VkImageView views[2] = {color, depth};
+                            uint32_t height, VkImageView secondColor) {
+    VkImageView views[3] = {color, depth, secondColor};
     VkFramebufferCreateInfo info{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     info.renderPass = pass;
-    info.attachmentCount = 2;
+    info.attachmentCount = secondColor != VK_NULL_HANDLE ? 3 : 2;
     info.pAttachments = views;
     info.width = width;
     info.height = height;

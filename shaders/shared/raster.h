@@ -11,6 +11,11 @@ const uint kRasterPositionLocation = 0u;  // vec3, world space, metres
 const uint kRasterRadianceLocation = 1u;  // vec3, radiance B / pi (emitters: L_e + reflected)
 const uint kRasterEmitterLocation = 2u;   // float, 1 on emitters (for exposure), else 0
 
+// The visibility buffer (second colour attachment, RGBA32_UINT): per pixel the triangle index in
+// PatchMesh::triangleIndices() order (= TraceScene order; kVisibilityNone where no triangle is
+// seen), then the barycentrics u, v of corners 1 and 2 as float bits, then 0.
+const uint kVisibilityNone = 0xffffffffu;
+
 struct RasterPushConstants {
     mat4 clipFromWorld;
 };
