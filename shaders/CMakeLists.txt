@@ -24,6 +24,9 @@ set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
   "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
+  "whitted.comp;whitted_bvh_comp;LUZ_ACCEL_BVH"
+  "whitted.comp;whitted_grid_comp;LUZ_ACCEL_GRID"
+  "whitted.comp;whitted_none_comp;LUZ_ACCEL_NONE"
 )
 file(GLOB LUZ_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h)
 

@@ -61,8 +61,8 @@ options:
   --width W --height H         image size (default 512, height from the camera's aspect)
   --camera K                   glTF camera index or name (default: the first, else a framing view)
   --scene K                    which of the file's glTF scenes (default: the file's "scene", else 0)
-  --device gpu|cpu             where radiosity stages run (default gpu; on a CPU Vulkan driver
-                               such as lavapipe, cpu is faster)
+  --device gpu|cpu             where radiosity stages and the ray pass run (default gpu; on a CPU
+                               Vulkan driver such as lavapipe, cpu is faster for radiosity)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
   --patch-size METRES | --max-patches N            meshing (default by --quality)
@@ -71,7 +71,7 @@ options:
   --precision float|double     solve precision on the GPU (CPU solvers use double)
   --reflections auto|on|off --max-depth D --min-weight W --accel bvh|grid|none
                                Whitted pass for mirrors and glass (auto: only if a material is
-                               specular; CPU twin for now), ray tree depth and weight cuts
+                               specular), ray tree depth (GPU: at most 16) and weight cuts
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 256
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)

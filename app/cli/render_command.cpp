@@ -14,9 +14,11 @@
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
 #include "radiosity/vertex_radiosity.h"
+#include "raytrace/whitted_gpu.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
+#include "render/composite_gpu.h"
 #include "render/exr_io.h"
 #include "render/gouraud_raster.h"
 #include "render/png_io.h"
@@ -68,6 +70,10 @@ int runRender(const RenderOptions& optionsIn) {
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.specular(); });
     // --reflections auto: the ray pass runs only where a material has k_r or k_t above zero.
     const bool rayPass = options.reflections == Reflections::on || (options.reflections == Reflections::automatic && anySpecular);
+    if (rayPass && options.device == Device::gpu && options.maxDepth > gpuTracerMaxDepth())
+        throw UsageError(strf("--max-depth %u: the GPU ray pass supports at most %u (its stack is fixed); use "
+                              "--device cpu for deeper trees",
+                              options.maxDepth, gpuTracerMaxDepth()));
 
     t0 = Clock::now();
     MeshingOptions meshing;
@@ -149,20 +155,33 @@ int runRender(const RenderOptions& optionsIn) {
     if (context.report().timestamps) stats.gpuRasterSeconds = gpuMs / 1e3;
     stats.seconds["render"] = since(t0) + contextSeconds;
 
-    // The ray pass (CPU twin) over the same geometry, shaded with the interpolated radiosity.
+    // The ray pass over the same geometry, from the raster pass's visibility buffer, shaded with
+    // the interpolated radiosity: on the device with --device gpu, else its CPU twin.
     if (rayPass) {
         TraceOptions trace;
         trace.maxDepth = options.maxDepth;
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
         const TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+        const bool onGpu = options.device == Device::gpu;
         const ReflectionPassStats pass =
-            compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);
+            onGpu ? compositeReflectionsGpu(context, image, raster, traceScene, camera, trace)
+                  : compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);
         stats.seconds["reflections"] = pass.seconds;
         stats.reflectionPixels = pass.specularPixels;
+        stats.reflectionDevice = onGpu ? context.report().name : "cpu";
+        stats.accel = accelName(trace.accel);
         stats.rays = pass.trace.rays;
-        log::info(strf("ray pass (CPU): %zu specular pixels, %llu rays, %.1f box and %.1f triangle tests per ray",
-                       pass.specularPixels, (unsigned long long)pass.trace.rays, pass.trace.boxTestsPerRay(),
+        stats.primaryRays = pass.trace.primaryRays;
+        stats.reflectionRays = pass.trace.reflectionRays;
+        stats.transmissionRays = pass.trace.transmissionRays;
+        stats.boxTestsPerRay = pass.trace.boxTestsPerRay();
+        stats.triangleTestsPerRay = pass.trace.triangleTestsPerRay();
+        stats.cellVisitsPerRay = pass.trace.cellVisitsPerRay();
+        stats.raysPerSecond = pass.trace.raysPerSecond();
+        log::info(strf("ray pass (%s, %s): %zu specular pixels, %llu rays, %.1f box and %.1f triangle tests per ray",
+                       stats.reflectionDevice.c_str(), stats.accel.c_str(), pass.specularPixels,
+                       (unsigned long long)pass.trace.rays, pass.trace.boxTestsPerRay(),
                        pass.trace.triangleTestsPerRay()));
     } else {
         stats.seconds["reflections"] = 0.0;  // nothing specular: the pass costs nothing

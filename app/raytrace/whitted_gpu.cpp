@@ -1,0 +1,186 @@
+// The GPU Whitted tracer: scene and accelerator upload, banded dispatches, counters summed on the host.
+#include "raytrace/whitted_gpu.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "render/visibility.h"
+#include "shared/whitted_gpu.h"
+#include "spirv/whitted_bvh_comp.h"
+#include "spirv/whitted_grid_comp.h"
+#include "spirv/whitted_none_comp.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace luz {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+static_assert(sizeof(BvhNode) == 32 && sizeof(ObjectBox) == 32, "whitted.comp reads both as its Box");
+static_assert(shared::kWhittedFrontOnly == kFrontOnly, "one triangle flag for both tracers");
+
+std::span<const uint32_t> shaderFor(Accel accel) {
+    switch (accel) {
+        case Accel::bvh: return spirv_whitted_bvh_comp;
+        case Accel::grid: return spirv_whitted_grid_comp;
+        case Accel::none: break;
+    }
+    return spirv_whitted_none_comp;
+}
+
+const TraceOptions& checked(const vk::Context& context, const TraceOptions& options) {
+    if (options.maxDepth > shared::kWhittedMaxDepth)
+        throw Error(strf("GPU ray pass: --max-depth %u exceeds the %u the shader's fixed stack supports (use "
+                         "--device cpu for deeper trees)",
+                         options.maxDepth, shared::kWhittedMaxDepth));
+    if (!context.report().float64)
+        throw Error("GPU ray pass: " + context.report().name +
+                    " lacks shaderFloat64 (the watertight test's edge fallback and Fresnel run in double)");
+    return options;
+}
+
+template <typename T>
+vk::Buffer upload(vk::Context& context, const std::vector<T>& data) {
+    return vk::deviceBufferWith(context, data.empty() ? nullptr : data.data(), data.size() * sizeof(T));
+}
+
+}  // namespace
+
+uint32_t gpuTracerMaxDepth() { return shared::kWhittedMaxDepth; }
+
+GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene, const TraceOptions& options)
+    : context_(context),
+      options_(checked(context, options)),
+      triangleCount_(scene.size()),
+      caster_(scene.triangles, options.accel, scene.triangleObject),
+      kernel_(context, shaderFor(options.accel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4) {
+    buildSeconds_ = caster_.buildSeconds();
+    const auto t0 = Clock::now();
+    const uint32_t n = scene.size();
+    std::vector<glm::vec4> corners(3 * size_t(n)), radiance(3 * size_t(n));
+    std::vector<glm::uvec2> triangles(n);
+    for (size_t i = 0; i < 3 * size_t(n); ++i) {
+        corners[i] = glm::vec4(scene.triangles.corners[i], 0.0f);
+        radiance[i] = glm::vec4(scene.cornerRadiance[i], 0.0f);
+    }
+    for (uint32_t t = 0; t < n; ++t) triangles[t] = {scene.triangleMaterial[t], scene.triangles.flag(t)};
+    std::vector<shared::WhittedMaterial> materials;
+    for (const Material& m : scene.materials)
+        materials.push_back({glm::vec4(m.metalReflectance, m.dielectricWeight), glm::vec4(m.transmissionTint, m.ior),
+                             glm::uvec4(m.specular() ? 1u : 0u, m.emits() ? 1u : 0u, 0u, 0u)});
+    corners_ = upload(context, corners);
+    radiance_ = upload(context, radiance);
+    triangles_ = upload(context, triangles);
+    materials_ = upload(context, materials);
+    switch (options_.accel) {
+        case Accel::bvh:
+            nodes_ = upload(context, caster_.bvh().nodes);
+            indices_ = upload(context, caster_.bvh().triangleIndices);
+            break;
+        case Accel::grid:
+            nodes_ = upload(context, caster_.grid().cellOffsets);
+            indices_ = upload(context, caster_.grid().cellTriangles);
+            break;
+        case Accel::none:
+            nodes_ = upload(context, caster_.bruteForce().objects);
+            indices_ = upload(context, caster_.bruteForce().triangleIndices);
+            break;
+    }
+    uploadSeconds_ = since(t0);
+}
+
+GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, uint32_t width, uint32_t height,
+                                       const Camera& camera) {
+    const size_t pixels = size_t(width) * height;
+    if (visibility.size() < pixels * sizeof(VisibilitySample))
+        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes for a %u x %u image",
+                         (unsigned long long)visibility.size(), width, height));
+    shared::WhittedParams params{};
+    // The eye frame exactly as primaryRay (whitted_cpu.cpp) makes it.
+    const glm::vec3 f = glm::normalize(camera.forward);
+    const glm::vec3 r = glm::normalize(glm::cross(f, camera.up));
+    const glm::vec3 u = glm::cross(r, f);
+    params.cameraPosition = glm::vec4(camera.position, 1.0f);
+    params.cameraForward = glm::vec4(f, std::tan(0.5f * camera.yfov));
+    params.cameraRight = glm::vec4(r, float(width) / float(std::max(height, 1u)));
+    params.cameraUp = glm::vec4(u, 0.0f);
+    if (options_.accel == Accel::grid) {
+        const UniformGrid& g = caster_.grid();
+        params.gridBoundsMin = glm::vec4(g.boundsMin, 0.0f);
+        params.gridBoundsMax = glm::vec4(g.boundsMax, 0.0f);
+        params.gridCellSize = glm::vec4(g.cellSize, 0.0f);
+        params.gridInvCellSize = glm::vec4(g.invCellSize, 0.0f);
+        params.gridResolution = glm::uvec4(g.cellOffsets.empty() ? glm::uvec3(0u) : g.resolution, 0u);
+    }
+    params.image = glm::uvec4(width, height, options_.maxDepth, triangleCount_);
+    params.counts = glm::uvec4(options_.accel == Accel::bvh    ? uint32_t(caster_.bvh().nodes.size())
+                               : options_.accel == Accel::none ? uint32_t(caster_.bruteForce().objects.size())
+                                                               : 0u,
+                               0u, 0u, 0u);
+    params.weights = glm::vec4(options_.minWeight, 0.0f, 0.0f, 0.0f);
+    vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
+    vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
+    vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));
+    const VkDescriptorSet set = kernel_.makeSet(
+        {&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_, &materials_, &nodes_, &indices_, &output, &counters});
+
+    // Bands of rows, sized so each submission takes about 0.25 s (far from the fence timeout,
+    // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
+    GpuTraceResult result;
+    const uint32_t groupsX = (width + shared::kWhittedGroupSize - 1) / shared::kWhittedGroupSize;
+    const auto start = Clock::now();
+    double gpuSeconds = 0.0;
+    bool timed = true;
+    uint32_t rows = shared::kWhittedGroupSize;
+    vk::GpuTimer timer(context_, 1);
+    for (uint32_t first = 0; first < height;) {
+        const uint32_t count = std::min(rows, height - first);
+        const shared::WhittedPush push{first, count};
+        const auto bandStart = Clock::now();
+        context_.submitAndWait("ray pass", [&](VkCommandBuffer cmd) {
+            timer.reset(cmd);
+            const uint32_t scope = timer.begin(cmd, "ray pass");
+            kernel_.dispatch(cmd, set, &push, groupsX, (count + shared::kWhittedGroupSize - 1) / shared::kWhittedGroupSize);
+            timer.end(cmd, scope);
+        });
+        const double bandSeconds = since(bandStart);
+        const auto scopes = timer.read();
+        if (scopes.empty()) timed = false;
+        else gpuSeconds += scopes[0].milliseconds / 1e3;
+        first += count;
+        const double scale = std::clamp(0.25 / std::max(bandSeconds, 1e-4), 0.5, 8.0);
+        rows = std::max(shared::kWhittedGroupSize,
+                        uint32_t(double(count) * scale) / shared::kWhittedGroupSize * shared::kWhittedGroupSize);
+    }
+    result.submitSeconds = since(start);
+
+    result.radiance.resize(pixels);
+    std::vector<shared::WhittedPixelCounters> perPixel(pixels);
+    vk::readBack(context_, output, result.radiance.data(), pixels * sizeof(glm::vec4));
+    vk::readBack(context_, counters, perPixel.data(), pixels * sizeof(shared::WhittedPixelCounters));
+    TraceStats& s = result.stats;
+    for (const shared::WhittedPixelCounters& c : perPixel) {  // pixel order: deterministic sums
+        s.rays += c.work.x;
+        s.boxTests += c.work.y;
+        s.triangleTests += c.work.z;
+        s.cellVisits += c.work.w;
+        s.reflectionRays += c.branches.x;
+        s.transmissionRays += c.branches.y;
+        s.totalInternalReflections += c.branches.z;
+        s.cutByWeight += c.branches.w;
+        s.cutByDepth += c.more.x;
+        result.tracedPixels += c.more.y;
+    }
+    s.primaryRays = result.tracedPixels;
+    s.buildSeconds = buildSeconds_;
+    s.traceSeconds = result.submitSeconds;
+    result.gpuSeconds = timed ? gpuSeconds : -1.0;
+    return result;
+}
+
+}  // namespace luz

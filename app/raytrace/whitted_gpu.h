@@ -1,0 +1,64 @@
+// Whitted ray tracing on the Vulkan device (Whitted 1980), the GPU twin of whitted_cpu: a compute
+// shader (shaders/whitted.comp) walks each specular pixel's ray tree from the raster pass's
+// visibility buffer over luz's own accelerators (lavapipe has no ray-tracing extensions): the BVH
+// (Wald 2007) and the grid (Amanatides & Woo 1987) are built on the CPU and uploaded as built.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "raytrace/accel.h"
+#include "raytrace/trace_scene.h"
+#include "raytrace/whitted_cpu.h"
+#include "scene/scene.h"
+#include "vk/buffer.h"
+#include "vk/compute.h"
+
+namespace luz {
+
+namespace vk {
+class Context;
+}
+
+// The deepest tree the shader supports (--max-depth); shaders/shared/whitted_gpu.h.
+uint32_t gpuTracerMaxDepth();
+
+struct GpuTraceResult {
+    // Per pixel: rgb radiance of the ray tree, a = 1 where traced (visible triangle specular).
+    std::vector<glm::vec4> radiance;
+    size_t tracedPixels = 0;
+    // primaryRays: traced pixels (their first hits come from the visibility buffer, not cast);
+    // rays: rays cast on the device. traceSeconds: wall time of the dispatches' submissions
+    // (recording, submission and fence waits included: what the pass costs a caller).
+    TraceStats stats;
+    double submitSeconds = 0.0;  // = stats.traceSeconds
+    double gpuSeconds = -1.0;    // sum of the dispatches' timestamp scopes (-1: no timestamps)
+};
+
+class GpuWhittedTracer {
+public:
+    // Builds options.accel on the CPU (as the CPU twin does) and uploads the scene and the nodes.
+    // Throws luz::Error when options.maxDepth exceeds gpuTracerMaxDepth() or the device lacks
+    // shaderFloat64 (the watertight test's edge fallback and Fresnel are in double).
+    GpuWhittedTracer(vk::Context& context, const TraceScene& scene, const TraceOptions& options);
+
+    // Traces every pixel of a width x height visibility buffer (a device storage buffer of
+    // VisibilitySample, as GouraudRaster::visibilityBuffer() holds it) whose triangle is specular.
+    GpuTraceResult trace(const vk::Buffer& visibility, uint32_t width, uint32_t height, const Camera& camera);
+
+    double buildSeconds() const { return buildSeconds_; }    // the accelerator, on the CPU
+    double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
+
+private:
+    vk::Context& context_;
+    TraceOptions options_;
+    uint32_t triangleCount_ = 0;
+    RayCaster caster_;
+    vk::ComputeKernel kernel_;
+    vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;
+    double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
+};
+
+}  // namespace luz

@@ -1,0 +1,22 @@
+// The composite of the two passes with the ray trees traced on the Vulkan device
+// (raytrace/whitted_gpu): the Gouraud image, with every pixel whose visible triangle (from the
+// raster pass's visibility buffer, kept on the device) is specular replaced by its ray tree.
+#pragma once
+
+#include "raytrace/trace_scene.h"
+#include "raytrace/whitted_cpu.h"
+#include "render/composite.h"
+#include "render/gouraud_raster.h"
+#include "render/image.h"
+
+namespace luz {
+
+namespace vk {
+class Context;
+}
+
+// image: the raster pass's latest render() (its size). Stats as compositeReflectionsFromVisibility.
+ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& image, const GouraudRaster& raster,
+                                            const TraceScene& scene, const Camera& camera, const TraceOptions& options);
+
+}  // namespace luz

@@ -1,0 +1,86 @@
+// Layouts of the GPU Whitted tracer (shaders/whitted.comp), shared by C++ and GLSL: bindings,
+// limits, the per-material and per-pixel records. The scene arrays are TraceScene's, uploaded as
+// they are (one entry per PatchMesh triangle); accelerator nodes are the CPU's, as built.
+#ifndef LUZ_SHARED_WHITTED_GPU_H
+#define LUZ_SHARED_WHITTED_GPU_H
+
+#include "shared/lang.h"
+
+LUZ_NAMESPACE_BEGIN
+
+// Workgroups of 8 x 8 pixels (neighbouring pixels take similar paths through the accelerator).
+const uint kWhittedGroupSize = 8u;
+// The deepest ray tree the shader supports (--max-depth); luz refuses more on the GPU. The tree is
+// walked depth first, popping one ray and pushing at most two per level, so a stack of
+// kWhittedMaxDepth + 1 entries never overflows.
+const uint kWhittedMaxDepth = 16u;
+const uint kWhittedStackSize = kWhittedMaxDepth + 1u;
+// BVH traversal stack: Bvh::build caps the depth at kBvhMaxDepth = 60 (raytrace/bvh.h).
+const uint kWhittedBvhStackSize = 64u;
+// The grid's per-ray mailbox of recently tested triangles (as the CPU grid's).
+const uint kWhittedMailboxSize = 8u;
+
+// Triangle flag bits (TriangleSoup::flags): only the front side can be hit.
+const uint kWhittedFrontOnly = 1u;
+
+// Storage buffer bindings (set 0), all std430.
+const uint kWhittedBindingVisibility = 0u;  // uvec4 per pixel: the raster pass's visibility buffer
+const uint kWhittedBindingParams = 1u;      // one WhittedParams
+const uint kWhittedBindingCorners = 2u;     // vec4 per corner, 3 per triangle (xyz world, metres)
+const uint kWhittedBindingTriangles = 3u;   // uvec2 per triangle: material, flags
+const uint kWhittedBindingRadiance = 4u;    // vec4 per corner: I_local = B / pi (rgb)
+const uint kWhittedBindingMaterials = 5u;   // WhittedMaterial per material
+const uint kWhittedBindingNodes = 6u;       // bvh: BvhNode; none: ObjectBox; grid: cell offsets (uint)
+const uint kWhittedBindingIndices = 7u;     // bvh/none: triangle indices; grid: cell triangles
+const uint kWhittedBindingOutput = 8u;      // vec4 per pixel: rgb radiance, a = 1 where traced
+const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per pixel
+const uint kWhittedBindingCount = 10u;
+
+// Ideal specular terms of a material (Material in scene/scene.h).
+struct WhittedMaterial {
+    vec4 metalReflectance;   // rgb: m c (metals reflect it at every angle); a: dielectricWeight (1 - m) t
+    vec4 transmissionTint;   // rgb: c; a: ior
+    uvec4 flags;             // x: 1 if specular (k_r or k_t above zero), y: 1 if it emits
+};
+
+// Everything one dispatch needs besides the arrays. The camera is given as the CPU's
+// primaryRay (raytrace/whitted_cpu.cpp) computes it, so both make the same eye directions.
+struct WhittedParams {
+    vec4 cameraPosition;   // xyz
+    vec4 cameraForward;    // xyz unit; w: tan(yfov / 2)
+    vec4 cameraRight;      // xyz unit; w: aspect (width / height)
+    vec4 cameraUp;         // xyz unit
+    vec4 gridBoundsMin;    // grid only: UniformGrid::boundsMin
+    vec4 gridBoundsMax;    // grid only
+    vec4 gridCellSize;     // grid only
+    vec4 gridInvCellSize;  // grid only
+    uvec4 gridResolution;  // grid only: cells per axis (0: empty)
+    uvec4 image;           // width, height, maxDepth, triangle count
+    uvec4 counts;          // x: objects (none) or nodes (bvh)
+    vec4 weights;          // x: minWeight
+};
+
+// Push constants: the band of pixel rows this dispatch covers (the host splits big images into
+// bands so no submission runs near the fence timeout).
+struct WhittedPush {
+    uint firstRow;
+    uint rowCount;
+};
+
+// What one pixel's ray tree cost and did (summed on the host, in pixel order: deterministic).
+struct WhittedPixelCounters {
+    uvec4 work;      // rays cast, box tests, triangle tests, grid cells visited
+    uvec4 branches;  // reflection rays, transmission rays, total internal reflections, cut by weight
+    uvec4 more;      // x: cut by depth, y: 1 if the pixel was traced (its visible triangle is specular)
+};
+
+LUZ_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(luz::shared::WhittedMaterial) == 48);
+static_assert(sizeof(luz::shared::WhittedParams) == 192);
+static_assert(sizeof(luz::shared::WhittedPixelCounters) == 48);
+static_assert(sizeof(luz::shared::WhittedPush) == 8);
+#endif
+
+#endif

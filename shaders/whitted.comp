@@ -1,0 +1,359 @@
+#version 450
+// Whitted ray tracing in a compute shader (Whitted 1980, "An Improved Illumination Model for Shaded
+// Display"), one invocation per pixel, starting from the raster pass's visibility buffer: the
+// first hit is the visible triangle at its barycentrics, seen along the eye ray through the pixel.
+// I = I_local + k_r I_r + k_t I_t walked with an explicit stack (no recursion); I_local is the
+// radiosity interpolated from the corners as radiance B / pi (Wallace et al. 1987's two passes).
+// The same rules as the CPU twin (app/raytrace/whitted_cpu.cpp), line for line; the ray arithmetic
+// is the CPU's own (shared/ray_math.h). Built three times, one accelerator each:
+// LUZ_ACCEL_BVH (binned-SAH BVH, Wald 2007, ordered traversal), LUZ_ACCEL_GRID (uniform grid,
+// 3D-DDA of Amanatides & Woo 1987), LUZ_ACCEL_NONE (object boxes, then every triangle).
+#extension GL_GOOGLE_include_directive : require
+#include "shared/raster.h"
+#include "shared/ray_math.h"
+#include "shared/whitted_gpu.h"
+
+#if !defined(LUZ_ACCEL_BVH) && !defined(LUZ_ACCEL_GRID) && !defined(LUZ_ACCEL_NONE)
+#error "whitted.comp: define one of LUZ_ACCEL_BVH, LUZ_ACCEL_GRID, LUZ_ACCEL_NONE"
+#endif
+
+layout(local_size_x = kWhittedGroupSize, local_size_y = kWhittedGroupSize) in;
+
+// BvhNode and ObjectBox share this layout (raytrace/bvh.h, raytrace/brute_force.h).
+struct Box {
+    vec3 boxMin;
+    uint a;  // bvh: second child or first index; none: first index
+    vec3 boxMax;
+    uint b;  // bvh: count << 2 | axis; none: count
+};
+
+layout(std430, binding = kWhittedBindingVisibility) readonly buffer Visibility { uvec4 visibility[]; };
+layout(std430, binding = kWhittedBindingParams) readonly buffer Params { WhittedParams params; };
+layout(std430, binding = kWhittedBindingCorners) readonly buffer Corners { vec4 corners[]; };
+layout(std430, binding = kWhittedBindingTriangles) readonly buffer Triangles { uvec2 triangles[]; };
+layout(std430, binding = kWhittedBindingRadiance) readonly buffer Radiance { vec4 cornerRadiance[]; };
+layout(std430, binding = kWhittedBindingMaterials) readonly buffer Materials { WhittedMaterial materials[]; };
+#ifdef LUZ_ACCEL_GRID
+layout(std430, binding = kWhittedBindingNodes) readonly buffer Nodes { uint cellOffsets[]; };
+#else
+layout(std430, binding = kWhittedBindingNodes) readonly buffer Nodes { Box nodes[]; };
+#endif
+layout(std430, binding = kWhittedBindingIndices) readonly buffer Indices { uint indices[]; };
+layout(std430, binding = kWhittedBindingOutput) writeonly buffer Output { vec4 outRadiance[]; };
+layout(std430, binding = kWhittedBindingCounters) writeonly buffer Counters { WhittedPixelCounters outCounters[]; };
+layout(push_constant) uniform Push { WhittedPush pc; };
+
+// +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
+const float kInfinity = 1e39;
+
+// The counters of this invocation's ray tree.
+uvec4 work = uvec4(0u);      // rays, box tests, triangle tests, cells
+uvec4 branches = uvec4(0u);  // reflection rays, transmission rays, TIR, cut by weight
+uint cutByDepth = 0u;
+
+struct PreparedRay {
+    vec3 origin;
+    vec3 dir;
+    vec3 invDir;
+    float tMin;
+    float tMax;
+    uvec3 negative;
+    ivec3 axes;
+    vec3 shear;
+};
+
+struct Hit {
+    float t;
+    uint triangle;
+    float u;
+    float v;
+};
+
+PreparedRay prepareRay(vec3 origin, vec3 dir, float tMin, float tMax) {
+    PreparedRay p;
+    p.origin = origin;
+    p.dir = dir;
+    p.tMin = tMin;
+    p.tMax = tMax;
+    for (int i = 0; i < 3; ++i) {
+        p.invDir[i] = raySafeInverse(dir[i]);
+        p.negative[i] = floatBitsToUint(dir[i]) >> 31u;
+    }
+    rayShear(dir, p.axes, p.shear);
+    return p;
+}
+
+vec3 corner(uint triangle, uint k) { return corners[3u * triangle + k].xyz; }
+
+// Tests one triangle and keeps the closer hit; ties in t go to the lower index (as on the CPU).
+void updateClosest(PreparedRay ray, uint index, inout Hit best) {
+    ++work.z;
+    float t, u, v;
+    bool frontOnly = (triangles[index].y & kWhittedFrontOnly) != 0u;
+    if (!rayTriangleWatertight(corner(index, 0u) - ray.origin, corner(index, 1u) - ray.origin,
+                               corner(index, 2u) - ray.origin, ray.axes, ray.shear, frontOnly, ray.tMin, best.t, t, u,
+                               v))
+        return;
+    if (t < best.t || index < best.triangle) best = Hit(t, index, u, v);  // t == best.t only on a tie
+}
+
+#ifdef LUZ_ACCEL_BVH
+Hit closestHit(PreparedRay ray) {
+    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
+    if (params.counts.x == 0u) return best;
+    uint stack[kWhittedBvhStackSize];
+    uint sp = 0u;
+    uint node = 0u;
+    for (;;) {
+        Box n = nodes[node];
+        ++work.y;
+        float tEnter;
+        // Inclusive of best.t: a box starting exactly at the closest hit may hold a tie.
+        if (raySlabTest(ray.origin, ray.invDir, ray.tMin, n.boxMin, n.boxMax, best.t, tEnter)) {
+            uint count = n.b >> 2u;
+            if (count != 0u) {
+                for (uint i = n.a; i < n.a + count; ++i) updateClosest(ray, indices[i], best);
+            } else {
+                uint nearChild = node + 1u, farChild = n.a;
+                if (ray.negative[n.b & 3u] != 0u) {
+                    nearChild = n.a;
+                    farChild = node + 1u;
+                }
+                stack[sp++] = farChild;
+                node = nearChild;
+                continue;
+            }
+        }
+        if (sp == 0u) break;
+        node = stack[--sp];
+    }
+    return best;
+}
+#endif
+
+#ifdef LUZ_ACCEL_NONE
+Hit closestHit(PreparedRay ray) {
+    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
+    for (uint o = 0u; o < params.counts.x; ++o) {
+        Box box = nodes[o];
+        ++work.y;
+        float tEnter;
+        if (!raySlabTest(ray.origin, ray.invDir, ray.tMin, box.boxMin, box.boxMax, best.t, tEnter)) continue;
+        for (uint i = box.a; i < box.a + box.b; ++i) updateClosest(ray, indices[i], best);
+    }
+    return best;
+}
+#endif
+
+#ifdef LUZ_ACCEL_GRID
+// Slab test that also returns the exit distance (raytrace/grid.cpp's clipToBox).
+bool clipToBox(PreparedRay ray, vec3 lo, vec3 hi, out float t0, out float t1) {
+    t0 = ray.tMin;
+    t1 = ray.tMax;
+    for (int i = 0; i < 3; ++i) {
+        float tNear = (lo[i] - ray.origin[i]) * ray.invDir[i];
+        float tFar = (hi[i] - ray.origin[i]) * ray.invDir[i];
+        if (tNear > tFar) {
+            float swapped = tNear;
+            tNear = tFar;
+            tFar = swapped;
+        }
+        tFar *= 1.0 + 1e-6;
+        t0 = max(t0, tNear);
+        t1 = min(t1, tFar);
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
+int cellCoordinate(float x, float lo, float invSize, uint resolution) {
+    float c = floor((x - lo) * invSize);
+    return c >= 0.0 ? int(min(c, float(resolution - 1u))) : 0;
+}
+
+Hit closestHit(PreparedRay ray) {
+    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
+    uvec3 res = params.gridResolution.xyz;
+    if (res.x == 0u) return best;
+    ++work.y;
+    float t0, t1;
+    if (!clipToBox(ray, params.gridBoundsMin.xyz, params.gridBoundsMax.xyz, t0, t1))
+        return best;
+    // The DDA state of Amanatides & Woo: current cell, next boundary per axis, spacing, step.
+    precise vec3 p = ray.origin + t0 * ray.dir;
+    ivec3 cell = ivec3(0), stepDir = ivec3(0), stop = ivec3(0);
+    vec3 tNext = vec3(kInfinity), tDelta = vec3(kInfinity);
+    for (int i = 0; i < 3; ++i) {
+        float lo = params.gridBoundsMin[i], size = params.gridCellSize[i];
+        cell[i] = cellCoordinate(p[i], lo, params.gridInvCellSize[i], res[i]);
+        float d = ray.dir[i];
+        if (d > 0.0) {
+            stepDir[i] = 1;
+            stop[i] = int(res[i]);
+            tNext[i] = (lo + float(cell[i] + 1) * size - ray.origin[i]) / d;
+            tDelta[i] = size / d;
+        } else if (d < 0.0) {
+            stepDir[i] = -1;
+            stop[i] = -1;
+            tNext[i] = (lo + float(cell[i]) * size - ray.origin[i]) / d;
+            tDelta[i] = -size / d;
+        }
+    }
+    uint mailbox[kWhittedMailboxSize];
+    for (uint k = 0u; k < kWhittedMailboxSize; ++k) mailbox[k] = kVisibilityNone;
+    uint next = 0u;
+    for (;;) {
+        ++work.w;
+        uint index = uint(cell.x) + res.x * (uint(cell.y) + res.y * uint(cell.z));
+        for (uint i = cellOffsets[index]; i < cellOffsets[index + 1u]; ++i) {
+            uint t = indices[i];
+            bool seen = false;
+            for (uint k = 0u; k < kWhittedMailboxSize; ++k) seen = seen || mailbox[k] == t;
+            if (seen) continue;
+            mailbox[next++ & (kWhittedMailboxSize - 1u)] = t;
+            updateClosest(ray, t, best);
+        }
+        // Done once the closest hit so far (or the ray's end) lies inside this cell.
+        float exitT = min(tNext.x, min(tNext.y, tNext.z));
+        if (best.t <= exitT || exitT > t1) break;
+        int a = tNext.x < tNext.y ? (tNext.x < tNext.z ? 0 : 2) : (tNext.y < tNext.z ? 1 : 2);
+        cell[a] += stepDir[a];
+        if (cell[a] == stop[a]) break;
+        tNext[a] += tDelta[a];
+    }
+    return best;
+}
+#endif
+
+float maxChannel(vec3 v) { return max(v.x, max(v.y, v.z)); }
+
+vec3 localRadiance(uint triangle, float u, float v) {
+    return (1.0 - u - v) * cornerRadiance[3u * triangle].rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
+           v * cornerRadiance[3u * triangle + 2u].rgb;
+}
+
+struct Job {
+    vec3 origin;
+    vec3 dir;
+    vec3 weight;  // product of the k's above this ray
+    uint depth;
+};
+
+// The ray tree below the first hit (firstTriangle at u, v, seen along primaryDir from the eye).
+vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) {
+    // The tree is linear in its leaves: the sum over every hit of (product of the k's on the way
+    // down) x I_local there, so a stack of pending rays with their weights is enough.
+    Job stack[kWhittedStackSize];
+    uint sp = 0u;
+    stack[sp++] = Job(params.cameraPosition.xyz, primaryDir, vec3(1.0), 0u);
+    bool primary = true;
+    uint maxDepth = params.image.z;
+    float minWeight = params.weights.x;
+    vec3 sum = vec3(0.0);
+    while (sp > 0u) {
+        Job job = stack[--sp];
+        Hit hit;
+        if (primary) {
+            hit = Hit(0.0, firstTriangle, firstU, firstV);  // from the visibility buffer: not cast
+            primary = false;
+        } else {
+            ++work.x;
+            hit = closestHit(prepareRay(job.origin, job.dir, 0.0, kInfinity));
+        }
+        if (hit.triangle == kVisibilityNone) continue;  // the ray leaves the scene: 0
+
+        uint tri = hit.triangle;
+        WhittedMaterial m = materials[triangles[tri].x];
+        vec3 p0 = corner(tri, 0u), p1 = corner(tri, 1u), p2 = corner(tri, 2u);
+        vec3 ng = cross(p1 - p0, p2 - p0);
+        float ngLength = length(ng);
+        if (!(ngLength > 0.0) || !rayFinite(ngLength)) continue;  // degenerate: no direction to shade
+        vec3 normal = ng / ngLength;
+        vec3 v = normalize(job.dir);
+        bool front = dot(v, normal) < 0.0;
+        float dielectricWeight = m.metalReflectance.a;
+        bool dielectric = dielectricWeight > 0.0;
+        // The back of a one-sided opaque surface has no patches: it neither emits nor reflects.
+        if (!front && !dielectric) continue;
+        if (front) sum += job.weight * localRadiance(tri, hit.u, hit.v);
+        if (m.flags.x == 0u) continue;
+        if (job.depth >= maxDepth) {
+            ++cutByDepth;
+            continue;
+        }
+
+        // Shading frame facing the incoming ray; the hit point from barycentrics.
+        vec3 facing = front ? normal : -normal;
+        vec3 point = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        float cosI = min(-dot(v, facing), 1.0);
+        vec3 kr = m.metalReflectance.rgb;
+        vec3 kt = vec3(0.0);
+        vec3 transmitted = vec3(0.0);
+        if (dielectric) {
+            // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
+            float ior = m.transmissionTint.a;
+            float etaI = front ? 1.0 : ior;
+            float etaT = front ? ior : 1.0;
+            float eta = etaI / etaT;
+            float k = 1.0 - eta * eta * (1.0 - cosI * cosI);
+            float fresnel = 1.0;
+            if (k > 0.0) fresnel = fresnelDielectricExact(cosI, etaI, etaT);
+            if (fresnel >= 1.0) {
+                ++branches.z;  // total internal reflection: all of it goes to reflection
+                fresnel = 1.0;
+            } else {
+                transmitted = normalize(eta * v + (eta * cosI - sqrt(k)) * facing);  // Snell
+                kt = dielectricWeight * (1.0 - fresnel) * m.transmissionTint.rgb;
+            }
+            kr += vec3(dielectricWeight * fresnel);
+        }
+        // Children: transmission pushed first so reflection is walked first (as on the CPU).
+        uint depth = job.depth + 1u;
+        vec3 wt = job.weight * kt;
+        if (maxChannel(kt) > 0.0) {
+            if (maxChannel(wt) < minWeight) {
+                ++branches.w;
+            } else if (sp < kWhittedStackSize) {
+                ++branches.y;
+                stack[sp++] = Job(rayOffsetOrigin(point, -facing), transmitted, wt, depth);
+            }
+        }
+        vec3 wr = job.weight * kr;
+        if (maxChannel(kr) > 0.0) {
+            if (maxChannel(wr) < minWeight) {
+                ++branches.w;
+            } else if (sp < kWhittedStackSize) {
+                ++branches.x;
+                vec3 reflected = normalize(v - 2.0 * dot(v, facing) * facing);
+                stack[sp++] = Job(rayOffsetOrigin(point, facing), reflected, wr, depth);
+            }
+        }
+    }
+    return sum;
+}
+
+// The eye ray's direction through the pixel centre, as the CPU's primaryRay computes it.
+vec3 primaryDirection(uvec2 pixel) {
+    float px = float(pixel.x) + 0.5, py = float(pixel.y) + 0.5;
+    float tanHalf = params.cameraForward.w, aspect = params.cameraRight.w;
+    precise float sx = (2.0 * px / float(params.image.x) - 1.0) * tanHalf * aspect;
+    precise float sy = (1.0 - 2.0 * py / float(params.image.y)) * tanHalf;
+    precise vec3 d = params.cameraForward.xyz + sx * params.cameraRight.xyz + sy * params.cameraUp.xyz;
+    return normalize(d);
+}
+
+void main() {
+    uvec2 pixel = uvec2(gl_GlobalInvocationID.x, gl_GlobalInvocationID.y + pc.firstRow);
+    if (pixel.x >= params.image.x || pixel.y >= params.image.y || pixel.y >= pc.firstRow + pc.rowCount) return;
+    uint index = pixel.y * params.image.x + pixel.x;
+    uvec4 seen = visibility[index];
+    uint tri = seen.x;
+    vec4 result = vec4(0.0);
+    uint traced = 0u;
+    if (tri != kVisibilityNone && tri < params.image.w && materials[triangles[tri].x].flags.x != 0u) {
+        result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z)), 1.0);
+        traced = 1u;
+    }
+    outRadiance[index] = result;
+    outCounters[index] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u));
+}
