@@ -4,7 +4,6 @@
 #define LUZ_SHARED_LANG_H
 
 #ifdef __cplusplus
-#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -26,9 +25,9 @@ using glm::abs;
 using std::cos;
 using std::sin;
 using std::sqrt;
-using std::clamp;  // scalars (double) only: glm vectors have their own
-using std::max;
-using std::min;
+using glm::clamp;  // scalars (float, double) and vectors alike
+using glm::max;
+using glm::min;
 inline uint floatBitsToUint(float x) { return std::bit_cast<uint32_t>(x); }
 inline float uintBitsToFloat(uint x) { return std::bit_cast<float>(x); }
 }  // namespace luz::shared
