@@ -249,6 +249,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
     bool primary = true;
     uint maxDepth = params.image.z;
     float minWeight = params.weights.x;
+    float offsetScale = params.weights.y;
     vec3 sum = vec3(0.0);
     while (sp > 0u) {
         Job job = stack[--sp];
@@ -315,7 +316,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
                 ++branches.w;
             } else if (sp < kWhittedStackSize) {
                 ++branches.y;
-                stack[sp++] = Job(rayOffsetOrigin(point, -facing), transmitted, wt, depth);
+                stack[sp++] = Job(rayOffsetOrigin(point, -facing, offsetScale), transmitted, wt, depth);
             }
         }
         vec3 wr = job.weight * kr;
@@ -325,7 +326,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
             } else if (sp < kWhittedStackSize) {
                 ++branches.x;
                 vec3 reflected = normalize(v - 2.0 * dot(v, facing) * facing);
-                stack[sp++] = Job(rayOffsetOrigin(point, facing), reflected, wr, depth);
+                stack[sp++] = Job(rayOffsetOrigin(point, facing, offsetScale), reflected, wr, depth);
             }
         }
     }

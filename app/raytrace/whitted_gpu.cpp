@@ -60,6 +60,7 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
       caster_(scene.triangles, options.accel, scene.triangleObject),
       kernel_(context, shaderFor(options.accel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4) {
     buildSeconds_ = caster_.buildSeconds();
+    offsetScale_ = offsetScale(scene.triangles);  // as WhittedTracer's
     const auto t0 = Clock::now();
     const uint32_t n = scene.size();
     std::vector<glm::vec4> corners(3 * size_t(n)), radiance(3 * size_t(n));
@@ -122,7 +123,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, uint32_t wi
                                : options_.accel == Accel::none ? uint32_t(caster_.bruteForce().objects.size())
                                                                : 0u,
                                0u, 0u, 0u);
-    params.weights = glm::vec4(options_.minWeight, 0.0f, 0.0f, 0.0f);
+    params.weights = glm::vec4(options_.minWeight, offsetScale_, 0.0f, 0.0f);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
     vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));

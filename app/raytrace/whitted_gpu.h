@@ -55,6 +55,7 @@ private:
     vk::Context& context_;
     TraceOptions options_;
     uint32_t triangleCount_ = 0;
+    float offsetScale_ = 1.0f;
     RayCaster caster_;
     vk::ComputeKernel kernel_;
     vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;

@@ -57,7 +57,7 @@ struct WhittedParams {
     uvec4 gridResolution;  // grid only: cells per axis (0: empty)
     uvec4 image;           // width, height, maxDepth, triangle count
     uvec4 counts;          // x: objects (none) or nodes (bvh)
-    vec4 weights;          // x: minWeight
+    vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h)
 };
 
 // Push constants: the band of pixel rows this dispatch covers (the host splits big images into
