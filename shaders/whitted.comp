@@ -1,6 +1,6 @@
 #version 450
 // Whitted ray tracing in a compute shader (Whitted 1980, "An Improved Illumination Model for Shaded
-// Display"), one invocation per pixel, starting from the raster pass's visibility buffer: the
+// Display"), one invocation per specular pixel, starting from the raster pass's visibility buffer: the
 // first hit is the visible triangle at its barycentrics, seen along the eye ray through the pixel.
 // I = I_local + k_r I_r + k_t I_t walked with an explicit stack (no recursion); I_local is the
 // radiosity interpolated from the corners as radiance B / pi (Wallace et al. 1987's two passes).
@@ -17,7 +17,7 @@
 #error "whitted.comp: define one of LUZ_ACCEL_BVH, LUZ_ACCEL_GRID, LUZ_ACCEL_NONE"
 #endif
 
-layout(local_size_x = kWhittedGroupSize, local_size_y = kWhittedGroupSize) in;
+layout(local_size_x = kWhittedGroupSize) in;
 
 // BvhNode and ObjectBox share this layout (raytrace/bvh.h, raytrace/brute_force.h).
 struct Box {
@@ -41,6 +41,7 @@ layout(std430, binding = kWhittedBindingNodes) readonly buffer Nodes { Box nodes
 layout(std430, binding = kWhittedBindingIndices) readonly buffer Indices { uint indices[]; };
 layout(std430, binding = kWhittedBindingOutput) writeonly buffer Output { vec4 outRadiance[]; };
 layout(std430, binding = kWhittedBindingCounters) writeonly buffer Counters { WhittedPixelCounters outCounters[]; };
+layout(std430, binding = kWhittedBindingPixels) readonly buffer Pixels { uint pixels[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -344,13 +345,16 @@ vec3 primaryDirection(uvec2 pixel) {
 }
 
 void main() {
-    uvec2 pixel = uvec2(gl_GlobalInvocationID.x, gl_GlobalInvocationID.y + pc.firstRow);
-    if (pixel.x >= params.image.x || pixel.y >= params.image.y || pixel.y >= pc.firstRow + pc.rowCount) return;
-    uint index = pixel.y * params.image.x + pixel.x;
+    uint item = pc.firstItem + gl_GlobalInvocationID.x;
+    if (gl_GlobalInvocationID.x >= pc.itemCount) return;
+    uint index = pixels[item];
+    uint width = params.image.x;
+    uvec2 pixel = uvec2(index % width, index / width);
     uvec4 seen = visibility[index];
     uint tri = seen.x;
     vec4 result = vec4(0.0);
     uint traced = 0u;
+    // The host lists only specular pixels; the test is repeated so a stale list cannot misread.
     if (tri != kVisibilityNone && tri < params.image.w && materials[triangles[tri].x].flags.x != 0u) {
         result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z)), 1.0);
         traced = 1u;

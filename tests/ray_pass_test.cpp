@@ -359,7 +359,7 @@ TEST(RayPass, RenderDeviceGpuTracesOnTheDeviceWithValidation) {
     // error makes it fail with exit 1.
     const auto dir = test::scratchDir("ray_pass_render_gpu");
     const auto scene = test::scenePath("mirror_glass.gltf").string();
-    const auto run = test::runLuz("render " + scene + " --device gpu --width 64 --max-patches 300 --quiet -o " +
+    const auto run = test::runLuz("render " + scene + " --device gpu --width 64 --max-patches 150 --tolerance 0.02 --quiet -o " +
                                   (dir / "g.exr").string() + " --stats " + (dir / "g.json").string());
     ASSERT_EQ(run.exitCode, 0) << run.output;
     const auto g = readJson(dir / "g.json");
@@ -376,7 +376,7 @@ TEST(RayPass, RenderDeviceGpuTracesOnTheDeviceWithValidation) {
     for (float v : image.rgb) nonFinite += !std::isfinite(v);
     EXPECT_EQ(nonFinite, 0u);
 
-    const auto cpuRun = test::runLuz("render " + scene + " --device cpu --width 64 --max-patches 300 --quiet -o " +
+    const auto cpuRun = test::runLuz("render " + scene + " --device cpu --width 64 --max-patches 150 --tolerance 0.02 --quiet -o " +
                                      (dir / "c.exr").string() + " --stats " + (dir / "c.json").string());
     ASSERT_EQ(cpuRun.exitCode, 0) << cpuRun.output;
     EXPECT_EQ(readJson(dir / "c.json")["ray_pass"]["device"], "cpu");

@@ -4,6 +4,7 @@
 
 #include "bench/cpu_radiosity_bench.h"
 #include "bench/gpu_radiosity_bench.h"
+#include "bench/ray_pass_bench.h"
 #include "cli/commands.h"
 #include "core/error.h"
 
@@ -43,13 +44,50 @@ int runGpuBenchFromArgs(const std::vector<std::string>& args) {
     return runGpuBench(o);
 }
 
+int runRayBenchFromArgs(const std::vector<std::string>& args) {
+    RayBenchOptions o;
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "mirror_glass.gltf";
+    auto one = [](const std::string& flag, const std::string& text) {
+        const std::vector<uint32_t> v = parseList(flag, text);
+        if (v.size() != 1) throw UsageError(flag + ": expected one positive integer, got '" + text + "'");
+        return v[0];
+    };
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--width") o.width = one("--width", value());
+        else if (args[i] == "--patches") o.maxPatches = one("--patches", value());
+        else if (args[i] == "--repeats") o.repeats = one("--repeats", value());
+        else if (args[i] == "--max-depth") o.maxDepth = one("--max-depth", value());
+        else if (args[i] == "--accel") {
+            o.accels.clear();
+            std::stringstream ss(value());
+            std::string name;
+            while (std::getline(ss, name, ',')) {
+                const auto a = parseAccel(name);
+                if (!a) throw UsageError("--accel: expected a list of bvh, grid, none, got '" + name + "'");
+                o.accels.push_back(*a);
+            }
+        } else if (args[i] == "--no-cpu") o.cpu = false;
+        else if (args[i] == "--no-gpu") o.gpu = false;
+        else if (args[i] == "--markdown") o.markdown = value();
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench rays: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    return runRayBench(o);
+}
+
 }  // namespace
 
 int runBench(int argc, const char* const* argv) {
     std::vector<std::string> args(argv + 2, argv + argc);
+    if (!args.empty() && args[0] == "rays") return runRayBenchFromArgs(args);
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
-                         "--markdown FILE]'");
+                         "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
+                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

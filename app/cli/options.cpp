@@ -51,6 +51,9 @@ usage:
                                            CPU reference radiosity timings
   luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
                                            GPU vs CPU radiosity stages, in one run
+  luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] [--accel bvh,grid,none]
+                 [--max-depth D] [--no-cpu] [--no-gpu] [--markdown F]
+                                           ray pass rays/s, GPU vs CPU, per accelerator
   luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H --camera K]
                                            path-traced ground truth (CPU): OUT.exr, its
                                            standard error OUT.stderr.exr, and a PNG

@@ -56,6 +56,7 @@ uint32_t gpuTracerMaxDepth() { return shared::kWhittedMaxDepth; }
 GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene, const TraceOptions& options)
     : context_(context),
       options_(checked(context, options)),
+      scene_(scene),
       triangleCount_(scene.size()),
       caster_(scene.triangles, options.accel, scene.triangleObject),
       kernel_(context, shaderFor(options.accel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4) {
@@ -95,12 +96,18 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     uploadSeconds_ = since(t0);
 }
 
-GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, uint32_t width, uint32_t height,
-                                       const Camera& camera) {
+GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
+                                       uint32_t width, uint32_t height, const Camera& camera) {
     const size_t pixels = size_t(width) * height;
-    if (visibility.size() < pixels * sizeof(VisibilitySample))
-        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes for a %u x %u image",
-                         (unsigned long long)visibility.size(), width, height));
+    if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
+        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host) for a %u x %u image",
+                         (unsigned long long)visibility.size(), hostVisibility.size(), width, height));
+    std::vector<uint32_t> list;
+    for (size_t i = 0; i < pixels; ++i) {
+        const VisibilitySample& s = hostVisibility[i];
+        if (s.hit() && s.triangle < triangleCount_ && scene_.materials[scene_.triangleMaterial[s.triangle]].specular())
+            list.push_back(uint32_t(i));
+    }
     shared::WhittedParams params{};
     // The eye frame exactly as primaryRay (whitted_cpu.cpp) makes it.
     const glm::vec3 f = glm::normalize(camera.forward);
@@ -127,26 +134,27 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, uint32_t wi
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
     vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));
-    const VkDescriptorSet set = kernel_.makeSet(
-        {&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_, &materials_, &nodes_, &indices_, &output, &counters});
+    vk::Buffer pixelList = upload(context_, list);
+    const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
+                                                 &materials_, &nodes_, &indices_, &output, &counters, &pixelList});
 
-    // Bands of rows, sized so each submission takes about 0.25 s (far from the fence timeout,
+    // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
     GpuTraceResult result;
-    const uint32_t groupsX = (width + shared::kWhittedGroupSize - 1) / shared::kWhittedGroupSize;
     const auto start = Clock::now();
     double gpuSeconds = 0.0;
     bool timed = true;
-    uint32_t rows = shared::kWhittedGroupSize;
+    uint32_t band = 16 * shared::kWhittedGroupSize;
     vk::GpuTimer timer(context_, 1);
-    for (uint32_t first = 0; first < height;) {
-        const uint32_t count = std::min(rows, height - first);
+    const uint32_t items = uint32_t(list.size());
+    for (uint32_t first = 0; first < items;) {
+        const uint32_t count = std::min(band, items - first);
         const shared::WhittedPush push{first, count};
         const auto bandStart = Clock::now();
         context_.submitAndWait("ray pass", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
             const uint32_t scope = timer.begin(cmd, "ray pass");
-            kernel_.dispatch(cmd, set, &push, groupsX, (count + shared::kWhittedGroupSize - 1) / shared::kWhittedGroupSize);
+            kernel_.dispatch(cmd, set, &push, (count + shared::kWhittedGroupSize - 1) / shared::kWhittedGroupSize);
             timer.end(cmd, scope);
         });
         const double bandSeconds = since(bandStart);
@@ -155,8 +163,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, uint32_t wi
         else gpuSeconds += scopes[0].milliseconds / 1e3;
         first += count;
         const double scale = std::clamp(0.25 / std::max(bandSeconds, 1e-4), 0.5, 8.0);
-        rows = std::max(shared::kWhittedGroupSize,
-                        uint32_t(double(count) * scale) / shared::kWhittedGroupSize * shared::kWhittedGroupSize);
+        band = std::max(shared::kWhittedGroupSize,
+                        uint32_t(std::min(double(count) * scale, 1e8)) / shared::kWhittedGroupSize * shared::kWhittedGroupSize);
     }
     result.submitSeconds = since(start);
 

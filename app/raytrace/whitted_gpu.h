@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -12,6 +13,7 @@
 #include "raytrace/accel.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
+#include "render/visibility.h"
 #include "scene/scene.h"
 #include "vk/buffer.h"
 #include "vk/compute.h"
@@ -46,7 +48,10 @@ public:
 
     // Traces every pixel of a width x height visibility buffer (a device storage buffer of
     // VisibilitySample, as GouraudRaster::visibilityBuffer() holds it) whose triangle is specular.
-    GpuTraceResult trace(const vk::Buffer& visibility, uint32_t width, uint32_t height, const Camera& camera);
+    // hostVisibility: the same buffer read back (GouraudRaster::visibility()), from which the list
+    // of specular pixels is made on the host (in pixel order; the shader reads the device copy).
+    GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
+                         uint32_t height, const Camera& camera);
 
     double buildSeconds() const { return buildSeconds_; }    // the accelerator, on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
@@ -54,6 +59,7 @@ public:
 private:
     vk::Context& context_;
     TraceOptions options_;
+    const TraceScene& scene_;
     uint32_t triangleCount_ = 0;
     float offsetScale_ = 1.0f;
     RayCaster caster_;

@@ -17,7 +17,7 @@ ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& imag
                     " visibility buffer");
     const auto t0 = std::chrono::steady_clock::now();
     GpuWhittedTracer tracer(context, scene, options);
-    const GpuTraceResult traced = tracer.trace(raster.visibilityBuffer(), image.width, image.height, camera);
+    const GpuTraceResult traced = tracer.trace(raster.visibilityBuffer(), raster.visibility(), image.width, image.height, camera);
     for (uint32_t y = 0; y < image.height; ++y)
         for (uint32_t x = 0; x < image.width; ++x) {
             const glm::vec4& r = traced.radiance[size_t(y) * image.width + x];

@@ -8,8 +8,10 @@
 
 LUZ_NAMESPACE_BEGIN
 
-// Workgroups of 8 x 8 pixels (neighbouring pixels take similar paths through the accelerator).
-const uint kWhittedGroupSize = 8u;
+// One invocation per specular pixel, from a compacted list of them in pixel order (so every SIMD
+// lane of lavapipe's 8-wide execution has a tree to walk, and neighbours in a workgroup are
+// neighbouring pixels, which take similar paths through the accelerator).
+const uint kWhittedGroupSize = 64u;
 // The deepest ray tree the shader supports (--max-depth); luz refuses more on the GPU. The tree is
 // walked depth first, popping one ray and pushing at most two per level, so a stack of
 // kWhittedMaxDepth + 1 entries never overflows.
@@ -34,7 +36,8 @@ const uint kWhittedBindingNodes = 6u;       // bvh: BvhNode; none: ObjectBox; gr
 const uint kWhittedBindingIndices = 7u;     // bvh/none: triangle indices; grid: cell triangles
 const uint kWhittedBindingOutput = 8u;      // vec4 per pixel: rgb radiance, a = 1 where traced
 const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per pixel
-const uint kWhittedBindingCount = 10u;
+const uint kWhittedBindingPixels = 10u;     // uint per traced pixel: its index y * width + x, ascending
+const uint kWhittedBindingCount = 11u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
@@ -60,11 +63,11 @@ struct WhittedParams {
     vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h)
 };
 
-// Push constants: the band of pixel rows this dispatch covers (the host splits big images into
-// bands so no submission runs near the fence timeout).
+// Push constants: the range of the pixel list this dispatch covers (the host splits big lists
+// into bands so no submission runs near the fence timeout).
 struct WhittedPush {
-    uint firstRow;
-    uint rowCount;
+    uint firstItem;
+    uint itemCount;
 };
 
 // What one pixel's ray tree cost and did (summed on the host, in pixel order: deterministic).
