@@ -19,6 +19,14 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube) {
+    return [&mesh, &hemicube](uint32_t patch, std::span<float> row) {
+        std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
+        hemicube.formFactorRow(patch, hemicubeRow, coverage);
+        shootingFactors(mesh, patch, hemicubeRow, coverage, row);
+    };
+}
+
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n) {
     const uint64_t bytes = FormFactorMatrix::bytesFor(n);
     if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
@@ -49,11 +57,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
 
     if (settings.solver == Solver::progressive) {
         // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
-        const auto rowFn = [&](uint32_t patch, std::span<float> row) {
-            std::vector<float> hemicubeRow(n), coverage(n);
-            hemicube.formFactorRow(patch, hemicubeRow, coverage);
-            shootingFactors(mesh, patch, hemicubeRow, coverage, row);
-        };
+        const FormFactorRowFn rowFn = shootingRowFn(mesh, hemicube);
         double rowSeconds = 0.0;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;

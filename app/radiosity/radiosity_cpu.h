@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
 #include "radiosity/solvers.h"
@@ -36,6 +37,10 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 // The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
 // progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n);
+
+// Receiver factors for progressive refinement (shooting.h) from a CPU hemicube: row[j] = F_ji for
+// shooter i. Thread-safe; mesh and hemicube must outlive the function.
+FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube);
 
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);

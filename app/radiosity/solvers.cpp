@@ -2,14 +2,13 @@
 #include "radiosity/solvers.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/progressive_stepper.h"
 
 namespace luz {
 namespace {
@@ -50,29 +49,35 @@ const char* solverName(Solver s) {
     return "?";
 }
 
-SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options) {
+double jacobiSweep(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B,
+                   std::vector<glm::dvec3>& next) {
     const uint32_t n = F.n;
+    next.resize(n);
+    std::vector<double> rowChange(n);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 32), [&](const tbb::blocked_range<uint32_t>& range) {
+        for (uint32_t i = range.begin(); i != range.end(); ++i) {
+            glm::dvec3 gathered(0.0);
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+            next[i] = problem.emission[i] + problem.rho[i] * gathered;
+            const glm::dvec3 d = glm::abs(next[i] - B[i]);
+            rowChange[i] = std::max({d.x, d.y, d.z});
+        }
+    });
+    const double maxB = maxComponent(B);
+    const double change = n ? *std::max_element(rowChange.begin(), rowChange.end()) : 0.0;
+    return maxB > 0.0 ? change / maxB : change;
+}
+
+SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options) {
     SolveResult r;
     r.solver = "jacobi";
-    std::vector<glm::dvec3> B = problem.emission, next(n);
-    std::vector<double> rowChange(n);
+    std::vector<glm::dvec3> B = problem.emission, next;
     const uint32_t limit = sweepLimit(options);
     double res = 0.0;
     for (;;) {
         // next = E + rho F B; its difference from B is exactly B's residual.
-        tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 32), [&](const tbb::blocked_range<uint32_t>& range) {
-            for (uint32_t i = range.begin(); i != range.end(); ++i) {
-                glm::dvec3 gathered(0.0);
-                const float* row = F.values.data() + size_t(i) * n;
-                for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
-                next[i] = problem.emission[i] + problem.rho[i] * gathered;
-                const glm::dvec3 d = glm::abs(next[i] - B[i]);
-                rowChange[i] = std::max({d.x, d.y, d.z});
-            }
-        });
-        const double maxB = maxComponent(B);
-        const double change = *std::max_element(rowChange.begin(), rowChange.end());
-        res = maxB > 0.0 ? change / maxB : change;
+        res = jacobiSweep(F, problem, B, next);
         r.history.push_back(res);
         if (res < options.tolerance || r.iterations >= limit || !std::isfinite(res)) break;
         B.swap(next);
@@ -180,73 +185,9 @@ glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<g
 
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive) {
-    const uint32_t n = uint32_t(problem.size());
-    SolveResult r;
-    r.solver = "progressive";
-    std::vector<glm::dvec3> B = problem.emission, unshot = problem.emission;
-    const uint64_t limit = options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
-    const size_t maxCachedRows = std::min<size_t>(n, progressive.cacheBytes / (std::max(n, 1u) * sizeof(float)));
-    std::unordered_map<uint32_t, std::vector<float>> cache;
-    std::vector<float> scratch(n);
-
-    double fraction = unshotFraction(problem, unshot);
-    r.history.push_back(fraction);
-    while (fraction >= options.tolerance && r.iterations < limit) {
-        // The shooter: most unshot power (summed over channels).
-        uint32_t shooter = 0;
-        double best = -1.0;
-        for (uint32_t i = 0; i < n; ++i) {
-            const double power = (unshot[i].x + unshot[i].y + unshot[i].z) * problem.area[i];
-            if (power > best) best = power, shooter = i;
-        }
-        if (!(best > 0.0)) break;
-        const float* row;
-        const auto rowStart = std::chrono::steady_clock::now();
-        if (auto it = cache.find(shooter); it != cache.end()) {
-            row = it->second.data();
-        } else if (progressive.prefetch > 1 && cache.size() + progressive.prefetch <= maxCachedRows) {
-            // A miss: compute the shooter's row and those of the next uncached patches by unshot
-            // power in parallel. Rows do not depend on the order they are made in, and the shooting
-            // order is unchanged, so the result is the same; most of them shoot soon after.
-            std::vector<std::pair<double, uint32_t>> candidates;
-            for (uint32_t i = 0; i < n; ++i)
-                if (i != shooter && !cache.contains(i))
-                    candidates.push_back({(unshot[i].x + unshot[i].y + unshot[i].z) * problem.area[i], i});
-            const size_t extra = std::min(candidates.size(), size_t(progressive.prefetch - 1));
-            std::partial_sort(candidates.begin(), candidates.begin() + long(extra), candidates.end(),
-                              [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
-            std::vector<uint32_t> batch{shooter};
-            for (size_t k = 0; k < extra; ++k) batch.push_back(candidates[k].second);
-            std::vector<std::vector<float>> rows(batch.size(), std::vector<float>(n));
-            tbb::parallel_for(size_t(0), batch.size(), [&](size_t k) { receiverFn(batch[k], rows[k]); });
-            for (size_t k = 0; k < batch.size(); ++k) cache.emplace(batch[k], std::move(rows[k]));
-            row = cache.at(shooter).data();
-        } else {
-            receiverFn(shooter, scratch);
-            if (cache.size() < maxCachedRows) row = cache.emplace(shooter, scratch).first->second.data();
-            else row = scratch.data();
-        }
-        if (progressive.rowSeconds)
-            *progressive.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count();
-        // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity.
-        const glm::dvec3 shot = unshot[shooter];
-        unshot[shooter] = glm::dvec3(0.0);
-        for (uint32_t j = 0; j < n; ++j) {
-            if (row[j] == 0.0f || j == shooter) continue;
-            const glm::dvec3 dB = problem.rho[j] * shot * double(row[j]);
-            B[j] += dB;
-            unshot[j] += dB;
-        }
-        ++r.iterations;
-        fraction = unshotFraction(problem, unshot);
-        r.history.push_back(fraction);
-    }
-    const glm::dvec3 ambient = ambientRadiosity(problem, unshot);
-    r.radiosity.resize(n);
-    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
-    r.unshotFraction = fraction;
-    describeStop(r, options.tolerance, "unshot fraction", fraction);
-    return r;
+    ProgressiveStepper stepper(receiverFn, problem, options, progressive);
+    while (!stepper.done()) stepper.step();
+    return stepper.result();
 }
 
 }  // namespace luz

@@ -17,6 +17,11 @@ constexpr uint32_t kDefaultShotsPerPatch = 50;
 // Gaussian elimination is O(N^3) time and O(N^2) doubles: refused above this size.
 constexpr uint32_t kDirectSolverMaxPatches = 4096;
 
+// One Jacobi sweep, next = E + rho (F B), in parallel; returns B's residual (CONVENTIONS.md),
+// which is exactly max |next - B| / max B. solveJacobi and the live solver of `luz view` share it.
+double jacobiSweep(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B,
+                   std::vector<glm::dvec3>& next);
+
 // B <- E + rho (F B), from B = E, all three channels at once.
 SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& problem, const SolveOptions& options);
 
@@ -31,7 +36,8 @@ SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& probl
 // tolerance. receiverFn(i, row) gives, for shooter i, row[j] = F_ji: the form factor of each
 // receiver j to the shooter (from one hemicube at i, see shooting.h), so a shot adds
 // dB_j = rho_j F_ji dB_i. Rows are cached while they fit cacheBytes. The returned radiosity
-// includes the ambient term (Cohen et al. 1988, section 4) for display.
+// includes the ambient term (Cohen et al. 1988, section 4) for display. It runs a
+// ProgressiveStepper (progressive_stepper.h) to the end.
 struct ProgressiveOptions {
     size_t cacheBytes = size_t(256) << 20;
     // Rows made at once on a cache miss (the shooter's and the next uncached ones by unshot
