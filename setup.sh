@@ -26,6 +26,7 @@ PACKAGES=(
   libvulkan-dev vulkan-validationlayers vulkan-validationlayers-dev mesa-vulkan-drivers vulkan-tools
   glslang-tools libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenexr-dev libtbb-dev
   libgtest-dev
+  libglfw3-dev libimgui-dev xvfb xauth
 )
 
 install_packages() {

@@ -7,6 +7,7 @@ file(GLOB_RECURSE LUZ_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/view/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/raytrace/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/pathtrace/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp)
@@ -14,7 +15,7 @@ file(GLOB_RECURSE LUZ_CORE_SOURCES CONFIGURE_DEPENDS
 add_library(luz_core STATIC ${LUZ_CORE_SOURCES})
 target_include_directories(luz_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(luz_core PUBLIC
-  luz::vulkan luz::glm luz::tinygltf luz::stb luz::openexr luz::tbb luz_shader_headers)
+  luz::vulkan luz::glm luz::tinygltf luz::stb luz::openexr luz::tbb luz::window luz_shader_headers)
 target_compile_options(luz_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_compile_definitions(luz_core PUBLIC LUZ_VERSION="${PROJECT_VERSION}"
   LUZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
         if (options.command == "render") return runRender(options);
         if (options.command == "info") return runInfo(options);
         if (options.command == "reference") return runReference(options);
+        if (options.command == "view") return runView(options);
         std::fprintf(stderr, "luz: '%s' is not implemented yet (see luz --help)\n", options.command.c_str());
         return kExitUsage;
     } catch (const UsageError& e) {

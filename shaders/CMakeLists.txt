@@ -18,6 +18,9 @@ set(LUZ_SHADER_SOURCES
   hemicube_cache.comp
   raw_raster.vert
   raw_raster.frag
+  view_wire.frag
+  view_present.vert
+  view_present.frag
 )
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS

@@ -19,7 +19,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # support/sanitizer_options.cpp).
 set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
   lights_render_test wild_test grouping_gpu_test
-  ray_pass_test)
+  ray_pass_test view_logic_test view_window_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
@@ -30,7 +30,13 @@ foreach(src ${LUZ_TESTS})
     target_compile_definitions(${name} PRIVATE LUZ_TEST_USES_VULKAN=1)
   endif()
   add_dependencies(${name} luz)
-  gtest_discover_tests(${name} PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+  # The window tests each start an X server with xvfb-run -a, which picks a display number
+  # racily: one at a time.
+  set(lock "")
+  if(name STREQUAL "view_window_test")
+    set(lock RESOURCE_LOCK xvfb)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60 ${lock})
 endforeach()
 
 # Headers shared with GLSL must compile as GLSL too (the C++ side is compiled by every test).

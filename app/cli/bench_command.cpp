@@ -83,11 +83,12 @@ int runRayBenchFromArgs(const std::vector<std::string>& args) {
 
 int runBench(int argc, const char* const* argv) {
     std::vector<std::string> args(argv + 2, argv + argc);
+    if (!args.empty() && args[0] == "view") return runViewBench(args);
     if (!args.empty() && args[0] == "rays") return runRayBenchFromArgs(args);
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
-                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]'");
+                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

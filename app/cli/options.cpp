@@ -39,6 +39,20 @@ E parseChoice(const std::string& flag, const std::string& text, const std::map<s
     throw UsageError(flag + ": expected " + names + ", got '" + text + "'");
 }
 
+glm::vec3 parseVec3(const std::string& flag, const std::string& text) {
+    glm::vec3 v;
+    size_t start = 0;
+    for (int k = 0; k < 3; ++k) {
+        const size_t comma = text.find(',', start);
+        if ((k < 2) != (comma != std::string::npos))
+            throw UsageError(flag + ": expected three comma-separated numbers X,Y,Z, got '" + text + "'");
+        v[k] = float(parseDouble(flag, text.substr(start, comma == std::string::npos ? std::string::npos : comma - start),
+                                 -1e30, 1e30));
+        start = comma + 1;
+    }
+    return v;
+}
+
 }  // namespace
 
 std::string usageText() {
@@ -46,7 +60,7 @@ std::string usageText() {
 
 usage:
   luz render [SCENE.gltf|.glb] [options]   render to EXR (linear radiance) + PNG
-  luz view   [SCENE] [options]             interactive walkthrough (not implemented yet)
+  luz view   [SCENE] [options]             interactive walkthrough, live progressive solve
   luz bench cpu [SCENE] [--patches 500,2000,8000] [--hemicubes 64,128,256] [--csv F]
                                            CPU reference radiosity timings
   luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
@@ -57,6 +71,8 @@ usage:
   luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H --camera K]
                                            path-traced ground truth (CPU): OUT.exr, its
                                            standard error OUT.stderr.exr, and a PNG
+  luz bench view [SCENE] [--frames N] [--markdown F]
+                                           frame times of luz view (needs a display or xvfb-run)
   luz info                                 Vulkan devices and what luz would use
 
 options:
@@ -64,6 +80,9 @@ options:
   --width W --height H         image size (default 512, height from the camera's aspect)
   --camera K                   glTF camera index or name (default: the first, else a framing view)
   --scene K                    which of the file's glTF scenes (default: the file's "scene", else 0)
+  --eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES
+                               a free camera pose, overriding the chosen camera's (luz view's P key
+                               prints the current one in this form)
   --device gpu|cpu             where radiosity stages and the ray pass run (default gpu; on a CPU
                                Vulkan driver such as lavapipe, cpu is faster for radiosity)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
@@ -86,6 +105,16 @@ options:
   --quiet                      no progress on stderr
   --help                       this text
 
+luz view only (the window; keys: WASD/QE fly, right mouse button look, Shift faster, 1-9 glTF
+cameras, P print camera, Space pause/resume solve, R restart solve, F12 screenshot, Esc quit):
+  --no-vsync                   present immediately (default: vsync)
+  --frames N                   render N frames and exit (for scripts and tests)
+  --converge                   with --frames: count the N frames from when the solve has stopped
+  --screenshot OUT.png         after the last frame write OUT.png and OUT.exr (linear radiance)
+  --print-camera               print the camera as luz render options at exit
+  --resize-to WxH              scripted window resize halfway through --frames (tests)
+  --slice-ms MS                solver time between two frames (default 8)
+
 exit status: 0 success, 1 scene or runtime error, 2 bad arguments
 )";
 }
@@ -104,6 +133,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         o.command != "reference")
         throw UsageError("unknown command '" + o.command + "' (render, view, reference, bench, info; see luz --help)");
     bool sawPatchSize = false, sawMaxPatches = false, sawScene = false;
+    std::vector<std::string> viewOnly;
     auto value = [&](const std::string& flag) -> std::string {
         if (i >= args.size()) throw UsageError(flag + ": missing value");
         return args[i++];
@@ -146,10 +176,36 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--samples") o.samples = parseUint(a, value(a), 1, 1u << 24);
         else if (a == "--validation") o.validation = true;
         else if (a == "--quiet" || a == "-q") o.quiet = true;
+        else if (a == "--eye") o.eye = parseVec3(a, value(a));
+        else if (a == "--look-at") o.lookAt = parseVec3(a, value(a));
+        else if (a == "--up") o.up = parseVec3(a, value(a));
+        else if (a == "--yfov") o.yfovDegrees = float(parseDouble(a, value(a), 0.01, 179.0));
+        else if (a == "--frames") o.frames = parseUint(a, value(a), 1, 100'000'000), viewOnly.push_back(a);
+        else if (a == "--converge") o.framesAfterSolve = true, viewOnly.push_back(a);
+        else if (a == "--screenshot") o.screenshot = value(a), viewOnly.push_back(a);
+        else if (a == "--no-vsync") o.vsync = false, viewOnly.push_back(a);
+        else if (a == "--print-camera") o.printCamera = true, viewOnly.push_back(a);
+        else if (a == "--slice-ms") o.sliceMilliseconds = parseDouble(a, value(a), 0.1, 10000.0), viewOnly.push_back(a);
+        else if (a == "--resize-to") {
+            const std::string v = value(a);
+            const size_t x = v.find('x');
+            if (x == std::string::npos) throw UsageError("--resize-to: expected WxH, got '" + v + "'");
+            o.resizeWidth = parseUint(a, v.substr(0, x), 1, 16384);
+            o.resizeHeight = parseUint(a, v.substr(x + 1), 1, 16384);
+            viewOnly.push_back(a);
+        }
         else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "' (see luz --help)");
         else if (!sawScene) o.scene = a, sawScene = true;
         else throw UsageError("unexpected argument '" + a + "' (one scene at a time)");
     }
+    if (!viewOnly.empty() && o.command != "view" && o.command != "help")
+        throw UsageError(viewOnly.front() + ": an option of luz view only");
+    if (o.framesAfterSolve && !o.frames) throw UsageError("--converge: needs --frames N (the frames after the solve)");
+    if (o.resizeWidth && !o.frames)
+        throw UsageError("--resize-to: needs --frames N (it happens halfway through them)");
+    if (!o.screenshot.empty() && o.screenshot.extension() != ".png")
+        throw UsageError("--screenshot: the file must end in .png (the EXR is written beside it)");
+    if (o.eye && o.lookAt && *o.eye == *o.lookAt) throw UsageError("--look-at: must differ from --eye");
     if (sawPatchSize && sawMaxPatches) throw UsageError("--patch-size and --max-patches are alternatives: give one");
     if (!sawScene) {
         // scenes/cornell_box.gltf relative to the working directory, else the one luz ships.

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "radiosity/solvers.h"
 #include "raytrace/accel.h"
 
@@ -47,6 +49,19 @@ struct RenderOptions {
     std::string vkDevice;              // Vulkan device index or name (also LUZ_DEVICE)
     uint64_t memoryBudget = 0;         // bytes for a full form-factor matrix; 0: a quarter of memory
     uint32_t samples = 256;            // luz reference: paths per pixel
+
+    // A free camera pose (what `luz view` prints): each given part overrides the chosen camera's.
+    std::optional<glm::vec3> eye, lookAt, up;
+    float yfovDegrees = 0.0f;          // 0: the camera's
+
+    // `luz view` only.
+    uint32_t frames = 0;               // --frames N: render N frames and exit; 0: until closed
+    bool framesAfterSolve = false;     // --converge: the N frames start once the solve has stopped
+    std::filesystem::path screenshot;  // --screenshot OUT.png (OUT.exr beside it) after the last frame
+    bool vsync = true;                 // --no-vsync
+    bool printCamera = false;          // --print-camera: print the camera's luz render options at exit
+    uint32_t resizeWidth = 0, resizeHeight = 0;  // --resize-to WxH: scripted resize halfway through --frames
+    double sliceMilliseconds = 8.0;    // --slice-ms: solver time between two frames
 };
 
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "cli/camera_choice.h"
 #include "cli/commands.h"
 #include "cli/scene_camera.h"
 #include "cli/stats.h"
@@ -61,7 +62,7 @@ int runRender(const RenderOptions& optionsIn) {
     stats.seconds["load"] = since(t0);
     stats.triangles = scene.triangleCount();
     stats.sceneIndex = scene.sceneIndex;
-    const Camera camera = chooseCamera(scene, options.camera);
+    const Camera camera = chooseCamera(scene, options);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
     stats.width = width, stats.height = height;
     log::info(strf("%s: %zu triangles, %zu materials, %zu cameras, %zu lights", scene.source.string().c_str(),

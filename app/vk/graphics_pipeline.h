@@ -1,5 +1,6 @@
-// A graphics pipeline for luz's offscreen passes: one vertex and one fragment shader, triangle
-// lists, dynamic viewport and scissor, one colour attachment (no blending) and a depth test.
+// A graphics pipeline for luz's passes: one vertex and one fragment shader, triangle lists (or
+// what topology says), dynamic viewport and scissor, one colour attachment (no blending) and a
+// depth test (ignored by passes without a depth attachment).
 // Callers state only what differs: vertex layout, culling, depth comparison, colour mask.
 #pragma once
 
@@ -15,7 +16,9 @@ struct GraphicsPipelineDesc {
     std::span<const VkVertexInputBindingDescription> bindings;
     std::span<const VkVertexInputAttributeDescription> attributes;
     VkCullModeFlags cullMode = VK_CULL_MODE_NONE;   // front faces are counter-clockwise
-    VkCompareOp depthCompare = VK_COMPARE_OP_LESS;  // depth test and write always on
+    VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkCompareOp depthCompare = VK_COMPARE_OP_LESS;  // depth test always on
+    bool depthWrite = true;
     VkColorComponentFlags colorWriteMask = 0xF;
     uint32_t colorAttachments = 1;  // 2 with a ColorDepthPassDesc::secondColorFormat (same mask, no blending)
     VkPipelineLayout layout = VK_NULL_HANDLE;

@@ -1,0 +1,39 @@
+// Camera choice and the camera as command-line options.
+#include "cli/camera_choice.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace luz {
+
+Camera chooseCamera(const Scene& scene, const RenderOptions& options) {
+    return applyCameraPose(chooseCamera(scene, options.camera), options);
+}
+
+Camera applyCameraPose(Camera camera, const RenderOptions& options) {
+    if (options.eye) camera.position = *options.eye;
+    if (options.lookAt) {
+        const glm::vec3 d = *options.lookAt - camera.position;
+        if (!(glm::length(d) > 0.0f)) throw UsageError("--look-at: must differ from the camera position");
+        camera.forward = glm::normalize(d);
+    }
+    if (options.up) {
+        if (!(glm::length(*options.up) > 0.0f)) throw UsageError("--up: must not be zero");
+        camera.up = glm::normalize(*options.up);
+    }
+    if (glm::length(glm::cross(camera.forward, camera.up)) < 1e-6f)
+        throw UsageError("--up: must not be parallel to the view direction");
+    if (options.yfovDegrees > 0.0f) camera.yfov = glm::radians(options.yfovDegrees);
+    return camera;
+}
+
+std::string cameraArguments(const Camera& c) {
+    const glm::vec3 at = c.position + c.forward;
+    // %.9g round-trips a float exactly.
+    return strf("--eye %.9g,%.9g,%.9g --look-at %.9g,%.9g,%.9g --up %.9g,%.9g,%.9g --yfov %.9g", c.position.x, c.position.y,
+                c.position.z, at.x, at.y, at.z, c.up.x, c.up.y, c.up.z, double(glm::degrees(c.yfov)));
+}
+
+}  // namespace luz

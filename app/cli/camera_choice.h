@@ -1,0 +1,23 @@
+// The camera a run uses with its free pose: --camera (cli/scene_camera.h) with any of
+// --eye/--look-at/--up/--yfov applied; and the reverse, a camera written as those options (what
+// `luz view` prints, so `luz render` can reuse it).
+#pragma once
+
+#include <string>
+
+#include "cli/options.h"
+#include "cli/scene_camera.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+// Throws UsageError for an unknown camera or a degenerate pose (up parallel to the view direction).
+Camera chooseCamera(const Scene& scene, const RenderOptions& options);
+// The pose options applied to `camera`.
+Camera applyCameraPose(Camera camera, const RenderOptions& options);
+
+// "--eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES" with enough digits that parsing it
+// back gives the same floats (look-at is eye + forward, so the direction survives to ~1e-7).
+std::string cameraArguments(const Camera& camera);
+
+}  // namespace luz

@@ -1,0 +1,159 @@
+// luz view's sliced radiosity solve (see live_solver.h).
+#include "view/live_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "radiosity/progressive_stepper.h"
+#include "radiosity/radiosity_cpu.h"
+
+namespace luz::view {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+HemicubeSettings hemicubeSettings(uint32_t resolution) {
+    HemicubeSettings s;
+    s.resolution = resolution;
+    return s;
+}
+
+uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxIterations : kDefaultMaxSweeps; }
+
+}  // namespace
+
+LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolverSettings& settings)
+    : scene_(scene),
+      mesh_(mesh),
+      settings_(settings),
+      problem_(radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr)),
+      baseEmission_(RadiosityProblem::fromScene(scene, mesh).emission),
+      hemicube_(mesh, hemicubeSettings(settings.hemicube)),
+      rowFn_(shootingRowFn(mesh, hemicube_)) {
+    const uint32_t n = uint32_t(mesh.size());
+    // What punctual lights deliver as a first shot (rho H) stays when emitters are rescaled.
+    directPart_.resize(n);
+    for (uint32_t i = 0; i < n; ++i) directPart_[i] = problem_.emission[i] - baseEmission_[i];
+    if (settings.solver == Solver::progressive) {
+        ProgressiveOptions progressive;
+        progressive.cacheBytes = settings.memoryBudgetBytes;
+        progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+        stepper_ = std::make_unique<ProgressiveStepper>(rowFn_, problem_, settings.solve, progressive);
+    } else if (settings.solver == Solver::jacobi) {
+        RadiositySettings check;
+        check.solver = settings.solver;
+        check.matrixBudgetBytes = settings.memoryBudgetBytes;
+        checkMatrixBudget(scene, check, n);
+        F_.n = n;
+        F_.values.assign(size_t(n) * n, 0.0f);
+        B_ = problem_.emission;
+    } else {
+        throw UsageError(std::string("luz view solves live with --solver progressive or jacobi, not ") +
+                         solverName(settings.solver));
+    }
+}
+
+LiveSolver::~LiveSolver() = default;
+
+bool LiveSolver::done() const { return stepper_ ? stepper_->done() : jacobiDone_; }
+
+bool LiveSolver::step(std::chrono::duration<double> budget) {
+    if (paused_ || done()) return false;
+    const auto t0 = Clock::now();
+    const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(budget);
+    bool changed = false;
+    if (stepper_) {
+        changed = stepper_->step(std::numeric_limits<uint32_t>::max(), deadline) > 0 || stepper_->done();
+    } else if (matrixRows_ < F_.n) {
+        // Rows of F a batch at a time (one per thread), until the budget is spent.
+        const uint32_t n = F_.n;
+        const size_t batch = std::max<size_t>(1, 2 * std::thread::hardware_concurrency());
+        while (matrixRows_ < n && Clock::now() < deadline) {
+            const size_t end = std::min<size_t>(n, matrixRows_ + batch);
+            tbb::parallel_for(matrixRows_, end, [&](size_t i) {
+                hemicube_.formFactorRow(uint32_t(i), std::span<float>(F_.values.data() + i * n, n));
+            });
+            matrixRows_ = end;
+        }
+        matrixSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    } else {
+        // One sweep per slice, so each iteration is shown; the same stop rule as solveJacobi.
+        const auto s0 = Clock::now();
+        residual_ = jacobiSweep(F_, problem_, B_, next_);
+        if (residual_ < settings_.solve.tolerance || sweeps_ >= sweepLimit(settings_.solve) || !std::isfinite(residual_)) {
+            jacobiDone_ = true;
+        } else {
+            B_.swap(next_);
+            ++sweeps_;
+        }
+        sweepSeconds_ += std::chrono::duration<double>(Clock::now() - s0).count();
+        changed = true;
+    }
+    stepSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    return changed;
+}
+
+void LiveSolver::restart() {
+    ++restarts_;
+    if (stepper_) {
+        stepper_->setEmission(problem_.emission);
+        return;
+    }
+    B_ = problem_.emission;
+    sweeps_ = 0;
+    residual_ = 1.0;
+    jacobiDone_ = false;
+}
+
+void LiveSolver::setEmissionScale(const std::vector<float>& perMaterial) {
+    for (size_t i = 0; i < mesh_.size(); ++i) {
+        const uint32_t m = mesh_.patches[i].material;
+        problem_.emission[i] = baseEmission_[i] * double(m < perMaterial.size() ? perMaterial[m] : 1.0f) + directPart_[i];
+    }
+    restart();
+}
+
+std::vector<glm::dvec3> LiveSolver::radiosity() const { return stepper_ ? stepper_->displayRadiosity() : B_; }
+
+LiveSolverStats LiveSolver::stats() const {
+    LiveSolverStats s;
+    s.solver = solverName(settings_.solver);
+    s.patches = mesh_.size();
+    s.paused = paused_;
+    s.restarts = restarts_;
+    s.done = done();
+    if (stepper_) {
+        const SolveResult r = stepper_->result();
+        s.iterations = r.iterations;
+        s.measureName = "unshot fraction";
+        s.measure = r.unshotFraction;
+        s.converged = r.converged;
+        if (s.done) s.message = r.message;
+        s.rowsMade = stepper_->rowsMade();
+        s.rowsRemade = stepper_->rowsRemade();
+        s.formFactorSeconds = stepper_->rowSeconds();
+        s.solveSeconds = stepSeconds_ - s.formFactorSeconds;
+    } else {
+        s.iterations = sweeps_;
+        s.measureName = "residual";
+        s.measure = residual_;
+        s.converged = jacobiDone_ && residual_ < settings_.solve.tolerance;
+        s.rowsMade = matrixRows_;
+        s.matrixRows = matrixRows_;
+        s.formFactorSeconds = matrixSeconds_;
+        s.solveSeconds = sweepSeconds_;
+        if (s.done)
+            s.message = s.converged ? strf("jacobi converged: residual %.3g < %.3g after %u iterations", residual_,
+                                           settings_.solve.tolerance, sweeps_)
+                                    : strf("jacobi stopped without converging: residual %.3g after %u iterations",
+                                           residual_, sweeps_);
+    }
+    return s;
+}
+
+}  // namespace luz::view

@@ -1,0 +1,96 @@
+// The radiosity solve of luz view, run in bounded slices between frames so the window stays
+// interactive: progressive refinement (a ProgressiveStepper: a few shots per slice, each frame
+// showing B plus the ambient term) or Jacobi (the matrix built a slice of rows at a time, then one
+// sweep per slice, so each iteration is shown). CPU stages, as `luz render --device cpu`,
+// punctual lights included as their first shot (radiosity_cpu.h).
+//
+// Form factors depend on geometry only: changing an emitter's strength re-solves from the rows
+// (or matrix) already made, and nothing here ever recomputes them while they fit the budget;
+// stats().rowsMade / rowsRemade count them so the overlay and tests can show it.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/patch_mesh.h"
+#include "radiosity/problem.h"
+#include "radiosity/solvers.h"
+#include "scene/scene.h"
+
+namespace luz {
+class ProgressiveStepper;
+}
+
+namespace luz::view {
+
+struct LiveSolverSettings {
+    Solver solver = Solver::progressive;  // progressive or jacobi
+    uint32_t hemicube = 128;
+    SolveOptions solve;
+    uint64_t memoryBudgetBytes = uint64_t(256) << 20;  // row cache, or the Jacobi matrix
+};
+
+struct LiveSolverStats {
+    std::string solver;
+    size_t patches = 0;
+    uint32_t iterations = 0;     // shots (progressive) or sweeps (Jacobi)
+    std::string measureName;     // "unshot fraction" or "residual"
+    double measure = 1.0;        // its current value
+    bool done = false, converged = false, paused = false;
+    uint64_t rowsMade = 0;       // form-factor rows made (hemicubes), over the whole run
+    uint64_t rowsRemade = 0;     // rows made a second time (never, while they fit the budget)
+    size_t matrixRows = 0;       // Jacobi: rows of F made so far (of patches)
+    uint32_t restarts = 0;       // restart() and emission changes
+    double formFactorSeconds = 0.0, solveSeconds = 0.0;
+    std::string message;         // how it stopped, once done
+};
+
+class LiveSolver {
+public:
+    // scene and mesh must outlive the solver. Throws luz::Error for gauss-seidel/direct (not
+    // live solvers) or a Jacobi matrix above the budget.
+    LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolverSettings& settings);
+    ~LiveSolver();
+
+    // Works for about `budget` (a shot, a batch of rows or a sweep may overrun it); nothing when
+    // paused or done. Returns true when the solution shown changed.
+    bool step(std::chrono::duration<double> budget);
+    bool done() const;
+    void setPaused(bool paused) { paused_ = paused; }
+    bool paused() const { return paused_; }
+    // Back to B = E, keeping every form factor made.
+    void restart();
+    // Emission scaled per material (scale[m] times the scene's E for material m), then restart().
+    void setEmissionScale(const std::vector<float>& perMaterial);
+
+    // The solution a frame shows now: progressive with the ambient term, Jacobi the last sweep.
+    std::vector<glm::dvec3> radiosity() const;
+    LiveSolverStats stats() const;
+
+private:
+    const Scene& scene_;
+    const PatchMesh& mesh_;
+    LiveSolverSettings settings_;
+    RadiosityProblem problem_;
+    std::vector<glm::dvec3> baseEmission_, directPart_;  // E of emitters; rho H of punctual lights
+    HemicubeCpu hemicube_;
+    FormFactorRowFn rowFn_;
+    std::unique_ptr<ProgressiveStepper> stepper_;
+    // Jacobi state.
+    FormFactorMatrix F_;
+    size_t matrixRows_ = 0;
+    std::vector<glm::dvec3> B_, next_;
+    uint32_t sweeps_ = 0;
+    double residual_ = 1.0;
+    bool jacobiDone_ = false;
+    double matrixSeconds_ = 0.0, sweepSeconds_ = 0.0;
+    double stepSeconds_ = 0.0;
+    bool paused_ = false;
+    uint32_t restarts_ = 0;
+};
+
+}  // namespace luz::view

@@ -1,0 +1,242 @@
+// luz view's scene pass (see scene_pass.h).
+#include "view/scene_pass.h"
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include "radiosity/patch_mesh.h"
+#include "shared/raster.h"
+#include "shared/view.h"
+#include "spirv/gouraud_frag.h"
+#include "spirv/gouraud_vert.h"
+#include "spirv/view_wire_frag.h"
+#include "vk/check.h"
+#include "vk/context.h"
+#include "vk/graphics_pipeline.h"
+#include "vk/render_pass.h"
+
+namespace luz::view {
+namespace {
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+vk::RenderPass makeRenderPass(VkDevice device) {
+    // Before: the previous frame's present pass sampled the colour, or a copy read/wrote it.
+    // After: the present pass samples it, or a readback copies it.
+    VkSubpassDependency dependencies[2]{};
+    dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[0].dstSubpass = 0;
+    dependencies[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dependencies[0].srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    dependencies[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    dependencies[1].srcSubpass = 0;
+    dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    dependencies[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+    dependencies[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+    vk::ColorDepthPassDesc desc;
+    desc.colorFormat = kColorFormat;
+    desc.colorFinalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    desc.depthFormat = kDepthFormat;
+    desc.dependencies = dependencies;
+    return vk::makeColorDepthRenderPass(device, desc);
+}
+
+vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout, bool wire) {
+    const auto vert = vk::makeShaderModule(device, spirv_gouraud_vert);
+    const auto frag = wire ? vk::makeShaderModule(device, spirv_view_wire_frag) : vk::makeShaderModule(device, spirv_gouraud_frag);
+    const VkVertexInputBindingDescription binding{0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    const VkVertexInputAttributeDescription attributes[3] = {
+        {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
+        {shared::kRasterRadianceLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, radiance)},
+        {shared::kRasterEmitterLocation, 0, VK_FORMAT_R32_SFLOAT, offsetof(RasterVertex, emitter)}};
+    vk::GraphicsPipelineDesc desc;
+    desc.vertex = vert;
+    desc.fragment = frag;
+    desc.bindings = std::span(&binding, 1);
+    desc.attributes = attributes;
+    desc.cullMode = VK_CULL_MODE_BACK_BIT;  // as the Gouraud pass of luz render
+    desc.layout = layout;
+    desc.renderPass = pass;
+    if (wire) {
+        desc.cullMode = VK_CULL_MODE_NONE;
+        desc.topology = VK_PRIMITIVE_TOPOLOGY_LINE_LIST;
+        desc.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;  // edges lie on the surfaces they bound
+        desc.depthWrite = false;
+    }
+    return vk::makeGraphicsPipeline(device, desc);
+}
+
+}  // namespace
+
+std::vector<uint32_t> patchEdgeIndices(const PatchMesh& mesh) {
+    // A patch's outline: the edges of its polygons that no other polygon of the same patch shares
+    // (a grouped patch's inner edges appear twice). Edges shared by two patches are drawn once.
+    std::set<std::pair<uint32_t, uint32_t>> edges;
+    std::map<std::pair<uint32_t, uint32_t>, int> uses;
+    for (uint32_t i = 0; i < mesh.size(); ++i) {
+        uses.clear();
+        for (uint32_t k = 0; k < mesh.patches[i].polygonCount(); ++k) {
+            const PatchPolygon p = mesh.polygon(i, k);
+            for (uint32_t c = 0; c < p.cornerCount; ++c) {
+                const uint32_t a = p.corners[c], b = p.corners[(c + 1) % p.cornerCount];
+                ++uses[{std::min(a, b), std::max(a, b)}];
+            }
+        }
+        for (const auto& [edge, count] : uses)
+            if (count == 1) edges.insert(edge);
+    }
+    std::vector<uint32_t> out;
+    out.reserve(edges.size() * 2);
+    for (const auto& [a, b] : edges) out.push_back(a), out.push_back(b);
+    return out;
+}
+
+ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context) {
+    const VkDevice device = context.device();
+    renderPass_ = makeRenderPass(device);
+    const VkPushConstantRange push[2] = {
+        {VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)},
+        {VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(shared::WirePushConstants)}};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.pushConstantRangeCount = 2;
+    layoutInfo.pPushConstantRanges = push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
+    layout_ = vk::PipelineLayout(device, layout);
+    fill_ = makePipeline(device, renderPass_, layout_, false);
+    wire_ = makePipeline(device, renderPass_, layout_, true);
+    resize(extent);
+}
+
+void ScenePass::resize(VkExtent2D extent) {
+    const uint32_t maxSide = context_.report().maxImageDimension2D;
+    extent.width = std::clamp(extent.width, 1u, maxSide);
+    extent.height = std::clamp(extent.height, 1u, maxSide);
+    extent_ = extent;
+    framebuffer_.reset();
+    color_ = vk::Image(context_, extent.width, extent.height, kColorFormat,
+                       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                           VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                       VK_IMAGE_ASPECT_COLOR_BIT);
+    depth_ = vk::Image(context_, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                       VK_IMAGE_ASPECT_DEPTH_BIT);
+    framebuffer_ = vk::makeFramebuffer(context_.device(), renderPass_, color_.view(), depth_.view(), extent.width, extent.height);
+    transfer_ = vk::Buffer::hostVisible(context_, VkDeviceSize(extent.width) * extent.height * 16,
+                                        VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+}
+
+void ScenePass::setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIndices) {
+    vertices_ = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, mesh.vertices.size() * sizeof(RasterVertex)),
+                                        VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    indices_ = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, mesh.indices.size() * sizeof(uint32_t)),
+                                       VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    edges_ = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, edgeIndices.size() * sizeof(uint32_t)),
+                                     VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    indices_.upload(std::span<const uint32_t>(mesh.indices));
+    edges_.upload(edgeIndices);
+    indexCount_ = uint32_t(mesh.indices.size());
+    edgeCount_ = uint32_t(edgeIndices.size());
+    updateRadiance(mesh);
+}
+
+void ScenePass::updateRadiance(const RasterMesh& mesh) {
+    vertices_.upload(std::span<const RasterVertex>(mesh.vertices));
+}
+
+void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance) {
+    VkClearValue clears[2];
+    clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+    clears[1].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = renderPass_;
+    begin.framebuffer = framebuffer_;
+    begin.renderArea = {{0, 0}, extent_};
+    begin.clearValueCount = 2;
+    begin.pClearValues = clears;
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    const VkViewport viewport{0.0f, 0.0f, float(extent_.width), float(extent_.height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, extent_};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    const shared::RasterPushConstants push{clipFromWorld};
+    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+    const VkDeviceSize offset = 0;
+    const VkBuffer vb = vertices_.handle();
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
+    vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
+    if (indexCount_) vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);
+    if (wireframe && edgeCount_) {
+        const shared::WirePushConstants wire{glm::vec4(wireRadiance, 0.0f)};
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire_);
+        vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(wire), &wire);
+        vkCmdBindIndexBuffer(cmd, edges_.handle(), 0, VK_INDEX_TYPE_UINT32);
+        vkCmdDrawIndexed(cmd, edgeCount_, 1, 0, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd);
+}
+
+void ScenePass::recordReadback(VkCommandBuffer cmd) {
+    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {extent_.width, extent_.height, 1};
+    vkCmdCopyImageToBuffer(cmd, color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, transfer_.handle(), 1, &copy);
+    VkBufferMemoryBarrier toHost{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    toHost.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    toHost.srcQueueFamilyIndex = toHost.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    toHost.buffer = transfer_.handle();
+    toHost.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &toHost, 0, nullptr);
+    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
+                        VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+}
+
+ImageRGB ScenePass::readback() const {
+    ImageRGB image(extent_.width, extent_.height);
+    image.emitterMask.resize(size_t(extent_.width) * extent_.height);
+    const float* texels = static_cast<const float*>(transfer_.mapped());
+    for (size_t i = 0; i < size_t(extent_.width) * extent_.height; ++i) {
+        image.rgb[3 * i] = texels[4 * i];
+        image.rgb[3 * i + 1] = texels[4 * i + 1];
+        image.rgb[3 * i + 2] = texels[4 * i + 2];
+        image.emitterMask[i] = texels[4 * i + 3] > 0.5f ? 1 : 0;
+    }
+    return image;
+}
+
+void ScenePass::recordUpload(VkCommandBuffer cmd, const ImageRGB& image) {
+    if (image.width != extent_.width || image.height != extent_.height) throw Error("scene pass: upload of the wrong size");
+    float* texels = static_cast<float*>(transfer_.mapped());
+    for (size_t i = 0; i < size_t(extent_.width) * extent_.height; ++i) {
+        texels[4 * i] = image.rgb[3 * i];
+        texels[4 * i + 1] = image.rgb[3 * i + 1];
+        texels[4 * i + 2] = image.rgb[3 * i + 2];
+        texels[4 * i + 3] = image.emitterMask.empty() ? 0.0f : float(image.emitterMask[i]);
+    }
+    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0,
+                        VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {extent_.width, extent_.height, 1};
+    vkCmdCopyBufferToImage(cmd, transfer_.handle(), color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+}
+
+}  // namespace luz::view

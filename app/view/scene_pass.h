@@ -1,0 +1,62 @@
+// luz view's scene pass: the Gouraud radiosity mesh (and optionally its patch edges) drawn into a
+// float32 target the size of the window, which the present pass tone-maps. The target can be read
+// back (screenshots, exposure, the CPU reflection composite) and written (the composite's result).
+// The same shaders as render/gouraud_raster, so a frame shows what `luz render` writes.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/patch_mesh.h"
+#include "render/gouraud_raster.h"
+#include "render/image.h"
+#include "vk/buffer.h"
+#include "vk/handle.h"
+#include "vk/image.h"
+
+namespace luz::vk {
+class Context;
+}
+
+namespace luz::view {
+
+class ScenePass {
+public:
+    ScenePass(vk::Context& context, VkExtent2D extent);
+
+    void resize(VkExtent2D extent);  // no frame may be in flight
+    VkExtent2D extent() const { return extent_; }
+    VkImageView colorView() const { return color_.view(); }
+
+    // Geometry once (indices, patch edges); radiance whenever the solution changes. Call only with
+    // no frame in flight (the buffers are rewritten in place).
+    void setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIndices);
+    void updateRadiance(const RasterMesh& mesh);
+
+    // Records the draw; the colour ends in SHADER_READ_ONLY_OPTIMAL for the present pass.
+    void record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance);
+    // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the fence.
+    void recordReadback(VkCommandBuffer cmd);
+    ImageRGB readback() const;
+    // Writes `image` (same size) into the colour target, for the present pass to show.
+    void recordUpload(VkCommandBuffer cmd, const ImageRGB& image);
+
+private:
+    vk::Context& context_;
+    VkExtent2D extent_{};
+    vk::Image color_, depth_;
+    vk::RenderPass renderPass_;
+    vk::Framebuffer framebuffer_;
+    vk::PipelineLayout layout_;
+    vk::Pipeline fill_, wire_;
+    vk::Buffer vertices_, indices_, edges_, transfer_;
+    uint32_t indexCount_ = 0, edgeCount_ = 0;
+};
+
+// Every patch's boundary as a line list over the patch mesh's vertices (shared edges once).
+std::vector<uint32_t> patchEdgeIndices(const PatchMesh& mesh);
+
+}  // namespace luz::view

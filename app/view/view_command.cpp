@@ -1,0 +1,140 @@
+// `luz view` (the window) and `luz bench view` (its frame times with the reflection pass off and on).
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "render/atomic_file.h"
+#include "view/viewer.h"
+
+namespace luz {
+namespace {
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+void writeJson(const std::filesystem::path& path, const nlohmann::json& j) {
+    writeAtomically(path, [&](const std::filesystem::path& tmp) {
+        std::ofstream out(tmp);
+        out << j.dump(2) << "\n";
+        if (!out) throw std::runtime_error("write failed");
+    });
+}
+
+}  // namespace
+
+int runView(const RenderOptions& options) {
+    if (!options.stats.empty()) checkWritableDestination(options.stats);
+    view::Viewer viewer(options);
+    const view::ViewReport r = viewer.run();
+    log::info(strf("%llu frames, median %.2f ms; %u %s, %llu form-factor rows made, %llu remade",
+                   (unsigned long long)r.frames, median(r.frameMs), r.iterations,
+                   options.solver == Solver::progressive ? "shots" : "iterations", (unsigned long long)r.rowsMade,
+                   (unsigned long long)r.rowsRemade));
+    if (!options.stats.empty()) {
+        nlohmann::json j;
+        j["scene"] = options.scene.string();
+        j["device"] = r.device;
+        j["solver"] = solverName(options.solver);
+        j["frames"] = r.frames;
+        j["frame_ms_median"] = median(r.frameMs);
+        j["solve_done_frame"] = r.solveDoneFrame;
+        j["iterations"] = r.iterations;
+        j[options.solver == Solver::progressive ? "unshot_fraction" : "residual"] = r.measure;
+        j["converged"] = r.converged;
+        j["form_factor_rows_made"] = r.rowsMade;
+        j["form_factor_rows_remade"] = r.rowsRemade;
+        j["swapchain_recreations"] = r.swapchainRecreations;
+        j["width"] = r.width;
+        j["height"] = r.height;
+        j["validation_errors"] = r.validationErrors;
+        writeJson(options.stats, j);
+    }
+    return kExitOk;
+}
+
+// `luz bench view [SCENE] [--frames N] [--width W --height H] [--markdown FILE]`: solve first
+// (not timed), then N frames with the reflection pass off and N with it on, no vsync.
+int runViewBench(const std::vector<std::string>& args) {
+    RenderOptions o;
+    o.command = "view";
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
+    o.width = 1280, o.height = 720;
+    o.vsync = false;
+    uint32_t frames = 120;
+    std::filesystem::path markdown;
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        auto number = [&](const std::string& flag) {
+            const std::string v = value();
+            uint32_t n = 0;
+            auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+            if (ec != std::errc() || end != v.data() + v.size() || n == 0 || n > 100000)
+                throw UsageError(flag + ": expected a positive integer, got '" + v + "'");
+            return n;
+        };
+        if (args[i] == "--frames") frames = number("--frames");
+        else if (args[i] == "--width") o.width = number("--width");
+        else if (args[i] == "--height") o.height = number("--height");
+        else if (args[i] == "--markdown") markdown = value();
+        else if (args[i] == "--vsync") o.vsync = true;
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench view: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    if (!markdown.empty()) checkWritableDestination(markdown);
+    view::Viewer viewer(o);
+    viewer.setReflections(false);
+    // Phases: solving (untimed), N warm frames off, N frames off, N frames on.
+    uint64_t phaseStart = 0;
+    int phase = 0;
+    std::vector<uint64_t> phaseFrames(4, 0);
+    view::FrameHook hook;
+    hook.afterFrame = [&](uint64_t frame, bool solveDone) {
+        if (phase == 0 && !solveDone) return true;
+        if (phase == 0 || frame - phaseStart + 1 >= (phase == 1 ? 10 : frames)) {
+            phaseFrames[size_t(phase)] = frame + 1;
+            ++phase;
+            phaseStart = frame + 1;
+            viewer.setReflections(phase == 3);
+        }
+        return phase < 4;
+    };
+    const view::ViewReport r = viewer.run(hook);
+    // frameMs[k] is the wall time of frame k (from its start to frame k+1's start).
+    auto slice = [&](uint64_t from, uint64_t to) {
+        std::vector<double> v;
+        for (uint64_t k = from; k < to && k < r.frameMs.size(); ++k) v.push_back(r.frameMs[k]);
+        return v;
+    };
+    const auto off = slice(phaseFrames[1], phaseFrames[2]);
+    const auto on = slice(phaseFrames[2] + 1, phaseFrames[3] - 1);  // skip the frame that switched
+    const double offMs = median(off), onMs = median(on);
+    const std::string table = strf(
+        "| scene | size | device | reflections | frames | median frame | fps | goal |\n"
+        "|---|---|---|---|---|---|---|---|\n"
+        "| %s | %u x %u | %s | off | %zu | %.2f ms | %.1f | 60 fps |\n"
+        "| %s | %u x %u | %s | on (CPU ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n",
+        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), off.size(), offMs, 1000.0 / offMs,
+        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), on.size(), onMs, 1000.0 / onMs);
+    std::fputs(table.c_str(), stdout);
+    if (!markdown.empty())
+        writeAtomically(markdown, [&](const std::filesystem::path& tmp) {
+            std::ofstream out(tmp);
+            out << table;
+            if (!out) throw std::runtime_error("write failed");
+        });
+    return kExitOk;
+}
+
+}  // namespace luz

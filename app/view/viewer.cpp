@@ -1,0 +1,437 @@
+// luz view's frame loop (see viewer.h).
+#include "view/viewer.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <optional>
+
+#include "cli/camera_choice.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/mesher.h"
+#include "radiosity/vertex_radiosity.h"
+#include "raytrace/trace_scene.h"
+#include "render/atomic_file.h"
+#include "render/camera_math.h"
+#include "render/composite.h"
+#include "render/exr_io.h"
+#include "render/png_io.h"
+#include "render/raster_mesh.h"
+#include "render/tonemap.h"
+#include "scene/gltf_loader.h"
+#include "view/camera_controller.h"
+#include "view/live_solver.h"
+#include "view/overlay.h"
+#include "view/present_pass.h"
+#include "view/scene_pass.h"
+#include "view/swapchain.h"
+#include "view/window.h"
+#include "vk/check.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace luz::view {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+vk::ContextOptions windowContextOptions(const RenderOptions& options) {
+    vk::ContextOptions o = vk::ContextOptions::fromEnvironment();
+    o.validation = o.validation || options.validation;
+    if (!options.vkDevice.empty()) o.device = options.vkDevice;
+    o.instanceExtensions = Window::requiredInstanceExtensions();
+    o.swapchain = true;
+    return o;
+}
+
+std::pair<uint32_t, uint32_t> windowSize(const RenderOptions& o, const Camera& camera) {
+    return {o.width, imageHeight(camera, o.width, o.height)};  // as luz render sizes its image
+}
+
+LiveSolverSettings solverSettings(const RenderOptions& o) {
+    LiveSolverSettings s;
+    s.solver = o.solver;
+    s.hemicube = o.hemicube;
+    s.solve.tolerance = o.tolerance;
+    s.solve.maxIterations = o.maxIterations;
+    if (o.memoryBudget) s.memoryBudgetBytes = o.memoryBudget;
+    return s;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+std::string quoted(const std::string& s) {
+    return s.find_first_of(" '\"\\$") == std::string::npos ? s : "'" + s + "'";
+}
+
+}  // namespace
+
+struct Viewer::State {
+    RenderOptions options;
+    Scene scene;
+    PatchMesh mesh;
+    std::string cameraBase;  // --camera of the printed camera: the glTF camera last jumped to
+    Window window;
+    vk::Context context;
+    Surface surface;
+    Swapchain swapchain;
+    LiveSolver solver;
+    ScenePass scenePass;
+    PresentPass presentPass;
+    Overlay overlay;
+    CameraController camera;
+    vk::GpuTimer frameTimer, sceneTimer;
+    Semaphore acquired;
+    vk::Handle<VkFence, vkDestroyFence> fence;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    RasterMesh rasterMesh;
+    std::vector<uint32_t> emitterMaterials;
+    PanelControls controls;
+    PanelInfo info;
+    bool needRecreate = false;
+    Clock::time_point lastExposure{};
+    bool exposureStale = true;
+    std::vector<double> recentMs;
+
+    State(const RenderOptions& o, Scene&& loaded, const Camera& start, std::pair<uint32_t, uint32_t> size)
+        : options(o),
+          scene(std::move(loaded)),
+          mesh(meshScene(scene, meshing(o))),
+          cameraBase(o.camera),
+          window("luz view: " + scene.source.filename().string(), size.first, size.second),
+          context(windowContextOptions(o)),
+          surface(context.instance(), window),
+          swapchain(context, surface.handle(), window.framebufferSize(), o.vsync),
+          solver(scene, mesh, solverSettings(o)),
+          scenePass(context, swapchain.extent()),
+          presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
+          overlay(context, window, swapchain),
+          camera(start, scene.bounds.diagonal()),
+          frameTimer(context, 4),
+          sceneTimer(context, 2),
+          acquired(makeSemaphore(context.device())) {
+        VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        VkFence f = VK_NULL_HANDLE;
+        VK_CHECK(vkCreateFence(context.device(), &fenceInfo, nullptr, &f));
+        fence = vk::Handle<VkFence, vkDestroyFence>(context.device(), f);
+        VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        alloc.commandPool = context.commandPool();
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        VK_CHECK(vkAllocateCommandBuffers(context.device(), &alloc, &cmd));
+        rasterMesh = makeRasterMesh(scene, mesh, vertexRadiosity(mesh, solver.radiosity()));
+        scenePass.setMesh(rasterMesh, patchEdgeIndices(mesh));
+        presentPass.setSource(scenePass.colorView());
+        for (uint32_t m = 0; m < scene.materials.size(); ++m)
+            if (scene.materials[m].emits()) {
+                emitterMaterials.push_back(m);
+                info.emitterNames.push_back(scene.materials[m].name.empty() ? "material " + std::to_string(m)
+                                                                            : scene.materials[m].name);
+            }
+        controls.emissionScale.assign(emitterMaterials.size(), 1.0f);
+        controls.reflections = o.reflections == Reflections::on ||
+                               (o.reflections == Reflections::automatic &&
+                                std::any_of(scene.materials.begin(), scene.materials.end(),
+                                            [](const Material& m) { return m.specular(); }));
+        if (o.exposure > 0.0f) controls.autoExposure = false, controls.exposure = o.exposure;
+        info.device = context.report().name;
+    }
+    ~State() {
+        if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
+    }
+
+    static MeshingOptions meshing(const RenderOptions& o) {
+        MeshingOptions m;
+        m.patchSize = o.patchSize;
+        m.maxPatches = o.maxPatches;
+        return m;
+    }
+
+    glm::mat4 clipFromWorldNow() const {
+        const VkExtent2D e = scenePass.extent();
+        return clipFromWorld(camera.camera(), float(e.width) / float(e.height), scene.bounds.diagonal());
+    }
+
+    void recreate() {
+        window.waitWhileMinimised();
+        swapchain.recreate(window.framebufferSize());
+        scenePass.resize(swapchain.extent());
+        presentPass.setSource(scenePass.colorView());
+        overlay.onSwapchainRecreated(swapchain);
+        needRecreate = false;
+        exposureStale = true;
+    }
+
+    std::string renderCommandLine() const {
+        const VkExtent2D e = scenePass.extent();
+        std::string line = "luz render " + quoted(scene.source.string()) + strf(" --width %u --height %u", e.width, e.height);
+        if (options.sceneIndex >= 0) line += " --scene " + std::to_string(options.sceneIndex);
+        if (!cameraBase.empty()) line += " --camera " + quoted(cameraBase);
+        return line + " " + cameraArguments(camera.camera());
+    }
+
+    // The image a frame shows, in linear radiance: the scene target read back (after a frame).
+    ImageRGB readScene() {
+        context.submitAndWait("view readback", [&](VkCommandBuffer c) { scenePass.recordReadback(c); });
+        return scenePass.readback();
+    }
+
+    void screenshot(const std::filesystem::path& png) {
+        const ImageRGB image = readScene();
+        const float exposure = controls.autoExposure ? autoExposure(image) : controls.exposure;
+        const auto exr = std::filesystem::path(png).replace_extension(".exr");
+        writePng(png, image.width, image.height, toneMapSrgb8(image, exposure));
+        writeExr(exr, image);
+        info.lastScreenshot = "wrote " + png.string() + " and " + exr.string();
+        log::info(info.lastScreenshot);
+    }
+};
+
+Viewer::Viewer(const RenderOptions& optionsIn) {
+    RenderOptions options = optionsIn;
+    applyQualityPreset(options);
+    if (!options.screenshot.empty()) {
+        checkWritableDestination(options.screenshot);
+        checkWritableDestination(std::filesystem::path(options.screenshot).replace_extension(".exr"));
+    }
+    Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    const Camera start = chooseCamera(scene, options);
+    const auto size = windowSize(options, start);
+    s_ = std::make_unique<State>(options, std::move(scene), start, size);
+    log::info(strf("%s: %zu patches, hemicube %u, %s solve live on the CPU; window %u x %u on %s (%s)",
+                   s_->scene.source.string().c_str(), s_->mesh.size(), options.hemicube, solverName(options.solver),
+                   s_->swapchain.extent().width, s_->swapchain.extent().height, s_->context.report().name.c_str(),
+                   s_->swapchain.presentMode() == VK_PRESENT_MODE_FIFO_KHR ? "vsync" : "no vsync"));
+}
+
+Viewer::~Viewer() = default;
+
+void Viewer::setReflections(bool on) { s_->controls.reflections = on; }
+
+ViewReport Viewer::run(const FrameHook& hook) {
+    State& s = *s_;
+    const RenderOptions& o = s.options;
+    GLFWwindow* w = s.window.handle();
+    ViewReport report;
+    report.device = s.context.report().name;
+    bool keyWas[GLFW_KEY_LAST + 1] = {};
+    auto pressed = [&](int key) {
+        const bool down = glfwGetKey(w, key) == GLFW_PRESS;
+        const bool edge = down && !keyWas[key];
+        keyWas[key] = down;
+        return edge && !s.overlay.wantsKeyboard();
+    };
+    double lastX = 0.0, lastY = 0.0;
+    glfwGetCursorPos(w, &lastX, &lastY);
+    auto frameStart = Clock::now();
+    uint64_t countedFrames = 0;
+    bool resizedByScript = false;
+
+    for (uint64_t frame = 0; !s.window.shouldClose(); ++frame) {
+        const auto now = Clock::now();
+        const double dt = std::chrono::duration<double>(now - frameStart).count();
+        if (frame > 0) {
+            report.frameMs.push_back(dt * 1e3);
+            s.recentMs.push_back(dt * 1e3);
+            if (s.recentMs.size() > 30) s.recentMs.erase(s.recentMs.begin());
+        }
+        frameStart = now;
+        s.window.pollEvents();
+        s.info.stageMs.clear();
+
+        // Input: keys on their press, motion held.
+        if (pressed(GLFW_KEY_ESCAPE)) s.window.requestClose();
+        if (pressed(GLFW_KEY_SPACE)) s.controls.paused = !s.controls.paused;
+        if (pressed(GLFW_KEY_R)) s.controls.restart = true;
+        if (pressed(GLFW_KEY_P)) s.controls.printCamera = true;
+        if (pressed(GLFW_KEY_F12)) s.controls.screenshot = true;
+        for (int k = 0; k < 9; ++k)
+            if (pressed(GLFW_KEY_1 + k) && size_t(k) < s.scene.cameras.size()) {
+                s.camera.reset(s.scene.cameras[size_t(k)]);
+                s.cameraBase = std::to_string(k);
+            }
+        CameraInput in;
+        if (!s.overlay.wantsKeyboard()) {
+            in.forward = glfwGetKey(w, GLFW_KEY_W) == GLFW_PRESS;
+            in.back = glfwGetKey(w, GLFW_KEY_S) == GLFW_PRESS;
+            in.left = glfwGetKey(w, GLFW_KEY_A) == GLFW_PRESS;
+            in.right = glfwGetKey(w, GLFW_KEY_D) == GLFW_PRESS;
+            in.down = glfwGetKey(w, GLFW_KEY_Q) == GLFW_PRESS;
+            in.up = glfwGetKey(w, GLFW_KEY_E) == GLFW_PRESS;
+            in.fast = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+        }
+        double x = 0.0, y = 0.0;
+        glfwGetCursorPos(w, &x, &y);
+        if (glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !s.overlay.wantsMouse())
+            in.lookDx = x - lastX, in.lookDy = y - lastY;
+        lastX = x, lastY = y;
+        if (s.camera.update(in, std::min(dt, 0.1))) s.exposureStale = true;
+
+        // Solve controls, then one slice of the solve.
+        s.solver.setPaused(s.controls.paused);
+        if (s.controls.emissionChanged) {
+            std::vector<float> scale(s.scene.materials.size(), 1.0f);
+            for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
+            s.solver.setEmissionScale(scale);
+        } else if (s.controls.restart) {
+            s.solver.restart();
+        }
+        const bool reset = s.controls.emissionChanged || s.controls.restart;
+        s.controls.emissionChanged = s.controls.restart = false;
+        auto t0 = Clock::now();
+        const bool changed = s.solver.step(std::chrono::duration<double, std::milli>(o.sliceMilliseconds)) || reset;
+        s.info.stageMs.push_back({"solve slice (CPU)", msSince(t0)});
+        if (changed) {
+            t0 = Clock::now();
+            const auto vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
+            s.rasterMesh = makeRasterMesh(s.scene, s.mesh, vertexB);
+            s.scenePass.updateRadiance(s.rasterMesh);
+            s.exposureStale = true;
+            s.info.stageMs.push_back({"vertex update (CPU)", msSince(t0)});
+        }
+        const LiveSolverStats stats = s.solver.stats();
+        if (stats.done && !report.solveDoneFrame) {
+            report.solveDoneFrame = frame + 1;
+            log::info(stats.message);
+        }
+
+        if (s.window.takeResized() || s.needRecreate || s.swapchain.extent().width != s.window.framebufferSize().width ||
+            s.swapchain.extent().height != s.window.framebufferSize().height)
+            s.recreate();
+        uint32_t imageIndex = 0;
+        if (!s.swapchain.acquire(s.acquired, &imageIndex)) {
+            s.recreate();
+            continue;
+        }
+
+        // Overlay figures for this frame.
+        s.info.frameMs = median(s.recentMs);
+        s.info.solve = stats;
+        s.info.width = s.scenePass.extent().width, s.info.height = s.scenePass.extent().height;
+        s.overlay.build(s.info, s.controls);
+
+        // The CPU ray pass needs the Gouraud image on the host: raster, read back, composite.
+        const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure, 1e-6f);
+        std::optional<ImageRGB> composite;
+        if (s.controls.reflections) {
+            t0 = Clock::now();
+            s.context.submitAndWait("view raster", [&](VkCommandBuffer c) {
+                s.sceneTimer.reset(c);
+                const uint32_t scope = s.sceneTimer.begin(c, "raster");
+                s.scenePass.record(c, s.clipFromWorldNow(), s.controls.wireframe, wire);
+                s.sceneTimer.end(c, scope);
+                s.scenePass.recordReadback(c);
+            });
+            for (const auto& scope : s.sceneTimer.read()) s.info.stageMs.push_back({"scene raster (GPU)", scope.milliseconds});
+            composite = s.scenePass.readback();
+            TraceOptions trace;
+            trace.maxDepth = o.maxDepth;
+            trace.minWeight = o.minWeight;
+            trace.accel = o.accel;
+            const TraceScene traceScene =
+                makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(vertexRadiosity(s.mesh, s.solver.radiosity())));
+            compositeReflections(*composite, traceScene, s.camera.camera(), trace);
+            s.info.stageMs.push_back({"reflections (CPU)", msSince(t0)});
+        }
+        const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
+                                  std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
+
+        VK_CHECK(vkResetCommandBuffer(s.cmd, 0));
+        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        VK_CHECK(vkBeginCommandBuffer(s.cmd, &begin));
+        s.frameTimer.reset(s.cmd);
+        if (composite) {
+            s.scenePass.recordUpload(s.cmd, *composite);
+        } else {
+            const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
+            s.scenePass.record(s.cmd, s.clipFromWorldNow(), s.controls.wireframe, wire);
+            s.frameTimer.end(s.cmd, scope);
+            if (wantExposure) s.scenePass.recordReadback(s.cmd);
+        }
+        const uint32_t presentScope = s.frameTimer.begin(s.cmd, "tone map + overlay (GPU)");
+        VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+        pass.renderPass = s.swapchain.renderPass();
+        pass.framebuffer = s.swapchain.framebuffer(imageIndex);
+        pass.renderArea = {{0, 0}, s.swapchain.extent()};
+        vkCmdBeginRenderPass(s.cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
+        s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure);
+        s.overlay.record(s.cmd);
+        vkCmdEndRenderPass(s.cmd);
+        s.frameTimer.end(s.cmd, presentScope);
+        VK_CHECK(vkEndCommandBuffer(s.cmd));
+
+        const VkSemaphore waitSemaphore = s.acquired, signalSemaphore = s.swapchain.renderFinished(imageIndex);
+        const VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.waitSemaphoreCount = 1;
+        submit.pWaitSemaphores = &waitSemaphore;
+        submit.pWaitDstStageMask = &waitStage;
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &s.cmd;
+        submit.signalSemaphoreCount = 1;
+        submit.pSignalSemaphores = &signalSemaphore;
+        const VkFence f = s.fence;
+        VK_CHECK(vkResetFences(s.context.device(), 1, &f));
+        VK_CHECK(vkQueueSubmit(s.context.queue(), 1, &submit, f));
+        s.context.waitFence(f, "view frame");
+        for (const auto& scope : s.frameTimer.read()) s.info.stageMs.push_back({scope.name, scope.milliseconds});
+        if (wantExposure) {
+            t0 = Clock::now();
+            s.controls.exposure = autoExposure(s.scenePass.readback());
+            s.lastExposure = Clock::now();
+            s.exposureStale = false;
+            s.info.stageMs.push_back({"auto exposure (CPU)", msSince(t0)});
+        } else if (composite && s.controls.autoExposure) {
+            s.controls.exposure = autoExposure(*composite);
+        }
+        if (!s.swapchain.present(imageIndex)) s.needRecreate = true;
+
+        // Requests that act on the finished frame.
+        if (s.controls.printCamera) {
+            std::printf("%s\n", s.renderCommandLine().c_str());
+            std::fflush(stdout);
+            s.controls.printCamera = false;
+        }
+        if (s.controls.screenshot) {
+            const std::string name = strf("luz_view_%llu.png", (unsigned long long)frame);
+            s.screenshot(o.screenshot.empty() ? std::filesystem::path(name) : o.screenshot);
+            s.controls.screenshot = false;
+        }
+        const bool solveDone = s.solver.done();
+        if (o.frames && (!o.framesAfterSolve || solveDone)) ++countedFrames;
+        if (o.resizeWidth && !resizedByScript && countedFrames >= (o.frames + 1) / 2) {
+            s.window.setSize(o.resizeWidth, o.resizeHeight);
+            resizedByScript = true;
+        }
+        if (hook.afterFrame && !hook.afterFrame(frame, solveDone)) break;
+        if (o.frames && countedFrames >= o.frames) break;
+    }
+    report.frames = report.frameMs.size() + 1;
+    const LiveSolverStats stats = s.solver.stats();
+    report.iterations = stats.iterations;
+    report.measure = stats.measure;
+    report.converged = stats.converged;
+    report.rowsMade = stats.rowsMade;
+    report.rowsRemade = stats.rowsRemade;
+    report.swapchainRecreations = s.swapchain.recreations();
+    report.width = s.scenePass.extent().width, report.height = s.scenePass.extent().height;
+    report.validationErrors = s.context.validationErrors();
+    if (report.validationErrors > 0)
+        throw Error(strf("%u Vulkan validation error(s) (printed above); no screenshot written", report.validationErrors));
+    if (o.printCamera) std::printf("%s\n", s.renderCommandLine().c_str());
+    if (!o.screenshot.empty()) s.screenshot(o.screenshot);
+    return report;
+}
+
+}  // namespace luz::view

@@ -1,0 +1,51 @@
+// luz view end to end: the window, swapchain, scene and present passes, overlay, camera and the
+// live solve, and the frame loop that ties them (solve slice, raster, optional CPU ray pass,
+// tone map, overlay, present). `luz view` and `luz bench view` both run it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/options.h"
+
+namespace luz::view {
+
+// Everything a run measured, for --stats, the benchmark and tests.
+struct ViewReport {
+    uint64_t frames = 0;
+    std::vector<double> frameMs;  // wall time of every frame (start to start)
+    uint64_t solveDoneFrame = 0;  // first frame after the solve stopped (0: it did not)
+    uint32_t iterations = 0;
+    double measure = 0.0;         // unshot fraction or residual at exit
+    bool converged = false;
+    uint64_t rowsMade = 0, rowsRemade = 0;
+    uint32_t swapchainRecreations = 0;
+    uint32_t width = 0, height = 0;  // framebuffer at exit
+    uint32_t validationErrors = 0;
+    std::string device;
+};
+
+// Called once per frame after it was presented (frame index from 0, solve stopped?); returns
+// false to end the run. The benchmark drives the reflection toggle through `setReflections`.
+struct FrameHook {
+    std::function<bool(uint64_t frame, bool solveDone)> afterFrame;
+};
+
+class Viewer {
+public:
+    explicit Viewer(const RenderOptions& options);
+    ~Viewer();
+    // Runs until the window closes, Esc, --frames, or the hook says stop. Throws luz::Error on a
+    // Vulkan validation error (after the run) or any failure.
+    ViewReport run(const FrameHook& hook = {});
+    void setReflections(bool on);
+
+private:
+    struct State;
+    std::unique_ptr<State> s_;
+};
+
+}  // namespace luz::view

@@ -1,0 +1,252 @@
+// luz view's logic without a window: the fly camera, the camera written as luz render options
+// (parsed back it is the same camera and renders the same image), and the live solver (the same
+// solution as the batch solvers; emission changes re-solve without new form factors, and the
+// result scales exactly with the emission, as the linear radiosity equation says it must).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "cli/camera_choice.h"
+#include "cli/options.h"
+#include "core/error.h"
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/vertex_radiosity.h"
+#include "render/gouraud_raster.h"
+#include "render/raster_mesh.h"
+#include "scene/gltf_loader.h"
+#include "support/radiosity_system.h"
+#include "support/test_support.h"
+#include "view/camera_controller.h"
+#include "view/live_solver.h"
+#include "view/scene_pass.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+using view::CameraController;
+using view::CameraInput;
+
+Camera cornellCamera() { return loadScene(test::scenePath("cornell_box.gltf")).cameras.at(0); }
+
+TEST(ViewCamera, WalksAtTheSceneScaledSpeed) {
+    const Camera start = cornellCamera();
+    CameraController c(start, 2.0f);
+    EXPECT_FLOAT_EQ(c.speed(), 0.5f);  // a quarter of the scene diagonal per second
+    CameraInput in;
+    in.forward = true;
+    ASSERT_TRUE(c.update(in, 0.5));
+    EXPECT_NEAR(glm::length(c.camera().position - start.position), 0.25f, 1e-6f);
+    EXPECT_NEAR(glm::dot(c.camera().position - start.position, glm::normalize(start.forward)), 0.25f, 1e-6f);
+    in = {};
+    in.up = true;
+    in.fast = true;  // Shift: four times
+    const glm::vec3 before = c.camera().position;
+    c.update(in, 0.25);
+    EXPECT_NEAR(glm::dot(c.camera().position - before, start.up), 0.5f, 1e-6f);
+    EXPECT_FALSE(c.update(CameraInput{}, 1.0));  // no input, no motion
+}
+
+TEST(ViewCamera, MouseLookYawsAboutUpAndClampsPitch) {
+    Camera start = cornellCamera();
+    CameraController c(start, 1.0f);
+    CameraInput in;
+    in.lookDx = 100.0;  // right by 100 pixels: yaw by 0.3 rad, to the right
+    c.update(in, 0.0);
+    const float angle = std::acos(std::clamp(glm::dot(c.camera().forward, glm::normalize(start.forward)), -1.0f, 1.0f));
+    EXPECT_NEAR(angle, 100.0f * CameraController::kRadiansPerPixel, 1e-5f);
+    EXPECT_GT(glm::dot(c.camera().forward, glm::cross(start.forward, start.up)), 0.0f);
+    EXPECT_NEAR(glm::dot(c.camera().forward, start.up), glm::dot(glm::normalize(start.forward), start.up), 1e-5f);
+    in = {};
+    in.lookDy = -1e6;  // far up: stops 1 degree short of the up axis
+    c.update(in, 0.0);
+    EXPECT_NEAR(std::asin(glm::dot(c.camera().forward, start.up)), glm::radians(89.0f), 1e-4f);
+    EXPECT_NEAR(glm::length(c.camera().forward), 1.0f, 1e-6f);
+}
+
+RenderOptions parseArguments(const std::string& line) {
+    std::vector<std::string> words{"luz", "render"};
+    std::istringstream ss(line);
+    for (std::string w; ss >> w;) words.push_back(w);
+    std::vector<const char*> argv;
+    for (const auto& w : words) argv.push_back(w.c_str());
+    return parseCommandLine(int(argv.size()), argv.data());
+}
+
+TEST(ViewCamera, PrintedCameraIsTheSameCameraAndImage) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    CameraController c(scene.cameras.at(0), scene.bounds.diagonal());
+    CameraInput in;
+    in.forward = in.left = true;
+    in.lookDx = 40.0, in.lookDy = 25.0;
+    c.update(in, 0.3);
+    const Camera walked = c.camera();
+    const std::string arguments = cameraArguments(walked);
+    const Camera parsed = chooseCamera(scene, parseArguments(arguments));
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_FLOAT_EQ(parsed.position[k], walked.position[k]) << arguments;
+        EXPECT_NEAR(parsed.forward[k], walked.forward[k], 1e-6f) << arguments;  // via look-at = eye + forward
+        EXPECT_NEAR(parsed.up[k], walked.up[k], 1e-7f) << arguments;
+    }
+    EXPECT_NEAR(parsed.yfov, walked.yfov, 1e-7f);
+    EXPECT_EQ(parsed.znear, walked.znear);
+    EXPECT_EQ(parsed.zfar, walked.zfar);
+
+    // The same image: B = E (emitters only) keeps it cheap; every pixel must agree within 1e-5 of
+    // the light's radiance (the direction differs by ~1e-7, far below a pixel).
+    MeshingOptions m;
+    m.maxPatches = 200;
+    const PatchMesh mesh = meshScene(scene, m);
+    const RasterMesh raster = makeRasterMesh(scene, mesh, vertexRadiosity(mesh, RadiosityProblem::fromScene(scene, mesh).emission));
+    vk::Context context(test::validatedContext());
+    GouraudRaster pass(context, 96, 96);
+    const ImageRGB a = pass.render(raster, walked, scene.bounds.diagonal());
+    const ImageRGB b = pass.render(raster, parsed, scene.bounds.diagonal());
+    size_t differing = 0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) differing += std::abs(a.rgb[i] - b.rgb[i]) > 1e-5f;
+    EXPECT_LE(differing, 3u) << "pixels whose coverage changed";
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+TEST(ViewCamera, PoseOptionsAreChecked) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    EXPECT_THROW(parseArguments("--eye 1,2"), UsageError);
+    EXPECT_THROW(parseArguments("--eye 1,2,3,4"), UsageError);
+    EXPECT_THROW(parseArguments("--eye 1,2,3 --look-at 1,2,3"), UsageError);
+    EXPECT_THROW(chooseCamera(scene, parseArguments("--eye 0,0,0 --look-at 0,1,0 --up 0,1,0")), UsageError);
+    EXPECT_THROW(parseArguments("--frames 3"), UsageError);  // luz view only
+}
+
+view::LiveSolverSettings draftSettings(Solver solver) {
+    view::LiveSolverSettings s;
+    s.solver = solver;
+    s.hemicube = 32;
+    s.solve.tolerance = 1e-4;
+    return s;
+}
+
+double maxRelativeDifference(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double scaleB = 1.0) {
+    double maxB = 0.0, diff = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        maxB = std::max({maxB, a[i].x, a[i].y, a[i].z});
+        const glm::dvec3 d = glm::abs(a[i] - scaleB * b[i]);
+        diff = std::max({diff, d.x, d.y, d.z});
+    }
+    return diff / maxB;
+}
+
+void runToEnd(view::LiveSolver& solver) {
+    for (int slice = 0; slice < 100000 && !solver.done(); ++slice) solver.step(std::chrono::milliseconds(2));
+    ASSERT_TRUE(solver.done());
+}
+
+class LiveSolverTest : public ::testing::TestWithParam<Solver> {};
+
+TEST_P(LiveSolverTest, SlicedSolveIsTheBatchSolve) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 150;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::LiveSolver live(scene, mesh, draftSettings(GetParam()));
+    EXPECT_FALSE(live.done());
+    live.step(std::chrono::microseconds(1));  // a slice this short still makes progress
+    runToEnd(live);
+    RadiositySettings batch;
+    batch.solver = GetParam();
+    batch.hemicube = 32;
+    batch.solve.tolerance = 1e-4;
+    const RadiositySolution reference = solveRadiosityCpu(scene, mesh, batch);
+    const auto stats = live.stats();
+    EXPECT_TRUE(stats.converged) << stats.message;
+    EXPECT_EQ(stats.iterations, reference.result.iterations);
+    // Same arithmetic in the same order: equal to rounding.
+    EXPECT_LT(maxRelativeDifference(live.radiosity(), reference.result.radiosity), 1e-12);
+}
+
+TEST_P(LiveSolverTest, EmissionChangeResolvesWithoutNewFormFactors) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 150;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::LiveSolver live(scene, mesh, draftSettings(GetParam()));
+    runToEnd(live);
+    const auto first = live.radiosity();
+    const uint64_t rows = live.stats().rowsMade;
+    EXPECT_GT(rows, 0u);
+    std::vector<float> scale(scene.materials.size(), 1.0f);
+    for (size_t k = 0; k < scene.materials.size(); ++k)
+        if (scene.materials[k].emits()) scale[k] = 2.5f;
+    live.setEmissionScale(scale);
+    EXPECT_FALSE(live.done());
+    runToEnd(live);
+    const auto stats = live.stats();
+    // Every emitter x2.5: the same shooting order, so not one new row, and (linearity) B x2.5,
+    // exactly up to rounding since each shot is the same arithmetic scaled.
+    EXPECT_EQ(stats.rowsMade, rows);
+    EXPECT_EQ(stats.rowsRemade, 0u);
+    EXPECT_EQ(stats.restarts, 1u);
+    EXPECT_LT(maxRelativeDifference(live.radiosity(), first, 2.5), 1e-9);
+    // Restart (R): the same solution again, still from the rows already made.
+    live.restart();
+    runToEnd(live);
+    EXPECT_EQ(live.stats().rowsMade, rows);
+    EXPECT_LT(maxRelativeDifference(live.radiosity(), first, 2.5), 1e-9);
+}
+
+TEST(LiveSolver, PauseStopsProgress) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 100;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::LiveSolver live(scene, mesh, draftSettings(Solver::progressive));
+    live.setPaused(true);
+    EXPECT_FALSE(live.step(std::chrono::milliseconds(50)));
+    EXPECT_EQ(live.stats().iterations, 0u);
+    live.setPaused(false);
+    EXPECT_TRUE(live.step(std::chrono::milliseconds(5)));
+    EXPECT_GT(live.stats().iterations, 0u);
+}
+
+TEST(LiveSolver, OnlyLiveSolversAreAccepted) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 50;
+    const PatchMesh mesh = meshScene(scene, m);
+    EXPECT_THROW(view::LiveSolver(scene, mesh, draftSettings(Solver::direct)), UsageError);
+}
+
+TEST(ViewWireframe, OutlinesPatchesWithoutTheirInnerEdges) {
+    // One grouped patch of two triangles (0,1,2) + (0,2,3) sharing the diagonal 0-2, and a
+    // triangle patch (1,4,2) next to it sharing edge 1-2: 4 + 2 outline edges, each once.
+    PatchMesh mesh;
+    mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}};
+    Patch grouped;
+    grouped.corners = {0, 1, 2, 0};
+    grouped.cornerCount = 3;
+    grouped.firstExtra = 0;
+    grouped.extraCount = 1;
+    mesh.patches.push_back(grouped);
+    PatchPolygon extra;
+    extra.corners = {0, 2, 3, 0};
+    extra.cornerCount = 3;
+    extra.patch = 0;
+    mesh.extraPolygons.push_back(extra);
+    Patch triangle;
+    triangle.corners = {1, 4, 2, 0};
+    triangle.cornerCount = 3;
+    mesh.patches.push_back(triangle);
+    const auto lines = view::patchEdgeIndices(mesh);
+    std::set<std::pair<uint32_t, uint32_t>> edges;
+    for (size_t k = 0; k < lines.size(); k += 2) edges.insert({lines[k], lines[k + 1]});
+    EXPECT_EQ(lines.size(), 12u);
+    EXPECT_EQ(edges, (std::set<std::pair<uint32_t, uint32_t>>{{0, 1}, {1, 2}, {2, 3}, {0, 3}, {1, 4}, {2, 4}}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, LiveSolverTest, ::testing::Values(Solver::progressive, Solver::jacobi),
+                         [](const auto& info) { return std::string(solverName(info.param)); });
+
+}  // namespace
+}  // namespace luz

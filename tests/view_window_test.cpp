@@ -1,0 +1,159 @@
+// luz view in a real window under Xvfb (xvfb-run), on lavapipe with validation on: the solve runs
+// to convergence in the window and the screenshot matches `luz render` of the same camera; the
+// printed camera reproduces the view in luz render; a scripted resize mid-run recreates the
+// swapchain with no validation error; no display is a clear error. Skipped (GTEST_SKIP, saying
+// why) only where no X server can be started: neither xvfb-run nor a DISPLAY.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include "render/exr_io.h"
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+// Draft quality converges in a few seconds of frames; the comparison does not depend on it.
+const std::string kScene = test::scenePath("cornell_box.gltf").string();
+const std::string kDraft = " --quality draft --device cpu --width 160 --height 120 --quiet";
+
+bool haveProgram(const char* name) { return std::system((std::string("command -v ") + name + " >/dev/null 2>&1").c_str()) == 0; }
+
+// How this machine can show a window: "xvfb-run ..." or "" (an X server already there), or why not.
+struct Display {
+    bool ok = false;
+    std::string prefix, why;
+};
+
+Display findDisplay() {
+    if (haveProgram("xvfb-run") && haveProgram("xauth") && haveProgram("Xvfb"))
+        return {true, "xvfb-run -a -s '-screen 0 1024x768x24' ", ""};
+    if (const char* d = std::getenv("DISPLAY"); d && *d) return {true, "", ""};
+    return {false, "", "no X server can be started here: xvfb-run, xauth or Xvfb is missing (setup.sh installs xvfb, "
+                       "xauth) and DISPLAY is not set"};
+}
+
+test::RunResult runCommand(const std::string& command) {
+    test::RunResult result;
+    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    if (!pipe) return result;
+    std::array<char, 4096> buffer{};
+    for (size_t n; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) result.output.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return result;
+}
+
+test::RunResult runView(const Display& display, const std::string& args) {
+    return runCommand(display.prefix + "timeout 240 " + LUZ_BINARY + " view " + args);
+}
+
+// Mean absolute difference over every channel, relative to the reference's mean.
+double relativeMeanAbsoluteDifference(const ImageRGB& image, const ImageRGB& reference) {
+    double diff = 0.0, sum = 0.0;
+    for (size_t i = 0; i < reference.rgb.size(); ++i) {
+        diff += std::abs(double(image.rgb[i]) - double(reference.rgb[i]));
+        sum += std::abs(double(reference.rgb[i]));
+    }
+    return sum > 0.0 ? diff / sum : diff;
+}
+
+nlohmann::json readJson(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+}
+
+// The live solve and the window's raster are the same code as `luz render --device cpu` (the
+// ProgressiveStepper and the Gouraud shaders), so the images differ only by float rounding in
+// the vertex radiosities; 0.2 % of the mean radiance is far above that and far below any visible
+// change (a solve stopped one shot early moves this Cornell image by about 1 %).
+constexpr double kImageBound = 2e-3;
+
+TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Converged");
+    const auto shot = dir / "view.png";
+    const auto r = runView(display, kScene + kDraft + " --validation --no-vsync --slice-ms 40 --frames 3 --converge --screenshot " +
+                                        shot.string() + " --stats " + (dir / "view.json").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    const auto stats = readJson(dir / "view.json");
+    EXPECT_TRUE(stats["converged"].get<bool>()) << stats.dump();
+    EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
+    EXPECT_EQ(stats["form_factor_rows_remade"].get<int>(), 0);
+    EXPECT_EQ(stats["validation_errors"].get<int>(), 0);
+    ASSERT_TRUE(std::filesystem::exists(shot));
+
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + kScene + kDraft + " -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << rr.output;
+    const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+    ASSERT_EQ(a.width, b.width);
+    ASSERT_EQ(a.height, b.height);
+    const double mad = relativeMeanAbsoluteDifference(a, b);
+    std::printf("view screenshot vs luz render: mean |difference| / mean = %.3g\n", mad);
+    EXPECT_LT(mad, kImageBound);
+}
+
+TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_PrintedCamera");
+    const auto shot = dir / "view.png";
+    const auto r = runView(display, kScene + kDraft + " --no-vsync --slice-ms 40 --eye 0.45,0.35,-0.35 --look-at 0.25,0.2,0.3 "
+                                    "--frames 2 --converge --print-camera --screenshot " + shot.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const size_t at = r.output.find("luz render ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    std::string line = r.output.substr(at + 11, r.output.find('\n', at) - at - 11);
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + line + " --quality draft --device cpu --quiet -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << line << "\n" << rr.output;
+    const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+    ASSERT_EQ(a.width, b.width) << line;
+    ASSERT_EQ(a.height, b.height) << line;
+    const double mad = relativeMeanAbsoluteDifference(a, b);
+    std::printf("view at a printed camera vs luz render: mean |difference| / mean = %.3g\n", mad);
+    EXPECT_LT(mad, kImageBound) << line;
+}
+
+TEST(ViewWindow, ScriptedResizeMidRunRecreatesTheSwapchainCleanly) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Resize");
+    const auto shot = dir / "resized.png";
+    // Resized halfway through 8 frames, while the solve still runs (no --converge).
+    const auto r = runView(display, kScene + kDraft + " --validation --no-vsync --frames 8 --resize-to 200x90 --screenshot " +
+                                        shot.string() + " --stats " + (dir / "view.json").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    const auto stats = readJson(dir / "view.json");
+    EXPECT_GE(stats["swapchain_recreations"].get<int>(), 1) << stats.dump();
+    EXPECT_EQ(stats["validation_errors"].get<int>(), 0);
+    const ImageRGB image = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+    EXPECT_EQ(image.width, 200u);
+    EXPECT_EQ(image.height, 90u);
+}
+
+TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
+    const auto noDisplay = runCommand(std::string("env -u DISPLAY -u WAYLAND_DISPLAY timeout 60 ") + LUZ_BINARY + " view " +
+                                      kScene + kDraft);
+    EXPECT_EQ(noDisplay.exitCode, 1) << noDisplay.output;
+    EXPECT_NE(noDisplay.output.find("cannot open a window"), std::string::npos) << noDisplay.output;
+    const auto noScene = test::runLuz("view /nonexistent/missing.gltf --frames 1");
+    EXPECT_EQ(noScene.exitCode, 1) << noScene.output;
+    EXPECT_NE(noScene.output.find("missing.gltf"), std::string::npos) << noScene.output;
+    EXPECT_EQ(test::runLuz("view --frames 0").exitCode, 2);
+    EXPECT_EQ(test::runLuz("view --screenshot out.jpg").exitCode, 2);
+    EXPECT_EQ(test::runLuz("view --solver direct --frames 1 /nonexistent.gltf").exitCode, 1);
+}
+
+}  // namespace
+}  // namespace luz
