@@ -259,6 +259,10 @@ def point_lights(out):
     s.box(white, mm([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]]), 0.0)
     s.box(white, mm([[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]]), 0.0)
     s.sphere(chrome, [0.160, 0.245, 0.170], 0.080, stacks=12, slices=24)
+    # A mirror on the back wall where the camera sees the point light's reflection (its highlight).
+    mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.05)
+    z = 559.0  # 0.2 mm in front of the back wall
+    s.quad(mirror, mm([[190, 300, z], [370, 300, z], [370, 470, z], [190, 470, z]]), towards=[0.278, 0.27, 0.0])
     # I in W/sr: 4 pi I is about the Cornell light's flux (pi L_e A, 0.73 W in red).
     s.light("bulb", "point", [0.278, 0.420, 0.280], (1.0, 0.85, 0.6), 0.06)
     s.light("spot", "spot", [0.080, 0.480, 0.020], (0.8, 0.9, 1.0), 0.35, target=[0.370, 0.200, 0.350],

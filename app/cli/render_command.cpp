@@ -125,11 +125,12 @@ int runRender(const RenderOptions& optionsIn) {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";
     }
+    uint64_t shadowTests = 0;
     if (!scene.lights.empty()) {
         const DirectLightStats& d = solution.directLight;
         stats.lights = d.lights;
         stats.shadowRays = d.shadow.shadowRays;
-        stats.shadowTestsPerRay = d.shadow.testsPerShadowRay();
+        shadowTests = d.shadow.triangleTests;
         stats.seconds["direct_light"] = d.seconds;
         log::info(strf("%zu punctual light(s) as a first shot: %llu shadow rays, %.2f triangle tests per shadow ray "
                        "(light buffers: %llu entries), %.3f s",
@@ -163,7 +164,8 @@ int runRender(const RenderOptions& optionsIn) {
         trace.maxDepth = options.maxDepth;
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
-        const TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+        TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+        traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         const bool onGpu = options.device == Device::gpu;
         const ReflectionPassStats pass =
             onGpu ? compositeReflectionsGpu(context, image, raster, traceScene, camera, trace)
@@ -173,6 +175,12 @@ int runRender(const RenderOptions& optionsIn) {
         stats.reflectionDevice = onGpu ? context.report().name : "cpu";
         stats.accel = accelName(trace.accel);
         stats.rays = pass.trace.rays;
+        stats.shadowRays += pass.trace.shadowRays;
+        shadowTests += pass.trace.shadowTriangleTests;
+        if (pass.trace.shadowRays > 0)
+            log::info(strf("ray pass: %llu highlight shadow rays, %.2f triangle tests per shadow ray, %llu highlights",
+                           (unsigned long long)pass.trace.shadowRays, pass.trace.testsPerShadowRay(),
+                           (unsigned long long)pass.trace.highlights));
         stats.primaryRays = pass.trace.primaryRays;
         stats.reflectionRays = pass.trace.reflectionRays;
         stats.transmissionRays = pass.trace.transmissionRays;
@@ -187,6 +195,7 @@ int runRender(const RenderOptions& optionsIn) {
     } else {
         stats.seconds["reflections"] = 0.0;  // nothing specular: the pass costs nothing
     }
+    if (stats.shadowRays > 0) stats.shadowTestsPerRay = double(shadowTests) / double(stats.shadowRays);
     stats.peakDeviceBytes = context.peakDeviceBytes();
     stats.validation = context.validationEnabled();
     stats.validationErrors = context.validationErrors();

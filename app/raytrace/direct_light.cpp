@@ -80,6 +80,7 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
     const auto start = std::chrono::steady_clock::now();
     const TriangleSoup soup = shadowSoup(scene, mesh);
     const ShadowTester tester(soup, scene.lights);
+    const float scale = offsetScale(soup);  // ray origins moved off surfaces in proportion to the scene
     out.stats.lights = scene.lights.size();
     out.stats.buildSeconds = tester.buildSeconds();
     for (const LightBuffer& lb : tester.lightBuffers()) out.stats.lightBufferEntries += lb.stats().entries;
@@ -93,7 +94,7 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
             const glm::vec3 n = patch.normal;
             glm::dvec3 sum(0.0);
             for (const PatchSample& s : patchSamples(mesh, patch, options.samplesPerSide)) {
-                const glm::vec3 origin = offsetRayOrigin(s.point, n);
+                const glm::vec3 origin = offsetRayOrigin(s.point, n, scale);
                 for (uint32_t l = 0; l < tester.lightCount(); ++l) {
                     const shared::LightSample ls = shared::punctualLightSample(tester.light(l), s.point);
                     const float cosTheta = glm::dot(n, ls.direction);

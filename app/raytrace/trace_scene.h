@@ -22,6 +22,7 @@ struct TraceScene {
     std::vector<uint32_t> triangleObject;    // patch-mesh surface: the objects `none` boxes
     std::vector<glm::vec3> cornerRadiance;   // 3 per triangle: I_local = B / pi at the corners
     std::vector<Material> materials;
+    std::vector<PunctualLight> lights;      // KHR_lights_punctual: highlights at specular hits (may be empty)
 
     uint32_t size() const { return triangles.size(); }
     // I_local at barycentrics (u, v) of corners 1 and 2.

@@ -29,6 +29,9 @@ TraceStats& TraceStats::operator+=(const TraceStats& o) {
     boxTests += o.boxTests;
     triangleTests += o.triangleTests;
     cellVisits += o.cellVisits;
+    shadowRays += o.shadowRays;
+    shadowTriangleTests += o.shadowTriangleTests;
+    highlights += o.highlights;
     buildSeconds += o.buildSeconds;
     traceSeconds += o.traceSeconds;
     return *this;
@@ -38,7 +41,9 @@ WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& option
     : scene_(scene),
       options_(options),
       caster_(scene.triangles, options.accel, scene.triangleObject),
-      offsetScale_(offsetScale(scene.triangles)) {}
+      offsetScale_(offsetScale(scene.triangles)) {
+    if (!scene.lights.empty()) shadows_.emplace(scene_.triangles, scene_.lights);
+}
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
                                std::vector<TraceSegment>* path, bool* seesEmitter, const RayHit* firstHit) const {
@@ -112,6 +117,8 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
             }
             kr += glm::vec3(m.dielectricWeight * fresnel);
         }
+        if (shadows_ && maxChannel(job.weight * kr) >= options_.minWeight)
+            sum += job.weight * highlights(point, facing, -v, kr, m.roughness, stats);
         // Children: transmission pushed first so reflection is walked first (order only affects
         // the summation order, which is fixed, so results stay deterministic).
         const uint32_t depth = job.depth + 1;
@@ -140,6 +147,25 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
     stats.boxTests += counters.boxTests;
     stats.triangleTests += counters.triangleTests;
     stats.cellVisits += counters.cellVisits;
+    return sum;
+}
+
+glm::vec3 WhittedTracer::highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& toViewer,
+                                     const glm::vec3& specular, float roughness, TraceStats& stats) const {
+    const float exponent = shared::highlightExponent(roughness);
+    const glm::vec3 origin = offsetRayOrigin(point, facing, offsetScale_);
+    glm::vec3 sum(0.0f);
+    ShadowStats shadow;
+    for (uint32_t l = 0; l < shadows_->lightCount(); ++l) {
+        const shared::LightSample ls = shared::punctualLightSample(shadows_->light(l), point);
+        const glm::vec3 h = shared::highlightRadiance(specular, facing, toViewer, ls, exponent);
+        if (!(maxChannel(h) > 0.0f)) continue;  // below the surface, outside the cone, or negligible: no ray
+        if (!shadows_->visible(l, origin, ls, shadow)) continue;
+        sum += h;
+        ++stats.highlights;
+    }
+    stats.shadowRays += shadow.shadowRays;
+    stats.shadowTriangleTests += shadow.triangleTests;
     return sum;
 }
 

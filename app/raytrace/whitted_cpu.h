@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "raytrace/accel.h"
 #include "raytrace/ray.h"
+#include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "render/image.h"
 #include "scene/scene.h"
@@ -32,12 +34,16 @@ struct TraceStats {
     uint64_t boxTests = 0;
     uint64_t triangleTests = 0;
     uint64_t cellVisits = 0;         // grid only
+    uint64_t shadowRays = 0;         // highlight shadow rays towards punctual lights (not in rays)
+    uint64_t shadowTriangleTests = 0;  // their ray-triangle tests (light-buffer lists)
+    uint64_t highlights = 0;         // highlights added (lights seen at specular hits)
     double buildSeconds = 0.0;       // accelerator build
     double traceSeconds = 0.0;       // wall time of traceImage's rays
 
     double boxTestsPerRay() const { return rays ? double(boxTests) / double(rays) : 0.0; }
     double triangleTestsPerRay() const { return rays ? double(triangleTests) / double(rays) : 0.0; }
     double cellVisitsPerRay() const { return rays ? double(cellVisits) / double(rays) : 0.0; }
+    double testsPerShadowRay() const { return shadowRays ? double(shadowTriangleTests) / double(shadowRays) : 0.0; }
     double raysPerSecond() const { return traceSeconds > 0.0 ? double(rays) / traceSeconds : 0.0; }
     TraceStats& operator+=(const TraceStats& o);
 };
@@ -60,6 +66,11 @@ struct TraceSegment {
 // reflection. The back of a one-sided non-dielectric surface is black and ends the branch (it has no
 // patches); triangles of doubleSided materials are hit from the front only (their twin covers the
 // back), so a doubleSided dielectric is always "entered". Geometric normals only (flat facets).
+// Punctual lights (scene.lights) add a highlight at each specular hit whose branch is traced on
+// (below maxDepth, weight above minWeight), behind a shadow ray through the light's light buffer:
+// k_r f(l, v) E cos(theta_l) with the microfacet Blinn-Phong lobe of shaders/shared/punctual.h,
+// k_r the hit's mirror coefficient (metalReflectance, or dielectricWeight x Fresnel). Without
+// lights nothing is built and nothing is cast.
 class WhittedTracer {
 public:
     WhittedTracer(const TraceScene& scene, const TraceOptions& options);
@@ -87,11 +98,16 @@ private:
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
                     bool* seesEmitter, const RayHit* firstHit = nullptr) const;
+    // Sum of the unshadowed lights' highlights at a specular hit (facing: unit normal on the
+    // viewer's side; specular: k_r there).
+    glm::vec3 highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& toViewer,
+                         const glm::vec3& specular, float roughness, TraceStats& stats) const;
 
     const TraceScene& scene_;
     TraceOptions options_;
     RayCaster caster_;
     float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene
+    std::optional<ShadowTester> shadows_;  // only when the scene has punctual lights
 };
 
 // The primary ray through image point (px, py) in pixels (pixel centres at +0.5), row 0 at the top,
