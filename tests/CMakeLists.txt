@@ -19,7 +19,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # support/sanitizer_options.cpp).
 set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
   lights_render_test wild_test grouping_gpu_test
-  ray_pass_test view_logic_test view_window_test)
+  ray_pass_test view_logic_test view_window_test tradeoff_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})

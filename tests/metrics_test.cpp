@@ -40,6 +40,7 @@ TEST(Metrics, ScaledImageGivesItsScale) {
     EXPECT_NEAR(e.rmse, 0.1, 1e-6);
     EXPECT_NEAR(e.relativeRmse, 0.1, 1e-6);
     EXPECT_NEAR(e.referenceMean, 1.0, 1e-7);
+    EXPECT_NEAR(e.meanRatio, 1.1, 1e-6);
 }
 
 TEST(Metrics, EmitterPixelsAreLeftOut) {

@@ -271,6 +271,37 @@ def point_lights(out):
     s.write(out / "point_lights.gltf")
 
 
+def hard_light(out):
+    """Where hemicubes struggle: a small bright light 2 cm above the floor, beside a slab that hovers
+    1.5 cm over the floor (a thin gap the light shines into), and a tall block 1 cm from a wall.
+    A 1 m room open at the front (z = 0), camera outside. Metres."""
+    s = SceneBuilder("hard_light")
+    white = s.material("white", (0.75, 0.75, 0.75))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    # A 4 cm cube emitting radiance 40 from all six faces (about the Cornell light's power); black,
+    # so its pixels read L_e.
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 1.0, 1.0), strength=40.0)
+    room = [0.5, 0.5, 0.5]
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)  # floor
+    s.quad(white, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling
+    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)  # back
+    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)    # left
+    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)  # right
+    # The slab: 50 x 40 x 2 cm, its underside 1.5 cm above the floor (a box with a bottom face).
+    top = [[0.30, 0.035, 0.30], [0.80, 0.035, 0.30], [0.80, 0.035, 0.70], [0.30, 0.035, 0.70]]
+    s.box(white, top, 0.015)
+    s.quad(white, [[p[0], 0.015, p[2]] for p in top], away_from=[0.55, 0.5, 0.5])
+    # The tall block, 1 cm from the right wall.
+    s.box(white, [[0.79, 0.6, 0.72], [0.99, 0.6, 0.72], [0.99, 0.6, 0.92], [0.79, 0.6, 0.92]], 0.0)
+    # The light cube, 2 cm above the floor and 4 cm from the slab's edge.
+    cube = [[0.22, 0.06, 0.48], [0.26, 0.06, 0.48], [0.26, 0.06, 0.52], [0.22, 0.06, 0.52]]
+    s.box(light, cube, 0.02)
+    s.quad(light, [[p[0], 0.02, p[2]] for p in cube], away_from=[0.24, 0.04, 0.5])
+    s.camera("front", [0.5, 0.45, -1.25], 40.0, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "hard_light.gltf")
+
+
 def main():
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "scenes"
     out.mkdir(parents=True, exist_ok=True)
@@ -279,6 +310,7 @@ def main():
         furnace(out, rho)
     mirror_glass(out)
     point_lights(out)
+    hard_light(out)
 
 
 if __name__ == "__main__":

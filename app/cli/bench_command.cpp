@@ -5,6 +5,7 @@
 #include "bench/cpu_radiosity_bench.h"
 #include "bench/gpu_radiosity_bench.h"
 #include "bench/ray_pass_bench.h"
+#include "bench/tradeoff_bench.h"
 #include "cli/commands.h"
 #include "core/error.h"
 
@@ -79,16 +80,38 @@ int runRayBenchFromArgs(const std::vector<std::string>& args) {
     return runRayBench(o);
 }
 
+int runTradeoffBenchFromArgs(const std::vector<std::string>& args) {
+    TradeoffOptions o;
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--quick") o.quick = true;
+        else if (args[i] == "--csv") o.csv = value();
+        else if (args[i] == "--cache") o.cacheDir = value();
+        else if (args[i] == "--width") o.width = parseList("--width", value()).at(0);
+        else if (args[i] == "--samples") o.referenceSamples = parseList("--samples", value()).at(0);
+        else if (args[i] == "--no-gpu") o.gpu = false;
+        else if (args[i] == "--dump") o.dumpDir = value();
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench tradeoff: unknown option '" + args[i] + "'");
+        else o.scenes.push_back(args[i]);
+    }
+    return runTradeoffBench(o);
+}
+
 }  // namespace
 
 int runBench(int argc, const char* const* argv) {
     std::vector<std::string> args(argv + 2, argv + argc);
     if (!args.empty() && args[0] == "view") return runViewBench(args);
     if (!args.empty() && args[0] == "rays") return runRayBenchFromArgs(args);
+    if (!args.empty() && args[0] == "tradeoff") return runTradeoffBenchFromArgs(args);
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
-                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]'");
+                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
+                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

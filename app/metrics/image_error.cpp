@@ -23,7 +23,7 @@ ImageError compareImages(const ImageRGB& image, const ImageRGB& reference, const
         throw Error("image comparison: the standard-error image is not the reference's size");
     const size_t n = size_t(image.width) * image.height;
     ImageError e;
-    double refSum = 0.0;
+    double refSum = 0.0, imageSum = 0.0;
     for (size_t i = 0; i < n; ++i) {
         if (masked(image, i) || masked(reference, i)) {
             ++e.emitterPixels;
@@ -34,6 +34,7 @@ ImageError compareImages(const ImageRGB& image, const ImageRGB& reference, const
             if (!std::isfinite(x) || !std::isfinite(r))
                 throw Error(strf("image comparison: pixel (%zu, %zu) is not finite", i % image.width, i / image.width));
             refSum += r;
+            imageSum += x;
         }
         ++e.pixels;
     }
@@ -59,6 +60,7 @@ ImageError compareImages(const ImageRGB& image, const ImageRGB& reference, const
     }
     const double count = double(e.pixels), samples = 3.0 * count;
     e.referenceMean = refSum / samples;
+    e.meanRatio = refSum > 0.0 ? imageSum / refSum : 0.0;
     e.meanRelativeError = mre / count;
     e.rmse = std::sqrt(squared / samples);
     e.relativeRmse = e.referenceMean > 0.0 ? e.rmse / e.referenceMean : 0.0;

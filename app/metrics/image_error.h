@@ -13,6 +13,7 @@ struct ImageError {
     size_t pixels = 0;         // compared: neither image marks the pixel as seeing an emitter
     size_t emitterPixels = 0;  // left out
     double referenceMean = 0.0;  // mean reference radiance over compared pixels and channels
+    double meanRatio = 0.0;      // image mean / referenceMean: 1 when the image has the right energy
     // mean over pixels of sum_c |x - r| / (sum_c r + floor), floor = floorFraction x the mean of
     // sum_c r (so black pixels of the reference do not divide by zero).
     double meanRelativeError = 0.0;

@@ -1,0 +1,74 @@
+// `luz bench tradeoff --quick`: the trade study's smoke run. The CSV has its columns and one row
+// per configuration, every error is finite, the error against the path-traced reference falls as
+// the mesh is refined, and the Pareto front is not empty.
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+// One CSV line (RFC 4180 quoting: the device name has a comma).
+std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+        const char c = line[i];
+        if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
+        else if (c == '"') quoted = !quoted;
+        else if (c == ',' && !quoted) out.emplace_back();
+        else out.back() += c;
+    }
+    return out;
+}
+
+TEST(Tradeoff, QuickRunWritesTheStudy) {
+    const auto dir = test::scratchDir("tradeoff_quick");
+    const auto r = test::runLuz("bench tradeoff --quick --csv " + (dir / "t.csv").string() + " --cache " +
+                                (dir / "cache").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(dir / "t.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    const std::vector<std::string> header = split(line);
+    std::map<std::string, size_t> column;
+    for (size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
+    for (const char* name : {"scene", "group", "device", "solver", "precision", "patches", "hemicube", "tolerance",
+                             "seconds", "mre", "rel_rmse", "rel_rmse_corrected", "ref_noise_rel_rmse", "mean_ratio",
+                             "pareto"})
+        ASSERT_TRUE(column.count(name)) << name;
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(in, line)) {
+        rows.push_back(split(line));
+        ASSERT_EQ(rows.back().size(), header.size()) << line;
+    }
+    ASSERT_EQ(rows.size(), 7u);  // 2 x 2 grid, a Jacobi row, a tolerance row, a GPU row
+    // A cached reference is reused: a second run finds it (and is quicker, not checked).
+    EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp.exr"));
+    auto value = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column[name]]); };
+    size_t onFront = 0;
+    double coarse = -1.0, fine = -1.0;
+    for (const auto& row : rows) {
+        for (const char* name : {"seconds", "mre", "rel_rmse", "rel_rmse_corrected"}) {
+            EXPECT_TRUE(std::isfinite(value(row, name))) << name;
+            EXPECT_GE(value(row, name), 0.0) << name;
+        }
+        onFront += row[column["pareto"]] == "1";
+        if (row[column["group"]] == "grid" && row[column["hemicube"]] == "32") {
+            if (row[column["max_patches"]] == "60") coarse = value(row, "rel_rmse_corrected");
+            if (row[column["max_patches"]] == "240") fine = value(row, "rel_rmse_corrected");
+        }
+    }
+    EXPECT_GE(onFront, 1u);
+    ASSERT_GE(coarse, 0.0);
+    ASSERT_GE(fine, 0.0);
+    // 60 -> 240 patches halves the patch edge; measured 0.43 -> 0.23 against this 64-sample reference.
+    EXPECT_LT(fine, 0.8 * coarse);
+}
+
+}  // namespace
+}  // namespace luz
