@@ -169,6 +169,47 @@ TEST(Reference, MirrorPathMatchesWhitted) {
     EXPECT_NEAR(e.mean.x, 0.8 * 2.0, 4.0 * e.standardError.x + 1e-5);
 }
 
+// Punctual lights are delta lights found by next-event estimation only: a point light of intensity
+// I at height d over the patch gives radiance rho / pi I / d^2 exactly (the patch's bounce escapes,
+// so there is no variance), a directional light rho / pi E cos(theta); a blocker's back occludes.
+TEST(Reference, PunctualLightsByNextEvent) {
+    Scene s = discScene(0.3f, 0.4f, 16, 2.0f, 0.5f);
+    s.meshes.erase(s.meshes.begin());  // no area light
+    PunctualLight point;
+    point.type = LightType::point;
+    point.position = {0.0f, 0.25f, 0.0f};
+    point.intensity = glm::vec3(3.0f);
+    s.lights = {point};
+    PathTraceOptions options;
+    options.samplesPerPixel = 64;
+    const Ray ray{{0.003f, 0.1f, 0.0f}, glm::normalize(glm::vec3(-0.003f, -0.1f, 0.0f)), 0.0f, kRayInfinity};
+    {
+        const PixelEstimate e = PathTracer(s, options).estimate(ray, 5);
+        const double exact = 0.5 / kPi * 3.0 / (0.25 * 0.25);
+        EXPECT_NEAR(e.mean.x, exact, 1e-5 * exact);
+        EXPECT_LT(e.standardError.x, 1e-5 * exact);
+    }
+    PunctualLight sun;
+    sun.type = LightType::directional;
+    sun.direction = glm::normalize(glm::vec3(1.0f, -1.0f, 0.0f));  // 45 degrees
+    sun.intensity = glm::vec3(2.0f);
+    s.lights = {sun};
+    {
+        const PixelEstimate e = PathTracer(s, options).estimate(ray, 5);
+        const double exact = 0.5 / kPi * 2.0 * std::sqrt(0.5);
+        EXPECT_NEAR(e.mean.x, exact, 1e-5 * exact);
+    }
+    // A one-sided blocker between the point light and the patch, facing up (its back towards the patch).
+    s.lights = {point};
+    TriangleMesh blocker;
+    blocker.material = 1;
+    blocker.positions = {{-0.1f, 0.2f, -0.1f}, {-0.1f, 0.2f, 0.1f}, {0.1f, 0.2f, 0.1f}, {0.1f, 0.2f, -0.1f}};
+    blocker.indices = {0, 1, 2, 0, 2, 3};
+    s.meshes.push_back(blocker);
+    const Ray below{{0.003f, 0.1f, 0.0f}, glm::normalize(glm::vec3(-0.003f, -0.1f, 0.0f)), 0.0f, kRayInfinity};
+    EXPECT_EQ(PathTracer(s, options).estimate(below, 5).mean.x, 0.0);
+}
+
 TEST(Reference, ImageIndependentOfThreadCount) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     PathTraceOptions options;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "cli/scene_camera.h"
@@ -38,6 +39,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// CPU seconds of the whole process (every thread: TBB workers, lavapipe's): on a machine shared
+// with other work, CPU time measures what a configuration costs where wall time mostly measures the
+// neighbours. On an idle machine wall time is about CPU time over the parallelism reached.
+double processCpuSeconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct Config {
     std::string group;  // grid | solver | tolerance | precision
     uint32_t maxPatches = 2000;
@@ -56,6 +66,7 @@ struct Row {
     uint32_t iterations = 0;
     bool converged = false;
     double seconds = 0.0, formFactorSeconds = 0.0, solveSeconds = 0.0, imageSeconds = 0.0;
+    double cpuSeconds = 0.0;  // the cost axis of the study (see processCpuSeconds)
     uint32_t runs = 0;
     ImageError error;
     double patchErrorMax = -1.0;  // against Gaussian elimination on the same patches and hemicube
@@ -66,7 +77,7 @@ struct Measured {
     ImageRGB image;
     PatchMesh mesh;
     RadiositySolution solution;
-    double seconds = 0.0, imageSeconds = 0.0;
+    double seconds = 0.0, imageSeconds = 0.0, cpuSeconds = 0.0;
 };
 
 std::filesystem::path defaultCacheDir() {
@@ -81,6 +92,7 @@ Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& s
                      const Config& c) {
     Measured m;
     const auto t0 = Clock::now();
+    const double cpu0 = processCpuSeconds();
     MeshingOptions meshing;
     meshing.maxPatches = c.maxPatches;
     m.mesh = meshScene(scene, meshing);
@@ -99,6 +111,7 @@ Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& s
     }
     m.imageSeconds = since(t1);
     m.seconds = since(t0);
+    m.cpuSeconds = processCpuSeconds() - cpu0;
     return m;
 }
 
@@ -162,11 +175,13 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         return out;
     }
     // Patch count x hemicube resolution, progressive refinement on the CPU (luz render's default
-    // solver; --device cpu is the fast path on a CPU Vulkan driver). 8000 x 512 is left out: about
-    // two minutes here for a point the 8000 x 256 row already shows to be off the front.
+    // solver; --device cpu is the fast path on a CPU Vulkan driver). Left out, to keep the sweep
+    // within tens of minutes on a shared 2-core machine: hemicube 512 above 500 patches (at 2000
+    // patches it measured the same error as 256 for 4x the time) and 8000 x 32 (a hemicube cell
+    // larger than most patches: error 0.46, off the front).
     for (uint32_t p : {125u, 500u, 2000u, 8000u})
         for (uint32_t h : {32u, 64u, 128u, 256u, 512u})
-            if (!(p == 8000 && h == 512)) add("grid", p, h, Solver::progressive, 1e-3);
+            if (!(h == 512 && p > 500) && !(p == 8000 && h == 32)) add("grid", p, h, Solver::progressive, 1e-3);
     // Solvers: the matrix solvers along the grid's diagonal (the full matrix, rows in parallel).
     for (auto [p, h] : {std::pair{125u, 32u}, {500u, 64u}, {2000u, 128u}, {8000u, 256u}}) add("solver", p, h, Solver::jacobi, 1e-3);
     add("solver", 2000, 128, Solver::gaussSeidel, 1e-3);
@@ -190,11 +205,11 @@ std::vector<Config> sweep(bool quick, bool gpu) {
 
 void markPareto(std::vector<Row>& rows, size_t begin) {
     for (size_t i = begin; i < rows.size(); ++i) {
-        const double ti = rows[i].seconds, ei = rows[i].error.relativeNoiseCorrectedRmse;
+        const double ti = rows[i].cpuSeconds, ei = rows[i].error.relativeNoiseCorrectedRmse;
         bool dominated = false;
         for (size_t j = begin; j < rows.size() && !dominated; ++j) {
             if (j == i) continue;
-            const double tj = rows[j].seconds, ej = rows[j].error.relativeNoiseCorrectedRmse;
+            const double tj = rows[j].cpuSeconds, ej = rows[j].error.relativeNoiseCorrectedRmse;
             dominated = tj <= ti && ej <= ei && (tj < ti || ej < ei);
         }
         rows[i].pareto = !dominated;
@@ -213,15 +228,15 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
     writeAtomically(path, [&](const std::filesystem::path& tmp) {
         std::ofstream out(tmp);
         out << "scene,group,preset,device,solver,precision,max_patches,patches,hemicube,tolerance,iterations,converged,"
-               "runs,seconds,form_factor_seconds,solve_seconds,image_seconds,mre,rel_rmse,rel_rmse_corrected,"
+               "runs,cpu_seconds,seconds,form_factor_seconds,solve_seconds,image_seconds,mre,rel_rmse,rel_rmse_corrected,"
                "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto\n";
         for (const Row& r : rows) {
             const ImageError& e = r.error;
-            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d\n",
+            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d\n",
                         r.scene.c_str(), r.config.group.c_str(), r.config.preset.c_str(),
                         csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver), r.config.f64 ? "double" : "float",
                         r.config.maxPatches, r.patches, r.config.hemicube, r.config.tolerance, r.iterations,
-                        r.converged ? 1 : 0, r.runs, r.seconds, r.formFactorSeconds, r.solveSeconds, r.imageSeconds,
+                        r.converged ? 1 : 0, r.runs, r.cpuSeconds, r.seconds, r.formFactorSeconds, r.solveSeconds, r.imageSeconds,
                         e.meanRelativeError, e.relativeRmse, e.relativeNoiseCorrectedRmse,
                         e.referenceMean > 0 ? e.referenceNoiseRmse / e.referenceMean : 0.0, e.referenceNoiseMre, e.meanRatio,
                         r.patchErrorMax >= 0 ? strf("%.3g", r.patchErrorMax).c_str() : "", r.pareto ? 1 : 0);
@@ -250,8 +265,8 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
     const std::vector<Config> configs = sweep(o.quick, o.gpu);
     std::vector<Row> rows;
     const auto start = Clock::now();
-    std::printf("| scene | group | preset | device | solver | precision | patches | hemicube | tolerance | seconds | MRE | "
-                "rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| scene | group | preset | device | solver | precision | patches | hemicube | tolerance | CPU s | wall s | MRE | "
+                "rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& scenePath : o.scenes) {
         const Scene scene = loadScene(scenePath);
         const Camera camera = chooseCamera(scene, "");
@@ -268,15 +283,18 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
             row.config = c;
             // Cheap rows are run three times and the median kept; the rest once (a shared 2-core
             // machine: read differences under ~20 % as noise).
-            std::vector<double> times;
+            std::vector<double> times, cpuTimes;
             Measured m;
             do {
                 m = runPipeline(context, raster, scene, camera, c);
                 times.push_back(m.seconds);
-            } while (times.size() < 3 && m.seconds < 1.0);
+                cpuTimes.push_back(m.cpuSeconds);
+            } while (times.size() < 3 && m.cpuSeconds < 1.0);
             std::sort(times.begin(), times.end());
+            std::sort(cpuTimes.begin(), cpuTimes.end());
             row.runs = uint32_t(times.size());
             row.seconds = times[times.size() / 2];
+            row.cpuSeconds = cpuTimes[cpuTimes.size() / 2];
             row.formFactorSeconds = m.solution.formFactorSeconds;
             row.solveSeconds = m.solution.solveSeconds;
             row.imageSeconds = m.imageSeconds;
@@ -308,9 +326,9 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                 if (rows.size() == first) writePng(o.dumpDir / (row.scene + "_reference.png"), width, height, toneMapSrgb8(ref.radiance, exposure));
             }
             rows.push_back(row);
-            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %u | %g | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
+            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %u | %g | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
                         c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
-                        c.f64 ? "double" : "float", row.patches, c.hemicube, c.tolerance, row.seconds,
+                        c.f64 ? "double" : "float", row.patches, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
                         row.error.meanRelativeError, row.error.relativeNoiseCorrectedRmse,
                         row.error.referenceNoiseRmse / std::max(row.error.referenceMean, 1e-30), row.error.meanRatio);
             std::fflush(stdout);

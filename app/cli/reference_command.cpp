@@ -35,18 +35,15 @@ int runReference(const RenderOptions& options) {
     const Scene scene = loadScene(options.scene);
     const Camera camera = chooseCamera(scene, options.camera);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
-    if (!scene.lights.empty())
-        log::warn(strf("%zu punctual light(s) ignored by the path tracer: KHR_lights_punctual is not implemented yet",
-                       scene.lights.size()));
 
     PathTraceOptions trace;
     trace.samplesPerPixel = options.samples;
     trace.accel = options.accel;
     const PathTracer tracer(scene, trace);
-    if (tracer.emitterCount() == 0) log::warn(scene.source.string() + ": no emissive material: the image will be black");
-    log::info(strf("%s: path tracing %zu triangles (%zu emitting), %u x %u, %u samples per pixel",
-                   scene.source.string().c_str(), tracer.triangleCount(), tracer.emitterCount(), width, height,
-                   options.samples));
+    if (tracer.emitterCount() == 0 && tracer.punctualLightCount() == 0) log::warn(scene.source.string() + ": no emissive material: the image will be black");
+    log::info(strf("%s: path tracing %zu triangles (%zu emitting), %zu punctual lights, %u x %u, %u samples per pixel",
+                   scene.source.string().c_str(), tracer.triangleCount(), tracer.emitterCount(),
+                   tracer.punctualLightCount(), width, height, options.samples));
     const PathTraceImage image = tracer.render(camera, width, height);
 
     const float exposure = options.exposure > 0.0f ? options.exposure : autoExposure(image.radiance);
@@ -64,6 +61,7 @@ int runReference(const RenderOptions& options) {
         j["samples_per_pixel"] = image.samplesPerPixel;
         j["triangles"] = tracer.triangleCount();
         j["emitting_triangles"] = tracer.emitterCount();
+        j["punctual_lights"] = tracer.punctualLightCount();
         j["rays"] = image.rays;
         j["mean_standard_error"] = image.meanStandardError;
         j["mean_relative_standard_error"] = image.meanRelativeStandardError;

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "raytrace/punctual_lights.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/materials.h"
 
@@ -80,7 +81,11 @@ TriangleSoup soupOf(const Scene& scene, std::vector<uint32_t>& triangleMaterial)
 }  // namespace
 
 PathTracer::PathTracer(const Scene& scene, const PathTraceOptions& options)
-    : scene_(scene), options_(options), triangleMaterial_(), caster_(soupOf(scene, triangleMaterial_), options.accel) {
+    : scene_(scene),
+      options_(options),
+      triangleMaterial_(),
+      caster_(soupOf(scene, triangleMaterial_), options.accel),
+      lights_(punctualLightData(scene.lights)) {
     const TriangleSoup& soup = caster_.soup();
     emitterAreaPdf_.assign(soup.size(), 0.0f);
     std::vector<double> weight;
@@ -201,6 +206,21 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
                                         : 1.0f;
                     sum += glm::dvec3(w * throughput * (rho / kPi) * light.emittedRadiance * (cosX / lightPdf));
                 }
+            }
+        }
+
+        // Punctual lights: a delta in direction, so next-event estimation is the only strategy.
+        if (pd > 0.0f) {
+            for (const shared::PunctualLightData& light : lights_) {
+                const shared::LightSample ls = shared::punctualLightSample(light, point);
+                const float cosX = glm::dot(ls.direction, facing);
+                if (!(cosX > 0.0f) || ls.irradiance == glm::vec3(0.0f)) continue;
+                const Ray shadow = ls.distance < 0.0f
+                                       ? Ray{origin, ls.direction, 0.0f, kRayInfinity}
+                                       : Ray{origin, glm::vec3(light.positionType) - origin, 0.0f, 1.0f};
+                ++rays;
+                if (!caster_.anyHit(shadow, counters))
+                    sum += glm::dvec3(throughput * (rho / kPi) * ls.irradiance * cosX);
             }
         }
 

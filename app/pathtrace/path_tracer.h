@@ -6,6 +6,10 @@
 // importance sampling, power heuristic (Veach & Guibas 1995, "Optimally Combining Sampling
 // Techniques for Monte Carlo Rendering"). Russian roulette by albedo: a path survives a hit with
 // probability mean(rho + k_r + k_t) and its weight is divided by that probability (Arvo & Kirk 1990).
+// Punctual lights (KHR_lights_punctual) are delta lights: found only by next-event estimation, one
+// shadow ray per light at every diffuse hit, with the falloff of shaders/shared/punctual.h that the
+// radiosity's first shot uses. (The Whitted pass's highlight lobe for punctual lights on mirrors is
+// not modelled here: an ideal mirror reflects a point light as a point, which no pixel sees.)
 #pragma once
 
 #include <cstdint>
@@ -18,6 +22,7 @@
 #include "raytrace/ray.h"
 #include "render/image.h"
 #include "scene/scene.h"
+#include "shared/punctual.h"
 
 namespace luz {
 
@@ -71,6 +76,7 @@ public:
 
     size_t triangleCount() const { return caster_.soup().size(); }
     size_t emitterCount() const { return emitters_.size(); }
+    size_t punctualLightCount() const { return lights_.size(); }
 
 private:
     struct Emitter {
@@ -87,6 +93,7 @@ private:
     std::vector<Emitter> emitters_;
     std::vector<float> emitterCdf_;         // inclusive prefix sums, last = 1
     std::vector<float> emitterAreaPdf_;     // per soup triangle: selection probability / area (0: none)
+    std::vector<shared::PunctualLightData> lights_;
 };
 
 }  // namespace luz
