@@ -5,7 +5,9 @@
 
 Per scene: tradeoff_<scene>.svg, error against the path-traced reference vs wall time (log-log),
 the Pareto front drawn through the rows no other row beats on both, presets labelled; and
-tradeoff_<scene>_grid.svg, error vs patch count for each hemicube resolution.
+tradeoff_<scene>_mre.svg, the same by mean relative error (its own front);
+tradeoff_<scene>_grid.svg, error vs patch count for each hemicube resolution. Prints every row as
+a Markdown table (for docs/tradeoff.md).
 """
 import csv
 import math
@@ -88,47 +90,67 @@ class Plot:
         Path(path).write_text("\n".join(self.out) + "\n")
 
 
+def markdown(rows):
+    print("| scene | group | preset | device | solver | precision | patches | hemicube | tolerance | CPU s | wall s "
+          "| rel. RMSE | MRE | mean ratio | max patch error | front |")
+    print("|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|")
+    for r in rows:
+        dev = "cpu" if r["device"] == "cpu" else "lavapipe"
+        print(f'| {r["scene"]} | {r["group"]} | {r["preset"]} | {dev} | {r["solver"]} | '
+              f'{r["precision"] if dev != "cpu" else "double"} | {r["patches"]} | {r["hemicube"]} | {r["tolerance"]} | '
+              f'{float(r["cpu_seconds"]):.3g} | {float(r["seconds"]):.3g} | {float(r["rel_rmse_corrected"]):.4f} | '
+              f'{float(r["mre"]):.4f} | {float(r["mean_ratio"]):.3f} | {r["patch_error_max"]} | '
+              f'{"*" if r["pareto"] == "1" else ""} |')
+
+
 def main():
     src = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/tradeoff.csv")
     out = Path(sys.argv[2]) if len(sys.argv) > 2 else Path("docs")
     rows = list(csv.DictReader(src.open()))
+    markdown(rows)
     for scene in sorted({r["scene"] for r in rows}):
         rs = [r for r in rows if r["scene"] == scene]
-        err = lambda r: max(float(r["rel_rmse_corrected"]), 1e-4)
-        sec = lambda r: max(float(r["seconds"]), 1e-3)
-        p = Plot(f"{scene}: error against the path-traced reference vs time",
-                 "wall seconds, mesh to image (2-core VM)", "relative RMSE (reference noise removed)",
-                 [sec(r) for r in rs], [err(r) for r in rs])
-        front = sorted((r for r in rs if r["pareto"] == "1"), key=sec)
-        steps = []
-        for r in front:
-            if steps:
-                steps.append((sec(r), steps[-1][1]))
-            steps.append((sec(r), err(r)))
-        p.line(steps, "black")
-        noise = float(rs[0]["ref_noise_rel_rmse"])
-        if noise > 0:
-            p.line([(10 ** p.x0, noise), (10 ** p.x1, noise)], "#888", dash=True, width=1)
-        for r in rs:
-            tip = (f'{r["group"]} {r["device"]} {r["solver"]} {r["precision"]}: {r["patches"]} patches, '
-                   f'hemicube {r["hemicube"]}, tol {r["tolerance"]}: {float(r["seconds"]):.3g} s, '
-                   f'rel RMSE {float(r["rel_rmse_corrected"]):.3g}, MRE {float(r["mre"]):.3g}')
-            p.point(sec(r), err(r), COLOURS.get(r["group"], "gray"), square=r["device"] != "cpu",
-                    ring=r["pareto"] == "1", tip=tip)
-            if r["preset"]:
-                p.label(sec(r), err(r), r["preset"])
-        for g, c in COLOURS.items():
-            p.legend({"grid": "patches x hemicube", "solver": "matrix solvers", "tolerance": "tolerance",
-                      "precision": "GPU float/double"}[g], c)
-        p.legend("GPU (lavapipe)", "gray", "square")
-        p.legend("on the Pareto front", "black", "ring")
-        p.legend("Pareto front", "black", "line")
-        p.legend("reference noise", "#888", "dash")
-        p.write(out / f"tradeoff_{scene}.svg")
+        sec = lambda r: max(float(r["cpu_seconds"]), 1e-3)
+        for metric, name, noise_col, suffix in (
+                ("rel_rmse_corrected", "relative RMSE (reference noise removed)", "ref_noise_rel_rmse", ""),
+                ("mre", "mean relative error", "ref_noise_mre", "_mre")):
+            err = lambda r, m=metric: max(float(r[m]), 1e-4)
+            # The front for this measure: rows no other row beats on both cost and error.
+            front = [r for r in rs if not any(sec(o) <= sec(r) and err(o) <= err(r) and
+                                              (sec(o) < sec(r) or err(o) < err(r)) for o in rs)]
+            p = Plot(f"{scene}: {name} against the path-traced reference vs cost",
+                     "CPU seconds, mesh to image (all threads; 2-core VM)", name,
+                     [sec(r) for r in rs], [err(r) for r in rs])
+            steps = []
+            for r in sorted(front, key=sec):
+                if steps:
+                    steps.append((sec(r), steps[-1][1]))
+                steps.append((sec(r), err(r)))
+            p.line(steps, "black")
+            noise = float(rs[0][noise_col])
+            if noise > 0:
+                p.line([(10 ** p.x0, noise), (10 ** p.x1, noise)], "#888", dash=True, width=1)
+            for r in rs:
+                tip = (f'{r["group"]} {r["device"]} {r["solver"]} {r["precision"]}: {r["patches"]} patches, '
+                       f'hemicube {r["hemicube"]}, tol {r["tolerance"]}: {float(r["cpu_seconds"]):.3g} CPU s, '
+                       f'rel RMSE {float(r["rel_rmse_corrected"]):.3g}, MRE {float(r["mre"]):.3g}')
+                p.point(sec(r), err(r), COLOURS.get(r["group"], "gray"), square=r["device"] != "cpu",
+                        ring=r in front, tip=tip)
+                if r["preset"]:
+                    p.label(sec(r), err(r), r["preset"])
+            for g, c in COLOURS.items():
+                p.legend({"grid": "patches x hemicube", "solver": "matrix solvers", "tolerance": "tolerance",
+                          "precision": "GPU float/double"}[g], c)
+            p.legend("GPU (lavapipe)", "gray", "square")
+            p.legend("on the Pareto front", "black", "ring")
+            p.legend("Pareto front", "black", "line")
+            p.legend("reference noise" + (" (before removal)" if suffix == "" else ""), "#888", "dash")
+            p.write(out / f"tradeoff_{scene}{suffix}.svg")
 
         grid = [r for r in rs if r["group"] == "grid"]
         if not grid:
             continue
+        err = lambda r: max(float(r["rel_rmse_corrected"]), 1e-4)
         g = Plot(f"{scene}: error vs patches (progressive, CPU, tolerance 1e-3)", "patches",
                  "relative RMSE (reference noise removed)", [float(r["patches"]) for r in grid], [err(r) for r in grid])
         palette = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"]

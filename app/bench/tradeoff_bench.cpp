@@ -12,6 +12,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "cli/options.h"
 #include "cli/scene_camera.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -159,10 +160,14 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         Config c;
         c.group = group, c.maxPatches = patches, c.hemicube = hemicube, c.solver = solver, c.tolerance = tolerance;
         c.gpu = onGpu, c.f64 = f64;
+        // The rows that are luz render's presets (as applyQualityPreset sets them, solver default).
         if (group == "grid" && solver == Solver::progressive && tolerance == 1e-3 && !onGpu) {
-            if (patches == 500 && hemicube == 64) c.preset = "draft";
-            if (patches == 2000 && hemicube == 128) c.preset = "default";
-            if (patches == 8000 && hemicube == 256) c.preset = "high";
+            for (auto [q, name] : {std::pair{Quality::draft, "draft"}, {Quality::standard, "default"}, {Quality::high, "high"}}) {
+                RenderOptions r;
+                r.quality = q;
+                applyQualityPreset(r);
+                if (r.maxPatches == patches && r.hemicube == hemicube) c.preset = name;
+            }
         }
         out.push_back(c);
     };
@@ -234,7 +239,8 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
             const ImageError& e = r.error;
             out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d\n",
                         r.scene.c_str(), r.config.group.c_str(), r.config.preset.c_str(),
-                        csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver), r.config.f64 ? "double" : "float",
+                        csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver),
+                        !r.config.gpu || r.config.f64 ? "double" : "float",  // the CPU solvers are double
                         r.config.maxPatches, r.patches, r.config.hemicube, r.config.tolerance, r.iterations,
                         r.converged ? 1 : 0, r.runs, r.cpuSeconds, r.seconds, r.formFactorSeconds, r.solveSeconds, r.imageSeconds,
                         e.meanRelativeError, e.relativeRmse, e.relativeNoiseCorrectedRmse,
@@ -328,7 +334,7 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
             rows.push_back(row);
             std::printf("| %s | %s | %s | %s | %s | %s | %zu | %u | %g | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
                         c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
-                        c.f64 ? "double" : "float", row.patches, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
+                        !c.gpu || c.f64 ? "double" : "float", row.patches, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
                         row.error.meanRelativeError, row.error.relativeNoiseCorrectedRmse,
                         row.error.referenceNoiseRmse / std::max(row.error.referenceMean, 1e-30), row.error.meanRatio);
             std::fflush(stdout);

@@ -68,6 +68,10 @@ usage:
   luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] [--accel bvh,grid,none]
                  [--max-depth D] [--no-cpu] [--no-gpu] [--markdown F]
                                            ray pass rays/s, GPU vs CPU, per accelerator
+  luz bench tradeoff [SCENE...] [--quick] [--csv F] [--cache DIR] [--width W] [--samples N]
+                     [--no-gpu] [--dump DIR]
+                                           speed/accuracy study against the path-traced
+                                           reference (docs/tradeoff.md)
   luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H --camera K]
                                            path-traced ground truth (CPU): OUT.exr, its
                                            standard error OUT.stderr.exr, and a PNG
@@ -95,7 +99,7 @@ options:
                                Whitted pass for mirrors and glass (auto: only if a material is
                                specular), ray tree depth (GPU: at most 16) and weight cuts
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
-                               high 8000 / 256
+                               high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
   --stats STATS.json           write timings and solver figures as one JSON object
   --memory-budget MIB          budget for a full form-factor matrix (default: a quarter of RAM)
@@ -223,7 +227,10 @@ void applyQualityPreset(RenderOptions& o) {
     struct Preset {
         uint32_t hemicube, maxPatches;
     };
-    const Preset p = o.quality == Quality::draft ? Preset{64, 500} : o.quality == Quality::high ? Preset{256, 8000} : Preset{128, 2000};
+    // On the trade study's Pareto front (docs/tradeoff.md): error is set by the patch count once the
+    // hemicube has a few cells per patch; high was 8000 / 256 until that study showed 256 costing
+    // twice 128's time for the same error on the Cornell box.
+    const Preset p = o.quality == Quality::draft ? Preset{64, 500} : o.quality == Quality::high ? Preset{128, 8000} : Preset{128, 2000};
     if (!o.hemicube) o.hemicube = p.hemicube;
     if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
 }

@@ -85,7 +85,8 @@ PathTracer::PathTracer(const Scene& scene, const PathTraceOptions& options)
       options_(options),
       triangleMaterial_(),
       caster_(soupOf(scene, triangleMaterial_), options.accel),
-      lights_(punctualLightData(scene.lights)) {
+      lights_(punctualLightData(scene.lights)),
+      offsetScale_(offsetScale(caster_.soup())) {
     const TriangleSoup& soup = caster_.soup();
     emitterAreaPdf_.assign(soup.size(), 0.0f);
     std::vector<double> weight;
@@ -178,7 +179,7 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
             kr += glm::vec3(m.dielectricWeight * fresnel);
         }
         const float pd = mean3(rho), pr = mean3(kr), pt = mean3(kt);
-        const glm::vec3 origin = offsetRayOrigin(point, facing);
+        const glm::vec3 origin = offsetRayOrigin(point, facing, offsetScale_);
 
         // Next-event estimation: one point on one emitter, shadow ray, weighted against the chance
         // that the diffuse lobe would have found the same direction.
@@ -197,7 +198,7 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
             float cosY = -glm::dot(wi, ny);
             if (light.doubleSided) cosY = std::abs(cosY);
             if (cosX > 0.0f && cosY > 0.0f && d2 > 0.0f) {
-                const glm::vec3 target = offsetRayOrigin(y, glm::dot(ny, wi) < 0.0f ? ny : -ny);
+                const glm::vec3 target = offsetRayOrigin(y, glm::dot(ny, wi) < 0.0f ? ny : -ny, offsetScale_);
                 ++rays;
                 if (!caster_.anyHit(Ray{origin, target - origin, 0.0f, 1.0f}, counters)) {
                     const float lightPdf = emitterAreaPdf_[e.triangle] * d2 / cosY;
@@ -243,7 +244,7 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
         } else if (u < pd + pr + pt) {
             throughput *= kt / pt;
             afterDiffuse = false;
-            ray = Ray{offsetRayOrigin(point, -facing), transmitted, 0.0f, kRayInfinity};
+            ray = Ray{offsetRayOrigin(point, -facing, offsetScale_), transmitted, 0.0f, kRayInfinity};
         } else {
             break;
         }

@@ -94,6 +94,7 @@ private:
     std::vector<float> emitterCdf_;         // inclusive prefix sums, last = 1
     std::vector<float> emitterAreaPdf_;     // per soup triangle: selection probability / area (0: none)
     std::vector<shared::PunctualLightData> lights_;
+    float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene (as the Whitted pass uses it)
 };
 
 }  // namespace luz
