@@ -34,6 +34,7 @@ endif()
 add_subdirectory(third_party)
 add_subdirectory(shaders)
 add_subdirectory(app)
+add_subdirectory(tools/embree_anchor)  # only when Embree 3 is installed (benchmark only)
 
 if(LUZ_FUZZ)
   add_executable(scene_loader_fuzz tests/fuzz/scene_loader_fuzz.cpp)

@@ -25,7 +25,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config python3
   libvulkan-dev vulkan-validationlayers vulkan-validationlayers-dev mesa-vulkan-drivers vulkan-tools
   glslang-tools libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenexr-dev libtbb-dev
-  libgtest-dev
+  libgtest-dev libembree-dev
   libglfw3-dev libimgui-dev xvfb xauth
 )
 
