@@ -5,7 +5,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(luz_test_support STATIC support/test_support.cpp support/test_main.cpp support/radiosity_system.cpp
-  support/fine_meshes.cpp)
+  support/fine_meshes.cpp support/gltf_writer.cpp)
 target_link_libraries(luz_test_support PUBLIC luz_core GTest::gtest)
 target_include_directories(luz_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(luz_test_support PUBLIC
@@ -19,7 +19,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # support/sanitizer_options.cpp).
 set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
   lights_render_test wild_test grouping_gpu_test
-  ray_pass_test view_logic_test view_window_test tradeoff_test)
+  ray_pass_test view_logic_test view_window_test tradeoff_test sky_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})

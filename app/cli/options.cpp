@@ -101,6 +101,8 @@ options:
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
+  --sky L                      a scene with no emitter and no punctual light is lit by a uniform
+                               sky of radiance L (default 1; 0: no sky, the image is black)
   --stats STATS.json           write timings and solver figures as one JSON object
   --memory-budget MIB          budget for a full form-factor matrix (default: a quarter of RAM)
   --vk-device K                Vulkan device index or name (also LUZ_DEVICE)
@@ -174,6 +176,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
             o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},
                                                            {"high", Quality::high}});
         else if (a == "--exposure") o.exposure = float(parseDouble(a, value(a), 1e-30, 1e30));
+        else if (a == "--sky") o.sky = parseDouble(a, value(a), 0.0, 1e30);
         else if (a == "--stats") o.stats = value(a);
         else if (a == "--memory-budget") o.memoryBudget = uint64_t(parseUint(a, value(a), 1, 1u << 30)) << 20;
         else if (a == "--vk-device") o.vkDevice = value(a);

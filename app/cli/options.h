@@ -43,6 +43,7 @@ struct RenderOptions {
     Accel accel = Accel::bvh;
     Quality quality = Quality::standard;
     float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
+    double sky = 1.0;                  // --sky L: uniform sky radiance for scenes with no emitter or light; 0: off
     std::filesystem::path stats;
     bool quiet = false;
     bool validation = false;           // also on with LUZ_VALIDATION=1

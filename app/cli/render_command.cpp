@@ -83,6 +83,7 @@ int runRender(const RenderOptions& optionsIn) {
     const PatchMesh mesh = meshScene(scene, meshing);
     stats.seconds["mesh"] = since(t0);
     stats.patches = mesh.size();
+    stats.groupedPatches = mesh.groupedPatches;
     stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
     log::info(strf("%zu patches (%zu degenerate triangles dropped), hemicube %u", mesh.size(),
                    mesh.degenerateTrianglesDropped, options.hemicube));
@@ -93,9 +94,15 @@ int runRender(const RenderOptions& optionsIn) {
         log::warn(strf("%zu patches for a budget of %u: the scene has more separate surfaces than the budget (each "
                        "is at least one patch); raise --max-patches or expect a slower solve", mesh.size(),
                        options.maxPatches));
-    if (scene.lights.empty() &&
-        std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); }))
-        log::warn(scene.source.string() + ": no emissive material and no punctual light: the radiosity image will be black");
+    // A scene with no emitter and no punctual light is lit by a uniform sky (--sky L, default 1).
+    const bool unlit = scene.lights.empty() &&
+        std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); });
+    const double sky = unlit ? options.sky : 0.0;
+    if (unlit && sky > 0.0)
+        log::info(strf("%s: no emissive material and no punctual light: added a uniform sky of radiance %g "
+                       "(--sky L sets it, --sky 0 turns it off)", scene.source.string().c_str(), sky));
+    else if (unlit)
+        log::warn(scene.source.string() + ": no emissive material, no punctual light and --sky 0: the image will be black");
 
     // The Vulkan device: the raster pass always runs there, the radiosity stages with --device gpu.
     t0 = Clock::now();
@@ -112,6 +119,7 @@ int runRender(const RenderOptions& optionsIn) {
     settings.solve.tolerance = options.tolerance;
     settings.solve.maxIterations = options.maxIterations;
     settings.matrixBudgetBytes = options.memoryBudget ? options.memoryBudget : defaultMemoryBudget();
+    settings.sky.radiance = sky;
     RadiositySolution solution;
     if (options.device == Device::gpu) {
         if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
@@ -124,6 +132,15 @@ int runRender(const RenderOptions& optionsIn) {
     } else {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";
+    }
+    if (solution.sky.added) {
+        stats.sky = solution.sky.radiance;
+        stats.skyFraction = solution.sky.visibleFraction;
+        log::info(strf("sky: %llu visibility rays, %.3g of the surface area sees the sky (area-weighted), %.3f s",
+                       (unsigned long long)solution.sky.rays, solution.sky.visibleFraction, solution.sky.seconds));
+        if (!(solution.sky.visibleFraction > 1e-4))
+            log::warn(scene.source.string() + ": no emissive material, no punctual light, and (almost) no surface sees the "
+                                              "sky (a closed scene): the image will be black");
     }
     uint64_t shadowTests = 0;
     if (!scene.lights.empty()) {
@@ -150,7 +167,8 @@ int runRender(const RenderOptions& optionsIn) {
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
     const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
-    const RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+    RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+    rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
     GouraudRaster raster(context, width, height);
     double gpuMs = 0.0;
     ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
@@ -164,6 +182,7 @@ int runRender(const RenderOptions& optionsIn) {
         trace.maxDepth = options.maxDepth;
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
+        trace.sky = glm::vec3(float(sky));
         TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         // The GPU tracer has no punctual-light highlights yet (shared/punctual.h has the code it

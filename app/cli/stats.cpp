@@ -40,6 +40,9 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["reflection_pixels"] = s.reflectionPixels;
     j["rays"] = s.rays;
     j["lights"] = s.lights;
+    j["sky"] = s.sky;
+    j["sky_fraction"] = orNull(s.skyFraction);
+    j["grouped_patches"] = s.groupedPatches;
     j["shadow_rays"] = s.shadowRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
     j["ray_pass"] = {{"device", s.reflectionDevice},

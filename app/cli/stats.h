@@ -30,6 +30,9 @@ struct RunStats {
     size_t reflectionPixels = 0;   // pixels the ray pass replaced
     uint64_t rays = 0;
     size_t lights = 0;              // KHR_lights_punctual lights
+    double sky = 0.0;               // radiance of the uniform sky added (0: none)
+    std::optional<double> skyFraction;  // area-weighted mean F_i,sky when the sky was added
+    size_t groupedPatches = 0;      // patches made of several small input triangles
     uint64_t shadowRays = 0;        // the lights' first shot onto patches (plus highlights, in the ray pass)
     std::optional<double> shadowTestsPerRay;  // ray-triangle tests per shadow ray (light buffers)
     // The ray pass: where it ran ("cpu", the Vulkan device name, or "none" when it did not run),

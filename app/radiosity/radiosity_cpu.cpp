@@ -2,6 +2,7 @@
 #include "radiosity/radiosity_cpu.h"
 
 #include <chrono>
+#include <numbers>
 #include <thread>
 
 #include "core/error.h"
@@ -38,8 +39,14 @@ uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings
 }
 
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
-                                  DirectLightStats* stats) {
+                                  DirectLightStats* stats, const SkyOptions& sky, SkyStats* skyStats) {
     RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    if (sky.radiance > 0.0) {
+        const SkyLight light = computeSkyLight(scene, mesh, sky);
+        for (size_t i = 0; i < problem.size(); ++i)
+            problem.emission[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.fraction[i]);
+        if (skyStats) *skyStats = light.stats;
+    }
     if (scene.lights.empty()) return problem;
     const DirectLight direct = computeDirectLight(scene, mesh, options);
     problem.addDirectIrradiance(direct.irradiance);
@@ -49,7 +56,8 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
     RadiositySolution out;
-    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight);
+    const RadiosityProblem problem =
+        radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     const HemicubeCpu hemicube(mesh, hemicubeSettings);

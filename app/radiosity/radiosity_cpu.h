@@ -9,6 +9,7 @@
 #include "radiosity/problem.h"
 #include "radiosity/solvers.h"
 #include "raytrace/direct_light.h"
+#include "raytrace/sky_light.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -19,6 +20,7 @@ struct RadiositySettings {
     SolveOptions solve;
     uint64_t matrixBudgetBytes = 0;  // a full F is built only when it fits; 0: no limit
     DirectLightOptions directLight;  // punctual lights' first shot (only when the scene has lights)
+    SkyOptions sky;                  // the uniform sky's first shot (radiance 0: none)
 };
 
 struct RadiositySolution {
@@ -27,12 +29,14 @@ struct RadiositySolution {
     double solveSeconds = 0.0;       // progressive: the shooting without its hemicubes
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
     DirectLightStats directLight;    // the punctual lights' shadow rays (zero without lights)
+    SkyStats sky;                    // the sky's visibility rays (not added: zero)
 };
 
 // The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct
-// light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any.
+// light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any, and
+// the sky's (E_i += rho_i pi L F_i,sky, raytrace/sky_light.h) when sky.radiance > 0.
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
-                                  DirectLightStats* stats);
+                                  DirectLightStats* stats, const SkyOptions& sky = {}, SkyStats* skyStats = nullptr);
 
 // The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
 // progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.

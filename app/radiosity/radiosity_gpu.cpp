@@ -23,7 +23,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     GpuRadiositySolution out;
     RadiositySolution& s = out.solution;
     // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
-    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight);
+    const RadiosityProblem problem =
+        radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     HemicubeGpu hemicube(context, mesh, hemicubeSettings);

@@ -65,7 +65,10 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
             hit = caster_.closestHit(job.ray, counters);
         }
         if (path) path->push_back({job.ray, job.weight, job.depth, job.kind, hit});
-        if (!hit.hit()) continue;  // the ray leaves the scene: 0
+        if (!hit.hit()) {  // the ray leaves the scene: the sky's radiance (0 without one)
+            sum += job.weight * options_.sky;
+            continue;
+        }
 
         const uint32_t tri = hit.triangle;
         const Material& m = scene_.materials[scene_.triangleMaterial[tri]];

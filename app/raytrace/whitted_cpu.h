@@ -21,6 +21,7 @@ struct TraceOptions {
     uint32_t maxDepth = 5;    // bounces after the primary ray; 0: I_local only
     float minWeight = 0.01f;  // a branch whose product of k's (max channel) falls below is not traced
     Accel accel = Accel::bvh;
+    glm::vec3 sky{0.0f};      // radiance a ray that leaves the scene returns (the uniform sky; 0: black)
 };
 
 struct TraceStats {

@@ -121,7 +121,8 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         timer.reset(cmd);
         const uint32_t scope = timer.begin(cmd, "raster");
         VkClearValue clears[3];
-        clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+        const bool sky = mesh.background != glm::vec3(0.0f);
+        clears[0].color = {{mesh.background.x, mesh.background.y, mesh.background.z, sky ? 1.0f : 0.0f}};
         clears[1].depthStencil = {1.0f, 0};
         clears[2].color.uint32[0] = shared::kVisibilityNone;
         clears[2].color.uint32[1] = clears[2].color.uint32[2] = clears[2].color.uint32[3] = 0u;

@@ -33,6 +33,8 @@ static_assert(sizeof(RasterVertex) == 28);
 struct RasterMesh {
     std::vector<RasterVertex> vertices;
     std::vector<uint32_t> indices;  // counter-clockwise front faces
+    glm::vec3 background{0.0f};     // radiance where a pixel sees no surface (the sky's L, else 0);
+                                    // marked like an emitter, so exposure is set by the surfaces
 };
 
 

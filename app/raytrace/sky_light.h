@@ -1,0 +1,47 @@
+// A uniform sky for scenes without emitters or punctual lights (issue 10): the sky radiance L
+// reaches patch i through the part of its hemisphere that sees no surface, F_i,sky = 1 - sum_j
+// F_ij over the cells that see nothing at all (a back face is a surface: it occludes). Patch i
+// then receives irradiance pi L F_i,sky, which enters the radiosity as a first shot,
+// E_i += rho_i pi L F_i,sky, for every solver on every device (as punctual lights do).
+//
+// F_i,sky is measured once per patch, before any solve, by cosine-weighted visibility rays through
+// a BVH of the patch mesh: stratified over the patch (lights' patchSamples: a k x k grid, or a
+// grouped patch's polygons) and over the projected hemisphere (Malley's method: a uniform point
+// on the disc, polar map of a k x k grid in (u1, u2) with a per-point Cranley-Patterson rotation,
+// lifted to the hemisphere is cosine-distributed).
+// Why not each patch's own hemicube: progressive refinement makes rows lazily, per shooter, and
+// the sky must be in E before the first shot; rays give every solver and device the same E, at a
+// fraction of a hemicube's cost (256 rays a patch by default, against N^2 * 3 cells).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "radiosity/patch_mesh.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct SkyOptions {
+    double radiance = 0.0;          // L; 0: no sky
+    uint32_t pointsPerSide = 4;     // patchSamples' k: up to k^2 points on a patch
+    uint32_t directionsPerSide = 4; // k x k cosine-weighted direction strata per point
+};
+
+struct SkyStats {
+    bool added = false;            // the sky was part of the problem
+    double radiance = 0.0;         // L
+    uint64_t rays = 0;
+    double visibleFraction = 0.0;  // area-weighted mean of F_i,sky
+    double seconds = 0.0;
+};
+
+struct SkyLight {
+    std::vector<double> fraction;  // F_i,sky per patch, in [0, 1]
+    SkyStats stats;
+};
+
+// Nothing is traced when options.radiance is 0.
+SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options);
+
+}  // namespace luz

@@ -1,0 +1,172 @@
+// The uniform sky (raytrace/sky_light.h, issue 10 item 5): with no emitter and no punctual light,
+// patch i receives pi L F_i,sky and reflects rho_i of it. Physics: a lone plane has B = rho pi L
+// for every solver on both devices; a box on a plane darkens the plane near it while its top,
+// which sees only sky, reads the lone plane's value; a closed box stays black; rays that leave
+// the scene return L. End to end: `luz render` with validation on (test_main).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/radiosity_gpu.h"
+#include "raytrace/sky_light.h"
+#include "raytrace/trace_scene.h"
+#include "raytrace/whitted_cpu.h"
+#include "render/exr_io.h"
+#include "scene/gltf_loader.h"
+#include "support/fine_meshes.h"
+#include "support/gltf_writer.h"
+#include "support/radiosity_system.h"
+#include "support/test_support.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+constexpr double kRho = 0.6;
+constexpr double kSky = 1.5;
+
+Scene sceneFrom(const std::string& name, const std::vector<test::GltfMesh>& meshes, const test::GltfCamera& camera) {
+    const auto dir = test::scratchDir(name);
+    test::writeFile(dir / "scene.gltf", test::gltfScene(meshes, camera));
+    return loadScene(dir / "scene.gltf");
+}
+
+// Both devices, every solver: B_i (per patch, channel x).
+std::vector<std::pair<std::string, std::vector<glm::dvec3>>> solveEverywhere(
+    const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
+    std::initializer_list<Solver> solvers = {Solver::progressive, Solver::jacobi, Solver::gaussSeidel, Solver::direct}) {
+    std::vector<std::pair<std::string, std::vector<glm::dvec3>>> out;
+    vk::Context context(test::validatedContext());
+    for (Solver solver : solvers) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = hemicube;
+        settings.solve.tolerance = 1e-6;
+        settings.sky.radiance = kSky;
+        const RadiositySolution cpu = solveRadiosityCpu(scene, mesh, settings);
+        EXPECT_TRUE(cpu.sky.added);
+        out.push_back({std::string("cpu ") + solverName(solver), cpu.result.radiosity});
+        const GpuRadiositySolution gpu = solveRadiosityGpu(context, scene, mesh, settings, false);
+        out.push_back({std::string("gpu ") + solverName(solver), gpu.solution.result.radiosity});
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+    return out;
+}
+
+// Nothing above the plane: every visibility ray escapes, F_sky = 1, nothing to interreflect.
+TEST(Sky, LonePlaneReachesRhoPiL) {
+    const Scene scene = sceneFrom("sky_lone_plane", {test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(float(kRho)))}, {});
+    MeshingOptions m;
+    m.maxPatches = 16;
+    const PatchMesh mesh = meshScene(scene, m);
+    const SkyLight sky = computeSkyLight(scene, mesh, SkyOptions{kSky});
+    for (double f : sky.fraction) EXPECT_EQ(f, 1.0);
+    const double expected = kRho * std::numbers::pi * kSky;
+    for (const auto& [name, B] : solveEverywhere(scene, mesh, 32))
+        for (const auto& b : B) ASSERT_NEAR(b.x, expected, 1e-5 * expected) << name;  // float on the GPU
+}
+
+// A 1 m box on a 4 m plane. The box's top sees only sky (B = rho pi L, as the lone plane), the
+// plane next to the box sees the box instead of half its sky and is darker than far from it.
+// Tolerances: the top is exact up to the solver (1e-4); "darker": the plane within 0.2 m of the
+// box at least 10 % below the plane beyond 1.2 m (the analytic sky fraction beside a tall wall is
+// ~0.5-0.8 there, the reflected box light cannot make up for it with rho 0.6).
+TEST(Sky, BoxOnAPlaneShadowsThePlaneAndItsTopSeesTheSky) {
+    const glm::vec3 c{float(kRho)};
+    const Scene scene = sceneFrom("sky_box_on_plane",
+                                  {test::quadY(-2, -2, 2, 2, 0, true, c), test::box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, false, c)}, {});
+    MeshingOptions m;
+    m.patchSize = 0.25f;
+    const PatchMesh mesh = meshScene(scene, m);
+    const double lone = kRho * std::numbers::pi * kSky;
+    for (const auto& [name, B] : solveEverywhere(scene, mesh, 32, {Solver::progressive, Solver::jacobi})) {
+        double near = 0.0, far = 0.0;
+        size_t nearCount = 0, farCount = 0;
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            const Patch& p = mesh.patches[i];
+            if (p.normal.y > 0.99f && p.centre.y > 0.99f) EXPECT_NEAR(B[i].x, lone, 1e-4 * lone) << name << " top";
+            if (p.normal.y > 0.99f && p.centre.y < 0.01f) {
+                const float d = std::max(std::abs(p.centre.x), std::abs(p.centre.z)) - 0.5f;  // to the box
+                if (d > 0.0f && d < 0.2f) near += B[i].x, ++nearCount;
+                if (d > 1.2f) far += B[i].x, ++farCount;
+            }
+        }
+        ASSERT_GT(nearCount, 8u);
+        ASSERT_GT(farCount, 8u);
+        near /= double(nearCount), far /= double(farCount);
+        EXPECT_LT(near, 0.9 * far) << name;
+        EXPECT_LT(far, lone * 1.001) << name;  // never brighter than the open sky makes it
+        EXPECT_GT(far, 0.9 * lone) << name;
+    }
+}
+
+TEST(Sky, RaysThatLeaveTheSceneReturnTheSkyRadiance) {
+    // A mirror (k_r = 1 at every angle: metal, base colour 1) facing up: the reflected ray escapes.
+    Scene scene = sceneFrom("sky_mirror", {test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(1.0f))}, {});
+    scene.materials[0].metalReflectance = glm::vec3(1.0f);
+    MeshingOptions m;
+    m.maxPatches = 4;
+    const PatchMesh mesh = meshScene(scene, m);
+    const std::vector<glm::vec3> black(mesh.vertices.size(), glm::vec3(0.0f));
+    const TraceScene trace = makeTraceScene(scene.materials, mesh, black);
+    TraceOptions o;
+    o.sky = glm::vec3(0.5f, 1.0f, 2.0f);
+    const glm::vec3 hit = traceRay(trace, {0.2f, 1.0f, 0.1f}, glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f)), o);
+    EXPECT_NEAR(hit.x, 0.5f, 1e-6f);
+    EXPECT_NEAR(hit.z, 2.0f, 1e-6f);
+    const glm::vec3 miss = traceRay(trace, {0.0f, 1.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, o);
+    EXPECT_EQ(miss, o.sky);
+    o.sky = glm::vec3(0.0f);
+    EXPECT_EQ(traceRay(trace, {0.0f, 1.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, o), glm::vec3(0.0f));
+}
+
+// End to end: a plane under the sky renders rho L (B / pi) where it is seen and L where the
+// camera sees nothing; the sky is announced once; --sky 0 renders black and warns.
+TEST(Sky, RenderEndToEnd) {
+    const auto dir = test::scratchDir("sky_render");
+    test::GltfCamera camera;
+    camera.eye = {0.0f, 3.0f, 3.0f};
+    camera.target = {0.0f, 0.0f, 0.0f};
+    test::writeFile(dir / "plane.gltf",
+                    test::gltfScene({test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(float(kRho)))}, camera));
+    const std::string common = "render " + (dir / "plane.gltf").string() + " --width 64 --height 64 --max-patches 16 ";
+    for (const char* device : {"cpu", "gpu"}) {
+        const auto r = test::runLuz(common + "--device " + device + " --sky 1.5 -o " + (dir / "lit.exr").string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        size_t announced = 0;
+        for (size_t at = r.output.find("uniform sky"); at != std::string::npos; at = r.output.find("uniform sky", at + 1)) ++announced;
+        EXPECT_EQ(announced, 1u) << r.output;
+        const ImageRGB image = readExr(dir / "lit.exr");
+        const glm::vec3 centre = image.at(32, 32), corner = image.at(0, 0);
+        EXPECT_NEAR(centre.x, kRho * kSky, 1e-4) << device;  // B / pi = rho L
+        EXPECT_NEAR(corner.y, kSky, 1e-6) << device;         // the sky itself
+    }
+    const auto off = test::runLuz(common + "--device cpu --sky 0 -o " + (dir / "off.exr").string());
+    ASSERT_EQ(off.exitCode, 0) << off.output;
+    EXPECT_NE(off.output.find("--sky 0: the image will be black"), std::string::npos) << off.output;
+    const ImageRGB black = readExr(dir / "off.exr");
+    for (float v : black.rgb) ASSERT_EQ(v, 0.0f);
+    for (const char* bad : {"-1", "abc", "nan", "inf"})
+        EXPECT_EQ(test::runLuz(common + "--sky " + bad + " -o " + (dir / "bad.exr").string()).exitCode, 2) << bad;
+}
+
+// A closed box (inward faces, camera inside) with no light: no surface sees the sky; black, warned.
+TEST(Sky, ClosedBoxStaysBlackAndWarns) {
+    const auto dir = test::scratchDir("sky_closed");
+    test::GltfCamera camera;
+    camera.eye = {0.0f, 0.0f, 0.8f};
+    camera.target = {0.0f, 0.0f, 0.0f};
+    test::writeFile(dir / "box.gltf", test::gltfScene({test::box({-1, -1, -1}, {1, 1, 1}, true, glm::vec3(0.7f))}, camera));
+    const auto r = test::runLuz("render " + (dir / "box.gltf").string() +
+                                " --width 32 --height 32 --max-patches 60 --device cpu -o " + (dir / "box.exr").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("closed scene"), std::string::npos) << r.output;
+    const ImageRGB image = readExr(dir / "box.exr");
+    for (float v : image.rgb) ASSERT_EQ(v, 0.0f);
+}
+
+}  // namespace
+}  // namespace luz
