@@ -262,7 +262,10 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
             ++work.x;
             hit = closestHit(prepareRay(job.origin, job.dir, 0.0, kInfinity));
         }
-        if (hit.triangle == kVisibilityNone) continue;  // the ray leaves the scene: 0
+        if (hit.triangle == kVisibilityNone) {  // the ray leaves the scene: the sky (0 without one)
+            sum += job.weight * params.sky.rgb;
+            continue;
+        }
 
         uint tri = hit.triangle;
         WhittedMaterial m = materials[triangles[tri].x];

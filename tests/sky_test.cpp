@@ -153,6 +153,27 @@ TEST(Sky, RenderEndToEnd) {
         EXPECT_EQ(test::runLuz(common + "--sky " + bad + " -o " + (dir / "bad.exr").string()).exitCode, 2) << bad;
 }
 
+// A mirror under the sky, traced on each device: every reflected ray leaves the scene and
+// returns L (metal, base colour 1: k_r = 1, rho = 0, so the pixel is exactly L).
+TEST(Sky, MirrorReflectsTheSkyOnBothDevices) {
+    const auto dir = test::scratchDir("sky_mirror_render");
+    test::GltfCamera camera;
+    camera.eye = {0.0f, 2.0f, 2.0f};
+    camera.target = {0.0f, 0.0f, 0.0f};
+    test::GltfMesh mirror = test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(1.0f));
+    mirror.metallic = 1.0f;
+    mirror.roughness = 0.0f;
+    test::writeFile(dir / "mirror.gltf", test::gltfScene({mirror}, camera));
+    for (const char* device : {"cpu", "gpu"}) {
+        const auto r = test::runLuz("render " + (dir / "mirror.gltf").string() + " --width 32 --height 32 --max-patches 8 "
+                                    "--reflections on --sky 0.75 --device " + device + " -o " + (dir / "m.exr").string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const ImageRGB image = readExr(dir / "m.exr");
+        EXPECT_NEAR(image.at(16, 16).x, 0.75f, 1e-5f) << device << ": the mirror shows the sky";
+        EXPECT_NEAR(image.at(0, 0).x, 0.75f, 1e-6f) << device << ": the background is the sky";
+    }
+}
+
 // A closed box (inward faces, camera inside) with no light: no surface sees the sky; black, warned.
 TEST(Sky, ClosedBoxStaysBlackAndWarns) {
     const auto dir = test::scratchDir("sky_closed");

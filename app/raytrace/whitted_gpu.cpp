@@ -131,6 +131,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                                                                : 0u,
                                0u, 0u, 0u);
     params.weights = glm::vec4(options_.minWeight, offsetScale_, 0.0f, 0.0f);
+    params.sky = glm::vec4(options_.sky, 0.0f);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
     vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));

@@ -61,6 +61,7 @@ struct WhittedParams {
     uvec4 image;           // width, height, maxDepth, triangle count
     uvec4 counts;          // x: objects (none) or nodes (bvh)
     vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h)
+    vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)
 };
 
 // Push constants: the range of the pixel list this dispatch covers (the host splits big lists
@@ -81,7 +82,7 @@ LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
 static_assert(sizeof(luz::shared::WhittedMaterial) == 48);
-static_assert(sizeof(luz::shared::WhittedParams) == 192);
+static_assert(sizeof(luz::shared::WhittedParams) == 208);
 static_assert(sizeof(luz::shared::WhittedPixelCounters) == 48);
 static_assert(sizeof(luz::shared::WhittedPush) == 8);
 #endif

@@ -46,8 +46,8 @@ std::string gltfScene(const std::vector<GltfMesh>& meshes, const GltfCamera& cam
         accessors.push_back({{"bufferView", 2 * m + 1}, {"componentType", 5125}, {"count", g.indices.size()}, {"type", "SCALAR"}});
         materials.push_back({{"pbrMetallicRoughness",
                               {{"baseColorFactor", {g.baseColor.x, g.baseColor.y, g.baseColor.z, 1.0}},
-                               {"metallicFactor", 0.0},
-                               {"roughnessFactor", 1.0}}},
+                               {"metallicFactor", g.metallic},
+                               {"roughnessFactor", g.roughness}}},
                              {"emissiveFactor", {g.emissive.x, g.emissive.y, g.emissive.z}}});
         const json primitive = {{"attributes", {{"POSITION", 2 * m}}}, {"indices", 2 * m + 1}, {"material", m}};
         jmeshes.push_back({{"primitives", json::array({primitive})}});

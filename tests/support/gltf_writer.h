@@ -12,8 +12,10 @@ namespace luz::test {
 struct GltfMesh {
     std::vector<glm::vec3> positions;
     std::vector<uint32_t> indices;  // counter-clockwise front faces
-    glm::vec3 baseColor{0.5f};       // metallic 0, roughness 1
+    glm::vec3 baseColor{0.5f};
     glm::vec3 emissive{0.0f};
+    float metallic = 0.0f;
+    float roughness = 1.0f;
 };
 
 // A camera at `eye` looking at `target` (up +y), vertical field of view in radians.
