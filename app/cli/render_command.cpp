@@ -95,9 +95,8 @@ int runRender(const RenderOptions& optionsIn) {
                        "is at least one patch); raise --max-patches or expect a slower solve", mesh.size(),
                        options.maxPatches));
     // A scene with no emitter and no punctual light is lit by a uniform sky (--sky L, default 1).
-    const bool unlit = scene.lights.empty() &&
-        std::none_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); });
-    const double sky = unlit ? options.sky : 0.0;
+    const bool unlit = skyRadianceFor(scene, 1.0) > 0.0;
+    const double sky = skyRadianceFor(scene, options.sky);
     if (unlit && sky > 0.0)
         log::info(strf("%s: no emissive material and no punctual light: added a uniform sky of radiance %g "
                        "(--sky L sets it, --sky 0 turns it off)", scene.source.string().c_str(), sky));

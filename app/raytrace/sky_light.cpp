@@ -1,6 +1,7 @@
 // Sky fractions of patches by cosine-weighted visibility rays (see sky_light.h).
 #include "raytrace/sky_light.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -37,6 +38,12 @@ float hash01(uint32_t a, uint32_t b, uint32_t c) {
 }
 
 }  // namespace
+
+double skyRadianceFor(const Scene& scene, double requested) {
+    const bool emitters =
+        std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); });
+    return emitters || !scene.lights.empty() ? 0.0 : requested;
+}
 
 SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options) {
     SkyLight out;

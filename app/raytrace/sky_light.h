@@ -41,6 +41,10 @@ struct SkyLight {
     SkyStats stats;
 };
 
+// The sky radiance a scene gets: `requested` (--sky L) when it has no emissive material and no
+// punctual light, else 0 (a lit scene gets no sky).
+double skyRadianceFor(const Scene& scene, double requested);
+
 // Nothing is traced when options.radiance is 0.
 SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options);
 

@@ -31,7 +31,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
     : scene_(scene),
       mesh_(mesh),
       settings_(settings),
-      problem_(radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr)),
+      problem_(radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr, settings.sky)),
       baseEmission_(RadiosityProblem::fromScene(scene, mesh).emission),
       hemicube_(mesh, hemicubeSettings(settings.hemicube)),
       rowFn_(shootingRowFn(mesh, hemicube_)) {

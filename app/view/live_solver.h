@@ -19,6 +19,7 @@
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
 #include "radiosity/solvers.h"
+#include "raytrace/sky_light.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -32,6 +33,7 @@ struct LiveSolverSettings {
     uint32_t hemicube = 128;
     SolveOptions solve;
     uint64_t memoryBudgetBytes = uint64_t(256) << 20;  // row cache, or the Jacobi matrix
+    SkyOptions sky;  // the uniform sky's first shot for unlit scenes (radiance 0: none)
 };
 
 struct LiveSolverStats {

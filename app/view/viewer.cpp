@@ -15,6 +15,7 @@
 #include "core/strings.h"
 #include "radiosity/mesher.h"
 #include "radiosity/vertex_radiosity.h"
+#include "raytrace/sky_light.h"
 #include "raytrace/trace_scene.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
@@ -54,8 +55,9 @@ std::pair<uint32_t, uint32_t> windowSize(const RenderOptions& o, const Camera& c
     return {o.width, imageHeight(camera, o.width, o.height)};  // as luz render sizes its image
 }
 
-LiveSolverSettings solverSettings(const RenderOptions& o) {
+LiveSolverSettings solverSettings(const RenderOptions& o, const Scene& scene) {
     LiveSolverSettings s;
+    s.sky.radiance = skyRadianceFor(scene, o.sky);  // as luz render: only scenes with no light
     s.solver = o.solver;
     s.hemicube = o.hemicube;
     s.solve.tolerance = o.tolerance;
@@ -112,7 +114,7 @@ struct Viewer::State {
           context(windowContextOptions(o)),
           surface(context.instance(), window),
           swapchain(context, surface.handle(), window.framebufferSize(), o.vsync),
-          solver(scene, mesh, solverSettings(o)),
+          solver(scene, mesh, solverSettings(o, scene)),
           scenePass(context, swapchain.extent()),
           presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
           overlay(context, window, swapchain),
