@@ -124,6 +124,34 @@ TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     EXPECT_LT(mad, kImageBound) << line;
 }
 
+// The reflection pass in the window is luz render's: the Gouraud pass's visibility buffer, then the
+// ray trees on the device (default) or the CPU twin (--device cpu). Against luz render's CPU twin
+// the CPU path is the same arithmetic (bound as above); the GPU tracer agrees with the CPU one to
+// float rounding of the same ray trees, 1 % of the mean is far above what it measures.
+TEST(ViewWindow, ReflectionPassMatchesRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Reflections");
+    const std::string scene = test::scenePath("mirror_glass.gltf").string();
+    const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << rr.output;
+    const ImageRGB b = readExr(reference);
+    for (const std::string device : {"cpu", "gpu"}) {
+        const auto shot = dir / (device + ".png");
+        const auto r = runView(display, scene + args + " --device " + device +
+                                            " --validation --no-vsync --slice-ms 250 --frames 2 --converge --screenshot " +
+                                            shot.string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+        ASSERT_EQ(a.width, b.width);
+        const double mad = relativeMeanAbsoluteDifference(a, b);
+        std::printf("view (ray pass on %s) vs luz render (CPU twin): mean |difference| / mean = %.3g\n", device.c_str(), mad);
+        EXPECT_LT(mad, device == "cpu" ? kImageBound : 1e-2) << device;
+    }
+}
+
 TEST(ViewWindow, ScriptedResizeMidRunRecreatesTheSwapchainCleanly) {
     const Display display = findDisplay();
     if (!display.ok) GTEST_SKIP() << display.why;

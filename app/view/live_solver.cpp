@@ -128,12 +128,11 @@ LiveSolverStats LiveSolver::stats() const {
     s.restarts = restarts_;
     s.done = done();
     if (stepper_) {
-        const SolveResult r = stepper_->result();
-        s.iterations = r.iterations;
+        s.iterations = stepper_->shots();
         s.measureName = "unshot fraction";
-        s.measure = r.unshotFraction;
-        s.converged = r.converged;
-        if (s.done) s.message = r.message;
+        s.measure = stepper_->unshotFraction();
+        s.converged = s.measure < settings_.solve.tolerance;
+        if (s.done) s.message = stepper_->result().message;
         s.rowsMade = stepper_->rowsMade();
         s.rowsRemade = stepper_->rowsRemade();
         s.formFactorSeconds = stepper_->rowSeconds();
@@ -147,11 +146,13 @@ LiveSolverStats LiveSolver::stats() const {
         s.matrixRows = matrixRows_;
         s.formFactorSeconds = matrixSeconds_;
         s.solveSeconds = sweepSeconds_;
-        if (s.done)
-            s.message = s.converged ? strf("jacobi converged: residual %.3g < %.3g after %u iterations", residual_,
-                                           settings_.solve.tolerance, sweeps_)
-                                    : strf("jacobi stopped without converging: residual %.3g after %u iterations",
-                                           residual_, sweeps_);
+        if (s.done) {
+            SolveResult r;
+            r.solver = "jacobi";
+            r.iterations = sweeps_;
+            describeStop(r, settings_.solve.tolerance, "residual", residual_);
+            s.message = r.message;
+        }
     }
     return s;
 }

@@ -94,7 +94,8 @@ void Overlay::build(const PanelInfo& info, PanelControls& c) {
     ImGui::Separator();
     for (const auto& [name, ms] : info.stageMs) ImGui::Text("%-18s %7.2f ms", name.c_str(), ms);
     ImGui::Separator();
-    ImGui::Checkbox("reflections (CPU ray pass)", &c.reflections);
+    ImGui::Checkbox(info.rayOnGpu ? "reflections (GPU ray pass)" : "reflections (CPU ray pass)", &c.reflections);
+    if (c.reflections) ImGui::Text("%zu specular pixels traced", info.rayPixels);
     ImGui::Checkbox("patch wireframe", &c.wireframe);
     ImGui::Checkbox("auto exposure", &c.autoExposure);
     ImGui::SameLine();

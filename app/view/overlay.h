@@ -29,6 +29,8 @@ struct PanelInfo {
     uint32_t width = 0, height = 0;
     std::string device;
     std::string lastScreenshot;
+    bool rayOnGpu = false;
+    size_t rayPixels = 0;                   // pixels the reflection pass replaced, last frame
     std::vector<std::string> emitterNames;  // emissive materials, in emissionScale order
 };
 

@@ -227,7 +227,8 @@ void ScenePass::recordUpload(VkCommandBuffer cmd, const ImageRGB& image) {
         texels[4 * i + 2] = image.rgb[3 * i + 2];
         texels[4 * i + 3] = image.emitterMask.empty() ? 0.0f : float(image.emitterMask[i]);
     }
-    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+    // From UNDEFINED: the copy overwrites every texel (and the target may never have been drawn).
+    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0,
                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     VkBufferImageCopy copy{};

@@ -20,6 +20,9 @@
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
+#include "render/composite_gpu.h"
+#include "render/gouraud_raster.h"
+#include "raytrace/whitted_gpu.h"
 #include "render/exr_io.h"
 #include "render/png_io.h"
 #include "render/raster_mesh.h"
@@ -97,6 +100,11 @@ struct Viewer::State {
     vk::Handle<VkFence, vkDestroyFence> fence;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     RasterMesh rasterMesh;
+    std::vector<glm::dvec3> vertexB;
+    // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
+    // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
+    std::unique_ptr<GouraudRaster> rayRaster;
+    bool rayOnGpu = false;
     std::vector<uint32_t> emitterMaterials;
     PanelControls controls;
     PanelInfo info;
@@ -131,7 +139,14 @@ struct Viewer::State {
         alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
         alloc.commandBufferCount = 1;
         VK_CHECK(vkAllocateCommandBuffers(context.device(), &alloc, &cmd));
-        rasterMesh = makeRasterMesh(scene, mesh, vertexRadiosity(mesh, solver.radiosity()));
+        vertexB = vertexRadiosity(mesh, solver.radiosity());
+        rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+        rayOnGpu = o.device == Device::gpu;
+        if (rayOnGpu && o.maxDepth > gpuTracerMaxDepth()) {
+            log::warn(strf("--max-depth %u is above the GPU ray pass's %u: the reflection pass runs on the CPU twin",
+                           o.maxDepth, gpuTracerMaxDepth()));
+            rayOnGpu = false;
+        }
         scenePass.setMesh(rasterMesh, patchEdgeIndices(mesh));
         presentPass.setSource(scenePass.colorView());
         for (uint32_t m = 0; m < scene.materials.size(); ++m)
@@ -147,6 +162,7 @@ struct Viewer::State {
                                             [](const Material& m) { return m.specular(); }));
         if (o.exposure > 0.0f) controls.autoExposure = false, controls.exposure = o.exposure;
         info.device = context.report().name;
+        info.rayOnGpu = rayOnGpu;
     }
     ~State() {
         if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
@@ -165,6 +181,7 @@ struct Viewer::State {
     }
 
     void recreate() {
+        rayRaster.reset();
         window.waitWhileMinimised();
         swapchain.recreate(window.framebufferSize());
         scenePass.resize(swapchain.extent());
@@ -295,8 +312,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.stageMs.push_back({"solve slice (CPU)", msSince(t0)});
         if (changed) {
             t0 = Clock::now();
-            const auto vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
-            s.rasterMesh = makeRasterMesh(s.scene, s.mesh, vertexB);
+            s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
+            s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB);
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
             s.info.stageMs.push_back({"vertex update (CPU)", msSince(t0)});
@@ -322,28 +339,31 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.width = s.scenePass.extent().width, s.info.height = s.scenePass.extent().height;
         s.overlay.build(s.info, s.controls);
 
-        // The CPU ray pass needs the Gouraud image on the host: raster, read back, composite.
+        // The reflection pass composites on the host image (as luz render's), which the frame then
+        // uploads into the scene target. The patch wireframe is drawn only without it.
         const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure, 1e-6f);
         std::optional<ImageRGB> composite;
         if (s.controls.reflections) {
+            const VkExtent2D e = s.scenePass.extent();
+            if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
+                s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height);
+            double rasterMs = 0.0;
             t0 = Clock::now();
-            s.context.submitAndWait("view raster", [&](VkCommandBuffer c) {
-                s.sceneTimer.reset(c);
-                const uint32_t scope = s.sceneTimer.begin(c, "raster");
-                s.scenePass.record(c, s.clipFromWorldNow(), s.controls.wireframe, wire);
-                s.sceneTimer.end(c, scope);
-                s.scenePass.recordReadback(c);
-            });
-            for (const auto& scope : s.sceneTimer.read()) s.info.stageMs.push_back({"scene raster (GPU)", scope.milliseconds});
-            composite = s.scenePass.readback();
+            composite = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
+            s.info.stageMs.push_back({"raster + visibility (GPU)", rasterMs});
+            s.info.stageMs.push_back({"raster + readback (wall)", msSince(t0)});
             TraceOptions trace;
             trace.maxDepth = o.maxDepth;
             trace.minWeight = o.minWeight;
             trace.accel = o.accel;
-            const TraceScene traceScene =
-                makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(vertexRadiosity(s.mesh, s.solver.radiosity())));
-            compositeReflections(*composite, traceScene, s.camera.camera(), trace);
-            s.info.stageMs.push_back({"reflections (CPU)", msSince(t0)});
+            t0 = Clock::now();
+            const TraceScene traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
+            const ReflectionPassStats pass =
+                s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, traceScene, s.camera.camera(), trace)
+                           : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), traceScene,
+                                                                s.camera.camera(), trace);
+            s.info.stageMs.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
+            s.info.rayPixels = pass.specularPixels;
         }
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
                                   std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
