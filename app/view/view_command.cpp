@@ -61,8 +61,9 @@ int runView(const RenderOptions& options) {
     return kExitOk;
 }
 
-// `luz bench view [SCENE] [--frames N] [--width W --height H] [--markdown FILE]`: solve first
-// (not timed), then N frames with the reflection pass off and N with it on, no vsync.
+// `luz bench view [SCENE] [--frames N] [--width W --height H] [--device gpu|cpu] [--markdown FILE]`:
+// solve first (not timed), then 10 warm-up frames and N frames with the reflection pass off, then
+// N with it on (on the device, or the CPU twin with --device cpu), no vsync; medians.
 int runViewBench(const std::vector<std::string>& args) {
     RenderOptions o;
     o.command = "view";
@@ -89,6 +90,11 @@ int runViewBench(const std::vector<std::string>& args) {
         else if (args[i] == "--height") o.height = number("--height");
         else if (args[i] == "--markdown") markdown = value();
         else if (args[i] == "--vsync") o.vsync = true;
+        else if (args[i] == "--device") {
+            const std::string d = value();
+            if (d != "gpu" && d != "cpu") throw UsageError("--device: expected gpu|cpu, got '" + d + "'");
+            o.device = d == "gpu" ? Device::gpu : Device::cpu;  // where the ray pass runs
+        }
         else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench view: unknown option '" + args[i] + "'");
         else o.scene = args[i];
     }
@@ -124,9 +130,10 @@ int runViewBench(const std::vector<std::string>& args) {
         "| scene | size | device | reflections | frames | median frame | fps | goal |\n"
         "|---|---|---|---|---|---|---|---|\n"
         "| %s | %u x %u | %s | off | %zu | %.2f ms | %.1f | 60 fps |\n"
-        "| %s | %u x %u | %s | on (CPU ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n",
+        "| %s | %u x %u | %s | on (%s ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n",
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), off.size(), offMs, 1000.0 / offMs,
-        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), on.size(), onMs, 1000.0 / onMs);
+        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), o.device == Device::gpu ? "GPU" : "CPU",
+        on.size(), onMs, 1000.0 / onMs);
     std::fputs(table.c_str(), stdout);
     if (!markdown.empty())
         writeAtomically(markdown, [&](const std::filesystem::path& tmp) {
