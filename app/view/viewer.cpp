@@ -104,6 +104,7 @@ struct Viewer::State {
     // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
     std::unique_ptr<GouraudRaster> rayRaster;
+    std::optional<TraceScene> traceScene;  // from the current solution; rebuilt when it changes
     bool rayOnGpu = false;
     std::vector<uint32_t> emitterMaterials;
     PanelControls controls;
@@ -314,6 +315,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             t0 = Clock::now();
             s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB);
+            s.traceScene.reset();
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
             s.info.stageMs.push_back({"vertex update (CPU)", msSince(t0)});
@@ -357,10 +359,10 @@ ViewReport Viewer::run(const FrameHook& hook) {
             trace.minWeight = o.minWeight;
             trace.accel = o.accel;
             t0 = Clock::now();
-            const TraceScene traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
+            if (!s.traceScene) s.traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
             const ReflectionPassStats pass =
-                s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, traceScene, s.camera.camera(), trace)
-                           : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), traceScene,
+                s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, *s.traceScene, s.camera.camera(), trace)
+                           : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
                                                                 s.camera.camera(), trace);
             s.info.stageMs.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
             s.info.rayPixels = pass.specularPixels;
