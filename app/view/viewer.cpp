@@ -113,6 +113,7 @@ struct Viewer::State {
     Clock::time_point lastExposure{};
     bool exposureStale = true;
     std::vector<double> recentMs;
+    std::vector<std::pair<std::string, double>> stages;  // this frame's, shown in the next
 
     State(const RenderOptions& o, Scene&& loaded, const Camera& start, std::pair<uint32_t, uint32_t> size)
         : options(o),
@@ -267,7 +268,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
         }
         frameStart = now;
         s.window.pollEvents();
-        s.info.stageMs.clear();
+        // The overlay shows the previous frame's stages: GPU times are known only after its fence.
+        s.info.stageMs = std::move(s.stages);
+        s.stages.clear();
 
         // Input: keys on their press, motion held.
         if (pressed(GLFW_KEY_ESCAPE)) s.window.requestClose();
@@ -310,7 +313,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.controls.emissionChanged = s.controls.restart = false;
         auto t0 = Clock::now();
         const bool changed = s.solver.step(std::chrono::duration<double, std::milli>(o.sliceMilliseconds)) || reset;
-        s.info.stageMs.push_back({"solve slice (CPU)", msSince(t0)});
+        s.stages.push_back({"solve slice (CPU)", msSince(t0)});
         if (changed) {
             t0 = Clock::now();
             s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
@@ -318,7 +321,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.traceScene.reset();
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
-            s.info.stageMs.push_back({"vertex update (CPU)", msSince(t0)});
+            s.stages.push_back({"vertex update (CPU)", msSince(t0)});
         }
         const LiveSolverStats stats = s.solver.stats();
         if (stats.done && !report.solveDoneFrame) {
@@ -352,8 +355,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
             double rasterMs = 0.0;
             t0 = Clock::now();
             composite = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
-            s.info.stageMs.push_back({"raster + visibility (GPU)", rasterMs});
-            s.info.stageMs.push_back({"raster + readback (wall)", msSince(t0)});
+            s.stages.push_back({"raster + visibility (GPU)", rasterMs});
+            s.stages.push_back({"raster + readback (wall)", msSince(t0)});
             TraceOptions trace;
             trace.maxDepth = o.maxDepth;
             trace.minWeight = o.minWeight;
@@ -364,7 +367,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
                 s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, *s.traceScene, s.camera.camera(), trace)
                            : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
                                                                 s.camera.camera(), trace);
-            s.info.stageMs.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
+            s.stages.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
             s.info.rayPixels = pass.specularPixels;
         }
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
@@ -409,13 +412,13 @@ ViewReport Viewer::run(const FrameHook& hook) {
         VK_CHECK(vkResetFences(s.context.device(), 1, &f));
         VK_CHECK(vkQueueSubmit(s.context.queue(), 1, &submit, f));
         s.context.waitFence(f, "view frame");
-        for (const auto& scope : s.frameTimer.read()) s.info.stageMs.push_back({scope.name, scope.milliseconds});
+        for (const auto& scope : s.frameTimer.read()) s.stages.push_back({scope.name, scope.milliseconds});
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.exposure = autoExposure(s.scenePass.readback());
             s.lastExposure = Clock::now();
             s.exposureStale = false;
-            s.info.stageMs.push_back({"auto exposure (CPU)", msSince(t0)});
+            s.stages.push_back({"auto exposure (CPU)", msSince(t0)});
         } else if (composite && s.controls.autoExposure) {
             s.controls.exposure = autoExposure(*composite);
         }
