@@ -210,6 +210,27 @@ TEST(Reference, PunctualLightsByNextEvent) {
     EXPECT_EQ(PathTracer(s, options).estimate(below, 5).mean.x, 0.0);
 }
 
+// The Whitted pass's highlight at a mirror, point light straight above the viewer (H = N, theta 0):
+// k_r (n + 1) / (8 pi) I / d^2 (shared/punctual.h), n the exponent of roughness 0; the mirror's own
+// reflection escapes, so the estimate is exact (1e-4 relative for float rounding).
+TEST(Reference, PunctualHighlightMatchesWhittedModel) {
+    Scene s = discScene(0.3f, 0.4f, 16, 2.0f, 0.5f);
+    s.meshes.erase(s.meshes.begin());
+    s.materials[1].rho = glm::vec3(0.0f);
+    s.materials[1].metalReflectance = glm::vec3(0.8f);
+    s.materials[1].roughness = 0.0f;
+    PunctualLight point;
+    point.position = {0.0f, 0.25f, 0.0f};
+    point.intensity = glm::vec3(3.0f);
+    s.lights = {point};
+    PathTraceOptions options;
+    options.samplesPerPixel = 16;
+    const Ray ray{{0.0f, 0.1f, 0.0f}, {0.0f, -1.0f, 0.0f}, 0.0f, kRayInfinity};
+    const double n = shared::highlightExponent(0.0f);
+    const double exact = 0.8 * (n + 1.0) / (8.0 * kPi) * 3.0 / (0.25 * 0.25);
+    EXPECT_NEAR(PathTracer(s, options).estimate(ray, 2).mean.x, exact, 1e-4 * exact);
+}
+
 TEST(Reference, ImageIndependentOfThreadCount) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     PathTraceOptions options;

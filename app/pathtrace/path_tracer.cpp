@@ -181,6 +181,22 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
         const float pd = mean3(rho), pr = mean3(kr), pt = mean3(kt);
         const glm::vec3 origin = offsetRayOrigin(point, facing, offsetScale_);
 
+        // The Whitted pass's highlight of each punctual light at a specular hit (shared/punctual.h's
+        // normalised Blinn-Phong lobe, weighted by k_r): delta lights, so next-event estimation only.
+        if (pr > 0.0f && !lights_.empty()) {
+            const float exponent = shared::highlightExponent(m.roughness);
+            for (const shared::PunctualLightData& light : lights_) {
+                const shared::LightSample ls = shared::punctualLightSample(light, point);
+                const glm::vec3 h = shared::highlightRadiance(kr, facing, -v, ls, exponent);
+                if (!(h.x + h.y + h.z > 0.0f)) continue;
+                const Ray shadow = ls.distance < 0.0f
+                                       ? Ray{origin, ls.direction, 0.0f, kRayInfinity}
+                                       : Ray{origin, glm::vec3(light.positionType) - origin, 0.0f, 1.0f};
+                ++rays;
+                if (!caster_.anyHit(shadow, counters)) sum += glm::dvec3(throughput * h);
+            }
+        }
+
         // Next-event estimation: one point on one emitter, shadow ray, weighted against the chance
         // that the diffuse lobe would have found the same direction.
         if (pd > 0.0f && lightStrategy) {

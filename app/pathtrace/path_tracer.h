@@ -8,8 +8,9 @@
 // probability mean(rho + k_r + k_t) and its weight is divided by that probability (Arvo & Kirk 1990).
 // Punctual lights (KHR_lights_punctual) are delta lights: found only by next-event estimation, one
 // shadow ray per light at every diffuse hit, with the falloff of shaders/shared/punctual.h that the
-// radiosity's first shot uses. (The Whitted pass's highlight lobe for punctual lights on mirrors is
-// not modelled here: an ideal mirror reflects a point light as a point, which no pixel sees.)
+// radiosity's first shot uses, and at every specular hit the Whitted pass's highlight of each light
+// (the normalised Blinn-Phong lobe of shared/punctual.h weighted by k_r), so both passes model the
+// same surfaces.
 #pragma once
 
 #include <cstdint>
