@@ -244,16 +244,27 @@ struct Job {
 vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) {
     // The tree is linear in its leaves: the sum over every hit of (product of the k's on the way
     // down) x I_local there, so a stack of pending rays with their weights is enough.
+    // The reflected child is walked next, so it stays in `next` instead of going through the
+    // stack: the same order as pushing it last and popping it first (the CPU's), less stack traffic.
     Job stack[kWhittedStackSize];
     uint sp = 0u;
-    stack[sp++] = Job(params.cameraPosition.xyz, primaryDir, vec3(1.0), 0u);
+    Job next = Job(params.cameraPosition.xyz, primaryDir, vec3(1.0), 0u);
+    bool pending = true;
     bool primary = true;
     uint maxDepth = params.image.z;
     float minWeight = params.weights.x;
     float offsetScale = params.weights.y;
     vec3 sum = vec3(0.0);
-    while (sp > 0u) {
-        Job job = stack[--sp];
+    for (;;) {
+        Job job;
+        if (pending) {
+            job = next;
+            pending = false;
+        } else if (sp > 0u) {
+            job = stack[--sp];
+        } else {
+            break;
+        }
         Hit hit;
         if (primary) {
             hit = Hit(0.0, firstTriangle, firstU, firstV);  // from the visibility buffer: not cast
@@ -327,10 +338,11 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
         if (maxChannel(kr) > 0.0) {
             if (maxChannel(wr) < minWeight) {
                 ++branches.w;
-            } else if (sp < kWhittedStackSize) {
+            } else {
                 ++branches.x;
                 vec3 reflected = normalize(v - 2.0 * dot(v, facing) * facing);
-                stack[sp++] = Job(rayOffsetOrigin(point, facing, offsetScale), reflected, wr, depth);
+                next = Job(rayOffsetOrigin(point, facing, offsetScale), reflected, wr, depth);
+                pending = true;
             }
         }
     }
