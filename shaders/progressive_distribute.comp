@@ -74,8 +74,10 @@ void main() {
         if (covered > 0.0) {
             visibility = min(1.0, f / covered);
         } else {
-            // No cell centre on j at this resolution: visible if in front of the shooter at all.
-            visibility = pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
+            // No cell centre on j at this resolution: visible if in front of the shooter at all
+            // (its centre too: a piece cut off above a ceiling only touches the ceiling's plane).
+            bool ahead = dot(shooter.normal.xyz, receiver.centreArea.xyz - shooter.centreArea.xyz) > 0.0;
+            visibility = ahead && pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
         }
         if (visibility > 0.0) {
             float reverse = pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);

@@ -24,15 +24,21 @@ double totalArea(const Scene& scene) {
 
 TEST(Mesher, PatchesAreNoLargerThanThePatchSize) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
-    MeshingOptions o;
-    o.patchSize = 0.05f;
-    const PatchMesh mesh = meshScene(scene, o);
-    ASSERT_GT(mesh.size(), 100u);
-    for (const auto& p : mesh.patches)
-        for (uint32_t k = 0; k < p.cornerCount; ++k) {
-            const float edge = glm::length(mesh.vertices[p.corners[k]] - mesh.vertices[p.corners[(k + 1) % p.cornerCount]]);
-            ASSERT_LE(edge, 0.05f * (1.0f + 1e-5f));  // float rounding of the grid points only
-        }
+    for (bool contacts : {false, true}) {
+        MeshingOptions o;
+        o.patchSize = 0.05f;
+        o.resolveContacts = contacts;
+        const PatchMesh mesh = meshScene(scene, o);
+        ASSERT_GT(mesh.size(), 100u);
+        // Grid cells' edges are at most the size; a piece cut from a cell at a contact
+        // (radiosity/contacts.h) lies inside it, so its edges are at most the cell's diagonal.
+        const float bound = 0.05f * (contacts ? std::sqrt(2.0f) : 1.0f) * (1.0f + 1e-5f);  // float rounding only
+        for (const auto& p : mesh.patches)
+            for (uint32_t k = 0; k < p.cornerCount; ++k) {
+                const float edge = glm::length(mesh.vertices[p.corners[k]] - mesh.vertices[p.corners[(k + 1) % p.cornerCount]]);
+                ASSERT_LE(edge, bound);
+            }
+    }
 }
 
 TEST(Mesher, KeepsTheAreaAndOrientation) {
@@ -46,8 +52,10 @@ TEST(Mesher, KeepsTheAreaAndOrientation) {
         EXPECT_NEAR(glm::length(p.normal), 1.0f, 1e-5f);
     }
     // The Cornell quads are slightly non-planar, so bilinear patches differ from the input
-    // triangles' area by well under 0.1 %.
-    EXPECT_NEAR(area, totalArea(scene), 1e-3 * area);
+    // triangles' area by well under 0.1 %. The floor under the blocks is culled as hidden
+    // (radiosity/contacts.h): it is counted apart.
+    EXPECT_GT(mesh.contacts.hiddenArea, 0.0);
+    EXPECT_NEAR(area + mesh.contacts.hiddenArea, totalArea(scene), 1e-3 * area);
     // Floor patches face up, the light faces down.
     size_t up = 0, down = 0;
     for (const auto& p : mesh.patches) {
@@ -61,10 +69,13 @@ TEST(Mesher, KeepsTheAreaAndOrientation) {
 // Crack-free: inside a surface every patch edge is shared by exactly two patches, and boundary
 // edges (used once) lie on the surface's outline. A T-junction would leave an interior edge used
 // once, so the count of once-used edges equals that of a mesh with no T-junctions: the outline.
+// (The grids alone: contacts.h's cuts add holes where hidden parts are culled, and
+// contacts_test checks the cut mesh for T-junctions.)
 TEST(Mesher, GridsConformAcrossElements) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     for (uint32_t budget : {100u, 700u, 3000u}) {
         MeshingOptions o;
+        o.resolveContacts = false;
         o.maxPatches = budget;
         const PatchMesh mesh = meshScene(scene, o);
         std::map<std::pair<uint32_t, uint32_t>, int> uses;

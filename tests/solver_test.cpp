@@ -119,10 +119,11 @@ TEST(Solvers, FourSolversAgreeOnTheCornellBox) {
                 ASSERT_NEAR(r->radiosity[i][c], direct.radiosity[i][c], 1e-3 * scale) << r->solver << " patch " << i;
     // And as luz runs it, one hemicube per shot from the shooter (visibility seen from the
     // shooter, see shooting.h): a different discretisation of the same integral. The two agree
-    // within 1e-3 of max B on 95 % of patches. They differ most (up to 0.7 % of max B, measured
-    // at hemicube 64..1024) on floor patches whose centre lies under a block: gathering from that
-    // centre sees only the block's inside (B = 0) while the light still sees the patch's uncovered
-    // part. That is the meshing's light-leak problem (patches straddling contact), bounded here.
+    // within 1e-3 of max B on 90 % of patches and within 1e-2 on all. Before the mesher cut
+    // patches at contacts (radiosity/contacts.h) they differed most (0.7 % of max B) on floor
+    // patches whose centre lay under a block; now they differ most (up to 1 %) on the small
+    // pieces cut against the blocks' bases (areas down to 1e-7 m^2), whose near-field visibility
+    // the shooter's cells and the receiver's own hemicube sample differently.
     const SolveResult shots = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
     size_t within = 0;
     for (size_t i = 0; i < direct.radiosity.size(); ++i) {
@@ -131,7 +132,7 @@ TEST(Solvers, FourSolversAgreeOnTheCornellBox) {
         EXPECT_LT(d, 1e-2 * scale) << "patch " << i;
         within += d < 1e-3 * scale;
     }
-    EXPECT_GE(within, direct.radiosity.size() * 95 / 100);
+    EXPECT_GE(within, direct.radiosity.size() * 90 / 100);
     // Gauss-Seidel needs no more sweeps than Jacobi on this diagonally dominant system.
     EXPECT_LE(gs.iterations, jacobi.iterations);
     EXPECT_LT(direct.residual, 1e-9);

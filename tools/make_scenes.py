@@ -302,6 +302,38 @@ def hard_light(out):
     s.write(out / "hard_light.gltf")
 
 
+def contacts(out):
+    """Surfaces that meet or cross, for the light-leak tests (Baum et al. 1991): a closed 1 m room
+    with a ceiling light, a block standing on the floor (open at the bottom, like the Cornell
+    blocks), and a wall (a closed 2 cm slab) that passes up through the ceiling. The block's
+    footprint and the wall's lines through the ceiling are placed off the multiples of 0.1 m, so a
+    uniform mesh's patches straddle them."""
+    s = SceneBuilder("contacts")
+    white = s.material("white", (0.7, 0.7, 0.7))
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 1.0, 1.0), strength=10.0)
+    centre = [0.5, 0.5, 0.5]
+    for axis in range(3):
+        for side in (0.0, 1.0):
+            pts = []
+            for (u, v) in [(0, 0), (1, 0), (1, 1), (0, 1)]:
+                p = [0.0, 0.0, 0.0]
+                p[axis] = side
+                p[(axis + 1) % 3] = u
+                p[(axis + 2) % 3] = v
+                pts.append(p)
+            s.quad(white, pts, towards=centre)
+    # The block: footprint x 0.23 .. 0.47, z 0.57 .. 0.81, 0.3 m tall.
+    s.box(white, [[0.23, 0.3, 0.57], [0.47, 0.3, 0.57], [0.47, 0.3, 0.81], [0.23, 0.3, 0.81]], 0.0)
+    # The wall: x 0.56 .. 0.93, z 0.36 .. 0.38, y 0.53 up to 1.24 (0.24 m above the ceiling).
+    wall_top = [[0.56, 1.24, 0.36], [0.93, 1.24, 0.36], [0.93, 1.24, 0.38], [0.56, 1.24, 0.38]]
+    s.box(white, wall_top, 0.53)
+    s.quad(white, [[p[0], 0.53, p[2]] for p in wall_top], towards=[0.7, 0.0, 0.37])
+    y = 0.9999  # 0.1 mm below the ceiling, facing down
+    s.quad(light, [[0.38, y, 0.42], [0.62, y, 0.42], [0.62, y, 0.62], [0.38, y, 0.62]], towards=[0.5, 0.0, 0.5])
+    s.camera("inside", [0.5, 0.5, 0.02], 80.0, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "contacts.gltf")
+
+
 def main():
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "scenes"
     out.mkdir(parents=True, exist_ok=True)
@@ -311,6 +343,7 @@ def main():
     mirror_glass(out)
     point_lights(out)
     hard_light(out)
+    contacts(out)
 
 
 if __name__ == "__main__":

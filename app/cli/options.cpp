@@ -92,6 +92,8 @@ options:
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
   --patch-size METRES | --max-patches N            meshing (default by --quality)
+  --contacts on|off            split patches where surfaces meet or cross and cull the parts
+                               hidden inside closed geometry: no light leaks (default on)
   --tolerance T                residual / unshot fraction to stop at (default 1e-3)
   --max-iterations N           iteration (or shot) limit (default: solver's own)
   --precision float|double     solve precision on the GPU (CPU solvers use double)
@@ -161,6 +163,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
             if (o.hemicube % 2) throw UsageError("--hemicube: must be even (side faces are N x N/2), got " + std::to_string(o.hemicube));
         } else if (a == "--patch-size") o.patchSize = float(parseDouble(a, value(a), 1e-9, 1e9)), sawPatchSize = true;
         else if (a == "--max-patches") o.maxPatches = parseUint(a, value(a), 1, 4'000'000), sawMaxPatches = true;
+        else if (a == "--contacts") o.contacts = parseChoice<bool>(a, value(a), {{"on", true}, {"off", false}});
         else if (a == "--tolerance") o.tolerance = parseDouble(a, value(a), 1e-15, 1.0);
         else if (a == "--max-iterations") o.maxIterations = parseUint(a, value(a), 1, 2'000'000'000);
         else if (a == "--precision")

@@ -34,6 +34,7 @@ struct RenderOptions {
     uint32_t hemicube = 0;             // 0: from the quality preset
     float patchSize = 0.0f;            // metres; 0: use maxPatches
     uint32_t maxPatches = 0;           // 0: from the quality preset
+    bool contacts = true;              // split at contacts, cull hidden patches (radiosity/contacts.h)
     double tolerance = 1e-3;
     uint32_t maxIterations = 0;        // 0: the solver's default
     Precision precision = Precision::f32;

@@ -80,13 +80,17 @@ int runRender(const RenderOptions& optionsIn) {
     MeshingOptions meshing;
     meshing.patchSize = options.patchSize;
     meshing.maxPatches = options.maxPatches;
+    meshing.resolveContacts = options.contacts;
     const PatchMesh mesh = meshScene(scene, meshing);
     stats.seconds["mesh"] = since(t0);
     stats.patches = mesh.size();
     stats.groupedPatches = mesh.groupedPatches;
     stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
-    log::info(strf("%zu patches (%zu degenerate triangles dropped), hemicube %u", mesh.size(),
-                   mesh.degenerateTrianglesDropped, options.hemicube));
+    stats.patchesCut = mesh.contacts.patchesCut;
+    stats.patchesHidden = mesh.contacts.hiddenCulled;
+    log::info(strf("%zu patches (%zu degenerate triangles dropped; %zu cut along contacts, %zu hidden culled), "
+                   "hemicube %u", mesh.size(), mesh.degenerateTrianglesDropped, mesh.contacts.patchesCut,
+                   mesh.contacts.hiddenCulled, options.hemicube));
     if (mesh.groupedPatches > 0)
         log::info(strf("%zu of the patches group small triangles (%zu polygons in all) into patches of about the "
                        "patch size", mesh.groupedPatches, mesh.groupedPolygons));

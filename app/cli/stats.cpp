@@ -24,6 +24,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["triangles"] = s.triangles;
     j["scene_index"] = s.sceneIndex;
     j["degenerate_triangles_dropped"] = s.degenerateTriangles;
+    j["patches_cut_at_contacts"] = s.patchesCut;
+    j["patches_hidden"] = s.patchesHidden;
     j["hemicube"] = s.hemicube;
     j["solver"] = s.solver;
     j["device"] = s.device;

@@ -15,6 +15,8 @@ struct RunStats {
     size_t triangles = 0;          // scene triangles after loading (strips and fans expanded)
     uint32_t sceneIndex = 0;       // which glTF scene of the file was rendered
     size_t degenerateTriangles = 0;
+    size_t patchesCut = 0;     // split along contacts (radiosity/contacts.h)
+    size_t patchesHidden = 0;  // culled as hidden inside closed geometry
     uint32_t hemicube = 0;
     std::string solver;
     std::string device;            // the Vulkan device name, or "cpu"

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/contacts.h"
 #include "radiosity/grouping.h"
 
 namespace luz {
@@ -592,13 +593,13 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
         }
     if (!(area > 0.0)) throw Error(scene.source.string() + ": no surface with a non-zero area to cut into patches");
 
-    float size = options.patchSize;
-    if (!(size > 0.0f)) {
-        // The largest patch count not above maxPatches: count(size) falls as size grows, so
-        // bisect on size between a patch per element and sqrt(area / maxPatches) / 4.
-        // With small elements grouped, the count is estimated during the bisection (grouping is
-        // the expensive part) and then made exact by a short geometric bisection around it.
-        const uint32_t target = std::max<uint32_t>(options.maxPatches, 1);
+    // The largest patch count not above a target: count(size) falls as size grows, so bisect on
+    // size between a patch per element and sqrt(area / target) / 4. With small elements grouped,
+    // the count is estimated during the bisection (grouping is the expensive part) and then made
+    // exact by a short geometric bisection around it.
+    const auto sizeFor = [&](uint32_t target) {
+        target = std::max<uint32_t>(target, 1);
+        float size;
         float lo = float(std::sqrt(area / target)) * 0.25f, hi = diagonal * 2.0f;
         bool unusedSmall = false;
         if (estimatePatches(prepared, hi, &unusedSmall) > target) size = hi;  // even the coarsest is too many
@@ -623,17 +624,29 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
             }
             size = hi;
         }
-    }
-    const size_t count = countPatches(prepared, size);
-    if (count > options.hardPatchLimit)
-        throw Error(strf("%s: patch size %g m gives %zu patches, above the limit of %zu (raise --patch-size)",
-                         scene.source.string().c_str(), double(size), count, options.hardPatchLimit));
+        return size;
+    };
+    const bool budgeted = !(options.patchSize > 0.0f);
+    uint32_t target = options.maxPatches;
+    for (int attempt = 0;; ++attempt) {
+        const float size = budgeted ? sizeFor(target) : options.patchSize;
+        const size_t count = countPatches(prepared, size);
+        if (count > options.hardPatchLimit)
+            throw Error(strf("%s: patch size %g m gives %zu patches, above the limit of %zu (raise --patch-size)",
+                             scene.source.string().c_str(), double(size), count, options.hardPatchLimit));
 
-    PatchMesh out;
-    out.degenerateTrianglesDropped = degenerate;
-    out.patches.reserve(count);
-    for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
-    return out;
+        PatchMesh out;
+        out.degenerateTrianglesDropped = degenerate;
+        out.patches.reserve(count);
+        for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
+        if (options.resolveContacts) out.contacts = resolveContacts(scene, out);
+        // Cuts along contacts add patches: shrink the budget for the grid until the total fits.
+        if (!budgeted || out.size() <= options.maxPatches || attempt == 4 || count <= 1) return out;
+        const uint32_t added = uint32_t(std::min<size_t>(out.size() - count, options.maxPatches));
+        const uint32_t next = std::max<uint32_t>(1, std::min(target - 1, options.maxPatches - added));
+        if (next >= target) return out;
+        target = next;
+    }
 }
 
 }  // namespace luz

@@ -28,6 +28,10 @@ struct MeshingOptions {
     float patchSize = 0.0f;       // metres; > 0 wins over maxPatches
     uint32_t maxPatches = 2000;   // used when patchSize <= 0: the largest mesh not above it
     size_t hardPatchLimit = 4'000'000;  // refuse (luz::Error) rather than allocate beyond this
+    // Split patches along the lines where other surfaces touch or cross them and cull the parts
+    // hidden inside closed geometry (contacts.h): no light leaks under a box standing on a floor.
+    // With maxPatches, the grid is made coarser until the cut mesh fits the budget.
+    bool resolveContacts = true;
 };
 
 PatchMesh meshScene(const Scene& scene, const MeshingOptions& options);

@@ -11,6 +11,14 @@
 
 namespace luz {
 
+// What the mesher's contact pass did (radiosity/contacts.h).
+struct ContactReport {
+    size_t patchesCut = 0;     // patches split along contact lines
+    size_t patchesMended = 0;  // neighbours split into fans around the T-junctions the cuts made
+    size_t hiddenCulled = 0;   // patches removed as hidden
+    double hiddenArea = 0.0;   // m^2 they covered
+};
+
 // One planar convex polygon (triangle or quad) of a patch.
 struct PatchPolygon {
     std::array<uint32_t, 4> corners{};  // indices into PatchMesh::vertices, counter-clockwise
@@ -44,6 +52,7 @@ struct PatchMesh {
     size_t degenerateTrianglesDropped = 0;  // zero-area input triangles (never divided by)
     size_t groupedPatches = 0;              // patches made of several small input triangles
     size_t groupedPolygons = 0;             // the polygons in them
+    ContactReport contacts;                 // cuts along contacts and hidden patches culled (contacts.h)
 
     size_t size() const { return patches.size(); }
     // Polygon k (0 .. polygonCount() - 1) of patch i.

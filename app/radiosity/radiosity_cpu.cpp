@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/contacts.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/shooting.h"
 
@@ -20,11 +21,11 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube) {
-    return [&mesh, &hemicube](uint32_t patch, std::span<float> row) {
+FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear) {
+    return [&mesh, &hemicube, segmentClear](uint32_t patch, std::span<float> row) {
         std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
         hemicube.formFactorRow(patch, hemicubeRow, coverage);
-        shootingFactors(mesh, patch, hemicubeRow, coverage, row);
+        shootingFactors(mesh, patch, hemicubeRow, coverage, row, segmentClear);
     };
 }
 
@@ -65,7 +66,8 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
 
     if (settings.solver == Solver::progressive) {
         // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
-        const FormFactorRowFn rowFn = shootingRowFn(mesh, hemicube);
+        const FormFactorRowFn rowFn =
+            shootingRowFn(mesh, hemicube, sceneSegmentTest(scene));
         double rowSeconds = 0.0;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;

@@ -7,6 +7,7 @@
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
+#include "radiosity/shooting.h"
 #include "radiosity/solvers.h"
 #include "raytrace/direct_light.h"
 #include "raytrace/sky_light.h"
@@ -43,8 +44,9 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n);
 
 // Receiver factors for progressive refinement (shooting.h) from a CPU hemicube: row[j] = F_ji for
-// shooter i. Thread-safe; mesh and hemicube must outlive the function.
-FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube);
+// shooter i. Thread-safe; mesh and hemicube must outlive the function. segmentClear: the
+// fallback's optional segment test (shooting.h, sceneSegmentTest in contacts.h).
+FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear = {});
 
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);

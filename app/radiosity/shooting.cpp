@@ -29,7 +29,7 @@ double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, 
 }  // namespace
 
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
-                     std::span<const float> coverage, std::span<float> out) {
+                     std::span<const float> coverage, std::span<float> out, const SegmentClearFn& segmentClear) {
     const Patch& s = mesh.patches[shooter];
     for (size_t j = 0; j < out.size(); ++j) {
         out[j] = 0.0f;
@@ -44,6 +44,9 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
             // tell, so j counts as visible when it is in front of the shooter at all. Without this
             // such receivers get nothing and energy is lost (furnaces came out 0.5 % low at N = 32).
             if (!(pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) > 0.0)) continue;
+            // Its centre too must be ahead: a piece cut off above a ceiling only touches its plane.
+            if (!(glm::dot(s.normal, r.centre - s.centre) > 0.0f)) continue;
+            if (segmentClear && !segmentClear(s.centre, r.centre)) continue;  // behind something
             visibility = 1.0;
         }
         const double reverse = pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal));

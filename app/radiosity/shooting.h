@@ -7,19 +7,27 @@
 // cell aliasing cancels), after Baum, Rushmeier, Winget (SIGGRAPH 1989). Unoccluded pairs are then
 // exact and the hemicube only decides how much of each receiver the shooter sees. A receiver no
 // cell centre falls on (too small or grazing for the resolution) counts as visible if it is in
-// front of the shooter: the hemicube has no say there, and dropping it would lose energy.
+// front of the shooter: the hemicube has no say there, and dropping it would lose energy. Where a
+// segment test is given, such a receiver also needs a clear line from the shooter's centre to its
+// own (the ray casting Baum, Rushmeier & Winget use for visibility): without it a small or grazing
+// receiver behind a wall (the part of a wall above a ceiling) is lit through the wall.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
+
+#include <glm/glm.hpp>
 
 #include "radiosity/patch_mesh.h"
 
 namespace luz {
 
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
-// (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter).
+// (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):
+// nothing lies between points a and b (may be empty: no test). Thread-safe if it is.
+using SegmentClearFn = std::function<bool(const glm::vec3& from, const glm::vec3& to)>;
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
-                     std::span<const float> coverage, std::span<float> out);
+                     std::span<const float> coverage, std::span<float> out, const SegmentClearFn& segmentClear = {});
 
 }  // namespace luz
