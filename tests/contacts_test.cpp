@@ -144,9 +144,10 @@ TEST(Contacts, CutMeshHasNoTJunctions) {
     EXPECT_GT(mesh.contacts.patchesMended, 0u);  // the cuts did end inside patches and were mended
 }
 
-RadiositySolution solve(const Scene& scene, const PatchMesh& mesh, Solver solver) {
+RadiositySolution solve(const Scene& scene, const PatchMesh& mesh, Solver solver, bool fallbackRays = false) {
     RadiositySettings s;
     s.solver = solver;
+    s.fallbackRays = fallbackRays;
     s.hemicube = 64;
     s.solve.tolerance = 1e-4;
     return solveRadiosityCpu(scene, mesh, s);
@@ -172,15 +173,21 @@ TEST(Contacts, WallAboveTheCeilingReceivesNothing) {
     // Gathering: the slab's sides above the ceiling see only the ceiling's back and the open sky.
     const auto gathered = solve(scene, mesh, Solver::gaussSeidel).result.radiosity;
     EXPECT_EQ(maxAboveCeiling(mesh, gathered), 0.0);
-    // Shooting: nothing but the display's ambient term rho * R * (unshot power / area), at most
-    // 0.7 / 0.3 * 1e-4 * (emitted power / area) with the tolerance 1e-4.
-    const auto shot = solve(scene, mesh, Solver::progressive).result.radiosity;
+    // Shooting with the fallback's segment test (shooting.h): nothing but the display's ambient
+    // term rho * R * (unshot power / area), at most 0.7 / 0.3 * 1e-4 * (emitted power / area) with
+    // the tolerance 1e-4.
+    const auto shot = solve(scene, mesh, Solver::progressive, true).result.radiosity;
     double emitted = 0.0, area = 0.0;
     for (const auto& p : mesh.patches) {
         emitted += scene.materials[p.material].emittedRadiance.x * std::numbers::pi * p.area;
         area += p.area;
     }
     EXPECT_LE(maxAboveCeiling(mesh, shot), 0.7 / 0.3 * 1e-4 * emitted / area);
+    // Without it (the default, as on the GPU), receivers no cell of the shooter's hemicube sees
+    // are taken as visible when ahead of it: grazing pieces above the ceiling get a little from
+    // shooters across the room. Bounded here (measured below).
+    const auto plain = solve(scene, mesh, Solver::progressive).result.radiosity;
+    EXPECT_LT(maxAboveCeiling(mesh, plain), 1e-2 * maxNonEmitter(scene, mesh, plain));  // measured 0.35 %
     // Uncut, the lowest row straddles the ceiling and shooting lights it from the room.
     const PatchMesh uncut = meshContacts(scene, false);
     const auto leaked = solve(scene, uncut, Solver::progressive).result.radiosity;
@@ -231,6 +238,7 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
     // Energy balance: every surface emits pi (L_e = 1) and reflects 0.5, so in the closed room
     // every visible patch has B = E / (1 - rho) = 2 pi, however the box and the wall cut it up
     // (the light is left out: its 0.1 mm gap to the ceiling is a near contact, not a touching one).
+    // Run with the fallback's segment test (shooting.h), without it (the default), and uncut.
     Scene scene = loadScene(test::scenePath("contacts.gltf"));
     std::erase_if(scene.meshes, [&](const TriangleMesh& m) { return scene.materials[m.material].emits(); });
     for (auto& m : scene.materials) {
@@ -244,11 +252,13 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
         return (inX && inZ) && (std::abs(v.x - r.x0) < 1e-5 || std::abs(v.x - r.x1) < 1e-5 || std::abs(v.z - r.z0) < 1e-5 ||
                                 std::abs(v.z - r.z1) < 1e-5);
     };
-    for (bool resolve : {true, false}) {
+    for (int run = 0; run < 3; ++run) {
+        const bool resolve = run < 2, rays = run == 0;
         const PatchMesh mesh = meshContacts(scene, resolve);
         RadiositySettings s;
         s.hemicube = 64;
         s.solve.tolerance = 1e-5;
+        s.fallbackRays = rays;
         const auto B = solveRadiosityCpu(scene, mesh, s).result.radiosity;
         double worst = 0.0, worstAtContacts = 0.0, sum = 0.0, area = 0.0;
         size_t atContacts = 0;
@@ -267,7 +277,13 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
             }
             if (touches) worstAtContacts = std::max(worstAtContacts, e), ++atContacts;
         }
-        if (resolve) {
+        if (resolve && !rays) {
+            // The default fallback (as on the GPU: a receiver no cell sees counts as visible when
+            // ahead of the shooter) over-lights some tiny pieces against the contacts (measured
+            // 9.8 %), still balanced on the whole (measured 0.19 %).
+            EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
+            EXPECT_LE(worst, 0.12);
+        } else if (resolve) {
             // Energy balances: the area-weighted mean within 0.5 % (measured 0.14 %).
             EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
             // The pieces against the contacts within 3 % (measured under 2 %).

@@ -67,7 +67,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     if (settings.solver == Solver::progressive) {
         // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
         const FormFactorRowFn rowFn =
-            shootingRowFn(mesh, hemicube, sceneSegmentTest(scene));
+            shootingRowFn(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
         double rowSeconds = 0.0;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;

@@ -20,6 +20,10 @@ struct RadiositySettings {
     uint32_t hemicube = 128;
     SolveOptions solve;
     uint64_t matrixBudgetBytes = 0;  // a full F is built only when it fits; 0: no limit
+    // Progressive: a receiver no hemicube cell sees also needs a clear segment from the shooter
+    // (shooting.h, a ray over the scene's BVH). Off by default: the GPU twin has no such test yet,
+    // and CPU and GPU solve the same problem.
+    bool fallbackRays = false;
     DirectLightOptions directLight;  // punctual lights' first shot (only when the scene has lights)
     SkyOptions sky;                  // the uniform sky's first shot (radiance 0: none)
 };
