@@ -174,6 +174,7 @@ struct Viewer::State {
         MeshingOptions m;
         m.patchSize = o.patchSize;
         m.maxPatches = o.maxPatches;
+        m.resolveContacts = o.contacts;
         return m;
     }
 
