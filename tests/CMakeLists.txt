@@ -21,6 +21,9 @@ set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test g
   lights_render_test wild_test grouping_gpu_test
   ray_pass_test view_logic_test view_window_test tradeoff_test sky_test)
 
+# issue 7 item 4, on its own line so additions above do not conflict with it
+list(APPEND LUZ_VULKAN_TESTS stability_gpu_test)
+
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
   get_filename_component(name ${src} NAME_WE)

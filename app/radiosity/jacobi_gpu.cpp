@@ -52,6 +52,7 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
     const uint32_t sweepsPerSubmit = uint32_t(std::clamp<uint64_t>(maxCellsPerSubmit / std::max<uint64_t>(uint64_t(n) * n, 1),
                                                                    1, std::max(gpu.checkEvery, 1u)));
     const uint32_t limit = options.maxIterations ? options.maxIterations : kDefaultMaxSweeps;
+    const double q = reflectedFractionBound(F, problem);  // the stop test bounds the error (problem.h)
     vk::GpuTimer timer(context, 2);
     double gpuMs = 0.0;
     uint32_t current = 0;  // which buffer holds the latest B
@@ -87,7 +88,7 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
         // The last sweep's input (buffer current ^ 1) has residual res; its output is one sweep on.
         r.iterations += sweeps;
         r.history.push_back(res);
-        if (res < options.tolerance || r.iterations > limit || !std::isfinite(res)) break;
+        if (errorBound(res, q) < options.tolerance || r.iterations > limit || !std::isfinite(res)) break;
     }
     // Report the iterate whose residual was measured: the input of the last sweep.
     r.iterations -= 1;
@@ -95,7 +96,7 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
     vk::readBack(context, bBuffers[current ^ 1u], out.data(), out.size());
     r.radiosity = unpackReal(out, n, gpu.float64);
     r.residual = res;
-    describeStop(r, options.tolerance, "residual", res, "jacobi (GPU)");
+    describeBoundedStop(r, options.tolerance, res, q, "jacobi (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     return r;
 }

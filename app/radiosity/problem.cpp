@@ -53,6 +53,21 @@ double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, cons
     return maxB > 0.0 ? maxR / maxB : maxR;
 }
 
+double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem) {
+    const uint32_t n = F.n;
+    std::vector<double> rowBound(n, 0.0);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t i = r.begin(); i != r.end(); ++i) {
+            double sum = 0.0;
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) sum += double(row[j]);
+            const glm::dvec3& rho = problem.rho[i];
+            rowBound[i] = std::max({rho.x, rho.y, rho.z}) * sum;
+        }
+    });
+    return n ? *std::max_element(rowBound.begin(), rowBound.end()) : 0.0;
+}
+
 double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
     double emitted = 0.0, left = 0.0;
     for (size_t i = 0; i < problem.size(); ++i) {

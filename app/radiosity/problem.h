@@ -2,6 +2,7 @@
 // E (pi L_e for Lambertian emitters), reflectance rho and area, plus the form factors.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -57,6 +58,18 @@ struct SolveResult {
 
 // max_i |B_i - E_i - rho_i sum_j F_ij B_j| / max_i B_i over channels (CONVENTIONS.md).
 double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B);
+
+// q = max_i max_c rho_i,c sum_j F_ij, the infinity norm of diag(rho) F: no patch reflects more
+// than this fraction of what reaches it back into the scene. When q < 1 the error of any B is
+// bounded by its residual: |B - B*|_inf <= |E + rho F B - B|_inf / (1 - q) (Neumann series of
+// (I - diag(rho) F)^-1). Near rho = 1 that factor is large (1000 at rho = 0.999), so a residual
+// below the tolerance says little about the error; the iterative solvers stop on this bound.
+double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem);
+
+// The bound above as a factor, 1 / (1 - q); infinity when q >= 1 (no bound).
+inline double errorBoundFactor(double q) { return q < 1.0 ? 1.0 / (1.0 - q) : INFINITY; }
+// residual / (1 - q), relative to max B like the residual (0 when the residual is 0).
+inline double errorBound(double residual, double q) { return residual == 0.0 ? 0.0 : residual * errorBoundFactor(q); }
 
 // Unshot power over emitted power, both summed over channels.
 double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);

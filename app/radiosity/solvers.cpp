@@ -39,6 +39,11 @@ void describeStop(SolveResult& r, double tolerance, const char* measure, double 
                                    measure, value, tolerance, r.iterations, steps);
 }
 
+void describeBoundedStop(SolveResult& r, double tolerance, double res, double q, const std::string& label) {
+    describeStop(r, tolerance, "error bound", errorBound(res, q), label);
+    r.message += strf(" (residual %.3g / (1 - q), q = %.6g the largest row of rho F)", res, q);
+}
+
 const char* solverName(Solver s) {
     switch (s) {
         case Solver::progressive: return "progressive";
@@ -74,18 +79,19 @@ SolveResult solveJacobi(const FormFactorMatrix& F, const RadiosityProblem& probl
     r.solver = "jacobi";
     std::vector<glm::dvec3> B = problem.emission, next;
     const uint32_t limit = sweepLimit(options);
+    const double q = reflectedFractionBound(F, problem);
     double res = 0.0;
     for (;;) {
         // next = E + rho F B; its difference from B is exactly B's residual.
         res = jacobiSweep(F, problem, B, next);
         r.history.push_back(res);
-        if (res < options.tolerance || r.iterations >= limit || !std::isfinite(res)) break;
+        if (errorBound(res, q) < options.tolerance || r.iterations >= limit || !std::isfinite(res)) break;
         B.swap(next);
         ++r.iterations;
     }
     r.radiosity = std::move(B);  // the iterate whose residual was just measured
     r.residual = res;
-    describeStop(r, options.tolerance, "residual", res);
+    describeBoundedStop(r, options.tolerance, res, q);
     return r;
 }
 
@@ -95,9 +101,10 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
     r.solver = "gauss-seidel";
     std::vector<glm::dvec3> B = problem.emission;
     const uint32_t limit = sweepLimit(options);
+    const double q = reflectedFractionBound(F, problem);
     double res = residual(F, problem, B);
     r.history.push_back(res);
-    while (res >= options.tolerance && r.iterations < limit && std::isfinite(res)) {
+    while (!(errorBound(res, q) < options.tolerance) && r.iterations < limit && std::isfinite(res)) {
         for (uint32_t i = 0; i < n; ++i) {
             glm::dvec3 gathered(0.0);
             const float* row = F.values.data() + size_t(i) * n;
@@ -112,7 +119,7 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
     }
     r.radiosity = std::move(B);
     r.residual = res;
-    describeStop(r, options.tolerance, "residual", res);
+    describeBoundedStop(r, options.tolerance, res, q);
     return r;
 }
 

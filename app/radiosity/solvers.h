@@ -52,6 +52,12 @@ SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityP
 // the solver (or label) and the measure: "... stopped without converging ... (the limit)".
 void describeStop(SolveResult& r, double tolerance, const char* measure, double value, const std::string& label = "");
 
+// describeStop for the gathering solvers (Jacobi, Gauss-Seidel, CPU and GPU): they stop when the
+// error bound residual / (1 - q) is below the tolerance (q = reflectedFractionBound, problem.h),
+// not the residual alone, whose error can be 1 / (1 - q) times larger (500x at rho = 0.998).
+// The message names both numbers.
+void describeBoundedStop(SolveResult& r, double tolerance, double residual, double q, const std::string& label = "");
+
 // The ambient radiosity estimate for display: R * sum_i dB_i A_i / sum_i A_i with the
 // area-weighted mean reflectance's interreflection factor R = 1 / (1 - rho_avg).
 glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
