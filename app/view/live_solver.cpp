@@ -80,12 +80,13 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
             });
             matrixRows_ = end;
         }
+        if (matrixRows_ == n) q_ = reflectedFractionBound(F_, problem_);
         matrixSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
     } else {
         // One sweep per slice, so each iteration is shown; the same stop rule as solveJacobi.
         const auto s0 = Clock::now();
         residual_ = jacobiSweep(F_, problem_, B_, next_);
-        if (residual_ < settings_.solve.tolerance || sweeps_ >= sweepLimit(settings_.solve) || !std::isfinite(residual_)) {
+        if (errorBound(residual_, q_) < settings_.solve.tolerance || sweeps_ >= sweepLimit(settings_.solve) || !std::isfinite(residual_)) {
             jacobiDone_ = true;
         } else {
             B_.swap(next_);
@@ -139,9 +140,9 @@ LiveSolverStats LiveSolver::stats() const {
         s.solveSeconds = stepSeconds_ - s.formFactorSeconds;
     } else {
         s.iterations = sweeps_;
-        s.measureName = "residual";
-        s.measure = residual_;
-        s.converged = jacobiDone_ && residual_ < settings_.solve.tolerance;
+        s.measureName = "error bound";
+        s.measure = errorBound(residual_, q_);
+        s.converged = jacobiDone_ && s.measure < settings_.solve.tolerance;
         s.rowsMade = matrixRows_;
         s.matrixRows = matrixRows_;
         s.formFactorSeconds = matrixSeconds_;
@@ -150,7 +151,7 @@ LiveSolverStats LiveSolver::stats() const {
             SolveResult r;
             r.solver = "jacobi";
             r.iterations = sweeps_;
-            describeStop(r, settings_.solve.tolerance, "residual", residual_);
+            describeBoundedStop(r, settings_.solve.tolerance, residual_, q_);
             s.message = r.message;
         }
     }

@@ -88,6 +88,7 @@ private:
     std::vector<glm::dvec3> B_, next_;
     uint32_t sweeps_ = 0;
     double residual_ = 1.0;
+    double q_ = 0.0;  // reflectedFractionBound of the finished matrix: the stop test is residual / (1 - q)
     bool jacobiDone_ = false;
     double matrixSeconds_ = 0.0, sweepSeconds_ = 0.0;
     double stepSeconds_ = 0.0;
