@@ -337,6 +337,51 @@ TEST(LoaderGood, SkinsAndMorphTargetsRenderInTheBindPose) {
     expectVec(s.meshes[0].positions[1], {1, 0, 0}, "bind pose vertex");
 }
 
+// KHR_texture_transform: the extension's own example (offset [0, 1], rotation pi/2, scale 0.5)
+// "utilizes only the lower left quadrant of the source image, rotated clockwise 90 degrees": the
+// unit square's corners land on [0, 0.5] x [0.5, 1]. texCoord in the extension overrides the
+// textureInfo's; the texture's TEXCOORD set is read per vertex.
+TEST(LoaderGood, TextureTransformFollowsTheExtensionsExample) {
+    Built b = buildScene();
+    const std::string png = pngBytes(2, 2);
+    const float uv[6] = {0, 0, 1, 0, 0, 1};
+    const size_t uvOffset = b.bin.size();
+    b.bin.append(reinterpret_cast<const char*>(uv), sizeof uv);
+    const size_t pngOffset = b.bin.size();
+    b.bin += png;
+    while (b.bin.size() % 4) b.bin += '\0';
+    b.doc["buffers"][0] = {{"byteLength", b.bin.size()}, {"uri", dataUri(b.bin)}};
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", uvOffset}, {"byteLength", sizeof uv}});
+    b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", pngOffset}, {"byteLength", png.size()}});
+    b.doc["accessors"].push_back({{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC2"}});
+    b.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = 2;
+    b.doc["images"] = json::array({{{"bufferView", 3}, {"mimeType", "image/png"}}});
+    b.doc["textures"] = json::array({{{"source", 0}}});
+    b.doc["extensionsUsed"] = {"KHR_texture_transform"};
+    b.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {
+        {"index", 0},
+        {"extensions",
+         {{"KHR_texture_transform",
+           {{"offset", {0, 1}}, {"rotation", 1.57079632679}, {"scale", {0.5, 0.5}}, {"texCoord", 1}}}}}};
+    const Scene s = loadScene(writeScene(test::scratchDir("loader_texture_transform"), "t.gltf", b.doc.dump()));
+    const TextureRef& ref = s.materials[0].baseColorTexture;
+    ASSERT_TRUE(ref.used());
+    EXPECT_EQ(ref.texCoord, 1u);
+    ASSERT_EQ(s.images.size(), 1u);
+    EXPECT_EQ(s.images[0].width, 2u);
+    ASSERT_GT(s.meshes[0].texcoords.size(), 1u);
+    EXPECT_EQ(s.meshes[0].texcoords[1].size(), 3u);
+    auto map = [&](float u, float v) { return glm::vec2(ref.uvTransform * glm::vec3(u, v, 1.0f)); };
+    auto expect2 = [](glm::vec2 a, glm::vec2 e, const char* what) {
+        EXPECT_NEAR(a.x, e.x, 1e-6f) << what;
+        EXPECT_NEAR(a.y, e.y, 1e-6f) << what;
+    };
+    expect2(map(0, 0), {0.0f, 1.0f}, "(0, 0)");
+    expect2(map(1, 0), {0.0f, 0.5f}, "(1, 0)");
+    expect2(map(0, 1), {0.5f, 1.0f}, "(0, 1)");
+    expect2(map(1, 1), {0.5f, 0.5f}, "(1, 1)");
+}
+
 TEST(LoaderGood, CamerasAndPunctualLights) {
     Built b = buildScene();
     json& d = b.doc;
@@ -606,6 +651,15 @@ std::vector<BadCase> badCases() {
          }},
         {"normalized_float", "a float accessor cannot be normalized",
          [](json& d, const fs::path&) { d["accessors"][0]["normalized"] = true; }},
+        {"texture_sampler_missing", "texture 0: sampler 3 does not exist",
+         [](json& d, const fs::path&) { d["textures"] = json::array({{{"sampler", 3}}}); }},
+        {"texture_transform_bad_scale", "baseColorTexture KHR_texture_transform.scale must be 2 finite number(s)",
+         [](json& d, const fs::path&) {
+             addImage(d, pngBytes(2, 2));
+             d["textures"] = json::array({{{"source", 0}}});
+             d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {
+                 {"index", 0}, {"extensions", {{"KHR_texture_transform", {{"scale", {1}}}}}}};
+         }},
         {"skin_missing", "node 0: skin 4 does not exist", [](json& d, const fs::path&) { d["nodes"][0]["skin"] = 4; }},
         {"missing_position", "mesh 0 primitive 0: no POSITION attribute",
          [](json& d, const fs::path&) { d["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}}; }},

@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 using test::runLuz;
 
 const std::string kSettings = " --device cpu --width 64 --height 64 --hemicube 32 --max-patches 150";
+const std::string kTextured = " --device cpu --width 64 --height 64 --hemicube 32 --patch-size 0.25";
 
 fs::path wild(const std::string& name) { return test::dataPath("wild/" + name); }
 
@@ -37,11 +38,11 @@ struct Rendered {
     nlohmann::json stats;
 };
 
-Rendered render(const std::string& scene, const std::string& extra = "") {
+Rendered render(const std::string& scene, const std::string& extra = "", const std::string& settings = kSettings) {
     const fs::path dir = test::scratchDir("wild_" + fs::path(scene).stem().string());
     Rendered r;
     r.run = runLuz("render " + wild(scene).string() + " -o " + (dir / "out.exr").string() + " --stats " +
-                   (dir / "stats.json").string() + kSettings + extra);
+                   (dir / "stats.json").string() + settings + extra);
     if (r.run.exitCode != 0) return r;
     r.image = readExr(dir / "out.exr");
     std::ifstream in(dir / "stats.json");
@@ -230,6 +231,74 @@ TEST(Wild, TheDefaultViewFramesTheBounds) {
         }
     EXPECT_EQ(border, 0u);
     EXPECT_GT(double(lit) / double(im.width * im.height), 0.15);
+}
+
+// Textures (issue 10 item 2) in the image. checker_floor: a 1 m floor with an 8 x 8 checker of
+// linear 1 and 0.0513 (nearest filtering) seen straight down, 0.8 m of it across 64 pixels (10
+// pixels a check); patches of 0.25 m cover 2 x 2 checks. A patch-constant reflectance would show
+// neighbouring checks alike; luz shows irradiance x texel reflectance, so neighbouring check
+// centres differ by the texels' ratio 19.5, times the irradiance's change over 1/8 m (the light is
+// 0.8 m up: under 25 % between neighbours).
+struct CheckCentres {
+    std::vector<double> light, dark;  // radiance at check centres, paired with a neighbour
+    std::vector<double> ratio;        // light / dark for horizontally neighbouring centres
+};
+
+CheckCentres checkCentres(const ImageRGB& im) {
+    // Camera at y = 1.5 looking down -Y with up = -Z: image x runs along +X, image y along +Z;
+    // 30-degree field: the image spans 2 * 1.5 * tan(15 deg) = 0.804 m.
+    const double span = 2.0 * 1.5 * std::tan(15.0 * M_PI / 180.0);
+    auto pixel = [&](double x, double z) {
+        const int px = int((x / span + 0.5) * im.width), py = int((z / span + 0.5) * im.height);
+        return double(im.rgb[3 * (size_t(py) * im.width + size_t(px)) + 1]);
+    };
+    CheckCentres out;
+    for (int j = 1; j < 7; ++j)
+        for (int i = 1; i < 6; ++i) {
+            const double x = (i + 0.5) / 8.0 - 0.5, z = (j + 0.5) / 8.0 - 0.5;
+            const double a = pixel(x, z), b = pixel(x + 0.125, z);
+            const bool aLight = (i + j) % 2 == 0;
+            out.ratio.push_back(aLight ? a / b : b / a);
+        }
+    return out;
+}
+
+TEST(Wild, TexturedFloorShowsTheCheckerFinerThanItsPatches) {
+    const Rendered r = render("checker_floor.gltf", "", kTextured);
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    EXPECT_EQ(r.stats["patches"], 20);  // 16 on the floor (2 x 2 checks each), 4 on the light
+    const double texelRatio = 1.0 / std::pow((64.0 / 255.0 + 0.055) / 1.055, 2.4);
+    const CheckCentres c = checkCentres(r.image);
+    ASSERT_FALSE(c.ratio.empty());
+    for (double ratio : c.ratio) {
+        EXPECT_GT(ratio, texelRatio / 1.25);
+        EXPECT_LT(ratio, texelRatio * 1.25);
+    }
+}
+
+TEST(Wild, TextureTransformAndTexcoordSetGiveTheSameImage) {
+    const Rendered plain = render("checker_floor.gltf", "", kTextured);
+    const Rendered moved = render("checker_transformed.gltf", "", kTextured);
+    ASSERT_EQ(plain.run.exitCode, 0) << plain.run.output;
+    ASSERT_EQ(moved.run.exitCode, 0) << moved.run.output;
+    // Nearest lookups at check edges may round to the other side for a pixel or two: 1 %.
+    EXPECT_LT(relativeL1(moved.image, plain.image), 0.01);
+}
+
+// An emissive checker floor and nothing else: a flat floor sees none of itself, so each pixel is
+// the texel's emission, L_e = emissiveFactor 1 x texel (1 or 0.0513), to float rounding.
+TEST(Wild, EmissiveTextureIsShownTexelByTexel) {
+    const Rendered r = render("emissive_checker.gltf", "", kTextured);
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    const double dark = std::pow((64.0 / 255.0 + 0.055) / 1.055, 2.4);
+    const double span = 2.0 * 1.5 * std::tan(15.0 * M_PI / 180.0);
+    for (int j = 1; j < 7; ++j)
+        for (int i = 1; i < 7; ++i) {
+            const double x = (i + 0.5) / 8.0 - 0.5, z = (j + 0.5) / 8.0 - 0.5;
+            const int px = int((x / span + 0.5) * r.image.width), py = int((z / span + 0.5) * r.image.height);
+            const double le = (i + j) % 2 == 0 ? 1.0 : dark;
+            EXPECT_NEAR(r.image.rgb[3 * (size_t(py) * r.image.width + size_t(px))], le, 1e-4) << i << " " << j;
+        }
 }
 
 }  // namespace

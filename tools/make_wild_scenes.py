@@ -14,6 +14,7 @@ import json
 import math
 import struct
 import sys
+import zlib
 from pathlib import Path
 
 sys.dont_write_bytecode = True  # nothing written into tools/ when tests run this
@@ -384,6 +385,96 @@ def floor_without_camera(out):
     g.write(out / "floor_nocamera.gltf")
 
 
+def png_bytes(width, height, pixel):
+    """An 8-bit RGB PNG (no filter, zlib level 9): pixel(x, y) -> (r, g, b)."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    raw = b"".join(b"\0" + bytes(c for x in range(width) for c in pixel(x, y)) for y in range(height))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+
+
+CHECK_LIGHT, CHECK_DARK = (255, 255, 255), (64, 64, 64)  # sRGB codes: linear 1 and 0.0513
+
+
+def checker(n):
+    return png_bytes(n, n, lambda x, y: CHECK_LIGHT if (x + y) % 2 == 0 else CHECK_DARK)
+
+
+def textured_floor(g, texcoords, texture_info, emissive_info=None):
+    """A 1 m square floor at y = 0 (front up) with the given TEXCOORD sets and textureInfo."""
+    pts = [[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.5, 0.0, 0.5], [-0.5, 0.0, 0.5]]
+    idx = [0, 3, 2, 0, 2, 1]
+    assert normal(pts, idx[:3])[1] > 0
+    attributes = {"POSITION": g.accessor(pts, minmax=True)}
+    for set_index, uv in texcoords.items():
+        attributes[f"TEXCOORD_{set_index}"] = g.accessor(uv, "VEC2")
+    m = {"name": "checker", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 0.0,
+                                                     "baseColorTexture": texture_info}}
+    if emissive_info:
+        m["emissiveTexture"] = emissive_info
+        m["emissiveFactor"] = [1.0, 1.0, 1.0]
+    g.doc["materials"].append(m)
+    mat = len(g.doc["materials"]) - 1
+    g.node(name="floor", mesh=g.mesh("floor", [{"attributes": attributes, "material": mat,
+                                                "indices": g.accessor(idx, "SCALAR", USHORT, 34963)}]))
+
+
+def add_image(g, data):
+    g.doc.setdefault("images", []).append({"bufferView": g.view(data), "mimeType": "image/png"})
+    g.doc.setdefault("samplers", [{"magFilter": 9728, "minFilter": 9728}])  # NEAREST: crisp checks
+    g.doc.setdefault("textures", []).append({"sampler": 0, "source": len(g.doc["images"]) - 1})
+    return len(g.doc["textures"]) - 1
+
+
+def top_light_and_camera(g):
+    """A 0.3 m square light 0.8 m above the floor, facing down; a camera 1.5 m up looking straight
+    down with a 30-degree field, so the floor fills the image (0.8 m of it across)."""
+    light = g.material("light", base=(0, 0, 0), emissive=(1, 1, 1))
+    pts = [[-0.15, 0.8, -0.15], [0.15, 0.8, -0.15], [0.15, 0.8, 0.15], [-0.15, 0.8, 0.15]]
+    assert normal(pts, [0, 1, 2])[1] < 0
+    g.node(name="light", mesh=g.mesh("light", [{"attributes": {"POSITION": g.accessor(pts, minmax=True)},
+                                                "indices": g.accessor([0, 1, 2, 0, 2, 3], "SCALAR", USHORT, 34963),
+                                                "material": light}]))
+    g.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": math.radians(30), "znear": 0.05,
+                                                                "aspectRatio": 1.0}}]
+    g.node(name="camera", camera=0, translation=[0.0, 1.5, 0.0], rotation=quaternion_x(-90))
+
+
+UV_SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+
+
+def checker_floor(out):
+    # An 8 x 8 checker (1/8 m checks) on TEXCOORD_0 = the floor's unit square.
+    g = Gltf()
+    textured_floor(g, {0: UV_SQUARE}, {"index": add_image(g, checker(8))})
+    top_light_and_camera(g)
+    g.write(out / "checker_floor.gltf")
+
+
+def checker_transformed(out):
+    # The same checks from a 4 x 4 checker through KHR_texture_transform (scale 2, offset by two
+    # checks), on TEXCOORD_1; TEXCOORD_0 is all zeros, so reading the wrong set shows one colour.
+    g = Gltf()
+    g.extension("KHR_texture_transform")
+    info = {"index": add_image(g, checker(4)), "texCoord": 1,
+            "extensions": {"KHR_texture_transform": {"offset": [0.5, 0.5], "scale": [2.0, 2.0]}}}
+    textured_floor(g, {0: [[0.0, 0.0]] * 4, 1: UV_SQUARE}, info)
+    top_light_and_camera(g)
+    g.write(out / "checker_transformed.gltf")
+
+
+def emissive_checker(out):
+    # A floor whose emissiveTexture is the 8 x 8 checker (emissiveFactor 1), no other light.
+    g = Gltf()
+    tex = add_image(g, checker(8))
+    textured_floor(g, {0: UV_SQUARE}, {"index": tex}, emissive_info={"index": tex})
+    g.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": math.radians(30), "znear": 0.05,
+                                                                "aspectRatio": 1.0}}]
+    g.node(name="camera", camera=0, translation=[0.0, 1.5, 0.0], rotation=quaternion_x(-90))
+    g.write(out / "emissive_checker.gltf")
+
+
 class ScaledBuilder(make_scenes.SceneBuilder):
     """make_scenes' builder with every position multiplied by a factor (metres to other units)."""
 
@@ -430,6 +521,9 @@ def main():
     floor_without_camera(out)
     box_in_units(out, "mm", 1000.0)  # metres to millimetres
     box_in_units(out, "km", 0.001)   # metres to kilometres
+    checker_floor(out)
+    checker_transformed(out)
+    emissive_checker(out)
 
 
 if __name__ == "__main__":

@@ -170,7 +170,10 @@ int runRender(const RenderOptions& optionsIn) {
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
     const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
-    RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+    // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h).
+    const auto vertexH = mesh.texturing.empty() ? std::vector<glm::dvec3>{}
+                                                : vertexRadiosity(mesh, patchIrradiance(mesh, solution.result.radiosity));
+    RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
     rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
     GouraudRaster raster(context, width, height);
     double gpuMs = 0.0;

@@ -12,6 +12,7 @@
 #include "core/strings.h"
 #include "radiosity/contacts.h"
 #include "radiosity/grouping.h"
+#include "radiosity/patch_textures.h"
 
 namespace luz {
 namespace {
@@ -641,10 +642,16 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
         for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
         if (options.resolveContacts) out.contacts = resolveContacts(scene, out);
         // Cuts along contacts add patches: shrink the budget for the grid until the total fits.
-        if (!budgeted || out.size() <= options.maxPatches || attempt == 4 || count <= 1) return out;
-        const uint32_t added = uint32_t(std::min<size_t>(out.size() - count, options.maxPatches));
-        const uint32_t next = std::max<uint32_t>(1, std::min(target - 1, options.maxPatches - added));
-        if (next >= target) return out;
+        // Texture means come last, over the final (cut, culled) patches.
+        uint32_t next = target;
+        if (budgeted && out.size() > options.maxPatches && attempt < 4 && count > 1) {
+            const uint32_t added = uint32_t(std::min<size_t>(out.size() - count, options.maxPatches));
+            next = std::max<uint32_t>(1, std::min(target - 1, options.maxPatches - added));
+        }
+        if (next >= target) {
+            texturePatches(scene, out);
+            return out;
+        }
         target = next;
     }
 }

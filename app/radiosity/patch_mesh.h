@@ -43,6 +43,18 @@ struct Patch {
     uint32_t polygonCount() const { return 1 + extraCount; }
 };
 
+// What textured materials give each patch (radiosity/patch_textures.h); empty when no material is
+// textured. Untextured patches keep their material's values here too, so the arrays are per patch.
+struct PatchTexturing {
+    std::vector<glm::vec3> reflectance;      // rho_i: material rho times the base colour texture's mean
+    std::vector<glm::vec3> emittedRadiance;  // L_e,i: factor times the emissive texture's mean
+    std::vector<uint8_t> textured;           // 1 where the patch's material has a texture
+    // Texture coordinates (after KHR_texture_transform) at each polygon corner, for the raster
+    // pass: one entry per polygon in polygons() order (a patch's first polygon, then its extras).
+    std::vector<std::array<glm::vec2, 4>> baseUv, emissiveUv;
+    bool empty() const { return reflectance.empty(); }
+};
+
 struct PatchMesh {
     std::vector<glm::vec3> vertices;        // world space; never shared between surfaces
     std::vector<uint32_t> vertexSurface;    // surface of each vertex
@@ -53,6 +65,7 @@ struct PatchMesh {
     size_t groupedPatches = 0;              // patches made of several small input triangles
     size_t groupedPolygons = 0;             // the polygons in them
     ContactReport contacts;                 // cuts along contacts and hidden patches culled (contacts.h)
+    PatchTexturing texturing;               // per-patch texture means (empty: no textures)
 
     size_t size() const { return patches.size(); }
     // Polygon k (0 .. polygonCount() - 1) of patch i.

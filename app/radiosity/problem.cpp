@@ -17,10 +17,14 @@ RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh
     p.emission.reserve(mesh.size());
     p.rho.reserve(mesh.size());
     p.area.reserve(mesh.size());
-    for (const auto& patch : mesh.patches) {
+    const bool textured = !mesh.texturing.empty();
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const Patch& patch = mesh.patches[i];
         const Material& m = scene.materials.at(patch.material);
-        p.emission.push_back(glm::dvec3(m.emittedRadiance) * std::numbers::pi);  // Lambertian: E = pi L_e
-        p.rho.push_back(glm::dvec3(m.rho));
+        // Textured materials: the texture means over the patch (radiosity/patch_textures.h).
+        const glm::vec3 emitted = textured ? mesh.texturing.emittedRadiance[i] : m.emittedRadiance;
+        p.emission.push_back(glm::dvec3(emitted) * std::numbers::pi);  // Lambertian: E = pi L_e
+        p.rho.push_back(glm::dvec3(textured ? mesh.texturing.reflectance[i] : m.rho));
         p.area.push_back(double(patch.area));
     }
     return p;

@@ -23,16 +23,27 @@ class Context;
 
 struct RasterVertex {
     glm::vec3 position;  // world, metres
-    glm::vec3 radiance;  // W / (m^2 sr)
+    glm::vec3 radiance;  // W / (m^2 sr); textured materials: irradiance / pi (the texel's rho scales it)
     float emitter;       // 1 on emitters
+    glm::vec2 baseUv{0.0f};      // base colour texture coordinates (after KHR_texture_transform)
+    glm::vec2 emissiveUv{0.0f};  // emissive texture coordinates
+    uint32_t material = 0xffffffffu;  // RasterTextures::materials entry; 0xffffffff: untextured
 };
-static_assert(sizeof(RasterVertex) == 28);
+static_assert(sizeof(RasterVertex) == 48);
+
+// Textures for the fragment stage (layouts in shaders/shared/texture.h); empty when untextured.
+struct RasterTextures {
+    std::vector<uint32_t> texels;     // RGBA8, sRGB-encoded, R in the low byte
+    std::vector<glm::uvec4> records;  // shared::TextureRecord: first texel, width, height, flags
+    std::vector<glm::vec4> materials; // shared::RasterMaterial, 3 vec4s each (rho, L_e, texture ids)
+};
 
 // Vertices 3t, 3t + 1, 3t + 2 are the corners of triangle t (the visibility buffer numbers
 // triangles by gl_VertexIndex / 3); indices are 0, 1, 2, ...
 struct RasterMesh {
     std::vector<RasterVertex> vertices;
     std::vector<uint32_t> indices;  // counter-clockwise front faces
+    RasterTextures textures;
     glm::vec3 background{0.0f};     // radiance where a pixel sees no surface (the sky's L, else 0);
                                     // marked like an emitter, so exposure is set by the surfaces
 };
@@ -60,6 +71,9 @@ private:
     vk::Image color_, depth_, visibilityImage_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
+    vk::DescriptorSetLayout setLayout_;
+    vk::DescriptorPool pool_;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
     vk::PipelineLayout layout_;
     vk::Pipeline pipeline_;
     vk::Buffer readback_, visibilityReadback_, visibilityDevice_;

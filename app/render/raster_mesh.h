@@ -1,4 +1,6 @@
-// The triangles the Gouraud pass draws: patch corners carrying radiance B / pi.
+// The triangles the Gouraud pass draws: patch corners carrying radiance B / pi, and for textured
+// materials (radiosity/patch_textures.h) irradiance / pi with texture coordinates, so the fragment
+// stage shows irradiance x texel reflectance / pi + texel emission (a lightmap).
 #pragma once
 
 #include <span>
@@ -12,6 +14,18 @@
 namespace luz {
 
 // vertexRadiosity: exitance at each PatchMesh vertex (W/m^2); shown as radiance B / pi.
-RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity);
+// vertexIrradiance: irradiance H at each vertex (vertexRadiosity of patchIrradiance); when given
+// and the mesh has textured patches, their corners carry H / pi and texture coordinates instead.
+// Every triangle has its own three vertices, in PatchMesh::triangleIndices() order.
+RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity,
+                          std::span<const glm::dvec3> vertexIrradiance = {});
+
+// Per patch, what the raster pass multiplies by the texel: H_i = (B_i - pi L_e,i) / rho_i on
+// textured patches (0 where rho_i is 0), B_i elsewhere (those patches are not drawn from it).
+std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
+
+// The texel, record and material buffers of every texture a patch uses (empty when none), each
+// image halved until all fit the 128 MiB a storage buffer may hold on lavapipe.
+RasterTextures makeRasterTextures(const Scene& scene);
 
 }  // namespace luz

@@ -191,6 +191,7 @@ private:
         if (warned_.insert(message).second) log::warn(file_.string() + ": " + message);
     }
     void checkImages();
+    TextureRef textureRef(const tinygltf::TextureInfo& info, const std::string& material, const char* slot);
     void mapMaterials();
     uint32_t materialIndex(int gltfMaterial, int mesh, size_t primitive);
     void checkNodeGraph();
@@ -214,6 +215,17 @@ private:
 };
 
 void SceneBuilder::checkImages() {
+    // Images some material's base colour or emissive texture shows are kept; the rest are still
+    // checked and decoded (a corrupt file is an error either way), then dropped.
+    std::set<int> used;
+    auto use = [&](const tinygltf::TextureInfo& info) {
+        if (info.index >= 0 && size_t(info.index) < model_.textures.size()) used.insert(model_.textures[size_t(info.index)].source);
+    };
+    for (const tinygltf::Material& m : model_.materials) {
+        use(m.pbrMetallicRoughness.baseColorTexture);
+        use(m.emissiveTexture);
+    }
+    scene_.images.resize(model_.images.size());
     for (size_t i = 0; i < model_.images.size(); ++i) {
         const tinygltf::Image& image = model_.images[i];
         try {
@@ -234,16 +246,88 @@ void SceneBuilder::checkImages() {
             } else {
                 throw Error("has no data");
             }
-            decodeImage(bytes, limits_);  // textures are not used yet: checked, then dropped
+            DecodedImage decoded = decodeImage(bytes, limits_);
+            if (used.contains(int(i))) scene_.images[i] = {decoded.width, decoded.height, std::move(decoded.rgba)};
         } catch (const Error& e) {
             throw Error(strf("image %zu: %s", i, e.what()));
         }
     }
+    auto wrap = [](int mode, size_t sampler) {
+        switch (mode) {
+            case TINYGLTF_TEXTURE_WRAP_REPEAT: return TextureWrap::repeat;
+            case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return TextureWrap::clampToEdge;
+            case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return TextureWrap::mirroredRepeat;
+            default: throw Error(strf("sampler %zu: unknown wrap mode %d", sampler, mode));
+        }
+    };
     for (size_t i = 0; i < model_.textures.size(); ++i) {
-        const int source = model_.textures[i].source;
-        if (source < -1 || source >= int(model_.images.size()))
-            throw Error(strf("texture %zu: image %d does not exist", i, source));
+        const tinygltf::Texture& texture = model_.textures[i];
+        if (texture.source < -1 || texture.source >= int(model_.images.size()))
+            throw Error(strf("texture %zu: image %d does not exist", i, texture.source));
+        if (texture.sampler < -1 || texture.sampler >= int(model_.samplers.size()))
+            throw Error(strf("texture %zu: sampler %d does not exist", i, texture.sampler));
+        Texture out;
+        out.image = texture.source < 0 ? UINT32_MAX : uint32_t(texture.source);
+        if (texture.sampler >= 0) {
+            const tinygltf::Sampler& sampler = model_.samplers[size_t(texture.sampler)];
+            out.wrapS = wrap(sampler.wrapS, size_t(texture.sampler));
+            out.wrapT = wrap(sampler.wrapT, size_t(texture.sampler));
+            out.nearest = sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+        }
+        scene_.textures.push_back(out);
     }
+}
+
+// A textureInfo as luz uses it: the texture, its TEXCOORD set and the KHR_texture_transform map
+// uv' = T R S uv. The rotation turns the UVs counter-clockwise (in the image, whose v runs down) by
+// `rotation`: u' = cos u + sin v, v' = -sin u + cos v, the form under which the extension's example
+// (offset [0, 1], rotation pi/2, scale 0.5) picks the image's lower left quadrant.
+TextureRef SceneBuilder::textureRef(const tinygltf::TextureInfo& info, const std::string& material, const char* slot) {
+    TextureRef ref;
+    if (info.index < 0) return ref;
+    if (size_t(info.index) >= scene_.textures.size())
+        throw Error(strf("material '%s': %s %d does not exist", material.c_str(), slot, info.index));
+    const Texture& texture = scene_.textures[size_t(info.index)];
+    if (texture.image == UINT32_MAX || scene_.images[texture.image].rgba.empty()) {
+        warnKind(strf("material '%s': %s has no PNG/JPEG image luz can use; it is left out", material.c_str(), slot));
+        return ref;
+    }
+    if (info.texCoord < 0 || info.texCoord > 7)
+        throw Error(strf("material '%s': %s texCoord %d is not in [0, 7]", material.c_str(), slot, info.texCoord));
+    ref.texture = info.index;
+    ref.texCoord = uint32_t(info.texCoord);
+    auto ext = info.extensions.find("KHR_texture_transform");
+    if (ext == info.extensions.end() || !ext->second.IsObject()) return ref;
+    const tinygltf::Value& t = ext->second;
+    auto numbers = [&](const char* key, std::vector<double> fallback) {
+        if (!t.Has(key)) return fallback;
+        const tinygltf::Value& v = t.Get(key);
+        std::vector<double> out;
+        if (v.IsNumber()) out.push_back(v.GetNumberAsDouble());
+        else if (v.IsArray())
+            for (size_t k = 0; k < v.ArrayLen(); ++k)
+                out.push_back(v.Get(int(k)).IsNumber() ? v.Get(int(k)).GetNumberAsDouble() : std::nan(""));
+        if (out.size() != fallback.size() || !std::all_of(out.begin(), out.end(), [](double x) { return std::isfinite(x); }))
+            throw Error(strf("material '%s': %s KHR_texture_transform.%s must be %zu finite number(s)", material.c_str(),
+                             slot, key, fallback.size()));
+        return out;
+    };
+    const auto offset = numbers("offset", {0.0, 0.0});
+    const double rotation = numbers("rotation", {0.0})[0];
+    const auto scale = numbers("scale", {1.0, 1.0});
+    if (t.Has("texCoord")) {
+        const int set = t.Get("texCoord").IsInt() ? t.Get("texCoord").GetNumberAsInt() : -1;
+        if (set < 0 || set > 7)
+            throw Error(strf("material '%s': %s KHR_texture_transform.texCoord is not an integer in [0, 7]",
+                             material.c_str(), slot));
+        ref.texCoord = uint32_t(set);
+    }
+    const float c = float(std::cos(rotation)), sn = float(std::sin(rotation));
+    const glm::mat3 T(1, 0, 0, 0, 1, 0, float(offset[0]), float(offset[1]), 1);
+    const glm::mat3 R(c, -sn, 0, sn, c, 0, 0, 0, 1);  // columns: (cos, -sin), (sin, cos)
+    const glm::mat3 S(float(scale[0]), 0, 0, 0, float(scale[1]), 0, 0, 0, 1);
+    ref.uvTransform = T * R * S;
+    return ref;
 }
 
 float extensionNumber(const tinygltf::ExtensionMap& extensions, const std::string& material, const char* extension,
@@ -273,7 +357,10 @@ void SceneBuilder::mapMaterials() {
         f.transmission = extensionNumber(m.extensions, f.name, "KHR_materials_transmission", "transmissionFactor", 0.0f);
         f.ior = extensionNumber(m.extensions, f.name, "KHR_materials_ior", "ior", 1.5f);
         f.doubleSided = m.doubleSided;
-        scene_.materials.push_back(mapMaterial(f));
+        Material mapped = mapMaterial(f);
+        mapped.baseColorTexture = textureRef(m.pbrMetallicRoughness.baseColorTexture, f.name, "baseColorTexture");
+        mapped.emissiveTexture = textureRef(m.emissiveTexture, f.name, "emissiveTexture");
+        scene_.materials.push_back(std::move(mapped));
     }
 }
 
@@ -399,6 +486,27 @@ void SceneBuilder::addPrimitive(int meshIndex, size_t p, const glm::dmat4& world
     }
     if (glm::determinant(glm::dmat3(world)) < 0.0)  // a mirroring transform: keep fronts counter-clockwise
         for (size_t t = 0; t + 2 < out.indices.size(); t += 3) std::swap(out.indices[t + 1], out.indices[t + 2]);
+
+    Material& material = scene_.materials[out.material];
+    for (TextureRef* ref : {&material.baseColorTexture, &material.emissiveTexture}) {
+        if (!ref->used()) continue;
+        const std::string name = strf("TEXCOORD_%u", ref->texCoord);
+        auto attribute = prim.attributes.find(name);
+        if (attribute == prim.attributes.end()) {
+            // One primitive without the set would leave the texture unmapped there: luz keeps one
+            // mapping per material, so the texture is left out (factors only) for all its uses.
+            warnKind(strf("material '%s': %s has no %s; the texture is left out", material.name.c_str(), where.c_str(),
+                          name.c_str()));
+            *ref = TextureRef{};
+            continue;
+        }
+        if (out.texcoords.size() <= ref->texCoord) out.texcoords.resize(ref->texCoord + 1);
+        if (!out.texcoords[ref->texCoord].empty()) continue;
+        out.texcoords[ref->texCoord] = readTexcoords(model_, attribute->second, name + " of " + where);
+        if (out.texcoords[ref->texCoord].size() != local.size())
+            throw Error(strf("%s: %s has %zu elements, POSITION %zu", where.c_str(), name.c_str(),
+                             out.texcoords[ref->texCoord].size(), local.size()));
+    }
 
     out.positions.reserve(local.size());
     for (const glm::vec3& v : local) {

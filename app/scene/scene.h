@@ -11,6 +11,29 @@
 
 namespace luz {
 
+// A material's use of a glTF texture (textureInfo): which texture, which TEXCOORD_n set, and the
+// KHR_texture_transform affine map applied to those coordinates (identity when absent).
+struct TextureRef {
+    int texture = -1;              // index into Scene::textures; -1: none
+    uint32_t texCoord = 0;         // TEXCOORD_n (KHR_texture_transform's texCoord wins when given)
+    glm::mat3 uvTransform{1.0f};   // uv' = (uvTransform * vec3(uv, 1)).xy
+    bool used() const { return texture >= 0; }
+};
+
+// A decoded image, sRGB-encoded 8-bit RGBA as stored in the PNG/JPEG (rows top to bottom).
+struct TextureImage {
+    uint32_t width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+};
+
+// A glTF texture: its image and the sampler's wrap modes and magnification filter.
+enum class TextureWrap { repeat, clampToEdge, mirroredRepeat };
+struct Texture {
+    uint32_t image = 0;  // index into Scene::images
+    TextureWrap wrapS = TextureWrap::repeat, wrapT = TextureWrap::repeat;
+    bool nearest = false;  // magFilter NEAREST; otherwise bilinear
+};
+
 struct Material {
     std::string name;
     // glTF factors as given (validated to lie in [0, 1] where the spec says so).
@@ -29,7 +52,11 @@ struct Material {
     glm::vec3 metalReflectance{0.0f};
     float dielectricWeight = 0.0f;  // (1 - m) t for smooth surfaces, else 0
     glm::vec3 transmissionTint{0.0f};
+    // baseColorTexture scales rho (the diffuse term) texel by texel; emissiveTexture scales
+    // emittedRadiance. The texels are sRGB-encoded; both are linearised before use.
+    TextureRef baseColorTexture, emissiveTexture;
 
+    bool textured() const { return baseColorTexture.used() || emissiveTexture.used(); }
     bool emits() const { return emittedRadiance != glm::vec3(0.0f); }
     bool specular() const { return metalReflectance != glm::vec3(0.0f) || dielectricWeight > 0.0f; }
 };
@@ -40,6 +67,8 @@ struct TriangleMesh {
     uint32_t material = 0;         // index into Scene::materials
     std::vector<glm::vec3> positions;  // world space, metres
     std::vector<uint32_t> indices;     // 3 per triangle, counter-clockwise front faces
+    // TEXCOORD_n per vertex, for the sets its material's textures use (others stay empty).
+    std::vector<std::vector<glm::vec2>> texcoords;
 };
 
 struct Camera {
@@ -83,6 +112,8 @@ struct Scene {
     std::vector<TriangleMesh> meshes;
     std::vector<Camera> cameras;
     std::vector<PunctualLight> lights;
+    std::vector<TextureImage> images;  // only those a material's base colour or emissive texture uses
+    std::vector<Texture> textures;
     Bounds bounds;
     uint32_t sceneIndex = 0;  // which of the file's scenes this is
     uint32_t sceneCount = 0;  // how many the file has

@@ -8,8 +8,11 @@ LUZ_NAMESPACE_BEGIN
 
 // Vertex attribute locations.
 const uint kRasterPositionLocation = 0u;  // vec3, world space, metres
-const uint kRasterRadianceLocation = 1u;  // vec3, radiance B / pi (emitters: L_e + reflected)
+const uint kRasterRadianceLocation = 1u;  // vec3, radiance B / pi (emitters: L_e + reflected); textured: H / pi
 const uint kRasterEmitterLocation = 2u;   // float, 1 on emitters (for exposure), else 0
+const uint kRasterBaseUvLocation = 3u;     // vec2, base colour texture coordinates
+const uint kRasterEmissiveUvLocation = 4u; // vec2, emissive texture coordinates
+const uint kRasterMaterialLocation = 5u;   // uint, RasterMaterial index; kNoTexture: untextured
 
 // The visibility buffer (second colour attachment, RGBA32_UINT): per pixel the triangle index in
 // PatchMesh::triangleIndices() order (= TraceScene order; kVisibilityNone where no triangle is
