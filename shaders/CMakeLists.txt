@@ -5,6 +5,8 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(LUZ_SHADER_SOURCES
   gouraud.vert
   gouraud.frag
+  gouraud_textured.vert
+  gouraud_textured.frag
   hemicube.vert
   hemicube.frag
   hemicube_reduce.comp

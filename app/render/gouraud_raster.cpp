@@ -6,8 +6,8 @@
 #include "core/error.h"
 #include "render/camera_math.h"
 #include "shared/raster.h"
-#include "spirv/gouraud_frag.h"
-#include "spirv/gouraud_vert.h"
+#include "spirv/gouraud_textured_frag.h"
+#include "spirv/gouraud_textured_vert.h"
 #include "vk/check.h"
 #include "vk/graphics_pipeline.h"
 #include "vk/render_pass.h"
@@ -51,8 +51,8 @@ vk::RenderPass makeRenderPass(VkDevice device) {
 }
 
 vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout) {
-    const auto vert = vk::makeShaderModule(device, spirv_gouraud_vert);
-    const auto frag = vk::makeShaderModule(device, spirv_gouraud_frag);
+    const auto vert = vk::makeShaderModule(device, spirv_gouraud_textured_vert);
+    const auto frag = vk::makeShaderModule(device, spirv_gouraud_textured_frag);
     const VkVertexInputBindingDescription binding{0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     const VkVertexInputAttributeDescription attributes[6] = {
         {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
