@@ -8,7 +8,11 @@
 // is the CPU's own (shared/ray_math.h). Built three times, one accelerator each:
 // LUZ_ACCEL_BVH (binned-SAH BVH, Wald 2007, ordered traversal), LUZ_ACCEL_GRID (uniform grid,
 // 3D-DDA of Amanatides & Woo 1987), LUZ_ACCEL_NONE (object boxes, then every triangle).
+// Punctual lights add a highlight at specular hits behind a shadow ray (shared/punctual.h, the CPU's
+// code): through each point or spot light's light buffer (Haines & Greenberg 1986), through a BVH
+// for directional lights, both the CPU's as built, so every build casts the CPU's shadow rays.
 #extension GL_GOOGLE_include_directive : require
+#include "shared/punctual.h"
 #include "shared/raster.h"
 #include "shared/ray_math.h"
 #include "shared/whitted_gpu.h"
@@ -42,6 +46,11 @@ layout(std430, binding = kWhittedBindingIndices) readonly buffer Indices { uint 
 layout(std430, binding = kWhittedBindingOutput) writeonly buffer Output { vec4 outRadiance[]; };
 layout(std430, binding = kWhittedBindingCounters) writeonly buffer Counters { WhittedPixelCounters outCounters[]; };
 layout(std430, binding = kWhittedBindingPixels) readonly buffer Pixels { uint pixels[]; };
+layout(std430, binding = kWhittedBindingLights) readonly buffer Lights { WhittedLight lights[]; };
+layout(std430, binding = kWhittedBindingLightCells) readonly buffer LightCells { uint lightCells[]; };
+layout(std430, binding = kWhittedBindingLightEntries) readonly buffer LightEntries { uvec2 lightEntries[]; };
+layout(std430, binding = kWhittedBindingShadowNodes) readonly buffer ShadowNodes { Box shadowNodes[]; };
+layout(std430, binding = kWhittedBindingShadowIndices) readonly buffer ShadowIndices { uint shadowIndices[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -51,6 +60,7 @@ const float kInfinity = 1e39;
 uvec4 work = uvec4(0u);      // rays, box tests, triangle tests, cells
 uvec4 branches = uvec4(0u);  // reflection rays, transmission rays, TIR, cut by weight
 uint cutByDepth = 0u;
+uvec4 shadowWork = uvec4(0u);  // shadow rays, their triangle tests, their box tests, highlights
 
 struct PreparedRay {
     vec3 origin;
@@ -226,7 +236,102 @@ Hit closestHit(PreparedRay ray) {
 }
 #endif
 
+// ---- Highlights of punctual lights (the CPU's WhittedTracer::highlights, ShadowTester::visible).
+
+bool shadowTriangleHit(PreparedRay ray, uint t) {
+    ++shadowWork.y;
+    float th, u, v;
+    bool frontOnly = (triangles[t].y & kWhittedFrontOnly) != 0u;
+    return rayTriangleWatertight(corner(t, 0u) - ray.origin, corner(t, 1u) - ray.origin, corner(t, 2u) - ray.origin,
+                                 ray.axes, ray.shear, frontOnly, ray.tMin, ray.tMax, th, u, v);
+}
+
+// The light buffer's cell of a direction from the light (LightBuffer::cellOf).
+uint lightCellOf(vec3 d, uint res) {
+    vec3 a = abs(d);
+    int axis = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+    int face = 2 * axis + (d[axis] < 0.0 ? 1 : 0);
+    float w = a[axis];
+    float x = d[(axis + 1) % 3] / w, y = d[(axis + 2) % 3] / w;
+    float r = float(res);
+    uint i = uint(clamp(floor((x + 1.0) * 0.5 * r), 0.0, r - 1.0));
+    uint j = uint(clamp(floor((y + 1.0) * 0.5 * r), 0.0, r - 1.0));
+    return uint(face) * res * res + j * res + i;
+}
+
+// Whether a triangle blocks the segment from origin to a point or spot light (LightBuffer::occluded):
+// the cell's candidates nearest first, stopping at the first hit or at the first beyond the origin.
+bool lightBufferOccluded(WhittedLight light, vec3 origin) {
+    vec3 position = light.data.positionType.xyz;
+    vec3 fromLight = origin - position;
+    vec3 dir = position - origin;
+    float len = length(dir);
+    if (!(len > 0.0) || fromLight == vec3(0.0)) return false;
+    uint cell = light.cells.x + lightCellOf(fromLight, light.cells.y);
+    PreparedRay ray = prepareRay(origin, dir, 0.0, params.weights.z);
+    float stop = len * (1.0 + 1e-4);
+    for (uint k = lightCells[cell]; k < lightCells[cell + 1u]; ++k) {
+        uvec2 entry = lightEntries[k];
+        if (uintBitsToFloat(entry.y) > stop) break;
+        if (shadowTriangleHit(ray, entry.x)) return true;
+    }
+    return false;
+}
+
+// Any hit towards a directional light, to infinity (Bvh::anyHit on the shadow BVH).
+bool directionalOccluded(vec3 origin, vec3 dir) {
+    if (params.counts.z == 0u) return false;
+    PreparedRay ray = prepareRay(origin, dir, 0.0, kInfinity);
+    uint stack[kWhittedBvhStackSize];
+    uint sp = 0u;
+    uint node = 0u;
+    for (;;) {
+        Box n = shadowNodes[node];
+        ++shadowWork.z;
+        float tEnter;
+        if (raySlabTest(ray.origin, ray.invDir, ray.tMin, n.boxMin, n.boxMax, ray.tMax, tEnter)) {
+            uint count = n.b >> 2u;
+            if (count != 0u) {
+                for (uint i = n.a; i < n.a + count; ++i)
+                    if (shadowTriangleHit(ray, shadowIndices[i])) return true;
+            } else {
+                uint nearChild = node + 1u, farChild = n.a;
+                if (ray.negative[n.b & 3u] != 0u) {
+                    nearChild = n.a;
+                    farChild = node + 1u;
+                }
+                stack[sp++] = farChild;
+                node = nearChild;
+                continue;
+            }
+        }
+        if (sp == 0u) break;
+        node = stack[--sp];
+    }
+    return false;
+}
+
 float maxChannel(vec3 v) { return max(v.x, max(v.y, v.z)); }
+
+// Sum of the unshadowed lights' highlights at a specular hit, k_s f(l, v) E cos(theta_l) each
+// (facing: unit normal on the viewer's side; specular: k_r there). No ray where the unshadowed
+// highlight is zero (below the surface, outside the cone), as on the CPU.
+vec3 highlights(vec3 point, vec3 facing, vec3 toViewer, vec3 specular, float exponent, float offsetScale) {
+    vec3 origin = rayOffsetOrigin(point, facing, offsetScale);
+    vec3 sum = vec3(0.0);
+    for (uint l = 0u; l < params.counts.y; ++l) {
+        WhittedLight light = lights[l];
+        LightSample ls = punctualLightSample(light.data, point);
+        vec3 h = highlightRadiance(specular, facing, toViewer, ls, exponent);
+        if (!(maxChannel(h) > 0.0)) continue;
+        ++shadowWork.x;
+        bool blocked = ls.distance < 0.0 ? directionalOccluded(origin, ls.direction) : lightBufferOccluded(light, origin);
+        if (blocked) continue;
+        sum += h;
+        ++shadowWork.w;
+    }
+    return sum;
+}
 
 vec3 localRadiance(uint triangle, float u, float v) {
     return (1.0 - u - v) * cornerRadiance[3u * triangle].rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
@@ -323,6 +428,8 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
             }
             kr += vec3(dielectricWeight * fresnel);
         }
+        if (params.counts.y != 0u && maxChannel(job.weight * kr) >= minWeight)
+            sum += job.weight * highlights(point, facing, -v, kr, m.highlight.x, offsetScale);
         // Children: transmission pushed first so reflection is walked first (as on the CPU).
         uint depth = job.depth + 1u;
         vec3 wt = job.weight * kt;
@@ -375,5 +482,5 @@ void main() {
         traced = 1u;
     }
     outRadiance[index] = result;
-    outCounters[index] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u));
+    outCounters[index] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
 }

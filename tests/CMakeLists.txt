@@ -23,6 +23,8 @@ set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test g
 
 # issue 7 item 4, on its own line so additions above do not conflict with it
 list(APPEND LUZ_VULKAN_TESTS stability_gpu_test)
+# issue 5: GPU highlights, on its own line too
+list(APPEND LUZ_VULKAN_TESTS highlight_gpu_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})

@@ -191,11 +191,7 @@ int runRender(const RenderOptions& optionsIn) {
         trace.sky = glm::vec3(float(sky));
         TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
-        // The GPU tracer has no punctual-light highlights yet (shared/punctual.h has the code it
-        // needs): with lights, the CPU twin traces, so both devices give the same image.
-        const bool onGpu = options.device == Device::gpu && scene.lights.empty();
-        if (options.device == Device::gpu && !onGpu)
-            log::warn("punctual lights: the GPU ray pass has no highlights yet; the ray pass runs on the CPU");
+        const bool onGpu = options.device == Device::gpu;
         const ReflectionPassStats pass =
             onGpu ? compositeReflectionsGpu(context, image, raster, traceScene, camera, trace)
                   : compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);

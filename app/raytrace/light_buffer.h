@@ -39,6 +39,12 @@ public:
     uint32_t listSize(uint32_t cell) const { return cellStart_[cell + 1] - cellStart_[cell]; }
 
     const glm::vec3& position() const { return position_; }
+    // The arrays as built, for the GPU tracer's upload (raytrace/whitted_gpu): per cell the range
+    // [cellStarts()[c], cellStarts()[c + 1]) of triangles() / nearDistances(), 6 resolution()^2 cells.
+    uint32_t resolution() const { return resolution_; }
+    const std::vector<uint32_t>& cellStarts() const { return cellStart_; }
+    const std::vector<uint32_t>& triangles() const { return triangles_; }
+    const std::vector<float>& nearDistances() const { return nearDistance_; }
     const LightBufferStats& stats() const { return stats_; }
     bool empty() const { return cellStart_.empty(); }
 

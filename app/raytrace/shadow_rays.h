@@ -46,6 +46,7 @@ public:
     size_t lightCount() const { return data_.size(); }
     const shared::PunctualLightData& light(uint32_t i) const { return data_[i]; }
     const std::vector<LightBuffer>& lightBuffers() const { return buffers_; }  // empty entries: directional
+    const Bvh& bvh() const { return bvh_; }  // directional lights' shadow rays (empty without one)
     double buildSeconds() const { return buildSeconds_; }
 
 private:

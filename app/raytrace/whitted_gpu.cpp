@@ -2,6 +2,7 @@
 #include "raytrace/whitted_gpu.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 
@@ -74,7 +75,8 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     std::vector<shared::WhittedMaterial> materials;
     for (const Material& m : scene.materials)
         materials.push_back({glm::vec4(m.metalReflectance, m.dielectricWeight), glm::vec4(m.transmissionTint, m.ior),
-                             glm::uvec4(m.specular() ? 1u : 0u, m.emits() ? 1u : 0u, 0u, 0u)});
+                             glm::uvec4(m.specular() ? 1u : 0u, m.emits() ? 1u : 0u, 0u, 0u),
+                             glm::vec4(shared::highlightExponent(m.roughness), 0.0f, 0.0f, 0.0f)});
     corners_ = upload(context, corners);
     radiance_ = upload(context, radiance);
     triangles_ = upload(context, triangles);
@@ -93,7 +95,37 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
             indices_ = upload(context, caster_.bruteForce().triangleIndices);
             break;
     }
-    uploadSeconds_ = since(t0);
+    uploadLights();
+    uploadSeconds_ = since(t0) - (buildSeconds_ - caster_.buildSeconds());
+}
+
+void GpuWhittedTracer::uploadLights() {
+    // Light data, then every light's cells one after another (absolute offsets into the entries).
+    std::vector<shared::WhittedLight> lights;
+    std::vector<uint32_t> cells;
+    std::vector<glm::uvec2> entries;
+    if (!scene_.lights.empty()) {
+        shadows_.emplace(scene_.triangles, scene_.lights);  // the CPU twin's build, the same lists
+        buildSeconds_ += shadows_->buildSeconds();
+        for (uint32_t l = 0; l < shadows_->lightCount(); ++l) {
+            const LightBuffer& lb = shadows_->lightBuffers()[l];
+            shared::WhittedLight light{shadows_->light(l), glm::uvec4(uint32_t(cells.size()), lb.resolution(), 0u, 0u)};
+            if (lb.empty()) light.cells = glm::uvec4(0u);  // directional: the BVH
+            lights.push_back(light);
+            if (lb.empty()) continue;
+            const uint32_t base = uint32_t(entries.size());
+            for (uint32_t start : lb.cellStarts()) cells.push_back(base + start);
+            for (size_t k = 0; k < lb.triangles().size(); ++k)
+                entries.push_back({lb.triangles()[k], std::bit_cast<uint32_t>(lb.nearDistances()[k])});
+        }
+    }
+    lights_ = upload(context_, lights);
+    lightCells_ = upload(context_, cells);
+    lightEntries_ = upload(context_, entries);
+    const Bvh empty;
+    const Bvh& bvh = shadows_ ? shadows_->bvh() : empty;
+    shadowNodes_ = upload(context_, bvh.nodes);
+    shadowIndices_ = upload(context_, bvh.triangleIndices);
 }
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
@@ -129,15 +161,17 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     params.counts = glm::uvec4(options_.accel == Accel::bvh    ? uint32_t(caster_.bvh().nodes.size())
                                : options_.accel == Accel::none ? uint32_t(caster_.bruteForce().objects.size())
                                                                : 0u,
-                               0u, 0u, 0u);
-    params.weights = glm::vec4(options_.minWeight, offsetScale_, 0.0f, 0.0f);
+                               uint32_t(shadows_ ? shadows_->lightCount() : 0),
+                               uint32_t(shadows_ ? shadows_->bvh().nodes.size() : 0), 0u);
+    params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
     vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));
     vk::Buffer pixelList = upload(context_, list);
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
-                                                 &materials_, &nodes_, &indices_, &output, &counters, &pixelList});
+                                                 &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
+                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_});
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
@@ -185,6 +219,9 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
         s.cutByWeight += c.branches.w;
         s.cutByDepth += c.more.x;
         result.tracedPixels += c.more.y;
+        s.shadowRays += c.shadow.x;
+        s.shadowTriangleTests += c.shadow.y;
+        s.highlights += c.shadow.w;
     }
     s.primaryRays = result.tracedPixels;
     s.buildSeconds = buildSeconds_;

@@ -2,15 +2,19 @@
 // shader (shaders/whitted.comp) walks each specular pixel's ray tree from the raster pass's
 // visibility buffer over luz's own accelerators (lavapipe has no ray-tracing extensions): the BVH
 // (Wald 2007) and the grid (Amanatides & Woo 1987) are built on the CPU and uploaded as built.
+// Punctual lights (scene.lights) add the CPU twin's highlights behind shadow rays through the CPU's
+// light buffers (Haines & Greenberg 1986; the BVH for directional lights), uploaded as built.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "raytrace/accel.h"
+#include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/visibility.h"
@@ -41,7 +45,8 @@ struct GpuTraceResult {
 
 class GpuWhittedTracer {
 public:
-    // Builds options.accel on the CPU (as the CPU twin does) and uploads the scene and the nodes.
+    // Builds options.accel on the CPU (as the CPU twin does) and uploads the scene and the nodes;
+    // with punctual lights, also their light buffers (and a BVH for directional lights).
     // Throws luz::Error when options.maxDepth exceeds gpuTracerMaxDepth() or the device lacks
     // shaderFloat64 (the watertight test's edge fallback and Fresnel are in double).
     GpuWhittedTracer(vk::Context& context, const TraceScene& scene, const TraceOptions& options);
@@ -53,10 +58,12 @@ public:
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
                          uint32_t height, const Camera& camera);
 
-    double buildSeconds() const { return buildSeconds_; }    // the accelerator, on the CPU
+    double buildSeconds() const { return buildSeconds_; }    // the accelerator (+ light buffers), on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
 
 private:
+    void uploadLights();
+
     vk::Context& context_;
     TraceOptions options_;
     const TraceScene& scene_;
@@ -64,7 +71,9 @@ private:
     float offsetScale_ = 1.0f;
     RayCaster caster_;
     vk::ComputeKernel kernel_;
+    std::optional<ShadowTester> shadows_;  // only when the scene has punctual lights
     vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;
+    vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

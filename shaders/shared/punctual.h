@@ -34,7 +34,8 @@ using glm::clamp;
 using glm::length;
 using glm::max;
 using glm::min;
-using std::pow;
+using std::exp;
+using std::log;
 using std::sqrt;
 }  // namespace luz::shared
 #endif
@@ -102,6 +103,40 @@ LUZ_FN float highlightExponent(float roughness) {
     return 2.0f / (alpha * alpha) - 2.0f;
 }
 
+// log(1 - x) for 0 <= x <= 1 with a small relative error for small x (GLSL has no log1p): the
+// series -(x + x^2/2 + ... + x^7/7) below 1/32 (truncation below 4e-12 relative), log(1 - x) above.
+LUZ_FN float highlightLogOneMinus(float x) {
+    if (x < 0.03125f) {
+        LUZ_PRECISE float s = 1.0f / 7.0f;
+        s = 1.0f / 6.0f + x * s;
+        s = 1.0f / 5.0f + x * s;
+        s = 1.0f / 4.0f + x * s;
+        s = 1.0f / 3.0f + x * s;
+        s = 1.0f / 2.0f + x * s;
+        s = 1.0f + x * s;
+        return -x * s;
+    }
+    return log(1.0f - x);
+}
+
+// (N.H)^n for a unit normal and an unnormalised half vector h of length hLength, as
+// exp(n log(1 - x)) with x = 1 - N.H = sin^2 / (1 + cos) and sin^2 = |N x h|^2 / |h|^2. Why not
+// pow(N.H, n): near the peak N.H rounds to within an ulp (6e-8) of 1, so at n = 4998 one rounding of
+// the cosine moves the highlight by 3e-4 of itself, and the CPU and GPU tracers (whose directions
+// differ by an ulp after a bounce) would disagree by that much; the cross product keeps x to about
+// 1e-5 of itself, so the two agree to about that.
+LUZ_FN float highlightPowerOfCos(vec3 normal, vec3 h, float hLength, float exponent) {
+    float cosH = dot(normal, h) / hLength;
+    if (!(cosH > 0.0f)) return 0.0f;
+    vec3 c = cross(normal, h);
+    float sin2 = min(dot(c, c) / (hLength * hLength), 1.0f);
+    float x = sin2 / (1.0f + cosH);
+    // Below e^-80 (1.8e-35) of its peak the lobe is negligible: 0, so no shadow ray is cast for it,
+    // and no result lands among the denormals, which the GPU flushes to zero and the CPU keeps.
+    float y = exponent * highlightLogOneMinus(x);
+    return y > -80.0f ? exp(y) : 0.0f;
+}
+
 // The highlight BRDF without k_s, f(l, v) / k_s = D(h) / (4 (L.H) max(N.L, N.V)), per steradian.
 // normal: unit, on the side of the viewer; toViewer, toLight: unit. 0 when either lies below.
 LUZ_FN float highlightBrdf(vec3 normal, vec3 toViewer, vec3 toLight, float exponent) {
@@ -111,9 +146,8 @@ LUZ_FN float highlightBrdf(vec3 normal, vec3 toViewer, vec3 toLight, float expon
     vec3 h = toViewer + toLight;
     float hLength = length(h);
     if (!(hLength > 0.0f)) return 0.0f;
-    float cosH = max(dot(normal, h) / hLength, 0.0f);
     float cosLH = max(dot(toLight, h) / hLength, 1e-6f);
-    float distribution = (exponent + 1.0f) / (2.0f * kPunctualPi) * pow(cosH, exponent);
+    float distribution = (exponent + 1.0f) / (2.0f * kPunctualPi) * highlightPowerOfCos(normal, h, hLength, exponent);
     return distribution / (4.0f * cosLH * max(cosL, cosV));
 }
 

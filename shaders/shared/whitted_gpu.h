@@ -5,6 +5,7 @@
 #define LUZ_SHARED_WHITTED_GPU_H
 
 #include "shared/lang.h"
+#include "shared/punctual.h"
 
 LUZ_NAMESPACE_BEGIN
 
@@ -37,13 +38,28 @@ const uint kWhittedBindingIndices = 7u;     // bvh/none: triangle indices; grid:
 const uint kWhittedBindingOutput = 8u;      // vec4 per pixel: rgb radiance, a = 1 where traced
 const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per pixel
 const uint kWhittedBindingPixels = 10u;     // uint per traced pixel: its index y * width + x, ascending
-const uint kWhittedBindingCount = 11u;
+// Punctual lights' highlights (Haines & Greenberg 1986's light buffers for point and spot lights, a
+// BVH for directional ones), all built on the CPU by ShadowTester (raytrace/shadow_rays.h) and
+// uploaded as built, so each shadow ray tests the CPU's candidates in the CPU's order.
+const uint kWhittedBindingLights = 11u;        // WhittedLight per light (params.counts.y of them)
+const uint kWhittedBindingLightCells = 12u;    // uint: every light's 6 res^2 + 1 cell starts, absolute
+const uint kWhittedBindingLightEntries = 13u;  // uvec2 per listed triangle: index, nearest distance (bits)
+const uint kWhittedBindingShadowNodes = 14u;   // BvhNode of the directional lights' BVH
+const uint kWhittedBindingShadowIndices = 15u; // its triangle indices
+const uint kWhittedBindingCount = 16u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
     vec4 metalReflectance;   // rgb: m c (metals reflect it at every angle); a: dielectricWeight (1 - m) t
     vec4 transmissionTint;   // rgb: c; a: ior
     uvec4 flags;             // x: 1 if specular (k_r or k_t above zero), y: 1 if it emits
+    vec4 highlight;          // x: the highlight lobe's exponent, highlightExponent(roughness) (shared/punctual.h)
+};
+
+// One punctual light: what the shared light code reads, and where its light buffer lies.
+struct WhittedLight {
+    PunctualLightData data;
+    uvec4 cells;   // x: first of its cells in LightCells; y: cells per face side (0: directional, the BVH)
 };
 
 // Everything one dispatch needs besides the arrays. The camera is given as the CPU's
@@ -59,8 +75,9 @@ struct WhittedParams {
     vec4 gridInvCellSize;  // grid only
     uvec4 gridResolution;  // grid only: cells per axis (0: empty)
     uvec4 image;           // width, height, maxDepth, triangle count
-    uvec4 counts;          // x: objects (none) or nodes (bvh)
-    vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h)
+    uvec4 counts;          // x: objects (none) or nodes (bvh); y: punctual lights; z: shadow BVH nodes
+    vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h),
+                           // z: where shadow rays end, as a fraction of the way to a point light (kShadowRayEnd)
     vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)
 };
 
@@ -76,14 +93,16 @@ struct WhittedPixelCounters {
     uvec4 work;      // rays cast, box tests, triangle tests, grid cells visited
     uvec4 branches;  // reflection rays, transmission rays, total internal reflections, cut by weight
     uvec4 more;      // x: cut by depth, y: 1 if the pixel was traced (its visible triangle is specular)
+    uvec4 shadow;    // highlight shadow rays, their triangle tests, their box tests (BVH), highlights added
 };
 
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(luz::shared::WhittedMaterial) == 48);
+static_assert(sizeof(luz::shared::WhittedMaterial) == 64);
+static_assert(sizeof(luz::shared::WhittedLight) == 80);
 static_assert(sizeof(luz::shared::WhittedParams) == 208);
-static_assert(sizeof(luz::shared::WhittedPixelCounters) == 48);
+static_assert(sizeof(luz::shared::WhittedPixelCounters) == 64);
 static_assert(sizeof(luz::shared::WhittedPush) == 8);
 #endif
 
