@@ -37,6 +37,9 @@ void main() {
     if (pc.coverage != 0u && inInfo.x != kHemicubeNoPatch)
         atomicAdd(coverage[inInfo.x], cellDelta[uint(gl_FragCoord.y) * pc.resolution + i]);
     precise float depth = w * pc.depthScale;
+    // A back face is one float step farther (the CPU's nextafter before its exact power-of-two
+    // scaling): a front face at the same depth wins, as on the CPU (double-sided surfaces).
+    if (inInfo.x == kHemicubeNoPatch) depth = uintBitsToFloat(floatBitsToUint(depth) - 1u);
     gl_FragDepth = depth;
     outItem = inInfo.x;
 }

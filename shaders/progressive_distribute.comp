@@ -74,13 +74,24 @@ void main() {
         if (covered > 0.0) {
             visibility = min(1.0, f / covered);
         } else {
-            // No cell centre on j at this resolution: visible if in front of the shooter at all
-            // (its centre too: a piece cut off above a ceiling only touches the ceiling's plane).
-            bool ahead = dot(shooter.normal.xyz, receiver.centreArea.xyz - shooter.centreArea.xyz) > 0.0;
-            visibility = ahead && pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) > 0.0 ? 1.0 : 0.0;
+            // No cell centre on j at this resolution: visible if in front of the shooter at all:
+            // any corner of j in front of the shooter's plane (shooting.cpp says why), and its
+            // centre too (a piece cut off above a ceiling only touches the ceiling's plane).
+            visibility = 0.0;
+            for (uint k = 0u; k < receiver.polygons.y; ++k) {
+                PolygonGpu polygon = polygons[receiver.polygons.x + k];
+                for (uint c = 0u; c < uint(polygon.corners[0].w); ++c)
+                    if (dot(polygon.corners[c].xyz - shooter.centreArea.xyz, shooter.normal.xyz) > 0.0) visibility = 1.0;
+            }
+            if (!(dot(shooter.normal.xyz, receiver.centreArea.xyz - shooter.centreArea.xyz) > 0.0)) visibility = 0.0;
         }
         if (visibility > 0.0) {
-            float reverse = pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+            // The closed form from the receiver's centre unless it is much larger than the
+            // shooter, then from the shooter's, by reciprocity (radiosity/shooting.cpp says why).
+            float reverse = receiver.centreArea.w <= kReceiverCentredAreaRatio * shooter.centreArea.w
+                                ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
+                                : pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
+                                      (shooter.centreArea.w / receiver.centreArea.w);
             receiverFactor = reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
         }
     }

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "radiosity/analytic_form_factor.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/shooting.h"
 #include "radiosity/solvers.h"
+#include "support/extreme_scenes.h"
 #include "support/patch_builder.h"
 #include "support/radiosity_system.h"
 
@@ -145,6 +147,101 @@ TEST(EmissionScale, EverySolverGivesTheSameAnswerScaled) {
             std::printf("%-12s emission x%g: max |B/s - B| = %.3g of max B\n", solverName(solver), scale, worst);
         }
     }
+}
+
+
+// Areas over six orders of magnitude and a 1e-4 m gap, in one closed scene (platesInABox: a 10 m
+// box of single 100 m^2 faces, two double-sided 1 cm plates 1e-4 m apart, inner faces 7 and 8).
+TEST(AreaSpan, SixOrdersOfAreaAndATenthOfAMillimetreGap) {
+    const PatchMesh mesh = test::platesInABox(1e-4f);
+    const uint32_t n = uint32_t(mesh.size());
+    ASSERT_EQ(n, 10u);
+    double minArea = 1e30, maxArea = 0.0;
+    for (const auto& p : mesh.patches) minArea = std::min(minArea, double(p.area)), maxArea = std::max(maxArea, double(p.area));
+    ASSERT_GE(maxArea / minArea, 0.99e6);
+    HemicubeSettings h;
+    h.resolution = 256;
+    const HemicubeCpu hc(mesh, h);
+    FormFactorMatrix F;
+    F.n = n;
+    F.values = hc.formFactorMatrix();
+    for (float f : F.values) ASSERT_TRUE(std::isfinite(f) && f >= 0.0f && f <= 1.0f) << f;
+    // Energy: the scene is closed, so every row (the box faces' and the plates') sums to 1. The
+    // delta form factors are normalised to 1 and summed in double, so only the float storage of
+    // each entry remains: 1e-6.
+    for (uint32_t i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (uint32_t j = 0; j < n; ++j) sum += F.at(i, j);
+        EXPECT_NEAR(sum, 1.0, 1e-6) << "row " << i;
+    }
+    // Across the 1e-4 m gap each inner face sees almost only the other: the analytic factor from
+    // the centre of one 1 cm plate to the other, 1e-4 m away, is 0.99980. Tolerance 1e-3: the
+    // hemicube point-samples from the same centre (its cells are 1/128 of the face wide).
+    const uint32_t upperUnder = 7, lowerTop = 8;
+    const glm::dvec3 centre(mesh.patches[upperUnder].centre), normal(mesh.patches[upperUnder].normal);
+    std::vector<glm::dvec3> lower;
+    for (uint32_t k = 0; k < 4; ++k) lower.push_back(glm::dvec3(mesh.vertices[mesh.patches[lowerTop].corners[k]]));
+    const double analytic = pointToPolygonFormFactor(centre, normal, lower);
+    EXPECT_NEAR(F.at(upperUnder, lowerTop), analytic, 1e-3);
+    EXPECT_NEAR(F.at(lowerTop, upperUnder), analytic, 1e-3);
+    // Reciprocity where the hemicube resolves both directions: equal areas across the gap, so the
+    // factors must agree (measured equal to 1e-7); between the 100 m^2 faces by symmetry.
+    EXPECT_NEAR(mesh.patches[upperUnder].area * F.at(upperUnder, lowerTop),
+                mesh.patches[lowerTop].area * F.at(lowerTop, upperUnder), 1e-3 * mesh.patches[upperUnder].area);
+    for (uint32_t i = 0; i < 6; ++i)
+        for (uint32_t j = 0; j < 6; ++j)
+            EXPECT_NEAR(F.at(i, j) * mesh.patches[i].area, F.at(j, i) * mesh.patches[j].area, 1e-3 * 100.0)
+                << i << " " << j;
+    // Where it cannot (a box face's hemicube sees a 1 cm plate 5 m away under a few cells at most),
+    // the small side is the accurate one: the plate's own row against Lambert's closed form from
+    // its centre (the plate is a point at that distance), within 2e-3 (cell aliasing at N = 256).
+    for (uint32_t plate : {6u, 9u})
+        for (uint32_t face = 0; face < 6; ++face) {
+            std::vector<glm::dvec3> corners;
+            for (uint32_t k = 0; k < 4; ++k) corners.push_back(glm::dvec3(mesh.vertices[mesh.patches[face].corners[k]]));
+            const double closed = pointToPolygonFormFactor(glm::dvec3(mesh.patches[plate].centre),
+                                                           glm::dvec3(mesh.patches[plate].normal), corners);
+            EXPECT_NEAR(F.at(plate, face), closed, 2e-3) << "plate " << plate << " face " << face;
+        }
+
+    // Energy through the solvers: as a furnace (every patch emits pi and reflects 0.9) every
+    // patch must reach pi / (1 - 0.9), tiny or huge, within 1e-3 (rows sum to 1 within 1e-6).
+    const RadiosityProblem p = test::furnaceProblem(mesh, 0.9);
+    const double expected = std::numbers::pi / 0.1;
+    const SolveResult direct = solveDirect(F, p);
+    EXPECT_LT(worstRelativeError(direct.radiosity, expected), 1e-3);
+    SolveOptions o;
+    o.tolerance = 1e-6;
+    EXPECT_LT(worstRelativeError(solveGaussSeidel(F, p, o).radiosity, expected), 1e-3);
+    // (Progressive refinement is not asked to pass here: the box faces' hemicubes cannot resolve
+    // the 1 cm plates 5 m away, and a receiver no cell falls on counts as visible (shooting.h), so
+    // the two faces inside the gap are lit as if open: docs/stability.md has the numbers.)
+}
+
+// Progressive refinement with areas six orders apart: the 10 m box and one double-sided 1 cm
+// plate at its centre. A shot from the plate to a 100 m^2 face must not deliver more than the
+// plate shot (with the receiver-centred closed form the ceiling got 1.27 times the plate's
+// power); as a furnace (rho 0.9) every patch must reach pi / (1 - 0.9) within 1e-3.
+TEST(AreaSpan, ProgressiveConservesEnergyAcrossSixOrdersOfArea) {
+    const PatchMesh mesh = test::platesInABox(0.0f);
+    HemicubeSettings h;
+    h.resolution = 128;
+    const HemicubeCpu hc(mesh, h);
+    const RadiosityProblem p = test::furnaceProblem(mesh, 0.9);
+    for (uint32_t shooter = 0; shooter < mesh.size(); ++shooter) {
+        std::vector<float> row(mesh.size());
+        hemicubeShots(mesh, hc)(shooter, row);
+        double delivered = 0.0;  // power reaching the receivers over power shot
+        for (uint32_t j = 0; j < mesh.size(); ++j) delivered += double(row[j]) * p.area[j] / p.area[shooter];
+        EXPECT_NEAR(delivered, 1.0, 1e-3) << "shooter " << shooter;  // closed scene: all of it, no more
+    }
+    SolveOptions so;
+    so.tolerance = 1e-6;
+    so.maxIterations = 100000;
+    const SolveResult shot = solveProgressive(hemicubeShots(mesh, hc), p, so);
+    ASSERT_TRUE(allFinite(shot.radiosity));
+    EXPECT_TRUE(shot.converged) << shot.message;
+    EXPECT_LT(worstRelativeError(shot.radiosity, std::numbers::pi / 0.1), 1e-3) << shot.message;
 }
 
 }  // namespace

@@ -106,7 +106,22 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
         hi = glm::max(hi, v);
     }
     const float diagonal = mesh.vertices.empty() ? 0.0f : glm::length(hi - lo);
+    // The eye sits just off the patch so coplanar neighbours (corners at z = -offset) fall below
+    // the horizon; that needs only an offset well above the float32 rounding of coordinates
+    // (16 ulps of the largest one). A fixed fraction of the scene's size alone can exceed the gap
+    // to a facing patch in a big scene (1.7e-4 m in a 10 m room: the eye then jumps a 1e-4 m gap
+    // and sees through the patch across it), so it is also capped at 1e-3 of the smallest
+    // patch's size, far below any gap the hemicube can resolve for that patch.
+    float minArea = std::numeric_limits<float>::max();
+    for (const Patch& patch : mesh.patches)
+        if (patch.area > 0.0f) minArea = std::min(minArea, patch.area);
+    const float largest = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x), std::abs(hi.y),
+                                    std::abs(hi.z), std::numeric_limits<float>::min()});
+    const float roundingFloor = 16.0f * (std::nextafter(largest, INFINITY) - largest);
     eyeOffset_ = settings.offsetFraction * diagonal;
+    if (!mesh.patches.empty() && minArea < std::numeric_limits<float>::max())
+        eyeOffset_ = std::min(eyeOffset_, 1e-3f * std::sqrt(minArea));
+    eyeOffset_ = std::max(eyeOffset_, std::min(roundingFloor, settings.offsetFraction * diagonal));
     // Near plane for clipping only (the guard band clip already keeps forward > 0 away from the
     // eye); far below the eye offset so nothing the offset lets through is cut.
     nearPlane_ = std::max(1e-9f * diagonal, std::numeric_limits<float>::min());
@@ -340,7 +355,12 @@ void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) co
                     if (!inside) continue;
                     if (!s.coverage.empty() && !backFace)
                         s.coverage[j] += dff[size_t(jj) * cells.x + size_t(ii)];
-                    const float w = wa * pa + wRow;
+                    // A back face is one float32 step farther than its plane: it loses a tie
+                    // with a front face at the same depth (a double-sided surface's two
+                    // coincident patches), which otherwise went to the lower index and hid the
+                    // surface's other side completely. hemicube.frag does the same.
+                    float w = wa * pa + wRow;
+                    if (backFace) w = std::nextafter(w, 0.0f);
                     if (w > depthRow[ii]) {
                         depthRow[ii] = w;
                         itemRow[ii] = itemId;

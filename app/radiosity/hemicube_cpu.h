@@ -18,7 +18,11 @@ namespace luz {
 
 struct HemicubeSettings {
     uint32_t resolution = 128;     // cells across the top face; even, 8 ... 4096
-    float offsetFraction = 1e-5f;  // eye offset along the normal, times the scene's bounding diagonal
+    // Eye offset along the normal, times the scene's bounding diagonal; capped at 1e-3 of the
+    // smallest patch's size (so a gap between small patches, 1e-4 m between 1 cm plates in a
+    // 10 m room, is not jumped over) and floored at 16 float32 ulps of the largest coordinate
+    // (so coplanar neighbours stay below the horizon despite rounding). See eyeOffset().
+    float offsetFraction = 1e-5f;
 };
 
 class HemicubeCpu {

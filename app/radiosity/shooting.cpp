@@ -43,13 +43,34 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
             // No cell centre falls on j (small or grazing at this resolution): the hemicube cannot
             // tell, so j counts as visible when it is in front of the shooter at all. Without this
             // such receivers get nothing and energy is lost (furnaces came out 0.5 % low at N = 32).
-            if (!(pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) > 0.0)) continue;
+            // "In front" is a plane test on j's corners, not the solid angle from the shooter's
+            // centre: that is 0 for a small receiver seen edge-on from the centre of a large
+            // shooter (a 1 cm plate level with a 10 m wall's centre), which then got no light
+            // from the wall at all although the plate's top sees the wall's upper half.
+            bool inFront = false;
+            for (uint32_t k = 0; k < r.polygonCount() && !inFront; ++k) {
+                const PatchPolygon polygon = mesh.polygon(uint32_t(j), k);
+                for (uint32_t c = 0; c < polygon.cornerCount; ++c)
+                    inFront = inFront || glm::dot(glm::dvec3(mesh.vertices[polygon.corners[c]]) - glm::dvec3(s.centre),
+                                                  glm::dvec3(s.normal)) > 0.0;
+            }
+            if (!inFront) continue;
             // Its centre too must be ahead: a piece cut off above a ceiling only touches its plane.
             if (!(glm::dot(s.normal, r.centre - s.centre) > 0.0f)) continue;
             if (segmentClear && !segmentClear(s.centre, r.centre)) continue;  // behind something
             visibility = 1.0;
         }
-        const double reverse = pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal));
+        // A centre stands for its patch only when the patch is small against the distance. For a
+        // receiver much larger than the shooter (a wall lit by a 1 cm patch) the receiver's centre
+        // overstates F_ji (1.27 A_i / A_j for a 10 m ceiling over a 1 cm plate 5 m away: shots
+        // created 27 % energy), so there F_ji = F_ij A_i / A_j with F_ij the closed form from the
+        // shooter's centre, which keeps sum_j A_j F_ji <= A_i. Between patches of similar size the
+        // receiver's centre is kept: those terms are a midpoint rule for the shooter's whole
+        // hemisphere and balance exactly in a furnace, which mixing the two forms would spoil.
+        const double reverse =
+            double(r.area) <= kReceiverCentredAreaRatio * double(s.area)
+                ? pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
+                : pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area);
         if (reverse > 0.0) out[j] = float(reverse * visibility);
         else if (hemicubeRow[j] > 0.0f)  // grazing: the closed form vanishes where a sliver was seen
             out[j] = float(double(hemicubeRow[j]) * double(s.area) / double(r.area));

@@ -23,6 +23,11 @@
 
 namespace luz {
 
+// Receivers up to this many times the shooter's area take the closed form from their own centre;
+// larger ones from the shooter's centre, by reciprocity (see shooting.cpp; the GPU's twin is
+// shared::kReceiverCentredAreaRatio).
+constexpr double kReceiverCentredAreaRatio = 16.0;
+
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
 // (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):
 // nothing lies between points a and b (may be empty: no test). Thread-safe if it is.

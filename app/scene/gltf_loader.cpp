@@ -197,6 +197,7 @@ private:
     void checkNodeGraph();
     glm::dmat4 localMatrix(int index) const;
     void addNode(int index, const glm::dmat4& world);
+    void extendBounds(int root, glm::dvec3& lo, glm::dvec3& hi) const;
     void addPrimitive(int meshIndex, size_t p, const glm::dmat4& world);
     void addCamera(int cameraIndex, int nodeIndex, const glm::dmat4& world);
     void addLight(const tinygltf::Node& node, int nodeIndex, const glm::dmat4& world);
@@ -629,6 +630,56 @@ void SceneBuilder::addNode(int root, const glm::dmat4& rootParent) {
     }
 }
 
+// World-space bounds of the primitives under root, in double, from their POSITION accessors'
+// min/max (glTF requires them; a primitive without usable ones counts as its node's origin), so
+// the working origin is known before any vertex is converted to float32.
+void SceneBuilder::extendBounds(int root, glm::dvec3& lo, glm::dvec3& hi) const {
+    std::vector<std::pair<int, glm::dmat4>> stack{{root, glm::dmat4(1.0)}};
+    while (!stack.empty()) {
+        auto [index, parentWorld] = stack.back();
+        stack.pop_back();
+        const tinygltf::Node& node = model_.nodes[size_t(index)];
+        const glm::dmat4 world = parentWorld * localMatrix(index);
+        auto extend = [&](const glm::dvec3& p) {
+            const glm::dvec3 w = glm::dvec3(world * glm::dvec4(p, 1.0));
+            if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) return;
+            lo = glm::min(lo, w);
+            hi = glm::max(hi, w);
+        };
+        if (node.mesh >= 0 && size_t(node.mesh) < model_.meshes.size())
+            for (const tinygltf::Primitive& prim : model_.meshes[size_t(node.mesh)].primitives) {
+                auto position = prim.attributes.find("POSITION");
+                const tinygltf::Accessor* a = position != prim.attributes.end() && position->second >= 0 &&
+                                                      size_t(position->second) < model_.accessors.size()
+                                                  ? &model_.accessors[size_t(position->second)]
+                                                  : nullptr;
+                if (a && a->minValues.size() == 3 && a->maxValues.size() == 3) {
+                    for (int corner = 0; corner < 8; ++corner)
+                        extend({(corner & 1 ? a->maxValues : a->minValues)[0], (corner & 2 ? a->maxValues : a->minValues)[1],
+                                (corner & 4 ? a->maxValues : a->minValues)[2]});
+                } else {
+                    extend(glm::dvec3(0.0));
+                }
+            }
+        for (int child : node.children)
+            if (child >= 0 && size_t(child) < model_.nodes.size()) stack.push_back({child, world});
+    }
+}
+
+// luz works relative to a point near the scene's centre: float32 positions 1e4 m from the origin
+// have ~1 mm resolution (a 3 cm Cornell-box patch then moved by up to 3 %, and the render of the
+// box moved there differed from the original by 48 % mean relative error). The node transforms
+// are composed in double with this shift in front, so only coordinates relative to it reach
+// float32. The centre is rounded to a power of two at least 16 times the scene's size: scenes near
+// the origin keep their coordinates exactly, far ones come back to within ~8 sizes of it.
+glm::dvec3 workingOrigin(const glm::dvec3& lo, const glm::dvec3& hi) {
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return glm::dvec3(0.0);
+    const double size = std::max(glm::length(hi - lo), 1e-30);
+    const double quantum = std::exp2(std::ceil(std::log2(16.0 * size)));
+    const glm::dvec3 origin = glm::round(0.5 * (lo + hi) / quantum) * quantum;
+    return std::isfinite(origin.x) && std::isfinite(origin.y) && std::isfinite(origin.z) ? origin : glm::dvec3(0.0);
+}
+
 Scene SceneBuilder::build() {
     scene_.source = file_;
     for (const std::string& name : model_.extensionsUsed)
@@ -657,8 +708,12 @@ Scene SceneBuilder::build() {
             if (parent_[size_t(root)] != -1)
                 throw Error(strf("scene %d: root node %d is also a child of node %d", sceneIndex, root, parent_[size_t(root)]));
             if (!roots.insert(root).second) throw Error(strf("scene %d lists node %d twice", sceneIndex, root));
-            addNode(root, glm::dmat4(1.0));
         }
+        glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+        for (int root : model_.scenes[size_t(sceneIndex)].nodes) extendBounds(root, lo, hi);
+        scene_.worldOrigin = workingOrigin(lo, hi);
+        const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene_.worldOrigin);
+        for (int root : model_.scenes[size_t(sceneIndex)].nodes) addNode(root, shift);
     }
     const size_t skipped = skipped_[0] + skipped_[1] + skipped_[2] + skipped_[3];
     if (scene_.triangleCount() == 0)

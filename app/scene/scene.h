@@ -117,6 +117,10 @@ struct Scene {
     Bounds bounds;
     uint32_t sceneIndex = 0;  // which of the file's scenes this is
     uint32_t sceneCount = 0;  // how many the file has
+    // Where the scene's coordinate origin lies in the glTF's world: every position above is
+    // relative to it (float32 precision far from the origin; see gltf_loader.cpp). 0 for scenes
+    // near the glTF origin; only a far scene is shifted, by a multiple of a power of two.
+    glm::dvec3 worldOrigin{0.0};
 
     size_t triangleCount() const {
         size_t n = 0;

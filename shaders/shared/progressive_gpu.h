@@ -11,6 +11,9 @@ LUZ_NAMESPACE_BEGIN
 const uint kSelectWorkgroupSize = 256u;
 const uint kDistributeWorkgroupSize = 64u;
 const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's unit
+// Receivers larger than this times the shooter's area take the closed form from the shooter's
+// centre, by reciprocity (radiosity/shooting.cpp, kReceiverCentredAreaRatio).
+const float kReceiverCentredAreaRatio = 16.0f;
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {
