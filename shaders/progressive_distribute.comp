@@ -26,6 +26,7 @@ layout(std430, binding = kShootBindingState) readonly buffer State { ShotState s
 layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
 layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
 layout(std430, binding = kShootBindingPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
+layout(std430, binding = kShootBindingCompensation) buffer Compensation { vec4 compensation[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
 // Differential area at p (normal n) to polygon s, clipped to the half-space in front.
@@ -97,6 +98,21 @@ void main() {
     }
     if (receiverFactor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(receiverFactor);
+#ifdef LUZ_F64
     B[j].xyz += dB;
+#else
+    // B is the sum of every shot a patch received, up to 50 per patch per patch; near rho = 1
+    // the late ones are far below B's last float32 bit and plain addition dropped them (furnace
+    // at rho 0.999, 248 000 shots: 5.0e-4 relative error in float, 1.4e-5 in double). Neumaier's
+    // compensated sum (Neumaier 1974, an improved Kahan 1965) keeps the lost low part; the host
+    // adds it to B at the end.
+    precise vec3 sum = B[j].xyz;
+    precise vec3 total = sum + dB;
+    precise vec3 big = mix(dB, sum, greaterThanEqual(abs(sum), abs(dB)));
+    precise vec3 small = mix(sum, dB, greaterThanEqual(abs(sum), abs(dB)));
+    precise vec3 lost = (big - total) + small;
+    B[j].xyz = total;
+    compensation[j].xyz += lost;
+#endif
     unshot[j].xyz += dB;
 }

@@ -5,6 +5,7 @@
 #include "bench/cpu_radiosity_bench.h"
 #include "bench/gpu_radiosity_bench.h"
 #include "bench/ray_pass_bench.h"
+#include "bench/stage_table.h"
 #include "bench/tradeoff_bench.h"
 #include "cli/commands.h"
 #include "core/error.h"
@@ -100,18 +101,44 @@ int runTradeoffBenchFromArgs(const std::vector<std::string>& args) {
     return runTradeoffBench(o);
 }
 
+int runStageTableFromArgs(const std::vector<std::string>& args) {
+    StageTableOptions o;
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
+    o.reflectionScene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "mirror_glass.gltf";
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--patches") {
+            o.patchCounts = parseList("--patches", value());
+            if (o.patchCounts.size() < 2) throw UsageError("--patches: at least two sizes to fit the scaling");
+        } else if (args[i] == "--hemicube") {
+            const auto h = parseList("--hemicube", value());
+            if (h.size() != 1 || h[0] % 2 || h[0] < 8 || h[0] > 2048) throw UsageError("--hemicube: one even number, 8..2048");
+            o.hemicube = h[0];
+        } else if (args[i] == "--runs") o.runs = parseList("--runs", value()).at(0);
+        else if (args[i] == "--markdown") o.markdown = value();
+        else if (args[i] == "--reflection-scene") o.reflectionScene = value();
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench table: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    return runStageTable(o);
+}
+
 }  // namespace
 
 int runBench(int argc, const char* const* argv) {
     std::vector<std::string> args(argv + 2, argv + argc);
     if (!args.empty() && args[0] == "view") return runViewBench(args);
     if (!args.empty() && args[0] == "rays") return runRayBenchFromArgs(args);
+    if (!args.empty() && args[0] == "table") return runStageTableFromArgs(args);
     if (!args.empty() && args[0] == "tradeoff") return runTradeoffBenchFromArgs(args);
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
                          "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
-                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR]'");
+                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

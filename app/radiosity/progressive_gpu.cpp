@@ -100,16 +100,19 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     std::memset(state.mapped(), 0, sizeof(shared::ShotState));
     auto rowBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
     auto coverageBuffer = vk::deviceBuffer(context, VkDeviceSize(n) * 4);
+    // float32: the compensation of B's sums (progressive_distribute.comp), added to B at the end.
+    const std::vector<glm::vec4> zeros(std::max(n, 1u), glm::vec4(0.0f));
+    auto compensationBuffer = vk::deviceBufferWith(context, zeros.data(), zeros.size() * sizeof(glm::vec4));
 
     vk::ComputeKernel select = gpu.float64
-                                   ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, 9, sizeof(shared::ShootPush), 1)
-                                   : vk::ComputeKernel(context, spirv_progressive_select_comp, 9, sizeof(shared::ShootPush), 1);
+                                   ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1)
+                                   : vk::ComputeKernel(context, spirv_progressive_select_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1);
     vk::ComputeKernel distribute =
-        gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, 9, sizeof(shared::ShootPush), 1)
-                    : vk::ComputeKernel(context, spirv_progressive_distribute_comp, 9, sizeof(shared::ShootPush), 1);
+        gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1)
+                    : vk::ComputeKernel(context, spirv_progressive_distribute_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1);
     std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
                                                          &unshotBuffer, &state, &rowBuffer, &coverageBuffer,
-                                                         &polygonBuffer};
+                                                         &polygonBuffer, &compensationBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
     double emitted = 0.0;
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
@@ -173,7 +176,12 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         if (shotState->shooter >= n) break;  // the device stopped (its float sum is below the tolerance)
     }
     vk::readBack(context, bBuffer, bytes.data(), bytes.size());
-    const std::vector<glm::dvec3> B = unpackReal(bytes, n, gpu.float64);
+    std::vector<glm::dvec3> B = unpackReal(bytes, n, gpu.float64);
+    if (!gpu.float64 && n > 0) {
+        std::vector<glm::vec4> lost(n);
+        vk::readBack(context, compensationBuffer, lost.data(), lost.size() * sizeof(glm::vec4));
+        for (uint32_t i = 0; i < n; ++i) B[i] += glm::dvec3(glm::vec3(lost[i]));
+    }
     const glm::dvec3 ambient = ambientRadiosity(problem, unshot);
     r.radiosity.resize(n);
     for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;

@@ -46,6 +46,8 @@ const uint kShootBindingState = 5u;     // ShotState
 const uint kShootBindingRow = 6u;       // uint[n]: fixed-point F_ij of the shooter's hemicube, or F_ji
 const uint kShootBindingCoverage = 7u;  // uint[n]: fixed-point cells each patch covers before depth
 const uint kShootBindingPolygons = 8u;  // PolygonGpu[]: every patch's polygons
+const uint kShootBindingCompensation = 9u;  // vec4[n]: Neumaier compensation of B (float variant)
+const uint kShootBindings = 10u;
 
 struct ShootPush {
     uint n;
