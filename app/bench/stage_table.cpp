@@ -22,6 +22,7 @@
 #include "raytrace/trace_scene.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
+#include "render/composite_gpu.h"
 #include "render/gouraud_raster.h"
 #include "render/raster_mesh.h"
 #include "scene/gltf_loader.h"
@@ -127,19 +128,25 @@ int runStageTable(const StageTableOptions& o) {
         raster.gpu.push_back(medianSeconds(o.runs, [&] { gouraud.render(rasterMesh, camera, scene.bounds.diagonal()); }));
         raster.cpu.push_back(-1.0);
 
-        // The ray pass on the mirror scene at the same patch budget, over its raster image.
+        // The ray pass on the mirror scene at the same patch budget, from its raster pass's
+        // visibility buffer, as `luz render` runs it: on the device (--device gpu) or its CPU twin.
         const PatchMesh mirrorMesh = meshScene(mirrors, m);
         RadiositySettings quick = settings;
         quick.solve.tolerance = 1e-2;
         const RadiositySolution mirrorSolution = solveRadiosityCpu(mirrors, mirrorMesh, quick);
         const auto mirrorB = vertexRadiosity(mirrorMesh, mirrorSolution.result.radiosity);
+        GouraudRaster mirrorRaster(context, o.width, o.height);
+        const Camera mirrorCamera = sceneCamera(mirrors);
         const ImageRGB mirrorImage =
-            gouraud.render(makeRasterMesh(mirrors, mirrorMesh, mirrorB), sceneCamera(mirrors), mirrors.bounds.diagonal());
+            mirrorRaster.render(makeRasterMesh(mirrors, mirrorMesh, mirrorB), mirrorCamera, mirrors.bounds.diagonal());
         const TraceScene traceScene = makeTraceScene(mirrors.materials, mirrorMesh, radianceFromRadiosity(mirrorB));
-        reflections.gpu.push_back(-1.0);
+        reflections.gpu.push_back(medianSeconds(o.runs, [&] {
+            ImageRGB image = mirrorImage;
+            compositeReflectionsGpu(context, image, mirrorRaster, traceScene, mirrorCamera, TraceOptions{});
+        }));
         reflections.cpu.push_back(medianSeconds(o.runs, [&] {
             ImageRGB image = mirrorImage;
-            compositeReflections(image, traceScene, sceneCamera(mirrors), TraceOptions{});
+            compositeReflectionsFromVisibility(image, mirrorRaster.visibility(), traceScene, mirrorCamera, TraceOptions{});
         }));
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
