@@ -9,13 +9,15 @@
 namespace luz {
 
 Camera chooseCamera(const Scene& scene, const RenderOptions& options) {
-    return applyCameraPose(chooseCamera(scene, options.camera), options);
+    return applyCameraPose(chooseCamera(scene, options.camera), options, scene.worldOrigin);
 }
 
-Camera applyCameraPose(Camera camera, const RenderOptions& options) {
-    if (options.eye) camera.position = *options.eye;
+// The pose options are in the file's coordinates; the camera lives in the scene's working frame
+// (Scene::worldOrigin subtracted), so the difference is taken in double before it becomes float.
+Camera applyCameraPose(Camera camera, const RenderOptions& options, const glm::dvec3& worldOrigin) {
+    if (options.eye) camera.position = glm::vec3(glm::dvec3(*options.eye) - worldOrigin);
     if (options.lookAt) {
-        const glm::vec3 d = *options.lookAt - camera.position;
+        const glm::vec3 d = glm::vec3(glm::dvec3(*options.lookAt) - worldOrigin - glm::dvec3(camera.position));
         if (!(glm::length(d) > 0.0f)) throw UsageError("--look-at: must differ from the camera position");
         camera.forward = glm::normalize(d);
     }
@@ -29,11 +31,12 @@ Camera applyCameraPose(Camera camera, const RenderOptions& options) {
     return camera;
 }
 
-std::string cameraArguments(const Camera& c) {
-    const glm::vec3 at = c.position + c.forward;
-    // %.9g round-trips a float exactly.
-    return strf("--eye %.9g,%.9g,%.9g --look-at %.9g,%.9g,%.9g --up %.9g,%.9g,%.9g --yfov %.9g", c.position.x, c.position.y,
-                c.position.z, at.x, at.y, at.z, c.up.x, c.up.y, c.up.z, double(glm::degrees(c.yfov)));
+std::string cameraArguments(const Camera& c, const glm::dvec3& worldOrigin) {
+    const glm::dvec3 eye = glm::dvec3(c.position) + worldOrigin;
+    const glm::dvec3 at = glm::dvec3(c.position + c.forward) + worldOrigin;
+    // %.9g round-trips a float exactly (near the origin, where worldOrigin is 0).
+    return strf("--eye %.9g,%.9g,%.9g --look-at %.9g,%.9g,%.9g --up %.9g,%.9g,%.9g --yfov %.9g", eye.x, eye.y, eye.z, at.x,
+                at.y, at.z, c.up.x, c.up.y, c.up.z, double(glm::degrees(c.yfov)));
 }
 
 }  // namespace luz

@@ -13,11 +13,13 @@ namespace luz {
 
 // Throws UsageError for an unknown camera or a degenerate pose (up parallel to the view direction).
 Camera chooseCamera(const Scene& scene, const RenderOptions& options);
-// The pose options applied to `camera`.
-Camera applyCameraPose(Camera camera, const RenderOptions& options);
+// The pose options (in the file's coordinates) applied to `camera` (in the scene's working frame,
+// Scene::worldOrigin subtracted: the recentring stays invisible on the command line).
+Camera applyCameraPose(Camera camera, const RenderOptions& options, const glm::dvec3& worldOrigin = glm::dvec3(0.0));
 
 // "--eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES" with enough digits that parsing it
 // back gives the same floats (look-at is eye + forward, so the direction survives to ~1e-7).
-std::string cameraArguments(const Camera& camera);
+// The camera is in the working frame; the options are written in the file's coordinates.
+std::string cameraArguments(const Camera& camera, const glm::dvec3& worldOrigin = glm::dvec3(0.0));
 
 }  // namespace luz

@@ -630,9 +630,11 @@ void SceneBuilder::addNode(int root, const glm::dmat4& rootParent) {
     }
 }
 
-// World-space bounds of the primitives under root, in double, from their POSITION accessors'
-// min/max (glTF requires them; a primitive without usable ones counts as its node's origin), so
-// the working origin is known before any vertex is converted to float32.
+// World-space bounds of the triangle primitives under root, in double, so the working origin is
+// known before any vertex is converted to float32: from the POSITION accessor's min/max (glTF
+// requires them), else from the positions themselves. (Counting such a primitive as its node's
+// origin made a small triangle 5 m out look like a point there, and the whole scene was moved.)
+// A primitive whose positions cannot be read adds nothing: addPrimitive reports it.
 void SceneBuilder::extendBounds(int root, glm::dvec3& lo, glm::dvec3& hi) const {
     std::vector<std::pair<int, glm::dmat4>> stack{{root, glm::dmat4(1.0)}};
     while (!stack.empty()) {
@@ -648,6 +650,7 @@ void SceneBuilder::extendBounds(int root, glm::dvec3& lo, glm::dvec3& hi) const 
         };
         if (node.mesh >= 0 && size_t(node.mesh) < model_.meshes.size())
             for (const tinygltf::Primitive& prim : model_.meshes[size_t(node.mesh)].primitives) {
+                if (prim.mode < 4 || prim.mode > 6) continue;  // points and lines are skipped
                 auto position = prim.attributes.find("POSITION");
                 const tinygltf::Accessor* a = position != prim.attributes.end() && position->second >= 0 &&
                                                       size_t(position->second) < model_.accessors.size()
@@ -657,8 +660,11 @@ void SceneBuilder::extendBounds(int root, glm::dvec3& lo, glm::dvec3& hi) const 
                     for (int corner = 0; corner < 8; ++corner)
                         extend({(corner & 1 ? a->maxValues : a->minValues)[0], (corner & 2 ? a->maxValues : a->minValues)[1],
                                 (corner & 4 ? a->maxValues : a->minValues)[2]});
-                } else {
-                    extend(glm::dvec3(0.0));
+                } else if (a) {
+                    try {
+                        for (const glm::vec3& p : readPositions(model_, position->second, "POSITION")) extend(glm::dvec3(p));
+                    } catch (const std::exception&) {
+                    }
                 }
             }
         for (int child : node.children)

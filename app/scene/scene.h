@@ -114,6 +114,7 @@ struct Scene {
     std::vector<PunctualLight> lights;
     std::vector<TextureImage> images;  // only those a material's base colour or emissive texture uses
     std::vector<Texture> textures;
+    // Of the positions above, so in the same working frame; bounds + worldOrigin in the file's.
     Bounds bounds;
     uint32_t sceneIndex = 0;  // which of the file's scenes this is
     uint32_t sceneCount = 0;  // how many the file has

@@ -199,7 +199,7 @@ struct Viewer::State {
         std::string line = "luz render " + quoted(scene.source.string()) + strf(" --width %u --height %u", e.width, e.height);
         if (options.sceneIndex >= 0) line += " --scene " + std::to_string(options.sceneIndex);
         if (!cameraBase.empty()) line += " --camera " + quoted(cameraBase);
-        return line + " " + cameraArguments(camera.camera());
+        return line + " " + cameraArguments(camera.camera(), scene.worldOrigin);
     }
 
     // The image a frame shows, in linear radiance: the scene target read back (after a frame).
