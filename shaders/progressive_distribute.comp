@@ -89,10 +89,17 @@ void main() {
         if (visibility > 0.0) {
             // The closed form from the receiver's centre unless it is much larger than the
             // shooter, then from the shooter's, by reciprocity (radiosity/shooting.cpp says why).
-            float reverse = receiver.centreArea.w <= kReceiverCentredAreaRatio * shooter.centreArea.w
+            // Only where the shooter is a point at that distance, and j faces it (the shooter-centred
+            // form clips to the shooter's half-space only).
+            vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;
+            bool shooterIsAPoint =
+                shooter.centreArea.w * kShooterPointDistanceRatio * kShooterPointDistanceRatio < dot(d, d);
+            bool facesShooter = dot(receiver.normal.xyz, -d) > 0.0;
+            float reverse = !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
                                 ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
-                                : pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
-                                      (shooter.centreArea.w / receiver.centreArea.w);
+                            : facesShooter ? pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
+                                                 (shooter.centreArea.w / receiver.centreArea.w)
+                                           : 0.0;
             receiverFactor = reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
         }
     }

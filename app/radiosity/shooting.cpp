@@ -66,11 +66,27 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
         // created 27 % energy), so there F_ji = F_ij A_i / A_j with F_ij the closed form from the
         // shooter's centre, which keeps sum_j A_j F_ji <= A_i. Between patches of similar size the
         // receiver's centre is kept: those terms are a midpoint rule for the shooter's whole
-        // hemisphere and balance exactly in a furnace, which mixing the two forms would spoil.
+        // hemisphere and balance exactly in a furnace, which mixing the two forms spoils: a
+        // receiver's row then adds its centre's view of some shooters to the average view of
+        // others. So the shooter's centre is used only where it is exact to O((size/distance)^2),
+        // the shooter being a point at that distance; there the two forms agree to that order and
+        // the mix costs the furnace nothing measurable. (Between neighbours, as in the grouped
+        // fine-triangle furnace where a group is 20 times a single triangle next to it, the mix
+        // put the furnace 1.1 % high.)
+        // The closed form from the shooter's centre counts j whichever way j faces (its polygon is
+        // only clipped to the shooter's half-space), so it needs the shooter in front of j's plane:
+        // without this, the back of a box (whose back faces absorb in the hemicube, so coverage 0
+        // and visibility 1) was lit, and small shooters in the Cornell box sent 1.25 to 1.6 times
+        // their power. The form from the receiver's centre has the test built in (its clip).
+        const bool facesShooter = glm::dot(glm::dvec3(r.normal), glm::dvec3(s.centre) - glm::dvec3(r.centre)) > 0.0;
+        const double d2 = glm::dot(glm::dvec3(r.centre) - glm::dvec3(s.centre), glm::dvec3(r.centre) - glm::dvec3(s.centre));
+        const bool shooterIsAPoint = double(s.area) * kShooterPointDistanceRatio * kShooterPointDistanceRatio < d2;
         const double reverse =
-            double(r.area) <= kReceiverCentredAreaRatio * double(s.area)
+            !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
                 ? pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
-                : pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area);
+            : facesShooter
+                ? pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area)
+                : 0.0;
         if (reverse > 0.0) out[j] = float(reverse * visibility);
         else if (hemicubeRow[j] > 0.0f)  // grazing: the closed form vanishes where a sliver was seen
             out[j] = float(double(hemicubeRow[j]) * double(s.area) / double(r.area));

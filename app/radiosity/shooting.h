@@ -23,10 +23,13 @@
 
 namespace luz {
 
-// Receivers up to this many times the shooter's area take the closed form from their own centre;
-// larger ones from the shooter's centre, by reciprocity (see shooting.cpp; the GPU's twin is
-// shared::kReceiverCentredAreaRatio).
+// A receiver takes the closed form from its own centre unless it is more than
+// kReceiverCentredAreaRatio times the shooter's area AND the shooter is a point at their distance
+// (its size, sqrt(area), under 1/kShooterPointDistanceRatio of the distance between centres):
+// then from the shooter's centre, by reciprocity (see shooting.cpp; the GPU's twins are in
+// shaders/shared/progressive_gpu.h).
 constexpr double kReceiverCentredAreaRatio = 16.0;
+constexpr double kShooterPointDistanceRatio = 10.0;
 
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
 // (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):

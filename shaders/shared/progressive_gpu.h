@@ -14,6 +14,7 @@ const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's un
 // Receivers larger than this times the shooter's area take the closed form from the shooter's
 // centre, by reciprocity (radiosity/shooting.cpp, kReceiverCentredAreaRatio).
 const float kReceiverCentredAreaRatio = 16.0f;
+const float kShooterPointDistanceRatio = 10.0f;  // and only where the shooter's size is under 1/10 of the distance
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {
