@@ -1,10 +1,12 @@
 // luz view in a real window under Xvfb (xvfb-run), on lavapipe with validation on: the solve runs
 // to convergence in the window and the screenshot matches `luz render` of the same camera; the
 // printed camera reproduces the view in luz render; a scripted resize mid-run recreates the
-// swapchain with no validation error; no display is a clear error. Skipped (GTEST_SKIP, saying
+// swapchain with no validation error; with punctual lights the reflections show render's highlights;
+// no display is a clear error. Skipped (GTEST_SKIP, saying
 // why) only where no X server can be started: neither xvfb-run nor a DISPLAY.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -150,6 +152,43 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
         std::printf("view (ray pass on %s) vs luz render (CPU twin): mean |difference| / mean = %.3g\n", device.c_str(), mad);
         EXPECT_LT(mad, device == "cpu" ? kImageBound : 1e-2) << device;
     }
+}
+
+float peakValue(const ImageRGB& image) {
+    float peak = 0.0f;
+    for (float v : image.rgb) peak = std::max(peak, v);
+    return peak;
+}
+
+// With punctual lights the window's reflections show luz render's highlights (the trace scene
+// carries the lights; GPU ray pass, the default). A highlight of the bulb in the back-wall mirror
+// (lobe exponent 4998) is the brightest thing in the image, hundreds of times the walls, so the
+// peak pixel tells it apart: within 1e-3 of render's (the same tree on GPU and CPU agree to ~1e-7).
+TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Highlights");
+    const std::string scene = test::scenePath("point_lights.gltf").string();
+    const std::string args = " --quality draft --width 96 --height 96 --quiet --reflections on";
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << rr.output;
+    const ImageRGB b = readExr(reference);
+    const auto shot = dir / "gpu.png";
+    const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 250 --frames 2 --converge --screenshot " +
+                                        shot.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+    ASSERT_EQ(a.width, b.width);
+    std::vector<float> sorted = b.rgb;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+    const float median = sorted[sorted.size() / 2];
+    std::printf("point lights: render peak %.4g (median %.4g), view peak %.4g, mean |difference| / mean = %.3g\n",
+                peakValue(b), median, peakValue(a), relativeMeanAbsoluteDifference(a, b));
+    EXPECT_GT(peakValue(b), 100.0f * median);  // a highlight is in the view
+    EXPECT_NEAR(peakValue(a), peakValue(b), 1e-3f * peakValue(b));
+    EXPECT_LT(relativeMeanAbsoluteDifference(a, b), 1e-2);
 }
 
 TEST(ViewWindow, ScriptedResizeMidRunRecreatesTheSwapchainCleanly) {

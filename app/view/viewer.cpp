@@ -363,7 +363,10 @@ ViewReport Viewer::run(const FrameHook& hook) {
             trace.minWeight = o.minWeight;
             trace.accel = o.accel;
             t0 = Clock::now();
-            if (!s.traceScene) s.traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
+            if (!s.traceScene) {
+                s.traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
+                s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
+            }
             const ReflectionPassStats pass =
                 s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, *s.traceScene, s.camera.camera(), trace)
                            : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
