@@ -15,6 +15,7 @@
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/progressive_gpu.h"
+#include "radiosity/radiosity_gpu.h"
 #include "radiosity/solvers.h"
 #include "support/extreme_scenes.h"
 #include "support/patch_builder.h"
@@ -96,6 +97,35 @@ INSTANTIATE_TEST_SUITE_P(Jacobi, GpuNearOneFurnace,
                          ::testing::Values(std::tuple{0.99, GpuSolver::jacobi, false},
                                            std::tuple{0.99, GpuSolver::jacobi, true},
                                            std::tuple{0.999, GpuSolver::jacobi, false}));
+
+// `--device gpu --solver gauss-seidel|direct`: the GPU's hemicube matrix (fixed point, rows sum to
+// 1 within float storage) solved on the CPU, through solveRadiosityGpu as `luz render` calls it.
+// The furnace at rho 0.99 and 0.999 with the defaults: within 1e-3 of pi / (1 - rho) if the solver
+// says it converged (rows within 2e-7 of 1 move the exact answer 2e-4 at 0.999), else stopped at
+// its limit and said so; never a NaN. (Jacobi and progressive on the device: GpuNearOneFurnace.)
+TEST(GpuDeviceFurnace, GaussSeidelAndDirectOnTheGpusMatrix) {
+    test::RadiositySystem s = test::makeRadiositySystem("furnace_99.gltf", 60, 8);  // its CPU matrix is unused
+    for (double rho : {0.99, 0.999})
+        for (Solver solver : {Solver::gaussSeidel, Solver::direct}) {
+            for (auto& m : s.scene.materials) m.rho = glm::vec3(float(rho));
+            RadiositySettings settings;
+            settings.solver = solver;
+            settings.hemicube = 64;
+            const GpuRadiositySolution g = solveRadiosityGpu(context(), s.scene, s.mesh, settings, false);
+            const SolveResult& r = g.solution.result;
+            ASSERT_TRUE(allFinite(r.radiosity)) << r.message;
+            const double error = worstRelativeError(r.radiosity, std::numbers::pi / (1.0 - double(float(rho))));
+            std::printf("rho %.3f %s on the GPU's matrix: %s; worst relative error %.3g\n", rho, solverName(solver),
+                        r.message.c_str(), error);
+            if (r.converged) {
+                EXPECT_LT(error, 1e-3) << r.message;
+            } else {
+                EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
+                EXPECT_EQ(r.iterations, kDefaultMaxSweeps) << r.message;
+            }
+        }
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
 
 // Emission x1e-6 and x1e6 on the Cornell box: float32 keeps its relative precision from 1e-38
 // to 1e38 and every stop test is relative, so B / scale must match the unscaled solve within
@@ -213,8 +243,10 @@ ImageDifference compare(const ImageRGB& a, const ImageRGB& b, double scale) {
 // the ray pass.
 TEST(EndToEnd, EmissionScaledByAMillionEitherWayGivesTheImageScaled) {
     const auto dir = test::scratchDir("emission_scale");
-    for (const std::string device : {"cpu", "gpu"}) {
-        const ImageRGB base = renderVariant(dir, "base_" + device, device, [](nlohmann::json&) {});
+    // CPU: double (its only precision); GPU: float32 (the default) and --precision double.
+    for (const auto& [device, extra] : {std::pair<std::string, std::string>{"cpu", ""}, {"gpu", ""},
+                                         {"gpu", " --precision double"}}) {
+        const ImageRGB base = renderVariant(dir, "base_" + device, device, [](nlohmann::json&) {}, extra);
         for (double scale : {1e-6, 1e6}) {
             const ImageRGB scaled = renderVariant(dir, "scaled_" + device, device, [scale](nlohmann::json& j) {
                 for (auto& m : j["materials"])
@@ -222,12 +254,12 @@ TEST(EndToEnd, EmissionScaledByAMillionEitherWayGivesTheImageScaled) {
                         auto& strength = m["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"];
                         strength = strength.get<double>() * scale;
                     }
-            });
+            }, extra);
             const ImageDifference d = compare(scaled, base, scale);
-            std::printf("%s emission x%g: max |I/s - I| %.3g of max I, mean relative %.3g\n", device.c_str(), scale,
-                        d.maxRelative, d.meanRelative);
-            EXPECT_LT(d.maxRelative, 1e-4) << device << " x" << scale;
-            EXPECT_LT(d.meanRelative, 1e-4) << device << " x" << scale;
+            std::printf("%s%s emission x%g: max |I/s - I| %.3g of max I, mean relative %.3g\n", device.c_str(),
+                        extra.c_str(), scale, d.maxRelative, d.meanRelative);
+            EXPECT_LT(d.maxRelative, 1e-4) << device << extra << " x" << scale;
+            EXPECT_LT(d.meanRelative, 1e-4) << device << extra << " x" << scale;
         }
     }
 }
