@@ -244,5 +244,46 @@ TEST(AreaSpan, ProgressiveConservesEnergyAcrossSixOrdersOfArea) {
     EXPECT_LT(worstRelativeError(shot.radiosity, std::numbers::pi / 0.1), 1e-3) << shot.message;
 }
 
+// Progressive refinement across the 1e-4 m gap. Energy is conserved: every shot delivers at most
+// its power (within 1e-3: the closed forms against the hemicube's partition), and as a furnace
+// (rho 0.9) the total power sum A_i B_i is sum A_i pi / (1 - rho) within 1e-3; no NaN. Not asked:
+// each patch. The two faces inside the gap are under no cell of the box faces' hemicubes, so they
+// count as visible and take the closed form from their centre, which ignores the plates around
+// them (B 8-9x too high there, measured; docs/stability.md; a segment between centres does not
+// help: from a side wall it runs along the slit).
+TEST(AreaSpan, ProgressiveAcrossTheGapConservesEnergy) {
+    const PatchMesh mesh = test::platesInABox(1e-4f);
+    HemicubeSettings h;
+    h.resolution = 256;
+    const HemicubeCpu hc(mesh, h);
+    const RadiosityProblem p = test::furnaceProblem(mesh, 0.9);
+    const double expected = std::numbers::pi / 0.1;
+    const FormFactorRowFn shots = [&](uint32_t i, std::span<float> row) {
+        std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
+        hc.formFactorRow(i, hemicubeRow, coverage);
+        shootingFactors(mesh, i, hemicubeRow, coverage, row);
+    };
+    double worstDelivered = 0.0;
+    for (uint32_t shooter = 0; shooter < mesh.size(); ++shooter) {
+        std::vector<float> row(mesh.size());
+        shots(shooter, row);
+        double delivered = 0.0;
+        for (uint32_t j = 0; j < mesh.size(); ++j) delivered += double(row[j]) * p.area[j] / p.area[shooter];
+        worstDelivered = std::max(worstDelivered, delivered);
+        EXPECT_LT(delivered, 1.0 + 1e-3) << "shooter " << shooter;
+    }
+    SolveOptions so;
+    so.tolerance = 1e-6;
+    so.maxIterations = 100000;
+    const SolveResult r = solveProgressive(shots, p, so);
+    ASSERT_TRUE(allFinite(r.radiosity)) << r.message;
+    double power = 0.0, expectedPower = 0.0;
+    for (uint32_t i = 0; i < mesh.size(); ++i) power += p.area[i] * r.radiosity[i].x, expectedPower += p.area[i] * expected;
+    const double worst = worstRelativeError(r.radiosity, expected);
+    std::printf("gap, progressive: worst shot delivers %.6f of its power; total power %.3g off; worst patch %.3g\n",
+                worstDelivered, power / expectedPower - 1.0, worst);
+    EXPECT_NEAR(power / expectedPower, 1.0, 1e-3) << r.message;
+}
+
 }  // namespace
 }  // namespace luz
