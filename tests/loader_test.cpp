@@ -468,10 +468,10 @@ TEST(LoaderGood, ExternalBuffersAndImagesInsideTheFolder) {
     // The same images fail once the limits are below their size, before decoding.
     LoadLimits small;
     small.maxImageSide = 2;
-    EXPECT_NE(loadError(file, small).find("image 0: 3 x 2 exceeds the limit of 2 pixels a side"), std::string::npos);
+    EXPECT_NE(loadError(file, small).find("image 0: file 'tex.png': 3 x 2 exceeds the limit of 2 pixels a side"), std::string::npos);
     small = {};
     small.maxImagePixels = 5;
-    EXPECT_NE(loadError(file, small).find("image 0: 3 x 2 exceeds the limit of 5 pixels"), std::string::npos);
+    EXPECT_NE(loadError(file, small).find("image 0: file 'tex.png': 3 x 2 exceeds the limit of 5 pixels"), std::string::npos);
     small = {};
     small.maxFileBytes = 100;
     EXPECT_NE(loadError(file, small).find("over the limit of 100"), std::string::npos);
@@ -600,13 +600,25 @@ std::vector<BadCase> badCases() {
          [](json& d, const fs::path&) {
              d["images"] = json::array({{{"uri", dataUri(std::string("GIF89a\1\0\1\0\0\0\0;", 13), "image/png")}}});
          }},
-        {"png_65535", "image 0: 65535 x 65535 exceeds the limit of 16384 pixels a side",
+        {"png_65535", "image 0: file 'huge.png': 65535 x 65535 exceeds the limit of 16384 pixels a side",
          [](json& d, const fs::path& dir) {
              test::writeFile(dir / "huge.png", pngHeader(65535, 65535));
              d["images"] = json::array({{{"uri", "huge.png"}}});
          }},
         {"truncated_png", "image 0: cannot decode PNG",
          [](json& d, const fs::path&) { addImage(d, pngBytes(4, 4).substr(0, 40)); }},
+        {"image_missing", "image 0: uri 'gone.png' not found",
+         [](json& d, const fs::path&) { d["images"] = json::array({{{"uri", "gone.png"}}}); }},
+        {"image_file_corrupt", "image 0: file 'corrupt.png': cannot decode PNG", [](json& d, const fs::path& dir) {
+             test::writeFile(dir / "corrupt.png", pngBytes(4, 4).substr(0, 40));  // truncated inside IDAT
+             d["images"] = json::array({{{"uri", "corrupt.png"}}});
+             d["textures"] = json::array({{{"source", 0}}});
+             d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+         }},
+        {"image_file_corrupt_named", "corrupt2.png': cannot decode PNG", [](json& d, const fs::path& dir) {
+             test::writeFile(dir / "corrupt2.png", pngBytes(4, 4).substr(0, 40));
+             d["images"] = json::array({{{"uri", "corrupt2.png"}}});
+         }},
         {"image_outside", "image 0: uri '../x.png' resolves outside",
          [](json& d, const fs::path&) { d["images"] = json::array({{{"uri", "../x.png"}}}); }},
         {"lines_only", "nothing to draw: scene 0 has no triangles (1 point/line primitive skipped)", none, [] { Geometry g; g.mode = 1; return g; }()},

@@ -244,6 +244,14 @@ void SceneBuilder::checkImages() {
                 if (!path) throw Error(strf("uri '%s' %s", image.uri.c_str(), why.c_str()));
                 owned = readFileCapped(*path, limits_.maxFileBytes);
                 bytes = owned;
+                // A file of its own: name it, so the user knows which one is broken.
+                try {
+                    DecodedImage decoded = decodeImage(bytes, limits_);
+                    if (used.contains(int(i))) scene_.images[i] = {decoded.width, decoded.height, std::move(decoded.rgba)};
+                } catch (const Error& e) {
+                    throw Error(strf("file '%s': %s", image.uri.c_str(), e.what()));
+                }
+                continue;
             } else {
                 throw Error("has no data");
             }
