@@ -149,7 +149,7 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         if (bytes) b.upload(std::span<const uint8_t>(static_cast<const uint8_t*>(data), bytes));
         return b;
     };
-    const RasterTextures& tex = mesh.textures;
+    const TexturePack& tex = mesh.textures;
     const vk::Buffer textureBuffers[3] = {storage(tex.texels.data(), tex.texels.size() * sizeof(uint32_t)),
                                           storage(tex.records.data(), tex.records.size() * sizeof(glm::uvec4)),
                                           storage(tex.materials.data(), tex.materials.size() * sizeof(glm::vec4))};

@@ -11,6 +11,7 @@
 #include "render/image.h"
 #include "render/visibility.h"
 #include "scene/scene.h"
+#include "scene/texture_pack.h"
 #include "vk/buffer.h"
 #include "vk/handle.h"
 #include "vk/image.h"
@@ -27,23 +28,16 @@ struct RasterVertex {
     float emitter;       // 1 on emitters
     glm::vec2 baseUv{0.0f};      // base colour texture coordinates (after KHR_texture_transform)
     glm::vec2 emissiveUv{0.0f};  // emissive texture coordinates
-    uint32_t material = 0xffffffffu;  // RasterTextures::materials entry; 0xffffffff: untextured
+    uint32_t material = 0xffffffffu;  // TexturePack::materials entry; 0xffffffff: untextured
 };
 static_assert(sizeof(RasterVertex) == 48);
-
-// Textures for the fragment stage (layouts in shaders/shared/texture.h); empty when untextured.
-struct RasterTextures {
-    std::vector<uint32_t> texels;     // RGBA8, sRGB-encoded, R in the low byte
-    std::vector<glm::uvec4> records;  // shared::TextureRecord: first texel, width, height, flags
-    std::vector<glm::vec4> materials; // shared::RasterMaterial, 3 vec4s each (rho, L_e, texture ids)
-};
 
 // Vertices 3t, 3t + 1, 3t + 2 are the corners of triangle t (the visibility buffer numbers
 // triangles by gl_VertexIndex / 3); indices are 0, 1, 2, ...
 struct RasterMesh {
     std::vector<RasterVertex> vertices;
     std::vector<uint32_t> indices;  // counter-clockwise front faces
-    RasterTextures textures;
+    TexturePack textures;  // for the fragment stage (empty when untextured)
     glm::vec3 background{0.0f};     // radiance where a pixel sees no surface (the sky's L, else 0);
                                     // marked like an emitter, so exposure is set by the surfaces
 };

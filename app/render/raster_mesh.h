@@ -24,8 +24,4 @@ RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<c
 // textured patches (0 where rho_i is 0), B_i elsewhere (those patches are not drawn from it).
 std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
 
-// The texel, record and material buffers of every texture a patch uses (empty when none), each
-// image halved until all fit the 128 MiB a storage buffer may hold on lavapipe.
-RasterTextures makeRasterTextures(const Scene& scene);
-
 }  // namespace luz

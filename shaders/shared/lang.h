@@ -31,6 +31,7 @@ using glm::min;
 inline uint floatBitsToUint(float x) { return std::bit_cast<uint32_t>(x); }
 inline float uintBitsToFloat(uint x) { return std::bit_cast<float>(x); }
 using std::pow;
+using std::floor;
 }  // namespace luz::shared
 #define LUZ_FN inline
 // Output parameters: references in C++, `out` / `inout` in GLSL.
