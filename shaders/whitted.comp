@@ -15,6 +15,7 @@
 #include "shared/punctual.h"
 #include "shared/raster.h"
 #include "shared/ray_math.h"
+#include "shared/texture.h"
 #include "shared/whitted_gpu.h"
 
 #if !defined(LUZ_ACCEL_BVH) && !defined(LUZ_ACCEL_GRID) && !defined(LUZ_ACCEL_NONE)
@@ -51,6 +52,10 @@ layout(std430, binding = kWhittedBindingLightCells) readonly buffer LightCells {
 layout(std430, binding = kWhittedBindingLightEntries) readonly buffer LightEntries { uvec2 lightEntries[]; };
 layout(std430, binding = kWhittedBindingShadowNodes) readonly buffer ShadowNodes { Box shadowNodes[]; };
 layout(std430, binding = kWhittedBindingShadowIndices) readonly buffer ShadowIndices { uint shadowIndices[]; };
+layout(std430, binding = kWhittedBindingTexels) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = kWhittedBindingTextureRecords) readonly buffer Records { TextureRecord records[]; };
+layout(std430, binding = kWhittedBindingTextureMaterials) readonly buffer TextureMaterials { RasterMaterial textureMaterials[]; };
+layout(std430, binding = kWhittedBindingCornerUv) readonly buffer CornerUv { vec4 cornerUv[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -333,9 +338,25 @@ vec3 highlights(vec3 point, vec3 facing, vec3 toViewer, vec3 specular, float exp
     return sum;
 }
 
+vec3 sampleTexture(uint index, vec2 uv) {
+    const TexelFootprint f = texelFootprint(records[index], uv);
+    return blendTexels(f, unpackTexel(texels[f.index.x]), unpackTexel(texels[f.index.y]), unpackTexel(texels[f.index.z]),
+                       unpackTexel(texels[f.index.w]));
+}
+
+// As TraceScene::localRadiance: textured triangles (alpha of the first corner above 0) show
+// H / pi x texel reflectance + texel emission.
 vec3 localRadiance(uint triangle, float u, float v) {
-    return (1.0 - u - v) * cornerRadiance[3u * triangle].rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
-           v * cornerRadiance[3u * triangle + 2u].rgb;
+    const vec4 c0 = cornerRadiance[3u * triangle];
+    const vec3 local = (1.0 - u - v) * c0.rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
+                       v * cornerRadiance[3u * triangle + 2u].rgb;
+    if (!(c0.a > 0.0)) return local;
+    const vec4 uv = (1.0 - u - v) * cornerUv[3u * triangle] + u * cornerUv[3u * triangle + 1u] +
+                    v * cornerUv[3u * triangle + 2u];
+    const RasterMaterial m = textureMaterials[uint(c0.a) - 1u];
+    const vec3 base = m.textures.x != kNoTexture ? sampleTexture(m.textures.x, uv.xy) : vec3(1.0);
+    const vec3 emissive = m.textures.y != kNoTexture ? sampleTexture(m.textures.y, uv.zw) : vec3(1.0);
+    return texturedRadiance(m, base, emissive, local);
 }
 
 struct Job {

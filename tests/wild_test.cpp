@@ -276,6 +276,48 @@ TEST(Wild, TexturedFloorShowsTheCheckerFinerThanItsPatches) {
     }
 }
 
+// Seen in checker_mirror's mirror: light / dark at each inner check centre against the mean of its
+// two horizontal neighbours, which cancels the irradiance's linear change across the three.
+std::vector<double> checkContrast(const ImageRGB& im) {
+    const double span = 2.0 * 1.5 * std::tan(15.0 * M_PI / 180.0);
+    auto pixel = [&](double x, double z) {  // image x along +X, image rows along -Z
+        const int px = int((x / span + 0.5) * im.width), py = int((-z / span + 0.5) * im.height);
+        return double(im.rgb[3 * (size_t(py) * im.width + size_t(px)) + 1]);
+    };
+    std::vector<double> out;
+    for (int j = 1; j < 7; ++j)
+        for (int i = 2; i < 6; ++i) {  // the neighbours of columns 1 and 6 lie outside the image
+            const double x = (i + 0.5) / 8.0 - 0.5, z = (j + 0.5) / 8.0 - 0.5;
+            const double centre = pixel(x, z), sides = 0.5 * (pixel(x - 0.125, z) + pixel(x + 0.125, z));
+            out.push_back((i + j) % 2 == 0 ? centre / sides : sides / centre);
+        }
+    return out;
+}
+
+// The same checker seen in a mirror (checker_mirror.gltf): every pixel is a ray-pass hit, and the
+// ray pass shows irradiance x texel reflectance at the floor as the raster pass does, on both
+// devices. The light hangs beside the floor, so irradiance changes fast across it; checkContrast
+// cancels its linear part. Each contrast within a factor 1.25 of the texels' 19.5 (measured 17.3
+// to 22.3; patch-constant reflectance at the hits, as before textures reached the ray pass, gave
+// 0.89 to 1.14). The two tracers agree to float rounding (relative L1 below 1e-4).
+TEST(Wild, MirrorShowsTheCheckerFinerThanItsPatches) {
+    const Rendered cpu = render("checker_mirror.gltf", "", kTextured);
+    const Rendered gpu = render("checker_mirror.gltf", " --device gpu", kTextured);
+    ASSERT_EQ(cpu.run.exitCode, 0) << cpu.run.output;
+    ASSERT_EQ(gpu.run.exitCode, 0) << gpu.run.output;
+    EXPECT_EQ(cpu.stats["ray_pass"]["reflection_rays"], 64 * 64) << cpu.stats.dump();  // every pixel sees the mirror
+    const double texelRatio = 1.0 / std::pow((64.0 / 255.0 + 0.055) / 1.055, 2.4);
+    for (const Rendered* r : {&cpu, &gpu}) {
+        const std::vector<double> ratios = checkContrast(r->image);
+        ASSERT_EQ(ratios.size(), 24u);
+        for (double ratio : ratios) {
+            EXPECT_GT(ratio, texelRatio / 1.25);
+            EXPECT_LT(ratio, texelRatio * 1.25);
+        }
+    }
+    EXPECT_LT(relativeL1(gpu.image, cpu.image), 1e-4);
+}
+
 TEST(Wild, TextureTransformAndTexcoordSetGiveTheSameImage) {
     const Rendered plain = render("checker_floor.gltf", "", kTextured);
     const Rendered moved = render("checker_transformed.gltf", "", kTextured);

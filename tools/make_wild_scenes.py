@@ -475,6 +475,35 @@ def emissive_checker(out):
     g.write(out / "emissive_checker.gltf")
 
 
+def checker_mirror(out):
+    # The checker floor seen in a mirror: a 1 m mirror (metal, base colour 1: k_r = 1, rho = 0) at
+    # y = 0.775 facing down, the camera 5 cm above the floor looking straight up (up = +Z), so the
+    # floor's mirror image lies 1.5 m away as checker_floor's floor does, with image x along +X and
+    # image rows along -Z. The light (0.3 m, facing down) hangs beside the floor at y = 0.5, out of
+    # the camera's view directly and in the mirror. Every pixel is a reflection-pass hit.
+    g = Gltf()
+    textured_floor(g, {0: UV_SQUARE}, {"index": add_image(g, checker(8))})
+    mirror = {"name": "mirror", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+                                                         "metallicFactor": 1.0, "roughnessFactor": 0.0}}
+    g.doc["materials"].append(mirror)
+    y = 0.775
+    pts = [[-0.5, y, -0.5], [0.5, y, -0.5], [0.5, y, 0.5], [-0.5, y, 0.5]]
+    assert normal(pts, [0, 1, 2])[1] < 0
+    g.node(name="mirror", mesh=g.mesh("mirror", [{"attributes": {"POSITION": g.accessor(pts, minmax=True)},
+                                                  "indices": g.accessor([0, 1, 2, 0, 2, 3], "SCALAR", USHORT, 34963),
+                                                  "material": len(g.doc["materials"]) - 1}]))
+    light = g.material("light", base=(0, 0, 0), emissive=(1, 1, 1))
+    pts = [[0.55, 0.5, -0.15], [0.85, 0.5, -0.15], [0.85, 0.5, 0.15], [0.55, 0.5, 0.15]]
+    assert normal(pts, [0, 1, 2])[1] < 0
+    g.node(name="light", mesh=g.mesh("light", [{"attributes": {"POSITION": g.accessor(pts, minmax=True)},
+                                                "indices": g.accessor([0, 1, 2, 0, 2, 3], "SCALAR", USHORT, 34963),
+                                                "material": light}]))
+    g.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": math.radians(30), "znear": 0.01,
+                                                                "aspectRatio": 1.0}}]
+    g.node(name="camera", camera=0, translation=[0.0, 0.05, 0.0], rotation=quaternion_x(90))
+    g.write(out / "checker_mirror.gltf")
+
+
 class ScaledBuilder(make_scenes.SceneBuilder):
     """make_scenes' builder with every position multiplied by a factor (metres to other units)."""
 
@@ -524,6 +553,7 @@ def main():
     checker_floor(out)
     checker_transformed(out)
     emissive_checker(out)
+    checker_mirror(out)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
 #include "radiosity/vertex_radiosity.h"
+#include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
@@ -170,9 +171,8 @@ int runRender(const RenderOptions& optionsIn) {
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
     const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
-    // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h).
-    const auto vertexH = mesh.texturing.empty() ? std::vector<glm::dvec3>{}
-                                                : vertexRadiosity(mesh, patchIrradiance(mesh, solution.result.radiosity));
+    // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h), in the ray pass too.
+    const auto vertexH = texturedVertexIrradiance(mesh, solution.result.radiosity);
     RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
     rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
     GouraudRaster raster(context, width, height);
@@ -190,6 +190,7 @@ int runRender(const RenderOptions& optionsIn) {
         trace.accel = options.accel;
         trace.sky = glm::vec3(float(sky));
         TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+        addTraceTextures(traceScene, scene, mesh, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         const bool onGpu = options.device == Device::gpu;
         const ReflectionPassStats pass =

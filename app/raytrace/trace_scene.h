@@ -11,6 +11,7 @@
 #include "radiosity/patch_mesh.h"
 #include "raytrace/ray.h"
 #include "scene/scene.h"
+#include "scene/texture_pack.h"
 
 namespace luz {
 
@@ -24,11 +25,24 @@ struct TraceScene {
     std::vector<Material> materials;
     std::vector<PunctualLight> lights;      // KHR_lights_punctual: highlights at specular hits (may be empty)
 
+    // Textured triangles (raytrace/trace_textures.h) show what the raster pass shows there, the
+    // interpolated irradiance / pi (cornerRadiance holds H / pi on them) times the texel's
+    // reflectance plus the texel's emission, so reflections keep texture detail finer than the
+    // patches. All three are empty when nothing is textured.
+    static constexpr uint32_t kUntextured = 0xffffffffu;
+    TexturePack textures;
+    std::vector<uint32_t> triangleTexture;  // TexturePack material per triangle, or kUntextured
+    std::vector<glm::vec4> cornerUv;        // 3 per triangle: base colour uv (xy), emissive uv (zw)
+
     uint32_t size() const { return triangles.size(); }
     // I_local at barycentrics (u, v) of corners 1 and 2.
     glm::vec3 localRadiance(uint32_t triangle, float u, float v) const {
-        const glm::vec3* c = &cornerRadiance[3 * size_t(triangle)];
-        return (1.0f - u - v) * c[0] + u * c[1] + v * c[2];
+        const size_t first = 3 * size_t(triangle);
+        const glm::vec3* c = &cornerRadiance[first];
+        const glm::vec3 local = (1.0f - u - v) * c[0] + u * c[1] + v * c[2];
+        if (triangleTexture.empty() || triangleTexture[triangle] == kUntextured) return local;
+        const glm::vec4 uv = (1.0f - u - v) * cornerUv[first] + u * cornerUv[first + 1] + v * cornerUv[first + 2];
+        return texturedRadiance(textures, triangleTexture[triangle], glm::vec2(uv), glm::vec2(uv.z, uv.w), local);
     }
 };
 

@@ -72,6 +72,12 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
         radiance[i] = glm::vec4(scene.cornerRadiance[i], 0.0f);
     }
     for (uint32_t t = 0; t < n; ++t) triangles[t] = {scene.triangleMaterial[t], scene.triangles.flag(t)};
+    // Textured triangles: 1 + their texture material in the first corner's alpha (shared/whitted_gpu.h).
+    for (uint32_t t = 0; t < n && !scene.triangleTexture.empty(); ++t)
+        if (scene.triangleTexture[t] != TraceScene::kUntextured) radiance[3 * size_t(t)].a = float(scene.triangleTexture[t] + 1);
+    if (scene.textures.materials.size() / 3 >= (1u << 24))
+        throw Error(strf("GPU ray pass: %zu textured materials, above the 2^24 the shader indexes exactly",
+                         scene.textures.materials.size() / 3));
     std::vector<shared::WhittedMaterial> materials;
     for (const Material& m : scene.materials)
         materials.push_back({glm::vec4(m.metalReflectance, m.dielectricWeight), glm::vec4(m.transmissionTint, m.ior),
@@ -81,6 +87,15 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     radiance_ = upload(context, radiance);
     triangles_ = upload(context, triangles);
     materials_ = upload(context, materials);
+    // Texture buffers (one placeholder element when untextured: every binding must be valid).
+    auto orPlaceholder = [](auto data) {
+        if (data.empty()) data.resize(1);
+        return data;
+    };
+    texels_ = upload(context, orPlaceholder(scene.textures.texels));
+    textureRecords_ = upload(context, orPlaceholder(scene.textures.records));
+    textureMaterials_ = upload(context, orPlaceholder(scene.textures.materials));
+    cornerUv_ = upload(context, orPlaceholder(scene.cornerUv));
     switch (options_.accel) {
         case Accel::bvh:
             nodes_ = upload(context, caster_.bvh().nodes);
@@ -171,7 +186,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     vk::Buffer pixelList = upload(context_, list);
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
-                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_});
+                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
+                                                 &textureRecords_, &textureMaterials_, &cornerUv_});
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.

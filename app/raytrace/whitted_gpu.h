@@ -74,6 +74,7 @@ private:
     std::optional<ShadowTester> shadows_;  // only when the scene has punctual lights
     vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;
     vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
+    vk::Buffer texels_, textureRecords_, textureMaterials_, cornerUv_;  // textures (placeholders when none)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "radiosity/vertex_radiosity.h"
+
 namespace luz {
 
 std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity) {
@@ -17,6 +19,11 @@ std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const g
         for (int c = 0; c < 3; ++c) out[i][c] = rho[c] > 0.0 ? std::max(0.0, reflected[c]) / rho[c] : 0.0;
     }
     return out;
+}
+
+std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity) {
+    if (mesh.texturing.empty()) return {};
+    return vertexRadiosity(mesh, patchIrradiance(mesh, radiosity));
 }
 
 RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity,

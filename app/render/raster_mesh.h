@@ -24,4 +24,8 @@ RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<c
 // textured patches (0 where rho_i is 0), B_i elsewhere (those patches are not drawn from it).
 std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
 
+// H per vertex (vertexRadiosity of patchIrradiance) for makeRasterMesh and addTraceTextures; empty
+// when the mesh has no textured patch, so untextured scenes pay nothing.
+std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
+
 }  // namespace luz

@@ -46,7 +46,15 @@ const uint kWhittedBindingLightCells = 12u;    // uint: every light's 6 res^2 + 
 const uint kWhittedBindingLightEntries = 13u;  // uvec2 per listed triangle: index, nearest distance (bits)
 const uint kWhittedBindingShadowNodes = 14u;   // BvhNode of the directional lights' BVH
 const uint kWhittedBindingShadowIndices = 15u; // its triangle indices
-const uint kWhittedBindingCount = 16u;
+// Textures (shared/texture.h, scene/texture_pack.h): textured triangles show irradiance x texel
+// reflectance + texel emission, as the raster pass does. Their Radiance entries hold H / pi, and
+// the alpha of their first corner's entry is 1 + their TexturePack material (0: untextured; a
+// float, exact below 2^24, so no bit pattern can be flushed as a denormal).
+const uint kWhittedBindingTexels = 16u;           // uint per texel (RGBA8, sRGB-encoded)
+const uint kWhittedBindingTextureRecords = 17u;   // TextureRecord per texture
+const uint kWhittedBindingTextureMaterials = 18u; // RasterMaterial per material
+const uint kWhittedBindingCornerUv = 19u;         // vec4 per corner: base colour uv, emissive uv
+const uint kWhittedBindingCount = 20u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
