@@ -154,6 +154,35 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
     }
 }
 
+// Textured scenes in the window (tests/data/wild, tools/make_wild_scenes.py): the scene pass
+// draws luz render's textured Gouraud shaders and the reflection pass its textured hits, so the
+// converged screenshot shows the checks as render's image does (same bound as the untextured
+// screenshot): the checker floor straight on, and seen in a mirror through the CPU ray pass.
+TEST(ViewWindow, TexturedScenesMatchRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Textured");
+    for (const std::string name : {"checker_floor", "checker_mirror"}) {
+        const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
+        const std::string args = " --width 64 --height 64 --hemicube 32 --patch-size 0.25 --device cpu --quiet" +
+                                 std::string(name == "checker_mirror" ? " --reflections on" : " --reflections off");
+        const auto reference = dir / (name + ".exr");
+        const auto rr = test::runLuz("render " + scene + args + " -o " + reference.string());
+        ASSERT_EQ(rr.exitCode, 0) << rr.output;
+        const auto shot = dir / (name + "_view.png");
+        const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
+                                            shot.string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+        ASSERT_EQ(a.width, b.width);
+        ASSERT_EQ(a.height, b.height);
+        const double mad = relativeMeanAbsoluteDifference(a, b);
+        std::printf("view %s vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
+        EXPECT_LT(mad, kImageBound) << name;
+    }
+}
+
 float peakValue(const ImageRGB& image) {
     float peak = 0.0f;
     for (float v : image.rgb) peak = std::max(peak, v);

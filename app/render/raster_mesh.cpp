@@ -27,7 +27,7 @@ std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::spa
 }
 
 RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity,
-                          std::span<const glm::dvec3> vertexIrradiance) {
+                          std::span<const glm::dvec3> vertexIrradiance, bool packTextures) {
     RasterMesh out;
     std::vector<float> emitter(mesh.vertices.size(), 0.0f);
     for (const PatchPolygon& p : mesh.polygons())
@@ -35,7 +35,7 @@ RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<c
             for (uint32_t k = 0; k < p.cornerCount; ++k) emitter[p.corners[k]] = 1.0f;
     const double invPi = 1.0 / std::numbers::pi;
     const bool textured = !mesh.texturing.empty() && vertexIrradiance.size() == mesh.vertices.size();
-    if (textured) out.textures = makeTexturePack(scene);
+    if (textured && packTextures) out.textures = makeTexturePack(scene);
     // Every triangle gets its own three vertices, in triangleIndices() order: the vertex shader
     // reads the triangle index and corner from gl_VertexIndex (the visibility buffer).
     out.vertices.reserve((mesh.size() + mesh.extraPolygons.size()) * 6);

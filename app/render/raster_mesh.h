@@ -17,8 +17,10 @@ namespace luz {
 // vertexIrradiance: irradiance H at each vertex (vertexRadiosity of patchIrradiance); when given
 // and the mesh has textured patches, their corners carry H / pi and texture coordinates instead.
 // Every triangle has its own three vertices, in PatchMesh::triangleIndices() order.
+// packTextures false leaves out.textures empty, for callers that keep the pack of an earlier
+// mesh (luz view redraws the vertices every frame of a solve; the textures never change).
 RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity,
-                          std::span<const glm::dvec3> vertexIrradiance = {});
+                          std::span<const glm::dvec3> vertexIrradiance = {}, bool packTextures = true);
 
 // Per patch, what the raster pass multiplies by the texel: H_i = (B_i - pi L_e,i) / rho_i on
 // textured patches (0 where rho_i is 0), B_i elsewhere (those patches are not drawn from it).

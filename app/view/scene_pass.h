@@ -31,8 +31,8 @@ public:
     VkExtent2D extent() const { return extent_; }
     VkImageView colorView() const { return color_.view(); }
 
-    // Geometry once (indices, patch edges); radiance whenever the solution changes. Call only with
-    // no frame in flight (the buffers are rewritten in place).
+    // Geometry and textures once (indices, patch edges, mesh.textures); radiance whenever the
+    // solution changes. Call only with no frame in flight (the buffers are rewritten in place).
     void setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIndices);
     void updateRadiance(const RasterMesh& mesh);
 
@@ -50,9 +50,13 @@ private:
     vk::Image color_, depth_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
+    vk::DescriptorSetLayout setLayout_;
+    vk::DescriptorPool pool_;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;  // the textures (set 0 of the fill pipeline)
     vk::PipelineLayout layout_;
     vk::Pipeline fill_, wire_;
     vk::Buffer vertices_, indices_, edges_, transfer_;
+    vk::Buffer textureBuffers_[3];  // texels, records, materials
     uint32_t indexCount_ = 0, edgeCount_ = 0;
 };
 

@@ -17,6 +17,7 @@
 #include "radiosity/vertex_radiosity.h"
 #include "raytrace/sky_light.h"
 #include "raytrace/trace_scene.h"
+#include "raytrace/trace_textures.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
@@ -101,6 +102,7 @@ struct Viewer::State {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     RasterMesh rasterMesh;
     std::vector<glm::dvec3> vertexB;
+    std::vector<glm::dvec3> vertexH;  // irradiance at textured patches' vertices (empty: untextured)
     // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
     std::unique_ptr<GouraudRaster> rayRaster;
@@ -142,7 +144,8 @@ struct Viewer::State {
         alloc.commandBufferCount = 1;
         VK_CHECK(vkAllocateCommandBuffers(context.device(), &alloc, &cmd));
         vertexB = vertexRadiosity(mesh, solver.radiosity());
-        rasterMesh = makeRasterMesh(scene, mesh, vertexB);
+        vertexH = texturedVertexIrradiance(mesh, solver.radiosity());  // textured patches (raster_mesh.h)
+        rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
         rayOnGpu = o.device == Device::gpu;
         if (rayOnGpu && o.maxDepth > gpuTracerMaxDepth()) {
             log::warn(strf("--max-depth %u is above the GPU ray pass's %u: the reflection pass runs on the CPU twin",
@@ -318,7 +321,10 @@ ViewReport Viewer::run(const FrameHook& hook) {
         if (changed) {
             t0 = Clock::now();
             s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
-            s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB);
+            s.vertexH = texturedVertexIrradiance(s.mesh, s.solver.radiosity());
+            TexturePack textures = std::move(s.rasterMesh.textures);  // packed once, at the start
+            s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);
+            s.rasterMesh.textures = std::move(textures);
             s.traceScene.reset();
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
@@ -365,6 +371,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             t0 = Clock::now();
             if (!s.traceScene) {
                 s.traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
+                addTraceTextures(*s.traceScene, s.scene, s.mesh, s.vertexH);
                 s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
             }
             const ReflectionPassStats pass =
