@@ -112,6 +112,41 @@ TEST(Cli, RenderWritesExrPngAndStats) {
     EXPECT_EQ(stats["validation_errors"], 0);
 }
 
+// Patches and elements with adaptive subdivision (--subdivide-threshold, --min-element-size):
+// the stats count the elements, and the image's mean radiance stays within 3 % of the uniform
+// mesh's (the same patches shoot the same light; only where it lands is finer). Bad values exit 2.
+TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
+    EXPECT_EQ(runLuz("render --subdivide-threshold -1").exitCode, 2);
+    EXPECT_EQ(runLuz("render --subdivide-threshold abc").exitCode, 2);
+    EXPECT_EQ(runLuz("render --subdivide-threshold 0.1 --solver jacobi").exitCode, 2);
+    EXPECT_EQ(runLuz("render --min-element-size 0").exitCode, 2);
+    const auto dir = test::scratchDir("cli_adaptive");
+    const std::string scene = test::scenePath("cornell_box.gltf").string();
+    auto mean = [](const ImageRGB& image) {
+        double sum = 0.0;
+        for (float v : image.rgb) sum += v;
+        return sum / double(image.rgb.size());
+    };
+    const auto u = runLuz("render " + scene + " --device cpu -o " + (dir / "u.exr").string() + kFast);
+    ASSERT_EQ(u.exitCode, 0) << u.output;
+    for (const char* device : {"cpu", "gpu"}) {
+        const auto r = runLuz("render " + scene + " --device " + device + " --subdivide-threshold 0.05 -o " +
+                              (dir / "a.exr").string() + " --stats " + (dir / "a.json").string() + kFast);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        std::ifstream in(dir / "a.json");
+        const auto stats = nlohmann::json::parse(in);
+        EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << device;
+        EXPECT_GT(stats["subdivision_passes"].get<int>(), 0) << device;
+        EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
+        const double a = mean(readExr(dir / "a.exr")), b = mean(readExr(dir / "u.exr"));
+        EXPECT_NEAR(a, b, 0.03 * b) << device;
+    }
+    // Textured patches as elements (the lightmap path of the raster pass).
+    const auto t = runLuz("render " + test::dataPath("wild/checker_floor.gltf").string() +
+                          " --device cpu --subdivide-threshold 0.02 -o " + (dir / "t.exr").string() + kFast);
+    EXPECT_EQ(t.exitCode, 0) << t.output;
+}
+
 TEST(Cli, EverySolverRunsFromTheCommandLine) {
     const auto dir = test::scratchDir("cli_solvers");
     for (const char* solver : {"jacobi", "gauss-seidel", "direct", "progressive"}) {

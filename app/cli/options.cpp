@@ -94,6 +94,12 @@ options:
   --patch-size METRES | --max-patches N            meshing (default by --quality)
   --contacts on|off            split patches where surfaces meet or cross and cull the parts
                                hidden inside closed geometry: no light leaks (default on)
+  --subdivide-threshold T      patches and elements: light is shot from the patches and received
+                               by elements, split four ways after each solve where B varies by
+                               more than T times the brightest non-emitter's B (0: off, default;
+                               progressive only; 0.05 is a good start; docs/elements.md)
+  --min-element-size METRES    elements are not split below this edge length (default: 3 splits
+                               below a patch, 1/8 of its size)
   --tolerance T                residual / unshot fraction to stop at (default 1e-3)
   --max-iterations N           iteration (or shot) limit (default: solver's own)
   --precision float|double     solve precision on the GPU (CPU solvers use double)
@@ -163,6 +169,8 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
             if (o.hemicube % 2) throw UsageError("--hemicube: must be even (side faces are N x N/2), got " + std::to_string(o.hemicube));
         } else if (a == "--patch-size") o.patchSize = float(parseDouble(a, value(a), 1e-9, 1e9)), sawPatchSize = true;
         else if (a == "--max-patches") o.maxPatches = parseUint(a, value(a), 1, 4'000'000), sawMaxPatches = true;
+        else if (a == "--subdivide-threshold") o.subdivideThreshold = parseDouble(a, value(a), 0.0, 1e3);
+        else if (a == "--min-element-size") o.minElementSize = float(parseDouble(a, value(a), 1e-9, 1e9));
         else if (a == "--contacts") o.contacts = parseChoice<bool>(a, value(a), {{"on", true}, {"off", false}});
         else if (a == "--tolerance") o.tolerance = parseDouble(a, value(a), 1e-15, 1.0);
         else if (a == "--max-iterations") o.maxIterations = parseUint(a, value(a), 1, 2'000'000'000);
@@ -216,6 +224,8 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
     if (!o.screenshot.empty() && o.screenshot.extension() != ".png")
         throw UsageError("--screenshot: the file must end in .png (the EXR is written beside it)");
     if (o.eye && o.lookAt && *o.eye == *o.lookAt) throw UsageError("--look-at: must differ from --eye");
+    if (o.subdivideThreshold > 0.0 && o.solver != Solver::progressive)
+        throw UsageError("--subdivide-threshold: patches and elements need --solver progressive");
     if (sawPatchSize && sawMaxPatches) throw UsageError("--patch-size and --max-patches are alternatives: give one");
     if (!sawScene) {
         // scenes/cornell_box.gltf relative to the working directory, else the one luz ships.

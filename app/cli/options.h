@@ -35,6 +35,8 @@ struct RenderOptions {
     float patchSize = 0.0f;            // metres; 0: use maxPatches
     uint32_t maxPatches = 0;           // 0: from the quality preset
     bool contacts = true;              // split at contacts, cull hidden patches (radiosity/contacts.h)
+    double subdivideThreshold = 0.0;   // adaptive subdivision of elements (radiosity/subdivision.h); 0: off
+    float minElementSize = 0.0f;       // metres; 0: at most 3 splits below a patch
     double tolerance = 1e-3;
     uint32_t maxIterations = 0;        // 0: the solver's default
     Precision precision = Precision::f32;

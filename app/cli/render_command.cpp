@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/element_display.h"
 #include "radiosity/mesher.h"
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
@@ -124,15 +125,20 @@ int runRender(const RenderOptions& optionsIn) {
     settings.solve.maxIterations = options.maxIterations;
     settings.matrixBudgetBytes = options.memoryBudget ? options.memoryBudget : defaultMemoryBudget();
     settings.sky.radiance = sky;
+    settings.elements.subdivision.threshold = options.subdivideThreshold;
+    settings.elements.subdivision.minElementSize = options.minElementSize;
     RadiositySolution solution;
+    ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
     if (options.device == Device::gpu) {
         if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
             settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
         const GpuRadiositySolution gpu =
             solveRadiosityGpu(context, scene, mesh, settings, options.precision == Precision::f64);
         solution = gpu.solution;
-        stats.formFactorDevice = context.report().name;
+        stats.formFactorDevice = std::string(gpu.formFactorDevice) == "gpu" ? context.report().name : "cpu";
         stats.solveDevice = std::string(gpu.solveDevice) == "gpu" ? context.report().name : "cpu";
+        if (solution.elements)
+            log::info("patches and elements: form factors and shooting on the CPU (no device form yet)");
     } else {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";
@@ -168,12 +174,29 @@ int runRender(const RenderOptions& optionsIn) {
     if (solution.result.converged) log::info(solution.result.message);
     else log::warn(solution.result.message);
 
+    // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/element_display.h).
+    const PatchMesh& shaded = solution.elements ? display.mesh : mesh;
+    if (solution.elements) {
+        const ElementSolution& e = *solution.elements;
+        stats.elements = e.elements.size();
+        stats.subdivisionPasses = e.passes;
+        log::info(strf("%zu elements on %zu patches after %u subdivision pass(es) (%zu elements split, %llu hemicubes, "
+                       "%llu of them re-gathering)", e.elements.size(), mesh.size(), e.passes, e.elementsSplit,
+                       (unsigned long long)e.rowsMade, (unsigned long long)e.regatherRows));
+    }
+
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
-    const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
+    if (solution.elements) display = elementDisplay(solution.elements->elements, solution.elements->elementRadiosity);
+    const auto vertexB = solution.elements ? display.vertexRadiosity : vertexRadiosity(mesh, solution.result.radiosity);
     // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h), in the ray pass too.
-    const auto vertexH = texturedVertexIrradiance(mesh, solution.result.radiosity);
-    RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
+    std::vector<glm::dvec3> vertexH;
+    if (!solution.elements) vertexH = texturedVertexIrradiance(mesh, solution.result.radiosity);
+    else if (!shaded.texturing.empty())
+        vertexH = elementDisplay(solution.elements->elements,
+                                 patchIrradiance(solution.elements->elements.mesh, solution.elements->elementRadiosity))
+                      .vertexRadiosity;
+    RasterMesh rasterMesh = makeRasterMesh(scene, shaded, vertexB, vertexH);
     rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
     GouraudRaster raster(context, width, height);
     double gpuMs = 0.0;
@@ -189,8 +212,8 @@ int runRender(const RenderOptions& optionsIn) {
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
         trace.sky = glm::vec3(float(sky));
-        TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
-        addTraceTextures(traceScene, scene, mesh, vertexH);
+        TraceScene traceScene = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
+        addTraceTextures(traceScene, scene, shaded, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         const bool onGpu = options.device == Device::gpu;
         const ReflectionPassStats pass =

@@ -26,6 +26,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["degenerate_triangles_dropped"] = s.degenerateTriangles;
     j["patches_cut_at_contacts"] = s.patchesCut;
     j["patches_hidden"] = s.patchesHidden;
+    j["elements"] = s.elements ? s.elements : s.patches;
+    j["subdivision_passes"] = s.subdivisionPasses;
     j["hemicube"] = s.hemicube;
     j["solver"] = s.solver;
     j["device"] = s.device;

@@ -17,6 +17,8 @@ struct RunStats {
     size_t degenerateTriangles = 0;
     size_t patchesCut = 0;     // split along contacts (radiosity/contacts.h)
     size_t patchesHidden = 0;  // culled as hidden inside closed geometry
+    size_t elements = 0;       // receiving elements (radiosity/elements.h): = patches without subdivision
+    uint32_t subdivisionPasses = 0;  // adaptive subdivision passes that split something
     uint32_t hemicube = 0;
     std::string solver;
     std::string device;            // the Vulkan device name, or "cpu"

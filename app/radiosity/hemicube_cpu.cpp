@@ -184,6 +184,16 @@ void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row, std::span<
     for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
 }
 
+void HemicubeCpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) const {
+    if (row.size() != mesh_.size() || unoccluded.size() != mesh_.size())
+        throw Error(strf("hemicube: rows have %zu and %zu entries, expected %zu", row.size(), unoccluded.size(),
+                         mesh_.size()));
+    Scratch scratch = makeScratch();
+    scratch.coverage.assign(mesh_.size(), 0.0);
+    computeRow(view, row, scratch);
+    for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
+}
+
 std::vector<float> HemicubeCpu::formFactorMatrix() const {
     const size_t count = mesh_.size();
     std::vector<float> matrix(count * count);
@@ -197,15 +207,19 @@ std::vector<float> HemicubeCpu::formFactorMatrix() const {
 }
 
 void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) const {
+    const Patch& sender = mesh_.patches[self];
+    computeRow(HemicubeView{sender.centre, sender.normal, self, self, 1}, row, s);
+}
+
+void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scratch& s) const {
     const uint32_t n = settings_.resolution;
     const float cell = 2.0f / float(n);
-    const Patch& sender = mesh_.patches[self];
 
     // Hemicube frame: z = normal, x = rotated tangent, y = z x x; eye just off the surface.
-    const glm::vec3 z = sender.normal;
-    const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(self));
+    const glm::vec3 z = view.normal;
+    const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
     const glm::vec3 y = glm::cross(z, x);
-    const glm::vec3 eye = sender.centre + z * eyeOffset_;
+    const glm::vec3 eye = view.centre + z * eyeOffset_;
     for (size_t v = 0; v < mesh_.vertices.size(); ++v) {
         const glm::vec3 p = mesh_.vertices[v] - eye;
         s.vertex[v] = glm::vec3(glm::dot(p, x), glm::dot(p, y), glm::dot(p, z));
@@ -224,7 +238,7 @@ void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) co
     Polygon polyA, polyB;
     for (const DrawPolygon& patch : polygons_) {
         const uint32_t j = patch.patch;
-        if (j == self) continue;
+        if (j - view.skipFirst < view.skipCount) continue;  // the sender's own (unsigned: j >= skipFirst)
         // Plane of polygon j relative to the eye: dot(n_j, p - eye) = planeD for p on it.
         const float planeD = glm::dot(patch.normal, patch.point - eye);
         if (!(planeD != 0.0f)) continue;  // plane through the eye (or NaN): no solid angle

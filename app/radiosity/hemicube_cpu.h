@@ -16,6 +16,16 @@
 
 namespace luz {
 
+// Where a hemicube stands and what it must not draw: a patch's own frame and its own polygons,
+// or, for patches and elements (radiosity/elements.h, Cohen, Greenberg, Immel & Brock 1986), a
+// coarse patch's frame over a mesh of finer elements, skipping the patch's own elements.
+struct HemicubeView {
+    glm::vec3 centre{0.0f};              // the eye is centre + normal * eyeOffset()
+    glm::vec3 normal{0.0f, 0.0f, 1.0f};  // unit
+    uint32_t rotationSeed = 0;           // the frame's random rotation (the sending patch's index)
+    uint32_t skipFirst = 0, skipCount = 1;  // items [skipFirst, skipFirst + skipCount) are not drawn
+};
+
 struct HemicubeSettings {
     uint32_t resolution = 128;     // cells across the top face; even, 8 ... 4096
     // Eye offset along the normal, times the scene's bounding diagonal; capped at 1e-3 of the
@@ -39,6 +49,9 @@ public:
     // before the depth test (what F_ij would be with nothing in between, at the same cells).
     // row[j] / unoccluded[j] is then the visible fraction with the cell aliasing cancelled.
     void formFactorRow(uint32_t patch, std::span<float> row, std::span<float> unoccluded) const;
+
+    // The same rows from an arbitrary view over this mesh's items (row and unoccluded: mesh.size()).
+    void formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) const;
 
     // The whole N x N matrix, row-major, rows computed in parallel with TBB. Each row is computed
     // by one thread in a fixed order, so the result is bitwise independent of the thread count.
@@ -69,6 +82,7 @@ private:
     struct Scratch;
     Scratch makeScratch() const;
     void computeRow(uint32_t patch, std::span<float> row, Scratch& scratch) const;
+    void computeRow(const HemicubeView& view, std::span<float> row, Scratch& scratch) const;
 
     const PatchMesh& mesh_;
     std::vector<DrawPolygon> polygons_;

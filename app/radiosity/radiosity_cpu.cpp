@@ -10,6 +10,7 @@
 #include "core/strings.h"
 #include "radiosity/contacts.h"
 #include "radiosity/hemicube_cpu.h"
+#include "radiosity/patch_textures.h"
 #include "radiosity/shooting.h"
 
 namespace luz {
@@ -55,7 +56,36 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
     return problem;
 }
 
+RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
+    if (settings.solver != Solver::progressive)
+        throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
+                         scene.source.string().c_str(), solverName(settings.solver)));
+    RadiositySolution out;
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    const auto rows = cpuElementRows(mesh, hemicubeSettings,
+                                     settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
+    const ElementProblemFn problemFor = [&](PatchMesh& elements) {
+        // Children's own texture means (their parent's until now): rho and E of each element.
+        if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
+        return radiosityProblem(scene, elements, settings.directLight, &out.directLight, settings.sky, &out.sky);
+    };
+    ElementOptions options = settings.elements;
+    options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+    if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elements = std::make_shared<ElementSolution>(solveElements(mesh, *rows, problemFor, settings.solve, options));
+    const double total = secondsSince(t0);
+    out.formFactorSeconds = elements->rowSeconds;
+    out.solveSeconds = total - elements->rowSeconds;
+    out.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * 4);
+    out.result = elements->result;
+    out.elements = std::move(elements);
+    return out;
+}
+
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
+    if (settings.useElements()) return solveElementsCpu(scene, mesh, settings);
     RadiositySolution out;
     const RadiosityProblem problem =
         radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky);

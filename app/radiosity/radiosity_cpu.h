@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
+#include "radiosity/element_solver.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
@@ -26,6 +28,10 @@ struct RadiositySettings {
     bool fallbackRays = false;
     DirectLightOptions directLight;  // punctual lights' first shot (only when the scene has lights)
     SkyOptions sky;                  // the uniform sky's first shot (radiance 0: none)
+    // Patches and elements with adaptive subdivision (element_solver.h), progressive only: used
+    // when subdivision.threshold > 0, else the patches are the elements (the solvers above).
+    ElementOptions elements;
+    bool useElements() const { return elements.subdivision.threshold > 0.0; }
 };
 
 struct RadiositySolution {
@@ -35,7 +41,13 @@ struct RadiositySolution {
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
     DirectLightStats directLight;    // the punctual lights' shadow rays (zero without lights)
     SkyStats sky;                    // the sky's visibility rays (not added: zero)
+    // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is
+    // then per patch, the area-weighted mean of its elements').
+    std::shared_ptr<const ElementSolution> elements;
 };
+
+// Patches and elements on the CPU (element_solver.h, CPU hemicubes): settings.solver must be progressive.
+RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 
 // The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct
 // light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any, and

@@ -21,6 +21,12 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64) {
     GpuRadiositySolution out;
+    if (settings.useElements()) {
+        // Patches and elements have no device form yet: CPU hemicubes and shooting (the stats say so).
+        out.solution = solveElementsCpu(scene, mesh, settings);
+        out.formFactorDevice = out.solveDevice = "cpu";
+        return out;
+    }
     RadiositySolution& s = out.solution;
     // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
     const RadiosityProblem problem =

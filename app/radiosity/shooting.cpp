@@ -30,10 +30,17 @@ double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, 
 
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
                      std::span<const float> coverage, std::span<float> out, const SegmentClearFn& segmentClear) {
-    const Patch& s = mesh.patches[shooter];
+    shootingFactors(mesh, shooter, mesh, shooter, 1, hemicubeRow, coverage, out, segmentClear);
+}
+
+void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMesh& receivers, uint32_t skipFirst,
+                     uint32_t skipCount, std::span<const float> hemicubeRow, std::span<const float> coverage,
+                     std::span<float> out, const SegmentClearFn& segmentClear) {
+    const PatchMesh& mesh = receivers;
+    const Patch& s = shooters.patches[shooter];
     for (size_t j = 0; j < out.size(); ++j) {
         out[j] = 0.0f;
-        if (j == shooter) continue;
+        if (j - skipFirst < skipCount) continue;
         const Patch& r = mesh.patches[j];
         double visibility;
         if (coverage[j] > 0.0f) {
@@ -83,7 +90,7 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
         const bool shooterIsAPoint = double(s.area) * kShooterPointDistanceRatio * kShooterPointDistanceRatio < d2;
         const double reverse =
             !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
-                ? pointToPatch(mesh, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
+                ? pointToPatch(shooters, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
             : facesShooter
                 ? pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area)
                 : 0.0;

@@ -38,4 +38,13 @@ using SegmentClearFn = std::function<bool(const glm::vec3& from, const glm::vec3
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
                      std::span<const float> coverage, std::span<float> out, const SegmentClearFn& segmentClear = {});
 
+// Patches and elements (Cohen, Greenberg, Immel & Brock 1986): the shooter is patch `shooter` of
+// `shooters`, the receivers are the elements of `receivers` (hemicubeRow and coverage from a
+// hemicube at the patch over the elements, HemicubeView); out[j] = F_ji for element j, 0 for the
+// shooter's own elements [skipFirst, skipFirst + skipCount). The same arithmetic as above, which
+// is this with receivers == shooters and skip = {shooter}.
+void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMesh& receivers, uint32_t skipFirst,
+                     uint32_t skipCount, std::span<const float> hemicubeRow, std::span<const float> coverage,
+                     std::span<float> out, const SegmentClearFn& segmentClear = {});
+
 }  // namespace luz
