@@ -2,8 +2,9 @@
 // tests/data/wild/ rendered through `luz render`, each held to what its image and stats must show.
 // Most encode the same lit floor (floor_list.gltf, the reference) another way: strips, fans, no
 // indices, sparse or quantized positions, a mirroring node, skins, morph targets, extra point and
-// line primitives, unknown optional extensions. Each must give the reference's triangles and
-// patches and its image.
+// line primitives, unknown optional extensions, 8192 small triangles. Each must give the
+// reference's triangles (or budget) and its image. Others hold textures (checker floors, straight
+// and in a mirror), units (the Cornell box in mm and km, no camera) and no lights (the sky).
 //
 // Image metric: relative L1 difference, sum |a - b| / sum |b| over every pixel and channel. The same
 // triangles meshed the same way are solved identically (same patches, same shooting order), so the
@@ -11,6 +12,7 @@
 // different triangulation of the floor (another patch mesh, same surface), held to 5 %.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -18,7 +20,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/mesher.h"
+#include "raytrace/sky_light.h"
 #include "render/exr_io.h"
+#include "scene/gltf_loader.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -341,6 +347,90 @@ TEST(Wild, EmissiveTextureIsShownTexelByTexel) {
             const double le = (i + j) % 2 == 0 ? 1.0 : dark;
             EXPECT_NEAR(r.image.rgb[3 * (size_t(py) * r.image.width + size_t(px))], le, 1e-4) << i << " " << j;
         }
+}
+
+// Triangle budgets (item 4): floor_fine is the reference floor as 8192 triangles of 3 cm; with a
+// budget of 150 patches its triangles are grouped (not one patch each), the patch count is the
+// reference's budget use, and the image is the reference's: relative L1 below 5 %, the fan's bound
+// (measured 3.2 %: grouped patches are other shapes than the reference's grid, and their vertex
+// values are Shepard-interpolated).
+TEST(Wild, ManySmallTrianglesAreGroupedIntoTheBudget) {
+    const Rendered r = render("floor_fine.gltf");
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    EXPECT_EQ(r.stats["triangles"], 8194);
+    EXPECT_LE(r.stats["patches"].get<int>(), 150);
+    EXPECT_GE(r.stats["patches"].get<int>(), 100);  // the budget is used, not a handful of patches
+    EXPECT_GT(r.stats["grouped_patches"].get<int>(), 50);
+    EXPECT_LT(relativeL1(r.image, reference().image), 0.05);
+}
+
+// No lights (item 5): unlit_box_on_floor has no emitter and no punctual light, so a uniform sky of
+// radiance --sky L lights it, announced once. Its box's top sees nothing but sky: B / pi = rho L
+// (rho 0.8) within 1e-4 (the top's B is E = rho pi L F_sky with F_sky = 1 exactly: nothing to
+// solve); the camera's top rows look past the floor into the
+// sky itself (L exactly). The image is linear in L: --sky 2 doubles it (relative L1 below 1e-5).
+TEST(Wild, UnlitSceneIsLitByTheSkyAndSaysSoOnce) {
+    // Jacobi: progressive refinement adds Cohen et al.'s ambient term for display, which in an open
+    // scene lifts the box top above rho L by rho times the unshot estimate (measured 0.35 %).
+    const Rendered one = render("unlit_box_on_floor.gltf", " --solver jacobi");
+    const Rendered two = render("unlit_box_on_floor.gltf", " --solver jacobi --sky 2");
+    ASSERT_EQ(one.run.exitCode, 0) << one.run.output;
+    ASSERT_EQ(two.run.exitCode, 0) << two.run.output;
+    EXPECT_EQ(count(one.run.output, "added a uniform sky of radiance 1"), 1u) << one.run.output;
+    EXPECT_EQ(count(one.run.output, "uniform sky"), 1u) << one.run.output;
+    EXPECT_EQ(count(one.run.output, "warning"), 0u) << one.run.output;
+    EXPECT_EQ(one.stats["sky"], 1.0);
+    // Camera at (0, 1.6, 2.6) looking at the origin, 50-degree field: the box top (y = 0.5, |z| <
+    // 0.25) covers rows 20 to 23 of column 32; row 0 looks 6.6 degrees down, past the floor's far
+    // edge (13.8 m away at that angle).
+    for (uint32_t y = 20; y <= 23; ++y) EXPECT_NEAR(one.image.at(32, y).x, 0.8, 1e-4) << y;
+    for (uint32_t x = 0; x < 64; x += 9) EXPECT_NEAR(one.image.at(x, 0).y, 1.0, 1e-6) << x;
+    ImageRGB half = two.image;
+    for (float& v : half.rgb) v *= 0.5f;
+    EXPECT_LT(relativeL1(half, one.image), 1e-5);
+}
+
+// A closed room with no light: no surface sees the sky, so it stays black, with a warning.
+TEST(Wild, ClosedUnlitSceneStaysBlackWithAWarning) {
+    const Rendered r = render("closed_room_unlit.gltf");
+    ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+    EXPECT_EQ(count(r.run.output, "warning"), 1u) << r.run.output;
+    EXPECT_NE(r.run.output.find("a closed scene): the image will be black"), std::string::npos) << r.run.output;
+    EXPECT_EQ(r.stats["sky_fraction"], 0.0);
+    for (float v : r.image.rgb) ASSERT_EQ(v, 0.0f);
+}
+
+// The sky is what the hemicube cells that see no surface see: F_i,sky, measured by visibility rays
+// (raytrace/sky_light.h), equals 1 - sum_j F_ij of patch i's hemicube in unlit_box_on_floor (no
+// back face is in sight of any patch there, so every cell that sees nothing sees the sky). Per
+// patch within 0.06: the hemicube looks from the patch centre, the rays from 16 points over the
+// patch, which differ most on floor patches beside the box (measured worst 0.049); area-weighted
+// means within 0.005 (measured 0.0022).
+TEST(Wild, HemicubeCellsThatSeeNoSurfaceSeeTheSky) {
+    const Scene scene = loadScene(wild("unlit_box_on_floor.gltf"));
+    MeshingOptions m;
+    m.patchSize = 0.25f;
+    const PatchMesh mesh = meshScene(scene, m);
+    const SkyLight sky = computeSkyLight(scene, mesh, SkyOptions{1.0});
+    HemicubeSettings settings;
+    settings.resolution = 64;
+    const HemicubeCpu hemicube(mesh, settings);
+    std::vector<float> row(mesh.size());
+    double area = 0.0, rays = 0.0, cells = 0.0, worst = 0.0;
+    for (uint32_t i = 0; i < mesh.size(); ++i) {
+        hemicube.formFactorRow(i, row);
+        double seen = 0.0;
+        for (float f : row) seen += f;
+        const double a = mesh.patches[i].area, open = 1.0 - seen;
+        worst = std::max(worst, std::abs(open - sky.fraction[i]));
+        EXPECT_NEAR(open, sky.fraction[i], 0.06) << "patch " << i;
+        area += a, rays += a * sky.fraction[i], cells += a * open;
+    }
+    std::printf("sky fraction, rays vs hemicube cells: worst patch %.4f, area means %.4f vs %.4f\n", worst,
+                rays / area, cells / area);
+    EXPECT_NEAR(rays / area, cells / area, 0.005);
+    EXPECT_GT(rays / area, 0.5);   // most of the floor and the box see the sky
+    EXPECT_LT(rays / area, 0.99);  // and the box hides some of it from the floor
 }
 
 }  // namespace

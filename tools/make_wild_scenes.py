@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the "scenes from the wild" test set (tests/data/wild/*.gltf): small glTF files that each
 exercise one thing real exporters produce (strips, fans, sparse and quantized accessors, mirrored
-nodes, several scenes, extensions, skins, morph targets, millimetre and kilometre units, no camera).
+nodes, several scenes, extensions, skins, morph targets, millimetre and kilometre units, no camera,
+textures, many small triangles, no lights).
 
     python3 tools/make_wild_scenes.py [OUT_DIR]      (default: tests/data/wild/)
 
@@ -504,6 +505,81 @@ def checker_mirror(out):
     g.write(out / "checker_mirror.gltf")
 
 
+def fine_floor(out, cells=64):
+    # The reference floor as a cells x cells grid (2 cells^2 triangles, 3 cm each): far more
+    # triangles than a patch budget of a hundred or two, so they must be grouped, not meshed one
+    # patch each; the same surface, so the image must stay the reference's.
+    pts = [[2.0 * i / cells - 1.0, 0.0, 2.0 * j / cells - 1.0] for j in range(cells + 1) for i in range(cells + 1)]
+    tris = []
+    for j in range(cells):
+        for i in range(cells):
+            a, b = (cells + 1) * j + i, (cells + 1) * j + i + 1
+            c, d = (cells + 1) * (j + 1) + i + 1, (cells + 1) * (j + 1) + i
+            tris += [[a, d, b], [b, d, c]]
+    check_up(pts, tris, "fine")
+    g = Gltf()
+    mat = g.material("floor")
+    idx = g.accessor([k for t in tris for k in t], "SCALAR", USHORT, 34963)
+    g.node(name="floor", mesh=g.mesh("floor", [{"attributes": {"POSITION": g.accessor(pts, minmax=True)},
+                                                "indices": idx, "material": mat}]))
+    lit_room(g)
+    g.write(out / "floor_fine.gltf")
+
+
+def quad(g, name, material, pts, facing):
+    """One quad (two triangles) whose front faces along `facing`."""
+    assert dot(normal(pts, [0, 1, 2]), facing) > 0 and dot(normal(pts, [0, 2, 3]), facing) > 0, name
+    return {"attributes": {"POSITION": g.accessor(pts, minmax=True)}, "material": material,
+            "indices": g.accessor([0, 1, 2, 0, 2, 3], "SCALAR", USHORT, 34963)}
+
+
+def box_faces(g, material, lo, hi, inward):
+    """The six faces of an axis-aligned box, fronts outwards (or inwards)."""
+    prims = []
+    for axis in range(3):
+        for side, value in ((-1, lo[axis]), (1, hi[axis])):
+            u, v = (axis + 1) % 3, (axis + 2) % 3
+            pts = []
+            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                p = [0.0, 0.0, 0.0]
+                p[axis], p[u], p[v] = value, (lo[u], hi[u])[a], (lo[v], hi[v])[b]
+                pts.append(p)
+            facing = [0.0, 0.0, 0.0]
+            facing[axis] = -side if inward else side
+            if dot(normal(pts, [0, 1, 2]), facing) < 0:
+                pts.reverse()
+            prims.append(quad(g, f"face {axis} {side}", material, pts, facing))
+    return prims
+
+
+def camera_only(g):
+    """lit_room's camera without its light."""
+    g.doc["cameras"] = [{"type": "perspective",
+                         "perspective": {"yfov": math.radians(50), "znear": 0.05, "aspectRatio": 1.0}}]
+    g.node(name="camera", camera=0, translation=[0.0, 1.6, 2.6],
+           rotation=quaternion_x(-math.degrees(math.atan2(1.6, 2.6))))
+
+
+def unlit(out):
+    # No emitter, no punctual light: the sky lights it. The reference floor with a 0.5 m box
+    # (rho 0.8) on it: the box's top sees only sky (B / pi = rho L); the camera's top rows see
+    # past the floor (the sky itself, L).
+    g = Gltf()
+    floor_list(g)
+    box = g.material("box")
+    g.node(name="box", mesh=g.mesh("box", box_faces(g, box, [-0.25, 0.0, -0.25], [0.25, 0.5, 0.25], inward=False)))
+    camera_only(g)
+    g.write(out / "unlit_box_on_floor.gltf")
+    # A closed room (faces inwards) with nothing lit: no surface sees the sky, black, with a warning.
+    g = Gltf()
+    room = g.material("room", base=(0.7, 0.7, 0.7))
+    g.node(name="room", mesh=g.mesh("room", box_faces(g, room, [-1.0, 0.0, -1.0], [1.0, 2.0, 1.0], inward=True)))
+    g.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": math.radians(60), "znear": 0.05,
+                                                                "aspectRatio": 1.0}}]
+    g.node(name="camera", camera=0, translation=[0.0, 1.0, 0.8])
+    g.write(out / "closed_room_unlit.gltf")
+
+
 class ScaledBuilder(make_scenes.SceneBuilder):
     """make_scenes' builder with every position multiplied by a factor (metres to other units)."""
 
@@ -554,6 +630,8 @@ def main():
     checker_transformed(out)
     emissive_checker(out)
     checker_mirror(out)
+    fine_floor(out)
+    unlit(out)
 
 
 if __name__ == "__main__":
