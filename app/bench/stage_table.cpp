@@ -173,12 +173,16 @@ int runStageTable(const StageTableOptions& o) {
                    g > 0.0 && c > 0.0 ? strf("%.3g", g / c).c_str() : "-");
     }
     md << "\n## Scaling with patch count\n\n";
+    // The fit over all sizes mixes fixed costs (pipelines, dispatches, uploads: large at small N)
+    // with the asymptotic term; the slope between the two largest sizes is closer to what the
+    // next 10x costs, so both are given.
     md << "Least-squares fit of log(time) against log(patches): time ~ N^k, so 10x the patches costs 10^k times "
-          "as long.\n\n| stage | device |";
+          "as long. k (last two) is the slope between the two largest sizes alone, nearer the asymptotic "
+          "cost where fixed per-solve costs flatten the small sizes.\n\n| stage | device |";
     for (double p : patches) md << strf(" %.0f patches (s) |", p);
-    md << " k | 10x patches costs |\n|---|---|";
+    md << " k | 10x patches costs | k (last two) |\n|---|---|";
     for (size_t i = 0; i < patches.size(); ++i) md << "---:|";
-    md << "---:|---:|\n";
+    md << "---:|---:|---:|\n";
     for (const StageRow* r : rows)
         for (int side = 0; side < 2; ++side) {
             const std::vector<double>& t = side == 0 ? r->gpu : r->cpu;
@@ -186,7 +190,9 @@ int runStageTable(const StageTableOptions& o) {
             const double k = logLogSlope(patches, t);
             md << strf("| %s | %s |", r->name.c_str(), side == 0 ? "GPU" : "CPU");
             for (double x : t) md << " " << seconds(x) << " |";
-            md << (std::isfinite(k) ? strf(" %.2f | %.3gx |\n", k, std::pow(10.0, k)) : std::string(" - | - |\n"));
+            md << (std::isfinite(k) ? strf(" %.2f | %.3gx |", k, std::pow(10.0, k)) : std::string(" - | - |"));
+            const double local = patches.size() >= 2 ? logLogSlope({patches[last - 1], patches[last]}, {t[last - 1], t[last]}) : NAN;
+            md << (std::isfinite(local) ? strf(" %.2f |\n", local) : std::string(" - |\n"));
         }
     std::fputs(md.str().c_str(), stdout);
     if (!o.markdown.empty()) {
