@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -196,8 +197,15 @@ int runStageTable(const StageTableOptions& o) {
         }
     std::fputs(md.str().c_str(), stdout);
     if (!o.markdown.empty()) {
+        // The reading of the numbers is written by hand below kKeptNotesMarker; a rerun replaces
+        // the tables above it and keeps the notes, so the lead can re-measure on an idle machine.
+        std::string kept;
+        if (std::ifstream in(o.markdown); in) {
+            const std::string old((std::istreambuf_iterator<char>(in)), {});
+            if (const size_t at = old.find(kKeptNotesMarker); at != std::string::npos) kept = old.substr(at);
+        }
         std::ofstream out(o.markdown);
-        out << md.str();
+        out << md.str() << (kept.empty() ? "" : "\n") << kept;
     }
     return 0;
 }

@@ -12,13 +12,17 @@ namespace luz {
 struct StageTableOptions {
     std::filesystem::path scene;            // the radiosity stages (Cornell box)
     std::filesystem::path reflectionScene;  // the ray pass (a scene with mirrors and glass)
-    std::vector<uint32_t> patchCounts{150, 300, 600, 1200};
+    std::vector<uint32_t> patchCounts{150, 300, 600, 1200, 2400};
     uint32_t hemicube = 64;
-    uint32_t runs = 3;
+    uint32_t runs = 5;
     uint32_t width = 256, height = 256;
     double tolerance = 1e-3;
     std::filesystem::path markdown;  // empty: stdout only
 };
+
+// In an existing --markdown file, this line and everything after it (the hand-written reading of
+// the numbers) survive a rerun; the generated tables above it are replaced.
+inline constexpr const char* kKeptNotesMarker = "<!-- kept by luz bench table: notes below -->";
 
 int runStageTable(const StageTableOptions& options);
 
