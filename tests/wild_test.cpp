@@ -221,6 +221,21 @@ TEST(Wild, MillimetresAndKilometresGiveTheSamePatchesAndImage) {
     EXPECT_NE(mm.run.output.find("from the -Z side"), std::string::npos) << mm.run.output;
 }
 
+// Default meshing (MeshingOptions{}: luz render's default budget of 2000 patches, no --patch-size)
+// follows the scene's size: the box in mm and in km gets the same patches, their areas in the
+// ratio 1e12 (float rounding: relative 1e-4 on the total).
+TEST(Wild, DefaultMeshingIsTheSameInMillimetresAndKilometres) {
+    const Scene mm = loadScene(wild("box_mm.gltf")), km = loadScene(wild("box_km.gltf"));
+    const PatchMesh a = meshScene(mm, MeshingOptions{}), b = meshScene(km, MeshingOptions{});
+    EXPECT_EQ(a.size(), b.size());
+    EXPECT_GT(a.size(), 1500u);
+    EXPECT_LE(a.size(), 2000u);
+    double areaA = 0.0, areaB = 0.0;
+    for (const Patch& p : a.patches) areaA += p.area;
+    for (const Patch& p : b.patches) areaB += p.area;
+    EXPECT_NEAR(areaA / areaB, 1e12, 1e12 * 1e-4);
+}
+
 // With no camera, the default view frames the bounds: the whole floor is inside the image (no
 // lit pixel on the border) and covers a good part of it.
 TEST(Wild, TheDefaultViewFramesTheBounds) {
