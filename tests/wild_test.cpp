@@ -405,6 +405,18 @@ TEST(Wild, UnlitSceneIsLitByTheSkyAndSaysSoOnce) {
     EXPECT_LT(relativeL1(half, one.image), 1e-5);
 }
 
+// Rays that leave the scene see the sky: unlit_mirror is the reference floor as a perfect mirror
+// (k_r = 1, rho = 0) under the sky, so every pixel, mirror or background, reads L (1e-5, float
+// rounding of k_r), on both ray-pass devices.
+TEST(Wild, UnlitMirrorShowsTheSkyOnBothDevices) {
+    for (const char* device : {"cpu", "gpu"}) {
+        const Rendered r = render("unlit_mirror.gltf", std::string(" --sky 0.75 --device ") + device);
+        ASSERT_EQ(r.run.exitCode, 0) << r.run.output;
+        EXPECT_GT(r.stats["ray_pass"]["reflection_rays"].get<int>(), 64 * 64 / 4) << device;  // the floor is in view
+        for (size_t i = 0; i < r.image.rgb.size(); ++i) ASSERT_NEAR(r.image.rgb[i], 0.75f, 1e-5f) << device << " " << i;
+    }
+}
+
 // A closed room with no light: no surface sees the sky, so it stays black, with a warning.
 TEST(Wild, ClosedUnlitSceneStaysBlackWithAWarning) {
     const Rendered r = render("closed_room_unlit.gltf");

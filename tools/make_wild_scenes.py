@@ -578,6 +578,14 @@ def unlit(out):
                                                                 "aspectRatio": 1.0}}]
     g.node(name="camera", camera=0, translation=[0.0, 1.0, 0.8])
     g.write(out / "closed_room_unlit.gltf")
+    # The reference floor as a mirror (metal, base colour 1: k_r = 1, rho = 0) under the sky: every
+    # reflected ray leaves the scene, so the mirror shows the sky, L.
+    g = Gltf()
+    mat = floor_list(g)
+    g.doc["materials"][mat]["pbrMetallicRoughness"] = {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 1.0,
+                                                       "roughnessFactor": 0.0}
+    camera_only(g)
+    g.write(out / "unlit_mirror.gltf")
 
 
 class ScaledBuilder(make_scenes.SceneBuilder):
