@@ -46,7 +46,7 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
         rows.push_back(split(line));
         ASSERT_EQ(rows.back().size(), header.size()) << line;
     }
-    ASSERT_EQ(rows.size(), 7u);  // 2 x 2 grid, a Jacobi row, a tolerance row, a GPU row
+    ASSERT_EQ(rows.size(), 8u);  // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row
     // A cached reference is reused: a second run finds it (and is quicker, not checked).
     EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp.exr"));
     auto value = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column[name]]); };
@@ -58,6 +58,9 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
             EXPECT_GE(value(row, name), 0.0) << name;
         }
         onFront += row[column["pareto"]] == "1";
+        // Adaptive subdivision: the elements outnumber the patches they refine.
+        if (row[column["group"]] == "adaptive") EXPECT_GT(value(row, "elements"), value(row, "patches"));
+        else EXPECT_EQ(value(row, "elements"), value(row, "patches"));
         if (row[column["group"]] == "grid" && row[column["hemicube"]] == "32") {
             if (row[column["max_patches"]] == "60") coarse = value(row, "rel_rmse_corrected");
             if (row[column["max_patches"]] == "240") fine = value(row, "rel_rmse_corrected");

@@ -245,6 +245,24 @@ TEST(ViewWireframe, OutlinesPatchesWithoutTheirInnerEdges) {
     EXPECT_EQ(edges, (std::set<std::pair<uint32_t, uint32_t>>{{0, 1}, {1, 2}, {2, 3}, {0, 3}, {1, 4}, {2, 4}}));
 }
 
+// The wireframe is drawn from the raster mesh's vertex buffer, where every triangle corner has its
+// own vertex (makeRasterMesh): the lines must be renumbered onto it, each with the positions of
+// the patch-mesh edge it draws (exactly: the same floats).
+TEST(ViewWireframe, LinesIndexTheRasterVerticesAtTheEdgesPositions) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 50;
+    const PatchMesh mesh = meshScene(scene, m);
+    const std::vector<uint32_t> edges = view::patchEdgeIndices(mesh);
+    const std::vector<uint32_t> lines = view::rasterEdgeIndices(mesh, edges);
+    const RasterMesh raster = makeRasterMesh(scene, mesh, std::vector<glm::dvec3>(mesh.vertices.size(), glm::dvec3(1.0)));
+    ASSERT_EQ(lines.size(), edges.size());
+    for (size_t k = 0; k < lines.size(); ++k) {
+        ASSERT_LT(lines[k], raster.vertices.size());
+        EXPECT_EQ(raster.vertices[lines[k]].position, mesh.vertices[edges[k]]) << k;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Solvers, LiveSolverTest, ::testing::Values(Solver::progressive, Solver::jacobi),
                          [](const auto& info) { return std::string(solverName(info.param)); });
 

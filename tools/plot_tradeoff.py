@@ -6,15 +6,18 @@
 Per scene: tradeoff_<scene>.svg, error against the path-traced reference vs wall time (log-log),
 the Pareto front drawn through the rows no other row beats on both, presets labelled; and
 tradeoff_<scene>_mre.svg, the same by mean relative error (its own front);
-tradeoff_<scene>_grid.svg, error vs patch count for each hemicube resolution. Prints every row as
-a Markdown table (for docs/tradeoff.md).
+tradeoff_<scene>_grid.svg, error vs patch count for each hemicube resolution;
+tradeoff_<scene>_elements.svg and tradeoff_<scene>_adaptive.svg, error vs elements and vs CPU
+seconds with two fronts, the uniform mesh's (grid rows) and adaptive subdivision's. Prints every row
+as a Markdown table (for docs/tradeoff.md) and, per scene, what adaptive subdivision needs to match
+the default uniform mesh's error.
 """
 import csv
 import math
 import sys
 from pathlib import Path
 
-COLOURS = {"grid": "#1f77b4", "solver": "#2ca02c", "tolerance": "#ff7f0e", "precision": "#9467bd"}
+COLOURS = {"grid": "#1f77b4", "adaptive": "#d62728", "solver": "#2ca02c", "tolerance": "#ff7f0e", "precision": "#9467bd"}
 W, H, L, R, T, B = 720, 480, 70, 170, 40, 55
 
 
@@ -91,16 +94,77 @@ class Plot:
 
 
 def markdown(rows):
-    print("| scene | group | preset | device | solver | precision | patches | hemicube | tolerance | CPU s | wall s "
-          "| rel. RMSE | MRE | mean ratio | max patch error | front |")
-    print("|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|")
+    print("| scene | group | preset | device | solver | precision | patches | elements | threshold | hemicube | tolerance "
+          "| CPU s | wall s | rel. RMSE | MRE | mean ratio | max patch error | front |")
+    print("|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|")
     for r in rows:
         dev = "cpu" if r["device"] == "cpu" else "lavapipe"
         print(f'| {r["scene"]} | {r["group"]} | {r["preset"]} | {dev} | {r["solver"]} | '
-              f'{r["precision"] if dev != "cpu" else "double"} | {r["patches"]} | {r["hemicube"]} | {r["tolerance"]} | '
+              f'{r["precision"] if dev != "cpu" else "double"} | {r["patches"]} | {elements(r):.0f} | '
+              f'{r.get("subdivide_threshold") or ""} | {r["hemicube"]} | {r["tolerance"]} | '
               f'{float(r["cpu_seconds"]):.3g} | {float(r["seconds"]):.3g} | {float(r["rel_rmse_corrected"]):.4f} | '
               f'{float(r["mre"]):.4f} | {float(r["mean_ratio"]):.3f} | {r["patch_error_max"]} | '
               f'{"*" if r["pareto"] == "1" else ""} |')
+
+
+def front_of(rows, cost, err):
+    return sorted((r for r in rows if not any(cost(o) <= cost(r) and err(o) <= err(r) and
+                                               (cost(o) < cost(r) or err(o) < err(r)) for o in rows)), key=cost)
+
+
+def elements(r):
+    return float(r.get("elements") or r["patches"])
+
+
+def two_fronts(out, scene, rs):
+    """Uniform mesh (grid rows) against adaptive subdivision: error vs elements and vs CPU seconds,
+    each with its own front; prints what the adaptive rows need to reach the default preset's error."""
+    uniform = [r for r in rs if r["group"] == "grid"]
+    adaptive = [r for r in rs if r["group"] == "adaptive"]
+    if not uniform or not adaptive:
+        return
+    err = lambda r: max(float(r["rel_rmse_corrected"]), 1e-4)
+    sec = lambda r: max(float(r["cpu_seconds"]), 1e-3)
+    for cost, xlabel, suffix in ((elements, "elements (receivers; the patches for a uniform mesh)", "_elements"),
+                                 (sec, "CPU seconds, mesh to image (all threads; 2-core VM)", "_adaptive")):
+        both = uniform + adaptive
+        p = Plot(f"{scene}: uniform mesh vs adaptive elements", xlabel, "relative RMSE (reference noise removed)",
+                 [cost(r) for r in both], [err(r) for r in both])
+        for rows, colour, name in ((uniform, COLOURS["grid"], "uniform (patches x hemicube)"),
+                                   (adaptive, COLOURS["adaptive"], "adaptive (patches, threshold)")):
+            steps = []
+            for r in front_of(rows, cost, err):
+                if steps:
+                    steps.append((cost(r), steps[-1][1]))
+                steps.append((cost(r), err(r)))
+            p.line(steps, colour)
+            for r in rows:
+                tip = (f'{r["group"]}: {r["patches"]} patches, {elements(r):.0f} elements, hemicube {r["hemicube"]}, '
+                       f'threshold {r.get("subdivide_threshold", "0")}: {float(r["cpu_seconds"]):.3g} CPU s, '
+                       f'rel RMSE {float(r["rel_rmse_corrected"]):.3g}')
+                p.point(cost(r), err(r), colour, tip=tip)
+                if r["preset"]:
+                    p.label(cost(r), err(r), r["preset"])
+            p.legend(name, colour, "line")
+        p.write(out / f"tradeoff_{scene}{suffix}.svg")
+    default = [r for r in uniform if r["preset"] == "default"]
+    if not default:
+        return
+    d = default[0]
+    match = [r for r in adaptive if err(r) <= err(d)]
+    print(f"\n{scene}: default uniform mesh: {d['patches']} patches, rel. RMSE {err(d):.4f}, "
+          f"{float(d['cpu_seconds']):.3g} CPU s")
+    if not match:
+        best = min(adaptive, key=err)
+        print(f"{scene}: no adaptive row reaches it (best: rel. RMSE {err(best):.4f} with {elements(best):.0f} "
+              f"elements, {float(best['cpu_seconds']):.3g} CPU s)")
+        return
+    fewest, fastest = min(match, key=elements), min(match, key=sec)
+    print(f"{scene}: adaptive at that error or better: fewest elements {elements(fewest):.0f} "
+          f"({float(d['patches']) / elements(fewest):.2f}x fewer; {fewest['patches']} patches, threshold "
+          f"{fewest['subdivide_threshold']}, hemicube {fewest['hemicube']}); fastest {float(fastest['cpu_seconds']):.3g} "
+          f"CPU s ({sec(d) / sec(fastest):.2f}x less; {fastest['patches']} patches, threshold "
+          f"{fastest['subdivide_threshold']}, hemicube {fastest['hemicube']})")
 
 
 def main():
@@ -139,14 +203,15 @@ def main():
                 if r["preset"]:
                     p.label(sec(r), err(r), r["preset"])
             for g, c in COLOURS.items():
-                p.legend({"grid": "patches x hemicube", "solver": "matrix solvers", "tolerance": "tolerance",
-                          "precision": "GPU float/double"}[g], c)
+                p.legend({"grid": "patches x hemicube", "adaptive": "adaptive elements", "solver": "matrix solvers",
+                          "tolerance": "tolerance", "precision": "GPU float/double"}[g], c)
             p.legend("GPU (lavapipe)", "gray", "square")
             p.legend("on the Pareto front", "black", "ring")
             p.legend("Pareto front", "black", "line")
             p.legend("reference noise" + (" (before removal)" if suffix == "" else ""), "#888", "dash")
             p.write(out / f"tradeoff_{scene}{suffix}.svg")
 
+        two_fronts(out, scene, rs)
         grid = [r for r in rs if r["group"] == "grid"]
         if not grid:
             continue

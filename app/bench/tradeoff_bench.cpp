@@ -20,6 +20,7 @@
 #include "metrics/image_error.h"
 #include "metrics/patch_error.h"
 #include "pathtrace/path_tracer.h"
+#include "radiosity/element_display.h"
 #include "radiosity/mesher.h"
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
@@ -58,12 +59,14 @@ struct Config {
     bool gpu = false;
     bool f64 = false;
     std::string preset;  // draft | default | high where the row is that preset
+    double threshold = 0.0;  // --subdivide-threshold (group adaptive): patches and elements
 };
 
 struct Row {
     std::string scene;
     Config config;
     size_t patches = 0;
+    size_t elements = 0;  // receivers: the patches, or the adaptive elements
     uint32_t iterations = 0;
     bool converged = false;
     double seconds = 0.0, formFactorSeconds = 0.0, solveSeconds = 0.0, imageSeconds = 0.0;
@@ -102,12 +105,17 @@ Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& s
     s.hemicube = c.hemicube;
     s.solve.tolerance = c.tolerance;
     s.matrixBudgetBytes = uint64_t(2) << 30;
+    s.elements.subdivision.threshold = c.threshold;
     m.solution = c.gpu ? solveRadiosityGpu(context, scene, m.mesh, s, c.f64).solution : solveRadiosityCpu(scene, m.mesh, s);
     const auto t1 = Clock::now();
-    const auto vertexB = vertexRadiosity(m.mesh, m.solution.result.radiosity);
-    m.image = raster.render(makeRasterMesh(scene, m.mesh, vertexB), camera, scene.bounds.diagonal());
+    // With elements, the image is drawn on them (T-junctions mended), as luz render does.
+    ElementDisplay display;
+    if (m.solution.elements) display = elementDisplay(m.solution.elements->elements, m.solution.elements->elementRadiosity);
+    const PatchMesh& shaded = m.solution.elements ? display.mesh : m.mesh;
+    const auto vertexB = m.solution.elements ? display.vertexRadiosity : vertexRadiosity(m.mesh, m.solution.result.radiosity);
+    m.image = raster.render(makeRasterMesh(scene, shaded, vertexB), camera, scene.bounds.diagonal());
     if (std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& x) { return x.specular(); })) {
-        const TraceScene trace = makeTraceScene(scene.materials, m.mesh, radianceFromRadiosity(vertexB));
+        const TraceScene trace = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
         compositeReflections(m.image, trace, camera, TraceOptions{});
     }
     m.imageSeconds = since(t1);
@@ -171,9 +179,14 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         }
         out.push_back(c);
     };
+    auto adaptive = [&](uint32_t patches, uint32_t hemicube, double threshold) {
+        add("adaptive", patches, hemicube, Solver::progressive, 1e-3);
+        out.back().threshold = threshold;
+    };
     if (quick) {
         for (uint32_t p : {60u, 240u})
             for (uint32_t h : {16u, 32u}) add("grid", p, h, Solver::progressive, 1e-3);
+        adaptive(60, 16, 0.1);
         add("solver", 240, 32, Solver::jacobi, 1e-3);
         add("tolerance", 240, 32, Solver::progressive, 1e-1);
         if (gpu) add("precision", 60, 16, Solver::jacobi, 1e-3, true, false);
@@ -187,6 +200,12 @@ std::vector<Config> sweep(bool quick, bool gpu) {
     for (uint32_t p : {125u, 500u, 2000u, 8000u})
         for (uint32_t h : {32u, 64u, 128u, 256u, 512u})
             if (!(h == 512 && p > 500) && !(p == 8000 && h == 32)) add("grid", p, h, Solver::progressive, 1e-3);
+    // Patches and elements with adaptive subdivision (docs/elements.md): coarse patches, elements
+    // split where B varies by more than the threshold (times the brightest non-emitter's B).
+    for (uint32_t p : {125u, 500u})
+        for (uint32_t h : {64u, 128u})
+            for (double t : {0.025, 0.05, 0.1, 0.2}) adaptive(p, h, t);
+    adaptive(2000, 128, 0.05);
     // Solvers: the matrix solvers along the grid's diagonal (the full matrix, rows in parallel).
     for (auto [p, h] : {std::pair{125u, 32u}, {500u, 64u}, {2000u, 128u}, {8000u, 256u}}) add("solver", p, h, Solver::jacobi, 1e-3);
     add("solver", 2000, 128, Solver::gaussSeidel, 1e-3);
@@ -234,10 +253,10 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
         std::ofstream out(tmp);
         out << "scene,group,preset,device,solver,precision,max_patches,patches,hemicube,tolerance,iterations,converged,"
                "runs,cpu_seconds,seconds,form_factor_seconds,solve_seconds,image_seconds,mre,rel_rmse,rel_rmse_corrected,"
-               "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto\n";
+               "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto,subdivide_threshold,elements\n";
         for (const Row& r : rows) {
             const ImageError& e = r.error;
-            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d\n",
+            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%g,%zu\n",
                         r.scene.c_str(), r.config.group.c_str(), r.config.preset.c_str(),
                         csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver),
                         !r.config.gpu || r.config.f64 ? "double" : "float",  // the CPU solvers are double
@@ -245,7 +264,8 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
                         r.converged ? 1 : 0, r.runs, r.cpuSeconds, r.seconds, r.formFactorSeconds, r.solveSeconds, r.imageSeconds,
                         e.meanRelativeError, e.relativeRmse, e.relativeNoiseCorrectedRmse,
                         e.referenceMean > 0 ? e.referenceNoiseRmse / e.referenceMean : 0.0, e.referenceNoiseMre, e.meanRatio,
-                        r.patchErrorMax >= 0 ? strf("%.3g", r.patchErrorMax).c_str() : "", r.pareto ? 1 : 0);
+                        r.patchErrorMax >= 0 ? strf("%.3g", r.patchErrorMax).c_str() : "", r.pareto ? 1 : 0,
+                        r.config.threshold, r.elements);
         }
         if (!out) throw std::runtime_error("write failed");
     });
@@ -268,11 +288,13 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
 
     vk::Context context(vk::ContextOptions::fromEnvironment());
     const std::string device = context.report().name;
-    const std::vector<Config> configs = sweep(o.quick, o.gpu);
+    std::vector<Config> configs = sweep(o.quick, o.gpu);
+    if (!o.groups.empty())
+        std::erase_if(configs, [&](const Config& c) { return std::find(o.groups.begin(), o.groups.end(), c.group) == o.groups.end(); });
     std::vector<Row> rows;
     const auto start = Clock::now();
-    std::printf("| scene | group | preset | device | solver | precision | patches | hemicube | tolerance | CPU s | wall s | MRE | "
-                "rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| scene | group | preset | device | solver | precision | patches | elements | hemicube | tolerance | CPU s | wall s | MRE | "
+                "rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& scenePath : o.scenes) {
         const Scene scene = loadScene(scenePath);
         const Camera camera = chooseCamera(scene, "");
@@ -305,6 +327,7 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
             row.solveSeconds = m.solution.solveSeconds;
             row.imageSeconds = m.imageSeconds;
             row.patches = m.mesh.size();
+            row.elements = m.solution.elements ? m.solution.elements->elements.size() : m.mesh.size();
             row.iterations = m.solution.result.iterations;
             row.converged = m.solution.result.converged;
             row.error = compareImages(m.image, ref.radiance, &ref.standardError);
@@ -325,16 +348,17 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                 const float exposure = autoExposure(ref.radiance);
                 ImageRGB diff = m.image;
                 for (size_t k = 0; k < diff.rgb.size(); ++k) diff.rgb[k] = 4.0f * std::abs(m.image.rgb[k] - ref.radiance.rgb[k]);
-                const std::string name = strf("%s_%zu_%s_%u_%u_%g%s", row.scene.c_str(), rows.size(), solverName(c.solver),
-                                              c.maxPatches, c.hemicube, c.tolerance, c.gpu ? (c.f64 ? "_gpu64" : "_gpu32") : "");
+                const std::string name = strf("%s_%zu_%s_%u_%u_%g%s%s", row.scene.c_str(), rows.size(), solverName(c.solver),
+                                              c.maxPatches, c.hemicube, c.tolerance, c.gpu ? (c.f64 ? "_gpu64" : "_gpu32") : "",
+                                              c.threshold > 0 ? strf("_t%g", c.threshold).c_str() : "");
                 writePng(o.dumpDir / (name + ".png"), width, height, toneMapSrgb8(m.image, exposure));
                 writePng(o.dumpDir / (name + "_diff.png"), width, height, toneMapSrgb8(diff, exposure));
                 if (rows.size() == first) writePng(o.dumpDir / (row.scene + "_reference.png"), width, height, toneMapSrgb8(ref.radiance, exposure));
             }
             rows.push_back(row);
-            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %u | %g | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
+            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %zu | %u | %g | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
                         c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
-                        !c.gpu || c.f64 ? "double" : "float", row.patches, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
+                        !c.gpu || c.f64 ? "double" : "float", row.patches, row.elements, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
                         row.error.meanRelativeError, row.error.relativeNoiseCorrectedRmse,
                         row.error.referenceNoiseRmse / std::max(row.error.referenceMean, 1e-30), row.error.meanRatio);
             std::fflush(stdout);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace luz {
@@ -19,6 +20,7 @@ struct TradeoffOptions {
     uint32_t referenceSamples = 0;              // 0: 8192 (quick: 64)
     bool gpu = true;                            // the GPU (float vs double) rows
     std::filesystem::path dumpDir;              // if set: each row's image and its difference as PNG
+    std::vector<std::string> groups;            // only these row groups (grid, adaptive, solver, ...); empty: all
 };
 
 int runTradeoffBench(const TradeoffOptions& options);

@@ -95,7 +95,17 @@ int runTradeoffBenchFromArgs(const std::vector<std::string>& args) {
         else if (args[i] == "--samples") o.referenceSamples = parseList("--samples", value()).at(0);
         else if (args[i] == "--no-gpu") o.gpu = false;
         else if (args[i] == "--dump") o.dumpDir = value();
-        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench tradeoff: unknown option '" + args[i] + "'");
+        else if (args[i] == "--groups") {
+            const std::string list = value();
+            for (size_t at = 0; at <= list.size();) {
+                const size_t comma = std::min(list.find(',', at), list.size());
+                const std::string g = list.substr(at, comma - at);
+                if (g != "grid" && g != "adaptive" && g != "solver" && g != "tolerance" && g != "precision")
+                    throw UsageError("bench tradeoff --groups: '" + g + "' is not grid, adaptive, solver, tolerance or precision");
+                o.groups.push_back(g);
+                at = comma + 1;
+            }
+        } else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench tradeoff: unknown option '" + args[i] + "'");
         else o.scenes.push_back(args[i]);
     }
     return runTradeoffBench(o);
@@ -138,7 +148,7 @@ int runBench(int argc, const char* const* argv) {
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
                          "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
-                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]'");
+                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

@@ -122,6 +122,8 @@ options:
 luz view only (the window; keys: WASD/QE fly, right mouse button look, Shift faster, 1-9 glTF
 cameras, P print camera, Space pause/resume solve, R restart solve, F12 screenshot, Esc quit):
   --no-vsync                   present immediately (default: vsync)
+  --wireframe                  start with the wireframe on: patch outlines, or with
+                               --subdivide-threshold the elements (the panel toggles it)
   --frames N                   render N frames and exit (for scripts and tests)
   --converge                   with --frames: count the N frames from when the solve has stopped
   --screenshot OUT.png         after the last frame write OUT.png and OUT.exr (linear radiance)
@@ -202,6 +204,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--converge") o.framesAfterSolve = true, viewOnly.push_back(a);
         else if (a == "--screenshot") o.screenshot = value(a), viewOnly.push_back(a);
         else if (a == "--no-vsync") o.vsync = false, viewOnly.push_back(a);
+        else if (a == "--wireframe") o.wireframe = true, viewOnly.push_back(a);
         else if (a == "--print-camera") o.printCamera = true, viewOnly.push_back(a);
         else if (a == "--slice-ms") o.sliceMilliseconds = parseDouble(a, value(a), 0.1, 10000.0), viewOnly.push_back(a);
         else if (a == "--resize-to") {

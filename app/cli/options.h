@@ -63,6 +63,7 @@ struct RenderOptions {
     bool framesAfterSolve = false;     // --converge: the N frames start once the solve has stopped
     std::filesystem::path screenshot;  // --screenshot OUT.png (OUT.exr beside it) after the last frame
     bool vsync = true;                 // --no-vsync
+    bool wireframe = false;            // --wireframe: start with the patch (or element) wireframe on
     bool printCamera = false;          // --print-camera: print the camera's luz render options at exit
     uint32_t resizeWidth = 0, resizeHeight = 0;  // --resize-to WxH: scripted resize halfway through --frames
     double sliceMilliseconds = 8.0;    // --slice-ms: solver time between two frames

@@ -96,7 +96,8 @@ void Overlay::build(const PanelInfo& info, PanelControls& c) {
     ImGui::Separator();
     ImGui::Checkbox(info.rayOnGpu ? "reflections (GPU ray pass)" : "reflections (CPU ray pass)", &c.reflections);
     if (c.reflections) ImGui::Text("%zu specular pixels traced", info.rayPixels);
-    ImGui::Checkbox("patch wireframe", &c.wireframe);
+    ImGui::Checkbox(info.elements ? "element wireframe" : "patch wireframe", &c.wireframe);
+    if (info.elements) ImGui::Text("%zu elements (adaptive subdivision)", info.elements);
     ImGui::Checkbox("auto exposure", &c.autoExposure);
     ImGui::SameLine();
     if (ImGui::SliderFloat("exposure", &c.exposure, 1e-3f, 1e3f, "%.3g", ImGuiSliderFlags_Logarithmic)) c.autoExposure = false;

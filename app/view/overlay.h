@@ -32,6 +32,7 @@ struct PanelInfo {
     bool rayOnGpu = false;
     size_t rayPixels = 0;                   // pixels the reflection pass replaced, last frame
     std::vector<std::string> emitterNames;  // emissive materials, in emissionScale order
+    size_t elements = 0;                    // --subdivide-threshold: the elements shown (0: patches)
 };
 
 // What the user can change (read and written by the panel).

@@ -109,6 +109,21 @@ std::vector<uint32_t> patchEdgeIndices(const PatchMesh& mesh) {
     return out;
 }
 
+std::vector<uint32_t> rasterEdgeIndices(const PatchMesh& mesh, std::span<const uint32_t> meshEdges) {
+    constexpr uint32_t kNone = 0xffffffffu;
+    std::vector<uint32_t> first(mesh.vertices.size(), kNone);
+    const std::vector<uint32_t> corners = mesh.triangleIndices();
+    for (uint32_t i = 0; i < corners.size(); ++i)
+        if (first[corners[i]] == kNone) first[corners[i]] = i;
+    std::vector<uint32_t> out;
+    out.reserve(meshEdges.size());
+    for (size_t k = 0; k + 1 < meshEdges.size(); k += 2) {
+        const uint32_t a = first[meshEdges[k]], b = first[meshEdges[k + 1]];
+        if (a != kNone && b != kNone) out.push_back(a), out.push_back(b);
+    }
+    return out;
+}
+
 ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context) {
     const VkDevice device = context.device();
     renderPass_ = makeRenderPass(device);

@@ -62,5 +62,8 @@ private:
 
 // Every patch's boundary as a line list over the patch mesh's vertices (shared edges once).
 std::vector<uint32_t> patchEdgeIndices(const PatchMesh& mesh);
+// The same lines over the raster mesh's vertices (makeRasterMesh gives every triangle corner its
+// own vertex, in triangleIndices() order): what ScenePass::setMesh draws the wireframe from.
+std::vector<uint32_t> rasterEdgeIndices(const PatchMesh& mesh, std::span<const uint32_t> meshEdges);
 
 }  // namespace luz::view

@@ -30,6 +30,7 @@
 #include "render/tonemap.h"
 #include "scene/gltf_loader.h"
 #include "view/camera_controller.h"
+#include "view/element_view.h"
 #include "view/live_solver.h"
 #include "view/overlay.h"
 #include "view/present_pass.h"
@@ -103,6 +104,9 @@ struct Viewer::State {
     RasterMesh rasterMesh;
     std::vector<glm::dvec3> vertexB;
     std::vector<glm::dvec3> vertexH;  // irradiance at textured patches' vertices (empty: untextured)
+    // --subdivide-threshold: the element solution shown instead of the live solver's patches.
+    std::optional<ElementView> elementView;
+    const PatchMesh& shownMesh() const { return elementView ? elementView->display.mesh : mesh; }
     // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
     std::unique_ptr<GouraudRaster> rayRaster;
@@ -152,7 +156,17 @@ struct Viewer::State {
                            o.maxDepth, gpuTracerMaxDepth()));
             rayOnGpu = false;
         }
-        scenePass.setMesh(rasterMesh, patchEdgeIndices(mesh));
+        if (o.subdivideThreshold > 0.0) {
+            elementView = solveElementView(scene, mesh, o);
+            solver.setPaused(true);  // the patches' live solve is not shown
+            vertexB = elementView->display.vertexRadiosity;
+            vertexH = elementView->vertexH;
+            rasterMesh = makeRasterMesh(scene, shownMesh(), vertexB, vertexH);
+            info.elements = elementView->display.mesh.size();
+        }
+        controls.wireframe = o.wireframe;
+        scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elementView ? elementView->outlineEdges
+                                                                                  : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
         for (uint32_t m = 0; m < scene.materials.size(); ++m)
             if (scene.materials[m].emits()) {
@@ -304,8 +318,25 @@ ViewReport Viewer::run(const FrameHook& hook) {
         lastX = x, lastY = y;
         if (s.camera.update(in, std::min(dt, 0.1))) s.exposureStale = true;
 
-        // Solve controls, then one slice of the solve.
-        s.solver.setPaused(s.controls.paused);
+        // Solve controls, then one slice of the solve (with elements: a new element solve when
+        // an emitter changed).
+        if (s.elementView && (s.controls.emissionChanged || s.controls.restart)) {
+            std::vector<float> scale(s.scene.materials.size(), 1.0f);
+            for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
+            auto t1 = Clock::now();
+            s.elementView = solveElementView(s.scene, s.mesh, o, scale);
+            s.stages.push_back({"element solve (CPU)", msSince(t1)});
+            s.vertexB = s.elementView->display.vertexRadiosity;
+            s.vertexH = s.elementView->vertexH;
+            TexturePack textures = std::move(s.rasterMesh.textures);
+            s.rasterMesh = makeRasterMesh(s.scene, s.shownMesh(), s.vertexB, s.vertexH, false);
+            s.rasterMesh.textures = std::move(textures);
+            s.traceScene.reset();
+            s.scenePass.updateRadiance(s.rasterMesh);
+            s.exposureStale = true;
+            s.controls.emissionChanged = s.controls.restart = false;
+        }
+        s.solver.setPaused(s.controls.paused || s.elementView.has_value());
         if (s.controls.emissionChanged) {
             std::vector<float> scale(s.scene.materials.size(), 1.0f);
             for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
@@ -370,8 +401,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
             trace.accel = o.accel;
             t0 = Clock::now();
             if (!s.traceScene) {
-                s.traceScene = makeTraceScene(s.scene.materials, s.mesh, radianceFromRadiosity(s.vertexB));
-                addTraceTextures(*s.traceScene, s.scene, s.mesh, s.vertexH);
+                s.traceScene = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
+                addTraceTextures(*s.traceScene, s.scene, s.shownMesh(), s.vertexH);
                 s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
             }
             const ReflectionPassStats pass =
@@ -446,7 +477,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.screenshot(o.screenshot.empty() ? std::filesystem::path(name) : o.screenshot);
             s.controls.screenshot = false;
         }
-        const bool solveDone = s.solver.done();
+        const bool solveDone = s.elementView || s.solver.done();
         if (o.frames && (!o.framesAfterSolve || solveDone)) ++countedFrames;
         if (o.resizeWidth && !resizedByScript && countedFrames >= (o.frames + 1) / 2) {
             s.window.setSize(o.resizeWidth, o.resizeHeight);
