@@ -32,22 +32,14 @@ glm::vec3 texel(const TextureImage& image, uint32_t x, uint32_t y) {
 }  // namespace
 
 glm::vec3 sampleTexture(const Scene& scene, int textureIndex, glm::vec2 uv) {
+    // The footprint arithmetic is the shaders' (shared/texture.h), on a record over this image alone.
     const Texture& texture = scene.textures[size_t(textureIndex)];
     const TextureImage& image = scene.images[texture.image];
-    const uint32_t ws = wrapMode(texture.wrapS), wt = wrapMode(texture.wrapT);
-    // Texel centres at (i + 0.5) / size (glTF / Vulkan unnormalised coordinates).
-    const float x = uv.x * float(image.width) - 0.5f, y = uv.y * float(image.height) - 0.5f;
-    const float fx = std::floor(x), fy = std::floor(y);
-    if (texture.nearest) {
-        const int ix = int(std::floor(uv.x * float(image.width))), iy = int(std::floor(uv.y * float(image.height)));
-        return texel(image, shared::wrapTexel(ix, image.width, ws), shared::wrapTexel(iy, image.height, wt));
-    }
-    const int ix = int(fx), iy = int(fy);
-    const float ax = x - fx, ay = y - fy;
-    const uint32_t x0 = shared::wrapTexel(ix, image.width, ws), x1 = shared::wrapTexel(ix + 1, image.width, ws);
-    const uint32_t y0 = shared::wrapTexel(iy, image.height, wt), y1 = shared::wrapTexel(iy + 1, image.height, wt);
-    return (1.0f - ay) * ((1.0f - ax) * texel(image, x0, y0) + ax * texel(image, x1, y0)) +
-           ay * ((1.0f - ax) * texel(image, x0, y1) + ax * texel(image, x1, y1));
+    const shared::TextureRecord record{0u, image.width, image.height,
+                                       wrapMode(texture.wrapS) | wrapMode(texture.wrapT) << 2 | (texture.nearest ? 16u : 0u)};
+    const shared::TexelFootprint f = shared::texelFootprint(record, uv);
+    auto at = [&](uint32_t i) { return texel(image, i % image.width, i / image.width); };
+    return shared::blendTexels(f, at(f.index.x), at(f.index.y), at(f.index.z), at(f.index.w));
 }
 
 glm::vec3 textureMean(const Scene& scene, int textureIndex) {

@@ -1,6 +1,6 @@
 // CPU texture lookups with glTF's sampler rules (wrap modes, nearest or bilinear magnification,
 // filtering on linearised sRGB texels), matching the raster pass's fragment stage texel for texel
-// (the wrap and decode functions are shared with GLSL, shaders/shared/texture.h).
+// (the footprint, wrap and decode functions are shared with GLSL, shaders/shared/texture.h).
 #pragma once
 
 #include <glm/glm.hpp>
