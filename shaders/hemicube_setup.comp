@@ -191,7 +191,9 @@ void main() {
     precise vec3 toCentre = patches[patchIndex].centre.xyz - eye;
     const float planeD = dot3(normal, toCentre);
     const uint owner = patches[patchIndex].info.y;  // the polygon's patch: never its own hemicube's
-    if (owner == frames[h].info.x || !(planeD != 0.0)) return;
+    // Not the sender's own: items [info.x, info.x + max(info.z, 1)) (a patch, or with patches and
+    // elements the patch's elements; unsigned, so owner < info.x wraps and is drawn).
+    if (owner - frames[h].info.x < max(frames[h].info.z, 1u) || !(planeD != 0.0)) return;
     const uint count = min(patches[patchIndex].info.x, 4u);
 
     // Corners in the hemicube frame, as the CPU computes them; the CPU's cull of patches under

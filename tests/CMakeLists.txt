@@ -25,6 +25,8 @@ set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test g
 list(APPEND LUZ_VULKAN_TESTS stability_gpu_test)
 # issue 5: GPU highlights, on its own line too
 list(APPEND LUZ_VULKAN_TESTS highlight_gpu_test)
+# issue 9: patches and elements on the GPU
+list(APPEND LUZ_VULKAN_TESTS elements_gpu_test)
 
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})

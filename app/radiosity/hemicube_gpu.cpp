@@ -579,6 +579,50 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
     cacheKernel_->dispatch(cmd, cacheSet_, &push, (patchCount + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize);
 }
 
+void HemicubeGpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) {
+    const size_t n = mesh_.size();
+    if (row.size() != n || unoccluded.size() != n)
+        throw Error(strf("hemicube (GPU): rows have %zu and %zu entries, expected %zu", row.size(), unoccluded.size(), n));
+    if (!context_.report().fragmentStoresAndAtomics)
+        throw Error("hemicube visibility on " + context_.report().name + " needs fragmentStoresAndAtomics; use --device cpu");
+    if (!coverageReadback_.handle())
+        coverageReadback_ = vk::Buffer::hostVisible(context_, coverage_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    // The frame exactly as HemicubeCpu::computeRow makes it from the view.
+    const glm::vec3 z = view.normal;
+    const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
+    const glm::vec3 y = glm::cross(z, x);
+    const glm::vec3 eye = view.centre + z * eyeOffset_;
+    auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
+    frames[0] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
+                 glm::uvec4(view.skipFirst, 0, view.skipCount, 0)};
+    context_.submitAndWait("hemicube from a view", [&](VkCommandBuffer cmd) {
+        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_TRANSFER_WRITE_BIT);
+        vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+        recordPasses(cmd, 1, true, false);
+        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        const VkBufferCopy rowCopy{0, 0, VkDeviceSize(n) * sizeof(uint32_t)};
+        vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &rowCopy);
+        vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &rowCopy);
+        bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+        bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    });
+    ++submissions_;
+    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    const uint32_t* fixedRow = static_cast<const uint32_t*>(readback_.mapped());
+    const uint32_t* fixedCoverage = static_cast<const uint32_t*>(coverageReadback_.mapped());
+    for (size_t j = 0; j < n; ++j) {
+        row[j] = float(double(fixedRow[j]) * unit);
+        unoccluded[j] = float(double(fixedCoverage[j]) * unit);
+    }
+}
+
 std::vector<float> HemicubeGpu::formFactorMatrix() {
     std::vector<float> matrix(mesh_.size() * mesh_.size());
     formFactorRows(0, uint32_t(mesh_.size()), matrix);

@@ -56,6 +56,12 @@ public:
     // The whole N x N matrix, row-major.
     std::vector<float> formFactorMatrix();
 
+    // One hemicube from an arbitrary view over this mesh's items (HemicubeView: a coarse patch over
+    // a mesh of elements, its own elements not drawn), with the cells each item covers before the
+    // depth test (HemicubeCpu::formFactorRow's `unoccluded`). One submission. Needs
+    // fragmentStoresAndAtomics (throws luz::Error without it).
+    void formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded);
+
     // For progressive refinement on the GPU: records the hemicube of the shooter the GPU chose
     // (shared::ShotState) into the solver's row buffer, and the cells each patch covers before
     // the depth test into its coverage buffer (both fixed point), with no host round trip.
@@ -106,6 +112,7 @@ private:
     vk::Buffer readback_;  // host copy of rows_
     vk::Buffer drawsReadback_;  // host copy of draws_ (for the triangle count)
     vk::Buffer coverage_;  // per patch: fixed-point cells covered before the depth test (shooter mode)
+    vk::Buffer coverageReadback_;  // host copy of coverage_ (formFactorRow from a view)
     std::unique_ptr<vk::ComputeKernel> shooterKernel_, cacheKernel_;
     VkDescriptorSet cacheSet_ = VK_NULL_HANDLE;
     VkBuffer cacheRow_ = VK_NULL_HANDLE;           // the solver buffers the cache set was made for

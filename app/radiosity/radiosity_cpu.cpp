@@ -57,14 +57,19 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 }
 
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
-    if (settings.solver != Solver::progressive)
-        throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
-                         scene.source.string().c_str(), solverName(settings.solver)));
-    RadiositySolution out;
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     const auto rows = cpuElementRows(mesh, hemicubeSettings,
                                      settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
+    return solveElements(scene, mesh, settings, *rows);
+}
+
+RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                ElementRowSource& rows) {
+    if (settings.solver != Solver::progressive)
+        throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
+                         scene.source.string().c_str(), solverName(settings.solver)));
+    RadiositySolution out;
     const ElementProblemFn problemFor = [&](PatchMesh& elements) {
         // Children's own texture means (their parent's until now): rho and E of each element.
         if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
@@ -74,7 +79,7 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
     options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
     if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
     const auto t0 = std::chrono::steady_clock::now();
-    auto elements = std::make_shared<ElementSolution>(solveElements(mesh, *rows, problemFor, settings.solve, options));
+    auto elements = std::make_shared<ElementSolution>(solveElements(mesh, rows, problemFor, settings.solve, options));
     const double total = secondsSince(t0);
     out.formFactorSeconds = elements->rowSeconds;
     out.solveSeconds = total - elements->rowSeconds;

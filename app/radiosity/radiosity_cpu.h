@@ -46,7 +46,11 @@ struct RadiositySolution {
     std::shared_ptr<const ElementSolution> elements;
 };
 
-// Patches and elements on the CPU (element_solver.h, CPU hemicubes): settings.solver must be progressive.
+// Patches and elements (element_solver.h) with rows from `rows` (CPU or GPU hemicubes); the
+// shooting runs on the CPU. settings.solver must be progressive.
+RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                ElementRowSource& rows);
+// The same with CPU hemicubes (`--device cpu`).
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 
 // The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/element_rows_gpu.h"
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/progressive_gpu.h"
@@ -22,9 +23,13 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
                                        const RadiositySettings& settings, bool float64) {
     GpuRadiositySolution out;
     if (settings.useElements()) {
-        // Patches and elements have no device form yet: CPU hemicubes and shooting (the stats say so).
-        out.solution = solveElementsCpu(scene, mesh, settings);
-        out.formFactorDevice = out.solveDevice = "cpu";
+        // Patches and elements: hemicubes at the patches over the elements on the device, the
+        // shooting (and the splits) on the CPU (the stats say so).
+        HemicubeSettings hemicubeSettings;
+        hemicubeSettings.resolution = settings.hemicube;
+        const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
+        out.solution = solveElements(scene, mesh, settings, *rows);
+        out.solveDevice = "cpu";
         return out;
     }
     RadiositySolution& s = out.solution;

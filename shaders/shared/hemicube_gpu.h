@@ -64,7 +64,8 @@ struct HemicubeFrame {
     vec4 axisX;  // xyz: rotated tangent
     vec4 axisY;  // xyz: normal x tangent
     vec4 axisZ;  // xyz: the patch normal
-    uvec4 info;  // x: the sending patch (never drawn); y: 1 = its row is cached, draw nothing
+    uvec4 info;  // x: the sending patch (never drawn); y: 1 = its row is cached, draw nothing;
+                 // z: items x .. x + z - 1 are not drawn (0 or 1: only x; patches and elements)
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeFrame) == 80, "storage buffer layout");

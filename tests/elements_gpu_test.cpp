@@ -1,0 +1,88 @@
+// Patches and elements on the Vulkan device (radiosity/element_rows_gpu.h): a GPU hemicube from a
+// patch over the elements equals the CPU's, and the whole adaptive solve agrees on both devices.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "radiosity/elements.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/radiosity_gpu.h"
+#include "scene/gltf_loader.h"
+#include "support/radiosity_system.h"
+#include "support/test_support.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+struct Fixture {
+    Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    PatchMesh mesh;
+    Fixture() {
+        MeshingOptions m;
+        m.maxPatches = 100;
+        mesh = meshScene(scene, m);
+    }
+};
+
+// Every patch's hemicube over an element mesh (each patch split once, so the patch's own four
+// elements are skipped): GPU rows and coverage equal the CPU's to 1e-6 per entry (32-bit fixed
+// point against double sums, as GpuHemicube's own tests bound the patch rows).
+TEST(ElementsGpu, HemicubeFromAPatchOverElementsMatchesTheCpu) {
+    Fixture f;
+    ElementMesh e = makeElements(f.mesh);
+    splitElements(e, std::vector<uint8_t>(e.size(), 1));
+    vk::Context context(test::validatedContext());
+    HemicubeSettings settings;
+    settings.resolution = 32;
+    const HemicubeCpu cpu(e.mesh, settings);
+    HemicubeGpu gpu(context, e.mesh, settings);
+    const size_t n = e.size();
+    std::vector<float> rowC(n), covC(n), rowG(n), covG(n);
+    double worst = 0.0;
+    for (uint32_t p = 0; p < f.mesh.size(); p += 7) {
+        const Patch& patch = f.mesh.patches[p];
+        const HemicubeView view{patch.centre, patch.normal, p, e.first[p], e.first[p + 1] - e.first[p]};
+        cpu.formFactorRow(view, rowC, covC);
+        gpu.formFactorRow(view, rowG, covG);
+        for (size_t j = 0; j < n; ++j) {
+            worst = std::max({worst, double(std::abs(rowC[j] - rowG[j])), double(std::abs(covC[j] - covG[j]))});
+            if (j >= e.first[p] && j < e.first[p + 1]) ASSERT_EQ(rowG[j], 0.0f) << "own element " << j << " drawn";
+        }
+    }
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// The adaptive solve with GPU hemicubes is the CPU's: the same elements (the splits see the same
+// values) and element radiosities within 1e-4 of the largest (rows agree to ~1e-7).
+TEST(ElementsGpu, AdaptiveSolveAgreesWithTheCpu) {
+    Fixture f;
+    vk::Context context(test::validatedContext());
+    RadiositySettings s;
+    s.hemicube = 32;
+    s.elements.subdivision.threshold = 0.05;
+    s.elements.subdivision.autoLevels = 2;
+    const RadiositySolution cpu = solveRadiosityCpu(f.scene, f.mesh, s);
+    const GpuRadiositySolution gpu = solveRadiosityGpu(context, f.scene, f.mesh, s, false);
+    ASSERT_TRUE(cpu.elements && gpu.solution.elements);
+    const auto& a = cpu.elements->elementRadiosity;
+    const auto& b = gpu.solution.elements->elementRadiosity;
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_GT(a.size(), f.mesh.size());
+    double maxB = 0.0, worst = 0.0;
+    for (size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            maxB = std::max(maxB, a[i][c]);
+            worst = std::max(worst, std::abs(a[i][c] - b[i][c]));
+        }
+    EXPECT_LT(worst, 1e-4 * maxB);
+    EXPECT_EQ(std::string(gpu.formFactorDevice), "gpu");
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+}  // namespace
+}  // namespace luz
