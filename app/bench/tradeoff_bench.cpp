@@ -337,6 +337,7 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                     Config d = c;
                     d.solver = Solver::direct;
                     d.gpu = false;
+                    d.threshold = 0.0;  // the patches' exact solution (elements are progressive only)
                     exactB = runPipeline(context, raster, scene, camera, d).solution.result.radiosity;
                 }
                 if (exactB.size() == m.solution.result.radiosity.size())
