@@ -20,6 +20,7 @@
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "view/camera_controller.h"
+#include "view/element_view.h"
 #include "view/live_solver.h"
 #include "view/scene_pass.h"
 #include "vk/context.h"
@@ -261,6 +262,22 @@ TEST(ViewWireframe, LinesIndexTheRasterVerticesAtTheEdgesPositions) {
         ASSERT_LT(lines[k], raster.vertices.size());
         EXPECT_EQ(raster.vertices[lines[k]].position, mesh.vertices[edges[k]]) << k;
     }
+}
+
+// With --subdivide-threshold the wireframe outlines the elements (the drawn mesh's outlines, hanging
+// vertices included): more than twice as many lines as the patches' outlines on this Cornell box.
+TEST(ViewWireframe, ElementOutlinesAreFinerThanPatches) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    RenderOptions o;
+    o.hemicube = 32;
+    o.subdivideThreshold = 0.05;
+    MeshingOptions m;
+    m.maxPatches = 100;
+    const PatchMesh mesh = meshScene(scene, m);
+    const view::ElementView v = view::solveElementView(scene, mesh, o);
+    EXPECT_GT(v.display.mesh.size(), mesh.size());
+    EXPECT_GT(v.outlineEdges.size(), 2 * view::patchEdgeIndices(mesh).size());
+    EXPECT_EQ(v.outlineEdges, view::patchEdgeIndices(v.display.mesh));
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, LiveSolverTest, ::testing::Values(Solver::progressive, Solver::jacobi),

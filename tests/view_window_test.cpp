@@ -105,9 +105,8 @@ TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
 }
 
 // --subdivide-threshold in luz view: the element solution is luz render's (same solve, same
-// display mesh: kImageBound), and --wireframe outlines the elements: the wireframe changes more
-// pixels over the elements than over the patches alone (the elements are at least as many, and
-// many more at the shadow edges).
+// display mesh: kImageBound), and --wireframe draws lines over it (at least 1 % of the pixels).
+// That the lines are the elements' outlines is ViewWireframe.ElementOutlinesAreFinerThanPatches.
 TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
     const Display display = findDisplay();
     if (!display.ok) GTEST_SKIP() << display.why;
@@ -122,23 +121,17 @@ TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
         return readExr(std::filesystem::path(path).replace_extension(".exr"));
     };
     const ImageRGB plain = shot("elements", elements), wired = shot("elements_wire", elements + " --wireframe");
-    const ImageRGB patches = shot("patches", ""), patchesWired = shot("patches_wire", " --wireframe");
     const auto reference = dir / "render.exr";
     const auto rr = test::runLuz("render " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB b = readExr(reference);
     ASSERT_EQ(plain.width, b.width);
     EXPECT_LT(relativeMeanAbsoluteDifference(plain, b), kImageBound);
-    auto changed = [](const ImageRGB& x, const ImageRGB& y) {
-        size_t n = 0;
-        for (size_t i = 0; i + 2 < x.rgb.size(); i += 3)
-            n += std::abs(x.rgb[i] - y.rgb[i]) + std::abs(x.rgb[i + 1] - y.rgb[i + 1]) > 1e-4f * (1.0f + std::abs(y.rgb[i]));
-        return n;
-    };
-    const size_t elementLines = changed(wired, plain), patchLines = changed(patchesWired, patches);
-    std::printf("wireframe pixels: %zu over the elements, %zu over the patches\n", elementLines, patchLines);
-    EXPECT_GT(patchLines, 0u);
-    EXPECT_GT(elementLines, patchLines);
+    size_t lines = 0;
+    for (size_t i = 0; i + 2 < plain.rgb.size(); i += 3)
+        lines += std::abs(wired.rgb[i] - plain.rgb[i]) + std::abs(wired.rgb[i + 1] - plain.rgb[i + 1]) >
+                 1e-4f * (1.0f + std::abs(plain.rgb[i]));
+    EXPECT_GT(lines, plain.rgb.size() / 3 / 100);
 }
 
 TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
