@@ -502,6 +502,7 @@ void main() {
         result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z)), 1.0);
         traced = 1u;
     }
-    outRadiance[index] = result;
-    outCounters[index] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
+    // Results per listed pixel, not per image pixel: the host reads back only the traced ones.
+    outRadiance[item] = result;
+    outCounters[item] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/cpu_time.h"
 #include "core/error.h"
 #include "core/strings.h"
 #include "radiosity/mesher.h"
@@ -36,6 +37,8 @@ struct Row {
     Accel accel;
     TraceStats stats;           // of the last run (identical every run)
     double medianSeconds = 0.0;  // tracing only (the accelerator is built once, before)
+    double medianCpuSeconds = 0.0;  // the process's CPU time over the same span (processCpuSeconds)
+    double medianCallSeconds = 0.0;  // GPU: the whole trace call (buffers, dispatches, readback)
 };
 
 }  // namespace
@@ -73,26 +76,33 @@ int runRayBench(const RayBenchOptions& o) {
             GpuWhittedTracer tracer(context, traceScene, t);
             tracer.trace(raster.visibilityBuffer(), raster.visibility(), width, height, camera);  // warm-up (first dispatch)
             Row row{context.report().name, accel};
-            std::vector<double> seconds;
+            std::vector<double> seconds, cpuSeconds, callSeconds;
             for (uint32_t k = 0; k < o.repeats; ++k) {
                 const GpuTraceResult r = tracer.trace(raster.visibilityBuffer(), raster.visibility(), width, height, camera);
+                cpuSeconds.push_back(r.cpuSeconds);
+                callSeconds.push_back(r.callSeconds);
                 seconds.push_back(r.stats.traceSeconds);
                 row.stats = r.stats;
             }
             row.medianSeconds = median(seconds);
+            row.medianCpuSeconds = median(cpuSeconds);
+            row.medianCallSeconds = median(callSeconds);
             rows.push_back(row);
         }
         if (o.cpu) {
             Row row{"cpu", accel};
-            std::vector<double> seconds;
+            std::vector<double> seconds, cpuSeconds;
             for (uint32_t k = 0; k < o.repeats; ++k) {
                 ImageRGB image = gouraud;
+                const double c0 = processCpuSeconds();
                 const ReflectionPassStats pass =
                     compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, t);
+                cpuSeconds.push_back(processCpuSeconds() - c0);
                 seconds.push_back(pass.trace.traceSeconds);
                 row.stats = pass.trace;
             }
             row.medianSeconds = median(seconds);
+            row.medianCpuSeconds = median(cpuSeconds);
             rows.push_back(row);
         }
     }
@@ -101,17 +111,20 @@ int runRayBench(const RayBenchOptions& o) {
     md << strf("Scene %s, %u x %u, %zu patches (%u triangles), max depth %u, min weight %g; %u timed runs each "
                "(median of the pass's wall time: submissions and fence waits on the GPU, the TBB loop on the CPU; "
                "accelerator built before), after one warm-up on the GPU. GPU: %s; CPU: whitted_cpu on %u threads "
-               "(TBB).\n\n",
+               "(TBB). cpu s: the process's CPU time (every thread) over the same span, median: load from other jobs "
+               "inflates it far less than the wall time. call s (GPU): the whole trace call, pixel list, buffers "
+               "and readback included.\n\n",
                o.scene.filename().c_str(), width, height, mesh.size(), traceScene.size(), o.maxDepth, o.minWeight,
                o.repeats, context.report().name.c_str(), std::thread::hardware_concurrency());
-    md << "| accel | device | traced pixels | rays | median s | rays/s | box tests/ray | triangle tests/ray | "
-          "grid cells/ray | build s |\n";
-    md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | box tests/ray | "
+          "triangle tests/ray | grid cells/ray | build s |\n";
+    md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : rows) {
         const double rate = r.medianSeconds > 0.0 ? double(r.stats.rays) / r.medianSeconds : 0.0;
-        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.1f | %.1f | %.1f | %.3f |\n", accelName(r.accel),
+        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.4f | %s | %.1f | %.1f | %.1f | %.3f |\n", accelName(r.accel),
                    r.device == "cpu" ? "CPU" : "GPU", (unsigned long long)r.stats.primaryRays,
-                   (unsigned long long)r.stats.rays, r.medianSeconds, rate, r.stats.boxTestsPerRay(),
+                   (unsigned long long)r.stats.rays, r.medianSeconds, rate, r.medianCpuSeconds,
+                   r.device == "cpu" ? "" : strf("%.4f", r.medianCallSeconds).c_str(), r.stats.boxTestsPerRay(),
                    r.stats.triangleTestsPerRay(), r.stats.cellVisitsPerRay(), r.stats.buildSeconds);
     }
     std::fputs(md.str().c_str(), stdout);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/cpu_time.h"
 #include "core/error.h"
 #include "core/strings.h"
 #include "render/visibility.h"
@@ -145,6 +146,7 @@ void GpuWhittedTracer::uploadLights() {
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
                                        uint32_t width, uint32_t height, const Camera& camera) {
+    const auto callStart = Clock::now();
     const size_t pixels = size_t(width) * height;
     if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
         throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host) for a %u x %u image",
@@ -181,8 +183,9 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
-    vk::Buffer output = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
-    vk::Buffer counters = vk::deviceBuffer(context_, pixels * sizeof(shared::WhittedPixelCounters));
+    // Results per listed pixel (a tenth of the image on mirror_glass): less to clear and read back.
+    vk::Buffer output = vk::deviceBuffer(context_, list.size() * sizeof(glm::vec4));
+    vk::Buffer counters = vk::deviceBuffer(context_, list.size() * sizeof(shared::WhittedPixelCounters));
     vk::Buffer pixelList = upload(context_, list);
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
@@ -193,6 +196,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
     GpuTraceResult result;
     const auto start = Clock::now();
+    const double cpuStart = processCpuSeconds();
     double gpuSeconds = 0.0;
     bool timed = true;
     uint32_t band = 16 * shared::kWhittedGroupSize;
@@ -218,13 +222,18 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                         uint32_t(std::min(double(count) * scale, 1e8)) / shared::kWhittedGroupSize * shared::kWhittedGroupSize);
     }
     result.submitSeconds = since(start);
+    result.cpuSeconds = processCpuSeconds() - cpuStart;
 
-    result.radiance.resize(pixels);
-    std::vector<shared::WhittedPixelCounters> perPixel(pixels);
-    vk::readBack(context_, output, result.radiance.data(), pixels * sizeof(glm::vec4));
-    vk::readBack(context_, counters, perPixel.data(), pixels * sizeof(shared::WhittedPixelCounters));
+    std::vector<glm::vec4> traced(list.size());
+    std::vector<shared::WhittedPixelCounters> perPixel(list.size());
+    if (!list.empty()) {  // (a copy of 0 bytes is invalid)
+        vk::readBack(context_, output, traced.data(), traced.size() * sizeof(glm::vec4));
+        vk::readBack(context_, counters, perPixel.data(), perPixel.size() * sizeof(shared::WhittedPixelCounters));
+    }
+    result.radiance.assign(pixels, glm::vec4(0.0f));
+    for (size_t k = 0; k < list.size(); ++k) result.radiance[list[k]] = traced[k];
     TraceStats& s = result.stats;
-    for (const shared::WhittedPixelCounters& c : perPixel) {  // pixel order: deterministic sums
+    for (const shared::WhittedPixelCounters& c : perPixel) {  // pixel order (the list's): deterministic sums
         s.rays += c.work.x;
         s.boxTests += c.work.y;
         s.triangleTests += c.work.z;
@@ -243,6 +252,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     s.buildSeconds = buildSeconds_;
     s.traceSeconds = result.submitSeconds;
     result.gpuSeconds = timed ? gpuSeconds : -1.0;
+    result.callSeconds = since(callStart);
     return result;
 }
 

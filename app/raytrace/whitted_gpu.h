@@ -41,6 +41,8 @@ struct GpuTraceResult {
     TraceStats stats;
     double submitSeconds = 0.0;  // = stats.traceSeconds
     double gpuSeconds = -1.0;    // sum of the dispatches' timestamp scopes (-1: no timestamps)
+    double cpuSeconds = 0.0;     // the process's CPU time over submitSeconds (lavapipe runs on host threads)
+    double callSeconds = 0.0;    // the whole trace() call: pixel list, buffers, dispatches, readback
 };
 
 class GpuWhittedTracer {

@@ -35,8 +35,8 @@ const uint kWhittedBindingRadiance = 4u;    // vec4 per corner: I_local = B / pi
 const uint kWhittedBindingMaterials = 5u;   // WhittedMaterial per material
 const uint kWhittedBindingNodes = 6u;       // bvh: BvhNode; none: ObjectBox; grid: cell offsets (uint)
 const uint kWhittedBindingIndices = 7u;     // bvh/none: triangle indices; grid: cell triangles
-const uint kWhittedBindingOutput = 8u;      // vec4 per pixel: rgb radiance, a = 1 where traced
-const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per pixel
+const uint kWhittedBindingOutput = 8u;      // vec4 per listed pixel (as Pixels): rgb radiance, a = 1 where traced
+const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per listed pixel
 const uint kWhittedBindingPixels = 10u;     // uint per traced pixel: its index y * width + x, ascending
 // Punctual lights' highlights (Haines & Greenberg 1986's light buffers for point and spot lights, a
 // BVH for directional ones), all built on the CPU by ShadowTester (raytrace/shadow_rays.h) and
