@@ -222,6 +222,32 @@ TEST(RayPass, GpuAcceleratorsGiveTheSameImage) {
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 
+// luz view keeps one GPU tracer across frames: more calls than its descriptor pool has sets (each call
+// returns the last one; lavapipe would not complain if it did not, real drivers would), and a
+// new solution's radiance uploaded in place, must give exactly what a freshly built tracer gives.
+TEST(RayPass, GpuTracerKeptAcrossFramesMatchesAFreshOne) {
+    vk::Context context(validated());
+    const uint32_t size = 48;
+    GouraudRaster raster(context, size, size);
+    RasteredScene r = rasterScene(context, "mirror_glass.gltf", size, 300, &raster);
+    const Camera& camera = r.scene.cameras.at(0);
+    const TraceOptions options;
+    GpuWhittedTracer kept(context, r.trace, options);
+    for (int frame = 0; frame < 6; ++frame) {  // the kernel's pool holds 4 sets
+        ImageRGB image = r.gouraud;
+        compositeReflectionsGpu(kept, image, raster, camera);
+    }
+    for (glm::vec3& c : r.trace.cornerRadiance) c = 2.0f * c + glm::vec3(0.01f, 0.0f, 0.02f);  // a new solution
+    kept.updateRadiance();
+    ImageRGB a = r.gouraud, b = r.gouraud;
+    const ReflectionPassStats pa = compositeReflectionsGpu(kept, a, raster, camera);
+    const ReflectionPassStats pb = compositeReflectionsGpu(context, b, raster, r.trace, camera, options);
+    EXPECT_GT(pa.specularPixels, 100u);
+    EXPECT_EQ(pa.trace.rays, pb.trace.rays);
+    EXPECT_EQ(a.rgb, b.rgb);  // the same arithmetic on the same data: bitwise equal
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
 // A scene made by hand: squares of one material each, radiance I_local per corner, and the raster
 // mesh drawn straight from the TraceScene (its corners are already per triangle, in order).
 struct HandScene {

@@ -66,16 +66,10 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     offsetScale_ = offsetScale(scene.triangles);  // as WhittedTracer's
     const auto t0 = Clock::now();
     const uint32_t n = scene.size();
-    std::vector<glm::vec4> corners(3 * size_t(n)), radiance(3 * size_t(n));
+    std::vector<glm::vec4> corners(3 * size_t(n));
     std::vector<glm::uvec2> triangles(n);
-    for (size_t i = 0; i < 3 * size_t(n); ++i) {
-        corners[i] = glm::vec4(scene.triangles.corners[i], 0.0f);
-        radiance[i] = glm::vec4(scene.cornerRadiance[i], 0.0f);
-    }
+    for (size_t i = 0; i < 3 * size_t(n); ++i) corners[i] = glm::vec4(scene.triangles.corners[i], 0.0f);
     for (uint32_t t = 0; t < n; ++t) triangles[t] = {scene.triangleMaterial[t], scene.triangles.flag(t)};
-    // Textured triangles: 1 + their texture material in the first corner's alpha (shared/whitted_gpu.h).
-    for (uint32_t t = 0; t < n && !scene.triangleTexture.empty(); ++t)
-        if (scene.triangleTexture[t] != TraceScene::kUntextured) radiance[3 * size_t(t)].a = float(scene.triangleTexture[t] + 1);
     if (scene.textures.materials.size() / 3 >= (1u << 24))
         throw Error(strf("GPU ray pass: %zu textured materials, above the 2^24 the shader indexes exactly",
                          scene.textures.materials.size() / 3));
@@ -85,7 +79,7 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
                              glm::uvec4(m.specular() ? 1u : 0u, m.emits() ? 1u : 0u, 0u, 0u),
                              glm::vec4(shared::highlightExponent(m.roughness), 0.0f, 0.0f, 0.0f)});
     corners_ = upload(context, corners);
-    radiance_ = upload(context, radiance);
+    updateRadiance();
     triangles_ = upload(context, triangles);
     materials_ = upload(context, materials);
     // Texture buffers (one placeholder element when untextured: every binding must be valid).
@@ -113,6 +107,17 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     }
     uploadLights();
     uploadSeconds_ = since(t0) - (buildSeconds_ - caster_.buildSeconds());
+}
+
+void GpuWhittedTracer::updateRadiance() {
+    if (scene_.cornerRadiance.size() != 3 * size_t(triangleCount_))
+        throw Error(strf("GPU ray pass: %zu corner radiances for %u triangles", scene_.cornerRadiance.size(), triangleCount_));
+    std::vector<glm::vec4> radiance(scene_.cornerRadiance.size());
+    for (size_t i = 0; i < radiance.size(); ++i) radiance[i] = glm::vec4(scene_.cornerRadiance[i], 0.0f);
+    // Textured triangles: 1 + their texture material in the first corner's alpha (shared/whitted_gpu.h).
+    for (uint32_t t = 0; t < triangleCount_ && !scene_.triangleTexture.empty(); ++t)
+        if (scene_.triangleTexture[t] != TraceScene::kUntextured) radiance[3 * size_t(t)].a = float(scene_.triangleTexture[t] + 1);
+    radiance_ = upload(context_, radiance);
 }
 
 void GpuWhittedTracer::uploadLights() {
@@ -187,6 +192,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     vk::Buffer output = vk::deviceBuffer(context_, list.size() * sizeof(glm::vec4));
     vk::Buffer counters = vk::deviceBuffer(context_, list.size() * sizeof(shared::WhittedPixelCounters));
     vk::Buffer pixelList = upload(context_, list);
+    kernel_.resetSets();  // the previous call's set: its work has finished (every wait is inside trace)
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,

@@ -60,6 +60,10 @@ public:
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
                          uint32_t height, const Camera& camera);
 
+    // Uploads the scene's cornerRadiance again (the same geometry, a new solution), so a caller that
+    // traces many frames (luz view) keeps the accelerator and light buffers instead of rebuilding them.
+    void updateRadiance();
+
     double buildSeconds() const { return buildSeconds_; }    // the accelerator (+ light buffers), on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
 

@@ -11,12 +11,20 @@ namespace luz {
 
 ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& image, const GouraudRaster& raster,
                                             const TraceScene& scene, const Camera& camera, const TraceOptions& options) {
+    const auto t0 = std::chrono::steady_clock::now();
+    GpuWhittedTracer tracer(context, scene, options);
+    ReflectionPassStats out = compositeReflectionsGpu(tracer, image, raster, camera);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& image, const GouraudRaster& raster,
+                                            const Camera& camera) {
     if (image.width != raster.width() || image.height != raster.height())
         throw Error("ray pass: a " + std::to_string(image.width) + " x " + std::to_string(image.height) +
                     " image for a " + std::to_string(raster.width()) + " x " + std::to_string(raster.height()) +
                     " visibility buffer");
     const auto t0 = std::chrono::steady_clock::now();
-    GpuWhittedTracer tracer(context, scene, options);
     const GpuTraceResult traced = tracer.trace(raster.visibilityBuffer(), raster.visibility(), image.width, image.height, camera);
     for (uint32_t y = 0; y < image.height; ++y)
         for (uint32_t x = 0; x < image.width; ++x) {

@@ -14,9 +14,13 @@ namespace luz {
 namespace vk {
 class Context;
 }
+class GpuWhittedTracer;
 
 // image: the raster pass's latest render() (its size). Stats as compositeReflectionsFromVisibility.
 ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& image, const GouraudRaster& raster,
                                             const TraceScene& scene, const Camera& camera, const TraceOptions& options);
+// The same with a tracer built before (and kept across frames by luz view): seconds exclude its build.
+ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& image, const GouraudRaster& raster,
+                                            const Camera& camera);
 
 }  // namespace luz

@@ -110,7 +110,11 @@ struct Viewer::State {
     // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
     std::unique_ptr<GouraudRaster> rayRaster;
-    std::optional<TraceScene> traceScene;  // from the current solution; rebuilt when it changes
+    std::optional<TraceScene> traceScene;  // made once; its radiance follows the solution
+    bool traceRadianceStale = false;
+    // The GPU tracer is built once (accelerator, light buffers) and kept: a new solution re-uploads
+    // only the corner radiance.
+    std::unique_ptr<GpuWhittedTracer> rayTracer;
     bool rayOnGpu = false;
     std::vector<uint32_t> emitterMaterials;
     PanelControls controls;
@@ -331,6 +335,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             TexturePack textures = std::move(s.rasterMesh.textures);
             s.rasterMesh = makeRasterMesh(s.scene, s.shownMesh(), s.vertexB, s.vertexH, false);
             s.rasterMesh.textures = std::move(textures);
+            s.rayTracer.reset();  // it refers to the trace scene, whose geometry changes
             s.traceScene.reset();
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
@@ -356,7 +361,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             TexturePack textures = std::move(s.rasterMesh.textures);  // packed once, at the start
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);
             s.rasterMesh.textures = std::move(textures);
-            s.traceScene.reset();
+            s.traceRadianceStale = true;
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
             s.stages.push_back({"vertex update (CPU)", msSince(t0)});
@@ -404,9 +409,16 @@ ViewReport Viewer::run(const FrameHook& hook) {
                 s.traceScene = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
                 addTraceTextures(*s.traceScene, s.scene, s.shownMesh(), s.vertexH);
                 s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
+            } else if (s.traceRadianceStale) {  // the same geometry: only the corner radiance changes
+                TraceScene fresh = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
+                addTraceTextures(fresh, s.scene, s.shownMesh(), s.vertexH);
+                s.traceScene->cornerRadiance = std::move(fresh.cornerRadiance);
+                if (s.rayTracer) s.rayTracer->updateRadiance();
             }
+            s.traceRadianceStale = false;
+            if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
             const ReflectionPassStats pass =
-                s.rayOnGpu ? compositeReflectionsGpu(s.context, *composite, *s.rayRaster, *s.traceScene, s.camera.camera(), trace)
+                s.rayOnGpu ? compositeReflectionsGpu(*s.rayTracer, *composite, *s.rayRaster, s.camera.camera())
                            : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
                                                                 s.camera.camera(), trace);
             s.stages.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});

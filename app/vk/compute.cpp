@@ -75,6 +75,8 @@ VkDescriptorSet ComputeKernel::makeSet(std::initializer_list<const Buffer*> buff
     return set;
 }
 
+void ComputeKernel::resetSets() { VK_CHECK(vkResetDescriptorPool(device_, pool_, 0)); }
+
 void ComputeKernel::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX,
                              uint32_t groupsY) const {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);

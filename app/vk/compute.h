@@ -22,6 +22,9 @@ public:
 
     // A descriptor set binding buffers[k] (whole) at binding k.
     VkDescriptorSet makeSet(std::initializer_list<const Buffer*> buffers);
+    // Returns every set made so far to the pool (maxSets of them at most live at once); none may be
+    // in use by work still pending. For callers that dispatch again and again (one set per call).
+    void resetSets();
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX, uint32_t groupsY = 1) const;
 
 private:
