@@ -82,15 +82,11 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     updateRadiance();
     triangles_ = upload(context, triangles);
     materials_ = upload(context, materials);
-    // Texture buffers (one placeholder element when untextured: every binding must be valid).
-    auto orPlaceholder = [](auto data) {
-        if (data.empty()) data.resize(1);
-        return data;
-    };
-    texels_ = upload(context, orPlaceholder(scene.textures.texels));
-    textureRecords_ = upload(context, orPlaceholder(scene.textures.records));
-    textureMaterials_ = upload(context, orPlaceholder(scene.textures.materials));
-    cornerUv_ = upload(context, orPlaceholder(scene.cornerUv));
+    // Texture buffers (16 zero bytes when untextured: deviceBufferWith's minimum keeps bindings valid).
+    texels_ = upload(context, scene.textures.texels);
+    textureRecords_ = upload(context, scene.textures.records);
+    textureMaterials_ = upload(context, scene.textures.materials);
+    cornerUv_ = upload(context, scene.cornerUv);
     switch (options_.accel) {
         case Accel::bvh:
             nodes_ = upload(context, caster_.bvh().nodes);

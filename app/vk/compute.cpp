@@ -107,12 +107,13 @@ void hostToDevice(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkD
 }  // namespace
 
 Buffer deviceBufferWith(Context& context, const void* data, VkDeviceSize bytes) {
-    bytes = std::max<VkDeviceSize>(bytes, 16);
-    Buffer device(context, bytes, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    Buffer staging = Buffer::hostVisible(context, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    if (data) std::memcpy(staging.mapped(), data, bytes);
-    else std::memset(staging.mapped(), 0, bytes);
-    context.submitAndWait("upload", [&](VkCommandBuffer cmd) { hostToDevice(cmd, staging, device, bytes); });
+    // At least 16 bytes (no zero-sized buffers); only `bytes` are read from data, the rest is zero.
+    const VkDeviceSize size = std::max<VkDeviceSize>(bytes, 16);
+    Buffer device(context, size, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    Buffer staging = Buffer::hostVisible(context, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    std::memset(staging.mapped(), 0, size);
+    if (data && bytes) std::memcpy(staging.mapped(), data, bytes);
+    context.submitAndWait("upload", [&](VkCommandBuffer cmd) { hostToDevice(cmd, staging, device, size); });
     return device;
 }
 
