@@ -10,6 +10,7 @@
 #include "shared/raster.h"
 #include "shared/view.h"
 #include "shared/texture.h"
+#include "spirv/gouraud_frag.h"
 #include "spirv/gouraud_textured_frag.h"
 #include "spirv/gouraud_textured_vert.h"
 #include "spirv/gouraud_vert.h"
@@ -52,13 +53,19 @@ vk::RenderPass makeRenderPass(VkDevice device) {
     return vk::makeColorDepthRenderPass(device, desc);
 }
 
-// The fill pipeline is luz render's textured Gouraud pair (render/gouraud_raster), so textured
-// scenes show irradiance x texel reflectance here too; the wireframe needs no textures.
-vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout, bool wire) {
-    const auto vert = wire ? vk::makeShaderModule(device, spirv_gouraud_vert)
-                           : vk::makeShaderModule(device, spirv_gouraud_textured_vert);
-    const auto frag = wire ? vk::makeShaderModule(device, spirv_view_wire_frag)
-                           : vk::makeShaderModule(device, spirv_gouraud_textured_frag);
+// Textured scenes are filled with luz render's textured Gouraud pair (render/gouraud_raster), so
+// they show irradiance x texel reflectance here too. Untextured scenes keep the plain pair: on
+// lavapipe the textured one's extra varyings and per-fragment material fetch cost the Cornell
+// box at 1280 x 720 2.6x its frame time (docs/view.md). The wireframe needs no textures.
+enum class Fill { plain, textured, wire };
+
+vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout, Fill fill) {
+    const bool wire = fill == Fill::wire, textured = fill == Fill::textured;
+    const auto vert = textured ? vk::makeShaderModule(device, spirv_gouraud_textured_vert)
+                               : vk::makeShaderModule(device, spirv_gouraud_vert);
+    const auto frag = wire       ? vk::makeShaderModule(device, spirv_view_wire_frag)
+                      : textured ? vk::makeShaderModule(device, spirv_gouraud_textured_frag)
+                                 : vk::makeShaderModule(device, spirv_gouraud_frag);
     const VkVertexInputBindingDescription binding{0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     const VkVertexInputAttributeDescription attributes[6] = {
         {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
@@ -71,7 +78,7 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
     desc.vertex = vert;
     desc.fragment = frag;
     desc.bindings = std::span(&binding, 1);
-    desc.attributes = std::span(attributes, wire ? 3 : 6);
+    desc.attributes = std::span(attributes, textured ? 6 : 3);
     desc.cullMode = VK_CULL_MODE_BACK_BIT;  // as the Gouraud pass of luz render
     desc.layout = layout;
     desc.renderPass = pass;
@@ -162,8 +169,9 @@ ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
     layout_ = vk::PipelineLayout(device, layout);
-    fill_ = makePipeline(device, renderPass_, layout_, false);
-    wire_ = makePipeline(device, renderPass_, layout_, true);
+    fill_ = makePipeline(device, renderPass_, layout_, Fill::plain);
+    fillTextured_ = makePipeline(device, renderPass_, layout_, Fill::textured);
+    wire_ = makePipeline(device, renderPass_, layout_, Fill::wire);
     resize(extent);
 }
 
@@ -202,6 +210,7 @@ void ScenePass::setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIn
         return b;
     };
     const TexturePack& tex = mesh.textures;
+    textured_ = !tex.empty();
     textureBuffers_[0] = storage(tex.texels.data(), tex.texels.size() * sizeof(uint32_t));
     textureBuffers_[1] = storage(tex.records.data(), tex.records.size() * sizeof(glm::uvec4));
     textureBuffers_[2] = storage(tex.materials.data(), tex.materials.size() * sizeof(glm::vec4));
@@ -244,7 +253,7 @@ void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool
     const VkDeviceSize offset = 0;
     const VkBuffer vb = vertices_.handle();
     vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, textured_ ? fillTextured_ : fill_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
     if (indexCount_) vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);

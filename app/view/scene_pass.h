@@ -54,10 +54,11 @@ private:
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;  // the textures (set 0 of the fill pipeline)
     vk::PipelineLayout layout_;
-    vk::Pipeline fill_, wire_;
+    vk::Pipeline fill_, fillTextured_, wire_;  // fill_ for untextured meshes (cheaper on lavapipe)
     vk::Buffer vertices_, indices_, edges_, transfer_;
     vk::Buffer textureBuffers_[3];  // texels, records, materials
     uint32_t indexCount_ = 0, edgeCount_ = 0;
+    bool textured_ = false;  // the mesh has textured materials: fill with fillTextured_
 };
 
 // Every patch's boundary as a line list over the patch mesh's vertices (shared edges once).
