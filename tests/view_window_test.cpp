@@ -223,6 +223,41 @@ float peakValue(const ImageRGB& image) {
 // carries the lights; GPU ray pass, the default). A highlight of the bulb in the back-wall mirror
 // (lobe exponent 4998) is the brightest thing in the image, hundreds of times the walls, so the
 // peak pixel tells it apart: within 1e-3 of render's (the same tree on GPU and CPU agree to ~1e-7).
+// A scene with no light is lit by the sky in the window as in luz render (issue 10 item 5): the
+// sky's first shot in the live solve, the sky behind every pixel that sees no surface, and rays
+// that leave the scene (the GPU ray pass, against the CPU twin of luz render).
+TEST(ViewWindow, SkyLitScenesMatchRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_Sky");
+    for (const std::string name : {"unlit_box_on_floor", "unlit_mirror"}) {
+        const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
+        const std::string args = " --width 64 --height 64 --hemicube 32 --quiet --sky 0.75" +
+                                 std::string(name == "unlit_mirror" ? " --reflections on" : " --reflections off");
+        const auto reference = dir / (name + ".exr");
+        const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+        ASSERT_EQ(rr.exitCode, 0) << rr.output;
+        const auto shot = dir / (name + "_view.png");
+        const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
+                                            shot.string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+        ASSERT_EQ(a.width, b.width);
+        ASSERT_EQ(a.height, b.height);
+        // Some pixel sees the sky itself: radiance 0.75 in every channel (1e-5).
+        size_t skyPixels = 0;
+        for (size_t p = 0; p < size_t(a.width) * a.height; ++p) {
+            const glm::vec3 c = a.at(p % a.width, p / a.width);
+            skyPixels += std::abs(c.x - 0.75f) < 1e-5f && std::abs(c.y - 0.75f) < 1e-5f && std::abs(c.z - 0.75f) < 1e-5f;
+        }
+        EXPECT_GT(skyPixels, 0u) << name;
+        const double mad = relativeMeanAbsoluteDifference(a, b);
+        std::printf("view %s vs luz render: mean |difference| / mean = %.3g, %zu sky pixels\n", name.c_str(), mad, skyPixels);
+        EXPECT_LT(mad, kImageBound) << name;
+    }
+}
+
 TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
     const Display display = findDisplay();
     if (!display.ok) GTEST_SKIP() << display.why;

@@ -209,6 +209,7 @@ void ScenePass::setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIn
         if (bytes) b.upload(std::span<const uint8_t>(static_cast<const uint8_t*>(data), bytes));
         return b;
     };
+    background_ = mesh.background;
     const TexturePack& tex = mesh.textures;
     textured_ = !tex.empty();
     textureBuffers_[0] = storage(tex.texels.data(), tex.texels.size() * sizeof(uint32_t));
@@ -235,7 +236,10 @@ void ScenePass::updateRadiance(const RasterMesh& mesh) {
 
 void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance) {
     VkClearValue clears[2];
-    clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+    // As render/gouraud_raster: the sky's radiance where no surface is, its alpha marking it as
+    // light (the exposure leaves emitters out).
+    const bool sky = background_ != glm::vec3(0.0f);
+    clears[0].color = {{background_.x, background_.y, background_.z, sky ? 1.0f : 0.0f}};
     clears[1].depthStencil = {1.0f, 0};
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     begin.renderPass = renderPass_;

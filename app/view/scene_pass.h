@@ -58,6 +58,7 @@ private:
     vk::Buffer vertices_, indices_, edges_, transfer_;
     vk::Buffer textureBuffers_[3];  // texels, records, materials
     uint32_t indexCount_ = 0, edgeCount_ = 0;
+    glm::vec3 background_{0.0f};  // RasterMesh::background: the sky's radiance, else 0
     bool textured_ = false;  // the mesh has textured materials: fill with fillTextured_
 };
 

@@ -116,6 +116,9 @@ struct Viewer::State {
     // only the corner radiance.
     std::unique_ptr<GpuWhittedTracer> rayTracer;
     bool rayOnGpu = false;
+    // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz
+    // render: raytrace/sky_light.h), else 0.
+    glm::vec3 sky{0.0f};
     std::vector<uint32_t> emitterMaterials;
     PanelControls controls;
     PanelInfo info;
@@ -151,9 +154,11 @@ struct Viewer::State {
         alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
         alloc.commandBufferCount = 1;
         VK_CHECK(vkAllocateCommandBuffers(context.device(), &alloc, &cmd));
+        sky = glm::vec3(float(skyRadianceFor(scene, o.sky)));
         vertexB = vertexRadiosity(mesh, solver.radiosity());
         vertexH = texturedVertexIrradiance(mesh, solver.radiosity());  // textured patches (raster_mesh.h)
         rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
+        rasterMesh.background = sky;  // pixels that see no surface see the sky
         rayOnGpu = o.device == Device::gpu;
         if (rayOnGpu && o.maxDepth > gpuTracerMaxDepth()) {
             log::warn(strf("--max-depth %u is above the GPU ray pass's %u: the reflection pass runs on the CPU twin",
@@ -166,6 +171,7 @@ struct Viewer::State {
             vertexB = elementView->display.vertexRadiosity;
             vertexH = elementView->vertexH;
             rasterMesh = makeRasterMesh(scene, shownMesh(), vertexB, vertexH);
+            rasterMesh.background = sky;  // pixels that see no surface see the sky
             info.elements = elementView->display.mesh.size();
         }
         controls.wireframe = o.wireframe;
@@ -334,6 +340,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.vertexH = s.elementView->vertexH;
             TexturePack textures = std::move(s.rasterMesh.textures);
             s.rasterMesh = makeRasterMesh(s.scene, s.shownMesh(), s.vertexB, s.vertexH, false);
+            s.rasterMesh.background = s.sky;  // pixels that see no surface see the sky
             s.rasterMesh.textures = std::move(textures);
             s.rayTracer.reset();  // it refers to the trace scene, whose geometry changes
             s.traceScene.reset();
@@ -360,6 +367,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.vertexH = texturedVertexIrradiance(s.mesh, s.solver.radiosity());
             TexturePack textures = std::move(s.rasterMesh.textures);  // packed once, at the start
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);
+            s.rasterMesh.background = s.sky;  // pixels that see no surface see the sky
             s.rasterMesh.textures = std::move(textures);
             s.traceRadianceStale = true;
             s.scenePass.updateRadiance(s.rasterMesh);
@@ -404,6 +412,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             trace.maxDepth = o.maxDepth;
             trace.minWeight = o.minWeight;
             trace.accel = o.accel;
+            trace.sky = s.sky;  // rays that leave the scene see the sky, as in luz render
             t0 = Clock::now();
             if (!s.traceScene) {
                 s.traceScene = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
