@@ -76,7 +76,7 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
 }  // namespace
 
 GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t height)
-    : context_(context), width_(width), height_(height) {
+    : context_(context), width_(width), height_(height), textures_(context) {
     const uint32_t maxSide = context.report().maxImageDimension2D;
     if (width == 0 || height == 0 || width > maxSide || height > maxSide)
         throw Error("image size " + std::to_string(width) + " x " + std::to_string(height) + " is outside 1.." +
@@ -93,30 +93,8 @@ GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t heig
     framebuffer_ = vk::makeFramebuffer(device, renderPass_, color_.view(), depth_.view(), width, height,
                                        visibilityImage_.view());
 
-    // Set 0: the textures the fragment stage samples (texels, records, materials; shared/texture.h).
-    VkDescriptorSetLayoutBinding textureBindings[3]{};
-    for (uint32_t b = 0; b < 3; ++b)
-        textureBindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 3;
-    setInfo.pBindings = textureBindings;
-    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout));
-    setLayout_ = vk::DescriptorSetLayout(device, setLayout);
-    const VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &poolSize;
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
-    pool_ = vk::DescriptorPool(device, pool);
-    VkDescriptorSetAllocateInfo allocInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    allocInfo.descriptorPool = pool_;
-    allocInfo.descriptorSetCount = 1;
-    allocInfo.pSetLayouts = &setLayout;
-    VK_CHECK(vkAllocateDescriptorSets(device, &allocInfo, &set_));
-
+    // Set 0: the textures the fragment stage samples (render/raster_texture_set).
+    const VkDescriptorSetLayout setLayout = textures_.layout();
     VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
@@ -143,28 +121,7 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
     auto indices = vk::Buffer::hostVisible(context_, indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     vertices.upload(std::span<const RasterVertex>(mesh.vertices));
     indices.upload(std::span<const uint32_t>(mesh.indices));
-    // The texture buffers (16-byte placeholders when nothing is textured: bindings must be valid).
-    auto storage = [&](const void* data, size_t bytes) {
-        auto b = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, bytes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-        if (bytes) b.upload(std::span<const uint8_t>(static_cast<const uint8_t*>(data), bytes));
-        return b;
-    };
-    const TexturePack& tex = mesh.textures;
-    const vk::Buffer textureBuffers[3] = {storage(tex.texels.data(), tex.texels.size() * sizeof(uint32_t)),
-                                          storage(tex.records.data(), tex.records.size() * sizeof(glm::uvec4)),
-                                          storage(tex.materials.data(), tex.materials.size() * sizeof(glm::vec4))};
-    VkDescriptorBufferInfo infos[3];
-    VkWriteDescriptorSet writes[3];
-    for (uint32_t b = 0; b < 3; ++b) {
-        infos[b] = {textureBuffers[b].handle(), 0, VK_WHOLE_SIZE};
-        writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[b].dstSet = set_;
-        writes[b].dstBinding = b;
-        writes[b].descriptorCount = 1;
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[b].pBufferInfo = &infos[b];
-    }
-    vkUpdateDescriptorSets(context_.device(), 3, writes, 0, nullptr);
+    textures_.upload(mesh.textures);
 
     shared::RasterPushConstants push{clipFromWorld(camera, float(width_) / float(height_), sceneDiagonal)};
     vk::GpuTimer timer(context_, 1);
@@ -185,7 +142,7 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         begin.pClearValues = clears;
         vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, textures_.set(), 0, nullptr);
         VkViewport viewport{0.0f, 0.0f, float(width_), float(height_), 0.0f, 1.0f};
         VkRect2D scissor{{0, 0}, {width_, height_}};
         vkCmdSetViewport(cmd, 0, 1, &viewport);

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "render/image.h"
+#include "render/raster_texture_set.h"
 #include "render/visibility.h"
 #include "scene/scene.h"
 #include "scene/texture_pack.h"
@@ -65,9 +66,7 @@ private:
     vk::Image color_, depth_, visibilityImage_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
-    vk::DescriptorSetLayout setLayout_;
-    vk::DescriptorPool pool_;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    RasterTextureSet textures_;  // set 0: the textures of the mesh last drawn
     vk::PipelineLayout layout_;
     vk::Pipeline pipeline_;
     vk::Buffer readback_, visibilityReadback_, visibilityDevice_;

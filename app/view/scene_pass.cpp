@@ -131,36 +131,14 @@ std::vector<uint32_t> rasterEdgeIndices(const PatchMesh& mesh, std::span<const u
     return out;
 }
 
-ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context) {
+ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context), textures_(context) {
     const VkDevice device = context.device();
     renderPass_ = makeRenderPass(device);
     const VkPushConstantRange push[2] = {
         {VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)},
         {VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(shared::WirePushConstants)}};
-    // Set 0: the textures the fill pipeline's fragment stage samples (shared/texture.h).
-    VkDescriptorSetLayoutBinding textureBindings[3]{};
-    for (uint32_t b = 0; b < 3; ++b)
-        textureBindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 3;
-    setInfo.pBindings = textureBindings;
-    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout));
-    setLayout_ = vk::DescriptorSetLayout(device, setLayout);
-    const VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &poolSize;
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
-    pool_ = vk::DescriptorPool(device, pool);
-    VkDescriptorSetAllocateInfo allocInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    allocInfo.descriptorPool = pool_;
-    allocInfo.descriptorSetCount = 1;
-    allocInfo.pSetLayouts = &setLayout;
-    VK_CHECK(vkAllocateDescriptorSets(device, &allocInfo, &set_));
-
+    // Set 0: the textures the fill pipeline's fragment stage samples (render/raster_texture_set).
+    const VkDescriptorSetLayout setLayout = textures_.layout();
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
     layoutInfo.pSetLayouts = &setLayout;
@@ -203,30 +181,9 @@ void ScenePass::setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIn
     edges_.upload(edgeIndices);
     indexCount_ = uint32_t(mesh.indices.size());
     edgeCount_ = uint32_t(edgeIndices.size());
-    // The textures once (16-byte placeholders when nothing is textured: bindings must be valid).
-    auto storage = [&](const void* data, size_t bytes) {
-        auto b = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, bytes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-        if (bytes) b.upload(std::span<const uint8_t>(static_cast<const uint8_t*>(data), bytes));
-        return b;
-    };
     background_ = mesh.background;
-    const TexturePack& tex = mesh.textures;
-    textured_ = !tex.empty();
-    textureBuffers_[0] = storage(tex.texels.data(), tex.texels.size() * sizeof(uint32_t));
-    textureBuffers_[1] = storage(tex.records.data(), tex.records.size() * sizeof(glm::uvec4));
-    textureBuffers_[2] = storage(tex.materials.data(), tex.materials.size() * sizeof(glm::vec4));
-    VkDescriptorBufferInfo infos[3];
-    VkWriteDescriptorSet writes[3];
-    for (uint32_t b = 0; b < 3; ++b) {
-        infos[b] = {textureBuffers_[b].handle(), 0, VK_WHOLE_SIZE};
-        writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[b].dstSet = set_;
-        writes[b].dstBinding = b;
-        writes[b].descriptorCount = 1;
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[b].pBufferInfo = &infos[b];
-    }
-    vkUpdateDescriptorSets(context_.device(), 3, writes, 0, nullptr);
+    textured_ = !mesh.textures.empty();
+    textures_.upload(mesh.textures);  // once per mesh, not per frame
     updateRadiance(mesh);
 }
 
@@ -258,7 +215,7 @@ void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool
     const VkBuffer vb = vertices_.handle();
     vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, textured_ ? fillTextured_ : fill_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, textures_.set(), 0, nullptr);
     vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
     if (indexCount_) vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);
     if (wireframe && edgeCount_) {

@@ -13,6 +13,7 @@
 #include "radiosity/patch_mesh.h"
 #include "render/gouraud_raster.h"
 #include "render/image.h"
+#include "render/raster_texture_set.h"
 #include "vk/buffer.h"
 #include "vk/handle.h"
 #include "vk/image.h"
@@ -50,13 +51,10 @@ private:
     vk::Image color_, depth_;
     vk::RenderPass renderPass_;
     vk::Framebuffer framebuffer_;
-    vk::DescriptorSetLayout setLayout_;
-    vk::DescriptorPool pool_;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;  // the textures (set 0 of the fill pipeline)
+    RasterTextureSet textures_;  // set 0 of the fill pipelines
     vk::PipelineLayout layout_;
     vk::Pipeline fill_, fillTextured_, wire_;  // fill_ for untextured meshes (cheaper on lavapipe)
     vk::Buffer vertices_, indices_, edges_, transfer_;
-    vk::Buffer textureBuffers_[3];  // texels, records, materials
     uint32_t indexCount_ = 0, edgeCount_ = 0;
     glm::vec3 background_{0.0f};  // RasterMesh::background: the sky's radiance, else 0
     bool textured_ = false;  // the mesh has textured materials: fill with fillTextured_
