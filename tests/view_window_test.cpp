@@ -184,6 +184,27 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
     }
 }
 
+// The converged window's screenshot of tests/data/wild/NAME.gltf and luz render's image of it
+// (render's options `args` + `renderExtra`), both read back as linear radiance.
+struct ViewAndRender {
+    ImageRGB view, render;
+};
+
+ViewAndRender viewAndRender(const Display& display, const std::filesystem::path& dir, const std::string& name,
+                            const std::string& args, const std::string& renderExtra) {
+    const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
+    const auto reference = dir / (name + ".exr");
+    const auto rr = test::runLuz("render " + scene + args + renderExtra + " -o " + reference.string());
+    EXPECT_EQ(rr.exitCode, 0) << rr.output;
+    const auto shot = dir / (name + "_view.png");
+    const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
+                                        shot.string());
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    if (rr.exitCode != 0 || r.exitCode != 0) return {};
+    return {readExr(std::filesystem::path(shot).replace_extension(".exr")), readExr(reference)};
+}
+
 // Textured scenes in the window (tests/data/wild, tools/make_wild_scenes.py): the scene pass
 // draws luz render's textured Gouraud shaders and the reflection pass its textured hits, so the
 // converged screenshot shows the checks as render's image does (same bound as the untextured
@@ -193,18 +214,11 @@ TEST(ViewWindow, TexturedScenesMatchRender) {
     if (!display.ok) GTEST_SKIP() << display.why;
     const auto dir = test::scratchDir("ViewWindow_Textured");
     for (const std::string name : {"checker_floor", "checker_mirror"}) {
-        const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
         const std::string args = " --width 64 --height 64 --hemicube 32 --patch-size 0.25 --device cpu --quiet" +
                                  std::string(name == "checker_mirror" ? " --reflections on" : " --reflections off");
-        const auto reference = dir / (name + ".exr");
-        const auto rr = test::runLuz("render " + scene + args + " -o " + reference.string());
-        ASSERT_EQ(rr.exitCode, 0) << rr.output;
-        const auto shot = dir / (name + "_view.png");
-        const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
-                                            shot.string());
-        ASSERT_EQ(r.exitCode, 0) << r.output;
-        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
-        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+        const ViewAndRender images = viewAndRender(display, dir, name, args, "");
+        const ImageRGB &a = images.view, &b = images.render;
+        ASSERT_GT(a.width, 0u) << name;
         ASSERT_EQ(a.width, b.width);
         ASSERT_EQ(a.height, b.height);
         const double mad = relativeMeanAbsoluteDifference(a, b);
@@ -213,16 +227,6 @@ TEST(ViewWindow, TexturedScenesMatchRender) {
     }
 }
 
-float peakValue(const ImageRGB& image) {
-    float peak = 0.0f;
-    for (float v : image.rgb) peak = std::max(peak, v);
-    return peak;
-}
-
-// With punctual lights the window's reflections show luz render's highlights (the trace scene
-// carries the lights; GPU ray pass, the default). A highlight of the bulb in the back-wall mirror
-// (lobe exponent 4998) is the brightest thing in the image, hundreds of times the walls, so the
-// peak pixel tells it apart: within 1e-3 of render's (the same tree on GPU and CPU agree to ~1e-7).
 // A scene with no light is lit by the sky in the window as in luz render (issue 10 item 5): the
 // sky's first shot in the live solve, the sky behind every pixel that sees no surface, and rays
 // that leave the scene (the GPU ray pass, against the CPU twin of luz render).
@@ -231,18 +235,11 @@ TEST(ViewWindow, SkyLitScenesMatchRender) {
     if (!display.ok) GTEST_SKIP() << display.why;
     const auto dir = test::scratchDir("ViewWindow_Sky");
     for (const std::string name : {"unlit_box_on_floor", "unlit_mirror"}) {
-        const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
         const std::string args = " --width 64 --height 64 --hemicube 32 --quiet --sky 0.75" +
                                  std::string(name == "unlit_mirror" ? " --reflections on" : " --reflections off");
-        const auto reference = dir / (name + ".exr");
-        const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
-        ASSERT_EQ(rr.exitCode, 0) << rr.output;
-        const auto shot = dir / (name + "_view.png");
-        const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
-                                            shot.string());
-        ASSERT_EQ(r.exitCode, 0) << r.output;
-        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
-        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+        const ViewAndRender images = viewAndRender(display, dir, name, args, " --device cpu");
+        const ImageRGB &a = images.view, &b = images.render;
+        ASSERT_GT(a.width, 0u) << name;
         ASSERT_EQ(a.width, b.width);
         ASSERT_EQ(a.height, b.height);
         // Some pixel sees the sky itself: radiance 0.75 in every channel (1e-5).
@@ -258,6 +255,16 @@ TEST(ViewWindow, SkyLitScenesMatchRender) {
     }
 }
 
+float peakValue(const ImageRGB& image) {
+    float peak = 0.0f;
+    for (float v : image.rgb) peak = std::max(peak, v);
+    return peak;
+}
+
+// With punctual lights the window's reflections show luz render's highlights (the trace scene
+// carries the lights; GPU ray pass, the default). A highlight of the bulb in the back-wall mirror
+// (lobe exponent 4998) is the brightest thing in the image, hundreds of times the walls, so the
+// peak pixel tells it apart: within 1e-3 of render's (the same tree on GPU and CPU agree to ~1e-7).
 TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
     const Display display = findDisplay();
     if (!display.ok) GTEST_SKIP() << display.why;
