@@ -1,0 +1,197 @@
+// A subdivision pass that keeps the light already found (see element_split.h).
+#include "radiosity/element_split.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "radiosity/subdivision.h"
+#include "radiosity/vertex_radiosity.h"
+
+namespace luz {
+namespace {
+
+double power(const glm::dvec3& b, double area) { return (b.x + b.y + b.z) * area; }
+
+// Each patch's radiosity without the ambient term: its elements' E + received, area mean.
+std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
+    std::vector<glm::dvec3> out(l.elements.patchCount(), glm::dvec3(0.0));
+    for (size_t i = 0; i < l.elements.size(); ++i)
+        out[l.elements.parent[i]] +=
+            (l.element.emission[i] + l.received[i]) * (l.element.area[i] / l.patch.area[l.elements.parent[i]]);
+    return out;
+}
+
+class Regather {
+public:
+    Regather(const ElementLight& light, std::span<const glm::dvec3> sent, ElementRowSource& rows,
+             const ElementOptions& options, SplitPass& pass)
+        : l_(light), sent_(sent), rows_(rows), options_(options), pass_(pass) {}
+
+    // Irradiance of the children (see element_split.h); h holds the parents' on entry.
+    void run(const std::vector<uint8_t>& child, const std::vector<uint32_t>& origin, const std::vector<glm::dvec3>& oldH,
+             const std::vector<glm::dvec3>& interpolant, std::vector<glm::dvec3>& h) {
+        const ElementMesh& e = l_.elements;
+        const RadiosityProblem& element = l_.element;
+        const size_t n = e.size();
+        const std::vector<glm::dvec3> gathered = gather(child);
+        std::vector<glm::dvec3> interpolated(n);
+        std::vector<double> shape(n);
+        // Children are consecutive, four per split element.
+        for (size_t i = 0; i < n;) {
+            if (!child[i]) {
+                ++i;
+                continue;
+            }
+            size_t end = i;
+            while (end < n && child[end] && origin[end] == origin[i]) ++end;
+            // Per child: the interpolant's mean over its corners (its value at the child's centre).
+            glm::dvec3 mean(0.0), smooth(0.0);
+            double area = 0.0;
+            for (size_t c = i; c < end; ++c) {
+                const Patch& p = e.mesh.patches[c];
+                glm::dvec3 v(0.0);
+                for (uint32_t k = 0; k < p.cornerCount; ++k) v += interpolant[p.corners[k]];
+                interpolated[c] = v / double(p.cornerCount);
+                mean += gathered[c] * element.area[c];
+                smooth += interpolated[c] * element.area[c];
+                area += element.area[c];
+            }
+            if (area > 0.0) mean /= area, smooth /= area;
+            const glm::dvec3 parent = oldH[origin[i]];
+            for (int ch = 0; ch < 3; ++ch) {
+                // The part of the parent's light the chosen senders did not send varies as the
+                // interpolant does; theirs as their new rows say.
+                const double rest = parent[ch] > 0.0 ? std::clamp(1.0 - mean[ch] / parent[ch], 0.0, 1.0) : 0.0;
+                double positive = 0.0;
+                bool additive = true;
+                for (size_t c = i; c < end; ++c) {
+                    shape[c] = parent[ch] + (gathered[c][ch] - mean[ch]) + rest * (interpolated[c][ch] - smooth[ch]);
+                    additive = additive && shape[c] >= 0.0;
+                    positive += std::max(shape[c], 0.0) * element.area[c];
+                }
+                // A channel that would go negative somewhere: the clipped shape, scaled to the mean.
+                const double scale = positive > 0.0 ? parent[ch] * area / positive : 0.0;
+                for (size_t c = i; c < end; ++c)
+                    h[c][ch] = additive ? shape[c] : positive > 0.0 ? std::max(shape[c], 0.0) * scale : parent[ch];
+            }
+            i = end;
+        }
+    }
+
+private:
+    // G_c = sum_s F_c,s S_s over the chosen senders, for the children only.
+    std::vector<glm::dvec3> gather(const std::vector<uint8_t>& child) {
+        const ElementMesh& e = l_.elements;
+        const size_t n = e.size();
+        std::vector<std::pair<double, uint32_t>> senders;
+        double total = 0.0;
+        for (uint32_t p = 0; p < e.patchCount(); ++p)
+            if (const double w = power(sent_[p], l_.patch.area[p]); w > 0.0) senders.push_back({w, p}), total += w;
+        std::sort(senders.begin(), senders.end(), std::greater<>());
+        std::vector<uint32_t> chosen;
+        double covered = 0.0;
+        for (const auto& [w, p] : senders) {
+            if (covered >= options_.regatherCover * total || chosen.size() >= options_.maxRegatherShooters) break;
+            chosen.push_back(p);
+            covered += w;
+        }
+        std::vector<glm::dvec3> gathered(n, glm::dvec3(0.0));
+        const size_t batch = 32;
+        std::vector<float> rows;
+        for (size_t k0 = 0; k0 < chosen.size(); k0 += batch) {
+            const std::span<const uint32_t> part(chosen.data() + k0, std::min(batch, chosen.size() - k0));
+            rows.resize(part.size() * n);
+            const auto t0 = std::chrono::steady_clock::now();
+            rows_.rows(part, rows);
+            pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            pass_.regatherRows += part.size();
+            for (size_t k = 0; k < part.size(); ++k) {
+                const float* row = rows.data() + k * n;
+                const glm::dvec3 s = sent_[part[k]];
+                for (size_t i = 0; i < n; ++i)
+                    if (child[i]) gathered[i] += s * double(row[i]);
+            }
+        }
+        return gathered;
+    }
+
+    const ElementLight& l_;
+    std::span<const glm::dvec3> sent_;
+    ElementRowSource& rows_;
+    const ElementOptions& options_;
+    SplitPass& pass_;
+};
+
+}  // namespace
+
+RadiosityProblem patchProblemOf(const ElementMesh& e, const RadiosityProblem& element) {
+    const uint32_t n = e.patchCount();
+    RadiosityProblem patch;
+    patch.emission.assign(n, glm::dvec3(0.0));
+    patch.rho.assign(n, glm::dvec3(0.0));
+    patch.area.assign(n, 0.0);
+    for (uint32_t p = 0; p < n; ++p) {
+        for (uint32_t i = e.first[p]; i < e.first[p + 1]; ++i) {
+            patch.emission[p] += element.emission[i] * element.area[i];
+            patch.rho[p] += element.rho[i] * element.area[i];
+            patch.area[p] += element.area[i];
+        }
+        if (patch.area[p] > 0.0) {
+            patch.emission[p] /= patch.area[p];
+            patch.rho[p] /= patch.area[p];
+        }
+    }
+    return patch;
+}
+
+SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent, ElementRowSource& rows,
+                        const ElementProblemFn& problemFor, const ElementOptions& options) {
+    SplitPass pass;
+    ElementMesh& e = l.elements;
+    // What the split rule measures: B with each patch's mean reflectance, so a textured
+    // element's own texture mean (which the raster pass shows as texels anyway) is no variation.
+    std::vector<glm::dvec3> b(e.size());
+    for (size_t i = 0; i < b.size(); ++i) {
+        const glm::dvec3 rho = l.patch.rho[e.parent[i]];
+        b[i] = l.element.emission[i];
+        for (int c = 0; c < 3; ++c)
+            if (l.element.rho[i][c] > 0.0) b[i][c] += rho[c] * l.received[i][c] / l.element.rho[i][c];
+    }
+    const std::vector<uint8_t> split = elementsToSplit(e, b, l.element.emission, options.subdivision);
+    pass.elementsSplit = size_t(std::count(split.begin(), split.end(), uint8_t(1)));
+    if (pass.elementsSplit == 0) return pass;
+    const std::vector<glm::dvec3> before = patchTotals(l);
+    // Irradiance H = received / rho, and its Gouraud interpolant, carried to the new vertices.
+    std::vector<glm::dvec3> oldH(l.received.size());
+    for (size_t i = 0; i < oldH.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            oldH[i][c] = l.element.rho[i][c] > 0.0 ? l.received[i][c] / l.element.rho[i][c] : 0.0;
+    std::vector<glm::dvec3> interpolant = vertexRadiosity(e.mesh, oldH);
+    std::vector<SplitVertex> made;
+    pass.origin = splitElements(e, split, &made);
+    interpolant.resize(e.mesh.vertices.size());
+    for (const SplitVertex& v : made) {
+        glm::dvec3 sum(0.0);
+        for (uint32_t k = 0; k < v.count; ++k) sum += interpolant[v.from[k]];
+        interpolant[v.vertex] = sum / double(v.count);
+    }
+    l.element = problemFor(e.mesh);
+    rows.reset(e);
+    const size_t n = e.size();
+    std::vector<glm::dvec3> h(n);
+    std::vector<uint8_t> child(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+        h[i] = oldH[pass.origin[i]];
+        child[i] = split[pass.origin[i]];
+    }
+    Regather(l, sent, rows, options, pass).run(child, pass.origin, oldH, interpolant, h);
+    l.received.resize(n);
+    for (size_t i = 0; i < n; ++i) l.received[i] = l.element.rho[i] * h[i];
+    l.patch = patchProblemOf(e, l.element);
+    const std::vector<glm::dvec3> after = patchTotals(l);
+    pass.patchChange.resize(e.patchCount());
+    for (uint32_t p = 0; p < e.patchCount(); ++p) pass.patchChange[p] = after[p] - before[p];
+    return pass;
+}
+
+}  // namespace luz

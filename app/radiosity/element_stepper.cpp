@@ -1,0 +1,148 @@
+// Progressive refinement over patches and elements, resumable (see element_stepper.h).
+#include "radiosity/element_stepper.h"
+
+#include <algorithm>
+
+#include "radiosity/element_split.h"
+#include "radiosity/solvers.h"
+
+namespace luz {
+namespace {
+
+double power(const glm::dvec3& b, double area) { return (b.x + b.y + b.z) * area; }
+
+}  // namespace
+
+ElementStepper::ElementStepper(const PatchMesh& patches, ElementRowSource& rows, const ElementProblemFn& problemFor,
+                               const SolveOptions& solve, const ElementOptions& options)
+    : rows_(rows), problemFor_(problemFor), solve_(solve), options_(options) {
+    ElementMesh& e = out_.elements;
+    e = makeElements(patches);
+    element_ = problemFor_(e.mesh);
+    rows_.reset(e);
+    const uint32_t n = e.patchCount();
+    received_.assign(e.size(), glm::dvec3(0.0));
+    shot_.assign(n, glm::dvec3(0.0));
+    patch_ = patchProblemOf(e, element_);
+    unshot_ = patch_.emission;
+    limit_ = solve.maxIterations ? solve.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
+}
+
+bool ElementStepper::step(uint32_t maxShots, Clock::time_point deadline) {
+    bool changed = false;
+    uint32_t taken = 0;
+    while (phase_ != Phase::finished && taken < maxShots) {
+        if (phase_ == Phase::shooting) {
+            if (!shoot()) {
+                phase_ = Phase::splitting;
+                continue;  // nothing was done: the pass follows at once
+            }
+            ++taken;
+            changed = true;
+        } else if (attempted_ >= options_.maxPasses || (++attempted_, !refine())) {
+            phase_ = Phase::finished;
+        } else {
+            ++out_.passes;
+            ++meshVersion_;
+            phase_ = Phase::shooting;
+            changed = true;
+        }
+        if (Clock::now() >= deadline) break;
+    }
+    return changed;
+}
+
+const float* ElementStepper::rowFor(uint32_t shooter) {
+    if (auto it = cache_.find(shooter); it != cache_.end()) return it->second.data();
+    const ElementMesh& e = out_.elements;
+    const size_t n = e.size();
+    const size_t maxRows = std::max<size_t>(1, options_.cacheBytes / (std::max<size_t>(n, 1) * sizeof(float)));
+    std::vector<uint32_t> batch{shooter};
+    if (options_.prefetch > 1 && cache_.size() + options_.prefetch <= maxRows) {
+        // The next uncached shooters by unshot power: most shoot soon, and rows are made in parallel.
+        std::vector<std::pair<double, uint32_t>> candidates;
+        for (uint32_t p = 0; p < e.patchCount(); ++p)
+            if (p != shooter && !cache_.contains(p)) candidates.push_back({power(unshot_[p], patch_.area[p]), p});
+        const size_t extra = std::min(candidates.size(), size_t(options_.prefetch - 1));
+        std::partial_sort(candidates.begin(), candidates.begin() + long(extra), candidates.end(), std::greater<>());
+        for (size_t k = 0; k < extra; ++k) batch.push_back(candidates[k].second);
+    }
+    std::vector<float> all(batch.size() * n);
+    makeRows(batch, all);
+    if (cache_.size() + batch.size() > maxRows) cache_.clear();  // full: start again (rows stay valid)
+    for (size_t k = 0; k < batch.size(); ++k)
+        cache_[batch[k]].assign(all.begin() + long(k * n), all.begin() + long((k + 1) * n));
+    return cache_.at(shooter).data();
+}
+
+void ElementStepper::makeRows(std::span<const uint32_t> shooters, std::span<float> out) {
+    const auto t0 = Clock::now();
+    rows_.rows(shooters, out);
+    out_.rowSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    out_.rowsMade += shooters.size();
+}
+
+bool ElementStepper::shoot() {
+    const ElementMesh& e = out_.elements;
+    fraction_ = luz::unshotFraction(patch_, unshot_);
+    history_.push_back(fraction_);
+    if (!(fraction_ >= solve_.tolerance) || shots_ >= limit_) return false;
+    uint32_t shooter = 0;
+    double best = -1.0;
+    for (uint32_t p = 0; p < e.patchCount(); ++p)
+        if (const double w = power(unshot_[p], patch_.area[p]); w > best) best = w, shooter = p;
+    if (!(best > 0.0)) return false;
+    const float* row = rowFor(shooter);
+    const glm::dvec3 shot = unshot_[shooter];
+    unshot_[shooter] = glm::dvec3(0.0);
+    shot_[shooter] += shot;
+    for (uint32_t i = 0; i < e.size(); ++i) {
+        if (row[i] == 0.0f) continue;
+        const glm::dvec3 dB = element_.rho[i] * shot * double(row[i]);
+        received_[i] += dB;
+        const uint32_t p = e.parent[i];
+        unshot_[p] += dB * (element_.area[i] / patch_.area[p]);
+    }
+    ++shots_;
+    return true;
+}
+
+bool ElementStepper::refine() {
+    const ElementLight light{out_.elements, element_, patch_, received_};
+    const SplitPass pass = splitAndShare(light, shot_, rows_, problemFor_, options_);
+    out_.rowsMade += pass.regatherRows;
+    out_.regatherRows += pass.regatherRows;
+    out_.rowSeconds += pass.rowSeconds;
+    if (pass.elementsSplit == 0) return false;
+    out_.elementsSplit += pass.elementsSplit;
+    cache_.clear();  // its rows were over the old elements
+    for (uint32_t p = 0; p < out_.elements.patchCount(); ++p) unshot_[p] += pass.patchChange[p];
+    return true;
+}
+
+std::vector<glm::dvec3> ElementStepper::displayRadiosity() const {
+    const glm::dvec3 ambient = ambientRadiosity(patch_, unshot_);
+    std::vector<glm::dvec3> b(received_.size());
+    for (size_t i = 0; i < b.size(); ++i) b[i] = element_.emission[i] + received_[i] + element_.rho[i] * ambient;
+    return b;
+}
+
+ElementSolution ElementStepper::solution() const {
+    ElementSolution out = out_;
+    const ElementMesh& e = out.elements;
+    out.elementRadiosity = displayRadiosity();
+    out.elementEmission = element_.emission;
+    std::vector<glm::dvec3> patchB(e.patchCount(), glm::dvec3(0.0));
+    for (size_t i = 0; i < e.size(); ++i)
+        patchB[e.parent[i]] += out.elementRadiosity[i] * (element_.area[i] / patch_.area[e.parent[i]]);
+    SolveResult& r = out.result;
+    r.solver = "progressive";
+    r.radiosity = std::move(patchB);
+    r.iterations = uint32_t(std::min<uint64_t>(shots_, UINT32_MAX));
+    r.history = history_;
+    r.unshotFraction = fraction_;
+    describeStop(r, solve_.tolerance, "unshot fraction", fraction_);
+    return out;
+}
+
+}  // namespace luz
