@@ -20,6 +20,7 @@
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "view/camera_controller.h"
+#include "radiosity/element_display.h"
 #include "view/element_view.h"
 #include "view/live_solver.h"
 #include "view/scene_pass.h"
@@ -274,10 +275,90 @@ TEST(ViewWireframe, ElementOutlinesAreFinerThanPatches) {
     MeshingOptions m;
     m.maxPatches = 100;
     const PatchMesh mesh = meshScene(scene, m);
-    const view::ElementView v = view::solveElementView(scene, mesh, o);
+    const view::ElementFrame v = view::solveElementView(scene, mesh, o);
     EXPECT_GT(v.display.mesh.size(), mesh.size());
     EXPECT_GT(v.outlineEdges.size(), 2 * view::patchEdgeIndices(mesh).size());
     EXPECT_EQ(v.outlineEdges, view::patchEdgeIndices(v.display.mesh));
+}
+
+// luz view's element solve in slices (view/element_view.h) on this Cornell box: the first frame
+// comes before any work (one element per patch, not done), slices of 1 ms then reach exactly the
+// solution luz render --device cpu's solve gives (the same vertex radiosity, bit for bit: the same
+// stepper), the mesh changing during the run (a split) and not at the end; paused, a slice does
+// nothing; a restart goes back to one element per patch.
+TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    RenderOptions o;
+    o.hemicube = 32;
+    o.subdivideThreshold = 0.05;
+    MeshingOptions m;
+    m.maxPatches = 100;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::ElementLiveSolve solve(scene, mesh, o);
+    using Change = view::ElementLiveSolve::Change;
+    EXPECT_EQ(solve.step(std::chrono::seconds(0)), Change::mesh) << "the first frame takes the patches' mesh";
+    EXPECT_EQ(solve.frame().display.mesh.size(), mesh.size());
+    EXPECT_FALSE(solve.done());
+    EXPECT_EQ(solve.step(std::chrono::seconds(0)), Change::none) << "no budget, no work";
+    EXPECT_EQ(solve.stats().iterations, 0u);
+    solve.setPaused(true);
+    EXPECT_EQ(solve.step(std::chrono::hours(1)), Change::none);
+    EXPECT_EQ(solve.stats().iterations, 0u);
+    EXPECT_TRUE(solve.stats().paused);
+    solve.setPaused(false);
+    uint32_t slices = 0, meshChanges = 0;
+    while (!solve.done()) {
+        meshChanges += solve.step(std::chrono::milliseconds(1)) == Change::mesh;
+        ASSERT_LT(++slices, 1000000u);
+    }
+    EXPECT_GT(meshChanges, 0u) << "the splits reach the window during the run";
+    EXPECT_TRUE(solve.stats().converged) << solve.stats().message;
+
+    RadiositySettings s;
+    s.hemicube = 32;
+    s.elements.subdivision.threshold = 0.05;
+    const RadiositySolution r = solveRadiosityCpu(scene, mesh, s);
+    const ElementDisplay expected = elementDisplay(r.elements->elements, r.elements->elementRadiosity);
+    ASSERT_EQ(solve.frame().display.mesh.size(), expected.mesh.size());
+    EXPECT_EQ(solve.frame().display.vertexRadiosity, expected.vertexRadiosity);
+    EXPECT_EQ(solve.frame().outlineEdges, view::patchEdgeIndices(expected.mesh));
+    EXPECT_EQ(solve.stats().iterations, r.result.iterations);
+
+    solve.restart();
+    EXPECT_EQ(solve.step(std::chrono::seconds(0)), Change::mesh);
+    EXPECT_EQ(solve.frame().display.mesh.size(), mesh.size());
+    EXPECT_FALSE(solve.done());
+    EXPECT_EQ(solve.stats().restarts, 1u);
+}
+
+// The emitter slider scales emission from a texture too (tests/data/wild/emissive_checker.gltf:
+// its only light is a checker-textured emissive floor): at x2, as the radiosity equation is linear
+// and the split rule relative, the same elements with every drawn vertex's B and H doubled (1e-9
+// relative). Before, the slider scaled the material's factor but not the texture means the
+// patches already held, so the first solve was not scaled at all.
+TEST(ElementLiveSolve, EmitterSliderScalesTexturedEmission) {
+    const Scene scene = loadScene(test::dataPath("wild/emissive_checker.gltf"));
+    RenderOptions o;
+    o.hemicube = 32;
+    o.subdivideThreshold = 0.05;
+    MeshingOptions m;
+    m.maxPatches = 64;
+    const PatchMesh mesh = meshScene(scene, m);
+    ASSERT_FALSE(mesh.texturing.empty());
+    const view::ElementFrame one = view::solveElementView(scene, mesh, o);
+    const view::ElementFrame two = view::solveElementView(scene, mesh, o, std::vector<float>(scene.materials.size(), 2.0f));
+    ASSERT_EQ(one.display.mesh.size(), two.display.mesh.size());
+    ASSERT_EQ(one.vertexH.size(), two.vertexH.size());
+    auto near = [](const glm::dvec3& a, const glm::dvec3& b) {
+        return glm::all(glm::lessThanEqual(glm::abs(a - b), glm::dvec3(1e-9 * std::max(1.0, glm::length(b)))));
+    };
+    double brightest = 0.0;
+    for (size_t v = 0; v < one.display.vertexRadiosity.size(); ++v) {
+        ASSERT_TRUE(near(two.display.vertexRadiosity[v], 2.0 * one.display.vertexRadiosity[v])) << v;
+        brightest = std::max(brightest, one.display.vertexRadiosity[v].x);
+    }
+    for (size_t v = 0; v < one.vertexH.size(); ++v) ASSERT_TRUE(near(two.vertexH[v], 2.0 * one.vertexH[v])) << v;
+    EXPECT_GT(brightest, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, LiveSolverTest, ::testing::Values(Solver::progressive, Solver::jacobi),

@@ -134,6 +134,39 @@ TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
     EXPECT_GT(lines, plain.rgb.size() / 3 / 100);
 }
 
+// luz view --subdivide-threshold solves in slices: the first frame is presented before any of the
+// solve (one element per patch: the patches' count), later frames while it runs, the splits reach
+// the window (more elements at the end), and with --converge the final screenshot is still luz
+// render --device cpu's (kImageBound). No timing is asserted: the first frame does no solve work
+// by construction, so frames_before_solve_done >= 1 on any machine.
+TEST(ViewWindow, ElementsShowFromTheFirstFrameAndConvergeToRender) {
+    const Display display = findDisplay();
+    if (!display.ok) GTEST_SKIP() << display.why;
+    const auto dir = test::scratchDir("ViewWindow_ElementSlices");
+    const std::string elements = " --subdivide-threshold 0.05";
+    const auto shot = dir / "view.png";
+    const auto r = runView(display, kScene + kDraft + elements + " --validation --no-vsync --slice-ms 2 --frames 2 --converge --screenshot " +
+                                        shot.string() + " --stats " + (dir / "view.json").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    const auto stats = readJson(dir / "view.json");
+    std::printf("%s\n", stats.dump().c_str());
+    EXPECT_TRUE(stats["converged"].get<bool>()) << stats.dump();
+    EXPECT_GE(stats["frames_before_solve_done"].get<int>(), 1) << stats.dump();
+    EXPECT_GT(stats["solve_done_frame"].get<int>(), 1) << stats.dump();
+    EXPECT_GT(stats["elements"].get<int>(), stats["first_frame_elements"].get<int>()) << stats.dump();
+    EXPECT_EQ(stats["validation_errors"].get<int>(), 0);
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << rr.output;
+    const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
+    ASSERT_EQ(a.width, b.width);
+    ASSERT_EQ(a.height, b.height);
+    const double mad = relativeMeanAbsoluteDifference(a, b);
+    std::printf("sliced element view vs luz render: mean |difference| / mean = %.3g\n", mad);
+    EXPECT_LT(mad, kImageBound);
+}
+
 TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     const Display display = findDisplay();
     if (!display.ok) GTEST_SKIP() << display.why;

@@ -64,20 +64,30 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
     return solveElements(scene, mesh, settings, *rows);
 }
 
+ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                  DirectLightStats* directStats, SkyStats* skyStats) {
+    return [&scene, &mesh, settings, directStats, skyStats](PatchMesh& elements) {
+        // Children's own texture means (their parent's until now): rho and E of each element.
+        if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
+        return radiosityProblem(scene, elements, settings.directLight, directStats, settings.sky, skyStats);
+    };
+}
+
+ElementOptions elementSolveOptions(const RadiositySettings& settings) {
+    ElementOptions options = settings.elements;
+    options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+    if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
+    return options;
+}
+
 RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
                                 ElementRowSource& rows) {
     if (settings.solver != Solver::progressive)
         throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
                          scene.source.string().c_str(), solverName(settings.solver)));
     RadiositySolution out;
-    const ElementProblemFn problemFor = [&](PatchMesh& elements) {
-        // Children's own texture means (their parent's until now): rho and E of each element.
-        if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
-        return radiosityProblem(scene, elements, settings.directLight, &out.directLight, settings.sky, &out.sky);
-    };
-    ElementOptions options = settings.elements;
-    options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
-    if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
+    const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky);
+    const ElementOptions options = elementSolveOptions(settings);
     const auto t0 = std::chrono::steady_clock::now();
     auto elements = std::make_shared<ElementSolution>(solveElements(mesh, rows, problemFor, settings.solve, options));
     const double total = secondsSince(t0);

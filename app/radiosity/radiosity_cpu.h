@@ -50,6 +50,12 @@ struct RadiositySolution {
 // shooting runs on the CPU. settings.solver must be progressive.
 RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
                                 ElementRowSource& rows);
+// What that solve gives problemFor and the element options (rows made in parallel, the cache within
+// the memory budget), for callers that run the ElementStepper themselves (luz view). scene, mesh
+// and the stats outlive the function; the stats (may be null) get the last call's.
+ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                  DirectLightStats* directStats = nullptr, SkyStats* skyStats = nullptr);
+ElementOptions elementSolveOptions(const RadiositySettings& settings);
 // The same with CPU hemicubes (`--device cpu`).
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 

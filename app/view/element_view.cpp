@@ -1,49 +1,153 @@
-// luz view's patches-and-elements mode (see element_view.h).
+// luz view's patches-and-elements mode, in slices (see element_view.h).
 #include "view/element_view.h"
 
-#include <chrono>
+#include <limits>
+#include <numbers>
+#include <utility>
 
+#include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/element_stepper.h"
 #include "raytrace/sky_light.h"
 #include "render/raster_mesh.h"
 #include "view/scene_pass.h"
 
 namespace luz::view {
+namespace {
 
-ElementView solveElementView(const Scene& sceneIn, const PatchMesh& mesh, const RenderOptions& o,
-                             const std::vector<float>& emissionScale) {
-    const auto t0 = std::chrono::steady_clock::now();
-    Scene scaled;
-    const Scene* scene = &sceneIn;
-    if (!emissionScale.empty()) {
-        scaled = sceneIn;
-        for (size_t m = 0; m < scaled.materials.size() && m < emissionScale.size(); ++m)
-            scaled.materials[m].emittedRadiance *= emissionScale[m];
-        scene = &scaled;
-    }
+using Clock = std::chrono::steady_clock;
+
+// luz render --device cpu's settings for the same options (render_command.cpp's radiosity stage).
+RadiositySettings radiositySettings(const Scene& scene, const RenderOptions& o) {
     RadiositySettings s;
     s.solver = o.solver;
     s.hemicube = o.hemicube;
     s.solve.tolerance = o.tolerance;
     s.solve.maxIterations = o.maxIterations;
-    s.sky.radiance = skyRadianceFor(sceneIn, o.sky);
+    s.sky.radiance = skyRadianceFor(scene, o.sky);
     if (o.memoryBudget) s.matrixBudgetBytes = o.memoryBudget;
     s.elements.subdivision.threshold = o.subdivideThreshold;
     s.elements.subdivision.minElementSize = o.minElementSize;
-    const RadiositySolution solution = solveRadiosityCpu(*scene, mesh, s);
-    ElementView v;
-    v.solution = solution.elements;
-    const ElementSolution& e = *v.solution;
-    v.display = elementDisplay(e.elements, e.elementRadiosity);
-    if (!e.elements.mesh.texturing.empty())
-        v.vertexH = elementDisplay(e.elements, patchIrradiance(e.elements.mesh, e.elementRadiosity)).vertexRadiosity;
-    v.outlineEdges = patchEdgeIndices(v.display.mesh);
-    v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    log::info(strf("patches and elements: %zu elements on %zu patches after %u subdivision pass(es), %.2f s; %s",
-                   e.elements.size(), mesh.size(), e.passes, v.seconds, solution.result.message.c_str()));
-    return v;
+    return s;
+}
+
+}  // namespace
+
+ElementLiveSolve::ElementLiveSolve(const Scene& scene, const PatchMesh& mesh, const RenderOptions& options)
+    : scene_(scene), mesh_(mesh), settings_(radiositySettings(scene, options)) {
+    if (settings_.solver != Solver::progressive)
+        throw UsageError(strf("%s: luz view's adaptive subdivision (patches and elements) needs --solver progressive, not %s",
+                              scene.source.string().c_str(), solverName(settings_.solver)));
+    HemicubeSettings hemicube;
+    hemicube.resolution = settings_.hemicube;
+    rows_ = cpuElementRows(mesh, hemicube);
+    const ElementProblemFn base = elementProblemFn(scene, mesh, settings_);
+    // The sliders scale what the scene's emitters emit, the texture's emission included (the
+    // elements' own texture means), never the punctual lights' or the sky's first shots.
+    problemFor_ = [this, base](PatchMesh& elements) {
+        RadiosityProblem p = base(elements);
+        if (scale_.empty()) return p;
+        const std::vector<glm::dvec3> emitted = RadiosityProblem::fromScene(scene_, elements).emission;
+        for (size_t i = 0; i < p.size(); ++i) {
+            const uint32_t m = elements.patches[i].material;
+            const double s = m < scale_.size() ? double(scale_[m]) : 1.0;
+            p.emission[i] += emitted[i] * (s - 1.0);
+        }
+        return p;
+    };
+    restart();
+    restarts_ = 0;
+}
+
+ElementLiveSolve::~ElementLiveSolve() = default;
+
+void ElementLiveSolve::restart() {
+    ++restarts_;
+    if (stepper_) rowsBefore_ += stepper_->rowsMade(), rowSecondsBefore_ += stepper_->rowSeconds();
+    stepper_.reset();
+    message_.clear();
+    stepper_ = std::make_unique<ElementStepper>(mesh_, *rows_, problemFor_, settings_.solve, elementSolveOptions(settings_));
+    meshVersion_ = stepper_->meshVersion();
+    rebuildFrame(true);
+    pending_ = Change::mesh;
+}
+
+void ElementLiveSolve::setEmissionScale(const std::vector<float>& perMaterial) {
+    scale_ = perMaterial;
+    restart();
+}
+
+bool ElementLiveSolve::done() const { return stepper_->done(); }
+
+uint32_t ElementLiveSolve::passes() const { return stepper_->passes(); }
+
+ElementLiveSolve::Change ElementLiveSolve::step(std::chrono::duration<double> budget) {
+    if (!paused_ && !stepper_->done() && budget.count() > 0.0) {
+        const auto t0 = Clock::now();
+        const bool changed = stepper_->step(std::numeric_limits<uint32_t>::max(),
+                                            t0 + std::chrono::duration_cast<Clock::duration>(budget));
+        stepSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+        if (changed || stepper_->done()) {
+            const bool split = stepper_->meshVersion() != meshVersion_;
+            meshVersion_ = stepper_->meshVersion();
+            rebuildFrame(split);
+            if (split) pending_ = Change::mesh;
+            else if (pending_ == Change::none) pending_ = Change::radiosity;
+        }
+        if (stepper_->done() && message_.empty()) message_ = stepper_->solution().result.message;
+    }
+    return std::exchange(pending_, Change::none);
+}
+
+void ElementLiveSolve::rebuildFrame(bool meshChanged) {
+    const std::vector<glm::dvec3> b = stepper_->displayRadiosity();
+    const ElementMesh& e = stepper_->elements();
+    frame_.display = elementDisplay(e, b);
+    frame_.vertexH.clear();
+    if (!e.mesh.texturing.empty()) {
+        // patchIrradiance takes away the texture's own emission, pi L_e: here the slider's times it.
+        std::vector<glm::dvec3> reflected = b;
+        if (!scale_.empty())
+            for (size_t i = 0; i < b.size(); ++i) {
+                const uint32_t m = e.mesh.patches[i].material;
+                const double s = m < scale_.size() ? double(scale_[m]) : 1.0;
+                if (e.mesh.texturing.textured[i])
+                    reflected[i] -= glm::dvec3(e.mesh.texturing.emittedRadiance[i]) * (std::numbers::pi * (s - 1.0));
+            }
+        frame_.vertexH = elementDisplay(e, patchIrradiance(e.mesh, reflected)).vertexRadiosity;
+    }
+    if (meshChanged) frame_.outlineEdges = patchEdgeIndices(frame_.display.mesh);
+}
+
+LiveSolverStats ElementLiveSolve::stats() const {
+    LiveSolverStats s;
+    s.solver = "progressive";
+    s.patches = mesh_.size();
+    s.iterations = uint32_t(std::min<uint64_t>(stepper_->shots(), UINT32_MAX));
+    s.measureName = "unshot fraction";
+    s.measure = stepper_->unshotFraction();
+    s.done = stepper_->done();
+    s.converged = s.done && s.measure < settings_.solve.tolerance;
+    s.paused = paused_;
+    // Rows are over the current elements: a restart makes them again (from one element per patch).
+    s.rowsMade = rowsBefore_ + stepper_->rowsMade();
+    s.rowsRemade = rowsBefore_;
+    s.restarts = restarts_;
+    s.formFactorSeconds = rowSecondsBefore_ + stepper_->rowSeconds();
+    s.solveSeconds = stepSeconds_ - s.formFactorSeconds;
+    s.message = message_;
+    return s;
+}
+
+ElementFrame solveElementView(const Scene& scene, const PatchMesh& mesh, const RenderOptions& options,
+                              const std::vector<float>& emissionScale) {
+    ElementLiveSolve solve(scene, mesh, options);
+    if (!emissionScale.empty()) solve.setEmissionScale(emissionScale);
+    while (!solve.done()) solve.step(std::chrono::hours(1));
+    log::info(strf("patches and elements: %zu elements on %zu patches after %u subdivision pass(es); %s",
+                   solve.frame().display.mesh.size(), mesh.size(), solve.passes(), solve.stats().message.c_str()));
+    return solve.frame();
 }
 
 }  // namespace luz::view

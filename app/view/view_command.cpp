@@ -47,6 +47,11 @@ int runView(const RenderOptions& options) {
         j["frames"] = r.frames;
         j["frame_ms_median"] = median(r.frameMs);
         j["solve_done_frame"] = r.solveDoneFrame;
+        j["frames_before_solve_done"] = r.framesBeforeSolveDone;
+        if (options.subdivideThreshold > 0.0) {
+            j["first_frame_elements"] = r.firstFrameElements;
+            j["elements"] = r.elements;
+        }
         j["iterations"] = r.iterations;
         j[options.solver == Solver::progressive ? "unshot_fraction" : "residual"] = r.measure;
         j["converged"] = r.converged;

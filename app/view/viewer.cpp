@@ -104,9 +104,9 @@ struct Viewer::State {
     RasterMesh rasterMesh;
     std::vector<glm::dvec3> vertexB;
     std::vector<glm::dvec3> vertexH;  // irradiance at textured patches' vertices (empty: untextured)
-    // --subdivide-threshold: the element solution shown instead of the live solver's patches.
-    std::optional<ElementView> elementView;
-    const PatchMesh& shownMesh() const { return elementView ? elementView->display.mesh : mesh; }
+    // --subdivide-threshold: the element solve, in slices, shown instead of the live solver's patches.
+    std::unique_ptr<ElementLiveSolve> elements;
+    const PatchMesh& shownMesh() const { return elements ? elements->frame().display.mesh : mesh; }
     // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
     std::unique_ptr<GouraudRaster> rayRaster;
@@ -166,17 +166,19 @@ struct Viewer::State {
             rayOnGpu = false;
         }
         if (o.subdivideThreshold > 0.0) {
-            elementView = solveElementView(scene, mesh, o);
+            // Nothing is solved yet: the first frame shows the emitters and the ambient estimate.
+            elements = std::make_unique<ElementLiveSolve>(scene, mesh, o);
+            elements->step(std::chrono::seconds(0));  // takes the pending first mesh, does no work
             solver.setPaused(true);  // the patches' live solve is not shown
-            vertexB = elementView->display.vertexRadiosity;
-            vertexH = elementView->vertexH;
+            vertexB = elements->frame().display.vertexRadiosity;
+            vertexH = elements->frame().vertexH;
             rasterMesh = makeRasterMesh(scene, shownMesh(), vertexB, vertexH);
             rasterMesh.background = sky;  // pixels that see no surface see the sky
-            info.elements = elementView->display.mesh.size();
+            info.elements = shownMesh().size();
         }
         controls.wireframe = o.wireframe;
-        scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elementView ? elementView->outlineEdges
-                                                                                  : patchEdgeIndices(mesh)));
+        scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
+                                                                              : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
         for (uint32_t m = 0; m < scene.materials.size(); ++m)
             if (scene.materials[m].emits()) {
@@ -208,6 +210,28 @@ struct Viewer::State {
     glm::mat4 clipFromWorldNow() const {
         const VkExtent2D e = scenePass.extent();
         return clipFromWorld(camera.camera(), float(e.width) / float(e.height), scene.bounds.diagonal());
+    }
+
+    // A new element frame: its vertex radiosity, and with meshChanged its mesh and outlines too
+    // (the textures, packed once, stay; the ray pass's scene is made again at its next frame).
+    void showElements(bool meshChanged) {
+        const ElementFrame& f = elements->frame();
+        vertexB = f.display.vertexRadiosity;
+        vertexH = f.vertexH;
+        TexturePack textures = std::move(rasterMesh.textures);
+        rasterMesh = makeRasterMesh(scene, shownMesh(), vertexB, vertexH, false);
+        rasterMesh.background = sky;  // pixels that see no surface see the sky
+        rasterMesh.textures = std::move(textures);
+        if (meshChanged) {
+            scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), f.outlineEdges));
+            rayTracer.reset();  // it refers to the trace scene, whose geometry changes
+            traceScene.reset();
+            info.elements = shownMesh().size();
+        } else {
+            scenePass.updateRadiance(rasterMesh);
+            traceRadianceStale = true;
+        }
+        exposureStale = true;
     }
 
     void recreate() {
@@ -328,27 +352,25 @@ ViewReport Viewer::run(const FrameHook& hook) {
         lastX = x, lastY = y;
         if (s.camera.update(in, std::min(dt, 0.1))) s.exposureStale = true;
 
-        // Solve controls, then one slice of the solve (with elements: a new element solve when
-        // an emitter changed).
-        if (s.elementView && (s.controls.emissionChanged || s.controls.restart)) {
-            std::vector<float> scale(s.scene.materials.size(), 1.0f);
-            for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
-            auto t1 = Clock::now();
-            s.elementView = solveElementView(s.scene, s.mesh, o, scale);
-            s.stages.push_back({"element solve (CPU)", msSince(t1)});
-            s.vertexB = s.elementView->display.vertexRadiosity;
-            s.vertexH = s.elementView->vertexH;
-            TexturePack textures = std::move(s.rasterMesh.textures);
-            s.rasterMesh = makeRasterMesh(s.scene, s.shownMesh(), s.vertexB, s.vertexH, false);
-            s.rasterMesh.background = s.sky;  // pixels that see no surface see the sky
-            s.rasterMesh.textures = std::move(textures);
-            s.rayTracer.reset();  // it refers to the trace scene, whose geometry changes
-            s.traceScene.reset();
-            s.scenePass.updateRadiance(s.rasterMesh);
-            s.exposureStale = true;
+        // Solve controls, then one slice of the solve. With elements the element solve takes the
+        // slice (from the second frame on, so the first shows at once): a shot updates the vertex
+        // radiosity, a split (or a restart, back to one element per patch) the whole mesh.
+        if (s.elements) {
+            s.elements->setPaused(s.controls.paused);
+            if (s.controls.emissionChanged) {
+                std::vector<float> scale(s.scene.materials.size(), 1.0f);
+                for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
+                s.elements->setEmissionScale(scale);
+            } else if (s.controls.restart) {
+                s.elements->restart();
+            }
             s.controls.emissionChanged = s.controls.restart = false;
+            const auto t1 = Clock::now();
+            const auto change = s.elements->step(std::chrono::duration<double, std::milli>(frame > 0 ? o.sliceMilliseconds : 0.0));
+            s.stages.push_back({"element slice (CPU)", msSince(t1)});
+            if (change != ElementLiveSolve::Change::none) s.showElements(change == ElementLiveSolve::Change::mesh);
         }
-        s.solver.setPaused(s.controls.paused || s.elementView.has_value());
+        s.solver.setPaused(s.controls.paused || s.elements);
         if (s.controls.emissionChanged) {
             std::vector<float> scale(s.scene.materials.size(), 1.0f);
             for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
@@ -374,7 +396,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.exposureStale = true;
             s.stages.push_back({"vertex update (CPU)", msSince(t0)});
         }
-        const LiveSolverStats stats = s.solver.stats();
+        const LiveSolverStats stats = s.elements ? s.elements->stats() : s.solver.stats();
         if (stats.done && !report.solveDoneFrame) {
             report.solveDoneFrame = frame + 1;
             log::info(stats.message);
@@ -498,7 +520,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.screenshot(o.screenshot.empty() ? std::filesystem::path(name) : o.screenshot);
             s.controls.screenshot = false;
         }
-        const bool solveDone = s.elementView || s.solver.done();
+        const bool solveDone = s.elements ? s.elements->done() : s.solver.done();
+        if (!solveDone) ++report.framesBeforeSolveDone;
+        if (frame == 0) report.firstFrameElements = s.elements ? s.shownMesh().size() : 0;
         if (o.frames && (!o.framesAfterSolve || solveDone)) ++countedFrames;
         if (o.resizeWidth && !resizedByScript && countedFrames >= (o.frames + 1) / 2) {
             s.window.setSize(o.resizeWidth, o.resizeHeight);
@@ -508,7 +532,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
         if (o.frames && countedFrames >= o.frames) break;
     }
     report.frames = report.frameMs.size() + 1;
-    const LiveSolverStats stats = s.solver.stats();
+    const LiveSolverStats stats = s.elements ? s.elements->stats() : s.solver.stats();
+    report.elements = s.elements ? s.shownMesh().size() : 0;
     report.iterations = stats.iterations;
     report.measure = stats.measure;
     report.converged = stats.converged;

@@ -18,6 +18,8 @@ struct ViewReport {
     uint64_t frames = 0;
     std::vector<double> frameMs;  // wall time of every frame (start to start)
     uint64_t solveDoneFrame = 0;  // first frame after the solve stopped (0: it did not)
+    uint64_t framesBeforeSolveDone = 0;  // frames presented while the solve was still running
+    size_t firstFrameElements = 0, elements = 0;  // --subdivide-threshold: elements drawn in the first frame, at exit
     uint32_t iterations = 0;
     double measure = 0.0;         // unshot fraction or residual at exit
     bool converged = false;
