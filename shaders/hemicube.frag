@@ -35,7 +35,7 @@ void main() {
     precise float w = inDepth.x * a + wRow;
     if (!(w > 0.0)) discard;  // the CPU's depth test against its cleared 0 rejects these too
     if (pc.coverage != 0u && inInfo.x != kHemicubeNoPatch)
-        atomicAdd(coverage[inInfo.x], cellDelta[uint(gl_FragCoord.y) * pc.resolution + i]);
+        atomicAdd(coverage[pc.coverageBase + inInfo.x], cellDelta[uint(gl_FragCoord.y) * pc.resolution + i]);
     precise float depth = w * pc.depthScale;
     // A back face is one float step farther (the CPU's nextafter before its exact power-of-two
     // scaling): a front face at the same depth wins, as on the CPU (double-sided surfaces).

@@ -10,7 +10,7 @@ layout(local_size_x = kDistributeWorkgroupSize) in;
 layout(std430, binding = 0) readonly buffer Frames { HemicubeFrame frames[]; };
 layout(std430, binding = 1) readonly buffer Rows { uint rows[]; };          // this shot's row
 layout(std430, binding = 2) readonly buffer Coverage { uint coverage[]; };  // this shot's coverage
-layout(std430, binding = 3) buffer RowCache { uint rowCache[]; };           // patches x patches
+layout(std430, binding = 3) buffer RowCache { uint rowCache[]; };           // shooters x items
 layout(std430, binding = 4) buffer CoverageCache { uint coverageCache[]; };
 layout(std430, binding = 5) writeonly buffer OutRow { uint outRow[]; };
 layout(std430, binding = 6) writeonly buffer OutCoverage { uint outCoverage[]; };
@@ -19,7 +19,7 @@ layout(push_constant) uniform Push { HemicubeShooterPush pc; };
 void main() {
     uint j = gl_GlobalInvocationID.x;
     if (j >= pc.patchCount) return;
-    uint s = frames[0].info.x;
+    uint s = frames[0].info.w;  // the shooter
     if (pc.useCache == 0u) {
         outRow[j] = rows[j];
         outCoverage[j] = coverage[j];

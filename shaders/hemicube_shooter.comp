@@ -1,6 +1,7 @@
 #version 450
 // The hemicube frame of the patch progressive refinement chose on the GPU (ShotState::shooter):
 // the CPU's placement and rotation (shared/hemicube.h), written where the setup pass reads frames.
+// patches[s].info.zw: the items its hemicube does not draw (itself, or its elements).
 #extension GL_GOOGLE_include_directive : require
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
@@ -16,8 +17,8 @@ layout(std430, binding = 5) writeonly buffer Draws { uint draws[]; };  // VkDraw
 layout(push_constant) uniform Push { HemicubeShooterPush pc; };
 
 void main() {
-    bool stopped = state.shooter >= pc.patchCount;  // the solve has stopped: draw nothing
-    uint s = min(state.shooter, pc.patchCount - 1u);
+    bool stopped = state.shooter >= pc.shooterCount;  // the solve has stopped: draw nothing
+    uint s = min(state.shooter, pc.shooterCount - 1u);
     vec3 z = patches[s].normal.xyz;
     vec3 x = hemicubeTangent(z, hemicubeRotation(s));
     vec3 y = cross(z, x);
@@ -27,7 +28,7 @@ void main() {
     frames[0].axisZ = vec4(z, 0.0);
     uint hit = stopped ? 1u : (pc.useCache != 0u ? cached[s] : 0u);
     if (pc.useCache != 0u && !stopped) cached[s] = 1u;  // filled by hemicube_cache.comp after this shot's passes
-    frames[0].info = uvec4(s, hit, 0u, 0u);
+    frames[0].info = uvec4(patches[s].info.z, hit, patches[s].info.w, s);  // its own items not drawn
     // The passes of this shot: nothing at all for a cached row (and no stale draws).
     uint n = pc.resolution;
     uint runsPerRow = (n + kHemicubeReduceRun - 1u) / kHemicubeReduceRun;

@@ -30,7 +30,8 @@ struct Fixture {
 
 // Every patch's hemicube over an element mesh (each patch split once, so the patch's own four
 // elements are skipped): GPU rows and coverage equal the CPU's to 1e-6 per entry (32-bit fixed
-// point against double sums, as GpuHemicube's own tests bound the patch rows).
+// point against double sums, as GpuHemicube's own tests bound the patch rows), one hemicube per
+// submission and batched.
 TEST(ElementsGpu, HemicubeFromAPatchOverElementsMatchesTheCpu) {
     Fixture f;
     ElementMesh e = makeElements(f.mesh);
@@ -53,7 +54,24 @@ TEST(ElementsGpu, HemicubeFromAPatchOverElementsMatchesTheCpu) {
             if (j >= e.first[p] && j < e.first[p + 1]) ASSERT_EQ(rowG[j], 0.0f) << "own element " << j << " drawn";
         }
     }
+    // The same hemicubes batched (several per submission, each with its own coverage).
+    std::vector<HemicubeView> views;
+    for (uint32_t p = 0; p < f.mesh.size(); p += 7) {
+        const Patch& patch = f.mesh.patches[p];
+        views.push_back({patch.centre, patch.normal, p, e.first[p], e.first[p + 1] - e.first[p]});
+    }
+    std::vector<float> rowsG(views.size() * n), covsG(views.size() * n);
+    gpu.formFactorRows(views, rowsG, covsG);
+    ASSERT_GT(std::min<size_t>(gpu.batchSize(), views.size()), 1u);
+    double worstBatched = 0.0;
+    for (size_t k = 0; k < views.size(); ++k) {
+        cpu.formFactorRow(views[k], rowC, covC);
+        for (size_t j = 0; j < n; ++j)
+            worstBatched = std::max({worstBatched, double(std::abs(rowC[j] - rowsG[k * n + j])),
+                                     double(std::abs(covC[j] - covsG[k * n + j]))});
+    }
     EXPECT_LT(worst, 1e-6);
+    EXPECT_LT(worstBatched, 1e-6);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

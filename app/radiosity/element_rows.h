@@ -22,6 +22,8 @@ public:
     virtual void reset(const ElementMesh& elements) = 0;
     // out[k * elements + e] = F_e,shooters[k] for every element e (0 for the shooter's own).
     virtual void rows(std::span<const uint32_t> shooters, std::span<float> out) = 0;
+    // How many rows one call makes at about the cost of one (a GPU's batch); 1: no gain.
+    virtual uint32_t preferredBatch() const { return 1; }
 };
 
 // CPU hemicubes (HemicubeCpu with a HemicubeView at each patch), shooters in parallel (TBB).

@@ -28,18 +28,22 @@ public:
         const size_t n = e.size();
         if (out.size() != shooters.size() * n) throw Error("element rows (GPU): output of the wrong size");
         std::vector<float> row(shooters.size() * n), coverage(shooters.size() * n);
+        std::vector<HemicubeView> views(shooters.size());
         for (size_t k = 0; k < shooters.size(); ++k) {
             const uint32_t p = shooters[k];
             const Patch& patch = patches_.patches[p];
-            hemicube_->formFactorRow(HemicubeView{patch.centre, patch.normal, p, e.first[p], e.first[p + 1] - e.first[p]},
-                                     std::span(row).subspan(k * n, n), std::span(coverage).subspan(k * n, n));
+            views[k] = HemicubeView{patch.centre, patch.normal, p, e.first[p], e.first[p + 1] - e.first[p]};
         }
+        hemicube_->formFactorRows(views, row, coverage);  // batchSize() hemicubes per submission
         tbb::parallel_for(size_t(0), shooters.size(), [&](size_t k) {
             const uint32_t p = shooters[k];
             shootingFactors(patches_, p, e.mesh, e.first[p], e.first[p + 1] - e.first[p], std::span(row).subspan(k * n, n),
                             std::span(coverage).subspan(k * n, n), out.subspan(k * n, n));
         });
     }
+
+    // One submission holds up to the hemicube's batch: asking for fewer rows wastes the round trip.
+    uint32_t preferredBatch() const override { return hemicube_ ? hemicube_->batchSize() : 1u; }
 
 private:
     vk::Context& context_;

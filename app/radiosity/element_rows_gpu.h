@@ -1,7 +1,7 @@
 // Receiver factors of elements for shots from patches (element_rows.h) from GPU hemicubes
 // (HemicubeGpu::formFactorRow from a HemicubeView at the patch over the elements, with the
 // coverage before the depth test), turned into receiver factors on the CPU by shooting.h's rule.
-// One submission per hemicube: the element solve runs its shooting on the CPU.
+// The hemicubes of one call are batched, HemicubeGpu::batchSize() per submission.
 #pragma once
 
 #include <memory>

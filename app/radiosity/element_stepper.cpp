@@ -58,12 +58,13 @@ const float* ElementStepper::rowFor(uint32_t shooter) {
     const size_t n = e.size();
     const size_t maxRows = std::max<size_t>(1, options_.cacheBytes / (std::max<size_t>(n, 1) * sizeof(float)));
     std::vector<uint32_t> batch{shooter};
-    if (options_.prefetch > 1 && cache_.size() + options_.prefetch <= maxRows) {
+    const uint32_t prefetch = std::max(options_.prefetch, rows_.preferredBatch());  // a GPU's batch costs one submission
+    if (prefetch > 1 && cache_.size() + prefetch <= maxRows) {
         // The next uncached shooters by unshot power: most shoot soon, and rows are made in parallel.
         std::vector<std::pair<double, uint32_t>> candidates;
         for (uint32_t p = 0; p < e.patchCount(); ++p)
             if (p != shooter && !cache_.contains(p)) candidates.push_back({power(unshot_[p], patch_.area[p]), p});
-        const size_t extra = std::min(candidates.size(), size_t(options_.prefetch - 1));
+        const size_t extra = std::min(candidates.size(), size_t(prefetch - 1));
         std::partial_sort(candidates.begin(), candidates.begin() + long(extra), candidates.end(), std::greater<>());
         for (size_t k = 0; k < extra; ++k) batch.push_back(candidates[k].second);
     }

@@ -201,7 +201,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     for (size_t p = 0; p < mesh.size(); ++p) {
         frames[p].normal = glm::vec4(mesh.patches[p].normal, 0.0f);
         frames[p].centre = glm::vec4(mesh.patches[p].centre, 1.0f);
-        frames[p].info = glm::uvec4(mesh.patches[p].cornerCount, uint32_t(p), 0, 0);
+        frames[p].info = glm::uvec4(mesh.patches[p].cornerCount, uint32_t(p), uint32_t(p), 0);  // not drawn: itself
     }
     // One quad (two triangles over four vertices) per polygon.
     std::vector<uint32_t> indices;
@@ -250,7 +250,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     readback_ = vk::Buffer::hostVisible(context, rowBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     drawsReadback_ = vk::Buffer::hostVisible(context, draws_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    coverage_ = vk::Buffer(context, std::max<VkDeviceSize>(16, mesh.size() * sizeof(uint32_t)),
+    coverage_ = vk::Buffer(context, std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * mesh.size() * sizeof(uint32_t)),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
 
@@ -449,6 +449,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
             push.setupBase = (h * sh::kHemicubeFaces + face) * polygonCount;
             push.originX = h * n;
             push.originY = row0;
+            push.coverageBase = h * patchCount;
             vkCmdPushConstants(cmd, rasterLayout_, kRasterStages, 0, sizeof(push), &push);
             vkCmdDrawIndexedIndirect(cmd, draws_.handle(),
                                      VkDeviceSize(h * sh::kHemicubeFaces + face) * sizeof(VkDrawIndexedIndirectCommand), 1,
@@ -511,18 +512,38 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
     }
 }
 
-RowSource HemicubeGpu::shooterRowSource(uint64_t cacheBytes) {
+RowSource HemicubeGpu::shooterRowSource(uint64_t cacheBytes) { return makeShooterSource(uint32_t(mesh_.size()), cacheBytes); }
+
+RowSource HemicubeGpu::shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first, uint64_t cacheBytes) {
+    if (first.size() != shooters.size() + 1 || first.back() != mesh_.size())
+        throw Error(strf("hemicube (GPU): %zu element ranges for %zu shooters over %zu items", first.size(),
+                         shooters.size(), mesh_.size()));
+    // Each shooter's frame, with its own elements [first[p], first[p + 1]) not drawn (HemicubeView).
+    std::vector<sh::HemicubePatch> frames(std::max<size_t>(1, shooters.size()));
+    for (size_t p = 0; p < shooters.size(); ++p) {
+        frames[p].normal = glm::vec4(shooters.patches[p].normal, 0.0f);
+        frames[p].centre = glm::vec4(shooters.patches[p].centre, 1.0f);
+        frames[p].info = glm::uvec4(shooters.patches[p].cornerCount, uint32_t(p), first[p], first[p + 1] - first[p]);
+    }
+    patchFrames_ = vk::Buffer::hostVisible(context_, frames.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    patchFrames_.upload(std::span<const sh::HemicubePatch>(frames));
+    return makeShooterSource(uint32_t(shooters.size()), cacheBytes);
+}
+
+RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes) {
     if (!context_.report().fragmentStoresAndAtomics)
         throw Error("progressive refinement on " + context_.report().name +
                     " needs fragmentStoresAndAtomics for hemicube visibility; use --device cpu");
     const uint64_t n = std::max<size_t>(1, mesh_.size());
-    useCache_ = 8 * n * n <= cacheBytes;
+    shooterCount_ = std::max(shooters, 1u);
+    const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
+    useCache_ = 8 * cells <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    cached_ = vk::deviceBuffer(context_, n * sizeof(uint32_t));
+    cached_ = vk::deviceBuffer(context_, uint64_t(shooterCount_) * sizeof(uint32_t));
     indirect_ = vk::Buffer(context_, 3 * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    rowCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * n * n : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    rowCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     shooterKernel_.reset();
     cacheKernel_.reset();
     RowSource source;
@@ -555,7 +576,8 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
     bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution, polygonCount_};
+    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution, polygonCount_,
+                                       shooterCount_, 0, 0};
     shooterKernel_->dispatch(cmd, shooterSet_, &push, 1);
     bufferBarrier(cmd, frames_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
@@ -568,7 +590,7 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
-    vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, coverage_.handle(), 0, std::max<VkDeviceSize>(16, VkDeviceSize(patchCount) * sizeof(uint32_t)), 0);
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     recordPasses(cmd, 1, true, false, &indirect_);
@@ -580,46 +602,68 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
 }
 
 void HemicubeGpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) {
+    formFactorRows(std::span(&view, 1), row, unoccluded);
+}
+
+void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded) {
     const size_t n = mesh_.size();
-    if (row.size() != n || unoccluded.size() != n)
-        throw Error(strf("hemicube (GPU): rows have %zu and %zu entries, expected %zu", row.size(), unoccluded.size(), n));
+    if (rows.size() != views.size() * n || unoccluded.size() != views.size() * n)
+        throw Error(strf("hemicube (GPU): %zu views need %zu row and coverage entries, got %zu and %zu", views.size(),
+                         views.size() * n, rows.size(), unoccluded.size()));
     if (!context_.report().fragmentStoresAndAtomics)
         throw Error("hemicube visibility on " + context_.report().name + " needs fragmentStoresAndAtomics; use --device cpu");
     if (!coverageReadback_.handle())
         coverageReadback_ = vk::Buffer::hostVisible(context_, coverage_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    // The frame exactly as HemicubeCpu::computeRow makes it from the view.
-    const glm::vec3 z = view.normal;
-    const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
-    const glm::vec3 y = glm::cross(z, x);
-    const glm::vec3 eye = view.centre + z * eyeOffset_;
-    auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
-    frames[0] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
-                 glm::uvec4(view.skipFirst, 0, view.skipCount, 0)};
-    context_.submitAndWait("hemicube from a view", [&](VkCommandBuffer cmd) {
-        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                      VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                      VK_ACCESS_TRANSFER_WRITE_BIT);
-        vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
-        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-        recordPasses(cmd, 1, true, false);
-        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-        const VkBufferCopy rowCopy{0, 0, VkDeviceSize(n) * sizeof(uint32_t)};
-        vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &rowCopy);
-        vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &rowCopy);
-        bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-        bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-    });
-    ++submissions_;
     const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
-    const uint32_t* fixedRow = static_cast<const uint32_t*>(readback_.mapped());
-    const uint32_t* fixedCoverage = static_cast<const uint32_t*>(coverageReadback_.mapped());
-    for (size_t j = 0; j < n; ++j) {
-        row[j] = float(double(fixedRow[j]) * unit);
-        unoccluded[j] = float(double(fixedCoverage[j]) * unit);
+    for (size_t done = 0; done < views.size();) {
+        const uint32_t count = uint32_t(std::min<size_t>(batch_, views.size() - done));
+        // Each frame exactly as HemicubeCpu::computeRow makes it from the view. The previous
+        // submission has completed, so the host may overwrite them.
+        auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
+        for (uint32_t h = 0; h < count; ++h) {
+            const HemicubeView& view = views[done + h];
+            const glm::vec3 z = view.normal;
+            const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
+            const glm::vec3 y = glm::cross(z, x);
+            const glm::vec3 eye = view.centre + z * eyeOffset_;
+            frames[h] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
+                         glm::uvec4(view.skipFirst, 0, view.skipCount, 0)};
+        }
+        const VkDeviceSize bytes = VkDeviceSize(count) * n * sizeof(uint32_t);
+        context_.submitAndWait("hemicubes from views", [&](VkCommandBuffer cmd) {
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_TRANSFER_WRITE_BIT);
+            vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+            recordPasses(cmd, count, true, true);
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+            const VkBufferCopy copy{0, 0, std::max<VkDeviceSize>(bytes, 4)};
+            vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
+            vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &copy);
+            bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+            bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+        });
+        ++submissions_;
+        const auto scopes = timer_.read();
+        if (scopes.size() == 3) {
+            stageTimes_.setupMs += scopes[0].milliseconds;
+            stageTimes_.rasterMs += scopes[1].milliseconds;
+            stageTimes_.reduceMs += scopes[2].milliseconds;
+        }
+        const uint32_t* fixedRow = static_cast<const uint32_t*>(readback_.mapped());
+        const uint32_t* fixedCoverage = static_cast<const uint32_t*>(coverageReadback_.mapped());
+        float* outRow = rows.data() + done * n;
+        float* outCoverage = unoccluded.data() + done * n;
+        for (size_t j = 0; j < size_t(count) * n; ++j) {
+            outRow[j] = float(double(fixedRow[j]) * unit);
+            outCoverage[j] = float(double(fixedCoverage[j]) * unit);
+        }
+        done += count;
     }
 }
 

@@ -61,6 +61,9 @@ public:
     // depth test (HemicubeCpu::formFactorRow's `unoccluded`). One submission. Needs
     // fragmentStoresAndAtomics (throws luz::Error without it).
     void formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded);
+    // The same for many views, batchSize() hemicubes per submission: rows and unoccluded hold
+    // views.size() x mesh.size() floats, view after view.
+    void formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded);
 
     // For progressive refinement on the GPU: records the hemicube of the shooter the GPU chose
     // (shared::ShotState) into the solver's row buffer, and the cells each patch covers before
@@ -68,6 +71,13 @@ public:
     // Needs fragmentStoresAndAtomics (throws luz::Error without it).
     // Rows are cached on the device (2 x 4 N^2 bytes) while that fits cacheBytes.
     RowSource shooterRowSource(uint64_t cacheBytes = uint64_t(512) << 20);
+    // The same with patches and elements: this hemicube's mesh is the elements, the shooters are
+    // `shooters` (ShotState::shooter indexes them), each placed as HemicubeView places it (its
+    // centre and normal, rotation seed its index) with its elements [first[p], first[p + 1]) not
+    // drawn. Rows are over the elements (shooters x elements x 8 bytes cached while that fits).
+    // shooters must outlive the source's use.
+    RowSource shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first,
+                               uint64_t cacheBytes = uint64_t(512) << 20);
 
     uint32_t batchSize() const { return batch_; }  // hemicubes per submission
     uint32_t resolution() const { return settings_.resolution; }
@@ -87,6 +97,7 @@ private:
     // indirect: dispatch sizes written on the device (shooter mode), else computed here.
     void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);
     void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
+    RowSource makeShooterSource(uint32_t shooters, uint64_t cacheBytes);
 
     vk::Context& context_;
     const PatchMesh& mesh_;
@@ -117,6 +128,7 @@ private:
     VkDescriptorSet cacheSet_ = VK_NULL_HANDLE;
     VkBuffer cacheRow_ = VK_NULL_HANDLE;           // the solver buffers the cache set was made for
     bool useCache_ = false;
+    uint32_t shooterCount_ = 1;  // shooter mode: the patches the rows are shot from
     vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
     vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;

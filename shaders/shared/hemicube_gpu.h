@@ -33,7 +33,7 @@ const uint kHemicubeFramesBinding = 1u;   // HemicubeFrame[hemicubes of the batc
 const uint kHemicubeSetupsBinding = 2u;   // HemicubeSetup[hemicubes * 5 * patches]
 const uint kHemicubeDrawsBinding = 3u;    // uint[hemicubes * 5 * 5]: VkDrawIndexedIndirectCommand
 const uint kHemicubeSeenBinding = 4u;     // uint[hemicubes * 5 * patches]
-const uint kHemicubeCoverageBinding = 5u; // uint[patches]: cells each patch covers before the depth test
+const uint kHemicubeCoverageBinding = 5u; // uint[hemicubes * patches]: cells each patch covers before the depth test
 const uint kHemicubeCellDeltaBinding = 6u;  // uint[3 N^2]: the same fixed-point delta form factors
 const uint kHemicubeAtlasBinding = 0u;    // uimage2D r32ui, GENERAL layout
 const uint kHemicubeDeltaBinding = 1u;    // uint[3 N^2]: fixed-point delta form factors
@@ -65,7 +65,8 @@ struct HemicubeFrame {
     vec4 axisY;  // xyz: normal x tangent
     vec4 axisZ;  // xyz: the patch normal
     uvec4 info;  // x: the sending patch (never drawn); y: 1 = its row is cached, draw nothing;
-                 // z: items x .. x + z - 1 are not drawn (0 or 1: only x; patches and elements)
+                 // z: items x .. x + z - 1 are not drawn (0 or 1: only x; patches and elements);
+                 // w: the shooter (its row in the shooter mode's cache)
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeFrame) == 80, "storage buffer layout");
@@ -113,9 +114,10 @@ struct HemicubeRasterPush {
     float depthScale; // a power of two <= near / 2: stored depth = inverse depth * depthScale
     uint coverage;    // 1: also add every covered cell (before the depth test) to coverage[patch]
     uint resolution;  // N
+    uint coverageBase;  // this hemicube's coverage entries start here (hemicube of the batch x items)
 };
 #ifdef __cplusplus
-static_assert(sizeof(HemicubeRasterPush) == 32, "push constant layout");
+static_assert(sizeof(HemicubeRasterPush) == 36, "push constant layout");
 #endif
 
 struct HemicubeReducePush {
@@ -129,13 +131,16 @@ static_assert(sizeof(HemicubeReducePush) == 16, "push constant layout");
 #endif
 
 // Frame of a hemicube whose patch the GPU chose (progressive refinement's shooter).
+// The shooters are the patches themselves, or, with patches and elements, coarse patches over a
+// mesh of elements (their frames in HemicubePatch: info.z, info.w the items not drawn).
 struct HemicubeShooterPush {
     float eyeOffset;  // metres along the normal
-    uint patchCount;
+    uint patchCount;  // items drawn: the row length
     uint useCache;    // 1: rows of earlier shots of the same shooter are kept and reused
     uint resolution;  // N
     uint polygonCount;  // what the setup pass walks
-    uint pad0, pad1, pad2;
+    uint shooterCount;  // shooters (ShotState::shooter >= this: the solve has stopped)
+    uint pad1, pad2;
 };
 
 // Indirect dispatch sizes the shooter kernel writes for the hemicube passes of its shot: zero
