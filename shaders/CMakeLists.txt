@@ -15,6 +15,8 @@ set(LUZ_SHADER_SOURCES
   jacobi.comp
   progressive_select.comp
   progressive_distribute.comp
+  progressive_element_distribute.comp
+  progressive_element_gather.comp
   matrix_column.comp
   hemicube_shooter.comp
   hemicube_cache.comp
@@ -29,6 +31,8 @@ set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
   "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
+  "progressive_element_distribute.comp;progressive_element_distribute_f64_comp;LUZ_F64"
+  "progressive_element_gather.comp;progressive_element_gather_f64_comp;LUZ_F64"
   "whitted.comp;whitted_bvh_comp;LUZ_ACCEL_BVH"
   "whitted.comp;whitted_grid_comp;LUZ_ACCEL_GRID"
   "whitted.comp;whitted_none_comp;LUZ_ACCEL_NONE"

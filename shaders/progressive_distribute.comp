@@ -29,82 +29,17 @@ layout(std430, binding = kShootBindingPolygons) readonly buffer Polygons { Polyg
 layout(std430, binding = kShootBindingCompensation) buffer Compensation { vec4 compensation[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
-// Differential area at p (normal n) to polygon s, clipped to the half-space in front.
-float pointToPolygon(vec3 p, vec3 n, PolygonGpu s) {
-    vec3 clipped[8];
-    uint count = 0u;
-    uint m = uint(s.corners[0].w);
-    for (uint k = 0u; k < m; ++k) {
-        vec3 a = s.corners[k].xyz - p;
-        vec3 b = s.corners[(k + 1u) % m].xyz - p;
-        float da = dot(a, n), db = dot(b, n);
-        if (da > 0.0) clipped[count++] = a;
-        if ((da > 0.0) != (db > 0.0)) clipped[count++] = a + (b - a) * (da / (da - db));
-    }
-    if (count < 3u) return 0.0;
-    float sum = 0.0;
-    for (uint k = 0u; k < count; ++k) {
-        vec3 a = clipped[k], b = clipped[(k + 1u) % count];
-        vec3 c = cross(a, b);
-        float cl = length(c);
-        if (cl > 0.0) sum += atan(cl, dot(a, b)) * dot(n, c) / cl;
-    }
-    return abs(sum) / (2.0 * 3.14159265358979);
-}
-
-// The same to every polygon of a patch (a group's polygons do not overlap: their factors add).
-float pointToPatch(vec3 p, vec3 n, PatchGpu s) {
-    float sum = 0.0;
-    for (uint k = 0u; k < s.polygons.y; ++k) sum += pointToPolygon(p, n, polygons[s.polygons.x + k]);
-    return sum;
-}
+#include "shared/receiver_factor.h"
 
 void main() {
     uint j = gl_GlobalInvocationID.x;
     uint s = state.shooter;
     if (j >= pc.n || j == s || s >= pc.n) return;
     float f = float(row[j]) * kRowFixedScale;
-    float receiverFactor = 0.0;
-    if (pc.rowIsReceiverFactor != 0u) {
-        receiverFactor = f;
-    } else {
-        PatchGpu shooter = patches[s];
-        PatchGpu receiver = patches[j];
-        float covered = float(coverage[j]) * kRowFixedScale;
-        float visibility;
-        if (covered > 0.0) {
-            visibility = min(1.0, f / covered);
-        } else {
-            // No cell centre on j at this resolution: visible if in front of the shooter at all:
-            // any corner of j in front of the shooter's plane (shooting.cpp says why), and its
-            // centre too (a piece cut off above a ceiling only touches the ceiling's plane).
-            visibility = 0.0;
-            for (uint k = 0u; k < receiver.polygons.y; ++k) {
-                PolygonGpu polygon = polygons[receiver.polygons.x + k];
-                for (uint c = 0u; c < uint(polygon.corners[0].w); ++c)
-                    if (dot(polygon.corners[c].xyz - shooter.centreArea.xyz, shooter.normal.xyz) > 0.0) visibility = 1.0;
-            }
-            if (!(dot(shooter.normal.xyz, receiver.centreArea.xyz - shooter.centreArea.xyz) > 0.0)) visibility = 0.0;
-        }
-        if (visibility > 0.0) {
-            // The closed form from the receiver's centre unless it is much larger than the
-            // shooter, then from the shooter's, by reciprocity (radiosity/shooting.cpp says why).
-            // Only where the shooter is a point at that distance, and j faces it (the shooter-centred
-            // form clips to the shooter's half-space only).
-            vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;
-            bool shooterIsAPoint =
-                shooter.centreArea.w * kShooterPointDistanceRatio * kShooterPointDistanceRatio < dot(d, d);
-            bool facesShooter = dot(receiver.normal.xyz, -d) > 0.0;
-            float reverse = !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
-                                ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
-                            : facesShooter ? pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
-                                                 (shooter.centreArea.w / receiver.centreArea.w)
-                                           : 0.0;
-            receiverFactor = reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
-        }
-    }
-    if (receiverFactor <= 0.0) return;
-    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(receiverFactor);
+    // A matrix column holds F_ji already; a hemicube row is turned into it (shared/receiver_factor.h).
+    float factor = pc.rowIsReceiverFactor != 0u ? f : receiverFactor(patches[s], patches[j], f, float(coverage[j]) * kRowFixedScale);
+    if (factor <= 0.0) return;
+    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
 #ifdef LUZ_F64
     B[j].xyz += dB;
 #else

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "radiosity/element_rows.h"
+#include "radiosity/element_shooter_gpu.h"
 #include "radiosity/elements.h"
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/mesher.h"
@@ -99,6 +101,80 @@ TEST(ElementsGpu, AdaptiveSolveAgreesWithTheCpu) {
         }
     EXPECT_LT(worst, 1e-4 * maxB);
     EXPECT_EQ(std::string(gpu.formFactorDevice), "gpu");
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// The device's shots over an element mesh (every patch split once) equal a plain CPU shooting
+// over the same elements with CPU hemicubes (shooter by most unshot power, B_e += rho_e F_e,i dB_i,
+// dB_p += dB_e A_e / A_p): received light within 1e-4 of the largest element B (float), and each
+// patch's unshot radiosity and sent radiosity to the same, at an unshot fraction of 1e-5.
+TEST(ElementsGpu, DeviceShotsOverElementsEqualTheCpuShooting) {
+    Fixture f;
+    ElementMesh e = makeElements(f.mesh);
+    splitElements(e, std::vector<uint8_t>(e.size(), 1));
+    const RadiosityProblem element = radiosityProblem(f.scene, e.mesh, DirectLightOptions{}, nullptr);
+    const uint32_t np = e.patchCount(), ne = uint32_t(e.size());
+    RadiosityProblem patch;
+    patch.emission.assign(np, glm::dvec3(0.0));
+    patch.rho.assign(np, glm::dvec3(0.0));
+    patch.area.assign(np, 0.0);
+    for (uint32_t i = 0; i < ne; ++i) {
+        const uint32_t p = e.parent[i];
+        patch.emission[p] += element.emission[i] * element.area[i];
+        patch.rho[p] += element.rho[i] * element.area[i];
+        patch.area[p] += element.area[i];
+    }
+    for (uint32_t p = 0; p < np; ++p) patch.emission[p] /= patch.area[p], patch.rho[p] /= patch.area[p];
+    const double tolerance = 1e-5;
+    HemicubeSettings settings;
+    settings.resolution = 32;
+
+    // The CPU reference, shot by shot.
+    const auto rows = cpuElementRows(f.mesh, settings);
+    rows->reset(e);
+    std::vector<glm::dvec3> received(ne, glm::dvec3(0.0)), unshot = patch.emission, sent(np, glm::dvec3(0.0));
+    std::vector<float> row(ne);
+    uint64_t shots = 0;
+    while (unshotFraction(patch, unshot) >= tolerance && shots < 100000) {
+        uint32_t s = 0;
+        double best = -1.0;
+        for (uint32_t p = 0; p < np; ++p)
+            if (const double w = (unshot[p].x + unshot[p].y + unshot[p].z) * patch.area[p]; w > best) best = w, s = p;
+        const uint32_t one[1] = {s};
+        rows->rows(one, row);
+        const glm::dvec3 shot = unshot[s];
+        unshot[s] = glm::dvec3(0.0);
+        sent[s] += shot;
+        for (uint32_t i = 0; i < ne; ++i) {
+            const glm::dvec3 dB = element.rho[i] * shot * double(row[i]);
+            received[i] += dB;
+            unshot[e.parent[i]] += dB * (element.area[i] / patch.area[e.parent[i]]);
+        }
+        ++shots;
+    }
+
+    vk::Context context(test::validatedContext());
+    ElementShooterGpu gpu(context, f.mesh, settings);
+    ElementShotState state;
+    state.received.assign(ne, glm::dvec3(0.0));
+    state.unshot = patch.emission;
+    state.sent.assign(np, glm::dvec3(0.0));
+    gpu.shoot(e, element, patch, state, tolerance, 100000);
+    EXPECT_LT(state.fraction, tolerance);
+    EXPECT_LT(gpu.submissions(), state.shots);  // many shots per submission
+
+    double maxB = 0.0, worst = 0.0, worstPatch = 0.0;
+    for (uint32_t i = 0; i < ne; ++i)
+        for (int c = 0; c < 3; ++c) {
+            maxB = std::max(maxB, element.emission[i][c] + received[i][c]);
+            worst = std::max(worst, std::abs(received[i][c] - state.received[i][c]));
+        }
+    for (uint32_t p = 0; p < np; ++p)
+        for (int c = 0; c < 3; ++c)
+            worstPatch = std::max({worstPatch, std::abs(unshot[p][c] - state.unshot[p][c]),
+                                   std::abs(sent[p][c] - state.sent[p][c])});
+    EXPECT_LT(worst, 1e-4 * maxB) << shots << " CPU shots, " << state.shots << " GPU shots";
+    EXPECT_LT(worstPatch, 1e-4 * maxB);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

@@ -23,8 +23,6 @@
 
 namespace luz {
 
-namespace {
-
 std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh, std::vector<shared::PolygonGpu>& polygons) {
     std::vector<shared::PatchGpu> out(mesh.size());
     for (uint32_t i = 0; i < mesh.size(); ++i) {
@@ -43,6 +41,8 @@ std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh, std::vector<s
     }
     return out;
 }
+
+namespace {
 
 std::vector<glm::vec4> toVec4(const std::vector<glm::dvec3>& v) {
     std::vector<glm::vec4> out(v.size());

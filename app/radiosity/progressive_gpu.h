@@ -8,6 +8,7 @@
 
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
+#include "shared/progressive_gpu.h"
 #include "vk/buffer.h"
 
 namespace luz {
@@ -33,6 +34,10 @@ struct ProgressiveGpuOptions {
 SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, const RadiosityProblem& problem,
                                 const RowSource& rows, const SolveOptions& options,
                                 const ProgressiveGpuOptions& gpu = {});
+
+// The patches as the shooting shaders see them; their polygons are appended to `polygons`
+// (PatchGpu::polygons indexes that buffer).
+std::vector<shared::PatchGpu> patchesForGpu(const PatchMesh& mesh, std::vector<shared::PolygonGpu>& polygons);
 
 // A RowSource that serves columns of a stored gathering matrix (for tests and benchmarks).
 class MatrixColumnSource {

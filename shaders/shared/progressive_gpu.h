@@ -57,6 +57,34 @@ struct ShootPush {
     float stopPower;           // tolerance x emitted power: below it later shots do nothing
 };
 
+// Patches and elements (Cohen, Greenberg, Immel & Brock 1986): the patches shoot (the select pass
+// as above, over the patches), the elements receive (progressive_element_distribute.comp: one
+// invocation per element), and each patch's unshot radiosity gathers its elements' shares
+// (progressive_element_gather.comp: one invocation per patch, its elements being consecutive, so
+// no float atomics). Bindings (set 0) of both:
+const uint kElementShootPatches = 0u;       // PatchGpu[patches]: the shooters
+const uint kElementShootElements = 1u;      // PatchGpu[elements]: the receivers
+const uint kElementShootRho = 2u;           // vec4[elements]
+const uint kElementShootReceived = 3u;      // vec4 or dvec4[elements]: light received so far (B_e - E_e)
+const uint kElementShootCompensation = 4u;  // vec4[elements]: Neumaier compensation of it (float variant)
+const uint kElementShootState = 5u;         // ShotState (shooter: a patch)
+const uint kElementShootRow = 6u;           // uint[elements]: fixed-point hemicube row of the shooter
+const uint kElementShootCoverage = 7u;      // uint[elements]: fixed-point cells covered before depth
+const uint kElementShootPolygons = 8u;      // PolygonGpu[]: the patches', then the elements'
+const uint kElementShootDelta = 9u;         // vec4 or dvec4[elements]: what this shot gave each element
+const uint kElementShootFirst = 10u;        // uint[patches + 1]: patch p's elements [first[p], first[p + 1])
+const uint kElementShootWeight = 11u;       // float[elements]: A_e / A_p
+const uint kElementShootUnshot = 12u;       // vec4 or dvec4[patches]: unshot radiosity
+const uint kElementShootSent = 13u;         // vec4 or dvec4[patches]: all each patch has shot
+const uint kElementShootBindings = 14u;
+
+struct ElementShootPush {
+    uint elements;
+    uint patches;
+    uint pad0;
+    uint pad1;
+};
+
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -64,6 +92,7 @@ static_assert(sizeof(luz::shared::PatchGpu) == 48);
 static_assert(sizeof(luz::shared::PolygonGpu) == 64);
 static_assert(sizeof(luz::shared::ShotState) == 32);
 static_assert(sizeof(luz::shared::ShootPush) == 16);
+static_assert(sizeof(luz::shared::ElementShootPush) == 16);
 #endif
 
 #endif

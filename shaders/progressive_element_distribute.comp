@@ -1,0 +1,60 @@
+#version 450
+// Progressive refinement over patches and elements, the shot (Cohen, Greenberg, Immel & Brock
+// 1986): every element e not of the shooting patch i gathers dB_e = rho_e F_e,i dB_i, F_e,i the
+// closed form from e's centre to i's polygons times the visibility i's hemicube over the elements
+// measured (shared/receiver_factor.h, as radiosity/shooting.cpp does on the CPU). dB_e goes into
+// e's received light and into delta[e], which progressive_element_gather.comp adds to the patches'
+// unshot radiosity. LUZ_F64: received light and deltas in double precision.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/progressive_gpu.h"
+
+#ifdef LUZ_F64
+#define REAL double
+#define REAL3 dvec3
+#define REAL4 dvec4
+#else
+#define REAL float
+#define REAL3 vec3
+#define REAL4 vec4
+#endif
+
+layout(local_size_x = kDistributeWorkgroupSize) in;
+layout(std430, binding = kElementShootPatches) readonly buffer Patches { PatchGpu patches[]; };
+layout(std430, binding = kElementShootElements) readonly buffer Elements { PatchGpu elements[]; };
+layout(std430, binding = kElementShootRho) readonly buffer Reflectance { vec4 rho[]; };
+layout(std430, binding = kElementShootReceived) buffer Received { REAL4 received[]; };
+layout(std430, binding = kElementShootCompensation) buffer Compensation { vec4 compensation[]; };
+layout(std430, binding = kElementShootState) readonly buffer State { ShotState state; };
+layout(std430, binding = kElementShootRow) readonly buffer Row { uint row[]; };
+layout(std430, binding = kElementShootCoverage) readonly buffer Coverage { uint coverage[]; };
+layout(std430, binding = kElementShootPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
+layout(std430, binding = kElementShootDelta) writeonly buffer Delta { REAL4 delta[]; };
+layout(std430, binding = kElementShootFirst) readonly buffer First { uint first[]; };
+layout(push_constant) uniform Push { ElementShootPush pc; };
+
+#include "shared/receiver_factor.h"
+
+void main() {
+    uint j = gl_GlobalInvocationID.x;
+    if (j >= pc.elements) return;
+    uint s = state.shooter;
+    delta[j] = REAL4(0);
+    if (s >= pc.patches || (j >= first[s] && j < first[s + 1u])) return;  // stopped, or its own element
+    float f = float(row[j]) * kRowFixedScale;
+    float factor = receiverFactor(patches[s], elements[j], f, float(coverage[j]) * kRowFixedScale);
+    if (factor <= 0.0) return;
+    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
+    delta[j] = REAL4(dB, 0);
+#ifdef LUZ_F64
+    received[j].xyz += dB;
+#else
+    // Neumaier's compensated sum, as progressive_distribute.comp keeps B (it says why).
+    precise vec3 sum = received[j].xyz;
+    precise vec3 total = sum + dB;
+    precise vec3 big = mix(dB, sum, greaterThanEqual(abs(sum), abs(dB)));
+    precise vec3 small = mix(sum, dB, greaterThanEqual(abs(sum), abs(dB)));
+    precise vec3 lost = (big - total) + small;
+    received[j].xyz = total;
+    compensation[j].xyz += lost;
+#endif
+}

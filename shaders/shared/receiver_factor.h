@@ -1,0 +1,73 @@
+// GLSL only: the receiver factor F_ji of a shot (radiosity/shooting.cpp's rule, Baum, Rushmeier &
+// Winget 1989), for progressive_distribute.comp (patches) and progressive_element_distribute.comp
+// (patches over elements). The includer declares `PolygonGpu polygons[]`, every polygon the
+// shooter's and the receiver's PatchGpu::polygons index.
+#ifndef LUZ_SHARED_RECEIVER_FACTOR_H
+#define LUZ_SHARED_RECEIVER_FACTOR_H
+
+// Differential area at p (normal n) to polygon s, clipped to the half-space in front.
+float pointToPolygon(vec3 p, vec3 n, PolygonGpu s) {
+    vec3 clipped[8];
+    uint count = 0u;
+    uint m = uint(s.corners[0].w);
+    for (uint k = 0u; k < m; ++k) {
+        vec3 a = s.corners[k].xyz - p;
+        vec3 b = s.corners[(k + 1u) % m].xyz - p;
+        float da = dot(a, n), db = dot(b, n);
+        if (da > 0.0) clipped[count++] = a;
+        if ((da > 0.0) != (db > 0.0)) clipped[count++] = a + (b - a) * (da / (da - db));
+    }
+    if (count < 3u) return 0.0;
+    float sum = 0.0;
+    for (uint k = 0u; k < count; ++k) {
+        vec3 a = clipped[k], b = clipped[(k + 1u) % count];
+        vec3 c = cross(a, b);
+        float cl = length(c);
+        if (cl > 0.0) sum += atan(cl, dot(a, b)) * dot(n, c) / cl;
+    }
+    return abs(sum) / (2.0 * 3.14159265358979);
+}
+
+// The same to every polygon of a patch (a group's polygons do not overlap: their factors add).
+float pointToPatch(vec3 p, vec3 n, PatchGpu s) {
+    float sum = 0.0;
+    for (uint k = 0u; k < s.polygons.y; ++k) sum += pointToPolygon(p, n, polygons[s.polygons.x + k]);
+    return sum;
+}
+
+// F_ji of receiver j from the shooter's hemicube entry f = F_ij and the cells j covers before the
+// depth test (both in form-factor units): the closed form from j's centre to the shooter's
+// polygons times the visibility the hemicube measured (cells j won over cells j covered).
+float receiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered) {
+    float visibility;
+    if (covered > 0.0) {
+        visibility = min(1.0, f / covered);
+    } else {
+        // No cell centre on j at this resolution: visible if in front of the shooter at all:
+        // any corner of j in front of the shooter's plane (shooting.cpp says why), and its
+        // centre too (a piece cut off above a ceiling only touches the ceiling's plane).
+        visibility = 0.0;
+        for (uint k = 0u; k < receiver.polygons.y; ++k) {
+            PolygonGpu polygon = polygons[receiver.polygons.x + k];
+            for (uint c = 0u; c < uint(polygon.corners[0].w); ++c)
+                if (dot(polygon.corners[c].xyz - shooter.centreArea.xyz, shooter.normal.xyz) > 0.0) visibility = 1.0;
+        }
+        if (!(dot(shooter.normal.xyz, receiver.centreArea.xyz - shooter.centreArea.xyz) > 0.0)) visibility = 0.0;
+    }
+    if (!(visibility > 0.0)) return 0.0;
+    // The closed form from the receiver's centre unless it is much larger than the shooter, then
+    // from the shooter's, by reciprocity (radiosity/shooting.cpp says why). Only where the shooter
+    // is a point at that distance, and j faces it (the shooter-centred form clips to the
+    // shooter's half-space only).
+    vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;
+    bool shooterIsAPoint = shooter.centreArea.w * kShooterPointDistanceRatio * kShooterPointDistanceRatio < dot(d, d);
+    bool facesShooter = dot(receiver.normal.xyz, -d) > 0.0;
+    float reverse = !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
+                        ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
+                    : facesShooter ? pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
+                                         (shooter.centreArea.w / receiver.centreArea.w)
+                                   : 0.0;
+    return reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
+}
+
+#endif
