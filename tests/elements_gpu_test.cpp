@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "radiosity/element_rows.h"
 #include "radiosity/element_shooter_gpu.h"
@@ -77,30 +78,101 @@ TEST(ElementsGpu, HemicubeFromAPatchOverElementsMatchesTheCpu) {
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 
-// The adaptive solve with GPU hemicubes is the CPU's: the same elements (the splits see the same
-// values) and element radiosities within 1e-4 of the largest (rows agree to ~1e-7).
-TEST(ElementsGpu, AdaptiveSolveAgreesWithTheCpu) {
-    Fixture f;
-    vk::Context context(test::validatedContext());
+RadiositySettings elementSettings(double threshold, uint32_t levels, uint32_t hemicube) {
     RadiositySettings s;
-    s.hemicube = 32;
-    s.elements.subdivision.threshold = 0.05;
-    s.elements.subdivision.autoLevels = 2;
-    const RadiositySolution cpu = solveRadiosityCpu(f.scene, f.mesh, s);
-    const GpuRadiositySolution gpu = solveRadiosityGpu(context, f.scene, f.mesh, s, false);
-    ASSERT_TRUE(cpu.elements && gpu.solution.elements);
-    const auto& a = cpu.elements->elementRadiosity;
-    const auto& b = gpu.solution.elements->elementRadiosity;
-    ASSERT_EQ(a.size(), b.size());
-    EXPECT_GT(a.size(), f.mesh.size());
+    s.hemicube = hemicube;
+    s.elements.subdivision.threshold = threshold;
+    s.elements.subdivision.autoLevels = levels;
+    return s;
+}
+
+// Largest |a - b| over elements and channels, and the largest value of a.
+std::pair<double, double> worstDifference(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
     double maxB = 0.0, worst = 0.0;
     for (size_t i = 0; i < a.size(); ++i)
         for (int c = 0; c < 3; ++c) {
             maxB = std::max(maxB, a[i][c]);
             worst = std::max(worst, std::abs(a[i][c] - b[i][c]));
         }
-    EXPECT_LT(worst, 1e-4 * maxB);
-    EXPECT_EQ(std::string(gpu.formFactorDevice), "gpu");
+    return {worst, maxB};
+}
+
+// The adaptive solve on the device (shots in compute shaders, splits on the CPU between them) is
+// the CPU's (solveElements with CPU hemicubes): the same elements (the splits see the same
+// values) and element radiosities within 1e-4 of the largest (float; rows agree to ~1e-7), after
+// one subdivision pass and after all of them, and within 1e-5 in double (where the device has
+// shaderFloat64; its rows are the same 32-bit fixed point); patch B is its elements' area mean
+// (1e-12 relative).
+TEST(ElementsGpu, DeviceSolveAgreesWithTheCpuSolve) {
+    Fixture f;
+    vk::Context context(test::validatedContext());
+    struct Case {
+        uint32_t passes;
+        bool float64;
+        double tolerance;  // of the largest element B
+    };
+    std::vector<Case> cases = {{1, false, 1e-4}, {8, false, 1e-4}};
+    if (context.report().float64) cases.push_back({1, true, 1e-5});
+    for (const auto& [passes, float64, tolerance] : cases) {
+        RadiositySettings s = elementSettings(0.05, 2, 32);
+        s.elements.maxPasses = passes;
+        const RadiositySolution cpu = solveRadiosityCpu(f.scene, f.mesh, s);
+        const GpuRadiositySolution gpu = solveRadiosityGpu(context, f.scene, f.mesh, s, float64);
+        ASSERT_TRUE(cpu.elements && gpu.solution.elements);
+        const ElementSolution& e = *gpu.solution.elements;
+        ASSERT_EQ(cpu.elements->elementRadiosity.size(), e.elementRadiosity.size()) << passes << " pass(es)";
+        EXPECT_GT(e.elementRadiosity.size(), f.mesh.size());
+        EXPECT_EQ(e.passes, cpu.elements->passes);
+        EXPECT_TRUE(passes == 1 ? e.passes == 1 : e.passes >= 1) << e.passes << " pass(es) made";
+        const auto [worst, maxB] = worstDifference(cpu.elements->elementRadiosity, e.elementRadiosity);
+        EXPECT_LT(worst, tolerance * maxB) << passes << " pass(es), double " << float64 << ": " << worst / maxB;
+        EXPECT_TRUE(gpu.solution.result.converged) << gpu.solution.result.message;
+        EXPECT_EQ(std::string(gpu.formFactorDevice), "gpu");
+        EXPECT_EQ(std::string(gpu.solveDevice), "gpu");
+        for (uint32_t p = 0; p < f.mesh.size(); ++p) {
+            glm::dvec3 mean(0.0);
+            double area = 0.0;
+            for (uint32_t i = e.elements.first[p]; i < e.elements.first[p + 1]; ++i) {
+                mean += e.elementRadiosity[i] * double(e.elements.mesh.patches[i].area);
+                area += double(e.elements.mesh.patches[i].area);
+            }
+            mean /= area;
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(mean[c], gpu.solution.result.radiosity[p][c], 1e-12 * std::max(1.0, mean[c])) << "patch " << p;
+        }
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// Furnace (every face emits L_e = 1 and reflects rho = 0.9, closed) on the device (float): every
+// patch and every element at pi / (1 - rho) within 0.5 %, the CPU furnace test's tolerance, every
+// element split twice (threshold 1e-9), children re-gathering from every shooter, unshot fraction
+// 1e-5 (3010 shots, 864 elements).
+TEST(ElementsGpu, DeviceFurnaceGivesEOverOneMinusRhoOnPatchesAndElements) {
+    const Scene scene = loadScene(test::scenePath("furnace_90.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    RadiositySettings s = elementSettings(1e-9, 2, 32);
+    s.solve.tolerance = 1e-5;
+    s.solve.maxIterations = 1000000;
+    s.elements.regatherCover = 1.0;
+    s.elements.maxRegatherShooters = 1000;
+    vk::Context context(test::validatedContext());
+    {
+        const GpuRadiositySolution r = solveRadiosityGpu(context, scene, mesh, s, false);
+        ASSERT_TRUE(r.solution.elements);
+        const ElementSolution& e = *r.solution.elements;
+        EXPECT_TRUE(r.solution.result.converged) << r.solution.result.message;
+        EXPECT_GT(e.elements.size(), 4 * mesh.size()) << "the splits did not happen";
+        const double expected = std::numbers::pi / (1.0 - 0.9);
+        for (size_t p = 0; p < mesh.size(); ++p)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(r.solution.result.radiosity[p][c], expected, 0.005 * expected) << "patch " << p;
+        for (size_t i = 0; i < e.elements.size(); ++i)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(e.elementRadiosity[i][c], expected, 0.005 * expected) << "element " << i;
+    }
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

@@ -138,7 +138,7 @@ int runRender(const RenderOptions& optionsIn) {
         stats.formFactorDevice = std::string(gpu.formFactorDevice) == "gpu" ? context.report().name : "cpu";
         stats.solveDevice = std::string(gpu.solveDevice) == "gpu" ? context.report().name : "cpu";
         if (solution.elements)
-            log::info("patches and elements: hemicubes on the device, shooting and subdivision on the CPU");
+            log::info("patches and elements: hemicubes and shots on the device, subdivision passes on the CPU");
     } else {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";

@@ -34,6 +34,7 @@ struct ElementShooterGpu::Impl {
     vk::ComputeKernel select, distribute, gather;
     vk::GpuTimer timer;
     uint32_t submissions = 0;
+    uint64_t hemicubes = 0;
     double gpuMs = 0.0;
 
     Impl(vk::Context& c, const PatchMesh& p, const HemicubeSettings& h, const ElementShooterGpuOptions& o)
@@ -62,6 +63,7 @@ ElementShooterGpu::ElementShooterGpu(vk::Context& context, const PatchMesh& patc
 ElementShooterGpu::~ElementShooterGpu() = default;
 
 uint32_t ElementShooterGpu::submissions() const { return impl_->submissions; }
+uint64_t ElementShooterGpu::hemicubes() const { return impl_->hemicubes; }
 double ElementShooterGpu::gpuSeconds() const { return impl_->gpuMs / 1e3; }
 
 void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& element, const RadiosityProblem& patch,
@@ -74,7 +76,10 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
         state.unshot.size() != np || state.sent.size() != np)
         throw Error(strf("element shooting (GPU): %u patches and %u elements, state for %zu and %zu", np, ne,
                          state.unshot.size(), state.received.size()));
-    if (np == 0 || ne == 0) return;
+    const uint64_t cap = std::min<uint64_t>(limit, UINT32_MAX);
+    state.fraction = unshotFraction(patch, state.unshot);
+    // Nothing to shoot (a split that changed no patch's light): no hemicube, no upload.
+    if (np == 0 || ne == 0 || !(state.fraction >= tolerance) || state.shots >= cap) return;
 
     // The shooters' and the receivers' polygons in one buffer (receiver_factor.h reads both).
     std::vector<sh::PolygonGpu> polygons;
@@ -134,7 +139,6 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     double emitted = 0.0;
     for (uint32_t p = 0; p < np; ++p)
         emitted += (patch.emission[p].x + patch.emission[p].y + patch.emission[p].z) * patch.area[p];
-    const uint64_t cap = std::min<uint64_t>(limit, UINT32_MAX);
     const sh::ShootPush selectPush{np, 0, uint32_t(cap), float(tolerance * emitted)};
     const sh::ElementShootPush push{ne, np, 0, 0};
     const uint32_t elementGroups = (ne + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
@@ -146,7 +150,6 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
         state.unshot = unpackReal(bytes, np, f64);
         return unshotFraction(patch, state.unshot);
     };
-    state.fraction = unshotFraction(patch, state.unshot);
     auto lastReport = std::chrono::steady_clock::now();
     uint32_t shotsPerSubmit = std::max(m.options.shotsPerSubmit, 1u);
     while (state.fraction >= tolerance && state.shots < cap) {
@@ -188,6 +191,9 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
         state.history.push_back(state.fraction);
         if (shotState->shooter >= np) break;  // the device stopped (its float sum is below the tolerance)
     }
+    const uint64_t shotsBefore = initial.shots;
+    const uint64_t rasterized = hemicube.shooterHemicubes();
+    m.hemicubes += rasterized > 0 ? rasterized : state.shots - shotsBefore;
     // What the shots left: received light (float: plus its compensation), unshot and sent radiosity.
     std::vector<char> elementBytes(packReal(zeros, f64).size());
     vk::readBack(context, receivedBuffer, elementBytes.data(), elementBytes.size());

@@ -57,6 +57,7 @@ public:
                ElementShotState& state, double tolerance, uint64_t limit);
 
     uint32_t submissions() const;  // so far, all calls
+    uint64_t hemicubes() const;    // rasterized so far, all calls (a shooter's row is cached per call)
     double gpuSeconds() const;     // device time of the shots (zero without timestamps)
 
 private:

@@ -530,6 +530,13 @@ RowSource HemicubeGpu::shooterRowSource(const PatchMesh& shooters, std::span<con
     return makeShooterSource(uint32_t(shooters.size()), cacheBytes);
 }
 
+uint64_t HemicubeGpu::shooterHemicubes() {
+    if (!useCache_ || !cached_.handle()) return 0;
+    std::vector<uint32_t> flags(shooterCount_);
+    vk::readBack(context_, cached_, flags.data(), flags.size() * sizeof(uint32_t));
+    return uint64_t(std::count(flags.begin(), flags.end(), 1u));
+}
+
 RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes) {
     if (!context_.report().fragmentStoresAndAtomics)
         throw Error("progressive refinement on " + context_.report().name +

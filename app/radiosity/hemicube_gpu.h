@@ -79,6 +79,10 @@ public:
     RowSource shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first,
                                uint64_t cacheBytes = uint64_t(512) << 20);
 
+    // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
+    // without it, 0: every shot makes one). Reads the device's flags back (one submission).
+    uint64_t shooterHemicubes();
+
     uint32_t batchSize() const { return batch_; }  // hemicubes per submission
     uint32_t resolution() const { return settings_.resolution; }
     uint32_t submissions() const { return submissions_; }  // so far

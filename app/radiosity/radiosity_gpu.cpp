@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
-#include "radiosity/element_rows_gpu.h"
+#include "radiosity/element_solver_gpu.h"
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/progressive_gpu.h"
@@ -23,13 +23,29 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
                                        const RadiositySettings& settings, bool float64) {
     GpuRadiositySolution out;
     if (settings.useElements()) {
-        // Patches and elements: hemicubes at the patches over the elements on the device, the
-        // shooting (and the splits) on the CPU (the stats say so).
+        // Patches and elements: the shots on the device (hemicubes over the elements, receiver
+        // factors, element and patch updates), the subdivision passes on the CPU between them.
+        if (settings.solver != Solver::progressive)
+            throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
+                             scene.source.string().c_str(), solverName(settings.solver)));
+        RadiositySolution& s = out.solution;
         HemicubeSettings hemicubeSettings;
         hemicubeSettings.resolution = settings.hemicube;
-        const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
-        out.solution = solveElements(scene, mesh, settings, *rows);
-        out.solveDevice = "cpu";
+        const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky);
+        const ElementOptions options = elementSolveOptions(settings);
+        ElementShooterGpuOptions gpu;
+        gpu.float64 = float64;
+        gpu.cacheBytes = options.cacheBytes;
+        ElementGpuTimes times;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto elements = std::make_shared<ElementSolution>(
+            solveElementsGpu(context, mesh, hemicubeSettings, problemFor, settings.solve, options, gpu, &times));
+        // Shots interleave hemicubes and distribution in one submission: both are form factors here.
+        s.formFactorSeconds = times.shootSeconds + times.regatherSeconds;
+        s.solveSeconds = secondsSince(t0) - s.formFactorSeconds;  // the splits and uploads
+        s.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * 8);
+        s.result = elements->result;
+        s.elements = std::move(elements);
         return out;
     }
     RadiositySolution& s = out.solution;
