@@ -37,10 +37,24 @@ void insideEdge(const ElementMesh& e, uint32_t a, uint32_t b, std::vector<uint32
 }  // namespace
 
 std::vector<ElementMesh::Midpoint> hangingVertices(const ElementMesh& elements) {
-    const std::unordered_set<uint64_t> edges = elementEdges(elements.mesh);
+    // Every split point inside a whole element edge, at any depth: the edge's midpoint, the
+    // midpoints of its halves where a finer neighbour split again, and so on. (Only the first level
+    // was taken before: a point two or more splits down a big element's edge kept the mean of the
+    // fine elements around it, off the big edge's line, so the big element's fan dipped or peaked
+    // towards it: the creases between element levels.)
+    std::vector<uint8_t> inside(elements.midpoints.size(), 0);
+    auto mark = [&](auto&& self, uint32_t a, uint32_t b) -> void {
+        const auto it = elements.midpointIndex.find(edgeKey(a, b));
+        if (it == elements.midpointIndex.end() || inside[it->second]) return;
+        inside[it->second] = 1;
+        const uint32_t m = elements.midpoints[it->second].m;
+        self(self, a, m);
+        self(self, m, b);
+    };
+    for (const uint64_t edge : elementEdges(elements.mesh)) mark(mark, uint32_t(edge >> 32), uint32_t(edge));
     std::vector<ElementMesh::Midpoint> out;
-    for (const ElementMesh::Midpoint& m : elements.midpoints)
-        if (edges.contains(edgeKey(m.a, m.b))) out.push_back(m);
+    for (size_t k = 0; k < elements.midpoints.size(); ++k)
+        if (inside[k]) out.push_back(elements.midpoints[k]);
     return out;
 }
 

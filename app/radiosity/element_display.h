@@ -3,7 +3,8 @@
 // edge (a hanging vertex). Two things mend it, as for the cuts of radiosity/contacts.h:
 // - colour: m takes the value interpolated along the big edge, (B_a + B_b) / 2, instead of the
 //   area-weighted mean of its elements (Baum, Mann, Smith & Winget 1991 constrain T-vertices the
-//   same way), so both sides of the edge show the same linear ramp and no seam;
+//   same way), so both sides of the edge show the same linear ramp and no seam; where a finer
+//   neighbour split a half again, that point takes the mean of the half's ends, and so on down;
 // - geometry: the big element is drawn as a fan around its centre through its corners and its
 //   hanging vertices, the centre taking the mean of the corners' values (the bilinear value at a
 //   quad's centre, the linear one at a triangle's centroid), so the raster mesh has no
@@ -20,7 +21,8 @@
 
 namespace luz {
 
-// The split points that lie on an element's whole edge, in the order they were made.
+// The split points that lie inside an element's whole edge (at any depth of splitting along it:
+// each with the ends of the half it split), in the order they were made.
 std::vector<ElementMesh::Midpoint> hangingVertices(const ElementMesh& elements);
 
 // B per vertex of elements.mesh: vertexRadiosity (area-weighted, per surface), then every hanging
