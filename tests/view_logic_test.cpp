@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -17,6 +18,7 @@
 #include "render/gouraud_raster.h"
 #include "render/raster_mesh.h"
 #include "scene/gltf_loader.h"
+#include "scene/texture_pack.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "view/camera_controller.h"
@@ -335,7 +337,8 @@ TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
 // its only light is a checker-textured emissive floor): at x2, as the radiosity equation is linear
 // and the split rule relative, the same elements with every drawn vertex's B and H doubled (1e-9
 // relative). Before, the slider scaled the material's factor but not the texture means the
-// patches already held, so the first solve was not scaled at all.
+// patches already held, so the first solve was not scaled at all, and the drawn H and emission
+// texels were never scaled.
 TEST(ElementLiveSolve, EmitterSliderScalesTexturedEmission) {
     const Scene scene = loadScene(test::dataPath("wild/emissive_checker.gltf"));
     RenderOptions o;
@@ -359,6 +362,31 @@ TEST(ElementLiveSolve, EmitterSliderScalesTexturedEmission) {
     }
     for (size_t v = 0; v < one.vertexH.size(); ++v) ASSERT_TRUE(near(two.vertexH[v], 2.0 * one.vertexH[v])) << v;
     EXPECT_GT(brightest, 0.0);
+    // What the raster pass draws at every textured corner (texture_pack.h's twin of the shader):
+    // H / pi times the texel's reflectance plus the texel's emission, with the pack's L_e factors
+    // scaled as the window scales them. It doubles too (1e-5 relative, floats); unscaled, the
+    // emission term would stay.
+    const TexturePack pack = makeTexturePack(scene);
+    TexturePack scaled = pack;
+    const std::vector<float> x2(scene.materials.size(), 2.0f);
+    scaleTextureEmission(scaled, pack.materials, x2);
+    const PatchMesh& d = one.display.mesh;
+    size_t polygon = 0, corners = 0;
+    for (uint32_t i = 0; i < d.size(); ++i)
+        for (uint32_t k = 0; k < d.patches[i].polygonCount(); ++k, ++polygon) {
+            if (!d.texturing.textured[i]) continue;
+            const PatchPolygon p = d.polygon(i, k);
+            for (uint32_t c = 0; c < p.cornerCount; ++c) {
+                const glm::vec2 base = d.texturing.baseUv[polygon][c], emissive = d.texturing.emissiveUv[polygon][c];
+                const glm::vec3 a = texturedRadiance(pack, d.patches[i].material, base, emissive,
+                                                     glm::vec3(one.vertexH[p.corners[c]] / std::numbers::pi));
+                const glm::vec3 b = texturedRadiance(scaled, d.patches[i].material, base, emissive,
+                                                     glm::vec3(two.vertexH[p.corners[c]] / std::numbers::pi));
+                for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(b[ch], 2.0f * a[ch], 1e-5f * std::max(1.0f, a[ch])) << i;
+                ++corners;
+            }
+        }
+    EXPECT_GT(corners, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, LiveSolverTest, ::testing::Values(Solver::progressive, Solver::jacobi),

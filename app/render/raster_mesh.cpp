@@ -9,21 +9,32 @@
 
 namespace luz {
 
-std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity) {
+std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity,
+                                        std::span<const float> emissionScale) {
     std::vector<glm::dvec3> out(radiosity.begin(), radiosity.end());
     if (mesh.texturing.empty()) return out;
     for (size_t i = 0; i < mesh.size() && i < out.size(); ++i) {
         if (!mesh.texturing.textured[i]) continue;
         const glm::dvec3 rho(mesh.texturing.reflectance[i]);
-        const glm::dvec3 reflected = radiosity[i] - glm::dvec3(mesh.texturing.emittedRadiance[i]) * std::numbers::pi;
+        const uint32_t m = mesh.patches[i].material;
+        const double scale = m < emissionScale.size() ? double(emissionScale[m]) : 1.0;
+        const glm::dvec3 reflected = radiosity[i] - glm::dvec3(mesh.texturing.emittedRadiance[i]) * (std::numbers::pi * scale);
         for (int c = 0; c < 3; ++c) out[i][c] = rho[c] > 0.0 ? std::max(0.0, reflected[c]) / rho[c] : 0.0;
     }
     return out;
 }
 
-std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity) {
+std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity,
+                                                 std::span<const float> emissionScale) {
     if (mesh.texturing.empty()) return {};
-    return vertexRadiosity(mesh, patchIrradiance(mesh, radiosity));
+    return vertexRadiosity(mesh, patchIrradiance(mesh, radiosity, emissionScale));
+}
+
+void scaleTextureEmission(TexturePack& pack, std::span<const glm::vec4> original, std::span<const float> emissionScale) {
+    for (size_t m = 0; 3 * m + 1 < original.size() && 3 * m + 1 < pack.materials.size(); ++m) {
+        const float scale = m < emissionScale.size() ? emissionScale[m] : 1.0f;
+        pack.materials[3 * m + 1] = original[3 * m + 1] * scale;
+    }
 }
 
 RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<const glm::dvec3> vertexRadiosity,

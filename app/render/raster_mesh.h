@@ -24,10 +24,17 @@ RasterMesh makeRasterMesh(const Scene& scene, const PatchMesh& mesh, std::span<c
 
 // Per patch, what the raster pass multiplies by the texel: H_i = (B_i - pi L_e,i) / rho_i on
 // textured patches (0 where rho_i is 0), B_i elsewhere (those patches are not drawn from it).
-std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
+// emissionScale (per material, empty: all 1): luz view's sliders, which scaled L_e in the solve.
+std::vector<glm::dvec3> patchIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity,
+                                        std::span<const float> emissionScale = {});
 
 // H per vertex (vertexRadiosity of patchIrradiance) for makeRasterMesh and addTraceTextures; empty
 // when the mesh has no textured patch, so untextured scenes pay nothing.
-std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity);
+std::vector<glm::dvec3> texturedVertexIrradiance(const PatchMesh& mesh, std::span<const glm::dvec3> radiosity,
+                                                 std::span<const float> emissionScale = {});
+
+// The pack's material records with each material's L_e factor times emissionScale[m] (from
+// `original`, the records as packed), so the drawn emission texels follow luz view's sliders.
+void scaleTextureEmission(TexturePack& pack, std::span<const glm::vec4> original, std::span<const float> emissionScale);
 
 }  // namespace luz

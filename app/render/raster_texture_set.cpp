@@ -36,6 +36,10 @@ RasterTextureSet::RasterTextureSet(vk::Context& context) : context_(context) {
     VK_CHECK(vkAllocateDescriptorSets(device, &allocInfo, &set_));
 }
 
+void RasterTextureSet::uploadMaterials(const TexturePack& pack) {
+    if (!pack.materials.empty()) buffers_[2].upload(std::span<const glm::vec4>(pack.materials));
+}
+
 void RasterTextureSet::upload(const TexturePack& pack) {
     auto storage = [&](const void* data, size_t bytes) {
         auto b = vk::Buffer::hostVisible(context_, std::max<VkDeviceSize>(16, bytes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);

@@ -19,6 +19,9 @@ public:
     // Uploads `pack` and points the set at it (16-byte placeholders when nothing is textured: the
     // bindings must be valid). Not while a command buffer that reads the set is in flight.
     void upload(const TexturePack& pack);
+    // Rewrites the material records in place (the pack last uploaded, with new factors: luz view's
+    // emitter sliders scale L_e); the texels and the set stay. Same rule while in flight.
+    void uploadMaterials(const TexturePack& pack);
 
     VkDescriptorSetLayout layout() const { return layout_; }
     const VkDescriptorSet* set() const { return &set_; }

@@ -2,7 +2,6 @@
 #include "view/element_view.h"
 
 #include <limits>
-#include <numbers>
 #include <utility>
 
 #include "core/error.h"
@@ -105,18 +104,8 @@ void ElementLiveSolve::rebuildFrame(bool meshChanged) {
     const ElementMesh& e = stepper_->elements();
     frame_.display = elementDisplay(e, b);
     frame_.vertexH.clear();
-    if (!e.mesh.texturing.empty()) {
-        // patchIrradiance takes away the texture's own emission, pi L_e: here the slider's times it.
-        std::vector<glm::dvec3> reflected = b;
-        if (!scale_.empty())
-            for (size_t i = 0; i < b.size(); ++i) {
-                const uint32_t m = e.mesh.patches[i].material;
-                const double s = m < scale_.size() ? double(scale_[m]) : 1.0;
-                if (e.mesh.texturing.textured[i])
-                    reflected[i] -= glm::dvec3(e.mesh.texturing.emittedRadiance[i]) * (std::numbers::pi * (s - 1.0));
-            }
-        frame_.vertexH = elementDisplay(e, patchIrradiance(e.mesh, reflected)).vertexRadiosity;
-    }
+    // The slider's scale of the texture's own emission is taken away with it.
+    if (!e.mesh.texturing.empty()) frame_.vertexH = elementDisplay(e, patchIrradiance(e.mesh, b, scale_)).vertexRadiosity;
     if (meshChanged) frame_.outlineEdges = patchEdgeIndices(frame_.display.mesh);
 }
 

@@ -187,6 +187,8 @@ void ScenePass::setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIn
     updateRadiance(mesh);
 }
 
+void ScenePass::updateMaterials(const RasterMesh& mesh) { textures_.uploadMaterials(mesh.textures); }
+
 void ScenePass::updateRadiance(const RasterMesh& mesh) {
     vertices_.upload(std::span<const RasterVertex>(mesh.vertices));
 }

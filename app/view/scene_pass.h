@@ -36,6 +36,8 @@ public:
     // solution changes. Call only with no frame in flight (the buffers are rewritten in place).
     void setMesh(const RasterMesh& mesh, std::span<const uint32_t> edgeIndices);
     void updateRadiance(const RasterMesh& mesh);
+    // The textured materials' factors changed (same pack otherwise): only those are re-uploaded.
+    void updateMaterials(const RasterMesh& mesh);
 
     // Records the draw; the colour ends in SHADER_READ_ONLY_OPTIMAL for the present pass.
     void record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance);

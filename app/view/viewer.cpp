@@ -120,6 +120,8 @@ struct Viewer::State {
     // render: raytrace/sky_light.h), else 0.
     glm::vec3 sky{0.0f};
     std::vector<uint32_t> emitterMaterials;
+    std::vector<float> emissionScale;          // per material, as the sliders set it (empty: all 1)
+    std::vector<glm::vec4> packedMaterials;    // the texture pack's material records as packed
     PanelControls controls;
     PanelInfo info;
     bool needRecreate = false;
@@ -180,6 +182,7 @@ struct Viewer::State {
         scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
                                                                               : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
+        packedMaterials = rasterMesh.textures.materials;
         for (uint32_t m = 0; m < scene.materials.size(); ++m)
             if (scene.materials[m].emits()) {
                 emitterMaterials.push_back(m);
@@ -210,6 +213,16 @@ struct Viewer::State {
     glm::mat4 clipFromWorldNow() const {
         const VkExtent2D e = scenePass.extent();
         return clipFromWorld(camera.camera(), float(e.width) / float(e.height), scene.bounds.diagonal());
+    }
+
+    // The sliders' emission scale per material, into the drawn emission textures too (the solvers
+    // take it from emissionScale).
+    void applyEmissionScale() {
+        emissionScale.assign(scene.materials.size(), 1.0f);
+        for (size_t k = 0; k < emitterMaterials.size(); ++k) emissionScale[emitterMaterials[k]] = controls.emissionScale[k];
+        if (rasterMesh.textures.empty()) return;
+        scaleTextureEmission(rasterMesh.textures, packedMaterials, emissionScale);
+        scenePass.updateMaterials(rasterMesh);
     }
 
     // A new element frame: its vertex radiosity, and with meshChanged its mesh and outlines too
@@ -358,9 +371,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
         if (s.elements) {
             s.elements->setPaused(s.controls.paused);
             if (s.controls.emissionChanged) {
-                std::vector<float> scale(s.scene.materials.size(), 1.0f);
-                for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
-                s.elements->setEmissionScale(scale);
+                s.applyEmissionScale();
+                s.elements->setEmissionScale(s.emissionScale);
             } else if (s.controls.restart) {
                 s.elements->restart();
             }
@@ -372,9 +384,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
         }
         s.solver.setPaused(s.controls.paused || s.elements);
         if (s.controls.emissionChanged) {
-            std::vector<float> scale(s.scene.materials.size(), 1.0f);
-            for (size_t k = 0; k < s.emitterMaterials.size(); ++k) scale[s.emitterMaterials[k]] = s.controls.emissionScale[k];
-            s.solver.setEmissionScale(scale);
+            s.applyEmissionScale();
+            s.solver.setEmissionScale(s.emissionScale);
         } else if (s.controls.restart) {
             s.solver.restart();
         }
@@ -386,7 +397,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         if (changed) {
             t0 = Clock::now();
             s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
-            s.vertexH = texturedVertexIrradiance(s.mesh, s.solver.radiosity());
+            s.vertexH = texturedVertexIrradiance(s.mesh, s.solver.radiosity(), s.emissionScale);
             TexturePack textures = std::move(s.rasterMesh.textures);  // packed once, at the start
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);
             s.rasterMesh.background = s.sky;  // pixels that see no surface see the sky
