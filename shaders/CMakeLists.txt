@@ -25,6 +25,8 @@ set(LUZ_SHADER_SOURCES
   view_wire.frag
   view_present.vert
   view_present.frag
+  element_jacobi.comp
+  element_patch_mean.comp
 )
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS
@@ -33,6 +35,8 @@ set(LUZ_SHADER_VARIANTS
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
   "progressive_element_distribute.comp;progressive_element_distribute_f64_comp;LUZ_F64"
   "progressive_element_gather.comp;progressive_element_gather_f64_comp;LUZ_F64"
+  "element_jacobi.comp;element_jacobi_f64_comp;LUZ_F64"
+  "element_patch_mean.comp;element_patch_mean_f64_comp;LUZ_F64"
   "whitted.comp;whitted_bvh_comp;LUZ_ACCEL_BVH"
   "whitted.comp;whitted_grid_comp;LUZ_ACCEL_GRID"
   "whitted.comp;whitted_none_comp;LUZ_ACCEL_NONE"

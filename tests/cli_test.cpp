@@ -118,7 +118,6 @@ TEST(Cli, RenderWritesExrPngAndStats) {
 TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
     EXPECT_EQ(runLuz("render --subdivide-threshold -1").exitCode, 2);
     EXPECT_EQ(runLuz("render --subdivide-threshold abc").exitCode, 2);
-    EXPECT_EQ(runLuz("render --subdivide-threshold 0.1 --solver jacobi").exitCode, 2);
     EXPECT_EQ(runLuz("render --min-element-size 0").exitCode, 2);
     const auto dir = test::scratchDir("cli_adaptive");
     const std::string scene = test::scenePath("cornell_box.gltf").string();
@@ -140,6 +139,20 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
         const double a = mean(readExr(dir / "a.exr")), b = mean(readExr(dir / "u.exr"));
         EXPECT_NEAR(a, b, 0.03 * b) << device;
+    }
+    // The gathering solvers with a patches x elements matrix (radiosity/element_gathering.h):
+    // Gauss-Seidel on the CPU, Jacobi's sweeps on the device.
+    for (const char* run : {"--device cpu --solver gauss-seidel", "--device gpu --solver jacobi"}) {
+        const auto r = runLuz("render " + scene + " " + run + " --subdivide-threshold 0.05 -o " +
+                              (dir / "g.exr").string() + " --stats " + (dir / "g.json").string() + kFast);
+        ASSERT_EQ(r.exitCode, 0) << run << ": " << r.output;
+        std::ifstream in(dir / "g.json");
+        const auto stats = nlohmann::json::parse(in);
+        EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << run;
+        EXPECT_GT(stats["subdivision_passes"].get<int>(), 0) << run;
+        EXPECT_TRUE(stats["converged"].get<bool>()) << run;
+        const double a = mean(readExr(dir / "g.exr")), b = mean(readExr(dir / "u.exr"));
+        EXPECT_NEAR(a, b, 0.03 * b) << run;
     }
     // Textured patches as elements (the lightmap path of the raster pass).
     const auto t = runLuz("render " + test::dataPath("wild/checker_floor.gltf").string() +

@@ -97,7 +97,9 @@ options:
   --subdivide-threshold T      patches and elements: light is shot from the patches and received
                                by elements, split four ways after each solve where B varies by
                                more than T times the brightest non-emitter's B (0: off, default;
-                               progressive only; 0.05 is a good start; docs/elements.md)
+                               0.05 is a good start; luz render: every solver, jacobi, gauss-seidel
+                               and direct with a patches x elements matrix; luz view: progressive;
+                               docs/elements.md)
   --min-element-size METRES    elements are not split below this edge length (default: 3 splits
                                below a patch, 1/8 of its size)
   --tolerance T                residual / unshot fraction to stop at (default 1e-3)
@@ -227,8 +229,6 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
     if (!o.screenshot.empty() && o.screenshot.extension() != ".png")
         throw UsageError("--screenshot: the file must end in .png (the EXR is written beside it)");
     if (o.eye && o.lookAt && *o.eye == *o.lookAt) throw UsageError("--look-at: must differ from --eye");
-    if (o.subdivideThreshold > 0.0 && o.solver != Solver::progressive)
-        throw UsageError("--subdivide-threshold: patches and elements need --solver progressive");
     if (sawPatchSize && sawMaxPatches) throw UsageError("--patch-size and --max-patches are alternatives: give one");
     if (!sawScene) {
         // scenes/cornell_box.gltf relative to the working directory, else the one luz ships.

@@ -138,7 +138,13 @@ int runRender(const RenderOptions& optionsIn) {
         stats.formFactorDevice = std::string(gpu.formFactorDevice) == "gpu" ? context.report().name : "cpu";
         stats.solveDevice = std::string(gpu.solveDevice) == "gpu" ? context.report().name : "cpu";
         if (solution.elements)
-            log::info("patches and elements: hemicubes and shots on the device, subdivision passes on the CPU");
+            log::info(options.solver == Solver::progressive
+                          ? "patches and elements: hemicubes and shots on the device, subdivision passes on the CPU"
+                      : options.solver == Solver::jacobi
+                          ? "patches and elements: hemicubes and Jacobi sweeps on the device; receiver factors, the "
+                            "matrix's transposition and subdivision on the CPU"
+                          : strf("patches and elements: hemicubes on the device; receiver factors, the %s solve and "
+                                 "subdivision on the CPU", solverName(options.solver)));
     } else {
         solution = solveRadiosityCpu(scene, mesh, settings);
         stats.formFactorDevice = stats.solveDevice = "cpu";

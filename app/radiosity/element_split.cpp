@@ -144,10 +144,8 @@ RadiosityProblem patchProblemOf(const ElementMesh& e, const RadiosityProblem& el
     return patch;
 }
 
-SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent, ElementRowSource& rows,
-                        const ElementProblemFn& problemFor, const ElementOptions& options) {
-    SplitPass pass;
-    ElementMesh& e = l.elements;
+std::vector<uint8_t> splitFlags(const ElementLight& l, const SubdivisionOptions& options) {
+    const ElementMesh& e = l.elements;
     // What the split rule measures: B with each patch's mean reflectance, so a textured
     // element's own texture mean (which the raster pass shows as texels anyway) is no variation.
     std::vector<glm::dvec3> b(e.size());
@@ -157,7 +155,14 @@ SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent,
         for (int c = 0; c < 3; ++c)
             if (l.element.rho[i][c] > 0.0) b[i][c] += rho[c] * l.received[i][c] / l.element.rho[i][c];
     }
-    const std::vector<uint8_t> split = elementsToSplit(e, b, l.element.emission, options.subdivision);
+    return elementsToSplit(e, b, l.element.emission, options);
+}
+
+SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent, ElementRowSource& rows,
+                        const ElementProblemFn& problemFor, const ElementOptions& options) {
+    SplitPass pass;
+    ElementMesh& e = l.elements;
+    const std::vector<uint8_t> split = splitFlags(l, options.subdivision);
     pass.elementsSplit = size_t(std::count(split.begin(), split.end(), uint8_t(1)));
     if (pass.elementsSplit == 0) return pass;
     const std::vector<glm::dvec3> before = patchTotals(l);

@@ -55,6 +55,10 @@ struct SplitPass {
     double rowSeconds = 0.0;               // wall time making them
 };
 
+// The elements the next pass would split (one flag each): the split rule on B measured with each
+// patch's mean reflectance (so a texture's own detail is no variation). Changes nothing.
+std::vector<uint8_t> splitFlags(const ElementLight& light, const SubdivisionOptions& options);
+
 // One pass: flags the elements by the split rule (B measured with each patch's mean reflectance,
 // so a texture's own detail is no variation), splits them, asks problemFor for the new elements'
 // E and rho, resets `rows` to the new elements (rows the caller cached are over the old ones:

@@ -9,6 +9,7 @@
 #include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/contacts.h"
+#include "radiosity/element_gathering.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_textures.h"
 #include "radiosity/shooting.h"
@@ -81,12 +82,27 @@ ElementOptions elementSolveOptions(const RadiositySettings& settings) {
 }
 
 RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
-                                ElementRowSource& rows) {
-    if (settings.solver != Solver::progressive)
-        throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
-                         scene.source.string().c_str(), solverName(settings.solver)));
+                                ElementRowSource& rows, const ElementGatherFn& gather) {
     RadiositySolution out;
     const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky);
+    if (settings.solver != Solver::progressive) {
+        // Jacobi, Gauss-Seidel, direct: a patches x elements matrix (element_gathering.h).
+        ElementGatherOptions options;
+        options.subdivision = settings.elements.subdivision;
+        options.maxPasses = settings.elements.maxPasses;
+        options.matrixBudgetBytes = settings.matrixBudgetBytes;
+        options.source = scene.source.string();
+        const auto t0 = std::chrono::steady_clock::now();
+        auto elements = std::make_shared<ElementSolution>(solveElementsGathering(
+            mesh, rows, problemFor, gather ? gather : cpuElementGather(settings.solver), settings.solve, options));
+        const double total = secondsSince(t0);
+        out.formFactorSeconds = elements->rowSeconds;
+        out.solveSeconds = total - elements->rowSeconds;
+        out.matrixBytes = ElementMatrix::bytesFor(mesh.size(), elements->elements.size());
+        out.result = elements->result;
+        out.elements = std::move(elements);
+        return out;
+    }
     const ElementOptions options = elementSolveOptions(settings);
     const auto t0 = std::chrono::steady_clock::now();
     auto elements = std::make_shared<ElementSolution>(solveElements(mesh, rows, problemFor, settings.solve, options));

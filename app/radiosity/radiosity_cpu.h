@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "radiosity/element_gathering.h"
 #include "radiosity/element_solver.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
@@ -28,8 +29,9 @@ struct RadiositySettings {
     bool fallbackRays = false;
     DirectLightOptions directLight;  // punctual lights' first shot (only when the scene has lights)
     SkyOptions sky;                  // the uniform sky's first shot (radiance 0: none)
-    // Patches and elements with adaptive subdivision (element_solver.h), progressive only: used
-    // when subdivision.threshold > 0, else the patches are the elements (the solvers above).
+    // Patches and elements with adaptive subdivision (element_solver.h for progressive,
+    // element_gathering.h for the others): used when subdivision.threshold > 0, else the patches
+    // are the elements (the solvers above).
     ElementOptions elements;
     bool useElements() const { return elements.subdivision.threshold > 0.0; }
 };
@@ -46,10 +48,12 @@ struct RadiositySolution {
     std::shared_ptr<const ElementSolution> elements;
 };
 
-// Patches and elements (element_solver.h) with rows from `rows` (CPU or GPU hemicubes); the
-// shooting runs on the CPU. settings.solver must be progressive.
+// Patches and elements with rows from `rows` (CPU or GPU hemicubes): progressive refinement
+// shoots (element_solver.h, on the CPU); Jacobi, Gauss-Seidel and direct gather with a patches x
+// elements matrix (element_gathering.h) solved by `gather` (empty: the CPU solver for
+// settings.solver). Throws luz::Error when the first matrix is above settings.matrixBudgetBytes.
 RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
-                                ElementRowSource& rows);
+                                ElementRowSource& rows, const ElementGatherFn& gather = {});
 // What that solve gives problemFor and the element options (rows made in parallel, the cache within
 // the memory budget), for callers that run the ElementStepper themselves (luz view). scene, mesh
 // and the stats outlive the function; the stats (may be null) get the last call's.

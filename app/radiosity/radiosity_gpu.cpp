@@ -6,6 +6,8 @@
 #include "core/error.h"
 #include "core/strings.h"
 #include "radiosity/element_solver_gpu.h"
+#include "radiosity/element_jacobi_gpu.h"
+#include "radiosity/element_rows_gpu.h"
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/progressive_gpu.h"
@@ -23,11 +25,24 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
                                        const RadiositySettings& settings, bool float64) {
     GpuRadiositySolution out;
     if (settings.useElements()) {
+        if (settings.solver != Solver::progressive) {
+            // Jacobi, Gauss-Seidel, direct over elements: hemicubes at the patches over the elements on
+            // the device (their receiver factors on the CPU, element_rows_gpu.h); the Jacobi sweeps on
+            // the device (element_jacobi_gpu.h); Gauss-Seidel, direct and the splits on the CPU (the
+            // stats say so).
+            HemicubeSettings hemicubeSettings;
+            hemicubeSettings.resolution = settings.hemicube;
+            const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
+            const bool jacobi = settings.solver == Solver::jacobi;
+            GpuSolveOptions gpu;
+            gpu.float64 = float64;
+            out.solution = solveElements(scene, mesh, settings, *rows,
+                                         jacobi ? gpuElementJacobi(context, gpu) : ElementGatherFn{});
+            out.solveDevice = jacobi ? "gpu" : "cpu";
+            return out;
+        }
         // Patches and elements: the shots on the device (hemicubes over the elements, receiver
         // factors, element and patch updates), the subdivision passes on the CPU between them.
-        if (settings.solver != Solver::progressive)
-            throw Error(strf("%s: adaptive subdivision (patches and elements) needs --solver progressive, not %s",
-                             scene.source.string().c_str(), solverName(settings.solver)));
         RadiositySolution& s = out.solution;
         HemicubeSettings hemicubeSettings;
         hemicubeSettings.resolution = settings.hemicube;

@@ -123,6 +123,38 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
     return r;
 }
 
+void gaussianElimination(std::vector<double>& A, std::vector<double>& b, uint32_t n) {
+    if (A.size() != size_t(n) * n || b.size() != n) throw Error("gaussian elimination: matrix of the wrong size");
+    // Partial pivoting; row updates in parallel.
+    for (uint32_t k = 0; k < n; ++k) {
+        uint32_t pivot = k;
+        for (uint32_t i = k + 1; i < n; ++i)
+            if (std::abs(A[size_t(i) * n + k]) > std::abs(A[size_t(pivot) * n + k])) pivot = i;
+        if (!(std::abs(A[size_t(pivot) * n + k]) > 1e-300))
+            throw Error("direct solver: the radiosity system is singular (is some reflectance 1?)");
+        if (pivot != k) {
+            std::swap_ranges(A.begin() + long(size_t(k) * n), A.begin() + long(size_t(k + 1) * n),
+                             A.begin() + long(size_t(pivot) * n));
+            std::swap(b[k], b[pivot]);
+        }
+        const double* pivotRow = A.data() + size_t(k) * n;
+        tbb::parallel_for(tbb::blocked_range<uint32_t>(k + 1, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
+            for (uint32_t i = range.begin(); i != range.end(); ++i) {
+                double* row = A.data() + size_t(i) * n;
+                const double f = row[k] / pivotRow[k];
+                if (f == 0.0) continue;
+                for (uint32_t j = k; j < n; ++j) row[j] -= f * pivotRow[j];
+                b[i] -= f * b[k];
+            }
+        });
+    }
+    for (uint32_t i = n; i-- > 0;) {
+        double s = b[i];
+        for (uint32_t j = i + 1; j < n; ++j) s -= A[size_t(i) * n + j] * b[j];
+        b[i] = s / A[size_t(i) * n + i];
+    }
+}
+
 SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& problem) {
     const uint32_t n = F.n;
     if (n > kDirectSolverMaxPatches)
@@ -133,41 +165,14 @@ SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& probl
     r.solver = "direct";
     r.radiosity.assign(n, glm::dvec3(0.0));
     std::vector<double> A(size_t(n) * n), b(n);
-    std::vector<uint32_t> perm(n);
     for (int c = 0; c < 3; ++c) {
         for (uint32_t i = 0; i < n; ++i) {
             for (uint32_t j = 0; j < n; ++j) A[size_t(i) * n + j] = -problem.rho[i][c] * double(F.at(i, j));
             A[size_t(i) * n + i] += 1.0;
             b[i] = problem.emission[i][c];
         }
-        // Gaussian elimination with partial pivoting; row updates in parallel.
-        for (uint32_t k = 0; k < n; ++k) {
-            uint32_t pivot = k;
-            for (uint32_t i = k + 1; i < n; ++i)
-                if (std::abs(A[size_t(i) * n + k]) > std::abs(A[size_t(pivot) * n + k])) pivot = i;
-            if (!(std::abs(A[size_t(pivot) * n + k]) > 1e-300))
-                throw Error("direct solver: the radiosity system is singular (is some reflectance 1?)");
-            if (pivot != k) {
-                std::swap_ranges(A.begin() + long(size_t(k) * n), A.begin() + long(size_t(k + 1) * n),
-                                 A.begin() + long(size_t(pivot) * n));
-                std::swap(b[k], b[pivot]);
-            }
-            const double* pivotRow = A.data() + size_t(k) * n;
-            tbb::parallel_for(tbb::blocked_range<uint32_t>(k + 1, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
-                for (uint32_t i = range.begin(); i != range.end(); ++i) {
-                    double* row = A.data() + size_t(i) * n;
-                    const double f = row[k] / pivotRow[k];
-                    if (f == 0.0) continue;
-                    for (uint32_t j = k; j < n; ++j) row[j] -= f * pivotRow[j];
-                    b[i] -= f * b[k];
-                }
-            });
-        }
-        for (uint32_t i = n; i-- > 0;) {
-            double s = b[i];
-            for (uint32_t j = i + 1; j < n; ++j) s -= A[size_t(i) * n + j] * r.radiosity[j][c];
-            r.radiosity[i][c] = s / A[size_t(i) * n + i];
-        }
+        gaussianElimination(A, b, n);
+        for (uint32_t i = 0; i < n; ++i) r.radiosity[i][c] = b[i];
     }
     r.iterations = 1;
     r.residual = residual(F, problem, r.radiosity);

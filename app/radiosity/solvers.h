@@ -32,6 +32,11 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
 // kDirectSolverMaxPatches.
 SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& problem);
 
+// Solves A x = b by Gaussian elimination with partial pivoting (row updates in parallel), A
+// row-major n x n: A is destroyed and b becomes x. Throws luz::Error when A is singular.
+// solveDirect and the element direct solver (element_gathering.h) share it.
+void gaussianElimination(std::vector<double>& A, std::vector<double>& b, uint32_t n);
+
 // Shoots from the patch with the most unshot power until the unshot fraction is below the
 // tolerance. receiverFn(i, row) gives, for shooter i, row[j] = F_ji: the form factor of each
 // receiver j to the shooter (from one hemicube at i, see shooting.h), so a shot adds

@@ -1,0 +1,238 @@
+// The gathering solvers over patches and elements (radiosity/element_gathering.h: Jacobi,
+// Gauss-Seidel and direct with a patches x elements matrix, adaptive subdivision resuming from the
+// current solution) against physics: furnaces, area means, the element equation, agreement of the
+// four element solvers, and the patch solvers as the case of one element per patch.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+#include "radiosity/element_gathering.h"
+#include "radiosity/mesher.h"
+#include "radiosity/radiosity_cpu.h"
+#include "scene/gltf_loader.h"
+#include "support/test_support.h"
+
+namespace luz {
+namespace {
+
+constexpr Solver kGathering[] = {Solver::jacobi, Solver::gaussSeidel, Solver::direct};
+
+RadiositySettings elementSettings(Solver solver, double threshold, uint32_t levels, uint32_t hemicube) {
+    RadiositySettings s;
+    s.solver = solver;
+    s.hemicube = hemicube;
+    s.elements.subdivision.threshold = threshold;
+    s.elements.subdivision.autoLevels = levels;
+    return s;
+}
+
+double maxComponent(const std::vector<glm::dvec3>& v) {
+    double m = 0.0;
+    for (const auto& x : v) m = std::max({m, x.x, x.y, x.z});
+    return m;
+}
+
+// Area-weighted mean of patch p's elements.
+glm::dvec3 elementMean(const ElementSolution& e, uint32_t p) {
+    glm::dvec3 sum(0.0);
+    double area = 0.0;
+    for (uint32_t i = e.elements.first[p]; i < e.elements.first[p + 1]; ++i) {
+        sum += e.elementRadiosity[i] * double(e.elements.mesh.patches[i].area);
+        area += double(e.elements.mesh.patches[i].area);
+    }
+    return sum / area;
+}
+
+// Furnace (closed, every face emits L_e = 1 and reflects rho = 0.9): B = pi L_e / (1 - rho) on
+// every patch and every element, for each gathering solver, with the elements split twice (a
+// threshold of 1e-9 splits wherever the solution is not exactly flat). The error bound stops at
+// 1e-6 of max B and the receiver factors' rows (closed forms from each element's centre) sum to 1
+// in a closed box but for float rounding: 1e-5 (measured 1e-6).
+TEST(ElementGathering, FurnaceGivesEOverOneMinusRhoForEverySolver) {
+    const Scene scene = loadScene(test::scenePath("furnace_90.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    const double expected = std::numbers::pi / (1.0 - 0.9);
+    for (Solver solver : kGathering) {
+        RadiositySettings s = elementSettings(solver, 1e-9, 2, 32);
+        s.solve.tolerance = 1e-6;
+        const RadiositySolution r = solveRadiosityCpu(scene, mesh, s);
+        ASSERT_TRUE(r.elements) << solverName(solver);
+        const ElementSolution& e = *r.elements;
+        EXPECT_TRUE(r.result.converged) << r.result.message;
+        EXPECT_GT(e.elements.size(), 4 * mesh.size()) << solverName(solver) << ": the splits did not happen";
+        EXPECT_GT(e.passes, 0u);
+        double worst = 0.0;
+        for (size_t p = 0; p < mesh.size(); ++p)
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(r.result.radiosity[p][c] - expected));
+        for (size_t i = 0; i < e.elements.size(); ++i)
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(e.elementRadiosity[i][c] - expected));
+        EXPECT_LT(worst, 1e-5 * expected) << solverName(solver);
+    }
+}
+
+struct CornellRun {
+    Scene scene;
+    PatchMesh mesh;
+    RadiositySolution solution[4];  // one subdivision pass: jacobi, gauss-seidel, direct, progressive
+    RadiositySolution coarse[2];    // no pass (one element per patch): direct (rows not capped), progressive
+};
+
+// The Cornell box, every element solver at tight tolerances (error bound 1e-8, unshot 1e-7).
+const CornellRun& cornellRun() {
+    static const CornellRun run = [] {
+        CornellRun r;
+        r.scene = loadScene(test::scenePath("cornell_box.gltf"));
+        MeshingOptions meshing;
+        meshing.maxPatches = 100;
+        r.mesh = meshScene(r.scene, meshing);
+        auto solve = [&](Solver solver, uint32_t passes) {
+            RadiositySettings s = elementSettings(solver, 0.05, 2, 32);
+            s.elements.maxPasses = passes;
+            s.solve.tolerance = solver == Solver::progressive ? 1e-7 : 1e-8;
+            s.solve.maxIterations = 1000000;
+            // Progressive: children re-gather from every shooter.
+            s.elements.regatherCover = 1.0;
+            s.elements.maxRegatherShooters = 1000;
+            return solveRadiosityCpu(r.scene, r.mesh, s);
+        };
+        const Solver solvers[4] = {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive};
+        for (int k = 0; k < 4; ++k) r.solution[k] = solve(solvers[k], 1);
+        r.coarse[1] = solve(Solver::progressive, 0);
+        // Direct on the rows as progressive uses them (elementMatrix caps rows above 1).
+        HemicubeSettings hemicube;
+        hemicube.resolution = 32;
+        const auto rows = cpuElementRows(r.mesh, hemicube);
+        const ElementProblemFn problemFor = [&](PatchMesh& e) { return RadiosityProblem::fromScene(r.scene, e); };
+        ElementGatherOptions options;
+        options.maxPasses = 0;
+        options.capRows = false;
+        r.coarse[0].elements = std::make_shared<ElementSolution>(solveElementsGathering(
+            r.mesh, *rows, problemFor, cpuElementGather(Solver::direct), SolveOptions{}, options));
+        return r;
+    }();
+    return run;
+}
+
+// A patch's radiosity is the area-weighted mean of its elements' (1e-12 relative), and the
+// elements satisfy their equation: the residual over elements is below the tolerance.
+TEST(ElementGathering, PatchRadiosityIsTheAreaMeanOfItsElements) {
+    const CornellRun& r = cornellRun();
+    for (int k = 0; k < 3; ++k) {
+        const RadiositySolution& s = r.solution[k];
+        ASSERT_TRUE(s.elements);
+        EXPECT_TRUE(s.result.converged) << s.result.message;
+        EXPECT_GT(s.elements->elements.size(), r.mesh.size()) << s.result.solver;
+        EXPECT_EQ(s.elements->passes, 1u);
+        EXPECT_LT(s.result.residual, 1e-8) << s.result.message;
+        for (uint32_t p = 0; p < r.mesh.size(); ++p) {
+            const glm::dvec3 mean = elementMean(*s.elements, p);
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(mean[c], s.result.radiosity[p][c], 1e-12 * std::max(1.0, mean[c]))
+                    << s.result.solver << " patch " << p;
+        }
+    }
+}
+
+// Element Jacobi, Gauss-Seidel, direct and element progressive solve the same element system.
+// Before any split (one element per patch), on the same rows (not capped at 1, as progressive
+// uses them), direct and progressive agree within 1e-6 of max B (progressive stops at an unshot
+// fraction of 1e-7 and adds its ambient term; measured 1.3e-9). After one subdivision pass the
+// four split the same elements (the same first solve), and Jacobi and Gauss-Seidel equal the
+// direct solve within their error bound, 1e-8 of max B (measured 3.7e-9). Progressive is not
+// compared there: its split keeps each patch's radiosity from before the split (the children
+// share out what the parent received, element_solver.h), where the gathering solvers solve the
+// system over the new elements, and it does not cap rows (measured: 4.4e-3 of max B, the light;
+// reflected power 6 % above the gathering solvers', which are within 1.1 % of a uniform 1557-patch
+// mesh's).
+TEST(ElementGathering, EveryElementSolverAgreesOnTheCornellBox) {
+    const CornellRun& r = cornellRun();
+    auto worst = [](const ElementSolution& a, const ElementSolution& b) {
+        double w = 0.0;
+        for (size_t i = 0; i < a.elements.size(); ++i)
+            for (int c = 0; c < 3; ++c) w = std::max(w, std::abs(a.elementRadiosity[i][c] - b.elementRadiosity[i][c]));
+        return w;
+    };
+    {
+        const ElementSolution &direct = *r.coarse[0].elements, &progressive = *r.coarse[1].elements;
+        ASSERT_EQ(direct.elements.size(), r.mesh.size());
+        ASSERT_EQ(progressive.elements.size(), r.mesh.size());
+        EXPECT_LT(worst(progressive, direct), 1e-6 * maxComponent(direct.elementRadiosity));
+    }
+    const ElementSolution& ref = *r.solution[2].elements;  // direct
+    const double maxB = maxComponent(ref.elementRadiosity);
+    for (int k : {0, 1, 3}) {
+        const ElementSolution& e = *r.solution[k].elements;
+        ASSERT_EQ(e.elements.size(), ref.elements.size()) << r.solution[k].result.solver << ": other splits";
+        ASSERT_EQ(e.elements.parent, ref.elements.parent);
+        ASSERT_EQ(e.elements.level, ref.elements.level);
+        if (k != 3) EXPECT_LT(worst(e, ref), 1e-8 * maxB) << r.solution[k].result.solver;
+    }
+}
+
+// One element per patch: the element forms are the patch solvers (solvers.h) on the patch matrix
+// F_ij = F_i,j of the element rows (1e-9 of max B).
+TEST(ElementGathering, OneElementPerPatchIsThePatchSolver) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    HemicubeSettings hemicube;
+    hemicube.resolution = 32;
+    const auto rows = cpuElementRows(mesh, hemicube);
+    const ElementMesh elements = makeElements(mesh);
+    rows->reset(elements);
+    const ElementMatrix M = elementMatrix(elements, *rows);
+    const RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    FormFactorMatrix F;
+    F.n = uint32_t(mesh.size());
+    F.values = M.values;  // one element per patch: row e = row p
+    SolveOptions options;
+    options.tolerance = 1e-9;
+    const SolveResult patch[3] = {solveJacobi(F, problem, options), solveGaussSeidel(F, problem, options),
+                                  solveDirect(F, problem)};
+    const SolveResult element[3] = {solveElementJacobi(M, elements, problem, options),
+                                    solveElementGaussSeidel(M, elements, problem, options),
+                                    solveElementDirect(M, elements, problem)};
+    for (int k = 0; k < 3; ++k) {
+        const double maxB = maxComponent(patch[k].radiosity);
+        ASSERT_EQ(element[k].radiosity.size(), patch[k].radiosity.size());
+        EXPECT_EQ(element[k].iterations, patch[k].iterations) << patch[k].solver;
+        for (size_t i = 0; i < mesh.size(); ++i)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(element[k].radiosity[i][c], patch[k].radiosity[i][c], 1e-9 * maxB) << patch[k].solver;
+        EXPECT_NEAR(element[k].residual, patch[k].residual, 1e-9) << patch[k].solver;
+    }
+}
+
+// The matrix is patches x elements floats: above --memory-budget the first one is refused with a
+// luz::Error naming the scene; a split whose matrix would not fit is not made (the solve stays on
+// the elements it has and converges).
+TEST(ElementGathering, MatrixAboveTheBudget) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    RadiositySettings s = elementSettings(Solver::jacobi, 0.05, 2, 16);
+    s.matrixBudgetBytes = ElementMatrix::bytesFor(mesh.size(), mesh.size()) - 1;
+    try {
+        solveRadiosityCpu(scene, mesh, s);
+        ADD_FAILURE() << "no error above the budget";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("cornell_box.gltf"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("memory budget"), std::string::npos) << e.what();
+    }
+    s.matrixBudgetBytes = ElementMatrix::bytesFor(mesh.size(), mesh.size() + 2);  // no room for a split (+3)
+    const RadiositySolution r = solveRadiosityCpu(scene, mesh, s);
+    ASSERT_TRUE(r.elements);
+    EXPECT_EQ(r.elements->elements.size(), mesh.size());
+    EXPECT_EQ(r.elements->passes, 0u);
+    EXPECT_TRUE(r.result.converged) << r.result.message;
+}
+
+}  // namespace
+}  // namespace luz
