@@ -123,6 +123,16 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     // The hemicube over these elements, placed at the patch the device chose.
     HemicubeGpu hemicube(context, e.mesh, m.hemicube);
     const RowSource rows = hemicube.shooterRowSource(m.patches, e.first, m.options.cacheBytes);
+    // Where the rows fit the cache, every patch that can shoot (light to shoot now, or a
+    // reflectance to get some) has its hemicube made first, batched: the shots then draw nothing.
+    if (m.options.prefill) {
+        std::vector<uint32_t> able;
+        for (uint32_t p = 0; p < np; ++p) {
+            const glm::dvec3 u = state.unshot[p], r = patch.rho[p];
+            if (u.x + u.y + u.z > 0.0 || r.x + r.y + r.z > 0.0) able.push_back(p);
+        }
+        hemicube.fillShooterCache(able);
+    }
 
     m.select.resetSets();
     m.distribute.resetSets();

@@ -532,6 +532,7 @@ RowSource HemicubeGpu::shooterRowSource(const PatchMesh& shooters, std::span<con
 
 uint64_t HemicubeGpu::shooterHemicubes() {
     if (!useCache_ || !cached_.handle()) return 0;
+    if (allCached_) return filled_;
     std::vector<uint32_t> flags(shooterCount_);
     vk::readBack(context_, cached_, flags.data(), flags.size() * sizeof(uint32_t));
     return uint64_t(std::count(flags.begin(), flags.end(), 1u));
@@ -543,6 +544,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
                     " needs fragmentStoresAndAtomics for hemicube visibility; use --device cpu");
     const uint64_t n = std::max<size_t>(1, mesh_.size());
     shooterCount_ = std::max(shooters, 1u);
+    allCached_ = false;
+    filled_ = 0;
     const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
     useCache_ = 8 * cells <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -597,15 +600,80 @@ void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, co
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
-    vkCmdFillBuffer(cmd, coverage_.handle(), 0, std::max<VkDeviceSize>(16, VkDeviceSize(patchCount) * sizeof(uint32_t)), 0);
-    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    recordPasses(cmd, 1, true, false, &indirect_);
+    if (!allCached_) {  // else every shooter's row is in the cache (fillShooterCache): nothing to draw
+        vkCmdFillBuffer(cmd, coverage_.handle(), 0, std::max<VkDeviceSize>(16, VkDeviceSize(patchCount) * sizeof(uint32_t)), 0);
+        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+        recordPasses(cmd, 1, true, false, &indirect_);
+    }
     // Rows (reduction: compute) and coverage (fragments) into the cache and the solver's buffers.
     bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     vk::computeBarrier(cmd);
     cacheKernel_->dispatch(cmd, cacheSet_, &push, (patchCount + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize);
+}
+
+void HemicubeGpu::writeFrames(std::span<const HemicubeView> views) {
+    // Each frame exactly as HemicubeCpu::computeRow makes it from the view. The previous
+    // submission has completed, so the host may overwrite them.
+    auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
+    for (size_t h = 0; h < views.size(); ++h) {
+        const HemicubeView& view = views[h];
+        const glm::vec3 z = view.normal;
+        const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
+        const glm::vec3 y = glm::cross(z, x);
+        const glm::vec3 eye = view.centre + z * eyeOffset_;
+        frames[h] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
+                     glm::uvec4(view.skipFirst, 0, view.skipCount, view.rotationSeed)};
+    }
+}
+
+bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
+    if (!useCache_ || !patchFrames_.handle()) return false;
+    const size_t n = mesh_.size();
+    const auto* frames = static_cast<const sh::HemicubePatch*>(patchFrames_.mapped());
+    std::vector<HemicubeView> views;
+    std::vector<uint32_t> flags(shooterCount_, 0u);
+    for (const uint32_t p : shooters) {
+        if (p >= shooterCount_) throw Error(strf("hemicube (GPU): shooter %u of %u", p, shooterCount_));
+        const sh::HemicubePatch& f = frames[p];
+        views.push_back({glm::vec3(f.centre), glm::vec3(f.normal), p, f.info.z, std::max(f.info.w, 1u)});
+        flags[p] = 1u;
+    }
+    const VkDeviceSize rowBytes = VkDeviceSize(n) * sizeof(uint32_t);
+    for (size_t done = 0; done < views.size();) {
+        const uint32_t count = uint32_t(std::min<size_t>(batch_, views.size() - done));
+        writeFrames(std::span<const HemicubeView>(views).subspan(done, count));
+        std::vector<VkBufferCopy> copies(count);
+        for (uint32_t h = 0; h < count; ++h) copies[h] = {h * rowBytes, views[done + h].rotationSeed * rowBytes, rowBytes};
+        context_.submitAndWait("hemicubes of the shooters", [&](VkCommandBuffer cmd) {
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_TRANSFER_WRITE_BIT);
+            vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+            recordPasses(cmd, count, true, true);
+            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+            vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
+            vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
+            vk::computeBarrier(cmd);
+        });
+        ++submissions_;
+        const auto scopes = timer_.read();
+        if (scopes.size() == 3) {
+            stageTimes_.setupMs += scopes[0].milliseconds;
+            stageTimes_.rasterMs += scopes[1].milliseconds;
+            stageTimes_.reduceMs += scopes[2].milliseconds;
+        }
+        done += count;
+    }
+    cached_ = vk::deviceBufferWith(context_, flags.data(), flags.size() * sizeof(uint32_t));
+    shooterKernel_.reset();  // its set bound the old flags
+    allCached_ = true;
+    filled_ = views.size();
+    return true;
 }
 
 void HemicubeGpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) {
@@ -624,18 +692,7 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
     const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
     for (size_t done = 0; done < views.size();) {
         const uint32_t count = uint32_t(std::min<size_t>(batch_, views.size() - done));
-        // Each frame exactly as HemicubeCpu::computeRow makes it from the view. The previous
-        // submission has completed, so the host may overwrite them.
-        auto* frames = static_cast<sh::HemicubeFrame*>(frames_.mapped());
-        for (uint32_t h = 0; h < count; ++h) {
-            const HemicubeView& view = views[done + h];
-            const glm::vec3 z = view.normal;
-            const glm::vec3 x = sh::hemicubeTangent(z, sh::hemicubeRotation(view.rotationSeed));
-            const glm::vec3 y = glm::cross(z, x);
-            const glm::vec3 eye = view.centre + z * eyeOffset_;
-            frames[h] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
-                         glm::uvec4(view.skipFirst, 0, view.skipCount, 0)};
-        }
+        writeFrames(views.subspan(done, count));
         const VkDeviceSize bytes = VkDeviceSize(count) * n * sizeof(uint32_t);
         context_.submitAndWait("hemicubes from views", [&](VkCommandBuffer cmd) {
             bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,

@@ -79,6 +79,12 @@ public:
     RowSource shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first,
                                uint64_t cacheBytes = uint64_t(512) << 20);
 
+    // Shooter mode, with the cache: rasterizes the hemicubes of these shooters batched
+    // (batchSize() per submission, as formFactorRows) straight into the device cache, after which
+    // the source's shots draw nothing at all. Only shooters listed here may shoot afterwards (list
+    // every patch that can ever have unshot power). false (nothing done) without the cache.
+    bool fillShooterCache(std::span<const uint32_t> shooters);
+
     // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).
     uint64_t shooterHemicubes();
@@ -102,6 +108,7 @@ private:
     void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);
     void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
     RowSource makeShooterSource(uint32_t shooters, uint64_t cacheBytes);
+    void writeFrames(std::span<const HemicubeView> views);  // frames_[0 ..] from views
 
     vk::Context& context_;
     const PatchMesh& mesh_;
@@ -133,6 +140,8 @@ private:
     VkBuffer cacheRow_ = VK_NULL_HANDLE;           // the solver buffers the cache set was made for
     bool useCache_ = false;
     uint32_t shooterCount_ = 1;  // shooter mode: the patches the rows are shot from
+    bool allCached_ = false;     // shooter mode: fillShooterCache made every row a shot can need
+    uint64_t filled_ = 0;        // hemicubes fillShooterCache made
     vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
     vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;

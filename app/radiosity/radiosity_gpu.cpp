@@ -79,7 +79,15 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         ProgressiveGpuOptions gpu;
         gpu.gpuSeconds = &gpuSeconds;
         gpu.float64 = float64;
-        s.result = solveProgressiveGpu(context, mesh, problem, hemicube.shooterRowSource(), settings.solve, gpu);
+        const RowSource rows = hemicube.shooterRowSource();
+        // Where every row fits the device cache, the hemicubes of all patches that can shoot are
+        // made first, batched: the shots then draw nothing (on lavapipe an empty hemicube pass
+        // cost ~1 ms a shot).
+        std::vector<uint32_t> able;
+        for (uint32_t p = 0; p < n; ++p)
+            if (problem.emission[p] != glm::dvec3(0.0) || problem.rho[p] != glm::dvec3(0.0)) able.push_back(p);
+        hemicube.fillShooterCache(able);
+        s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
         const double total = secondsSince(t0);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
         s.formFactorSeconds = total;
