@@ -85,6 +85,7 @@ int runStageTable(const StageTableOptions& o) {
     StageRow gaussSeidel{"Gauss-Seidel solve", {}, {}};
     StageRow direct{"direct solve (Gaussian elimination)", {}, {}};
     StageRow progressive{"progressive refinement (its hemicubes + shooting, as `luz render` runs it)", {}, {}};
+    StageRow elements{"patches and elements (progressive, --subdivide-threshold 0.05, as `luz render` runs it)", {}, {}};
     StageRow raster{"final raster (Gouraud, " + strf("%u x %u", o.width, o.height) + ")", {}, {}};
     StageRow reflections{"reflections (Whitted ray pass, " + mirrors.source.filename().string() + ")", {}, {}};
 
@@ -120,6 +121,12 @@ int runStageTable(const StageTableOptions& o) {
         RadiositySolution solution;
         progressive.gpu.push_back(medianSeconds(o.runs, [&] { solveRadiosityGpu(context, scene, mesh, settings, false); }));
         progressive.cpu.push_back(medianSeconds(o.runs, [&] { solution = solveRadiosityCpu(scene, mesh, settings); }));
+
+        // Patches and elements: the shots on the device and the splits on the CPU, or all on the CPU.
+        RadiositySettings adaptive = settings;
+        adaptive.elements.subdivision.threshold = 0.05;
+        elements.gpu.push_back(medianSeconds(o.runs, [&] { solveRadiosityGpu(context, scene, mesh, adaptive, false); }));
+        elements.cpu.push_back(medianSeconds(o.runs, [&] { solveRadiosityCpu(scene, mesh, adaptive); }));
 
         const auto vertexB = vertexRadiosity(mesh, solution.result.radiosity);
         const RasterMesh rasterMesh = makeRasterMesh(scene, mesh, vertexB);
@@ -167,7 +174,8 @@ int runStageTable(const StageTableOptions& o) {
     const size_t last = patches.size() - 1;
     md << strf("## At %.0f patches\n\n", patches[last]);
     md << "| stage | GPU (s) | CPU (s) | GPU time / CPU time |\n|---|---:|---:|---:|\n";
-    const std::vector<const StageRow*> rows = {&formFactors, &jacobi, &gaussSeidel, &direct, &progressive, &raster, &reflections};
+    const std::vector<const StageRow*> rows = {&formFactors, &jacobi, &gaussSeidel, &direct, &progressive, &elements,
+                                               &raster, &reflections};
     for (const StageRow* r : rows) {
         const double g = r->gpu[last], c = r->cpu[last];
         md << strf("| %s | %s | %s | %s |\n", r->name.c_str(), seconds(g).c_str(), seconds(c).c_str(),
