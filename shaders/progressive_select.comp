@@ -33,7 +33,9 @@ void main() {
     REAL total = REAL(0);
     for (uint i = lane; i < pc.n; i += kSelectWorkgroupSize) {
         REAL4 u = unshot[i];
-        REAL exact = (u.x + u.y + u.z) * REAL(patches[i].centreArea.w);
+        // By magnitude: adaptive subdivision's corrections can make unshot radiosity negative
+        // (element_split.h), and that is light to shoot too.
+        REAL exact = (abs(u.x) + abs(u.y) + abs(u.z)) * REAL(patches[i].centreArea.w);
         float power = float(exact);
         total += exact;
         if (power > best) { best = power; index = i; }

@@ -137,8 +137,12 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << device;
         EXPECT_GT(stats["subdivision_passes"].get<int>(), 0) << device;
         EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
+        // Near the uniform mesh's mean, not equal: at 120 patches the uniform mesh is about 11 %
+        // too bright against the path-traced reference (docs/tradeoff.md), which the splits'
+        // re-gathering partly corrects (measured 3.2 % darker; 6 % allowed).
         const double a = mean(readExr(dir / "a.exr")), b = mean(readExr(dir / "u.exr"));
-        EXPECT_NEAR(a, b, 0.03 * b) << device;
+        EXPECT_NEAR(a, b, 0.06 * b) << device;
+        EXPECT_LT(a, b) << device;
     }
     // The gathering solvers with a patches x elements matrix (radiosity/element_gathering.h):
     // Gauss-Seidel on the CPU, Jacobi's sweeps on the device.

@@ -80,7 +80,8 @@ TEST(ElementStepper, OneShotPerStepEndsExactlyWhereSolveElementsEnds) {
 
 // The split on its own, given light that no shooter found: every element receives rho times a
 // uniform irradiance H0 plus a ramp along x (so some split), and each patch "sent" its area mean.
-// The children's area mean of what they received is their parent's (1e-12 relative), and where E
+// Without main senders to re-gather from (regatherCover 0) the children share out their parent's
+// light: their area mean of what they received is their parent's (1e-12 relative), and where E
 // and rho do not vary within a patch (this scene) no patch's radiosity changes (patchChange 1e-12).
 TEST(ElementSplit, ChildrenShareOutWhatTheirParentReceived) {
     const Cornell c;
@@ -97,11 +98,12 @@ TEST(ElementSplit, ChildrenShareOutWhatTheirParentReceived) {
     for (size_t p = 0; p < sent.size(); ++p) sent[p] = element.emission[p] + received[p];
     ElementOptions options = c.options;
     options.subdivision.threshold = 0.01;
+    options.regatherCover = 0.0;
     const SplitPass pass = splitAndShare({elements, element, patch, received}, sent, *rows, c.problemFor, options);
     ASSERT_GT(pass.elementsSplit, 0u);
     ASSERT_EQ(pass.origin.size(), elements.size());
     ASSERT_EQ(received.size(), elements.size());
-    EXPECT_GT(pass.regatherRows, 0u);
+    EXPECT_EQ(pass.regatherRows, 0u);
     std::vector<glm::dvec3> sum(before.size(), glm::dvec3(0.0));
     std::vector<double> area(before.size(), 0.0);
     for (size_t i = 0; i < elements.size(); ++i) {

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
+#include "radiosity/analytic_form_factor.h"
 #include "radiosity/element_display.h"
 #include "radiosity/mesher.h"
 #include "radiosity/patch_textures.h"
@@ -200,17 +202,19 @@ TEST(Elements, GouraudMeshHasNoCracksAtTJunctions) {
     EXPECT_EQ(tJunctions, 0u);
 }
 
-// A split keeps the energy: the children share out what their element received (area-weighted
-// mean unchanged), so patch radiosities, and the light they send on, are those of the solution
-// before the split. With the shooting already converged (unshot fraction below the tolerance and
-// no emission on the split elements), one more pass changes no patch by more than 1e-9 relative.
-TEST(Elements, SplittingKeepsPatchRadiosity) {
+// Without re-gathering (regatherCover 0: no main shooters) a split only shares out: the children
+// share what their element received (area-weighted mean unchanged), so patch radiosities, and the
+// light they send on, are those of the solution before the split. With the shooting already
+// converged (unshot fraction below the tolerance and no emission on the split elements), one
+// more pass changes no patch by more than 1e-9 relative.
+TEST(Elements, SplittingWithoutRegatherKeepsPatchRadiosity) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     MeshingOptions meshing;
     meshing.maxPatches = 100;
     const PatchMesh mesh = meshScene(scene, meshing);
     RadiositySettings before = elementSettings(0.05, 1, 32);
     before.elements.maxPasses = 0;
+    before.elements.regatherCover = 0.0;
     RadiositySettings after = before;
     after.elements.maxPasses = 1;
     const RadiositySolution a = solveRadiosityCpu(scene, mesh, before), b = solveRadiosityCpu(scene, mesh, after);
@@ -219,6 +223,50 @@ TEST(Elements, SplittingKeepsPatchRadiosity) {
     for (size_t p = 0; p < mesh.size(); ++p)
         for (int c = 0; c < 3; ++c)
             ASSERT_NEAR(a.result.radiosity[p][c], b.result.radiosity[p][c], 1e-9 * std::max(1.0, a.result.radiosity[p][c]));
+}
+
+// Closed-form direct light at floor point (x, z) of shadowScene(): B = rho pi L_e F, F the factor
+// to the part of the light the occluder leaves visible. From the floor point, the occluder
+// [0.3, 0.7]^2 at y = 0.5 projects onto the light's plane y = 1 as [0.6 - x, 1.4 - x] x
+// [0.6 - z, 1.4 - z]; the visible part is the light minus that rectangle.
+double shadowSceneFloorB(double x, double z) {
+    const glm::dvec3 p(x, 0.0, z), up(0.0, 1.0, 0.0);
+    auto rect = [&](double x0, double x1, double z0, double z1) {
+        if (!(x1 > x0 && z1 > z0)) return 0.0;
+        const std::array<glm::dvec3, 4> q = {glm::dvec3(x0, 1.0, z0), glm::dvec3(x1, 1.0, z0), glm::dvec3(x1, 1.0, z1),
+                                             glm::dvec3(x0, 1.0, z1)};
+        return pointToPolygonFormFactor(p, up, q);
+    };
+    const double light = rect(0.45, 0.55, 0.45, 0.55);
+    const double hidden = rect(std::max(0.45, 0.6 - x), std::min(0.55, 1.4 - x), std::max(0.45, 0.6 - z), std::min(0.55, 1.4 - z));
+    return 0.5 * std::numbers::pi * (light - hidden);
+}
+
+// The children re-gather the light by shadow rays to its area (ray_factors.h), so the penumbra
+// comes out as the area light casts it, not as the hard shadow of the light's centre that its
+// hemicube sees: floor elements within 0.05 m of the penumbra ring (where the splits went) match
+// the closed-form direct light at their centres with an RMS error under 3 % of the floor's
+// brightest (the floor sees only the light: the occluder's back absorbs; the element's mean
+// against its centre's value, the ambient term and 64 rays' noise make up the rest).
+TEST(Elements, PenumbraMatchesTheAreaLightsClosedForm) {
+    const ShadowRun& r = shadowRun();
+    ASSERT_TRUE(r.solution.elements);
+    const ElementSolution& e = *r.solution.elements;
+    double peak = 0.0, squared = 0.0;
+    size_t count = 0;
+    for (size_t i = 0; i < e.elements.size(); ++i) {
+        const Patch& p = e.elements.mesh.patches[i];
+        if (!(p.normal.y > 0.99f && std::abs(p.centre.y) < 1e-4f)) continue;  // the floor
+        const double expected = shadowSceneFloorB(p.centre.x, p.centre.z);
+        peak = std::max(peak, expected);
+        if (penumbraDistance(p.centre.x, p.centre.z) >= 0.05) continue;
+        const double d = e.elementRadiosity[i].g - expected;
+        squared += d * d;
+        ++count;
+    }
+    ASSERT_GT(count, 100u);
+    const double rms = std::sqrt(squared / double(count));
+    EXPECT_LT(rms, 0.03 * peak) << count << " elements, peak " << peak;
 }
 
 // Without subdivision the elements are the patches, and the element solver is the patch solver:

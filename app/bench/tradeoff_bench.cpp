@@ -202,9 +202,11 @@ std::vector<Config> sweep(bool quick, bool gpu) {
             if (!(h == 512 && p > 500) && !(p == 8000 && h == 32)) add("grid", p, h, Solver::progressive, 1e-3);
     // Patches and elements with adaptive subdivision (docs/elements.md): coarse patches, elements
     // split where B varies by more than the threshold (times the brightest non-emitter's B).
-    for (uint32_t p : {125u, 500u})
-        for (uint32_t h : {64u, 128u})
-            for (double t : {0.025, 0.05, 0.1, 0.2}) adaptive(p, h, t);
+    // Coarser hemicubes than the grid's are swept too: the main shooters' light on split elements
+    // is re-gathered by rays (ray_factors.h), so the hemicube matters less there.
+    for (uint32_t p : {125u, 500u, 1000u})
+        for (uint32_t h : {32u, 64u})
+            for (double t : {0.0125, 0.025, 0.05, 0.1}) adaptive(p, h, t);
     adaptive(2000, 128, 0.05);
     // Solvers: the matrix solvers along the grid's diagonal (the full matrix, rows in parallel).
     for (auto [p, h] : {std::pair{125u, 32u}, {500u, 64u}, {2000u, 128u}, {8000u, 256u}}) add("solver", p, h, Solver::jacobi, 1e-3);

@@ -9,6 +9,7 @@
 
 #include "radiosity/patch_mesh.h"
 #include "radiosity/problem.h"
+#include "radiosity/shooting.h"
 #include "radiosity/subdivision.h"
 
 namespace luz {
@@ -17,9 +18,18 @@ struct ElementOptions {
     SubdivisionOptions subdivision;  // threshold 0: one element per patch, no subdivision
     uint32_t maxPasses = 8;          // subdivision passes at most (each may split every element once)
     // Re-gathering after a split: from the shooters that sent this fraction of all the power shot,
-    // at most maxRegatherShooters of them (the emitters first: they make the sharp shadows).
-    double regatherCover = 0.5;
+    // at most maxRegatherShooters of them (the emitters first: they make the sharp shadows). At
+    // 0.5 the Cornell box re-gathered from its light alone, and the walls' light on the children
+    // kept its coarse error (relative RMSE 0.088 at 500 patches against 0.069 at 0.8).
+    double regatherCover = 0.8;
     uint32_t maxRegatherShooters = 32;
+    // Where set, the children re-gather by shadow rays between regatherSamples points on each
+    // child and on each emitting shooter, a quarter as many for the others
+    // (radiosity/ray_factors.h), not by the shooters' hemicubes: soft penumbrae, and no small
+    // child lit through an occluder that no hemicube cell resolved. 16 rays left 4.9 % RMS noise
+    // in an analytic penumbra, 64 rays 1.8 % (tests/elements_test.cpp).
+    SegmentClearFn regatherRays;
+    uint32_t regatherSamples = 64;
     size_t cacheBytes = size_t(256) << 20;  // rows kept (over the current elements) while they fit
     uint32_t prefetch = 1;           // rows made at once on a cache miss (the next shooters by power)
 };

@@ -38,9 +38,13 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
         t.shootSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
     };
     shoot();
+    // The main shooters' light on each element: the shots are on the device, so each split adds
+    // theirs since the last one by rows (element_split.h).
+    MainLight main;
+    main.tallied = false;
     for (uint32_t pass = 0; pass < options.maxPasses; ++pass) {
-        const ElementLight light{e, element, patch, state.received};
-        const SplitPass split = splitAndShare(light, state.sent, *regather, problemFor, options);
+        const ElementLight light{e, element, patch, state.received, &patches};
+        const SplitPass split = splitAndShare(light, state.sent, *regather, problemFor, options, &main);
         out.regatherRows += split.regatherRows;
         t.regatherSeconds += split.rowSeconds;
         if (split.elementsSplit == 0) break;

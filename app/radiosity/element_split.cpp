@@ -3,14 +3,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
+#include "radiosity/ray_factors.h"
 #include "radiosity/subdivision.h"
 #include "radiosity/vertex_radiosity.h"
 
 namespace luz {
 namespace {
 
-double power(const glm::dvec3& b, double area) { return (b.x + b.y + b.z) * area; }
+// By magnitude per channel: a split's correction can leave a patch negative unshot radiosity.
+double power(const glm::dvec3& b, double area) { return (std::abs(b.x) + std::abs(b.y) + std::abs(b.z)) * area; }
 
 // Each patch's radiosity without the ambient term: its elements' E + received, area mean.
 std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
@@ -23,17 +26,20 @@ std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
 
 class Regather {
 public:
-    Regather(const ElementLight& light, std::span<const glm::dvec3> sent, ElementRowSource& rows,
-             const ElementOptions& options, SplitPass& pass)
-        : l_(light), sent_(sent), rows_(rows), options_(options), pass_(pass) {}
+    Regather(const ElementLight& light, std::span<const glm::dvec3> sent, const std::vector<uint32_t>& chosen,
+             ElementRowSource& rows, const ElementOptions& options, SplitPass& pass)
+        : l_(light), sent_(sent), chosen_(chosen), rows_(rows), options_(options), pass_(pass) {}
 
-    // Irradiance of the children (see element_split.h); h holds the parents' on entry.
-    void run(const std::vector<uint8_t>& child, const std::vector<uint32_t>& origin, const std::vector<glm::dvec3>& oldH,
-             const std::vector<glm::dvec3>& interpolant, std::vector<glm::dvec3>& h) {
+    // Irradiance of the children (see element_split.h); h holds the parents' on entry,
+    // oldGathered what each parent had from the chosen senders. Returns what each new element
+    // has from them.
+    std::vector<glm::dvec3> run(const std::vector<uint8_t>& child, const std::vector<uint32_t>& origin,
+                                const std::vector<glm::dvec3>& oldH, const std::vector<glm::dvec3>& oldGathered,
+                                const std::vector<glm::dvec3>& interpolant, std::vector<glm::dvec3>& h) {
         const ElementMesh& e = l_.elements;
         const RadiosityProblem& element = l_.element;
         const size_t n = e.size();
-        const std::vector<glm::dvec3> gathered = gather(child);
+        std::vector<glm::dvec3> gathered = gather(child);
         std::vector<glm::dvec3> interpolated(n);
         std::vector<double> shape(n);
         // Children are consecutive, four per split element.
@@ -57,25 +63,30 @@ public:
                 area += element.area[c];
             }
             if (area > 0.0) mean /= area, smooth /= area;
-            const glm::dvec3 parent = oldH[origin[i]];
+            const glm::dvec3 parent = oldH[origin[i]], parentGathered = oldGathered[origin[i]];
             for (int ch = 0; ch < 3; ++ch) {
-                // The part of the parent's light the chosen senders did not send varies as the
-                // interpolant does; theirs as their new rows say.
-                const double rest = parent[ch] > 0.0 ? std::clamp(1.0 - mean[ch] / parent[ch], 0.0, 1.0) : 0.0;
+                // The chosen senders' part is what their new factors say; the rest of the
+                // parent's light is kept and varies as the interpolant does.
+                const double other = std::max(parent[ch] - parentGathered[ch], 0.0);
+                const double rest = parent[ch] > 0.0 ? std::min(other / parent[ch], 1.0) : 0.0;
+                const double target = mean[ch] + other;  // the children's new area mean
                 double positive = 0.0;
                 bool additive = true;
                 for (size_t c = i; c < end; ++c) {
-                    shape[c] = parent[ch] + (gathered[c][ch] - mean[ch]) + rest * (interpolated[c][ch] - smooth[ch]);
+                    shape[c] = gathered[c][ch] + other + rest * (interpolated[c][ch] - smooth[ch]);
                     additive = additive && shape[c] >= 0.0;
                     positive += std::max(shape[c], 0.0) * element.area[c];
                 }
                 // A channel that would go negative somewhere: the clipped shape, scaled to the mean.
-                const double scale = positive > 0.0 ? parent[ch] * area / positive : 0.0;
+                const double scale = positive > 0.0 ? target * area / positive : 0.0;
                 for (size_t c = i; c < end; ++c)
-                    h[c][ch] = additive ? shape[c] : positive > 0.0 ? std::max(shape[c], 0.0) * scale : parent[ch];
+                    h[c][ch] = additive ? shape[c] : positive > 0.0 ? std::max(shape[c], 0.0) * scale : target;
             }
             i = end;
         }
+        for (size_t i = 0; i < n; ++i)
+            if (!child[i]) gathered[i] = oldGathered[origin[i]];
+        return gathered;
     }
 
 private:
@@ -83,44 +94,88 @@ private:
     std::vector<glm::dvec3> gather(const std::vector<uint8_t>& child) {
         const ElementMesh& e = l_.elements;
         const size_t n = e.size();
-        std::vector<std::pair<double, uint32_t>> senders;
-        double total = 0.0;
-        for (uint32_t p = 0; p < e.patchCount(); ++p)
-            if (const double w = power(sent_[p], l_.patch.area[p]); w > 0.0) senders.push_back({w, p}), total += w;
-        std::sort(senders.begin(), senders.end(), std::greater<>());
-        std::vector<uint32_t> chosen;
-        double covered = 0.0;
-        for (const auto& [w, p] : senders) {
-            if (covered >= options_.regatherCover * total || chosen.size() >= options_.maxRegatherShooters) break;
-            chosen.push_back(p);
-            covered += w;
-        }
         std::vector<glm::dvec3> gathered(n, glm::dvec3(0.0));
-        const size_t batch = 32;
-        std::vector<float> rows;
-        for (size_t k0 = 0; k0 < chosen.size(); k0 += batch) {
-            const std::span<const uint32_t> part(chosen.data() + k0, std::min(batch, chosen.size() - k0));
-            rows.resize(part.size() * n);
-            const auto t0 = std::chrono::steady_clock::now();
-            rows_.rows(part, rows);
-            pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            pass_.regatherRows += part.size();
-            for (size_t k = 0; k < part.size(); ++k) {
-                const float* row = rows.data() + k * n;
-                const glm::dvec3 s = sent_[part[k]];
-                for (size_t i = 0; i < n; ++i)
-                    if (child[i]) gathered[i] += s * double(row[i]);
+        const auto t0 = std::chrono::steady_clock::now();
+        if (options_.regatherRays && l_.patches) {
+            std::vector<uint32_t> children;
+            for (uint32_t i = 0; i < n; ++i)
+                if (child[i]) children.push_back(i);
+            std::vector<float> factors(children.size());
+            for (const uint32_t s : chosen_) {
+                // Emitters cast the sharp shadows; the other senders (walls lit by them) are
+                // broad and near, where a quarter of the rays does.
+                const glm::dvec3 emission = l_.patch.emission[s];
+                const bool emits = emission.x + emission.y + emission.z > 0.0;
+                const uint32_t samples = emits ? options_.regatherSamples : std::max(1u, options_.regatherSamples / 4);
+                rayReceiverFactors(*l_.patches, s, e.mesh, children, samples, options_.regatherRays, factors);
+                for (size_t k = 0; k < children.size(); ++k) gathered[children[k]] += sent_[s] * double(factors[k]);
+            }
+            pass_.regatherRows += chosen_.size();
+        } else {
+            const size_t batch = 32;
+            std::vector<float> rows;
+            for (size_t k0 = 0; k0 < chosen_.size(); k0 += batch) {
+                const std::span<const uint32_t> part(chosen_.data() + k0, std::min(batch, chosen_.size() - k0));
+                rows.resize(part.size() * n);
+                rows_.rows(part, rows);
+                pass_.regatherRows += part.size();
+                for (size_t k = 0; k < part.size(); ++k) {
+                    const float* row = rows.data() + k * n;
+                    const glm::dvec3 s = sent_[part[k]];
+                    for (size_t i = 0; i < n; ++i)
+                        if (child[i]) gathered[i] += s * double(row[i]);
+                }
             }
         }
+        pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return gathered;
     }
 
     const ElementLight& l_;
     std::span<const glm::dvec3> sent_;
+    const std::vector<uint32_t>& chosen_;
     ElementRowSource& rows_;
     const ElementOptions& options_;
     SplitPass& pass_;
 };
+
+// The main senders: those that together sent regatherCover of all the power sent, most first,
+// at most maxRegatherShooters.
+std::vector<uint32_t> mainSenders(const ElementLight& l, std::span<const glm::dvec3> sent, const ElementOptions& options) {
+    std::vector<std::pair<double, uint32_t>> senders;
+    double total = 0.0;
+    for (uint32_t p = 0; p < l.elements.patchCount(); ++p)
+        if (const double w = power(sent[p], l.patch.area[p]); w > 0.0) senders.push_back({w, p}), total += w;
+    std::sort(senders.begin(), senders.end(), std::greater<>());
+    std::vector<uint32_t> chosen;
+    double covered = 0.0;
+    for (const auto& [w, p] : senders) {
+        if (covered >= options.regatherCover * total || chosen.size() >= options.maxRegatherShooters) break;
+        chosen.push_back(p);
+        covered += w;
+    }
+    return chosen;
+}
+
+// What each element has from `senders`, by their rows over the current elements.
+std::vector<glm::dvec3> gatheredByRows(const ElementLight& l, std::span<const glm::dvec3> sent,
+                                       const std::vector<uint32_t>& senders, ElementRowSource& rows, SplitPass& pass) {
+    const size_t n = l.elements.size();
+    std::vector<glm::dvec3> out(n, glm::dvec3(0.0));
+    const size_t batch = 32;
+    std::vector<float> block;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t k0 = 0; k0 < senders.size(); k0 += batch) {
+        const std::span<const uint32_t> part(senders.data() + k0, std::min(batch, senders.size() - k0));
+        block.resize(part.size() * n);
+        rows.rows(part, block);
+        pass.regatherRows += part.size();
+        for (size_t k = 0; k < part.size(); ++k)
+            for (size_t i = 0; i < n; ++i) out[i] += sent[part[k]] * double(block[k * n + i]);
+    }
+    pass.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
 
 }  // namespace
 
@@ -159,13 +214,42 @@ std::vector<uint8_t> splitFlags(const ElementLight& l, const SubdivisionOptions&
 }
 
 SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent, ElementRowSource& rows,
-                        const ElementProblemFn& problemFor, const ElementOptions& options) {
+                        const ElementProblemFn& problemFor, const ElementOptions& options, MainLight* main) {
     SplitPass pass;
     ElementMesh& e = l.elements;
     const std::vector<uint8_t> split = splitFlags(l, options.subdivision);
     pass.elementsSplit = size_t(std::count(split.begin(), split.end(), uint8_t(1)));
     if (pass.elementsSplit == 0) return pass;
     const std::vector<glm::dvec3> before = patchTotals(l);
+    // The main senders and what each element has from them, before the split.
+    rows.reset(e);  // a caller's source may still be over an older mesh (a device shooter's)
+    std::vector<uint32_t> chosen;
+    std::vector<glm::dvec3> oldGathered;
+    if (main && main->chosen) {
+        chosen = main->senders;
+        oldGathered = main->received;
+        if (!main->tallied) {
+            // What the main senders sent since the last split, by their rows over these elements.
+            std::vector<uint32_t> moved;
+            std::vector<glm::dvec3> delta(e.patchCount(), glm::dvec3(0.0));
+            for (size_t k = 0; k < chosen.size(); ++k)
+                if (sent[chosen[k]] != main->sentAtSplit[k]) {
+                    moved.push_back(chosen[k]);
+                    delta[chosen[k]] = sent[chosen[k]] - main->sentAtSplit[k];
+                }
+            const std::vector<glm::dvec3> more = gatheredByRows(l, delta, moved, rows, pass);
+            for (size_t i = 0; i < oldGathered.size(); ++i) oldGathered[i] += more[i];
+        }
+    } else {
+        chosen = mainSenders(l, sent, options);
+        oldGathered = gatheredByRows(l, sent, chosen, rows, pass);
+        if (main) {
+            main->chosen = true;
+            main->senders = chosen;
+            main->isMain.assign(e.patchCount(), 0);
+            for (const uint32_t s : chosen) main->isMain[s] = 1;
+        }
+    }
     // Irradiance H = received / rho, and its Gouraud interpolant, carried to the new vertices.
     std::vector<glm::dvec3> oldH(l.received.size());
     for (size_t i = 0; i < oldH.size(); ++i)
@@ -189,7 +273,12 @@ SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent,
         h[i] = oldH[pass.origin[i]];
         child[i] = split[pass.origin[i]];
     }
-    Regather(l, sent, rows, options, pass).run(child, pass.origin, oldH, interpolant, h);
+    std::vector<glm::dvec3> gathered = Regather(l, sent, chosen, rows, options, pass).run(child, pass.origin, oldH, oldGathered, interpolant, h);
+    if (main) {
+        main->received = std::move(gathered);
+        main->sentAtSplit.clear();
+        for (const uint32_t s : chosen) main->sentAtSplit.push_back(sent[s]);
+    }
     l.received.resize(n);
     for (size_t i = 0; i < n; ++i) l.received[i] = l.element.rho[i] * h[i];
     l.patch = patchProblemOf(e, l.element);

@@ -2,6 +2,7 @@
 #include "radiosity/element_stepper.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "radiosity/element_split.h"
 #include "radiosity/solvers.h"
@@ -9,13 +10,15 @@
 namespace luz {
 namespace {
 
-double power(const glm::dvec3& b, double area) { return (b.x + b.y + b.z) * area; }
+// By magnitude per channel: a split's correction can leave a patch negative unshot radiosity,
+// which is shot like any other (it takes back light sent before).
+double power(const glm::dvec3& b, double area) { return (std::abs(b.x) + std::abs(b.y) + std::abs(b.z)) * area; }
 
 }  // namespace
 
 ElementStepper::ElementStepper(const PatchMesh& patches, ElementRowSource& rows, const ElementProblemFn& problemFor,
                                const SolveOptions& solve, const ElementOptions& options)
-    : rows_(rows), problemFor_(problemFor), solve_(solve), options_(options) {
+    : patches_(patches), rows_(rows), problemFor_(problemFor), solve_(solve), options_(options) {
     ElementMesh& e = out_.elements;
     e = makeElements(patches);
     element_ = problemFor_(e.mesh);
@@ -97,6 +100,8 @@ bool ElementStepper::shoot() {
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     shot_[shooter] += shot;
+    if (main_.chosen && main_.isMain[shooter])
+        for (uint32_t i = 0; i < e.size(); ++i) main_.received[i] += shot * double(row[i]);
     for (uint32_t i = 0; i < e.size(); ++i) {
         if (row[i] == 0.0f) continue;
         const glm::dvec3 dB = element_.rho[i] * shot * double(row[i]);
@@ -109,8 +114,8 @@ bool ElementStepper::shoot() {
 }
 
 bool ElementStepper::refine() {
-    const ElementLight light{out_.elements, element_, patch_, received_};
-    const SplitPass pass = splitAndShare(light, shot_, rows_, problemFor_, options_);
+    const ElementLight light{out_.elements, element_, patch_, received_, &patches_};
+    const SplitPass pass = splitAndShare(light, shot_, rows_, problemFor_, options_, &main_);
     out_.rowsMade += pass.regatherRows;
     out_.regatherRows += pass.regatherRows;
     out_.rowSeconds += pass.rowSeconds;

@@ -22,6 +22,7 @@
 #include "radiosity/element_rows.h"
 #include "radiosity/element_solver.h"
 #include "radiosity/elements.h"
+#include "radiosity/element_split.h"
 #include "radiosity/problem.h"
 
 namespace luz {
@@ -71,6 +72,7 @@ private:
     bool shoot();    // one shot; false (and nothing shot) when the shooting has stopped
     bool refine();   // one subdivision pass; false when nothing was split
 
+    const PatchMesh& patches_;
     ElementRowSource& rows_;
     ElementProblemFn problemFor_;
     SolveOptions solve_;
@@ -78,6 +80,7 @@ private:
     ElementSolution out_;  // the elements and the counters; radiosity filled by solution()
     RadiosityProblem element_, patch_;
     std::vector<glm::dvec3> received_, unshot_, shot_;
+    MainLight main_;  // the main shooters from the first split on, and what they sent each element
     std::unordered_map<uint32_t, std::vector<float>> cache_;
     std::vector<double> history_;
     uint64_t shots_ = 0, limit_ = 0, meshVersion_ = 0;

@@ -75,7 +75,9 @@ double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem&
 double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
     double emitted = 0.0, left = 0.0;
     for (size_t i = 0; i < problem.size(); ++i) {
-        const glm::dvec3 e = problem.emission[i] * problem.area[i], u = unshot[i] * problem.area[i];
+        // |unshot|: a correction (adaptive subdivision's re-gathering) can make it negative, and
+        // negative unshot light is still light to be shot.
+        const glm::dvec3 e = problem.emission[i] * problem.area[i], u = glm::abs(unshot[i]) * problem.area[i];
         emitted += e.x + e.y + e.z;
         left += u.x + u.y + u.z;
     }

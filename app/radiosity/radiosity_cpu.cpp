@@ -74,8 +74,10 @@ ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, con
     };
 }
 
-ElementOptions elementSolveOptions(const RadiositySettings& settings) {
+ElementOptions elementSolveOptions(const Scene& scene, const RadiositySettings& settings) {
     ElementOptions options = settings.elements;
+    // Children re-gather from the main shooters by shadow rays (ray_factors.h).
+    if (!options.regatherRays) options.regatherRays = sceneSegmentTest(scene);
     options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
     if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
     return options;
@@ -103,8 +105,8 @@ RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const
         out.elements = std::move(elements);
         return out;
     }
-    const ElementOptions options = elementSolveOptions(settings);
     const auto t0 = std::chrono::steady_clock::now();
+    const ElementOptions options = elementSolveOptions(scene, settings);  // its BVH counts in the time
     auto elements = std::make_shared<ElementSolution>(solveElements(mesh, rows, problemFor, settings.solve, options));
     const double total = secondsSince(t0);
     out.formFactorSeconds = elements->rowSeconds;

@@ -59,7 +59,8 @@ RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const
 // and the stats outlive the function; the stats (may be null) get the last call's.
 ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
                                   DirectLightStats* directStats = nullptr, SkyStats* skyStats = nullptr);
-ElementOptions elementSolveOptions(const RadiositySettings& settings);
+// The element options a render uses (with regatherRays over the scene's triangles).
+ElementOptions elementSolveOptions(const Scene& scene, const RadiositySettings& settings);
 // The same with CPU hemicubes (`--device cpu`).
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 

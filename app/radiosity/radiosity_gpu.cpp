@@ -47,7 +47,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         HemicubeSettings hemicubeSettings;
         hemicubeSettings.resolution = settings.hemicube;
         const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky);
-        const ElementOptions options = elementSolveOptions(settings);
+        const ElementOptions options = elementSolveOptions(scene, settings);
         ElementShooterGpuOptions gpu;
         gpu.float64 = float64;
         gpu.cacheBytes = options.cacheBytes;

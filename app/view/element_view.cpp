@@ -66,7 +66,7 @@ void ElementLiveSolve::restart() {
     if (stepper_) rowsBefore_ += stepper_->rowsMade(), rowSecondsBefore_ += stepper_->rowSeconds();
     stepper_.reset();
     message_.clear();
-    stepper_ = std::make_unique<ElementStepper>(mesh_, *rows_, problemFor_, settings_.solve, elementSolveOptions(settings_));
+    stepper_ = std::make_unique<ElementStepper>(mesh_, *rows_, problemFor_, settings_.solve, elementSolveOptions(scene_, settings_));
     meshVersion_ = stepper_->meshVersion();
     rebuildFrame(true);
     pending_ = Change::mesh;
