@@ -179,8 +179,8 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         }
         out.push_back(c);
     };
-    auto adaptive = [&](uint32_t patches, uint32_t hemicube, double threshold) {
-        add("adaptive", patches, hemicube, Solver::progressive, 1e-3);
+    auto adaptive = [&](uint32_t patches, uint32_t hemicube, double threshold, Solver solver = Solver::progressive) {
+        add("adaptive", patches, hemicube, solver, 1e-3);
         out.back().threshold = threshold;
     };
     if (quick) {
@@ -208,6 +208,8 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         for (uint32_t h : {32u, 64u})
             for (double t : {0.0125, 0.025, 0.05, 0.1}) adaptive(p, h, t);
     adaptive(2000, 128, 0.05);
+    // The gathering form (a patches x elements matrix, element_gathering.h) on the same meshes.
+    for (uint32_t p : {125u, 500u}) adaptive(p, 64, 0.05, Solver::jacobi);
     // Solvers: the matrix solvers along the grid's diagonal (the full matrix, rows in parallel).
     for (auto [p, h] : {std::pair{125u, 32u}, {500u, 64u}, {2000u, 128u}, {8000u, 256u}}) add("solver", p, h, Solver::jacobi, 1e-3);
     add("solver", 2000, 128, Solver::gaussSeidel, 1e-3);
@@ -339,7 +341,7 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                     Config d = c;
                     d.solver = Solver::direct;
                     d.gpu = false;
-                    d.threshold = 0.0;  // the patches' exact solution (elements are progressive only)
+                    d.threshold = 0.0;  // the patches' exact solution (on the patches, not elements)
                     exactB = runPipeline(context, raster, scene, camera, d).solution.result.radiosity;
                 }
                 if (exactB.size() == m.solution.result.radiosity.size())
