@@ -303,9 +303,6 @@ private:
         F_ = elementMatrix(e_, rows_, gather_.capRows);
         out_.rowSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
         out_.rowsMade += e_.patchCount();
-        if (F_.capped)
-            log::info(strf("%s: %u of %u element rows summed above 1 (receiver factors of small elements) and were "
-                           "scaled to 1", gather_.source.c_str(), F_.capped, F_.elements));
     }
 
     void solveFrom(std::vector<glm::dvec3> start) {
@@ -361,6 +358,9 @@ private:
     }
 
     void finish() {
+        if (F_.capped)
+            log::info(strf("%s: %u of %u element rows summed above 1 (receiver factors of small elements) and were "
+                           "scaled to 1", gather_.source.c_str(), F_.capped, F_.elements));
         out_.elementRadiosity = B_;
         out_.elementEmission = problem_.emission;
         out_.result.radiosity = patchMeans(e_, problem_, B_);
