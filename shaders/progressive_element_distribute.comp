@@ -40,8 +40,9 @@ void main() {
     uint s = state.shooter;
     delta[j] = REAL4(0);
     if (s >= pc.patches || (j >= first[s] && j < first[s + 1u])) return;  // stopped, or its own element
-    float f = float(row[j]) * kRowFixedScale;
-    float factor = receiverFactor(patches[s], elements[j], f, float(coverage[j]) * kRowFixedScale);
+    uint k = pc.rowStride * s + j;  // the shooter's row, or its row in the cache of every row
+    float f = float(row[k]) * kRowFixedScale;
+    float factor = receiverFactor(patches[s], elements[j], f, float(coverage[k]) * kRowFixedScale);
     if (factor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
     delta[j] = REAL4(dB, 0);

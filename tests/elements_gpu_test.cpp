@@ -179,7 +179,8 @@ TEST(ElementsGpu, DeviceFurnaceGivesEOverOneMinusRhoOnPatchesAndElements) {
 // The device's shots over an element mesh (every patch split once) equal a plain CPU shooting
 // over the same elements with CPU hemicubes (shooter by most unshot power, B_e += rho_e F_e,i dB_i,
 // dB_p += dB_e A_e / A_p): received light within 1e-4 of the largest element B (float), and each
-// patch's unshot radiosity and sent radiosity to the same, at an unshot fraction of 1e-5.
+// patch's unshot radiosity and sent radiosity to the same, at an unshot fraction of 1e-5. Here
+// every hemicube is drawn in its shooter's first shot (no prefilled cache).
 TEST(ElementsGpu, DeviceShotsOverElementsEqualTheCpuShooting) {
     Fixture f;
     ElementMesh e = makeElements(f.mesh);
@@ -226,7 +227,9 @@ TEST(ElementsGpu, DeviceShotsOverElementsEqualTheCpuShooting) {
     }
 
     vk::Context context(test::validatedContext());
-    ElementShooterGpu gpu(context, f.mesh, settings);
+    ElementShooterGpuOptions options;
+    options.prefill = false;  // each shooter's hemicube inside its first shot (the solves test the prefilled cache)
+    ElementShooterGpu gpu(context, f.mesh, settings, options);
     ElementShotState state;
     state.received.assign(ne, glm::dvec3(0.0));
     state.unshot = patch.emission;

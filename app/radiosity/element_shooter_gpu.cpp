@@ -133,6 +133,10 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
         }
         hemicube.fillShooterCache(able);
     }
+    // With every row cached the shots read them in place: no hemicube pass and no copy per shot.
+    const bool inPlace = hemicube.cachedRows() != nullptr;
+    const vk::Buffer& rowBinding = inPlace ? *hemicube.cachedRows() : rowBuffer;
+    const vk::Buffer& coverageBinding = inPlace ? *hemicube.cachedCoverage() : coverageBuffer;
 
     m.select.resetSets();
     m.distribute.resetSets();
@@ -142,7 +146,7 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
         {&choiceBuffer, &dummy, &dummy, &dummy, &unshotBuffer, &stateBuffer, &dummy, &dummy, &dummy, &dummy});
     const std::initializer_list<const vk::Buffer*> bindings = {
         &shooterBuffer, &receiverBuffer, &rhoBuffer,   &receivedBuffer, &compensationBuffer,
-        &stateBuffer,   &rowBuffer,      &coverageBuffer, &polygonBuffer, &deltaBuffer,
+        &stateBuffer,   &rowBinding,     &coverageBinding, &polygonBuffer, &deltaBuffer,
         &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer};
     const VkDescriptorSet distributeSet = m.distribute.makeSet(bindings), gatherSet = m.gather.makeSet(bindings);
 
@@ -150,7 +154,7 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     for (uint32_t p = 0; p < np; ++p)
         emitted += (patch.emission[p].x + patch.emission[p].y + patch.emission[p].z) * patch.area[p];
     const sh::ShootPush selectPush{np, 0, uint32_t(cap), float(tolerance * emitted)};
-    const sh::ElementShootPush push{ne, np, 0, 0};
+    const sh::ElementShootPush push{ne, np, inPlace ? ne : 0u, 0};
     const uint32_t elementGroups = (ne + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
     const uint32_t patchGroups = (np + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
 
@@ -176,8 +180,10 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
             for (uint32_t k = 0; k < shots; ++k) {
                 m.select.dispatch(cmd, selectSet, &selectPush, 1);
                 vk::computeBarrier(cmd);
-                rows.record(cmd, stateBuffer, rowBuffer, coverageBuffer);
-                vk::computeBarrier(cmd);
+                if (!inPlace) {
+                    rows.record(cmd, stateBuffer, rowBuffer, coverageBuffer);
+                    vk::computeBarrier(cmd);
+                }
                 m.distribute.dispatch(cmd, distributeSet, &push, elementGroups);
                 vk::computeBarrier(cmd);
                 m.gather.dispatch(cmd, gatherSet, &push, patchGroups);

@@ -85,6 +85,11 @@ public:
     // every patch that can ever have unshot power). false (nothing done) without the cache.
     bool fillShooterCache(std::span<const uint32_t> shooters);
 
+    // After fillShooterCache: every shooter's row and coverage (fixed point, shooters x items,
+    // row-major), for a solver that reads them in place instead of recording the source; else null.
+    const vk::Buffer* cachedRows() const { return allCached_ ? &rowCache_ : nullptr; }
+    const vk::Buffer* cachedCoverage() const { return allCached_ ? &coverageCache_ : nullptr; }
+
     // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).
     uint64_t shooterHemicubes();

@@ -68,8 +68,8 @@ const uint kElementShootRho = 2u;           // vec4[elements]
 const uint kElementShootReceived = 3u;      // vec4 or dvec4[elements]: light received so far (B_e - E_e)
 const uint kElementShootCompensation = 4u;  // vec4[elements]: Neumaier compensation of it (float variant)
 const uint kElementShootState = 5u;         // ShotState (shooter: a patch)
-const uint kElementShootRow = 6u;           // uint[elements]: fixed-point hemicube row of the shooter
-const uint kElementShootCoverage = 7u;      // uint[elements]: fixed-point cells covered before depth
+const uint kElementShootRow = 6u;           // uint[elements]: fixed-point hemicube row of the shooter (or all rows)
+const uint kElementShootCoverage = 7u;      // uint[elements]: fixed-point cells covered before depth (or all)
 const uint kElementShootPolygons = 8u;      // PolygonGpu[]: the patches', then the elements'
 const uint kElementShootDelta = 9u;         // vec4 or dvec4[elements]: what this shot gave each element
 const uint kElementShootFirst = 10u;        // uint[patches + 1]: patch p's elements [first[p], first[p + 1])
@@ -81,7 +81,7 @@ const uint kElementShootBindings = 14u;
 struct ElementShootPush {
     uint elements;
     uint patches;
-    uint pad0;
+    uint rowStride;  // 0: row and coverage hold the shooter's; else every shooter's, rowStride apart
     uint pad1;
 };
 
