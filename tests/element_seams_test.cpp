@@ -73,7 +73,7 @@ TEST(ElementSeams, BigElementEdgesAreStraightRampsAtEveryDepth) {
 // |grad f_a - grad f_b| times the element's size (sqrt area) over the mean drawn B (f: B summed over
 // channels), averaged over the edges inside elements drawn as fans (with hanging vertices) and
 // inside plain quads (their diagonal). A fan's kinks may be no larger than a diagonal's: measured
-// 0.018 against 0.047 (before: 0.17 against 0.051, the fans' spokes to the off-ramp points above
+// 0.024 against 0.045 (before: 0.17 against 0.051, the fans' spokes to the off-ramp points above
 // being the visible creases).
 TEST(ElementSeams, FansBendNoMoreThanPlainQuads) {
     const ElementSolution& e = cornell125();
