@@ -79,7 +79,7 @@ struct CornellRun {
     Scene scene;
     PatchMesh mesh;
     RadiositySolution solution[4];  // one subdivision pass: jacobi, gauss-seidel, direct, progressive
-    RadiositySolution coarse[2];    // no pass (one element per patch): direct (rows not capped), progressive
+    RadiositySolution coarse[3];    // no pass (one element per patch): direct (rows not capped), progressive, jacobi
 };
 
 // The Cornell box, every element solver at tight tolerances (error bound 1e-8, unshot 1e-7).
@@ -103,6 +103,7 @@ const CornellRun& cornellRun() {
         const Solver solvers[4] = {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive};
         for (int k = 0; k < 4; ++k) r.solution[k] = solve(solvers[k], 1);
         r.coarse[1] = solve(Solver::progressive, 0);
+        r.coarse[2] = solve(Solver::jacobi, 0);
         // Direct on the rows as progressive uses them (elementMatrix caps rows above 1).
         HemicubeSettings hemicube;
         hemicube.resolution = 32;
@@ -172,6 +173,34 @@ TEST(ElementGathering, EveryElementSolverAgreesOnTheCornellBox) {
         ASSERT_EQ(e.elements.level, ref.elements.level);
         if (k != 3) EXPECT_LT(worst(e, ref), 1e-8 * maxB) << r.solution[k].result.solver;
     }
+}
+
+// After a split the solve resumes from the current solution (elements not split keep B, children
+// gather once from the patch radiosities): the pass takes fewer Jacobi sweeps than a solve from
+// B = E over the same elements and matrix, to the same error bound (measured 21 against 26: the
+// sweeps go as the log of the starting residual), and both land on the same B_e within their two
+// error bounds (2e-8 of max B; measured 9e-9).
+TEST(ElementGathering, ASplitResumesFromTheCurrentSolution) {
+    const CornellRun& r = cornellRun();
+    const ElementSolution& e = *r.solution[0].elements;
+    ASSERT_EQ(e.passes, 1u);
+    const uint32_t resumed = r.solution[0].result.iterations - r.coarse[2].result.iterations;
+    HemicubeSettings hemicube;
+    hemicube.resolution = 32;
+    const auto rows = cpuElementRows(r.mesh, hemicube);
+    rows->reset(e.elements);
+    const ElementMatrix F = elementMatrix(e.elements, *rows);
+    const RadiosityProblem problem = RadiosityProblem::fromScene(r.scene, e.elements.mesh);
+    SolveOptions options;
+    options.tolerance = 1e-8;
+    const SolveResult cold = solveElementJacobi(F, e.elements, problem, options);
+    EXPECT_TRUE(cold.converged) << cold.message;
+    EXPECT_LT(resumed, cold.iterations) << "resumed " << resumed << " sweeps, from E " << cold.iterations;
+    // The cold solve lands on the resumed one within the error bound.
+    double worst = 0.0;
+    for (size_t i = 0; i < e.elements.size(); ++i)
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(cold.radiosity[i][c] - e.elementRadiosity[i][c]));
+    EXPECT_LT(worst, 2e-8 * maxComponent(e.elementRadiosity));
 }
 
 // One element per patch: the element forms are the patch solvers (solvers.h) on the patch matrix

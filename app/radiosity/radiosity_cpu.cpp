@@ -89,6 +89,10 @@ RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const
     const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky);
     if (settings.solver != Solver::progressive) {
         // Jacobi, Gauss-Seidel, direct: a patches x elements matrix (element_gathering.h).
+        if (settings.solver == Solver::direct && mesh.size() > kDirectSolverMaxPatches)  // before any hemicube
+            throw Error(strf("%s: the direct solver handles at most %u patches (elements: the P x P patch system); "
+                             "this scene has %zu: use --solver jacobi, gauss-seidel or progressive, or fewer patches",
+                             scene.source.string().c_str(), kDirectSolverMaxPatches, mesh.size()));
         ElementGatherOptions options;
         options.subdivision = settings.elements.subdivision;
         options.maxPasses = settings.elements.maxPasses;
