@@ -28,6 +28,7 @@ ElementStepper::ElementStepper(const PatchMesh& patches, ElementRowSource& rows,
     shot_.assign(n, glm::dvec3(0.0));
     patch_ = patchProblemOf(e, element_);
     unshot_ = patch_.emission;
+    fraction_ = luz::unshotFraction(patch_, unshot_);  // what a frame before the first shot shows
     limit_ = solve.maxIterations ? solve.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
 }
 
