@@ -361,6 +361,9 @@ private:
         if (F_.capped)
             log::info(strf("%s: %u of %u element rows summed above 1 (receiver factors of small elements) and were "
                            "scaled to 1", gather_.source.c_str(), F_.capped, F_.elements));
+        if (out_.passes > 0)
+            out_.result.message += strf("; the last of %u solves (one per subdivision pass), %u iterations in all",
+                                        out_.passes + 1, out_.result.iterations);
         out_.elementRadiosity = B_;
         out_.elementEmission = problem_.emission;
         out_.result.radiosity = patchMeans(e_, problem_, B_);
