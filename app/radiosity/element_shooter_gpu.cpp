@@ -125,7 +125,9 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const RowSource rows = hemicube.shooterRowSource(m.patches, e.first, m.options.cacheBytes);
     // Where the rows fit the cache, every patch that can shoot (light to shoot now, or a
     // reflectance to get some) has its hemicube made first, batched: the shots then draw nothing.
-    if (m.options.prefill) {
+    // Only from the start, when every patch with light will shoot: after a split the shooting goes
+    // on for a few shots (the patches' change), whose rows are better drawn as they come.
+    if (m.options.prefill && state.shots == 0) {
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < np; ++p) {
             const glm::dvec3 u = state.unshot[p], r = patch.rho[p];

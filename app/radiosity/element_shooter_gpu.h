@@ -41,8 +41,9 @@ struct ElementShooterGpuOptions {
     bool float64 = false;            // received light and unshot radiosity in double (needs shaderFloat64)
     uint32_t shotsPerSubmit = 32;    // to start with; then adapted to ~0.1-0.5 s per submission
     uint64_t cacheBytes = uint64_t(512) << 20;  // device row cache (rows and coverage: 8 bytes per entry)
-    // Where the cache holds every row: make them all first, batched (HemicubeGpu::fillShooterCache),
-    // so no shot draws; else each new shooter's hemicube is drawn inside its shot.
+    // Where the cache holds every row, the first call makes them all first, batched
+    // (HemicubeGpu::fillShooterCache), so no shot draws; later calls (after a split: few shots)
+    // and a cache too small draw each new shooter's hemicube inside its shot.
     bool prefill = true;
 };
 
