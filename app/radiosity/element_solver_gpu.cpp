@@ -28,7 +28,9 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
     const uint64_t limit = solve.maxIterations ? solve.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
 
     ElementShooterGpu shooter(context, patches, hemicube, gpu);
-    // The re-gathering after a split: batched GPU hemicubes, receiver factors on the CPU.
+    // Rows for the splits (batched GPU hemicubes, receiver factors on the CPU): what the main
+    // shooters sent each element, and the children's new light where options.regatherRays is unset
+    // (with it, the children re-gather by CPU shadow rays, element_split.h).
     const auto regather = gpuElementRows(context, patches, hemicube);
     ElementGpuTimes local;
     ElementGpuTimes& t = times ? *times : local;
