@@ -1,6 +1,7 @@
 // Ray-cast receiver factors (radiosity/ray_factors.h) against closed forms: unoccluded they are
-// the closed form (Lambert's polygon formula) itself, behind a half-plane that hides exactly half
-// of the shooter they are the closed form of the visible half, and behind a wall 0.
+// the closed form (Lambert's polygon formula), at a small receiver's centre or as a large one's
+// area mean (the classical area-to-area value), behind a half-plane that hides exactly half of
+// the shooter they are the closed form of the visible half, and behind a wall 0.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -45,7 +46,9 @@ double closedForm(const PatchMesh& m, uint32_t receiver, float x0, float x1) {
     return pointToPolygonFormFactor(glm::dvec3(m.patches[receiver].centre), glm::dvec3(m.patches[receiver].normal), visible);
 }
 
-TEST(RayFactors, UnoccludedIsTheClosedForm) {
+// Unoccluded, a 1 cm receiver's factor is the closed form at its centre (its mean over the
+// receiver differs from that by under 1e-3 here).
+TEST(RayFactors, UnoccludedSmallReceiverIsTheClosedForm) {
     const PatchMesh m = scene();
     const std::array<uint32_t, 3> receivers = {1, 2, 3};
     std::array<float, 3> out{};
@@ -53,8 +56,35 @@ TEST(RayFactors, UnoccludedIsTheClosedForm) {
     for (size_t k = 0; k < receivers.size(); ++k) {
         const double expected = closedForm(m, receivers[k], -0.1f, 0.1f);
         ASSERT_GT(expected, 0.0);
-        EXPECT_NEAR(out[k], expected, 1e-6 * expected) << "receiver " << receivers[k];
+        EXPECT_NEAR(out[k], expected, 1e-3 * expected) << "receiver " << receivers[k];
     }
+}
+
+// A large receiver takes the closed form's mean over its area, not its centre's value: two unit
+// squares at right angles sharing an edge exchange F = 0.20004 (the classical closed form for
+// perpendicular rectangles with a common edge), where the centre's value is 0.190, 5 % lower.
+// Within 1 % with 64 points.
+TEST(RayFactors, LargeReceiverTakesTheAreaMeanOfTheClosedForm) {
+    PatchMesh m;
+    m.vertices = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1},   // the wall x = 0, facing +x
+                  {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // the floor y = 0, facing +y
+    for (uint32_t k = 0; k < 2; ++k) {
+        Patch p;
+        p.corners = {4 * k, 4 * k + 1, 4 * k + 2, 4 * k + 3};
+        p.cornerCount = 4;
+        p.surface = k;
+        p.area = 1.0f;
+        p.centre = k == 0 ? glm::vec3(0.0f, 0.5f, 0.5f) : glm::vec3(0.5f, 0.0f, 0.5f);
+        p.normal = k == 0 ? glm::vec3(1.0f, 0.0f, 0.0f) : glm::vec3(0.0f, 1.0f, 0.0f);
+        m.patches.push_back(p);
+    }
+    m.surfaceCount = 2;
+    const std::array<uint32_t, 1> floor = {1};
+    std::array<float, 1> out{};
+    rayReceiverFactors(m, 0, m, floor, 64, [](const glm::vec3&, const glm::vec3&) { return true; }, out);
+    EXPECT_NEAR(out[0], 0.20004, 0.01 * 0.20004);
+    const std::array<glm::dvec3, 4> wall = {glm::dvec3(0, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 1, 1), glm::dvec3(0, 0, 1)};
+    EXPECT_LT(pointToPolygonFormFactor(glm::dvec3(0.5, 0.0, 0.5), glm::dvec3(0, 1, 0), wall), 0.195);
 }
 
 // An opaque half-plane at y = 0.5 over x < 0 hides, from the receiver under the shooter's centre,

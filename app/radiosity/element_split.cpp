@@ -33,13 +33,23 @@ public:
     // Irradiance of the children (see element_split.h); h holds the parents' on entry,
     // oldGathered what each parent had from the chosen senders. Returns what each new element
     // has from them.
-    std::vector<glm::dvec3> run(const std::vector<uint8_t>& child, const std::vector<uint32_t>& origin,
-                                const std::vector<glm::dvec3>& oldH, const std::vector<glm::dvec3>& oldGathered,
-                                const std::vector<glm::dvec3>& interpolant, std::vector<glm::dvec3>& h) {
+    // redo: elements that are not children but get the main senders' light anew too (their
+    // value came from the hemicubes, not from rays: the first pass, so every element's main light
+    // is found the same way and no step shows where split and unsplit elements meet).
+    std::vector<glm::dvec3> run(const std::vector<uint8_t>& child, const std::vector<uint8_t>& redo,
+                                const std::vector<uint32_t>& origin, const std::vector<glm::dvec3>& oldH,
+                                const std::vector<glm::dvec3>& oldGathered, const std::vector<glm::dvec3>& interpolant,
+                                std::vector<glm::dvec3>& h) {
         const ElementMesh& e = l_.elements;
         const RadiosityProblem& element = l_.element;
         const size_t n = e.size();
-        std::vector<glm::dvec3> gathered = gather(child);
+        std::vector<uint8_t> todo(n);
+        for (size_t i = 0; i < n; ++i) todo[i] = child[i] || redo[i];
+        std::vector<glm::dvec3> gathered = gather(todo);
+        for (size_t i = 0; i < n; ++i)
+            if (!child[i] && redo[i])
+                for (int ch = 0; ch < 3; ++ch)
+                    h[i][ch] = gathered[i][ch] + std::max(oldH[origin[i]][ch] - oldGathered[origin[i]][ch], 0.0);
         std::vector<glm::dvec3> interpolated(n);
         std::vector<double> shape(n);
         // Children are consecutive, four per split element.
@@ -85,7 +95,7 @@ public:
             i = end;
         }
         for (size_t i = 0; i < n; ++i)
-            if (!child[i]) gathered[i] = oldGathered[origin[i]];
+            if (!todo[i]) gathered[i] = oldGathered[origin[i]];
         return gathered;
     }
 
@@ -273,8 +283,15 @@ SplitPass splitAndShare(const ElementLight& l, std::span<const glm::dvec3> sent,
         h[i] = oldH[pass.origin[i]];
         child[i] = split[pass.origin[i]];
     }
-    std::vector<glm::dvec3> gathered = Regather(l, sent, chosen, rows, options, pass).run(child, pass.origin, oldH, oldGathered, interpolant, h);
+    // With rays, every element not yet gathered by them is (a main tally's first split: all).
+    const bool rays = options.regatherRays && l.patches;
+    std::vector<uint8_t> redo(n, 0);
+    if (rays && main)
+        for (size_t i = 0; i < n; ++i) redo[i] = main->byRays.empty() || !main->byRays[pass.origin[i]];
+    std::vector<glm::dvec3> gathered =
+        Regather(l, sent, chosen, rows, options, pass).run(child, redo, pass.origin, oldH, oldGathered, interpolant, h);
     if (main) {
+        if (rays) main->byRays.assign(n, 1);
         main->received = std::move(gathered);
         main->sentAtSplit.clear();
         for (const uint32_t s : chosen) main->sentAtSplit.push_back(sent[s]);

@@ -79,6 +79,7 @@ struct MainLight {
     // main senders sent since the last one (sent minus sentAtSplit) by their rows.
     bool tallied = true;
     std::vector<glm::dvec3> sentAtSplit;    // per main sender
+    std::vector<uint8_t> byRays;            // per element: its main light was re-gathered by rays
 };
 
 // One pass: flags the elements by the split rule (B measured with each patch's mean reflectance,

@@ -63,40 +63,57 @@ void rayReceiverFactors(const PatchMesh& shooters, uint32_t shooter, const Patch
     tbb::parallel_for(size_t(0), which.size(), [&](size_t k) {
         const Patch& r = receivers.patches[which[k]];
         const glm::dvec3 x(r.centre), rn(r.normal);
+        std::array<glm::dvec3, 4> c;
+        // Stratified points of the receiver (its first polygon): each ray starts at its own, so
+        // the visible fraction is the element's mean, not its centre's (a shadow edge across the
+        // element moves its value smoothly rather than in steps of one stratum), and the closed
+        // form is their mean too: at the centre alone it misses the curvature of F across a
+        // large element (a wall's top element under the ceiling it meets: the midpoint rule).
+        std::vector<Sample> starts;
+        const PatchPolygon own = receivers.polygon(which[k], 0);
+        for (uint32_t i = 0; i < own.cornerCount; ++i) c[i] = glm::dvec3(receivers.vertices[own.corners[i]]);
+        // Seeded by the receiver alone: the same points for every shooter, so a receiver's factors
+        // to the polygons around it sum as the closed forms do (to 1 in a closed box; with points
+        // drawn per shooter the sums scattered by 0.8 % and a furnace lost light).
+        polygonSamples(c, own.cornerCount, n, hash(which[k] * 83492791u + 7u), starts);
+        const bool single = r.polygonCount() == 1;  // a group's points would be its first polygon's only
         double analytic = 0.0;
         std::vector<Sample> points;
-        std::array<glm::dvec3, 4> c;
         for (uint32_t q = 0; q < s.polygonCount(); ++q) {
             const PatchPolygon poly = shooters.polygon(shooter, q);
             for (uint32_t i = 0; i < poly.cornerCount; ++i) c[i] = glm::dvec3(shooters.vertices[poly.corners[i]]);
-            analytic += pointToPolygonFormFactor(x, rn, std::span(c.data(), poly.cornerCount));
+            const std::span<const glm::dvec3> polygon(c.data(), poly.cornerCount);
+            if (single) {
+                double sum = 0.0;
+                for (const Sample& from : starts) sum += pointToPolygonFormFactor(from.point, rn, polygon);
+                analytic += sum / double(starts.size());
+            } else {
+                analytic += pointToPolygonFormFactor(x, rn, polygon);
+            }
             polygonSamples(c, poly.cornerCount, n, hash(which[k] * 2654435761u + shooter * 40503u + q), points);
         }
         if (!(analytic > 0.0)) {
             out[k] = 0.0f;
             return;
         }
-        // Each ray starts at its own point of the receiver (its first polygon), so the visible
-        // fraction is the element's mean, not its centre's: a shadow edge across the element
-        // then moves its value smoothly rather than in steps of one stratum.
-        std::vector<Sample> starts;
-        const PatchPolygon own = receivers.polygon(which[k], 0);
-        for (uint32_t i = 0; i < own.cornerCount; ++i) c[i] = glm::dvec3(receivers.vertices[own.corners[i]]);
-        polygonSamples(c, own.cornerCount, n, hash(which[k] * 83492791u + shooter * 2971215073u + 7u), starts);
         // Visibility weighted by each point's differential factor cos cos / r^2 dA, so a ray to
         // the near edge of a large shooter counts for what that part of it sends.
         double seen = 0.0, all = 0.0;
+        const double liftR = 1e-3 * std::sqrt(double(r.area)), liftS = 1e-3 * std::sqrt(double(s.area));
         for (size_t m = 0; m < points.size(); ++m) {
             const Sample& p = points[m];
             // Pair the strata scrambled (a stride coprime to the count), not row with row.
-            const glm::dvec3 from = starts[(m * stride + 3) % starts.size()].point;
+            const glm::dvec3 from = single ? starts[(m * stride + 3) % starts.size()].point : x;
             const glm::dvec3 d = p.point - from;
             const double r2 = glm::dot(d, d);
             if (!(r2 > 0.0)) continue;
             const double w = std::max(glm::dot(rn, d), 0.0) * std::max(-glm::dot(sn, d), 0.0) / (r2 * r2) * p.area;
             if (!(w > 0.0)) continue;
             all += w;
-            if (segmentClear(glm::vec3(from), glm::vec3(p.point))) seen += w;
+            // Both ends lifted off their surfaces by 1e-3 of their patch's size: a ray between
+            // points near a shared corner is grazing, and the segment test's end margins alone
+            // let it clip the surfaces it starts and ends on (a furnace lost 0.7 %).
+            if (segmentClear(glm::vec3(from + rn * liftR), glm::vec3(p.point + sn * liftS))) seen += w;
         }
         out[k] = all > 0.0 ? float(analytic * seen / all) : 0.0f;
     });

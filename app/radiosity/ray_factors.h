@@ -1,8 +1,9 @@
 // Receiver form factors by ray casting (Wallace, Elmquist & Haines, "A Ray Tracing Algorithm for
-// Progressive Radiosity", SIGGRAPH 1989): from a receiver's centre, the closed-form factor to the
-// shooter's polygons (Baum, Rushmeier & Winget 1989) times the fraction of the shooter visible,
-// measured by shadow rays between stratified points on the receiver and on the shooter, each
-// weighted by its differential form factor (so the fraction is the receiver's mean). Unlike a hemicube at the shooter's centre, this sees the shooter as an
+// Progressive Radiosity", SIGGRAPH 1989): the closed-form factor to the shooter's polygons
+// (Baum, Rushmeier & Winget 1989), averaged over stratified points of the receiver, times the
+// fraction of the shooter visible, measured by shadow rays between those points and stratified
+// points on the shooter, each weighted by its differential form factor: both are the receiver's
+// mean, as an element's radiosity is. (A grouped receiver: from its centre.) Unlike a hemicube at the shooter's centre, this sees the shooter as an
 // area (penumbrae come out soft) and needs no cell to fall on a small receiver. Adaptive
 // subdivision uses it to re-gather its children from the main shooters (element_solver.h).
 #pragma once
@@ -15,7 +16,7 @@
 
 namespace luz {
 
-// out[k] = F from receiver elements receivers[k] (centre, normal) to patch `shooter` of
+// out[k] = F from receiver elements receivers[k] to patch `shooter` of
 // `shooters`, with visibility from `samples` rays (rounded up to a square) through segmentClear,
 // which must be thread-safe (rows are made in parallel). The pattern is jittered per receiver,
 // deterministically.
