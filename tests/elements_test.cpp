@@ -242,18 +242,11 @@ double shadowSceneFloorB(double x, double z) {
     return 0.5 * std::numbers::pi * (light - hidden);
 }
 
-// The children re-gather the light by shadow rays to its area (ray_factors.h), so the penumbra
-// comes out as the area light casts it, not as the hard shadow of the light's centre that its
-// hemicube sees: floor elements within 0.05 m of the penumbra ring (where the splits went) match
-// the closed-form direct light at their centres with an RMS error under 3 % of the floor's
-// brightest (the floor sees only the light: the occluder's back absorbs; the element's mean
-// against its centre's value, the ambient term and 64 rays' noise make up the rest).
-TEST(Elements, PenumbraMatchesTheAreaLightsClosedForm) {
-    const ShadowRun& r = shadowRun();
-    ASSERT_TRUE(r.solution.elements);
-    const ElementSolution& e = *r.solution.elements;
+// RMS over floor elements within 0.05 m of the penumbra ring (where the splits went) of their B
+// against the closed-form direct light at their centres, as a fraction of the floor's brightest.
+double penumbraError(const ElementSolution& e, size_t* count) {
     double peak = 0.0, squared = 0.0;
-    size_t count = 0;
+    *count = 0;
     for (size_t i = 0; i < e.elements.size(); ++i) {
         const Patch& p = e.elements.mesh.patches[i];
         if (!(p.normal.y > 0.99f && std::abs(p.centre.y) < 1e-4f)) continue;  // the floor
@@ -262,11 +255,28 @@ TEST(Elements, PenumbraMatchesTheAreaLightsClosedForm) {
         if (penumbraDistance(p.centre.x, p.centre.z) >= 0.05) continue;
         const double d = e.elementRadiosity[i].g - expected;
         squared += d * d;
-        ++count;
+        ++*count;
     }
-    ASSERT_GT(count, 100u);
-    const double rms = std::sqrt(squared / double(count));
-    EXPECT_LT(rms, 0.03 * peak) << count << " elements, peak " << peak;
+    return *count ? std::sqrt(squared / double(*count)) / peak : 1.0;
+}
+
+// The children re-gather the light by shadow rays to its area (ray_factors.h), so the penumbra
+// comes out as the area light casts it, not as the hard shadow of the light's centre that its
+// hemicube sees: penumbraError under 3 % with 64 rays per element and under 7 % with the
+// default 16 (the floor sees only the light: the occluder's back absorbs; the element's mean
+// against its centre's value, the ambient term and the rays' noise make up the rest; measured
+// 1.7 % and 5.0 %).
+TEST(Elements, PenumbraMatchesTheAreaLightsClosedForm) {
+    const ShadowRun& r = shadowRun();
+    ASSERT_TRUE(r.solution.elements);
+    size_t count = 0;
+    EXPECT_LT(penumbraError(*r.solution.elements, &count), 0.07);
+    EXPECT_GT(count, 100u);
+    RadiositySettings s = elementSettings(0.05, 3, 64);
+    s.elements.regatherSamples = 64;
+    const RadiositySolution fine = solveRadiosityCpu(r.scene, r.mesh, s);
+    EXPECT_LT(penumbraError(*fine.elements, &count), 0.03);
+    EXPECT_GT(count, 100u);
 }
 
 // Without subdivision the elements are the patches, and the element solver is the patch solver:

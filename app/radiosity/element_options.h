@@ -26,10 +26,12 @@ struct ElementOptions {
     // Where set, the children re-gather by shadow rays between regatherSamples points on each
     // child and on each emitting shooter, a quarter as many for the others
     // (radiosity/ray_factors.h), not by the shooters' hemicubes: soft penumbrae, and no small
-    // child lit through an occluder that no hemicube cell resolved. 16 rays left 4.9 % RMS noise
-    // in an analytic penumbra, 64 rays 1.8 % (tests/elements_test.cpp).
+    // child lit through an occluder that no hemicube cell resolved. Per element, 16 rays leave
+    // about 5 % RMS noise in an analytic penumbra and 64 rays 2 % (tests/elements_test.cpp); in
+    // the trade study's images the two measured the same error (Cornell box at 500 patches and
+    // threshold 0.0125: relative RMSE 0.0559 and 0.0558) at 1.4 and 2.5 CPU seconds.
     SegmentClearFn regatherRays;
-    uint32_t regatherSamples = 64;
+    uint32_t regatherSamples = 16;
     size_t cacheBytes = size_t(256) << 20;  // rows kept (over the current elements) while they fit
     uint32_t prefetch = 1;           // rows made at once on a cache miss (the next shooters by power)
 };
