@@ -24,6 +24,26 @@ std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
     return out;
 }
 
+// What each element has from `senders`, by their rows over the current elements.
+std::vector<glm::dvec3> gatheredByRows(const ElementLight& l, std::span<const glm::dvec3> sent,
+                                       const std::vector<uint32_t>& senders, ElementRowSource& rows, SplitPass& pass) {
+    const size_t n = l.elements.size();
+    std::vector<glm::dvec3> out(n, glm::dvec3(0.0));
+    const size_t batch = 32;
+    std::vector<float> block;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t k0 = 0; k0 < senders.size(); k0 += batch) {
+        const std::span<const uint32_t> part(senders.data() + k0, std::min(batch, senders.size() - k0));
+        block.resize(part.size() * n);
+        rows.rows(part, block);
+        pass.regatherRows += part.size();
+        for (size_t k = 0; k < part.size(); ++k)
+            for (size_t i = 0; i < n; ++i) out[i] += sent[part[k]] * double(block[k * n + i]);
+    }
+    pass.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
 class Regather {
 public:
     Regather(const ElementLight& light, std::span<const glm::dvec3> sent, const std::vector<uint32_t>& chosen,
@@ -31,11 +51,10 @@ public:
         : l_(light), sent_(sent), chosen_(chosen), rows_(rows), options_(options), pass_(pass) {}
 
     // Irradiance of the children (see element_split.h); h holds the parents' on entry,
-    // oldGathered what each parent had from the chosen senders. Returns what each new element
-    // has from them.
-    // redo: elements that are not children but get the main senders' light anew too (their
-    // value came from the hemicubes, not from rays: the first pass, so every element's main light
-    // is found the same way and no step shows where split and unsplit elements meet).
+    // oldGathered what each parent had from the chosen senders. redo: elements that are not
+    // children but get the main senders' light anew too (at the first pass by rays, every
+    // element's main light is then found the same way, so no step shows where split and unsplit
+    // elements meet). Returns what each new element has from the chosen senders.
     std::vector<glm::dvec3> run(const std::vector<uint8_t>& child, const std::vector<uint8_t>& redo,
                                 const std::vector<uint32_t>& origin, const std::vector<glm::dvec3>& oldH,
                                 const std::vector<glm::dvec3>& oldGathered, const std::vector<glm::dvec3>& interpolant,
@@ -100,43 +119,28 @@ public:
     }
 
 private:
-    // G_c = sum_s F_c,s S_s over the chosen senders, for the children only.
-    std::vector<glm::dvec3> gather(const std::vector<uint8_t>& child) {
+    // G_c = sum_s F_c,s S_s over the chosen senders, for the flagged elements (by rays), or for
+    // all (by rows).
+    std::vector<glm::dvec3> gather(const std::vector<uint8_t>& flagged) {
+        if (!(options_.regatherRays && l_.patches)) return gatheredByRows(l_, sent_, chosen_, rows_, pass_);
         const ElementMesh& e = l_.elements;
         const size_t n = e.size();
         std::vector<glm::dvec3> gathered(n, glm::dvec3(0.0));
         const auto t0 = std::chrono::steady_clock::now();
-        if (options_.regatherRays && l_.patches) {
-            std::vector<uint32_t> children;
-            for (uint32_t i = 0; i < n; ++i)
-                if (child[i]) children.push_back(i);
-            std::vector<float> factors(children.size());
-            for (const uint32_t s : chosen_) {
-                // Emitters cast the sharp shadows; the other senders (walls lit by them) are
-                // broad and near, where a quarter of the rays does.
-                const glm::dvec3 emission = l_.patch.emission[s];
-                const bool emits = emission.x + emission.y + emission.z > 0.0;
-                const uint32_t samples = emits ? options_.regatherSamples : std::max(1u, options_.regatherSamples / 4);
-                rayReceiverFactors(*l_.patches, s, e.mesh, children, samples, options_.regatherRays, factors);
-                for (size_t k = 0; k < children.size(); ++k) gathered[children[k]] += sent_[s] * double(factors[k]);
-            }
-            pass_.regatherRows += chosen_.size();
-        } else {
-            const size_t batch = 32;
-            std::vector<float> rows;
-            for (size_t k0 = 0; k0 < chosen_.size(); k0 += batch) {
-                const std::span<const uint32_t> part(chosen_.data() + k0, std::min(batch, chosen_.size() - k0));
-                rows.resize(part.size() * n);
-                rows_.rows(part, rows);
-                pass_.regatherRows += part.size();
-                for (size_t k = 0; k < part.size(); ++k) {
-                    const float* row = rows.data() + k * n;
-                    const glm::dvec3 s = sent_[part[k]];
-                    for (size_t i = 0; i < n; ++i)
-                        if (child[i]) gathered[i] += s * double(row[i]);
-                }
-            }
+        std::vector<uint32_t> which;
+        for (uint32_t i = 0; i < n; ++i)
+            if (flagged[i]) which.push_back(i);
+        std::vector<float> factors(which.size());
+        for (const uint32_t s : chosen_) {
+            // Emitters cast the sharp shadows; the other senders (walls lit by them) are broad
+            // and near, where a quarter of the rays does.
+            const glm::dvec3 emission = l_.patch.emission[s];
+            const bool emits = emission.x + emission.y + emission.z > 0.0;
+            const uint32_t samples = emits ? options_.regatherSamples : std::max(1u, options_.regatherSamples / 4);
+            rayReceiverFactors(*l_.patches, s, e.mesh, which, samples, options_.regatherRays, factors);
+            for (size_t k = 0; k < which.size(); ++k) gathered[which[k]] += sent_[s] * double(factors[k]);
         }
+        pass_.regatherRows += chosen_.size();
         pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return gathered;
     }
@@ -165,26 +169,6 @@ std::vector<uint32_t> mainSenders(const ElementLight& l, std::span<const glm::dv
         covered += w;
     }
     return chosen;
-}
-
-// What each element has from `senders`, by their rows over the current elements.
-std::vector<glm::dvec3> gatheredByRows(const ElementLight& l, std::span<const glm::dvec3> sent,
-                                       const std::vector<uint32_t>& senders, ElementRowSource& rows, SplitPass& pass) {
-    const size_t n = l.elements.size();
-    std::vector<glm::dvec3> out(n, glm::dvec3(0.0));
-    const size_t batch = 32;
-    std::vector<float> block;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (size_t k0 = 0; k0 < senders.size(); k0 += batch) {
-        const std::span<const uint32_t> part(senders.data() + k0, std::min(batch, senders.size() - k0));
-        block.resize(part.size() * n);
-        rows.rows(part, block);
-        pass.regatherRows += part.size();
-        for (size_t k = 0; k < part.size(); ++k)
-            for (size_t i = 0; i < n; ++i) out[i] += sent[part[k]] * double(block[k * n + i]);
-    }
-    pass.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return out;
 }
 
 }  // namespace
