@@ -12,6 +12,7 @@
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
 #include "scene/gltf_loader.h"
+#include "support/element_support.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -19,11 +20,7 @@
 namespace luz {
 namespace {
 
-double maxComponent(const std::vector<glm::dvec3>& v) {
-    double m = 0.0;
-    for (const auto& x : v) m = std::max({m, x.x, x.y, x.z});
-    return m;
-}
+using test::maxComponent;
 
 double worstDifference(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
     double w = 0.0;

@@ -13,38 +13,17 @@
 #include "radiosity/mesher.h"
 #include "radiosity/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
+#include "support/element_support.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
 
+using test::elementMean;
+using test::elementSettings;
+using test::maxComponent;
+
 constexpr Solver kGathering[] = {Solver::jacobi, Solver::gaussSeidel, Solver::direct};
-
-RadiositySettings elementSettings(Solver solver, double threshold, uint32_t levels, uint32_t hemicube) {
-    RadiositySettings s;
-    s.solver = solver;
-    s.hemicube = hemicube;
-    s.elements.subdivision.threshold = threshold;
-    s.elements.subdivision.autoLevels = levels;
-    return s;
-}
-
-double maxComponent(const std::vector<glm::dvec3>& v) {
-    double m = 0.0;
-    for (const auto& x : v) m = std::max({m, x.x, x.y, x.z});
-    return m;
-}
-
-// Area-weighted mean of patch p's elements.
-glm::dvec3 elementMean(const ElementSolution& e, uint32_t p) {
-    glm::dvec3 sum(0.0);
-    double area = 0.0;
-    for (uint32_t i = e.elements.first[p]; i < e.elements.first[p + 1]; ++i) {
-        sum += e.elementRadiosity[i] * double(e.elements.mesh.patches[i].area);
-        area += double(e.elements.mesh.patches[i].area);
-    }
-    return sum / area;
-}
 
 // Furnace (closed, every face emits L_e = 1 and reflects rho = 0.9): B = pi L_e / (1 - rho) on
 // every patch and every element, for each gathering solver, with the elements split twice (a
@@ -58,7 +37,7 @@ TEST(ElementGathering, FurnaceGivesEOverOneMinusRhoForEverySolver) {
     const PatchMesh mesh = meshScene(scene, meshing);
     const double expected = std::numbers::pi / (1.0 - 0.9);
     for (Solver solver : kGathering) {
-        RadiositySettings s = elementSettings(solver, 1e-9, 2, 32);
+        RadiositySettings s = elementSettings(1e-9, 2, 32, solver);
         s.solve.tolerance = 1e-6;
         const RadiositySolution r = solveRadiosityCpu(scene, mesh, s);
         ASSERT_TRUE(r.elements) << solverName(solver);
@@ -91,7 +70,7 @@ const CornellRun& cornellRun() {
         meshing.maxPatches = 100;
         r.mesh = meshScene(r.scene, meshing);
         auto solve = [&](Solver solver, uint32_t passes) {
-            RadiositySettings s = elementSettings(solver, 0.05, 2, 32);
+            RadiositySettings s = elementSettings(0.05, 2, 32, solver);
             s.elements.maxPasses = passes;
             s.solve.tolerance = solver == Solver::progressive ? 1e-7 : 1e-8;
             s.solve.maxIterations = 1000000;
@@ -246,7 +225,7 @@ TEST(ElementGathering, MatrixAboveTheBudget) {
     MeshingOptions meshing;
     meshing.maxPatches = 60;
     const PatchMesh mesh = meshScene(scene, meshing);
-    RadiositySettings s = elementSettings(Solver::jacobi, 0.05, 2, 16);
+    RadiositySettings s = elementSettings(0.05, 2, 16, Solver::jacobi);
     s.matrixBudgetBytes = ElementMatrix::bytesFor(mesh.size(), mesh.size()) - 1;
     try {
         solveRadiosityCpu(scene, mesh, s);

@@ -14,12 +14,15 @@
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
 #include "scene/gltf_loader.h"
+#include "support/element_support.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
 namespace luz {
 namespace {
+
+using test::elementSettings;
 
 struct Fixture {
     Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
@@ -76,14 +79,6 @@ TEST(ElementsGpu, HemicubeFromAPatchOverElementsMatchesTheCpu) {
     EXPECT_LT(worst, 1e-6);
     EXPECT_LT(worstBatched, 1e-6);
     EXPECT_EQ(context.validationErrors(), 0u);
-}
-
-RadiositySettings elementSettings(double threshold, uint32_t levels, uint32_t hemicube) {
-    RadiositySettings s;
-    s.hemicube = hemicube;
-    s.elements.subdivision.threshold = threshold;
-    s.elements.subdivision.autoLevels = levels;
-    return s;
 }
 
 // Largest |a - b| over elements and channels, and the largest value of a.

@@ -15,30 +15,15 @@
 #include "radiosity/patch_textures.h"
 #include "radiosity/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
+#include "support/element_support.h"
 #include "support/gltf_writer.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
 
-RadiositySettings elementSettings(double threshold, uint32_t levels, uint32_t hemicube) {
-    RadiositySettings s;
-    s.hemicube = hemicube;
-    s.elements.subdivision.threshold = threshold;
-    s.elements.subdivision.autoLevels = levels;
-    return s;
-}
-
-// Area-weighted mean of patch p's elements.
-glm::dvec3 elementMean(const ElementSolution& e, uint32_t p) {
-    glm::dvec3 sum(0.0);
-    double area = 0.0;
-    for (uint32_t i = e.elements.first[p]; i < e.elements.first[p + 1]; ++i) {
-        sum += e.elementRadiosity[i] * double(e.elements.mesh.patches[i].area);
-        area += double(e.elements.mesh.patches[i].area);
-    }
-    return sum / area;
-}
+using test::elementMean;
+using test::elementSettings;
 
 // Furnace (every face emits L_e = 1 and reflects rho = 0.9, closed): B = pi / (1 - rho) on every
 // patch and every element. A threshold of 1e-9 splits wherever the solution is not exactly flat,
