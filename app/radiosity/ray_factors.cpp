@@ -111,8 +111,9 @@ void rayReceiverFactors(const PatchMesh& shooters, uint32_t shooter, const Patch
             if (!(w > 0.0)) continue;
             all += w;
             // Both ends lifted off their surfaces by 1e-3 of their patch's size: a ray between
-            // points near a shared corner is grazing, and the segment test's end margins alone
-            // let it clip the surfaces it starts and ends on (a furnace lost 0.7 %).
+            // points near a shared corner is grazing, and the segment test's end margins (a
+            // fixed share of the scene's diagonal) may not keep it off the surfaces it starts and
+            // ends on. (A precaution: the furnace measured the same with and without it.)
             if (segmentClear(glm::vec3(from + rn * liftR), glm::vec3(p.point + sn * liftS))) seen += w;
         }
         out[k] = all > 0.0 ? float(analytic * seen / all) : 0.0f;
