@@ -115,17 +115,10 @@ SolveResult solveElementJacobiGpu(vk::Context& context, const ElementMatrix& F, 
                 current ^= 1u;
             }
             timer.end(cmd, scope);
-            VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-            toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-            toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost,
-                                 0, nullptr, 0, nullptr);
+            vk::computeToHostBarrier(cmd);
         });
         for (const auto& scope : timer.read()) gpuMs += scope.milliseconds;
-        uint32_t bits[2];
-        std::memcpy(bits, residualBuffer.mapped(), sizeof(bits));
-        const double change = std::bit_cast<float>(bits[0]), maxB = std::bit_cast<float>(bits[1]);
-        res = maxB > 0.0 ? change / maxB : change;
+        res = sweepResidual(residualBuffer.mapped());
         r.iterations += sweeps;
         r.history.push_back(res);
         if (errorBound(res, q) < options.tolerance || r.iterations > limit || !std::isfinite(res)) break;

@@ -1,5 +1,9 @@
-// Per-patch vec4 / dvec4 packing for the GPU solvers.
+// Per-patch vec4 / dvec4 packing for the GPU solvers, and the Jacobi sweeps' residual read-back.
 #include "radiosity/gpu_real.h"
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
 
 namespace luz {
 
@@ -20,6 +24,13 @@ std::vector<glm::dvec3> unpackReal(const std::vector<char>& bytes, size_t n, boo
             out[i][c] = f64 ? reinterpret_cast<const double*>(bytes.data())[4 * i + c]
                             : double(reinterpret_cast<const float*>(bytes.data())[4 * i + c]);
     return out;
+}
+
+double sweepResidual(const void* mapped) {
+    uint32_t bits[2];
+    std::memcpy(bits, mapped, sizeof(bits));
+    const double change = std::bit_cast<float>(bits[0]), maxB = std::bit_cast<float>(bits[1]);
+    return maxB > 0.0 ? change / maxB : change;
 }
 
 }  // namespace luz

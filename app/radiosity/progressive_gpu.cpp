@@ -159,11 +159,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                 vk::computeBarrier(cmd);
             }
             timer.end(cmd, scope);
-            VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // the shot state is read on the host
-            toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-            toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0,
-                                 nullptr, 0, nullptr);
+            vk::computeToHostBarrier(cmd);  // the shot state is read on the host
         });
         for (const auto& s : timer.read()) gpuMs += s.milliseconds;
         const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - submitted).count();

@@ -117,6 +117,14 @@ Buffer deviceBufferWith(Context& context, const void* data, VkDeviceSize bytes) 
     return device;
 }
 
+void computeToHostBarrier(VkCommandBuffer cmd) {
+    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr,
+                         0, nullptr);
+}
+
 Buffer deviceBuffer(Context& context, VkDeviceSize bytes) { return deviceBufferWith(context, nullptr, bytes); }
 
 void readBack(Context& context, const Buffer& buffer, void* out, VkDeviceSize bytes) {

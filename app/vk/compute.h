@@ -38,6 +38,8 @@ private:
 
 // Makes compute writes visible to later compute reads and transfers (one global barrier).
 void computeBarrier(VkCommandBuffer cmd);
+// Makes compute writes visible to the host (a mapped buffer read after the submission's fence).
+void computeToHostBarrier(VkCommandBuffer cmd);
 
 // A device buffer holding `bytes` of data (uploaded through a staging buffer when the device
 // memory is not host-visible), usable as a storage buffer and transfer source/destination.
