@@ -15,6 +15,7 @@ set(LUZ_SHADER_SOURCES
   jacobi.comp
   progressive_select.comp
   progressive_distribute.comp
+  progressive_factor.comp
   progressive_element_distribute.comp
   progressive_element_gather.comp
   matrix_column.comp

@@ -1,8 +1,8 @@
 #version 450
-// Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter. F_ji is
-// the closed-form factor from j's centre to the shooter's polygons (Lambert's formula) times the
-// visibility the shooter's hemicube measured (cells j won over cells j covered), after Baum,
-// Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU. LUZ_F64: B and the unshot
+// Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter, F_ji from
+// progressive_factor.comp (the closed form from j's centre times the hemicube's visibility, after
+// Baum, Rushmeier, Winget 1989, as radiosity/shooting.cpp does on the CPU) scaled so the shot sends
+// no more than the shooter's hemicube sees (shared/shot_scale.h). LUZ_F64: B and the unshot
 // radiosity accumulate in double precision.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
@@ -23,21 +23,23 @@ layout(std430, binding = kShootBindingRho) readonly buffer Reflectance { vec4 rh
 layout(std430, binding = kShootBindingB) buffer Radiosity { REAL4 B[]; };
 layout(std430, binding = kShootBindingUnshot) buffer Unshot { REAL4 unshot[]; };
 layout(std430, binding = kShootBindingState) readonly buffer State { ShotState state; };
-layout(std430, binding = kShootBindingRow) readonly buffer Row { uint row[]; };
-layout(std430, binding = kShootBindingCoverage) readonly buffer Coverage { uint coverage[]; };
-layout(std430, binding = kShootBindingPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
+layout(std430, binding = kShootBindingFactor) readonly buffer Factor { float factors[]; };
+layout(std430, binding = kShootBindingPartials) readonly buffer Partials { vec2 partials[]; };
+layout(std430, binding = kShootBindingLanding) buffer Landing { float landing[]; };
 layout(std430, binding = kShootBindingCompensation) buffer Compensation { vec4 compensation[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
-#include "shared/receiver_factor.h"
+#include "shared/shot_scale.h"
 
 void main() {
     uint j = gl_GlobalInvocationID.x;
     uint s = state.shooter;
+    float shotLanding;
+    float scale = shotScale((pc.n + kDistributeWorkgroupSize - 1u) / kDistributeWorkgroupSize,
+                            s < pc.n ? patches[s].centreArea.w : 0.0, pc.rowIsReceiverFactor != 0u, shotLanding);
+    if (j == 0u && s < pc.n) landing[s] = shotLanding;
     if (j >= pc.n || j == s || s >= pc.n) return;
-    float f = float(row[j]) * kRowFixedScale;
-    // A matrix column holds F_ji already; a hemicube row is turned into it (shared/receiver_factor.h).
-    float factor = pc.rowIsReceiverFactor != 0u ? f : receiverFactor(patches[s], patches[j], f, float(coverage[j]) * kRowFixedScale);
+    float factor = factors[j] * scale;
     if (factor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
 #ifdef LUZ_F64

@@ -1,10 +1,11 @@
 #version 450
 // Progressive refinement over patches and elements, the shot (Cohen, Greenberg, Immel & Brock
-// 1986): every element e not of the shooting patch i gathers dB_e = rho_e F_e,i dB_i, F_e,i the
-// closed form from e's centre to i's polygons times the visibility i's hemicube over the elements
-// measured (shared/receiver_factor.h, as radiosity/shooting.cpp does on the CPU). dB_e goes into
-// e's received light and into delta[e], which progressive_element_gather.comp adds to the patches'
-// unshot radiosity. LUZ_F64: received light and deltas in double precision.
+// 1986): every element e not of the shooting patch i gathers dB_e = rho_e F_e,i dB_i, F_e,i from
+// progressive_factor.comp (the closed form from e's centre to i's polygons times the visibility
+// i's hemicube over the elements measured, as radiosity/shooting.cpp does on the CPU) scaled so
+// the shot sends no more than the hemicube sees (shared/shot_scale.h). dB_e goes into e's received
+// light and into delta[e], which progressive_element_gather.comp adds to the patches' unshot
+// radiosity. LUZ_F64: received light and deltas in double precision.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
@@ -25,24 +26,26 @@ layout(std430, binding = kElementShootRho) readonly buffer Reflectance { vec4 rh
 layout(std430, binding = kElementShootReceived) buffer Received { REAL4 received[]; };
 layout(std430, binding = kElementShootCompensation) buffer Compensation { vec4 compensation[]; };
 layout(std430, binding = kElementShootState) readonly buffer State { ShotState state; };
-layout(std430, binding = kElementShootRow) readonly buffer Row { uint row[]; };
-layout(std430, binding = kElementShootCoverage) readonly buffer Coverage { uint coverage[]; };
-layout(std430, binding = kElementShootPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
+layout(std430, binding = kElementShootFactor) readonly buffer Factor { float factors[]; };
+layout(std430, binding = kElementShootPartials) readonly buffer Partials { vec2 partials[]; };
+layout(std430, binding = kElementShootLanding) buffer Landing { float landing[]; };
 layout(std430, binding = kElementShootDelta) writeonly buffer Delta { REAL4 delta[]; };
 layout(std430, binding = kElementShootFirst) readonly buffer First { uint first[]; };
 layout(push_constant) uniform Push { ElementShootPush pc; };
 
-#include "shared/receiver_factor.h"
+#include "shared/shot_scale.h"
 
 void main() {
     uint j = gl_GlobalInvocationID.x;
-    if (j >= pc.elements) return;
     uint s = state.shooter;
+    float shotLanding;
+    float scale = shotScale((pc.elements + kDistributeWorkgroupSize - 1u) / kDistributeWorkgroupSize,
+                            s < pc.patches ? patches[s].centreArea.w : 0.0, false, shotLanding);
+    if (j == 0u && s < pc.patches) landing[s] = shotLanding;
+    if (j >= pc.elements) return;
     delta[j] = REAL4(0);
     if (s >= pc.patches || (j >= first[s] && j < first[s + 1u])) return;  // stopped, or its own element
-    uint k = pc.rowStride * s + j;  // the shooter's row, or its row in the cache of every row
-    float f = float(row[k]) * kRowFixedScale;
-    float factor = receiverFactor(patches[s], elements[j], f, float(coverage[k]) * kRowFixedScale);
+    float factor = factors[j] * scale;
     if (factor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
     delta[j] = REAL4(dB, 0);

@@ -179,6 +179,15 @@ int runRender(const RenderOptions& optionsIn) {
     stats.converged = solution.result.converged;
     if (solution.result.converged) log::info(solution.result.message);
     else log::warn(solution.result.message);
+    // Physics bounds the answer whatever the scene: a value outside them is a bug, and nothing is
+    // written (radiosity/physical_bounds.h).
+    const std::string solverLabel = strf("%s solve on the %s", solverName(options.solver),
+                                         stats.solveDevice == "cpu" ? "CPU" : "device");
+    checkPhysicalBounds(solution.result.radiosity, solution.bound, solution.result.errorBound, scene.source.string(),
+                        solverLabel, "patch");
+    if (solution.elements)
+        checkPhysicalBounds(solution.elements->elementRadiosity, solution.bound, solution.result.errorBound,
+                            scene.source.string(), solverLabel, "element");
 
     // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/element_display.h).
     const PatchMesh& shaded = solution.elements ? display.mesh : mesh;

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/ambient.h"
 #include "radiosity/gpu_real.h"
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/progressive_gpu.h"
@@ -16,6 +17,7 @@
 #include "spirv/progressive_element_distribute_f64_comp.h"
 #include "spirv/progressive_element_gather_comp.h"
 #include "spirv/progressive_element_gather_f64_comp.h"
+#include "spirv/progressive_factor_comp.h"
 #include "spirv/progressive_select_comp.h"
 #include "spirv/progressive_select_f64_comp.h"
 #include "vk/compute.h"
@@ -31,7 +33,7 @@ struct ElementShooterGpu::Impl {
     const PatchMesh& patches;
     HemicubeSettings hemicube;
     ElementShooterGpuOptions options;
-    vk::ComputeKernel select, distribute, gather;
+    vk::ComputeKernel select, factor, distribute, gather;
     vk::GpuTimer timer;
     uint32_t submissions = 0;
     uint64_t hemicubes = 0;
@@ -41,6 +43,7 @@ struct ElementShooterGpu::Impl {
         : context(c), patches(p), hemicube(h), options(o),
           select(c, o.float64 ? std::span<const uint32_t>(spirv_progressive_select_f64_comp) : spirv_progressive_select_comp,
                  sh::kShootBindings, sizeof(sh::ShootPush), 2),
+          factor(c, spirv_progressive_factor_comp, sh::kFactorBindings, sizeof(sh::FactorPush), 2),
           distribute(c, o.float64 ? std::span<const uint32_t>(spirv_progressive_element_distribute_f64_comp)
                                   : spirv_progressive_element_distribute_comp,
                      sh::kElementShootBindings, sizeof(sh::ElementShootPush), 2),
@@ -114,6 +117,14 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     auto rowBuffer = vk::deviceBuffer(context, VkDeviceSize(ne) * 4);
     auto coverageBuffer = vk::deviceBuffer(context, VkDeviceSize(ne) * 4);
     auto dummy = vk::deviceBuffer(context, 64);
+    // The shot's receiver factors, their per-workgroup sums and each patch's landing fraction
+    // (progressive_factor.comp, shared/shot_scale.h), kept from call to call.
+    const uint32_t elementGroups = (ne + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
+    auto factorBuffer = vk::deviceBuffer(context, VkDeviceSize(ne) * 4);
+    auto partialBuffer = vk::deviceBuffer(context, VkDeviceSize(elementGroups) * sizeof(glm::vec2));
+    if (state.landing.size() != np) state.landing.assign(np, kLandingUnknown);
+    const std::vector<float> landingStart(state.landing.begin(), state.landing.end());
+    auto landingBuffer = upload(landingStart);
     auto stateBuffer = vk::Buffer::hostVisible(context, sizeof(sh::ShotState),
                                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     sh::ShotState initial{};
@@ -141,23 +152,29 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const vk::Buffer& coverageBinding = inPlace ? *hemicube.cachedCoverage() : coverageBuffer;
 
     m.select.resetSets();
+    m.factor.resetSets();
     m.distribute.resetSets();
     m.gather.resetSets();
     // progressive_select.comp reads patches (binding 0), unshot (4) and the state (5) only.
     const VkDescriptorSet selectSet = m.select.makeSet(
-        {&choiceBuffer, &dummy, &dummy, &dummy, &unshotBuffer, &stateBuffer, &dummy, &dummy, &dummy, &dummy});
+        {&choiceBuffer, &dummy, &dummy, &dummy, &unshotBuffer, &stateBuffer, &dummy, &dummy, &dummy, &dummy, &dummy,
+         &dummy, &dummy});
     const std::initializer_list<const vk::Buffer*> bindings = {
         &shooterBuffer, &receiverBuffer, &rhoBuffer,   &receivedBuffer, &compensationBuffer,
         &stateBuffer,   &rowBinding,     &coverageBinding, &polygonBuffer, &deltaBuffer,
-        &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer};
+        &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer,    &factorBuffer,
+        &partialBuffer, &landingBuffer};
     const VkDescriptorSet distributeSet = m.distribute.makeSet(bindings), gatherSet = m.gather.makeSet(bindings);
+    const VkDescriptorSet factorSet = m.factor.makeSet({&shooterBuffer, &receiverBuffer, &polygonBuffer, &stateBuffer,
+                                                        &rowBinding, &coverageBinding, &firstBuffer, &factorBuffer,
+                                                        &partialBuffer});
+    const sh::FactorPush factorPush{ne, np, inPlace ? ne : 0u, sh::kFactorElements};
 
     double emitted = 0.0;
     for (uint32_t p = 0; p < np; ++p)
         emitted += (patch.emission[p].x + patch.emission[p].y + patch.emission[p].z) * patch.area[p];
     const sh::ShootPush selectPush{np, 0, uint32_t(cap), float(tolerance * emitted)};
     const sh::ElementShootPush push{ne, np, inPlace ? ne : 0u, 0};
-    const uint32_t elementGroups = (ne + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
     const uint32_t patchGroups = (np + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
 
     std::vector<char> bytes(packReal(state.unshot, f64).size());
@@ -186,6 +203,8 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
                     rows.record(cmd, stateBuffer, rowBuffer, coverageBuffer);
                     vk::computeBarrier(cmd);
                 }
+                m.factor.dispatch(cmd, factorSet, &factorPush, elementGroups);
+                vk::computeBarrier(cmd);
                 m.distribute.dispatch(cmd, distributeSet, &push, elementGroups);
                 vk::computeBarrier(cmd);
                 m.gather.dispatch(cmd, gatherSet, &push, patchGroups);
@@ -221,6 +240,9 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     state.unshot = unpackReal(bytes, np, f64);
     vk::readBack(context, sentBuffer, bytes.data(), bytes.size());
     state.sent = unpackReal(bytes, np, f64);
+    std::vector<float> landing(np);
+    vk::readBack(context, landingBuffer, landing.data(), landing.size() * sizeof(float));
+    state.landing.assign(landing.begin(), landing.end());
     state.fraction = unshotFraction(patch, state.unshot);
 }
 

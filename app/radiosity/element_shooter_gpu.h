@@ -32,6 +32,7 @@ struct ElementShotState {
     std::vector<glm::dvec3> received;  // per element: the light received so far, B_e - E_e (no ambient)
     std::vector<glm::dvec3> unshot;    // per patch: unshot radiosity
     std::vector<glm::dvec3> sent;      // per patch: all the radiosity it has shot
+    std::vector<double> landing;       // per patch: its shots' landing fraction (ambient.h; empty: none yet)
     uint64_t shots = 0;                // in all, over every call
     double fraction = 1.0;             // unshot fraction when the last call stopped
     std::vector<double> history;       // the unshot fraction after each submission

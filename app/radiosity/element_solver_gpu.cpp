@@ -3,6 +3,7 @@
 
 #include <chrono>
 
+#include "radiosity/ambient.h"
 #include "radiosity/element_rows_gpu.h"
 #include "radiosity/element_split.h"
 #include "radiosity/solvers.h"
@@ -62,12 +63,12 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
 
     // As the CPU stepper finishes (ElementStepper::solution): B_e with the ambient term, patch B
     // the area mean of its elements'.
-    const glm::dvec3 ambient = ambientRadiosity(patch, state.unshot);
+    const std::vector<glm::dvec3> H = ambientIrradiance(patch, state.unshot, state.landing);
     out.elementRadiosity.resize(e.size());
     out.elementEmission = element.emission;
     std::vector<glm::dvec3> patchB(n, glm::dvec3(0.0));
     for (size_t i = 0; i < e.size(); ++i) {
-        out.elementRadiosity[i] = element.emission[i] + state.received[i] + element.rho[i] * ambient;
+        out.elementRadiosity[i] = element.emission[i] + state.received[i] + element.rho[i] * H[e.parent[i]];
         patchB[e.parent[i]] += out.elementRadiosity[i] * (element.area[i] / patch.area[e.parent[i]]);
     }
     SolveResult& r = out.result;
@@ -76,6 +77,7 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
     r.iterations = uint32_t(std::min<uint64_t>(state.shots, UINT32_MAX));
     r.history = state.history;
     r.unshotFraction = state.fraction;
+    r.errorBound = ambientShare(patch, H, out.elementRadiosity);
     describeStop(r, solve.tolerance, "unshot fraction", state.fraction, "progressive over elements (GPU)");
     return out;
 }

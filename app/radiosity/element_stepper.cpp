@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "radiosity/ambient.h"
 #include "radiosity/element_split.h"
 #include "radiosity/solvers.h"
 
@@ -28,6 +29,7 @@ ElementStepper::ElementStepper(const PatchMesh& patches, ElementRowSource& rows,
     shot_.assign(n, glm::dvec3(0.0));
     patch_ = patchProblemOf(e, element_);
     unshot_ = patch_.emission;
+    landing_.assign(n, kLandingUnknown);
     fraction_ = luz::unshotFraction(patch_, unshot_);  // what a frame before the first shot shows
     limit_ = solve.maxIterations ? solve.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
 }
@@ -98,6 +100,7 @@ bool ElementStepper::shoot() {
         if (const double w = power(unshot_[p], patch_.area[p]); w > best) best = w, shooter = p;
     if (!(best > 0.0)) return false;
     const float* row = rowFor(shooter);
+    landing_[shooter] = landingFraction(row, element_.area, patch_.area[shooter]);
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     shot_[shooter] += shot;
@@ -128,9 +131,12 @@ bool ElementStepper::refine() {
 }
 
 std::vector<glm::dvec3> ElementStepper::displayRadiosity() const {
-    const glm::dvec3 ambient = ambientRadiosity(patch_, unshot_);
+    // The ambient irradiance of an element is its patch's (the patches shoot; ambient.h).
+    const std::vector<glm::dvec3> H = ambientIrradiance(patch_, unshot_, landing_);
+    const ElementMesh& e = out_.elements;
     std::vector<glm::dvec3> b(received_.size());
-    for (size_t i = 0; i < b.size(); ++i) b[i] = element_.emission[i] + received_[i] + element_.rho[i] * ambient;
+    for (size_t i = 0; i < b.size(); ++i)
+        b[i] = element_.emission[i] + received_[i] + element_.rho[i] * H[e.parent[i]];
     return b;
 }
 
@@ -148,6 +154,7 @@ ElementSolution ElementStepper::solution() const {
     r.iterations = uint32_t(std::min<uint64_t>(shots_, UINT32_MAX));
     r.history = history_;
     r.unshotFraction = fraction_;
+    r.errorBound = ambientShare(patch_, ambientIrradiance(patch_, unshot_, landing_), out.elementRadiosity);
     describeStop(r, solve_.tolerance, "unshot fraction", fraction_);
     return out;
 }

@@ -54,7 +54,7 @@ public:
     const ElementMesh& elements() const { return out_.elements; }
     // +1 at every split: the elements (and the drawn mesh) changed since a caller last looked.
     uint64_t meshVersion() const { return meshVersion_; }
-    // B_e to display now: E + received + rho times the ambient estimate (Cohen et al. 1988, 4).
+    // B_e to display now: E + received + rho times the ambient estimate (ambient.h).
     std::vector<glm::dvec3> displayRadiosity() const;
     // What solveElements returns, for the state reached so far.
     ElementSolution solution() const;
@@ -80,6 +80,7 @@ private:
     ElementSolution out_;  // the elements and the counters; radiosity filled by solution()
     RadiosityProblem element_, patch_;
     std::vector<glm::dvec3> received_, unshot_, shot_;
+    std::vector<double> landing_;  // per patch: its shots' landing fraction (ambient.h)
     MainLight main_;  // the main shooters from the first split on, and what they sent each element
     std::unordered_map<uint32_t, std::vector<float>> cache_;
     std::vector<double> history_;

@@ -538,6 +538,20 @@ uint64_t HemicubeGpu::shooterHemicubes() {
     return uint64_t(std::count(flags.begin(), flags.end(), 1u));
 }
 
+std::vector<double> HemicubeGpu::cachedRowSums() {
+    if (!allCached_) throw Error("hemicube (GPU): row sums without every row in the cache");
+    const size_t n = mesh_.size();
+    std::vector<uint32_t> rows(size_t(shooterCount_) * n);
+    if (!rows.empty()) vk::readBack(context_, rowCache_, rows.data(), rows.size() * sizeof(uint32_t));
+    std::vector<double> sums(shooterCount_, 0.0);
+    for (size_t p = 0; p < shooterCount_; ++p) {
+        uint64_t fixed = 0;  // exact: n entries of at most 2^31 each
+        for (size_t j = 0; j < n; ++j) fixed += rows[p * n + j];
+        sums[p] = double(fixed) * double(sh::kRowFixedScale);
+    }
+    return sums;
+}
+
 RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes) {
     if (!context_.report().fragmentStoresAndAtomics)
         throw Error("progressive refinement on " + context_.report().name +
@@ -548,7 +562,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     filled_ = 0;
     const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
     useCache_ = 8 * cells <= cacheBytes;
-    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT;  // src: cachedRowSums reads the rows back
     cached_ = vk::deviceBuffer(context_, uint64_t(shooterCount_) * sizeof(uint32_t));
     indirect_ = vk::Buffer(context_, 3 * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);

@@ -89,6 +89,9 @@ public:
     // row-major), for a solver that reads them in place instead of recording the source; else null.
     const vk::Buffer* cachedRows() const { return allCached_ ? &rowCache_ : nullptr; }
     const vk::Buffer* cachedCoverage() const { return allCached_ ? &coverageCache_ : nullptr; }
+    // After fillShooterCache: each shooter's row sum, its view of the surfaces (0 for patches not
+    // listed). Reads the cache back (4 N^2 bytes). Throws luz::Error without the cache.
+    std::vector<double> cachedRowSums();
 
     // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).

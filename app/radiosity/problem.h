@@ -51,6 +51,9 @@ struct SolveResult {
     uint32_t iterations = 0;            // sweeps, or shots for progressive
     double residual = -1.0;             // CONVENTIONS.md residual; < 0 when not computed
     double unshotFraction = -1.0;       // progressive only; < 0 otherwise
+    // A bound on max |B - B*| relative to max B (physical_bounds.h): residual / (1 - q) for the
+    // gathering solvers, the ambient term's largest share for progressive; < 0: none.
+    double errorBound = -1.0;
     bool converged = false;
     std::string message;                // one line for the user: how it stopped
     std::vector<double> history;        // residual or unshot fraction after each iteration/shot

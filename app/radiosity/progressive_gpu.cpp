@@ -9,12 +9,14 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/ambient.h"
 #include "radiosity/gpu_real.h"
 #include "radiosity/solvers.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/matrix_column_comp.h"
 #include "spirv/progressive_distribute_comp.h"
 #include "spirv/progressive_distribute_f64_comp.h"
+#include "spirv/progressive_factor_comp.h"
 #include "spirv/progressive_select_comp.h"
 #include "spirv/progressive_select_f64_comp.h"
 #include "vk/compute.h"
@@ -103,6 +105,14 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     // float32: the compensation of B's sums (progressive_distribute.comp), added to B at the end.
     const std::vector<glm::vec4> zeros(std::max(n, 1u), glm::vec4(0.0f));
     auto compensationBuffer = vk::deviceBufferWith(context, zeros.data(), zeros.size() * sizeof(glm::vec4));
+    // The shot's receiver factors, their per-workgroup sums and each shooter's landing fraction
+    // (progressive_factor.comp, shared/shot_scale.h).
+    const uint32_t groups = std::max(1u, (n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
+    auto factorBuffer = vk::deviceBuffer(context, VkDeviceSize(std::max(n, 1u)) * 4);
+    auto partialBuffer = vk::deviceBuffer(context, VkDeviceSize(groups) * sizeof(glm::vec2));
+    const std::vector<float> unknown(std::max(n, 1u), float(kLandingUnknown));
+    auto landingBuffer = vk::deviceBufferWith(context, unknown.data(), unknown.size() * sizeof(float));
+    auto noFirst = vk::deviceBuffer(context, 16);
 
     vk::ComputeKernel select = gpu.float64
                                    ? vk::ComputeKernel(context, spirv_progressive_select_f64_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1)
@@ -110,10 +120,15 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     vk::ComputeKernel distribute =
         gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1)
                     : vk::ComputeKernel(context, spirv_progressive_distribute_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1);
-    std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer, &eBuffer, &rhoBuffer, &bBuffer,
-                                                         &unshotBuffer, &state, &rowBuffer, &coverageBuffer,
-                                                         &polygonBuffer, &compensationBuffer};
+    vk::ComputeKernel factor(context, spirv_progressive_factor_comp, shared::kFactorBindings, sizeof(shared::FactorPush), 1);
+    std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer,    &eBuffer,        &rhoBuffer,     &bBuffer,
+                                                         &unshotBuffer,   &state,          &rowBuffer,     &coverageBuffer,
+                                                         &polygonBuffer,  &compensationBuffer, &factorBuffer,
+                                                         &partialBuffer,  &landingBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
+    const VkDescriptorSet factorSet = factor.makeSet({&patchBuffer, &patchBuffer, &polygonBuffer, &state, &rowBuffer,
+                                                      &coverageBuffer, &noFirst, &factorBuffer, &partialBuffer});
+    const shared::FactorPush factorPush{n, n, 0, rows.receiverFactors ? shared::kFactorRowIsReceiverFactor : 0u};
     double emitted = 0.0;
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
     const uint64_t limit = std::min<uint64_t>(
@@ -136,7 +151,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     auto lastReport = std::chrono::steady_clock::now();
     // Shots per submission adapt so each submission takes about a quarter of a second: bounded
     // work per submission however large the scene (drivers kill long ones), few round trips.
-    uint32_t shotsPerSubmit = std::max(gpu.shotsPerSubmit, 1u);
+    const uint32_t maxShotsPerSubmit = std::max(gpu.maxShotsPerSubmit, 1u);
+    uint32_t shotsPerSubmit = std::clamp(gpu.shotsPerSubmit, 1u, maxShotsPerSubmit);
     while (fraction >= options.tolerance && r.iterations < limit && n > 0) {
         if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
             log::info(strf("progressive (GPU): %u shots, unshot fraction %.3g", r.iterations, fraction));
@@ -154,8 +170,9 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                 vk::computeBarrier(cmd);
                 rows.record(cmd, state, rowBuffer, coverageBuffer);
                 vk::computeBarrier(cmd);
-                distribute.dispatch(cmd, distributeSet, &push,
-                                    (n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
+                factor.dispatch(cmd, factorSet, &factorPush, groups);
+                vk::computeBarrier(cmd);
+                distribute.dispatch(cmd, distributeSet, &push, groups);
                 vk::computeBarrier(cmd);
             }
             timer.end(cmd, scope);
@@ -164,7 +181,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         for (const auto& s : timer.read()) gpuMs += s.milliseconds;
         const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - submitted).count();
         if (took > 0.5 && shotsPerSubmit > 1) shotsPerSubmit /= 2;
-        else if (took < 0.1 && shotsPerSubmit < 1024) shotsPerSubmit *= 2;
+        else if (took < 0.1 && shotsPerSubmit < maxShotsPerSubmit) shotsPerSubmit = std::min(2 * shotsPerSubmit, maxShotsPerSubmit);
         const auto* shotState = static_cast<const shared::ShotState*>(state.mapped());
         r.iterations = shotState->shots;
         fraction = hostFraction();
@@ -178,10 +195,14 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         vk::readBack(context, compensationBuffer, lost.data(), lost.size() * sizeof(glm::vec4));
         for (uint32_t i = 0; i < n; ++i) B[i] += glm::dvec3(glm::vec3(lost[i]));
     }
-    const glm::dvec3 ambient = ambientRadiosity(problem, unshot);
+    std::vector<float> landingRead(std::max(n, 1u));
+    vk::readBack(context, landingBuffer, landingRead.data(), landingRead.size() * sizeof(float));
+    const std::vector<double> landing(landingRead.begin(), landingRead.begin() + n);
+    const std::vector<glm::dvec3> H = ambientIrradiance(problem, unshot, landing);
     r.radiosity.resize(n);
-    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * ambient;
+    for (uint32_t i = 0; i < n; ++i) r.radiosity[i] = B[i] + problem.rho[i] * H[i];
     r.unshotFraction = fraction;
+    r.errorBound = ambientShare(problem, H, r.radiosity);
     describeStop(r, options.tolerance, "unshot fraction", fraction, "progressive (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     return r;

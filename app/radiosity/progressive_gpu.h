@@ -27,6 +27,7 @@ struct RowSource {
 
 struct ProgressiveGpuOptions {
     uint32_t shotsPerSubmit = 32;  // to start with; then adapted to ~0.1-0.5 s per submission
+    uint32_t maxShotsPerSubmit = 1024;  // the adaptation's cap (1: a history entry per shot, for tests)
     bool float64 = false;  // radiosity and unshot radiosity in double (needs shaderFloat64)
     double* gpuSeconds = nullptr;
 };

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "radiosity/ambient.h"
 
 namespace luz {
 
@@ -17,6 +18,7 @@ ProgressiveStepper::ProgressiveStepper(FormFactorRowFn receiverFn, RadiosityProb
     maxCachedRows_ = std::min<size_t>(n, progressive.cacheBytes / (std::max(n, 1u) * sizeof(float)));
     scratch_.resize(n);
     everMade_.assign(n, 0);
+    landing_.assign(n, kLandingUnknown);
     restart();
 }
 
@@ -102,6 +104,7 @@ void ProgressiveStepper::shoot() {
         return;
     }
     const float* row = rowFor(shooter);
+    landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter]);
     // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity.
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
@@ -118,9 +121,9 @@ void ProgressiveStepper::shoot() {
 }
 
 std::vector<glm::dvec3> ProgressiveStepper::displayRadiosity() const {
-    const glm::dvec3 ambient = ambientRadiosity(problem_, unshot_);
+    const std::vector<glm::dvec3> H = ambientIrradiance(problem_, unshot_, landing_);
     std::vector<glm::dvec3> out(B_.size());
-    for (size_t i = 0; i < B_.size(); ++i) out[i] = B_[i] + problem_.rho[i] * ambient;
+    for (size_t i = 0; i < B_.size(); ++i) out[i] = B_[i] + problem_.rho[i] * H[i];
     return out;
 }
 
@@ -131,6 +134,7 @@ SolveResult ProgressiveStepper::result() const {
     r.iterations = shots_;
     r.history = history_;
     r.unshotFraction = fraction_;
+    r.errorBound = ambientShare(problem_, ambientIrradiance(problem_, unshot_, landing_), r.radiosity);
     describeStop(r, options_.tolerance, "unshot fraction", fraction_);
     return r;
 }

@@ -39,7 +39,7 @@ public:
     // New emission (size n), then restart(): the rows stay valid, they do not depend on E.
     void setEmission(std::vector<glm::dvec3> emission);
 
-    // B plus rho times the ambient estimate: what a frame shows now.
+    // B plus rho times the ambient estimate (ambient.h): what a frame shows now.
     std::vector<glm::dvec3> displayRadiosity() const;
     // The SolveResult solveProgressive returns, for the state reached so far.
     SolveResult result() const;
@@ -65,6 +65,7 @@ private:
     std::unordered_map<uint32_t, std::vector<float>> cache_;
     std::vector<float> scratch_;
     std::vector<uint8_t> everMade_;
+    std::vector<double> landing_;  // per patch: its shots' landing fraction (ambient.h), geometry only
     std::vector<glm::dvec3> B_, unshot_;
     std::vector<double> history_;
     uint32_t shots_ = 0;

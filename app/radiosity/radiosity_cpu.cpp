@@ -5,6 +5,8 @@
 #include <numbers>
 #include <thread>
 
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
@@ -31,6 +33,22 @@ FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube
     };
 }
 
+std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
+                                std::vector<double>& view) {
+    const size_t n = mesh.size();
+    std::vector<float> rows(n * n);
+    view.assign(n, 0.0);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        std::vector<float> hemicubeRow(n), coverage(n);
+        hemicube.formFactorRow(uint32_t(i), hemicubeRow, coverage);
+        double sum = 0.0;
+        for (float f : hemicubeRow) sum += double(f);
+        view[i] = sum;
+        shootingFactors(mesh, uint32_t(i), hemicubeRow, coverage, std::span(rows).subspan(i * n, n), segmentClear);
+    });
+    return rows;
+}
+
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n) {
     const uint64_t bytes = FormFactorMatrix::bytesFor(n);
     if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
@@ -41,11 +59,23 @@ uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings
     return bytes;
 }
 
+std::vector<double> rowSums(std::span<const float> F, size_t n) {
+    std::vector<double> sums(n, 0.0);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        double s = 0.0;
+        for (size_t j = 0; j < n; ++j) s += double(F[i * n + j]);
+        sums[i] = s;
+    });
+    return sums;
+}
+
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
-                                  DirectLightStats* stats, const SkyOptions& sky, SkyStats* skyStats) {
+                                  DirectLightStats* stats, const SkyOptions& sky, SkyStats* skyStats,
+                                  std::span<const double> surfaceView) {
     RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
     if (sky.radiance > 0.0) {
-        const SkyLight light = computeSkyLight(scene, mesh, sky);
+        const SkyLight light =
+            surfaceView.empty() ? computeSkyLight(scene, mesh, sky) : skyLightFromView(mesh, sky, surfaceView);
         for (size_t i = 0; i < problem.size(); ++i)
             problem.emission[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.fraction[i]);
         if (skyStats) *skyStats = light.stats;
@@ -65,12 +95,18 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
     return solveElements(scene, mesh, settings, *rows);
 }
 
+RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings) {
+    return withSky(radiosityBound(problem), settings.sky.radiance);
+}
+
 ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
-                                  DirectLightStats* directStats, SkyStats* skyStats) {
-    return [&scene, &mesh, settings, directStats, skyStats](PatchMesh& elements) {
+                                  DirectLightStats* directStats, SkyStats* skyStats, RadiosityBound* bound) {
+    return [&scene, &mesh, settings, directStats, skyStats, bound](PatchMesh& elements) {
         // Children's own texture means (their parent's until now): rho and E of each element.
         if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
-        return radiosityProblem(scene, elements, settings.directLight, directStats, settings.sky, skyStats);
+        RadiosityProblem problem = radiosityProblem(scene, elements, settings.directLight, directStats, settings.sky, skyStats);
+        if (bound) *bound = solutionBound(problem, settings);
+        return problem;
     };
 }
 
@@ -86,7 +122,8 @@ ElementOptions elementSolveOptions(const Scene& scene, const RadiositySettings& 
 RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
                                 ElementRowSource& rows, const ElementGatherFn& gather) {
     RadiositySolution out;
-    const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky);
+    const ElementProblemFn problemFor =
+        elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky, &out.bound);
     if (settings.solver != Solver::progressive) {
         // Jacobi, Gauss-Seidel, direct: a patches x elements matrix (element_gathering.h).
         if (settings.solver == Solver::direct && mesh.size() > kDirectSolverMaxPatches)  // before any hemicube
@@ -124,8 +161,6 @@ RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
     if (settings.useElements()) return solveElementsCpu(scene, mesh, settings);
     RadiositySolution out;
-    const RadiosityProblem problem =
-        radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     const HemicubeCpu hemicube(mesh, hemicubeSettings);
@@ -133,7 +168,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
 
     if (settings.solver == Solver::progressive) {
         // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
-        const FormFactorRowFn rowFn =
+        FormFactorRowFn rowFn =
             shootingRowFn(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
         double rowSeconds = 0.0;
         ProgressiveOptions progressive;
@@ -141,11 +176,28 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
         progressive.rowSeconds = &rowSeconds;
         const auto t0 = std::chrono::steady_clock::now();
+        // Under a sky every patch has light to shoot: where they fit the cache, every row is made
+        // first, with each patch's view of the surfaces for its sky fraction (sky_light.h).
+        std::vector<float> rows;
+        std::vector<double> view;
+        if (settings.sky.radiance > 0.0 && FormFactorMatrix::bytesFor(n) <= progressive.cacheBytes) {
+            rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view);
+            rowSeconds = secondsSince(t0);
+            rowFn = [&rows, n](uint32_t i, std::span<float> row) {
+                std::copy_n(rows.begin() + ptrdiff_t(size_t(i) * n), n, row.begin());
+            };
+            progressive.cacheBytes = 0;  // served from `rows`
+            progressive.prefetch = 1;
+        }
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky, view);
+        out.bound = solutionBound(problem, settings);
         out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
         const double total = secondsSince(t0);
         out.formFactorSeconds = rowSeconds;
         out.solveSeconds = total - rowSeconds;
-        out.matrixBytes = std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n));
+        out.matrixBytes = rows.empty() ? std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n))
+                                       : FormFactorMatrix::bytesFor(n);
         return out;
     }
 
@@ -156,6 +208,9 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     F.values = hemicube.formFactorMatrix();
     out.formFactorSeconds = secondsSince(t0);
     out.matrixBytes = bytes;
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky,
+                                                      &out.sky, rowSums(F.values, n));
+    out.bound = solutionBound(problem, settings);
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::jacobi: out.result = solveJacobi(F, problem, settings.solve); break;

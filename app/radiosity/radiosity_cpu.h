@@ -9,6 +9,7 @@
 #include "radiosity/element_solver.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/patch_mesh.h"
+#include "radiosity/physical_bounds.h"
 #include "radiosity/problem.h"
 #include "radiosity/shooting.h"
 #include "radiosity/solvers.h"
@@ -46,7 +47,13 @@ struct RadiositySolution {
     // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is
     // then per patch, the area-weighted mean of its elements').
     std::shared_ptr<const ElementSolution> elements;
+    // What physics allows the solution (physical_bounds.h): of the problem solved (the elements'
+    // last one), with the sky's pi L where the scene is lit by the sky alone.
+    RadiosityBound bound;
 };
+
+// The bound of a problem solved with these settings: max E / (1 - rho_max), or the sky's pi L.
+RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings);
 
 // Patches and elements with rows from `rows` (CPU or GPU hemicubes): progressive refinement
 // shoots (element_solver.h, on the CPU); Jacobi, Gauss-Seidel and direct gather with a patches x
@@ -56,9 +63,10 @@ RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const
                                 ElementRowSource& rows, const ElementGatherFn& gather = {});
 // What that solve gives problemFor and the element options (rows made in parallel, the cache within
 // the memory budget), for callers that run the ElementStepper themselves (luz view). scene, mesh
-// and the stats outlive the function; the stats (may be null) get the last call's.
+// and the stats outlive the function; the stats and the bound (may be null) get the last call's.
 ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
-                                  DirectLightStats* directStats = nullptr, SkyStats* skyStats = nullptr);
+                                  DirectLightStats* directStats = nullptr, SkyStats* skyStats = nullptr,
+                                  RadiosityBound* bound = nullptr);
 // The element options a render uses (with regatherRays over the scene's triangles).
 ElementOptions elementSolveOptions(const Scene& scene, const RadiositySettings& settings);
 // The same with CPU hemicubes (`--device cpu`).
@@ -67,8 +75,14 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
 // The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct
 // light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any, and
 // the sky's (E_i += rho_i pi L F_i,sky, raytrace/sky_light.h) when sky.radiance > 0.
+// surfaceView: each patch's hemicube row sum where the caller has every row (then F_i,sky = 1 -
+// it, raytrace/sky_light.h says why); empty: the sky by rays.
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
-                                  DirectLightStats* stats, const SkyOptions& sky = {}, SkyStats* skyStats = nullptr);
+                                  DirectLightStats* stats, const SkyOptions& sky = {}, SkyStats* skyStats = nullptr,
+                                  std::span<const double> surfaceView = {});
+
+// Each patch's hemicube row sum (its view of the surfaces) from a row-major n x n matrix.
+std::vector<double> rowSums(std::span<const float> F, size_t n);
 
 // The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
 // progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.
@@ -78,6 +92,11 @@ uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings
 // shooter i. Thread-safe; mesh and hemicube must outlive the function. segmentClear: the
 // fallback's optional segment test (shooting.h, sceneSegmentTest in contacts.h).
 FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear = {});
+
+// Every row of receiver factors at once (row-major n x n, rows made in parallel), and each
+// patch's view of the surfaces, its hemicube row sum, into `view`.
+std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
+                                std::vector<double>& view);
 
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);

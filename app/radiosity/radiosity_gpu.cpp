@@ -46,7 +46,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         RadiositySolution& s = out.solution;
         HemicubeSettings hemicubeSettings;
         hemicubeSettings.resolution = settings.hemicube;
-        const ElementProblemFn problemFor = elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky);
+        const ElementProblemFn problemFor =
+            elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky, &s.bound);
         const ElementOptions options = elementSolveOptions(scene, settings);
         ElementShooterGpuOptions gpu;
         gpu.float64 = float64;
@@ -64,9 +65,6 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         return out;
     }
     RadiositySolution& s = out.solution;
-    // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
-    const RadiosityProblem problem =
-        radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky);
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     HemicubeGpu hemicube(context, mesh, hemicubeSettings);
@@ -82,11 +80,20 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const RowSource rows = hemicube.shooterRowSource();
         // Where every row fits the device cache, the hemicubes of all patches that can shoot are
         // made first, batched: the shots then draw nothing (on lavapipe an empty hemicube pass
-        // cost ~1 ms a shot).
+        // cost ~1 ms a shot). A patch can shoot if it emits or reflects (the first shots of lights
+        // and sky are reflected light).
+        const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < n; ++p)
-            if (problem.emission[p] != glm::dvec3(0.0) || problem.rho[p] != glm::dvec3(0.0)) able.push_back(p);
+            if (base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0)) able.push_back(p);
         hemicube.fillShooterCache(able);
+        // Under a sky, each patch's view of the surfaces from its cached row (sky_light.h says why).
+        std::vector<double> view;
+        if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = hemicube.cachedRowSums();
+        // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, view);
+        s.bound = solutionBound(problem, settings);
         s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
         const double total = secondsSince(t0);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
@@ -103,6 +110,9 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     F.values = hemicube.formFactorMatrix();
     s.formFactorSeconds = secondsSince(t0);
     s.matrixBytes = bytes;
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky,
+                                                      &s.sky, rowSums(F.values, n));
+    s.bound = solutionBound(problem, settings);
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::jacobi: {

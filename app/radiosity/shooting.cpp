@@ -88,16 +88,51 @@ void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMes
         const bool facesShooter = glm::dot(glm::dvec3(r.normal), glm::dvec3(s.centre) - glm::dvec3(r.centre)) > 0.0;
         const double d2 = glm::dot(glm::dvec3(r.centre) - glm::dvec3(s.centre), glm::dvec3(r.centre) - glm::dvec3(s.centre));
         const bool shooterIsAPoint = double(s.area) * kShooterPointDistanceRatio * kShooterPointDistanceRatio < d2;
+        // A receiver whose centre is not ahead of the shooter straddles (or lies behind) the
+        // shooter's plane: its centre sees the shooter's back, and the closed form from there
+        // (clipped to the receiver's half-space only) counted the whole shooter (a 4 m wall under a
+        // block's side face got 30 times what the hemicube saw of it, and the nested-box furnace
+        // came out 2 % above its bound). There the hemicube's own F_ij, by reciprocity, is used.
+        const bool centreAhead = glm::dot(glm::dvec3(s.normal), glm::dvec3(r.centre) - glm::dvec3(s.centre)) > 0.0;
         const double reverse =
-            !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
+            !centreAhead ? 0.0
+            : !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
                 ? pointToPatch(shooters, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
             : facesShooter
                 ? pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area)
                 : 0.0;
-        if (reverse > 0.0) out[j] = float(reverse * visibility);
+        double factor = 0.0;
+        if (reverse > 0.0) factor = reverse * visibility;
         else if (hemicubeRow[j] > 0.0f)  // grazing: the closed form vanishes where a sliver was seen
-            out[j] = float(double(hemicubeRow[j]) * double(s.area) / double(r.area));
+            factor = double(hemicubeRow[j]) * double(s.area) / double(r.area);
+        // F_ij = F_ji A_j / A_i is at most 1: no receiver takes more than all of the shooter's power
+        // (a big receiver lying on a small shooter, whose centre sees the shooter fill its hemisphere).
+        out[j] = float(std::min({factor, 1.0, double(s.area) / double(r.area)}));
     }
+    conserveShot(shooters.patches[shooter].area, receivers, skipFirst, skipCount, hemicubeRow, out);
+}
+
+double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skipFirst, uint32_t skipCount,
+                    std::span<const float> hemicubeRow, std::span<float> out) {
+    // What the shooter's hemicube says it sees (its delta form factors sum to 1 over the whole
+    // hemisphere, so this is at most 1 up to rounding) and what the factors would deliver.
+    double seen = 0.0, delivered = 0.0;
+    for (size_t j = 0; j < out.size(); ++j) {
+        if (j - skipFirst < skipCount) continue;
+        seen += double(hemicubeRow[j]);
+        delivered += double(receivers.patches[j].area) * double(out[j]);
+    }
+    seen = std::min(seen, 1.0);
+    const double area = double(shooterArea);
+    if (!(area > 0.0)) return 0.0;
+    const double landing = delivered / area;
+    if (!(landing > seen)) return landing;
+    // More than the shooter sends towards surfaces: scale the whole row down to it (Baum, Rushmeier
+    // & Winget 1989 bound analytic factors by the hemicube's view the same way). Where the
+    // factors do balance (unoccluded receivers of similar size, the furnaces) nothing changes.
+    const double scale = seen / landing;
+    for (float& f : out) f = float(double(f) * scale);
+    return seen;
 }
 
 }  // namespace luz

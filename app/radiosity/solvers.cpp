@@ -40,7 +40,8 @@ void describeStop(SolveResult& r, double tolerance, const char* measure, double 
 }
 
 void describeBoundedStop(SolveResult& r, double tolerance, double res, double q, const std::string& label) {
-    describeStop(r, tolerance, "error bound", errorBound(res, q), label);
+    r.errorBound = errorBound(res, q);
+    describeStop(r, tolerance, "error bound", r.errorBound, label);
     r.message += strf(" (residual %.3g / (1 - q), q = %.6g the largest row of rho F)", res, q);
 }
 
@@ -176,23 +177,11 @@ SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& probl
     }
     r.iterations = 1;
     r.residual = residual(F, problem, r.radiosity);
+    r.errorBound = errorBound(r.residual, reflectedFractionBound(F, problem));
     r.history.push_back(r.residual);
     r.converged = finite(r.radiosity);
     r.message = strf("direct solve of %u patches: residual %.3g", n, r.residual);
     return r;
-}
-
-glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
-    double totalArea = 0.0;
-    glm::dvec3 rhoArea(0.0), unshotArea(0.0);
-    for (size_t i = 0; i < problem.size(); ++i) {
-        totalArea += problem.area[i];
-        rhoArea += problem.rho[i] * problem.area[i];
-        unshotArea += unshot[i] * problem.area[i];
-    }
-    if (!(totalArea > 0.0)) return glm::dvec3(0.0);
-    const glm::dvec3 rhoAvg = rhoArea / totalArea;
-    return (unshotArea / totalArea) / (glm::dvec3(1.0) - rhoAvg);
 }
 
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,

@@ -41,7 +41,7 @@ void gaussianElimination(std::vector<double>& A, std::vector<double>& b, uint32_
 // tolerance. receiverFn(i, row) gives, for shooter i, row[j] = F_ji: the form factor of each
 // receiver j to the shooter (from one hemicube at i, see shooting.h), so a shot adds
 // dB_j = rho_j F_ji dB_i. Rows are cached while they fit cacheBytes. The returned radiosity
-// includes the ambient term (Cohen et al. 1988, section 4) for display. It runs a
+// includes the ambient term (ambient.h) for display. It runs a
 // ProgressiveStepper (progressive_stepper.h) to the end.
 struct ProgressiveOptions {
     size_t cacheBytes = size_t(256) << 20;
@@ -62,9 +62,5 @@ void describeStop(SolveResult& r, double tolerance, const char* measure, double 
 // not the residual alone, whose error can be 1 / (1 - q) times larger (500x at rho = 0.998).
 // The message names both numbers.
 void describeBoundedStop(SolveResult& r, double tolerance, double residual, double q, const std::string& label = "");
-
-// The ambient radiosity estimate for display: R * sum_i dB_i A_i / sum_i A_i with the
-// area-weighted mean reflectance's interreflection factor R = 1 / (1 - rho_avg).
-glm::dvec3 ambientRadiosity(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
 
 }  // namespace luz

@@ -10,6 +10,8 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
+#include "core/error.h"
+#include "core/strings.h"
 #include "raytrace/accel.h"
 #include "raytrace/direct_light.h"
 
@@ -44,6 +46,19 @@ double skyRadianceFor(const Scene& scene, double requested) {
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); });
     return emitters || !scene.lights.empty() ? 0.0 : requested;
 }
+
+namespace {
+
+double areaMean(const PatchMesh& mesh, const std::vector<double>& v) {
+    double area = 0.0, sum = 0.0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        area += double(mesh.patches[i].area);
+        sum += double(mesh.patches[i].area) * v[i];
+    }
+    return area > 0.0 ? sum / area : 0.0;
+}
+
+}  // namespace
 
 SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options) {
     SkyLight out;
@@ -87,13 +102,22 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
         }
     });
     out.stats.rays = rays.combine(std::plus<uint64_t>());
-    double area = 0.0, seen = 0.0;
-    for (size_t i = 0; i < mesh.size(); ++i) {
-        area += double(mesh.patches[i].area);
-        seen += double(mesh.patches[i].area) * out.fraction[i];
-    }
-    out.stats.visibleFraction = area > 0.0 ? seen / area : 0.0;
+    out.stats.visibleFraction = areaMean(mesh, out.fraction);
     out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView) {
+    SkyLight out;
+    if (!(options.radiance > 0.0)) return out;
+    if (surfaceView.size() != mesh.size())
+        throw Error(strf("sky: %zu hemicube views for %zu patches", surfaceView.size(), mesh.size()));
+    out.stats.added = true;
+    out.stats.fromHemicubes = true;
+    out.stats.radiance = options.radiance;
+    out.fraction.resize(mesh.size());
+    for (size_t i = 0; i < mesh.size(); ++i) out.fraction[i] = std::clamp(1.0 - surfaceView[i], 0.0, 1.0);
+    out.stats.visibleFraction = areaMean(mesh, out.fraction);
     return out;
 }
 

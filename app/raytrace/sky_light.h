@@ -9,12 +9,18 @@
 // grouped patch's polygons) and over the projected hemisphere (Malley's method: a uniform point
 // on the disc, polar map of a k x k grid in (u1, u2) with a per-point Cranley-Patterson rotation,
 // lifted to the hemisphere is cosine-distributed).
-// Why not each patch's own hemicube: progressive refinement makes rows lazily, per shooter, and
-// the sky must be in E before the first shot; rays give every solver and device the same E, at a
-// fraction of a hemicube's cost (256 rays a patch by default, against N^2 * 3 cells).
+// Rays are the fallback. Near rho = 1 the answer is 1 / (1 - rho) times as sensitive to how
+// F_i,sky and the solver's own view of the surfaces (its rows of F) add up: the 256 rays a patch
+// estimate F_i,sky within a few percent (+-6 % against the hemicube rows, on an open box), and at
+// rho 0.999 an open box read up to 1.06 L. So wherever the solver has every patch's hemicube row
+// before it solves (the gathering solvers' matrix; progressive refinement's rows made first where
+// they fit the memory budget, as under a sky every patch has light to shoot), F_i,sky is the part
+// of that patch's own hemicube that sees no surface, 1 - sum_j F_ij, exactly complementary to the
+// rows: skyLightFromView. Elements, and rows beyond the budget, take the rays.
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "radiosity/patch_mesh.h"
@@ -33,6 +39,7 @@ struct SkyStats {
     double radiance = 0.0;         // L
     uint64_t rays = 0;
     double visibleFraction = 0.0;  // area-weighted mean of F_i,sky
+    bool fromHemicubes = false;    // F_i,sky = 1 - the patch's hemicube row sum (no rays)
     double seconds = 0.0;
 };
 
@@ -47,5 +54,8 @@ double skyRadianceFor(const Scene& scene, double requested);
 
 // Nothing is traced when options.radiance is 0.
 SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options);
+// F_i,sky = 1 - surfaceView[i], each patch's hemicube row sum (clamped to [0, 1]); nothing when
+// options.radiance is 0. Throws luz::Error on a size mismatch.
+SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView);
 
 }  // namespace luz

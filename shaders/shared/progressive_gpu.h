@@ -48,7 +48,10 @@ const uint kShootBindingRow = 6u;       // uint[n]: fixed-point F_ij of the shoo
 const uint kShootBindingCoverage = 7u;  // uint[n]: fixed-point cells each patch covers before depth
 const uint kShootBindingPolygons = 8u;  // PolygonGpu[]: every patch's polygons
 const uint kShootBindingCompensation = 9u;  // vec4[n]: Neumaier compensation of B (float variant)
-const uint kShootBindings = 10u;
+const uint kShootBindingFactor = 10u;    // float[n]: the shot's F_ji (progressive_factor.comp)
+const uint kShootBindingPartials = 11u;  // vec2[groups]: its per-workgroup sums (ShotPartial)
+const uint kShootBindingLanding = 12u;   // float[n]: each shooter's landing fraction, -1 before it shot
+const uint kShootBindings = 13u;
 
 struct ShootPush {
     uint n;
@@ -76,7 +79,10 @@ const uint kElementShootFirst = 10u;        // uint[patches + 1]: patch p's elem
 const uint kElementShootWeight = 11u;       // float[elements]: A_e / A_p
 const uint kElementShootUnshot = 12u;       // vec4 or dvec4[patches]: unshot radiosity
 const uint kElementShootSent = 13u;         // vec4 or dvec4[patches]: all each patch has shot
-const uint kElementShootBindings = 14u;
+const uint kElementShootFactor = 14u;       // float[elements]: the shot's F_ei (progressive_factor.comp)
+const uint kElementShootPartials = 15u;     // vec2[groups]: its per-workgroup sums
+const uint kElementShootLanding = 16u;      // float[patches]: each shooter's landing fraction, -1 before
+const uint kElementShootBindings = 17u;
 
 struct ElementShootPush {
     uint elements;
@@ -85,9 +91,36 @@ struct ElementShootPush {
     uint pad1;
 };
 
+// The receiver factors of a shot, before its distribution (progressive_factor.comp, one
+// invocation per receiver, for patches and for elements): F_ji by shooting.h's rule, at most
+// min(1, A_i / A_j), into factor[j]; each workgroup's sums (x: sum_j A_j F_ji, y: sum_j F_ij of the
+// hemicube) into partials[workgroup], from which the distribution scales the shot so it never
+// sends more than the shooter's hemicube sees (radiosity/shooting.h: conserveShot). Bindings:
+const uint kFactorShooters = 0u;   // PatchGpu[shooters]
+const uint kFactorReceivers = 1u;  // PatchGpu[receivers]
+const uint kFactorPolygons = 2u;   // PolygonGpu[]: both's polygons
+const uint kFactorState = 3u;      // ShotState
+const uint kFactorRow = 4u;        // uint[]: fixed-point hemicube row (or F_ji), rowStride apart per shooter
+const uint kFactorCoverage = 5u;   // uint[]: fixed-point cells covered before the depth test
+const uint kFactorFirst = 6u;      // uint[shooters + 1]: the shooter's own receivers (kFactorElements)
+const uint kFactorOut = 7u;        // float[receivers]
+const uint kFactorPartialsOut = 8u;  // vec2[groups]
+const uint kFactorBindings = 9u;
+
+const uint kFactorRowIsReceiverFactor = 1u;  // flags: the row holds F_ji already (a matrix column)
+const uint kFactorElements = 2u;             // flags: skip first[s] .. first[s + 1], else skip j == s
+
+struct FactorPush {
+    uint receivers;
+    uint shooters;
+    uint rowStride;  // 0: the row holds the shooter's; else every shooter's, rowStride apart
+    uint flags;
+};
+
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
+static_assert(sizeof(luz::shared::FactorPush) == 16);
 static_assert(sizeof(luz::shared::PatchGpu) == 48);
 static_assert(sizeof(luz::shared::PolygonGpu) == 64);
 static_assert(sizeof(luz::shared::ShotState) == 32);

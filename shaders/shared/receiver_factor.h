@@ -62,7 +62,11 @@ float receiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered
     vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;
     bool shooterIsAPoint = shooter.centreArea.w * kShooterPointDistanceRatio * kShooterPointDistanceRatio < dot(d, d);
     bool facesShooter = dot(receiver.normal.xyz, -d) > 0.0;
-    float reverse = !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
+    // A receiver centre not ahead of the shooter sees the shooter's back: the hemicube's F_ij by
+    // reciprocity instead (shooting.cpp says why).
+    bool centreAhead = dot(shooter.normal.xyz, d) > 0.0;
+    float reverse = !centreAhead ? 0.0
+                  : !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
                         ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
                     : facesShooter ? pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
                                          (shooter.centreArea.w / receiver.centreArea.w)

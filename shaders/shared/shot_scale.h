@@ -1,0 +1,33 @@
+// GLSL only: the scale that makes a shot conserve energy, from progressive_factor.comp's
+// per-workgroup sums (radiosity/shooting.h, conserveShot: the row is scaled down where sum_j A_j
+// F_ji would exceed A_i times what the shooter's hemicube sees). The includer declares
+// `vec2 partials[]`. Every invocation of the workgroup must call it (it has barriers).
+#ifndef LUZ_SHARED_SHOT_SCALE_H
+#define LUZ_SHARED_SHOT_SCALE_H
+
+shared vec2 shotSums[kDistributeWorkgroupSize];
+
+// groups: how many partials; receiverFactors: the row held F_ji already (a matrix column, taken as
+// it is, as the CPU takes it). landing: the shot's landing fraction after the scale (ambient.h).
+float shotScale(uint groups, float shooterArea, bool receiverFactors, out float landing) {
+    uint lane = gl_LocalInvocationID.x;
+    vec2 sum = vec2(0.0);
+    for (uint k = lane; k < groups; k += kDistributeWorkgroupSize) sum += partials[k];
+    shotSums[lane] = sum;
+    barrier();
+    for (uint stride = kDistributeWorkgroupSize / 2u; stride > 0u; stride /= 2u) {
+        if (lane < stride) shotSums[lane] += shotSums[lane + stride];
+        barrier();
+    }
+    vec2 total = shotSums[0];
+    float delivered = shooterArea > 0.0 ? total.x / shooterArea : 0.0;
+    float seen = min(total.y, 1.0);
+    if (receiverFactors || !(delivered > seen)) {
+        landing = min(delivered, 1.0);
+        return 1.0;
+    }
+    landing = seen;
+    return seen / delivered;
+}
+
+#endif

@@ -1,0 +1,76 @@
+// Every shot conserves energy on the device too (issue 16 item 1): progressive refinement on the
+// GPU (progressive_factor.comp's factors, scaled in the distribution, shared/shot_scale.h) over the
+// hostile meshes of support/hostile_meshes.h, one shot per submission so the unshot fraction is
+// read after every shot. Validation on.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/physical_bounds.h"
+#include "radiosity/progressive_gpu.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/solvers.h"
+#include "support/extreme_scenes.h"
+#include "support/hostile_meshes.h"
+#include "support/radiosity_system.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+class ShotEnergyGpu : public ::testing::TestWithParam<size_t> {};
+
+// 150 shots of the furnace problem (E = pi, rho = 0.9) one per submission: the unshot fraction
+// after each is at most the one before (1e-5 relative: the device sums in float32, the host reads
+// them in double) and the result is within the physical bound. Then, solved to an unshot
+// fraction of 1e-3 as luz render does, the device agrees with the CPU's shots within 1e-3 of each
+// patch's own B (the same hemicube resolution and rules; float32 rows and sums; the shot order
+// may differ where float and double powers tie differently, which moves B by about the unshot
+// fraction).
+TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
+    const test::HostileMesh h = test::hostileMeshes()[GetParam()];
+    SCOPED_TRACE(h.name);
+    vk::Context context(test::validatedContext());
+    HemicubeSettings settings;
+    settings.resolution = 32;  // enough cells for these patches; the test is about the shots
+    HemicubeGpu hemicube(context, h.mesh, settings);
+    const RadiosityProblem problem = test::furnaceProblem(h.mesh, 0.9);
+    SolveOptions options;
+    options.tolerance = 1e-6;
+    options.maxIterations = 150;
+    ProgressiveGpuOptions gpu;
+    gpu.shotsPerSubmit = 1;
+    gpu.maxShotsPerSubmit = 1;
+    const SolveResult r = solveProgressiveGpu(context, h.mesh, problem, hemicube.shooterRowSource(), options, gpu);
+    ASSERT_EQ(r.history.size(), r.iterations + 1u);  // one entry per shot
+    ASSERT_TRUE(r.iterations == 150u || r.converged) << r.message;
+    for (size_t k = 1; k < r.history.size(); ++k)
+        ASSERT_LE(r.history[k], r.history[k - 1] * (1.0 + 1e-5)) << "shot " << k;
+    EXPECT_FALSE(findBoundViolation(r.radiosity, radiosityBound(problem), r.errorBound).has_value());
+
+    // To convergence with the usual batching, against the CPU's shots.
+    options.tolerance = 1e-3;
+    options.maxIterations = 0;
+    const SolveResult all = solveProgressiveGpu(context, h.mesh, problem, hemicube.shooterRowSource(), options);
+    ASSERT_TRUE(all.converged) << all.message;
+    const HemicubeCpu cpuHemicube(h.mesh, settings);
+    const SolveResult cpu = solveProgressive(shootingRowFn(h.mesh, cpuHemicube), problem, options);
+    double worst = 0.0;
+    for (size_t i = 0; i < problem.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, std::abs(all.radiosity[i][c] - cpu.radiosity[i][c]) / cpu.radiosity[i][c]);
+    // Coincident quads z-fight: which of them a cell shows is the rasterizer's choice, and the
+    // device's and the CPU's differ (measured 4.7e-3 of the patch's B there, under 1e-5 elsewhere).
+    EXPECT_LT(worst, h.name == "stacked coincident quads" ? 1e-2 : 1e-3);
+    std::printf("%s: %zu patches, device vs CPU: %.3g of the patch's B\n", h.name.c_str(),
+                problem.size(), worst);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Range<size_t>(0, 5));
+
+}  // namespace
+}  // namespace luz
