@@ -127,7 +127,13 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
     for (uint32_t hitIndex = 0; hitIndex < options_.maxHits; ++hitIndex) {
         ++rays;
         const RayHit hit = caster_.closestHit(ray, counters);
-        if (!hit.hit()) break;  // leaves the scene: nothing arrives from there
+        if (!hit.hit()) {  // leaves the scene: the sky's radiance arrives from there, if it has one
+            if (options_.sky > 0.0f) {
+                sum += glm::dvec3(throughput * options_.sky);
+                if (hitIndex == 0 && seesEmitter) *seesEmitter = true;
+            }
+            break;
+        }
         const uint32_t tri = hit.triangle;
         const Material& m = scene_.materials[triangleMaterial_[tri]];
         const glm::vec3 p0 = soup.corner(tri, 0), p1 = soup.corner(tri, 1), p2 = soup.corner(tri, 2);

@@ -11,6 +11,10 @@
 // radiosity's first shot uses, and at every specular hit the Whitted pass's highlight of each light
 // (the normalised Blinn-Phong lobe of shared/punctual.h weighted by k_r), so both passes model the
 // same surfaces.
+// The uniform sky of unlit scenes (raytrace/sky_light.h, luz render's --sky): a path that leaves the
+// scene, the camera's own ray included, picks up the sky's radiance L. Only the BSDF's samples find
+// it (it is no emitter for next-event estimation), so it is counted at weight 1; any surface a path
+// meets hides it, the back of a one-sided one too, as the radiosity's sky rays decide.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +43,9 @@ struct PathTraceOptions {
     // every surface absorbs something (rho <= 0.999: a path reaches 10 000 hits with probability
     // below 0.999^10000 = 4.5e-5 and carries no more weight than that).
     uint32_t maxHits = 10000;
+    // Radiance of the uniform sky a path sees when it leaves the scene (skyRadianceFor: luz render's
+    // --sky L for a scene with no emitter and no punctual light); 0: none, the void is black.
+    float sky = 0.0f;
 };
 
 // One pixel's estimate: mean and standard error of the mean per channel.
@@ -53,7 +60,7 @@ struct PathTraceImage {
     uint32_t samplesPerPixel = 0;
     uint64_t rays = 0;
     double seconds = 0.0;
-    // Over the pixels that do not see an emitter: the mean standard error (radiance units) and the
+    // Over the pixels that do not see an emitter (or the sky): the mean standard error (radiance units) and the
     // mean of standardError / mean radiance per pixel (channels summed), the figure a user quotes.
     double meanStandardError = 0.0;
     double meanRelativeStandardError = 0.0;
@@ -66,7 +73,8 @@ public:
     PathTracer(const Scene& scene, const PathTraceOptions& options);
 
     // One sample of the radiance arriving at ray.origin along -ray.dir. seesEmitter (may be null):
-    // the first hit is the emitting side of an emitter.
+    // the first hit is the emitting side of an emitter, or the ray sees the sky (as luz render's
+    // raster marks its background: both read their radiance exactly).
     glm::dvec3 sample(const Ray& ray, Pcg32& rng, uint64_t& rays, bool* seesEmitter = nullptr) const;
     // samplesPerPixel samples along the same ray, mean and standard error.
     PixelEstimate estimate(const Ray& ray, uint64_t stream, uint64_t* rays = nullptr) const;
