@@ -72,9 +72,11 @@ usage:
                      [--no-gpu] [--dump DIR]
                                            speed/accuracy study against the path-traced
                                            reference (docs/tradeoff.md)
-  luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H --camera K]
+  luz reference [SCENE] [-o OUT.exr] [--samples N] [--width W --height H] [--scene K]
+                [--camera K] [--eye ... --yfov D] [--sky L] [--accel A] [--stats F]
                                            path-traced ground truth (CPU): OUT.exr, its
-                                           standard error OUT.stderr.exr, and a PNG
+                                           standard error OUT.stderr.exr, and a PNG; the
+                                           scene, camera and sky luz render would use
   luz bench view [SCENE] [--frames N] [--markdown F]
                                            frame times of luz view (needs a display or xvfb-run)
   luz info                                 Vulkan devices and what luz would use

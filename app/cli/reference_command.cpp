@@ -5,12 +5,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/camera_choice.h"
 #include "cli/commands.h"
 #include "cli/scene_camera.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
 #include "pathtrace/path_tracer.h"
+#include "raytrace/sky_light.h"
 #include "render/atomic_file.h"
 #include "render/exr_io.h"
 #include "render/png_io.h"
@@ -32,15 +34,25 @@ int runReference(const RenderOptions& options) {
     checkWritableDestination(options.output);
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
-    const Scene scene = loadScene(options.scene);
-    const Camera camera = chooseCamera(scene, options.camera);
+    // The scene, camera and sky luz render would use with the same options (--scene, --camera and the
+    // free pose, --sky for a scene with no emitter and no punctual light).
+    const Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    const Camera camera = chooseCamera(scene, options);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
+    const bool unlit = skyRadianceFor(scene, 1.0) > 0.0;
+    const double sky = skyRadianceFor(scene, options.sky);
 
     PathTraceOptions trace;
     trace.samplesPerPixel = options.samples;
     trace.accel = options.accel;
+    trace.sky = float(sky);
     const PathTracer tracer(scene, trace);
-    if (tracer.emitterCount() == 0 && tracer.punctualLightCount() == 0) log::warn(scene.source.string() + ": no emissive material: the image will be black");
+    if (unlit && sky > 0.0)
+        log::info(strf("%s: no emissive material and no punctual light: added a uniform sky of radiance %g "
+                       "(--sky L sets it, --sky 0 turns it off)", scene.source.string().c_str(), sky));
+    else if (unlit)
+        log::warn(scene.source.string() +
+                  ": no emissive material, no punctual light and --sky 0: the image will be black");
     log::info(strf("%s: path tracing %zu triangles (%zu emitting), %zu punctual lights, %u x %u, %u samples per pixel",
                    scene.source.string().c_str(), tracer.triangleCount(), tracer.emitterCount(),
                    tracer.punctualLightCount(), width, height, options.samples));
@@ -54,6 +66,8 @@ int runReference(const RenderOptions& options) {
     if (!options.stats.empty()) {
         nlohmann::json j;
         j["scene"] = options.scene.string();
+        j["scene_index"] = scene.sceneIndex;
+        j["sky"] = sky;
         j["device"] = "cpu";
         j["solver"] = "path tracing";
         j["width"] = width;
