@@ -14,15 +14,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
+#include "radiosity/analytic_form_factor.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/mesher.h"
 #include "raytrace/sky_light.h"
+#include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
@@ -67,7 +70,7 @@ double relativeL1(const ImageRGB& a, const ImageRGB& b) {
 }
 
 // Mean radiance (all channels) over the image's lower half, where the reference camera sees the
-// floor and nothing else.
+// floor (its upper 16 rows) and the void in front of it.
 double lowerHalfMean(const ImageRGB& image) {
     double sum = 0.0;
     size_t n = 0;
@@ -103,15 +106,51 @@ TEST(Wild, TheCommittedFilesAreWhatTheGeneratorWrites) {
     EXPECT_EQ(files, size_t(std::distance(fs::directory_iterator(wild("")), fs::directory_iterator())));
 }
 
+// The floor (rho 0.8) sees nothing but the light, a black 0.5 m square of L_e = 1 at y = 1 facing
+// down, so each floor point reads rho L_e F, F its form factor to the square (Lambert's closed form,
+// no interreflection: F = 0.0735 at the centre, radiance 0.0588 there; this comment used to say
+// sin^2 of a half-angle ~ 0.19, radiance 0.15, and the test took 0.01 to 0.5), and the void around
+// it reads 0. The lower half's exact mean follows from the pixel centres' rays (where each meets
+// the floor; 0 where it misses it, the lower 16 rows): 0.0105. `luz reference` (the same camera and
+// pixels) must give it within 4 of its own standard errors (measured 0.5 of them off); luz render
+// within those plus 2 % for its Gouraud shading of a smooth falloff (measured +1.0 % with kSettings'
+// ~110 patches, +0.8 % at 520 and 2260: the rows at the floor's near edge read up to 16 % high,
+// those at its centre 2 % low, with any hemicube from 32 to 512).
 TEST(Wild, TheReferenceFloorIsLit) {
     const Rendered& ref = reference();
     ASSERT_EQ(ref.run.exitCode, 0) << ref.run.output;
     EXPECT_EQ(ref.stats["triangles"], 10);  // 8 floor, 2 light
-    // The floor (rho 0.8) under a 0.5 m square of radiance 1 at 1 m: irradiance at the centre is
-    // pi L sin^2 of the light's half-angle ~ 0.19 pi (B / pi ~ 0.15 there); the lower half of
-    // the image averages well above a tenth of that and far below L.
-    EXPECT_GT(lowerHalfMean(ref.image), 0.01);
-    EXPECT_LT(lowerHalfMean(ref.image), 0.5);
+    const Scene scene = loadScene(wild("floor_list.gltf"));
+    const uint32_t size = 64;  // kSettings' image
+    const glm::dvec3 light[4] = {{-0.25, 1, -0.25}, {0.25, 1, -0.25}, {0.25, 1, 0.25}, {-0.25, 1, 0.25}};
+    double exact = 0.0;
+    for (uint32_t y = size / 2; y < size; ++y)
+        for (uint32_t x = 0; x < size; ++x) {
+            const Ray ray = primaryRay(scene.cameras.at(0), size, size, float(x) + 0.5f, float(y) + 0.5f);
+            const glm::dvec3 o(ray.origin), d(ray.dir), p = o - (o.y / d.y) * d;
+            if (d.y < 0.0 && std::abs(p.x) <= 1.0 && std::abs(p.z) <= 1.0)
+                exact += 0.8 * std::abs(pointToPolygonFormFactor(p, glm::dvec3(0, 1, 0), light));
+        }
+    exact /= double(size / 2) * size;
+
+    const fs::path dir = test::scratchDir("wild_floor_reference");
+    const auto traced = runLuz("reference " + wild("floor_list.gltf").string() + " -o " + (dir / "ref.exr").string() +
+                               " --width 64 --height 64 --samples 32 --quiet");
+    ASSERT_EQ(traced.exitCode, 0) << traced.output;
+    const ImageRGB image = readExr(dir / "ref.exr"), error = readExr(dir / "ref.stderr.exr");
+    // The channels of a grey pixel share their paths: their errors add linearly (3 x 3 per pixel).
+    double variance = 0.0;
+    size_t n = 0;
+    for (uint32_t y = size / 2; y < size; ++y)
+        for (uint32_t x = 0; x < size; ++x, ++n)
+            for (int c = 0; c < 3; ++c)
+                variance += 3.0 * std::pow(error.rgb[3 * (size_t(y) * size + x) + size_t(c)], 2.0);
+    const double standardError = std::sqrt(variance) / double(3 * n);
+    std::printf("floor, lower half: exact %.5f, reference %.5f +- %.5f, luz render %.5f\n", exact, lowerHalfMean(image),
+                standardError, lowerHalfMean(ref.image));
+    EXPECT_GT(standardError, 0.0);
+    EXPECT_NEAR(lowerHalfMean(image), exact, 4.0 * standardError + 1e-5 * exact);
+    EXPECT_NEAR(lowerHalfMean(ref.image), exact, 4.0 * standardError + 0.02 * exact);
 }
 
 TEST(Wild, EveryEncodingOfTheFloorGivesTheReference) {
