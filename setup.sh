@@ -7,7 +7,12 @@
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build
 #
-# Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the package step,
+# The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
+# the validator) and the glTF validator itself, pinned by tools/gltf_validator/package-lock.json
+# (npm ci into tools/gltf_validator/node_modules). With CI=true (.ci/run) nothing the suite needs
+# may be missing: a tool that is absent or a validator that cannot be installed fails the set-up.
+#
+# Environment: BUILD_DIR (default build), LUZ_SKIP_INSTALL=1 to skip the Debian package step,
 # LUZ_SKIP_SANITIZERS=1 to skip the sanitizer pass of --test.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -16,7 +21,7 @@ mode=render
 case "${1:-}" in
   "" ) ;;
   --test|test ) mode=test ;;
-  -h|--help ) sed -n '2,9p' "$0"; exit 0 ;;
+  -h|--help ) sed -n '2,14p' "$0"; exit 0 ;;
   * ) echo "setup.sh: unknown argument '$1' (use --test or nothing)" >&2; exit 2 ;;
 esac
 
@@ -50,6 +55,31 @@ install_packages() {
 
 install_packages
 
+in_ci=0
+case "${CI:-}" in true|TRUE|True|1) in_ci=1 ;; esac
+
+# In CI every tool the suite runs must be here (on a developer machine the tests that need a
+# missing one skip, saying which).
+if [ "$in_ci" = 1 ]; then
+  absent=()
+  for tool in xvfb-run Xvfb xauth node npm glslangValidator; do
+    command -v "$tool" > /dev/null || absent+=("$tool")
+  done
+  if [ ${#absent[@]} -gt 0 ]; then
+    echo "setup.sh: CI=true but ${absent[*]} missing (packages xvfb, xauth, nodejs, npm, glslang-tools)" >&2
+    exit 1
+  fi
+fi
+
+# The Khronos glTF validator at the version the lock file pins (quick when it is already there).
+if ! tools/validate_gltf.sh --install; then
+  if [ "$in_ci" = 1 ]; then
+    echo "setup.sh: CI=true: the glTF validator could not be installed" >&2
+    exit 1
+  fi
+  echo "setup.sh: warning: the glTF validator could not be installed: its tests will be skipped" >&2
+fi
+
 # The loader complains without a runtime directory; give it a private one.
 if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "${XDG_RUNTIME_DIR}" ]; then
   export XDG_RUNTIME_DIR="$PWD/$BUILD_DIR/xdg-runtime"
@@ -70,7 +100,7 @@ else
   # Every shipped scene passes the Khronos glTF validator with no errors (also a ctest entry).
   validator=0
   tools/validate_gltf.sh || validator=$?
-  if [ "$validator" = 77 ]; then
+  if [ "$validator" = 77 ] && [ "$in_ci" != 1 ]; then
     echo "setup.sh: warning: the glTF validator could not be installed (npm registry unreachable?): scenes not validated" >&2
   elif [ "$validator" != 0 ]; then
     status=$validator

@@ -2,8 +2,9 @@
 // to convergence in the window and the screenshot matches `luz render` of the same camera; the
 // printed camera reproduces the view in luz render; a scripted resize mid-run recreates the
 // swapchain with no validation error; with punctual lights the reflections show render's highlights;
-// no display is a clear error. Skipped (GTEST_SKIP, saying
-// why) only where no X server can be started: neither xvfb-run nor a DISPLAY.
+// no display is a clear error. Each test needs xvfb-run, Xvfb and xauth (setup.sh installs xvfb and
+// xauth); where one is missing it says which, and fails in CI (CI=true) or, on a developer machine,
+// skips (or uses the X server of DISPLAY when one is set).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,11 +35,16 @@ struct Display {
 };
 
 Display findDisplay() {
-    if (haveProgram("xvfb-run") && haveProgram("xauth") && haveProgram("Xvfb"))
-        return {true, "xvfb-run -a -s '-screen 0 1024x768x24' ", ""};
+    std::string missing;
+    for (const char* tool : {"xvfb-run", "Xvfb", "xauth"})
+        if (!haveProgram(tool)) missing += std::string(missing.empty() ? "" : ", ") + tool;
+    if (missing.empty()) return {true, "xvfb-run -a -s '-screen 0 1024x768x24' ", ""};
+    const std::string why = "no X server can be started here: " + missing +
+                            " missing (Debian packages xvfb, xauth; setup.sh installs them)";
+    // CI must run the tests as they are meant to run, under Xvfb.
+    if (test::inCi()) return {false, "", why};
     if (const char* d = std::getenv("DISPLAY"); d && *d) return {true, "", ""};
-    return {false, "", "no X server can be started here: xvfb-run, xauth or Xvfb is missing (setup.sh installs xvfb, "
-                       "xauth) and DISPLAY is not set"};
+    return {false, "", why + " and DISPLAY is not set"};
 }
 
 test::RunResult runCommand(const std::string& command) {
@@ -79,7 +85,7 @@ constexpr double kImageBound = 2e-3;
 
 TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Converged");
     const auto shot = dir / "view.png";
     const auto r = runView(display, kScene + kDraft + " --validation --no-vsync --slice-ms 40 --frames 3 --converge --screenshot " +
@@ -109,7 +115,7 @@ TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
 // That the lines are the elements' outlines is ViewWireframe.ElementOutlinesAreFinerThanPatches.
 TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Elements");
     const std::string elements = " --subdivide-threshold 0.05";
     auto shot = [&](const std::string& name, const std::string& args) {
@@ -141,7 +147,7 @@ TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
 // by construction, so frames_before_solve_done >= 1 on any machine.
 TEST(ViewWindow, ElementsShowFromTheFirstFrameAndConvergeToRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_ElementSlices");
     const std::string elements = " --subdivide-threshold 0.05";
     const auto shot = dir / "view.png";
@@ -169,7 +175,7 @@ TEST(ViewWindow, ElementsShowFromTheFirstFrameAndConvergeToRender) {
 
 TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_PrintedCamera");
     const auto shot = dir / "view.png";
     const auto r = runView(display, kScene + kDraft + " --no-vsync --slice-ms 40 --eye 0.45,0.35,-0.35 --look-at 0.25,0.2,0.3 "
@@ -195,7 +201,7 @@ TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
 // float rounding of the same ray trees, 1 % of the mean is far above what it measures.
 TEST(ViewWindow, ReflectionPassMatchesRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Reflections");
     const std::string scene = test::scenePath("mirror_glass.gltf").string();
     const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
@@ -244,7 +250,7 @@ ViewAndRender viewAndRender(const Display& display, const std::filesystem::path&
 // screenshot): the checker floor straight on, and seen in a mirror through the CPU ray pass.
 TEST(ViewWindow, TexturedScenesMatchRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Textured");
     for (const std::string name : {"checker_floor", "checker_mirror"}) {
         const std::string args = " --width 64 --height 64 --hemicube 32 --patch-size 0.25 --device cpu --quiet" +
@@ -265,7 +271,7 @@ TEST(ViewWindow, TexturedScenesMatchRender) {
 // that leave the scene (the GPU ray pass, against the CPU twin of luz render).
 TEST(ViewWindow, SkyLitScenesMatchRender) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Sky");
     for (const std::string name : {"unlit_box_on_floor", "unlit_mirror"}) {
         const std::string args = " --width 64 --height 64 --hemicube 32 --quiet --sky 0.75" +
@@ -300,7 +306,7 @@ float peakValue(const ImageRGB& image) {
 // peak pixel tells it apart: within 1e-3 of render's (the same tree on GPU and CPU agree to ~1e-7).
 TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Highlights");
     const std::string scene = test::scenePath("point_lights.gltf").string();
     const std::string args = " --quality draft --width 96 --height 96 --quiet --reflections on";
@@ -327,7 +333,7 @@ TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
 
 TEST(ViewWindow, ScriptedResizeMidRunRecreatesTheSwapchainCleanly) {
     const Display display = findDisplay();
-    if (!display.ok) GTEST_SKIP() << display.why;
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Resize");
     const auto shot = dir / "resized.png";
     // Resized halfway through 8 frames, while the solve still runs (no --converge).

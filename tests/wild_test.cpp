@@ -92,7 +92,7 @@ const Rendered& reference() {
 }
 
 TEST(Wild, TheCommittedFilesAreWhatTheGeneratorWrites) {
-    if (std::system("python3 --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 is not installed";
+    LUZ_REQUIRE_TOOL(std::system("python3 --version > /dev/null 2>&1") == 0, "python3 is not installed");
     const fs::path dir = test::scratchDir("wild_generate");
     const std::string script = (fs::path(LUZ_TEST_DATA_DIR) / "../../tools/make_wild_scenes.py").string();
     ASSERT_EQ(std::system(("python3 " + script + " " + dir.string()).c_str()), 0);

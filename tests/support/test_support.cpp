@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 #include <sys/wait.h>
@@ -38,6 +39,13 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
     if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+bool inCi() {
+    const char* ci = std::getenv("CI");
+    if (!ci) return false;
+    const std::string v(ci);
+    return v == "true" || v == "TRUE" || v == "True" || v == "1";
 }
 
 }  // namespace luz::test

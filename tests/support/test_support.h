@@ -23,4 +23,18 @@ RunResult runLuz(const std::string& args, int timeoutSeconds = 300, const std::s
 // Writes text to a file (for test scenes made on the fly).
 void writeFile(const std::filesystem::path& path, const std::string& text);
 
+// True where the environment says this run is CI: CI=true (or 1), as .ci/run's callers set it.
+// There the suite must run everything it has: a missing tool is a failure, not a skip.
+bool inCi();
+
 }  // namespace luz::test
+
+// In a test body: when `available` is false, skip with `why` (naming what is missing) on a
+// developer machine, fail with it in CI (test::inCi()).
+#define LUZ_REQUIRE_TOOL(available, why)                                                      \
+    do {                                                                                      \
+        if (!(available)) {                                                                   \
+            if (::luz::test::inCi()) FAIL() << (why) << " (CI=true: a missing tool fails the suite)"; \
+            else GTEST_SKIP() << (why);                                                        \
+        }                                                                                     \
+    } while (0)
