@@ -22,6 +22,7 @@
 #include "render/gouraud_raster.h"
 #include "render/raster_mesh.h"
 #include "scene/gltf_loader.h"
+#include "support/image_agreement.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
@@ -187,7 +188,7 @@ TEST(HighlightGpu, EachLightAloneAndADirectionalLight) {
 TEST(HighlightGpu, RenderDeviceGpuTracesTheLitSceneOnTheDevice) {
     const auto dir = test::scratchDir("HighlightGpu_Render");
     const std::string scene = test::scenePath("point_lights.gltf").string();
-    const std::string args = " --width 64 --height 64 --max-patches 300 --hemicube 32 --solver jacobi";
+    const std::string args = " --width 64 --height 64 --max-patches 300 --hemicube 32 --solver jacobi --tolerance 1e-5";
     nlohmann::json stats[2];
     ImageRGB images[2];
     const char* devices[2] = {"cpu", "gpu"};
@@ -207,6 +208,17 @@ TEST(HighlightGpu, RenderDeviceGpuTracesTheLitSceneOnTheDevice) {
     size_t nonFinite = 0;
     for (float v : images[1].rgb) nonFinite += !std::isfinite(v);
     EXPECT_EQ(nonFinite, 0u);
+    // The GPU image against the CPU's, pixel by pixel (support/image_agreement.h), as
+    // RayPass.RenderDeviceGpuTracesOnTheDeviceWithValidation: the solve at tolerance 1e-5 so the
+    // float32 GPU Jacobi and the float64 CPU one stop within 1e-5 of each other (at 1e-3 they
+    // differed by up to 8e-3 per pixel, the solve's, not the ray pass's). Measured: mean 5.6e-6,
+    // worst pixel 8.1e-5. Allowed: mean 1e-4, 0.3 % of the pixels above 1e-3. A GPU pass without
+    // the highlights or the reflections would be off by far more in the mean.
+    const test::ImageAgreement d = test::imageAgreement(images[1], images[0]);
+    std::printf("GPU vs CPU image: mean relative difference %.3g, worst pixel %.3g (pixel %zu), above 1e-3: %zu of %zu\n",
+                d.meanRelative, d.maxRelative, d.worstPixel, d.countAbove(1e-3), d.pixels);
+    EXPECT_LT(d.meanRelative, 1e-4);
+    EXPECT_LE(d.countAbove(1e-3), d.pixels * 3 / 1000);
 }
 
 }  // namespace

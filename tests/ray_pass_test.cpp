@@ -23,6 +23,7 @@
 #include "render/exr_io.h"
 #include "render/raster_mesh.h"
 #include "scene/gltf_loader.h"
+#include "support/image_agreement.h"
 #include "support/test_support.h"
 #include "vk/context.h"
 
@@ -406,6 +407,19 @@ TEST(RayPass, RenderDeviceGpuTracesOnTheDeviceWithValidation) {
                                      (dir / "c.exr").string() + " --stats " + (dir / "c.json").string());
     ASSERT_EQ(cpuRun.exitCode, 0) << cpuRun.output;
     EXPECT_EQ(readJson(dir / "c.json")["ray_pass"]["device"], "cpu");
+    // The GPU image against the CPU's, pixel by pixel (support/image_agreement.h: sum_c |g - c| over
+    // sum_c c plus 1 % of the mean). The two differ by float rounding: the ray pass runs the same
+    // arithmetic (shared/ray_math.h) and the GPU solve (float32 shots, compensated sums) agrees with
+    // the CPU's (float64) far below the tolerance's effect on the image. Measured: mean 2.7e-6,
+    // worst pixel 1.1e-5. Allowed: mean 1e-4, and 0.3 % of the pixels above 1e-3 (a secondary ray
+    // grazing an edge may pick the neighbour surface, as in GpuTracerAgreesWithTheCpuTwin). A GPU
+    // ray pass that lost the reflections (the mirror and the sphere, ~9 % of the view) would be
+    // off by ~1e-2 in the mean.
+    const test::ImageAgreement d = test::imageAgreement(image, readExr(dir / "c.exr"));
+    std::printf("GPU vs CPU image: mean relative difference %.3g, worst pixel %.3g (pixel %zu), above 1e-3: %zu of %zu\n",
+                d.meanRelative, d.maxRelative, d.worstPixel, d.countAbove(1e-3), d.pixels);
+    EXPECT_LT(d.meanRelative, 1e-4);
+    EXPECT_LE(d.countAbove(1e-3), d.pixels * 3 / 1000);
 
     // Deeper than the shader's fixed stack: refused up front (exit 2), nothing written.
     const auto deep = test::runLuz("render " + scene + " --device gpu --width 16 --max-depth 17 --quiet -o " +
