@@ -58,8 +58,8 @@ add_test(NAME shared_punctual_glsl
           -o ${CMAKE_CURRENT_BINARY_DIR}/punctual_check.spv ${CMAKE_CURRENT_SOURCE_DIR}/glsl/punctual_check.comp)
 
 # The Khronos glTF validator (npm package gltf-validator, installed locally by the script) over every
-# shipped scene and over the wild test set: no errors allowed. Skipped (exit 77) where node or npm is
-# missing or the package cannot be installed.
+# shipped scene and over the wild test set: no errors allowed. Where node or npm is missing or the
+# package cannot be installed: skipped (exit 77) on a developer machine, a failure in CI (CI=true).
 file(GLOB LUZ_WILD_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/wild/*.gltf)
 add_test(NAME GltfValidator.ShippedScenes COMMAND ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh)
 add_test(NAME GltfValidator.WildTestSet COMMAND ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh ${LUZ_WILD_SCENES})
