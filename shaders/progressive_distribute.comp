@@ -39,7 +39,7 @@ void main() {
                             s < pc.n ? patches[s].centreArea.w : 0.0, pc.rowIsReceiverFactor != 0u, shotLanding);
     if (j == 0u && s < pc.n) landing[s] = shotLanding;
     if (j >= pc.n || j == s || s >= pc.n) return;
-    float factor = factors[j] * scale;
+    float factor = min(factors[j] * scale, min(1.0, patches[s].centreArea.w / patches[j].centreArea.w));
     if (factor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
 #ifdef LUZ_F64

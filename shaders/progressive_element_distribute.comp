@@ -45,7 +45,7 @@ void main() {
     if (j >= pc.elements) return;
     delta[j] = REAL4(0);
     if (s >= pc.patches || (j >= first[s] && j < first[s + 1u])) return;  // stopped, or its own element
-    float factor = factors[j] * scale;
+    float factor = min(factors[j] * scale, min(1.0, patches[s].centreArea.w / elements[j].centreArea.w));
     if (factor <= 0.0) return;
     REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
     delta[j] = REAL4(dB, 0);

@@ -13,6 +13,7 @@
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
 #include "core/error.h"
+#include "support/agreement.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 
@@ -95,47 +96,96 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values("furnace_99.gltf"), ::testing::Values(0.99),
                        ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive)));
 
-// The four solvers on the Cornell box at a size where the direct solver runs, on one matrix. The
-// iterative ones stop at a residual of 1e-5, whose error is below 1e-5 / (1 - rho_max) ~ 4e-5 of
-// max B, far inside the 1e-3 of max B (progressive: unshot fraction 1e-5 plus its
-// ambient term).
+// The four solvers on the Cornell box at a size where the direct solver runs, on one matrix,
+// compared per patch and channel relative to the patch's own B (support/agreement.h; the floor for
+// near-black channels is 1 % of a typical surface). The iterative ones stop at 1e-8 (residual /
+// (1 - q) for Jacobi and Gauss-Seidel, unshot fraction for progressive): errors of ~1e-8 of max B,
+// at most ~1e-6 of the darkest patch's B; the tolerance 1e-4 is set from the measured 2e-6 with
+// room for other compilers' rounding, and sits far below the change a 1 % loss or gain of indirect
+// light makes on any surface (at least 2.6e-3 of a patch's B here: the mutation check below).
 TEST(Solvers, FourSolversAgreeOnTheCornellBox) {
     const SceneSystem s = makeSystem("cornell_box.gltf", 400, 64);
     SolveOptions o;
-    o.tolerance = 1e-5;
+    o.tolerance = 1e-8;
+    o.maxIterations = 1000000;
     const SolveResult direct = solveDirect(s.F, s.problem);
     const SolveResult jacobi = solveJacobi(s.F, s.problem, o);
     const SolveResult gs = solveGaussSeidel(s.F, s.problem, o);
-    HemicubeSettings h;
-    h.resolution = 64;
-    const HemicubeCpu hc(s.mesh, h);
     const SolveResult prog = solveProgressive(matrixShots(s.F), s.problem, o);
     ASSERT_TRUE(jacobi.converged && gs.converged && prog.converged);
-    const double scale = maxB(direct.radiosity);
-    ASSERT_GT(scale, 0.0);
-    for (const SolveResult* r : {&jacobi, &gs, &prog})
-        for (size_t i = 0; i < direct.radiosity.size(); ++i)
-            for (int c = 0; c < 3; ++c)
-                ASSERT_NEAR(r->radiosity[i][c], direct.radiosity[i][c], 1e-3 * scale) << r->solver << " patch " << i;
-    // And as luz runs it, one hemicube per shot from the shooter (visibility seen from the
-    // shooter, see shooting.h): a different discretisation of the same integral. The two agree
-    // within 1e-3 of max B on 90 % of patches and within 1e-2 on all. Before the mesher cut
-    // patches at contacts (radiosity/contacts.h) they differed most (0.7 % of max B) on floor
-    // patches whose centre lay under a block; now they differ most (up to 1 %) on the small
-    // pieces cut against the blocks' bases (areas down to 1e-7 m^2), whose near-field visibility
-    // the shooter's cells and the receiver's own hemicube sample differently.
-    const SolveResult shots = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
-    size_t within = 0;
-    for (size_t i = 0; i < direct.radiosity.size(); ++i) {
-        double d = 0.0;
-        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(shots.radiosity[i][c] - direct.radiosity[i][c]));
-        EXPECT_LT(d, 1e-2 * scale) << "patch " << i;
-        within += d < 1e-3 * scale;
+    const double floor = test::nearBlackFloor(direct.radiosity, s.problem);
+    ASSERT_GT(floor, 0.0);
+    constexpr double kTolerance = 1e-4;
+    for (const SolveResult* r : {&jacobi, &gs, &prog}) {
+        const test::Disagreement d = test::relativeDisagreement(r->radiosity, direct.radiosity, floor);
+        std::printf("%s vs direct: %.3g of the patch's B (patch %zu)\n", r->solver.c_str(), d.worst, d.patch);
+        EXPECT_LT(d.worst, kTolerance) << r->solver << " patch " << d.patch << " channel " << d.channel;
     }
-    EXPECT_GE(within, direct.radiosity.size() * 90 / 100);
+    // The mutation check: 1 % more (or less) indirect light on any one surface that does not emit
+    // and is at least 1 % of the area fails this comparison.
+    double totalArea = 0.0;
+    std::vector<double> surfaceArea(s.mesh.surfaceCount, 0.0);
+    std::vector<uint8_t> emits(s.mesh.surfaceCount, 0);
+    for (size_t i = 0; i < s.mesh.size(); ++i) {
+        surfaceArea[s.mesh.patches[i].surface] += s.mesh.patches[i].area, totalArea += s.mesh.patches[i].area;
+        if (s.problem.emission[i] != glm::dvec3(0.0)) emits[s.mesh.patches[i].surface] = 1;
+    }
+    size_t surfaces = 0;
+    double smallest = INFINITY;
+    for (uint32_t k = 0; k < s.mesh.surfaceCount; ++k) {
+        if (emits[k] || surfaceArea[k] < 0.01 * totalArea) continue;
+        for (double change : {0.01, -0.01}) {
+            const auto mutated = test::withIndirectChanged(direct.radiosity, s.problem, s.F, s.mesh, k, change);
+            const double d = test::relativeDisagreement(mutated, direct.radiosity, floor).worst;
+            smallest = std::min(smallest, d);
+            EXPECT_GT(d, kTolerance) << "surface " << k << " indirect x" << 1 + change;
+        }
+        ++surfaces;
+    }
+    EXPECT_GE(surfaces, 5u);  // walls, floor, ceiling and the blocks' sides
+    std::printf("a 1 %% change of indirect light moves some patch of each of %zu surfaces by at least %.3g\n",
+                surfaces, smallest);
     // Gauss-Seidel needs no more sweeps than Jacobi on this diagonally dominant system.
     EXPECT_LE(gs.iterations, jacobi.iterations);
     EXPECT_LT(direct.residual, 1e-9);
+}
+
+// Progressive refinement as luz runs it (one hemicube at the shooter, receiver factors from it,
+// shooting.h) is a different discretisation of the same integral than the gathering matrix: the
+// receiver's centre's closed form times the shooter's visibility. Per patch the two differ most on
+// the small pieces cut against the blocks' bases (near-field visibility sampled differently, up to
+// several percent of those patches' B); on the surfaces' means they must agree within 1e-3 (the
+// default mesh, hemicube 64, measured below), under the 2.6e-3 a 1 % change of one surface's
+// indirect light makes (the mutation check above; checked here on the means too).
+TEST(Solvers, ShotsAsLuzRunsThemAgreeWithTheMatrixOnEverySurface) {
+    const SceneSystem s = makeSystem("cornell_box.gltf", 400, 64);
+    SolveOptions o;
+    o.tolerance = 1e-7;
+    o.maxIterations = 1000000;
+    const SolveResult direct = solveDirect(s.F, s.problem);
+    HemicubeSettings h;
+    h.resolution = 64;
+    const HemicubeCpu hc(s.mesh, h);
+    const SolveResult shots = solveProgressive(hemicubeShots(s.mesh, hc), s.problem, o);
+    ASSERT_TRUE(shots.converged) << shots.message;
+    auto surfaceMeans = [&](const std::vector<glm::dvec3>& B) {
+        std::vector<glm::dvec3> mean(s.mesh.surfaceCount, glm::dvec3(0.0));
+        std::vector<double> area(s.mesh.surfaceCount, 0.0);
+        for (size_t i = 0; i < s.mesh.size(); ++i) {
+            mean[s.mesh.patches[i].surface] += B[i] * double(s.mesh.patches[i].area);
+            area[s.mesh.patches[i].surface] += s.mesh.patches[i].area;
+        }
+        for (size_t k = 0; k < mean.size(); ++k) mean[k] /= std::max(area[k], 1e-30);
+        return mean;
+    };
+    const auto ref = surfaceMeans(direct.radiosity), got = surfaceMeans(shots.radiosity);
+    const test::Disagreement d = test::relativeDisagreement(got, ref, 0.0);
+    std::printf("shots vs the matrix, surface means: %.3g (surface %zu)\n", d.worst, d.patch);
+    EXPECT_LT(d.worst, 1e-3) << "surface " << d.patch << " channel " << d.channel;
+    const test::Disagreement patches =
+        test::relativeDisagreement(shots.radiosity, direct.radiosity, test::nearBlackFloor(direct.radiosity, s.problem));
+    std::printf("shots vs the matrix, per patch: %.3g (patch %zu, area %.3g)\n", patches.worst, patches.patch,
+                s.mesh.patches[patches.patch].area);
 }
 
 TEST(Solvers, UnshotPowerNeverIncreases) {

@@ -124,15 +124,25 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
     }
     seen = std::min(seen, 1.0);
     const double area = double(shooterArea);
-    if (!(area > 0.0)) return 0.0;
-    const double landing = delivered / area;
-    if (!(landing > seen)) return landing;
-    // More than the shooter sends towards surfaces: scale the whole row down to it (Baum, Rushmeier
-    // & Winget 1989 bound analytic factors by the hemicube's view the same way). Where the
-    // factors do balance (unoccluded receivers of similar size, the furnaces) nothing changes.
-    const double scale = seen / landing;
-    for (float& f : out) f = float(double(f) * scale);
-    return seen;
+    if (!(area > 0.0) || !(delivered > 0.0)) return 0.0;
+    // The row delivers exactly what the shooter's hemicube sees (Baum, Rushmeier & Winget 1989
+    // normalise analytic factors by the hemicube's view the same way): scaled down where the
+    // closed forms claim more (a shot never sends more than it has towards surfaces), and up where
+    // they claim less. Both ways matter: a closed room's closed forms sum over each receiver's
+    // view to 1, so their rows err both ways around 1 (0.967 to 1.034 on the 150-patch furnace);
+    // only scaling the high ones down lost that much light on every pass, 1 / (1 - rho) times
+    // over (the furnace at rho 0.99 came out 50 % low), while scaling each row to its view keeps
+    // the total exact and leaves a zero-mean pattern the interreflection smooths.
+    const double scale = seen * area / delivered;
+    double after = 0.0;
+    for (size_t j = 0; j < out.size(); ++j) {
+        if (out[j] == 0.0f) continue;
+        const double a = double(receivers.patches[j].area);
+        // F_ij <= 1 for each receiver still (a scaled-up row must not pour into one small patch).
+        out[j] = float(std::min({double(out[j]) * scale, 1.0, area / a}));
+        after += a * double(out[j]);
+    }
+    return std::min(after / area, 1.0);
 }
 
 }  // namespace luz

@@ -45,18 +45,20 @@ void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const fl
 // is this with receivers == shooters and skip = {shooter}.
 //
 // Every shot conserves energy, for any geometry (coincident, touching, overlapping, nested
-// surfaces; areas orders of magnitude apart): each F_ji is at most min(1, A_i / A_j) (F_ij <= 1), and
-// the row is scaled down where sum_j A_j F_ji would exceed A_i times what the shooter's hemicube
-// sees (sum_j F_ij <= 1), so a shot never sends more power than it has towards surfaces. The same
-// rules on the device: shaders/progressive_factor.comp. docs/stability.md says what it costs.
+// surfaces; areas orders of magnitude apart): the row is scaled so that sum_j A_j F_ji is A_i times
+// what the shooter's hemicube sees (sum_j F_ij <= 1), and each F_ji is at most min(1, A_i / A_j)
+// (F_ij <= 1) after it, so a shot never sends more power than it has towards surfaces. The same
+// rules on the device: shaders/progressive_factor.comp and shared/shot_scale.h. docs/stability.md
+// says what it costs.
 void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMesh& receivers, uint32_t skipFirst,
                      uint32_t skipCount, std::span<const float> hemicubeRow, std::span<const float> coverage,
                      std::span<float> out, const SegmentClearFn& segmentClear = {});
 
-// The row-wide half of the rule above, on receiver factors already made: scales out (F_ji) down
-// where sum_j A_j F_ji > A_i sum_j F_ij over the receivers outside [skipFirst, skipFirst +
-// skipCount). Returns the shot's landing fraction after it, sum_j A_j F_ji / A_i (the part of the
-// shooter's power that reaches a surface: the ambient term's openness, ambient.h).
+// The row-wide half of the rule above, on receiver factors already made: scales out (F_ji) so that
+// sum_j A_j F_ji = A_i sum_j F_ij over the receivers outside [skipFirst, skipFirst + skipCount),
+// then caps each at min(1, A_i / A_j). Returns the shot's landing fraction after it, sum_j A_j F_ji
+// / A_i (the part of the shooter's power that reaches a surface: the ambient term's openness,
+// ambient.h).
 double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skipFirst, uint32_t skipCount,
                     std::span<const float> hemicubeRow, std::span<float> out);
 

@@ -1,6 +1,6 @@
 // GLSL only: the scale that makes a shot conserve energy, from progressive_factor.comp's
-// per-workgroup sums (radiosity/shooting.h, conserveShot: the row is scaled down where sum_j A_j
-// F_ji would exceed A_i times what the shooter's hemicube sees). The includer declares
+// per-workgroup sums (radiosity/shooting.h, conserveShot: the row is scaled so sum_j A_j F_ji is
+// A_i times what the shooter's hemicube sees). The includer declares
 // `vec2 partials[]`. Every invocation of the workgroup must call it (it has barriers).
 #ifndef LUZ_SHARED_SHOT_SCALE_H
 #define LUZ_SHARED_SHOT_SCALE_H
@@ -22,10 +22,13 @@ float shotScale(uint groups, float shooterArea, bool receiverFactors, out float 
     vec2 total = shotSums[0];
     float delivered = shooterArea > 0.0 ? total.x / shooterArea : 0.0;
     float seen = min(total.y, 1.0);
-    if (receiverFactors || !(delivered > seen)) {
+    if (receiverFactors || !(delivered > 0.0)) {
         landing = min(delivered, 1.0);
         return 1.0;
     }
+    // Both ways, as the CPU (shooting.cpp says why); the distribution caps each F_ji at
+    // min(1, A_i / A_j) after it, which this landing fraction leaves out (it binds only on
+    // degenerate rows).
     landing = seen;
     return seen / delivered;
 }
