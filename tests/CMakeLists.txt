@@ -5,7 +5,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(luz_test_support STATIC support/test_support.cpp support/test_main.cpp support/radiosity_system.cpp
-  support/fine_meshes.cpp support/gltf_writer.cpp)
+  support/fine_meshes.cpp support/gltf_writer.cpp support/cad_assembly.cpp)
 target_link_libraries(luz_test_support PUBLIC luz_core GTest::gtest)
 target_include_directories(luz_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(luz_test_support PUBLIC
@@ -65,3 +65,9 @@ add_test(NAME GltfValidator.ShippedScenes COMMAND ${PROJECT_SOURCE_DIR}/tools/va
 add_test(NAME GltfValidator.WildTestSet COMMAND ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh ${LUZ_WILD_SCENES})
 set_tests_properties(GltfValidator.ShippedScenes GltfValidator.WildTestSet PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK gltf_validator_install)
+
+# issue 16 items 4-5: the CAD assembly generator on the command line (tests/support/cad_assembly.h)
+add_executable(make_cad_assembly tools/make_cad_assembly.cpp)
+target_link_libraries(make_cad_assembly PRIVATE luz_test_support)
+add_executable(compare_images tools/compare_images.cpp)
+target_link_libraries(compare_images PRIVATE luz_core)
