@@ -96,9 +96,13 @@ int runRender(const RenderOptions& optionsIn) {
     if (mesh.groupedPatches > 0)
         log::info(strf("%zu of the patches group small triangles (%zu polygons in all) into patches of about the "
                        "patch size", mesh.groupedPatches, mesh.groupedPolygons));
+    if (mesh.clustering.clusters > 0)
+        log::info(strf("more separate surfaces than the budget: %zu patches clustered across surfaces into %zu "
+                       "(radiosity/clustering.h)", mesh.clustering.patchesBefore, mesh.size()));
     if (!(options.patchSize > 0.0f) && mesh.size() > size_t(options.maxPatches) * 11 / 10)
-        log::warn(strf("%zu patches for a budget of %u: the scene has more separate surfaces than the budget (each "
-                       "is at least one patch); raise --max-patches or expect a slower solve", mesh.size(),
+        log::warn(strf("%zu patches for a budget of %u: the scene has more separate surfaces than the budget and "
+                       "clustering could not merge them further (patches of one material, facing within 30 degrees "
+                       "of each other, nearby); raise --max-patches or expect a slower solve", mesh.size(),
                        options.maxPatches));
     // A scene with no emitter and no punctual light is lit by a uniform sky (--sky L, default 1).
     const bool unlit = skyRadianceFor(scene, 1.0) > 0.0;

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/clustering.h"
 #include "radiosity/contacts.h"
 #include "radiosity/grouping.h"
 #include "radiosity/patch_textures.h"
@@ -345,27 +346,6 @@ size_t estimatePatches(const std::vector<PreparedMesh>& meshes, float size, bool
     return total;
 }
 
-// Closest point to p on triangle abc (Ericson, "Real-Time Collision Detection", 5.1.5).
-glm::dvec3 closestPointOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
-    const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0) return a;
-    const glm::dvec3 bp = p - b;
-    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3) return b;
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + ab * (d1 / (d1 - d3));
-    const glm::dvec3 cp = p - c;
-    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6) return c;
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + ac * (d2 / (d2 - d6));
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    const double denom = 1.0 / (va + vb + vc);
-    return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 // Emits the patches of one prepared mesh into `out`.
 class Generator {
 public:
@@ -628,6 +608,32 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
         return size;
     };
     const bool budgeted = !(options.patchSize > 0.0f);
+    // More separate surfaces than the budget (a CAD assembly of hundreds of parts): even the
+    // coarsest patch size leaves one patch or more per surface, above the budget. Then large
+    // surfaces are cut at the budget's mean patch size, sqrt(area / budget), small ones grouped
+    // as usual, contacts resolved, and the patches clustered across surfaces down to the budget
+    // (clustering.h), the clusters at most 4 such sizes across.
+    const auto cluster = [&](PatchMesh& out) {
+        ClusteringSettings settings;
+        settings.targetPatches = options.maxPatches;
+        settings.maxExtent = 4.0f * float(std::sqrt(area / double(options.maxPatches)));
+        clusterPatches(scene, out, settings);
+    };
+    if (budgeted && countPatches(prepared, diagonal * 2.0f) > options.maxPatches) {
+        const float size = float(std::sqrt(area / double(options.maxPatches)));
+        const size_t count = countPatches(prepared, size);
+        if (count > options.hardPatchLimit)
+            throw Error(strf("%s: patch size %g m gives %zu patches before clustering, above the limit of %zu",
+                             scene.source.string().c_str(), double(size), count, options.hardPatchLimit));
+        PatchMesh out;
+        out.degenerateTrianglesDropped = degenerate;
+        out.patches.reserve(count);
+        for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
+        if (options.resolveContacts) out.contacts = resolveContacts(scene, out);
+        cluster(out);
+        texturePatches(scene, out);
+        return out;
+    }
     uint32_t target = options.maxPatches;
     for (int attempt = 0;; ++attempt) {
         const float size = budgeted ? sizeFor(target) : options.patchSize;
@@ -649,6 +655,8 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
             next = std::max<uint32_t>(1, std::min(target - 1, options.maxPatches - added));
         }
         if (next >= target) {
+            // Still above the budget after the contact cuts: cluster the rest away.
+            if (budgeted && out.size() > options.maxPatches) cluster(out);
             texturePatches(scene, out);
             return out;
         }

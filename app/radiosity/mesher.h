@@ -14,6 +14,10 @@
 // shares an edge with a large one takes the large one's split points on it. With --max-patches
 // the size is found by bisection: on an estimate of the group count first, then on the exact
 // count within a few per cent.
+//
+// A model with more separate surfaces than --max-patches (a CAD assembly: every part's faces are
+// surfaces of their own) cannot meet the budget that way; its patches are then clustered across
+// surfaces and primitives, by proximity and orientation, down to the budget (radiosity/clustering.h).
 #pragma once
 
 #include <cstddef>

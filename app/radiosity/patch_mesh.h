@@ -19,6 +19,15 @@ struct ContactReport {
     double hiddenArea = 0.0;   // m^2 they covered
 };
 
+// What the mesher's clustering across surfaces did (radiosity/clustering.h); zeros when it did not run.
+struct ClusteringReport {
+    size_t patchesBefore = 0;     // patches before clustering
+    size_t clusters = 0;          // patches of the result made of several of those
+    size_t clusteredPatches = 0;  // the patches merged into them
+    float coneDegrees = 0.0f;     // the rules the clusters keep (relaxed from the settings where
+    float maxExtent = 0.0f;       // the target could not be met otherwise): cone, extent in metres
+};
+
 // One planar convex polygon (triangle or quad) of a patch.
 struct PatchPolygon {
     std::array<uint32_t, 4> corners{};  // indices into PatchMesh::vertices, counter-clockwise
@@ -65,6 +74,7 @@ struct PatchMesh {
     size_t groupedPatches = 0;              // patches made of several small input triangles
     size_t groupedPolygons = 0;             // the polygons in them
     ContactReport contacts;                 // cuts along contacts and hidden patches culled (contacts.h)
+    ClusteringReport clustering;            // patches merged across surfaces (clustering.h)
     PatchTexturing texturing;               // per-patch texture means (empty: no textures)
 
     size_t size() const { return patches.size(); }
