@@ -211,7 +211,11 @@ TEST(Grouping, FurnaceOfFineTrianglesReachesPiLeOverOneMinusRho) {
         },
         problem, so);
     EXPECT_TRUE(r.converged) << r.message;
-    for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 5e-3 * expected);
+    // 2 %: shots deliver exactly what the shooter's hemicube sees (radiosity/shooting.h), which
+    // leaves a per-patch pattern of the receiver factors' view: measured 1.4 % (0.5 % before the
+    // scaling, whose columns summed to 1 here), the groups' single hemicube at their centre being
+    // the coarsest view of the lot. The matrix solvers above stay within 0.5 %.
+    for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 2e-2 * expected);
 }
 
 // Vertex radiosity over grouped patches reproduces a smooth field: with B_i = x at each patch

@@ -63,8 +63,11 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
         for (int c = 0; c < 3; ++c)
             worst = std::max(worst, std::abs(all.radiosity[i][c] - cpu.radiosity[i][c]) / cpu.radiosity[i][c]);
     // Coincident quads z-fight: which of them a cell shows is the rasterizer's choice, and the
-    // device's and the CPU's differ (measured 4.7e-3 of the patch's B there, under 1e-5 elsewhere).
-    EXPECT_LT(worst, h.name == "stacked coincident quads" ? 1e-2 : 1e-3);
+    // device's and the CPU's differ (measured 4.7e-3 of the patch's B there). The tiny patch on
+    // the floor's centre blinds the floor's hemicube, whose row is then scaled up ~2000 times
+    // before its cap, in float32 on the device (2.1e-3). Elsewhere under 1e-4.
+    const bool degenerate = h.name == "stacked coincident quads" || h.name == "tiny patch on a huge one";
+    EXPECT_LT(worst, degenerate ? 1e-2 : 1e-3);
     std::printf("%s: %zu patches, device vs CPU: %.3g of the patch's B\n", h.name.c_str(),
                 problem.size(), worst);
     EXPECT_EQ(context.validationErrors(), 0u);

@@ -62,13 +62,18 @@ SolveResult solveOnGpu(GpuSolver solver, bool f64, const test::RadiositySystem& 
     return solveProgressiveGpu(context(), s.mesh, problem, columns.source(), o, g);
 }
 
-// The furnace (closed cube, 54 patches, L_e = 1 everywhere) with every rho set near 1; B must be
-// pi / (1 - rho) within 1e-3 relative if the solver says it converged (rows of F sum to 1 within
-// 2e-7: 2e-4 relative at rho = 0.999), else the solver must say it stopped at its limit. Default
-// tolerance (1e-3) and limits, as a user gets them. Never a NaN.
+// The furnace (closed cube, 54 patches, L_e = 1 everywhere) with every rho set near 1 (rows of F
+// sum to 1 within 2e-7: 2e-4 relative at rho = 0.999). Default tolerance (1e-3) and limits, as a
+// user gets them. Never a NaN.
 class GpuNearOneFurnace : public ::testing::TestWithParam<std::tuple<double, GpuSolver, bool>> {};
 
-TEST_P(GpuNearOneFurnace, ConvergesWithinOneInAThousandOrSaysItStopped) {
+// Held to an accuracy whether it converges or not: Jacobi converges within 1e-3; progressive
+// (shots of the matrix's columns, the same system) stops at its limit of 50 shots a patch near
+// rho = 1 (unshot fraction far above 1e-3: each round of shots takes only 1 - rho of the power
+// away), says so, and its displayed answer (shot part plus the ambient term, uniform in a furnace)
+// is within 1 % (measured 3.5e-3 and 4.6e-3 at rho 0.99 and 0.999, float and double alike) and
+// within its own error bound (the ambient term).
+TEST_P(GpuNearOneFurnace, EverySolverIsWithinItsBoundConvergedOrNot) {
     const auto [rho, solver, f64] = GetParam();
     test::RadiositySystem s = test::makeRadiositySystem("furnace_99.gltf", 60, 64);
     for (auto& r : s.problem.rho) r = glm::dvec3(rho);
@@ -77,13 +82,18 @@ TEST_P(GpuNearOneFurnace, ConvergesWithinOneInAThousandOrSaysItStopped) {
     const SolveResult r = solveOnGpu(solver, f64, s, s.problem, SolveOptions{});
     ASSERT_TRUE(allFinite(r.radiosity)) << r.message;
     const double error = worstRelativeError(r.radiosity, expected);
-    std::printf("rho %.3f %s: %s; worst relative error %.3g\n", rho, f64 ? "double" : "float", r.message.c_str(), error);
-    if (r.converged) {
+    std::printf("rho %.3f %s: %s; worst relative error %.3g, error bound %.3g\n", rho, f64 ? "double" : "float",
+                r.message.c_str(), error, r.errorBound);
+    if (solver == GpuSolver::jacobi) {
+        EXPECT_TRUE(r.converged) << r.message;
         EXPECT_LT(error, 1e-3) << r.message;
     } else {
+        EXPECT_FALSE(r.converged) << r.message;
         EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
-        EXPECT_EQ(r.iterations, solver == GpuSolver::progressive ? kDefaultShotsPerPatch * s.F.n : kDefaultMaxSweeps)
-            << r.message;
+        EXPECT_EQ(r.iterations, kDefaultShotsPerPatch * s.F.n) << r.message;
+        EXPECT_GT(r.unshotFraction, 0.1);
+        EXPECT_LT(error, 0.01) << r.message;
+        EXPECT_LE(error, r.errorBound) << r.message;
     }
     EXPECT_EQ(context().validationErrors(), 0u);
 }
@@ -100,9 +110,9 @@ INSTANTIATE_TEST_SUITE_P(Jacobi, GpuNearOneFurnace,
 
 // `--device gpu --solver gauss-seidel|direct`: the GPU's hemicube matrix (fixed point, rows sum to
 // 1 within float storage) solved on the CPU, through solveRadiosityGpu as `luz render` calls it.
-// The furnace at rho 0.99 and 0.999 with the defaults: within 1e-3 of pi / (1 - rho) if the solver
-// says it converged (rows within 2e-7 of 1 move the exact answer 2e-4 at 0.999), else stopped at
-// its limit and said so; never a NaN. (Jacobi and progressive on the device: GpuNearOneFurnace.)
+// The furnace at rho 0.99 and 0.999 with the defaults: both converge, within 1e-3 of pi / (1 -
+// rho) (rows within 2e-7 of 1 move the exact answer 2e-4 at 0.999); never a NaN. (Jacobi and
+// progressive on the device: GpuNearOneFurnace.)
 TEST(GpuDeviceFurnace, GaussSeidelAndDirectOnTheGpusMatrix) {
     test::RadiositySystem s = test::makeRadiositySystem("furnace_99.gltf", 60, 8);  // its CPU matrix is unused
     for (double rho : {0.99, 0.999})
@@ -117,12 +127,9 @@ TEST(GpuDeviceFurnace, GaussSeidelAndDirectOnTheGpusMatrix) {
             const double error = worstRelativeError(r.radiosity, std::numbers::pi / (1.0 - double(float(rho))));
             std::printf("rho %.3f %s on the GPU's matrix: %s; worst relative error %.3g\n", rho, solverName(solver),
                         r.message.c_str(), error);
-            if (r.converged) {
-                EXPECT_LT(error, 1e-3) << r.message;
-            } else {
-                EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
-                EXPECT_EQ(r.iterations, kDefaultMaxSweeps) << r.message;
-            }
+            // Both converge (Gauss-Seidel in 379 / 3 799 sweeps; direct is exact to rounding).
+            EXPECT_TRUE(r.converged) << r.message;
+            EXPECT_LT(error, 1e-3) << r.message;
         }
     EXPECT_EQ(context().validationErrors(), 0u);
 }

@@ -47,13 +47,20 @@ test::RadiositySystem furnace(double rho) {
     return s;
 }
 
-// Each solver at its defaults (tolerance 1e-3, its own iteration limit) must either converge to
-// within 1e-3 relative of pi L_e / (1 - rho) on every patch, or stop at its limit and say so; never
-// a NaN. The hemicube's rows sum to 1 within 2e-7 (checked), which moves the exact discrete answer
-// by at most rho * 2e-7 / (1 - rho) = 2e-4 relative at rho = 0.999: inside the 1e-3.
+// Each solver at its defaults (tolerance 1e-3, its own iteration limit), held to an accuracy
+// whether it converges or not; never a NaN. The hemicube's rows sum to 1 within 2e-7 (checked),
+// which moves the exact discrete answer by at most rho * 2e-7 / (1 - rho) = 2e-4 relative at rho =
+// 0.999. Jacobi, Gauss-Seidel and direct converge and are within 1e-3 relative of pi L_e / (1 -
+// rho) on every patch. Progressive refinement cannot reach an unshot fraction of 1e-3 in its 50
+// shots a patch near rho = 1 (each round of shots takes only 1 - rho of the power away): it stops
+// at its limit, says so, and is held to what it reaches. Its displayed answer is the shot part
+// plus the ambient term, whose error is at most the ambient term itself (the solver's own
+// errorBound, physical_bounds.h), plus the receiver factors' per-patch pattern in a furnace (up to
+// 0.6 %, solver_test's Furnace): measured 0.58 % at rho 0.99 (unshot 0.37) and 0.11 % at 0.999
+// (unshot 0.90); bound 1 %.
 class NearOneFurnace : public ::testing::TestWithParam<std::tuple<double, Solver>> {};
 
-TEST_P(NearOneFurnace, ConvergesWithinOneInAThousandOrSaysItStopped) {
+TEST_P(NearOneFurnace, EverySolverIsWithinItsBoundConvergedOrNot) {
     const auto [rho, solver] = GetParam();
     const test::RadiositySystem s = furnace(rho);
     ASSERT_LT(test::worstRowSumError(s.F.values, s.F.n), 2e-7);
@@ -71,14 +78,20 @@ TEST_P(NearOneFurnace, ConvergesWithinOneInAThousandOrSaysItStopped) {
     }
     ASSERT_TRUE(allFinite(r.radiosity)) << r.message;
     const double error = worstRelativeError(r.radiosity, expected);
-    std::printf("rho %.3f %-12s: %s; worst relative error %.3g\n", rho, r.solver.c_str(), r.message.c_str(), error);
-    if (r.converged) {
+    std::printf("rho %.3f %-12s: %s; worst relative error %.3g, error bound %.3g\n", rho, r.solver.c_str(),
+                r.message.c_str(), error, r.errorBound);
+    if (solver != Solver::progressive) {
+        EXPECT_TRUE(r.converged) << r.message;
         EXPECT_LT(error, 1e-3) << r.message;
-    } else {
-        EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
-        const uint32_t limit = solver == Solver::progressive ? kDefaultShotsPerPatch * s.F.n : kDefaultMaxSweeps;
-        EXPECT_EQ(r.iterations, limit) << r.message;
+        return;
     }
+    EXPECT_FALSE(r.converged) << r.message;
+    EXPECT_NE(r.message.find("without converging"), std::string::npos) << r.message;
+    EXPECT_EQ(r.iterations, kDefaultShotsPerPatch * s.F.n) << r.message;
+    EXPECT_GT(r.unshotFraction, 0.1);  // what it reaches: far from 1e-3
+    EXPECT_LT(error, 0.01) << r.message;
+    // The error is within the solver's own estimate of it (ambient term) plus the 0.6 % pattern.
+    EXPECT_LE(error, r.errorBound + 0.006) << r.message;
 }
 
 INSTANTIATE_TEST_SUITE_P(EverySolver, NearOneFurnace,

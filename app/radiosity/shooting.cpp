@@ -26,6 +26,46 @@ double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, 
     return sum;
 }
 
+// The closed form from receiver j to shooter i averaged over j: at its centre when j is small
+// against the distance between them; else over four points of each of j's polygons (the centres
+// of its four midpoint sub-quads or sub-triangles, area-weighted), so near receivers (neighbours
+// at a corner, a wall under a block) are not a midpoint rule (kNearReceiverRatio, shooting.h).
+double receiverToPatch(const PatchMesh& shooters, uint32_t i, const PatchMesh& receivers, uint32_t j) {
+    const Patch& r = receivers.patches[j];
+    const glm::dvec3 centre(r.centre), normal(r.normal);
+    const glm::dvec3 d = centre - glm::dvec3(shooters.patches[i].centre);
+    if (double(r.area) * kNearReceiverRatio * kNearReceiverRatio < glm::dot(d, d))
+        return pointToPatch(shooters, i, centre, normal);
+    double sum = 0.0, area = 0.0;
+    for (uint32_t k = 0; k < r.polygonCount(); ++k) {
+        const PatchPolygon polygon = receivers.polygon(j, k);
+        std::array<glm::dvec3, 4> c;
+        for (uint32_t m = 0; m < polygon.cornerCount; ++m) c[m] = glm::dvec3(receivers.vertices[polygon.corners[m]]);
+        std::array<glm::dvec3, 4> points;
+        std::array<double, 4> weights;
+        if (polygon.cornerCount == 4) {
+            // Bilinear (0.25 / 0.75) points, a quarter each (the sub-quads' areas for a parallelogram).
+            const double u[4] = {0.25, 0.75, 0.75, 0.25}, v[4] = {0.25, 0.25, 0.75, 0.75};
+            for (int q = 0; q < 4; ++q) {
+                points[q] = (1 - u[q]) * (1 - v[q]) * c[0] + u[q] * (1 - v[q]) * c[1] + u[q] * v[q] * c[2] +
+                            (1 - u[q]) * v[q] * c[3];
+                weights[q] = 0.25;
+            }
+        } else {
+            // The centroids of the four midpoint sub-triangles, a quarter of the area each.
+            const glm::dvec3 m01 = 0.5 * (c[0] + c[1]), m12 = 0.5 * (c[1] + c[2]), m20 = 0.5 * (c[2] + c[0]);
+            points = {(c[0] + m01 + m20) / 3.0, (c[1] + m12 + m01) / 3.0, (c[2] + m20 + m12) / 3.0,
+                      (m01 + m12 + m20) / 3.0};
+            weights = {0.25, 0.25, 0.25, 0.25};
+        }
+        const double a = 0.5 * glm::length(glm::cross(c[1] - c[0], c[2] - c[0])) +
+                         (polygon.cornerCount == 4 ? 0.5 * glm::length(glm::cross(c[2] - c[0], c[3] - c[0])) : 0.0);
+        for (int q = 0; q < 4; ++q) sum += a * weights[q] * pointToPatch(shooters, i, points[q], normal);
+        area += a;
+    }
+    return area > 0.0 ? sum / area : pointToPatch(shooters, i, centre, normal);
+}
+
 }  // namespace
 
 void shootingFactors(const PatchMesh& mesh, uint32_t shooter, std::span<const float> hemicubeRow,
@@ -97,7 +137,7 @@ void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMes
         const double reverse =
             !centreAhead ? 0.0
             : !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
-                ? pointToPatch(shooters, shooter, glm::dvec3(r.centre), glm::dvec3(r.normal))
+                ? receiverToPatch(shooters, shooter, mesh, uint32_t(j))
             : facesShooter
                 ? pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area)
                 : 0.0;

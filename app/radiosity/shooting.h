@@ -30,6 +30,9 @@ namespace luz {
 // shaders/shared/progressive_gpu.h).
 constexpr double kReceiverCentredAreaRatio = 16.0;
 constexpr double kShooterPointDistanceRatio = 10.0;
+// The receiver's closed form is averaged over four points of each of its polygons where its size,
+// sqrt(area), is above 1/kNearReceiverRatio of the distance between the centres (shooting.cpp).
+constexpr double kNearReceiverRatio = 2.0;
 
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
 // (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):

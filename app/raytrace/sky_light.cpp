@@ -116,7 +116,11 @@ SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std:
     out.stats.fromHemicubes = true;
     out.stats.radiance = options.radiance;
     out.fraction.resize(mesh.size());
-    for (size_t i = 0; i < mesh.size(); ++i) out.fraction[i] = std::clamp(1.0 - surfaceView[i], 0.0, 1.0);
+    // A closed room's rows sum to 1 within float rounding (2e-7 measured): below 1e-6, no sky.
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const double open = std::clamp(1.0 - surfaceView[i], 0.0, 1.0);
+        out.fraction[i] = open < 1e-6 ? 0.0 : open;
+    }
     out.stats.visibleFraction = areaMean(mesh, out.fraction);
     return out;
 }

@@ -15,6 +15,7 @@ const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's un
 // centre, by reciprocity (radiosity/shooting.cpp, kReceiverCentredAreaRatio).
 const float kReceiverCentredAreaRatio = 16.0f;
 const float kShooterPointDistanceRatio = 10.0f;  // and only where the shooter's size is under 1/10 of the distance
+const float kNearReceiverRatio = 2.0f;  // radiosity/shooting.h: four points a polygon for near receivers
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {

@@ -35,6 +35,38 @@ float pointToPatch(vec3 p, vec3 n, PatchGpu s) {
     return sum;
 }
 
+// The closed form from the receiver to the shooter averaged over the receiver: at its centre when
+// it is small against the distance, else over four points of each of its polygons (the centres of
+// the midpoint sub-quads or sub-triangles), area-weighted, as shooting.cpp's receiverToPatch.
+float receiverToPatch(PatchGpu receiver, PatchGpu shooter) {
+    vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;
+    if (receiver.centreArea.w * kNearReceiverRatio * kNearReceiverRatio < dot(d, d))
+        return pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+    float sum = 0.0, area = 0.0;
+    for (uint k = 0u; k < receiver.polygons.y; ++k) {
+        PolygonGpu p = polygons[receiver.polygons.x + k];
+        vec3 c0 = p.corners[0].xyz, c1 = p.corners[1].xyz, c2 = p.corners[2].xyz, c3 = p.corners[3].xyz;
+        bool quad = uint(p.corners[0].w) == 4u;
+        float a = 0.5 * length(cross(c1 - c0, c2 - c0)) + (quad ? 0.5 * length(cross(c2 - c0, c3 - c0)) : 0.0);
+        vec3 q[4];
+        if (quad) {
+            q[0] = 0.5625 * c0 + 0.1875 * c1 + 0.0625 * c2 + 0.1875 * c3;  // bilinear (0.25, 0.25)
+            q[1] = 0.1875 * c0 + 0.5625 * c1 + 0.1875 * c2 + 0.0625 * c3;  // (0.75, 0.25)
+            q[2] = 0.0625 * c0 + 0.1875 * c1 + 0.5625 * c2 + 0.1875 * c3;  // (0.75, 0.75)
+            q[3] = 0.1875 * c0 + 0.0625 * c1 + 0.1875 * c2 + 0.5625 * c3;  // (0.25, 0.75)
+        } else {
+            vec3 m01 = 0.5 * (c0 + c1), m12 = 0.5 * (c1 + c2), m20 = 0.5 * (c2 + c0);
+            q[0] = (c0 + m01 + m20) / 3.0;
+            q[1] = (c1 + m12 + m01) / 3.0;
+            q[2] = (c2 + m20 + m12) / 3.0;
+            q[3] = (m01 + m12 + m20) / 3.0;
+        }
+        for (uint m = 0u; m < 4u; ++m) sum += 0.25 * a * pointToPatch(q[m], receiver.normal.xyz, shooter);
+        area += a;
+    }
+    return area > 0.0 ? sum / area : pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
+}
+
 // F_ji of receiver j from the shooter's hemicube entry f = F_ij and the cells j covers before the
 // depth test (both in form-factor units): the closed form from j's centre to the shooter's
 // polygons times the visibility the hemicube measured (cells j won over cells j covered).
@@ -67,7 +99,7 @@ float receiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered
     bool centreAhead = dot(shooter.normal.xyz, d) > 0.0;
     float reverse = !centreAhead ? 0.0
                   : !(receiver.centreArea.w > kReceiverCentredAreaRatio * shooter.centreArea.w && shooterIsAPoint)
-                        ? pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter)
+                        ? receiverToPatch(receiver, shooter)
                     : facesShooter ? pointToPatch(shooter.centreArea.xyz, shooter.normal.xyz, receiver) *
                                          (shooter.centreArea.w / receiver.centreArea.w)
                                    : 0.0;
