@@ -128,6 +128,7 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
     };
     const auto u = runLuz("render " + scene + " --device cpu -o " + (dir / "u.exr").string() + kFast);
     ASSERT_EQ(u.exitCode, 0) << u.output;
+    double progressiveMean[2] = {0.0, 0.0};  // CPU, device
     for (const char* device : {"cpu", "gpu"}) {
         const auto r = runLuz("render " + scene + " --device " + device + " --subdivide-threshold 0.05 -o " +
                               (dir / "a.exr").string() + " --stats " + (dir / "a.json").string() + kFast);
@@ -137,12 +138,12 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << device;
         EXPECT_GT(stats["subdivision_passes"].get<int>(), 0) << device;
         EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
-        // Near the uniform mesh's mean, not equal: at 120 patches the uniform mesh is about 11 %
-        // too bright against the path-traced reference (docs/tradeoff.md), which the splits'
-        // re-gathering partly corrects (measured 3.2 % darker; 6 % allowed).
+        // The splits move light around and conserve it: the image mean within 1 % of the uniform
+        // mesh's (measured 0.002 %, CPU and device; 3.2 % darker before shots conserved energy,
+        // when the uniform mesh's shots over-delivered).
         const double a = mean(readExr(dir / "a.exr")), b = mean(readExr(dir / "u.exr"));
-        EXPECT_NEAR(a, b, 0.06 * b) << device;
-        EXPECT_LT(a, b) << device;
+        EXPECT_NEAR(a, b, 0.01 * b) << device;
+        progressiveMean[std::string(device) == "gpu"] = a;
     }
     // The gathering solvers with a patches x elements matrix (radiosity/element_gathering.h):
     // Gauss-Seidel on the CPU, Jacobi's sweeps on the device.
@@ -157,6 +158,11 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_TRUE(stats["converged"].get<bool>()) << run;
         const double a = mean(readExr(dir / "g.exr")), b = mean(readExr(dir / "u.exr"));
         EXPECT_NEAR(a, b, 0.03 * b) << run;
+        // Progressive over the same kind of elements and the gathering solvers: two discretisations
+        // of the light the elements receive, within 2 % (measured 1.2 % on both devices; 6 %
+        // before shots conserved energy).
+        const double p = progressiveMean[std::string(run).find("gpu") != std::string::npos];
+        EXPECT_NEAR(p, a, 0.02 * a) << run;
     }
     // Textured patches as elements (the lightmap path of the raster pass).
     const auto t = runLuz("render " + test::dataPath("wild/checker_floor.gltf").string() +

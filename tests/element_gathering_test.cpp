@@ -127,12 +127,15 @@ TEST(ElementGathering, PatchRadiosityIsTheAreaMeanOfItsElements) {
 // uses them), direct and progressive agree within 1e-6 of max B (progressive stops at an unshot
 // fraction of 1e-7 and adds its ambient term; measured 1.3e-9). After one subdivision pass the
 // four split the same elements (the same first solve), and Jacobi and Gauss-Seidel equal the
-// direct solve within their error bound, 1e-8 of max B (measured 3.7e-9). Progressive is not
-// compared there: its split keeps each patch's radiosity from before the split (the children
-// share out what the parent received, element_solver.h), where the gathering solvers solve the
-// system over the new elements, and it does not cap rows (measured: 4.4e-3 of max B, the light;
-// reflected power 6 % above the gathering solvers', which are within 1.1 % of a uniform 1557-patch
-// mesh's).
+// direct solve within their error bound, 1e-8 of max B (measured 3.7e-9). Progressive differs by
+// design there: its split keeps each patch's radiosity from before the split (the children
+// re-gather the main shooters' light, element_solver.h), where the gathering solvers solve the
+// system over the new elements, and its shots are scaled to each hemicube's view: its reflected
+// power is held within 4 % of the direct solve's (measured 2.5 % above; 6 % before shots
+// conserved energy); per element the two differ most on small elements against the blocks.
+// Progressive after a split reflects this much more or less than the gathering solvers, at most:
+// measured 2.5 % more (6 % before shots conserved energy).
+constexpr double kProgressiveSplitReflected = 0.04;
 TEST(ElementGathering, EveryElementSolverAgreesOnTheCornellBox) {
     const CornellRun& r = cornellRun();
     auto worst = [](const ElementSolution& a, const ElementSolution& b) {
@@ -156,6 +159,23 @@ TEST(ElementGathering, EveryElementSolverAgreesOnTheCornellBox) {
         ASSERT_EQ(e.elements.level, ref.elements.level);
         if (k != 3) EXPECT_LT(worst(e, ref), 1e-8 * maxB) << r.solution[k].result.solver;
     }
+    // Progressive after the split against the direct solve: the reflected power (sum over
+    // non-emitting elements of A_e B_e) and each element relative to its own B.
+    const ElementSolution& prog = *r.solution[3].elements;
+    double reflectedProg = 0.0, reflectedRef = 0.0, worstRel = 0.0;
+    const double floor = 0.01 * maxB * 1e-2;
+    for (size_t i = 0; i < ref.elements.size(); ++i) {
+        if (ref.elementEmission[i] != glm::dvec3(0.0)) continue;
+        const double a = ref.elements.mesh.patches[i].area;
+        for (int c = 0; c < 3; ++c) {
+            reflectedProg += a * prog.elementRadiosity[i][c], reflectedRef += a * ref.elementRadiosity[i][c];
+            worstRel = std::max(worstRel, std::abs(prog.elementRadiosity[i][c] - ref.elementRadiosity[i][c]) /
+                                              std::max(ref.elementRadiosity[i][c], floor));
+        }
+    }
+    std::printf("progressive after a split vs direct: reflected power %.4f of it, worst element %.3g\n",
+                reflectedProg / reflectedRef, worstRel);
+    EXPECT_NEAR(reflectedProg / reflectedRef, 1.0, kProgressiveSplitReflected);
 }
 
 // After a split the solve resumes from the current solution (elements not split keep B, children

@@ -1,5 +1,5 @@
 // GPU Jacobi (compute shader) against the CPU solvers, on lavapipe with validation on: the same
-// matrix gives the same B within 1e-3 of max B; furnaces reach pi L_e / (1 - rho) within 0.5 %
+// matrix gives the same B within 1e-5 of each patch's B; furnaces reach pi L_e / (1 - rho) within 0.5 %
 // in float and in double; the float32 cost is reported.
 #include <gtest/gtest.h>
 
@@ -11,6 +11,7 @@
 #include "radiosity/mesher.h"
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
+#include "support/agreement.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -39,19 +40,23 @@ TEST(JacobiGpu, MatchesTheCpuSolverOnTheCornellBox) {
     vk::Context context(validated());
     const System s = makeSystem("cornell_box.gltf", 400, 32);
     SolveOptions o;
-    o.tolerance = 1e-5;
+    o.tolerance = 1e-7;
     const SolveResult cpu = solveJacobi(s.F, s.problem, o);
+    const double floor = test::nearBlackFloor(cpu.radiosity, s.problem);
     for (bool f64 : {false, true}) {
         GpuSolveOptions g;
         g.float64 = f64;
         const SolveResult gpu = solveJacobiGpu(context, s.F, s.problem, o, g);
         ASSERT_TRUE(gpu.converged) << gpu.message;
-        double scale = 0.0;
-        const double d = maxAbsDiff(gpu.radiosity, cpu.radiosity, &scale);
-        // Both stop at residual 1e-5: each is within ~4e-5 of max B of the exact solution.
-        EXPECT_LT(d, 1e-3 * scale) << (f64 ? "double" : "float");
-        std::printf("GPU jacobi (%s) vs CPU jacobi: max |dB| = %.3g of max B, %u vs %u iterations\n",
-                    f64 ? "double" : "float", d / scale, gpu.iterations, cpu.iterations);
+        // Per patch and channel, relative to the patch's own B (support/agreement.h): both stop
+        // with an error bound of 1e-7 of max B, after the same sweeps; float32 sums add ~1e-7
+        // relative. Measured 2.2e-7 (float) and 2.8e-8 (double); tolerance 1e-5 and 1e-6. A 1 %
+        // change of indirect light on any surface moves some patch by 2e-3 (solver_test's
+        // mutation check).
+        const test::Disagreement d = test::relativeDisagreement(gpu.radiosity, cpu.radiosity, floor);
+        EXPECT_LT(d.worst, f64 ? 1e-6 : 1e-5) << (f64 ? "double" : "float") << " patch " << d.patch;
+        std::printf("GPU jacobi (%s) vs CPU jacobi: %.3g of the patch's B (patch %zu), %u vs %u iterations\n",
+                    f64 ? "double" : "float", d.worst, d.patch, gpu.iterations, cpu.iterations);
     }
     EXPECT_EQ(context.validationErrors(), 0u);
 }

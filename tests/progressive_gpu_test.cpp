@@ -12,6 +12,7 @@
 #include "radiosity/progressive_gpu.h"
 #include "radiosity/solvers.h"
 #include "scene/gltf_loader.h"
+#include "support/agreement.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -26,7 +27,7 @@ System makeSystem(const std::string& name, uint32_t patches, uint32_t hemicube) 
 vk::ContextOptions validated() { return test::validatedContext(); }
 
 // Fed the gathering matrix's columns, GPU shooting solves the matrix solvers' system: it must
-// agree with Gaussian elimination within 1e-3 of max B (it stops at unshot fraction 1e-5; float32
+// agree with Gaussian elimination per patch (it stops at unshot fraction 1e-5; float32
 // accumulation over ~10^4 shots adds ~1e-6 relative).
 TEST(ProgressiveGpu, MatchesTheDirectSolverOnTheSameMatrix) {
     vk::Context context(validated());
@@ -41,15 +42,14 @@ TEST(ProgressiveGpu, MatchesTheDirectSolverOnTheSameMatrix) {
         g.float64 = f64;
         gpu = solveProgressiveGpu(context, s.mesh, s.problem, columns.source(), o, g);
         ASSERT_TRUE(gpu.converged) << gpu.message;
-        double scale = 0.0, worst = 0.0;
-        for (size_t i = 0; i < direct.radiosity.size(); ++i)
-            for (int c = 0; c < 3; ++c) {
-                scale = std::max(scale, direct.radiosity[i][c]);
-                worst = std::max(worst, std::abs(gpu.radiosity[i][c] - direct.radiosity[i][c]));
-            }
-        EXPECT_LT(worst, 1e-3 * scale);
-        std::printf("GPU progressive (%s) vs direct: %.3g of max B after %u shots\n", f64 ? "double" : "float",
-                    worst / scale, gpu.iterations);
+        // Per patch and channel, relative to the patch's own B (support/agreement.h): measured
+        // 1.7e-4 (the unshot 1e-5 and its ambient estimate); tolerance 5e-4, under the 2e-3 a 1 %
+        // change of indirect light on a surface makes (solver_test's mutation check).
+        const test::Disagreement d =
+            test::relativeDisagreement(gpu.radiosity, direct.radiosity, test::nearBlackFloor(direct.radiosity, s.problem));
+        EXPECT_LT(d.worst, 5e-4) << "patch " << d.patch;
+        std::printf("GPU progressive (%s) vs direct: %.3g of the patch's B (patch %zu) after %u shots\n",
+                    f64 ? "double" : "float", d.worst, d.patch, gpu.iterations);
     }
     // Unshot power never increases.
     for (size_t k = 1; k < gpu.history.size(); ++k) EXPECT_LE(gpu.history[k], gpu.history[k - 1] * (1 + 1e-6));
@@ -78,8 +78,8 @@ namespace {
 
 // As luz runs it with --device gpu: the shooter's hemicube rasterized on the GPU, its visibility
 // and the analytic receiver factors in the distribution shader. Against the CPU twin of the same
-// algorithm (HemicubeCpu rows + shootingFactors): the same discretisation, so within 1e-3 of max
-// B (float32 on the GPU, the frame's sin/cos may differ in the last bits).
+// algorithm (HemicubeCpu rows + shootingFactors): the same discretisation, so within 5e-4 of each
+// patch's B (float32 on the GPU, the frame's sin/cos may differ in the last bits).
 TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
     vk::Context context(validated());
     const System s = makeSystem("cornell_box.gltf", 300, 32);
@@ -98,15 +98,13 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
             shootingFactors(s.mesh, i, f, c, row);
         },
         s.problem, o);
-    double scale = 0.0, worst = 0.0;
-    for (size_t i = 0; i < cpu.radiosity.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            scale = std::max(scale, cpu.radiosity[i][c]);
-            worst = std::max(worst, std::abs(gpu.radiosity[i][c] - cpu.radiosity[i][c]));
-        }
-    std::printf("GPU hemicube shooting vs CPU twin: %.3g of max B (%u vs %u shots)\n", worst / scale, gpu.iterations,
-                cpu.iterations);
-    EXPECT_LT(worst, 1e-3 * scale);
+    // Per patch and channel, relative to the patch's own B (support/agreement.h): measured 1.2e-4
+    // (float32 factors and sums; the same shots); tolerance 5e-4.
+    const test::Disagreement d =
+        test::relativeDisagreement(gpu.radiosity, cpu.radiosity, test::nearBlackFloor(cpu.radiosity, s.problem));
+    std::printf("GPU hemicube shooting vs CPU twin: %.3g of the patch's B (patch %zu; %u vs %u shots)\n", d.worst,
+                d.patch, gpu.iterations, cpu.iterations);
+    EXPECT_LT(d.worst, 5e-4) << "patch " << d.patch;
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

@@ -259,8 +259,8 @@ TEST(AreaSpan, ProgressiveConservesEnergyAcrossSixOrdersOfArea) {
 
 // Progressive refinement across the 1e-4 m gap. Energy is conserved: every shot delivers at most
 // its power (within 1e-3: the closed forms against the hemicube's partition), and as a furnace
-// (rho 0.9) the total power sum A_i B_i is sum A_i pi / (1 - rho) within 1e-3; no NaN. Not asked:
-// each patch. The two faces inside the gap are under no cell of the box faces' hemicubes, so they
+// (rho 0.9) the total power sum A_i B_i is sum A_i pi / (1 - rho) within 1e-3; no NaN; and each
+// patch, below. The two faces inside the gap are under no cell of the box faces' hemicubes, so they
 // count as visible and take the closed form from their centre, which ignores the plates around
 // them (B 8-9x too high there, measured; docs/stability.md; a segment between centres does not
 // help: from a side wall it runs along the slit).
@@ -296,6 +296,17 @@ TEST(AreaSpan, ProgressiveAcrossTheGapConservesEnergy) {
     std::printf("gap, progressive: worst shot delivers %.6f of its power; total power %.3g off; worst patch %.3g\n",
                 worstDelivered, power / expectedPower - 1.0, worst);
     EXPECT_NEAR(power / expectedPower, 1.0, 1e-3) << r.message;
+    // Per patch: the box's faces and the plates' outer faces within 1 % of pi / (1 - rho) (their
+    // share of the total, 1e-6 of the area, cannot hide them: the total alone could not see the
+    // plates); the two faces inside the gap are what is not modelled (above: no cell of any
+    // shooter sees them, and the closed form from their centre ignores the plate 1e-4 m away),
+    // measured 9.3 times the answer, asserted below 10 times so a change either way is seen.
+    for (uint32_t i = 0; i < mesh.size(); ++i) {
+        const double e = r.radiosity[i].x / expected;
+        std::printf("  patch %u (area %.3g): B / expected %.4f\n", i, p.area[i], e);
+        if (i == 7 || i == 8) EXPECT_LT(e, 10.0) << "gap face " << i;
+        else EXPECT_NEAR(e, 1.0, 0.01) << "patch " << i;
+    }
 }
 
 }  // namespace

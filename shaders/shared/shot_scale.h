@@ -8,7 +8,8 @@
 shared vec2 shotSums[kDistributeWorkgroupSize];
 
 // groups: how many partials; receiverFactors: the row held F_ji already (a matrix column, taken as
-// it is, as the CPU takes it). landing: the shot's landing fraction after the scale (ambient.h).
+// it is, as the CPU takes it). landing: the shot's landing fraction after the scale (ambient.h),
+// -1 (unknown) for a matrix column.
 float shotScale(uint groups, float shooterArea, bool receiverFactors, out float landing) {
     uint lane = gl_LocalInvocationID.x;
     vec2 sum = vec2(0.0);
@@ -22,8 +23,15 @@ float shotScale(uint groups, float shooterArea, bool receiverFactors, out float 
     vec2 total = shotSums[0];
     float delivered = shooterArea > 0.0 ? total.x / shooterArea : 0.0;
     float seen = min(total.y, 1.0);
-    if (receiverFactors || !(delivered > 0.0)) {
-        landing = min(delivered, 1.0);
+    // A matrix column's landing fraction is its sum against reciprocity, which a hemicube matrix
+    // keeps only to a few percent, and near rho = 1 the ambient term is 1 / (1 - rho) times as
+    // sensitive to it: unknown (ambient.h then takes the closed-room estimate).
+    if (receiverFactors) {
+        landing = -1.0;
+        return 1.0;
+    }
+    if (!(delivered > 0.0)) {
+        landing = 0.0;
         return 1.0;
     }
     // Both ways, as the CPU (shooting.cpp says why); the distribution caps each F_ji at
