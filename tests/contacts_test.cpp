@@ -277,22 +277,26 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
             }
             if (touches) worstAtContacts = std::max(worstAtContacts, e), ++atContacts;
         }
+        std::printf("run %d (contacts %s, fallback rays %s): mean %.4f, worst %.4f, at contacts %.4f (%zu)\n", run,
+                    resolve ? "on" : "off", rays ? "on" : "off", sum / area / (2.0 * std::numbers::pi), worst,
+                    worstAtContacts, atContacts);
         if (resolve && !rays) {
-            // The default fallback (as on the GPU: a receiver no cell sees counts as visible when
-            // ahead of the shooter) over-lights some tiny pieces against the contacts (measured
-            // 9.8 %), still balanced on the whole (measured 0.19 %).
+            // What is not modelled: the default fallback (as on the GPU: a receiver no cell of the
+            // shooter's hemicube sees counts as visible when ahead of the shooter, since the
+            // hemicube cannot tell) over-lights some tiny pieces against the contacts, which the
+            // shooters behind the box cannot see (measured 9.6 %; the same run with the fallback's
+            // segment test, below, 1.6 %). Balanced on the whole (measured 0.02 %).
             EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
-            EXPECT_LE(worst, 0.12);
+            EXPECT_LE(worst, 0.11);
         } else if (resolve) {
-            // Energy balances: the area-weighted mean within 0.5 % (measured 0.14 %).
+            // Energy balances: the area-weighted mean within 0.5 % (measured 0.003 %).
             EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
-            // The pieces against the contacts within 3 % (measured under 2 %).
+            // The pieces against the contacts and everywhere within 3 % (measured 1.6 %: the
+            // x = 1 wall's patches 7 cm behind the slab's end, 6.6 % before near receivers'
+            // closed forms were averaged over four points, radiosity/shooting.cpp).
             EXPECT_GT(atContacts, 20u);
             EXPECT_LE(worstAtContacts, 0.03);
-            // Everywhere within 8 %: the worst patches (6.6 %) are the x = 1 wall's, 7 cm behind the
-            // slab's end, a near occluder the shooters' point-sampled visibility gets wrong with or
-            // without cuts (item 3's subdivision is what helps there).
-            EXPECT_LE(worst, 0.08);
+            EXPECT_LE(worst, 0.03);
         } else {
             // Uncut, floor patches whose centres lie under the box gather nothing: B = E.
             EXPECT_GT(worst, 0.4);
