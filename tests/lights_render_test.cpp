@@ -1,21 +1,26 @@
 // Punctual lights end to end through `luz render` with validation on: scenes/point_lights.gltf
 // (no emissive material, a point and a spot light, a chrome sphere) renders on --device cpu and
 // gpu for every solver, with no NaN/Inf, no "black image" warning, shadow rays counted in the
-// stats, and the GPU's radiosity in the same image as the CPU's.
+// stats, and the GPU's radiosity in the same image as the CPU's. A point and a spot light over a
+// bare floor: `luz render` (both devices) and `luz reference` against the closed form per pixel.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <numbers>
 
 #include <nlohmann/json.hpp>
 
+#include "cli/scene_camera.h"
 #include "radiosity/mesher.h"
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
+#include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"
+#include "support/gltf_writer.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -128,6 +133,111 @@ TEST(LightsRender, EveryGpuSolverTakesTheFirstShot) {
     }
     EXPECT_EQ(context.validationErrors(), 0u);
 }
+
+// The closed form (issue 20 item 5, the point-lit room's gap): a light of intensity I at height h
+// over a one-sided floor of reflectance rho and nothing else. The floor point p receives
+// E = I cos / d^2 (times the spot's cone factor), nothing else reaches it, and its radiance is
+// rho E / pi: at the foot of the light rho I / (pi h^2). The scene: a 2 x 2 m floor, rho 0.5, the
+// light 1 m above its centre (I = 1; the spot points straight down, cones 20 / 30 degrees, so its
+// falloff crosses the floor at 0.36-0.58 m from the foot), the camera looking at the foot at 33 x 33
+// (the centre pixel's ray is the view direction).
+// - `luz reference` (next-event estimation to the light, exact) per pixel: measured within 1e-6 of
+//   the closed form, relative to the foot's value; tolerance 1e-4 (float rays and points).
+// - `luz render` on --device cpu and gpu: the floor's patches (400, 0.1 m, a vertex at the foot)
+//   hold the patch mean of E and the image interpolates the vertex values; at the foot
+//   E(r) = I / h^2 (1 - 1.5 r^2 / h^2 + ...), whose mean over the four patches at the vertex is
+//   1 - a^2 / h^2 = 0.99 of the closed form for patch side a (0.9919 measured with 1 936 patches of
+//   0.09 m over 4 x 4 m); measured 0.9903 for both lights, tolerance 0.5 % about 0.99. The image
+//   mean (every pixel sees the floor, within 0.82 m of the foot): the patch means and the Gouraud
+//   shading smooth the peak, lowering it by at most a^2 / h^2 = 1 % (at the foot) and less away
+//   from it, so within 1 % of the closed form's mean; measured 0.9938 (point) and 1.0016 (spot),
+//   on both devices. A factor pi, or a missing cos (0.9 here on average), fails it by far.
+struct FloorLight {
+    const char* name;
+    bool spot;
+};
+
+class FloorUnderLight : public ::testing::TestWithParam<FloorLight> {};
+
+TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
+    const FloorLight param = GetParam();
+    constexpr float kRho = 0.5f, kHeight = 1.0f, kIntensity = 1.0f, kHalf = 1.0f;
+    constexpr float kInner = 20.0f * std::numbers::pi_v<float> / 180.0f, kOuter = 30.0f * std::numbers::pi_v<float> / 180.0f;
+    constexpr uint32_t kSize = 33;
+    test::GltfCamera camera;
+    camera.eye = {0.0f, 2.5f, -1.0f};
+    camera.target = {0.0f, 0.0f, 0.0f};
+    camera.yfov = 0.5f;
+    nlohmann::json doc = nlohmann::json::parse(
+        test::gltfScene({test::quadY(-kHalf, -kHalf, kHalf, kHalf, 0.0f, true, glm::vec3(kRho))}, camera));
+    nlohmann::json light = {{"type", param.spot ? "spot" : "point"}, {"intensity", kIntensity}};
+    if (param.spot) light["spot"] = {{"innerConeAngle", kInner}, {"outerConeAngle", kOuter}};
+    const double s = std::sqrt(0.5);  // the light's -z turned onto -y
+    doc["nodes"].push_back({{"translation", {0.0, kHeight, 0.0}},
+                            {"rotation", {-s, 0.0, 0.0, s}},
+                            {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
+    doc["extensionsUsed"] = {"KHR_lights_punctual"};
+    doc["extensions"] = {{"KHR_lights_punctual", {{"lights", nlohmann::json::array({light})}}}};
+    const auto dir = test::scratchDir(std::string("FloorUnderLight_") + param.name);
+    const auto path = dir / "floor.gltf";
+    std::ofstream(path) << doc.dump();
+
+    // The closed form at every pixel centre's floor point.
+    const Scene scene = loadScene(path);
+    ASSERT_EQ(scene.lights.size(), 1u);
+    const Camera cam = chooseCamera(scene, "");
+    std::vector<double> exact(size_t(kSize) * kSize, 0.0);
+    double exactMean = 0.0;
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x) {
+            const Ray ray = primaryRay(cam, kSize, kSize, float(x) + 0.5f, float(y) + 0.5f);
+            ASSERT_LT(ray.dir.y, 0.0f);
+            const glm::dvec3 p = glm::dvec3(ray.origin) - double(ray.origin.y / ray.dir.y) * glm::dvec3(ray.dir);
+            ASSERT_LT(std::max(std::fabs(p.x), std::fabs(p.z)), kHalf) << "every pixel sees the floor";
+            const glm::dvec3 toLight = glm::dvec3(0.0, kHeight, 0.0) - p;
+            const double d = glm::length(toLight), cosTheta = toLight.y / d;
+            double cone = 1.0;
+            if (param.spot) {  // the extension's smooth falloff, in the angle to the axis (-y)
+                const double t = std::clamp((cosTheta - std::cos(double(kOuter))) /
+                                                (std::cos(double(kInner)) - std::cos(double(kOuter))), 0.0, 1.0);
+                cone = t * t;
+            }
+            exact[size_t(y) * kSize + x] = kRho * kIntensity * cosTheta / (d * d) * cone / std::numbers::pi;
+            exactMean += exact[size_t(y) * kSize + x] / double(kSize * kSize);
+        }
+    const size_t centre = size_t(kSize / 2) * kSize + kSize / 2;
+    const double foot = kRho * kIntensity / (std::numbers::pi * kHeight * kHeight);
+    EXPECT_NEAR(exact[centre] / foot, 1.0, 1e-5);
+
+    const std::string frame = " --width " + std::to_string(kSize) + " --height " + std::to_string(kSize) + " --quiet";
+    const auto ref = test::runLuz("reference " + path.string() + frame + " --samples 4 -o " + (dir / "ref.exr").string());
+    ASSERT_EQ(ref.exitCode, 0) << ref.output;
+    const ImageRGB reference = readExr(dir / "ref.exr");
+    double worst = 0.0;
+    for (size_t i = 0; i < exact.size(); ++i)
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(reference.rgb[3 * i + c] - exact[i]) / foot);
+    std::printf("%s: luz reference, max |L - closed form| / L(foot) = %.2e\n", param.name, worst);
+    EXPECT_LT(worst, 1e-4);
+
+    for (const char* device : {"cpu", "gpu"}) {
+        const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
+                                    " --max-patches 400 --hemicube 32 -o " + (dir / "render.exr").string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const ImageRGB image = readExr(dir / "render.exr");
+        double mean = 0.0;
+        for (size_t i = 0; i < exact.size(); ++i) mean += image.rgb[3 * i] / double(kSize * kSize);
+        const double atFoot = image.rgb[3 * centre] / foot, meanRatio = mean / exactMean;
+        std::printf("%s, --device %s: luz render at the foot %.4f of the closed form (patch mean 0.99), image mean %.4f\n",
+                    param.name, device, atFoot, meanRatio);
+        EXPECT_NEAR(atFoot, 0.99, 0.005) << device;
+        EXPECT_NEAR(meanRatio, 1.0, 0.01) << device;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(PointAndSpot, FloorUnderLight,
+                         ::testing::Values(FloorLight{"point", false}, FloorLight{"spot", true}),
+                         [](const ::testing::TestParamInfo<FloorLight>& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace luz
