@@ -7,7 +7,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "cli/scene_camera.h"
 #include "metrics/image_error.h"
@@ -27,9 +31,10 @@ struct Anchor {
     double meanNoise = 0.0;  // the reference mean's relative standard error  // the reference's indirect light over all its light (compared pixels)
 };
 
-Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint32_t samples) {
+Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint32_t samples,
+                              const std::filesystem::path& scenePath = {}) {
     const auto dir = test::scratchDir("Anchor_" + sceneName);
-    const std::string scene = test::scenePath(sceneName + ".gltf").string();
+    const std::string scene = scenePath.empty() ? test::scenePath(sceneName + ".gltf").string() : scenePath.string();
     const std::string frame = " --width " + std::to_string(size) + " --height " + std::to_string(size);
     const auto reference = test::runLuz("reference " + scene + frame + " --samples " + std::to_string(samples) +
                                         " --quiet -o " + (dir / "reference.exr").string(), 600);
@@ -109,22 +114,61 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 }
 
 // The point-lit room (scenes/point_lights.gltf: no emitter in view, a point and a spot light, a
-// chrome sphere), reference 1 024 paths per pixel. Its noise is heavy-tailed (the point light
-// under the ceiling: irradiance I cos / d^2 at the ceiling near it): the mean ratio measured
-// 0.926, 0.906 and 0.921 against 256, 1 024 and 4 096 spp, more spread than the 0.24-0.5 %
+// chrome sphere and a mirror), reference 1 024 paths per pixel. Its noise is heavy-tailed (the
+// point light under the ceiling: irradiance I cos / d^2 at the ceiling near it): the mean ratio
+// measured 0.926, 0.906 and 0.921 against 256, 1 024 and 4 096 spp, more spread than the 0.24-0.5 %
 // standard error the samples give.
-// FINDING, not yet explained (issue 20): the default render is ~8 % darker than the path tracer
-// here (0.906-0.926), whatever the solver (Jacobi at 1e-5 the same) while the Cornell box agrees
-// within 0.2 %. The bounds pin today's value (0.87-0.95: the spread above, the solver changes'
-// 1 %, 1.5 % margin) so any further change shows, and they still fail a factor pi (0.29); tighten
-// them to the Cornell box's once the gap is found. MRE: measured 10.8 % (noise MRE 6.6 %); bound
-// 9 % (the 4 096-spp run's 9.5 % less its noise share) + noise + 1.5 %.
+// Why the render is ~8 % darker here (issue 20): not the lights. tests/lights_render_test.cpp's
+// FloorUnderLight checks them against the closed form rho I cos / (pi d^2): the reference within
+// 3e-6 per pixel, the render 0.990 at the foot (its patch mean) and 0.994-1.002 in the image mean,
+// on both devices. The radiosity solve gives the metals no diffuse rho and carries no light through
+// them (CONVENTIONS.md: until the extended form factors land, the solve sees only rho), so what the
+// mirror (k_r 0.95) and the chrome sphere (0.9) send on to the walls is absorbed, while the path
+// tracer carries it. Measured at 64 x 64, 1 024 spp (mean ratio 0.905): the diffuse pixels (the
+// metals' 533 pixels left out) are 0.874 of the reference, the metal pixels themselves (the Whitted
+// pass) 0.995; the reference's diffuse pixels are 12.7 % brighter than with the metals black (base
+// colour 0: no rho, no k_r in either pass; 9.3 % at 256 spp), the render's not at all (ratio
+// 1.0000). With the metals black the render is 0.985 of the reference: the next test. When the
+// extended form factors land, tighten these bounds to that test's. Until then they pin today's value
+// (0.87-0.95: the spread above, the solver changes' 1 %, 1.5 % margin) and still fail a factor pi
+// (0.29). MRE: measured 10.8 % (noise MRE 6.6 %); bound 9 % (the 4 096-spp run's 9.5 % less its
+// noise share) + noise + 1.5 %.
 TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("point_lights", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
     EXPECT_LT(a.error.meanRelativeError, 0.09 + a.error.referenceNoiseMre + 0.015);
     EXPECT_GT(a.error.meanRatio, 0.87);
     EXPECT_LT(a.error.meanRatio, 0.95);
+    EXPECT_LT(a.overPi.meanRatio, 0.87);
+}
+
+// The same room with the chrome and the mirror black (base colour 0: rho = 0 and k_r = 0 in both
+// passes), so both passes model the same light paths: what remains is the radiosity's own
+// discretisation of the point light's hot spots (the ceiling 13 cm above the bulb, the spot's cone
+// edge on the tall block), patch means Gouraud-shaded, which shrinks with the patches (8 000
+// patches: see docs/tradeoff.md). Reference 1 024 spp, noise MRE 5.3 %, indirect share 38 %.
+// - Mean ratio: measured 0.9849; bound 0.985 less the Cornell box's 1.2 % (the solver changes' 1 %,
+//   the reference's noise), 1.012 above. 5 % less indirect light (0.966) fails it, and so does a
+//   factor pi (0.31); both are checked.
+// - MRE: measured 9.2 %, of which the reference's noise is 5.3 %: bound 4 % + noise + 1.5 %.
+TEST(Anchor, PointLitRoomWithBlackMetalsAgainstThePathTracer) {
+    std::ifstream in(test::scenePath("point_lights.gltf"));
+    nlohmann::json doc = nlohmann::json::parse(in);
+    int blackened = 0;
+    for (auto& m : doc["materials"])
+        if (m["name"] == "chrome" || m["name"] == "mirror") {
+            m["pbrMetallicRoughness"]["baseColorFactor"] = {0.0, 0.0, 0.0, 1.0};
+            ++blackened;
+        }
+    ASSERT_EQ(blackened, 2);
+    const auto path = test::scratchDir("Anchor_black_metals_scene") / "point_lights_black_metals.gltf";
+    std::ofstream(path) << doc.dump();
+    const Anchor a = renderAgainstReference("point_lights_black_metals", 64, 1024, path);
+    ASSERT_GT(a.error.pixels, 3500u);  // the metals' pixels are black in both, and compared
+    EXPECT_LT(a.error.meanRelativeError, 0.04 + a.error.referenceNoiseMre + 0.015);
+    EXPECT_GT(a.error.meanRatio, 0.985 - 0.012);
+    EXPECT_LT(a.error.meanRatio, 1.012);
+    EXPECT_LT(a.lessIndirect.meanRatio, 0.985 - 0.012) << "5 % less indirect light would pass";
     EXPECT_LT(a.overPi.meanRatio, 0.87);
 }
 
