@@ -162,7 +162,8 @@ class FloorUnderLight : public ::testing::TestWithParam<FloorLight> {};
 TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     const FloorLight param = GetParam();
     constexpr float kRho = 0.5f, kHeight = 1.0f, kIntensity = 1.0f, kHalf = 1.0f;
-    constexpr float kInner = 20.0f * std::numbers::pi_v<float> / 180.0f, kOuter = 30.0f * std::numbers::pi_v<float> / 180.0f;
+    constexpr float kDegree = std::numbers::pi_v<float> / 180.0f;
+    constexpr float kInner = 20.0f * kDegree, kOuter = 30.0f * kDegree;
     constexpr uint32_t kSize = 33;
     test::GltfCamera camera;
     camera.eye = {0.0f, 2.5f, -1.0f};
@@ -211,7 +212,8 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     EXPECT_NEAR(exact[centre] / foot, 1.0, 1e-5);
 
     const std::string frame = " --width " + std::to_string(kSize) + " --height " + std::to_string(kSize) + " --quiet";
-    const auto ref = test::runLuz("reference " + path.string() + frame + " --samples 4 -o " + (dir / "ref.exr").string());
+    const auto ref =
+        test::runLuz("reference " + path.string() + frame + " --samples 4 -o " + (dir / "ref.exr").string());
     ASSERT_EQ(ref.exitCode, 0) << ref.output;
     const ImageRGB reference = readExr(dir / "ref.exr");
     double worst = 0.0;
@@ -228,7 +230,8 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
         double mean = 0.0;
         for (size_t i = 0; i < exact.size(); ++i) mean += image.rgb[3 * i] / double(kSize * kSize);
         const double atFoot = image.rgb[3 * centre] / foot, meanRatio = mean / exactMean;
-        std::printf("%s, --device %s: luz render at the foot %.4f of the closed form (patch mean 0.99), image mean %.4f\n",
+        std::printf("%s, --device %s: luz render at the foot %.4f of the closed form (patch mean 0.99), "
+                    "image mean %.4f\n",
                     param.name, device, atFoot, meanRatio);
         EXPECT_NEAR(atFoot, 0.99, 0.005) << device;
         EXPECT_NEAR(meanRatio, 1.0, 0.01) << device;
