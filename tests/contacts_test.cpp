@@ -306,3 +306,89 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
 
 }  // namespace
 }  // namespace luz
+
+namespace luz {
+namespace {
+
+// A hollow tube of `segments` sides (outer radius 0.1 m, inner 0.06 m, 0.15 m tall) standing on
+// the block's top (y = 0.3) at the footprint's centre: its two walls touch the top along two
+// concentric regular polygons of `segments` edges each, and the annulus between them is covered.
+constexpr double kTubeOuter = 0.1, kTubeInner = 0.06, kBlockTop = 0.3;
+const glm::dvec3 kTubeCentre(0.35, kBlockTop, 0.69);
+
+Scene sceneWithTube(uint32_t segments) {
+    Scene scene = loadScene(test::scenePath("contacts.gltf"));
+    TriangleMesh tube;
+    tube.name = "tube";
+    tube.material = 0;  // white, one-sided
+    const auto at = [&](double r, uint32_t k, double y) {
+        const double a = 2.0 * std::numbers::pi * double(k % segments) / double(segments);
+        return glm::vec3(glm::dvec3(kTubeCentre.x + r * std::cos(a), y, kTubeCentre.z - r * std::sin(a)));
+    };
+    const auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {  // counter-clockwise outward
+        const uint32_t base = uint32_t(tube.positions.size());
+        tube.positions.insert(tube.positions.end(), {a, b, c, d});
+        for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) tube.indices.push_back(base + i);
+    };
+    const double y0 = kBlockTop, y1 = kBlockTop + 0.15;
+    for (uint32_t k = 0; k < segments; ++k) {
+        quad(at(kTubeOuter, k, y0), at(kTubeOuter, k + 1, y0), at(kTubeOuter, k + 1, y1), at(kTubeOuter, k, y1));
+        quad(at(kTubeInner, k + 1, y0), at(kTubeInner, k, y0), at(kTubeInner, k, y1), at(kTubeInner, k + 1, y1));
+        quad(at(kTubeInner, k, y1), at(kTubeOuter, k, y1), at(kTubeOuter, k + 1, y1), at(kTubeInner, k + 1, y1));
+        quad(at(kTubeInner, k + 1, y0), at(kTubeOuter, k + 1, y0), at(kTubeOuter, k, y0), at(kTubeInner, k, y0));
+    }
+    for (const auto& p : tube.positions) scene.bounds.extend(p);
+    scene.meshes.push_back(std::move(tube));
+    return scene;
+}
+
+bool isBlockTop(const Patch& p) {
+    return p.normal.y > 0.999f && std::abs(p.centre.y - float(kBlockTop)) < 1e-4f && kFootprint.inside(glm::dvec3(p.centre), 0.0);
+}
+
+// Inside the regular polygon of radius r (`segments` edges) by more than `margin` (negative: grown).
+bool insidePolygon(const glm::dvec3& q, double r, uint32_t segments, double margin) {
+    const double apothem = r * std::cos(std::numbers::pi / segments);
+    for (uint32_t k = 0; k < segments; ++k) {
+        const double phi = 2.0 * std::numbers::pi * (k + 0.5) / segments;
+        if ((q.x - kTubeCentre.x) * std::cos(phi) - (q.z - kTubeCentre.z) * std::sin(phi) > apothem - margin) return false;
+    }
+    return true;
+}
+
+TEST(Contacts, TubeOnABlockCutsItsTopIntoPiecesLinearInTheSegments) {
+    // The block's top (0.24 m square, meshed at 0.1 m: a few patches) is touched along 2n segments.
+    // Cutting each patch along the whole line of every segment crossing it gives O(n^2) pieces (and
+    // hundreds of full-length slivers at n = 48); cutting only the pieces a segment passes through
+    // gives at most a few pieces per segment. Bound: 4 pieces per segment on the top (2n of them)
+    // plus 16 for the top's own patches and the neighbours' mending, at n = 24, 48 and 96.
+    for (uint32_t n : {24u, 48u, 96u}) {
+        const Scene scene = sceneWithTube(n);
+        const PatchMesh uncut = meshContacts(scene, false);
+        size_t uncutTop = 0;
+        for (const auto& p : uncut.patches) uncutTop += isBlockTop(p);
+        const PatchMesh mesh = meshContacts(scene, true);
+        size_t pieces = 0;
+        double area = 0.0;
+        for (const auto& p : mesh.patches) {
+            if (!isBlockTop(p)) continue;
+            ++pieces;
+            area += p.area;
+            // No light under the tube's walls: no kept piece reaches into the covered annulus (by
+            // more than 1e-4 m), so none straddles either outline.
+            for (const auto& s : samples(mesh, p))
+                EXPECT_FALSE(insidePolygon(s, kTubeOuter, n, 1e-4) && !insidePolygon(s, kTubeInner, n, -1e-4))
+                    << "n " << n << ": block top piece at " << p.centre.x << ", " << p.centre.z << " reaches under the tube";
+        }
+        // The top keeps exactly its area outside the annulus (the pieces under it are culled).
+        const double annulus = 0.5 * n * std::sin(2.0 * std::numbers::pi / n) * (kTubeOuter * kTubeOuter - kTubeInner * kTubeInner);
+        EXPECT_NEAR(area, 0.24 * 0.24 - annulus, 1e-5) << "n " << n;
+        EXPECT_LE(pieces, 4 * (2 * n) + 16) << "n " << n << " (uncut: " << uncutTop << " patches)";
+        EXPECT_GT(pieces, n) << "n " << n;  // both outlines are followed: at least one piece per outer edge
+        printf("n %u: block top %zu patches uncut, %zu pieces kept; whole mesh %zu patches, %zu cut, %zu culled\n", n, uncutTop,
+               pieces, mesh.size(), mesh.contacts.patchesCut, mesh.contacts.hiddenCulled);
+    }
+}
+
+}  // namespace
+}  // namespace luz

@@ -87,10 +87,12 @@ private:
     std::vector<std::vector<uint32_t>> cells_;
 };
 
-// A cut: the line through `point` in the patch's plane, `normal` (in the plane) across it.
+// A cut: the contact segment [point, end] in the patch's plane, `normal` (in the plane) across it.
+// It splits, along its whole line, only the pieces whose interior it passes through.
 struct CutLine {
     glm::dvec3 point;
     glm::dvec3 normal;
+    glm::dvec3 end;
 };
 
 struct Tolerances {
@@ -164,11 +166,18 @@ std::vector<CutLine> contactLines(const PatchMesh& mesh, const Patch& patch, con
                 if (glm::distance(points[i], points[j]) > glm::distance(s0, s1)) s0 = points[i], s1 = points[j];
         const double length = glm::distance(s0, s1);
         if (!(length > tol.snap)) continue;
-        const CutLine line{s0, glm::normalize(glm::cross(n, (s1 - s0) / length))};
+        const CutLine line{s0, glm::normalize(glm::cross(n, (s1 - s0) / length)), s1};
+        // A segment on the line of a known one and within its extent adds nothing.
         bool known = false;
-        for (const auto& l : lines)
-            if (std::abs(glm::dot(l.normal, line.normal)) > 1.0 - 1e-9 && std::abs(glm::dot(l.normal, line.point - l.point)) <= tol.snap)
-                known = true;
+        for (const auto& l : lines) {
+            if (!(std::abs(glm::dot(l.normal, line.normal)) > 1.0 - 1e-9 && std::abs(glm::dot(l.normal, line.point - l.point)) <= tol.snap &&
+                  std::abs(glm::dot(l.normal, line.end - l.point)) <= tol.snap))
+                continue;
+            const glm::dvec3 u = l.end - l.point;
+            const double lu = glm::dot(u, u), t0 = glm::dot(line.point - l.point, u) / lu, t1 = glm::dot(line.end - l.point, u) / lu;
+            const double slack = tol.snap / std::sqrt(lu);
+            if (std::min(t0, t1) >= -slack && std::max(t0, t1) <= 1.0 + slack) known = true;
+        }
         if (!known) lines.push_back(line);
     }
     return lines;
@@ -212,6 +221,35 @@ private:
     std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
     std::vector<uint32_t> added_;
 };
+
+// True when the segment of `line` passes through the interior of the convex loop shrunk by `snap`
+// (the loop turns either way about the patch normal `n`).
+bool crosses(const PatchMesh& mesh, const std::vector<uint32_t>& loop, const CutLine& line, const glm::dvec3& n, double snap) {
+    glm::dvec3 areaVector(0.0);
+    const glm::dvec3 o(mesh.vertices[loop[0]]);
+    for (size_t k = 1; k + 1 < loop.size(); ++k)
+        areaVector += glm::cross(glm::dvec3(mesh.vertices[loop[k]]) - o, glm::dvec3(mesh.vertices[loop[k + 1]]) - o);
+    const double turn = glm::dot(areaVector, n) >= 0.0 ? 1.0 : -1.0;
+    double t0 = 0.0, t1 = 1.0;
+    const glm::dvec3 d = line.end - line.point;
+    for (size_t k = 0; k < loop.size() && t0 < t1; ++k) {
+        const glm::dvec3 a(mesh.vertices[loop[k]]), b(mesh.vertices[loop[(k + 1) % loop.size()]]);
+        const glm::dvec3 edge = b - a;
+        const double len = glm::length(edge);
+        if (!(len > 0.0)) continue;
+        const glm::dvec3 inward = turn * glm::cross(n, edge / len);
+        // inside: dot(inward, p - a) >= snap, with p = point + t d
+        const double f0 = glm::dot(inward, line.point - a) - snap, fd = glm::dot(inward, d);
+        if (std::abs(fd) < 1e-300) {
+            if (f0 < 0.0) return false;
+            continue;
+        }
+        const double t = -f0 / fd;
+        if (fd > 0.0) t0 = std::max(t0, t);
+        else t1 = std::min(t1, t);
+    }
+    return t0 < t1;
+}
 
 // Splits a convex loop by a line; returns one loop (uncut) or two.
 std::vector<std::vector<uint32_t>> split(const PatchMesh& mesh, uint32_t surface, const std::vector<uint32_t>& loop,
@@ -379,15 +417,32 @@ bool enclosed(const RayCaster& caster, const std::vector<SceneTriangle>& tris, c
 
 // Hidden: enclosed at the centre and near every corner (pulled 1 % towards the centre), so a patch
 // that reaches out from behind a near (not touching) surface is kept rather than leaving a hole.
+// A cut piece's edges lie within the snap distance of the contacts they follow, so a thin sliver
+// (between two nearly parallel cuts) may poke that far past a contact near its corners: there the
+// corner is pulled further (5, 20 or 50 % of the way), until it lies twice the snap distance inside
+// every edge of its polygon, or half way to the centre.
 bool hidden(const RayCaster& caster, const std::vector<SceneTriangle>& tris, const PatchMesh& mesh, const Patch& p,
-            double offset) {
+            double offset, double snap) {
     const glm::dvec3 n = glm::normalize(glm::dvec3(p.normal)), c(p.centre);
     if (!enclosed(caster, tris, c, n, offset)) return false;
     for (uint32_t q = 0; q < p.polygonCount(); ++q) {
         const PatchPolygon& poly = q == 0 ? PatchPolygon{p.corners, p.cornerCount, 0} : mesh.extraPolygons[p.firstExtra + q - 1];
+        const auto inset = [&](const glm::dvec3& at) {  // distance to the nearest edge line of the polygon
+            double d = 1e300;
+            for (uint32_t k = 0; k < poly.cornerCount; ++k) {
+                const glm::dvec3 a(mesh.vertices[poly.corners[k]]), b(mesh.vertices[poly.corners[(k + 1) % poly.cornerCount]]);
+                const glm::dvec3 e = glm::cross(n, b - a);
+                const double len = glm::length(e);
+                if (len > 0.0) d = std::min(d, std::abs(glm::dot(e / len, at - a)));
+            }
+            return d;
+        };
         for (uint32_t k = 0; k < poly.cornerCount; ++k) {
             const glm::dvec3 corner(mesh.vertices[poly.corners[k]]);
-            if (!enclosed(caster, tris, corner + (c - corner) * 0.01, n, offset)) return false;
+            glm::dvec3 at = corner + (c - corner) * 0.01;
+            for (double f : {0.05, 0.2, 0.5})
+                if (inset(at) < 2.0 * snap) at = corner + (c - corner) * f;
+            if (!enclosed(caster, tris, at, n, offset)) return false;
         }
     }
     return true;
@@ -425,11 +480,17 @@ ContactReport resolveContacts(const Scene& scene, PatchMesh& mesh) {
             patches.push_back(p);
             continue;
         }
+        const glm::dvec3 n = glm::normalize(glm::dvec3(p.normal));
         std::vector<std::vector<uint32_t>> pieces = {std::vector<uint32_t>(p.corners.begin(), p.corners.begin() + p.cornerCount)};
         for (const auto& line : lines[i]) {
             std::vector<std::vector<uint32_t>> next;
-            for (const auto& piece : pieces)
+            for (auto& piece : pieces) {
+                if (!crosses(mesh, piece, line, n, tol.snap)) {
+                    next.push_back(std::move(piece));
+                    continue;
+                }
                 for (auto& part : split(mesh, p.surface, piece, line, tol.snap, welder)) next.push_back(std::move(part));
+            }
             pieces = std::move(next);
         }
         if (pieces.size() > 1) ++report.patchesCut;
@@ -474,7 +535,7 @@ ContactReport resolveContacts(const Scene& scene, PatchMesh& mesh) {
     const RayCaster caster(std::move(soup), Accel::bvh);
     std::vector<uint8_t> isHidden(patches.size(), 0);
     tbb::parallel_for(size_t(0), patches.size(), [&](size_t i) {
-        isHidden[i] = hidden(caster, tris, mesh, patches[i], tol.contact);
+        isHidden[i] = hidden(caster, tris, mesh, patches[i], tol.contact, tol.snap);
     });
     // The kept patches, with the extra polygons of grouped ones renumbered.
     std::vector<PatchPolygon> extras;

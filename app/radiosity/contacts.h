@@ -9,8 +9,12 @@
 // - A contact is a scene triangle that crosses a patch's plane, or touches it along an edge (a box
 //   side standing on a floor), where the intersection segment runs through the patch's interior.
 //   Triangles within 2 degrees of the patch's plane do not cut it (they are its own, slightly warped
-//   surface, or lie on it). The patch is cut along the segment's line (the whole line across that patch, so every piece
-//   stays convex and lies on one side of the contact); the pieces are new patches of the same surface.
+//   surface, or lie on it). The segments cut the patch one after the other: each splits, along its
+//   whole line, only the pieces whose interior the segment itself passes through (a binary space
+//   partition by the segments, an autopartition), so every piece stays convex and lies on one side
+//   of every contact, and pieces the contact does not reach stay whole: a convex n-gon outline (a
+//   tube standing on a block) makes n + 1 pieces of a patch, not the O(n^2) of n full lines. The
+//   pieces are new patches of the same surface.
 // - Cut points on a shared edge are shared, so the cut neighbours conform; a neighbour that the line
 //   does not reach gets the cut point as a T-junction on its edge and is split into a fan around it,
 //   so the Gouraud mesh stays crack-free (the mesher's no-T-junction guarantee is kept).
