@@ -385,8 +385,8 @@ TEST(Contacts, TubeOnABlockCutsItsTopIntoPiecesLinearInTheSegments) {
         EXPECT_NEAR(area, 0.24 * 0.24 - annulus, 1e-5) << "n " << n;
         EXPECT_LE(pieces, 4 * (2 * n) + 16) << "n " << n << " (uncut: " << uncutTop << " patches)";
         EXPECT_GT(pieces, n) << "n " << n;  // both outlines are followed: at least one piece per outer edge
-        printf("n %u: block top %zu patches uncut, %zu pieces kept; whole mesh %zu patches, %zu cut, %zu culled\n", n, uncutTop,
-               pieces, mesh.size(), mesh.contacts.patchesCut, mesh.contacts.hiddenCulled);
+        printf("n %u: block top %zu patches uncut, %zu pieces kept; whole mesh %zu patches, %zu cut, %zu mended, %zu culled\n", n, uncutTop,
+               pieces, mesh.size(), mesh.contacts.patchesCut, mesh.contacts.patchesMended, mesh.contacts.hiddenCulled);
     }
 }
 

@@ -13,7 +13,8 @@
 //   whole line, only the pieces whose interior the segment itself passes through (a binary space
 //   partition by the segments, an autopartition), so every piece stays convex and lies on one side
 //   of every contact, and pieces the contact does not reach stay whole: a convex n-gon outline (a
-//   tube standing on a block) makes n + 1 pieces of a patch, not the O(n^2) of n full lines. The
+//   tube standing on a block) makes n + 1 pieces of a patch it lies in (before the T-junction fans
+//   below), not the O(n^2) of n full lines. The
 //   pieces are new patches of the same surface.
 // - Cut points on a shared edge are shared, so the cut neighbours conform; a neighbour that the line
 //   does not reach gets the cut point as a T-junction on its edge and is split into a fan around it,
