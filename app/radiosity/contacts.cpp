@@ -339,10 +339,25 @@ void emitFan(PatchMesh& mesh, const Patch& base, std::vector<uint32_t> loop, siz
         }
         return;
     }
+    // Around the apex: two neighbouring fan triangles as one quad where all four of its corners
+    // are real corners (none lies inside an edge, the apex included), else a triangle.
     std::rotate(loop.begin(), loop.begin() + ptrdiff_t(apex), loop.end());
-    for (size_t i = 1; i + 1 < loop.size(); ++i) {
+    const auto turns = [&](uint32_t a, uint32_t b, uint32_t c) {  // b is a corner of a -> b -> c
+        const glm::dvec3 pa(mesh.vertices[a]), pb(mesh.vertices[b]), pc(mesh.vertices[c]);
+        const double l = glm::length(pb - pa) * glm::length(pc - pb);
+        return l > 0.0 && glm::length(glm::cross(pb - pa, pc - pb)) / l > 1e-3;
+    };
+    size_t i = 1;
+    while (i + 1 < loop.size()) {
+        if (i + 2 < loop.size() && turns(loop[i], loop[i + 1], loop[i + 2]) && turns(loop[i + 2], loop[0], loop[i])) {
+            const uint32_t quad[4] = {loop[0], loop[i], loop[i + 1], loop[i + 2]};
+            if (makePatch(mesh, base, quad, 4, p)) out.push_back(p);
+            i += 2;
+            continue;
+        }
         const uint32_t tri[3] = {loop[0], loop[i], loop[i + 1]};
         if (makePatch(mesh, base, tri, 3, p)) out.push_back(p);
+        ++i;
     }
 }
 
