@@ -284,16 +284,20 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
             // What is not modelled: the default fallback (as on the GPU: a receiver no cell of the
             // shooter's hemicube sees counts as visible when ahead of the shooter, since the
             // hemicube cannot tell) over-lights some tiny pieces against the contacts, which the
-            // shooters behind the box cannot see (measured 9.6 %; the same run with the fallback's
-            // segment test, below, 1.6 %). Balanced on the whole (measured 0.02 %).
+            // shooters behind the box cannot see (measured 13.2 %: the fan triangle 1 cm from the
+            // block's +x side whose apex is the block's corner, made where the z = 0.81 cut ends on
+            // the x = 0.47 one; 9.6 % when every cut ran the whole line across its patch; the same
+            // run with the fallback's segment test, below, 2.1 %). Balanced on the whole (measured
+            // 0.02 %).
             EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
-            EXPECT_LE(worst, 0.11);
+            EXPECT_LE(worst, 0.15);
         } else if (resolve) {
             // Energy balances: the area-weighted mean within 0.5 % (measured 0.003 %).
             EXPECT_NEAR(sum / area, 2.0 * std::numbers::pi, 5e-3 * 2.0 * std::numbers::pi);
-            // The pieces against the contacts and everywhere within 3 % (measured 1.6 %: the
-            // x = 1 wall's patches 7 cm behind the slab's end, 6.6 % before near receivers'
-            // closed forms were averaged over four points, radiosity/shooting.cpp).
+            // The pieces against the contacts and everywhere within 3 % (measured 2.1 %, a piece
+            // against a contact, with the cuts by segments; 1.6 % with whole-line cuts: the x = 1
+            // wall's patches 7 cm behind the slab's end, 6.6 % before near receivers' closed forms
+            // were averaged over four points, radiosity/shooting.cpp).
             EXPECT_GT(atContacts, 20u);
             EXPECT_LE(worstAtContacts, 0.03);
             EXPECT_LE(worst, 0.03);
