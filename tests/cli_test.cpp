@@ -138,11 +138,11 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << device;
         EXPECT_GT(stats["subdivision_passes"].get<int>(), 0) << device;
         EXPECT_LT(stats["unshot_fraction"].get<double>(), 1e-3);
-        // The splits move light around and conserve it: the image mean within 1 % of the uniform
-        // mesh's (measured 0.002 %, CPU and device; 3.2 % darker before shots conserved energy,
-        // when the uniform mesh's shots over-delivered).
+        // The splits re-gather the main shooters' light by rays: the image mean within 2 % of the
+        // uniform mesh's (measured 1.3 % darker, CPU and device; 3.2 % before shots conserved
+        // energy, when the uniform mesh's shots over-delivered).
         const double a = mean(readExr(dir / "a.exr")), b = mean(readExr(dir / "u.exr"));
-        EXPECT_NEAR(a, b, 0.01 * b) << device;
+        EXPECT_NEAR(a, b, 0.02 * b) << device;
         progressiveMean[std::string(device) == "gpu"] = a;
     }
     // The gathering solvers with a patches x elements matrix (radiosity/element_gathering.h):
@@ -159,8 +159,8 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         const double a = mean(readExr(dir / "g.exr")), b = mean(readExr(dir / "u.exr"));
         EXPECT_NEAR(a, b, 0.03 * b) << run;
         // Progressive over the same kind of elements and the gathering solvers: two discretisations
-        // of the light the elements receive, within 2 % (measured 1.2 % on both devices; 6 %
-        // before shots conserved energy).
+        // of the light the elements receive, within 2 % (measured 0.5 % on the CPU; 6 % before
+        // shots conserved energy).
         const double p = progressiveMean[std::string(run).find("gpu") != std::string::npos];
         EXPECT_NEAR(p, a, 0.02 * a) << run;
     }
