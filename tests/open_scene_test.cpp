@@ -36,16 +36,17 @@ std::filesystem::path writeScene(const std::string& name, const std::vector<test
     return path;
 }
 
-// A 2 m x 2 m plane at y = 0 facing up (one-sided).
-std::filesystem::path plane(double rho) {
-    return writeScene("plane_" + std::to_string(int(rho * 1000)), {test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(float(rho)))});
+// A 2 m x 2 m plane at y = 0 facing up (one-sided). tag: the scratch directory's, so tests that
+// ctest runs at once never share one (scratchDir empties it).
+std::filesystem::path plane(double rho, const std::string& tag = "plane") {
+    return writeScene(tag + "_" + std::to_string(int(rho * 1000)), {test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(float(rho)))});
 }
 
 // The unit box [-0.5, 0.5]^3 facing inward with its top (y = 0.5) missing.
-std::filesystem::path openBox(double rho) {
+std::filesystem::path openBox(double rho, const std::string& tag) {
     test::GltfMesh m = test::box(glm::vec3(-0.5f), glm::vec3(0.5f), true, glm::vec3(float(rho)));
     m.indices.erase(m.indices.begin() + 18, m.indices.begin() + 24);  // face 3 of box(): y = hi
-    return writeScene("open_box_" + std::to_string(int(rho * 1000)), {m});
+    return writeScene(tag + "_" + std::to_string(int(rho * 1000)), {m});
 }
 
 struct Solved {
@@ -90,7 +91,7 @@ class OpenScene : public ::testing::TestWithParam<std::tuple<double, bool>> {};
 // Radiance rho L within 1 % of L on every patch (rho = 0: black within 1 % of L).
 TEST_P(OpenScene, ALonePlaneUnderTheSkyReadsRhoL) {
     const auto [rho, gpu] = GetParam();
-    const Solved s = solve(plane(rho), gpu);
+    const Solved s = solve(plane(rho, gpu ? "plane_device" : "plane_cpu"), gpu);
     const SolveResult& r = s.solution.result;
     EXPECT_TRUE(r.converged) << r.message;
     double worst = 0.0;
@@ -107,11 +108,12 @@ TEST_P(OpenScene, ALonePlaneUnderTheSkyReadsRhoL) {
 // view differently, and 1 / (1 - rho) = 1000 amplifies it.)
 TEST_P(OpenScene, AnOpenBoxUnderTheSkyStaysBelowL) {
     const auto [rho, gpu] = GetParam();
-    const Solved s = solve(openBox(rho), gpu, 300);
+    const Solved s = solve(openBox(rho, gpu ? "box_device" : "box_cpu"), gpu, 300);
     const SolveResult& r = s.solution.result;
     EXPECT_TRUE(r.converged) << r.message;
     EXPECT_LE(maxRadiance(r), 1.01) << r.message;
-    const Solved exact = solve(openBox(rho), false, 300, Solver::progressive, 1e-6, 1000 * 300);
+    const Solved exact = solve(openBox(rho, gpu ? "box_device_exact" : "box_cpu_exact"), false, 300,
+                               Solver::progressive, 1e-6, 1000 * 300);
     ASSERT_TRUE(exact.solution.result.converged) << exact.solution.result.message;
     ASSERT_EQ(exact.solution.result.radiosity.size(), r.radiosity.size());
     double worst = 0.0, above = 0.0;
@@ -135,7 +137,7 @@ INSTANTIATE_TEST_SUITE_P(Sky, OpenScene,
 // luz render with its defaults on the lone plane at rho 0.999 (the case that read 1.51 L): every
 // pixel that sees the plane reads 0.999 L within 1 %, and the sky around it L.
 TEST(OpenSceneRender, TheLonePlaneRendersRhoL) {
-    const auto scene = plane(0.999);
+    const auto scene = plane(0.999, "render_plane");
     const auto out = scene.parent_path() / "plane.exr";
     const auto run = test::runLuz("render " + scene.string() + " -o " + out.string() + " --width 64 --quiet");
     ASSERT_EQ(run.exitCode, 0) << run.output;
