@@ -15,19 +15,10 @@
 #include "radiosity/problem.h"
 #include "radiosity/solvers.h"
 #include "support/cad_assembly.h"
+#include "support/scene_area.h"
 
 namespace luz {
 namespace {
-
-double inputArea(const Scene& scene) {
-    double a = 0.0;
-    for (const auto& m : scene.meshes)
-        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            const auto &p0 = m.positions[m.indices[t]], &p1 = m.positions[m.indices[t + 1]], &p2 = m.positions[m.indices[t + 2]];
-            a += 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-        }
-    return a;
-}
 
 glm::dvec3 areaVector(const PatchMesh& mesh, const PatchPolygon& p) {
     glm::dvec3 c(0.0);
@@ -97,7 +88,7 @@ TEST(CadAssembly, PatchCountIsWithinTenPercentOfTheBudget) {
 TEST(CadAssembly, ClustersKeepEveryPolygonTheAreaAndTheirRules) {
     const Scene scene = test::cadScene(fullAssembly());
     MeshingOptions o;
-    o.patchSize = float(std::sqrt(inputArea(scene) / 2000.0));
+    o.patchSize = float(std::sqrt(test::sceneTriangleArea(scene) / 2000.0));
     o.resolveContacts = false;  // so the input area is what the clusters must keep
     const PatchMesh before = meshScene(scene, o);
     ASSERT_GT(before.size(), 3000u);
@@ -172,7 +163,7 @@ TEST(CadAssembly, ClustersKeepEveryPolygonTheAreaAndTheirRules) {
     for (const Patch& p : after.patches) total += p.area;
     for (const Patch& p : before.patches) expected += p.area;
     EXPECT_NEAR(total, expected, 1e-5 * expected);
-    EXPECT_NEAR(total, inputArea(scene), 1e-4 * total);  // no contacts resolved: the input's area
+    EXPECT_NEAR(total, test::sceneTriangleArea(scene), 1e-4 * total);  // no contacts resolved: the input's area
 }
 
 // Furnace on a clustered assembly: every surface (room, light and parts) emits pi L_e and

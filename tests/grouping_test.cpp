@@ -16,19 +16,10 @@
 #include "radiosity/solvers.h"
 #include "radiosity/vertex_radiosity.h"
 #include "support/fine_meshes.h"
+#include "support/scene_area.h"
 
 namespace luz {
 namespace {
-
-double inputArea(const Scene& scene) {
-    double a = 0.0;
-    for (const auto& m : scene.meshes)
-        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            const auto &p0 = m.positions[m.indices[t]], &p1 = m.positions[m.indices[t + 1]], &p2 = m.positions[m.indices[t + 2]];
-            a += 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-        }
-    return a;
-}
 
 // Uses of every undirected polygon edge (vertex pair) over all patches.
 std::map<std::pair<uint32_t, uint32_t>, int> edgeUses(const PatchMesh& mesh) {
@@ -63,7 +54,7 @@ TEST(Grouping, A100kTriangleSphereMeetsThePatchBudget) {
     // Every input triangle is in exactly one patch: the areas add up.
     double area = 0.0;
     for (const Patch& p : mesh.patches) area += p.area;
-    EXPECT_NEAR(area, inputArea(scene), 1e-4 * area);  // float areas of 82k triangles
+    EXPECT_NEAR(area, test::sceneTriangleArea(scene), 1e-4 * area);  // float areas of 82k triangles
     // Closed and crack-free: every polygon edge is used by exactly two polygons.
     for (const auto& [edge, n] : edgeUses(mesh)) ASSERT_EQ(n, 2);
 }

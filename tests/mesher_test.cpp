@@ -7,20 +7,11 @@
 
 #include "radiosity/mesher.h"
 #include "scene/gltf_loader.h"
+#include "support/scene_area.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
-
-double totalArea(const Scene& scene) {
-    double a = 0.0;
-    for (const auto& m : scene.meshes)
-        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            const auto &p0 = m.positions[m.indices[t]], &p1 = m.positions[m.indices[t + 1]], &p2 = m.positions[m.indices[t + 2]];
-            a += 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-        }
-    return a;
-}
 
 TEST(Mesher, PatchesAreNoLargerThanThePatchSize) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
@@ -55,7 +46,7 @@ TEST(Mesher, KeepsTheAreaAndOrientation) {
     // triangles' area by well under 0.1 %. The floor under the blocks is culled as hidden
     // (radiosity/contacts.h): it is counted apart.
     EXPECT_GT(mesh.contacts.hiddenArea, 0.0);
-    EXPECT_NEAR(area + mesh.contacts.hiddenArea, totalArea(scene), 1e-3 * area);
+    EXPECT_NEAR(area + mesh.contacts.hiddenArea, test::sceneTriangleArea(scene), 1e-3 * area);
     // Floor patches face up, the light faces down.
     size_t up = 0, down = 0;
     for (const auto& p : mesh.patches) {

@@ -619,17 +619,23 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
         settings.maxExtent = 4.0f * float(std::sqrt(area / double(options.maxPatches)));
         clusterPatches(scene, out, settings);
     };
-    if (budgeted && countPatches(prepared, diagonal * 2.0f) > options.maxPatches) {
-        const float size = float(std::sqrt(area / double(options.maxPatches)));
-        const size_t count = countPatches(prepared, size);
+    // The mesh at one patch size, contacts resolved; count: the patches before the cuts.
+    const auto meshAt = [&](float size, const char* before, const char* remedy, size_t& count) {
+        count = countPatches(prepared, size);
         if (count > options.hardPatchLimit)
-            throw Error(strf("%s: patch size %g m gives %zu patches before clustering, above the limit of %zu",
-                             scene.source.string().c_str(), double(size), count, options.hardPatchLimit));
+            throw Error(strf("%s: patch size %g m gives %zu patches%s, above the limit of %zu%s",
+                             scene.source.string().c_str(), double(size), count, before, options.hardPatchLimit,
+                             remedy));
         PatchMesh out;
         out.degenerateTrianglesDropped = degenerate;
         out.patches.reserve(count);
         for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
         if (options.resolveContacts) out.contacts = resolveContacts(scene, out);
+        return out;
+    };
+    if (budgeted && countPatches(prepared, diagonal * 2.0f) > options.maxPatches) {
+        size_t count = 0;
+        PatchMesh out = meshAt(float(std::sqrt(area / double(options.maxPatches))), " before clustering", "", count);
         cluster(out);
         texturePatches(scene, out);
         return out;
@@ -637,16 +643,8 @@ PatchMesh meshScene(const Scene& scene, const MeshingOptions& options) {
     uint32_t target = options.maxPatches;
     for (int attempt = 0;; ++attempt) {
         const float size = budgeted ? sizeFor(target) : options.patchSize;
-        const size_t count = countPatches(prepared, size);
-        if (count > options.hardPatchLimit)
-            throw Error(strf("%s: patch size %g m gives %zu patches, above the limit of %zu (raise --patch-size)",
-                             scene.source.string().c_str(), double(size), count, options.hardPatchLimit));
-
-        PatchMesh out;
-        out.degenerateTrianglesDropped = degenerate;
-        out.patches.reserve(count);
-        for (const auto& pm : prepared) Generator(pm, out, makePlan(pm, size)).run();
-        if (options.resolveContacts) out.contacts = resolveContacts(scene, out);
+        size_t count = 0;
+        PatchMesh out = meshAt(size, "", " (raise --patch-size)", count);
         // Cuts along contacts add patches: shrink the budget for the grid until the total fits.
         // Texture means come last, over the final (cut, culled) patches.
         uint32_t next = target;
