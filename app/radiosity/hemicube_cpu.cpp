@@ -148,6 +148,17 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
     }
     unnormalisedSum_ = sum;
     for (double& dff : deltaFormFactors_) dff /= sum;
+    rowPrefix_.clear();
+    for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+        prefixOffset_[face] = uint32_t(rowPrefix_.size());
+        for (uint32_t j = 0; j < cells.y; ++j) {
+            double running = 0.0;
+            rowPrefix_.push_back(0.0);
+            for (uint32_t i = 0; i < cells.x; ++i)
+                rowPrefix_.push_back(running += deltaFormFactors_[faceOffset_[face] + j * cells.x + i]);
+        }
+    }
 }
 
 std::span<const double> HemicubeCpu::deltaFormFactors(uint32_t face) const {
@@ -351,29 +362,61 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             const float* cellA = cellA_[face].data();
             float* depth = s.depth.data() + faceOffset_[face];
             uint32_t* item = s.item.data() + faceOffset_[face];
-            const double* dff = deltaFormFactors_.data() + faceOffset_[face];
+            const double* rowPrefix = rowPrefix_.data() + prefixOffset_[face];
             float rowTerm[kMaxPolygon];
             for (int jj = j0; jj <= j1; ++jj) {
                 const float pb = cellB_[face][jj];
                 for (int k = 0; k < m; ++k) rowTerm[k] = edgeB[k] * pb + edgeC[k];
+                // The cells of this row inside every edge, as a span: each edge's test,
+                // fl(edgeA pa + rowTerm) >= 0 (or > 0), is monotone in pa because rounding is, so
+                // the cells passing it are a prefix or a suffix of the row and their intersection
+                // is one interval. Its ends are found from the real crossing, then moved cell by
+                // cell with the exact test, so the span holds exactly the cells a test of every
+                // cell would pass (the device's fragment test is that per-cell test).
+                int lo = i0, hi = i1;
+                for (int k = 0; k < m && lo <= hi; ++k) {
+                    const float ea = edgeA[k], et = rowTerm[k];
+                    const bool incl = inclusive[k];
+                    auto pass = [&](int ii) {
+                        const float e = ea * cellA[ii] + et;
+                        return incl ? e >= 0.0f : e > 0.0f;
+                    };
+                    if (ea == 0.0f) {
+                        if (!pass(lo)) hi = lo - 1;  // the same for every cell of the row
+                        continue;
+                    }
+                    // First guess: the cell nearest the real crossing, clamped to [lo, hi].
+                    const float crossing = -et / ea;
+                    int guess = std::isfinite(crossing)
+                                    ? int(std::clamp((crossing + 1.0f) / cell - 0.5f, float(lo - 1), float(hi + 1)))
+                                    : lo;
+                    guess = std::clamp(guess, lo, hi);
+                    if (ea > 0.0f) {  // passing cells are a suffix: find its first cell
+                        int first = guess;
+                        while (first > lo && pass(first - 1)) --first;
+                        while (first <= hi && !pass(first)) ++first;
+                        lo = first;
+                    } else {  // a prefix: find its last cell
+                        int last = guess;
+                        while (last < hi && pass(last + 1)) ++last;
+                        while (last >= lo && !pass(last)) --last;
+                        hi = last;
+                    }
+                }
+                if (lo > hi) continue;
                 const float wRow = wb * pb + wc;
                 float* depthRow = depth + size_t(jj) * cells.x;
                 uint32_t* itemRow = item + size_t(jj) * cells.x;
-                for (int ii = i0; ii <= i1; ++ii) {
-                    const float pa = cellA[ii];
-                    bool inside = true;
-                    for (int k = 0; k < m && inside; ++k) {
-                        const float e = edgeA[k] * pa + rowTerm[k];
-                        inside = inclusive[k] ? e >= 0.0f : e > 0.0f;
-                    }
-                    if (!inside) continue;
-                    if (!s.coverage.empty() && !backFace)
-                        s.coverage[j] += dff[size_t(jj) * cells.x + size_t(ii)];
+                if (!s.coverage.empty() && !backFace) {
+                    const double* prefix = rowPrefix + size_t(jj) * (cells.x + 1);
+                    s.coverage[j] += prefix[hi + 1] - prefix[lo];
+                }
+                for (int ii = lo; ii <= hi; ++ii) {
                     // A back face is one float32 step farther than its plane: it loses a tie
                     // with a front face at the same depth (a double-sided surface's two
                     // coincident patches), which otherwise went to the lower index and hid the
                     // surface's other side completely. hemicube.frag does the same.
-                    float w = wa * pa + wRow;
+                    float w = wa * cellA[ii] + wRow;
                     if (backFace) w = std::nextafter(w, 0.0f);
                     if (w > depthRow[ii]) {
                         depthRow[ii] = w;

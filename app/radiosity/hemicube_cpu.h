@@ -93,6 +93,11 @@ private:
     std::vector<float> cellA_[5];  // first face coordinate of each cell column
     std::vector<float> cellB_[5];  // second face coordinate of each cell row
     std::vector<double> deltaFormFactors_;  // normalised, all faces
+    // Per cell row of each face, the running sum of its delta form factors, one entry more than
+    // cells (row r of a face w cells wide from rowPrefix_[prefixOffset_[f] + r (w + 1)]): a span's
+    // unoccluded coverage in one subtraction.
+    std::vector<double> rowPrefix_;
+    uint32_t prefixOffset_[5] = {};  // first entry of each face in rowPrefix_
     double unnormalisedSum_ = 0.0;
 };
 
