@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -13,6 +14,8 @@
 #include "radiosity/physical_bounds.h"
 #include "radiosity/progressive_stepper.h"
 #include "radiosity/radiosity_cpu.h"
+#include "radiosity/analytic_form_factor.h"
+#include "radiosity/shooting.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 
@@ -83,6 +86,82 @@ TEST_P(ShotEnergy, UnshotPowerNeverGrowsAndTheBoundHolds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergy, ::testing::Range<size_t>(0, 5));
+
+// The closed form's far field (shooting.h, pointToPolygonFactor): random triangles and quads
+// (slivers and irregular quads among them) at random orientations, wholly in front of the point,
+// their radius about the area centroid just under 1/kFarPolygonRatio of the distance d: within
+// 0.45 % of a / (pi d^2), what the polygon gives facing the point squarely (the facing disk's
+// second-order error is 1/16^2 = 0.39 %; measured 0.375 %; it was 1.2 % with the vertex mean for
+// a centroid). Relative to the factor itself it is larger near grazing, where the factor
+// vanishes (measured 2.7 % where the factor is above a tenth of the facing one). Just inside the
+// ratio, or with a corner behind the point's plane, it is the closed form itself, bit for bit.
+TEST(FarField, WithinItsStatedErrorOfTheClosedForm) {
+    uint64_t state = 0x9e3779b97f4a7c15ull;
+    auto uniform = [&] {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return double(state >> 11) * 0x1.0p-53;
+    };
+    auto direction = [&] {
+        for (;;) {
+            const glm::dvec3 v(2 * uniform() - 1, 2 * uniform() - 1, 2 * uniform() - 1);
+            const double l = glm::length(v);
+            if (l > 0.1 && l < 1.0) return v / l;
+        }
+    };
+    const glm::dvec3 p(0.3, -0.2, 0.1), n = glm::normalize(glm::dvec3(0.2, 0.1, 1.0));
+    double worst = 0.0, worstRelative = 0.0;
+    int farCases = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        const size_t corners = trial % 2 ? 4 : 3;
+        // A planar polygon about the origin: random in-plane points (a quad kept convex by angle order).
+        const glm::dvec3 normal = direction();
+        const glm::dvec3 u = glm::normalize(glm::cross(normal, std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+        const glm::dvec3 v = glm::cross(normal, u);
+        const double stretch = 0.05 + 0.95 * uniform();  // slivers too
+        std::array<glm::dvec3, 4> poly;
+        for (size_t k = 0; k < corners; ++k) {
+            const double angle = 2 * std::numbers::pi * (double(k) + 0.8 * uniform()) / double(corners);
+            poly[k] = (0.3 + 0.7 * uniform()) * (std::cos(angle) * u + stretch * std::sin(angle) * v);
+        }
+        // The area centroid (of the two triangles of a quad).
+        const double a0 = glm::length(glm::cross(poly[1] - poly[0], poly[2] - poly[0]));
+        const double a1 = corners == 4 ? glm::length(glm::cross(poly[2] - poly[0], poly[3] - poly[0])) : 0.0;
+        const glm::dvec3 centroid = (a0 * (poly[0] + poly[1] + poly[2]) / 3.0 +
+                                     a1 * (corners == 4 ? (poly[0] + poly[2] + poly[3]) / 3.0 : glm::dvec3(0.0))) / (a0 + a1);
+        double radius = 0.0;
+        for (size_t k = 0; k < corners; ++k) radius = std::max(radius, glm::length(poly[k] - centroid));
+        // Somewhere in front of p, at the threshold distance (a hair beyond) or a hair inside it.
+        glm::dvec3 dir = direction();
+        if (glm::dot(dir, n) < 0.05) dir = glm::normalize(dir + n * (0.05 - glm::dot(dir, n) + 0.05));
+        const bool beyond = trial % 3 != 0;
+        const double distance = radius * kFarPolygonRatio * (beyond ? 1.0 + 1e-6 : 1.0 - 1e-6);
+        bool inFront = true;
+        for (size_t k = 0; k < corners; ++k) {
+            poly[k] += p + dir * distance - centroid;
+            inFront = inFront && glm::dot(poly[k] - p, n) > 0.0;
+        }
+        const std::span<const glm::dvec3> polygon(poly.data(), corners);
+        const double exact = pointToPolygonFormFactor(p, n, polygon);
+        const double fast = pointToPolygonFactor(p, n, polygon);
+        if (!beyond || !inFront) {
+            ASSERT_EQ(fast, exact) << "trial " << trial;
+            continue;
+        }
+        ASSERT_GT(exact, 0.0);
+        ++farCases;
+        // Relative to what the polygon would give facing p squarely, a / (pi d^2): near grazing
+        // (cos_s or cos_p near 0) the factor itself vanishes and a relative error means nothing.
+        double a = glm::length(glm::cross(poly[1] - poly[0], poly[2] - poly[0]));
+        if (corners == 4) a += glm::length(glm::cross(poly[2] - poly[0], poly[3] - poly[0]));
+        const double facing = 0.5 * a / (std::numbers::pi * distance * distance);
+        worst = std::max(worst, std::abs(fast - exact) / facing);
+        worstRelative = std::max(worstRelative, exact > 0.1 * facing ? std::abs(fast / exact - 1.0) : 0.0);
+    }
+    EXPECT_GT(farCases, 5000);
+    EXPECT_LE(worst, 4.5e-3);
+    std::printf("far field: worst error %.3g of the facing factor, %.3g relative where over a tenth of it, over %d polygons\n",
+                worst, worstRelative, farCases);
+}
 
 }  // namespace
 }  // namespace luz

@@ -3,10 +3,46 @@
 
 #include <algorithm>
 #include <array>
+#include <numbers>
 
 #include "radiosity/analytic_form_factor.h"
 
 namespace luz {
+
+// Differential area (p, n) to a polygon: the closed form, or its far field where the polygon is
+// small against its distance from p and wholly in front of p's plane. There the integrand
+// cos_p cos_s / (pi r^2) is nearly constant over the polygon and the factor is its value at the
+// centroid times the area: relatively within (R/r)^2 of the closed form to second order, R the
+// polygon's radius about its centroid (a facing disk: R^2 / (R^2 + r^2) against R^2 / r^2),
+// under 1/kFarPolygonRatio^2 = 0.4 % of what it gives facing p squarely, a / (pi r^2) (tests/
+// shot_energy_test.cpp, FarField). It skips the closed form's arctangents for most pairs of a
+// big scene (a clustered CAD assembly: 2 000 shooters of ~18 polygons each, times every receiver),
+// and the shot's row is scaled to what the shooter's hemicube sees anyway (conserveShot).
+// shared/receiver_factor.h does the same on the device.
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon) {
+    // The area centroid (for a quad, of its two triangles): the vertex mean of an irregular quad
+    // is off it by up to a fifth of its size, a first-order error (4 % at the ratio).
+    const glm::dvec3 t0 = glm::cross(polygon[1] - polygon[0], polygon[2] - polygon[0]);
+    const glm::dvec3 t1 = polygon.size() == 4 ? glm::cross(polygon[2] - polygon[0], polygon[3] - polygon[0]) : glm::dvec3(0.0);
+    const double a0 = glm::length(t0), a1 = glm::length(t1);
+    if (!(a0 + a1 > 0.0)) return pointToPolygonFormFactor(p, n, polygon);
+    const glm::dvec3 c0 = (polygon[0] + polygon[1] + polygon[2]) / 3.0;
+    const glm::dvec3 c1 = polygon.size() == 4 ? (polygon[0] + polygon[2] + polygon[3]) / 3.0 : c0;
+    const glm::dvec3 centroid = (a0 * c0 + a1 * c1) / (a0 + a1);
+    const glm::dvec3 d = centroid - p;
+    const double d2 = glm::dot(d, d);
+    double radius2 = 0.0;
+    bool inFront = true;
+    for (const glm::dvec3& c : polygon) {
+        radius2 = std::max(radius2, glm::dot(c - centroid, c - centroid));
+        inFront = inFront && glm::dot(c - p, n) > 0.0;
+    }
+    if (!(inFront && radius2 * kFarPolygonRatio * kFarPolygonRatio < d2))
+        return pointToPolygonFormFactor(p, n, polygon);
+    // |cos_s| a: the closed form does not care which way the polygon faces.
+    return glm::dot(n, d) * std::abs(glm::dot(0.5 * (t0 + t1), d)) / (std::numbers::pi * d2 * d2);
+}
+
 namespace {
 
 size_t corners(const PatchMesh& mesh, const PatchPolygon& p, std::array<glm::dvec3, 4>& out) {
@@ -21,7 +57,7 @@ double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, 
     std::array<glm::dvec3, 4> polygon;
     for (uint32_t k = 0; k < mesh.patches[i].polygonCount(); ++k) {
         const size_t n = corners(mesh, mesh.polygon(i, k), polygon);
-        sum += pointToPolygonFormFactor(point, normal, std::span(polygon.data(), n));
+        sum += pointToPolygonFactor(point, normal, std::span(polygon.data(), n));
     }
     return sum;
 }
@@ -60,8 +96,16 @@ double receiverToPatch(const PatchMesh& shooters, uint32_t i, const PatchMesh& r
         }
         const double a = 0.5 * glm::length(glm::cross(c[1] - c[0], c[2] - c[0])) +
                          (polygon.cornerCount == 4 ? 0.5 * glm::length(glm::cross(c[2] - c[0], c[3] - c[0])) : 0.0);
-        for (int q = 0; q < 4; ++q) sum += a * weights[q] * pointToPatch(shooters, i, points[q], normal);
         area += a;
+        // A polygon of a grouped receiver that is itself small against its distance from the
+        // shooter takes the same rule as a whole receiver: its centre (the four points' mean).
+        const glm::dvec3 mid = 0.25 * (points[0] + points[1] + points[2] + points[3]);
+        const glm::dvec3 dm = mid - glm::dvec3(shooters.patches[i].centre);
+        if (a * kNearReceiverRatio * kNearReceiverRatio < glm::dot(dm, dm)) {
+            sum += a * pointToPatch(shooters, i, mid, normal);
+            continue;
+        }
+        for (int q = 0; q < 4; ++q) sum += a * weights[q] * pointToPatch(shooters, i, points[q], normal);
     }
     return area > 0.0 ? sum / area : pointToPatch(shooters, i, centre, normal);
 }

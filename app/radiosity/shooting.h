@@ -33,6 +33,14 @@ constexpr double kShooterPointDistanceRatio = 10.0;
 // The receiver's closed form is averaged over four points of each of its polygons where its size,
 // sqrt(area), is above 1/kNearReceiverRatio of the distance between the centres (shooting.cpp).
 constexpr double kNearReceiverRatio = 2.0;
+// A polygon whose radius about its centroid is under 1/kFarPolygonRatio of its distance from the
+// point takes the closed form's far field (shooting.cpp): within 0.4 % of it.
+constexpr double kFarPolygonRatio = 16.0;
+
+// Differential area (p, n) to a polygon (3 or 4 corners): pointToPolygonFormFactor's closed form,
+// or its far field (the centroid's cos cos a / (pi r^2)) where the polygon's radius about its
+// centroid is under 1/kFarPolygonRatio of the distance and every corner is in front of p.
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon);
 
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
 // (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):

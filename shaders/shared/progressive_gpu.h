@@ -16,6 +16,7 @@ const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's un
 const float kReceiverCentredAreaRatio = 16.0f;
 const float kShooterPointDistanceRatio = 10.0f;  // and only where the shooter's size is under 1/10 of the distance
 const float kNearReceiverRatio = 2.0f;  // radiosity/shooting.h: four points a polygon for near receivers
+const float kFarPolygonRatio = 16.0f;   // radiosity/shooting.h: the closed form's far field
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {

@@ -5,11 +5,31 @@
 #ifndef LUZ_SHARED_RECEIVER_FACTOR_H
 #define LUZ_SHARED_RECEIVER_FACTOR_H
 
-// Differential area at p (normal n) to polygon s, clipped to the half-space in front.
+// Differential area at p (normal n) to polygon s, clipped to the half-space in front; its far
+// field where s is small against its distance and wholly in front (shooting.cpp's pointToPolygon
+// says why and how close: kFarPolygonRatio).
 float pointToPolygon(vec3 p, vec3 n, PolygonGpu s) {
+    uint m = uint(s.corners[0].w);
+    // The area centroid (of a quad's two triangles), as shooting.cpp.
+    vec3 t0 = cross(s.corners[1].xyz - s.corners[0].xyz, s.corners[2].xyz - s.corners[0].xyz);
+    vec3 t1 = m == 4u ? cross(s.corners[2].xyz - s.corners[0].xyz, s.corners[3].xyz - s.corners[0].xyz) : vec3(0.0);
+    float a0 = length(t0), a1 = length(t1);
+    vec3 c0 = (s.corners[0].xyz + s.corners[1].xyz + s.corners[2].xyz) / 3.0;
+    vec3 c1 = m == 4u ? (s.corners[0].xyz + s.corners[2].xyz + s.corners[3].xyz) / 3.0 : c0;
+    vec3 mean = a0 + a1 > 0.0 ? (a0 * c0 + a1 * c1) / (a0 + a1) : c0;
+    vec3 d = mean - p;
+    float d2 = dot(d, d);
+    float radius2 = 0.0;
+    bool inFront = true;
+    for (uint k = 0u; k < m; ++k) {
+        vec3 e = s.corners[k].xyz - mean;
+        radius2 = max(radius2, dot(e, e));
+        inFront = inFront && dot(s.corners[k].xyz - p, n) > 0.0;
+    }
+    if (a0 + a1 > 0.0 && inFront && radius2 * kFarPolygonRatio * kFarPolygonRatio < d2)
+        return dot(n, d) * abs(dot(0.5 * (t0 + t1), d)) / (3.14159265358979 * d2 * d2);
     vec3 clipped[8];
     uint count = 0u;
-    uint m = uint(s.corners[0].w);
     for (uint k = 0u; k < m; ++k) {
         vec3 a = s.corners[k].xyz - p;
         vec3 b = s.corners[(k + 1u) % m].xyz - p;
@@ -61,8 +81,15 @@ float receiverToPatch(PatchGpu receiver, PatchGpu shooter) {
             q[2] = (c2 + m20 + m12) / 3.0;
             q[3] = (m01 + m12 + m20) / 3.0;
         }
-        for (uint m = 0u; m < 4u; ++m) sum += 0.25 * a * pointToPatch(q[m], receiver.normal.xyz, shooter);
         area += a;
+        // A polygon small against its distance from the shooter: its centre (shooting.cpp).
+        vec3 mid = 0.25 * (q[0] + q[1] + q[2] + q[3]);
+        vec3 dm = mid - shooter.centreArea.xyz;
+        if (a * kNearReceiverRatio * kNearReceiverRatio < dot(dm, dm)) {
+            sum += a * pointToPatch(mid, receiver.normal.xyz, shooter);
+            continue;
+        }
+        for (uint m = 0u; m < 4u; ++m) sum += 0.25 * a * pointToPatch(q[m], receiver.normal.xyz, shooter);
     }
     return area > 0.0 ? sum / area : pointToPatch(receiver.centreArea.xyz, receiver.normal.xyz, shooter);
 }
