@@ -168,6 +168,8 @@ TEST_P(LiveSolverTest, SlicedSolveIsTheBatchSolve) {
     EXPECT_EQ(stats.iterations, reference.result.iterations);
     // Same arithmetic in the same order: equal to rounding.
     EXPECT_LT(maxRelativeDifference(live.radiosity(), reference.result.radiosity), 1e-12);
+    // The finished solve was held to the physical bounds, as luz render holds it (issue 16 item 3).
+    EXPECT_TRUE(live.boundsChecked());
 }
 
 TEST_P(LiveSolverTest, EmissionChangeResolvesWithoutNewFormFactors) {

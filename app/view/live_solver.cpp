@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/physical_bounds.h"
 #include "radiosity/progressive_stepper.h"
 #include "radiosity/radiosity_cpu.h"
 
@@ -96,10 +97,20 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
         changed = true;
     }
     stepSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (done() && !boundsChecked_) {
+        // The bounds physics gives, as luz render checks them (radiosity/physical_bounds.h): a
+        // violation is a bug, so the window stops with it (exit 1) rather than show it.
+        boundsChecked_ = true;
+        const double bound = stepper_ ? stepper_->result().errorBound : errorBound(residual_, q_);
+        checkPhysicalBounds(radiosity(), withSky(radiosityBound(problem_), settings_.sky.radiance), bound,
+                            scene_.source.string(), std::string(stepper_ ? "progressive" : "jacobi") + " solve in the window (CPU)",
+                            "patch");
+    }
     return changed;
 }
 
 void LiveSolver::restart() {
+    boundsChecked_ = false;
     ++restarts_;
     if (stepper_) {
         stepper_->setEmission(problem_.emission);

@@ -59,7 +59,9 @@ public:
     ~LiveSolver();
 
     // Works for about `budget` (a shot, a batch of rows or a sweep may overrun it); nothing when
-    // paused or done. Returns true when the solution shown changed.
+    // paused or done. Returns true when the solution shown changed. When the solve finishes it
+    // checks the physical bounds as luz render does and throws luz::Error on a violation
+    // (radiosity/physical_bounds.h): the window then closes with exit 1.
     bool step(std::chrono::duration<double> budget);
     bool done() const;
     void setPaused(bool paused) { paused_ = paused; }
@@ -72,6 +74,8 @@ public:
     // The solution a frame shows now: progressive with the ambient term, Jacobi the last sweep.
     std::vector<glm::dvec3> radiosity() const;
     LiveSolverStats stats() const;
+    // The finished solve has passed the physical bounds check (false while it runs).
+    bool boundsChecked() const { return boundsChecked_; }
 
 private:
     const Scene& scene_;
@@ -94,6 +98,7 @@ private:
     double stepSeconds_ = 0.0;
     bool paused_ = false;
     uint32_t restarts_ = 0;
+    bool boundsChecked_ = false;  // the physical bounds, once per finished solve
 };
 
 }  // namespace luz::view
