@@ -17,7 +17,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # Test binaries that load the Vulkan driver (sanitizer leak checking off there, see
 # support/sanitizer_options.cpp).
-set(LUZ_VULKAN_TESTS cli_test render_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
+set(LUZ_VULKAN_TESTS cli_test render_test stage_plan_test jacobi_gpu_test progressive_gpu_test gpu_hemicube_test
   lights_render_test wild_test grouping_gpu_test
   ray_pass_test view_logic_test view_window_test tradeoff_test sky_test)
 

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "cli/stage_plan.h"
 #include "vk/context.h"
 
 namespace luz {
@@ -27,8 +28,9 @@ int runInfo(const RenderOptions& options) {
         } else if (contextOptions.device.empty()) {
             std::printf("    %s\n", int(r.index) == best ? "luz uses this device (best type: discrete > integrated > virtual > CPU)"
                                                         : "usable; luz prefers another device (override with --vk-device or LUZ_DEVICE)");
-            if (r.type == VK_PHYSICAL_DEVICE_TYPE_CPU)
-                std::printf("    a CPU implementation: radiosity is faster with --device cpu here (docs/gpu_radiosity.md)\n");
+            // Where --device auto puts each stage on this device, and why (cli/stage_plan.h).
+            for (const std::string& why : planStages(Device::automatic, r, 0, ~0u).why)
+                std::printf("    --device auto: %s\n", why.c_str());
         }
     }
     if (!contextOptions.device.empty()) std::printf("\ndevice override: '%s'\n", contextOptions.device.c_str());

@@ -89,8 +89,10 @@ options:
   --eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES
                                a free camera pose, overriding the chosen camera's (luz view's P key
                                prints the current one in this form)
-  --device gpu|cpu             where radiosity stages and the ray pass run (default gpu; on a CPU
-                               Vulkan driver such as lavapipe, cpu is faster for radiosity)
+  --device auto|gpu|cpu        where radiosity stages and the ray pass run (default auto: the
+                               Vulkan device when it is a GPU; on a CPU driver such as lavapipe each
+                               stage where luz measured the device slower runs on the CPU; luz info
+                               and stage_devices in --stats say where)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
   --patch-size METRES | --max-patches N            meshing (default by --quality)
@@ -166,7 +168,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--height") o.height = parseUint(a, value(a), 1, 16384);
         else if (a == "--camera") o.camera = value(a);
         else if (a == "--scene") o.sceneIndex = int(parseUint(a, value(a), 0, 1'000'000));
-        else if (a == "--device") o.device = parseChoice<Device>(a, value(a), {{"gpu", Device::gpu}, {"cpu", Device::cpu}});
+        else if (a == "--device") o.device = parseChoice<Device>(a, value(a), {{"auto", Device::automatic}, {"gpu", Device::gpu}, {"cpu", Device::cpu}});
         else if (a == "--solver")
             o.solver = parseChoice<Solver>(a, value(a), {{"progressive", Solver::progressive}, {"jacobi", Solver::jacobi},
                                                          {"gauss-seidel", Solver::gaussSeidel}, {"direct", Solver::direct}});

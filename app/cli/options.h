@@ -15,7 +15,7 @@
 
 namespace luz {
 
-enum class Device { gpu, cpu };
+enum class Device { automatic, gpu, cpu };
 enum class Precision { f32, f64 };
 enum class Reflections { automatic, on, off };
 
@@ -29,7 +29,7 @@ struct RenderOptions {
     uint32_t width = 512, height = 0;  // height 0: from the camera's aspect ratio, else = width
     std::string camera;                // index or name; empty: the scene's first camera
     int sceneIndex = -1;               // --scene K: which glTF scene; -1: the file's `scene`
-    Device device = Device::gpu;
+    Device device = Device::automatic;  // cli/stage_plan.h
     Solver solver = Solver::progressive;
     uint32_t hemicube = 0;             // 0: from the quality preset
     float patchSize = 0.0f;            // metres; 0: use maxPatches

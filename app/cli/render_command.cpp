@@ -7,6 +7,7 @@
 #include "cli/camera_choice.h"
 #include "cli/commands.h"
 #include "cli/scene_camera.h"
+#include "cli/stage_plan.h"
 #include "cli/stats.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -121,6 +122,9 @@ int runRender(const RenderOptions& optionsIn) {
     vk::Context context(contextOptions);
     stats.device = context.report().name;
     const double contextSeconds = since(t0);
+    const StagePlan plan = planStages(options.device, context.report(), rayPass ? options.maxDepth : 0, gpuTracerMaxDepth());
+    if (options.device == Device::automatic)
+        for (const std::string& line : plan.why) log::info("--device auto: " + line);
 
     RadiositySettings settings;
     settings.solver = options.solver;
@@ -133,7 +137,7 @@ int runRender(const RenderOptions& optionsIn) {
     settings.elements.subdivision.minElementSize = options.minElementSize;
     RadiositySolution solution;
     ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
-    if (options.device == Device::gpu) {
+    if (plan.radiosity == Device::gpu) {
         if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
             settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
         const GpuRadiositySolution gpu =
@@ -234,7 +238,7 @@ int runRender(const RenderOptions& optionsIn) {
         TraceScene traceScene = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
         addTraceTextures(traceScene, scene, shaded, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
-        const bool onGpu = options.device == Device::gpu;
+        const bool onGpu = plan.reflections == Device::gpu;
         const ReflectionPassStats pass =
             onGpu ? compositeReflectionsGpu(context, image, raster, traceScene, camera, trace)
                   : compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);

@@ -97,8 +97,8 @@ int runViewBench(const std::vector<std::string>& args) {
         else if (args[i] == "--vsync") o.vsync = true;
         else if (args[i] == "--device") {
             const std::string d = value();
-            if (d != "gpu" && d != "cpu") throw UsageError("--device: expected gpu|cpu, got '" + d + "'");
-            o.device = d == "gpu" ? Device::gpu : Device::cpu;  // where the ray pass runs
+            if (d != "auto" && d != "gpu" && d != "cpu") throw UsageError("--device: expected auto|gpu|cpu, got '" + d + "'");
+            o.device = d == "auto" ? Device::automatic : d == "gpu" ? Device::gpu : Device::cpu;  // where the ray pass runs
         }
         else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench view: unknown option '" + args[i] + "'");
         else o.scene = args[i];
@@ -137,7 +137,8 @@ int runViewBench(const std::vector<std::string>& args) {
         "| %s | %u x %u | %s | off | %zu | %.2f ms | %.1f | 60 fps |\n"
         "| %s | %u x %u | %s | on (%s ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n",
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), off.size(), offMs, 1000.0 / offMs,
-        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), o.device == Device::gpu ? "GPU" : "CPU",
+        o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(),
+        o.device == Device::gpu ? "GPU" : o.device == Device::cpu ? "CPU" : "auto-placed",
         on.size(), onMs, 1000.0 / onMs);
     std::fputs(table.c_str(), stdout);
     if (!markdown.empty())

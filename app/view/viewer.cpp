@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "cli/camera_choice.h"
+#include "cli/stage_plan.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
@@ -161,7 +162,8 @@ struct Viewer::State {
         vertexH = texturedVertexIrradiance(mesh, solver.radiosity());  // textured patches (raster_mesh.h)
         rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
         rasterMesh.background = sky;  // pixels that see no surface see the sky
-        rayOnGpu = o.device == Device::gpu;
+        // --device auto: the ray pass where cli/stage_plan.h puts it for this device.
+        rayOnGpu = planStages(o.device, context.report(), 0, gpuTracerMaxDepth()).reflections == Device::gpu;
         if (rayOnGpu && o.maxDepth > gpuTracerMaxDepth()) {
             log::warn(strf("--max-depth %u is above the GPU ray pass's %u: the reflection pass runs on the CPU twin",
                            o.maxDepth, gpuTracerMaxDepth()));
