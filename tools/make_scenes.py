@@ -55,10 +55,14 @@ class SceneBuilder:
         self.gltf["materials"].append(m)
         return len(self.gltf["materials"]) - 1
 
-    def triangle_list(self, material, positions, indices):
-        pos, idx = self.groups.setdefault(material, ([], []))
+    def triangle_list(self, material, positions, indices, normals=None):
+        """Triangles of one material; with normals (one unit vector per position) they go into a
+        primitive of their own with a NORMAL attribute (curved surfaces: shading normals)."""
+        pos, idx, nrm = self.groups.setdefault((material, normals is not None), ([], [], []))
         base = len(pos)
         pos.extend(positions)
+        if normals is not None:
+            nrm.extend(normals)
         idx.extend(base + i for i in indices)
 
     def quad(self, material, pts, away_from=None, towards=None):
@@ -82,14 +86,16 @@ class SceneBuilder:
             self.quad(material, [bottom[a], bottom[b], top[b], top[a]], away_from=inside)
 
     def sphere(self, material, centre, radius, stacks=16, slices=32):
-        pos, idx = [], []
+        """A UV sphere with its exact normals (the unit radius vector) at every vertex, so that
+        a renderer that interpolates them shades it smooth rather than as a polyhedron."""
+        pos, idx, nrm = [], [], []
         for i in range(stacks + 1):
             theta = math.pi * i / stacks
             for j in range(slices + 1):
                 phi = 2 * math.pi * j / slices
-                pos.append([centre[0] + radius * math.sin(theta) * math.cos(phi),
-                            centre[1] + radius * math.cos(theta),
-                            centre[2] + radius * math.sin(theta) * math.sin(phi)])
+                n = [math.sin(theta) * math.cos(phi), math.cos(theta), math.sin(theta) * math.sin(phi)]
+                nrm.append(n)
+                pos.append([centre[k] + radius * n[k] for k in range(3)])
         for i in range(stacks):
             for j in range(slices):
                 a = i * (slices + 1) + j
@@ -99,7 +105,7 @@ class SceneBuilder:
                     idx += [a, a + 1, b]
                 if i != stacks - 1:
                     idx += [a + 1, b + 1, b]
-        self.triangle_list(material, pos, idx)
+        self.triangle_list(material, pos, idx, normals=nrm)
 
     def camera(self, name, position, yfov_deg, look_along_plus_z, aspect=None):
         cam = {"type": "perspective", "perspective": {"yfov": math.radians(yfov_deg), "znear": 0.01}}
@@ -152,19 +158,25 @@ class SceneBuilder:
         return len(self.gltf["bufferViews"]) - 1
 
     def write(self, path):
-        for material, (pos, idx) in self.groups.items():
+        for (material, curved), (pos, idx, nrm) in self.groups.items():
             flat = [c for p in pos for c in p]
             pv = self._view(struct.pack(f"<{len(flat)}f", *flat), 34962)
-            iv = self._view(struct.pack(f"<{len(idx)}I", *idx), 34963)
             lo = [min(p[i] for p in pos) for i in range(3)]
             hi = [max(p[i] for p in pos) for i in range(3)]
             acc = self.gltf["accessors"]
             acc.append({"bufferView": pv, "componentType": 5126, "count": len(pos),
                         "type": "VEC3", "min": lo, "max": hi})
+            attributes = {"POSITION": len(acc) - 1}
+            if curved:
+                flat = [c for n in nrm for c in n]
+                nv = self._view(struct.pack(f"<{len(flat)}f", *flat), 34962)
+                acc.append({"bufferView": nv, "componentType": 5126, "count": len(nrm), "type": "VEC3"})
+                attributes["NORMAL"] = len(acc) - 1
+            iv = self._view(struct.pack(f"<{len(idx)}I", *idx), 34963)
             acc.append({"bufferView": iv, "componentType": 5125, "count": len(idx), "type": "SCALAR"})
             name = self.gltf["materials"][material]["name"]
             self.gltf["meshes"].append({"name": name, "primitives": [
-                {"attributes": {"POSITION": len(acc) - 2}, "indices": len(acc) - 1,
+                {"attributes": attributes, "indices": len(acc) - 1,
                  "material": material, "mode": 4}]})
             self._add_node({"name": name, "mesh": len(self.gltf["meshes"]) - 1})
         self.gltf["buffers"].append({"byteLength": len(self.blob),
@@ -240,7 +252,7 @@ def mirror_glass(out):
     s.box(white, mm([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]]), 0.0)
     z = 559.0  # 0.2 mm in front of the back wall
     s.quad(mirror, mm([[380, 120, z], [520, 120, z], [520, 420, z], [380, 420, z]]), towards=[0.278, 0.27, 0.0])
-    s.sphere(glass, [0.390, 0.110, 0.260], 0.100)
+    s.sphere(glass, [0.390, 0.110, 0.260], 0.100, stacks=32, slices=64)
     y = 548.7
     s.quad(light, mm([[343, y, 227], [343, y, 332], [213, y, 332], [213, y, 227]]), towards=[0.278, 0.0, 0.28])
     s.camera("front", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
@@ -258,7 +270,7 @@ def point_lights(out):
     cornell_walls(s, white, red, green)
     s.box(white, mm([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]]), 0.0)
     s.box(white, mm([[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]]), 0.0)
-    s.sphere(chrome, [0.160, 0.245, 0.170], 0.080, stacks=12, slices=24)
+    s.sphere(chrome, [0.160, 0.245, 0.170], 0.080, stacks=32, slices=64)
     # A mirror on the back wall where the camera sees the point light's reflection (its highlight).
     mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.05)
     z = 559.0  # 0.2 mm in front of the back wall
