@@ -767,10 +767,10 @@ TEST(LoaderBad, HostileGlbContainers) {
 TEST(LoaderBad, MissingOrSpecialSceneFiles) {
     const fs::path dir = test::scratchDir("loader_bad_files");
     EXPECT_NE(loadError(dir / "nope.gltf").find("nope.gltf: cannot open"), std::string::npos);
-    EXPECT_NE(loadError(dir).find("not a regular file"), std::string::npos);
+    EXPECT_NE(loadError(dir).find("a directory, not a glTF or GLB file"), std::string::npos);
     EXPECT_NE(loadError("/dev/zero").find("/dev/zero: not a regular file"), std::string::npos);
-    EXPECT_NE(loadError(writeScene(dir, "array.gltf", "[]")).find("not a glTF file"), std::string::npos);
-    EXPECT_NE(loadError(writeScene(dir, "empty.gltf", "")).find("invalid JSON"), std::string::npos);
+    EXPECT_NE(loadError(writeScene(dir, "array.gltf", "[]")).find("not a glTF or GLB file"), std::string::npos);
+    EXPECT_NE(loadError(writeScene(dir, "empty.gltf", "")).find("not a glTF or GLB file (it is an empty file)"), std::string::npos);
 }
 
 }  // namespace

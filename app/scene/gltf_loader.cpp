@@ -649,13 +649,36 @@ Scene SceneBuilder::build() {
     return std::move(scene_);
 }
 
+// What a file that is neither glTF JSON nor GLB most likely is, for the message (the first bytes
+// of the common image formats, which newcomers give as the scene).
+std::string notGltf(const std::vector<unsigned char>& bytes) {
+    auto starts = [&](std::string_view magic) {
+        return bytes.size() >= magic.size() && std::memcmp(bytes.data(), magic.data(), magic.size()) == 0;
+    };
+    const char* kind = starts("\x89PNG") ? "a PNG image" : starts("\xFF\xD8\xFF") ? "a JPEG image"
+                     : starts("\x76\x2F\x31\x01") ? "an OpenEXR image" : starts("GIF8") ? "a GIF image"
+                     : bytes.empty() ? "an empty file" : nullptr;
+    return std::string("not a glTF or GLB file") + (kind ? std::string(" (it is ") + kind + ")" : "") +
+           ": luz reads glTF 2.0 scenes, SCENE.gltf (JSON) or SCENE.glb";
+}
+
 Scene loadUnchecked(const fs::path& file, const LoadLimits& limits, int sceneIndex) {
+    std::error_code ec;
+    if (fs::is_directory(file, ec))
+        throw Error("a directory, not a glTF or GLB file: give the scene file (for example " +
+                    (file / "cornell_box.gltf").lexically_normal().string() + ")");
     const std::vector<unsigned char> bytes = readFileCapped(file, limits.maxFileBytes);
     const ConfinedFolder folder(fs::absolute(file).parent_path(), limits.maxFileBytes);
     std::string extension = file.extension().string();
     for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
     const bool binary = (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) || extension == ".glb";
 
+    if (!binary) {
+        // glTF JSON is an object: after optional whitespace (and a UTF-8 byte-order mark) comes '{'.
+        size_t k = bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF ? 3 : 0;
+        while (k < bytes.size() && std::isspace(bytes[k])) ++k;
+        if (k == bytes.size() || bytes[k] != '{') throw Error(notGltf(bytes));
+    }
     std::string_view jsonText = binary ? checkGlb(bytes)
                                        : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
     if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw Error("file is too large for tinygltf (4 GiB)");
