@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/exr_io.h"
+#include "render/image_fit.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -79,6 +80,95 @@ TEST(Cli, SceneScaledToZeroIsAClearError) {
     EXPECT_EQ(r.exitCode, 1) << r.output;
     EXPECT_NE(r.output.find("flat.gltf"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
+// Errors that name the real problem (issue 21): a directory given as the scene is not blamed on a
+// -o that was never given; an image given as the scene is "not a glTF or GLB file", not a JSON
+// parse exception. Both are scene errors: exit 1, nothing written.
+TEST(Cli, ADirectoryOrAnImageGivenAsTheSceneSaysSo) {
+    const auto dir = test::scratchDir("cli_not_a_scene");
+    std::filesystem::create_directories(dir / "scenes");
+    const auto folder = runLuz("render scenes/" + kFast, 60, "-C " + dir.string());
+    EXPECT_EQ(folder.exitCode, 1) << folder.output;
+    EXPECT_NE(folder.output.find("scenes/: a directory, not a glTF or GLB file"), std::string::npos) << folder.output;
+    EXPECT_EQ(folder.output.find("-o"), std::string::npos) << folder.output;
+    const std::string pngBytes = std::string("\x89PNG\r\n\x1a\n", 8) + std::string(32, '\0');
+    test::writeFile(dir / "photo.png", pngBytes);
+    test::writeFile(dir / "photo.gltf", pngBytes);  // renamed: the bytes decide
+    for (const std::string name : {"photo.png", "photo.gltf"}) {
+        const auto r = runLuz("render " + (dir / name).string() + " -o " + (dir / "x.exr").string() + kFast);
+        EXPECT_EQ(r.exitCode, 1) << r.output;
+        EXPECT_NE(r.output.find(name + ": not a glTF or GLB file (it is a PNG image)"), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find("parse"), std::string::npos) << r.output;  // no parser exception
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
+// An image the device cannot hold is refused before any work (no meshing, no solve), naming the
+// largest size of the same aspect that fits; a bad argument for this device, exit 2. On lavapipe
+// 16384 x 16384 (accepted by the option check) needs 21 GiB of raster targets; a GPU that holds
+// them renders it (then nothing is asserted beyond success).
+TEST(Cli, AnImageTheDeviceCannotHoldIsRefusedBeforeWork) {
+    const auto dir = test::scratchDir("cli_too_large");
+    const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() +
+                          " --quality draft --max-iterations 1 --width 16384 --height 16384 -o " + (dir / "big.exr").string());
+    if (r.exitCode == 0) GTEST_SKIP() << "this device holds a 16384 x 16384 image";
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("--width 16384 --height 16384"), std::string::npos) << r.output;
+    const size_t at = r.output.find("the largest image of this aspect that fits is ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    unsigned w = 0, h = 0;
+    ASSERT_EQ(std::sscanf(r.output.c_str() + at + 46, "%u x %u", &w, &h), 2) << r.output;
+    EXPECT_EQ(w, h);  // the aspect kept
+    EXPECT_GT(w, 0u);
+    EXPECT_LT(w, 16384u);
+    EXPECT_EQ(r.output.find("patches"), std::string::npos) << "meshed before the check:\n" << r.output;
+    EXPECT_EQ(r.output.find("unshot"), std::string::npos) << "solved before the check:\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "big.exr"));
+}
+
+// The host memory an image takes is what luz states for it (render/image_fit.h): the peak grows
+// from 1024^2 to 2048^2 pixels by what imageHostBytes says, within 25 % (the peak RSS also holds
+// allocator slack and the driver's own buffers; the scene and solve are the same at both sizes).
+TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {
+    const auto dir = test::scratchDir("cli_host_memory");
+    uint64_t peak[2] = {};
+    for (int k = 0; k < 2; ++k) {
+        const std::string w = k ? "2048" : "1024";
+        const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() +
+                              " --quality draft --device cpu --quiet --width " + w + " -o " + (dir / (w + ".exr")).string() +
+                              " --stats " + (dir / (w + ".json")).string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        std::ifstream in(dir / (w + ".json"));
+        peak[k] = nlohmann::json::parse(in)["peak_host_bytes"].get<uint64_t>();
+    }
+    const bool lavapipe = runLuz("info").output.find("llvmpipe") != std::string::npos;
+    const double stated = double(imageHostBytes(2048, 2048, lavapipe) - imageHostBytes(1024, 1024, lavapipe));
+    const double measured = double(peak[1]) - double(peak[0]);
+    std::printf("host memory from 1024^2 to 2048^2: measured %.0f MiB, stated %.0f MiB\n", measured / 1048576.0,
+                stated / 1048576.0);
+    EXPECT_NEAR(measured / stated, 1.0, 0.25);
+}
+
+// --emission-scale (what luz view's P prints for its light sliders): the linear radiosity equation
+// makes the image scale exactly with the only emitter's L_e; a material that does not emit is a
+// bad argument.
+TEST(Cli, EmissionScaleScalesTheImage) {
+    const auto dir = test::scratchDir("cli_emission_scale");
+    const std::string scene = test::scenePath("cornell_box.gltf").string() + kFast + " --device cpu";
+    ASSERT_EQ(runLuz("render " + scene + " -o " + (dir / "one.exr").string()).exitCode, 0);
+    const auto r = runLuz("render " + scene + " --emission-scale light=2.5 -o " + (dir / "scaled.exr").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const ImageRGB a = readExr(dir / "one.exr"), b = readExr(dir / "scaled.exr");
+    ASSERT_EQ(a.rgb.size(), b.rgb.size());
+    double worst = 0.0;
+    for (size_t i = 0; i < a.rgb.size(); ++i)
+        worst = std::max(worst, std::abs(double(b.rgb[i]) - 2.5 * a.rgb[i]) / (1e-6 + 2.5 * std::abs(a.rgb[i])));
+    EXPECT_LT(worst, 1e-4);  // float rounding of the same solve, scaled
+    const auto bad = runLuz("render " + scene + " --emission-scale white=2 -o " + (dir / "bad.exr").string());
+    EXPECT_EQ(bad.exitCode, 2) << bad.output;
+    EXPECT_NE(bad.output.find("'white' is not an emissive material"), std::string::npos) << bad.output;
+    EXPECT_EQ(runLuz("render " + scene + " --emission-scale light -o " + (dir / "bad.exr").string()).exitCode, 2);
 }
 
 TEST(Cli, OutputIntoAMissingDirectoryFailsBeforeWork) {

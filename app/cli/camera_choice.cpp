@@ -1,6 +1,7 @@
 // Camera choice and the camera as command-line options.
 #include "cli/camera_choice.h"
 
+#include <charconv>
 #include <cmath>
 
 #include "core/error.h"
@@ -31,12 +32,29 @@ Camera applyCameraPose(Camera camera, const RenderOptions& options, const glm::d
     return camera;
 }
 
+namespace {
+
+// The shortest decimal that parses back to the same float (std::to_chars): 0.278, not 0.277999997.
+std::string shortest(double value) {
+    char text[32];
+    const auto [end, ec] = std::to_chars(text, text + sizeof(text), float(value));
+    return ec == std::errc() ? std::string(text, end) : strf("%.9g", value);
+}
+
+std::string triple(const glm::dvec3& v) { return shortest(v.x) + "," + shortest(v.y) + "," + shortest(v.z); }
+
+}  // namespace
+
 std::string cameraArguments(const Camera& c, const glm::dvec3& worldOrigin) {
     const glm::dvec3 eye = glm::dvec3(c.position) + worldOrigin;
     const glm::dvec3 at = glm::dvec3(c.position + c.forward) + worldOrigin;
-    // %.9g round-trips a float exactly (near the origin, where worldOrigin is 0).
-    return strf("--eye %.9g,%.9g,%.9g --look-at %.9g,%.9g,%.9g --up %.9g,%.9g,%.9g --yfov %.9g", eye.x, eye.y, eye.z, at.x,
-                at.y, at.z, c.up.x, c.up.y, c.up.z, double(glm::degrees(c.yfov)));
+    // The up vector is a direction, normalised when parsed: components below 1e-6 are rounding
+    // residue of the rotations (2.2e-16 for an exact 0) and turn it by less than 1e-6 rad.
+    glm::dvec3 up = glm::dvec3(c.up);
+    for (int k = 0; k < 3; ++k)
+        if (std::abs(up[k]) < 1e-6) up[k] = 0.0;
+    return "--eye " + triple(eye) + " --look-at " + triple(at) + " --up " + triple(up) + " --yfov " +
+           shortest(glm::degrees(double(c.yfov)));
 }
 
 }  // namespace luz

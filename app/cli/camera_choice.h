@@ -17,8 +17,9 @@ Camera chooseCamera(const Scene& scene, const RenderOptions& options);
 // Scene::worldOrigin subtracted: the recentring stays invisible on the command line).
 Camera applyCameraPose(Camera camera, const RenderOptions& options, const glm::dvec3& worldOrigin = glm::dvec3(0.0));
 
-// "--eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES" with enough digits that parsing it
-// back gives the same floats (look-at is eye + forward, so the direction survives to ~1e-7).
+// "--eye X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov DEGREES", each number the shortest decimal that
+// parses back to the same float (look-at is eye + forward, so the direction survives to ~1e-7;
+// the up vector's residue below 1e-6 is printed as 0).
 // The camera is in the working frame; the options are written in the file's coordinates.
 std::string cameraArguments(const Camera& camera, const glm::dvec3& worldOrigin = glm::dvec3(0.0));
 

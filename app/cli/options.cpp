@@ -53,6 +53,21 @@ glm::vec3 parseVec3(const std::string& flag, const std::string& text) {
     return v;
 }
 
+std::vector<std::pair<std::string, float>> parseEmissionScale(const std::string& flag, const std::string& text) {
+    std::vector<std::pair<std::string, float>> scales;
+    size_t start = 0;
+    while (start <= text.size()) {
+        const size_t comma = std::min(text.find(',', start), text.size());
+        const std::string item = text.substr(start, comma - start);
+        const size_t eq = item.rfind('=');
+        if (eq == std::string::npos || eq == 0)
+            throw UsageError(flag + ": expected MATERIAL=SCALE[,MATERIAL=SCALE...], got '" + text + "'");
+        scales.emplace_back(item.substr(0, eq), float(parseDouble(flag, item.substr(eq + 1), 0.0, 1e6)));
+        start = comma + 1;
+    }
+    return scales;
+}
+
 }  // namespace
 
 std::string usageText() {
@@ -115,6 +130,8 @@ options:
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
   --sky L                      a scene with no emitter and no punctual light is lit by a uniform
                                sky of radiance L (default 1; 0: no sky, the image is black)
+  --emission-scale M=S,...     emitted radiance of emissive material M (name or index) times S
+                               (luz view's light sliders; its P key prints them in this form)
   --stats STATS.json           write timings and solver figures as one JSON object
   --memory-budget MIB          budget for a full form-factor matrix (default: a quarter of RAM)
   --vk-device K                Vulkan device index or name (also LUZ_DEVICE)
@@ -124,7 +141,10 @@ options:
   --help                       this text
 
 luz view only (the window; keys: WASD/QE fly, right mouse button look, Shift faster, 1-9 glTF
-cameras, P print camera, Space pause/resume solve, R restart solve, F12 screenshot, Esc quit):
+cameras, P print the view as luz render options, Space pause/resume solve, R restart solve,
+F12 screenshot, F1 or Tab hide/show the panel, Esc quit):
+  --screenshot-dir DIR         where F12 writes luz_view_<scene>_<date>-<time>.png and .exr
+                               (default: the current directory)
   --no-vsync                   present immediately (default: vsync)
   --wireframe                  start with the wireframe on: patch outlines, or with
                                --subdivide-threshold the elements (the panel toggles it)
@@ -207,6 +227,8 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--frames") o.frames = parseUint(a, value(a), 1, 100'000'000), viewOnly.push_back(a);
         else if (a == "--converge") o.framesAfterSolve = true, viewOnly.push_back(a);
         else if (a == "--screenshot") o.screenshot = value(a), viewOnly.push_back(a);
+        else if (a == "--screenshot-dir") o.screenshotDir = value(a), viewOnly.push_back(a);
+        else if (a == "--emission-scale") o.emissionScale = parseEmissionScale(a, value(a));
         else if (a == "--no-vsync") o.vsync = false, viewOnly.push_back(a);
         else if (a == "--wireframe") o.wireframe = true, viewOnly.push_back(a);
         else if (a == "--print-camera") o.printCamera = true, viewOnly.push_back(a);
@@ -237,10 +259,16 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         o.scene = "scenes/cornell_box.gltf";
         if (!std::filesystem::exists(o.scene)) o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / o.scene;
     }
-    if (o.outputDefaulted)
-        o.output = std::filesystem::path("out") /
-                   (o.scene.stem().string() + (o.command == "reference" ? ".reference.exr" : ".exr"));
-    if (o.output.extension() != ".exr") throw UsageError("-o: the output must end in .exr (the PNG is written beside it)");
+    if (o.outputDefaulted) {
+        // A scene given as "scenes/" has no stem: the name is then the folder's (the loader says
+        // what is wrong with the scene itself; -o was not given and is not blamed).
+        std::string stem = o.scene.stem().string();
+        if (stem.empty() || stem == ".") stem = o.scene.parent_path().filename().string();
+        if (stem.empty() || stem == "." || stem == "..") stem = "scene";
+        o.output = std::filesystem::path("out") / (stem + (o.command == "reference" ? ".reference.exr" : ".exr"));
+    } else if (o.output.extension() != ".exr") {
+        throw UsageError("-o: the output must end in .exr (the PNG is written beside it), got '" + o.output.string() + "'");
+    }
     return o;
 }
 

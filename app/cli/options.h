@@ -53,6 +53,9 @@ struct RenderOptions {
     std::string vkDevice;              // Vulkan device index or name (also LUZ_DEVICE)
     uint64_t memoryBudget = 0;         // bytes for a full form-factor matrix; 0: a quarter of memory
     uint32_t samples = 256;            // luz reference: paths per pixel
+    // --emission-scale NAME=S,...: emitted radiance of the named emissive material (or its index)
+    // times S, as luz view's light sliders set it (P prints them in this form).
+    std::vector<std::pair<std::string, float>> emissionScale;
 
     // A free camera pose (what `luz view` prints): each given part overrides the chosen camera's.
     std::optional<glm::vec3> eye, lookAt, up;
@@ -62,6 +65,7 @@ struct RenderOptions {
     uint32_t frames = 0;               // --frames N: render N frames and exit; 0: until closed
     bool framesAfterSolve = false;     // --converge: the N frames start once the solve has stopped
     std::filesystem::path screenshot;  // --screenshot OUT.png (OUT.exr beside it) after the last frame
+    std::filesystem::path screenshotDir = ".";  // --screenshot-dir DIR: where F12 writes
     bool vsync = true;                 // --no-vsync
     bool wireframe = false;            // --wireframe: start with the patch (or element) wireframe on
     bool printCamera = false;          // --print-camera: print the camera's luz render options at exit

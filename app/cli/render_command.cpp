@@ -6,6 +6,7 @@
 
 #include "cli/camera_choice.h"
 #include "cli/commands.h"
+#include "cli/emission_scale.h"
 #include "cli/scene_camera.h"
 #include "cli/stats.h"
 #include "core/error.h"
@@ -24,6 +25,7 @@
 #include "render/composite_gpu.h"
 #include "render/exr_io.h"
 #include "render/gouraud_raster.h"
+#include "render/image_fit.h"
 #include "render/png_io.h"
 #include "render/raster_mesh.h"
 #include "render/tonemap.h"
@@ -60,7 +62,8 @@ int runRender(const RenderOptions& optionsIn) {
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
     auto t0 = Clock::now();
-    const Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    scaleEmission(scene, emissionScalePerMaterial(scene, options.emissionScale));  // luz view's light sliders
     stats.seconds["load"] = since(t0);
     stats.triangles = scene.triangleCount();
     stats.sceneIndex = scene.sceneIndex;
@@ -77,6 +80,17 @@ int runRender(const RenderOptions& optionsIn) {
         throw UsageError(strf("--max-depth %u: the GPU ray pass supports at most %u (its stack is fixed); use "
                               "--device cpu for deeper trees",
                               options.maxDepth, gpuTracerMaxDepth()));
+
+    // The Vulkan device: the raster pass always runs there, the radiosity stages with --device gpu.
+    // Made before meshing, so that an image the device cannot hold is refused before any work.
+    t0 = Clock::now();
+    vk::ContextOptions contextOptions = vk::ContextOptions::fromEnvironment();
+    contextOptions.validation = contextOptions.validation || options.validation;
+    if (!options.vkDevice.empty()) contextOptions.device = options.vkDevice;
+    vk::Context context(contextOptions);
+    stats.device = context.report().name;
+    const double contextSeconds = since(t0);
+    checkImageFits(context, width, height);
 
     t0 = Clock::now();
     MeshingOptions meshing;
@@ -113,14 +127,6 @@ int runRender(const RenderOptions& optionsIn) {
     else if (unlit)
         log::warn(scene.source.string() + ": no emissive material, no punctual light and --sky 0: the image will be black");
 
-    // The Vulkan device: the raster pass always runs there, the radiosity stages with --device gpu.
-    t0 = Clock::now();
-    vk::ContextOptions contextOptions = vk::ContextOptions::fromEnvironment();
-    contextOptions.validation = contextOptions.validation || options.validation;
-    if (!options.vkDevice.empty()) contextOptions.device = options.vkDevice;
-    vk::Context context(contextOptions);
-    stats.device = context.report().name;
-    const double contextSeconds = since(t0);
 
     RadiositySettings settings;
     settings.solver = options.solver;
