@@ -34,6 +34,10 @@ list(APPEND LUZ_VULKAN_TESTS shot_energy_gpu_test open_scene_test)
 # issue 20 item 3: float32 against float64 sums on the GPU
 list(APPEND LUZ_VULKAN_TESTS float_accumulation_gpu_test)
 
+# issue 21: real key taps through X and GLFW into the window layer (run by view_window_test).
+add_executable(view_key_probe support/view_key_probe.cpp)
+target_link_libraries(view_key_probe PRIVATE luz_core ${CMAKE_DL_LIBS})
+
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -43,6 +47,10 @@ foreach(src ${LUZ_TESTS})
     target_compile_definitions(${name} PRIVATE LUZ_TEST_USES_VULKAN=1)
   endif()
   add_dependencies(${name} luz)
+  if(name STREQUAL "view_window_test")
+    add_dependencies(${name} view_key_probe)
+    target_compile_definitions(${name} PRIVATE LUZ_KEY_PROBE="$<TARGET_FILE:view_key_probe>")
+  endif()
   # The window tests each start an X server with xvfb-run -a, which picks a display number
   # racily: one at a time.
   set(lock "")

@@ -4,12 +4,17 @@
 // result scales exactly with the emission, as the linear radiosity equation says it must).
 #include <gtest/gtest.h>
 
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_internal.h>
+
 #include <cmath>
 #include <numbers>
 #include <set>
 #include <sstream>
 
 #include "cli/camera_choice.h"
+#include "cli/emission_scale.h"
 #include "cli/options.h"
 #include "core/error.h"
 #include "radiosity/mesher.h"
@@ -22,6 +27,9 @@
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "view/camera_controller.h"
+#include "view/input_state.h"
+#include "view/overlay_panel.h"
+#include "view/screenshot_name.h"
 #include "radiosity/element_display.h"
 #include "view/element_view.h"
 #include "view/live_solver.h"
@@ -41,17 +49,17 @@ TEST(ViewCamera, WalksAtTheSceneScaledSpeed) {
     CameraController c(start, 2.0f);
     EXPECT_FLOAT_EQ(c.speed(), 0.5f);  // a quarter of the scene diagonal per second
     CameraInput in;
-    in.forward = true;
-    ASSERT_TRUE(c.update(in, 0.5));
+    in.held[size_t(view::Motion::forward)] = 0.5;
+    ASSERT_TRUE(c.update(in));
     EXPECT_NEAR(glm::length(c.camera().position - start.position), 0.25f, 1e-6f);
     EXPECT_NEAR(glm::dot(c.camera().position - start.position, glm::normalize(start.forward)), 0.25f, 1e-6f);
     in = {};
-    in.up = true;
+    in.held[size_t(view::Motion::up)] = 0.25;
     in.fast = true;  // Shift: four times
     const glm::vec3 before = c.camera().position;
-    c.update(in, 0.25);
+    c.update(in);
     EXPECT_NEAR(glm::dot(c.camera().position - before, start.up), 0.5f, 1e-6f);
-    EXPECT_FALSE(c.update(CameraInput{}, 1.0));  // no input, no motion
+    EXPECT_FALSE(c.update(CameraInput{}));  // no input, no motion
 }
 
 TEST(ViewCamera, MouseLookYawsAboutUpAndClampsPitch) {
@@ -59,14 +67,14 @@ TEST(ViewCamera, MouseLookYawsAboutUpAndClampsPitch) {
     CameraController c(start, 1.0f);
     CameraInput in;
     in.lookDx = 100.0;  // right by 100 pixels: yaw by 0.3 rad, to the right
-    c.update(in, 0.0);
+    c.update(in);
     const float angle = std::acos(std::clamp(glm::dot(c.camera().forward, glm::normalize(start.forward)), -1.0f, 1.0f));
     EXPECT_NEAR(angle, 100.0f * CameraController::kRadiansPerPixel, 1e-5f);
     EXPECT_GT(glm::dot(c.camera().forward, glm::cross(start.forward, start.up)), 0.0f);
     EXPECT_NEAR(glm::dot(c.camera().forward, start.up), glm::dot(glm::normalize(start.forward), start.up), 1e-5f);
     in = {};
     in.lookDy = -1e6;  // far up: stops 1 degree short of the up axis
-    c.update(in, 0.0);
+    c.update(in);
     EXPECT_NEAR(std::asin(glm::dot(c.camera().forward, start.up)), glm::radians(89.0f), 1e-4f);
     EXPECT_NEAR(glm::length(c.camera().forward), 1.0f, 1e-6f);
 }
@@ -80,13 +88,244 @@ RenderOptions parseArguments(const std::string& line) {
     return parseCommandLine(int(argv.size()), argv.data());
 }
 
+using view::InputState;
+using view::KeyFrame;
+using view::Motion;
+
+// GLFW delivers the events queued since the last poll all at once, at the poll: a 1 ms tap of P is
+// a press and a release stamped with the same time. Polled key state sees neither (the key is up
+// at the poll); the event queue sees the press, once (issue 21: 1 tap in 10 registered at 150 fps).
+TEST(ViewInput, ATapBetweenTwoFramesCountsOnce) {
+    InputState input(0.0);
+    EXPECT_TRUE(input.take(0.1).presses.empty());
+    input.onKey(GLFW_KEY_P, GLFW_PRESS, 0.15);
+    input.onKey(GLFW_KEY_P, GLFW_RELEASE, 0.15);
+    input.onKey(GLFW_KEY_F12, GLFW_PRESS, 0.16);
+    input.onKey(GLFW_KEY_F12, GLFW_REPEAT, 0.17);  // auto-repeat is not another press
+    input.onKey(GLFW_KEY_F12, GLFW_RELEASE, 0.18);
+    const KeyFrame f = input.take(0.2);
+    ASSERT_EQ(f.presses.size(), 2u);
+    EXPECT_EQ(f.presses[0], GLFW_KEY_P);
+    EXPECT_EQ(f.presses[1], GLFW_KEY_F12);
+    EXPECT_FALSE(input.down(GLFW_KEY_P));
+    EXPECT_TRUE(input.take(0.3).presses.empty());  // taken once
+    // Two taps within one slow frame (7 fps) are two presses.
+    for (double t : {0.31, 0.35}) input.onKey(GLFW_KEY_SPACE, GLFW_PRESS, t), input.onKey(GLFW_KEY_SPACE, GLFW_RELEASE, t + 0.01);
+    EXPECT_EQ(input.take(0.44).presses.size(), 2u);
+}
+
+// Holding W for one wall second moves a quarter of the scene diagonal whatever the frame rate: at
+// 5 fps and at 150 fps (the events arrive at the polls, as GLFW delivers them). The old loop moved
+// min(dt, 0.1) per frame: half the distance at 5 fps.
+double metresAfterHoldingW(double fps, double holdSeconds, double diagonal) {
+    const Camera start = cornellCamera();
+    CameraController camera(start, float(diagonal));
+    InputState input(0.0);
+    const double frame = 1.0 / fps;
+    const int frames = int(std::lround((holdSeconds + 0.5) / frame));
+    for (int k = 1; k <= frames; ++k) {
+        const double t = k * frame;
+        if (k == 1) input.onKey(GLFW_KEY_W, GLFW_PRESS, t);  // seen at the first poll
+        if (std::abs(t - (frame + holdSeconds)) < 1e-9) input.onKey(GLFW_KEY_W, GLFW_RELEASE, t);
+        const KeyFrame f = input.take(t);
+        CameraInput in;
+        in.held = f.held;
+        in.fast = f.fast;
+        camera.update(in);
+    }
+    return glm::length(camera.camera().position - start.position);
+}
+
+TEST(ViewInput, MotionPerWallSecondIsTheSameAt5And150Fps) {
+    const double diagonal = 0.98;  // about the Cornell box's: 0.245 m/s
+    for (double fps : {5.0, 150.0}) {
+        EXPECT_NEAR(metresAfterHoldingW(fps, 1.0, diagonal), 0.25 * diagonal, 1e-5) << fps << " fps";
+        EXPECT_NEAR(metresAfterHoldingW(fps, 2.0, diagonal), 0.5 * diagonal, 1e-5) << fps << " fps";
+    }
+}
+
+// A frame longer than kMaxFrameSeconds (a screenshot written, a hitch) moves as far as that cap, not
+// across the room; Shift held during the frame is four times as fast.
+TEST(ViewInput, ALongFrameMovesFurtherUpToTheCap) {
+    InputState input(0.0);
+    input.onKey(GLFW_KEY_D, GLFW_PRESS, 0.0);
+    const KeyFrame slow = input.take(0.2);
+    EXPECT_NEAR(slow.held[size_t(Motion::right)], 0.2, 1e-12);
+    const KeyFrame stall = input.take(3.2);
+    EXPECT_NEAR(stall.held[size_t(Motion::right)], InputState::kMaxFrameSeconds, 1e-12);
+    input.onKey(GLFW_KEY_LEFT_SHIFT, GLFW_PRESS, 3.25);
+    input.onKey(GLFW_KEY_D, GLFW_RELEASE, 3.3);
+    const KeyFrame fast = input.take(3.4);
+    EXPECT_TRUE(fast.fast);
+    EXPECT_NEAR(fast.held[size_t(Motion::right)], 0.1, 1e-12);
+    input.releaseAll(3.5);  // focus lost: nothing stays held
+    EXPECT_FALSE(input.down(GLFW_KEY_LEFT_SHIFT));
+    EXPECT_EQ(input.take(3.6).held[size_t(Motion::right)], 0.0);
+}
+
+// The live solve's slice keeps kSolveShare of each frame whatever the rest costs: with a 140 ms ray
+// pass (mirror_glass at 7 fps) a fixed 8 ms slice was 5 % of the frame.
+TEST(ViewSolveShare, TheSliceKeepsItsShareOfTheFrame) {
+    for (double otherMs : {2.0, 20.0, 140.0, 400.0}) {
+        const double slice = view::solveSliceMs(8.0, otherMs);
+        EXPECT_GE(slice, 8.0);
+        EXPECT_GE(slice / (slice + otherMs), view::kSolveShare - 1e-12) << otherMs;
+    }
+    EXPECT_DOUBLE_EQ(view::solveSliceMs(8.0, 5000.0), view::kMaxSliceMs);  // the window still answers
+}
+
+// The overlay's solve time is the current solve's: after R it starts again from 0 (it added up
+// over restarts: 0.09, 0.18, 0.26 s), while the form factors made stay counted once.
+TEST(LiveSolver, SolveTimeStartsAgainAtARestart) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    MeshingOptions m;
+    m.maxPatches = 150;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::LiveSolverSettings settings;
+    settings.hemicube = 32;
+    view::LiveSolver solver(scene, mesh, settings);
+    while (!solver.done()) solver.step(std::chrono::milliseconds(50));
+    const view::LiveSolverStats first = solver.stats();
+    EXPECT_GT(first.solveSeconds, 0.0);
+    solver.restart();
+    EXPECT_EQ(solver.stats().solveSeconds, 0.0);
+    EXPECT_EQ(solver.stats().formFactorSeconds, first.formFactorSeconds);
+    while (!solver.done()) solver.step(std::chrono::milliseconds(50));
+    // The second solve reuses every row, so it costs no more than the first (which made them).
+    EXPECT_LE(solver.stats().solveSeconds, first.solveSeconds + first.formFactorSeconds);
+}
+
+// The panel in a headless Dear ImGui context (no backend), as the window builds it each frame.
+struct HeadlessImGui {
+    HeadlessImGui(float width, float height) {
+        ImGui::CreateContext();
+        ImGuiIO& io = ImGui::GetIO();
+        io.IniFilename = nullptr;
+        io.DisplaySize = ImVec2(width, height);
+        io.DeltaTime = 1.0f / 60.0f;
+        unsigned char* pixels = nullptr;
+        int w = 0, h = 0;
+        io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
+    }
+    ~HeadlessImGui() { ImGui::DestroyContext(); }
+    ImGuiWindow* frame(const view::PanelInfo& info, view::PanelControls& controls) {
+        ImGui::NewFrame();
+        view::buildPanel(info, controls);
+        ImGui::Render();
+        return ImGui::FindWindowByName("luz view (F1 hides)");
+    }
+};
+
+view::PanelInfo mirrorGlassInfo() {
+    view::PanelInfo info;
+    info.solve.solver = "progressive";
+    info.solve.measureName = "unshot fraction";
+    info.solve.patches = 2000;
+    info.emitterNames = {"light"};
+    info.stageMs = {{"solve slice (CPU)", 8.0}, {"CPU ray pass (wall)", 140.0}, {"tone map + overlay (GPU)", 3.0}};
+    info.device = "llvmpipe (LLVM 15.0.6, 256 bits)";
+    info.screenshotDir = ".";
+    return info;
+}
+
+// By default the panel covers a small corner of the 512 x 512 view (it hid mirror_glass's mirror and
+// sphere), F1/Tab hide it, and after the window was made tiny and large again its title bar is on
+// screen.
+TEST(ViewPanel, SmallByDefaultHideableAndItsTitleBarStaysOnScreen) {
+    HeadlessImGui gui(512, 512);
+    const view::PanelInfo info = mirrorGlassInfo();
+    view::PanelControls controls;
+    controls.emissionScale = {1.0f};
+    ImGuiWindow* w = nullptr;
+    for (int k = 0; k < 3; ++k) w = gui.frame(info, controls);  // auto-resize settles
+    ASSERT_NE(w, nullptr);
+    const double area = double(w->Size.x) * w->Size.y / (512.0 * 512.0);
+    std::printf("panel %.0f x %.0f: %.1f %% of the view\n", w->Size.x, w->Size.y, 100.0 * area);
+    EXPECT_LT(area, 0.12);
+    EXPECT_LT(w->Size.x, 0.6f * 512.0f);
+
+    ImGui::GetIO().DisplaySize = ImVec2(40, 30);  // made tiny...
+    for (int k = 0; k < 3; ++k) w = gui.frame(info, controls);
+    ImGui::SetWindowPos("luz view (F1 hides)", ImVec2(-300, -200));  // ...and the panel left off it
+    ImGui::GetIO().DisplaySize = ImVec2(640, 480);  // ...and large again
+    for (int k = 0; k < 2; ++k) w = gui.frame(info, controls);
+    EXPECT_GE(w->Pos.x, 0.0f);
+    EXPECT_GE(w->Pos.y, 0.0f);
+    EXPECT_LE(w->Pos.y + ImGui::GetFrameHeight(), 480.0f);
+
+    controls.visible = false;  // F1
+    w = gui.frame(info, controls);
+    EXPECT_FALSE(w->Active);
+}
+
+// The exposure slider works in stops around the reference: one click anywhere on it changes the
+// exposure by at most 2^kExposureStops (one click could set 258 on the old 1e-3..1e3 slider).
+TEST(ViewPanel, ExposureStopsStayNearTheReference) {
+    view::PanelControls c;
+    c.referenceExposure = 0.5f;
+    EXPECT_FLOAT_EQ(c.exposure(), 0.5f);
+    c.exposureStops = 1.0f;
+    EXPECT_FLOAT_EQ(c.exposure(), 1.0f);
+    c.exposureStops = 1e6f;
+    EXPECT_FLOAT_EQ(c.exposure(), 0.5f * std::exp2(view::kExposureStops));
+    EXPECT_LE(view::kExposureStops, 8.0f);
+    EXPECT_STREQ(view::rayPassName(true), "GPU ray pass");
+    EXPECT_STREQ(view::rayPassName(false), "CPU ray pass");
+}
+
+// F12's names: in --screenshot-dir, stamped with the date and time, never one already there.
+TEST(ViewScreenshot, NamesAreStampedInTheDirectoryAndNeverCollide) {
+    const auto dir = test::scratchDir("ViewScreenshot_Names");
+    const auto when = std::chrono::system_clock::now();
+    const auto a = view::screenshotPath(dir, "mirror_glass", when);
+    EXPECT_EQ(a.parent_path(), dir);
+    EXPECT_EQ(a.extension(), ".png");
+    EXPECT_EQ(a.filename().string().rfind("luz_view_mirror_glass_2", 0), 0u) << a;  // a year 2xxx stamp
+    EXPECT_EQ(view::screenshotPath(dir, "mirror_glass", when), a);  // nothing written yet
+    test::writeFile(std::filesystem::path(a).replace_extension(".exr"), "taken");
+    const auto b = view::screenshotPath(dir, "mirror_glass", when);  // the same millisecond
+    EXPECT_NE(b, a);
+    test::writeFile(b, "taken");
+    EXPECT_NE(view::screenshotPath(dir, "mirror_glass", when), b);
+    EXPECT_NE(view::screenshotPath(dir, "mirror_glass", when + std::chrono::seconds(1)), a);
+    EXPECT_THROW(view::checkScreenshotDir(dir / "missing"), UsageError);
+    EXPECT_THROW(view::checkScreenshotDir(b), UsageError);  // a file, not a directory
+    EXPECT_NO_THROW(view::checkScreenshotDir(dir));
+}
+
+// P's line reproduces the view: the light sliders round-trip through --emission-scale, and the up
+// vector is printed as the direction it is (0,2.22044605e-16,-1 was printed for 0,0,-1).
+TEST(ViewCamera, PrintedLineCarriesTheSlidersAndRoundsTheUpVector) {
+    const Scene scene = loadScene(test::scenePath("mirror_glass.gltf"));
+    std::vector<float> scale(scene.materials.size(), 1.0f);
+    size_t light = 0;
+    while (!scene.materials[light].emits()) ++light;
+    scale[light] = 2.5f;
+    const std::string argument = emissionScaleArgument(scene, scale);
+    const RenderOptions parsed = parseArguments(argument.substr(1));
+    EXPECT_EQ(emissionScalePerMaterial(scene, parsed.emissionScale), scale) << argument;
+    EXPECT_EQ(emissionScaleArgument(scene, std::vector<float>(scene.materials.size(), 1.0f)), "");
+    EXPECT_THROW(emissionScalePerMaterial(scene, {{"white", 2.0f}}), UsageError);  // not emissive
+    EXPECT_THROW(emissionScalePerMaterial(scene, {{"nosuch", 2.0f}}), UsageError);
+
+    Camera c = cornellCamera();
+    c.up = glm::vec3(0.0f, 2.22044605e-16f, -1.0f);
+    c.forward = glm::vec3(0.0f, -1.0f, 0.0f);
+    c.position = glm::vec3(0.278f, 0.5f, 0.25f);
+    const std::string line = cameraArguments(c);
+    EXPECT_NE(line.find("--up 0,0,-1"), std::string::npos) << line;
+    EXPECT_NE(line.find("--eye 0.278,0.5,0.25"), std::string::npos) << line;
+    const Camera back = applyCameraPose(c, parseArguments(line), glm::dvec3(0.0));
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(back.position[k], c.position[k]) << line;
+}
+
 TEST(ViewCamera, PrintedCameraIsTheSameCameraAndImage) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     CameraController c(scene.cameras.at(0), scene.bounds.diagonal());
     CameraInput in;
-    in.forward = in.left = true;
+    in.held[size_t(view::Motion::forward)] = in.held[size_t(view::Motion::left)] = 0.3;
     in.lookDx = 40.0, in.lookDy = 25.0;
-    c.update(in, 0.3);
+    c.update(in);
     const Camera walked = c.camera();
     const std::string arguments = cameraArguments(walked);
     const Camera parsed = chooseCamera(scene, parseArguments(arguments));

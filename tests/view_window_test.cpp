@@ -349,6 +349,18 @@ TEST(ViewWindow, ScriptedResizeMidRunRecreatesTheSwapchainCleanly) {
     EXPECT_EQ(image.height, 90u);
 }
 
+// Key taps as a keyboard makes them (XTest through the X server and GLFW), each pressed and
+// released within 1 ms between two polls: the window's key queue sees every one. Polling the key
+// state once per frame, as luz view did, saw about one tap in ten at 150 fps.
+TEST(ViewWindow, EveryKeyTapReachesTheWindowLayer) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto r = runCommand(display.prefix + "timeout 120 " + LUZ_KEY_PROBE + " 10");
+    if (r.exitCode == 77 && !test::inCi()) GTEST_SKIP() << r.output;
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("taps sent 10 seen 10"), std::string::npos) << r.output;
+}
+
 TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
     const auto noDisplay = runCommand(std::string("env -u DISPLAY -u WAYLAND_DISPLAY timeout 60 ") + LUZ_BINARY + " view " +
                                       kScene + kDraft);
@@ -359,6 +371,10 @@ TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
     EXPECT_NE(noScene.output.find("missing.gltf"), std::string::npos) << noScene.output;
     EXPECT_EQ(test::runLuz("view --frames 0").exitCode, 2);
     EXPECT_EQ(test::runLuz("view --screenshot out.jpg").exitCode, 2);
+    // F12's directory is checked before the window opens.
+    const auto noDir = test::runLuz("view --screenshot-dir /nonexistent/shots --frames 1 " + kScene + kDraft);
+    EXPECT_EQ(noDir.exitCode, 2) << noDir.output;
+    EXPECT_NE(noDir.output.find("--screenshot-dir: /nonexistent/shots does not exist"), std::string::npos) << noDir.output;
     EXPECT_EQ(test::runLuz("view --solver direct --frames 1 /nonexistent.gltf").exitCode, 1);
 }
 

@@ -19,7 +19,7 @@ void CameraController::reset(const Camera& camera) {
     camera_.up = glm::normalize(camera.up);
 }
 
-bool CameraController::update(const CameraInput& in, double dt) {
+bool CameraController::update(const CameraInput& in) {
     bool moved = false;
     const glm::vec3 up = camera_.up;
     if (in.lookDx != 0.0 || in.lookDy != 0.0) {
@@ -34,16 +34,18 @@ bool CameraController::update(const CameraInput& in, double dt) {
         camera_.forward = glm::normalize(f);
         moved = true;
     }
+    // Each key moves along its axis for the time it was held. Keys held together move along the
+    // normalised sum at the same speed (a diagonal is not faster), for the longest of their times.
     const glm::vec3 right = glm::normalize(glm::cross(camera_.forward, up));
-    glm::vec3 direction(0.0f);
-    if (in.forward) direction += camera_.forward;
-    if (in.back) direction -= camera_.forward;
-    if (in.right) direction += right;
-    if (in.left) direction -= right;
-    if (in.up) direction += up;
-    if (in.down) direction -= up;
-    if (glm::length(direction) > 0.0f && dt > 0.0) {
-        camera_.position += glm::normalize(direction) * speed_ * (in.fast ? 4.0f : 1.0f) * float(dt);
+    const glm::vec3 axes[6] = {camera_.forward, -camera_.forward, -right, right, up, -up};
+    glm::vec3 sum(0.0f);
+    double longest = 0.0;
+    for (size_t m = 0; m < 6; ++m) {
+        sum += axes[m] * float(in.held[m]);
+        longest = std::max(longest, in.held[m]);
+    }
+    if (glm::length(sum) > 0.0f && longest > 0.0) {
+        camera_.position += glm::normalize(sum) * speed_ * (in.fast ? 4.0f : 1.0f) * float(longest);
         moved = true;
     }
     return moved;

@@ -27,6 +27,11 @@ uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxItera
 
 }  // namespace
 
+double solveSliceMs(double minSliceMs, double otherFrameMs, double share) {
+    share = std::clamp(share, 0.0, 0.95);
+    return std::clamp(otherFrameMs * share / (1.0 - share), minSliceMs, std::max(minSliceMs, kMaxSliceMs));
+}
+
 LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolverSettings& settings)
     : scene_(scene),
       mesh_(mesh),
@@ -101,6 +106,10 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
 
 void LiveSolver::restart() {
     ++restarts_;
+    // The overlay's solve time is this solve's: the earlier runs' is set aside (the form factors,
+    // kept and reused, are counted over the whole run).
+    solveSecondsBefore_ = stepper_ ? stepSeconds_ - stepper_->rowSeconds() : 0.0;
+    sweepSeconds_ = 0.0;
     if (stepper_) {
         stepper_->setEmission(problem_.emission);
         return;
@@ -137,7 +146,7 @@ LiveSolverStats LiveSolver::stats() const {
         s.rowsMade = stepper_->rowsMade();
         s.rowsRemade = stepper_->rowsRemade();
         s.formFactorSeconds = stepper_->rowSeconds();
-        s.solveSeconds = stepSeconds_ - s.formFactorSeconds;
+        s.solveSeconds = std::max(0.0, stepSeconds_ - s.formFactorSeconds - solveSecondsBefore_);
     } else {
         s.iterations = sweeps_;
         s.measureName = "error bound";

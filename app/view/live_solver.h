@@ -47,9 +47,18 @@ struct LiveSolverStats {
     uint64_t rowsRemade = 0;     // rows made a second time (never, while they fit the budget)
     size_t matrixRows = 0;       // Jacobi: rows of F made so far (of patches)
     uint32_t restarts = 0;       // restart() and emission changes
-    double formFactorSeconds = 0.0, solveSeconds = 0.0;
+    double formFactorSeconds = 0.0;  // every form factor made, over the whole run
+    double solveSeconds = 0.0;       // the current solve, since the last restart or emission change
     std::string message;         // how it stopped, once done
 };
+
+// The solve's slice of the next frame (ms): `share` of the frame, given what the rest of the last
+// frame took (raster, ray pass, present, ms), and never less than minSliceMs (--slice-ms). A slow
+// ray pass then slows the frame, not the solve: with a fixed slice, mirror_glass's 140 ms CPU
+// ray pass left the solve 5 % of each frame and it converged ten times slower than the Cornell box.
+constexpr double kSolveShare = 0.5;
+double solveSliceMs(double minSliceMs, double otherFrameMs, double share = kSolveShare);
+constexpr double kMaxSliceMs = 500.0;  // a frame a second at worst keeps the window responsive
 
 class LiveSolver {
 public:
@@ -92,6 +101,7 @@ private:
     bool jacobiDone_ = false;
     double matrixSeconds_ = 0.0, sweepSeconds_ = 0.0;
     double stepSeconds_ = 0.0;
+    double solveSecondsBefore_ = 0.0;  // solve time of the runs before the last restart
     bool paused_ = false;
     uint32_t restarts_ = 0;
 };

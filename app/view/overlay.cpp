@@ -71,41 +71,7 @@ void Overlay::build(const PanelInfo& info, PanelControls& c) {
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.75f);
-    ImGui::Begin("luz view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-    ImGui::Text("%.2f ms / frame (%.0f fps), %u x %u", info.frameMs, info.frameMs > 0 ? 1000.0 / info.frameMs : 0.0,
-                info.width, info.height);
-    ImGui::TextUnformatted(info.device.c_str());
-    const LiveSolverStats& s = info.solve;
-    ImGui::Separator();
-    ImGui::Text("%s, %zu patches", s.solver.c_str(), s.patches);
-    ImGui::Text("%s %u, %s %.3g", s.solver == "progressive" ? "shots" : "iterations", s.iterations, s.measureName.c_str(),
-                s.measure);
-    ImGui::Text("form-factor rows made %llu, remade %llu", (unsigned long long)s.rowsMade, (unsigned long long)s.rowsRemade);
-    ImGui::Text("form factors %.2f s, solve %.2f s", s.formFactorSeconds, s.solveSeconds);
-    ImGui::TextUnformatted(s.done ? (s.converged ? "converged" : "stopped (limit)") : s.paused ? "paused" : "solving...");
-    if (ImGui::Button(c.paused ? "resume" : "pause")) c.paused = !c.paused;
-    ImGui::SameLine();
-    if (ImGui::Button("restart")) c.restart = true;
-    for (size_t k = 0; k < info.emitterNames.size() && k < c.emissionScale.size(); ++k)
-        if (ImGui::SliderFloat(("x " + info.emitterNames[k]).c_str(), &c.emissionScale[k], 0.0f, 4.0f, "%.2f"))
-            c.emissionChanged = true;
-    ImGui::Separator();
-    for (const auto& [name, ms] : info.stageMs) ImGui::Text("%-18s %7.2f ms", name.c_str(), ms);
-    ImGui::Separator();
-    ImGui::Checkbox(info.rayOnGpu ? "reflections (GPU ray pass)" : "reflections (CPU ray pass)", &c.reflections);
-    if (c.reflections) ImGui::Text("%zu specular pixels traced", info.rayPixels);
-    ImGui::Checkbox(info.elements ? "element wireframe" : "patch wireframe", &c.wireframe);
-    if (info.elements) ImGui::Text("%zu elements (adaptive subdivision)", info.elements);
-    ImGui::Checkbox("auto exposure", &c.autoExposure);
-    ImGui::SameLine();
-    if (ImGui::SliderFloat("exposure", &c.exposure, 1e-3f, 1e3f, "%.3g", ImGuiSliderFlags_Logarithmic)) c.autoExposure = false;
-    if (ImGui::Button("screenshot (EXR + PNG)")) c.screenshot = true;
-    ImGui::SameLine();
-    if (ImGui::Button("print camera")) c.printCamera = true;
-    if (!info.lastScreenshot.empty()) ImGui::TextUnformatted(info.lastScreenshot.c_str());
-    ImGui::End();
+    buildPanel(info, c);
     ImGui::Render();
 }
 

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "cli/camera_choice.h"
+#include "cli/emission_scale.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
@@ -34,6 +35,7 @@
 #include "view/live_solver.h"
 #include "view/overlay.h"
 #include "view/present_pass.h"
+#include "view/screenshot_name.h"
 #include "view/scene_pass.h"
 #include "view/swapchain.h"
 #include "view/window.h"
@@ -189,13 +191,17 @@ struct Viewer::State {
                 info.emitterNames.push_back(scene.materials[m].name.empty() ? "material " + std::to_string(m)
                                                                             : scene.materials[m].name);
             }
-        controls.emissionScale.assign(emitterMaterials.size(), 1.0f);
+        // --emission-scale starts the light sliders where a printed view left them.
+        const std::vector<float> given = emissionScalePerMaterial(scene, o.emissionScale);
+        for (uint32_t m : emitterMaterials) controls.emissionScale.push_back(given[m]);
+        controls.emissionChanged = std::any_of(given.begin(), given.end(), [](float f) { return f != 1.0f; });
         controls.reflections = o.reflections == Reflections::on ||
                                (o.reflections == Reflections::automatic &&
                                 std::any_of(scene.materials.begin(), scene.materials.end(),
                                             [](const Material& m) { return m.specular(); }));
-        if (o.exposure > 0.0f) controls.autoExposure = false, controls.exposure = o.exposure;
+        if (o.exposure > 0.0f) controls.autoExposure = false, controls.referenceExposure = o.exposure;
         info.device = context.report().name;
+        info.screenshotDir = o.screenshotDir.string();
         info.rayOnGpu = rayOnGpu;
     }
     ~State() {
@@ -263,6 +269,11 @@ struct Viewer::State {
         std::string line = "luz render " + quoted(scene.source.string()) + strf(" --width %u --height %u", e.width, e.height);
         if (options.sceneIndex >= 0) line += " --scene " + std::to_string(options.sceneIndex);
         if (!cameraBase.empty()) line += " --camera " + quoted(cameraBase);
+        // What else makes the image: the device (GPU or CPU stages, the ray pass), the exposure the
+        // PNG gets, the light sliders.
+        line += options.device == Device::cpu ? " --device cpu" : " --device gpu";
+        line += strf(" --exposure %.4g", double(controls.exposure()));
+        line += emissionScaleArgument(scene, emissionScale);
         return line + " " + cameraArguments(camera.camera(), scene.worldOrigin);
     }
 
@@ -274,11 +285,13 @@ struct Viewer::State {
 
     void screenshot(const std::filesystem::path& png) {
         const ImageRGB image = readScene();
-        const float exposure = controls.autoExposure ? autoExposure(image) : controls.exposure;
+        // As luz render exposes its PNG: automatic exposure of this very image (times the stops).
+        if (controls.autoExposure) controls.referenceExposure = autoExposure(image);
+        const float exposure = controls.exposure();
         const auto exr = std::filesystem::path(png).replace_extension(".exr");
         writePng(png, image.width, image.height, toneMapSrgb8(image, exposure));
         writeExr(exr, image);
-        info.lastScreenshot = "wrote " + png.string() + " and " + exr.string();
+        info.lastScreenshot = "wrote " + png.string() + " (+ .exr)";
         log::info(info.lastScreenshot);
     }
 };
@@ -286,6 +299,7 @@ struct Viewer::State {
 Viewer::Viewer(const RenderOptions& optionsIn) {
     RenderOptions options = optionsIn;
     applyQualityPreset(options);
+    checkScreenshotDir(options.screenshotDir);
     if (!options.screenshot.empty()) {
         checkWritableDestination(options.screenshot);
         checkWritableDestination(std::filesystem::path(options.screenshot).replace_extension(".exr"));
@@ -310,17 +324,11 @@ ViewReport Viewer::run(const FrameHook& hook) {
     GLFWwindow* w = s.window.handle();
     ViewReport report;
     report.device = s.context.report().name;
-    bool keyWas[GLFW_KEY_LAST + 1] = {};
-    auto pressed = [&](int key) {
-        const bool down = glfwGetKey(w, key) == GLFW_PRESS;
-        const bool edge = down && !keyWas[key];
-        keyWas[key] = down;
-        return edge && !s.overlay.wantsKeyboard();
-    };
     double lastX = 0.0, lastY = 0.0;
     glfwGetCursorPos(w, &lastX, &lastY);
     auto frameStart = Clock::now();
     uint64_t countedFrames = 0;
+    double lastSliceMs = 0.0;
     bool resizedByScript = false;
 
     for (uint64_t frame = 0; !s.window.shouldClose(); ++frame) {
@@ -337,34 +345,36 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.stageMs = std::move(s.stages);
         s.stages.clear();
 
-        // Input: keys on their press, motion held.
-        if (pressed(GLFW_KEY_ESCAPE)) s.window.requestClose();
-        if (pressed(GLFW_KEY_SPACE)) s.controls.paused = !s.controls.paused;
-        if (pressed(GLFW_KEY_R)) s.controls.restart = true;
-        if (pressed(GLFW_KEY_P)) s.controls.printCamera = true;
-        if (pressed(GLFW_KEY_F12)) s.controls.screenshot = true;
-        for (int k = 0; k < 9; ++k)
-            if (pressed(GLFW_KEY_1 + k) && size_t(k) < s.scene.cameras.size()) {
-                s.camera.reset(s.scene.cameras[size_t(k)]);
-                s.cameraBase = std::to_string(k);
+        // Input from GLFW's event queue: every press since the last frame acts, however short the
+        // tap; the fly keys move for the wall time they were held (view/input_state.h).
+        const KeyFrame keys = s.window.takeKeys();
+        const bool typing = s.overlay.wantsKeyboard();
+        for (const int key : keys.presses) {
+            if (key == GLFW_KEY_F1 || key == GLFW_KEY_TAB) s.controls.visible = !s.controls.visible;
+            if (typing) continue;
+            if (key == GLFW_KEY_ESCAPE) s.window.requestClose();
+            if (key == GLFW_KEY_SPACE) s.controls.paused = !s.controls.paused;
+            if (key == GLFW_KEY_R) s.controls.restart = true;
+            if (key == GLFW_KEY_P) s.controls.printCamera = true;
+            if (key == GLFW_KEY_F12) s.controls.screenshot = true;
+            if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9 && size_t(key - GLFW_KEY_1) < s.scene.cameras.size()) {
+                s.camera.reset(s.scene.cameras[size_t(key - GLFW_KEY_1)]);
+                s.cameraBase = std::to_string(key - GLFW_KEY_1);
             }
-        CameraInput in;
-        if (!s.overlay.wantsKeyboard()) {
-            in.forward = glfwGetKey(w, GLFW_KEY_W) == GLFW_PRESS;
-            in.back = glfwGetKey(w, GLFW_KEY_S) == GLFW_PRESS;
-            in.left = glfwGetKey(w, GLFW_KEY_A) == GLFW_PRESS;
-            in.right = glfwGetKey(w, GLFW_KEY_D) == GLFW_PRESS;
-            in.down = glfwGetKey(w, GLFW_KEY_Q) == GLFW_PRESS;
-            in.up = glfwGetKey(w, GLFW_KEY_E) == GLFW_PRESS;
-            in.fast = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
         }
+        CameraInput in;
+        if (!typing) in.held = keys.held, in.fast = keys.fast;
         double x = 0.0, y = 0.0;
         glfwGetCursorPos(w, &x, &y);
         if (glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !s.overlay.wantsMouse())
             in.lookDx = x - lastX, in.lookDy = y - lastY;
         lastX = x, lastY = y;
-        if (s.camera.update(in, std::min(dt, 0.1))) s.exposureStale = true;
+        if (s.camera.update(in)) s.exposureStale = true;
 
+        // The solve keeps its share of the frame whatever the rest costs (the ray pass above all):
+        // its slice follows the rest of the last frame (live_solver.h).
+        const double slice = solveSliceMs(o.sliceMilliseconds, std::max(0.0, dt * 1e3 - lastSliceMs));
+        const auto sliceStart = Clock::now();
         // Solve controls, then one slice of the solve. With elements the element solve takes the
         // slice (from the second frame on, so the first shows at once): a shot updates the vertex
         // radiosity, a split (or a restart, back to one element per patch) the whole mesh.
@@ -378,7 +388,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             }
             s.controls.emissionChanged = s.controls.restart = false;
             const auto t1 = Clock::now();
-            const auto change = s.elements->step(std::chrono::duration<double, std::milli>(frame > 0 ? o.sliceMilliseconds : 0.0));
+            const auto change = s.elements->step(std::chrono::duration<double, std::milli>(frame > 0 ? slice : 0.0));
             s.stages.push_back({"element slice (CPU)", msSince(t1)});
             if (change != ElementLiveSolve::Change::none) s.showElements(change == ElementLiveSolve::Change::mesh);
         }
@@ -392,8 +402,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
         const bool reset = s.controls.emissionChanged || s.controls.restart;
         s.controls.emissionChanged = s.controls.restart = false;
         auto t0 = Clock::now();
-        const bool changed = s.solver.step(std::chrono::duration<double, std::milli>(o.sliceMilliseconds)) || reset;
+        const bool changed = s.solver.step(std::chrono::duration<double, std::milli>(slice)) || reset;
         s.stages.push_back({"solve slice (CPU)", msSince(t0)});
+        s.info.solveSliceMs = msSince(t0);
         if (changed) {
             t0 = Clock::now();
             s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
@@ -407,6 +418,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.exposureStale = true;
             s.stages.push_back({"vertex update (CPU)", msSince(t0)});
         }
+        lastSliceMs = msSince(sliceStart);
+        if (s.elements) s.info.solveSliceMs = lastSliceMs;
         const LiveSolverStats stats = s.elements ? s.elements->stats() : s.solver.stats();
         if (stats.done && !report.solveDoneFrame) {
             report.solveDoneFrame = frame + 1;
@@ -430,8 +443,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
 
         // The reflection pass composites on the host image (as luz render's), which the frame then
         // uploads into the scene target. The patch wireframe is drawn only without it.
-        const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure, 1e-6f);
+        const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure(), 1e-6f);
         std::optional<ImageRGB> composite;
+        s.info.rayPassMs = 0.0;
         if (s.controls.reflections) {
             const VkExtent2D e = s.scenePass.extent();
             if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
@@ -463,7 +477,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
                 s.rayOnGpu ? compositeReflectionsGpu(*s.rayTracer, *composite, *s.rayRaster, s.camera.camera())
                            : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
                                                                 s.camera.camera(), trace);
-            s.stages.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
+            s.info.rayPassMs = msSince(t0);
+            s.stages.push_back({std::string(rayPassName(s.rayOnGpu)) + " (wall)", s.info.rayPassMs});
             s.info.rayPixels = pass.specularPixels;
         }
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
@@ -488,7 +503,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         pass.framebuffer = s.swapchain.framebuffer(imageIndex);
         pass.renderArea = {{0, 0}, s.swapchain.extent()};
         vkCmdBeginRenderPass(s.cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
-        s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure);
+        s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure());
         s.overlay.record(s.cmd);
         vkCmdEndRenderPass(s.cmd);
         s.frameTimer.end(s.cmd, presentScope);
@@ -511,12 +526,12 @@ ViewReport Viewer::run(const FrameHook& hook) {
         for (const auto& scope : s.frameTimer.read()) s.stages.push_back({scope.name, scope.milliseconds});
         if (wantExposure) {
             t0 = Clock::now();
-            s.controls.exposure = autoExposure(s.scenePass.readback());
+            s.controls.referenceExposure = autoExposure(s.scenePass.readback());
             s.lastExposure = Clock::now();
             s.exposureStale = false;
             s.stages.push_back({"auto exposure (CPU)", msSince(t0)});
         } else if (composite && s.controls.autoExposure) {
-            s.controls.exposure = autoExposure(*composite);
+            s.controls.referenceExposure = autoExposure(*composite);
         }
         if (!s.swapchain.present(imageIndex)) s.needRecreate = true;
 
@@ -527,8 +542,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.controls.printCamera = false;
         }
         if (s.controls.screenshot) {
-            const std::string name = strf("luz_view_%llu.png", (unsigned long long)frame);
-            s.screenshot(o.screenshot.empty() ? std::filesystem::path(name) : o.screenshot);
+            s.screenshot(screenshotPath(o.screenshotDir, s.scene.source.stem().string(), std::chrono::system_clock::now()));
             s.controls.screenshot = false;
         }
         const bool solveDone = s.elements ? s.elements->done() : s.solver.done();

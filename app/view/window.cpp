@@ -20,11 +20,19 @@ void onGlfwError(int code, const char* description) {
     lastGlfwError = std::string(description ? description : "unknown") + " (GLFW error " + std::to_string(code) + ")";
 }
 
-void onFramebufferSize(GLFWwindow* window, int, int) {
-    *static_cast<bool*>(glfwGetWindowUserPointer(window)) = true;
-}
+Window& owner(GLFWwindow* window) { return *static_cast<Window*>(glfwGetWindowUserPointer(window)); }
 
 }  // namespace
+
+void Window::framebufferSizeCallback(GLFWwindow* window, int, int) { owner(window).resized_ = true; }
+
+// Installed before the overlay's ImGui backend, which chains to it (imgui_impl_glfw keeps the
+// previous callbacks and calls them), so the panel and the viewer both see every event.
+void Window::keyCallback(GLFWwindow* window, int key, int, int action, int) { owner(window).onKey(key, action); }
+
+void Window::focusCallback(GLFWwindow* window, int focused) {
+    if (!focused) owner(window).input_.releaseAll(now());
+}
 
 Window::Window(const std::string& title, uint32_t width, uint32_t height) {
     glfwSetErrorCallback(onGlfwError);
@@ -45,8 +53,11 @@ Window::Window(const std::string& title, uint32_t width, uint32_t height) {
         glfwTerminate();
         throw Error("cannot open a " + std::to_string(width) + " x " + std::to_string(height) + " window: " + lastGlfwError);
     }
-    glfwSetWindowUserPointer(window_, &resized_);
-    glfwSetFramebufferSizeCallback(window_, onFramebufferSize);
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetFramebufferSizeCallback(window_, framebufferSizeCallback);
+    glfwSetKeyCallback(window_, keyCallback);
+    glfwSetWindowFocusCallback(window_, focusCallback);
+    input_ = InputState(now());
 }
 
 Window::~Window() {
@@ -80,6 +91,9 @@ void Window::setSize(uint32_t width, uint32_t height) { glfwSetWindowSize(window
 void Window::setTitle(const std::string& title) { glfwSetWindowTitle(window_, title.c_str()); }
 
 bool Window::takeResized() { return std::exchange(resized_, false); }
+KeyFrame Window::takeKeys() { return input_.take(now()); }
+double Window::now() { return glfwGetTime(); }
+void Window::onKey(int key, int action) { input_.onKey(key, action, now()); }
 
 Surface::Surface(VkInstance instance, const Window& window) : instance_(instance) {
     VK_CHECK(glfwCreateWindowSurface(instance, window.handle(), nullptr, &surface_));

@@ -8,6 +8,8 @@
 
 #include <vulkan/vulkan.h>
 
+#include "view/input_state.h"
+
 struct GLFWwindow;
 
 namespace luz::view {
@@ -34,10 +36,20 @@ public:
     void setTitle(const std::string& title);
     // True once after the framebuffer changed size (the swapchain must be recreated).
     bool takeResized();
+    // The keys since the previous call, from GLFW's key callback (call after pollEvents).
+    KeyFrame takeKeys();
+    // GLFW's clock, the one the key events are stamped with (seconds).
+    static double now();
+    // The window layer's entry for one key event: GLFW's key callback calls it; tests may too.
+    void onKey(int key, int action);
 
 private:
     GLFWwindow* window_ = nullptr;
     bool resized_ = false;
+    InputState input_;
+    static void framebufferSizeCallback(GLFWwindow* window, int width, int height);
+    static void keyCallback(GLFWwindow* window, int key, int scancode, int action, int mods);
+    static void focusCallback(GLFWwindow* window, int focused);
 };
 
 // Owner of the window's VkSurfaceKHR (destroyed before the instance).
