@@ -7,6 +7,7 @@
 
 #include "cli/camera_choice.h"
 #include "cli/commands.h"
+#include "cli/emission_scale.h"
 #include "cli/scene_camera.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -36,7 +37,8 @@ int runReference(const RenderOptions& options) {
 
     // The scene, camera and sky luz render would use with the same options (--scene, --camera and the
     // free pose, --sky for a scene with no emitter and no punctual light).
-    const Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    scaleEmission(scene, emissionScalePerMaterial(scene, options.emissionScale));  // as luz render
     const Camera camera = chooseCamera(scene, options);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
     const bool unlit = skyRadianceFor(scene, 1.0) > 0.0;

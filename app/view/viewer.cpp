@@ -201,7 +201,7 @@ struct Viewer::State {
                                             [](const Material& m) { return m.specular(); }));
         if (o.exposure > 0.0f) controls.autoExposure = false, controls.referenceExposure = o.exposure;
         info.device = context.report().name;
-        info.screenshotDir = o.screenshotDir.string();
+        info.screenshotDir = std::filesystem::absolute(o.screenshotDir).lexically_normal().string();
         info.rayOnGpu = rayOnGpu;
     }
     ~State() {
