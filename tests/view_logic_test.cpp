@@ -163,14 +163,15 @@ TEST(ViewInput, ALongFrameMovesFurtherUpToTheCap) {
     EXPECT_EQ(input.take(3.6).held[size_t(Motion::right)], 0.0);
 }
 
-// The live solve's slice keeps kSolveShare of each frame whatever the rest costs: with a 140 ms ray
-// pass (mirror_glass at 7 fps) a fixed 8 ms slice was 5 % of the frame.
+// The live solve's slice keeps kSolveShare of its and the ray pass's time whatever the ray pass
+// costs: with a 140 ms ray pass (mirror_glass at 7 fps) a fixed 8 ms slice was 5 % of the frame.
 TEST(ViewSolveShare, TheSliceKeepsItsShareOfTheFrame) {
-    for (double otherMs : {2.0, 20.0, 140.0, 400.0}) {
-        const double slice = view::solveSliceMs(8.0, otherMs);
+    for (double rayPassMs : {0.0, 2.0, 20.0, 140.0, 400.0}) {
+        const double slice = view::solveSliceMs(8.0, rayPassMs);
         EXPECT_GE(slice, 8.0);
-        EXPECT_GE(slice / (slice + otherMs), view::kSolveShare - 1e-12) << otherMs;
+        EXPECT_GE(slice / (slice + rayPassMs), view::kSolveShare - 1e-12) << rayPassMs;
     }
+    EXPECT_DOUBLE_EQ(view::solveSliceMs(8.0, 0.0), 8.0);  // no ray pass: --slice-ms, as before
     EXPECT_DOUBLE_EQ(view::solveSliceMs(8.0, 5000.0), view::kMaxSliceMs);  // the window still answers
 }
 

@@ -153,7 +153,8 @@ F12 screenshot, F1 or Tab hide/show the panel, Esc quit):
   --screenshot OUT.png         after the last frame write OUT.png and OUT.exr (linear radiance)
   --print-camera               print the camera as luz render options at exit
   --resize-to WxH              scripted window resize halfway through --frames (tests)
-  --slice-ms MS                solver time between two frames (default 8)
+  --slice-ms MS                least solver time between two frames (default 8; with reflections
+                               the solve takes as long as the ray pass, which cannot starve it)
 
 exit status: 0 success, 1 scene or runtime error, 2 bad arguments
 )";

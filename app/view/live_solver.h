@@ -52,10 +52,11 @@ struct LiveSolverStats {
     std::string message;         // how it stopped, once done
 };
 
-// The solve's slice of the next frame (ms): `share` of the frame, given what the rest of the last
-// frame took (raster, ray pass, present, ms), and never less than minSliceMs (--slice-ms). A slow
+// The solve's slice of the next frame (ms): `share` of the time it and the ray pass take, given
+// the ray pass's time in the last frame (ms), and never less than minSliceMs (--slice-ms). A slow
 // ray pass then slows the frame, not the solve: with a fixed slice, mirror_glass's 140 ms CPU
 // ray pass left the solve 5 % of each frame and it converged ten times slower than the Cornell box.
+// (The rest of the frame is not counted: a vsync wait in it would feed back into the slice.)
 constexpr double kSolveShare = 0.5;
 double solveSliceMs(double minSliceMs, double otherFrameMs, double share = kSolveShare);
 constexpr double kMaxSliceMs = 500.0;  // a frame a second at worst keeps the window responsive

@@ -371,9 +371,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
         lastX = x, lastY = y;
         if (s.camera.update(in)) s.exposureStale = true;
 
-        // The solve keeps its share of the frame whatever the rest costs (the ray pass above all):
-        // its slice follows the rest of the last frame (live_solver.h).
-        const double slice = solveSliceMs(o.sliceMilliseconds, std::max(0.0, dt * 1e3 - lastSliceMs));
+        // The solve keeps its share of the frame whatever the ray pass costs: its slice follows the
+        // last frame's ray pass (live_solver.h). Not the whole frame: a vsync wait would feed back.
+        const double slice = solveSliceMs(o.sliceMilliseconds, s.info.rayPassMs);
         const auto sliceStart = Clock::now();
         // Solve controls, then one slice of the solve. With elements the element solve takes the
         // slice (from the second frame on, so the first shows at once): a shot updates the vertex
