@@ -26,6 +26,8 @@ set(LUZ_SHADER_SOURCES
   view_wire.frag
   view_present.vert
   view_present.frag
+  view_rays.comp
+  view_ray_composite.comp
   element_jacobi.comp
   element_patch_mean.comp
 )

@@ -491,6 +491,7 @@ void main() {
     uint item = pc.firstItem + gl_GlobalInvocationID.x;
     if (gl_GlobalInvocationID.x >= pc.itemCount) return;
     uint index = pixels[item];
+    if (index == kWhittedNoPixel) return;  // padding of a list made on the device (luz view)
     uint width = params.image.x;
     uvec2 pixel = uvec2(index % width, index / width);
     uvec4 seen = visibility[index];
@@ -504,5 +505,5 @@ void main() {
     }
     // Results per listed pixel, not per image pixel: the host reads back only the traced ones.
     outRadiance[item] = result;
-    outCounters[item] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
+    if (params.counts.w == 0u) outCounters[item] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
 }

@@ -145,19 +145,7 @@ void GpuWhittedTracer::uploadLights() {
     shadowIndices_ = upload(context_, bvh.triangleIndices);
 }
 
-GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
-                                       uint32_t width, uint32_t height, const Camera& camera) {
-    const auto callStart = Clock::now();
-    const size_t pixels = size_t(width) * height;
-    if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
-        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host) for a %u x %u image",
-                         (unsigned long long)visibility.size(), hostVisibility.size(), width, height));
-    std::vector<uint32_t> list;
-    for (size_t i = 0; i < pixels; ++i) {
-        const VisibilitySample& s = hostVisibility[i];
-        if (s.hit() && s.triangle < triangleCount_ && scene_.materials[scene_.triangleMaterial[s.triangle]].specular())
-            list.push_back(uint32_t(i));
-    }
+shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_t width, uint32_t height) const {
     shared::WhittedParams params{};
     // The eye frame exactly as primaryRay (whitted_cpu.cpp) makes it.
     const glm::vec3 f = glm::normalize(camera.forward);
@@ -183,6 +171,23 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                                uint32_t(shadows_ ? shadows_->bvh().nodes.size() : 0), 0u);
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
+    return params;
+}
+
+GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
+                                       uint32_t width, uint32_t height, const Camera& camera) {
+    const auto callStart = Clock::now();
+    const size_t pixels = size_t(width) * height;
+    if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
+        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host) for a %u x %u image",
+                         (unsigned long long)visibility.size(), hostVisibility.size(), width, height));
+    std::vector<uint32_t> list;
+    for (size_t i = 0; i < pixels; ++i) {
+        const VisibilitySample& s = hostVisibility[i];
+        if (s.hit() && s.triangle < triangleCount_ && scene_.materials[scene_.triangleMaterial[s.triangle]].specular())
+            list.push_back(uint32_t(i));
+    }
+    const shared::WhittedParams params = makeParams(camera, width, height);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     // Results per listed pixel (a tenth of the image on mirror_glass): less to clear and read back.
     vk::Buffer output = vk::deviceBuffer(context_, list.size() * sizeof(glm::vec4));
@@ -256,6 +261,24 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     result.gpuSeconds = timed ? gpuSeconds : -1.0;
     result.callSeconds = since(callStart);
     return result;
+}
+
+void GpuWhittedTracer::recordListed(VkCommandBuffer cmd, const vk::Buffer& visibility, const vk::Buffer& list,
+                                    const vk::Buffer& indirect, const vk::Buffer& output, uint32_t width, uint32_t height,
+                                    const Camera& camera) {
+    shared::WhittedParams params = makeParams(camera, width, height);
+    params.counts.w = 1u;  // no per-pixel counters: nothing reads them, and they would be 64 bytes a pixel
+    if (!frameParams_.handle())
+        frameParams_ = vk::Buffer::hostVisible(context_, sizeof(params), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!frameCounters_.handle()) frameCounters_ = vk::deviceBuffer(context_, sizeof(shared::WhittedPixelCounters));
+    frameParams_.upload(std::span<const shared::WhittedParams>(&params, 1));
+    kernel_.resetSets();  // the previous frame's set: its fence was waited before this one is recorded
+    const VkDescriptorSet set = kernel_.makeSet({&visibility, &frameParams_, &corners_, &triangles_, &radiance_,
+                                                 &materials_, &nodes_, &indices_, &output, &frameCounters_, &list, &lights_,
+                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
+                                                 &textureRecords_, &textureMaterials_, &cornerUv_});
+    const shared::WhittedPush push{0u, 0xffffffffu};  // the indirect dispatch bounds the items
+    kernel_.dispatchIndirect(cmd, set, &push, indirect);
 }
 
 }  // namespace luz

@@ -19,6 +19,7 @@
 #include "raytrace/whitted_cpu.h"
 #include "render/visibility.h"
 #include "scene/scene.h"
+#include "shared/whitted_gpu.h"
 #include "vk/buffer.h"
 #include "vk/compute.h"
 
@@ -60,6 +61,14 @@ public:
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
                          uint32_t height, const Camera& camera);
 
+    // Records into `cmd` the ray trees of a pixel list made on the device (luz view's reflection
+    // pass: view/device_ray_pass): `list` holds pixel indices padded with kWhittedNoPixel to whole
+    // groups, `indirect` the VkDispatchIndirectCommand over them; results go to `output` (a vec4
+    // per list entry, a = 1 where traced). No host round trip and no counters; the caller waits on
+    // its frame's fence before recording the next call (the set and parameters are reused).
+    void recordListed(VkCommandBuffer cmd, const vk::Buffer& visibility, const vk::Buffer& list, const vk::Buffer& indirect,
+                      const vk::Buffer& output, uint32_t width, uint32_t height, const Camera& camera);
+
     // Uploads the scene's cornerRadiance again (the same geometry, a new solution), so a caller that
     // traces many frames (luz view) keeps the accelerator and light buffers instead of rebuilding them.
     void updateRadiance();
@@ -69,6 +78,7 @@ public:
 
 private:
     void uploadLights();
+    shared::WhittedParams makeParams(const Camera& camera, uint32_t width, uint32_t height) const;
 
     vk::Context& context_;
     TraceOptions options_;
@@ -81,6 +91,7 @@ private:
     vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;
     vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
     vk::Buffer texels_, textureRecords_, textureMaterials_, cornerUv_;  // textures (placeholders when none)
+    vk::Buffer frameParams_, frameCounters_;  // recordListed's (host-visible parameters, a dummy counter)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "radiosity/patch_mesh.h"
+#include "render/visibility.h"
 #include "shared/raster.h"
 #include "shared/view.h"
 #include "shared/texture.h"
@@ -25,8 +26,9 @@ namespace {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr VkFormat kVisibilityFormat = VK_FORMAT_R32G32B32A32_UINT;  // VisibilitySample, as render/gouraud_raster
 
-vk::RenderPass makeRenderPass(VkDevice device) {
+vk::RenderPass makeRenderPass(VkDevice device, bool visibility) {
     // Before: the previous frame's present pass sampled the colour, or a copy read/wrote it.
     // After: the present pass samples it, or a readback copies it.
     VkSubpassDependency dependencies[2]{};
@@ -45,7 +47,14 @@ vk::RenderPass makeRenderPass(VkDevice device) {
     dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
     dependencies[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
     dependencies[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+    if (visibility) {  // the ray pass's compute steps read and write what the pass wrote
+        dependencies[0].srcStageMask |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        dependencies[0].srcAccessMask |= VK_ACCESS_SHADER_WRITE_BIT;
+        dependencies[1].dstStageMask |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        dependencies[1].dstAccessMask |= VK_ACCESS_SHADER_WRITE_BIT;
+    }
     vk::ColorDepthPassDesc desc;
+    if (visibility) desc.secondColorFormat = kVisibilityFormat;
     desc.colorFormat = kColorFormat;
     desc.colorFinalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     desc.depthFormat = kDepthFormat;
@@ -59,7 +68,7 @@ vk::RenderPass makeRenderPass(VkDevice device) {
 // box at 1280 x 720 2.6x its frame time (docs/view.md). The wireframe needs no textures.
 enum class Fill { plain, textured, wire };
 
-vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout, Fill fill) {
+vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout, Fill fill, uint32_t colorAttachments = 1) {
     const bool wire = fill == Fill::wire, textured = fill == Fill::textured;
     const auto vert = textured ? vk::makeShaderModule(device, spirv_gouraud_textured_vert)
                                : vk::makeShaderModule(device, spirv_gouraud_vert);
@@ -82,6 +91,7 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
     desc.cullMode = VK_CULL_MODE_BACK_BIT;  // as the Gouraud pass of luz render
     desc.layout = layout;
     desc.renderPass = pass;
+    desc.colorAttachments = colorAttachments;
     if (wire) {
         desc.cullMode = VK_CULL_MODE_NONE;
         desc.topology = VK_PRIMITIVE_TOPOLOGY_LINE_LIST;
@@ -133,7 +143,7 @@ std::vector<uint32_t> rasterEdgeIndices(const PatchMesh& mesh, std::span<const u
 
 ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context), textures_(context) {
     const VkDevice device = context.device();
-    renderPass_ = makeRenderPass(device);
+    renderPass_ = makeRenderPass(device, false);
     const VkPushConstantRange push[2] = {
         {VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)},
         {VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(shared::WirePushConstants)}};
@@ -150,6 +160,9 @@ ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context
     fill_ = makePipeline(device, renderPass_, layout_, Fill::plain);
     fillTextured_ = makePipeline(device, renderPass_, layout_, Fill::textured);
     wire_ = makePipeline(device, renderPass_, layout_, Fill::wire);
+    visibilityPass_ = makeRenderPass(device, true);
+    fillVisibility_ = makePipeline(device, visibilityPass_, layout_, Fill::plain, 2);
+    fillTexturedVisibility_ = makePipeline(device, visibilityPass_, layout_, Fill::textured, 2);
     resize(extent);
 }
 
@@ -159,9 +172,12 @@ void ScenePass::resize(VkExtent2D extent) {
     extent.height = std::clamp(extent.height, 1u, maxSide);
     extent_ = extent;
     framebuffer_.reset();
+    visibilityFramebuffer_.reset();
+    visibility_ = vk::Image();
+    visibilityBuffer_ = vk::Buffer();
     color_ = vk::Image(context_, extent.width, extent.height, kColorFormat,
                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                           VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                           VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_STORAGE_BIT,
                        VK_IMAGE_ASPECT_COLOR_BIT);
     depth_ = vk::Image(context_, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                        VK_IMAGE_ASPECT_DEPTH_BIT);
@@ -193,18 +209,33 @@ void ScenePass::updateRadiance(const RasterMesh& mesh) {
     vertices_.upload(std::span<const RasterVertex>(mesh.vertices));
 }
 
-void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance) {
-    VkClearValue clears[2];
+void ScenePass::makeVisibilityTargets() {
+    visibility_ = vk::Image(context_, extent_.width, extent_.height, kVisibilityFormat,
+                            // SAMPLED only because the pass's final layout (the colour's) is a shader-read one
+                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                            VK_IMAGE_ASPECT_COLOR_BIT);
+    visibilityFramebuffer_ = vk::makeFramebuffer(context_.device(), visibilityPass_, color_.view(), depth_.view(),
+                                                 extent_.width, extent_.height, visibility_.view());
+    visibilityBuffer_ = vk::Buffer(context_, VkDeviceSize(extent_.width) * extent_.height * sizeof(VisibilitySample),
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+}
+
+void ScenePass::beginFill(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer, uint32_t clearCount,
+                          const glm::mat4& clipFromWorld, VkPipeline plain, VkPipeline textured) {
+    VkClearValue clears[3];
     // As render/gouraud_raster: the sky's radiance where no surface is, its alpha marking it as
-    // light (the exposure leaves emitters out).
+    // light (the exposure leaves emitters out); no triangle in the visibility buffer.
     const bool sky = background_ != glm::vec3(0.0f);
     clears[0].color = {{background_.x, background_.y, background_.z, sky ? 1.0f : 0.0f}};
     clears[1].depthStencil = {1.0f, 0};
+    clears[2].color.uint32[0] = shared::kVisibilityNone;
+    clears[2].color.uint32[1] = clears[2].color.uint32[2] = clears[2].color.uint32[3] = 0u;
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-    begin.renderPass = renderPass_;
-    begin.framebuffer = framebuffer_;
+    begin.renderPass = pass;
+    begin.framebuffer = framebuffer;
     begin.renderArea = {{0, 0}, extent_};
-    begin.clearValueCount = 2;
+    begin.clearValueCount = clearCount;
     begin.pClearValues = clears;
     vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
     const VkViewport viewport{0.0f, 0.0f, float(extent_.width), float(extent_.height), 0.0f, 1.0f};
@@ -216,10 +247,14 @@ void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool
     const VkDeviceSize offset = 0;
     const VkBuffer vb = vertices_.handle();
     vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, textured_ ? fillTextured_ : fill_);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, textured_ ? textured : plain);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, textures_.set(), 0, nullptr);
     vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
     if (indexCount_) vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);
+}
+
+void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance) {
+    beginFill(cmd, renderPass_, framebuffer_, 2, clipFromWorld, fill_, fillTextured_);
     if (wireframe && edgeCount_) {
         const shared::WirePushConstants wire{glm::vec4(wireRadiance, 0.0f)};
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire_);
@@ -228,6 +263,27 @@ void ScenePass::record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool
         vkCmdDrawIndexed(cmd, edgeCount_, 1, 0, 0, 0);
     }
     vkCmdEndRenderPass(cmd);
+}
+
+void ScenePass::recordWithVisibility(VkCommandBuffer cmd, const glm::mat4& clipFromWorld) {
+    if (!visibilityBuffer_.handle()) makeVisibilityTargets();
+    beginFill(cmd, visibilityPass_, visibilityFramebuffer_, 3, clipFromWorld, fillVisibility_, fillTexturedVisibility_);
+    vkCmdEndRenderPass(cmd);
+    // The render pass left the visibility attachment in the colour's final layout (shader read).
+    vk::transitionImage(cmd, visibility_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    // The previous frame's compute reads of the buffer are behind this frame's fence wait and the
+    // render pass's external dependency; the copy then feeds this frame's compute steps.
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {extent_.width, extent_.height, 1};
+    vkCmdCopyImageToBuffer(cmd, visibility_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, visibilityBuffer_.handle(), 1, &copy);
+    VkMemoryBarrier done{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    done.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    done.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, nullptr, 0,
+                         nullptr);
 }
 
 void ScenePass::recordReadback(VkCommandBuffer cmd) {

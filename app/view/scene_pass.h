@@ -41,6 +41,11 @@ public:
 
     // Records the draw; the colour ends in SHADER_READ_ONLY_OPTIMAL for the present pass.
     void record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance);
+    // The same fill (no wireframe) with the visibility buffer beside it (render/visibility.h, as
+    // render/gouraud_raster writes it), copied into visibilityBuffer() for the device ray pass.
+    void recordWithVisibility(VkCommandBuffer cmd, const glm::mat4& clipFromWorld);
+    const vk::Buffer& visibilityBuffer() const { return visibilityBuffer_; }
+    VkImage colorImage() const { return color_.handle(); }  // with STORAGE usage (the ray composite)
     // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the fence.
     void recordReadback(VkCommandBuffer cmd);
     ImageRGB readback() const;
@@ -56,6 +61,15 @@ private:
     RasterTextureSet textures_;  // set 0 of the fill pipelines
     vk::PipelineLayout layout_;
     vk::Pipeline fill_, fillTextured_, wire_;  // fill_ for untextured meshes (cheaper on lavapipe)
+    // The pass with the visibility attachment (made on first use, and again after a resize).
+    void makeVisibilityTargets();
+    void beginFill(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer, uint32_t clearCount,
+                   const glm::mat4& clipFromWorld, VkPipeline plain, VkPipeline textured);
+    vk::RenderPass visibilityPass_;
+    vk::Pipeline fillVisibility_, fillTexturedVisibility_;
+    vk::Image visibility_;
+    vk::Framebuffer visibilityFramebuffer_;
+    vk::Buffer visibilityBuffer_;
     vk::Buffer vertices_, indices_, edges_, transfer_;
     uint32_t indexCount_ = 0, edgeCount_ = 0;
     glm::vec3 background_{0.0f};  // RasterMesh::background: the sky's radiance, else 0

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <charconv>
 #include <fstream>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -110,8 +111,16 @@ int runViewBench(const std::vector<std::string>& args) {
     uint64_t phaseStart = 0;
     int phase = 0;
     std::vector<uint64_t> phaseFrames(4, 0);
+    // The profile: every stage's samples over the timed frames of each phase (off, on).
+    std::vector<std::string> stageOrder;
+    std::map<std::string, std::vector<double>> stageSamples[2];
     view::FrameHook hook;
     hook.afterFrame = [&](uint64_t frame, bool solveDone) {
+        if (phase >= 2 && frame > phaseStart)  // the frame that switched is left out, as below
+            for (const auto& [name, ms] : viewer.frameStages()) {
+                if (std::find(stageOrder.begin(), stageOrder.end(), name) == stageOrder.end()) stageOrder.push_back(name);
+                stageSamples[phase - 2][name].push_back(ms);
+            }
         if (phase == 0 && !solveDone) return true;
         if (phase == 0 || frame - phaseStart + 1 >= (phase == 1 ? 10 : frames)) {
             phaseFrames[size_t(phase)] = frame + 1;
@@ -131,7 +140,7 @@ int runViewBench(const std::vector<std::string>& args) {
     const auto off = slice(phaseFrames[1], phaseFrames[2]);
     const auto on = slice(phaseFrames[2] + 1, phaseFrames[3] - 1);  // skip the frame that switched
     const double offMs = median(off), onMs = median(on);
-    const std::string table = strf(
+    std::string table = strf(
         "| scene | size | device | reflections | frames | median frame | fps | goal |\n"
         "|---|---|---|---|---|---|---|---|\n"
         "| %s | %u x %u | %s | off | %zu | %.2f ms | %.1f | 60 fps |\n"
@@ -139,6 +148,16 @@ int runViewBench(const std::vector<std::string>& args) {
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), off.size(), offMs, 1000.0 / offMs,
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), o.device == Device::gpu ? "GPU" : "CPU",
         on.size(), onMs, 1000.0 / onMs);
+    std::string profile = "\n| part of the frame (median ms) | reflections off | reflections on |\n|---|---:|---:|\n";
+    for (const std::string& name : stageOrder) {
+        auto cell = [&](int p) {
+            const auto it = stageSamples[p].find(name);
+            return it == stageSamples[p].end() ? std::string("-") : strf("%.2f", median(it->second));
+        };
+        profile += "| " + name + " | " + cell(0) + " | " + cell(1) + " |\n";
+    }
+    profile += strf("| frame (wall, start to start) | %.2f | %.2f |\n", offMs, onMs);
+    table += profile;
     std::fputs(table.c_str(), stdout);
     if (!markdown.empty())
         writeAtomically(markdown, [&](const std::filesystem::path& tmp) {

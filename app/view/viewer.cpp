@@ -21,7 +21,6 @@
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
-#include "render/composite_gpu.h"
 #include "render/gouraud_raster.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/exr_io.h"
@@ -30,6 +29,7 @@
 #include "render/tonemap.h"
 #include "scene/gltf_loader.h"
 #include "view/camera_controller.h"
+#include "view/device_ray_pass.h"
 #include "view/element_view.h"
 #include "view/live_solver.h"
 #include "view/overlay.h"
@@ -115,6 +115,9 @@ struct Viewer::State {
     // The GPU tracer is built once (accelerator, light buffers) and kept: a new solution re-uploads
     // only the corner radiance.
     std::unique_ptr<GpuWhittedTracer> rayTracer;
+    // With the GPU tracer the pass stays on the device: pixels listed, traced and composited in the
+    // frame's command buffer (view/device_ray_pass). Made with the tracer, reset with it.
+    std::unique_ptr<DeviceRayPass> deviceRays;
     bool rayOnGpu = false;
     // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz
     // render: raytrace/sky_light.h), else 0.
@@ -144,7 +147,7 @@ struct Viewer::State {
           presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
           overlay(context, window, swapchain),
           camera(start, scene.bounds.diagonal()),
-          frameTimer(context, 4),
+          frameTimer(context, 8),
           sceneTimer(context, 2),
           acquired(makeSemaphore(context.device())) {
         VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
@@ -238,6 +241,7 @@ struct Viewer::State {
         if (meshChanged) {
             scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), f.outlineEdges));
             rayTracer.reset();  // it refers to the trace scene, whose geometry changes
+            deviceRays.reset();
             traceScene.reset();
             info.elements = shownMesh().size();
         } else {
@@ -304,6 +308,8 @@ Viewer::~Viewer() = default;
 
 void Viewer::setReflections(bool on) { s_->controls.reflections = on; }
 
+const std::vector<std::pair<std::string, double>>& Viewer::frameStages() const { return s_->stages; }
+
 ViewReport Viewer::run(const FrameHook& hook) {
     State& s = *s_;
     const RenderOptions& o = s.options;
@@ -332,6 +338,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             if (s.recentMs.size() > 30) s.recentMs.erase(s.recentMs.begin());
         }
         frameStart = now;
+        auto tInput = Clock::now();
         s.window.pollEvents();
         // The overlay shows the previous frame's stages: GPU times are known only after its fence.
         s.info.stageMs = std::move(s.stages);
@@ -364,6 +371,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             in.lookDx = x - lastX, in.lookDy = y - lastY;
         lastX = x, lastY = y;
         if (s.camera.update(in, std::min(dt, 0.1))) s.exposureStale = true;
+        s.stages.push_back({"events + input (CPU)", msSince(tInput)});
 
         // Solve controls, then one slice of the solve. With elements the element solve takes the
         // slice (from the second frame on, so the first shows at once): a shot updates the vertex
@@ -417,30 +425,26 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.swapchain.extent().height != s.window.framebufferSize().height)
             s.recreate();
         uint32_t imageIndex = 0;
+        t0 = Clock::now();
         if (!s.swapchain.acquire(s.acquired, &imageIndex)) {
             s.recreate();
             continue;
         }
+        s.stages.push_back({"acquire (CPU)", msSince(t0)});
 
         // Overlay figures for this frame.
+        t0 = Clock::now();
         s.info.frameMs = median(s.recentMs);
         s.info.solve = stats;
         s.info.width = s.scenePass.extent().width, s.info.height = s.scenePass.extent().height;
         s.overlay.build(s.info, s.controls);
+        s.stages.push_back({"overlay build (CPU)", msSince(t0)});
 
-        // The reflection pass composites on the host image (as luz render's), which the frame then
-        // uploads into the scene target. The patch wireframe is drawn only without it.
+        // The patch wireframe is drawn only without the reflection pass.
         const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure, 1e-6f);
         std::optional<ImageRGB> composite;
+        const bool deviceRays = s.controls.reflections && s.rayOnGpu;
         if (s.controls.reflections) {
-            const VkExtent2D e = s.scenePass.extent();
-            if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
-                s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height);
-            double rasterMs = 0.0;
-            t0 = Clock::now();
-            composite = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
-            s.stages.push_back({"raster + visibility (GPU)", rasterMs});
-            s.stages.push_back({"raster + readback (wall)", msSince(t0)});
             TraceOptions trace;
             trace.maxDepth = o.maxDepth;
             trace.minWeight = o.minWeight;
@@ -459,16 +463,30 @@ ViewReport Viewer::run(const FrameHook& hook) {
             }
             s.traceRadianceStale = false;
             if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
-            const ReflectionPassStats pass =
-                s.rayOnGpu ? compositeReflectionsGpu(*s.rayTracer, *composite, *s.rayRaster, s.camera.camera())
-                           : compositeReflectionsFromVisibility(*composite, s.rayRaster->visibility(), *s.traceScene,
-                                                                s.camera.camera(), trace);
-            s.stages.push_back({s.rayOnGpu ? "ray pass (GPU, wall)" : "ray pass (CPU)", msSince(t0)});
-            s.info.rayPixels = pass.specularPixels;
+            if (deviceRays && !s.deviceRays) s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
+            s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
+            if (!deviceRays) {
+                // The CPU twin composites on the host image (as luz render's), which the frame then
+                // uploads into the scene target.
+                const VkExtent2D e = s.scenePass.extent();
+                if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
+                    s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height);
+                double rasterMs = 0.0;
+                t0 = Clock::now();
+                composite = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
+                s.stages.push_back({"raster + visibility (GPU)", rasterMs});
+                s.stages.push_back({"raster + readback (wall)", msSince(t0)});
+                t0 = Clock::now();
+                const ReflectionPassStats pass = compositeReflectionsFromVisibility(
+                    *composite, s.rayRaster->visibility(), *s.traceScene, s.camera.camera(), trace);
+                s.stages.push_back({"ray pass (CPU)", msSince(t0)});
+                s.info.rayPixels = pass.specularPixels;
+            }
         }
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
                                   std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
 
+        const auto tRecord = Clock::now();
         VK_CHECK(vkResetCommandBuffer(s.cmd, 0));
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -476,23 +494,36 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.frameTimer.reset(s.cmd);
         if (composite) {
             s.scenePass.recordUpload(s.cmd, *composite);
+        } else if (deviceRays) {
+            const VkExtent2D e = s.scenePass.extent();
+            uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
+            s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
+            s.frameTimer.end(s.cmd, scope);
+            scope = s.frameTimer.begin(s.cmd, "ray pass (GPU)");
+            s.deviceRays->record(s.cmd, *s.rayTracer, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
+                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera());
+            s.frameTimer.end(s.cmd, scope);
+            if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else {
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
             s.scenePass.record(s.cmd, s.clipFromWorldNow(), s.controls.wireframe, wire);
             s.frameTimer.end(s.cmd, scope);
             if (wantExposure) s.scenePass.recordReadback(s.cmd);
         }
-        const uint32_t presentScope = s.frameTimer.begin(s.cmd, "tone map + overlay (GPU)");
         VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         pass.renderPass = s.swapchain.renderPass();
         pass.framebuffer = s.swapchain.framebuffer(imageIndex);
         pass.renderArea = {{0, 0}, s.swapchain.extent()};
+        const uint32_t presentScope = s.frameTimer.begin(s.cmd, "tone map (GPU)");
         vkCmdBeginRenderPass(s.cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
         s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure);
-        s.overlay.record(s.cmd);
-        vkCmdEndRenderPass(s.cmd);
         s.frameTimer.end(s.cmd, presentScope);
+        const uint32_t overlayScope = s.frameTimer.begin(s.cmd, "overlay (GPU)");
+        s.overlay.record(s.cmd);
+        s.frameTimer.end(s.cmd, overlayScope);
+        vkCmdEndRenderPass(s.cmd);
         VK_CHECK(vkEndCommandBuffer(s.cmd));
+        s.stages.push_back({"record (CPU)", msSince(tRecord)});
 
         const VkSemaphore waitSemaphore = s.acquired, signalSemaphore = s.swapchain.renderFinished(imageIndex);
         const VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
@@ -505,10 +536,15 @@ ViewReport Viewer::run(const FrameHook& hook) {
         submit.signalSemaphoreCount = 1;
         submit.pSignalSemaphores = &signalSemaphore;
         const VkFence f = s.fence;
+        t0 = Clock::now();
         VK_CHECK(vkResetFences(s.context.device(), 1, &f));
         VK_CHECK(vkQueueSubmit(s.context.queue(), 1, &submit, f));
+        s.stages.push_back({"submit (CPU)", msSince(t0)});
+        t0 = Clock::now();
         s.context.waitFence(f, "view frame");
+        s.stages.push_back({"fence wait (CPU)", msSince(t0)});
         for (const auto& scope : s.frameTimer.read()) s.stages.push_back({scope.name, scope.milliseconds});
+        if (deviceRays) s.info.rayPixels = s.deviceRays->listedPixels();
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.exposure = autoExposure(s.scenePass.readback());
@@ -518,7 +554,9 @@ ViewReport Viewer::run(const FrameHook& hook) {
         } else if (composite && s.controls.autoExposure) {
             s.controls.exposure = autoExposure(*composite);
         }
+        t0 = Clock::now();
         if (!s.swapchain.present(imageIndex)) s.needRecreate = true;
+        s.stages.push_back({"present (CPU)", msSince(t0)});
 
         // Requests that act on the finished frame.
         if (s.controls.printCamera) {

@@ -44,6 +44,9 @@ public:
     // Vulkan validation error (after the run) or any failure.
     ViewReport run(const FrameHook& hook = {});
     void setReflections(bool on);
+    // The frame just presented, part by part (CPU wall time and GPU timestamps, milliseconds):
+    // valid inside FrameHook::afterFrame, for `luz bench view`'s profile.
+    const std::vector<std::pair<std::string, double>>& frameStages() const;
 
 private:
     struct State;

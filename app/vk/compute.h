@@ -26,6 +26,10 @@ public:
     // in use by work still pending. For callers that dispatch again and again (one set per call).
     void resetSets();
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX, uint32_t groupsY = 1) const;
+    // The group counts read on the device from `args` (a VkDispatchIndirectCommand at offset; the
+    // buffer made with VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT): work sized by an earlier dispatch.
+    void dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, const Buffer& args,
+                          VkDeviceSize offset = 0) const;
 
 private:
     VkDevice device_;

@@ -38,6 +38,8 @@ const uint kWhittedBindingIndices = 7u;     // bvh/none: triangle indices; grid:
 const uint kWhittedBindingOutput = 8u;      // vec4 per listed pixel (as Pixels): rgb radiance, a = 1 where traced
 const uint kWhittedBindingCounters = 9u;    // WhittedPixelCounters per listed pixel
 const uint kWhittedBindingPixels = 10u;     // uint per traced pixel: its index y * width + x, ascending
+// A list entry that names no pixel: luz view pads its device-made list to whole groups with it.
+const uint kWhittedNoPixel = 0xffffffffu;
 // Punctual lights' highlights (Haines & Greenberg 1986's light buffers for point and spot lights, a
 // BVH for directional ones), all built on the CPU by ShadowTester (raytrace/shadow_rays.h) and
 // uploaded as built, so each shadow ray tests the CPU's candidates in the CPU's order.
@@ -83,7 +85,8 @@ struct WhittedParams {
     vec4 gridInvCellSize;  // grid only
     uvec4 gridResolution;  // grid only: cells per axis (0: empty)
     uvec4 image;           // width, height, maxDepth, triangle count
-    uvec4 counts;          // x: objects (none) or nodes (bvh); y: punctual lights; z: shadow BVH nodes
+    uvec4 counts;          // x: objects (none) or nodes (bvh); y: punctual lights; z: shadow BVH nodes;
+                           // w: 1 = write no per-pixel counters (luz view: nothing reads them)
     vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h),
                            // z: where shadow rays end, as a fraction of the way to a point light (kShadowRayEnd)
     vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)

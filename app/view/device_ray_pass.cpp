@@ -1,0 +1,152 @@
+// luz view's device-resident reflection pass (see device_ray_pass.h).
+#include "view/device_ray_pass.h"
+
+#include <vector>
+
+#include "shared/view_rays.h"
+#include "spirv/view_ray_composite_comp.h"
+#include "spirv/view_rays_comp.h"
+#include "vk/check.h"
+#include "vk/context.h"
+#include "vk/image.h"
+
+namespace luz::view {
+namespace {
+
+// Compute writes (and the count's transfer clear) before compute reads, indirect reads and the
+// next writes: one global barrier between the steps.
+void stepBarrier(VkCommandBuffer cmd) {
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &barrier, 0,
+                         nullptr, 0, nullptr);
+}
+
+}  // namespace
+
+DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
+    : context_(context),
+      triangleCount_(scene.size()),
+      select_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2) {
+    std::vector<uint32_t> specular(triangleCount_);
+    for (uint32_t t = 0; t < triangleCount_; ++t) specular[t] = scene.materials[scene.triangleMaterial[t]].specular() ? 1u : 0u;
+    specular_ = vk::deviceBufferWith(context, specular.data(), specular.size() * sizeof(uint32_t));
+    count_ = vk::Buffer::hostVisible(context, sizeof(shared::ViewRayCount),
+                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
+                                         VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+
+    const VkDevice device = context.device();
+    VkDescriptorSetLayoutBinding bindings[4];
+    for (uint32_t k = 0; k < 4; ++k)
+        bindings[k] = {k, k == shared::kViewCompositeBindingImage ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                       1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = 4;
+    setInfo.pBindings = bindings;
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout));
+    compositeSetLayout_ = vk::DescriptorSetLayout(device, setLayout);
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3}};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = 1;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = sizes;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
+    compositePool_ = vk::DescriptorPool(device, pool);
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shared::ViewRayPush)};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &setLayout;
+    layoutInfo.pushConstantRangeCount = 1;
+    layoutInfo.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
+    compositeLayout_ = vk::PipelineLayout(device, layout);
+    const vk::ShaderModule module = vk::makeShaderModule(device, spirv_view_ray_composite_comp);
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+    info.layout = compositeLayout_;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    composite_ = vk::Pipeline(device, pipeline);
+}
+
+void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height) {
+    if (visibility.handle() == setVisibility_ && colorView == setColor_ && width == width_ && height == height_) return;
+    const VkDeviceSize pixels = VkDeviceSize(width) * height;
+    // Every pixel may be listed; the padding fills at most one more group.
+    list_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(uint32_t));
+    traced_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(glm::vec4));
+    select_.resetSets();
+    selectSet_ = select_.makeSet({&visibility, &specular_, &list_, &count_});
+    VK_CHECK(vkResetDescriptorPool(context_.device(), compositePool_, 0));
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = compositePool_;
+    alloc.descriptorSetCount = 1;
+    const VkDescriptorSetLayout layouts[1] = {compositeSetLayout_};
+    alloc.pSetLayouts = layouts;
+    VK_CHECK(vkAllocateDescriptorSets(context_.device(), &alloc, &compositeSet_));
+    const VkDescriptorImageInfo image{VK_NULL_HANDLE, colorView, VK_IMAGE_LAYOUT_GENERAL};
+    const VkDescriptorBufferInfo buffers[3] = {
+        {list_.handle(), 0, VK_WHOLE_SIZE}, {traced_.handle(), 0, VK_WHOLE_SIZE}, {count_.handle(), 0, VK_WHOLE_SIZE}};
+    VkWriteDescriptorSet writes[4]{};
+    for (uint32_t k = 0; k < 4; ++k) {
+        writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[k].dstSet = compositeSet_;
+        writes[k].dstBinding = k;
+        writes[k].descriptorCount = 1;
+        writes[k].descriptorType = k == 0 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        if (k == 0) writes[k].pImageInfo = &image;
+        else writes[k].pBufferInfo = &buffers[k - 1];
+    }
+    vkUpdateDescriptorSets(context_.device(), 4, writes, 0, nullptr);
+    setVisibility_ = visibility.handle(), setColor_ = colorView, width_ = width, height_ = height;
+}
+
+void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
+                           VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera) {
+    prepare(visibility, colorView, width, height);
+    const uint32_t pixels = width * height;
+    // The previous frame's reads of the count, list and output (behind its fence on the host, and
+    // here on the device) before this frame's writes.
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr,
+                         0, nullptr);
+    vkCmdFillBuffer(cmd, count_.handle(), 0, VK_WHOLE_SIZE, 0u);
+    stepBarrier(cmd);
+    shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width};
+    select_.dispatch(cmd, selectSet_, &push, (pixels + shared::kViewRayGroupSize - 1) / shared::kViewRayGroupSize);
+    stepBarrier(cmd);
+    push.mode = shared::kViewRayFinish;
+    select_.dispatch(cmd, selectSet_, &push, 1);
+    stepBarrier(cmd);
+    tracer.recordListed(cmd, visibility, list_, count_, traced_, width, height, camera);
+    // The trace's output, and the scene target from sampled to storage for the composite.
+    stepBarrier(cmd);
+    vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, composite_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compositeLayout_, 0, 1, &compositeSet_, 0, nullptr);
+    vkCmdPushConstants(cmd, compositeLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+    vkCmdDispatchIndirect(cmd, count_.handle(), 0);
+    vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL,
+                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // listedPixels() after the fence
+    toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
+                         nullptr);
+}
+
+uint32_t DeviceRayPass::listedPixels() const {
+    return static_cast<const shared::ViewRayCount*>(count_.mapped())->listed;
+}
+
+}  // namespace luz::view

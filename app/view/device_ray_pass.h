@@ -1,0 +1,57 @@
+// luz view's reflection pass kept on the device: the specular pixels listed from the scene pass's
+// own visibility buffer (shaders/view_rays.comp), their ray trees traced from that list by the GPU
+// Whitted tracer (raytrace/whitted_gpu, Whitted 1980), and written into the scene target
+// (shaders/view_ray_composite.comp), all recorded into the frame's command buffer. The host path
+// it replaces (render/composite_gpu: read back the image and the visibility buffer, list on the
+// host, composite on the host, upload the image) moved 4 x 14.7 MB per frame at 1280 x 720 and
+// cost more than the trace itself (docs/view.md).
+#pragma once
+
+#include <cstdint>
+
+#include "raytrace/trace_scene.h"
+#include "raytrace/whitted_gpu.h"
+#include "scene/scene.h"
+#include "vk/buffer.h"
+#include "vk/compute.h"
+#include "vk/handle.h"
+
+namespace luz::vk {
+class Context;
+}
+
+namespace luz::view {
+
+class DeviceRayPass {
+public:
+    // scene: the trace scene the tracer was built from (its triangles' materials say which are specular).
+    DeviceRayPass(vk::Context& context, const TraceScene& scene);
+
+    // Records the pass for a width x height frame. visibility: the scene pass's visibility buffer
+    // (VisibilitySample per pixel), written by transfers before this; colorImage/colorView: the
+    // scene target, in SHADER_READ_ONLY_OPTIMAL before and after (with STORAGE usage). No frame
+    // may be in flight (the buffers and sets are reused).
+    void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
+                VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera);
+    // Pixels the last recorded frame traced (read after its fence).
+    uint32_t listedPixels() const;
+
+private:
+    void prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height);
+
+    vk::Context& context_;
+    uint32_t triangleCount_ = 0;
+    vk::ComputeKernel select_;
+    vk::DescriptorSetLayout compositeSetLayout_;
+    vk::DescriptorPool compositePool_;
+    vk::PipelineLayout compositeLayout_;
+    vk::Pipeline composite_;
+    VkDescriptorSet selectSet_ = VK_NULL_HANDLE, compositeSet_ = VK_NULL_HANDLE;
+    vk::Buffer specular_, list_, traced_, count_;
+    // What the sets were made for: made again only when the targets change (a resize).
+    VkBuffer setVisibility_ = VK_NULL_HANDLE;
+    VkImageView setColor_ = VK_NULL_HANDLE;
+    uint32_t width_ = 0, height_ = 0;
+};
+
+}  // namespace luz::view
