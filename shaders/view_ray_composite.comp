@@ -1,24 +1,39 @@
 #version 450
-// luz view's reflection pass, last step: each listed pixel's ray tree (whitted.comp's output)
-// replaces the Gouraud radiance in the scene target, as render/composite does on the host; the
-// alpha (the emitter mask the exposure reads) stays the raster pass's.
+// luz view's reflection pass, last step: every specular pixel's ray tree replaces the Gouraud
+// radiance in the scene target, as render/composite does on the host; the alpha (the emitter
+// mask the exposure reads) stays the raster pass's. The tree is the pixel's own when traced in
+// this epoch; else, while the view moves, the one of its block's cell traced this frame (the
+// interleaved pattern of shared/view_rays.h at 1/stride resolution); else its last one.
 #extension GL_GOOGLE_include_directive : require
+#include "shared/raster.h"
 #include "shared/view_rays.h"
 
 layout(local_size_x = kViewRayGroupSize) in;
 
 layout(binding = kViewCompositeBindingImage, rgba32f) uniform image2D sceneImage;
-layout(std430, binding = kViewCompositeBindingList) readonly buffer List { uint list[]; };
-layout(std430, binding = kViewCompositeBindingTraced) readonly buffer Traced { vec4 traced[]; };
-layout(std430, binding = kViewCompositeBindingCount) readonly buffer Count { ViewRayCount count; };
+layout(std430, binding = kViewRayBindingVisibility + 1u) readonly buffer Visibility { uvec4 visibility[]; };
+layout(std430, binding = kViewRayBindingSpecular + 1u) readonly buffer Specular { uint specular[]; };
+layout(std430, binding = kViewRayBindingCache + 1u) readonly buffer Cache { vec4 cache[]; };
 layout(push_constant) uniform Push { ViewRayPush pc; };
 
 void main() {
-    const uint k = gl_GlobalInvocationID.x;
-    if (k >= count.listed) return;
-    const uint p = list[k];
-    const vec4 r = traced[k];
-    if (r.a < 0.5) return;  // not traced (a stale list entry)
-    const ivec2 xy = ivec2(p % pc.width, p / pc.width);
-    imageStore(sceneImage, xy, vec4(r.rgb, imageLoad(sceneImage, xy).a));
+    const uint first = gl_WorkGroupID.x * kViewRayGroupSize * kViewRayPixelsPerLane + gl_LocalInvocationID.x;
+    const float epoch = float(pc.epoch);
+    for (uint k = 0u; k < kViewRayPixelsPerLane; ++k) {
+        const uint p = first + k * kViewRayGroupSize;
+        if (p >= pc.pixelCount) return;
+        const uint tri = visibility[p].x;
+        if (tri == kVisibilityNone || tri >= pc.triangleCount || specular[tri] == 0u) continue;
+        const uint x = p % pc.width, y = p / pc.width;
+        vec4 tree = cache[p];
+        if (tree.a != epoch) {
+            const uint cx = min(x - x % pc.stride + pc.phase % pc.stride, pc.width - 1u);
+            const uint cy = min(y - y % pc.stride + pc.phase / pc.stride, pc.height - 1u);
+            const vec4 cell = cache[cy * pc.width + cx];
+            if (cell.a == epoch) tree = cell;
+        }
+        if (tree.a == 0.0) continue;  // never traced (a new cache): the Gouraud value stays
+        const ivec2 xy = ivec2(x, y);
+        imageStore(sceneImage, xy, vec4(tree.rgb, imageLoad(sceneImage, xy).a));
+    }
 }

@@ -1,12 +1,14 @@
 #version 450
-// luz view's reflection pass, first step: lists the pixels whose visible triangle is specular (the
-// scene pass's visibility buffer, an item buffer: Weghorst, Hooper & Greenberg 1984), so the
-// Whitted tracer (whitted.comp) walks ray trees only there, every SIMD lane busy. Mode select: one
-// invocation per pixel, appended with one atomic per subgroup (neighbouring pixels stay neighbours
-// in the list: similar paths through the accelerator). Mode finish: one group turns the count into
-// the tracer's indirect dispatch and pads the list's last group with kWhittedNoPixel.
+// luz view's reflection pass, the steps around the tracer (whitted.comp, Whitted 1980):
+// select lists the pixels whose visible triangle (the scene pass's visibility buffer, an item
+// buffer: Weghorst, Hooper & Greenberg 1984) is specular and that this frame's phase of the
+// interleaved pattern asks for (shared/view_rays.h), one atomic per subgroup so neighbouring
+// pixels stay neighbours in the list (similar paths through the accelerator); finish turns the
+// count into the tracer's indirect dispatch and pads the last group with kWhittedNoPixel;
+// scatter stores each traced tree in the per-pixel cache, stamped with the epoch.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "shared/raster.h"
 #include "shared/view_rays.h"
 
@@ -16,32 +18,58 @@ layout(std430, binding = kViewRayBindingVisibility) readonly buffer Visibility {
 layout(std430, binding = kViewRayBindingSpecular) readonly buffer Specular { uint specular[]; };
 layout(std430, binding = kViewRayBindingList) buffer List { uint list[]; };
 layout(std430, binding = kViewRayBindingCount) buffer Count { ViewRayCount count; };
+layout(std430, binding = kViewRayBindingCache) buffer Cache { vec4 cache[]; };
+layout(std430, binding = kViewRayBindingTraced) readonly buffer Traced { vec4 traced[]; };
 layout(push_constant) uniform Push { ViewRayPush pc; };
+
+void finish(uint i) {
+    const uint listed = count.listed;
+    const uint groups = (listed + kViewRayGroupSize - 1u) / kViewRayGroupSize;
+    if (i == 0u) {
+        count.groupsX = groups;
+        count.groupsY = 1u;
+        count.groupsZ = 1u;
+    }
+    const uint pad = listed + i;
+    if (pad < groups * kViewRayGroupSize) list[pad] = kWhittedNoPixel;
+}
 
 void main() {
     const uint i = gl_GlobalInvocationID.x;
     if (pc.mode == kViewRayFinish) {
-        const uint listed = count.listed;
-        const uint groups = (listed + kViewRayGroupSize - 1u) / kViewRayGroupSize;
-        if (i == 0u) {
-            count.groupsX = groups;
-            count.groupsY = 1u;
-            count.groupsZ = 1u;
-        }
-        const uint pad = listed + i;
-        if (pad < groups * kViewRayGroupSize) list[pad] = kWhittedNoPixel;
+        finish(i);
         return;
     }
-    bool take = false;
-    if (i < pc.pixelCount) {
-        const uint tri = visibility[i].x;
-        take = tri != kVisibilityNone && tri < pc.triangleCount && specular[tri] != 0u;
+    if (pc.mode == kViewRayScatter) {
+        if (i >= count.listed) return;
+        const vec4 r = traced[i];
+        if (r.a > 0.5) cache[list[i]] = vec4(r.rgb, float(pc.epoch));
+        return;
     }
-    const uvec4 ballot = subgroupBallot(take);
-    const uint n = subgroupBallotBitCount(ballot);
-    if (n == 0u) return;
-    uint base = 0u;
-    if (subgroupElect()) base = atomicAdd(count.listed, n);
-    base = subgroupBroadcastFirst(base);
-    if (take) list[base + subgroupBallotExclusiveBitCount(ballot)] = i;
+    // Select: lane l of group g takes pixels g * 64 * P + k * 64 + l, k < P (every lane the same
+    // trip count, so the subgroup operations see all lanes).
+    uint specularHere = 0u;
+    const uint first = gl_WorkGroupID.x * kViewRayGroupSize * kViewRayPixelsPerLane + gl_LocalInvocationID.x;
+    for (uint k = 0u; k < kViewRayPixelsPerLane; ++k) {
+        const uint p = first + k * kViewRayGroupSize;
+        bool take = false;
+        if (p < pc.pixelCount) {
+            const uint tri = visibility[p].x;
+            if (tri != kVisibilityNone && tri < pc.triangleCount && specular[tri] != 0u) {
+                ++specularHere;
+                const uint x = p % pc.width, y = p / pc.width;
+                const bool phase = (y % pc.stride) * pc.stride + x % pc.stride == pc.phase;
+                take = phase && cache[p].a != float(pc.epoch);
+            }
+        }
+        const uvec4 ballot = subgroupBallot(take);
+        const uint n = subgroupBallotBitCount(ballot);
+        if (n == 0u) continue;
+        uint base = 0u;
+        if (subgroupElect()) base = atomicAdd(count.listed, n);
+        base = subgroupBroadcastFirst(base);
+        if (take) list[base + subgroupBallotExclusiveBitCount(ballot)] = p;
+    }
+    const uint total = subgroupAdd(specularHere);
+    if (subgroupElect() && total > 0u) atomicAdd(count.specular, total);
 }

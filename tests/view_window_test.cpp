@@ -223,6 +223,33 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
     }
 }
 
+// The device ray pass traces one pixel of every stride x stride block per frame (its budget) and
+// fills the others from their block while the view moves; a screenshot first traces every tree
+// of the view, so with a forced stride of 3 and only 2 frames (at most 2 of the 9 cells traced)
+// the screenshot still shows luz render's ray trees. The same bound as the GPU row above: the
+// same trees to float rounding; a block-filled image differs at every mirror edge, far above it.
+TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto dir = test::scratchDir("ViewWindow_InterleavedReflections");
+    const std::string scene = test::scenePath("mirror_glass.gltf").string();
+    const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
+    const auto reference = dir / "render.exr";
+    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    ASSERT_EQ(rr.exitCode, 0) << rr.output;
+    const auto shot = dir / "view.png";
+    const auto r = runView(display, scene + args + " --device gpu --ray-stride 3 --validation --no-vsync --slice-ms 250 "
+                                                   "--frames 2 --converge --screenshot " + shot.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+    const ImageRGB b = readExr(reference);
+    ASSERT_EQ(a.width, b.width);
+    const double mad = relativeMeanAbsoluteDifference(a, b);
+    std::printf("view (GPU ray pass, stride 3) vs luz render (CPU twin): mean |difference| / mean = %.3g\n", mad);
+    EXPECT_LT(mad, 1e-2);
+}
+
 // The converged window's screenshot of tests/data/wild/NAME.gltf and luz render's image of it
 // (render's options `args` + `renderExtra`), both read back as linear radiance.
 struct ViewAndRender {

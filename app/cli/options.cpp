@@ -134,6 +134,8 @@ cameras, P print camera, Space pause/resume solve, R restart solve, F12 screensh
   --print-camera               print the camera as luz render options at exit
   --resize-to WxH              scripted window resize halfway through --frames (tests)
   --slice-ms MS                solver time between two frames (default 8)
+  --ray-stride N               GPU reflection pass: trace 1 pixel of every N x N block per frame
+                               (0, default: N from a 40 ms budget; docs/view.md)
 
 exit status: 0 success, 1 scene or runtime error, 2 bad arguments
 )";
@@ -210,6 +212,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--no-vsync") o.vsync = false, viewOnly.push_back(a);
         else if (a == "--wireframe") o.wireframe = true, viewOnly.push_back(a);
         else if (a == "--print-camera") o.printCamera = true, viewOnly.push_back(a);
+        else if (a == "--ray-stride") o.rayStride = parseUint(a, value(a), 0, 4), viewOnly.push_back(a);
         else if (a == "--slice-ms") o.sliceMilliseconds = parseDouble(a, value(a), 0.1, 10000.0), viewOnly.push_back(a);
         else if (a == "--resize-to") {
             const std::string v = value(a);

@@ -67,6 +67,7 @@ struct RenderOptions {
     bool printCamera = false;          // --print-camera: print the camera's luz render options at exit
     uint32_t resizeWidth = 0, resizeHeight = 0;  // --resize-to WxH: scripted resize halfway through --frames
     double sliceMilliseconds = 8.0;    // --slice-ms: solver time between two frames
+    uint32_t rayStride = 0;            // --ray-stride: the device ray pass's block side (0: from its budget)
 };
 
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".

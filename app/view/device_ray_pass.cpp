@@ -1,6 +1,8 @@
 // luz view's device-resident reflection pass (see device_ray_pass.h).
 #include "view/device_ray_pass.h"
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "shared/view_rays.h"
@@ -29,7 +31,7 @@ void stepBarrier(VkCommandBuffer cmd) {
 DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
     : context_(context),
       triangleCount_(scene.size()),
-      select_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2) {
+      steps_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2) {
     std::vector<uint32_t> specular(triangleCount_);
     for (uint32_t t = 0; t < triangleCount_; ++t) specular[t] = scene.materials[scene.triangleMaterial[t]].specular() ? 1u : 0u;
     specular_ = vk::deviceBufferWith(context, specular.data(), specular.size() * sizeof(uint32_t));
@@ -38,17 +40,18 @@ DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
                                          VK_BUFFER_USAGE_TRANSFER_DST_BIT);
 
     const VkDevice device = context.device();
-    VkDescriptorSetLayoutBinding bindings[4];
-    for (uint32_t k = 0; k < 4; ++k)
+    constexpr uint32_t kCompositeBindings = shared::kViewRayBindings + 1;
+    VkDescriptorSetLayoutBinding bindings[kCompositeBindings];
+    for (uint32_t k = 0; k < kCompositeBindings; ++k)
         bindings[k] = {k, k == shared::kViewCompositeBindingImage ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                        1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 4;
+    setInfo.bindingCount = kCompositeBindings;
     setInfo.pBindings = bindings;
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout));
     compositeSetLayout_ = vk::DescriptorSetLayout(device, setLayout);
-    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3}};
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, shared::kViewRayBindings}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = 1;
     poolInfo.poolSizeCount = 2;
@@ -77,11 +80,13 @@ DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
 void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height) {
     if (visibility.handle() == setVisibility_ && colorView == setColor_ && width == width_ && height == height_) return;
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
-    // Every pixel may be listed; the padding fills at most one more group.
+    // Every pixel may be listed; the padding fills at most one more group. A new cache is all
+    // zeros: no tree traced (epoch 0 is never current).
     list_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(uint32_t));
     traced_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(glm::vec4));
-    select_.resetSets();
-    selectSet_ = select_.makeSet({&visibility, &specular_, &list_, &count_});
+    cache_ = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
+    steps_.resetSets();
+    stepSet_ = steps_.makeSet({&visibility, &specular_, &list_, &count_, &cache_, &traced_});
     VK_CHECK(vkResetDescriptorPool(context_.device(), compositePool_, 0));
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     alloc.descriptorPool = compositePool_;
@@ -90,26 +95,39 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
     alloc.pSetLayouts = layouts;
     VK_CHECK(vkAllocateDescriptorSets(context_.device(), &alloc, &compositeSet_));
     const VkDescriptorImageInfo image{VK_NULL_HANDLE, colorView, VK_IMAGE_LAYOUT_GENERAL};
-    const VkDescriptorBufferInfo buffers[3] = {
-        {list_.handle(), 0, VK_WHOLE_SIZE}, {traced_.handle(), 0, VK_WHOLE_SIZE}, {count_.handle(), 0, VK_WHOLE_SIZE}};
-    VkWriteDescriptorSet writes[4]{};
-    for (uint32_t k = 0; k < 4; ++k) {
+    const vk::Buffer* buffers[shared::kViewRayBindings] = {&visibility, &specular_, &list_, &count_, &cache_, &traced_};
+    VkDescriptorBufferInfo infos[shared::kViewRayBindings];
+    VkWriteDescriptorSet writes[shared::kViewRayBindings + 1]{};
+    for (uint32_t k = 0; k <= shared::kViewRayBindings; ++k) {
         writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[k].dstSet = compositeSet_;
         writes[k].dstBinding = k;
         writes[k].descriptorCount = 1;
         writes[k].descriptorType = k == 0 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        if (k == 0) writes[k].pImageInfo = &image;
-        else writes[k].pBufferInfo = &buffers[k - 1];
+        if (k == 0) {
+            writes[k].pImageInfo = &image;
+        } else {
+            infos[k - 1] = {buffers[k - 1]->handle(), 0, VK_WHOLE_SIZE};
+            writes[k].pBufferInfo = &infos[k - 1];
+        }
     }
-    vkUpdateDescriptorSets(context_.device(), 4, writes, 0, nullptr);
+    vkUpdateDescriptorSets(context_.device(), shared::kViewRayBindings + 1, writes, 0, nullptr);
     setVisibility_ = visibility.handle(), setColor_ = colorView, width_ = width, height_ = height;
+    epoch_ = 1, phase_ = 0;
 }
 
 void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
-                           VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera) {
+                           VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
+                           bool complete) {
     prepare(visibility, colorView, width, height);
+    if (viewChanged) epoch_ = epoch_ + 1 < (1u << 24) ? epoch_ + 1 : 1u;  // exact as a float below 2^24
     const uint32_t pixels = width * height;
+    const uint32_t pixelGroups = (pixels + shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane - 1) /
+                                 (shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane);
+    const uint32_t stride = complete ? 1u : stride_;
+    shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width, height, stride,
+                             complete ? 0u : phase_ % (stride * stride), epoch_};
+    if (!complete) phase_ = (phase_ + 1) % (stride * stride);
     // The previous frame's reads of the count, list and output (behind its fence on the host, and
     // here on the device) before this frame's writes.
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
@@ -117,36 +135,47 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
                          0, nullptr);
     vkCmdFillBuffer(cmd, count_.handle(), 0, VK_WHOLE_SIZE, 0u);
     stepBarrier(cmd);
-    shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width};
-    select_.dispatch(cmd, selectSet_, &push, (pixels + shared::kViewRayGroupSize - 1) / shared::kViewRayGroupSize);
+    steps_.dispatch(cmd, stepSet_, &push, pixelGroups);
     stepBarrier(cmd);
     push.mode = shared::kViewRayFinish;
-    select_.dispatch(cmd, selectSet_, &push, 1);
+    steps_.dispatch(cmd, stepSet_, &push, 1);
     stepBarrier(cmd);
     tracer.recordListed(cmd, visibility, list_, count_, traced_, width, height, camera);
-    // The trace's output, and the scene target from sampled to storage for the composite.
     stepBarrier(cmd);
+    push.mode = shared::kViewRayScatter;
+    steps_.dispatchIndirect(cmd, stepSet_, &push, count_);
+    stepBarrier(cmd);
+    // The scene target from sampled to storage for the composite, and back.
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                        VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, composite_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compositeLayout_, 0, 1, &compositeSet_, 0, nullptr);
     vkCmdPushConstants(cmd, compositeLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatchIndirect(cmd, count_.handle(), 0);
+    vkCmdDispatch(cmd, pixelGroups, 1, 1);
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL,
                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
-    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // listedPixels() after the fence
+    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // finished() reads the count after the fence
     toHost.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
     toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
                          nullptr);
 }
 
-uint32_t DeviceRayPass::listedPixels() const {
-    return static_cast<const shared::ViewRayCount*>(count_.mapped())->listed;
+uint32_t DeviceRayPass::finished(double gpuMilliseconds) {
+    const auto& count = *static_cast<const shared::ViewRayCount*>(count_.mapped());
+    // The cost of a tree, from a frame that traced some, times every specular pixel: the stride
+    // whose share of that fits the budget (its square divides the work).
+    if (!fixedStride_ && gpuMilliseconds > 0.0 && count.listed > 0) {
+        const double full = gpuMilliseconds / count.listed * count.specular;
+        const double side = std::ceil(std::sqrt(full / kBudgetMilliseconds));
+        const uint32_t next = uint32_t(std::clamp(side, 1.0, double(kMaxStride)));
+        if (next != stride_) stride_ = next, phase_ = 0;
+    }
+    return count.listed;
 }
 
 }  // namespace luz::view

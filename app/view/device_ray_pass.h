@@ -24,34 +24,47 @@ namespace luz::view {
 
 class DeviceRayPass {
 public:
+    // The GPU time a frame's trace aims at (the stride adapts to it): with the 10 fps goal of a
+    // 100 ms frame, what the raster, tone map and present leave on lavapipe (docs/view.md).
+    static constexpr double kBudgetMilliseconds = 40.0;
+    static constexpr uint32_t kMaxStride = 4;  // at most 1/16 of the pixels' trees traced anew per frame
+
     // scene: the trace scene the tracer was built from (its triangles' materials say which are specular).
     DeviceRayPass(vk::Context& context, const TraceScene& scene);
 
     // Records the pass for a width x height frame. visibility: the scene pass's visibility buffer
     // (VisibilitySample per pixel), written by transfers before this; colorImage/colorView: the
-    // scene target, in SHADER_READ_ONLY_OPTIMAL before and after (with STORAGE usage). No frame
-    // may be in flight (the buffers and sets are reused).
+    // scene target, in SHADER_READ_ONLY_OPTIMAL before and after (with STORAGE usage).
+    // viewChanged: a new camera or solution since the last call (every cached tree is stale).
+    // complete: trace every specular pixel not yet traced for this view (a screenshot), whatever
+    // the budget. No frame may be in flight (the buffers and sets are reused).
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
-                VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera);
-    // Pixels the last recorded frame traced (read after its fence).
-    uint32_t listedPixels() const;
+                VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
+                bool complete = false);
+    // After the recorded frame's fence: its GPU time for the pass (negative: unknown) sets the
+    // next frames' stride. Returns the pixels it traced.
+    uint32_t finished(double gpuMilliseconds);
+    uint32_t stride() const { return stride_; }
+    // A fixed stride (1..kMaxStride; 0: from the budget, the default).
+    void fixStride(uint32_t stride) { fixedStride_ = stride, stride_ = stride ? stride : stride_, phase_ = 0; }
 
 private:
     void prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height);
 
     vk::Context& context_;
     uint32_t triangleCount_ = 0;
-    vk::ComputeKernel select_;
+    vk::ComputeKernel steps_;
     vk::DescriptorSetLayout compositeSetLayout_;
     vk::DescriptorPool compositePool_;
     vk::PipelineLayout compositeLayout_;
     vk::Pipeline composite_;
-    VkDescriptorSet selectSet_ = VK_NULL_HANDLE, compositeSet_ = VK_NULL_HANDLE;
-    vk::Buffer specular_, list_, traced_, count_;
+    VkDescriptorSet stepSet_ = VK_NULL_HANDLE, compositeSet_ = VK_NULL_HANDLE;
+    vk::Buffer specular_, list_, traced_, cache_, count_;
     // What the sets were made for: made again only when the targets change (a resize).
     VkBuffer setVisibility_ = VK_NULL_HANDLE;
     VkImageView setColor_ = VK_NULL_HANDLE;
     uint32_t width_ = 0, height_ = 0;
+    uint32_t stride_ = 1, phase_ = 0, epoch_ = 1, fixedStride_ = 0;
 };
 
 }  // namespace luz::view

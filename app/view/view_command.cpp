@@ -1,9 +1,11 @@
 // `luz view` (the window) and `luz bench view` (its frame times with the reflection pass off and on).
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <map>
 
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -107,13 +109,16 @@ int runViewBench(const std::vector<std::string>& args) {
     if (!markdown.empty()) checkWritableDestination(markdown);
     view::Viewer viewer(o);
     viewer.setReflections(false);
-    // Phases: solving (untimed), N warm frames off, N frames off, N frames on.
+    // Phases: solving (untimed), 10 warm frames off, N frames off, N frames on with the camera
+    // still, N frames on with the camera turning (yaw +-6 degrees about its up axis, a new view
+    // every frame, as a user looking around: every cached ray tree stale).
     uint64_t phaseStart = 0;
     int phase = 0;
-    std::vector<uint64_t> phaseFrames(4, 0);
-    // The profile: every stage's samples over the timed frames of each phase (off, on).
+    std::vector<uint64_t> phaseFrames(5, 0);
+    const Camera still = viewer.camera();
+    // The profile: every stage's samples over the timed frames of each phase (off, on, moving).
     std::vector<std::string> stageOrder;
-    std::map<std::string, std::vector<double>> stageSamples[2];
+    std::map<std::string, std::vector<double>> stageSamples[3];
     view::FrameHook hook;
     hook.afterFrame = [&](uint64_t frame, bool solveDone) {
         if (phase >= 2 && frame > phaseStart)  // the frame that switched is left out, as below
@@ -126,9 +131,16 @@ int runViewBench(const std::vector<std::string>& args) {
             phaseFrames[size_t(phase)] = frame + 1;
             ++phase;
             phaseStart = frame + 1;
-            viewer.setReflections(phase == 3);
+            viewer.setReflections(phase >= 3);
         }
-        return phase < 4;
+        if (phase == 4) {
+            Camera c = still;
+            const float yaw = glm::radians(6.0f) * std::sin(0.3f * float(frame - phaseStart + 1));
+            const glm::vec3 up = glm::normalize(c.up), f = glm::normalize(c.forward);
+            c.forward = f * std::cos(yaw) + glm::cross(up, f) * std::sin(yaw) + up * glm::dot(up, f) * (1.0f - std::cos(yaw));
+            viewer.setCamera(c);
+        }
+        return phase < 5;
     };
     const view::ViewReport r = viewer.run(hook);
     // frameMs[k] is the wall time of frame k (from its start to frame k+1's start).
@@ -139,24 +151,28 @@ int runViewBench(const std::vector<std::string>& args) {
     };
     const auto off = slice(phaseFrames[1], phaseFrames[2]);
     const auto on = slice(phaseFrames[2] + 1, phaseFrames[3] - 1);  // skip the frame that switched
-    const double offMs = median(off), onMs = median(on);
+    const auto moving = slice(phaseFrames[3] + 1, phaseFrames[4] - 1);
+    const double offMs = median(off), onMs = median(on), movingMs = median(moving);
     std::string table = strf(
         "| scene | size | device | reflections | frames | median frame | fps | goal |\n"
         "|---|---|---|---|---|---|---|---|\n"
         "| %s | %u x %u | %s | off | %zu | %.2f ms | %.1f | 60 fps |\n"
-        "| %s | %u x %u | %s | on (%s ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n",
+        "| %s | %u x %u | %s | on (%s ray pass) | %zu | %.2f ms | %.1f | 10 fps |\n"
+        "| %s | %u x %u | %s | on (%s ray pass), camera turning | %zu | %.2f ms | %.1f | 10 fps |\n",
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), off.size(), offMs, 1000.0 / offMs,
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), o.device == Device::gpu ? "GPU" : "CPU",
-        on.size(), onMs, 1000.0 / onMs);
-    std::string profile = "\n| part of the frame (median ms) | reflections off | reflections on |\n|---|---:|---:|\n";
+        on.size(), onMs, 1000.0 / onMs, o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(),
+        o.device == Device::gpu ? "GPU" : "CPU", moving.size(), movingMs, 1000.0 / movingMs);
+    std::string profile =
+        "\n| part of the frame (median ms) | reflections off | reflections on | on, camera turning |\n|---|---:|---:|---:|\n";
     for (const std::string& name : stageOrder) {
         auto cell = [&](int p) {
             const auto it = stageSamples[p].find(name);
             return it == stageSamples[p].end() ? std::string("-") : strf("%.2f", median(it->second));
         };
-        profile += "| " + name + " | " + cell(0) + " | " + cell(1) + " |\n";
+        profile += "| " + name + " | " + cell(0) + " | " + cell(1) + " | " + cell(2) + " |\n";
     }
-    profile += strf("| frame (wall, start to start) | %.2f | %.2f |\n", offMs, onMs);
+    profile += strf("| frame (wall, start to start) | %.2f | %.2f | %.2f |\n", offMs, onMs, movingMs);
     table += profile;
     std::fputs(table.c_str(), stdout);
     if (!markdown.empty())

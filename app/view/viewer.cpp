@@ -118,6 +118,8 @@ struct Viewer::State {
     // With the GPU tracer the pass stays on the device: pixels listed, traced and composited in the
     // frame's command buffer (view/device_ray_pass). Made with the tracer, reset with it.
     std::unique_ptr<DeviceRayPass> deviceRays;
+    bool rayViewChanged = false;  // a new solution since the device ray pass last ran
+    glm::mat4 lastRayClip{0.0f};  // the camera it last ran with
     bool rayOnGpu = false;
     // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz
     // render: raytrace/sky_light.h), else 0.
@@ -272,6 +274,14 @@ struct Viewer::State {
 
     // The image a frame shows, in linear radiance: the scene target read back (after a frame).
     ImageRGB readScene() {
+        // The device ray pass may have traced only part of this view's trees (its budget): all of
+        // them for the screenshot.
+        if (deviceRays && controls.reflections)
+            context.submitAndWait("view ray pass (complete)", [&](VkCommandBuffer c) {
+                const VkExtent2D e = scenePass.extent();
+                deviceRays->record(c, *rayTracer, scenePass.visibilityBuffer(), scenePass.colorImage(),
+                                   scenePass.colorView(), e.width, e.height, camera.camera(), false, true);
+            });
         context.submitAndWait("view readback", [&](VkCommandBuffer c) { scenePass.recordReadback(c); });
         return scenePass.readback();
     }
@@ -309,6 +319,13 @@ Viewer::~Viewer() = default;
 void Viewer::setReflections(bool on) { s_->controls.reflections = on; }
 
 const std::vector<std::pair<std::string, double>>& Viewer::frameStages() const { return s_->stages; }
+
+Camera Viewer::camera() const { return s_->camera.camera(); }
+
+void Viewer::setCamera(const Camera& camera) {
+    s_->camera.reset(camera);
+    s_->exposureStale = true;
+}
 
 ViewReport Viewer::run(const FrameHook& hook) {
     State& s = *s_;
@@ -461,9 +478,13 @@ ViewReport Viewer::run(const FrameHook& hook) {
                 s.traceScene->cornerRadiance = std::move(fresh.cornerRadiance);
                 if (s.rayTracer) s.rayTracer->updateRadiance();
             }
+            if (s.traceRadianceStale) s.rayViewChanged = true;
             s.traceRadianceStale = false;
             if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
-            if (deviceRays && !s.deviceRays) s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
+            if (deviceRays && !s.deviceRays) {
+                s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
+                s.deviceRays->fixStride(o.rayStride);
+            }
             s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
             if (!deviceRays) {
                 // The CPU twin composites on the host image (as luz render's), which the frame then
@@ -499,10 +520,14 @@ ViewReport Viewer::run(const FrameHook& hook) {
             uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
             s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
             s.frameTimer.end(s.cmd, scope);
+            const glm::mat4 clip = s.clipFromWorldNow();
             scope = s.frameTimer.begin(s.cmd, "ray pass (GPU)");
             s.deviceRays->record(s.cmd, *s.rayTracer, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
-                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera());
+                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(),
+                                 s.rayViewChanged || clip != s.lastRayClip);
             s.frameTimer.end(s.cmd, scope);
+            s.rayViewChanged = false;
+            s.lastRayClip = clip;
             if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else {
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
@@ -543,8 +568,15 @@ ViewReport Viewer::run(const FrameHook& hook) {
         t0 = Clock::now();
         s.context.waitFence(f, "view frame");
         s.stages.push_back({"fence wait (CPU)", msSince(t0)});
-        for (const auto& scope : s.frameTimer.read()) s.stages.push_back({scope.name, scope.milliseconds});
-        if (deviceRays) s.info.rayPixels = s.deviceRays->listedPixels();
+        double rayGpuMs = -1.0;
+        for (const auto& scope : s.frameTimer.read()) {
+            s.stages.push_back({scope.name, scope.milliseconds});
+            if (scope.name == "ray pass (GPU)") rayGpuMs = scope.milliseconds;
+        }
+        if (deviceRays) {
+            s.info.rayPixels = s.deviceRays->finished(rayGpuMs);
+            s.stages.push_back({"ray pass stride", double(s.deviceRays->stride())});
+        }
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.exposure = autoExposure(s.scenePass.readback());

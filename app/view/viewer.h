@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/options.h"
+#include "scene/scene.h"
 
 namespace luz::view {
 
@@ -47,6 +48,9 @@ public:
     // The frame just presented, part by part (CPU wall time and GPU timestamps, milliseconds):
     // valid inside FrameHook::afterFrame, for `luz bench view`'s profile.
     const std::vector<std::pair<std::string, double>>& frameStages() const;
+    // The camera now, and a jump to another (the benchmark's moving view), as a glTF camera key does.
+    Camera camera() const;
+    void setCamera(const Camera& camera);
 
 private:
     struct State;

@@ -10,44 +10,56 @@
 
 LUZ_NAMESPACE_BEGIN
 
-// One invocation per pixel (select) or per listed pixel (composite); the list is padded to
-// whole groups of the tracer's size, so the tracer's indirect dispatch covers it exactly.
+// Groups of the tracer's size; the list is padded to whole groups, so the tracer's indirect
+// dispatch covers it exactly. The per-pixel steps (select, resolve) take kViewRayPixelsPerLane
+// pixels per invocation: lavapipe pays a fixed cost per workgroup, 14 400 of them at 1280 x 720.
 const uint kViewRayGroupSize = kWhittedGroupSize;
+const uint kViewRayPixelsPerLane = 16u;
 
 // view_rays.comp's storage buffers (set 0).
 const uint kViewRayBindingVisibility = 0u;  // uvec4 per pixel: the scene pass's visibility buffer
 const uint kViewRayBindingSpecular = 1u;    // uint per triangle: 1 where its material is specular
 const uint kViewRayBindingList = 2u;        // uint per listed pixel: y * width + x (kWhittedNoPixel: padding)
 const uint kViewRayBindingCount = 3u;       // ViewRayCount
-const uint kViewRayBindings = 4u;           // how many view_rays.comp has
+const uint kViewRayBindingCache = 4u;       // vec4 per pixel: a ray tree's radiance (rgb), the epoch it was traced in (a)
+const uint kViewRayBindingTraced = 5u;      // vec4 per listed pixel: the tracer's output
+const uint kViewRayBindings = 6u;
 
-// view_ray_composite.comp's bindings (set 0).
-const uint kViewCompositeBindingImage = 0u;   // the scene target (rgba32f storage image, GENERAL)
-const uint kViewCompositeBindingList = 1u;    // as kViewRayBindingList
-const uint kViewCompositeBindingTraced = 2u;  // vec4 per listed pixel: the tracer's output
-const uint kViewCompositeBindingCount = 3u;   // ViewRayCount
+// view_ray_composite.comp's bindings (set 0): the scene target, then view_rays.comp's buffers
+// at their bindings + 1.
+const uint kViewCompositeBindingImage = 0u;  // rgba32f storage image, GENERAL
 
-// The list's length and the tracer's indirect dispatch, in one buffer (the first three words are
-// a VkDispatchIndirectCommand). Zeroed before every frame's select pass.
+// Interleaved tracing (the frame's ray budget): a frame traces the specular pixels of one cell
+// of every stride x stride block (phase = that cell), those whose cached tree is not from the
+// current epoch (a new camera or solution starts one). A still view so completes in stride^2
+// frames and then traces nothing; while it moves, each pixel shows its own tree if traced in this
+// epoch, else its block's traced cell's (an image at 1/stride resolution), else its last one.
 struct ViewRayCount {
-    uint groupsX, groupsY, groupsZ;
-    uint listed;  // specular pixels listed this frame
+    uint groupsX, groupsY, groupsZ;  // the tracer's VkDispatchIndirectCommand
+    uint listed;                     // pixels listed this frame
+    uint specular;                   // specular pixels in the frame
+    uint pad0, pad1, pad2;
 };
 
-const uint kViewRaySelect = 0u;  // mode: list the specular pixels
-const uint kViewRayFinish = 1u;  // mode: one group writes the dispatch and pads the list
+const uint kViewRaySelect = 0u;   // list this phase's specular pixels not traced in this epoch
+const uint kViewRayFinish = 1u;   // one group: the indirect dispatch, the list padded
+const uint kViewRayScatter = 2u;  // per listed pixel: the traced tree into the cache, stamped
 struct ViewRayPush {
     uint mode;
     uint pixelCount;     // width * height
     uint triangleCount;  // entries of the specular flags
     uint width;
+    uint height;
+    uint stride;         // block side (1: every pixel every frame)
+    uint phase;          // the block cell traced this frame: py * stride + px
+    uint epoch;          // 1, 2, ...: stamps below it are stale (below 2^24: exact as a float)
 };
 
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(luz::shared::ViewRayCount) == 16);
-static_assert(sizeof(luz::shared::ViewRayPush) == 16);
+static_assert(sizeof(luz::shared::ViewRayCount) == 32);
+static_assert(sizeof(luz::shared::ViewRayPush) == 32);
 #endif
 
 #endif
