@@ -1,7 +1,7 @@
 #version 450
 // luz view's reflection pass, last step: every specular pixel's ray tree replaces the Gouraud
 // radiance in the scene target, as render/composite does on the host; the alpha (the emitter
-// mask the exposure reads) stays the raster pass's. The tree is the pixel's own when traced in
+// mask the exposure reads) stays the raster pass's. One invocation per specular pixel (select's Shown list). The tree is the pixel's own when traced in
 // this epoch; else, while the view moves, the one of its block's cell traced this frame (the
 // interleaved pattern of shared/view_rays.h at 1/stride resolution); else its last one.
 #extension GL_GOOGLE_include_directive : require
@@ -13,27 +13,25 @@ layout(local_size_x = kViewRayGroupSize) in;
 layout(binding = kViewCompositeBindingImage, rgba32f) uniform image2D sceneImage;
 layout(std430, binding = kViewRayBindingVisibility + 1u) readonly buffer Visibility { uvec4 visibility[]; };
 layout(std430, binding = kViewRayBindingSpecular + 1u) readonly buffer Specular { uint specular[]; };
+layout(std430, binding = kViewRayBindingCount + 1u) readonly buffer Count { ViewRayCount count; };
 layout(std430, binding = kViewRayBindingCache + 1u) readonly buffer Cache { vec4 cache[]; };
+layout(std430, binding = kViewRayBindingShown + 1u) readonly buffer Shown { uint shown[]; };
 layout(push_constant) uniform Push { ViewRayPush pc; };
 
 void main() {
-    const uint first = gl_WorkGroupID.x * kViewRayGroupSize * kViewRayPixelsPerLane + gl_LocalInvocationID.x;
+    const uint k = gl_GlobalInvocationID.x;
+    if (k >= count.specular) return;
+    const uint p = shown[k];
     const float epoch = float(pc.epoch);
-    for (uint k = 0u; k < kViewRayPixelsPerLane; ++k) {
-        const uint p = first + k * kViewRayGroupSize;
-        if (p >= pc.pixelCount) return;
-        const uint tri = visibility[p].x;
-        if (tri == kVisibilityNone || tri >= pc.triangleCount || specular[tri] == 0u) continue;
-        const uint x = p % pc.width, y = p / pc.width;
-        vec4 tree = cache[p];
-        if (tree.a != epoch) {
-            const uint cx = min(x - x % pc.stride + pc.phase % pc.stride, pc.width - 1u);
-            const uint cy = min(y - y % pc.stride + pc.phase / pc.stride, pc.height - 1u);
-            const vec4 cell = cache[cy * pc.width + cx];
-            if (cell.a == epoch) tree = cell;
-        }
-        if (tree.a == 0.0) continue;  // never traced (a new cache): the Gouraud value stays
-        const ivec2 xy = ivec2(x, y);
-        imageStore(sceneImage, xy, vec4(tree.rgb, imageLoad(sceneImage, xy).a));
+    const uint x = p % pc.width, y = p / pc.width;
+    vec4 tree = cache[p];
+    if (tree.a != epoch) {
+        const uint cx = min(x - x % pc.stride + pc.phase % pc.stride, pc.width - 1u);
+        const uint cy = min(y - y % pc.stride + pc.phase / pc.stride, pc.height - 1u);
+        const vec4 cell = cache[cy * pc.width + cx];
+        if (cell.a == epoch) tree = cell;
     }
+    if (tree.a == 0.0) return;  // never traced (a new cache): the Gouraud value stays
+    const ivec2 xy = ivec2(x, y);
+    imageStore(sceneImage, xy, vec4(tree.rgb, imageLoad(sceneImage, xy).a));
 }

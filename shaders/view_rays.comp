@@ -8,7 +8,6 @@
 // scatter stores each traced tree in the per-pixel cache, stamped with the epoch.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_ballot : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "shared/raster.h"
 #include "shared/view_rays.h"
 
@@ -20,6 +19,7 @@ layout(std430, binding = kViewRayBindingList) buffer List { uint list[]; };
 layout(std430, binding = kViewRayBindingCount) buffer Count { ViewRayCount count; };
 layout(std430, binding = kViewRayBindingCache) buffer Cache { vec4 cache[]; };
 layout(std430, binding = kViewRayBindingTraced) readonly buffer Traced { vec4 traced[]; };
+layout(std430, binding = kViewRayBindingShown) writeonly buffer Shown { uint shown[]; };
 layout(push_constant) uniform Push { ViewRayPush pc; };
 
 void finish(uint i) {
@@ -29,6 +29,9 @@ void finish(uint i) {
         count.groupsX = groups;
         count.groupsY = 1u;
         count.groupsZ = 1u;
+        count.compositeX = (count.specular + kViewRayGroupSize - 1u) / kViewRayGroupSize;
+        count.compositeY = 1u;
+        count.compositeZ = 1u;
     }
     const uint pad = listed + i;
     if (pad < groups * kViewRayGroupSize) list[pad] = kWhittedNoPixel;
@@ -46,30 +49,30 @@ void main() {
         if (r.a > 0.5) cache[list[i]] = vec4(r.rgb, float(pc.epoch));
         return;
     }
-    // Select: lane l of group g takes pixels g * 64 * P + k * 64 + l, k < P (every lane the same
-    // trip count, so the subgroup operations see all lanes).
-    uint specularHere = 0u;
-    const uint first = gl_WorkGroupID.x * kViewRayGroupSize * kViewRayPixelsPerLane + gl_LocalInvocationID.x;
-    for (uint k = 0u; k < kViewRayPixelsPerLane; ++k) {
-        const uint p = first + k * kViewRayGroupSize;
-        bool take = false;
-        if (p < pc.pixelCount) {
-            const uint tri = visibility[p].x;
-            if (tri != kVisibilityNone && tri < pc.triangleCount && specular[tri] != 0u) {
-                ++specularHere;
-                const uint x = p % pc.width, y = p / pc.width;
-                const bool phase = (y % pc.stride) * pc.stride + x % pc.stride == pc.phase;
-                take = phase && cache[p].a != float(pc.epoch);
-            }
+    // Select: one invocation per pixel; every specular pixel goes to Shown (the composite's
+    // list), those this frame's phase asks for and not traced in this epoch to List (the tracer's).
+    const uint p = i;
+    bool isSpecular = false, take = false;
+    if (p < pc.pixelCount) {
+        const uint tri = visibility[p].x;
+        if (tri != kVisibilityNone && tri < pc.triangleCount && specular[tri] != 0u) {
+            isSpecular = true;
+            const uint x = p % pc.width, y = p / pc.width;
+            const bool phase = (y % pc.stride) * pc.stride + x % pc.stride == pc.phase;
+            take = phase && cache[p].a != float(pc.epoch);
         }
-        const uvec4 ballot = subgroupBallot(take);
-        const uint n = subgroupBallotBitCount(ballot);
-        if (n == 0u) continue;
-        uint base = 0u;
-        if (subgroupElect()) base = atomicAdd(count.listed, n);
-        base = subgroupBroadcastFirst(base);
-        if (take) list[base + subgroupBallotExclusiveBitCount(ballot)] = p;
     }
-    const uint total = subgroupAdd(specularHere);
-    if (subgroupElect() && total > 0u) atomicAdd(count.specular, total);
+    const uvec4 all = subgroupBallot(isSpecular);
+    const uint n = subgroupBallotBitCount(all);
+    if (n == 0u) return;
+    uint base = 0u;
+    if (subgroupElect()) base = atomicAdd(count.specular, n);
+    base = subgroupBroadcastFirst(base);
+    if (isSpecular) shown[base + subgroupBallotExclusiveBitCount(all)] = p;
+    const uvec4 ballot = subgroupBallot(take);
+    const uint m = subgroupBallotBitCount(ballot);
+    if (m == 0u) return;
+    if (subgroupElect()) base = atomicAdd(count.listed, m);
+    base = subgroupBroadcastFirst(base);
+    if (take) list[base + subgroupBallotExclusiveBitCount(ballot)] = p;
 }

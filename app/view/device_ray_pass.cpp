@@ -85,8 +85,9 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
     list_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(uint32_t));
     traced_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(glm::vec4));
     cache_ = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
+    shown_ = vk::deviceBuffer(context_, pixels * sizeof(uint32_t));
     steps_.resetSets();
-    stepSet_ = steps_.makeSet({&visibility, &specular_, &list_, &count_, &cache_, &traced_});
+    stepSet_ = steps_.makeSet({&visibility, &specular_, &list_, &count_, &cache_, &traced_, &shown_});
     VK_CHECK(vkResetDescriptorPool(context_.device(), compositePool_, 0));
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     alloc.descriptorPool = compositePool_;
@@ -95,7 +96,7 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
     alloc.pSetLayouts = layouts;
     VK_CHECK(vkAllocateDescriptorSets(context_.device(), &alloc, &compositeSet_));
     const VkDescriptorImageInfo image{VK_NULL_HANDLE, colorView, VK_IMAGE_LAYOUT_GENERAL};
-    const vk::Buffer* buffers[shared::kViewRayBindings] = {&visibility, &specular_, &list_, &count_, &cache_, &traced_};
+    const vk::Buffer* buffers[shared::kViewRayBindings] = {&visibility, &specular_, &list_, &count_, &cache_, &traced_, &shown_};
     VkDescriptorBufferInfo infos[shared::kViewRayBindings];
     VkWriteDescriptorSet writes[shared::kViewRayBindings + 1]{};
     for (uint32_t k = 0; k <= shared::kViewRayBindings; ++k) {
@@ -153,7 +154,7 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, composite_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compositeLayout_, 0, 1, &compositeSet_, 0, nullptr);
     vkCmdPushConstants(cmd, compositeLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatch(cmd, pixelGroups, 1, 1);
+    vkCmdDispatchIndirect(cmd, count_.handle(), shared::kViewRayCompositeArgsOffset);
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL,
                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,

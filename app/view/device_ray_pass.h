@@ -59,7 +59,7 @@ private:
     vk::PipelineLayout compositeLayout_;
     vk::Pipeline composite_;
     VkDescriptorSet stepSet_ = VK_NULL_HANDLE, compositeSet_ = VK_NULL_HANDLE;
-    vk::Buffer specular_, list_, traced_, cache_, count_;
+    vk::Buffer specular_, list_, traced_, cache_, count_, shown_;
     // What the sets were made for: made again only when the targets change (a resize).
     VkBuffer setVisibility_ = VK_NULL_HANDLE;
     VkImageView setColor_ = VK_NULL_HANDLE;

@@ -14,7 +14,7 @@ LUZ_NAMESPACE_BEGIN
 // dispatch covers it exactly. The per-pixel steps (select, resolve) take kViewRayPixelsPerLane
 // pixels per invocation: lavapipe pays a fixed cost per workgroup, 14 400 of them at 1280 x 720.
 const uint kViewRayGroupSize = kWhittedGroupSize;
-const uint kViewRayPixelsPerLane = 16u;
+const uint kViewRayPixelsPerLane = 1u;
 
 // view_rays.comp's storage buffers (set 0).
 const uint kViewRayBindingVisibility = 0u;  // uvec4 per pixel: the scene pass's visibility buffer
@@ -23,7 +23,8 @@ const uint kViewRayBindingList = 2u;        // uint per listed pixel: y * width 
 const uint kViewRayBindingCount = 3u;       // ViewRayCount
 const uint kViewRayBindingCache = 4u;       // vec4 per pixel: a ray tree's radiance (rgb), the epoch it was traced in (a)
 const uint kViewRayBindingTraced = 5u;      // vec4 per listed pixel: the tracer's output
-const uint kViewRayBindings = 6u;
+const uint kViewRayBindingShown = 6u;       // uint per specular pixel of the frame (the composite's list)
+const uint kViewRayBindings = 7u;
 
 // view_ray_composite.comp's bindings (set 0): the scene target, then view_rays.comp's buffers
 // at their bindings + 1.
@@ -37,9 +38,10 @@ const uint kViewCompositeBindingImage = 0u;  // rgba32f storage image, GENERAL
 struct ViewRayCount {
     uint groupsX, groupsY, groupsZ;  // the tracer's VkDispatchIndirectCommand
     uint listed;                     // pixels listed this frame
-    uint specular;                   // specular pixels in the frame
-    uint pad0, pad1, pad2;
+    uint specular;                   // specular pixels in the frame (listed in Shown)
+    uint compositeX, compositeY, compositeZ;  // the composite's VkDispatchIndirectCommand (offset 20)
 };
+const uint kViewRayCompositeArgsOffset = 20u;
 
 const uint kViewRaySelect = 0u;   // list this phase's specular pixels not traced in this epoch
 const uint kViewRayFinish = 1u;   // one group: the indirect dispatch, the list padded
