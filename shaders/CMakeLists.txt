@@ -16,6 +16,8 @@ set(LUZ_SHADER_SOURCES
   progressive_select.comp
   progressive_distribute.comp
   progressive_factor.comp
+  progressive_factors.comp
+  progressive_shoot.comp
   progressive_element_distribute.comp
   progressive_element_gather.comp
   matrix_column.comp
@@ -34,6 +36,7 @@ set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
   "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
+  "progressive_shoot.comp;progressive_shoot_f64_comp;LUZ_F64"
   "progressive_element_distribute.comp;progressive_element_distribute_f64_comp;LUZ_F64"
   "progressive_element_gather.comp;progressive_element_gather_f64_comp;LUZ_F64"
   "element_jacobi.comp;element_jacobi_f64_comp;LUZ_F64"

@@ -33,13 +33,11 @@ void main() {
         float f = float(row[k]) * kRowFixedScale;
         area = receivers[j].centreArea.w;
         if ((pc.flags & kFactorRowIsReceiverFactor) != 0u) {
-            value = f;
+            value = max(f, 0.0);
         } else {
-            value = receiverFactor(shooters[s], receivers[j], f, float(coverage[k]) * kRowFixedScale);
+            value = cappedReceiverFactor(shooters[s], receivers[j], f, float(coverage[k]) * kRowFixedScale);
             seen = f;
-            value = min(value, min(1.0, shooters[s].centreArea.w / area));
         }
-        value = max(value, 0.0);
     }
     if (j < pc.receivers) factor[j] = value;
     sums[lane] = vec2(area * value, seen);

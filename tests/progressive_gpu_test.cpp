@@ -88,8 +88,24 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
     HemicubeGpu gpuHemicube(context, s.mesh, h);
     SolveOptions o;
     o.tolerance = 1e-4;
-    const SolveResult gpu = solveProgressiveGpu(context, s.mesh, s.problem, gpuHemicube.shooterRowSource(), o);
+    SolveResult gpu, batched;
+    for (const bool cached : {false, true}) {
+        // cached: every row made into the device cache first (as luz render does), so the factors
+        // are made once per shooter and the shots loop inside one dispatch.
+        const RowSource rows = gpuHemicube.shooterRowSource();
+        if (cached) {
+            std::vector<uint32_t> all(s.mesh.size());
+            for (uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+            ASSERT_TRUE(gpuHemicube.fillShooterCache(all));
+        }
+        bool looped = false;
+        ProgressiveGpuOptions g;
+        g.batched = &looped;
+        (cached ? batched : gpu) = solveProgressiveGpu(context, s.mesh, s.problem, rows, o, g);
+        ASSERT_EQ(looped, cached);
+    }
     ASSERT_TRUE(gpu.converged) << gpu.message;
+    ASSERT_TRUE(batched.converged) << batched.message;
     const HemicubeCpu cpuHemicube(s.mesh, h);
     const SolveResult cpu = solveProgressive(
         [&](uint32_t i, std::span<float> row) {
@@ -105,6 +121,16 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
     std::printf("GPU hemicube shooting vs CPU twin: %.3g of the patch's B (patch %zu; %u vs %u shots)\n", d.worst,
                 d.patch, gpu.iterations, cpu.iterations);
     EXPECT_LT(d.worst, 5e-4) << "patch " << d.patch;
+    // The batched shots are the same shots (the same rules, made once per shooter): the same
+    // tolerance against the CPU twin, the same shot count within the few shots a float tie can
+    // move, and the same unshot fraction to within the stop test's step.
+    const test::Disagreement b =
+        test::relativeDisagreement(batched.radiosity, cpu.radiosity, test::nearBlackFloor(cpu.radiosity, s.problem));
+    std::printf("GPU batched shots vs CPU twin: %.3g of the patch's B (patch %zu; %u vs %u shots)\n", b.worst, b.patch,
+                batched.iterations, cpu.iterations);
+    EXPECT_LT(b.worst, 5e-4) << "patch " << b.patch;
+    EXPECT_NEAR(double(batched.iterations), double(cpu.iterations), 0.01 * cpu.iterations);
+    EXPECT_NEAR(batched.unshotFraction, cpu.unshotFraction, 0.1 * o.tolerance);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

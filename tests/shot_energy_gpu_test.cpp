@@ -1,10 +1,14 @@
 // Every shot conserves energy on the device too (issue 16 item 1): progressive refinement on the
 // GPU (progressive_factor.comp's factors, scaled in the distribution, shared/shot_scale.h) over the
 // hostile meshes of support/hostile_meshes.h, one shot per submission so the unshot fraction is
-// read after every shot. Validation on.
+// read after every shot; with the shots recorded one by one, and with every row in the device
+// cache first (the factors made once per shooter, the shots looping in one dispatch, as luz render
+// runs it). Validation on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
+#include <tuple>
 #include <cmath>
 
 #include "radiosity/hemicube_cpu.h"
@@ -21,7 +25,18 @@
 namespace luz {
 namespace {
 
-class ShotEnergyGpu : public ::testing::TestWithParam<size_t> {};
+class ShotEnergyGpu : public ::testing::TestWithParam<std::tuple<size_t, bool>> {};
+
+// The hemicube's shooter rows; batched: every patch's row made into the device cache first.
+RowSource shooterRows(HemicubeGpu& hemicube, size_t patches, bool batched) {
+    RowSource rows = hemicube.shooterRowSource();
+    if (batched) {
+        std::vector<uint32_t> all(patches);
+        std::iota(all.begin(), all.end(), 0u);
+        EXPECT_TRUE(hemicube.fillShooterCache(all));
+    }
+    return rows;
+}
 
 // 150 shots of the furnace problem (E = pi, rho = 0.9) one per submission: the unshot fraction
 // after each is at most the one before (1e-5 relative: the device sums in float32, the host reads
@@ -31,8 +46,9 @@ class ShotEnergyGpu : public ::testing::TestWithParam<size_t> {};
 // may differ where float and double powers tie differently, which moves B by about the unshot
 // fraction).
 TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
-    const test::HostileMesh h = test::hostileMeshes()[GetParam()];
-    SCOPED_TRACE(h.name);
+    const auto [mesh, batched] = GetParam();
+    const test::HostileMesh h = test::hostileMeshes()[mesh];
+    SCOPED_TRACE(h.name + (batched ? ", batched" : ", shot by shot"));
     vk::Context context(test::validatedContext());
     HemicubeSettings settings;
     settings.resolution = 32;  // enough cells for these patches; the test is about the shots
@@ -44,7 +60,11 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
     ProgressiveGpuOptions gpu;
     gpu.shotsPerSubmit = 1;
     gpu.maxShotsPerSubmit = 1;
-    const SolveResult r = solveProgressiveGpu(context, h.mesh, problem, hemicube.shooterRowSource(), options, gpu);
+    bool looped = false;
+    gpu.batched = &looped;
+    const SolveResult r =
+        solveProgressiveGpu(context, h.mesh, problem, shooterRows(hemicube, h.mesh.size(), batched), options, gpu);
+    EXPECT_EQ(looped, batched);
     ASSERT_EQ(r.history.size(), r.iterations + 1u);  // one entry per shot
     ASSERT_TRUE(r.iterations == 150u || r.converged) << r.message;
     for (size_t k = 1; k < r.history.size(); ++k)
@@ -54,7 +74,11 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
     // To convergence with the usual batching, against the CPU's shots.
     options.tolerance = 1e-3;
     options.maxIterations = 0;
-    const SolveResult all = solveProgressiveGpu(context, h.mesh, problem, hemicube.shooterRowSource(), options);
+    ProgressiveGpuOptions usual;
+    usual.batched = &looped;
+    const SolveResult all =
+        solveProgressiveGpu(context, h.mesh, problem, shooterRows(hemicube, h.mesh.size(), batched), options, usual);
+    EXPECT_EQ(looped, batched);
     ASSERT_TRUE(all.converged) << all.message;
     const HemicubeCpu cpuHemicube(h.mesh, settings);
     const SolveResult cpu = solveProgressive(shootingRowFn(h.mesh, cpuHemicube), problem, options);
@@ -68,12 +92,12 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
     // before its cap, in float32 on the device (2.1e-3). Elsewhere under 1e-4.
     const bool degenerate = h.name == "stacked coincident quads" || h.name == "tiny patch on a huge one";
     EXPECT_LT(worst, degenerate ? 1e-2 : 1e-3);
-    std::printf("%s: %zu patches, device vs CPU: %.3g of the patch's B\n", h.name.c_str(),
-                problem.size(), worst);
+    std::printf("%s (%s): %zu patches, device vs CPU: %.3g of the patch's B\n", h.name.c_str(),
+                batched ? "batched" : "shot by shot", problem.size(), worst);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Range<size_t>(0, 5));
+INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Combine(::testing::Range<size_t>(0, 5), ::testing::Bool()));
 
 }  // namespace
 }  // namespace luz

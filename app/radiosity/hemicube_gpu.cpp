@@ -576,6 +576,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     source.record = [this](VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage) {
         recordShooter(cmd, state, row, coverage);
     };
+    source.allRows = [this] { return cachedRows(); };
+    source.allCoverage = [this] { return cachedCoverage(); };
     return source;
 }
 

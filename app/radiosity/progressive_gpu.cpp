@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/ambient.h"
 #include "radiosity/gpu_real.h"
+#include "radiosity/shooter_factors_gpu.h"
 #include "radiosity/solvers.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/matrix_column_comp.h"
@@ -19,6 +21,8 @@
 #include "spirv/progressive_factor_comp.h"
 #include "spirv/progressive_select_comp.h"
 #include "spirv/progressive_select_f64_comp.h"
+#include "spirv/progressive_shoot_comp.h"
+#include "spirv/progressive_shoot_f64_comp.h"
 #include "vk/compute.h"
 #include "vk/context.h"
 #include "vk/timer.h"
@@ -136,6 +140,24 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     const shared::ShootPush push{n, rows.receiverFactors ? 1u : 0u, uint32_t(limit), float(options.tolerance * emitted)};
     vk::GpuTimer timer(context, 1);
     double gpuMs = 0.0;
+    // Every row cached: each shooter's factors once, then the shots in one dispatch
+    // (progressive_shoot.comp), a dispatch per kShootLoopMaxShots.
+    const vk::Buffer* cachedRows = rows.allRows ? rows.allRows() : nullptr;
+    const vk::Buffer* cachedCoverage = rows.allCoverage ? rows.allCoverage() : nullptr;
+    const bool batched = n > 0 && cachedRows && cachedCoverage && !rows.receiverFactors &&
+                         shooterFactorBytes(n, n) <= gpu.factorBytes;
+    std::optional<ShooterFactorsGpu> shooterFactors;
+    std::optional<vk::ComputeKernel> shoot;
+    VkDescriptorSet shootSet = VK_NULL_HANDLE;
+    if (batched) {
+        shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
+                                            *cachedCoverage, noFirst, false, &gpuMs);
+        shoot.emplace(context, gpu.float64 ? std::span<const uint32_t>(spirv_progressive_shoot_f64_comp)
+                                           : spirv_progressive_shoot_comp,
+                      shared::kLoopBindings, sizeof(shared::ShootLoopPush), 1);
+        shootSet = shoot->makeSet({&patchBuffer, &rhoBuffer, &bBuffer, &unshotBuffer, &state, &shooterFactors->factors,
+                                   &shooterFactors->landing, &landingBuffer, &compensationBuffer});
+    }
     double fraction = 1.0;
     std::vector<char> bytes(initial.size());
     std::vector<glm::dvec3> unshot(n);
@@ -151,7 +173,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     auto lastReport = std::chrono::steady_clock::now();
     // Shots per submission adapt so each submission takes about a quarter of a second: bounded
     // work per submission however large the scene (drivers kill long ones), few round trips.
-    const uint32_t maxShotsPerSubmit = std::max(gpu.maxShotsPerSubmit, 1u);
+    // Shots recorded one by one are capped at 1024 a submission (command buffer size).
+    const uint32_t maxShotsPerSubmit = std::clamp(gpu.maxShotsPerSubmit, 1u, batched ? UINT32_MAX : 1024u);
     uint32_t shotsPerSubmit = std::clamp(gpu.shotsPerSubmit, 1u, maxShotsPerSubmit);
     while (fraction >= options.tolerance && r.iterations < limit && n > 0) {
         if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
@@ -163,7 +186,13 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         context.submitAndWait("progressive refinement", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
             const uint32_t scope = timer.begin(cmd, "shots");
-            for (uint32_t k = 0; k < shots; ++k) {
+            for (uint32_t k = 0; batched && k < shots; k += shared::kShootLoopMaxShots) {
+                const shared::ShootLoopPush loop{n, uint32_t(limit), push.stopPower,
+                                                 std::min(shots - k, shared::kShootLoopMaxShots)};
+                shoot->dispatch(cmd, shootSet, &loop, 1);
+                vk::computeBarrier(cmd);
+            }
+            for (uint32_t k = 0; !batched && k < shots; ++k) {
                 select.dispatch(cmd, selectSet, &push, 1);
                 vkCmdFillBuffer(cmd, rowBuffer.handle(), 0, VK_WHOLE_SIZE, 0);
                 vkCmdFillBuffer(cmd, coverageBuffer.handle(), 0, VK_WHOLE_SIZE, 0);
@@ -205,6 +234,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     r.errorBound = ambientShare(problem, H, r.radiosity);
     describeStop(r, options.tolerance, "unshot fraction", fraction, "progressive (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
+    if (gpu.batched) *gpu.batched = batched;
     return r;
 }
 

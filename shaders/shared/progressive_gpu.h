@@ -118,6 +118,43 @@ struct FactorPush {
     uint flags;
 };
 
+// Batched shooting, where every shooter's row is in the device cache (HemicubeGpu::
+// fillShooterCache): the receiver factors depend on geometry only, so each shooter's energy-
+// conserving factors are made once for all its shots (progressive_factors.comp: one workgroup per
+// shooter, its row's factors, their scale and its landing fraction), and then the shots loop
+// inside one dispatch of one workgroup (progressive_shoot.comp: choose, take, distribute, with
+// the stop test on the device), with no pass, barrier or host round trip per shot.
+// progressive_factors.comp's bindings are kFactor* above, except kFactorPartialsOut, which holds
+// float[shooters]: each shooter's landing fraction. Its rows are rowStride = receivers apart.
+struct FactorBatchPush {
+    uint receivers;
+    uint shooters;
+    uint firstShooter;  // this dispatch's workgroup 0 (dispatches are split into bounded submissions)
+    uint flags;         // kFactorElements or 0
+};
+
+// progressive_shoot.comp: one workgroup; its invocations own receivers j = lane (mod size).
+const uint kShootLoopWorkgroupSize = 64u;
+// Shots per dispatch at most: lavapipe cuts a loop after 65 535 iterations (DESIGN.md).
+const uint kShootLoopMaxShots = 16384u;
+const uint kLoopBindingPatches = 0u;        // PatchGpu[n] (area: the choice's weight)
+const uint kLoopBindingRho = 1u;            // vec4[n]
+const uint kLoopBindingB = 2u;              // vec4 or dvec4[n]
+const uint kLoopBindingUnshot = 3u;         // vec4 or dvec4[n]
+const uint kLoopBindingState = 4u;          // ShotState
+const uint kLoopBindingFactors = 5u;        // float[n x n]: row s holds F_js of shooter s, scaled and capped
+const uint kLoopBindingRowLanding = 6u;     // float[n]: each shooter's landing fraction
+const uint kLoopBindingLanding = 7u;        // float[n]: the landing fraction of those that shot, -1 before
+const uint kLoopBindingCompensation = 8u;   // vec4[n]: Neumaier compensation of B (float variant)
+const uint kLoopBindings = 9u;
+
+struct ShootLoopPush {
+    uint n;
+    uint maxShots;    // the shot limit (all dispatches)
+    float stopPower;  // tolerance x emitted power: the device stops below it
+    uint shots;       // shots this dispatch, at most kShootLoopMaxShots
+};
+
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -127,6 +164,8 @@ static_assert(sizeof(luz::shared::PolygonGpu) == 64);
 static_assert(sizeof(luz::shared::ShotState) == 32);
 static_assert(sizeof(luz::shared::ShootPush) == 16);
 static_assert(sizeof(luz::shared::ElementShootPush) == 16);
+static_assert(sizeof(luz::shared::FactorBatchPush) == 16);
+static_assert(sizeof(luz::shared::ShootLoopPush) == 16);
 #endif
 
 #endif

@@ -106,4 +106,11 @@ float receiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered
     return reverse > 0.0 ? reverse * visibility : f * shooter.centreArea.w / receiver.centreArea.w;
 }
 
+// The same, at most min(1, A_i / A_j) (F_ij <= 1) and never negative: a shot's factor before its
+// row is scaled (progressive_factor.comp per shot, progressive_factors.comp per shooter).
+float cappedReceiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered) {
+    float value = receiverFactor(shooter, receiver, f, covered);
+    return max(min(value, min(1.0, shooter.centreArea.w / receiver.centreArea.w)), 0.0);
+}
+
 #endif

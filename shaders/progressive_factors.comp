@@ -1,0 +1,77 @@
+#version 450
+// Progressive refinement with every shooter's row in the device cache: the receiver factors of
+// all of a shooter's shots at once (they depend on geometry only), one workgroup per shooter.
+// Each row is progressive_factor.comp's per-shot factors (radiosity/shooting.cpp's rule: the
+// closed form from each receiver to the shooter times the hemicube's visibility, Baum, Rushmeier
+// & Winget 1989, at most min(1, A_i / A_j)), then scaled so the row delivers what the shooter's
+// hemicube sees and capped again (shared/shot_scale.h; radiosity/shooting.cpp, conserveShot), and
+// the shooter's landing fraction, sum_j A_j F_ji / A_i after it, as the CPU's stepper takes it
+// (ambient.h). progressive_shoot.comp then reads the rows as they are. For patches and for
+// patches over elements (kFactorElements: the shooter's own elements get nothing).
+#extension GL_GOOGLE_include_directive : require
+#include "shared/progressive_gpu.h"
+
+layout(local_size_x = kDistributeWorkgroupSize) in;
+layout(std430, binding = kFactorShooters) readonly buffer Shooters { PatchGpu shooters[]; };
+layout(std430, binding = kFactorReceivers) readonly buffer Receivers { PatchGpu receivers[]; };
+layout(std430, binding = kFactorPolygons) readonly buffer Polygons { PolygonGpu polygons[]; };
+layout(std430, binding = kFactorRow) readonly buffer Row { uint row[]; };            // shooters x receivers
+layout(std430, binding = kFactorCoverage) readonly buffer Coverage { uint coverage[]; };
+layout(std430, binding = kFactorFirst) readonly buffer First { uint first[]; };
+layout(std430, binding = kFactorOut) buffer Factor { float factor[]; };              // shooters x receivers
+layout(std430, binding = kFactorPartialsOut) writeonly buffer Landing { float rowLanding[]; };
+layout(push_constant) uniform Push { FactorBatchPush pc; };
+
+#define LUZ_SHOT_SCALE_OF_ONLY
+#include "shared/receiver_factor.h"
+#include "shared/shot_scale.h"
+
+shared vec2 sums[kDistributeWorkgroupSize];
+
+// The workgroup's sum of its invocations' values (a fixed-shape tree: deterministic).
+vec2 workgroupSum(vec2 value) {
+    uint lane = gl_LocalInvocationID.x;
+    barrier();  // the previous sum's reads of sums[0] are done
+    sums[lane] = value;
+    barrier();
+    for (uint stride = kDistributeWorkgroupSize / 2u; stride > 0u; stride /= 2u) {
+        if (lane < stride) sums[lane] += sums[lane + stride];
+        barrier();
+    }
+    return sums[0];
+}
+
+void main() {
+    uint s = pc.firstShooter + gl_WorkGroupID.x, lane = gl_LocalInvocationID.x;
+    if (s >= pc.shooters) return;  // the whole workgroup
+    bool elements = (pc.flags & kFactorElements) != 0u;
+    uint skipFirst = elements ? first[s] : s, skipEnd = elements ? first[s + 1u] : s + 1u;
+    uint base = s * pc.receivers;
+    PatchGpu shooter = shooters[s];
+    float area = shooter.centreArea.w;
+    // Each invocation makes, scales and caps its own receivers j = lane (mod size): only the
+    // row's sums cross invocations (shared memory).
+    vec2 sum = vec2(0.0);
+    for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
+        float value = 0.0;
+        if (j < skipFirst || j >= skipEnd) {
+            float f = float(row[base + j]) * kRowFixedScale;
+            value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * kRowFixedScale);
+            sum += vec2(receivers[j].centreArea.w * value, f);
+        }
+        factor[base + j] = value;
+    }
+    float landing;
+    float scale = shotScaleOf(workgroupSum(sum), area, false, landing);
+    float after = 0.0;
+    for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
+        float value = factor[base + j];
+        if (value <= 0.0) continue;
+        float a = receivers[j].centreArea.w;
+        value = min(value * scale, min(1.0, area / a));
+        factor[base + j] = value;
+        after += a * value;
+    }
+    float delivered = workgroupSum(vec2(after, 0.0)).x;
+    if (lane == 0u) rowLanding[s] = area > 0.0 ? clamp(delivered / area, 0.0, 1.0) : 0.0;
+}
