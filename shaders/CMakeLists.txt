@@ -13,6 +13,7 @@ set(LUZ_SHADER_SOURCES
   hemicube_setup.comp
   hemicube_compact.comp
   jacobi.comp
+  matrix_row_sums.comp
   progressive_select.comp
   progressive_distribute.comp
   progressive_factor.comp
@@ -34,6 +35,8 @@ set(LUZ_SHADER_SOURCES
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
+  "jacobi.comp;jacobi_fixed_comp;LUZ_FIXED_F"
+  "jacobi.comp;jacobi_fixed_f64_comp;LUZ_FIXED_F64"
   "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
   "progressive_shoot.comp;progressive_shoot_f64_comp;LUZ_F64"

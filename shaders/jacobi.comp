@@ -2,8 +2,16 @@
 // One Jacobi sweep on the GPU: B_out = E + rho * (F B_in) for the rows of this dispatch, and the
 // sweep's residual max |B_out - B_in| reduced with atomicMax on float bits (non-negative floats
 // order like their bit patterns). LUZ_F64 accumulates and stores B in double precision.
+// LUZ_FIXED_F: F is the hemicube reduction's fixed point (uint, 2^-31 units), left on the device
+// where the hemicubes made it (HemicubeGpu::formFactorMatrixOnDevice); each entry becomes the
+// float the host's copy holds (float(uint) then an exact power-of-two scale). LUZ_FIXED_F64: both.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/solver_gpu.h"
+
+#ifdef LUZ_FIXED_F64
+#define LUZ_F64
+#define LUZ_FIXED_F
+#endif
 
 #ifdef LUZ_F64
 #define REAL double
@@ -16,7 +24,13 @@
 #endif
 
 layout(local_size_x = kJacobiWorkgroupSize) in;
+#ifdef LUZ_FIXED_F
+layout(std430, binding = kJacobiBindingF) readonly buffer FormFactors { uint fixedF[]; };
+#define ENTRY(k) (float(fixedF[k]) * 4.656612873077393e-10)  // 2^-31
+#else
 layout(std430, binding = kJacobiBindingF) readonly buffer FormFactors { float F[]; };
+#define ENTRY(k) F[k]
+#endif
 layout(std430, binding = kJacobiBindingEmission) readonly buffer Emission { vec4 E[]; };
 layout(std430, binding = kJacobiBindingRho) readonly buffer Reflectance { vec4 rho[]; };
 layout(std430, binding = kJacobiBindingIn) readonly buffer In { REAL4 Bin[]; };
@@ -32,7 +46,7 @@ void main() {
     REAL3 sum = REAL3(0);
     if (row < pc.n) {
         uint base = row * pc.n;
-        for (uint j = lane; j < pc.n; j += kJacobiWorkgroupSize) sum += REAL(F[base + j]) * Bin[j].xyz;
+        for (uint j = lane; j < pc.n; j += kJacobiWorkgroupSize) sum += REAL(ENTRY(base + j)) * Bin[j].xyz;
     }
     partial[lane] = sum;
     barrier();

@@ -7,6 +7,8 @@
 #include <numbers>
 
 #include "radiosity/hemicube_cpu.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/radiosity_cpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/mesher.h"
 #include "radiosity/solvers.h"
@@ -84,6 +86,51 @@ TEST(JacobiGpu, FurnacesInFloatAndDouble) {
         double scale = 0.0;
         const double d = maxAbsDiff(results[0], results[1], &scale);
         std::printf("%s: float32 vs float64 Jacobi differ by %.3g of max B\n", name, d / scale);
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+// The matrix the device's hemicubes made, left on the device (fixed point, read in place) against
+// the same hemicubes' matrix brought to the host and uploaded again: the same entries (float of
+// the fixed point either way) give the same sweeps, so the same B within float32 summation and the
+// same iteration count; the device's exact fixed-point row sums against the host's double sums of
+// the float entries within 1e-6 (N float roundings of 6e-8 relative each, in a row summing to 1).
+// And the physics: furnace_90's B = pi L_e / (1 - rho) within 0.5 %.
+TEST(JacobiGpu, MatrixLeftOnTheDeviceSolvesAsTheUploadedOne) {
+    vk::Context context(validated());
+    for (auto [name, rho] : {std::pair{"cornell_box.gltf", 0.0}, std::pair{"furnace_90.gltf", 0.9}}) {
+        SCOPED_TRACE(name);
+        const System s = makeSystem(name, 200, 32);
+        HemicubeSettings h;
+        h.resolution = 32;
+        HemicubeGpu hemicube(context, s.mesh, h);
+        std::vector<double> deviceSums;
+        const vk::Buffer onDevice = hemicube.formFactorMatrixOnDevice(&deviceSums);
+        FormFactorMatrix F;
+        F.n = uint32_t(s.mesh.size());
+        F.values = hemicube.formFactorMatrix();
+        const std::vector<double> hostSums = rowSums(F.values, F.n);
+        ASSERT_EQ(deviceSums.size(), hostSums.size());
+        for (size_t i = 0; i < hostSums.size(); ++i) ASSERT_NEAR(deviceSums[i], hostSums[i], 1e-6) << "row " << i;
+        SolveOptions o;
+        o.tolerance = 1e-6;
+        o.maxIterations = 100000;
+        for (bool f64 : {false, true}) {
+            GpuSolveOptions g;
+            g.float64 = f64;
+            const SolveResult uploaded = solveJacobiGpu(context, F, s.problem, o, g);
+            const SolveResult kept = solveJacobiGpu(context, onDevice, deviceSums, s.problem, o, g);
+            ASSERT_TRUE(kept.converged || !f64) << kept.message;
+            EXPECT_EQ(kept.iterations, uploaded.iterations);
+            const test::Disagreement d = test::relativeDisagreement(
+                kept.radiosity, uploaded.radiosity, test::nearBlackFloor(uploaded.radiosity, s.problem));
+            EXPECT_LT(d.worst, f64 ? 1e-9 : 1e-6) << "patch " << d.patch;
+            if (rho > 0.0) {
+                const double expected = std::numbers::pi / (1.0 - rho);
+                for (const auto& b : kept.radiosity)
+                    for (int c = 0; c < 3; ++c) ASSERT_NEAR(b[c], expected, 0.005 * expected);
+            }
+        }
     }
     EXPECT_EQ(context.validationErrors(), 0u);
 }

@@ -20,6 +20,8 @@
 #include "spirv/hemicube_shooter_comp.h"
 #include "spirv/hemicube_cache_comp.h"
 #include "shared/progressive_gpu.h"
+#include "shared/solver_gpu.h"
+#include "spirv/matrix_row_sums_comp.h"
 #include "spirv/hemicube_vert.h"
 #include "vk/check.h"
 #include "vk/render_pass.h"
@@ -340,7 +342,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     reducePipeline_ = makeComputePipeline(device, reduceLayout_, spirv_hemicube_reduce_comp);
 }
 
-void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count) {
+void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix) {
     const VkDeviceSize rowBytes = VkDeviceSize(count) * mesh_.size() * sizeof(uint32_t);
 
     // Frames of this batch's hemicubes: exactly HemicubeCpu::computeRow's. The previous
@@ -358,16 +360,20 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     }
 
     recordPasses(cmd, count, false, true);
-    const VkBufferCopy copy{0, 0, rowBytes};
-    vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
+    const VkBufferCopy copy{0, matrix ? VkDeviceSize(firstPatch) * mesh_.size() * sizeof(uint32_t) : 0, rowBytes};
+    vkCmdCopyBuffer(cmd, rows_.handle(), matrix ? matrix->handle() : readback_.handle(), 1, &copy);
     bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     const VkBufferCopy drawsCopy{0, 0, VkDeviceSize(count) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand)};
     vkCmdCopyBuffer(cmd, draws_.handle(), drawsReadback_.handle(), 1, &drawsCopy);
     bufferBarrier(cmd, drawsReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-    bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    if (matrix)
+        bufferBarrier(cmd, matrix->handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    else
+        bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
 void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed,
@@ -486,6 +492,11 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
                          firstPatch + count, patches));
     if (rows.size() != size_t(count) * patches)
         throw Error(strf("hemicube (GPU): %zu floats for %u rows of %zu", rows.size(), count, patches));
+    formFactorBatches(firstPatch, count, nullptr, rows.data());
+}
+
+void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows) {
+    const size_t patches = mesh_.size();
     const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
     auto lastReport = std::chrono::steady_clock::now();
     for (uint32_t done = 0; done < count;) {
@@ -494,7 +505,8 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
             lastReport = std::chrono::steady_clock::now();
         }
         const uint32_t batch = std::min(batch_, count - done);
-        context_.submitAndWait("hemicube form factors", [&](VkCommandBuffer cmd) { recordBatch(cmd, firstPatch + done, batch); });
+        context_.submitAndWait("hemicube form factors",
+                               [&](VkCommandBuffer cmd) { recordBatch(cmd, firstPatch + done, batch, matrix); });
         ++submissions_;
         const auto scopes = timer_.read();
         if (scopes.size() == 3) {
@@ -505,9 +517,11 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
         const auto* draws = static_cast<const VkDrawIndexedIndirectCommand*>(drawsReadback_.mapped());
         for (uint32_t d = 0; d < batch * sh::kHemicubeFaces; ++d)
             stageTimes_.trianglesDrawn += uint64_t(draws[d].indexCount / 3) * draws[d].instanceCount;
-        const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
-        float* out = rows.data() + size_t(done) * patches;
-        for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
+        if (!matrix) {
+            const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
+            float* out = rows + size_t(done) * patches;
+            for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
+        }
         done += batch;
     }
 }
@@ -746,6 +760,27 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         }
         done += count;
     }
+}
+
+vk::Buffer HemicubeGpu::formFactorMatrixOnDevice(std::vector<double>* rowSums) {
+    const uint32_t n = uint32_t(mesh_.size());
+    vk::Buffer matrix = vk::deviceBuffer(context_, std::max<VkDeviceSize>(16, VkDeviceSize(n) * n * sizeof(uint32_t)));
+    formFactorBatches(0, n, &matrix, nullptr);
+    if (rowSums) {
+        auto sums = vk::deviceBuffer(context_, std::max<VkDeviceSize>(16, VkDeviceSize(n) * sizeof(uint32_t)));
+        vk::ComputeKernel kernel(context_, spirv_matrix_row_sums_comp, 2, sizeof(sh::JacobiPush), 1);
+        const VkDescriptorSet set = kernel.makeSet({&matrix, &sums});
+        context_.submitAndWait("form factor row sums", [&](VkCommandBuffer cmd) {
+            const sh::JacobiPush push{n, 0, 0, 0};
+            kernel.dispatch(cmd, set, &push, (n + sh::kJacobiWorkgroupSize - 1) / sh::kJacobiWorkgroupSize);
+            vk::computeBarrier(cmd);
+        });
+        std::vector<uint32_t> fixed(n);
+        if (n) vk::readBack(context_, sums, fixed.data(), fixed.size() * sizeof(uint32_t));
+        rowSums->resize(n);
+        for (uint32_t i = 0; i < n; ++i) (*rowSums)[i] = double(fixed[i]) * double(sh::kRowFixedScale);
+    }
+    return matrix;
 }
 
 std::vector<float> HemicubeGpu::formFactorMatrix() {

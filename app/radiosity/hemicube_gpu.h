@@ -55,6 +55,11 @@ public:
 
     // The whole N x N matrix, row-major.
     std::vector<float> formFactorMatrix();
+    // The same left on the device for a solver that reads it in place (jacobi_gpu.h): row-major,
+    // fixed point (uint per entry, 2^-31 units, entry k is float(entry) * 2^-31 as
+    // formFactorMatrix gives it), with each row's sum (exact, read back: N values) in rowSums if
+    // given. The same batched submissions, no copy of the matrix to or from the host.
+    vk::Buffer formFactorMatrixOnDevice(std::vector<double>* rowSums = nullptr);
 
     // One hemicube from an arbitrary view over this mesh's items (HemicubeView: a coarse patch over
     // a mesh of elements, its own elements not drawn), with the cells each item covers before the
@@ -110,7 +115,9 @@ public:
     const StageTimes& stageTimes() const { return stageTimes_; }
 
 private:
-    void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count);
+    // matrix: the rows go there (at row firstPatch), else to the host (readback_).
+    void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix = nullptr);
+    void formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows);
     // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
     // indirect: dispatch sizes written on the device (shooter mode), else computed here.
     void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);

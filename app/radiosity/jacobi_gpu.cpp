@@ -13,15 +13,19 @@
 #include "shared/solver_gpu.h"
 #include "spirv/jacobi_comp.h"
 #include "spirv/jacobi_f64_comp.h"
+#include "spirv/jacobi_fixed_comp.h"
+#include "spirv/jacobi_fixed_f64_comp.h"
 #include "vk/compute.h"
 #include "vk/context.h"
 #include "vk/timer.h"
 
 namespace luz {
 
-SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
-                           const SolveOptions& options, const GpuSolveOptions& gpu) {
-    const uint32_t n = F.n;
+namespace {
+
+// fBuffer: float F (fixed: the hemicubes' fixed point), n x n; q: reflectedFractionBound.
+SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, uint32_t n, double q,
+                  const RadiosityProblem& problem, const SolveOptions& options, const GpuSolveOptions& gpu) {
     if (gpu.float64 && !context.report().float64)
         throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
     SolveResult r;
@@ -33,16 +37,17 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
         rho[i] = glm::vec4(glm::vec3(problem.rho[i]), 0.0f);
     }
     const std::vector<char> initial = packReal(problem.emission, gpu.float64);  // B starts at E
-    auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
     auto eBuffer = vk::deviceBufferWith(context, emission.data(), emission.size() * sizeof(glm::vec4));
     auto rhoBuffer = vk::deviceBufferWith(context, rho.data(), rho.size() * sizeof(glm::vec4));
     vk::Buffer bBuffers[2] = {vk::deviceBufferWith(context, initial.data(), initial.size()),
                               vk::deviceBufferWith(context, initial.data(), initial.size())};
     auto residualBuffer = vk::Buffer::hostVisible(context, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                                                    VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    vk::ComputeKernel kernel = gpu.float64
-                                   ? vk::ComputeKernel(context, spirv_jacobi_f64_comp, 6, sizeof(shared::JacobiPush), 2)
-                                   : vk::ComputeKernel(context, spirv_jacobi_comp, 6, sizeof(shared::JacobiPush), 2);
+    const std::span<const uint32_t> spirv = fixed ? (gpu.float64 ? std::span<const uint32_t>(spirv_jacobi_fixed_f64_comp)
+                                                                  : spirv_jacobi_fixed_comp)
+                                                  : (gpu.float64 ? std::span<const uint32_t>(spirv_jacobi_f64_comp)
+                                                                 : spirv_jacobi_comp);
+    vk::ComputeKernel kernel(context, spirv, 6, sizeof(shared::JacobiPush), 2);
     VkDescriptorSet sets[2] = {
         kernel.makeSet({&fBuffer, &eBuffer, &rhoBuffer, &bBuffers[0], &bBuffers[1], &residualBuffer}),
         kernel.makeSet({&fBuffer, &eBuffer, &rhoBuffer, &bBuffers[1], &bBuffers[0], &residualBuffer})};
@@ -52,7 +57,6 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
     const uint32_t sweepsPerSubmit = uint32_t(std::clamp<uint64_t>(maxCellsPerSubmit / std::max<uint64_t>(uint64_t(n) * n, 1),
                                                                    1, std::max(gpu.checkEvery, 1u)));
     const uint32_t limit = options.maxIterations ? options.maxIterations : kDefaultMaxSweeps;
-    const double q = reflectedFractionBound(F, problem);  // the stop test bounds the error (problem.h)
     vk::GpuTimer timer(context, 2);
     double gpuMs = 0.0;
     uint32_t current = 0;  // which buffer holds the latest B
@@ -92,6 +96,24 @@ SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, cons
     describeBoundedStop(r, options.tolerance, res, q, "jacobi (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     return r;
+}
+
+}  // namespace
+
+SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
+                           const SolveOptions& options, const GpuSolveOptions& gpu) {
+    const auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
+    // The stop test bounds the error (problem.h).
+    return sweep(context, fBuffer, false, F.n, reflectedFractionBound(F, problem), problem, options, gpu);
+}
+
+SolveResult solveJacobiGpu(vk::Context& context, const vk::Buffer& fixedF, const std::vector<double>& rowSums,
+                           const RadiosityProblem& problem, const SolveOptions& options, const GpuSolveOptions& gpu) {
+    const uint32_t n = uint32_t(problem.size());
+    if (rowSums.size() != n || fixedF.size() < VkDeviceSize(n) * n * sizeof(uint32_t))
+        throw Error(strf("jacobi (GPU): a device matrix of %llu bytes and %zu row sums for %u patches",
+                         (unsigned long long)fixedF.size(), rowSums.size(), n));
+    return sweep(context, fixedF, true, n, reflectedFractionBound(rowSums, problem), problem, options, gpu);
 }
 
 }  // namespace luz

@@ -59,17 +59,23 @@ double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, cons
 
 double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem) {
     const uint32_t n = F.n;
-    std::vector<double> rowBound(n, 0.0);
+    std::vector<double> sums(n, 0.0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
         for (uint32_t i = r.begin(); i != r.end(); ++i) {
-            double sum = 0.0;
             const float* row = F.values.data() + size_t(i) * n;
-            for (uint32_t j = 0; j < n; ++j) sum += double(row[j]);
-            const glm::dvec3& rho = problem.rho[i];
-            rowBound[i] = std::max({rho.x, rho.y, rho.z}) * sum;
+            for (uint32_t j = 0; j < n; ++j) sums[i] += double(row[j]);
         }
     });
-    return n ? *std::max_element(rowBound.begin(), rowBound.end()) : 0.0;
+    return reflectedFractionBound(sums, problem);
+}
+
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem) {
+    double q = 0.0;
+    for (size_t i = 0; i < rowSums.size() && i < problem.size(); ++i) {
+        const glm::dvec3& rho = problem.rho[i];
+        q = std::max(q, std::max({rho.x, rho.y, rho.z}) * rowSums[i]);
+    }
+    return q;
 }
 
 double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {

@@ -68,6 +68,8 @@ double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, cons
 // (I - diag(rho) F)^-1). Near rho = 1 that factor is large (1000 at rho = 0.999), so a residual
 // below the tolerance says little about the error; the iterative solvers stop on this bound.
 double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem);
+// The same from F's row sums (sum_j F_ij per patch), where F itself stays on the device.
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem);
 
 // The bound above as a factor, 1 / (1 - q); infinity when q >= 1 (no bound).
 inline double errorBoundFactor(double q) { return q < 1.0 ? 1.0 / (1.0 - q) : INFINITY; }

@@ -149,9 +149,15 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     std::optional<ShooterFactorsGpu> shooterFactors;
     std::optional<vk::ComputeKernel> shoot;
     VkDescriptorSet shootSet = VK_NULL_HANDLE;
+    double factorMs = 0.0;
+    uint32_t submissions = 0;
+    double factorSeconds = 0.0;
     if (batched) {
+        const auto t0 = std::chrono::steady_clock::now();
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
-                                            *cachedCoverage, noFirst, false, &gpuMs);
+                                            *cachedCoverage, noFirst, false, &factorMs);
+        gpuMs += factorMs;
+        factorSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shoot.emplace(context, gpu.float64 ? std::span<const uint32_t>(spirv_progressive_shoot_f64_comp)
                                            : spirv_progressive_shoot_comp,
                       shared::kLoopBindings, sizeof(shared::ShootLoopPush), 1);
@@ -170,6 +176,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     };
     fraction = hostFraction();
     r.history.push_back(fraction);
+    const auto shooting = std::chrono::steady_clock::now();
     auto lastReport = std::chrono::steady_clock::now();
     // Shots per submission adapt so each submission takes about a quarter of a second: bounded
     // work per submission however large the scene (drivers kill long ones), few round trips.
@@ -207,6 +214,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
             timer.end(cmd, scope);
             vk::computeToHostBarrier(cmd);  // the shot state is read on the host
         });
+        ++submissions;
         for (const auto& s : timer.read()) gpuMs += s.milliseconds;
         const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - submitted).count();
         if (took > 0.5 && shotsPerSubmit > 1) shotsPerSubmit /= 2;
@@ -235,6 +243,10 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     describeStop(r, options.tolerance, "unshot fraction", fraction, "progressive (GPU)");
     if (gpu.gpuSeconds) *gpu.gpuSeconds = gpuMs / 1e3;
     if (gpu.batched) *gpu.batched = batched;
+    if (batched)
+        log::info(strf("progressive (GPU): the shooters' factors in %.3f s, %u shots in %.3f s (%u submissions)",
+                       factorSeconds, r.iterations,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - shooting).count(), submissions));
     return r;
 }
 

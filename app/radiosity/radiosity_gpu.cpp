@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/element_solver_gpu.h"
 #include "radiosity/element_jacobi_gpu.h"
@@ -86,7 +87,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < n; ++p)
             if (base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0)) able.push_back(p);
+        const auto filling = std::chrono::steady_clock::now();
         hemicube.fillShooterCache(able);
+        log::info(strf("progressive (GPU): %zu shooters' hemicubes into the device cache in %.3f s", able.size(),
+                       secondsSince(filling)));
         // Under a sky, each patch's view of the surfaces from its cached row (sky_light.h says why).
         std::vector<double> view;
         if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = hemicube.cachedRowSums();
@@ -105,6 +109,23 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
 
     const uint64_t bytes = checkMatrixBudget(scene, settings, n);
     auto t0 = std::chrono::steady_clock::now();
+    if (settings.solver == Solver::jacobi) {
+        // The matrix stays where the hemicubes made it: only its row sums come to the host (the
+        // sky's view, the stop test's bound), and the sweeps read it in place.
+        std::vector<double> sums;
+        const vk::Buffer F = hemicube.formFactorMatrixOnDevice(&sums);
+        s.formFactorSeconds = secondsSince(t0);
+        s.matrixBytes = bytes;
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, sums);
+        s.bound = solutionBound(problem, settings);
+        t0 = std::chrono::steady_clock::now();
+        GpuSolveOptions gpu;
+        gpu.float64 = float64;
+        s.result = solveJacobiGpu(context, F, sums, problem, settings.solve, gpu);
+        s.solveSeconds = secondsSince(t0);
+        return out;
+    }
     FormFactorMatrix F;
     F.n = n;
     F.values = hemicube.formFactorMatrix();
@@ -115,12 +136,6 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     s.bound = solutionBound(problem, settings);
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
-        case Solver::jacobi: {
-            GpuSolveOptions gpu;
-            gpu.float64 = float64;
-            s.result = solveJacobiGpu(context, F, problem, settings.solve, gpu);
-            break;
-        }
         case Solver::gaussSeidel:
             s.result = solveGaussSeidel(F, problem, settings.solve);
             out.solveDevice = "cpu";
@@ -129,6 +144,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             s.result = solveDirect(F, problem);
             out.solveDevice = "cpu";
             break;
+        case Solver::jacobi:
         case Solver::progressive: break;
     }
     s.solveSeconds = secondsSince(t0);
