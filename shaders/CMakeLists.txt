@@ -13,9 +13,12 @@ set(LUZ_SHADER_SOURCES
   hemicube_setup.comp
   hemicube_compact.comp
   jacobi.comp
+  matrix_row_sums.comp
   progressive_select.comp
   progressive_distribute.comp
   progressive_factor.comp
+  progressive_factors.comp
+  progressive_shoot.comp
   progressive_element_distribute.comp
   progressive_element_gather.comp
   matrix_column.comp
@@ -34,8 +37,11 @@ set(LUZ_SHADER_SOURCES
 # Extra builds of one source with a preprocessor define: "source;identifier;DEFINE".
 set(LUZ_SHADER_VARIANTS
   "jacobi.comp;jacobi_f64_comp;LUZ_F64"
+  "jacobi.comp;jacobi_fixed_comp;LUZ_FIXED_F"
+  "jacobi.comp;jacobi_fixed_f64_comp;LUZ_FIXED_F64"
   "progressive_select.comp;progressive_select_f64_comp;LUZ_F64"
   "progressive_distribute.comp;progressive_distribute_f64_comp;LUZ_F64"
+  "progressive_shoot.comp;progressive_shoot_f64_comp;LUZ_F64"
   "progressive_element_distribute.comp;progressive_element_distribute_f64_comp;LUZ_F64"
   "progressive_element_gather.comp;progressive_element_gather_f64_comp;LUZ_F64"
   "element_jacobi.comp;element_jacobi_f64_comp;LUZ_F64"
