@@ -12,6 +12,7 @@
 // code): through each point or spot light's light buffer (Haines & Greenberg 1986), through a BVH
 // for directional lights, both the CPU's as built, so every build casts the CPU's shadow rays.
 #extension GL_GOOGLE_include_directive : require
+#include "shared/direct_sampling.h"
 #include "shared/punctual.h"
 #include "shared/raster.h"
 #include "shared/ray_math.h"
@@ -56,6 +57,8 @@ layout(std430, binding = kWhittedBindingTexels) readonly buffer Texels { uint te
 layout(std430, binding = kWhittedBindingTextureRecords) readonly buffer Records { TextureRecord records[]; };
 layout(std430, binding = kWhittedBindingTextureMaterials) readonly buffer TextureMaterials { RasterMaterial textureMaterials[]; };
 layout(std430, binding = kWhittedBindingCornerUv) readonly buffer CornerUv { vec4 cornerUv[]; };
+layout(std430, binding = kWhittedBindingEmitters) readonly buffer Emitters { EmitterRange emitters[]; };
+layout(std430, binding = kWhittedBindingEmitterEntries) readonly buffer EmitterEntries { EmitterEntry emitterEntries[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -66,6 +69,7 @@ uvec4 work = uvec4(0u);      // rays, box tests, triangle tests, cells
 uvec4 branches = uvec4(0u);  // reflection rays, transmission rays, TIR, cut by weight
 uint cutByDepth = 0u;
 uvec4 shadowWork = uvec4(0u);  // shadow rays, their triangle tests, their box tests, highlights
+uvec2 directWork = uvec2(0u);  // --direct pixel: shadow and sky rays, their triangle tests
 
 struct PreparedRay {
     vec3 origin;
@@ -283,10 +287,11 @@ bool lightBufferOccluded(WhittedLight light, vec3 origin) {
     return false;
 }
 
-// Any hit towards a directional light, to infinity (Bvh::anyHit on the shadow BVH).
-bool directionalOccluded(vec3 origin, vec3 dir) {
+// Any hit along origin + t dir, t in (0, tMax] (Bvh::anyHit on the shadow BVH): towards a
+// directional light or the sky (tMax infinity), or to a point on an emitter (kShadowRayEnd).
+bool shadowBvhOccluded(vec3 origin, vec3 dir, float tMax) {
     if (params.counts.z == 0u) return false;
-    PreparedRay ray = prepareRay(origin, dir, 0.0, kInfinity);
+    PreparedRay ray = prepareRay(origin, dir, 0.0, tMax);
     uint stack[kWhittedBvhStackSize];
     uint sp = 0u;
     uint node = 0u;
@@ -330,11 +335,76 @@ vec3 highlights(vec3 point, vec3 facing, vec3 toViewer, vec3 specular, float exp
         vec3 h = highlightRadiance(specular, facing, toViewer, ls, exponent);
         if (!(maxChannel(h) > 0.0)) continue;
         ++shadowWork.x;
-        bool blocked = ls.distance < 0.0 ? directionalOccluded(origin, ls.direction) : lightBufferOccluded(light, origin);
+        bool blocked = ls.distance < 0.0 ? shadowBvhOccluded(origin, ls.direction, kInfinity) : lightBufferOccluded(light, origin);
         if (blocked) continue;
         sum += h;
         ++shadowWork.w;
     }
+    return sum;
+}
+
+// ---- --direct pixel: direct irradiance at a shading point (the CPU's PixelDirectLight::irradiance).
+
+// The entry of an emitter whose CDF interval holds u, u rescaled within it (pickEmitterEntry).
+uint pickEmitterEntry(EmitterRange range, inout float u) {
+    uint lo = range.first, hi = range.first + range.count - 1u;
+    while (lo < hi) {
+        uint mid = (lo + hi) / 2u;
+        if (emitterEntries[mid].cdf > u) hi = mid;
+        else lo = mid + 1u;
+    }
+    float below = lo > range.first ? emitterEntries[lo - 1u].cdf : 0.0;
+    float width = emitterEntries[lo].cdf - below;
+    u = width > 0.0 ? clamp((u - below) / width, 0.0, 0.99999994) : 0.0;
+    return lo;
+}
+
+vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, float offsetScale) {
+    // The counters of these rays go to directWork, not to the highlights' shadowWork.
+    uvec4 savedShadow = shadowWork;
+    vec3 origin = rayOffsetOrigin(point, normal, offsetScale);
+    uint n = params.direct.y;
+    vec3 sum = vec3(0.0);
+    uint sampleIndex = 0u;
+    for (uint e = 0u; e < params.direct.z; ++e) {
+        EmitterRange range = emitters[e];
+        float areaOverN = range.area / float(n);
+        for (uint k = 0u; k < n; ++k, ++sampleIndex) {
+            vec2 uv = directStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                    directRandom(pixel, shadingPoint, sampleIndex, 1u));
+            float u = uv.x;
+            EmitterEntry entry = emitterEntries[pickEmitterEntry(range, u)];
+            uint t = entry.triangle;
+            vec3 p0 = corner(t, 0u), p1 = corner(t, 1u), p2 = corner(t, 2u);
+            vec3 ny = normalize(cross(p1 - p0, p2 - p0));
+            vec3 y = directTrianglePoint(p0, p1, p2, u, uv.y);
+            vec3 term = directEmitterTerm(point, normal, y, ny, entry.radiance.rgb, areaOverN);
+            if (!(maxChannel(term) > 0.0)) continue;
+            ++directWork.x;
+            if (!shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)) sum += term;
+        }
+    }
+    for (uint l = 0u; l < params.counts.y; ++l) {  // punctual lights: exact, one ray each
+        WhittedLight light = lights[l];
+        LightSample ls = punctualLightSample(light.data, point);
+        float cosTheta = dot(normal, ls.direction);
+        if (!(cosTheta > 0.0) || ls.irradiance == vec3(0.0)) continue;
+        ++directWork.x;
+        bool blocked = ls.distance < 0.0 ? shadowBvhOccluded(origin, ls.direction, kInfinity) : lightBufferOccluded(light, origin);
+        if (!blocked) sum += cosTheta * ls.irradiance;
+    }
+    if (params.sky.rgb != vec3(0.0)) {
+        uint open = 0u;
+        for (uint k = 0u; k < n; ++k, ++sampleIndex) {
+            vec2 uv = directStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                    directRandom(pixel, shadingPoint, sampleIndex, 1u));
+            ++directWork.x;
+            if (!shadowBvhOccluded(origin, directCosineDirection(normal, uv.x, uv.y), kInfinity)) ++open;
+        }
+        sum += params.sky.rgb * (kDirectPi * float(open) / float(n));
+    }
+    directWork.y += shadowWork.y - savedShadow.y;
+    shadowWork = savedShadow;
     return sum;
 }
 
@@ -345,18 +415,19 @@ vec3 sampleTexture(uint index, vec2 uv) {
 }
 
 // As TraceScene::localRadiance: textured triangles (alpha of the first corner above 0) show
-// H / pi x texel reflectance + texel emission.
-vec3 localRadiance(uint triangle, float u, float v) {
+// H / pi x texel reflectance + texel emission; directOverPi (--direct pixel's H / pi at the point)
+// adds rho H / pi.
+vec3 localRadiance(uint triangle, float u, float v, vec3 directOverPi) {
     const vec4 c0 = cornerRadiance[3u * triangle];
     const vec3 local = (1.0 - u - v) * c0.rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
                        v * cornerRadiance[3u * triangle + 2u].rgb;
-    if (!(c0.a > 0.0)) return local;
+    if (!(c0.a > 0.0)) return local + materials[triangles[triangle].x].diffuse.rgb * directOverPi;
     const vec4 uv = (1.0 - u - v) * cornerUv[3u * triangle] + u * cornerUv[3u * triangle + 1u] +
                     v * cornerUv[3u * triangle + 2u];
     const RasterMaterial m = textureMaterials[uint(c0.a) - 1u];
     const vec3 base = m.textures.x != kNoTexture ? sampleTexture(m.textures.x, uv.xy) : vec3(1.0);
     const vec3 emissive = m.textures.y != kNoTexture ? sampleTexture(m.textures.y, uv.zw) : vec3(1.0);
-    return texturedRadiance(m, base, emissive, local);
+    return texturedRadiance(m, base, emissive, local + directOverPi);
 }
 
 struct Job {
@@ -366,8 +437,9 @@ struct Job {
     uint depth;
 };
 
-// The ray tree below the first hit (firstTriangle at u, v, seen along primaryDir from the eye).
-vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) {
+// The ray tree below the first hit (firstTriangle at u, v, seen along primaryDir from the eye) of
+// image pixel `pixel` (y * width + x: the direct light's random numbers).
+vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, uint pixel) {
     // The tree is linear in its leaves: the sum over every hit of (product of the k's on the way
     // down) x I_local there, so a stack of pending rays with their weights is enough.
     // The reflected child is walked next, so it stays in `next` instead of going through the
@@ -381,6 +453,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
     float minWeight = params.weights.x;
     float offsetScale = params.weights.y;
     vec3 sum = vec3(0.0);
+    uint shadingPoint = 0u;  // diffuse hits so far (the CPU's count, in the same walk order)
     for (;;) {
         Job job;
         if (pending) {
@@ -417,7 +490,15 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV) 
         bool dielectric = dielectricWeight > 0.0;
         // The back of a one-sided opaque surface has no patches: it neither emits nor reflects.
         if (!front && !dielectric) continue;
-        if (front) sum += job.weight * localRadiance(tri, hit.u, hit.v);
+        if (front) {
+            vec3 direct = vec3(0.0);
+            // Diffuse: rho above zero, or textured (the first corner's alpha), as TraceScene::diffuse.
+            if (params.direct.x != 0u && (m.diffuse.rgb != vec3(0.0) || cornerRadiance[3u * tri].a > 0.0)) {
+                vec3 at = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+                direct = directIrradiance(at, normal, pixel, shadingPoint++, offsetScale) * (1.0 / kDirectPi);
+            }
+            sum += job.weight * localRadiance(tri, hit.u, hit.v, direct);
+        }
         if (m.flags.x == 0u) continue;
         if (job.depth >= maxDepth) {
             ++cutByDepth;
@@ -497,12 +578,13 @@ void main() {
     uint tri = seen.x;
     vec4 result = vec4(0.0);
     uint traced = 0u;
-    // The host lists only specular pixels; the test is repeated so a stale list cannot misread.
-    if (tri != kVisibilityNone && tri < params.image.w && materials[triangles[tri].x].flags.x != 0u) {
-        result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z)), 1.0);
+    // The host lists only specular pixels (every one with --direct pixel); the test is repeated so a
+    // stale list cannot misread.
+    if (tri != kVisibilityNone && tri < params.image.w && (params.direct.x != 0u || materials[triangles[tri].x].flags.x != 0u)) {
+        result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z), index), 1.0);
         traced = 1u;
     }
     // Results per listed pixel, not per image pixel: the host reads back only the traced ones.
     outRadiance[item] = result;
-    outCounters[item] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, 0u, 0u), shadowWork);
+    outCounters[item] = WhittedPixelCounters(work, branches, uvec4(cutByDepth, traced, directWork), shadowWork);
 }

@@ -224,7 +224,7 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
 
     for (const char* device : {"cpu", "gpu"}) {
         const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
-                                    " --max-patches 400 --hemicube 32 -o " + (dir / "render.exr").string());
+                                    " --direct patch --max-patches 400 --hemicube 32 -o " + (dir / "render.exr").string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         const ImageRGB image = readExr(dir / "render.exr");
         double mean = 0.0;
@@ -235,6 +235,22 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
                     param.name, device, atFoot, meanRatio);
         EXPECT_NEAR(atFoot, 0.99, 0.005) << device;
         EXPECT_NEAR(meanRatio, 1.0, 0.01) << device;
+    }
+    // --direct pixel (issue 18): the light's one shadow ray per pixel gives rho I cos / (pi d^2) at
+    // the pixel's own floor point, and nothing else reaches the floor, so its indirect part is 0:
+    // every pixel is the closed form within float rounding (tolerance 1e-4 of the foot's value,
+    // as the reference's). The patch image above misses it by 1 % at the foot.
+    for (const char* device : {"cpu", "gpu"}) {
+        const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
+                                    " --direct pixel --max-patches 400 --hemicube 32 -o " + (dir / "pixel.exr").string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const ImageRGB image = readExr(dir / "pixel.exr");
+        double worstPixel = 0.0;
+        for (size_t i = 0; i < exact.size(); ++i)
+            for (int c = 0; c < 3; ++c) worstPixel = std::max(worstPixel, std::fabs(image.rgb[3 * i + c] - exact[i]) / foot);
+        std::printf("%s, --device %s --direct pixel: max |L - closed form| / L(foot) = %.2e\n", param.name, device,
+                    worstPixel);
+        EXPECT_LT(worstPixel, 1e-4) << device;
     }
 }
 

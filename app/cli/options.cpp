@@ -110,6 +110,11 @@ options:
   --reflections auto|on|off --max-depth D --min-weight W --accel bvh|grid|none
                                Whitted pass for mirrors and glass (auto: only if a material is
                                specular), ray tree depth (GPU: at most 16) and weight cuts
+  --direct pixel|patch         the image: direct light at every visible point by shadow rays (to
+                               points on the emitters, to each punctual light, and the sky's by
+                               visibility rays), indirect light from the radiosity solution
+                               (pixel, default); or the radiosity itself, Gouraud-shaded (patch)
+  --light-samples N            --direct pixel: shadow rays per pixel and emitter (default 16)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
@@ -189,6 +194,9 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--min-weight") o.minWeight = float(parseDouble(a, value(a), 0.0, 1.0));
         else if (a == "--accel")
             o.accel = parseChoice<Accel>(a, value(a), {{"bvh", Accel::bvh}, {"grid", Accel::grid}, {"none", Accel::none}});
+        else if (a == "--direct")
+            o.direct = parseChoice<DirectMode>(a, value(a), {{"pixel", DirectMode::pixel}, {"patch", DirectMode::patch}});
+        else if (a == "--light-samples") o.lightSamples = parseUint(a, value(a), 1, 4096);
         else if (a == "--quality")
             o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},
                                                            {"high", Quality::high}});

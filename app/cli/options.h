@@ -18,6 +18,9 @@ namespace luz {
 enum class Device { gpu, cpu };
 enum class Precision { f32, f64 };
 enum class Reflections { automatic, on, off };
+// The image: direct light per pixel by shadow rays plus the solution's indirect light (pixel), or
+// the radiosity B itself, Gouraud-shaded (patch, the course's pure radiosity).
+enum class DirectMode { pixel, patch };
 
 enum class Quality { draft, standard, high };
 
@@ -44,6 +47,8 @@ struct RenderOptions {
     uint32_t maxDepth = 5;
     float minWeight = 0.01f;
     Accel accel = Accel::bvh;
+    DirectMode direct = DirectMode::pixel;
+    uint32_t lightSamples = 0;         // --light-samples N per pixel and emitter; 0: TraceOptions' default
     Quality quality = Quality::standard;
     float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
     double sky = 1.0;                  // --sky L: uniform sky radiance for scenes with no emitter or light; 0: off

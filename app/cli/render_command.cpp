@@ -16,6 +16,7 @@
 #include "radiosity/radiosity_cpu.h"
 #include "radiosity/radiosity_gpu.h"
 #include "radiosity/vertex_radiosity.h"
+#include "raytrace/indirect_light.h"
 #include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/atomic_file.h"
@@ -72,7 +73,10 @@ int runRender(const RenderOptions& optionsIn) {
     const bool anySpecular =
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.specular(); });
     // --reflections auto: the ray pass runs only where a material has k_r or k_t above zero.
-    const bool rayPass = options.reflections == Reflections::on || (options.reflections == Reflections::automatic && anySpecular);
+    // --direct pixel: every visible point gets its direct light in the ray pass, which then always runs.
+    const bool directPixel = options.direct == DirectMode::pixel;
+    const bool rayPass = directPixel || options.reflections == Reflections::on ||
+                         (options.reflections == Reflections::automatic && anySpecular);
     if (rayPass && options.device == Device::gpu && options.maxDepth > gpuTracerMaxDepth())
         throw UsageError(strf("--max-depth %u: the GPU ray pass supports at most %u (its stack is fixed); use "
                               "--device cpu for deeper trees",
@@ -174,6 +178,7 @@ int runRender(const RenderOptions& optionsIn) {
                        d.lights, (unsigned long long)d.shadow.shadowRays, d.shadow.testsPerShadowRay(),
                        (unsigned long long)d.lightBufferEntries, d.seconds));
     }
+    stats.direct = directPixel ? "pixel" : "patch";
     stats.seconds["form_factors"] = solution.formFactorSeconds;
     stats.seconds["solve"] = solution.solveSeconds;
     stats.formFactorBytes = solution.matrixBytes;
@@ -195,6 +200,27 @@ int runRender(const RenderOptions& optionsIn) {
 
     // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/element_display.h).
     const PatchMesh& shaded = solution.elements ? display.mesh : mesh;
+    // --direct pixel: the patches (elements) show B without the direct light their first shot
+    // received; the ray pass adds each pixel's own (raytrace/indirect_light.h).
+    std::vector<glm::dvec3> shownPatches, shownElements;
+    if (directPixel) {
+        t0 = Clock::now();
+        IndirectLightStats split;
+        if (solution.elements)
+            shownElements = radiosityWithoutDirect(scene, solution.elements->elements.mesh,
+                                                   solution.elements->elementRadiosity,
+                                                   solution.elements->elementEmission, options.hemicube, &split);
+        else
+            shownPatches = radiosityWithoutDirect(scene, mesh, solution.result.radiosity, solution.emission,
+                                                  options.hemicube, &split);
+        stats.seconds["indirect"] = since(t0);
+        log::info(strf("--direct pixel: the direct light of %zu emitting %s taken out of the solution (%.3f s)",
+                       split.emitters, solution.elements ? "elements" : "patches", since(t0)));
+    }
+    const std::vector<glm::dvec3>& patchB = directPixel && !solution.elements ? shownPatches : solution.result.radiosity;
+    const std::vector<glm::dvec3>* elementB = solution.elements ? (directPixel ? &shownElements
+                                                                             : &solution.elements->elementRadiosity)
+                                                                : nullptr;
     if (solution.elements) {
         const ElementSolution& e = *solution.elements;
         stats.elements = e.elements.size();
@@ -206,14 +232,13 @@ int runRender(const RenderOptions& optionsIn) {
 
     // Gouraud raster on the Vulkan device.
     t0 = Clock::now();
-    if (solution.elements) display = elementDisplay(solution.elements->elements, solution.elements->elementRadiosity);
-    const auto vertexB = solution.elements ? display.vertexRadiosity : vertexRadiosity(mesh, solution.result.radiosity);
+    if (solution.elements) display = elementDisplay(solution.elements->elements, *elementB);
+    const auto vertexB = solution.elements ? display.vertexRadiosity : vertexRadiosity(mesh, patchB);
     // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h), in the ray pass too.
     std::vector<glm::dvec3> vertexH;
-    if (!solution.elements) vertexH = texturedVertexIrradiance(mesh, solution.result.radiosity);
+    if (!solution.elements) vertexH = texturedVertexIrradiance(mesh, patchB);
     else if (!shaded.texturing.empty())
-        vertexH = elementDisplay(solution.elements->elements,
-                                 patchIrradiance(solution.elements->elements.mesh, solution.elements->elementRadiosity))
+        vertexH = elementDisplay(solution.elements->elements, patchIrradiance(solution.elements->elements.mesh, *elementB))
                       .vertexRadiosity;
     RasterMesh rasterMesh = makeRasterMesh(scene, shaded, vertexB, vertexH);
     rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
@@ -231,6 +256,9 @@ int runRender(const RenderOptions& optionsIn) {
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
         trace.sky = glm::vec3(float(sky));
+        trace.directPixel = directPixel;
+        if (options.lightSamples) trace.lightSamples = options.lightSamples;
+        stats.lightSamples = directPixel ? trace.lightSamples : 0;
         TraceScene traceScene = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
         addTraceTextures(traceScene, scene, shaded, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
@@ -243,8 +271,15 @@ int runRender(const RenderOptions& optionsIn) {
         stats.reflectionDevice = onGpu ? context.report().name : "cpu";
         stats.accel = accelName(trace.accel);
         stats.rays = pass.trace.rays;
-        stats.shadowRays += pass.trace.shadowRays;
-        shadowTests += pass.trace.shadowTriangleTests;
+        stats.shadowRays += pass.trace.shadowRays + pass.trace.directShadowRays;
+        stats.directShadowRays = pass.trace.directShadowRays;
+        shadowTests += pass.trace.shadowTriangleTests + pass.trace.directShadowTests;
+        if (directPixel)
+            log::info(strf("--direct pixel: %llu shading points, %llu shadow and sky rays (%u per emitter), %.2f "
+                           "triangle tests per ray", (unsigned long long)pass.trace.directPoints,
+                           (unsigned long long)pass.trace.directShadowRays, trace.lightSamples,
+                           pass.trace.directShadowRays ? double(pass.trace.directShadowTests) /
+                                                             double(pass.trace.directShadowRays) : 0.0));
         if (pass.trace.shadowRays > 0)
             log::info(strf("ray pass: %llu highlight shadow rays, %.2f triangle tests per shadow ray, %llu highlights",
                            (unsigned long long)pass.trace.shadowRays, pass.trace.testsPerShadowRay(),

@@ -48,6 +48,9 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["sky_fraction"] = orNull(s.skyFraction);
     j["grouped_patches"] = s.groupedPatches;
     j["shadow_rays"] = s.shadowRays;
+    j["direct"] = s.direct;
+    j["light_samples"] = s.lightSamples;
+    j["direct_shadow_rays"] = s.directShadowRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
     j["ray_pass"] = {{"device", s.reflectionDevice},
                      {"accel", s.accel},

@@ -192,6 +192,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky, view);
         out.bound = solutionBound(problem, settings);
+        out.emission = problem.emission;
         out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
         const double total = secondsSince(t0);
         out.formFactorSeconds = rowSeconds;
@@ -211,6 +212,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky,
                                                       &out.sky, rowSums(F.values, n));
     out.bound = solutionBound(problem, settings);
+    out.emission = problem.emission;
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::jacobi: out.result = solveJacobi(F, problem, settings.solve); break;

@@ -44,6 +44,10 @@ struct RadiositySolution {
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
     DirectLightStats directLight;    // the punctual lights' shadow rays (zero without lights)
     SkyStats sky;                    // the sky's visibility rays (not added: zero)
+    // E_i of the problem solved, per patch: the scene's emission plus the first shots of punctual
+    // lights and the sky (rho_i H_i), so a caller can take the direct light back out of B
+    // (raytrace/indirect_light.h). Empty with elements (ElementSolution::elementEmission holds theirs).
+    std::vector<glm::dvec3> emission;
     // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is
     // then per patch, the area-weighted mean of its elements').
     std::shared_ptr<const ElementSolution> elements;

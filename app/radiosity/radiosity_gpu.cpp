@@ -94,6 +94,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, view);
         s.bound = solutionBound(problem, settings);
+        s.emission = problem.emission;
         s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
         const double total = secondsSince(t0);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
@@ -113,6 +114,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky,
                                                       &s.sky, rowSums(F.values, n));
     s.bound = solutionBound(problem, settings);
+    s.emission = problem.emission;
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::jacobi: {

@@ -36,8 +36,15 @@ constexpr float kShadowRayEnd = 1.0f - 1.0f / 1048576.0f;
 
 class ShadowTester {
 public:
-    // Keeps a reference to soup, which must outlive the tester.
-    ShadowTester(const TriangleSoup& soup, std::span<const PunctualLight> lights);
+    // Keeps a reference to soup, which must outlive the tester. anyHitBvh: build the BVH even
+    // without a directional light (the per-pixel direct light's rays to emitters and the sky).
+    ShadowTester(const TriangleSoup& soup, std::span<const PunctualLight> lights, bool anyHitBvh = false);
+
+    // Whether the segment from origin to target (both already moved off their surfaces) is clear,
+    // through the BVH (built with anyHitBvh or for a directional light); target = kRayInfinity
+    // along a direction: use visibleAlong.
+    bool segmentClear(const glm::vec3& origin, const glm::vec3& target, ShadowStats& stats) const;
+    bool visibleAlong(const glm::vec3& origin, const glm::vec3& direction, ShadowStats& stats) const;
 
     // Whether light `light` reaches `origin` (a point already moved off its surface, e.g. by
     // offsetRayOrigin) along sample.direction, sample being punctualLightSample() of that light there.
@@ -46,7 +53,7 @@ public:
     size_t lightCount() const { return data_.size(); }
     const shared::PunctualLightData& light(uint32_t i) const { return data_[i]; }
     const std::vector<LightBuffer>& lightBuffers() const { return buffers_; }  // empty entries: directional
-    const Bvh& bvh() const { return bvh_; }  // directional lights' shadow rays (empty without one)
+    const Bvh& bvh() const { return bvh_; }  // directional lights' and any-hit rays (empty without either)
     double buildSeconds() const { return buildSeconds_; }
 
 private:

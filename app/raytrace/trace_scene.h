@@ -35,14 +35,23 @@ struct TraceScene {
     std::vector<glm::vec4> cornerUv;        // 3 per triangle: base colour uv (xy), emissive uv (zw)
 
     uint32_t size() const { return triangles.size(); }
-    // I_local at barycentrics (u, v) of corners 1 and 2.
-    glm::vec3 localRadiance(uint32_t triangle, float u, float v) const {
+    // I_local at barycentrics (u, v) of corners 1 and 2, plus the reflected part of a direct
+    // irradiance computed at that point (`--direct pixel`, whose cornerRadiance then holds the
+    // solution without its direct light): rho H / pi, the texel's rho on textured triangles.
+    glm::vec3 localRadiance(uint32_t triangle, float u, float v, const glm::vec3& directIrradianceOverPi = glm::vec3(0.0f)) const {
         const size_t first = 3 * size_t(triangle);
         const glm::vec3* c = &cornerRadiance[first];
         const glm::vec3 local = (1.0f - u - v) * c[0] + u * c[1] + v * c[2];
-        if (triangleTexture.empty() || triangleTexture[triangle] == kUntextured) return local;
+        if (triangleTexture.empty() || triangleTexture[triangle] == kUntextured)
+            return local + materials[triangleMaterial[triangle]].rho * directIrradianceOverPi;
         const glm::vec4 uv = (1.0f - u - v) * cornerUv[first] + u * cornerUv[first + 1] + v * cornerUv[first + 2];
-        return texturedRadiance(textures, triangleTexture[triangle], glm::vec2(uv), glm::vec2(uv.z, uv.w), local);
+        return texturedRadiance(textures, triangleTexture[triangle], glm::vec2(uv), glm::vec2(uv.z, uv.w),
+                                local + directIrradianceOverPi);
+    }
+    // Whether direct light at this triangle's points reflects (diffuse reflectance, or a texture).
+    bool diffuse(uint32_t triangle) const {
+        return materials[triangleMaterial[triangle]].rho != glm::vec3(0.0f) ||
+               (!triangleTexture.empty() && triangleTexture[triangle] != kUntextured);
     }
 };
 

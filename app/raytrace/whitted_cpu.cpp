@@ -32,6 +32,9 @@ TraceStats& TraceStats::operator+=(const TraceStats& o) {
     shadowRays += o.shadowRays;
     shadowTriangleTests += o.shadowTriangleTests;
     highlights += o.highlights;
+    directPoints += o.directPoints;
+    directShadowRays += o.directShadowRays;
+    directShadowTests += o.directShadowTests;
     buildSeconds += o.buildSeconds;
     traceSeconds += o.traceSeconds;
     return *this;
@@ -42,11 +45,19 @@ WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& option
       options_(options),
       caster_(scene.triangles, options.accel, scene.triangleObject),
       offsetScale_(offsetScale(scene.triangles)) {
-    if (!scene.lights.empty()) shadows_.emplace(scene_.triangles, scene_.lights);
+    const PixelDirectOptions direct{options.lightSamples, options.sky};
+    const bool anyHit = options.directPixel && PixelDirectLight::needsAnyHitBvh(scene, direct);
+    if (!scene.lights.empty() || options.directPixel) shadows_.emplace(scene_.triangles, scene_.lights, anyHit);
+    if (options.directPixel) direct_.emplace(scene_, *shadows_, direct);
+}
+
+bool WhittedTracer::traces(uint32_t triangle) const {
+    return triangle < scene_.size() && (options_.directPixel || scene_.materials[scene_.triangleMaterial[triangle]].specular());
 }
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
-                               std::vector<TraceSegment>* path, bool* seesEmitter, const RayHit* firstHit) const {
+                               std::vector<TraceSegment>* path, bool* seesEmitter, const RayHit* firstHit,
+                               uint32_t pixel) const {
     // The tree is linear in its leaves: the result is the sum over every hit of (product of the k's
     // on the way down) x I_local there, so a stack of pending rays with their weights is enough.
     glm::vec3 sum(0.0f);
@@ -54,6 +65,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
     stack.push_back({primary, glm::vec3(1.0f), 0u, SegmentKind::primary});
     if (seesEmitter) *seesEmitter = false;
     RayCounters counters;
+    uint32_t shadingPoint = 0;  // diffuse hits so far: the direct light's random numbers
     while (!stack.empty()) {
         const Pending job = stack.back();
         stack.pop_back();
@@ -86,7 +98,16 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
         // The back of a one-sided opaque surface has no patches: it neither emits nor reflects.
         if (!front && !dielectric) continue;
         if (front) {
-            sum += job.weight * scene_.localRadiance(tri, hit.u, hit.v);
+            glm::vec3 direct(0.0f);
+            if (direct_ && scene_.diffuse(tri)) {
+                const glm::vec3 at = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+                ShadowStats shadow;
+                direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow) * float(1.0 / 3.14159265358979323846);
+                ++stats.directPoints;
+                stats.directShadowRays += shadow.shadowRays;
+                stats.directShadowTests += shadow.triangleTests;
+            }
+            sum += job.weight * scene_.localRadiance(tri, hit.u, hit.v, direct);
             if (seesEmitter && job.kind == SegmentKind::primary && m.emits()) *seesEmitter = true;
         }
         if (!m.specular()) continue;
@@ -172,23 +193,24 @@ glm::vec3 WhittedTracer::highlights(const glm::vec3& point, const glm::vec3& fac
     return sum;
 }
 
-glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector<TraceSegment>* path) const {
+glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector<TraceSegment>* path,
+                                  uint32_t pixel) const {
     std::vector<Pending> stack;
     stack.reserve(std::min(options_.maxDepth, 64u) + 2);
     TraceStats local;
     ++local.primaryRays;
-    const glm::vec3 radiance = trace(ray, stack, local, path, nullptr);
+    const glm::vec3 radiance = trace(ray, stack, local, path, nullptr, nullptr, pixel);
     if (stats) *stats += local;
     return radiance;
 }
 
 glm::vec3 WhittedTracer::traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats,
-                                      std::vector<TraceSegment>* path) const {
+                                      std::vector<TraceSegment>* path, uint32_t pixel) const {
     std::vector<Pending> stack;
     stack.reserve(std::min(options_.maxDepth, 64u) + 2);
     TraceStats local;
     ++local.primaryRays;
-    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit);
+    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit, pixel);
     if (stats) *stats += local;
     return radiance;
 }
@@ -207,7 +229,7 @@ ImageRGB WhittedTracer::traceImage(const Camera& camera, uint32_t width, uint32_
                 const Ray ray = primaryRay(camera, width, height, float(x) + 0.5f, float(y) + 0.5f);
                 bool emitter = false;
                 ++rs.primaryRays;
-                image.set(x, y, trace(ray, stack, rs, nullptr, &emitter));
+                image.set(x, y, trace(ray, stack, rs, nullptr, &emitter, nullptr, y * width + x));
                 image.emitterMask[size_t(y) * width + x] = emitter ? 1 : 0;
             }
         }

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "raytrace/accel.h"
+#include "raytrace/pixel_direct.h"
 #include "raytrace/ray.h"
 #include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
@@ -22,6 +23,13 @@ struct TraceOptions {
     float minWeight = 0.01f;  // a branch whose product of k's (max channel) falls below is not traced
     Accel accel = Accel::bvh;
     glm::vec3 sky{0.0f};      // radiance a ray that leaves the scene returns (the uniform sky; 0: black)
+    // `--direct pixel`: every diffuse hit (the first one included) adds rho H / pi, H its direct
+    // irradiance by shadow rays (raytrace/pixel_direct.h), to I_local, which then must hold the
+    // solution without its direct light (raytrace/indirect_light.h). The sky's direct light comes
+    // from `sky` by visibility rays.
+    bool directPixel = false;
+    uint32_t lightSamples = kDefaultLightSamples;  // per shading point and emitter (and sky directions)
+    static constexpr uint32_t kDefaultLightSamples = 16;
 };
 
 struct TraceStats {
@@ -38,6 +46,9 @@ struct TraceStats {
     uint64_t shadowRays = 0;         // highlight shadow rays towards punctual lights (not in rays)
     uint64_t shadowTriangleTests = 0;  // their ray-triangle tests (light-buffer lists)
     uint64_t highlights = 0;         // highlights added (lights seen at specular hits)
+    uint64_t directPoints = 0;       // shading points given direct light by shadow rays (--direct pixel)
+    uint64_t directShadowRays = 0;   // their shadow and sky rays (not in rays nor shadowRays)
+    uint64_t directShadowTests = 0;  // their ray-triangle tests
     double buildSeconds = 0.0;       // accelerator build
     double traceSeconds = 0.0;       // wall time of traceImage's rays
 
@@ -77,18 +88,22 @@ public:
     WhittedTracer(const TraceScene& scene, const TraceOptions& options);
 
     // Radiance arriving at ray.origin along -ray.dir. stats (added to) and path may be null.
-    glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr) const;
+    // pixel: fixes the direct light's random numbers (raytrace/pixel_direct.h).
+    glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr,
+                       uint32_t pixel = 0) const;
     // The same tree when the primary ray's first hit is known already (the visibility buffer):
     // `firstHit` is taken as the primary ray's hit, which is not cast and not counted in stats.rays
     // (only in primaryRays); every ray after it is.
     glm::vec3 traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats = nullptr,
-                           std::vector<TraceSegment>* path = nullptr) const;
+                           std::vector<TraceSegment>* path = nullptr, uint32_t pixel = 0) const;
     // One primary ray per pixel centre, rows in parallel (TBB); the image does not depend on the
     // thread count. emitterMask marks pixels whose primary ray hits the front of an emitter.
     ImageRGB traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats = nullptr) const;
 
     const RayCaster& caster() const { return caster_; }
     const TraceOptions& options() const { return options_; }
+    // Which pixels the ray pass replaces: a specular visible triangle, or any with --direct pixel.
+    bool traces(uint32_t triangle) const;
 
 private:
     struct Pending {
@@ -98,7 +113,7 @@ private:
         SegmentKind kind;
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
-                    bool* seesEmitter, const RayHit* firstHit = nullptr) const;
+                    bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0) const;
     // Sum of the unshadowed lights' highlights at a specular hit (facing: unit normal on the
     // viewer's side; specular: k_r there).
     glm::vec3 highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& toViewer,
@@ -108,7 +123,8 @@ private:
     TraceOptions options_;
     RayCaster caster_;
     float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene
-    std::optional<ShadowTester> shadows_;  // only when the scene has punctual lights
+    std::optional<ShadowTester> shadows_;  // when the scene has punctual lights, or for --direct pixel
+    std::optional<PixelDirectLight> direct_;  // --direct pixel only
 };
 
 // The primary ray through image point (px, py) in pixels (pixel centres at +0.5), row 0 at the top,

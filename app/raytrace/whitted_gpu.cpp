@@ -77,7 +77,7 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     for (const Material& m : scene.materials)
         materials.push_back({glm::vec4(m.metalReflectance, m.dielectricWeight), glm::vec4(m.transmissionTint, m.ior),
                              glm::uvec4(m.specular() ? 1u : 0u, m.emits() ? 1u : 0u, 0u, 0u),
-                             glm::vec4(shared::highlightExponent(m.roughness), 0.0f, 0.0f, 0.0f)});
+                             glm::vec4(shared::highlightExponent(m.roughness), 0.0f, 0.0f, 0.0f), glm::vec4(m.rho, 0.0f)});
     corners_ = upload(context, corners);
     updateRadiance();
     triangles_ = upload(context, triangles);
@@ -121,8 +121,10 @@ void GpuWhittedTracer::uploadLights() {
     std::vector<shared::WhittedLight> lights;
     std::vector<uint32_t> cells;
     std::vector<glm::uvec2> entries;
-    if (!scene_.lights.empty()) {
-        shadows_.emplace(scene_.triangles, scene_.lights);  // the CPU twin's build, the same lists
+    const PixelDirectOptions direct{options_.lightSamples, options_.sky};
+    const bool anyHit = options_.directPixel && PixelDirectLight::needsAnyHitBvh(scene_, direct);
+    if (!scene_.lights.empty() || anyHit) {
+        shadows_.emplace(scene_.triangles, scene_.lights, anyHit);  // the CPU twin's build, the same lists
         buildSeconds_ += shadows_->buildSeconds();
         for (uint32_t l = 0; l < shadows_->lightCount(); ++l) {
             const LightBuffer& lb = shadows_->lightBuffers()[l];
@@ -143,6 +145,10 @@ void GpuWhittedTracer::uploadLights() {
     const Bvh& bvh = shadows_ ? shadows_->bvh() : empty;
     shadowNodes_ = upload(context_, bvh.nodes);
     shadowIndices_ = upload(context_, bvh.triangleIndices);
+    // --direct pixel's emitters (nothing to sample otherwise: 16 zero bytes keep the bindings valid).
+    if (options_.directPixel) emitters_ = emitterTable(scene_);
+    emitterRanges_ = upload(context_, emitters_.ranges);
+    emitterEntries_ = upload(context_, emitters_.entries);
 }
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
@@ -155,7 +161,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     std::vector<uint32_t> list;
     for (size_t i = 0; i < pixels; ++i) {
         const VisibilitySample& s = hostVisibility[i];
-        if (s.hit() && s.triangle < triangleCount_ && scene_.materials[scene_.triangleMaterial[s.triangle]].specular())
+        if (s.hit() && s.triangle < triangleCount_ &&
+            (options_.directPixel || scene_.materials[scene_.triangleMaterial[s.triangle]].specular()))
             list.push_back(uint32_t(i));
     }
     shared::WhittedParams params{};
@@ -183,6 +190,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                                uint32_t(shadows_ ? shadows_->bvh().nodes.size() : 0), 0u);
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
+    params.direct = glm::uvec4(options_.directPixel ? 1u : 0u, std::max(options_.lightSamples, 1u),
+                               uint32_t(emitters_.ranges.size()), 0u);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     // Results per listed pixel (a tenth of the image on mirror_glass): less to clear and read back.
     vk::Buffer output = vk::deviceBuffer(context_, list.size() * sizeof(glm::vec4));
@@ -192,7 +201,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
-                                                 &textureRecords_, &textureMaterials_, &cornerUv_});
+                                                 &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
+                                                 &emitterEntries_});
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
@@ -249,6 +259,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
         s.shadowRays += c.shadow.x;
         s.shadowTriangleTests += c.shadow.y;
         s.highlights += c.shadow.w;
+        s.directShadowRays += c.more.z;
+        s.directShadowTests += c.more.w;
     }
     s.primaryRays = result.tracedPixels;
     s.buildSeconds = buildSeconds_;

@@ -14,6 +14,7 @@
 #include <glm/glm.hpp>
 
 #include "raytrace/accel.h"
+#include "raytrace/pixel_direct.h"
 #include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
@@ -81,6 +82,8 @@ private:
     vk::Buffer corners_, triangles_, radiance_, materials_, nodes_, indices_;
     vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
     vk::Buffer texels_, textureRecords_, textureMaterials_, cornerUv_;  // textures (placeholders when none)
+    EmitterTable emitters_;                                              // --direct pixel only
+    vk::Buffer emitterRanges_, emitterEntries_;
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

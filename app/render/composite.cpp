@@ -25,8 +25,8 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
             const Ray ray = primaryRay(camera, image.width, image.height, float(x) + 0.5f, float(y) + 0.5f);
             RayCounters counters;
             const RayHit hit = tracer.caster().closestHit(ray, counters);
-            if (!hit.hit() || !scene.materials[scene.triangleMaterial[hit.triangle]].specular()) continue;
-            image.set(x, y, tracer.traceRay(ray, &rowStats[y]));
+            if (!hit.hit() || !tracer.traces(hit.triangle)) continue;
+            image.set(x, y, tracer.traceRay(ray, &rowStats[y], nullptr, y * image.width + x));
             ++rowPixels[y];
         }
     });
@@ -65,10 +65,10 @@ ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::spa
     tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
         for (uint32_t x = 0; x < image.width; ++x) {
             const VisibilitySample& s = visibility[size_t(y) * image.width + x];
-            if (!s.hit() || s.triangle >= scene.size()) continue;
-            if (!scene.materials[scene.triangleMaterial[s.triangle]].specular()) continue;
+            if (!s.hit() || !tracer.traces(s.triangle)) continue;
             const Ray ray = primaryRay(camera, image.width, image.height, float(x) + 0.5f, float(y) + 0.5f);
-            image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y]));
+            image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y], nullptr,
+                                                y * image.width + x));
             ++rowPixels[y];
         }
     });

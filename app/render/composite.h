@@ -1,7 +1,8 @@
 // The composite of the two passes (Wallace, Cohen, Greenberg 1987, "A Two-Pass Solution to the
 // Rendering Equation"): the Gouraud radiosity image, with every pixel whose first visible surface
 // is specular (k_r or k_t above zero) replaced by its Whitted ray tree, whose local term is the
-// same interpolated radiosity. This is the CPU twin: first hits come from the raster pass's
+// same interpolated radiosity. With TraceOptions::directPixel every visible pixel is traced (its
+// direct light by shadow rays, raytrace/pixel_direct.h). This is the CPU twin: first hits come from the raster pass's
 // visibility buffer (or, in compositeReflections, from primary rays).
 #pragma once
 

@@ -54,7 +54,11 @@ const uint kWhittedBindingTexels = 16u;           // uint per texel (RGBA8, sRGB
 const uint kWhittedBindingTextureRecords = 17u;   // TextureRecord per texture
 const uint kWhittedBindingTextureMaterials = 18u; // RasterMaterial per material
 const uint kWhittedBindingCornerUv = 19u;         // vec4 per corner: base colour uv, emissive uv
-const uint kWhittedBindingCount = 20u;
+// `--direct pixel` (shared/direct_sampling.h): the area emitters to sample; their shadow rays and
+// the sky's go through the shadow BVH (built for them as for directional lights).
+const uint kWhittedBindingEmitters = 20u;        // EmitterRange per emitter (params.direct.z of them)
+const uint kWhittedBindingEmitterEntries = 21u;  // EmitterEntry per emissive triangle
+const uint kWhittedBindingCount = 22u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
@@ -62,6 +66,7 @@ struct WhittedMaterial {
     vec4 transmissionTint;   // rgb: c; a: ior
     uvec4 flags;             // x: 1 if specular (k_r or k_t above zero), y: 1 if it emits
     vec4 highlight;          // x: the highlight lobe's exponent, highlightExponent(roughness) (shared/punctual.h)
+    vec4 diffuse;            // rgb: rho, what direct light at a point reflects (--direct pixel)
 };
 
 // One punctual light: what the shared light code reads, and where its light buffer lies.
@@ -87,6 +92,7 @@ struct WhittedParams {
     vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h),
                            // z: where shadow rays end, as a fraction of the way to a point light (kShadowRayEnd)
     vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)
+    uvec4 direct;          // x: 1 for --direct pixel, y: light samples per emitter, z: emitters; w unused
 };
 
 // Push constants: the range of the pixel list this dispatch covers (the host splits big lists
@@ -100,16 +106,17 @@ struct WhittedPush {
 struct WhittedPixelCounters {
     uvec4 work;      // rays cast, box tests, triangle tests, grid cells visited
     uvec4 branches;  // reflection rays, transmission rays, total internal reflections, cut by weight
-    uvec4 more;      // x: cut by depth, y: 1 if the pixel was traced (its visible triangle is specular)
+    uvec4 more;      // x: cut by depth, y: 1 if the pixel was traced (its visible triangle is specular, or
+                     // any with --direct pixel), z: direct-light shadow and sky rays, w: their triangle tests
     uvec4 shadow;    // highlight shadow rays, their triangle tests, their box tests (BVH), highlights added
 };
 
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(luz::shared::WhittedMaterial) == 64);
+static_assert(sizeof(luz::shared::WhittedMaterial) == 80);
 static_assert(sizeof(luz::shared::WhittedLight) == 80);
-static_assert(sizeof(luz::shared::WhittedParams) == 208);
+static_assert(sizeof(luz::shared::WhittedParams) == 224);
 static_assert(sizeof(luz::shared::WhittedPixelCounters) == 64);
 static_assert(sizeof(luz::shared::WhittedPush) == 8);
 #endif

@@ -1,27 +1,50 @@
 // Prints an EXR's error against a reference EXR (app/metrics/image_error.h), for the measurements
-// in docs/cad_assemblies.md:
+// in docs/cad_assemblies.md and docs/direct_pixel.md:
 //
-//     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr]
+//     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
+//
+// --scene: leave out the pixels that see an emitter, found as the anchor test finds them (one path
+// per pixel centre through the scene's first camera: the same first hits as the reference's).
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
+#include "cli/scene_camera.h"
 #include "metrics/image_error.h"
+#include "pathtrace/path_tracer.h"
 #include "render/exr_io.h"
+#include "scene/gltf_loader.h"
 
 int main(int argc, char** argv) {
-    if (argc != 3 && argc != 4) {
-        std::fprintf(stderr, "usage: compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr]\n");
+    std::vector<std::string> files;
+    std::string scene;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--scene" && i + 1 < argc) scene = argv[++i];
+        else files.push_back(a);
+    }
+    if (files.size() != 2 && files.size() != 3) {
+        std::fprintf(stderr, "usage: compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]\n");
         return 2;
     }
     try {
-        const luz::ImageRGB image = luz::readExr(argv[1]), reference = luz::readExr(argv[2]);
+        luz::ImageRGB image = luz::readExr(files[0]), reference = luz::readExr(files[1]);
+        if (!scene.empty()) {
+            const luz::Scene s = luz::loadScene(scene);
+            luz::PathTraceOptions one;
+            one.samplesPerPixel = 1;
+            reference.emitterMask = luz::PathTracer(s, one)
+                                        .render(luz::chooseCamera(s, ""), reference.width, reference.height)
+                                        .radiance.emitterMask;
+        }
         luz::ImageRGB se;
-        if (argc == 4) se = luz::readExr(argv[3]);
-        const luz::ImageError e = luz::compareImages(image, reference, argc == 4 ? &se : nullptr);
+        if (files.size() == 3) se = luz::readExr(files[2]);
+        const luz::ImageError e = luz::compareImages(image, reference, files.size() == 3 ? &se : nullptr);
         std::printf("pixels %zu (emitter pixels left out %zu)\nmean ratio %.4f\nmean relative error %.4f\n"
                     "relative rmse %.4f\n",
                     e.pixels, e.emitterPixels, e.meanRatio, e.meanRelativeError, e.relativeRmse);
-        if (argc == 4)
+        if (files.size() == 3)
             std::printf("reference noise: mre %.4f, relative rmse %.4f; noise-corrected relative rmse %.4f\n",
                         e.referenceNoiseMre, e.referenceNoiseRmse / e.referenceMean, e.relativeNoiseCorrectedRmse);
     } catch (const std::exception& e) {

@@ -1,0 +1,105 @@
+// Per-pixel direct light (`--direct pixel`), the sampling shared by the CPU ray pass
+// (app/raytrace/pixel_direct) and the GPU one (shaders/whitted.comp), so both draw the very same
+// points: the view-dependent pass of the multi-pass methods (Shirley 1990, "A ray tracing method
+// for illumination calculation in diffuse-specular scenes"; Chen, Rushmeier, Miller & Turner 1991,
+// "A progressive multi-pass method for global illumination") computes direct light at each
+// visible point with shadow rays and takes only the indirect light from the radiosity solution.
+//
+// Random numbers are a hash of (pixel, shading point of that pixel's ray tree, sample, dimension)
+// (the PCG hash of Jarzynski & Olano 2020, "Hash Functions for GPU Rendering", JCGT 9(3)): integer
+// arithmetic, the same bits on both devices, independent of threads and runs.
+//
+// Area emitters: N samples per emitter (a glTF surface of one emissive material), stratified in
+// the unit square (a sqrt(N) x sqrt(N) jittered grid when N is a square, else N strata along the
+// first axis), the first coordinate choosing a triangle by area (its CDF) and both then placing a
+// uniform point in it (Shirley's square-to-triangle map, "Monte Carlo Techniques for Direct
+// Lighting Calculations", 1996). Each sample's irradiance is L_e cos(x) cos(y) / r^2 A / N, A the
+// emitter's area: unbiased for H(x) = integral L_e cos cos / r^2 V dA.
+// Sky: N cosine-distributed directions (Malley's method, stratified as above); each unoccluded one
+// adds pi L / N.
+#ifndef LUZ_SHARED_DIRECT_SAMPLING_H
+#define LUZ_SHARED_DIRECT_SAMPLING_H
+
+#include "shared/lang.h"
+
+LUZ_NAMESPACE_BEGIN
+
+const float kDirectPi = 3.14159265358979323846f;
+
+// One emitter (a surface of one emissive material): its triangles are entries [first, first + count).
+struct EmitterRange {
+    uint first;
+    uint count;
+    float area;  // m^2, the sum of its triangles' areas
+    uint unused;
+};
+
+// One emissive triangle: its index in the trace scene, the emitter's area CDF up to and including
+// it (the last entry of an emitter holds exactly 1), and its emitted radiance L_e.
+struct EmitterEntry {
+    uint triangle;
+    float cdf;
+    float unused0;
+    float unused1;
+    vec4 radiance;  // rgb: L_e
+};
+
+LUZ_FN uint directHash(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// A number in [0, 1) for (pixel, shading point, sample, dimension): 24 bits, exact in float.
+LUZ_FN float directRandom(uint pixel, uint point, uint sampleIndex, uint dimension) {
+    uint h = directHash(pixel ^ directHash(point * 0x9e3779b9u ^ directHash(sampleIndex * 4u + dimension)));
+    return float(h >> 8u) * (1.0f / 16777216.0f);
+}
+
+// Sample k of n in the unit square, stratified (jittered grid when n is a square, else 1D strata).
+LUZ_FN vec2 directStratum(uint k, uint n, float r0, float r1) {
+    uint side = uint(sqrt(float(n)) + 0.5f);
+    if (side * side == n) return vec2((float(k % side) + r0) / float(side), (float(k / side) + r1) / float(side));
+    return vec2((float(k) + r0) / float(n), r1);
+}
+
+// A uniform point of triangle (p0, p1, p2) from (a, b) in the unit square (area preserving).
+LUZ_FN vec3 directTrianglePoint(vec3 p0, vec3 p1, vec3 p2, float a, float b) {
+    float s = sqrt(a);
+    return (1.0f - s) * p0 + (s * (1.0f - b)) * p1 + (s * b) * p2;
+}
+
+// The irradiance one emitter sample brings to point x (unit normal n) before visibility:
+// L_e cos(x) cos(y) / r^2 x A / N; 0 where either side faces away (then no ray is cast).
+// ny: the emitter triangle's unit front normal (it emits from its front only).
+LUZ_FN vec3 directEmitterTerm(vec3 x, vec3 n, vec3 y, vec3 ny, vec3 radiance, float areaOverN) {
+    vec3 d = y - x;
+    float r2 = dot(d, d);
+    if (!(r2 > 0.0f)) return vec3(0.0f);
+    float r = sqrt(r2);
+    float cosX = dot(n, d) / r;
+    float cosY = -dot(ny, d) / r;
+    if (!(cosX > 0.0f) || !(cosY > 0.0f)) return vec3(0.0f);
+    return radiance * (cosX * cosY / r2 * areaOverN);
+}
+
+// A cosine-distributed direction about unit normal n from (a, b) in the unit square (Malley: a
+// uniform point on the disc by the polar map, lifted to the hemisphere).
+LUZ_FN vec3 directCosineDirection(vec3 n, float a, float b) {
+    vec3 t = abs(n.x) > 0.5f ? vec3(-n.y, n.x, 0.0f) : vec3(0.0f, -n.z, n.y);
+    t = normalize(t);
+    vec3 bt = cross(n, t);
+    float r = sqrt(a);
+    float phi = 2.0f * kDirectPi * b;
+    float z = sqrt(max(0.0f, 1.0f - a));
+    return normalize((r * cos(phi)) * t + (r * sin(phi)) * bt + z * n);
+}
+
+LUZ_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(luz::shared::EmitterRange) == 16);
+static_assert(sizeof(luz::shared::EmitterEntry) == 32);
+#endif
+
+#endif
