@@ -59,6 +59,7 @@ layout(std430, binding = kWhittedBindingTextureMaterials) readonly buffer Textur
 layout(std430, binding = kWhittedBindingCornerUv) readonly buffer CornerUv { vec4 cornerUv[]; };
 layout(std430, binding = kWhittedBindingEmitters) readonly buffer Emitters { EmitterRange emitters[]; };
 layout(std430, binding = kWhittedBindingEmitterEntries) readonly buffer EmitterEntries { EmitterEntry emitterEntries[]; };
+layout(std430, binding = kWhittedBindingTriangleEmitter) readonly buffer TriangleEmitter { uint triangleEmitter[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -365,12 +366,12 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     vec3 origin = rayOffsetOrigin(point, normal, offsetScale);
     uint n = params.direct.y;
     vec3 sum = vec3(0.0);
+    uint m = params.direct.z == 0u ? 0u : directBsdfSamples(n);
     uint sampleIndex = 0u;
     for (uint e = 0u; e < params.direct.z; ++e) {
         EmitterRange range = emitters[e];
-        float areaOverN = range.area / float(n);
         for (uint k = 0u; k < n; ++k, ++sampleIndex) {
-            vec2 uv = directStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
+            vec2 uv = directEmitterStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
                                     directRandom(pixel, shadingPoint, sampleIndex, 1u));
             float u = uv.x;
             EmitterEntry entry = emitterEntries[pickEmitterEntry(range, u)];
@@ -378,12 +379,32 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
             vec3 p0 = corner(t, 0u), p1 = corner(t, 1u), p2 = corner(t, 2u);
             vec3 ny = normalize(cross(p1 - p0, p2 - p0));
             vec3 y = directTrianglePoint(p0, p1, p2, u, uv.y);
-            vec3 term = directEmitterTerm(point, normal, y, ny, entry.radiance.rgb, areaOverN);
+            vec3 term = directEmitterTerm(point, normal, y, ny, entry.radiance.rgb, range.area, n, m);
             if (!(maxChannel(term) > 0.0)) continue;
             ++directWork.x;
             if (!shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)) sum += term;
         }
     }
+    // The cosine rays (MIS with the area samples): the emitter each one hits first adds its share.
+    // Closest hits through the pass's accelerator; their counters go to directWork too.
+    uvec4 savedWork = work;
+    for (uint k = 0u; k < m; ++k, ++sampleIndex) {
+        vec2 uv = directStratum(k, m, directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        vec3 dir = directCosineDirection(normal, uv.x, uv.y);
+        ++directWork.x;
+        Hit hit = closestHit(prepareRay(origin, dir, 0.0, kInfinity));
+        if (hit.triangle == kVisibilityNone || triangleEmitter[hit.triangle] == kNoEmitter) continue;
+        uint t = hit.triangle;
+        vec3 p0 = corner(t, 0u), p1 = corner(t, 1u), p2 = corner(t, 2u);
+        vec3 y = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        EmitterRange range = emitters[triangleEmitter[t]];
+        // Every entry of a range shares its material's L_e: the range's first entry holds it.
+        vec3 radiance = emitterEntries[range.first].radiance.rgb;
+        sum += directEmitterTerm(point, normal, y, normalize(cross(p1 - p0, p2 - p0)), radiance, range.area, n, m);
+    }
+    directWork.y += work.z - savedWork.z;
+    work = savedWork;
     for (uint l = 0u; l < params.counts.y; ++l) {  // punctual lights: exact, one ray each
         WhittedLight light = lights[l];
         LightSample ls = punctualLightSample(light.data, point);

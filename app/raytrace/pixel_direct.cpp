@@ -20,6 +20,7 @@ EmitterTable emitterTable(const TraceScene& scene) {
         it->second.push_back(t);
     }
     EmitterTable table;
+    table.triangleEmitter.assign(scene.size(), shared::kNoEmitter);
     for (const auto& key : order) {
         const std::vector<uint32_t>& tris = groups[key];
         std::vector<double> areas;
@@ -38,6 +39,7 @@ EmitterTable emitterTable(const TraceScene& scene) {
             if (!(areas[k] > 0.0)) continue;
             running += areas[k];
             table.entries.push_back({tris[k], float(running / total), 0.0f, 0.0f, glm::vec4(radiance, 0.0f)});
+            table.triangleEmitter[tris[k]] = uint32_t(table.ranges.size());
             ++range.count;
         }
         table.entries.back().cdf = 1.0f;  // exactly: every u in [0, 1) finds an entry
@@ -76,11 +78,11 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
     const glm::vec3 origin = offsetRayOrigin(point, normal, offsetScale_);
     const uint32_t n = options_.lightSamples;
     glm::vec3 sum(0.0f);
+    const uint32_t m = emitters_.empty() ? 0u : shared::directBsdfSamples(n);
     uint32_t sampleIndex = 0;  // across emitters, so each emitter has its own numbers
     for (const shared::EmitterRange& range : emitters_.ranges) {
-        const float areaOverN = range.area / float(n);
         for (uint32_t k = 0; k < n; ++k, ++sampleIndex) {
-            const glm::vec2 uv = shared::directStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
+            const glm::vec2 uv = shared::directEmitterStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
                                                        shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
             float u = uv.x;
             const shared::EmitterEntry& e = emitters_.entries[pickEmitterEntry(emitters_, range, u)];
@@ -88,10 +90,28 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
                             p2 = scene_.triangles.corner(e.triangle, 2);
             const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));
             const glm::vec3 y = shared::directTrianglePoint(p0, p1, p2, u, uv.y);
-            const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), areaOverN);
+            const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), range.area, n, m);
             if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) continue;  // faces away: no ray
             if (shadows_.segmentClear(origin, offsetRayOrigin(y, ny, offsetScale_), stats)) sum += term;
         }
+    }
+    // The cosine rays: the emitter each one hits first (front side) adds its share.
+    for (uint32_t k = 0; k < m; ++k, ++sampleIndex) {
+        const glm::vec2 uv = shared::directStratum(k, m, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                                   shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        const glm::vec3 dir = shared::directCosineDirection(normal, uv.x, uv.y);
+        ++stats.shadowRays;
+        RayCounters counters;
+        const RayHit hit = shadows_.bvh().closestHit(prepareRay(Ray{origin, dir, 0.0f, kRayInfinity}), scene_.triangles, counters);
+        stats.triangleTests += counters.triangleTests;
+        stats.boxTests += counters.boxTests;
+        if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) continue;
+        const uint32_t t = hit.triangle;
+        const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
+        const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
+        const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
+        sum += shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
     }
     for (uint32_t l = 0; l < shadows_.lightCount(); ++l) {  // punctual lights: exact, one ray each
         const shared::LightSample ls = shared::punctualLightSample(shadows_.light(l), point);

@@ -22,6 +22,7 @@ namespace luz {
 struct EmitterTable {
     std::vector<shared::EmitterRange> ranges;
     std::vector<shared::EmitterEntry> entries;
+    std::vector<uint32_t> triangleEmitter;  // per trace-scene triangle: its range, or kNoEmitter
     bool empty() const { return ranges.empty(); }
 };
 EmitterTable emitterTable(const TraceScene& scene);

@@ -149,6 +149,7 @@ void GpuWhittedTracer::uploadLights() {
     if (options_.directPixel) emitters_ = emitterTable(scene_);
     emitterRanges_ = upload(context_, emitters_.ranges);
     emitterEntries_ = upload(context_, emitters_.entries);
+    triangleEmitter_ = upload(context_, emitters_.triangleEmitter);
 }
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
@@ -202,7 +203,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
                                                  &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
-                                                 &emitterEntries_});
+                                                 &emitterEntries_, &triangleEmitter_});
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.

@@ -83,7 +83,7 @@ private:
     vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
     vk::Buffer texels_, textureRecords_, textureMaterials_, cornerUv_;  // textures (placeholders when none)
     EmitterTable emitters_;                                              // --direct pixel only
-    vk::Buffer emitterRanges_, emitterEntries_;
+    vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

@@ -9,12 +9,17 @@
 // (the PCG hash of Jarzynski & Olano 2020, "Hash Functions for GPU Rendering", JCGT 9(3)): integer
 // arithmetic, the same bits on both devices, independent of threads and runs.
 //
-// Area emitters: N samples per emitter (a glTF surface of one emissive material), stratified in
-// the unit square (a sqrt(N) x sqrt(N) jittered grid when N is a square, else N strata along the
-// first axis), the first coordinate choosing a triangle by area (its CDF) and both then placing a
-// uniform point in it (Shirley's square-to-triangle map, "Monte Carlo Techniques for Direct
-// Lighting Calculations", 1996). Each sample's irradiance is L_e cos(x) cos(y) / r^2 A / N, A the
-// emitter's area: unbiased for H(x) = integral L_e cos cos / r^2 V dA.
+// Area emitters: N samples per emitter (a glTF surface of one emissive material), stratified
+// along the first coordinate of the unit square, which chooses a triangle by area (its CDF); both
+// then place a uniform point in it (Shirley's square-to-triangle map, "Monte Carlo Techniques for Direct
+// Lighting Calculations", 1996), combined by multiple importance sampling (Veach & Guibas 1995,
+// the balance heuristic) with M = directBsdfSamples(N) cosine-distributed rays that find the
+// emitters they hit. Area sampling alone has unbounded variance where a receiver meets an emitter
+// (cos cos / r^2 as r -> 0: a furnace's corners read 6x their value at 16 samples); with the
+// cosine rays every sample's share is at most pi L_e / M. Both strategies give a sample at y
+// (a unit vector w from x, r away) the weight directEmitterTerm:
+//     L_e cos(x) / (N p_area(w) + M p_cos(w)),  p_area = r^2 / (cos(y) A),  p_cos = cos(x) / pi,
+// A the emitter's area: unbiased for H(x) = integral L_e cos cos / r^2 V dA.
 // Sky: N cosine-distributed directions (Malley's method, stratified as above); each unoccluded one
 // adds pi L / N.
 #ifndef LUZ_SHARED_DIRECT_SAMPLING_H
@@ -33,6 +38,13 @@ struct EmitterRange {
     float area;  // m^2, the sum of its triangles' areas
     uint unused;
 };
+
+// The cosine rays per shading point that share the emitters' integral with their N area samples
+// each: a quarter as many (their closest-hit rays cost more than the shadow rays, and one already
+// bounds the variance), at least one.
+LUZ_FN uint directBsdfSamples(uint n) { return (n + 3u) / 4u; }
+
+const uint kNoEmitter = 0xffffffffu;
 
 // One emissive triangle: its index in the trace scene, the emitter's area CDF up to and including
 // it (the last entry of an emitter holds exactly 1), and its emitted radiance L_e.
@@ -63,24 +75,32 @@ LUZ_FN vec2 directStratum(uint k, uint n, float r0, float r1) {
     return vec2((float(k) + r0) / float(n), r1);
 }
 
+// Sample k of n on an emitter: n strata along the first coordinate, which walks the emitter's
+// triangles by their area CDF, so each stratum is an n-th of the emitter's area, in the order its
+// triangles come (the patch mesh's, piece by piece over the surface); the second is free. A 2D grid
+// here would stratify within one triangle only, and an emitter is meshed into many.
+LUZ_FN vec2 directEmitterStratum(uint k, uint n, float r0, float r1) { return vec2((float(k) + r0) / float(n), r1); }
+
 // A uniform point of triangle (p0, p1, p2) from (a, b) in the unit square (area preserving).
 LUZ_FN vec3 directTrianglePoint(vec3 p0, vec3 p1, vec3 p2, float a, float b) {
     float s = sqrt(a);
     return (1.0f - s) * p0 + (s * (1.0f - b)) * p1 + (s * b) * p2;
 }
 
-// The irradiance one emitter sample brings to point x (unit normal n) before visibility:
-// L_e cos(x) cos(y) / r^2 x A / N; 0 where either side faces away (then no ray is cast).
-// ny: the emitter triangle's unit front normal (it emits from its front only).
-LUZ_FN vec3 directEmitterTerm(vec3 x, vec3 n, vec3 y, vec3 ny, vec3 radiance, float areaOverN) {
+// The irradiance one sample at y (either strategy) brings to point x (unit normal n) before
+// visibility: L_e cos(x) / (N r^2 / (cos(y) A) + M cos(x) / pi) (the balance heuristic's combined
+// estimator); 0 where either side faces away (then no ray is cast). ny: the emitter triangle's
+// unit front normal (it emits from its front only); area: the emitter's; n, m: samples per strategy.
+LUZ_FN vec3 directEmitterTerm(vec3 x, vec3 n, vec3 y, vec3 ny, vec3 radiance, float area, uint nArea, uint mCosine) {
     vec3 d = y - x;
     float r2 = dot(d, d);
     if (!(r2 > 0.0f)) return vec3(0.0f);
     float r = sqrt(r2);
     float cosX = dot(n, d) / r;
     float cosY = -dot(ny, d) / r;
-    if (!(cosX > 0.0f) || !(cosY > 0.0f)) return vec3(0.0f);
-    return radiance * (cosX * cosY / r2 * areaOverN);
+    if (!(cosX > 0.0f) || !(cosY > 0.0f) || !(area > 0.0f)) return vec3(0.0f);
+    float pdfs = float(nArea) * r2 / (cosY * area) + float(mCosine) * cosX / kDirectPi;
+    return radiance * (cosX / pdfs);
 }
 
 // A cosine-distributed direction about unit normal n from (a, b) in the unit square (Malley: a

@@ -58,7 +58,8 @@ const uint kWhittedBindingCornerUv = 19u;         // vec4 per corner: base colou
 // the sky's go through the shadow BVH (built for them as for directional lights).
 const uint kWhittedBindingEmitters = 20u;        // EmitterRange per emitter (params.direct.z of them)
 const uint kWhittedBindingEmitterEntries = 21u;  // EmitterEntry per emissive triangle
-const uint kWhittedBindingCount = 22u;
+const uint kWhittedBindingTriangleEmitter = 22u; // uint per triangle: its EmitterRange, or kNoEmitter
+const uint kWhittedBindingCount = 23u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
