@@ -90,26 +90,28 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
 }
 
 // Both: 64 x 64 (the camera's pixel centres in both passes), `luz render` with every default
-// (2 000 patches, hemicube 128, progressive to 1e-3, --direct pixel, --device auto).
+// (2 000 patches, hemicube 128, progressive to 1e-3, --direct pixel with 16 light samples,
+// --device gpu).
 //
 // Cornell box, reference 1 024 paths per pixel (deterministic: per-pixel PCG32 streams). Its noise
 // as an MRE (what a perfect image would score) is measured by the test: 4.6 %.
-// - MRE: the trade study's default row (128 x 128, 8 192 spp) is 4.6 %; a noisy reference adds at
-//   most its own noise MRE (|x - r - n| <= |x - r| + |n| per pixel); 1.5 % more for the coarser
-//   pixel grid and the solver changes under way (~0.1-1 %). Bound 4.6 % + noise + 1.5 % = 10.7 %;
-//   measured 6.8 %.
-// - Mean ratio: trade study 0.998; the reference mean's own standard error is 0.06 % here; the
-//   solver changes move it by up to 1 %: bound |ratio - 1| < 1.2 %; measured 1.0015. Indirect light
-//   is 48 % of this image, so 5 % less of it is a 2.4 % darker image (0.9775: fails), and the
-//   image read as exitance instead of radiance (a factor pi) is 0.32 (fails); both are checked.
+// - MRE, with --direct pixel (issue 18, the default): measured 5.6 %, 1.0 % above the reference's
+//   noise MRE (a noisy reference adds at most its own noise MRE: |x - r - n| <= |x - r| + |n|);
+//   bound 1.5 % + noise + 0.5 % for the solver changes under way = 6.6 %. The --direct patch
+//   image (the Gouraud B) measures 6.7 % here and fails it (it passed the 10.7 % this bound was
+//   before). At 256 x 256 against 4 096 spp: docs/direct_pixel.md.
+// - Mean ratio: measured 0.9991 (--direct patch 0.9975); the reference mean's own standard error
+//   is 0.06 % here; the solver changes move it by up to 0.5 %: bound |ratio - 1| < 0.6 %. Indirect
+//   light is 48 % of this image, so 5 % less of it is a 2.4 % darker image (0.9775: fails), and
+//   the image read as exitance instead of radiance (a factor pi) is 0.32 (fails); both are checked.
 TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("cornell_box", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
     EXPECT_GT(a.error.emitterPixels, 0u);  // the light is in view and left out
-    EXPECT_LT(a.error.meanRelativeError, 0.046 + a.error.referenceNoiseMre + 0.015);
-    EXPECT_NEAR(a.error.meanRatio, 1.0, 0.012);
+    EXPECT_LT(a.error.meanRelativeError, 0.015 + a.error.referenceNoiseMre + 0.005);
+    EXPECT_NEAR(a.error.meanRatio, 1.0, 0.006);
     // The bounds catch what they are for.
-    EXPECT_GT(std::abs(a.lessIndirect.meanRatio - 1.0), 0.012) << "5 % less indirect light would pass";
+    EXPECT_GT(std::abs(a.lessIndirect.meanRatio - 1.0), 0.006) << "5 % less indirect light would pass";
     EXPECT_GT(std::abs(a.overPi.meanRatio - 1.0), 0.5);
 }
 
@@ -131,12 +133,13 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 // 1.0000). With the metals black the render is 0.985 of the reference: the next test. When the
 // extended form factors land, tighten these bounds to that test's. Until then they pin today's value
 // (0.87-0.95: the spread above, the solver changes' 1 %, 1.5 % margin) and still fail a factor pi
-// (0.29). MRE: measured 10.8 % (noise MRE 6.6 %); bound 9 % (the 4 096-spp run's 9.5 % less its
-// noise share) + noise + 1.5 %.
+// (0.29); --direct pixel measures 0.910 (--direct patch 0.905). MRE with --direct pixel: measured
+// 8.95 % (noise MRE 6.6 %), 2.4 % above the noise; bound 3.5 % + noise + 0.5 % (was 9 % + noise +
+// 1.5 % for the patch image, which measures 10.8 % and now fails).
 TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("point_lights", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
-    EXPECT_LT(a.error.meanRelativeError, 0.09 + a.error.referenceNoiseMre + 0.015);
+    EXPECT_LT(a.error.meanRelativeError, 0.035 + a.error.referenceNoiseMre + 0.005);
     EXPECT_GT(a.error.meanRatio, 0.87);
     EXPECT_LT(a.error.meanRatio, 0.95);
     EXPECT_LT(a.overPi.meanRatio, 0.87);
@@ -147,10 +150,13 @@ TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
 // discretisation of the point light's hot spots (the ceiling 13 cm above the bulb, the spot's cone
 // edge on the tall block), patch means Gouraud-shaded, which shrinks with the patches (8 000
 // patches: see docs/tradeoff.md). Reference 1 024 spp, noise MRE 5.3 %, indirect share 38 %.
-// - Mean ratio: measured 0.9849; bound 0.985 less the Cornell box's 1.2 % (the solver changes' 1 %,
-//   the reference's noise), 1.012 above. 5 % less indirect light (0.966) fails it, and so does a
-//   factor pi (0.31); both are checked.
-// - MRE: measured 9.2 %, of which the reference's noise is 5.3 %: bound 4 % + noise + 1.5 %.
+// With --direct pixel (issue 18) each pixel's own shadow rays take the hot spots exactly; what the
+// patches still carry is the indirect light.
+// - Mean ratio: measured 0.9925 (--direct patch 0.9848); bound 0.9925 less 0.8 % (the solver
+//   changes' 0.5 %, the reference's noise), 1.008 above. 5 % less indirect light (0.974) fails it,
+//   and so does a factor pi (0.31); both are checked.
+// - MRE: measured 6.2 %, of which the reference's noise is 5.3 %: bound 1 % + noise + 0.5 % (the
+//   patch image, 9.3 %, fails it; the bound was 4 % + noise + 1.5 % for it).
 TEST(Anchor, PointLitRoomWithBlackMetalsAgainstThePathTracer) {
     std::ifstream in(test::scenePath("point_lights.gltf"));
     nlohmann::json doc = nlohmann::json::parse(in);
@@ -165,10 +171,10 @@ TEST(Anchor, PointLitRoomWithBlackMetalsAgainstThePathTracer) {
     std::ofstream(path) << doc.dump();
     const Anchor a = renderAgainstReference("point_lights_black_metals", 64, 1024, path);
     ASSERT_GT(a.error.pixels, 3500u);  // the metals' pixels are black in both, and compared
-    EXPECT_LT(a.error.meanRelativeError, 0.04 + a.error.referenceNoiseMre + 0.015);
-    EXPECT_GT(a.error.meanRatio, 0.985 - 0.012);
-    EXPECT_LT(a.error.meanRatio, 1.012);
-    EXPECT_LT(a.lessIndirect.meanRatio, 0.985 - 0.012) << "5 % less indirect light would pass";
+    EXPECT_LT(a.error.meanRelativeError, 0.01 + a.error.referenceNoiseMre + 0.005);
+    EXPECT_GT(a.error.meanRatio, 0.9925 - 0.008);
+    EXPECT_LT(a.error.meanRatio, 1.008);
+    EXPECT_LT(a.lessIndirect.meanRatio, 0.9925 - 0.008) << "5 % less indirect light would pass";
     EXPECT_LT(a.overPi.meanRatio, 0.87);
 }
 

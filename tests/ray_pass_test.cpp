@@ -428,10 +428,11 @@ TEST(RayPass, RenderDeviceGpuTracesOnTheDeviceWithValidation) {
     EXPECT_FALSE(std::filesystem::exists(dir / "d.exr"));
 }
 
+// (With --direct patch: the default --direct pixel traces every visible pixel's direct light.)
 TEST(RayPass, DiffuseSceneCostsNothingWithReflectionsAuto) {
     const auto dir = test::scratchDir("ray_pass_diffuse");
     const auto run = test::runLuz("render " + test::scenePath("cornell_box.gltf").string() +
-                                  " --device cpu --width 32 --max-patches 200 --quiet -o " + (dir / "a.exr").string() +
+                                  " --direct patch --device cpu --width 32 --max-patches 200 --quiet -o " + (dir / "a.exr").string() +
                                   " --stats " + (dir / "a.json").string());
     ASSERT_EQ(run.exitCode, 0) << run.output;
     const auto s = readJson(dir / "a.json");
