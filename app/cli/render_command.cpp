@@ -291,8 +291,9 @@ int runRender(const RenderOptions& optionsIn) {
         stats.triangleTestsPerRay = pass.trace.triangleTestsPerRay();
         stats.cellVisitsPerRay = pass.trace.cellVisitsPerRay();
         stats.raysPerSecond = pass.trace.raysPerSecond();
-        log::info(strf("ray pass (%s, %s): %zu specular pixels, %llu rays, %.1f box and %.1f triangle tests per ray",
-                       stats.reflectionDevice.c_str(), stats.accel.c_str(), pass.specularPixels,
+        log::info(strf("ray pass (%s, %s): %zu pixels traced, %zu of them specular, %llu rays, %.1f box and %.1f "
+                       "triangle tests per ray",
+                       stats.reflectionDevice.c_str(), stats.accel.c_str(), pass.tracedPixels, pass.specularPixels,
                        (unsigned long long)pass.trace.rays, pass.trace.boxTestsPerRay(),
                        pass.trace.triangleTestsPerRay()));
     } else {

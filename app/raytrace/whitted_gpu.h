@@ -65,6 +65,7 @@ public:
     // traces many frames (luz view) keeps the accelerator and light buffers instead of rebuilding them.
     void updateRadiance();
 
+    const TraceScene& scene() const { return scene_; }
     double buildSeconds() const { return buildSeconds_; }    // the accelerator (+ light buffers), on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
 

@@ -19,7 +19,7 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
     out.trace.buildSeconds = 0.0;
     // Per-row statistics, summed in row order afterwards: the result does not depend on threads.
     std::vector<TraceStats> rowStats(image.height);
-    std::vector<size_t> rowPixels(image.height, 0);
+    std::vector<size_t> rowPixels(image.height, 0), rowSpecular(image.height, 0);
     tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
         for (uint32_t x = 0; x < image.width; ++x) {
             const Ray ray = primaryRay(camera, image.width, image.height, float(x) + 0.5f, float(y) + 0.5f);
@@ -28,11 +28,13 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
             if (!hit.hit() || !tracer.traces(hit.triangle)) continue;
             image.set(x, y, tracer.traceRay(ray, &rowStats[y], nullptr, y * image.width + x));
             ++rowPixels[y];
+            if (scene.materials[scene.triangleMaterial[hit.triangle]].specular()) ++rowSpecular[y];
         }
     });
     for (uint32_t y = 0; y < image.height; ++y) {
         out.trace += rowStats[y];
-        out.specularPixels += rowPixels[y];
+        out.tracedPixels += rowPixels[y];
+        out.specularPixels += rowSpecular[y];
     }
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -60,7 +62,7 @@ ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::spa
     const WhittedTracer tracer(scene, options);
     ReflectionPassStats out;
     std::vector<TraceStats> rowStats(image.height);
-    std::vector<size_t> rowPixels(image.height, 0);
+    std::vector<size_t> rowPixels(image.height, 0), rowSpecular(image.height, 0);
     const auto traceStart = std::chrono::steady_clock::now();
     tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
         for (uint32_t x = 0; x < image.width; ++x) {
@@ -70,12 +72,14 @@ ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::spa
             image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y], nullptr,
                                                 y * image.width + x));
             ++rowPixels[y];
+            if (scene.materials[scene.triangleMaterial[s.triangle]].specular()) ++rowSpecular[y];
         }
     });
     const double traceSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - traceStart).count();
     for (uint32_t y = 0; y < image.height; ++y) {
         out.trace += rowStats[y];
-        out.specularPixels += rowPixels[y];
+        out.tracedPixels += rowPixels[y];
+        out.specularPixels += rowSpecular[y];
     }
     out.trace.buildSeconds = tracer.caster().buildSeconds();
     out.trace.traceSeconds = traceSeconds;

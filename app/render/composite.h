@@ -16,7 +16,8 @@
 namespace luz {
 
 struct ReflectionPassStats {
-    size_t specularPixels = 0;
+    size_t specularPixels = 0;  // traced pixels whose visible triangle is specular
+    size_t tracedPixels = 0;    // every traced pixel (all visible ones with --direct pixel)
     TraceStats trace;
     double seconds = 0.0;
 };

@@ -32,7 +32,11 @@ ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& 
             if (r.a > 0.5f) image.set(x, y, glm::vec3(r));
         }
     ReflectionPassStats out;
-    out.specularPixels = traced.tracedPixels;
+    out.tracedPixels = traced.tracedPixels;
+    const TraceScene& scene = tracer.scene();
+    for (const VisibilitySample& s : raster.visibility())
+        if (s.hit() && s.triangle < scene.size() && scene.materials[scene.triangleMaterial[s.triangle]].specular())
+            ++out.specularPixels;
     out.trace = traced.stats;
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
