@@ -515,7 +515,9 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
             vec3 direct = vec3(0.0);
             // Diffuse: rho above zero, or textured (the first corner's alpha), as TraceScene::diffuse.
             if (params.direct.x != 0u && (m.diffuse.rgb != vec3(0.0) || cornerRadiance[3u * tri].a > 0.0)) {
-                vec3 at = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+                // Nudged towards the centroid as on the CPU (a point on a seam lets rays slip out).
+                float nu = hit.u + 1e-4 * (1.0 / 3.0 - hit.u), nv = hit.v + 1e-4 * (1.0 / 3.0 - hit.v);
+                vec3 at = (1.0 - nu - nv) * p0 + nu * p1 + nv * p2;
                 direct = directIrradiance(at, normal, pixel, shadingPoint++, offsetScale) * (1.0 / kDirectPi);
             }
             sum += job.weight * localRadiance(tri, hit.u, hit.v, direct);

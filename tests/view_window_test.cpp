@@ -5,6 +5,8 @@
 // no display is a clear error. Each test needs xvfb-run, Xvfb and xauth (setup.sh installs xvfb and
 // xauth); where one is missing it says which, and fails in CI (CI=true) or, on a developer machine,
 // skips (or uses the X server of DISPLAY when one is set).
+// (The window draws the radiosity itself, as `luz render --direct patch` does: the renders it is
+// compared with say so, until the window accumulates the --direct pixel image, issue 18 item 3.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -100,7 +102,7 @@ TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
     ASSERT_TRUE(std::filesystem::exists(shot));
 
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + kScene + kDraft + " -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + kScene + kDraft + " -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
     ASSERT_EQ(a.width, b.width);
@@ -128,7 +130,7 @@ TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
     };
     const ImageRGB plain = shot("elements", elements), wired = shot("elements_wire", elements + " --wireframe");
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB b = readExr(reference);
     ASSERT_EQ(plain.width, b.width);
@@ -163,7 +165,7 @@ TEST(ViewWindow, ElementsShowFromTheFirstFrameAndConvergeToRender) {
     EXPECT_GT(stats["elements"].get<int>(), stats["first_frame_elements"].get<int>()) << stats.dump();
     EXPECT_EQ(stats["validation_errors"].get<int>(), 0);
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + kScene + kDraft + elements + " --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
     ASSERT_EQ(a.width, b.width);
@@ -185,7 +187,7 @@ TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     ASSERT_NE(at, std::string::npos) << r.output;
     std::string line = r.output.substr(at + 11, r.output.find('\n', at) - at - 11);
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + line + " --quality draft --device cpu --quiet -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + line + " --quality draft --device cpu --quiet -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << line << "\n" << rr.output;
     const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
     ASSERT_EQ(a.width, b.width) << line;
@@ -206,7 +208,7 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
     const std::string scene = test::scenePath("mirror_glass.gltf").string();
     const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + scene + args + " --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB b = readExr(reference);
     for (const std::string device : {"cpu", "gpu"}) {
@@ -233,7 +235,7 @@ ViewAndRender viewAndRender(const Display& display, const std::filesystem::path&
                             const std::string& args, const std::string& renderExtra) {
     const std::string scene = test::dataPath("wild/" + name + ".gltf").string();
     const auto reference = dir / (name + ".exr");
-    const auto rr = test::runLuz("render " + scene + args + renderExtra + " -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + scene + args + renderExtra + " -o " + reference.string());
     EXPECT_EQ(rr.exitCode, 0) << rr.output;
     const auto shot = dir / (name + "_view.png");
     const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
@@ -311,7 +313,7 @@ TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
     const std::string scene = test::scenePath("point_lights.gltf").string();
     const std::string args = " --quality draft --width 96 --height 96 --quiet --reflections on";
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    const auto rr = test::runLuz("render --direct patch " + scene + args + " --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB b = readExr(reference);
     const auto shot = dir / "gpu.png";

@@ -100,7 +100,11 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
         if (front) {
             glm::vec3 direct(0.0f);
             if (direct_ && scene_.diffuse(tri)) {
-                const glm::vec3 at = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+                // The point nudged 1e-4 of the way to the triangle's centroid: a visible point on an
+                // edge where two surfaces meet (a room's corner) would let shadow and sky rays slip
+                // along the neighbour's plane and out through the seam.
+                const float u = hit.u + 1e-4f * (1.0f / 3.0f - hit.u), v = hit.v + 1e-4f * (1.0f / 3.0f - hit.v);
+                const glm::vec3 at = (1.0f - u - v) * p0 + u * p1 + v * p2;
                 ShadowStats shadow;
                 direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow) * float(1.0 / 3.14159265358979323846);
                 ++stats.directPoints;
