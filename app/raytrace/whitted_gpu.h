@@ -14,6 +14,7 @@
 #include <glm/glm.hpp>
 
 #include "raytrace/accel.h"
+#include "raytrace/pixel_direct.h"
 #include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
@@ -73,6 +74,7 @@ public:
     // traces many frames (luz view) keeps the accelerator and light buffers instead of rebuilding them.
     void updateRadiance();
 
+    const TraceScene& scene() const { return scene_; }
     double buildSeconds() const { return buildSeconds_; }    // the accelerator (+ light buffers), on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
 
@@ -92,6 +94,8 @@ private:
     vk::Buffer lights_, lightCells_, lightEntries_, shadowNodes_, shadowIndices_;
     vk::Buffer texels_, textureRecords_, textureMaterials_, cornerUv_;  // textures (placeholders when none)
     vk::Buffer frameParams_, frameCounters_;  // recordListed's (host-visible parameters, a dummy counter)
+    EmitterTable emitters_;                                              // --direct pixel only
+    vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 
