@@ -237,7 +237,8 @@ TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
     const std::string scene = test::scenePath("mirror_glass.gltf").string();
     const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render " + scene + args + " --device cpu -o " + reference.string());
+    // The window draws the --direct patch image (issue 18's per-pixel direct light is render's only).
+    const auto rr = test::runLuz("render " + scene + args + " --direct patch --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const auto shot = dir / "view.png";
     const auto r = runView(display, scene + args + " --device gpu --ray-stride 3 --validation --no-vsync --slice-ms 250 "

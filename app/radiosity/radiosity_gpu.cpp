@@ -120,6 +120,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, sums);
         s.bound = solutionBound(problem, settings);
+        s.emission = problem.emission;  // --direct pixel takes the first shots out of it
         t0 = std::chrono::steady_clock::now();
         GpuSolveOptions gpu;
         gpu.float64 = float64;

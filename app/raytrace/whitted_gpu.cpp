@@ -289,7 +289,8 @@ void GpuWhittedTracer::recordListed(VkCommandBuffer cmd, const vk::Buffer& visib
     const VkDescriptorSet set = kernel_.makeSet({&visibility, &frameParams_, &corners_, &triangles_, &radiance_,
                                                  &materials_, &nodes_, &indices_, &output, &frameCounters_, &list, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
-                                                 &textureRecords_, &textureMaterials_, &cornerUv_});
+                                                 &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
+                                                 &emitterEntries_, &triangleEmitter_});
     const shared::WhittedPush push{0u, 0xffffffffu};  // the indirect dispatch bounds the items
     kernel_.dispatchIndirect(cmd, set, &push, indirect);
 }
