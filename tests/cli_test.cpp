@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -321,11 +322,14 @@ TEST(Cli, RayPassRunsOnlyWhereTheSceneNeedsIt) {
 // Bounded waits: a stage that exceeds the fence timeout says which and exits 1, leaving nothing.
 TEST(Cli, AStageThatOverrunsItsTimeoutSaysWhichAndExitsOne) {
     const auto dir = test::scratchDir("cli_timeout");
-    // 496 hemicubes at N 64 take far longer than 1 ms on any device.
+    // 496 hemicubes at N 64 take far longer than 1 ms on any device; on a loaded machine even the upload
+    // before them may overrun, so the message must name a stage of this path, not one fixed stage.
     const auto r = runLuz("render --device gpu --solver jacobi --quality draft --width 32 -o " + (dir / "x.exr").string(),
                           120, "LUZ_FENCE_TIMEOUT_MS=1");
     EXPECT_EQ(r.exitCode, 1) << r.output;
-    EXPECT_NE(r.output.find("hemicube form factors: GPU work did not finish within 1 ms"), std::string::npos) << r.output;
+    const std::regex named("luz: (upload|readback|hemicube form factors|form factor row sums|jacobi): "
+                           "GPU work did not finish within 1 ms on \\S");
+    EXPECT_TRUE(std::regex_search(r.output, named)) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
     EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
