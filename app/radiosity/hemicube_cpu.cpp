@@ -53,6 +53,22 @@ void clipPolygon(const Polygon& in, Polygon& out, glm::vec3 coeff, float w) {
     }
 }
 
+// The one hemicube face whose closed frustum holds every corner (hemicube frame, eye at 0), or -1
+// when the corners lie in several or below the horizon. Face 0 looks along +z, faces 1..4 along
+// +x, -x, +y, -y (shared/hemicube.h); ties go the way the faces' own culls send them.
+int singleFace(const glm::vec3* corner, uint32_t count) {
+    int face = -1;
+    for (uint32_t k = 0; k < count; ++k) {
+        const glm::vec3 c = corner[k];
+        if (!(c.z > 0.0f) || !std::isfinite(c.x + c.y + c.z)) return -1;  // NaN: the careful path
+        const float ax = std::abs(c.x), ay = std::abs(c.y);
+        const int f = c.z >= ax && c.z >= ay ? 0 : ax >= ay ? (c.x > 0.0f ? 1 : 2) : (c.y > 0.0f ? 3 : 4);
+        if (face >= 0 && f != face) return -1;
+        face = f;
+    }
+    return face;
+}
+
 }  // namespace
 
 struct HemicubeCpu::Scratch {
@@ -266,7 +282,15 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
         const glm::vec3 normalFrame(glm::dot(patch.normal, x), glm::dot(patch.normal, y),
                                     glm::dot(patch.normal, z));
 
-        for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        // Most polygons are small and lie in one face's frustum: draw only that face. The other
+        // faces' culls below would reject such a polygon anyway (the regions are the same closed
+        // tests), so this changes no cell, only the work.
+        uint32_t firstFace = 0, endFace = sh::kHemicubeFaces;
+        if (const int only = singleFace(corner, patch.cornerCount); only >= 0) {
+            firstFace = uint32_t(only);
+            endFace = firstFace + 1;
+        }
+        for (uint32_t face = firstFace; face < endFace; ++face) {
             const float lowerB = face == sh::kHemicubeTopFace ? -1.0f : 0.0f;
             // Face space (right, up, forward) and a cheap cull: all corners outside one plane of
             // the face's frustum (cell centres are strictly inside it).
@@ -313,13 +337,28 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             }
             while (m > 1 && q[m - 1] == q[0]) --m;
             if (m < 3) continue;
-            double area2 = 0.0;
             glm::vec2 lo = q[0], hi = q[0];
+            for (int k = 1; k < m; ++k) {
+                lo = glm::min(lo, q[k]);
+                hi = glm::max(hi, q[k]);
+            }
+            // Cells whose centres lie in the bounding box, widened by 1/64 of a cell. Nearly all
+            // polygons of a big model cover no cell centre (73 % of those in front of a hemicube
+            // on a 30 000-triangle assembly) and leave here. A centre further out than that can
+            // pass every edge test only by rounding, for a sliver whose edges at its extreme
+            // corner lie within 0.1 degree of the row or column (see docs/cad_assemblies.md).
+            const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+            constexpr float kSlack = 1.0f / 64.0f;
+            const int i0 = std::max(0, int(std::ceil((lo.x + 1.0f) / cell - 0.5f - kSlack)));
+            const int i1 = std::min(int(cells.x) - 1, int(std::floor((hi.x + 1.0f) / cell - 0.5f + kSlack)));
+            const int j0 = std::max(0, int(std::ceil((lo.y - lowerB) / cell - 0.5f - kSlack)));
+            const int j1 = std::min(int(cells.y) - 1, int(std::floor((hi.y - lowerB) / cell - 0.5f + kSlack)));
+            if (i0 > i1 || j0 > j1) continue;
+
+            double area2 = 0.0;
             for (int k = 0; k < m; ++k) {
                 const glm::vec2 a = q[k], b = q[k + 1 == m ? 0 : k + 1];
                 area2 += double(a.x) * double(b.y) - double(b.x) * double(a.y);
-                lo = glm::min(lo, a);
-                hi = glm::max(hi, a);
             }
             if (area2 == 0.0) continue;
             const float orient = area2 > 0.0 ? 1.0f : -1.0f;
@@ -343,14 +382,6 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                 edgeC[k] = sign * c;
                 inclusive[k] = sign > 0.0f;
             }
-
-            // Cells whose centres can lie in the bounding box (one cell of slack each side).
-            const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
-            const int i0 = std::max(0, int(std::floor((lo.x + 1.0f) / cell - 0.5f)));
-            const int i1 = std::min(int(cells.x) - 1, int(std::ceil((hi.x + 1.0f) / cell - 0.5f)));
-            const int j0 = std::max(0, int(std::floor((lo.y - lowerB) / cell - 0.5f)));
-            const int j1 = std::min(int(cells.y) - 1, int(std::ceil((hi.y - lowerB) / cell - 0.5f)));
-            if (i0 > i1 || j0 > j1) continue;
 
             // Inverse depth 1/t along the ray (a, b, 1): t = planeD / dot(n_j, dir) is exact
             // distance to the patch's plane in units of the ray's forward length, so 1/t is
