@@ -27,7 +27,9 @@ if(LUZ_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(LUZ_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -g1 (line tables) after the build type's -g: reports keep file and line, the build takes
+  # about 0.75 of the time.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -5,7 +5,8 @@
 #                        the default scene to out/cornell_box.exr and out/cornell_box.png
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
-#                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build
+#                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
+#                        the path-traced accuracy anchors, which the first pass ran)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
 # the validator) and the glTF validator itself, pinned by tools/gltf_validator/package-lock.json
@@ -111,8 +112,10 @@ else
       cmake -S . -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLUZ_SANITIZE=ON
     fi
     cmake --build "$SAN_DIR" -j"$(nproc)"
-    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
-    ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" || status=$?
+    # The path-traced accuracy anchors (label "accuracy") ran above; their code runs here
+    # through the reference tests, at a fraction of the time.
+    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors)"
+    ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy || status=$?
   fi
   exit $status
 fi

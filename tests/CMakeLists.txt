@@ -45,6 +45,10 @@ foreach(src ${LUZ_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} support/sanitizer_options.cpp)
   target_link_libraries(${name} PRIVATE luz_test_support)
+  # The test bodies are assertions around calls into luz_core (built with the tree's own
+  # optimisation): -O1 compiles them in about 0.65 of -O3's time (and of -O2's under the
+  # sanitizers), which is most of the suite's build.
+  target_compile_options(${name} PRIVATE -O1)
   if(name IN_LIST LUZ_VULKAN_TESTS)
     target_compile_definitions(${name} PRIVATE LUZ_TEST_USES_VULKAN=1)
   endif()
@@ -59,7 +63,15 @@ foreach(src ${LUZ_TESTS})
   if(name STREQUAL "view_window_test")
     set(lock RESOURCE_LOCK xvfb)
   endif()
-  gtest_discover_tests(${name} PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60 ${lock})
+  # The path-traced anchors measure accuracy (minutes of path tracing); setup.sh --test runs them
+  # in the release pass only: the sanitizer pass covers their code through reference_test.
+  set(labels "")
+  if(name STREQUAL "anchor_test")
+    set(labels LABELS accuracy)
+  endif()
+  # Properties before DISCOVERY_TIMEOUT: after it they are not properties (the xvfb lock was lost
+  # that way until 2026-12).
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT 600 ${lock} ${labels} DISCOVERY_TIMEOUT 60)
 endforeach()
 
 # Headers shared with GLSL must compile as GLSL too (the C++ side is compiled by every test).
