@@ -60,6 +60,8 @@ layout(std430, binding = kWhittedBindingCornerUv) readonly buffer CornerUv { vec
 layout(std430, binding = kWhittedBindingEmitters) readonly buffer Emitters { EmitterRange emitters[]; };
 layout(std430, binding = kWhittedBindingEmitterEntries) readonly buffer EmitterEntries { EmitterEntry emitterEntries[]; };
 layout(std430, binding = kWhittedBindingTriangleEmitter) readonly buffer TriangleEmitter { uint triangleEmitter[]; };
+layout(std430, binding = kWhittedBindingTriangleShading) readonly buffer TriangleShading { uint triangleShading[]; };
+layout(std430, binding = kWhittedBindingShadingNormals) readonly buffer ShadingNormals { vec4 shadingNormals[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -325,15 +327,16 @@ bool shadowBvhOccluded(vec3 origin, vec3 dir, float tMax) {
 float maxChannel(vec3 v) { return max(v.x, max(v.y, v.z)); }
 
 // Sum of the unshadowed lights' highlights at a specular hit, k_s f(l, v) E cos(theta_l) each
-// (facing: unit normal on the viewer's side; specular: k_r there). No ray where the unshadowed
-// highlight is zero (below the surface, outside the cone), as on the CPU.
-vec3 highlights(vec3 point, vec3 facing, vec3 toViewer, vec3 specular, float exponent, float offsetScale) {
+// (facing: unit geometric normal on the viewer's side, for the shadow rays' origin; shading: the
+// normal the lobe is about; specular: k_r there). No ray where the unshadowed highlight is zero
+// (below the surface, outside the cone), as on the CPU.
+vec3 highlights(vec3 point, vec3 facing, vec3 shading, vec3 toViewer, vec3 specular, float exponent, float offsetScale) {
     vec3 origin = rayOffsetOrigin(point, facing, offsetScale);
     vec3 sum = vec3(0.0);
     for (uint l = 0u; l < params.counts.y; ++l) {
         WhittedLight light = lights[l];
         LightSample ls = punctualLightSample(light.data, point);
-        vec3 h = highlightRadiance(specular, facing, toViewer, ls, exponent);
+        vec3 h = highlightRadiance(specular, shading, toViewer, ls, exponent);
         if (!(maxChannel(h) > 0.0)) continue;
         ++shadowWork.x;
         bool blocked = ls.distance < 0.0 ? shadowBvhOccluded(origin, ls.direction, kInfinity) : lightBufferOccluded(light, origin);
@@ -528,19 +531,26 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
             continue;
         }
 
-        // Shading frame facing the incoming ray; the hit point from barycentrics.
+        // Shading frame facing the incoming ray; the hit point from barycentrics. Reflection,
+        // refraction, Fresnel and highlights about the shading normal n (the CPU's, guarded alike).
         vec3 facing = front ? normal : -normal;
         vec3 point = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
-        float cosI = min(-dot(v, facing), 1.0);
+        // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
+        float ior = m.transmissionTint.a;
+        float etaI = front ? 1.0 : ior;
+        float etaT = front ? ior : 1.0;
+        float eta = etaI / etaT;
+        vec3 shading = vec3(0.0);
+        uint firstNormal = triangleShading[tri];
+        if (firstNormal != kWhittedFlat)
+            shading = rayInterpolatedNormal(shadingNormals[firstNormal].xyz, shadingNormals[firstNormal + 1u].xyz,
+                                            shadingNormals[firstNormal + 2u].xyz, hit.u, hit.v);
+        vec3 n = raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0);
+        float cosI = min(-dot(v, n), 1.0);
         vec3 kr = m.metalReflectance.rgb;
         vec3 kt = vec3(0.0);
         vec3 transmitted = vec3(0.0);
         if (dielectric) {
-            // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
-            float ior = m.transmissionTint.a;
-            float etaI = front ? 1.0 : ior;
-            float etaT = front ? ior : 1.0;
-            float eta = etaI / etaT;
             float k = 1.0 - eta * eta * (1.0 - cosI * cosI);
             float fresnel = 1.0;
             if (k > 0.0) fresnel = fresnelDielectricExact(cosI, etaI, etaT);
@@ -548,13 +558,13 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
                 ++branches.z;  // total internal reflection: all of it goes to reflection
                 fresnel = 1.0;
             } else {
-                transmitted = normalize(eta * v + (eta * cosI - sqrt(k)) * facing);  // Snell
+                transmitted = normalize(eta * v + (eta * cosI - sqrt(k)) * n);  // Snell
                 kt = dielectricWeight * (1.0 - fresnel) * m.transmissionTint.rgb;
             }
             kr += vec3(dielectricWeight * fresnel);
         }
         if (params.counts.y != 0u && maxChannel(job.weight * kr) >= minWeight)
-            sum += job.weight * highlights(point, facing, -v, kr, m.highlight.x, offsetScale);
+            sum += job.weight * highlights(point, facing, n, -v, kr, m.highlight.x, offsetScale);
         // Children: transmission pushed first so reflection is walked first (as on the CPU).
         uint depth = job.depth + 1u;
         vec3 wt = job.weight * kt;
@@ -572,7 +582,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
                 ++branches.w;
             } else {
                 ++branches.x;
-                vec3 reflected = normalize(v - 2.0 * dot(v, facing) * facing);
+                vec3 reflected = rayMirrorDirection(v, n);
                 next = Job(rayOffsetOrigin(point, facing, offsetScale), reflected, wr, depth);
                 pending = true;
             }

@@ -55,7 +55,7 @@ LitScene rasterLitScene(vk::Context& context, GouraudRaster& raster) {
     std::vector<glm::dvec3> B(r.mesh.size());
     for (size_t i = 0; i < B.size(); ++i) B[i] = problem.emission[i] + 0.5 * std::numbers::pi * problem.rho[i];
     const auto vertexB = vertexRadiosity(r.mesh, B);
-    r.trace = makeTraceScene(r.scene.materials, r.mesh, radianceFromRadiosity(vertexB));
+    r.trace = makeTraceScene(r.scene, r.mesh, radianceFromRadiosity(vertexB));
     r.gouraud = raster.render(makeRasterMesh(r.scene, r.mesh, vertexB), r.scene.cameras.at(0), r.scene.bounds.diagonal());
     r.visibility = raster.visibility();
     (void)context;

@@ -57,7 +57,7 @@ RasteredScene rasterScene(vk::Context& context, const std::string& name, uint32_
     std::vector<glm::dvec3> B(r.mesh.size());
     for (size_t i = 0; i < B.size(); ++i) B[i] = problem.emission[i] + 0.5 * std::numbers::pi * problem.rho[i];
     const auto vertexB = vertexRadiosity(r.mesh, B);
-    r.trace = makeTraceScene(r.scene.materials, r.mesh, radianceFromRadiosity(vertexB));
+    r.trace = makeTraceScene(r.scene, r.mesh, radianceFromRadiosity(vertexB));
     GouraudRaster local(context, size, size);
     GouraudRaster& raster = rasterOut ? *rasterOut : local;
     r.gouraud = raster.render(makeRasterMesh(r.scene, r.mesh, vertexB), r.scene.cameras.at(0), r.scene.bounds.diagonal());
@@ -170,6 +170,8 @@ TEST(RayPass, GpuTracerAgreesWithTheCpuTwin) {
     GouraudRaster raster(context, size, size);
     const RasteredScene r = rasterScene(context, "mirror_glass.gltf", size, 400, &raster);
     const Camera& camera = r.scene.cameras.at(0);
+    // The glass sphere's NORMALs: both tracers refract about the interpolated shading normals.
+    EXPECT_FALSE(r.trace.shading.empty());
     for (Accel accel : {Accel::bvh, Accel::grid}) {
         TraceOptions options;
         options.accel = accel;

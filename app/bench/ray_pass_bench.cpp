@@ -60,7 +60,7 @@ int runRayBench(const RayBenchOptions& o) {
     std::vector<glm::dvec3> B(mesh.size());
     for (size_t i = 0; i < B.size(); ++i) B[i] = problem.emission[i] + 0.5 * std::numbers::pi * problem.rho[i];
     const auto vertexB = vertexRadiosity(mesh, B);
-    const TraceScene traceScene = makeTraceScene(scene.materials, mesh, radianceFromRadiosity(vertexB));
+    const TraceScene traceScene = makeTraceScene(scene, mesh, radianceFromRadiosity(vertexB));
 
     vk::Context context(vk::ContextOptions::fromEnvironment());
     GouraudRaster raster(context, width, height);

@@ -147,7 +147,7 @@ int runStageTable(const StageTableOptions& o) {
         const Camera mirrorCamera = sceneCamera(mirrors);
         const ImageRGB mirrorImage =
             mirrorRaster.render(makeRasterMesh(mirrors, mirrorMesh, mirrorB), mirrorCamera, mirrors.bounds.diagonal());
-        const TraceScene traceScene = makeTraceScene(mirrors.materials, mirrorMesh, radianceFromRadiosity(mirrorB));
+        const TraceScene traceScene = makeTraceScene(mirrors, mirrorMesh, radianceFromRadiosity(mirrorB));
         reflections.gpu.push_back(medianSeconds(o.runs, [&] {
             ImageRGB image = mirrorImage;
             compositeReflectionsGpu(context, image, mirrorRaster, traceScene, mirrorCamera, TraceOptions{});

@@ -115,7 +115,7 @@ Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& s
     const auto vertexB = m.solution.elements ? display.vertexRadiosity : vertexRadiosity(m.mesh, m.solution.result.radiosity);
     m.image = raster.render(makeRasterMesh(scene, shaded, vertexB), camera, scene.bounds.diagonal());
     if (std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& x) { return x.specular(); })) {
-        const TraceScene trace = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
+        const TraceScene trace = makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB));
         compositeReflections(m.image, trace, camera, TraceOptions{});
     }
     m.imageSeconds = since(t1);

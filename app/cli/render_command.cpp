@@ -270,7 +270,7 @@ int runRender(const RenderOptions& optionsIn) {
         trace.directPixel = directPixel;
         if (options.lightSamples) trace.lightSamples = options.lightSamples;
         stats.lightSamples = directPixel ? trace.lightSamples : 0;
-        TraceScene traceScene = makeTraceScene(scene.materials, shaded, radianceFromRadiosity(vertexB));
+        TraceScene traceScene = makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB));
         addTraceTextures(traceScene, scene, shaded, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         const bool onGpu = plan.reflections == Device::gpu;

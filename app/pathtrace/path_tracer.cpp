@@ -3,6 +3,7 @@
 #include "pathtrace/path_tracer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -15,6 +16,7 @@
 #include "raytrace/punctual_lights.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/materials.h"
+#include "shared/ray_math.h"
 
 namespace luz {
 namespace {
@@ -53,8 +55,9 @@ float powerHeuristic(float a, float b) {
     return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
-TriangleSoup soupOf(const Scene& scene, std::vector<uint32_t>& triangleMaterial) {
+TriangleSoup soupOf(const Scene& scene, std::vector<uint32_t>& triangleMaterial, ShadingNormalTable& shading) {
     TriangleSoup soup;
+    std::vector<std::array<glm::vec3, 3>> corners;  // the NORMALs of each soup triangle ((0, 0, 0): none)
     for (const TriangleMesh& mesh : scene.meshes) {
         if (mesh.material >= scene.materials.size())
             throw Error(strf("%s: mesh '%s' has material %u of %zu", scene.source.string().c_str(), mesh.name.c_str(),
@@ -72,9 +75,18 @@ TriangleSoup soupOf(const Scene& scene, std::vector<uint32_t>& triangleMaterial)
             if (!(area > 0.0f) || !std::isfinite(area)) continue;  // the patch mesh drops these too
             soup.corners.insert(soup.corners.end(), p, p + 3);
             triangleMaterial.push_back(mesh.material);
+            // The Whitted pass's shading normals: specular triangles with NORMALs only.
+            std::array<glm::vec3, 3> n{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
+            if (!mesh.normals.empty() && scene.materials[mesh.material].specular())
+                for (int c = 0; c < 3; ++c) n[c] = mesh.normals[mesh.indices[k + c]];
+            corners.push_back(n);
         }
     }
     soup.flags.assign(soup.size(), 0u);  // both sides can be hit: sidedness is decided per material
+    for (uint32_t t = 0; t < soup.size(); ++t)
+        if (corners[t][0] != glm::vec3(0.0f))
+            shading.set(t, soup.size(), corners[t].data(),
+                        glm::normalize(triangleNormal(soup.corner(t, 0), soup.corner(t, 1), soup.corner(t, 2))));
     return soup;
 }
 
@@ -84,7 +96,7 @@ PathTracer::PathTracer(const Scene& scene, const PathTraceOptions& options)
     : scene_(scene),
       options_(options),
       triangleMaterial_(),
-      caster_(soupOf(scene, triangleMaterial_), options.accel),
+      caster_(soupOf(scene, triangleMaterial_, shading_), options.accel),
       lights_(punctualLightData(scene.lights)),
       offsetScale_(offsetScale(caster_.soup())) {
     const TriangleSoup& soup = caster_.soup();
@@ -168,18 +180,21 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
         glm::vec3 kr = m.metalReflectance;
         glm::vec3 kt(0.0f);
         glm::vec3 transmitted(0.0f);
-        const float cosI = std::min(-glm::dot(v, facing), 1.0f);
+        // The specular lobes about the Whitted pass's shading normal n (shared/ray_math.h's guard).
+        const float etaI = front ? 1.0f : m.ior;
+        const float etaT = front ? m.ior : 1.0f;
+        const float eta = etaI / etaT;
+        const glm::vec3 shading = shading_.at(tri, hit.u, hit.v);
+        const glm::vec3 n = shared::raySpecularNormal(v, facing, cosDir < 0.0f ? shading : -shading, dielectric ? eta : 0.0f);
+        const float cosI = std::min(-glm::dot(v, n), 1.0f);
         if (dielectric) {
-            const float etaI = front ? 1.0f : m.ior;
-            const float etaT = front ? m.ior : 1.0f;
-            const float eta = etaI / etaT;
             const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
             float fresnel = 1.0f;
             if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
             if (fresnel >= 1.0f) {
                 fresnel = 1.0f;
             } else {
-                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * facing);
+                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * n);
                 kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
             }
             kr += glm::vec3(m.dielectricWeight * fresnel);
@@ -193,7 +208,7 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
             const float exponent = shared::highlightExponent(m.roughness);
             for (const shared::PunctualLightData& light : lights_) {
                 const shared::LightSample ls = shared::punctualLightSample(light, point);
-                const glm::vec3 h = shared::highlightRadiance(kr, facing, -v, ls, exponent);
+                const glm::vec3 h = shared::highlightRadiance(kr, n, -v, ls, exponent);
                 if (!(h.x + h.y + h.z > 0.0f)) continue;
                 const Ray shadow = ls.distance < 0.0f
                                        ? Ray{origin, ls.direction, 0.0f, kRayInfinity}
@@ -262,7 +277,7 @@ glm::dvec3 PathTracer::sample(const Ray& primary, Pcg32& rng, uint64_t& rays, bo
         } else if (u < pd + pr) {
             throughput *= kr / pr;
             afterDiffuse = false;
-            ray = Ray{origin, glm::normalize(v - 2.0f * glm::dot(v, facing) * facing), 0.0f, kRayInfinity};
+            ray = Ray{origin, shared::rayMirrorDirection(v, n), 0.0f, kRayInfinity};
         } else if (u < pd + pr + pt) {
             throughput *= kt / pt;
             afterDiffuse = false;

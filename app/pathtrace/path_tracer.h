@@ -25,6 +25,7 @@
 #include "pathtrace/random.h"
 #include "raytrace/accel.h"
 #include "raytrace/ray.h"
+#include "raytrace/shading_normals.h"
 #include "render/image.h"
 #include "scene/scene.h"
 #include "shared/punctual.h"
@@ -98,6 +99,7 @@ private:
     const Scene& scene_;
     PathTraceOptions options_;
     std::vector<uint32_t> triangleMaterial_;  // per soup triangle (filled before caster_ is built)
+    ShadingNormalTable shading_;              // the specular triangles' NORMALs (filled with them)
     RayCaster caster_;
     std::vector<Emitter> emitters_;
     std::vector<float> emitterCdf_;         // inclusive prefix sums, last = 1

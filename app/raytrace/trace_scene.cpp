@@ -39,6 +39,12 @@ TraceScene makeTraceScene(std::span<const Material> materials, const PatchMesh& 
     return s;
 }
 
+TraceScene makeTraceScene(const Scene& scene, const PatchMesh& mesh, std::span<const glm::vec3> vertexRadiance) {
+    TraceScene s = makeTraceScene(scene.materials, mesh, vertexRadiance);
+    s.shading = shadingNormalsFor(scene, s.triangles, s.triangleMaterial);
+    return s;
+}
+
 std::vector<glm::vec3> radianceFromRadiosity(std::span<const glm::dvec3> vertexRadiosity) {
     std::vector<glm::vec3> out(vertexRadiosity.size());
     for (size_t i = 0; i < out.size(); ++i) out[i] = glm::vec3(vertexRadiosity[i] / std::numbers::pi);

@@ -10,6 +10,7 @@
 
 #include "radiosity/patch_mesh.h"
 #include "raytrace/ray.h"
+#include "raytrace/shading_normals.h"
 #include "scene/scene.h"
 #include "scene/texture_pack.h"
 
@@ -33,6 +34,9 @@ struct TraceScene {
     TexturePack textures;
     std::vector<uint32_t> triangleTexture;  // TexturePack material per triangle, or kUntextured
     std::vector<glm::vec4> cornerUv;        // 3 per triangle: base colour uv (xy), emissive uv (zw)
+
+    // Shading normals of curved specular triangles (raytrace/shading_normals.h); empty: flat facets.
+    ShadingNormalTable shading;
 
     uint32_t size() const { return triangles.size(); }
     // I_local at barycentrics (u, v) of corners 1 and 2, plus the reflected part of a direct
@@ -59,6 +63,10 @@ struct TraceScene {
 // mismatch or a material index out of range.
 TraceScene makeTraceScene(std::span<const Material> materials, const PatchMesh& mesh,
                           std::span<const glm::vec3> vertexRadiance);
+
+// The same, with the shading normals of the scene's curved specular surfaces (their glTF NORMALs)
+// carried onto the patch mesh's triangles: what luz render and luz view trace.
+TraceScene makeTraceScene(const Scene& scene, const PatchMesh& mesh, std::span<const glm::vec3> vertexRadiance);
 
 // Vertex radiosity B (exitance, as vertexRadiosity() gives it) to radiance B / pi.
 std::vector<glm::vec3> radianceFromRadiosity(std::span<const glm::dvec3> vertexRadiosity);

@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include "scene/materials.h"
+#include "shared/ray_math.h"
 
 namespace luz {
 namespace {
@@ -121,18 +122,22 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
         }
 
         // Shading frame facing the incoming ray; the hit point from barycentrics (more accurate
-        // than origin + t dir, as Wachter & Binder recommend).
+        // than origin + t dir, as Wachter & Binder recommend). Reflection, refraction, Fresnel and
+        // highlights use the interpolated shading normal n where the triangle has one and the
+        // guard of shared/ray_math.h keeps it; ray origins are offset along the geometric normal.
         const glm::vec3 facing = front ? normal : -normal;
         const glm::vec3 point = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
-        const float cosI = std::min(-glm::dot(v, facing), 1.0f);  // >= 0
+        // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
+        const float etaI = front ? 1.0f : m.ior;
+        const float etaT = front ? m.ior : 1.0f;
+        const float eta = etaI / etaT;
+        const glm::vec3 shading = scene_.shading.at(tri, hit.u, hit.v);
+        const glm::vec3 n = shared::raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0f);
+        const float cosI = std::min(-glm::dot(v, n), 1.0f);  // >= 0
         glm::vec3 kr = m.metalReflectance;
         glm::vec3 kt(0.0f);
         glm::vec3 transmitted(0.0f);
         if (dielectric) {
-            // Entering when the ray meets the front (outward) side: relative index 1/n, else n.
-            const float etaI = front ? 1.0f : m.ior;
-            const float etaT = front ? m.ior : 1.0f;
-            const float eta = etaI / etaT;
             const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
             float fresnel = 1.0f;
             if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
@@ -140,13 +145,13 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
                 ++stats.totalInternalReflections;  // all of it goes to reflection
                 fresnel = 1.0f;
             } else {
-                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * facing);  // Snell
+                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * n);  // Snell
                 kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
             }
             kr += glm::vec3(m.dielectricWeight * fresnel);
         }
         if (shadows_ && maxChannel(job.weight * kr) >= options_.minWeight)
-            sum += job.weight * highlights(point, facing, -v, kr, m.roughness, stats);
+            sum += job.weight * highlights(point, facing, n, -v, kr, m.roughness, stats);
         // Children: transmission pushed first so reflection is walked first (order only affects
         // the summation order, which is fixed, so results stay deterministic).
         const uint32_t depth = job.depth + 1;
@@ -166,7 +171,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
                 ++stats.cutByWeight;
             } else {
                 ++stats.reflectionRays;
-                const glm::vec3 reflected = glm::normalize(v - 2.0f * glm::dot(v, facing) * facing);
+                const glm::vec3 reflected = shared::rayMirrorDirection(v, n);
                 stack.push_back({Ray{offsetRayOrigin(point, facing, offsetScale_), reflected, 0.0f, kRayInfinity}, wr, depth,
                                  SegmentKind::reflection});
             }
@@ -178,15 +183,16 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
     return sum;
 }
 
-glm::vec3 WhittedTracer::highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& toViewer,
-                                     const glm::vec3& specular, float roughness, TraceStats& stats) const {
+glm::vec3 WhittedTracer::highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& shading,
+                                     const glm::vec3& toViewer, const glm::vec3& specular, float roughness,
+                                     TraceStats& stats) const {
     const float exponent = shared::highlightExponent(roughness);
     const glm::vec3 origin = offsetRayOrigin(point, facing, offsetScale_);
     glm::vec3 sum(0.0f);
     ShadowStats shadow;
     for (uint32_t l = 0; l < shadows_->lightCount(); ++l) {
         const shared::LightSample ls = shared::punctualLightSample(shadows_->light(l), point);
-        const glm::vec3 h = shared::highlightRadiance(specular, facing, toViewer, ls, exponent);
+        const glm::vec3 h = shared::highlightRadiance(specular, shading, toViewer, ls, exponent);
         if (!(maxChannel(h) > 0.0f)) continue;  // below the surface, outside the cone, or negligible: no ray
         if (!shadows_->visible(l, origin, ls, shadow)) continue;
         sum += h;

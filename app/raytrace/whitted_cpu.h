@@ -77,7 +77,9 @@ struct TraceSegment {
 // the ray meets the front side, leaving (n) otherwise, all to reflection under total internal
 // reflection. The back of a one-sided non-dielectric surface is black and ends the branch (it has no
 // patches); triangles of doubleSided materials are hit from the front only (their twin covers the
-// back), so a doubleSided dielectric is always "entered". Geometric normals only (flat facets).
+// back), so a doubleSided dielectric is always "entered". Specular hits reflect and refract about the
+// interpolated shading normal where the triangle has one (scene.shading), with shared/ray_math.h's
+// guard falling back to the geometric normal; flat facets elsewhere.
 // Punctual lights (scene.lights) add a highlight at each specular hit whose branch is traced on
 // (below maxDepth, weight above minWeight), behind a shadow ray through the light's light buffer:
 // k_r f(l, v) E cos(theta_l) with the microfacet Blinn-Phong lobe of shaders/shared/punctual.h,
@@ -114,10 +116,11 @@ private:
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
                     bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0) const;
-    // Sum of the unshadowed lights' highlights at a specular hit (facing: unit normal on the
-    // viewer's side; specular: k_r there).
-    glm::vec3 highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& toViewer,
-                         const glm::vec3& specular, float roughness, TraceStats& stats) const;
+    // Sum of the unshadowed lights' highlights at a specular hit (facing: unit geometric normal on
+    // the viewer's side, which offsets the shadow rays; shading: the normal the lobe is about;
+    // specular: k_r there).
+    glm::vec3 highlights(const glm::vec3& point, const glm::vec3& facing, const glm::vec3& shading,
+                         const glm::vec3& toViewer, const glm::vec3& specular, float roughness, TraceStats& stats) const;
 
     const TraceScene& scene_;
     TraceOptions options_;

@@ -87,6 +87,16 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
     textureRecords_ = upload(context, scene.textures.records);
     textureMaterials_ = upload(context, scene.textures.materials);
     cornerUv_ = upload(context, scene.cornerUv);
+    // Shading normals: an index per triangle (flat when the table has none) and vec4 normals.
+    static_assert(shared::kWhittedFlat == ShadingNormalTable::kFlat, "one flat marker for both tracers");
+    const std::vector<uint32_t> shading =
+        scene.shading.empty() ? std::vector<uint32_t>(n, shared::kWhittedFlat) : scene.shading.triangleFirst;
+    if (shading.size() != n)
+        throw Error(strf("GPU ray pass: %zu shading-normal entries for %u triangles", shading.size(), n));
+    std::vector<glm::vec4> normals;
+    for (const glm::vec3& v : scene.shading.normals) normals.push_back(glm::vec4(v, 0.0f));
+    triangleShading_ = upload(context, shading);
+    shadingNormals_ = upload(context, normals);
     switch (options_.accel) {
         case Accel::bvh:
             nodes_ = upload(context, caster_.bvh().nodes);
@@ -208,7 +218,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
                                                  &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
                                                  &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
-                                                 &emitterEntries_, &triangleEmitter_});
+                                                 &emitterEntries_, &triangleEmitter_, &triangleShading_, &shadingNormals_});
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
@@ -290,7 +300,7 @@ void GpuWhittedTracer::recordListed(VkCommandBuffer cmd, const vk::Buffer& visib
                                                  &materials_, &nodes_, &indices_, &output, &frameCounters_, &list, &lights_,
                                                  &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
                                                  &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
-                                                 &emitterEntries_, &triangleEmitter_});
+                                                 &emitterEntries_, &triangleEmitter_, &triangleShading_, &shadingNormals_});
     const shared::WhittedPush push{0u, 0xffffffffu};  // the indirect dispatch bounds the items
     kernel_.dispatchIndirect(cmd, set, &push, indirect);
 }

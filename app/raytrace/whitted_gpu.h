@@ -96,6 +96,7 @@ private:
     vk::Buffer frameParams_, frameCounters_;  // recordListed's (host-visible parameters, a dummy counter)
     EmitterTable emitters_;                                              // --direct pixel only
     vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
+    vk::Buffer triangleShading_, shadingNormals_;  // shading normals (every triangle kWhittedFlat when none)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
 };
 

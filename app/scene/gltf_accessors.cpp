@@ -318,6 +318,22 @@ std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, co
     return positions;
 }
 
+std::vector<glm::vec3> readNormals(const tinygltf::Model& model, int index, const std::string& use) {
+    if (index >= 0 && size_t(index) < model.accessors.size()) {
+        const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+        const int ct = accessor.componentType;
+        const bool quantized = (ct == TINYGLTF_COMPONENT_TYPE_BYTE || ct == TINYGLTF_COMPONENT_TYPE_SHORT) && accessor.normalized;
+        if (accessor.type != TINYGLTF_TYPE_VEC3 || (ct != TINYGLTF_COMPONENT_TYPE_FLOAT && !quantized))
+            throw Error(strf("accessor %d (%s): must be VEC3 float or normalized byte/short, not %s %s", index,
+                             use.c_str(), typeName(accessor.type), componentName(ct)));
+    }
+    const AccessorData data = readAccessor(model, index, use);
+    std::vector<glm::vec3> normals(size_t(data.count));
+    for (uint64_t i = 0; i < data.count; ++i)
+        normals[size_t(i)] = glm::vec3(glm::dvec3(data.at(i, 0), data.at(i, 1), data.at(i, 2)));
+    return normals;
+}
+
 std::vector<glm::vec2> readTexcoords(const tinygltf::Model& model, int index, const std::string& use) {
     if (index >= 0 && size_t(index) < model.accessors.size()) {
         const tinygltf::Accessor& accessor = model.accessors[size_t(index)];

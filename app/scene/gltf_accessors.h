@@ -54,6 +54,10 @@ AccessorData readAccessor(const tinygltf::Model& model, int index, const std::st
 // VEC3 positions, all finite: float, or (KHR_mesh_quantization) byte/short, normalized or not.
 std::vector<glm::vec3> readPositions(const tinygltf::Model& model, int index, const std::string& use);
 
+// VEC3 normals: float, or (KHR_mesh_quantization) byte/short normalized. Values as stored, unchecked
+// (a zero or non-finite normal is the caller's to handle: luz shades its triangles flat).
+std::vector<glm::vec3> readNormals(const tinygltf::Model& model, int index, const std::string& use);
+
 // VEC2 texture coordinates: float, unsigned byte/short normalized (core glTF), or any of
 // KHR_mesh_quantization's integer forms.
 std::vector<glm::vec2> readTexcoords(const tinygltf::Model& model, int index, const std::string& use);

@@ -32,6 +32,23 @@
 namespace luz {
 namespace {
 
+// glTF NORMALs to world space: the inverse transpose of the node's linear part keeps them
+// perpendicular to the transformed surface and on its outer side, mirroring (negative determinant)
+// transforms included, whose triangles the loader turns back to counter-clockwise. Renormalised;
+// a zero or non-finite result (a bad file normal, a singular transform) becomes (0, 0, 0).
+std::vector<glm::vec3> worldNormals(const std::vector<glm::vec3>& local, const glm::dmat4& world) {
+    const glm::dmat3 linear(world);
+    const bool singular = glm::determinant(linear) == 0.0;
+    const glm::dmat3 normalMatrix = singular ? glm::dmat3(0.0) : glm::transpose(glm::inverse(linear));
+    std::vector<glm::vec3> out(local.size(), glm::vec3(0.0f));
+    for (size_t i = 0; i < local.size(); ++i) {
+        const glm::dvec3 n = normalMatrix * glm::dvec3(local[i]);
+        const double length = glm::length(n);
+        if (std::isfinite(length) && length > 1e-30) out[i] = glm::vec3(n / length);
+    }
+    return out;
+}
+
 namespace fs = std::filesystem;
 using ull = unsigned long long;
 using nlohmann::json;
@@ -419,6 +436,18 @@ void SceneBuilder::addPrimitive(int meshIndex, size_t p, const glm::dmat4& world
         if (out.texcoords[ref->texCoord].size() != local.size())
             throw Error(strf("%s: %s has %zu elements, POSITION %zu", where.c_str(), name.c_str(),
                              out.texcoords[ref->texCoord].size(), local.size()));
+    }
+
+    auto normal = prim.attributes.find("NORMAL");
+    if (normal != prim.attributes.end() && !out.indices.empty()) {
+        out.normals = worldNormals(readNormals(model_, normal->second, "NORMAL of " + where), world);
+        if (out.normals.size() != local.size())
+            throw Error(strf("%s: NORMAL has %zu elements, POSITION %zu", where.c_str(), out.normals.size(), local.size()));
+        size_t unusable = 0;
+        for (const glm::vec3& n : out.normals) unusable += n == glm::vec3(0.0f) ? 1 : 0;
+        if (unusable != 0)
+            log::warn(strf("%s: %s: %zu of %zu NORMALs are zero or not finite; their triangles are shaded flat",
+                           file_.string().c_str(), where.c_str(), unusable, out.normals.size()));
     }
 
     out.positions.reserve(local.size());

@@ -69,6 +69,10 @@ struct TriangleMesh {
     std::vector<uint32_t> indices;     // 3 per triangle, counter-clockwise front faces
     // TEXCOORD_n per vertex, for the sets its material's textures use (others stay empty).
     std::vector<std::vector<glm::vec2>> texcoords;
+    // NORMAL per vertex (glTF 2.0 3.7.2.1), world space: the node's normal matrix (inverse
+    // transpose) applied, renormalised; (0, 0, 0) where the file's normal is zero or not finite (its
+    // triangles are shaded flat). Empty: the primitive has no NORMAL, flat normals (the spec's rule).
+    std::vector<glm::vec3> normals;
 };
 
 struct Camera {

@@ -487,7 +487,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             trace.sky = s.sky;  // rays that leave the scene see the sky, as in luz render
             t0 = Clock::now();
             if (!s.traceScene) {
-                s.traceScene = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
+                s.traceScene = makeTraceScene(s.scene, s.shownMesh(), radianceFromRadiosity(s.vertexB));
                 addTraceTextures(*s.traceScene, s.scene, s.shownMesh(), s.vertexH);
                 s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
             } else if (s.traceRadianceStale) {  // the same geometry: only the corner radiance changes

@@ -149,6 +149,43 @@ LUZ_FN float fresnelDielectricExact(float cosI, float etaI, float etaT) {
     return float(0.5 * (rs * rs + rp * rp));
 }
 
+// ---- Shading normals at specular hits (glTF NORMAL interpolated over the triangle, Phong 1975).
+
+// The shading normal at barycentrics (u, v) of corners 1 and 2 from the corners' unit normals,
+// renormalised; (0, 0, 0) where they cancel (no direction to use: the caller keeps the flat one).
+LUZ_FN vec3 rayInterpolatedNormal(vec3 n0, vec3 n1, vec3 n2, float u, float v) {
+    vec3 n = (1.0f - u - v) * n0 + u * n1 + v * n2;
+    float length2 = dot(n, n);
+    if (!(length2 > 1e-12f) || !rayFinite(length2)) return vec3(0.0f);
+    return n / sqrt(length2);
+}
+
+// The mirror direction of unit v about unit n, R = V - 2 (V.N) N (renormalised against rounding).
+LUZ_FN vec3 rayMirrorDirection(vec3 v, vec3 n) { return normalize(v - 2.0f * dot(v, n) * n); }
+
+// The normal a specular hit reflects, refracts and weighs Fresnel about. v: unit incoming
+// direction; facing: the unit geometric normal on v's side (dot(v, facing) <= 0); shading: the
+// unit shading normal turned to the same side of the triangle (its front or back as facing is), or
+// (0, 0, 0) for none; eta: the relative index etaI / etaT of a dielectric, 0 for a metal.
+// Interpolated normals are not the surface's: about them the mirror ray can point below the
+// geometric surface, or the refracted one above it, near the silhouette of a coarse mesh (Veach
+// 1997, thesis section 5.3, on shading normals). luz then uses the geometric normal for the whole
+// hit (reflection, refraction and Fresnel alike, so k_r + k_t stays one Fresnel split) rather
+// than bending the ray to the surface: the flat facet's answer, never a ray through the surface.
+// Also where the shading normal leans away from the facet (dot <= 0) or the viewer sees its back.
+LUZ_FN vec3 raySpecularNormal(vec3 v, vec3 facing, vec3 shading, float eta) {
+    if (!(dot(shading, facing) > 0.0f)) return facing;
+    float cosI = -dot(v, shading);
+    if (!(cosI > 0.0f)) return facing;
+    cosI = min(cosI, 1.0f);
+    if (!(dot(rayMirrorDirection(v, shading), facing) > 0.0f)) return facing;
+    if (eta > 0.0f) {
+        float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
+        if (k > 0.0f && !(dot(normalize(eta * v + (eta * cosI - sqrt(k)) * shading), facing) < 0.0f)) return facing;
+    }
+    return shading;
+}
+
 LUZ_NAMESPACE_END
 
 #endif

@@ -61,7 +61,12 @@ const uint kWhittedBindingCornerUv = 19u;         // vec4 per corner: base colou
 const uint kWhittedBindingEmitters = 20u;        // EmitterRange per emitter (params.direct.z of them)
 const uint kWhittedBindingEmitterEntries = 21u;  // EmitterEntry per emissive triangle
 const uint kWhittedBindingTriangleEmitter = 22u; // uint per triangle: its EmitterRange, or kNoEmitter
-const uint kWhittedBindingCount = 23u;
+// Shading normals (raytrace/shading_normals.h): per triangle the first of its three corner normals
+// in ShadingNormals, or kWhittedFlat (every entry, when nothing is curved).
+const uint kWhittedBindingTriangleShading = 23u;  // uint per triangle
+const uint kWhittedBindingShadingNormals = 24u;   // vec4 per corner of a smooth triangle (xyz unit, front side)
+const uint kWhittedFlat = 0xffffffffu;
+const uint kWhittedBindingCount = 25u;
 
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {

@@ -31,6 +31,7 @@ std::string gltfScene(const std::vector<GltfMesh>& meshes, const GltfCamera& cam
     std::string bytes;
     json accessors = json::array(), views = json::array(), jmeshes = json::array(), materials = json::array(),
          nodes = json::array();
+    std::vector<size_t> extra;  // meshes with NORMALs
     for (size_t m = 0; m < meshes.size(); ++m) {
         const GltfMesh& g = meshes[m];
         glm::vec3 lo(1e30f), hi(-1e30f);
@@ -49,9 +50,23 @@ std::string gltfScene(const std::vector<GltfMesh>& meshes, const GltfCamera& cam
                                {"metallicFactor", g.metallic},
                                {"roughnessFactor", g.roughness}}},
                              {"emissiveFactor", {g.emissive.x, g.emissive.y, g.emissive.z}}});
-        const json primitive = {{"attributes", {{"POSITION", 2 * m}}}, {"indices", 2 * m + 1}, {"material", m}};
+        json attributes = {{"POSITION", 2 * m}};
+        if (!g.normals.empty()) {  // after every mesh's two views and accessors, numbered from the end
+            attributes["NORMAL"] = 2 * meshes.size() + extra.size();
+            extra.push_back(m);
+        }
+        const json primitive = {{"attributes", attributes}, {"indices", 2 * m + 1}, {"material", m}};
         jmeshes.push_back({{"primitives", json::array({primitive})}});
-        nodes.push_back({{"mesh", m}});
+        json node = {{"mesh", m}};
+        if (g.scale != glm::vec3(1.0f)) node["scale"] = {g.scale.x, g.scale.y, g.scale.z};
+        nodes.push_back(node);
+    }
+    for (size_t m : extra) {  // the NORMAL accessors, one view each
+        const GltfMesh& g = meshes[m];
+        const size_t offset = bytes.size();
+        bytes.append(reinterpret_cast<const char*>(g.normals.data()), g.normals.size() * 12);
+        views.push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", g.normals.size() * 12}});
+        accessors.push_back({{"bufferView", views.size() - 1}, {"componentType", 5126}, {"count", g.normals.size()}, {"type", "VEC3"}});
     }
     // Camera looks down its -z: rotation taking -z to the view direction, +y towards up.
     const glm::vec3 f = glm::normalize(camera.target - camera.eye);

@@ -16,6 +16,8 @@ struct GltfMesh {
     glm::vec3 emissive{0.0f};
     float metallic = 0.0f;
     float roughness = 1.0f;
+    std::vector<glm::vec3> normals;  // NORMAL per position (written as given, bad values too); empty: none
+    glm::vec3 scale{1.0f};           // the node's scale (a negative component mirrors the mesh)
 };
 
 // A camera at `eye` looking at `target` (up +y), vertical field of view in radians.
