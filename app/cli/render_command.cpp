@@ -270,7 +270,14 @@ int runRender(const RenderOptions& optionsIn) {
         trace.directPixel = directPixel;
         if (options.lightSamples) trace.lightSamples = options.lightSamples;
         stats.lightSamples = directPixel ? trace.lightSamples : 0;
+        const auto sceneStart = Clock::now();
         TraceScene traceScene = makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB));
+        if (!traceScene.shading.empty())
+            log::info(strf("ray pass: %zu of %u triangles with shading normals (%.1f KiB), found in %.3f s",
+                           traceScene.shading.normals.size() / 3, traceScene.size(),
+                           double(traceScene.shading.normals.size() * sizeof(glm::vec3) +
+                                  traceScene.shading.triangleFirst.size() * sizeof(uint32_t)) / 1024.0,
+                           since(sceneStart)));
         addTraceTextures(traceScene, scene, shaded, vertexH);
         traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
         const bool onGpu = plan.reflections == Device::gpu;
