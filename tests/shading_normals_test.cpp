@@ -17,6 +17,7 @@
 #include "raytrace/whitted_cpu.h"
 #include "scene/gltf_loader.h"
 #include "shared/ray_math.h"
+#include "core/error.h"
 #include "core/log.h"
 #include "support/gltf_writer.h"
 #include "support/test_support.h"
@@ -280,6 +281,21 @@ TEST(ShadingNormals, BadNormalsLoadWithAWarningAndLeaveTheirTrianglesFlat) {
     // Tracing through the flat and smooth triangles alike gives finite radiance.
     const ImageRGB image = traceImage(t.trace, scene.cameras.at(0), 32, 32, TraceOptions{});
     for (float v : image.rgb) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST(ShadingNormals, NormalCountUnlikePositionsIsAClearLoadError) {
+    test::GltfMesh sphere = mirrorSphere(4, 8, true);
+    sphere.normals.pop_back();  // one NORMAL short of POSITION
+    const auto path = test::scratchDir("ShadingNormalsShort") / "scene.gltf";
+    test::writeFile(path, test::gltfScene({sphere}, test::GltfCamera{}));
+    try {
+        loadScene(path);
+        ADD_FAILURE() << "loaded a NORMAL accessor shorter than POSITION";
+    } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("NORMAL"), std::string::npos) << message;
+        EXPECT_NE(message.find("POSITION"), std::string::npos) << message;
+    }
 }
 
 TEST(ShadingNormals, ReferenceReflectsAboutTheSameNormalsAsTheRayPass) {

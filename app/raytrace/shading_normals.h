@@ -17,9 +17,10 @@
 
 namespace luz {
 
-// Per triangle: the first of its three corner normals in `normals`, or kFlat. Memory: 4 bytes per
-// triangle once any triangle has normals (0 otherwise), plus 36 bytes per smooth triangle (48 on
-// the device, as vec4).
+// Per triangle: the first of its three corner normals in `normals`, or kFlat. Memory on the host:
+// 4 bytes per triangle once any triangle has normals (0 otherwise), plus 36 bytes per smooth
+// triangle; on the device 4 bytes per triangle always (the shader reads the index unconditionally)
+// plus 48 per smooth triangle (vec4).
 struct ShadingNormalTable {
     static constexpr uint32_t kFlat = 0xffffffffu;
     std::vector<uint32_t> triangleFirst;  // empty: every triangle flat
