@@ -18,6 +18,7 @@
 #include "radiosity/shooting.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
+#include "support/mirror_box.h"
 
 namespace luz {
 namespace {
@@ -86,6 +87,51 @@ TEST_P(ShotEnergy, UnshotPowerNeverGrowsAndTheBoundHolds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergy, ::testing::Range<size_t>(0, 5));
+
+// Shots through a mirror (extended form factors, shooting.h's addSpecularShot): the closed box with
+// a mirror wall (lossless, and k_r = 0.5) and a mirror on two opposite walls (paths bounce between
+// them up to --max-depth): no shooter delivers more than it sends (1e-5: float32 factors), and the
+// unshot power never grows (walls rho 0.9).
+TEST(ShotEnergyMirror, ShotsThroughMirrorsConserveEnergy) {
+    struct Case {
+        float kr;
+        std::vector<uint32_t> mirrors;
+    };
+    for (const Case& c : {Case{1.0f, {0}}, Case{0.5f, {0}}, Case{0.9f, {0, 1}}}) {
+        SCOPED_TRACE(testing::Message() << "k_r " << c.kr << ", " << c.mirrors.size() << " mirror(s)");
+        const test::MirrorBox box = test::mirrorBox(5, 0.9f, 1.0f, c.kr, c.mirrors);
+        HemicubeSettings settings;
+        settings.resolution = 64;
+        const HemicubeCpu hemicube(box.mesh, settings, makeSpecularPaths(box.scene, box.mesh, {}));
+        ASSERT_NE(hemicube.specularPaths(), nullptr);
+        const FormFactorRowFn rows = shootingRowFn(box.mesh, hemicube);
+        std::vector<float> row(box.mesh.size());
+        double worst = 0.0, selfSeen = 0.0;
+        for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+            rows(i, row);
+            double delivered = 0.0;
+            for (uint32_t j = 0; j < box.mesh.size(); ++j) {
+                ASSERT_GE(row[j], 0.0f);
+                delivered += double(row[j]) * box.mesh.patches[j].area;
+            }
+            selfSeen = std::max(selfSeen, double(row[i]));
+            worst = std::max(worst, delivered / box.mesh.patches[i].area);
+        }
+        EXPECT_LE(worst, 1.0 + 1e-5);
+        // The wall facing a single mirror sees itself (between two facing mirrors only the
+        // mirrors face each other: the side walls' images are coplanar with them).
+        if (c.mirrors.size() == 1) EXPECT_GT(selfSeen, 0.0) << "the wall facing the mirror sees itself";
+        const RadiosityProblem problem = RadiosityProblem::fromScene(box.scene, box.mesh);
+        SolveOptions options;
+        options.tolerance = 1e-4;
+        ProgressiveStepper stepper(rows, problem, options);
+        while (!stepper.done()) stepper.step();
+        const SolveResult r = stepper.result();
+        for (size_t k = 1; k < r.history.size(); ++k)
+            ASSERT_LE(r.history[k], r.history[k - 1] * (1.0 + 1e-9)) << "shot " << k;
+        EXPECT_TRUE(r.converged) << r.message;
+    }
+}
 
 // The closed form's far field (shooting.h, pointToPolygonFactor): random triangles and quads
 // (slivers and irregular quads among them) at random orientations, wholly in front of the point,

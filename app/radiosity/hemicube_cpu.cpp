@@ -77,10 +77,14 @@ struct HemicubeCpu::Scratch {
     std::vector<double> rowSum;      // per patch
     std::vector<double> coverage;    // per patch: delta form factors of every cell it covers
     std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
+    std::vector<double> extended;    // per patch: what arrived through specular surfaces (with SpecularPaths)
+    double surfaceView = 0.0;        // the row's view of the surfaces (ExtendedRowParts)
+    uint64_t rays = 0;
 };
 
-HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
-    : mesh_(mesh), settings_(settings) {
+HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
+                         std::shared_ptr<const SpecularPaths> specular)
+    : mesh_(mesh), specular_(std::move(specular)), settings_(settings) {
     const uint32_t n = settings.resolution;
     if (n < 8 || n > 4096 || n % 2 != 0)
         throw Error(strf("hemicube: resolution %u must be even and in 8..4096", n));
@@ -189,6 +193,7 @@ HemicubeCpu::Scratch HemicubeCpu::makeScratch() const {
     s.item.resize(faceOffset_[5]);
     s.rowSum.resize(mesh_.size());
     s.vertex.resize(mesh_.vertices.size());
+    if (specular_) s.extended.resize(mesh_.size());
     return s;
 }
 
@@ -221,14 +226,41 @@ void HemicubeCpu::formFactorRow(const HemicubeView& view, std::span<float> row, 
     for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
 }
 
-std::vector<float> HemicubeCpu::formFactorMatrix() const {
+void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row, std::span<float> unoccluded,
+                                ExtendedRowParts& parts) const {
+    if (patch >= mesh_.size())
+        throw Error(strf("hemicube: patch %u out of range (%zu patches)", patch, mesh_.size()));
+    const Patch& sender = mesh_.patches[patch];
+    formFactorRow(HemicubeView{sender.centre, sender.normal, patch, patch, 1}, row, unoccluded, parts);
+}
+
+void HemicubeCpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded,
+                                ExtendedRowParts& parts) const {
+    if (row.size() != mesh_.size() || unoccluded.size() != mesh_.size() ||
+        (!parts.throughSpecular.empty() && parts.throughSpecular.size() != mesh_.size()))
+        throw Error(strf("hemicube: rows have %zu, %zu and %zu entries, expected %zu", row.size(), unoccluded.size(),
+                         parts.throughSpecular.size(), mesh_.size()));
+    Scratch scratch = makeScratch();
+    scratch.coverage.assign(mesh_.size(), 0.0);
+    computeRow(view, row, scratch);
+    for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
+    for (size_t j = 0; j < parts.throughSpecular.size(); ++j)
+        parts.throughSpecular[j] = scratch.extended.empty() ? 0.0f : float(scratch.extended[j]);
+    parts.surfaceView = scratch.surfaceView;
+    parts.rays = scratch.rays;
+}
+
+std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceView) const {
     const size_t count = mesh_.size();
     std::vector<float> matrix(count * count);
+    if (surfaceView) surfaceView->assign(count, 0.0);
     tbb::enumerable_thread_specific<Scratch> scratch([this] { return makeScratch(); });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, count), [&](const tbb::blocked_range<size_t>& r) {
         Scratch& s = scratch.local();
-        for (size_t i = r.begin(); i != r.end(); ++i)
+        for (size_t i = r.begin(); i != r.end(); ++i) {
             computeRow(uint32_t(i), std::span<float>(matrix.data() + i * count, count), s);
+            if (surfaceView) (*surfaceView)[i] = s.surfaceView;
+        }
     });
     return matrix;
 }
@@ -458,10 +490,59 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
         }
     }
 
+    const glm::vec3 frame[3] = {x, y, z};
+    gatherCells(eye, frame, row, s);
+}
+
+void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], std::span<float> row, Scratch& s) const {
     std::fill(s.rowSum.begin(), s.rowSum.end(), 0.0);
-    for (uint32_t c = 0; c < faceOffset_[5]; ++c)
-        if (s.item[c] != kNoPatch) s.rowSum[s.item[c]] += deltaFormFactors_[c];
-    for (size_t j = 0; j < row.size(); ++j) row[j] = float(s.rowSum[j]);
+    s.rays = 0;
+    if (!specular_) {
+        double view = 0.0;
+        for (uint32_t c = 0; c < faceOffset_[5]; ++c)
+            if (s.item[c] != kNoPatch) s.rowSum[s.item[c]] += deltaFormFactors_[c];
+        for (size_t j = 0; j < row.size(); ++j) {
+            row[j] = float(s.rowSum[j]);
+            view += s.rowSum[j];
+        }
+        s.surfaceView = view;
+        return;
+    }
+    // Extended form factors: a cell that sees a specular patch is continued from the eye along the
+    // cell centre's direction (the same point sampling of the hemisphere as the cell itself), and
+    // its delta form factor is passed on by k_r and k_t to the diffuse patches its ray reaches.
+    std::fill(s.extended.begin(), s.extended.end(), 0.0);
+    double specularView = 0.0;  // what the cells of pure specular patches pass on to a surface
+    const uint32_t n = settings_.resolution;
+    for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
+        const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
+        const glm::vec3 right = sh::hemicubeFaceRight(face), up = sh::hemicubeFaceUp(face),
+                        forward = sh::hemicubeFaceForward(face);
+        for (uint32_t j = 0; j < cells.y; ++j)
+            for (uint32_t i = 0; i < cells.x; ++i) {
+                const uint32_t c = faceOffset_[face] + j * cells.x + i;
+                const uint32_t item = s.item[c];
+                if (item == kNoPatch) continue;
+                const double dff = deltaFormFactors_[c];
+                if (!specular_->specular(item)) {
+                    s.rowSum[item] += dff;
+                    continue;
+                }
+                const glm::vec3 local = cellA_[face][i] * right + cellB_[face][j] * up + forward;
+                const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
+                const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
+                // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells;
+                // a pure mirror's cells are a surface but for the share that left the scene.
+                if (specular_->keepsOwnCells(item)) s.rowSum[item] += dff;
+                else specularView += dff - escaped;
+            }
+    }
+    double seen = 0.0;
+    for (size_t j = 0; j < row.size(); ++j) {
+        row[j] = float(s.rowSum[j] + s.extended[j]);
+        seen += s.rowSum[j];
+    }
+    s.surfaceView = seen + specularView;
 }
 
 }  // namespace luz

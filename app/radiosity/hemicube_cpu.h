@@ -5,14 +5,18 @@
 // cells each patch wins. Back faces (a patch seen from behind) occlude but receive nothing.
 // A grouped patch (several polygons) is drawn polygon by polygon under its one patch id, each
 // polygon with its own plane for the back-face and depth tests; a patch never sees its own polygons.
+// With SpecularPaths (specular_paths.h), the cells that see a mirror or glass are continued as rays
+// through it: the rows are extended form factors (Sillion & Puech 1989).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "radiosity/patch_mesh.h"
+#include "radiosity/specular_paths.h"
 
 namespace luz {
 
@@ -35,11 +39,20 @@ struct HemicubeSettings {
     float offsetFraction = 1e-5f;
 };
 
+// What a row's cells did beyond the plain hemicube, where specular paths are followed.
+struct ExtendedRowParts {
+    std::span<float> throughSpecular;  // per patch: the part of row[j] that came through specular surfaces
+    double surfaceView = 0.0;          // 1 - the sky's share: the row's sum plus what specular surfaces absorbed
+    uint64_t rays = 0;                 // rays cast through specular surfaces
+};
+
 class HemicubeCpu {
 public:
     // Keeps a reference to mesh, which must outlive this object. Throws Error on bad settings
     // or a patch with a corner count other than 3 or 4 or a corner index out of range.
-    HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings);
+    // specular (may be null): over the same mesh; its cells are then continued (extended rows).
+    HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
+                std::shared_ptr<const SpecularPaths> specular = nullptr);
 
     // Row `patch` of F: row[j] = F_patch,j for every patch j (row[patch] = 0; the sum is <= 1,
     // the rest went to back faces or out of the scene). row.size() must equal mesh.size().
@@ -52,10 +65,16 @@ public:
 
     // The same rows from an arbitrary view over this mesh's items (row and unoccluded: mesh.size()).
     void formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) const;
+    // The same with the extended parts (parts.throughSpecular: mesh.size(), or empty).
+    void formFactorRow(uint32_t patch, std::span<float> row, std::span<float> unoccluded, ExtendedRowParts& parts) const;
+    void formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded,
+                       ExtendedRowParts& parts) const;
 
     // The whole N x N matrix, row-major, rows computed in parallel with TBB. Each row is computed
     // by one thread in a fixed order, so the result is bitwise independent of the thread count.
-    std::vector<float> formFactorMatrix() const;
+    // surfaceView (may be null): each row's ExtendedRowParts::surfaceView (its row sum without
+    // specular surfaces), for the sky's share (sky_light.h).
+    std::vector<float> formFactorMatrix(std::vector<double>* surfaceView = nullptr) const;
 
     // Normalised delta form factors of one face (row-major, j * width + i: top face N x N, sides
     // N x N/2), scaled so that all five faces together sum to exactly 1.
@@ -77,14 +96,19 @@ public:
 
     uint32_t resolution() const { return settings_.resolution; }
     float eyeOffset() const { return eyeOffset_; }  // metres
+    // Null when cells are not continued (no specular patch, or none asked for).
+    const SpecularPaths* specularPaths() const { return specular_.get(); }
 
 private:
     struct Scratch;
     Scratch makeScratch() const;
     void computeRow(uint32_t patch, std::span<float> row, Scratch& scratch) const;
     void computeRow(const HemicubeView& view, std::span<float> row, Scratch& scratch) const;
+    // Sums the cells' delta form factors into row (continuing specular cells) after the z-buffer.
+    void gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], std::span<float> row, Scratch& s) const;
 
     const PatchMesh& mesh_;
+    std::shared_ptr<const SpecularPaths> specular_;
     std::vector<DrawPolygon> polygons_;
     HemicubeSettings settings_;
     float eyeOffset_ = 0.0f;

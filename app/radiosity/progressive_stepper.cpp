@@ -109,7 +109,9 @@ void ProgressiveStepper::shoot() {
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     for (uint32_t j = 0; j < n; ++j) {
-        if (row[j] == 0.0f || j == shooter) continue;
+        // row[shooter] is 0 but where the shooter sees itself in a mirror (extended form
+        // factors, shooting.h's addSpecularShot): that light comes back to it as unshot.
+        if (row[j] == 0.0f) continue;
         const glm::dvec3 dB = problem_.rho[j] * shot * double(row[j]);
         B_[j] += dB;
         unshot_[j] += dB;

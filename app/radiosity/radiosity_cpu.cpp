@@ -28,9 +28,28 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear) {
     return [&mesh, &hemicube, segmentClear](uint32_t patch, std::span<float> row) {
         std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
-        hemicube.formFactorRow(patch, hemicubeRow, coverage);
-        shootingFactors(mesh, patch, hemicubeRow, coverage, row, segmentClear);
+        if (!hemicube.specularPaths()) {
+            hemicube.formFactorRow(patch, hemicubeRow, coverage);
+            shootingFactors(mesh, patch, hemicubeRow, coverage, row, segmentClear);
+            return;
+        }
+        double view = 0.0;
+        extendedShootingRow(mesh, hemicube, patch, segmentClear, hemicubeRow, coverage, row, view);
     };
+}
+
+void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
+                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
+                         std::span<float> out, double& view) {
+    std::vector<float> throughSpecular(hemicube.specularPaths() ? mesh.size() : 0);
+    ExtendedRowParts parts{throughSpecular};
+    hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
+    view = parts.surfaceView;
+    // The direct part takes the closed forms (shooting.h); what came through mirrors and glass,
+    // reciprocity.
+    for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
+    shootingFactors(mesh, patch, hemicubeRow, coverage, out, segmentClear);
+    if (!throughSpecular.empty()) addSpecularShot(mesh.patches[patch].area, mesh, throughSpecular, out);
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
@@ -40,11 +59,8 @@ std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicu
     view.assign(n, 0.0);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         std::vector<float> hemicubeRow(n), coverage(n);
-        hemicube.formFactorRow(uint32_t(i), hemicubeRow, coverage);
-        double sum = 0.0;
-        for (float f : hemicubeRow) sum += double(f);
-        view[i] = sum;
-        shootingFactors(mesh, uint32_t(i), hemicubeRow, coverage, std::span(rows).subspan(i * n, n), segmentClear);
+        extendedShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage,
+                            std::span(rows).subspan(i * n, n), view[i]);
     });
     return rows;
 }
@@ -163,14 +179,18 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     RadiositySolution out;
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
-    const HemicubeCpu hemicube(mesh, hemicubeSettings);
+    // Mirrors and glass pass light on (extended form factors, specular_paths.h): its BVH counts in
+    // the form factors' time.
+    const auto tPaths = std::chrono::steady_clock::now();
+    const HemicubeCpu hemicube(mesh, hemicubeSettings, makeSpecularPaths(scene, mesh, settings.specular));
+    const double pathSeconds = secondsSince(tPaths);
     const uint32_t n = uint32_t(mesh.size());
 
     if (settings.solver == Solver::progressive) {
         // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
         FormFactorRowFn rowFn =
             shootingRowFn(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
-        double rowSeconds = 0.0;
+        double rowSeconds = pathSeconds;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
         progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
@@ -182,7 +202,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         std::vector<double> view;
         if (settings.sky.radiance > 0.0 && FormFactorMatrix::bytesFor(n) <= progressive.cacheBytes) {
             rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view);
-            rowSeconds = secondsSince(t0);
+            rowSeconds = pathSeconds + secondsSince(t0);
             rowFn = [&rows, n](uint32_t i, std::span<float> row) {
                 std::copy_n(rows.begin() + ptrdiff_t(size_t(i) * n), n, row.begin());
             };
@@ -206,11 +226,12 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     auto t0 = std::chrono::steady_clock::now();
     FormFactorMatrix F;
     F.n = n;
-    F.values = hemicube.formFactorMatrix();
-    out.formFactorSeconds = secondsSince(t0);
+    std::vector<double> surfaceView;  // the row sums, plus what specular surfaces absorbed
+    F.values = hemicube.formFactorMatrix(&surfaceView);
+    out.formFactorSeconds = pathSeconds + secondsSince(t0);
     out.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky,
-                                                      &out.sky, rowSums(F.values, n));
+                                                      &out.sky, surfaceView);
     out.bound = solutionBound(problem, settings);
     out.emission = problem.emission;
     t0 = std::chrono::steady_clock::now();

@@ -13,6 +13,7 @@
 #include "radiosity/problem.h"
 #include "radiosity/shooting.h"
 #include "radiosity/solvers.h"
+#include "radiosity/specular_paths.h"
 #include "raytrace/direct_light.h"
 #include "raytrace/sky_light.h"
 #include "scene/scene.h"
@@ -34,6 +35,9 @@ struct RadiositySettings {
     // element_gathering.h for the others): used when subdivision.threshold > 0, else the patches
     // are the elements (the solvers above).
     ElementOptions elements;
+    // Extended form factors through mirrors and glass (specular_paths.h): the ray pass's
+    // --max-depth and --min-weight; maxDepth 0: specular surfaces absorb (the solve sees only rho).
+    SpecularPathOptions specular;
     bool useElements() const { return elements.subdivision.threshold > 0.0; }
 };
 
@@ -96,6 +100,13 @@ uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings
 // shooter i. Thread-safe; mesh and hemicube must outlive the function. segmentClear: the
 // fallback's optional segment test (shooting.h, sceneSegmentTest in contacts.h).
 FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear = {});
+
+// One shooter's receiver factors (out[j] = F_ji) with the extended part from hemicube's specular
+// paths given by reciprocity (shooting.h, addSpecularShot); hemicubeRow and coverage: scratch of
+// mesh.size(); view: the shooter's view of the surfaces (ExtendedRowParts::surfaceView).
+void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
+                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
+                         std::span<float> out, double& view);
 
 // Every row of receiver factors at once (row-major n x n, rows made in parallel), and each
 // patch's view of the surfaces, its hemicube row sum, into `view`.

@@ -229,4 +229,16 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
     return std::min(after / area, 1.0);
 }
 
+void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
+                     std::span<float> out) {
+    const double area = double(shooterArea);
+    if (!(area > 0.0)) return;
+    for (size_t j = 0; j < out.size() && j < throughSpecular.size(); ++j) {
+        if (!(throughSpecular[j] > 0.0f)) continue;
+        const double a = double(receivers.patches[j].area);
+        if (!(a > 0.0)) continue;
+        out[j] = float(std::min({double(out[j]) + double(throughSpecular[j]) * area / a, 1.0, area / a}));
+    }
+}
+
 }  // namespace luz

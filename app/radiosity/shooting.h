@@ -73,4 +73,15 @@ void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMes
 double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skipFirst, uint32_t skipCount,
                     std::span<const float> hemicubeRow, std::span<float> out);
 
+// Extended form factors in a shot (radiosity/specular_paths.h): throughSpecular[j] = F_ij^s, the
+// part of the shooter's hemicube row that reached j through mirrors and glass, given to the
+// receivers by reciprocity, out[j] += F_ij^s A_i / A_j (ideal specular paths are reciprocal,
+// Sillion & Puech 1989), each F_ji still at most min(1, A_i / A_j). The closed forms shootingFactors
+// uses have no say on a reflected path, and the reciprocal form adds exactly A_i sum_j F_ij^s to
+// sum_j A_j F_ji: with the direct part scaled to the direct cells' view (conserveShot), a shot
+// delivers at most what the whole hemicube sees. The shooter may reach itself (a patch facing a
+// mirror sees its own image): out[shooter] gets F_ii^s too, and the shot gives it back.
+void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
+                     std::span<float> out);
+
 }  // namespace luz

@@ -1,0 +1,163 @@
+// Extended form factors (radiosity/specular_paths.h; Wallace, Cohen & Greenberg 1987, Sillion &
+// Puech 1989): hemicube cells that see a mirror continue through it, so light reflected by ideal
+// specular surfaces reaches the radiosity. Physics checked: the mirror furnace (a closed cube with
+// one lossless mirror wall is, seen from its diffuse walls, a closed 1 x 1 x 2 box: B = E / (1 -
+// rho) everywhere), row sums (1 in a closed box; k_r = 0.5 absorbs half of what meets the mirror),
+// the mirror-image form factor and reciprocity.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "radiosity/analytic_form_factor.h"
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/radiosity_cpu.h"
+#include "radiosity/specular_paths.h"
+#include "support/mirror_box.h"
+
+namespace luz {
+namespace {
+
+double rowSum(const std::vector<float>& row) {
+    double s = 0.0;
+    for (float f : row) s += double(f);
+    return s;
+}
+
+// The furnace: walls E = 1, rho = 0.5, the z = 0 wall a lossless mirror. With extended
+// rows every diffuse row sums to 1 (nothing escapes a closed box, the mirror loses nothing), so
+// B = 2 solves the system exactly whatever the resolution: the 1 % is the solvers' tolerance and
+// progressive refinement's reciprocal shots (shooting.h). The plain hemicube (the mirror absorbs)
+// read 1.64 to 1.83.
+class MirrorFurnace : public ::testing::TestWithParam<Solver> {};
+
+TEST_P(MirrorFurnace, EveryDiffuseWallReadsEOverOneMinusRho) {
+    const test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f);
+    RadiositySettings settings;
+    settings.solver = GetParam();
+    settings.hemicube = 64;
+    settings.solve.tolerance = 1e-5;
+    const RadiositySolution s = solveRadiosityCpu(box.scene, box.mesh, settings);
+    ASSERT_TRUE(s.result.converged) << s.result.message;
+    double lo = 1e9, hi = 0.0;
+    for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+        if (box.mirror(i)) continue;
+        for (int c = 0; c < 3; ++c) {
+            lo = std::min(lo, s.result.radiosity[i][c]);
+            hi = std::max(hi, s.result.radiosity[i][c]);
+        }
+    }
+    std::printf("%s: diffuse walls read %.5f .. %.5f\n", solverName(GetParam()), lo, hi);
+    EXPECT_NEAR(lo, 2.0, 0.02);
+    EXPECT_NEAR(hi, 2.0, 0.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, MirrorFurnace,
+                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
+                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
+                                                                                                      : solverName(info.param)); });
+
+// Row sums of the extended rows: 1 in the closed box with a lossless mirror (up to float sums:
+// 1e-4); with k_r = 0.5 the row loses half of what the plain hemicube sends to the mirror,
+// 1 - 0.5 F_i,mirror (a plane mirror in a convex box is met at most once per path).
+TEST(ExtendedRows, RowSumsCountWhatTheMirrorAbsorbs) {
+    for (float kr : {1.0f, 0.5f}) {
+        SCOPED_TRACE(kr);
+        const test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, kr);
+        HemicubeSettings settings;
+        settings.resolution = 64;
+        const HemicubeCpu plain(box.mesh, settings);
+        const HemicubeCpu extended(box.mesh, settings, makeSpecularPaths(box.scene, box.mesh, {}));
+        ASSERT_NE(extended.specularPaths(), nullptr);
+        const size_t n = box.mesh.size();
+        std::vector<float> a(n), b(n), cover(n), through(n);
+        double worst = 0.0;
+        for (uint32_t i = 0; i < n; ++i) {
+            if (box.mirror(i)) continue;
+            plain.formFactorRow(i, a);
+            double toMirror = 0.0;
+            for (uint32_t j = 0; j < n; ++j)
+                if (box.mirror(j)) toMirror += a[j];
+            ExtendedRowParts parts{through};
+            extended.formFactorRow(i, b, cover, parts);
+            const double expected = 1.0 - (1.0 - double(kr)) * toMirror;
+            worst = std::max(worst, std::abs(rowSum(b) - expected));
+            for (uint32_t j = 0; j < n; ++j)
+                if (box.mirror(j)) ASSERT_EQ(b[j], 0.0f) << "a pure mirror holds no radiosity of its own";
+            // What the surfaces see: all of the box but what the mirror absorbed (no sky).
+            EXPECT_NEAR(parts.surfaceView, 1.0, 1e-4);
+        }
+        EXPECT_LE(worst, 1e-4);
+    }
+}
+
+// The extended part of F_ij through the plane mirror z = 0 is the form factor from i's centre to
+// j's mirror image (Wallace, Cohen & Greenberg 1987's mirror-image hemicube), the closed form here.
+// Tolerance: a hemicube factor point-samples j's image with cells of 2/N across, so its error
+// is about the cells on the image's outline against those inside it; at N = 128 a receiver of a
+// 4 x 4 wall seen from 1 to 2 m covers 200 to 1 000 cells, its outline some 50 to 120: 5 % for
+// one pair (measured 3.2 %), and a row's total within 1 % (outline errors cancel across
+// neighbours; measured 0.9 %).
+// Reciprocity A_i F_ij = A_j F_ji: the hemicube measures from each patch's centre, and the
+// point-to-patch closed form is itself not reciprocal for near pairs (23 % between neighbours by
+// the mirror's edge), so the test allows that asymmetry of the closed forms plus the two rows'
+// hemicube errors (5 % each).
+TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
+    const test::MirrorBox box = test::mirrorBox(4, 0.5f, 1.0f, 1.0f);
+    HemicubeSettings settings;
+    settings.resolution = 128;
+    const HemicubeCpu extended(box.mesh, settings, makeSpecularPaths(box.scene, box.mesh, {}));
+    const size_t n = box.mesh.size();
+    std::vector<std::vector<float>> through(n, std::vector<float>(n));
+    std::vector<std::vector<double>> analytic(n, std::vector<double>(n, 0.0));
+    std::vector<float> row(n), cover(n);
+    for (uint32_t i = 0; i < n; ++i) {
+        if (box.mirror(i)) continue;
+        ExtendedRowParts parts{through[i]};
+        extended.formFactorRow(i, row, cover, parts);
+        const Patch& p = box.mesh.patches[i];
+        for (uint32_t j = 0; j < n; ++j) {
+            if (box.mirror(j)) continue;
+            const Patch& q = box.mesh.patches[j];
+            std::array<glm::dvec3, 4> image;
+            for (uint32_t c = 0; c < q.cornerCount; ++c) {
+                const glm::dvec3 v(box.mesh.vertices[q.corners[c]]);
+                image[c] = glm::dvec3(v.x, v.y, -v.z);  // reflected in z = 0
+            }
+            analytic[i][j] = pointToPolygonFormFactor(glm::dvec3(p.centre), glm::dvec3(p.normal),
+                                                      std::span(image.data(), q.cornerCount));
+        }
+    }
+    double worstPair = 0.0, worstRow = 0.0, worstReciprocity = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (box.mirror(i)) continue;
+        double rowAnalytic = 0.0, rowMeasured = 0.0;
+        for (uint32_t j = 0; j < n; ++j) {
+            if (box.mirror(j)) continue;
+            rowAnalytic += analytic[i][j];
+            rowMeasured += through[i][j];
+            if (analytic[i][j] > 0.01) worstPair = std::max(worstPair, std::abs(through[i][j] / analytic[i][j] - 1.0));
+            const double Ai = box.mesh.patches[i].area, Aj = box.mesh.patches[j].area;
+            const double ij = Ai * through[i][j], ji = Aj * through[j][i];
+            const double allowed = 0.05 * (ij + ji) + std::abs(Ai * analytic[i][j] - Aj * analytic[j][i]);
+            if (analytic[i][j] > 0.01) worstReciprocity = std::max(worstReciprocity, std::abs(ij - ji) / allowed);
+        }
+        if (rowAnalytic > 0.0) worstRow = std::max(worstRow, std::abs(rowMeasured / rowAnalytic - 1.0));
+    }
+    std::printf("mirror image: worst pair %.4f, worst row %.4f, worst reciprocity %.3f of its allowance\n", worstPair,
+                worstRow, worstReciprocity);
+    EXPECT_LE(worstPair, 0.05);
+    EXPECT_LE(worstRow, 0.01);
+    EXPECT_LE(worstReciprocity, 1.0);
+}
+
+// --max-depth 0 (or no specular material) gives the plain hemicube's rows, bit for bit.
+TEST(ExtendedRows, DepthZeroIsThePlainHemicube) {
+    const test::MirrorBox box = test::mirrorBox(4, 0.5f, 1.0f, 1.0f);
+    SpecularPathOptions none;
+    none.maxDepth = 0;
+    EXPECT_EQ(makeSpecularPaths(box.scene, box.mesh, none), nullptr);
+}
+
+}  // namespace
+}  // namespace luz

@@ -1,0 +1,49 @@
+// Closed boxes with mirror walls for the extended form factors' tests (radiosity/specular_paths.h):
+// the cube [0, 1]^3, inward normals, each face k x k patches; diffuse walls emit E and reflect
+// rho, the mirror faces reflect k_r (metallic 1, roughness 0, base colour k_r) and emit nothing.
+#pragma once
+
+#include <numbers>
+#include <vector>
+
+#include "scene/materials.h"
+#include "scene/scene.h"
+#include "support/patch_builder.h"
+
+namespace luz::test {
+
+struct MirrorBox {
+    Scene scene;
+    PatchMesh mesh;
+    uint32_t k = 0;
+    // Face f (MeshBuilder::box's order: z = 0, z = 1, x = 0, x = 1, y = 0, y = 1) holds patches
+    // [f k^2, (f + 1) k^2).
+    bool mirror(uint32_t patch) const { return mesh.patches[patch].material == 1; }
+};
+
+// mirrorFaces: the faces (0..5) that are mirrors.
+inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std::vector<uint32_t> mirrorFaces = {0}) {
+    MirrorBox box;
+    box.k = k;
+    GltfMaterialFactors wall;
+    wall.name = "wall";
+    wall.baseColorFactor = glm::vec4(rho, rho, rho, 1.0f);
+    wall.metallicFactor = 0.0f;
+    wall.roughnessFactor = 1.0f;
+    wall.emissiveFactor = glm::vec3(float(exitance / std::numbers::pi));  // E = pi L_e
+    GltfMaterialFactors mirror;
+    mirror.name = "mirror";
+    mirror.baseColorFactor = glm::vec4(kr, kr, kr, 1.0f);
+    mirror.metallicFactor = 1.0f;
+    mirror.roughnessFactor = 0.0f;
+    box.scene.materials = {mapMaterial(wall), mapMaterial(mirror)};
+    box.scene.source = "mirror_box";
+    MeshBuilder b;
+    b.box(k);
+    box.mesh = b.mesh;
+    for (uint32_t f : mirrorFaces)
+        for (uint32_t p = f * k * k; p < (f + 1) * k * k; ++p) box.mesh.patches[p].material = 1;
+    return box;
+}
+
+}  // namespace luz::test
