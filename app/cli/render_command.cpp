@@ -146,9 +146,22 @@ int runRender(const RenderOptions& optionsIn) {
     settings.sky.radiance = sky;
     settings.elements.subdivision.threshold = options.subdivideThreshold;
     settings.elements.subdivision.minElementSize = options.minElementSize;
+    settings.specular = {options.maxDepth, options.minWeight};
+    // Extended form factors (light through mirrors and glass, radiosity/specular_paths.h) are made
+    // by CPU hemicubes only: the device's would be the old rows, in which specular surfaces absorb,
+    // so the radiosity stage of such a scene runs on the CPU on every device (said in the log).
+    Device radiosityDevice = plan.radiosity;
+    if (radiosityDevice == Device::gpu && anySpecular && settings.specular.maxDepth > 0) {
+        radiosityDevice = Device::cpu;
+        const std::string why = scene.source.string() + ": the radiosity runs on the CPU: light through its mirrors "
+                                "and glass (extended form factors) has no device path yet (--max-depth 0: specular "
+                                "surfaces absorb in the radiosity, on the device too)";
+        if (options.device == Device::gpu) log::warn(why);
+        else log::info(why);
+    }
     RadiositySolution solution;
     ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
-    if (plan.radiosity == Device::gpu) {
+    if (radiosityDevice == Device::gpu) {
         if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
             settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
         const GpuRadiositySolution gpu =

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 
@@ -28,7 +29,11 @@ public:
 
 // CPU hemicubes (HemicubeCpu with a HemicubeView at each patch), shooters in parallel (TBB).
 // patches must outlive the source.
+// specularFor (may be empty): the specular paths over each new element mesh (extended form
+// factors, specular_paths.h; null for none); the shots then take their extended part by
+// reciprocity (shooting.h, addSpecularShot).
+using SpecularPathsFn = std::function<std::shared_ptr<const SpecularPaths>(const PatchMesh& elements)>;
 std::unique_ptr<ElementRowSource> cpuElementRows(const PatchMesh& patches, const HemicubeSettings& settings,
-                                                 SegmentClearFn segmentClear = {});
+                                                 SegmentClearFn segmentClear = {}, SpecularPathsFn specularFor = {});
 
 }  // namespace luz

@@ -106,8 +106,12 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
+    const SpecularPathOptions specular = settings.specular;
     const auto rows = cpuElementRows(mesh, hemicubeSettings,
-                                     settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
+                                     settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{},
+                                     [&scene, specular](const PatchMesh& elements) {
+                                         return makeSpecularPaths(scene, elements, specular);
+                                     });
     return solveElements(scene, mesh, settings, *rows);
 }
 

@@ -28,6 +28,7 @@ RadiositySettings radiositySettings(const Scene& scene, const RenderOptions& o) 
     if (o.memoryBudget) s.matrixBudgetBytes = o.memoryBudget;
     s.elements.subdivision.threshold = o.subdivideThreshold;
     s.elements.subdivision.minElementSize = o.minElementSize;
+    s.specular = {o.maxDepth, o.minWeight};
     return s;
 }
 
@@ -40,7 +41,10 @@ ElementLiveSolve::ElementLiveSolve(const Scene& scene, const PatchMesh& mesh, co
                               scene.source.string().c_str(), solverName(settings_.solver)));
     HemicubeSettings hemicube;
     hemicube.resolution = settings_.hemicube;
-    rows_ = cpuElementRows(mesh, hemicube);
+    const SpecularPathOptions specular = settings_.specular;
+    rows_ = cpuElementRows(mesh, hemicube, {}, [&scene, specular](const PatchMesh& elements) {
+        return makeSpecularPaths(scene, elements, specular);
+    });
     const ElementProblemFn base = elementProblemFn(scene, mesh, settings_);
     // The sliders scale what the scene's emitters emit, the texture's emission included (the
     // elements' own texture means), never the punctual lights' or the sky's first shots.

@@ -39,7 +39,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
       settings_(settings),
       problem_(radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr, settings.sky)),
       baseEmission_(RadiosityProblem::fromScene(scene, mesh).emission),
-      hemicube_(mesh, hemicubeSettings(settings.hemicube)),
+      hemicube_(mesh, hemicubeSettings(settings.hemicube), makeSpecularPaths(scene, mesh, settings.specular)),
       rowFn_(shootingRowFn(mesh, hemicube_)) {
     const uint32_t n = uint32_t(mesh.size());
     // What punctual lights deliver as a first shot (rho H) stays when emitters are rescaled.

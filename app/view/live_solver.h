@@ -34,6 +34,7 @@ struct LiveSolverSettings {
     SolveOptions solve;
     uint64_t memoryBudgetBytes = uint64_t(256) << 20;  // row cache, or the Jacobi matrix
     SkyOptions sky;  // the uniform sky's first shot for unlit scenes (radiance 0: none)
+    SpecularPathOptions specular;  // extended form factors through mirrors and glass (specular_paths.h)
 };
 
 struct LiveSolverStats {

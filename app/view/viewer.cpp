@@ -71,6 +71,7 @@ LiveSolverSettings solverSettings(const RenderOptions& o, const Scene& scene) {
     s.solve.tolerance = o.tolerance;
     s.solve.maxIterations = o.maxIterations;
     if (o.memoryBudget) s.memoryBudgetBytes = o.memoryBudget;
+    s.specular = {o.maxDepth, o.minWeight};
     return s;
 }
 
