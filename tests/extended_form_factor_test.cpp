@@ -151,6 +151,55 @@ TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
     EXPECT_LE(worstReciprocity, 1.0);
 }
 
+// A lossless glass slab (transmission 1, ior 1.5, clear; 2 x 60 x 60 cm, closed, its faces facing
+// out) floating in the closed furnace: at each crossing Fresnel reflection and transmission add to
+// 1 (and total internal reflection keeps all), so the diffuse walls again read E / (1 - rho) = 2
+// with the gathering solvers and with progressive shots, whose reciprocity holds for a path that
+// enters and leaves the glass (one interface alone scales it by n^2: a closed slab, not a sheet).
+// The 1 %: what --min-weight 0.01 cuts (rows lose at most 0.1 %). --max-depth is the deepest
+// (64): light entering the slab's 2 cm edge from the ceiling is trapped by total internal
+// reflection along its 60 cm and bounces dozens of times, so the default 5 bounces lose up to 3.5 %
+// of such a row (1.957 on the wall above the slab) -- the cut the ray pass makes, by design.
+TEST(ExtendedRows, GlassSlabFurnaceReadsEOverOneMinusRho) {
+    test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f, {});
+    GltfMaterialFactors glass;
+    glass.name = "glass";
+    glass.baseColorFactor = glm::vec4(1.0f);
+    glass.metallicFactor = 0.0f;
+    glass.roughnessFactor = 0.0f;
+    glass.transmission = 1.0f;
+    glass.ior = 1.5f;
+    box.scene.materials.push_back(mapMaterial(glass));
+    test::MeshBuilder b;
+    b.mesh = box.mesh;
+    const size_t before = b.mesh.size();
+    const float d = 0.02f, a = 0.6f;  // each face's normal is u x v, outwards
+    b.grid({0.49f, 0.2f, 0.2f}, {0, 0, a}, {0, a, 0}, 3);  // x = 0.49, -x
+    b.grid({0.51f, 0.2f, 0.2f}, {0, a, 0}, {0, 0, a}, 3);  // x = 0.51, +x
+    b.grid({0.49f, 0.2f, 0.2f}, {d, 0, 0}, {0, 0, a}, 1);  // y = 0.2, -y
+    b.grid({0.49f, 0.8f, 0.2f}, {0, 0, a}, {d, 0, 0}, 1);  // y = 0.8, +y
+    b.grid({0.49f, 0.2f, 0.2f}, {0, a, 0}, {d, 0, 0}, 1);  // z = 0.2, -z
+    b.grid({0.49f, 0.2f, 0.8f}, {d, 0, 0}, {0, a, 0}, 1);  // z = 0.8, +z
+    box.mesh = b.mesh;
+    for (size_t p = before; p < box.mesh.size(); ++p) box.mesh.patches[p].material = 2;
+    for (Solver solver : {Solver::jacobi, Solver::progressive}) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = 64;
+        settings.solve.tolerance = 1e-5;
+        settings.specular.maxDepth = kMaxSpecularDepth;  // the slab is a light guide (see above)
+        const RadiositySolution s = solveRadiosityCpu(box.scene, box.mesh, settings);
+        double lo = 1e9, hi = 0.0;
+        for (size_t i = 0; i < before; ++i) {
+            lo = std::min(lo, s.result.radiosity[i].x);
+            hi = std::max(hi, s.result.radiosity[i].x);
+        }
+        std::printf("glass slab, %s: diffuse walls read %.5f .. %.5f\n", solverName(solver), lo, hi);
+        EXPECT_NEAR(lo, 2.0, 0.02) << solverName(solver);
+        EXPECT_NEAR(hi, 2.0, 0.02) << solverName(solver);
+    }
+}
+
 // --max-depth 0 (or no specular material) gives the plain hemicube's rows, bit for bit.
 TEST(ExtendedRows, DepthZeroIsThePlainHemicube) {
     const test::MirrorBox box = test::mirrorBox(4, 0.5f, 1.0f, 1.0f);

@@ -189,12 +189,14 @@ class SceneBuilder:
 def mm(points): return [[c * MM for c in p] for p in points]
 
 
-def cornell_walls(s, white, red, green):
-    """The Cornell Program of Computer Graphics "Cornell Box" measured data (mm)."""
+def cornell_walls(s, white, red, green, back=None):
+    """The Cornell Program of Computer Graphics "Cornell Box" measured data (mm); back: the back
+    wall's material (white when None)."""
     room_centre = [278 * MM, 274.4 * MM, 279.6 * MM]
     s.quad(white, mm([[552.8, 0, 0], [0, 0, 0], [0, 0, 559.2], [549.6, 0, 559.2]]), towards=room_centre)
     s.quad(white, mm([[556.0, 548.8, 0], [556.0, 548.8, 559.2], [0, 548.8, 559.2], [0, 548.8, 0]]), towards=room_centre)
-    s.quad(white, mm([[549.6, 0, 559.2], [0, 0, 559.2], [0, 548.8, 559.2], [556.0, 548.8, 559.2]]), towards=room_centre)
+    s.quad(white if back is None else back, mm([[549.6, 0, 559.2], [0, 0, 559.2], [0, 548.8, 559.2], [556.0, 548.8, 559.2]]),
+           towards=room_centre)
     s.quad(green, mm([[0, 0, 559.2], [0, 0, 0], [0, 548.8, 0], [0, 548.8, 559.2]]), towards=room_centre)
     s.quad(red, mm([[552.8, 0, 0], [549.6, 0, 559.2], [556.0, 548.8, 559.2], [556.0, 548.8, 0]]), towards=room_centre)
 
@@ -257,6 +259,54 @@ def mirror_glass(out):
     s.quad(light, mm([[343, y, 227], [343, y, 332], [213, y, 332], [213, y, 227]]), towards=[0.278, 0.0, 0.28])
     s.camera("front", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
     s.write(out / "mirror_glass.gltf")
+
+
+def mirror_cornell(out):
+    """The Cornell box with its back wall a mirror (k_r 0.95): light through the mirror in the
+    radiosity (extended form factors, issue 19)."""
+    s = SceneBuilder("mirror_cornell")
+    white = s.material("white", (0.725, 0.71, 0.68))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 12 / 17, 4 / 17), strength=17.0)
+    mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.0)
+    cornell_walls(s, white, red, green, back=mirror)
+    blocks = [
+        ([[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]], 0),
+        ([[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]], 0)]
+    for top, bottom in blocks:
+        s.box(white, mm(top), bottom * MM)
+    y = 548.7
+    s.quad(light, mm([[343, y, 227], [343, y, 332], [213, y, 332], [213, y, 227]]), towards=[0.278, 0.0, 0.28])
+    s.camera("cornell_camera", [0.278, 0.273, -0.800], 39.3077, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "mirror_cornell.gltf")
+
+
+def mirror_lit_room(out):
+    """A closed 1 m room lit only through a mirror: the ceiling is a mirror (k_r 0.95), the light a
+    20 cm panel at 0.6 m facing up at it, over a 40 cm baffle that hides it from the floor. The floor
+    sees the light only in the mirror (issue 19)."""
+    s = SceneBuilder("mirror_lit_room")
+    white = s.material("white", (0.75, 0.75, 0.75))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.0)
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 1.0, 1.0), strength=20.0)
+    room = [0.5, 0.5, 0.5]
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
+    s.quad(mirror, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling: the mirror
+    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
+    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
+    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+    # The light panel facing up (its back is black: one-sided, nothing emitted downwards) and the
+    # baffle 1 mm under it, facing down, white.
+    y = 0.6
+    s.quad(light, [[0.4, y, 0.4], [0.6, y, 0.4], [0.6, y, 0.6], [0.4, y, 0.6]], towards=[0.5, 1.0, 0.5])
+    s.quad(white, [[0.3, y - 0.001, 0.3], [0.7, y - 0.001, 0.3], [0.7, y - 0.001, 0.7], [0.3, y - 0.001, 0.7]],
+           towards=[0.5, 0.0, 0.5])
+    s.camera("inside", [0.5, 0.45, 0.02], 80.0, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "mirror_lit_room.gltf")
 
 
 def point_lights(out):
@@ -353,6 +403,8 @@ def main():
     for rho in (0.5, 0.9, 0.99):
         furnace(out, rho)
     mirror_glass(out)
+    mirror_cornell(out)
+    mirror_lit_room(out)
     point_lights(out)
     hard_light(out)
     contacts(out)

@@ -20,6 +20,10 @@ namespace sh = luz::shared;
 namespace {
 
 constexpr uint32_t kNoPatch = std::numeric_limits<uint32_t>::max();
+// With specular paths, a cell that sees the back of a transmitting surface (glass from inside, or
+// a pane from behind) holds its id with this bit: light passes through such a back face, so the
+// cell is continued (specular_paths.h) instead of absorbed as other back faces are.
+constexpr uint32_t kBackOfGlass = 0x80000000u;
 // Guard band: polygons are clipped to |right|, |up| <= kGuard * forward, so projected coordinates
 // stay small (precise edge functions) while the face itself, |a|, |b| <= 1, is never touched.
 constexpr float kGuard = 2.0f;
@@ -91,7 +95,7 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
     if (!(settings.offsetFraction >= 0.0f) || !std::isfinite(settings.offsetFraction))
         throw Error(strf("hemicube: offset fraction %g must be finite and >= 0",
                          double(settings.offsetFraction)));
-    if (mesh.size() >= size_t(kNoPatch)) throw Error("hemicube: too many patches");
+    if (mesh.size() >= size_t(kBackOfGlass)) throw Error("hemicube: too many patches");
     for (uint32_t p = 0; p < mesh.size(); ++p) {
         const Patch& patch = mesh.patches[p];
         if (uint64_t(patch.firstExtra) + patch.extraCount > mesh.extraPolygons.size())
@@ -302,7 +306,9 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
         const float planeD = glm::dot(patch.normal, patch.point - eye);
         if (!(planeD != 0.0f)) continue;  // plane through the eye (or NaN): no solid angle
         const bool backFace = planeD > 0.0f;  // the eye is behind patch j: it absorbs
-        const uint32_t itemId = backFace ? kNoPatch : j;
+        const uint32_t itemId = !backFace ? j
+                                : specular_ && specular_->transmits(j) ? j | kBackOfGlass
+                                : kNoPatch;
 
         glm::vec3 corner[4];
         float maxZ = -std::numeric_limits<float>::max();
@@ -524,6 +530,12 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
                 const uint32_t item = s.item[c];
                 if (item == kNoPatch) continue;
                 const double dff = deltaFormFactors_[c];
+                if (item & kBackOfGlass) {  // through a transmitting surface from behind
+                    const glm::vec3 local = cellA_[face][i] * right + cellB_[face][j] * up + forward;
+                    const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
+                    specularView += dff - specular_->followCell(eye, dir, dff, s.extended, s.rays);
+                    continue;
+                }
                 if (!specular_->specular(item)) {
                     s.rowSum[item] += dff;
                     continue;

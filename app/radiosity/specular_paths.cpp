@@ -33,10 +33,12 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
         throw Error(strf("extended form factors: --min-weight %g must be in [0, 1]", double(options.minWeight)));
     specular_.assign(mesh.size(), 0);
     ownCells_.assign(mesh.size(), 1);
+    transmits_.assign(mesh.size(), 0);
     for (uint32_t p = 0; p < mesh.size(); ++p) {
         const Material& m = scene.materials.at(mesh.patches[p].material);
         if (!m.specular()) continue;
         specular_[p] = 1;
+        transmits_[p] = m.dielectricWeight > 0.0f;
         any_ = true;
         const glm::vec3 rho = mesh.texturing.empty() ? m.rho : mesh.texturing.reflectance[p];
         const glm::vec3 emitted = mesh.texturing.empty() ? m.emittedRadiance : mesh.texturing.emittedRadiance[p];

@@ -49,6 +49,8 @@ public:
     bool specular(uint32_t p) const { return specular_[p] != 0; }
     // Patch p also has radiosity of its own (a diffuse part or emission): its cells count for it too.
     bool keepsOwnCells(uint32_t p) const { return ownCells_[p] != 0; }
+    // Patch p transmits (smooth glass): light passes its back face too.
+    bool transmits(uint32_t p) const { return transmits_[p] != 0; }
 
     // Follows the ray eye + t dir (a cell's centre direction) through specular surfaces, adding
     // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side). Returns
@@ -65,7 +67,7 @@ private:
     SpecularPathOptions options_;
     std::unique_ptr<RayCaster> caster_;
     std::vector<uint32_t> trianglePatch_;
-    std::vector<uint8_t> specular_, ownCells_;
+    std::vector<uint8_t> specular_, ownCells_, transmits_;
     float offsetScale_ = 1.0f;
     bool any_ = false;
 };
