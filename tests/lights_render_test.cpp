@@ -113,6 +113,9 @@ TEST(LightsRender, EveryGpuSolverTakesTheFirstShot) {
         settings.solver = solver;
         settings.hemicube = 32;
         settings.solve.tolerance = 1e-5;
+        // The same problem on both: the device has no extended form factors (its metals absorb),
+        // so neither does the CPU here (docs/extended_form_factors.md).
+        settings.specular.maxDepth = 0;
         const GpuRadiositySolution gpu = solveRadiosityGpu(context, scene, mesh, settings, false);
         const RadiositySolution cpu = solveRadiosityCpu(scene, mesh, settings);
         EXPECT_EQ(gpu.solution.directLight.shadow.shadowRays, cpu.directLight.shadow.shadowRays);

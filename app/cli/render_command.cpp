@@ -153,7 +153,7 @@ int runRender(const RenderOptions& optionsIn) {
     Device radiosityDevice = plan.radiosity;
     if (radiosityDevice == Device::gpu && anySpecular && settings.specular.maxDepth > 0) {
         radiosityDevice = Device::cpu;
-        const std::string why = scene.source.string() + ": the radiosity runs on the CPU: light through its mirrors "
+        const std::string why = scene.source.string() + ": the radiosity is solved by the CPU hemicubes: light through its mirrors "
                                 "and glass (extended form factors) has no device path yet (--max-depth 0: specular "
                                 "surfaces absorb in the radiosity, on the device too)";
         if (options.device == Device::gpu) log::warn(why);

@@ -12,6 +12,7 @@
 #include "radiosity/hemicube_gpu.h"
 #include "radiosity/jacobi_gpu.h"
 #include "radiosity/progressive_gpu.h"
+#include "radiosity/specular_paths.h"
 
 namespace luz {
 namespace {
@@ -24,6 +25,12 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64) {
+    // The device's rows are plain hemicubes: with mirrors or glass they would be the old answer
+    // (specular surfaces absorbing) while the CPU gives the extended one (specular_paths.h).
+    if (settings.specular.maxDepth > 0 && sceneHasSpecular(scene))
+        throw Error(strf("%s: light through mirrors and glass (extended form factors) has no device path yet: solve "
+                         "this scene's radiosity on the CPU, or with --max-depth 0 (specular surfaces absorb)",
+                         scene.source.string().c_str()));
     GpuRadiositySolution out;
     if (settings.useElements()) {
         if (settings.solver != Solver::progressive) {

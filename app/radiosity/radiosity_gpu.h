@@ -18,6 +18,8 @@ struct GpuRadiositySolution {
     const char* solveDevice = "gpu";
 };
 
+// Throws luz::Error for a scene with a specular material unless settings.specular.maxDepth is 0:
+// extended form factors (specular_paths.h) are CPU-only, and the device must not give the old rows.
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64);
 
