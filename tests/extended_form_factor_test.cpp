@@ -91,22 +91,11 @@ TEST(ExtendedRows, RowSumsCountWhatTheMirrorAbsorbs) {
     }
 }
 
-// The extended part of F_ij through the plane mirror z = 0 is the form factor from i's centre to
-// j's mirror image (Wallace, Cohen & Greenberg 1987's mirror-image hemicube), the closed form here.
-// Tolerance: a hemicube factor point-samples j's image with cells of 2/N across, so its error
-// is about the cells on the image's outline against those inside it; at N = 128 a receiver of a
-// 4 x 4 wall seen from 1 to 2 m covers 200 to 1 000 cells, its outline some 50 to 120: 5 % for
-// one pair (measured 3.2 %), and a row's total within 1 % (outline errors cancel across
-// neighbours; measured 0.9 %).
-// Reciprocity A_i F_ij = A_j F_ji: the hemicube measures from each patch's centre, and the
-// point-to-patch closed form is itself not reciprocal for near pairs (23 % between neighbours by
-// the mirror's edge), so the test allows that asymmetry of the closed forms plus the two rows'
-// hemicube errors (5 % each).
-TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
+void checkMirrorImageRows(const SpecularPathOptions& options, double scale) {
     const test::MirrorBox box = test::mirrorBox(4, 0.5f, 1.0f, 1.0f);
     HemicubeSettings settings;
     settings.resolution = 128;
-    const HemicubeCpu extended(box.mesh, settings, makeSpecularPaths(box.scene, box.mesh, {}));
+    const HemicubeCpu extended(box.mesh, settings, makeSpecularPaths(box.scene, box.mesh, options));
     const size_t n = box.mesh.size();
     std::vector<std::vector<float>> through(n, std::vector<float>(n));
     std::vector<std::vector<double>> analytic(n, std::vector<double>(n, 0.0));
@@ -139,16 +128,38 @@ TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
             if (analytic[i][j] > 0.01) worstPair = std::max(worstPair, std::abs(through[i][j] / analytic[i][j] - 1.0));
             const double Ai = box.mesh.patches[i].area, Aj = box.mesh.patches[j].area;
             const double ij = Ai * through[i][j], ji = Aj * through[j][i];
-            const double allowed = 0.05 * (ij + ji) + std::abs(Ai * analytic[i][j] - Aj * analytic[j][i]);
+            const double allowed = 0.05 * scale * (ij + ji) + std::abs(Ai * analytic[i][j] - Aj * analytic[j][i]);
             if (analytic[i][j] > 0.01) worstReciprocity = std::max(worstReciprocity, std::abs(ij - ji) / allowed);
         }
         if (rowAnalytic > 0.0) worstRow = std::max(worstRow, std::abs(rowMeasured / rowAnalytic - 1.0));
     }
-    std::printf("mirror image: worst pair %.4f, worst row %.4f, worst reciprocity %.3f of its allowance\n", worstPair,
+    std::printf("mirror image, %g x %g cells a ray: worst pair %.4f, worst row %.4f, worst reciprocity %.3f of its allowance\n", scale, scale, worstPair,
                 worstRow, worstReciprocity);
-    EXPECT_LE(worstPair, 0.05);
-    EXPECT_LE(worstRow, 0.01);
+    EXPECT_LE(worstPair, 0.05 * scale);
+    EXPECT_LE(worstRow, 0.01 * scale);
     EXPECT_LE(worstReciprocity, 1.0);
+}
+
+// The extended part of F_ij through the plane mirror z = 0 is the form factor from i's centre to
+// j's mirror image (Wallace, Cohen & Greenberg 1987's mirror-image hemicube), the closed form here.
+// Tolerance: a hemicube factor point-samples j's image with cells of 2/N across, so its error
+// is about the cells on the image's outline against those inside it; at N = 128 a receiver of a
+// 4 x 4 wall seen from 1 to 2 m covers 200 to 1 000 cells, its outline some 50 to 120: 5 % for
+// one pair (measured 3.2 %), and a row's total within 1 % (outline errors cancel across
+// neighbours; measured 0.9 %).
+// Reciprocity A_i F_ij = A_j F_ji: the hemicube measures from each patch's centre, and the
+// point-to-patch closed form is itself not reciprocal for near pairs (23 % between neighbours by
+// the mirror's edge), so the test allows that asymmetry of the closed forms plus the two rows'
+// hemicube errors (5 % each).
+// With blocks of B x B specular cells per ray (the default B = 2) the image is sampled with cells
+// B times as wide, so its outline error, and each tolerance, is B times as large.
+TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
+    for (const uint32_t block : {1u, SpecularPathOptions{}.blockCells}) {
+        SCOPED_TRACE(block);
+        SpecularPathOptions options;
+        options.blockCells = block;
+        checkMirrorImageRows(options, double(block));
+    }
 }
 
 // A lossless glass slab (transmission 1, ior 1.5, clear; 2 x 60 x 60 cm, closed, its faces facing

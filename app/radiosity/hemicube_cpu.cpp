@@ -517,36 +517,61 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
     // Extended form factors: a cell that sees a specular patch is continued from the eye along the
     // cell centre's direction (the same point sampling of the hemisphere as the cell itself), and
     // its delta form factor is passed on by k_r and k_t to the diffuse patches its ray reaches.
+    // A block of B x B cells that all show the same specular item takes one ray through the
+    // block's centre carrying the block's summed delta form factors (SpecularPathOptions::
+    // blockCells): the world seen in a mirror is sampled at N / B, the rest at N, and the power is
+    // the same; B = 2 makes the rays 4 x fewer (docs/extended_form_factors.md measures it).
     std::fill(s.extended.begin(), s.extended.end(), 0.0);
     double specularView = 0.0;  // what the cells of pure specular patches pass on to a surface
     const uint32_t n = settings_.resolution;
+    const uint32_t block = std::max(1u, specular_->options().blockCells);
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
         const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
         const glm::vec3 right = sh::hemicubeFaceRight(face), up = sh::hemicubeFaceUp(face),
                         forward = sh::hemicubeFaceForward(face);
-        for (uint32_t j = 0; j < cells.y; ++j)
-            for (uint32_t i = 0; i < cells.x; ++i) {
-                const uint32_t c = faceOffset_[face] + j * cells.x + i;
-                const uint32_t item = s.item[c];
-                if (item == kNoPatch) continue;
-                const double dff = deltaFormFactors_[c];
-                if (item & kBackOfGlass) {  // through a transmitting surface from behind
-                    const glm::vec3 local = cellA_[face][i] * right + cellB_[face][j] * up + forward;
-                    const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
-                    specularView += dff - specular_->followCell(eye, dir, dff, s.extended, s.rays);
+        const uint32_t base = faceOffset_[face];
+        // One continued sample: `item` seen over face coordinates (a, b) with delta form factor dff.
+        auto shade = [&](uint32_t item, double dff, float a, float b) {
+            const glm::vec3 local = a * right + b * up + forward;
+            const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
+            if (item & kBackOfGlass) {  // through a transmitting surface from behind
+                specularView += dff - specular_->followCell(eye, dir, dff, s.extended, s.rays);
+                return;
+            }
+            const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
+            // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells;
+            // a pure mirror's cells are a surface but for the share that left the scene.
+            if (specular_->keepsOwnCells(item)) s.rowSum[item] += dff;
+            else specularView += dff - escaped;
+        };
+        auto continued = [&](uint32_t item) {
+            return item != kNoPatch && ((item & kBackOfGlass) || specular_->specular(item));
+        };
+        for (uint32_t j0 = 0; j0 < cells.y; j0 += block)
+            for (uint32_t i0 = 0; i0 < cells.x; i0 += block) {
+                const uint32_t j1 = std::min(cells.y, j0 + block), i1 = std::min(cells.x, i0 + block);
+                const uint32_t first = s.item[base + j0 * cells.x + i0];
+                bool uniform = block > 1 && continued(first);
+                for (uint32_t j = j0; j < j1 && uniform; ++j)
+                    for (uint32_t i = i0; i < i1 && uniform; ++i) uniform = s.item[base + j * cells.x + i] == first;
+                if (uniform) {
+                    double dff = 0.0;
+                    float a = 0.0f, b = 0.0f;
+                    for (uint32_t j = j0; j < j1; ++j)
+                        for (uint32_t i = i0; i < i1; ++i) dff += deltaFormFactors_[base + j * cells.x + i];
+                    for (uint32_t i = i0; i < i1; ++i) a += cellA_[face][i];
+                    for (uint32_t j = j0; j < j1; ++j) b += cellB_[face][j];
+                    shade(first, dff, a / float(i1 - i0), b / float(j1 - j0));
                     continue;
                 }
-                if (!specular_->specular(item)) {
-                    s.rowSum[item] += dff;
-                    continue;
-                }
-                const glm::vec3 local = cellA_[face][i] * right + cellB_[face][j] * up + forward;
-                const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
-                const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
-                // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells;
-                // a pure mirror's cells are a surface but for the share that left the scene.
-                if (specular_->keepsOwnCells(item)) s.rowSum[item] += dff;
-                else specularView += dff - escaped;
+                for (uint32_t j = j0; j < j1; ++j)
+                    for (uint32_t i = i0; i < i1; ++i) {
+                        const uint32_t c = base + j * cells.x + i;
+                        const uint32_t item = s.item[c];
+                        if (item == kNoPatch) continue;
+                        if (!continued(item)) s.rowSum[item] += deltaFormFactors_[c];
+                        else shade(item, deltaFormFactors_[c], cellA_[face][i], cellB_[face][j]);
+                    }
             }
     }
     double seen = 0.0;

@@ -31,6 +31,9 @@ class RayCaster;
 struct SpecularPathOptions {
     uint32_t maxDepth = 5;    // specular bounces a cell's ray may take (0: mirrors absorb, as before)
     float minWeight = 0.01f;  // a branch whose product of k's (max channel) falls below is cut
+    // Side of the square block of hemicube cells one ray stands for where every cell of the block
+    // shows the same specular item (HemicubeCpu::gatherCells); 1: a ray per cell.
+    uint32_t blockCells = 2;
 };
 
 // The deepest tree followed (a cell's pending branches fit a fixed stack).
