@@ -557,6 +557,8 @@ TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
     }
     EXPECT_GT(meshChanges, 0u) << "the splits reach the window during the run";
     EXPECT_TRUE(solve.stats().converged) << solve.stats().message;
+    // Held to the physical bounds once done, patches and elements (issue 16 item 3).
+    EXPECT_TRUE(solve.boundsChecked());
 
     RadiositySettings s;
     s.hemicube = 32;
@@ -572,6 +574,7 @@ TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
     EXPECT_EQ(solve.step(std::chrono::seconds(0)), Change::mesh);
     EXPECT_EQ(solve.frame().display.mesh.size(), mesh.size());
     EXPECT_FALSE(solve.done());
+    EXPECT_FALSE(solve.boundsChecked()) << "a new solve is checked anew";
     EXPECT_EQ(solve.stats().restarts, 1u);
 }
 

@@ -8,6 +8,8 @@
 #include "core/log.h"
 #include "core/strings.h"
 #include "radiosity/element_stepper.h"
+#include "radiosity/physical_bounds.h"
+#include "radiosity/radiosity_cpu.h"
 #include "raytrace/sky_light.h"
 #include "render/raster_mesh.h"
 #include "view/scene_pass.h"
@@ -50,13 +52,15 @@ ElementLiveSolve::ElementLiveSolve(const Scene& scene, const PatchMesh& mesh, co
     // elements' own texture means), never the punctual lights' or the sky's first shots.
     problemFor_ = [this, base](PatchMesh& elements) {
         RadiosityProblem p = base(elements);
-        if (scale_.empty()) return p;
-        const std::vector<glm::dvec3> emitted = RadiosityProblem::fromScene(scene_, elements).emission;
-        for (size_t i = 0; i < p.size(); ++i) {
-            const uint32_t m = elements.patches[i].material;
-            const double s = m < scale_.size() ? double(scale_[m]) : 1.0;
-            p.emission[i] += emitted[i] * (s - 1.0);
+        if (!scale_.empty()) {
+            const std::vector<glm::dvec3> emitted = RadiosityProblem::fromScene(scene_, elements).emission;
+            for (size_t i = 0; i < p.size(); ++i) {
+                const uint32_t m = elements.patches[i].material;
+                const double s = m < scale_.size() ? double(scale_[m]) : 1.0;
+                p.emission[i] += emitted[i] * (s - 1.0);
+            }
         }
+        bound_ = solutionBound(p, settings_);
         return p;
     };
     restart();
@@ -70,6 +74,7 @@ void ElementLiveSolve::restart() {
     if (stepper_) rowsBefore_ += stepper_->rowsMade(), rowSecondsBefore_ += stepper_->rowSeconds();
     stepper_.reset();
     message_.clear();
+    boundsChecked_ = false;
     stepper_ = std::make_unique<ElementStepper>(mesh_, *rows_, problemFor_, settings_.solve, elementSolveOptions(scene_, settings_));
     meshVersion_ = stepper_->meshVersion();
     rebuildFrame(true);
@@ -99,6 +104,17 @@ ElementLiveSolve::Change ElementLiveSolve::step(std::chrono::duration<double> bu
             else if (pending_ == Change::none) pending_ = Change::radiosity;
         }
         if (stepper_->done() && message_.empty()) message_ = stepper_->solution().result.message;
+        if (stepper_->done() && !boundsChecked_) {
+            // As LiveSolver and luz render: a value outside what physics allows is a bug, and the
+            // window stops with it rather than show it.
+            boundsChecked_ = true;
+            const ElementSolution solution = stepper_->solution();
+            const std::string label = "progressive solve over elements in the window (CPU)";
+            checkPhysicalBounds(solution.result.radiosity, bound_, solution.result.errorBound, scene_.source.string(),
+                                label, "patch");
+            checkPhysicalBounds(solution.elementRadiosity, bound_, solution.result.errorBound, scene_.source.string(),
+                                label, "element");
+        }
     }
     return std::exchange(pending_, Change::none);
 }

@@ -50,6 +50,10 @@ public:
     // first call, count as Change::mesh).
     Change step(std::chrono::duration<double> budget);
     bool done() const;
+    // The finished solve has passed the physical bounds check, patches and elements, as luz render
+    // checks them (radiosity/physical_bounds.h; false while it runs). A violation throws
+    // luz::Error from step(): the window then closes with exit 1.
+    bool boundsChecked() const { return boundsChecked_; }
     void setPaused(bool paused) { paused_ = paused; }
     // From one element per patch again, with the current emission.
     void restart();
@@ -79,6 +83,8 @@ private:
     uint64_t rowsBefore_ = 0;  // rows made by the steppers before the last restart
     double rowSecondsBefore_ = 0.0, stepSeconds_ = 0.0;
     std::string message_;  // how the solve stopped, once done
+    RadiosityBound bound_;  // of the elements' last problem (the sliders' scale included)
+    bool boundsChecked_ = false;
 };
 
 // The element solve run to the end, as the window shows it once done (for tests and scripts).
