@@ -17,6 +17,7 @@
 #include "vk/image.h"
 #include "vk/render_pass.h"
 #include "vk/timer.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz {
 
@@ -32,10 +33,7 @@ RasterRate measureRasterRate(vk::Context& context, uint32_t width, uint32_t heig
     const vk::RenderPass pass = vk::makeColorDepthRenderPass(device, passDesc);
     const vk::Framebuffer framebuffer = vk::makeFramebuffer(device, pass, color.view(), depth.view(), width, height);
 
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    VkPipelineLayout layoutHandle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layoutHandle));
-    vk::PipelineLayout layout(device, layoutHandle);
+    const vk::PipelineLayout layout = vk::makePipelineLayout(device, {}, {});
     const auto vert = vk::makeShaderModule(device, spirv_raw_raster_vert);
     const auto frag = vk::makeShaderModule(device, spirv_raw_raster_frag);
     const VkVertexInputBindingDescription binding{0, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX};

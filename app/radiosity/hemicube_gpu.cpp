@@ -27,6 +27,7 @@
 #include "vk/render_pass.h"
 #include "vk/context.h"
 #include "vk/graphics_pipeline.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz {
 
@@ -130,15 +131,8 @@ vk::Pipeline makeComputePipeline(VkDevice device, VkPipelineLayout layout, const
 
 vk::PipelineLayout makePipelineLayout(VkDevice device, VkShaderStageFlags stages, uint32_t pushBytes,
                                       const VkDescriptorSetLayout* setLayout) {
-    VkPushConstantRange push{stages, 0, pushBytes};
-    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    info.setLayoutCount = setLayout ? 1 : 0;
-    info.pSetLayouts = setLayout;
-    info.pushConstantRangeCount = 1;
-    info.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &layout));
-    return vk::PipelineLayout(device, layout);
+    const VkPushConstantRange push{stages, 0, pushBytes};
+    return vk::makePipelineLayout(device, {setLayout, setLayout ? 1u : 0u}, {&push, 1});
 }
 
 vk::DescriptorSetLayout makeSetLayout(VkDevice device, const VkDescriptorSetLayoutBinding* bindings, uint32_t count) {

@@ -13,6 +13,7 @@
 #include "vk/render_pass.h"
 #include "vk/context.h"
 #include "vk/timer.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz {
 namespace {
@@ -95,15 +96,8 @@ GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t heig
 
     // Set 0: the textures the fragment stage samples (render/raster_texture_set).
     const VkDescriptorSetLayout setLayout = textures_.layout();
-    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &setLayout;
-    layoutInfo.pushConstantRangeCount = 1;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
-    layout_ = vk::PipelineLayout(device, layout);
+    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)};
+    layout_ = vk::makePipelineLayout(device, {&setLayout, 1}, {&push, 1});
     pipeline_ = makePipeline(device, renderPass_, layout_);
     const VkDeviceSize pixelBytes = VkDeviceSize(width) * height * 16;
     readback_ = vk::Buffer::hostVisible(context, pixelBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);

@@ -11,6 +11,7 @@
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/image.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz::view {
 namespace {
@@ -59,15 +60,8 @@ DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
     compositePool_ = vk::DescriptorPool(device, pool);
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shared::ViewRayPush)};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &setLayout;
-    layoutInfo.pushConstantRangeCount = 1;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
-    compositeLayout_ = vk::PipelineLayout(device, layout);
+    const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shared::ViewRayPush)};
+    compositeLayout_ = vk::makePipelineLayout(device, {&setLayout, 1}, {&push, 1});
     const vk::ShaderModule module = vk::makeShaderModule(device, spirv_view_ray_composite_comp);
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};

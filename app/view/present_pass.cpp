@@ -7,6 +7,7 @@
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/graphics_pipeline.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz::view {
 
@@ -36,15 +37,8 @@ PresentPass::PresentPass(vk::Context& context, VkRenderPass swapchainPass, bool 
     alloc.pSetLayouts = layouts;
     VK_CHECK(vkAllocateDescriptorSets(device_, &alloc, &set_));
 
-    VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(shared::PresentPushConstants)};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = layouts;
-    layoutInfo.pushConstantRangeCount = 1;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device_, &layoutInfo, nullptr, &layout));
-    layout_ = vk::PipelineLayout(device_, layout);
+    const VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(shared::PresentPushConstants)};
+    layout_ = vk::makePipelineLayout(device_, {layouts, 1}, {&push, 1});
 
     const auto vert = vk::makeShaderModule(device_, spirv_view_present_vert);
     const auto frag = vk::makeShaderModule(device_, spirv_view_present_frag);

@@ -20,6 +20,7 @@
 #include "vk/context.h"
 #include "vk/graphics_pipeline.h"
 #include "vk/render_pass.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz::view {
 namespace {
@@ -149,14 +150,7 @@ ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context
         {VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(shared::WirePushConstants)}};
     // Set 0: the textures the fill pipeline's fragment stage samples (render/raster_texture_set).
     const VkDescriptorSetLayout setLayout = textures_.layout();
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &setLayout;
-    layoutInfo.pushConstantRangeCount = 2;
-    layoutInfo.pPushConstantRanges = push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout));
-    layout_ = vk::PipelineLayout(device, layout);
+    layout_ = vk::makePipelineLayout(device, {&setLayout, 1}, {push, 2});
     fill_ = makePipeline(device, renderPass_, layout_, Fill::plain);
     fillTextured_ = makePipeline(device, renderPass_, layout_, Fill::textured);
     wire_ = makePipeline(device, renderPass_, layout_, Fill::wire);

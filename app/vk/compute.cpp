@@ -7,6 +7,7 @@
 
 #include "vk/check.h"
 #include "vk/context.h"
+#include "vk/pipeline_layout.h"
 
 namespace luz::vk {
 
@@ -32,16 +33,8 @@ ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> s
     VK_CHECK(vkCreateDescriptorPool(device_, &poolInfo, nullptr, &pool));
     pool_ = DescriptorPool(device_, pool);
 
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    VkDescriptorSetLayout layouts[] = {setLayout_.get()};
-    layoutInfo.pSetLayouts = layouts;
-    layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device_, &layoutInfo, nullptr, &layout));
-    layout_ = PipelineLayout(device_, layout);
+    const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
+    layout_ = makePipelineLayout(device_, {&setLayout, 1}, {&push, pushConstantBytes ? 1u : 0u});
 
     const ShaderModule module = makeShaderModule(device_, spirv.data(), spirv.size());
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
