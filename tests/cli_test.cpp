@@ -141,8 +141,11 @@ TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {
     uint64_t peak[2] = {};
     for (int k = 0; k < 2; ++k) {
         const std::string w = k ? "2048" : "1024";
+        // One light sample a pixel: the default path and its buffers, without the 4 million
+        // pixels' 20 shadow rays each (74 s against 17 s at 2048^2 on a loaded 2-core machine).
         const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() +
-                              " --quality draft --device cpu --quiet --width " + w + " -o " + (dir / (w + ".exr")).string() +
+                              " --quality draft --light-samples 1 --device cpu --quiet --width " + w + " -o " +
+                              (dir / (w + ".exr")).string() +
                               " --stats " + (dir / (w + ".json")).string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         std::ifstream in(dir / (w + ".json"));

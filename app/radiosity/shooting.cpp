@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <numbers>
+#include <vector>
 
 #include "radiosity/analytic_form_factor.h"
 
@@ -19,59 +20,77 @@ namespace luz {
 // big scene (a clustered CAD assembly: 2 000 shooters of ~18 polygons each, times every receiver),
 // and the shot's row is scaled to what the shooter's hemicube sees anyway (conserveShot).
 // shared/receiver_factor.h does the same on the device.
-double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon) {
+FarFieldPolygon::FarFieldPolygon(std::span<const glm::dvec3> polygon) : count(polygon.size()) {
+    std::copy(polygon.begin(), polygon.end(), corner.begin());
     // The area centroid (for a quad, of its two triangles): the vertex mean of an irregular quad
     // is off it by up to a fifth of its size, a first-order error (4 % at the ratio).
     const glm::dvec3 t0 = glm::cross(polygon[1] - polygon[0], polygon[2] - polygon[0]);
     const glm::dvec3 t1 = polygon.size() == 4 ? glm::cross(polygon[2] - polygon[0], polygon[3] - polygon[0]) : glm::dvec3(0.0);
     const double a0 = glm::length(t0), a1 = glm::length(t1);
-    if (!(a0 + a1 > 0.0)) return pointToPolygonFormFactor(p, n, polygon);
+    degenerate = !(a0 + a1 > 0.0);
+    if (degenerate) return;
     const glm::dvec3 c0 = (polygon[0] + polygon[1] + polygon[2]) / 3.0;
     const glm::dvec3 c1 = polygon.size() == 4 ? (polygon[0] + polygon[2] + polygon[3]) / 3.0 : c0;
-    const glm::dvec3 centroid = (a0 * c0 + a1 * c1) / (a0 + a1);
-    const glm::dvec3 d = centroid - p;
+    centroid = (a0 * c0 + a1 * c1) / (a0 + a1);
+    areaVector = 0.5 * (t0 + t1);
+    for (const glm::dvec3& c : polygon) radius2 = std::max(radius2, glm::dot(c - centroid, c - centroid));
+}
+
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, const FarFieldPolygon& polygon) {
+    const std::span<const glm::dvec3> corners(polygon.corner.data(), polygon.count);
+    if (polygon.degenerate) return pointToPolygonFormFactor(p, n, corners);
+    const glm::dvec3 d = polygon.centroid - p;
     const double d2 = glm::dot(d, d);
-    double radius2 = 0.0;
-    bool inFront = true;
-    for (const glm::dvec3& c : polygon) {
-        radius2 = std::max(radius2, glm::dot(c - centroid, c - centroid));
-        inFront = inFront && glm::dot(c - p, n) > 0.0;
-    }
-    if (!(inFront && radius2 * kFarPolygonRatio * kFarPolygonRatio < d2))
-        return pointToPolygonFormFactor(p, n, polygon);
+    if (!(polygon.radius2 * kFarPolygonRatio * kFarPolygonRatio < d2)) return pointToPolygonFormFactor(p, n, corners);
+    for (const glm::dvec3& c : corners)
+        if (!(glm::dot(c - p, n) > 0.0)) return pointToPolygonFormFactor(p, n, corners);
     // |cos_s| a: the closed form does not care which way the polygon faces.
-    return glm::dot(n, d) * std::abs(glm::dot(0.5 * (t0 + t1), d)) / (std::numbers::pi * d2 * d2);
+    return glm::dot(n, d) * std::abs(glm::dot(polygon.areaVector, d)) / (std::numbers::pi * d2 * d2);
+}
+
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon) {
+    return pointToPolygonFactor(p, n, FarFieldPolygon(polygon));
 }
 
 namespace {
 
-size_t corners(const PatchMesh& mesh, const PatchPolygon& p, std::array<glm::dvec3, 4>& out) {
-    for (uint32_t k = 0; k < p.cornerCount; ++k) out[k] = glm::dvec3(mesh.vertices[p.corners[k]]);
-    return p.cornerCount;
+// The polygons of patch i, their far-field terms made once (a shooter's are used for every
+// receiver point of its shot).
+void patchPolygons(const PatchMesh& mesh, uint32_t i, std::vector<FarFieldPolygon>& out) {
+    out.clear();
+    std::array<glm::dvec3, 4> corner;
+    for (uint32_t k = 0; k < mesh.patches[i].polygonCount(); ++k) {
+        const PatchPolygon p = mesh.polygon(i, k);
+        for (uint32_t c = 0; c < p.cornerCount; ++c) corner[c] = glm::dvec3(mesh.vertices[p.corners[c]]);
+        out.emplace_back(std::span<const glm::dvec3>(corner.data(), p.cornerCount));
+    }
 }
 
-// Closed-form factor from the differential area (point, normal) to every polygon of patch i:
+// Closed-form factor from the differential area (point, normal) to every polygon of a patch:
 // the polygons of a group do not overlap, so their factors add.
-double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, const glm::dvec3& normal) {
+double pointToPolygons(std::span<const FarFieldPolygon> polygons, const glm::dvec3& point, const glm::dvec3& normal) {
     double sum = 0.0;
-    std::array<glm::dvec3, 4> polygon;
-    for (uint32_t k = 0; k < mesh.patches[i].polygonCount(); ++k) {
-        const size_t n = corners(mesh, mesh.polygon(i, k), polygon);
-        sum += pointToPolygonFactor(point, normal, std::span(polygon.data(), n));
-    }
+    for (const FarFieldPolygon& polygon : polygons) sum += pointToPolygonFactor(point, normal, polygon);
     return sum;
+}
+
+double pointToPatch(const PatchMesh& mesh, uint32_t i, const glm::dvec3& point, const glm::dvec3& normal) {
+    thread_local std::vector<FarFieldPolygon> polygons;
+    patchPolygons(mesh, i, polygons);
+    return pointToPolygons(polygons, point, normal);
 }
 
 // The closed form from receiver j to shooter i averaged over j: at its centre when j is small
 // against the distance between them; else over four points of each of j's polygons (the centres
 // of its four midpoint sub-quads or sub-triangles, area-weighted), so near receivers (neighbours
 // at a corner, a wall under a block) are not a midpoint rule (kNearReceiverRatio, shooting.h).
-double receiverToPatch(const PatchMesh& shooters, uint32_t i, const PatchMesh& receivers, uint32_t j) {
+double receiverToPatch(std::span<const FarFieldPolygon> shooter, const glm::dvec3& shooterCentre,
+                       const PatchMesh& receivers, uint32_t j) {
     const Patch& r = receivers.patches[j];
     const glm::dvec3 centre(r.centre), normal(r.normal);
-    const glm::dvec3 d = centre - glm::dvec3(shooters.patches[i].centre);
+    const glm::dvec3 d = centre - shooterCentre;
     if (double(r.area) * kNearReceiverRatio * kNearReceiverRatio < glm::dot(d, d))
-        return pointToPatch(shooters, i, centre, normal);
+        return pointToPolygons(shooter, centre, normal);
     double sum = 0.0, area = 0.0;
     for (uint32_t k = 0; k < r.polygonCount(); ++k) {
         const PatchPolygon polygon = receivers.polygon(j, k);
@@ -100,14 +119,14 @@ double receiverToPatch(const PatchMesh& shooters, uint32_t i, const PatchMesh& r
         // A polygon of a grouped receiver that is itself small against its distance from the
         // shooter takes the same rule as a whole receiver: its centre (the four points' mean).
         const glm::dvec3 mid = 0.25 * (points[0] + points[1] + points[2] + points[3]);
-        const glm::dvec3 dm = mid - glm::dvec3(shooters.patches[i].centre);
+        const glm::dvec3 dm = mid - shooterCentre;
         if (a * kNearReceiverRatio * kNearReceiverRatio < glm::dot(dm, dm)) {
-            sum += a * pointToPatch(shooters, i, mid, normal);
+            sum += a * pointToPolygons(shooter, mid, normal);
             continue;
         }
-        for (int q = 0; q < 4; ++q) sum += a * weights[q] * pointToPatch(shooters, i, points[q], normal);
+        for (int q = 0; q < 4; ++q) sum += a * weights[q] * pointToPolygons(shooter, points[q], normal);
     }
-    return area > 0.0 ? sum / area : pointToPatch(shooters, i, centre, normal);
+    return area > 0.0 ? sum / area : pointToPolygons(shooter, centre, normal);
 }
 
 }  // namespace
@@ -122,6 +141,8 @@ void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMes
                      std::span<float> out, const SegmentClearFn& segmentClear) {
     const PatchMesh& mesh = receivers;
     const Patch& s = shooters.patches[shooter];
+    thread_local std::vector<FarFieldPolygon> shooterPolygons;
+    patchPolygons(shooters, shooter, shooterPolygons);
     for (size_t j = 0; j < out.size(); ++j) {
         out[j] = 0.0f;
         if (j - skipFirst < skipCount) continue;
@@ -181,7 +202,7 @@ void shootingFactors(const PatchMesh& shooters, uint32_t shooter, const PatchMes
         const double reverse =
             !centreAhead ? 0.0
             : !(double(r.area) > kReceiverCentredAreaRatio * double(s.area) && shooterIsAPoint)
-                ? receiverToPatch(shooters, shooter, mesh, uint32_t(j))
+                ? receiverToPatch(shooterPolygons, glm::dvec3(s.centre), mesh, uint32_t(j))
             : facesShooter
                 ? pointToPatch(mesh, uint32_t(j), glm::dvec3(s.centre), glm::dvec3(s.normal)) * double(s.area) / double(r.area)
                 : 0.0;

@@ -13,6 +13,7 @@
 // receiver behind a wall (the part of a wall above a ceiling) is lit through the wall.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -41,6 +42,18 @@ constexpr double kFarPolygonRatio = 16.0;
 // or its far field (the centroid's cos cos a / (pi r^2)) where the polygon's radius about its
 // centroid is under 1/kFarPolygonRatio of the distance and every corner is in front of p.
 double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon);
+
+// A polygon's far-field terms (area centroid, half the corners' cross products, radius about the
+// centroid), made once where one polygon meets many points (a shooter's, over all its receivers).
+struct FarFieldPolygon {
+    explicit FarFieldPolygon(std::span<const glm::dvec3> polygon);
+    std::array<glm::dvec3, 4> corner{};
+    size_t count = 0;
+    bool degenerate = false;  // no area: the closed form alone
+    glm::dvec3 centroid{0.0}, areaVector{0.0};
+    double radius2 = 0.0;
+};
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, const FarFieldPolygon& polygon);
 
 // hemicubeRow[j] = F_ij from the shooter's hemicube, coverage[j] the same without the depth test
 // (HemicubeCpu::formFactorRow); out[j] = F_ji (receiver j to the shooter). segmentClear(a, b):

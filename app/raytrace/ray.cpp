@@ -34,11 +34,6 @@ bool intersectTriangle(const PreparedRay& ray, const glm::vec3& p0, const glm::v
                                          frontOnly, ray.tMin, tMaxInclusive, t, u, v);
 }
 
-bool intersectBox(const PreparedRay& ray, const glm::vec3& boxMin, const glm::vec3& boxMax, float tMaxInclusive,
-                  float& tEnter) {
-    return shared::raySlabTest(ray.origin, ray.invDir, ray.tMin, boxMin, boxMax, tMaxInclusive, tEnter);
-}
-
 glm::vec3 triangleNormal(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2) {
     return glm::cross(p1 - p0, p2 - p0);
 }

@@ -8,6 +8,8 @@
 
 #include <glm/glm.hpp>
 
+#include "shared/ray_math.h"
+
 namespace luz {
 
 constexpr uint32_t kNoTriangle = 0xffffffffu;
@@ -83,8 +85,12 @@ bool intersectTriangle(const PreparedRay& ray, const glm::vec3& p0, const glm::v
 
 // Slab test against [boxMin, boxMax] over (tMin, tMaxInclusive]; writes the entry distance. The
 // far distance is widened by 2 gamma(3) (PBRT) so rounding never drops a box a triangle touches.
-bool intersectBox(const PreparedRay& ray, const glm::vec3& boxMin, const glm::vec3& boxMax, float tMaxInclusive,
-                  float& tEnter);
+// Inline: it is the inner loop of every traversal (a sixth of a default render's CPU time on a
+// big model), and a call per box cost more than the test.
+inline bool intersectBox(const PreparedRay& ray, const glm::vec3& boxMin, const glm::vec3& boxMax, float tMaxInclusive,
+                         float& tEnter) {
+    return shared::raySlabTest(ray.origin, ray.invDir, ray.tMin, boxMin, boxMax, tMaxInclusive, tEnter);
+}
 
 // Tests triangle `index` of the soup and keeps the closer hit in `best`; ties in t go to the lower
 // triangle index, so every accelerator reports the same triangle.
