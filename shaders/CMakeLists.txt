@@ -12,6 +12,7 @@ set(LUZ_SHADER_SOURCES
   hemicube_reduce.comp
   hemicube_setup.comp
   hemicube_compact.comp
+  hemicube_visibility.comp
   jacobi.comp
   progressive_select.comp
   progressive_distribute.comp
@@ -38,6 +39,9 @@ set(LUZ_SHADER_VARIANTS
   "progressive_element_gather.comp;progressive_element_gather_f64_comp;LUZ_F64"
   "element_jacobi.comp;element_jacobi_f64_comp;LUZ_F64"
   "element_patch_mean.comp;element_patch_mean_f64_comp;LUZ_F64"
+  "hemicube_setup.comp;hemicube_setup_lists_comp;LUZ_WORK_LISTS"
+  "hemicube_visibility.comp;hemicube_visibility_int64_comp;LUZ_INT64_ATOMICS"
+  "hemicube_reduce.comp;hemicube_reduce_visibility_comp;LUZ_VISIBILITY"
   "whitted.comp;whitted_bvh_comp;LUZ_ACCEL_BVH"
   "whitted.comp;whitted_grid_comp;LUZ_ACCEL_GRID"
   "whitted.comp;whitted_none_comp;LUZ_ACCEL_NONE"

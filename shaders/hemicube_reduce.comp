@@ -1,12 +1,25 @@
 #version 450
-// Hemicube reduction: adds each item-buffer cell's fixed-point delta form factor to its patch's row entry.
+// Hemicube reduction: adds each item-buffer (or visibility-buffer) cell's fixed-point delta form factor to its patch's row entry.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/hemicube_gpu.h"
 
 layout(local_size_x = kHemicubeReduceGroupSize) in;
+#ifdef LUZ_VISIBILITY
+// The compute rasterizer's visibility buffer: the polygon word of each cell's key, then its patch.
+layout(set = 0, binding = kHemicubeVisibilityBinding, std430) readonly buffer Visibility { uint visibility[]; };
+layout(set = 0, binding = kHemicubePatchesBinding, std430) readonly buffer Patches { HemicubePatch patches[]; };
+layout(set = 0, binding = kHemicubeCellDeltaBinding, std430) readonly buffer Delta { uint delta[]; };
+layout(set = 0, binding = kHemicubeVisRowsBinding, std430) buffer Rows { uint rows[]; };
+uint cellItem(uint h, uint i, uint r, uint n) {
+    const uint low = visibility[2u * ((h * 3u * n + r) * n + i)];
+    return low == kHemicubeKeyNone || (low & 1u) != 0u ? kHemicubeNoPatch : patches[low >> 1u].info.y;
+}
+#else
 layout(set = 0, binding = kHemicubeAtlasBinding, r32ui) uniform readonly uimage2D atlas;
 layout(set = 0, binding = kHemicubeDeltaBinding, std430) readonly buffer Delta { uint delta[]; };
 layout(set = 0, binding = kHemicubeRowsBinding, std430) buffer Rows { uint rows[]; };
+uint cellItem(uint h, uint i, uint r, uint n) { return imageLoad(atlas, ivec2(h * n + i, r)).r; }
+#endif
 layout(push_constant) uniform Push { HemicubeReducePush pc; };
 
 // x: (tile row, run) flattened, y: hemicube of the batch. Integer atomics make the sums exact
@@ -23,7 +36,7 @@ void main() {
     uint current = kHemicubeNoPatch;
     uint sum = 0u;
     for (uint i = i0; i < i1; ++i) {
-        uint item = imageLoad(atlas, ivec2(h * n + i, r)).r;
+        uint item = cellItem(h, i, r, n);
         if (item >= pc.patchCount) item = kHemicubeNoPatch;
         if (item != current) {
             if (current != kHemicubeNoPatch) atomicAdd(rows[rowBase + current], sum);

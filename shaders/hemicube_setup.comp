@@ -10,6 +10,28 @@ layout(set = 0, binding = kHemicubeFramesBinding, std430) readonly buffer Frames
 layout(set = 0, binding = kHemicubeSetupsBinding, std430) writeonly buffer Setups { HemicubeSetup setups[]; };
 layout(set = 0, binding = kHemicubeSeenBinding, std430) writeonly buffer Seen { uint seen[]; };
 layout(push_constant) uniform Push { HemicubeSetupPush pc; };
+#ifdef LUZ_WORK_LISTS
+// The compute rasterizer's work lists (hemicube_visibility.comp) instead of seen flags: order does
+// not matter there, the visibility keys carry the drawing order.
+layout(set = 0, binding = kHemicubeSmallWorkBinding, std430) writeonly buffer SmallWork { uint smallWork[]; };
+layout(set = 0, binding = kHemicubeLargeWorkBinding, std430) writeonly buffer LargeWork { uint largeWork[]; };
+layout(set = 0, binding = kHemicubeRasterArgsBinding, std430) buffer RasterArgs { uint rasterArgs[]; };
+
+// Appends a kept (hemicube, face, polygon) to its list and grows that list's dispatch: the
+// invocation that takes entry k sets at least the groups entry k needs (capped; they stride).
+void appendWork(uint slot, uint cells) {
+    if (cells <= kHemicubeSmallBoxCells) {
+        const uint k = atomicAdd(rasterArgs[kHemicubeSmallArgs + 3u], 1u);
+        smallWork[k] = slot;
+        if (k % kHemicubeVisibilityGroupSize == 0u)
+            atomicMax(rasterArgs[kHemicubeSmallArgs], min(k / kHemicubeVisibilityGroupSize + 1u, kHemicubeMaxRasterGroups));
+    } else {
+        const uint k = atomicAdd(rasterArgs[kHemicubeLargeArgs + 3u], 1u);
+        largeWork[k] = slot;
+        atomicMax(rasterArgs[kHemicubeLargeArgs], min(k + 1u, kHemicubeMaxRasterGroups));
+    }
+}
+#endif
 
 // Evaluated left to right without contraction, as glm (and so the CPU reference) does.
 float dot3(vec3 a, vec3 b) {
@@ -48,7 +70,8 @@ void clipSegment(inout vec3 p, inout vec3 q, inout bool alive, vec3 coeff, float
 // writes setups[slot] with the CPU's tests for the fragment stage. Follows
 // HemicubeCpu::computeRow step by step.
 bool setupFace(uint slot, uint face, const vec3 f[4], uint count, vec3 normalFrame, float planeD, float orient,
-               uint item) {
+               uint item, out uint cellCount) {
+    cellCount = 0u;
     const float near = pc.near;
     const vec3 right = hemicubeFaceRight(face), up = hemicubeFaceUp(face), forward = hemicubeFaceForward(face);
     const float lowerB = face == kHemicubeTopFace ? -1.0 : 0.0;
@@ -167,11 +190,21 @@ bool setupFace(uint slot, uint face, const vec3 f[4], uint count, vec3 normalFra
     boxHi = min(boxHi + vec2(pad), vec2(1.0));
     if (!(boxLo.x < boxHi.x && boxLo.y < boxHi.y)) return false;
     setups[slot].box = vec4(boxLo, boxHi);
+#ifdef LUZ_WORK_LISTS
+    // The cells whose centres -1 + (i + 0.5) cell (a) and lowerB + (j + 0.5) cell (b) lie in the
+    // box (the pad is far above the rounding of these divisions).
+    const uvec2 faceCells = hemicubeFaceCells(face, pc.resolution);
+    const ivec2 first = max(ivec2(ceil((boxLo - vec2(-1.0, lowerB)) / pc.cell - 0.5)), ivec2(0));
+    const ivec2 last = min(ivec2(floor((boxHi - vec2(-1.0, lowerB)) / pc.cell - 0.5)), ivec2(faceCells) - 1);
+    if (first.x > last.x || first.y > last.y) return false;
+    cellCount = uint(last.x - first.x + 1) * uint(last.y - first.y + 1);
+    setups[slot].info.zw = uvec2(uint(first.x) | (uint(last.x) << 16u), uint(first.y) | (uint(last.y) << 16u));
+#endif
 
     // The CPU's inverse depth along ray (a, b, 1): w = wa a + (wb b + wc).
     const vec3 nFace = vec3(dot3(normalFrame, right), dot3(normalFrame, up), dot3(normalFrame, forward));
     setups[slot].depth = vec4(nFace.x / planeD, nFace.y / planeD, nFace.z / planeD, 0.0);
-    setups[slot].info = uvec4(item, edges | inclusiveBits, 0u, 0u);
+    setups[slot].info.xy = uvec2(item, edges | inclusiveBits);
     return true;
 }
 
@@ -180,7 +213,9 @@ void main() {
     const uint h = gl_GlobalInvocationID.y;
     if (patchIndex >= pc.polygonCount || h >= pc.hemicubes) return;
     uint slot = h * kHemicubeFaces * pc.polygonCount + patchIndex;  // face 0; + polygonCount per face
+#ifndef LUZ_WORK_LISTS
     for (uint face = 0u; face < kHemicubeFaces; ++face) seen[slot + face * pc.polygonCount] = 0u;
+#endif
     if (frames[h].info.y != 0u) return;  // a shooter whose row is cached: nothing to draw
 
     const vec3 eye = frames[h].eye.xyz;
@@ -222,7 +257,14 @@ void main() {
     const float orient = (facing > 0.0) == (planeD > 0.0) ? 1.0 : -1.0;
 
     for (uint face = 0u; face < kHemicubeFaces; ++face) {
-        if (setupFace(slot, face, f, count, normalFrame, planeD, orient, item)) seen[slot] = 1u;
+        uint cells;
+        if (setupFace(slot, face, f, count, normalFrame, planeD, orient, item, cells)) {
+#ifdef LUZ_WORK_LISTS
+            appendWork(slot, cells);
+#else
+            seen[slot] = 1u;
+#endif
+        }
         slot += pc.polygonCount;
     }
 }

@@ -1,5 +1,8 @@
 // Tests of the GPU hemicube form factors (radiosity/hemicube_gpu.h) against the CPU reference at the
-// same resolution, with the validation layer (synchronization validation included) on.
+// same resolution and against Howell's closed forms, with the validation layer (synchronization
+// validation included) on. Every test runs for each way the device rasterizes the faces: the
+// fixed-function item buffer, the compute rasterizer with 64-bit atomics (where the device has
+// them) and its two 32-bit passes.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -85,8 +88,35 @@ void expectAgreement(const char* name, uint32_t n, const std::vector<float>& gpu
     EXPECT_LE(d.above, count / 100) << name << ": rows beyond rounding";
 }
 
-class GpuHemicube : public ::testing::Test {
+// How the device rasterizes the hemicube faces (HemicubeSettings::raster, int64Atomics).
+struct RasterMode {
+    HemicubeRaster raster;
+    bool int64Atomics;
+    const char* name;
+};
+const RasterMode kRasterModes[] = {{HemicubeRaster::raster, true, "Raster"},
+                                   {HemicubeRaster::compute, true, "ComputeInt64"},
+                                   {HemicubeRaster::compute, false, "ComputeTwoPass"}};
+
+class GpuHemicube : public ::testing::TestWithParam<RasterMode> {
 protected:
+    // Resolution n in this test's raster mode.
+    static HemicubeSettings settingsFor(uint32_t n) {
+        HemicubeSettings s;
+        s.resolution = n;
+        s.raster = GetParam().raster;
+        s.int64Atomics = GetParam().int64Atomics;
+        return s;
+    }
+    void SetUp() override {
+        // The mode asked for is the mode run (64-bit atomics only where the device has them).
+        MeshBuilder b;
+        b.box(glm::vec3(0.0f), 1.0f, 1, true);
+        const HemicubeGpu gpu(context(), b.mesh, settingsFor(8));
+        EXPECT_EQ(gpu.raster(), GetParam().raster);
+        EXPECT_EQ(gpu.int64Atomics(), GetParam().raster == HemicubeRaster::compute && GetParam().int64Atomics &&
+                                          context().report().int64Atomics);
+    }
     static void SetUpTestSuite() {
         vk::ContextOptions o = vk::ContextOptions::fromEnvironment();
         o.validation = true;
@@ -99,11 +129,11 @@ protected:
     static inline std::unique_ptr<vk::Context> context_;
 };
 
-TEST_F(GpuHemicube, ClosedBoxMatchesCpu) {
+TEST_P(GpuHemicube, ClosedBoxMatchesCpu) {
     MeshBuilder b;
     b.box(glm::vec3(0.0f), 1.0f, 4, true);  // 96 patches; 2 submissions of <= 64 hemicubes
     const size_t count = b.mesh.size();
-    const HemicubeSettings settings{64};
+    const HemicubeSettings settings = settingsFor(64);
     HemicubeGpu gpu(context(), b.mesh, settings);
     const std::vector<float> g = gpu.formFactorMatrix();
     const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
@@ -117,7 +147,7 @@ TEST_F(GpuHemicube, ClosedBoxMatchesCpu) {
     EXPECT_LT(worstSum, 1e-6);
 }
 
-TEST_F(GpuHemicube, OccludedBoxMatchesCpu) {
+TEST_P(GpuHemicube, OccludedBoxMatchesCpu) {
     // A box with a block inside (outward normals) and a one-sided plate whose back faces half the
     // room: occlusion, back faces that absorb, patches seen edge-on.
     MeshBuilder b;
@@ -125,7 +155,7 @@ TEST_F(GpuHemicube, OccludedBoxMatchesCpu) {
     b.box(glm::vec3(0.25f, 0.25f, 0.125f), 0.375f, 2, false);
     b.grid(glm::vec3(0.125f, 0.75f, 0.5f), glm::vec3(0.25f, 0, 0), glm::vec3(0, 0, 0.25f), 2);  // normal -y
     const size_t count = b.mesh.size();
-    const HemicubeSettings settings{64};
+    const HemicubeSettings settings = settingsFor(64);
     const std::vector<float> g = HemicubeGpu(context(), b.mesh, settings).formFactorMatrix();
     const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
     expectAgreement("occluded box", settings.resolution, g, c, count);
@@ -140,34 +170,34 @@ TEST_F(GpuHemicube, OccludedBoxMatchesCpu) {
     EXPECT_LT(lowest, 0.99);
 }
 
-TEST_F(GpuHemicube, CornellBoxMatchesCpu) {
+TEST_P(GpuHemicube, CornellBoxMatchesCpu) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     MeshingOptions options;
     options.maxPatches = 300;
     const PatchMesh mesh = meshScene(scene, options);
     for (uint32_t n : {64u, 128u}) {
-        const HemicubeSettings settings{n};
+        const HemicubeSettings settings = settingsFor(n);
         const std::vector<float> g = HemicubeGpu(context(), mesh, settings).formFactorMatrix();
         const std::vector<float> c = HemicubeCpu(mesh, settings).formFactorMatrix();
         expectAgreement("cornell box", n, g, c, mesh.size());
     }
 }
 
-TEST_F(GpuHemicube, OddResolutionsMatchCpu) {
+TEST_P(GpuHemicube, OddResolutionsMatchCpu) {
     // N not a multiple of the reduction's run (16) nor a power of two (2/N inexact), side faces
     // of odd height.
     MeshBuilder b;
     b.box(glm::vec3(0.0f), 1.0f, 3, true);
     b.box(glm::vec3(0.25f, 0.25f, 0.125f), 0.375f, 1, false);
     for (uint32_t n : {10u, 66u}) {
-        const HemicubeSettings settings{n};
+        const HemicubeSettings settings = settingsFor(n);
         const std::vector<float> g = HemicubeGpu(context(), b.mesh, settings).formFactorMatrix();
         const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
         expectAgreement("box, odd N", n, g, c, b.mesh.size());
     }
 }
 
-TEST_F(GpuHemicube, ClutteredBoxMatchesCpu) {
+TEST_P(GpuHemicube, ClutteredBoxMatchesCpu) {
     // 200 random one-sided triangles inside the box: they cross each other, pass close to eyes,
     // are seen edge-on and from behind.
     MeshBuilder b;
@@ -186,18 +216,18 @@ TEST_F(GpuHemicube, ClutteredBoxMatchesCpu) {
         ++b.mesh.surfaceCount;
     }
     const size_t count = b.mesh.size();
-    const HemicubeSettings settings{64};
+    const HemicubeSettings settings = settingsFor(64);
     const std::vector<float> g = HemicubeGpu(context(), b.mesh, settings).formFactorMatrix();
     const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
     expectAgreement("cluttered box", settings.resolution, g, c, count);
 }
 
-TEST_F(GpuHemicube, RowsMatchMatrixAndAreReproducible) {
+TEST_P(GpuHemicube, RowsMatchMatrixAndAreReproducible) {
     MeshBuilder b;
     b.box(glm::vec3(0.0f), 1.0f, 4, true);
     b.box(glm::vec3(0.25f, 0.25f, 0.125f), 0.375f, 2, false);
     const size_t count = b.mesh.size();
-    HemicubeGpu gpu(context(), b.mesh, {32});
+    HemicubeGpu gpu(context(), b.mesh, settingsFor(32));
     const std::vector<float> one = gpu.formFactorMatrix();
     const std::vector<float> two = gpu.formFactorMatrix();
     EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)), 0);  // integer sums
@@ -206,17 +236,52 @@ TEST_F(GpuHemicube, RowsMatchMatrixAndAreReproducible) {
     EXPECT_EQ(std::memcmp(rows.data(), one.data() + 61 * count, rows.size() * sizeof(float)), 0);
 }
 
-TEST_F(GpuHemicube, RejectsBadArguments) {
+TEST_P(GpuHemicube, RejectsBadArguments) {
     MeshBuilder b;
     b.box(glm::vec3(0.0f), 1.0f, 2, true);
-    EXPECT_THROW(HemicubeGpu(context(), b.mesh, {7}), Error);
-    HemicubeGpu gpu(context(), b.mesh, {16});
+    EXPECT_THROW(HemicubeGpu(context(), b.mesh, settingsFor(7)), Error);
+    HemicubeGpu gpu(context(), b.mesh, settingsFor(16));
     std::vector<float> row(b.mesh.size());
     EXPECT_THROW(gpu.formFactorRows(uint32_t(b.mesh.size()), 1, row), Error);
     EXPECT_THROW(gpu.formFactorRows(0, 2, row), Error);
     gpu.formFactorRows(3, 1, row);
     EXPECT_EQ(row[3], 0.0f);
 }
+
+// Howell's catalogue C-11 (two parallel coaxial unit squares at distance 1, F = 0.1998249) and
+// C-14 (perpendicular unit squares sharing an edge, F = 0.2000438), from 16 x 16 senders at
+// N = 256: the surface factor is the senders' mean row sum over the receiver. 0.2 %, as in the
+// CPU reference's test (hemicube_test.cpp): the midpoint rule over the senders is 0.06 % high
+// for C-11 and 0.015 % low for C-14, the hemicube's own mean error at N = 256 is ~2e-5 and ~1.5e-4.
+TEST_P(GpuHemicube, SquaresMatchHowell) {
+    struct Case {
+        const char* name;
+        glm::vec3 origin, u, v;  // the receiver (4 x 4 patches)
+        double exact;
+    };
+    const Case cases[] = {{"parallel squares", glm::vec3(0, 0, 1), glm::vec3(0, 1, 0), glm::vec3(1, 0, 0), 0.1998249},
+                          {"perpendicular squares", glm::vec3(0.0f), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), 0.2000438}};
+    for (const Case& c : cases) {
+        MeshBuilder b;
+        b.grid(glm::vec3(0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), 16);  // 256 senders, +z
+        b.grid(c.origin, c.u, c.v, 4);                                        // 16 receivers
+        const size_t count = b.mesh.size();
+        const uint32_t senders = 256;
+        ASSERT_EQ(count, senders + 16u);
+        HemicubeGpu gpu(context(), b.mesh, settingsFor(256));
+        std::vector<float> rows(senders * count);
+        gpu.formFactorRows(0, senders, rows);
+        double sum = 0.0;
+        for (size_t i = 0; i < senders; ++i)
+            for (size_t j = senders; j < count; ++j) sum += rows[i * count + j];
+        const double surface = sum / senders;  // equal sender areas
+        std::printf("%s (GPU, N=256): F %.7f exact %.7f\n", c.name, surface, c.exact);
+        EXPECT_NEAR(surface, c.exact, 0.002 * c.exact) << c.name;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, GpuHemicube, ::testing::ValuesIn(kRasterModes),
+                         [](const ::testing::TestParamInfo<RasterMode>& info) { return std::string(info.param.name); });
 
 // Timing, not run in CI (--gtest_also_run_disabled_tests): its own context without validation,
 // so the device time is not the layer's; the CPU reference runs in the same process after it.

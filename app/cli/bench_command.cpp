@@ -4,6 +4,7 @@
 
 #include "bench/cpu_radiosity_bench.h"
 #include "bench/gpu_radiosity_bench.h"
+#include "bench/hemicube_rate.h"
 #include "bench/ray_pass_bench.h"
 #include "bench/stage_table.h"
 #include "bench/tradeoff_bench.h"
@@ -44,6 +45,33 @@ int runGpuBenchFromArgs(const std::vector<std::string>& args) {
         else o.scene = args[i];
     }
     return runGpuBench(o);
+}
+
+int runHemicubeRateFromArgs(const std::vector<std::string>& args) {
+    HemicubeRateOptions o;
+    o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
+    auto one = [](const std::string& flag, const std::string& text) {
+        const std::vector<uint32_t> v = parseList(flag, text);
+        if (v.size() != 1) throw UsageError(flag + ": expected one positive integer, got '" + text + "'");
+        return v[0];
+    };
+    for (size_t i = 1; i < args.size(); ++i) {
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+            return args[++i];
+        };
+        if (args[i] == "--patches") o.patches = one("--patches", value());
+        else if (args[i] == "--hemicube") {
+            o.hemicube = one("--hemicube", value());
+            if (o.hemicube % 2 || o.hemicube < 8 || o.hemicube > 2048) throw UsageError("--hemicube: one even number, 8..2048");
+        } else if (args[i] == "--runs") o.runs = one("--runs", value());
+        else if (args[i] == "--rows") o.rows = one("--rows", value());
+        else if (args[i] == "--markdown") o.markdown = value();
+        else if (args[i] == "--no-cpu") o.cpu = false;
+        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench hemicube: unknown option '" + args[i] + "'");
+        else o.scene = args[i];
+    }
+    return runHemicubeRate(o);
 }
 
 int runRayBenchFromArgs(const std::vector<std::string>& args) {
@@ -143,12 +171,13 @@ int runBench(int argc, const char* const* argv) {
     if (!args.empty() && args[0] == "view") return runViewBench(args);
     if (!args.empty() && args[0] == "rays") return runRayBenchFromArgs(args);
     if (!args.empty() && args[0] == "table") return runStageTableFromArgs(args);
+    if (!args.empty() && args[0] == "hemicube") return runHemicubeRateFromArgs(args);
     if (!args.empty() && args[0] == "tradeoff") return runTradeoffBenchFromArgs(args);
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
                          "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
-                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]'");
+                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]' or 'luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--no-cpu] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

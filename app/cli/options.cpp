@@ -65,6 +65,8 @@ usage:
                                            CPU reference radiosity timings
   luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
                                            GPU vs CPU radiosity stages, in one run
+  luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--no-cpu] [--markdown F]
+                                           hemicube rows/s: device compute and raster, CPU
   luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] [--accel bvh,grid,none]
                  [--max-depth D] [--no-cpu] [--no-gpu] [--markdown F]
                                            ray pass rays/s, GPU vs CPU, per accelerator
@@ -93,6 +95,10 @@ options:
                                Vulkan driver such as lavapipe, cpu is faster for radiosity)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
+  --hemicube-raster compute|raster
+                               how the device rasterizes the hemicube faces (same cells either
+                               way): a compute shader into a visibility buffer (default; faster
+                               on lavapipe) or the fixed-function pipeline into an item buffer
   --patch-size METRES | --max-patches N            meshing (default by --quality)
   --contacts on|off            split patches where surfaces meet or cross and cull the parts
                                hidden inside closed geometry: no light leaks (default on)
@@ -173,7 +179,10 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--hemicube") {
             o.hemicube = parseUint(a, value(a), 8, 2048);
             if (o.hemicube % 2) throw UsageError("--hemicube: must be even (side faces are N x N/2), got " + std::to_string(o.hemicube));
-        } else if (a == "--patch-size") o.patchSize = float(parseDouble(a, value(a), 1e-9, 1e9)), sawPatchSize = true;
+        } else if (a == "--hemicube-raster")
+            o.hemicubeRaster = parseChoice<HemicubeRaster>(a, value(a), {{"compute", HemicubeRaster::compute},
+                                                                         {"raster", HemicubeRaster::raster}});
+        else if (a == "--patch-size") o.patchSize = float(parseDouble(a, value(a), 1e-9, 1e9)), sawPatchSize = true;
         else if (a == "--max-patches") o.maxPatches = parseUint(a, value(a), 1, 4'000'000), sawMaxPatches = true;
         else if (a == "--subdivide-threshold") o.subdivideThreshold = parseDouble(a, value(a), 0.0, 1e3);
         else if (a == "--min-element-size") o.minElementSize = float(parseDouble(a, value(a), 1e-9, 1e9));

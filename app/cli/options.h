@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include "radiosity/hemicube_cpu.h"
 #include "radiosity/solvers.h"
 #include "raytrace/accel.h"
 
@@ -32,6 +33,7 @@ struct RenderOptions {
     Device device = Device::gpu;
     Solver solver = Solver::progressive;
     uint32_t hemicube = 0;             // 0: from the quality preset
+    HemicubeRaster hemicubeRaster = HemicubeRaster::compute;  // --hemicube-raster: the device's hemicube faces
     float patchSize = 0.0f;            // metres; 0: use maxPatches
     uint32_t maxPatches = 0;           // 0: from the quality preset
     bool contacts = true;              // split at contacts, cull hidden patches (radiosity/contacts.h)

@@ -125,6 +125,7 @@ int runRender(const RenderOptions& optionsIn) {
     RadiositySettings settings;
     settings.solver = options.solver;
     settings.hemicube = options.hemicube;
+    settings.hemicubeRaster = options.hemicubeRaster;
     settings.solve.tolerance = options.tolerance;
     settings.solve.maxIterations = options.maxIterations;
     settings.matrixBudgetBytes = options.memoryBudget ? options.memoryBudget : defaultMemoryBudget();

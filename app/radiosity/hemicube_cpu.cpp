@@ -63,6 +63,10 @@ struct HemicubeCpu::Scratch {
     std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
 };
 
+const char* hemicubeRasterName(HemicubeRaster raster) {
+    return raster == HemicubeRaster::compute ? "compute" : "raster";
+}
+
 HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings)
     : mesh_(mesh), settings_(settings) {
     const uint32_t n = settings.resolution;

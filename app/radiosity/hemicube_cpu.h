@@ -26,6 +26,12 @@ struct HemicubeView {
     uint32_t skipFirst = 0, skipCount = 1;  // items [skipFirst, skipFirst + skipCount) are not drawn
 };
 
+// How the GPU hemicube (radiosity/hemicube_gpu.h) rasterizes its faces: `compute`, a compute
+// shader into a visibility buffer (radiosity/hemicube_visibility.h), or `raster`, the
+// fixed-function pipeline into an item buffer. Same cells either way; the CPU reference ignores it.
+enum class HemicubeRaster { compute, raster };
+const char* hemicubeRasterName(HemicubeRaster raster);
+
 struct HemicubeSettings {
     uint32_t resolution = 128;     // cells across the top face; even, 8 ... 4096
     // Eye offset along the normal, times the scene's bounding diagonal; capped at 1e-3 of the
@@ -33,6 +39,11 @@ struct HemicubeSettings {
     // 10 m room, is not jumped over) and floored at 16 float32 ulps of the largest coordinate
     // (so coplanar neighbours stay below the horizon despite rounding). See eyeOffset().
     float offsetFraction = 1e-5f;
+    // GPU only. Measured faster on lavapipe: compute (docs/gpu_radiosity.md).
+    HemicubeRaster raster = HemicubeRaster::compute;
+    // GPU compute rasterizer only: one 64-bit atomic per cell where the device has them; false
+    // forces the two 32-bit passes that devices without them take (so both stay tested).
+    bool int64Atomics = true;
 };
 
 class HemicubeCpu {

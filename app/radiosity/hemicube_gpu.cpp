@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/hemicube_visibility.h"
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
 #include "spirv/hemicube_compact_comp.h"
@@ -224,7 +225,6 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     batch = std::min<uint64_t>(batch, std::max<size_t>(1, mesh.size()));
     batch_ = uint32_t(std::max<uint64_t>(1, batch));
 
-    const VkDevice device = context.device();
     patches_ = vk::Buffer::hostVisible(context, patches.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     patches_.upload(std::span<const sh::HemicubePatch>(patches));
     patchFrames_ = vk::Buffer::hostVisible(context, frames.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
@@ -254,6 +254,23 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
 
+    if (settings.raster == HemicubeRaster::compute) {
+        if (polygonCount_ >= (1u << 31))
+            throw Error(strf("hemicube (GPU): %u polygons are too many for the visibility buffer", polygonCount_));
+        const HemicubeVisibility::Buffers buffers{&patches_, &frames_, &setups_, &draws_, &seen_, &coverage_, &delta_, &rows_};
+        visibility_ = std::make_unique<HemicubeVisibility>(context, buffers, polygonCount_, uint32_t(mesh.size()), n, batch_,
+                                                           settings.int64Atomics && context.report().int64Atomics);
+    } else {
+        makeRasterPasses();
+    }
+}
+
+// The fixed-function path: item-buffer atlas, depth buffer, render pass, and the setup,
+// compaction, raster and reduction pipelines over two descriptor sets.
+void HemicubeGpu::makeRasterPasses() {
+    vk::Context& context = context_;
+    const VkDevice device = context.device();
+    const uint32_t n = settings_.resolution;
     const uint32_t width = batch_ * n, height = 3 * n;
     atlas_ = vk::Image(context, width, height, kItemFormat,
                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -360,10 +377,15 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     recordPasses(cmd, count, false, true);
     const VkBufferCopy copy{0, 0, rowBytes};
     vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
-    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
-                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-    const VkBufferCopy drawsCopy{0, 0, VkDeviceSize(count) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand)};
-    vkCmdCopyBuffer(cmd, draws_.handle(), drawsReadback_.handle(), 1, &drawsCopy);
+    if (visibility_) {  // the raster pass's list lengths (the pass's last barrier covers them)
+        const VkBufferCopy argsCopy{0, 0, visibility_->rasterArgs().size()};
+        vkCmdCopyBuffer(cmd, visibility_->rasterArgs().handle(), drawsReadback_.handle(), 1, &argsCopy);
+    } else {
+        bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        const VkBufferCopy drawsCopy{0, 0, VkDeviceSize(count) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand)};
+        vkCmdCopyBuffer(cmd, draws_.handle(), drawsReadback_.handle(), 1, &drawsCopy);
+    }
     bufferBarrier(cmd, drawsReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -392,6 +414,10 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
                   VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
     vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes, 0);
+    if (visibility_) {  // the compute rasterizer: its own setup, raster and reduction passes
+        visibility_->record(cmd, count, coverage, nearPlane_, indirect, timed ? &timer_ : nullptr);
+        return;
+    }
 
     // Setup: one invocation per (patch, hemicube), all five faces; then one per (hemicube, face)
     // lists the patches the face sees, in patch order.
@@ -502,9 +528,14 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
             stageTimes_.rasterMs += scopes[1].milliseconds;
             stageTimes_.reduceMs += scopes[2].milliseconds;
         }
-        const auto* draws = static_cast<const VkDrawIndexedIndirectCommand*>(drawsReadback_.mapped());
-        for (uint32_t d = 0; d < batch * sh::kHemicubeFaces; ++d)
-            stageTimes_.trianglesDrawn += uint64_t(draws[d].indexCount / 3) * draws[d].instanceCount;
+        if (visibility_) {
+            const auto* args = static_cast<const uint32_t*>(drawsReadback_.mapped());
+            stageTimes_.boxesRasterized += uint64_t(args[sh::kHemicubeSmallArgs + 3]) + args[sh::kHemicubeLargeArgs + 3];
+        } else {
+            const auto* draws = static_cast<const VkDrawIndexedIndirectCommand*>(drawsReadback_.mapped());
+            for (uint32_t d = 0; d < batch * sh::kHemicubeFaces; ++d)
+                stageTimes_.trianglesDrawn += uint64_t(draws[d].indexCount / 3) * draws[d].instanceCount;
+        }
         const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
         float* out = rows.data() + size_t(done) * patches;
         for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
@@ -553,7 +584,7 @@ std::vector<double> HemicubeGpu::cachedRowSums() {
 }
 
 RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes) {
-    if (!context_.report().fragmentStoresAndAtomics)
+    if (!visibility_ && !context_.report().fragmentStoresAndAtomics)
         throw Error("progressive refinement on " + context_.report().name +
                     " needs fragmentStoresAndAtomics for hemicube visibility; use --device cpu");
     const uint64_t n = std::max<size_t>(1, mesh_.size());
@@ -700,7 +731,7 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
     if (rows.size() != views.size() * n || unoccluded.size() != views.size() * n)
         throw Error(strf("hemicube (GPU): %zu views need %zu row and coverage entries, got %zu and %zu", views.size(),
                          views.size() * n, rows.size(), unoccluded.size()));
-    if (!context_.report().fragmentStoresAndAtomics)
+    if (!visibility_ && !context_.report().fragmentStoresAndAtomics)
         throw Error("hemicube visibility on " + context_.report().name + " needs fragmentStoresAndAtomics; use --device cpu");
     if (!coverageReadback_.handle())
         coverageReadback_ = vk::Buffer::hostVisible(context_, coverage_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
@@ -745,6 +776,10 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         done += count;
     }
 }
+
+HemicubeGpu::~HemicubeGpu() = default;
+
+bool HemicubeGpu::int64Atomics() const { return visibility_ && visibility_->int64Atomics(); }
 
 std::vector<float> HemicubeGpu::formFactorMatrix() {
     std::vector<float> matrix(mesh_.size() * mesh_.size());

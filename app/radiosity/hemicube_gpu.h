@@ -10,6 +10,9 @@
 // item-buffer atlas with a D32 depth buffer, and the fragment stage applies the CPU's edge test and
 // inverse depth at the cell centre, so the rasterizer's sub-pixel snapping plays no part; (4) a
 // compute pass adds each cell's delta form factor to its patch's entry of the hemicube's row.
+// That is HemicubeRaster::raster. HemicubeRaster::compute (the default) replaces (2) and (3) by a
+// compute rasterizer into a visibility buffer (radiosity/hemicube_visibility.h): the same cell
+// test, one 64-bit atomicMin of (depth, polygon) per cell, no vertex stage or render pass.
 //
 // Sums are 32-bit fixed point (2^-31, the delta form factors rounded to add up to exactly 2^31)
 // with integer atomics: bitwise reproducible whatever order the device runs them in. On a device
@@ -42,12 +45,14 @@ namespace luz {
 namespace vk {
 class Context;
 }
+class HemicubeVisibility;
 
 class HemicubeGpu {
 public:
     // Keeps references to context and mesh, which must outlive this object. Throws Error on bad
     // settings or patches (as HemicubeCpu does) or when the device cannot hold one hemicube.
     HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings);
+    ~HemicubeGpu();
 
     // Rows firstPatch .. firstPatch + count - 1 of F, row-major, mesh.size() floats each
     // (rows.size() must be count * mesh.size()). One submission per batch of hemicubes.
@@ -106,10 +111,15 @@ public:
     struct StageTimes {
         double setupMs = 0.0, rasterMs = 0.0, reduceMs = 0.0;
         uint64_t trianglesDrawn = 0;  // by the raster pass (two per patch a face sees)
+        uint64_t boxesRasterized = 0;  // by the compute rasterizer (one per patch a face sees)
     };
+    HemicubeRaster raster() const { return settings_.raster; }
+    // The compute rasterizer's atomics: true one 64-bit pass, false two 32-bit passes.
+    bool int64Atomics() const;
     const StageTimes& stageTimes() const { return stageTimes_; }
 
 private:
+    void makeRasterPasses();  // the fixed-function path's images, render pass and pipelines
     void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count);
     // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
     // indirect: dispatch sizes written on the device (shooter mode), else computed here.
@@ -166,6 +176,7 @@ private:
     vk::Pipeline rasterPipeline_;
     vk::PipelineLayout reduceLayout_;
     vk::Pipeline reducePipeline_;
+    std::unique_ptr<HemicubeVisibility> visibility_;  // the compute rasterizer (HemicubeRaster::compute)
 };
 
 }  // namespace luz

@@ -22,6 +22,7 @@ namespace luz {
 struct RadiositySettings {
     Solver solver = Solver::progressive;
     uint32_t hemicube = 128;
+    HemicubeRaster hemicubeRaster = HemicubeRaster::compute;  // the device path's (HemicubeSettings::raster)
     SolveOptions solve;
     uint64_t matrixBudgetBytes = 0;  // a full F is built only when it fits; 0: no limit
     // Progressive: a receiver no hemicube cell sees also needs a clear segment from the shooter

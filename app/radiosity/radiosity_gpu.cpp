@@ -32,6 +32,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             // stats say so).
             HemicubeSettings hemicubeSettings;
             hemicubeSettings.resolution = settings.hemicube;
+        hemicubeSettings.raster = settings.hemicubeRaster;
             const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
             const bool jacobi = settings.solver == Solver::jacobi;
             GpuSolveOptions gpu;
@@ -46,6 +47,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         RadiositySolution& s = out.solution;
         HemicubeSettings hemicubeSettings;
         hemicubeSettings.resolution = settings.hemicube;
+        hemicubeSettings.raster = settings.hemicubeRaster;
         const ElementProblemFn problemFor =
             elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky, &s.bound);
         const ElementOptions options = elementSolveOptions(scene, settings);
@@ -67,6 +69,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     RadiositySolution& s = out.solution;
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
+    hemicubeSettings.raster = settings.hemicubeRaster;
     HemicubeGpu hemicube(context, mesh, hemicubeSettings);
     const uint32_t n = uint32_t(mesh.size());
 

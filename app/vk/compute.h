@@ -26,6 +26,9 @@ public:
     // in use by work still pending. For callers that dispatch again and again (one set per call).
     void resetSets();
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX, uint32_t groupsY = 1) const;
+    // The same with the group counts read on the device (a VkDispatchIndirectCommand at offset).
+    void dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, const Buffer& args,
+                          VkDeviceSize offset) const;
 
 private:
     VkDevice device_;

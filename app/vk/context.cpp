@@ -93,8 +93,11 @@ DeviceReport inspect(VkPhysicalDevice device, uint32_t index, const ContextOptio
     VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomicFloat{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
     VkPhysicalDeviceVulkan11Features v11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
     if (contains(extensions, VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME)) v11.pNext = &atomicFloat;
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v11};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v11};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
+                                       props.properties.apiVersion >= VK_API_VERSION_1_2 ? (void*)&v12 : (void*)&v11};
     vkGetPhysicalDeviceFeatures2(device, &features);
+    r.int64Atomics = features.features.shaderInt64 && v12.shaderBufferInt64Atomics;
     r.float64 = features.features.shaderFloat64;
     r.geometryShader = features.features.geometryShader;
     r.fragmentStoresAndAtomics = features.features.fragmentStoresAndAtomics;
@@ -281,6 +284,8 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
         features.features.shaderFloat64 = report_.float64;
         features.features.geometryShader = report_.geometryShader;
         features.features.fragmentStoresAndAtomics = report_.fragmentStoresAndAtomics;
+        features.features.shaderInt64 = report_.int64Atomics;
+        v12.shaderBufferInt64Atomics = report_.int64Atomics;
 
         VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
         deviceInfo.queueCreateInfoCount = 1;

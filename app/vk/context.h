@@ -40,6 +40,7 @@ struct DeviceReport {
     bool multiview = false;
     bool atomicFloatAdd = false;
     bool fragmentStoresAndAtomics = false;
+    bool int64Atomics = false;  // shaderInt64 and shaderBufferInt64Atomics (the hemicube's visibility buffer)
     bool timestamps = false;
     float timestampPeriodNs = 0.0f;
     uint32_t maxImageDimension2D = 0;

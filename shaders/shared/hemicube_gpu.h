@@ -47,6 +47,48 @@ const uint kHemicubeSetupGroupSize = 64u;
 const uint kHemicubeCompactGroupSize = 8u;
 const uint kHemicubeDrawWords = 5u;  // sizeof(VkDrawIndexedIndirectCommand) / 4
 
+// Compute rasterizer (--hemicube-raster compute, radiosity/hemicube_visibility.h): the setup pass
+// appends each (hemicube, face, polygon) it keeps to a work list, by the cells its box proposes;
+// the raster pass tests those cells with the CPU's edge functions and inverse depth and keeps, per
+// cell of a visibility buffer, the minimum of one 64-bit key: high word ~bits(inverse depth) (the
+// nearest wins), low word polygon << 1 | back face (on a depth tie the first drawn wins, as the
+// CPU's strict comparison in drawing order keeps it). Without 64-bit atomics, two 32-bit passes
+// write the same two words: depth, then the polygon at equal depth. The reduction reads the low
+// word (little-endian: word 2 c of the buffer for cell c).
+const uint kHemicubeSmallWorkBinding = 7u;   // uint[hemicubes * 5 * polygons]: setup slots, small boxes
+const uint kHemicubeLargeWorkBinding = 8u;   // uint[hemicubes * 5 * polygons]: setup slots, large boxes
+const uint kHemicubeRasterArgsBinding = 9u;  // uint[8]: the two lists' dispatch sizes and counts
+const uint kHemicubeVisibilityBinding = 10u; // uint[2 * hemicubes * 3 N^2]: (polygon word, depth word) per cell
+const uint kHemicubeVisRowsBinding = 11u;    // uint[hemicubes * patches]: fixed-point rows
+const uint kHemicubeVisibilityBindings = 12u;
+// A box of at most this many cells is rasterized by one invocation (most boxes: a patch covers a
+// few cells of a face); a larger one by a whole workgroup, its invocations striding over the box.
+const uint kHemicubeSmallBoxCells = 32u;
+const uint kHemicubeVisibilityGroupSize = 64u;
+const uint kHemicubeMaxRasterGroups = 4096u;  // per list; the invocations stride over longer lists
+// Raster arguments: two VkDispatchIndirectCommand (x, y, z) each followed by its list's length.
+const uint kHemicubeSmallArgs = 0u;
+const uint kHemicubeLargeArgs = 4u;
+const uint kHemicubeKeyNone = 0xFFFFFFFFu;  // both words of a cell nothing covers
+// A cell's key, from the depth word alone being strictly greater, cannot win: the raster pass reads
+// it before its atomic (most cells lose).
+
+// Raster pass: pass 0 one 64-bit atomicMin per cell; without 64-bit atomics pass 1 (depth) then
+// pass 2 (polygon at equal depth). large: 0 the small list (an invocation a box), 1 the large.
+struct HemicubeVisibilityPush {
+    uint polygonCount;
+    uint resolution;  // N
+    float cell;       // 2 / N
+    uint coverage;    // 1: add every covered front-face cell (before the depth test) to coverage[patch]
+    uint patchCount;  // items (coverage entries per hemicube)
+    uint pass;
+    uint large;
+    uint pad;
+};
+#ifdef __cplusplus
+static_assert(sizeof(HemicubeVisibilityPush) == 32, "push constant layout");
+#endif
+
 // One polygon as uploaded once (a patch is one polygon, a grouped patch several).
 struct HemicubePatch {
     vec4 corner[4];  // xyz: world corners, counter-clockwise about the normal
@@ -82,7 +124,9 @@ struct HemicubeSetup {
     vec4 edge[kHemicubeMaxEdges];    // xyz: the CPU's edge function coefficients
     vec4 depth;                      // xyz: the CPU's inverse-depth coefficients
     uvec4 info;                      // x: item (patch, or kHemicubeNoPatch for a back face);
-                                     // y: edge count | inclusive edge k at bit 8 + k
+                                     // y: edge count | inclusive edge k at bit 8 + k;
+                                     // z, w (compute rasterizer): the cells whose centres lie in
+                                     // the box, i0 | i1 << 16 and j0 | j1 << 16 (face cells)
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeSetup) == 112, "storage buffer layout");
@@ -94,9 +138,11 @@ struct HemicubeSetupPush {
     uint hemicubes;   // in this batch
     float near;       // the CPU's near plane, metres
     float cell;       // 2 / N
+    uint resolution;  // N (the compute rasterizer's cell ranges)
+    uint pad0, pad1, pad2;
 };
 #ifdef __cplusplus
-static_assert(sizeof(HemicubeSetupPush) == 16, "push constant layout");
+static_assert(sizeof(HemicubeSetupPush) == 32, "push constant layout");
 #endif
 
 // Flat attributes from the raster pass's vertex stage to its fragment stage (a setup's tests).

@@ -1,0 +1,149 @@
+// `luz bench hemicube`: GPU hemicube rows per second by raster mode, against the CPU reference.
+#include "bench/hemicube_rate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include "core/strings.h"
+#include "radiosity/hemicube_cpu.h"
+#include "radiosity/hemicube_gpu.h"
+#include "radiosity/mesher.h"
+#include "scene/gltf_loader.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// Rows [first, first + count) of each block.
+struct Block {
+    uint32_t first, count;
+};
+
+struct ModeRuns {
+    std::string name;
+    std::vector<double> seconds;
+    HemicubeGpu::StageTimes stages;  // summed over the runs
+    double worstRowL1 = 0.0;         // against the CPU rows
+};
+
+}  // namespace
+
+int runHemicubeRate(const HemicubeRateOptions& o) {
+    const Scene scene = loadScene(o.scene);
+    MeshingOptions m;
+    m.maxPatches = o.patches;
+    const PatchMesh mesh = meshScene(scene, m);
+    const uint32_t n = uint32_t(mesh.size());
+    vk::Context context(vk::ContextOptions::fromEnvironment());
+    HemicubeSettings base;
+    base.resolution = o.hemicube;
+    const size_t polygons = HemicubeCpu(mesh, base).drawPolygons().size();
+
+    // The rows: all, or o.rows in 8 blocks spread over the patch list (patches come surface by surface).
+    std::vector<Block> blocks;
+    if (o.rows == 0 || o.rows >= n) blocks.push_back({0, n});
+    else {
+        const uint32_t per = std::max(1u, o.rows / 8);
+        for (uint32_t b = 0; b < 8; ++b) blocks.push_back({uint32_t(uint64_t(b) * (n - per) / 7), per});
+    }
+    uint64_t rows = 0;
+    for (const Block& b : blocks) rows += b.count;
+
+    std::vector<float> cpuRows(rows * n), gpuRows(rows * n);
+    std::vector<ModeRuns> modes = {{"compute"}, {"raster"}};
+    std::vector<double> cpuSeconds;
+    std::vector<std::unique_ptr<HemicubeGpu>> gpus;  // pipelines made once, outside the timing
+    for (const char* name : {"compute", "raster"}) {
+        HemicubeSettings h = base;
+        h.raster = std::string(name) == "compute" ? HemicubeRaster::compute : HemicubeRaster::raster;
+        gpus.push_back(std::make_unique<HemicubeGpu>(context, mesh, h));
+    }
+    const HemicubeCpu cpu(mesh, base);
+    for (uint32_t run = 0; run < o.runs; ++run) {
+        if (o.cpu) {
+            const auto t0 = Clock::now();
+            if (blocks.size() == 1) cpuRows = cpu.formFactorMatrix();  // its own parallel path
+            else {
+                size_t at = 0;
+                for (const Block& b : blocks) {
+                    tbb::parallel_for(uint32_t(0), b.count, [&](uint32_t k) {
+                        cpu.formFactorRow(b.first + k, std::span<float>(cpuRows.data() + (at + k) * n, n));
+                    });
+                    at += b.count;
+                }
+            }
+            cpuSeconds.push_back(since(t0));
+        }
+        for (size_t k = 0; k < modes.size(); ++k) {
+            const HemicubeGpu::StageTimes before = gpus[k]->stageTimes();
+            const auto t0 = Clock::now();
+            size_t at = 0;
+            for (const Block& b : blocks) {
+                gpus[k]->formFactorRows(b.first, b.count, std::span<float>(gpuRows.data() + at * n, size_t(b.count) * n));
+                at += b.count;
+            }
+            modes[k].seconds.push_back(since(t0));
+            const HemicubeGpu::StageTimes& after = gpus[k]->stageTimes();
+            modes[k].stages.setupMs += after.setupMs - before.setupMs;
+            modes[k].stages.rasterMs += after.rasterMs - before.rasterMs;
+            modes[k].stages.reduceMs += after.reduceMs - before.reduceMs;
+            modes[k].stages.trianglesDrawn = after.trianglesDrawn - before.trianglesDrawn;
+            modes[k].stages.boxesRasterized = after.boxesRasterized - before.boxesRasterized;
+            if (o.cpu)
+                for (size_t i = 0; i < rows; ++i) {
+                    double l1 = 0.0;
+                    for (size_t j = 0; j < n; ++j) l1 += std::abs(double(gpuRows[i * n + j]) - double(cpuRows[i * n + j]));
+                    modes[k].worstRowL1 = std::max(modes[k].worstRowL1, l1);
+                }
+        }
+    }
+
+    std::ostringstream md;
+    md << strf("Device: %s (%s); CPU reference on %u threads; scene %s: %u patches (%zu polygons), hemicube %u, "
+               "%llu rows in %zu block(s), %u runs (medians; min-max in brackets).\n\n",
+               context.report().name.c_str(), vk::deviceTypeName(context.report().type),
+               std::thread::hardware_concurrency(), o.scene.filename().c_str(), n, polygons, o.hemicube,
+               (unsigned long long)rows, blocks.size(), o.runs);
+    md << "| hemicubes on | rows/s | seconds | device setup / raster / reduce (s per run) | boxes or triangles per row | "
+          "worst row L1 vs CPU |\n|---|---:|---:|---|---:|---:|\n";
+    auto range = [](const std::vector<double>& v) {
+        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+        return strf("%.3f [%.3f-%.3f]", median(v), *lo, *hi);
+    };
+    if (o.cpu)
+        md << strf("| CPU reference | %.0f | %s | - | - | - |\n", rows / median(cpuSeconds), range(cpuSeconds).c_str());
+    for (const ModeRuns& r : modes) {
+        const double runs = double(std::max(1u, o.runs));
+        const bool compute = r.name == "compute";
+        md << strf("| device, %s%s | %.0f | %s | %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
+                   compute ? (gpus[0]->int64Atomics() ? " (64-bit atomics)" : " (two 32-bit passes)") : "",
+                   rows / median(r.seconds), range(r.seconds).c_str(), r.stages.setupMs / 1e3 / runs,
+                   r.stages.rasterMs / 1e3 / runs, r.stages.reduceMs / 1e3 / runs,
+                   double(compute ? r.stages.boxesRasterized : r.stages.trianglesDrawn) / double(rows),
+                   compute ? "boxes" : "triangles", o.cpu ? strf("%.2e", r.worstRowL1).c_str() : "-");
+    }
+    std::fputs(md.str().c_str(), stdout);
+    if (!o.markdown.empty()) {
+        std::ofstream out(o.markdown);
+        out << md.str();
+    }
+    return 0;
+}
+
+}  // namespace luz
