@@ -6,12 +6,17 @@
 layout(local_size_x = kHemicubeReduceGroupSize) in;
 #ifdef LUZ_VISIBILITY
 // The compute rasterizer's visibility buffer: the polygon word of each cell's key, then its patch.
-layout(set = 0, binding = kHemicubeVisibilityBinding, std430) readonly buffer Visibility { uint visibility[]; };
+layout(set = 0, binding = kHemicubeVisibilityBinding, std430) buffer Visibility { uint visibility[]; };
 layout(set = 0, binding = kHemicubePatchesBinding, std430) readonly buffer Patches { HemicubePatch patches[]; };
 layout(set = 0, binding = kHemicubeCellDeltaBinding, std430) readonly buffer Delta { uint delta[]; };
 layout(set = 0, binding = kHemicubeVisRowsBinding, std430) buffer Rows { uint rows[]; };
+// Reads a cell and clears it for the next batch (both words: nothing covers it), so the
+// visibility buffer is filled once, at creation, instead of before every batch.
 uint cellItem(uint h, uint i, uint r, uint n) {
-    const uint low = visibility[2u * ((h * 3u * n + r) * n + i)];
+    const uint cell = (h * 3u * n + r) * n + i;
+    const uint low = visibility[2u * cell];
+    visibility[2u * cell] = kHemicubeKeyNone;
+    visibility[2u * cell + 1u] = kHemicubeKeyNone;
     return low == kHemicubeKeyNone || (low & 1u) != 0u ? kHemicubeNoPatch : patches[low >> 1u].info.y;
 }
 #else

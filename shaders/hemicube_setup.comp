@@ -11,24 +11,35 @@ layout(set = 0, binding = kHemicubeSetupsBinding, std430) writeonly buffer Setup
 layout(set = 0, binding = kHemicubeSeenBinding, std430) writeonly buffer Seen { uint seen[]; };
 layout(push_constant) uniform Push { HemicubeSetupPush pc; };
 #ifdef LUZ_WORK_LISTS
+#extension GL_KHR_shader_subgroup_ballot : require
 // The compute rasterizer's work lists (hemicube_visibility.comp) instead of seen flags: order does
 // not matter there, the visibility keys carry the drawing order.
 layout(set = 0, binding = kHemicubeSmallWorkBinding, std430) writeonly buffer SmallWork { uint smallWork[]; };
 layout(set = 0, binding = kHemicubeLargeWorkBinding, std430) writeonly buffer LargeWork { uint largeWork[]; };
 layout(set = 0, binding = kHemicubeRasterArgsBinding, std430) buffer RasterArgs { uint rasterArgs[]; };
 
-// Appends a kept (hemicube, face, polygon) to its list and grows that list's dispatch: the
-// invocation that takes entry k sets at least the groups entry k needs (capped; they stride).
-void appendWork(uint slot, uint cells) {
-    if (cells <= kHemicubeSmallBoxCells) {
-        const uint k = atomicAdd(rasterArgs[kHemicubeSmallArgs + 3u], 1u);
-        smallWork[k] = slot;
-        if (k % kHemicubeVisibilityGroupSize == 0u)
-            atomicMax(rasterArgs[kHemicubeSmallArgs], min(k / kHemicubeVisibilityGroupSize + 1u, kHemicubeMaxRasterGroups));
-    } else {
-        const uint k = atomicAdd(rasterArgs[kHemicubeLargeArgs + 3u], 1u);
-        largeWork[k] = slot;
-        atomicMax(rasterArgs[kHemicubeLargeArgs], min(k + 1u, kHemicubeMaxRasterGroups));
+// Appends the kept (hemicube, face, polygon)s of the subgroup's lanes to their lists (small or
+// large box), one atomic per list and subgroup (one per lane measured 2.5x slower set-up on
+// lavapipe), and grows each list's dispatch to the groups it now needs (capped; they stride).
+// Called in uniform control flow by every lane still running.
+void appendWork(bool kept, uint slot, uint cells) {
+    for (uint list = 0u; list < 2u; ++list) {
+        const bool mine = kept && (list == 0u) == (cells <= kHemicubeSmallBoxCells);
+        const uvec4 ballot = subgroupBallot(mine);
+        const uint total = subgroupBallotBitCount(ballot);
+        if (total == 0u) continue;
+        const uint args = list == 0u ? kHemicubeSmallArgs : kHemicubeLargeArgs;
+        uint base = 0u;
+        if (subgroupElect()) {
+            base = atomicAdd(rasterArgs[args + 3u], total);
+            const uint groups = (base + total + kHemicubeVisibilityGroupSize - 1u) / kHemicubeVisibilityGroupSize;
+            atomicMax(rasterArgs[args], min(groups, kHemicubeMaxRasterGroups));
+        }
+        base = subgroupBroadcastFirst(base);
+        if (!mine) continue;
+        const uint k = base + subgroupBallotExclusiveBitCount(ballot);
+        if (list == 0u) smallWork[k] = slot;
+        else largeWork[k] = slot;
     }
 }
 #endif
@@ -258,13 +269,12 @@ void main() {
 
     for (uint face = 0u; face < kHemicubeFaces; ++face) {
         uint cells;
-        if (setupFace(slot, face, f, count, normalFrame, planeD, orient, item, cells)) {
+        const bool kept = setupFace(slot, face, f, count, normalFrame, planeD, orient, item, cells);
 #ifdef LUZ_WORK_LISTS
-            appendWork(slot, cells);
+        appendWork(kept, slot, cells);
 #else
-            seen[slot] = 1u;
+        if (kept) seen[slot] = 1u;
 #endif
-        }
         slot += pc.polygonCount;
     }
 }

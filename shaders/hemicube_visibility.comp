@@ -35,9 +35,19 @@ void rasterBox(uint slot, uint first, uint step) {
     const uint polygon = slot % pc.polygonCount;
     const uint n = pc.resolution;
     const uvec4 info = setups[slot].info;
+    // The four edges side by side (no indexed local array: on a CPU device that is memory per
+    // lane); an unused edge is 0 a + (0 b + 1) = 1, which passes.
     const uint edgeCount = info.y & 0xFFu;
-    vec3 edge[kHemicubeMaxEdges];
-    for (uint k = 0u; k < kHemicubeMaxEdges; ++k) edge[k] = setups[slot].edge[k].xyz;
+    vec4 ex = vec4(0.0), ey = vec4(0.0), ez = vec4(1.0);
+    for (uint k = 0u; k < kHemicubeMaxEdges; ++k) {
+        if (k >= edgeCount) break;
+        const vec4 e = setups[slot].edge[k];
+        ex[k] = e.x;
+        ey[k] = e.y;
+        ez[k] = e.z;
+    }
+    const bvec4 inclusive = bvec4((info.y & (1u << 8u)) != 0u, (info.y & (1u << 9u)) != 0u,
+                                  (info.y & (1u << 10u)) != 0u, (info.y & (1u << 11u)) != 0u);
     const vec3 depth = setups[slot].depth.xyz;
     const bool backFace = info.x == kHemicubeNoPatch;
     const uint low = (polygon << 1u) | (backFace ? 1u : 0u);
@@ -59,13 +69,9 @@ void rasterBox(uint slot, uint first, uint step) {
             // inverse depth, operation for operation (hemicube.frag does the same).
             precise float a = -1.0 + (float(i) + 0.5) * pc.cell;
             precise float b = lowerB + (float(j) + 0.5) * pc.cell;
-            bool inside = true;
-            for (uint k = 0u; k < edgeCount; ++k) {
-                precise float rowTerm = edge[k].y * b + edge[k].z;
-                precise float e = edge[k].x * a + rowTerm;
-                const bool inclusive = (info.y & (1u << (8u + k))) != 0u;
-                inside = inside && (inclusive ? e >= 0.0 : e > 0.0);
-            }
+            precise vec4 rowTerm = ey * b + ez;
+            precise vec4 e = ex * a + rowTerm;
+            const bool inside = all(mix(greaterThan(e, vec4(0.0)), greaterThanEqual(e, vec4(0.0)), inclusive));
             precise float wRow = depth.y * b + depth.z;
             precise float w = depth.x * a + wRow;
             // A back face is one float step farther (the CPU's nextafter towards 0); 0 and below
@@ -99,14 +105,12 @@ void rasterBox(uint slot, uint first, uint step) {
     if (covered != 0u) atomicAdd(coverage[h * pc.patchCount + info.x], covered);
 }
 
+// One invocation per box, its cells in order: on lavapipe this measured 9x faster than a workgroup
+// striding over a large box (per-workgroup cost) and 2x faster than the fixed-function draw. The
+// large boxes have their own list, so that the lanes running together have loops of similar length.
 void main() {
-    if (pc.large == 0u) {
-        const uint count = rasterArgs[kHemicubeSmallArgs + 3u];
-        const uint stride = gl_NumWorkGroups.x * kHemicubeVisibilityGroupSize;
-        for (uint k = gl_GlobalInvocationID.x; k < count; k += stride) rasterBox(smallWork[k], 0u, 1u);
-    } else {
-        const uint count = rasterArgs[kHemicubeLargeArgs + 3u];
-        for (uint k = gl_WorkGroupID.x; k < count; k += gl_NumWorkGroups.x)
-            rasterBox(largeWork[k], gl_LocalInvocationID.x, kHemicubeVisibilityGroupSize);
-    }
+    const uint count = rasterArgs[(pc.large == 0u ? kHemicubeSmallArgs : kHemicubeLargeArgs) + 3u];
+    const uint stride = gl_NumWorkGroups.x * kHemicubeVisibilityGroupSize;
+    for (uint k = gl_GlobalInvocationID.x; k < count; k += stride)
+        rasterBox(pc.large == 0u ? smallWork[k] : largeWork[k], 0u, 1u);
 }

@@ -79,7 +79,10 @@ void HemicubeVisibility::record(VkCommandBuffer cmd, uint32_t count, bool covera
                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     const uint32_t args[8] = {0, 1, 1, 0, 0, 1, 1, 0};  // no groups, empty lists
     vkCmdUpdateBuffer(cmd, args_.handle(), 0, sizeof(args), args);
-    vkCmdFillBuffer(cmd, visibility_.handle(), 0, VkDeviceSize(count) * 3 * n * n * sizeof(uint64_t), sh::kHemicubeKeyNone);
+    if (!cleared_) {  // afterwards each reduction clears the cells it reads
+        vkCmdFillBuffer(cmd, visibility_.handle(), 0, VK_WHOLE_SIZE, sh::kHemicubeKeyNone);
+        cleared_ = true;
+    }
     memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                   kShaderAccess);
 

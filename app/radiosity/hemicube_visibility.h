@@ -53,6 +53,7 @@ private:
     Buffers in_;
     uint32_t polygonCount_, patchCount_, resolution_;
     bool int64_;
+    bool cleared_ = false;  // the visibility buffer's one fill has been recorded
     vk::Buffer smallWork_, largeWork_, args_, visibility_;
     std::unique_ptr<vk::ComputeKernel> setup_, raster_, reduce_;
     VkDescriptorSet setupSet_ = VK_NULL_HANDLE, rasterSet_ = VK_NULL_HANDLE, reduceSet_ = VK_NULL_HANDLE;
