@@ -3,8 +3,7 @@
 //
 // As visibility-buffer and micro-polygon rasterizers do (Burns & Hunt, "The Visibility Buffer",
 // JCGT 2013; Laine & Karras, "High-Performance Software Rasterization on GPUs", HPG 2011): no
-// vertex stage, no render pass, no late depth writes. Small boxes (most of them) take one
-// invocation each; a large box takes a workgroup whose invocations stride over its cells.
+// vertex stage, no render pass, no late depth writes. Every box takes one invocation (see main).
 #extension GL_GOOGLE_include_directive : require
 #ifdef LUZ_INT64_ATOMICS
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require

@@ -61,8 +61,8 @@ const uint kHemicubeRasterArgsBinding = 9u;  // uint[8]: the two lists' dispatch
 const uint kHemicubeVisibilityBinding = 10u; // uint[2 * hemicubes * 3 N^2]: (polygon word, depth word) per cell
 const uint kHemicubeVisRowsBinding = 11u;    // uint[hemicubes * patches]: fixed-point rows
 const uint kHemicubeVisibilityBindings = 12u;
-// A box of at most this many cells is rasterized by one invocation (most boxes: a patch covers a
-// few cells of a face); a larger one by a whole workgroup, its invocations striding over the box.
+// Boxes of more cells go to a list of their own (each box is one invocation either way), so the
+// lanes that run together have loops of similar length; most boxes cover a few cells.
 const uint kHemicubeSmallBoxCells = 32u;
 const uint kHemicubeVisibilityGroupSize = 64u;
 const uint kHemicubeMaxRasterGroups = 4096u;  // per list; the invocations stride over longer lists
