@@ -12,6 +12,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/cpu_time.h"
 #include "core/strings.h"
 #include "radiosity/hemicube_cpu.h"
 #include "radiosity/hemicube_gpu.h"
@@ -37,7 +38,7 @@ struct Block {
 
 struct ModeRuns {
     std::string name;
-    std::vector<double> seconds;
+    std::vector<double> seconds, cpuSeconds;  // wall, and the process's CPU time (every thread)
     HemicubeGpu::StageTimes stages;  // summed over the runs
     double worstRowL1 = 0.0;         // against the CPU rows
 };
@@ -50,7 +51,6 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     m.maxPatches = o.patches;
     const PatchMesh mesh = meshScene(scene, m);
     const uint32_t n = uint32_t(mesh.size());
-    vk::Context context(vk::ContextOptions::fromEnvironment());
     HemicubeSettings base;
     base.resolution = o.hemicube;
     const size_t polygons = HemicubeCpu(mesh, base).drawPolygons().size();
@@ -67,17 +67,26 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
 
     std::vector<float> cpuRows(rows * n), gpuRows(rows * n);
     std::vector<ModeRuns> modes = {{"compute"}, {"raster"}};
-    std::vector<double> cpuSeconds;
-    std::vector<std::unique_ptr<HemicubeGpu>> gpus;  // pipelines made once, outside the timing
+    ModeRuns reference{"CPU reference"};
+    // A device each: lavapipe (Mesa 22.3) writes a timestamp into its current scene, and once a
+    // render pass has set a framebuffer on its queue, the timestamps around compute-only work all
+    // land together at the end (measured: every compute scope 0.0-0.1 ms after the raster mode had
+    // run on the same device, 100-700 ms per batch before). Its own device keeps the compute
+    // mode's scopes meaningful. Pipelines are made here, outside the timing.
+    std::vector<std::unique_ptr<vk::Context>> contexts;
+    std::vector<std::unique_ptr<HemicubeGpu>> gpus;
     for (const char* name : {"compute", "raster"}) {
         HemicubeSettings h = base;
         h.raster = std::string(name) == "compute" ? HemicubeRaster::compute : HemicubeRaster::raster;
-        gpus.push_back(std::make_unique<HemicubeGpu>(context, mesh, h));
+        contexts.push_back(std::make_unique<vk::Context>(vk::ContextOptions::fromEnvironment()));
+        gpus.push_back(std::make_unique<HemicubeGpu>(*contexts.back(), mesh, h));
     }
+    const vk::Context& context = *contexts.front();
     const HemicubeCpu cpu(mesh, base);
     for (uint32_t run = 0; run < o.runs; ++run) {
         if (o.cpu) {
             const auto t0 = Clock::now();
+            const double c0 = processCpuSeconds();
             if (blocks.size() == 1) cpuRows = cpu.formFactorMatrix();  // its own parallel path
             else {
                 size_t at = 0;
@@ -88,17 +97,20 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
                     at += b.count;
                 }
             }
-            cpuSeconds.push_back(since(t0));
+            reference.seconds.push_back(since(t0));
+            reference.cpuSeconds.push_back(processCpuSeconds() - c0);
         }
         for (size_t k = 0; k < modes.size(); ++k) {
             const HemicubeGpu::StageTimes before = gpus[k]->stageTimes();
             const auto t0 = Clock::now();
+            const double c0 = processCpuSeconds();
             size_t at = 0;
             for (const Block& b : blocks) {
                 gpus[k]->formFactorRows(b.first, b.count, std::span<float>(gpuRows.data() + at * n, size_t(b.count) * n));
                 at += b.count;
             }
             modes[k].seconds.push_back(since(t0));
+            modes[k].cpuSeconds.push_back(processCpuSeconds() - c0);
             const HemicubeGpu::StageTimes& after = gpus[k]->stageTimes();
             modes[k].stages.setupMs += after.setupMs - before.setupMs;
             modes[k].stages.rasterMs += after.rasterMs - before.rasterMs;
@@ -120,21 +132,24 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
                context.report().name.c_str(), vk::deviceTypeName(context.report().type),
                std::thread::hardware_concurrency(), o.scene.filename().c_str(), n, polygons, o.hemicube,
                (unsigned long long)rows, blocks.size(), o.runs);
-    md << "| hemicubes on | rows/s | seconds | device setup / raster / reduce (s per run) | boxes or triangles per row | "
-          "worst row L1 vs CPU |\n|---|---:|---:|---|---:|---:|\n";
+    md << "| hemicubes on | rows/s | wall s | process CPU s | rows per CPU s | device setup / raster / reduce (s per run) | "
+          "boxes or triangles per row | worst row L1 vs CPU |\n|---|---:|---:|---:|---:|---|---:|---:|\n";
     auto range = [](const std::vector<double>& v) {
         const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
         return strf("%.3f [%.3f-%.3f]", median(v), *lo, *hi);
     };
-    if (o.cpu)
-        md << strf("| CPU reference | %.0f | %s | - | - | - |\n", rows / median(cpuSeconds), range(cpuSeconds).c_str());
+    auto times = [&](const ModeRuns& r) {
+        return strf("%.0f | %s | %s | %.0f", rows / median(r.seconds), range(r.seconds).c_str(), range(r.cpuSeconds).c_str(),
+                    rows / median(r.cpuSeconds));
+    };
+    if (o.cpu) md << strf("| CPU reference | %s | - | - | - |\n", times(reference).c_str());
     for (const ModeRuns& r : modes) {
         const double runs = double(std::max(1u, o.runs));
         const bool compute = r.name == "compute";
-        md << strf("| device, %s%s | %.0f | %s | %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
+        md << strf("| device, %s%s | %s | %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
                    compute ? (gpus[0]->int64Atomics() ? " (64-bit atomics)" : " (two 32-bit passes)") : "",
-                   rows / median(r.seconds), range(r.seconds).c_str(), r.stages.setupMs / 1e3 / runs,
-                   r.stages.rasterMs / 1e3 / runs, r.stages.reduceMs / 1e3 / runs,
+                   times(r).c_str(), r.stages.setupMs / 1e3 / runs, r.stages.rasterMs / 1e3 / runs,
+                   r.stages.reduceMs / 1e3 / runs,
                    double(compute ? r.stages.boxesRasterized : r.stages.trianglesDrawn) / double(rows),
                    compute ? "boxes" : "triangles", o.cpu ? strf("%.2e", r.worstRowL1).c_str() : "-");
     }
