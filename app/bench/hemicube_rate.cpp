@@ -66,7 +66,7 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     for (const Block& b : blocks) rows += b.count;
 
     std::vector<float> cpuRows(rows * n), gpuRows(rows * n);
-    std::vector<ModeRuns> modes = {{"compute"}, {"raster"}};
+    std::vector<ModeRuns> modes;
     ModeRuns reference{"CPU reference"};
     // A device each: lavapipe (Mesa 22.3) writes a timestamp into its current scene, and once a
     // render pass has set a framebuffer on its queue, the timestamps around compute-only work all
@@ -75,9 +75,10 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     // mode's scopes meaningful. Pipelines are made here, outside the timing.
     std::vector<std::unique_ptr<vk::Context>> contexts;
     std::vector<std::unique_ptr<HemicubeGpu>> gpus;
-    for (const char* name : {"compute", "raster"}) {
+    for (const std::string& name : o.modes) {
+        modes.push_back({name});
         HemicubeSettings h = base;
-        h.raster = std::string(name) == "compute" ? HemicubeRaster::compute : HemicubeRaster::raster;
+        h.raster = name == "compute" ? HemicubeRaster::compute : HemicubeRaster::raster;
         contexts.push_back(std::make_unique<vk::Context>(vk::ContextOptions::fromEnvironment()));
         gpus.push_back(std::make_unique<HemicubeGpu>(*contexts.back(), mesh, h));
     }
@@ -147,7 +148,7 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
         const double runs = double(std::max(1u, o.runs));
         const bool compute = r.name == "compute";
         md << strf("| device, %s%s | %s | %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
-                   compute ? (gpus[0]->int64Atomics() ? " (64-bit atomics)" : " (two 32-bit passes)") : "",
+                   compute ? (gpus[&r - modes.data()]->int64Atomics() ? " (64-bit atomics)" : " (two 32-bit passes)") : "",
                    times(r).c_str(), r.stages.setupMs / 1e3 / runs, r.stages.rasterMs / 1e3 / runs,
                    r.stages.reduceMs / 1e3 / runs,
                    double(compute ? r.stages.boxesRasterized : r.stages.trianglesDrawn) / double(rows),

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 namespace luz {
 
@@ -16,6 +18,7 @@ struct HemicubeRateOptions {
     uint32_t runs = 3;
     uint32_t rows = 0;         // rows timed, in 8 evenly spread blocks; 0: every patch's
     bool cpu = true;
+    std::vector<std::string> modes = {"compute", "raster"};  // the device's raster modes timed
     std::filesystem::path markdown;  // empty: stdout only
 };
 

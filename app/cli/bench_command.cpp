@@ -68,7 +68,11 @@ int runHemicubeRateFromArgs(const std::vector<std::string>& args) {
         else if (args[i] == "--rows") o.rows = one("--rows", value());
         else if (args[i] == "--markdown") o.markdown = value();
         else if (args[i] == "--no-cpu") o.cpu = false;
-        else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench hemicube: unknown option '" + args[i] + "'");
+        else if (args[i] == "--hemicube-raster") {
+            const std::string mode = value();
+            if (mode != "compute" && mode != "raster") throw UsageError("--hemicube-raster: compute or raster, got '" + mode + "'");
+            o.modes = {mode};
+        } else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench hemicube: unknown option '" + args[i] + "'");
         else o.scene = args[i];
     }
     return runHemicubeRate(o);
@@ -177,7 +181,7 @@ int runBench(int argc, const char* const* argv) {
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
                          "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
-                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]' or 'luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--no-cpu] [--markdown FILE]'");
+                         "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]' or 'luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--hemicube-raster compute|raster] [--no-cpu] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";

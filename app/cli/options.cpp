@@ -65,7 +65,8 @@ usage:
                                            CPU reference radiosity timings
   luz bench gpu [SCENE] [--patches ...] [--hemicubes ...] [--markdown F] [--no-cpu]
                                            GPU vs CPU radiosity stages, in one run
-  luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--no-cpu] [--markdown F]
+  luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N]
+                     [--hemicube-raster compute|raster] [--no-cpu] [--markdown F]
                                            hemicube rows/s: device compute and raster, CPU
   luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] [--accel bvh,grid,none]
                  [--max-depth D] [--no-cpu] [--no-gpu] [--markdown F]
