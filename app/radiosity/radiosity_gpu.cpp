@@ -32,7 +32,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             // stats say so).
             HemicubeSettings hemicubeSettings;
             hemicubeSettings.resolution = settings.hemicube;
-        hemicubeSettings.raster = settings.hemicubeRaster;
+            hemicubeSettings.raster = settings.hemicubeRaster;
             const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
             const bool jacobi = settings.solver == Solver::jacobi;
             GpuSolveOptions gpu;
