@@ -31,6 +31,21 @@ TEST(Cli, BadArgumentsExitTwo) {
     const auto r = runLuz("render --width");
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_NE(r.output.find("--width"), std::string::npos) << r.output;
+    // luz bench hemicube's raster mode: anything but compute or raster is named.
+    const auto mode = runLuz("bench hemicube --hemicube-raster magic");
+    EXPECT_EQ(mode.exitCode, 2);
+    EXPECT_NE(mode.output.find("--hemicube-raster"), std::string::npos) << mode.output;
+}
+
+// luz bench hemicube --hemicube-raster times that mode alone (beside the CPU reference, whose rows
+// it is checked against), under the validation layer (test_main turns it on for children too).
+TEST(Cli, BenchHemicubeTimesTheNamedRasterModeAlone) {
+    const auto r = runLuz("bench hemicube --hemicube-raster compute --patches 60 --hemicube 16 --runs 1 --rows 8");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("| CPU reference |"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("| device, compute"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("| device, raster"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
 }
 
 TEST(Cli, HelpAndInfoSucceed) {
