@@ -86,6 +86,10 @@ struct HemicubeCpu::Scratch {
     uint64_t rays = 0;
 };
 
+const char* hemicubeRasterName(HemicubeRaster raster) {
+    return raster == HemicubeRaster::compute ? "compute" : "raster";
+}
+
 HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
                          std::shared_ptr<const SpecularPaths> specular)
     : mesh_(mesh), specular_(std::move(specular)), settings_(settings) {
