@@ -18,6 +18,7 @@
 #include "pathtrace/path_tracer.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"
+#include "support/gltf_writer.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -31,8 +32,9 @@ struct Anchor {
     double meanNoise = 0.0;  // the reference mean's relative standard error  // the reference's indirect light over all its light (compared pixels)
 };
 
+// leaveOutEmitters false: every pixel is compared (a furnace, whose every wall emits).
 Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint32_t samples,
-                              const std::filesystem::path& scenePath = {}) {
+                              const std::filesystem::path& scenePath = {}, bool leaveOutEmitters = true) {
     const auto dir = test::scratchDir("Anchor_" + sceneName);
     const std::string scene = scenePath.empty() ? test::scenePath(sceneName + ".gltf").string() : scenePath.string();
     const std::string frame = " --width " + std::to_string(size) + " --height " + std::to_string(size);
@@ -54,7 +56,7 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     const Camera camera = chooseCamera(s, "");
     PathTraceOptions one;
     one.samplesPerPixel = 1;
-    ref.emitterMask = PathTracer(s, one).render(camera, size, size).radiance.emitterMask;
+    if (leaveOutEmitters) ref.emitterMask = PathTracer(s, one).render(camera, size, size).radiance.emitterMask;
     PathTraceOptions directOnly;
     directOnly.samplesPerPixel = 64;
     directOnly.lightSampling = LightSampling::lightOnly;
@@ -62,13 +64,14 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     const ImageRGB direct = PathTracer(s, directOnly).render(camera, size, size).radiance;
 
     a.error = compareImages(image, ref, &refError);
+    auto leftOut = [&](size_t pixel) { return !ref.emitterMask.empty() && ref.emitterMask[pixel]; };
     ImageRGB lessIndirect = image, overPi = image;
     double all = 0.0, indirect = 0.0;
     for (size_t i = 0; i < image.rgb.size(); ++i) {
         const float ind = ref.rgb[i] - direct.rgb[i];
         lessIndirect.rgb[i] -= 0.05f * ind;
         overPi.rgb[i] /= float(M_PI);
-        if (!ref.emitterMask[i / 3]) all += ref.rgb[i], indirect += ind;
+        if (!leftOut(i / 3)) all += ref.rgb[i], indirect += ind;
     }
     a.lessIndirect = compareImages(lessIndirect, ref, &refError);
     a.overPi = compareImages(overPi, ref, &refError);
@@ -76,7 +79,7 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     // The standard error of the reference's mean (pixels independent), relative to it.
     double var = 0.0;
     for (size_t i = 0; i < refError.rgb.size(); ++i)
-        if (!ref.emitterMask[i / 3]) var += double(refError.rgb[i]) * refError.rgb[i];
+        if (!leftOut(i / 3)) var += double(refError.rgb[i]) * refError.rgb[i];
     a.meanNoise = std::sqrt(var) / all;
     std::printf("reference mean's relative standard error %.4f\n", a.meanNoise);
     std::printf("%s %ux%u, reference %u spp: MRE %.4f (reference noise MRE %.4f), mean ratio %.4f, relative RMSE "
@@ -176,6 +179,48 @@ TEST(Anchor, PointLitRoomWithBlackMetalsAgainstThePathTracer) {
     EXPECT_LT(a.error.meanRatio, 1.008);
     EXPECT_LT(a.lessIndirect.meanRatio, 0.9925 - 0.008) << "5 % less indirect light would pass";
     EXPECT_LT(a.overPi.meanRatio, 0.87);
+}
+
+// The issue's furnace with a half-reflecting mirror (issue 19 item 2): the closed unit cube, five
+// walls emitting E = 1 and reflecting rho = 0.5, the sixth (z = 0) a mirror of k_r 0.5 (base colour
+// 0.5, metallic 1, roughness 0), seen from inside; every pixel compared (all but the mirror's see
+// an emitter: the total, emission included). The mirror absorbs half of what meets it, so no closed
+// form: `luz render` with its defaults (the extended form factors, progressive to 1e-3, the ray
+// pass in the mirror) against `luz reference`, 48 x 48, 256 paths per pixel (every path gathers
+// emission at each hit: the mean's standard error is 0.07 %). Bound: the issue's 1 % on the mean
+// ratio; measured 1.0020 (MRE 5.9 %, the reference's noise MRE 4.9 %). With the mirror black in
+// the solve (the extended factors off, the ray pass unchanged: a local build) it read 0.8883, and
+// 5 % less indirect light (60 % of this image) reads 0.972: both fail, the second is checked.
+TEST(Anchor, HalfMirrorFurnaceTotalAgainstThePathTracer) {
+    std::vector<test::GltfMesh> faces;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+            test::GltfMesh f;
+            const glm::vec3 centre(0.5f);
+            for (auto [u, v] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 1}}) {
+                glm::vec3 p(0.0f);
+                p[axis] = float(side);
+                p[(axis + 1) % 3] = float(u);
+                p[(axis + 2) % 3] = float(v);
+                f.positions.push_back(p);
+            }
+            // Counter-clockwise seen from inside (front faces into the cube).
+            const glm::vec3 n = glm::cross(f.positions[1] - f.positions[0], f.positions[2] - f.positions[0]);
+            f.indices = glm::dot(n, centre - f.positions[0]) > 0.0f ? std::vector<uint32_t>{0, 1, 2, 0, 2, 3}
+                                                                     : std::vector<uint32_t>{0, 2, 1, 0, 3, 2};
+            const bool mirror = axis == 2 && side == 0;
+            f.baseColor = glm::vec3(0.5f);
+            f.metallic = mirror ? 1.0f : 0.0f;
+            f.roughness = mirror ? 0.0f : 1.0f;
+            f.emissive = mirror ? glm::vec3(0.0f) : glm::vec3(float(1.0 / M_PI));  // E = pi L_e = 1
+            faces.push_back(f);
+        }
+    const auto path = test::scratchDir("Anchor_half_mirror_furnace_scene") / "half_mirror_furnace.gltf";
+    test::writeFile(path, test::gltfScene(faces, test::GltfCamera{{0.5f, 0.5f, 0.9f}, {0.5f, 0.5f, 0.0f}, 1.2f}));
+    const Anchor a = renderAgainstReference("half_mirror_furnace", 48, 256, path, false);
+    ASSERT_EQ(a.error.pixels, 48u * 48u);
+    EXPECT_NEAR(a.error.meanRatio, 1.0, 0.01);
+    EXPECT_GT(std::abs(a.lessIndirect.meanRatio - 1.0), 0.01) << "5 % less indirect light would pass";
 }
 
 }  // namespace

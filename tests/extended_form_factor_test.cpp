@@ -173,14 +173,7 @@ TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
 // of such a row (1.957 on the wall above the slab) -- the cut the ray pass makes, by design.
 TEST(ExtendedRows, GlassSlabFurnaceReadsEOverOneMinusRho) {
     test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f, {});
-    GltfMaterialFactors glass;
-    glass.name = "glass";
-    glass.baseColorFactor = glm::vec4(1.0f);
-    glass.metallicFactor = 0.0f;
-    glass.roughnessFactor = 0.0f;
-    glass.transmission = 1.0f;
-    glass.ior = 1.5f;
-    box.scene.materials.push_back(mapMaterial(glass));
+    box.scene.materials.push_back(mapMaterial(test::clearGlass()));
     test::MeshBuilder b;
     b.mesh = box.mesh;
     const size_t before = b.mesh.size();

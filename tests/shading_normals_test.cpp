@@ -27,27 +27,8 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
-// A UV sphere (stacks x slices, as tools/make_scenes.py writes it) with its exact normals.
-test::GltfMesh uvSphere(glm::vec3 centre, float radius, int stacks, int slices, bool withNormals) {
-    test::GltfMesh m;
-    for (int i = 0; i <= stacks; ++i)
-        for (int j = 0; j <= slices; ++j) {
-            const float theta = kPi * float(i) / float(stacks), phi = 2.0f * kPi * float(j) / float(slices);
-            const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
-            m.positions.push_back(centre + radius * n);
-            if (withNormals) m.normals.push_back(n);
-        }
-    for (int i = 0; i < stacks; ++i)
-        for (int j = 0; j < slices; ++j) {
-            const uint32_t a = uint32_t(i * (slices + 1) + j), b = a + uint32_t(slices + 1);
-            if (i != 0) m.indices.insert(m.indices.end(), {a, a + 1, b});
-            if (i != stacks - 1) m.indices.insert(m.indices.end(), {a + 1, b + 1, b});
-        }
-    return m;
-}
-
 test::GltfMesh mirrorSphere(int stacks, int slices, bool withNormals) {
-    test::GltfMesh m = uvSphere(glm::vec3(0.0f), 1.0f, stacks, slices, withNormals);
+    test::GltfMesh m = test::uvSphere(glm::vec3(0.0f), 1.0f, stacks, slices, withNormals);
     m.baseColor = glm::vec3(1.0f);
     m.metallic = 1.0f;
     m.roughness = 0.0f;

@@ -10,6 +10,7 @@
 #include "raytrace/accel.h"
 #include "raytrace/ray.h"
 #include "scene/materials.h"
+#include "shared/ray_math.h"
 
 namespace luz {
 namespace {
@@ -56,6 +57,11 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
     for (size_t t = 0; t < trianglePatch_.size(); ++t)
         soup.flags[t] = scene.materials.at(mesh.patches[trianglePatch_[t]].material).doubleSided ? kFrontOnly : 0u;
     offsetScale_ = offsetScale(soup);
+    // The glTF NORMALs of curved mirrors and glass on these triangles, as the ray pass carries
+    // them (the same soup order as makeTraceScene's: triangleIndices, trianglePatches).
+    std::vector<uint32_t> triangleMaterial(trianglePatch_.size());
+    for (size_t t = 0; t < trianglePatch_.size(); ++t) triangleMaterial[t] = mesh.patches[trianglePatch_[t]].material;
+    shading_ = shadingNormalsFor(scene, soup, triangleMaterial);
     caster_ = std::make_unique<RayCaster>(std::move(soup), Accel::bvh);
 }
 
@@ -98,19 +104,23 @@ double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, dou
         if (front && keepsOwnCells(patch)) deposit[patch] += dff * double(luminance(b.weight));
         if (!specular(patch) || b.depth >= options_.maxDepth) continue;
 
-        // The same k_r, k_t and directions as the ray pass (whitted_cpu.cpp), about the flat normal.
+        // The same k_r, k_t and directions as the ray pass (whitted_cpu.cpp): about the interpolated
+        // shading normal where the triangle has one and the guard of shared/ray_math.h keeps it
+        // (else the flat normal); ray origins offset along the geometric normal.
         const glm::vec3 facing = front ? normal : -normal;
         const glm::vec3 point = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
-        const float cosI = std::min(-glm::dot(v, facing), 1.0f);
+        const float etaI = front ? 1.0f : m.ior, etaT = front ? m.ior : 1.0f;
+        const float eta = etaI / etaT;
+        const glm::vec3 shading = shading_.at(hit.triangle, hit.u, hit.v);
+        const glm::vec3 n = shared::raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0f);
+        const float cosI = std::min(-glm::dot(v, n), 1.0f);
         glm::vec3 kr = m.metalReflectance, kt(0.0f), transmitted(0.0f);
         if (dielectric) {
-            const float etaI = front ? 1.0f : m.ior, etaT = front ? m.ior : 1.0f;
-            const float eta = etaI / etaT;
             const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
             float fresnel = 1.0f;
             if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
             if (fresnel < 1.0f) {
-                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * facing);  // Snell
+                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * n);  // Snell
                 kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
             } else {
                 fresnel = 1.0f;  // total internal reflection
@@ -123,7 +133,7 @@ double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, dou
                             b.depth + 1};
         if (maxChannel(wr) > 0.0f && maxChannel(wr) >= options_.minWeight)
             stack[top++] = {Ray{offsetRayOrigin(point, facing, offsetScale_),
-                                glm::normalize(v - 2.0f * glm::dot(v, facing) * facing), 0.0f, kRayInfinity},
+                                shared::rayMirrorDirection(v, n), 0.0f, kRayInfinity},
                             wr, b.depth + 1};
     }
     return escaped;

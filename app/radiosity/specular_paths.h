@@ -10,8 +10,11 @@
 // luminance of its product of k's (0.2126 R + 0.7152 G + 0.0722 B; exact for white mirrors and
 // clear glass, the mean over a tinted surface's channels weighted as the eye weights them). The
 // ray pass's --max-depth and --min-weight (max channel of the product) cut the tree the same way.
-// Rays use the flat geometric normal of the triangle they hit, through a BVH of the patch mesh
-// (not the hemicube's depth: its precision is a cell's, not a ray's).
+// Rays go through a BVH of the patch mesh (not the hemicube's depth: its precision is a cell's, not
+// a ray's) and reflect and refract about the glTF NORMALs interpolated over the triangle hit where
+// its mesh has them (raytrace/shading_normals.h, Phong 1975), with the ray pass's guard against
+// rays through the geometric surface (shared/ray_math.h's raySpecularNormal), else about its flat
+// normal: curved mirrors and glass focus light as the surfaces they approximate.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +25,7 @@
 #include <glm/glm.hpp>
 
 #include "radiosity/patch_mesh.h"
+#include "raytrace/shading_normals.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -63,6 +67,8 @@ public:
                       uint64_t& rays) const;
 
     const SpecularPathOptions& options() const { return options_; }
+    // Triangles of the path soup that reflect and refract about interpolated NORMALs.
+    bool hasShadingNormals() const { return !shading_.empty(); }
 
 private:
     const Scene& scene_;
@@ -71,6 +77,7 @@ private:
     std::unique_ptr<RayCaster> caster_;
     std::vector<uint32_t> trianglePatch_;
     std::vector<uint8_t> specular_, ownCells_, transmits_;
+    ShadingNormalTable shading_;  // per triangle of caster_'s soup; empty: every triangle flat
     float offsetScale_ = 1.0f;
     bool any_ = false;
 };

@@ -1,7 +1,9 @@
 // Test glTF files made on the fly (see gltf_writer.h).
 #include "support/gltf_writer.h"
 
+#include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
@@ -110,6 +112,25 @@ GltfMesh box(glm::vec3 lo, glm::vec3 hi, bool inward, glm::vec3 color) {
         if (inward) m.indices.insert(m.indices.end(), {f[0], f[2], f[1], f[0], f[3], f[2]});
         else m.indices.insert(m.indices.end(), {f[0], f[1], f[2], f[0], f[2], f[3]});
     }
+    return m;
+}
+
+GltfMesh uvSphere(glm::vec3 centre, float radius, int stacks, int slices, bool withNormals) {
+    constexpr float kPi = std::numbers::pi_v<float>;
+    GltfMesh m;
+    for (int i = 0; i <= stacks; ++i)
+        for (int j = 0; j <= slices; ++j) {
+            const float theta = kPi * float(i) / float(stacks), phi = 2.0f * kPi * float(j) / float(slices);
+            const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+            m.positions.push_back(centre + radius * n);
+            if (withNormals) m.normals.push_back(n);
+        }
+    for (int i = 0; i < stacks; ++i)
+        for (int j = 0; j < slices; ++j) {
+            const uint32_t a = uint32_t(i * (slices + 1) + j), b = a + uint32_t(slices + 1);
+            if (i != 0) m.indices.insert(m.indices.end(), {a, a + 1, b});
+            if (i != stacks - 1) m.indices.insert(m.indices.end(), {a + 1, b + 1, b});
+        }
     return m;
 }
 

@@ -32,5 +32,8 @@ std::string gltfScene(const std::vector<GltfMesh>& meshes, const GltfCamera& cam
 // Geometry helpers: an axis-aligned quad and box (two triangles a face).
 GltfMesh quadY(float x0, float z0, float x1, float z1, float y, bool up, glm::vec3 color);  // normal +y (up) or -y
 GltfMesh box(glm::vec3 lo, glm::vec3 hi, bool inward, glm::vec3 color);
+// A UV sphere (stacks x slices, as tools/make_scenes.py writes it), counter-clockwise seen from
+// outside, with its exact normals (the unit radius vector) as NORMAL when withNormals.
+GltfMesh uvSphere(glm::vec3 centre, float radius, int stacks, int slices, bool withNormals);
 
 }  // namespace luz::test

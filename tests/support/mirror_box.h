@@ -21,6 +21,18 @@ struct MirrorBox {
     bool mirror(uint32_t patch) const { return mesh.patches[patch].material == 1; }
 };
 
+// Lossless clear glass (transmission 1, roughness 0, base colour 1) of index ior.
+inline GltfMaterialFactors clearGlass(float ior = 1.5f) {
+    GltfMaterialFactors glass;
+    glass.name = "glass";
+    glass.baseColorFactor = glm::vec4(1.0f);
+    glass.metallicFactor = 0.0f;
+    glass.roughnessFactor = 0.0f;
+    glass.transmission = 1.0f;
+    glass.ior = ior;
+    return glass;
+}
+
 // mirrorFaces: the faces (0..5) that are mirrors.
 inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std::vector<uint32_t> mirrorFaces = {0}) {
     MirrorBox box;

@@ -2,12 +2,15 @@
 // in docs/cad_assemblies.md and docs/direct_pixel.md:
 //
 //     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
-//                                [--error-png ERROR.png]
+//                                [--error-png ERROR.png] [--peak X0,Y0,X1,Y1]
 //
 // --scene: leave out the pixels that see an emitter, found as the anchor test finds them (one path
 // per pixel centre through the scene's first camera: the same first hits as the reference's).
 // --error-png: each pixel's relative error sum_c |x - r| / sum_c r as grey, 0 black to 20 % white
 // (left-out pixels blue), for docs/direct_pixel.md.
+// --peak: the brightest pixel (mean of its channels) of each image within the window of pixels
+// x in [X0, X1), y in [Y0, Y1) (row 0 at the top) and their ratio, for the caustic of
+// docs/extended_form_factors.md.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -25,11 +28,12 @@
 
 int main(int argc, char** argv) {
     std::vector<std::string> files;
-    std::string scene, errorPng;
+    std::string scene, errorPng, peak;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--scene" && i + 1 < argc) scene = argv[++i];
         else if (a == "--error-png" && i + 1 < argc) errorPng = argv[++i];
+        else if (a == "--peak" && i + 1 < argc) peak = argv[++i];
         else files.push_back(a);
     }
     if (files.size() != 2 && files.size() != 3) {
@@ -56,6 +60,28 @@ int main(int argc, char** argv) {
                 rgb[3 * p] = left ? 0 : g, rgb[3 * p + 1] = left ? 0 : g, rgb[3 * p + 2] = left ? 255 : g;
             }
             luz::writePng(errorPng, image.width, image.height, rgb);
+        }
+        if (!peak.empty()) {
+            unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+            if (std::sscanf(peak.c_str(), "%u,%u,%u,%u", &x0, &y0, &x1, &y1) != 4 || x0 >= x1 || y0 >= y1 ||
+                x1 > image.width || y1 > image.height || image.width != reference.width || image.height != reference.height) {
+                std::fprintf(stderr, "compare_images: --peak %s: not a window X0,Y0,X1,Y1 inside both images\n", peak.c_str());
+                return 2;
+            }
+            auto brightest = [&](const luz::ImageRGB& im, unsigned& bx, unsigned& by) {
+                double best = -1.0;
+                for (unsigned y = y0; y < y1; ++y)
+                    for (unsigned x = x0; x < x1; ++x) {
+                        const float* c = &im.rgb[3 * (size_t(y) * im.width + x)];
+                        const double v = (double(c[0]) + c[1] + c[2]) / 3.0;
+                        if (v > best) best = v, bx = x, by = y;
+                    }
+                return best;
+            };
+            unsigned ix = 0, iy = 0, rx = 0, ry = 0;
+            const double pi = brightest(image, ix, iy), pr = brightest(reference, rx, ry);
+            std::printf("peak: image %.4f at (%u, %u), reference %.4f at (%u, %u), ratio %.4f\n", pi, ix, iy, pr, rx, ry,
+                        pi / pr);
         }
         luz::ImageRGB se;
         if (files.size() == 3) se = luz::readExr(files[2]);
