@@ -309,6 +309,34 @@ def mirror_lit_room(out):
     s.write(out / "mirror_lit_room.gltf")
 
 
+def glass_pane(out):
+    """A closed 1 m room whose ceiling light reaches most of the floor through a glass pane (a
+    closed 1 cm slab, 80 x 80 cm, 30 cm under the ceiling, ior 1.5, a faint blue tint): Fresnel
+    reflection at each face sends some light back up, the rest is transmitted and tinted (issue 19
+    item 3). The pane's faces face out of the slab, so light crosses two interfaces (air to glass to
+    air), the case the extended form factors' reciprocity holds for."""
+    s = SceneBuilder("glass_pane")
+    white = s.material("white", (0.75, 0.75, 0.75))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    glass = s.material("glass", (0.9, 0.95, 1.0), metallic=0.0, roughness=0.0, transmission=1.0, ior=1.5)
+    light = s.material("light", (0, 0, 0), emissive=(1.0, 1.0, 1.0), strength=15.0)
+    room = [0.5, 0.5, 0.5]
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
+    s.quad(white, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)   # ceiling
+    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
+    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
+    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+    y = 0.9999  # 0.1 mm below the ceiling, facing down
+    s.quad(light, [[0.4, y, 0.4], [0.6, y, 0.4], [0.6, y, 0.6], [0.4, y, 0.6]], towards=[0.5, 0.0, 0.5])
+    top = [[0.1, 0.71, 0.1], [0.9, 0.71, 0.1], [0.9, 0.71, 0.9], [0.1, 0.71, 0.9]]
+    s.box(glass, top, 0.70)
+    s.quad(glass, [[p[0], 0.70, p[2]] for p in top], away_from=[0.5, 0.705, 0.5])
+    s.camera("inside", [0.5, 0.45, 0.02], 80.0, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "glass_pane.gltf")
+
+
 def point_lights(out):
     """The Cornell room lit only by punctual lights: a point light under the ceiling and a spot light
     aimed at the tall block; a mirror sphere shows their highlights."""
@@ -405,6 +433,7 @@ def main():
     mirror_glass(out)
     mirror_cornell(out)
     mirror_lit_room(out)
+    glass_pane(out)
     point_lights(out)
     hard_light(out)
     contacts(out)
