@@ -2,7 +2,7 @@
 // in docs/cad_assemblies.md and docs/direct_pixel.md:
 //
 //     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
-//                                [--error-png ERROR.png] [--peak X0,Y0,X1,Y1]
+//                                [--error-png ERROR.png] [--peak X0,Y0,X1,Y1] [--pngs PREFIX]
 //
 // --scene: leave out the pixels that see an emitter, found as the anchor test finds them (one path
 // per pixel centre through the scene's first camera: the same first hits as the reference's).
@@ -11,6 +11,8 @@
 // --peak: the brightest pixel (mean of its channels) of each image within the window of pixels
 // x in [X0, X1), y in [Y0, Y1) (row 0 at the top) and their ratio, for the caustic of
 // docs/extended_form_factors.md.
+// --pngs: PREFIX_image.png and PREFIX_reference.png, both tone-mapped with the reference's
+// automatic exposure (render/tonemap.h), so the two read alike side by side.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -24,16 +26,18 @@
 #include "pathtrace/path_tracer.h"
 #include "render/exr_io.h"
 #include "render/png_io.h"
+#include "render/tonemap.h"
 #include "scene/gltf_loader.h"
 
 int main(int argc, char** argv) {
     std::vector<std::string> files;
-    std::string scene, errorPng, peak;
+    std::string scene, errorPng, peak, pngs;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--scene" && i + 1 < argc) scene = argv[++i];
         else if (a == "--error-png" && i + 1 < argc) errorPng = argv[++i];
         else if (a == "--peak" && i + 1 < argc) peak = argv[++i];
+        else if (a == "--pngs" && i + 1 < argc) pngs = argv[++i];
         else files.push_back(a);
     }
     if (files.size() != 2 && files.size() != 3) {
@@ -60,6 +64,11 @@ int main(int argc, char** argv) {
                 rgb[3 * p] = left ? 0 : g, rgb[3 * p + 1] = left ? 0 : g, rgb[3 * p + 2] = left ? 255 : g;
             }
             luz::writePng(errorPng, image.width, image.height, rgb);
+        }
+        if (!pngs.empty()) {
+            const float exposure = luz::autoExposure(reference);
+            luz::writePng(pngs + "_image.png", image.width, image.height, luz::toneMapSrgb8(image, exposure));
+            luz::writePng(pngs + "_reference.png", reference.width, reference.height, luz::toneMapSrgb8(reference, exposure));
         }
         if (!peak.empty()) {
             unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;
