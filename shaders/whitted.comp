@@ -591,9 +591,10 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
     return sum;
 }
 
-// The eye ray's direction through the pixel centre, as the CPU's primaryRay computes it.
+// The eye ray's direction through the pixel's sample point (params.subpixel), as the CPU's
+// primaryRay computes it.
 vec3 primaryDirection(uvec2 pixel) {
-    float px = float(pixel.x) + 0.5, py = float(pixel.y) + 0.5;
+    float px = float(pixel.x) + params.subpixel.x, py = float(pixel.y) + params.subpixel.y;
     float tanHalf = params.cameraForward.w, aspect = params.cameraRight.w;
     precise float sx = (2.0 * px / float(params.image.x) - 1.0) * tanHalf * aspect;
     precise float sy = (1.0 - 2.0 * py / float(params.image.y)) * tanHalf;
@@ -615,7 +616,8 @@ void main() {
     // The host lists only specular pixels (every one with --direct pixel); the test is repeated so a
     // stale list cannot misread.
     if (tri != kVisibilityNone && tri < params.image.w && (params.direct.x != 0u || materials[triangles[tri].x].flags.x != 0u)) {
-        result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z), index), 1.0);
+        result = vec4(traceTree(primaryDirection(pixel), tri, uintBitsToFloat(seen.y), uintBitsToFloat(seen.z),
+                                    params.direct.w + index), 1.0);
         traced = 1u;
     }
     // Results per listed pixel, not per image pixel: the host reads back only the traced ones.

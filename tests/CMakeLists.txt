@@ -32,7 +32,7 @@ list(APPEND LUZ_VULKAN_TESTS element_gathering_gpu_test)
 # issue 16: energy-conserving shots and physical bounds on the device
 list(APPEND LUZ_VULKAN_TESTS shot_energy_gpu_test open_scene_test)
 # issue 18: the two-pass image (--direct pixel) on both devices
-list(APPEND LUZ_VULKAN_TESTS direct_pixel_test)
+list(APPEND LUZ_VULKAN_TESTS direct_pixel_test antialias_test)
 # issue 20 item 3: float32 against float64 sums on the GPU
 list(APPEND LUZ_VULKAN_TESTS float_accumulation_gpu_test)
 

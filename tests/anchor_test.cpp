@@ -47,14 +47,13 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     const ImageRGB refError = readExr(dir / "reference.stderr.exr");
     const ImageRGB image = readExr(dir / "render.exr");
 
-    // The EXR keeps no emitter mask: one path per pixel finds the same first hits (as the trade
-    // study does). The direct light alone: next-event estimation at the first hit only (unbiased
-    // for direct light: light sampling is the only strategy there), for the perturbed image.
+    // The EXR keeps no emitter mask: the camera rays alone find it again (pathtrace/path_tracer.h's
+    // emitterPixels, as the trade study does). The direct light alone: next-event estimation at the
+    // first hit only (unbiased for
+    // direct light: light sampling is the only strategy there), for the perturbed image.
     const Scene s = loadScene(scene);
     const Camera camera = chooseCamera(s, "");
-    PathTraceOptions one;
-    one.samplesPerPixel = 1;
-    ref.emitterMask = PathTracer(s, one).render(camera, size, size).radiance.emitterMask;
+    ref.emitterMask = emitterPixels(s, camera, size, size);
     PathTraceOptions directOnly;
     directOnly.samplesPerPixel = 64;
     directOnly.lightSampling = LightSampling::lightOnly;

@@ -133,7 +133,8 @@ struct Reference {
 Reference loadOrRenderReference(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
                                 uint32_t samples, const std::filesystem::path& cacheDir) {
     std::filesystem::create_directories(cacheDir);
-    const std::string stem = strf("%s_%ux%u_%uspp", scene.source.stem().c_str(), width, height, samples);
+    // "_area": paths through the whole pixel (a box filter); older caches sampled the pixel centres.
+    const std::string stem = strf("%s_%ux%u_%uspp_area", scene.source.stem().c_str(), width, height, samples);
     const auto radiancePath = cacheDir / (stem + ".exr"), errorPath = cacheDir / (stem + ".stderr.exr");
     Reference r;
     r.samples = samples;
@@ -141,9 +142,8 @@ Reference loadOrRenderReference(const Scene& scene, const Camera& camera, uint32
     if (std::filesystem::exists(radiancePath) && std::filesystem::exists(errorPath)) {
         r.radiance = readExr(radiancePath);
         r.standardError = readExr(errorPath);
-        // The EXR keeps no emitter mask: one path per pixel finds the same first hits.
-        options.samplesPerPixel = 1;
-        r.radiance.emitterMask = PathTracer(scene, options).render(camera, width, height).radiance.emitterMask;
+        // The EXR keeps no emitter mask: the camera rays alone find it again.
+        r.radiance.emitterMask = emitterPixels(scene, camera, width, height);
         log::info("reference (cached): " + radiancePath.string());
     } else {
         log::info(strf("reference: path tracing %s at %u x %u, %u samples per pixel (cached in %s)",

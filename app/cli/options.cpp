@@ -133,7 +133,10 @@ options:
                                points on the emitters, to each punctual light, and the sky's by
                                visibility rays), indirect light from the radiosity solution
                                (pixel, default); or the radiosity itself, Gouraud-shaded (patch)
-  --light-samples N            --direct pixel: shadow rays per pixel and emitter (default 16)
+  --light-samples N            --direct pixel: shadow rays per pixel and emitter (default 16),
+                               shared out over its --spp samples (at least one each)
+  --spp N                      samples per pixel, at N stratified points of its area (box filter:
+                               the raster and ray passes once per point; default 1)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
@@ -224,6 +227,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--direct")
             o.direct = parseChoice<DirectMode>(a, value(a), {{"pixel", DirectMode::pixel}, {"patch", DirectMode::patch}});
         else if (a == "--light-samples") o.lightSamples = parseUint(a, value(a), 1, 4096);
+        else if (a == "--spp") o.spp = parseUint(a, value(a), 1, 1024);
         else if (a == "--quality")
             o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},
                                                            {"high", Quality::high}});
@@ -297,6 +301,7 @@ void applyQualityPreset(RenderOptions& o) {
     // twice 128's time for the same error on the Cornell box.
     const Preset p = o.quality == Quality::draft ? Preset{64, 500} : o.quality == Quality::high ? Preset{128, 8000} : Preset{128, 2000};
     if (!o.hemicube) o.hemicube = p.hemicube;
+    if (!o.spp) o.spp = kDefaultSpp;
     if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
 }
 

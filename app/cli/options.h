@@ -49,6 +49,7 @@ struct RenderOptions {
     Accel accel = Accel::bvh;
     DirectMode direct = DirectMode::pixel;
     uint32_t lightSamples = 0;         // --light-samples N per pixel and emitter; 0: TraceOptions' default
+    uint32_t spp = 0;                  // --spp N subpixel samples per pixel (render/subpixel.h); 0: the preset's
     Quality quality = Quality::standard;
     float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
     double sky = 1.0;                  // --sky L: uniform sky radiance for scenes with no emitter or light; 0: off
@@ -81,6 +82,9 @@ struct RenderOptions {
 
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".
 RenderOptions parseCommandLine(int argc, const char* const* argv);
+
+// --spp's default: measured on the Cornell box against an area-sampled reference (docs/antialiasing.md).
+inline constexpr uint32_t kDefaultSpp = 1;
 
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
 void applyQualityPreset(RenderOptions& options);

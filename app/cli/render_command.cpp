@@ -1,6 +1,7 @@
 // `luz render`: load, mesh, form factors, solve, Gouraud raster, EXR + PNG, stats.
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -21,6 +22,7 @@
 #include "raytrace/indirect_light.h"
 #include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
+#include "render/antialiased_image.h"
 #include "render/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
@@ -271,36 +273,54 @@ int runRender(const RenderOptions& optionsIn) {
     RasterMesh rasterMesh = makeRasterMesh(scene, shaded, vertexB, vertexH);
     rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
     GouraudRaster raster(context, width, height);
-    double gpuMs = 0.0;
-    ImageRGB image = raster.render(rasterMesh, camera, scene.bounds.diagonal(), &gpuMs);
-    if (context.report().timestamps) stats.gpuRasterSeconds = gpuMs / 1e3;
-    stats.seconds["render"] = since(t0) + contextSeconds;
+    raster.upload(rasterMesh);
+    const double rasterSetupSeconds = since(t0);
 
-    // The ray pass over the same geometry, from the raster pass's visibility buffer, shaded with
-    // the interpolated radiosity: on the device with --device gpu, else its CPU twin.
+    // The view-dependent passes once per subpixel sample (render/antialiased_image.h): the raster
+    // pass, then the ray pass over the same geometry, from the raster pass's visibility buffer,
+    // shaded with the interpolated radiosity: on the device with --device gpu, else its CPU twin.
+    AntialiasOptions aa;
+    aa.samplesPerPixel = options.spp;
+    stats.spp = options.spp;
+    std::optional<TraceScene> traceScene;
     if (rayPass) {
-        TraceOptions trace;
+        TraceOptions& trace = aa.traceOptions;
         trace.maxDepth = options.maxDepth;
         trace.minWeight = options.minWeight;
         trace.accel = options.accel;
         trace.sky = glm::vec3(float(sky));
         trace.directPixel = directPixel;
-        if (options.lightSamples) trace.lightSamples = options.lightSamples;
-        stats.lightSamples = directPixel ? trace.lightSamples : 0;
+        // --light-samples is per pixel: its shadow rays are shared out over the pixel's subpixel
+        // samples, which then also stratify the direct light over the pixel's area.
+        const uint32_t perPixel = options.lightSamples ? options.lightSamples : TraceOptions::kDefaultLightSamples;
+        trace.lightSamples = std::max(1u, (perPixel + options.spp - 1) / options.spp);
+        stats.lightSamples = directPixel ? trace.lightSamples * options.spp : 0;
         const auto sceneStart = Clock::now();
-        TraceScene traceScene = makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB));
-        if (!traceScene.shading.empty())
+        traceScene.emplace(makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB)));
+        if (!traceScene->shading.empty())
             log::info(strf("ray pass: %zu of %u triangles with shading normals (%.1f KiB), found in %.3f s",
-                           traceScene.shading.normals.size() / 3, traceScene.size(),
-                           double(traceScene.shading.normals.size() * sizeof(glm::vec3) +
-                                  traceScene.shading.triangleFirst.size() * sizeof(uint32_t)) / 1024.0,
+                           traceScene->shading.normals.size() / 3, traceScene->size(),
+                           double(traceScene->shading.normals.size() * sizeof(glm::vec3) +
+                                  traceScene->shading.triangleFirst.size() * sizeof(uint32_t)) / 1024.0,
                            since(sceneStart)));
-        addTraceTextures(traceScene, scene, shaded, vertexH);
-        traceScene.lights = scene.lights;  // highlights at specular hits (nothing built without lights)
-        const bool onGpu = plan.reflections == Device::gpu;
-        const ReflectionPassStats pass =
-            onGpu ? compositeReflectionsGpu(context, image, raster, traceScene, camera, trace)
-                  : compositeReflectionsFromVisibility(image, raster.visibility(), traceScene, camera, trace);
+        addTraceTextures(*traceScene, scene, shaded, vertexH);
+        traceScene->lights = scene.lights;  // highlights at specular hits (nothing built without lights)
+        aa.trace = &*traceScene;
+        aa.rayPassOnDevice = plan.reflections == Device::gpu;
+    }
+    const AntialiasedImage drawn = renderAntialiased(context, raster, camera, scene.bounds.diagonal(), aa);
+    ImageRGB image = drawn.image;
+    if (drawn.gpuRasterSeconds >= 0.0) stats.gpuRasterSeconds = drawn.gpuRasterSeconds;
+    stats.seconds["render"] = rasterSetupSeconds + drawn.rasterSeconds + contextSeconds;
+    stats.seconds["antialiasing"] = drawn.extraSeconds;
+    if (options.spp > 1)
+        log::info(strf("--spp %u: the raster and ray passes at %u points of each pixel (box filter); samples 2..%u "
+                       "took %.3f s", options.spp, options.spp, options.spp, drawn.extraSeconds));
+
+    if (rayPass) {
+        const TraceOptions& trace = aa.traceOptions;
+        const bool onGpu = aa.rayPassOnDevice;
+        const ReflectionPassStats& pass = drawn.rays;
         stats.seconds["reflections"] = pass.seconds;
         stats.reflectionPixels = pass.specularPixels;
         stats.reflectionDevice = onGpu ? context.report().name : "cpu";

@@ -50,6 +50,7 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["shadow_rays"] = s.shadowRays;
     j["direct"] = s.direct;
     j["light_samples"] = s.lightSamples;
+    j["spp"] = s.spp;
     j["direct_shadow_rays"] = s.directShadowRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
     j["ray_pass"] = {{"device", s.reflectionDevice},

@@ -312,6 +312,40 @@ PixelEstimate PathTracer::estimate(const Ray& ray, uint64_t stream, uint64_t* ra
     return e;
 }
 
+glm::vec2 PathTracer::pixelPoint(uint32_t s, uint32_t n, Pcg32& rng) {
+    const float u0 = rng.uniform(), u1 = rng.uniform();
+    const uint32_t side = uint32_t(std::sqrt(double(n)) + 0.5);
+    if (side * side == n) return {(float(s % side) + u0) / float(side), (float(s / side) + u1) / float(side)};
+    return {(float(s) + u0) / float(n), u1};
+}
+
+PixelEstimate PathTracer::estimatePixel(const Camera& camera, uint32_t width, uint32_t height, uint32_t x, uint32_t y,
+                                        uint64_t* rays, bool* seesEmitter) const {
+    Pcg32 rng(options_.seed, uint64_t(y) * width + x);
+    const uint32_t n = std::max(options_.samplesPerPixel, 1u);
+    glm::dvec3 mean(0.0), m2(0.0);
+    uint64_t count = 0;
+    bool anyEmitter = false;
+    for (uint32_t s = 0; s < n; ++s) {
+        const glm::vec2 at = pixelPoint(s, n, rng);
+        const Ray ray = primaryRay(camera, width, height, float(x) + at.x, float(y) + at.y);
+        bool emitter = false;
+        const glm::dvec3 v = sample(ray, rng, count, &emitter);
+        anyEmitter = anyEmitter || emitter;
+        const glm::dvec3 delta = v - mean;
+        mean += delta / double(s + 1);
+        m2 += delta * (v - mean);
+    }
+    if (rays) *rays += count;
+    if (seesEmitter) *seesEmitter = anyEmitter;
+    PixelEstimate e;
+    e.mean = mean;
+    // The spread of all samples about the pixel mean: with strata it overstates the standard error
+    // of the stratified mean (the strata's own differences are counted as noise), a safe bound.
+    if (n > 1) e.standardError = glm::sqrt(m2 / (double(n) * double(n - 1)));
+    return e;
+}
+
 PathTraceImage PathTracer::render(const Camera& camera, uint32_t width, uint32_t height) const {
     PathTraceImage out;
     out.radiance = ImageRGB(width, height);
@@ -323,9 +357,8 @@ PathTraceImage PathTracer::render(const Camera& camera, uint32_t width, uint32_t
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, height), [&](const tbb::blocked_range<uint32_t>& rows) {
         for (uint32_t y = rows.begin(); y != rows.end(); ++y) {
             for (uint32_t x = 0; x < width; ++x) {
-                const Ray ray = primaryRay(camera, width, height, float(x) + 0.5f, float(y) + 0.5f);
                 bool emitter = false;
-                const PixelEstimate e = estimate(ray, uint64_t(y) * width + x, &rowRays[y], &emitter);
+                const PixelEstimate e = estimatePixel(camera, width, height, x, y, &rowRays[y], &emitter);
                 out.radiance.set(x, y, glm::vec3(e.mean));
                 out.standardError.set(x, y, glm::vec3(e.standardError));
                 out.radiance.emitterMask[size_t(y) * width + x] = emitter ? 1 : 0;
@@ -347,6 +380,19 @@ PathTraceImage PathTracer::render(const Camera& camera, uint32_t width, uint32_t
     out.meanStandardError = count ? seSum / double(count) : 0.0;
     out.meanRelativeStandardError = relCount ? relSum / double(relCount) : 0.0;
     return out;
+}
+
+}  // namespace luz
+
+namespace luz {
+
+std::vector<uint8_t> emitterPixels(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
+                                   float sky) {
+    PathTraceOptions firstHits;
+    firstHits.samplesPerPixel = kEmitterMaskSamples;
+    firstHits.maxHits = 1;  // only the camera rays: whether they see an emitter (or the sky)
+    firstHits.sky = sky;
+    return PathTracer(scene, firstHits).render(camera, width, height).radiance.emitterMask;
 }
 
 }  // namespace luz

@@ -80,9 +80,18 @@ public:
     // samplesPerPixel samples along the same ray, mean and standard error.
     PixelEstimate estimate(const Ray& ray, uint64_t stream, uint64_t* rays = nullptr) const;
     PixelEstimate estimate(const Ray& ray, uint64_t stream, uint64_t* rays, bool* seesEmitter) const;
-    // Every pixel centre's primary ray (raytrace/whitted_cpu's primaryRay, the raster pass's camera),
-    // pixels seeded by their index: the image does not depend on the thread count.
+    // One pixel of a camera's image: the light over its area (a box filter, what luz render's
+    // --spp samples), each path's camera ray (raytrace/whitted_cpu's primaryRay, the raster pass's
+    // camera) through its own stratified random point of the pixel (pixelPoint), the generator
+    // seeded by the pixel's index. seesEmitter: any of its camera rays sees an emitter (or the sky).
+    PixelEstimate estimatePixel(const Camera& camera, uint32_t width, uint32_t height, uint32_t x, uint32_t y,
+                                uint64_t* rays = nullptr, bool* seesEmitter = nullptr) const;
+    // Every pixel's estimatePixel, rows in parallel: the image does not depend on the thread count.
     PathTraceImage render(const Camera& camera, uint32_t width, uint32_t height) const;
+    // Sample s of n in the unit pixel: jittered in the cells of a side x side grid when n = side^2
+    // (s % side, s / side), else in n columns (s) at a uniform height; both unbiased for the box
+    // filter. Draws two numbers from rng.
+    static glm::vec2 pixelPoint(uint32_t s, uint32_t n, Pcg32& rng);
 
     size_t triangleCount() const { return caster_.soup().size(); }
     size_t emitterCount() const { return emitters_.size(); }
@@ -107,5 +116,12 @@ private:
     std::vector<shared::PunctualLightData> lights_;
     float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene (as the Whitted pass uses it)
 };
+
+// The pixels any part of which sees an emitter (or the sky, where `sky` > 0): luz reference's
+// emitterMask, found with only the camera rays of kEmitterMaskSamples stratified points per pixel.
+// Error measures leave them out (a partly covered pixel mixes L_e with the surfaces' light).
+inline constexpr uint32_t kEmitterMaskSamples = 16;
+std::vector<uint8_t> emitterPixels(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
+                                   float sky = 0.0f);
 
 }  // namespace luz

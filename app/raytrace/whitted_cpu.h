@@ -104,6 +104,7 @@ public:
 
     const RayCaster& caster() const { return caster_; }
     const TraceOptions& options() const { return options_; }
+    const TraceScene& scene() const { return scene_; }
     // Which pixels the ray pass replaces: a specular visible triangle, or any with --direct pixel.
     bool traces(uint32_t triangle) const;
 

@@ -162,7 +162,8 @@ void GpuWhittedTracer::uploadLights() {
     triangleEmitter_ = upload(context_, emitters_.triangleEmitter);
 }
 
-shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_t width, uint32_t height) const {
+shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_t width, uint32_t height,
+                                                   PixelSample sample) const {
     shared::WhittedParams params{};
     // The eye frame exactly as primaryRay (whitted_cpu.cpp) makes it.
     const glm::vec3 f = glm::normalize(camera.forward);
@@ -189,12 +190,13 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
     params.direct = glm::uvec4(options_.directPixel ? 1u : 0u, std::max(options_.lightSamples, 1u),
-                               uint32_t(emitters_.ranges.size()), 0u);
+                               uint32_t(emitters_.ranges.size()), sample.index * width * height);
+    params.subpixel = glm::vec4(sample.offset, 0.0f, 0.0f);
     return params;
 }
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
-                                       uint32_t width, uint32_t height, const Camera& camera) {
+                                       uint32_t width, uint32_t height, const Camera& camera, PixelSample sample) {
     const auto callStart = Clock::now();
     const size_t pixels = size_t(width) * height;
     if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
@@ -207,7 +209,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
             (options_.directPixel || scene_.materials[scene_.triangleMaterial[s.triangle]].specular()))
             list.push_back(uint32_t(i));
     }
-    const shared::WhittedParams params = makeParams(camera, width, height);
+    const shared::WhittedParams params = makeParams(camera, width, height, sample);
     vk::Buffer paramsBuffer = vk::deviceBufferWith(context_, &params, sizeof(params));
     // Results per listed pixel (a tenth of the image on mirror_glass): less to clear and read back.
     vk::Buffer output = vk::deviceBuffer(context_, list.size() * sizeof(glm::vec4));

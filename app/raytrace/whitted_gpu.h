@@ -18,6 +18,7 @@
 #include "raytrace/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
+#include "render/subpixel.h"
 #include "render/visibility.h"
 #include "scene/scene.h"
 #include "shared/whitted_gpu.h"
@@ -59,8 +60,10 @@ public:
     // VisibilitySample, as GouraudRaster::visibilityBuffer() holds it) whose triangle is specular.
     // hostVisibility: the same buffer read back (GouraudRaster::visibility()), from which the list
     // of specular pixels is made on the host (in pixel order; the shader reads the device copy).
+    // sample: where in each pixel the visibility buffer was drawn (render/subpixel.h), which the
+    // primary rays pass through, and the seed of the direct light's numbers.
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
-                         uint32_t height, const Camera& camera);
+                         uint32_t height, const Camera& camera, PixelSample sample = {});
 
     // Records into `cmd` the ray trees of a pixel list made on the device (luz view's reflection
     // pass: view/device_ray_pass): `list` holds pixel indices padded with kWhittedNoPixel to whole
@@ -80,7 +83,7 @@ public:
 
 private:
     void uploadLights();
-    shared::WhittedParams makeParams(const Camera& camera, uint32_t width, uint32_t height) const;
+    shared::WhittedParams makeParams(const Camera& camera, uint32_t width, uint32_t height, PixelSample sample = {}) const;
 
     vk::Context& context_;
     TraceOptions options_;

@@ -54,36 +54,47 @@ RayHit firstHitFromVisibility(const TraceScene& scene, const Ray& primary, const
 
 ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::span<const VisibilitySample> visibility,
                                                        const TraceScene& scene, const Camera& camera,
-                                                       const TraceOptions& options) {
+                                                       const TraceOptions& options, PixelSample sample) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const WhittedTracer tracer(scene, options);
+    ReflectionPassStats out = compositeReflectionsFromVisibility(tracer, image, visibility, camera, sample);
+    out.trace.buildSeconds = tracer.caster().buildSeconds();
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+ReflectionPassStats compositeReflectionsFromVisibility(const WhittedTracer& tracer, ImageRGB& image,
+                                                       std::span<const VisibilitySample> visibility,
+                                                       const Camera& camera, PixelSample sample) {
     if (visibility.size() != size_t(image.width) * image.height)
         throw Error("ray pass: visibility buffer of " + std::to_string(visibility.size()) + " samples for a " +
                     std::to_string(image.width) + " x " + std::to_string(image.height) + " image");
     const auto t0 = std::chrono::steady_clock::now();
-    const WhittedTracer tracer(scene, options);
+    const TraceScene& scene = tracer.scene();
     ReflectionPassStats out;
     std::vector<TraceStats> rowStats(image.height);
     std::vector<size_t> rowPixels(image.height, 0), rowSpecular(image.height, 0);
-    const auto traceStart = std::chrono::steady_clock::now();
+    // Sample k of a pixel seeds its numbers with pixel + k x pixels (sample 0: the pixel's own).
+    const uint32_t seedBase = sample.index * image.width * image.height;
     tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
         for (uint32_t x = 0; x < image.width; ++x) {
             const VisibilitySample& s = visibility[size_t(y) * image.width + x];
             if (!s.hit() || !tracer.traces(s.triangle)) continue;
-            const Ray ray = primaryRay(camera, image.width, image.height, float(x) + 0.5f, float(y) + 0.5f);
+            const Ray ray = primaryRay(camera, image.width, image.height, float(x) + sample.offset.x,
+                                       float(y) + sample.offset.y);
             image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y], nullptr,
-                                                y * image.width + x));
+                                                seedBase + y * image.width + x));
             ++rowPixels[y];
             if (scene.materials[scene.triangleMaterial[s.triangle]].specular()) ++rowSpecular[y];
         }
     });
-    const double traceSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - traceStart).count();
     for (uint32_t y = 0; y < image.height; ++y) {
         out.trace += rowStats[y];
         out.tracedPixels += rowPixels[y];
         out.specularPixels += rowSpecular[y];
     }
-    out.trace.buildSeconds = tracer.caster().buildSeconds();
-    out.trace.traceSeconds = traceSeconds;
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.trace.traceSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.seconds = out.trace.traceSeconds;
     return out;
 }
 

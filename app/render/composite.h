@@ -11,6 +11,7 @@
 
 #include "raytrace/whitted_cpu.h"
 #include "render/image.h"
+#include "render/subpixel.h"
 #include "render/visibility.h"
 
 namespace luz {
@@ -29,9 +30,16 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
 // First hits from the visibility buffer (width x height samples, the image's size): the pixels whose
 // visible triangle is specular are replaced; the primary rays are not cast (stats count them in
 // primaryRays, not in rays).
+// sample: where in each pixel the raster pass took the visibility buffer (GouraudRaster::draw's
+// subpixel), which the primary rays pass through, and the seed of the direct light's numbers.
 ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::span<const VisibilitySample> visibility,
                                                        const TraceScene& scene, const Camera& camera,
-                                                       const TraceOptions& options);
+                                                       const TraceOptions& options, PixelSample sample = {});
+// The same with a tracer built before (--spp: one accelerator for every subpixel sample); seconds
+// exclude its build.
+ReflectionPassStats compositeReflectionsFromVisibility(const WhittedTracer& tracer, ImageRGB& image,
+                                                       std::span<const VisibilitySample> visibility,
+                                                       const Camera& camera, PixelSample sample = {});
 
 // The first hit a visibility sample stands for, on the primary ray through that pixel's centre
 // (t from the barycentric point).

@@ -20,7 +20,8 @@ class GpuWhittedTracer;
 ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& image, const GouraudRaster& raster,
                                             const TraceScene& scene, const Camera& camera, const TraceOptions& options);
 // The same with a tracer built before (and kept across frames by luz view): seconds exclude its build.
+// sample: the subpixel sample the raster pass last drew (GouraudRaster::draw).
 ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& image, const GouraudRaster& raster,
-                                            const Camera& camera);
+                                            const Camera& camera, PixelSample sample = {});
 
 }  // namespace luz

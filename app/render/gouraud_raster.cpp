@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "render/camera_math.h"
+#include "render/subpixel.h"
 #include "shared/raster.h"
 #include "spirv/gouraud_textured_frag.h"
 #include "spirv/gouraud_textured_vert.h"
@@ -109,22 +110,33 @@ GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t heig
 }
 
 ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, float sceneDiagonal, double* gpuMilliseconds) {
+    upload(mesh);
+    return draw(camera, sceneDiagonal, gpuMilliseconds);
+}
+
+void GouraudRaster::upload(const RasterMesh& mesh) {
     const VkDeviceSize vertexBytes = std::max<VkDeviceSize>(16, mesh.vertices.size() * sizeof(RasterVertex));
     const VkDeviceSize indexBytes = std::max<VkDeviceSize>(16, mesh.indices.size() * sizeof(uint32_t));
-    auto vertices = vk::Buffer::hostVisible(context_, vertexBytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    auto indices = vk::Buffer::hostVisible(context_, indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    vertices.upload(std::span<const RasterVertex>(mesh.vertices));
-    indices.upload(std::span<const uint32_t>(mesh.indices));
+    vertices_ = vk::Buffer::hostVisible(context_, vertexBytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    indices_ = vk::Buffer::hostVisible(context_, indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    vertices_.upload(std::span<const RasterVertex>(mesh.vertices));
+    indices_.upload(std::span<const uint32_t>(mesh.indices));
     textures_.upload(mesh.textures);
+    indexCount_ = uint32_t(mesh.indices.size());
+    background_ = mesh.background;
+}
 
-    shared::RasterPushConstants push{clipFromWorld(camera, float(width_) / float(height_), sceneDiagonal)};
+ImageRGB GouraudRaster::draw(const Camera& camera, float sceneDiagonal, double* gpuMilliseconds, glm::vec2 subpixel) {
+    if (!vertices_.handle()) throw Error("raster pass: draw() before upload()");
+    shared::RasterPushConstants push{jitteredClipFromWorld(
+        clipFromWorld(camera, float(width_) / float(height_), sceneDiagonal), subpixel, width_, height_)};
     vk::GpuTimer timer(context_, 1);
     context_.submitAndWait("raster", [&](VkCommandBuffer cmd) {
         timer.reset(cmd);
         const uint32_t scope = timer.begin(cmd, "raster");
         VkClearValue clears[3];
-        const bool sky = mesh.background != glm::vec3(0.0f);
-        clears[0].color = {{mesh.background.x, mesh.background.y, mesh.background.z, sky ? 1.0f : 0.0f}};
+        const bool sky = background_ != glm::vec3(0.0f);
+        clears[0].color = {{background_.x, background_.y, background_.z, sky ? 1.0f : 0.0f}};
         clears[1].depthStencil = {1.0f, 0};
         clears[2].color.uint32[0] = shared::kVisibilityNone;
         clears[2].color.uint32[1] = clears[2].color.uint32[2] = clears[2].color.uint32[3] = 0u;
@@ -143,10 +155,10 @@ ImageRGB GouraudRaster::render(const RasterMesh& mesh, const Camera& camera, flo
         vkCmdSetScissor(cmd, 0, 1, &scissor);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
         const VkDeviceSize offset = 0;
-        const VkBuffer vb = vertices.handle();
+        const VkBuffer vb = vertices_.handle();
         vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-        vkCmdBindIndexBuffer(cmd, indices.handle(), 0, VK_INDEX_TYPE_UINT32);
-        if (!mesh.indices.empty()) vkCmdDrawIndexed(cmd, uint32_t(mesh.indices.size()), 1, 0, 0, 0);
+        vkCmdBindIndexBuffer(cmd, indices_.handle(), 0, VK_INDEX_TYPE_UINT32);
+        if (indexCount_ > 0) vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);
         vkCmdEndRenderPass(cmd);
         VkBufferImageCopy copy{};
         copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};

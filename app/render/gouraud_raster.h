@@ -54,6 +54,12 @@ public:
     // The visibility buffer of the same draw is read back too (visibility()) and kept on the
     // device (visibilityBuffer(), a storage buffer of width x height VisibilitySample).
     ImageRGB render(const RasterMesh& mesh, const Camera& camera, float sceneDiagonal, double* gpuMilliseconds = nullptr);
+    // render() in two steps, so that one mesh can be drawn at several subpixel offsets (--spp,
+    // render/subpixel.h) without uploading it again: upload() keeps the mesh on the device, draw()
+    // samples each pixel at `subpixel` (pixels from its top-left corner; the centre by default).
+    void upload(const RasterMesh& mesh);
+    ImageRGB draw(const Camera& camera, float sceneDiagonal, double* gpuMilliseconds = nullptr,
+                  glm::vec2 subpixel = glm::vec2(0.5f));
 
     const std::vector<VisibilitySample>& visibility() const { return visibility_; }
     const vk::Buffer& visibilityBuffer() const { return visibilityDevice_; }
@@ -70,6 +76,9 @@ private:
     vk::PipelineLayout layout_;
     vk::Pipeline pipeline_;
     vk::Buffer readback_, visibilityReadback_, visibilityDevice_;
+    vk::Buffer vertices_, indices_;  // the mesh last uploaded
+    uint32_t indexCount_ = 0;
+    glm::vec3 background_{0.0f};
     std::vector<VisibilitySample> visibility_;
 };
 

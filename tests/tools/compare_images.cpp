@@ -4,8 +4,8 @@
 //     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
 //                                [--error-png ERROR.png]
 //
-// --scene: leave out the pixels that see an emitter, found as the anchor test finds them (one path
-// per pixel centre through the scene's first camera: the same first hits as the reference's).
+// --scene: leave out the pixels any part of which sees an emitter, found as the anchor test finds
+// them (pathtrace/path_tracer.h's emitterPixels through the scene's first camera).
 // --error-png: each pixel's relative error sum_c |x - r| / sum_c r as grey, 0 black to 20 % white
 // (left-out pixels blue), for docs/direct_pixel.md.
 #include <algorithm>
@@ -40,11 +40,7 @@ int main(int argc, char** argv) {
         luz::ImageRGB image = luz::readExr(files[0]), reference = luz::readExr(files[1]);
         if (!scene.empty()) {
             const luz::Scene s = luz::loadScene(scene);
-            luz::PathTraceOptions one;
-            one.samplesPerPixel = 1;
-            reference.emitterMask = luz::PathTracer(s, one)
-                                        .render(luz::chooseCamera(s, ""), reference.width, reference.height)
-                                        .radiance.emitterMask;
+            reference.emitterMask = luz::emitterPixels(s, luz::chooseCamera(s, ""), reference.width, reference.height);
         }
         if (!errorPng.empty() && image.width == reference.width && image.height == reference.height) {
             std::vector<uint8_t> rgb(size_t(image.width) * image.height * 3);

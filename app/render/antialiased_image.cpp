@@ -1,0 +1,70 @@
+// The view-dependent passes per subpixel sample, averaged (box filter).
+#include "render/antialiased_image.h"
+
+#include <chrono>
+#include <memory>
+
+#include "raytrace/whitted_gpu.h"
+#include "render/composite_gpu.h"
+#include "render/subpixel.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, const Camera& camera,
+                                   float sceneDiagonal, const AntialiasOptions& options) {
+    AntialiasedImage out;
+    const std::vector<PixelSample> samples = subpixelSamples(options.samplesPerPixel);
+    // One accelerator (and its upload) for every sample.
+    const auto buildStart = Clock::now();
+    std::unique_ptr<WhittedTracer> cpuTracer;
+    std::unique_ptr<GpuWhittedTracer> gpuTracer;
+    if (options.trace && options.rayPassOnDevice)
+        gpuTracer = std::make_unique<GpuWhittedTracer>(context, *options.trace, options.traceOptions);
+    else if (options.trace)
+        cpuTracer = std::make_unique<WhittedTracer>(*options.trace, options.traceOptions);
+    const double buildSeconds = since(buildStart);
+    const size_t pixels = size_t(raster.width()) * raster.height();
+    std::vector<float> sum(3 * pixels, 0.0f);
+    std::vector<uint8_t> emitter(pixels, 0);
+    bool timed = true;
+    double gpuMs = 0.0;
+    for (const PixelSample& sample : samples) {
+        const auto sampleStart = Clock::now();
+        double ms = 0.0;
+        ImageRGB image = raster.draw(camera, sceneDiagonal, &ms, sample.offset);
+        out.rasterSeconds += since(sampleStart);
+        if (context.report().timestamps) gpuMs += ms;
+        else timed = false;
+        if (gpuTracer || cpuTracer) {
+            const ReflectionPassStats pass =
+                gpuTracer ? compositeReflectionsGpu(*gpuTracer, image, raster, camera, sample)
+                          : compositeReflectionsFromVisibility(*cpuTracer, image, raster.visibility(), camera, sample);
+            out.rays.specularPixels += pass.specularPixels;
+            out.rays.tracedPixels += pass.tracedPixels;
+            out.rays.trace += pass.trace;
+            out.rays.seconds += pass.seconds;
+        }
+        for (size_t i = 0; i < 3 * pixels; ++i) sum[i] += image.rgb[i];
+        for (size_t i = 0; i < pixels; ++i) emitter[i] |= image.emitterMask[i];
+        if (sample.index > 0) out.extraSeconds += since(sampleStart);
+    }
+    if (gpuTracer || cpuTracer) {
+        out.rays.seconds += buildSeconds;
+        out.rays.trace.buildSeconds = gpuTracer ? gpuTracer->buildSeconds() : cpuTracer->caster().buildSeconds();
+    }
+    out.gpuRasterSeconds = timed ? gpuMs / 1e3 : -1.0;
+    out.image = ImageRGB(raster.width(), raster.height());
+    const float weight = 1.0f / float(samples.size());  // the box filter: every sample alike
+    for (size_t i = 0; i < 3 * pixels; ++i) out.image.rgb[i] = sum[i] * weight;
+    out.image.emitterMask = std::move(emitter);
+    return out;
+}
+
+}  // namespace luz

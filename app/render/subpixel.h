@@ -1,0 +1,33 @@
+// Subpixel sample positions for antialiased pixels (a box filter over the pixel's area): the
+// Hammersley point set (Hammersley 1960; Keller 1997 for its use in image synthesis), x_k =
+// (k + 1/2) / N, y_k = the base-2 radical inverse of k shifted by 1 / (2N). Every one of the N
+// columns of width 1/N holds one sample, and for N a power of two every row too (a (0, m, 2)-net:
+// each of the N equal elementary rectangles holds one), so an edge crossing the pixel is resolved
+// to about 1/N of its area. The same set in every pixel, so one draw of the raster pass with its
+// projection shifted by an offset (as TAA jitter does) takes that sample in every pixel at once.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace luz {
+
+// Sample k of n: where a view-dependent pass samples the pixel (offset in pixels from the pixel's
+// top-left corner, in [0, 1)^2; (0.5, 0.5) is the centre, the only sample when n = 1) and which
+// seed its random numbers take (the pixel's index plus index x pixels: sample 0 keeps the
+// centre-sampled image's numbers).
+struct PixelSample {
+    glm::vec2 offset{0.5f, 0.5f};
+    uint32_t index = 0;
+};
+
+// The n Hammersley positions, sample 0 first (n >= 1).
+std::vector<PixelSample> subpixelSamples(uint32_t n);
+
+// clipFromWorld shifted so that the rasterizer's pixel centres sample the point `offset` of
+// each pixel of a width x height image instead (a translation in normalised device coordinates).
+glm::mat4 jitteredClipFromWorld(const glm::mat4& clipFromWorld, glm::vec2 offset, uint32_t width, uint32_t height);
+
+}  // namespace luz
