@@ -392,7 +392,18 @@ std::vector<uint8_t> emitterPixels(const Scene& scene, const Camera& camera, uin
     firstHits.samplesPerPixel = kEmitterMaskSamples;
     firstHits.maxHits = 1;  // only the camera rays: whether they see an emitter (or the sky)
     firstHits.sky = sky;
-    return PathTracer(scene, firstHits).render(camera, width, height).radiance.emitterMask;
+    const std::vector<uint8_t> seen = PathTracer(scene, firstHits).render(camera, width, height).radiance.emitterMask;
+    // Grown by one pixel: a pixel that an emitter covers by a sliver its points miss lies next to
+    // one they do not (an emitter's image is more than a pixel across), and at L_e, hundreds of
+    // times a wall's radiance, the sliver alone would dominate the error measures.
+    std::vector<uint8_t> mask(seen.size(), 0);
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) {
+            if (!seen[size_t(y) * width + x]) continue;
+            for (uint32_t v = y ? y - 1 : 0; v <= std::min(y + 1, height - 1); ++v)
+                for (uint32_t u = x ? x - 1 : 0; u <= std::min(x + 1, width - 1); ++u) mask[size_t(v) * width + u] = 1;
+        }
+    return mask;
 }
 
 }  // namespace luz

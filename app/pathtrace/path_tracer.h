@@ -117,9 +117,9 @@ private:
     float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene (as the Whitted pass uses it)
 };
 
-// The pixels any part of which sees an emitter (or the sky, where `sky` > 0): luz reference's
-// emitterMask, found with only the camera rays of kEmitterMaskSamples stratified points per pixel.
-// Error measures leave them out (a partly covered pixel mixes L_e with the surfaces' light).
+// The pixels any part of which may see an emitter (or the sky, where `sky` > 0), for error
+// measures to leave out (a partly covered pixel mixes L_e with the surfaces' light): those any of
+// kEmitterMaskSamples stratified camera rays of which sees one, grown by one pixel.
 inline constexpr uint32_t kEmitterMaskSamples = 16;
 std::vector<uint8_t> emitterPixels(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
                                    float sky = 0.0f);
