@@ -19,6 +19,7 @@
 #include "radiosity/radiosity_gpu.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
+#include "render/subpixel.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/radiosity_system.h"
@@ -187,29 +188,33 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     const auto path = dir / "floor.gltf";
     std::ofstream(path) << doc.dump();
 
-    // The closed form at every pixel centre's floor point.
+    // The closed form at the floor point seen through image point (px, py), and at every pixel centre.
     const Scene scene = loadScene(path);
     ASSERT_EQ(scene.lights.size(), 1u);
     const Camera cam = chooseCamera(scene, "");
+    bool seesFloor = true;
+    const auto closedForm = [&](float px, float py) {
+        const Ray ray = primaryRay(cam, kSize, kSize, px, py);
+        const glm::dvec3 p = glm::dvec3(ray.origin) - double(ray.origin.y / ray.dir.y) * glm::dvec3(ray.dir);
+        seesFloor = seesFloor && ray.dir.y < 0.0f && std::max(std::fabs(p.x), std::fabs(p.z)) < kHalf;
+        const glm::dvec3 toLight = glm::dvec3(0.0, kHeight, 0.0) - p;
+        const double d = glm::length(toLight), cosTheta = toLight.y / d;
+        double cone = 1.0;
+        if (param.spot) {  // the extension's smooth falloff, in the angle to the axis (-y)
+            const double t = std::clamp((cosTheta - std::cos(double(kOuter))) /
+                                            (std::cos(double(kInner)) - std::cos(double(kOuter))), 0.0, 1.0);
+            cone = t * t;
+        }
+        return kRho * kIntensity * cosTheta / (d * d) * cone / std::numbers::pi;
+    };
     std::vector<double> exact(size_t(kSize) * kSize, 0.0);
     double exactMean = 0.0;
     for (uint32_t y = 0; y < kSize; ++y)
         for (uint32_t x = 0; x < kSize; ++x) {
-            const Ray ray = primaryRay(cam, kSize, kSize, float(x) + 0.5f, float(y) + 0.5f);
-            ASSERT_LT(ray.dir.y, 0.0f);
-            const glm::dvec3 p = glm::dvec3(ray.origin) - double(ray.origin.y / ray.dir.y) * glm::dvec3(ray.dir);
-            ASSERT_LT(std::max(std::fabs(p.x), std::fabs(p.z)), kHalf) << "every pixel sees the floor";
-            const glm::dvec3 toLight = glm::dvec3(0.0, kHeight, 0.0) - p;
-            const double d = glm::length(toLight), cosTheta = toLight.y / d;
-            double cone = 1.0;
-            if (param.spot) {  // the extension's smooth falloff, in the angle to the axis (-y)
-                const double t = std::clamp((cosTheta - std::cos(double(kOuter))) /
-                                                (std::cos(double(kInner)) - std::cos(double(kOuter))), 0.0, 1.0);
-                cone = t * t;
-            }
-            exact[size_t(y) * kSize + x] = kRho * kIntensity * cosTheta / (d * d) * cone / std::numbers::pi;
+            exact[size_t(y) * kSize + x] = closedForm(float(x) + 0.5f, float(y) + 0.5f);
             exactMean += exact[size_t(y) * kSize + x] / double(kSize * kSize);
         }
+    ASSERT_TRUE(seesFloor) << "every pixel sees the floor";
     const size_t centre = size_t(kSize / 2) * kSize + kSize / 2;
     const double foot = kRho * kIntensity / (std::numbers::pi * kHeight * kHeight);
     EXPECT_NEAR(exact[centre] / foot, 1.0, 1e-5);
@@ -219,10 +224,31 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
         test::runLuz("reference " + path.string() + frame + " --samples 4 -o " + (dir / "ref.exr").string());
     ASSERT_EQ(ref.exitCode, 0) << ref.output;
     const ImageRGB reference = readExr(dir / "ref.exr");
+    // The reference's 4 paths go through one uniform point in each quarter of the pixel (a 2 x 2
+    // jittered grid), so its pixel lies between the mean of the closed form's minima over the
+    // quarters and the mean of their maxima (taken on a 9 x 9 grid in each: the closed form is
+    // smooth), plus the float tolerance.
     double worst = 0.0;
-    for (size_t i = 0; i < exact.size(); ++i)
-        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(reference.rgb[3 * i + c] - exact[i]) / foot);
-    std::printf("%s: luz reference, max |L - closed form| / L(foot) = %.2e\n", param.name, worst);
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x) {
+            double lo = 0.0, hi = 0.0;
+            for (int q = 0; q < 4; ++q) {
+                double qlo = 1e30, qhi = -1e30;
+                for (int j = 0; j <= 8; ++j)
+                    for (int i = 0; i <= 8; ++i) {
+                        const double f = closedForm(float(x) + 0.5f * float(q % 2) + float(i) / 16.0f,
+                                                    float(y) + 0.5f * float(q / 2) + float(j) / 16.0f);
+                        qlo = std::min(qlo, f), qhi = std::max(qhi, f);
+                    }
+                lo += qlo / 4.0, hi += qhi / 4.0;
+            }
+            for (int c = 0; c < 3; ++c) {
+                const double v = reference.rgb[3 * (size_t(y) * kSize + x) + c];
+                worst = std::max(worst, std::max(lo - v, v - hi) / foot);
+            }
+        }
+    std::printf("%s: luz reference, worst distance outside [mean of quarter minima, maxima] / L(foot) = %.2e\n",
+                param.name, worst);
     EXPECT_LT(worst, 1e-4);
 
     for (const char* device : {"cpu", "gpu"}) {
@@ -239,18 +265,25 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
         EXPECT_NEAR(atFoot, 0.99, 0.005) << device;
         EXPECT_NEAR(meanRatio, 1.0, 0.01) << device;
     }
-    // --direct pixel (issue 18): the light's one shadow ray per pixel gives rho I cos / (pi d^2) at
-    // the pixel's own floor point, and nothing else reaches the floor, so its indirect part is 0:
-    // every pixel is the closed form within float rounding (tolerance 1e-4 of the foot's value,
-    // as the reference's). The patch image above misses it by 1 % at the foot.
+    // --direct pixel (issue 18): the light's one shadow ray per subpixel sample gives rho I cos /
+    // (pi d^2) at that sample's floor point, and nothing else reaches the floor, so its indirect
+    // part is 0: every pixel is the mean of the closed form at its --spp 4 Hammersley points
+    // (render/subpixel.h) within float rounding (tolerance 1e-4 of the foot's value, as the
+    // reference's). The patch image above misses it by 1 % at the foot.
+    const std::vector<PixelSample> samples = subpixelSamples(4);
+    std::vector<double> sampled(exact.size(), 0.0);
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x)
+            for (const PixelSample& ps : samples)
+                sampled[size_t(y) * kSize + x] += closedForm(float(x) + ps.offset.x, float(y) + ps.offset.y) / 4.0;
     for (const char* device : {"cpu", "gpu"}) {
         const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
-                                    " --direct pixel --max-patches 400 --hemicube 32 -o " + (dir / "pixel.exr").string());
+                                    " --direct pixel --spp 4 --max-patches 400 --hemicube 32 -o " + (dir / "pixel.exr").string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         const ImageRGB image = readExr(dir / "pixel.exr");
         double worstPixel = 0.0;
         for (size_t i = 0; i < exact.size(); ++i)
-            for (int c = 0; c < 3; ++c) worstPixel = std::max(worstPixel, std::fabs(image.rgb[3 * i + c] - exact[i]) / foot);
+            for (int c = 0; c < 3; ++c) worstPixel = std::max(worstPixel, std::fabs(image.rgb[3 * i + c] - sampled[i]) / foot);
         std::printf("%s, --device %s --direct pixel: max |L - closed form| / L(foot) = %.2e\n", param.name, device,
                     worstPixel);
         EXPECT_LT(worstPixel, 1e-4) << device;
