@@ -192,6 +192,13 @@ TEST(ReferenceModels, OpenBoxUnderTheSkyStaysBelowLAndAboveTheSingleBounce) {
                 const size_t i = size_t(y) * size + x;
                 for (int c = 0; c < 3; ++c) ASSERT_LE(r.image.rgb[3 * i + c], 1.0f + 1e-6f) << x << "," << y;
                 const BoxHit hit = traceOpenBox(primaryRay(camera, size, size, float(x) + 0.5f, float(y) + 0.5f));
+                // luz reference integrates over the pixel: only pixels wholly of one kind (their
+                // corners' rays agree with the centre's) are checked.
+                bool whole = true;
+                for (const glm::vec2 corner : {glm::vec2(0.01f), glm::vec2(0.99f, 0.01f), glm::vec2(0.01f, 0.99f), glm::vec2(0.99f)})
+                    whole = whole && traceOpenBox(primaryRay(camera, size, size, float(x) + corner.x, float(y) + corner.y)).kind ==
+                                         hit.kind;
+                if (!whole) continue;
                 if (hit.kind == BoxHit::sky) {
                     ++skyPixels;
                     EXPECT_EQ(red(r.image, i), 1.0f) << x << "," << y << " sees no surface";
@@ -280,7 +287,7 @@ TEST(ReferenceModels, FreeCameraGivesTheViewOfAGltfCameraThereAndRendersSilhouet
     EXPECT_LT(diff / sum, 1e-3);
 
     const auto rendered = test::runLuz("render " + otherScene.string() + " -o " + (other / "render.exr").string() +
-                                       " " + free + " --width 32 --device cpu --hemicube 32 --max-patches 100 --quiet");
+                                       " " + free + " --width 32 --spp 16 --device cpu --hemicube 32 --max-patches 100 --quiet");
     ASSERT_EQ(rendered.exitCode, 0) << rendered.output;
     const ImageRGB render = readExr(other / "render.exr");
     ASSERT_EQ(render.rgb.size(), posed.image.rgb.size());

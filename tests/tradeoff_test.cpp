@@ -48,7 +48,7 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     }
     ASSERT_EQ(rows.size(), 8u);  // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row
     // A cached reference is reused: a second run finds it (and is quicker, not checked).
-    EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp.exr"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp_area.exr"));
     auto value = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column[name]]); };
     size_t onFront = 0;
     double coarse = -1.0, fine = -1.0;

@@ -124,13 +124,16 @@ TEST(Wild, TheReferenceFloorIsLit) {
     const uint32_t size = 64;  // kSettings' image
     const glm::dvec3 light[4] = {{-0.25, 1, -0.25}, {0.25, 1, -0.25}, {0.25, 1, 0.25}, {-0.25, 1, 0.25}};
     double exact = 0.0;
+    // Over each pixel's area (16 x 16 points), as luz reference integrates it.
     for (uint32_t y = size / 2; y < size; ++y)
-        for (uint32_t x = 0; x < size; ++x) {
-            const Ray ray = primaryRay(scene.cameras.at(0), size, size, float(x) + 0.5f, float(y) + 0.5f);
-            const glm::dvec3 o(ray.origin), d(ray.dir), p = o - (o.y / d.y) * d;
-            if (d.y < 0.0 && std::abs(p.x) <= 1.0 && std::abs(p.z) <= 1.0)
-                exact += 0.8 * std::abs(pointToPolygonFormFactor(p, glm::dvec3(0, 1, 0), light));
-        }
+        for (uint32_t x = 0; x < size; ++x)
+            for (int k = 0; k < 256; ++k) {
+                const Ray ray = primaryRay(scene.cameras.at(0), size, size, float(x) + (float(k % 16) + 0.5f) / 16.0f,
+                                           float(y) + (float(k / 16) + 0.5f) / 16.0f);
+                const glm::dvec3 o(ray.origin), d(ray.dir), p = o - (o.y / d.y) * d;
+                if (d.y < 0.0 && std::abs(p.x) <= 1.0 && std::abs(p.z) <= 1.0)
+                    exact += 0.8 * std::abs(pointToPolygonFormFactor(p, glm::dvec3(0, 1, 0), light)) / 256.0;
+            }
     exact /= double(size / 2) * size;
 
     const fs::path dir = test::scratchDir("wild_floor_reference");

@@ -136,7 +136,7 @@ options:
   --light-samples N            --direct pixel: shadow rays per pixel and emitter (default 16),
                                shared out over its --spp samples (at least one each)
   --spp N                      samples per pixel, at N stratified points of its area (box filter:
-                               the raster and ray passes once per point; default 4)
+                               the raster and ray passes once per point; default 1)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)

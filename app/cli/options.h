@@ -84,7 +84,7 @@ struct RenderOptions {
 RenderOptions parseCommandLine(int argc, const char* const* argv);
 
 // --spp's default: measured on the Cornell box against an area-sampled reference (docs/antialiasing.md).
-inline constexpr uint32_t kDefaultSpp = 4;
+inline constexpr uint32_t kDefaultSpp = 1;
 
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
 void applyQualityPreset(RenderOptions& options);
