@@ -43,7 +43,7 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     // at 16 subpixel points with 16 light samples each (--light-samples is per pixel), so each
     // point is the estimator the bounds below were set for (at the pixel centres, against a
     // centre-sampled reference) and a straight edge is resolved to 1/32 of its contrast
-    // (antialias_test). At the default --spp 4, four light samples a point, the Cornell box scores
+    // (antialias_test). At --spp 4, four light samples a point, the Cornell box scores
     // 8.1 % here: the edges of 64 x 64 pixels resolved to quarters, and a noisier direct light
     // (docs/antialiasing.md).
     const auto render = test::runLuz("render " + scene + frame + " --spp 16 --light-samples 256 --quiet -o " +

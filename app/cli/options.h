@@ -83,7 +83,8 @@ struct RenderOptions {
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".
 RenderOptions parseCommandLine(int argc, const char* const* argv);
 
-// --spp's default: measured on the Cornell box against an area-sampled reference (docs/antialiasing.md).
+// --spp's default: 1 until luz view accumulates subpixel samples too (its screenshots are compared
+// with luz render's); 4 is the choice measured on the Cornell box (docs/antialiasing.md).
 inline constexpr uint32_t kDefaultSpp = 1;
 
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
