@@ -21,27 +21,16 @@
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
+#include "support/render_run.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
 
-struct Rendered {
-    ImageRGB image;
-    nlohmann::json stats;
-};
+using test::Rendered;
 
 Rendered render(const std::string& scene, const std::string& tag, const std::string& args) {
-    const auto dir = test::scratchDir("direct_pixel_" + tag);
-    const auto r = test::runLuz("render " + scene + " --quiet -o " + (dir / "i.exr").string() + " --stats " +
-                                (dir / "s.json").string() + " " + args);
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    Rendered out;
-    if (r.exitCode != 0) return out;
-    out.image = readExr(dir / "i.exr");
-    std::ifstream in(dir / "s.json");
-    out.stats = nlohmann::json::parse(in);
-    return out;
+    return test::renderWithStats(scene, "direct_pixel_" + tag, args);
 }
 
 double mean(const ImageRGB& a) {

@@ -29,14 +29,23 @@ std::vector<uint32_t> parseList(const std::string& flag, const std::string& text
     return out;
 }
 
+// The value after option args[i]; i moves onto it.
+std::string nextValue(const std::vector<std::string>& args, size_t& i) {
+    if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
+    return args[++i];
+}
+
+uint32_t parseOne(const std::string& flag, const std::string& text) {
+    const std::vector<uint32_t> v = parseList(flag, text);
+    if (v.size() != 1) throw UsageError(flag + ": expected one positive integer, got '" + text + "'");
+    return v[0];
+}
+
 int runGpuBenchFromArgs(const std::vector<std::string>& args) {
     GpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
+        auto value = [&] { return nextValue(args, i); };
         if (args[i] == "--patches") o.patchCounts = parseList("--patches", value());
         else if (args[i] == "--hemicubes") o.hemicubes = parseList("--hemicubes", value());
         else if (args[i] == "--markdown") o.markdown = value();
@@ -50,22 +59,14 @@ int runGpuBenchFromArgs(const std::vector<std::string>& args) {
 int runHemicubeRateFromArgs(const std::vector<std::string>& args) {
     HemicubeRateOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
-    auto one = [](const std::string& flag, const std::string& text) {
-        const std::vector<uint32_t> v = parseList(flag, text);
-        if (v.size() != 1) throw UsageError(flag + ": expected one positive integer, got '" + text + "'");
-        return v[0];
-    };
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
-        if (args[i] == "--patches") o.patches = one("--patches", value());
+        auto value = [&] { return nextValue(args, i); };
+        if (args[i] == "--patches") o.patches = parseOne("--patches", value());
         else if (args[i] == "--hemicube") {
-            o.hemicube = one("--hemicube", value());
+            o.hemicube = parseOne("--hemicube", value());
             if (o.hemicube % 2 || o.hemicube < 8 || o.hemicube > 2048) throw UsageError("--hemicube: one even number, 8..2048");
-        } else if (args[i] == "--runs") o.runs = one("--runs", value());
-        else if (args[i] == "--rows") o.rows = one("--rows", value());
+        } else if (args[i] == "--runs") o.runs = parseOne("--runs", value());
+        else if (args[i] == "--rows") o.rows = parseOne("--rows", value());
         else if (args[i] == "--markdown") o.markdown = value();
         else if (args[i] == "--no-cpu") o.cpu = false;
         else if (args[i] == "--hemicube-raster") {
@@ -81,20 +82,12 @@ int runHemicubeRateFromArgs(const std::vector<std::string>& args) {
 int runRayBenchFromArgs(const std::vector<std::string>& args) {
     RayBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "mirror_glass.gltf";
-    auto one = [](const std::string& flag, const std::string& text) {
-        const std::vector<uint32_t> v = parseList(flag, text);
-        if (v.size() != 1) throw UsageError(flag + ": expected one positive integer, got '" + text + "'");
-        return v[0];
-    };
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
-        if (args[i] == "--width") o.width = one("--width", value());
-        else if (args[i] == "--patches") o.maxPatches = one("--patches", value());
-        else if (args[i] == "--repeats") o.repeats = one("--repeats", value());
-        else if (args[i] == "--max-depth") o.maxDepth = one("--max-depth", value());
+        auto value = [&] { return nextValue(args, i); };
+        if (args[i] == "--width") o.width = parseOne("--width", value());
+        else if (args[i] == "--patches") o.maxPatches = parseOne("--patches", value());
+        else if (args[i] == "--repeats") o.repeats = parseOne("--repeats", value());
+        else if (args[i] == "--max-depth") o.maxDepth = parseOne("--max-depth", value());
         else if (args[i] == "--accel") {
             o.accels.clear();
             std::stringstream ss(value());
@@ -116,10 +109,7 @@ int runRayBenchFromArgs(const std::vector<std::string>& args) {
 int runTradeoffBenchFromArgs(const std::vector<std::string>& args) {
     TradeoffOptions o;
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
+        auto value = [&] { return nextValue(args, i); };
         if (args[i] == "--quick") o.quick = true;
         else if (args[i] == "--csv") o.csv = value();
         else if (args[i] == "--cache") o.cacheDir = value();
@@ -148,10 +138,7 @@ int runStageTableFromArgs(const std::vector<std::string>& args) {
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
     o.reflectionScene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "mirror_glass.gltf";
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
+        auto value = [&] { return nextValue(args, i); };
         if (args[i] == "--patches") {
             o.patchCounts = parseList("--patches", value());
             if (o.patchCounts.size() < 2) throw UsageError("--patches: at least two sizes to fit the scaling");
@@ -186,10 +173,7 @@ int runBench(int argc, const char* const* argv) {
     CpuBenchOptions o;
     o.scene = std::filesystem::path(LUZ_SOURCE_DIR) / "scenes" / "cornell_box.gltf";
     for (size_t i = 1; i < args.size(); ++i) {
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(args[i] + ": missing value");
-            return args[++i];
-        };
+        auto value = [&] { return nextValue(args, i); };
         if (args[i] == "--patches") o.patchCounts = parseList("--patches", value());
         else if (args[i] == "--hemicubes") {
             o.hemicubes = parseList("--hemicubes", value());
