@@ -401,6 +401,9 @@ TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
     EXPECT_NE(noScene.output.find("missing.gltf"), std::string::npos) << noScene.output;
     EXPECT_EQ(test::runLuz("view --frames 0").exitCode, 2);
     EXPECT_EQ(test::runLuz("view --screenshot out.jpg").exitCode, 2);
+    const auto spp = test::runLuz("view --spp 4 --frames 1 " + kScene);  // not silently ignored
+    EXPECT_EQ(spp.exitCode, 2) << spp.output;
+    EXPECT_NE(spp.output.find("--spp: luz view samples each pixel once"), std::string::npos) << spp.output;
     // F12's directory is checked before the window opens.
     const auto noDir = test::runLuz("view --screenshot-dir /nonexistent/shots --frames 1 " + kScene + kDraft);
     EXPECT_EQ(noDir.exitCode, 2) << noDir.output;

@@ -277,6 +277,10 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
     }
     if (!viewOnly.empty() && o.command != "view" && o.command != "help")
         throw UsageError(viewOnly.front() + ": an option of luz view only");
+    // The window samples each pixel once (its still-camera accumulation of subpixel samples is not
+    // built): say so rather than ignore the option.
+    if (o.command == "view" && o.spp > 1)
+        throw UsageError("--spp: luz view samples each pixel once; --spp N is an option of luz render (luz reference integrates over each pixel always)");
     if (o.framesAfterSolve && !o.frames) throw UsageError("--converge: needs --frames N (the frames after the solve)");
     if (o.resizeWidth && !o.frames)
         throw UsageError("--resize-to: needs --frames N (it happens halfway through them)");
