@@ -113,9 +113,19 @@ else
     fi
     cmake --build "$SAN_DIR" -j"$(nproc)"
     # The path-traced accuracy anchors (label "accuracy") ran above; their code runs here
-    # through the reference tests, at a fraction of the time.
-    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors)"
-    ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy || status=$?
+    # through the reference tests, at a fraction of the time. So do the slowest end-to-end tests
+    # (15-37 s each here, a third of this pass) whose code a cheaper test below runs too: the
+    # curved mirror (CurvedGlass: shading normals in the extended form factors), the distant
+    # emitter (DirectPixel.CpuAndGpuAgree), the image too big for the device (the release pass;
+    # its host side is one allocation probe), the window's reflection and element screenshots
+    # (InterleavedReflectionPass..., ElementsShowFromTheFirstFrame...), the open plane at rho 0.5 (both variants)
+    # (the same path at 0 and 0.999), determinism and the emission scale (every render).
+    san_skip='CurvedMirror\.ExtendedRowsReflect|DirectPixel\.DistantEmitterGivesThePatchImage'
+    san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
+    san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\(0\.5,'
+    san_skip+='|Cli\.OutputIsDeterministic|EndToEnd\.EmissionScaledByAMillion'
+    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors and nine slow end-to-end tests that ran above)"
+    ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy -E "$san_skip" || status=$?
   fi
   exit $status
 fi
