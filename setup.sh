@@ -6,7 +6,8 @@
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
-#                        the path-traced accuracy anchors, which the first pass ran)
+#                        the path-traced accuracy anchors and nine slow end-to-end tests, named
+#                        below, which the first pass ran)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
 # the validator) and the glTF validator itself, pinned by tools/gltf_validator/package-lock.json
