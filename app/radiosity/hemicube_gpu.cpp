@@ -1,4 +1,4 @@
-// GPU hemicube form factors: setup, compaction, item-buffer atlas raster and reduction per batch.
+// GPU hemicube form factors: setup, compaction, raster (item-buffer atlas or compute visibility buffer) and reduction per batch; the shooters' rows are in hemicube_gpu_shooters.cpp.
 #include "radiosity/hemicube_gpu.h"
 
 #include <algorithm>
@@ -18,8 +18,6 @@
 #include "spirv/hemicube_frag.h"
 #include "spirv/hemicube_reduce_comp.h"
 #include "spirv/hemicube_setup_comp.h"
-#include "spirv/hemicube_shooter_comp.h"
-#include "spirv/hemicube_cache_comp.h"
 #include "shared/progressive_gpu.h"
 #include "shared/solver_gpu.h"
 #include "spirv/matrix_row_sums_comp.h"
@@ -143,17 +141,6 @@ vk::DescriptorSetLayout makeSetLayout(VkDevice device, const VkDescriptorSetLayo
     VkDescriptorSetLayout layout = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorSetLayout(device, &info, nullptr, &layout));
     return vk::DescriptorSetLayout(device, layout);
-}
-
-void bufferBarrier(VkCommandBuffer cmd, VkBuffer buffer, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
-                   VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
-    VkBufferMemoryBarrier barrier{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-    barrier.srcAccessMask = srcAccess;
-    barrier.dstAccessMask = dstAccess;
-    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.buffer = buffer;
-    barrier.size = VK_WHOLE_SIZE;
-    vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 1, &barrier, 0, nullptr);
 }
 
 }  // namespace
@@ -377,18 +364,18 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
         const VkBufferCopy argsCopy{0, 0, visibility_->rasterArgs().size()};
         vkCmdCopyBuffer(cmd, visibility_->rasterArgs().handle(), drawsReadback_.handle(), 1, &argsCopy);
     } else {
-        bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+        vk::bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
         const VkBufferCopy drawsCopy{0, 0, VkDeviceSize(count) * sh::kHemicubeFaces * sizeof(VkDrawIndexedIndirectCommand)};
         vkCmdCopyBuffer(cmd, draws_.handle(), drawsReadback_.handle(), 1, &drawsCopy);
     }
-    bufferBarrier(cmd, drawsReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+    vk::bufferBarrier(cmd, drawsReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     if (matrix)
-        bufferBarrier(cmd, matrix->handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+        vk::bufferBarrier(cmd, matrix->handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     else
-        bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+        vk::bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
@@ -404,13 +391,13 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     const uint32_t polygonCount = polygonCount_;
     const float cell = 2.0f / float(n);  // as hemicubeCellCentre computes it
     // The previous batch drew from the setups and draws and reduced into and copied out of the rows.
-    bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+    vk::bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+    vk::bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT,
+    vk::bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+    vk::bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
     vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes, 0);
@@ -428,16 +415,16 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     const sh::HemicubeSetupPush setupPush{polygonCount, count, nearPlane_, cell};
     vkCmdPushConstants(cmd, setupLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(setupPush), &setupPush);
     dispatch(sh::kHemicubeIndirectSetup, (polygonCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count);
-    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    vk::bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
     dispatch(sh::kHemicubeIndirectCompact, (count * sh::kHemicubeFaces + sh::kHemicubeCompactGroupSize - 1) / sh::kHemicubeCompactGroupSize, 1);
     if (timed) timer_.end(cmd, scope);
-    bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    vk::bufferBarrier(cmd, setups_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    vk::bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
-    bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    vk::bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     if (timed) scope = timer_.begin(cmd, "raster");
 
@@ -486,7 +473,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     if (timed) timer_.end(cmd, scope);
 
     // Reduction into the rows, then the copy to the host.
-    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+    vk::bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     if (timed) scope = timer_.begin(cmd, "reduce");
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, reducePipeline_);
@@ -501,7 +488,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     dispatch(sh::kHemicubeIndirectReduce, uint32_t((slots + sh::kHemicubeReduceGroupSize - 1) / sh::kHemicubeReduceGroupSize), count);
     if (timed) timer_.end(cmd, scope);
 
-    bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    vk::bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
 }
 
@@ -551,124 +538,6 @@ void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const v
     }
 }
 
-RowSource HemicubeGpu::shooterRowSource(uint64_t cacheBytes) { return makeShooterSource(uint32_t(mesh_.size()), cacheBytes); }
-
-RowSource HemicubeGpu::shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first, uint64_t cacheBytes) {
-    if (first.size() != shooters.size() + 1 || first.back() != mesh_.size())
-        throw Error(strf("hemicube (GPU): %zu element ranges for %zu shooters over %zu items", first.size(),
-                         shooters.size(), mesh_.size()));
-    // Each shooter's frame, with its own elements [first[p], first[p + 1]) not drawn (HemicubeView).
-    std::vector<sh::HemicubePatch> frames(std::max<size_t>(1, shooters.size()));
-    for (size_t p = 0; p < shooters.size(); ++p) {
-        frames[p].normal = glm::vec4(shooters.patches[p].normal, 0.0f);
-        frames[p].centre = glm::vec4(shooters.patches[p].centre, 1.0f);
-        frames[p].info = glm::uvec4(shooters.patches[p].cornerCount, uint32_t(p), first[p], first[p + 1] - first[p]);
-    }
-    patchFrames_ = vk::Buffer::hostVisible(context_, frames.size() * sizeof(sh::HemicubePatch), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    patchFrames_.upload(std::span<const sh::HemicubePatch>(frames));
-    return makeShooterSource(uint32_t(shooters.size()), cacheBytes);
-}
-
-uint64_t HemicubeGpu::shooterHemicubes() {
-    if (!useCache_ || !cached_.handle()) return 0;
-    if (allCached_) return filled_;
-    std::vector<uint32_t> flags(shooterCount_);
-    vk::readBack(context_, cached_, flags.data(), flags.size() * sizeof(uint32_t));
-    return uint64_t(std::count(flags.begin(), flags.end(), 1u));
-}
-
-std::vector<double> HemicubeGpu::cachedRowSums() {
-    if (!allCached_) throw Error("hemicube (GPU): row sums without every row in the cache");
-    const size_t n = mesh_.size();
-    std::vector<uint32_t> rows(size_t(shooterCount_) * n);
-    if (!rows.empty()) vk::readBack(context_, rowCache_, rows.data(), rows.size() * sizeof(uint32_t));
-    std::vector<double> sums(shooterCount_, 0.0);
-    for (size_t p = 0; p < shooterCount_; ++p) {
-        uint64_t fixed = 0;  // exact: n entries of at most 2^31 each
-        for (size_t j = 0; j < n; ++j) fixed += rows[p * n + j];
-        sums[p] = double(fixed) * double(sh::kRowFixedScale);
-    }
-    return sums;
-}
-
-RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes) {
-    if (!visibility_ && !context_.report().fragmentStoresAndAtomics)
-        throw Error("progressive refinement on " + context_.report().name +
-                    " needs fragmentStoresAndAtomics for hemicube visibility; use --device cpu");
-    const uint64_t n = std::max<size_t>(1, mesh_.size());
-    shooterCount_ = std::max(shooters, 1u);
-    allCached_ = false;
-    filled_ = 0;
-    const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
-    useCache_ = 8 * cells <= cacheBytes;
-    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT;  // src: cachedRowSums reads the rows back
-    cached_ = vk::deviceBuffer(context_, uint64_t(shooterCount_) * sizeof(uint32_t));
-    indirect_ = vk::Buffer(context_, 3 * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
-                           VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    rowCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    shooterKernel_.reset();
-    cacheKernel_.reset();
-    RowSource source;
-    source.receiverFactors = false;
-    source.record = [this](VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage) {
-        recordShooter(cmd, state, row, coverage);
-    };
-    source.allRows = [this] { return cachedRows(); };
-    source.allCoverage = [this] { return cachedCoverage(); };
-    return source;
-}
-
-void HemicubeGpu::recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row,
-                                const vk::Buffer& coverage) {
-    const uint32_t patchCount = uint32_t(mesh_.size());
-    if (!shooterKernel_ || shooterState_ != state.handle()) {
-        shooterKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_shooter_comp, 6,
-                                                             uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
-        shooterSet_ = shooterKernel_->makeSet({&patchFrames_, &frames_, &state, &cached_, &indirect_, &draws_});
-        shooterState_ = state.handle();
-    }
-    if (!cacheKernel_ || cacheRow_ != row.handle()) {
-        cacheKernel_ = std::make_unique<vk::ComputeKernel>(context_, spirv_hemicube_cache_comp, 7,
-                                                           uint32_t(sizeof(sh::HemicubeShooterPush)), 1);
-        cacheSet_ = cacheKernel_->makeSet({&frames_, &rows_, &coverage_, &rowCache_, &coverageCache_, &row, &coverage});
-        cacheRow_ = row.handle();
-    }
-    // The frame of the shooter the GPU chose (the previous shot's setup has read the old one, and
-    // its raster and dispatches the old draws and dispatch sizes).
-    vk::computeBarrier(cmd);
-    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
-    const sh::HemicubeShooterPush push{eyeOffset_, patchCount, useCache_ ? 1u : 0u, settings_.resolution, polygonCount_,
-                                       shooterCount_, 0, 0};
-    shooterKernel_->dispatch(cmd, shooterSet_, &push, 1);
-    bufferBarrier(cmd, frames_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-    bufferBarrier(cmd, indirect_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
-    bufferBarrier(cmd, draws_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                  VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    // Coverage starts at zero; the raster pass's fragments add to it.
-    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
-                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                  VK_ACCESS_TRANSFER_WRITE_BIT);
-    if (!allCached_) {  // else every shooter's row is in the cache (fillShooterCache): nothing to draw
-        vkCmdFillBuffer(cmd, coverage_.handle(), 0, std::max<VkDeviceSize>(16, VkDeviceSize(patchCount) * sizeof(uint32_t)), 0);
-        bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-        recordPasses(cmd, 1, true, false, &indirect_);
-    }
-    // Rows (reduction: compute) and coverage (fragments) into the cache and the solver's buffers.
-    bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-    vk::computeBarrier(cmd);
-    cacheKernel_->dispatch(cmd, cacheSet_, &push, (patchCount + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize);
-}
-
 void HemicubeGpu::writeFrames(std::span<const HemicubeView> views) {
     // Each frame exactly as HemicubeCpu::computeRow makes it from the view. The previous
     // submission has completed, so the host may overwrite them.
@@ -682,54 +551,6 @@ void HemicubeGpu::writeFrames(std::span<const HemicubeView> views) {
         frames[h] = {glm::vec4(eye, 1.0f), glm::vec4(x, 0.0f), glm::vec4(y, 0.0f), glm::vec4(z, 0.0f),
                      glm::uvec4(view.skipFirst, 0, view.skipCount, view.rotationSeed)};
     }
-}
-
-bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
-    if (!useCache_ || !patchFrames_.handle()) return false;
-    const size_t n = mesh_.size();
-    const auto* frames = static_cast<const sh::HemicubePatch*>(patchFrames_.mapped());
-    std::vector<HemicubeView> views;
-    std::vector<uint32_t> flags(shooterCount_, 0u);
-    for (const uint32_t p : shooters) {
-        if (p >= shooterCount_) throw Error(strf("hemicube (GPU): shooter %u of %u", p, shooterCount_));
-        const sh::HemicubePatch& f = frames[p];
-        views.push_back({glm::vec3(f.centre), glm::vec3(f.normal), p, f.info.z, std::max(f.info.w, 1u)});
-        flags[p] = 1u;
-    }
-    const VkDeviceSize rowBytes = VkDeviceSize(n) * sizeof(uint32_t);
-    for (size_t done = 0; done < views.size();) {
-        const uint32_t count = uint32_t(std::min<size_t>(batch_, views.size() - done));
-        writeFrames(std::span<const HemicubeView>(views).subspan(done, count));
-        std::vector<VkBufferCopy> copies(count);
-        for (uint32_t h = 0; h < count; ++h) copies[h] = {h * rowBytes, views[done + h].rotationSeed * rowBytes, rowBytes};
-        context_.submitAndWait("hemicubes of the shooters", [&](VkCommandBuffer cmd) {
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_TRANSFER_WRITE_BIT);
-            vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-            recordPasses(cmd, count, true, true);
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-            vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
-            vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
-            vk::computeBarrier(cmd);
-        });
-        ++submissions_;
-        const auto scopes = timer_.read();
-        if (scopes.size() == 3) {
-            stageTimes_.setupMs += scopes[0].milliseconds;
-            stageTimes_.rasterMs += scopes[1].milliseconds;
-            stageTimes_.reduceMs += scopes[2].milliseconds;
-        }
-        done += count;
-    }
-    cached_ = vk::deviceBufferWith(context_, flags.data(), flags.size() * sizeof(uint32_t));
-    shooterKernel_.reset();  // its set bound the old flags
-    allCached_ = true;
-    filled_ = views.size();
-    return true;
 }
 
 void HemicubeGpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded) {
@@ -751,21 +572,21 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         writeFrames(views.subspan(done, count));
         const VkDeviceSize bytes = VkDeviceSize(count) * n * sizeof(uint32_t);
         context_.submitAndWait("hemicubes from views", [&](VkCommandBuffer cmd) {
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_TRANSFER_WRITE_BIT);
             vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
             recordPasses(cmd, count, true, true);
-            bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                           VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
             const VkBufferCopy copy{0, 0, std::max<VkDeviceSize>(bytes, 4)};
             vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &copy);
-            bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+            vk::bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-            bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+            vk::bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
         });
         ++submissions_;

@@ -42,6 +42,9 @@ private:
 
 // Makes compute writes visible to later compute reads and transfers (one global barrier).
 void computeBarrier(VkCommandBuffer cmd);
+// One buffer's writes in srcStage (srcAccess) made visible to dstStage (dstAccess), whole size.
+void bufferBarrier(VkCommandBuffer cmd, VkBuffer buffer, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                   VkPipelineStageFlags dstStage, VkAccessFlags dstAccess);
 // Makes compute writes visible to the host (a mapped buffer read after the submission's fence).
 void computeToHostBarrier(VkCommandBuffer cmd);
 
