@@ -21,6 +21,7 @@ endif()
 option(LUZ_BUILD_TESTS "Build the test suite" ON)
 option(LUZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LUZ_FUZZ "Build the libFuzzer targets (clang): tools/fuzz_loader.sh" OFF)
+option(LUZ_PCH "Precompile the standard, GLM, TBB and GoogleTest headers (app/precompiled.h)" ON)
 
 if(LUZ_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)

@@ -19,6 +19,9 @@ target_link_libraries(luz_core PUBLIC
 target_compile_options(luz_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_compile_definitions(luz_core PUBLIC LUZ_VERSION="${PROJECT_VERSION}"
   LUZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(LUZ_PCH)
+  target_precompile_headers(luz_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/precompiled.h)
+endif()
 
 add_executable(luz main.cpp)
 if(LUZ_SANITIZE)

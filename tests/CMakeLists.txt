@@ -40,6 +40,16 @@ list(APPEND LUZ_VULKAN_TESTS float_accumulation_gpu_test)
 add_executable(view_key_probe support/view_key_probe.cpp)
 target_link_libraries(view_key_probe PRIVATE luz_core ${CMAKE_DL_LIBS})
 
+# One precompiled header for every test binary (tests/support/test_precompiled.h), built by an
+# object library with the test sources' flags (-O1 below) and reused by each: gcc accepts it
+# because the per-test definitions (LUZ_TEST_USES_VULKAN, LUZ_KEY_PROBE) do not appear in it.
+if(LUZ_PCH)
+  add_library(luz_test_pch OBJECT support/test_pch.cpp)
+  target_link_libraries(luz_test_pch PRIVATE luz_test_support)
+  target_compile_options(luz_test_pch PRIVATE -O1)
+  target_precompile_headers(luz_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/test_precompiled.h)
+endif()
+
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -49,6 +59,9 @@ foreach(src ${LUZ_TESTS})
   # optimisation): -O1 compiles them in about 0.65 of -O3's time (and of -O2's under the
   # sanitizers), which is most of the suite's build.
   target_compile_options(${name} PRIVATE -O1)
+  if(LUZ_PCH)
+    target_precompile_headers(${name} REUSE_FROM luz_test_pch)
+  endif()
   if(name IN_LIST LUZ_VULKAN_TESTS)
     target_compile_definitions(${name} PRIVATE LUZ_TEST_USES_VULKAN=1)
   endif()
