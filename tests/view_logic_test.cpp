@@ -29,6 +29,7 @@
 #include "view/camera_controller.h"
 #include "view/input_state.h"
 #include "view/overlay_panel.h"
+#include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "radiosity/element_display.h"
 #include "view/element_view.h"
@@ -318,6 +319,45 @@ TEST(ViewCamera, PrintedLineCarriesTheSlidersAndRoundsTheUpVector) {
     EXPECT_NE(line.find("--eye 0.278,0.5,0.25"), std::string::npos) << line;
     const Camera back = applyCameraPose(c, parseArguments(line), glm::dvec3(0.0));
     for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(back.position[k], c.position[k]) << line;
+}
+
+// P's line alone reproduces the window's image: parsed back by luz render (with its preset applied)
+// it gives the mesh, solve and passes the view ran with. Before, it carried only the camera, size,
+// device, exposure and sliders: luz render then drew --direct pixel on its default 2 000-patch mesh
+// and the window test had to add "--direct patch --quality draft" by hand.
+TEST(ViewCamera, PrintedLineCarriesTheMeshSolveAndPassesOfTheView) {
+    RenderOptions viewed = parseArguments("--quality draft --solver jacobi --contacts off --tolerance 1e-4 "
+                                          "--max-iterations 40 --max-depth 3 --min-weight 0.02 --sky 0.5 "
+                                          "--subdivide-threshold 0.05 --min-element-size 0.01");
+    applyQualityPreset(viewed);
+    for (const bool reflections : {true, false}) {
+        const std::string line = view::viewImageArguments(viewed, reflections);
+        RenderOptions back = parseArguments(line.substr(1));
+        applyQualityPreset(back);
+        EXPECT_EQ(back.direct, DirectMode::patch) << line;  // the window draws B
+        EXPECT_EQ(back.reflections, reflections ? Reflections::on : Reflections::off) << line;
+        EXPECT_EQ(back.maxPatches, viewed.maxPatches) << line;
+        EXPECT_EQ(back.hemicube, viewed.hemicube) << line;
+        EXPECT_EQ(back.contacts, viewed.contacts) << line;
+        EXPECT_EQ(back.solver, viewed.solver) << line;
+        EXPECT_EQ(back.tolerance, viewed.tolerance) << line;
+        EXPECT_EQ(back.maxIterations, viewed.maxIterations) << line;
+        EXPECT_EQ(back.maxDepth, viewed.maxDepth) << line;
+        EXPECT_EQ(back.minWeight, viewed.minWeight) << line;
+        EXPECT_EQ(back.sky, viewed.sky) << line;
+        EXPECT_EQ(back.subdivideThreshold, viewed.subdivideThreshold) << line;
+        EXPECT_EQ(back.minElementSize, viewed.minElementSize) << line;
+    }
+    // A patch size instead of a budget, and the defaults left out.
+    RenderOptions sized = parseArguments("--patch-size 0.05");
+    applyQualityPreset(sized);
+    const std::string line = view::viewImageArguments(sized, false);
+    RenderOptions back = parseArguments(line.substr(1));
+    applyQualityPreset(back);
+    EXPECT_EQ(back.patchSize, sized.patchSize) << line;
+    EXPECT_EQ(back.maxPatches, 0u) << line;
+    EXPECT_EQ(line.find("--solver"), std::string::npos) << line;
+    EXPECT_EQ(line.find("--sky"), std::string::npos) << line;
 }
 
 TEST(ViewCamera, PrintedCameraIsTheSameCameraAndImage) {

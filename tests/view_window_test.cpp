@@ -187,7 +187,8 @@ TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     ASSERT_NE(at, std::string::npos) << r.output;
     std::string line = r.output.substr(at + 11, r.output.find('\n', at) - at - 11);
     const auto reference = dir / "render.exr";
-    const auto rr = test::runLuz("render --direct patch " + line + " --quality draft --device cpu --quiet -o " + reference.string());
+    // The printed line alone: the mesh, solve and passes come with it (nothing added here).
+    const auto rr = test::runLuz("render " + line + " --quiet -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << line << "\n" << rr.output;
     const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr")), b = readExr(reference);
     ASSERT_EQ(a.width, b.width) << line;
@@ -389,6 +390,20 @@ TEST(ViewWindow, EveryKeyTapReachesTheWindowLayer) {
     if (r.exitCode == 77 && !test::inCi()) GTEST_SKIP() << r.output;
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("taps sent 10 seen 10"), std::string::npos) << r.output;
+}
+
+// A window the device cannot draw is refused before any work, as luz render refuses its image
+// (Cli.AnImageTheDeviceCannotHoldIsRefusedBeforeWork): exit 2 naming the largest size of the aspect
+// that fits, nothing meshed. It was VK_ERROR_OUT_OF_DEVICE_MEMORY in vkBindImageMemory after the
+// meshing, exit 1. A device that holds 16384 x 16384 twice over runs it (nothing more asserted).
+TEST(ViewWindow, AWindowTheDeviceCannotHoldIsRefusedBeforeWork) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto r = runView(display, kScene + " --quality draft --device cpu --width 16384 --height 16384 --frames 1");
+    if (r.exitCode == 0) GTEST_SKIP() << "this device holds a 16384 x 16384 window";
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("the largest image of this aspect that fits is "), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find(" patches"), std::string::npos) << "meshed before the check:\n" << r.output;
 }
 
 TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {

@@ -36,6 +36,7 @@
 #include "view/live_solver.h"
 #include "view/overlay.h"
 #include "view/present_pass.h"
+#include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "view/scene_pass.h"
 #include "view/swapchain.h"
@@ -283,6 +284,8 @@ struct Viewer::State {
         line += options.device == Device::cpu ? " --device cpu" : options.device == Device::gpu ? " --device gpu" : " --device auto";
         line += strf(" --exposure %.4g", double(controls.exposure()));
         line += emissionScaleArgument(scene, emissionScale);
+        // The mesh, the solve and the passes the window draws (view/render_line.h).
+        line += viewImageArguments(options, controls.reflections);
         return line + " " + cameraArguments(camera.camera(), scene.worldOrigin);
     }
 
