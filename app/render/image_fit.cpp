@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -35,9 +37,10 @@ uint64_t availableHostBytes() {
     return 0;
 }
 
-bool rasterFits(vk::Context& context, uint32_t width, uint32_t height, std::string* why) {
+bool rasterFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t sets, std::string* why) {
     try {
-        GouraudRaster probe(context, width, height);
+        std::vector<std::unique_ptr<GouraudRaster>> probes;  // all held at once, as the command holds them
+        for (uint32_t k = 0; k < sets; ++k) probes.push_back(std::make_unique<GouraudRaster>(context, width, height));
         return true;
     } catch (const Error& e) {
         if (why) *why = e.what();
@@ -49,25 +52,25 @@ std::string gib(uint64_t bytes) { return strf("%.1f GiB", double(bytes) / double
 
 }  // namespace
 
-uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost) {
-    return uint64_t(width) * height * (kHostBytesPerPixel + (deviceIsHost ? kDeviceBytesPerPixel : 0));
+uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost, uint32_t rasterSets) {
+    return uint64_t(width) * height * (kHostBytesPerPixel + (deviceIsHost ? kDeviceBytesPerPixel * rasterSets : 0));
 }
 
-void checkImageFits(vk::Context& context, uint32_t width, uint32_t height) {
+void checkImageFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t rasterSets) {
     const std::string device = context.report().name;
     const bool deviceIsHost = context.report().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    const uint64_t host = imageHostBytes(width, height, deviceIsHost), available = availableHostBytes();
+    const uint64_t host = imageHostBytes(width, height, deviceIsHost, rasterSets), available = availableHostBytes();
     // The largest scale of this aspect that fits the host's free memory, and the device.
     const double hostScale = available > 0 && host > available ? std::sqrt(double(available) / double(host)) : 1.0;
     std::string why;
     double deviceScale = 1.0;
-    if (!rasterFits(context, width, height, &why)) {
+    if (!rasterFits(context, width, height, rasterSets, &why)) {
         // Bisect the scale (a probe is one allocation of each target, cheap).
         double lo = 0.0, hi = 1.0;
         for (int k = 0; k < 14; ++k) {
             const double mid = 0.5 * (lo + hi);
             const uint32_t w = std::max(1u, uint32_t(width * mid)), h = std::max(1u, uint32_t(height * mid));
-            (rasterFits(context, w, h, nullptr) ? lo : hi) = mid;
+            (rasterFits(context, w, h, rasterSets, nullptr) ? lo : hi) = mid;
         }
         deviceScale = lo;
     }
@@ -76,7 +79,7 @@ void checkImageFits(vk::Context& context, uint32_t width, uint32_t height) {
         std::string reasons;
         if (deviceScale < 1.0)
             reasons = strf("%s cannot hold its raster targets (%s: %s)", device.c_str(),
-                           gib(uint64_t(width) * height * kDeviceBytesPerPixel).c_str(), why.c_str());
+                           gib(uint64_t(width) * height * kDeviceBytesPerPixel * rasterSets).c_str(), why.c_str());
         if (hostScale < 1.0)
             reasons += strf("%sit needs about %s of host memory%s and %s is free", reasons.empty() ? "" : "; ",
                             gib(host).c_str(), deviceIsHost ? " (the CPU Vulkan driver's device memory is host memory)" : "",

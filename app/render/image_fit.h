@@ -17,10 +17,12 @@ namespace luz {
 
 // Host bytes a width x height image adds to a render at its peak (measured: see image_fit.cpp);
 // deviceIsHost: a CPU Vulkan driver, whose device memory is host memory.
-uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost);
+uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost, uint32_t rasterSets = 1);
 
 // Throws UsageError when the image does not fit the device or the host's free memory, naming the
 // largest size of the same aspect that fits; states the host memory when it is above 1 GiB.
-void checkImageFits(vk::Context& context, uint32_t width, uint32_t height);
+// rasterSets: how many sets of raster targets the command holds at once (luz view: its scene pass
+// and the reflection pass's raster, 2), probed together.
+void checkImageFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t rasterSets = 1);
 
 }  // namespace luz

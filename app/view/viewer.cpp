@@ -24,6 +24,7 @@
 #include "render/camera_math.h"
 #include "render/composite.h"
 #include "render/gouraud_raster.h"
+#include "render/image_fit.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/exr_io.h"
 #include "render/png_io.h"
@@ -91,12 +92,14 @@ std::string quoted(const std::string& s) {
 struct Viewer::State {
     RenderOptions options;
     Scene scene;
-    PatchMesh mesh;
     std::string cameraBase;  // --camera of the printed camera: the glTF camera last jumped to
     Window window;
     vk::Context context;
     Surface surface;
     Swapchain swapchain;
+    // Made after the window's size is known to fit the device (fitThenMesh): no meshing for an
+    // image that cannot be drawn.
+    PatchMesh mesh;
     LiveSolver solver;
     ScenePass scenePass;
     PresentPass presentPass;
@@ -143,12 +146,12 @@ struct Viewer::State {
     State(const RenderOptions& o, Scene&& loaded, const Camera& start, std::pair<uint32_t, uint32_t> size)
         : options(o),
           scene(std::move(loaded)),
-          mesh(meshScene(scene, meshing(o))),
           cameraBase(o.camera),
           window("luz view: " + scene.source.filename().string(), size.first, size.second),
           context(windowContextOptions(o)),
           surface(context.instance(), window),
           swapchain(context, surface.handle(), window.framebufferSize(), o.vsync),
+          mesh(fitThenMesh(context, swapchain.extent(), scene, o)),
           solver(scene, mesh, solverSettings(o, scene)),
           scenePass(context, swapchain.extent()),
           presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
@@ -215,6 +218,15 @@ struct Viewer::State {
     }
     ~State() {
         if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
+    }
+
+    // As luz render checks its image before work (render/image_fit.h): the window's scene pass and
+    // the reflection pass's raster are held at once, two sets of raster targets. A window too large
+    // for the device is refused naming the largest size that fits, not
+    // VK_ERROR_OUT_OF_DEVICE_MEMORY after the meshing and form factors.
+    static PatchMesh fitThenMesh(vk::Context& context, VkExtent2D extent, const Scene& scene, const RenderOptions& o) {
+        checkImageFits(context, extent.width, extent.height, 2);
+        return meshScene(scene, meshing(o));
     }
 
     static MeshingOptions meshing(const RenderOptions& o) {
