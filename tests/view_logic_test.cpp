@@ -9,6 +9,7 @@
 #include <imgui_internal.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -28,6 +29,7 @@
 #include "support/test_support.h"
 #include "view/camera_controller.h"
 #include "view/input_state.h"
+#include "view/key_actions.h"
 #include "view/overlay_panel.h"
 #include "view/render_line.h"
 #include "view/screenshot_name.h"
@@ -113,6 +115,56 @@ TEST(ViewInput, ATapBetweenTwoFramesCountsOnce) {
     // Two taps within one slow frame (7 fps) are two presses.
     for (double t : {0.31, 0.35}) input.onKey(GLFW_KEY_SPACE, GLFW_PRESS, t), input.onKey(GLFW_KEY_SPACE, GLFW_RELEASE, t + 0.01);
     EXPECT_EQ(input.take(0.44).presses.size(), 2u);
+}
+
+// Every press acts once on the panel's controls, as the window's frame loop applies it; while Dear
+// ImGui has the keyboard (a value being typed) only F1 acts: Tab is ImGui's there, letters are text.
+TEST(ViewKeys, EveryPressActsOnceAndOnlyF1WhileTyping) {
+    view::PanelControls c;
+    EXPECT_TRUE(view::applyKeyPress(GLFW_KEY_ESCAPE, false, 0, c).quit);
+    view::applyKeyPress(GLFW_KEY_P, false, 0, c);
+    view::applyKeyPress(GLFW_KEY_F12, false, 0, c);
+    view::applyKeyPress(GLFW_KEY_R, false, 0, c);
+    EXPECT_TRUE(c.printCamera && c.screenshot && c.restart);
+    for (int k = 0; k < 3; ++k) view::applyKeyPress(GLFW_KEY_SPACE, false, 0, c);
+    EXPECT_TRUE(c.paused);  // three toggles
+    view::applyKeyPress(GLFW_KEY_F1, false, 0, c);
+    EXPECT_FALSE(c.visible);
+    view::applyKeyPress(GLFW_KEY_TAB, false, 0, c);
+    EXPECT_TRUE(c.visible);
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_2, false, 3, c).camera, 1);
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_4, false, 3, c).camera, -1);  // the scene has 3 cameras
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_W, false, 3, c).camera, -1);  // a fly key: held time, not a press
+
+    view::PanelControls typed;
+    for (int key : {GLFW_KEY_ESCAPE, GLFW_KEY_P, GLFW_KEY_F12, GLFW_KEY_R, GLFW_KEY_SPACE, GLFW_KEY_TAB, GLFW_KEY_1}) {
+        const view::KeyEffect e = view::applyKeyPress(key, true, 3, typed);
+        EXPECT_FALSE(e.quit);
+        EXPECT_EQ(e.camera, -1);
+    }
+    EXPECT_FALSE(typed.printCamera || typed.screenshot || typed.restart || typed.paused || !typed.visible);
+    view::applyKeyPress(GLFW_KEY_F1, true, 3, typed);
+    EXPECT_FALSE(typed.visible);
+}
+
+// The README's window section lists every key the window acts on, and nothing else: the presses of
+// view/key_actions and the held keys and mouse drag of InputState and CameraController.
+TEST(ViewKeys, TheReadmeTableListsEveryKey) {
+    std::ifstream in(std::string(LUZ_SOURCE_DIR) + "/README.md");
+    ASSERT_TRUE(in) << "README.md";
+    std::string line;
+    bool inWindow = false, inKeys = false;
+    std::set<std::string> listed;
+    while (std::getline(in, line)) {
+        if (line.rfind("## ", 0) == 0) inWindow = line.find("luz view") != std::string::npos;
+        if (!inWindow) continue;
+        if (line.rfind("| key |", 0) == 0) inKeys = true;
+        else if (inKeys && line.rfind("| ", 0) == 0) listed.insert(line.substr(2, line.find(" |", 2) - 2));
+        else if (inKeys && line.rfind("|-", 0) != 0) inKeys = false;
+    }
+    std::set<std::string> expected = {"W / S, A / D, E / Q", "Shift (held)", "right mouse button (drag)"};
+    for (const view::KeyBinding& b : view::kKeyBindings) expected.insert(b.readmeName);
+    EXPECT_EQ(listed, expected);
 }
 
 // Holding W for one wall second moves a quarter of the scene diagonal whatever the frame rate: at

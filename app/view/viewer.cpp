@@ -34,6 +34,7 @@
 #include "view/camera_controller.h"
 #include "view/device_ray_pass.h"
 #include "view/element_view.h"
+#include "view/key_actions.h"
 #include "view/live_solver.h"
 #include "view/overlay.h"
 #include "view/present_pass.h"
@@ -392,16 +393,11 @@ ViewReport Viewer::run(const FrameHook& hook) {
         const KeyFrame keys = s.window.takeKeys();
         const bool typing = s.overlay.wantsKeyboard();
         for (const int key : keys.presses) {
-            if (key == GLFW_KEY_F1 || key == GLFW_KEY_TAB) s.controls.visible = !s.controls.visible;
-            if (typing) continue;
-            if (key == GLFW_KEY_ESCAPE) s.window.requestClose();
-            if (key == GLFW_KEY_SPACE) s.controls.paused = !s.controls.paused;
-            if (key == GLFW_KEY_R) s.controls.restart = true;
-            if (key == GLFW_KEY_P) s.controls.printCamera = true;
-            if (key == GLFW_KEY_F12) s.controls.screenshot = true;
-            if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9 && size_t(key - GLFW_KEY_1) < s.scene.cameras.size()) {
-                s.camera.reset(s.scene.cameras[size_t(key - GLFW_KEY_1)]);
-                s.cameraBase = std::to_string(key - GLFW_KEY_1);
+            const KeyEffect effect = applyKeyPress(key, typing, s.scene.cameras.size(), s.controls);
+            if (effect.quit) s.window.requestClose();
+            if (effect.camera >= 0) {
+                s.camera.reset(s.scene.cameras[size_t(effect.camera)]);
+                s.cameraBase = std::to_string(effect.camera);
             }
         }
         CameraInput in;
