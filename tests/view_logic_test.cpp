@@ -676,6 +676,31 @@ TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
 // relative). Before, the slider scaled the material's factor but not the texture means the
 // patches already held, so the first solve was not scaled at all, and the drawn H and emission
 // texels were never scaled.
+// As LiveSolver.SolveTimeStartsAgainAtARestart, with --subdivide-threshold: the panel's "this solve"
+// is the current element solve's, from 0 at R or a light slider (it added up over restarts), while
+// the form factors stay counted over the whole run.
+TEST(ElementLiveSolve, SolveTimeStartsAgainAtARestart) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    RenderOptions o;
+    o.hemicube = 32;
+    o.subdivideThreshold = 0.1;
+    MeshingOptions m;
+    m.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::ElementLiveSolve solve(scene, mesh, o);
+    while (!solve.done()) solve.step(std::chrono::milliseconds(50));
+    const view::LiveSolverStats first = solve.stats();
+    EXPECT_GT(first.solveSeconds, 0.0);
+    solve.restart();
+    EXPECT_EQ(solve.stats().solveSeconds, 0.0);
+    EXPECT_EQ(solve.stats().formFactorSeconds, first.formFactorSeconds);
+    while (!solve.done()) solve.step(std::chrono::milliseconds(50));
+    const view::LiveSolverStats second = solve.stats();
+    EXPECT_GT(second.formFactorSeconds, first.formFactorSeconds);  // element rows are made again
+    solve.setEmissionScale(std::vector<float>(scene.materials.size(), 2.0f));
+    EXPECT_EQ(solve.stats().solveSeconds, 0.0);
+}
+
 TEST(ElementLiveSolve, EmitterSliderScalesTexturedEmission) {
     const Scene scene = loadScene(test::dataPath("wild/emissive_checker.gltf"));
     RenderOptions o;

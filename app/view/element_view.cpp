@@ -1,6 +1,7 @@
 // luz view's patches-and-elements mode, in slices (see element_view.h).
 #include "view/element_view.h"
 
+#include <algorithm>
 #include <limits>
 #include <utility>
 
@@ -72,6 +73,7 @@ ElementLiveSolve::~ElementLiveSolve() = default;
 void ElementLiveSolve::restart() {
     ++restarts_;
     if (stepper_) rowsBefore_ += stepper_->rowsMade(), rowSecondsBefore_ += stepper_->rowSeconds();
+    stepSeconds_ = 0.0;  // the panel's "this solve" is the new solve's (it added up over restarts)
     stepper_.reset();
     message_.clear();
     boundsChecked_ = false;
@@ -144,7 +146,7 @@ LiveSolverStats ElementLiveSolve::stats() const {
     s.rowsRemade = rowsBefore_;
     s.restarts = restarts_;
     s.formFactorSeconds = rowSecondsBefore_ + stepper_->rowSeconds();
-    s.solveSeconds = stepSeconds_ - s.formFactorSeconds;
+    s.solveSeconds = std::max(0.0, stepSeconds_ - stepper_->rowSeconds());  // this solve's, less its rows
     s.message = message_;
     return s;
 }
