@@ -39,6 +39,9 @@ list(APPEND LUZ_VULKAN_TESTS float_accumulation_gpu_test)
 # issue 21: real key taps through X and GLFW into the window layer (run by view_window_test).
 add_executable(view_key_probe support/view_key_probe.cpp)
 target_link_libraries(view_key_probe PRIVATE luz_core ${CMAKE_DL_LIBS})
+# ... and into a running luz view (the whole path to the viewer's actions).
+add_executable(view_key_sender support/view_key_sender.cpp)
+target_link_libraries(view_key_sender PRIVATE ${CMAKE_DL_LIBS})
 
 # One precompiled header for every test binary (tests/support/test_precompiled.h), built by an
 # object library with the test sources' flags (-O1 below) and reused by each: gcc accepts it
@@ -67,8 +70,9 @@ foreach(src ${LUZ_TESTS})
   endif()
   add_dependencies(${name} luz)
   if(name STREQUAL "view_window_test")
-    add_dependencies(${name} view_key_probe)
-    target_compile_definitions(${name} PRIVATE LUZ_KEY_PROBE="$<TARGET_FILE:view_key_probe>")
+    add_dependencies(${name} view_key_probe view_key_sender)
+    target_compile_definitions(${name} PRIVATE LUZ_KEY_PROBE="$<TARGET_FILE:view_key_probe>"
+                               LUZ_KEY_SENDER="$<TARGET_FILE:view_key_sender>")
   endif()
   # The window tests each start an X server with xvfb-run -a, which picks a display number
   # racily: one at a time.

@@ -2,7 +2,7 @@
 // to convergence in the window and the screenshot matches `luz render` of the same camera; the
 // printed camera reproduces the view in luz render; a scripted resize mid-run recreates the
 // swapchain with no validation error; with punctual lights the reflections show render's highlights;
-// no display is a clear error. Each test needs xvfb-run, Xvfb and xauth (setup.sh installs xvfb and
+// no display is a clear error; keys pressed at a running view (XTest) screenshot, print and quit. Each test needs xvfb-run, Xvfb and xauth (setup.sh installs xvfb and
 // xauth); where one is missing it says which, and fails in CI (CI=true) or, on a developer machine,
 // skips (or uses the X server of DISPLAY when one is set).
 // (The window draws the radiosity itself, as `luz render --direct patch` does: the renders it is
@@ -404,6 +404,41 @@ TEST(ViewWindow, AWindowTheDeviceCannotHoldIsRefusedBeforeWork) {
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find("the largest image of this aspect that fits is "), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find(" patches"), std::string::npos) << "meshed before the check:\n" << r.output;
+}
+
+// Keys pressed at a running luz view, through the X server as a keyboard sends them (XTest), act as
+// the README's table says: F12 writes luz_view_<scene>_<stamp>.png and .exr into --screenshot-dir,
+// P prints the luz render line, Esc quits with exit 0. The whole path: X -> GLFW's key callback ->
+// InputState -> view/key_actions -> the viewer (the probe above stops at the window layer).
+TEST(ViewWindow, KeysAtARunningViewActAsTheReadmeSays) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto dir = test::scratchDir("ViewWindow_Keys");
+    const auto shots = dir / "shots";
+    std::filesystem::create_directories(shots);
+    const auto script = dir / "keys.sh";
+    test::writeFile(script, std::string("timeout 200 ") + LUZ_BINARY + " view " + kScene + kDraft +
+                                " --no-vsync --screenshot-dir " + shots.string() + " &\n"
+                                "view=$!\n"
+                                "timeout 150 " + LUZ_KEY_SENDER + " 'luz view: cornell_box.gltf' F12 p Escape\n"
+                                "sender=$?\n"
+                                "wait $view\n"
+                                "echo \"exit codes: view $? sender $sender\"\n");
+    const auto r = runCommand(display.prefix + "sh " + script.string());
+    if (r.output.find("sender 77") != std::string::npos && !test::inCi()) GTEST_SKIP() << r.output;
+    EXPECT_NE(r.output.find("exit codes: view 0 sender 0"), std::string::npos) << r.output;  // Esc quit
+    EXPECT_NE(r.output.find("luz render " + kScene), std::string::npos) << r.output;          // P
+    std::vector<std::string> written;
+    for (const auto& entry : std::filesystem::directory_iterator(shots)) written.push_back(entry.path().filename().string());
+    std::sort(written.begin(), written.end());
+    ASSERT_EQ(written.size(), 2u) << r.output;  // F12: one PNG and its EXR
+    EXPECT_EQ(written[0].rfind("luz_view_cornell_box_2", 0), 0u) << written[0];
+    EXPECT_EQ(std::filesystem::path(written[0]).extension(), ".exr");
+    EXPECT_EQ(std::filesystem::path(written[1]).extension(), ".png");
+    EXPECT_EQ(std::filesystem::path(written[0]).stem(), std::filesystem::path(written[1]).stem());
+    const ImageRGB shot = readExr(shots / written[0]);
+    EXPECT_EQ(shot.width, 160u);
+    EXPECT_EQ(shot.height, 120u);
 }
 
 TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
