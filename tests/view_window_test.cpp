@@ -186,6 +186,9 @@ TEST(ViewWindow, PrintedCameraReproducesTheViewInRender) {
     const size_t at = r.output.find("luz render ");
     ASSERT_NE(at, std::string::npos) << r.output;
     std::string line = r.output.substr(at + 11, r.output.find('\n', at) - at - 11);
+    // What the issue found missing from the line: the device and the exposure (the PNG's).
+    EXPECT_NE(line.find("--device cpu"), std::string::npos) << line;
+    EXPECT_NE(line.find("--exposure "), std::string::npos) << line;
     const auto reference = dir / "render.exr";
     // The printed line alone: the mesh, solve and passes come with it (nothing added here).
     const auto rr = test::runLuz("render " + line + " --quiet -o " + reference.string());
