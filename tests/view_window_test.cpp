@@ -402,9 +402,12 @@ TEST(ViewWindow, EveryKeyTapReachesTheWindowLayer) {
 TEST(ViewWindow, AWindowTheDeviceCannotHoldIsRefusedBeforeWork) {
     const Display display = findDisplay();
     LUZ_REQUIRE_TOOL(display.ok, display.why);
-    const auto r = runView(display, kScene + " --quality draft --device cpu --width 16384 --height 16384 --frames 1");
-    if (r.exitCode == 0) GTEST_SKIP() << "this device holds a 16384 x 16384 window";
-    EXPECT_EQ(r.exitCode, 2) << r.output;
+    // luz's own exit status, echoed: xvfb-run's can be its clean-up's ("problem while cleaning up
+    // temporary directory", 5) when its client exits this quickly.
+    const auto r = runCommand(display.prefix + "sh -c '" + LUZ_BINARY + " view " + kScene +
+                              " --quality draft --device cpu --width 16384 --height 16384 --frames 1; echo luz exit $?'");
+    if (r.output.find("luz exit 0") != std::string::npos) GTEST_SKIP() << "this device holds a 16384 x 16384 window";
+    EXPECT_NE(r.output.find("luz exit 2"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("the largest image of this aspect that fits is "), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find(" patches"), std::string::npos) << "meshed before the check:\n" << r.output;
 }
