@@ -9,6 +9,7 @@
 #include <imgui_internal.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -28,7 +29,9 @@
 #include "support/test_support.h"
 #include "view/camera_controller.h"
 #include "view/input_state.h"
+#include "view/key_actions.h"
 #include "view/overlay_panel.h"
+#include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "radiosity/element_display.h"
 #include "view/element_view.h"
@@ -112,6 +115,56 @@ TEST(ViewInput, ATapBetweenTwoFramesCountsOnce) {
     // Two taps within one slow frame (7 fps) are two presses.
     for (double t : {0.31, 0.35}) input.onKey(GLFW_KEY_SPACE, GLFW_PRESS, t), input.onKey(GLFW_KEY_SPACE, GLFW_RELEASE, t + 0.01);
     EXPECT_EQ(input.take(0.44).presses.size(), 2u);
+}
+
+// Every press acts once on the panel's controls, as the window's frame loop applies it; while Dear
+// ImGui has the keyboard (a value being typed) only F1 acts: Tab is ImGui's there, letters are text.
+TEST(ViewKeys, EveryPressActsOnceAndOnlyF1WhileTyping) {
+    view::PanelControls c;
+    EXPECT_TRUE(view::applyKeyPress(GLFW_KEY_ESCAPE, false, 0, c).quit);
+    view::applyKeyPress(GLFW_KEY_P, false, 0, c);
+    view::applyKeyPress(GLFW_KEY_F12, false, 0, c);
+    view::applyKeyPress(GLFW_KEY_R, false, 0, c);
+    EXPECT_TRUE(c.printCamera && c.screenshot && c.restart);
+    for (int k = 0; k < 3; ++k) view::applyKeyPress(GLFW_KEY_SPACE, false, 0, c);
+    EXPECT_TRUE(c.paused);  // three toggles
+    view::applyKeyPress(GLFW_KEY_F1, false, 0, c);
+    EXPECT_FALSE(c.visible);
+    view::applyKeyPress(GLFW_KEY_TAB, false, 0, c);
+    EXPECT_TRUE(c.visible);
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_2, false, 3, c).camera, 1);
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_4, false, 3, c).camera, -1);  // the scene has 3 cameras
+    EXPECT_EQ(view::applyKeyPress(GLFW_KEY_W, false, 3, c).camera, -1);  // a fly key: held time, not a press
+
+    view::PanelControls typed;
+    for (int key : {GLFW_KEY_ESCAPE, GLFW_KEY_P, GLFW_KEY_F12, GLFW_KEY_R, GLFW_KEY_SPACE, GLFW_KEY_TAB, GLFW_KEY_1}) {
+        const view::KeyEffect e = view::applyKeyPress(key, true, 3, typed);
+        EXPECT_FALSE(e.quit);
+        EXPECT_EQ(e.camera, -1);
+    }
+    EXPECT_FALSE(typed.printCamera || typed.screenshot || typed.restart || typed.paused || !typed.visible);
+    view::applyKeyPress(GLFW_KEY_F1, true, 3, typed);
+    EXPECT_FALSE(typed.visible);
+}
+
+// The README's window section lists every key the window acts on, and nothing else: the presses of
+// view/key_actions and the held keys and mouse drag of InputState and CameraController.
+TEST(ViewKeys, TheReadmeTableListsEveryKey) {
+    std::ifstream in(std::string(LUZ_SOURCE_DIR) + "/README.md");
+    ASSERT_TRUE(in) << "README.md";
+    std::string line;
+    bool inWindow = false, inKeys = false;
+    std::set<std::string> listed;
+    while (std::getline(in, line)) {
+        if (line.rfind("## ", 0) == 0) inWindow = line.find("luz view") != std::string::npos;
+        if (!inWindow) continue;
+        if (line.rfind("| key |", 0) == 0) inKeys = true;
+        else if (inKeys && line.rfind("| ", 0) == 0) listed.insert(line.substr(2, line.find(" |", 2) - 2));
+        else if (inKeys && line.rfind("|-", 0) != 0) inKeys = false;
+    }
+    std::set<std::string> expected = {"W / S, A / D, E / Q", "Shift (held)", "right mouse button (drag)"};
+    for (const view::KeyBinding& b : view::kKeyBindings) expected.insert(b.readmeName);
+    EXPECT_EQ(listed, expected);
 }
 
 // Holding W for one wall second moves a quarter of the scene diagonal whatever the frame rate: at
@@ -318,6 +371,45 @@ TEST(ViewCamera, PrintedLineCarriesTheSlidersAndRoundsTheUpVector) {
     EXPECT_NE(line.find("--eye 0.278,0.5,0.25"), std::string::npos) << line;
     const Camera back = applyCameraPose(c, parseArguments(line), glm::dvec3(0.0));
     for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(back.position[k], c.position[k]) << line;
+}
+
+// P's line alone reproduces the window's image: parsed back by luz render (with its preset applied)
+// it gives the mesh, solve and passes the view ran with. Before, it carried only the camera, size,
+// device, exposure and sliders: luz render then drew --direct pixel on its default 2 000-patch mesh
+// and the window test had to add "--direct patch --quality draft" by hand.
+TEST(ViewCamera, PrintedLineCarriesTheMeshSolveAndPassesOfTheView) {
+    RenderOptions viewed = parseArguments("--quality draft --solver jacobi --contacts off --tolerance 1e-4 "
+                                          "--max-iterations 40 --max-depth 3 --min-weight 0.02 --sky 0.5 "
+                                          "--subdivide-threshold 0.05 --min-element-size 0.01");
+    applyQualityPreset(viewed);
+    for (const bool reflections : {true, false}) {
+        const std::string line = view::viewImageArguments(viewed, reflections);
+        RenderOptions back = parseArguments(line.substr(1));
+        applyQualityPreset(back);
+        EXPECT_EQ(back.direct, DirectMode::patch) << line;  // the window draws B
+        EXPECT_EQ(back.reflections, reflections ? Reflections::on : Reflections::off) << line;
+        EXPECT_EQ(back.maxPatches, viewed.maxPatches) << line;
+        EXPECT_EQ(back.hemicube, viewed.hemicube) << line;
+        EXPECT_EQ(back.contacts, viewed.contacts) << line;
+        EXPECT_EQ(back.solver, viewed.solver) << line;
+        EXPECT_EQ(back.tolerance, viewed.tolerance) << line;
+        EXPECT_EQ(back.maxIterations, viewed.maxIterations) << line;
+        EXPECT_EQ(back.maxDepth, viewed.maxDepth) << line;
+        EXPECT_EQ(back.minWeight, viewed.minWeight) << line;
+        EXPECT_EQ(back.sky, viewed.sky) << line;
+        EXPECT_EQ(back.subdivideThreshold, viewed.subdivideThreshold) << line;
+        EXPECT_EQ(back.minElementSize, viewed.minElementSize) << line;
+    }
+    // A patch size instead of a budget, and the defaults left out.
+    RenderOptions sized = parseArguments("--patch-size 0.05");
+    applyQualityPreset(sized);
+    const std::string line = view::viewImageArguments(sized, false);
+    RenderOptions back = parseArguments(line.substr(1));
+    applyQualityPreset(back);
+    EXPECT_EQ(back.patchSize, sized.patchSize) << line;
+    EXPECT_EQ(back.maxPatches, 0u) << line;
+    EXPECT_EQ(line.find("--solver"), std::string::npos) << line;
+    EXPECT_EQ(line.find("--sky"), std::string::npos) << line;
 }
 
 TEST(ViewCamera, PrintedCameraIsTheSameCameraAndImage) {
@@ -584,6 +676,31 @@ TEST(ElementLiveSolve, FirstFrameAtOnceThenSlicesReachRendersSolution) {
 // relative). Before, the slider scaled the material's factor but not the texture means the
 // patches already held, so the first solve was not scaled at all, and the drawn H and emission
 // texels were never scaled.
+// As LiveSolver.SolveTimeStartsAgainAtARestart, with --subdivide-threshold: the panel's "this solve"
+// is the current element solve's, from 0 at R or a light slider (it added up over restarts), while
+// the form factors stay counted over the whole run.
+TEST(ElementLiveSolve, SolveTimeStartsAgainAtARestart) {
+    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
+    RenderOptions o;
+    o.hemicube = 32;
+    o.subdivideThreshold = 0.1;
+    MeshingOptions m;
+    m.maxPatches = 60;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::ElementLiveSolve solve(scene, mesh, o);
+    while (!solve.done()) solve.step(std::chrono::milliseconds(50));
+    const view::LiveSolverStats first = solve.stats();
+    EXPECT_GT(first.solveSeconds, 0.0);
+    solve.restart();
+    EXPECT_EQ(solve.stats().solveSeconds, 0.0);
+    EXPECT_EQ(solve.stats().formFactorSeconds, first.formFactorSeconds);
+    while (!solve.done()) solve.step(std::chrono::milliseconds(50));
+    const view::LiveSolverStats second = solve.stats();
+    EXPECT_GT(second.formFactorSeconds, first.formFactorSeconds);  // element rows are made again
+    solve.setEmissionScale(std::vector<float>(scene.materials.size(), 2.0f));
+    EXPECT_EQ(solve.stats().solveSeconds, 0.0);
+}
+
 TEST(ElementLiveSolve, EmitterSliderScalesTexturedEmission) {
     const Scene scene = loadScene(test::dataPath("wild/emissive_checker.gltf"));
     RenderOptions o;

@@ -24,6 +24,7 @@
 #include "render/camera_math.h"
 #include "render/composite.h"
 #include "render/gouraud_raster.h"
+#include "render/image_fit.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/exr_io.h"
 #include "render/png_io.h"
@@ -33,9 +34,11 @@
 #include "view/camera_controller.h"
 #include "view/device_ray_pass.h"
 #include "view/element_view.h"
+#include "view/key_actions.h"
 #include "view/live_solver.h"
 #include "view/overlay.h"
 #include "view/present_pass.h"
+#include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "view/scene_pass.h"
 #include "view/swapchain.h"
@@ -90,12 +93,14 @@ std::string quoted(const std::string& s) {
 struct Viewer::State {
     RenderOptions options;
     Scene scene;
-    PatchMesh mesh;
     std::string cameraBase;  // --camera of the printed camera: the glTF camera last jumped to
     Window window;
     vk::Context context;
     Surface surface;
     Swapchain swapchain;
+    // Made after the window's size is known to fit the device (fitThenMesh): no meshing for an
+    // image that cannot be drawn.
+    PatchMesh mesh;
     LiveSolver solver;
     ScenePass scenePass;
     PresentPass presentPass;
@@ -142,12 +147,12 @@ struct Viewer::State {
     State(const RenderOptions& o, Scene&& loaded, const Camera& start, std::pair<uint32_t, uint32_t> size)
         : options(o),
           scene(std::move(loaded)),
-          mesh(meshScene(scene, meshing(o))),
           cameraBase(o.camera),
           window("luz view: " + scene.source.filename().string(), size.first, size.second),
           context(windowContextOptions(o)),
           surface(context.instance(), window),
           swapchain(context, surface.handle(), window.framebufferSize(), o.vsync),
+          mesh(fitThenMesh(context, swapchain.extent(), scene, o)),
           solver(scene, mesh, solverSettings(o, scene)),
           scenePass(context, swapchain.extent()),
           presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
@@ -214,6 +219,15 @@ struct Viewer::State {
     }
     ~State() {
         if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
+    }
+
+    // As luz render checks its image before work (render/image_fit.h): the window's scene pass and
+    // the reflection pass's raster are held at once, two sets of raster targets. A window too large
+    // for the device is refused naming the largest size that fits, not
+    // VK_ERROR_OUT_OF_DEVICE_MEMORY after the meshing and form factors.
+    static PatchMesh fitThenMesh(vk::Context& context, VkExtent2D extent, const Scene& scene, const RenderOptions& o) {
+        checkImageFits(context, extent.width, extent.height, 2);
+        return meshScene(scene, meshing(o));
     }
 
     static MeshingOptions meshing(const RenderOptions& o) {
@@ -283,6 +297,8 @@ struct Viewer::State {
         line += options.device == Device::cpu ? " --device cpu" : options.device == Device::gpu ? " --device gpu" : " --device auto";
         line += strf(" --exposure %.4g", double(controls.exposure()));
         line += emissionScaleArgument(scene, emissionScale);
+        // The mesh, the solve and the passes the window draws (view/render_line.h).
+        line += viewImageArguments(options, controls.reflections);
         return line + " " + cameraArguments(camera.camera(), scene.worldOrigin);
     }
 
@@ -377,16 +393,11 @@ ViewReport Viewer::run(const FrameHook& hook) {
         const KeyFrame keys = s.window.takeKeys();
         const bool typing = s.overlay.wantsKeyboard();
         for (const int key : keys.presses) {
-            if (key == GLFW_KEY_F1 || key == GLFW_KEY_TAB) s.controls.visible = !s.controls.visible;
-            if (typing) continue;
-            if (key == GLFW_KEY_ESCAPE) s.window.requestClose();
-            if (key == GLFW_KEY_SPACE) s.controls.paused = !s.controls.paused;
-            if (key == GLFW_KEY_R) s.controls.restart = true;
-            if (key == GLFW_KEY_P) s.controls.printCamera = true;
-            if (key == GLFW_KEY_F12) s.controls.screenshot = true;
-            if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9 && size_t(key - GLFW_KEY_1) < s.scene.cameras.size()) {
-                s.camera.reset(s.scene.cameras[size_t(key - GLFW_KEY_1)]);
-                s.cameraBase = std::to_string(key - GLFW_KEY_1);
+            const KeyEffect effect = applyKeyPress(key, typing, s.scene.cameras.size(), s.controls);
+            if (effect.quit) s.window.requestClose();
+            if (effect.camera >= 0) {
+                s.camera.reset(s.scene.cameras[size_t(effect.camera)]);
+                s.cameraBase = std::to_string(effect.camera);
             }
         }
         CameraInput in;
