@@ -55,19 +55,12 @@ vk::RenderPass makeRenderPass(VkDevice device) {
 vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout layout) {
     const auto vert = vk::makeShaderModule(device, spirv_gouraud_textured_vert);
     const auto frag = vk::makeShaderModule(device, spirv_gouraud_textured_frag);
-    const VkVertexInputBindingDescription binding{0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    const VkVertexInputAttributeDescription attributes[6] = {
-        {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
-        {shared::kRasterRadianceLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, radiance)},
-        {shared::kRasterEmitterLocation, 0, VK_FORMAT_R32_SFLOAT, offsetof(RasterVertex, emitter)},
-        {shared::kRasterBaseUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, baseUv)},
-        {shared::kRasterEmissiveUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, emissiveUv)},
-        {shared::kRasterMaterialLocation, 0, VK_FORMAT_R32_UINT, offsetof(RasterVertex, material)}};
+    const VkVertexInputBindingDescription binding = rasterVertexBinding();
     vk::GraphicsPipelineDesc desc;
     desc.vertex = vert;
     desc.fragment = frag;
     desc.bindings = std::span(&binding, 1);
-    desc.attributes = attributes;
+    desc.attributes = rasterVertexAttributes();
     desc.colorAttachments = 2;
     desc.cullMode = VK_CULL_MODE_BACK_BIT;  // glTF: one-sided unless doubleSided (then both sides are patches)
     desc.layout = layout;
@@ -76,6 +69,21 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
 }
 
 }  // namespace
+
+VkVertexInputBindingDescription rasterVertexBinding() {
+    return {0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+}
+
+std::span<const VkVertexInputAttributeDescription, 6> rasterVertexAttributes() {
+    static const VkVertexInputAttributeDescription attributes[6] = {
+        {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
+        {shared::kRasterRadianceLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, radiance)},
+        {shared::kRasterEmitterLocation, 0, VK_FORMAT_R32_SFLOAT, offsetof(RasterVertex, emitter)},
+        {shared::kRasterBaseUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, baseUv)},
+        {shared::kRasterEmissiveUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, emissiveUv)},
+        {shared::kRasterMaterialLocation, 0, VK_FORMAT_R32_UINT, offsetof(RasterVertex, material)}};
+    return attributes;
+}
 
 GouraudRaster::GouraudRaster(vk::Context& context, uint32_t width, uint32_t height)
     : context_(context), width_(width), height_(height), textures_(context) {

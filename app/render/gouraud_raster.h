@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -32,6 +33,13 @@ struct RasterVertex {
     uint32_t material = 0xffffffffu;  // TexturePack::materials entry; 0xffffffff: untextured
 };
 static_assert(sizeof(RasterVertex) == 48);
+
+// RasterVertex as a graphics pipeline's vertex input (binding 0, per vertex), for every pass that
+// draws a RasterMesh (luz render's Gouraud pass, the window's scene pass). The attributes are in
+// shader-location order; the untextured shaders read only the first three (position, radiance,
+// emitter).
+VkVertexInputBindingDescription rasterVertexBinding();
+std::span<const VkVertexInputAttributeDescription, 6> rasterVertexAttributes();
 
 // Vertices 3t, 3t + 1, 3t + 2 are the corners of triangle t (the visibility buffer numbers
 // triangles by gl_VertexIndex / 3); indices are 0, 1, 2, ...

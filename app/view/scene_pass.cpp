@@ -76,19 +76,12 @@ vk::Pipeline makePipeline(VkDevice device, VkRenderPass pass, VkPipelineLayout l
     const auto frag = wire       ? vk::makeShaderModule(device, spirv_view_wire_frag)
                       : textured ? vk::makeShaderModule(device, spirv_gouraud_textured_frag)
                                  : vk::makeShaderModule(device, spirv_gouraud_frag);
-    const VkVertexInputBindingDescription binding{0, sizeof(RasterVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    const VkVertexInputAttributeDescription attributes[6] = {
-        {shared::kRasterPositionLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, position)},
-        {shared::kRasterRadianceLocation, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(RasterVertex, radiance)},
-        {shared::kRasterEmitterLocation, 0, VK_FORMAT_R32_SFLOAT, offsetof(RasterVertex, emitter)},
-        {shared::kRasterBaseUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, baseUv)},
-        {shared::kRasterEmissiveUvLocation, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(RasterVertex, emissiveUv)},
-        {shared::kRasterMaterialLocation, 0, VK_FORMAT_R32_UINT, offsetof(RasterVertex, material)}};
+    const VkVertexInputBindingDescription binding = rasterVertexBinding();
     vk::GraphicsPipelineDesc desc;
     desc.vertex = vert;
     desc.fragment = frag;
     desc.bindings = std::span(&binding, 1);
-    desc.attributes = std::span(attributes, textured ? 6 : 3);
+    desc.attributes = rasterVertexAttributes().first(textured ? 6 : 3);
     desc.cullMode = VK_CULL_MODE_BACK_BIT;  // as the Gouraud pass of luz render
     desc.layout = layout;
     desc.renderPass = pass;
