@@ -45,7 +45,7 @@ target_link_libraries(view_key_sender PRIVATE ${CMAKE_DL_LIBS})
 
 # One precompiled header for every test binary (tests/support/test_precompiled.h), built by an
 # object library with the test sources' flags (-O1 below) and reused by each: gcc accepts it
-# because the per-test definitions (LUZ_TEST_USES_VULKAN, LUZ_KEY_PROBE) do not appear in it.
+# because the per-test definition (LUZ_KEY_PROBE) does not appear in it.
 if(LUZ_PCH)
   add_library(luz_test_pch OBJECT support/test_pch.cpp)
   target_link_libraries(luz_test_pch PRIVATE luz_test_support)
@@ -53,10 +53,18 @@ if(LUZ_PCH)
   target_precompile_headers(luz_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/test_precompiled.h)
 endif()
 
+# The sanitizer defaults (support/sanitizer_options.cpp) in its two variants, compiled once each
+# and linked into every test binary as objects (a static library would not do: the runtimes ask
+# for them through weak references, which never pull a member out of an archive). Compiled per
+# binary they were 8 % of the Release build's CPU time (53 copies with the test PCH).
+add_library(luz_sanitizer_options OBJECT support/sanitizer_options.cpp)
+add_library(luz_sanitizer_options_vulkan OBJECT support/sanitizer_options.cpp)
+target_compile_definitions(luz_sanitizer_options_vulkan PRIVATE LUZ_TEST_USES_VULKAN=1)
+
 file(GLOB LUZ_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${LUZ_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} support/sanitizer_options.cpp)
+  add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE luz_test_support)
   # The test bodies are assertions around calls into luz_core (built with the tree's own
   # optimisation): -O1 compiles them in about 0.65 of -O3's time (and of -O2's under the
@@ -66,7 +74,9 @@ foreach(src ${LUZ_TESTS})
     target_precompile_headers(${name} REUSE_FROM luz_test_pch)
   endif()
   if(name IN_LIST LUZ_VULKAN_TESTS)
-    target_compile_definitions(${name} PRIVATE LUZ_TEST_USES_VULKAN=1)
+    target_link_libraries(${name} PRIVATE luz_sanitizer_options_vulkan)
+  else()
+    target_link_libraries(${name} PRIVATE luz_sanitizer_options)
   endif()
   add_dependencies(${name} luz)
   if(name STREQUAL "view_window_test")
