@@ -6,8 +6,8 @@
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
-#                        the path-traced accuracy anchors and nine slow end-to-end tests, named
-#                        below, which the first pass ran)
+#                        the path-traced accuracy anchors and seventeen slow tests whose code a
+#                        cheaper test covers, named below; the first pass ran them all)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
 # the validator) and the glTF validator itself, pinned by tools/gltf_validator/package-lock.json
@@ -114,18 +114,28 @@ else
     fi
     cmake --build "$SAN_DIR" -j"$(nproc)"
     # The path-traced accuracy anchors (label "accuracy") ran above; their code runs here
-    # through the reference tests, at a fraction of the time. So do the slowest end-to-end tests
-    # (15-37 s each here, a third of this pass) whose code a cheaper test below runs too: the
-    # curved mirror (CurvedGlass: shading normals in the extended form factors), the distant
-    # emitter (DirectPixel.CpuAndGpuAgree), the image too big for the device (the release pass;
-    # its host side is one allocation probe), the window's reflection and element screenshots
-    # (InterleavedReflectionPass..., ElementsShowFromTheFirstFrame...), the open plane at rho 0.5 (both variants)
-    # (the same path at 0 and 0.999), determinism and the emission scale (every render).
+    # through the reference tests, at a fraction of the time. So do the slowest end-to-end and
+    # device tests (5-37 s each under the sanitizers here) whose host code a cheaper test below
+    # runs too; the release pass runs them all. Each with what covers it here:
+    #   CurvedMirror.ExtendedRows...            shading normals in the extended form factors (CurvedGlass)
+    #   DirectPixel.DistantEmitter...           the per-pixel direct light (DirectPixel.CpuAndGpuAgree)
+    #   Cli.AnImageTheDeviceCannotHold          its host side is one allocation probe (the view's twin)
+    #   ViewWindow.ReflectionPassMatchesRender  the window's ray pass (Interleaved..., ...Highlights)
+    #   ViewWindow.ElementsScreenshot...        the element view (ElementsShowFromTheFirstFrame...)
+    #   OpenScene lone plane at rho 0.5, and at 0.999 on the device: the same code at rho 0 / 0.999 CPU
+    #   Cli.OutputIsDeterministic, EndToEnd.EmissionScaledByAMillion: every render
+    #   ShotEnergyGpu shot by shot on hostile models 1-4: model 0 shot by shot, 0-4 batched
+    #   ProgressiveGpu.MatchesTheDirectSolver / .FurnaceWithGpuHemicubes: ...FurnaceFromMatrixColumns,
+    #     ...GpuHemicubeShotsMatchTheCpuTwin (float64 shots: FloatAndDouble/GpuNearOneFurnace)
+    #   Jacobi/GpuNearOneFurnace at 0.999 in float: the same sweeps at 0.99
     san_skip='CurvedMirror\.ExtendedRowsReflect|DirectPixel\.DistantEmitterGivesThePatchImage'
     san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
-    san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\(0\.5,'
+    san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\((0\.5,|0\.999, true)'
     san_skip+='|Cli\.OutputIsDeterministic|EndToEnd\.EmissionScaledByAMillion'
-    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors and nine slow end-to-end tests that ran above)"
+    san_skip+='|ShotEnergyGpu\.UnshotPowerNeverGrowsAndMatchesTheCpu/\([1-4], false\)'
+    san_skip+='|ProgressiveGpu\.MatchesTheDirectSolverOnTheSameMatrix|ProgressiveGpu\.FurnaceWithGpuHemicubes'
+    san_skip+='|Jacobi/GpuNearOneFurnace\.EverySolverIsWithinItsBoundConvergedOrNot/\(0\.999, .*, false\)'
+    echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors and the slow tests named above, which ran in the release pass)"
     ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy -E "$san_skip" || status=$?
   fi
   exit $status
