@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <numbers>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -281,6 +282,44 @@ TEST(Reference, BadInputLikeRender) {
     EXPECT_FALSE(std::filesystem::exists(dir / "x.stderr.exr"));
     const auto unwritable = test::runLuz("reference -o " + (dir / "missing_dir" / "x.exr").string());
     EXPECT_EQ(unwritable.exitCode, 1) << unwritable.output;
+}
+
+// An image the host cannot hold is refused before the tracing, as luz render refuses one
+// (render/image_fit.h), naming the largest size that fits: here a limited address space (a machine,
+// container or `ulimit -v` with little free: 256 MiB beyond what the worker threads reserve,
+// core/host_memory.h) against the ~8 GiB of a 16384^2 reference. The size it names really fits
+// at the same limit: that run goes to the end (it ran out of memory in the PNG encoder, and
+// stb's assert aborted luz, before the thread allowance and the encoder's error).
+TEST(Reference, AnImageTheHostCannotHoldIsRefusedBeforeWork) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer cannot run in a limited address space (its shadow is a reservation of terabytes)";
+#endif
+    const auto dir = test::scratchDir("reference_too_large");
+    const uint64_t threads = std::max(1u, std::thread::hardware_concurrency());
+    const uint64_t limit = (uint64_t(256) << 20) + threads * (uint64_t(72) << 20);
+    const std::string scene = test::scenePath("cornell_box.gltf").string() + " --samples 1";
+    const auto r = test::runLuzWithAddressSpace("reference " + scene + " --width 16384 --height 16384 -o " +
+                                                    (dir / "big.exr").string(), limit);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("--width 16384 --height 16384: it needs about 8.2 GiB of host memory"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("path tracing"), std::string::npos) << "traced before the check:\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "big.exr"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "big.png"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "big.stderr.exr"));
+    const size_t at = r.output.find("the largest image of this aspect that fits is ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    unsigned w = 0, h = 0;
+    ASSERT_EQ(std::sscanf(r.output.c_str() + at + 46, "%u x %u", &w, &h), 2) << r.output;
+    EXPECT_EQ(w, h);
+    // Under the 256 MiB less what the process maps at the start: 33 bytes a pixel (2605^2 on 2 cores).
+    EXPECT_GT(w, 1000u);
+    EXPECT_LE(uint64_t(w) * h * 33, uint64_t(256) << 20);
+    const auto fits = test::runLuzWithAddressSpace("reference " + scene + " --width " + std::to_string(w) +
+                                                       " --height " + std::to_string(h) + " -o " + (dir / "fits.exr").string(),
+                                                   limit);
+    EXPECT_EQ(fits.exitCode, 0) << fits.output;
+    EXPECT_TRUE(std::filesystem::exists(dir / "fits.exr"));
 }
 
 }  // namespace

@@ -16,11 +16,21 @@
 #include "raytrace/sky_light.h"
 #include "render/atomic_file.h"
 #include "render/exr_io.h"
+#include "render/image_fit.h"
 #include "render/png_io.h"
 #include "render/tonemap.h"
 #include "scene/gltf_loader.h"
 
 namespace luz {
+
+namespace {
+
+// Host bytes a pixel of luz reference takes at its peak: the mean and its standard error (float RGB,
+// 12 + 12), the emitter mask (1), the 8-bit PNG and its encoder's rows (about 8). Measured: peak
+// RSS 4.68 GB at 12 000 x 12 000 (the Cornell box, 1 sample), 32.5 bytes a pixel.
+constexpr uint64_t kReferenceHostBytesPerPixel = 33;
+
+}  // namespace
 
 std::filesystem::path standardErrorPath(const std::filesystem::path& output) {
     return std::filesystem::path(output).replace_extension(".stderr.exr");
@@ -41,6 +51,9 @@ int runReference(const RenderOptions& options) {
     scaleEmission(scene, emissionScalePerMaterial(scene, options.emissionScale));  // as luz render
     const Camera camera = chooseCamera(scene, options);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);
+    // As luz render does: an image the host cannot hold is refused now, naming the largest that
+    // fits, not killed (or out of memory) after the tracing.
+    checkHostImageFits(width, height, kReferenceHostBytesPerPixel);
     const bool unlit = skyRadianceFor(scene, 1.0) > 0.0;
     const double sky = skyRadianceFor(scene, options.sky);
 

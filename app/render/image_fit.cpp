@@ -3,12 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "core/host_memory.h"
 #include "core/log.h"
 #include "core/strings.h"
 #include "render/gouraud_raster.h"
@@ -26,17 +26,6 @@ constexpr uint64_t kDeviceBytesPerPixel = 84;
 // without the CPU ray pass, i.e. 84 device + 35 host.
 constexpr uint64_t kHostBytesPerPixel = 36;
 
-// MemAvailable of /proc/meminfo (bytes), 0 when unknown.
-uint64_t availableHostBytes() {
-    std::ifstream in("/proc/meminfo");
-    std::string key;
-    uint64_t kib = 0;
-    std::string unit;
-    while (in >> key >> kib >> unit)
-        if (key == "MemAvailable:") return kib * 1024;
-    return 0;
-}
-
 bool rasterFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t sets, std::string* why) {
     try {
         std::vector<std::unique_ptr<GouraudRaster>> probes;  // all held at once, as the command holds them
@@ -50,6 +39,29 @@ bool rasterFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t 
 
 std::string gib(uint64_t bytes) { return strf("%.1f GiB", double(bytes) / double(uint64_t(1) << 30)); }
 
+// The largest scale of the image's aspect whose `host` bytes fit in `available` (1: all fits). The
+// size named is kept 10 % under the limit: the per-pixel figures are measured peaks, and under an
+// address-space limit the allocator's and the threads' reservations count too.
+double hostScale(uint64_t host, uint64_t available) {
+    return available > 0 && host > available ? std::sqrt(0.9 * double(available) / double(host)) : 1.0;
+}
+
+std::string hostReason(uint64_t host, uint64_t available, const char* note) {
+    return strf("it needs about %s of host memory%s and %s is free", gib(host).c_str(), note, gib(available).c_str());
+}
+
+[[noreturn]] void refuse(uint32_t width, uint32_t height, const std::string& reasons, double scale) {
+    throw UsageError(strf("--width %u --height %u: %s; the largest image of this aspect that fits is %u x %u", width,
+                          height, reasons.c_str(), uint32_t(width * scale), uint32_t(height * scale)));
+}
+
+void stateHost(uint32_t width, uint32_t height, uint64_t host, const char* note) {
+    if (host > (uint64_t(1) << 30))
+        log::info(strf("a %u x %u image takes about %s of host memory%s", width, height, gib(host).c_str(), note));
+}
+
+constexpr const char* kDeviceIsHostNote = " (the CPU Vulkan driver's device memory is host memory)";
+
 }  // namespace
 
 uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost, uint32_t rasterSets) {
@@ -61,7 +73,8 @@ void checkImageFits(vk::Context& context, uint32_t width, uint32_t height, uint3
     const bool deviceIsHost = context.report().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
     const uint64_t host = imageHostBytes(width, height, deviceIsHost, rasterSets), available = availableHostBytes();
     // The largest scale of this aspect that fits the host's free memory, and the device.
-    const double hostScale = available > 0 && host > available ? std::sqrt(double(available) / double(host)) : 1.0;
+    const double hostFit = hostScale(host, available);
+    const char* note = deviceIsHost ? kDeviceIsHostNote : "";
     std::string why;
     double deviceScale = 1.0;
     if (!rasterFits(context, width, height, rasterSets, &why)) {
@@ -74,22 +87,23 @@ void checkImageFits(vk::Context& context, uint32_t width, uint32_t height, uint3
         }
         deviceScale = lo;
     }
-    const double scale = std::min(hostScale, deviceScale);
+    const double scale = std::min(hostFit, deviceScale);
     if (scale < 1.0) {
         std::string reasons;
         if (deviceScale < 1.0)
             reasons = strf("%s cannot hold its raster targets (%s: %s)", device.c_str(),
                            gib(uint64_t(width) * height * kDeviceBytesPerPixel * rasterSets).c_str(), why.c_str());
-        if (hostScale < 1.0)
-            reasons += strf("%sit needs about %s of host memory%s and %s is free", reasons.empty() ? "" : "; ",
-                            gib(host).c_str(), deviceIsHost ? " (the CPU Vulkan driver's device memory is host memory)" : "",
-                            gib(available).c_str());
-        throw UsageError(strf("--width %u --height %u: %s; the largest image of this aspect that fits is %u x %u", width,
-                              height, reasons.c_str(), uint32_t(width * scale), uint32_t(height * scale)));
+        if (hostFit < 1.0) reasons += (reasons.empty() ? "" : "; ") + hostReason(host, available, note);
+        refuse(width, height, reasons, scale);
     }
-    if (host > (uint64_t(1) << 30))
-        log::info(strf("a %u x %u image takes about %s of host memory%s", width, height, gib(host).c_str(),
-                       deviceIsHost ? " (the CPU Vulkan driver's device memory is host memory)" : ""));
+    stateHost(width, height, host, note);
+}
+
+void checkHostImageFits(uint32_t width, uint32_t height, uint64_t bytesPerPixel) {
+    const uint64_t host = uint64_t(width) * height * bytesPerPixel, available = availableHostBytes();
+    const double scale = hostScale(host, available);
+    if (scale < 1.0) refuse(width, height, hostReason(host, available, ""), scale);
+    stateHost(width, height, host, "");
 }
 
 }  // namespace luz

@@ -25,4 +25,8 @@ uint64_t imageHostBytes(uint32_t width, uint32_t height, bool deviceIsHost, uint
 // and the reflection pass's raster, 2), probed together.
 void checkImageFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t rasterSets = 1);
 
+// The host-memory half alone, for a command with no raster pass (luz reference's CPU path tracer):
+// `bytesPerPixel` host bytes a pixel at the command's peak.
+void checkHostImageFits(uint32_t width, uint32_t height, uint64_t bytesPerPixel);
+
 }  // namespace luz

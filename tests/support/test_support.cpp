@@ -20,9 +20,9 @@ std::filesystem::path scratchDir(const std::string& testName) {
     return dir;
 }
 
-RunResult runLuz(const std::string& args, int timeoutSeconds, const std::string& env) {
-    std::string command = (env.empty() ? "" : "env " + env + " ") + "timeout " + std::to_string(timeoutSeconds) + " " +
-                          LUZ_BINARY + " " + args + " 2>&1";
+namespace {
+
+RunResult runCommand(const std::string& command) {
     RunResult result;
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe) throw std::runtime_error("popen failed for: " + command);
@@ -32,6 +32,18 @@ RunResult runLuz(const std::string& args, int timeoutSeconds, const std::string&
     int status = pclose(pipe);
     result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return result;
+}
+
+}  // namespace
+
+RunResult runLuz(const std::string& args, int timeoutSeconds, const std::string& env) {
+    return runCommand((env.empty() ? "" : "env " + env + " ") + "timeout " + std::to_string(timeoutSeconds) + " " +
+                      LUZ_BINARY + " " + args + " 2>&1");
+}
+
+RunResult runLuzWithAddressSpace(const std::string& args, uint64_t bytes, int timeoutSeconds) {
+    return runCommand("prlimit --as=" + std::to_string(bytes) + " -- timeout " + std::to_string(timeoutSeconds) + " " +
+                      LUZ_BINARY + " " + args + " 2>&1");
 }
 
 void writeFile(const std::filesystem::path& path, const std::string& text) {

@@ -2,6 +2,7 @@
 // and running the luz binary as a user would (exit status and stderr).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -19,6 +20,10 @@ struct RunResult {
 // Runs `luz <args>` through /bin/sh with a bounded wall time (timeout(1)).
 // env: extra "NAME=value" assignments for this run only.
 RunResult runLuz(const std::string& args, int timeoutSeconds = 300, const std::string& env = "");
+// runLuz with the address space limited to `bytes` (prlimit --as, as `ulimit -v` sets it): a
+// machine with less memory free than this one, for the image-size checks. Not under
+// AddressSanitizer, whose shadow memory is a reservation of terabytes.
+RunResult runLuzWithAddressSpace(const std::string& args, uint64_t bytes, int timeoutSeconds = 300);
 
 // Writes text to a file (for test scenes made on the fly).
 void writeFile(const std::filesystem::path& path, const std::string& text);
