@@ -84,6 +84,27 @@ TEST(Cli, BadSceneLeavesNoOutputAndKeepsAGoodOne) {
         EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// Every file an image command writes is checked before the work, not only the one -o names: a
+// directory where luz render's PNG or luz reference's PNG or standard-error EXR goes failed only
+// after the whole solve or tracing (the rename's filesystem error). Exit 1 naming that file, no work, no output.
+TEST(Cli, AnOutputsSiblingThatCannotBeWrittenFailsBeforeWork) {
+    const auto dir = test::scratchDir("cli_sibling_dir");
+    const struct {
+        std::string command, blocked;
+    } cases[] = {{"render", "x.png"}, {"reference", "x.png"}, {"reference", "x.stderr.exr"}};
+    for (const auto& c : cases) {
+        std::filesystem::remove_all(dir);
+        std::filesystem::create_directories(dir / c.blocked);
+        const auto r = runLuz(c.command + " " + test::scenePath("cornell_box.gltf").string() + " -o " +
+                              (dir / "x.exr").string() + " --width 16 --samples 1 --quality draft");
+        EXPECT_EQ(r.exitCode, 1) << c.command << ": " << r.output;
+        EXPECT_NE(r.output.find((dir / c.blocked).string() + ": is a directory"), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find("patches"), std::string::npos) << "work before the check: " << r.output;
+        EXPECT_EQ(r.output.find("path tracing"), std::string::npos) << "work before the check: " << r.output;
+        EXPECT_FALSE(std::filesystem::exists(dir / "x.exr")) << c.command;
+    }
+}
+
 // A node scaled to 0 is valid glTF, but leaves nothing with an area to light: exit 1, one line.
 TEST(Cli, SceneScaledToZeroIsAClearError) {
     const auto dir = test::scratchDir("cli_scale0");

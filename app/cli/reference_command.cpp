@@ -43,6 +43,8 @@ int runReference(const RenderOptions& options) {
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
     const auto errorPath = standardErrorPath(options.output);
     checkWritableDestination(options.output);
+    checkWritableDestination(pngPath);  // and its siblings: a directory there failed after the tracing
+    checkWritableDestination(errorPath);
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
     // The scene, camera and sky luz render would use with the same options (--scene, --camera and the

@@ -63,6 +63,7 @@ int runRender(const RenderOptions& optionsIn) {
     if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
     checkWritableDestination(options.output);
+    checkWritableDestination(pngPath);  // the PNG beside it too: a directory there failed after the solve
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
     auto t0 = Clock::now();
