@@ -105,6 +105,40 @@ TEST(Cli, AnOutputsSiblingThatCannotBeWrittenFailsBeforeWork) {
     }
 }
 
+// Two outputs, or an output and the scene, that are the same file are a usage error before any
+// work: `--stats a.exr -o a.exr` wrote the stats over the image with exit 0, and `--stats` naming
+// the scene would have written over the scene. The files already there are untouched. luz view's
+// --screenshot and --stats likewise.
+TEST(Cli, OutputsThatNameTheSameFileAreRefusedBeforeWork) {
+    const auto dir = test::scratchDir("cli_same_file");
+    const std::string scene = (dir / "scene.gltf").string();
+    std::filesystem::copy_file(test::scenePath("cornell_box.gltf"), scene);
+    test::writeFile(dir / "a.exr", "previous image");
+    test::writeFile(dir / "a.png", "previous png");
+    const std::string a = (dir / "a.exr").string(), png = (dir / "a.png").string();
+    const std::string sub = (dir / "." / "a.exr").string();  // the same file spelt another way
+    const struct {
+        std::string command, args, named;
+    } cases[] = {{"render", " -o " + a + " --stats " + a, "--stats and -o"},
+                 {"render", " -o " + a + " --stats " + png, "--stats and the PNG beside -o"},
+                 {"render", " -o " + a + " --stats " + sub, "--stats and -o"},
+                 {"render", " -o " + a + " --stats " + scene, "--stats and the scene"},
+                 {"reference", " -o " + a + " --stats " + (dir / "a.stderr.exr").string(),
+                  "--stats and the standard error beside -o"},
+                 // luz view checks before it opens a window (no display needed to see it).
+                 {"view", " --screenshot " + png + " --stats " + a, "--stats and the EXR beside --screenshot"}};
+    for (const auto& c : cases) {
+        const auto r = runLuz(c.command + " " + scene + c.args + " --width 16 --samples 1 --quality draft");
+        EXPECT_EQ(r.exitCode, 2) << c.args << ": " << r.output;
+        EXPECT_NE(r.output.find(c.named + " name the same file"), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find("patches"), std::string::npos) << "work before the check: " << r.output;
+    }
+    std::ifstream image(dir / "a.exr"), shown(dir / "a.png");
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(image)), {}), "previous image");
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(shown)), {}), "previous png");
+    EXPECT_EQ(std::filesystem::file_size(scene), std::filesystem::file_size(test::scenePath("cornell_box.gltf")));
+}
+
 // A node scaled to 0 is valid glTF, but leaves nothing with an area to light: exit 1, one line.
 TEST(Cli, SceneScaledToZeroIsAClearError) {
     const auto dir = test::scratchDir("cli_scale0");

@@ -42,6 +42,8 @@ int runReference(const RenderOptions& options) {
     if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
     const auto errorPath = standardErrorPath(options.output);
+    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
+                        {"the standard error beside -o", errorPath}, {"--stats", options.stats}});
     checkWritableDestination(options.output);
     checkWritableDestination(pngPath);  // and its siblings: a directory there failed after the tracing
     checkWritableDestination(errorPath);

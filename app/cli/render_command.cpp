@@ -62,6 +62,8 @@ int runRender(const RenderOptions& optionsIn) {
     // Fail on an unusable destination before any work starts.
     if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
+    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
+                        {"--stats", options.stats}});
     checkWritableDestination(options.output);
     checkWritableDestination(pngPath);  // the PNG beside it too: a directory there failed after the solve
     if (!options.stats.empty()) checkWritableDestination(options.stats);

@@ -60,4 +60,18 @@ void checkWritableDestination(const std::filesystem::path& path) {
     if (std::filesystem::is_directory(path, ec)) throw Error(path.string() + ": is a directory");
 }
 
+void checkDistinctFiles(const std::vector<NamedFile>& files) {
+    std::vector<std::filesystem::path> resolved;
+    for (const NamedFile& f : files) {
+        std::error_code ec;
+        const auto p = std::filesystem::weakly_canonical(f.path, ec);
+        resolved.push_back(ec ? std::filesystem::absolute(f.path).lexically_normal() : p);
+    }
+    for (size_t i = 0; i < files.size(); ++i)
+        for (size_t j = i + 1; j < files.size(); ++j)
+            if (!files[i].path.empty() && !files[j].path.empty() && resolved[i] == resolved[j])
+                throw UsageError(std::string(files[j].what) + " and " + files[i].what + " name the same file, " +
+                                 files[j].path.string() + ": nothing written");
+}
+
 }  // namespace luz

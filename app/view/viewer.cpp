@@ -334,8 +334,11 @@ Viewer::Viewer(const RenderOptions& optionsIn) {
     applyQualityPreset(options);
     checkScreenshotDir(options.screenshotDir);
     if (!options.screenshot.empty()) {
+        const auto exr = std::filesystem::path(options.screenshot).replace_extension(".exr");
+        checkDistinctFiles({{"the scene", options.scene}, {"--screenshot", options.screenshot},
+                            {"the EXR beside --screenshot", exr}, {"--stats", options.stats}});
         checkWritableDestination(options.screenshot);
-        checkWritableDestination(std::filesystem::path(options.screenshot).replace_extension(".exr"));
+        checkWritableDestination(exr);
     }
     Scene scene = loadScene(options.scene, {}, options.sceneIndex);
     const Camera start = chooseCamera(scene, options);
