@@ -27,6 +27,11 @@ TEST(Cli, BadArgumentsExitTwo) {
     EXPECT_EQ(runLuz("render --hemicube 33").exitCode, 2);
     EXPECT_EQ(runLuz("render --solver magic").exitCode, 2);
     EXPECT_EQ(runLuz("render --tolerance nan").exitCode, 2);
+    // The range a number must lie in, as it is: 0 is not a tolerance (it read "[0.000000, 1.000000]").
+    const auto tolerance = runLuz("render --tolerance 0");
+    EXPECT_EQ(tolerance.exitCode, 2);
+    EXPECT_NE(tolerance.output.find("--tolerance: expected a number in [1e-15, 1], got '0'"), std::string::npos)
+        << tolerance.output;
     EXPECT_EQ(runLuz("render --frobnicate").exitCode, 2);
     EXPECT_EQ(runLuz("render --patch-size 0.1 --max-patches 10").exitCode, 2);
     EXPECT_EQ(runLuz("render -o out.png").exitCode, 2);

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/strings.h"
 
 namespace luz {
 namespace {
@@ -26,8 +27,8 @@ double parseDouble(const std::string& flag, const std::string& text, double min,
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
     if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < min || v > max)
-        throw UsageError(flag + ": expected a number in [" + std::to_string(min) + ", " + std::to_string(max) +
-                         "], got '" + text + "'");
+        // %g: "[1e-15, 1]", not std::to_string's "[0.000000, 1.000000]", which read as if 0 were allowed.
+        throw UsageError(strf("%s: expected a number in [%g, %g], got '%s'", flag.c_str(), min, max, text.c_str()));
     return v;
 }
 
