@@ -2,6 +2,7 @@
 #include "radiosity/hemicube_cpu.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,9 @@ constexpr float kGuard = 2.0f;
 // A convex polygon gains at most one vertex per clip plane (4 + 5); a float-noisy, slightly
 // non-convex one at most half its vertex count per plane (4 -> 6 -> 9 -> 13 -> 19 -> 28).
 constexpr int kMaxPolygon = 32;
+// A polygon whose cell-centre box is at most this many cells wide has each row's cells tested one
+// by one: cheaper than searching for the span's ends, and the same cells.
+constexpr int kNarrowSpan = 8;
 
 struct Polygon {
     glm::vec3 v[kMaxPolygon];
@@ -436,6 +440,15 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             float* depth = s.depth.data() + faceOffset_[face];
             uint32_t* item = s.item.data() + faceOffset_[face];
             const double* rowPrefix = rowPrefix_.data() + prefixOffset_[face];
+            // Where each edge crosses a cell row, in cell-column units, is affine in the row's
+            // coordinate: a first guess for the wide rows' search, made without a division.
+            float guessSlope[kMaxPolygon], guessOffset[kMaxPolygon];
+            for (int k = 0; k < m; ++k) {
+                const float inverse = edgeA[k] != 0.0f ? 1.0f / edgeA[k] : 0.0f;
+                guessSlope[k] = -edgeB[k] * inverse / cell;
+                guessOffset[k] = (1.0f - edgeC[k] * inverse) / cell - 0.5f;
+            }
+            const bool narrow = i1 - i0 < kNarrowSpan;
             float rowTerm[kMaxPolygon];
             for (int jj = j0; jj <= j1; ++jj) {
                 const float pb = cellB_[face][jj];
@@ -443,36 +456,49 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                 // The cells of this row inside every edge, as a span: each edge's test,
                 // fl(edgeA pa + rowTerm) >= 0 (or > 0), is monotone in pa because rounding is, so
                 // the cells passing it are a prefix or a suffix of the row and their intersection
-                // is one interval. Its ends are found from the real crossing, then moved cell by
-                // cell with the exact test, so the span holds exactly the cells a test of every
-                // cell would pass (the device's fragment test is that per-cell test).
+                // is one interval; the span holds exactly the cells a test of every cell would pass
+                // (the device's fragment test is that per-cell test).
+                auto pass = [&](int k, int ii) {
+                    const float e = edgeA[k] * cellA[ii] + rowTerm[k];
+                    return inclusive[k] ? e >= 0.0f : e > 0.0f;
+                };
                 int lo = i0, hi = i1;
-                for (int k = 0; k < m && lo <= hi; ++k) {
-                    const float ea = edgeA[k], et = rowTerm[k];
-                    const bool incl = inclusive[k];
-                    auto pass = [&](int ii) {
-                        const float e = ea * cellA[ii] + et;
-                        return incl ? e >= 0.0f : e > 0.0f;
-                    };
-                    if (ea == 0.0f) {
-                        if (!pass(lo)) hi = lo - 1;  // the same for every cell of the row
+                if (narrow) {
+                    // A box a few cells wide (nearly every polygon that covers a cell centre on a
+                    // big model): test each cell, its first and last passing cells are the span.
+                    lo = i1 + 1;
+                    hi = i0 - 1;
+                    for (int ii = i0; ii <= i1; ++ii) {
+                        bool inside = true;
+                        for (int k = 0; k < m; ++k) inside = inside && pass(k, ii);
+                        if (inside) {
+                            lo = std::min(lo, ii);
+                            hi = ii;
+                        }
+                    }
+                }
+                // Wider: each edge's end of the span is found from the real crossing, then moved
+                // cell by cell with the exact test.
+                for (int k = 0; k < m && lo <= hi && !narrow; ++k) {
+                    if (edgeA[k] == 0.0f) {
+                        if (!pass(k, lo)) hi = lo - 1;  // the same for every cell of the row
                         continue;
                     }
+                    const bool suffix = edgeA[k] > 0.0f;  // passing cells are a suffix, else a prefix
+                    if (pass(k, suffix ? lo : hi)) continue;  // the whole span passes: nothing moves
                     // First guess: the cell nearest the real crossing, clamped to [lo, hi].
-                    const float crossing = -et / ea;
-                    int guess = std::isfinite(crossing)
-                                    ? int(std::clamp((crossing + 1.0f) / cell - 0.5f, float(lo - 1), float(hi + 1)))
-                                    : lo;
+                    const float crossing = guessSlope[k] * pb + guessOffset[k];
+                    int guess = std::isfinite(crossing) ? int(std::clamp(crossing, float(lo - 1), float(hi + 1))) : lo;
                     guess = std::clamp(guess, lo, hi);
-                    if (ea > 0.0f) {  // passing cells are a suffix: find its first cell
+                    if (suffix) {  // find the suffix's first cell
                         int first = guess;
-                        while (first > lo && pass(first - 1)) --first;
-                        while (first <= hi && !pass(first)) ++first;
+                        while (first > lo && pass(k, first - 1)) --first;
+                        while (first <= hi && !pass(k, first)) ++first;
                         lo = first;
-                    } else {  // a prefix: find its last cell
+                    } else {  // the prefix's last cell
                         int last = guess;
-                        while (last < hi && pass(last + 1)) ++last;
-                        while (last >= lo && !pass(last)) --last;
+                        while (last < hi && pass(k, last + 1)) ++last;
+                        while (last >= lo && !pass(k, last)) --last;
                         hi = last;
                     }
                 }
@@ -489,8 +515,10 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                     // with a front face at the same depth (a double-sided surface's two
                     // coincident patches), which otherwise went to the lower index and hid the
                     // surface's other side completely. hemicube.frag does the same.
+                    // (For w > 0, the only depths that can win, nextafter(w, 0) is the float whose
+                    // bits are one less: no library call per cell.)
                     float w = wa * cellA[ii] + wRow;
-                    if (backFace) w = std::nextafter(w, 0.0f);
+                    if (backFace && w > 0.0f) w = std::bit_cast<float>(std::bit_cast<uint32_t>(w) - 1u);
                     if (w > depthRow[ii]) {
                         depthRow[ii] = w;
                         itemRow[ii] = itemId;
