@@ -162,7 +162,7 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
         const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
         faceOffset_[face + 1] = faceOffset_[face] + cells.x * cells.y;
-        cellA_[face].resize(cells.x);
+        cellA_[face].resize(cells.x + kNarrowSpan);  // padded for the narrow spans' eight-column test
         cellB_[face].resize(cells.y);
         for (uint32_t i = 0; i < cells.x; ++i) cellA_[face][i] = sh::hemicubeCellCentre(face, i, 0, n).x;
         for (uint32_t j = 0; j < cells.y; ++j) cellB_[face][j] = sh::hemicubeCellCentre(face, 0, j, n).y;
@@ -465,17 +465,24 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                 int lo = i0, hi = i1;
                 if (narrow) {
                     // A box a few cells wide (nearly every polygon that covers a cell centre on a
-                    // big model): test each cell, its first and last passing cells are the span.
-                    lo = i1 + 1;
-                    hi = i0 - 1;
-                    for (int ii = i0; ii <= i1; ++ii) {
-                        bool inside = true;
-                        for (int k = 0; k < m; ++k) inside = inside && pass(k, ii);
-                        if (inside) {
-                            lo = std::min(lo, ii);
-                            hi = ii;
+                    // big model): test each cell against every edge, without branches, as a bit
+                    // mask; its lowest and highest bits are the span. cellA_ is padded, so the
+                    // eight columns from i0 exist; the mask drops those past i1.
+                    uint32_t inside = (2u << (i1 - i0)) - 1u;
+                    const float* column = cellA + i0;
+                    for (int k = 0; k < m; ++k) {
+                        const float ea = edgeA[k], et = rowTerm[k];
+                        const bool incl = inclusive[k];
+                        uint32_t edgeMask = 0;
+                        for (int t = 0; t < kNarrowSpan; ++t) {
+                            const float e = ea * column[t] + et;
+                            edgeMask |= uint32_t((e > 0.0f) | (incl & (e == 0.0f))) << t;
                         }
+                        inside &= edgeMask;
                     }
+                    if (inside == 0) continue;
+                    lo = i0 + std::countr_zero(inside);
+                    hi = i0 + 31 - std::countl_zero(inside);
                 }
                 // Wider: each edge's end of the span is found from the real crossing, then moved
                 // cell by cell with the exact test.

@@ -125,7 +125,7 @@ private:
     float eyeOffset_ = 0.0f;
     float nearPlane_ = 0.0f;
     uint32_t faceOffset_[6] = {};  // first cell of each face in the per-cell arrays; [5] = total
-    std::vector<float> cellA_[5];  // first face coordinate of each cell column
+    std::vector<float> cellA_[5];  // first face coordinate of each cell column (padded: kNarrowSpan more)
     std::vector<float> cellB_[5];  // second face coordinate of each cell row
     std::vector<double> deltaFormFactors_;  // normalised, all faces
     // Per cell row of each face, the running sum of its delta form factors, one entry more than
