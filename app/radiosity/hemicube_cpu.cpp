@@ -6,6 +6,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -75,6 +79,42 @@ int singleFace(const glm::vec3* corner, uint32_t count) {
         face = f;
     }
     return face;
+}
+
+// Which of the eight columns from `column` pass one edge's test, fl(ea pa + et) >= 0 (inclusive)
+// or > 0, as bits 0..7: the same products and sums, rounded the same way, as the one-cell test.
+inline uint32_t passMask8(const float* column, float ea, float et, bool inclusive) {
+    static_assert(kNarrowSpan == 8);
+#if defined(__SSE2__)
+    const __m128 a = _mm_set1_ps(ea), t = _mm_set1_ps(et), zero = _mm_setzero_ps();
+    const __m128 e0 = _mm_add_ps(_mm_mul_ps(a, _mm_loadu_ps(column)), t);
+    const __m128 e1 = _mm_add_ps(_mm_mul_ps(a, _mm_loadu_ps(column + 4)), t);
+    const __m128 p0 = inclusive ? _mm_cmpge_ps(e0, zero) : _mm_cmpgt_ps(e0, zero);
+    const __m128 p1 = inclusive ? _mm_cmpge_ps(e1, zero) : _mm_cmpgt_ps(e1, zero);
+    return uint32_t(_mm_movemask_ps(p0)) | uint32_t(_mm_movemask_ps(p1)) << 4;
+#else
+    uint32_t mask = 0;
+    for (int c = 0; c < kNarrowSpan; ++c) {
+        const float e = ea * column[c] + et;
+        mask |= uint32_t(inclusive ? e >= 0.0f : e > 0.0f) << c;
+    }
+    return mask;
+#endif
+}
+
+// ceil and floor to int of a cell coordinate: without SSE4.1 the library's are a long inline
+// sequence, and the cell-centre box takes four per polygon. Exactly std::ceil / std::floor for
+// |v| < 2^20 (cell coordinates are within a few cells of the face); a NaN gives INT_MIN, as the
+// conversion of std::ceil(NaN) does here, so the box comes out empty either way.
+inline int ceilToInt(float v) {
+    v = std::clamp(v, -1048576.0f, 1048576.0f);
+    const int t = int(v);
+    return float(t) < v ? t + 1 : t;
+}
+inline int floorToInt(float v) {
+    v = std::clamp(v, -1048576.0f, 1048576.0f);
+    const int t = int(v);
+    return float(t) > v ? t - 1 : t;
 }
 
 }  // namespace
@@ -395,10 +435,10 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             // corner lie within 0.1 degree of the row or column (see docs/cad_assemblies.md).
             const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
             constexpr float kSlack = 1.0f / 64.0f;
-            const int i0 = std::max(0, int(std::ceil((lo.x + 1.0f) / cell - 0.5f - kSlack)));
-            const int i1 = std::min(int(cells.x) - 1, int(std::floor((hi.x + 1.0f) / cell - 0.5f + kSlack)));
-            const int j0 = std::max(0, int(std::ceil((lo.y - lowerB) / cell - 0.5f - kSlack)));
-            const int j1 = std::min(int(cells.y) - 1, int(std::floor((hi.y - lowerB) / cell - 0.5f + kSlack)));
+            const int i0 = std::max(0, ceilToInt((lo.x + 1.0f) / cell - 0.5f - kSlack));
+            const int i1 = std::min(int(cells.x) - 1, floorToInt((hi.x + 1.0f) / cell - 0.5f + kSlack));
+            const int j0 = std::max(0, ceilToInt((lo.y - lowerB) / cell - 0.5f - kSlack));
+            const int j1 = std::min(int(cells.y) - 1, floorToInt((hi.y - lowerB) / cell - 0.5f + kSlack));
             if (i0 > i1 || j0 > j1) continue;
 
             double area2 = 0.0;
@@ -469,17 +509,8 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                     // mask; its lowest and highest bits are the span. cellA_ is padded, so the
                     // eight columns from i0 exist; the mask drops those past i1.
                     uint32_t inside = (2u << (i1 - i0)) - 1u;
-                    const float* column = cellA + i0;
-                    for (int k = 0; k < m; ++k) {
-                        const float ea = edgeA[k], et = rowTerm[k];
-                        const bool incl = inclusive[k];
-                        uint32_t edgeMask = 0;
-                        for (int t = 0; t < kNarrowSpan; ++t) {
-                            const float e = ea * column[t] + et;
-                            edgeMask |= uint32_t((e > 0.0f) | (incl & (e == 0.0f))) << t;
-                        }
-                        inside &= edgeMask;
-                    }
+                    for (int k = 0; k < m && inside != 0; ++k)
+                        inside &= passMask8(cellA + i0, edgeA[k], rowTerm[k], inclusive[k]);
                     if (inside == 0) continue;
                     lo = i0 + std::countr_zero(inside);
                     hi = i0 + 31 - std::countl_zero(inside);
