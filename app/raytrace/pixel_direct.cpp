@@ -71,6 +71,11 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
     : scene_(scene), shadows_(shadows), options_(options), emitters_(emitterTable(scene)),
       offsetScale_(offsetScale(scene.triangles)) {
     options_.lightSamples = std::max(options_.lightSamples, 1u);
+    entryNormal_.reserve(emitters_.entries.size());
+    for (const shared::EmitterEntry& e : emitters_.entries)
+        entryNormal_.push_back(glm::normalize(triangleNormal(scene.triangles.corner(e.triangle, 0),
+                                                             scene.triangles.corner(e.triangle, 1),
+                                                             scene.triangles.corner(e.triangle, 2))));
 }
 
 glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& normal, uint32_t pixel,
@@ -85,10 +90,11 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
             const glm::vec2 uv = shared::directEmitterStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
                                                        shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
             float u = uv.x;
-            const shared::EmitterEntry& e = emitters_.entries[pickEmitterEntry(emitters_, range, u)];
+            const uint32_t entry = pickEmitterEntry(emitters_, range, u);
+            const shared::EmitterEntry& e = emitters_.entries[entry];
             const glm::vec3 p0 = scene_.triangles.corner(e.triangle, 0), p1 = scene_.triangles.corner(e.triangle, 1),
                             p2 = scene_.triangles.corner(e.triangle, 2);
-            const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));
+            const glm::vec3 ny = entryNormal_[entry];
             const glm::vec3 y = shared::directTrianglePoint(p0, p1, p2, u, uv.y);
             const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), range.area, n, m);
             if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) continue;  // faces away: no ray

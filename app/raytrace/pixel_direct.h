@@ -58,6 +58,9 @@ private:
     const ShadowTester& shadows_;
     PixelDirectOptions options_;
     EmitterTable emitters_;
+    // Per emitter entry, its triangle's unit normal: made once, not for each of the millions of
+    // samples that pick the entry (the same arithmetic, so the same bits).
+    std::vector<glm::vec3> entryNormal_;
     float offsetScale_ = 1.0f;
 };
 

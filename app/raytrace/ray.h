@@ -87,9 +87,23 @@ bool intersectTriangle(const PreparedRay& ray, const glm::vec3& p0, const glm::v
 // far distance is widened by 2 gamma(3) (PBRT) so rounding never drops a box a triangle touches.
 // Inline: it is the inner loop of every traversal (a sixth of a default render's CPU time on a
 // big model), and a call per box cost more than the test.
+// shared::raySlabTest's arithmetic without its early exits: t0 only grows and t1 only shrinks from
+// axis to axis (a NaN slab, 0 * inf, changes neither), so one test at the end gives the same answer,
+// and traversal's mispredicted branch per axis is gone.
 inline bool intersectBox(const PreparedRay& ray, const glm::vec3& boxMin, const glm::vec3& boxMax, float tMaxInclusive,
                          float& tEnter) {
-    return shared::raySlabTest(ray.origin, ray.invDir, ray.tMin, boxMin, boxMax, tMaxInclusive, tEnter);
+    float t0 = ray.tMin, t1 = tMaxInclusive;
+    for (int i = 0; i < 3; ++i) {
+        float tNear = (boxMin[i] - ray.origin[i]) * ray.invDir[i];
+        float tFar = (boxMax[i] - ray.origin[i]) * ray.invDir[i];
+        const float lower = tNear > tFar ? tFar : tNear;
+        tFar = tNear > tFar ? tNear : tFar;
+        tFar *= 1.0f + 2.0f * shared::kRayGamma3;
+        t0 = lower > t0 ? lower : t0;
+        t1 = tFar < t1 ? tFar : t1;
+    }
+    tEnter = t0;
+    return !(t0 > t1);
 }
 
 // Tests triangle `index` of the soup and keeps the closer hit in `best`; ties in t go to the lower
