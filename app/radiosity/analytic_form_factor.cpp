@@ -14,7 +14,7 @@ double pointToPolygonFormFactor(const glm::dvec3& p, const glm::dvec3& n, std::s
     size_t count = 0;
     const size_t m = polygon.size();
     for (size_t k = 0; k < m && count + 2 <= clipped.size(); ++k) {
-        const glm::dvec3 a = polygon[k] - p, b = polygon[(k + 1) % m] - p;
+        const glm::dvec3 a = polygon[k] - p, b = polygon[k + 1 == m ? 0 : k + 1] - p;  // no modulo: a division
         const double da = glm::dot(a, n), db = glm::dot(b, n);
         if (da > 0.0) clipped[count++] = a;
         if ((da > 0.0) != (db > 0.0)) clipped[count++] = a + (b - a) * (da / (da - db));
@@ -23,7 +23,7 @@ double pointToPolygonFormFactor(const glm::dvec3& p, const glm::dvec3& n, std::s
     double sum = 0.0;
     for (size_t k = 0; k < count; ++k) {
         const glm::dvec3& a = clipped[k];
-        const glm::dvec3& b = clipped[(k + 1) % count];
+        const glm::dvec3& b = clipped[k + 1 == count ? 0 : k + 1];
         const glm::dvec3 c = glm::cross(a, b);
         const double cl = glm::length(c);
         if (!(cl > 0.0)) continue;
