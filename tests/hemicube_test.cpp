@@ -205,6 +205,40 @@ TEST(Hemicube, ClosedBoxRowSums) {
     EXPECT_LT(worst, 1e-6);
 }
 
+TEST(Hemicube, TiledReceiverCoversWhatItsUnionCovers) {
+    // A 2 x 2 square 0.5 above 3 x 3 senders, as one patch (its cells found by the wide span
+    // search, across all five faces) and as 96 x 96 tiles about 2.7 cells wide at N = 128 (each
+    // row tested cell by cell, the narrow path): every cell the square covers goes to exactly one
+    // tile, so the tiles' factors sum to the square's. A lost or doubled cell anywhere on the
+    // square costs at least 7e-6 (a side-face cell at its lowest, 26 degrees up); rounding is
+    // the square's float factor, ~0.35 to 3e-8 (measured worst 2.5e-8), and far less for the tiles.
+    auto build = [](uint32_t tiles) {
+        MeshBuilder b;
+        b.grid(glm::vec3(-0.5f, -0.5f, 0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), 3);     // senders, +z
+        b.grid(glm::vec3(-1.0f, -1.0f, 0.5f), glm::vec3(0, 2, 0), glm::vec3(2, 0, 0), tiles);  // receiver, -z
+        return b.mesh;
+    };
+    const PatchMesh whole = build(1), tiled = build(96);
+    // The same eye offset for both: by default it is capped by the smallest patch, which the
+    // tiles change; this fraction of the (shared) bounding diagonal is below both caps.
+    HemicubeSettings settings{128, 1e-6f};
+    const HemicubeCpu wholeCube(whole, settings), tiledCube(tiled, settings);
+    std::vector<float> wholeRow(whole.size()), tiledRow(tiled.size()), wholeSeen(whole.size()), tiledSeen(tiled.size());
+    double worst = 0.0;
+    for (uint32_t i = 0; i < 9; ++i) {
+        const Patch& sender = whole.patches[i];
+        const HemicubeView view{sender.centre, sender.normal, i, i, 1};
+        wholeCube.formFactorRow(view, wholeRow, wholeSeen);
+        tiledCube.formFactorRow(view, tiledRow, tiledSeen);
+        double sum = 0.0;
+        for (size_t j = 9; j < tiled.size(); ++j) sum += tiledRow[j];
+        EXPECT_GT(wholeRow[9], 0.3f) << "sender " << i;
+        worst = std::max(worst, std::abs(sum - double(wholeRow[9])));
+    }
+    std::printf("tiled receiver: worst |sum of tiles - square| %.3g\n", worst);
+    EXPECT_LT(worst, 2e-6);
+}
+
 TEST(Hemicube, ClosedBoxReciprocity) {
     // Far pairs (each centre at least one patch width, 0.5, from the other's plane): reciprocity is broken only by aliasing, which falls as ~1/N (measured worst: 6.3 % at
     // N = 64, 1.2 % at N = 256).
