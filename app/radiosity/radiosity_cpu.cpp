@@ -197,7 +197,10 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         double rowSeconds = pathSeconds;
         ProgressiveOptions progressive;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
-        progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+        // Eight rows a thread per miss: rows differ in cost (a shooter facing the cluttered part
+        // of a model draws more), and with two a thread one slow row left the other core idle
+        // (a 2 000-patch assembly: form factors about 10 % faster in wall time, same CPU time).
+        progressive.prefetch = 8 * std::max(1u, std::thread::hardware_concurrency());
         progressive.rowSeconds = &rowSeconds;
         const auto t0 = std::chrono::steady_clock::now();
         // Under a sky every patch has light to shoot: where they fit the cache, every row is made
