@@ -2,8 +2,13 @@
 #include "radiosity/hemicube_cpu.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -30,6 +35,9 @@ constexpr float kGuard = 2.0f;
 // A convex polygon gains at most one vertex per clip plane (4 + 5); a float-noisy, slightly
 // non-convex one at most half its vertex count per plane (4 -> 6 -> 9 -> 13 -> 19 -> 28).
 constexpr int kMaxPolygon = 32;
+// A polygon whose cell-centre box is at most this many cells wide has each row's cells tested one
+// by one: cheaper than searching for the span's ends, and the same cells.
+constexpr int kNarrowSpan = 8;
 
 struct Polygon {
     glm::vec3 v[kMaxPolygon];
@@ -71,6 +79,42 @@ int singleFace(const glm::vec3* corner, uint32_t count) {
         face = f;
     }
     return face;
+}
+
+// Which of the eight columns from `column` pass one edge's test, fl(ea pa + et) >= 0 (inclusive)
+// or > 0, as bits 0..7: the same products and sums, rounded the same way, as the one-cell test.
+inline uint32_t passMask8(const float* column, float ea, float et, bool inclusive) {
+    static_assert(kNarrowSpan == 8);
+#if defined(__SSE2__)
+    const __m128 a = _mm_set1_ps(ea), t = _mm_set1_ps(et), zero = _mm_setzero_ps();
+    const __m128 e0 = _mm_add_ps(_mm_mul_ps(a, _mm_loadu_ps(column)), t);
+    const __m128 e1 = _mm_add_ps(_mm_mul_ps(a, _mm_loadu_ps(column + 4)), t);
+    const __m128 p0 = inclusive ? _mm_cmpge_ps(e0, zero) : _mm_cmpgt_ps(e0, zero);
+    const __m128 p1 = inclusive ? _mm_cmpge_ps(e1, zero) : _mm_cmpgt_ps(e1, zero);
+    return uint32_t(_mm_movemask_ps(p0)) | uint32_t(_mm_movemask_ps(p1)) << 4;
+#else
+    uint32_t mask = 0;
+    for (int c = 0; c < kNarrowSpan; ++c) {
+        const float e = ea * column[c] + et;
+        mask |= uint32_t(inclusive ? e >= 0.0f : e > 0.0f) << c;
+    }
+    return mask;
+#endif
+}
+
+// ceil and floor to int of a cell coordinate: without SSE4.1 the library's are a long inline
+// sequence, and the cell-centre box takes four per polygon. Exactly std::ceil / std::floor for
+// |v| < 2^20 (cell coordinates are within a few cells of the face); a NaN gives INT_MIN, as the
+// conversion of std::ceil(NaN) does here, so the box comes out empty either way.
+inline int ceilToInt(float v) {
+    v = std::clamp(v, -1048576.0f, 1048576.0f);
+    const int t = int(v);
+    return float(t) < v ? t + 1 : t;
+}
+inline int floorToInt(float v) {
+    v = std::clamp(v, -1048576.0f, 1048576.0f);
+    const int t = int(v);
+    return float(t) > v ? t - 1 : t;
 }
 
 }  // namespace
@@ -158,7 +202,7 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
         const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
         faceOffset_[face + 1] = faceOffset_[face] + cells.x * cells.y;
-        cellA_[face].resize(cells.x);
+        cellA_[face].resize(cells.x + kNarrowSpan);  // padded for the narrow spans' eight-column test
         cellB_[face].resize(cells.y);
         for (uint32_t i = 0; i < cells.x; ++i) cellA_[face][i] = sh::hemicubeCellCentre(face, i, 0, n).x;
         for (uint32_t j = 0; j < cells.y; ++j) cellB_[face][j] = sh::hemicubeCellCentre(face, 0, j, n).y;
@@ -391,10 +435,10 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             // corner lie within 0.1 degree of the row or column (see docs/cad_assemblies.md).
             const sh::uvec2 cells = sh::hemicubeFaceCells(face, n);
             constexpr float kSlack = 1.0f / 64.0f;
-            const int i0 = std::max(0, int(std::ceil((lo.x + 1.0f) / cell - 0.5f - kSlack)));
-            const int i1 = std::min(int(cells.x) - 1, int(std::floor((hi.x + 1.0f) / cell - 0.5f + kSlack)));
-            const int j0 = std::max(0, int(std::ceil((lo.y - lowerB) / cell - 0.5f - kSlack)));
-            const int j1 = std::min(int(cells.y) - 1, int(std::floor((hi.y - lowerB) / cell - 0.5f + kSlack)));
+            const int i0 = std::max(0, ceilToInt((lo.x + 1.0f) / cell - 0.5f - kSlack));
+            const int i1 = std::min(int(cells.x) - 1, floorToInt((hi.x + 1.0f) / cell - 0.5f + kSlack));
+            const int j0 = std::max(0, ceilToInt((lo.y - lowerB) / cell - 0.5f - kSlack));
+            const int j1 = std::min(int(cells.y) - 1, floorToInt((hi.y - lowerB) / cell - 0.5f + kSlack));
             if (i0 > i1 || j0 > j1) continue;
 
             double area2 = 0.0;
@@ -436,6 +480,15 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
             float* depth = s.depth.data() + faceOffset_[face];
             uint32_t* item = s.item.data() + faceOffset_[face];
             const double* rowPrefix = rowPrefix_.data() + prefixOffset_[face];
+            // Where each edge crosses a cell row, in cell-column units, is affine in the row's
+            // coordinate: a first guess for the wide rows' search, made without a division.
+            float guessSlope[kMaxPolygon], guessOffset[kMaxPolygon];
+            for (int k = 0; k < m; ++k) {
+                const float inverse = edgeA[k] != 0.0f ? 1.0f / edgeA[k] : 0.0f;
+                guessSlope[k] = -edgeB[k] * inverse / cell;
+                guessOffset[k] = (1.0f - edgeC[k] * inverse) / cell - 0.5f;
+            }
+            const bool narrow = i1 - i0 < kNarrowSpan;
             float rowTerm[kMaxPolygon];
             for (int jj = j0; jj <= j1; ++jj) {
                 const float pb = cellB_[face][jj];
@@ -443,36 +496,47 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                 // The cells of this row inside every edge, as a span: each edge's test,
                 // fl(edgeA pa + rowTerm) >= 0 (or > 0), is monotone in pa because rounding is, so
                 // the cells passing it are a prefix or a suffix of the row and their intersection
-                // is one interval. Its ends are found from the real crossing, then moved cell by
-                // cell with the exact test, so the span holds exactly the cells a test of every
-                // cell would pass (the device's fragment test is that per-cell test).
+                // is one interval; the span holds exactly the cells a test of every cell would pass
+                // (the device's fragment test is that per-cell test).
+                auto pass = [&](int k, int ii) {
+                    const float e = edgeA[k] * cellA[ii] + rowTerm[k];
+                    return inclusive[k] ? e >= 0.0f : e > 0.0f;
+                };
                 int lo = i0, hi = i1;
-                for (int k = 0; k < m && lo <= hi; ++k) {
-                    const float ea = edgeA[k], et = rowTerm[k];
-                    const bool incl = inclusive[k];
-                    auto pass = [&](int ii) {
-                        const float e = ea * cellA[ii] + et;
-                        return incl ? e >= 0.0f : e > 0.0f;
-                    };
-                    if (ea == 0.0f) {
-                        if (!pass(lo)) hi = lo - 1;  // the same for every cell of the row
+                if (narrow) {
+                    // A box a few cells wide (nearly every polygon that covers a cell centre on a
+                    // big model): test each cell against every edge, without branches, as a bit
+                    // mask; its lowest and highest bits are the span. cellA_ is padded, so the
+                    // eight columns from i0 exist; the mask drops those past i1.
+                    uint32_t inside = (2u << (i1 - i0)) - 1u;
+                    for (int k = 0; k < m && inside != 0; ++k)
+                        inside &= passMask8(cellA + i0, edgeA[k], rowTerm[k], inclusive[k]);
+                    if (inside == 0) continue;
+                    lo = i0 + std::countr_zero(inside);
+                    hi = i0 + 31 - std::countl_zero(inside);
+                }
+                // Wider: each edge's end of the span is found from the real crossing, then moved
+                // cell by cell with the exact test.
+                for (int k = 0; k < m && lo <= hi && !narrow; ++k) {
+                    if (edgeA[k] == 0.0f) {
+                        if (!pass(k, lo)) hi = lo - 1;  // the same for every cell of the row
                         continue;
                     }
+                    const bool suffix = edgeA[k] > 0.0f;  // passing cells are a suffix, else a prefix
+                    if (pass(k, suffix ? lo : hi)) continue;  // the whole span passes: nothing moves
                     // First guess: the cell nearest the real crossing, clamped to [lo, hi].
-                    const float crossing = -et / ea;
-                    int guess = std::isfinite(crossing)
-                                    ? int(std::clamp((crossing + 1.0f) / cell - 0.5f, float(lo - 1), float(hi + 1)))
-                                    : lo;
+                    const float crossing = guessSlope[k] * pb + guessOffset[k];
+                    int guess = std::isfinite(crossing) ? int(std::clamp(crossing, float(lo - 1), float(hi + 1))) : lo;
                     guess = std::clamp(guess, lo, hi);
-                    if (ea > 0.0f) {  // passing cells are a suffix: find its first cell
+                    if (suffix) {  // find the suffix's first cell
                         int first = guess;
-                        while (first > lo && pass(first - 1)) --first;
-                        while (first <= hi && !pass(first)) ++first;
+                        while (first > lo && pass(k, first - 1)) --first;
+                        while (first <= hi && !pass(k, first)) ++first;
                         lo = first;
-                    } else {  // a prefix: find its last cell
+                    } else {  // the prefix's last cell
                         int last = guess;
-                        while (last < hi && pass(last + 1)) ++last;
-                        while (last >= lo && !pass(last)) --last;
+                        while (last < hi && pass(k, last + 1)) ++last;
+                        while (last >= lo && !pass(k, last)) --last;
                         hi = last;
                     }
                 }
@@ -489,8 +553,10 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
                     // with a front face at the same depth (a double-sided surface's two
                     // coincident patches), which otherwise went to the lower index and hid the
                     // surface's other side completely. hemicube.frag does the same.
+                    // (For w > 0, the only depths that can win, nextafter(w, 0) is the float whose
+                    // bits are one less: no library call per cell.)
                     float w = wa * cellA[ii] + wRow;
-                    if (backFace) w = std::nextafter(w, 0.0f);
+                    if (backFace && w > 0.0f) w = std::bit_cast<float>(std::bit_cast<uint32_t>(w) - 1u);
                     if (w > depthRow[ii]) {
                         depthRow[ii] = w;
                         itemRow[ii] = itemId;
