@@ -1,5 +1,5 @@
 #version 450
-// One element Jacobi sweep (radiosity/element_gathering.h): B_out[e] = E_e + rho_e sum_p F_e,p B_p
+// One element Jacobi sweep (radiosity/elements/element_gathering.h): B_out[e] = E_e + rho_e sum_p F_e,p B_p
 // for the element rows of this dispatch, B_p the area means of B_in (element_patch_mean.comp), and
 // the sweep's residual max |B_out - B_in| reduced with atomicMax on float bits (non-negative floats
 // order like their bit patterns), as jacobi.comp does for patches. LUZ_F64: double accumulation.

@@ -3,7 +3,7 @@
 // emitter mask the exposure needs. The second target is the visibility buffer (shared/raster.h)
 // the ray pass starts from (Weghorst, Hooper & Greenberg 1984's item buffer). Textured materials are shown as lightmaps are: the
 // interpolated irradiance / pi times the texel's reflectance, plus the texel's emission, so the
-// image keeps texture detail finer than the patches (radiosity/patch_textures.h). Sampling is shared/texture.h's
+// image keeps texture detail finer than the patches (radiosity/mesh/patch_textures.h). Sampling is shared/texture.h's
 // (wrap modes, nearest or bilinear, on linear values), as scene/texture_sampler.cpp's on the CPU.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/texture.h"

@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pathtrace/path_tracer.h"
-#include "radiosity/mesher.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/camera_math.h"
 #include "render/exr_io.h"

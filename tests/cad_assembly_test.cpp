@@ -1,4 +1,4 @@
-// CAD assemblies within the patch budget (radiosity/clustering.h): a generated assembly of ~300
+// CAD assemblies within the patch budget (radiosity/mesh/clustering.h): a generated assembly of ~300
 // separate parts (tests/support/cad_assembly.h) meshes into a patch count within 10 % of the
 // budget; clustering keeps every polygon in exactly one patch, the area, and its rules (one
 // material class, normal cone, extent); and a furnace built on the clustered assembly reads
@@ -9,11 +9,11 @@
 #include <map>
 #include <numbers>
 
-#include "radiosity/clustering.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/problem.h"
-#include "radiosity/solvers.h"
+#include "radiosity/mesh/clustering.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/solve/solvers.h"
 #include "support/cad_assembly.h"
 #include "support/scene_area.h"
 

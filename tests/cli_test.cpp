@@ -319,7 +319,7 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
         EXPECT_NEAR(a, b, 0.02 * b) << device;
         progressiveMean[std::string(device) == "gpu"] = a;
     }
-    // The gathering solvers with a patches x elements matrix (radiosity/element_gathering.h):
+    // The gathering solvers with a patches x elements matrix (radiosity/elements/element_gathering.h):
     // Gauss-Seidel on the CPU, Jacobi's sweeps on the device.
     for (const char* run : {"--device cpu --solver gauss-seidel", "--device gpu --solver jacobi"}) {
         const auto r = runLuz("render " + scene + " " + run + " --subdivide-threshold 0.05 -o " +

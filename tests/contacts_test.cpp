@@ -1,4 +1,4 @@
-// No light leaks where surfaces meet or cross (radiosity/contacts.h, Baum et al. 1991), on
+// No light leaks where surfaces meet or cross (radiosity/mesh/contacts.h, Baum et al. 1991), on
 // scenes/contacts.gltf: a closed 1 m room, a block standing on the floor (footprint x 0.23 .. 0.47,
 // z 0.57 .. 0.81), a 2 cm wall slab through the ceiling (x 0.56 .. 0.93, z 0.36 .. 0.38, up to
 // y 1.24) and a ceiling light. The footprint and the slab are off the 0.1 m grid, so uncut patches
@@ -9,12 +9,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/contacts.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/shooting.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/contacts.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 
@@ -297,7 +297,7 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
             // The pieces against the contacts and everywhere within 3 % (measured 2.1 %, a piece
             // against a contact, with the cuts by segments; 1.6 % with whole-line cuts: the x = 1
             // wall's patches 7 cm behind the slab's end, 6.6 % before near receivers' closed forms
-            // were averaged over four points, radiosity/shooting.cpp).
+            // were averaged over four points, radiosity/solve/shooting.cpp).
             EXPECT_GT(atContacts, 20u);
             EXPECT_LE(worstAtContacts, 0.03);
             EXPECT_LE(worst, 0.03);

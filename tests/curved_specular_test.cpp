@@ -1,4 +1,4 @@
-// Extended form factors through curved mirrors and glass (radiosity/specular_paths.h; Sillion &
+// Extended form factors through curved mirrors and glass (radiosity/form_factors/specular_paths.h; Sillion &
 // Puech 1989) reflect and refract about the glTF NORMALs interpolated over each facet (shading
 // normals, Phong 1975; raytrace/shading_normals.h), with the ray pass's guard. Physics checked: a
 // faceted mirror sphere with its exact NORMALs sends each wall patch's hemicube to the walls as the
@@ -11,10 +11,10 @@
 #include <cstdio>
 #include <numbers>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/specular_paths.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/form_factors/specular_paths.h"
 #include "raytrace/accel.h"
 #include "scene/gltf_loader.h"
 #include "scene/materials.h"

@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
-#include "radiosity/mesher.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"

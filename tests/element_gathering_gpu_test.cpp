@@ -1,4 +1,4 @@
-// The element Jacobi sweep on the Vulkan device (radiosity/element_jacobi_gpu.h) against the CPU's
+// The element Jacobi sweep on the Vulkan device (radiosity/elements/element_jacobi_gpu.h) against the CPU's
 // (element_gathering.h): the same matrix gives the same element radiosities, in float and double,
 // and `--device gpu --solver jacobi --subdivide-threshold` gives the CPU's elements and values.
 #include <gtest/gtest.h>
@@ -6,11 +6,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "radiosity/element_gathering.h"
-#include "radiosity/element_jacobi_gpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
+#include "radiosity/elements/element_gathering.h"
+#include "radiosity/elements/element_jacobi_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
 #include "support/radiosity_system.h"

@@ -1,4 +1,4 @@
-// The gathering solvers over patches and elements (radiosity/element_gathering.h: Jacobi,
+// The gathering solvers over patches and elements (radiosity/elements/element_gathering.h: Jacobi,
 // Gauss-Seidel and direct with a patches x elements matrix, adaptive subdivision resuming from the
 // current solution) against physics: furnaces, area means, the element equation, agreement of the
 // four element solvers, and the patch solvers as the case of one element per patch.
@@ -9,9 +9,9 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "radiosity/element_gathering.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/elements/element_gathering.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
 #include "support/test_support.h"
@@ -51,7 +51,7 @@ TEST(ElementGathering, FurnaceGivesEOverOneMinusRhoForEverySolver) {
         for (size_t i = 0; i < e.elements.size(); ++i)
             for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(e.elementRadiosity[i][c] - expected));
         // The rows are receiver factors, scaled so each shooter delivers exactly what its hemicube
-        // sees (radiosity/shooting.h): per-shot energy exact, per element a zero-mean pattern of
+        // sees (radiosity/solve/shooting.h): per-shot energy exact, per element a zero-mean pattern of
         // the factors' view (measured 1.55e-3 of E / (1 - rho); 1e-5 before the scaling, when the
         // closed forms' columns summed to 1 and their rows did not).
         EXPECT_LT(worst, 3e-3 * expected) << solverName(solver);

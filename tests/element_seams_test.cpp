@@ -1,4 +1,4 @@
-// Creases between element levels (radiosity/element_display.h) on the Cornell box at 125 patches
+// Creases between element levels (radiosity/elements/element_display.h) on the Cornell box at 125 patches
 // with --subdivide-threshold 0.05, where docs/elements.md saw them: along every big element's edge
 // the drawn value is the line between the edge's ends at every depth of splitting (no dip or peak
 // at a point a finer neighbour split twice), and the fan an element next to finer ones is drawn as
@@ -11,9 +11,9 @@
 #include <functional>
 #include <unordered_map>
 
-#include "radiosity/element_display.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/elements/element_display.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 

@@ -1,5 +1,5 @@
-// The patches-and-elements solve in slices (radiosity/element_stepper.h) and its split pass on its
-// own (radiosity/element_split.h): slicing changes nothing (the same shots, splits and B, bit for
+// The patches-and-elements solve in slices (radiosity/elements/element_stepper.h) and its split pass on its
+// own (radiosity/elements/element_split.h): slicing changes nothing (the same shots, splits and B, bit for
 // bit, as solveElements), the mesh version says when the elements changed, and a split shares out
 // what the parents received whatever found that light.
 #include <gtest/gtest.h>
@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "radiosity/element_split.h"
-#include "radiosity/element_stepper.h"
-#include "radiosity/mesher.h"
+#include "radiosity/elements/element_split.h"
+#include "radiosity/elements/element_stepper.h"
+#include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 

@@ -1,4 +1,4 @@
-// Patches and elements on the Vulkan device (radiosity/element_rows_gpu.h): a GPU hemicube from a
+// Patches and elements on the Vulkan device (radiosity/elements/element_rows_gpu.h): a GPU hemicube from a
 // patch over the elements equals the CPU's, and the whole adaptive solve agrees on both devices.
 #include <gtest/gtest.h>
 
@@ -6,13 +6,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/element_rows.h"
-#include "radiosity/element_shooter_gpu.h"
-#include "radiosity/elements.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
+#include "radiosity/elements/element_rows.h"
+#include "radiosity/elements/element_shooter_gpu.h"
+#include "radiosity/elements/elements.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
 #include "support/radiosity_system.h"

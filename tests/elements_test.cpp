@@ -1,5 +1,5 @@
 // Patches and elements (Cohen, Greenberg, Immel & Brock 1986) and adaptive subdivision
-// (radiosity/elements.h, element_solver.h, subdivision.h, element_display.h) against physics:
+// (radiosity/elements/elements.h, element_solver.h, subdivision.h, element_display.h) against physics:
 // furnaces, area means, energy kept through a split, elements gathering at an analytic shadow
 // boundary, and a Gouraud mesh without cracks at the T-junctions the splits leave.
 #include <gtest/gtest.h>
@@ -9,11 +9,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/element_display.h"
-#include "radiosity/mesher.h"
-#include "radiosity/patch_textures.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/elements/element_display.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/mesh/patch_textures.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
 #include "support/gltf_writer.h"

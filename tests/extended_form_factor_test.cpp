@@ -1,4 +1,4 @@
-// Extended form factors (radiosity/specular_paths.h; Wallace, Cohen & Greenberg 1987, Sillion &
+// Extended form factors (radiosity/form_factors/specular_paths.h; Wallace, Cohen & Greenberg 1987, Sillion &
 // Puech 1989): hemicube cells that see a mirror continue through it, so light reflected by ideal
 // specular surfaces reaches the radiosity. Physics checked: the mirror furnace (a closed cube with
 // one lossless mirror wall is, seen from its diffuse walls, a closed 1 x 1 x 2 box: B = E / (1 -
@@ -9,10 +9,10 @@
 #include <array>
 #include <cmath>
 
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/specular_paths.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/form_factors/specular_paths.h"
 #include "support/mirror_box.h"
 
 namespace luz {

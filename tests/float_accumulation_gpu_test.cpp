@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include "radiosity/progressive_gpu.h"
-#include "radiosity/solvers.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/solve/solvers.h"
 #include "support/radiosity_system.h"
 #include "vk/context.h"
 

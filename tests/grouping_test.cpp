@@ -1,4 +1,4 @@
-// Grouping small triangles into patches (radiosity/grouping.h): a 100k-triangle model meets the
+// Grouping small triangles into patches (radiosity/mesh/grouping.h): a 100k-triangle model meets the
 // patch budget, groups are connected, compact and within their normal cone, the mesh stays
 // crack-free next to subdivided large triangles, and the physics holds on grouped patches
 // (furnace, row sums, reciprocity, smooth vertex radiosity).
@@ -10,11 +10,11 @@
 #include <map>
 #include <numbers>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/shooting.h"
-#include "radiosity/solvers.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/solvers.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "support/fine_meshes.h"
 #include "support/scene_area.h"
 
@@ -202,7 +202,7 @@ TEST(Grouping, FurnaceOfFineTrianglesReachesPiLeOverOneMinusRho) {
         },
         problem, so);
     EXPECT_TRUE(r.converged) << r.message;
-    // 2 %: shots deliver exactly what the shooter's hemicube sees (radiosity/shooting.h), which
+    // 2 %: shots deliver exactly what the shooter's hemicube sees (radiosity/solve/shooting.h), which
     // leaves a per-patch pattern of the receiver factors' view: measured 1.4 % (0.5 % before the
     // scaling, whose columns summed to 1 here), the groups' single hemicube at their centre being
     // the coarsest view of the lot. The matrix solvers above stay within 0.5 %.

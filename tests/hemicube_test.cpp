@@ -10,7 +10,7 @@
 #include <tbb/global_control.h>
 
 #include "core/error.h"
-#include "radiosity/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
 #include "support/patch_builder.h"
 #include "shared/hemicube.h"
 

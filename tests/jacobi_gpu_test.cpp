@@ -6,12 +6,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/jacobi_gpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/jacobi_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 #include "support/agreement.h"
 #include "support/radiosity_system.h"

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/scene_camera.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
 #include "render/subpixel.h"

@@ -9,8 +9,8 @@
 #include <numbers>
 #include <random>
 
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "raytrace/bvh.h"
 #include "raytrace/direct_light.h"
 #include "raytrace/light_buffer.h"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <map>
 
-#include "radiosity/mesher.h"
+#include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "support/scene_area.h"
 #include "support/test_support.h"
@@ -22,7 +22,7 @@ TEST(Mesher, PatchesAreNoLargerThanThePatchSize) {
         const PatchMesh mesh = meshScene(scene, o);
         ASSERT_GT(mesh.size(), 100u);
         // Grid cells' edges are at most the size; a piece cut from a cell at a contact
-        // (radiosity/contacts.h) lies inside it, so its edges are at most the cell's diagonal.
+        // (radiosity/mesh/contacts.h) lies inside it, so its edges are at most the cell's diagonal.
         const float bound = 0.05f * (contacts ? std::sqrt(2.0f) : 1.0f) * (1.0f + 1e-5f);  // float rounding only
         for (const auto& p : mesh.patches)
             for (uint32_t k = 0; k < p.cornerCount; ++k) {
@@ -44,7 +44,7 @@ TEST(Mesher, KeepsTheAreaAndOrientation) {
     }
     // The Cornell quads are slightly non-planar, so bilinear patches differ from the input
     // triangles' area by well under 0.1 %. The floor under the blocks is culled as hidden
-    // (radiosity/contacts.h): it is counted apart.
+    // (radiosity/mesh/contacts.h): it is counted apart.
     EXPECT_GT(mesh.contacts.hiddenArea, 0.0);
     EXPECT_NEAR(area + mesh.contacts.hiddenArea, test::sceneTriangleArea(scene), 1e-3 * area);
     // Floor patches face up, the light faces down.

@@ -9,7 +9,7 @@
 #include "metrics/form_factor_error.h"
 #include "metrics/image_error.h"
 #include "metrics/patch_error.h"
-#include "radiosity/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
 #include "support/patch_builder.h"
 
 namespace luz {

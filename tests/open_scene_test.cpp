@@ -11,9 +11,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"

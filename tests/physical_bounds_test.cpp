@@ -1,4 +1,4 @@
-// The physical bounds checked after every solve (radiosity/physical_bounds.h, issue 16 item 3):
+// The physical bounds checked after every solve (radiosity/solve/physical_bounds.h, issue 16 item 3):
 // the bound's value, the tolerance it allows, and the error luz render stops with.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "radiosity/physical_bounds.h"
+#include "radiosity/solve/physical_bounds.h"
 
 namespace luz {
 namespace {

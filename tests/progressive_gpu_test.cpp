@@ -5,12 +5,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/shooting.h"
-#include "radiosity/mesher.h"
-#include "radiosity/progressive_gpu.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/solve/shooting.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 #include "support/agreement.h"
 #include "support/radiosity_system.h"
@@ -135,7 +135,7 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
 }
 
 // Furnace with GPU hemicubes: B = pi L_e / (1 - rho) within 1 %. Each shot delivers exactly what
-// the shooter's hemicube sees (radiosity/shooting.h), so the total is exact; per patch the receiver
+// the shooter's hemicube sees (radiosity/solve/shooting.h), so the total is exact; per patch the receiver
 // factors' view leaves a zero-mean pattern (measured 0.50 %).
 TEST(ProgressiveGpu, FurnaceWithGpuHemicubes) {
     vk::Context context(validated());

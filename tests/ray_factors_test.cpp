@@ -1,4 +1,4 @@
-// Ray-cast receiver factors (radiosity/ray_factors.h) against closed forms: unoccluded they are
+// Ray-cast receiver factors (radiosity/form_factors/ray_factors.h) against closed forms: unoccluded they are
 // the closed form (Lambert's polygon formula), at a small receiver's centre or as a large one's
 // area mean (the classical area-to-area value), behind a half-plane that hides exactly half of
 // the shooter they are the closed form of the visible half, and behind a wall 0.
@@ -6,8 +6,8 @@
 
 #include <array>
 
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/ray_factors.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/form_factors/ray_factors.h"
 
 namespace luz {
 namespace {

@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "radiosity/mesher.h"
-#include "radiosity/problem.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
 #include "render/composite_gpu.h"

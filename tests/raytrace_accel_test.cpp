@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "radiosity/mesher.h"
+#include "radiosity/mesh/mesher.h"
 #include "raytrace/accel.h"
 #include "raytrace/trace_scene.h"
 #include "scene/gltf_loader.h"

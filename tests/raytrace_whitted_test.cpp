@@ -9,9 +9,9 @@
 
 #include <tbb/task_arena.h>
 
-#include "radiosity/mesher.h"
-#include "radiosity/problem.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/gltf_loader.h"
 #include "scene/materials.h"

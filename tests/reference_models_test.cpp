@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "radiosity/analytic_form_factor.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"

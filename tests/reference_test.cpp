@@ -13,7 +13,7 @@
 
 #include "metrics/form_factor_error.h"
 #include "pathtrace/path_tracer.h"
-#include "radiosity/analytic_form_factor.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"
 #include "scene/gltf_loader.h"

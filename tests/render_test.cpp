@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "render/camera_math.h"
 #include "render/exr_io.h"
 #include "render/gouraud_raster.h"

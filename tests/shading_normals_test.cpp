@@ -11,9 +11,9 @@
 #include <random>
 
 #include "pathtrace/path_tracer.h"
-#include "radiosity/mesher.h"
-#include "radiosity/problem.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/gltf_loader.h"
 #include "shared/ray_math.h"

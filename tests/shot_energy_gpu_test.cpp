@@ -11,12 +11,12 @@
 #include <tuple>
 #include <cmath>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/physical_bounds.h"
-#include "radiosity/progressive_gpu.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/solve/physical_bounds.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/solvers.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 #include "support/radiosity_system.h"

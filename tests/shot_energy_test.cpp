@@ -10,12 +10,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/physical_bounds.h"
-#include "radiosity/progressive_stepper.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/shooting.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/physical_bounds.h"
+#include "radiosity/solve/progressive_stepper.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/solve/shooting.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 #include "support/mirror_box.h"

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "raytrace/sky_light.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"

@@ -10,13 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "radiosity/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
 #include "render/exr_io.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/jacobi_gpu.h"
-#include "radiosity/progressive_gpu.h"
-#include "radiosity/radiosity_gpu.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/solve/jacobi_gpu.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
+#include "radiosity/solve/solvers.h"
 #include "support/extreme_scenes.h"
 #include "support/patch_builder.h"
 #include "support/radiosity_system.h"

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/shooting.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/solvers.h"
 #include "support/extreme_scenes.h"
 #include "support/patch_builder.h"
 #include "support/radiosity_system.h"

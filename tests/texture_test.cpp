@@ -1,5 +1,5 @@
 // Textured patches (issue 10 item 2): each patch's reflectance and emission are the texture's
-// mean over the patch (radiosity/patch_textures.h), through the loader's texture coordinate sets
+// mean over the patch (radiosity/mesh/patch_textures.h), through the loader's texture coordinate sets
 // and KHR_texture_transform. Scenes from tests/data/wild (tools/make_wild_scenes.py): a 1 m floor
 // with an 8 x 8 checker of sRGB codes 255 and 64 (linear 1 and 0.0513), nearest filtering.
 //
@@ -9,8 +9,8 @@
 
 #include <cmath>
 
-#include "radiosity/mesher.h"
-#include "radiosity/problem.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/problem.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 

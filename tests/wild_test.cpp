@@ -21,9 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "radiosity/analytic_form_factor.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
+#include "radiosity/form_factors/analytic_form_factor.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
 #include "raytrace/sky_light.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/exr_io.h"

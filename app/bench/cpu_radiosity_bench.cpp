@@ -8,10 +8,10 @@
 #include <thread>
 
 #include "core/strings.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
-#include "radiosity/shooting.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 
 namespace luz {

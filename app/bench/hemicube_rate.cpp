@@ -14,9 +14,9 @@
 
 #include "core/cpu_time.h"
 #include "core/strings.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/hemicube_gpu.h"
-#include "radiosity/mesher.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
 

@@ -10,8 +10,8 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/solvers.h"
 #include "raytrace/accel.h"
 
 namespace luz {
@@ -39,8 +39,8 @@ struct RenderOptions {
     HemicubeRaster hemicubeRaster = HemicubeRaster::compute;  // --hemicube-raster: the device's hemicube faces
     float patchSize = 0.0f;            // metres; 0: use maxPatches
     uint32_t maxPatches = 0;           // 0: from the quality preset
-    bool contacts = true;              // split at contacts, cull hidden patches (radiosity/contacts.h)
-    double subdivideThreshold = 0.0;   // adaptive subdivision of elements (radiosity/subdivision.h); 0: off
+    bool contacts = true;              // split at contacts, cull hidden patches (radiosity/mesh/contacts.h)
+    double subdivideThreshold = 0.0;   // adaptive subdivision of elements (radiosity/mesh/subdivision.h); 0: off
     float minElementSize = 0.0f;       // metres; 0: at most 3 splits below a patch
     double tolerance = 1e-3;
     uint32_t maxIterations = 0;        // 0: the solver's default

@@ -14,11 +14,11 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
-#include "radiosity/element_display.h"
-#include "radiosity/mesher.h"
-#include "radiosity/radiosity_cpu.h"
-#include "radiosity/radiosity_gpu.h"
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/elements/element_display.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/indirect_light.h"
 #include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
@@ -126,7 +126,7 @@ int runRender(const RenderOptions& optionsIn) {
                        "patch size", mesh.groupedPatches, mesh.groupedPolygons));
     if (mesh.clustering.clusters > 0)
         log::info(strf("more separate surfaces than the budget: %zu patches clustered across surfaces into %zu "
-                       "(radiosity/clustering.h)", mesh.clustering.patchesBefore, mesh.size()));
+                       "(radiosity/mesh/clustering.h)", mesh.clustering.patchesBefore, mesh.size()));
     if (!(options.patchSize > 0.0f) && mesh.size() > size_t(options.maxPatches) * 11 / 10)
         log::warn(strf("%zu patches for a budget of %u: the scene has more separate surfaces than the budget and "
                        "clustering could not merge them further (patches of one material, facing within 30 degrees "
@@ -153,7 +153,7 @@ int runRender(const RenderOptions& optionsIn) {
     settings.elements.subdivision.threshold = options.subdivideThreshold;
     settings.elements.subdivision.minElementSize = options.minElementSize;
     settings.specular = {options.maxDepth, options.minWeight};
-    // Extended form factors (light through mirrors and glass, radiosity/specular_paths.h) are made
+    // Extended form factors (light through mirrors and glass, radiosity/form_factors/specular_paths.h) are made
     // by CPU hemicubes only: the device's would be the old rows, in which specular surfaces absorb,
     // so the radiosity stage of such a scene runs on the CPU on every device (said in the log).
     Device radiosityDevice = plan.radiosity;
@@ -167,7 +167,7 @@ int runRender(const RenderOptions& optionsIn) {
     }
     if (anySpecular && settings.specular.maxDepth > 0 && settings.useElements())
         log::warn(scene.source.string() + ": with elements, light through mirrors and glass reaches split elements only "
-                  "in part: their re-gathering shadow rays (radiosity/ray_factors.h) do not follow specular paths "
+                  "in part: their re-gathering shadow rays (radiosity/form_factors/ray_factors.h) do not follow specular paths "
                   "(docs/extended_form_factors.md)");
     RadiositySolution solution;
     ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
@@ -223,7 +223,7 @@ int runRender(const RenderOptions& optionsIn) {
     if (solution.result.converged) log::info(solution.result.message);
     else log::warn(solution.result.message);
     // Physics bounds the answer whatever the scene: a value outside them is a bug, and nothing is
-    // written (radiosity/physical_bounds.h).
+    // written (radiosity/solve/physical_bounds.h).
     const std::string solverLabel = strf("%s solve on the %s", solverName(options.solver),
                                          stats.solveDevice == "cpu" ? "CPU" : "device");
     checkPhysicalBounds(solution.result.radiosity, solution.bound, solution.result.errorBound, scene.source.string(),
@@ -232,7 +232,7 @@ int runRender(const RenderOptions& optionsIn) {
         checkPhysicalBounds(solution.elements->elementRadiosity, solution.bound, solution.result.errorBound,
                             scene.source.string(), solverLabel, "element");
 
-    // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/element_display.h).
+    // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/elements/element_display.h).
     const PatchMesh& shaded = solution.elements ? display.mesh : mesh;
     // --direct pixel: the patches (elements) show B without the direct light their first shot
     // received; the ray pass adds each pixel's own (raytrace/indirect_light.h).

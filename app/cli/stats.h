@@ -15,9 +15,9 @@ struct RunStats {
     size_t triangles = 0;          // scene triangles after loading (strips and fans expanded)
     uint32_t sceneIndex = 0;       // which glTF scene of the file was rendered
     size_t degenerateTriangles = 0;
-    size_t patchesCut = 0;     // split along contacts (radiosity/contacts.h)
+    size_t patchesCut = 0;     // split along contacts (radiosity/mesh/contacts.h)
     size_t patchesHidden = 0;  // culled as hidden inside closed geometry
-    size_t elements = 0;       // receiving elements (radiosity/elements.h): = patches without subdivision
+    size_t elements = 0;       // receiving elements (radiosity/elements/elements.h): = patches without subdivision
     uint32_t subdivisionPasses = 0;  // adaptive subdivision passes that split something
     uint32_t hemicube = 0;
     std::string solver;

@@ -5,8 +5,8 @@
 
 #include <cstdint>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/patch_mesh.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/patch_mesh.h"
 
 namespace luz {
 

@@ -13,7 +13,7 @@ std::vector<PatchSample> patchSamples(const PatchMesh& mesh, const Patch& patch,
     k = std::max(k, 1u);
     std::vector<PatchSample> out;
     if (patch.extraCount > 0) {
-        // A grouped patch (radiosity/grouping.h: many small triangles): its polygons are the
+        // A grouped patch (radiosity/mesh/grouping.h: many small triangles): its polygons are the
         // strata, one sample at each one's centroid, weighted by its area.
         double total = 0.0;
         for (uint32_t q = 0; q < patch.polygonCount(); ++q) {

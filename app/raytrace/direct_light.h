@@ -11,7 +11,7 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "raytrace/shadow_rays.h"
 #include "scene/scene.h"
 

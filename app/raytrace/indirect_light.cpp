@@ -8,9 +8,9 @@
 
 #include "core/error.h"
 #include "core/strings.h"
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/problem.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/solve/radiosity_cpu.h"
 
 namespace luz {
 

@@ -7,7 +7,7 @@
 // received: the punctual lights' and the sky's (already in the problem's E as rho_i H_i, so that
 // part is E_problem - E_scene), and the area emitters', sum_j F_ij E_j over the emitting patches
 // j, with F_ij from each emitter's own shooting hemicube (the receiver factors progressive
-// refinement shoots with, radiosity/shooting.h). R keeps the emission E and every bounce after
+// refinement shoots with, radiosity/solve/shooting.h). R keeps the emission E and every bounce after
 // the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
 #pragma once
 
@@ -17,7 +17,7 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "scene/scene.h"
 
 namespace luz {

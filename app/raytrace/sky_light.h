@@ -23,7 +23,7 @@
 #include <span>
 #include <vector>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "scene/scene.h"
 
 namespace luz {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "radiosity/vertex_radiosity.h"
+#include "radiosity/mesh/vertex_radiosity.h"
 
 namespace luz {
 

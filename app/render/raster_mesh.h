@@ -1,5 +1,5 @@
 // The triangles the Gouraud pass draws: patch corners carrying radiance B / pi, and for textured
-// materials (radiosity/patch_textures.h) irradiance / pi with texture coordinates, so the fragment
+// materials (radiosity/mesh/patch_textures.h) irradiance / pi with texture coordinates, so the fragment
 // stage shows irradiance x texel reflectance / pi + texel emission (a lightmap).
 #pragma once
 
@@ -7,7 +7,7 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "render/gouraud_raster.h"
 #include "scene/scene.h"
 

@@ -1,9 +1,9 @@
-// luz view with --subdivide-threshold: patches and elements (radiosity/element_stepper.h) solved
+// luz view with --subdivide-threshold: patches and elements (radiosity/elements/element_stepper.h) solved
 // in slices between frames, as LiveSolver does for patches, so the window shows the image from
 // the first frame (unlit but for the emitters and the ambient estimate) and it improves as shots
 // and subdivision passes land. It is the solve of `luz render --device cpu` (the same problem,
 // options and stepper), so once done the screenshot is render's. Each change gives the window a
-// new ElementFrame: the elements' Gouraud mesh (T-junctions mended, radiosity/element_display.h),
+// new ElementFrame: the elements' Gouraud mesh (T-junctions mended, radiosity/elements/element_display.h),
 // its vertex radiosity, and the element outlines for the wireframe toggle, so a user sees where
 // the resolution went. A split changes the mesh (Change::mesh: re-upload it), a shot only the
 // radiosity. A new emitter strength or a restart starts again from one element per patch,
@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "cli/options.h"
-#include "radiosity/element_display.h"
-#include "radiosity/element_rows.h"
-#include "radiosity/patch_mesh.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/elements/element_display.h"
+#include "radiosity/elements/element_rows.h"
+#include "radiosity/mesh/patch_mesh.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "scene/scene.h"
 #include "view/live_solver.h"
 
@@ -51,7 +51,7 @@ public:
     Change step(std::chrono::duration<double> budget);
     bool done() const;
     // The finished solve has passed the physical bounds check, patches and elements, as luz render
-    // checks them (radiosity/physical_bounds.h; false while it runs). A violation throws
+    // checks them (radiosity/solve/physical_bounds.h; false while it runs). A violation throws
     // luz::Error from step(): the window then closes with exit 1.
     bool boundsChecked() const { return boundsChecked_; }
     void setPaused(bool paused) { paused_ = paused; }

@@ -9,9 +9,9 @@
 
 #include "core/error.h"
 #include "core/strings.h"
-#include "radiosity/physical_bounds.h"
-#include "radiosity/progressive_stepper.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/solve/physical_bounds.h"
+#include "radiosity/solve/progressive_stepper.h"
+#include "radiosity/solve/radiosity_cpu.h"
 
 namespace luz::view {
 namespace {
@@ -103,7 +103,7 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
     }
     stepSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
     if (done() && !boundsChecked_) {
-        // The bounds physics gives, as luz render checks them (radiosity/physical_bounds.h): a
+        // The bounds physics gives, as luz render checks them (radiosity/solve/physical_bounds.h): a
         // violation is a bug, so the window stops with it (exit 1) rather than show it.
         boundsChecked_ = true;
         const double bound = stepper_ ? stepper_->result().errorBound : errorBound(residual_, q_);

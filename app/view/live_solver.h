@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/patch_mesh.h"
-#include "radiosity/problem.h"
-#include "radiosity/solvers.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/patch_mesh.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/solve/solvers.h"
 #include "raytrace/sky_light.h"
 #include "scene/scene.h"
 
@@ -72,7 +72,7 @@ public:
     // Works for about `budget` (a shot, a batch of rows or a sweep may overrun it); nothing when
     // paused or done. Returns true when the solution shown changed. When the solve finishes it
     // checks the physical bounds as luz render does and throws luz::Error on a violation
-    // (radiosity/physical_bounds.h): the window then closes with exit 1.
+    // (radiosity/solve/physical_bounds.h): the window then closes with exit 1.
     bool step(std::chrono::duration<double> budget);
     bool done() const;
     void setPaused(bool paused) { paused_ = paused; }

@@ -3,7 +3,7 @@
 
 #include <charconv>
 
-#include "radiosity/solvers.h"
+#include "radiosity/solve/solvers.h"
 
 namespace luz::view {
 namespace {

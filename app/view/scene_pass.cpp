@@ -6,7 +6,7 @@
 #include <map>
 #include <set>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "render/visibility.h"
 #include "shared/raster.h"
 #include "shared/view.h"

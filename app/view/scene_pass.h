@@ -10,7 +10,7 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "render/gouraud_raster.h"
 #include "render/image.h"
 #include "render/raster_texture_set.h"

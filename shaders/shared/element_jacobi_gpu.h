@@ -1,6 +1,6 @@
 // Layouts of the element Jacobi sweep (element_jacobi.comp, element_patch_mean.comp), shared by
 // C++ and GLSL: patches and elements, B_e = E_e + rho_e sum_p F_e,p B_p with B_p the area mean of
-// p's elements (radiosity/element_gathering.h).
+// p's elements (radiosity/elements/element_gathering.h).
 #ifndef LUZ_SHARED_ELEMENT_JACOBI_GPU_H
 #define LUZ_SHARED_ELEMENT_JACOBI_GPU_H
 

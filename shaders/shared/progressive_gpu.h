@@ -12,11 +12,11 @@ const uint kSelectWorkgroupSize = 256u;
 const uint kDistributeWorkgroupSize = 64u;
 const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's unit
 // Receivers larger than this times the shooter's area take the closed form from the shooter's
-// centre, by reciprocity (radiosity/shooting.cpp, kReceiverCentredAreaRatio).
+// centre, by reciprocity (radiosity/solve/shooting.cpp, kReceiverCentredAreaRatio).
 const float kReceiverCentredAreaRatio = 16.0f;
 const float kShooterPointDistanceRatio = 10.0f;  // and only where the shooter's size is under 1/10 of the distance
-const float kNearReceiverRatio = 2.0f;  // radiosity/shooting.h: four points a polygon for near receivers
-const float kFarPolygonRatio = 16.0f;   // radiosity/shooting.h: the closed form's far field
+const float kNearReceiverRatio = 2.0f;  // radiosity/solve/shooting.h: four points a polygon for near receivers
+const float kFarPolygonRatio = 16.0f;   // radiosity/solve/shooting.h: the closed form's far field
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {
@@ -97,7 +97,7 @@ struct ElementShootPush {
 // invocation per receiver, for patches and for elements): F_ji by shooting.h's rule, at most
 // min(1, A_i / A_j), into factor[j]; each workgroup's sums (x: sum_j A_j F_ji, y: sum_j F_ij of the
 // hemicube) into partials[workgroup], from which the distribution scales the shot so it never
-// sends more than the shooter's hemicube sees (radiosity/shooting.h: conserveShot). Bindings:
+// sends more than the shooter's hemicube sees (radiosity/solve/shooting.h: conserveShot). Bindings:
 const uint kFactorShooters = 0u;   // PatchGpu[shooters]
 const uint kFactorReceivers = 1u;  // PatchGpu[receivers]
 const uint kFactorPolygons = 2u;   // PolygonGpu[]: both's polygons

@@ -10,8 +10,8 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
-#include "radiosity/problem.h"
+#include "radiosity/mesh/patch_mesh.h"
+#include "radiosity/solve/problem.h"
 
 namespace luz::test {
 

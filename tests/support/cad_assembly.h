@@ -4,7 +4,7 @@
 // part), parts pressed together (coincident faces), touching, interpenetrating (bolts sunk into
 // blocks, rails through tubes), nested (a hidden box inside each block), tiny bolts next to a big
 // plate. Lit: inside a closed room with a ceiling light panel. Unlit: open, on a ground plate,
-// lit by luz's default sky. For the clustering of parts into patches (radiosity/clustering.h),
+// lit by luz's default sky. For the clustering of parts into patches (radiosity/mesh/clustering.h),
 // from tests (cadScene) and from the command line (tests/tools/make_cad_assembly.cpp).
 #pragma once
 

@@ -8,8 +8,8 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/element_solver.h"
-#include "radiosity/radiosity_cpu.h"
+#include "radiosity/elements/element_solver.h"
+#include "radiosity/solve/radiosity_cpu.h"
 
 namespace luz::test {
 

@@ -4,7 +4,7 @@
 
 #include <numbers>
 
-#include "radiosity/problem.h"
+#include "radiosity/solve/problem.h"
 #include "support/patch_builder.h"
 
 namespace luz::test {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 #include "support/patch_builder.h"
 
 namespace luz::test {

@@ -1,4 +1,4 @@
-// Closed boxes with mirror walls for the extended form factors' tests (radiosity/specular_paths.h):
+// Closed boxes with mirror walls for the extended form factors' tests (radiosity/form_factors/specular_paths.h):
 // the cube [0, 1]^3, inward normals, each face k x k patches; diffuse walls emit E and reflect
 // rho, the mirror faces reflect k_r (metallic 1, roughness 0, base colour k_r) and emit nothing.
 #pragma once

@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "radiosity/patch_mesh.h"
+#include "radiosity/mesh/patch_mesh.h"
 
 namespace luz::test {
 

@@ -1,8 +1,8 @@
 // A meshed scene and its CPU hemicube matrix, for solver tests.
 #include "support/radiosity_system.h"
 
-#include "radiosity/hemicube_cpu.h"
-#include "radiosity/mesher.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "radiosity/patch_mesh.h"
-#include "radiosity/problem.h"
+#include "radiosity/mesh/patch_mesh.h"
+#include "radiosity/solve/problem.h"
 #include "scene/scene.h"
 #include "vk/context.h"
 

@@ -16,7 +16,7 @@
 #include <embree3/rtcore.h>
 
 #include "core/error.h"
-#include "radiosity/mesher.h"
+#include "radiosity/mesh/mesher.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/gltf_loader.h"
 

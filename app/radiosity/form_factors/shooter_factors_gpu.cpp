@@ -1,0 +1,45 @@
+// Every shooter's receiver factors on the device (see shooter_factors_gpu.h).
+#include "radiosity/form_factors/shooter_factors_gpu.h"
+
+#include <algorithm>
+
+#include "shared/progressive_gpu.h"
+#include "spirv/progressive_factors_comp.h"
+#include "vk/compute.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace luz {
+
+ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
+                                     const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
+                                     const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
+                                     bool elements, double* gpuMs) {
+    ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount * receiverCount)),
+                          vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount))};
+    vk::ComputeKernel kernel(context, spirv_progressive_factors_comp, shared::kFactorBindings,
+                             sizeof(shared::FactorBatchPush), 1);
+    // progressive_factors.comp reads no shot state (binding kFactorState): any buffer will do.
+    const VkDescriptorSet set = kernel.makeSet(
+        {&shooters, &receivers, &polygons, &out.landing, &rows, &coverage, &first, &out.factors, &out.landing});
+    // About 2^18 receiver factors per submission (a few closed forms each, ~0.1 s on lavapipe):
+    // bounded work however large the scene.
+    const uint32_t perSubmit = uint32_t(std::clamp<uint64_t>((uint64_t(1) << 18) / std::max(receiverCount, 1u), 1, 65535));
+    vk::GpuTimer timer(context, 1);
+    for (uint32_t done = 0; done < shooterCount; done += perSubmit) {
+        const uint32_t count = std::min(perSubmit, shooterCount - done);
+        context.submitAndWait("receiver factors of the shooters", [&](VkCommandBuffer cmd) {
+            timer.reset(cmd);
+            const uint32_t scope = timer.begin(cmd, "shooter factors");
+            const shared::FactorBatchPush push{receiverCount, shooterCount, done, elements ? shared::kFactorElements : 0u};
+            kernel.dispatch(cmd, set, &push, count);
+            timer.end(cmd, scope);
+            vk::computeBarrier(cmd);
+        });
+        if (gpuMs)
+            for (const auto& s : timer.read()) *gpuMs += s.milliseconds;
+    }
+    return out;
+}
+
+}  // namespace luz

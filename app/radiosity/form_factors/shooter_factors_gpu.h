@@ -1,0 +1,37 @@
+// Every shooter's receiver factors at once, on the device (shaders/progressive_factors.comp), for
+// progressive refinement where every shooter's hemicube row is in the device cache
+// (HemicubeGpu::fillShooterCache). A shot's factors F_ji (radiosity/solve/shooting.h: closed form from
+// the receiver times the hemicube's visibility, Baum, Rushmeier & Winget 1989, scaled so the row
+// delivers what the shooter's hemicube sees, then capped) depend on geometry only, so they are
+// made once per shooter instead of once per shot, and the shots read them in place
+// (progressive_shoot.comp, element_shooter_gpu.cpp): no factor pass, sum or barrier per shot.
+#pragma once
+
+#include <cstdint>
+
+#include "vk/buffer.h"
+
+namespace luz {
+
+namespace vk {
+class Context;
+}
+
+struct ShooterFactorsGpu {
+    vk::Buffer factors;  // float[shooters x receivers]: row s holds F_js of shooter s's shots
+    vk::Buffer landing;  // float[shooters]: each shooter's landing fraction (ambient.h)
+};
+
+// The bytes the factors take; callers fall back to per-shot factors where this exceeds their budget.
+inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers) { return 4 * shooters * receivers + 4 * shooters; }
+
+// shooters, receivers: shared::PatchGpu; polygons: both's shared::PolygonGpu; rows, coverage: the
+// device cache (fixed point, shooters x receivers); first: uint[shooters + 1], the shooters' own
+// elements (elements: true), else any buffer (each shooter skips itself). Bounded submissions;
+// adds their device time to *gpuMs if given.
+ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
+                                     const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
+                                     const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
+                                     bool elements, double* gpuMs = nullptr);
+
+}  // namespace luz

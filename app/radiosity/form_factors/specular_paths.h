@@ -1,0 +1,93 @@
+// Extended form factors: hemicube cells that see an ideal specular surface continued as rays
+// through it (Wallace, Cohen & Greenberg, "A two-pass solution to the rendering equation",
+// SIGGRAPH 1987; Sillion & Puech, "A general two-pass method integrating specular and diffuse
+// reflection", SIGGRAPH 1989). A cell's delta form factor, weighted by the k_r / k_t of every
+// mirror and glass surface its ray meets (CONVENTIONS.md's table; Fresnel for dielectrics), lands
+// on the diffuse patch the ray finally hits, so F_ij holds every path from i to j through ideal
+// specular surfaces, and a specular surface with no diffuse part holds no radiosity of its own.
+//
+// Factors are scalar (one matrix for the three channels): a path's weight is the Rec. 709
+// luminance of its product of k's (0.2126 R + 0.7152 G + 0.0722 B; exact for white mirrors and
+// clear glass, the mean over a tinted surface's channels weighted as the eye weights them). The
+// ray pass's --max-depth and --min-weight (max channel of the product) cut the tree the same way.
+// Rays go through a BVH of the patch mesh (not the hemicube's depth: its precision is a cell's, not
+// a ray's) and reflect and refract about the glTF NORMALs interpolated over the triangle hit where
+// its mesh has them (raytrace/shading_normals.h, Phong 1975), with the ray pass's guard against
+// rays through the geometric surface (shared/ray_math.h's raySpecularNormal), else about its flat
+// normal: curved mirrors and glass focus light as the surfaces they approximate.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/mesh/patch_mesh.h"
+#include "raytrace/shading_normals.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+class RayCaster;
+
+struct SpecularPathOptions {
+    uint32_t maxDepth = 5;    // specular bounces a cell's ray may take (0: mirrors absorb, as before)
+    float minWeight = 0.01f;  // a branch whose product of k's (max channel) falls below is cut
+    // Side of the square block of hemicube cells one ray stands for where every cell of the block
+    // shows the same specular item (HemicubeCpu::gatherCells); 1: a ray per cell.
+    uint32_t blockCells = 2;
+};
+
+// The deepest tree followed (a cell's pending branches fit a fixed stack).
+constexpr uint32_t kMaxSpecularDepth = 64;
+
+class SpecularPaths {
+public:
+    // Builds a BVH over the mesh's polygons. mesh and scene must outlive this object. Throws
+    // luz::Error when options.maxDepth exceeds kMaxSpecularDepth or minWeight is not in [0, 1].
+    SpecularPaths(const Scene& scene, const PatchMesh& mesh, SpecularPathOptions options);
+    ~SpecularPaths();
+
+    // Whether any patch is specular (k_r or k_t > 0): without one, rows are exactly the hemicube's.
+    bool any() const { return any_; }
+    // Patch p reflects or transmits specularly: its cells are continued as rays.
+    bool specular(uint32_t p) const { return specular_[p] != 0; }
+    // Patch p also has radiosity of its own (a diffuse part or emission): its cells count for it too.
+    bool keepsOwnCells(uint32_t p) const { return ownCells_[p] != 0; }
+    // Patch p transmits (smooth glass): light passes its back face too.
+    bool transmits(uint32_t p) const { return transmits_[p] != 0; }
+
+    // Follows the ray eye + t dir (a cell's centre direction) through specular surfaces, adding
+    // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side). Returns
+    // the part that left the scene (the sky's share of the cell); the rest of dff was absorbed by
+    // specular or back faces or cut by depth or weight. rays: incremented per ray cast.
+    double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
+                      uint64_t& rays) const;
+
+    const SpecularPathOptions& options() const { return options_; }
+    // Triangles of the path soup that reflect and refract about interpolated NORMALs.
+    bool hasShadingNormals() const { return !shading_.empty(); }
+
+private:
+    const Scene& scene_;
+    const PatchMesh& mesh_;
+    SpecularPathOptions options_;
+    std::unique_ptr<RayCaster> caster_;
+    std::vector<uint32_t> trianglePatch_;
+    std::vector<uint8_t> specular_, ownCells_, transmits_;
+    ShadingNormalTable shading_;  // per triangle of caster_'s soup; empty: every triangle flat
+    float offsetScale_ = 1.0f;
+    bool any_ = false;
+};
+
+// SpecularPaths for a scene and mesh when the scene has a specular material and maxDepth > 0;
+// null otherwise (the rows are then the plain hemicube's).
+std::shared_ptr<const SpecularPaths> makeSpecularPaths(const Scene& scene, const PatchMesh& mesh,
+                                                       SpecularPathOptions options);
+
+// Whether any material of the scene is ideal specular (mirror or smooth glass).
+bool sceneHasSpecular(const Scene& scene);
+
+}  // namespace luz

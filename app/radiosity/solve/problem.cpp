@@ -1,0 +1,93 @@
+// The radiosity system: per-patch E, rho, area; residual and unshot fraction.
+#include "radiosity/solve/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace luz {
+
+RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh& mesh) {
+    RadiosityProblem p;
+    p.emission.reserve(mesh.size());
+    p.rho.reserve(mesh.size());
+    p.area.reserve(mesh.size());
+    const bool textured = !mesh.texturing.empty();
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const Patch& patch = mesh.patches[i];
+        const Material& m = scene.materials.at(patch.material);
+        // Textured materials: the texture means over the patch (radiosity/mesh/patch_textures.h).
+        const glm::vec3 emitted = textured ? mesh.texturing.emittedRadiance[i] : m.emittedRadiance;
+        p.emission.push_back(glm::dvec3(emitted) * std::numbers::pi);  // Lambertian: E = pi L_e
+        p.rho.push_back(glm::dvec3(textured ? mesh.texturing.reflectance[i] : m.rho));
+        p.area.push_back(double(patch.area));
+    }
+    return p;
+}
+
+void RadiosityProblem::addDirectIrradiance(std::span<const glm::dvec3> irradiance) {
+    if (irradiance.empty()) return;
+    if (irradiance.size() != size())
+        throw Error(strf("direct light: %zu irradiances for %zu patches", irradiance.size(), size()));
+    for (size_t i = 0; i < size(); ++i) emission[i] += rho[i] * irradiance[i];
+}
+
+double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B) {
+    const uint32_t n = F.n;
+    std::vector<double> rowResidual(n, 0.0);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t i = r.begin(); i != r.end(); ++i) {
+            glm::dvec3 gathered(0.0);
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+            const glm::dvec3 d = glm::abs(B[i] - problem.emission[i] - problem.rho[i] * gathered);
+            rowResidual[i] = std::max({d.x, d.y, d.z});
+        }
+    });
+    double maxB = 0.0, maxR = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        maxB = std::max({maxB, B[i].x, B[i].y, B[i].z});
+        maxR = std::max(maxR, rowResidual[i]);
+    }
+    return maxB > 0.0 ? maxR / maxB : maxR;
+}
+
+double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem) {
+    const uint32_t n = F.n;
+    std::vector<double> sums(n, 0.0);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t i = r.begin(); i != r.end(); ++i) {
+            const float* row = F.values.data() + size_t(i) * n;
+            for (uint32_t j = 0; j < n; ++j) sums[i] += double(row[j]);
+        }
+    });
+    return reflectedFractionBound(sums, problem);
+}
+
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem) {
+    double q = 0.0;
+    for (size_t i = 0; i < rowSums.size() && i < problem.size(); ++i) {
+        const glm::dvec3& rho = problem.rho[i];
+        q = std::max(q, std::max({rho.x, rho.y, rho.z}) * rowSums[i]);
+    }
+    return q;
+}
+
+double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
+    double emitted = 0.0, left = 0.0;
+    for (size_t i = 0; i < problem.size(); ++i) {
+        // |unshot|: a correction (adaptive subdivision's re-gathering) can make it negative, and
+        // negative unshot light is still light to be shot.
+        const glm::dvec3 e = problem.emission[i] * problem.area[i], u = glm::abs(unshot[i]) * problem.area[i];
+        emitted += e.x + e.y + e.z;
+        left += u.x + u.y + u.z;
+    }
+    return emitted > 0.0 ? left / emitted : 0.0;
+}
+
+}  // namespace luz

@@ -1,0 +1,82 @@
+// The radiosity system B_i = E_i + rho_i sum_j F_ij B_j as the solvers see it: per-patch exitance
+// E (pi L_e for Lambertian emitters), reflectance rho and area, plus the form factors.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/mesh/patch_mesh.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct RadiosityProblem {
+    std::vector<glm::dvec3> emission;  // E_i, exitance (W/m^2 or scene units per m^2)
+    std::vector<glm::dvec3> rho;       // diffuse reflectance per channel, < 1
+    std::vector<double> area;          // m^2
+
+    size_t size() const { return area.size(); }
+    static RadiosityProblem fromScene(const Scene& scene, const PatchMesh& mesh);
+    // Direct light as a first shot: E_i += rho_i H_i, H_i the patch's mean direct irradiance (from
+    // punctual lights, raytrace/direct_light.h). Empty: nothing changes. Throws on a size mismatch.
+    void addDirectIrradiance(std::span<const glm::dvec3> irradiance);
+};
+
+// Dense F, row-major: F[i * n + j] = F_ij, the fraction of energy leaving i that reaches j.
+struct FormFactorMatrix {
+    uint32_t n = 0;
+    std::vector<float> values;
+    float at(uint32_t i, uint32_t j) const { return values[size_t(i) * n + j]; }
+    std::span<const float> row(uint32_t i) const { return {values.data() + size_t(i) * n, n}; }
+    static size_t bytesFor(size_t n) { return n * n * sizeof(float); }
+};
+
+// Computes row i of F into `row` (size n). Hemicube implementations provide one.
+using FormFactorRowFn = std::function<void(uint32_t patch, std::span<float> row)>;
+
+struct SolveOptions {
+    double tolerance = 1e-3;     // residual (or unshot fraction, for progressive)
+    uint32_t maxIterations = 0;  // 0: the solver's default (see solvers.h)
+};
+
+struct SolveResult {
+    std::string solver;
+    std::vector<glm::dvec3> radiosity;  // B_i to display (progressive: with the ambient term)
+    uint32_t iterations = 0;            // sweeps, or shots for progressive
+    double residual = -1.0;             // CONVENTIONS.md residual; < 0 when not computed
+    double unshotFraction = -1.0;       // progressive only; < 0 otherwise
+    // A bound on max |B - B*| relative to max B (physical_bounds.h): residual / (1 - q) for the
+    // gathering solvers, the ambient term's largest share for progressive; < 0: none.
+    double errorBound = -1.0;
+    bool converged = false;
+    std::string message;                // one line for the user: how it stopped
+    std::vector<double> history;        // residual or unshot fraction after each iteration/shot
+};
+
+// max_i |B_i - E_i - rho_i sum_j F_ij B_j| / max_i B_i over channels (CONVENTIONS.md).
+double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B);
+
+// q = max_i max_c rho_i,c sum_j F_ij, the infinity norm of diag(rho) F: no patch reflects more
+// than this fraction of what reaches it back into the scene. When q < 1 the error of any B is
+// bounded by its residual: |B - B*|_inf <= |E + rho F B - B|_inf / (1 - q) (Neumann series of
+// (I - diag(rho) F)^-1). Near rho = 1 that factor is large (1000 at rho = 0.999), so a residual
+// below the tolerance says little about the error; the iterative solvers stop on this bound.
+double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem);
+// The same from F's row sums (sum_j F_ij per patch), where F itself stays on the device.
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem);
+
+// The bound above as a factor, 1 / (1 - q); infinity when q >= 1 (no bound).
+inline double errorBoundFactor(double q) { return q < 1.0 ? 1.0 / (1.0 - q) : INFINITY; }
+// residual / (1 - q), relative to max B like the residual (0 when the residual is 0).
+inline double errorBound(double residual, double q) { return residual == 0.0 ? 0.0 : residual * errorBoundFactor(q); }
+
+// Unshot power over emitted power, both summed over channels.
+double unshotFraction(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot);
+
+}  // namespace luz

@@ -1,0 +1,255 @@
+// The CPU reference radiosity stage end to end.
+#include "radiosity/solve/radiosity_cpu.h"
+
+#include <chrono>
+#include <numbers>
+#include <thread>
+
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/mesh/contacts.h"
+#include "radiosity/elements/element_gathering.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/mesh/patch_textures.h"
+#include "radiosity/solve/shooting.h"
+
+namespace luz {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear) {
+    return [&mesh, &hemicube, segmentClear](uint32_t patch, std::span<float> row) {
+        std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
+        if (!hemicube.specularPaths()) {
+            hemicube.formFactorRow(patch, hemicubeRow, coverage);
+            shootingFactors(mesh, patch, hemicubeRow, coverage, row, segmentClear);
+            return;
+        }
+        double view = 0.0;
+        extendedShootingRow(mesh, hemicube, patch, segmentClear, hemicubeRow, coverage, row, view);
+    };
+}
+
+void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
+                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
+                         std::span<float> out, double& view) {
+    std::vector<float> throughSpecular(hemicube.specularPaths() ? mesh.size() : 0);
+    ExtendedRowParts parts{throughSpecular};
+    hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
+    view = parts.surfaceView;
+    // The direct part takes the closed forms (shooting.h); what came through mirrors and glass,
+    // reciprocity.
+    for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
+    shootingFactors(mesh, patch, hemicubeRow, coverage, out, segmentClear);
+    if (!throughSpecular.empty()) addSpecularShot(mesh.patches[patch].area, mesh, throughSpecular, out);
+}
+
+std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
+                                std::vector<double>& view) {
+    const size_t n = mesh.size();
+    std::vector<float> rows(n * n);
+    view.assign(n, 0.0);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        std::vector<float> hemicubeRow(n), coverage(n);
+        extendedShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage,
+                            std::span(rows).subspan(i * n, n), view[i]);
+    });
+    return rows;
+}
+
+uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n) {
+    const uint64_t bytes = FormFactorMatrix::bytesFor(n);
+    if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
+        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix (%.1f MiB), above the memory budget of "
+                         "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
+                         scene.source.string().c_str(), solverName(settings.solver), n, n, bytes / 1048576.0,
+                         settings.matrixBudgetBytes / 1048576.0));
+    return bytes;
+}
+
+std::vector<double> rowSums(std::span<const float> F, size_t n) {
+    std::vector<double> sums(n, 0.0);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        double s = 0.0;
+        for (size_t j = 0; j < n; ++j) s += double(F[i * n + j]);
+        sums[i] = s;
+    });
+    return sums;
+}
+
+RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
+                                  DirectLightStats* stats, const SkyOptions& sky, SkyStats* skyStats,
+                                  std::span<const double> surfaceView) {
+    RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
+    if (sky.radiance > 0.0) {
+        const SkyLight light =
+            surfaceView.empty() ? computeSkyLight(scene, mesh, sky) : skyLightFromView(mesh, sky, surfaceView);
+        for (size_t i = 0; i < problem.size(); ++i)
+            problem.emission[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.fraction[i]);
+        if (skyStats) *skyStats = light.stats;
+    }
+    if (scene.lights.empty()) return problem;
+    const DirectLight direct = computeDirectLight(scene, mesh, options);
+    problem.addDirectIrradiance(direct.irradiance);
+    if (stats) *stats = direct.stats;
+    return problem;
+}
+
+RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    const SpecularPathOptions specular = settings.specular;
+    const auto rows = cpuElementRows(mesh, hemicubeSettings,
+                                     settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{},
+                                     [&scene, specular](const PatchMesh& elements) {
+                                         return makeSpecularPaths(scene, elements, specular);
+                                     });
+    return solveElements(scene, mesh, settings, *rows);
+}
+
+RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings) {
+    return withSky(radiosityBound(problem), settings.sky.radiance);
+}
+
+ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                  DirectLightStats* directStats, SkyStats* skyStats, RadiosityBound* bound) {
+    return [&scene, &mesh, settings, directStats, skyStats, bound](PatchMesh& elements) {
+        // Children's own texture means (their parent's until now): rho and E of each element.
+        if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
+        RadiosityProblem problem = radiosityProblem(scene, elements, settings.directLight, directStats, settings.sky, skyStats);
+        if (bound) *bound = solutionBound(problem, settings);
+        return problem;
+    };
+}
+
+ElementOptions elementSolveOptions(const Scene& scene, const RadiositySettings& settings) {
+    ElementOptions options = settings.elements;
+    // Children re-gather from the main shooters by shadow rays (ray_factors.h).
+    if (!options.regatherRays) options.regatherRays = sceneSegmentTest(scene);
+    options.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+    if (settings.matrixBudgetBytes) options.cacheBytes = settings.matrixBudgetBytes;
+    return options;
+}
+
+RadiositySolution solveElements(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
+                                ElementRowSource& rows, const ElementGatherFn& gather) {
+    RadiositySolution out;
+    const ElementProblemFn problemFor =
+        elementProblemFn(scene, mesh, settings, &out.directLight, &out.sky, &out.bound);
+    if (settings.solver != Solver::progressive) {
+        // Jacobi, Gauss-Seidel, direct: a patches x elements matrix (element_gathering.h).
+        if (settings.solver == Solver::direct && mesh.size() > kDirectSolverMaxPatches)  // before any hemicube
+            throw Error(strf("%s: the direct solver handles at most %u patches (elements: the P x P patch system); "
+                             "this scene has %zu: use --solver jacobi, gauss-seidel or progressive, or fewer patches",
+                             scene.source.string().c_str(), kDirectSolverMaxPatches, mesh.size()));
+        ElementGatherOptions options;
+        options.subdivision = settings.elements.subdivision;
+        options.maxPasses = settings.elements.maxPasses;
+        options.matrixBudgetBytes = settings.matrixBudgetBytes;
+        options.source = scene.source.string();
+        const auto t0 = std::chrono::steady_clock::now();
+        auto elements = std::make_shared<ElementSolution>(solveElementsGathering(
+            mesh, rows, problemFor, gather ? gather : cpuElementGather(settings.solver), settings.solve, options));
+        const double total = secondsSince(t0);
+        out.formFactorSeconds = elements->rowSeconds;
+        out.solveSeconds = total - elements->rowSeconds;
+        out.matrixBytes = ElementMatrix::bytesFor(mesh.size(), elements->elements.size());
+        out.result = elements->result;
+        out.elements = std::move(elements);
+        return out;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const ElementOptions options = elementSolveOptions(scene, settings);  // its BVH counts in the time
+    auto elements = std::make_shared<ElementSolution>(solveElements(mesh, rows, problemFor, settings.solve, options));
+    const double total = secondsSince(t0);
+    out.formFactorSeconds = elements->rowSeconds;
+    out.solveSeconds = total - elements->rowSeconds;
+    out.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * 4);
+    out.result = elements->result;
+    out.elements = std::move(elements);
+    return out;
+}
+
+RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
+    if (settings.useElements()) return solveElementsCpu(scene, mesh, settings);
+    RadiositySolution out;
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    // Mirrors and glass pass light on (extended form factors, specular_paths.h): its BVH counts in
+    // the form factors' time.
+    const auto tPaths = std::chrono::steady_clock::now();
+    const HemicubeCpu hemicube(mesh, hemicubeSettings, makeSpecularPaths(scene, mesh, settings.specular));
+    const double pathSeconds = secondsSince(tPaths);
+    const uint32_t n = uint32_t(mesh.size());
+
+    if (settings.solver == Solver::progressive) {
+        // Thread-safe: rows are made in parallel on a cache miss (ProgressiveOptions::prefetch).
+        FormFactorRowFn rowFn =
+            shootingRowFn(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
+        double rowSeconds = pathSeconds;
+        ProgressiveOptions progressive;
+        if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
+        // Eight rows a thread per miss: rows differ in cost (a shooter facing the cluttered part
+        // of a model draws more), and with two a thread one slow row left the other core idle
+        // (a 2 000-patch assembly: form factors about 10 % faster in wall time, same CPU time).
+        progressive.prefetch = 8 * std::max(1u, std::thread::hardware_concurrency());
+        progressive.rowSeconds = &rowSeconds;
+        const auto t0 = std::chrono::steady_clock::now();
+        // Under a sky every patch has light to shoot: where they fit the cache, every row is made
+        // first, with each patch's view of the surfaces for its sky fraction (sky_light.h).
+        std::vector<float> rows;
+        std::vector<double> view;
+        if (settings.sky.radiance > 0.0 && FormFactorMatrix::bytesFor(n) <= progressive.cacheBytes) {
+            rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view);
+            rowSeconds = pathSeconds + secondsSince(t0);
+            rowFn = [&rows, n](uint32_t i, std::span<float> row) {
+                std::copy_n(rows.begin() + ptrdiff_t(size_t(i) * n), n, row.begin());
+            };
+            progressive.cacheBytes = 0;  // served from `rows`
+            progressive.prefetch = 1;
+        }
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky, view);
+        out.bound = solutionBound(problem, settings);
+        out.emission = problem.emission;
+        out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
+        const double total = secondsSince(t0);
+        out.formFactorSeconds = rowSeconds;
+        out.solveSeconds = total - rowSeconds;
+        out.matrixBytes = rows.empty() ? std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n))
+                                       : FormFactorMatrix::bytesFor(n);
+        return out;
+    }
+
+    const uint64_t bytes = checkMatrixBudget(scene, settings, n);
+    auto t0 = std::chrono::steady_clock::now();
+    FormFactorMatrix F;
+    F.n = n;
+    std::vector<double> surfaceView;  // the row sums, plus what specular surfaces absorbed
+    F.values = hemicube.formFactorMatrix(&surfaceView);
+    out.formFactorSeconds = pathSeconds + secondsSince(t0);
+    out.matrixBytes = bytes;
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky,
+                                                      &out.sky, surfaceView);
+    out.bound = solutionBound(problem, settings);
+    out.emission = problem.emission;
+    t0 = std::chrono::steady_clock::now();
+    switch (settings.solver) {
+        case Solver::jacobi: out.result = solveJacobi(F, problem, settings.solve); break;
+        case Solver::gaussSeidel: out.result = solveGaussSeidel(F, problem, settings.solve); break;
+        case Solver::direct: out.result = solveDirect(F, problem); break;
+        case Solver::progressive: break;
+    }
+    out.solveSeconds = secondsSince(t0);
+    return out;
+}
+
+}  // namespace luz

@@ -1,0 +1,167 @@
+// The radiosity stage on the Vulkan device.
+#include "radiosity/solve/radiosity_gpu.h"
+
+#include <chrono>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/elements/element_solver_gpu.h"
+#include "radiosity/elements/element_jacobi_gpu.h"
+#include "radiosity/elements/element_rows_gpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/solve/jacobi_gpu.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/form_factors/specular_paths.h"
+
+namespace luz {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
+                                       const RadiositySettings& settings, bool float64) {
+    // The device's rows are plain hemicubes: with mirrors or glass they would be the old answer
+    // (specular surfaces absorbing) while the CPU gives the extended one (specular_paths.h).
+    if (settings.specular.maxDepth > 0 && sceneHasSpecular(scene))
+        throw Error(strf("%s: light through mirrors and glass (extended form factors) has no device path yet: solve "
+                         "this scene's radiosity on the CPU, or with --max-depth 0 (specular surfaces absorb)",
+                         scene.source.string().c_str()));
+    GpuRadiositySolution out;
+    if (settings.useElements()) {
+        if (settings.solver != Solver::progressive) {
+            // Jacobi, Gauss-Seidel, direct over elements: hemicubes at the patches over the elements on
+            // the device (their receiver factors on the CPU, element_rows_gpu.h); the Jacobi sweeps on
+            // the device (element_jacobi_gpu.h); Gauss-Seidel, direct and the splits on the CPU (the
+            // stats say so).
+            HemicubeSettings hemicubeSettings;
+            hemicubeSettings.resolution = settings.hemicube;
+            hemicubeSettings.raster = settings.hemicubeRaster;
+            const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
+            const bool jacobi = settings.solver == Solver::jacobi;
+            GpuSolveOptions gpu;
+            gpu.float64 = float64;
+            out.solution = solveElements(scene, mesh, settings, *rows,
+                                         jacobi ? gpuElementJacobi(context, gpu) : ElementGatherFn{});
+            out.solveDevice = jacobi ? "gpu" : "cpu";
+            return out;
+        }
+        // Patches and elements: the shots on the device (hemicubes over the elements, receiver
+        // factors, element and patch updates), the subdivision passes on the CPU between them.
+        RadiositySolution& s = out.solution;
+        HemicubeSettings hemicubeSettings;
+        hemicubeSettings.resolution = settings.hemicube;
+        hemicubeSettings.raster = settings.hemicubeRaster;
+        const ElementProblemFn problemFor =
+            elementProblemFn(scene, mesh, settings, &s.directLight, &s.sky, &s.bound);
+        const ElementOptions options = elementSolveOptions(scene, settings);
+        ElementShooterGpuOptions gpu;
+        gpu.float64 = float64;
+        gpu.cacheBytes = options.cacheBytes;
+        ElementGpuTimes times;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto elements = std::make_shared<ElementSolution>(
+            solveElementsGpu(context, mesh, hemicubeSettings, problemFor, settings.solve, options, gpu, &times));
+        // Shots interleave hemicubes and distribution in one submission: both are form factors here.
+        s.formFactorSeconds = times.shootSeconds + times.regatherSeconds;
+        s.solveSeconds = secondsSince(t0) - s.formFactorSeconds;  // the splits and uploads
+        s.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * 8);
+        s.result = elements->result;
+        s.elements = std::move(elements);
+        return out;
+    }
+    RadiositySolution& s = out.solution;
+    HemicubeSettings hemicubeSettings;
+    hemicubeSettings.resolution = settings.hemicube;
+    hemicubeSettings.raster = settings.hemicubeRaster;
+    HemicubeGpu hemicube(context, mesh, hemicubeSettings);
+    const uint32_t n = uint32_t(mesh.size());
+
+    if (settings.solver == Solver::progressive) {
+        // One hemicube per shot, O(N) memory, everything on the device.
+        const auto t0 = std::chrono::steady_clock::now();
+        double gpuSeconds = 0.0;
+        ProgressiveGpuOptions gpu;
+        gpu.gpuSeconds = &gpuSeconds;
+        gpu.float64 = float64;
+        const RowSource rows = hemicube.shooterRowSource();
+        // Where every row fits the device cache, the hemicubes of all patches that can shoot are
+        // made first, batched: the shots then draw nothing (on lavapipe an empty hemicube pass
+        // cost ~1 ms a shot). A patch can shoot if it emits or reflects (the first shots of lights
+        // and sky are reflected light).
+        const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+        std::vector<uint32_t> able;
+        for (uint32_t p = 0; p < n; ++p)
+            if (base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0)) able.push_back(p);
+        const auto filling = std::chrono::steady_clock::now();
+        hemicube.fillShooterCache(able);
+        log::info(strf("progressive (GPU): %zu shooters' hemicubes into the device cache in %.3f s", able.size(),
+                       secondsSince(filling)));
+        // Under a sky, each patch's view of the surfaces from its cached row (sky_light.h says why).
+        std::vector<double> view;
+        if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = hemicube.cachedRowSums();
+        // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, view);
+        s.bound = solutionBound(problem, settings);
+        s.emission = problem.emission;
+        s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
+        const double total = secondsSince(t0);
+        // Shots interleave hemicubes and distribution in one submission: the split is not timed.
+        s.formFactorSeconds = total;
+        s.solveSeconds = 0.0;
+        s.matrixBytes = 0;
+        return out;
+    }
+
+    const uint64_t bytes = checkMatrixBudget(scene, settings, n);
+    auto t0 = std::chrono::steady_clock::now();
+    if (settings.solver == Solver::jacobi) {
+        // The matrix stays where the hemicubes made it: only its row sums come to the host (the
+        // sky's view, the stop test's bound), and the sweeps read it in place.
+        std::vector<double> sums;
+        const vk::Buffer F = hemicube.formFactorMatrixOnDevice(&sums);
+        s.formFactorSeconds = secondsSince(t0);
+        s.matrixBytes = bytes;
+        const RadiosityProblem problem =
+            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, sums);
+        s.bound = solutionBound(problem, settings);
+        s.emission = problem.emission;  // --direct pixel takes the first shots out of it
+        t0 = std::chrono::steady_clock::now();
+        GpuSolveOptions gpu;
+        gpu.float64 = float64;
+        s.result = solveJacobiGpu(context, F, sums, problem, settings.solve, gpu);
+        s.solveSeconds = secondsSince(t0);
+        return out;
+    }
+    FormFactorMatrix F;
+    F.n = n;
+    F.values = hemicube.formFactorMatrix();
+    s.formFactorSeconds = secondsSince(t0);
+    s.matrixBytes = bytes;
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky,
+                                                      &s.sky, rowSums(F.values, n));
+    s.bound = solutionBound(problem, settings);
+    s.emission = problem.emission;
+    t0 = std::chrono::steady_clock::now();
+    switch (settings.solver) {
+        case Solver::gaussSeidel:
+            s.result = solveGaussSeidel(F, problem, settings.solve);
+            out.solveDevice = "cpu";
+            break;
+        case Solver::direct:
+            s.result = solveDirect(F, problem);
+            out.solveDevice = "cpu";
+            break;
+        case Solver::jacobi:
+        case Solver::progressive: break;
+    }
+    s.solveSeconds = secondsSince(t0);
+    return out;
+}
+
+}  // namespace luz
