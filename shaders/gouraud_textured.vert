@@ -1,5 +1,5 @@
 #version 450
-// Gouraud raster pass (render/gouraud_raster; luz view keeps the untextured gouraud.vert): world-space vertices carrying radiance (or, on textured materials,
+// Gouraud raster pass (render/raster/gouraud_raster; luz view keeps the untextured gouraud.vert): world-space vertices carrying radiance (or, on textured materials,
 // irradiance / pi), interpolated across each patch, and texture coordinates for the fragment
 // stage. The vertex buffer holds every triangle's own three corners (vertex 3t + k is corner k of
 // triangle t), so the visibility buffer gets the triangle index and barycentrics for free.

@@ -1,5 +1,5 @@
 #version 450
-// luz view: the scene target's linear radiance, exposed and tone mapped as render/tonemap.cpp does
+// luz view: the scene target's linear radiance, exposed and tone mapped as render/output/tonemap.cpp does
 // for the PNG (clamp to [0, 1], sRGB transfer function), one texel per pixel.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require

@@ -25,7 +25,7 @@
 
 layout(local_size_x = kWhittedGroupSize) in;
 
-// BvhNode and ObjectBox share this layout (raytrace/bvh.h, raytrace/brute_force.h).
+// BvhNode and ObjectBox share this layout (raytrace/accel/bvh.h, raytrace/accel/brute_force.h).
 struct Box {
     vec3 boxMin;
     uint a;  // bvh: second child or first index; none: first index
@@ -169,7 +169,7 @@ Hit closestHit(PreparedRay ray) {
 #endif
 
 #ifdef LUZ_ACCEL_GRID
-// Slab test that also returns the exit distance (raytrace/grid.cpp's clipToBox).
+// Slab test that also returns the exit distance (raytrace/accel/grid.cpp's clipToBox).
 bool clipToBox(PreparedRay ray, vec3 lo, vec3 hi, out float t0, out float t1) {
     t0 = ray.tMin;
     t1 = ray.tMax;

@@ -16,7 +16,7 @@
 #include "cli/scene_camera.h"
 #include "metrics/image_error.h"
 #include "pathtrace/path_tracer.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/test_support.h"

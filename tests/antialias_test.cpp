@@ -1,5 +1,5 @@
 // Antialiased pixels (issue 18 item 4): a pixel is a camera's, the light over its area (a box
-// filter), `luz render --spp N` sampling it at N Hammersley points (render/subpixel.h) and `luz
+// filter), `luz render --spp N` sampling it at N Hammersley points (render/raster/subpixel.h) and `luz
 // reference` with stratified random paths. Tests: a straight emitter edge of known slope reads the
 // covered area fraction x L_e within the bound the point set gives; at --spp 1 it reads 0 or L_e;
 // the raster pass's shifted projection puts each visibility sample on the ray through its subpixel
@@ -19,10 +19,10 @@
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/camera_math.h"
-#include "render/exr_io.h"
-#include "render/gouraud_raster.h"
-#include "render/raster_mesh.h"
-#include "render/subpixel.h"
+#include "render/output/exr_io.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/raster/raster_mesh.h"
+#include "render/raster/subpixel.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/radiosity_system.h"

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "render/exr_io.h"
-#include "render/image_fit.h"
+#include "render/output/exr_io.h"
+#include "render/output/image_fit.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -203,7 +203,7 @@ TEST(Cli, AnImageTheDeviceCannotHoldIsRefusedBeforeWork) {
     EXPECT_FALSE(std::filesystem::exists(dir / "big.exr"));
 }
 
-// The host memory an image takes is what luz states for it (render/image_fit.h): the peak grows
+// The host memory an image takes is what luz states for it (render/output/image_fit.h): the peak grows
 // from 1024^2 to 2048^2 pixels by what imageHostBytes says, within 25 % (the peak RSS also holds
 // allocator slack and the driver's own buffers; the scene and solve are the same at both sizes).
 TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {

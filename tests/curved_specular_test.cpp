@@ -15,7 +15,7 @@
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
-#include "raytrace/accel.h"
+#include "raytrace/accel/accel.h"
 #include "scene/gltf_loader.h"
 #include "scene/materials.h"
 #include "support/gltf_writer.h"

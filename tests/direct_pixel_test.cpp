@@ -18,7 +18,7 @@
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/render_run.h"

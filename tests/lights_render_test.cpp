@@ -18,8 +18,8 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
-#include "render/subpixel.h"
+#include "render/output/exr_io.h"
+#include "render/raster/subpixel.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/radiosity_system.h"
@@ -268,7 +268,7 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     // --direct pixel (issue 18): the light's one shadow ray per subpixel sample gives rho I cos /
     // (pi d^2) at that sample's floor point, and nothing else reaches the floor, so its indirect
     // part is 0: every pixel is the mean of the closed form at its --spp 4 Hammersley points
-    // (render/subpixel.h) within float rounding (tolerance 1e-4 of the foot's value, as the
+    // (render/raster/subpixel.h) within float rounding (tolerance 1e-4 of the foot's value, as the
     // reference's). The patch image above misses it by 1 % at the foot.
     const std::vector<PixelSample> samples = subpixelSamples(4);
     std::vector<double> sampled(exact.size(), 0.0);

@@ -11,9 +11,9 @@
 
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
-#include "raytrace/bvh.h"
-#include "raytrace/direct_light.h"
-#include "raytrace/light_buffer.h"
+#include "raytrace/accel/bvh.h"
+#include "raytrace/light/direct_light.h"
+#include "raytrace/accel/light_buffer.h"
 #include "scene/gltf_loader.h"
 #include "support/patch_builder.h"
 #include "support/test_support.h"

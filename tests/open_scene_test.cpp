@@ -14,7 +14,7 @@
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/radiosity_system.h"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "radiosity/mesh/mesher.h"
-#include "raytrace/accel.h"
+#include "raytrace/accel/accel.h"
 #include "raytrace/trace_scene.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"

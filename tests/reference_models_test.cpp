@@ -16,7 +16,7 @@
 
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/test_support.h"

@@ -15,7 +15,7 @@
 #include "pathtrace/path_tracer.h"
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 
@@ -285,7 +285,7 @@ TEST(Reference, BadInputLikeRender) {
 }
 
 // An image the host cannot hold is refused before the tracing, as luz render refuses one
-// (render/image_fit.h), naming the largest size that fits: here a limited address space (a machine,
+// (render/output/image_fit.h), naming the largest size that fits: here a limited address space (a machine,
 // container or `ulimit -v` with little free: 256 MiB beyond what the worker threads reserve,
 // core/host_memory.h) against the ~8 GiB of a 16384^2 reference. The size it names really fits
 // at the same limit: that run goes to the end (it ran out of memory in the PNG encoder, and

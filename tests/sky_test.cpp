@@ -1,4 +1,4 @@
-// The uniform sky (raytrace/sky_light.h, issue 10 item 5): with no emitter and no punctual light,
+// The uniform sky (raytrace/light/sky_light.h, issue 10 item 5): with no emitter and no punctual light,
 // patch i receives pi L F_i,sky and reflects rho_i of it. Physics: a lone plane has B = rho pi L
 // for every solver on both devices; a box on a plane darkens the plane near it while its top,
 // which sees only sky, reads the lone plane's value; a closed box stays black; rays that leave
@@ -11,10 +11,10 @@
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
-#include "raytrace/sky_light.h"
+#include "raytrace/light/sky_light.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/fine_meshes.h"
 #include "support/gltf_writer.h"

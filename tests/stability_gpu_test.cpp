@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "radiosity/form_factors/hemicube_gpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"

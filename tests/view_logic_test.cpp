@@ -21,16 +21,16 @@
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/mesh/vertex_radiosity.h"
-#include "render/gouraud_raster.h"
-#include "render/raster_mesh.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/raster/raster_mesh.h"
 #include "scene/gltf_loader.h"
 #include "scene/texture_pack.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
-#include "view/camera_controller.h"
-#include "view/input_state.h"
-#include "view/key_actions.h"
-#include "view/overlay_panel.h"
+#include "view/input/camera_controller.h"
+#include "view/input/input_state.h"
+#include "view/input/key_actions.h"
+#include "view/window/overlay_panel.h"
 #include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "radiosity/elements/element_display.h"
@@ -148,7 +148,7 @@ TEST(ViewKeys, EveryPressActsOnceAndOnlyF1WhileTyping) {
 }
 
 // The README's window section lists every key the window acts on, and nothing else: the presses of
-// view/key_actions and the held keys and mouse drag of InputState and CameraController.
+// view/input/key_actions and the held keys and mouse drag of InputState and CameraController.
 TEST(ViewKeys, TheReadmeTableListsEveryKey) {
     std::ifstream in(std::string(LUZ_SOURCE_DIR) + "/README.md");
     ASSERT_TRUE(in) << "README.md";

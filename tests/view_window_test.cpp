@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -415,7 +415,7 @@ TEST(ViewWindow, AWindowTheDeviceCannotHoldIsRefusedBeforeWork) {
 // Keys pressed at a running luz view, through the X server as a keyboard sends them (XTest), act as
 // the README's table says: F12 writes luz_view_<scene>_<stamp>.png and .exr into --screenshot-dir,
 // P prints the luz render line, Esc quits with exit 0. The whole path: X -> GLFW's key callback ->
-// InputState -> view/key_actions -> the viewer (the probe above stops at the window layer).
+// InputState -> view/input/key_actions -> the viewer (the probe above stops at the window layer).
 TEST(ViewWindow, KeysAtARunningViewActAsTheReadmeSays) {
     const Display display = findDisplay();
     LUZ_REQUIRE_TOOL(display.ok, display.why);

@@ -24,9 +24,9 @@
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/mesher.h"
-#include "raytrace/sky_light.h"
+#include "raytrace/light/sky_light.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 
@@ -473,7 +473,7 @@ TEST(Wild, ClosedUnlitSceneStaysBlackWithAWarning) {
 }
 
 // The sky is what the hemicube cells that see no surface see: F_i,sky, measured by visibility rays
-// (raytrace/sky_light.h), equals 1 - sum_j F_ij of patch i's hemicube in unlit_box_on_floor (no
+// (raytrace/light/sky_light.h), equals 1 - sum_j F_ij of patch i's hemicube in unlit_box_on_floor (no
 // back face is in sight of any patch there, so every cell that sees nothing sees the sky). Per
 // patch within 0.06: the hemicube looks from the patch centre, the rays from 16 points over the
 // patch, which differ most on floor patches beside the box (measured worst 0.049); area-weighted

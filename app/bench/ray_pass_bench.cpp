@@ -18,8 +18,8 @@
 #include "raytrace/whitted_cpu.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/composite.h"
-#include "render/gouraud_raster.h"
-#include "render/raster_mesh.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/raster/raster_mesh.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "raytrace/accel.h"
+#include "raytrace/accel/accel.h"
 
 namespace luz {
 

@@ -24,8 +24,8 @@
 #include "render/camera_math.h"
 #include "render/composite.h"
 #include "render/composite_gpu.h"
-#include "render/gouraud_raster.h"
-#include "render/raster_mesh.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/raster/raster_mesh.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
 

@@ -12,7 +12,7 @@
 
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/solve/solvers.h"
-#include "raytrace/accel.h"
+#include "raytrace/accel/accel.h"
 
 namespace luz {
 
@@ -51,7 +51,7 @@ struct RenderOptions {
     Accel accel = Accel::bvh;
     DirectMode direct = DirectMode::pixel;
     uint32_t lightSamples = 0;         // --light-samples N per pixel and emitter; 0: TraceOptions' default
-    uint32_t spp = 0;                  // --spp N subpixel samples per pixel (render/subpixel.h); 0: the preset's
+    uint32_t spp = 0;                  // --spp N subpixel samples per pixel (render/raster/subpixel.h); 0: the preset's
     Quality quality = Quality::standard;
     float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
     double sky = 1.0;                  // --sky L: uniform sky radiance for scenes with no emitter or light; 0: off

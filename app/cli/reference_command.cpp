@@ -13,12 +13,12 @@
 #include "core/log.h"
 #include "core/strings.h"
 #include "pathtrace/path_tracer.h"
-#include "raytrace/sky_light.h"
-#include "render/atomic_file.h"
-#include "render/exr_io.h"
-#include "render/image_fit.h"
-#include "render/png_io.h"
-#include "render/tonemap.h"
+#include "raytrace/light/sky_light.h"
+#include "render/output/atomic_file.h"
+#include "render/output/exr_io.h"
+#include "render/output/image_fit.h"
+#include "render/output/png_io.h"
+#include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
 
 namespace luz {

@@ -19,20 +19,20 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
 #include "radiosity/mesh/vertex_radiosity.h"
-#include "raytrace/indirect_light.h"
+#include "raytrace/light/indirect_light.h"
 #include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/antialiased_image.h"
-#include "render/atomic_file.h"
+#include "render/output/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
 #include "render/composite_gpu.h"
-#include "render/exr_io.h"
-#include "render/gouraud_raster.h"
-#include "render/image_fit.h"
-#include "render/png_io.h"
-#include "render/raster_mesh.h"
-#include "render/tonemap.h"
+#include "render/output/exr_io.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/output/image_fit.h"
+#include "render/output/png_io.h"
+#include "render/raster/raster_mesh.h"
+#include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
 
@@ -235,7 +235,7 @@ int runRender(const RenderOptions& optionsIn) {
     // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/elements/element_display.h).
     const PatchMesh& shaded = solution.elements ? display.mesh : mesh;
     // --direct pixel: the patches (elements) show B without the direct light their first shot
-    // received; the ray pass adds each pixel's own (raytrace/indirect_light.h).
+    // received; the ray pass adds each pixel's own (raytrace/light/indirect_light.h).
     std::vector<glm::dvec3> shownPatches, shownElements;
     if (directPixel) {
         t0 = Clock::now();

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "render/atomic_file.h"
+#include "render/output/atomic_file.h"
 
 namespace luz {
 namespace {

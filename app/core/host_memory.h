@@ -1,5 +1,5 @@
 // How much more host memory this process may take, for the image-size checks made before any work
-// (render/image_fit.h). MemAvailable alone is the whole machine's: in a container, a CI runner or
+// (render/output/image_fit.h). MemAvailable alone is the whole machine's: in a container, a CI runner or
 // a shell with `ulimit -v`, the limit that stops luz is a cgroup's or the address space's, and an
 // image that passes a MemAvailable check there is killed (or gets std::bad_alloc) halfway through.
 #pragma once

@@ -13,7 +13,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
-#include "raytrace/punctual_lights.h"
+#include "raytrace/light/punctual_lights.h"
 #include "raytrace/whitted_cpu.h"
 #include "scene/materials.h"
 #include "shared/ray_math.h"

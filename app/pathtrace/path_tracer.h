@@ -11,7 +11,7 @@
 // radiosity's first shot uses, and at every specular hit the Whitted pass's highlight of each light
 // (the normalised Blinn-Phong lobe of shared/punctual.h weighted by k_r), so both passes model the
 // same surfaces.
-// The uniform sky of unlit scenes (raytrace/sky_light.h, luz render's --sky): a path that leaves the
+// The uniform sky of unlit scenes (raytrace/light/sky_light.h, luz render's --sky): a path that leaves the
 // scene, the camera's own ray included, picks up the sky's radiance L. Only the BSDF's samples find
 // it (it is no emitter for next-event estimation), so it is counted at weight 1; any surface a path
 // meets hides it, the back of a one-sided one too, as the radiosity's sky rays decide.
@@ -23,8 +23,8 @@
 #include <glm/glm.hpp>
 
 #include "pathtrace/random.h"
-#include "raytrace/accel.h"
-#include "raytrace/ray.h"
+#include "raytrace/accel/accel.h"
+#include "raytrace/accel/ray.h"
 #include "raytrace/shading_normals.h"
 #include "render/image.h"
 #include "scene/scene.h"

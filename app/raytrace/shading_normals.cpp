@@ -1,11 +1,11 @@
 // Shading normals carried from the glTF NORMALs to the ray pass's triangles (Phong 1975), found by
-// a short ray through a BVH of the scene's smooth specular triangles (raytrace/bvh.h).
+// a short ray through a BVH of the scene's smooth specular triangles (raytrace/accel/bvh.h).
 #include "raytrace/shading_normals.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "raytrace/bvh.h"
+#include "raytrace/accel/bvh.h"
 #include "shared/ray_math.h"
 
 namespace luz {

@@ -12,7 +12,7 @@
 
 #include <glm/glm.hpp>
 
-#include "raytrace/ray.h"
+#include "raytrace/accel/ray.h"
 #include "scene/scene.h"
 
 namespace luz {

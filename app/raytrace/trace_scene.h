@@ -9,7 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "raytrace/ray.h"
+#include "raytrace/accel/ray.h"
 #include "raytrace/shading_normals.h"
 #include "scene/scene.h"
 #include "scene/texture_pack.h"

@@ -8,10 +8,10 @@
 
 #include <glm/glm.hpp>
 
-#include "raytrace/accel.h"
-#include "raytrace/pixel_direct.h"
-#include "raytrace/ray.h"
-#include "raytrace/shadow_rays.h"
+#include "raytrace/accel/accel.h"
+#include "raytrace/light/pixel_direct.h"
+#include "raytrace/accel/ray.h"
+#include "raytrace/light/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "render/image.h"
 #include "scene/scene.h"
@@ -24,8 +24,8 @@ struct TraceOptions {
     Accel accel = Accel::bvh;
     glm::vec3 sky{0.0f};      // radiance a ray that leaves the scene returns (the uniform sky; 0: black)
     // `--direct pixel`: every diffuse hit (the first one included) adds rho H / pi, H its direct
-    // irradiance by shadow rays (raytrace/pixel_direct.h), to I_local, which then must hold the
-    // solution without its direct light (raytrace/indirect_light.h). The sky's direct light comes
+    // irradiance by shadow rays (raytrace/light/pixel_direct.h), to I_local, which then must hold the
+    // solution without its direct light (raytrace/light/indirect_light.h). The sky's direct light comes
     // from `sky` by visibility rays.
     bool directPixel = false;
     uint32_t lightSamples = kDefaultLightSamples;  // per shading point and emitter (and sky directions)
@@ -90,7 +90,7 @@ public:
     WhittedTracer(const TraceScene& scene, const TraceOptions& options);
 
     // Radiance arriving at ray.origin along -ray.dir. stats (added to) and path may be null.
-    // pixel: fixes the direct light's random numbers (raytrace/pixel_direct.h).
+    // pixel: fixes the direct light's random numbers (raytrace/light/pixel_direct.h).
     glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr,
                        uint32_t pixel = 0) const;
     // The same tree when the primary ray's first hit is known already (the visibility buffer):

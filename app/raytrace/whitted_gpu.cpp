@@ -9,7 +9,7 @@
 #include "core/cpu_time.h"
 #include "core/error.h"
 #include "core/strings.h"
-#include "render/visibility.h"
+#include "render/raster/visibility.h"
 #include "shared/whitted_gpu.h"
 #include "spirv/whitted_bvh_comp.h"
 #include "spirv/whitted_grid_comp.h"

@@ -13,13 +13,13 @@
 
 #include <glm/glm.hpp>
 
-#include "raytrace/accel.h"
-#include "raytrace/pixel_direct.h"
-#include "raytrace/shadow_rays.h"
+#include "raytrace/accel/accel.h"
+#include "raytrace/light/pixel_direct.h"
+#include "raytrace/light/shadow_rays.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
-#include "render/subpixel.h"
-#include "render/visibility.h"
+#include "render/raster/subpixel.h"
+#include "render/raster/visibility.h"
 #include "scene/scene.h"
 #include "shared/whitted_gpu.h"
 #include "vk/buffer.h"
@@ -60,7 +60,7 @@ public:
     // VisibilitySample, as GouraudRaster::visibilityBuffer() holds it) whose triangle is specular.
     // hostVisibility: the same buffer read back (GouraudRaster::visibility()), from which the list
     // of specular pixels is made on the host (in pixel order; the shader reads the device copy).
-    // sample: where in each pixel the visibility buffer was drawn (render/subpixel.h), which the
+    // sample: where in each pixel the visibility buffer was drawn (render/raster/subpixel.h), which the
     // primary rays pass through, and the seed of the direct light's numbers.
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
                          uint32_t height, const Camera& camera, PixelSample sample = {});

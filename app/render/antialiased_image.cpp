@@ -6,7 +6,7 @@
 
 #include "raytrace/whitted_gpu.h"
 #include "render/composite_gpu.h"
-#include "render/subpixel.h"
+#include "render/raster/subpixel.h"
 #include "vk/context.h"
 
 namespace luz {

@@ -1,6 +1,6 @@
 // Antialiased pixels (--spp N): the view-dependent passes - the Gouraud raster pass with its
 // visibility buffer, then the ray pass (direct light per pixel, the Whitted ray tree) - run once
-// per subpixel sample of render/subpixel.h with the projection shifted to that sample (as TAA
+// per subpixel sample of render/raster/subpixel.h with the projection shifted to that sample (as TAA
 // jitter does: Yang, Nehab, Sander, Sitthi-amorn, Lawrence & Hoppe 2009, "Amortized
 // Supersampling"), and the N images averaged in float: a box filter over the pixel's area, what a
 // camera records. The radiosity solution is view-independent and is not touched. The same on both
@@ -12,7 +12,7 @@
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
-#include "render/gouraud_raster.h"
+#include "render/raster/gouraud_raster.h"
 #include "render/image.h"
 
 namespace luz {

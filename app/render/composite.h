@@ -2,7 +2,7 @@
 // Rendering Equation"): the Gouraud radiosity image, with every pixel whose first visible surface
 // is specular (k_r or k_t above zero) replaced by its Whitted ray tree, whose local term is the
 // same interpolated radiosity. With TraceOptions::directPixel every visible pixel is traced (its
-// direct light by shadow rays, raytrace/pixel_direct.h). This is the CPU twin: first hits come from the raster pass's
+// direct light by shadow rays, raytrace/light/pixel_direct.h). This is the CPU twin: first hits come from the raster pass's
 // visibility buffer (or, in compositeReflections, from primary rays).
 #pragma once
 
@@ -11,8 +11,8 @@
 
 #include "raytrace/whitted_cpu.h"
 #include "render/image.h"
-#include "render/subpixel.h"
-#include "render/visibility.h"
+#include "render/raster/subpixel.h"
+#include "render/raster/visibility.h"
 
 namespace luz {
 

@@ -6,7 +6,7 @@
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
-#include "render/gouraud_raster.h"
+#include "render/raster/gouraud_raster.h"
 #include "render/image.h"
 
 namespace luz {

@@ -5,8 +5,8 @@
 #include <array>
 #include <cmath>
 
-#include "raytrace/bvh.h"
-#include "raytrace/ray.h"
+#include "raytrace/accel/bvh.h"
+#include "raytrace/accel/ray.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/camera_math.h"
 

@@ -11,8 +11,8 @@
 #include "radiosity/elements/element_stepper.h"
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/radiosity_cpu.h"
-#include "raytrace/sky_light.h"
-#include "render/raster_mesh.h"
+#include "raytrace/light/sky_light.h"
+#include "render/raster/raster_mesh.h"
 #include "view/scene_pass.h"
 
 namespace luz::view {

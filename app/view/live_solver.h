@@ -19,7 +19,7 @@
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/solvers.h"
-#include "raytrace/sky_light.h"
+#include "raytrace/light/sky_light.h"
 #include "scene/scene.h"
 
 namespace luz {

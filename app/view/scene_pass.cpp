@@ -7,7 +7,7 @@
 #include <set>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "render/visibility.h"
+#include "render/raster/visibility.h"
 #include "shared/raster.h"
 #include "shared/view.h"
 #include "shared/texture.h"
@@ -27,7 +27,7 @@ namespace {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-constexpr VkFormat kVisibilityFormat = VK_FORMAT_R32G32B32A32_UINT;  // VisibilitySample, as render/gouraud_raster
+constexpr VkFormat kVisibilityFormat = VK_FORMAT_R32G32B32A32_UINT;  // VisibilitySample, as render/raster/gouraud_raster
 
 vk::RenderPass makeRenderPass(VkDevice device, bool visibility) {
     // Before: the previous frame's present pass sampled the colour, or a copy read/wrote it.
@@ -63,7 +63,7 @@ vk::RenderPass makeRenderPass(VkDevice device, bool visibility) {
     return vk::makeColorDepthRenderPass(device, desc);
 }
 
-// Textured scenes are filled with luz render's textured Gouraud pair (render/gouraud_raster), so
+// Textured scenes are filled with luz render's textured Gouraud pair (render/raster/gouraud_raster), so
 // they show irradiance x texel reflectance here too. Untextured scenes keep the plain pair: on
 // lavapipe the textured one's extra varyings and per-fragment material fetch cost the Cornell
 // box at 1280 x 720 2.6x its frame time (docs/view.md). The wireframe needs no textures.
@@ -141,7 +141,7 @@ ScenePass::ScenePass(vk::Context& context, VkExtent2D extent) : context_(context
     const VkPushConstantRange push[2] = {
         {VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(shared::RasterPushConstants)},
         {VK_SHADER_STAGE_FRAGMENT_BIT, shared::kWirePushOffset, sizeof(shared::WirePushConstants)}};
-    // Set 0: the textures the fill pipeline's fragment stage samples (render/raster_texture_set).
+    // Set 0: the textures the fill pipeline's fragment stage samples (render/raster/raster_texture_set).
     const VkDescriptorSetLayout setLayout = textures_.layout();
     layout_ = vk::makePipelineLayout(device, {&setLayout, 1}, {push, 2});
     fill_ = makePipeline(device, renderPass_, layout_, Fill::plain);
@@ -211,7 +211,7 @@ void ScenePass::makeVisibilityTargets() {
 void ScenePass::beginFill(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer, uint32_t clearCount,
                           const glm::mat4& clipFromWorld, VkPipeline plain, VkPipeline textured) {
     VkClearValue clears[3];
-    // As render/gouraud_raster: the sky's radiance where no surface is, its alpha marking it as
+    // As render/raster/gouraud_raster: the sky's radiance where no surface is, its alpha marking it as
     // light (the exposure leaves emitters out); no triangle in the visibility buffer.
     const bool sky = background_ != glm::vec3(0.0f);
     clears[0].color = {{background_.x, background_.y, background_.z, sky ? 1.0f : 0.0f}};

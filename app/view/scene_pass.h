@@ -1,7 +1,7 @@
 // luz view's scene pass: the Gouraud radiosity mesh (and optionally its patch edges) drawn into a
 // float32 target the size of the window, which the present pass tone-maps. The target can be read
 // back (screenshots, exposure, the CPU reflection composite) and written (the composite's result).
-// The same shaders as render/gouraud_raster, so a frame shows what `luz render` writes.
+// The same shaders as render/raster/gouraud_raster, so a frame shows what `luz render` writes.
 #pragma once
 
 #include <cstdint>
@@ -11,9 +11,9 @@
 #include <glm/glm.hpp>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "render/gouraud_raster.h"
+#include "render/raster/gouraud_raster.h"
 #include "render/image.h"
-#include "render/raster_texture_set.h"
+#include "render/raster/raster_texture_set.h"
 #include "vk/buffer.h"
 #include "vk/handle.h"
 #include "vk/image.h"
@@ -41,8 +41,8 @@ public:
 
     // Records the draw; the colour ends in SHADER_READ_ONLY_OPTIMAL for the present pass.
     void record(VkCommandBuffer cmd, const glm::mat4& clipFromWorld, bool wireframe, const glm::vec3& wireRadiance);
-    // The same fill (no wireframe) with the visibility buffer beside it (render/visibility.h, as
-    // render/gouraud_raster writes it), copied into visibilityBuffer() for the device ray pass.
+    // The same fill (no wireframe) with the visibility buffer beside it (render/raster/visibility.h, as
+    // render/raster/gouraud_raster writes it), copied into visibilityBuffer() for the device ray pass.
     void recordWithVisibility(VkCommandBuffer cmd, const glm::mat4& clipFromWorld);
     const vk::Buffer& visibilityBuffer() const { return visibilityBuffer_; }
     VkImage colorImage() const { return color_.handle(); }  // with STORAGE usage (the ray composite)

@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
-#include "render/atomic_file.h"
+#include "render/output/atomic_file.h"
 #include "view/viewer.h"
 
 namespace luz {

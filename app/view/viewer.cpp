@@ -17,32 +17,32 @@
 #include "core/strings.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/mesh/vertex_radiosity.h"
-#include "raytrace/sky_light.h"
+#include "raytrace/light/sky_light.h"
 #include "raytrace/trace_scene.h"
 #include "raytrace/trace_textures.h"
-#include "render/atomic_file.h"
+#include "render/output/atomic_file.h"
 #include "render/camera_math.h"
 #include "render/composite.h"
-#include "render/gouraud_raster.h"
-#include "render/image_fit.h"
+#include "render/raster/gouraud_raster.h"
+#include "render/output/image_fit.h"
 #include "raytrace/whitted_gpu.h"
-#include "render/exr_io.h"
-#include "render/png_io.h"
-#include "render/raster_mesh.h"
-#include "render/tonemap.h"
+#include "render/output/exr_io.h"
+#include "render/output/png_io.h"
+#include "render/raster/raster_mesh.h"
+#include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
-#include "view/camera_controller.h"
+#include "view/input/camera_controller.h"
 #include "view/device_ray_pass.h"
 #include "view/element_view.h"
-#include "view/key_actions.h"
+#include "view/input/key_actions.h"
 #include "view/live_solver.h"
-#include "view/overlay.h"
-#include "view/present_pass.h"
+#include "view/window/overlay.h"
+#include "view/window/present_pass.h"
 #include "view/render_line.h"
 #include "view/screenshot_name.h"
 #include "view/scene_pass.h"
-#include "view/swapchain.h"
-#include "view/window.h"
+#include "view/window/swapchain.h"
+#include "view/window/window.h"
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/timer.h"
@@ -131,7 +131,7 @@ struct Viewer::State {
     glm::mat4 lastRayClip{0.0f};  // the camera it last ran with
     bool rayOnGpu = false;
     // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz
-    // render: raytrace/sky_light.h), else 0.
+    // render: raytrace/light/sky_light.h), else 0.
     glm::vec3 sky{0.0f};
     std::vector<uint32_t> emitterMaterials;
     std::vector<float> emissionScale;          // per material, as the sliders set it (empty: all 1)
@@ -221,7 +221,7 @@ struct Viewer::State {
         if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
     }
 
-    // As luz render checks its image before work (render/image_fit.h): the window's scene pass and
+    // As luz render checks its image before work (render/output/image_fit.h): the window's scene pass and
     // the reflection pass's raster are held at once, two sets of raster targets. A window too large
     // for the device is refused naming the largest size that fits, not
     // VK_ERROR_OUT_OF_DEVICE_MEMORY after the meshing and form factors.
@@ -392,7 +392,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.stages.clear();
 
         // Input from GLFW's event queue: every press since the last frame acts, however short the
-        // tap; the fly keys move for the wall time they were held (view/input_state.h).
+        // tap; the fly keys move for the wall time they were held (view/input/input_state.h).
         const KeyFrame keys = s.window.takeKeys();
         const bool typing = s.overlay.wantsKeyboard();
         for (const int key : keys.presses) {

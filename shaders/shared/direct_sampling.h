@@ -1,5 +1,5 @@
 // Per-pixel direct light (`--direct pixel`), the sampling shared by the CPU ray pass
-// (app/raytrace/pixel_direct) and the GPU one (shaders/whitted.comp), so both draw the very same
+// (app/raytrace/light/pixel_direct) and the GPU one (shaders/whitted.comp), so both draw the very same
 // points: the view-dependent pass of the multi-pass methods (Shirley 1990, "A ray tracing method
 // for illumination calculation in diffuse-specular scenes"; Chen, Rushmeier, Miller & Turner 1991,
 // "A progressive multi-pass method for global illumination") computes direct light at each

@@ -49,7 +49,7 @@ const float kLightDirectional = 2.0f;
 const float kHighlightMinAlpha = 0.02f;
 
 // One light as the GPU reads it (std430: four vec4, 64 bytes), made on the CPU by
-// punctualLightData() (raytrace/punctual_lights.h).
+// punctualLightData() (raytrace/light/punctual_lights.h).
 struct PunctualLightData {
     vec4 positionType;    // xyz: world position, metres (point, spot); w: kLightPoint/Spot/Directional
     vec4 directionRange;  // xyz: unit direction the light shines along (spot, directional); w: range, 0 = none

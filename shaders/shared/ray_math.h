@@ -1,4 +1,4 @@
-// Ray arithmetic shared by the CPU tracer (app/raytrace/ray.cpp) and the GPU tracer
+// Ray arithmetic shared by the CPU tracer (app/raytrace/accel/ray.cpp) and the GPU tracer
 // (shaders/whitted.comp), so the two cannot drift: the watertight ray-triangle test of Woop, Benthin
 // & Wald 2013 ("Watertight Ray/Triangle Intersection", JCGT 2(1)), the slab test widened by PBRT's
 // 2 gamma(3), the robust origin offsets of Wachter & Binder ("A Fast and Robust Method for Avoiding
@@ -110,7 +110,7 @@ LUZ_FN bool raySlabTest(vec3 origin, vec3 invDir, float tMin, vec3 boxMin, vec3 
 // Wachter & Binder's offset: moves p off its surface to the side n points to, by an integer number
 // of ulps (256 |n_i|) per coordinate, or by scale / 65536 |n_i| for coordinates near zero
 // (|p_i| < scale / 32), so it scales with the magnitude of the position. n: unit geometric normal
-// on the wanted side; scale: the scene's size (offsetScale in raytrace/ray.h; 1 for metre scenes).
+// on the wanted side; scale: the scene's size (offsetScale in raytrace/accel/ray.h; 1 for metre scenes).
 LUZ_FN vec3 rayOffsetOrigin(vec3 p, vec3 n, float scale) {
     vec3 result = p;
     for (int i = 0; i < 3; ++i) {

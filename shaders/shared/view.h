@@ -14,7 +14,7 @@ struct WirePushConstants {
 };
 
 // The present pass: the scene target's linear radiance times exposure, clamped to [0, 1], sRGB
-// encoded (by the swapchain's sRGB format, or here when encodeSrgb is 1), as render/tonemap.h.
+// encoded (by the swapchain's sRGB format, or here when encodeSrgb is 1), as render/output/tonemap.h.
 const uint kPresentImageBinding = 0u;
 struct PresentPushConstants {
     float exposure;

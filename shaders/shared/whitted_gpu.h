@@ -18,7 +18,7 @@ const uint kWhittedGroupSize = 64u;
 // kWhittedMaxDepth + 1 entries never overflows.
 const uint kWhittedMaxDepth = 16u;
 const uint kWhittedStackSize = kWhittedMaxDepth + 1u;
-// BVH traversal stack: Bvh::build caps the depth at kBvhMaxDepth = 60 (raytrace/bvh.h).
+// BVH traversal stack: Bvh::build caps the depth at kBvhMaxDepth = 60 (raytrace/accel/bvh.h).
 const uint kWhittedBvhStackSize = 64u;
 // The grid's per-ray mailbox of recently tested triangles (as the CPU grid's).
 const uint kWhittedMailboxSize = 8u;
@@ -41,7 +41,7 @@ const uint kWhittedBindingPixels = 10u;     // uint per traced pixel: its index 
 // A list entry that names no pixel: luz view pads its device-made list to whole groups with it.
 const uint kWhittedNoPixel = 0xffffffffu;
 // Punctual lights' highlights (Haines & Greenberg 1986's light buffers for point and spot lights, a
-// BVH for directional ones), all built on the CPU by ShadowTester (raytrace/shadow_rays.h) and
+// BVH for directional ones), all built on the CPU by ShadowTester (raytrace/light/shadow_rays.h) and
 // uploaded as built, so each shadow ray tests the CPU's candidates in the CPU's order.
 const uint kWhittedBindingLights = 11u;        // WhittedLight per light (params.counts.y of them)
 const uint kWhittedBindingLightCells = 12u;    // uint: every light's 6 res^2 + 1 cell starts, absolute
@@ -98,11 +98,11 @@ struct WhittedParams {
     uvec4 image;           // width, height, maxDepth, triangle count
     uvec4 counts;          // x: objects (none) or nodes (bvh); y: punctual lights; z: shadow BVH nodes;
                            // w: 1 = write no per-pixel counters (luz view: nothing reads them)
-    vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/ray.h),
+    vec4 weights;          // x: minWeight, y: the scene's ray offset scale (offsetScale in raytrace/accel/ray.h),
                            // z: where shadow rays end, as a fraction of the way to a point light (kShadowRayEnd)
     vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)
     uvec4 direct;          // x: 1 for --direct pixel, y: light samples per emitter, z: emitters; w: the
-                           // subpixel sample's seed base (its index x pixels, render/subpixel.h)
+                           // subpixel sample's seed base (its index x pixels, render/raster/subpixel.h)
     vec4 subpixel;         // xy: where in its pixel the primary ray passes (pixels from the top-left
                            // corner; 0.5, 0.5: the centre), as the raster pass drew the visibility buffer
 };

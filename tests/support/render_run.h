@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "render/exr_io.h"
+#include "render/output/exr_io.h"
 #include "support/test_support.h"
 
 namespace luz::test {

@@ -13,7 +13,7 @@
 #include <cstring>
 
 #include "core/error.h"
-#include "view/window.h"
+#include "view/window/window.h"
 
 extern "C" void* glfwGetX11Display(void);
 extern "C" unsigned long glfwGetX11Window(GLFWwindow* window);

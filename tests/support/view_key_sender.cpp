@@ -2,7 +2,7 @@
 // whose name starts with a prefix (the viewer's "luz view: <scene>"), gives it the pointer and the
 // keyboard focus, and sends each named key as an XTest press and release, a pause after each so
 // the window draws frames in between. view_window_test runs it beside luz view under one Xvfb:
-// the whole path, X server -> GLFW's key callback -> InputState -> view/key_actions -> the viewer.
+// the whole path, X server -> GLFW's key callback -> InputState -> view/input/key_actions -> the viewer.
 // Usage: view_key_sender PREFIX KEY... (X keysym names: F12, p, Tab, Escape; "sleep:MS" waits).
 // Exit 77 where libX11/libXtst cannot be opened, 1 when no such window shows within 120 s.
 #include <dlfcn.h>

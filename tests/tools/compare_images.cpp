@@ -12,7 +12,7 @@
 // x in [X0, X1), y in [Y0, Y1) (row 0 at the top) and their ratio, for the caustic of
 // docs/extended_form_factors.md.
 // --pngs: PREFIX_image.png and PREFIX_reference.png, both tone-mapped with the reference's
-// automatic exposure (render/tonemap.h), so the two read alike side by side.
+// automatic exposure (render/output/tonemap.h), so the two read alike side by side.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -24,9 +24,9 @@
 #include "cli/scene_camera.h"
 #include "metrics/image_error.h"
 #include "pathtrace/path_tracer.h"
-#include "render/exr_io.h"
-#include "render/png_io.h"
-#include "render/tonemap.h"
+#include "render/output/exr_io.h"
+#include "render/output/png_io.h"
+#include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
 
 int main(int argc, char** argv) {

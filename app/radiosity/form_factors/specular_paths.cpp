@@ -7,8 +7,8 @@
 
 #include "core/error.h"
 #include "core/strings.h"
-#include "raytrace/accel.h"
-#include "raytrace/ray.h"
+#include "raytrace/accel/accel.h"
+#include "raytrace/accel/ray.h"
 #include "scene/materials.h"
 #include "shared/ray_math.h"
 

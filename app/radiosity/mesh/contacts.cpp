@@ -10,7 +10,7 @@
 
 #include <tbb/parallel_for.h>
 
-#include "raytrace/accel.h"
+#include "raytrace/accel/accel.h"
 
 namespace luz {
 namespace {

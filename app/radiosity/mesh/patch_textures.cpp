@@ -7,8 +7,8 @@
 #include <tbb/parallel_for.h>
 
 #include "core/log.h"
-#include "raytrace/bvh.h"
-#include "raytrace/ray.h"
+#include "raytrace/accel/bvh.h"
+#include "raytrace/accel/ray.h"
 #include "scene/texture_sampler.h"
 
 namespace luz {

@@ -24,7 +24,7 @@ struct RadiosityProblem {
     size_t size() const { return area.size(); }
     static RadiosityProblem fromScene(const Scene& scene, const PatchMesh& mesh);
     // Direct light as a first shot: E_i += rho_i H_i, H_i the patch's mean direct irradiance (from
-    // punctual lights, raytrace/direct_light.h). Empty: nothing changes. Throws on a size mismatch.
+    // punctual lights, raytrace/light/direct_light.h). Empty: nothing changes. Throws on a size mismatch.
     void addDirectIrradiance(std::span<const glm::dvec3> irradiance);
 };
 

@@ -14,8 +14,8 @@
 #include "radiosity/solve/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "radiosity/form_factors/specular_paths.h"
-#include "raytrace/direct_light.h"
-#include "raytrace/sky_light.h"
+#include "raytrace/light/direct_light.h"
+#include "raytrace/light/sky_light.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -51,7 +51,7 @@ struct RadiositySolution {
     SkyStats sky;                    // the sky's visibility rays (not added: zero)
     // E_i of the problem solved, per patch: the scene's emission plus the first shots of punctual
     // lights and the sky (rho_i H_i), so a caller can take the direct light back out of B
-    // (raytrace/indirect_light.h). Empty with elements (ElementSolution::elementEmission holds theirs).
+    // (raytrace/light/indirect_light.h). Empty with elements (ElementSolution::elementEmission holds theirs).
     std::vector<glm::dvec3> emission;
     // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is
     // then per patch, the area-weighted mean of its elements').
@@ -83,9 +83,9 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
 
 // The problem the solvers see: E, rho and area from the scene, plus the punctual lights' direct
 // light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any, and
-// the sky's (E_i += rho_i pi L F_i,sky, raytrace/sky_light.h) when sky.radiance > 0.
+// the sky's (E_i += rho_i pi L F_i,sky, raytrace/light/sky_light.h) when sky.radiance > 0.
 // surfaceView: each patch's hemicube row sum where the caller has every row (then F_i,sky = 1 -
-// it, raytrace/sky_light.h says why); empty: the sky by rays.
+// it, raytrace/light/sky_light.h says why); empty: the sky by rays.
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
                                   DirectLightStats* stats, const SkyOptions& sky = {}, SkyStats* skyStats = nullptr,
                                   std::span<const double> surfaceView = {});

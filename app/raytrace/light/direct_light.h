@@ -1,0 +1,51 @@
+// Direct light from punctual lights (KHR_lights_punctual) on every patch, with shadow rays, as the
+// radiosity solution's first shot: a patch's emission gains rho_i H_i, H_i the mean direct
+// irradiance over the patch (the two-pass idea of Wallace, Cohen & Greenberg 1987; point sources in
+// radiosity as in Cohen & Wallace, "Radiosity and Realistic Image Synthesis", 1993, ch. 10).
+// H_i averages k x k stratified points per patch, so a shadow edge across a big patch is averaged
+// rather than decided by its centre.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/mesh/patch_mesh.h"
+#include "raytrace/light/shadow_rays.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct DirectLightOptions {
+    uint32_t samplesPerSide = 4;  // k: k x k points per quad patch, k^2 equal sub-triangles per triangle
+};
+
+struct DirectLightStats {
+    size_t lights = 0;
+    ShadowStats shadow;
+    uint64_t lightBufferEntries = 0;  // summed over the lights' buffers
+    double buildSeconds = 0.0;        // light buffers (and the BVH for directional lights)
+    double seconds = 0.0;             // everything, build included
+};
+
+struct DirectLight {
+    std::vector<glm::dvec3> irradiance;  // H_i per patch; empty when the scene has no punctual lights
+    DirectLightStats stats;
+};
+
+// Nothing is built or traced for a scene without punctual lights.
+DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options = {});
+
+// The points and weights (summing to 1, proportional to area) at which a patch is sampled.
+struct PatchSample {
+    glm::vec3 point;
+    float weight;
+};
+std::vector<PatchSample> patchSamples(const PatchMesh& mesh, const Patch& patch, uint32_t samplesPerSide);
+
+// The triangles shadow rays test: every patch triangle, kFrontOnly on doubleSided materials (their
+// twin covers the other side), as the ray pass sees the scene.
+TriangleSoup shadowSoup(const Scene& scene, const PatchMesh& mesh);
+
+}  // namespace luz

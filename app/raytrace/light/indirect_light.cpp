@@ -1,0 +1,69 @@
+// B without the direct light: the first shots of punctual lights, the sky and the area emitters.
+#include "raytrace/light/indirect_light.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/problem.h"
+#include "radiosity/solve/radiosity_cpu.h"
+
+namespace luz {
+
+std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
+                                          IndirectLightStats* stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+    std::vector<uint32_t> emitters;
+    for (uint32_t j = 0; j < mesh.size(); ++j)
+        if (base.emission[j] != glm::dvec3(0.0)) emitters.push_back(j);
+    std::vector<glm::dvec3> H(mesh.size(), glm::dvec3(0.0));
+    if (!emitters.empty()) {
+        HemicubeSettings settings;
+        settings.resolution = hemicube;
+        const HemicubeCpu cube(mesh, settings);
+        const FormFactorRowFn rowFn = shootingRowFn(mesh, cube);
+        // Rows in parallel, a chunk at a time, added in emitter order: the sum does not depend on threads.
+        const size_t n = mesh.size(), chunk = 32;
+        std::vector<float> rows(chunk * n);
+        for (size_t first = 0; first < emitters.size(); first += chunk) {
+            const size_t count = std::min(chunk, emitters.size() - first);
+            tbb::parallel_for(size_t(0), count, [&](size_t k) {
+                rowFn(emitters[first + k], std::span(rows).subspan(k * n, n));  // row[i] = F_i,emitter
+            });
+            for (size_t k = 0; k < count; ++k) {
+                const glm::dvec3 E = base.emission[emitters[first + k]];
+                for (size_t i = 0; i < n; ++i) H[i] += double(rows[k * n + i]) * E;
+            }
+        }
+    }
+    if (stats) {
+        stats->emitters = emitters.size();
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return H;
+}
+
+std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
+                                               std::span<const glm::dvec3> radiosity,
+                                               std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
+                                               IndirectLightStats* stats) {
+    if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size())
+        throw Error(strf("direct light: %zu radiosities and %zu emissions for %zu patches", radiosity.size(),
+                         problemEmission.size(), mesh.size()));
+    const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+    const std::vector<glm::dvec3> H = emitterIrradiance(scene, mesh, hemicube, stats);
+    std::vector<glm::dvec3> out(mesh.size());
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const glm::dvec3 firstShot = problemEmission[i] - base.emission[i];  // punctual lights and sky
+        // Never below E: what is left of B is light, and noise in the estimates must not make it negative.
+        out[i] = glm::max(radiosity[i] - firstShot - base.rho[i] * H[i], base.emission[i]);
+    }
+    return out;
+}
+
+}  // namespace luz

@@ -1,0 +1,43 @@
+// The radiosity solution without its direct light, for the two-pass image (`--direct pixel`):
+// the view-dependent pass computes the direct light at each pixel by shadow rays
+// (raytrace/light/pixel_direct.h) and takes only the rest from the patches (Shirley 1990; Chen,
+// Rushmeier, Miller & Turner 1991, "A progressive multi-pass method for global illumination").
+//
+// Per patch (or element) i: R_i = B_i - rho_i H_i, H_i the direct irradiance its own first shot
+// received: the punctual lights' and the sky's (already in the problem's E as rho_i H_i, so that
+// part is E_problem - E_scene), and the area emitters', sum_j F_ij E_j over the emitting patches
+// j, with F_ij from each emitter's own shooting hemicube (the receiver factors progressive
+// refinement shoots with, radiosity/solve/shooting.h). R keeps the emission E and every bounce after
+// the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radiosity/mesh/patch_mesh.h"
+#include "scene/scene.h"
+
+namespace luz {
+
+struct IndirectLightStats {
+    size_t emitters = 0;    // emitting patches (or elements) whose hemicubes were made
+    double seconds = 0.0;
+};
+
+// H_i of the area emitters: sum_j F_ij E_j, one CPU hemicube (resolution `hemicube`) per emitting
+// item of `mesh`, accumulated in a fixed order (deterministic).
+std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
+                                          IndirectLightStats* stats = nullptr);
+
+// R_i = B_i - (E_problem,i - E_scene,i) - rho_i H_area,i per item of `mesh`; problemEmission: the
+// E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission).
+// Throws luz::Error on a size mismatch.
+std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
+                                               std::span<const glm::dvec3> radiosity,
+                                               std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
+                                               IndirectLightStats* stats = nullptr);
+
+}  // namespace luz

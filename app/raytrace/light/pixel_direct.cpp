@@ -1,0 +1,140 @@
+// Direct light per shading point by shadow rays: emitters, punctual lights, the sky.
+#include "raytrace/light/pixel_direct.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+namespace luz {
+
+EmitterTable emitterTable(const TraceScene& scene) {
+    // Group the emissive triangles by (surface, material), in order of first appearance.
+    std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> groups;
+    std::vector<std::pair<uint32_t, uint32_t>> order;
+    for (uint32_t t = 0; t < scene.size(); ++t) {
+        const Material& m = scene.materials[scene.triangleMaterial[t]];
+        if (!m.emits()) continue;
+        const auto key = std::make_pair(scene.triangleObject.empty() ? 0u : scene.triangleObject[t], scene.triangleMaterial[t]);
+        auto [it, added] = groups.try_emplace(key);
+        if (added) order.push_back(key);
+        it->second.push_back(t);
+    }
+    EmitterTable table;
+    table.triangleEmitter.assign(scene.size(), shared::kNoEmitter);
+    for (const auto& key : order) {
+        const std::vector<uint32_t>& tris = groups[key];
+        std::vector<double> areas;
+        double total = 0.0;
+        for (uint32_t t : tris) {
+            const double a = 0.5 * double(glm::length(triangleNormal(scene.triangles.corner(t, 0), scene.triangles.corner(t, 1),
+                                                                     scene.triangles.corner(t, 2))));
+            areas.push_back(std::isfinite(a) ? a : 0.0);
+            total += areas.back();
+        }
+        if (!(total > 0.0)) continue;
+        const glm::vec3 radiance = scene.materials[key.second].emittedRadiance;
+        shared::EmitterRange range{uint32_t(table.entries.size()), 0u, float(total), 0u};
+        double running = 0.0;
+        for (size_t k = 0; k < tris.size(); ++k) {
+            if (!(areas[k] > 0.0)) continue;
+            running += areas[k];
+            table.entries.push_back({tris[k], float(running / total), 0.0f, 0.0f, glm::vec4(radiance, 0.0f)});
+            table.triangleEmitter[tris[k]] = uint32_t(table.ranges.size());
+            ++range.count;
+        }
+        table.entries.back().cdf = 1.0f;  // exactly: every u in [0, 1) finds an entry
+        table.ranges.push_back(range);
+    }
+    return table;
+}
+
+uint32_t pickEmitterEntry(const EmitterTable& table, const shared::EmitterRange& range, float& u) {
+    // Binary search for the first entry whose CDF exceeds u (the GPU's loop is the same).
+    uint32_t lo = range.first, hi = range.first + range.count - 1;
+    while (lo < hi) {
+        const uint32_t mid = (lo + hi) / 2;
+        if (table.entries[mid].cdf > u) hi = mid;
+        else lo = mid + 1;
+    }
+    const float below = lo > range.first ? table.entries[lo - 1].cdf : 0.0f;
+    const float width = table.entries[lo].cdf - below;
+    u = width > 0.0f ? std::clamp((u - below) / width, 0.0f, 0.99999994f) : 0.0f;
+    return lo;
+}
+
+bool PixelDirectLight::needsAnyHitBvh(const TraceScene& scene, const PixelDirectOptions& options) {
+    if (options.sky != glm::vec3(0.0f)) return true;
+    return std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.emits(); });
+}
+
+PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& shadows, const PixelDirectOptions& options)
+    : scene_(scene), shadows_(shadows), options_(options), emitters_(emitterTable(scene)),
+      offsetScale_(offsetScale(scene.triangles)) {
+    options_.lightSamples = std::max(options_.lightSamples, 1u);
+    entryNormal_.reserve(emitters_.entries.size());
+    for (const shared::EmitterEntry& e : emitters_.entries)
+        entryNormal_.push_back(glm::normalize(triangleNormal(scene.triangles.corner(e.triangle, 0),
+                                                             scene.triangles.corner(e.triangle, 1),
+                                                             scene.triangles.corner(e.triangle, 2))));
+}
+
+glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& normal, uint32_t pixel,
+                                       uint32_t shadingPoint, ShadowStats& stats) const {
+    const glm::vec3 origin = offsetRayOrigin(point, normal, offsetScale_);
+    const uint32_t n = options_.lightSamples;
+    glm::vec3 sum(0.0f);
+    const uint32_t m = emitters_.empty() ? 0u : shared::directBsdfSamples(n);
+    uint32_t sampleIndex = 0;  // across emitters, so each emitter has its own numbers
+    for (const shared::EmitterRange& range : emitters_.ranges) {
+        for (uint32_t k = 0; k < n; ++k, ++sampleIndex) {
+            const glm::vec2 uv = shared::directEmitterStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                                       shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+            float u = uv.x;
+            const uint32_t entry = pickEmitterEntry(emitters_, range, u);
+            const shared::EmitterEntry& e = emitters_.entries[entry];
+            const glm::vec3 p0 = scene_.triangles.corner(e.triangle, 0), p1 = scene_.triangles.corner(e.triangle, 1),
+                            p2 = scene_.triangles.corner(e.triangle, 2);
+            const glm::vec3 ny = entryNormal_[entry];
+            const glm::vec3 y = shared::directTrianglePoint(p0, p1, p2, u, uv.y);
+            const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), range.area, n, m);
+            if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) continue;  // faces away: no ray
+            if (shadows_.segmentClear(origin, offsetRayOrigin(y, ny, offsetScale_), stats)) sum += term;
+        }
+    }
+    // The cosine rays: the emitter each one hits first (front side) adds its share.
+    for (uint32_t k = 0; k < m; ++k, ++sampleIndex) {
+        const glm::vec2 uv = shared::directStratum(k, m, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                                   shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        const glm::vec3 dir = shared::directCosineDirection(normal, uv.x, uv.y);
+        ++stats.shadowRays;
+        RayCounters counters;
+        const RayHit hit = shadows_.bvh().closestHit(prepareRay(Ray{origin, dir, 0.0f, kRayInfinity}), scene_.triangles, counters);
+        stats.triangleTests += counters.triangleTests;
+        stats.boxTests += counters.boxTests;
+        if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) continue;
+        const uint32_t t = hit.triangle;
+        const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
+        const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
+        const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
+        sum += shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
+    }
+    for (uint32_t l = 0; l < shadows_.lightCount(); ++l) {  // punctual lights: exact, one ray each
+        const shared::LightSample ls = shared::punctualLightSample(shadows_.light(l), point);
+        const float cosTheta = glm::dot(normal, ls.direction);
+        if (!(cosTheta > 0.0f) || ls.irradiance == glm::vec3(0.0f)) continue;
+        if (shadows_.visible(l, origin, ls, stats)) sum += cosTheta * ls.irradiance;
+    }
+    if (options_.sky != glm::vec3(0.0f)) {
+        uint32_t open = 0;
+        for (uint32_t k = 0; k < n; ++k, ++sampleIndex) {
+            const glm::vec2 uv = shared::directStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
+                                                       shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+            if (shadows_.visibleAlong(origin, shared::directCosineDirection(normal, uv.x, uv.y), stats)) ++open;
+        }
+        sum += options_.sky * (shared::kDirectPi * float(open) / float(n));
+    }
+    return sum;
+}
+
+}  // namespace luz
