@@ -185,6 +185,71 @@ TEST(HighlightGpu, EachLightAloneAndADirectionalLight) {
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 
+// The README's point_lights row, pixel by pixel: the chrome sphere shows the bulb's highlight, a
+// small spot in the upper left of the sphere's image far brighter than the rest of the sphere, and
+// no highlight of the spot light (the point that would mirror it lies outside its cone). Only the
+// pixels whose visible triangle is the chrome material count (the mirror shows the bulb too).
+// CPU ray pass over the device's visibility buffer, 256 x 256 (the spot is about 3 pixels across at
+// 512 x 512).
+TEST(HighlightGpu, TheChromeSphereShowsTheBulbAndNotTheSpot) {
+    vk::Context context(validated());
+    const uint32_t size = 256;
+    GouraudRaster raster(context, size, size);
+    LitScene r = rasterLitScene(context, raster);
+    ASSERT_EQ(r.scene.lights.size(), 2u);
+    ASSERT_EQ(r.scene.lights[0].type, LightType::point);
+    ASSERT_EQ(r.scene.lights[1].type, LightType::spot);
+    const Camera& camera = r.scene.cameras.at(0);
+    const TraceOptions options;
+    // Per pixel, what a light set adds to the pixels that see chrome.
+    auto addedOnChrome = [&](std::vector<PunctualLight> lights) {
+        ImageRGB lit = r.gouraud, unlit = r.gouraud;
+        r.trace.lights = std::move(lights);
+        compositeReflectionsFromVisibility(lit, r.visibility, r.trace, camera, options);
+        r.trace.lights.clear();
+        compositeReflectionsFromVisibility(unlit, r.visibility, r.trace, camera, options);
+        std::vector<double> added(size_t(size) * size, -1.0);  // -1: not chrome
+        for (size_t i = 0; i < added.size(); ++i) {
+            const VisibilitySample& v = r.visibility[i];
+            if (!v.hit() || r.trace.materials[r.trace.triangleMaterial[v.triangle]].name != "chrome") continue;
+            added[i] = 0.0;
+            for (int k = 0; k < 3; ++k) added[i] += double(lit.rgb[3 * i + k]) - double(unlit.rgb[3 * i + k]);
+        }
+        return std::pair{added, lit};
+    };
+    const auto [bulb, lit] = addedOnChrome({r.scene.lights[0]});
+    const auto [spot, unused] = addedOnChrome({r.scene.lights[1]});
+    (void)unused;
+    size_t chrome = 0, peak = 0;
+    uint32_t x0 = size, x1 = 0, y0 = size, y1 = 0;
+    std::vector<double> sphere;
+    double spotPeak = 0.0;
+    for (size_t i = 0; i < bulb.size(); ++i) {
+        if (bulb[i] < 0.0) continue;
+        ++chrome;
+        const uint32_t x = uint32_t(i % size), y = uint32_t(i / size);
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        if (bulb[i] > bulb[peak] || bulb[peak] < 0.0) peak = i;
+        sphere.push_back(double(lit.rgb[3 * i]) + lit.rgb[3 * i + 1] + lit.rgb[3 * i + 2]);
+        spotPeak = std::max(spotPeak, spot[i]);
+    }
+    ASSERT_GT(chrome, 100u) << "the sphere is in view";
+    std::nth_element(sphere.begin(), sphere.begin() + long(sphere.size() / 2), sphere.end());
+    const double median = sphere[sphere.size() / 2];
+    size_t bright = 0;  // the spot's size: pixels above half its peak
+    for (double a : bulb) bright += a > 0.5 * bulb[peak];
+    const uint32_t px = uint32_t(peak % size), py = uint32_t(peak / size);
+    std::printf("chrome sphere: %zu pixels in [%u, %u] x [%u, %u], bulb highlight peak %.4g at (%u, %u) "
+                "(%zu pixels above half of it), sphere median %.4g; the spot light adds at most %.3g there\n",
+                chrome, x0, x1, y0, y1, bulb[peak], px, py, bright, median, spotPeak);
+    EXPECT_GT(bulb[peak], 100.0 * median) << "a highlight of the bulb on the sphere";
+    EXPECT_LE(bright, 16u) << "a spot, not a broad glow";
+    EXPECT_LT(px, (x0 + x1) / 2) << "left of the sphere's centre";
+    EXPECT_LT(py, (y0 + y1) / 2) << "above it (rows go down)";
+    EXPECT_LT(spotPeak, 1e-6 * bulb[peak]) << "the spot light makes no highlight on the sphere";
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
 TEST(HighlightGpu, RenderDeviceGpuTracesTheLitSceneOnTheDevice) {
     const auto dir = test::scratchDir("HighlightGpu_Render");
     const std::string scene = test::scenePath("point_lights.gltf").string();
