@@ -43,13 +43,26 @@ target_link_libraries(view_key_probe PRIVATE luz_core ${CMAKE_DL_LIBS})
 add_executable(view_key_sender support/view_key_sender.cpp)
 target_link_libraries(view_key_sender PRIVATE ${CMAKE_DL_LIBS})
 
+# Under LUZ_SANITIZE the test sources themselves are compiled without the instrumentation: their
+# bodies are assertions around calls into luz_core, which is instrumented, as are the support
+# library here and luz itself, and the runtimes are linked into every binary (add_link_options).
+# Instrumented they took 2.65x the CPU time (cli_test.cpp 19.1 s against 7.2 s, 2026-12-24), 380
+# of the sanitizer tree's 620 CPU-s. (Inline and template code a test source shares with luz_core
+# may then be linked from the test's uninstrumented copy: less checking there, no false reports.)
+# LUZ_SANITIZED tells a test it runs in that tree (__SANITIZE_ADDRESS__ is not defined in it).
+set(LUZ_TEST_SOURCE_OPTIONS -O1)
+if(LUZ_SANITIZE)
+  list(APPEND LUZ_TEST_SOURCE_OPTIONS -fno-sanitize=all)
+  target_compile_definitions(luz_test_support PUBLIC LUZ_SANITIZED=1)
+endif()
+
 # One precompiled header for every test binary (tests/support/test_precompiled.h), built by an
-# object library with the test sources' flags (-O1 below) and reused by each: gcc accepts it
+# object library with the test sources' flags (LUZ_TEST_SOURCE_OPTIONS) and reused by each: gcc accepts it
 # because the per-test definition (LUZ_KEY_PROBE) does not appear in it.
 if(LUZ_PCH)
   add_library(luz_test_pch OBJECT support/test_pch.cpp)
   target_link_libraries(luz_test_pch PRIVATE luz_test_support)
-  target_compile_options(luz_test_pch PRIVATE -O1)
+  target_compile_options(luz_test_pch PRIVATE ${LUZ_TEST_SOURCE_OPTIONS})
   target_precompile_headers(luz_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/test_precompiled.h)
 endif()
 
@@ -69,7 +82,7 @@ foreach(src ${LUZ_TESTS})
   # The test bodies are assertions around calls into luz_core (built with the tree's own
   # optimisation): -O1 compiles them in about 0.65 of -O3's time (and of -O2's under the
   # sanitizers), which is most of the suite's build.
-  target_compile_options(${name} PRIVATE -O1)
+  target_compile_options(${name} PRIVATE ${LUZ_TEST_SOURCE_OPTIONS})
   if(LUZ_PCH)
     target_precompile_headers(${name} REUSE_FROM luz_test_pch)
   endif()

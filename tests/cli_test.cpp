@@ -207,7 +207,7 @@ TEST(Cli, AnImageTheDeviceCannotHoldIsRefusedBeforeWork) {
 // from 1024^2 to 2048^2 pixels by what imageHostBytes says, within 25 % (the peak RSS also holds
 // allocator slack and the driver's own buffers; the scene and solve are the same at both sizes).
 TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {
-#if defined(__SANITIZE_ADDRESS__)
+#if LUZ_SANITIZED
     // Under AddressSanitizer the peak also holds its shadow memory, redzones and the quarantine of
     // freed blocks (measured 459 MiB for 360 stated): the release pass measures luz's own.
     GTEST_SKIP() << "AddressSanitizer's shadow and quarantine are part of the peak here";

@@ -291,7 +291,7 @@ TEST(Reference, BadInputLikeRender) {
 // at the same limit: that run goes to the end (it ran out of memory in the PNG encoder, and
 // stb's assert aborted luz, before the thread allowance and the encoder's error).
 TEST(Reference, AnImageTheHostCannotHoldIsRefusedBeforeWork) {
-#if defined(__SANITIZE_ADDRESS__)
+#if LUZ_SANITIZED
     GTEST_SKIP() << "AddressSanitizer cannot run in a limited address space (its shadow is a reservation of terabytes)";
 #endif
     const auto dir = test::scratchDir("reference_too_large");
