@@ -8,12 +8,18 @@
 
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
+#include "render/output/exr_io.h"
 #include "support/mirror_box.h"
+#include "support/test_support.h"
 
 namespace luz {
 namespace {
@@ -205,6 +211,38 @@ TEST(ExtendedRows, GlassSlabFurnaceReadsEOverOneMinusRho) {
 }
 
 // --max-depth 0 (or no specular material) gives the plain hemicube's rows, bit for bit.
+// Elements in a room lit only through a mirror (mirror_lit_room: a baffle hides the light from the
+// floor, the mirror shows it). Split elements re-gather their main senders' light by shadow rays
+// (ray_factors.h), which stop at the mirror; their senders' extended rows add what comes through it
+// (ElementRowSource::specularRows). The image with elements is the patches' image within 2 % of its
+// mean (measured 0.75 % progressive); without the mirror part it read 0.29 of it. The gathering
+// solvers take the extended rows whole.
+TEST(ExtendedElements, ARoomLitOnlyThroughAMirrorKeepsItsLightWhenSplit) {
+    const auto dir = test::scratchDir("extended_elements");
+    const std::string base = "render " + test::scenePath("mirror_lit_room.gltf").string() +
+                             " --device cpu --width 48 --height 48 --direct patch --quality draft --quiet";
+    auto mean = [](const ImageRGB& image) {
+        double sum = 0.0;
+        for (float v : image.rgb) sum += v;
+        return sum / double(image.rgb.size());
+    };
+    for (const std::string solver : {"progressive", "jacobi"}) {
+        const auto patches = dir / (solver + "_patches.exr"), elements = dir / (solver + "_elements.exr");
+        const auto p = test::runLuz(base + " --solver " + solver + " -o " + patches.string());
+        ASSERT_EQ(p.exitCode, 0) << p.output;
+        const auto e = test::runLuz(base + " --solver " + solver + " --subdivide-threshold 0.1 -o " + elements.string() +
+                                    " --stats " + (dir / "e.json").string());
+        ASSERT_EQ(e.exitCode, 0) << e.output;
+        std::ifstream in(dir / "e.json");
+        const auto stats = nlohmann::json::parse(in);
+        EXPECT_GT(stats["elements"].get<int>(), stats["patches"].get<int>()) << solver << ": nothing was split";
+        const double a = mean(readExr(elements)), b = mean(readExr(patches));
+        std::printf("%s: elements %.5g, patches %.5g (ratio %.4f), %d elements on %d patches\n", solver.c_str(), a, b,
+                    a / b, stats["elements"].get<int>(), stats["patches"].get<int>());
+        EXPECT_NEAR(a / b, 1.0, 0.02) << solver;
+    }
+}
+
 TEST(ExtendedRows, DepthZeroIsThePlainHemicube) {
     const test::MirrorBox box = test::mirrorBox(4, 0.5f, 1.0f, 1.0f);
     SpecularPathOptions none;

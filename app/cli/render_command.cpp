@@ -165,10 +165,6 @@ int runRender(const RenderOptions& optionsIn) {
         if (options.device == Device::gpu) log::warn(why);
         else log::info(why);
     }
-    if (anySpecular && settings.specular.maxDepth > 0 && settings.useElements())
-        log::warn(scene.source.string() + ": with elements, light through mirrors and glass reaches split elements only "
-                  "in part: their re-gathering shadow rays (radiosity/form_factors/ray_factors.h) do not follow specular paths "
-                  "(docs/extended_form_factors.md)");
     RadiositySolution solution;
     ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
     if (radiosityDevice == Device::gpu) {

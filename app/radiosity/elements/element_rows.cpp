@@ -1,6 +1,7 @@
 // Receiver factors of elements for shots from patches, on CPU hemicubes (see element_rows.h).
 #include "radiosity/elements/element_rows.h"
 
+#include <algorithm>
 #include <vector>
 
 #include <tbb/parallel_for.h>
@@ -23,7 +24,19 @@ public:
                                                   specularFor_ ? specularFor_(elements.mesh) : nullptr);
     }
 
-    void rows(std::span<const uint32_t> shooters, std::span<float> out) override {
+    void rows(std::span<const uint32_t> shooters, std::span<float> out) override { make(shooters, out, true); }
+
+    bool specularRows(std::span<const uint32_t> shooters, std::span<float> out) override {
+        if (!hemicube_ || !hemicube_->specularPaths()) return false;
+        make(shooters, out, false);
+        return true;
+    }
+
+private:
+    // direct: the whole row (the direct part by the closed forms, what came through mirrors and
+    // glass by reciprocity: the shooter's own elements may see themselves in a mirror); else only
+    // the reciprocal part.
+    void make(std::span<const uint32_t> shooters, std::span<float> out, bool direct) {
         if (!elements_) throw Error("element rows: no element mesh");
         const ElementMesh& e = *elements_;
         const size_t n = e.size();
@@ -32,20 +45,32 @@ public:
             const uint32_t p = shooters[k];
             const Patch& patch = patches_.patches[p];
             const uint32_t skipFirst = e.first[p], skipCount = e.first[p + 1] - e.first[p];
-            std::vector<float> row(n), coverage(n), through(hemicube_->specularPaths() ? n : 0);
+            const std::span<float> mine = out.subspan(k * n, n);
+            // A mirror or pane with no diffuse part and no emission holds no radiosity (its column
+            // of the patch rows is 0): it sends nothing, and the elements that see it get what lies
+            // beyond it from the other senders' through parts. Its closed-form factors here only
+            // filled the element rows up to the cap of 1, and the cap then scaled down the light
+            // those rows do gather (mirror_lit_room: 324 of 404 rows capped, the image 0.72 of the
+            // patches').
+            const SpecularPaths* paths = hemicube_->specularPaths();
+            if (paths && skipCount > 0 && paths->specular(skipFirst) && !paths->keepsOwnCells(skipFirst)) {
+                std::fill(mine.begin(), mine.end(), 0.0f);
+                return;
+            }
+            std::vector<float> row(n), coverage(n), through(paths ? n : 0);
             ExtendedRowParts parts{through};
             hemicube_->formFactorRow(HemicubeView{patch.centre, patch.normal, p, skipFirst, skipCount}, row, coverage,
                                      parts);
-            // The direct part by the closed forms, what came through mirrors and glass by
-            // reciprocity (the shooter's own elements may see themselves in a mirror).
-            for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
-            shootingFactors(patches_, p, e.mesh, skipFirst, skipCount, row, coverage, out.subspan(k * n, n),
-                            segmentClear_);
-            if (!through.empty()) addSpecularShot(patch.area, e.mesh, through, out.subspan(k * n, n));
+            if (direct) {
+                for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
+                shootingFactors(patches_, p, e.mesh, skipFirst, skipCount, row, coverage, mine, segmentClear_);
+            } else {
+                std::fill(mine.begin(), mine.end(), 0.0f);
+            }
+            if (!through.empty()) addSpecularShot(patch.area, e.mesh, through, mine);
         });
     }
 
-private:
     const PatchMesh& patches_;
     HemicubeSettings settings_;
     SegmentClearFn segmentClear_;

@@ -25,6 +25,14 @@ public:
     virtual void rows(std::span<const uint32_t> shooters, std::span<float> out) = 0;
     // How many rows one call makes at about the cost of one (a GPU's batch); 1: no gain.
     virtual uint32_t preferredBatch() const { return 1; }
+    // The part of rows() that came through mirrors and glass alone (the receivers' factors by
+    // reciprocity, addSpecularShot), same layout; false, out untouched, where the source has no
+    // specular paths. For what shadow rays cannot see: rays re-gathering split elements
+    // (ray_factors.h) stop at a mirror.
+    virtual bool specularRows(std::span<const uint32_t> shooters, std::span<float> out) {
+        (void)shooters, (void)out;
+        return false;
+    }
 };
 
 // CPU hemicubes (HemicubeCpu with a HemicubeView at each patch), shooters in parallel (TBB).

@@ -140,6 +140,12 @@ private:
             rayReceiverFactors(*l_.patches, s, e.mesh, which, samples, options_.regatherRays, factors);
             for (size_t k = 0; k < which.size(); ++k) gathered[which[k]] += sent_[s] * double(factors[k]);
         }
+        // The rays stop at mirrors and glass: what reaches the elements through them comes from
+        // the senders' extended rows, by reciprocity, as in the shots (docs/extended_form_factors.md).
+        std::vector<float> specular(chosen_.size() * n);
+        if (!chosen_.empty() && rows_.specularRows(chosen_, specular))
+            for (size_t c = 0; c < chosen_.size(); ++c)
+                for (const uint32_t i : which) gathered[i] += sent_[chosen_[c]] * double(specular[c * n + i]);
         pass_.regatherRows += chosen_.size();
         pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return gathered;
