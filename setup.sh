@@ -6,7 +6,7 @@
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
-#                        the path-traced accuracy anchors and seventeen slow tests whose code a
+#                        the path-traced accuracy anchors and eighteen slow tests whose code a
 #                        cheaper test covers, named below; the first pass ran them all)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
@@ -119,7 +119,8 @@ else
     # runs too; the release pass runs them all. Each with what covers it here:
     #   CurvedMirror.ExtendedRows...            shading normals in the extended form factors (CurvedGlass)
     #   DirectPixel.DistantEmitter...           the per-pixel direct light (DirectPixel.CpuAndGpuAgree)
-    #   Cli.AnImageTheDeviceCannotHold          its host side is one allocation probe (the view's twin)
+    #   Cli.AnImageTheDeviceCannotHold, ViewWindow.AWindowTheDeviceCannotHold: their host side is
+    #     one allocation probe, bisected (18 s under the sanitizers, 0.5 s without)
     #   ViewWindow.ReflectionPassMatchesRender  the window's ray pass (Interleaved..., ...Highlights)
     #   ViewWindow.ElementsScreenshot...        the element view (ElementsShowFromTheFirstFrame...)
     #   OpenScene lone plane at rho 0.5, and at 0.999 on the device: the same code at rho 0 / 0.999 CPU
@@ -129,7 +130,7 @@ else
     #     ...GpuHemicubeShotsMatchTheCpuTwin (float64 shots: FloatAndDouble/GpuNearOneFurnace)
     #   Jacobi/GpuNearOneFurnace at 0.999 in float: the same sweeps at 0.99
     san_skip='CurvedMirror\.ExtendedRowsReflect|DirectPixel\.DistantEmitterGivesThePatchImage'
-    san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
+    san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.AWindowTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
     san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\((0\.5,|0\.999, true)'
     san_skip+='|Cli\.OutputIsDeterministic|EndToEnd\.EmissionScaledByAMillion'
     san_skip+='|ShotEnergyGpu\.UnshotPowerNeverGrowsAndMatchesTheCpu/\([1-4], false\)'
