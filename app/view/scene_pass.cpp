@@ -30,36 +30,24 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 constexpr VkFormat kVisibilityFormat = VK_FORMAT_R32G32B32A32_UINT;  // VisibilitySample, as render/raster/gouraud_raster
 
 vk::RenderPass makeRenderPass(VkDevice device, bool visibility) {
-    // Before: the previous frame's present pass sampled the colour, or a copy read/wrote it.
-    // After: the present pass samples it, or a readback copies it.
-    VkSubpassDependency dependencies[2]{};
-    dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-    dependencies[0].dstSubpass = 0;
-    dependencies[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
-                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-    dependencies[0].srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    dependencies[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-    dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
-                                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    dependencies[1].srcSubpass = 0;
-    dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-    dependencies[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    dependencies[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-    dependencies[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
-    if (visibility) {  // the ray pass's compute steps read and write what the pass wrote
-        dependencies[0].srcStageMask |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-        dependencies[0].srcAccessMask |= VK_ACCESS_SHADER_WRITE_BIT;
-        dependencies[1].dstStageMask |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-        dependencies[1].dstAccessMask |= VK_ACCESS_SHADER_WRITE_BIT;
-    }
     vk::ColorDepthPassDesc desc;
     if (visibility) desc.secondColorFormat = kVisibilityFormat;
     desc.colorFormat = kColorFormat;
     desc.colorFinalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     desc.depthFormat = kDepthFormat;
-    desc.dependencies = dependencies;
+    // Before: the previous frame's present pass sampled the colour, or a copy read/wrote it.
+    // After: the present pass samples it, or a readback copies it.
+    desc.before = {VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                       VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                   VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT};
+    desc.after = {VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT};
+    if (visibility) {  // the ray pass's compute steps read and write what the pass wrote
+        desc.before.stages |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        desc.before.access |= VK_ACCESS_SHADER_WRITE_BIT;
+        desc.after.stages |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        desc.after.access |= VK_ACCESS_SHADER_WRITE_BIT;
+    }
     return vk::makeColorDepthRenderPass(device, desc);
 }
 

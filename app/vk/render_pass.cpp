@@ -1,6 +1,7 @@
 // Single-subpass colour + depth render passes and their framebuffers.
 #include "vk/render_pass.h"
 
+#include "core/error.h"
 #include "vk/check.h"
 
 namespace luz::vk {
@@ -35,8 +36,28 @@ RenderPass makeColorDepthRenderPass(VkDevice device, const ColorDepthPassDesc& d
     info.pAttachments = attachments;
     info.subpassCount = 1;
     info.pSubpasses = &subpass;
-    info.dependencyCount = uint32_t(desc.dependencies.size());
-    info.pDependencies = desc.dependencies.data();
+    // EXTERNAL -> 0: what came before against the attachment writes (colour output, depth tests);
+    // 0 -> EXTERNAL: the colour writes against what comes after.
+    VkSubpassDependency dependencies[2]{};
+    dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[0].dstSubpass = 0;
+    dependencies[0].srcStageMask = desc.before.stages;
+    dependencies[0].srcAccessMask = desc.before.access;
+    dependencies[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    dependencies[1].srcSubpass = 0;
+    dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+    dependencies[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    dependencies[1].dstStageMask = desc.after.stages;
+    dependencies[1].dstAccessMask = desc.after.access;
+    const bool external = desc.before.stages != 0 || desc.after.stages != 0;
+    if (external && (desc.before.stages == 0 || desc.after.stages == 0))
+        throw Error("render pass: an external dependency needs stages on both sides");
+    info.dependencyCount = external ? 2 : 0;
+    info.pDependencies = dependencies;
     VkRenderPass pass = VK_NULL_HANDLE;
     VK_CHECK(vkCreateRenderPass(device, &info, nullptr, &pass));
     return RenderPass(device, pass);

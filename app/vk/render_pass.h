@@ -1,9 +1,9 @@
 // A single-subpass render pass with one colour and one depth attachment, both cleared, as every
-// offscreen pass of luz uses (Gouraud image, hemicube item buffer, raster-rate probe). Callers
-// state where the colour goes next (its final layout) and the external dependencies.
+// offscreen pass of luz uses (Gouraud image, hemicube item buffer, the window's scene pass,
+// raster-rate probe). Callers state where the colour goes next (its final layout) and what touches
+// the attachments outside the pass, before and after it; the pass's own side of both external
+// dependencies is always the same (its colour and depth writes), so it is written here once.
 #pragma once
-
-#include <span>
 
 #include "vk/handle.h"
 
@@ -16,7 +16,13 @@ struct ColorDepthPassDesc {
     // An optional second colour attachment (attachment 2, colour location 1), e.g. the Gouraud
     // pass's visibility buffer; same final layout as the first.
     VkFormat secondColorFormat = VK_FORMAT_UNDEFINED;
-    std::span<const VkSubpassDependency> dependencies;
+    // before: the work the pass waits for (its stages and accesses, e.g. the previous frame's
+    // copy); after: the work that waits for the pass (e.g. a readback copy). Both empty: none.
+    struct External {
+        VkPipelineStageFlags stages = 0;
+        VkAccessFlags access = 0;
+    };
+    External before, after;
 };
 
 RenderPass makeColorDepthRenderPass(VkDevice device, const ColorDepthPassDesc& desc);
