@@ -171,6 +171,13 @@ TEST(Cli, ADirectoryOrAnImageGivenAsTheSceneSaysSo) {
     const std::string pngBytes = std::string("\x89PNG\r\n\x1a\n", 8) + std::string(32, '\0');
     test::writeFile(dir / "photo.png", pngBytes);
     test::writeFile(dir / "photo.gltf", pngBytes);  // renamed: the bytes decide
+    // Without -o too: the default output's PNG beside it is then the scene itself (out/photo.png),
+    // and what is wrong is still that it is not a scene.
+    test::writeFile(dir / "out" / "photo.png", pngBytes);
+    const auto inOut = runLuz("render out/photo.png" + kFast, 60, "-C " + dir.string());
+    EXPECT_EQ(inOut.exitCode, 1) << inOut.output;
+    EXPECT_NE(inOut.output.find("photo.png: not a glTF or GLB file (it is a PNG image)"), std::string::npos)
+        << inOut.output;
     for (const std::string name : {"photo.png", "photo.gltf"}) {
         const auto r = runLuz("render " + (dir / name).string() + " -o " + (dir / "x.exr").string() + kFast);
         EXPECT_EQ(r.exitCode, 1) << r.output;

@@ -42,8 +42,6 @@ int runReference(const RenderOptions& options) {
     if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
     const auto errorPath = standardErrorPath(options.output);
-    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
-                        {"the standard error beside -o", errorPath}, {"--stats", options.stats}});
     checkWritableDestination(options.output);
     checkWritableDestination(pngPath);  // and its siblings: a directory there failed after the tracing
     checkWritableDestination(errorPath);
@@ -52,6 +50,10 @@ int runReference(const RenderOptions& options) {
     // The scene, camera and sky luz render would use with the same options (--scene, --camera and the
     // free pose, --sky for a scene with no emitter and no punctual light).
     Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    // After the load: a scene that is not a scene (a PNG given as the scene, beside which the
+    // default -o would write) is named as such first; nothing has been written either way.
+    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
+                        {"the standard error beside -o", errorPath}, {"--stats", options.stats}});
     scaleEmission(scene, emissionScalePerMaterial(scene, options.emissionScale));  // as luz render
     const Camera camera = chooseCamera(scene, options);
     const uint32_t width = options.width, height = imageHeight(camera, options.width, options.height);

@@ -62,14 +62,16 @@ int runRender(const RenderOptions& optionsIn) {
     // Fail on an unusable destination before any work starts.
     if (options.outputDefaulted) std::filesystem::create_directories(options.output.parent_path());
     const auto pngPath = std::filesystem::path(options.output).replace_extension(".png");
-    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
-                        {"--stats", options.stats}});
     checkWritableDestination(options.output);
     checkWritableDestination(pngPath);  // the PNG beside it too: a directory there failed after the solve
     if (!options.stats.empty()) checkWritableDestination(options.stats);
 
     auto t0 = Clock::now();
     Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    // After the load: a scene that is not a scene (a PNG given as the scene, beside which the
+    // default -o would write) is named as such first; nothing has been written either way.
+    checkDistinctFiles({{"the scene", options.scene}, {"-o", options.output}, {"the PNG beside -o", pngPath},
+                        {"--stats", options.stats}});
     scaleEmission(scene, emissionScalePerMaterial(scene, options.emissionScale));  // luz view's light sliders
     stats.seconds["load"] = since(t0);
     stats.triangles = scene.triangleCount();

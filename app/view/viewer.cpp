@@ -333,14 +333,16 @@ Viewer::Viewer(const RenderOptions& optionsIn) {
     RenderOptions options = optionsIn;
     applyQualityPreset(options);
     checkScreenshotDir(options.screenshotDir);
+    const auto screenshotExr = std::filesystem::path(options.screenshot).replace_extension(".exr");
     if (!options.screenshot.empty()) {
-        const auto exr = std::filesystem::path(options.screenshot).replace_extension(".exr");
-        checkDistinctFiles({{"the scene", options.scene}, {"--screenshot", options.screenshot},
-                            {"the EXR beside --screenshot", exr}, {"--stats", options.stats}});
         checkWritableDestination(options.screenshot);
-        checkWritableDestination(exr);
+        checkWritableDestination(screenshotExr);
     }
     Scene scene = loadScene(options.scene, {}, options.sceneIndex);
+    // After the load, as luz render: a scene that is not one is named as such first.
+    checkDistinctFiles({{"the scene", options.scene}, {"--screenshot", options.screenshot},
+                        {"the EXR beside --screenshot", options.screenshot.empty() ? "" : screenshotExr},
+                        {"--stats", options.stats}});
     const Camera start = chooseCamera(scene, options);
     const auto size = windowSize(options, start);
     s_ = std::make_unique<State>(options, std::move(scene), start, size);
