@@ -1,7 +1,8 @@
 #version 450
 // luz view's reflection pass, last step: every specular pixel's ray tree replaces the Gouraud
 // radiance in the scene target, as render/composite does on the host; the alpha (the emitter
-// mask the exposure reads) stays the raster pass's. One invocation per specular pixel (select's Shown list). The tree is the pixel's own when traced in
+// mask the exposure reads) stays the raster pass's. One invocation per pixel of select's Shown
+// list (the specular ones; every visible one with allPixels). The tree is the pixel's own when traced in
 // this epoch; else, while the view moves, the one of its block's cell traced this frame (the
 // interleaved pattern of shared/view_rays.h at 1/stride resolution); else its last one.
 #extension GL_GOOGLE_include_directive : require
@@ -25,6 +26,9 @@ void main() {
     const float epoch = float(pc.epoch);
     const uint x = p % pc.width, y = p / pc.width;
     vec4 tree = cache[p];
+    // A diffuse pixel (allPixels) never borrows a neighbour's tree: its Gouraud value stays
+    // until its own is traced for this view.
+    if (specular[visibility[p].x] == 0u && tree.a != epoch) return;
     if (tree.a != epoch) {
         const uint cx = min(x - x % pc.stride + pc.phase % pc.stride, pc.width - 1u);
         const uint cy = min(y - y % pc.stride + pc.phase / pc.stride, pc.height - 1u);

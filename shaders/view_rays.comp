@@ -49,13 +49,14 @@ void main() {
         if (r.a > 0.5) cache[list[i]] = vec4(r.rgb, float(pc.epoch));
         return;
     }
-    // Select: one invocation per pixel; every specular pixel goes to Shown (the composite's
-    // list), those this frame's phase asks for and not traced in this epoch to List (the tracer's).
+    // Select: one invocation per pixel; every specular pixel (every visible one with allPixels)
+    // goes to Shown (the composite's list), those this frame's phase asks for and not traced in
+    // this epoch to List (the tracer's).
     const uint p = i;
     bool isSpecular = false, take = false;
     if (p < pc.pixelCount) {
         const uint tri = visibility[p].x;
-        if (tri != kVisibilityNone && tri < pc.triangleCount && specular[tri] != 0u) {
+        if (tri != kVisibilityNone && tri < pc.triangleCount && (specular[tri] != 0u || pc.allPixels != 0u)) {
             isSpecular = true;
             const uint x = p % pc.width, y = p / pc.width;
             const bool phase = (y % pc.stride) * pc.stride + x % pc.stride == pc.phase;

@@ -5,8 +5,8 @@
 // no display is a clear error; keys pressed at a running view (XTest) screenshot, print and quit. Each test needs xvfb-run, Xvfb and xauth (setup.sh installs xvfb and
 // xauth); where one is missing it says which, and fails in CI (CI=true) or, on a developer machine,
 // skips (or uses the X server of DISPLAY when one is set).
-// (The window draws the radiosity itself, as `luz render --direct patch` does: the renders it is
-// compared with say so, until the window accumulates the --direct pixel image, issue 18 item 3.)
+// Most compare the radiosity image (`--direct patch` on both sides); the --direct pixel tests
+// compare the window's accumulated per-pixel direct light with luz render's default image.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -90,7 +90,7 @@ TEST(ViewWindow, ConvergedScreenshotMatchesRender) {
     LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Converged");
     const auto shot = dir / "view.png";
-    const auto r = runView(display, kScene + kDraft + " --validation --no-vsync --slice-ms 40 --frames 3 --converge --screenshot " +
+    const auto r = runView(display, "--direct patch " + kScene + kDraft + " --validation --no-vsync --slice-ms 40 --frames 3 --converge --screenshot " +
                                         shot.string() + " --stats " + (dir / "view.json").string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
@@ -122,7 +122,7 @@ TEST(ViewWindow, ElementsScreenshotMatchesRenderAndShowsTheElementWireframe) {
     const std::string elements = " --subdivide-threshold 0.05";
     auto shot = [&](const std::string& name, const std::string& args) {
         const auto path = dir / (name + ".png");
-        const auto r = runView(display, kScene + kDraft + args + " --validation --no-vsync --frames 2 --converge --screenshot " +
+        const auto r = runView(display, "--direct patch " + kScene + kDraft + args + " --validation --no-vsync --frames 2 --converge --screenshot " +
                                             path.string());
         EXPECT_EQ(r.exitCode, 0) << r.output;
         EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
@@ -153,7 +153,7 @@ TEST(ViewWindow, ElementsShowFromTheFirstFrameAndConvergeToRender) {
     const auto dir = test::scratchDir("ViewWindow_ElementSlices");
     const std::string elements = " --subdivide-threshold 0.05";
     const auto shot = dir / "view.png";
-    const auto r = runView(display, kScene + kDraft + elements + " --validation --no-vsync --slice-ms 2 --frames 2 --converge --screenshot " +
+    const auto r = runView(display, "--direct patch " + kScene + kDraft + elements + " --validation --no-vsync --slice-ms 2 --frames 2 --converge --screenshot " +
                                         shot.string() + " --stats " + (dir / "view.json").string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
@@ -217,7 +217,7 @@ TEST(ViewWindow, ReflectionPassMatchesRender) {
     const ImageRGB b = readExr(reference);
     for (const std::string device : {"cpu", "gpu"}) {
         const auto shot = dir / (device + ".png");
-        const auto r = runView(display, scene + args + " --device " + device +
+        const auto r = runView(display, "--direct patch " + scene + args + " --device " + device +
                                             " --validation --no-vsync --slice-ms 250 --frames 2 --converge --screenshot " +
                                             shot.string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
@@ -241,11 +241,10 @@ TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
     const std::string scene = test::scenePath("mirror_glass.gltf").string();
     const std::string args = " --quality draft --width 96 --height 72 --quiet --reflections on";
     const auto reference = dir / "render.exr";
-    // The window draws the --direct patch image (issue 18's per-pixel direct light is render's only).
     const auto rr = test::runLuz("render " + scene + args + " --direct patch --device cpu -o " + reference.string());
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const auto shot = dir / "view.png";
-    const auto r = runView(display, scene + args + " --device gpu --ray-stride 3 --validation --no-vsync --slice-ms 250 "
+    const auto r = runView(display, "--direct patch " + scene + args + " --device gpu --ray-stride 3 --validation --no-vsync --slice-ms 250 "
                                                    "--frames 2 --converge --screenshot " + shot.string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
@@ -255,6 +254,42 @@ TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
     const double mad = relativeMeanAbsoluteDifference(a, b);
     std::printf("view (GPU ray pass, stride 3) vs luz render (CPU twin): mean |difference| / mean = %.3g\n", mad);
     EXPECT_LT(mad, 1e-2);
+}
+
+// --direct pixel, the window's default (issue 18 item 3): once the solve is done, the frames at
+// rest trace every pixel's tree with its direct light by shadow rays, on the CPU twin and on the
+// device, until the window shows luz render's default image. --stats' direct_progress says the
+// frames did it (1 at exit, before the screenshot completes anything); the image is render's to
+// float rounding (the same seeds, first hits and solve: measured 0.0000 MRE on both), bound as the
+// patch image above, while the --direct patch image differs from it by 2.5 % of the mean (this metric).
+TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto dir = test::scratchDir("ViewWindow_DirectPixel");
+    const auto reference = dir / "render.exr", patchReference = dir / "patch.exr";
+    ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " -o " + reference.string()).exitCode, 0);
+    ASSERT_EQ(test::runLuz("render --direct patch " + kScene + kDraft + " -o " + patchReference.string()).exitCode, 0);
+    const ImageRGB b = readExr(reference);
+    const double patchDifference = relativeMeanAbsoluteDifference(readExr(patchReference), b);
+    ASSERT_GT(patchDifference, 10 * kImageBound);  // the test can tell the two images apart
+    for (const std::string device : {"cpu", "gpu"}) {
+        const auto shot = dir / (device + ".png");
+        const auto json = dir / (device + ".json");
+        const std::string args = kDraft + " --device " + device;  // kDraft's --device cpu is overridden
+        const auto r = runView(display, kScene + args + " --validation --no-vsync --slice-ms 40 --frames 12 --converge "
+                                                        "--screenshot " + shot.string() + " --stats " + json.string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+        const auto stats = readJson(json);
+        EXPECT_EQ(stats["direct"], "pixel") << stats.dump();
+        EXPECT_EQ(stats["direct_progress"].get<double>(), 1.0) << device << ": " << stats.dump();
+        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+        ASSERT_EQ(a.width, b.width);
+        const double mad = relativeMeanAbsoluteDifference(a, b);
+        std::printf("view --direct pixel (ray pass on %s) vs luz render: mean |difference| / mean = %.3g (patch image: %.3g)\n",
+                    device.c_str(), mad, patchDifference);
+        EXPECT_LT(mad, kImageBound) << device;
+    }
 }
 
 // The converged window's screenshot of tests/data/wild/NAME.gltf and luz render's image of it
@@ -270,7 +305,7 @@ ViewAndRender viewAndRender(const Display& display, const std::filesystem::path&
     const auto rr = test::runLuz("render --direct patch " + scene + args + renderExtra + " -o " + reference.string());
     EXPECT_EQ(rr.exitCode, 0) << rr.output;
     const auto shot = dir / (name + "_view.png");
-    const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
+    const auto r = runView(display, "--direct patch " + scene + args + " --validation --no-vsync --slice-ms 100 --frames 2 --converge --screenshot " +
                                         shot.string());
     EXPECT_EQ(r.exitCode, 0) << r.output;
     EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
@@ -349,7 +384,7 @@ TEST(ViewWindow, ReflectionsShowThePointLightsHighlights) {
     ASSERT_EQ(rr.exitCode, 0) << rr.output;
     const ImageRGB b = readExr(reference);
     const auto shot = dir / "gpu.png";
-    const auto r = runView(display, scene + args + " --validation --no-vsync --slice-ms 250 --frames 2 --converge --screenshot " +
+    const auto r = runView(display, "--direct patch " + scene + args + " --validation --no-vsync --slice-ms 250 --frames 2 --converge --screenshot " +
                                         shot.string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;

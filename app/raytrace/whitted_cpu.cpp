@@ -50,10 +50,11 @@ WhittedTracer::WhittedTracer(const TraceScene& scene, const TraceOptions& option
     const bool anyHit = options.directPixel && PixelDirectLight::needsAnyHitBvh(scene, direct);
     if (!scene.lights.empty() || options.directPixel) shadows_.emplace(scene_.triangles, scene_.lights, anyHit);
     if (options.directPixel) direct_.emplace(scene_, *shadows_, direct);
+    directOn_ = direct_.has_value();
 }
 
 bool WhittedTracer::traces(uint32_t triangle) const {
-    return triangle < scene_.size() && (options_.directPixel || scene_.materials[scene_.triangleMaterial[triangle]].specular());
+    return triangle < scene_.size() && (directOn_ || scene_.materials[scene_.triangleMaterial[triangle]].specular());
 }
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
@@ -100,7 +101,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
         if (!front && !dielectric) continue;
         if (front) {
             glm::vec3 direct(0.0f);
-            if (direct_ && scene_.diffuse(tri)) {
+            if (directOn_ && scene_.diffuse(tri)) {
                 // The point nudged 1e-4 of the way to the triangle's centroid: a visible point on an
                 // edge where two surfaces meet (a room's corner) would let shadow and sky rays slip
                 // along the neighbour's plane and out through the seam.

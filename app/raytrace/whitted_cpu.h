@@ -107,6 +107,11 @@ public:
     const TraceScene& scene() const { return scene_; }
     // Which pixels the ray pass replaces: a specular visible triangle, or any with --direct pixel.
     bool traces(uint32_t triangle) const;
+    // luz view: a tracer built with directPixel shades its diffuse hits with the solution alone
+    // (--direct patch's trees) while `on` is false, so one accelerator serves the window while it
+    // moves and once it rests. Built without directPixel, it stays off.
+    void setDirectPixel(bool on) { directOn_ = on && direct_.has_value(); }
+    bool directPixel() const { return directOn_; }
 
 private:
     struct Pending {
@@ -129,6 +134,7 @@ private:
     float offsetScale_ = 1.0f;  // offsetRayOrigin's scale for this scene
     std::optional<ShadowTester> shadows_;  // when the scene has punctual lights, or for --direct pixel
     std::optional<PixelDirectLight> direct_;  // --direct pixel only
+    bool directOn_ = false;                   // direct_ is used (setDirectPixel)
 };
 
 // The primary ray through image point (px, py) in pixels (pixel centres at +0.5), row 0 at the top,

@@ -189,7 +189,7 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
                                uint32_t(shadows_ ? shadows_->bvh().nodes.size() : 0), 0u);
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
-    params.direct = glm::uvec4(options_.directPixel ? 1u : 0u, std::max(options_.lightSamples, 1u),
+    params.direct = glm::uvec4(directOn_ ? 1u : 0u, std::max(options_.lightSamples, 1u),
                                uint32_t(emitters_.ranges.size()), sample.index * width * height);
     params.subpixel = glm::vec4(sample.offset, 0.0f, 0.0f);
     return params;
@@ -206,7 +206,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     for (size_t i = 0; i < pixels; ++i) {
         const VisibilitySample& s = hostVisibility[i];
         if (s.hit() && s.triangle < triangleCount_ &&
-            (options_.directPixel || scene_.materials[scene_.triangleMaterial[s.triangle]].specular()))
+            (directOn_ || scene_.materials[scene_.triangleMaterial[s.triangle]].specular()))
             list.push_back(uint32_t(i));
     }
     const shared::WhittedParams params = makeParams(camera, width, height, sample);

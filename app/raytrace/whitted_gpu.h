@@ -77,6 +77,11 @@ public:
     // traces many frames (luz view) keeps the accelerator and light buffers instead of rebuilding them.
     void updateRadiance();
 
+    // As WhittedTracer::setDirectPixel: built with directPixel, `on` false traces --direct patch's
+    // trees (specular pixels only) with the same buffers.
+    void setDirectPixel(bool on) { directOn_ = on && options_.directPixel; }
+    bool directPixel() const { return directOn_; }
+
     const TraceScene& scene() const { return scene_; }
     double buildSeconds() const { return buildSeconds_; }    // the accelerator (+ light buffers), on the CPU
     double uploadSeconds() const { return uploadSeconds_; }  // the scene and nodes, to the device
@@ -101,6 +106,7 @@ private:
     vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
     vk::Buffer triangleShading_, shadingNormals_;  // shading normals (every triangle kWhittedFlat when none)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
+    bool directOn_ = options_.directPixel;  // unless setDirectPixel(false)
 };
 
 }  // namespace luz

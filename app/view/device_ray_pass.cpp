@@ -113,15 +113,16 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
 
 void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                            VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                           bool complete) {
+                           bool complete, bool allPixels) {
     prepare(visibility, colorView, width, height);
-    if (viewChanged) epoch_ = epoch_ + 1 < (1u << 24) ? epoch_ + 1 : 1u;  // exact as a float below 2^24
+    if (viewChanged) epoch_ = epoch_ + 1 < (1u << 24) ? epoch_ + 1 : 1u, tracedInEpoch_ = 0;  // exact as a float below 2^24
+    allPixels_ = allPixels;
     const uint32_t pixels = width * height;
     const uint32_t pixelGroups = (pixels + shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane - 1) /
                                  (shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane);
     const uint32_t stride = complete ? 1u : stride_;
     shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width, height, stride,
-                             complete ? 0u : phase_ % (stride * stride), epoch_};
+                             complete ? 0u : phase_ % (stride * stride), epoch_, allPixels ? 1u : 0u};
     if (!complete) phase_ = (phase_ + 1) % (stride * stride);
     // The previous frame's reads of the count, list and output (behind its fence on the host, and
     // here on the device) before this frame's writes.
@@ -167,10 +168,17 @@ uint32_t DeviceRayPass::finished(double gpuMilliseconds) {
     if (!fixedStride_ && gpuMilliseconds > 0.0 && count.listed > 0) {
         const double full = gpuMilliseconds / count.listed * count.specular;
         const double side = std::ceil(std::sqrt(full / kBudgetMilliseconds));
-        const uint32_t next = uint32_t(std::clamp(side, 1.0, double(kMaxStride)));
+        const uint32_t next = uint32_t(std::clamp(side, 1.0, double(allPixels_ ? kMaxAllPixelsStride : kMaxStride)));
         if (next != stride_) stride_ = next, phase_ = 0;
     }
+    tracedInEpoch_ += count.listed;  // each pixel once an epoch
     return count.listed;
+}
+
+double DeviceRayPass::progress() const {
+    if (!allPixels_) return 0.0;
+    const auto& count = *static_cast<const shared::ViewRayCount*>(count_.mapped());
+    return count.specular ? std::min(1.0, double(tracedInEpoch_) / double(count.specular)) : 0.0;
 }
 
 }  // namespace luz::view

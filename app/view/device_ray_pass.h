@@ -28,6 +28,9 @@ public:
     // 100 ms frame, what the raster, tone map and present leave on lavapipe (docs/view.md).
     static constexpr double kBudgetMilliseconds = 40.0;
     static constexpr uint32_t kMaxStride = 4;  // at most 1/16 of the pixels' trees traced anew per frame
+    // With allPixels (--direct pixel at rest) every visible pixel wants a tree, some 20 times the
+    // specular ones of mirror_glass: down to 1/256 of them a frame keeps the budget on lavapipe.
+    static constexpr uint32_t kMaxAllPixelsStride = 16;
 
     // scene: the trace scene the tracer was built from (its triangles' materials say which are specular).
     DeviceRayPass(vk::Context& context, const TraceScene& scene);
@@ -37,13 +40,18 @@ public:
     // scene target, in SHADER_READ_ONLY_OPTIMAL before and after (with STORAGE usage).
     // viewChanged: a new camera or solution since the last call (every cached tree is stale).
     // complete: trace every specular pixel not yet traced for this view (a screenshot), whatever
-    // the budget. No frame may be in flight (the buffers and sets are reused).
+    // the budget. allPixels: every visible pixel is traced, not only the specular ones (the
+    // tracer's --direct pixel trees, while the camera rests); a diffuse pixel shows the Gouraud
+    // radiosity until its own tree is traced. No frame may be in flight (the buffers and sets are
+    // reused).
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                 VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                bool complete = false);
+                bool complete = false, bool allPixels = false);
     // After the recorded frame's fence: its GPU time for the pass (negative: unknown) sets the
     // next frames' stride. Returns the pixels it traced.
     uint32_t finished(double gpuMilliseconds);
+    // Of the pixels the last allPixels frames wanted traced, the share traced for this view (0..1).
+    double progress() const;
     uint32_t stride() const { return stride_; }
     // A fixed stride (1..kMaxStride; 0: from the budget, the default).
     void fixStride(uint32_t stride) { fixedStride_ = stride, stride_ = stride ? stride : stride_, phase_ = 0; }
@@ -65,6 +73,8 @@ private:
     VkImageView setColor_ = VK_NULL_HANDLE;
     uint32_t width_ = 0, height_ = 0;
     uint32_t stride_ = 1, phase_ = 0, epoch_ = 1, fixedStride_ = 0;
+    bool allPixels_ = false;        // the last recorded frame's
+    uint64_t tracedInEpoch_ = 0;    // pixels traced since the epoch began
 };
 
 }  // namespace luz::view

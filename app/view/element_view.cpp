@@ -11,6 +11,7 @@
 #include "radiosity/elements/element_stepper.h"
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/radiosity_cpu.h"
+#include "raytrace/light/indirect_light.h"
 #include "raytrace/light/sky_light.h"
 #include "render/raster/raster_mesh.h"
 #include "view/scene_pass.h"
@@ -121,14 +122,27 @@ ElementLiveSolve::Change ElementLiveSolve::step(std::chrono::duration<double> bu
     return std::exchange(pending_, Change::none);
 }
 
-void ElementLiveSolve::rebuildFrame(bool meshChanged) {
-    const std::vector<glm::dvec3> b = stepper_->displayRadiosity();
+ElementFrame ElementLiveSolve::frameOf(const std::vector<glm::dvec3>& b) const {
     const ElementMesh& e = stepper_->elements();
-    frame_.display = elementDisplay(e, b);
-    frame_.vertexH.clear();
+    ElementFrame f;
+    f.display = elementDisplay(e, b);
     // The slider's scale of the texture's own emission is taken away with it.
-    if (!e.mesh.texturing.empty()) frame_.vertexH = elementDisplay(e, patchIrradiance(e.mesh, b, scale_)).vertexRadiosity;
-    if (meshChanged) frame_.outlineEdges = patchEdgeIndices(frame_.display.mesh);
+    if (!e.mesh.texturing.empty()) f.vertexH = elementDisplay(e, patchIrradiance(e.mesh, b, scale_)).vertexRadiosity;
+    return f;
+}
+
+void ElementLiveSolve::rebuildFrame(bool meshChanged) {
+    std::vector<uint32_t> outline = std::move(frame_.outlineEdges);
+    frame_ = frameOf(stepper_->displayRadiosity());
+    frame_.outlineEdges = meshChanged ? patchEdgeIndices(frame_.display.mesh) : std::move(outline);
+}
+
+ElementFrame ElementLiveSolve::indirectFrame() const {
+    const ElementSolution s = stepper_->solution();
+    ElementFrame f = frameOf(radiosityWithoutDirect(scene_, s.elements.mesh, s.elementRadiosity, s.elementEmission,
+                                                    settings_.hemicube, nullptr, scale_));
+    f.outlineEdges = frame_.outlineEdges;
+    return f;
 }
 
 LiveSolverStats ElementLiveSolve::stats() const {

@@ -62,11 +62,15 @@ public:
     void setEmissionScale(const std::vector<float>& perMaterial);
 
     const ElementFrame& frame() const { return frame_; }
+    // frame() without the direct light of the first shots (raytrace/light/indirect_light.h), for
+    // --direct pixel: meaningful once done(). One CPU hemicube per emitting element.
+    ElementFrame indirectFrame() const;
     uint32_t passes() const;
     LiveSolverStats stats() const;
 
 private:
     void rebuildFrame(bool meshChanged);
+    ElementFrame frameOf(const std::vector<glm::dvec3>& radiosity) const;
 
     const Scene& scene_;
     const PatchMesh& mesh_;

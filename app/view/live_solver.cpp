@@ -12,6 +12,7 @@
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/progressive_stepper.h"
 #include "radiosity/solve/radiosity_cpu.h"
+#include "raytrace/light/indirect_light.h"
 
 namespace luz::view {
 namespace {
@@ -132,6 +133,7 @@ void LiveSolver::restart() {
 }
 
 void LiveSolver::setEmissionScale(const std::vector<float>& perMaterial) {
+    emissionScale_ = perMaterial;
     for (size_t i = 0; i < mesh_.size(); ++i) {
         const uint32_t m = mesh_.patches[i].material;
         problem_.emission[i] = baseEmission_[i] * double(m < perMaterial.size() ? perMaterial[m] : 1.0f) + directPart_[i];
@@ -140,6 +142,10 @@ void LiveSolver::setEmissionScale(const std::vector<float>& perMaterial) {
 }
 
 std::vector<glm::dvec3> LiveSolver::radiosity() const { return stepper_ ? stepper_->displayRadiosity() : B_; }
+
+std::vector<glm::dvec3> LiveSolver::indirectRadiosity() const {
+    return radiosityWithoutDirect(scene_, mesh_, radiosity(), problem_.emission, settings_.hemicube, nullptr, emissionScale_);
+}
 
 LiveSolverStats LiveSolver::stats() const {
     LiveSolverStats s;

@@ -84,6 +84,10 @@ public:
 
     // The solution a frame shows now: progressive with the ambient term, Jacobi the last sweep.
     std::vector<glm::dvec3> radiosity() const;
+    // That solution without the direct light of its first shots (raytrace/light/indirect_light.h),
+    // for --direct pixel, whose ray pass adds each pixel's own: meaningful once done() (before,
+    // the emitters may not have shot). Costs one CPU hemicube per emitting patch.
+    std::vector<glm::dvec3> indirectRadiosity() const;
     LiveSolverStats stats() const;
     // The finished solve has passed the physical bounds check (false while it runs).
     bool boundsChecked() const { return boundsChecked_; }
@@ -94,6 +98,7 @@ private:
     LiveSolverSettings settings_;
     RadiosityProblem problem_;
     std::vector<glm::dvec3> baseEmission_, directPart_;  // E of emitters; rho H of punctual lights
+    std::vector<float> emissionScale_;                   // per material (setEmissionScale); empty: 1
     HemicubeCpu hemicube_;
     FormFactorRowFn rowFn_;
     std::unique_ptr<ProgressiveStepper> stepper_;

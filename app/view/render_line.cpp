@@ -18,10 +18,10 @@ std::string shortest(T value) {
 
 }  // namespace
 
-std::string viewImageArguments(const RenderOptions& o, bool reflectionsOn) {
+std::string viewImageArguments(const RenderOptions& o, bool reflectionsOn, bool directPixel) {
     const RenderOptions defaults;
-    // The window draws B Gouraud-shaded (no per-pixel direct light yet: issue 18 item 3).
-    std::string line = " --direct patch";
+    std::string line = directPixel ? " --direct pixel" : " --direct patch";
+    if (directPixel && o.lightSamples != defaults.lightSamples) line += " --light-samples " + std::to_string(o.lightSamples);
     line += reflectionsOn ? " --reflections on" : " --reflections off";
     if (o.patchSize > 0.0f) line += " --patch-size " + shortest(o.patchSize);
     else line += " --max-patches " + std::to_string(o.maxPatches);

@@ -64,6 +64,10 @@ int runView(const RenderOptions& options) {
         j["width"] = r.width;
         j["height"] = r.height;
         j["validation_errors"] = r.validationErrors;
+        // The image at exit (before a --screenshot completes it): --direct pixel or patch as the
+        // L toggle stood, and the share of the view given its per-pixel direct light.
+        j["direct"] = r.directPixel ? "pixel" : "patch";
+        j["direct_progress"] = r.directProgress;
         writeJson(options.stats, j);
     }
     return kExitOk;

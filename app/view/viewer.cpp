@@ -33,6 +33,7 @@
 #include "scene/gltf_loader.h"
 #include "view/input/camera_controller.h"
 #include "view/device_ray_pass.h"
+#include "view/host_ray_pass.h"
 #include "view/element_view.h"
 #include "view/input/key_actions.h"
 #include "view/live_solver.h"
@@ -127,6 +128,15 @@ struct Viewer::State {
     // With the GPU tracer the pass stays on the device: pixels listed, traced and composited in the
     // frame's command buffer (view/device_ray_pass). Made with the tracer, reset with it.
     std::unique_ptr<DeviceRayPass> deviceRays;
+    // With --device cpu (and on lavapipe, cli/stage_plan.h) the CPU twin: one tracer for the run
+    // (made with the trace scene, reset with it) and its pass's per-pixel cache.
+    std::unique_ptr<WhittedTracer> cpuTracer;
+    HostRayPass hostRays;
+    // --direct pixel in the window (issue 18): once the solve is done, the ray pass's tracers add
+    // each pixel's direct light by shadow rays to the solution without its direct part
+    // (raytrace/light/indirect_light.h), every pixel's tree traced while the camera rests. The
+    // trace scene's radiance is that indirect part then, the solution B otherwise.
+    bool directShown = false;     // the trace scene holds the indirect part, the tracers shade direct light
     bool rayViewChanged = false;  // a new solution since the device ray pass last ran
     glm::mat4 lastRayClip{0.0f};  // the camera it last ran with
     bool rayOnGpu = false;
@@ -194,6 +204,7 @@ struct Viewer::State {
             info.elements = shownMesh().size();
         }
         controls.wireframe = o.wireframe;
+        controls.directPixel = o.direct == DirectMode::pixel;
         scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
                                                                               : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
@@ -248,6 +259,7 @@ struct Viewer::State {
     void applyEmissionScale() {
         emissionScale.assign(scene.materials.size(), 1.0f);
         for (size_t k = 0; k < emitterMaterials.size(); ++k) emissionScale[emitterMaterials[k]] = controls.emissionScale[k];
+        resetTracing();  // the direct light's emitters are the trace scene's: made again, scaled
         if (rasterMesh.textures.empty()) return;
         scaleTextureEmission(rasterMesh.textures, packedMaterials, emissionScale);
         scenePass.updateMaterials(rasterMesh);
@@ -265,15 +277,64 @@ struct Viewer::State {
         rasterMesh.textures = std::move(textures);
         if (meshChanged) {
             scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), f.outlineEdges));
-            rayTracer.reset();  // it refers to the trace scene, whose geometry changes
-            deviceRays.reset();
-            traceScene.reset();
+            resetTracing();  // the tracers refer to the trace scene, whose geometry changes
             info.elements = shownMesh().size();
         } else {
             scenePass.updateRadiance(rasterMesh);
             traceRadianceStale = true;
         }
         exposureStale = true;
+    }
+
+    // The ray pass's options, as luz render's: both tracers are made able to shade the direct
+    // light (--direct pixel) and switched to it once the solve is done (setDirectPixel), so the
+    // L key needs no new accelerator.
+    TraceOptions traceOptions() const {
+        TraceOptions trace;
+        trace.maxDepth = options.maxDepth;
+        trace.minWeight = options.minWeight;
+        trace.accel = options.accel;
+        trace.sky = sky;  // rays that leave the scene see the sky, as in luz render
+        trace.directPixel = true;
+        trace.lightSamples = options.lightSamples ? options.lightSamples : TraceOptions::kDefaultLightSamples;
+        return trace;
+    }
+
+    // The trace scene's corner radiance: the solution shown (vertexB, vertexH), or with `direct`
+    // that solution without its direct light, over the same mesh.
+    std::vector<glm::vec3> traceRadiance(bool direct, std::vector<glm::dvec3>& textured) const {
+        if (!direct) {
+            textured = vertexH;
+            return radianceFromRadiosity(vertexB);
+        }
+        if (elements) {
+            ElementFrame f = elements->indirectFrame();
+            textured = std::move(f.vertexH);
+            return radianceFromRadiosity(f.display.vertexRadiosity);
+        }
+        const std::vector<glm::dvec3> R = solver.indirectRadiosity();
+        textured = texturedVertexIrradiance(mesh, R, emissionScale);
+        return radianceFromRadiosity(vertexRadiosity(mesh, R));
+    }
+
+    // The trace scene for the shown mesh, its emitters scaled by the light sliders (the direct
+    // light's shadow rays sample them), with `direct`'s radiance.
+    void makeTraceSceneNow(bool direct) {
+        std::vector<glm::dvec3> textured;
+        const std::vector<glm::vec3> radiance = traceRadiance(direct, textured);
+        traceScene = makeTraceScene(scene, shownMesh(), radiance);
+        addTraceTextures(*traceScene, scene, shownMesh(), textured);
+        traceScene->lights = scene.lights;  // punctual-light highlights, as in luz render
+        for (size_t m = 0; m < emissionScale.size() && m < traceScene->materials.size(); ++m)
+            traceScene->materials[m].emittedRadiance *= emissionScale[m];
+    }
+
+    // Drops the trace scene and what was built on it (a new mesh, or new emitter strengths).
+    void resetTracing() {
+        deviceRays.reset();
+        rayTracer.reset();
+        cpuTracer.reset();
+        traceScene.reset();
     }
 
     void recreate() {
@@ -298,19 +359,25 @@ struct Viewer::State {
         line += strf(" --exposure %.4g", double(controls.exposure()));
         line += emissionScaleArgument(scene, emissionScale);
         // The mesh, the solve and the passes the window draws (view/render_line.h).
-        line += viewImageArguments(options, controls.reflections);
+        line += viewImageArguments(options, controls.reflections, controls.directPixel);
         return line + " " + cameraArguments(camera.camera(), scene.worldOrigin);
     }
 
     // The image a frame shows, in linear radiance: the scene target read back (after a frame).
     ImageRGB readScene() {
-        // The device ray pass may have traced only part of this view's trees (its budget): all of
-        // them for the screenshot.
-        if (deviceRays && controls.reflections)
+        // The ray pass may have traced only part of this view's trees (its budget): all of them
+        // for the screenshot, --direct pixel's diffuse ones too once the solve is done.
+        const bool allPixels = directShown && controls.directPixel;
+        if (!deviceRays && cpuTracer && rayRaster && (controls.reflections || allPixels)) {
+            ImageRGB image = rayRaster->render(rasterMesh, camera.camera(), scene.bounds.diagonal());
+            hostRays.run(*cpuTracer, image, rayRaster->visibility(), camera.camera(), false, allPixels, true);
+            return image;
+        }
+        if (deviceRays && (controls.reflections || allPixels))
             context.submitAndWait("view ray pass (complete)", [&](VkCommandBuffer c) {
                 const VkExtent2D e = scenePass.extent();
                 deviceRays->record(c, *rayTracer, scenePass.visibilityBuffer(), scenePass.colorImage(),
-                                   scenePass.colorView(), e.width, e.height, camera.camera(), false, true);
+                                   scenePass.colorView(), e.width, e.height, camera.camera(), false, true, allPixels);
             });
         context.submitAndWait("view readback", [&](VkCommandBuffer c) { scenePass.recordReadback(c); });
         return scenePass.readback();
@@ -492,35 +559,50 @@ ViewReport Viewer::run(const FrameHook& hook) {
         // The patch wireframe is drawn only without the reflection pass.
         const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure(), 1e-6f);
         std::optional<ImageRGB> composite;
-        const bool deviceRays = s.controls.reflections && s.rayOnGpu;
+        // The ray pass runs for the reflections, and for --direct pixel once the solve is done.
+        const bool solveDoneNow = s.elements ? s.elements->done() : s.solver.done();
+        const bool directActive = s.controls.directPixel && solveDoneNow;
+        const bool rayPass = s.controls.reflections || directActive;
+        const bool deviceRays = rayPass && s.rayOnGpu;
+        const glm::mat4 clip = s.clipFromWorldNow();
+        s.info.solveDone = solveDoneNow;
+        s.info.directProgress = 0.0;
         // What the ray pass took this frame (the next frame's solve slice follows it): the CPU
         // twin's wall time here, the device pass's timestamps after the fence.
         s.info.rayPassMs = 0.0;
-        if (s.controls.reflections) {
-            TraceOptions trace;
-            trace.maxDepth = o.maxDepth;
-            trace.minWeight = o.minWeight;
-            trace.accel = o.accel;
-            trace.sky = s.sky;  // rays that leave the scene see the sky, as in luz render
+        bool rayViewChanged = false, allPixels = false;
+        if (rayPass) {
             t0 = Clock::now();
+            const bool radianceStale = s.traceRadianceStale || directActive != s.directShown;
             if (!s.traceScene) {
-                s.traceScene = makeTraceScene(s.scene, s.shownMesh(), radianceFromRadiosity(s.vertexB));
-                addTraceTextures(*s.traceScene, s.scene, s.shownMesh(), s.vertexH);
-                s.traceScene->lights = s.scene.lights;  // punctual-light highlights, as in luz render
-            } else if (s.traceRadianceStale) {  // the same geometry: only the corner radiance changes
-                TraceScene fresh = makeTraceScene(s.scene.materials, s.shownMesh(), radianceFromRadiosity(s.vertexB));
-                addTraceTextures(fresh, s.scene, s.shownMesh(), s.vertexH);
+                s.makeTraceSceneNow(directActive);
+            } else if (radianceStale) {  // the same geometry: only the corner radiance changes
+                std::vector<glm::dvec3> textured;
+                const std::vector<glm::vec3> radiance = s.traceRadiance(directActive, textured);
+                TraceScene fresh = makeTraceScene(s.scene.materials, s.shownMesh(), radiance);
+                addTraceTextures(fresh, s.scene, s.shownMesh(), textured);
                 s.traceScene->cornerRadiance = std::move(fresh.cornerRadiance);
                 if (s.rayTracer) s.rayTracer->updateRadiance();
             }
-            if (s.traceRadianceStale) s.rayViewChanged = true;
+            if (radianceStale) s.rayViewChanged = true;
             s.traceRadianceStale = false;
+            s.directShown = directActive;
+            const TraceOptions trace = s.traceOptions();
             if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
+            if (!s.rayOnGpu && !s.cpuTracer) s.cpuTracer = std::make_unique<WhittedTracer>(*s.traceScene, trace);
+            if (s.rayTracer) s.rayTracer->setDirectPixel(directActive);
+            if (s.cpuTracer) s.cpuTracer->setDirectPixel(directActive);
             if (deviceRays && !s.deviceRays) {
                 s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
                 s.deviceRays->fixStride(o.rayStride);
             }
             s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
+            // A camera at rest (the same view and solution as the last ray pass): every pixel's
+            // direct light, a budgeted share a frame.
+            rayViewChanged = s.rayViewChanged || clip != s.lastRayClip;
+            allPixels = directActive && !rayViewChanged;
+            s.rayViewChanged = false;
+            s.lastRayClip = clip;
             if (!deviceRays) {
                 // The CPU twin composites on the host image (as luz render's), which the frame then
                 // uploads into the scene target.
@@ -534,11 +616,12 @@ ViewReport Viewer::run(const FrameHook& hook) {
                 s.stages.push_back({"raster + visibility (GPU)", rasterMs});
                 s.stages.push_back({"raster + readback (wall)", msSince(t0)});
                 t0 = Clock::now();
-                const ReflectionPassStats pass = compositeReflectionsFromVisibility(
-                    *composite, s.rayRaster->visibility(), *s.traceScene, s.camera.camera(), trace);
+                const ReflectionPassStats pass = s.hostRays.run(*s.cpuTracer, *composite, s.rayRaster->visibility(),
+                                                                s.camera.camera(), rayViewChanged, allPixels);
                 s.stages.push_back({"ray pass (CPU)", msSince(t0)});
                 s.info.rayPassMs = msSince(tRays);
                 s.info.rayPixels = pass.specularPixels;
+                s.info.directProgress = allPixels ? s.hostRays.progress() : 0.0;
             }
         }
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
@@ -557,14 +640,11 @@ ViewReport Viewer::run(const FrameHook& hook) {
             uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
             s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
             s.frameTimer.end(s.cmd, scope);
-            const glm::mat4 clip = s.clipFromWorldNow();
             scope = s.frameTimer.begin(s.cmd, "ray pass (GPU)");
             s.deviceRays->record(s.cmd, *s.rayTracer, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
-                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(),
-                                 s.rayViewChanged || clip != s.lastRayClip);
+                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(), rayViewChanged, false,
+                                 allPixels);
             s.frameTimer.end(s.cmd, scope);
-            s.rayViewChanged = false;
-            s.lastRayClip = clip;
             if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else {
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
@@ -612,6 +692,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         }
         if (deviceRays) {
             s.info.rayPixels = s.deviceRays->finished(rayGpuMs);
+            s.info.directProgress = allPixels ? s.deviceRays->progress() : 0.0;
             s.info.rayPassMs = std::max(rayGpuMs, 0.0);
             s.stages.push_back({"ray pass stride", double(s.deviceRays->stride())});
         }
@@ -660,6 +741,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
     report.swapchainRecreations = s.swapchain.recreations();
     report.width = s.scenePass.extent().width, report.height = s.scenePass.extent().height;
     report.validationErrors = s.context.validationErrors();
+    report.directPixel = s.controls.directPixel;
+    report.directProgress = s.info.directProgress;
     if (report.validationErrors > 0)
         throw Error(strf("%u Vulkan validation error(s) (printed above); no screenshot written", report.validationErrors));
     if (o.printCamera) std::printf("%s\n", s.renderCommandLine().c_str());

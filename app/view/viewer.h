@@ -29,6 +29,8 @@ struct ViewReport {
     uint32_t width = 0, height = 0;  // framebuffer at exit
     uint32_t validationErrors = 0;
     std::string device;
+    bool directPixel = false;     // the L toggle at exit (--direct pixel)
+    double directProgress = 0.0;  // share of the last frame's view given its per-pixel direct light (0..1)
 };
 
 // Called once per frame after it was presented (frame index from 0, solve stopped?); returns

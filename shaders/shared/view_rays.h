@@ -23,22 +23,24 @@ const uint kViewRayBindingList = 2u;        // uint per listed pixel: y * width 
 const uint kViewRayBindingCount = 3u;       // ViewRayCount
 const uint kViewRayBindingCache = 4u;       // vec4 per pixel: a ray tree's radiance (rgb), the epoch it was traced in (a)
 const uint kViewRayBindingTraced = 5u;      // vec4 per listed pixel: the tracer's output
-const uint kViewRayBindingShown = 6u;       // uint per specular pixel of the frame (the composite's list)
+const uint kViewRayBindingShown = 6u;       // uint per traced-kind pixel of the frame (the composite's list)
 const uint kViewRayBindings = 7u;
 
 // view_ray_composite.comp's bindings (set 0): the scene target, then view_rays.comp's buffers
 // at their bindings + 1.
 const uint kViewCompositeBindingImage = 0u;  // rgba32f storage image, GENERAL
 
-// Interleaved tracing (the frame's ray budget): a frame traces the specular pixels of one cell
+// Interleaved tracing (the frame's ray budget): a frame traces the specular pixels (with
+// allPixels, every visible pixel: --direct pixel's diffuse trees, while the camera rests) of one cell
 // of every stride x stride block (phase = that cell), those whose cached tree is not from the
 // current epoch (a new camera or solution starts one). A still view so completes in stride^2
 // frames and then traces nothing; while it moves, each pixel shows its own tree if traced in this
-// epoch, else its block's traced cell's (an image at 1/stride resolution), else its last one.
+// epoch, else its block's traced cell's (an image at 1/stride resolution), else its last one; a
+// diffuse pixel shows its own tree of this epoch or else the Gouraud radiosity beneath it.
 struct ViewRayCount {
     uint groupsX, groupsY, groupsZ;  // the tracer's VkDispatchIndirectCommand
     uint listed;                     // pixels listed this frame
-    uint specular;                   // specular pixels in the frame (listed in Shown)
+    uint specular;                   // pixels of the kind traced (specular; all with allPixels), listed in Shown
     uint compositeX, compositeY, compositeZ;  // the composite's VkDispatchIndirectCommand (offset 20)
 };
 const uint kViewRayCompositeArgsOffset = 20u;
@@ -55,13 +57,14 @@ struct ViewRayPush {
     uint stride;         // block side (1: every pixel every frame)
     uint phase;          // the block cell traced this frame: py * stride + px
     uint epoch;          // 1, 2, ...: stamps below it are stale (below 2^24: exact as a float)
+    uint allPixels;      // 1: every visible pixel is traced (--direct pixel, the camera at rest)
 };
 
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
 static_assert(sizeof(luz::shared::ViewRayCount) == 32);
-static_assert(sizeof(luz::shared::ViewRayPush) == 32);
+static_assert(sizeof(luz::shared::ViewRayPush) == 36);
 #endif
 
 #endif

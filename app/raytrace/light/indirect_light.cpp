@@ -13,11 +13,25 @@
 #include "radiosity/solve/radiosity_cpu.h"
 
 namespace luz {
+namespace {
+
+// The scene's E per item, times its material's scale.
+RadiosityProblem scaledProblem(const Scene& scene, const PatchMesh& mesh, std::span<const float> emissionScale) {
+    RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+    if (!emissionScale.empty())
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            const uint32_t m = mesh.patches[i].material;
+            base.emission[i] *= double(m < emissionScale.size() ? emissionScale[m] : 1.0f);
+        }
+    return base;
+}
+
+}  // namespace
 
 std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
-                                          IndirectLightStats* stats) {
+                                          IndirectLightStats* stats, std::span<const float> emissionScale) {
     const auto t0 = std::chrono::steady_clock::now();
-    const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+    const RadiosityProblem base = scaledProblem(scene, mesh, emissionScale);
     std::vector<uint32_t> emitters;
     for (uint32_t j = 0; j < mesh.size(); ++j)
         if (base.emission[j] != glm::dvec3(0.0)) emitters.push_back(j);
@@ -51,12 +65,12 @@ std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& m
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,
                                                std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
-                                               IndirectLightStats* stats) {
+                                               IndirectLightStats* stats, std::span<const float> emissionScale) {
     if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size())
         throw Error(strf("direct light: %zu radiosities and %zu emissions for %zu patches", radiosity.size(),
                          problemEmission.size(), mesh.size()));
-    const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
-    const std::vector<glm::dvec3> H = emitterIrradiance(scene, mesh, hemicube, stats);
+    const RadiosityProblem base = scaledProblem(scene, mesh, emissionScale);
+    const std::vector<glm::dvec3> H = emitterIrradiance(scene, mesh, hemicube, stats, emissionScale);
     std::vector<glm::dvec3> out(mesh.size());
     for (size_t i = 0; i < mesh.size(); ++i) {
         const glm::dvec3 firstShot = problemEmission[i] - base.emission[i];  // punctual lights and sky

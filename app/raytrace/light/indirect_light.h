@@ -28,16 +28,19 @@ struct IndirectLightStats {
 };
 
 // H_i of the area emitters: sum_j F_ij E_j, one CPU hemicube (resolution `hemicube`) per emitting
-// item of `mesh`, accumulated in a fixed order (deterministic).
+// item of `mesh`, accumulated in a fixed order (deterministic). emissionScale: per material, what
+// the scene's E is scaled by (luz view's light sliders); empty: 1.
 std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
-                                          IndirectLightStats* stats = nullptr);
+                                          IndirectLightStats* stats = nullptr, std::span<const float> emissionScale = {});
 
 // R_i = B_i - (E_problem,i - E_scene,i) - rho_i H_area,i per item of `mesh`; problemEmission: the
-// E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission).
+// E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission), and
+// E_scene the scene's, times emissionScale per material as the solver's was (empty: 1).
 // Throws luz::Error on a size mismatch.
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,
                                                std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
-                                               IndirectLightStats* stats = nullptr);
+                                               IndirectLightStats* stats = nullptr,
+                                               std::span<const float> emissionScale = {});
 
 }  // namespace luz

@@ -25,6 +25,6 @@ struct KeyBinding {
     const char* readmeName;  // the key's name in the README's window table
     const char* does;
 };
-extern const std::array<KeyBinding, 7> kKeyBindings;
+extern const std::array<KeyBinding, 8> kKeyBindings;
 
 }  // namespace luz::view

@@ -76,7 +76,10 @@ void buildPanel(const PanelInfo& info, PanelControls& c) {
     }
     if (ImGui::TreeNodeEx("display", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::Checkbox((std::string("reflections (") + rayPassName(info.rayOnGpu) + ")").c_str(), &c.reflections);
-        if (c.reflections) ImGui::Text("%zu specular pixels traced", info.rayPixels);
+        if (c.reflections) ImGui::Text("%zu pixels traced last frame", info.rayPixels);
+        ImGui::Checkbox("per-pixel direct light (L)", &c.directPixel);
+        if (c.directPixel && !info.solveDone) ImGui::TextUnformatted("  after the solve; radiosity shown now");
+        else if (c.directPixel) ImGui::Text("  %.0f %% of the view traced (at rest)", 100.0 * info.directProgress);
         ImGui::Checkbox(info.elements ? "element wireframe" : "patch wireframe", &c.wireframe);
         ImGui::Checkbox("auto exposure", &c.autoExposure);
         ImGui::SliderFloat("stops", &c.exposureStops, -kExposureStops, kExposureStops, "%+.1f");

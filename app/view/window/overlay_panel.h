@@ -24,6 +24,8 @@ struct PanelInfo {
     std::string screenshotDir;              // where F12 writes (--screenshot-dir)
     bool rayOnGpu = false;
     size_t rayPixels = 0;                   // pixels the reflection pass replaced, last frame
+    bool solveDone = false;                 // --direct pixel's shadow rays wait for the solve
+    double directProgress = 0.0;            // share of the view's pixels given their direct light (0..1)
     std::vector<std::string> emitterNames;  // emissive materials, in emissionScale order
     size_t elements = 0;                    // --subdivide-threshold: the elements shown (0: patches)
 };
@@ -36,6 +38,9 @@ constexpr float kExposureStops = 6.0f;
 struct PanelControls {
     bool visible = true;  // F1 or Tab
     bool reflections = false;
+    // --direct pixel (L): once the solve is done and while the camera rests, each pixel's direct
+    // light by shadow rays accumulates over the frames; a moving camera shows the radiosity.
+    bool directPixel = true;
     bool wireframe = false;
     bool autoExposure = true;      // the reference follows the image (brightest non-emitter at 1)
     float referenceExposure = 1.0f;
