@@ -17,10 +17,22 @@ layout(std430, binding = kViewRayBindingSpecular + 1u) readonly buffer Specular 
 layout(std430, binding = kViewRayBindingCount + 1u) readonly buffer Count { ViewRayCount count; };
 layout(std430, binding = kViewRayBindingCache + 1u) readonly buffer Cache { vec4 cache[]; };
 layout(std430, binding = kViewRayBindingShown + 1u) readonly buffer Shown { uint shown[]; };
+layout(std430, binding = kViewRayBindingList + 1u) readonly buffer List { uint list[]; };
+layout(std430, binding = kViewRayBindingTraced + 1u) readonly buffer Traced { vec4 traced[]; };
 layout(push_constant) uniform Push { ViewRayPush pc; };
 
 void main() {
     const uint k = gl_GlobalInvocationID.x;
+    if (pc.onlyListed != 0u) {
+        // At rest, the target already holds the Gouraud image and every tree traced before in this
+        // view: only this frame's are written (one invocation per entry of the tracer's list).
+        if (k >= count.listed) return;
+        const vec4 r = traced[k];
+        if (r.a < 0.5) return;
+        const ivec2 at = ivec2(list[k] % pc.width, list[k] / pc.width);
+        imageStore(sceneImage, at, vec4(r.rgb, imageLoad(sceneImage, at).a));
+        return;
+    }
     if (k >= count.specular) return;
     const uint p = shown[k];
     const float epoch = float(pc.epoch);

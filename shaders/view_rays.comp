@@ -51,10 +51,18 @@ void main() {
     }
     // Select: one invocation per pixel; every specular pixel (every visible one with allPixels)
     // goes to Shown (the composite's list), those this frame's phase asks for and not traced in
-    // this epoch to List (the tracer's).
-    const uint p = i;
+    // this epoch to List (the tracer's). With onlyListed one invocation per cell of the phase, and
+    // List only: a 1/stride^2 of the work at rest, where Shown is not needed.
+    uint p = i;
+    bool inImage = p < pc.pixelCount;
+    if (pc.onlyListed != 0u) {
+        const uint x = (i % pc.cellsX) * pc.stride + pc.phase % pc.stride;
+        const uint y = (i / pc.cellsX) * pc.stride + pc.phase / pc.stride;
+        p = y * pc.width + x;
+        inImage = i < pc.cellCount && x < pc.width && y < pc.height;
+    }
     bool isSpecular = false, take = false;
-    if (p < pc.pixelCount) {
+    if (inImage) {
         const uint tri = visibility[p].x;
         if (tri != kVisibilityNone && tri < pc.triangleCount && (specular[tri] != 0u || pc.allPixels != 0u)) {
             isSpecular = true;
@@ -63,13 +71,15 @@ void main() {
             take = phase && cache[p].a != float(pc.epoch);
         }
     }
-    const uvec4 all = subgroupBallot(isSpecular);
-    const uint n = subgroupBallotBitCount(all);
-    if (n == 0u) return;
     uint base = 0u;
-    if (subgroupElect()) base = atomicAdd(count.specular, n);
-    base = subgroupBroadcastFirst(base);
-    if (isSpecular) shown[base + subgroupBallotExclusiveBitCount(all)] = p;
+    if (pc.onlyListed == 0u) {
+        const uvec4 all = subgroupBallot(isSpecular);
+        const uint n = subgroupBallotBitCount(all);
+        if (n == 0u) return;
+        if (subgroupElect()) base = atomicAdd(count.specular, n);
+        base = subgroupBroadcastFirst(base);
+        if (isSpecular) shown[base + subgroupBallotExclusiveBitCount(all)] = p;
+    }
     const uvec4 ballot = subgroupBallot(take);
     const uint m = subgroupBallotBitCount(ballot);
     if (m == 0u) return;

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sys/wait.h>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -258,37 +259,53 @@ TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
 
 // --direct pixel, the window's default (issue 18 item 3): once the solve is done, the frames at
 // rest trace every pixel's tree with its direct light by shadow rays, on the CPU twin and on the
-// device, until the window shows luz render's default image. --stats' direct_progress says the
-// frames did it (1 at exit, before the screenshot completes anything); the image is render's to
-// float rounding (the same seeds, first hits and solve: measured 0.0000 MRE on both), bound as the
-// patch image above, while the --direct patch image differs from it by 2.5 % of the mean (this metric).
+// device, until the window shows luz render's default image; with the light sliders' scale (the
+// emitters the shadow rays sample are scaled too) and with elements (their solution without its
+// direct part). --stats' direct_progress says the frames did it (1 at exit, before the screenshot
+// completes anything); the image is render's to float rounding (the same seeds, first hits and
+// solve: measured 0 and 4e-11 relative difference), bound as the patch image above, while the
+// --direct patch image differs from it by 2.5 % of the mean (this metric).
 TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
     const Display display = findDisplay();
     LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_DirectPixel");
-    const auto reference = dir / "render.exr", patchReference = dir / "patch.exr";
-    ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " -o " + reference.string()).exitCode, 0);
+    const auto patchReference = dir / "patch.exr";
     ASSERT_EQ(test::runLuz("render --direct patch " + kScene + kDraft + " -o " + patchReference.string()).exitCode, 0);
-    const ImageRGB b = readExr(reference);
-    const double patchDifference = relativeMeanAbsoluteDifference(readExr(patchReference), b);
-    ASSERT_GT(patchDifference, 10 * kImageBound);  // the test can tell the two images apart
-    for (const std::string device : {"cpu", "gpu"}) {
-        const auto shot = dir / (device + ".png");
-        const auto json = dir / (device + ".json");
-        const std::string args = kDraft + " --device " + device;  // kDraft's --device cpu is overridden
-        const auto r = runView(display, kScene + args + " --validation --no-vsync --slice-ms 40 --frames 12 --converge "
-                                                        "--screenshot " + shot.string() + " --stats " + json.string());
+    // name, options of both, options of the window only. --ray-stride 1 traces every pending tree
+    // in each frame at rest (no budget), so the first such frame completes the view whatever the
+    // machine's speed (no test may time anything).
+    const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+        {"cpu", " --device cpu", " --ray-stride 1"}, {"gpu", " --device gpu", " --ray-stride 1"},
+        {"scaled", " --device cpu --emission-scale light=2.5", " --ray-stride 1"},
+        {"elements", " --device cpu --subdivide-threshold 0.05", " --ray-stride 1"},
+        // A fixed stride of 4: the device pass traces one of 16 cells of every block a frame, so
+        // after 6 frames at most 6 / 16 of the view is traced (the screenshot completes the rest).
+        {"stride", " --device gpu", " --ray-stride 4 --frames 6"}};
+    for (const auto& [name, extra, viewOnly] : cases) {
+        const auto reference = dir / (name + "_render.exr");
+        ASSERT_EQ(test::runLuz("render " + kScene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
+        const ImageRGB b = readExr(reference);
+        const auto shot = dir / (name + ".png");
+        const auto json = dir / (name + ".json");
+        const auto r = runView(display, kScene + kDraft + extra + " --frames 12" + viewOnly + " --validation --no-vsync "
+                                        "--slice-ms 40 --converge --screenshot " + shot.string() + " --stats " + json.string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
         const auto stats = readJson(json);
         EXPECT_EQ(stats["direct"], "pixel") << stats.dump();
-        EXPECT_EQ(stats["direct_progress"].get<double>(), 1.0) << device << ": " << stats.dump();
+        const double progress = stats["direct_progress"].get<double>();
+        if (name == "stride") EXPECT_TRUE(progress > 0.0 && progress <= 6.0 / 16.0 + 1e-9) << stats.dump();
+        else EXPECT_EQ(progress, 1.0) << name << ": " << stats.dump();
         const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
         ASSERT_EQ(a.width, b.width);
         const double mad = relativeMeanAbsoluteDifference(a, b);
-        std::printf("view --direct pixel (ray pass on %s) vs luz render: mean |difference| / mean = %.3g (patch image: %.3g)\n",
-                    device.c_str(), mad, patchDifference);
-        EXPECT_LT(mad, kImageBound) << device;
+        std::printf("view --direct pixel (%s) vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
+        EXPECT_LT(mad, kImageBound) << name;
+        if (name == "cpu") {
+            const double patchDifference = relativeMeanAbsoluteDifference(readExr(patchReference), b);
+            std::printf("  --direct patch vs --direct pixel: %.3g\n", patchDifference);
+            EXPECT_GT(patchDifference, 10 * kImageBound);  // the test tells the two images apart
+        }
     }
 }
 

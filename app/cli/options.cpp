@@ -175,8 +175,9 @@ F12 screenshot, F1 or Tab hide/show the panel, Esc quit):
   --resize-to WxH              scripted window resize halfway through --frames (tests)
   --slice-ms MS                least solver time between two frames (default 8; with reflections
                                the solve takes as long as the ray pass, which cannot starve it)
-  --ray-stride N               GPU reflection pass: trace 1 pixel of every N x N block per frame
-                               (0, default: N from a 40 ms budget; docs/view.md)
+  --ray-stride N               the window's ray pass: on the device, trace 1 pixel of every N x N
+                               block per frame (0, default: N from a 40 ms budget; docs/view.md);
+                               1 also lifts the CPU twin's budget (every pending tree each frame)
 
 exit status: 0 success, 1 scene or runtime error, 2 bad arguments
 )";

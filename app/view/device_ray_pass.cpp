@@ -113,16 +113,31 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
 
 void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                            VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                           bool complete, bool allPixels) {
+                           bool complete, bool allPixels, bool onlyNew) {
     prepare(visibility, colorView, width, height);
     if (viewChanged) epoch_ = epoch_ + 1 < (1u << 24) ? epoch_ + 1 : 1u, tracedInEpoch_ = 0;  // exact as a float below 2^24
+    // A switch to every pixel starts at the sparsest pattern (a diffuse tree costs what it costs
+    // before any frame measured it: one full trace of 1280 x 720 took 2.9 s on lavapipe), then the
+    // budget sets the stride; the switch back keeps the specular pixels' limit.
+    if (allPixels != allPixels_ && !fixedStride_) {
+        stride_ = allPixels ? kMaxAllPixelsStride : std::min(stride_, kMaxStride);
+        phase_ = 0;
+    }
     allPixels_ = allPixels;
     const uint32_t pixels = width * height;
     const uint32_t pixelGroups = (pixels + shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane - 1) /
                                  (shared::kViewRayGroupSize * shared::kViewRayPixelsPerLane);
     const uint32_t stride = complete ? 1u : stride_;
-    shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width, height, stride,
-                             complete ? 0u : phase_ % (stride * stride), epoch_, allPixels ? 1u : 0u};
+    const uint32_t phase = complete ? 0u : phase_ % (stride * stride);
+    shared::ViewRayPush push{shared::kViewRaySelect, pixels, triangleCount_, width, height, stride, phase, epoch_,
+                             allPixels ? 1u : 0u, onlyNew && !viewChanged ? 1u : 0u, 0u, 0u};
+    uint32_t selectGroups = pixelGroups;
+    if (push.onlyListed) {
+        push.cellsX = (width - phase % stride + stride - 1) / stride;
+        push.cellCount = push.cellsX * ((height - phase / stride + stride - 1) / stride);
+        selectGroups = (push.cellCount + shared::kViewRayGroupSize - 1) / shared::kViewRayGroupSize;
+    }
+    onlyListed_ = push.onlyListed != 0;
     if (!complete) phase_ = (phase_ + 1) % (stride * stride);
     // The previous frame's reads of the count, list and output (behind its fence on the host, and
     // here on the device) before this frame's writes.
@@ -131,7 +146,7 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
                          0, nullptr);
     vkCmdFillBuffer(cmd, count_.handle(), 0, VK_WHOLE_SIZE, 0u);
     stepBarrier(cmd);
-    steps_.dispatch(cmd, stepSet_, &push, pixelGroups);
+    steps_.dispatch(cmd, stepSet_, &push, selectGroups);
     stepBarrier(cmd);
     push.mode = shared::kViewRayFinish;
     steps_.dispatch(cmd, stepSet_, &push, 1);
@@ -141,15 +156,19 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
     push.mode = shared::kViewRayScatter;
     steps_.dispatchIndirect(cmd, stepSet_, &push, count_);
     stepBarrier(cmd);
-    // The scene target from sampled to storage for the composite, and back.
+    // The scene target from sampled to storage for the composite, and back. Before it: this
+    // frame's raster, or (onlyNew) the last frame's tone map and readback of the same target.
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                        VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_IMAGE_LAYOUT_GENERAL,
+                        VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+                            VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, composite_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compositeLayout_, 0, 1, &compositeSet_, 0, nullptr);
     vkCmdPushConstants(cmd, compositeLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatchIndirect(cmd, count_.handle(), shared::kViewRayCompositeArgsOffset);
+    // The whole list of shown pixels, or (onlyNew) the tracer's list, whose dispatch covers it.
+    vkCmdDispatchIndirect(cmd, count_.handle(), push.onlyListed ? 0 : shared::kViewRayCompositeArgsOffset);
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL,
                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
@@ -163,22 +182,32 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
 
 uint32_t DeviceRayPass::finished(double gpuMilliseconds) {
     const auto& count = *static_cast<const shared::ViewRayCount*>(count_.mapped());
-    // The cost of a tree, from a frame that traced some, times every specular pixel: the stride
-    // whose share of that fits the budget (its square divides the work).
-    if (!fixedStride_ && gpuMilliseconds > 0.0 && count.listed > 0) {
-        const double full = gpuMilliseconds / count.listed * count.specular;
-        const double side = std::ceil(std::sqrt(full / kBudgetMilliseconds));
-        const uint32_t next = uint32_t(std::clamp(side, 1.0, double(allPixels_ ? kMaxAllPixelsStride : kMaxStride)));
-        if (next != stride_) stride_ = next, phase_ = 0;
-    }
+    // A frame that selected its phase only did not count the pixels shown: the last full one did.
+    if (!onlyListed_) shownCount_ = count.specular;
     tracedInEpoch_ += count.listed;  // each pixel once an epoch
+    // The cost of a tree, smoothed over frames that traced enough of them for the pass's fixed
+    // cost (the steps over every pixel) to be a small part of it; the first frame that traced any
+    // gives the first estimate (a small window may never list more).
+    constexpr uint32_t kMinSample = 64;
+    if (gpuMilliseconds > 0.0 && count.listed > 0 && (count.listed >= kMinSample || perTreeMs_ == 0.0)) {
+        const double perTree = gpuMilliseconds / count.listed;
+        perTreeMs_ = perTreeMs_ > 0.0 ? 0.5 * (perTreeMs_ + perTree) : perTree;
+    }
+    // The stride whose share of the pixels still to trace fits the budget (its square divides the
+    // work): at rest that is what this view lacks, so the pattern grows denser as it fills in and
+    // the last pixels come in a few frames; moving, every frame is a new view (all of them). The
+    // phase runs on across a change: the cells it passed are traced already.
+    if (!fixedStride_ && perTreeMs_ > 0.0) {
+        const double pending = allPixels_ ? double(shownCount_ > tracedInEpoch_ ? shownCount_ - tracedInEpoch_ : 0)
+                                          : double(shownCount_);
+        const double side = std::ceil(std::sqrt(perTreeMs_ * pending / kBudgetMilliseconds));
+        stride_ = uint32_t(std::clamp(side, 1.0, double(allPixels_ ? kMaxAllPixelsStride : kMaxStride)));
+    }
     return count.listed;
 }
 
 double DeviceRayPass::progress() const {
-    if (!allPixels_) return 0.0;
-    const auto& count = *static_cast<const shared::ViewRayCount*>(count_.mapped());
-    return count.specular ? std::min(1.0, double(tracedInEpoch_) / double(count.specular)) : 0.0;
+    return shownCount_ ? std::min(1.0, double(tracedInEpoch_) / double(shownCount_)) : 0.0;
 }
 
 }  // namespace luz::view

@@ -42,15 +42,17 @@ public:
     // complete: trace every specular pixel not yet traced for this view (a screenshot), whatever
     // the budget. allPixels: every visible pixel is traced, not only the specular ones (the
     // tracer's --direct pixel trees, while the camera rests); a diffuse pixel shows the Gouraud
-    // radiosity until its own tree is traced. No frame may be in flight (the buffers and sets are
-    // reused).
+    // radiosity until its own tree is traced. onlyNew (at rest, allPixels, the same view as the
+    // last call, and the scene target not drawn since): only this frame's trees are written into
+    // the target, which holds the others. No frame may be in flight (the buffers and sets are reused).
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                 VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                bool complete = false, bool allPixels = false);
+                bool complete = false, bool allPixels = false, bool onlyNew = false);
     // After the recorded frame's fence: its GPU time for the pass (negative: unknown) sets the
     // next frames' stride. Returns the pixels it traced.
     uint32_t finished(double gpuMilliseconds);
-    // Of the pixels the last allPixels frames wanted traced, the share traced for this view (0..1).
+    // Of the pixels the last frame wanted traced (the specular ones; all with allPixels), the share
+    // traced for this view (0..1): 1 once the view is complete.
     double progress() const;
     uint32_t stride() const { return stride_; }
     // A fixed stride (1..kMaxStride; 0: from the budget, the default).
@@ -74,6 +76,9 @@ private:
     uint32_t width_ = 0, height_ = 0;
     uint32_t stride_ = 1, phase_ = 0, epoch_ = 1, fixedStride_ = 0;
     bool allPixels_ = false;        // the last recorded frame's
+    bool onlyListed_ = false;       // ... selected its phase only (onlyNew)
+    uint32_t shownCount_ = 0;       // pixels shown (traced kind) in the last frame that listed them all
+    double perTreeMs_ = 0.0;        // GPU time per traced pixel, smoothed (0: not measured yet)
     uint64_t tracedInEpoch_ = 0;    // pixels traced since the epoch began
 };
 

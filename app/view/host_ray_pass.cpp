@@ -60,7 +60,7 @@ ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& imag
     };
     ReflectionPassStats out;
 
-    // Every specular pixel, every frame (as luz render's composite).
+    // Every specular pixel (as luz render's composite): traced once a view, kept while it rests.
     std::vector<TraceStats> rowStats(h);
     std::vector<size_t> rowSpecular(h, 0);
     tbb::parallel_for(uint32_t(0), h, [&](uint32_t y) {
@@ -68,8 +68,12 @@ ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& imag
             const uint32_t p = y * w + x;
             const VisibilitySample& s = visibility[p];
             if (!s.hit() || s.triangle >= scene.size() || !specular(s.triangle)) continue;
-            image.set(x, y, traceAt(p, rowStats[y]));
-            ++rowSpecular[y];
+            if (stamp_[p] != epoch_) {
+                cache_[p] = traceAt(p, rowStats[y]);
+                stamp_[p] = epoch_;
+                ++rowSpecular[y];
+            }
+            image.set(x, y, cache_[p]);
         }
     });
     for (uint32_t y = 0; y < h; ++y) out.trace += rowStats[y], out.specularPixels += rowSpecular[y];

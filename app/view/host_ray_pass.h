@@ -1,6 +1,6 @@
 // luz view's ray pass on the CPU twin (the default on lavapipe, cli/stage_plan.h), with the
-// device pass's contract (view/device_ray_pass.h): every specular pixel's ray tree each frame, as
-// luz render composites it (render/composite.h), and, with `allPixels` (--direct pixel while the
+// device pass's contract (view/device_ray_pass.h): every specular pixel's ray tree, as luz render
+// composites it (render/composite.h), traced once a view, and, with `allPixels` (--direct pixel while the
 // camera rests), the diffuse pixels' trees too, a budgeted share per frame: their direct light by
 // shadow rays (Shirley 1990; Chen et al. 1991) accumulates over still frames, each pixel shown as
 // the Gouraud radiosity until its own tree is traced for this view. A new view or solution starts

@@ -75,7 +75,9 @@ int runView(const RenderOptions& options) {
 
 // `luz bench view [SCENE] [--frames N] [--width W --height H] [--device gpu|cpu] [--markdown FILE]`:
 // solve first (not timed), then 10 warm-up frames and N frames with the reflection pass off, then
-// N with it on (on the device, or the CPU twin with --device cpu), no vsync; medians.
+// N with it on (on the device, or the CPU twin with --device cpu), all --direct patch; then
+// --direct pixel (reflections as the scene asks): the frames at rest until every pixel has its
+// direct light, N more at rest, N with the camera turning. No vsync; medians.
 int runViewBench(const std::vector<std::string>& args) {
     RenderOptions o;
     o.command = "view";
@@ -111,18 +113,25 @@ int runViewBench(const std::vector<std::string>& args) {
         else o.scene = args[i];
     }
     if (!markdown.empty()) checkWritableDestination(markdown);
+    o.direct = DirectMode::patch;
     view::Viewer viewer(o);
+    const bool sceneReflections = viewer.reflections();  // --reflections auto: on where a material is specular
     viewer.setReflections(false);
-    // Phases: solving (untimed), 10 warm frames off, N frames off, N frames on with the camera
-    // still, N frames on with the camera turning (yaw +-6 degrees about its up axis, a new view
-    // every frame, as a user looking around: every cached ray tree stale).
+    // Phases: 0 solving (untimed), 1 10 warm frames off, 2 N frames off, 3 N frames on with the
+    // camera still, 4 N frames on with the camera turning (yaw +-6 degrees about its up axis, a new
+    // view every frame, as a user looking around: every cached ray tree stale); then --direct
+    // pixel: 5 the frames at rest until the view is complete (at most kMaxRefineFrames), 6 N at
+    // rest, 7 N turning.
+    constexpr uint64_t kMaxRefineFrames = 5000;
+    constexpr int kPhases = 8, kTimed = 6;  // phases 2..7 are timed
     uint64_t phaseStart = 0;
     int phase = 0;
-    std::vector<uint64_t> phaseFrames(5, 0);
+    std::vector<uint64_t> phaseFrames(kPhases, 0);
+    bool refineComplete = false;
     const Camera still = viewer.camera();
-    // The profile: every stage's samples over the timed frames of each phase (off, on, moving).
+    // The profile: every stage's samples over the timed frames of each phase.
     std::vector<std::string> stageOrder;
-    std::map<std::string, std::vector<double>> stageSamples[3];
+    std::map<std::string, std::vector<double>> stageSamples[kTimed];
     view::FrameHook hook;
     hook.afterFrame = [&](uint64_t frame, bool solveDone) {
         if (phase >= 2 && frame > phaseStart)  // the frame that switched is left out, as below
@@ -131,20 +140,25 @@ int runViewBench(const std::vector<std::string>& args) {
                 stageSamples[phase - 2][name].push_back(ms);
             }
         if (phase == 0 && !solveDone) return true;
-        if (phase == 0 || frame - phaseStart + 1 >= (phase == 1 ? 10 : frames)) {
+        const uint64_t inPhase = frame - phaseStart + 1;
+        const bool next = phase == 0 || (phase == 5 ? (refineComplete = viewer.directProgress() >= 1.0) || inPhase >= kMaxRefineFrames
+                                                    : inPhase >= (phase == 1 ? 10 : frames));
+        if (next) {
             phaseFrames[size_t(phase)] = frame + 1;
             ++phase;
             phaseStart = frame + 1;
-            viewer.setReflections(phase >= 3);
+            viewer.setReflections(phase == 3 || phase == 4 || (phase >= 5 && sceneReflections));
+            viewer.setDirectPixel(phase >= 5);
+            if (phase == 5) viewer.setCamera(still);
         }
-        if (phase == 4) {
+        if (phase == 4 || phase == 7) {
             Camera c = still;
             const float yaw = glm::radians(6.0f) * std::sin(0.3f * float(frame - phaseStart + 1));
             const glm::vec3 up = glm::normalize(c.up), f = glm::normalize(c.forward);
             c.forward = f * std::cos(yaw) + glm::cross(up, f) * std::sin(yaw) + up * glm::dot(up, f) * (1.0f - std::cos(yaw));
             viewer.setCamera(c);
         }
-        return phase < 5;
+        return phase < kPhases;
     };
     const view::ViewReport r = viewer.run(hook);
     // frameMs[k] is the wall time of frame k (from its start to frame k+1's start).
@@ -156,7 +170,12 @@ int runViewBench(const std::vector<std::string>& args) {
     const auto off = slice(phaseFrames[1], phaseFrames[2]);
     const auto on = slice(phaseFrames[2] + 1, phaseFrames[3] - 1);  // skip the frame that switched
     const auto moving = slice(phaseFrames[3] + 1, phaseFrames[4] - 1);
+    const auto refine = slice(phaseFrames[4] + 1, phaseFrames[5]);  // the last frame completed the view
+    const auto rest = slice(phaseFrames[5] + 1, phaseFrames[6] - 1);
+    const auto turning = slice(phaseFrames[6] + 1, phaseFrames[7] - 1);
     const double offMs = median(off), onMs = median(on), movingMs = median(moving);
+    double refineSeconds = 0.0;
+    for (const double ms : refine) refineSeconds += ms / 1000.0;
     // --device auto places the ray pass by the device's type (cli/stage_plan.h).
     const char* rayLabel = o.device == Device::gpu ? "GPU" : o.device == Device::cpu ? "CPU" : "auto-placed";
     std::string table = strf(
@@ -169,16 +188,27 @@ int runViewBench(const std::vector<std::string>& args) {
         o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(), rayLabel,
         on.size(), onMs, 1000.0 / onMs, o.scene.filename().string().c_str(), r.width, r.height, r.device.c_str(),
         rayLabel, moving.size(), movingMs, 1000.0 / movingMs);
-    std::string profile =
-        "\n| part of the frame (median ms) | reflections off | reflections on | on, camera turning |\n|---|---:|---:|---:|\n";
+    const std::string directLabel = strf("--direct pixel, reflections %s (%s ray pass)", sceneReflections ? "on" : "off", rayLabel);
+    for (const auto& [what, v] : {std::pair{std::string(", at rest, until every pixel is traced"), refine},
+                                  std::pair{std::string(", at rest, complete"), rest},
+                                  std::pair{std::string(", camera turning"), turning}})
+        table += strf("| %s | %u x %u | %s | %s%s | %zu | %.2f ms | %.1f | 10 fps |\n", o.scene.filename().string().c_str(),
+                      r.width, r.height, r.device.c_str(), directLabel.c_str(), what.c_str(), v.size(), median(v),
+                      1000.0 / median(v));
+    table += refineComplete ? strf("\nThe view at rest had every pixel's direct light after %zu frames, %.2f s.\n", refine.size(), refineSeconds)
+                            : strf("\nThe view at rest was not complete after %llu frames.\n", (unsigned long long)kMaxRefineFrames);
+    std::string profile = "\n| part of the frame (median ms) | reflections off | reflections on | on, camera turning | "
+                          "pixel, refining | pixel, complete | pixel, turning |\n|---|---:|---:|---:|---:|---:|---:|\n";
     for (const std::string& name : stageOrder) {
         auto cell = [&](int p) {
             const auto it = stageSamples[p].find(name);
             return it == stageSamples[p].end() ? std::string("-") : strf("%.2f", median(it->second));
         };
-        profile += "| " + name + " | " + cell(0) + " | " + cell(1) + " | " + cell(2) + " |\n";
+        profile += "| " + name + " | " + cell(0) + " | " + cell(1) + " | " + cell(2) + " | " + cell(3) + " | " + cell(4) +
+                   " | " + cell(5) + " |\n";
     }
-    profile += strf("| frame (wall, start to start) | %.2f | %.2f | %.2f |\n", offMs, onMs, movingMs);
+    profile += strf("| frame (wall, start to start) | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", offMs, onMs, movingMs,
+                    median(refine), median(rest), median(turning));
     table += profile;
     std::fputs(table.c_str(), stdout);
     if (!markdown.empty())

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cstdio>
 #include <optional>
 
@@ -132,10 +133,21 @@ struct Viewer::State {
     // (made with the trace scene, reset with it) and its pass's per-pixel cache.
     std::unique_ptr<WhittedTracer> cpuTracer;
     HostRayPass hostRays;
+    // The CPU twin's frames at rest reuse the Gouraud image and visibility of the view (their
+    // raster and readback took 100 ms of a frame at 1280 x 720 on lavapipe, docs/view.md), and
+    // once the view is complete (either pass) the scene target keeps its composite: nothing is
+    // drawn again until the view, the solution or a toggle changes.
+    std::optional<ImageRGB> hostGouraud;  // this view's, while !passViewChanged
+    bool passViewChanged = true;          // a new view or solution since the device or host pass last ran
+    bool passComplete = false;            // the scene target holds the ray pass's whole composite
+    bool passCompleteAllPixels = false;   // ... for this allPixels mode
+    bool deviceTargetCurrent = false;     // the target holds the device pass's allPixels composite of this view
     // --direct pixel in the window (issue 18): once the solve is done, the ray pass's tracers add
     // each pixel's direct light by shadow rays to the solution without its direct part
     // (raytrace/light/indirect_light.h), every pixel's tree traced while the camera rests. The
     // trace scene's radiance is that indirect part then, the solution B otherwise.
+    bool traceHasSpecular = false;  // a material of the trace scene is specular
+    std::optional<std::vector<glm::vec3>> cornersPatch, cornersDirect;  // traceCorners' (this solution's)
     bool directShown = false;     // the trace scene holds the indirect part, the tracers shade direct light
     bool rayViewChanged = false;  // a new solution since the device ray pass last ran
     glm::mat4 lastRayClip{0.0f};  // the camera it last ran with
@@ -205,6 +217,7 @@ struct Viewer::State {
         }
         controls.wireframe = o.wireframe;
         controls.directPixel = o.direct == DirectMode::pixel;
+        if (o.rayStride == 1) hostRays.setBudgetMilliseconds(std::numeric_limits<double>::infinity());
         scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
                                                                               : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
@@ -317,16 +330,32 @@ struct Viewer::State {
         return radianceFromRadiosity(vertexRadiosity(mesh, R));
     }
 
+    // The trace scene's corner radiance for `direct` (traceRadiance), made once per solution: the
+    // camera switches between the two at every stop and start.
+    const std::vector<glm::vec3>& traceCorners(bool direct) {
+        std::optional<std::vector<glm::vec3>>& cached = direct ? cornersDirect : cornersPatch;
+        if (!cached) {
+            std::vector<glm::dvec3> textured;
+            const std::vector<glm::vec3> radiance = traceRadiance(direct, textured);
+            TraceScene fresh = makeTraceScene(scene.materials, shownMesh(), radiance);
+            addTraceTextures(fresh, scene, shownMesh(), textured);
+            cached = std::move(fresh.cornerRadiance);
+        }
+        return *cached;
+    }
+
     // The trace scene for the shown mesh, its emitters scaled by the light sliders (the direct
     // light's shadow rays sample them), with `direct`'s radiance.
     void makeTraceSceneNow(bool direct) {
         std::vector<glm::dvec3> textured;
-        const std::vector<glm::vec3> radiance = traceRadiance(direct, textured);
+        const std::vector<glm::vec3> radiance = traceRadiance(false, textured);
         traceScene = makeTraceScene(scene, shownMesh(), radiance);
         addTraceTextures(*traceScene, scene, shownMesh(), textured);
         traceScene->lights = scene.lights;  // punctual-light highlights, as in luz render
         for (size_t m = 0; m < emissionScale.size() && m < traceScene->materials.size(); ++m)
             traceScene->materials[m].emittedRadiance *= emissionScale[m];
+        cornersPatch = traceScene->cornerRadiance;
+        if (direct) traceScene->cornerRadiance = traceCorners(true);
     }
 
     // Drops the trace scene and what was built on it (a new mesh, or new emitter strengths).
@@ -335,10 +364,12 @@ struct Viewer::State {
         rayTracer.reset();
         cpuTracer.reset();
         traceScene.reset();
+        cornersPatch.reset(), cornersDirect.reset();
     }
 
     void recreate() {
         rayRaster.reset();
+        hostGouraud.reset(), passComplete = false, deviceTargetCurrent = false;
         window.waitWhileMinimised();
         swapchain.recreate(window.framebufferSize());
         scenePass.resize(swapchain.extent());
@@ -367,18 +398,30 @@ struct Viewer::State {
     ImageRGB readScene() {
         // The ray pass may have traced only part of this view's trees (its budget): all of them
         // for the screenshot, --direct pixel's diffuse ones too once the solve is done.
+        // The last frame may have drawn the plain scene pass (a moving camera with nothing
+        // specular in view): the raster and its visibility buffer are made again for the camera.
         const bool allPixels = directShown && controls.directPixel;
-        if (!deviceRays && cpuTracer && rayRaster && (controls.reflections || allPixels)) {
+        const bool traced = (controls.reflections && traceHasSpecular) || allPixels;
+        const bool changed = passViewChanged || lastRayClip != clipFromWorldNow();
+        if (traced && cpuTracer && !rayOnGpu) {
+            const VkExtent2D e = scenePass.extent();
+            if (!rayRaster || rayRaster->width() != e.width || rayRaster->height() != e.height)
+                rayRaster = std::make_unique<GouraudRaster>(context, e.width, e.height);
             ImageRGB image = rayRaster->render(rasterMesh, camera.camera(), scene.bounds.diagonal());
-            hostRays.run(*cpuTracer, image, rayRaster->visibility(), camera.camera(), false, allPixels, true);
+            hostRays.run(*cpuTracer, image, rayRaster->visibility(), camera.camera(), changed, allPixels, true);
+            hostGouraud.reset(), passComplete = false, passViewChanged = false;
             return image;
         }
-        if (deviceRays && (controls.reflections || allPixels))
+        if (traced && deviceRays && rayTracer) {
             context.submitAndWait("view ray pass (complete)", [&](VkCommandBuffer c) {
                 const VkExtent2D e = scenePass.extent();
+                scenePass.recordWithVisibility(c, clipFromWorldNow());
                 deviceRays->record(c, *rayTracer, scenePass.visibilityBuffer(), scenePass.colorImage(),
-                                   scenePass.colorView(), e.width, e.height, camera.camera(), false, true, allPixels);
+                                   scenePass.colorView(), e.width, e.height, camera.camera(), changed, true, allPixels);
             });
+            passViewChanged = false;
+            deviceTargetCurrent = allPixels;
+        }
         context.submitAndWait("view readback", [&](VkCommandBuffer c) { scenePass.recordReadback(c); });
         return scenePass.readback();
     }
@@ -422,6 +465,12 @@ Viewer::Viewer(const RenderOptions& optionsIn) {
 Viewer::~Viewer() = default;
 
 void Viewer::setReflections(bool on) { s_->controls.reflections = on; }
+
+bool Viewer::reflections() const { return s_->controls.reflections; }
+
+void Viewer::setDirectPixel(bool on) { s_->controls.directPixel = on; }
+
+double Viewer::directProgress() const { return s_->info.directProgress; }
 
 const std::vector<std::pair<std::string, double>>& Viewer::frameStages() const { return s_->stages; }
 
@@ -563,7 +612,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         const bool solveDoneNow = s.elements ? s.elements->done() : s.solver.done();
         const bool directActive = s.controls.directPixel && solveDoneNow;
         const bool rayPass = s.controls.reflections || directActive;
-        const bool deviceRays = rayPass && s.rayOnGpu;
+        bool deviceRays = false;  // the device pass has something to trace this frame (below)
         const glm::mat4 clip = s.clipFromWorldNow();
         s.info.solveDone = solveDoneNow;
         s.info.directProgress = 0.0;
@@ -571,60 +620,81 @@ ViewReport Viewer::run(const FrameHook& hook) {
         // twin's wall time here, the device pass's timestamps after the fence.
         s.info.rayPassMs = 0.0;
         bool rayViewChanged = false, allPixels = false;
+        bool keepScene = false;  // the scene target already shows this frame's image (the ray pass, complete)
         if (rayPass) {
             t0 = Clock::now();
-            const bool radianceStale = s.traceRadianceStale || directActive != s.directShown;
+            // --direct pixel's image only at rest (the camera where the last ray pass left it,
+            // the same solution): a moving camera shows the radiosity, its mirrors and glass
+            // traced with it (--direct patch's trees, a fifth of the cost on mirror_glass).
+            const bool cameraMoved = clip != s.lastRayClip;
+            const bool directNow = directActive && !cameraMoved && !s.traceRadianceStale;
+            if (s.traceRadianceStale) s.cornersPatch.reset(), s.cornersDirect.reset();  // a new solution
+            const bool radianceStale = s.traceRadianceStale || directNow != s.directShown;
             if (!s.traceScene) {
-                s.makeTraceSceneNow(directActive);
+                s.makeTraceSceneNow(directNow);
             } else if (radianceStale) {  // the same geometry: only the corner radiance changes
-                std::vector<glm::dvec3> textured;
-                const std::vector<glm::vec3> radiance = s.traceRadiance(directActive, textured);
-                TraceScene fresh = makeTraceScene(s.scene.materials, s.shownMesh(), radiance);
-                addTraceTextures(fresh, s.scene, s.shownMesh(), textured);
-                s.traceScene->cornerRadiance = std::move(fresh.cornerRadiance);
+                s.traceScene->cornerRadiance = s.traceCorners(directNow);
                 if (s.rayTracer) s.rayTracer->updateRadiance();
             }
             if (radianceStale) s.rayViewChanged = true;
             s.traceRadianceStale = false;
-            s.directShown = directActive;
+            s.directShown = directNow;
             const TraceOptions trace = s.traceOptions();
+            s.traceHasSpecular = std::any_of(s.traceScene->materials.begin(), s.traceScene->materials.end(),
+                                             [](const Material& m) { return m.specular(); });
             if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
             if (!s.rayOnGpu && !s.cpuTracer) s.cpuTracer = std::make_unique<WhittedTracer>(*s.traceScene, trace);
-            if (s.rayTracer) s.rayTracer->setDirectPixel(directActive);
-            if (s.cpuTracer) s.cpuTracer->setDirectPixel(directActive);
+            if (s.rayTracer) s.rayTracer->setDirectPixel(directNow);
+            if (s.cpuTracer) s.cpuTracer->setDirectPixel(directNow);
+            s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
+            // A camera at rest (the same view and solution as the last ray pass): every pixel's
+            // direct light, a budgeted share a frame.
+            rayViewChanged = s.rayViewChanged || cameraMoved;
+            allPixels = directNow;
+            s.rayViewChanged = false;
+            s.lastRayClip = clip;
+            // Either pass runs only where it has something to trace: a scene without specular
+            // surfaces draws the plain scene pass while the camera moves, reflections on or not.
+            const bool traceNeeded = (s.controls.reflections && s.traceHasSpecular) || allPixels;
+            deviceRays = s.rayOnGpu && traceNeeded;
+            if (s.rayOnGpu && !traceNeeded) s.passComplete = false;  // the plain scene pass draws the target
             if (deviceRays && !s.deviceRays) {
                 s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
                 s.deviceRays->fixStride(o.rayStride);
             }
-            s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
-            // A camera at rest (the same view and solution as the last ray pass): every pixel's
-            // direct light, a budgeted share a frame.
-            rayViewChanged = s.rayViewChanged || clip != s.lastRayClip;
-            allPixels = directActive && !rayViewChanged;
-            s.rayViewChanged = false;
-            s.lastRayClip = clip;
-            if (!deviceRays) {
+            // Changes while no pass ran reach the next one that runs (its cache is behind the view).
+            s.passViewChanged = s.passViewChanged || rayViewChanged;
+            const bool hostNeeded = !s.rayOnGpu && traceNeeded;
+            if (!s.rayOnGpu && !hostNeeded) s.hostGouraud.reset(), s.passComplete = false;
+            keepScene = traceNeeded && !s.passViewChanged && s.passComplete && s.passCompleteAllPixels == allPixels;
+            if (hostNeeded && !keepScene) {
                 // The CPU twin composites on the host image (as luz render's), which the frame then
                 // uploads into the scene target.
                 const auto tRays = Clock::now();
                 const VkExtent2D e = s.scenePass.extent();
                 if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
-                    s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height);
-                double rasterMs = 0.0;
-                t0 = Clock::now();
-                composite = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
-                s.stages.push_back({"raster + visibility (GPU)", rasterMs});
-                s.stages.push_back({"raster + readback (wall)", msSince(t0)});
+                    s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height), s.hostGouraud.reset();
+                if (s.passViewChanged || !s.hostGouraud) {
+                    double rasterMs = 0.0;
+                    t0 = Clock::now();
+                    s.hostGouraud = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
+                    s.stages.push_back({"raster + visibility (GPU)", rasterMs});
+                    s.stages.push_back({"raster + readback (wall)", msSince(t0)});
+                }
+                composite = *s.hostGouraud;
                 t0 = Clock::now();
                 const ReflectionPassStats pass = s.hostRays.run(*s.cpuTracer, *composite, s.rayRaster->visibility(),
-                                                                s.camera.camera(), rayViewChanged, allPixels);
+                                                                s.camera.camera(), s.passViewChanged, allPixels);
+                s.passViewChanged = false;
+                s.passComplete = !allPixels || s.hostRays.progress() >= 1.0;  // specular pixels: all, every run
+                s.passCompleteAllPixels = allPixels;
                 s.stages.push_back({"ray pass (CPU)", msSince(t0)});
                 s.info.rayPassMs = msSince(tRays);
-                s.info.rayPixels = pass.specularPixels;
-                s.info.directProgress = allPixels ? s.hostRays.progress() : 0.0;
+                s.info.rayPixels = pass.tracedPixels;
             }
+            if (hostNeeded) s.info.directProgress = allPixels ? s.hostRays.progress() : 0.0;
         }
-        const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite &&
+        const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite && !keepScene &&
                                   std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
 
         const auto tRecord = Clock::now();
@@ -633,20 +703,30 @@ ViewReport Viewer::run(const FrameHook& hook) {
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         VK_CHECK(vkBeginCommandBuffer(s.cmd, &begin));
         s.frameTimer.reset(s.cmd);
-        if (composite) {
+        if (keepScene) {
+            // Nothing to draw: the composite of the last frame is this view's, whole.
+        } else if (composite) {
             s.scenePass.recordUpload(s.cmd, *composite);
         } else if (deviceRays) {
             const VkExtent2D e = s.scenePass.extent();
-            uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
-            s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
-            s.frameTimer.end(s.cmd, scope);
+            // At rest the target keeps the last frame's composite and gets only the new trees.
+            const bool onlyNew = allPixels && s.deviceTargetCurrent && !s.passViewChanged;
+            uint32_t scope = 0;
+            if (!onlyNew) {
+                scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
+                s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
+                s.frameTimer.end(s.cmd, scope);
+            }
             scope = s.frameTimer.begin(s.cmd, "ray pass (GPU)");
             s.deviceRays->record(s.cmd, *s.rayTracer, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
-                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(), rayViewChanged, false,
-                                 allPixels);
+                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(), s.passViewChanged, false,
+                                 allPixels, onlyNew);
+            s.passViewChanged = false;
+            s.deviceTargetCurrent = allPixels;
             s.frameTimer.end(s.cmd, scope);
             if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else {
+            s.deviceTargetCurrent = false;
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
             s.scenePass.record(s.cmd, s.clipFromWorldNow(), s.controls.wireframe, wire);
             s.frameTimer.end(s.cmd, scope);
@@ -690,9 +770,12 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.stages.push_back({scope.name, scope.milliseconds});
             if (scope.name == "ray pass (GPU)") rayGpuMs = scope.milliseconds;
         }
-        if (deviceRays) {
+        if (deviceRays && keepScene) s.info.directProgress = allPixels ? s.deviceRays->progress() : 0.0;
+        if (deviceRays && !keepScene) {
             s.info.rayPixels = s.deviceRays->finished(rayGpuMs);
             s.info.directProgress = allPixels ? s.deviceRays->progress() : 0.0;
+            s.passComplete = s.deviceRays->progress() >= 1.0;
+            s.passCompleteAllPixels = allPixels;
             s.info.rayPassMs = std::max(rayGpuMs, 0.0);
             s.stages.push_back({"ray pass stride", double(s.deviceRays->stride())});
         }

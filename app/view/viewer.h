@@ -47,6 +47,11 @@ public:
     // Vulkan validation error (after the run) or any failure.
     ViewReport run(const FrameHook& hook = {});
     void setReflections(bool on);
+    bool reflections() const;  // the panel's reflections toggle now
+    // The L toggle (--direct pixel or patch), and the share of the view given its per-pixel direct
+    // light in the frame just presented (0..1; 0 while the solve runs or the camera moves).
+    void setDirectPixel(bool on);
+    double directProgress() const;
     // The frame just presented, part by part (CPU wall time and GPU timestamps, milliseconds):
     // valid inside FrameHook::afterFrame, for `luz bench view`'s profile.
     const std::vector<std::pair<std::string, double>>& frameStages() const;

@@ -58,13 +58,16 @@ struct ViewRayPush {
     uint phase;          // the block cell traced this frame: py * stride + px
     uint epoch;          // 1, 2, ...: stamps below it are stale (below 2^24: exact as a float)
     uint allPixels;      // 1: every visible pixel is traced (--direct pixel, the camera at rest)
+    uint onlyListed;     // only this frame's phase is selected (not Shown) and composited (the target holds the rest)
+    uint cellsX;         // onlyListed: the phase's cells per row (its pixels x = cx * stride + phase % stride)
+    uint cellCount;      // onlyListed: the phase's cells in all
 };
 
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
 static_assert(sizeof(luz::shared::ViewRayCount) == 32);
-static_assert(sizeof(luz::shared::ViewRayPush) == 36);
+static_assert(sizeof(luz::shared::ViewRayPush) == 48);
 #endif
 
 #endif
