@@ -870,6 +870,28 @@ TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadios
             EXPECT_TRUE(traced) << "square at " << x << ", " << y;
         }
     EXPECT_GT(squares, 100u);
+    // For a target on the device (runList): a new view gives every pixel shown (the specular trees
+    // and the first batch), and at rest, with the target holding those, only the next batch; each
+    // one render's tree.
+    view::HostRayPass listed;
+    listed.setBudgetMilliseconds(0.0);
+    std::vector<uint32_t> pixels;
+    std::vector<glm::vec4> radiance;
+    auto matchesReference = [&] {
+        for (size_t k = 0; k < pixels.size(); ++k)
+            if (glm::vec3(radiance[k]) != reference.at(pixels[k] % v.width, pixels[k] / v.width) || radiance[k].a != 1.0f)
+                return false;
+        return true;
+    };
+    listed.runList(tracer, v.visibility, v.width, v.height, v.camera, true, true, false, pixels, radiance);
+    EXPECT_EQ(pixels.size(), specular + view::HostRayPass::kBatch);
+    EXPECT_TRUE(matchesReference());
+    listed.runList(tracer, v.visibility, v.width, v.height, v.camera, false, true, true, pixels, radiance);
+    EXPECT_EQ(pixels.size(), std::min(view::HostRayPass::kBatch, diffuse - view::HostRayPass::kBatch));
+    EXPECT_TRUE(matchesReference());
+    listed.runList(tracer, v.visibility, v.width, v.height, v.camera, false, true, false, pixels, radiance);
+    EXPECT_EQ(pixels.size(), specular + std::min(diffuse, 3 * view::HostRayPass::kBatch));  // the target drawn anew
+    EXPECT_TRUE(matchesReference());
     // --direct patch (the L toggle): the diffuse pixels stay the radiosity even at rest.
     WhittedTracer patchTracer(v.trace, options);
     patchTracer.setDirectPixel(false);

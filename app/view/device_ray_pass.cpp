@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/error.h"
+#include "core/strings.h"
 #include "shared/view_rays.h"
 #include "spirv/view_ray_composite_comp.h"
 #include "spirv/view_rays_comp.h"
@@ -29,8 +31,9 @@ void stepBarrier(VkCommandBuffer cmd) {
 
 }  // namespace
 
-DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene)
-    : context_(context),
+DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene, bool hostFed)
+    : hostFed_(hostFed),
+      context_(context),
       triangleCount_(scene.size()),
       steps_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2) {
     std::vector<uint32_t> specular(triangleCount_);
@@ -76,8 +79,12 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
     // Every pixel may be listed; the padding fills at most one more group. A new cache is all
     // zeros: no tree traced (epoch 0 is never current).
-    list_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(uint32_t));
-    traced_ = vk::deviceBuffer(context_, (pixels + shared::kViewRayGroupSize) * sizeof(glm::vec4));
+    const VkDeviceSize listBytes = (pixels + shared::kViewRayGroupSize) * sizeof(uint32_t);
+    const VkDeviceSize tracedBytes = (pixels + shared::kViewRayGroupSize) * sizeof(glm::vec4);
+    list_ = hostFed_ ? vk::Buffer::hostVisible(context_, listBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
+                     : vk::deviceBuffer(context_, listBytes);
+    traced_ = hostFed_ ? vk::Buffer::hostVisible(context_, tracedBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
+                       : vk::deviceBuffer(context_, tracedBytes);
     cache_ = vk::deviceBuffer(context_, pixels * sizeof(glm::vec4));
     shown_ = vk::deviceBuffer(context_, pixels * sizeof(uint32_t));
     steps_.resetSets();
@@ -156,6 +163,28 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
     push.mode = shared::kViewRayScatter;
     steps_.dispatchIndirect(cmd, stepSet_, &push, count_);
     stepBarrier(cmd);
+    recordComposite(cmd, colorImage, push);
+}
+
+void DeviceRayPass::recordHostTrees(VkCommandBuffer cmd, const vk::Buffer& visibility, VkImage colorImage,
+                                    VkImageView colorView, uint32_t width, uint32_t height,
+                                    std::span<const uint32_t> pixels, std::span<const glm::vec4> radiance) {
+    if (!hostFed_ || pixels.size() != radiance.size() || pixels.size() > size_t(width) * height)
+        throw Error(strf("view ray pass: %zu host trees (%zu radiances) for a %u x %u image%s", pixels.size(),
+                         radiance.size(), width, height, hostFed_ ? "" : " on a pass not made host-fed"));
+    prepare(visibility, colorView, width, height);
+    // Host writes before the submission are visible to it; the last frame's reads are behind its fence.
+    std::copy(pixels.begin(), pixels.end(), static_cast<uint32_t*>(list_.mapped()));
+    std::copy(radiance.begin(), radiance.end(), static_cast<glm::vec4*>(traced_.mapped()));
+    auto& count = *static_cast<shared::ViewRayCount*>(count_.mapped());
+    const uint32_t n = uint32_t(pixels.size());
+    count = shared::ViewRayCount{(n + shared::kViewRayGroupSize - 1) / shared::kViewRayGroupSize, 1u, 1u, n, 0u, 0u, 1u, 1u};
+    shared::ViewRayPush push{};
+    push.width = width, push.height = height, push.pixelCount = width * height, push.onlyListed = 1u;
+    recordComposite(cmd, colorImage, push);
+}
+
+void DeviceRayPass::recordComposite(VkCommandBuffer cmd, VkImage colorImage, const shared::ViewRayPush& push) {
     // The scene target from sampled to storage for the composite, and back. Before it: this
     // frame's raster, or (onlyNew) the last frame's tone map and readback of the same target.
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,

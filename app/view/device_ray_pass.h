@@ -8,10 +8,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_gpu.h"
 #include "scene/scene.h"
+#include "shared/view_rays.h"
 #include "vk/buffer.h"
 #include "vk/compute.h"
 #include "vk/handle.h"
@@ -33,7 +35,8 @@ public:
     static constexpr uint32_t kMaxAllPixelsStride = 16;
 
     // scene: the trace scene the tracer was built from (its triangles' materials say which are specular).
-    DeviceRayPass(vk::Context& context, const TraceScene& scene);
+    // hostFed: the CPU twin's trees are written by recordHostTrees (its list and results in host memory).
+    DeviceRayPass(vk::Context& context, const TraceScene& scene, bool hostFed = false);
 
     // Records the pass for a width x height frame. visibility: the scene pass's visibility buffer
     // (VisibilitySample per pixel), written by transfers before this; colorImage/colorView: the
@@ -48,6 +51,13 @@ public:
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                 VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
                 bool complete = false, bool allPixels = false, bool onlyNew = false);
+    // The CPU twin's trees (view/host_ray_pass), traced on the host: pixel y * width + x gets
+    // radiance[k] in the scene target (SHADER_READ_ONLY_OPTIMAL before and after), the rest of the
+    // target kept, by the composite step's onlyListed mode: what replaced reading the target back,
+    // compositing on the host and uploading the image (docs/view.md). hostFed only.
+    void recordHostTrees(VkCommandBuffer cmd, const vk::Buffer& visibility, VkImage colorImage, VkImageView colorView,
+                         uint32_t width, uint32_t height, std::span<const uint32_t> pixels,
+                         std::span<const glm::vec4> radiance);
     // After the recorded frame's fence: its GPU time for the pass (negative: unknown) sets the
     // next frames' stride. Returns the pixels it traced.
     uint32_t finished(double gpuMilliseconds);
@@ -60,6 +70,8 @@ public:
 
 private:
     void prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height);
+    void recordComposite(VkCommandBuffer cmd, VkImage colorImage, const shared::ViewRayPush& push);
+    bool hostFed_ = false;
 
     vk::Context& context_;
     uint32_t triangleCount_ = 0;

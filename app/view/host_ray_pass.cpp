@@ -38,52 +38,48 @@ void HostRayPass::resize(uint32_t width, uint32_t height) {
     std::stable_sort(order_.begin(), order_.end(), [&](uint32_t a, uint32_t b) { return rank[a] < rank[b]; });
     cache_.assign(pixels, glm::vec3(0.0f));
     stamp_.assign(pixels, 0u);
+    tracedIn_.assign(pixels, 0u);
     epoch_ = 1, cursor_ = 0;
 }
 
-ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& image,
-                                     std::span<const VisibilitySample> visibility, const Camera& camera,
-                                     bool viewChanged, bool allPixels, bool complete) {
-    const uint32_t w = image.width, h = image.height;
+ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility,
+                                       uint32_t w, uint32_t h, const Camera& camera, bool viewChanged, bool allPixels,
+                                       bool complete) {
     if (visibility.size() != size_t(w) * h)
         throw Error(strf("view ray pass: visibility buffer of %zu samples for a %u x %u image", visibility.size(), w, h));
     if (w != width_ || h != height_) resize(w, h);
     else if (viewChanged && ++epoch_ == 0) resize(w, h);  // 2^32 views: the stamps start again
     else if (viewChanged) cursor_ = 0;
+    ++call_;
     const auto t0 = Clock::now();
     const TraceScene& scene = tracer.scene();
-    auto specular = [&](uint32_t triangle) { return scene.materials[scene.triangleMaterial[triangle]].specular(); };
     auto traceAt = [&](uint32_t p, TraceStats& stats) {
         const uint32_t x = p % w, y = p / w;
         const Ray ray = primaryRay(camera, w, h, float(x) + 0.5f, float(y) + 0.5f);
+        tracedIn_[p] = call_;
+        stamp_[p] = epoch_;
         return tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, visibility[p]), &stats, nullptr, p);
     };
     ReflectionPassStats out;
+    kind_.assign(size_t(w) * h, Kind::none);
+    for (size_t p = 0; p < kind_.size(); ++p) {
+        const VisibilitySample& s = visibility[p];
+        if (!s.hit() || s.triangle >= scene.size()) continue;
+        if (scene.materials[scene.triangleMaterial[s.triangle]].specular()) kind_[p] = Kind::specular;
+        else if (allPixels && tracer.traces(s.triangle)) kind_[p] = Kind::diffuse;
+    }
 
     // Every specular pixel (as luz render's composite): traced once a view, kept while it rests.
     std::vector<TraceStats> rowStats(h);
     std::vector<size_t> rowSpecular(h, 0);
     tbb::parallel_for(uint32_t(0), h, [&](uint32_t y) {
-        for (uint32_t x = 0; x < w; ++x) {
-            const uint32_t p = y * w + x;
-            const VisibilitySample& s = visibility[p];
-            if (!s.hit() || s.triangle >= scene.size() || !specular(s.triangle)) continue;
-            if (stamp_[p] != epoch_) {
-                cache_[p] = traceAt(p, rowStats[y]);
-                stamp_[p] = epoch_;
-                ++rowSpecular[y];
-            }
-            image.set(x, y, cache_[p]);
-        }
+        for (uint32_t p = y * w; p < (y + 1) * w; ++p)
+            if (kind_[p] == Kind::specular && stamp_[p] != epoch_) cache_[p] = traceAt(p, rowStats[y]), ++rowSpecular[y];
     });
     for (uint32_t y = 0; y < h; ++y) out.trace += rowStats[y], out.specularPixels += rowSpecular[y];
     out.tracedPixels = out.specularPixels;
 
     // The diffuse pixels this view still lacks, in dither order, until the budget is spent.
-    auto diffuse = [&](uint32_t p) {
-        const VisibilitySample& s = visibility[p];
-        return s.hit() && s.triangle < scene.size() && !specular(s.triangle) && tracer.traces(s.triangle);
-    };
     if (allPixels) {
         const auto start = Clock::now();
         std::vector<uint32_t> batch;
@@ -91,12 +87,9 @@ ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& imag
         while (cursor_ < order_.size()) {
             batch.clear();
             for (; cursor_ < order_.size() && batch.size() < kBatch; ++cursor_)
-                if (diffuse(order_[cursor_]) && stamp_[order_[cursor_]] != epoch_) batch.push_back(order_[cursor_]);
+                if (kind_[order_[cursor_]] == Kind::diffuse && stamp_[order_[cursor_]] != epoch_) batch.push_back(order_[cursor_]);
             batchStats.assign(batch.size(), TraceStats{});
-            tbb::parallel_for(size_t(0), batch.size(), [&](size_t k) {
-                cache_[batch[k]] = traceAt(batch[k], batchStats[k]);
-                stamp_[batch[k]] = epoch_;
-            });
+            tbb::parallel_for(size_t(0), batch.size(), [&](size_t k) { cache_[batch[k]] = traceAt(batch[k], batchStats[k]); });
             for (const TraceStats& s : batchStats) out.trace += s;
             out.tracedPixels += batch.size();
             if (!complete && std::chrono::duration<double, std::milli>(Clock::now() - start).count() >= budgetMs_)
@@ -104,16 +97,31 @@ ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& imag
         }
     }
     diffusePixels_ = tracedDiffuse_ = 0;
-    if (allPixels)
-        for (uint32_t p = 0; p < w * h; ++p) {
-            if (!diffuse(p)) continue;
-            ++diffusePixels_;
-            if (stamp_[p] != epoch_) continue;
-            ++tracedDiffuse_;
-            image.set(p % w, p / w, cache_[p]);
-        }
+    for (size_t p = 0; p < kind_.size(); ++p)
+        if (kind_[p] == Kind::diffuse) ++diffusePixels_, tracedDiffuse_ += stamp_[p] == epoch_;
     out.trace.traceSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.seconds = out.trace.traceSeconds;
+    return out;
+}
+
+ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& image,
+                                     std::span<const VisibilitySample> visibility, const Camera& camera,
+                                     bool viewChanged, bool allPixels, bool complete) {
+    const ReflectionPassStats out = trace(tracer, visibility, image.width, image.height, camera, viewChanged, allPixels, complete);
+    for (size_t p = 0; p < kind_.size(); ++p)
+        if (kind_[p] != Kind::none && stamp_[p] == epoch_) image.set(uint32_t(p % width_), uint32_t(p / width_), cache_[p]);
+    return out;
+}
+
+ReflectionPassStats HostRayPass::runList(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility,
+                                         uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
+                                         bool allPixels, bool targetCurrent, std::vector<uint32_t>& pixels,
+                                         std::vector<glm::vec4>& radiance) {
+    const ReflectionPassStats out = trace(tracer, visibility, width, height, camera, viewChanged, allPixels, false);
+    pixels.clear(), radiance.clear();
+    for (size_t p = 0; p < kind_.size(); ++p)
+        if (kind_[p] != Kind::none && stamp_[p] == epoch_ && (!targetCurrent || tracedIn_[p] == call_))
+            pixels.push_back(uint32_t(p)), radiance.push_back(glm::vec4(cache_[p], 1.0f));
     return out;
 }
 

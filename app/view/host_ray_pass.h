@@ -37,16 +37,31 @@ public:
     void setBudgetMilliseconds(double ms) { budgetMs_ = ms; }
     static constexpr size_t kBatch = 1024;  // diffuse trees traced between two looks at the clock
 
+    // The same pass for a scene target on the device (view/device_ray_pass's recordHostTrees): no
+    // host image; `pixels` and `radiance` (a = 1) get what the target must be given now: every
+    // pixel the pass shows for this view, or with targetCurrent (the target holds this view's
+    // Gouraud image and the trees given before) only those traced in this call.
+    ReflectionPassStats runList(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility, uint32_t width,
+                                uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool targetCurrent,
+                                std::vector<uint32_t>& pixels, std::vector<glm::vec4>& radiance);
+
     // Of the visible diffuse pixels of the last allPixels call, the share traced for this view (0..1).
     double progress() const { return diffusePixels_ ? double(tracedDiffuse_) / double(diffusePixels_) : 0.0; }
 
 private:
     void resize(uint32_t width, uint32_t height);
+    // Traces what this call owes the view into cache_ (see run); kind_ says which pixels it shows.
+    ReflectionPassStats trace(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility, uint32_t width,
+                              uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool complete);
+    enum class Kind : uint8_t { none, specular, diffuse };
 
     uint32_t width_ = 0, height_ = 0;
     std::vector<uint32_t> order_;      // every pixel index, in the dither order
-    std::vector<glm::vec3> cache_;     // the diffuse pixels' traced radiance
+    std::vector<glm::vec3> cache_;     // the pixels' traced radiance
     std::vector<uint32_t> stamp_;      // the epoch each was traced in (0: never)
+    std::vector<uint32_t> tracedIn_;   // the call each was last traced in
+    std::vector<Kind> kind_;           // the last call's: which pixels the pass shows
+    uint32_t call_ = 0;
     uint32_t epoch_ = 1;
     double budgetMs_ = kBudgetMilliseconds;
     size_t cursor_ = 0;                // order_ entries visited in this epoch

@@ -192,7 +192,8 @@ void ScenePass::makeVisibilityTargets() {
     visibilityFramebuffer_ = vk::makeFramebuffer(context_.device(), visibilityPass_, color_.view(), depth_.view(),
                                                  extent_.width, extent_.height, visibility_.view());
     visibilityBuffer_ = vk::Buffer(context_, VkDeviceSize(extent_.width) * extent_.height * sizeof(VisibilitySample),
-                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                                       VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                    VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
 }
 
@@ -259,6 +260,29 @@ void ScenePass::recordWithVisibility(VkCommandBuffer cmd, const glm::mat4& clipF
     done.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, nullptr, 0,
                          nullptr);
+}
+
+void ScenePass::recordVisibilityReadback(VkCommandBuffer cmd) {
+    const VkDeviceSize bytes = VkDeviceSize(extent_.width) * extent_.height * sizeof(VisibilitySample);
+    if (!visibilityHost_.handle() || visibilityHost_.size() != bytes)
+        visibilityHost_ = vk::Buffer::hostVisible(context_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // recordWithVisibility's copy into the buffer
+    before.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    before.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &before, 0, nullptr, 0,
+                         nullptr);
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(cmd, visibilityBuffer_.handle(), visibilityHost_.handle(), 1, &region);
+    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    toHost.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
+                         nullptr);
+}
+
+std::span<const VisibilitySample> ScenePass::visibilityReadback() const {
+    if (!visibilityHost_.handle()) return {};
+    return {static_cast<const VisibilitySample*>(visibilityHost_.mapped()), size_t(extent_.width) * extent_.height};
 }
 
 void ScenePass::recordReadback(VkCommandBuffer cmd) {

@@ -45,6 +45,10 @@ public:
     // render/raster/gouraud_raster writes it), copied into visibilityBuffer() for the device ray pass.
     void recordWithVisibility(VkCommandBuffer cmd, const glm::mat4& clipFromWorld);
     const vk::Buffer& visibilityBuffer() const { return visibilityBuffer_; }
+    // After recordWithVisibility in the same command buffer: a copy of the visibility buffer for
+    // the host (the CPU twin's ray pass), read by visibilityReadback() after the fence.
+    void recordVisibilityReadback(VkCommandBuffer cmd);
+    std::span<const VisibilitySample> visibilityReadback() const;
     VkImage colorImage() const { return color_.handle(); }  // with STORAGE usage (the ray composite)
     // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the fence.
     void recordReadback(VkCommandBuffer cmd);
@@ -69,7 +73,7 @@ private:
     vk::Pipeline fillVisibility_, fillTexturedVisibility_;
     vk::Image visibility_;
     vk::Framebuffer visibilityFramebuffer_;
-    vk::Buffer visibilityBuffer_;
+    vk::Buffer visibilityBuffer_, visibilityHost_;
     vk::Buffer vertices_, indices_, edges_, transfer_;
     uint32_t indexCount_ = 0, edgeCount_ = 0;
     glm::vec3 background_{0.0f};  // RasterMesh::background: the sky's radiance, else 0

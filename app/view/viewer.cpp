@@ -133,11 +133,13 @@ struct Viewer::State {
     // (made with the trace scene, reset with it) and its pass's per-pixel cache.
     std::unique_ptr<WhittedTracer> cpuTracer;
     HostRayPass hostRays;
-    // The CPU twin's frames at rest reuse the Gouraud image and visibility of the view (their
-    // raster and readback took 100 ms of a frame at 1280 x 720 on lavapipe, docs/view.md), and
-    // once the view is complete (either pass) the scene target keeps its composite: nothing is
-    // drawn again until the view, the solution or a toggle changes.
-    std::optional<ImageRGB> hostGouraud;  // this view's, while !passViewChanged
+    // The CPU twin's frames at rest keep the view's raster in the scene target and add only the
+    // new trees; once the view is complete (either pass) the target keeps its composite: nothing
+    // is drawn again until the view, the solution or a toggle changes.
+    std::unique_ptr<DeviceRayPass> hostTrees;   // the CPU twin's trees into the target (host-fed)
+    std::vector<uint32_t> hostPixels;           // this frame's: pixel indices
+    std::vector<glm::vec4> hostRadiance;        // ... and their radiance
+    bool hostTargetCurrent = false;             // the target holds this view's raster and host trees
     bool passViewChanged = true;          // a new view or solution since the device or host pass last ran
     bool passComplete = false;            // the scene target holds the ray pass's whole composite
     bool passCompleteAllPixels = false;   // ... for this allPixels mode
@@ -361,6 +363,7 @@ struct Viewer::State {
     // Drops the trace scene and what was built on it (a new mesh, or new emitter strengths).
     void resetTracing() {
         deviceRays.reset();
+        hostTrees.reset();
         rayTracer.reset();
         cpuTracer.reset();
         traceScene.reset();
@@ -369,7 +372,7 @@ struct Viewer::State {
 
     void recreate() {
         rayRaster.reset();
-        hostGouraud.reset(), passComplete = false, deviceTargetCurrent = false;
+        passComplete = false, deviceTargetCurrent = hostTargetCurrent = false;
         window.waitWhileMinimised();
         swapchain.recreate(window.framebufferSize());
         scenePass.resize(swapchain.extent());
@@ -409,7 +412,8 @@ struct Viewer::State {
                 rayRaster = std::make_unique<GouraudRaster>(context, e.width, e.height);
             ImageRGB image = rayRaster->render(rasterMesh, camera.camera(), scene.bounds.diagonal());
             hostRays.run(*cpuTracer, image, rayRaster->visibility(), camera.camera(), changed, allPixels, true);
-            hostGouraud.reset(), passComplete = false, passViewChanged = false;
+            // The pass's cache is this image's now, the target not: the next frame draws it again.
+            passViewChanged = false, hostTargetCurrent = false, passComplete = false;
             return image;
         }
         if (traced && deviceRays && rayTracer) {
@@ -607,7 +611,6 @@ ViewReport Viewer::run(const FrameHook& hook) {
 
         // The patch wireframe is drawn only without the reflection pass.
         const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure(), 1e-6f);
-        std::optional<ImageRGB> composite;
         // The ray pass runs for the reflections, and for --direct pixel once the solve is done.
         const bool solveDoneNow = s.elements ? s.elements->done() : s.solver.done();
         const bool directActive = s.controls.directPixel && solveDoneNow;
@@ -621,6 +624,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.rayPassMs = 0.0;
         bool rayViewChanged = false, allPixels = false;
         bool keepScene = false;  // the scene target already shows this frame's image (the ray pass, complete)
+        bool hostTrees = false;  // the CPU twin's trees go into the target this frame
         if (rayPass) {
             t0 = Clock::now();
             // --direct pixel's image only at rest (the camera where the last ray pass left it,
@@ -665,27 +669,33 @@ ViewReport Viewer::run(const FrameHook& hook) {
             // Changes while no pass ran reach the next one that runs (its cache is behind the view).
             s.passViewChanged = s.passViewChanged || rayViewChanged;
             const bool hostNeeded = !s.rayOnGpu && traceNeeded;
-            if (!s.rayOnGpu && !hostNeeded) s.hostGouraud.reset(), s.passComplete = false;
+            if (!s.rayOnGpu && !hostNeeded) s.passComplete = false;
             keepScene = traceNeeded && !s.passViewChanged && s.passComplete && s.passCompleteAllPixels == allPixels;
             if (hostNeeded && !keepScene) {
-                // The CPU twin composites on the host image (as luz render's), which the frame then
-                // uploads into the scene target.
+                // The CPU twin traces on the host from the scene pass's own visibility buffer, read
+                // back, and its trees reach the scene target through the composite step
+                // (DeviceRayPass::recordHostTrees): only what changed, not the whole image. (The
+                // separate raster and the readback and upload of the image took 55-100 ms of a
+                // 1280 x 720 frame on lavapipe, docs/view.md.)
                 const auto tRays = Clock::now();
                 const VkExtent2D e = s.scenePass.extent();
-                if (!s.rayRaster || s.rayRaster->width() != e.width || s.rayRaster->height() != e.height)
-                    s.rayRaster = std::make_unique<GouraudRaster>(s.context, e.width, e.height), s.hostGouraud.reset();
-                if (s.passViewChanged || !s.hostGouraud) {
-                    double rasterMs = 0.0;
+                if (!s.hostTrees) s.hostTrees = std::make_unique<DeviceRayPass>(s.context, *s.traceScene, true);
+                const bool redraw = s.passViewChanged || !s.hostTargetCurrent;
+                if (redraw) {
                     t0 = Clock::now();
-                    s.hostGouraud = s.rayRaster->render(s.rasterMesh, s.camera.camera(), s.scene.bounds.diagonal(), &rasterMs);
-                    s.stages.push_back({"raster + visibility (GPU)", rasterMs});
-                    s.stages.push_back({"raster + readback (wall)", msSince(t0)});
+                    s.context.submitAndWait("view raster + visibility for the CPU ray pass", [&](VkCommandBuffer c) {
+                        s.scenePass.recordWithVisibility(c, clip);
+                        s.scenePass.recordVisibilityReadback(c);
+                    });
+                    s.stages.push_back({"raster + visibility readback (wall)", msSince(t0)});
                 }
-                composite = *s.hostGouraud;
                 t0 = Clock::now();
-                const ReflectionPassStats pass = s.hostRays.run(*s.cpuTracer, *composite, s.rayRaster->visibility(),
-                                                                s.camera.camera(), s.passViewChanged, allPixels);
+                const ReflectionPassStats pass =
+                    s.hostRays.runList(*s.cpuTracer, s.scenePass.visibilityReadback(), e.width, e.height, s.camera.camera(),
+                                       s.passViewChanged, allPixels, !redraw, s.hostPixels, s.hostRadiance);
                 s.passViewChanged = false;
+                s.hostTargetCurrent = true;
+                hostTrees = true;
                 s.passComplete = !allPixels || s.hostRays.progress() >= 1.0;  // specular pixels: all, every run
                 s.passCompleteAllPixels = allPixels;
                 s.stages.push_back({"ray pass (CPU)", msSince(t0)});
@@ -694,7 +704,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             }
             if (hostNeeded) s.info.directProgress = allPixels ? s.hostRays.progress() : 0.0;
         }
-        const bool wantExposure = s.controls.autoExposure && s.exposureStale && !composite && !keepScene &&
+        const bool wantExposure = s.controls.autoExposure && s.exposureStale && !keepScene &&
                                   std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
 
         const auto tRecord = Clock::now();
@@ -705,8 +715,14 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.frameTimer.reset(s.cmd);
         if (keepScene) {
             // Nothing to draw: the composite of the last frame is this view's, whole.
-        } else if (composite) {
-            s.scenePass.recordUpload(s.cmd, *composite);
+        } else if (hostTrees) {
+            // The target holds this view's raster (drawn above, or in an earlier frame at rest).
+            const VkExtent2D e = s.scenePass.extent();
+            const uint32_t scope = s.frameTimer.begin(s.cmd, "host trees into the target (GPU)");
+            s.hostTrees->recordHostTrees(s.cmd, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
+                                         s.scenePass.colorView(), e.width, e.height, s.hostPixels, s.hostRadiance);
+            s.frameTimer.end(s.cmd, scope);
+            if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else if (deviceRays) {
             const VkExtent2D e = s.scenePass.extent();
             // At rest the target keeps the last frame's composite and gets only the new trees.
@@ -726,7 +742,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.frameTimer.end(s.cmd, scope);
             if (wantExposure) s.scenePass.recordReadback(s.cmd);
         } else {
-            s.deviceTargetCurrent = false;
+            s.deviceTargetCurrent = s.hostTargetCurrent = false;
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
             s.scenePass.record(s.cmd, s.clipFromWorldNow(), s.controls.wireframe, wire);
             s.frameTimer.end(s.cmd, scope);
@@ -785,8 +801,6 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.lastExposure = Clock::now();
             s.exposureStale = false;
             s.stages.push_back({"auto exposure (CPU)", msSince(t0)});
-        } else if (composite && s.controls.autoExposure) {
-            s.controls.referenceExposure = autoExposure(*composite);
         }
         t0 = Clock::now();
         if (!s.swapchain.present(imageIndex)) s.needRecreate = true;
