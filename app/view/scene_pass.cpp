@@ -318,26 +318,4 @@ ImageRGB ScenePass::readback() const {
     return image;
 }
 
-void ScenePass::recordUpload(VkCommandBuffer cmd, const ImageRGB& image) {
-    if (image.width != extent_.width || image.height != extent_.height) throw Error("scene pass: upload of the wrong size");
-    float* texels = static_cast<float*>(transfer_.mapped());
-    for (size_t i = 0; i < size_t(extent_.width) * extent_.height; ++i) {
-        texels[4 * i] = image.rgb[3 * i];
-        texels[4 * i + 1] = image.rgb[3 * i + 1];
-        texels[4 * i + 2] = image.rgb[3 * i + 2];
-        texels[4 * i + 3] = image.emitterMask.empty() ? 0.0f : float(image.emitterMask[i]);
-    }
-    // From UNDEFINED: the copy overwrites every texel (and the target may never have been drawn).
-    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0,
-                        VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
-    VkBufferImageCopy copy{};
-    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    copy.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyBufferToImage(cmd, transfer_.handle(), color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
-    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                        VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-}
-
 }  // namespace luz::view

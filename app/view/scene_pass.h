@@ -1,6 +1,6 @@
 // luz view's scene pass: the Gouraud radiosity mesh (and optionally its patch edges) drawn into a
 // float32 target the size of the window, which the present pass tone-maps. The target can be read
-// back (screenshots, exposure, the CPU reflection composite) and written (the composite's result).
+// back (screenshots, exposure) and written by the ray passes' composite step (view/device_ray_pass).
 // The same shaders as render/raster/gouraud_raster, so a frame shows what `luz render` writes.
 #pragma once
 
@@ -53,8 +53,6 @@ public:
     // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the fence.
     void recordReadback(VkCommandBuffer cmd);
     ImageRGB readback() const;
-    // Writes `image` (same size) into the colour target, for the present pass to show.
-    void recordUpload(VkCommandBuffer cmd, const ImageRGB& image);
 
 private:
     vk::Context& context_;
