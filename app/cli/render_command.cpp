@@ -209,6 +209,9 @@ int runRender(const RenderOptions& optionsIn) {
                        "(light buffers: %llu entries), %.3f s",
                        d.lights, (unsigned long long)d.shadow.shadowRays, d.shadow.testsPerShadowRay(),
                        (unsigned long long)d.lightBufferEntries, d.seconds));
+        if (d.mirrorPlanes > 0)
+            log::info(strf("punctual light(s) mirrored in %zu planar mirror(s) as part of the first shot (one bounce)",
+                           d.mirrorPlanes));
     }
     stats.direct = directPixel ? "pixel" : "patch";
     stats.seconds["form_factors"] = solution.formFactorSeconds;
@@ -241,10 +244,11 @@ int runRender(const RenderOptions& optionsIn) {
         if (solution.elements)
             shownElements = radiosityWithoutDirect(scene, solution.elements->elements.mesh,
                                                    solution.elements->elementRadiosity,
-                                                   solution.elements->elementEmission, options.hemicube, &split);
+                                                   solution.elements->elementEmission,
+                                                   solution.elements->elementMirroredShot, options.hemicube, &split);
         else
             shownPatches = radiosityWithoutDirect(scene, mesh, solution.result.radiosity, solution.emission,
-                                                  options.hemicube, &split);
+                                                  solution.mirroredShot, options.hemicube, &split);
         stats.seconds["indirect"] = since(t0);
         log::info(strf("--direct pixel: the direct light of %zu emitting %s taken out of the solution (%.3f s)",
                        split.emitters, solution.elements ? "elements" : "patches", since(t0)));

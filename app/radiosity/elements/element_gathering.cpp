@@ -366,6 +366,7 @@ private:
                                         out_.passes + 1, out_.result.iterations);
         out_.elementRadiosity = B_;
         out_.elementEmission = problem_.emission;
+    out_.elementMirroredShot = problem_.mirroredShot;
         out_.result.radiosity = patchMeans(e_, problem_, B_);
     }
 

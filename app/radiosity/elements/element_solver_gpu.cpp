@@ -66,6 +66,7 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
     const std::vector<glm::dvec3> H = ambientIrradiance(patch, state.unshot, state.landing);
     out.elementRadiosity.resize(e.size());
     out.elementEmission = element.emission;
+    out.elementMirroredShot = element.mirroredShot;
     std::vector<glm::dvec3> patchB(n, glm::dvec3(0.0));
     for (size_t i = 0; i < e.size(); ++i) {
         out.elementRadiosity[i] = element.emission[i] + state.received[i] + element.rho[i] * H[e.parent[i]];

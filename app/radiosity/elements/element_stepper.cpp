@@ -145,6 +145,7 @@ ElementSolution ElementStepper::solution() const {
     const ElementMesh& e = out.elements;
     out.elementRadiosity = displayRadiosity();
     out.elementEmission = element_.emission;
+    out.elementMirroredShot = element_.mirroredShot;
     std::vector<glm::dvec3> patchB(e.patchCount(), glm::dvec3(0.0));
     for (size_t i = 0; i < e.size(); ++i)
         patchB[e.parent[i]] += out.elementRadiosity[i] * (element_.area[i] / patch_.area[e.parent[i]]);

@@ -30,11 +30,20 @@ RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh
     return p;
 }
 
-void RadiosityProblem::addDirectIrradiance(std::span<const glm::dvec3> irradiance) {
-    if (irradiance.empty()) return;
-    if (irradiance.size() != size())
-        throw Error(strf("direct light: %zu irradiances for %zu patches", irradiance.size(), size()));
-    for (size_t i = 0; i < size(); ++i) emission[i] += rho[i] * irradiance[i];
+void RadiosityProblem::addDirectIrradiance(std::span<const glm::dvec3> irradiance,
+                                           std::span<const glm::dvec3> mirrored) {
+    if (irradiance.empty() && mirrored.empty()) return;
+    if ((!irradiance.empty() && irradiance.size() != size()) || (!mirrored.empty() && mirrored.size() != size()))
+        throw Error(strf("direct light: %zu irradiances and %zu through mirrors for %zu patches", irradiance.size(),
+                         mirrored.size(), size()));
+    for (size_t i = 0; i < irradiance.size(); ++i) emission[i] += rho[i] * irradiance[i];
+    if (mirrored.empty()) return;
+    if (mirroredShot.empty()) mirroredShot.assign(size(), glm::dvec3(0.0));
+    for (size_t i = 0; i < size(); ++i) {
+        const glm::dvec3 shot = rho[i] * mirrored[i];
+        emission[i] += shot;
+        mirroredShot[i] += shot;
+    }
 }
 
 double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B) {

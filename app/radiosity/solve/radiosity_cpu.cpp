@@ -98,7 +98,7 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
     }
     if (scene.lights.empty()) return problem;
     const DirectLight direct = computeDirectLight(scene, mesh, options);
-    problem.addDirectIrradiance(direct.irradiance);
+    problem.addDirectIrradiance(direct.irradiance, direct.mirrored);
     if (stats) *stats = direct.stats;
     return problem;
 }
@@ -115,6 +115,12 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
     return solveElements(scene, mesh, settings, *rows);
 }
 
+DirectLightOptions directLightOptions(const RadiositySettings& settings) {
+    DirectLightOptions options = settings.directLight;
+    options.throughMirrors = options.throughMirrors && settings.specular.maxDepth > 0;
+    return options;
+}
+
 RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings) {
     return withSky(radiosityBound(problem), settings.sky.radiance);
 }
@@ -124,7 +130,7 @@ ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, con
     return [&scene, &mesh, settings, directStats, skyStats, bound](PatchMesh& elements) {
         // Children's own texture means (their parent's until now): rho and E of each element.
         if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
-        RadiosityProblem problem = radiosityProblem(scene, elements, settings.directLight, directStats, settings.sky, skyStats);
+        RadiosityProblem problem = radiosityProblem(scene, elements, directLightOptions(settings), directStats, settings.sky, skyStats);
         if (bound) *bound = solutionBound(problem, settings);
         return problem;
     };
@@ -217,9 +223,10 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
             progressive.prefetch = 1;
         }
         const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky, &out.sky, view);
+            radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky, &out.sky, view);
         out.bound = solutionBound(problem, settings);
         out.emission = problem.emission;
+        out.mirroredShot = problem.mirroredShot;
         out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
         const double total = secondsSince(t0);
         out.formFactorSeconds = rowSeconds;
@@ -237,10 +244,11 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     F.values = hemicube.formFactorMatrix(&surfaceView);
     out.formFactorSeconds = pathSeconds + secondsSince(t0);
     out.matrixBytes = bytes;
-    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &out.directLight, settings.sky,
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky,
                                                       &out.sky, surfaceView);
     out.bound = solutionBound(problem, settings);
     out.emission = problem.emission;
+    out.mirroredShot = problem.mirroredShot;
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::jacobi: out.result = solveJacobi(F, problem, settings.solve); break;

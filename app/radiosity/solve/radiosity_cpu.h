@@ -53,6 +53,9 @@ struct RadiositySolution {
     // lights and the sky (rho_i H_i), so a caller can take the direct light back out of B
     // (raytrace/light/indirect_light.h). Empty with elements (ElementSolution::elementEmission holds theirs).
     std::vector<glm::dvec3> emission;
+    // The part of `emission` that came through planar mirrors (RadiosityProblem::mirroredShot): the
+    // pixel pass does not follow mirrors, so --direct pixel leaves it in B. Empty: none (or elements).
+    std::vector<glm::dvec3> mirroredShot;
     // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is
     // then per patch, the area-weighted mean of its elements').
     std::shared_ptr<const ElementSolution> elements;
@@ -60,6 +63,10 @@ struct RadiositySolution {
     // last one), with the sky's pi L where the scene is lit by the sky alone.
     RadiosityBound bound;
 };
+
+// settings.directLight, with the lights' mirror images off where specular surfaces absorb
+// (settings.specular.maxDepth 0).
+DirectLightOptions directLightOptions(const RadiositySettings& settings);
 
 // The bound of a problem solved with these settings: max E / (1 - rho_max), or the sky's pi L.
 RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings);

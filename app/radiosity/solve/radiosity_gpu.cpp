@@ -106,9 +106,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = hemicube.cachedRowSums();
         // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
         const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, view);
+            radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, view);
         s.bound = solutionBound(problem, settings);
         s.emission = problem.emission;
+        s.mirroredShot = problem.mirroredShot;
         s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
         const double total = secondsSince(t0);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
@@ -128,9 +129,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         s.formFactorSeconds = secondsSince(t0);
         s.matrixBytes = bytes;
         const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky, &s.sky, sums);
+            radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, sums);
         s.bound = solutionBound(problem, settings);
         s.emission = problem.emission;  // --direct pixel takes the first shots out of it
+        s.mirroredShot = problem.mirroredShot;
         t0 = std::chrono::steady_clock::now();
         GpuSolveOptions gpu;
         gpu.float64 = float64;
@@ -143,10 +145,11 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     F.values = hemicube.formFactorMatrix();
     s.formFactorSeconds = secondsSince(t0);
     s.matrixBytes = bytes;
-    const RadiosityProblem problem = radiosityProblem(scene, mesh, settings.directLight, &s.directLight, settings.sky,
+    const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
                                                       &s.sky, rowSums(F.values, n));
     s.bound = solutionBound(problem, settings);
     s.emission = problem.emission;
+    s.mirroredShot = problem.mirroredShot;
     t0 = std::chrono::steady_clock::now();
     switch (settings.solver) {
         case Solver::gaussSeidel:

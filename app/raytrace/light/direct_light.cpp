@@ -3,6 +3,8 @@
 
 #include <chrono>
 
+#include "raytrace/light/mirror_lights.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -79,23 +81,29 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
     if (scene.lights.empty()) return out;  // model only what the scene requires
     const auto start = std::chrono::steady_clock::now();
     const TriangleSoup soup = shadowSoup(scene, mesh);
-    const ShadowTester tester(soup, scene.lights);
+    const MirrorLights mirrors = options.throughMirrors ? MirrorLights(scene, mesh, soup) : MirrorLights(soup);
+    // The mirror legs' closest hits need the BVH (built otherwise only for directional lights).
+    const ShadowTester tester(soup, scene.lights, !mirrors.empty());
     const float scale = offsetScale(soup);  // ray origins moved off surfaces in proportion to the scene
     out.stats.lights = scene.lights.size();
+    out.stats.mirrorPlanes = mirrors.planes().size();
     out.stats.buildSeconds = tester.buildSeconds();
     for (const LightBuffer& lb : tester.lightBuffers()) out.stats.lightBufferEntries += lb.stats().entries;
 
     out.irradiance.assign(mesh.size(), glm::dvec3(0.0));
+    if (!mirrors.empty()) out.mirrored.assign(mesh.size(), glm::dvec3(0.0));
     tbb::combinable<ShadowStats> stats;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
         ShadowStats& local = stats.local();
         for (size_t i = r.begin(); i != r.end(); ++i) {
             const Patch& patch = mesh.patches[i];
             const glm::vec3 n = patch.normal;
-            glm::dvec3 sum(0.0);
+            glm::dvec3 sum(0.0), mirrored(0.0);
             for (const PatchSample& s : patchSamples(mesh, patch, options.samplesPerSide)) {
                 const glm::vec3 origin = offsetRayOrigin(s.point, n, scale);
                 for (uint32_t l = 0; l < tester.lightCount(); ++l) {
+                    if (!mirrors.empty())
+                        mirrored += double(s.weight) * glm::dvec3(mirrors.irradiance(tester, l, s.point, n, origin, local));
                     const shared::LightSample ls = shared::punctualLightSample(tester.light(l), s.point);
                     const float cosTheta = glm::dot(n, ls.direction);
                     if (!(cosTheta > 0.0f) || ls.irradiance == glm::vec3(0.0f)) continue;  // no ray needed
@@ -103,6 +111,7 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
                 }
             }
             out.irradiance[i] = sum;
+            if (!mirrors.empty()) out.mirrored[i] = mirrored;
         }
     });
     stats.combine_each([&](const ShadowStats& s) { out.stats.shadow += s; });

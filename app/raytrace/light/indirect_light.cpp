@@ -50,16 +50,21 @@ std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& m
 
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,
-                                               std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
+                                               std::span<const glm::dvec3> problemEmission,
+                                               std::span<const glm::dvec3> mirroredShot, uint32_t hemicube,
                                                IndirectLightStats* stats) {
-    if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size())
-        throw Error(strf("direct light: %zu radiosities and %zu emissions for %zu patches", radiosity.size(),
-                         problemEmission.size(), mesh.size()));
+    if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size() ||
+        (!mirroredShot.empty() && mirroredShot.size() != mesh.size()))
+        throw Error(strf("direct light: %zu radiosities, %zu emissions and %zu mirrored shots for %zu patches",
+                         radiosity.size(), problemEmission.size(), mirroredShot.size(), mesh.size()));
     const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
     const std::vector<glm::dvec3> H = emitterIrradiance(scene, mesh, hemicube, stats);
     std::vector<glm::dvec3> out(mesh.size());
     for (size_t i = 0; i < mesh.size(); ++i) {
-        const glm::dvec3 firstShot = problemEmission[i] - base.emission[i];  // punctual lights and sky
+        // The punctual lights' and the sky's first shot, less what came through mirrors (the pixel
+        // pass does not add that back).
+        glm::dvec3 firstShot = problemEmission[i] - base.emission[i];
+        if (!mirroredShot.empty()) firstShot -= mirroredShot[i];
         // Never below E: what is left of B is light, and noise in the estimates must not make it negative.
         out[i] = glm::max(radiosity[i] - firstShot - base.rho[i] * H[i], base.emission[i]);
     }

@@ -9,6 +9,10 @@
 // j, with F_ij from each emitter's own shooting hemicube (the receiver factors progressive
 // refinement shoots with, radiosity/solve/shooting.h). R keeps the emission E and every bounce after
 // the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
+// Light that reaches the patch only through mirrors stays in R: the pixel's shadow rays do not
+// follow mirrors. For the area emitters the plain hemicubes above see no mirror paths; for the
+// punctual lights the part of E_problem through planar mirrors (RadiosityProblem::mirroredShot) is
+// given apart and kept.
 #pragma once
 
 #include <cstdint>
@@ -32,12 +36,14 @@ struct IndirectLightStats {
 std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
                                           IndirectLightStats* stats = nullptr);
 
-// R_i = B_i - (E_problem,i - E_scene,i) - rho_i H_area,i per item of `mesh`; problemEmission: the
-// E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission).
-// Throws luz::Error on a size mismatch.
+// R_i = B_i - (E_problem,i - E_scene,i - M_i) - rho_i H_area,i per item of `mesh`; problemEmission:
+// the E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission);
+// mirroredShot: M, its part through planar mirrors (RadiositySolution::mirroredShot,
+// ElementSolution::elementMirroredShot; empty: none). Throws luz::Error on a size mismatch.
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,
-                                               std::span<const glm::dvec3> problemEmission, uint32_t hemicube,
+                                               std::span<const glm::dvec3> problemEmission,
+                                               std::span<const glm::dvec3> mirroredShot, uint32_t hemicube,
                                                IndirectLightStats* stats = nullptr);
 
 }  // namespace luz
