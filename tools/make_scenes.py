@@ -309,6 +309,31 @@ def mirror_lit_room(out):
     s.write(out / "mirror_lit_room.gltf")
 
 
+def mirror_point_light(out):
+    """A closed 1 m room lit only by a point light, which the floor sees only in the mirror ceiling
+    (k_r 0.9): a 40 cm baffle 1 cm under the light (one-sided, facing down) hides it from the floor
+    and the lower walls; the walls above the baffle see it directly (issue 19 item 5)."""
+    s = SceneBuilder("mirror_point_light")
+    white = s.material("white", (0.75, 0.75, 0.75))
+    red = s.material("red", (0.63, 0.065, 0.05))
+    green = s.material("green", (0.14, 0.45, 0.091))
+    mirror = s.material("mirror", (0.9, 0.9, 0.9), metallic=1.0, roughness=0.0)
+    room = [0.5, 0.5, 0.5]
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
+    s.quad(mirror, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling: the mirror
+    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
+    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
+    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+    y = 0.6
+    s.quad(white, [[0.3, y - 0.01, 0.3], [0.7, y - 0.01, 0.3], [0.7, y - 0.01, 0.7], [0.3, y - 0.01, 0.7]],
+           towards=[0.5, 0.0, 0.5])
+    # I in W/sr: 4 pi I = 2.5 W.
+    s.light("bulb", "point", [0.5, y, 0.5], (1.0, 1.0, 1.0), 0.2)
+    s.camera("inside", [0.5, 0.45, 0.02], 80.0, look_along_plus_z=True, aspect=1.0)
+    s.write(out / "mirror_point_light.gltf")
+
+
 def glass_pane(out):
     """A closed 1 m room whose ceiling light reaches most of the floor through a glass pane (a
     closed 1 cm slab, 80 x 80 cm, 30 cm under the ceiling, ior 1.5, a faint blue tint): Fresnel
@@ -433,6 +458,7 @@ def main():
     mirror_glass(out)
     mirror_cornell(out)
     mirror_lit_room(out)
+    mirror_point_light(out)
     glass_pane(out)
     point_lights(out)
     hard_light(out)
