@@ -141,18 +141,22 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 // metals' 533 pixels left out) are 0.874 of the reference, the metal pixels themselves (the Whitted
 // pass) 0.995; the reference's diffuse pixels are 12.7 % brighter than with the metals black (base
 // colour 0: no rho, no k_r in either pass; 9.3 % at 256 spp), the render's not at all (ratio
-// 1.0000). With the metals black the render is 0.985 of the reference: the next test. When the
-// extended form factors land, tighten these bounds to that test's. Until then they pin today's value
-// (0.87-0.95: the spread above, the solver changes' 1 %, 1.5 % margin) and still fail a factor pi
-// (0.29); --direct pixel measures 0.910 (--direct patch 0.905). MRE with --direct pixel: measured
-// 8.95 % (noise MRE 6.6 %), 2.4 % above the noise; bound 3.5 % + noise + 0.5 % (was 9 % + noise +
-// 1.5 % for the patch image, which measures 10.8 % and now fails).
+// 1.0000). With the metals black the render is 0.985 of the reference: the next test.
+// The extended form factors (issue 19) since carry the walls' light through both metals: 0.9466 at
+// 2fff2f2 (this reference). The punctual lights' mirror images in the first shot (issue 19 item 5,
+// raytrace/light/mirror_lights.h) add the bulb's and the spot's light through the back wall's
+// planar mirror (18 x 17 cm, a small share): 0.9512. What is left is mostly the chrome sphere, a
+// curved mirror, whose reflection of the punctual lights the images leave out (it is not a plane).
+// The bounds pin today's value as before (the spread above, the solver changes' 1 %, 1.5 % margin:
+// 0.92-0.98) and still fail a factor pi (0.30). MRE with --direct pixel: measured 8.72 % (noise MRE
+// 6.82 %; 8.95 % and 6.6 % before the extended form factors); bound 3.5 % + noise + 0.5 % (was 9 % +
+// noise + 1.5 % for the patch image, which measured 10.8 % and failed it).
 TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("point_lights", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
     EXPECT_LT(a.error.meanRelativeError, 0.035 + a.error.referenceNoiseMre + 0.005);
-    EXPECT_GT(a.error.meanRatio, 0.87);
-    EXPECT_LT(a.error.meanRatio, 0.95);
+    EXPECT_GT(a.error.meanRatio, 0.92);
+    EXPECT_LT(a.error.meanRatio, 0.98);
     EXPECT_LT(a.overPi.meanRatio, 0.87);
 }
 
@@ -234,6 +238,23 @@ TEST(Anchor, HalfMirrorFurnaceTotalAgainstThePathTracer) {
     ASSERT_EQ(a.error.pixels, 48u * 48u);
     EXPECT_NEAR(a.error.meanRatio, 1.0, 0.01);
     EXPECT_GT(std::abs(a.lessIndirect.meanRatio - 1.0), 0.01) << "5 % less indirect light would pass";
+}
+
+// A room lit only by a point light that the floor sees only in the mirror ceiling (issue 19 item 5,
+// scenes/mirror_point_light.gltf): the light's image in the mirror is part of the radiosity's first
+// shot (raytrace/light/mirror_lights.h), and --direct pixel keeps it in the patches' indirect part.
+// The path tracer finds that light at the mirror hit after a diffuse bounce, by next-event
+// estimation of the mirror's highlight lobe (shared/punctual.h: a normalised lobe about the mirror
+// direction whose albedo tends to k_r), so it carries the same energy, blurred by the lobe's ~1
+// degree. Reference 8 192 paths per pixel (the light through the mirror is found only when a
+// diffuse bounce lands in that narrow lobe: a heavy-tailed estimate, noise MRE ~19 % per pixel).
+// - Mean ratio: measured 1.0086 (--direct patch 1.0149); before the images (the mirror absorbing
+//   the point light in the solve, main at 2fff2f2) 0.6201. Bound 3 % (the issue's "within a few %").
+TEST(Anchor, PointLightSeenOnlyInAMirrorAgainstThePathTracer) {
+    const Anchor a = renderAgainstReference("mirror_point_light", 48, 8192);
+    ASSERT_EQ(a.error.pixels, 48u * 48u);
+    EXPECT_NEAR(a.error.meanRatio, 1.0, 0.03);
+    EXPECT_LT(a.meanNoise, 0.01);  // the reference's mean is good to well under the bound
 }
 
 }  // namespace
