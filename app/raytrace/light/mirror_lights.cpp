@@ -40,9 +40,11 @@ MirrorLights::MirrorLights(const Scene& scene, const PatchMesh& mesh, const Tria
     if (!anyMetal) return;  // nothing is built for a scene without mirrors
     // Curved mirrors reflect about their NORMALs (shading_normals.h): not planes, left out.
     const ShadingNormalTable shading = shadingNormalsFor(scene, soup, material);
-    // Triangles of one plane share it: their normals agree to ~1e-6 rad and their offsets to a
-    // micrometre of a metre-sized scene (the mesher's cuts of one glTF quad are coplanar to float
-    // rounding); a mirror made of pieces of one plane is then one mirror, as the polygon it is.
+    // Triangles of one plane share it: normals within ~1.4e-3 rad (1 - cos < 1e-6) and offsets
+    // within 64e-6 of the scene's scale (the mesher's cuts of one glTF quad are coplanar to float
+    // rounding, far inside both); a mirror made of pieces of one plane is then one mirror, the
+    // polygon it is. Which plane a hit belongs to is the triangle's, so a tolerance too loose would
+    // only reflect about a slightly different plane, never double a mirror.
     const float offsetTolerance = 1e-6f * scale_ * 64.0f;
     for (uint32_t t = 0; t < count; ++t) {
         const Material& m = scene.materials.at(material[t]);
