@@ -77,24 +77,33 @@ glm::vec3 MirrorLights::irradiance(const ShadowTester& tester, uint32_t light, c
     glm::vec3 sum(0.0f);
     for (uint32_t q = 0; q < planes_.size(); ++q) {
         const MirrorPlane& plane = planes_[q];
-        // The point and the light on the mirror's reflecting side.
+        // Cheap rejects first (a faceted metal has a plane a facet): the point and the light on the
+        // mirror's reflecting side, the line to the image through the mirror's box, the image in
+        // front of the receiver.
         const float height = glm::dot(plane.normal, origin) - plane.offset;
         if (!(height > 0.0f)) continue;
-        if (directional ? !(glm::dot(glm::vec3(real.directionRange), plane.normal) < 0.0f)
-                        : !(glm::dot(plane.normal, glm::vec3(real.positionType)) - plane.offset > 0.0f))
-            continue;
+        glm::vec3 toImage;  // from origin towards the image (directional: a direction)
+        if (directional) {
+            if (!(glm::dot(glm::vec3(real.directionRange), plane.normal) < 0.0f)) continue;
+            toImage = -reflectDirection(glm::vec3(real.directionRange), plane.normal);
+        } else {
+            const glm::vec3 position(real.positionType);
+            if (!(glm::dot(plane.normal, position) - plane.offset > 0.0f)) continue;
+            toImage = reflectPoint(position, plane.normal, plane.offset) - origin;
+        }
+        const float towards = -glm::dot(plane.normal, toImage);  // > 0: the line meets the plane
+        if (!(towards > 0.0f) || !(glm::dot(normal, toImage) > 0.0f)) continue;
+        const glm::vec3 onPlane = origin + (height / towards) * toImage;
+        if (glm::any(glm::lessThan(onPlane, plane.bounds.min - margin)) ||
+            glm::any(glm::greaterThan(onPlane, plane.bounds.max + margin)))
+            continue;  // outside the mirror's box: no ray
         const shared::PunctualLightData image = mirroredLight(real, plane.normal, plane.offset);
         const shared::LightSample s = shared::punctualLightSample(image, point);
         const float cosTheta = glm::dot(normal, s.direction);
         if (!(cosTheta > 0.0f) || s.irradiance == glm::vec3(0.0f)) continue;
-        const float towards = -glm::dot(plane.normal, s.direction);  // > 0: the ray meets the plane
-        if (!(towards > 0.0f)) continue;
-        const float tPlane = height / towards;
-        if (!directional && !(tPlane < s.distance)) continue;
-        const glm::vec3 onPlane = origin + tPlane * s.direction;
-        if (glm::any(glm::lessThan(onPlane, plane.bounds.min - margin)) ||
-            glm::any(glm::greaterThan(onPlane, plane.bounds.max + margin)))
-            continue;  // outside the mirror's box: no ray
+        const float unitTowards = -glm::dot(plane.normal, s.direction);
+        if (!(unitTowards > 0.0f)) continue;
+        const float tPlane = height / unitTowards;
         // Leg mirror -> point: the first surface towards the image must be this mirror.
         ++stats.shadowRays;
         RayCounters counters;
