@@ -282,6 +282,17 @@ def mirror_cornell(out):
     s.write(out / "mirror_cornell.gltf")
 
 
+def mirror_room_walls(s, white, red, green, mirror):
+    """The closed 1 m room of the mirror-lit scenes, every face facing in, the ceiling a mirror."""
+    room = [0.5, 0.5, 0.5]
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
+    s.quad(mirror, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling: the mirror
+    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
+    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
+    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
+    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+
+
 def mirror_lit_room(out):
     """A closed 1 m room lit only through a mirror: the ceiling is a mirror (k_r 0.95), the light a
     20 cm panel at 0.6 m facing up at it, over a 40 cm baffle that hides it from the floor. The floor
@@ -292,13 +303,7 @@ def mirror_lit_room(out):
     green = s.material("green", (0.14, 0.45, 0.091))
     mirror = s.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.0)
     light = s.material("light", (0, 0, 0), emissive=(1.0, 1.0, 1.0), strength=20.0)
-    room = [0.5, 0.5, 0.5]
-    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
-    s.quad(mirror, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling: the mirror
-    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
-    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
-    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
-    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+    mirror_room_walls(s, white, red, green, mirror)
     # The light panel facing up (its back is black: one-sided, nothing emitted downwards) and the
     # baffle 1 mm under it, facing down, white.
     y = 0.6
@@ -318,13 +323,7 @@ def mirror_point_light(out):
     red = s.material("red", (0.63, 0.065, 0.05))
     green = s.material("green", (0.14, 0.45, 0.091))
     mirror = s.material("mirror", (0.9, 0.9, 0.9), metallic=1.0, roughness=0.0)
-    room = [0.5, 0.5, 0.5]
-    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], towards=room)   # floor
-    s.quad(mirror, [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]], towards=room)  # ceiling: the mirror
-    s.quad(white, [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], towards=room)   # back
-    s.quad(white, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], towards=room)   # front (closed)
-    s.quad(red, [[0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 1, 0]], towards=room)     # left
-    s.quad(green, [[1, 0, 0], [1, 0, 1], [1, 1, 1], [1, 1, 0]], towards=room)   # right
+    mirror_room_walls(s, white, red, green, mirror)
     y = 0.6
     s.quad(white, [[0.3, y - 0.01, 0.3], [0.7, y - 0.01, 0.3], [0.7, y - 0.01, 0.7], [0.3, y - 0.01, 0.7]],
            towards=[0.5, 0.0, 0.5])
