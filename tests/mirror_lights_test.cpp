@@ -179,6 +179,39 @@ TEST(MirrorLights, SpotAndDirectionalImagesKeepTheirConeAndDirection) {
     }
 }
 
+TEST(MirrorLights, AOneSidedMirrorReflectsFromItsFrontOnlyADoubleSidedOneFromBoth) {
+    // Light and receiver under the mirror y = 0, which faces up: a one-sided metal's back absorbs
+    // (CONVENTIONS.md), so nothing; a doubleSided one (a twin patch facing down) reflects them with
+    // the image (0, 1, 0) above. (The one-sided case is held twice: by the side test and by the
+    // first leg's shadow ray, which leaves the mirror point on the front and crosses the mirror.)
+    // Planes merged regardless of their normal's sign (one plane for both sides): 0 here, red.
+    const glm::vec3 light(0.0f, -1.0f, 0.0f);
+    const Receiver under{{0.3f, -0.5f, 0.2f}, {0.0f, 1.0f, 0.0f}};
+    PunctualLight bulb;
+    bulb.position = light;
+    bulb.intensity = glm::vec3(1.0f);
+    for (bool doubleSided : {false, true}) {
+        Scene scene = mirrorScene({bulb});
+        scene.materials[1].doubleSided = doubleSided;
+        test::MeshBuilder b;
+        b.grid({-2.0f, 0.0f, 2.0f}, {4.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -4.0f}, 2);  // facing up
+        if (doubleSided) b.grid({-2.0f, 0.0f, 2.0f}, {0.0f, 0.0f, -4.0f}, {4.0f, 0.0f, 0.0f}, 2);  // its twin, down
+        for (Patch& p : b.mesh.patches) p.material = 1;
+        const uint32_t receiver = uint32_t(b.mesh.patches.size());
+        square(b, under.centre, under.normal, 0.01f);
+        const DirectLight direct = computeDirectLight(scene, b.mesh);
+        if (!doubleSided) {
+            EXPECT_EQ(direct.mirrored[receiver], glm::dvec3(0.0)) << "the back of a one-sided mirror";
+            continue;
+        }
+        const glm::dvec3 toImage = glm::dvec3(0.0, 1.0, 0.0) - glm::dvec3(under.centre);
+        const double d = glm::length(toImage);
+        const double expected = double(kMirrorKr.x) * (toImage.y / d) / (d * d);
+        EXPECT_NEAR(direct.mirrored[receiver].x / expected, 1.0, 1e-3);
+        EXPECT_EQ(direct.stats.mirrorPlanes, 2u);  // one plane a side
+    }
+}
+
 // scenes/mirror_point_light.gltf: a closed 1 m room, the ceiling a mirror (k_r 0.9), a point light
 // at (0.5, 0.6, 0.5) over a 40 cm baffle 1 cm below it that hides it from the floor.
 struct LitRoom {
