@@ -1,7 +1,8 @@
 // Punctual lights seen in planar mirrors as part of the radiosity's first shot (issue 19 item 5,
 // raytrace/light/mirror_lights.h): a point light's mirror image in a plane mirror lights a patch
 // with k_r I cos / d^2, d the distance to the image, through the mirror's polygon only, with both
-// legs (light -> mirror, mirror -> patch) shadowed; a room whose floor sees its light only in the
+// legs (light -> mirror, mirror -> patch) shadowed; between two mirrors every image up to the
+// depth counts; a room whose floor sees its light only in the
 // mirror gets light on the floor (none with the mirror black); and --direct pixel, whose shadow rays
 // do not follow mirrors, keeps that light in the radiosity's indirect part: its image agrees with
 // --direct patch in mean (nothing counted twice or lost).
@@ -209,6 +210,44 @@ TEST(MirrorLights, AOneSidedMirrorReflectsFromItsFrontOnlyADoubleSidedOneFromBot
         const double expected = double(kMirrorKr.x) * (toImage.y / d) / (d * d);
         EXPECT_NEAR(direct.mirrored[receiver].x / expected, 1.0, 1e-3);
         EXPECT_EQ(direct.stats.mirrorPlanes, 2u);  // one plane a side
+    }
+}
+
+TEST(MirrorLights, BetweenTwoParallelMirrorsEveryImageUpToTheDepthCounts) {
+    // Mirrors y = 0 (facing up) and y = 2 (facing down), 40 x 40 m, k_r per channel; a point light
+    // at y = 1.5. Its images: y = -1.5 (in the floor mirror, A), 2.5 (B), 5.5 (A then B), -2.5 (B
+    // then A), -5.5, 6.5, ... each the product k_r^depth. A 1 cm receiver at (-1, 0.5, 0) facing +x
+    // sees them all on the line x = 0 (cos = 1 / d): through n reflections it gets
+    // sum over the chains of k_r^n I / d^3, within 1e-3 as above. One reflection: the first two only.
+    test::MeshBuilder b;
+    b.grid({-20.0f, 0.0f, 20.0f}, {40.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -40.0f}, 1);  // y = 0, up
+    b.grid({-20.0f, 2.0f, 20.0f}, {0.0f, 0.0f, -40.0f}, {40.0f, 0.0f, 0.0f}, 1);  // y = 2, down
+    for (Patch& p : b.mesh.patches) p.material = 1;
+    const uint32_t receiver = uint32_t(b.mesh.patches.size());
+    const glm::dvec3 x(-1.0, 0.5, 0.0);
+    square(b, glm::vec3(x), {1.0f, 0.0f, 0.0f}, 0.01f);
+    PunctualLight bulb;
+    bulb.position = {0.0f, 1.5f, 0.0f};
+    bulb.intensity = glm::vec3(1.0f);
+    const Scene scene = mirrorScene({bulb});
+    for (uint32_t bounces : {1u, 2u, 5u}) {
+        DirectLightOptions options;
+        options.mirrorBounces = bounces;
+        const DirectLight direct = computeDirectLight(scene, b.mesh, options);
+        EXPECT_EQ(direct.stats.mirrorBounces, bounces);
+        glm::dvec3 expected(0.0);
+        // Images after n reflections, starting in A (yA) and in B (yB): y -> -y in A, y -> 4 - y in B.
+        double yA = 1.5, yB = 1.5;
+        for (uint32_t n = 1; n <= bounces; ++n) {
+            yA = n % 2 ? -yA : 4.0 - yA;  // A, B, A, ...
+            yB = n % 2 ? 4.0 - yB : -yB;  // B, A, B, ...
+            for (double y : {yA, yB}) {
+                const double d = glm::length(glm::dvec3(0.0, y, 0.0) - x);
+                expected += glm::pow(glm::dvec3(kMirrorKr), glm::dvec3(double(n))) / (d * d * d);
+            }
+        }
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(direct.mirrored[receiver][c] / expected[c], 1.0, 1e-3) << bounces << " bounces, channel " << c;
     }
 }
 

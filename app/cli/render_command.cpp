@@ -210,8 +210,9 @@ int runRender(const RenderOptions& optionsIn) {
                        d.lights, (unsigned long long)d.shadow.shadowRays, d.shadow.testsPerShadowRay(),
                        (unsigned long long)d.lightBufferEntries, d.seconds));
         if (d.mirrorPlanes > 0)
-            log::info(strf("punctual light(s) mirrored in %zu planar mirror(s) as part of the first shot (one bounce)",
-                           d.mirrorPlanes));
+            log::info(strf("punctual light(s) mirrored in %zu planar mirror(s) as part of the first shot (up to %u "
+                           "reflection(s))",
+                           d.mirrorPlanes, d.mirrorBounces));
     }
     stats.direct = directPixel ? "pixel" : "patch";
     stats.seconds["form_factors"] = solution.formFactorSeconds;

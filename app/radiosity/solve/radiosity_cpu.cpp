@@ -117,7 +117,8 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
 
 DirectLightOptions directLightOptions(const RadiositySettings& settings) {
     DirectLightOptions options = settings.directLight;
-    options.throughMirrors = options.throughMirrors && settings.specular.maxDepth > 0;
+    options.mirrorBounces = std::min(options.mirrorBounces, settings.specular.maxDepth);
+    options.minWeight = settings.specular.minWeight;
     return options;
 }
 

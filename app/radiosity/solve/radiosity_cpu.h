@@ -64,8 +64,8 @@ struct RadiositySolution {
     RadiosityBound bound;
 };
 
-// settings.directLight, with the lights' mirror images off where specular surfaces absorb
-// (settings.specular.maxDepth 0).
+// settings.directLight, with the lights' mirror images cut as the extended form factors are
+// (settings.specular: --max-depth, --min-weight; maxDepth 0: none).
 DirectLightOptions directLightOptions(const RadiositySettings& settings);
 
 // The bound of a problem solved with these settings: max E / (1 - rho_max), or the sky's pi L.

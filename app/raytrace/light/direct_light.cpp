@@ -81,12 +81,14 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
     if (scene.lights.empty()) return out;  // model only what the scene requires
     const auto start = std::chrono::steady_clock::now();
     const TriangleSoup soup = shadowSoup(scene, mesh);
-    const MirrorLights mirrors = options.throughMirrors ? MirrorLights(scene, mesh, soup) : MirrorLights(soup);
+    MirrorLights mirrors = options.mirrorBounces > 0 ? MirrorLights(scene, mesh, soup) : MirrorLights(soup);
     // The mirror legs' closest hits need the BVH (built otherwise only for directional lights).
     const ShadowTester tester(soup, scene.lights, !mirrors.empty());
+    mirrors.prepare(tester, options.mirrorBounces, options.minWeight);
     const float scale = offsetScale(soup);  // ray origins moved off surfaces in proportion to the scene
     out.stats.lights = scene.lights.size();
     out.stats.mirrorPlanes = mirrors.planes().size();
+    out.stats.mirrorBounces = mirrors.deepestChain();
     out.stats.buildSeconds = tester.buildSeconds();
     for (const LightBuffer& lb : tester.lightBuffers()) out.stats.lightBufferEntries += lb.stats().entries;
 

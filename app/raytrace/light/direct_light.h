@@ -3,8 +3,8 @@
 // irradiance over the patch (the two-pass idea of Wallace, Cohen & Greenberg 1987; point sources in
 // radiosity as in Cohen & Wallace, "Radiosity and Realistic Image Synthesis", 1993, ch. 10).
 // H_i averages k x k stratified points per patch, so a shadow edge across a big patch is averaged
-// rather than decided by its centre. The light that reaches a patch by one reflection in a planar
-// mirror (raytrace/light/mirror_lights.h: the light's mirror image, seen through the mirror) is
+// rather than decided by its centre. The light that reaches a patch by reflections in planar
+// mirrors (raytrace/light/mirror_lights.h: the light's mirror images, seen through the mirrors) is
 // kept apart, in DirectLight::mirrored: the per-pixel direct light does not follow mirrors, so
 // --direct pixel must leave it in the radiosity's indirect part (indirect_light.h).
 #pragma once
@@ -22,9 +22,11 @@ namespace luz {
 
 struct DirectLightOptions {
     uint32_t samplesPerSide = 4;  // k: k x k points per quad patch, k^2 equal sub-triangles per triangle
-    // The lights' mirror images in planar mirrors (mirror_lights.h); off where specular surfaces
-    // absorb (--max-depth 0, RadiositySettings::specular), as the extended form factors are.
-    bool throughMirrors = true;
+    // The lights' mirror images in planar mirrors (mirror_lights.h): up to this many reflections
+    // (the ray pass's --max-depth; 0: none, specular surfaces absorb, as the extended form factors
+    // do then), chains whose product of k_r falls below minWeight (--min-weight) left out.
+    uint32_t mirrorBounces = 5;
+    float minWeight = 0.01f;
 };
 
 struct DirectLightStats {
@@ -32,13 +34,14 @@ struct DirectLightStats {
     ShadowStats shadow;
     uint64_t lightBufferEntries = 0;  // summed over the lights' buffers
     size_t mirrorPlanes = 0;          // planar mirrors the lights are mirrored in (mirror_lights.h)
+    uint32_t mirrorBounces = 0;       // the most reflections of any image kept
     double buildSeconds = 0.0;        // light buffers (and the BVH for directional lights)
     double seconds = 0.0;             // everything, build included
 };
 
 struct DirectLight {
     std::vector<glm::dvec3> irradiance;  // H_i per patch; empty when the scene has no punctual lights
-    // H_i per patch by one reflection in a planar mirror, k_r included, per channel; not in
+    // H_i per patch by reflections in planar mirrors, k_r included, per channel; not in
     // `irradiance`. Empty when the scene has no lights or no planar mirror.
     std::vector<glm::dvec3> mirrored;
     DirectLightStats stats;

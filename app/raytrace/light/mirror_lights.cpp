@@ -1,6 +1,7 @@
 // Virtual lights: punctual lights mirrored in planar mirrors, each seen through its mirror's polygon.
 #include "raytrace/light/mirror_lights.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "raytrace/shading_normals.h"
@@ -66,62 +67,128 @@ MirrorLights::MirrorLights(const Scene& scene, const PatchMesh& mesh, const Tria
         for (const glm::vec3& p : {p0, p1, p2}) planes_[plane].bounds.extend(p);
         trianglePlane_[t] = plane;
         triangleKr_[t] = m.metalReflectance;
+        if (planeKr_.size() < planes_.size()) planeKr_.resize(planes_.size(), 0.0f);
+        planeKr_[plane] = std::max({planeKr_[plane], m.metalReflectance.x, m.metalReflectance.y, m.metalReflectance.z});
+    }
+}
+
+namespace {
+
+// Whether light (or an image) reaches the front of the plane: it lies in front (point, spot), or
+// travels against the plane's normal (directional).
+bool inFront(const shared::PunctualLightData& light, const MirrorPlane& plane) {
+    if (light.positionType.w == shared::kLightDirectional)
+        return glm::dot(glm::vec3(light.directionRange), plane.normal) < 0.0f;
+    return glm::dot(plane.normal, glm::vec3(light.positionType)) - plane.offset > 0.0f;
+}
+
+}  // namespace
+
+void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, float minWeight) {
+    chains_.assign(tester.lightCount(), {});
+    chainPlanes_.clear();
+    deepest_ = 0;
+    if (planes_.empty() || maxBounces == 0) return;
+    struct Node {
+        shared::PunctualLightData image;
+        std::vector<uint32_t> planes;  // from the light
+        float weight;
+    };
+    for (uint32_t l = 0; l < tester.lightCount(); ++l) {
+        std::vector<Chain>& out = chains_[l];
+        std::vector<Node> level = {{tester.light(l), {}, 1.0f}};
+        for (uint32_t depth = 1; depth <= maxBounces && !level.empty(); ++depth) {
+            std::vector<Node> next;
+            bool over = false;
+            for (const Node& parent : level) {
+                for (uint32_t q = 0; q < planes_.size() && !over; ++q) {
+                    if (!parent.planes.empty() && parent.planes.back() == q) continue;  // no plane twice in a row
+                    if (!inFront(parent.image, planes_[q])) continue;
+                    const float weight = parent.weight * planeKr_[q];
+                    if (depth > 1 && weight < minWeight) continue;
+                    over = depth > 1 && out.size() + next.size() >= kMaxImageChains;
+                    if (over) break;
+                    Node child{mirroredLight(parent.image, planes_[q].normal, planes_[q].offset), parent.planes, weight};
+                    child.planes.push_back(q);
+                    next.push_back(std::move(child));
+                }
+                if (over) break;
+            }
+            if (over) break;  // this depth would pass the cap: left out whole
+            for (const Node& node : next) {
+                out.push_back({node.image, uint32_t(chainPlanes_.size()), depth});
+                chainPlanes_.insert(chainPlanes_.end(), node.planes.begin(), node.planes.end());
+            }
+            if (!next.empty()) deepest_ = std::max(deepest_, depth);
+            level = std::move(next);
+        }
     }
 }
 
 glm::vec3 MirrorLights::irradiance(const ShadowTester& tester, uint32_t light, const glm::vec3& point,
                                    const glm::vec3& normal, const glm::vec3& origin, ShadowStats& stats) const {
-    const shared::PunctualLightData& real = tester.light(light);
-    const bool directional = real.positionType.w == shared::kLightDirectional;
-    const float margin = 1e-4f * scale_;  // of the bounds test only: the ray decides
     glm::vec3 sum(0.0f);
-    for (uint32_t q = 0; q < planes_.size(); ++q) {
+    if (light >= chains_.size()) return sum;
+    for (const Chain& chain : chains_[light]) sum += chainIrradiance(tester, light, chain, point, normal, origin, stats);
+    return sum;
+}
+
+glm::vec3 MirrorLights::chainIrradiance(const ShadowTester& tester, uint32_t light, const Chain& chain,
+                                        const glm::vec3& point, const glm::vec3& normal, const glm::vec3& origin,
+                                        ShadowStats& stats) const {
+    const uint32_t* sequence = chainPlanes_.data() + chain.first;
+    const MirrorPlane& last = planes_[sequence[chain.depth - 1]];
+    const bool directional = chain.image.positionType.w == shared::kLightDirectional;
+    const float margin = 1e-4f * scale_;  // of the bounds test only: the ray decides
+    const auto outside = [margin](const MirrorPlane& plane, const glm::vec3& p) {
+        return glm::any(glm::lessThan(p, plane.bounds.min - margin)) ||
+               glm::any(glm::greaterThan(p, plane.bounds.max + margin));
+    };
+    // Cheap rejects first (a faceted metal has a plane a facet): the point on the last mirror's
+    // reflecting side, the line to the image through that mirror's box, the image in front of the
+    // receiver.
+    const float height = glm::dot(last.normal, origin) - last.offset;
+    if (!(height > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 toImage = directional ? -glm::vec3(chain.image.directionRange)
+                                          : glm::vec3(chain.image.positionType) - origin;
+    const float towards = -glm::dot(last.normal, toImage);  // > 0: the line meets the plane
+    if (!(towards > 0.0f) || !(glm::dot(normal, toImage) > 0.0f)) return glm::vec3(0.0f);
+    if (outside(last, origin + (height / towards) * toImage)) return glm::vec3(0.0f);  // no ray
+    const shared::LightSample s = shared::punctualLightSample(chain.image, point);
+    const float cosTheta = glm::dot(normal, s.direction);
+    if (!(cosTheta > 0.0f) || s.irradiance == glm::vec3(0.0f)) return glm::vec3(0.0f);
+
+    // From the receiver back towards the light: at each mirror, the first surface along the ray
+    // must be that mirror (the mirror point inside its polygon, the leg before it clear), and the
+    // reflected ray goes on towards the previous image.
+    glm::vec3 from = origin, dir = s.direction, weight(1.0f), mirrorPoint(0.0f);
+    for (uint32_t j = chain.depth; j-- > 0;) {
+        const uint32_t q = sequence[j];
         const MirrorPlane& plane = planes_[q];
-        // Cheap rejects first (a faceted metal has a plane a facet): the point and the light on the
-        // mirror's reflecting side, the line to the image through the mirror's box, the image in
-        // front of the receiver.
-        const float height = glm::dot(plane.normal, origin) - plane.offset;
-        if (!(height > 0.0f)) continue;
-        glm::vec3 toImage;  // from origin towards the image (directional: a direction)
-        if (directional) {
-            if (!(glm::dot(glm::vec3(real.directionRange), plane.normal) < 0.0f)) continue;
-            toImage = -reflectDirection(glm::vec3(real.directionRange), plane.normal);
-        } else {
-            const glm::vec3 position(real.positionType);
-            if (!(glm::dot(plane.normal, position) - plane.offset > 0.0f)) continue;
-            toImage = reflectPoint(position, plane.normal, plane.offset) - origin;
-        }
-        const float towards = -glm::dot(plane.normal, toImage);  // > 0: the line meets the plane
-        if (!(towards > 0.0f) || !(glm::dot(normal, toImage) > 0.0f)) continue;
-        const glm::vec3 onPlane = origin + (height / towards) * toImage;
-        if (glm::any(glm::lessThan(onPlane, plane.bounds.min - margin)) ||
-            glm::any(glm::greaterThan(onPlane, plane.bounds.max + margin)))
-            continue;  // outside the mirror's box: no ray
-        const shared::PunctualLightData image = mirroredLight(real, plane.normal, plane.offset);
-        const shared::LightSample s = shared::punctualLightSample(image, point);
-        const float cosTheta = glm::dot(normal, s.direction);
-        if (!(cosTheta > 0.0f) || s.irradiance == glm::vec3(0.0f)) continue;
-        const float unitTowards = -glm::dot(plane.normal, s.direction);
-        if (!(unitTowards > 0.0f)) continue;
-        const float tPlane = height / unitTowards;
-        // Leg mirror -> point: the first surface towards the image must be this mirror.
+        const float h = glm::dot(plane.normal, from) - plane.offset;
+        const float in = -glm::dot(plane.normal, dir);
+        if (!(h > 0.0f) || !(in > 0.0f)) return glm::vec3(0.0f);
+        const float tPlane = h / in;
+        if (j + 1 < chain.depth && outside(plane, from + tPlane * dir)) return glm::vec3(0.0f);
         ++stats.shadowRays;
         RayCounters counters;
         const RayHit hit = tester.bvh().closestHit(
-            prepareRay(Ray{origin, s.direction, 0.0f, tPlane * (1.0f + 1e-3f) + margin}), *soup_, counters);
+            prepareRay(Ray{from, dir, 0.0f, tPlane * (1.0f + 1e-3f) + margin}), *soup_, counters);
         stats.triangleTests += counters.triangleTests;
         stats.boxTests += counters.boxTests;
         if (!hit.hit() || trianglePlane_[hit.triangle] != q) {
             ++stats.occluded;
-            continue;
+            return glm::vec3(0.0f);
         }
-        // Leg light -> mirror: a shadow ray from the mirror point, off the mirror on its reflecting side.
-        const glm::vec3 mirrorPoint = origin + hit.t * s.direction;
-        const glm::vec3 mirrorOrigin = offsetRayOrigin(mirrorPoint, plane.normal, scale_);
-        if (!tester.visible(light, mirrorOrigin, shared::punctualLightSample(real, mirrorPoint), stats)) continue;
-        sum += triangleKr_[hit.triangle] * cosTheta * s.irradiance;
+        weight *= triangleKr_[hit.triangle];
+        mirrorPoint = from + hit.t * dir;
+        from = offsetRayOrigin(mirrorPoint, plane.normal, scale_);  // off the mirror, on its reflecting side
+        dir = reflectDirection(dir, plane.normal);
     }
-    return sum;
+    // The leg from the first mirror to the light: a shadow ray.
+    const shared::PunctualLightData& real = tester.light(light);
+    if (!tester.visible(light, from, shared::punctualLightSample(real, mirrorPoint), stats)) return glm::vec3(0.0f);
+    return weight * cosTheta * s.irradiance;
 }
 
 }  // namespace luz

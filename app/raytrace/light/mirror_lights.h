@@ -7,11 +7,19 @@
 // mirror's plane (so the mirror point lies inside the polygon and the leg mirror -> x is clear),
 // and a shadow ray from that mirror point must reach the real light.
 //
+// Several bounces: the image of an image (in another plane) is the light seen through two mirrors,
+// and so on up to the ray pass's --max-depth, as in the acoustic image-source method (Allen &
+// Berkley 1979): the ray from x towards the last image must meet the last mirror, its reflection
+// the one before, and so on back to a shadow ray to the real light; the weight is the product of
+// the k_r met. The chains of planes are made once per light (no plane twice in a row, each image
+// on the reflecting side of the next plane, the product of the planes' largest k_r not below
+// --min-weight), at most kMaxImageChains a light: a depth that would pass that is left out whole
+// (a faceted metal of thousands of planes keeps one bounce).
+//
 // What counts as a planar mirror: triangles of a metal (metalReflectance > 0, no dielectric part),
 // flat (no glTF NORMALs bending them: a curved mirror's facets are not planes, and the extended
-// form factors reflect about its shading normals), grouped by plane. One bounce (light -> mirror ->
-// x): paths through two mirrors are left out. k_r per channel, as the first shot is per channel.
-// Glass (Fresnel k_r, transmission) is left out.
+// form factors reflect about its shading normals), grouped by plane. k_r per channel, as the first
+// shot is per channel. Glass (Fresnel k_r, transmission) is left out.
 #pragma once
 
 #include <cstdint>
@@ -43,14 +51,35 @@ public:
     bool empty() const { return planes_.empty(); }
     const std::vector<MirrorPlane>& planes() const { return planes_; }
 
+    // Makes each light's chains of images, up to maxBounces reflections (at least 1 where there is
+    // a mirror) and down to a product of k_r of minWeight (the ray pass's --max-depth, --min-weight).
+    void prepare(const ShadowTester& tester, uint32_t maxBounces, float minWeight);
+    // Chains of light `light` made by prepare, and the most reflections any of them has.
+    size_t chainCount(uint32_t light) const { return light < chains_.size() ? chains_[light].size() : 0; }
+    uint32_t deepestChain() const { return deepest_; }
+
     // Irradiance at `point` (unit `normal`; `origin`: the point moved off its surface) from light
-    // `light` of `tester` by one reflection in each planar mirror, k_r included, per channel.
-    // tester must have its BVH (ShadowTester's anyHitBvh). Rays of both legs count in stats.
+    // `light` of `tester` (the one given to prepare) through the planar mirrors, k_r included, per
+    // channel. tester must have its BVH (ShadowTester's anyHitBvh). Every leg's ray counts in stats.
     glm::vec3 irradiance(const ShadowTester& tester, uint32_t light, const glm::vec3& point, const glm::vec3& normal,
                          const glm::vec3& origin, ShadowStats& stats) const;
 
+    static constexpr size_t kMaxImageChains = 1024;
+
 private:
     static constexpr uint32_t kNoPlane = 0xffffffffu;
+    // One image: the light reflected in planes chainPlanes_[first .. first + depth) in that order
+    // (the first met leaving the light first).
+    struct Chain {
+        shared::PunctualLightData image;
+        uint32_t first = 0, depth = 0;
+    };
+    glm::vec3 chainIrradiance(const ShadowTester& tester, uint32_t light, const Chain& chain, const glm::vec3& point,
+                              const glm::vec3& normal, const glm::vec3& origin, ShadowStats& stats) const;
+    std::vector<std::vector<Chain>> chains_;  // per light
+    std::vector<uint32_t> chainPlanes_;
+    uint32_t deepest_ = 0;
+    std::vector<float> planeKr_;              // per plane: the largest k_r channel of its triangles
     const TriangleSoup* soup_;
     float scale_ = 1.0f;                  // offsetScale of the soup
     std::vector<MirrorPlane> planes_;
