@@ -15,6 +15,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "raytrace/light/direct_light.h"
 #include "raytrace/light/indirect_light.h"
+#include "raytrace/light/mirror_lights.h"
 #include "scene/gltf_loader.h"
 #include "support/patch_builder.h"
 #include "support/render_run.h"
@@ -249,6 +250,26 @@ TEST(MirrorLights, BetweenTwoParallelMirrorsEveryImageUpToTheDepthCounts) {
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(direct.mirrored[receiver][c] / expected[c], 1.0, 1e-3) << bounces << " bounces, channel " << c;
     }
+}
+
+TEST(MirrorLights, MoreMirrorPlanesThanTheCapLeaveTheImagesOutAndSaySo) {
+    // Cost is samples x lights x chains: past MirrorLights::kMaxImageChains single reflections a
+    // light's images are left out whole (and the stats say so, for the render's warning), rather than
+    // a first shot that takes minutes. kMaxImageChains + 4 mirror squares, each its own plane.
+    test::MeshBuilder b;
+    const uint32_t planes = uint32_t(MirrorLights::kMaxImageChains) + 4;
+    for (uint32_t i = 0; i < planes; ++i)
+        square(b, {float(i % 64) * 0.02f, -0.001f * float(i), float(i / 64) * 0.02f}, {0.0f, 1.0f, 0.0f}, 0.01f);
+    for (Patch& p : b.mesh.patches) p.material = 1;
+    const uint32_t receiver = uint32_t(b.mesh.patches.size());
+    square(b, {0.6f, 0.5f, 0.6f}, {0.0f, -1.0f, 0.0f}, 0.01f);
+    PunctualLight bulb;
+    bulb.position = {0.6f, 1.0f, 0.6f};
+    const DirectLight direct = computeDirectLight(mirrorScene({bulb}), b.mesh);
+    EXPECT_EQ(direct.stats.mirrorPlanes, planes);
+    EXPECT_TRUE(direct.stats.mirrorImagesLeftOut);
+    EXPECT_EQ(direct.stats.mirrorBounces, 0u);
+    EXPECT_EQ(direct.mirrored[receiver], glm::dvec3(0.0));
 }
 
 // scenes/mirror_point_light.gltf: a closed 1 m room, the ceiling a mirror (k_r 0.9), a point light

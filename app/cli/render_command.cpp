@@ -20,6 +20,7 @@
 #include "radiosity/solve/radiosity_gpu.h"
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/light/indirect_light.h"
+#include "raytrace/light/mirror_lights.h"
 #include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/antialiased_image.h"
@@ -209,10 +210,14 @@ int runRender(const RenderOptions& optionsIn) {
                        "(light buffers: %llu entries), %.3f s",
                        d.lights, (unsigned long long)d.shadow.shadowRays, d.shadow.testsPerShadowRay(),
                        (unsigned long long)d.lightBufferEntries, d.seconds));
-        if (d.mirrorPlanes > 0)
+        if (d.mirrorPlanes > 0 && d.mirrorBounces > 0)
             log::info(strf("punctual light(s) mirrored in %zu planar mirror(s) as part of the first shot (up to %u "
                            "reflection(s))",
                            d.mirrorPlanes, d.mirrorBounces));
+        if (d.mirrorImagesLeftOut)
+            log::warn(strf("%s: %zu planar mirror planes, more than %zu: the punctual lights' light reflected by them is "
+                           "left out of the radiosity's first shot (it still reaches the patches after a diffuse bounce)",
+                           scene.source.string().c_str(), d.mirrorPlanes, MirrorLights::kMaxImageChains));
     }
     stats.direct = directPixel ? "pixel" : "patch";
     stats.seconds["form_factors"] = solution.formFactorSeconds;

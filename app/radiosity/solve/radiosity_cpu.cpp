@@ -117,7 +117,7 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
 
 DirectLightOptions directLightOptions(const RadiositySettings& settings) {
     DirectLightOptions options = settings.directLight;
-    options.mirrorBounces = std::min(options.mirrorBounces, settings.specular.maxDepth);
+    options.mirrorBounces = settings.specular.maxDepth;
     options.minWeight = settings.specular.minWeight;
     return options;
 }

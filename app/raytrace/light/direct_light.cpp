@@ -89,6 +89,7 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
     out.stats.lights = scene.lights.size();
     out.stats.mirrorPlanes = mirrors.planes().size();
     out.stats.mirrorBounces = mirrors.deepestChain();
+    out.stats.mirrorImagesLeftOut = mirrors.leftOut();
     out.stats.buildSeconds = tester.buildSeconds();
     for (const LightBuffer& lb : tester.lightBuffers()) out.stats.lightBufferEntries += lb.stats().entries;
 

@@ -35,6 +35,7 @@ struct DirectLightStats {
     uint64_t lightBufferEntries = 0;  // summed over the lights' buffers
     size_t mirrorPlanes = 0;          // planar mirrors the lights are mirrored in (mirror_lights.h)
     uint32_t mirrorBounces = 0;       // the most reflections of any image kept
+    bool mirrorImagesLeftOut = false; // more planes than MirrorLights::kMaxImageChains: no images for a light
     double buildSeconds = 0.0;        // light buffers (and the BVH for directional lights)
     double seconds = 0.0;             // everything, build included
 };

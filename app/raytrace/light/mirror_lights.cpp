@@ -2,7 +2,9 @@
 #include "raytrace/light/mirror_lights.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <unordered_map>
 
 #include "raytrace/shading_normals.h"
 
@@ -41,12 +43,25 @@ MirrorLights::MirrorLights(const Scene& scene, const PatchMesh& mesh, const Tria
     if (!anyMetal) return;  // nothing is built for a scene without mirrors
     // Curved mirrors reflect about their NORMALs (shading_normals.h): not planes, left out.
     const ShadingNormalTable shading = shadingNormalsFor(scene, soup, material);
-    // Triangles of one plane share it: normals within ~1.4e-3 rad (1 - cos < 1e-6) and offsets
-    // within 64e-6 of the scene's scale (the mesher's cuts of one glTF quad are coplanar to float
-    // rounding, far inside both); a mirror made of pieces of one plane is then one mirror, the
-    // polygon it is. Which plane a hit belongs to is the triangle's, so a tolerance too loose would
-    // only reflect about a slightly different plane, never double a mirror.
-    const float offsetTolerance = 1e-6f * scale_ * 64.0f;
+    // Triangles of one plane share it, found by hashing the plane quantised to 2^-16 (normal
+    // components, and offset in the scene's scale): the mesher's cuts of one glTF quad are coplanar
+    // to float rounding, so a mirror made of pieces of one plane is one mirror, the polygon it is,
+    // in time linear in the triangles. A plane split in two by a bin edge (rare) only makes two
+    // mirrors of nearly the same plane, each with its own triangles: which plane a hit belongs to is
+    // its triangle's, so no light is doubled or lost.
+    using Key = std::array<int64_t, 4>;
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            size_t h = 1469598103934665603ull;
+            for (int64_t v : k) h = (h ^ size_t(v)) * 1099511628211ull;
+            return h;
+        }
+    };
+    const auto keyOf = [this](const glm::vec3& n, float offset) {
+        const auto q = [](float v) { return int64_t(std::llround(double(v) * 65536.0)); };
+        return Key{q(n.x), q(n.y), q(n.z), q(offset / scale_)};
+    };
+    std::unordered_map<Key, uint32_t, KeyHash> planeOf;
     for (uint32_t t = 0; t < count; ++t) {
         const Material& m = scene.materials.at(material[t]);
         if (m.metalReflectance == glm::vec3(0.0f) || m.dielectricWeight > 0.0f || shading.smooth(t)) continue;
@@ -56,19 +71,23 @@ MirrorLights::MirrorLights(const Scene& scene, const PatchMesh& mesh, const Tria
         if (!(length > 0.0f) || !std::isfinite(length)) continue;
         const glm::vec3 n = ng / length;
         const float offset = glm::dot(n, (p0 + p1 + p2) / 3.0f);
-        uint32_t plane = kNoPlane;
-        for (uint32_t q = 0; q < planes_.size() && plane == kNoPlane; ++q)
-            if (glm::dot(planes_[q].normal, n) > 1.0f - 1e-6f && std::fabs(planes_[q].offset - offset) < offsetTolerance)
-                plane = q;
-        if (plane == kNoPlane) {
-            plane = uint32_t(planes_.size());
+        const auto [it, added] = planeOf.try_emplace(keyOf(n, offset), uint32_t(planes_.size()));
+        const uint32_t plane = it->second;
+        if (added) {
             planes_.push_back({n, offset, Bounds{}});
+            planeKr_.push_back(0.0f);
         }
         for (const glm::vec3& p : {p0, p1, p2}) planes_[plane].bounds.extend(p);
         trianglePlane_[t] = plane;
         triangleKr_[t] = m.metalReflectance;
-        if (planeKr_.size() < planes_.size()) planeKr_.resize(planes_.size(), 0.0f);
         planeKr_[plane] = std::max({planeKr_[plane], m.metalReflectance.x, m.metalReflectance.y, m.metalReflectance.z});
+    }
+    // A doubleSided mirror's two sides are two planes (the key negated): light cannot go from one
+    // to the other (it would pass through the mirror), so a chain never takes them in a row.
+    twin_.assign(planes_.size(), kNoPlane);
+    for (const auto& [key, plane] : planeOf) {
+        const auto other = planeOf.find(Key{-key[0], -key[1], -key[2], -key[3]});
+        if (other != planeOf.end()) twin_[plane] = other->second;
     }
 }
 
@@ -88,6 +107,7 @@ void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, floa
     chains_.assign(tester.lightCount(), {});
     chainPlanes_.clear();
     deepest_ = 0;
+    leftOut_ = false;
     if (planes_.empty() || maxBounces == 0) return;
     struct Node {
         shared::PunctualLightData image;
@@ -102,11 +122,13 @@ void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, floa
             bool over = false;
             for (const Node& parent : level) {
                 for (uint32_t q = 0; q < planes_.size() && !over; ++q) {
-                    if (!parent.planes.empty() && parent.planes.back() == q) continue;  // no plane twice in a row
+                    // No plane twice in a row, nor its other side.
+                    if (!parent.planes.empty() && (parent.planes.back() == q || twin_[parent.planes.back()] == q))
+                        continue;
                     if (!inFront(parent.image, planes_[q])) continue;
                     const float weight = parent.weight * planeKr_[q];
                     if (depth > 1 && weight < minWeight) continue;
-                    over = depth > 1 && out.size() + next.size() >= kMaxImageChains;
+                    over = out.size() + next.size() >= kMaxImageChains;
                     if (over) break;
                     Node child{mirroredLight(parent.image, planes_[q].normal, planes_[q].offset), parent.planes, weight};
                     child.planes.push_back(q);
@@ -114,7 +136,10 @@ void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, floa
                 }
                 if (over) break;
             }
-            if (over) break;  // this depth would pass the cap: left out whole
+            if (over) {  // this depth would pass the cap: left out whole
+                if (depth == 1) leftOut_ = true;
+                break;
+            }
             for (const Node& node : next) {
                 out.push_back({node.image, uint32_t(chainPlanes_.size()), depth});
                 chainPlanes_.insert(chainPlanes_.end(), node.planes.begin(), node.planes.end());

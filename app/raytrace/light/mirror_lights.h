@@ -11,10 +11,12 @@
 // and so on up to the ray pass's --max-depth, as in the acoustic image-source method (Allen &
 // Berkley 1979): the ray from x towards the last image must meet the last mirror, its reflection
 // the one before, and so on back to a shadow ray to the real light; the weight is the product of
-// the k_r met. The chains of planes are made once per light (no plane twice in a row, each image
+// the k_r met. The chains of planes are made once per light (no plane twice in a row, nor its other
+// side, each image
 // on the reflecting side of the next plane, the product of the planes' largest k_r not below
 // --min-weight), at most kMaxImageChains a light: a depth that would pass that is left out whole
-// (a faceted metal of thousands of planes keeps one bounce).
+// (a faceted metal of a few thousand planes keeps one reflection; one of more, none: the cost is
+// samples x lights x chains, and the caller says so).
 //
 // What counts as a planar mirror: triangles of a metal (metalReflectance > 0, no dielectric part),
 // flat (no glTF NORMALs bending them: a curved mirror's facets are not planes, and the extended
@@ -57,6 +59,8 @@ public:
     // Chains of light `light` made by prepare, and the most reflections any of them has.
     size_t chainCount(uint32_t light) const { return light < chains_.size() ? chains_[light].size() : 0; }
     uint32_t deepestChain() const { return deepest_; }
+    // Whether a light had more single reflections than kMaxImageChains (its images all left out).
+    bool leftOut() const { return leftOut_; }
 
     // Irradiance at `point` (unit `normal`; `origin`: the point moved off its surface) from light
     // `light` of `tester` (the one given to prepare) through the planar mirrors, k_r included, per
@@ -64,7 +68,7 @@ public:
     glm::vec3 irradiance(const ShadowTester& tester, uint32_t light, const glm::vec3& point, const glm::vec3& normal,
                          const glm::vec3& origin, ShadowStats& stats) const;
 
-    static constexpr size_t kMaxImageChains = 1024;
+    static constexpr size_t kMaxImageChains = 4096;
 
 private:
     static constexpr uint32_t kNoPlane = 0xffffffffu;
@@ -79,7 +83,9 @@ private:
     std::vector<std::vector<Chain>> chains_;  // per light
     std::vector<uint32_t> chainPlanes_;
     uint32_t deepest_ = 0;
+    bool leftOut_ = false;
     std::vector<float> planeKr_;              // per plane: the largest k_r channel of its triangles
+    std::vector<uint32_t> twin_;              // per plane: the other side's plane (doubleSided), or kNoPlane
     const TriangleSoup* soup_;
     float scale_ = 1.0f;                  // offsetScale of the soup
     std::vector<MirrorPlane> planes_;
