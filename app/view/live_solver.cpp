@@ -27,6 +27,15 @@ HemicubeSettings hemicubeSettings(uint32_t resolution) {
 
 uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxIterations : kDefaultMaxSweeps; }
 
+// The lights' first shot as luz render makes it: their images in planar mirrors follow the ray
+// pass's --max-depth and --min-weight (radiosity_cpu.h directLightOptions).
+DirectLightOptions mirrorImageOptions(const SpecularPathOptions& specular) {
+    DirectLightOptions options;
+    options.mirrorBounces = specular.maxDepth;
+    options.minWeight = specular.minWeight;
+    return options;
+}
+
 }  // namespace
 
 double solveSliceMs(double minSliceMs, double otherFrameMs, double share) {
@@ -38,7 +47,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
     : scene_(scene),
       mesh_(mesh),
       settings_(settings),
-      problem_(radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr, settings.sky)),
+      problem_(radiosityProblem(scene, mesh, mirrorImageOptions(settings.specular), nullptr, settings.sky)),
       baseEmission_(RadiosityProblem::fromScene(scene, mesh).emission),
       hemicube_(mesh, hemicubeSettings(settings.hemicube), makeSpecularPaths(scene, mesh, settings.specular)),
       rowFn_(shootingRowFn(mesh, hemicube_)) {
@@ -144,7 +153,8 @@ void LiveSolver::setEmissionScale(const std::vector<float>& perMaterial) {
 std::vector<glm::dvec3> LiveSolver::radiosity() const { return stepper_ ? stepper_->displayRadiosity() : B_; }
 
 std::vector<glm::dvec3> LiveSolver::indirectRadiosity() const {
-    return radiosityWithoutDirect(scene_, mesh_, radiosity(), problem_.emission, settings_.hemicube, nullptr, emissionScale_);
+    return radiosityWithoutDirect(scene_, mesh_, radiosity(), problem_.emission, problem_.mirroredShot, settings_.hemicube,
+                                  nullptr, emissionScale_);
 }
 
 LiveSolverStats LiveSolver::stats() const {

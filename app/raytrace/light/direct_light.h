@@ -3,7 +3,10 @@
 // irradiance over the patch (the two-pass idea of Wallace, Cohen & Greenberg 1987; point sources in
 // radiosity as in Cohen & Wallace, "Radiosity and Realistic Image Synthesis", 1993, ch. 10).
 // H_i averages k x k stratified points per patch, so a shadow edge across a big patch is averaged
-// rather than decided by its centre.
+// rather than decided by its centre. The light that reaches a patch by reflections in planar
+// mirrors (raytrace/light/mirror_lights.h: the light's mirror images, seen through the mirrors) is
+// kept apart, in DirectLight::mirrored: the per-pixel direct light does not follow mirrors, so
+// --direct pixel must leave it in the radiosity's indirect part (indirect_light.h).
 #pragma once
 
 #include <cstdint>
@@ -19,18 +22,29 @@ namespace luz {
 
 struct DirectLightOptions {
     uint32_t samplesPerSide = 4;  // k: k x k points per quad patch, k^2 equal sub-triangles per triangle
+    // The lights' mirror images in planar mirrors (mirror_lights.h): up to this many reflections
+    // (the ray pass's --max-depth; 0: none, specular surfaces absorb, as the extended form factors
+    // do then), chains whose product of k_r falls below minWeight (--min-weight) left out.
+    uint32_t mirrorBounces = 5;
+    float minWeight = 0.01f;
 };
 
 struct DirectLightStats {
     size_t lights = 0;
     ShadowStats shadow;
     uint64_t lightBufferEntries = 0;  // summed over the lights' buffers
+    size_t mirrorPlanes = 0;          // planar mirrors the lights are mirrored in (mirror_lights.h)
+    uint32_t mirrorBounces = 0;       // the most reflections of any image kept
+    bool mirrorImagesLeftOut = false; // more planes than MirrorLights::kMaxImageChains: no images for a light
     double buildSeconds = 0.0;        // light buffers (and the BVH for directional lights)
     double seconds = 0.0;             // everything, build included
 };
 
 struct DirectLight {
     std::vector<glm::dvec3> irradiance;  // H_i per patch; empty when the scene has no punctual lights
+    // H_i per patch by reflections in planar mirrors, k_r included, per channel; not in
+    // `irradiance`. Empty when the scene has no lights or no planar mirror.
+    std::vector<glm::dvec3> mirrored;
     DirectLightStats stats;
 };
 
