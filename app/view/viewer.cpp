@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "cli/camera_choice.h"
@@ -118,8 +118,9 @@ struct Viewer::State {
     // --subdivide-threshold: the element solve, in slices, shown instead of the live solver's patches.
     std::unique_ptr<ElementLiveSolve> elements;
     const PatchMesh& shownMesh() const { return elements ? elements->frame().display.mesh : mesh; }
-    // The reflection pass runs as `luz render` does: the Gouraud pass with its visibility buffer,
+    // The reflection pass runs as `luz render` does: the scene pass with its visibility buffer,
     // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
+    // A screenshot through the CPU twin draws its own raster (render's) and composites on the host.
     std::unique_ptr<GouraudRaster> rayRaster;
     std::optional<TraceScene> traceScene;  // made once; its radiance follows the solution
     bool traceRadianceStale = false;
@@ -144,11 +145,11 @@ struct Viewer::State {
     bool passComplete = false;            // the scene target holds the ray pass's whole composite
     bool passCompleteAllPixels = false;   // ... for this allPixels mode
     bool deviceTargetCurrent = false;     // the target holds the device pass's allPixels composite of this view
+    bool traceHasSpecular = false;  // a material of the trace scene is specular
     // --direct pixel in the window (issue 18): once the solve is done, the ray pass's tracers add
     // each pixel's direct light by shadow rays to the solution without its direct part
     // (raytrace/light/indirect_light.h), every pixel's tree traced while the camera rests. The
     // trace scene's radiance is that indirect part then, the solution B otherwise.
-    bool traceHasSpecular = false;  // a material of the trace scene is specular
     std::optional<std::vector<glm::vec3>> cornersPatch, cornersDirect;  // traceCorners' (this solution's)
     bool directShown = false;     // the trace scene holds the indirect part, the tracers shade direct light
     bool rayViewChanged = false;  // a new solution since the device ray pass last ran
