@@ -3,6 +3,7 @@
 //
 //     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
 //                                [--error-png ERROR.png] [--peak X0,Y0,X1,Y1] [--pngs PREFIX]
+//                                [--only MASK.exr | --except MASK.exr]
 //
 // --scene: leave out the pixels any part of which sees an emitter, found as the anchor test finds
 // them (pathtrace/path_tracer.h's emitterPixels through the scene's first camera).
@@ -13,6 +14,10 @@
 // docs/extended_form_factors.md.
 // --pngs: PREFIX_image.png and PREFIX_reference.png, both tone-mapped with the reference's
 // automatic exposure (render/output/tonemap.h), so the two read alike side by side.
+// --only / --except: compare only the pixels where MASK (an image of the same size) is above half
+// its brightest pixel's mean, or only the others: e.g. the room seen in a mirror against the rest,
+// MASK a render of the scene with every material black but the mirror, made emissive
+// (docs/extended_form_factors.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -31,13 +36,15 @@
 
 int main(int argc, char** argv) {
     std::vector<std::string> files;
-    std::string scene, errorPng, peak, pngs;
+    std::string scene, errorPng, peak, pngs, only, except;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--scene" && i + 1 < argc) scene = argv[++i];
         else if (a == "--error-png" && i + 1 < argc) errorPng = argv[++i];
         else if (a == "--peak" && i + 1 < argc) peak = argv[++i];
         else if (a == "--pngs" && i + 1 < argc) pngs = argv[++i];
+        else if (a == "--only" && i + 1 < argc) only = argv[++i];
+        else if (a == "--except" && i + 1 < argc) except = argv[++i];
         else files.push_back(a);
     }
     if (files.size() != 2 && files.size() != 3) {
@@ -49,6 +56,27 @@ int main(int argc, char** argv) {
         if (!scene.empty()) {
             const luz::Scene s = luz::loadScene(scene);
             reference.emitterMask = luz::emitterPixels(s, luz::chooseCamera(s, ""), reference.width, reference.height);
+        }
+        if (!only.empty() || !except.empty()) {
+            const luz::ImageRGB mask = luz::readExr(only.empty() ? except : only);
+            if (mask.width != reference.width || mask.height != reference.height) {
+                std::fprintf(stderr, "compare_images: %s: the mask is not the reference's size\n",
+                             (only.empty() ? except : only).c_str());
+                return 2;
+            }
+            const size_t n = size_t(mask.width) * mask.height;
+            auto value = [&](size_t p) { return (double(mask.rgb[3 * p]) + mask.rgb[3 * p + 1] + mask.rgb[3 * p + 2]) / 3.0; };
+            double brightest = 0.0;
+            for (size_t p = 0; p < n; ++p) brightest = std::max(brightest, value(p));
+            reference.emitterMask.resize(n, 0);
+            size_t kept = 0;
+            for (size_t p = 0; p < n; ++p) {
+                const bool in = value(p) > 0.5 * brightest;
+                const bool keep = only.empty() ? !in : in;  // --only keeps the mask's pixels, --except the others
+                if (!keep) reference.emitterMask[p] = 1;
+                kept += !reference.emitterMask[p];
+            }
+            std::printf("mask %s: %zu pixels compared\n", (only.empty() ? except : only).c_str(), kept);
         }
         if (!errorPng.empty() && image.width == reference.width && image.height == reference.height) {
             std::vector<uint8_t> rgb(size_t(image.width) * image.height * 3);
