@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <limits>
 #include <optional>
 
 #include "cli/camera_choice.h"
@@ -20,11 +19,8 @@
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "raytrace/light/sky_light.h"
 #include "raytrace/trace_scene.h"
-#include "raytrace/trace_textures.h"
 #include "render/output/atomic_file.h"
 #include "render/camera_math.h"
-#include "render/composite.h"
-#include "render/raster/gouraud_raster.h"
 #include "render/output/image_fit.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/output/exr_io.h"
@@ -33,8 +29,6 @@
 #include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
 #include "view/input/camera_controller.h"
-#include "view/device_ray_pass.h"
-#include "view/host_ray_pass.h"
 #include "view/element_view.h"
 #include "view/input/key_actions.h"
 #include "view/live_solver.h"
@@ -45,6 +39,7 @@
 #include "view/scene_pass.h"
 #include "view/window/swapchain.h"
 #include "view/window/window.h"
+#include "view/window_ray_pass.h"
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/timer.h"
@@ -118,42 +113,9 @@ struct Viewer::State {
     // --subdivide-threshold: the element solve, in slices, shown instead of the live solver's patches.
     std::unique_ptr<ElementLiveSolve> elements;
     const PatchMesh& shownMesh() const { return elements ? elements->frame().display.mesh : mesh; }
-    // The reflection pass runs as `luz render` does: the scene pass with its visibility buffer,
-    // then the ray trees on the device (raytrace/whitted_gpu) or, with --device cpu, the CPU twin.
-    // A screenshot through the CPU twin draws its own raster (render's) and composites on the host.
-    std::unique_ptr<GouraudRaster> rayRaster;
-    std::optional<TraceScene> traceScene;  // made once; its radiance follows the solution
-    bool traceRadianceStale = false;
-    // The GPU tracer is built once (accelerator, light buffers) and kept: a new solution re-uploads
-    // only the corner radiance.
-    std::unique_ptr<GpuWhittedTracer> rayTracer;
-    // With the GPU tracer the pass stays on the device: pixels listed, traced and composited in the
-    // frame's command buffer (view/device_ray_pass). Made with the tracer, reset with it.
-    std::unique_ptr<DeviceRayPass> deviceRays;
-    // With --device cpu (and on lavapipe, cli/stage_plan.h) the CPU twin: one tracer for the run
-    // (made with the trace scene, reset with it) and its pass's per-pixel cache.
-    std::unique_ptr<WhittedTracer> cpuTracer;
-    HostRayPass hostRays;
-    // The CPU twin's frames at rest keep the view's raster in the scene target and add only the
-    // new trees; once the view is complete (either pass) the target keeps its composite: nothing
-    // is drawn again until the view, the solution or a toggle changes.
-    std::unique_ptr<DeviceRayPass> hostTrees;   // the CPU twin's trees into the target (host-fed)
-    std::vector<uint32_t> hostPixels;           // this frame's: pixel indices
-    std::vector<glm::vec4> hostRadiance;        // ... and their radiance
-    bool hostTargetCurrent = false;             // the target holds this view's raster and host trees
-    bool passViewChanged = true;          // a new view or solution since the device or host pass last ran
-    bool passComplete = false;            // the scene target holds the ray pass's whole composite
-    bool passCompleteAllPixels = false;   // ... for this allPixels mode
-    bool deviceTargetCurrent = false;     // the target holds the device pass's allPixels composite of this view
-    bool traceHasSpecular = false;  // a material of the trace scene is specular
-    // --direct pixel in the window (issue 18): once the solve is done, the ray pass's tracers add
-    // each pixel's direct light by shadow rays to the solution without its direct part
-    // (raytrace/light/indirect_light.h), every pixel's tree traced while the camera rests. The
-    // trace scene's radiance is that indirect part then, the solution B otherwise.
-    std::optional<std::vector<glm::vec3>> cornersPatch, cornersDirect;  // traceCorners' (this solution's)
-    bool directShown = false;     // the trace scene holds the indirect part, the tracers shade direct light
-    bool rayViewChanged = false;  // a new solution since the device ray pass last ran
-    glm::mat4 lastRayClip{0.0f};  // the camera it last ran with
+    // The ray pass (reflections, and --direct pixel at rest): the trace scene, tracers and the
+    // device's or the CPU twin's pass (view/window_ray_pass). Made once the device is known.
+    std::unique_ptr<WindowRayPass> rays;
     bool rayOnGpu = false;
     // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz
     // render: raytrace/light/sky_light.h), else 0.
@@ -207,6 +169,7 @@ struct Viewer::State {
                            o.maxDepth, gpuTracerMaxDepth()));
             rayOnGpu = false;
         }
+        rays = std::make_unique<WindowRayPass>(context, scene, options, rayOnGpu, sky);
         if (o.subdivideThreshold > 0.0) {
             // Nothing is solved yet: the first frame shows the emitters and the ambient estimate.
             elements = std::make_unique<ElementLiveSolve>(scene, mesh, o);
@@ -220,7 +183,6 @@ struct Viewer::State {
         }
         controls.wireframe = o.wireframe;
         controls.directPixel = o.direct == DirectMode::pixel;
-        if (o.rayStride == 1) hostRays.setBudgetMilliseconds(std::numeric_limits<double>::infinity());
         scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
                                                                               : patchEdgeIndices(mesh)));
         presentPass.setSource(scenePass.colorView());
@@ -275,7 +237,7 @@ struct Viewer::State {
     void applyEmissionScale() {
         emissionScale.assign(scene.materials.size(), 1.0f);
         for (size_t k = 0; k < emitterMaterials.size(); ++k) emissionScale[emitterMaterials[k]] = controls.emissionScale[k];
-        resetTracing();  // the direct light's emitters are the trace scene's: made again, scaled
+        rays->reset();  // the direct light's emitters are the trace scene's: made again, scaled
         if (rasterMesh.textures.empty()) return;
         scaleTextureEmission(rasterMesh.textures, packedMaterials, emissionScale);
         scenePass.updateMaterials(rasterMesh);
@@ -293,31 +255,27 @@ struct Viewer::State {
         rasterMesh.textures = std::move(textures);
         if (meshChanged) {
             scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), f.outlineEdges));
-            resetTracing();  // the tracers refer to the trace scene, whose geometry changes
+            rays->reset();  // the tracers refer to the trace scene, whose geometry changes
             info.elements = shownMesh().size();
         } else {
             scenePass.updateRadiance(rasterMesh);
-            traceRadianceStale = true;
+            rays->solutionChanged();
         }
         exposureStale = true;
     }
 
-    // The ray pass's options, as luz render's: both tracers are made able to shade the direct
-    // light (--direct pixel) and switched to it once the solve is done (setDirectPixel), so the
-    // L key needs no new accelerator.
-    TraceOptions traceOptions() const {
-        TraceOptions trace;
-        trace.maxDepth = options.maxDepth;
-        trace.minWeight = options.minWeight;
-        trace.accel = options.accel;
-        trace.sky = sky;  // rays that leave the scene see the sky, as in luz render
-        trace.directPixel = true;
-        trace.lightSamples = options.lightSamples ? options.lightSamples : TraceOptions::kDefaultLightSamples;
-        return trace;
+    // What the ray pass is asked for now: the toggles, --direct pixel once the solve is done, the camera.
+    RayFrameInputs rayInputs() const {
+        RayFrameInputs in;
+        in.reflections = controls.reflections;
+        in.directActive = controls.directPixel && (elements ? elements->done() : solver.done());
+        in.clip = clipFromWorldNow();
+        in.camera = camera.camera();
+        return in;
     }
 
-    // The trace scene's corner radiance: the solution shown (vertexB, vertexH), or with `direct`
-    // that solution without its direct light, over the same mesh.
+    // The trace scene's corner radiance (WindowRayPass): the solution shown (vertexB, vertexH), or
+    // with `direct` that solution without its direct light, over the same mesh.
     std::vector<glm::vec3> traceRadiance(bool direct, std::vector<glm::dvec3>& textured) const {
         if (!direct) {
             textured = vertexH;
@@ -333,47 +291,8 @@ struct Viewer::State {
         return radianceFromRadiosity(vertexRadiosity(mesh, R));
     }
 
-    // The trace scene's corner radiance for `direct` (traceRadiance), made once per solution: the
-    // camera switches between the two at every stop and start.
-    const std::vector<glm::vec3>& traceCorners(bool direct) {
-        std::optional<std::vector<glm::vec3>>& cached = direct ? cornersDirect : cornersPatch;
-        if (!cached) {
-            std::vector<glm::dvec3> textured;
-            const std::vector<glm::vec3> radiance = traceRadiance(direct, textured);
-            TraceScene fresh = makeTraceScene(scene.materials, shownMesh(), radiance);
-            addTraceTextures(fresh, scene, shownMesh(), textured);
-            cached = std::move(fresh.cornerRadiance);
-        }
-        return *cached;
-    }
-
-    // The trace scene for the shown mesh, its emitters scaled by the light sliders (the direct
-    // light's shadow rays sample them), with `direct`'s radiance.
-    void makeTraceSceneNow(bool direct) {
-        std::vector<glm::dvec3> textured;
-        const std::vector<glm::vec3> radiance = traceRadiance(false, textured);
-        traceScene = makeTraceScene(scene, shownMesh(), radiance);
-        addTraceTextures(*traceScene, scene, shownMesh(), textured);
-        traceScene->lights = scene.lights;  // punctual-light highlights, as in luz render
-        for (size_t m = 0; m < emissionScale.size() && m < traceScene->materials.size(); ++m)
-            traceScene->materials[m].emittedRadiance *= emissionScale[m];
-        cornersPatch = traceScene->cornerRadiance;
-        if (direct) traceScene->cornerRadiance = traceCorners(true);
-    }
-
-    // Drops the trace scene and what was built on it (a new mesh, or new emitter strengths).
-    void resetTracing() {
-        deviceRays.reset();
-        hostTrees.reset();
-        rayTracer.reset();
-        cpuTracer.reset();
-        traceScene.reset();
-        cornersPatch.reset(), cornersDirect.reset();
-    }
-
     void recreate() {
-        rayRaster.reset();
-        passComplete = false, deviceTargetCurrent = hostTargetCurrent = false;
+        rays->targetsRecreated();
         window.waitWhileMinimised();
         swapchain.recreate(window.framebufferSize());
         scenePass.resize(swapchain.extent());
@@ -400,33 +319,8 @@ struct Viewer::State {
 
     // The image a frame shows, in linear radiance: the scene target read back (after a frame).
     ImageRGB readScene() {
-        // The ray pass may have traced only part of this view's trees (its budget): all of them
-        // for the screenshot, --direct pixel's diffuse ones too once the solve is done.
-        // The last frame may have drawn the plain scene pass (a moving camera with nothing
-        // specular in view): the raster and its visibility buffer are made again for the camera.
-        const bool allPixels = directShown && controls.directPixel;
-        const bool traced = (controls.reflections && traceHasSpecular) || allPixels;
-        const bool changed = passViewChanged || lastRayClip != clipFromWorldNow();
-        if (traced && cpuTracer && !rayOnGpu) {
-            const VkExtent2D e = scenePass.extent();
-            if (!rayRaster || rayRaster->width() != e.width || rayRaster->height() != e.height)
-                rayRaster = std::make_unique<GouraudRaster>(context, e.width, e.height);
-            ImageRGB image = rayRaster->render(rasterMesh, camera.camera(), scene.bounds.diagonal());
-            hostRays.run(*cpuTracer, image, rayRaster->visibility(), camera.camera(), changed, allPixels, true);
-            // The pass's cache is this image's now, the target not: the next frame draws it again.
-            passViewChanged = false, hostTargetCurrent = false, passComplete = false;
-            return image;
-        }
-        if (traced && deviceRays && rayTracer) {
-            context.submitAndWait("view ray pass (complete)", [&](VkCommandBuffer c) {
-                const VkExtent2D e = scenePass.extent();
-                scenePass.recordWithVisibility(c, clipFromWorldNow());
-                deviceRays->record(c, *rayTracer, scenePass.visibilityBuffer(), scenePass.colorImage(),
-                                   scenePass.colorView(), e.width, e.height, camera.camera(), changed, true, allPixels);
-            });
-            passViewChanged = false;
-            deviceTargetCurrent = allPixels;
-        }
+        if (std::optional<ImageRGB> traced = rays->complete(rayInputs(), rasterMesh, scene.bounds.diagonal(), scenePass))
+            return std::move(*traced);
         context.submitAndWait("view readback", [&](VkCommandBuffer c) { scenePass.recordReadback(c); });
         return scenePass.readback();
     }
@@ -578,7 +472,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);
             s.rasterMesh.background = s.sky;  // pixels that see no surface see the sky
             s.rasterMesh.textures = std::move(textures);
-            s.traceRadianceStale = true;
+            s.rays->solutionChanged();
             s.scenePass.updateRadiance(s.rasterMesh);
             s.exposureStale = true;
             s.stages.push_back({"vertex update (CPU)", msSince(t0)});
@@ -612,99 +506,14 @@ ViewReport Viewer::run(const FrameHook& hook) {
 
         // The patch wireframe is drawn only without the reflection pass.
         const glm::vec3 wire = glm::vec3(0.1f, 0.9f, 0.2f) / std::max(s.controls.exposure(), 1e-6f);
-        // The ray pass runs for the reflections, and for --direct pixel once the solve is done.
-        const bool solveDoneNow = s.elements ? s.elements->done() : s.solver.done();
-        const bool directActive = s.controls.directPixel && solveDoneNow;
-        const bool rayPass = s.controls.reflections || directActive;
-        bool deviceRays = false;  // the device pass has something to trace this frame (below)
-        const glm::mat4 clip = s.clipFromWorldNow();
-        s.info.solveDone = solveDoneNow;
-        s.info.directProgress = 0.0;
-        // What the ray pass took this frame (the next frame's solve slice follows it): the CPU
-        // twin's wall time here, the device pass's timestamps after the fence.
-        s.info.rayPassMs = 0.0;
-        bool rayViewChanged = false, allPixels = false;
-        bool keepScene = false;  // the scene target already shows this frame's image (the ray pass, complete)
-        bool hostTrees = false;  // the CPU twin's trees go into the target this frame
-        if (rayPass) {
-            t0 = Clock::now();
-            // --direct pixel's image only at rest (the camera where the last ray pass left it,
-            // the same solution): a moving camera shows the radiosity, its mirrors and glass
-            // traced with it (--direct patch's trees, a fifth of the cost on mirror_glass).
-            const bool cameraMoved = clip != s.lastRayClip;
-            const bool directNow = directActive && !cameraMoved && !s.traceRadianceStale;
-            if (s.traceRadianceStale) s.cornersPatch.reset(), s.cornersDirect.reset();  // a new solution
-            const bool radianceStale = s.traceRadianceStale || directNow != s.directShown;
-            if (!s.traceScene) {
-                s.makeTraceSceneNow(directNow);
-            } else if (radianceStale) {  // the same geometry: only the corner radiance changes
-                s.traceScene->cornerRadiance = s.traceCorners(directNow);
-                if (s.rayTracer) s.rayTracer->updateRadiance();
-            }
-            if (radianceStale) s.rayViewChanged = true;
-            s.traceRadianceStale = false;
-            s.directShown = directNow;
-            const TraceOptions trace = s.traceOptions();
-            s.traceHasSpecular = std::any_of(s.traceScene->materials.begin(), s.traceScene->materials.end(),
-                                             [](const Material& m) { return m.specular(); });
-            if (s.rayOnGpu && !s.rayTracer) s.rayTracer = std::make_unique<GpuWhittedTracer>(s.context, *s.traceScene, trace);
-            if (!s.rayOnGpu && !s.cpuTracer) s.cpuTracer = std::make_unique<WhittedTracer>(*s.traceScene, trace);
-            if (s.rayTracer) s.rayTracer->setDirectPixel(directNow);
-            if (s.cpuTracer) s.cpuTracer->setDirectPixel(directNow);
-            s.stages.push_back({"trace scene update (CPU)", msSince(t0)});
-            // A camera at rest (the same view and solution as the last ray pass): every pixel's
-            // direct light, a budgeted share a frame.
-            rayViewChanged = s.rayViewChanged || cameraMoved;
-            allPixels = directNow;
-            s.rayViewChanged = false;
-            s.lastRayClip = clip;
-            // Either pass runs only where it has something to trace: a scene without specular
-            // surfaces draws the plain scene pass while the camera moves, reflections on or not.
-            const bool traceNeeded = (s.controls.reflections && s.traceHasSpecular) || allPixels;
-            deviceRays = s.rayOnGpu && traceNeeded;
-            if (s.rayOnGpu && !traceNeeded) s.passComplete = false;  // the plain scene pass draws the target
-            if (deviceRays && !s.deviceRays) {
-                s.deviceRays = std::make_unique<DeviceRayPass>(s.context, *s.traceScene);
-                s.deviceRays->fixStride(o.rayStride);
-            }
-            // Changes while no pass ran reach the next one that runs (its cache is behind the view).
-            s.passViewChanged = s.passViewChanged || rayViewChanged;
-            const bool hostNeeded = !s.rayOnGpu && traceNeeded;
-            if (!s.rayOnGpu && !hostNeeded) s.passComplete = false;
-            keepScene = traceNeeded && !s.passViewChanged && s.passComplete && s.passCompleteAllPixels == allPixels;
-            if (hostNeeded && !keepScene) {
-                // The CPU twin traces on the host from the scene pass's own visibility buffer, read
-                // back, and its trees reach the scene target through the composite step
-                // (DeviceRayPass::recordHostTrees): only what changed, not the whole image. (The
-                // separate raster and the readback and upload of the image took 55-100 ms of a
-                // 1280 x 720 frame on lavapipe, docs/view.md.)
-                const auto tRays = Clock::now();
-                const VkExtent2D e = s.scenePass.extent();
-                if (!s.hostTrees) s.hostTrees = std::make_unique<DeviceRayPass>(s.context, *s.traceScene, true);
-                const bool redraw = s.passViewChanged || !s.hostTargetCurrent;
-                if (redraw) {
-                    t0 = Clock::now();
-                    s.context.submitAndWait("view raster + visibility for the CPU ray pass", [&](VkCommandBuffer c) {
-                        s.scenePass.recordWithVisibility(c, clip);
-                        s.scenePass.recordVisibilityReadback(c);
-                    });
-                    s.stages.push_back({"raster + visibility readback (wall)", msSince(t0)});
-                }
-                t0 = Clock::now();
-                const ReflectionPassStats pass =
-                    s.hostRays.runList(*s.cpuTracer, s.scenePass.visibilityReadback(), e.width, e.height, s.camera.camera(),
-                                       s.passViewChanged, allPixels, !redraw, s.hostPixels, s.hostRadiance);
-                s.passViewChanged = false;
-                s.hostTargetCurrent = true;
-                hostTrees = true;
-                s.passComplete = !allPixels || s.hostRays.progress() >= 1.0;  // specular pixels: all, every run
-                s.passCompleteAllPixels = allPixels;
-                s.stages.push_back({"ray pass (CPU)", msSince(t0)});
-                s.info.rayPassMs = msSince(tRays);
-                s.info.rayPixels = pass.tracedPixels;
-            }
-            if (hostNeeded) s.info.directProgress = allPixels ? s.hostRays.progress() : 0.0;
-        }
+        // The ray pass: the reflections, and --direct pixel once the solve is done (at rest).
+        const RayFrameInputs rayIn = s.rayInputs();
+        s.info.solveDone = s.elements ? s.elements->done() : s.solver.done();
+        const RayFrame rayFrame =
+            s.rays->prepare(rayIn, s.shownMesh(), s.emissionScale,
+                            [&s](bool direct, std::vector<glm::dvec3>& textured) { return s.traceRadiance(direct, textured); },
+                            s.scenePass, s.stages);
+        const bool keepScene = rayFrame.draw == RayFrame::Draw::keep;  // the target already shows this frame's image
         const bool wantExposure = s.controls.autoExposure && s.exposureStale && !keepScene &&
                                   std::chrono::duration<double>(Clock::now() - s.lastExposure).count() > 0.25;
 
@@ -714,41 +523,13 @@ ViewReport Viewer::run(const FrameHook& hook) {
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         VK_CHECK(vkBeginCommandBuffer(s.cmd, &begin));
         s.frameTimer.reset(s.cmd);
-        if (keepScene) {
-            // Nothing to draw: the composite of the last frame is this view's, whole.
-        } else if (hostTrees) {
-            // The target holds this view's raster (drawn above, or in an earlier frame at rest).
-            const VkExtent2D e = s.scenePass.extent();
-            const uint32_t scope = s.frameTimer.begin(s.cmd, "host trees into the target (GPU)");
-            s.hostTrees->recordHostTrees(s.cmd, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
-                                         s.scenePass.colorView(), e.width, e.height, s.hostPixels, s.hostRadiance);
-            s.frameTimer.end(s.cmd, scope);
-            if (wantExposure) s.scenePass.recordReadback(s.cmd);
-        } else if (deviceRays) {
-            const VkExtent2D e = s.scenePass.extent();
-            // At rest the target keeps the last frame's composite and gets only the new trees.
-            const bool onlyNew = allPixels && s.deviceTargetCurrent && !s.passViewChanged;
-            uint32_t scope = 0;
-            if (!onlyNew) {
-                scope = s.frameTimer.begin(s.cmd, "scene raster + visibility (GPU)");
-                s.scenePass.recordWithVisibility(s.cmd, s.clipFromWorldNow());
-                s.frameTimer.end(s.cmd, scope);
-            }
-            scope = s.frameTimer.begin(s.cmd, "ray pass (GPU)");
-            s.deviceRays->record(s.cmd, *s.rayTracer, s.scenePass.visibilityBuffer(), s.scenePass.colorImage(),
-                                 s.scenePass.colorView(), e.width, e.height, s.camera.camera(), s.passViewChanged, false,
-                                 allPixels, onlyNew);
-            s.passViewChanged = false;
-            s.deviceTargetCurrent = allPixels;
-            s.frameTimer.end(s.cmd, scope);
-            if (wantExposure) s.scenePass.recordReadback(s.cmd);
-        } else {
-            s.deviceTargetCurrent = s.hostTargetCurrent = false;
+        s.rays->record(s.cmd, rayFrame, s.scenePass, rayIn, s.frameTimer);
+        if (rayFrame.draw == RayFrame::Draw::plain) {
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
-            s.scenePass.record(s.cmd, s.clipFromWorldNow(), s.controls.wireframe, wire);
+            s.scenePass.record(s.cmd, rayIn.clip, s.controls.wireframe, wire);
             s.frameTimer.end(s.cmd, scope);
-            if (wantExposure) s.scenePass.recordReadback(s.cmd);
         }
+        if (wantExposure) s.scenePass.recordReadback(s.cmd);
         VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         pass.renderPass = s.swapchain.renderPass();
         pass.framebuffer = s.swapchain.framebuffer(imageIndex);
@@ -787,15 +568,12 @@ ViewReport Viewer::run(const FrameHook& hook) {
             s.stages.push_back({scope.name, scope.milliseconds});
             if (scope.name == "ray pass (GPU)") rayGpuMs = scope.milliseconds;
         }
-        if (deviceRays && keepScene) s.info.directProgress = allPixels ? s.deviceRays->progress() : 0.0;
-        if (deviceRays && !keepScene) {
-            s.info.rayPixels = s.deviceRays->finished(rayGpuMs);
-            s.info.directProgress = allPixels ? s.deviceRays->progress() : 0.0;
-            s.passComplete = s.deviceRays->progress() >= 1.0;
-            s.passCompleteAllPixels = allPixels;
-            s.info.rayPassMs = std::max(rayGpuMs, 0.0);
-            s.stages.push_back({"ray pass stride", double(s.deviceRays->stride())});
-        }
+        // What the ray pass took this frame (the next frame's solve slice follows it): the CPU
+        // twin's wall time, the device pass's timestamps.
+        s.rays->finished(rayFrame, rayGpuMs, s.stages);
+        s.info.rayPassMs = s.rays->passMilliseconds();
+        s.info.rayPixels = s.rays->pixelsTraced();
+        s.info.directProgress = s.rays->directProgress();
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.referenceExposure = autoExposure(s.scenePass.readback());
