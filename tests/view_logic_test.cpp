@@ -38,7 +38,7 @@
 #include "view/screenshot_name.h"
 #include "radiosity/elements/element_display.h"
 #include "view/element_view.h"
-#include "view/host_ray_pass.h"
+#include "view/rays/host_ray_pass.h"
 #include "view/live_solver.h"
 #include "view/scene_pass.h"
 #include "vk/context.h"

@@ -66,7 +66,7 @@ public:
                          uint32_t height, const Camera& camera, PixelSample sample = {});
 
     // Records into `cmd` the ray trees of a pixel list made on the device (luz view's reflection
-    // pass: view/device_ray_pass): `list` holds pixel indices padded with kWhittedNoPixel to whole
+    // pass: view/rays/device_ray_pass): `list` holds pixel indices padded with kWhittedNoPixel to whole
     // groups, `indirect` the VkDispatchIndirectCommand over them; results go to `output` (a vec4
     // per list entry, a = 1 where traced). No host round trip and no counters; the caller waits on
     // its frame's fence before recording the next call (the set and parameters are reused).

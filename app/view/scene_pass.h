@@ -1,6 +1,6 @@
 // luz view's scene pass: the Gouraud radiosity mesh (and optionally its patch edges) drawn into a
 // float32 target the size of the window, which the present pass tone-maps. The target can be read
-// back (screenshots, exposure) and written by the ray passes' composite step (view/device_ray_pass).
+// back (screenshots, exposure) and written by the ray passes' composite step (view/rays/device_ray_pass).
 // The same shaders as render/raster/gouraud_raster, so a frame shows what `luz render` writes.
 #pragma once
 

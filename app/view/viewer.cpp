@@ -39,7 +39,7 @@
 #include "view/scene_pass.h"
 #include "view/window/swapchain.h"
 #include "view/window/window.h"
-#include "view/window_ray_pass.h"
+#include "view/rays/window_ray_pass.h"
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/timer.h"
@@ -114,7 +114,7 @@ struct Viewer::State {
     std::unique_ptr<ElementLiveSolve> elements;
     const PatchMesh& shownMesh() const { return elements ? elements->frame().display.mesh : mesh; }
     // The ray pass (reflections, and --direct pixel at rest): the trace scene, tracers and the
-    // device's or the CPU twin's pass (view/window_ray_pass). Made once the device is known.
+    // device's or the CPU twin's pass (view/rays/window_ray_pass). Made once the device is known.
     std::unique_ptr<WindowRayPass> rays;
     bool rayOnGpu = false;
     // The sky's radiance where a pixel or a ray sees no surface: L for scenes with no light (as luz

@@ -51,7 +51,7 @@ public:
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                 VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
                 bool complete = false, bool allPixels = false, bool onlyNew = false);
-    // The CPU twin's trees (view/host_ray_pass), traced on the host: pixel y * width + x gets
+    // The CPU twin's trees (view/rays/host_ray_pass), traced on the host: pixel y * width + x gets
     // radiance[k] in the scene target (SHADER_READ_ONLY_OPTIMAL before and after), the rest of the
     // target kept, by the composite step's onlyListed mode: what replaced reading the target back,
     // compositing on the host and uploading the image (docs/view.md). hostFed only.

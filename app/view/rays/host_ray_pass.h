@@ -1,5 +1,5 @@
 // luz view's ray pass on the CPU twin (the default on lavapipe, cli/stage_plan.h), with the
-// device pass's contract (view/device_ray_pass.h): every specular pixel's ray tree, as luz render
+// device pass's contract (view/rays/device_ray_pass.h): every specular pixel's ray tree, as luz render
 // composites it (render/composite.h), traced once a view, and, with `allPixels` (--direct pixel while the
 // camera rests), the diffuse pixels' trees too, a budgeted share per frame: their direct light by
 // shadow rays (Shirley 1990; Chen et al. 1991) accumulates over still frames, each pixel shown as
@@ -37,7 +37,7 @@ public:
     void setBudgetMilliseconds(double ms) { budgetMs_ = ms; }
     static constexpr size_t kBatch = 1024;  // diffuse trees traced between two looks at the clock
 
-    // The same pass for a scene target on the device (view/device_ray_pass's recordHostTrees): no
+    // The same pass for a scene target on the device (view/rays/device_ray_pass's recordHostTrees): no
     // host image; `pixels` and `radiance` (a = 1) get what the target must be given now: every
     // pixel the pass shows for this view, or with targetCurrent (the target holds this view's
     // Gouraud image and the trees given before) only those traced in this call.

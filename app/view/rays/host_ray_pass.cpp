@@ -1,5 +1,5 @@
 // luz view's ray pass on the CPU twin (see host_ray_pass.h).
-#include "view/host_ray_pass.h"
+#include "view/rays/host_ray_pass.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,5 +1,5 @@
 // luz view's device-resident reflection pass (see device_ray_pass.h).
-#include "view/device_ray_pass.h"
+#include "view/rays/device_ray_pass.h"
 
 #include <algorithm>
 #include <cmath>

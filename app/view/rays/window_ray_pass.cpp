@@ -1,5 +1,5 @@
 // luz view's ray pass as the frame loop sees it (see window_ray_pass.h).
-#include "view/window_ray_pass.h"
+#include "view/rays/window_ray_pass.h"
 
 #include <algorithm>
 #include <chrono>
@@ -108,7 +108,7 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     if (!onGpu_ && !cpuTracer_) cpuTracer_ = std::make_unique<WhittedTracer>(*traceScene_, trace);
     if (gpuTracer_) gpuTracer_->setDirectPixel(directNow);
     if (cpuTracer_) cpuTracer_->setDirectPixel(directNow);
-    stages.push_back({"trace scene update (CPU)", msSince(t0)});
+    stages.emplace_back("trace scene update (CPU)", msSince(t0));
     // Changes while no pass ran reach the next one that runs (its cache is behind the view).
     passViewChanged_ = passViewChanged_ || radianceStale || cameraMoved;
     lastClip_ = in.clip;
@@ -149,7 +149,7 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
             scenePass.recordWithVisibility(c, in.clip);
             scenePass.recordVisibilityReadback(c);
         });
-        stages.push_back({"raster + visibility readback (wall)", msSince(t0)});
+        stages.emplace_back("raster + visibility readback (wall)", msSince(t0));
     }
     t0 = Clock::now();
     const ReflectionPassStats pass = hostRays_.runList(*cpuTracer_, scenePass.visibilityReadback(), e.width, e.height,
@@ -159,7 +159,7 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     hostTargetCurrent_ = true;
     passComplete_ = !out.allPixels || hostRays_.progress() >= 1.0;  // specular pixels: all, every run
     passCompleteAllPixels_ = out.allPixels;
-    stages.push_back({"ray pass (CPU)", msSince(t0)});
+    stages.emplace_back("ray pass (CPU)", msSince(t0));
     passMs_ = msSince(tRays);
     pixels_ = pass.tracedPixels;
     directProgress_ = out.allPixels ? hostRays_.progress() : 0.0;
@@ -201,7 +201,7 @@ void WindowRayPass::finished(const RayFrame& frame, double rayGpuMs, FrameStages
     passComplete_ = deviceRays_->progress() >= 1.0;
     passCompleteAllPixels_ = frame.allPixels;
     passMs_ = std::max(rayGpuMs, 0.0);
-    stages.push_back({"ray pass stride", double(deviceRays_->stride())});
+    stages.emplace_back("ray pass stride", double(deviceRays_->stride()));
 }
 
 std::optional<ImageRGB> WindowRayPass::complete(const RayFrameInputs& in, const RasterMesh& rasterMesh,

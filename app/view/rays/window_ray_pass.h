@@ -3,8 +3,8 @@
 // direct light by shadow rays over the solution without its direct part), else the radiosity with
 // its mirrors and glass traced (--direct patch's trees). What that takes: the trace scene with both
 // corner radiances (made once per solution), the tracers built on it (one accelerator for the run),
-// and the pass that runs, the device's (view/device_ray_pass) or the CPU twin's
-// (view/host_ray_pass, its trees written into the scene target through the device pass's composite
+// and the pass that runs, the device's (view/rays/device_ray_pass) or the CPU twin's
+// (view/rays/host_ray_pass, its trees written into the scene target through the device pass's composite
 // step), each tracing a budgeted share a frame and drawing nothing more once the view is complete.
 #pragma once
 
@@ -27,8 +27,8 @@
 #include "render/image.h"
 #include "render/raster/gouraud_raster.h"
 #include "scene/scene.h"
-#include "view/device_ray_pass.h"
-#include "view/host_ray_pass.h"
+#include "view/rays/device_ray_pass.h"
+#include "view/rays/host_ray_pass.h"
 
 namespace luz::vk {
 class Context;
