@@ -843,7 +843,7 @@ TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadios
         still = gouraud();
         pass.run(tracer, still, v.visibility, v.camera, false, true);
         const size_t traced = std::min(diffuse, f * view::HostRayPass::kBatch);
-        EXPECT_DOUBLE_EQ(pass.progress(), double(traced) / double(diffuse)) << "frame " << f;
+        EXPECT_DOUBLE_EQ(pass.progress(), double(specular + traced) / double(specular + diffuse)) << "frame " << f;
         size_t shown = 0;
         for (size_t p = 0; p < v.visibility.size(); ++p)
             if (v.visibility[p].hit() && !isSpecular[p] && !shows(still, p, marker)) ++shown;
@@ -855,7 +855,7 @@ TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadios
     // those ranks, so every 2 x 2 square of visible diffuse pixels shows one traced after a move.
     ImageRGB moved = gouraud();
     pass.run(tracer, moved, v.visibility, v.camera, true, true);
-    EXPECT_DOUBLE_EQ(pass.progress(), double(view::HostRayPass::kBatch) / double(diffuse));
+    EXPECT_DOUBLE_EQ(pass.progress(), double(specular + view::HostRayPass::kBatch) / double(specular + diffuse));
     size_t squares = 0;
     for (uint32_t y = 0; y + 1 < v.height; y += 2)
         for (uint32_t x = 0; x + 1 < v.width; x += 2) {

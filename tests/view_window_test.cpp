@@ -271,23 +271,30 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
     const auto dir = test::scratchDir("ViewWindow_DirectPixel");
     const auto patchReference = dir / "patch.exr";
     ASSERT_EQ(test::runLuz("render --direct patch " + kScene + kDraft + " -o " + patchReference.string()).exitCode, 0);
-    // name, options of both, options of the window only. --ray-stride 1 traces every pending tree
-    // in each frame at rest (no budget), so the first such frame completes the view whatever the
-    // machine's speed (no test may time anything).
-    const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
-        {"cpu", " --device cpu", " --ray-stride 1"}, {"gpu", " --device gpu", " --ray-stride 1"},
-        {"scaled", " --device cpu --emission-scale light=2.5", " --ray-stride 1"},
-        {"elements", " --device cpu --subdivide-threshold 0.05", " --ray-stride 1"},
+    // name, scene, options of both (after kDraft's), options of the window only. --ray-stride 1 traces
+    // every pending tree in each frame at rest (no budget), so the first such frame completes the
+    // view whatever the machine's speed (no test may time anything). Besides the Cornell box: an
+    // unlit scene under the sky (the sky's direct light by visibility rays) and a textured floor
+    // seen directly and in a mirror.
+    const std::string sky = test::dataPath("wild/unlit_box_on_floor.gltf").string();
+    const std::string checker = test::dataPath("wild/checker_mirror.gltf").string();
+    const std::vector<std::tuple<std::string, std::string, std::string, std::string>> cases = {
+        {"cpu", kScene, " --device cpu", " --ray-stride 1"}, {"gpu", kScene, " --device gpu", " --ray-stride 1"},
+        {"scaled", kScene, " --device cpu --emission-scale light=2.5", " --ray-stride 1"},
+        {"elements", kScene, " --device cpu --subdivide-threshold 0.05", " --ray-stride 1"},
+        {"sky", sky, " --sky 0.75 --device cpu", " --ray-stride 1"},
+        {"sky-gpu", sky, " --sky 0.75 --device gpu", " --ray-stride 1"},
+        {"textured", checker, " --device cpu", " --ray-stride 1"},
         // A fixed stride of 4: the device pass traces one of 16 cells of every block a frame, so
         // after 6 frames at most 6 / 16 of the view is traced (the screenshot completes the rest).
-        {"stride", " --device gpu", " --ray-stride 4 --frames 6"}};
-    for (const auto& [name, extra, viewOnly] : cases) {
+        {"stride", kScene, " --device gpu", " --ray-stride 4 --frames 6"}};
+    for (const auto& [name, scene, extra, viewOnly] : cases) {
         const auto reference = dir / (name + "_render.exr");
-        ASSERT_EQ(test::runLuz("render " + kScene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
+        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
         const ImageRGB b = readExr(reference);
         const auto shot = dir / (name + ".png");
         const auto json = dir / (name + ".json");
-        const auto r = runView(display, kScene + kDraft + extra + " --frames 12" + viewOnly + " --validation --no-vsync "
+        const auto r = runView(display, scene + kDraft + extra + " --frames 12" + viewOnly + " --validation --no-vsync "
                                         "--slice-ms 40 --converge --screenshot " + shot.string() + " --stats " + json.string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;

@@ -236,7 +236,7 @@ uint32_t DeviceRayPass::finished(double gpuMilliseconds) {
 }
 
 double DeviceRayPass::progress() const {
-    return shownCount_ ? std::min(1.0, double(tracedInEpoch_) / double(shownCount_)) : 0.0;
+    return shownCount_ ? std::min(1.0, double(tracedInEpoch_) / double(shownCount_)) : 1.0;  // none to show: whole
 }
 
 }  // namespace luz::view

@@ -62,7 +62,7 @@ public:
     // next frames' stride. Returns the pixels it traced.
     uint32_t finished(double gpuMilliseconds);
     // Of the pixels the last frame wanted traced (the specular ones; all with allPixels), the share
-    // traced for this view (0..1): 1 once the view is complete.
+    // traced for this view (0..1): 1 once the view is complete (or shows none).
     double progress() const;
     uint32_t stride() const { return stride_; }
     // A fixed stride (1..kMaxStride; 0: from the budget, the default).

@@ -96,9 +96,9 @@ ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<co
                 break;
         }
     }
-    diffusePixels_ = tracedDiffuse_ = 0;
+    shownPixels_ = tracedShown_ = 0;
     for (size_t p = 0; p < kind_.size(); ++p)
-        if (kind_[p] == Kind::diffuse) ++diffusePixels_, tracedDiffuse_ += stamp_[p] == epoch_;
+        if (kind_[p] != Kind::none) ++shownPixels_, tracedShown_ += stamp_[p] == epoch_;
     out.trace.traceSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.seconds = out.trace.traceSeconds;
     return out;

@@ -45,8 +45,9 @@ public:
                                 uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool targetCurrent,
                                 std::vector<uint32_t>& pixels, std::vector<glm::vec4>& radiance);
 
-    // Of the visible diffuse pixels of the last allPixels call, the share traced for this view (0..1).
-    double progress() const { return diffusePixels_ ? double(tracedDiffuse_) / double(diffusePixels_) : 0.0; }
+    // Of the pixels the last call shows traced (the specular ones; every visible one with
+    // allPixels), the share traced for this view (0..1; 1 when it shows none).
+    double progress() const { return shownPixels_ ? double(tracedShown_) / double(shownPixels_) : 1.0; }
 
 private:
     void resize(uint32_t width, uint32_t height);
@@ -65,7 +66,7 @@ private:
     uint32_t epoch_ = 1;
     double budgetMs_ = kBudgetMilliseconds;
     size_t cursor_ = 0;                // order_ entries visited in this epoch
-    size_t diffusePixels_ = 0, tracedDiffuse_ = 0;
+    size_t shownPixels_ = 0, tracedShown_ = 0;
 };
 
 // Rank of cell (x, y) of a 2^bits x 2^bits ordered-dither matrix (Bayer 1973): 0 .. 4^bits - 1,
