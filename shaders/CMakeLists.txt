@@ -32,6 +32,7 @@ set(LUZ_SHADER_SOURCES
   view_present.frag
   view_rays.comp
   view_ray_composite.comp
+  view_sample_sum.comp
   element_jacobi.comp
   element_patch_mean.comp
 )

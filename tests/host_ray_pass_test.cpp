@@ -15,6 +15,7 @@
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
+#include "render/raster/subpixel.h"
 #include "scene/gltf_loader.h"
 #include "support/test_support.h"
 #include "view/rays/host_ray_pass.h"
@@ -155,6 +156,34 @@ TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadios
     patchPass.run(patchTracer, patch, v.visibility, v.camera, true, true, true);
     for (size_t p = 0; p < v.visibility.size(); ++p)
         if (v.visibility[p].hit() && !isSpecular[p]) ASSERT_TRUE(shows(patch, p, marker)) << "pixel " << p;
+}
+
+// luz view's still-camera antialiasing (--spp) traces subpixel sample k of a view as luz render's
+// composite does: primary rays through the sample's point, random numbers seeded pixel + k x
+// pixels; so the sum of the window's samples is render's image. Sample 2 of 4 here, bit for bit,
+// and not sample 0's image (the seed and the ray moved).
+TEST(HostRayPass, ASubpixelSampleTracesAsRendersCompositeOfThatSample) {
+    const TracedView v = tracedView(32, 24);
+    TraceOptions options;
+    options.directPixel = true;
+    options.lightSamples = 2;
+    const WhittedTracer tracer(v.trace, options);
+    const PixelSample sample = subpixelSamples(4).at(2);
+    ImageRGB reference(v.width, v.height), centre(v.width, v.height), image(v.width, v.height);
+    compositeReflectionsFromVisibility(tracer, reference, v.visibility, v.camera, sample);
+    compositeReflectionsFromVisibility(tracer, centre, v.visibility, v.camera);
+    view::HostRayPass pass;
+    pass.run(tracer, image, v.visibility, v.camera, true, true, true, sample);
+    EXPECT_EQ(image.rgb, reference.rgb);
+    EXPECT_NE(image.rgb, centre.rgb);
+    std::vector<uint32_t> pixels;
+    std::vector<glm::vec4> radiance;
+    view::HostRayPass listed;
+    listed.setBudgetMilliseconds(1e9);
+    listed.runList(tracer, v.visibility, v.width, v.height, v.camera, true, true, false, pixels, radiance, sample);
+    ASSERT_FALSE(pixels.empty());
+    for (size_t k = 0; k < pixels.size(); ++k)
+        ASSERT_EQ(glm::vec3(radiance[k]), reference.at(pixels[k] % v.width, pixels[k] / v.width)) << "pixel " << pixels[k];
 }
 
 // The dither order's ranks: each of a 16 x 16 block's cells once, and the first four in four

@@ -316,6 +316,53 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
     }
 }
 
+// --spp N in the window (issue 18 item 4): while the camera rests, each whole subpixel sample of
+// the view goes into a sum and the next is drawn and traced, until all N are summed; the window's
+// image is then luz render's --spp N image (the same samples, seeds and order of addition). With
+// --ray-stride 1 the frames do it all (samples_summed N at exit, so the screenshot is the frames'
+// sum read back); with a stride of 4 and 6 frames they cannot, and the screenshot adds the samples
+// still missing by render's own loop. Both ray passes, the plain scene pass (--direct patch, no
+// reflections: raster samples only) and a textured floor seen in a mirror.
+TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
+    const Display display = findDisplay();
+    LUZ_REQUIRE_TOOL(display.ok, display.why);
+    const auto dir = test::scratchDir("ViewWindow_Spp");
+    const std::string checker = test::dataPath("wild/checker_mirror.gltf").string();
+    // name, scene, options of both (after kDraft's), options of the window only, samples summed at exit.
+    const std::vector<std::tuple<std::string, std::string, std::string, std::string, int>> cases = {
+        {"cpu", kScene, " --spp 4 --device cpu", " --ray-stride 1", 4},
+        {"gpu", kScene, " --spp 4 --device gpu", " --ray-stride 1", 4},
+        {"plain", kScene, " --spp 4 --direct patch --reflections off", "", 4},
+        {"textured", checker, " --spp 2 --device cpu", " --ray-stride 1", 2},
+        {"stride", kScene, " --spp 4 --device gpu", " --ray-stride 4 --frames 6", 0}};
+    const auto centre = dir / "centre.exr";
+    ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " -o " + centre.string()).exitCode, 0);
+    for (const auto& [name, scene, extra, viewOnly, summed] : cases) {
+        const auto reference = dir / (name + "_render.exr");
+        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
+        const ImageRGB b = readExr(reference);
+        const auto shot = dir / (name + ".png");
+        const auto json = dir / (name + ".json");
+        const auto r = runView(display, scene + kDraft + extra + " --frames 16" + viewOnly + " --validation --no-vsync "
+                                        "--slice-ms 40 --converge --screenshot " + shot.string() + " --stats " + json.string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+        const auto stats = readJson(json);
+        EXPECT_EQ(stats["spp"], extra.find("--spp 2") != std::string::npos ? 2 : 4) << stats.dump();
+        EXPECT_EQ(stats["samples_summed"].get<int>(), summed) << name << ": " << stats.dump();
+        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+        ASSERT_EQ(a.width, b.width);
+        const double mad = relativeMeanAbsoluteDifference(a, b);
+        std::printf("view --spp (%s) vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
+        EXPECT_LT(mad, kImageBound) << name;
+        if (name == "cpu") {  // the test tells the antialiased image from the centre-sampled one
+            const double centreDifference = relativeMeanAbsoluteDifference(readExr(centre), b);
+            std::printf("  --spp 1 vs --spp 4: %.3g\n", centreDifference);
+            EXPECT_GT(centreDifference, 5 * kImageBound);
+        }
+    }
+}
+
 // The converged window's screenshot of tests/data/wild/NAME.gltf and luz render's image of it
 // (render's options `args` + `renderExtra`), both read back as linear radiance.
 struct ViewAndRender {
@@ -516,9 +563,11 @@ TEST(ViewWindow, NoDisplayOrNoSceneIsAClearError) {
     EXPECT_NE(noScene.output.find("missing.gltf"), std::string::npos) << noScene.output;
     EXPECT_EQ(test::runLuz("view --frames 0").exitCode, 2);
     EXPECT_EQ(test::runLuz("view --screenshot out.jpg").exitCode, 2);
-    const auto spp = test::runLuz("view --spp 4 --frames 1 " + kScene);  // not silently ignored
-    EXPECT_EQ(spp.exitCode, 2) << spp.output;
-    EXPECT_NE(spp.output.find("--spp: luz view samples each pixel once"), std::string::npos) << spp.output;
+    for (const std::string bad : {"0", "x", "100000"}) {  // as luz render's, before the window opens
+        const auto spp = test::runLuz("view --spp " + bad + " --frames 1 " + kScene);
+        EXPECT_EQ(spp.exitCode, 2) << spp.output;
+        EXPECT_NE(spp.output.find("--spp"), std::string::npos) << spp.output;
+    }
     // F12's directory is checked before the window opens.
     const auto noDir = test::runLuz("view --screenshot-dir /nonexistent/shots --frames 1 " + kScene + kDraft);
     EXPECT_EQ(noDir.exitCode, 2) << noDir.output;

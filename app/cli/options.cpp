@@ -96,7 +96,7 @@ usage:
                                            path-traced ground truth (CPU): OUT.exr, its
                                            standard error OUT.stderr.exr, and a PNG; the
                                            scene, camera and sky luz render would use
-  luz bench view [SCENE] [--frames N] [--markdown F]
+  luz bench view [SCENE] [--frames N] [--spp N] [--markdown F]
                                            frame times of luz view (needs a display or xvfb-run)
   luz info                                 Vulkan devices and what luz would use
 
@@ -281,8 +281,6 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         throw UsageError(viewOnly.front() + ": an option of luz view only");
     // The window samples each pixel once (its still-camera accumulation of subpixel samples is not
     // built): say so rather than ignore the option.
-    if (o.command == "view" && o.spp > 1)
-        throw UsageError("--spp: luz view samples each pixel once; --spp N is an option of luz render (luz reference integrates over each pixel always)");
     if (o.framesAfterSolve && !o.frames) throw UsageError("--converge: needs --frames N (the frames after the solve)");
     if (o.resizeWidth && !o.frames)
         throw UsageError("--resize-to: needs --frames N (it happens halfway through them)");

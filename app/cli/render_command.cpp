@@ -305,7 +305,7 @@ int runRender(const RenderOptions& optionsIn) {
         // --light-samples is per pixel: its shadow rays are shared out over the pixel's subpixel
         // samples, which then also stratify the direct light over the pixel's area.
         const uint32_t perPixel = options.lightSamples ? options.lightSamples : TraceOptions::kDefaultLightSamples;
-        trace.lightSamples = std::max(1u, (perPixel + options.spp - 1) / options.spp);
+        trace.lightSamples = lightSamplesPerSubpixelSample(perPixel, options.spp);
         stats.lightSamples = directPixel ? trace.lightSamples * options.spp : 0;
         const auto sceneStart = Clock::now();
         traceScene.emplace(makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB)));

@@ -290,8 +290,8 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
 
 void GpuWhittedTracer::recordListed(VkCommandBuffer cmd, const vk::Buffer& visibility, const vk::Buffer& list,
                                     const vk::Buffer& indirect, const vk::Buffer& output, uint32_t width, uint32_t height,
-                                    const Camera& camera) {
-    shared::WhittedParams params = makeParams(camera, width, height);
+                                    const Camera& camera, PixelSample sample) {
+    shared::WhittedParams params = makeParams(camera, width, height, sample);
     params.counts.w = 1u;  // no per-pixel counters: nothing reads them, and they would be 64 bytes a pixel
     if (!frameParams_.handle())
         frameParams_ = vk::Buffer::hostVisible(context_, sizeof(params), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);

@@ -1,6 +1,7 @@
 // The view-dependent passes per subpixel sample, averaged (box filter).
 #include "render/antialiased_image.h"
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 
@@ -17,24 +18,25 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
-AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, const Camera& camera,
-                                   float sceneDiagonal, const AntialiasOptions& options) {
-    AntialiasedImage out;
-    const std::vector<PixelSample> samples = subpixelSamples(options.samplesPerPixel);
-    // One accelerator (and its upload) for every sample.
-    const auto buildStart = Clock::now();
-    std::unique_ptr<WhittedTracer> cpuTracer;
-    std::unique_ptr<GpuWhittedTracer> gpuTracer;
-    if (options.trace && options.rayPassOnDevice)
-        gpuTracer = std::make_unique<GpuWhittedTracer>(context, *options.trace, options.traceOptions);
-    else if (options.trace)
-        cpuTracer = std::make_unique<WhittedTracer>(*options.trace, options.traceOptions);
-    const double buildSeconds = since(buildStart);
+uint32_t lightSamplesPerSubpixelSample(uint32_t perPixel, uint32_t samplesPerPixel) {
+    return std::max(1u, (perPixel + samplesPerPixel - 1) / std::max(samplesPerPixel, 1u));
+}
+
+ImageRGB SampleSum::mean(uint32_t count) const {
+    ImageRGB image(width, height);
+    const float weight = 1.0f / float(count);  // the box filter: every sample alike
+    for (size_t i = 0; i < rgb.size(); ++i) image.rgb[i] = rgb[i] * weight;
+    image.emitterMask = emitter;
+    return image;
+}
+
+void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camera& camera, float sceneDiagonal,
+                        std::span<const PixelSample> samples, const WhittedTracer* cpuTracer,
+                        GpuWhittedTracer* gpuTracer, SampleSum& sum, AntialiasedImage& out) {
     const size_t pixels = size_t(raster.width()) * raster.height();
-    std::vector<float> sum(3 * pixels, 0.0f);
-    std::vector<uint8_t> emitter(pixels, 0);
-    bool timed = true;
-    double gpuMs = 0.0;
+    if (sum.width != raster.width() || sum.height != raster.height()) sum.reset(raster.width(), raster.height());
+    bool timed = out.gpuRasterSeconds >= 0.0 || out.rasterSeconds == 0.0;
+    double gpuMs = std::max(out.gpuRasterSeconds, 0.0) * 1e3;
     for (const PixelSample& sample : samples) {
         const auto sampleStart = Clock::now();
         double ms = 0.0;
@@ -51,19 +53,33 @@ AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, 
             out.rays.trace += pass.trace;
             out.rays.seconds += pass.seconds;
         }
-        for (size_t i = 0; i < 3 * pixels; ++i) sum[i] += image.rgb[i];
-        for (size_t i = 0; i < pixels; ++i) emitter[i] |= image.emitterMask[i];
+        for (size_t i = 0; i < 3 * pixels; ++i) sum.rgb[i] += image.rgb[i];
+        for (size_t i = 0; i < pixels; ++i) sum.emitter[i] |= image.emitterMask[i];
         if (sample.index > 0) out.extraSeconds += since(sampleStart);
     }
+    out.gpuRasterSeconds = timed ? gpuMs / 1e3 : -1.0;
+}
+
+AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, const Camera& camera,
+                                   float sceneDiagonal, const AntialiasOptions& options) {
+    AntialiasedImage out;
+    const std::vector<PixelSample> samples = subpixelSamples(options.samplesPerPixel);
+    // One accelerator (and its upload) for every sample.
+    const auto buildStart = Clock::now();
+    std::unique_ptr<WhittedTracer> cpuTracer;
+    std::unique_ptr<GpuWhittedTracer> gpuTracer;
+    if (options.trace && options.rayPassOnDevice)
+        gpuTracer = std::make_unique<GpuWhittedTracer>(context, *options.trace, options.traceOptions);
+    else if (options.trace)
+        cpuTracer = std::make_unique<WhittedTracer>(*options.trace, options.traceOptions);
+    const double buildSeconds = since(buildStart);
+    SampleSum sum;
+    addSubpixelSamples(context, raster, camera, sceneDiagonal, samples, cpuTracer.get(), gpuTracer.get(), sum, out);
     if (gpuTracer || cpuTracer) {
         out.rays.seconds += buildSeconds;
         out.rays.trace.buildSeconds = gpuTracer ? gpuTracer->buildSeconds() : cpuTracer->caster().buildSeconds();
     }
-    out.gpuRasterSeconds = timed ? gpuMs / 1e3 : -1.0;
-    out.image = ImageRGB(raster.width(), raster.height());
-    const float weight = 1.0f / float(samples.size());  // the box filter: every sample alike
-    for (size_t i = 0; i < 3 * pixels; ++i) out.image.rgb[i] = sum[i] * weight;
-    out.image.emitterMask = std::move(emitter);
+    out.image = sum.mean(uint32_t(samples.size()));
     return out;
 }
 

@@ -8,11 +8,14 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
 #include "render/raster/gouraud_raster.h"
+#include "render/raster/subpixel.h"
 #include "render/image.h"
 
 namespace luz {
@@ -20,6 +23,7 @@ namespace luz {
 namespace vk {
 class Context;
 }
+class GpuWhittedTracer;
 
 struct AntialiasOptions {
     uint32_t samplesPerPixel = 1;       // N >= 1
@@ -39,5 +43,27 @@ struct AntialiasedImage {
 // `raster` holds `mesh` already (GouraudRaster::upload) and is width x height.
 AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, const Camera& camera,
                                    float sceneDiagonal, const AntialiasOptions& options);
+
+// A pixel's --light-samples shared out over its subpixel samples: what each sample's tracer takes
+// (at least one).
+uint32_t lightSamplesPerSubpixelSample(uint32_t perPixel, uint32_t samplesPerPixel);
+
+// The running sum of subpixel samples (radiance per pixel and channel, and the emitter mask ORed).
+struct SampleSum {
+    std::vector<float> rgb;
+    std::vector<uint8_t> emitter;
+    uint32_t width = 0, height = 0;
+    void reset(uint32_t w, uint32_t h) { width = w, height = h, rgb.assign(3 * size_t(w) * h, 0.0f), emitter.assign(size_t(w) * h, 0); }
+    // The box filter's mean of `count` samples, as renderAntialiased scales it.
+    ImageRGB mean(uint32_t count) const;
+};
+
+// The view-dependent passes of `samples` (renderAntialiased's loop), each added into `sum` in
+// order, with tracers made by the caller (one of them, or none for the raster image only):
+// renderAntialiased's own samples, and those luz view's screenshot still lacks
+// (view/subpixel_sum.h). `out` gets the passes' times and counts added.
+void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camera& camera, float sceneDiagonal,
+                        std::span<const PixelSample> samples, const WhittedTracer* cpuTracer,
+                        GpuWhittedTracer* gpuTracer, SampleSum& sum, AntialiasedImage& out);
 
 }  // namespace luz

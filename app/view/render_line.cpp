@@ -23,6 +23,7 @@ std::string viewImageArguments(const RenderOptions& o, bool reflectionsOn, bool 
     std::string line = directPixel ? " --direct pixel" : " --direct patch";
     if (directPixel && o.lightSamples != defaults.lightSamples) line += " --light-samples " + std::to_string(o.lightSamples);
     line += reflectionsOn ? " --reflections on" : " --reflections off";
+    if (o.spp) line += " --spp " + std::to_string(o.spp);  // the window sums as many at rest
     if (o.patchSize > 0.0f) line += " --patch-size " + shortest(o.patchSize);
     else line += " --max-patches " + std::to_string(o.maxPatches);
     line += " --hemicube " + std::to_string(o.hemicube);

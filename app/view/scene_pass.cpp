@@ -285,14 +285,18 @@ std::span<const VisibilitySample> ScenePass::visibilityReadback() const {
     return {static_cast<const VisibilitySample*>(visibilityHost_.mapped()), size_t(extent_.width) * extent_.height};
 }
 
-void ScenePass::recordReadback(VkCommandBuffer cmd) {
-    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
-                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+void ScenePass::recordReadback(VkCommandBuffer cmd, VkImage source) {
+    const VkImage image = source ? source : color_.handle();
+    vk::transitionImage(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                        VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT |
+                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_TRANSFER_READ_BIT);
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyImageToBuffer(cmd, color_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, transfer_.handle(), 1, &copy);
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, transfer_.handle(), 1, &copy);
     VkBufferMemoryBarrier toHost{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
     toHost.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
@@ -300,19 +304,19 @@ void ScenePass::recordReadback(VkCommandBuffer cmd) {
     toHost.buffer = transfer_.handle();
     toHost.size = VK_WHOLE_SIZE;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &toHost, 0, nullptr);
-    vk::transitionImage(cmd, color_.handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+    vk::transitionImage(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
-                        VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+                        VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
 }
 
-ImageRGB ScenePass::readback() const {
+ImageRGB ScenePass::readback(float scale) const {
     ImageRGB image(extent_.width, extent_.height);
     image.emitterMask.resize(size_t(extent_.width) * extent_.height);
     const float* texels = static_cast<const float*>(transfer_.mapped());
     for (size_t i = 0; i < size_t(extent_.width) * extent_.height; ++i) {
-        image.rgb[3 * i] = texels[4 * i];
-        image.rgb[3 * i + 1] = texels[4 * i + 1];
-        image.rgb[3 * i + 2] = texels[4 * i + 2];
+        image.rgb[3 * i] = texels[4 * i] * scale;
+        image.rgb[3 * i + 1] = texels[4 * i + 1] * scale;
+        image.rgb[3 * i + 2] = texels[4 * i + 2] * scale;
         image.emitterMask[i] = texels[4 * i + 3] > 0.5f ? 1 : 0;
     }
     return image;

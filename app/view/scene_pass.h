@@ -50,9 +50,12 @@ public:
     void recordVisibilityReadback(VkCommandBuffer cmd);
     std::span<const VisibilitySample> visibilityReadback() const;
     VkImage colorImage() const { return color_.handle(); }  // with STORAGE usage (the ray composite)
-    // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the fence.
-    void recordReadback(VkCommandBuffer cmd);
-    ImageRGB readback() const;
+    // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the
+    // fence. source: another rgba32f image of this extent in SHADER_READ_ONLY_OPTIMAL (the window's
+    // sum of subpixel samples, view/subpixel_sum.h) instead of the target.
+    void recordReadback(VkCommandBuffer cmd, VkImage source = VK_NULL_HANDLE);
+    // The copy, its radiance times `scale` (a sum of N samples: 1 / N, as luz render scales its sum).
+    ImageRGB readback(float scale = 1.0f) const;
 
 private:
     vk::Context& context_;

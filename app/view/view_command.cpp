@@ -68,6 +68,9 @@ int runView(const RenderOptions& options) {
         // L toggle stood, and the share of the view given its per-pixel direct light.
         j["direct"] = r.directPixel ? "pixel" : "patch";
         j["direct_progress"] = r.directProgress;
+        // --spp: the still view's subpixel samples summed at exit, of spp.
+        j["spp"] = r.samplesPerPixel;
+        j["samples_summed"] = r.samplesSummed;
         writeJson(options.stats, j);
     }
     return kExitOk;
@@ -103,6 +106,7 @@ int runViewBench(const std::vector<std::string>& args) {
         else if (args[i] == "--width") o.width = number("--width");
         else if (args[i] == "--height") o.height = number("--height");
         else if (args[i] == "--markdown") markdown = value();
+        else if (args[i] == "--spp") o.spp = number("--spp");
         else if (args[i] == "--vsync") o.vsync = true;
         else if (args[i] == "--device") {
             const std::string d = value();
@@ -141,7 +145,10 @@ int runViewBench(const std::vector<std::string>& args) {
             }
         if (phase == 0 && !solveDone) return true;
         const uint64_t inPhase = frame - phaseStart + 1;
-        const bool next = phase == 0 || (phase == 5 ? (refineComplete = viewer.directProgress() >= 1.0) || inPhase >= kMaxRefineFrames
+        // With --spp N the view at rest is complete once all N samples are summed.
+        const bool whole = viewer.directProgress() >= 1.0 &&
+                           (viewer.samplesPerPixel() == 1 || viewer.samplesSummed() >= viewer.samplesPerPixel());
+        const bool next = phase == 0 || (phase == 5 ? (refineComplete = whole) || inPhase >= kMaxRefineFrames
                                                     : inPhase >= (phase == 1 ? 10 : frames));
         if (next) {
             phaseFrames[size_t(phase)] = frame + 1;

@@ -185,7 +185,7 @@ struct Viewer::State {
         controls.directPixel = o.direct == DirectMode::pixel;
         scenePass.setMesh(rasterMesh, rasterEdgeIndices(shownMesh(), elements ? elements->frame().outlineEdges
                                                                               : patchEdgeIndices(mesh)));
-        presentPass.setSource(scenePass.colorView());
+        showSource(scenePass.colorView());
         packedMaterials = rasterMesh.textures.materials;
         for (uint32_t m = 0; m < scene.materials.size(); ++m)
             if (scene.materials[m].emits()) {
@@ -205,6 +205,7 @@ struct Viewer::State {
         info.device = context.report().name;
         info.screenshotDir = std::filesystem::absolute(o.screenshotDir).lexically_normal().string();
         info.rayOnGpu = rayOnGpu;
+        info.samplesPerPixel = std::max(o.spp, 1u);
     }
     ~State() {
         if (cmd) vkFreeCommandBuffers(context.device(), context.commandPool(), 1, &cmd);
@@ -268,6 +269,7 @@ struct Viewer::State {
     RayFrameInputs rayInputs() const {
         RayFrameInputs in;
         in.reflections = controls.reflections;
+        in.wireframe = controls.wireframe;
         in.directActive = controls.directPixel && (elements ? elements->done() : solver.done());
         in.clip = clipFromWorldNow();
         in.camera = camera.camera();
@@ -291,12 +293,22 @@ struct Viewer::State {
         return radianceFromRadiosity(vertexRadiosity(mesh, R));
     }
 
+    // The present pass's source: the scene target, or the sum of a still view's samples (--spp).
+    // Between frames only (the last one's fence is waited).
+    VkImageView shownSource = VK_NULL_HANDLE;
+    void showSource(VkImageView view) {
+        if (view == shownSource) return;
+        presentPass.setSource(view);
+        shownSource = view;
+    }
+
     void recreate() {
         rays->targetsRecreated();
         window.waitWhileMinimised();
         swapchain.recreate(window.framebufferSize());
         scenePass.resize(swapchain.extent());
-        presentPass.setSource(scenePass.colorView());
+        shownSource = VK_NULL_HANDLE;
+        showSource(scenePass.colorView());
         overlay.onSwapchainRecreated(swapchain);
         needRecreate = false;
         exposureStale = true;
@@ -370,6 +382,10 @@ bool Viewer::reflections() const { return s_->controls.reflections; }
 void Viewer::setDirectPixel(bool on) { s_->controls.directPixel = on; }
 
 double Viewer::directProgress() const { return s_->info.directProgress; }
+
+uint32_t Viewer::samplesSummed() const { return s_->rays->samplesSummed(); }
+
+uint32_t Viewer::samplesPerPixel() const { return s_->rays->samplesPerPixel(); }
 
 const std::vector<std::pair<std::string, double>>& Viewer::frameStages() const { return s_->stages; }
 
@@ -526,7 +542,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.rays->record(s.cmd, rayFrame, s.scenePass, rayIn, s.frameTimer);
         if (rayFrame.draw == RayFrame::Draw::plain) {
             const uint32_t scope = s.frameTimer.begin(s.cmd, "scene raster (GPU)");
-            s.scenePass.record(s.cmd, rayIn.clip, s.controls.wireframe, wire);
+            s.scenePass.record(s.cmd, rayFrame.rasterClip, s.controls.wireframe, wire);
             s.frameTimer.end(s.cmd, scope);
         }
         if (wantExposure) s.scenePass.recordReadback(s.cmd);
@@ -534,9 +550,12 @@ ViewReport Viewer::run(const FrameHook& hook) {
         pass.renderPass = s.swapchain.renderPass();
         pass.framebuffer = s.swapchain.framebuffer(imageIndex);
         pass.renderArea = {{0, 0}, s.swapchain.extent()};
+        // --spp at rest: the mean of the samples summed (their sum scaled by 1 / count), else the target.
+        s.showSource(rayFrame.summed ? s.rays->sum()->view() : s.scenePass.colorView());
+        const float scale = rayFrame.summed ? 1.0f / float(rayFrame.summed) : 1.0f;
         const uint32_t presentScope = s.frameTimer.begin(s.cmd, "tone map (GPU)");
         vkCmdBeginRenderPass(s.cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
-        s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure());
+        s.presentPass.record(s.cmd, s.swapchain.extent(), s.controls.exposure() * scale);
         s.frameTimer.end(s.cmd, presentScope);
         const uint32_t overlayScope = s.frameTimer.begin(s.cmd, "overlay (GPU)");
         s.overlay.record(s.cmd);
@@ -574,6 +593,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.rayPassMs = s.rays->passMilliseconds();
         s.info.rayPixels = s.rays->pixelsTraced();
         s.info.directProgress = s.rays->directProgress();
+        s.info.samplesSummed = s.rays->samplesSummed();
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.referenceExposure = autoExposure(s.scenePass.readback());
@@ -619,6 +639,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
     report.validationErrors = s.context.validationErrors();
     report.directPixel = s.controls.directPixel;
     report.directProgress = s.info.directProgress;
+    report.samplesSummed = s.info.samplesSummed;
+    report.samplesPerPixel = s.rays->samplesPerPixel();
     if (report.validationErrors > 0)
         throw Error(strf("%u Vulkan validation error(s) (printed above); no screenshot written", report.validationErrors));
     if (o.printCamera) std::printf("%s\n", s.renderCommandLine().c_str());

@@ -31,6 +31,8 @@ struct ViewReport {
     std::string device;
     bool directPixel = false;     // the L toggle at exit (--direct pixel)
     double directProgress = 0.0;  // share of the last frame's view given its per-pixel direct light (0..1)
+    uint32_t samplesPerPixel = 1;  // --spp
+    uint32_t samplesSummed = 0;    // of them, those the last frame's still view had summed (0 with --spp 1)
 };
 
 // Called once per frame after it was presented (frame index from 0, solve stopped?); returns
@@ -52,6 +54,9 @@ public:
     // light in the frame just presented (0..1; 0 while the solve runs or the camera moves).
     void setDirectPixel(bool on);
     double directProgress() const;
+    // --spp: the samples the still view has summed (0 with --spp 1), and N.
+    uint32_t samplesSummed() const;
+    uint32_t samplesPerPixel() const;
     // The frame just presented, part by part (CPU wall time and GPU timestamps, milliseconds):
     // valid inside FrameHook::afterFrame, for `luz bench view`'s profile.
     const std::vector<std::pair<std::string, double>>& frameStages() const;

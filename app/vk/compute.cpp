@@ -5,6 +5,8 @@
 #include <cstring>
 #include <vector>
 
+#include "core/error.h"
+#include "core/strings.h"
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/pipeline_layout.h"
@@ -12,11 +14,16 @@
 namespace luz::vk {
 
 ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings,
-                             uint32_t pushConstantBytes, uint32_t maxSets)
-    : device_(context.device()), bindings_(bindings), pushBytes_(pushConstantBytes) {
+                             uint32_t pushConstantBytes, uint32_t maxSets, uint32_t storageImages)
+    : device_(context.device()), bindings_(bindings), pushBytes_(pushConstantBytes), storageImages_(storageImages) {
     std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    for (uint32_t k = 0; k < bindings; ++k)
-        b[k] = {k, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    uint32_t images = 0;
+    for (uint32_t k = 0; k < bindings; ++k) {
+        const bool image = (storageImages >> k) & 1u;
+        images += image;
+        b[k] = {k, image ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    }
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = bindings;
     setInfo.pBindings = b.data();
@@ -24,11 +31,13 @@ ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> s
     VK_CHECK(vkCreateDescriptorSetLayout(device_, &setInfo, nullptr, &setLayout));
     setLayout_ = DescriptorSetLayout(device_, setLayout);
 
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, bindings * maxSets};
+    std::vector<VkDescriptorPoolSize> sizes;
+    if (bindings > images) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (bindings - images) * maxSets});
+    if (images) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, images * maxSets});
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = maxSets;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &size;
+    poolInfo.poolSizeCount = uint32_t(sizes.size());
+    poolInfo.pPoolSizes = sizes.data();
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(device_, &poolInfo, nullptr, &pool));
     pool_ = DescriptorPool(device_, pool);
@@ -45,7 +54,7 @@ ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> s
     pipeline_ = Pipeline(device_, pipeline);
 }
 
-VkDescriptorSet ComputeKernel::makeSet(std::initializer_list<const Buffer*> buffers) {
+VkDescriptorSet ComputeKernel::makeSet(std::initializer_list<KernelBinding> bindings) {
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     alloc.descriptorPool = pool_;
     alloc.descriptorSetCount = 1;
@@ -53,16 +62,29 @@ VkDescriptorSet ComputeKernel::makeSet(std::initializer_list<const Buffer*> buff
     alloc.pSetLayouts = layouts;
     VkDescriptorSet set = VK_NULL_HANDLE;
     VK_CHECK(vkAllocateDescriptorSets(device_, &alloc, &set));
-    std::vector<VkDescriptorBufferInfo> infos;
-    for (const Buffer* b : buffers) infos.push_back({b->handle(), 0, VK_WHOLE_SIZE});
-    std::vector<VkWriteDescriptorSet> writes(infos.size());
-    for (uint32_t k = 0; k < infos.size(); ++k) {
+    // Sized up front: the writes point into these.
+    std::vector<VkDescriptorBufferInfo> buffers(bindings.size());
+    std::vector<VkDescriptorImageInfo> images(bindings.size());
+    std::vector<VkWriteDescriptorSet> writes(bindings.size());
+    uint32_t k = 0;
+    for (const KernelBinding& b : bindings) {
+        const bool image = (storageImages_ >> k) & 1u;
+        if (image != (b.image != VK_NULL_HANDLE) || (!image && !b.buffer))
+            throw Error(strf("compute kernel: binding %u given a %s, the kernel has a storage %s there", k,
+                             image ? "buffer" : "image", image ? "image" : "buffer"));
         writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[k].dstSet = set;
         writes[k].dstBinding = k;
         writes[k].descriptorCount = 1;
-        writes[k].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[k].pBufferInfo = &infos[k];
+        writes[k].descriptorType = image ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        if (image) {
+            images[k] = {VK_NULL_HANDLE, b.image, VK_IMAGE_LAYOUT_GENERAL};
+            writes[k].pImageInfo = &images[k];
+        } else {
+            buffers[k] = {b.buffer->handle(), 0, VK_WHOLE_SIZE};
+            writes[k].pBufferInfo = &buffers[k];
+        }
+        ++k;
     }
     vkUpdateDescriptorSets(device_, uint32_t(writes.size()), writes.data(), 0, nullptr);
     return set;

@@ -1,6 +1,7 @@
-// A compute kernel: one pipeline whose bindings are all storage buffers (set 0, binding k), a
-// push-constant block, and descriptor sets made on demand from its own pool. Enough for every
-// solver and reduction luz runs; no descriptor indexing (lavapipe lacks it).
+// A compute kernel: one pipeline whose bindings are storage buffers (set 0, binding k), or storage
+// images where its image mask says so, a push-constant block, and descriptor sets made on demand
+// from its own pool. Enough for every solver, reduction and image pass luz runs; no descriptor
+// indexing (lavapipe lacks it).
 #pragma once
 
 #include <cstdint>
@@ -14,14 +15,25 @@ namespace luz::vk {
 
 class Context;
 
+// What a descriptor set binds at one binding: a whole storage buffer, or a storage image's view
+// (in VK_IMAGE_LAYOUT_GENERAL when the kernel runs).
+struct KernelBinding {
+    KernelBinding(const Buffer* b) : buffer(b) {}
+    KernelBinding(VkImageView v) : image(v) {}
+    const Buffer* buffer = nullptr;
+    VkImageView image = VK_NULL_HANDLE;
+};
+
 class ComputeKernel {
 public:
-    // spirv: an embedded array from shaders/CMakeLists.txt (converts to the span).
+    // spirv: an embedded array from shaders/CMakeLists.txt (converts to the span). Bit k of
+    // storageImages makes binding k a storage image.
     ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings, uint32_t pushConstantBytes,
-                  uint32_t maxSets = 8);
+                  uint32_t maxSets = 8, uint32_t storageImages = 0);
 
-    // A descriptor set binding buffers[k] (whole) at binding k.
-    VkDescriptorSet makeSet(std::initializer_list<const Buffer*> buffers);
+    // A descriptor set binding bindings[k] at binding k (a buffer where the kernel has one, an
+    // image view where it has a storage image).
+    VkDescriptorSet makeSet(std::initializer_list<KernelBinding> bindings);
     // Returns every set made so far to the pool (maxSets of them at most live at once); none may be
     // in use by work still pending. For callers that dispatch again and again (one set per call).
     void resetSets();
@@ -33,7 +45,7 @@ public:
 
 private:
     VkDevice device_;
-    uint32_t bindings_, pushBytes_;
+    uint32_t bindings_, pushBytes_, storageImages_;
     DescriptorSetLayout setLayout_;
     DescriptorPool pool_;
     PipelineLayout layout_;

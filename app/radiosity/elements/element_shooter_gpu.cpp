@@ -159,7 +159,7 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const VkDescriptorSet selectSet = m.select.makeSet(
         {&choiceBuffer, &dummy, &dummy, &dummy, &unshotBuffer, &stateBuffer, &dummy, &dummy, &dummy, &dummy, &dummy,
          &dummy, &dummy});
-    const std::initializer_list<const vk::Buffer*> bindings = {
+    const std::initializer_list<vk::KernelBinding> bindings = {
         &shooterBuffer, &receiverBuffer, &rhoBuffer,   &receivedBuffer, &compensationBuffer,
         &stateBuffer,   &rowBinding,     &coverageBinding, &polygonBuffer, &deltaBuffer,
         &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer,    &factorBuffer,

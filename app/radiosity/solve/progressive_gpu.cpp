@@ -125,7 +125,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         gpu.float64 ? vk::ComputeKernel(context, spirv_progressive_distribute_f64_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1)
                     : vk::ComputeKernel(context, spirv_progressive_distribute_comp, shared::kShootBindings, sizeof(shared::ShootPush), 1);
     vk::ComputeKernel factor(context, spirv_progressive_factor_comp, shared::kFactorBindings, sizeof(shared::FactorPush), 1);
-    std::initializer_list<const vk::Buffer*> bindings = {&patchBuffer,    &eBuffer,        &rhoBuffer,     &bBuffer,
+    std::initializer_list<vk::KernelBinding> bindings = {&patchBuffer,    &eBuffer,        &rhoBuffer,     &bBuffer,
                                                          &unshotBuffer,   &state,          &rowBuffer,     &coverageBuffer,
                                                          &polygonBuffer,  &compensationBuffer, &factorBuffer,
                                                          &partialBuffer,  &landingBuffer};

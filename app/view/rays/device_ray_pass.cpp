@@ -10,10 +10,8 @@
 #include "shared/view_rays.h"
 #include "spirv/view_ray_composite_comp.h"
 #include "spirv/view_rays_comp.h"
-#include "vk/check.h"
 #include "vk/context.h"
 #include "vk/image.h"
-#include "vk/pipeline_layout.h"
 
 namespace luz::view {
 namespace {
@@ -35,43 +33,16 @@ DeviceRayPass::DeviceRayPass(vk::Context& context, const TraceScene& scene, bool
     : hostFed_(hostFed),
       context_(context),
       triangleCount_(scene.size()),
-      steps_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2) {
+      steps_(context, spirv_view_rays_comp, shared::kViewRayBindings, sizeof(shared::ViewRayPush), 2),
+      // The composite's set: the scene target (a storage image) at binding 0, the steps' buffers after it.
+      composite_(context, spirv_view_ray_composite_comp, shared::kViewRayBindings + 1, sizeof(shared::ViewRayPush), 1,
+                 1u << shared::kViewCompositeBindingImage) {
     std::vector<uint32_t> specular(triangleCount_);
     for (uint32_t t = 0; t < triangleCount_; ++t) specular[t] = scene.materials[scene.triangleMaterial[t]].specular() ? 1u : 0u;
     specular_ = vk::deviceBufferWith(context, specular.data(), specular.size() * sizeof(uint32_t));
     count_ = vk::Buffer::hostVisible(context, sizeof(shared::ViewRayCount),
                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                                          VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-
-    const VkDevice device = context.device();
-    constexpr uint32_t kCompositeBindings = shared::kViewRayBindings + 1;
-    VkDescriptorSetLayoutBinding bindings[kCompositeBindings];
-    for (uint32_t k = 0; k < kCompositeBindings; ++k)
-        bindings[k] = {k, k == shared::kViewCompositeBindingImage ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                       1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = kCompositeBindings;
-    setInfo.pBindings = bindings;
-    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout));
-    compositeSetLayout_ = vk::DescriptorSetLayout(device, setLayout);
-    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, shared::kViewRayBindings}};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 2;
-    poolInfo.pPoolSizes = sizes;
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool));
-    compositePool_ = vk::DescriptorPool(device, pool);
-    const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shared::ViewRayPush)};
-    compositeLayout_ = vk::makePipelineLayout(device, {&setLayout, 1}, {&push, 1});
-    const vk::ShaderModule module = vk::makeShaderModule(device, spirv_view_ray_composite_comp);
-    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
-    info.layout = compositeLayout_;
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
-    composite_ = vk::Pipeline(device, pipeline);
 }
 
 void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView, uint32_t width, uint32_t height) {
@@ -89,38 +60,15 @@ void DeviceRayPass::prepare(const vk::Buffer& visibility, VkImageView colorView,
     shown_ = vk::deviceBuffer(context_, pixels * sizeof(uint32_t));
     steps_.resetSets();
     stepSet_ = steps_.makeSet({&visibility, &specular_, &list_, &count_, &cache_, &traced_, &shown_});
-    VK_CHECK(vkResetDescriptorPool(context_.device(), compositePool_, 0));
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = compositePool_;
-    alloc.descriptorSetCount = 1;
-    const VkDescriptorSetLayout layouts[1] = {compositeSetLayout_};
-    alloc.pSetLayouts = layouts;
-    VK_CHECK(vkAllocateDescriptorSets(context_.device(), &alloc, &compositeSet_));
-    const VkDescriptorImageInfo image{VK_NULL_HANDLE, colorView, VK_IMAGE_LAYOUT_GENERAL};
-    const vk::Buffer* buffers[shared::kViewRayBindings] = {&visibility, &specular_, &list_, &count_, &cache_, &traced_, &shown_};
-    VkDescriptorBufferInfo infos[shared::kViewRayBindings];
-    VkWriteDescriptorSet writes[shared::kViewRayBindings + 1]{};
-    for (uint32_t k = 0; k <= shared::kViewRayBindings; ++k) {
-        writes[k] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[k].dstSet = compositeSet_;
-        writes[k].dstBinding = k;
-        writes[k].descriptorCount = 1;
-        writes[k].descriptorType = k == 0 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        if (k == 0) {
-            writes[k].pImageInfo = &image;
-        } else {
-            infos[k - 1] = {buffers[k - 1]->handle(), 0, VK_WHOLE_SIZE};
-            writes[k].pBufferInfo = &infos[k - 1];
-        }
-    }
-    vkUpdateDescriptorSets(context_.device(), shared::kViewRayBindings + 1, writes, 0, nullptr);
+    composite_.resetSets();
+    compositeSet_ = composite_.makeSet({colorView, &visibility, &specular_, &list_, &count_, &cache_, &traced_, &shown_});
     setVisibility_ = visibility.handle(), setColor_ = colorView, width_ = width, height_ = height;
     epoch_ = 1, phase_ = 0;
 }
 
 void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                            VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                           bool complete, bool allPixels, bool onlyNew) {
+                           bool complete, bool allPixels, bool onlyNew, PixelSample sample) {
     prepare(visibility, colorView, width, height);
     if (viewChanged) epoch_ = epoch_ + 1 < (1u << 24) ? epoch_ + 1 : 1u, tracedInEpoch_ = 0;  // exact as a float below 2^24
     // A switch to every pixel starts at the sparsest pattern (a diffuse tree costs what it costs
@@ -158,7 +106,7 @@ void DeviceRayPass::record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const 
     push.mode = shared::kViewRayFinish;
     steps_.dispatch(cmd, stepSet_, &push, 1);
     stepBarrier(cmd);
-    tracer.recordListed(cmd, visibility, list_, count_, traced_, width, height, camera);
+    tracer.recordListed(cmd, visibility, list_, count_, traced_, width, height, camera, sample);
     stepBarrier(cmd);
     push.mode = shared::kViewRayScatter;
     steps_.dispatchIndirect(cmd, stepSet_, &push, count_);
@@ -193,11 +141,8 @@ void DeviceRayPass::recordComposite(VkCommandBuffer cmd, VkImage colorImage, con
                             VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, composite_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compositeLayout_, 0, 1, &compositeSet_, 0, nullptr);
-    vkCmdPushConstants(cmd, compositeLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     // The whole list of shown pixels, or (onlyNew) the tracer's list, whose dispatch covers it.
-    vkCmdDispatchIndirect(cmd, count_.handle(), push.onlyListed ? 0 : shared::kViewRayCompositeArgsOffset);
+    composite_.dispatchIndirect(cmd, compositeSet_, &push, count_, push.onlyListed ? 0 : shared::kViewRayCompositeArgsOffset);
     vk::transitionImage(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL,
                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,

@@ -47,10 +47,12 @@ public:
     // tracer's --direct pixel trees, while the camera rests); a diffuse pixel shows the Gouraud
     // radiosity until its own tree is traced. onlyNew (at rest, allPixels, the same view as the
     // last call, and the scene target not drawn since): only this frame's trees are written into
-    // the target, which holds the others. No frame may be in flight (the buffers and sets are reused).
+    // the target, which holds the others. sample: the subpixel sample the visibility buffer was
+    // drawn at (its primary rays and random numbers, as luz render's). No frame may be in flight
+    // (the buffers and sets are reused).
     void record(VkCommandBuffer cmd, GpuWhittedTracer& tracer, const vk::Buffer& visibility, VkImage colorImage,
                 VkImageView colorView, uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
-                bool complete = false, bool allPixels = false, bool onlyNew = false);
+                bool complete = false, bool allPixels = false, bool onlyNew = false, PixelSample sample = {});
     // The CPU twin's trees (view/rays/host_ray_pass), traced on the host: pixel y * width + x gets
     // radiance[k] in the scene target (SHADER_READ_ONLY_OPTIMAL before and after), the rest of the
     // target kept, by the composite step's onlyListed mode: what replaced reading the target back,
@@ -75,11 +77,7 @@ private:
 
     vk::Context& context_;
     uint32_t triangleCount_ = 0;
-    vk::ComputeKernel steps_;
-    vk::DescriptorSetLayout compositeSetLayout_;
-    vk::DescriptorPool compositePool_;
-    vk::PipelineLayout compositeLayout_;
-    vk::Pipeline composite_;
+    vk::ComputeKernel steps_, composite_;
     VkDescriptorSet stepSet_ = VK_NULL_HANDLE, compositeSet_ = VK_NULL_HANDLE;
     vk::Buffer specular_, list_, traced_, cache_, count_, shown_;
     // What the sets were made for: made again only when the targets change (a resize).

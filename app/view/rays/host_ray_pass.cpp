@@ -44,7 +44,7 @@ void HostRayPass::resize(uint32_t width, uint32_t height) {
 
 ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility,
                                        uint32_t w, uint32_t h, const Camera& camera, bool viewChanged, bool allPixels,
-                                       bool complete) {
+                                       bool complete, PixelSample sample) {
     if (visibility.size() != size_t(w) * h)
         throw Error(strf("view ray pass: visibility buffer of %zu samples for a %u x %u image", visibility.size(), w, h));
     if (w != width_ || h != height_) resize(w, h);
@@ -55,10 +55,12 @@ ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<co
     const TraceScene& scene = tracer.scene();
     auto traceAt = [&](uint32_t p, TraceStats& stats) {
         const uint32_t x = p % w, y = p / w;
-        const Ray ray = primaryRay(camera, w, h, float(x) + 0.5f, float(y) + 0.5f);
+        const Ray ray = primaryRay(camera, w, h, float(x) + sample.offset.x, float(y) + sample.offset.y);
         tracedIn_[p] = call_;
         stamp_[p] = epoch_;
-        return tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, visibility[p]), &stats, nullptr, p);
+        // Seeded as luz render's composite: pixel + sample x pixels.
+        return tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, visibility[p]), &stats, nullptr,
+                                   sample.index * w * h + p);
     };
     ReflectionPassStats out;
     kind_.assign(size_t(w) * h, Kind::none);
@@ -106,8 +108,9 @@ ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<co
 
 ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& image,
                                      std::span<const VisibilitySample> visibility, const Camera& camera,
-                                     bool viewChanged, bool allPixels, bool complete) {
-    const ReflectionPassStats out = trace(tracer, visibility, image.width, image.height, camera, viewChanged, allPixels, complete);
+                                     bool viewChanged, bool allPixels, bool complete, PixelSample sample) {
+    const ReflectionPassStats out =
+        trace(tracer, visibility, image.width, image.height, camera, viewChanged, allPixels, complete, sample);
     for (size_t p = 0; p < kind_.size(); ++p)
         if (kind_[p] != Kind::none && stamp_[p] == epoch_) image.set(uint32_t(p % width_), uint32_t(p / width_), cache_[p]);
     return out;
@@ -116,8 +119,8 @@ ReflectionPassStats HostRayPass::run(const WhittedTracer& tracer, ImageRGB& imag
 ReflectionPassStats HostRayPass::runList(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility,
                                          uint32_t width, uint32_t height, const Camera& camera, bool viewChanged,
                                          bool allPixels, bool targetCurrent, std::vector<uint32_t>& pixels,
-                                         std::vector<glm::vec4>& radiance) {
-    const ReflectionPassStats out = trace(tracer, visibility, width, height, camera, viewChanged, allPixels, false);
+                                         std::vector<glm::vec4>& radiance, PixelSample sample) {
+    const ReflectionPassStats out = trace(tracer, visibility, width, height, camera, viewChanged, allPixels, false, sample);
     pixels.clear(), radiance.clear();
     for (size_t p = 0; p < kind_.size(); ++p)
         if (kind_[p] != Kind::none && stamp_[p] == epoch_ && (!targetCurrent || tracedIn_[p] == call_))

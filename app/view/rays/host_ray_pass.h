@@ -14,6 +14,7 @@
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
 #include "render/image.h"
+#include "render/raster/subpixel.h"
 #include "render/raster/visibility.h"
 
 namespace luz::view {
@@ -29,8 +30,11 @@ public:
     // image: the Gouraud image, composited in place; visibility: its visibility buffer (one sample
     // per pixel). viewChanged: a new camera, solution or direct mode since the last call (every
     // cached tree is stale). complete: every pending tree now, whatever the budget (a screenshot).
+    // sample: the subpixel sample the visibility was drawn at (its primary rays and random numbers,
+    // as luz render's composite takes them; a new sample is a new view).
     ReflectionPassStats run(const WhittedTracer& tracer, ImageRGB& image, std::span<const VisibilitySample> visibility,
-                            const Camera& camera, bool viewChanged, bool allPixels, bool complete = false);
+                            const Camera& camera, bool viewChanged, bool allPixels, bool complete = false,
+                            PixelSample sample = {});
 
     // The diffuse trees' wall-time budget per call (default kBudgetMilliseconds): with 0, each
     // call traces one batch of kBatch pixels (tests count on it).
@@ -43,7 +47,7 @@ public:
     // Gouraud image and the trees given before) only those traced in this call.
     ReflectionPassStats runList(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility, uint32_t width,
                                 uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool targetCurrent,
-                                std::vector<uint32_t>& pixels, std::vector<glm::vec4>& radiance);
+                                std::vector<uint32_t>& pixels, std::vector<glm::vec4>& radiance, PixelSample sample = {});
 
     // Of the pixels the last call shows traced (the specular ones; every visible one with
     // allPixels), the share traced for this view (0..1; 1 when it shows none).
@@ -53,7 +57,8 @@ private:
     void resize(uint32_t width, uint32_t height);
     // Traces what this call owes the view into cache_ (see run); kind_ says which pixels it shows.
     ReflectionPassStats trace(const WhittedTracer& tracer, std::span<const VisibilitySample> visibility, uint32_t width,
-                              uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool complete);
+                              uint32_t height, const Camera& camera, bool viewChanged, bool allPixels, bool complete,
+                              PixelSample sample);
     enum class Kind : uint8_t { none, specular, diffuse };
 
     uint32_t width_ = 0, height_ = 0;

@@ -20,7 +20,8 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 
 WindowRayPass::WindowRayPass(vk::Context& context, const Scene& scene, const RenderOptions& options, bool onGpu,
                              glm::vec3 sky)
-    : context_(context), scene_(scene), options_(options), onGpu_(onGpu), sky_(sky) {
+    : context_(context), scene_(scene), options_(options), onGpu_(onGpu), sky_(sky),
+      samples_(subpixelSamples(std::max(options.spp, 1u))) {
     if (options.rayStride == 1) hostRays_.setBudgetMilliseconds(std::numeric_limits<double>::infinity());
 }
 
@@ -33,7 +34,9 @@ TraceOptions WindowRayPass::traceOptions() const {
     trace.accel = options_.accel;
     trace.sky = sky_;  // rays that leave the scene see the sky, as in luz render
     trace.directPixel = true;
-    trace.lightSamples = options_.lightSamples ? options_.lightSamples : TraceOptions::kDefaultLightSamples;
+    // Per pixel, shared out over its --spp samples as luz render does.
+    trace.lightSamples = lightSamplesPerSubpixelSample(
+        options_.lightSamples ? options_.lightSamples : TraceOptions::kDefaultLightSamples, uint32_t(samples_.size()));
     return trace;
 }
 
@@ -45,12 +48,56 @@ void WindowRayPass::reset() {
     traceScene_.reset();
     cornersPatch_.reset(), cornersDirect_.reset();
     passComplete_ = deviceTargetCurrent_ = hostTargetCurrent_ = false;
-    passViewChanged_ = true;
+    passViewChanged_ = sumStale_ = true;
 }
 
 void WindowRayPass::targetsRecreated() {
     passComplete_ = deviceTargetCurrent_ = hostTargetCurrent_ = false;
-    passViewChanged_ = true;
+    passViewChanged_ = sumStale_ = true;
+}
+
+void WindowRayPass::advanceSample(const RayFrameInputs& in, bool directNow, bool cameraMoved, VkExtent2D extent,
+                                  RayFrame& out) {
+    const bool antialias = samples_.size() > 1 && !in.wireframe;
+    const bool sameImage = antialias && !cameraMoved && !sumStale_ && in.reflections == sumReflections_ &&
+                           directNow == sumDirect_ && in.wireframe == sumWireframe_;
+    sumStale_ = false;
+    sumReflections_ = in.reflections, sumDirect_ = directNow, sumWireframe_ = in.wireframe;
+    sumPending_ = false;
+    if (!sameImage) {
+        if (sample_ != 0) passViewChanged_ = true;  // the target was drawn at another sample
+        sample_ = summed_ = 0;
+        targetWhole_ = false;
+    } else if (targetWhole_ && summed_ == sample_) {
+        // The target holds sample_ whole: summed before anything is drawn this frame, then the
+        // next sample is drawn and traced from its own raster (a new view for the passes).
+        sumPending_ = true, sumFirst_ = summed_ == 0;
+        ++summed_;
+        if (sample_ + 1 < samples_.size()) {
+            ++sample_;
+            targetWhole_ = false;
+            passViewChanged_ = true;
+        }
+    }
+    out.rasterClip = jitteredClipFromWorld(in.clip, samples_[sample_].offset, extent.width, extent.height);
+    out.summed = summed_;
+}
+
+RayFrame WindowRayPass::plainFrame(RayFrame out) {
+    passComplete_ = false;  // the plain scene pass draws the target
+    if (samples_.size() > 1 && summed_ == samples_.size()) {
+        out.draw = RayFrame::Draw::keep;  // every sample summed: nothing more to draw
+        return out;
+    }
+    targetWhole_ = true;  // once this frame's draw is done
+    return out;
+}
+
+void WindowRayPass::recordPendingSum(VkCommandBuffer cmd, ScenePass& scenePass) {
+    if (!sumPending_) return;
+    if (!sum_) sum_ = std::make_unique<SubpixelSum>(context_, scenePass.extent());
+    sum_->recordAdd(cmd, scenePass, sumFirst_);
+    sumPending_ = false;
 }
 
 const std::vector<glm::vec3>& WindowRayPass::corners(bool direct, const PatchMesh& shown, const TraceRadianceFn& radiance) {
@@ -86,13 +133,19 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
                                 const TraceRadianceFn& radiance, ScenePass& scenePass, FrameStages& stages) {
     RayFrame out;
     passMs_ = 0.0, directProgress_ = 0.0;
-    if (!in.reflections && !in.directActive) return out;
-    auto t0 = Clock::now();
-    // --direct pixel's image only at rest (the camera where the last ray pass left it, the same
+    // --direct pixel's image only at rest (the camera where the last frame left it, the same
     // solution): a moving camera shows the radiosity, its mirrors and glass traced with it
-    // (--direct patch's trees, a fifth of the cost on mirror_glass).
+    // (--direct patch's trees, a fifth of the cost on mirror_glass). A move while no pass ran
+    // reaches the next one that runs (its cache is behind the view).
     const bool cameraMoved = in.clip != lastClip_;
+    lastClip_ = in.clip;
+    passViewChanged_ = passViewChanged_ || cameraMoved;
     const bool directNow = in.directActive && !cameraMoved && !solutionStale_;
+    const VkExtent2D e = scenePass.extent();
+    advanceSample(in, directNow, cameraMoved, e, out);
+    const PixelSample sample = samples_[sample_];
+    if (!in.reflections && !in.directActive) return plainFrame(out);
+    auto t0 = Clock::now();
     if (solutionStale_) cornersPatch_.reset(), cornersDirect_.reset();
     const bool radianceStale = solutionStale_ || directNow != directShown_;
     if (!traceScene_) {
@@ -109,18 +162,13 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     if (gpuTracer_) gpuTracer_->setDirectPixel(directNow);
     if (cpuTracer_) cpuTracer_->setDirectPixel(directNow);
     stages.emplace_back("trace scene update (CPU)", msSince(t0));
-    // Changes while no pass ran reach the next one that runs (its cache is behind the view).
-    passViewChanged_ = passViewChanged_ || radianceStale || cameraMoved;
-    lastClip_ = in.clip;
+    passViewChanged_ = passViewChanged_ || radianceStale;
     // A camera at rest: every pixel's direct light, a budgeted share a frame. Either pass runs
     // only where it has something to trace: a scene without specular surfaces draws the plain
     // scene pass while the camera moves, reflections on or not.
     out.allPixels = directNow;
     const bool traceNeeded = (in.reflections && traceHasSpecular_) || out.allPixels;
-    if (!traceNeeded) {
-        passComplete_ = false;  // the plain scene pass draws the target
-        return out;
-    }
+    if (!traceNeeded) return plainFrame(out);
     if (passComplete_ && !passViewChanged_ && passCompleteAllPixels_ == out.allPixels) {
         out.draw = RayFrame::Draw::keep;
         directProgress_ = out.allPixels ? (onGpu_ ? deviceRays_->progress() : hostRays_.progress()) : 0.0;
@@ -140,13 +188,13 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     // only what changed, not the whole image. (A separate raster with the readback and upload of
     // the image took 55-100 ms of a 1280 x 720 frame on lavapipe, docs/view.md.)
     const auto tRays = Clock::now();
-    const VkExtent2D e = scenePass.extent();
     if (!hostTrees_) hostTrees_ = std::make_unique<DeviceRayPass>(context_, *traceScene_, true);
     const bool redraw = passViewChanged_ || !hostTargetCurrent_;
     if (redraw) {
         t0 = Clock::now();
         context_.submitAndWait("view raster + visibility for the CPU ray pass", [&](VkCommandBuffer c) {
-            scenePass.recordWithVisibility(c, in.clip);
+            recordPendingSum(c, scenePass);  // the last sample, before this raster replaces it
+            scenePass.recordWithVisibility(c, out.rasterClip);
             scenePass.recordVisibilityReadback(c);
         });
         stages.emplace_back("raster + visibility readback (wall)", msSince(t0));
@@ -154,11 +202,12 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     t0 = Clock::now();
     const ReflectionPassStats pass = hostRays_.runList(*cpuTracer_, scenePass.visibilityReadback(), e.width, e.height,
                                                        in.camera, passViewChanged_, out.allPixels, !redraw, hostPixels_,
-                                                       hostRadiance_);
+                                                       hostRadiance_, sample);
     passViewChanged_ = false;
     hostTargetCurrent_ = true;
     passComplete_ = !out.allPixels || hostRays_.progress() >= 1.0;  // specular pixels: all, every run
     passCompleteAllPixels_ = out.allPixels;
+    targetWhole_ = passComplete_;  // once this frame's trees are written
     stages.emplace_back("ray pass (CPU)", msSince(t0));
     passMs_ = msSince(tRays);
     pixels_ = pass.tracedPixels;
@@ -170,6 +219,7 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
 void WindowRayPass::record(VkCommandBuffer cmd, const RayFrame& frame, ScenePass& scenePass, const RayFrameInputs& in,
                            vk::GpuTimer& timer) {
     const VkExtent2D e = scenePass.extent();
+    recordPendingSum(cmd, scenePass);  // the target's whole sample, before this frame draws into it
     if (frame.draw == RayFrame::Draw::plain) {
         deviceTargetCurrent_ = hostTargetCurrent_ = false;  // the caller draws the plain scene pass
     } else if (frame.draw == RayFrame::Draw::hostTrees) {
@@ -182,12 +232,13 @@ void WindowRayPass::record(VkCommandBuffer cmd, const RayFrame& frame, ScenePass
         // At rest the target keeps the last frame's composite and gets only the new trees.
         if (!frame.onlyNew) {
             const uint32_t scope = timer.begin(cmd, "scene raster + visibility (GPU)");
-            scenePass.recordWithVisibility(cmd, in.clip);
+            scenePass.recordWithVisibility(cmd, frame.rasterClip);
             timer.end(cmd, scope);
         }
         const uint32_t scope = timer.begin(cmd, "ray pass (GPU)");
         deviceRays_->record(cmd, *gpuTracer_, scenePass.visibilityBuffer(), scenePass.colorImage(), scenePass.colorView(),
-                            e.width, e.height, in.camera, passViewChanged_, false, frame.allPixels, frame.onlyNew);
+                            e.width, e.height, in.camera, passViewChanged_, false, frame.allPixels, frame.onlyNew,
+                            samples_[sample_]);
         timer.end(cmd, scope);
         passViewChanged_ = false;
         deviceTargetCurrent_ = frame.allPixels;
@@ -200,6 +251,7 @@ void WindowRayPass::finished(const RayFrame& frame, double rayGpuMs, FrameStages
     directProgress_ = frame.allPixels ? deviceRays_->progress() : 0.0;
     passComplete_ = deviceRays_->progress() >= 1.0;
     passCompleteAllPixels_ = frame.allPixels;
+    targetWhole_ = passComplete_;
     passMs_ = std::max(rayGpuMs, 0.0);
     stages.emplace_back("ray pass stride", double(deviceRays_->stride()));
 }
@@ -212,6 +264,10 @@ std::optional<ImageRGB> WindowRayPass::complete(const RayFrameInputs& in, const 
     const bool allPixels = directShown_ && in.directActive;
     const bool traced = (in.reflections && traceHasSpecular_) || allPixels;
     const bool changed = passViewChanged_ || lastClip_ != in.clip;
+    if (samples_.size() > 1 && !in.wireframe) {
+        const bool direct = sumDirect_ && in.directActive;  // the mode the last frame showed
+        return completeSamples(in, rasterMesh, sceneDiagonal, scenePass, (in.reflections && traceHasSpecular_) || direct);
+    }
     if (!traced) return std::nullopt;
     if (cpuTracer_ && !onGpu_) {
         const VkExtent2D e = scenePass.extent();
@@ -234,6 +290,39 @@ std::optional<ImageRGB> WindowRayPass::complete(const RayFrameInputs& in, const 
         deviceTargetCurrent_ = allPixels;
     }
     return std::nullopt;  // the target holds it: the caller reads it back
+}
+
+ImageRGB WindowRayPass::completeSamples(const RayFrameInputs& in, const RasterMesh& rasterMesh, float sceneDiagonal,
+                                        ScenePass& scenePass, bool traced) {
+    const VkExtent2D e = scenePass.extent();
+    const uint32_t n = uint32_t(samples_.size());
+    SampleSum sum;
+    sum.reset(e.width, e.height);
+    // The samples the frames summed, if they are of this very image (nothing changed since the
+    // last frame's plan), read back as they stand: luz render's running sum after as many.
+    uint32_t first = 0;
+    const bool current = lastClip_ == in.clip && !sumStale_ && in.reflections == sumReflections_ &&
+                         in.wireframe == sumWireframe_;
+    if (current && summed_ > 0 && sum_) {
+        context_.submitAndWait("view readback (sample sum)", [&](VkCommandBuffer c) { scenePass.recordReadback(c, sum_->image()); });
+        const ImageRGB sofar = scenePass.readback();
+        sum.rgb = sofar.rgb;
+        sum.emitter = sofar.emitterMask;
+        first = summed_;
+    }
+    // The rest by luz render's own loop (render/antialiased_image.h) on this pass's tracers, in
+    // the mode the last frame showed.
+    if (first < n) {
+        if (!screenshotRaster_ || screenshotRaster_->width() != e.width || screenshotRaster_->height() != e.height)
+            screenshotRaster_ = std::make_unique<GouraudRaster>(context_, e.width, e.height);
+        screenshotRaster_->upload(rasterMesh);
+        AntialiasedImage passes;
+        addSubpixelSamples(context_, *screenshotRaster_, in.camera, sceneDiagonal,
+                           std::span<const PixelSample>(samples_).subspan(first), traced ? cpuTracer_.get() : nullptr,
+                           traced ? gpuTracer_.get() : nullptr, sum, passes);
+        // The target now lags the frames' state only in what they redraw anyway.
+    }
+    return sum.mean(n);
 }
 
 }  // namespace luz::view

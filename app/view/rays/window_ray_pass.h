@@ -6,6 +6,10 @@
 // and the pass that runs, the device's (view/rays/device_ray_pass) or the CPU twin's
 // (view/rays/host_ray_pass, its trees written into the scene target through the device pass's composite
 // step), each tracing a budgeted share a frame and drawing nothing more once the view is complete.
+// With --spp N it also antialiases the still view: once the target holds a whole sample, that
+// sample goes into the sum (view/subpixel_sum.h) and the next subpixel sample is drawn and traced
+// in the same budgeted way, the window showing the mean of the samples summed, until all N are:
+// then luz render's --spp N image.
 #pragma once
 
 #include <cstdint>
@@ -24,11 +28,13 @@
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "raytrace/whitted_gpu.h"
+#include "render/antialiased_image.h"
 #include "render/image.h"
 #include "render/raster/gouraud_raster.h"
 #include "scene/scene.h"
 #include "view/rays/device_ray_pass.h"
 #include "view/rays/host_ray_pass.h"
+#include "view/subpixel_sum.h"
 
 namespace luz::vk {
 class Context;
@@ -48,6 +54,7 @@ using TraceRadianceFn = std::function<std::vector<glm::vec3>(bool direct, std::v
 
 struct RayFrameInputs {
     bool reflections = false;   // the panel's toggle
+    bool wireframe = false;     // the patch outlines over the plain scene pass
     bool directActive = false;  // --direct pixel (L) and the solve done
     glm::mat4 clip{1.0f};       // the camera's clip-from-world (a new one: the view moved)
     Camera camera;
@@ -59,6 +66,10 @@ struct RayFrame {
     Draw draw = Draw::plain;  // plain: the caller draws the scene pass; keep: nothing, the target is whole
     bool allPixels = false;   // every visible pixel traced (--direct pixel at rest)
     bool onlyNew = false;     // device: the target holds this view's composite; only the new trees
+    glm::mat4 rasterClip{1.0f};  // what the scene pass draws with: the camera's, shifted to the sample
+    // The window shows the sum of `summed` whole samples (the present pass scales it by 1 / summed)
+    // instead of the scene target; 0: the target.
+    uint32_t summed = 0;
 };
 
 class WindowRayPass {
@@ -67,7 +78,7 @@ public:
     WindowRayPass(vk::Context& context, const Scene& scene, const RenderOptions& options, bool onGpu, glm::vec3 sky);
 
     // A new solution is shown (both radiances stale).
-    void solutionChanged() { solutionStale_ = true; }
+    void solutionChanged() { solutionStale_ = sumStale_ = true; }
     // A new mesh or new emitter strengths: the trace scene and all built on it are made again.
     void reset();
     // The scene target was made again (a resize): nothing of it is current.
@@ -94,9 +105,22 @@ public:
     size_t pixelsTraced() const { return pixels_; }
     double directProgress() const { return directProgress_; }  // share of the view given its direct light
     bool onGpu() const { return onGpu_; }
+    // --spp: the samples of this still view summed so far (0..N), and N.
+    uint32_t samplesSummed() const { return summed_; }
+    uint32_t samplesPerPixel() const { return uint32_t(samples_.size()); }
+    const SubpixelSum* sum() const { return sum_.get(); }
 
 private:
     TraceOptions traceOptions() const;
+    // The still view's sampling before a frame's plan: a changed image starts again at sample 0; a
+    // whole sample in the target is summed (at the start of the frame's work) and the next begins.
+    void advanceSample(const RayFrameInputs& in, bool directNow, bool cameraMoved, VkExtent2D extent, RayFrame& out);
+    // A plain frame (the scene pass only): drawn, unless every sample of the still view is summed.
+    RayFrame plainFrame(RayFrame out);
+    void recordPendingSum(VkCommandBuffer cmd, ScenePass& scenePass);
+    // The screenshot with --spp N: the sum so far and the samples it lacks, by luz render's own loop.
+    ImageRGB completeSamples(const RayFrameInputs& in, const RasterMesh& rasterMesh, float sceneDiagonal,
+                             ScenePass& scenePass, bool traced);
     const std::vector<glm::vec3>& corners(bool direct, const PatchMesh& shown, const TraceRadianceFn& radiance);
     void makeTraceScene(bool direct, const PatchMesh& shown, std::span<const float> emissionScale,
                         const TraceRadianceFn& radiance);
@@ -128,6 +152,15 @@ private:
     bool hostTargetCurrent_ = false;      // the target holds this view's raster and the host trees given
     double passMs_ = 0.0, directProgress_ = 0.0;
     size_t pixels_ = 0;
+    // --spp N (N > 1): the still view's subpixel samples.
+    std::vector<PixelSample> samples_;
+    std::unique_ptr<SubpixelSum> sum_;
+    uint32_t sample_ = 0;       // the sample the scene target is drawn and traced at
+    uint32_t summed_ = 0;       // samples in the sum (0..N): 0, 1, .. sample_ (+1 once it is summed)
+    bool targetWhole_ = false;  // the target holds sample_ whole (every tree it shows traced)
+    bool sumPending_ = false, sumFirst_ = false;  // the target to be summed at the start of the frame's work
+    bool sumStale_ = true;      // the sum's image changed: solution, mesh, emitters or targets
+    bool sumReflections_ = false, sumDirect_ = false, sumWireframe_ = false;  // what the sum's image shows
 };
 
 }  // namespace luz::view

@@ -80,6 +80,8 @@ void buildPanel(const PanelInfo& info, PanelControls& c) {
         ImGui::Checkbox("per-pixel direct light (L)", &c.directPixel);
         if (c.directPixel && !info.solveDone) ImGui::TextUnformatted("  after the solve; radiosity shown now");
         else if (c.directPixel) ImGui::Text("  %.0f %% of the view traced (at rest)", 100.0 * info.directProgress);
+        if (info.samplesPerPixel > 1)
+            ImGui::Text("%u of %u samples per pixel (at rest)", info.samplesSummed, info.samplesPerPixel);
         ImGui::Checkbox(info.elements ? "element wireframe" : "patch wireframe", &c.wireframe);
         ImGui::Checkbox("auto exposure", &c.autoExposure);
         ImGui::SliderFloat("stops", &c.exposureStops, -kExposureStops, kExposureStops, "%+.1f");

@@ -26,6 +26,8 @@ struct PanelInfo {
     size_t rayPixels = 0;                   // pixels the reflection pass replaced, last frame
     bool solveDone = false;                 // --direct pixel's shadow rays wait for the solve
     double directProgress = 0.0;            // share of the view's pixels given their direct light (0..1)
+    uint32_t samplesPerPixel = 1;           // --spp
+    uint32_t samplesSummed = 0;             // of them, summed for the still view
     std::vector<std::string> emitterNames;  // emissive materials, in emissionScale order
     size_t elements = 0;                    // --subdivide-threshold: the elements shown (0: patches)
 };

@@ -1,0 +1,48 @@
+// luz view's antialiasing while the camera rests (--spp N, docs/view.md): the running sum of the
+// view's whole subpixel samples (render/raster/subpixel.h), each added once the scene target holds
+// it complete, so that after k samples the window shows sum / k and after N exactly luz render's
+// --spp N image (render/antialiased_image: the same samples, added in the same order, in float,
+// then scaled by 1 / N).
+#pragma once
+
+#include <cstdint>
+
+#include <vulkan/vulkan.h>
+
+#include "render/image.h"
+#include "vk/compute.h"
+#include "vk/image.h"
+
+namespace luz::vk {
+class Context;
+}
+
+namespace luz::view {
+
+class ScenePass;
+
+class SubpixelSum {
+public:
+    SubpixelSum(vk::Context& context, VkExtent2D extent);
+    void resize(VkExtent2D extent);  // no frame may be in flight; the sum starts again
+
+    // Records: the scene target (SHADER_READ_ONLY_OPTIMAL before and after, holding one whole
+    // sample) added into the sum, which it starts when `first`. The sum ends in
+    // SHADER_READ_ONLY_OPTIMAL for the present pass and readbacks.
+    void recordAdd(VkCommandBuffer cmd, ScenePass& scenePass, bool first);
+
+    VkImage image() const { return sum_.handle(); }
+    VkImageView view() const { return sum_.view(); }
+    bool started() const { return started_; }  // a sum was recorded since the last resize
+
+private:
+    vk::Context& context_;
+    VkExtent2D extent_{};
+    vk::ComputeKernel kernel_;
+    vk::Image sum_;
+    VkImageView setFor_ = VK_NULL_HANDLE, setScene_ = VK_NULL_HANDLE;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    bool started_ = false;
+};
+
+}  // namespace luz::view
