@@ -14,25 +14,18 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
-#include "radiosity/elements/element_display.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
-#include "radiosity/mesh/vertex_radiosity.h"
-#include "raytrace/light/indirect_light.h"
 #include "raytrace/light/mirror_lights.h"
-#include "raytrace/trace_textures.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/antialiased_image.h"
+#include "render/solution_image.h"
 #include "render/output/atomic_file.h"
 #include "render/camera_math.h"
-#include "render/composite.h"
-#include "render/composite_gpu.h"
 #include "render/output/exr_io.h"
-#include "render/raster/gouraud_raster.h"
 #include "render/output/image_fit.h"
 #include "render/output/png_io.h"
-#include "render/raster/raster_mesh.h"
 #include "render/output/tonemap.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
@@ -169,7 +162,6 @@ int runRender(const RenderOptions& optionsIn) {
         else log::info(why);
     }
     RadiositySolution solution;
-    ElementDisplay display;  // the elements' Gouraud mesh, when there are elements
     if (radiosityDevice == Device::gpu) {
         if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
             settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
@@ -239,30 +231,6 @@ int runRender(const RenderOptions& optionsIn) {
         checkPhysicalBounds(solution.elements->elementRadiosity, solution.bound, solution.result.errorBound,
                             scene.source.string(), solverLabel, "element");
 
-    // With elements, the Gouraud mesh is theirs, T-junctions mended (radiosity/elements/element_display.h).
-    const PatchMesh& shaded = solution.elements ? display.mesh : mesh;
-    // --direct pixel: the patches (elements) show B without the direct light their first shot
-    // received; the ray pass adds each pixel's own (raytrace/light/indirect_light.h).
-    std::vector<glm::dvec3> shownPatches, shownElements;
-    if (directPixel) {
-        t0 = Clock::now();
-        IndirectLightStats split;
-        if (solution.elements)
-            shownElements = radiosityWithoutDirect(scene, solution.elements->elements.mesh,
-                                                   solution.elements->elementRadiosity,
-                                                   solution.elements->elementEmission,
-                                                   solution.elements->elementMirroredShot, options.hemicube, &split);
-        else
-            shownPatches = radiosityWithoutDirect(scene, mesh, solution.result.radiosity, solution.emission,
-                                                  solution.mirroredShot, options.hemicube, &split);
-        stats.seconds["indirect"] = since(t0);
-        log::info(strf("--direct pixel: the direct light of %zu emitting %s taken out of the solution (%.3f s)",
-                       split.emitters, solution.elements ? "elements" : "patches", since(t0)));
-    }
-    const std::vector<glm::dvec3>& patchB = directPixel && !solution.elements ? shownPatches : solution.result.radiosity;
-    const std::vector<glm::dvec3>* elementB = solution.elements ? (directPixel ? &shownElements
-                                                                             : &solution.elements->elementRadiosity)
-                                                                : nullptr;
     if (solution.elements) {
         const ElementSolution& e = *solution.elements;
         stats.elements = e.elements.size();
@@ -272,66 +240,35 @@ int runRender(const RenderOptions& optionsIn) {
                        (unsigned long long)e.rowsMade, (unsigned long long)e.regatherRows));
     }
 
-    // Gouraud raster on the Vulkan device.
-    t0 = Clock::now();
-    if (solution.elements) display = elementDisplay(solution.elements->elements, *elementB);
-    const auto vertexB = solution.elements ? display.vertexRadiosity : vertexRadiosity(mesh, patchB);
-    // Textured patches are shown as irradiance x texel reflectance (raster_mesh.h), in the ray pass too.
-    std::vector<glm::dvec3> vertexH;
-    if (!solution.elements) vertexH = texturedVertexIrradiance(mesh, patchB);
-    else if (!shaded.texturing.empty())
-        vertexH = elementDisplay(solution.elements->elements, patchIrradiance(solution.elements->elements.mesh, *elementB))
-                      .vertexRadiosity;
-    RasterMesh rasterMesh = makeRasterMesh(scene, shaded, vertexB, vertexH);
-    rasterMesh.background = glm::vec3(float(sky));  // pixels that see no surface see the sky
-    GouraudRaster raster(context, width, height);
-    raster.upload(rasterMesh);
-    const double rasterSetupSeconds = since(t0);
-
-    // The view-dependent passes once per subpixel sample (render/antialiased_image.h): the raster
-    // pass, then the ray pass over the same geometry, from the raster pass's visibility buffer,
-    // shaded with the interpolated radiosity: on the device with --device gpu, else its CPU twin.
-    AntialiasOptions aa;
-    aa.samplesPerPixel = options.spp;
+    // The view-dependent passes (render/solution_image.h): the Gouraud raster pass and the ray pass
+    // at each subpixel sample, the ray pass on the device where the plan puts it, else its CPU twin.
+    SolutionImageOptions imageOptions;
+    imageOptions.directPixel = directPixel;
+    imageOptions.rayPass = rayPass;
+    imageOptions.rayPassOnDevice = plan.reflections == Device::gpu;
+    imageOptions.spp = options.spp;
+    imageOptions.lightSamples = options.lightSamples;
+    imageOptions.maxDepth = options.maxDepth;
+    imageOptions.minWeight = options.minWeight;
+    imageOptions.accel = options.accel;
+    imageOptions.sky = sky;
+    imageOptions.hemicube = options.hemicube;
+    const SolutionImage solved = renderSolutionImage(context, scene, mesh, solution, camera, width, height, imageOptions);
+    const AntialiasedImage& drawn = solved.drawn;
+    if (directPixel) stats.seconds["indirect"] = solved.indirectSeconds;
     stats.spp = options.spp;
-    std::optional<TraceScene> traceScene;
-    if (rayPass) {
-        TraceOptions& trace = aa.traceOptions;
-        trace.maxDepth = options.maxDepth;
-        trace.minWeight = options.minWeight;
-        trace.accel = options.accel;
-        trace.sky = glm::vec3(float(sky));
-        trace.directPixel = directPixel;
-        // --light-samples is per pixel: its shadow rays are shared out over the pixel's subpixel
-        // samples, which then also stratify the direct light over the pixel's area.
-        const uint32_t perPixel = options.lightSamples ? options.lightSamples : TraceOptions::kDefaultLightSamples;
-        trace.lightSamples = lightSamplesPerSubpixelSample(perPixel, options.spp);
-        stats.lightSamples = directPixel ? trace.lightSamples * options.spp : 0;
-        const auto sceneStart = Clock::now();
-        traceScene.emplace(makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB)));
-        if (!traceScene->shading.empty())
-            log::info(strf("ray pass: %zu of %u triangles with shading normals (%.1f KiB), found in %.3f s",
-                           traceScene->shading.normals.size() / 3, traceScene->size(),
-                           double(traceScene->shading.normals.size() * sizeof(glm::vec3) +
-                                  traceScene->shading.triangleFirst.size() * sizeof(uint32_t)) / 1024.0,
-                           since(sceneStart)));
-        addTraceTextures(*traceScene, scene, shaded, vertexH);
-        traceScene->lights = scene.lights;  // highlights at specular hits (nothing built without lights)
-        aa.trace = &*traceScene;
-        aa.rayPassOnDevice = plan.reflections == Device::gpu;
-    }
-    const AntialiasedImage drawn = renderAntialiased(context, raster, camera, scene.bounds.diagonal(), aa);
+    stats.lightSamples = directPixel ? solved.trace.lightSamples * options.spp : 0;
     ImageRGB image = drawn.image;
     if (drawn.gpuRasterSeconds >= 0.0) stats.gpuRasterSeconds = drawn.gpuRasterSeconds;
-    stats.seconds["render"] = rasterSetupSeconds + drawn.rasterSeconds + contextSeconds;
+    stats.seconds["render"] = solved.rasterSetupSeconds + drawn.rasterSeconds + contextSeconds;
     stats.seconds["antialiasing"] = drawn.extraSeconds;
     if (options.spp > 1)
         log::info(strf("--spp %u: the raster and ray passes at %u points of each pixel (box filter); samples 2..%u "
                        "took %.3f s", options.spp, options.spp, options.spp, drawn.extraSeconds));
 
     if (rayPass) {
-        const TraceOptions& trace = aa.traceOptions;
-        const bool onGpu = aa.rayPassOnDevice;
+        const TraceOptions& trace = solved.trace;
+        const bool onGpu = imageOptions.rayPassOnDevice;
         const ReflectionPassStats& pass = drawn.rays;
         stats.seconds["reflections"] = pass.seconds;
         stats.reflectionPixels = pass.specularPixels;
