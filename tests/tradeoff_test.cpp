@@ -1,6 +1,6 @@
 // `luz bench tradeoff --quick`: the trade study's smoke run. The CSV has its columns and one row
 // per configuration, every error is finite, the error against the path-traced reference falls as
-// the mesh is refined, and the Pareto front is not empty.
+// the mesh is refined and as the direct light is taken per pixel, and the Pareto front is not empty.
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -39,19 +39,21 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     for (size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
     for (const char* name : {"scene", "group", "device", "solver", "precision", "patches", "hemicube", "tolerance",
                              "seconds", "mre", "rel_rmse", "rel_rmse_corrected", "ref_noise_rel_rmse", "mean_ratio",
-                             "pareto"})
+                             "pareto", "direct", "light_samples", "spp"})
         ASSERT_TRUE(column.count(name)) << name;
     std::vector<std::vector<std::string>> rows;
     while (std::getline(in, line)) {
         rows.push_back(split(line));
         ASSERT_EQ(rows.back().size(), header.size()) << line;
     }
-    ASSERT_EQ(rows.size(), 8u);  // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row
+    // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row, two --direct pixel rows
+    ASSERT_EQ(rows.size(), 10u);
     // A cached reference is reused: a second run finds it (and is quicker, not checked).
     EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp_area.exr"));
     auto value = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column[name]]); };
     size_t onFront = 0;
-    double coarse = -1.0, fine = -1.0;
+    double coarse = -1.0, fine = -1.0, coarsePixel = -1.0, coarsePatch = -1.0;
+    size_t directRows = 0;
     for (const auto& row : rows) {
         for (const char* name : {"seconds", "mre", "rel_rmse", "rel_rmse_corrected"}) {
             EXPECT_TRUE(std::isfinite(value(row, name))) << name;
@@ -61,6 +63,16 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
         // Adaptive subdivision: the elements outnumber the patches they refine.
         if (row[column["group"]] == "adaptive") EXPECT_GT(value(row, "elements"), value(row, "patches"));
         else EXPECT_EQ(value(row, "elements"), value(row, "patches"));
+        // --direct pixel rows are exactly the direct group's (luz render's image); the rest --direct patch.
+        const bool pixel = row[column["direct"]] == "pixel";
+        EXPECT_EQ(pixel, row[column["group"]] == "direct");
+        if (pixel) {
+            ++directRows;
+            EXPECT_EQ(row[column["light_samples"]], "4");
+            if (row[column["spp"]] == "1") coarsePixel = value(row, "rel_rmse_corrected");
+        }
+        if (row[column["group"]] == "grid" && row[column["hemicube"]] == "16" && row[column["max_patches"]] == "60")
+            coarsePatch = value(row, "rel_rmse_corrected");
         if (row[column["group"]] == "grid" && row[column["hemicube"]] == "32") {
             if (row[column["max_patches"]] == "60") coarse = value(row, "rel_rmse_corrected");
             if (row[column["max_patches"]] == "240") fine = value(row, "rel_rmse_corrected");
@@ -71,6 +83,12 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     ASSERT_GE(fine, 0.0);
     // 60 -> 240 patches halves the patch edge; measured 0.43 -> 0.23 against this 64-sample reference.
     EXPECT_LT(fine, 0.8 * coarse);
+    // The direct light by shadow rays on the same 60 patches and hemicube 16: no longer smeared over
+    // the coarse patches; measured 0.53 -> 0.29.
+    EXPECT_EQ(directRows, 2u);
+    ASSERT_GE(coarsePixel, 0.0);
+    ASSERT_GE(coarsePatch, 0.0);
+    EXPECT_LT(coarsePixel, 0.8 * coarsePatch);
 }
 
 }  // namespace

@@ -20,18 +20,15 @@
 #include "metrics/image_error.h"
 #include "metrics/patch_error.h"
 #include "pathtrace/path_tracer.h"
-#include "radiosity/elements/element_display.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
-#include "radiosity/mesh/vertex_radiosity.h"
 #include "render/output/atomic_file.h"
-#include "render/composite.h"
 #include "render/output/exr_io.h"
-#include "render/raster/gouraud_raster.h"
 #include "render/output/png_io.h"
 #include "render/output/tonemap.h"
-#include "render/raster/raster_mesh.h"
+#include "render/solution_image.h"
+#include "raytrace/light/sky_light.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
 
@@ -51,7 +48,7 @@ double processCpuSeconds() {
 }
 
 struct Config {
-    std::string group;  // grid | solver | tolerance | precision
+    std::string group;  // grid | adaptive | solver | tolerance | precision | direct
     uint32_t maxPatches = 2000;
     uint32_t hemicube = 128;
     Solver solver = Solver::progressive;
@@ -60,6 +57,12 @@ struct Config {
     bool f64 = false;
     std::string preset;  // draft | default | high where the row is that preset
     double threshold = 0.0;  // --subdivide-threshold (group adaptive): patches and elements
+    // The image (render/solution_image.h): --direct patch (the radiosity's own image: every group
+    // but direct) or pixel (group direct: luz render's default), its light samples per pixel and
+    // subpixel samples.
+    bool directPixel = false;
+    uint32_t lightSamples = TraceOptions::kDefaultLightSamples;
+    uint32_t spp = 1;
 };
 
 struct Row {
@@ -90,9 +93,11 @@ std::filesystem::path defaultCacheDir() {
     return (ec ? std::filesystem::path("build") : exe.parent_path()) / "out" / "reference";
 }
 
-// The whole pipeline a `luz render` runs after loading: mesh, form factors, solve, vertex
-// radiosity, Gouraud raster, the ray pass where something is specular.
-Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& scene, const Camera& camera,
+// The whole pipeline a `luz render` runs after loading: mesh, form factors, solve, then its
+// view-dependent passes (render/solution_image.h: the --direct pixel split, the Gouraud raster, the
+// ray pass where something is specular or with --direct pixel, each subpixel sample), on the CPU
+// twins of the ray pass as luz render's --device auto puts them on lavapipe.
+Measured runPipeline(vk::Context& context, const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
                      const Config& c) {
     Measured m;
     const auto t0 = Clock::now();
@@ -100,24 +105,25 @@ Measured runPipeline(vk::Context& context, GouraudRaster& raster, const Scene& s
     MeshingOptions meshing;
     meshing.maxPatches = c.maxPatches;
     m.mesh = meshScene(scene, meshing);
+    const RenderOptions defaults;
     RadiositySettings s;
     s.solver = c.solver;
     s.hemicube = c.hemicube;
     s.solve.tolerance = c.tolerance;
     s.matrixBudgetBytes = uint64_t(2) << 30;
     s.elements.subdivision.threshold = c.threshold;
+    s.sky.radiance = skyRadianceFor(scene, defaults.sky);  // as luz render: only scenes with no light
     m.solution = c.gpu ? solveRadiosityGpu(context, scene, m.mesh, s, c.f64).solution : solveRadiosityCpu(scene, m.mesh, s);
     const auto t1 = Clock::now();
-    // With elements, the image is drawn on them (T-junctions mended), as luz render does.
-    ElementDisplay display;
-    if (m.solution.elements) display = elementDisplay(m.solution.elements->elements, m.solution.elements->elementRadiosity);
-    const PatchMesh& shaded = m.solution.elements ? display.mesh : m.mesh;
-    const auto vertexB = m.solution.elements ? display.vertexRadiosity : vertexRadiosity(m.mesh, m.solution.result.radiosity);
-    m.image = raster.render(makeRasterMesh(scene, shaded, vertexB), camera, scene.bounds.diagonal());
-    if (std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& x) { return x.specular(); })) {
-        const TraceScene trace = makeTraceScene(scene, shaded, radianceFromRadiosity(vertexB));
-        compositeReflections(m.image, trace, camera, TraceOptions{});
-    }
+    SolutionImageOptions image;
+    image.directPixel = c.directPixel;
+    image.rayPass = c.directPixel ||
+                    std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& x) { return x.specular(); });
+    image.spp = c.spp;
+    image.lightSamples = c.lightSamples;
+    image.sky = s.sky.radiance;
+    image.hemicube = c.hemicube;
+    m.image = renderSolutionImage(context, scene, m.mesh, m.solution, camera, width, height, image).drawn.image;
     m.imageSeconds = since(t1);
     m.seconds = since(t0);
     m.cpuSeconds = processCpuSeconds() - cpu0;
@@ -168,8 +174,15 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         Config c;
         c.group = group, c.maxPatches = patches, c.hemicube = hemicube, c.solver = solver, c.tolerance = tolerance;
         c.gpu = onGpu, c.f64 = f64;
-        // The rows that are luz render's presets (as applyQualityPreset sets them, solver default).
-        if (group == "grid" && solver == Solver::progressive && tolerance == 1e-3 && !onGpu) {
+        out.push_back(c);
+    };
+    // The rows with luz render's --direct pixel image: light samples per pixel and subpixel samples.
+    // The presets' rows (as applyQualityPreset sets them, solver, light samples and spp default).
+    auto direct = [&](uint32_t patches, uint32_t hemicube, uint32_t lightSamples, uint32_t spp) {
+        Config c;
+        c.group = "direct", c.maxPatches = patches, c.hemicube = hemicube;
+        c.directPixel = true, c.lightSamples = lightSamples, c.spp = spp;
+        if (lightSamples == TraceOptions::kDefaultLightSamples && spp == kDefaultSpp) {
             for (auto [q, name] : {std::pair{Quality::draft, "draft"}, {Quality::standard, "default"}, {Quality::high, "high"}}) {
                 RenderOptions r;
                 r.quality = q;
@@ -190,6 +203,8 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         add("solver", 240, 32, Solver::jacobi, 1e-3);
         add("tolerance", 240, 32, Solver::progressive, 1e-1);
         if (gpu) add("precision", 60, 16, Solver::jacobi, 1e-3, true, false);
+        direct(60, 16, 4, 1);
+        direct(60, 16, 4, 2);
         return out;
     }
     // Patch count x hemicube resolution, progressive refinement on the CPU (luz render's default
@@ -220,6 +235,14 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         add("tolerance", 2000, 128, Solver::progressive, t);
         add("tolerance", 2000, 128, Solver::jacobi, t);
     }
+    // --direct pixel (luz render's default image): light samples per pixel at the presets' meshes,
+    // then subpixel samples (the pixel's light samples shared out over them) at the default mesh.
+    for (auto [p, h] : {std::pair{500u, 64u}, {2000u, 128u}, {8000u, 128u}})
+        for (uint32_t l : {1u, 4u, 16u, 64u}) direct(p, h, l, 1);
+    for (uint32_t spp : {2u, 4u, 8u}) direct(2000, 128, 16, spp);
+    direct(2000, 128, 64, 4);
+    direct(500, 64, 16, 4);
+    direct(8000, 128, 16, 4);
     // float vs double: the GPU solvers (lavapipe here); the CPU solvers are double only.
     if (gpu) {
         for (bool f64 : {false, true}) {
@@ -257,10 +280,12 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
         std::ofstream out(tmp);
         out << "scene,group,preset,device,solver,precision,max_patches,patches,hemicube,tolerance,iterations,converged,"
                "runs,cpu_seconds,seconds,form_factor_seconds,solve_seconds,image_seconds,mre,rel_rmse,rel_rmse_corrected,"
-               "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto,subdivide_threshold,elements\n";
+               "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto,subdivide_threshold,elements,direct,"
+               "light_samples,spp\n";
         for (const Row& r : rows) {
             const ImageError& e = r.error;
-            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%g,%zu\n",
+            out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%g,%zu,"
+                        "%s,%u,%u\n",
                         r.scene.c_str(), r.config.group.c_str(), r.config.preset.c_str(),
                         csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver),
                         !r.config.gpu || r.config.f64 ? "double" : "float",  // the CPU solvers are double
@@ -269,7 +294,8 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
                         e.meanRelativeError, e.relativeRmse, e.relativeNoiseCorrectedRmse,
                         e.referenceMean > 0 ? e.referenceNoiseRmse / e.referenceMean : 0.0, e.referenceNoiseMre, e.meanRatio,
                         r.patchErrorMax >= 0 ? strf("%.3g", r.patchErrorMax).c_str() : "", r.pareto ? 1 : 0,
-                        r.config.threshold, r.elements);
+                        r.config.threshold, r.elements, r.config.directPixel ? "pixel" : "patch",
+                        r.config.directPixel ? r.config.lightSamples : 0u, r.config.spp);
         }
         if (!out) throw std::runtime_error("write failed");
     });
@@ -297,14 +323,14 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
         std::erase_if(configs, [&](const Config& c) { return std::find(o.groups.begin(), o.groups.end(), c.group) == o.groups.end(); });
     std::vector<Row> rows;
     const auto start = Clock::now();
-    std::printf("| scene | group | preset | device | solver | precision | patches | elements | hemicube | tolerance | CPU s | wall s | MRE | "
-                "rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| scene | group | preset | device | solver | precision | patches | elements | hemicube | tolerance | direct | light "
+                "samples | spp | CPU s | wall s | MRE | rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio "
+                "|\n|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& scenePath : o.scenes) {
         const Scene scene = loadScene(scenePath);
         const Camera camera = chooseCamera(scene, "");
         const uint32_t height = imageHeight(camera, width, 0);
         const Reference ref = loadOrRenderReference(scene, camera, width, height, samples, o.cacheDir);
-        GouraudRaster raster(context, width, height);
         const size_t first = rows.size();
         // Gaussian elimination on the tolerance rows' patches and hemicube: the per-patch error of
         // an iterative solve against the exact solution of the same discrete system.
@@ -318,7 +344,7 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
             std::vector<double> times, cpuTimes;
             Measured m;
             do {
-                m = runPipeline(context, raster, scene, camera, c);
+                m = runPipeline(context, scene, camera, width, height, c);
                 times.push_back(m.seconds);
                 cpuTimes.push_back(m.cpuSeconds);
             } while (times.size() < 3 && m.cpuSeconds < 1.0);
@@ -342,7 +368,8 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                     d.solver = Solver::direct;
                     d.gpu = false;
                     d.threshold = 0.0;  // the patches' exact solution (on the patches, not elements)
-                    exactB = runPipeline(context, raster, scene, camera, d).solution.result.radiosity;
+                    d.directPixel = false, d.spp = 1;  // the solution is what is compared
+                    exactB = runPipeline(context, scene, camera, width, height, d).solution.result.radiosity;
                 }
                 if (exactB.size() == m.solution.result.radiosity.size())
                     row.patchErrorMax = comparePatchRadiosity(m.solution.result.radiosity, exactB, m.mesh).maxAbsoluteError;
@@ -355,15 +382,18 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                 for (size_t k = 0; k < diff.rgb.size(); ++k) diff.rgb[k] = 4.0f * std::abs(m.image.rgb[k] - ref.radiance.rgb[k]);
                 const std::string name = strf("%s_%zu_%s_%u_%u_%g%s%s", row.scene.c_str(), rows.size(), solverName(c.solver),
                                               c.maxPatches, c.hemicube, c.tolerance, c.gpu ? (c.f64 ? "_gpu64" : "_gpu32") : "",
-                                              c.threshold > 0 ? strf("_t%g", c.threshold).c_str() : "");
+                                              c.threshold > 0 ? strf("_t%g", c.threshold).c_str() : "") +
+                                         (c.directPixel ? strf("_pixel%u_spp%u", c.lightSamples, c.spp) : std::string());
                 writePng(o.dumpDir / (name + ".png"), width, height, toneMapSrgb8(m.image, exposure));
                 writePng(o.dumpDir / (name + "_diff.png"), width, height, toneMapSrgb8(diff, exposure));
                 if (rows.size() == first) writePng(o.dumpDir / (row.scene + "_reference.png"), width, height, toneMapSrgb8(ref.radiance, exposure));
             }
             rows.push_back(row);
-            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %zu | %u | %g | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n", row.scene.c_str(),
-                        c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
-                        !c.gpu || c.f64 ? "double" : "float", row.patches, row.elements, c.hemicube, c.tolerance, row.cpuSeconds, row.seconds,
+            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %zu | %u | %g | %s | %s | %u | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n",
+                        row.scene.c_str(), c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
+                        !c.gpu || c.f64 ? "double" : "float", row.patches, row.elements, c.hemicube, c.tolerance,
+                        c.directPixel ? "pixel" : "patch", c.directPixel ? std::to_string(c.lightSamples).c_str() : "-", c.spp,
+                        row.cpuSeconds, row.seconds,
                         row.error.meanRelativeError, row.error.relativeNoiseCorrectedRmse,
                         row.error.referenceNoiseRmse / std::max(row.error.referenceMean, 1e-30), row.error.meanRatio);
             std::fflush(stdout);
