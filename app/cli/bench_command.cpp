@@ -122,8 +122,8 @@ int runTradeoffBenchFromArgs(const std::vector<std::string>& args) {
             for (size_t at = 0; at <= list.size();) {
                 const size_t comma = std::min(list.find(',', at), list.size());
                 const std::string g = list.substr(at, comma - at);
-                if (g != "grid" && g != "adaptive" && g != "solver" && g != "tolerance" && g != "precision")
-                    throw UsageError("bench tradeoff --groups: '" + g + "' is not grid, adaptive, solver, tolerance or precision");
+                if (g != "grid" && g != "adaptive" && g != "solver" && g != "tolerance" && g != "precision" && g != "direct")
+                    throw UsageError("bench tradeoff --groups: '" + g + "' is not grid, adaptive, solver, tolerance, precision or direct");
                 o.groups.push_back(g);
                 at = comma + 1;
             }
