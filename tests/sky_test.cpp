@@ -8,8 +8,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/problem.h"
 #include "radiosity/solve/radiosity_gpu.h"
 #include "raytrace/light/sky_light.h"
 #include "raytrace/trace_scene.h"
@@ -100,6 +102,50 @@ TEST(Sky, BoxOnAPlaneShadowsThePlaneAndItsTopSeesTheSky) {
         EXPECT_LT(near, 0.9 * far) << name;
         EXPECT_LT(far, lone * 1.001) << name;  // never brighter than the open sky makes it
         EXPECT_GT(far, 0.9 * lone) << name;
+    }
+}
+
+// The sky seen in a mirror, where F_i,sky comes from rays (elements, rows beyond the memory budget:
+// no hemicube rows to take it from). A horizontal plate beside a vertical mirror whose lower edge
+// lies in the plate's plane: the plate's mirror image is coplanar with it and unseen, so every ray
+// the mirror turns back leaves the scene. A lossless mirror (metallic 1, base colour 1) therefore
+// leaves the plate the whole sky, F_sky = 1, where rays that stop at the mirror give it less; a
+// mirror of k_r = 0.5 gives it f + 0.5 (1 - f), f the fraction the plain rays see (the same rays).
+// The problem's first shot carries it (rho pi L F_sky).
+TEST(Sky, RaysFollowMirrorsToTheSky) {
+    const glm::vec3 c{float(kRho)};
+    auto mirror = [](float kr) {
+        test::GltfMesh m;
+        m.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
+        m.indices = {0, 1, 2, 0, 2, 3};
+        m.baseColor = glm::vec3(kr);
+        m.metallic = 1.0f;
+        m.roughness = 0.0f;
+        return m;
+    };
+    for (const float kr : {1.0f, 0.5f}) {
+        const Scene scene = sceneFrom(kr == 1.0f ? "sky_mirror_rays_1" : "sky_mirror_rays_05",
+                                      {test::quadY(0.2f, -0.4f, 1.0f, 0.4f, 0.0f, true, c), mirror(kr)}, {});
+        MeshingOptions m;
+        m.patchSize = 0.2f;
+        const PatchMesh mesh = meshScene(scene, m);
+        const auto paths = makeSpecularPaths(scene, mesh, SpecularPathOptions{});
+        ASSERT_TRUE(paths);
+        const SkyLight plain = computeSkyLight(scene, mesh, SkyOptions{kSky});
+        const SkyLight followed = computeSkyLight(scene, mesh, SkyOptions{kSky}, paths.get());
+        const RadiosityProblem problem = radiosityProblem(scene, mesh, DirectLightOptions{}, nullptr, SkyOptions{kSky});
+        size_t plates = 0;
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            if (mesh.patches[i].normal.y < 0.99f) continue;  // the plate's patches
+            ++plates;
+            const double f = plain.fraction[i];
+            EXPECT_LT(f, 0.97) << "patch " << i << ": the mirror hides part of its sky from plain rays";
+            const double expected = kr == 1.0f ? 1.0 : f + 0.5 * (1.0 - f);
+            EXPECT_NEAR(followed.fraction[i], expected, 2e-3) << "k_r " << kr << ", patch " << i;
+            EXPECT_NEAR(problem.emission[i].x, kRho * std::numbers::pi * kSky * followed.fraction[i], 1e-6)  // rho in float
+                << "k_r " << kr << ", patch " << i;
+        }
+        EXPECT_GE(plates, 8u);
     }
 }
 

@@ -101,7 +101,7 @@ double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, dou
         const Material& m = scene_.materials[mesh_.patches[patch].material];
         const bool dielectric = m.dielectricWeight > 0.0f;
         if (!front && !dielectric) continue;  // the back of an opaque surface: absorbed, as in the hemicube
-        if (front && keepsOwnCells(patch)) deposit[patch] += dff * double(luminance(b.weight));
+        if (front && keepsOwnCells(patch) && !deposit.empty()) deposit[patch] += dff * double(luminance(b.weight));
         if (!specular(patch) || b.depth >= options_.maxDepth) continue;
 
         // The same k_r, k_t and directions as the ray pass (whitted_cpu.cpp): about the interpolated

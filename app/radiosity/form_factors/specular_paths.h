@@ -60,7 +60,8 @@ public:
     bool transmits(uint32_t p) const { return transmits_[p] != 0; }
 
     // Follows the ray eye + t dir (a cell's centre direction) through specular surfaces, adding
-    // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side). Returns
+    // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side; an
+    // empty deposit: only the sky's share is wanted). Returns
     // the part that left the scene (the sky's share of the cell); the rest of dff was absorbed by
     // specular or back faces or cut by depth or weight. rays: incremented per ray cast.
     double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,

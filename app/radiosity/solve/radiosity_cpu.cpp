@@ -90,8 +90,15 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
                                   std::span<const double> surfaceView) {
     RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
     if (sky.radiance > 0.0) {
-        const SkyLight light =
-            surfaceView.empty() ? computeSkyLight(scene, mesh, sky) : skyLightFromView(mesh, sky, surfaceView);
+        // Rays (no hemicube rows to take it from) follow mirrors and glass as the rows do, cut by
+        // the same --max-depth and --min-weight as the lights' mirror images.
+        SpecularPathOptions specular;
+        specular.maxDepth = options.mirrorBounces;
+        specular.minWeight = options.minWeight;
+        const std::shared_ptr<const SpecularPaths> paths =
+            surfaceView.empty() ? makeSpecularPaths(scene, mesh, specular) : nullptr;
+        const SkyLight light = surfaceView.empty() ? computeSkyLight(scene, mesh, sky, paths.get())
+                                                   : skyLightFromView(mesh, sky, surfaceView);
         for (size_t i = 0; i < problem.size(); ++i)
             problem.emission[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.fraction[i]);
         if (skyStats) *skyStats = light.stats;

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "radiosity/form_factors/specular_paths.h"
 #include "raytrace/accel/accel.h"
 #include "raytrace/light/direct_light.h"
 
@@ -60,7 +61,8 @@ double areaMean(const PatchMesh& mesh, const std::vector<double>& v) {
 
 }  // namespace
 
-SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options) {
+SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options,
+                         const SpecularPaths* specular) {
     SkyLight out;
     if (!(options.radiance > 0.0)) return out;
     const auto start = std::chrono::steady_clock::now();
@@ -84,7 +86,7 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
             for (uint32_t p = 0; p < points.size(); ++p) {
                 const glm::vec3 origin = offsetRayOrigin(points[p].point, n, scale);
                 const float ox = hash01(uint32_t(i), p, 0), oy = hash01(uint32_t(i), p, 1);
-                uint32_t open = 0;
+                double open = 0.0;  // rays (their weights, through specular surfaces) that leave the scene
                 for (uint32_t y = 0; y < d; ++y)
                     for (uint32_t x = 0; x < d; ++x) {
                         // Malley: a uniform point on the unit disc lifted to the hemisphere is
@@ -93,10 +95,14 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
                         const float radius = std::sqrt(u1), phi = 2.0f * std::numbers::pi_v<float> * u2;
                         const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
                         const glm::vec3 dir = radius * std::cos(phi) * t + radius * std::sin(phi) * b + z * n;
-                        ++cast;
-                        if (!caster.anyHit(Ray{origin, dir, 0.0f, kRayInfinity}, counters)) ++open;
+                        if (specular) {
+                            open += specular->followCell(origin, dir, 1.0, {}, cast);
+                        } else {
+                            ++cast;
+                            if (!caster.anyHit(Ray{origin, dir, 0.0f, kRayInfinity}, counters)) open += 1.0;
+                        }
                     }
-                visible += double(points[p].weight) * double(open) / double(d * d);
+                visible += double(points[p].weight) * open / double(d * d);
             }
             out.fraction[i] = std::clamp(visible, 0.0, 1.0);
         }

@@ -28,6 +28,8 @@
 
 namespace luz {
 
+class SpecularPaths;
+
 struct SkyOptions {
     double radiance = 0.0;          // L; 0: no sky
     uint32_t pointsPerSide = 4;     // patchSamples' k: up to k^2 points on a patch
@@ -52,8 +54,13 @@ struct SkyLight {
 // punctual light, else 0 (a lit scene gets no sky).
 double skyRadianceFor(const Scene& scene, double requested);
 
-// Nothing is traced when options.radiance is 0.
-SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options);
+// Nothing is traced when options.radiance is 0. specular: the mesh's mirrors and glass (extended
+// form factors, radiosity/form_factors/specular_paths.h), or null: then a ray that meets any
+// surface sees no sky. With it, a ray that meets a specular surface goes on through it as the
+// hemicube's cells do (k_r, Fresnel, --max-depth, --min-weight), and the part that leaves the
+// scene counts, weighted: the sky seen in a mirror, as in the rows made by hemicubes.
+SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options,
+                         const SpecularPaths* specular = nullptr);
 // F_i,sky = 1 - surfaceView[i], each patch's hemicube row sum (clamped to [0, 1]); nothing when
 // options.radiance is 0. Throws luz::Error on a size mismatch.
 SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView);
