@@ -368,14 +368,18 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     uvec4 savedShadow = shadowWork;
     vec3 origin = rayOffsetOrigin(point, normal, offsetScale);
     uint n = params.direct.y;
+    // --spp: this sample's slot of its pixel's one set per emitter (and per cosine and sky set).
+    uint slots = max(params.share.y, 1u), slot = params.share.x % slots;
     vec3 sum = vec3(0.0);
     uint m = params.direct.z == 0u ? 0u : directBsdfSamples(n);
     uint sampleIndex = 0u;
     for (uint e = 0u; e < params.direct.z; ++e) {
         EmitterRange range = emitters[e];
-        for (uint k = 0u; k < n; ++k, ++sampleIndex) {
-            vec2 uv = directEmitterStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                    directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        uint rotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+        for (uint j = 0u; j < n; ++j) {
+            uint f = directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
+            vec2 uv = directEmitterStratum(f, n * slots, directRandom(pixel, shadingPoint, s, 0u),
+                                           directRandom(pixel, shadingPoint, s, 1u));
             float u = uv.x;
             EmitterEntry entry = emitterEntries[pickEmitterEntry(range, u)];
             uint t = entry.triangle;
@@ -387,13 +391,16 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
             ++directWork.x;
             if (!shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)) sum += term;
         }
+        sampleIndex += n * slots;
     }
     // The cosine rays (MIS with the area samples): the emitter each one hits first adds its share.
     // Closest hits through the pass's accelerator; their counters go to directWork too.
     uvec4 savedWork = work;
-    for (uint k = 0u; k < m; ++k, ++sampleIndex) {
-        vec2 uv = directStratum(k, m, directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                directRandom(pixel, shadingPoint, sampleIndex, 1u));
+    uint cosineRotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+    for (uint j = 0u; j < m; ++j) {
+        uint f = directSharedIndex(j, slot, slots, cosineRotation), s = sampleIndex + f;
+        vec2 uv = directSharedStratum(f, m, slots, directRandom(pixel, shadingPoint, s, 0u),
+                                      directRandom(pixel, shadingPoint, s, 1u));
         vec3 dir = directCosineDirection(normal, uv.x, uv.y);
         ++directWork.x;
         Hit hit = closestHit(prepareRay(origin, dir, 0.0, kInfinity));
@@ -406,6 +413,7 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
         vec3 radiance = emitterEntries[range.first].radiance.rgb;
         sum += directEmitterTerm(point, normal, y, normalize(cross(p1 - p0, p2 - p0)), radiance, range.area, n, m);
     }
+    sampleIndex += m * slots;
     directWork.y += work.z - savedWork.z;
     work = savedWork;
     for (uint l = 0u; l < params.counts.y; ++l) {  // punctual lights: exact, one ray each
@@ -419,9 +427,11 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     }
     if (params.sky.rgb != vec3(0.0)) {
         uint open = 0u;
-        for (uint k = 0u; k < n; ++k, ++sampleIndex) {
-            vec2 uv = directStratum(k, n, directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                    directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        uint rotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+        for (uint j = 0u; j < n; ++j) {
+            uint f = directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
+            vec2 uv = directSharedStratum(f, n, slots, directRandom(pixel, shadingPoint, s, 0u),
+                                          directRandom(pixel, shadingPoint, s, 1u));
             ++directWork.x;
             if (!shadowBvhOccluded(origin, directCosineDirection(normal, uv.x, uv.y), kInfinity)) ++open;
         }

@@ -59,7 +59,7 @@ bool WhittedTracer::traces(uint32_t triangle) const {
 
 glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, TraceStats& stats,
                                std::vector<TraceSegment>* path, bool* seesEmitter, const RayHit* firstHit,
-                               uint32_t pixel) const {
+                               uint32_t pixel, LightShare share) const {
     // The tree is linear in its leaves: the result is the sum over every hit of (product of the k's
     // on the way down) x I_local there, so a stack of pending rays with their weights is enough.
     glm::vec3 sum(0.0f);
@@ -108,7 +108,7 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
                 const float u = hit.u + 1e-4f * (1.0f / 3.0f - hit.u), v = hit.v + 1e-4f * (1.0f / 3.0f - hit.v);
                 const glm::vec3 at = (1.0f - u - v) * p0 + u * p1 + v * p2;
                 ShadowStats shadow;
-                direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow) * float(1.0 / 3.14159265358979323846);
+                direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow, share) * float(1.0 / 3.14159265358979323846);
                 ++stats.directPoints;
                 stats.directShadowRays += shadow.shadowRays;
                 stats.directShadowTests += shadow.triangleTests;
@@ -216,12 +216,12 @@ glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector
 }
 
 glm::vec3 WhittedTracer::traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats,
-                                      std::vector<TraceSegment>* path, uint32_t pixel) const {
+                                      std::vector<TraceSegment>* path, uint32_t pixel, LightShare share) const {
     std::vector<Pending> stack;
     stack.reserve(std::min(options_.maxDepth, 64u) + 2);
     TraceStats local;
     ++local.primaryRays;
-    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit, pixel);
+    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit, pixel, share);
     if (stats) *stats += local;
     return radiance;
 }

@@ -95,9 +95,10 @@ public:
                        uint32_t pixel = 0) const;
     // The same tree when the primary ray's first hit is known already (the visibility buffer):
     // `firstHit` is taken as the primary ray's hit, which is not cast and not counted in stats.rays
-    // (only in primaryRays); every ray after it is.
+    // (only in primaryRays); every ray after it is. share: which part of the pixel's one set of
+    // light samples this subpixel sample draws (--spp; every slot passes the same pixel).
     glm::vec3 traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats = nullptr,
-                           std::vector<TraceSegment>* path = nullptr, uint32_t pixel = 0) const;
+                           std::vector<TraceSegment>* path = nullptr, uint32_t pixel = 0, LightShare share = {}) const;
     // One primary ray per pixel centre, rows in parallel (TBB); the image does not depend on the
     // thread count. emitterMask marks pixels whose primary ray hits the front of an emitter.
     ImageRGB traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats = nullptr) const;
@@ -121,7 +122,7 @@ private:
         SegmentKind kind;
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
-                    bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0) const;
+                    bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0, LightShare share = {}) const;
     // Sum of the unshadowed lights' highlights at a specular hit (facing: unit geometric normal on
     // the viewer's side, which offsets the shadow rays; shading: the normal the lobe is about;
     // specular: k_r there).

@@ -190,8 +190,9 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
     params.weights = glm::vec4(options_.minWeight, offsetScale_, kShadowRayEnd, 0.0f);
     params.sky = glm::vec4(options_.sky, 0.0f);
     params.direct = glm::uvec4(directOn_ ? 1u : 0u, std::max(options_.lightSamples, 1u),
-                               uint32_t(emitters_.ranges.size()), sample.index * width * height);
+                               uint32_t(emitters_.ranges.size()), directSeedBase(sample, width * height));
     params.subpixel = glm::vec4(sample.offset, 0.0f, 0.0f);
+    params.share = glm::uvec4(directSlot(sample), directSlots(sample), 0u, 0u);
     return params;
 }
 

@@ -74,8 +74,10 @@ ReflectionPassStats compositeReflectionsFromVisibility(const WhittedTracer& trac
     ReflectionPassStats out;
     std::vector<TraceStats> rowStats(image.height);
     std::vector<size_t> rowPixels(image.height, 0), rowSpecular(image.height, 0);
-    // Sample k of a pixel seeds its numbers with pixel + k x pixels (sample 0: the pixel's own).
-    const uint32_t seedBase = sample.index * image.width * image.height;
+    // The samples of one set (--spp) seed their numbers with the pixel's own index and take their
+    // slots of its light samples; a sample on its own (count 1) seeds pixel + index x pixels.
+    const uint32_t seedBase = directSeedBase(sample, image.width * image.height);
+    const LightShare share{directSlot(sample), directSlots(sample)};
     tbb::parallel_for(uint32_t(0), image.height, [&](uint32_t y) {
         for (uint32_t x = 0; x < image.width; ++x) {
             const VisibilitySample& s = visibility[size_t(y) * image.width + x];
@@ -83,7 +85,7 @@ ReflectionPassStats compositeReflectionsFromVisibility(const WhittedTracer& trac
             const Ray ray = primaryRay(camera, image.width, image.height, float(x) + sample.offset.x,
                                        float(y) + sample.offset.y);
             image.set(x, y, tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, s), &rowStats[y], nullptr,
-                                                seedBase + y * image.width + x));
+                                                seedBase + y * image.width + x, share));
             ++rowPixels[y];
             if (scene.materials[scene.triangleMaterial[s.triangle]].specular()) ++rowSpecular[y];
         }

@@ -31,7 +31,8 @@ ReflectionPassStats compositeReflections(ImageRGB& image, const TraceScene& scen
 // visible triangle is specular are replaced; the primary rays are not cast (stats count them in
 // primaryRays, not in rays).
 // sample: where in each pixel the raster pass took the visibility buffer (GouraudRaster::draw's
-// subpixel), which the primary rays pass through, and the seed of the direct light's numbers.
+// subpixel), which the primary rays pass through, the seed of the direct light's numbers and the
+// part of the pixel's light samples it draws (PixelSample::count).
 ReflectionPassStats compositeReflectionsFromVisibility(ImageRGB& image, std::span<const VisibilitySample> visibility,
                                                        const TraceScene& scene, const Camera& camera,
                                                        const TraceOptions& options, PixelSample sample = {});

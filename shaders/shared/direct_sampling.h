@@ -62,10 +62,14 @@ LUZ_FN uint directHash(uint v) {
     return (word >> 22u) ^ word;
 }
 
+// 32 random bits for (pixel, shading point, sample, dimension).
+LUZ_FN uint directBits(uint pixel, uint point, uint sampleIndex, uint dimension) {
+    return directHash(pixel ^ directHash(point * 0x9e3779b9u ^ directHash(sampleIndex * 4u + dimension)));
+}
+
 // A number in [0, 1) for (pixel, shading point, sample, dimension): 24 bits, exact in float.
 LUZ_FN float directRandom(uint pixel, uint point, uint sampleIndex, uint dimension) {
-    uint h = directHash(pixel ^ directHash(point * 0x9e3779b9u ^ directHash(sampleIndex * 4u + dimension)));
-    return float(h >> 8u) * (1.0f / 16777216.0f);
+    return float(directBits(pixel, point, sampleIndex, dimension) >> 8u) * (1.0f / 16777216.0f);
 }
 
 // Sample k of n in the unit square, stratified (jittered grid when n is a square, else 1D strata).
@@ -80,6 +84,50 @@ LUZ_FN vec2 directStratum(uint k, uint n, float r0, float r1) {
 // triangles come (the patch mesh's, piece by piece over the surface); the second is free. A 2D grid
 // here would stratify within one triangle only, and an emitter is meshed into many.
 LUZ_FN vec2 directEmitterStratum(uint k, uint n, float r0, float r1) { return vec2((float(k) + r0) / float(n), r1); }
+
+// ---- --spp N: one stratified set per pixel, shared out over its subpixel samples.
+// The N subpixel samples of a pixel (its `slots`) draw from one stratified set of n x N points per
+// emitter (and per set of cosine or sky rays), n per sample, instead of N independent sets of n:
+// where the samples see about the same point (all but edge pixels) their average is then an
+// n N-point stratified estimate, not the mean of N n-point ones (docs/antialiasing.md measured the
+// latter losing the emitter's stratification). This is interleaved sampling (Keller & Heidrich
+// 2001, "Interleaved Sampling"): one well-distributed set partitioned among neighbouring samples.
+// The partition: the n N strata form n coarse strata of N fine ones each; the sample in `slot`
+// takes fine stratum (slot + rotation) mod N of every coarse stratum, so each sample's subset is
+// itself stratified (one point per coarse stratum, like a set of n) and the union over the slots is
+// every fine stratum exactly once. `rotation` is the pixel's own random number in [0, N) (a
+// Cranley-Patterson rotation of the slots, 1976): it makes the fine offset a sample takes uniform,
+// so each sample's own estimate is unbiased too, which matters at edge pixels, where the samples
+// see different surfaces and no average over slots happens. With N = 1 every function below is
+// the single-sample one above, bit for bit (the same strata, numbers and order).
+
+// The pixel's rotation of the slots for the set that starts at sampleIndex (dimension 2, which
+// no point of any set draws): uniform in [0, slots).
+LUZ_FN uint directSlotRotation(uint pixel, uint point, uint sampleIndex, uint slots) {
+    return slots > 1u ? directBits(pixel, point, sampleIndex, 2u) % slots : 0u;
+}
+
+// The fine stratum (of n x slots) that point j (of n) of the sample in `slot` takes: one in each of
+// the n coarse strata, all at the same rotated offset.
+LUZ_FN uint directSharedIndex(uint j, uint slot, uint slots, uint rotation) {
+    return j * slots + (slot + rotation) % slots;
+}
+
+// Fine stratum f of n x slots in the unit square (the cosine and sky rays). When n and slots are
+// both squares (a^2, b^2; --spp 4 with 4 or 16 rays a sample) the strata nest: a jittered grid of
+// side a b whose coarse a x a cells hold b x b fine ones each, f = coarse x slots + fine, so each
+// sample's n points form a jittered a x a grid on their own. Otherwise directStratum's layout of
+// all n x slots (a grid when that is a square, else strata along the first coordinate).
+LUZ_FN vec2 directSharedStratum(uint f, uint n, uint slots, float r0, float r1) {
+    uint a = uint(sqrt(float(n)) + 0.5f);
+    uint b = uint(sqrt(float(slots)) + 0.5f);
+    if (slots > 1u && a * a == n && b * b == slots) {
+        uint coarse = f / slots, fine = f % slots;
+        float side = float(a * b);
+        return vec2((float((coarse % a) * b + fine % b) + r0) / side, (float((coarse / a) * b + fine / b) + r1) / side);
+    }
+    return directStratum(f, n * slots, r0, r1);
+}
 
 // A uniform point of triangle (p0, p1, p2) from (a, b) in the unit square (area preserving).
 LUZ_FN vec3 directTrianglePoint(vec3 p0, vec3 p1, vec3 p2, float a, float b) {

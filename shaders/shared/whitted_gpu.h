@@ -102,9 +102,11 @@ struct WhittedParams {
                            // z: where shadow rays end, as a fraction of the way to a point light (kShadowRayEnd)
     vec4 sky;              // rgb: the radiance a ray that leaves the scene returns (the uniform sky; 0: black)
     uvec4 direct;          // x: 1 for --direct pixel, y: light samples per emitter, z: emitters; w: the
-                           // subpixel sample's seed base (its index x pixels, render/raster/subpixel.h)
+                           // subpixel sample's seed base (directSeedBase, render/raster/subpixel.h)
     vec4 subpixel;         // xy: where in its pixel the primary ray passes (pixels from the top-left
                            // corner; 0.5, 0.5: the centre), as the raster pass drew the visibility buffer
+    uvec4 share;           // x: the sample's slot in its pixel's set of light samples, y: the set's
+                           // slots (directSlot, directSlots; 0 of 1: a set of its own)
 };
 
 // Push constants: the range of the pixel list this dispatch covers (the host splits big lists
@@ -128,7 +130,7 @@ LUZ_NAMESPACE_END
 #ifdef __cplusplus
 static_assert(sizeof(luz::shared::WhittedMaterial) == 80);
 static_assert(sizeof(luz::shared::WhittedLight) == 80);
-static_assert(sizeof(luz::shared::WhittedParams) == 240);
+static_assert(sizeof(luz::shared::WhittedParams) == 256);
 static_assert(sizeof(luz::shared::WhittedPixelCounters) == 64);
 static_assert(sizeof(luz::shared::WhittedPush) == 8);
 #endif

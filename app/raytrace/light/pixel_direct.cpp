@@ -79,16 +79,21 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
 }
 
 glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& normal, uint32_t pixel,
-                                       uint32_t shadingPoint, ShadowStats& stats) const {
+                                       uint32_t shadingPoint, ShadowStats& stats, LightShare share) const {
     const glm::vec3 origin = offsetRayOrigin(point, normal, offsetScale_);
     const uint32_t n = options_.lightSamples;
+    const uint32_t slots = std::max(share.slots, 1u), slot = share.slot % slots;
     glm::vec3 sum(0.0f);
     const uint32_t m = emitters_.empty() ? 0u : shared::directBsdfSamples(n);
+    // Each set (an emitter's points, the cosine rays, the sky's) holds count x slots strata and
+    // takes its numbers from sampleIndex + its stratum, so every slot reads the same set.
     uint32_t sampleIndex = 0;  // across emitters, so each emitter has its own numbers
     for (const shared::EmitterRange& range : emitters_.ranges) {
-        for (uint32_t k = 0; k < n; ++k, ++sampleIndex) {
-            const glm::vec2 uv = shared::directEmitterStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                                       shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        const uint32_t rotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+        for (uint32_t j = 0; j < n; ++j) {
+            const uint32_t f = shared::directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
+            const glm::vec2 uv = shared::directEmitterStratum(f, n * slots, shared::directRandom(pixel, shadingPoint, s, 0u),
+                                                              shared::directRandom(pixel, shadingPoint, s, 1u));
             float u = uv.x;
             const uint32_t entry = pickEmitterEntry(emitters_, range, u);
             const shared::EmitterEntry& e = emitters_.entries[entry];
@@ -100,11 +105,14 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
             if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) continue;  // faces away: no ray
             if (shadows_.segmentClear(origin, offsetRayOrigin(y, ny, offsetScale_), stats)) sum += term;
         }
+        sampleIndex += n * slots;
     }
     // The cosine rays: the emitter each one hits first (front side) adds its share.
-    for (uint32_t k = 0; k < m; ++k, ++sampleIndex) {
-        const glm::vec2 uv = shared::directStratum(k, m, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                                   shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+    const uint32_t cosineRotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+    for (uint32_t j = 0; j < m; ++j) {
+        const uint32_t f = shared::directSharedIndex(j, slot, slots, cosineRotation), s = sampleIndex + f;
+        const glm::vec2 uv = shared::directSharedStratum(f, m, slots, shared::directRandom(pixel, shadingPoint, s, 0u),
+                                                         shared::directRandom(pixel, shadingPoint, s, 1u));
         const glm::vec3 dir = shared::directCosineDirection(normal, uv.x, uv.y);
         ++stats.shadowRays;
         RayCounters counters;
@@ -119,6 +127,7 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
         const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
         sum += shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
     }
+    sampleIndex += m * slots;
     for (uint32_t l = 0; l < shadows_.lightCount(); ++l) {  // punctual lights: exact, one ray each
         const shared::LightSample ls = shared::punctualLightSample(shadows_.light(l), point);
         const float cosTheta = glm::dot(normal, ls.direction);
@@ -127,9 +136,11 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
     }
     if (options_.sky != glm::vec3(0.0f)) {
         uint32_t open = 0;
-        for (uint32_t k = 0; k < n; ++k, ++sampleIndex) {
-            const glm::vec2 uv = shared::directStratum(k, n, shared::directRandom(pixel, shadingPoint, sampleIndex, 0u),
-                                                       shared::directRandom(pixel, shadingPoint, sampleIndex, 1u));
+        const uint32_t rotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
+        for (uint32_t j = 0; j < n; ++j) {
+            const uint32_t f = shared::directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
+            const glm::vec2 uv = shared::directSharedStratum(f, n, slots, shared::directRandom(pixel, shadingPoint, s, 0u),
+                                                             shared::directRandom(pixel, shadingPoint, s, 1u));
             if (shadows_.visibleAlong(origin, shared::directCosineDirection(normal, uv.x, uv.y), stats)) ++open;
         }
         sum += options_.sky * (shared::kDirectPi * float(open) / float(n));

@@ -30,6 +30,15 @@ EmitterTable emitterTable(const TraceScene& scene);
 // The entry of an emitter whose CDF interval holds u in [0, 1), and u rescaled to [0, 1) within it.
 uint32_t pickEmitterEntry(const EmitterTable& table, const shared::EmitterRange& range, float& u);
 
+// --spp: which part of its pixel's one stratified set of light samples a subpixel sample draws
+// (shared/direct_sampling.h's interleaving): the sample in `slot` of the pixel's `slots` takes
+// lightSamples of the set's lightSamples x slots points per emitter (and per cosine and sky set).
+// The default, slot 0 of 1, is a whole set of its own (the single-sample image, and luz view's).
+struct LightShare {
+    uint32_t slot = 0;
+    uint32_t slots = 1;
+};
+
 struct PixelDirectOptions {
     uint32_t lightSamples = 4;  // per pixel (shading point) and emitter; sky directions likewise
     glm::vec3 sky{0.0f};        // the unlit scene's sky radiance L (0: none)
@@ -46,9 +55,10 @@ public:
 
     // Direct irradiance H at `point` on a surface facing unit `normal` (the side the viewer is on),
     // for shading point `shadingPoint` (0, 1, ... in the order the ray tree meets diffuse hits) of
-    // pixel `pixel`: what fixes its random numbers.
+    // pixel `pixel`: what fixes its random numbers (every slot of `share` must pass the same pixel,
+    // so they draw from one set).
     glm::vec3 irradiance(const glm::vec3& point, const glm::vec3& normal, uint32_t pixel, uint32_t shadingPoint,
-                         ShadowStats& stats) const;
+                         ShadowStats& stats, LightShare share = {}) const;
 
     const EmitterTable& emitters() const { return emitters_; }
     const PixelDirectOptions& options() const { return options_; }

@@ -16,15 +16,26 @@ namespace luz {
 
 // Sample k of n: where a view-dependent pass samples the pixel (offset in pixels from the pixel's
 // top-left corner, in [0, 1)^2; (0.5, 0.5) is the centre, the only sample when n = 1) and which
-// seed its random numbers take (the pixel's index plus index x pixels: sample 0 keeps the
-// centre-sampled image's numbers).
+// part of the pixel's direct-light samples it draws. The `count` samples index 0..count-1 of a
+// pixel share one stratified set of light samples, each taking its slot index % count of it
+// (shared/direct_sampling.h); a caller that goes on past count (luz view adding samples while the
+// camera rests) starts a new set every count samples, seeded apart. count 1: each sample draws a
+// set of its own, seeded pixel + index x pixels (sample 0 keeps the centre-sampled image's numbers).
 struct PixelSample {
     glm::vec2 offset{0.5f, 0.5f};
     uint32_t index = 0;
+    uint32_t count = 1;
 };
 
-// The n Hammersley positions, sample 0 first (n >= 1).
+// The n Hammersley positions, sample 0 first (n >= 1), each with count n.
 std::vector<PixelSample> subpixelSamples(uint32_t n);
+
+// What the ray pass hands the direct light for a sample (the same on both devices): the seed base
+// added to the pixel's index y * width + x (the set's number x pixels: 0 for the first set), and
+// the sample's slot in its set.
+uint32_t directSeedBase(const PixelSample& sample, uint32_t pixels);
+uint32_t directSlot(const PixelSample& sample);
+uint32_t directSlots(const PixelSample& sample);
 
 // clipFromWorld shifted so that the rasterizer's pixel centres sample the point `offset` of
 // each pixel of a width x height image instead (a translation in normalised device coordinates).
