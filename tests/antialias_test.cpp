@@ -224,41 +224,59 @@ Rendered render(const std::string& scene, const std::string& tag, const std::str
     return test::renderWithStats(scene, "antialias_" + tag, args);
 }
 
-// Both devices sample the same subpixel points with the same seeds: at --spp 4 they agree per
-// pixel as at --spp 1 (direct_pixel_test's bound on the mean |difference|, 1e-3 of the mean, and per
-// pixel within 1e-2 of the pixel's own value plus 1e-4 of the mean, for the float order of the two
-// tracers' sums; measured far below both), and trace the same number of shadow rays.
+// An unlit block on a floor under the default sky: the sky's visibility rays, stratified.
+std::filesystem::path skyBlockScene() {
+    test::GltfCamera camera;
+    camera.eye = {2.0f, 2.5f, 3.0f};
+    const auto path = test::scratchDir("antialias_sky_scene") / "sky.gltf";
+    test::writeFile(path, test::gltfScene({test::quadY(-2.0f, -2.0f, 2.0f, 2.0f, 0.0f, true, glm::vec3(0.7f)),
+                                           test::box({-0.5f, 0.0f, -0.5f}, {0.5f, 1.0f, 0.5f}, false, glm::vec3(0.6f))},
+                                          camera));
+    return path;
+}
+
+// Both devices sample the same subpixel points with the same seeds and share the pixel's light
+// samples out over them alike (the emitter's points and cosine rays on the Cornell box, the sky's
+// rays on the block): at --spp 4 they agree per pixel as at --spp 1 (direct_pixel_test's bound on
+// the mean |difference|, 1e-3 of the mean, and per pixel within 1e-2 of the pixel's own value plus
+// 1e-4 of the mean, for the float order of the two tracers' sums; measured far below both), and
+// trace the same number of shadow rays.
 TEST(Antialias, CpuAndGpuAgreeWithSubpixelSamples) {
-    const std::string scene = test::scenePath("cornell_box.gltf").string();
-    for (const uint32_t spp : {1u, 4u}) {
-        const std::string common = " --width 48 --height 48 --max-patches 300 --hemicube 32 --spp " + std::to_string(spp);
-        const Rendered cpu = render(scene, "cornell_cpu_" + std::to_string(spp), "--device cpu" + common);
-        const Rendered gpu = render(scene, "cornell_gpu_" + std::to_string(spp), "--device gpu" + common);
-        ASSERT_EQ(cpu.image.rgb.size(), gpu.image.rgb.size());
-        ASSERT_FALSE(cpu.image.rgb.empty());
-        double mean = 0.0, diff = 0.0, worst = 0.0;
-        for (float v : cpu.image.rgb) mean += v / double(cpu.image.rgb.size());
-        for (size_t i = 0; i < cpu.image.rgb.size(); ++i) {
-            const double d = std::fabs(double(gpu.image.rgb[i]) - double(cpu.image.rgb[i]));
-            diff += d / double(cpu.image.rgb.size());
-            worst = std::max(worst, d / (std::fabs(double(cpu.image.rgb[i])) + 1e-2 * mean));
+    for (const std::string scene : {test::scenePath("cornell_box.gltf").string(), skyBlockScene().string()})
+        for (const uint32_t spp : {1u, 4u}) {
+            const std::string name = std::filesystem::path(scene).stem().string() + "_" + std::to_string(spp);
+            const std::string common = " --width 48 --height 48 --max-patches 300 --hemicube 32 --spp " + std::to_string(spp);
+            const Rendered cpu = render(scene, name + "_cpu", "--device cpu" + common);
+            const Rendered gpu = render(scene, name + "_gpu", "--device gpu" + common);
+            ASSERT_EQ(cpu.image.rgb.size(), gpu.image.rgb.size());
+            ASSERT_FALSE(cpu.image.rgb.empty());
+            double mean = 0.0, diff = 0.0, worst = 0.0;
+            for (float v : cpu.image.rgb) mean += v / double(cpu.image.rgb.size());
+            for (size_t i = 0; i < cpu.image.rgb.size(); ++i) {
+                const double d = std::fabs(double(gpu.image.rgb[i]) - double(cpu.image.rgb[i]));
+                diff += d / double(cpu.image.rgb.size());
+                worst = std::max(worst, d / (std::fabs(double(cpu.image.rgb[i])) + 1e-2 * mean));
+            }
+            std::printf("%s: mean |GPU - CPU| / mean %.2e, worst per pixel %.2e; spp in the stats %d / %d\n",
+                        name.c_str(), diff / mean, worst, cpu.stats["spp"].get<int>(), gpu.stats["spp"].get<int>());
+            EXPECT_LT(diff / mean, 1e-3) << name;
+            EXPECT_LT(worst, 1e-2) << name;
+            EXPECT_EQ(cpu.stats["spp"].get<uint32_t>(), spp);
+            EXPECT_EQ(gpu.stats["spp"].get<uint32_t>(), spp);
+            EXPECT_EQ(cpu.stats["direct_shadow_rays"], gpu.stats["direct_shadow_rays"]) << name;
         }
-        std::printf("--spp %u: mean |GPU - CPU| / mean %.2e, worst per pixel %.2e; spp in the stats %d / %d\n", spp,
-                    diff / mean, worst, cpu.stats["spp"].get<int>(), gpu.stats["spp"].get<int>());
-        EXPECT_LT(diff / mean, 1e-3) << spp;
-        EXPECT_LT(worst, 1e-2) << spp;
-        EXPECT_EQ(cpu.stats["spp"].get<uint32_t>(), spp);
-        EXPECT_EQ(gpu.stats["spp"].get<uint32_t>(), spp);
-        EXPECT_EQ(cpu.stats["direct_shadow_rays"], gpu.stats["direct_shadow_rays"]);
-    }
 }
 
 // An image with no edges: the furnaces read 1 / (1 - rho) at every --spp, with
-// direct_pixel_test's bounds (image mean within 0.5 %, mean per-pixel error 4 % / 2 %): the
-// subpixel samples share the pixel's 16 light samples, so the Monte Carlo part is no noisier.
+// direct_pixel_test's bounds (image mean within 0.5 %, mean per-pixel error 4 % / 2 %). The subpixel
+// samples share the pixel's 16 light samples as one stratified set (shared/direct_sampling.h), so
+// with nothing for the samples to resolve the Monte Carlo part is that of --spp 1's one set of 16:
+// the per-pixel error within 5 % of --spp 1's (measured equal to 3 digits; four independent sets
+// of four, the layout before, read 1.17-1.26x it: 2.7-2.8 % and 1.0-1.1 % against 2.3 % and 0.87 %).
 TEST(Antialias, FurnacesAreUnchangedBySubpixelSamples) {
-    for (auto [name, rho, mreBound] : {std::tuple{"furnace_50", 0.5, 0.04}, std::tuple{"furnace_90", 0.9, 0.02}})
-        for (const uint32_t spp : {2u, 4u}) {
+    for (auto [name, rho, mreBound] : {std::tuple{"furnace_50", 0.5, 0.04}, std::tuple{"furnace_90", 0.9, 0.02}}) {
+        double mreOne = 0.0;
+        for (const uint32_t spp : {1u, 2u, 4u}) {
             const Rendered r = render(test::scenePath(std::string(name) + ".gltf").string(),
                                       std::string(name) + "_" + std::to_string(spp),
                                       "--width 48 --height 48 --device cpu --max-patches 300 --hemicube 64 --spp " +
@@ -273,7 +291,10 @@ TEST(Antialias, FurnacesAreUnchangedBySubpixelSamples) {
             std::printf("%s --spp %u: mean / expected %.5f, mean per-pixel error %.4f\n", name, spp, mean / expected, mre);
             EXPECT_NEAR(mean / expected, 1.0, 0.005) << name << " spp " << spp;
             EXPECT_LT(mre, mreBound) << name << " spp " << spp;
+            if (spp == 1) mreOne = mre;
+            else EXPECT_LT(mre, 1.05 * mreOne) << name << " spp " << spp << ": noisier than one set of the pixel's samples";
         }
+    }
 }
 
 // CONVENTIONS.md's command line: a bad --spp is exit 2 with a message naming it.
