@@ -94,6 +94,16 @@ TEST(LightStrata, RotationIsUniform) {
     EXPECT_EQ(shared::directSlotRotation(12345u, 2u, 9u, 1u), 0u);
 }
 
+// The ray pass's scene of a glTF file meshed into at most `patches` patches (the emitters' triangles
+// are the patch mesh's, as luz render samples them); no radiance (only the direct light is read).
+TraceScene meshedTraceScene(const std::filesystem::path& path, uint32_t patches) {
+    const Scene scene = loadScene(path);
+    MeshingOptions meshing;
+    meshing.maxPatches = patches;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    return makeTraceScene(scene.materials, mesh, std::vector<glm::vec3>(mesh.vertices.size()));
+}
+
 struct Spread {
     double mean = 0.0, variance = 0.0;
 };
@@ -197,11 +207,7 @@ Study study(const TraceScene& scene, const PixelDirectOptions& base, const std::
 // and 1 a sample, 16 and 4 a set) are the same, so the slots' mean is --spp 1 --light-samples 16's
 // estimate of the pixel, to float rounding (the union of the slots is the whole set, end to end).
 TEST(LightStrata, SharedSetIsLessNoisyThanIndependentSetsUnderAnAreaLight) {
-    const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
-    MeshingOptions meshing;
-    meshing.maxPatches = 2000;
-    const PatchMesh mesh = meshScene(scene, meshing);
-    const TraceScene ts = makeTraceScene(scene.materials, mesh, std::vector<glm::vec3>(mesh.vertices.size()));
+    const TraceScene ts = meshedTraceScene(test::scenePath("cornell_box.gltf"), 2000);
     std::vector<glm::vec3> floor;
     for (int i = 0; i < 5; ++i)
         for (int j = 0; j < 5; ++j) floor.push_back({0.04f + 0.12f * i, 0.0f, 0.04f + 0.12f * j});
@@ -239,11 +245,7 @@ TEST(LightStrata, SharedSetUnderTheSkyIsOneSetOfThePixelsRays) {
     test::writeFile(path, test::gltfScene({test::quadY(-3.0f, -3.0f, 3.0f, 3.0f, 0.0f, true, glm::vec3(0.5f)),
                                            test::box({-0.5f, 0.0f, -2.0f}, {0.5f, 0.6f, 2.0f}, false, glm::vec3(0.5f))},
                                           test::GltfCamera{}));
-    const Scene scene = loadScene(path);
-    MeshingOptions meshing;
-    meshing.maxPatches = 300;
-    const PatchMesh mesh = meshScene(scene, meshing);
-    const TraceScene ts = makeTraceScene(scene.materials, mesh, std::vector<glm::vec3>(mesh.vertices.size()));
+    const TraceScene ts = meshedTraceScene(path, 300);
     std::vector<glm::vec3> points;
     for (float d : {0.55f, 0.7f, 0.9f, 1.2f}) points.push_back({d, 0.0f, 0.1f});
     PixelDirectOptions o;
