@@ -108,7 +108,8 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
                 const float u = hit.u + 1e-4f * (1.0f / 3.0f - hit.u), v = hit.v + 1e-4f * (1.0f / 3.0f - hit.v);
                 const glm::vec3 at = (1.0f - u - v) * p0 + u * p1 + v * p2;
                 ShadowStats shadow;
-                direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow, share) * float(1.0 / 3.14159265358979323846);
+                direct = direct_->irradiance(at, normal, pixel, shadingPoint++, shadow, share) *
+                         float(1.0 / 3.14159265358979323846);
                 ++stats.directPoints;
                 stats.directShadowRays += shadow.shadowRays;
                 stats.directShadowTests += shadow.triangleTests;

@@ -122,7 +122,8 @@ private:
         SegmentKind kind;
     };
     glm::vec3 trace(const Ray& ray, std::vector<Pending>& stack, TraceStats& stats, std::vector<TraceSegment>* path,
-                    bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0, LightShare share = {}) const;
+                    bool* seesEmitter, const RayHit* firstHit = nullptr, uint32_t pixel = 0,
+                    LightShare share = {}) const;
     // Sum of the unshadowed lights' highlights at a specular hit (facing: unit geometric normal on
     // the viewer's side, which offsets the shadow rays; shading: the normal the lobe is about;
     // specular: k_r there).

@@ -92,7 +92,8 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
         const uint32_t rotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
         for (uint32_t j = 0; j < n; ++j) {
             const uint32_t f = shared::directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
-            const glm::vec2 uv = shared::directEmitterStratum(f, n * slots, shared::directRandom(pixel, shadingPoint, s, 0u),
+            const glm::vec2 uv = shared::directEmitterStratum(f, n * slots,
+                                                              shared::directRandom(pixel, shadingPoint, s, 0u),
                                                               shared::directRandom(pixel, shadingPoint, s, 1u));
             float u = uv.x;
             const uint32_t entry = pickEmitterEntry(emitters_, range, u);
@@ -139,7 +140,8 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
         const uint32_t rotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
         for (uint32_t j = 0; j < n; ++j) {
             const uint32_t f = shared::directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
-            const glm::vec2 uv = shared::directSharedStratum(f, n, slots, shared::directRandom(pixel, shadingPoint, s, 0u),
+            const glm::vec2 uv = shared::directSharedStratum(f, n, slots,
+                                                             shared::directRandom(pixel, shadingPoint, s, 0u),
                                                              shared::directRandom(pixel, shadingPoint, s, 1u));
             if (shadows_.visibleAlong(origin, shared::directCosineDirection(normal, uv.x, uv.y), stats)) ++open;
         }

@@ -34,7 +34,9 @@ std::vector<PixelSample> subpixelSamples(uint32_t n) {
 
 uint32_t directSlots(const PixelSample& sample) { return sample.count ? sample.count : 1u; }
 uint32_t directSlot(const PixelSample& sample) { return sample.index % directSlots(sample); }
-uint32_t directSeedBase(const PixelSample& sample, uint32_t pixels) { return sample.index / directSlots(sample) * pixels; }
+uint32_t directSeedBase(const PixelSample& sample, uint32_t pixels) {
+    return sample.index / directSlots(sample) * pixels;
+}
 
 glm::mat4 jitteredClipFromWorld(const glm::mat4& clipFromWorld, glm::vec2 offset, uint32_t width, uint32_t height) {
     // A point at pixel position (x + offset) must land on the pixel centre x + 1/2: move the image
