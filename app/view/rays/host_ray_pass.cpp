@@ -53,14 +53,16 @@ ReflectionPassStats HostRayPass::trace(const WhittedTracer& tracer, std::span<co
     ++call_;
     const auto t0 = Clock::now();
     const TraceScene& scene = tracer.scene();
+    const uint32_t seedBase = directSeedBase(sample, w * h);
+    const LightShare share{directSlot(sample), directSlots(sample)};
     auto traceAt = [&](uint32_t p, TraceStats& stats) {
         const uint32_t x = p % w, y = p / w;
         const Ray ray = primaryRay(camera, w, h, float(x) + sample.offset.x, float(y) + sample.offset.y);
         tracedIn_[p] = call_;
         stamp_[p] = epoch_;
-        // Seeded as luz render's composite: pixel + sample x pixels.
+        // Seeded, and given its share of the pixel's light samples, as luz render's composite.
         return tracer.traceFromHit(ray, firstHitFromVisibility(scene, ray, visibility[p]), &stats, nullptr,
-                                   sample.index * w * h + p);
+                                   seedBase + p, share);
     };
     ReflectionPassStats out;
     kind_.assign(size_t(w) * h, Kind::none);
