@@ -336,7 +336,7 @@ TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
         {"textured", checker, " --spp 2 --device cpu", " --ray-stride 1", 2},
         {"stride", kScene, " --spp 4 --device gpu", " --ray-stride 4 --frames 6", 0}};
     const auto centre = dir / "centre.exr";
-    ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " -o " + centre.string()).exitCode, 0);
+    ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " --spp 1 -o " + centre.string()).exitCode, 0);
     for (const auto& [name, scene, extra, viewOnly, summed] : cases) {
         const auto reference = dir / (name + "_render.exr");
         ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;

@@ -366,9 +366,11 @@ std::vector<double> checkContrast(const ImageRGB& im) {
 // cancels its linear part. Each contrast within a factor 1.25 of the texels' 19.5 (measured 17.3
 // to 22.3; patch-constant reflectance at the hits, as before textures reached the ray pass, gave
 // 0.89 to 1.14). The two tracers agree to float rounding (relative L1 below 1e-4).
+// Pixel centres (--spp 1): one mirror ray a pixel, each showing the texel it lands on (subpixel
+// samples would blend the checks' edges into the pixels measured).
 TEST(Wild, MirrorShowsTheCheckerFinerThanItsPatches) {
-    const Rendered cpu = render("checker_mirror.gltf", "", kTextured);
-    const Rendered gpu = render("checker_mirror.gltf", " --device gpu", kTextured);
+    const Rendered cpu = render("checker_mirror.gltf", " --spp 1", kTextured);
+    const Rendered gpu = render("checker_mirror.gltf", " --spp 1 --device gpu", kTextured);
     ASSERT_EQ(cpu.run.exitCode, 0) << cpu.run.output;
     ASSERT_EQ(gpu.run.exitCode, 0) << gpu.run.output;
     EXPECT_EQ(cpu.stats["ray_pass"]["reflection_rays"], 64 * 64) << cpu.stats.dump();  // every pixel sees the mirror

@@ -182,13 +182,12 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         Config c;
         c.group = "direct", c.maxPatches = patches, c.hemicube = hemicube;
         c.directPixel = true, c.lightSamples = lightSamples, c.spp = spp;
-        if (lightSamples == TraceOptions::kDefaultLightSamples && spp == kDefaultSpp) {
-            for (auto [q, name] : {std::pair{Quality::draft, "draft"}, {Quality::standard, "default"}, {Quality::high, "high"}}) {
-                RenderOptions r;
-                r.quality = q;
-                applyQualityPreset(r);
-                if (r.maxPatches == patches && r.hemicube == hemicube) c.preset = name;
-            }
+        for (auto [q, name] : {std::pair{Quality::draft, "draft"}, {Quality::standard, "default"}, {Quality::high, "high"}}) {
+            RenderOptions r;
+            r.quality = q;
+            applyQualityPreset(r);
+            if (r.maxPatches == patches && r.hemicube == hemicube && r.lightSamples == lightSamples && r.spp == spp)
+                c.preset = name;
         }
         out.push_back(c);
     };
@@ -243,6 +242,7 @@ std::vector<Config> sweep(bool quick, bool gpu) {
     direct(2000, 128, 64, 4);
     direct(500, 64, 16, 4);
     direct(8000, 128, 16, 4);
+    direct(8000, 128, 64, 4);
     // float vs double: the GPU solvers (lavapipe here); the CPU solvers are double only.
     if (gpu) {
         for (bool f64 : {false, true}) {

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "raytrace/whitted_cpu.h"
 
 namespace luz {
 namespace {
@@ -141,12 +142,13 @@ options:
                                points on the emitters, to each punctual light, and the sky's by
                                visibility rays), indirect light from the radiosity solution
                                (pixel, default); or the radiosity itself, Gouraud-shaded (patch)
-  --light-samples N            --direct pixel: shadow rays per pixel and emitter (default 16),
-                               shared out over its --spp samples (at least one each)
+  --light-samples N            --direct pixel: shadow rays per pixel and emitter (default by
+                               --quality), one stratified set shared out over its --spp samples
   --spp N                      samples per pixel, at N stratified points of its area (box filter:
-                               the raster and ray passes once per point; default 1)
+                               the raster and ray passes once per point; default 4)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
-                               high 8000 / 128 (cost and accuracy: docs/tradeoff.md)
+                               high 8000 / 128 with 64 light samples (else 16), all --spp 4
+                               (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
   --sky L                      a scene with no emitter and no punctual light is lit by a uniform
                                sky of radiance L (default 1; 0: no sky, the image is black)
@@ -308,14 +310,20 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
 
 void applyQualityPreset(RenderOptions& o) {
     struct Preset {
-        uint32_t hemicube, maxPatches;
+        uint32_t hemicube, maxPatches, lightSamples, spp;
     };
-    // On the trade study's Pareto front (docs/tradeoff.md): error is set by the patch count once the
-    // hemicube has a few cells per patch; high was 8000 / 256 until that study showed 256 costing
-    // twice 128's time for the same error on the Cornell box.
-    const Preset p = o.quality == Quality::draft ? Preset{64, 500} : o.quality == Quality::high ? Preset{128, 8000} : Preset{128, 2000};
+    // On the trade study's Pareto front (docs/tradeoff.md): the radiosity's error is set by the
+    // patch count once the hemicube has a few cells per patch (high was 8000 / 256 until the study
+    // showed 256 costing twice 128's time for the same error). With --direct pixel the rest is the
+    // pixels' own: four subpixel samples sharing the pixel's light samples cost what one did and
+    // took the Cornell box from 5.8 % to 4.0 % MRE (hard_light 12.8 % to 11.9 %); high's 64 light
+    // samples take the direct light's noise down where a small emitter makes it the largest error.
+    const Preset p = o.quality == Quality::draft  ? Preset{64, 500, TraceOptions::kDefaultLightSamples, kDefaultSpp}
+                     : o.quality == Quality::high ? Preset{128, 8000, 64, kDefaultSpp}
+                                                  : Preset{128, 2000, TraceOptions::kDefaultLightSamples, kDefaultSpp};
     if (!o.hemicube) o.hemicube = p.hemicube;
-    if (!o.spp) o.spp = kDefaultSpp;
+    if (!o.spp) o.spp = p.spp;
+    if (!o.lightSamples) o.lightSamples = p.lightSamples;
     if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
 }
 

@@ -85,9 +85,9 @@ struct RenderOptions {
 // Parses argv (argv[0] is the program). Throws UsageError. `--help` sets command to "help".
 RenderOptions parseCommandLine(int argc, const char* const* argv);
 
-// --spp's default: 1 until luz view accumulates subpixel samples too (its screenshots are compared
-// with luz render's); 4 is the choice measured on the Cornell box (docs/antialiasing.md).
-inline constexpr uint32_t kDefaultSpp = 1;
+// --spp's default in every preset: measured on the Cornell box and hard_light (docs/antialiasing.md,
+// docs/tradeoff.md); luz view sums as many while the camera rests.
+inline constexpr uint32_t kDefaultSpp = 4;
 
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
 void applyQualityPreset(RenderOptions& options);
