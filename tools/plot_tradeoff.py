@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Draws the trade study's SVG plots from the CSV `luz bench tradeoff` writes (standard library only).
 
-    python3 tools/plot_tradeoff.py [docs/tradeoff.csv] [OUT_DIR]     (default: docs/)
+    python3 tools/plot_tradeoff.py [docs/tradeoff.csv] [OUT_DIR] [PREFIX]     (default: docs/, tradeoff_)
 
 Per scene: tradeoff_<scene>.svg, error against the path-traced reference vs wall time (log-log),
 the Pareto front drawn through the rows no other row beats on both, presets labelled; and
@@ -17,7 +17,8 @@ import math
 import sys
 from pathlib import Path
 
-COLOURS = {"grid": "#1f77b4", "adaptive": "#d62728", "solver": "#2ca02c", "tolerance": "#ff7f0e", "precision": "#9467bd"}
+COLOURS = {"grid": "#1f77b4", "adaptive": "#d62728", "solver": "#2ca02c", "tolerance": "#ff7f0e", "precision": "#9467bd",
+           "direct": "#17becf"}
 W, H, L, R, T, B = 720, 480, 70, 170, 40, 55
 
 
@@ -170,6 +171,9 @@ def two_fronts(out, scene, rs):
 def main():
     src = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/tradeoff.csv")
     out = Path(sys.argv[2]) if len(sys.argv) > 2 else Path("docs")
+    # The plots' file names: tradeoff_<scene>...svg, or with a third argument PREFIX<scene>...svg
+    # (the --direct pixel study beside the radiosity's: tradeoff_direct_).
+    prefix = sys.argv[3] if len(sys.argv) > 3 else "tradeoff_"
     rows = list(csv.DictReader(src.open()))
     markdown(rows)
     for scene in sorted({r["scene"] for r in rows}):
@@ -198,18 +202,23 @@ def main():
                 tip = (f'{r["group"]} {r["device"]} {r["solver"]} {r["precision"]}: {r["patches"]} patches, '
                        f'hemicube {r["hemicube"]}, tol {r["tolerance"]}: {float(r["cpu_seconds"]):.3g} CPU s, '
                        f'rel RMSE {float(r["rel_rmse_corrected"]):.3g}, MRE {float(r["mre"]):.3g}')
+                if r.get("direct") == "pixel":
+                    tip += f', --direct pixel, {r["light_samples"]} light samples, --spp {r["spp"]}'
+
                 p.point(sec(r), err(r), COLOURS.get(r["group"], "gray"), square=r["device"] != "cpu",
                         ring=r in front, tip=tip)
                 if r["preset"]:
                     p.label(sec(r), err(r), r["preset"])
             for g, c in COLOURS.items():
-                p.legend({"grid": "patches x hemicube", "adaptive": "adaptive elements", "solver": "matrix solvers",
-                          "tolerance": "tolerance", "precision": "GPU float/double"}[g], c)
+                if any(r["group"] == g for r in rs):
+                    p.legend({"grid": "patches x hemicube", "adaptive": "adaptive elements", "solver": "matrix solvers",
+                              "tolerance": "tolerance", "precision": "GPU float/double",
+                              "direct": "--direct pixel (light samples, spp)"}[g], c)
             p.legend("GPU (lavapipe)", "gray", "square")
             p.legend("on the Pareto front", "black", "ring")
             p.legend("Pareto front", "black", "line")
             p.legend("reference noise" + (" (before removal)" if suffix == "" else ""), "#888", "dash")
-            p.write(out / f"tradeoff_{scene}{suffix}.svg")
+            p.write(out / f"{prefix}{scene}{suffix}.svg")
 
         two_fronts(out, scene, rs)
         grid = [r for r in rs if r["group"] == "grid"]
