@@ -322,24 +322,28 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
 // --ray-stride 1 the frames do it all (samples_summed N at exit, so the screenshot is the frames'
 // sum read back); with a stride of 4 and 6 frames they cannot, and the screenshot adds the samples
 // still missing by render's own loop. Both ray passes, the plain scene pass (--direct patch, no
-// reflections: raster samples only) and a textured floor seen in a mirror.
+// reflections: raster samples only), a textured floor seen in a mirror, and a window resized
+// halfway (the sum of the old size dropped, the new size's summed again in the 8 frames left).
 TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
     const Display display = findDisplay();
     LUZ_REQUIRE_TOOL(display.ok, display.why);
     const auto dir = test::scratchDir("ViewWindow_Spp");
     const std::string checker = test::dataPath("wild/checker_mirror.gltf").string();
-    // name, scene, options of both (after kDraft's), options of the window only, samples summed at exit.
-    const std::vector<std::tuple<std::string, std::string, std::string, std::string, int>> cases = {
-        {"cpu", kScene, " --spp 4 --device cpu", " --ray-stride 1", 4},
-        {"gpu", kScene, " --spp 4 --device gpu", " --ray-stride 1", 4},
-        {"plain", kScene, " --spp 4 --direct patch --reflections off", "", 4},
-        {"textured", checker, " --spp 2 --device cpu", " --ray-stride 1", 2},
-        {"stride", kScene, " --spp 4 --device gpu", " --ray-stride 4 --frames 6", 0}};
+    // name, scene, options of both (after kDraft's), of the window only, of render only, samples
+    // summed at exit.
+    const std::vector<std::tuple<std::string, std::string, std::string, std::string, std::string, int>> cases = {
+        {"cpu", kScene, " --spp 4 --device cpu", " --ray-stride 1", "", 4},
+        {"gpu", kScene, " --spp 4 --device gpu", " --ray-stride 1", "", 4},
+        {"plain", kScene, " --spp 4 --direct patch --reflections off", "", "", 4},
+        {"textured", checker, " --spp 2 --device cpu", " --ray-stride 1", "", 2},
+        {"stride", kScene, " --spp 4 --device gpu", " --ray-stride 4 --frames 6", "", 0},
+        {"resized", kScene, " --spp 4 --device cpu", " --ray-stride 1 --resize-to 120x90", " --width 120 --height 90", 4}};
     const auto centre = dir / "centre.exr";
     ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " --spp 1 -o " + centre.string()).exitCode, 0);
-    for (const auto& [name, scene, extra, viewOnly, summed] : cases) {
+    for (const auto& [name, scene, extra, viewOnly, renderOnly, summed] : cases) {
         const auto reference = dir / (name + "_render.exr");
-        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
+        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + renderOnly + " -o " + reference.string()).exitCode, 0)
+            << name;
         const ImageRGB b = readExr(reference);
         const auto shot = dir / (name + ".png");
         const auto json = dir / (name + ".json");
@@ -351,7 +355,8 @@ TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
         EXPECT_EQ(stats["spp"], extra.find("--spp 2") != std::string::npos ? 2 : 4) << stats.dump();
         EXPECT_EQ(stats["samples_summed"].get<int>(), summed) << name << ": " << stats.dump();
         const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
-        ASSERT_EQ(a.width, b.width);
+        ASSERT_EQ(a.width, b.width) << name;
+        ASSERT_EQ(a.height, b.height) << name;
         const double mad = relativeMeanAbsoluteDifference(a, b);
         std::printf("view --spp (%s) vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
         EXPECT_LT(mad, kImageBound) << name;
