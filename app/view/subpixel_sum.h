@@ -25,6 +25,9 @@ class SubpixelSum {
 public:
     SubpixelSum(vk::Context& context, VkExtent2D extent);
     void resize(VkExtent2D extent);  // no frame may be in flight; the sum starts again
+    // The scene target was made again (its view may even reuse the old handle): the set is made
+    // anew at the next add, and the sum starts again.
+    void targetsRecreated() { setFor_ = setScene_ = VK_NULL_HANDLE, started_ = false; }
 
     // Records: the scene target (SHADER_READ_ONLY_OPTIMAL before and after, holding one whole
     // sample) added into the sum, which it starts when `first`. The sum ends in

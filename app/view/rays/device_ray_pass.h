@@ -67,6 +67,9 @@ public:
     // traced for this view (0..1): 1 once the view is complete (or shows none).
     double progress() const;
     uint32_t stride() const { return stride_; }
+    // The scene target and visibility buffer were made again (a new handle may equal an old one):
+    // the sets and buffers are made anew at the next record.
+    void targetsRecreated() { setVisibility_ = VK_NULL_HANDLE, setColor_ = VK_NULL_HANDLE; }
     // A fixed stride (1..kMaxStride; 0: from the budget, the default).
     void fixStride(uint32_t stride) { fixedStride_ = stride, stride_ = stride ? stride : stride_, phase_ = 0; }
 

@@ -54,6 +54,9 @@ void WindowRayPass::reset() {
 void WindowRayPass::targetsRecreated() {
     passComplete_ = deviceTargetCurrent_ = hostTargetCurrent_ = false;
     passViewChanged_ = sumStale_ = true;
+    if (deviceRays_) deviceRays_->targetsRecreated();
+    if (hostTrees_) hostTrees_->targetsRecreated();
+    if (sum_) sum_->targetsRecreated();
 }
 
 void WindowRayPass::advanceSample(const RayFrameInputs& in, bool directNow, bool cameraMoved, VkExtent2D extent,
@@ -320,7 +323,6 @@ ImageRGB WindowRayPass::completeSamples(const RayFrameInputs& in, const RasterMe
         addSubpixelSamples(context_, *screenshotRaster_, in.camera, sceneDiagonal,
                            std::span<const PixelSample>(samples_).subspan(first), traced ? cpuTracer_.get() : nullptr,
                            traced ? gpuTracer_.get() : nullptr, sum, passes);
-        // The target now lags the frames' state only in what they redraw anyway.
     }
     return sum.mean(n);
 }
