@@ -28,9 +28,13 @@ std::vector<std::string> split(const std::string& line) {
 
 TEST(Tradeoff, QuickRunWritesTheStudy) {
     const auto dir = test::scratchDir("tradeoff_quick");
+    std::filesystem::remove_all(dir / "cache");  // the first run path traces the reference, the second reads it
     const auto r = test::runLuz("bench tradeoff --quick --csv " + (dir / "t.csv").string() + " --cache " +
                                 (dir / "cache").string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto again = test::runLuz("bench tradeoff --quick --csv " + (dir / "t2.csv").string() + " --cache " +
+                                    (dir / "cache").string());
+    ASSERT_EQ(again.exitCode, 0) << again.output;
     std::ifstream in(dir / "t.csv");
     std::string line;
     ASSERT_TRUE(std::getline(in, line));
@@ -89,6 +93,16 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     ASSERT_GE(coarsePixel, 0.0);
     ASSERT_GE(coarsePatch, 0.0);
     EXPECT_LT(coarsePixel, 0.8 * coarsePatch);
+    // The cached reference scores every row as the fresh one did (the same emitter pixels left
+    // out): the error columns of the two runs are equal.
+    std::ifstream in2(dir / "t2.csv");
+    ASSERT_TRUE(std::getline(in2, line));
+    for (const auto& row : rows) {
+        ASSERT_TRUE(std::getline(in2, line));
+        const std::vector<std::string> second = split(line);
+        for (const char* name : {"mre", "rel_rmse", "rel_rmse_corrected", "mean_ratio"})
+            EXPECT_EQ(second[column[name]], row[column[name]]) << name << " of " << row[column["group"]];
+    }
 }
 
 }  // namespace

@@ -161,6 +161,9 @@ Reference loadOrRenderReference(const Scene& scene, const Camera& camera, uint32
         writeExr(radiancePath, image.radiance);
         r.radiance = std::move(image.radiance);
         r.standardError = std::move(image.standardError);
+        // The same mask as a cached reference gets (the path tracer's own, of every path's first
+        // hit and not grown, scored the first run differently from every later one).
+        r.radiance.emitterMask = emitterPixels(scene, camera, width, height);
     }
     if (r.radiance.width != width || r.radiance.height != height)
         throw Error(radiancePath.string() + ": cached reference has the wrong size; delete it");
