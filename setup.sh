@@ -6,7 +6,7 @@
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
-#                        the path-traced accuracy anchors and nineteen slow tests whose code a
+#                        the path-traced accuracy anchors and twenty-one slow tests whose code a
 #                        cheaper test covers, named below; the first pass ran them all)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
@@ -131,6 +131,10 @@ else
     #   Jacobi/GpuNearOneFurnace at 0.999 in float: the same sweeps at 0.99
     #   MirrorLights.DirectPixelAndPatchImagesAgreeInMean (77 s here, 15 s in release): the mirror
     #     images' first shot and its split (the other MirrorLights tests, DirectPixel.FurnacesAreUnchanged)
+    #   LightStrata.SharedSetIsLessNoisy... (25 s here, 3 s in release): 3 000 seeds of the same
+    #     sampling the other LightStrata tests and Antialias.CpuAndGpuAgree... run
+    #   ViewWindow.StillViewSumsSubpixelSamples... (20 s here): the window's sample sum, which
+    #     ViewWindow.DirectPixelAccumulates... runs too at the presets' --spp 4
     san_skip='CurvedMirror\.ExtendedRowsReflect|DirectPixel\.DistantEmitterGivesThePatchImage'
     san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.AWindowTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
     san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\((0\.5,|0\.999, true)'
@@ -139,6 +143,7 @@ else
     san_skip+='|ProgressiveGpu\.MatchesTheDirectSolverOnTheSameMatrix|ProgressiveGpu\.FurnaceWithGpuHemicubes'
     san_skip+='|Jacobi/GpuNearOneFurnace\.EverySolverIsWithinItsBoundConvergedOrNot/\(0\.999, .*, false\)'
     san_skip+='|MirrorLights\.DirectPixelAndPatchImagesAgreeInMean'
+    san_skip+='|LightStrata\.SharedSetIsLessNoisyThanIndependentSetsUnderAnAreaLight|ViewWindow\.StillViewSumsSubpixelSamples'
     echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors and the slow tests named above, which ran in the release pass)"
     ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy -E "$san_skip" || status=$?
   fi
