@@ -95,8 +95,9 @@ std::filesystem::path defaultCacheDir() {
 
 // The whole pipeline a `luz render` runs after loading: mesh, form factors, solve, then its
 // view-dependent passes (render/solution_image.h: the --direct pixel split, the Gouraud raster, the
-// ray pass where something is specular or with --direct pixel, each subpixel sample), on the CPU
-// twins of the ray pass as luz render's --device auto puts them on lavapipe.
+// ray pass where something is specular or with --direct pixel, each subpixel sample). The ray pass
+// runs on its CPU twin (where luz render's --device auto puts it on lavapipe; on a GPU it would
+// take the device's), so rows compare across machines by the same code.
 Measured runPipeline(vk::Context& context, const Scene& scene, const Camera& camera, uint32_t width, uint32_t height,
                      const Config& c) {
     Measured m;
