@@ -51,6 +51,14 @@ TracedView tracedView(uint32_t w, uint32_t h) {
     return v;
 }
 
+// The window's tracer: --direct pixel trees with `lightSamples` per pixel and emitter.
+TraceOptions directOptions(uint32_t lightSamples) {
+    TraceOptions options;
+    options.directPixel = true;
+    options.lightSamples = lightSamples;
+    return options;
+}
+
 // The window's CPU ray pass with --direct pixel (issue 18 item 3). A moving camera shows the
 // radiosity in every diffuse pixel and the ray trees in the specular ones; at rest, each frame adds
 // a batch of diffuse pixels' trees (budget 0: one batch), in dither order, until every pixel holds
@@ -58,9 +66,7 @@ TracedView tracedView(uint32_t w, uint32_t h) {
 // back to the radiosity until traced again. A marker no radiance takes stands for the Gouraud image.
 TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadiosity) {
     const TracedView v = tracedView(64, 48);
-    TraceOptions options;
-    options.directPixel = true;
-    options.lightSamples = 4;
+    const TraceOptions options = directOptions(4);
     const WhittedTracer tracer(v.trace, options);
     const glm::vec3 marker(-1.0f);
     auto gouraud = [&] {
@@ -164,9 +170,7 @@ TEST(HostRayPass, StillFramesFillEveryPixelWithRendersTreeAndAMoveShowsTheRadios
 // and not sample 0's image (the seed and the ray moved).
 TEST(HostRayPass, ASubpixelSampleTracesAsRendersCompositeOfThatSample) {
     const TracedView v = tracedView(32, 24);
-    TraceOptions options;
-    options.directPixel = true;
-    options.lightSamples = 2;
+    const TraceOptions options = directOptions(2);
     const WhittedTracer tracer(v.trace, options);
     const PixelSample sample = subpixelSamples(4).at(2);
     ImageRGB reference(v.width, v.height), centre(v.width, v.height), image(v.width, v.height);

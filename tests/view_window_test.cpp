@@ -265,6 +265,35 @@ TEST(ViewWindow, InterleavedReflectionPassScreenshotMatchesRender) {
 // completes anything); the image is render's to float rounding (the same seeds, first hits and
 // solve: measured 0 and 4e-11 relative difference), bound as the patch image above, while the
 // --direct patch image differs from it by 2.5 % of the mean (this metric).
+// luz render's image of `scene` + kDraft + `both` + `renderOnly`, and the converged window's
+// screenshot after `frames` frames with `both` + `viewOnly`, with its --stats (validation on and
+// clean): the cases of the two accumulation tests below.
+struct WindowCase {
+    ImageRGB view, render;
+    nlohmann::json stats;
+};
+
+WindowCase windowAgainstRender(const Display& display, const std::filesystem::path& dir, const std::string& name,
+                               const std::string& scene, const std::string& both, const std::string& viewOnly,
+                               const std::string& renderOnly, int frames) {
+    WindowCase out;
+    const auto reference = dir / (name + "_render.exr");
+    const auto rr = test::runLuz("render " + scene + kDraft + both + renderOnly + " -o " + reference.string());
+    EXPECT_EQ(rr.exitCode, 0) << name << ": " << rr.output;
+    const auto shot = dir / (name + ".png");
+    const auto json = dir / (name + ".json");
+    const auto r = runView(display, scene + kDraft + both + " --frames " + std::to_string(frames) + viewOnly +
+                                        " --validation --no-vsync --slice-ms 40 --converge --screenshot " + shot.string() +
+                                        " --stats " + json.string());
+    EXPECT_EQ(r.exitCode, 0) << name << ": " << r.output;
+    EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
+    if (rr.exitCode != 0 || r.exitCode != 0) return out;
+    out.render = readExr(reference);
+    out.view = readExr(std::filesystem::path(shot).replace_extension(".exr"));
+    out.stats = readJson(json);
+    return out;
+}
+
 TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
     const Display display = findDisplay();
     LUZ_REQUIRE_TOOL(display.ok, display.why);
@@ -289,21 +318,15 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
         // after 6 frames at most 6 / 16 of the view is traced (the screenshot completes the rest).
         {"stride", kScene, " --device gpu", " --ray-stride 4 --frames 6"}};
     for (const auto& [name, scene, extra, viewOnly] : cases) {
-        const auto reference = dir / (name + "_render.exr");
-        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + " -o " + reference.string()).exitCode, 0) << name;
-        const ImageRGB b = readExr(reference);
-        const auto shot = dir / (name + ".png");
-        const auto json = dir / (name + ".json");
-        const auto r = runView(display, scene + kDraft + extra + " --frames 12" + viewOnly + " --validation --no-vsync "
-                                        "--slice-ms 40 --converge --screenshot " + shot.string() + " --stats " + json.string());
-        ASSERT_EQ(r.exitCode, 0) << r.output;
-        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
-        const auto stats = readJson(json);
+        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, "", 12);
+        ASSERT_GT(w.view.width, 0u) << name;
+        const ImageRGB& a = w.view;
+        const ImageRGB& b = w.render;
+        const nlohmann::json& stats = w.stats;
         EXPECT_EQ(stats["direct"], "pixel") << stats.dump();
         const double progress = stats["direct_progress"].get<double>();
         if (name == "stride") EXPECT_TRUE(progress > 0.0 && progress <= 6.0 / 16.0 + 1e-9) << stats.dump();
         else EXPECT_EQ(progress, 1.0) << name << ": " << stats.dump();
-        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
         ASSERT_EQ(a.width, b.width);
         const double mad = relativeMeanAbsoluteDifference(a, b);
         std::printf("view --direct pixel (%s) vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
@@ -341,20 +364,13 @@ TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
     const auto centre = dir / "centre.exr";
     ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " --spp 1 -o " + centre.string()).exitCode, 0);
     for (const auto& [name, scene, extra, viewOnly, renderOnly, summed] : cases) {
-        const auto reference = dir / (name + "_render.exr");
-        ASSERT_EQ(test::runLuz("render " + scene + kDraft + extra + renderOnly + " -o " + reference.string()).exitCode, 0)
-            << name;
-        const ImageRGB b = readExr(reference);
-        const auto shot = dir / (name + ".png");
-        const auto json = dir / (name + ".json");
-        const auto r = runView(display, scene + kDraft + extra + " --frames 16" + viewOnly + " --validation --no-vsync "
-                                        "--slice-ms 40 --converge --screenshot " + shot.string() + " --stats " + json.string());
-        ASSERT_EQ(r.exitCode, 0) << r.output;
-        EXPECT_EQ(r.output.find("validation error"), std::string::npos) << r.output;
-        const auto stats = readJson(json);
+        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, renderOnly, 16);
+        ASSERT_GT(w.view.width, 0u) << name;
+        const ImageRGB& a = w.view;
+        const ImageRGB& b = w.render;
+        const nlohmann::json& stats = w.stats;
         EXPECT_EQ(stats["spp"], extra.find("--spp 2") != std::string::npos ? 2 : 4) << stats.dump();
         EXPECT_EQ(stats["samples_summed"].get<int>(), summed) << name << ": " << stats.dump();
-        const ImageRGB a = readExr(std::filesystem::path(shot).replace_extension(".exr"));
         ASSERT_EQ(a.width, b.width) << name;
         ASSERT_EQ(a.height, b.height) << name;
         const double mad = relativeMeanAbsoluteDifference(a, b);
