@@ -67,25 +67,26 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
 
 SpecularPaths::~SpecularPaths() = default;
 
-double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
-                                 uint64_t& rays) const {
+template <class Land, class Escape>
+void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t& rays) const {
     struct Branch {
         Ray ray;
         glm::vec3 weight;
         uint32_t depth;
+        bool nonPlanar;  // some bounce off glass or a curved mirror
+        float distance;  // travelled from the ray's origin, metres
     };
     // Depth first, each level leaves at most one sibling pending: maxDepth + 2 entries.
     Branch stack[kMaxSpecularDepth + 2];
     int top = 0;
-    stack[top++] = {Ray{eye, dir, 0.0f, kRayInfinity}, glm::vec3(1.0f), 0};
-    double escaped = 0.0;
+    stack[top++] = {ray, glm::vec3(1.0f), 0, false, 0.0f};
     RayCounters counters;
     while (top > 0) {
         const Branch b = stack[--top];
         ++rays;
         const RayHit hit = caster_->closestHit(b.ray, counters);
         if (!hit.hit()) {  // out of the scene: the sky's, as an empty cell is
-            escaped += dff * double(luminance(b.weight));
+            escape(b.weight);
             continue;
         }
         const TriangleSoup& soup = caster_->soup();
@@ -96,12 +97,13 @@ double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, dou
         if (!(ngLength > 0.0f) || !std::isfinite(ngLength)) continue;
         const glm::vec3 normal = ng / ngLength;  // flat: the geometric normal of the triangle hit
         const glm::vec3 v = glm::normalize(b.ray.dir);
+        const float distance = b.distance + hit.t * glm::length(b.ray.dir);
         const bool front = glm::dot(v, normal) < 0.0f;
         const uint32_t patch = trianglePatch_[hit.triangle];
         const Material& m = scene_.materials[mesh_.patches[patch].material];
         const bool dielectric = m.dielectricWeight > 0.0f;
         if (!front && !dielectric) continue;  // the back of an opaque surface: absorbed, as in the hemicube
-        if (front && keepsOwnCells(patch) && !deposit.empty()) deposit[patch] += dff * double(luminance(b.weight));
+        if (front && keepsOwnCells(patch)) land(SpecularLanding{patch, b.weight, b.depth, b.nonPlanar, distance});
         if (!specular(patch) || b.depth >= options_.maxDepth) continue;
 
         // The same k_r, k_t and directions as the ray pass (whitted_cpu.cpp): about the interpolated
@@ -127,16 +129,34 @@ double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, dou
             }
             kr += glm::vec3(m.dielectricWeight * fresnel);
         }
+        // Flat mirrors are what the punctual lights' images cover (raytrace/light/mirror_lights.h).
+        const bool nonPlanar = b.nonPlanar || dielectric || shading_.smooth(hit.triangle);
         const glm::vec3 wt = b.weight * kt, wr = b.weight * kr;
         if (maxChannel(wt) > 0.0f && maxChannel(wt) >= options_.minWeight)
             stack[top++] = {Ray{offsetRayOrigin(point, -facing, offsetScale_), transmitted, 0.0f, kRayInfinity}, wt,
-                            b.depth + 1};
+                            b.depth + 1, nonPlanar, distance};
         if (maxChannel(wr) > 0.0f && maxChannel(wr) >= options_.minWeight)
             stack[top++] = {Ray{offsetRayOrigin(point, facing, offsetScale_),
                                 shared::rayMirrorDirection(v, n), 0.0f, kRayInfinity},
-                            wr, b.depth + 1};
+                            wr, b.depth + 1, nonPlanar, distance};
     }
+}
+
+double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
+                                 uint64_t& rays) const {
+    double escaped = 0.0;
+    walk(
+        Ray{eye, dir, 0.0f, kRayInfinity},
+        [&](const SpecularLanding& l) {
+            if (!deposit.empty()) deposit[l.patch] += dff * double(luminance(l.weight));
+        },
+        [&](const glm::vec3& weight) { escaped += dff * double(luminance(weight)); }, rays);
     return escaped;
+}
+
+void SpecularPaths::followLight(const glm::vec3& origin, const glm::vec3& dir,
+                                const std::function<void(const SpecularLanding&)>& land, uint64_t& rays) const {
+    walk(Ray{origin, dir, 0.0f, kRayInfinity}, land, [](const glm::vec3&) {}, rays);
 }
 
 std::shared_ptr<const SpecularPaths> makeSpecularPaths(const Scene& scene, const PatchMesh& mesh,

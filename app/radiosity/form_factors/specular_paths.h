@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -31,6 +32,7 @@
 namespace luz {
 
 class RayCaster;
+struct Ray;
 
 struct SpecularPathOptions {
     uint32_t maxDepth = 5;    // specular bounces a cell's ray may take (0: mirrors absorb, as before)
@@ -38,6 +40,15 @@ struct SpecularPathOptions {
     // Side of the square block of hemicube cells one ray stands for where every cell of the block
     // shows the same specular item (HemicubeCpu::gatherCells); 1: a ray per cell.
     uint32_t blockCells = 2;
+};
+
+// Where a branch of a ray ends on a diffuse patch (its front side).
+struct SpecularLanding {
+    uint32_t patch = 0;
+    glm::vec3 weight{1.0f};  // the product of the k_r and k_t met, per channel
+    uint32_t depth = 0;      // specular bounces before it (0: the ray's first hit)
+    bool nonPlanar = false;  // one of them was off glass or a curved mirror (not a flat mirror)
+    float distance = 0.0f;   // along the path from the ray's origin, metres
 };
 
 // The deepest tree followed (a cell's pending branches fit a fixed stack).
@@ -58,6 +69,12 @@ public:
     bool keepsOwnCells(uint32_t p) const { return ownCells_[p] != 0; }
     // Patch p transmits (smooth glass): light passes its back face too.
     bool transmits(uint32_t p) const { return transmits_[p] != 0; }
+    // Triangle t (of mesh.triangleIndices()) is specular and not a flat mirror: glass, or a mirror
+    // bent by its NORMALs (SpecularLanding::nonPlanar's surfaces).
+    bool nonPlanar(uint32_t t) const {
+        const uint32_t p = trianglePatch_[t];
+        return specular(p) && (transmits(p) || shading_.smooth(t));
+    }
 
     // Follows the ray eye + t dir (a cell's centre direction) through specular surfaces, adding
     // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side; an
@@ -67,11 +84,22 @@ public:
     double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
                       uint64_t& rays) const;
 
+    // Follows a light ray from `origin` along `dir` through specular surfaces per channel, calling
+    // `land` for each diffuse patch a branch reaches (its front; the first hit too, at depth 0).
+    // The punctual lights' caustics (raytrace/light/caustic_light.h).
+    void followLight(const glm::vec3& origin, const glm::vec3& dir,
+                     const std::function<void(const SpecularLanding&)>& land, uint64_t& rays) const;
+
     const SpecularPathOptions& options() const { return options_; }
     // Triangles of the path soup that reflect and refract about interpolated NORMALs.
     bool hasShadingNormals() const { return !shading_.empty(); }
 
 private:
+    // The tree of one ray, depth first: land(SpecularLanding) at each diffuse front it meets,
+    // escape(weight) for each branch that leaves the scene.
+    template <class Land, class Escape>
+    void walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t& rays) const;
+
     const Scene& scene_;
     const PatchMesh& mesh_;
     SpecularPathOptions options_;
