@@ -3,7 +3,7 @@
 //
 //     build/tests/compare_images IMAGE.exr REFERENCE.exr [REFERENCE.stderr.exr] [--scene SCENE.gltf]
 //                                [--error-png ERROR.png] [--peak X0,Y0,X1,Y1] [--pngs PREFIX]
-//                                [--only MASK.exr | --except MASK.exr]
+//                                [--only MASK.exr | --except MASK.exr] [--tiles N]
 //
 // --scene: leave out the pixels any part of which sees an emitter, found as the anchor test finds
 // them (pathtrace/path_tracer.h's emitterPixels through the scene's first camera).
@@ -14,6 +14,9 @@
 // docs/extended_form_factors.md.
 // --pngs: PREFIX_image.png and PREFIX_reference.png, both tone-mapped with the reference's
 // automatic exposure (render/output/tonemap.h), so the two read alike side by side.
+// --tiles N: the ratio of the image's mean to the reference's over each of N x N tiles (row 0 at the
+// top), and each tile's reference noise as a relative standard error: where an image is too dark or
+// too bright, read above the per-pixel noise of the reference.
 // --only / --except: compare only the pixels where MASK (an image of the same size) is above half
 // its brightest pixel's mean, or only the others: e.g. the room seen in a mirror against the rest,
 // MASK a render of the scene with every material black but the mirror, made emissive
@@ -37,6 +40,7 @@
 int main(int argc, char** argv) {
     std::vector<std::string> files;
     std::string scene, errorPng, peak, pngs, only, except;
+    unsigned tiles = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--scene" && i + 1 < argc) scene = argv[++i];
@@ -45,6 +49,7 @@ int main(int argc, char** argv) {
         else if (a == "--pngs" && i + 1 < argc) pngs = argv[++i];
         else if (a == "--only" && i + 1 < argc) only = argv[++i];
         else if (a == "--except" && i + 1 < argc) except = argv[++i];
+        else if (a == "--tiles" && i + 1 < argc) tiles = unsigned(std::stoul(argv[++i]));
         else files.push_back(a);
     }
     if (files.size() != 2 && files.size() != 3) {
@@ -118,6 +123,25 @@ int main(int argc, char** argv) {
         }
         luz::ImageRGB se;
         if (files.size() == 3) se = luz::readExr(files[2]);
+        if (tiles > 0 && image.width == reference.width && image.height == reference.height) {
+            std::printf("tiles (image / reference mean; reference's relative standard error):\n");
+            for (unsigned ty = 0; ty < tiles; ++ty) {
+                for (unsigned tx = 0; tx < tiles; ++tx) {
+                    double a = 0.0, r = 0.0, v = 0.0;
+                    for (unsigned y = ty * reference.height / tiles; y < (ty + 1) * reference.height / tiles; ++y)
+                        for (unsigned x = tx * reference.width / tiles; x < (tx + 1) * reference.width / tiles; ++x) {
+                            const size_t p = size_t(y) * reference.width + x;
+                            if (!reference.emitterMask.empty() && reference.emitterMask[p]) continue;
+                            for (int c = 0; c < 3; ++c) {
+                                a += image.rgb[3 * p + c], r += reference.rgb[3 * p + c];
+                                if (!se.rgb.empty()) v += double(se.rgb[3 * p + c]) * se.rgb[3 * p + c];
+                            }
+                        }
+                    std::printf(" %6.3f(%4.1f%%)", r > 0.0 ? a / r : 0.0, r > 0.0 ? 100.0 * std::sqrt(v) / r : 0.0);
+                }
+                std::printf("\n");
+            }
+        }
         const luz::ImageError e = luz::compareImages(image, reference, files.size() == 3 ? &se : nullptr);
         std::printf("pixels %zu (emitter pixels left out %zu)\nmean ratio %.4f\nmean relative error %.4f\n"
                     "relative rmse %.4f\n",
