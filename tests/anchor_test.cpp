@@ -145,18 +145,22 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 // The extended form factors (issue 19) since carry the walls' light through both metals: 0.9466 at
 // 2fff2f2 (this reference). The punctual lights' mirror images in the first shot (issue 19 item 5,
 // raytrace/light/mirror_lights.h) add the bulb's and the spot's light through the back wall's
-// planar mirror (18 x 17 cm, a small share): 0.9512. What is left is mostly the chrome sphere, a
-// curved mirror, whose reflection of the punctual lights the images leave out (it is not a plane).
-// The bounds pin today's value as before (the spread above, the solver changes' 1 %, 1.5 % margin:
-// 0.92-0.98) and still fail a factor pi (0.30). MRE with --direct pixel: measured 8.72 % (noise MRE
-// 6.82 %; 8.95 % and 6.6 % before the extended form factors); bound 3.5 % + noise + 0.5 % (was 9 % +
-// noise + 1.5 % for the patch image, which measured 10.8 % and failed it).
+// planar mirror (18 x 17 cm, a small share): 0.9512. The light rays through the chrome sphere, a
+// curved mirror (raytrace/light/caustic_light.h), add what it reflects of the punctual lights onto
+// the walls: 0.9832; what is left is about the black-metal room's discretisation below (0.9925).
+// Bounds: 0.97-1.0 (the reference's spread above and the solver changes' 0.5 %); the room without
+// the light rays (0.9512), with 5 % less indirect light (0.968) or over pi (0.31) fails them.
+// MRE with --direct pixel: measured 10.4 % (noise MRE 6.82 %; 8.72 % before the light rays, 8.95 %
+// before the extended form factors): a heavy-tailed reference's MRE favours a darker image (its
+// typical pixel lies below its mean), so the brighter, right image scores worse here, while the
+// mean ratio and docs/tradeoff.md's tiles show it right; bound 3.5 % + noise + 0.5 %.
 TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("point_lights", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
     EXPECT_LT(a.error.meanRelativeError, 0.035 + a.error.referenceNoiseMre + 0.005);
-    EXPECT_GT(a.error.meanRatio, 0.92);
-    EXPECT_LT(a.error.meanRatio, 0.98);
+    EXPECT_GT(a.error.meanRatio, 0.97);
+    EXPECT_LT(a.error.meanRatio, 1.0);
+    EXPECT_LT(a.lessIndirect.meanRatio, 0.97) << "5 % less indirect light would pass";
     EXPECT_LT(a.overPi.meanRatio, 0.87);
 }
 

@@ -252,24 +252,38 @@ TEST(MirrorLights, BetweenTwoParallelMirrorsEveryImageUpToTheDepthCounts) {
     }
 }
 
-TEST(MirrorLights, MoreMirrorPlanesThanTheCapLeaveTheImagesOutAndSaySo) {
+TEST(MirrorLights, MoreMirrorPlanesThanTheCapLeaveTheImagesToTheLightRaysAndSaySo) {
     // Cost is samples x lights x chains: past MirrorLights::kMaxImageChains single reflections a
     // light's images are left out whole (and the stats say so, for the render's warning), rather than
-    // a first shot that takes minutes. kMaxImageChains + 4 mirror squares, each its own plane.
+    // a first shot that takes minutes. kMaxImageChains + 4 mirror squares of 1 cm, each its own plane
+    // (on a 2 cm grid, each a millimetre below the one before). The light rays (caustic_light.h)
+    // then carry that light instead: a 20 cm receiver facing down beside the light gets some, less
+    // than a whole mirror at the top square's plane would give it (k_r I cos / d^2 from the image
+    // (0.6, -1, 0.6); the squares lie lower and cover a quarter of the grid); with the light rays
+    // off, nothing.
     test::MeshBuilder b;
     const uint32_t planes = uint32_t(MirrorLights::kMaxImageChains) + 4;
     for (uint32_t i = 0; i < planes; ++i)
         square(b, {float(i % 64) * 0.02f, -0.001f * float(i), float(i / 64) * 0.02f}, {0.0f, 1.0f, 0.0f}, 0.01f);
     for (Patch& p : b.mesh.patches) p.material = 1;
     const uint32_t receiver = uint32_t(b.mesh.patches.size());
-    square(b, {0.6f, 0.5f, 0.6f}, {0.0f, -1.0f, 0.0f}, 0.01f);
+    square(b, {0.9f, 0.5f, 0.6f}, {0.0f, -1.0f, 0.0f}, 0.2f);
     PunctualLight bulb;
     bulb.position = {0.6f, 1.0f, 0.6f};
-    const DirectLight direct = computeDirectLight(mirrorScene({bulb}), b.mesh);
-    EXPECT_EQ(direct.stats.mirrorPlanes, planes);
-    EXPECT_TRUE(direct.stats.mirrorImagesLeftOut);
-    EXPECT_EQ(direct.stats.mirrorBounces, 0u);
-    EXPECT_EQ(direct.mirrored[receiver], glm::dvec3(0.0));
+    DirectLightOptions imagesOnly;
+    imagesOnly.caustics.raysPerPatch = 0;
+    const DirectLight images = computeDirectLight(mirrorScene({bulb}), b.mesh, imagesOnly);
+    EXPECT_EQ(images.stats.mirrorPlanes, planes);
+    EXPECT_TRUE(images.stats.mirrorImagesLeftOut);
+    EXPECT_EQ(images.stats.mirrorBounces, 0u);
+    EXPECT_EQ(images.mirrored[receiver], glm::dvec3(0.0));
+    const DirectLight rays = computeDirectLight(mirrorScene({bulb}), b.mesh);
+    EXPECT_TRUE(rays.stats.mirrorImagesLeftOut);
+    EXPECT_GT(rays.stats.caustics.rays, 0u);
+    const glm::dvec3 toImage = glm::dvec3(0.6, -1.0, 0.6) - glm::dvec3(0.9, 0.5, 0.6);
+    const double d = glm::length(toImage), whole = double(kMirrorKr.x) * (-toImage.y / d) / (d * d);
+    EXPECT_GT(rays.mirrored[receiver].x / whole, 0.005);
+    EXPECT_LT(rays.mirrored[receiver].x / whole, 0.25);
 }
 
 // scenes/mirror_point_light.gltf: a closed 1 m room, the ceiling a mirror (k_r 0.9), a point light

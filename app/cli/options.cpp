@@ -144,6 +144,9 @@ options:
                                (pixel, default); or the radiosity itself, Gouraud-shaded (patch)
   --light-samples N            --direct pixel: shadow rays per pixel and emitter (default by
                                --quality), one stratified set shared out over its --spp samples
+  --caustic-rays N             light rays per punctual light and patch through glass and curved
+                               mirrors into the radiosity's first shot (caustics; default 32,
+                               0: none)
   --spp N                      samples per pixel, at N stratified points of its area (box filter:
                                the raster and ray passes once per point; default 4)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
@@ -241,6 +244,7 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--direct")
             o.direct = parseChoice<DirectMode>(a, value(a), {{"pixel", DirectMode::pixel}, {"patch", DirectMode::patch}});
         else if (a == "--light-samples") o.lightSamples = parseUint(a, value(a), 1, 4096);
+        else if (a == "--caustic-rays") o.causticRays = parseUint(a, value(a), 0, 65536);
         else if (a == "--spp") o.spp = parseUint(a, value(a), 1, 1024);
         else if (a == "--quality")
             o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},

@@ -50,6 +50,7 @@ struct RenderOptions {
     float minWeight = 0.01f;
     Accel accel = Accel::bvh;
     DirectMode direct = DirectMode::pixel;
+    uint32_t causticRays = 32;         // --caustic-rays N: light rays per punctual light and patch (0: none)
     uint32_t lightSamples = 0;         // --light-samples N per pixel and emitter; 0: TraceOptions' default
     uint32_t spp = 0;                  // --spp N subpixel samples per pixel (render/raster/subpixel.h); 0: the preset's
     Quality quality = Quality::standard;

@@ -149,6 +149,7 @@ int runRender(const RenderOptions& optionsIn) {
     settings.elements.subdivision.threshold = options.subdivideThreshold;
     settings.elements.subdivision.minElementSize = options.minElementSize;
     settings.specular = {options.maxDepth, options.minWeight};
+    settings.directLight.caustics.raysPerPatch = options.causticRays;
     // Extended form factors (light through mirrors and glass, radiosity/form_factors/specular_paths.h) are made
     // by CPU hemicubes only: the device's would be the old rows, in which specular surfaces absorb,
     // so the radiosity stage of such a scene runs on the CPU on every device (said in the log).
@@ -196,6 +197,7 @@ int runRender(const RenderOptions& optionsIn) {
         const DirectLightStats& d = solution.directLight;
         stats.lights = d.lights;
         stats.shadowRays = d.shadow.shadowRays;
+        stats.causticRays = d.caustics.rays;
         shadowTests = d.shadow.triangleTests;
         stats.seconds["direct_light"] = d.seconds;
         log::info(strf("%zu punctual light(s) as a first shot: %llu shadow rays, %.2f triangle tests per shadow ray "
@@ -206,10 +208,18 @@ int runRender(const RenderOptions& optionsIn) {
             log::info(strf("punctual light(s) mirrored in %zu planar mirror(s) as part of the first shot (up to %u "
                            "reflection(s))",
                            d.mirrorPlanes, d.mirrorBounces));
+        if (d.caustics.rays > 0)
+            log::info(strf("punctual light(s) through glass and curved mirrors: %llu light rays towards %.1f %% of the "
+                           "directions, %llu landings on patches, %.3f s (--caustic-rays)",
+                           (unsigned long long)d.caustics.rays, 100.0 * d.caustics.markedFraction,
+                           (unsigned long long)d.caustics.landings, d.caustics.seconds));
         if (d.mirrorImagesLeftOut)
             log::warn(strf("%s: %zu planar mirror planes, more than %zu: the punctual lights' light reflected by them is "
-                           "left out of the radiosity's first shot (it still reaches the patches after a diffuse bounce)",
-                           scene.source.string().c_str(), d.mirrorPlanes, MirrorLights::kMaxImageChains));
+                           "%s",
+                           scene.source.string().c_str(), d.mirrorPlanes, MirrorLights::kMaxImageChains,
+                           d.caustics.rays > 0 ? "traced by the first shot's light rays instead (--caustic-rays)"
+                                               : "left out of the radiosity's first shot (it still reaches the patches "
+                                                 "after a diffuse bounce; --caustic-rays traces it)"));
     }
     stats.direct = directPixel ? "pixel" : "patch";
     stats.seconds["form_factors"] = solution.formFactorSeconds;

@@ -52,6 +52,7 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["light_samples"] = s.lightSamples;
     j["spp"] = s.spp;
     j["direct_shadow_rays"] = s.directShadowRays;
+    j["caustic_rays"] = s.causticRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);
     j["ray_pass"] = {{"device", s.reflectionDevice},
                      {"accel", s.accel},

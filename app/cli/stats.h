@@ -41,6 +41,7 @@ struct RunStats {
     std::string direct = "pixel";   // --direct: the image's direct light per pixel or from the patches
     uint32_t lightSamples = 0;      // --direct pixel: shadow rays per shading point and emitter
     uint32_t spp = 1;               // --spp: subpixel samples per pixel (seconds "antialiasing": what 2..N cost)
+    uint64_t causticRays = 0;       // the lights' light rays through glass and curved mirrors (caustic_light.h)
     uint64_t directShadowRays = 0;  // --direct pixel: its shadow and sky rays (also in shadowRays)
     std::optional<double> shadowTestsPerRay;  // ray-triangle tests per shadow ray (light buffers)
     // The ray pass: where it ran ("cpu", the Vulkan device name, or "none" when it did not run),

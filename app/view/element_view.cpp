@@ -33,6 +33,7 @@ RadiositySettings radiositySettings(const Scene& scene, const RenderOptions& o) 
     s.elements.subdivision.threshold = o.subdivideThreshold;
     s.elements.subdivision.minElementSize = o.minElementSize;
     s.specular = {o.maxDepth, o.minWeight};
+    s.directLight.caustics.raysPerPatch = o.causticRays;
     return s;
 }
 

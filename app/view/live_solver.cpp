@@ -27,12 +27,13 @@ HemicubeSettings hemicubeSettings(uint32_t resolution) {
 
 uint32_t sweepLimit(const SolveOptions& o) { return o.maxIterations ? o.maxIterations : kDefaultMaxSweeps; }
 
-// The lights' first shot as luz render makes it: their images in planar mirrors follow the ray
-// pass's --max-depth and --min-weight (radiosity_cpu.h directLightOptions).
-DirectLightOptions mirrorImageOptions(const SpecularPathOptions& specular) {
+// The lights' first shot as luz render makes it: their images in planar mirrors and their light
+// rays follow the ray pass's --max-depth and --min-weight (radiosity_cpu.h directLightOptions).
+DirectLightOptions mirrorImageOptions(const LiveSolverSettings& settings) {
     DirectLightOptions options;
-    options.mirrorBounces = specular.maxDepth;
-    options.minWeight = specular.minWeight;
+    options.mirrorBounces = settings.specular.maxDepth;
+    options.minWeight = settings.specular.minWeight;
+    options.caustics.raysPerPatch = settings.causticRays;
     return options;
 }
 
@@ -47,7 +48,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
     : scene_(scene),
       mesh_(mesh),
       settings_(settings),
-      problem_(radiosityProblem(scene, mesh, mirrorImageOptions(settings.specular), nullptr, settings.sky)),
+      problem_(radiosityProblem(scene, mesh, mirrorImageOptions(settings), nullptr, settings.sky)),
       baseEmission_(RadiosityProblem::fromScene(scene, mesh).emission),
       hemicube_(mesh, hemicubeSettings(settings.hemicube), makeSpecularPaths(scene, mesh, settings.specular)),
       rowFn_(shootingRowFn(mesh, hemicube_)) {

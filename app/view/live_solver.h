@@ -19,6 +19,7 @@
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/solvers.h"
+#include "raytrace/light/caustic_light.h"
 #include "raytrace/light/sky_light.h"
 #include "scene/scene.h"
 
@@ -35,6 +36,7 @@ struct LiveSolverSettings {
     uint64_t memoryBudgetBytes = uint64_t(256) << 20;  // row cache, or the Jacobi matrix
     SkyOptions sky;  // the uniform sky's first shot for unlit scenes (radiance 0: none)
     SpecularPathOptions specular;  // extended form factors through mirrors and glass (specular_paths.h)
+    uint32_t causticRays = CausticOptions{}.raysPerPatch;  // the punctual lights' light rays (caustic_light.h)
 };
 
 struct LiveSolverStats {

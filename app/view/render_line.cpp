@@ -35,6 +35,7 @@ std::string viewImageArguments(const RenderOptions& o, bool reflectionsOn, bool 
     if (o.maxIterations != defaults.maxIterations) line += " --max-iterations " + std::to_string(o.maxIterations);
     if (o.maxDepth != defaults.maxDepth) line += " --max-depth " + std::to_string(o.maxDepth);
     if (o.minWeight != defaults.minWeight) line += " --min-weight " + shortest(o.minWeight);
+    if (o.causticRays != defaults.causticRays) line += " --caustic-rays " + std::to_string(o.causticRays);
     if (o.sky != defaults.sky) line += " --sky " + shortest(o.sky);
     if (!o.vkDevice.empty())
         line += " --vk-device " + (o.vkDevice.find_first_of(" '") == std::string::npos ? o.vkDevice : "'" + o.vkDevice + "'");

@@ -72,6 +72,7 @@ LiveSolverSettings solverSettings(const RenderOptions& o, const Scene& scene) {
     s.solve.maxIterations = o.maxIterations;
     if (o.memoryBudget) s.memoryBudgetBytes = o.memoryBudget;
     s.specular = {o.maxDepth, o.minWeight};
+    s.causticRays = o.causticRays;
     return s;
 }
 

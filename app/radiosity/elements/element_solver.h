@@ -20,7 +20,7 @@ struct ElementSolution {
     ElementMesh elements;
     std::vector<glm::dvec3> elementRadiosity;  // B_e to display (with the ambient term)
     std::vector<glm::dvec3> elementEmission;   // E_e
-    std::vector<glm::dvec3> elementMirroredShot;  // the part of E_e through planar mirrors (may be empty)
+    std::vector<glm::dvec3> elementMirroredShot;  // the part of E_e through mirrors and glass (may be empty)
     SolveResult result;                        // radiosity: per patch, the area-weighted mean of its elements'
     uint32_t passes = 0;                       // subdivision passes that split something
     size_t elementsSplit = 0;                  // in all

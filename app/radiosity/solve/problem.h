@@ -20,16 +20,17 @@ struct RadiosityProblem {
     std::vector<glm::dvec3> emission;  // E_i, exitance (W/m^2 or scene units per m^2)
     std::vector<glm::dvec3> rho;       // diffuse reflectance per channel, < 1
     std::vector<double> area;          // m^2
-    // The part of `emission` that is punctual light reaching the patch by a reflection in a planar
-    // mirror, rho_i H_mirror,i (raytrace/light/mirror_lights.h); empty: none. --direct pixel keeps it
-    // in the radiosity's indirect part (its shadow rays do not follow mirrors, indirect_light.h).
+    // The part of `emission` that is punctual light reaching the patch through mirrors and glass,
+    // rho_i H_mirror,i (raytrace/light/mirror_lights.h's images in flat mirrors, caustic_light.h's
+    // light rays through glass and curved mirrors); empty: none. --direct pixel keeps it in the
+    // radiosity's indirect part (its shadow rays do not follow mirrors, indirect_light.h).
     std::vector<glm::dvec3> mirroredShot;
 
     size_t size() const { return area.size(); }
     static RadiosityProblem fromScene(const Scene& scene, const PatchMesh& mesh);
     // Direct light as a first shot: E_i += rho_i H_i, H_i the patch's mean direct irradiance (from
     // punctual lights, raytrace/light/direct_light.h). Empty: nothing changes. Throws on a size mismatch.
-    // mirrored: H_i through planar mirrors, added to E as well and recorded in mirroredShot.
+    // mirrored: H_i through mirrors and glass, added to E as well and recorded in mirroredShot.
     void addDirectIrradiance(std::span<const glm::dvec3> irradiance, std::span<const glm::dvec3> mirrored = {});
 };
 

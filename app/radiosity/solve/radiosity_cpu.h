@@ -53,7 +53,7 @@ struct RadiositySolution {
     // lights and the sky (rho_i H_i), so a caller can take the direct light back out of B
     // (raytrace/light/indirect_light.h). Empty with elements (ElementSolution::elementEmission holds theirs).
     std::vector<glm::dvec3> emission;
-    // The part of `emission` that came through planar mirrors (RadiosityProblem::mirroredShot): the
+    // The part of `emission` that came through mirrors and glass (RadiosityProblem::mirroredShot): the
     // pixel pass does not follow mirrors, so --direct pixel leaves it in B. Empty: none (or elements).
     std::vector<glm::dvec3> mirroredShot;
     // With RadiositySettings::useElements(): the elements and their radiosity (result.radiosity is

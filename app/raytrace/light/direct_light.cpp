@@ -3,6 +3,7 @@
 
 #include <chrono>
 
+#include "radiosity/form_factors/specular_paths.h"
 #include "raytrace/light/mirror_lights.h"
 
 #include <tbb/blocked_range.h>
@@ -118,6 +119,26 @@ DirectLight computeDirectLight(const Scene& scene, const PatchMesh& mesh, const 
         }
     });
     stats.combine_each([&](const ShadowStats& s) { out.stats.shadow += s; });
+
+    // What the images cannot aim at: glass, curved mirrors, flat-mirror paths beyond the images.
+    if (options.mirrorBounces > 0 && options.caustics.raysPerPatch > 0) {
+        const std::shared_ptr<const SpecularPaths> paths =
+            makeSpecularPaths(scene, mesh, SpecularPathOptions{options.mirrorBounces, options.minWeight});
+        if (paths) {
+            std::vector<shared::PunctualLightData> lights;
+            std::vector<uint32_t> imageDepth;
+            for (uint32_t l = 0; l < tester.lightCount(); ++l) {
+                lights.push_back(tester.light(l));
+                imageDepth.push_back(mirrors.imageDepth(l));
+            }
+            const CausticLight caustic = computeCausticLight(mesh, *paths, lights, imageDepth, options.caustics);
+            out.stats.caustics = caustic.stats;
+            if (!caustic.irradiance.empty()) {
+                if (out.mirrored.empty()) out.mirrored.assign(mesh.size(), glm::dvec3(0.0));
+                for (size_t i = 0; i < mesh.size(); ++i) out.mirrored[i] += caustic.irradiance[i];
+            }
+        }
+    }
     out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
 }

@@ -3,10 +3,12 @@
 // irradiance over the patch (the two-pass idea of Wallace, Cohen & Greenberg 1987; point sources in
 // radiosity as in Cohen & Wallace, "Radiosity and Realistic Image Synthesis", 1993, ch. 10).
 // H_i averages k x k stratified points per patch, so a shadow edge across a big patch is averaged
-// rather than decided by its centre. The light that reaches a patch by reflections in planar
-// mirrors (raytrace/light/mirror_lights.h: the light's mirror images, seen through the mirrors) is
-// kept apart, in DirectLight::mirrored: the per-pixel direct light does not follow mirrors, so
-// --direct pixel must leave it in the radiosity's indirect part (indirect_light.h).
+// rather than decided by its centre. The light that reaches a patch through specular surfaces is
+// kept apart, in DirectLight::mirrored: by reflections in planar mirrors, the light's mirror images
+// seen through the mirrors (raytrace/light/mirror_lights.h); through glass and curved mirrors, light
+// rays traced from the light (raytrace/light/caustic_light.h). The per-pixel direct light does not
+// follow specular surfaces, so --direct pixel leaves it in the radiosity's indirect part
+// (indirect_light.h).
 #pragma once
 
 #include <cstdint>
@@ -15,6 +17,7 @@
 #include <glm/glm.hpp>
 
 #include "radiosity/mesh/patch_mesh.h"
+#include "raytrace/light/caustic_light.h"
 #include "raytrace/light/shadow_rays.h"
 #include "scene/scene.h"
 
@@ -27,6 +30,9 @@ struct DirectLightOptions {
     // do then), chains whose product of k_r falls below minWeight (--min-weight) left out.
     uint32_t mirrorBounces = 5;
     float minWeight = 0.01f;
+    // The light rays through glass and curved mirrors (and flat mirrors beyond the images); their
+    // raysPerPatch 0: none. Up to mirrorBounces bounces, cut at minWeight, as the images.
+    CausticOptions caustics;
 };
 
 struct DirectLightStats {
@@ -36,14 +42,16 @@ struct DirectLightStats {
     size_t mirrorPlanes = 0;          // planar mirrors the lights are mirrored in (mirror_lights.h)
     uint32_t mirrorBounces = 0;       // the most reflections of any image kept
     bool mirrorImagesLeftOut = false; // more planes than MirrorLights::kMaxImageChains: no images for a light
+    CausticStats caustics;            // the light rays (caustic_light.h); zero when none were traced
     double buildSeconds = 0.0;        // light buffers (and the BVH for directional lights)
     double seconds = 0.0;             // everything, build included
 };
 
 struct DirectLight {
     std::vector<glm::dvec3> irradiance;  // H_i per patch; empty when the scene has no punctual lights
-    // H_i per patch by reflections in planar mirrors, k_r included, per channel; not in
-    // `irradiance`. Empty when the scene has no lights or no planar mirror.
+    // H_i per patch through mirrors and glass (planar mirrors' images and the light rays), the k's
+    // included, per channel; not in `irradiance`. Empty when the scene has no lights or nothing
+    // specular.
     std::vector<glm::dvec3> mirrored;
     DirectLightStats stats;
 };

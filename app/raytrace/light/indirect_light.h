@@ -11,8 +11,9 @@
 // the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
 // Light that reaches the patch only through mirrors stays in R: the pixel's shadow rays do not
 // follow mirrors. For the area emitters the plain hemicubes above see no mirror paths; for the
-// punctual lights the part of E_problem through planar mirrors (RadiosityProblem::mirroredShot) is
-// given apart and kept.
+// punctual lights the part of E_problem through mirrors and glass (RadiosityProblem::mirroredShot:
+// their images in flat mirrors, their light rays through glass and curved mirrors) is given apart
+// and kept.
 #pragma once
 
 #include <cstdint>
@@ -40,7 +41,7 @@ std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& m
 // R_i = B_i - (E_problem,i - E_scene,i - M_i) - rho_i H_area,i per item of `mesh`; problemEmission:
 // the E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission), and
 // E_scene the scene's, times emissionScale per material as the solver's was (empty: 1);
-// mirroredShot: M, its part through planar mirrors (RadiositySolution::mirroredShot,
+// mirroredShot: M, its part through mirrors and glass (RadiositySolution::mirroredShot,
 // ElementSolution::elementMirroredShot; empty: none). Throws luz::Error on a size mismatch.
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,

@@ -105,6 +105,7 @@ bool inFront(const shared::PunctualLightData& light, const MirrorPlane& plane) {
 
 void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, float minWeight) {
     chains_.assign(tester.lightCount(), {});
+    imageDepth_.assign(tester.lightCount(), 0);
     chainPlanes_.clear();
     deepest_ = 0;
     leftOut_ = false;
@@ -116,6 +117,7 @@ void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, floa
     };
     for (uint32_t l = 0; l < tester.lightCount(); ++l) {
         std::vector<Chain>& out = chains_[l];
+        imageDepth_[l] = maxBounces;
         std::vector<Node> level = {{tester.light(l), {}, 1.0f}};
         for (uint32_t depth = 1; depth <= maxBounces && !level.empty(); ++depth) {
             std::vector<Node> next;
@@ -138,6 +140,7 @@ void MirrorLights::prepare(const ShadowTester& tester, uint32_t maxBounces, floa
             }
             if (over) {  // this depth would pass the cap: left out whole
                 if (depth == 1) leftOut_ = true;
+                imageDepth_[l] = depth - 1;
                 break;
             }
             for (const Node& node : next) {

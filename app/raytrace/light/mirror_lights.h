@@ -61,6 +61,10 @@ public:
     uint32_t deepestChain() const { return deepest_; }
     // Whether a light had more single reflections than kMaxImageChains (its images all left out).
     bool leftOut() const { return leftOut_; }
+    // The most reflections in flat mirrors alone that light `light`'s images stand for: every such
+    // path of up to that many is theirs (prepare's maxBounces, less where a depth passed the cap;
+    // 0 without mirrors). Longer ones are left to the light rays (caustic_light.h).
+    uint32_t imageDepth(uint32_t light) const { return light < imageDepth_.size() ? imageDepth_[light] : 0; }
 
     // Irradiance at `point` (unit `normal`; `origin`: the point moved off its surface) from light
     // `light` of `tester` (the one given to prepare) through the planar mirrors, k_r included, per
@@ -82,6 +86,7 @@ private:
                               const glm::vec3& normal, const glm::vec3& origin, ShadowStats& stats) const;
     std::vector<std::vector<Chain>> chains_;  // per light
     std::vector<uint32_t> chainPlanes_;
+    std::vector<uint32_t> imageDepth_;        // per light
     uint32_t deepest_ = 0;
     bool leftOut_ = false;
     std::vector<float> planeKr_;              // per plane: the largest k_r channel of its triangles
