@@ -6,7 +6,7 @@
 #   ./setup.sh --test    the same set-up, then the whole test suite with ctest, the Khronos glTF
 #                        validator over scenes/*.gltf (tools/validate_gltf.sh), then the suite
 #                        again in an AddressSanitizer + UndefinedBehaviorSanitizer build (all but
-#                        the path-traced accuracy anchors and twenty-one slow tests whose code a
+#                        the path-traced accuracy anchors and twenty-two slow tests whose code a
 #                        cheaper test covers, named below; the first pass ran them all)
 #
 # The set-up installs the Debian packages below (Xvfb and xauth for the window tests, Node.js for
@@ -135,6 +135,8 @@ else
     #     sampling the other LightStrata tests and Antialias.CpuAndGpuAgree... run
     #   ViewWindow.StillViewSumsSubpixelSamples... (20 s here): the window's sample sum, which
     #     ViewWindow.DirectPixelAccumulates... runs too at the presets' --spp 4
+    #   CausticLight.DirectPixelKeepsTheLightRays... (four luz renders): the mirrored shot's split,
+    #     which MirrorLights.RadiosityWithoutDirectKeepsTheMirroredShot checks on the same path
     san_skip='CurvedMirror\.ExtendedRowsReflect|DirectPixel\.DistantEmitterGivesThePatchImage'
     san_skip+='|Cli\.AnImageTheDeviceCannotHold|ViewWindow\.AWindowTheDeviceCannotHold|ViewWindow\.ReflectionPassMatchesRender'
     san_skip+='|ViewWindow\.ElementsScreenshotMatchesRender|OpenScene\.ALonePlaneUnderTheSkyReadsRhoL/\((0\.5,|0\.999, true)'
@@ -144,6 +146,7 @@ else
     san_skip+='|Jacobi/GpuNearOneFurnace\.EverySolverIsWithinItsBoundConvergedOrNot/\(0\.999, .*, false\)'
     san_skip+='|MirrorLights\.DirectPixelAndPatchImagesAgreeInMean'
     san_skip+='|LightStrata\.SharedSetIsLessNoisyThanIndependentSetsUnderAnAreaLight|ViewWindow\.StillViewSumsSubpixelSamples'
+    san_skip+='|CausticLight\.DirectPixelKeepsTheLightRaysInTheIndirectPart'
     echo "setup.sh: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (less the accuracy anchors and the slow tests named above, which ran in the release pass)"
     ctest --test-dir "$SAN_DIR" --output-on-failure -j"$(nproc)" -LE accuracy -E "$san_skip" || status=$?
   fi
