@@ -8,8 +8,10 @@
 // beside a lossless mirror sphere absorbs all the light's power, 4 pi I (none lost in the sphere).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
@@ -262,6 +264,69 @@ TEST(CausticLight, AClosedRoomWithAMirrorSphereAbsorbsAllOfAPointLightsPower) {
         if (r.diffuse(p)) power += s.result.radiosity[p].x * r.mesh.patches[p].area;
     EXPECT_NEAR(power / (4.0 * kPi), 1.0, 0.01);
     EXPECT_GT(s.directLight.caustics.landings, 0u);
+}
+
+// Hostile set-ups: whatever the geometry, light rays never deliver more than the light emits
+// towards the specular surfaces (4 pi I at most; k <= 1 at every bounce), scale exactly with the
+// intensity, and stay finite.
+struct Hostile {
+    const char* name;
+    std::vector<test::GltfMesh> meshes;  // material 0 diffuse walls, the others specular
+    bool glass;                          // materials 1.. made glass (else metal as written)
+    PunctualLight light;
+};
+
+std::vector<Hostile> hostileSetups() {
+    const test::GltfMesh walls = test::box(glm::vec3(0.0f), glm::vec3(1.0f), true, glm::vec3(0.5f));
+    test::GltfMesh chrome = test::uvSphere(glm::vec3(0.5f), 0.2f, 12, 24, true);
+    chrome.baseColor = glm::vec3(1.0f), chrome.metallic = 1.0f, chrome.roughness = 0.0f;
+    test::GltfMesh up = test::quadY(0.2f, 0.2f, 0.8f, 0.8f, 0.3f, true, glm::vec3(1.0f));
+    test::GltfMesh down = test::quadY(0.2f, 0.2f, 0.8f, 0.8f, 0.3f, false, glm::vec3(1.0f));
+    up.metallic = down.metallic = 1.0f, up.roughness = down.roughness = 0.0f;
+    PunctualLight spot;
+    spot.type = LightType::spot;
+    spot.position = {0.5f, 0.95f, 0.5f};
+    spot.direction = {0.0f, -1.0f, 0.0f};
+    spot.intensity = glm::vec3(5.0f);
+    spot.outerConeAngle = 0.3f;
+    return {
+        {"inside a glass sphere", {walls, chrome}, true, pointLight({0.5f, 0.5f, 0.5f}, glm::vec3(1.0f))},
+        {"inside a lossless mirror sphere", {walls, chrome}, false, pointLight({0.5f, 0.52f, 0.5f}, glm::vec3(1.0f))},
+        {"on a mirror's surface", {walls, chrome}, false, pointLight({0.5f, 0.7f, 0.5f}, glm::vec3(1.0f))},
+        {"coincident mirror faces back to back", {walls, up, down}, false, pointLight({0.5f, 0.8f, 0.5f}, glm::vec3(2.0f))},
+        {"a spot at coincident mirrors", {walls, up, down}, false, spot},
+    };
+}
+
+TEST(CausticLight, HostileSetUpsStayWithinTheLightsPower) {
+    for (const Hostile& h : hostileSetups()) {
+        Room r = room("CausticLight_hostile", h.meshes, {h.light}, 0.25f);
+        if (h.glass)
+            for (uint32_t m = 1; m < r.scene.materials.size(); ++m) makeGlass(r.scene, m);
+        const CausticLight c = caustics(r, 64);
+        ASSERT_EQ(c.irradiance.size(), r.mesh.size()) << h.name;
+        double landed = 0.0;
+        for (uint32_t p = 0; p < r.mesh.size(); ++p) {
+            ASSERT_TRUE(std::isfinite(c.irradiance[p].x)) << h.name;
+            ASSERT_GE(c.irradiance[p].x, 0.0) << h.name;
+            landed += c.irradiance[p].x * r.mesh.patches[p].area;
+        }
+        const double power = 4.0 * kPi * h.light.intensity.x;
+        EXPECT_LE(landed, power * 1.0001) << h.name;
+        // Linear in the light: a million times brighter, a million times more, to float precision.
+        Room bright = r;
+        bright.scene.lights[0].intensity *= 1e6f;
+        const CausticLight b = caustics(bright, 64);
+        for (uint32_t p = 0; p < r.mesh.size(); ++p)
+            ASSERT_NEAR(b.irradiance[p].x, 1e6 * c.irradiance[p].x, 1e-5 * std::max(1e6 * c.irradiance[p].x, 1e-30))
+                << h.name << ", patch " << p;
+        if (std::string(h.name) == "inside a glass sphere") {
+            // All of it crosses the sphere: (1 - F)^2 ~ 0.92 of 4 pi I, less the inner reflections
+            // cut by --min-weight, lands on the walls.
+            EXPECT_GT(landed / power, 0.85) << h.name;
+        }
+        if (std::string(h.name) == "inside a lossless mirror sphere") EXPECT_EQ(landed, 0.0) << "light trapped";
+    }
 }
 
 TEST(CausticLight, DirectPixelKeepsTheLightRaysInTheIndirectPart) {
