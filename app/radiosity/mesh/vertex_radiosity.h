@@ -1,6 +1,8 @@
 // Radiosity at mesh vertices for Gouraud shading: the area-weighted mean of the patches of the
 // same surface that share the vertex (vertices are never shared across surfaces, so creases and
-// material boundaries stay sharp).
+// material boundaries stay sharp); at a surface's boundary (its edges, contact cuts, corners) the
+// value a linear fit over the patches around extrapolates to the vertex, since the mean there
+// lags any variation towards the edge by half a patch (vertex_radiosity.cpp).
 //
 // Where a vertex belongs to a grouped patch (many small triangles under one B), that rule would
 // give every interior vertex of the group the group's B, and the image would show flat plates
