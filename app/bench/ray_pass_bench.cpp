@@ -2,9 +2,11 @@
 #include "bench/ray_pass_bench.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -39,6 +41,10 @@ struct Row {
     double medianSeconds = 0.0;  // tracing only (the accelerator is built once, before)
     double medianCpuSeconds = 0.0;  // the process's CPU time over the same span (processCpuSeconds)
     double medianCallSeconds = 0.0;  // GPU: the whole trace call (buffers, dispatches, readback)
+    // GPU: making the tracer (accelerator build, pipeline, uploads), which `luz render` pays once a
+    // render and `luz bench table`'s ray pass row once a run: lavapipe compiles the shader here.
+    double medianSetupSeconds = 0.0;
+    double medianSetupCpuSeconds = 0.0;  // the same span's process CPU time: robust to other jobs' load
 };
 
 }  // namespace
@@ -73,7 +79,17 @@ int runRayBench(const RayBenchOptions& o) {
         t.maxDepth = o.maxDepth;
         t.minWeight = o.minWeight;
         if (o.gpu) {
-            GpuWhittedTracer tracer(context, traceScene, t);
+            std::optional<GpuWhittedTracer> made;
+            std::vector<double> setupSeconds, setupCpuSeconds;
+            for (uint32_t k = 0; k < o.repeats; ++k) {
+                made.reset();
+                const auto t0 = std::chrono::steady_clock::now();
+                const double c0 = processCpuSeconds();
+                made.emplace(context, traceScene, t);
+                setupCpuSeconds.push_back(processCpuSeconds() - c0);
+                setupSeconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            }
+            GpuWhittedTracer& tracer = *made;
             tracer.trace(raster.visibilityBuffer(), raster.visibility(), width, height, camera);  // warm-up (first dispatch)
             Row row{context.report().name, accel};
             std::vector<double> seconds, cpuSeconds, callSeconds;
@@ -87,6 +103,8 @@ int runRayBench(const RayBenchOptions& o) {
             row.medianSeconds = median(seconds);
             row.medianCpuSeconds = median(cpuSeconds);
             row.medianCallSeconds = median(callSeconds);
+            row.medianSetupSeconds = median(setupSeconds);
+            row.medianSetupCpuSeconds = median(setupCpuSeconds);
             rows.push_back(row);
         }
         if (o.cpu) {
@@ -113,18 +131,22 @@ int runRayBench(const RayBenchOptions& o) {
                "accelerator built before), after one warm-up on the GPU. GPU: %s; CPU: whitted_cpu on %u threads "
                "(TBB). cpu s: the process's CPU time (every thread) over the same span, median: load from other jobs "
                "inflates it far less than the wall time. call s (GPU): the whole trace call, pixel list, buffers "
-               "and readback included.\n\n",
+               "and readback included. setup s (GPU): making the tracer (accelerator build, pipeline compile, uploads), "
+               "median of as many; setup cpu s: its process CPU time.\n\n",
                o.scene.filename().c_str(), width, height, mesh.size(), traceScene.size(), o.maxDepth, o.minWeight,
                o.repeats, context.report().name.c_str(), std::thread::hardware_concurrency());
-    md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | box tests/ray | "
+    md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | setup s | setup cpu s | box tests/ray | "
           "triangle tests/ray | grid cells/ray | build s |\n";
-    md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : rows) {
         const double rate = r.medianSeconds > 0.0 ? double(r.stats.rays) / r.medianSeconds : 0.0;
-        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.4f | %s | %.1f | %.1f | %.1f | %.3f |\n", accelName(r.accel),
+        const bool cpu = r.device == "cpu";
+        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.4f | %s | %s | %s | %.1f | %.1f | %.1f | %.3f |\n", accelName(r.accel),
                    r.device == "cpu" ? "CPU" : "GPU", (unsigned long long)r.stats.primaryRays,
                    (unsigned long long)r.stats.rays, r.medianSeconds, rate, r.medianCpuSeconds,
-                   r.device == "cpu" ? "" : strf("%.4f", r.medianCallSeconds).c_str(), r.stats.boxTestsPerRay(),
+                   cpu ? "" : strf("%.4f", r.medianCallSeconds).c_str(), cpu ? "" : strf("%.4f", r.medianSetupSeconds).c_str(),
+                   cpu ? "" : strf("%.4f", r.medianSetupCpuSeconds).c_str(),
+                   r.stats.boxTestsPerRay(),
                    r.stats.triangleTestsPerRay(), r.stats.cellVisitsPerRay(), r.stats.buildSeconds);
     }
     std::fputs(md.str().c_str(), stdout);
