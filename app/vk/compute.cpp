@@ -14,7 +14,8 @@
 namespace luz::vk {
 
 ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings,
-                             uint32_t pushConstantBytes, uint32_t maxSets, uint32_t storageImages)
+                             uint32_t pushConstantBytes, uint32_t maxSets, uint32_t storageImages,
+                             std::span<const uint32_t> specialization)
     : device_(context.device()), bindings_(bindings), pushBytes_(pushConstantBytes), storageImages_(storageImages) {
     std::vector<VkDescriptorSetLayoutBinding> b(bindings);
     uint32_t images = 0;
@@ -48,6 +49,11 @@ ComputeKernel::ComputeKernel(const Context& context, std::span<const uint32_t> s
     const ShaderModule module = makeShaderModule(device_, spirv.data(), spirv.size());
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+    std::vector<VkSpecializationMapEntry> entries(specialization.size());
+    for (uint32_t k = 0; k < entries.size(); ++k) entries[k] = {k, k * uint32_t(sizeof(uint32_t)), sizeof(uint32_t)};
+    const VkSpecializationInfo constants{uint32_t(entries.size()), entries.data(), specialization.size_bytes(),
+                                         specialization.data()};
+    if (!specialization.empty()) info.stage.pSpecializationInfo = &constants;
     info.layout = layout_;
     VkPipeline pipeline = VK_NULL_HANDLE;
     VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));

@@ -27,9 +27,11 @@ struct KernelBinding {
 class ComputeKernel {
 public:
     // spirv: an embedded array from shaders/CMakeLists.txt (converts to the span). Bit k of
-    // storageImages makes binding k a storage image.
+    // storageImages makes binding k a storage image. specialization[k] is the value of the
+    // shader's `constant_id = k` (32-bit: a bool or a uint; empty: the shader's defaults), fixed
+    // when the pipeline is made, so the driver compiles only the code those values can reach.
     ComputeKernel(const Context& context, std::span<const uint32_t> spirv, uint32_t bindings, uint32_t pushConstantBytes,
-                  uint32_t maxSets = 8, uint32_t storageImages = 0);
+                  uint32_t maxSets = 8, uint32_t storageImages = 0, std::span<const uint32_t> specialization = {});
 
     // A descriptor set binding bindings[k] at binding k (a buffer where the kernel has one, an
     // image view where it has a storage image).
