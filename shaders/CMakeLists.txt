@@ -54,6 +54,9 @@ set(LUZ_SHADER_VARIANTS
   "whitted.comp;whitted_bvh_comp;LUZ_ACCEL_BVH"
   "whitted.comp;whitted_grid_comp;LUZ_ACCEL_GRID"
   "whitted.comp;whitted_none_comp;LUZ_ACCEL_NONE"
+  "whitted.comp;whitted_bvh_direct_comp;LUZ_ACCEL_BVH+LUZ_DIRECT_PIXEL"
+  "whitted.comp;whitted_grid_direct_comp;LUZ_ACCEL_GRID+LUZ_DIRECT_PIXEL"
+  "whitted.comp;whitted_none_direct_comp;LUZ_ACCEL_NONE+LUZ_DIRECT_PIXEL"
 )
 file(GLOB LUZ_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h)
 
@@ -81,10 +84,16 @@ foreach(k RANGE 1 ${variantCount})
   list(GET LUZ_SHADER_VARIANTS ${i0} src)
   list(GET LUZ_SHADER_VARIANTS ${i1} ident)
   list(GET LUZ_SHADER_VARIANTS ${i2} define)
+  # "A+B": several defines for one variant.
+  string(REPLACE "+" ";" defineList "${define}")
+  set(defineFlags)
+  foreach(d ${defineList})
+    list(APPEND defineFlags -D${d})
+  endforeach()
   set(out ${out_dir}/${ident}.h)
   add_custom_command(
     OUTPUT ${out}
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} -D${define}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} ${defineFlags}
             --vn spirv_${ident} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${LUZ_SHADER_HEADERS}
     COMMENT "glslang ${src} (${define})"

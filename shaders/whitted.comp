@@ -5,9 +5,10 @@
 // I = I_local + k_r I_r + k_t I_t walked with an explicit stack (no recursion); I_local is the
 // radiosity interpolated from the corners as radiance B / pi (Wallace et al. 1987's two passes).
 // The same rules as the CPU twin (app/raytrace/whitted_cpu.cpp), line for line; the ray arithmetic
-// is the CPU's own (shared/ray_math.h). Built three times, one accelerator each:
+// is the CPU's own (shared/ray_math.h). Built once per accelerator:
 // LUZ_ACCEL_BVH (binned-SAH BVH, Wald 2007, ordered traversal), LUZ_ACCEL_GRID (uniform grid,
-// 3D-DDA of Amanatides & Woo 1987), LUZ_ACCEL_NONE (object boxes, then every triangle).
+// 3D-DDA of Amanatides & Woo 1987), LUZ_ACCEL_NONE (object boxes, then every triangle); each
+// again with LUZ_DIRECT_PIXEL for tracers made with --direct pixel (their direct light code).
 // Punctual lights add a highlight at specular hits behind a shadow ray (shared/punctual.h, the CPU's
 // code): through each point or spot light's light buffer (Haines & Greenberg 1986), through a BVH
 // for directional lights, both the CPU's as built, so every build casts the CPU's shadow rays.
@@ -24,6 +25,14 @@
 #endif
 
 layout(local_size_x = kWhittedGroupSize) in;
+
+// The optional parts this pipeline holds (shared/whitted_gpu.h): each guards its runtime test, so
+// switched off it removes code the test would skip, never a result. --direct pixel's code is a
+// build of its own (LUZ_DIRECT_PIXEL): left out of the SPIR-V, lavapipe never parses or inlines it.
+layout(constant_id = kWhittedSpecLights) const bool kHasLights = true;
+layout(constant_id = kWhittedSpecEmitters) const bool kHasEmitters = true;
+layout(constant_id = kWhittedSpecSky) const bool kHasSky = true;
+layout(constant_id = kWhittedSpecTextures) const bool kHasTextures = true;
 
 // BvhNode and ObjectBox share this layout (raytrace/accel/bvh.h, raytrace/accel/brute_force.h).
 struct Box {
@@ -333,7 +342,8 @@ float maxChannel(vec3 v) { return max(v.x, max(v.y, v.z)); }
 vec3 highlights(vec3 point, vec3 facing, vec3 shading, vec3 toViewer, vec3 specular, float exponent, float offsetScale) {
     vec3 origin = rayOffsetOrigin(point, facing, offsetScale);
     vec3 sum = vec3(0.0);
-    for (uint l = 0u; l < params.counts.y; ++l) {
+    uint lightCount = kHasLights ? params.counts.y : 0u;
+    for (uint l = 0u; l < lightCount; ++l) {
         WhittedLight light = lights[l];
         LightSample ls = punctualLightSample(light.data, point);
         vec3 h = highlightRadiance(specular, shading, toViewer, ls, exponent);
@@ -347,6 +357,7 @@ vec3 highlights(vec3 point, vec3 facing, vec3 shading, vec3 toViewer, vec3 specu
     return sum;
 }
 
+#ifdef LUZ_DIRECT_PIXEL
 // ---- --direct pixel: direct irradiance at a shading point (the CPU's PixelDirectLight::irradiance).
 
 // The entry of an emitter whose CDF interval holds u, u rescaled within it (pickEmitterEntry).
@@ -371,9 +382,10 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     // --spp: this sample's slot of its pixel's one set per emitter (and per cosine and sky set).
     uint slots = max(params.share.y, 1u), slot = params.share.x % slots;
     vec3 sum = vec3(0.0);
-    uint m = params.direct.z == 0u ? 0u : directBsdfSamples(n);
+    uint emitterCount = kHasEmitters ? params.direct.z : 0u;
+    uint m = emitterCount == 0u ? 0u : directBsdfSamples(n);
     uint sampleIndex = 0u;
-    for (uint e = 0u; e < params.direct.z; ++e) {
+    for (uint e = 0u; e < emitterCount; ++e) {
         EmitterRange range = emitters[e];
         uint rotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
         for (uint j = 0u; j < n; ++j) {
@@ -416,7 +428,8 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     sampleIndex += m * slots;
     directWork.y += work.z - savedWork.z;
     work = savedWork;
-    for (uint l = 0u; l < params.counts.y; ++l) {  // punctual lights: exact, one ray each
+    uint lightCount = kHasLights ? params.counts.y : 0u;
+    for (uint l = 0u; l < lightCount; ++l) {  // punctual lights: exact, one ray each
         WhittedLight light = lights[l];
         LightSample ls = punctualLightSample(light.data, point);
         float cosTheta = dot(normal, ls.direction);
@@ -425,7 +438,7 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
         bool blocked = ls.distance < 0.0 ? shadowBvhOccluded(origin, ls.direction, kInfinity) : lightBufferOccluded(light, origin);
         if (!blocked) sum += cosTheta * ls.irradiance;
     }
-    if (params.sky.rgb != vec3(0.0)) {
+    if (kHasSky && params.sky.rgb != vec3(0.0)) {
         uint open = 0u;
         uint rotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
         for (uint j = 0u; j < n; ++j) {
@@ -442,6 +455,8 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     return sum;
 }
 
+#endif
+
 vec3 sampleTexture(uint index, vec2 uv) {
     const TexelFootprint f = texelFootprint(records[index], uv);
     return blendTexels(f, unpackTexel(texels[f.index.x]), unpackTexel(texels[f.index.y]), unpackTexel(texels[f.index.z]),
@@ -455,7 +470,7 @@ vec3 localRadiance(uint triangle, float u, float v, vec3 directOverPi) {
     const vec4 c0 = cornerRadiance[3u * triangle];
     const vec3 local = (1.0 - u - v) * c0.rgb + u * cornerRadiance[3u * triangle + 1u].rgb +
                        v * cornerRadiance[3u * triangle + 2u].rgb;
-    if (!(c0.a > 0.0)) return local + materials[triangles[triangle].x].diffuse.rgb * directOverPi;
+    if (!kHasTextures || !(c0.a > 0.0)) return local + materials[triangles[triangle].x].diffuse.rgb * directOverPi;
     const vec4 uv = (1.0 - u - v) * cornerUv[3u * triangle] + u * cornerUv[3u * triangle + 1u] +
                     v * cornerUv[3u * triangle + 2u];
     const RasterMaterial m = textureMaterials[uint(c0.a) - 1u];
@@ -526,13 +541,16 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
         if (!front && !dielectric) continue;
         if (front) {
             vec3 direct = vec3(0.0);
+#ifdef LUZ_DIRECT_PIXEL
             // Diffuse: rho above zero, or textured (the first corner's alpha), as TraceScene::diffuse.
-            if (params.direct.x != 0u && (m.diffuse.rgb != vec3(0.0) || cornerRadiance[3u * tri].a > 0.0)) {
+            if (params.direct.x != 0u &&
+                (m.diffuse.rgb != vec3(0.0) || (kHasTextures && cornerRadiance[3u * tri].a > 0.0))) {
                 // Nudged towards the centroid as on the CPU (a point on a seam lets rays slip out).
                 float nu = hit.u + 1e-4 * (1.0 / 3.0 - hit.u), nv = hit.v + 1e-4 * (1.0 / 3.0 - hit.v);
                 vec3 at = (1.0 - nu - nv) * p0 + nu * p1 + nv * p2;
                 direct = directIrradiance(at, normal, pixel, shadingPoint++, offsetScale) * (1.0 / kDirectPi);
             }
+#endif
             sum += job.weight * localRadiance(tri, hit.u, hit.v, direct);
         }
         if (m.flags.x == 0u) continue;
@@ -573,7 +591,7 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
             }
             kr += vec3(dielectricWeight * fresnel);
         }
-        if (params.counts.y != 0u && maxChannel(job.weight * kr) >= minWeight)
+        if (kHasLights && params.counts.y != 0u && maxChannel(job.weight * kr) >= minWeight)
             sum += job.weight * highlights(point, facing, n, -v, kr, m.highlight.x, offsetScale);
         // Children: transmission pushed first so reflection is walked first (as on the CPU).
         uint depth = job.depth + 1u;

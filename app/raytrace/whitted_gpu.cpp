@@ -2,6 +2,7 @@
 #include "raytrace/whitted_gpu.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -12,8 +13,11 @@
 #include "render/raster/visibility.h"
 #include "shared/whitted_gpu.h"
 #include "spirv/whitted_bvh_comp.h"
+#include "spirv/whitted_bvh_direct_comp.h"
 #include "spirv/whitted_grid_comp.h"
+#include "spirv/whitted_grid_direct_comp.h"
 #include "spirv/whitted_none_comp.h"
+#include "spirv/whitted_none_direct_comp.h"
 #include "vk/context.h"
 #include "vk/timer.h"
 
@@ -26,13 +30,16 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 static_assert(sizeof(BvhNode) == 32 && sizeof(ObjectBox) == 32, "whitted.comp reads both as its Box");
 static_assert(shared::kWhittedFrontOnly == kFrontOnly, "one triangle flag for both tracers");
 
-std::span<const uint32_t> shaderFor(Accel accel) {
+// With --direct pixel, the build that holds its direct light code; without, the one that has none
+// (shaders/whitted.comp's LUZ_DIRECT_PIXEL: lavapipe's pipeline build cost grows with the SPIR-V).
+std::span<const uint32_t> shaderFor(Accel accel, bool directPixel) {
+    using Spirv = std::span<const uint32_t>;
     switch (accel) {
-        case Accel::bvh: return spirv_whitted_bvh_comp;
-        case Accel::grid: return spirv_whitted_grid_comp;
+        case Accel::bvh: return directPixel ? Spirv(spirv_whitted_bvh_direct_comp) : Spirv(spirv_whitted_bvh_comp);
+        case Accel::grid: return directPixel ? Spirv(spirv_whitted_grid_direct_comp) : Spirv(spirv_whitted_grid_comp);
         case Accel::none: break;
     }
-    return spirv_whitted_none_comp;
+    return directPixel ? Spirv(spirv_whitted_none_direct_comp) : Spirv(spirv_whitted_none_comp);
 }
 
 const TraceOptions& checked(const vk::Context& context, const TraceOptions& options) {
@@ -44,6 +51,25 @@ const TraceOptions& checked(const vk::Context& context, const TraceOptions& opti
         throw Error("GPU ray pass: " + context.report().name +
                     " lacks shaderFloat64 (the watertight test's edge fallback and Fresnel run in double)");
     return options;
+}
+
+// The shader's optional parts this scene and these options can reach (shared/whitted_gpu.h): each
+// is on whenever the shader's runtime test could pass, so switching the rest off changes no pixel,
+// only what lavapipe compiles (and the registers the walk holds).
+std::array<uint32_t, shared::kWhittedSpecCount> specialization(const TraceScene& scene, const TraceOptions& options) {
+    const auto any = [&](auto&& test) {
+        for (uint32_t t = 0; t < scene.size(); ++t)
+            if (test(t)) return true;
+        return false;
+    };
+    std::array<uint32_t, shared::kWhittedSpecCount> on{};
+    on[shared::kWhittedSpecLights] = !scene.lights.empty();
+    on[shared::kWhittedSpecEmitters] =
+        options.directPixel && any([&](uint32_t t) { return scene.materials[scene.triangleMaterial[t]].emits(); });
+    on[shared::kWhittedSpecSky] = options.directPixel && options.sky != glm::vec3(0.0f);
+    on[shared::kWhittedSpecTextures] = !scene.triangleTexture.empty() &&
+                                       any([&](uint32_t t) { return scene.triangleTexture[t] != TraceScene::kUntextured; });
+    return on;
 }
 
 template <typename T>
@@ -61,7 +87,8 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
       scene_(scene),
       triangleCount_(scene.size()),
       caster_(scene.triangles, options.accel, scene.triangleObject),
-      kernel_(context, shaderFor(options.accel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4) {
+      kernel_(context, shaderFor(options.accel, options.directPixel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4, 0,
+              specialization(scene, options)) {
     buildSeconds_ = caster_.buildSeconds();
     offsetScale_ = offsetScale(scene.triangles);  // as WhittedTracer's
     const auto t0 = Clock::now();

@@ -68,6 +68,19 @@ const uint kWhittedBindingShadingNormals = 24u;   // vec4 per corner of a smooth
 const uint kWhittedFlat = 0xffffffffu;
 const uint kWhittedBindingCount = 25u;
 
+// Specialisation constants (constant_id k, one 32-bit bool each): which of the shader's optional
+// parts the tracer's scene and options can reach, fixed when its pipeline is made. A part switched
+// off is code the runtime test would skip anyway (no light, no texture...), but lavapipe inlines
+// every function at every call site before it drops dead code, and compiles the rest: making the
+// pipeline took ~0.2 s of CPU with every part in, against ~0.05 s before --direct pixel's code
+// came (docs/ray_pass.md). --direct pixel itself is a build of its own (LUZ_DIRECT_PIXEL in
+// whitted.comp): code that is not in the SPIR-V costs lavapipe nothing at all. Defaults: all on.
+const uint kWhittedSpecLights = 0u;    // punctual lights: highlights and their exact direct light
+const uint kWhittedSpecEmitters = 1u;  // area emitters: direct light's area samples and cosine rays
+const uint kWhittedSpecSky = 2u;       // a sky: direct light's visibility rays towards it
+const uint kWhittedSpecTextures = 3u;  // textured triangles (localRadiance's texel lookups)
+const uint kWhittedSpecCount = 4u;
+
 // Ideal specular terms of a material (Material in scene/scene.h).
 struct WhittedMaterial {
     vec4 metalReflectance;   // rgb: m c (metals reflect it at every angle); a: dielectricWeight (1 - m) t
