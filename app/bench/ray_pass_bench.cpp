@@ -78,6 +78,7 @@ int runRayBench(const RayBenchOptions& o) {
         t.accel = accel;
         t.maxDepth = o.maxDepth;
         t.minWeight = o.minWeight;
+        t.directPixel = o.directPixel;
         if (o.gpu) {
             std::optional<GpuWhittedTracer> made;
             std::vector<double> setupSeconds, setupCpuSeconds;
@@ -126,7 +127,7 @@ int runRayBench(const RayBenchOptions& o) {
     }
 
     std::ostringstream md;
-    md << strf("Scene %s, %u x %u, %zu patches (%u triangles), max depth %u, min weight %g; %u timed runs each "
+    md << strf("Scene %s, %u x %u, %zu patches (%u triangles), max depth %u, min weight %g, --direct %s; %u timed runs each "
                "(median of the pass's wall time: submissions and fence waits on the GPU, the TBB loop on the CPU; "
                "accelerator built before), after one warm-up on the GPU. GPU: %s; CPU: whitted_cpu on %u threads "
                "(TBB). cpu s: the process's CPU time (every thread) over the same span, median: load from other jobs "
@@ -134,7 +135,7 @@ int runRayBench(const RayBenchOptions& o) {
                "and readback included. setup s (GPU): making the tracer (accelerator build, pipeline compile, uploads), "
                "median of as many; setup cpu s: its process CPU time.\n\n",
                o.scene.filename().c_str(), width, height, mesh.size(), traceScene.size(), o.maxDepth, o.minWeight,
-               o.repeats, context.report().name.c_str(), std::thread::hardware_concurrency());
+               o.directPixel ? "pixel" : "patch", o.repeats, context.report().name.c_str(), std::thread::hardware_concurrency());
     md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | setup s | setup cpu s | box tests/ray | "
           "triangle tests/ray | grid cells/ray | build s |\n";
     md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";

@@ -20,6 +20,9 @@ struct RayBenchOptions {
     float minWeight = 0.01f;
     std::vector<Accel> accels{Accel::bvh, Accel::grid, Accel::none};
     bool cpu = true, gpu = true;
+    // --direct pixel (luz render's default): every visible pixel traced, direct light by shadow rays
+    // at each diffuse hit; off: only the specular pixels' reflection trees (--direct patch).
+    bool directPixel = false;
     std::filesystem::path markdown;  // empty: stdout only
 };
 

@@ -99,7 +99,12 @@ int runRayBenchFromArgs(const std::vector<std::string>& args) {
             }
         } else if (args[i] == "--no-cpu") o.cpu = false;
         else if (args[i] == "--no-gpu") o.gpu = false;
-        else if (args[i] == "--markdown") o.markdown = value();
+        else if (args[i] == "--direct") {
+            const std::string mode = value();
+            if (mode != "pixel" && mode != "patch")
+                throw UsageError("bench rays: --direct: expected pixel or patch, got '" + mode + "'");
+            o.directPixel = mode == "pixel";
+        } else if (args[i] == "--markdown") o.markdown = value();
         else if (!args[i].empty() && args[i][0] == '-') throw UsageError("bench rays: unknown option '" + args[i] + "'");
         else o.scene = args[i];
     }
@@ -167,7 +172,7 @@ int runBench(int argc, const char* const* argv) {
     if (args.empty() || (args[0] != "cpu" && args[0] != "gpu"))
         throw UsageError("bench: expected 'luz bench cpu|gpu [SCENE] [--patches LIST] [--hemicubes LIST] [--csv FILE | "
                          "--markdown FILE]' or 'luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] "
-                         "[--accel LIST] [--max-depth D] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
+                         "[--accel LIST] [--max-depth D] [--direct pixel|patch] [--no-cpu] [--no-gpu] [--markdown FILE]' or 'luz bench view [SCENE] [--frames N] [--markdown FILE]' "
                          "or 'luz bench tradeoff [SCENE...] [--quick] [--csv FILE] [--cache DIR] [--width W] [--samples N] [--no-gpu] [--dump DIR] [--groups LIST]' or 'luz bench table [SCENE] [--patches LIST] [--hemicube N] [--runs N] [--markdown FILE]' or 'luz bench hemicube [SCENE] [--patches N] [--hemicube N] [--runs N] [--rows N] [--hemicube-raster compute|raster] [--no-cpu] [--markdown FILE]'");
     if (args[0] == "gpu") return runGpuBenchFromArgs(args);
     CpuBenchOptions o;

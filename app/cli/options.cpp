@@ -86,7 +86,7 @@ usage:
                      [--hemicube-raster compute|raster] [--no-cpu] [--markdown F]
                                            hemicube rows/s: device compute and raster, CPU
   luz bench rays [SCENE] [--width W] [--patches N] [--repeats R] [--accel bvh,grid,none]
-                 [--max-depth D] [--no-cpu] [--no-gpu] [--markdown F]
+                 [--max-depth D] [--direct pixel|patch] [--no-cpu] [--no-gpu] [--markdown F]
                                            ray pass rays/s, GPU vs CPU, per accelerator
   luz bench tradeoff [SCENE...] [--quick] [--csv F] [--cache DIR] [--width W] [--samples N]
                      [--no-gpu] [--dump DIR]
