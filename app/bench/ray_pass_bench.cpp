@@ -127,25 +127,27 @@ int runRayBench(const RayBenchOptions& o) {
     }
 
     std::ostringstream md;
-    md << strf("Scene %s, %u x %u, %zu patches (%u triangles), max depth %u, min weight %g, --direct %s; %u timed runs each "
-               "(median of the pass's wall time: submissions and fence waits on the GPU, the TBB loop on the CPU; "
+    md << strf("Scene %s, %u x %u, %zu patches (%u triangles), max depth %u, min weight %g, --direct %s; "
+               "%u timed runs each (median of the pass's wall time: submissions and fence waits on the GPU, the TBB loop on the CPU; "
                "accelerator built before), after one warm-up on the GPU. GPU: %s; CPU: whitted_cpu on %u threads "
                "(TBB). cpu s: the process's CPU time (every thread) over the same span, median: load from other jobs "
                "inflates it far less than the wall time. call s (GPU): the whole trace call, pixel list, buffers "
-               "and readback included. setup s (GPU): making the tracer (accelerator build, pipeline compile, uploads), "
-               "median of as many; setup cpu s: its process CPU time.\n\n",
+               "and readback included. setup s (GPU): making the tracer (accelerator build, pipeline compile, "
+               "uploads), median of as many; setup cpu s: its process CPU time.\n\n",
                o.scene.filename().c_str(), width, height, mesh.size(), traceScene.size(), o.maxDepth, o.minWeight,
-               o.directPixel ? "pixel" : "patch", o.repeats, context.report().name.c_str(), std::thread::hardware_concurrency());
-    md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | setup s | setup cpu s | box tests/ray | "
-          "triangle tests/ray | grid cells/ray | build s |\n";
+               o.directPixel ? "pixel" : "patch", o.repeats, context.report().name.c_str(),
+               std::thread::hardware_concurrency());
+    md << "| accel | device | traced pixels | rays | median s | rays/s | cpu s | call s | setup s | setup cpu s | "
+          "box tests/ray | triangle tests/ray | grid cells/ray | build s |\n";
     md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : rows) {
         const double rate = r.medianSeconds > 0.0 ? double(r.stats.rays) / r.medianSeconds : 0.0;
         const bool cpu = r.device == "cpu";
-        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.4f | %s | %s | %s | %.1f | %.1f | %.1f | %.3f |\n", accelName(r.accel),
-                   r.device == "cpu" ? "CPU" : "GPU", (unsigned long long)r.stats.primaryRays,
+        md << strf("| %s | %s | %llu | %llu | %.4f | %.3g | %.4f | %s | %s | %s | %.1f | %.1f | %.1f | %.3f |\n",
+                   accelName(r.accel), cpu ? "CPU" : "GPU", (unsigned long long)r.stats.primaryRays,
                    (unsigned long long)r.stats.rays, r.medianSeconds, rate, r.medianCpuSeconds,
-                   cpu ? "" : strf("%.4f", r.medianCallSeconds).c_str(), cpu ? "" : strf("%.4f", r.medianSetupSeconds).c_str(),
+                   cpu ? "" : strf("%.4f", r.medianCallSeconds).c_str(),
+                   cpu ? "" : strf("%.4f", r.medianSetupSeconds).c_str(),
                    cpu ? "" : strf("%.4f", r.medianSetupCpuSeconds).c_str(),
                    r.stats.boxTestsPerRay(),
                    r.stats.triangleTestsPerRay(), r.stats.cellVisitsPerRay(), r.stats.buildSeconds);

@@ -67,8 +67,9 @@ std::array<uint32_t, shared::kWhittedSpecCount> specialization(const TraceScene&
     on[shared::kWhittedSpecEmitters] =
         options.directPixel && any([&](uint32_t t) { return scene.materials[scene.triangleMaterial[t]].emits(); });
     on[shared::kWhittedSpecSky] = options.directPixel && options.sky != glm::vec3(0.0f);
-    on[shared::kWhittedSpecTextures] = !scene.triangleTexture.empty() &&
-                                       any([&](uint32_t t) { return scene.triangleTexture[t] != TraceScene::kUntextured; });
+    on[shared::kWhittedSpecTextures] =
+        !scene.triangleTexture.empty() &&
+        any([&](uint32_t t) { return scene.triangleTexture[t] != TraceScene::kUntextured; });
     return on;
 }
 
@@ -87,8 +88,8 @@ GpuWhittedTracer::GpuWhittedTracer(vk::Context& context, const TraceScene& scene
       scene_(scene),
       triangleCount_(scene.size()),
       caster_(scene.triangles, options.accel, scene.triangleObject),
-      kernel_(context, shaderFor(options.accel, options.directPixel), shared::kWhittedBindingCount, sizeof(shared::WhittedPush), 4, 0,
-              specialization(scene, options)) {
+      kernel_(context, shaderFor(options.accel, options.directPixel), shared::kWhittedBindingCount,
+              sizeof(shared::WhittedPush), 4, 0, specialization(scene, options)) {
     buildSeconds_ = caster_.buildSeconds();
     offsetScale_ = offsetScale(scene.triangles);  // as WhittedTracer's
     const auto t0 = Clock::now();
