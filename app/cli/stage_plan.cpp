@@ -6,16 +6,16 @@
 namespace luz {
 
 // From docs/gpu_cpu_table.md (`luz bench table`, 2 355 patches, Cornell box, lavapipe on 2 cores,
-// 2026-12-24): progressive refinement as luz render runs it 6.881 s on the device against 0.8075 s
-// on the CPU; the ray pass on mirror_glass 0.2516 s against 0.01623 s.
+// 2026-12-24 21:31 UTC): progressive refinement as luz render runs it 6.203 s on the device against
+// 0.99 s on the CPU; the ray pass on mirror_glass 0.09841 s against 0.01496 s.
 const StageMeasure& lavapipeRadiosityMeasure() {
-    static const StageMeasure m{"radiosity (hemicubes and solve)", 6.881 / 0.8075,
+    static const StageMeasure m{"radiosity (hemicubes and solve)", 6.203 / 0.99,
                                 "docs/gpu_cpu_table.md, progressive refinement at 2 355 patches"};
     return m;
 }
 
 const StageMeasure& lavapipeRayPassMeasure() {
-    static const StageMeasure m{"ray pass", 0.2516 / 0.01623, "docs/gpu_cpu_table.md, mirror_glass"};
+    static const StageMeasure m{"ray pass", 0.09841 / 0.01496, "docs/gpu_cpu_table.md, mirror_glass"};
     return m;
 }
 
