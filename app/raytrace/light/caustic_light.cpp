@@ -87,19 +87,27 @@ public:
         const bool directional = light.positionType.w == shared::kLightDirectional;
         imageDepth_ = imageDepth;
         const std::vector<Cell> cells = directional ? markPlane(light) : markSphere(light);
-        constexpr size_t kBlock = 16;
+        // Blocks of 16 cells in parallel, a chunk of 256 blocks at a time (so the landings held at
+        // once stay bounded), summed in cell order: the sum does not depend on the threads.
+        constexpr size_t kBlock = 16, kChunk = 256;
         const size_t blocks = (cells.size() + kBlock - 1) / kBlock;
-        std::vector<std::vector<Landing>> landed(blocks);
-        std::vector<uint64_t> rays(blocks, 0);
-        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
-            for (size_t c = b * kBlock; c < std::min(cells.size(), (b + 1) * kBlock); ++c)
-                directional ? shootPlane(l, light, cells[c], landed[b], rays[b])
-                            : shootSphere(l, light, cells[c], landed[b], rays[b]);
-        });
-        for (size_t b = 0; b < blocks; ++b) {  // in cell order: the sum does not depend on threads
-            out.stats.rays += rays[b];
-            out.stats.landings += landed[b].size();
-            for (const Landing& h : landed[b]) out.irradiance[h.patch] += glm::dvec3(h.irradiance);
+        std::vector<std::vector<Landing>> landed(std::min(blocks, kChunk));
+        std::vector<uint64_t> rays(landed.size());
+        for (size_t first = 0; first < blocks; first += kChunk) {
+            const size_t count = std::min(kChunk, blocks - first);
+            tbb::parallel_for(size_t(0), count, [&](size_t k) {
+                landed[k].clear();
+                rays[k] = 0;
+                const size_t b = first + k;
+                for (size_t c = b * kBlock; c < std::min(cells.size(), (b + 1) * kBlock); ++c)
+                    directional ? shootPlane(l, light, cells[c], landed[k], rays[k])
+                                : shootSphere(l, light, cells[c], landed[k], rays[k]);
+            });
+            for (size_t k = 0; k < count; ++k) {
+                out.stats.rays += rays[k];
+                out.stats.landings += landed[k].size();
+                for (const Landing& h : landed[k]) out.irradiance[h.patch] += glm::dvec3(h.irradiance);
+            }
         }
     }
     double markedFraction() const { return marked_; }
