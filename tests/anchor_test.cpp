@@ -152,8 +152,9 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 // the light rays (0.9512), with 5 % less indirect light (0.968) or over pi (0.31) fails them.
 // MRE with --direct pixel: measured 10.4 % (noise MRE 6.82 %; 8.72 % before the light rays, 8.95 %
 // before the extended form factors): a heavy-tailed reference's MRE favours a darker image (its
-// typical pixel lies below its mean), so the brighter, right image scores worse here, while the
-// mean ratio and docs/tradeoff.md's tiles show it right; bound 3.5 % + noise + 0.5 %.
+// typical pixel lies below its mean), so the brighter, right image scores worse against this one,
+// and better against a quiet one (131 072 paths a pixel: 7.62 -> 6.66 %, docs/tradeoff.md); bound
+// 3.5 % + noise + 0.5 %.
 TEST(Anchor, PointLitRoomWithTheDefaultsAgainstThePathTracer) {
     const Anchor a = renderAgainstReference("point_lights", 64, 1024);
     ASSERT_GT(a.error.pixels, 4000u);
