@@ -144,9 +144,9 @@ TEST(Anchor, CornellBoxWithTheDefaultsAgainstThePathTracer) {
 // 1.0000). With the metals black the render is 0.985 of the reference: the next test.
 // The extended form factors (issue 19) since carry the walls' light through both metals: 0.9466 at
 // 2fff2f2 (this reference). The punctual lights' mirror images in the first shot (issue 19 item 5,
-// raytrace/light/mirror_lights.h) add the bulb's and the spot's light through the back wall's
+// raytrace/light/specular/mirror_lights.h) add the bulb's and the spot's light through the back wall's
 // planar mirror (18 x 17 cm, a small share): 0.9512. The light rays through the chrome sphere, a
-// curved mirror (raytrace/light/caustic_light.h), add what it reflects of the punctual lights onto
+// curved mirror (raytrace/light/specular/caustic_light.h), add what it reflects of the punctual lights onto
 // the walls: 0.9832; what is left is about the black-metal room's discretisation below (0.9925).
 // Bounds: 0.97-1.0 (the reference's spread above and the solver changes' 0.5 %); the room without
 // the light rays (0.9512), with 5 % less indirect light (0.968) or over pi (0.31) fails them.
@@ -247,7 +247,7 @@ TEST(Anchor, HalfMirrorFurnaceTotalAgainstThePathTracer) {
 
 // A room lit only by a point light that the floor sees only in the mirror ceiling (issue 19 item 5,
 // scenes/mirror_point_light.gltf): the light's image in the mirror is part of the radiosity's first
-// shot (raytrace/light/mirror_lights.h), and --direct pixel keeps it in the patches' indirect part.
+// shot (raytrace/light/specular/mirror_lights.h), and --direct pixel keeps it in the patches' indirect part.
 // The path tracer finds that light at the mirror hit after a diffuse bounce, by next-event
 // estimation of the mirror's highlight lobe (shared/punctual.h: a normalised lobe about the mirror
 // direction whose albedo tends to k_r), so it carries the same energy, blurred by the lobe's ~1

@@ -1,4 +1,4 @@
-// The punctual lights' light through glass and curved mirrors (raytrace/light/caustic_light.h: light
+// The punctual lights' light through glass and curved mirrors (raytrace/light/specular/caustic_light.h: light
 // rays into the radiosity's first shot). Physics checked: a convex mirror sphere sends on exactly
 // k_r times the flux it intercepts, I times its solid angle seen from the light (the facets' own,
 // summed by Van Oosterom & Strackee's formula); a glass slab passes (1 - F)^2 of a point or a
@@ -16,7 +16,7 @@
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
-#include "raytrace/light/caustic_light.h"
+#include "raytrace/light/specular/caustic_light.h"
 #include "raytrace/light/direct_light.h"
 #include "raytrace/light/punctual_lights.h"
 #include "scene/gltf_loader.h"

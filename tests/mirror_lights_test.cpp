@@ -1,5 +1,5 @@
 // Punctual lights seen in planar mirrors as part of the radiosity's first shot (issue 19 item 5,
-// raytrace/light/mirror_lights.h): a point light's mirror image in a plane mirror lights a patch
+// raytrace/light/specular/mirror_lights.h): a point light's mirror image in a plane mirror lights a patch
 // with k_r I cos / d^2, d the distance to the image, through the mirror's polygon only, with both
 // legs (light -> mirror, mirror -> patch) shadowed; between two mirrors every image up to the
 // depth counts; a room whose floor sees its light only in the
@@ -15,7 +15,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "raytrace/light/direct_light.h"
 #include "raytrace/light/indirect_light.h"
-#include "raytrace/light/mirror_lights.h"
+#include "raytrace/light/specular/mirror_lights.h"
 #include "scene/gltf_loader.h"
 #include "support/patch_builder.h"
 #include "support/render_run.h"

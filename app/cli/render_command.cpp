@@ -17,7 +17,7 @@
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
-#include "raytrace/light/mirror_lights.h"
+#include "raytrace/light/specular/mirror_lights.h"
 #include "raytrace/whitted_gpu.h"
 #include "render/antialiased_image.h"
 #include "render/solution_image.h"

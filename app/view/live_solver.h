@@ -19,7 +19,7 @@
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/solvers.h"
-#include "raytrace/light/caustic_light.h"
+#include "raytrace/light/specular/caustic_light.h"
 #include "raytrace/light/sky_light.h"
 #include "scene/scene.h"
 

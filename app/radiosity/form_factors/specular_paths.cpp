@@ -129,7 +129,7 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
             }
             kr += glm::vec3(m.dielectricWeight * fresnel);
         }
-        // Flat mirrors are what the punctual lights' images cover (raytrace/light/mirror_lights.h).
+        // Flat mirrors are what the punctual lights' images cover (raytrace/light/specular/mirror_lights.h).
         const bool nonPlanar = b.nonPlanar || dielectric || shading_.smooth(hit.triangle);
         const glm::vec3 wt = b.weight * kt, wr = b.weight * kr;
         if (maxChannel(wt) > 0.0f && maxChannel(wt) >= options_.minWeight)

@@ -86,7 +86,7 @@ public:
 
     // Follows a light ray from `origin` along `dir` through specular surfaces per channel, calling
     // `land` for each diffuse patch a branch reaches (its front; the first hit too, at depth 0).
-    // The punctual lights' caustics (raytrace/light/caustic_light.h).
+    // The punctual lights' caustics (raytrace/light/specular/caustic_light.h).
     void followLight(const glm::vec3& origin, const glm::vec3& dir,
                      const std::function<void(const SpecularLanding&)>& land, uint64_t& rays) const;
 

@@ -4,7 +4,7 @@
 #include <chrono>
 
 #include "radiosity/form_factors/specular_paths.h"
-#include "raytrace/light/mirror_lights.h"
+#include "raytrace/light/specular/mirror_lights.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>

@@ -5,8 +5,8 @@
 // H_i averages k x k stratified points per patch, so a shadow edge across a big patch is averaged
 // rather than decided by its centre. The light that reaches a patch through specular surfaces is
 // kept apart, in DirectLight::mirrored: by reflections in planar mirrors, the light's mirror images
-// seen through the mirrors (raytrace/light/mirror_lights.h); through glass and curved mirrors, light
-// rays traced from the light (raytrace/light/caustic_light.h). The per-pixel direct light does not
+// seen through the mirrors (raytrace/light/specular/mirror_lights.h); through glass and curved mirrors, light
+// rays traced from the light (raytrace/light/specular/caustic_light.h). The per-pixel direct light does not
 // follow specular surfaces, so --direct pixel leaves it in the radiosity's indirect part
 // (indirect_light.h).
 #pragma once
@@ -17,7 +17,7 @@
 #include <glm/glm.hpp>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "raytrace/light/caustic_light.h"
+#include "raytrace/light/specular/caustic_light.h"
 #include "raytrace/light/shadow_rays.h"
 #include "scene/scene.h"
 

@@ -1,5 +1,5 @@
 // Virtual lights: punctual lights mirrored in planar mirrors, each seen through its mirror's polygon.
-#include "raytrace/light/mirror_lights.h"
+#include "raytrace/light/specular/mirror_lights.h"
 
 #include <algorithm>
 #include <array>

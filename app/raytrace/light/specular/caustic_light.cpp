@@ -1,5 +1,5 @@
 // Light rays from the punctual lights through glass and curved mirrors onto diffuse patches.
-#include "raytrace/light/caustic_light.h"
+#include "raytrace/light/specular/caustic_light.h"
 
 #include <algorithm>
 #include <chrono>
