@@ -334,9 +334,11 @@ TEST(CausticLight, DirectPixelKeepsTheLightRaysInTheIndirectPart) {
     // rays brighten the walls by what the sphere reflects of the lights. --direct pixel's shadow rays
     // stop at the sphere, so that light must stay in the radiosity's indirect part: the light rays
     // must brighten the pixel image by the same factor as the patch image (the Gouraud B): measured
-    // 1.0386 and 1.0388, bound 0.5 % apart; taken out with the direct light, the pixel image gains
-    // nothing (red when indirect_light.cpp does not keep the mirrored shot). 48 x 48, --spp 1.
-    const std::string scene = test::scenePath("point_lights.gltf").string(), args = " --width 48 --height 48 --spp 1";
+    // 1.0382 and 1.0393 (1.0386 and 1.0388 at the default mesh), bound 0.5 % apart; taken out with
+    // the direct light, the pixel image gains nothing (red when indirect_light.cpp does not keep the
+    // mirrored shot). 48 x 48, --spp 1, --quality draft (500 patches: four renders).
+    const std::string scene = test::scenePath("point_lights.gltf").string(),
+                      args = " --width 48 --height 48 --spp 1 --quality draft";
     double mean[2][2] = {};
     for (int pixel = 0; pixel < 2; ++pixel)
         for (int rays = 0; rays < 2; ++rays) {

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "pathtrace/random.h"
