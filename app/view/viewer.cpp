@@ -99,6 +99,7 @@ struct Viewer::State {
     // Made after the window's size is known to fit the device (fitThenMesh): no meshing for an
     // image that cannot be drawn.
     PatchMesh mesh;
+    VertexInterpolation interpolate{mesh};  // the mesh's vertex weights, made once (vertex_radiosity.h)
     LiveSolver solver;
     ScenePass scenePass;
     PresentPass presentPass;
@@ -159,7 +160,7 @@ struct Viewer::State {
         alloc.commandBufferCount = 1;
         VK_CHECK(vkAllocateCommandBuffers(context.device(), &alloc, &cmd));
         sky = glm::vec3(float(skyRadianceFor(scene, o.sky)));
-        vertexB = vertexRadiosity(mesh, solver.radiosity());
+        vertexB = interpolate(solver.radiosity());
         vertexH = texturedVertexIrradiance(mesh, solver.radiosity());  // textured patches (raster_mesh.h)
         rasterMesh = makeRasterMesh(scene, mesh, vertexB, vertexH);
         rasterMesh.background = sky;  // pixels that see no surface see the sky
@@ -291,7 +292,7 @@ struct Viewer::State {
         }
         const std::vector<glm::dvec3> R = solver.indirectRadiosity();
         textured = texturedVertexIrradiance(mesh, R, emissionScale);
-        return radianceFromRadiosity(vertexRadiosity(mesh, R));
+        return radianceFromRadiosity(interpolate(R));
     }
 
     // The present pass's source: the scene target, or the sum of a still view's samples (--spp).
@@ -483,7 +484,7 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.solveSliceMs = msSince(t0);
         if (changed) {
             t0 = Clock::now();
-            s.vertexB = vertexRadiosity(s.mesh, s.solver.radiosity());
+            s.vertexB = s.interpolate(s.solver.radiosity());
             s.vertexH = texturedVertexIrradiance(s.mesh, s.solver.radiosity(), s.emissionScale);
             TexturePack textures = std::move(s.rasterMesh.textures);  // packed once, at the start
             s.rasterMesh = makeRasterMesh(s.scene, s.mesh, s.vertexB, s.vertexH, false);

@@ -1,5 +1,5 @@
 // Vertex radiosity: area-weighted means, extrapolated at surface boundaries, Shepard interpolation
-// around grouped patches.
+// around grouped patches; each vertex a fixed linear combination of patch values, made once a mesh.
 #include "radiosity/mesh/vertex_radiosity.h"
 
 #include <algorithm>
@@ -16,9 +16,9 @@ struct Lists {
 };
 
 // The patches whose polygons have each vertex as a corner (each patch once per vertex).
-Lists vertexPatches(const PatchMesh& mesh) {
+Lists vertexPatches(const PatchMesh& mesh, std::span<const PatchPolygon> polygons) {
     std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (vertex, patch)
-    for (const PatchPolygon& p : mesh.polygons())
+    for (const PatchPolygon& p : polygons)
         for (uint32_t k = 0; k < p.cornerCount; ++k) pairs.push_back({p.corners[k], p.patch});
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
@@ -31,6 +31,22 @@ Lists vertexPatches(const PatchMesh& mesh) {
     return out;
 }
 
+// The patches sharing vertex v and their neighbours (patches that share a vertex with one of those).
+void neighbourhood(const PatchMesh& mesh, const Lists& around, size_t v, std::vector<uint32_t>& out) {
+    const auto own = around.of(v);
+    out.assign(own.begin(), own.end());
+    for (uint32_t p : own)
+        for (uint32_t k = 0; k < mesh.patches[p].polygonCount(); ++k) {
+            const PatchPolygon poly = mesh.polygon(p, k);
+            for (uint32_t c = 0; c < poly.cornerCount; ++c) {
+                const auto next = around.of(poly.corners[c]);
+                out.insert(out.end(), next.begin(), next.end());
+            }
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 // The corner angle of polygon `poly` at its corner k.
 double cornerAngle(const PatchMesh& mesh, const PatchPolygon& poly, uint32_t k) {
     const glm::dvec3 p(mesh.vertices[poly.corners[k]]);
@@ -41,124 +57,106 @@ double cornerAngle(const PatchMesh& mesh, const PatchPolygon& poly, uint32_t k) 
     return std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0));
 }
 
-// Boundary vertices (corner angles summing to less than 2 pi: a surface's edge, a contact cut, a
-// corner) get the value at the vertex of the weighted least-squares plane B = a + g . t through
-// the B of the patches around them (those sharing the vertex and their neighbours), t in the
-// surface's plane: the mean of the patches sharing it stands half a patch inside, so wherever B
-// varies towards an edge (the darkening into a room's corner, the light falling off along a
-// wall) the mean lags it by half a patch's change. As the boundary extrapolation of Cohen,
-// Greenberg, Immel & Brock 1986 ("An efficient radiosity approach for realistic image
-// synthesis": B_edge = 2 B_patch - B_inside), fitted so it works on any polygons. Clamped to the
-// patches' range widened by half of it each way (and to >= 0), so one odd patch cannot throw an
-// edge far off; a uniform B stays exact.
-void extrapolateBoundaries(const PatchMesh& mesh, std::span<const glm::dvec3> B, std::vector<glm::dvec3>& out) {
-    const std::vector<PatchPolygon> polys = mesh.polygons();
-    std::vector<double> angle(mesh.vertices.size(), 0.0);
-    for (const PatchPolygon& poly : polys) {
-        if (mesh.patches[poly.patch].extraCount > 0) continue;
-        for (uint32_t k = 0; k < poly.cornerCount; ++k) angle[poly.corners[k]] += cornerAngle(mesh, poly, k);
+// The weights of the intercept of the weighted least-squares plane B = a + g . t through the
+// patch centres of `patches` (t in the tangent plane of normal n at vertex x): a = sum_k c_k B_k.
+// Empty where the centres lie on a line (no plane to fit).
+std::vector<double> interceptWeights(const PatchMesh& mesh, std::span<const uint32_t> patches, const glm::dvec3& x,
+                                     const glm::dvec3& n) {
+    const glm::dvec3 helper = std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 t1 = glm::normalize(glm::cross(n, helper)), t2 = glm::cross(n, t1);
+    std::vector<glm::dvec3> row(patches.size());  // (1, t1, t2) of each centre
+    glm::dmat3 m(0.0);                            // sum w x x^T (symmetric)
+    for (size_t k = 0; k < patches.size(); ++k) {
+        const glm::dvec3 d = glm::dvec3(mesh.patches[patches[k]].centre) - x;
+        row[k] = {1.0, glm::dot(d, t1), glm::dot(d, t2)};
+        m += double(mesh.patches[patches[k]].area) * glm::outerProduct(row[k], row[k]);
     }
-    const Lists around = vertexPatches(mesh);
-    std::vector<uint32_t> candidates;
-    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-        if (!(angle[v] > 0.0) || angle[v] > 2.0 * std::numbers::pi - 1e-3) continue;  // interior, or none
-        const auto own = around.of(v);
-        if (own.empty() || std::any_of(own.begin(), own.end(), [&](uint32_t p) { return mesh.patches[p].extraCount > 0; }))
-            continue;
-        candidates.assign(own.begin(), own.end());
-        for (uint32_t p : own)
-            for (uint32_t k = 0; k < mesh.patches[p].cornerCount; ++k) {
-                const auto next = around.of(mesh.patches[p].corners[k]);
-                candidates.insert(candidates.end(), next.begin(), next.end());
-            }
-        std::sort(candidates.begin(), candidates.end());
-        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-        if (candidates.size() < 3) continue;
-        // Least squares B = a + g . t over the patch centres, t in the surface's tangent plane at v.
-        const glm::dvec3 n(mesh.patches[own[0]].normal);
-        const glm::dvec3 helper = std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-        const glm::dvec3 t1 = glm::normalize(glm::cross(n, helper)), t2 = glm::cross(n, t1);
-        double m[3][3] = {};
-        glm::dvec3 lo(1e300), hi(-1e300);
-        glm::dvec3 r[3] = {glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)};
-        for (uint32_t p : candidates) {
-            const glm::dvec3 d = glm::dvec3(mesh.patches[p].centre) - glm::dvec3(mesh.vertices[v]);
-            const double x[3] = {1.0, glm::dot(d, t1), glm::dot(d, t2)};
-            const double w = double(mesh.patches[p].area);
-            for (int i = 0; i < 3; ++i) {
-                for (int j = 0; j < 3; ++j) m[i][j] += w * x[i] * x[j];
-                r[i] += w * x[i] * B[p];
-            }
-            lo = glm::min(lo, B[p]), hi = glm::max(hi, B[p]);
-        }
-        // Cramer's rule for the intercept a (the fit at v).
-        const auto det3 = [](double a[3][3]) {
-            return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
-                   a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-        };
-        const double det = det3(m);
-        if (!(std::fabs(det) > 1e-12 * m[0][0] * m[1][1] * m[2][2])) continue;  // centres on a line: keep the mean
-        glm::dvec3 a;
-        for (int c = 0; c < 3; ++c) {
-            double q[3][3];
-            for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) q[i][j] = j == 0 ? r[i][c] : m[i][j];
-            a[c] = det3(q) / det;
-        }
-        if (!std::isfinite(a.x + a.y + a.z)) continue;
-        const glm::dvec3 spread = hi - lo;
-        out[v] = glm::clamp(a, glm::max(glm::dvec3(0.0), lo - 0.5 * spread), hi + 0.5 * spread);
-    }
+    const double det = glm::determinant(m);
+    if (!(std::fabs(det) > 1e-12 * m[0][0] * m[1][1] * m[2][2])) return {};
+    const glm::dvec3 first = glm::inverse(m)[0];  // (M^-1)'s first row (M symmetric): a = first . sum w x B
+    std::vector<double> c(patches.size());
+    for (size_t k = 0; k < patches.size(); ++k) c[k] = double(mesh.patches[patches[k]].area) * glm::dot(first, row[k]);
+    return c;
 }
 
 }  // namespace
 
-std::vector<glm::dvec3> vertexRadiosity(const PatchMesh& mesh, std::span<const glm::dvec3> patchRadiosity) {
-    std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0.0));
-    std::vector<double> weight(mesh.vertices.size(), 0.0);
-    for (size_t i = 0; i < mesh.patches.size(); ++i) {
-        const Patch& p = mesh.patches[i];
-        if (p.extraCount > 0) continue;  // grouped: below
-        for (uint32_t k = 0; k < p.cornerCount; ++k) {
-            sum[p.corners[k]] += patchRadiosity[i] * double(p.area);
-            weight[p.corners[k]] += double(p.area);
-        }
+VertexInterpolation::VertexInterpolation(const PatchMesh& mesh) : patches_(mesh.size()) {
+    const std::vector<PatchPolygon> polygons = mesh.polygons();
+    const Lists around = vertexPatches(mesh, polygons);
+    std::vector<double> angle(mesh.vertices.size(), 0.0);
+    for (const PatchPolygon& poly : polygons) {
+        if (mesh.patches[poly.patch].extraCount > 0) continue;
+        for (uint32_t k = 0; k < poly.cornerCount; ++k) angle[poly.corners[k]] += cornerAngle(mesh, poly, k);
     }
-    for (size_t v = 0; v < sum.size(); ++v)
-        if (weight[v] > 0.0) sum[v] /= weight[v];
-    extrapolateBoundaries(mesh, patchRadiosity, sum);
-    if (mesh.extraPolygons.empty()) return sum;
-
-    // Vertices of grouped patches: Shepard over the patches sharing the vertex and their
-    // neighbours (patches that share a vertex with one of those), weight 1 / (d^2 + A / 100) so a
-    // vertex at a patch's centre is not a pole.
-    const Lists around = vertexPatches(mesh);
+    first_.reserve(mesh.vertices.size() + 1);
+    first_.push_back(0);
     std::vector<uint32_t> candidates;
     for (size_t v = 0; v < mesh.vertices.size(); ++v) {
         const auto own = around.of(v);
-        if (std::none_of(own.begin(), own.end(), [&](uint32_t p) { return mesh.patches[p].extraCount > 0; })) continue;
-        candidates.assign(own.begin(), own.end());
-        for (uint32_t p : own)
-            for (uint32_t k = 0; k < mesh.patches[p].polygonCount(); ++k) {
-                const PatchPolygon poly = mesh.polygon(p, k);
-                for (uint32_t c = 0; c < poly.cornerCount; ++c) {
-                    const auto next = around.of(poly.corners[c]);
-                    candidates.insert(candidates.end(), next.begin(), next.end());
-                }
+        const bool grouped =
+            std::any_of(own.begin(), own.end(), [&](uint32_t p) { return mesh.patches[p].extraCount > 0; });
+        const glm::dvec3 x(mesh.vertices[v]);
+        bool done = false;
+        if (grouped) {
+            // Shepard over the neighbourhood (a grouped patch's interior vertices would all read its
+            // one B otherwise), weight 1 / (d^2 + A / 100) so a vertex at a patch's centre is not a pole.
+            neighbourhood(mesh, around, v, candidates);
+            double total = 0.0;
+            for (uint32_t p : candidates) {
+                const glm::dvec3 d = x - glm::dvec3(mesh.patches[p].centre);
+                const double w = 1.0 / (glm::dot(d, d) + 0.01 * double(mesh.patches[p].area));
+                terms_.push_back({p, w});
+                total += w;
             }
-        std::sort(candidates.begin(), candidates.end());
-        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-        glm::dvec3 b(0.0);
-        double w = 0.0;
-        for (uint32_t p : candidates) {
-            const glm::dvec3 d = glm::dvec3(mesh.vertices[v]) - glm::dvec3(mesh.patches[p].centre);
-            const double wk = 1.0 / (glm::dot(d, d) + 0.01 * double(mesh.patches[p].area));
-            b += wk * patchRadiosity[p];
-            w += wk;
+            divisor_.push_back(total);
+            done = true;
+        } else if (angle[v] > 0.0 && angle[v] < 2.0 * std::numbers::pi - 1e-3) {
+            // A boundary vertex: the fit's value there (vertex_radiosity.h), clamped when applied.
+            neighbourhood(mesh, around, v, candidates);
+            const std::vector<double> c = candidates.size() >= 3
+                                              ? interceptWeights(mesh, candidates, x, glm::dvec3(mesh.patches[own[0]].normal))
+                                              : std::vector<double>{};
+            if (!c.empty()) {
+                for (size_t k = 0; k < candidates.size(); ++k) terms_.push_back({candidates[k], c[k]});
+                divisor_.push_back(1.0);
+                clamped_.push_back(uint32_t(v));
+                done = true;
+            }
         }
-        sum[v] = b / w;
+        if (!done) {  // the area-weighted mean of the patches sharing it (none: 0)
+            double area = 0.0;
+            for (uint32_t p : own) {
+                terms_.push_back({p, double(mesh.patches[p].area)});
+                area += double(mesh.patches[p].area);
+            }
+            divisor_.push_back(area > 0.0 ? area : 1.0);
+        }
+        first_.push_back(uint32_t(terms_.size()));
     }
-    return sum;
+}
+
+std::vector<glm::dvec3> VertexInterpolation::operator()(std::span<const glm::dvec3> patchValue) const {
+    std::vector<glm::dvec3> out(first_.size() - 1, glm::dvec3(0.0));
+    if (patchValue.size() < patches_) return out;
+    for (size_t v = 0; v + 1 < first_.size(); ++v) {
+        for (uint32_t k = first_[v]; k < first_[v + 1]; ++k) out[v] += patchValue[terms_[k].patch] * terms_[k].weight;
+        out[v] /= divisor_[v];  // a division, not weights scaled beforehand: a uniform value stays exact
+    }
+    // Extrapolated vertices: within the patches' range widened by half of it each way, and >= 0,
+    // so one odd patch cannot throw an edge far off (a uniform B stays exact).
+    for (uint32_t v : clamped_) {
+        glm::dvec3 lo(1e300), hi(-1e300);
+        for (uint32_t k = first_[v]; k < first_[v + 1]; ++k)
+            lo = glm::min(lo, patchValue[terms_[k].patch]), hi = glm::max(hi, patchValue[terms_[k].patch]);
+        const glm::dvec3 spread = hi - lo;
+        out[v] = glm::clamp(out[v], glm::max(glm::dvec3(0.0), lo - 0.5 * spread), hi + 0.5 * spread);
+    }
+    return out;
+}
+
+std::vector<glm::dvec3> vertexRadiosity(const PatchMesh& mesh, std::span<const glm::dvec3> patchRadiosity) {
+    return VertexInterpolation(mesh)(patchRadiosity);
 }
 
 }  // namespace luz
