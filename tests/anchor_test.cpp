@@ -29,7 +29,8 @@ struct Anchor {
     ImageError lessIndirect;  // the render with 5 % of the reference's indirect light taken away
     ImageError overPi;        // the render divided by pi (radiance read as exitance, or the reverse)
     double indirectShare = 0.0;
-    double meanNoise = 0.0;  // the reference mean's relative standard error  // the reference's indirect light over all its light (compared pixels)
+    double meanNoise = 0.0;  // the reference mean's relative standard error
+    glm::dvec3 channelRatio{0.0};  // the image's mean over the reference's, per channel (compared pixels)
 };
 
 // leaveOutEmitters false: every pixel is compared (a furnace, whose every wall emits).
@@ -74,12 +75,17 @@ Anchor renderAgainstReference(const std::string& sceneName, uint32_t size, uint3
     auto leftOut = [&](size_t pixel) { return !ref.emitterMask.empty() && ref.emitterMask[pixel]; };
     ImageRGB lessIndirect = image, overPi = image;
     double all = 0.0, indirect = 0.0;
+    glm::dvec3 imageSum(0.0), refSum(0.0);
     for (size_t i = 0; i < image.rgb.size(); ++i) {
         const float ind = ref.rgb[i] - direct.rgb[i];
         lessIndirect.rgb[i] -= 0.05f * ind;
         overPi.rgb[i] /= float(M_PI);
-        if (!leftOut(i / 3)) all += ref.rgb[i], indirect += ind;
+        if (leftOut(i / 3)) continue;
+        all += ref.rgb[i], indirect += ind;
+        imageSum[int(i % 3)] += image.rgb[i], refSum[int(i % 3)] += ref.rgb[i];
     }
+    a.channelRatio = imageSum / refSum;
+    std::printf("mean ratio per channel: R %.4f, G %.4f, B %.4f\n", a.channelRatio.r, a.channelRatio.g, a.channelRatio.b);
     a.lessIndirect = compareImages(lessIndirect, ref, &refError);
     a.overPi = compareImages(overPi, ref, &refError);
     a.indirectShare = indirect / all;
@@ -260,6 +266,27 @@ TEST(Anchor, PointLightSeenOnlyInAMirrorAgainstThePathTracer) {
     ASSERT_EQ(a.error.pixels, 48u * 48u);
     EXPECT_NEAR(a.error.meanRatio, 1.0, 0.03);
     EXPECT_LT(a.meanNoise, 0.01);  // the reference's mean is good to well under the bound
+}
+
+// The room lit only through its mirror ceiling (scenes/mirror_lit_room.gltf) with a gold-like
+// mirror, k_r (0.95, 0.64, 0.27): the floor's light has come through the mirror, so each channel
+// is dimmed by its own k_r (tinted_specular_test.cpp checks the solve against grey mirrors).
+// Reference 1 024 paths per pixel (its mean's relative standard error 0.7 %). Measured mean ratio
+// R 0.9930, G 0.9974, B 0.9951; with one luminance-weighted factor for the three channels (as
+// before 2026-12-25) R 0.7536, G 1.0419, B 1.7978. Bound 3 % a channel, the goal for the
+// mirror scenes.
+TEST(Anchor, GoldMirrorLitRoomPerChannelAgainstThePathTracer) {
+    std::ifstream in(test::scenePath("mirror_lit_room.gltf"));
+    nlohmann::json gltf = nlohmann::json::parse(in);
+    bool found = false;
+    for (auto& m : gltf["materials"])
+        if (m["name"] == "mirror") m["pbrMetallicRoughness"]["baseColorFactor"] = {0.95, 0.64, 0.27, 1.0}, found = true;
+    ASSERT_TRUE(found);
+    const auto path = test::scratchDir("Anchor_gold_mirror_lit_room_scene") / "gold_mirror_lit_room.gltf";
+    test::writeFile(path, gltf.dump());
+    const Anchor a = renderAgainstReference("gold_mirror_lit_room", 48, 1024, path);
+    ASSERT_GT(a.error.pixels, 1000u);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.channelRatio[c], 1.0, 0.03) << "channel " << c;
 }
 
 }  // namespace

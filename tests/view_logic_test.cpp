@@ -25,6 +25,7 @@
 #include "render/raster/raster_mesh.h"
 #include "scene/gltf_loader.h"
 #include "scene/texture_pack.h"
+#include "support/mirror_box.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "view/input/camera_controller.h"
@@ -505,6 +506,24 @@ TEST_P(LiveSolverTest, SlicedSolveIsTheBatchSolve) {
     EXPECT_LT(maxRelativeDifference(live.radiosity(), reference.result.radiosity), 1e-12);
     // The finished solve was held to the physical bounds, as luz render holds it (issue 16 item 3).
     EXPECT_TRUE(live.boundsChecked());
+}
+
+// A gold mirror (k_r per channel) gives the window three channels of form factors, as it gives the
+// batch solve (tinted_specular_test.cpp checks those against grey mirrors): the same numbers.
+TEST_P(LiveSolverTest, ATintedMirrorIsSolvedPerChannelAsInTheBatchSolve) {
+    const test::MirrorBox box = test::mirrorBox(4, 0.6f, 1.0f, glm::vec3(0.95f, 0.64f, 0.27f));
+    view::LiveSolver live(box.scene, box.mesh, draftSettings(GetParam()));
+    runToEnd(live);
+    RadiositySettings batch;
+    batch.solver = GetParam();
+    batch.hemicube = 32;
+    batch.solve.tolerance = 1e-4;
+    const RadiositySolution reference = solveRadiosityCpu(box.scene, box.mesh, batch);
+    EXPECT_LT(maxRelativeDifference(live.radiosity(), reference.result.radiosity), 1e-12);
+    // The walls are white and lit alike in every channel, but for what the mirror tints: red
+    // comes back stronger than blue.
+    const glm::dvec3 wall = reference.result.radiosity[2 * 16 + 5];  // the x = 0 wall, beside the mirror
+    EXPECT_GT(wall.r, 1.05 * wall.b) << wall.r << " " << wall.b;
 }
 
 TEST_P(LiveSolverTest, EmissionChangeResolvesWithoutNewFormFactors) {

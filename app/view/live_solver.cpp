@@ -60,14 +60,16 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
         ProgressiveOptions progressive;
         progressive.cacheBytes = settings.memoryBudgetBytes;
         progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
+        progressive.channels = hemicube_.channels();
         stepper_ = std::make_unique<ProgressiveStepper>(rowFn_, problem_, settings.solve, progressive);
     } else if (settings.solver == Solver::jacobi) {
         RadiositySettings check;
         check.solver = settings.solver;
         check.matrixBudgetBytes = settings.memoryBudgetBytes;
-        checkMatrixBudget(scene, check, n);
+        checkMatrixBudget(scene, check, n, hemicube_.channels());
         F_.n = n;
-        F_.values.assign(size_t(n) * n, 0.0f);
+        F_.channels = hemicube_.channels();
+        F_.values.assign(F_.channels * size_t(n) * n, 0.0f);
         B_ = problem_.emission;
     } else {
         throw UsageError(std::string("luz view solves live with --solver progressive or jacobi, not ") +
@@ -93,7 +95,10 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
         while (matrixRows_ < n && Clock::now() < deadline) {
             const size_t end = std::min<size_t>(n, matrixRows_ + batch);
             tbb::parallel_for(matrixRows_, end, [&](size_t i) {
-                hemicube_.formFactorRow(uint32_t(i), std::span<float>(F_.values.data() + i * n, n));
+                std::array<std::span<float>, 3> rows;
+                for (uint32_t c = 0; c < F_.channels; ++c)
+                    rows[c] = std::span<float>(F_.values.data() + (c * size_t(n) + i) * n, n);
+                hemicube_.formFactorRow(uint32_t(i), rows);
             });
             matrixRows_ = end;
         }

@@ -33,8 +33,8 @@ inline GltfMaterialFactors clearGlass(float ior = 1.5f) {
     return glass;
 }
 
-// mirrorFaces: the faces (0..5) that are mirrors.
-inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std::vector<uint32_t> mirrorFaces = {0}) {
+// mirrorFaces: the faces (0..5) that are mirrors. kr per channel (a tinted metal: gold, copper).
+inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, glm::vec3 kr, std::vector<uint32_t> mirrorFaces = {0}) {
     MirrorBox box;
     box.k = k;
     GltfMaterialFactors wall;
@@ -45,7 +45,7 @@ inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std:
     wall.emissiveFactor = glm::vec3(float(exitance / std::numbers::pi));  // E = pi L_e
     GltfMaterialFactors mirror;
     mirror.name = "mirror";
-    mirror.baseColorFactor = glm::vec4(kr, kr, kr, 1.0f);
+    mirror.baseColorFactor = glm::vec4(kr, 1.0f);
     mirror.metallicFactor = 1.0f;
     mirror.roughnessFactor = 0.0f;
     box.scene.materials = {mapMaterial(wall), mapMaterial(mirror)};
@@ -56,6 +56,10 @@ inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std:
     for (uint32_t f : mirrorFaces)
         for (uint32_t p = f * k * k; p < (f + 1) * k * k; ++p) box.mesh.patches[p].material = 1;
     return box;
+}
+
+inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std::vector<uint32_t> mirrorFaces = {0}) {
+    return mirrorBox(k, rho, exitance, glm::vec3(kr), std::move(mirrorFaces));
 }
 
 }  // namespace luz::test

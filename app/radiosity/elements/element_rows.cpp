@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/log.h"
 
 namespace luz {
 namespace {
@@ -22,6 +23,12 @@ public:
         elements_ = &elements;
         hemicube_ = std::make_unique<HemicubeCpu>(elements.mesh, settings_,
                                                   specularFor_ ? specularFor_(elements.mesh) : nullptr);
+        // Element rows have one channel yet (ElementRowSource, ElementMatrix): what tinted mirrors
+        // and glass pass on reaches the elements as the luminance of its three channels.
+        if (hemicube_->channels() == 3)
+            log::warnOnce("element-tint", "elements (--subdivide-threshold): light through tinted mirrors and glass is "
+                                          "passed on as its luminance, one factor for the three channels (the patch "
+                                          "solve without elements takes each channel's own)");
     }
 
     void rows(std::span<const uint32_t> shooters, std::span<float> out) override { make(shooters, out, true); }

@@ -125,7 +125,7 @@ struct HemicubeCpu::Scratch {
     std::vector<double> rowSum;      // per patch
     std::vector<double> coverage;    // per patch: delta form factors of every cell it covers
     std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
-    std::vector<double> extended;    // per patch: what arrived through specular surfaces (with SpecularPaths)
+    std::vector<glm::dvec3> extended;  // per patch and channel: what arrived through specular surfaces (with SpecularPaths)
     double surfaceView = 0.0;        // the row's view of the surfaces (ExtendedRowParts)
     uint64_t rays = 0;
 };
@@ -288,33 +288,63 @@ void HemicubeCpu::formFactorRow(uint32_t patch, std::span<float> row, std::span<
 
 void HemicubeCpu::formFactorRow(const HemicubeView& view, std::span<float> row, std::span<float> unoccluded,
                                 ExtendedRowParts& parts) const {
-    if (row.size() != mesh_.size() || unoccluded.size() != mesh_.size() ||
-        (!parts.throughSpecular.empty() && parts.throughSpecular.size() != mesh_.size()))
-        throw Error(strf("hemicube: rows have %zu, %zu and %zu entries, expected %zu", row.size(), unoccluded.size(),
-                         parts.throughSpecular.size(), mesh_.size()));
+    const size_t n = mesh_.size();
+    if (row.size() != n || unoccluded.size() != n || (!parts.throughSpecular.empty() && parts.throughSpecular.size() != n) ||
+        (!parts.throughSpecularChannels.empty() && parts.throughSpecularChannels.size() != 3 * n))
+        throw Error(strf("hemicube: rows have %zu, %zu, %zu and %zu entries, expected %zu (and 3 x that)", row.size(),
+                         unoccluded.size(), parts.throughSpecular.size(), parts.throughSpecularChannels.size(), n));
     Scratch scratch = makeScratch();
-    scratch.coverage.assign(mesh_.size(), 0.0);
+    scratch.coverage.assign(n, 0.0);
     computeRow(view, row, scratch);
-    for (size_t j = 0; j < unoccluded.size(); ++j) unoccluded[j] = float(scratch.coverage[j]);
+    for (size_t j = 0; j < n; ++j) unoccluded[j] = float(scratch.coverage[j]);
     for (size_t j = 0; j < parts.throughSpecular.size(); ++j)
-        parts.throughSpecular[j] = scratch.extended.empty() ? 0.0f : float(scratch.extended[j]);
+        parts.throughSpecular[j] = scratch.extended.empty() ? 0.0f : float(luminance(scratch.extended[j]));
+    if (!parts.throughSpecularChannels.empty())
+        for (int c = 0; c < 3; ++c)
+            for (size_t j = 0; j < n; ++j)
+                parts.throughSpecularChannels[c * n + j] = scratch.extended.empty() ? 0.0f : float(scratch.extended[j][c]);
     parts.surfaceView = scratch.surfaceView;
     parts.rays = scratch.rays;
 }
 
-std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceView) const {
-    const size_t count = mesh_.size();
-    std::vector<float> matrix(count * count);
+uint32_t HemicubeCpu::channels() const { return specular_ && specular_->chromatic() ? 3u : 1u; }
+
+std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceView, uint32_t channels) const {
+    if (channels != 1 && channels != this->channels())
+        throw Error(strf("hemicube: a matrix of %u channels asked of rows that have %u", channels, this->channels()));
+    const size_t count = mesh_.size(), block = count * count;
+    std::vector<float> matrix(channels * block);
     if (surfaceView) surfaceView->assign(count, 0.0);
     tbb::enumerable_thread_specific<Scratch> scratch([this] { return makeScratch(); });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, count), [&](const tbb::blocked_range<size_t>& r) {
         Scratch& s = scratch.local();
         for (size_t i = r.begin(); i != r.end(); ++i) {
-            computeRow(uint32_t(i), std::span<float>(matrix.data() + i * count, count), s);
+            std::array<std::span<float>, 3> rows;
+            for (uint32_t c = 0; c < channels; ++c) rows[c] = std::span<float>(matrix.data() + c * block + i * count, count);
+            if (channels == 1) computeRow(uint32_t(i), rows[0], s);
+            else computeChannelRows(uint32_t(i), rows, s);
             if (surfaceView) (*surfaceView)[i] = s.surfaceView;
         }
     });
     return matrix;
+}
+
+void HemicubeCpu::formFactorRow(uint32_t patch, std::array<std::span<float>, 3> rows) const {
+    for (uint32_t c = 0; c < channels(); ++c)
+        if (rows[c].size() != mesh_.size())
+            throw Error(strf("hemicube: channel %u's row has %zu entries, expected %zu", c, rows[c].size(), mesh_.size()));
+    if (patch >= mesh_.size())
+        throw Error(strf("hemicube: patch %u out of range (%zu patches)", patch, mesh_.size()));
+    Scratch scratch = makeScratch();
+    computeChannelRows(patch, rows, scratch);
+}
+
+void HemicubeCpu::computeChannelRows(uint32_t patch, std::array<std::span<float>, 3> rows, Scratch& s) const {
+    computeRow(patch, rows[0], s);
+    if (channels() != 3) return;
+    // Each channel's row: the plain cells, the same in all three, plus its own paths.
+    for (int c = 0; c < 3; ++c)
+        for (size_t j = 0; j < mesh_.size(); ++j) rows[c][j] = float(s.rowSum[j] + s.extended[j][c]);
 }
 
 void HemicubeCpu::computeRow(uint32_t self, std::span<float> row, Scratch& s) const {
@@ -591,7 +621,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
     // block's centre carrying the block's summed delta form factors (SpecularPathOptions::
     // blockCells): the world seen in a mirror is sampled at N / B, the rest at N, and the power is
     // the same; B = 2 makes the rays 4 x fewer (docs/extended_form_factors.md measures it).
-    std::fill(s.extended.begin(), s.extended.end(), 0.0);
+    std::fill(s.extended.begin(), s.extended.end(), glm::dvec3(0.0));
     double specularView = 0.0;  // what the cells of pure specular patches pass on to a surface
     const uint32_t n = settings_.resolution;
     const uint32_t block = std::max(1u, specular_->options().blockCells);
@@ -646,7 +676,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
     }
     double seen = 0.0;
     for (size_t j = 0; j < row.size(); ++j) {
-        row[j] = float(s.rowSum[j] + s.extended[j]);
+        row[j] = float(s.rowSum[j] + luminance(s.extended[j]));
         seen += s.rowSum[j];
     }
     s.surfaceView = seen + specularView;

@@ -53,6 +53,9 @@ struct HemicubeSettings {
 // What a row's cells did beyond the plain hemicube, where specular paths are followed.
 struct ExtendedRowParts {
     std::span<float> throughSpecular;  // per patch: the part of row[j] that came through specular surfaces
+    // The same per channel, R then G then B (3 x the patches; or empty): where the surfaces tint
+    // (HemicubeCpu::channels() 3), row[j] holds their luminance and these the three channels.
+    std::span<float> throughSpecularChannels;
     double surfaceView = 0.0;          // 1 - the sky's share: the row's sum plus what specular surfaces absorbed
     uint64_t rays = 0;                 // rays cast through specular surfaces
 };
@@ -85,7 +88,16 @@ public:
     // by one thread in a fixed order, so the result is bitwise independent of the thread count.
     // surfaceView (may be null): each row's ExtendedRowParts::surfaceView (its row sum without
     // specular surfaces), for the sky's share (sky_light.h).
-    std::vector<float> formFactorMatrix(std::vector<double>* surfaceView = nullptr) const;
+    // Row `patch` in each of channels() channels: rows[c] for c < channels() (each mesh.size();
+    // with one channel, rows[0] alone, the row above). Thread-safe and deterministic.
+    void formFactorRow(uint32_t patch, std::array<std::span<float>, 3> rows) const;
+
+    // channels: 1, or channels() (3 where mirrors or glass tint: channel c's N x N block at c N^2,
+    // FormFactorMatrix's layout); 1 on a tinting scene gives the luminance of the three.
+    std::vector<float> formFactorMatrix(std::vector<double>* surfaceView = nullptr, uint32_t channels = 1) const;
+    // 3 where a specular surface tints what it passes on (SpecularPaths::chromatic): rows differ
+    // per channel; else 1.
+    uint32_t channels() const;
 
     // Normalised delta form factors of one face (row-major, j * width + i: top face N x N, sides
     // N x N/2), scaled so that all five faces together sum to exactly 1.
@@ -115,6 +127,8 @@ private:
     Scratch makeScratch() const;
     void computeRow(uint32_t patch, std::span<float> row, Scratch& scratch) const;
     void computeRow(const HemicubeView& view, std::span<float> row, Scratch& scratch) const;
+    // computeRow into rows[0], then, where the rows have three channels, each channel's own.
+    void computeChannelRows(uint32_t patch, std::array<std::span<float>, 3> rows, Scratch& scratch) const;
     // Sums the cells' delta form factors into row (continuing specular cells) after the z-buffer.
     void gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], std::span<float> row, Scratch& s) const;
 

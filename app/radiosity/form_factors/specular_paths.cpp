@@ -15,7 +15,6 @@
 namespace luz {
 namespace {
 
-float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 float maxChannel(const glm::vec3& c) { return std::max({c.r, c.g, c.b}); }
 
 }  // namespace
@@ -41,6 +40,10 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
         specular_[p] = 1;
         transmits_[p] = m.dielectricWeight > 0.0f;
         any_ = true;
+        // What a branch's weight is multiplied by here (walk below): a metal's k_r, a dielectric's
+        // Fresnel terms (the same in every channel) times its transmission tint.
+        auto grey = [](const glm::vec3& c) { return c.r == c.g && c.g == c.b; };
+        if (!grey(m.metalReflectance) || (m.dielectricWeight > 0.0f && !grey(m.transmissionTint))) chromatic_ = true;
         const glm::vec3 rho = mesh.texturing.empty() ? m.rho : mesh.texturing.reflectance[p];
         const glm::vec3 emitted = mesh.texturing.empty() ? m.emittedRadiance : mesh.texturing.emittedRadiance[p];
         ownCells_[p] = rho != glm::vec3(0.0f) || emitted != glm::vec3(0.0f);
@@ -142,15 +145,15 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
     }
 }
 
-double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
-                                 uint64_t& rays) const {
+double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff,
+                                 std::span<glm::dvec3> deposit, uint64_t& rays) const {
     double escaped = 0.0;
     walk(
         Ray{eye, dir, 0.0f, kRayInfinity},
         [&](const SpecularLanding& l) {
-            if (!deposit.empty()) deposit[l.patch] += dff * double(luminance(l.weight));
+            if (!deposit.empty()) deposit[l.patch] += dff * glm::dvec3(l.weight);
         },
-        [&](const glm::vec3& weight) { escaped += dff * double(luminance(weight)); }, rays);
+        [&](const glm::vec3& weight) { escaped += dff * luminance(glm::dvec3(weight)); }, rays);
     return escaped;
 }
 

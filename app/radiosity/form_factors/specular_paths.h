@@ -6,10 +6,12 @@
 // on the diffuse patch the ray finally hits, so F_ij holds every path from i to j through ideal
 // specular surfaces, and a specular surface with no diffuse part holds no radiosity of its own.
 //
-// Factors are scalar (one matrix for the three channels): a path's weight is the Rec. 709
-// luminance of its product of k's (0.2126 R + 0.7152 G + 0.0722 B; exact for white mirrors and
-// clear glass, the mean over a tinted surface's channels weighted as the eye weights them). The
-// ray pass's --max-depth and --min-weight (max channel of the product) cut the tree the same way.
+// Factors are per channel where a surface tints what it passes on (a gold mirror, green glass:
+// k_r or k_t not grey, chromatic()): a path lands with its product of k's per channel, and F has
+// three channels (radiosity/solve/problem.h, FormFactorMatrix::channels), each the plain hemicube's
+// part plus that channel's paths. Where every specular surface is grey, one channel serves all
+// three, exactly. The ray pass's --max-depth and --min-weight (max channel of the product) cut the
+// tree the same way.
 // Rays go through a BVH of the patch mesh (not the hemicube's depth: its precision is a cell's, not
 // a ray's) and reflect and refract about the glTF NORMALs interpolated over the triangle hit where
 // its mesh has them (raytrace/shading_normals.h, Phong 1975), with the ray pass's guard against
@@ -51,6 +53,10 @@ struct SpecularLanding {
     float distance = 0.0f;   // along the path from the ray's origin, metres
 };
 
+// Rec. 709 luminance, 0.2126 R + 0.7152 G + 0.0722 B: one number for a path's three channels where
+// one is wanted (the sky's share of a cell; the scalar rows of a scene whose mirrors tint).
+inline double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
 // The deepest tree followed (a cell's pending branches fit a fixed stack).
 constexpr uint32_t kMaxSpecularDepth = 64;
 
@@ -63,6 +69,9 @@ public:
 
     // Whether any patch is specular (k_r or k_t > 0): without one, rows are exactly the hemicube's.
     bool any() const { return any_; }
+    // Whether a specular patch tints what it passes on (k_r or k_t differ between channels): its
+    // paths' factors then differ per channel.
+    bool chromatic() const { return chromatic_; }
     // Patch p reflects or transmits specularly: its cells are continued as rays.
     bool specular(uint32_t p) const { return specular_[p] != 0; }
     // Patch p also has radiosity of its own (a diffuse part or emission): its cells count for it too.
@@ -77,11 +86,12 @@ public:
     }
 
     // Follows the ray eye + t dir (a cell's centre direction) through specular surfaces, adding
-    // weight * dff to deposit[j] for each diffuse patch j a branch ends on (its front side; an
-    // empty deposit: only the sky's share is wanted). Returns
-    // the part that left the scene (the sky's share of the cell); the rest of dff was absorbed by
-    // specular or back faces or cut by depth or weight. rays: incremented per ray cast.
-    double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<double> deposit,
+    // weight * dff to deposit[j] per channel for each diffuse patch j a branch ends on (its front
+    // side; an empty deposit: only the sky's share is wanted). Returns the part that left the
+    // scene (the sky's share of the cell; Rec. 709 luminance of the channels, as the sky's
+    // visibility is one number a patch); the rest of dff was absorbed by specular or back faces or
+    // cut by depth or weight. rays: incremented per ray cast.
+    double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<glm::dvec3> deposit,
                       uint64_t& rays) const;
 
     // Follows a light ray from `origin` along `dir` through specular surfaces per channel, calling
@@ -109,6 +119,7 @@ private:
     ShadingNormalTable shading_;  // per triangle of caster_'s soup; empty: every triangle flat
     float offsetScale_ = 1.0f;
     bool any_ = false;
+    bool chromatic_ = false;
 };
 
 // SpecularPaths for a scene and mesh when the scene has a specular material and maxDepth > 0;

@@ -46,14 +46,29 @@ void RadiosityProblem::addDirectIrradiance(std::span<const glm::dvec3> irradianc
     }
 }
 
+glm::dvec3 gatherRow(const FormFactorMatrix& F, uint32_t i, const std::vector<glm::dvec3>& B) {
+    const uint32_t n = F.n;
+    glm::dvec3 gathered(0.0);
+    if (F.channels != 3) {
+        const float* row = F.rowData(i);
+        for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+        return gathered;
+    }
+    for (int c = 0; c < 3; ++c) {
+        const float* row = F.rowData(i, c);
+        double sum = 0.0;
+        for (uint32_t j = 0; j < n; ++j) sum += double(row[j]) * B[j][c];
+        gathered[c] = sum;
+    }
+    return gathered;
+}
+
 double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B) {
     const uint32_t n = F.n;
     std::vector<double> rowResidual(n, 0.0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
         for (uint32_t i = r.begin(); i != r.end(); ++i) {
-            glm::dvec3 gathered(0.0);
-            const float* row = F.values.data() + size_t(i) * n;
-            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
+            const glm::dvec3 gathered = gatherRow(F, i, B);
             const glm::dvec3 d = glm::abs(B[i] - problem.emission[i] - problem.rho[i] * gathered);
             rowResidual[i] = std::max({d.x, d.y, d.z});
         }
@@ -67,22 +82,28 @@ double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, cons
 }
 
 double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem) {
-    const uint32_t n = F.n;
-    std::vector<double> sums(n, 0.0);
+    const uint32_t n = F.n, channels = F.channels == 3 ? 3 : 1;
+    std::vector<double> sums(size_t(channels) * n, 0.0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 64), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t i = r.begin(); i != r.end(); ++i) {
-            const float* row = F.values.data() + size_t(i) * n;
-            for (uint32_t j = 0; j < n; ++j) sums[i] += double(row[j]);
-        }
+        for (uint32_t i = r.begin(); i != r.end(); ++i)
+            for (uint32_t c = 0; c < channels; ++c) {
+                const float* row = F.rowData(i, int(c));
+                for (uint32_t j = 0; j < n; ++j) sums[c * n + i] += double(row[j]);
+            }
     });
-    return reflectedFractionBound(sums, problem);
+    return reflectedFractionBound(sums, problem, channels);
 }
 
-double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem) {
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem, uint32_t channels) {
     double q = 0.0;
-    for (size_t i = 0; i < rowSums.size() && i < problem.size(); ++i) {
+    const size_t n = channels == 3 ? rowSums.size() / 3 : rowSums.size();
+    for (size_t i = 0; i < n && i < problem.size(); ++i) {
         const glm::dvec3& rho = problem.rho[i];
-        q = std::max(q, std::max({rho.x, rho.y, rho.z}) * rowSums[i]);
+        if (channels == 3) {
+            for (int c = 0; c < 3; ++c) q = std::max(q, rho[c] * rowSums[c * n + i]);
+        } else {
+            q = std::max(q, std::max({rho.x, rho.y, rho.z}) * rowSums[i]);
+        }
     }
     return q;
 }

@@ -35,13 +35,22 @@ struct RadiosityProblem {
 };
 
 // Dense F, row-major: F[i * n + j] = F_ij, the fraction of energy leaving i that reaches j.
+// Where mirrors or glass tint the light they pass on (specular_paths.h), F differs per channel:
+// channels 3, channel c's n x n block at values[c n^2]. With one channel it serves all three.
 struct FormFactorMatrix {
     uint32_t n = 0;
     std::vector<float> values;
-    float at(uint32_t i, uint32_t j) const { return values[size_t(i) * n + j]; }
-    std::span<const float> row(uint32_t i) const { return {values.data() + size_t(i) * n, n}; }
-    static size_t bytesFor(size_t n) { return n * n * sizeof(float); }
+    uint32_t channels = 1;  // 1 or 3
+    const float* rowData(uint32_t i, int c = 0) const {
+        return values.data() + (channels == 3 ? size_t(c) * n * n : 0) + size_t(i) * n;
+    }
+    float at(uint32_t i, uint32_t j, int c = 0) const { return rowData(i, c)[j]; }
+    std::span<const float> row(uint32_t i, int c = 0) const { return {rowData(i, c), n}; }
+    static size_t bytesFor(size_t n, uint32_t channels = 1) { return channels * n * n * sizeof(float); }
 };
+
+// sum_j F_ij B_j per channel (channel c of B through channel c's row).
+glm::dvec3 gatherRow(const FormFactorMatrix& F, uint32_t i, const std::vector<glm::dvec3>& B);
 
 // Computes row i of F into `row` (size n). Hemicube implementations provide one.
 using FormFactorRowFn = std::function<void(uint32_t patch, std::span<float> row)>;
@@ -68,14 +77,15 @@ struct SolveResult {
 // max_i |B_i - E_i - rho_i sum_j F_ij B_j| / max_i B_i over channels (CONVENTIONS.md).
 double residual(const FormFactorMatrix& F, const RadiosityProblem& problem, const std::vector<glm::dvec3>& B);
 
-// q = max_i max_c rho_i,c sum_j F_ij, the infinity norm of diag(rho) F: no patch reflects more
+// q = max_i max_c rho_i,c sum_j F^c_ij, the infinity norm of diag(rho) F: no patch reflects more
 // than this fraction of what reaches it back into the scene. When q < 1 the error of any B is
 // bounded by its residual: |B - B*|_inf <= |E + rho F B - B|_inf / (1 - q) (Neumann series of
 // (I - diag(rho) F)^-1). Near rho = 1 that factor is large (1000 at rho = 0.999), so a residual
 // below the tolerance says little about the error; the iterative solvers stop on this bound.
 double reflectedFractionBound(const FormFactorMatrix& F, const RadiosityProblem& problem);
-// The same from F's row sums (sum_j F_ij per patch), where F itself stays on the device.
-double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem);
+// The same from F's row sums (sum_j F_ij per patch), where F itself stays on the device; per channel
+// (rowSums[c n + i]) where F has three (channels 3).
+double reflectedFractionBound(const std::vector<double>& rowSums, const RadiosityProblem& problem, uint32_t channels = 1);
 
 // The bound above as a factor, 1 / (1 - q); infinity when q >= 1 (no bound).
 inline double errorBoundFactor(double q) { return q < 1.0 ? 1.0 / (1.0 - q) : INFINITY; }

@@ -14,9 +14,12 @@ ProgressiveStepper::ProgressiveStepper(FormFactorRowFn receiverFn, RadiosityProb
                                        const ProgressiveOptions& progressive)
     : receiverFn_(std::move(receiverFn)), problem_(std::move(problem)), options_(options), progressive_(progressive) {
     const uint32_t n = uint32_t(problem_.size());
+    if (progressive.channels != 1 && progressive.channels != 3)
+        throw Error("progressive refinement: rows of 1 or 3 channels, not " + std::to_string(progressive.channels));
     limit_ = options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u);
-    maxCachedRows_ = std::min<size_t>(n, progressive.cacheBytes / (std::max(n, 1u) * sizeof(float)));
-    scratch_.resize(n);
+    rowSize_ = size_t(progressive.channels) * n;
+    maxCachedRows_ = std::min<size_t>(n, progressive.cacheBytes / (std::max<size_t>(rowSize_, 1) * sizeof(float)));
+    scratch_.resize(rowSize_);
     everMade_.assign(n, 0);
     landing_.assign(n, kLandingUnknown);
     restart();
@@ -71,7 +74,7 @@ const float* ProgressiveStepper::rowFor(uint32_t shooter) {
                           [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
         std::vector<uint32_t> batch{shooter};
         for (size_t k = 0; k < extra; ++k) batch.push_back(candidates[k].second);
-        std::vector<std::vector<float>> rows(batch.size(), std::vector<float>(n));
+        std::vector<std::vector<float>> rows(batch.size(), std::vector<float>(rowSize_));
         tbb::parallel_for(size_t(0), batch.size(), [&](size_t k) { receiverFn_(batch[k], rows[k]); });
         for (size_t k = 0; k < batch.size(); ++k) {
             note(batch[k]);
@@ -104,17 +107,32 @@ void ProgressiveStepper::shoot() {
         return;
     }
     const float* row = rowFor(shooter);
-    landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter]);
-    // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity.
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
-    for (uint32_t j = 0; j < n; ++j) {
-        // row[shooter] is 0 but where the shooter sees itself in a mirror (extended form
-        // factors, shooting.h's addSpecularShot): that light comes back to it as unshot.
-        if (row[j] == 0.0f) continue;
-        const glm::dvec3 dB = problem_.rho[j] * shot * double(row[j]);
-        B_[j] += dB;
-        unshot_[j] += dB;
+    // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity. row[shooter] is
+    // 0 but where the shooter sees itself in a mirror (extended form factors, shooting.h's
+    // addSpecularShot): that light comes back to it as unshot.
+    if (progressive_.channels == 3) {
+        // Mirrors or glass tint: each channel its own factors (the ambient term's landing
+        // fraction, one number a patch, their mean).
+        double landing = 0.0;
+        for (int c = 0; c < 3; ++c) landing += landingFraction(row + size_t(c) * n, problem_.area, problem_.area[shooter]);
+        landing_[shooter] = landing / 3.0;
+        for (uint32_t j = 0; j < n; ++j) {
+            const glm::dvec3 factor(row[j], row[n + j], row[2 * size_t(n) + j]);
+            if (factor == glm::dvec3(0.0)) continue;
+            const glm::dvec3 dB = problem_.rho[j] * shot * factor;
+            B_[j] += dB;
+            unshot_[j] += dB;
+        }
+    } else {
+        landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter]);
+        for (uint32_t j = 0; j < n; ++j) {
+            if (row[j] == 0.0f) continue;
+            const glm::dvec3 dB = problem_.rho[j] * shot * double(row[j]);
+            B_[j] += dB;
+            unshot_[j] += dB;
+        }
     }
     ++shots_;
     fraction_ = luz::unshotFraction(problem_, unshot_);

@@ -61,6 +61,7 @@ private:
     SolveOptions options_;
     ProgressiveOptions progressive_;
     uint64_t limit_ = 0;
+    size_t rowSize_ = 0;  // floats a row: channels x patches
     size_t maxCachedRows_ = 0;
     std::unordered_map<uint32_t, std::vector<float>> cache_;
     std::vector<float> scratch_;

@@ -27,6 +27,9 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear) {
     return [&mesh, &hemicube, segmentClear](uint32_t patch, std::span<float> row) {
+        if (row.size() != hemicube.channels() * mesh.size())
+            throw Error(strf("receiver factors: a row of %zu for %u channels of %zu patches", row.size(),
+                             hemicube.channels(), mesh.size()));
         std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
         if (!hemicube.specularPaths()) {
             hemicube.formFactorRow(patch, hemicubeRow, coverage);
@@ -41,36 +44,46 @@ FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube
 void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
                          const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
                          std::span<float> out, double& view) {
-    std::vector<float> throughSpecular(hemicube.specularPaths() ? mesh.size() : 0);
-    ExtendedRowParts parts{throughSpecular};
+    const size_t n = mesh.size();
+    const uint32_t channels = hemicube.channels();
+    std::vector<float> throughSpecular(hemicube.specularPaths() ? n : 0), throughChannels(channels == 3 ? 3 * n : 0);
+    ExtendedRowParts parts{throughSpecular, throughChannels};
     hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
     view = parts.surfaceView;
-    // The direct part takes the closed forms (shooting.h); what came through mirrors and glass,
-    // reciprocity.
+    // The direct part takes the closed forms (shooting.h), the same in every channel; what came
+    // through mirrors and glass, reciprocity, per channel where they tint.
     for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
-    shootingFactors(mesh, patch, hemicubeRow, coverage, out, segmentClear);
-    if (!throughSpecular.empty()) addSpecularShot(mesh.patches[patch].area, mesh, throughSpecular, out);
+    shootingFactors(mesh, patch, hemicubeRow, coverage, out.first(n), segmentClear);
+    const float area = mesh.patches[patch].area;
+    if (channels == 3) {
+        for (size_t c = 1; c < 3; ++c) std::copy_n(out.begin(), n, out.begin() + ptrdiff_t(c * n));
+        for (size_t c = 0; c < 3; ++c)
+            addSpecularShot(area, mesh, std::span<const float>(throughChannels).subspan(c * n, n), out.subspan(c * n, n));
+    } else if (!throughSpecular.empty()) {
+        addSpecularShot(area, mesh, throughSpecular, out);
+    }
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
                                 std::vector<double>& view) {
-    const size_t n = mesh.size();
-    std::vector<float> rows(n * n);
+    const size_t n = mesh.size(), rowSize = hemicube.channels() * n;
+    std::vector<float> rows(n * rowSize);
     view.assign(n, 0.0);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         std::vector<float> hemicubeRow(n), coverage(n);
         extendedShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage,
-                            std::span(rows).subspan(i * n, n), view[i]);
+                            std::span(rows).subspan(i * rowSize, rowSize), view[i]);
     });
     return rows;
 }
 
-uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n) {
-    const uint64_t bytes = FormFactorMatrix::bytesFor(n);
+uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n, uint32_t channels) {
+    const uint64_t bytes = FormFactorMatrix::bytesFor(n, channels);
     if (settings.matrixBudgetBytes && bytes > settings.matrixBudgetBytes)
-        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix (%.1f MiB), above the memory budget of "
+        throw Error(strf("%s: %s needs the full %u x %u form-factor matrix%s (%.1f MiB), above the memory budget of "
                          "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
-                         scene.source.string().c_str(), solverName(settings.solver), n, n, bytes / 1048576.0,
+                         scene.source.string().c_str(), solverName(settings.solver), n, n,
+                         channels == 3 ? " in three channels (tinted mirrors or glass)" : "", bytes / 1048576.0,
                          settings.matrixBudgetBytes / 1048576.0));
     return bytes;
 }
@@ -210,6 +223,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
             shootingRowFn(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{});
         double rowSeconds = pathSeconds;
         ProgressiveOptions progressive;
+        progressive.channels = hemicube.channels();
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
         // Eight rows a thread per miss: rows differ in cost (a shooter facing the cluttered part
         // of a model draws more), and with two a thread one slow row left the other core idle
@@ -221,11 +235,13 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         // first, with each patch's view of the surfaces for its sky fraction (sky_light.h).
         std::vector<float> rows;
         std::vector<double> view;
-        if (settings.sky.radiance > 0.0 && FormFactorMatrix::bytesFor(n) <= progressive.cacheBytes) {
+        const uint64_t matrixBytes = FormFactorMatrix::bytesFor(n, progressive.channels);
+        if (settings.sky.radiance > 0.0 && matrixBytes <= progressive.cacheBytes) {
             rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view);
             rowSeconds = pathSeconds + secondsSince(t0);
-            rowFn = [&rows, n](uint32_t i, std::span<float> row) {
-                std::copy_n(rows.begin() + ptrdiff_t(size_t(i) * n), n, row.begin());
+            const size_t rowSize = size_t(progressive.channels) * n;
+            rowFn = [&rows, rowSize](uint32_t i, std::span<float> row) {
+                std::copy_n(rows.begin() + ptrdiff_t(i * rowSize), rowSize, row.begin());
             };
             progressive.cacheBytes = 0;  // served from `rows`
             progressive.prefetch = 1;
@@ -239,17 +255,17 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         const double total = secondsSince(t0);
         out.formFactorSeconds = rowSeconds;
         out.solveSeconds = total - rowSeconds;
-        out.matrixBytes = rows.empty() ? std::min<uint64_t>(progressive.cacheBytes, FormFactorMatrix::bytesFor(n))
-                                       : FormFactorMatrix::bytesFor(n);
+        out.matrixBytes = rows.empty() ? std::min<uint64_t>(progressive.cacheBytes, matrixBytes) : matrixBytes;
         return out;
     }
 
-    const uint64_t bytes = checkMatrixBudget(scene, settings, n);
+    const uint64_t bytes = checkMatrixBudget(scene, settings, n, hemicube.channels());
     auto t0 = std::chrono::steady_clock::now();
     FormFactorMatrix F;
     F.n = n;
+    F.channels = hemicube.channels();
     std::vector<double> surfaceView;  // the row sums, plus what specular surfaces absorbed
-    F.values = hemicube.formFactorMatrix(&surfaceView);
+    F.values = hemicube.formFactorMatrix(&surfaceView, F.channels);
     out.formFactorSeconds = pathSeconds + secondsSince(t0);
     out.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky,

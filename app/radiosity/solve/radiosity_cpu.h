@@ -100,24 +100,28 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
 // Each patch's hemicube row sum (its view of the surfaces) from a row-major n x n matrix.
 std::vector<double> rowSums(std::span<const float> F, size_t n);
 
-// The bytes of a full N x N matrix; throws luz::Error (naming the size needed and suggesting
-// progressive refinement) when they exceed settings.matrixBudgetBytes. Checked before allocation.
-uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n);
+// The bytes of a full N x N matrix (of `channels` channels, FormFactorMatrix); throws luz::Error
+// (naming the size needed and suggesting progressive refinement) when they exceed
+// settings.matrixBudgetBytes. Checked before allocation.
+uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n, uint32_t channels = 1);
 
 // Receiver factors for progressive refinement (shooting.h) from a CPU hemicube: row[j] = F_ji for
-// shooter i. Thread-safe; mesh and hemicube must outlive the function. segmentClear: the
-// fallback's optional segment test (shooting.h, sceneSegmentTest in contacts.h).
+// shooter i, in hemicube.channels() channels (rows of channels x mesh.size(), channel c's at
+// [c n, (c + 1) n); ProgressiveOptions::channels). Thread-safe; mesh and hemicube must outlive the
+// function. segmentClear: the fallback's optional segment test (shooting.h, sceneSegmentTest in
+// contacts.h). Throws luz::Error on a row of another size.
 FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear = {});
 
-// One shooter's receiver factors (out[j] = F_ji) with the extended part from hemicube's specular
-// paths given by reciprocity (shooting.h, addSpecularShot); hemicubeRow and coverage: scratch of
+// One shooter's receiver factors (out[j] = F_ji; hemicube.channels() x mesh.size() of them) with
+// the extended part from hemicube's specular paths given by reciprocity (shooting.h,
+// addSpecularShot), per channel where they tint; hemicubeRow and coverage: scratch of
 // mesh.size(); view: the shooter's view of the surfaces (ExtendedRowParts::surfaceView).
 void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
                          const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
                          std::span<float> out, double& view);
 
-// Every row of receiver factors at once (row-major n x n, rows made in parallel), and each
-// patch's view of the surfaces, its hemicube row sum, into `view`.
+// Every row of receiver factors at once (rows of channels x n one after another, made in
+// parallel), and each patch's view of the surfaces, its hemicube row sum, into `view`.
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
                                 std::vector<double>& view);
 

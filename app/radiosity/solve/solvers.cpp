@@ -62,10 +62,7 @@ double jacobiSweep(const FormFactorMatrix& F, const RadiosityProblem& problem, c
     std::vector<double> rowChange(n);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 32), [&](const tbb::blocked_range<uint32_t>& range) {
         for (uint32_t i = range.begin(); i != range.end(); ++i) {
-            glm::dvec3 gathered(0.0);
-            const float* row = F.values.data() + size_t(i) * n;
-            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
-            next[i] = problem.emission[i] + problem.rho[i] * gathered;
+            next[i] = problem.emission[i] + problem.rho[i] * gatherRow(F, i, B);
             const glm::dvec3 d = glm::abs(next[i] - B[i]);
             rowChange[i] = std::max({d.x, d.y, d.z});
         }
@@ -107,12 +104,12 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& F, const RadiosityProblem& 
     r.history.push_back(res);
     while (!(errorBound(res, q) < options.tolerance) && r.iterations < limit && std::isfinite(res)) {
         for (uint32_t i = 0; i < n; ++i) {
-            glm::dvec3 gathered(0.0);
-            const float* row = F.values.data() + size_t(i) * n;
-            for (uint32_t j = 0; j < n; ++j) gathered += double(row[j]) * B[j];
-            // Solve row i for B_i with the self term F_ii (zero for planar patches) moved left.
-            const glm::dvec3 self = problem.rho[i] * double(row[i]);
-            B[i] = (problem.emission[i] + problem.rho[i] * (gathered - double(row[i]) * B[i])) / (1.0 - self);
+            const glm::dvec3 gathered = gatherRow(F, i, B);
+            // Solve row i for B_i with the self term F_ii (zero for planar patches; a patch seeing
+            // itself in a mirror) moved left.
+            const glm::dvec3 fii(F.at(i, i, 0), F.at(i, i, 1), F.at(i, i, 2));
+            const glm::dvec3 self = problem.rho[i] * fii;
+            B[i] = (problem.emission[i] + problem.rho[i] * (gathered - fii * B[i])) / (1.0 - self);
         }
         ++r.iterations;
         res = residual(F, problem, B);
@@ -168,7 +165,7 @@ SolveResult solveDirect(const FormFactorMatrix& F, const RadiosityProblem& probl
     std::vector<double> A(size_t(n) * n), b(n);
     for (int c = 0; c < 3; ++c) {
         for (uint32_t i = 0; i < n; ++i) {
-            for (uint32_t j = 0; j < n; ++j) A[size_t(i) * n + j] = -problem.rho[i][c] * double(F.at(i, j));
+            for (uint32_t j = 0; j < n; ++j) A[size_t(i) * n + j] = -problem.rho[i][c] * double(F.at(i, j, c));
             A[size_t(i) * n + i] += 1.0;
             b[i] = problem.emission[i][c];
         }

@@ -49,6 +49,9 @@ struct ProgressiveOptions {
     // power), in parallel; receiverFn must then be thread-safe. 1: one row at a time.
     uint32_t prefetch = 1;
     double* rowSeconds = nullptr;  // if set: wall time spent making rows (the rest is shooting)
+    // Channels of each row receiverFn makes: 1 (one for all three), or 3 where mirrors or glass
+    // tint (rows of 3 n: channel c's F_ji at [c n + j], HemicubeCpu::channels()).
+    uint32_t channels = 1;
 };
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive = {});

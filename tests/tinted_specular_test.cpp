@@ -1,0 +1,169 @@
+// Tinted mirrors and glass in the radiosity (radiosity/form_factors/specular_paths.h): a gold mirror
+// or green glass passes each channel on by its own k_r or k_t (CONVENTIONS.md: B_i = E_i + rho_i
+// sum_j F_ij B_j per channel, F weighted by the surfaces' k_r and k_t). The physics checked: the
+// three channels are independent systems, so channel c of a scene whose mirror reflects (k_R, k_G,
+// k_B) is exactly that channel of the same scene with a grey mirror of k_c. One scalar matrix
+// weighted by luminance broke it by up to 5 % of a channel's largest B.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/specular_paths.h"
+#include "radiosity/solve/radiosity_cpu.h"
+#include "support/mirror_box.h"
+#include "support/patch_builder.h"
+
+namespace luz {
+namespace {
+
+const glm::vec3 kGold(0.95f, 0.64f, 0.27f);  // a gold-like metal: k_r per channel, far apart
+
+// The mirror box lit by its z = 1 wall alone (the face opposite the mirror): most of the light on
+// the side walls has come through the mirror once, so its colour is the mirror's.
+test::MirrorBox litMirrorBox(glm::vec3 kr) {
+    test::MirrorBox box = test::mirrorBox(6, 0.6f, 0.0f, kr);
+    GltfMaterialFactors lamp;
+    lamp.name = "lamp";
+    lamp.baseColorFactor = glm::vec4(0.6f, 0.6f, 0.6f, 1.0f);
+    lamp.metallicFactor = 0.0f;
+    lamp.roughnessFactor = 1.0f;
+    lamp.emissiveFactor = glm::vec3(float(1.0 / std::numbers::pi));  // E = 1
+    box.scene.materials.push_back(mapMaterial(lamp));
+    for (uint32_t p = box.k * box.k; p < 2 * box.k * box.k; ++p) box.mesh.patches[p].material = 2;
+    return box;
+}
+
+RadiositySolution solve(const test::MirrorBox& box, Solver solver) {
+    RadiositySettings settings;
+    settings.solver = solver;
+    settings.hemicube = 32;
+    settings.solve.tolerance = 1e-7;
+    return solveRadiosityCpu(box.scene, box.mesh, settings);
+}
+
+// The largest difference over the diffuse patches between channel c of `tinted` and of `grey`,
+// relative to the largest B of that channel.
+double channelError(const test::MirrorBox& box, const RadiositySolution& tinted, const RadiositySolution& grey, int c) {
+    double worst = 0.0, top = 0.0;
+    for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+        if (box.mirror(i)) continue;
+        worst = std::max(worst, std::abs(tinted.result.radiosity[i][c] - grey.result.radiosity[i][c]));
+        top = std::max(top, grey.result.radiosity[i][c]);
+    }
+    return worst / top;
+}
+
+TEST(TintedRows, ATintedMirrorGivesThreeChannelsAGreyOneOne) {
+    const test::MirrorBox gold = litMirrorBox(kGold), grey = litMirrorBox(glm::vec3(0.64f));
+    HemicubeSettings settings;
+    settings.resolution = 32;
+    const HemicubeCpu tinted(gold.mesh, settings, makeSpecularPaths(gold.scene, gold.mesh, {}));
+    const HemicubeCpu plain(grey.mesh, settings, makeSpecularPaths(grey.scene, grey.mesh, {}));
+    const HemicubeCpu none(grey.mesh, settings);
+    EXPECT_EQ(tinted.channels(), 3u);
+    EXPECT_EQ(plain.channels(), 1u);
+    EXPECT_EQ(none.channels(), 1u);
+    // Each channel's row: in this convex box a path meets the plane mirror at most once, so row c
+    // sums to 1 - (1 - k_c) F_i,mirror; the scalar row is the channels' Rec. 709 luminance.
+    const size_t n = gold.mesh.size();
+    std::vector<float> r(n), g(n), b(n), scalar(n), direct(n);
+    const HemicubeCpu bare(gold.mesh, settings);
+    for (uint32_t i : {uint32_t(2 * 36 + 7), uint32_t(36 + 20), uint32_t(4 * 36 + 3)}) {
+        SCOPED_TRACE(i);
+        tinted.formFactorRow(i, {std::span<float>(r), std::span<float>(g), std::span<float>(b)});
+        tinted.formFactorRow(i, scalar);
+        bare.formFactorRow(i, direct);
+        double toMirror = 0.0, sum[3] = {0, 0, 0}, lum = 0.0, lumOfChannels = 0.0;
+        for (size_t j = 0; j < n; ++j) {
+            if (gold.mirror(uint32_t(j))) toMirror += direct[j];
+            sum[0] += r[j], sum[1] += g[j], sum[2] += b[j];
+            lum += scalar[j];
+            lumOfChannels += 0.2126 * r[j] + 0.7152 * g[j] + 0.0722 * b[j];
+        }
+        ASSERT_GT(toMirror, 0.05);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c], 1.0 - (1.0 - kGold[c]) * toMirror, 2e-4) << "channel " << c;
+        EXPECT_NEAR(lum, lumOfChannels, 1e-5);
+    }
+}
+
+class TintedMirror : public ::testing::TestWithParam<Solver> {};
+
+// Channel c of the gold-mirror box is the box with a grey mirror of k_c, for every solver (the
+// same hemicube cells and paths; 1e-4 of the channel's largest B covers float sums and the
+// solvers' tolerance). With one luminance-weighted matrix for the three channels the red channel
+// was off by 3.9 % and the blue by 5.1 % of their largest B (every solver).
+TEST_P(TintedMirror, EachChannelIsTheGreyMirrorOfThatChannel) {
+    const test::MirrorBox gold = litMirrorBox(kGold);
+    const RadiositySolution tinted = solve(gold, GetParam());
+    ASSERT_TRUE(tinted.result.converged) << tinted.result.message;
+    for (int c = 0; c < 3; ++c) {
+        const test::MirrorBox grey = litMirrorBox(glm::vec3(kGold[c]));
+        const RadiositySolution twin = solve(grey, GetParam());
+        ASSERT_TRUE(twin.result.converged) << twin.result.message;
+        const double error = channelError(gold, tinted, twin, c);
+        std::printf("%s, channel %d (k %.2f): largest difference %.2e of the channel's largest B\n",
+                    solverName(GetParam()), c, double(kGold[c]), error);
+        EXPECT_LT(error, 1e-4) << "channel " << c;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, TintedMirror,
+                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
+                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
+                                                                                                      : solverName(info.param)); });
+
+// Green glass: a slab across the lit box passes k_t = (1 - F) c per channel and reflects F in all
+// three (CONVENTIONS.md's table). Channel c is the slab of grey glass c_c. Depth-limited only
+// (--min-weight 0), so that the faint channel is followed as far as its grey twin.
+TEST(TintedGlass, EachChannelIsTheGreySlabOfThatChannel) {
+    const glm::vec3 tint(0.3f, 0.9f, 0.5f);
+    auto paned = [](glm::vec3 colour) {
+        test::MirrorBox box = litMirrorBox(glm::vec3(0.0f));  // the mirror face black: a plain box
+        for (uint32_t p = 0; p < box.k * box.k; ++p) box.mesh.patches[p].material = 0;
+        GltfMaterialFactors glass = test::clearGlass();
+        glass.baseColorFactor = glm::vec4(colour, 1.0f);
+        box.scene.materials.push_back(mapMaterial(glass));
+        test::MeshBuilder b;
+        b.mesh = box.mesh;
+        const size_t before = b.mesh.size();
+        // A slab 2 cm thick across the box at x = 0.5 (each face's normal u x v, outwards).
+        const float d = 0.02f, a = 0.6f;
+        b.grid({0.49f, 0.2f, 0.2f}, {0, 0, a}, {0, a, 0}, 3);  // x = 0.49, -x
+        b.grid({0.51f, 0.2f, 0.2f}, {0, a, 0}, {0, 0, a}, 3);  // x = 0.51, +x
+        b.grid({0.49f, 0.2f, 0.2f}, {d, 0, 0}, {0, 0, a}, 1);  // y = 0.2, -y
+        b.grid({0.49f, 0.8f, 0.2f}, {0, 0, a}, {d, 0, 0}, 1);  // y = 0.8, +y
+        b.grid({0.49f, 0.2f, 0.2f}, {0, a, 0}, {d, 0, 0}, 1);  // z = 0.2, -z
+        b.grid({0.49f, 0.2f, 0.8f}, {d, 0, 0}, {0, a, 0}, 1);  // z = 0.8, +z
+        box.mesh = b.mesh;
+        for (size_t p = before; p < box.mesh.size(); ++p) box.mesh.patches[p].material = 3;
+        return box;
+    };
+    const test::MirrorBox green = paned(tint);
+    RadiositySettings settings;
+    settings.solver = Solver::jacobi;
+    settings.hemicube = 32;
+    settings.solve.tolerance = 1e-7;
+    settings.specular.maxDepth = 6;
+    settings.specular.minWeight = 0.0f;
+    const RadiositySolution tinted = solveRadiosityCpu(green.scene, green.mesh, settings);
+    ASSERT_TRUE(tinted.result.converged) << tinted.result.message;
+    for (int c = 0; c < 3; ++c) {
+        const test::MirrorBox grey = paned(glm::vec3(tint[c]));
+        const RadiositySolution twin = solveRadiosityCpu(grey.scene, grey.mesh, settings);
+        ASSERT_TRUE(twin.result.converged) << twin.result.message;
+        double worst = 0.0, top = 0.0;
+        for (uint32_t i = 0; i < 6 * 36; ++i) {
+            worst = std::max(worst, std::abs(tinted.result.radiosity[i][c] - twin.result.radiosity[i][c]));
+            top = std::max(top, twin.result.radiosity[i][c]);
+        }
+        std::printf("glass, channel %d (tint %.2f): largest difference %.2e\n", c, double(tint[c]), worst / top);
+        EXPECT_LT(worst / top, 1e-4) << "channel " << c;
+    }
+}
+
+}  // namespace
+}  // namespace luz
