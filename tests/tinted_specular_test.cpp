@@ -116,6 +116,65 @@ INSTANTIATE_TEST_SUITE_P(Solvers, TintedMirror,
                          [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
                                                                                                       : solverName(info.param)); });
 
+// The same through the patches-and-elements solvers (element_rows.h, ElementMatrix): elements
+// asked for but never split (no passes), so the tinted box and its grey twins have the same
+// elements, and each channel must agree as the patches' do.
+class TintedElements : public ::testing::TestWithParam<Solver> {};
+
+TEST_P(TintedElements, EachChannelIsTheGreyMirrorOfThatChannel) {
+    auto solveElements = [](const test::MirrorBox& box) {
+        RadiositySettings settings;
+        settings.solver = GetParam();
+        settings.hemicube = 32;
+        settings.solve.tolerance = 1e-7;
+        settings.elements.subdivision.threshold = 0.05;
+        settings.elements.maxPasses = 0;
+        return solveRadiosityCpu(box.scene, box.mesh, settings);
+    };
+    const test::MirrorBox gold = litMirrorBox(kGold);
+    const RadiositySolution tinted = solveElements(gold);
+    ASSERT_TRUE(tinted.elements);
+    ASSERT_TRUE(tinted.result.converged) << tinted.result.message;
+    for (int c = 0; c < 3; ++c) {
+        const RadiositySolution twin = solveElements(litMirrorBox(glm::vec3(kGold[c])));
+        ASSERT_TRUE(twin.result.converged) << twin.result.message;
+        const double error = channelError(gold, tinted, twin, c);
+        std::printf("elements, %s, channel %d: largest difference %.2e of the channel's largest B\n",
+                    solverName(GetParam()), c, error);
+        EXPECT_LT(error, 1e-4) << "channel " << c;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, TintedElements,
+                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
+                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
+                                                                                                      : solverName(info.param)); });
+
+// Split elements keep each channel's light: the gold box with adaptive elements against the same
+// box's patch solve, the diffuse walls' area-weighted mean per channel within 1 % (elements refine
+// where the light goes, they do not add or lose it): measured 1.0003-1.0005 with some 11 000
+// elements; with the elements' rows of one luminance channel 0.931, 1.010 and 1.103.
+TEST(TintedElements, SplitElementsKeepEachChannelsLight) {
+    const test::MirrorBox gold = litMirrorBox(kGold);
+    RadiositySettings settings;
+    settings.hemicube = 32;
+    settings.solve.tolerance = 1e-5;
+    const RadiositySolution patches = solveRadiosityCpu(gold.scene, gold.mesh, settings);
+    settings.elements.subdivision.threshold = 0.02;
+    const RadiositySolution elements = solveRadiosityCpu(gold.scene, gold.mesh, settings);
+    ASSERT_TRUE(elements.elements);
+    ASSERT_GT(elements.elements->elements.size(), gold.mesh.size()) << "nothing was split";
+    glm::dvec3 a(0.0), b(0.0);
+    for (uint32_t i = 0; i < gold.mesh.size(); ++i) {
+        if (gold.mirror(i)) continue;
+        a += elements.result.radiosity[i] * double(gold.mesh.patches[i].area);
+        b += patches.result.radiosity[i] * double(gold.mesh.patches[i].area);
+    }
+    std::printf("%zu elements on %zu patches; elements / patches per channel: %.4f %.4f %.4f\n",
+                elements.elements->elements.size(), gold.mesh.size(), a.r / b.r, a.g / b.g, a.b / b.b);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c] / b[c], 1.0, 0.01) << "channel " << c;
+}
+
 // Green glass: a slab across the lit box passes k_t = (1 - F) c per channel and reflects F in all
 // three (CONVENTIONS.md's table). Channel c is the slab of grey glass c_c. Depth-limited only
 // (--min-weight 0), so that the faint channel is followed as far as its grey twin.

@@ -25,11 +25,18 @@ double maxComponent(std::span<const glm::dvec3> v) {
     return m;
 }
 
-// sum_p F_e,p B_p for element e.
+// sum_p F_e,p B_p for element e, per channel.
 glm::dvec3 gather(const ElementMatrix& F, uint32_t e, std::span<const glm::dvec3> patchB) {
-    const float* row = F.row(e);
     glm::dvec3 sum(0.0);
-    for (uint32_t p = 0; p < F.patches; ++p) sum += double(row[p]) * patchB[p];
+    if (F.channels != 3) {
+        const float* row = F.row(e);
+        for (uint32_t p = 0; p < F.patches; ++p) sum += double(row[p]) * patchB[p];
+        return sum;
+    }
+    for (int c = 0; c < 3; ++c) {
+        const float* row = F.row(e, c);
+        for (uint32_t p = 0; p < F.patches; ++p) sum[c] += double(row[p]) * patchB[p][c];
+    }
     return sum;
 }
 
@@ -47,7 +54,7 @@ std::vector<double> areaWeights(const ElementMesh& elements, const RadiosityProb
 
 void checkSizes(const ElementMatrix& F, const ElementMesh& elements, const RadiosityProblem& problem) {
     if (F.elements != elements.size() || F.patches != elements.patchCount() || problem.size() != elements.size() ||
-        F.values.size() != size_t(F.elements) * F.patches)
+        F.values.size() != size_t(F.channels) * F.elements * F.patches || (F.channels != 1 && F.channels != 3))
         throw Error(strf("element solver: a %u x %u matrix, %zu elements on %u patches and a problem of %zu",
                          F.elements, F.patches, elements.size(), elements.patchCount(), problem.size()));
 }
@@ -64,33 +71,40 @@ ElementMatrix elementMatrix(const ElementMesh& elements, ElementRowSource& rows,
     ElementMatrix F;
     F.elements = uint32_t(elements.size());
     F.patches = elements.patchCount();
-    F.values.assign(size_t(F.elements) * F.patches, 0.0f);
+    F.channels = rows.channels();
+    const size_t block = size_t(F.elements) * F.patches;
+    F.values.assign(F.channels * block, 0.0f);
     // Rows come patch-major (one hemicube per patch); transposed into element rows batch by batch.
     const uint32_t batch = 32;
     std::vector<uint32_t> shooters;
     std::vector<float> out;
+    const size_t rowSize = size_t(F.channels) * F.elements;
     for (uint32_t p0 = 0; p0 < F.patches; p0 += batch) {
         const uint32_t count = std::min(batch, F.patches - p0);
         shooters.resize(count);
         for (uint32_t k = 0; k < count; ++k) shooters[k] = p0 + k;
-        out.resize(size_t(count) * F.elements);
+        out.resize(size_t(count) * rowSize);
         rows.rows(shooters, out);
         tbb::parallel_for(tbb::blocked_range<uint32_t>(0, F.elements, 256), [&](const tbb::blocked_range<uint32_t>& r) {
-            for (uint32_t e = r.begin(); e != r.end(); ++e)
-                for (uint32_t k = 0; k < count; ++k)
-                    F.values[size_t(e) * F.patches + p0 + k] = out[size_t(k) * F.elements + e];
+            for (uint32_t c = 0; c < F.channels; ++c)
+                for (uint32_t e = r.begin(); e != r.end(); ++e)
+                    for (uint32_t k = 0; k < count; ++k)
+                        F.values[c * block + size_t(e) * F.patches + p0 + k] = out[k * rowSize + c * F.elements + e];
         });
     }
-    // No element receives from more than its whole hemisphere: a row above 1 is scaled to 1.
+    // No element receives from more than its whole hemisphere (in any channel): a row above 1 is
+    // scaled to 1.
     if (!capRows) return F;
     std::vector<uint8_t> capped(F.elements, 0);
     tbb::parallel_for(uint32_t(0), F.elements, [&](uint32_t e) {
-        float* row = F.values.data() + size_t(e) * F.patches;
-        double sum = 0.0;
-        for (uint32_t p = 0; p < F.patches; ++p) sum += double(row[p]);
-        if (!(sum > 1.0)) return;
-        for (uint32_t p = 0; p < F.patches; ++p) row[p] = float(double(row[p]) / sum);
-        capped[e] = 1;
+        for (uint32_t c = 0; c < F.channels; ++c) {
+            float* row = F.values.data() + c * block + size_t(e) * F.patches;
+            double sum = 0.0;
+            for (uint32_t p = 0; p < F.patches; ++p) sum += double(row[p]);
+            if (!(sum > 1.0)) continue;
+            for (uint32_t p = 0; p < F.patches; ++p) row[p] = float(double(row[p]) / sum);
+            capped[e] = 1;
+        }
     });
     F.capped = uint32_t(std::count(capped.begin(), capped.end(), uint8_t(1)));
     return F;
@@ -125,8 +139,11 @@ double elementReflectedFractionBound(const ElementMatrix& F, const ElementMesh& 
     const std::vector<double> w = areaWeights(elements, problem);
     std::vector<glm::dvec3> rowSum(F.elements);  // rho_e sum_p F_e,p per channel
     tbb::parallel_for(uint32_t(0), F.elements, [&](uint32_t e) {
-        double sum = 0.0;
-        for (uint32_t p = 0; p < F.patches; ++p) sum += double(F.at(e, p));
+        glm::dvec3 sum(0.0);
+        for (int c = 0; c < 3; ++c) {
+            const float* row = F.row(e, c);
+            for (uint32_t p = 0; p < F.patches; ++p) sum[c] += double(row[p]);
+        }
         rowSum[e] = problem.rho[e] * sum;
     });
     double qe = 0.0, qp = 0.0;
@@ -227,7 +244,7 @@ SolveResult solveElementDirect(const ElementMatrix& F, const ElementMesh& elemen
                 for (uint32_t e = elements.first[p]; e < elements.first[p + 1]; ++e) {
                     const double k = w[e] * problem.rho[e][c];
                     if (k == 0.0) continue;
-                    const float* f = F.row(e);
+                    const float* f = F.row(e, c);
                     for (uint32_t j = 0; j < n; ++j) row[j] -= k * double(f[j]);
                 }
                 row[p] += 1.0;
@@ -272,15 +289,17 @@ public:
                    ElementSolution& out)
         : rows_(rows), problemFor_(problemFor), solve_(solve), options_(options), gather_(gather), out_(out),
           e_(out.elements) {
-        const uint64_t bytes = ElementMatrix::bytesFor(patches.size(), patches.size());
-        if (gather.matrixBudgetBytes && bytes > gather.matrixBudgetBytes)
-            throw Error(strf("%s: the patches x elements matrix (%zu x %zu, %.1f MiB) is above the memory budget of "
-                             "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
-                             gather.source.c_str(), patches.size(), patches.size(), bytes / 1048576.0,
-                             gather.matrixBudgetBytes / 1048576.0));
         e_ = makeElements(patches);
+        rows_.reset(e_);  // before any hemicube: it says how many channels the matrix has
+        const uint64_t bytes = ElementMatrix::bytesFor(patches.size(), patches.size(), rows_.channels());
+        if (gather.matrixBudgetBytes && bytes > gather.matrixBudgetBytes)
+            throw Error(strf("%s: the patches x elements matrix (%zu x %zu%s, %.1f MiB) is above the memory budget of "
+                             "%.1f MiB: use --solver progressive (O(N) memory) or fewer patches",
+                             gather.source.c_str(), patches.size(), patches.size(),
+                             rows_.channels() == 3 ? ", three channels for tinted mirrors or glass" : "",
+                             bytes / 1048576.0, gather.matrixBudgetBytes / 1048576.0));
         problem_ = problemFor_(e_.mesh);
-        makeMatrix();
+        buildMatrix();
     }
 
     void run() {
@@ -293,11 +312,6 @@ public:
     }
 
 private:
-    void makeMatrix() {
-        rows_.reset(e_);
-        buildMatrix();
-    }
-
     void buildMatrix() {
         const auto t0 = Clock::now();
         F_ = elementMatrix(e_, rows_, gather_.capRows);
@@ -328,7 +342,7 @@ private:
         const std::vector<uint8_t> split = splitFlags(light, gather_.subdivision);
         const size_t count = size_t(std::count(split.begin(), split.end(), uint8_t(1)));
         if (count == 0) return false;
-        const uint64_t bytes = ElementMatrix::bytesFor(e_.patchCount(), e_.size() + 3 * count);
+        const uint64_t bytes = ElementMatrix::bytesFor(e_.patchCount(), e_.size() + 3 * count, rows_.channels());
         if (gather_.matrixBudgetBytes && bytes > gather_.matrixBudgetBytes) {
             log::warn(strf("%s: subdivision stopped at %zu elements: splitting %zu more needs a %u x %zu matrix (%.1f "
                            "MiB), above the memory budget of %.1f MiB",

@@ -45,13 +45,20 @@ namespace luz {
 
 // F_e,p for every element e and patch p, stored element-major: row e (the patches it gathers
 // from) is contiguous, so a sweep reads the matrix in order. P x E floats in all.
+// With channels 3 (mirrors or glass that tint, ElementRowSource::channels), channel c's matrix is
+// the block at values[c elements patches]; with 1 it serves all three channels.
 struct ElementMatrix {
     uint32_t elements = 0, patches = 0;
     std::vector<float> values;  // values[e * patches + p] = F_e,p
     uint32_t capped = 0;        // rows that summed above 1 and were scaled to 1 (elementMatrix)
-    float at(uint32_t e, uint32_t p) const { return values[size_t(e) * patches + p]; }
-    const float* row(uint32_t e) const { return values.data() + size_t(e) * patches; }
-    static uint64_t bytesFor(uint64_t patches, uint64_t elements) { return patches * elements * sizeof(float); }
+    uint32_t channels = 1;
+    const float* row(uint32_t e, int c = 0) const {
+        return values.data() + (channels == 3 ? size_t(c) * elements * patches : 0) + size_t(e) * patches;
+    }
+    float at(uint32_t e, uint32_t p, int c = 0) const { return row(e, c)[p]; }
+    static uint64_t bytesFor(uint64_t patches, uint64_t elements, uint32_t channels = 1) {
+        return channels * patches * elements * sizeof(float);
+    }
 };
 
 // One row source call per batch of patches (rows.reset(elements) must have been called). An

@@ -30,6 +30,8 @@ SolveResult solveElementJacobiGpu(vk::Context& context, const ElementMatrix& F, 
         throw Error("element Jacobi (GPU): matrix, elements and problem of different sizes");
     if (start.empty()) start = problem.emission;
     if (start.size() != n) throw Error("element Jacobi (GPU): a starting point of the wrong size");
+    // Scenes with mirrors or glass solve on the CPU (radiosity_gpu.cpp), so no tinted matrix comes here.
+    if (F.channels != 1) throw Error("element Jacobi (GPU): a matrix of one channel only");
     SolveResult r;
     r.solver = "jacobi";
 

@@ -7,7 +7,6 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
-#include "core/log.h"
 
 namespace luz {
 namespace {
@@ -23,13 +22,9 @@ public:
         elements_ = &elements;
         hemicube_ = std::make_unique<HemicubeCpu>(elements.mesh, settings_,
                                                   specularFor_ ? specularFor_(elements.mesh) : nullptr);
-        // Element rows have one channel yet (ElementRowSource, ElementMatrix): what tinted mirrors
-        // and glass pass on reaches the elements as the luminance of its three channels.
-        if (hemicube_->channels() == 3)
-            log::warnOnce("element-tint", "elements (--subdivide-threshold): light through tinted mirrors and glass is "
-                                          "passed on as its luminance, one factor for the three channels (the patch "
-                                          "solve without elements takes each channel's own)");
     }
+
+    uint32_t channels() const override { return hemicube_ ? hemicube_->channels() : 1u; }
 
     void rows(std::span<const uint32_t> shooters, std::span<float> out) override { make(shooters, out, true); }
 
@@ -46,13 +41,13 @@ private:
     void make(std::span<const uint32_t> shooters, std::span<float> out, bool direct) {
         if (!elements_) throw Error("element rows: no element mesh");
         const ElementMesh& e = *elements_;
-        const size_t n = e.size();
-        if (out.size() != shooters.size() * n) throw Error("element rows: output of the wrong size");
+        const size_t n = e.size(), channels = this->channels(), rowSize = channels * n;
+        if (out.size() != shooters.size() * rowSize) throw Error("element rows: output of the wrong size");
         tbb::parallel_for(size_t(0), shooters.size(), [&](size_t k) {
             const uint32_t p = shooters[k];
             const Patch& patch = patches_.patches[p];
             const uint32_t skipFirst = e.first[p], skipCount = e.first[p + 1] - e.first[p];
-            const std::span<float> mine = out.subspan(k * n, n);
+            const std::span<float> mine = out.subspan(k * rowSize, rowSize);
             // A mirror or pane with no diffuse part and no emission holds no radiosity (its column
             // of the patch rows is 0): it sends nothing, and the elements that see it get what lies
             // beyond it from the other senders' through parts. Its closed-form factors here only
@@ -64,17 +59,18 @@ private:
                 std::fill(mine.begin(), mine.end(), 0.0f);
                 return;
             }
-            std::vector<float> row(n), coverage(n), through(paths ? n : 0);
-            ExtendedRowParts parts{through};
+            std::vector<float> row(n), coverage(n), through(paths ? n : 0), throughChannels(channels == 3 ? 3 * n : 0);
+            ExtendedRowParts parts{through, throughChannels};
             hemicube_->formFactorRow(HemicubeView{patch.centre, patch.normal, p, skipFirst, skipCount}, row, coverage,
                                      parts);
+            // The direct part by the closed forms, the same in every channel; what came through
+            // mirrors and glass by reciprocity, per channel where they tint.
+            std::fill(mine.begin(), mine.end(), 0.0f);
             if (direct) {
                 for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
-                shootingFactors(patches_, p, e.mesh, skipFirst, skipCount, row, coverage, mine, segmentClear_);
-            } else {
-                std::fill(mine.begin(), mine.end(), 0.0f);
+                shootingFactors(patches_, p, e.mesh, skipFirst, skipCount, row, coverage, mine.first(n), segmentClear_);
             }
-            if (!through.empty()) addSpecularShot(patch.area, e.mesh, through, mine);
+            addSpecularShots(patch.area, e.mesh, through, throughChannels, mine);
         });
     }
 

@@ -21,8 +21,12 @@ public:
     virtual ~ElementRowSource() = default;
     // From now on rows are over these elements (kept by reference until the next reset).
     virtual void reset(const ElementMesh& elements) = 0;
-    // out[k * elements + e] = F_e,shooters[k] for every element e (0 for the shooter's own).
+    // out[k * elements + e] = F_e,shooters[k] for every element e (0 for the shooter's own); with
+    // three channels (channels()), out[(3 k + c) * elements + e] is channel c's.
     virtual void rows(std::span<const uint32_t> shooters, std::span<float> out) = 0;
+    // 3 where the mirrors and glass tint what they pass on (factors per channel, HemicubeCpu::
+    // channels()), else 1; known after reset().
+    virtual uint32_t channels() const { return 1; }
     // How many rows one call makes at about the cost of one (a GPU's batch); 1: no gain.
     virtual uint32_t preferredBatch() const { return 1; }
     // The part of rows() that came through mirrors and glass alone (the receivers' factors by

@@ -24,21 +24,36 @@ std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
     return out;
 }
 
+// out[i] += sent * F_i per channel for every element (which null) or those listed, F a row of one
+// channel (n) or three (3 n: ElementRowSource::channels).
+void addRow(std::vector<glm::dvec3>& out, const glm::dvec3& sent, std::span<const float> row,
+            const std::vector<uint32_t>* which = nullptr) {
+    const size_t n = out.size();
+    auto add = [&](size_t i) {
+        if (row.size() == 3 * n) out[i] += sent * glm::dvec3(row[i], row[n + i], row[2 * n + i]);
+        else out[i] += sent * double(row[i]);
+    };
+    if (!which) {
+        for (size_t i = 0; i < n; ++i) add(i);
+        return;
+    }
+    for (const uint32_t i : *which) add(i);
+}
+
 // What each element has from `senders`, by their rows over the current elements.
 std::vector<glm::dvec3> gatheredByRows(const ElementLight& l, std::span<const glm::dvec3> sent,
                                        const std::vector<uint32_t>& senders, ElementRowSource& rows, SplitPass& pass) {
-    const size_t n = l.elements.size();
+    const size_t n = l.elements.size(), rowSize = rows.channels() * n;
     std::vector<glm::dvec3> out(n, glm::dvec3(0.0));
     const size_t batch = 32;
     std::vector<float> block;
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t k0 = 0; k0 < senders.size(); k0 += batch) {
         const std::span<const uint32_t> part(senders.data() + k0, std::min(batch, senders.size() - k0));
-        block.resize(part.size() * n);
+        block.resize(part.size() * rowSize);
         rows.rows(part, block);
         pass.regatherRows += part.size();
-        for (size_t k = 0; k < part.size(); ++k)
-            for (size_t i = 0; i < n; ++i) out[i] += sent[part[k]] * double(block[k * n + i]);
+        for (size_t k = 0; k < part.size(); ++k) addRow(out, sent[part[k]], std::span(block).subspan(k * rowSize, rowSize));
     }
     pass.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -142,10 +157,11 @@ private:
         }
         // The rays stop at mirrors and glass: what reaches the elements through them comes from
         // the senders' extended rows, by reciprocity, as in the shots (docs/extended_form_factors.md).
-        std::vector<float> specular(chosen_.size() * n);
+        const size_t rowSize = rows_.channels() * n;
+        std::vector<float> specular(chosen_.size() * rowSize);
         if (!chosen_.empty() && rows_.specularRows(chosen_, specular))
             for (size_t c = 0; c < chosen_.size(); ++c)
-                for (const uint32_t i : which) gathered[i] += sent_[chosen_[c]] * double(specular[c * n + i]);
+                addRow(gathered, sent_[chosen_[c]], std::span<const float>(specular).subspan(c * rowSize, rowSize), &which);
         pass_.regatherRows += chosen_.size();
         pass_.rowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return gathered;

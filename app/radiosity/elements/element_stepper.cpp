@@ -61,7 +61,7 @@ bool ElementStepper::step(uint32_t maxShots, Clock::time_point deadline) {
 const float* ElementStepper::rowFor(uint32_t shooter) {
     if (auto it = cache_.find(shooter); it != cache_.end()) return it->second.data();
     const ElementMesh& e = out_.elements;
-    const size_t n = e.size();
+    const size_t n = e.size() * rows_.channels();  // a row: per channel where mirrors or glass tint
     const size_t maxRows = std::max<size_t>(1, options_.cacheBytes / (std::max<size_t>(n, 1) * sizeof(float)));
     std::vector<uint32_t> batch{shooter};
     const uint32_t prefetch = std::max(options_.prefetch, rows_.preferredBatch());  // a GPU's batch costs one submission
@@ -100,15 +100,23 @@ bool ElementStepper::shoot() {
         if (const double w = power(unshot_[p], patch_.area[p]); w > best) best = w, shooter = p;
     if (!(best > 0.0)) return false;
     const float* row = rowFor(shooter);
-    landing_[shooter] = landingFraction(row, element_.area, patch_.area[shooter]);
+    const size_t n = e.size();
+    const bool channels = rows_.channels() == 3;  // each channel its own factors (rows of 3 n)
+    auto factor = [&](size_t i) {
+        return channels ? glm::dvec3(row[i], row[n + i], row[2 * n + i]) : glm::dvec3(double(row[i]));
+    };
+    double landing = 0.0;  // the ambient term's: one number a patch, the channels' mean
+    for (size_t c = 0; c < (channels ? 3 : 1); ++c) landing += landingFraction(row + c * n, element_.area, patch_.area[shooter]);
+    landing_[shooter] = landing / (channels ? 3.0 : 1.0);
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     shot_[shooter] += shot;
     if (main_.chosen && main_.isMain[shooter])
-        for (uint32_t i = 0; i < e.size(); ++i) main_.received[i] += shot * double(row[i]);
-    for (uint32_t i = 0; i < e.size(); ++i) {
-        if (row[i] == 0.0f) continue;
-        const glm::dvec3 dB = element_.rho[i] * shot * double(row[i]);
+        for (uint32_t i = 0; i < n; ++i) main_.received[i] += shot * factor(i);
+    for (uint32_t i = 0; i < n; ++i) {
+        const glm::dvec3 f = factor(i);
+        if (f == glm::dvec3(0.0)) continue;
+        const glm::dvec3 dB = element_.rho[i] * shot * f;
         received_[i] += dB;
         const uint32_t p = e.parent[i];
         unshot_[p] += dB * (element_.area[i] / patch_.area[p]);

@@ -102,6 +102,8 @@ SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, u
 
 SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
                            const SolveOptions& options, const GpuSolveOptions& gpu) {
+    // Scenes with mirrors or glass solve on the CPU (radiosity_gpu.cpp), so no tinted matrix comes here.
+    if (F.channels != 1) throw Error("Jacobi (GPU): a form-factor matrix of one channel only");
     const auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
     // The stop test bounds the error (problem.h).
     return sweep(context, fBuffer, false, F.n, reflectedFractionBound(F, problem), problem, options, gpu);

@@ -54,14 +54,7 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
     // through mirrors and glass, reciprocity, per channel where they tint.
     for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
     shootingFactors(mesh, patch, hemicubeRow, coverage, out.first(n), segmentClear);
-    const float area = mesh.patches[patch].area;
-    if (channels == 3) {
-        for (size_t c = 1; c < 3; ++c) std::copy_n(out.begin(), n, out.begin() + ptrdiff_t(c * n));
-        for (size_t c = 0; c < 3; ++c)
-            addSpecularShot(area, mesh, std::span<const float>(throughChannels).subspan(c * n, n), out.subspan(c * n, n));
-    } else if (!throughSpecular.empty()) {
-        addSpecularShot(area, mesh, throughSpecular, out);
-    }
+    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out);
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <vector>
 
+#include "core/error.h"
+#include "core/strings.h"
 #include "radiosity/form_factors/analytic_form_factor.h"
 
 namespace luz {
@@ -260,6 +262,21 @@ void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<co
         if (!(a > 0.0)) continue;
         out[j] = float(std::min({double(out[j]) + double(throughSpecular[j]) * area / a, 1.0, area / a}));
     }
+}
+
+void addSpecularShots(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
+                      std::span<const float> throughChannels, std::span<float> out) {
+    const size_t n = receivers.size();
+    if (throughChannels.empty()) {
+        if (!throughSpecular.empty()) addSpecularShot(shooterArea, receivers, throughSpecular, out);
+        return;
+    }
+    if (throughChannels.size() != 3 * n || out.size() != 3 * n)
+        throw Error(strf("specular shot: %zu and %zu factors for 3 channels of %zu receivers", throughChannels.size(),
+                         out.size(), n));
+    for (size_t c = 1; c < 3; ++c) std::copy_n(out.begin(), n, out.begin() + ptrdiff_t(c * n));
+    for (size_t c = 0; c < 3; ++c)
+        addSpecularShot(shooterArea, receivers, throughChannels.subspan(c * n, n), out.subspan(c * n, n));
 }
 
 }  // namespace luz

@@ -97,4 +97,11 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
 void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
                      std::span<float> out);
 
+// The same in every channel of a row: out's first n entries (n = receivers.size()) hold the direct
+// part, the same for every channel. With throughChannels (3 n: R, G, B, ExtendedRowParts::
+// throughSpecularChannels) out is 3 n, and each channel gets the direct part plus its own
+// reciprocal part; else out is n and gets throughSpecular (n, or empty: nothing).
+void addSpecularShots(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
+                      std::span<const float> throughChannels, std::span<float> out);
+
 }  // namespace luz
