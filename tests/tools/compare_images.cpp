@@ -149,6 +149,15 @@ int main(int argc, char** argv) {
         if (files.size() == 3)
             std::printf("reference noise: mre %.4f, relative rmse %.4f; noise-corrected relative rmse %.4f\n",
                         e.referenceNoiseMre, e.referenceNoiseRmse / e.referenceMean, e.relativeNoiseCorrectedRmse);
+        // Per channel (a tint carried or lost shows here first), over the same pixels.
+        if (image.rgb.size() == reference.rgb.size()) {
+            double a[3] = {0, 0, 0}, r[3] = {0, 0, 0};
+            for (size_t i = 0; i < image.rgb.size(); ++i) {
+                if (!reference.emitterMask.empty() && reference.emitterMask[i / 3]) continue;
+                a[i % 3] += image.rgb[i], r[i % 3] += reference.rgb[i];
+            }
+            std::printf("mean ratio per channel: R %.4f, G %.4f, B %.4f\n", a[0] / r[0], a[1] / r[1], a[2] / r[2]);
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "compare_images: %s\n", e.what());
         return 1;
