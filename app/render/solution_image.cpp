@@ -31,16 +31,15 @@ SolutionImage renderSolutionImage(vk::Context& context, const Scene& scene, cons
     if (options.directPixel) {
         const auto t0 = Clock::now();
         if (solution.elements)
-            shownElements = radiosityWithoutDirect(scene, solution.elements->elements.mesh,
-                                                   solution.elements->elementRadiosity,
-                                                   solution.elements->elementEmission,
-                                                   solution.elements->elementMirroredShot, options.hemicube, &out.split);
+            shownElements = elementRadiosityWithoutDirect(scene, mesh, *solution.elements, options.hemicube, &out.split);
         else
             shownPatches = radiosityWithoutDirect(scene, mesh, solution.result.radiosity, solution.emission,
                                                   solution.mirroredShot, options.hemicube, &out.split);
         out.indirectSeconds = since(t0);
         log::info(strf("--direct pixel: the direct light of %zu emitting %s taken out of the solution (%.3f s)",
-                       out.split.emitters, solution.elements ? "elements" : "patches", out.indirectSeconds));
+                       out.split.emitters,
+                       solution.elements && solution.elements->directRaySamples == 0 ? "elements" : "patches",
+                       out.indirectSeconds));
     }
     const std::vector<glm::dvec3>& patchB = options.directPixel && !solution.elements ? shownPatches
                                                                                       : solution.result.radiosity;

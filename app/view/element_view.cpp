@@ -140,8 +140,7 @@ void ElementLiveSolve::rebuildFrame(bool meshChanged) {
 
 ElementFrame ElementLiveSolve::indirectFrame() const {
     const ElementSolution s = stepper_->solution();
-    ElementFrame f = frameOf(radiosityWithoutDirect(scene_, s.elements.mesh, s.elementRadiosity, s.elementEmission,
-                                                    s.elementMirroredShot, settings_.hemicube, nullptr, scale_));
+    ElementFrame f = frameOf(elementRadiosityWithoutDirect(scene_, mesh_, s, settings_.hemicube, nullptr, scale_));
     f.outlineEdges = frame_.outlineEdges;
     return f;
 }

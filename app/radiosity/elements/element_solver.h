@@ -27,6 +27,10 @@ struct ElementSolution {
     uint64_t rowsMade = 0;                     // hemicubes, shots and re-gathering together
     uint64_t regatherRows = 0;                 // of those, made to re-gather
     double rowSeconds = 0.0;                   // wall time making rows
+    // The main senders' light at every element re-gathered by this many shadow rays (progressive,
+    // after a split pass: element_split.h); 0: the rows' alone. --direct pixel takes the area
+    // emitters' direct light back out the same way (indirect_light.h).
+    uint32_t directRaySamples = 0;
 };
 
 ElementSolution solveElements(const PatchMesh& patches, ElementRowSource& rows, const ElementProblemFn& problemFor,

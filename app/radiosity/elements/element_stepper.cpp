@@ -151,6 +151,8 @@ std::vector<glm::dvec3> ElementStepper::displayRadiosity() const {
 ElementSolution ElementStepper::solution() const {
     ElementSolution out = out_;
     const ElementMesh& e = out.elements;
+    if (out.passes > 0 && options_.regatherRays && options_.maxRegatherShooters > 0)
+        out.directRaySamples = options_.regatherSamples;
     out.elementRadiosity = displayRadiosity();
     out.elementEmission = element_.emission;
     out.elementMirroredShot = element_.mirroredShot;

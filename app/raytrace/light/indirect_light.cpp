@@ -9,6 +9,8 @@
 #include "core/error.h"
 #include "core/strings.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/ray_factors.h"
+#include "radiosity/mesh/contacts.h"
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/radiosity_cpu.h"
 
@@ -62,17 +64,63 @@ std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& m
     return H;
 }
 
+std::vector<glm::dvec3> emitterIrradianceByRays(const Scene& scene, const PatchMesh& patches, const PatchMesh& elements,
+                                                uint32_t samples, const SegmentClearFn& segmentClear,
+                                                IndirectLightStats* stats, std::span<const float> emissionScale) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RadiosityProblem base = scaledProblem(scene, patches, emissionScale);
+    std::vector<uint32_t> all(elements.size());
+    for (uint32_t i = 0; i < elements.size(); ++i) all[i] = i;
+    std::vector<glm::dvec3> H(elements.size(), glm::dvec3(0.0));
+    std::vector<float> factors(elements.size());
+    size_t emitters = 0;
+    // Emitter by emitter, in patch order (each call is parallel inside): deterministic.
+    for (uint32_t s = 0; s < patches.size(); ++s) {
+        const glm::dvec3 E = base.emission[s];
+        if (E == glm::dvec3(0.0)) continue;
+        ++emitters;
+        rayReceiverFactors(patches, s, elements, all, samples, segmentClear, factors);
+        for (size_t i = 0; i < elements.size(); ++i) H[i] += double(factors[i]) * E;
+    }
+    if (stats) {
+        stats->emitters = emitters;
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return H;
+}
+
 std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
                                                std::span<const glm::dvec3> radiosity,
                                                std::span<const glm::dvec3> problemEmission,
                                                std::span<const glm::dvec3> mirroredShot, uint32_t hemicube,
                                                IndirectLightStats* stats, std::span<const float> emissionScale) {
-    if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size() ||
-        (!mirroredShot.empty() && mirroredShot.size() != mesh.size()))
-        throw Error(strf("direct light: %zu radiosities, %zu emissions and %zu mirrored shots for %zu patches",
-                         radiosity.size(), problemEmission.size(), mirroredShot.size(), mesh.size()));
-    const RadiosityProblem base = scaledProblem(scene, mesh, emissionScale);
     const std::vector<glm::dvec3> H = emitterIrradiance(scene, mesh, hemicube, stats, emissionScale);
+    return radiosityWithoutDirect(scene, mesh, radiosity, problemEmission, mirroredShot, H, emissionScale);
+}
+
+std::vector<glm::dvec3> elementRadiosityWithoutDirect(const Scene& scene, const PatchMesh& patches,
+                                                      const ElementSolution& solution, uint32_t hemicube,
+                                                      IndirectLightStats* stats, std::span<const float> emissionScale) {
+    const PatchMesh& elements = solution.elements.mesh;
+    const std::vector<glm::dvec3> H =
+        solution.directRaySamples > 0
+            ? emitterIrradianceByRays(scene, patches, elements, solution.directRaySamples, sceneSegmentTest(scene), stats,
+                                      emissionScale)
+            : emitterIrradiance(scene, elements, hemicube, stats, emissionScale);
+    return radiosityWithoutDirect(scene, elements, solution.elementRadiosity, solution.elementEmission,
+                                  solution.elementMirroredShot, H, emissionScale);
+}
+
+std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
+                                               std::span<const glm::dvec3> radiosity,
+                                               std::span<const glm::dvec3> problemEmission,
+                                               std::span<const glm::dvec3> mirroredShot,
+                                               std::span<const glm::dvec3> H, std::span<const float> emissionScale) {
+    if (radiosity.size() != mesh.size() || problemEmission.size() != mesh.size() || H.size() != mesh.size() ||
+        (!mirroredShot.empty() && mirroredShot.size() != mesh.size()))
+        throw Error(strf("direct light: %zu radiosities, %zu emissions, %zu irradiances and %zu mirrored shots for %zu "
+                         "patches", radiosity.size(), problemEmission.size(), H.size(), mirroredShot.size(), mesh.size()));
+    const RadiosityProblem base = scaledProblem(scene, mesh, emissionScale);
     std::vector<glm::dvec3> out(mesh.size());
     for (size_t i = 0; i < mesh.size(); ++i) {
         // The punctual lights' and the sky's first shot, less what came through mirrors (the pixel

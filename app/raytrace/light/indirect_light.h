@@ -22,7 +22,9 @@
 
 #include <glm/glm.hpp>
 
+#include "radiosity/elements/element_solver.h"
 #include "radiosity/mesh/patch_mesh.h"
+#include "radiosity/solve/shooting.h"
 #include "scene/scene.h"
 
 namespace luz {
@@ -38,6 +40,18 @@ struct IndirectLightStats {
 std::vector<glm::dvec3> emitterIrradiance(const Scene& scene, const PatchMesh& mesh, uint32_t hemicube,
                                           IndirectLightStats* stats = nullptr, std::span<const float> emissionScale = {});
 
+// H_area at the elements of a progressive element solve that re-gathered its main senders' light
+// by shadow rays (ElementSolution::directRaySamples, element_split.h): `samples` rays from each
+// element to each emitting patch of `patches` (rayReceiverFactors, ray_factors.h), the estimator
+// the elements' B holds. A hemicube at the emitter (above) sees a 1 cm element through a few cells
+// or none, and counts one it misses as visible: in a shadow its H came out above the B the rays
+// gave, R was clamped at E, and the floor by the Cornell box's short block read 0.667 of the
+// reference in an 8 x 8 tile (--subdivide-threshold 0.02).
+std::vector<glm::dvec3> emitterIrradianceByRays(const Scene& scene, const PatchMesh& patches, const PatchMesh& elements,
+                                                uint32_t samples, const SegmentClearFn& segmentClear,
+                                                IndirectLightStats* stats = nullptr,
+                                                std::span<const float> emissionScale = {});
+
 // R_i = B_i - (E_problem,i - E_scene,i - M_i) - rho_i H_area,i per item of `mesh`; problemEmission:
 // the E the solver solved with (RadiositySolution::emission, ElementSolution::elementEmission), and
 // E_scene the scene's, times emissionScale per material as the solver's was (empty: 1);
@@ -49,5 +63,18 @@ std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMe
                                                std::span<const glm::dvec3> mirroredShot, uint32_t hemicube,
                                                IndirectLightStats* stats = nullptr,
                                                std::span<const float> emissionScale = {});
+// The same for an element solution over `patches`: H_area by the estimator its B holds (by rays
+// where it re-gathered by rays, ElementSolution::directRaySamples, through the scene's segment
+// test; else the hemicubes above).
+std::vector<glm::dvec3> elementRadiosityWithoutDirect(const Scene& scene, const PatchMesh& patches,
+                                                      const ElementSolution& solution, uint32_t hemicube,
+                                                      IndirectLightStats* stats = nullptr,
+                                                      std::span<const float> emissionScale = {});
+// The same with H_area given (emitterIrradianceByRays).
+std::vector<glm::dvec3> radiosityWithoutDirect(const Scene& scene, const PatchMesh& mesh,
+                                               std::span<const glm::dvec3> radiosity,
+                                               std::span<const glm::dvec3> problemEmission,
+                                               std::span<const glm::dvec3> mirroredShot,
+                                               std::span<const glm::dvec3> H, std::span<const float> emissionScale = {});
 
 }  // namespace luz
