@@ -14,6 +14,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
+#include "support/shadow_scene.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -190,7 +191,9 @@ TEST(ElementGathering, ASplitResumesFromTheCurrentSolution) {
     const uint32_t resumed = r.solution[0].result.iterations - r.coarse[2].result.iterations;
     HemicubeSettings hemicube;
     hemicube.resolution = 32;
-    const auto rows = cpuElementRows(r.mesh, hemicube);
+    RadiositySettings jacobi;  // the rows the solve made: with the gathering solvers' segment test
+    jacobi.solver = Solver::jacobi;
+    const auto rows = cpuElementRows(r.mesh, hemicube, elementRowSegmentTest(r.scene, jacobi));
     rows->reset(e.elements);
     const ElementMatrix F = elementMatrix(e.elements, *rows);
     const RadiosityProblem problem = RadiosityProblem::fromScene(r.scene, e.elements.mesh);
@@ -264,6 +267,49 @@ TEST(ElementGathering, MatrixAboveTheBudget) {
     EXPECT_EQ(r.elements->elements.size(), mesh.size());
     EXPECT_EQ(r.elements->passes, 0u);
     EXPECT_TRUE(r.result.converged) << r.result.message;
+}
+
+// Nothing of the light reaches its umbra (test::shadowScene: a black plate between a light and a
+// floor, nothing else to reflect): with adaptive elements every solver leaves the elements there
+// dark. The gathering solvers' matrix is the patches' rows over the elements alone, and a
+// centimetre element there that no cell of the light's hemicube falls on counted as lit
+// (shooting.h's fallback) until the rows took the scene's segment test for it
+// (elementRowSegmentTest): measured 0 now for every solver; before, the gathering solvers split
+// the umbra into 1 540 elements (the false light made variation) lit at up to 0.5 % of the
+// floor's brightest, and the Cornell box's floor under the short block read 2x the reference in
+// 8 x 8 tiles (MRE 9.8 %, now 2.8 %).
+TEST(ElementGathering, NoLightReachesTheUmbraWithAnySolver) {
+    const Scene scene = test::shadowScene();
+    MeshingOptions m;
+    m.maxPatches = 100;
+    const PatchMesh mesh = meshScene(scene, m);
+    for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive}) {
+        RadiositySettings settings = test::elementSettings(0.05, 4, 32, solver);
+        const RadiositySolution s = solveRadiosityCpu(scene, mesh, settings);
+        ASSERT_TRUE(s.elements);
+        const ElementSolution& e = *s.elements;
+        const PatchMesh& elements = e.elements.mesh;
+        double umbra = 0.0, top = 0.0;
+        size_t inUmbra = 0;
+        for (uint32_t i = 0; i < elements.size(); ++i) {
+            top = std::max(top, e.elementRadiosity[i].x);
+            bool inside = elements.patches[i].normal.y > 0.5f;  // the floor's
+            for (uint32_t k = 0; k < elements.patches[i].polygonCount() && inside; ++k) {
+                const PatchPolygon p = elements.polygon(i, k);
+                for (uint32_t c = 0; c < p.cornerCount; ++c) {
+                    const glm::vec3 v = elements.vertices[p.corners[c]];
+                    inside = inside && v.y < 0.01f && v.x > 0.34f && v.x < 0.66f && v.z > 0.34f && v.z < 0.66f;
+                }
+            }
+            if (!inside) continue;
+            ++inUmbra;
+            umbra = std::max(umbra, e.elementRadiosity[i].x);
+        }
+        std::printf("%s: %zu elements on %zu patches, %zu in the umbra, the brightest of them %.4g of the floor's\n",
+                    solverName(solver), elements.size(), mesh.size(), inUmbra, umbra / top);
+        ASSERT_GT(inUmbra, 0u);
+        EXPECT_LT(umbra, 1e-3 * top) << solverName(solver);
+    }
 }
 
 }  // namespace

@@ -14,38 +14,11 @@
 #include "raytrace/light/indirect_light.h"
 #include "scene/gltf_loader.h"
 #include "support/element_support.h"
-#include "support/gltf_writer.h"
+#include "support/shadow_scene.h"
 #include "support/test_support.h"
 
 namespace luz {
 namespace {
-
-test::GltfMesh quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 colour, glm::vec3 emissive = {}) {
-    test::GltfMesh m;
-    m.positions = {a, b, c, d};
-    m.indices = {0, 1, 2, 0, 2, 3};
-    m.baseColor = colour;
-    m.emissive = emissive;
-    return m;
-}
-
-// An open scene with no interreflection: a floor (rho 0.5, facing up) under a 20 cm square light
-// (facing down, rho 0) with a black square plate between them. The floor sees only the light and
-// the black plate, so its B is rho H exactly: its indirect light is zero.
-Scene shadowScene() {
-    const glm::vec3 grey(0.5f), black(0.0f);
-    std::vector<test::GltfMesh> meshes;
-    meshes.push_back(quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, grey));  // floor, +y
-    meshes.push_back(quad({0.4f, 1, 0.4f}, {0.6f, 1, 0.4f}, {0.6f, 1, 0.6f}, {0.4f, 1, 0.6f}, black,
-                          glm::vec3(float(1.0 / std::numbers::pi))));  // light (E = 1), -y
-    meshes.push_back(quad({0.35f, 0.3f, 0.35f}, {0.35f, 0.3f, 0.65f}, {0.65f, 0.3f, 0.65f}, {0.65f, 0.3f, 0.35f},
-                          black));  // the plate's top, +y
-    meshes.push_back(quad({0.35f, 0.3f, 0.35f}, {0.65f, 0.3f, 0.35f}, {0.65f, 0.3f, 0.65f}, {0.35f, 0.3f, 0.65f},
-                          black));  // its underside, -y
-    const auto path = test::scratchDir("indirect_light_shadow") / "shadow.gltf";
-    test::writeFile(path, test::gltfScene(meshes, test::GltfCamera{{0.5f, 1.5f, 2.0f}, {0.5f, 0.0f, 0.5f}, 0.8f}));
-    return loadScene(path);
-}
 
 // Progressive refinement with adaptive elements re-gathers its main senders' light by shadow rays
 // at every element (element_split.h); the direct light taken back out for --direct pixel must be
@@ -57,7 +30,7 @@ Scene shadowScene() {
 // none, 0.39 % of its light by rays and 10.1 % by the hemicube. On the Cornell box's floor by the
 // short block the hemicube's estimate showed an 8 x 8 tile at 0.667 of the reference.
 TEST(ElementDirectSplit, TheDirectLightTakenOutIsTheOneTheElementsHold) {
-    const Scene scene = shadowScene();
+    const Scene scene = test::shadowScene();
     MeshingOptions m;
     m.maxPatches = 200;
     const PatchMesh mesh = meshScene(scene, m);

@@ -13,8 +13,9 @@ namespace {
 
 class GpuElementRows final : public ElementRowSource {
 public:
-    GpuElementRows(vk::Context& context, const PatchMesh& patches, const HemicubeSettings& settings)
-        : context_(context), patches_(patches), settings_(settings) {}
+    GpuElementRows(vk::Context& context, const PatchMesh& patches, const HemicubeSettings& settings,
+                   SegmentClearFn segmentClear)
+        : context_(context), patches_(patches), settings_(settings), segmentClear_(std::move(segmentClear)) {}
 
     void reset(const ElementMesh& elements) override {
         elements_ = &elements;
@@ -38,7 +39,7 @@ public:
         tbb::parallel_for(size_t(0), shooters.size(), [&](size_t k) {
             const uint32_t p = shooters[k];
             shootingFactors(patches_, p, e.mesh, e.first[p], e.first[p + 1] - e.first[p], std::span(row).subspan(k * n, n),
-                            std::span(coverage).subspan(k * n, n), out.subspan(k * n, n));
+                            std::span(coverage).subspan(k * n, n), out.subspan(k * n, n), segmentClear_);
         });
     }
 
@@ -49,6 +50,7 @@ private:
     vk::Context& context_;
     const PatchMesh& patches_;
     HemicubeSettings settings_;
+    SegmentClearFn segmentClear_;
     const ElementMesh* elements_ = nullptr;
     std::unique_ptr<HemicubeGpu> hemicube_;
 };
@@ -56,8 +58,8 @@ private:
 }  // namespace
 
 std::unique_ptr<ElementRowSource> gpuElementRows(vk::Context& context, const PatchMesh& patches,
-                                                 const HemicubeSettings& settings) {
-    return std::make_unique<GpuElementRows>(context, patches, settings);
+                                                 const HemicubeSettings& settings, SegmentClearFn segmentClear) {
+    return std::make_unique<GpuElementRows>(context, patches, settings, std::move(segmentClear));
 }
 
 }  // namespace luz

@@ -15,7 +15,9 @@ class Context;
 }
 
 // context and patches must outlive the source. Needs fragmentStoresAndAtomics (luz::Error without).
+// segmentClear (may be empty): the receiver factors' test for elements no cell falls on
+// (shooting.h; radiosity_cpu.h's elementRowSegmentTest), as the CPU rows take it.
 std::unique_ptr<ElementRowSource> gpuElementRows(vk::Context& context, const PatchMesh& patches,
-                                                 const HemicubeSettings& settings);
+                                                 const HemicubeSettings& settings, SegmentClearFn segmentClear = {});
 
 }  // namespace luz

@@ -116,12 +116,15 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
     return problem;
 }
 
+SegmentClearFn elementRowSegmentTest(const Scene& scene, const RadiositySettings& settings) {
+    return settings.fallbackRays || settings.solver != Solver::progressive ? sceneSegmentTest(scene) : SegmentClearFn{};
+}
+
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     const SpecularPathOptions specular = settings.specular;
-    const auto rows = cpuElementRows(mesh, hemicubeSettings,
-                                     settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{},
+    const auto rows = cpuElementRows(mesh, hemicubeSettings, elementRowSegmentTest(scene, settings),
                                      [&scene, specular](const PatchMesh& elements) {
                                          return makeSpecularPaths(scene, elements, specular);
                                      });

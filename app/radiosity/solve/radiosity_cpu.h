@@ -125,6 +125,14 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
                                 std::vector<double>& view);
 
+// The segment test the element rows give receivers no hemicube cell falls on (shooting.h): the
+// scene's, for the gathering solvers (Jacobi, Gauss-Seidel, direct), whose element matrix is those
+// rows alone; without it an element of a centimetre in a shadow, which the patch's hemicube misses,
+// counted as lit (the Cornell box's floor under the short block read 2x the reference in 8 x 8
+// tiles). Progressive refinement re-gathers its split elements by shadow rays instead (element_split.h)
+// and takes it only with settings.fallbackRays, as its device twin has no such test.
+SegmentClearFn elementRowSegmentTest(const Scene& scene, const RadiositySettings& settings);
+
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 

@@ -41,7 +41,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             HemicubeSettings hemicubeSettings;
             hemicubeSettings.resolution = settings.hemicube;
             hemicubeSettings.raster = settings.hemicubeRaster;
-            const auto rows = gpuElementRows(context, mesh, hemicubeSettings);
+            const auto rows = gpuElementRows(context, mesh, hemicubeSettings, elementRowSegmentTest(scene, settings));
             const bool jacobi = settings.solver == Solver::jacobi;
             GpuSolveOptions gpu;
             gpu.float64 = float64;
