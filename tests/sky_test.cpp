@@ -201,6 +201,52 @@ TEST(Sky, RenderEndToEnd) {
 
 // A mirror under the sky, traced on each device: every reflected ray leaves the scene and
 // returns L (metal, base colour 1: k_r = 1, rho = 0, so the pixel is exactly L).
+// --direct pixel's sky rays stop at the mirror, so the sky the plate sees in it must stay in the
+// radiosity's indirect part (SkyLight::throughSpecular into RadiosityProblem::mirroredShot), as the
+// punctual lights' light through mirrors does: with a lossless mirror the plate sees the sky
+// everywhere, directly or in the mirror. The --direct pixel image equals the --direct patch one
+// (the radiosity's B, uniform rho pi L on the plate) in every 8 x 8 tile within 3 % (the sky
+// rays' noise and the Gouraud vertices: measured 0.9745-1.0222), on both devices; before, the
+// tiles by the mirror read down to 0.5645.
+TEST(Sky, DirectPixelKeepsTheSkySeenInAMirror) {
+    const auto dir = test::scratchDir("sky_mirror_pixel");
+    test::GltfMesh mirror;
+    mirror.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
+    mirror.indices = {0, 1, 2, 0, 2, 3};
+    mirror.baseColor = glm::vec3(1.0f);
+    mirror.metallic = 1.0f;
+    mirror.roughness = 0.0f;
+    test::GltfCamera camera;
+    camera.eye = {0.6f, 1.2f, 1.2f};
+    camera.target = {0.6f, 0.0f, 0.0f};
+    camera.yfov = 0.5f;
+    test::writeFile(dir / "scene.gltf",
+                    test::gltfScene({test::quadY(0.0f, -0.4f, 1.2f, 0.4f, 0.0f, true, glm::vec3(float(kRho))), mirror},
+                                    camera));
+    for (const char* device : {"cpu", "gpu"}) {
+        ImageRGB images[2];
+        for (int k = 0; k < 2; ++k) {
+            const auto out = dir / (std::string(device) + (k ? "_patch.exr" : "_pixel.exr"));
+            const auto r = test::runLuz("render " + (dir / "scene.gltf").string() + " --width 64 --height 64 --max-patches 200 "
+                                        "--sky 1.5 --device " + device + (k ? " --direct patch" : " --direct pixel") +
+                                        " -o " + out.string());
+            ASSERT_EQ(r.exitCode, 0) << r.output;
+            images[k] = readExr(out);
+        }
+        double lo = 1e9, hi = 0.0;
+        for (uint32_t ty = 0; ty < 8; ++ty)
+            for (uint32_t tx = 0; tx < 8; ++tx) {
+                double a = 0.0, b = 0.0;
+                for (uint32_t y = 8 * ty; y < 8 * ty + 8; ++y)
+                    for (uint32_t x = 8 * tx; x < 8 * tx + 8; ++x) a += images[0].at(x, y).x, b += images[1].at(x, y).x;
+                lo = std::min(lo, a / b), hi = std::max(hi, a / b);
+            }
+        std::printf("%s: --direct pixel / --direct patch in 8 x 8 tiles: %.4f .. %.4f\n", device, lo, hi);
+        EXPECT_GT(lo, 0.97) << device;
+        EXPECT_LT(hi, 1.03) << device;
+    }
+}
+
 TEST(Sky, MirrorReflectsTheSkyOnBothDevices) {
     const auto dir = test::scratchDir("sky_mirror_render");
     test::GltfCamera camera;

@@ -39,13 +39,14 @@
 
 int main(int argc, char** argv) {
     std::vector<std::string> files;
-    std::string scene, errorPng, peak, pngs, only, except;
+    std::string scene, errorPng, peak, window, pngs, only, except;
     unsigned tiles = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--scene" && i + 1 < argc) scene = argv[++i];
         else if (a == "--error-png" && i + 1 < argc) errorPng = argv[++i];
         else if (a == "--peak" && i + 1 < argc) peak = argv[++i];
+        else if (a == "--window" && i + 1 < argc) window = argv[++i];
         else if (a == "--pngs" && i + 1 < argc) pngs = argv[++i];
         else if (a == "--only" && i + 1 < argc) only = argv[++i];
         else if (a == "--except" && i + 1 < argc) except = argv[++i];
@@ -98,6 +99,26 @@ int main(int argc, char** argv) {
             const float exposure = luz::autoExposure(reference);
             luz::writePng(pngs + "_image.png", image.width, image.height, luz::toneMapSrgb8(image, exposure));
             luz::writePng(pngs + "_reference.png", reference.width, reference.height, luz::toneMapSrgb8(reference, exposure));
+        }
+        if (!window.empty()) {
+            // Both images' pixel means (R + G + B) / 3 over a window, row by row: where a feature
+            // sits and how it is spread.
+            unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+            if (std::sscanf(window.c_str(), "%u,%u,%u,%u", &x0, &y0, &x1, &y1) != 4 || x0 >= x1 || y0 >= y1 ||
+                x1 > image.width || y1 > image.height || image.width != reference.width || image.height != reference.height) {
+                std::fprintf(stderr, "compare_images: --window %s: not a window X0,Y0,X1,Y1 inside both images\n", window.c_str());
+                return 2;
+            }
+            for (const luz::ImageRGB* im : {&image, &reference}) {
+                std::printf("%s, pixels (%u..%u) x (%u..%u):\n", im == &image ? "image" : "reference", x0, x1 - 1, y0, y1 - 1);
+                for (unsigned y = y0; y < y1; ++y) {
+                    for (unsigned x = x0; x < x1; ++x) {
+                        const float* c = &im->rgb[3 * (size_t(y) * im->width + x)];
+                        std::printf(" %8.3f", (double(c[0]) + c[1] + c[2]) / 3.0);
+                    }
+                    std::printf("\n");
+                }
+            }
         }
         if (!peak.empty()) {
             unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;

@@ -127,6 +127,7 @@ struct HemicubeCpu::Scratch {
     std::vector<glm::vec3> vertex;   // mesh vertices in the hemicube frame (x, y, z), eye at 0
     std::vector<glm::dvec3> extended;  // per patch and channel: what arrived through specular surfaces (with SpecularPaths)
     double surfaceView = 0.0;        // the row's view of the surfaces (ExtendedRowParts)
+    double specularSky = 0.0;        // the sky's share that left through specular surfaces (ExtendedRowParts)
     uint64_t rays = 0;
 };
 
@@ -304,17 +305,20 @@ void HemicubeCpu::formFactorRow(const HemicubeView& view, std::span<float> row, 
             for (size_t j = 0; j < n; ++j)
                 parts.throughSpecularChannels[c * n + j] = scratch.extended.empty() ? 0.0f : float(scratch.extended[j][c]);
     parts.surfaceView = scratch.surfaceView;
+    parts.skyThroughSpecular = scratch.specularSky;
     parts.rays = scratch.rays;
 }
 
 uint32_t HemicubeCpu::channels() const { return specular_ && specular_->chromatic() ? 3u : 1u; }
 
-std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceView, uint32_t channels) const {
+std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceView, uint32_t channels,
+                                                  std::vector<double>* specularSky) const {
     if (channels != 1 && channels != this->channels())
         throw Error(strf("hemicube: a matrix of %u channels asked of rows that have %u", channels, this->channels()));
     const size_t count = mesh_.size(), block = count * count;
     std::vector<float> matrix(channels * block);
     if (surfaceView) surfaceView->assign(count, 0.0);
+    if (specularSky) specularSky->assign(count, 0.0);
     tbb::enumerable_thread_specific<Scratch> scratch([this] { return makeScratch(); });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, count), [&](const tbb::blocked_range<size_t>& r) {
         Scratch& s = scratch.local();
@@ -324,6 +328,7 @@ std::vector<float> HemicubeCpu::formFactorMatrix(std::vector<double>* surfaceVie
             if (channels == 1) computeRow(uint32_t(i), rows[0], s);
             else computeChannelRows(uint32_t(i), rows, s);
             if (surfaceView) (*surfaceView)[i] = s.surfaceView;
+            if (specularSky) (*specularSky)[i] = s.specularSky;
         }
     });
     return matrix;
@@ -612,6 +617,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
             view += s.rowSum[j];
         }
         s.surfaceView = view;
+        s.specularSky = 0.0;
         return;
     }
     // Extended form factors: a cell that sees a specular patch is continued from the eye along the
@@ -623,6 +629,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
     // the same; B = 2 makes the rays 4 x fewer (docs/extended_form_factors.md measures it).
     std::fill(s.extended.begin(), s.extended.end(), glm::dvec3(0.0));
     double specularView = 0.0;  // what the cells of pure specular patches pass on to a surface
+    s.specularSky = 0.0;        // what they pass on to the sky
     const uint32_t n = settings_.resolution;
     const uint32_t block = std::max(1u, specular_->options().blockCells);
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
@@ -635,14 +642,20 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
             const glm::vec3 local = a * right + b * up + forward;
             const glm::vec3 dir = local.x * frame[0] + local.y * frame[1] + local.z * frame[2];
             if (item & kBackOfGlass) {  // through a transmitting surface from behind
-                specularView += dff - specular_->followCell(eye, dir, dff, s.extended, s.rays);
+                const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
+                specularView += dff - escaped;
+                s.specularSky += escaped;
                 return;
             }
             const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
             // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells;
             // a pure mirror's cells are a surface but for the share that left the scene.
-            if (specular_->keepsOwnCells(item)) s.rowSum[item] += dff;
-            else specularView += dff - escaped;
+            if (specular_->keepsOwnCells(item)) {
+                s.rowSum[item] += dff;
+            } else {
+                specularView += dff - escaped;
+                s.specularSky += escaped;
+            }
         };
         auto continued = [&](uint32_t item) {
             return item != kNoPatch && ((item & kBackOfGlass) || specular_->specular(item));

@@ -57,6 +57,7 @@ struct ExtendedRowParts {
     // (HemicubeCpu::channels() 3), row[j] holds their luminance and these the three channels.
     std::span<float> throughSpecularChannels;
     double surfaceView = 0.0;          // 1 - the sky's share: the row's sum plus what specular surfaces absorbed
+    double skyThroughSpecular = 0.0;   // of the sky's share, what left through mirrors and glass
     uint64_t rays = 0;                 // rays cast through specular surfaces
 };
 
@@ -94,7 +95,9 @@ public:
 
     // channels: 1, or channels() (3 where mirrors or glass tint: channel c's N x N block at c N^2,
     // FormFactorMatrix's layout); 1 on a tinting scene gives the luminance of the three.
-    std::vector<float> formFactorMatrix(std::vector<double>* surfaceView = nullptr, uint32_t channels = 1) const;
+    // specularSky (may be null): each row's ExtendedRowParts::skyThroughSpecular.
+    std::vector<float> formFactorMatrix(std::vector<double>* surfaceView = nullptr, uint32_t channels = 1,
+                                        std::vector<double>* specularSky = nullptr) const;
     // 3 where a specular surface tints what it passes on (SpecularPaths::chromatic): rows differ
     // per channel; else 1.
     uint32_t channels() const;

@@ -89,7 +89,7 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
         ++rays;
         const RayHit hit = caster_->closestHit(b.ray, counters);
         if (!hit.hit()) {  // out of the scene: the sky's, as an empty cell is
-            escape(b.weight);
+            escape(b.weight, b.depth);
             continue;
         }
         const TriangleSoup& soup = caster_->soup();
@@ -146,20 +146,25 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
 }
 
 double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff,
-                                 std::span<glm::dvec3> deposit, uint64_t& rays) const {
+                                 std::span<glm::dvec3> deposit, uint64_t& rays, double* throughSpecular) const {
     double escaped = 0.0;
     walk(
         Ray{eye, dir, 0.0f, kRayInfinity},
         [&](const SpecularLanding& l) {
             if (!deposit.empty()) deposit[l.patch] += dff * glm::dvec3(l.weight);
         },
-        [&](const glm::vec3& weight) { escaped += dff * luminance(glm::dvec3(weight)); }, rays);
+        [&](const glm::vec3& weight, uint32_t depth) {
+            const double share = dff * luminance(glm::dvec3(weight));
+            escaped += share;
+            if (throughSpecular && depth > 0) *throughSpecular += share;
+        },
+        rays);
     return escaped;
 }
 
 void SpecularPaths::followLight(const glm::vec3& origin, const glm::vec3& dir,
                                 const std::function<void(const SpecularLanding&)>& land, uint64_t& rays) const {
-    walk(Ray{origin, dir, 0.0f, kRayInfinity}, land, [](const glm::vec3&) {}, rays);
+    walk(Ray{origin, dir, 0.0f, kRayInfinity}, land, [](const glm::vec3&, uint32_t) {}, rays);
 }
 
 std::shared_ptr<const SpecularPaths> makeSpecularPaths(const Scene& scene, const PatchMesh& mesh,

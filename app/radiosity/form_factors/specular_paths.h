@@ -90,9 +90,11 @@ public:
     // side; an empty deposit: only the sky's share is wanted). Returns the part that left the
     // scene (the sky's share of the cell; Rec. 709 luminance of the channels, as the sky's
     // visibility is one number a patch); the rest of dff was absorbed by specular or back faces or
-    // cut by depth or weight. rays: incremented per ray cast.
+    // cut by depth or weight. rays: incremented per ray cast. throughSpecular (may be null): adds
+    // the part of the return that left after one specular bounce or more (the sky seen in a
+    // mirror or through glass, which --direct pixel's sky rays do not follow).
     double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<glm::dvec3> deposit,
-                      uint64_t& rays) const;
+                      uint64_t& rays, double* throughSpecular = nullptr) const;
 
     // Follows a light ray from `origin` along `dir` through specular surfaces per channel, calling
     // `land` for each diffuse patch a branch reaches (its front; the first hit too, at depth 0).
@@ -106,7 +108,7 @@ public:
 
 private:
     // The tree of one ray, depth first: land(SpecularLanding) at each diffuse front it meets,
-    // escape(weight) for each branch that leaves the scene.
+    // escape(weight, depth) for each branch that leaves the scene.
     template <class Land, class Escape>
     void walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t& rays) const;
 

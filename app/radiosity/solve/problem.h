@@ -20,10 +20,11 @@ struct RadiosityProblem {
     std::vector<glm::dvec3> emission;  // E_i, exitance (W/m^2 or scene units per m^2)
     std::vector<glm::dvec3> rho;       // diffuse reflectance per channel, < 1
     std::vector<double> area;          // m^2
-    // The part of `emission` that is punctual light reaching the patch through mirrors and glass,
-    // rho_i H_mirror,i (raytrace/light/specular/mirror_lights.h's images in flat mirrors, caustic_light.h's
-    // light rays through glass and curved mirrors); empty: none. --direct pixel keeps it in the
-    // radiosity's indirect part (its shadow rays do not follow mirrors, indirect_light.h).
+    // The part of `emission` that is punctual light or sky reaching the patch through mirrors and
+    // glass, rho_i H_mirror,i (raytrace/light/specular/mirror_lights.h's images in flat mirrors,
+    // caustic_light.h's light rays through glass and curved mirrors; the sky seen in them,
+    // sky_light.h's throughSpecular); empty: none. --direct pixel keeps it in the radiosity's
+    // indirect part (its shadow and sky rays do not follow mirrors, indirect_light.h).
     std::vector<glm::dvec3> mirroredShot;
 
     size_t size() const { return area.size(); }

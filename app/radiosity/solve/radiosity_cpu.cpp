@@ -43,13 +43,14 @@ FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube
 
 void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
                          const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                         std::span<float> out, double& view) {
+                         std::span<float> out, double& view, double* specularSky) {
     const size_t n = mesh.size();
     const uint32_t channels = hemicube.channels();
     std::vector<float> throughSpecular(hemicube.specularPaths() ? n : 0), throughChannels(channels == 3 ? 3 * n : 0);
     ExtendedRowParts parts{throughSpecular, throughChannels};
     hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
     view = parts.surfaceView;
+    if (specularSky) *specularSky = parts.skyThroughSpecular;
     // The direct part takes the closed forms (shooting.h), the same in every channel; what came
     // through mirrors and glass, reciprocity, per channel where they tint.
     for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
@@ -58,14 +59,16 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view) {
+                                std::vector<double>& view, std::vector<double>* specularSky) {
     const size_t n = mesh.size(), rowSize = hemicube.channels() * n;
     std::vector<float> rows(n * rowSize);
     view.assign(n, 0.0);
+    if (specularSky) specularSky->assign(n, 0.0);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         std::vector<float> hemicubeRow(n), coverage(n);
         extendedShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage,
-                            std::span(rows).subspan(i * rowSize, rowSize), view[i]);
+                            std::span(rows).subspan(i * rowSize, rowSize), view[i],
+                            specularSky ? &(*specularSky)[i] : nullptr);
     });
     return rows;
 }
@@ -93,7 +96,7 @@ std::vector<double> rowSums(std::span<const float> F, size_t n) {
 
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
                                   DirectLightStats* stats, const SkyOptions& sky, SkyStats* skyStats,
-                                  std::span<const double> surfaceView) {
+                                  std::span<const double> surfaceView, std::span<const double> specularSky) {
     RadiosityProblem problem = RadiosityProblem::fromScene(scene, mesh);
     if (sky.radiance > 0.0) {
         // Rays (no hemicube rows to take it from) follow mirrors and glass as the rows do, cut by
@@ -104,9 +107,16 @@ RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, con
         const std::shared_ptr<const SpecularPaths> paths =
             surfaceView.empty() ? makeSpecularPaths(scene, mesh, specular) : nullptr;
         const SkyLight light = surfaceView.empty() ? computeSkyLight(scene, mesh, sky, paths.get())
-                                                   : skyLightFromView(mesh, sky, surfaceView);
+                                                   : skyLightFromView(mesh, sky, surfaceView, specularSky);
         for (size_t i = 0; i < problem.size(); ++i)
             problem.emission[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.fraction[i]);
+        // What came through mirrors and glass stays in the pixel pass's indirect part, as the
+        // punctual lights' does (its sky rays stop at any surface).
+        if (!light.throughSpecular.empty()) {
+            if (problem.mirroredShot.empty()) problem.mirroredShot.assign(problem.size(), glm::dvec3(0.0));
+            for (size_t i = 0; i < problem.size(); ++i)
+                problem.mirroredShot[i] += problem.rho[i] * (std::numbers::pi * sky.radiance * light.throughSpecular[i]);
+        }
         if (skyStats) *skyStats = light.stats;
     }
     if (scene.lights.empty()) return problem;
@@ -230,10 +240,11 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         // Under a sky every patch has light to shoot: where they fit the cache, every row is made
         // first, with each patch's view of the surfaces for its sky fraction (sky_light.h).
         std::vector<float> rows;
-        std::vector<double> view;
+        std::vector<double> view, specularSky;
         const uint64_t matrixBytes = FormFactorMatrix::bytesFor(n, progressive.channels);
         if (settings.sky.radiance > 0.0 && matrixBytes <= progressive.cacheBytes) {
-            rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view);
+            rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view,
+                                &specularSky);
             rowSeconds = pathSeconds + secondsSince(t0);
             const size_t rowSize = size_t(progressive.channels) * n;
             rowFn = [&rows, rowSize](uint32_t i, std::span<float> row) {
@@ -243,7 +254,8 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
             progressive.prefetch = 1;
         }
         const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky, &out.sky, view);
+            radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky, &out.sky, view,
+                             specularSky);
         out.bound = solutionBound(problem, settings);
         out.emission = problem.emission;
         out.mirroredShot = problem.mirroredShot;
@@ -261,11 +273,12 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     F.n = n;
     F.channels = hemicube.channels();
     std::vector<double> surfaceView;  // the row sums, plus what specular surfaces absorbed
-    F.values = hemicube.formFactorMatrix(&surfaceView, F.channels);
+    std::vector<double> specularSky;  // the rows' sky through mirrors and glass
+    F.values = hemicube.formFactorMatrix(&surfaceView, F.channels, &specularSky);
     out.formFactorSeconds = pathSeconds + secondsSince(t0);
     out.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky,
-                                                      &out.sky, surfaceView);
+                                                      &out.sky, surfaceView, specularSky);
     out.bound = solutionBound(problem, settings);
     out.emission = problem.emission;
     out.mirroredShot = problem.mirroredShot;

@@ -92,10 +92,12 @@ RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, co
 // light as a first shot (E_i += rho_i H_i, shadow rays on the CPU) when the scene has any, and
 // the sky's (E_i += rho_i pi L F_i,sky, raytrace/light/sky_light.h) when sky.radiance > 0.
 // surfaceView: each patch's hemicube row sum where the caller has every row (then F_i,sky = 1 -
-// it, raytrace/light/sky_light.h says why); empty: the sky by rays.
+// it, raytrace/light/sky_light.h says why); empty: the sky by rays. specularSky: the rows' sky
+// through mirrors and glass (ExtendedRowParts::skyThroughSpecular; empty: none). The sky's part
+// through mirrors and glass, like the punctual lights', is recorded in mirroredShot too.
 RadiosityProblem radiosityProblem(const Scene& scene, const PatchMesh& mesh, const DirectLightOptions& options,
                                   DirectLightStats* stats, const SkyOptions& sky = {}, SkyStats* skyStats = nullptr,
-                                  std::span<const double> surfaceView = {});
+                                  std::span<const double> surfaceView = {}, std::span<const double> specularSky = {});
 
 // Each patch's hemicube row sum (its view of the surfaces) from a row-major n x n matrix.
 std::vector<double> rowSums(std::span<const float> F, size_t n);
@@ -118,12 +120,13 @@ FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube
 // mesh.size(); view: the shooter's view of the surfaces (ExtendedRowParts::surfaceView).
 void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
                          const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                         std::span<float> out, double& view);
+                         std::span<float> out, double& view, double* specularSky = nullptr);
 
 // Every row of receiver factors at once (rows of channels x n one after another, made in
-// parallel), and each patch's view of the surfaces, its hemicube row sum, into `view`.
+// parallel), and each patch's view of the surfaces, its hemicube row sum, into `view`;
+// specularSky (may be null): each row's sky through mirrors and glass.
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view);
+                                std::vector<double>& view, std::vector<double>* specularSky = nullptr);
 
 // The segment test the element rows give receivers no hemicube cell falls on (shooting.h): the
 // scene's, for the gathering solvers (Jacobi, Gauss-Seidel, direct), whose element matrix is those

@@ -11,9 +11,9 @@
 // the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
 // Light that reaches the patch only through mirrors stays in R: the pixel's shadow rays do not
 // follow mirrors. For the area emitters the plain hemicubes above see no mirror paths; for the
-// punctual lights the part of E_problem through mirrors and glass (RadiosityProblem::mirroredShot:
-// their images in flat mirrors, their light rays through glass and curved mirrors) is given apart
-// and kept.
+// punctual lights and the sky the part of E_problem through mirrors and glass
+// (RadiosityProblem::mirroredShot: the lights' images in flat mirrors, their light rays through
+// glass and curved mirrors, the sky seen in mirrors and through glass) is given apart and kept.
 #pragma once
 
 #include <cstdint>

@@ -72,6 +72,7 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
     const float scale = offsetScale(caster.soup());
     const uint32_t d = std::max(options.directionsPerSide, 1u);
     out.fraction.assign(mesh.size(), 0.0);
+    if (specular) out.throughSpecular.assign(mesh.size(), 0.0);
     tbb::combinable<uint64_t> rays([] { return uint64_t(0); });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.size(), 8), [&](const tbb::blocked_range<size_t>& r) {
         RayCounters counters;
@@ -82,11 +83,12 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
             glm::vec3 t, b;
             basis(n, t, b);
             const std::vector<PatchSample> points = patchSamples(mesh, patch, options.pointsPerSide);
-            double visible = 0.0;
+            double visible = 0.0, mirrored = 0.0;
             for (uint32_t p = 0; p < points.size(); ++p) {
                 const glm::vec3 origin = offsetRayOrigin(points[p].point, n, scale);
                 const float ox = hash01(uint32_t(i), p, 0), oy = hash01(uint32_t(i), p, 1);
                 double open = 0.0;  // rays (their weights, through specular surfaces) that leave the scene
+                double openThroughSpecular = 0.0;  // of those, after a specular bounce or more
                 for (uint32_t y = 0; y < d; ++y)
                     for (uint32_t x = 0; x < d; ++x) {
                         // Malley: a uniform point on the unit disc lifted to the hemisphere is
@@ -96,15 +98,17 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
                         const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
                         const glm::vec3 dir = radius * std::cos(phi) * t + radius * std::sin(phi) * b + z * n;
                         if (specular) {
-                            open += specular->followCell(origin, dir, 1.0, {}, cast);
+                            open += specular->followCell(origin, dir, 1.0, {}, cast, &openThroughSpecular);
                         } else {
                             ++cast;
                             if (!caster.anyHit(Ray{origin, dir, 0.0f, kRayInfinity}, counters)) open += 1.0;
                         }
                     }
                 visible += double(points[p].weight) * open / double(d * d);
+                mirrored += double(points[p].weight) * openThroughSpecular / double(d * d);
             }
             out.fraction[i] = std::clamp(visible, 0.0, 1.0);
+            if (specular) out.throughSpecular[i] = std::clamp(mirrored, 0.0, out.fraction[i]);
         }
     });
     out.stats.rays = rays.combine(std::plus<uint64_t>());
@@ -113,11 +117,13 @@ SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOpt
     return out;
 }
 
-SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView) {
+SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView,
+                          std::span<const double> specularSky) {
     SkyLight out;
     if (!(options.radiance > 0.0)) return out;
-    if (surfaceView.size() != mesh.size())
-        throw Error(strf("sky: %zu hemicube views for %zu patches", surfaceView.size(), mesh.size()));
+    if (surfaceView.size() != mesh.size() || (!specularSky.empty() && specularSky.size() != mesh.size()))
+        throw Error(strf("sky: %zu hemicube views and %zu through mirrors for %zu patches", surfaceView.size(),
+                         specularSky.size(), mesh.size()));
     out.stats.added = true;
     out.stats.fromHemicubes = true;
     out.stats.radiance = options.radiance;
@@ -126,6 +132,10 @@ SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std:
     for (size_t i = 0; i < mesh.size(); ++i) {
         const double open = std::clamp(1.0 - surfaceView[i], 0.0, 1.0);
         out.fraction[i] = open < 1e-6 ? 0.0 : open;
+    }
+    if (!specularSky.empty()) {
+        out.throughSpecular.resize(mesh.size());
+        for (size_t i = 0; i < mesh.size(); ++i) out.throughSpecular[i] = std::clamp(specularSky[i], 0.0, out.fraction[i]);
     }
     out.stats.visibleFraction = areaMean(mesh, out.fraction);
     return out;

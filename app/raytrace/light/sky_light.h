@@ -47,6 +47,10 @@ struct SkyStats {
 
 struct SkyLight {
     std::vector<double> fraction;  // F_i,sky per patch, in [0, 1]
+    // Of fraction, the part seen through mirrors and glass (empty: none). --direct pixel's sky
+    // rays stop at any surface, so this part of the first shot stays in the radiosity's indirect
+    // part (RadiosityProblem::mirroredShot, raytrace/light/indirect_light.h).
+    std::vector<double> throughSpecular;
     SkyStats stats;
 };
 
@@ -62,7 +66,10 @@ double skyRadianceFor(const Scene& scene, double requested);
 SkyLight computeSkyLight(const Scene& scene, const PatchMesh& mesh, const SkyOptions& options,
                          const SpecularPaths* specular = nullptr);
 // F_i,sky = 1 - surfaceView[i], each patch's hemicube row sum (clamped to [0, 1]); nothing when
-// options.radiance is 0. Throws luz::Error on a size mismatch.
-SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView);
+// options.radiance is 0. specularSky (empty, or one per patch): of that, what the rows' cells saw
+// through mirrors and glass (ExtendedRowParts::skyThroughSpecular). Throws luz::Error on a size
+// mismatch.
+SkyLight skyLightFromView(const PatchMesh& mesh, const SkyOptions& options, std::span<const double> surfaceView,
+                          std::span<const double> specularSky = {});
 
 }  // namespace luz
