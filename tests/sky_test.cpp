@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
@@ -201,6 +202,42 @@ TEST(Sky, RenderEndToEnd) {
 
 // A mirror under the sky, traced on each device: every reflected ray leaves the scene and
 // returns L (metal, base colour 1: k_r = 1, rho = 0, so the pixel is exactly L).
+// The back of a one-sided surface absorbs (CONVENTIONS.md; the path tracer stops there), so it
+// hides the sky: F_i,sky from the hemicube rows (skyLightFromView, what the solvers use where they
+// have every row) must count its cells as a surface, as the visibility rays do (computeSkyLight).
+// A plate beside a wall that faces away from it: the plate's area-weighted F_sky by rows within
+// 1 % of the rays' (measured 0.6770 both); before, the rows counted the wall's back as sky
+// (1.0000) and the solve lit the plate as if the wall were not there. The GPU hemicube's rows
+// still do (docs/gpu_radiosity.md): its item buffer holds no back faces apart.
+TEST(Sky, TheBackOfAOneSidedWallHidesTheSkyInTheRowsAsInTheRays) {
+    test::GltfMesh wall;
+    wall.positions = {{0, 0, -1}, {0, 0, 1}, {0, 2, 1}, {0, 2, -1}};  // x = 0, facing -x (away from the plate)
+    wall.indices = {0, 1, 2, 0, 2, 3};
+    wall.baseColor = glm::vec3(float(kRho));
+    const Scene scene =
+        sceneFrom("sky_back_face", {test::quadY(0.0f, -0.4f, 1.0f, 0.4f, 0.0f, true, glm::vec3(float(kRho))), wall}, {});
+    MeshingOptions m;
+    m.patchSize = 0.1f;
+    const PatchMesh mesh = meshScene(scene, m);
+    HemicubeSettings h;
+    h.resolution = 64;
+    std::vector<double> view;
+    (void)HemicubeCpu(mesh, h).formFactorMatrix(&view);
+    const SkyLight rows = skyLightFromView(mesh, SkyOptions{kSky}, view);
+    SkyOptions many{kSky};
+    many.directionsPerSide = 16;
+    const SkyLight rays = computeSkyLight(scene, mesh, many);
+    double a = 0.0, b = 0.0, area = 0.0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        if (mesh.patches[i].normal.y < 0.99f) continue;  // the plate's
+        const double w = double(mesh.patches[i].area);
+        a += w * rows.fraction[i], b += w * rays.fraction[i], area += w;
+    }
+    std::printf("the plate's F_sky: rows %.4f, rays %.4f\n", a / area, b / area);
+    EXPECT_LT(a / area, 0.9) << "the wall's back counted as sky";
+    EXPECT_NEAR(a / b, 1.0, 0.01);
+}
+
 // --direct pixel's sky rays stop at the mirror, so the sky the plate sees in it must stay in the
 // radiosity's indirect part (SkyLight::throughSpecular into RadiosityProblem::mirroredShot), as the
 // punctual lights' light through mirrors does: with a lossless mirror the plate sees the sky

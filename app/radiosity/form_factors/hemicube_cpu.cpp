@@ -608,6 +608,11 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
 void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], std::span<float> row, Scratch& s) const {
     std::fill(s.rowSum.begin(), s.rowSum.end(), 0.0);
     s.rays = 0;
+    // The back of a one-sided surface absorbs: its cells hold no patch but are no sky either (the
+    // sky's rays and the path tracer stop there too), so they count in the view of the surfaces.
+    double backView = 0.0;
+    for (uint32_t c = 0; c < faceOffset_[5]; ++c)
+        if (s.item[c] == kNoPatch && s.depth[c] > 0.0f) backView += deltaFormFactors_[c];
     if (!specular_) {
         double view = 0.0;
         for (uint32_t c = 0; c < faceOffset_[5]; ++c)
@@ -616,7 +621,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
             row[j] = float(s.rowSum[j]);
             view += s.rowSum[j];
         }
-        s.surfaceView = view;
+        s.surfaceView = view + backView;
         s.specularSky = 0.0;
         return;
     }
@@ -692,7 +697,7 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
         row[j] = float(s.rowSum[j] + luminance(s.extended[j]));
         seen += s.rowSum[j];
     }
-    s.surfaceView = seen + specularView;
+    s.surfaceView = seen + specularView + backView;
 }
 
 }  // namespace luz
