@@ -180,18 +180,8 @@ TEST(ExtendedRows, MirrorPartIsTheImageFormFactorAndReciprocal) {
 TEST(ExtendedRows, GlassSlabFurnaceReadsEOverOneMinusRho) {
     test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f, {});
     box.scene.materials.push_back(mapMaterial(test::clearGlass()));
-    test::MeshBuilder b;
-    b.mesh = box.mesh;
-    const size_t before = b.mesh.size();
-    const float d = 0.02f, a = 0.6f;  // each face's normal is u x v, outwards
-    b.grid({0.49f, 0.2f, 0.2f}, {0, 0, a}, {0, a, 0}, 3);  // x = 0.49, -x
-    b.grid({0.51f, 0.2f, 0.2f}, {0, a, 0}, {0, 0, a}, 3);  // x = 0.51, +x
-    b.grid({0.49f, 0.2f, 0.2f}, {d, 0, 0}, {0, 0, a}, 1);  // y = 0.2, -y
-    b.grid({0.49f, 0.8f, 0.2f}, {0, 0, a}, {d, 0, 0}, 1);  // y = 0.8, +y
-    b.grid({0.49f, 0.2f, 0.2f}, {0, a, 0}, {d, 0, 0}, 1);  // z = 0.2, -z
-    b.grid({0.49f, 0.2f, 0.8f}, {d, 0, 0}, {0, a, 0}, 1);  // z = 0.8, +z
-    box.mesh = b.mesh;
-    for (size_t p = before; p < box.mesh.size(); ++p) box.mesh.patches[p].material = 2;
+    const size_t before = box.mesh.size();
+    test::addSlab(box, 2);
     for (Solver solver : {Solver::jacobi, Solver::progressive}) {
         RadiositySettings settings;
         settings.solver = solver;

@@ -186,19 +186,7 @@ TEST(TintedGlass, EachChannelIsTheGreySlabOfThatChannel) {
         GltfMaterialFactors glass = test::clearGlass();
         glass.baseColorFactor = glm::vec4(colour, 1.0f);
         box.scene.materials.push_back(mapMaterial(glass));
-        test::MeshBuilder b;
-        b.mesh = box.mesh;
-        const size_t before = b.mesh.size();
-        // A slab 2 cm thick across the box at x = 0.5 (each face's normal u x v, outwards).
-        const float d = 0.02f, a = 0.6f;
-        b.grid({0.49f, 0.2f, 0.2f}, {0, 0, a}, {0, a, 0}, 3);  // x = 0.49, -x
-        b.grid({0.51f, 0.2f, 0.2f}, {0, a, 0}, {0, 0, a}, 3);  // x = 0.51, +x
-        b.grid({0.49f, 0.2f, 0.2f}, {d, 0, 0}, {0, 0, a}, 1);  // y = 0.2, -y
-        b.grid({0.49f, 0.8f, 0.2f}, {0, 0, a}, {d, 0, 0}, 1);  // y = 0.8, +y
-        b.grid({0.49f, 0.2f, 0.2f}, {0, a, 0}, {d, 0, 0}, 1);  // z = 0.2, -z
-        b.grid({0.49f, 0.2f, 0.8f}, {d, 0, 0}, {0, a, 0}, 1);  // z = 0.8, +z
-        box.mesh = b.mesh;
-        for (size_t p = before; p < box.mesh.size(); ++p) box.mesh.patches[p].material = 3;
+        test::addSlab(box, 3);
         return box;
     };
     const test::MirrorBox green = paned(tint);

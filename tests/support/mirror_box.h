@@ -58,6 +58,23 @@ inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, glm::vec3 kr, 
     return box;
 }
 
+// A closed slab 2 cm thick across the box at x = 0.5 (y and z 0.2 .. 0.8, its faces facing out),
+// its patches of `material`: a pane of glass for the extended form factors' tests.
+inline void addSlab(MirrorBox& box, uint32_t material) {
+    MeshBuilder b;
+    b.mesh = box.mesh;
+    const size_t before = b.mesh.size();
+    const float d = 0.02f, a = 0.6f;  // each face's normal is u x v, outwards
+    b.grid({0.49f, 0.2f, 0.2f}, {0, 0, a}, {0, a, 0}, 3);  // x = 0.49, -x
+    b.grid({0.51f, 0.2f, 0.2f}, {0, a, 0}, {0, 0, a}, 3);  // x = 0.51, +x
+    b.grid({0.49f, 0.2f, 0.2f}, {d, 0, 0}, {0, 0, a}, 1);  // y = 0.2, -y
+    b.grid({0.49f, 0.8f, 0.2f}, {0, 0, a}, {d, 0, 0}, 1);  // y = 0.8, +y
+    b.grid({0.49f, 0.2f, 0.2f}, {0, a, 0}, {d, 0, 0}, 1);  // z = 0.2, -z
+    b.grid({0.49f, 0.2f, 0.8f}, {d, 0, 0}, {0, a, 0}, 1);  // z = 0.8, +z
+    box.mesh = b.mesh;
+    for (size_t p = before; p < box.mesh.size(); ++p) box.mesh.patches[p].material = material;
+}
+
 inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std::vector<uint32_t> mirrorFaces = {0}) {
     return mirrorBox(k, rho, exitance, glm::vec3(kr), std::move(mirrorFaces));
 }

@@ -100,15 +100,20 @@ int main(int argc, char** argv) {
             luz::writePng(pngs + "_image.png", image.width, image.height, luz::toneMapSrgb8(image, exposure));
             luz::writePng(pngs + "_reference.png", reference.width, reference.height, luz::toneMapSrgb8(reference, exposure));
         }
+        // X0,Y0,X1,Y1 inside both images, or false (said on stderr).
+        auto parseWindow = [&](const char* option, const std::string& text, unsigned& x0, unsigned& y0, unsigned& x1,
+                               unsigned& y1) {
+            if (std::sscanf(text.c_str(), "%u,%u,%u,%u", &x0, &y0, &x1, &y1) == 4 && x0 < x1 && y0 < y1 &&
+                x1 <= image.width && y1 <= image.height && image.width == reference.width && image.height == reference.height)
+                return true;
+            std::fprintf(stderr, "compare_images: %s %s: not a window X0,Y0,X1,Y1 inside both images\n", option, text.c_str());
+            return false;
+        };
         if (!window.empty()) {
             // Both images' pixel means (R + G + B) / 3 over a window, row by row: where a feature
             // sits and how it is spread.
             unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-            if (std::sscanf(window.c_str(), "%u,%u,%u,%u", &x0, &y0, &x1, &y1) != 4 || x0 >= x1 || y0 >= y1 ||
-                x1 > image.width || y1 > image.height || image.width != reference.width || image.height != reference.height) {
-                std::fprintf(stderr, "compare_images: --window %s: not a window X0,Y0,X1,Y1 inside both images\n", window.c_str());
-                return 2;
-            }
+            if (!parseWindow("--window", window, x0, y0, x1, y1)) return 2;
             for (const luz::ImageRGB* im : {&image, &reference}) {
                 std::printf("%s, pixels (%u..%u) x (%u..%u):\n", im == &image ? "image" : "reference", x0, x1 - 1, y0, y1 - 1);
                 for (unsigned y = y0; y < y1; ++y) {
@@ -122,11 +127,7 @@ int main(int argc, char** argv) {
         }
         if (!peak.empty()) {
             unsigned x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-            if (std::sscanf(peak.c_str(), "%u,%u,%u,%u", &x0, &y0, &x1, &y1) != 4 || x0 >= x1 || y0 >= y1 ||
-                x1 > image.width || y1 > image.height || image.width != reference.width || image.height != reference.height) {
-                std::fprintf(stderr, "compare_images: --peak %s: not a window X0,Y0,X1,Y1 inside both images\n", peak.c_str());
-                return 2;
-            }
+            if (!parseWindow("--peak", peak, x0, y0, x1, y1)) return 2;
             auto brightest = [&](const luz::ImageRGB& im, unsigned& bx, unsigned& by) {
                 double best = -1.0;
                 for (unsigned y = y0; y < y1; ++y)
