@@ -11,6 +11,7 @@
 #include <numbers>
 #include <string>
 
+#include "core/error.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/solve/radiosity_cpu.h"
@@ -173,6 +174,33 @@ TEST(TintedElements, SplitElementsKeepEachChannelsLight) {
     std::printf("%zu elements on %zu patches; elements / patches per channel: %.4f %.4f %.4f\n",
                 elements.elements->elements.size(), gold.mesh.size(), a.r / b.r, a.g / b.g, a.b / b.b);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c] / b[c], 1.0, 0.01) << "channel " << c;
+}
+
+// Three channels take three times the memory: the full matrix above the budget is refused with a
+// message naming them, and progressive refinement with a row cache too small for a tenth of its
+// rows (made again as they are needed) gives the solve with every row cached, exactly.
+TEST(TintedRows, TheBudgetCountsThreeChannels) {
+    const test::MirrorBox gold = litMirrorBox(kGold);
+    const size_t n = gold.mesh.size();
+    RadiositySettings settings;
+    settings.solver = Solver::jacobi;
+    settings.hemicube = 32;
+    settings.matrixBudgetBytes = 2 * n * n * sizeof(float);  // one channel fits, three do not
+    try {
+        (void)solveRadiosityCpu(gold.scene, gold.mesh, settings);
+        ADD_FAILURE() << "a three-channel matrix above the budget was made";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("three channels"), std::string::npos) << e.what();
+    }
+    settings.solver = Solver::progressive;
+    settings.matrixBudgetBytes = 0;
+    const RadiositySolution cached = solveRadiosityCpu(gold.scene, gold.mesh, settings);
+    settings.matrixBudgetBytes = 3 * n * sizeof(float) * (n / 10);  // a tenth of the rows
+    const RadiositySolution evicted = solveRadiosityCpu(gold.scene, gold.mesh, settings);
+    ASSERT_EQ(cached.result.radiosity.size(), evicted.result.radiosity.size());
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(cached.result.radiosity[i][c], evicted.result.radiosity[i][c]) << "patch " << i << ", channel " << c;
 }
 
 // Green glass: a slab across the lit box passes k_t = (1 - F) c per channel and reflects F in all
