@@ -611,12 +611,12 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
     // The back of a one-sided surface absorbs: its cells hold no patch but are no sky either (the
     // sky's rays and the path tracer stop there too), so they count in the view of the surfaces.
     double backView = 0.0;
-    for (uint32_t c = 0; c < faceOffset_[5]; ++c)
-        if (s.item[c] == kNoPatch && s.depth[c] > 0.0f) backView += deltaFormFactors_[c];
     if (!specular_) {
         double view = 0.0;
-        for (uint32_t c = 0; c < faceOffset_[5]; ++c)
+        for (uint32_t c = 0; c < faceOffset_[5]; ++c) {
             if (s.item[c] != kNoPatch) s.rowSum[s.item[c]] += deltaFormFactors_[c];
+            else if (s.depth[c] > 0.0f) backView += deltaFormFactors_[c];
+        }
         for (size_t j = 0; j < row.size(); ++j) {
             row[j] = float(s.rowSum[j]);
             view += s.rowSum[j];
@@ -686,7 +686,10 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
                     for (uint32_t i = i0; i < i1; ++i) {
                         const uint32_t c = base + j * cells.x + i;
                         const uint32_t item = s.item[c];
-                        if (item == kNoPatch) continue;
+                        if (item == kNoPatch) {
+                            if (s.depth[c] > 0.0f) backView += deltaFormFactors_[c];
+                            continue;
+                        }
                         if (!continued(item)) s.rowSum[item] += deltaFormFactors_[c];
                         else shade(item, deltaFormFactors_[c], cellA_[face][i], cellB_[face][j]);
                     }
