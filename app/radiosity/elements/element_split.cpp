@@ -29,10 +29,8 @@ std::vector<glm::dvec3> patchTotals(const ElementLight& l) {
 void addRow(std::vector<glm::dvec3>& out, const glm::dvec3& sent, std::span<const float> row,
             const std::vector<uint32_t>* which = nullptr) {
     const size_t n = out.size();
-    auto add = [&](size_t i) {
-        if (row.size() == 3 * n) out[i] += sent * glm::dvec3(row[i], row[n + i], row[2 * n + i]);
-        else out[i] += sent * double(row[i]);
-    };
+    const uint32_t channels = row.size() == 3 * n ? 3u : 1u;
+    auto add = [&](size_t i) { out[i] += sent * receiverFactor(row.data(), n, channels, i); };
     if (!which) {
         for (size_t i = 0; i < n; ++i) add(i);
         return;

@@ -101,13 +101,9 @@ bool ElementStepper::shoot() {
     if (!(best > 0.0)) return false;
     const float* row = rowFor(shooter);
     const size_t n = e.size();
-    const bool channels = rows_.channels() == 3;  // each channel its own factors (rows of 3 n)
-    auto factor = [&](size_t i) {
-        return channels ? glm::dvec3(row[i], row[n + i], row[2 * n + i]) : glm::dvec3(double(row[i]));
-    };
-    double landing = 0.0;  // the ambient term's: one number a patch, the channels' mean
-    for (size_t c = 0; c < (channels ? 3 : 1); ++c) landing += landingFraction(row + c * n, element_.area, patch_.area[shooter]);
-    landing_[shooter] = landing / (channels ? 3.0 : 1.0);
+    const uint32_t channels = rows_.channels();  // each channel its own factors where they tint
+    auto factor = [&](size_t i) { return receiverFactor(row, n, channels, i); };
+    landing_[shooter] = landingFraction(row, element_.area, patch_.area[shooter], channels);
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     shot_[shooter] += shot;

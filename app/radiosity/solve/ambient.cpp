@@ -47,4 +47,12 @@ double landingFraction(const float* receiverFactors, const std::vector<double>& 
     return std::clamp(delivered / shooterArea, 0.0, 1.0);
 }
 
+double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea,
+                       uint32_t channels) {
+    if (channels != 3) return landingFraction(receiverFactors, receiverArea, shooterArea);
+    double sum = 0.0;
+    for (size_t c = 0; c < 3; ++c) sum += landingFraction(receiverFactors + c * receiverArea.size(), receiverArea, shooterArea);
+    return sum / 3.0;
+}
+
 }  // namespace luz

@@ -41,5 +41,9 @@ double ambientShare(const RadiosityProblem& problem, const std::vector<glm::dvec
 // The landing fraction of a shot from the receiver factors it used: sum_j A_j F_ji / A_i over the
 // receivers (areas receiverArea), clamped to [0, 1].
 double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea);
+// The same for a row of `channels` channels (shooting.h's receiverFactor): one number a patch, the
+// channels' mean.
+double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea,
+                       uint32_t channels);
 
 }  // namespace luz

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "radiosity/solve/ambient.h"
+#include "radiosity/solve/shooting.h"
 
 namespace luz {
 
@@ -112,27 +113,15 @@ void ProgressiveStepper::shoot() {
     // dB_j = rho_j F_ji dB_i: what j gathers from the shooter's unshot radiosity. row[shooter] is
     // 0 but where the shooter sees itself in a mirror (extended form factors, shooting.h's
     // addSpecularShot): that light comes back to it as unshot.
-    if (progressive_.channels == 3) {
-        // Mirrors or glass tint: each channel its own factors (the ambient term's landing
-        // fraction, one number a patch, their mean).
-        double landing = 0.0;
-        for (int c = 0; c < 3; ++c) landing += landingFraction(row + size_t(c) * n, problem_.area, problem_.area[shooter]);
-        landing_[shooter] = landing / 3.0;
-        for (uint32_t j = 0; j < n; ++j) {
-            const glm::dvec3 factor(row[j], row[n + j], row[2 * size_t(n) + j]);
-            if (factor == glm::dvec3(0.0)) continue;
-            const glm::dvec3 dB = problem_.rho[j] * shot * factor;
-            B_[j] += dB;
-            unshot_[j] += dB;
-        }
-    } else {
-        landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter]);
-        for (uint32_t j = 0; j < n; ++j) {
-            if (row[j] == 0.0f) continue;
-            const glm::dvec3 dB = problem_.rho[j] * shot * double(row[j]);
-            B_[j] += dB;
-            unshot_[j] += dB;
-        }
+    // Where mirrors or glass tint, each channel has its own factors (shooting.h's receiverFactor).
+    const uint32_t channels = progressive_.channels;
+    landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter], channels);
+    for (uint32_t j = 0; j < n; ++j) {
+        const glm::dvec3 factor = receiverFactor(row, n, channels, j);
+        if (factor == glm::dvec3(0.0)) continue;
+        const glm::dvec3 dB = problem_.rho[j] * shot * factor;
+        B_[j] += dB;
+        unshot_[j] += dB;
     }
     ++shots_;
     fraction_ = luz::unshotFraction(problem_, unshot_);

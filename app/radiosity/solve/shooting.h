@@ -97,6 +97,12 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
 void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
                      std::span<float> out);
 
+// Receiver j's factor, per channel, in a row of `channels` channels (1: one factor for all three;
+// 3: channel c's at [c n + j], where mirrors or glass tint, HemicubeCpu::channels()).
+inline glm::dvec3 receiverFactor(const float* row, size_t n, uint32_t channels, size_t j) {
+    return channels == 3 ? glm::dvec3(row[j], row[n + j], row[2 * n + j]) : glm::dvec3(double(row[j]));
+}
+
 // The same in every channel of a row: out's first n entries (n = receivers.size()) hold the direct
 // part, the same for every channel. With throughChannels (3 n: R, G, B, ExtendedRowParts::
 // throughSpecularChannels) out is 3 n, and each channel gets the direct part plus its own
