@@ -4,7 +4,8 @@
 // covered area fraction x L_e within the bound the point set gives; at --spp 1 it reads 0 or L_e;
 // the raster pass's shifted projection puts each visibility sample on the ray through its subpixel
 // point; CPU and device agree at --spp 4 as at 1; the reference converges to the same fractions;
-// the furnaces, which have no edges, read 1 / (1 - rho) at any --spp.
+// the furnaces, which have no edges, read 1 / (1 - rho) at any --spp; --refine-spp's new samples
+// bring the edge pixels within the bound of their own count.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -145,6 +146,55 @@ TEST(Antialias, StraightEdgeReadsItsCoveredFraction) {
     }
 }
 
+// --refine-spp (render/adaptive_samples.h) at the default --spp 4: an edge pixel whose four samples
+// disagree takes 32 new ones, so its bound is s + 1 / (2 x 32) = 0.047 of L_e (the straight-edge
+// test's argument), where the four alone allow s + 1/8 = 0.156. The four Hammersley columns are at
+// 1/8 ... 7/8, so every pixel the edge crosses between s + 1/8 and 7/8 - s of its width has a
+// covered and an uncovered sample: those pixels (1/8 + 2s < c < 7/8 - 2s) must be refined and
+// within the bound; with --refine-spp 0 some of them are off by more. Only pixels the edge touches
+// and their neighbours are refined (nothing else in the image differs), and away from it nothing
+// changes (a refined neighbour's 32 samples all see what its 4 did).
+TEST(Antialias, RefinedEdgePixelsReadTheirCoveredFraction) {
+    const double bound = kEdgeSlope + 1.0 / (2.0 * 32) + 1e-4;
+    const ImageRGB plain = renderEdge("edge4_plain", "--spp 4 --refine-spp 0 --device cpu");
+    ASSERT_EQ(plain.width, kSide);
+    for (const std::string device : {"cpu", "gpu"}) {
+        const test::Rendered r = test::renderWithStats(edgeScene().string(), "antialias_edge4_" + device,
+                                                       "--width 64 --height 64 --max-patches 50 --hemicube 32 --spp 4 "
+                                                       "--device " + device);
+        ASSERT_EQ(r.image.width, kSide) << device;
+        double worst = 0.0, worstPlain = 0.0, far = 0.0;
+        size_t mustRefine = 0, touched = 0;
+        const auto crossed = [](int x, int y) {
+            if (x < 0 || y < 0 || x >= int(kSide) || y >= int(kSide)) return false;
+            const double c = coveredFraction(uint32_t(x), uint32_t(y));
+            return c > 0.0 && c < 1.0;
+        };
+        for (uint32_t y = 0; y < kSide; ++y)
+            for (uint32_t x = 0; x < kSide; ++x) {
+                const double c = coveredFraction(x, y);
+                const int i = int(x), j = int(y);
+                if (crossed(i, j) || crossed(i - 1, j) || crossed(i + 1, j) || crossed(i, j - 1) || crossed(i, j + 1))
+                    ++touched;
+                if (c == 0.0 || c == 1.0) far = std::max(far, double(std::fabs(r.image.at(x, y).x - float(c))));
+                if (!(c > 1.0 / 8 + 2 * kEdgeSlope && c < 7.0 / 8 - 2 * kEdgeSlope)) continue;
+                ++mustRefine;
+                worst = std::max(worst, std::fabs(double(r.image.at(x, y).x) - c));
+                worstPlain = std::max(worstPlain, std::fabs(double(plain.at(x, y).x) - c));
+            }
+        const size_t refined = r.stats["refined_pixels"].get<size_t>();
+        std::printf("%s: %zu pixels the edge crosses mid-pixel, worst |L - c L_e| %.4f refined (bound %.4f), %.4f with "
+                    "--refine-spp 0; %zu refined of %zu the edge crosses or borders\n",
+                    device.c_str(), mustRefine, worst, bound, worstPlain, refined, touched);
+        ASSERT_GT(mustRefine, size_t(kSide / 2));
+        EXPECT_LE(worst, bound) << device;
+        EXPECT_GT(worstPlain, bound) << "the four samples alone must miss the bound somewhere";
+        EXPECT_GE(refined, mustRefine) << device;
+        EXPECT_LE(refined, touched) << device;
+        EXPECT_LT(far, 1e-4) << device;
+    }
+}
+
 // The raster pass drawn at a subpixel offset: each pixel's visible point (its visibility sample's
 // triangle at its barycentrics) projects, through the unshifted camera, to the pixel's point
 // (x + o.x, y + o.y), as the ray pass's primary ray passes through it. Bound: the rasterizer's
@@ -245,7 +295,11 @@ TEST(Antialias, CpuAndGpuAgreeWithSubpixelSamples) {
     for (const std::string scene : {test::scenePath("cornell_box.gltf").string(), skyBlockScene().string()})
         for (const uint32_t spp : {1u, 4u}) {
             const std::string name = std::filesystem::path(scene).stem().string() + "_" + std::to_string(spp);
-            const std::string common = " --width 48 --height 48 --max-patches 300 --hemicube 32 --spp " + std::to_string(spp);
+            // --refine-spp 0: the refinement's first hits come from primary rays on the CPU and from the
+            // raster pass on the device, which part on a few edge samples, and their trees with them
+            // (adaptive_samples_test compares the refined images).
+            const std::string common = " --width 48 --height 48 --max-patches 300 --hemicube 32 --refine-spp 0 --spp " +
+                                       std::to_string(spp);
             const Rendered cpu = render(scene, name + "_cpu", "--device cpu" + common);
             const Rendered gpu = render(scene, name + "_gpu", "--device gpu" + common);
             ASSERT_EQ(cpu.image.rgb.size(), gpu.image.rgb.size());

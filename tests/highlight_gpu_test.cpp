@@ -253,7 +253,10 @@ TEST(HighlightGpu, TheChromeSphereShowsTheBulbAndNotTheSpot) {
 TEST(HighlightGpu, RenderDeviceGpuTracesTheLitSceneOnTheDevice) {
     const auto dir = test::scratchDir("HighlightGpu_Render");
     const std::string scene = test::scenePath("point_lights.gltf").string();
-    const std::string args = " --width 64 --height 64 --max-patches 300 --hemicube 32 --solver jacobi --tolerance 1e-5";
+    // --refine-spp 0: the shadow-ray counts below are compared exactly, and the refinement's first
+    // hits (primary rays on the CPU, the raster pass on the device) part on a few edge samples.
+    const std::string args =
+        " --width 64 --height 64 --max-patches 300 --hemicube 32 --solver jacobi --tolerance 1e-5 --refine-spp 0";
     nlohmann::json stats[2];
     ImageRGB images[2];
     const char* devices[2] = {"cpu", "gpu"};

@@ -18,6 +18,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
 #include "raytrace/whitted_cpu.h"
+#include "render/adaptive_samples.h"
 #include "render/output/exr_io.h"
 #include "render/raster/subpixel.h"
 #include "scene/gltf_loader.h"
@@ -82,8 +83,10 @@ double relativeL1(const ImageRGB& a, const ImageRGB& b) {
 }
 
 TEST(LightsRender, PointLightSceneOnCpuAndGpu) {
-    const Rendered cpu = render("cpu", " --device cpu --solver jacobi");
-    const Rendered gpu = render("gpu", " --device gpu --solver jacobi");
+    // --refine-spp 0: the refinement's first hits come from primary rays on the CPU and from the
+    // raster pass on the device, which part on a few edge samples, and the ray counts with them.
+    const Rendered cpu = render("cpu", " --device cpu --solver jacobi --refine-spp 0");
+    const Rendered gpu = render("gpu", " --device gpu --solver jacobi --refine-spp 0");
     expectFiniteAndLit(cpu, "cpu");
     expectFiniteAndLit(gpu, "gpu");
     if (cpu.image.rgb.empty() || gpu.image.rgb.empty()) return;
@@ -269,25 +272,51 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     // (pi d^2) at that sample's floor point, and nothing else reaches the floor, so its indirect
     // part is 0: every pixel is the mean of the closed form at its --spp 4 Hammersley points
     // (render/raster/subpixel.h) within float rounding (tolerance 1e-4 of the foot's value, as the
-    // reference's). The patch image above misses it by 1 % at the foot.
-    const std::vector<PixelSample> samples = subpixelSamples(4);
-    std::vector<double> sampled(exact.size(), 0.0);
-    for (uint32_t y = 0; y < kSize; ++y)
-        for (uint32_t x = 0; x < kSize; ++x)
-            for (const PixelSample& ps : samples)
-                sampled[size_t(y) * kSize + x] += closedForm(float(x) + ps.offset.x, float(y) + ps.offset.y) / 4.0;
-    for (const char* device : {"cpu", "gpu"}) {
-        const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
-                                    " --direct pixel --spp 4 --max-patches 400 --hemicube 32 -o " + (dir / "pixel.exr").string());
-        ASSERT_EQ(r.exitCode, 0) << r.output;
-        const ImageRGB image = readExr(dir / "pixel.exr");
-        double worstPixel = 0.0;
-        for (size_t i = 0; i < exact.size(); ++i)
-            for (int c = 0; c < 3; ++c) worstPixel = std::max(worstPixel, std::fabs(image.rgb[3 * i + c] - sampled[i]) / foot);
-        std::printf("%s, --device %s --direct pixel: max |L - closed form| / L(foot) = %.2e\n", param.name, device,
-                    worstPixel);
-        EXPECT_LT(worstPixel, 1e-4) << device;
-    }
+    // reference's). The patch image above misses it by 1 % at the foot. With --refine-spp 32 (the
+    // default) the pixels whose four values differ by more than the contrast, and their neighbours,
+    // are instead the mean at the 32 refinement points: the decision recomputed here from the closed
+    // form must pick the pixels luz picked (their count) and give every pixel's value.
+    const auto meanAt = [&](const std::vector<PixelSample>& at, std::vector<double>& out, SampleRange* range) {
+        out.assign(exact.size(), 0.0);
+        for (const PixelSample& ps : at) {
+            ImageRGB one(kSize, kSize);
+            for (uint32_t y = 0; y < kSize; ++y)
+                for (uint32_t x = 0; x < kSize; ++x) {
+                    const double v = closedForm(float(x) + ps.offset.x, float(y) + ps.offset.y);
+                    out[size_t(y) * kSize + x] += v / double(at.size());
+                    one.set(x, y, glm::vec3(float(v)));
+                }
+            if (range) range->add(one);
+        }
+    };
+    SampleRange range;
+    std::vector<double> sampled, again;
+    meanAt(subpixelSamples(4), sampled, &range);
+    meanAt(refinementSamples(32), again, nullptr);
+    const std::vector<uint32_t> chosen = withNeighbours(pixelsToRefine(range, kDefaultRefineContrast), kSize, kSize);
+    std::vector<double> refined = sampled;
+    for (uint32_t p : chosen) refined[p] = again[p];
+    for (const std::string refine : {"0", "32"})
+        for (const char* device : {"cpu", "gpu"}) {
+            const auto json = dir / "pixel.json";
+            const auto r = test::runLuz("render " + path.string() + frame + " --device " + device +
+                                        " --direct pixel --spp 4 --max-patches 400 --hemicube 32 --refine-spp " + refine +
+                                        " -o " + (dir / "pixel.exr").string() + " --stats " + json.string());
+            ASSERT_EQ(r.exitCode, 0) << r.output;
+            const ImageRGB image = readExr(dir / "pixel.exr");
+            const std::vector<double>& expected = refine == "0" ? sampled : refined;
+            double worstPixel = 0.0;
+            for (size_t i = 0; i < exact.size(); ++i)
+                for (int c = 0; c < 3; ++c)
+                    worstPixel = std::max(worstPixel, std::fabs(image.rgb[3 * i + c] - expected[i]) / foot);
+            std::ifstream in(json);
+            const size_t luzRefined = nlohmann::json::parse(in)["refined_pixels"].get<size_t>();
+            std::printf("%s, --device %s --direct pixel --refine-spp %s: max |L - closed form| / L(foot) = %.2e; %zu "
+                        "pixels refined (%zu by the closed form)\n",
+                        param.name, device, refine.c_str(), worstPixel, luzRefined, chosen.size());
+            EXPECT_LT(worstPixel, 1e-4) << device << " refine " << refine;
+            EXPECT_EQ(luzRefined, refine == "0" ? 0 : chosen.size()) << device;
+        }
 }
 
 INSTANTIATE_TEST_SUITE_P(PointAndSpot, FloorUnderLight,

@@ -318,7 +318,9 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
         // after 6 frames at most 6 / 16 of the view is traced (the screenshot completes the rest).
         {"stride", kScene, " --device gpu", " --ray-stride 4 --frames 6"}};
     for (const auto& [name, scene, extra, viewOnly] : cases) {
-        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, "", 12);
+        // --refine-spp 0: the window sums its --spp samples at rest but does not sample its
+        // disagreeing pixels again (render/adaptive_samples.h), so it shows that image of render's.
+        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, " --refine-spp 0", 12);
         ASSERT_GT(w.view.width, 0u) << name;
         const ImageRGB& a = w.view;
         const ImageRGB& b = w.render;
@@ -364,7 +366,9 @@ TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
     const auto centre = dir / "centre.exr";
     ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " --spp 1 -o " + centre.string()).exitCode, 0);
     for (const auto& [name, scene, extra, viewOnly, renderOnly, summed] : cases) {
-        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, renderOnly, 16);
+        // --refine-spp 0: the window sums its samples but does not refine (render/adaptive_samples.h).
+        const WindowCase w =
+            windowAgainstRender(display, dir, name, scene, extra, viewOnly, renderOnly + " --refine-spp 0", 16);
         ASSERT_GT(w.view.width, 0u) << name;
         const ImageRGB& a = w.view;
         const ImageRGB& b = w.render;

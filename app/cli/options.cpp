@@ -149,6 +149,10 @@ options:
                                0: none)
   --spp N                      samples per pixel, at N stratified points of its area (box filter:
                                the raster and ray passes once per point; default 4)
+  --refine-spp N               --direct pixel: a pixel whose --spp samples differ by more than
+                               --refine-contrast C in a channel ((max - min) / (max + min), default
+                               0.25) is sampled again at N new points, as many light samples each
+                               as an --spp sample (default 32; 0: none)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 with 64 light samples (else 16), all --spp 4
                                (cost and accuracy: docs/tradeoff.md)
@@ -246,6 +250,8 @@ RenderOptions parseCommandLine(int argc, const char* const* argv) {
         else if (a == "--light-samples") o.lightSamples = parseUint(a, value(a), 1, 4096);
         else if (a == "--caustic-rays") o.causticRays = parseUint(a, value(a), 0, 65536);
         else if (a == "--spp") o.spp = parseUint(a, value(a), 1, 1024);
+        else if (a == "--refine-spp") o.refineSpp = parseUint(a, value(a), 0, 1024);
+        else if (a == "--refine-contrast") o.refineContrast = float(parseDouble(a, value(a), 0.0, 1.0));
         else if (a == "--quality")
             o.quality = parseChoice<Quality>(a, value(a), {{"draft", Quality::draft}, {"default", Quality::standard},
                                                            {"high", Quality::high}});
@@ -327,6 +333,7 @@ void applyQualityPreset(RenderOptions& o) {
                                                   : Preset{128, 2000, TraceOptions::kDefaultLightSamples, kDefaultSpp};
     if (!o.hemicube) o.hemicube = p.hemicube;
     if (!o.spp) o.spp = p.spp;
+    if (!o.refineSpp) o.refineSpp = kDefaultRefineSpp;
     if (!o.lightSamples) o.lightSamples = p.lightSamples;
     if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
 }

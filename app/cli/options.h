@@ -13,6 +13,7 @@
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/solve/solvers.h"
 #include "raytrace/accel/accel.h"
+#include "render/refine_options.h"
 
 namespace luz {
 
@@ -53,6 +54,10 @@ struct RenderOptions {
     uint32_t causticRays = 32;         // --caustic-rays N: light rays per punctual light and patch (0: none)
     uint32_t lightSamples = 0;         // --light-samples N per pixel and emitter; 0: TraceOptions' default
     uint32_t spp = 0;                  // --spp N subpixel samples per pixel (render/raster/subpixel.h); 0: the preset's
+    // --refine-spp N: pixels whose --spp samples disagree by more than --refine-contrast are
+    // sampled again at N points (render/adaptive_samples.h); 0: none; unset: the preset's.
+    std::optional<uint32_t> refineSpp;
+    float refineContrast = kDefaultRefineContrast;
     Quality quality = Quality::standard;
     float exposure = 0.0f;             // 0: automatic (a white wall is not clipped)
     double sky = 1.0;                  // --sky L: uniform sky radiance for scenes with no emitter or light; 0: off

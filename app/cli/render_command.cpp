@@ -257,6 +257,7 @@ int runRender(const RenderOptions& optionsIn) {
     imageOptions.rayPass = rayPass;
     imageOptions.rayPassOnDevice = plan.reflections == Device::gpu;
     imageOptions.spp = options.spp;
+    imageOptions.refine = {options.refineSpp.value_or(0), options.refineContrast};
     imageOptions.lightSamples = options.lightSamples;
     imageOptions.maxDepth = options.maxDepth;
     imageOptions.minWeight = options.minWeight;
@@ -275,6 +276,16 @@ int runRender(const RenderOptions& optionsIn) {
     if (options.spp > 1)
         log::info(strf("--spp %u: the raster and ray passes at %u points of each pixel (box filter); samples 2..%u "
                        "took %.3f s", options.spp, options.spp, options.spp, drawn.extraSeconds));
+    stats.refineSpp = imageOptions.refine.samples;
+    stats.refinedPixels = drawn.refined.pixels;
+    stats.refinePrimaryRays = drawn.refined.primaryRays;
+    if (drawn.refined.pixels > 0) {
+        stats.seconds["refine"] = drawn.refined.seconds;
+        log::info(strf("--refine-spp %u: %zu pixels (%.1f %%) whose samples differ by more than %g sampled again "
+                       "(%.3f s)", imageOptions.refine.samples, drawn.refined.pixels,
+                       100.0 * double(drawn.refined.pixels) / (double(width) * height), imageOptions.refine.contrast,
+                       drawn.refined.seconds));
+    }
 
     if (rayPass) {
         const TraceOptions& trace = solved.trace;

@@ -51,6 +51,9 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["direct"] = s.direct;
     j["light_samples"] = s.lightSamples;
     j["spp"] = s.spp;
+    j["refine_spp"] = s.refineSpp;
+    j["refined_pixels"] = s.refinedPixels;
+    j["refine_primary_rays"] = s.refinePrimaryRays;
     j["direct_shadow_rays"] = s.directShadowRays;
     j["caustic_rays"] = s.causticRays;
     j["shadow_tests_per_ray"] = orNull(s.shadowTestsPerRay);

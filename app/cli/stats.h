@@ -41,6 +41,9 @@ struct RunStats {
     std::string direct = "pixel";   // --direct: the image's direct light per pixel or from the patches
     uint32_t lightSamples = 0;      // --direct pixel: shadow rays per shading point and emitter
     uint32_t spp = 1;               // --spp: subpixel samples per pixel (seconds "antialiasing": what 2..N cost)
+    uint32_t refineSpp = 0;         // --refine-spp: samples of a pixel sampled again (seconds "refine")
+    size_t refinedPixels = 0;       // how many were
+    uint64_t refinePrimaryRays = 0; // their first hits cast on the CPU (the device rasterizes them)
     uint64_t causticRays = 0;       // the lights' light rays through glass and curved mirrors (caustic_light.h)
     uint64_t directShadowRays = 0;  // --direct pixel: its shadow and sky rays (also in shadowRays)
     std::optional<double> shadowTestsPerRay;  // ray-triangle tests per shadow ray (light buffers)

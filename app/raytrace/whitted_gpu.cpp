@@ -225,15 +225,19 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
 }
 
 GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility,
-                                       uint32_t width, uint32_t height, const Camera& camera, PixelSample sample) {
+                                       uint32_t width, uint32_t height, const Camera& camera, PixelSample sample,
+                                       std::span<const uint8_t> only) {
     const auto callStart = Clock::now();
     const size_t pixels = size_t(width) * height;
-    if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels)
-        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host) for a %u x %u image",
-                         (unsigned long long)visibility.size(), hostVisibility.size(), width, height));
+    if (visibility.size() < pixels * sizeof(VisibilitySample) || hostVisibility.size() != pixels ||
+        (!only.empty() && only.size() != pixels))
+        throw Error(strf("GPU ray pass: visibility buffer of %llu bytes (%zu samples on the host, a mask of %zu) for a "
+                         "%u x %u image", (unsigned long long)visibility.size(), hostVisibility.size(), only.size(),
+                         width, height));
     std::vector<uint32_t> list;
     for (size_t i = 0; i < pixels; ++i) {
         const VisibilitySample& s = hostVisibility[i];
+        if (!only.empty() && !only[i]) continue;
         if (s.hit() && s.triangle < triangleCount_ &&
             (directOn_ || scene_.materials[scene_.triangleMaterial[s.triangle]].specular()))
             list.push_back(uint32_t(i));

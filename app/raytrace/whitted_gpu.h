@@ -61,9 +61,11 @@ public:
     // hostVisibility: the same buffer read back (GouraudRaster::visibility()), from which the list
     // of specular pixels is made on the host (in pixel order; the shader reads the device copy).
     // sample: where in each pixel the visibility buffer was drawn (render/raster/subpixel.h), which the
-    // primary rays pass through, and the seed of the direct light's numbers.
+    // primary rays pass through, and the seed of the direct light's numbers. only: if not empty, a
+    // mask per pixel; the pixels it leaves out are not traced (--refine-spp's pixels).
     GpuTraceResult trace(const vk::Buffer& visibility, std::span<const VisibilitySample> hostVisibility, uint32_t width,
-                         uint32_t height, const Camera& camera, PixelSample sample = {});
+                         uint32_t height, const Camera& camera, PixelSample sample = {},
+                         std::span<const uint8_t> only = {});
 
     // Records into `cmd` the ray trees of a pixel list made on the device (luz view's reflection
     // pass: view/rays/device_ray_pass): `list` holds pixel indices padded with kWhittedNoPixel to whole

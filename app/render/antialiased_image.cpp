@@ -32,7 +32,8 @@ ImageRGB SampleSum::mean(uint32_t count) const {
 
 void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camera& camera, float sceneDiagonal,
                         std::span<const PixelSample> samples, const WhittedTracer* cpuTracer,
-                        GpuWhittedTracer* gpuTracer, SampleSum& sum, AntialiasedImage& out) {
+                        GpuWhittedTracer* gpuTracer, SampleSum& sum, AntialiasedImage& out,
+                        std::span<const uint8_t> only) {
     const size_t pixels = size_t(raster.width()) * raster.height();
     if (sum.width != raster.width() || sum.height != raster.height()) sum.reset(raster.width(), raster.height());
     bool timed = out.gpuRasterSeconds >= 0.0 || out.rasterSeconds == 0.0;
@@ -46,7 +47,7 @@ void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camer
         else timed = false;
         if (gpuTracer || cpuTracer) {
             const ReflectionPassStats pass =
-                gpuTracer ? compositeReflectionsGpu(*gpuTracer, image, raster, camera, sample)
+                gpuTracer ? compositeReflectionsGpu(*gpuTracer, image, raster, camera, sample, only)
                           : compositeReflectionsFromVisibility(*cpuTracer, image, raster.visibility(), camera, sample);
             out.rays.specularPixels += pass.specularPixels;
             out.rays.tracedPixels += pass.tracedPixels;
@@ -55,6 +56,7 @@ void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camer
         }
         for (size_t i = 0; i < 3 * pixels; ++i) sum.rgb[i] += image.rgb[i];
         for (size_t i = 0; i < pixels; ++i) sum.emitter[i] |= image.emitterMask[i];
+        if (sum.keepRange) sum.range.add(image);
         if (sample.index > 0) out.extraSeconds += since(sampleStart);
     }
     out.gpuRasterSeconds = timed ? gpuMs / 1e3 : -1.0;
@@ -73,13 +75,38 @@ AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, 
     else if (options.trace)
         cpuTracer = std::make_unique<WhittedTracer>(*options.trace, options.traceOptions);
     const double buildSeconds = since(buildStart);
+    const bool refine = options.refine.samples > 0 && samples.size() >= 2 && options.trace &&
+                        options.traceOptions.directPixel;
     SampleSum sum;
+    sum.keepRange = refine;
     addSubpixelSamples(context, raster, camera, sceneDiagonal, samples, cpuTracer.get(), gpuTracer.get(), sum, out);
+    out.image = sum.mean(uint32_t(samples.size()));
+    if (refine) {
+        const auto refineStart = Clock::now();
+        const std::vector<uint32_t> pixels =
+            withNeighbours(pixelsToRefine(sum.range, options.refine.contrast), raster.width(), raster.height());
+        sum.range = SampleRange{};  // its memory back before the new samples
+        const std::vector<PixelSample> more = refinementSamples(options.refine.samples);
+        if (cpuTracer) {
+            out.refined = refinePixelsByRays(*cpuTracer, camera, pixels, more, out.image);
+            out.rays.trace += out.refined.trace;
+            out.rays.seconds += out.refined.seconds;
+        } else if (!pixels.empty()) {
+            SampleSum again;
+            std::vector<uint8_t> only(size_t(raster.width()) * raster.height(), 0);
+            for (uint32_t p : pixels) only[p] = 1;
+            const double extra = out.extraSeconds;  // --spp's own, without the refinement's
+            addSubpixelSamples(context, raster, camera, sceneDiagonal, more, nullptr, gpuTracer.get(), again, out, only);
+            out.extraSeconds = extra;
+            takeRefinedPixels(again.mean(uint32_t(more.size())), pixels, out.image);
+            out.refined.pixels = pixels.size();
+        }
+        out.refined.seconds = since(refineStart);
+    }
     if (gpuTracer || cpuTracer) {
         out.rays.seconds += buildSeconds;
         out.rays.trace.buildSeconds = gpuTracer ? gpuTracer->buildSeconds() : cpuTracer->caster().buildSeconds();
     }
-    out.image = sum.mean(uint32_t(samples.size()));
     return out;
 }
 

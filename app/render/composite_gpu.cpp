@@ -19,13 +19,13 @@ ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& imag
 }
 
 ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& image, const GouraudRaster& raster,
-                                            const Camera& camera, PixelSample sample) {
+                                            const Camera& camera, PixelSample sample, std::span<const uint8_t> only) {
     if (image.width != raster.width() || image.height != raster.height())
         throw Error("ray pass: a " + std::to_string(image.width) + " x " + std::to_string(image.height) +
                     " image for a " + std::to_string(raster.width()) + " x " + std::to_string(raster.height()) +
                     " visibility buffer");
     const auto t0 = std::chrono::steady_clock::now();
-    const GpuTraceResult traced = tracer.trace(raster.visibilityBuffer(), raster.visibility(), image.width, image.height, camera, sample);
+    const GpuTraceResult traced = tracer.trace(raster.visibilityBuffer(), raster.visibility(), image.width, image.height, camera, sample, only);
     for (uint32_t y = 0; y < image.height; ++y)
         for (uint32_t x = 0; x < image.width; ++x) {
             const glm::vec4& r = traced.radiance[size_t(y) * image.width + x];

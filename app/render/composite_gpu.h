@@ -3,6 +3,9 @@
 // raster pass's visibility buffer, kept on the device) is specular replaced by its ray tree.
 #pragma once
 
+#include <cstdint>
+#include <span>
+
 #include "raytrace/trace_scene.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/composite.h"
@@ -20,8 +23,10 @@ class GpuWhittedTracer;
 ReflectionPassStats compositeReflectionsGpu(vk::Context& context, ImageRGB& image, const GouraudRaster& raster,
                                             const TraceScene& scene, const Camera& camera, const TraceOptions& options);
 // The same with a tracer built before (and kept across frames by luz view): seconds exclude its build.
-// sample: the subpixel sample the raster pass last drew (GouraudRaster::draw).
+// sample: the subpixel sample the raster pass last drew (GouraudRaster::draw). only: if not empty,
+// a mask per pixel: the others are not traced and keep the raster's value (--refine-spp's pixels).
 ReflectionPassStats compositeReflectionsGpu(GpuWhittedTracer& tracer, ImageRGB& image, const GouraudRaster& raster,
-                                            const Camera& camera, PixelSample sample = {});
+                                            const Camera& camera, PixelSample sample = {},
+                                            std::span<const uint8_t> only = {});
 
 }  // namespace luz

@@ -69,6 +69,7 @@ SolutionImage renderSolutionImage(vk::Context& context, const Scene& scene, cons
     // shaded with the interpolated radiosity: on the device or on its CPU twin.
     AntialiasOptions aa;
     aa.samplesPerPixel = options.spp;
+    aa.refine = options.refine;
     std::optional<TraceScene> traceScene;
     TraceOptions& trace = aa.traceOptions;
     trace.maxDepth = options.maxDepth;

@@ -27,6 +27,7 @@ struct SolutionImageOptions {
     bool rayPass = true;           // the ray pass runs (always with directPixel; else where something is specular)
     bool rayPassOnDevice = false;  // shaders/whitted.comp, else the CPU twin
     uint32_t spp = 1;              // subpixel samples
+    RefineOptions refine;          // --refine-spp: the pixels sampled again (render/adaptive_samples.h)
     uint32_t lightSamples = 0;     // per pixel and emitter (0: TraceOptions::kDefaultLightSamples)
     uint32_t maxDepth = 5;
     float minWeight = 0.01f;

@@ -25,7 +25,8 @@ inline GltfMesh shadowSceneQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3
     return m;
 }
 
-inline Scene shadowScene() {
+// Writes the scene to a fresh scratch file and returns its path (for tests that run `luz render`).
+inline std::filesystem::path shadowScenePath() {
     const glm::vec3 grey(0.5f), black(0.0f);
     std::vector<GltfMesh> meshes;
     meshes.push_back(shadowSceneQuad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, grey));  // floor, +y
@@ -37,7 +38,9 @@ inline Scene shadowScene() {
                                      {0.35f, 0.3f, 0.65f}, black));  // its underside, -y
     const auto path = scratchDir("shadow_scene") / "shadow.gltf";
     writeFile(path, gltfScene(meshes, GltfCamera{{0.5f, 1.5f, 2.0f}, {0.5f, 0.0f, 0.5f}, 0.8f}));
-    return loadScene(path);
+    return path;
 }
+
+inline Scene shadowScene() { return loadScene(shadowScenePath()); }
 
 }  // namespace luz::test

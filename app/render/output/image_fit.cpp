@@ -23,8 +23,9 @@ constexpr uint64_t kDeviceBytesPerPixel = 84;
 // Host copies: the linear image (12), the visibility samples read back (16), the tone-mapped
 // 8-bit PNG (4) and the EXR's rows (4). Measured on lavapipe (peak RSS of luz render --device cpu,
 // mirror_glass and the Cornell box, 1024^2 against 2048^2): 119 bytes a pixel in all, with or
-// without the CPU ray pass, i.e. 84 device + 35 host.
-constexpr uint64_t kHostBytesPerPixel = 36;
+// without the CPU ray pass, i.e. 84 device + 35 host. Since --refine-spp (on by default) also each
+// pixel's least and greatest sample (24, render/adaptive_samples.h): measured 163 in all.
+constexpr uint64_t kHostBytesPerPixel = 60;
 
 bool rasterFits(vk::Context& context, uint32_t width, uint32_t height, uint32_t sets, std::string* why) {
     try {

@@ -1,0 +1,115 @@
+// Adaptive antialiasing: which pixels to sample again, and their new samples.
+#include "render/adaptive_samples.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <tbb/parallel_for.h>
+
+namespace luz {
+
+void SampleRange::add(const ImageRGB& image) {
+    if (lo.size() != image.rgb.size()) reset(image.rgb.size() / 3);
+    for (size_t i = 0; i < image.rgb.size(); ++i) {
+        const float v = image.rgb[i];
+        if (!std::isfinite(v)) {  // a NaN or infinite sample: the widest range, so its pixel is refined
+            lo[i] = -std::numeric_limits<float>::infinity(), hi[i] = std::numeric_limits<float>::infinity();
+            continue;
+        }
+        lo[i] = count ? std::min(lo[i], v) : v;
+        hi[i] = count ? std::max(hi[i], v) : v;
+    }
+    ++count;
+}
+
+std::vector<uint32_t> pixelsToRefine(const SampleRange& range, float contrast) {
+    std::vector<uint32_t> out;
+    if (range.count < 2) return out;  // one sample cannot disagree with itself
+    // A floor of 1e-6 of the image's mean value: float residue (a device's 1e-12 where the other
+    // twin has 0) is no contrast, while a pixel 1e-3 as bright as the mean keeps its own.
+    double mean = 0.0;
+    for (size_t i = 0; i < range.lo.size(); ++i)
+        if (std::isfinite(range.hi[i]) && std::isfinite(range.lo[i])) mean += 0.5 * (double(range.lo[i]) + range.hi[i]);
+    const float floor = float(1e-6 * mean / double(std::max<size_t>(range.lo.size(), 1)));
+    for (size_t p = 0; 3 * p < range.lo.size(); ++p)
+        for (size_t c = 0; c < 3; ++c) {
+            const float lo = range.lo[3 * p + c], hi = range.hi[3 * p + c];
+            // Written so that an infinite range (a NaN or infinite sample) refines its pixel.
+            if (!(hi - lo <= std::max(contrast * (hi + lo), floor))) {
+                out.push_back(uint32_t(p));
+                break;
+            }
+        }
+    return out;
+}
+
+std::vector<uint32_t> withNeighbours(std::span<const uint32_t> pixels, uint32_t width, uint32_t height) {
+    std::vector<uint8_t> mark(size_t(width) * height, 0);
+    for (uint32_t p : pixels) {
+        const uint32_t x = p % width, y = p / width;
+        mark[p] = 1;
+        if (x > 0) mark[p - 1] = 1;
+        if (x + 1 < width) mark[p + 1] = 1;
+        if (y > 0) mark[p - width] = 1;
+        if (y + 1 < height) mark[p + width] = 1;
+    }
+    std::vector<uint32_t> out;
+    for (size_t p = 0; p < mark.size(); ++p)
+        if (mark[p]) out.push_back(uint32_t(p));
+    return out;
+}
+
+std::vector<PixelSample> refinementSamples(uint32_t n) {
+    std::vector<PixelSample> samples = subpixelSamples(n);
+    for (PixelSample& s : samples) s.index += s.count;  // the second set: seeded apart from the first
+    return samples;
+}
+
+RefineStats refinePixelsByRays(const WhittedTracer& tracer, const Camera& camera, std::span<const uint32_t> pixels,
+                               std::span<const PixelSample> samples, ImageRGB& image) {
+    const auto t0 = std::chrono::steady_clock::now();
+    RefineStats out;
+    out.pixels = pixels.size();
+    if (pixels.empty() || samples.empty()) return out;
+    if (image.emitterMask.size() != size_t(image.width) * image.height)
+        image.emitterMask.assign(size_t(image.width) * image.height, 0);
+    const uint32_t imagePixels = image.width * image.height;
+    constexpr size_t kChunk = 64;  // pixels per task; each task's counts kept apart, summed in order
+    const size_t chunks = (pixels.size() + kChunk - 1) / kChunk;
+    std::vector<TraceStats> chunkStats(chunks);
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+        for (size_t k = c * kChunk; k < std::min(pixels.size(), (c + 1) * kChunk); ++k) {
+            const uint32_t p = pixels[k], x = p % image.width, y = p / image.width;
+            glm::vec3 sum(0.0f);
+            bool emitter = false;
+            for (const PixelSample& s : samples) {
+                const Ray ray = primaryRay(camera, image.width, image.height, float(x) + s.offset.x, float(y) + s.offset.y);
+                bool sees = false;
+                sum += tracer.traceRay(ray, &chunkStats[c], nullptr, directSeedBase(s, imagePixels) + p,
+                                       LightShare{directSlot(s), directSlots(s)}, &sees);
+                emitter = emitter || sees;
+            }
+            image.set(x, y, sum * (1.0f / float(samples.size())));
+            if (emitter) image.emitterMask[p] = 1;
+        }
+    });
+    for (const TraceStats& s : chunkStats) out.trace += s;
+    out.primaryRays = uint64_t(pixels.size()) * samples.size();
+    out.trace.rays -= std::min(out.trace.rays, out.primaryRays);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.trace.traceSeconds = out.seconds;
+    return out;
+}
+
+void takeRefinedPixels(const ImageRGB& refined, std::span<const uint32_t> pixels, ImageRGB& image) {
+    if (image.emitterMask.size() != size_t(image.width) * image.height)
+        image.emitterMask.assign(size_t(image.width) * image.height, 0);
+    for (uint32_t p : pixels) {
+        for (size_t c = 0; c < 3; ++c) image.rgb[3 * size_t(p) + c] = refined.rgb[3 * size_t(p) + c];
+        if (!refined.emitterMask.empty() && refined.emitterMask[p]) image.emitterMask[p] = 1;
+    }
+}
+
+}  // namespace luz
