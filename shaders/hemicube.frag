@@ -1,5 +1,5 @@
 #version 450
-// Hemicube item buffer, fragment stage: the CPU's coverage test and inverse depth at the cell centre; writes the patch (kHemicubeNoPatch for a back face).
+// Hemicube item buffer, fragment stage: the CPU's coverage test and inverse depth at the cell centre; writes the patch (kHemicubeBackFace for a back face).
 #extension GL_GOOGLE_include_directive : require
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
@@ -34,12 +34,12 @@ void main() {
     precise float wRow = inDepth.y * b + inDepth.z;
     precise float w = inDepth.x * a + wRow;
     if (!(w > 0.0)) discard;  // the CPU's depth test against its cleared 0 rejects these too
-    if (pc.coverage != 0u && inInfo.x != kHemicubeNoPatch)
+    if (pc.coverage != 0u && inInfo.x != kHemicubeBackFace)
         atomicAdd(coverage[pc.coverageBase + inInfo.x], cellDelta[uint(gl_FragCoord.y) * pc.resolution + i]);
     precise float depth = w * pc.depthScale;
     // A back face is one float step farther (the CPU's nextafter before its exact power-of-two
     // scaling): a front face at the same depth wins, as on the CPU (double-sided surfaces).
-    if (inInfo.x == kHemicubeNoPatch) depth = uintBitsToFloat(floatBitsToUint(depth) - 1u);
+    if (inInfo.x == kHemicubeBackFace) depth = uintBitsToFloat(floatBitsToUint(depth) - 1u);
     gl_FragDepth = depth;
     outItem = inInfo.x;
 }

@@ -17,7 +17,8 @@ uint cellItem(uint h, uint i, uint r, uint n) {
     const uint low = visibility[2u * cell];
     visibility[2u * cell] = kHemicubeKeyNone;
     visibility[2u * cell + 1u] = kHemicubeKeyNone;
-    return low == kHemicubeKeyNone || (low & 1u) != 0u ? kHemicubeNoPatch : patches[low >> 1u].info.y;
+    if (low == kHemicubeKeyNone) return kHemicubeNoPatch;
+    return (low & 1u) != 0u ? kHemicubeBackFace : patches[low >> 1u].info.y;
 }
 #else
 layout(set = 0, binding = kHemicubeAtlasBinding, r32ui) uniform readonly uimage2D atlas;
@@ -39,9 +40,13 @@ void main() {
     const uint i1 = min(i0 + kHemicubeReduceRun, n);
     const uint rowBase = h * pc.patchCount;
     uint current = kHemicubeNoPatch;
-    uint sum = 0u;
+    uint sum = 0u, back = 0u;
     for (uint i = i0; i < i1; ++i) {
         uint item = cellItem(h, i, r, n);
+        if (item == kHemicubeBackFace) {
+            back += delta[r * n + i];
+            item = kHemicubeNoPatch;
+        }
         if (item >= pc.patchCount) item = kHemicubeNoPatch;
         if (item != current) {
             if (current != kHemicubeNoPatch) atomicAdd(rows[rowBase + current], sum);
@@ -51,4 +56,5 @@ void main() {
         if (item != kHemicubeNoPatch) sum += delta[r * n + i];
     }
     if (current != kHemicubeNoPatch) atomicAdd(rows[rowBase + current], sum);
+    if (back != 0u) atomicAdd(rows[pc.hemicubes * pc.patchCount + h], back);
 }

@@ -253,7 +253,7 @@ void main() {
     }
     if (maxZ <= 0.0) return;
     const vec3 normalFrame = vec3(dot3(normal, axisX), dot3(normal, axisY), dot3(normal, axisZ));
-    const uint item = planeD > 0.0 ? kHemicubeNoPatch : owner;
+    const uint item = planeD > 0.0 ? kHemicubeBackFace : owner;
 
     // Sign of the projected polygon's area (the CPU sums it, in double, over the clipped corners):
     // for corners in front of the eye it is the sign of det(c0, c1, c2) = N . (c0 - eye), N the

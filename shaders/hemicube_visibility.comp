@@ -48,7 +48,7 @@ void rasterBox(uint slot, uint first, uint step) {
     const bvec4 inclusive = bvec4((info.y & (1u << 8u)) != 0u, (info.y & (1u << 9u)) != 0u,
                                   (info.y & (1u << 10u)) != 0u, (info.y & (1u << 11u)) != 0u);
     const vec3 depth = setups[slot].depth.xyz;
-    const bool backFace = info.x == kHemicubeNoPatch;
+    const bool backFace = info.x == kHemicubeBackFace;
     const uint low = (polygon << 1u) | (backFace ? 1u : 0u);
     const float lowerB = face == kHemicubeTopFace ? -1.0 : 0.0;
     const uint i0 = info.z & 0xFFFFu, i1 = info.z >> 16u, j0 = info.w & 0xFFFFu, j1 = info.w >> 16u;

@@ -17,6 +17,7 @@
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "raytrace/whitted_cpu.h"
 #include "render/adaptive_samples.h"
+#include "support/furnace_reading.h"
 #include "support/render_run.h"
 #include "support/shadow_scene.h"
 #include "support/test_support.h"
@@ -137,15 +138,10 @@ TEST(AdaptiveSamples, FurnacesKeepTheirRadiosity) {
                 "--width 48 --height 48 --device cpu --max-patches 300 --hemicube 64 --refine-contrast 0.05 --refine-spp " +
                     std::to_string(refine));
             ASSERT_EQ(r.image.width, 48u) << name;
-            const double expected = 1.0 / (1.0 - rho);
-            double mean = 0.0, mre = 0.0;
-            for (float v : r.image.rgb) {
-                mean += v / double(r.image.rgb.size());
-                mre += std::fabs(v / expected - 1.0) / double(r.image.rgb.size());
-            }
+            const auto [ratio, mre] = test::readFurnace(r.image, rho);
             std::printf("%s --refine-spp %u: %zu pixels refined, mean / expected %.5f, mean per-pixel error %.4f\n", name,
-                        refine, r.stats["refined_pixels"].get<size_t>(), mean / expected, mre);
-            EXPECT_NEAR(mean / expected, 1.0, 0.005) << name << " refine " << refine;
+                        refine, r.stats["refined_pixels"].get<size_t>(), ratio, mre);
+            EXPECT_NEAR(ratio, 1.0, 0.005) << name << " refine " << refine;
             if (refine == 0) {
                 mrePlain = mre;
                 EXPECT_EQ(r.stats["refined_pixels"].get<size_t>(), 0u);

@@ -25,6 +25,7 @@
 #include "render/raster/raster_mesh.h"
 #include "render/raster/subpixel.h"
 #include "scene/gltf_loader.h"
+#include "support/furnace_reading.h"
 #include "support/gltf_writer.h"
 #include "support/radiosity_system.h"
 #include "support/render_run.h"
@@ -336,14 +337,9 @@ TEST(Antialias, FurnacesAreUnchangedBySubpixelSamples) {
                                       "--width 48 --height 48 --device cpu --max-patches 300 --hemicube 64 --spp " +
                                           std::to_string(spp));
             ASSERT_EQ(r.image.width, 48u) << name;
-            const double expected = 1.0 / (1.0 - rho);
-            double mean = 0.0, mre = 0.0;
-            for (float v : r.image.rgb) {
-                mean += v / double(r.image.rgb.size());
-                mre += std::fabs(v / expected - 1.0) / double(r.image.rgb.size());
-            }
-            std::printf("%s --spp %u: mean / expected %.5f, mean per-pixel error %.4f\n", name, spp, mean / expected, mre);
-            EXPECT_NEAR(mean / expected, 1.0, 0.005) << name << " spp " << spp;
+            const auto [ratio, mre] = test::readFurnace(r.image, rho);
+            std::printf("%s --spp %u: mean / expected %.5f, mean per-pixel error %.4f\n", name, spp, ratio, mre);
+            EXPECT_NEAR(ratio, 1.0, 0.005) << name << " spp " << spp;
             EXPECT_LT(mre, mreBound) << name << " spp " << spp;
             if (spp == 1) mreOne = mre;
             else EXPECT_LT(mre, 1.05 * mreOne) << name << " spp " << spp << ": noisier than one set of the pixel's samples";

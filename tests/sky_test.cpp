@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
@@ -207,23 +208,35 @@ TEST(Sky, RenderEndToEnd) {
 // have every row) must count its cells as a surface, as the visibility rays do (computeSkyLight).
 // A plate beside a wall that faces away from it: the plate's area-weighted F_sky by rows within
 // 1 % of the rays' (measured 0.6770 both); before, the rows counted the wall's back as sky
-// (1.0000) and the solve lit the plate as if the wall were not there. The GPU hemicube's rows
-// still do (docs/gpu_radiosity.md): its item buffer holds no back faces apart.
-TEST(Sky, TheBackOfAOneSidedWallHidesTheSkyInTheRowsAsInTheRays) {
+// (1.0000) and the solve lit the plate as if the wall were not there.
+Scene plateBesideTheBackOfAWall() {
     test::GltfMesh wall;
     wall.positions = {{0, 0, -1}, {0, 0, 1}, {0, 2, 1}, {0, 2, -1}};  // x = 0, facing -x (away from the plate)
     wall.indices = {0, 1, 2, 0, 2, 3};
     wall.baseColor = glm::vec3(float(kRho));
-    const Scene scene =
-        sceneFrom("sky_back_face", {test::quadY(0.0f, -0.4f, 1.0f, 0.4f, 0.0f, true, glm::vec3(float(kRho))), wall}, {});
-    MeshingOptions m;
-    m.patchSize = 0.1f;
-    const PatchMesh mesh = meshScene(scene, m);
-    HemicubeSettings h;
-    h.resolution = 64;
+    return sceneFrom("sky_back_face", {test::quadY(0.0f, -0.4f, 1.0f, 0.4f, 0.0f, true, glm::vec3(float(kRho))), wall}, {});
+}
+
+// Its 0.1 m patches, and each one's view of the surfaces by the CPU hemicube at 64.
+struct BackFaceCase {
+    Scene scene = plateBesideTheBackOfAWall();
+    PatchMesh mesh;
+    HemicubeSettings hemicube;
     std::vector<double> view;
-    (void)HemicubeCpu(mesh, h).formFactorMatrix(&view);
-    const SkyLight rows = skyLightFromView(mesh, SkyOptions{kSky}, view);
+    BackFaceCase() {
+        MeshingOptions m;
+        m.patchSize = 0.1f;
+        mesh = meshScene(scene, m);
+        hemicube.resolution = 64;
+        (void)HemicubeCpu(mesh, hemicube).formFactorMatrix(&view);
+    }
+};
+
+TEST(Sky, TheBackOfAOneSidedWallHidesTheSkyInTheRowsAsInTheRays) {
+    const BackFaceCase c;
+    const Scene& scene = c.scene;
+    const PatchMesh& mesh = c.mesh;
+    const SkyLight rows = skyLightFromView(mesh, SkyOptions{kSky}, c.view);
     SkyOptions many{kSky};
     many.directionsPerSide = 16;
     const SkyLight rays = computeSkyLight(scene, mesh, many);
@@ -236,6 +249,52 @@ TEST(Sky, TheBackOfAOneSidedWallHidesTheSkyInTheRowsAsInTheRays) {
     std::printf("the plate's F_sky: rows %.4f, rays %.4f\n", a / area, b / area);
     EXPECT_LT(a / area, 0.9) << "the wall's back counted as sky";
     EXPECT_NEAR(a / b, 1.0, 0.01);
+}
+
+// The device's hemicubes, both rasterizers: a back face's cells are kept apart from the sky
+// (shared::kHemicubeBackFace) and summed per hemicube (HemicubeGpu::backFaceView), so each patch's
+// view of the surfaces, row sum plus that, is the CPU hemicube's (the same cells: within 1e-6, the
+// fixed point's rounding); and every device solver lights the plate as the CPU's does (within
+// 1e-4 of its B; the plate's F_sky is 0.677, and with the back counted as sky it reads 1, so its
+// first shot was 48 % too bright before).
+TEST(Sky, TheDeviceRowsCountTheBackOfAOneSidedWallAsASurface) {
+    const BackFaceCase c;
+    const Scene& scene = c.scene;
+    const PatchMesh& mesh = c.mesh;
+    const std::vector<double>& cpuView = c.view;
+    HemicubeSettings h = c.hemicube;
+    vk::Context context(test::validatedContext());
+    for (const HemicubeRaster raster : {HemicubeRaster::compute, HemicubeRaster::raster}) {
+        h.raster = raster;
+        HemicubeGpu gpu(context, mesh, h);
+        const std::vector<float> F = gpu.formFactorMatrix();
+        double worst = 0.0, back = 0.0;
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            double sum = 0.0;
+            for (size_t j = 0; j < mesh.size(); ++j) sum += F[i * mesh.size() + j];
+            worst = std::max(worst, std::fabs(sum + gpu.backFaceView()[i] - cpuView[i]));
+            back = std::max(back, gpu.backFaceView()[i]);
+        }
+        std::printf("%s: largest back-face view %.4f, worst |device view - CPU view| %.2e\n",
+                    raster == HemicubeRaster::compute ? "compute" : "raster", back, worst);
+        EXPECT_GT(back, 0.1);
+        EXPECT_LT(worst, 1e-6);
+    }
+    EXPECT_EQ(context.validationErrors(), 0u);
+    const auto solved = solveEverywhere(scene, mesh, 64, {Solver::progressive, Solver::jacobi, Solver::gaussSeidel});
+    for (size_t k = 0; k + 1 < solved.size(); k += 2) {
+        const auto& [cpuName, cpu] = solved[k];
+        const auto& [gpuName, gpuB] = solved[k + 1];
+        double worst = 0.0, plate = 0.0;
+        for (size_t i = 0; i < mesh.size(); ++i)
+            if (mesh.patches[i].normal.y > 0.99f) {
+                worst = std::max(worst, std::fabs(gpuB[i].x - cpu[i].x) / cpu[i].x);
+                plate = std::max(plate, cpu[i].x);
+            }
+        std::printf("%s against %s: the plate's B within %.2e (brightest %.4f)\n", gpuName.c_str(), cpuName.c_str(), worst,
+                    plate);
+        EXPECT_LT(worst, 1e-4) << gpuName;
+    }
 }
 
 // --direct pixel's sky rays stop at the mirror, so the sky the plate sees in it must stay in the

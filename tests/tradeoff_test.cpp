@@ -43,21 +43,22 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     for (size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
     for (const char* name : {"scene", "group", "device", "solver", "precision", "patches", "hemicube", "tolerance",
                              "seconds", "mre", "rel_rmse", "rel_rmse_corrected", "ref_noise_rel_rmse", "mean_ratio",
-                             "pareto", "direct", "light_samples", "spp"})
+                             "pareto", "direct", "light_samples", "spp", "refine_spp"})
         ASSERT_TRUE(column.count(name)) << name;
     std::vector<std::vector<std::string>> rows;
     while (std::getline(in, line)) {
         rows.push_back(split(line));
         ASSERT_EQ(rows.back().size(), header.size()) << line;
     }
-    // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row, two --direct pixel rows
-    ASSERT_EQ(rows.size(), 10u);
+    // 2 x 2 grid, an adaptive row, a Jacobi row, a tolerance row, a GPU row, three --direct pixel rows
+    // (the last with --refine-spp 8)
+    ASSERT_EQ(rows.size(), 11u);
     // A cached reference is reused: a second run finds it (and is quicker, not checked).
     EXPECT_TRUE(std::filesystem::exists(dir / "cache" / "cornell_box_32x32_64spp_area.exr"));
     auto value = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column[name]]); };
     size_t onFront = 0;
     double coarse = -1.0, fine = -1.0, coarsePixel = -1.0, coarsePatch = -1.0;
-    size_t directRows = 0;
+    size_t directRows = 0, refinedRows = 0;
     for (const auto& row : rows) {
         for (const char* name : {"seconds", "mre", "rel_rmse", "rel_rmse_corrected"}) {
             EXPECT_TRUE(std::isfinite(value(row, name))) << name;
@@ -74,6 +75,9 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
             ++directRows;
             EXPECT_EQ(row[column["light_samples"]], "4");
             if (row[column["spp"]] == "1") coarsePixel = value(row, "rel_rmse_corrected");
+            refinedRows += row[column["refine_spp"]] == "8";
+        } else {
+            EXPECT_EQ(row[column["refine_spp"]], "0");
         }
         if (row[column["group"]] == "grid" && row[column["hemicube"]] == "16" && row[column["max_patches"]] == "60")
             coarsePatch = value(row, "rel_rmse_corrected");
@@ -89,7 +93,8 @@ TEST(Tradeoff, QuickRunWritesTheStudy) {
     EXPECT_LT(fine, 0.8 * coarse);
     // The direct light by shadow rays on the same 60 patches and hemicube 16: no longer smeared over
     // the coarse patches; measured 0.53 -> 0.29.
-    EXPECT_EQ(directRows, 2u);
+    EXPECT_EQ(directRows, 3u);
+    EXPECT_EQ(refinedRows, 1u);
     ASSERT_GE(coarsePixel, 0.0);
     ASSERT_GE(coarsePatch, 0.0);
     EXPECT_LT(coarsePixel, 0.8 * coarsePatch);

@@ -63,6 +63,7 @@ struct Config {
     bool directPixel = false;
     uint32_t lightSamples = TraceOptions::kDefaultLightSamples;
     uint32_t spp = 1;
+    uint32_t refine = 0;  // --refine-spp (render/adaptive_samples.h); 0: none
 };
 
 struct Row {
@@ -121,6 +122,7 @@ Measured runPipeline(vk::Context& context, const Scene& scene, const Camera& cam
     image.rayPass = c.directPixel ||
                     std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& x) { return x.specular(); });
     image.spp = c.spp;
+    image.refine = {c.refine, kDefaultRefineContrast};
     image.lightSamples = c.lightSamples;
     image.sky = s.sky.radiance;
     image.hemicube = c.hemicube;
@@ -182,15 +184,16 @@ std::vector<Config> sweep(bool quick, bool gpu) {
     };
     // The rows with luz render's --direct pixel image: light samples per pixel and subpixel samples.
     // The presets' rows (as applyQualityPreset sets them, solver, light samples and spp default).
-    auto direct = [&](uint32_t patches, uint32_t hemicube, uint32_t lightSamples, uint32_t spp) {
+    auto direct = [&](uint32_t patches, uint32_t hemicube, uint32_t lightSamples, uint32_t spp, uint32_t refine = 0) {
         Config c;
         c.group = "direct", c.maxPatches = patches, c.hemicube = hemicube;
-        c.directPixel = true, c.lightSamples = lightSamples, c.spp = spp;
+        c.directPixel = true, c.lightSamples = lightSamples, c.spp = spp, c.refine = refine;
         for (auto [q, name] : {std::pair{Quality::draft, "draft"}, {Quality::standard, "default"}, {Quality::high, "high"}}) {
             RenderOptions r;
             r.quality = q;
             applyQualityPreset(r);
-            if (r.maxPatches == patches && r.hemicube == hemicube && r.lightSamples == lightSamples && r.spp == spp)
+            if (r.maxPatches == patches && r.hemicube == hemicube && r.lightSamples == lightSamples && r.spp == spp &&
+                r.refineSpp.value_or(0) == refine)
                 c.preset = name;
         }
         out.push_back(c);
@@ -208,6 +211,7 @@ std::vector<Config> sweep(bool quick, bool gpu) {
         if (gpu) add("precision", 60, 16, Solver::jacobi, 1e-3, true, false);
         direct(60, 16, 4, 1);
         direct(60, 16, 4, 2);
+        direct(60, 16, 4, 2, 8);
         return out;
     }
     // Patch count x hemicube resolution, progressive refinement on the CPU (luz render's default
@@ -247,6 +251,12 @@ std::vector<Config> sweep(bool quick, bool gpu) {
     direct(500, 64, 16, 4);
     direct(8000, 128, 16, 4);
     direct(8000, 128, 64, 4);
+    // Adaptive samples (--refine-spp, the presets' 32 since 2026-12-25): the pixels whose samples
+    // disagree, and their neighbours, sampled again at 16 or 32 new points.
+    for (uint32_t refine : {16u, 32u}) direct(2000, 128, 16, 4, refine);
+    direct(2000, 128, 64, 4, 32);
+    direct(500, 64, 16, 4, 32);
+    direct(8000, 128, 64, 4, 32);
     // float vs double: the GPU solvers (lavapipe here); the CPU solvers are double only.
     if (gpu) {
         for (bool f64 : {false, true}) {
@@ -285,11 +295,11 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
         out << "scene,group,preset,device,solver,precision,max_patches,patches,hemicube,tolerance,iterations,converged,"
                "runs,cpu_seconds,seconds,form_factor_seconds,solve_seconds,image_seconds,mre,rel_rmse,rel_rmse_corrected,"
                "ref_noise_rel_rmse,ref_noise_mre,mean_ratio,patch_error_max,pareto,subdivide_threshold,elements,direct,"
-               "light_samples,spp\n";
+               "light_samples,spp,refine_spp\n";
         for (const Row& r : rows) {
             const ImageError& e = r.error;
             out << strf("%s,%s,%s,%s,%s,%s,%u,%zu,%u,%g,%u,%d,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%g,%zu,"
-                        "%s,%u,%u\n",
+                        "%s,%u,%u,%u\n",
                         r.scene.c_str(), r.config.group.c_str(), r.config.preset.c_str(),
                         csvField(r.config.gpu ? device : "cpu").c_str(), solverName(r.config.solver),
                         !r.config.gpu || r.config.f64 ? "double" : "float",  // the CPU solvers are double
@@ -299,7 +309,7 @@ void writeCsv(const std::filesystem::path& path, const std::vector<Row>& rows, c
                         e.referenceMean > 0 ? e.referenceNoiseRmse / e.referenceMean : 0.0, e.referenceNoiseMre, e.meanRatio,
                         r.patchErrorMax >= 0 ? strf("%.3g", r.patchErrorMax).c_str() : "", r.pareto ? 1 : 0,
                         r.config.threshold, r.elements, r.config.directPixel ? "pixel" : "patch",
-                        r.config.directPixel ? r.config.lightSamples : 0u, r.config.spp);
+                        r.config.directPixel ? r.config.lightSamples : 0u, r.config.spp, r.config.refine);
         }
         if (!out) throw std::runtime_error("write failed");
     });
@@ -328,8 +338,8 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
     std::vector<Row> rows;
     const auto start = Clock::now();
     std::printf("| scene | group | preset | device | solver | precision | patches | elements | hemicube | tolerance | direct | light "
-                "samples | spp | CPU s | wall s | MRE | rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | mean ratio "
-                "|\n|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+                "samples | spp | refine | CPU s | wall s | MRE | rel. RMSE (noise-corrected) | reference noise (rel. RMSE) | "
+                "mean ratio |\n|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& scenePath : o.scenes) {
         const Scene scene = loadScene(scenePath);
         const Camera camera = chooseCamera(scene, "");
@@ -387,17 +397,18 @@ int runTradeoffBench(const TradeoffOptions& optionsIn) {
                 const std::string name = strf("%s_%zu_%s_%u_%u_%g%s%s", row.scene.c_str(), rows.size(), solverName(c.solver),
                                               c.maxPatches, c.hemicube, c.tolerance, c.gpu ? (c.f64 ? "_gpu64" : "_gpu32") : "",
                                               c.threshold > 0 ? strf("_t%g", c.threshold).c_str() : "") +
-                                         (c.directPixel ? strf("_pixel%u_spp%u", c.lightSamples, c.spp) : std::string());
+                                         (c.directPixel ? strf("_pixel%u_spp%u", c.lightSamples, c.spp) : std::string()) +
+                                         (c.refine ? strf("_r%u", c.refine) : std::string());
                 writePng(o.dumpDir / (name + ".png"), width, height, toneMapSrgb8(m.image, exposure));
                 writePng(o.dumpDir / (name + "_diff.png"), width, height, toneMapSrgb8(diff, exposure));
                 if (rows.size() == first) writePng(o.dumpDir / (row.scene + "_reference.png"), width, height, toneMapSrgb8(ref.radiance, exposure));
             }
             rows.push_back(row);
-            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %zu | %u | %g | %s | %s | %u | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n",
+            std::printf("| %s | %s | %s | %s | %s | %s | %zu | %zu | %u | %g | %s | %s | %u | %u | %.3f | %.3f | %.4f | %.4f | %.4f | %.4f |\n",
                         row.scene.c_str(), c.group.c_str(), c.preset.c_str(), c.gpu ? "gpu" : "cpu", solverName(c.solver),
                         !c.gpu || c.f64 ? "double" : "float", row.patches, row.elements, c.hemicube, c.tolerance,
                         c.directPixel ? "pixel" : "patch", c.directPixel ? std::to_string(c.lightSamples).c_str() : "-", c.spp,
-                        row.cpuSeconds, row.seconds,
+                        c.refine, row.cpuSeconds, row.seconds,
                         row.error.meanRelativeError, row.error.relativeNoiseCorrectedRmse,
                         row.error.referenceNoiseRmse / std::max(row.error.referenceMean, 1e-30), row.error.meanRatio);
             std::fflush(stdout);

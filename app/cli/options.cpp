@@ -155,7 +155,7 @@ options:
                                as an --spp sample (default 32; 0: none)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
                                high 8000 / 128 with 64 light samples (else 16), all --spp 4
-                               (cost and accuracy: docs/tradeoff.md)
+                               --refine-spp 32 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
   --sky L                      a scene with no emitter and no punctual light is lit by a uniform
                                sky of radiance L (default 1; 0: no sky, the image is black)

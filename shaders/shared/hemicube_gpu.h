@@ -14,6 +14,11 @@ LUZ_NAMESPACE_BEGIN
 
 // Item value of a cell that sees nothing or a back face.
 const uint kHemicubeNoPatch = 0xFFFFFFFFu;
+// The item of a one-sided surface seen from behind: no patch, but a surface (it absorbs; the sky
+// is not seen through it, as the CPU hemicube's surfaceView counts it). The reduction adds its
+// cells into the hemicube's back-face view, stored after the batch's rows: rows[hemicubes x
+// patches + h] (kHemicubeRowsBinding, kHemicubeVisRowsBinding).
+const uint kHemicubeBackFace = 0xFFFFFFFEu;
 
 // Delta form factors are summed as 32-bit fixed point with this many fraction bits: integer
 // atomics are associative, so the sums are bitwise reproducible. The host rounds the normalised
@@ -123,7 +128,7 @@ struct HemicubeSetup {
     vec4 box;                        // face coordinates (a0, b0, a1, b1)
     vec4 edge[kHemicubeMaxEdges];    // xyz: the CPU's edge function coefficients
     vec4 depth;                      // xyz: the CPU's inverse-depth coefficients
-    uvec4 info;                      // x: item (patch, or kHemicubeNoPatch for a back face);
+    uvec4 info;                      // x: item (patch, or kHemicubeBackFace for a back face);
                                      // y: edge count | inclusive edge k at bit 8 + k;
                                      // z, w (compute rasterizer): the cells whose centres lie in
                                      // the box, i0 | i1 << 16 and j0 | j1 << 16 (face cells)

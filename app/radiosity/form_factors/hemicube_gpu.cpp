@@ -213,7 +213,10 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     const std::vector<uint32_t> delta = fixedDeltaFormFactors(cpu);
     delta_ = vk::Buffer::hostVisible(context, delta.size() * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     delta_.upload(std::span<const uint32_t>(delta));
-    const VkDeviceSize rowBytes = std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * mesh.size() * sizeof(uint32_t));
+    // The batch's rows, then each hemicube's back-face view (shared/hemicube_gpu.h, kHemicubeBackFace).
+    const VkDeviceSize rowBytes = std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * (mesh.size() + 1) * sizeof(uint32_t));
+    backView_.assign(mesh.size(), 0.0);
+    backReadback_ = vk::Buffer::hostVisible(context, VkDeviceSize(batch_) * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     rows_ = vk::Buffer(context, rowBytes,
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -346,6 +349,7 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     recordPasses(cmd, count, false, true);
     const VkBufferCopy copy{0, matrix ? VkDeviceSize(firstPatch) * mesh_.size() * sizeof(uint32_t) : 0, rowBytes};
     vkCmdCopyBuffer(cmd, rows_.handle(), matrix ? matrix->handle() : readback_.handle(), 1, &copy);
+    recordBackViewCopy(cmd, count);
     if (visibility_) {  // the raster pass's list lengths (the pass's last barrier covers them)
         const VkBufferCopy argsCopy{0, 0, visibility_->rasterArgs().size()};
         vkCmdCopyBuffer(cmd, visibility_->rasterArgs().handle(), drawsReadback_.handle(), 1, &argsCopy);
@@ -362,6 +366,14 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     else
         vk::bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+}
+
+void HemicubeGpu::recordBackViewCopy(VkCommandBuffer cmd, uint32_t count) {
+    // After recordPasses' last barrier (rows_: shader writes before transfer reads).
+    const VkBufferCopy copy{VkDeviceSize(count) * mesh_.size() * sizeof(uint32_t), 0, VkDeviceSize(count) * sizeof(uint32_t)};
+    vkCmdCopyBuffer(cmd, rows_.handle(), backReadback_.handle(), 1, &copy);
+    vk::bufferBarrier(cmd, backReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
@@ -386,7 +398,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     vk::bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
-    vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes, 0);
+    vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes + VkDeviceSize(count) * sizeof(uint32_t), 0);  // and the back-face views
     if (visibility_) {  // the compute rasterizer: its own setup, raster and reduction passes
         visibility_->record(cmd, count, coverage, nearPlane_, indirect, timed ? &timer_ : nullptr);
         return;
@@ -520,6 +532,8 @@ void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const v
             float* out = rows + size_t(done) * patches;
             for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
         }
+        const uint32_t* back = static_cast<const uint32_t*>(backReadback_.mapped());
+        for (uint32_t h = 0; h < batch; ++h) backView_[firstPatch + done + h] = double(back[h]) * unit;
         done += batch;
     }
 }

@@ -103,6 +103,12 @@ public:
     // listed). Reads the cache back (4 N^2 bytes). Throws luz::Error without the cache.
     std::vector<double> cachedRowSums();
 
+    // Per patch, the part of its hemicube that sees the back of a one-sided surface (a surface that
+    // hides the sky but is no patch: shared::kHemicubeBackFace), for the hemicubes made so far by
+    // formFactorRows(first, count), formFactorMatrix*, and fillShooterCache (0 for the others).
+    // Its row sum plus this is the patch's view of the surfaces, as HemicubeCpu's surfaceView.
+    std::span<const double> backFaceView() const { return backView_; }
+
     // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).
     uint64_t shooterHemicubes();
@@ -155,7 +161,13 @@ private:
     vk::Buffer draws_;     // VkDrawIndexedIndirectCommand per (hemicube, face) of a batch
     vk::Buffer indices_;   // one quad (4 vertices, 6 indices) per patch
     vk::Buffer delta_;     // fixed-point delta form factors, CPU cell order
-    vk::Buffer rows_;      // batch x patches fixed-point sums (device)
+    // The back-face views of the batch just made (rows_ after its rows) into backReadback_, and its
+    // barrier for the host.
+    void recordBackViewCopy(VkCommandBuffer cmd, uint32_t count);
+
+    vk::Buffer rows_;      // batch x patches fixed-point sums (device), then batch back-face views
+    vk::Buffer backReadback_;  // host copy of a batch's back-face views
+    std::vector<double> backView_;  // per patch (backFaceView)
     vk::Buffer readback_;  // host copy of rows_
     vk::Buffer drawsReadback_;  // host copy of draws_ (for the triangle count)
     vk::Buffer coverage_;  // per patch: fixed-point cells covered before the depth test (shooter mode)

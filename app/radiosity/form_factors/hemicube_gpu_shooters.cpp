@@ -1,6 +1,7 @@
 // GPU hemicube form factors for progressive shooting: the shooters' rows made on the device on
 // demand (one hemicube per shot, RowSource) or all at once into the device row cache.
 #include "radiosity/form_factors/hemicube_gpu.h"
+#include <cmath>
 
 #include "core/error.h"
 #include "core/strings.h"
@@ -166,9 +167,14 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
                           VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
             vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
+            recordBackViewCopy(cmd, count);
             vk::computeBarrier(cmd);
         });
         ++submissions_;
+        const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+        const uint32_t* back = static_cast<const uint32_t*>(backReadback_.mapped());
+        for (uint32_t h = 0; h < count; ++h)
+            if (views[done + h].rotationSeed < backView_.size()) backView_[views[done + h].rotationSeed] = double(back[h]) * unit;
         const auto scopes = timer_.read();
         if (scopes.size() == 3) {
             stageTimes_.setupMs += scopes[0].milliseconds;

@@ -21,6 +21,14 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Each patch's view of the surfaces for the sky (sky_light.h): its row sum and the cells that saw
+// the back of a one-sided surface, which hides the sky as the CPU hemicube's surfaceView counts it.
+std::vector<double> withBackFaces(std::vector<double> sums, const HemicubeGpu& hemicube) {
+    const std::span<const double> back = hemicube.backFaceView();
+    for (size_t i = 0; i < sums.size() && i < back.size(); ++i) sums[i] += back[i];
+    return sums;
+}
+
 }  // namespace
 
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
@@ -103,7 +111,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
                        secondsSince(filling)));
         // Under a sky, each patch's view of the surfaces from its cached row (sky_light.h says why).
         std::vector<double> view;
-        if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = hemicube.cachedRowSums();
+        if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = withBackFaces(hemicube.cachedRowSums(), hemicube);
         // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, view);
@@ -128,8 +136,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const vk::Buffer F = hemicube.formFactorMatrixOnDevice(&sums);
         s.formFactorSeconds = secondsSince(t0);
         s.matrixBytes = bytes;
-        const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, sums);
+        const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight,
+                                                          settings.sky, &s.sky, withBackFaces(sums, hemicube));
         s.bound = solutionBound(problem, settings);
         s.emission = problem.emission;  // --direct pixel takes the first shots out of it
         s.mirroredShot = problem.mirroredShot;
@@ -146,7 +154,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     s.formFactorSeconds = secondsSince(t0);
     s.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
-                                                      &s.sky, rowSums(F.values, n));
+                                                      &s.sky, withBackFaces(rowSums(F.values, n), hemicube));
     s.bound = solutionBound(problem, settings);
     s.emission = problem.emission;
     s.mirroredShot = problem.mirroredShot;
