@@ -42,9 +42,11 @@ constexpr float kEdgeX = 0.013f;         // the edge's x at y = 0, metres (an ar
 constexpr float kEdgeSlope = 1.0f / 32;  // its x moves 1/32 m per metre of y: 1/32 pixel per row
 
 // A camera-facing emitter (L_e = 1, black: it reflects nothing) right of the line
-// x = kEdgeX + kEdgeSlope y; nothing else, so the rest of the image is black.
-std::filesystem::path edgeScene() {
-    const auto path = test::scratchDir("antialias_edge_scene") / "edge.gltf";
+// x = kEdgeX + kEdgeSlope y; nothing else, so the rest of the image is black. veiled: behind a
+// one-sided plate that faces away from the camera (at z = 1, over the whole view), which the
+// raster pass culls, so the image is the same.
+std::filesystem::path edgeScene(bool veiled = false) {
+    const auto path = test::scratchDir(veiled ? "antialias_edge_scene_veiled" : "antialias_edge_scene") / "edge.gltf";
     test::GltfMesh quad;
     const auto edge = [](float y) { return kEdgeX + kEdgeSlope * y; };
     quad.positions = {{edge(-3.0f), -3.0f, 0.0f}, {3.0f, -3.0f, 0.0f}, {3.0f, 3.0f, 0.0f}, {edge(3.0f), 3.0f, 0.0f}};
@@ -55,7 +57,15 @@ std::filesystem::path edgeScene() {
     camera.eye = {0.0f, 0.0f, kDistance};
     camera.target = {0.0f, 0.0f, 0.0f};
     camera.yfov = kYfov;
-    test::writeFile(path, test::gltfScene({quad}, camera));
+    std::vector<test::GltfMesh> meshes{quad};
+    if (veiled) {
+        test::GltfMesh veil;
+        veil.positions = {{-3.0f, -3.0f, 1.0f}, {-3.0f, 3.0f, 1.0f}, {3.0f, 3.0f, 1.0f}, {3.0f, -3.0f, 1.0f}};
+        veil.indices = {0, 1, 2, 0, 2, 3};  // clockwise seen from +z: it faces -z, away from the camera
+        veil.baseColor = glm::vec3(0.5f);
+        meshes.push_back(veil);
+    }
+    test::writeFile(path, test::gltfScene(meshes, camera));
     return path;
 }
 
@@ -154,15 +164,18 @@ TEST(Antialias, StraightEdgeReadsItsCoveredFraction) {
 // covered and an uncovered sample: those pixels (1/8 + 2s < c < 7/8 - 2s) must be refined and
 // within the bound; with --refine-spp 0 some of them are off by more. Only pixels the edge touches
 // and their neighbours are refined (nothing else in the image differs), and away from it nothing
-// changes (a refined neighbour's 32 samples all see what its 4 did).
+// changes (a refined neighbour's 32 samples all see what its 4 did). The same behind a plate that
+// faces away from the camera: the raster pass culls it, and so must the CPU twin's primary rays
+// (before, they stopped at its back, black, and the refined pixels went dark).
 TEST(Antialias, RefinedEdgePixelsReadTheirCoveredFraction) {
     const double bound = kEdgeSlope + 1.0 / (2.0 * 32) + 1e-4;
     const ImageRGB plain = renderEdge("edge4_plain", "--spp 4 --refine-spp 0 --device cpu");
     ASSERT_EQ(plain.width, kSide);
-    for (const std::string device : {"cpu", "gpu"}) {
-        const test::Rendered r = test::renderWithStats(edgeScene().string(), "antialias_edge4_" + device,
+    for (const std::string device : {"cpu", "gpu", "cpu veiled"}) {
+        const bool veiled = device == "cpu veiled";
+        const test::Rendered r = test::renderWithStats(edgeScene(veiled).string(), "antialias_edge4_" + device.substr(0, 3),
                                                        "--width 64 --height 64 --max-patches 50 --hemicube 32 --spp 4 "
-                                                       "--device " + device);
+                                                       "--device " + device.substr(0, 3));
         ASSERT_EQ(r.image.width, kSide) << device;
         double worst = 0.0, worstPlain = 0.0, far = 0.0;
         size_t mustRefine = 0, touched = 0;

@@ -217,14 +217,33 @@ glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector
 }
 
 glm::vec3 WhittedTracer::traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats,
-                                      std::vector<TraceSegment>* path, uint32_t pixel, LightShare share) const {
+                                      std::vector<TraceSegment>* path, uint32_t pixel, LightShare share,
+                                      bool* seesEmitter) const {
     std::vector<Pending> stack;
     stack.reserve(std::min(options_.maxDepth, 64u) + 2);
     TraceStats local;
     ++local.primaryRays;
-    const glm::vec3 radiance = trace(primary, stack, local, path, nullptr, &firstHit, pixel, share);
+    const glm::vec3 radiance = trace(primary, stack, local, path, seesEmitter, &firstHit, pixel, share);
     if (stats) *stats += local;
     return radiance;
+}
+
+RayHit WhittedTracer::firstFrontHit(const Ray& primary, uint64_t& casts, TraceStats* stats) const {
+    Ray ray = primary;
+    RayCounters counters;
+    RayHit hit;
+    for (int layer = 0; layer < 64; ++layer) {  // bounded: a stack of coincident back faces ends it
+        ++casts;
+        hit = caster_.closestHit(ray, counters);
+        if (!hit.hit()) break;
+        const glm::vec3 ng = triangleNormal(scene_.triangles.corner(hit.triangle, 0), scene_.triangles.corner(hit.triangle, 1),
+                                            scene_.triangles.corner(hit.triangle, 2));
+        if (glm::dot(ng, primary.dir) < 0.0f) break;  // faces the ray: what the raster pass draws
+        ray.tMin = std::max(hit.t * (1.0f + 1e-6f), std::nextafter(hit.t, kRayInfinity));
+        hit = RayHit{};
+    }
+    if (stats) stats->boxTests += counters.boxTests, stats->triangleTests += counters.triangleTests;
+    return hit;
 }
 
 ImageRGB WhittedTracer::traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats) const {

@@ -99,7 +99,12 @@ public:
     // (only in primaryRays); every ray after it is. share: which part of the pixel's one set of
     // light samples this subpixel sample draws (--spp; every slot passes the same pixel).
     glm::vec3 traceFromHit(const Ray& primary, const RayHit& firstHit, TraceStats* stats = nullptr,
-                           std::vector<TraceSegment>* path = nullptr, uint32_t pixel = 0, LightShare share = {}) const;
+                           std::vector<TraceSegment>* path = nullptr, uint32_t pixel = 0, LightShare share = {},
+                           bool* seesEmitter = nullptr) const;
+    // The raster pass's first hit along a primary ray: the nearest triangle that faces the ray (the
+    // raster pass culls back faces; a doubleSided surface's twin is its back), or a miss. casts:
+    // added to with the rays it cast (one, and one more past each back face).
+    RayHit firstFrontHit(const Ray& primary, uint64_t& casts, TraceStats* stats = nullptr) const;
     // One primary ray per pixel centre, rows in parallel (TBB); the image does not depend on the
     // thread count. emitterMask marks pixels whose primary ray hits the front of an emitter.
     ImageRGB traceImage(const Camera& camera, uint32_t width, uint32_t height, TraceStats* stats = nullptr) const;

@@ -79,6 +79,7 @@ RefineStats refinePixelsByRays(const WhittedTracer& tracer, const Camera& camera
     constexpr size_t kChunk = 64;  // pixels per task; each task's counts kept apart, summed in order
     const size_t chunks = (pixels.size() + kChunk - 1) / kChunk;
     std::vector<TraceStats> chunkStats(chunks);
+    std::vector<uint64_t> chunkCasts(chunks, 0);
     tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
         for (size_t k = c * kChunk; k < std::min(pixels.size(), (c + 1) * kChunk); ++k) {
             const uint32_t p = pixels[k], x = p % image.width, y = p / image.width;
@@ -86,18 +87,19 @@ RefineStats refinePixelsByRays(const WhittedTracer& tracer, const Camera& camera
             bool emitter = false;
             for (const PixelSample& s : samples) {
                 const Ray ray = primaryRay(camera, image.width, image.height, float(x) + s.offset.x, float(y) + s.offset.y);
+                // The first hit as the raster pass draws it (back faces culled), then its tree as
+                // the ray pass traces it from the visibility buffer.
+                const RayHit first = tracer.firstFrontHit(ray, chunkCasts[c], &chunkStats[c]);
                 bool sees = false;
-                sum += tracer.traceRay(ray, &chunkStats[c], nullptr, directSeedBase(s, imagePixels) + p,
-                                       LightShare{directSlot(s), directSlots(s)}, &sees);
+                sum += tracer.traceFromHit(ray, first, &chunkStats[c], nullptr, directSeedBase(s, imagePixels) + p,
+                                           LightShare{directSlot(s), directSlots(s)}, &sees);
                 emitter = emitter || sees;
             }
             image.set(x, y, sum * (1.0f / float(samples.size())));
             if (emitter) image.emitterMask[p] = 1;
         }
     });
-    for (const TraceStats& s : chunkStats) out.trace += s;
-    out.primaryRays = uint64_t(pixels.size()) * samples.size();
-    out.trace.rays -= std::min(out.trace.rays, out.primaryRays);
+    for (size_t c = 0; c < chunks; ++c) out.trace += chunkStats[c], out.primaryRays += chunkCasts[c];
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.trace.traceSeconds = out.seconds;
     return out;

@@ -16,7 +16,7 @@
 //
 // On the CPU the new samples are primary rays through the ray pass's BVH at the refined pixels only
 // (with --direct pixel the ray pass shades every visible pixel; the raster pass gives only the first
-// hit, which a primary ray finds the same). On the device the raster and ray passes run over the
+// hit, which a primary ray finds the same, back faces passed through as the raster pass culls them). On the device the raster and ray passes run over the
 // whole image at the N new points, and the refined pixels take theirs: a GPU's raster pass costs
 // little next to lavapipe's.
 #pragma once
@@ -58,7 +58,7 @@ struct RefineStats {
     // The trees' rays and shadow rays (TraceStats::rays without the first hits, which the device takes
     // from its raster pass as every sample's are: so "rays" counts the same on both).
     TraceStats trace;
-    uint64_t primaryRays = 0;  // the CPU twin's first hits, cast through the BVH
+    uint64_t primaryRays = 0;  // the CPU twin's first hits, cast through the BVH (and past back faces)
     double seconds = 0.0;
 };
 
