@@ -163,10 +163,10 @@ TEST(Antialias, StraightEdgeReadsItsCoveredFraction) {
 // 1/8 ... 7/8, so every pixel the edge crosses between s + 1/8 and 7/8 - s of its width has a
 // covered and an uncovered sample: those pixels (1/8 + 2s < c < 7/8 - 2s) must be refined and
 // within the bound; with --refine-spp 0 some of them are off by more. Only pixels the edge touches
-// and their neighbours are refined (nothing else in the image differs), and away from it nothing
-// changes (a refined neighbour's 32 samples all see what its 4 did). The same behind a plate that
-// faces away from the camera: the raster pass culls it, and so must the CPU twin's primary rays
-// (before, they stopped at its back, black, and the refined pixels went dark).
+// and the neighbours whose means differ are refined (nothing else in the image differs), and away
+// from it nothing changes (a refined neighbour's 32 samples all see what its 4 did). The same
+// behind a plate that faces away from the camera: the raster pass culls it, and so must the CPU
+// twin's primary rays (before, they stopped at its back, black, and the refined pixels went dark).
 TEST(Antialias, RefinedEdgePixelsReadTheirCoveredFraction) {
     const double bound = kEdgeSlope + 1.0 / (2.0 * 32) + 1e-4;
     const ImageRGB plain = renderEdge("edge4_plain", "--spp 4 --refine-spp 0 --device cpu");

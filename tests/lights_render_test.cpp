@@ -273,8 +273,8 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     // part is 0: every pixel is the mean of the closed form at its --spp 4 Hammersley points
     // (render/raster/subpixel.h) within float rounding (tolerance 1e-4 of the foot's value, as the
     // reference's). The patch image above misses it by 1 % at the foot. With --refine-spp 32 (the
-    // default) the pixels whose four values differ by more than the contrast, and their neighbours,
-    // are instead the mean at the 32 refinement points: the decision recomputed here from the closed
+    // default) the pixels whose four values differ by more than the contrast, and the neighbours
+    // whose means differ by as much, are instead the mean at the 32 refinement points: the decision recomputed here from the closed
     // form must pick the pixels luz picked (their count) and give every pixel's value.
     const auto meanAt = [&](const std::vector<PixelSample>& at, std::vector<double>& out, SampleRange* range) {
         out.assign(exact.size(), 0.0);
@@ -293,7 +293,10 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     std::vector<double> sampled, again;
     meanAt(subpixelSamples(4), sampled, &range);
     meanAt(refinementSamples(32), again, nullptr);
-    const std::vector<uint32_t> chosen = withNeighbours(pixelsToRefine(range, kDefaultRefineContrast), kSize, kSize);
+    ImageRGB meanImage(kSize, kSize);
+    for (size_t i = 0; i < sampled.size(); ++i) meanImage.set(uint32_t(i % kSize), uint32_t(i / kSize), glm::vec3(float(sampled[i])));
+    const std::vector<uint32_t> chosen =
+        withContrastingNeighbours(pixelsToRefine(range, kDefaultRefineContrast), meanImage, kDefaultRefineContrast);
     std::vector<double> refined = sampled;
     for (uint32_t p : chosen) refined[p] = again[p];
     for (const std::string refine : {"0", "32"})

@@ -45,16 +45,25 @@ std::vector<uint32_t> pixelsToRefine(const SampleRange& range, float contrast) {
     return out;
 }
 
-std::vector<uint32_t> withNeighbours(std::span<const uint32_t> pixels, uint32_t width, uint32_t height) {
-    std::vector<uint8_t> mark(size_t(width) * height, 0);
-    for (uint32_t p : pixels) {
-        const uint32_t x = p % width, y = p / width;
-        mark[p] = 1;
-        if (x > 0) mark[p - 1] = 1;
-        if (x + 1 < width) mark[p + 1] = 1;
-        if (y > 0) mark[p - width] = 1;
-        if (y + 1 < height) mark[p + width] = 1;
-    }
+std::vector<uint32_t> withContrastingNeighbours(std::span<const uint32_t> pixels, const ImageRGB& mean, float contrast) {
+    std::vector<uint8_t> mark(size_t(mean.width) * mean.height, 0);
+    for (uint32_t p : pixels) mark[p] = 1;
+    double total = 0.0;
+    for (float v : mean.rgb) total += std::isfinite(v) ? double(v) : 0.0;
+    const float floor = float(1e-6 * total / double(std::max<size_t>(mean.rgb.size(), 1)));
+    const auto differ = [&](size_t a, size_t b) {
+        for (size_t c = 0; c < 3; ++c) {
+            const float x = mean.rgb[3 * a + c], y = mean.rgb[3 * b + c];
+            if (!(std::fabs(x - y) <= std::max(contrast * (x + y), floor))) return true;
+        }
+        return false;
+    };
+    for (uint32_t y = 0; y < mean.height; ++y)
+        for (uint32_t x = 0; x < mean.width; ++x) {
+            const size_t p = size_t(y) * mean.width + x;
+            if (x + 1 < mean.width && differ(p, p + 1)) mark[p] = mark[p + 1] = 1;
+            if (y + 1 < mean.height && differ(p, p + mean.width)) mark[p] = mark[p + mean.width] = 1;
+        }
     std::vector<uint32_t> out;
     for (size_t p = 0; p < mark.size(); ++p)
         if (mark[p]) out.push_back(uint32_t(p));

@@ -14,11 +14,14 @@
 // Sampling Techniques for Image Synthesis"), which the benchmark's error against the reference
 // measures (docs/antialiasing.md).
 //
+// The pixels: those whose own samples differ, and both pixels of any pair of neighbours whose means
+// differ as much (an edge between their samples).
+//
 // On the CPU the new samples are primary rays through the ray pass's BVH at the refined pixels only
 // (with --direct pixel the ray pass shades every visible pixel; the raster pass gives only the first
-// hit, which a primary ray finds the same, back faces passed through as the raster pass culls them). On the device the raster and ray passes run over the
-// whole image at the N new points, and the refined pixels take theirs: a GPU's raster pass costs
-// little next to lavapipe's.
+// hit, which a primary ray finds the same, back faces passed through as the raster pass culls
+// them). On the device the raster pass runs over the whole image at the N new points and the ray
+// pass at the refined pixels: a GPU's raster pass costs little next to lavapipe's.
 #pragma once
 
 #include <cstdint>
@@ -44,10 +47,12 @@ struct SampleRange {
 // (max - min > contrast (max + min)), and by more than 1e-6 of the image's mean.
 std::vector<uint32_t> pixelsToRefine(const SampleRange& range, float contrast);
 
-// The pixels and their four neighbours (ascending): a feature between two pixels' samples, the
-// dark tail of a penumbra whose few light samples all missed the emitter, is found from the
-// neighbour that saw it.
-std::vector<uint32_t> withNeighbours(std::span<const uint32_t> pixels, uint32_t width, uint32_t height);
+// `pixels` and both pixels of every pair of 4-neighbours whose means (`mean`, the image of the
+// samples so far) differ by the same contrast (ascending): a feature between two pixels' samples
+// (an edge in the quarter-pixel gap between one pixel's last sample column and the next one's
+// first, the dark tail of a penumbra whose few light samples all missed the emitter) is found from
+// the neighbour that saw it.
+std::vector<uint32_t> withContrastingNeighbours(std::span<const uint32_t> pixels, const ImageRGB& mean, float contrast);
 
 // The N samples of a refined pixel: the N-point Hammersley set, seeded as the second set of
 // `--spp N` (directSeedBase: one image's pixels past the first set's).
