@@ -187,7 +187,8 @@ TEST(AdaptiveSamples, CpuAndGpuRefineTheSamePixelsAlike) {
 }
 
 // The decision: a pixel is refined exactly when a channel's samples differ by more than the
-// contrast (max - min > c (max + min)), and never on one sample; a NaN refines rather than hides.
+// contrast (max - min > c (max + min)), and never on one sample; a NaN refines rather than hides;
+// so are both pixels of a pair of neighbours whose means differ so.
 TEST(AdaptiveSamples, ThePixelsChosenAreThoseWhoseSamplesDiffer) {
     const auto image = [](std::initializer_list<float> values) {
         ImageRGB i(uint32_t(values.size()), 1);
@@ -203,6 +204,10 @@ TEST(AdaptiveSamples, ThePixelsChosenAreThoseWhoseSamplesDiffer) {
     // all contrast, but 1e-9 is under 1e-6 of the image's mean (float residue, not light).
     EXPECT_EQ(pixelsToRefine(range, 0.25f), (std::vector<uint32_t>{1, 3}));
     EXPECT_EQ(pixelsToRefine(range, 0.1f), (std::vector<uint32_t>{1, 3, 4}));
+    // Neighbours: both pixels of a pair whose means differ by the contrast join the chosen ones (a row
+    // 1, 1, 2, 2.1 and a chosen pixel 0: pixels 0, then 1 and 2; 2 and 3 agree).
+    EXPECT_EQ(withContrastingNeighbours(std::vector<uint32_t>{0}, image({1.0f, 1.0f, 2.0f, 2.1f}), 0.25f),
+              (std::vector<uint32_t>{0, 1, 2}));
     // The new samples are a second set: their seeds start one image past the first set's.
     for (const PixelSample& s : refinementSamples(8)) {
         EXPECT_EQ(directSeedBase(s, 100), 100u);

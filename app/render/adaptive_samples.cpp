@@ -9,6 +9,23 @@
 #include <tbb/parallel_for.h>
 
 namespace luz {
+namespace {
+
+// 1e-6 of the mean of `values` (the finite ones): float residue (a device's 1e-12 where the other
+// twin has 0) is no contrast, while a pixel 1e-3 as bright as the mean keeps its own.
+float contrastFloor(std::span<const float> values) {
+    double sum = 0.0;
+    for (float v : values) sum += std::isfinite(v) ? double(v) : 0.0;
+    return float(1e-6 * sum / double(std::max<size_t>(values.size(), 1)));
+}
+
+// Mitchell's test: b - a > contrast (a + b), and above the floor. Written so that an infinite range
+// (a NaN or infinite sample) differs.
+bool differ(float a, float b, float contrast, float floor) {
+    return !(std::fabs(b - a) <= std::max(contrast * (a + b), floor));
+}
+
+}  // namespace
 
 void SampleRange::add(const ImageRGB& image) {
     if (lo.size() != image.rgb.size()) reset(image.rgb.size() / 3);
@@ -27,42 +44,30 @@ void SampleRange::add(const ImageRGB& image) {
 std::vector<uint32_t> pixelsToRefine(const SampleRange& range, float contrast) {
     std::vector<uint32_t> out;
     if (range.count < 2) return out;  // one sample cannot disagree with itself
-    // A floor of 1e-6 of the image's mean value: float residue (a device's 1e-12 where the other
-    // twin has 0) is no contrast, while a pixel 1e-3 as bright as the mean keeps its own.
-    double mean = 0.0;
-    for (size_t i = 0; i < range.lo.size(); ++i)
-        if (std::isfinite(range.hi[i]) && std::isfinite(range.lo[i])) mean += 0.5 * (double(range.lo[i]) + range.hi[i]);
-    const float floor = float(1e-6 * mean / double(std::max<size_t>(range.lo.size(), 1)));
+    const float floor = contrastFloor(range.hi);
     for (size_t p = 0; 3 * p < range.lo.size(); ++p)
-        for (size_t c = 0; c < 3; ++c) {
-            const float lo = range.lo[3 * p + c], hi = range.hi[3 * p + c];
-            // Written so that an infinite range (a NaN or infinite sample) refines its pixel.
-            if (!(hi - lo <= std::max(contrast * (hi + lo), floor))) {
+        for (size_t c = 0; c < 3; ++c)
+            if (differ(range.lo[3 * p + c], range.hi[3 * p + c], contrast, floor)) {
                 out.push_back(uint32_t(p));
                 break;
             }
-        }
     return out;
 }
 
 std::vector<uint32_t> withContrastingNeighbours(std::span<const uint32_t> pixels, const ImageRGB& mean, float contrast) {
     std::vector<uint8_t> mark(size_t(mean.width) * mean.height, 0);
     for (uint32_t p : pixels) mark[p] = 1;
-    double total = 0.0;
-    for (float v : mean.rgb) total += std::isfinite(v) ? double(v) : 0.0;
-    const float floor = float(1e-6 * total / double(std::max<size_t>(mean.rgb.size(), 1)));
-    const auto differ = [&](size_t a, size_t b) {
-        for (size_t c = 0; c < 3; ++c) {
-            const float x = mean.rgb[3 * a + c], y = mean.rgb[3 * b + c];
-            if (!(std::fabs(x - y) <= std::max(contrast * (x + y), floor))) return true;
-        }
+    const float floor = contrastFloor(mean.rgb);
+    const auto pairDiffers = [&](size_t a, size_t b) {
+        for (size_t c = 0; c < 3; ++c)
+            if (differ(mean.rgb[3 * a + c], mean.rgb[3 * b + c], contrast, floor)) return true;
         return false;
     };
     for (uint32_t y = 0; y < mean.height; ++y)
         for (uint32_t x = 0; x < mean.width; ++x) {
             const size_t p = size_t(y) * mean.width + x;
-            if (x + 1 < mean.width && differ(p, p + 1)) mark[p] = mark[p + 1] = 1;
-            if (y + 1 < mean.height && differ(p, p + mean.width)) mark[p] = mark[p + mean.width] = 1;
+            if (x + 1 < mean.width && pairDiffers(p, p + 1)) mark[p] = mark[p + 1] = 1;
+            if (y + 1 < mean.height && pairDiffers(p, p + mean.width)) mark[p] = mark[p + mean.width] = 1;
         }
     std::vector<uint32_t> out;
     for (size_t p = 0; p < mark.size(); ++p)
