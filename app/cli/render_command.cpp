@@ -276,7 +276,8 @@ int runRender(const RenderOptions& optionsIn) {
     if (options.spp > 1)
         log::info(strf("--spp %u: the raster and ray passes at %u points of each pixel (box filter); samples 2..%u "
                        "took %.3f s", options.spp, options.spp, options.spp, drawn.extraSeconds));
-    stats.refineSpp = imageOptions.refine.samples;
+    // What refined: --direct pixel with two or more samples only (render/antialiased_image.h).
+    stats.refineSpp = directPixel && options.spp >= 2 && rayPass ? imageOptions.refine.samples : 0;
     stats.refinedPixels = drawn.refined.pixels;
     stats.refinePrimaryRays = drawn.refined.primaryRays;
     if (drawn.refined.pixels > 0) {
