@@ -387,7 +387,11 @@ TEST(RayPass, RenderDeviceGpuTracesOnTheDeviceWithValidation) {
     // test_main.cpp sets LUZ_VALIDATION=1, which the luz child process inherits: any validation
     // error makes it fail with exit 1.
     const auto dir = test::scratchDir("ray_pass_render_gpu");
-    const auto scene = test::scenePath("mirror_glass.gltf").string();
+    // --refine-spp 0 on both devices: the refinement's first hits come from primary rays on the CPU and
+    // from the raster pass on the device, which part on edge samples, and a pixel refined on one device
+    // only differs by its sampling (adaptive_samples_test compares the refined images). Here the two
+    // ray passes start from the same first hits.
+    const auto scene = test::scenePath("mirror_glass.gltf").string() + " --refine-spp 0";
     const auto run = test::runLuz("render " + scene + " --device gpu --width 64 --max-patches 150 --tolerance 0.02 --quiet -o " +
                                   (dir / "g.exr").string() + " --stats " + (dir / "g.json").string());
     ASSERT_EQ(run.exitCode, 0) << run.output;

@@ -323,9 +323,11 @@ TEST(Sky, DirectPixelKeepsTheSkySeenInAMirror) {
         ImageRGB images[2];
         for (int k = 0; k < 2; ++k) {
             const auto out = dir / (std::string(device) + (k ? "_patch.exr" : "_pixel.exr"));
+            // --refine-spp 0: both images sample each pixel at the same four points (--direct patch
+            // refines nothing), so a tile differs by the sky's light only, not by its edges' sampling.
             const auto r = test::runLuz("render " + (dir / "scene.gltf").string() + " --width 64 --height 64 --max-patches 200 "
-                                        "--sky 1.5 --device " + device + (k ? " --direct patch" : " --direct pixel") +
-                                        " -o " + out.string());
+                                        "--sky 1.5 --refine-spp 0 --device " + device +
+                                        (k ? " --direct patch" : " --direct pixel") + " -o " + out.string());
             ASSERT_EQ(r.exitCode, 0) << r.output;
             images[k] = readExr(out);
         }
