@@ -99,9 +99,10 @@ PenumbraError penumbraError(const ImageRGB& image, const Camera& camera) {
 // penumbra. Measured: 208 pixels, MRE 11.4 % unrefined, 4.6 % refined (4.4 % with every pixel
 // refined, --refine-contrast 0; 7.8 % when only the pixels that chose themselves were, without the
 // neighbours whose means differ: the penumbra's dark tail, whose four samples all missed the light,
-// read 0), image / truth 0.998-1.001. Bounds: MRE under 6 % and under 0.55 of the unrefined one's; the sum within 1 %
-// of the truth's (deciding from the first samples biases the pixels it leaves alone; a
-// refinement that reused the first samples' numbers or dropped samples moves it). Both devices.
+// read 0), image / truth 0.998-1.001. Bounds: MRE under 6 % and under 0.55 of the unrefined one's;
+// the sum within 1 % of the truth's (deciding from the first samples biases the pixels it leaves
+// alone; a refinement that reused the first samples' numbers or dropped samples moves it). Both
+// devices.
 TEST(AdaptiveSamples, APenumbraIsCloserToItsClosedFormAndUnbiased) {
     const std::string scene = test::shadowScenePath().string();
     const Camera camera = loadScene(scene).cameras.at(0);
