@@ -224,9 +224,11 @@ TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {
     for (int k = 0; k < 2; ++k) {
         const std::string w = k ? "2048" : "1024";
         // One light sample a pixel: the default path and its buffers, without the 4 million
-        // pixels' 20 shadow rays each (74 s against 17 s at 2048^2 on a loaded 2-core machine).
+        // pixels' 20 shadow rays each (74 s against 17 s at 2048^2 on a loaded 2-core machine);
+        // --refine-spp 1 keeps the refinement's buffers without its 32 samples a refined pixel
+        // (one light sample a pixel makes most of them disagree: 51 s against 21 s).
         const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() +
-                              " --quality draft --light-samples 1 --device cpu --quiet --width " + w + " -o " +
+                              " --quality draft --light-samples 1 --refine-spp 1 --device cpu --quiet --width " + w + " -o " +
                               (dir / (w + ".exr")).string() +
                               " --stats " + (dir / (w + ".json")).string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
