@@ -206,12 +206,12 @@ glm::vec3 WhittedTracer::highlights(const glm::vec3& point, const glm::vec3& fac
 }
 
 glm::vec3 WhittedTracer::traceRay(const Ray& ray, TraceStats* stats, std::vector<TraceSegment>* path,
-                                  uint32_t pixel, LightShare share, bool* seesEmitter) const {
+                                  uint32_t pixel) const {
     std::vector<Pending> stack;
     stack.reserve(std::min(options_.maxDepth, 64u) + 2);
     TraceStats local;
     ++local.primaryRays;
-    const glm::vec3 radiance = trace(ray, stack, local, path, seesEmitter, nullptr, pixel, share);
+    const glm::vec3 radiance = trace(ray, stack, local, path, nullptr, nullptr, pixel);
     if (stats) *stats += local;
     return radiance;
 }

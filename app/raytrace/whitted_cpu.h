@@ -90,11 +90,11 @@ public:
     WhittedTracer(const TraceScene& scene, const TraceOptions& options);
 
     // Radiance arriving at ray.origin along -ray.dir. stats (added to) and path may be null.
-    // pixel: fixes the direct light's random numbers (raytrace/light/pixel_direct.h); share as in
-    // traceFromHit; seesEmitter (if not null): whether the primary ray meets the front of an emitter.
+    // pixel: fixes the direct light's random numbers (raytrace/light/pixel_direct.h).
     glm::vec3 traceRay(const Ray& ray, TraceStats* stats = nullptr, std::vector<TraceSegment>* path = nullptr,
-                       uint32_t pixel = 0, LightShare share = {}, bool* seesEmitter = nullptr) const;
-    // The same tree when the primary ray's first hit is known already (the visibility buffer):
+                       uint32_t pixel = 0) const;
+    // The same tree when the primary ray's first hit is known already (the visibility buffer, or
+    // firstFrontHit): seesEmitter (if not null): whether that hit is the front of an emitter.
     // `firstHit` is taken as the primary ray's hit, which is not cast and not counted in stats.rays
     // (only in primaryRays); every ray after it is. share: which part of the pixel's one set of
     // light samples this subpixel sample draws (--spp; every slot passes the same pixel).
