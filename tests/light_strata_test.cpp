@@ -13,6 +13,7 @@
 #include <set>
 #include <vector>
 
+#include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/mesh/mesher.h"
 #include "raytrace/light/pixel_direct.h"
 #include "raytrace/trace_scene.h"
@@ -254,6 +255,59 @@ TEST(LightStrata, SharedSetUnderTheSkyIsOneSetOfThePixelsRays) {
     EXPECT_GT(s.independent, s.shared);
     EXPECT_LT(s.shared, 1.1 * s.single);
     EXPECT_LT(s.worstSlotBias, 4.5);
+}
+
+
+// The cosine rays see the visibility the area samples see (pixel_direct.cpp: the nearest emitter
+// along the ray, then a shadow ray to it). A 2 x 2 emitter 0.5 above a point, so near that the
+// cosine rays carry a large share of the MIS, half hidden by an opaque plate at 0.25 whose edge
+// lies over the point: the direct light is pi L F(point -> the visible half) (Lambert's closed
+// form, no occlusion left to model), and 0 where a plate hides all of it. Both ways of finding
+// the emitter: through the emitters' own BVH (few emissive triangles), and through the scene's
+// closest hit (the emitter cut into 32 triangles, more than half the scene's). Measured 0.01-0.09 %
+// off the closed form over 10 000 pixels of 16 + 4 rays (bound 1 %; with the cosine rays' shadow
+// test left out the half-hidden emitter reads 30 % high), and exactly 0 behind the wide plate.
+TraceScene hiddenEmitterScene(float plateX1, uint32_t emitterCuts) {
+    TraceScene ts;
+    Material light, plate;
+    light.emittedRadiance = glm::vec3(2.0f);
+    ts.materials = {light, plate};
+    const auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, uint32_t material) {
+        for (const glm::vec3& v : {a, b, c, a, c, d}) ts.triangles.corners.push_back(v);
+        ts.triangleMaterial.insert(ts.triangleMaterial.end(), 2, material);
+        ts.triangleObject.insert(ts.triangleObject.end(), 2, material);
+    };
+    // The emitter faces down (-y): counter-clockwise seen from below.
+    for (uint32_t i = 0; i < emitterCuts; ++i) {
+        const float x0 = -1.0f + 2.0f * float(i) / float(emitterCuts), x1 = -1.0f + 2.0f * float(i + 1) / float(emitterCuts);
+        quad({x0, 0.5f, -1.0f}, {x1, 0.5f, -1.0f}, {x1, 0.5f, 1.0f}, {x0, 0.5f, 1.0f}, 0);
+    }
+    quad({-3.0f, 0.25f, -3.0f}, {plateX1, 0.25f, -3.0f}, {plateX1, 0.25f, 3.0f}, {-3.0f, 0.25f, 3.0f}, 1);
+    ts.cornerRadiance.assign(ts.triangles.corners.size(), glm::vec3(0.0f));
+    return ts;
+}
+
+TEST(LightStrata, CosineRaysAndAreaSamplesSeeOneVisibility) {
+    const glm::vec3 x(0.0f), up(0.0f, 1.0f, 0.0f);
+    const std::vector<glm::dvec3> visibleHalf = {{0.0, 0.5, -1.0}, {1.0, 0.5, -1.0}, {1.0, 0.5, 1.0}, {0.0, 0.5, 1.0}};
+    const double expected = 2.0 * 3.14159265358979 * pointToPolygonFormFactor(glm::dvec3(x), glm::dvec3(up), visibleHalf);
+    for (uint32_t cuts : {1u, 16u}) {
+        for (float plateX1 : {0.0f, 3.0f}) {
+            const TraceScene ts = hiddenEmitterScene(plateX1, cuts);
+            const ShadowTester shadows(ts.triangles, ts.lights, true);
+            const PixelDirectLight direct(ts, shadows, PixelDirectOptions{16, glm::vec3(0.0f)});
+            double sum = 0.0;
+            ShadowStats st;
+            constexpr uint32_t kDraws = 10000;
+            for (uint32_t p = 0; p < kDraws; ++p) sum += direct.irradiance(x, up, p, 0, st).x;
+            const double h = sum / kDraws;
+            std::printf("emitter in %u triangles, plate to x = %.0f: H %.5f, closed form %.5f\n", 2 * cuts, plateX1, h,
+                        plateX1 > 0.0f ? 0.0 : expected);
+            EXPECT_EQ(st.shadowRays, uint64_t(kDraws) * (16 + 4)) << cuts;
+            if (plateX1 > 0.0f) EXPECT_EQ(h, 0.0) << cuts;
+            else EXPECT_NEAR(h / expected, 1.0, 0.01) << cuts;
+        }
+    }
 }
 
 }  // namespace

@@ -72,10 +72,54 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
       offsetScale_(offsetScale(scene.triangles)) {
     options_.lightSamples = std::max(options_.lightSamples, 1u);
     entryNormal_.reserve(emitters_.entries.size());
+    // The cosine rays look for emitters only: a BVH over the emissive triangles finds the nearest
+    // one, and one shadow ray tests the way to it. Most cosine rays miss every emitter (a small
+    // light), so most need no traversal of the scene at all; where at least half the triangles emit,
+    // the scene's closest hit is the cheaper test.
+    for (uint32_t t = 0; t < scene.size(); ++t)
+        if (emitters_.triangleEmitter[t] != shared::kNoEmitter) emitterTriangle_.push_back(t);
+    emitterFirst_ = 2 * emitterTriangle_.size() <= size_t(scene.size());
+    if (emitterFirst_ && !emitterTriangle_.empty()) {
+        for (uint32_t t : emitterTriangle_) {
+            for (uint32_t k = 0; k < 3; ++k) emitterSoup_.corners.push_back(scene.triangles.corner(t, k));
+            emitterSoup_.flags.push_back(scene.triangles.flag(t));
+        }
+        emitterBvh_ = Bvh::build(emitterSoup_);
+    }
     for (const shared::EmitterEntry& e : emitters_.entries)
         entryNormal_.push_back(glm::normalize(triangleNormal(scene.triangles.corner(e.triangle, 0),
                                                              scene.triangles.corner(e.triangle, 1),
                                                              scene.triangles.corner(e.triangle, 2))));
+}
+
+glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point,
+                                               const glm::vec3& normal, uint32_t n, uint32_t m, RayCounters& counters) const {
+    const PreparedRay ray = prepareRay(Ray{origin, dir, 0.0f, kRayInfinity});
+    if (!emitterFirst_) {  // most triangles emit: one closest hit over the scene is the cheaper test
+        const RayHit hit = shadows_.bvh().closestHit(ray, scene_.triangles, counters);
+        if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) return glm::vec3(0.0f);
+        const uint32_t t = hit.triangle;
+        const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
+        const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
+        const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
+        return shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
+    }
+    // The nearest emitter along the ray, then the segment to it as an area sample's shadow ray
+    // tests it (ending off the emitter's surface): the two strategies of the MIS see one visibility.
+    const RayHit hit = emitterBvh_.closestHit(ray, emitterSoup_, counters);
+    if (!hit.hit()) return glm::vec3(0.0f);
+    const uint32_t t = emitterTriangle_[hit.triangle];
+    const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
+    const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+    const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));
+    const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
+    const glm::vec3 term =
+        shared::directEmitterTerm(point, normal, y, ny, glm::vec3(emitters_.entries[range.first].radiance), range.area, n, m);
+    if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 target = offsetRayOrigin(y, ny, offsetScale_);
+    const bool blocked = shadows_.bvh().anyHit(prepareRay(Ray{origin, target - origin, 0.0f, kShadowRayEnd}), scene_.triangles, counters);
+    return blocked ? glm::vec3(0.0f) : term;
 }
 
 glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& normal, uint32_t pixel,
@@ -117,16 +161,10 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
         const glm::vec3 dir = shared::directCosineDirection(normal, uv.x, uv.y);
         ++stats.shadowRays;
         RayCounters counters;
-        const RayHit hit = shadows_.bvh().closestHit(prepareRay(Ray{origin, dir, 0.0f, kRayInfinity}), scene_.triangles, counters);
+        const glm::vec3 radiance = cosineRayEmission(origin, dir, point, normal, n, m, counters);
         stats.triangleTests += counters.triangleTests;
         stats.boxTests += counters.boxTests;
-        if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) continue;
-        const uint32_t t = hit.triangle;
-        const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
-        const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
-        const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
-        const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
-        sum += shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
+        sum += radiance;
     }
     sampleIndex += m * slots;
     for (uint32_t l = 0; l < shadows_.lightCount(); ++l) {  // punctual lights: exact, one ray each

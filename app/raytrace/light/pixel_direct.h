@@ -64,6 +64,10 @@ public:
     const PixelDirectOptions& options() const { return options_; }
 
 private:
+    // A cosine ray's share: the emitter it reaches first, unoccluded, weighted by the MIS.
+    glm::vec3 cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point, const glm::vec3& normal,
+                                uint32_t n, uint32_t m, RayCounters& counters) const;
+
     const TraceScene& scene_;
     const ShadowTester& shadows_;
     PixelDirectOptions options_;
@@ -72,6 +76,10 @@ private:
     // samples that pick the entry (the same arithmetic, so the same bits).
     std::vector<glm::vec3> entryNormal_;
     float offsetScale_ = 1.0f;
+    std::vector<uint32_t> emitterTriangle_;  // the emissive triangles (trace-scene indices)
+    bool emitterFirst_ = false;              // cosine rays test emitterBvh_ first (few emitters)
+    TriangleSoup emitterSoup_;               // emitterTriangle_'s corners, in that order
+    Bvh emitterBvh_;
 };
 
 }  // namespace luz
