@@ -387,11 +387,12 @@ TEST(MirrorLights, DirectPixelAndPatchImagesAgreeInMean) {
     // within 2 % (measured 0.9911 at 64 x 64: the pixel image's shadow edges are sharp, the patches'
     // spread). Losing the mirrored shot (taking it out of B as if the pixels added it back, as before
     // this test) reads 0.799 here.
-    // The same with elements (Jacobi over patches x elements: ElementSolution::elementMirroredShot):
-    // measured 0.9958.
+    // The same with elements (Jacobi over patches x elements: ElementSolution::elementMirroredShot),
+    // on 300 patches (225 after meshing, 5 157 elements; 8 476 from 600 took three times as long):
+    // measured 0.9954.
     const std::string scene = test::scenePath("mirror_point_light.gltf").string();
-    for (const std::string extra : {"", " --solver jacobi --subdivide-threshold 0.1"}) {
-        const std::string args = "--device cpu --width 48 --height 48 --max-patches 600" + extra;
+    for (const std::string extra : {" --max-patches 600", " --max-patches 300 --solver jacobi --subdivide-threshold 0.1"}) {
+        const std::string args = "--device cpu --width 48 --height 48" + extra;
         const test::Rendered pixel = test::renderWithStats(scene, "mirror_lights_pixel", args + " --direct pixel");
         const test::Rendered patch = test::renderWithStats(scene, "mirror_lights_patch", args + " --direct patch");
         ASSERT_FALSE(pixel.image.rgb.empty());
