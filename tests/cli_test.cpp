@@ -226,9 +226,11 @@ TEST(Cli, TheStatedHostMemoryOfAnImageIsWhatItTakes) {
         // One light sample a pixel: the default path and its buffers, without the 4 million
         // pixels' 20 shadow rays each (74 s against 17 s at 2048^2 on a loaded 2-core machine);
         // --refine-spp 1 keeps the refinement's buffers without its 32 samples a refined pixel
-        // (one light sample a pixel makes most of them disagree: 51 s against 21 s).
+        // (one light sample a pixel makes most of them disagree: 51 s against 21 s). --spp 2: the
+        // buffers are per pixel, not per sample (the same peaks as --spp 4 within 0.4 %), and half
+        // the samples (12.3 s against 8.1 s at 2048^2).
         const auto r = runLuz("render " + test::scenePath("cornell_box.gltf").string() +
-                              " --quality draft --light-samples 1 --refine-spp 1 --device cpu --quiet --width " + w + " -o " +
+                              " --quality draft --light-samples 1 --spp 2 --refine-spp 1 --device cpu --quiet --width " + w + " -o " +
                               (dir / (w + ".exr")).string() +
                               " --stats " + (dir / (w + ".json")).string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
