@@ -381,7 +381,8 @@ TEST(ViewCamera, PrintedLineCarriesTheSlidersAndRoundsTheUpVector) {
 TEST(ViewCamera, PrintedLineCarriesTheMeshSolveAndPassesOfTheView) {
     RenderOptions viewed = parseArguments("--quality draft --solver jacobi --contacts off --tolerance 1e-4 "
                                           "--max-iterations 40 --max-depth 3 --min-weight 0.02 --sky 0.5 "
-                                          "--subdivide-threshold 0.05 --min-element-size 0.01 --light-samples 7");
+                                          "--subdivide-threshold 0.05 --min-element-size 0.01 --light-samples 7 "
+                                          "--refine-spp 8 --refine-contrast 0.4");
     applyQualityPreset(viewed);
     for (const bool reflections : {true, false}) {
         // The L toggle: the window draws --direct pixel's image or the radiosity B (patch).
@@ -391,6 +392,8 @@ TEST(ViewCamera, PrintedLineCarriesTheMeshSolveAndPassesOfTheView) {
         applyQualityPreset(back);
         EXPECT_EQ(back.direct, directPixel ? DirectMode::pixel : DirectMode::patch) << line;
         if (directPixel) EXPECT_EQ(back.lightSamples, 7u) << line;
+        if (directPixel) EXPECT_EQ(back.refineSpp, 8u) << line;  // the window refines as render does
+        if (directPixel) EXPECT_EQ(back.refineContrast, 0.4f) << line;
         EXPECT_EQ(back.reflections, reflections ? Reflections::on : Reflections::off) << line;
         EXPECT_EQ(back.maxPatches, viewed.maxPatches) << line;
         EXPECT_EQ(back.hemicube, viewed.hemicube) << line;
@@ -414,6 +417,7 @@ TEST(ViewCamera, PrintedLineCarriesTheMeshSolveAndPassesOfTheView) {
     EXPECT_EQ(back.maxPatches, 0u) << line;
     EXPECT_EQ(line.find("--solver"), std::string::npos) << line;
     EXPECT_EQ(line.find("--sky"), std::string::npos) << line;
+    EXPECT_EQ(line.find("--refine"), std::string::npos) << line;
 }
 
 TEST(ViewCamera, PrintedCameraIsTheSameCameraAndImage) {

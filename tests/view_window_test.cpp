@@ -317,10 +317,13 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
         // A fixed stride of 4: the device pass traces one of 16 cells of every block a frame, so
         // after 6 frames at most 6 / 16 of the view is traced (the screenshot completes the rest).
         {"stride", kScene, " --device gpu", " --ray-stride 4 --frames 6"}};
+    const auto unrefined = dir / "unrefined.exr";
+    ASSERT_EQ(test::runLuz("render --device cpu --refine-spp 0 " + kScene + kDraft + " -o " + unrefined.string()).exitCode, 0);
     for (const auto& [name, scene, extra, viewOnly] : cases) {
-        // --refine-spp 0: the window sums its --spp samples at rest but does not sample its
-        // disagreeing pixels again (render/adaptive_samples.h), so it shows that image of render's.
-        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, " --refine-spp 0", 12);
+        // The presets' --spp 4 and --refine-spp 32: once the four samples are summed, the frames
+        // sample the disagreeing pixels again (view/still/still_refinement.h; all in one frame at
+        // --ray-stride 1), and the window shows render's default image.
+        const WindowCase w = windowAgainstRender(display, dir, name, scene, extra, viewOnly, "", 12);
         ASSERT_GT(w.view.width, 0u) << name;
         const ImageRGB& a = w.view;
         const ImageRGB& b = w.render;
@@ -329,14 +332,21 @@ TEST(ViewWindow, DirectPixelAccumulatesToRendersImageOnBothRayPasses) {
         const double progress = stats["direct_progress"].get<double>();
         if (name == "stride") EXPECT_TRUE(progress > 0.0 && progress <= 6.0 / 16.0 + 1e-9) << stats.dump();
         else EXPECT_EQ(progress, 1.0) << name << ": " << stats.dump();
+        if (name != "stride") {  // the frames refined the view before the screenshot
+            EXPECT_EQ(stats["refine_progress"].get<double>(), 1.0) << name << ": " << stats.dump();
+            EXPECT_GT(stats["refined_pixels"].get<size_t>(), 0u) << name << ": " << stats.dump();
+        }
         ASSERT_EQ(a.width, b.width);
         const double mad = relativeMeanAbsoluteDifference(a, b);
         std::printf("view --direct pixel (%s) vs luz render: mean |difference| / mean = %.3g\n", name.c_str(), mad);
         EXPECT_LT(mad, kImageBound) << name;
-        if (name == "cpu") {
+        if (name == "cpu") {  // the test tells the images apart
             const double patchDifference = relativeMeanAbsoluteDifference(readExr(patchReference), b);
-            std::printf("  --direct patch vs --direct pixel: %.3g\n", patchDifference);
-            EXPECT_GT(patchDifference, 10 * kImageBound);  // the test tells the two images apart
+            const double refineDifference = relativeMeanAbsoluteDifference(readExr(unrefined), b);
+            std::printf("  --direct patch vs --direct pixel: %.3g; --refine-spp 0 vs 32: %.3g\n", patchDifference,
+                        refineDifference);
+            EXPECT_GT(patchDifference, 10 * kImageBound);
+            EXPECT_GT(refineDifference, 2 * kImageBound);
         }
     }
 }
@@ -366,9 +376,9 @@ TEST(ViewWindow, StillViewSumsSubpixelSamplesToRendersImage) {
     const auto centre = dir / "centre.exr";
     ASSERT_EQ(test::runLuz("render " + kScene + kDraft + " --spp 1 -o " + centre.string()).exitCode, 0);
     for (const auto& [name, scene, extra, viewOnly, renderOnly, summed] : cases) {
-        // --refine-spp 0: the window sums its samples but does not refine (render/adaptive_samples.h).
+        // --refine-spp 0 on both: the sum alone (the refinement after it: the test above).
         const WindowCase w =
-            windowAgainstRender(display, dir, name, scene, extra, viewOnly, renderOnly + " --refine-spp 0", 16);
+            windowAgainstRender(display, dir, name, scene, extra + " --refine-spp 0", viewOnly, renderOnly, 16);
         ASSERT_GT(w.view.width, 0u) << name;
         const ImageRGB& a = w.view;
         const ImageRGB& b = w.render;

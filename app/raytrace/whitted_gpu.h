@@ -72,7 +72,7 @@ public:
     // groups, `indirect` the VkDispatchIndirectCommand over them; results go to `output` (a vec4
     // per list entry, a = 1 where traced). No host round trip and no counters; the caller waits on
     // its frame's fence before recording the next call (the set and parameters are reused).
-    // sample: as trace()'s (the window's still-camera samples, view/subpixel_sum.h).
+    // sample: as trace()'s (the window's still-camera samples, view/still/subpixel_sum.h).
     void recordListed(VkCommandBuffer cmd, const vk::Buffer& visibility, const vk::Buffer& list, const vk::Buffer& indirect,
                       const vk::Buffer& output, uint32_t width, uint32_t height, const Camera& camera,
                       PixelSample sample = {});

@@ -71,7 +71,7 @@ struct SampleSum {
 // The view-dependent passes of `samples` (renderAntialiased's loop), each added into `sum` in
 // order, with tracers made by the caller (one of them, or none for the raster image only):
 // renderAntialiased's own samples, and those luz view's screenshot still lacks
-// (view/subpixel_sum.h). `out` gets the passes' times and counts added.
+// (view/still/subpixel_sum.h). `out` gets the passes' times and counts added.
 // only: as compositeReflectionsGpu's (the device's ray pass only; the pixels it leaves out are the
 // raster's).
 void addSubpixelSamples(vk::Context& context, GouraudRaster& raster, const Camera& camera, float sceneDiagonal,

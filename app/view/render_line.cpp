@@ -24,8 +24,9 @@ std::string viewImageArguments(const RenderOptions& o, bool reflectionsOn, bool 
     if (directPixel && o.lightSamples != defaults.lightSamples) line += " --light-samples " + std::to_string(o.lightSamples);
     line += reflectionsOn ? " --reflections on" : " --reflections off";
     if (o.spp) line += " --spp " + std::to_string(o.spp);  // the window sums as many at rest
-    // ... and does not sample its disagreeing pixels again (render/adaptive_samples.h).
-    if (directPixel) line += " --refine-spp 0";
+    // ... and samples its disagreeing pixels again as render does (view/still/still_refinement.h).
+    if (directPixel && o.refineSpp && *o.refineSpp != kDefaultRefineSpp) line += " --refine-spp " + std::to_string(*o.refineSpp);
+    if (directPixel && o.refineContrast != kDefaultRefineContrast) line += " --refine-contrast " + shortest(o.refineContrast);
     if (o.patchSize > 0.0f) line += " --patch-size " + shortest(o.patchSize);
     else line += " --max-patches " + std::to_string(o.maxPatches);
     line += " --hemicube " + std::to_string(o.hemicube);

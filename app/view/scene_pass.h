@@ -52,7 +52,7 @@ public:
     VkImage colorImage() const { return color_.handle(); }  // with STORAGE usage (the ray composite)
     // Records a copy of the colour (and emitter alpha) into a host buffer; readback() after the
     // fence. source: another rgba32f image of this extent in SHADER_READ_ONLY_OPTIMAL (the window's
-    // sum of subpixel samples, view/subpixel_sum.h) instead of the target.
+    // sum of subpixel samples, view/still/subpixel_sum.h) instead of the target.
     void recordReadback(VkCommandBuffer cmd, VkImage source = VK_NULL_HANDLE);
     // The copy, its radiance times `scale` (a sum of N samples: 1 / N, as luz render scales its sum).
     ImageRGB readback(float scale = 1.0f) const;

@@ -71,6 +71,9 @@ int runView(const RenderOptions& options) {
         // --spp: the still view's subpixel samples summed at exit, of spp.
         j["spp"] = r.samplesPerPixel;
         j["samples_summed"] = r.samplesSummed;
+        // --refine-spp: the still view's pixels picked to be sampled again, and the share done.
+        j["refined_pixels"] = r.refinedPixels;
+        j["refine_progress"] = r.refineProgress;
         writeJson(options.stats, j);
     }
     return kExitOk;
@@ -145,9 +148,11 @@ int runViewBench(const std::vector<std::string>& args) {
             }
         if (phase == 0 && !solveDone) return true;
         const uint64_t inPhase = frame - phaseStart + 1;
-        // With --spp N the view at rest is complete once all N samples are summed.
+        // With --spp N the view at rest is complete once all N samples are summed and its
+        // disagreeing pixels sampled again (--refine-spp).
         const bool whole = viewer.directProgress() >= 1.0 &&
-                           (viewer.samplesPerPixel() == 1 || viewer.samplesSummed() >= viewer.samplesPerPixel());
+                           (viewer.samplesPerPixel() == 1 ||
+                            (viewer.samplesSummed() >= viewer.samplesPerPixel() && viewer.refineProgress() >= 1.0));
         const bool next = phase == 0 || (phase == 5 ? (refineComplete = whole) || inPhase >= kMaxRefineFrames
                                                     : inPhase >= (phase == 1 ? 10 : frames));
         if (next) {

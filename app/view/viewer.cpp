@@ -387,6 +387,8 @@ double Viewer::directProgress() const { return s_->info.directProgress; }
 
 uint32_t Viewer::samplesSummed() const { return s_->rays->samplesSummed(); }
 
+double Viewer::refineProgress() const { return s_->rays->refineProgress(); }
+
 uint32_t Viewer::samplesPerPixel() const { return s_->rays->samplesPerPixel(); }
 
 const std::vector<std::pair<std::string, double>>& Viewer::frameStages() const { return s_->stages; }
@@ -596,6 +598,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
         s.info.rayPixels = s.rays->pixelsTraced();
         s.info.directProgress = s.rays->directProgress();
         s.info.samplesSummed = s.rays->samplesSummed();
+        s.info.refinedPixels = s.rays->refinedPixels();
+        s.info.refineProgress = s.rays->refineProgress();
         if (wantExposure) {
             t0 = Clock::now();
             s.controls.referenceExposure = autoExposure(s.scenePass.readback());
@@ -643,6 +647,8 @@ ViewReport Viewer::run(const FrameHook& hook) {
     report.directProgress = s.info.directProgress;
     report.samplesSummed = s.info.samplesSummed;
     report.samplesPerPixel = s.rays->samplesPerPixel();
+    report.refinedPixels = s.rays->refinedPixels();
+    report.refineProgress = s.rays->refineProgress();
     if (report.validationErrors > 0)
         throw Error(strf("%u Vulkan validation error(s) (printed above); no screenshot written", report.validationErrors));
     if (o.printCamera) std::printf("%s\n", s.renderCommandLine().c_str());

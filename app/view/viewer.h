@@ -33,6 +33,8 @@ struct ViewReport {
     double directProgress = 0.0;  // share of the last frame's view given its per-pixel direct light (0..1)
     uint32_t samplesPerPixel = 1;  // --spp
     uint32_t samplesSummed = 0;    // of them, those the last frame's still view had summed (0 with --spp 1)
+    size_t refinedPixels = 0;      // --refine-spp: the still view's pixels picked to be sampled again
+    double refineProgress = 0.0;   // the share of them done (0 until every --spp sample is summed; 1: none to do)
 };
 
 // Called once per frame after it was presented (frame index from 0, solve stopped?); returns
@@ -56,6 +58,7 @@ public:
     double directProgress() const;
     // --spp: the samples the still view has summed (0 with --spp 1), and N.
     uint32_t samplesSummed() const;
+    double refineProgress() const;  // see ViewReport
     uint32_t samplesPerPixel() const;
     // The frame just presented, part by part (CPU wall time and GPU timestamps, milliseconds):
     // valid inside FrameHook::afterFrame, for `luz bench view`'s profile.

@@ -21,7 +21,8 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 WindowRayPass::WindowRayPass(vk::Context& context, const Scene& scene, const RenderOptions& options, bool onGpu,
                              glm::vec3 sky)
     : context_(context), scene_(scene), options_(options), onGpu_(onGpu), sky_(sky),
-      samples_(subpixelSamples(std::max(options.spp, 1u))) {
+      samples_(subpixelSamples(std::max(options.spp, 1u))),
+      refine_(RefineOptions{options.refineSpp.value_or(0), options.refineContrast}) {
     if (options.rayStride == 1) hostRays_.setBudgetMilliseconds(std::numeric_limits<double>::infinity());
 }
 
@@ -45,6 +46,8 @@ void WindowRayPass::reset() {
     hostTrees_.reset();
     gpuTracer_.reset();
     cpuTracer_.reset();
+    refineTracer_.reset();
+    refine_.reset();
     traceScene_.reset();
     cornersPatch_.reset(), cornersDirect_.reset();
     passComplete_ = deviceTargetCurrent_ = hostTargetCurrent_ = false;
@@ -57,6 +60,7 @@ void WindowRayPass::targetsRecreated() {
     if (deviceRays_) deviceRays_->targetsRecreated();
     if (hostTrees_) hostTrees_->targetsRecreated();
     if (sum_) sum_->targetsRecreated();
+    refine_.reset();
 }
 
 void WindowRayPass::advanceSample(const RayFrameInputs& in, bool directNow, bool cameraMoved, VkExtent2D extent,
@@ -71,6 +75,7 @@ void WindowRayPass::advanceSample(const RayFrameInputs& in, bool directNow, bool
         if (sample_ != 0) passViewChanged_ = true;  // the target was drawn at another sample
         sample_ = summed_ = 0;
         targetWhole_ = false;
+        refine_.reset();
     } else if (targetWhole_ && summed_ == sample_) {
         // The target holds sample_ whole: summed before anything is drawn this frame, then the
         // next sample is drawn and traced from its own raster (a new view for the passes).
@@ -101,6 +106,46 @@ void WindowRayPass::recordPendingSum(VkCommandBuffer cmd, ScenePass& scenePass) 
     if (!sum_) sum_ = std::make_unique<SubpixelSum>(context_, scenePass.extent());
     sum_->recordAdd(cmd, scenePass, sumFirst_);
     sumPending_ = false;
+}
+
+bool WindowRayPass::refining(bool directNow) const {
+    return directNow && refine_.applies(uint32_t(samples_.size())) && summed_ == samples_.size() && sum_ &&
+           sumDirect_ && !sumWireframe_;
+}
+
+const WhittedTracer& WindowRayPass::refineTracer() {
+    if (cpuTracer_) return *cpuTracer_;
+    if (!refineTracer_) {
+        refineTracer_ = std::make_unique<WhittedTracer>(*traceScene_, traceOptions());
+        refineTracer_->setDirectPixel(true);
+    }
+    return *refineTracer_;
+}
+
+SampleRange WindowRayPass::readRange(ScenePass& scenePass, uint32_t count) {
+    SampleRange range;
+    context_.submitAndWait("view readback (least samples)", [&](VkCommandBuffer c) { scenePass.recordReadback(c, sum_->loImage()); });
+    range.lo = scenePass.readback().rgb;
+    context_.submitAndWait("view readback (greatest samples)", [&](VkCommandBuffer c) { scenePass.recordReadback(c, sum_->hiImage()); });
+    range.hi = scenePass.readback().rgb;
+    range.count = count;
+    return range;
+}
+
+void WindowRayPass::advanceRefinement(const RayFrameInputs& in, ScenePass& scenePass, FrameStages& stages) {
+    const uint32_t n = uint32_t(samples_.size());
+    auto t0 = Clock::now();
+    if (!refine_.started()) {
+        // luz render's mean (sum times 1 / N, in float) and range: the same pixels picked.
+        context_.submitAndWait("view readback (sample sum)", [&](VkCommandBuffer c) { scenePass.recordReadback(c, sum_->image()); });
+        ImageRGB mean = scenePass.readback(1.0f / float(n));
+        refine_.begin(std::move(mean), readRange(scenePass, n));
+        stages.emplace_back("refinement pick (CPU)", msSince(t0));
+        t0 = Clock::now();
+    }
+    const double budget = options_.rayStride == 1 ? std::numeric_limits<double>::infinity() : HostRayPass::kBudgetMilliseconds;
+    if (refine_.advance(refineTracer(), in.camera, budget)) sum_->replace(refine_.image(), n);  // shown as sum / N
+    stages.emplace_back("refinement (CPU)", msSince(t0));
 }
 
 const std::vector<glm::vec3>& WindowRayPass::corners(bool direct, const PatchMesh& shown, const TraceRadianceFn& radiance) {
@@ -172,6 +217,14 @@ RayFrame WindowRayPass::prepare(const RayFrameInputs& in, const PatchMesh& shown
     out.allPixels = directNow;
     const bool traceNeeded = (in.reflections && traceHasSpecular_) || out.allPixels;
     if (!traceNeeded) return plainFrame(out);
+    if (refining(directNow)) {
+        // Every sample summed (the last one in an earlier frame's commands, so the sum can be read
+        // back now): the target is not drawn again; the window shows the sum, refined once done.
+        out.draw = RayFrame::Draw::keep;
+        if (!sumPending_ && !refine_.done()) advanceRefinement(in, scenePass, stages);
+        directProgress_ = 1.0;
+        return out;
+    }
     if (passComplete_ && !passViewChanged_ && passCompleteAllPixels_ == out.allPixels) {
         out.draw = RayFrame::Draw::keep;
         directProgress_ = out.allPixels ? (onGpu_ ? deviceRays_->progress() : hostRays_.progress()) : 0.0;
@@ -306,11 +359,16 @@ ImageRGB WindowRayPass::completeSamples(const RayFrameInputs& in, const RasterMe
     uint32_t first = 0;
     const bool current = lastClip_ == in.clip && !sumStale_ && in.reflections == sumReflections_ &&
                          in.wireframe == sumWireframe_;
-    if (current && summed_ > 0 && sum_) {
+    // --refine-spp, in the direct mode the last frame showed: luz render's refinement after the sum.
+    const bool refine = traced && sumDirect_ && in.directActive && refine_.applies(n);
+    if (refine && current && refine_.done()) return refine_.image();  // the frames did it all
+    sum.keepRange = refine;
+    if (current && summed_ > 0 && sum_ && !refine_.done()) {
         context_.submitAndWait("view readback (sample sum)", [&](VkCommandBuffer c) { scenePass.recordReadback(c, sum_->image()); });
         const ImageRGB sofar = scenePass.readback();
         sum.rgb = sofar.rgb;
         sum.emitter = sofar.emitterMask;
+        if (refine) sum.range = readRange(scenePass, summed_);
         first = summed_;
     }
     // The rest by luz render's own loop (render/antialiased_image.h) on this pass's tracers, in
@@ -324,7 +382,11 @@ ImageRGB WindowRayPass::completeSamples(const RayFrameInputs& in, const RasterMe
                            std::span<const PixelSample>(samples_).subspan(first), traced ? cpuTracer_.get() : nullptr,
                            traced ? gpuTracer_.get() : nullptr, sum, passes);
     }
-    return sum.mean(n);
+    if (!refine) return sum.mean(n);
+    StillRefinement all(RefineOptions{options_.refineSpp.value_or(0), options_.refineContrast});
+    all.begin(sum.mean(n), sum.range);
+    all.advance(refineTracer(), in.camera, std::numeric_limits<double>::infinity());
+    return all.image();
 }
 
 }  // namespace luz::view

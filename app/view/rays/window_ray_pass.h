@@ -7,9 +7,10 @@
 // (view/rays/host_ray_pass, its trees written into the scene target through the device pass's composite
 // step), each tracing a budgeted share a frame and drawing nothing more once the view is complete.
 // With --spp N it also antialiases the still view: once the target holds a whole sample, that
-// sample goes into the sum (view/subpixel_sum.h) and the next subpixel sample is drawn and traced
+// sample goes into the sum (view/still/subpixel_sum.h) and the next subpixel sample is drawn and traced
 // in the same budgeted way, the window showing the mean of the samples summed, until all N are:
-// then luz render's --spp N image.
+// then luz render's --spp N image, and with --direct pixel and --refine-spp its pixels whose
+// samples disagree sampled again (view/still/still_refinement.h): then luz render's default image.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,8 @@
 #include "scene/scene.h"
 #include "view/rays/device_ray_pass.h"
 #include "view/rays/host_ray_pass.h"
-#include "view/subpixel_sum.h"
+#include "view/still/still_refinement.h"
+#include "view/still/subpixel_sum.h"
 
 namespace luz::vk {
 class Context;
@@ -104,6 +106,10 @@ public:
     double passMilliseconds() const { return passMs_; }  // CPU twin: wall; device: GPU timestamps
     size_t pixelsTraced() const { return pixels_; }
     double directProgress() const { return directProgress_; }  // share of the view given its direct light
+    // --refine-spp: the still view's pixels picked to be sampled again, and the share of them done
+    // (0 until every --spp sample is summed; 1 where nothing is refined: --refine-spp 0, --spp 1).
+    size_t refinedPixels() const { return refine_.pixels(); }
+    double refineProgress() const { return refine_.applies(uint32_t(samples_.size())) ? refine_.progress() : 1.0; }
     bool onGpu() const { return onGpu_; }
     // --spp: the samples of this still view summed so far (0..N), and N.
     uint32_t samplesSummed() const { return summed_; }
@@ -118,6 +124,14 @@ private:
     // A plain frame (the scene pass only): drawn, unless every sample of the still view is summed.
     RayFrame plainFrame(RayFrame out);
     void recordPendingSum(VkCommandBuffer cmd, ScenePass& scenePass);
+    // Whether the still view, every sample summed in direct mode, is refined (not yet, or done).
+    bool refining(bool directNow) const;
+    // A frame's share of the refinement: its pixels picked from the sum (read back) first.
+    void advanceRefinement(const RayFrameInputs& in, ScenePass& scenePass, FrameStages& stages);
+    // The sum's least and greatest samples read back (count: the samples summed).
+    SampleRange readRange(ScenePass& scenePass, uint32_t count);
+    // The CPU twin that samples refined pixels: the frames' own, or one of its own beside the device's.
+    const WhittedTracer& refineTracer();
     // The screenshot with --spp N: the sum so far and the samples it lacks, by luz render's own loop.
     ImageRGB completeSamples(const RayFrameInputs& in, const RasterMesh& rasterMesh, float sceneDiagonal,
                              ScenePass& scenePass, bool traced);
@@ -135,6 +149,7 @@ private:
     bool traceHasSpecular_ = false;
     std::unique_ptr<GpuWhittedTracer> gpuTracer_;
     std::unique_ptr<WhittedTracer> cpuTracer_;
+    std::unique_ptr<WhittedTracer> refineTracer_;  // beside the device pass: the refinement's
     std::unique_ptr<DeviceRayPass> deviceRays_;  // the device pass
     std::unique_ptr<DeviceRayPass> hostTrees_;   // the CPU twin's trees into the target (host-fed)
     HostRayPass hostRays_;
@@ -161,6 +176,7 @@ private:
     bool sumPending_ = false, sumFirst_ = false;  // the target to be summed at the start of the frame's work
     bool sumStale_ = true;      // the sum's image changed: solution, mesh, emitters or targets
     bool sumReflections_ = false, sumDirect_ = false, sumWireframe_ = false;  // what the sum's image shows
+    StillRefinement refine_;    // --refine-spp at rest, once all N samples are summed
 };
 
 }  // namespace luz::view

@@ -82,6 +82,8 @@ void buildPanel(const PanelInfo& info, PanelControls& c) {
         else if (c.directPixel) ImGui::Text("  %.0f %% of the view traced (at rest)", 100.0 * info.directProgress);
         if (info.samplesPerPixel > 1)
             ImGui::Text("%u of %u samples per pixel (at rest)", info.samplesSummed, info.samplesPerPixel);
+        if (info.samplesPerPixel > 1 && info.samplesSummed == info.samplesPerPixel && info.refinedPixels > 0)
+            ImGui::Text("%zu pixels sampled again: %.0f %%", info.refinedPixels, 100.0 * info.refineProgress);
         ImGui::Checkbox(info.elements ? "element wireframe" : "patch wireframe", &c.wireframe);
         ImGui::Checkbox("auto exposure", &c.autoExposure);
         ImGui::SliderFloat("stops", &c.exposureStops, -kExposureStops, kExposureStops, "%+.1f");

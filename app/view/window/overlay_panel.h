@@ -28,6 +28,8 @@ struct PanelInfo {
     double directProgress = 0.0;            // share of the view's pixels given their direct light (0..1)
     uint32_t samplesPerPixel = 1;           // --spp
     uint32_t samplesSummed = 0;             // of them, summed for the still view
+    size_t refinedPixels = 0;               // --refine-spp: the still view's pixels sampled again ...
+    double refineProgress = 0.0;            // ... and the share of them done
     std::vector<std::string> emitterNames;  // emissive materials, in emissionScale order
     size_t elements = 0;                    // --subdivide-threshold: the elements shown (0: patches)
 };
