@@ -71,6 +71,8 @@ layout(std430, binding = kWhittedBindingEmitterEntries) readonly buffer EmitterE
 layout(std430, binding = kWhittedBindingTriangleEmitter) readonly buffer TriangleEmitter { uint triangleEmitter[]; };
 layout(std430, binding = kWhittedBindingTriangleShading) readonly buffer TriangleShading { uint triangleShading[]; };
 layout(std430, binding = kWhittedBindingShadingNormals) readonly buffer ShadingNormals { vec4 shadingNormals[]; };
+layout(std430, binding = kWhittedBindingEmitterNodes) readonly buffer EmitterNodes { Box emitterNodes[]; };
+layout(std430, binding = kWhittedBindingEmitterIndices) readonly buffer EmitterIndices { uint emitterIndices[]; };
 layout(push_constant) uniform Push { WhittedPush pc; };
 
 // +infinity (the CPU's kRayInfinity); 1e39 is beyond float range, so it rounds to +inf.
@@ -374,6 +376,38 @@ uint pickEmitterEntry(EmitterRange range, inout float u) {
     return lo;
 }
 
+// The nearest emissive triangle along the ray, through the emitters' own BVH (Bvh::closestHit on
+// emitterBvh, pixel_direct.cpp).
+Hit emitterClosestHit(PreparedRay ray) {
+    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
+    uint stack[kWhittedBvhStackSize];
+    uint sp = 0u;
+    uint node = 0u;
+    for (;;) {
+        Box n = emitterNodes[node];
+        ++work.y;
+        float tEnter;
+        if (raySlabTest(ray.origin, ray.invDir, ray.tMin, n.boxMin, n.boxMax, best.t, tEnter)) {
+            uint count = n.b >> 2u;
+            if (count != 0u) {
+                for (uint i = n.a; i < n.a + count; ++i) updateClosest(ray, emitterIndices[i], best);
+            } else {
+                uint nearChild = node + 1u, farChild = n.a;
+                if (ray.negative[n.b & 3u] != 0u) {
+                    nearChild = n.a;
+                    farChild = node + 1u;
+                }
+                stack[sp++] = farChild;
+                node = nearChild;
+                continue;
+            }
+        }
+        if (sp == 0u) break;
+        node = stack[--sp];
+    }
+    return best;
+}
+
 vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, float offsetScale) {
     // The counters of these rays go to directWork, not to the highlights' shadowWork.
     uvec4 savedShadow = shadowWork;
@@ -415,15 +449,24 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
                                       directRandom(pixel, shadingPoint, s, 1u));
         vec3 dir = directCosineDirection(normal, uv.x, uv.y);
         ++directWork.x;
-        Hit hit = closestHit(prepareRay(origin, dir, 0.0, kInfinity));
+        // With few emitters, the nearest one through their own BVH and then a shadow ray to it, as
+        // an area sample tests its point (the CPU's cosineRayEmission); else the pass's closest hit.
+        bool emitterFirst = params.share.z != 0u;
+        PreparedRay ray = prepareRay(origin, dir, 0.0, kInfinity);
+        Hit hit = emitterFirst ? emitterClosestHit(ray) : closestHit(ray);
         if (hit.triangle == kVisibilityNone || triangleEmitter[hit.triangle] == kNoEmitter) continue;
         uint t = hit.triangle;
         vec3 p0 = corner(t, 0u), p1 = corner(t, 1u), p2 = corner(t, 2u);
         vec3 y = (1.0 - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
+        vec3 ny = normalize(cross(p1 - p0, p2 - p0));
         EmitterRange range = emitters[triangleEmitter[t]];
         // Every entry of a range shares its material's L_e: the range's first entry holds it.
         vec3 radiance = emitterEntries[range.first].radiance.rgb;
-        sum += directEmitterTerm(point, normal, y, normalize(cross(p1 - p0, p2 - p0)), radiance, range.area, n, m);
+        vec3 term = directEmitterTerm(point, normal, y, ny, radiance, range.area, n, m);
+        if (emitterFirst && (!(maxChannel(term) > 0.0) ||
+                             shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)))
+            continue;
+        sum += term;
     }
     sampleIndex += m * slots;
     directWork.y += work.z - savedWork.z;

@@ -188,6 +188,18 @@ void GpuWhittedTracer::uploadLights() {
     emitterRanges_ = upload(context_, emitters_.ranges);
     emitterEntries_ = upload(context_, emitters_.entries);
     triangleEmitter_ = upload(context_, emitters_.triangleEmitter);
+    if (options_.directPixel) emitterBvh_ = emitterBvh(scene_.triangles, emitters_);
+    emitterNodes_ = upload(context_, emitterBvh_.nodes);
+    emitterIndices_ = upload(context_, emitterBvh_.triangleIndices);
+}
+
+VkDescriptorSet GpuWhittedTracer::makeSet(const vk::Buffer& visibility, const vk::Buffer& params, const vk::Buffer& output,
+                                          const vk::Buffer& counters, const vk::Buffer& pixels) {
+    return kernel_.makeSet({&visibility, &params, &corners_, &triangles_, &radiance_, &materials_, &nodes_, &indices_,
+                            &output, &counters, &pixels, &lights_, &lightCells_, &lightEntries_, &shadowNodes_,
+                            &shadowIndices_, &texels_, &textureRecords_, &textureMaterials_, &cornerUv_,
+                            &emitterRanges_, &emitterEntries_, &triangleEmitter_, &triangleShading_, &shadingNormals_,
+                            &emitterNodes_, &emitterIndices_});
 }
 
 shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_t width, uint32_t height,
@@ -220,7 +232,7 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
     params.direct = glm::uvec4(directOn_ ? 1u : 0u, std::max(options_.lightSamples, 1u),
                                uint32_t(emitters_.ranges.size()), directSeedBase(sample, width * height));
     params.subpixel = glm::vec4(sample.offset, 0.0f, 0.0f);
-    params.share = glm::uvec4(directSlot(sample), directSlots(sample), 0u, 0u);
+    params.share = glm::uvec4(directSlot(sample), directSlots(sample), uint32_t(emitterBvh_.nodes.size()), 0u);
     return params;
 }
 
@@ -249,11 +261,7 @@ GpuTraceResult GpuWhittedTracer::trace(const vk::Buffer& visibility, std::span<c
     vk::Buffer counters = vk::deviceBuffer(context_, list.size() * sizeof(shared::WhittedPixelCounters));
     vk::Buffer pixelList = upload(context_, list);
     kernel_.resetSets();  // the previous call's set: its work has finished (every wait is inside trace)
-    const VkDescriptorSet set = kernel_.makeSet({&visibility, &paramsBuffer, &corners_, &triangles_, &radiance_,
-                                                 &materials_, &nodes_, &indices_, &output, &counters, &pixelList, &lights_,
-                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
-                                                 &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
-                                                 &emitterEntries_, &triangleEmitter_, &triangleShading_, &shadingNormals_});
+    const VkDescriptorSet set = makeSet(visibility, paramsBuffer, output, counters, pixelList);
 
     // Bands of the list, sized so each submission takes about 0.25 s (far from the fence timeout,
     // whatever the accelerator and scene): the first band is small, later ones scale by its rate.
@@ -331,11 +339,7 @@ void GpuWhittedTracer::recordListed(VkCommandBuffer cmd, const vk::Buffer& visib
     if (!frameCounters_.handle()) frameCounters_ = vk::deviceBuffer(context_, sizeof(shared::WhittedPixelCounters));
     frameParams_.upload(std::span<const shared::WhittedParams>(&params, 1));
     kernel_.resetSets();  // the previous frame's set: its fence was waited before this one is recorded
-    const VkDescriptorSet set = kernel_.makeSet({&visibility, &frameParams_, &corners_, &triangles_, &radiance_,
-                                                 &materials_, &nodes_, &indices_, &output, &frameCounters_, &list, &lights_,
-                                                 &lightCells_, &lightEntries_, &shadowNodes_, &shadowIndices_, &texels_,
-                                                 &textureRecords_, &textureMaterials_, &cornerUv_, &emitterRanges_,
-                                                 &emitterEntries_, &triangleEmitter_, &triangleShading_, &shadingNormals_});
+    const VkDescriptorSet set = makeSet(visibility, frameParams_, output, frameCounters_, list);
     const shared::WhittedPush push{0u, 0xffffffffu};  // the indirect dispatch bounds the items
     kernel_.dispatchIndirect(cmd, set, &push, indirect);
 }

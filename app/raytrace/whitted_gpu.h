@@ -93,6 +93,9 @@ public:
 private:
     void uploadLights();
     shared::WhittedParams makeParams(const Camera& camera, uint32_t width, uint32_t height, PixelSample sample = {}) const;
+    // The kernel's set: the tracer's buffers and a call's own.
+    VkDescriptorSet makeSet(const vk::Buffer& visibility, const vk::Buffer& params, const vk::Buffer& output,
+                            const vk::Buffer& counters, const vk::Buffer& pixels);
 
     vk::Context& context_;
     TraceOptions options_;
@@ -108,6 +111,8 @@ private:
     vk::Buffer frameParams_, frameCounters_;  // recordListed's (host-visible parameters, a dummy counter)
     EmitterTable emitters_;                                              // --direct pixel only
     vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
+    Bvh emitterBvh_;  // the cosine rays' (emitterBvh); empty: the pass's closest hit
+    vk::Buffer emitterNodes_, emitterIndices_;
     vk::Buffer triangleShading_, shadingNormals_;  // shading normals (every triangle kWhittedFlat when none)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
     bool directOn_ = options_.directPixel;  // unless setDirectPixel(false)

@@ -66,7 +66,11 @@ const uint kWhittedBindingTriangleEmitter = 22u; // uint per triangle: its Emitt
 const uint kWhittedBindingTriangleShading = 23u;  // uint per triangle
 const uint kWhittedBindingShadingNormals = 24u;   // vec4 per corner of a smooth triangle (xyz unit, front side)
 const uint kWhittedFlat = 0xffffffffu;
-const uint kWhittedBindingCount = 25u;
+// `--direct pixel`'s cosine rays: the BVH of the emissive triangles alone (emitterBvh in
+// raytrace/light/pixel_direct.h; params.share.z nodes, 0: the pass's own closest hit instead).
+const uint kWhittedBindingEmitterNodes = 25u;    // BvhNode
+const uint kWhittedBindingEmitterIndices = 26u;  // its triangle indices (the scene's)
+const uint kWhittedBindingCount = 27u;
 
 // Specialisation constants (constant_id k, one 32-bit bool each): which of the shader's optional
 // parts the tracer's scene and options can reach, fixed when its pipeline is made. A part switched
@@ -119,7 +123,8 @@ struct WhittedParams {
     vec4 subpixel;         // xy: where in its pixel the primary ray passes (pixels from the top-left
                            // corner; 0.5, 0.5: the centre), as the raster pass drew the visibility buffer
     uvec4 share;           // x: the sample's slot in its pixel's set of light samples, y: the set's
-                           // slots (directSlot, directSlots; 0 of 1: a set of its own)
+                           // slots (directSlot, directSlots; 0 of 1: a set of its own); z: the
+                           // emitter BVH's nodes (kWhittedBindingEmitterNodes; 0: none)
 };
 
 // Push constants: the range of the pixel list this dispatch covers (the host splits big lists

@@ -48,6 +48,21 @@ EmitterTable emitterTable(const TraceScene& scene) {
     return table;
 }
 
+Bvh emitterBvh(const TriangleSoup& triangles, const EmitterTable& table) {
+    std::vector<uint32_t> emissive;
+    for (uint32_t t = 0; t < triangles.size() && t < table.triangleEmitter.size(); ++t)
+        if (table.triangleEmitter[t] != shared::kNoEmitter) emissive.push_back(t);
+    if (emissive.empty() || 2 * emissive.size() > size_t(triangles.size())) return Bvh{};
+    TriangleSoup soup;
+    for (uint32_t t : emissive) {
+        for (uint32_t k = 0; k < 3; ++k) soup.corners.push_back(triangles.corner(t, k));
+        soup.flags.push_back(triangles.flag(t));
+    }
+    Bvh bvh = Bvh::build(soup);
+    for (uint32_t& i : bvh.triangleIndices) i = emissive[i];  // ascending, so ties still go to the lower index
+    return bvh;
+}
+
 uint32_t pickEmitterEntry(const EmitterTable& table, const shared::EmitterRange& range, float& u) {
     // Binary search for the first entry whose CDF exceeds u (the GPU's loop is the same).
     uint32_t lo = range.first, hi = range.first + range.count - 1;
@@ -72,20 +87,7 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
       offsetScale_(offsetScale(scene.triangles)) {
     options_.lightSamples = std::max(options_.lightSamples, 1u);
     entryNormal_.reserve(emitters_.entries.size());
-    // The cosine rays look for emitters only: a BVH over the emissive triangles finds the nearest
-    // one, and one shadow ray tests the way to it. Most cosine rays miss every emitter (a small
-    // light), so most need no traversal of the scene at all; where at least half the triangles emit,
-    // the scene's closest hit is the cheaper test.
-    for (uint32_t t = 0; t < scene.size(); ++t)
-        if (emitters_.triangleEmitter[t] != shared::kNoEmitter) emitterTriangle_.push_back(t);
-    emitterFirst_ = 2 * emitterTriangle_.size() <= size_t(scene.size());
-    if (emitterFirst_ && !emitterTriangle_.empty()) {
-        for (uint32_t t : emitterTriangle_) {
-            for (uint32_t k = 0; k < 3; ++k) emitterSoup_.corners.push_back(scene.triangles.corner(t, k));
-            emitterSoup_.flags.push_back(scene.triangles.flag(t));
-        }
-        emitterBvh_ = Bvh::build(emitterSoup_);
-    }
+    emitterBvh_ = emitterBvh(scene.triangles, emitters_);
     for (const shared::EmitterEntry& e : emitters_.entries)
         entryNormal_.push_back(glm::normalize(triangleNormal(scene.triangles.corner(e.triangle, 0),
                                                              scene.triangles.corner(e.triangle, 1),
@@ -95,7 +97,7 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
 glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point,
                                                const glm::vec3& normal, uint32_t n, uint32_t m, RayCounters& counters) const {
     const PreparedRay ray = prepareRay(Ray{origin, dir, 0.0f, kRayInfinity});
-    if (!emitterFirst_) {  // most triangles emit: one closest hit over the scene is the cheaper test
+    if (emitterBvh_.nodes.empty()) {  // most triangles emit: one closest hit over the scene is the cheaper test
         const RayHit hit = shadows_.bvh().closestHit(ray, scene_.triangles, counters);
         if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) return glm::vec3(0.0f);
         const uint32_t t = hit.triangle;
@@ -107,9 +109,9 @@ glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm
     }
     // The nearest emitter along the ray, then the segment to it as an area sample's shadow ray
     // tests it (ending off the emitter's surface): the two strategies of the MIS see one visibility.
-    const RayHit hit = emitterBvh_.closestHit(ray, emitterSoup_, counters);
+    const RayHit hit = emitterBvh_.closestHit(ray, scene_.triangles, counters);
     if (!hit.hit()) return glm::vec3(0.0f);
-    const uint32_t t = emitterTriangle_[hit.triangle];
+    const uint32_t t = hit.triangle;
     const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
     const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
     const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));

@@ -27,6 +27,12 @@ struct EmitterTable {
 };
 EmitterTable emitterTable(const TraceScene& scene);
 
+// The cosine rays' BVH of the emissive triangles alone (its triangleIndices are `triangles`'
+// own): a cosine ray finds the nearest emitter in it, then one shadow ray tests the way there. Most
+// cosine rays miss a small light and traverse nothing else. Empty where more than half the
+// triangles emit: the scene's closest hit is then the cheaper test.
+Bvh emitterBvh(const TriangleSoup& triangles, const EmitterTable& table);
+
 // The entry of an emitter whose CDF interval holds u in [0, 1), and u rescaled to [0, 1) within it.
 uint32_t pickEmitterEntry(const EmitterTable& table, const shared::EmitterRange& range, float& u);
 
@@ -76,10 +82,7 @@ private:
     // samples that pick the entry (the same arithmetic, so the same bits).
     std::vector<glm::vec3> entryNormal_;
     float offsetScale_ = 1.0f;
-    std::vector<uint32_t> emitterTriangle_;  // the emissive triangles (trace-scene indices)
-    bool emitterFirst_ = false;              // cosine rays test emitterBvh_ first (few emitters)
-    TriangleSoup emitterSoup_;               // emitterTriangle_'s corners, in that order
-    Bvh emitterBvh_;
+    Bvh emitterBvh_;  // emitterBvh(): empty where the cosine rays take the scene's closest hit
 };
 
 }  // namespace luz
