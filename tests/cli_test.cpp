@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/options.h"
 #include "render/output/exr_io.h"
 #include "render/output/image_fit.h"
 #include "support/test_support.h"
@@ -353,6 +354,24 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
     const auto t = runLuz("render " + test::dataPath("wild/checker_floor.gltf").string() +
                           " --device cpu --subdivide-threshold 0.02 -o " + (dir / "t.exr").string() + kFast);
     EXPECT_EQ(t.exitCode, 0) << t.output;
+}
+
+// The preset's hemicube grows with the mesh (cli/options.h, hemicubeForPatches: a patch smaller
+// than a cell is aliased); one given by --hemicube is kept. Draft's 64 for 3 000 patches: 80.
+TEST(Cli, ThePresetsHemicubeGrowsWithTheMeshAndAGivenOneIsKept) {
+    const auto dir = test::scratchDir("cli_hemicube_fit");
+    const std::string base = "render " + test::scenePath("cornell_box.gltf").string() +
+                             " --quality draft --max-patches 3000 --direct patch --device cpu --width 32 --height 32 --quiet";
+    for (const std::string given : {"", " --hemicube 64"}) {
+        const auto r = runLuz(base + given + " -o " + (dir / "a.exr").string() + " --stats " + (dir / "a.json").string());
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        std::ifstream in(dir / "a.json");
+        const auto stats = nlohmann::json::parse(in);
+        const size_t patches = stats["patches"].get<size_t>();
+        ASSERT_GT(patches, 2500u);
+        EXPECT_EQ(stats["hemicube"].get<uint32_t>(), given.empty() ? hemicubeForPatches(64, patches) : 64u) << given;
+        if (given.empty()) EXPECT_GT(stats["hemicube"].get<uint32_t>(), 64u);
+    }
 }
 
 TEST(Cli, EverySolverRunsFromTheCommandLine) {

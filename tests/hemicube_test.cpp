@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "cli/options.h"
 #include "core/error.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "support/patch_builder.h"
@@ -342,6 +343,51 @@ TEST(Hemicube, MatrixIndependentOfThreadCount) {
 }
 
 // Timing of the reference (run with --gtest_also_run_disabled_tests): ~2000 patches, N = 128.
+// A receiver smaller than a hemicube cell is aliased: it gets a whole cell's delta form factor or
+// none. So the resolution must grow with the mesh (hemicubeForPatches, cli/options.h: six cells a
+// patch over the 3 n^2, what --quality high's 8 000 patches at 128 have): a sender 0.5 under a
+// 2 x 2 receiver cut into k x k tiles, each tile's row entry against its closed form, the mean
+// |error| over the tiles relative to the mean exact factor: measured 0.065 / 0.167 / 0.415 at a
+// fixed 128 for 64^2 / 128^2 / 256^2 tiles, 0.065 / 0.097 / 0.129 at the fitted 128 / 192 / 368
+// (bounds 0.15, and the fixed one at 256^2 tiles 2.5 times the fitted). And the rule itself: 128
+// stays for the presets' meshes, 176 at 15 000 patches, 256 at 30 000.
+TEST(Hemicube, ResolutionFittedToTheMeshKeepsSmallReceiversResolved) {
+    EXPECT_EQ(hemicubeForPatches(128, 2000), 128u);
+    EXPECT_EQ(hemicubeForPatches(128, 8000), 128u);
+    EXPECT_EQ(hemicubeForPatches(64, 500), 64u);
+    EXPECT_EQ(hemicubeForPatches(128, 15000), 176u);
+    EXPECT_EQ(hemicubeForPatches(128, 30000), 256u);
+    EXPECT_EQ(hemicubeForPatches(128, 100000000), 2048u);
+    auto tileError = [](uint32_t k, uint32_t resolution) {
+        MeshBuilder b;
+        b.grid(glm::vec3(-0.01f, -0.01f, 0.0f), glm::vec3(0.02f, 0, 0), glm::vec3(0, 0.02f, 0), 1);  // sender, +z
+        b.grid(glm::vec3(-1.0f, -1.0f, 0.5f), glm::vec3(0, 2, 0), glm::vec3(2, 0, 0), k);          // receiver, -z
+        const HemicubeCpu cube(b.mesh, {resolution});
+        std::vector<float> row(b.mesh.size());
+        cube.formFactorRow(0, row);
+        const Patch& sender = b.mesh.patches[0];
+        const glm::dvec3 eye = glm::dvec3(sender.centre) + glm::dvec3(sender.normal) * double(cube.eyeOffset());
+        double error = 0.0, exact = 0.0;
+        for (uint32_t j = 1; j < b.mesh.size(); ++j) {
+            std::vector<glm::dvec3> outline;
+            for (uint32_t c = 0; c < b.mesh.patches[j].cornerCount; ++c)
+                outline.push_back(glm::dvec3(b.mesh.vertices[b.mesh.patches[j].corners[c]]));
+            const double f = pointToPolygon(eye, glm::dvec3(sender.normal), outline);
+            error += std::abs(double(row[j]) - f);
+            exact += f;
+        }
+        return error / exact;
+    };
+    for (uint32_t k : {64u, 128u, 256u}) {
+        const size_t patches = size_t(k) * k + 1;
+        const double fixed = tileError(k, 128), fitted = tileError(k, hemicubeForPatches(128, patches));
+        std::printf("%zu tiles: mean |error| / mean factor %.3f at 128, %.3f at %u\n", patches - 1, fixed, fitted,
+                    hemicubeForPatches(128, patches));
+        EXPECT_LT(fitted, 0.15) << k;
+        if (k == 256) EXPECT_GT(fixed, 2.5 * fitted);
+    }
+}
+
 TEST(Hemicube, DISABLED_Speed) {
     MeshBuilder b;
     b.box(18);  // 1944 patches

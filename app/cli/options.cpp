@@ -1,6 +1,7 @@
 // Strict parsing of luz's command line.
 #include "cli/options.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/strings.h"
 #include "raytrace/whitted_cpu.h"
 
@@ -114,7 +116,8 @@ options:
                                stage where luz measured the device slower runs on the CPU; luz info
                                and stage_devices in --stats say where)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
-  --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality)
+  --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality, raised to
+                               sqrt(2 x patches) for finer meshes)
   --hemicube-raster compute|raster
                                how the device rasterizes the hemicube faces (same cells either
                                way): a compute shader into a visibility buffer (default; faster
@@ -331,11 +334,25 @@ void applyQualityPreset(RenderOptions& o) {
     const Preset p = o.quality == Quality::draft  ? Preset{64, 500, TraceOptions::kDefaultLightSamples, kDefaultSpp}
                      : o.quality == Quality::high ? Preset{128, 8000, 64, kDefaultSpp}
                                                   : Preset{128, 2000, TraceOptions::kDefaultLightSamples, kDefaultSpp};
-    if (!o.hemicube) o.hemicube = p.hemicube;
+    if (!o.hemicube) o.hemicube = p.hemicube, o.hemicubeFromPreset = true;
     if (!o.spp) o.spp = p.spp;
     if (!o.refineSpp) o.refineSpp = kDefaultRefineSpp;
     if (!o.lightSamples) o.lightSamples = p.lightSamples;
     if (!o.maxPatches && !(o.patchSize > 0.0f)) o.maxPatches = p.maxPatches;
+}
+
+uint32_t hemicubeForPatches(uint32_t atLeast, size_t patches) {
+    const double cells = std::ceil(std::sqrt(2.0 * double(patches)) / 16.0) * 16.0;
+    return uint32_t(std::clamp(cells, double(atLeast), 2048.0));
+}
+
+void fitHemicubeToMesh(RenderOptions& o, size_t patches) {
+    if (!o.hemicubeFromPreset) return;
+    const uint32_t fitted = std::max(o.hemicube, hemicubeForPatches(o.hemicube, patches));
+    if (fitted == o.hemicube) return;
+    log::info(strf("hemicube %u for %zu patches (the preset's %u would alias patches smaller than a cell; "
+                   "--hemicube N sets it)", fitted, patches, o.hemicube));
+    o.hemicube = fitted;
 }
 
 }  // namespace luz

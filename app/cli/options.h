@@ -36,7 +36,8 @@ struct RenderOptions {
     int sceneIndex = -1;               // --scene K: which glTF scene; -1: the file's `scene`
     Device device = Device::automatic;  // cli/stage_plan.h
     Solver solver = Solver::progressive;
-    uint32_t hemicube = 0;             // 0: from the quality preset
+    uint32_t hemicube = 0;             // 0: from the quality preset (then raised to the mesh: fitHemicubeToMesh)
+    bool hemicubeFromPreset = false;   // applyQualityPreset chose it (no --hemicube)
     HemicubeRaster hemicubeRaster = HemicubeRaster::compute;  // --hemicube-raster: the device's hemicube faces
     float patchSize = 0.0f;            // metres; 0: use maxPatches
     uint32_t maxPatches = 0;           // 0: from the quality preset
@@ -97,6 +98,18 @@ inline constexpr uint32_t kDefaultSpp = 4;
 
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
 void applyQualityPreset(RenderOptions& options);
+
+// The hemicube resolution a mesh of `patches` patches needs: at least `atLeast`, and at least six
+// cells per patch over the hemicube's 3 n^2 (n >= sqrt(2 patches)), rounded up to a multiple of 16.
+// A receiver smaller than a cell is aliased: it gets a whole cell's delta form factor or none, so
+// with the resolution held at 128 a finer mesh made the Cornell box worse, not better (--direct
+// patch, 128 x 128 against the 131 072-path reference: 2.54 % MRE at 7 819 patches, 3.52 % at
+// 14 559; 1.87 % at 14 559 with 256). Six is what --quality high's 8 000 patches at 128 have.
+uint32_t hemicubeForPatches(uint32_t atLeast, size_t patches);
+
+// After meshing: a hemicube the preset chose, raised by hemicubeForPatches (with a log line); one
+// given by --hemicube is kept as given.
+void fitHemicubeToMesh(RenderOptions& options, size_t patches);
 
 std::string usageText();
 

@@ -114,6 +114,8 @@ int runRender(const RenderOptions& optionsIn) {
     stats.degenerateTriangles = mesh.degenerateTrianglesDropped;
     stats.patchesCut = mesh.contacts.patchesCut;
     stats.patchesHidden = mesh.contacts.hiddenCulled;
+    fitHemicubeToMesh(options, mesh.size());
+    stats.hemicube = options.hemicube;
     log::info(strf("%zu patches (%zu degenerate triangles dropped; %zu cut along contacts, %zu hidden culled), "
                    "hemicube %u", mesh.size(), mesh.degenerateTrianglesDropped, mesh.contacts.patchesCut,
                    mesh.contacts.hiddenCulled, options.hemicube));

@@ -141,8 +141,8 @@ struct Viewer::State {
           context(windowContextOptions(o)),
           surface(context.instance(), window),
           swapchain(context, surface.handle(), window.framebufferSize(), o.vsync),
-          mesh(fitThenMesh(context, swapchain.extent(), scene, o)),
-          solver(scene, mesh, solverSettings(o, scene)),
+          mesh(fitThenMesh(context, swapchain.extent(), scene, options)),
+          solver(scene, mesh, solverSettings(options, scene)),
           scenePass(context, swapchain.extent()),
           presentPass(context, swapchain.renderPass(), swapchain.srgbFormat()),
           overlay(context, window, swapchain),
@@ -174,7 +174,7 @@ struct Viewer::State {
         rays = std::make_unique<WindowRayPass>(context, scene, options, rayOnGpu, sky);
         if (o.subdivideThreshold > 0.0) {
             // Nothing is solved yet: the first frame shows the emitters and the ambient estimate.
-            elements = std::make_unique<ElementLiveSolve>(scene, mesh, o);
+            elements = std::make_unique<ElementLiveSolve>(scene, mesh, options);  // its hemicube fitted to the mesh
             elements->step(std::chrono::seconds(0));  // takes the pending first mesh, does no work
             solver.setPaused(true);  // the patches' live solve is not shown
             vertexB = elements->frame().display.vertexRadiosity;
@@ -217,9 +217,12 @@ struct Viewer::State {
     // the reflection pass's raster are held at once, two sets of raster targets. A window too large
     // for the device is refused naming the largest size that fits, not
     // VK_ERROR_OUT_OF_DEVICE_MEMORY after the meshing and form factors.
-    static PatchMesh fitThenMesh(vk::Context& context, VkExtent2D extent, const Scene& scene, const RenderOptions& o) {
+    // The hemicube is then fitted to the mesh (fitHemicubeToMesh), as luz render fits it.
+    static PatchMesh fitThenMesh(vk::Context& context, VkExtent2D extent, const Scene& scene, RenderOptions& o) {
         checkImageFits(context, extent.width, extent.height, 2);
-        return meshScene(scene, meshing(o));
+        PatchMesh mesh = meshScene(scene, meshing(o));
+        fitHemicubeToMesh(o, mesh.size());
+        return mesh;
     }
 
     static MeshingOptions meshing(const RenderOptions& o) {
@@ -370,7 +373,7 @@ Viewer::Viewer(const RenderOptions& optionsIn) {
     const auto size = windowSize(options, start);
     s_ = std::make_unique<State>(options, std::move(scene), start, size);
     log::info(strf("%s: %zu patches, hemicube %u, %s solve live on the CPU; window %u x %u on %s (%s)",
-                   s_->scene.source.string().c_str(), s_->mesh.size(), options.hemicube, solverName(options.solver),
+                   s_->scene.source.string().c_str(), s_->mesh.size(), s_->options.hemicube, solverName(options.solver),
                    s_->swapchain.extent().width, s_->swapchain.extent().height, s_->context.report().name.c_str(),
                    s_->swapchain.presentMode() == VK_PRESENT_MODE_FIFO_KHR ? "vsync" : "no vsync"));
 }
