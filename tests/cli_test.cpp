@@ -357,7 +357,7 @@ TEST(Cli, AdaptiveSubdivisionFromTheCommandLine) {
 }
 
 // The preset's hemicube grows with the mesh (cli/options.h, hemicubeForPatches: a patch smaller
-// than a cell is aliased); one given by --hemicube is kept. Draft's 64 for 3 000 patches: 80.
+// than a cell is aliased); one given by --hemicube is kept. Draft's 64 for 3 000 patches: 160.
 TEST(Cli, ThePresetsHemicubeGrowsWithTheMeshAndAGivenOneIsKept) {
     const auto dir = test::scratchDir("cli_hemicube_fit");
     const std::string base = "render " + test::scenePath("cornell_box.gltf").string() +

@@ -344,19 +344,19 @@ TEST(Hemicube, MatrixIndependentOfThreadCount) {
 
 // Timing of the reference (run with --gtest_also_run_disabled_tests): ~2000 patches, N = 128.
 // A receiver smaller than a hemicube cell is aliased: it gets a whole cell's delta form factor or
-// none. So the resolution must grow with the mesh (hemicubeForPatches, cli/options.h: six cells a
-// patch over the 3 n^2, what --quality high's 8 000 patches at 128 have): a sender 0.5 under a
+// none. So the resolution must grow with the mesh (hemicubeForPatches, cli/options.h: 24 cells a
+// patch over the 3 n^2, what the draft and default presets have): a sender 0.5 under a
 // 2 x 2 receiver cut into k x k tiles, each tile's row entry against its closed form, the mean
 // |error| over the tiles relative to the mean exact factor: measured 0.065 / 0.167 / 0.415 at a
-// fixed 128 for 64^2 / 128^2 / 256^2 tiles, 0.065 / 0.097 / 0.129 at the fitted 128 / 192 / 368
-// (bounds 0.15, and the fixed one at 256^2 tiles 2.5 times the fitted). And the rule itself: 128
-// stays for the presets' meshes, 176 at 15 000 patches, 256 at 30 000.
+// fixed 128 for 64^2 / 128^2 / 256^2 tiles, 0.038 / 0.039 / 0.039 at the fitted 192 / 368 / 736
+// (bounds 0.05, and the fixed one at 256^2 tiles 5 times the fitted). And the rule itself: the
+// draft and default presets' meshes keep 64 and 128, high's 8 000 patches get 256.
 TEST(Hemicube, ResolutionFittedToTheMeshKeepsSmallReceiversResolved) {
     EXPECT_EQ(hemicubeForPatches(128, 2000), 128u);
-    EXPECT_EQ(hemicubeForPatches(128, 8000), 128u);
+    EXPECT_EQ(hemicubeForPatches(128, 8000), 256u);
     EXPECT_EQ(hemicubeForPatches(64, 500), 64u);
-    EXPECT_EQ(hemicubeForPatches(128, 15000), 176u);
-    EXPECT_EQ(hemicubeForPatches(128, 30000), 256u);
+    EXPECT_EQ(hemicubeForPatches(128, 15000), 352u);
+    EXPECT_EQ(hemicubeForPatches(128, 30000), 496u);
     EXPECT_EQ(hemicubeForPatches(128, 100000000), 2048u);
     auto tileError = [](uint32_t k, uint32_t resolution) {
         MeshBuilder b;
@@ -383,8 +383,8 @@ TEST(Hemicube, ResolutionFittedToTheMeshKeepsSmallReceiversResolved) {
         const double fixed = tileError(k, 128), fitted = tileError(k, hemicubeForPatches(128, patches));
         std::printf("%zu tiles: mean |error| / mean factor %.3f at 128, %.3f at %u\n", patches - 1, fixed, fitted,
                     hemicubeForPatches(128, patches));
-        EXPECT_LT(fitted, 0.15) << k;
-        if (k == 256) EXPECT_GT(fixed, 2.5 * fitted);
+        EXPECT_LT(fitted, 0.05) << k;
+        if (k == 256) EXPECT_GT(fixed, 5.0 * fitted);
     }
 }
 

@@ -257,6 +257,7 @@ std::vector<Config> sweep(bool quick, bool gpu) {
     direct(2000, 128, 64, 4, 32);
     direct(500, 64, 16, 4, 32);
     direct(8000, 128, 64, 4, 32);
+    direct(8000, 256, 64, 4, 32);  // high since the hemicube is fitted to the mesh (cli/options.h)
     // float vs double: the GPU solvers (lavapipe here); the CPU solvers are double only.
     if (gpu) {
         for (bool f64 : {false, true}) {

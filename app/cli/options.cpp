@@ -117,7 +117,7 @@ options:
                                and stage_devices in --stats say where)
   --solver progressive|jacobi|gauss-seidel|direct   (default progressive)
   --hemicube N                 hemicube resolution, even, 8..2048 (default by --quality, raised to
-                               sqrt(2 x patches) for finer meshes)
+                               sqrt(8 x patches) for finer meshes)
   --hemicube-raster compute|raster
                                how the device rasterizes the hemicube faces (same cells either
                                way): a compute shader into a visibility buffer (default; faster
@@ -157,7 +157,7 @@ options:
                                0.25) is sampled again at N new points, as many light samples each
                                as an --spp sample (default 32; 0: none)
   --quality draft|default|high presets: draft 500 patches / hemicube 64, default 2000 / 128,
-                               high 8000 / 128 with 64 light samples (else 16), all --spp 4
+                               high 8000 / 256 with 64 light samples (else 16), all --spp 4
                                --refine-spp 32 (cost and accuracy: docs/tradeoff.md)
   --exposure E                 PNG exposure (default: brightest non-emitter surface at 1)
   --sky L                      a scene with no emitter and no punctual light is lit by a uniform
@@ -326,13 +326,15 @@ void applyQualityPreset(RenderOptions& o) {
         uint32_t hemicube, maxPatches, lightSamples, spp;
     };
     // On the trade study's Pareto front (docs/tradeoff.md): the radiosity's error is set by the
-    // patch count once the hemicube has a few cells per patch (high was 8000 / 256 until the study
-    // showed 256 costing twice 128's time for the same error). With --direct pixel the rest is the
+    // patch count once the hemicube has about 24 cells per patch (hemicubeForPatches; draft's and
+    // default's are that; high's 8000 / 128 was 6 a patch, whose small pieces along contacts were
+    // aliased: 256 took its image from 1.27 % to 0.99 % MRE at 256 x 256 against the 131 072-path
+    // reference, for 1.4x the time). With --direct pixel the rest is the
     // pixels' own: four subpixel samples sharing the pixel's light samples cost what one did and
     // took the Cornell box from 5.8 % to 4.0 % MRE (hard_light 12.8 % to 11.9 %); high's 64 light
     // samples take the direct light's noise down where a small emitter makes it the largest error.
     const Preset p = o.quality == Quality::draft  ? Preset{64, 500, TraceOptions::kDefaultLightSamples, kDefaultSpp}
-                     : o.quality == Quality::high ? Preset{128, 8000, 64, kDefaultSpp}
+                     : o.quality == Quality::high ? Preset{256, 8000, 64, kDefaultSpp}
                                                   : Preset{128, 2000, TraceOptions::kDefaultLightSamples, kDefaultSpp};
     if (!o.hemicube) o.hemicube = p.hemicube, o.hemicubeFromPreset = true;
     if (!o.spp) o.spp = p.spp;
@@ -342,7 +344,7 @@ void applyQualityPreset(RenderOptions& o) {
 }
 
 uint32_t hemicubeForPatches(uint32_t atLeast, size_t patches) {
-    const double cells = std::ceil(std::sqrt(2.0 * double(patches)) / 16.0) * 16.0;
+    const double cells = std::ceil(std::sqrt(8.0 * double(patches)) / 16.0) * 16.0;
     return uint32_t(std::clamp(cells, double(atLeast), 2048.0));
 }
 

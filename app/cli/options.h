@@ -99,12 +99,15 @@ inline constexpr uint32_t kDefaultSpp = 4;
 // Fills the preset-dependent defaults (hemicube, maxPatches) from quality.
 void applyQualityPreset(RenderOptions& options);
 
-// The hemicube resolution a mesh of `patches` patches needs: at least `atLeast`, and at least six
-// cells per patch over the hemicube's 3 n^2 (n >= sqrt(2 patches)), rounded up to a multiple of 16.
+// The hemicube resolution a mesh of `patches` patches needs: at least `atLeast`, and at least 24
+// cells per patch over the hemicube's 3 n^2 (n >= sqrt(8 patches)), rounded up to a multiple of 16.
 // A receiver smaller than a cell is aliased: it gets a whole cell's delta form factor or none, so
 // with the resolution held at 128 a finer mesh made the Cornell box worse, not better (--direct
 // patch, 128 x 128 against the 131 072-path reference: 2.54 % MRE at 7 819 patches, 3.52 % at
-// 14 559; 1.87 % at 14 559 with 256). Six is what --quality high's 8 000 patches at 128 have.
+// 14 559; 2.16 % at 14 559 with 176, 1.87 % with 256, 1.82 % with 352). 24 is what the draft and
+// default presets have (500 / 64, 2 000 / 128: 256 gives the default image no gain, 1.75 against
+// 1.73 % at 256 x 256); at 8 000 patches 6 a patch left the small pieces along contacts aliased
+// (the short block's foot 1.2-1.8x too bright), and 256 took --quality high from 1.27 % to 0.99 %.
 uint32_t hemicubeForPatches(uint32_t atLeast, size_t patches);
 
 // After meshing: a hemicube the preset chose, raised by hemicubeForPatches (with a log line); one
