@@ -97,28 +97,21 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
 glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point,
                                                const glm::vec3& normal, uint32_t n, uint32_t m, RayCounters& counters) const {
     const PreparedRay ray = prepareRay(Ray{origin, dir, 0.0f, kRayInfinity});
-    if (emitterBvh_.nodes.empty()) {  // most triangles emit: one closest hit over the scene is the cheaper test
-        const RayHit hit = shadows_.bvh().closestHit(ray, scene_.triangles, counters);
-        if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) return glm::vec3(0.0f);
-        const uint32_t t = hit.triangle;
-        const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
-        const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
-        const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
-        const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
-        return shared::directEmitterTerm(point, normal, y, glm::normalize(triangleNormal(p0, p1, p2)), radiance, range.area, n, m);
-    }
-    // The nearest emitter along the ray, then the segment to it as an area sample's shadow ray
-    // tests it (ending off the emitter's surface): the two strategies of the MIS see one visibility.
-    const RayHit hit = emitterBvh_.closestHit(ray, scene_.triangles, counters);
-    if (!hit.hit()) return glm::vec3(0.0f);
+    // With few emitters, the nearest one through their own BVH, then the segment to it as an area
+    // sample's shadow ray tests it (ending off the emitter's surface): the two strategies of the
+    // MIS see one visibility. Where most triangles emit, the scene's closest hit is the cheaper test.
+    const bool emitterFirst = !emitterBvh_.nodes.empty();
+    const RayHit hit = emitterFirst ? emitterBvh_.closestHit(ray, scene_.triangles, counters)
+                                    : shadows_.bvh().closestHit(ray, scene_.triangles, counters);
+    if (!hit.hit() || emitters_.triangleEmitter[hit.triangle] == shared::kNoEmitter) return glm::vec3(0.0f);
     const uint32_t t = hit.triangle;
     const glm::vec3 p0 = scene_.triangles.corner(t, 0), p1 = scene_.triangles.corner(t, 1), p2 = scene_.triangles.corner(t, 2);
     const glm::vec3 y = (1.0f - hit.u - hit.v) * p0 + hit.u * p1 + hit.v * p2;
     const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));
     const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
-    const glm::vec3 term =
-        shared::directEmitterTerm(point, normal, y, ny, glm::vec3(emitters_.entries[range.first].radiance), range.area, n, m);
-    if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
+    const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, radiance, range.area, n, m);
+    if (!emitterFirst || !(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) return term;
     const glm::vec3 target = offsetRayOrigin(y, ny, offsetScale_);
     const bool blocked = shadows_.bvh().anyHit(prepareRay(Ray{origin, target - origin, 0.0f, kShadowRayEnd}), scene_.triangles, counters);
     return blocked ? glm::vec3(0.0f) : term;
