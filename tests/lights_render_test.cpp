@@ -295,8 +295,7 @@ TEST_P(FloorUnderLight, RenderAndReferenceMatchTheClosedForm) {
     meanAt(refinementSamples(32), again, nullptr);
     ImageRGB meanImage(kSize, kSize);
     for (size_t i = 0; i < sampled.size(); ++i) meanImage.set(uint32_t(i % kSize), uint32_t(i / kSize), glm::vec3(float(sampled[i])));
-    const std::vector<uint32_t> chosen =
-        withContrastingNeighbours(pixelsToRefine(range, kDefaultRefineContrast), meanImage, kDefaultRefineContrast);
+    const std::vector<uint32_t> chosen = pixelsToSampleAgain(range, meanImage, kDefaultRefineContrast);
     std::vector<double> refined = sampled;
     for (uint32_t p : chosen) refined[p] = again[p];
     for (const std::string refine : {"0", "32"})

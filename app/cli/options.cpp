@@ -350,7 +350,7 @@ uint32_t hemicubeForPatches(uint32_t atLeast, size_t patches) {
 
 void fitHemicubeToMesh(RenderOptions& o, size_t patches) {
     if (!o.hemicubeFromPreset) return;
-    const uint32_t fitted = std::max(o.hemicube, hemicubeForPatches(o.hemicube, patches));
+    const uint32_t fitted = hemicubeForPatches(o.hemicube, patches);
     if (fitted == o.hemicube) return;
     log::info(strf("hemicube %u for %zu patches (the preset's %u would alias patches smaller than a cell; "
                    "--hemicube N sets it)", fitted, patches, o.hemicube));

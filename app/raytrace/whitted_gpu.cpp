@@ -188,9 +188,10 @@ void GpuWhittedTracer::uploadLights() {
     emitterRanges_ = upload(context_, emitters_.ranges);
     emitterEntries_ = upload(context_, emitters_.entries);
     triangleEmitter_ = upload(context_, emitters_.triangleEmitter);
-    if (options_.directPixel) emitterBvh_ = emitterBvh(scene_.triangles, emitters_);
-    emitterNodes_ = upload(context_, emitterBvh_.nodes);
-    emitterIndices_ = upload(context_, emitterBvh_.triangleIndices);
+    const Bvh emitterNodes = options_.directPixel ? emitterBvh(scene_.triangles, emitters_) : Bvh{};
+    emitterNodes_ = upload(context_, emitterNodes.nodes);
+    emitterIndices_ = upload(context_, emitterNodes.triangleIndices);
+    emitterNodeCount_ = uint32_t(emitterNodes.nodes.size());
 }
 
 VkDescriptorSet GpuWhittedTracer::makeSet(const vk::Buffer& visibility, const vk::Buffer& params, const vk::Buffer& output,
@@ -232,7 +233,7 @@ shared::WhittedParams GpuWhittedTracer::makeParams(const Camera& camera, uint32_
     params.direct = glm::uvec4(directOn_ ? 1u : 0u, std::max(options_.lightSamples, 1u),
                                uint32_t(emitters_.ranges.size()), directSeedBase(sample, width * height));
     params.subpixel = glm::vec4(sample.offset, 0.0f, 0.0f);
-    params.share = glm::uvec4(directSlot(sample), directSlots(sample), uint32_t(emitterBvh_.nodes.size()), 0u);
+    params.share = glm::uvec4(directSlot(sample), directSlots(sample), emitterNodeCount_, 0u);
     return params;
 }
 

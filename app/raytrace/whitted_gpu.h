@@ -111,8 +111,8 @@ private:
     vk::Buffer frameParams_, frameCounters_;  // recordListed's (host-visible parameters, a dummy counter)
     EmitterTable emitters_;                                              // --direct pixel only
     vk::Buffer emitterRanges_, emitterEntries_, triangleEmitter_;
-    Bvh emitterBvh_;  // the cosine rays' (emitterBvh); empty: the pass's closest hit
-    vk::Buffer emitterNodes_, emitterIndices_;
+    vk::Buffer emitterNodes_, emitterIndices_;  // the cosine rays' emitterBvh
+    uint32_t emitterNodeCount_ = 0;             // its nodes; 0: the pass's closest hit instead
     vk::Buffer triangleShading_, shadingNormals_;  // shading normals (every triangle kWhittedFlat when none)
     double buildSeconds_ = 0.0, uploadSeconds_ = 0.0;
     bool directOn_ = options_.directPixel;  // unless setDirectPixel(false)

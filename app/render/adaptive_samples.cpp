@@ -75,6 +75,10 @@ std::vector<uint32_t> withContrastingNeighbours(std::span<const uint32_t> pixels
     return out;
 }
 
+std::vector<uint32_t> pixelsToSampleAgain(const SampleRange& range, const ImageRGB& mean, float contrast) {
+    return withContrastingNeighbours(pixelsToRefine(range, contrast), mean, contrast);
+}
+
 std::vector<PixelSample> refinementSamples(uint32_t n) {
     std::vector<PixelSample> samples = subpixelSamples(n);
     for (PixelSample& s : samples) s.index += s.count;  // the second set: seeded apart from the first

@@ -54,6 +54,9 @@ std::vector<uint32_t> pixelsToRefine(const SampleRange& range, float contrast);
 // the neighbour that saw it.
 std::vector<uint32_t> withContrastingNeighbours(std::span<const uint32_t> pixels, const ImageRGB& mean, float contrast);
 
+// The rule luz render and luz view refine by: pixelsToRefine, withContrastingNeighbours.
+std::vector<uint32_t> pixelsToSampleAgain(const SampleRange& range, const ImageRGB& mean, float contrast);
+
 // The N samples of a refined pixel: the N-point Hammersley set, seeded as the second set of
 // `--spp N` (directSeedBase: one image's pixels past the first set's).
 std::vector<PixelSample> refinementSamples(uint32_t n);

@@ -83,8 +83,7 @@ AntialiasedImage renderAntialiased(vk::Context& context, GouraudRaster& raster, 
     out.image = sum.mean(uint32_t(samples.size()));
     if (refine) {
         const auto refineStart = Clock::now();
-        const std::vector<uint32_t> pixels = withContrastingNeighbours(
-            pixelsToRefine(sum.range, options.refine.contrast), out.image, options.refine.contrast);
+        const std::vector<uint32_t> pixels = pixelsToSampleAgain(sum.range, out.image, options.refine.contrast);
         sum.range = SampleRange{};  // its memory back before the new samples
         const std::vector<PixelSample> more = refinementSamples(options.refine.samples);
         if (cpuTracer) {

@@ -19,7 +19,7 @@ void StillRefinement::reset() {
 }
 
 void StillRefinement::begin(ImageRGB mean, const SampleRange& range) {
-    pixels_ = withContrastingNeighbours(pixelsToRefine(range, options_.contrast), mean, options_.contrast);
+    pixels_ = pixelsToSampleAgain(range, mean, options_.contrast);
     image_ = std::move(mean);
     next_ = 0;
     started_ = true;
