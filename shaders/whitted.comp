@@ -19,6 +19,7 @@
 #include "shared/ray_math.h"
 #include "shared/texture.h"
 #include "shared/whitted_gpu.h"
+#include "shared/bvh_trace.h"
 
 #if !defined(LUZ_ACCEL_BVH) && !defined(LUZ_ACCEL_GRID) && !defined(LUZ_ACCEL_NONE)
 #error "whitted.comp: define one of LUZ_ACCEL_BVH, LUZ_ACCEL_GRID, LUZ_ACCEL_NONE"
@@ -33,14 +34,6 @@ layout(constant_id = kWhittedSpecLights) const bool kHasLights = true;
 layout(constant_id = kWhittedSpecEmitters) const bool kHasEmitters = true;
 layout(constant_id = kWhittedSpecSky) const bool kHasSky = true;
 layout(constant_id = kWhittedSpecTextures) const bool kHasTextures = true;
-
-// BvhNode and ObjectBox share this layout (raytrace/accel/bvh.h, raytrace/accel/brute_force.h).
-struct Box {
-    vec3 boxMin;
-    uint a;  // bvh: second child or first index; none: first index
-    vec3 boxMax;
-    uint b;  // bvh: count << 2 | axis; none: count
-};
 
 layout(std430, binding = kWhittedBindingVisibility) readonly buffer Visibility { uvec4 visibility[]; };
 layout(std430, binding = kWhittedBindingParams) readonly buffer Params { WhittedParams params; };
@@ -85,83 +78,17 @@ uint cutByDepth = 0u;
 uvec4 shadowWork = uvec4(0u);  // shadow rays, their triangle tests, their box tests, highlights
 uvec2 directWork = uvec2(0u);  // --direct pixel: shadow and sky rays, their triangle tests
 
-struct PreparedRay {
-    vec3 origin;
-    vec3 dir;
-    vec3 invDir;
-    float tMin;
-    float tMax;
-    uvec3 negative;
-    ivec3 axes;
-    vec3 shear;
-};
-
-struct Hit {
-    float t;
-    uint triangle;
-    float u;
-    float v;
-};
-
-PreparedRay prepareRay(vec3 origin, vec3 dir, float tMin, float tMax) {
-    PreparedRay p;
-    p.origin = origin;
-    p.dir = dir;
-    p.tMin = tMin;
-    p.tMax = tMax;
-    for (int i = 0; i < 3; ++i) {
-        p.invDir[i] = raySafeInverse(dir[i]);
-        p.negative[i] = floatBitsToUint(dir[i]) >> 31u;
-    }
-    rayShear(dir, p.axes, p.shear);
-    return p;
-}
-
+// What the BVH walk and triangle test (shared/bvh_trace.h) read and count.
 vec3 corner(uint triangle, uint k) { return corners[3u * triangle + k].xyz; }
-
-// Tests one triangle and keeps the closer hit; ties in t go to the lower index (as on the CPU).
-void updateClosest(PreparedRay ray, uint index, inout Hit best) {
-    ++work.z;
-    float t, u, v;
-    bool frontOnly = (triangles[index].y & kWhittedFrontOnly) != 0u;
-    if (!rayTriangleWatertight(corner(index, 0u) - ray.origin, corner(index, 1u) - ray.origin,
-                               corner(index, 2u) - ray.origin, ray.axes, ray.shear, frontOnly, ray.tMin, best.t, t, u,
-                               v))
-        return;
-    if (t < best.t || index < best.triangle) best = Hit(t, index, u, v);  // t == best.t only on a tie
-}
+bool frontOnly(uint triangle) { return (triangles[triangle].y & kWhittedFrontOnly) != 0u; }
+void bvhCountBox() { ++work.y; }
+void bvhCountTriangle() { ++work.z; }
 
 #ifdef LUZ_ACCEL_BVH
+LUZ_BVH_CLOSEST_HIT(bvhClosestHit, nodes, indices)
 Hit closestHit(PreparedRay ray) {
-    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
-    if (params.counts.x == 0u) return best;
-    uint stack[kWhittedBvhStackSize];
-    uint sp = 0u;
-    uint node = 0u;
-    for (;;) {
-        Box n = nodes[node];
-        ++work.y;
-        float tEnter;
-        // Inclusive of best.t: a box starting exactly at the closest hit may hold a tie.
-        if (raySlabTest(ray.origin, ray.invDir, ray.tMin, n.boxMin, n.boxMax, best.t, tEnter)) {
-            uint count = n.b >> 2u;
-            if (count != 0u) {
-                for (uint i = n.a; i < n.a + count; ++i) updateClosest(ray, indices[i], best);
-            } else {
-                uint nearChild = node + 1u, farChild = n.a;
-                if (ray.negative[n.b & 3u] != 0u) {
-                    nearChild = n.a;
-                    farChild = node + 1u;
-                }
-                stack[sp++] = farChild;
-                node = nearChild;
-                continue;
-            }
-        }
-        if (sp == 0u) break;
-        node = stack[--sp];
-    }
-    return best;
+    if (params.counts.x == 0u) return Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
+    return bvhClosestHit(ray);
 }
 #endif
 
@@ -264,9 +191,8 @@ Hit closestHit(PreparedRay ray) {
 bool shadowTriangleHit(PreparedRay ray, uint t) {
     ++shadowWork.y;
     float th, u, v;
-    bool frontOnly = (triangles[t].y & kWhittedFrontOnly) != 0u;
     return rayTriangleWatertight(corner(t, 0u) - ray.origin, corner(t, 1u) - ray.origin, corner(t, 2u) - ray.origin,
-                                 ray.axes, ray.shear, frontOnly, ray.tMin, ray.tMax, th, u, v);
+                                 ray.axes, ray.shear, frontOnly(t), ray.tMin, ray.tMax, th, u, v);
 }
 
 // The light buffer's cell of a direction from the light (LightBuffer::cellOf).
@@ -378,35 +304,7 @@ uint pickEmitterEntry(EmitterRange range, inout float u) {
 
 // The nearest emissive triangle along the ray, through the emitters' own BVH (Bvh::closestHit on
 // emitterBvh, pixel_direct.cpp).
-Hit emitterClosestHit(PreparedRay ray) {
-    Hit best = Hit(ray.tMax, kVisibilityNone, 0.0, 0.0);
-    uint stack[kWhittedBvhStackSize];
-    uint sp = 0u;
-    uint node = 0u;
-    for (;;) {
-        Box n = emitterNodes[node];
-        ++work.y;
-        float tEnter;
-        if (raySlabTest(ray.origin, ray.invDir, ray.tMin, n.boxMin, n.boxMax, best.t, tEnter)) {
-            uint count = n.b >> 2u;
-            if (count != 0u) {
-                for (uint i = n.a; i < n.a + count; ++i) updateClosest(ray, emitterIndices[i], best);
-            } else {
-                uint nearChild = node + 1u, farChild = n.a;
-                if (ray.negative[n.b & 3u] != 0u) {
-                    nearChild = n.a;
-                    farChild = node + 1u;
-                }
-                stack[sp++] = farChild;
-                node = nearChild;
-                continue;
-            }
-        }
-        if (sp == 0u) break;
-        node = stack[--sp];
-    }
-    return best;
-}
+LUZ_BVH_CLOSEST_HIT(emitterClosestHit, emitterNodes, emitterIndices)
 
 vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, float offsetScale) {
     // The counters of these rays go to directWork, not to the highlights' shadowWork.
@@ -617,23 +515,10 @@ vec3 traceTree(vec3 primaryDir, uint firstTriangle, float firstU, float firstV, 
             shading = rayInterpolatedNormal(shadingNormals[firstNormal].xyz, shadingNormals[firstNormal + 1u].xyz,
                                             shadingNormals[firstNormal + 2u].xyz, hit.u, hit.v);
         vec3 n = raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0);
-        float cosI = min(-dot(v, n), 1.0);
-        vec3 kr = m.metalReflectance.rgb;
-        vec3 kt = vec3(0.0);
-        vec3 transmitted = vec3(0.0);
-        if (dielectric) {
-            float k = 1.0 - eta * eta * (1.0 - cosI * cosI);
-            float fresnel = 1.0;
-            if (k > 0.0) fresnel = fresnelDielectricExact(cosI, etaI, etaT);
-            if (fresnel >= 1.0) {
-                ++branches.z;  // total internal reflection: all of it goes to reflection
-                fresnel = 1.0;
-            } else {
-                transmitted = normalize(eta * v + (eta * cosI - sqrt(k)) * n);  // Snell
-                kt = dielectricWeight * (1.0 - fresnel) * m.transmissionTint.rgb;
-            }
-            kr += vec3(dielectricWeight * fresnel);
-        }
+        RaySpecularSplit split = raySpecularSplit(v, n, etaI, etaT, m.metalReflectance.rgb, dielectricWeight,
+                                                  m.transmissionTint.rgb);
+        if (split.totalInternal) ++branches.z;  // total internal reflection: all of it goes to reflection
+        vec3 kr = split.kr, kt = split.kt, transmitted = split.transmitted;
         if (kHasLights && params.counts.y != 0u && maxChannel(job.weight * kr) >= minWeight)
             sum += job.weight * highlights(point, facing, n, -v, kr, m.highlight.x, offsetScale);
         // Children: transmission pushed first so reflection is walked first (as on the CPU).

@@ -135,23 +135,12 @@ glm::vec3 WhittedTracer::trace(const Ray& primary, std::vector<Pending>& stack, 
         const float eta = etaI / etaT;
         const glm::vec3 shading = scene_.shading.at(tri, hit.u, hit.v);
         const glm::vec3 n = shared::raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0f);
-        const float cosI = std::min(-glm::dot(v, n), 1.0f);  // >= 0
-        glm::vec3 kr = m.metalReflectance;
-        glm::vec3 kt(0.0f);
-        glm::vec3 transmitted(0.0f);
-        if (dielectric) {
-            const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
-            float fresnel = 1.0f;
-            if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
-            if (fresnel >= 1.0f) {
-                ++stats.totalInternalReflections;  // all of it goes to reflection
-                fresnel = 1.0f;
-            } else {
-                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * n);  // Snell
-                kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
-            }
-            kr += glm::vec3(m.dielectricWeight * fresnel);
-        }
+        // k_r, k_t and Snell's direction (Fresnel for dielectrics), the device's and the extended
+        // form factors' own split (shared/ray_math.h).
+        const shared::RaySpecularSplit split =
+            shared::raySpecularSplit(v, n, etaI, etaT, m.metalReflectance, m.dielectricWeight, m.transmissionTint);
+        if (split.totalInternal) ++stats.totalInternalReflections;  // all of it goes to reflection
+        const glm::vec3 kr = split.kr, kt = split.kt, transmitted = split.transmitted;
         if (shadows_ && maxChannel(job.weight * kr) >= options_.minWeight)
             sum += job.weight * highlights(point, facing, n, -v, kr, m.roughness, stats);
         // Children: transmission pushed first so reflection is walked first (order only affects

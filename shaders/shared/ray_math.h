@@ -186,6 +186,42 @@ LUZ_FN vec3 raySpecularNormal(vec3 v, vec3 facing, vec3 shading, float eta) {
     return shading;
 }
 
+// An ideal specular hit's split (Whitted 1980): a metal reflects k_r = metal; a dielectric of weight
+// w reflects w F and transmits k_t = w (1 - F) tint along Snell's direction, F its exact Fresnel
+// reflectance (fresnelDielectricExact), all of w reflected under total internal reflection. v: unit
+// incoming; n: the unit normal split about (raySpecularNormal's), on v's side; etaI, etaT: the
+// indices on v's side and beyond. The ray pass and the extended form factors split alike.
+struct RaySpecularSplit {
+    vec3 kr;
+    vec3 kt;           // (0, 0, 0): nothing transmitted
+    vec3 transmitted;  // unit where kt is not zero
+    bool totalInternal;
+};
+LUZ_FN RaySpecularSplit raySpecularSplit(vec3 v, vec3 n, float etaI, float etaT, vec3 metal, float dielectricWeight,
+                                         vec3 tint) {
+    RaySpecularSplit s;
+    s.kr = metal;
+    s.kt = vec3(0.0f);
+    s.transmitted = vec3(0.0f);
+    s.totalInternal = false;
+    if (dielectricWeight > 0.0f) {
+        float cosI = min(-dot(v, n), 1.0f);
+        float eta = etaI / etaT;
+        float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
+        float fresnel = 1.0f;
+        if (k > 0.0f) fresnel = fresnelDielectricExact(cosI, etaI, etaT);
+        if (fresnel >= 1.0f) {
+            s.totalInternal = true;
+            fresnel = 1.0f;
+        } else {
+            s.transmitted = normalize(eta * v + (eta * cosI - sqrt(k)) * n);  // Snell
+            s.kt = dielectricWeight * (1.0f - fresnel) * tint;
+        }
+        s.kr += vec3(dielectricWeight * fresnel);
+    }
+    return s;
+}
+
 LUZ_NAMESPACE_END
 
 #endif
