@@ -13,6 +13,7 @@ set(LUZ_SHADER_SOURCES
   hemicube_setup.comp
   hemicube_compact.comp
   hemicube_visibility.comp
+  hemicube_specular.comp
   jacobi.comp
   matrix_row_sums.comp
   progressive_select.comp

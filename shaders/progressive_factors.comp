@@ -7,7 +7,10 @@
 // hemicube sees and capped again (shared/shot_scale.h; radiosity/solve/shooting.cpp, conserveShot), and
 // the shooter's landing fraction, sum_j A_j F_ji / A_i after it, as the CPU's stepper takes it
 // (ambient.h). progressive_shoot.comp then reads the rows as they are. For patches and for
-// patches over elements (kFactorElements: the shooter's own elements get nothing).
+// patches over elements (kFactorElements: the shooter's own elements get nothing). With mirrors
+// and glass (kFactorThroughSpecular), the closed forms and the scale take each row's direct part,
+// and its specular part is added by reciprocity after them, as radiosity/solve/radiosity_cpu.cpp's
+// extendedShootingRow does.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
@@ -20,6 +23,7 @@ layout(std430, binding = kFactorCoverage) readonly buffer Coverage { uint covera
 layout(std430, binding = kFactorFirst) readonly buffer First { uint first[]; };
 layout(std430, binding = kFactorOut) buffer Factor { float factor[]; };              // shooters x receivers
 layout(std430, binding = kFactorPartialsOut) writeonly buffer Landing { float rowLanding[]; };
+layout(std430, binding = kFactorThrough) readonly buffer Through { uint through[]; };  // shooters x receivers
 layout(push_constant) uniform Push { FactorBatchPush pc; };
 
 #define LUZ_SHOT_SCALE_OF_ONLY
@@ -45,6 +49,7 @@ void main() {
     uint s = pc.firstShooter + gl_WorkGroupID.x, lane = gl_LocalInvocationID.x;
     if (s >= pc.shooters) return;  // the whole workgroup
     bool elements = (pc.flags & kFactorElements) != 0u;
+    bool specularParts = (pc.flags & kFactorThroughSpecular) != 0u;
     uint skipFirst = elements ? first[s] : s, skipEnd = elements ? first[s + 1u] : s + 1u;
     uint base = s * pc.receivers;
     PatchGpu shooter = shooters[s];
@@ -55,7 +60,12 @@ void main() {
     for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
         float value = 0.0;
         if (j < skipFirst || j >= skipEnd) {
-            float f = float(row[base + j]) * kRowFixedScale;
+            // With mirrors and glass, the closed forms take the row's direct part only (the
+            // device adds every specular deposit to the row and to `through` alike, so the
+            // difference is exact).
+            uint direct = row[base + j];
+            if (specularParts) direct -= through[base + j];
+            float f = float(direct) * kRowFixedScale;
             value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * kRowFixedScale);
             sum += vec2(receivers[j].centreArea.w * value, f);
         }
@@ -72,6 +82,19 @@ void main() {
         factor[base + j] = value;
         after += a * value;
     }
+    // What came through mirrors and glass, by reciprocity after the scale (radiosity/solve/
+    // shooting.cpp, addSpecularShot: F_ji += F_ij^s A_i / A_j, at most min(1, A_i / A_j); the
+    // shooter's own image too).
+    if (specularParts && area > 0.0)
+        for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
+            float t = float(through[base + j]) * kRowFixedScale;
+            float a = receivers[j].centreArea.w;
+            if (!(t > 0.0) || !(a > 0.0)) continue;
+            float value = max(factor[base + j], 0.0);
+            float added = min(value + t * area / a, min(1.0, area / a));
+            after += a * (added - value);
+            factor[base + j] = added;
+        }
     float delivered = workgroupSum(vec2(after, 0.0)).x;
     if (lane == 0u) rowLanding[s] = area > 0.0 ? clamp(delivered / area, 0.0, 1.0) : 0.0;
 }

@@ -102,7 +102,9 @@ void main() {
         total = REAL(0);
         for (uint j = lane; j < pc.n; j += kShootLoopWorkgroupSize) {
             REAL4 u = unshot[j];
-            float factor = j == s ? 0.0 : factors[base + j];
+            // j == s too: a shooter that sees itself in a mirror gets its image back as unshot
+            // (its factor is 0 otherwise; progressive_stepper.cpp does the same).
+            float factor = factors[base + j];
             if (factor > 0.0) {
                 REAL3 dB = REAL3(rho[j].xyz) * dBi * REAL(factor);
 #ifdef LUZ_F64

@@ -35,6 +35,8 @@ list(APPEND LUZ_VULKAN_TESTS shot_energy_gpu_test open_scene_test)
 list(APPEND LUZ_VULKAN_TESTS direct_pixel_test antialias_test)
 # issue 20 item 3: float32 against float64 sums on the GPU
 list(APPEND LUZ_VULKAN_TESTS float_accumulation_gpu_test)
+# issue 19 item 1: extended form factors on the device
+list(APPEND LUZ_VULKAN_TESTS extended_form_factor_gpu_test)
 
 # issue 21: real key taps through X and GLFW into the window layer (run by view_window_test).
 add_executable(view_key_probe support/view_key_probe.cpp)

@@ -16,6 +16,7 @@
 #include "core/strings.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"
@@ -53,6 +54,9 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     const uint32_t n = uint32_t(mesh.size());
     HemicubeSettings base;
     base.resolution = o.hemicube;
+    // Mirrors and glass: both sides make extended rows over the same paths (the compute
+    // rasterizer's specular pass; the raster mode has none and is left out).
+    const auto paths = makeSpecularPaths(scene, mesh, {});
     const size_t polygons = HemicubeCpu(mesh, base).drawPolygons().size();
 
     // The rows: all, or o.rows in 8 blocks spread over the patch list (patches come surface by surface).
@@ -76,14 +80,20 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     std::vector<std::unique_ptr<vk::Context>> contexts;
     std::vector<std::unique_ptr<HemicubeGpu>> gpus;
     for (const std::string& name : o.modes) {
+        if (paths && name != "compute") {
+            std::printf("%s: mirrors and glass: the %s mode has no specular pass, left out\n", o.scene.filename().c_str(),
+                        name.c_str());
+            continue;
+        }
         modes.push_back({name});
         HemicubeSettings h = base;
         h.raster = name == "compute" ? HemicubeRaster::compute : HemicubeRaster::raster;
         contexts.push_back(std::make_unique<vk::Context>(vk::ContextOptions::fromEnvironment()));
-        gpus.push_back(std::make_unique<HemicubeGpu>(*contexts.back(), mesh, h));
+        gpus.push_back(std::make_unique<HemicubeGpu>(*contexts.back(), mesh, h, paths));
     }
+    if (contexts.empty()) contexts.push_back(std::make_unique<vk::Context>(vk::ContextOptions::fromEnvironment()));
     const vk::Context& context = *contexts.front();
-    const HemicubeCpu cpu(mesh, base);
+    const HemicubeCpu cpu(mesh, base, paths);
     for (uint32_t run = 0; run < o.runs; ++run) {
         if (o.cpu) {
             const auto t0 = Clock::now();
@@ -115,6 +125,7 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
             const HemicubeGpu::StageTimes& after = gpus[k]->stageTimes();
             modes[k].stages.setupMs += after.setupMs - before.setupMs;
             modes[k].stages.rasterMs += after.rasterMs - before.rasterMs;
+            modes[k].stages.specularMs += after.specularMs - before.specularMs;
             modes[k].stages.reduceMs += after.reduceMs - before.reduceMs;
             modes[k].stages.trianglesDrawn = after.trianglesDrawn - before.trianglesDrawn;
             modes[k].stages.boxesRasterized = after.boxesRasterized - before.boxesRasterized;
@@ -129,11 +140,12 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
 
     std::ostringstream md;
     md << strf("Device: %s (%s); CPU reference on %u threads; scene %s: %u patches (%zu polygons), hemicube %u, "
-               "%llu rows in %zu block(s), %u runs (medians; min-max in brackets).\n\n",
+               "%llu rows in %zu block(s), %u runs (medians; min-max in brackets)%s.\n\n",
                context.report().name.c_str(), vk::deviceTypeName(context.report().type),
                std::thread::hardware_concurrency(), o.scene.filename().c_str(), n, polygons, o.hemicube,
-               (unsigned long long)rows, blocks.size(), o.runs);
-    md << "| hemicubes on | rows/s | wall s | process CPU s | rows per CPU s | device setup / raster / reduce (s per run) | "
+               (unsigned long long)rows, blocks.size(), o.runs,
+               paths ? "; extended rows through mirrors and glass on both sides" : "");
+    md << "| hemicubes on | rows/s | wall s | process CPU s | rows per CPU s | device setup / raster / specular / reduce (s per run) | "
           "boxes or triangles per row | worst row L1 vs CPU |\n|---|---:|---:|---:|---:|---|---:|---:|\n";
     auto range = [](const std::vector<double>& v) {
         const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
@@ -147,10 +159,10 @@ int runHemicubeRate(const HemicubeRateOptions& o) {
     for (const ModeRuns& r : modes) {
         const double runs = double(std::max(1u, o.runs));
         const bool compute = r.name == "compute";
-        md << strf("| device, %s%s | %s | %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
+        md << strf("| device, %s%s | %s | %.2f / %.2f / %.2f / %.2f | %.0f %s | %s |\n", r.name.c_str(),
                    compute ? (gpus[&r - modes.data()]->int64Atomics() ? " (64-bit atomics)" : " (two 32-bit passes)") : "",
                    times(r).c_str(), r.stages.setupMs / 1e3 / runs, r.stages.rasterMs / 1e3 / runs,
-                   r.stages.reduceMs / 1e3 / runs,
+                   r.stages.specularMs / 1e3 / runs, r.stages.reduceMs / 1e3 / runs,
                    double(compute ? r.stages.boxesRasterized : r.stages.trianglesDrawn) / double(rows),
                    compute ? "boxes" : "triangles", o.cpu ? strf("%.2e", r.worstRowL1).c_str() : "-");
     }

@@ -152,15 +152,15 @@ int runRender(const RenderOptions& optionsIn) {
     settings.elements.subdivision.minElementSize = options.minElementSize;
     settings.specular = {options.maxDepth, options.minWeight};
     settings.directLight.caustics.raysPerPatch = options.causticRays;
-    // Extended form factors (light through mirrors and glass, radiosity/form_factors/specular_paths.h) are made
-    // by CPU hemicubes only: the device's would be the old rows, in which specular surfaces absorb,
-    // so the radiosity stage of such a scene runs on the CPU on every device (said in the log).
+    // Extended form factors (light through mirrors and glass, radiosity/form_factors/specular_paths.h):
+    // where the device has no pass for them (radiosityOnDevice says which), the radiosity stage runs
+    // on the CPU, said in the log; the device's rows would be the old ones, with specular surfaces
+    // absorbing.
     Device radiosityDevice = plan.radiosity;
-    if (radiosityDevice == Device::gpu && anySpecular && settings.specular.maxDepth > 0) {
+    std::string why;
+    if (radiosityDevice == Device::gpu && !radiosityOnDevice(scene, uint32_t(mesh.size()), settings, &why)) {
         radiosityDevice = Device::cpu;
-        const std::string why = scene.source.string() + ": the radiosity is solved by the CPU hemicubes: light through its mirrors "
-                                "and glass (extended form factors) has no device path yet (--max-depth 0: specular "
-                                "surfaces absorb in the radiosity, on the device too)";
+        why = scene.source.string() + ": " + why;
         if (options.device == Device::gpu) log::warn(why);
         else log::info(why);
     }

@@ -108,9 +108,14 @@ const uint kFactorFirst = 6u;      // uint[shooters + 1]: the shooter's own rece
 const uint kFactorOut = 7u;        // float[receivers]
 const uint kFactorPartialsOut = 8u;  // vec2[groups]
 const uint kFactorBindings = 9u;
+// progressive_factors.comp only: the specular part of each cached row (extended form factors,
+// HemicubeGpu::cachedThrough), given to the receivers by reciprocity after the direct part's scale.
+const uint kFactorThrough = 9u;    // uint[]: fixed point, as kFactorRow
+const uint kFactorBatchBindings = 10u;
 
 const uint kFactorRowIsReceiverFactor = 1u;  // flags: the row holds F_ji already (a matrix column)
 const uint kFactorElements = 2u;             // flags: skip first[s] .. first[s + 1], else skip j == s
+const uint kFactorThroughSpecular = 4u;      // flags: kFactorThrough holds the rows' specular parts
 
 struct FactorPush {
     uint receivers;

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
+#include "radiosity/form_factors/hemicube_specular_gpu.h"
 #include "radiosity/form_factors/hemicube_visibility.h"
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
@@ -131,8 +132,9 @@ vk::DescriptorSetLayout makeSetLayout(VkDevice device, const VkDescriptorSetLayo
 
 }  // namespace
 
-HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings)
-    : context_(context), mesh_(mesh), settings_(settings), timer_(context, 3) {
+HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings,
+                         std::shared_ptr<const SpecularPaths> specular)
+    : context_(context), mesh_(mesh), settings_(settings), specular_(std::move(specular)), timer_(context, 4) {
     // The CPU reference validates settings and patches and owns the delta form factors and the
     // eye offset; the GPU takes them from it so both agree bit for bit on the inputs.
     const HemicubeCpu cpu(mesh, settings);
@@ -229,10 +231,22 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     if (settings.raster == HemicubeRaster::compute) {
         if (polygonCount_ >= (1u << 31))
             throw Error(strf("hemicube (GPU): %u polygons are too many for the visibility buffer", polygonCount_));
-        const HemicubeVisibility::Buffers buffers{&patches_, &frames_, &setups_, &draws_, &seen_, &coverage_, &delta_, &rows_};
+        // The rows' specular part, kept apart for progressive refinement's shots (shooting.h).
+        if (specular_)
+            through_ = vk::Buffer(context, std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * mesh.size() * sizeof(uint32_t)),
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        const HemicubeVisibility::Buffers buffers{&patches_, &frames_, &setups_,   &draws_,
+                                                  &seen_,    &coverage_, &delta_, &rows_,
+                                                  specular_ ? &through_ : nullptr};
         visibility_ = std::make_unique<HemicubeVisibility>(context, buffers, polygonCount_, uint32_t(mesh.size()), n, batch_,
-                                                           settings.int64Atomics && context.report().int64Atomics);
+                                                           settings.int64Atomics && context.report().int64Atomics,
+                                                           specular_.get());
     } else {
+        if (specular_)
+            throw Error("hemicube (GPU): light through mirrors and glass (extended form factors) needs the compute "
+                        "rasterizer (--hemicube-raster compute)");
         makeRasterPasses();
     }
 }
@@ -399,6 +413,12 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
                   VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
     vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes + VkDeviceSize(count) * sizeof(uint32_t), 0);  // and the back-face views
+    if (through_.handle()) {
+        vk::bufferBarrier(cmd, through_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_TRANSFER_WRITE_BIT);
+        vkCmdFillBuffer(cmd, through_.handle(), 0, std::max<VkDeviceSize>(rowBytes, 4), 0);
+    }
     if (visibility_) {  // the compute rasterizer: its own setup, raster and reduction passes
         visibility_->record(cmd, count, coverage, nearPlane_, indirect, timed ? &timer_ : nullptr);
         return;
@@ -513,12 +533,7 @@ void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const v
         context_.submitAndWait("hemicube form factors",
                                [&](VkCommandBuffer cmd) { recordBatch(cmd, firstPatch + done, batch, matrix); });
         ++submissions_;
-        const auto scopes = timer_.read();
-        if (scopes.size() == 3) {
-            stageTimes_.setupMs += scopes[0].milliseconds;
-            stageTimes_.rasterMs += scopes[1].milliseconds;
-            stageTimes_.reduceMs += scopes[2].milliseconds;
-        }
+        addStageTimes();
         if (visibility_) {
             const auto* args = static_cast<const uint32_t*>(drawsReadback_.mapped());
             stageTimes_.boxesRasterized += uint64_t(args[sh::kHemicubeSmallArgs + 3]) + args[sh::kHemicubeLargeArgs + 3];
@@ -590,12 +605,7 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
                           VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
         });
         ++submissions_;
-        const auto scopes = timer_.read();
-        if (scopes.size() == 3) {
-            stageTimes_.setupMs += scopes[0].milliseconds;
-            stageTimes_.rasterMs += scopes[1].milliseconds;
-            stageTimes_.reduceMs += scopes[2].milliseconds;
-        }
+        addStageTimes();
         const uint32_t* fixedRow = static_cast<const uint32_t*>(readback_.mapped());
         const uint32_t* fixedCoverage = static_cast<const uint32_t*>(coverageReadback_.mapped());
         float* outRow = rows.data() + done * n;
@@ -630,6 +640,24 @@ vk::Buffer HemicubeGpu::formFactorMatrixOnDevice(std::vector<double>* rowSums) {
 }
 
 HemicubeGpu::~HemicubeGpu() = default;
+
+void HemicubeGpu::addStageTimes() {
+    for (const vk::GpuTimer::Scope& scope : timer_.read()) {
+        if (scope.name == "setup") stageTimes_.setupMs += scope.milliseconds;
+        else if (scope.name == "raster") stageTimes_.rasterMs += scope.milliseconds;
+        else if (scope.name == "specular") stageTimes_.specularMs += scope.milliseconds;
+        else if (scope.name == "reduce") stageTimes_.reduceMs += scope.milliseconds;
+    }
+}
+
+uint64_t HemicubeGpu::specularBytes() const {
+    if (!visibility_ || !visibility_->specular()) return 0;
+    return visibility_->specular()->bytes() + through_.size() + (throughCache_.handle() ? throughCache_.size() : 0);
+}
+
+uint64_t HemicubeGpu::specularRays() const {
+    return visibility_ && visibility_->specular() ? visibility_->specular()->rays() : 0;
+}
 
 bool HemicubeGpu::int64Atomics() const { return visibility_ && visibility_->int64Atomics(); }
 

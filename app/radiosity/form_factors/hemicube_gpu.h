@@ -47,11 +47,21 @@ class Context;
 }
 class HemicubeVisibility;
 
+// The shooter mode's default row cache on the device (shooterRowSource).
+constexpr uint64_t kShooterCacheBytes = uint64_t(512) << 20;
+
 class HemicubeGpu {
 public:
     // Keeps references to context and mesh, which must outlive this object. Throws Error on bad
     // settings or patches (as HemicubeCpu does) or when the device cannot hold one hemicube.
-    HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings);
+    // specular (may be null; over the same mesh): the cells that see mirrors and glass are
+    // continued on the device, and the rows are extended form factors, HemicubeCpu's with the
+    // same paths (hemicube_specular_gpu.h; the compute rasterizer only, grey paths only: throws
+    // luz::Error otherwise). In the shooter mode below, every row must then be cached
+    // (fillShooterCache): a shot's specular part is kept apart (cachedThrough), and only the
+    // cached path splits it off.
+    HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings,
+                std::shared_ptr<const SpecularPaths> specular = nullptr);
     ~HemicubeGpu();
 
     // Rows firstPatch .. firstPatch + count - 1 of F, row-major, mesh.size() floats each
@@ -80,14 +90,14 @@ public:
     // the depth test into its coverage buffer (both fixed point), with no host round trip.
     // Needs fragmentStoresAndAtomics (throws luz::Error without it).
     // Rows are cached on the device (2 x 4 N^2 bytes) while that fits cacheBytes.
-    RowSource shooterRowSource(uint64_t cacheBytes = uint64_t(512) << 20);
+    RowSource shooterRowSource(uint64_t cacheBytes = kShooterCacheBytes);
     // The same with patches and elements: this hemicube's mesh is the elements, the shooters are
     // `shooters` (ShotState::shooter indexes them), each placed as HemicubeView places it (its
     // centre and normal, rotation seed its index) with its elements [first[p], first[p + 1]) not
     // drawn. Rows are over the elements (shooters x elements x 8 bytes cached while that fits).
     // shooters must outlive the source's use.
     RowSource shooterRowSource(const PatchMesh& shooters, std::span<const uint32_t> first,
-                               uint64_t cacheBytes = uint64_t(512) << 20);
+                               uint64_t cacheBytes = kShooterCacheBytes);
 
     // Shooter mode, with the cache: rasterizes the hemicubes of these shooters batched
     // (batchSize() per submission, as formFactorRows) straight into the device cache, after which
@@ -99,6 +109,8 @@ public:
     // row-major), for a solver that reads them in place instead of recording the source; else null.
     const vk::Buffer* cachedRows() const { return allCached_ ? &rowCache_ : nullptr; }
     const vk::Buffer* cachedCoverage() const { return allCached_ ? &coverageCache_ : nullptr; }
+    // With mirrors and glass: each cached row's specular part (the same layout), else null.
+    const vk::Buffer* cachedThrough() const { return allCached_ && specular_ ? &throughCache_ : nullptr; }
     // After fillShooterCache: each shooter's row sum, its view of the surfaces (0 for patches not
     // listed). Reads the cache back (4 N^2 bytes). Throws luz::Error without the cache.
     std::vector<double> cachedRowSums();
@@ -113,6 +125,12 @@ public:
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).
     uint64_t shooterHemicubes();
 
+    // Rays the specular pass has cast so far (0 without one; one readback).
+    uint64_t specularRays() const;
+    // Device memory the specular pass holds: its uploads, the batch's specular parts and, in the
+    // shooter mode, their cache (0 without one).
+    uint64_t specularBytes() const;
+
     uint32_t batchSize() const { return batch_; }  // hemicubes per submission
     uint32_t resolution() const { return settings_.resolution; }
     uint32_t submissions() const { return submissions_; }  // so far
@@ -120,7 +138,7 @@ public:
 
     // Device time of each pass, summed over all submissions so far (zero without timestamps).
     struct StageTimes {
-        double setupMs = 0.0, rasterMs = 0.0, reduceMs = 0.0;
+        double setupMs = 0.0, rasterMs = 0.0, specularMs = 0.0, reduceMs = 0.0;
         uint64_t trianglesDrawn = 0;  // by the raster pass (two per patch a face sees)
         uint64_t boxesRasterized = 0;  // by the compute rasterizer (one per patch a face sees)
     };
@@ -140,10 +158,12 @@ private:
     void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
     RowSource makeShooterSource(uint32_t shooters, uint64_t cacheBytes);
     void writeFrames(std::span<const HemicubeView> views);  // frames_[0 ..] from views
+    void addStageTimes();  // the timer's scopes of the submission just made, by name
 
     vk::Context& context_;
     const PatchMesh& mesh_;
     HemicubeSettings settings_;
+    std::shared_ptr<const SpecularPaths> specular_;
     float eyeOffset_ = 0.0f;
     float nearPlane_ = 0.0f;
     float depthScale_ = 0.0f;  // a power of two <= nearPlane_ / 2: inverse depth times it is in (0, 1)
@@ -180,6 +200,7 @@ private:
     bool allCached_ = false;     // shooter mode: fillShooterCache made every row a shot can need
     uint64_t filled_ = 0;        // hemicubes fillShooterCache made
     vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
+    vk::Buffer through_, throughCache_;  // with a specular pass: the batch's and the cache's specular parts
     vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;
     VkBuffer shooterState_ = VK_NULL_HANDLE;

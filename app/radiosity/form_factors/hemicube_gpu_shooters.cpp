@@ -68,7 +68,10 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     allCached_ = false;
     filled_ = 0;
     const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
-    useCache_ = 8 * cells <= cacheBytes;
+    // Rows and coverage, and with mirrors and glass each row's specular part: a shot takes its
+    // direct part from closed forms and its specular part by reciprocity (shooting.h,
+    // addSpecularShots), and only the cached path splits them (RowSource::specularParts).
+    useCache_ = (specular_ ? 12 : 8) * cells <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT;  // src: cachedRowSums reads the rows back
     cached_ = vk::deviceBuffer(context_, uint64_t(shooterCount_) * sizeof(uint32_t));
@@ -76,6 +79,7 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
                            VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     rowCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    throughCache_ = vk::Buffer(context_, useCache_ && specular_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     shooterKernel_.reset();
     cacheKernel_.reset();
     RowSource source;
@@ -85,6 +89,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     };
     source.allRows = [this] { return cachedRows(); };
     source.allCoverage = [this] { return cachedCoverage(); };
+    source.specularParts = specular_ != nullptr;
+    source.allThrough = [this] { return cachedThrough(); };
     return source;
 }
 
@@ -167,6 +173,7 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
                           VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
             vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
+            if (specular_) vkCmdCopyBuffer(cmd, through_.handle(), throughCache_.handle(), count, copies.data());
             recordBackViewCopy(cmd, count);
             vk::computeBarrier(cmd);
         });
@@ -175,12 +182,7 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
         const uint32_t* back = static_cast<const uint32_t*>(backReadback_.mapped());
         for (uint32_t h = 0; h < count; ++h)
             if (views[done + h].rotationSeed < backView_.size()) backView_[views[done + h].rotationSeed] = double(back[h]) * unit;
-        const auto scopes = timer_.read();
-        if (scopes.size() == 3) {
-            stageTimes_.setupMs += scopes[0].milliseconds;
-            stageTimes_.rasterMs += scopes[1].milliseconds;
-            stageTimes_.reduceMs += scopes[2].milliseconds;
-        }
+        addStageTimes();
         done += count;
     }
     cached_ = vk::deviceBufferWith(context_, flags.data(), flags.size() * sizeof(uint32_t));

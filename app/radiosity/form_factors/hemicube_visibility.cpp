@@ -3,6 +3,9 @@
 
 #include <algorithm>
 
+#include "core/error.h"
+
+#include "radiosity/form_factors/hemicube_specular_gpu.h"
 #include "shared/hemicube.h"
 #include "spirv/hemicube_reduce_visibility_comp.h"
 #include "spirv/hemicube_setup_lists_comp.h"
@@ -31,7 +34,8 @@ constexpr VkAccessFlags kShaderAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SH
 }  // namespace
 
 HemicubeVisibility::HemicubeVisibility(vk::Context& context, const Buffers& buffers, uint32_t polygonCount,
-                                       uint32_t patchCount, uint32_t resolution, uint32_t batch, bool int64Atomics)
+                                       uint32_t patchCount, uint32_t resolution, uint32_t batch, bool int64Atomics,
+                                       const SpecularPaths* specular)
     : context_(context), in_(buffers), polygonCount_(polygonCount), patchCount_(patchCount), resolution_(resolution),
       int64_(int64Atomics) {
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -67,6 +71,12 @@ HemicubeVisibility::HemicubeVisibility(vk::Context& context, const Buffers& buff
     setupSet_ = makeSet(*setup_);
     rasterSet_ = makeSet(*raster_);
     reduceSet_ = makeSet(*reduce_);
+    if (specular && !in_.through) throw Error("hemicube visibility: a specular pass needs its through buffer");
+    if (specular)
+        specular_ = std::make_unique<HemicubeSpecularGpu>(
+            context, *specular,
+            HemicubeSpecularGpu::Buffers{&visibility_, in_.patches, in_.frames, in_.cellDelta, in_.rows, in_.through}, patchCount,
+            resolution, batch);
 }
 
 HemicubeVisibility::~HemicubeVisibility() = default;
@@ -116,6 +126,14 @@ void HemicubeVisibility::record(VkCommandBuffer cmd, uint32_t count, bool covera
     if (timer) timer->end(cmd, scope);
     memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                   kShaderAccess);
+
+    // Cells that see mirrors and glass continued as rays (they read the cells before the reduction
+    // clears them, and clear those that keep nothing of their own).
+    if (specular_) {
+        specular_->record(cmd, count, timer);
+        memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, kShaderAccess);
+    }
 
     // Reduction of the visibility buffer into the rows.
     if (timer) scope = timer->begin(cmd, "reduce");

@@ -21,6 +21,8 @@
 #include "vk/compute.h"
 
 namespace luz {
+class HemicubeSpecularGpu;
+class SpecularPaths;
 
 namespace vk {
 class Context;
@@ -32,21 +34,26 @@ public:
     // HemicubeGpu's buffers, which must outlive this object.
     struct Buffers {
         const vk::Buffer *patches, *frames, *setups, *draws, *seen, *coverage, *cellDelta, *rows;
+        const vk::Buffer* through = nullptr;  // with a specular pass: the rows' specular part
     };
     // int64Atomics: one pass of 64-bit atomics (the device must have them enabled), else two.
+    // specular (may be null; must outlive this object): the cells that see mirrors and glass are
+    // continued between the raster pass and the reduction (hemicube_specular_gpu.h).
     HemicubeVisibility(vk::Context& context, const Buffers& buffers, uint32_t polygonCount, uint32_t patchCount,
-                       uint32_t resolution, uint32_t batch, bool int64Atomics);
+                       uint32_t resolution, uint32_t batch, bool int64Atomics, const SpecularPaths* specular = nullptr);
     ~HemicubeVisibility();
 
-    // Setup, raster and reduction of `count` hemicubes whose frames are written, into rows (zeroed
-    // by the caller) and, with `coverage`, coverage (likewise). indirect: the shooter mode's
-    // setup and reduction sizes (shared::kHemicubeIndirect*), else computed here. timer: scopes
-    // setup, raster, reduce. Ends with compute writes visible to compute and transfers.
+    // Setup, raster, the specular pass where there is one, and reduction of `count` hemicubes whose
+    // frames are written, into rows (zeroed by the caller) and, with `coverage`, coverage
+    // (likewise). indirect: the shooter mode's setup and reduction sizes (shared::
+    // kHemicubeIndirect*), else computed here. timer: scopes setup, raster, specular, reduce. Ends with compute writes visible to compute and transfers.
     void record(VkCommandBuffer cmd, uint32_t count, bool coverage, float nearPlane, const vk::Buffer* indirect,
                 vk::GpuTimer* timer);
     // The raster pass's arguments (shared::kHemicubeSmallArgs, kHemicubeLargeArgs: lengths at + 3).
     const vk::Buffer& rasterArgs() const { return args_; }
     bool int64Atomics() const { return int64_; }
+    // The specular pass (null without one).
+    const HemicubeSpecularGpu* specular() const { return specular_.get(); }
 
 private:
     vk::Context& context_;
@@ -56,6 +63,7 @@ private:
     bool cleared_ = false;  // the visibility buffer's one fill has been recorded
     vk::Buffer smallWork_, largeWork_, args_, visibility_;
     std::unique_ptr<vk::ComputeKernel> setup_, raster_, reduce_;
+    std::unique_ptr<HemicubeSpecularGpu> specular_;
     VkDescriptorSet setupSet_ = VK_NULL_HANDLE, rasterSet_ = VK_NULL_HANDLE, reduceSet_ = VK_NULL_HANDLE;
 };
 

@@ -14,14 +14,16 @@ namespace luz {
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
-                                     bool elements, double* gpuMs) {
+                                     bool elements, double* gpuMs, const vk::Buffer* through) {
     ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount * receiverCount)),
                           vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount))};
-    vk::ComputeKernel kernel(context, spirv_progressive_factors_comp, shared::kFactorBindings,
+    vk::ComputeKernel kernel(context, spirv_progressive_factors_comp, shared::kFactorBatchBindings,
                              sizeof(shared::FactorBatchPush), 1);
-    // progressive_factors.comp reads no shot state (binding kFactorState): any buffer will do.
-    const VkDescriptorSet set = kernel.makeSet(
-        {&shooters, &receivers, &polygons, &out.landing, &rows, &coverage, &first, &out.factors, &out.landing});
+    // progressive_factors.comp reads no shot state (binding kFactorState), nor `through` without the
+    // flag: any buffer will do.
+    const VkDescriptorSet set = kernel.makeSet({&shooters, &receivers, &polygons, &out.landing, &rows, &coverage, &first,
+                                                &out.factors, &out.landing, through ? through : &rows});
+    const uint32_t flags = (elements ? shared::kFactorElements : 0u) | (through ? shared::kFactorThroughSpecular : 0u);
     // About 2^18 receiver factors per submission (a few closed forms each, ~0.1 s on lavapipe):
     // bounded work however large the scene.
     const uint32_t perSubmit = uint32_t(std::clamp<uint64_t>((uint64_t(1) << 18) / std::max(receiverCount, 1u), 1, 65535));
@@ -31,7 +33,7 @@ ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& sho
         context.submitAndWait("receiver factors of the shooters", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
             const uint32_t scope = timer.begin(cmd, "shooter factors");
-            const shared::FactorBatchPush push{receiverCount, shooterCount, done, elements ? shared::kFactorElements : 0u};
+            const shared::FactorBatchPush push{receiverCount, shooterCount, done, flags};
             kernel.dispatch(cmd, set, &push, count);
             timer.end(cmd, scope);
             vk::computeBarrier(cmd);

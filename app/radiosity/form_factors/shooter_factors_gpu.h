@@ -27,11 +27,12 @@ inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers) { retu
 
 // shooters, receivers: shared::PatchGpu; polygons: both's shared::PolygonGpu; rows, coverage: the
 // device cache (fixed point, shooters x receivers); first: uint[shooters + 1], the shooters' own
-// elements (elements: true), else any buffer (each shooter skips itself). Bounded submissions;
-// adds their device time to *gpuMs if given.
+// elements (elements: true), else any buffer (each shooter skips itself). through (may be null):
+// each cached row's specular part (HemicubeGpu::cachedThrough), given by reciprocity. Bounded
+// submissions; adds their device time to *gpuMs if given.
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
-                                     bool elements, double* gpuMs = nullptr);
+                                     bool elements, double* gpuMs = nullptr, const vk::Buffer* through = nullptr);
 
 }  // namespace luz

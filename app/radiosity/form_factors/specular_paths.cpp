@@ -25,6 +25,17 @@ bool sceneHasSpecular(const Scene& scene) {
     return false;
 }
 
+bool specularTints(const Material& m) {
+    auto grey = [](const glm::vec3& c) { return c.r == c.g && c.g == c.b; };
+    return m.specular() && (!grey(m.metalReflectance) || (m.dielectricWeight > 0.0f && !grey(m.transmissionTint)));
+}
+
+bool sceneSpecularTints(const Scene& scene) {
+    for (const Material& m : scene.materials)
+        if (specularTints(m)) return true;
+    return false;
+}
+
 SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, SpecularPathOptions options)
     : scene_(scene), mesh_(mesh), options_(options) {
     if (options.maxDepth > kMaxSpecularDepth)
@@ -42,8 +53,7 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
         any_ = true;
         // What a branch's weight is multiplied by here (walk below): a metal's k_r, a dielectric's
         // Fresnel terms (the same in every channel) times its transmission tint.
-        auto grey = [](const glm::vec3& c) { return c.r == c.g && c.g == c.b; };
-        if (!grey(m.metalReflectance) || (m.dielectricWeight > 0.0f && !grey(m.transmissionTint))) chromatic_ = true;
+        if (specularTints(m)) chromatic_ = true;
         const glm::vec3 rho = mesh.texturing.empty() ? m.rho : mesh.texturing.reflectance[p];
         const glm::vec3 emitted = mesh.texturing.empty() ? m.emittedRadiance : mesh.texturing.emittedRadiance[p];
         ownCells_[p] = rho != glm::vec3(0.0f) || emitted != glm::vec3(0.0f);
@@ -59,7 +69,7 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
     soup.flags.resize(trianglePatch_.size());
     for (size_t t = 0; t < trianglePatch_.size(); ++t)
         soup.flags[t] = scene.materials.at(mesh.patches[trianglePatch_[t]].material).doubleSided ? kFrontOnly : 0u;
-    offsetScale_ = offsetScale(soup);
+    offsetScale_ = luz::offsetScale(soup);
     // The glTF NORMALs of curved mirrors and glass on these triangles, as the ray pass carries
     // them (the same soup order as makeTraceScene's: triangleIndices, trianglePatches).
     std::vector<uint32_t> triangleMaterial(trianglePatch_.size());
@@ -118,20 +128,9 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
         const float eta = etaI / etaT;
         const glm::vec3 shading = shading_.at(hit.triangle, hit.u, hit.v);
         const glm::vec3 n = shared::raySpecularNormal(v, facing, front ? shading : -shading, dielectric ? eta : 0.0f);
-        const float cosI = std::min(-glm::dot(v, n), 1.0f);
-        glm::vec3 kr = m.metalReflectance, kt(0.0f), transmitted(0.0f);
-        if (dielectric) {
-            const float k = 1.0f - eta * eta * (1.0f - cosI * cosI);
-            float fresnel = 1.0f;
-            if (k > 0.0f) fresnel = fresnelDielectric(cosI, etaI, etaT);
-            if (fresnel < 1.0f) {
-                transmitted = glm::normalize(eta * v + (eta * cosI - std::sqrt(k)) * n);  // Snell
-                kt = m.dielectricWeight * (1.0f - fresnel) * m.transmissionTint;
-            } else {
-                fresnel = 1.0f;  // total internal reflection
-            }
-            kr += glm::vec3(m.dielectricWeight * fresnel);
-        }
+        const shared::RaySpecularSplit split =
+            shared::raySpecularSplit(v, n, etaI, etaT, m.metalReflectance, m.dielectricWeight, m.transmissionTint);
+        const glm::vec3 kr = split.kr, kt = split.kt, transmitted = split.transmitted;
         // Flat mirrors are what the punctual lights' images cover (raytrace/light/specular/mirror_lights.h).
         const bool nonPlanar = b.nonPlanar || dielectric || shading_.smooth(hit.triangle);
         const glm::vec3 wt = b.weight * kt, wr = b.weight * kr;

@@ -105,6 +105,14 @@ public:
     const SpecularPathOptions& options() const { return options_; }
     // Triangles of the path soup that reflect and refract about interpolated NORMALs.
     bool hasShadingNormals() const { return !shading_.empty(); }
+    // What the device twin uploads (hemicube_specular_gpu.h): the path soup and its BVH, each
+    // soup triangle's patch, their shading normals, the ray origins' offset scale.
+    const RayCaster& caster() const { return *caster_; }
+    std::span<const uint32_t> trianglePatches() const { return trianglePatch_; }
+    const ShadingNormalTable& shadingNormals() const { return shading_; }
+    float offsetScale() const { return offsetScale_; }
+    const Scene& scene() const { return scene_; }
+    const PatchMesh& mesh() const { return mesh_; }
 
 private:
     // The tree of one ray, depth first: land(SpecularLanding) at each diffuse front it meets,
@@ -131,5 +139,9 @@ std::shared_ptr<const SpecularPaths> makeSpecularPaths(const Scene& scene, const
 
 // Whether any material of the scene is ideal specular (mirror or smooth glass).
 bool sceneHasSpecular(const Scene& scene);
+// Whether a specular material tints what it passes on: its k_r, or its glass's tint, differs
+// between channels (SpecularPaths::chromatic of a mesh that uses it).
+bool specularTints(const Material& m);
+bool sceneSpecularTints(const Scene& scene);
 
 }  // namespace luz

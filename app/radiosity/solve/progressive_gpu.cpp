@@ -146,6 +146,12 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     const vk::Buffer* cachedCoverage = rows.allCoverage ? rows.allCoverage() : nullptr;
     const bool batched = n > 0 && cachedRows && cachedCoverage && !rows.receiverFactors &&
                          shooterFactorBytes(n, n) <= gpu.factorBytes;
+    const vk::Buffer* cachedThrough = rows.allThrough ? rows.allThrough() : nullptr;
+    if (rows.specularParts && (!batched || !cachedThrough))
+        throw Error(strf("progressive refinement (GPU): shots through mirrors and glass need every shooter's row and "
+                         "factors on the device (%.0f MiB for %u patches, above the budget): use --solver jacobi, "
+                         "fewer patches or --device cpu",
+                         double(shooterFactorBytes(n, n) + 12ull * n * n) / (1 << 20), n));
     std::optional<ShooterFactorsGpu> shooterFactors;
     std::optional<vk::ComputeKernel> shoot;
     VkDescriptorSet shootSet = VK_NULL_HANDLE;
@@ -155,7 +161,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     if (batched) {
         const auto t0 = std::chrono::steady_clock::now();
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
-                                            *cachedCoverage, noFirst, false, &factorMs);
+                                            *cachedCoverage, noFirst, false, &factorMs,
+                                            rows.specularParts ? cachedThrough : nullptr);
         gpuMs += factorMs;
         factorSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shoot.emplace(context, gpu.float64 ? std::span<const uint32_t>(spirv_progressive_shoot_f64_comp)

@@ -31,6 +31,11 @@ struct RowSource {
     // empty). Asked when a solve starts: the solve then makes each shooter's factors once and
     // loops the shots inside one dispatch (shooter_factors_gpu.h, progressive_shoot.comp).
     std::function<const vk::Buffer*()> allRows, allCoverage;
+    // Rows with a specular part (extended form factors through mirrors and glass): the part each
+    // cached row holds (fixed point, as allRows), shot by reciprocity after the direct part's
+    // closed forms. Such a source must have every row cached (the per-shot path has no split).
+    bool specularParts = false;
+    std::function<const vk::Buffer*()> allThrough;
 };
 
 struct ProgressiveGpuOptions {

@@ -13,6 +13,7 @@
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
+#include "shared/hemicube_specular_gpu.h"
 
 namespace luz {
 namespace {
@@ -31,14 +32,28 @@ std::vector<double> withBackFaces(std::vector<double> sums, const HemicubeGpu& h
 
 }  // namespace
 
+bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings, std::string* why) {
+    if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
+    const char* reason = nullptr;
+    if (settings.useElements()) reason = "over patches and elements";
+    else if (settings.solver == Solver::progressive && 12 * uint64_t(patches) * patches > kShooterCacheBytes)
+        reason = "for progressive refinement above 6 689 patches (every shooter's row must be cached on the device)";
+    else if (sceneSpecularTints(scene)) reason = "where mirrors or glass tint the light (three channels of rows)";
+    else if (settings.sky.radiance > 0.0) reason = "under a sky (the sky seen in mirrors and glass)";
+    else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
+    else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
+    if (!reason) return true;
+    if (why)
+        *why = std::string("light through mirrors and glass (extended form factors) has no device path ") + reason +
+               " yet: the radiosity is solved by the CPU hemicubes (--max-depth 0: specular surfaces absorb, on "
+               "the device too)";
+    return false;
+}
+
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64) {
-    // The device's rows are plain hemicubes: with mirrors or glass they would be the old answer
-    // (specular surfaces absorbing) while the CPU gives the extended one (specular_paths.h).
-    if (settings.specular.maxDepth > 0 && sceneHasSpecular(scene))
-        throw Error(strf("%s: light through mirrors and glass (extended form factors) has no device path yet: solve "
-                         "this scene's radiosity on the CPU, or with --max-depth 0 (specular surfaces absorb)",
-                         scene.source.string().c_str()));
+    std::string why;
+    if (!radiosityOnDevice(scene, uint32_t(mesh.size()), settings, &why)) throw Error(scene.source.string() + ": " + why);
     GpuRadiositySolution out;
     if (settings.useElements()) {
         if (settings.solver != Solver::progressive) {
@@ -86,12 +101,23 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
     hemicubeSettings.raster = settings.hemicubeRaster;
-    HemicubeGpu hemicube(context, mesh, hemicubeSettings);
+    // Mirrors and glass pass light on (extended form factors): the cells that see them continue
+    // through a BVH on the device; its build counts in the form factors' time.
+    auto t0 = std::chrono::steady_clock::now();
+    const auto paths = makeSpecularPaths(scene, mesh, settings.specular);
+    const double pathSeconds = secondsSince(t0);
+    HemicubeGpu hemicube(context, mesh, hemicubeSettings, paths);
+    // After the rows: how many rays their specular cells cast (one readback), and the memory.
+    const auto logRays = [&] {
+        if (paths)
+            log::info(strf("extended form factors (GPU): %llu rays through mirrors and glass, %.1f MiB on the device",
+                           (unsigned long long)hemicube.specularRays(), double(hemicube.specularBytes()) / (1 << 20)));
+    };
     const uint32_t n = uint32_t(mesh.size());
 
     if (settings.solver == Solver::progressive) {
         // One hemicube per shot, O(N) memory, everything on the device.
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto start = std::chrono::steady_clock::now();
         double gpuSeconds = 0.0;
         ProgressiveGpuOptions gpu;
         gpu.gpuSeconds = &gpuSeconds;
@@ -109,6 +135,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         hemicube.fillShooterCache(able);
         log::info(strf("progressive (GPU): %zu shooters' hemicubes into the device cache in %.3f s", able.size(),
                        secondsSince(filling)));
+        logRays();
         // Under a sky, each patch's view of the surfaces from its cached row (sky_light.h says why).
         std::vector<double> view;
         if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = withBackFaces(hemicube.cachedRowSums(), hemicube);
@@ -119,7 +146,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         s.emission = problem.emission;
         s.mirroredShot = problem.mirroredShot;
         s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
-        const double total = secondsSince(t0);
+        const double total = secondsSince(start);
         // Shots interleave hemicubes and distribution in one submission: the split is not timed.
         s.formFactorSeconds = total;
         s.solveSeconds = 0.0;
@@ -128,13 +155,14 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     }
 
     const uint64_t bytes = checkMatrixBudget(scene, settings, n);
-    auto t0 = std::chrono::steady_clock::now();
+    t0 = std::chrono::steady_clock::now();
     if (settings.solver == Solver::jacobi) {
         // The matrix stays where the hemicubes made it: only its row sums come to the host (the
         // sky's view, the stop test's bound), and the sweeps read it in place.
         std::vector<double> sums;
         const vk::Buffer F = hemicube.formFactorMatrixOnDevice(&sums);
-        s.formFactorSeconds = secondsSince(t0);
+        s.formFactorSeconds = pathSeconds + secondsSince(t0);
+        logRays();
         s.matrixBytes = bytes;
         const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight,
                                                           settings.sky, &s.sky, withBackFaces(sums, hemicube));
@@ -151,7 +179,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     FormFactorMatrix F;
     F.n = n;
     F.values = hemicube.formFactorMatrix();
-    s.formFactorSeconds = secondsSince(t0);
+    s.formFactorSeconds = pathSeconds + secondsSince(t0);
+    logRays();
     s.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
                                                       &s.sky, withBackFaces(rowSums(F.values, n), hemicube));

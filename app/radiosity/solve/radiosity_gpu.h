@@ -4,6 +4,8 @@
 // stats say so.
 #pragma once
 
+#include <string>
+
 #include "radiosity/solve/radiosity_cpu.h"
 
 namespace luz {
@@ -18,8 +20,17 @@ struct GpuRadiositySolution {
     const char* solveDevice = "gpu";
 };
 
-// Throws luz::Error for a scene with a specular material unless settings.specular.maxDepth is 0:
-// extended form factors (specular_paths.h) are CPU-only, and the device must not give the old rows.
+// Whether solveRadiosityGpu solves this scene of `patches` patches: every scene without mirrors
+// and glass (or with --max-depth 0: they absorb). With them the rows are extended form factors
+// (specular_paths.h), which the device makes over patches (not elements) where the mirrors and
+// glass are grey, no sky shines, the depth is at most 16 and the hemicube rasterizer is compute
+// (hemicube_specular_gpu.h), for every solver; progressive refinement's shots then need every
+// shooter's row in the device cache (12 N^2 bytes within kShooterCacheBytes). Else false, with why
+// (for the log), and the scene's radiosity belongs on the CPU: the device must not give the old rows.
+bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings,
+                       std::string* why = nullptr);
+
+// Throws luz::Error where radiosityOnDevice is false.
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64);
 

@@ -1,0 +1,233 @@
+// Extended form factors on the device (radiosity/form_factors/hemicube_specular_gpu.h): the GPU
+// hemicube continues the cells that see mirrors and glass through a BVH in compute, as the CPU's
+// HemicubeCpu does (specular_paths.h). Physics and agreement checked on lavapipe with validation on:
+// the device's rows equal the CPU's extended rows (the plain rows differ from them by the mirror's
+// whole share, 0.1-0.2 of a row); the mirror furnace (a closed cube with a lossless mirror wall:
+// B = E / (1 - rho) = 2 on every diffuse wall) and the glass-slab furnace read 2 within 1 % with
+// every full-matrix solver; a curved mirror's shading normals travel to the device.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+
+#include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/specular_paths.h"
+#include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/radiosity_gpu.h"
+#include "shared/hemicube_specular_gpu.h"
+#include "scene/gltf_loader.h"
+#include "support/gltf_writer.h"
+#include "support/mirror_box.h"
+#include "support/radiosity_system.h"
+#include "support/test_support.h"
+#include "vk/context.h"
+
+namespace luz {
+namespace {
+
+vk::Context& context() {
+    static vk::Context c(test::validatedContext());
+    return c;
+}
+
+struct RowAgreement {
+    double worstRow = 0.0;       // max over rows of sum_j |F_gpu - F_cpu|
+    double worstEntry = 0.0;     // max |F_gpu - F_cpu| over all entries
+    double worstExtended = 0.0;  // max over rows of sum_j |F_cpu - F_plain|: what the paths move
+};
+
+// The CPU's and the device's extended matrices over the same paths, and the plain CPU matrix.
+RowAgreement compareRows(const Scene& scene, const PatchMesh& mesh, uint32_t resolution, SpecularPathOptions options) {
+    const auto paths = makeSpecularPaths(scene, mesh, options);
+    EXPECT_TRUE(paths != nullptr);
+    HemicubeSettings settings;
+    settings.resolution = resolution;
+    const std::vector<float> cpu = HemicubeCpu(mesh, settings, paths).formFactorMatrix();
+    const std::vector<float> plain = HemicubeCpu(mesh, settings).formFactorMatrix();
+    HemicubeGpu hemicube(context(), mesh, settings, paths);
+    const std::vector<float> gpu = hemicube.formFactorMatrix();
+    EXPECT_GT(hemicube.specularRays(), 0u);
+    const size_t n = mesh.size();
+    RowAgreement a;
+    for (size_t i = 0; i < n; ++i) {
+        double diff = 0.0, added = 0.0;
+        for (size_t j = 0; j < n; ++j) {
+            diff += std::abs(double(gpu[i * n + j]) - double(cpu[i * n + j]));
+            added += std::abs(double(cpu[i * n + j]) - double(plain[i * n + j]));
+            a.worstEntry = std::max(a.worstEntry, std::abs(double(gpu[i * n + j]) - double(cpu[i * n + j])));
+        }
+        a.worstRow = std::max(a.worstRow, diff);
+        a.worstExtended = std::max(a.worstExtended, added);
+    }
+    return a;
+}
+
+// Same cells, same rays, same BVH walk: the rows agree to the fixed-point and float sums (and the
+// odd ray that meets an edge differently), 1e-4 of a row (L1; measured 1e-8 to 3e-7); the paths
+// move 0.1 or more of a row (L1 against the plain rows), so a device pass that dropped or doubled
+// 1 % of them would fail.
+TEST(ExtendedRowsGpu, EqualTheCpusExtendedRows) {
+    struct Case {
+        const char* name;
+        float kr;
+        bool slab;
+    };
+    for (const Case& c : {Case{"lossless mirror", 1.0f, false}, Case{"half mirror", 0.5f, false},
+                          Case{"glass slab", 1.0f, true}}) {
+        test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, c.kr);
+        if (c.slab) {
+            box.scene.materials.push_back(mapMaterial(test::clearGlass()));
+            test::addSlab(box, 2);
+        }
+        SpecularPathOptions options;
+        if (c.slab) options.maxDepth = 12;
+        const RowAgreement a = compareRows(box.scene, box.mesh, 64, options);
+        std::printf("%s: rows differ by at most %.2e (L1), %.2e an entry; the paths move up to %.3f of a row\n", c.name,
+                    a.worstRow, a.worstEntry, a.worstExtended);
+        EXPECT_LT(a.worstRow, 1e-4) << c.name;
+        EXPECT_LT(a.worstEntry, 1e-4) << c.name;
+        EXPECT_GT(a.worstExtended, 0.1) << c.name;
+    }
+}
+
+// A faceted mirror sphere with its NORMALs (shading normals interpolated on the device as on the
+// CPU): the same agreement. Without the device's shading normals its rows would follow the flat
+// facets, which move a wall patch's share by several per cent.
+TEST(ExtendedRowsGpu, ACurvedMirrorsShadingNormalsReachTheDevice) {
+    test::GltfMesh walls = test::box(glm::vec3(0.0f), glm::vec3(1.0f), true, glm::vec3(0.5f));
+    walls.emissive = glm::vec3(float(1.0 / std::numbers::pi));
+    test::GltfMesh sphere = test::uvSphere({0.5f, 0.5f, 0.5f}, 0.25f, 16, 32, true);
+    sphere.baseColor = glm::vec3(1.0f);
+    sphere.metallic = 1.0f;
+    sphere.roughness = 0.0f;
+    const auto path = test::scratchDir("extended_gpu_sphere") / "scene.gltf";
+    test::writeFile(path, test::gltfScene({walls, sphere}, test::GltfCamera{{0.5f, 0.5f, 0.05f}, {0.5f, 0.5f, 0.5f}, 1.2f}));
+    const Scene scene = loadScene(path);
+    MeshingOptions meshing;
+    meshing.patchSize = 0.25f;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    const auto paths = makeSpecularPaths(scene, mesh, {});
+    ASSERT_TRUE(paths && paths->hasShadingNormals());
+    const RowAgreement a = compareRows(scene, mesh, 64, {});
+    std::printf("mirror sphere: rows differ by at most %.2e (L1), %.2e an entry; the paths move up to %.3f of a row\n",
+                a.worstRow, a.worstEntry, a.worstExtended);
+    EXPECT_LT(a.worstRow, 1e-4);
+    EXPECT_LT(a.worstEntry, 1e-4);
+    EXPECT_GT(a.worstExtended, 0.05);
+}
+
+// The furnace on the device: every diffuse wall 2 within 1 %, Jacobi and progressive
+// refinement on the device (its shots: the direct part by closed forms, the specular part by
+// reciprocity) and Gauss-Seidel and direct on its rows, each the CPU's solution over the same
+// paths; the glass slab's light-guide furnace likewise (measured 1.980 .. 2.009 progressive,
+// within 1.1 % of 2, the CPU's own the same).
+TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
+    for (bool slab : {false, true}) {
+        test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f, slab ? std::vector<uint32_t>{} : std::vector<uint32_t>{0});
+        const size_t walls = box.mesh.size();
+        if (slab) {
+            box.scene.materials.push_back(mapMaterial(test::clearGlass()));
+            test::addSlab(box, 2);
+        }
+        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive}) {
+            RadiositySettings settings;
+            settings.solver = solver;
+            settings.hemicube = 64;
+            settings.solve.tolerance = 1e-5;
+            if (slab) settings.specular.maxDepth = shared::kSpecularMaxDepth;
+            std::string why;
+            ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(box.mesh.size()), settings, &why)) << why;
+            const GpuRadiositySolution s = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
+            ASSERT_TRUE(s.solution.result.converged) << s.solution.result.message;
+            double lo = 1e9, hi = 0.0;
+            for (uint32_t i = 0; i < walls; ++i) {
+                if (box.mirror(i)) continue;
+                lo = std::min(lo, s.solution.result.radiosity[i].x);
+                hi = std::max(hi, s.solution.result.radiosity[i].x);
+            }
+            const RadiositySolution cpu = solveRadiosityCpu(box.scene, box.mesh, settings);
+            double worst = 0.0;  // the device's B against the CPU's, relative
+            for (uint32_t i = 0; i < walls; ++i)
+                if (!box.mirror(i))
+                    worst = std::max(worst, std::abs(s.solution.result.radiosity[i].x - cpu.result.radiosity[i].x) /
+                                                cpu.result.radiosity[i].x);
+            std::printf("%s, %s on the device's rows: diffuse walls read %.5f .. %.5f (CPU: within %.2e)\n",
+                        slab ? "glass slab" : "mirror", solverName(solver), lo, hi, worst);
+            // The device's solution is the CPU's over the same paths (the shots' closed forms in
+            // float: measured 2.6e-6, bound 1e-4; a shooter's own image in a mirror, once dropped
+            // by the device's shots, cost 2.7e-3), and 2 within 1 %. The slab is a light guide
+            // that --max-depth 16 (the device's limit) cuts: 0.6 % of its light is lost at the
+            // cut, and progressive refinement's closed forms add their +-1 % pattern (shooting.h)
+            // on top: 1.5 %.
+            EXPECT_LT(worst, 1e-4) << solverName(solver);
+            const double tolerance = slab && solver == Solver::progressive ? 0.03 : 0.02;
+            EXPECT_NEAR(lo, 2.0, tolerance) << solverName(solver);
+            EXPECT_NEAR(hi, 2.0, tolerance) << solverName(solver);
+        }
+    }
+}
+
+// The room lit only through a mirror (mirror_lit_room: a baffle hides the light from the floor,
+// the mirror shows it): most of the floor's light is the shots' specular part, given by
+// reciprocity (progressive) or the rows' (Jacobi). Each patch's B on the device is the CPU's over
+// the same paths; a device that lost 1 % of the specular part would read the floor 1 % dark.
+TEST(ExtendedRowsGpu, ARoomLitThroughAMirrorMatchesTheCpu) {
+    const Scene scene = loadScene(test::scenePath("mirror_lit_room.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 400;
+    const PatchMesh mesh = meshScene(scene, meshing);
+    for (Solver solver : {Solver::progressive, Solver::jacobi}) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = 64;
+        settings.solve.tolerance = 1e-5;
+        const RadiositySolution cpu = solveRadiosityCpu(scene, mesh, settings);
+        const GpuRadiositySolution gpu = solveRadiosityGpu(context(), scene, mesh, settings, false);
+        settings.specular.maxDepth = 0;
+        const RadiositySolution absorbing = solveRadiosityCpu(scene, mesh, settings);
+        double mean = 0.0, meanAbsorbing = 0.0, area = 0.0;
+        for (uint32_t i = 0; i < mesh.size(); ++i) {
+            mean += mesh.patches[i].area * cpu.result.radiosity[i].x;
+            meanAbsorbing += mesh.patches[i].area * absorbing.result.radiosity[i].x;
+            area += mesh.patches[i].area;
+        }
+        mean /= area;
+        meanAbsorbing /= area;
+        double worst = 0.0;
+        for (uint32_t i = 0; i < mesh.size(); ++i) {
+            const double b = cpu.result.radiosity[i].x;
+            if (b > 0.05 * mean) worst = std::max(worst, std::abs(gpu.solution.result.radiosity[i].x - b) / b);
+        }
+        std::printf("%s: %zu patches, mean B %.4g (%.4g with mirrors absorbing); device within %.2e of the CPU\n",
+                    solverName(solver), mesh.size(), mean, meanAbsorbing, worst);
+        EXPECT_LT(worst, 1e-4) << solverName(solver);
+        EXPECT_GT(mean, 1.3 * meanAbsorbing) << "the mirror carries little of this room's light";
+    }
+}
+
+// What the device does not do yet goes to the CPU, and says why: never the old rows.
+TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
+    const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
+    const test::MirrorBox gold = test::mirrorBox(2, 0.5f, 1.0f, glm::vec3(0.95f, 0.64f, 0.27f));
+    RadiositySettings settings;
+    settings.solver = Solver::jacobi;
+    std::string why;
+    const uint32_t n = uint32_t(grey.mesh.size());
+    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
+    EXPECT_FALSE(radiosityOnDevice(gold.scene, n, settings, &why));
+    EXPECT_NE(why.find("tint"), std::string::npos) << why;
+    EXPECT_THROW(solveRadiosityGpu(context(), gold.scene, gold.mesh, settings, false), Error);
+    settings.solver = Solver::progressive;
+    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
+    EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));  // its rows would not all fit the cache
+    settings.sky.radiance = 1.0;
+    EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
+    settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
+    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why));
+}
+
+}  // namespace
+}  // namespace luz
