@@ -9,7 +9,7 @@
 #include "radiosity/elements/element_rows.h"
 #include "radiosity/elements/element_shooter_gpu.h"
 #include "radiosity/elements/elements.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"

@@ -1,4 +1,4 @@
-// Extended form factors on the device (radiosity/form_factors/hemicube_specular_gpu.h): the GPU
+// Extended form factors on the device (radiosity/form_factors/gpu/hemicube_specular_gpu.h): the GPU
 // hemicube continues the cells that see mirrors and glass through a BVH in compute, as the CPU's
 // HemicubeCpu does (specular_paths.h). Physics and agreement checked on lavapipe with validation on:
 // the device's rows equal the CPU's extended rows (the plain rows differ from them by the mirror's
@@ -13,7 +13,7 @@
 #include "core/error.h"
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_gpu.h"

@@ -1,4 +1,4 @@
-// Tests of the GPU hemicube form factors (radiosity/form_factors/hemicube_gpu.h) against the CPU reference at the
+// Tests of the GPU hemicube form factors (radiosity/form_factors/gpu/hemicube_gpu.h) against the CPU reference at the
 // same resolution and against Howell's closed forms, with the validation layer (synchronization
 // validation included) on. Every test runs for each way the device rasterizes the faces: the
 // fixed-function item buffer, the compute rasterizer with 64-bit atomics (where the device has
@@ -15,7 +15,7 @@
 
 #include "core/error.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
 #include "support/patch_builder.h"

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/mesh/mesher.h"

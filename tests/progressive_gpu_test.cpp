@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/shooting.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"

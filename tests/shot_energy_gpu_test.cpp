@@ -12,7 +12,7 @@
 #include <cmath>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/solve/radiosity_cpu.h"

@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"

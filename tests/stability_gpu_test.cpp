@@ -12,7 +12,7 @@
 
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "render/output/exr_io.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/solve/radiosity_gpu.h"

@@ -10,7 +10,7 @@
 #include "bench/raster_rate.h"
 #include "core/strings.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"

@@ -15,7 +15,7 @@
 #include "core/cpu_time.h"
 #include "core/strings.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"

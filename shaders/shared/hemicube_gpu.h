@@ -1,5 +1,5 @@
 // Layouts of the GPU hemicube (setup, compaction, item-buffer raster, reduction; see
-// radiosity/form_factors/hemicube_gpu.h), shared by C++ and GLSL.
+// radiosity/form_factors/gpu/hemicube_gpu.h), shared by C++ and GLSL.
 //
 // Atlas: one R32_UINT item buffer holding a batch of hemicubes side by side; hemicube h of the
 // batch owns the tile x in [h N, h N + N), y in [0, 3N): the top face in rows [0, N), side face f
@@ -52,7 +52,7 @@ const uint kHemicubeSetupGroupSize = 64u;
 const uint kHemicubeCompactGroupSize = 8u;
 const uint kHemicubeDrawWords = 5u;  // sizeof(VkDrawIndexedIndirectCommand) / 4
 
-// Compute rasterizer (--hemicube-raster compute, radiosity/form_factors/hemicube_visibility.h): the setup pass
+// Compute rasterizer (--hemicube-raster compute, radiosity/form_factors/gpu/hemicube_visibility.h): the setup pass
 // appends each (hemicube, face, polygon) it keeps to a work list, by the cells its box proposes;
 // the raster pass tests those cells with the CPU's edge functions and inverse depth and keeps, per
 // cell of a visibility buffer, the minimum of one 64-bit key: high word ~bits(inverse depth) (the

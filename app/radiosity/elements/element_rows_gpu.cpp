@@ -6,7 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 
 namespace luz {
 namespace {

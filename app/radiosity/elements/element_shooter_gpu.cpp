@@ -10,7 +10,7 @@
 #include "core/strings.h"
 #include "radiosity/solve/ambient.h"
 #include "radiosity/solve/gpu_real.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/progressive_element_distribute_comp.h"

@@ -30,8 +30,8 @@ struct HemicubeView {
     uint32_t skipFirst = 0, skipCount = 1;  // items [skipFirst, skipFirst + skipCount) are not drawn
 };
 
-// How the GPU hemicube (radiosity/form_factors/hemicube_gpu.h) rasterizes its faces: `compute`, a compute
-// shader into a visibility buffer (radiosity/form_factors/hemicube_visibility.h), or `raster`, the
+// How the GPU hemicube (radiosity/form_factors/gpu/hemicube_gpu.h) rasterizes its faces: `compute`, a compute
+// shader into a visibility buffer (radiosity/form_factors/gpu/hemicube_visibility.h), or `raster`, the
 // fixed-function pipeline into an item buffer. Same cells either way; the CPU reference ignores it.
 enum class HemicubeRaster { compute, raster };
 const char* hemicubeRasterName(HemicubeRaster raster);

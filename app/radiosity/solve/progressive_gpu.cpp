@@ -12,7 +12,7 @@
 #include "core/strings.h"
 #include "radiosity/solve/ambient.h"
 #include "radiosity/solve/gpu_real.h"
-#include "radiosity/form_factors/shooter_factors_gpu.h"
+#include "radiosity/form_factors/gpu/shooter_factors_gpu.h"
 #include "radiosity/solve/solvers.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/matrix_column_comp.h"

@@ -9,7 +9,7 @@
 #include "radiosity/elements/element_solver_gpu.h"
 #include "radiosity/elements/element_jacobi_gpu.h"
 #include "radiosity/elements/element_rows_gpu.h"
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"

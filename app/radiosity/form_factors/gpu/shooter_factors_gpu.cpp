@@ -1,5 +1,5 @@
 // Every shooter's receiver factors on the device (see shooter_factors_gpu.h).
-#include "radiosity/form_factors/shooter_factors_gpu.h"
+#include "radiosity/form_factors/gpu/shooter_factors_gpu.h"
 
 #include <algorithm>
 

@@ -1,11 +1,11 @@
 // The GPU hemicube's compute rasterizer: work-list setup, visibility-buffer raster, reduction.
-#include "radiosity/form_factors/hemicube_visibility.h"
+#include "radiosity/form_factors/gpu/hemicube_visibility.h"
 
 #include <algorithm>
 
 #include "core/error.h"
 
-#include "radiosity/form_factors/hemicube_specular_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_specular_gpu.h"
 #include "shared/hemicube.h"
 #include "spirv/hemicube_reduce_visibility_comp.h"
 #include "spirv/hemicube_setup_lists_comp.h"

@@ -1,5 +1,5 @@
 // GPU hemicube form factors: setup, compaction, raster (item-buffer atlas or compute visibility buffer) and reduction per batch; the shooters' rows are in hemicube_gpu_shooters.cpp.
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,8 +11,8 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/strings.h"
-#include "radiosity/form_factors/hemicube_specular_gpu.h"
-#include "radiosity/form_factors/hemicube_visibility.h"
+#include "radiosity/form_factors/gpu/hemicube_specular_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_visibility.h"
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
 #include "spirv/hemicube_compact_comp.h"

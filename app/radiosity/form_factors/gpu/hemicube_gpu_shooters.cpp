@@ -1,6 +1,6 @@
 // GPU hemicube form factors for progressive shooting: the shooters' rows made on the device on
 // demand (one hemicube per shot, RowSource) or all at once into the device row cache.
-#include "radiosity/form_factors/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include <cmath>
 
 #include "core/error.h"

@@ -11,7 +11,7 @@
 // inverse depth at the cell centre, so the rasterizer's sub-pixel snapping plays no part; (4) a
 // compute pass adds each cell's delta form factor to its patch's entry of the hemicube's row.
 // That is HemicubeRaster::raster. HemicubeRaster::compute (the default) replaces (2) and (3) by a
-// compute rasterizer into a visibility buffer (radiosity/form_factors/hemicube_visibility.h): the same cell
+// compute rasterizer into a visibility buffer (radiosity/form_factors/gpu/hemicube_visibility.h): the same cell
 // test, one 64-bit atomicMin of (depth, polygon) per cell, no vertex stage or render pass.
 //
 // Sums are 32-bit fixed point (2^-31, the delta form factors rounded to add up to exactly 2^31)

@@ -1,5 +1,5 @@
 // The GPU hemicube's specular pass: the extended form factors' device twin.
-#include "radiosity/form_factors/hemicube_specular_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_specular_gpu.h"
 
 #include <algorithm>
 #include <vector>
