@@ -157,8 +157,11 @@ int runRender(const RenderOptions& optionsIn) {
     // on the CPU, said in the log; the device's rows would be the old ones, with specular surfaces
     // absorbing.
     Device radiosityDevice = plan.radiosity;
+    RadiositySettings deviceSettings = settings;
+    if (options.memoryBudget == 0)  // on the device, a quarter of its memory, as the budget is stated
+        deviceSettings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
     std::string why;
-    if (radiosityDevice == Device::gpu && !radiosityOnDevice(scene, uint32_t(mesh.size()), settings, &why)) {
+    if (radiosityDevice == Device::gpu && !radiosityOnDevice(scene, uint32_t(mesh.size()), deviceSettings, &why)) {
         radiosityDevice = Device::cpu;
         why = scene.source.string() + ": " + why;
         if (options.device == Device::gpu) log::warn(why);
@@ -166,8 +169,7 @@ int runRender(const RenderOptions& optionsIn) {
     }
     RadiositySolution solution;
     if (radiosityDevice == Device::gpu) {
-        if (options.memoryBudget == 0)  // a quarter of the device's memory, as the budget is stated
-            settings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
+        settings = deviceSettings;
         const GpuRadiositySolution gpu =
             solveRadiosityGpu(context, scene, mesh, settings, options.precision == Precision::f64);
         solution = gpu.solution;

@@ -1,6 +1,7 @@
 // The radiosity stage on the Vulkan device.
 #include "radiosity/solve/radiosity_gpu.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/error.h"
@@ -32,17 +33,23 @@ std::vector<double> withBackFaces(std::vector<double> sums, const HemicubeGpu& h
 
 }  // namespace
 
+uint64_t shooterCacheBytes(const RadiositySettings& settings) {
+    return std::max(settings.matrixBudgetBytes, kShooterCacheBytes);
+}
+
 bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings, std::string* why) {
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
-    const char* reason = nullptr;
+    std::string reason;
     if (settings.useElements()) reason = "over patches and elements";
-    else if (settings.solver == Solver::progressive && 12 * uint64_t(patches) * patches > kShooterCacheBytes)
-        reason = "for progressive refinement above 6 689 patches (every shooter's row must be cached on the device)";
+    else if (settings.solver == Solver::progressive && 12 * uint64_t(patches) * patches > shooterCacheBytes(settings))
+        reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
+                      "%.0f MiB here, above %.0f MiB)",
+                      12.0 * patches * patches / (1 << 20), double(shooterCacheBytes(settings)) / (1 << 20));
     else if (sceneSpecularTints(scene)) reason = "where mirrors or glass tint the light (three channels of rows)";
     else if (settings.sky.radiance > 0.0) reason = "under a sky (the sky seen in mirrors and glass)";
     else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
     else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
-    if (!reason) return true;
+    if (reason.empty()) return true;
     if (why)
         *why = std::string("light through mirrors and glass (extended form factors) has no device path ") + reason +
                " yet: the radiosity is solved by the CPU hemicubes (--max-depth 0: specular surfaces absorb, on "
@@ -122,7 +129,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         ProgressiveGpuOptions gpu;
         gpu.gpuSeconds = &gpuSeconds;
         gpu.float64 = float64;
-        const RowSource rows = hemicube.shooterRowSource();
+        // The device's row cache and shooter factors take the memory budget (at least the default).
+        const uint64_t cacheBytes = shooterCacheBytes(settings);
+        gpu.factorBytes = cacheBytes;
+        const RowSource rows = hemicube.shooterRowSource(cacheBytes);
         // Where every row fits the device cache, the hemicubes of all patches that can shoot are
         // made first, batched: the shots then draw nothing (on lavapipe an empty hemicube pass
         // cost ~1 ms a shot). A patch can shoot if it emits or reflects (the first shots of lights
