@@ -61,10 +61,12 @@ bool continued(uint item) {
     return item != kNone && ((item & kBackOfGlass) != 0u || patches[item].info.x != 0u);
 }
 
+bool keepsOwn(uint item) { return (item & kBackOfGlass) == 0u && patches[item].info.y != 0u; }
+
 // The reduction must not count a continued cell that keeps nothing of its own (a pure mirror's,
 // the back of glass): both words to "nothing".
 void consume(uint cell, uint item) {
-    if ((item & kBackOfGlass) == 0u && patches[item].info.y != 0u) return;
+    if (keepsOwn(item)) return;
     visibility[2u * cell] = kHemicubeKeyNone;
     visibility[2u * cell + 1u] = kHemicubeKeyNone;
 }
@@ -76,9 +78,14 @@ struct Branch {
     uint depth;
 };
 
+// What this invocation's cells did beyond the rows (shared/hemicube_gpu.h, kHemicubeRowTail).
+uint continuedDff = 0u, escapedDff = 0u, depositedDff = 0u;
+
 // SpecularPaths::walk from the eye along dir, adding dff times each landing branch's weight to the
-// row of hemicube h; returns the rays cast.
-uint follow(uint h, vec3 eye, vec3 dir, uint dff) {
+// row of hemicube h (and to depositedDff); returns the rays cast, and in `escaped` the part of dff
+// that left the scene.
+uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
+    escaped = 0u;
     Branch stack[kSpecularStackSize];
     uint top = 0u;
     stack[top++] = Branch(eye, dir, vec3(1.0), 0u);
@@ -89,7 +96,10 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff) {
         ++rays;
         if (pc.nodeCount == 0u) continue;
         Hit hit = soupClosestHit(prepareRay(b.origin, b.dir, 0.0, kInfinity));
-        if (hit.triangle == kBvhNoTriangle) continue;  // out of the scene: the sky's share
+        if (hit.triangle == kBvhNoTriangle) {  // out of the scene: the sky's share
+            escaped += uint(float(dff) * b.weight.r + 0.5);
+            continue;
+        }
         uint tri = hit.triangle;
         vec3 p0 = corner(tri, 0u), p1 = corner(tri, 1u), p2 = corner(tri, 2u);
         vec3 ng = cross(p1 - p0, p2 - p0);
@@ -107,6 +117,7 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff) {
             if (share != 0u) {
                 atomicAdd(rows[rowBase + owner], share);
                 atomicAdd(through[rowBase + owner], share);  // the shots' reciprocal part
+                depositedDff += share;
             }
         }
         if (m.info.x == 0u || b.depth >= pc.maxDepth) continue;
@@ -171,7 +182,12 @@ void main() {
         a /= float(i1 - i0);
         b /= float(j1 - j0);
         vec3 l = a * right + b * up + forward;
-        rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff);
+        uint escaped;
+        rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff, escaped);
+        if (!keepsOwn(first)) {  // its cells are a surface but for what left the scene
+            continuedDff += dff;
+            escapedDff += escaped;
+        }
         for (uint j = j0; j < j1; ++j)
             for (uint i = i0; i < i1; ++i) consume(cellIndex(h, faceRow + j, i), first);
     } else {
@@ -182,10 +198,19 @@ void main() {
                 if (!continued(item)) continue;
                 vec2 c = hemicubeCellCentre(face, i, j, n);
                 vec3 l = c.x * right + c.y * up + forward;
-                rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz,
-                               delta[(faceRow + j) * n + i]);
+                uint dff = delta[(faceRow + j) * n + i], escaped;
+                rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff,
+                               escaped);
+                if (!keepsOwn(item)) {
+                    continuedDff += dff;
+                    escapedDff += escaped;
+                }
                 consume(cell, item);
             }
     }
     if (rays != 0u) atomicAdd(rayCount[h], rays);
+    uint tail = pc.hemicubes * pc.patchCount + h;
+    if (continuedDff != 0u) atomicAdd(rows[tail + pc.hemicubes], continuedDff);
+    if (escapedDff != 0u) atomicAdd(rows[tail + 2u * pc.hemicubes], escapedDff);
+    if (depositedDff != 0u) atomicAdd(rows[tail + 3u * pc.hemicubes], depositedDff);
 }

@@ -208,6 +208,49 @@ TEST(ExtendedRowsGpu, ARoomLitThroughAMirrorMatchesTheCpu) {
     }
 }
 
+// An open box (its z = 1 face removed) with a half-mirror floor under a sky of radiance 1: each patch's
+// sky share counts what its hemicube sees of the sky through the mirror, and of the sky's light
+// what the rows carry (HemicubeGpu::specularView, specularSky against the CPU's surfaceView and
+// skyThroughSpecular). The device's B is the CPU's within 1e-4 (float sums; the sky's share is a
+// third or more of a wall's light, so a device that lost its mirror part would read 10 % off).
+TEST(ExtendedRowsGpu, AnOpenMirrorBoxUnderASkyMatchesTheCpu) {
+    test::MirrorBox box = test::mirrorBox(6, 0.5f, 0.0f, 0.5f);  // a half mirror: it absorbs what it does not pass on
+    const uint32_t k2 = box.k * box.k;
+    box.mesh.patches.erase(box.mesh.patches.begin() + k2, box.mesh.patches.begin() + 2 * k2);  // face 1: z = 1
+    for (Solver solver : {Solver::jacobi, Solver::progressive}) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = 64;
+        settings.solve.tolerance = 1e-5;
+        settings.sky.radiance = 1.0;
+        std::string why;
+        ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(box.mesh.size()), settings, &why)) << why;
+        const RadiositySolution cpu = solveRadiosityCpu(box.scene, box.mesh, settings);
+        const GpuRadiositySolution gpu = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
+        ASSERT_TRUE(cpu.sky.added && gpu.solution.sky.added);
+        settings.specular.maxDepth = 0;
+        const RadiositySolution absorbing = solveRadiosityCpu(box.scene, box.mesh, settings);
+        double worst = 0.0, moved = 0.0, mirrored = 0.0, worstMirrored = 0.0;
+        ASSERT_EQ(gpu.solution.mirroredShot.size(), cpu.mirroredShot.size());
+        for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+            if (box.mirror(i)) continue;
+            const double b = cpu.result.radiosity[i].x;
+            worst = std::max(worst, std::abs(gpu.solution.result.radiosity[i].x - b) / b);
+            moved = std::max(moved, std::abs(absorbing.result.radiosity[i].x - b) / b);
+            // The sky's first shot through the mirror, which --direct pixel leaves in the indirect part.
+            mirrored = std::max(mirrored, cpu.mirroredShot[i].x);
+            worstMirrored = std::max(worstMirrored, std::abs(gpu.solution.mirroredShot[i].x - cpu.mirroredShot[i].x));
+        }
+        std::printf("%s under a sky: device within %.2e of the CPU (its first shot through the mirror %.2e of %.3f); "
+                    "mirrors absorbing moves a wall by %.3f\n",
+                    solverName(solver), worst, worstMirrored, mirrored, moved);
+        EXPECT_LT(worst, 1e-4) << solverName(solver);
+        EXPECT_GT(moved, 0.1) << solverName(solver);
+        EXPECT_GT(mirrored, 0.02) << solverName(solver);  // measured 0.049
+        EXPECT_LT(worstMirrored, 1e-4 * mirrored) << solverName(solver);
+    }
+}
+
 // What the device does not do yet goes to the CPU, and says why: never the old rows.
 TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
@@ -223,7 +266,7 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     settings.solver = Solver::progressive;
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
     EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));  // its rows would not all fit the cache
-    settings.sky.radiance = 1.0;
+    settings.elements.subdivision.threshold = 0.1;  // patches and elements
     EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
     settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why));

@@ -19,6 +19,11 @@ const uint kHemicubeNoPatch = 0xFFFFFFFFu;
 // cells into the hemicube's back-face view, stored after the batch's rows: rows[hemicubes x
 // patches + h] (kHemicubeRowsBinding, kHemicubeVisRowsBinding).
 const uint kHemicubeBackFace = 0xFFFFFFFEu;
+// Words per hemicube after a batch's rows (rows[H N + k H + h], H hemicubes of N items, k below):
+// k = 0 the back-face view; with the specular pass (shared/hemicube_specular_gpu.h) k = 1 the delta
+// form factors of its continued cells that keep nothing of their own, k = 2 what of those left the
+// scene (the sky seen in mirrors and glass), k = 3 every deposit its rays made. All fixed point.
+const uint kHemicubeRowTail = 4u;
 
 // Delta form factors are summed as 32-bit fixed point with this many fraction bits: integer
 // atomics are associative, so the sums are bitwise reproducible. The host rounds the normalised

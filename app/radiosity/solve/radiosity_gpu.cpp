@@ -24,11 +24,19 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 // Each patch's view of the surfaces for the sky (sky_light.h): its row sum and the cells that saw
-// the back of a one-sided surface, which hides the sky as the CPU hemicube's surfaceView counts it.
+// the back of a one-sided surface, which hides the sky as the CPU hemicube's surfaceView counts it,
+// and with mirrors and glass what they absorbed (HemicubeGpu::specularView).
 std::vector<double> withBackFaces(std::vector<double> sums, const HemicubeGpu& hemicube) {
-    const std::span<const double> back = hemicube.backFaceView();
+    const std::span<const double> back = hemicube.backFaceView(), specular = hemicube.specularView();
     for (size_t i = 0; i < sums.size() && i < back.size(); ++i) sums[i] += back[i];
+    for (size_t i = 0; i < sums.size() && i < specular.size(); ++i) sums[i] += specular[i];
     return sums;
+}
+
+// The sky each row saw through mirrors and glass (empty without them).
+std::vector<double> specularSky(const HemicubeGpu& hemicube) {
+    const std::span<const double> sky = hemicube.specularSky();
+    return {sky.begin(), sky.end()};
 }
 
 }  // namespace
@@ -46,7 +54,6 @@ bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySett
                       "%.0f MiB here, above %.0f MiB)",
                       12.0 * patches * patches / (1 << 20), double(shooterCacheBytes(settings)) / (1 << 20));
     else if (sceneSpecularTints(scene)) reason = "where mirrors or glass tint the light (three channels of rows)";
-    else if (settings.sky.radiance > 0.0) reason = "under a sky (the sky seen in mirrors and glass)";
     else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
     else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
     if (reason.empty()) return true;
@@ -151,7 +158,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         if (settings.sky.radiance > 0.0 && hemicube.cachedRows()) view = withBackFaces(hemicube.cachedRowSums(), hemicube);
         // Punctual lights change the problem (a first shot), not the solvers: the same E on both devices.
         const RadiosityProblem problem =
-            radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, view);
+            radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, view,
+                             view.empty() ? std::vector<double>{} : specularSky(hemicube));
         s.bound = solutionBound(problem, settings);
         s.emission = problem.emission;
         s.mirroredShot = problem.mirroredShot;
@@ -175,7 +183,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         logRays();
         s.matrixBytes = bytes;
         const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight,
-                                                          settings.sky, &s.sky, withBackFaces(sums, hemicube));
+                                                          settings.sky, &s.sky, withBackFaces(sums, hemicube),
+                                                          specularSky(hemicube));
         s.bound = solutionBound(problem, settings);
         s.emission = problem.emission;  // --direct pixel takes the first shots out of it
         s.mirroredShot = problem.mirroredShot;
@@ -193,7 +202,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     logRays();
     s.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
-                                                      &s.sky, withBackFaces(rowSums(F.values, n), hemicube));
+                                                      &s.sky, withBackFaces(rowSums(F.values, n), hemicube),
+                                                      specularSky(hemicube));
     s.bound = solutionBound(problem, settings);
     s.emission = problem.emission;
     s.mirroredShot = problem.mirroredShot;

@@ -27,7 +27,7 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings);
 // Whether solveRadiosityGpu solves this scene of `patches` patches: every scene without mirrors
 // and glass (or with --max-depth 0: they absorb). With them the rows are extended form factors
 // (specular_paths.h), which the device makes over patches (not elements) where the mirrors and
-// glass are grey, no sky shines, the depth is at most 16 and the hemicube rasterizer is compute
+// glass are grey, the depth is at most 16 and the hemicube rasterizer is compute
 // (hemicube_specular_gpu.h), for every solver; progressive refinement's shots then need every
 // shooter's row in the device cache (12 N^2 bytes within shooterCacheBytes). Else false, with why
 // (for the log), and the scene's radiosity belongs on the CPU: the device must not give the old rows.

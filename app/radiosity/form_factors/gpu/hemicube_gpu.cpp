@@ -216,9 +216,13 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     delta_ = vk::Buffer::hostVisible(context, delta.size() * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     delta_.upload(std::span<const uint32_t>(delta));
     // The batch's rows, then each hemicube's back-face view (shared/hemicube_gpu.h, kHemicubeBackFace).
-    const VkDeviceSize rowBytes = std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * (mesh.size() + 1) * sizeof(uint32_t));
+    const VkDeviceSize rowBytes =
+        std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * (mesh.size() + sh::kHemicubeRowTail) * sizeof(uint32_t));
     backView_.assign(mesh.size(), 0.0);
-    backReadback_ = vk::Buffer::hostVisible(context, VkDeviceSize(batch_) * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    specularView_.assign(specular_ ? mesh.size() : 0, 0.0);
+    specularSky_.assign(specular_ ? mesh.size() : 0, 0.0);
+    backReadback_ = vk::Buffer::hostVisible(context, VkDeviceSize(batch_) * sh::kHemicubeRowTail * sizeof(uint32_t),
+                                            VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     rows_ = vk::Buffer(context, rowBytes,
                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                        VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -385,7 +389,8 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
 
 void HemicubeGpu::recordBackViewCopy(VkCommandBuffer cmd, uint32_t count) {
     // After recordPasses' last barrier (rows_: shader writes before transfer reads).
-    const VkBufferCopy copy{VkDeviceSize(count) * mesh_.size() * sizeof(uint32_t), 0, VkDeviceSize(count) * sizeof(uint32_t)};
+    const VkBufferCopy copy{VkDeviceSize(count) * mesh_.size() * sizeof(uint32_t), 0,
+                            VkDeviceSize(count) * sh::kHemicubeRowTail * sizeof(uint32_t)};
     vkCmdCopyBuffer(cmd, rows_.handle(), backReadback_.handle(), 1, &copy);
     vk::bufferBarrier(cmd, backReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
@@ -412,7 +417,8 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     vk::bufferBarrier(cmd, rows_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_ACCESS_TRANSFER_WRITE_BIT);
-    vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes + VkDeviceSize(count) * sizeof(uint32_t), 0);  // and the back-face views
+    vkCmdFillBuffer(cmd, rows_.handle(), 0, rowBytes + VkDeviceSize(count) * sh::kHemicubeRowTail * sizeof(uint32_t),
+                    0);  // and the tail: back-face views, the specular pass's sums
     if (through_.handle()) {
         vk::bufferBarrier(cmd, through_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
@@ -547,8 +553,7 @@ void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const v
             float* out = rows + size_t(done) * patches;
             for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
         }
-        const uint32_t* back = static_cast<const uint32_t*>(backReadback_.mapped());
-        for (uint32_t h = 0; h < batch; ++h) backView_[firstPatch + done + h] = double(back[h]) * unit;
+        for (uint32_t h = 0; h < batch; ++h) readTail(h, batch, firstPatch + done + h);
         done += batch;
     }
 }
@@ -648,6 +653,19 @@ void HemicubeGpu::addStageTimes() {
         else if (scope.name == "specular") stageTimes_.specularMs += scope.milliseconds;
         else if (scope.name == "reduce") stageTimes_.reduceMs += scope.milliseconds;
     }
+}
+
+void HemicubeGpu::readTail(uint32_t h, uint32_t count, uint32_t patch) {
+    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    const uint32_t* tail = static_cast<const uint32_t*>(backReadback_.mapped());
+    backView_[patch] = double(tail[h]) * unit;
+    if (specularView_.empty()) return;
+    // The continued cells that keep nothing of their own are a surface but for what left the
+    // scene; the row already counts every deposit their rays made (HemicubeCpu's surfaceView).
+    const double continued = double(tail[count + h]) * unit, escaped = double(tail[2 * count + h]) * unit,
+                 deposited = double(tail[3 * count + h]) * unit;
+    specularView_[patch] = continued - escaped - deposited;
+    specularSky_[patch] = escaped;
 }
 
 uint64_t HemicubeGpu::specularBytes() const {

@@ -120,6 +120,12 @@ public:
     // formFactorRows(first, count), formFactorMatrix*, and fillShooterCache (0 for the others).
     // Its row sum plus this is the patch's view of the surfaces, as HemicubeCpu's surfaceView.
     std::span<const double> backFaceView() const { return backView_; }
+    // With mirrors and glass, for the same hemicubes: what the row sum plus the back-face view
+    // misses of the view of the surfaces (what mirrors and glass absorbed, less what the row
+    // already holds of it), and the sky seen through them (HemicubeCpu's surfaceView and
+    // skyThroughSpecular); empty without the specular pass.
+    std::span<const double> specularView() const { return specularView_; }
+    std::span<const double> specularSky() const { return specularSky_; }
 
     // Shooter mode: the hemicubes rasterized so far (with the cache, one per distinct shooter;
     // without it, 0: every shot makes one). Reads the device's flags back (one submission).
@@ -188,6 +194,9 @@ private:
     vk::Buffer rows_;      // batch x patches fixed-point sums (device), then batch back-face views
     vk::Buffer backReadback_;  // host copy of a batch's back-face views
     std::vector<double> backView_;  // per patch (backFaceView)
+    std::vector<double> specularView_, specularSky_;  // per patch (specularView, specularSky)
+    // Hemicube h of a batch of `count` just read back: its tail (kHemicubeRowTail) for `patch`.
+    void readTail(uint32_t h, uint32_t count, uint32_t patch);
     vk::Buffer readback_;  // host copy of rows_
     vk::Buffer drawsReadback_;  // host copy of draws_ (for the triangle count)
     vk::Buffer coverage_;  // per patch: fixed-point cells covered before the depth test (shooter mode)

@@ -178,10 +178,8 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
             vk::computeBarrier(cmd);
         });
         ++submissions_;
-        const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
-        const uint32_t* back = static_cast<const uint32_t*>(backReadback_.mapped());
         for (uint32_t h = 0; h < count; ++h)
-            if (views[done + h].rotationSeed < backView_.size()) backView_[views[done + h].rotationSeed] = double(back[h]) * unit;
+            if (views[done + h].rotationSeed < backView_.size()) readTail(h, count, views[done + h].rotationSeed);
         addStageTimes();
         done += count;
     }

@@ -5,10 +5,13 @@
 // SpecularPaths::walk do on the CPU (specular_paths.h): same blocks of cells, directions, BVH,
 // shading normals, Fresnel split and cuts, so the device's rows are the CPU's extended rows.
 //
-// Scope: one channel (grey mirrors and glass: supports() says which scenes), --max-depth up to
-// shared::kSpecularMaxDepth, the compute rasterizer. The sky's share through mirrors and glass and
-// the rows' specular parts (the shots' reciprocal part) are not kept: the callers solve scenes that
-// need them on the CPU (radiosity/solve/radiosity_gpu.h).
+// Besides the rows: each row's specular part alone (`through`: progressive refinement's shots give
+// it by reciprocity) and, in the rows' tail (shared/hemicube_gpu.h, kHemicubeRowTail), what the
+// continued cells absorbed and passed on to the sky (the sky's share, sky_light.h).
+//
+// Scope: one channel (grey mirrors and glass: deviceSpecularSupports says which), --max-depth up
+// to shared::kSpecularMaxDepth, the compute rasterizer; the callers solve other scenes on the CPU
+// (radiosity/solve/radiosity_gpu.h, radiosityOnDevice).
 #pragma once
 
 #include <cstdint>
