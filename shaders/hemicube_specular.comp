@@ -4,8 +4,9 @@
 // soup's BVH, and each branch's k_r / k_t product times the cells' delta form factor lands on the
 // diffuse patch it ends on. The device twin of HemicubeCpu::gatherCells's continued cells and of
 // SpecularPaths::walk (radiosity/form_factors/specular_paths.cpp), rule for rule: the same blocks
-// of cells, directions, BVH walk, shading normals, split and cuts. Grey specular surfaces only
-// (one channel: a branch's weight is the same in R, G and B; luz solves tinting ones on the CPU).
+// of cells, directions, BVH walk, shading normals, split and cuts. A branch lands with its k
+// product per channel: the rows get its Rec. 709 luminance (HemicubeCpu's one-channel rows) and,
+// where mirrors or glass tint (pc.channels 3), each channel's deposit goes to its own block.
 //
 // Runs between the compute rasterizer and the reduction: a continued cell of a pure specular patch
 // (no radiosity of its own) or of the back of glass is cleared from the visibility buffer, so the
@@ -31,6 +32,7 @@ layout(std430, binding = kSpecularShadingBinding) readonly buffer Shading { uint
 layout(std430, binding = kSpecularNormalsBinding) readonly buffer Normals { vec4 shadingNormals[]; };
 layout(std430, binding = kSpecularRaysBinding) buffer Rays { uint rayCount[]; };
 layout(std430, binding = kSpecularThroughBinding) buffer Through { uint through[]; };
+layout(std430, binding = kSpecularChannelsBinding) buffer Channels { uint channelThrough[]; };
 layout(push_constant) uniform Push { HemicubeSpecularPush pc; };
 
 const float kInfinity = 1e39;  // rounds to +inf, the CPU's kRayInfinity
@@ -46,6 +48,9 @@ void bvhCountTriangle() {}
 LUZ_BVH_CLOSEST_HIT(soupClosestHit, nodes, indices)
 
 float maxChannel(vec3 c) { return max(c.r, max(c.g, c.b)); }
+// Rec. 709, as specular_paths.h's luminance (a grey weight w gives w).
+float luminance(vec3 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+uint fixedShare(uint dff, float weight) { return uint(float(dff) * weight + 0.5); }
 
 uint cellIndex(uint h, uint r, uint i) { return (h * 3u * pc.resolution + r) * pc.resolution + i; }
 
@@ -74,7 +79,7 @@ void consume(uint cell, uint item) {
 struct Branch {
     vec3 origin;
     vec3 dir;
-    vec3 weight;  // grey scenes: the same in every channel
+    vec3 weight;  // the product of the k's met, per channel
     uint depth;
 };
 
@@ -97,7 +102,7 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
         if (pc.nodeCount == 0u) continue;
         Hit hit = soupClosestHit(prepareRay(b.origin, b.dir, 0.0, kInfinity));
         if (hit.triangle == kBvhNoTriangle) {  // out of the scene: the sky's share
-            escaped += uint(float(dff) * b.weight.r + 0.5);
+            escaped += fixedShare(dff, luminance(b.weight));
             continue;
         }
         uint tri = hit.triangle;
@@ -113,12 +118,17 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
         bool dielectric = m.metal.a > 0.0;
         if (!front && !dielectric) continue;  // the back of an opaque surface absorbs
         if (front && m.info.y != 0u) {
-            uint share = uint(float(dff) * b.weight.r + 0.5);
+            uint share = fixedShare(dff, luminance(b.weight));
             if (share != 0u) {
                 atomicAdd(rows[rowBase + owner], share);
                 atomicAdd(through[rowBase + owner], share);  // the shots' reciprocal part
                 depositedDff += share;
             }
+            if (pc.channels == 3u)
+                for (uint c = 0u; c < 3u; ++c) {
+                    uint part = fixedShare(dff, b.weight[c]);
+                    if (part != 0u) atomicAdd(channelThrough[(c * pc.hemicubes + h) * pc.patchCount + owner], part);
+                }
         }
         if (m.info.x == 0u || b.depth >= pc.maxDepth) continue;
 

@@ -251,6 +251,67 @@ TEST(ExtendedRowsGpu, AnOpenMirrorBoxUnderASkyMatchesTheCpu) {
     }
 }
 
+// Tinting mirrors and glass (a gold mirror k_r (0.95, 0.64, 0.27); a green glass slab, tint
+// (0.3, 0.9, 0.5)): each channel of the device's matrix is the CPU's channel (1e-4 of a row, L1;
+// measured 1.5e-7; the red and blue rows differ by 0.05 to 0.3 of a row), and the matrix solvers'
+// B is the CPU's in every channel (Jacobi sweeps on the CPU for three channels).
+TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
+    for (bool glass : {false, true}) {
+        test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, glass ? glm::vec3(1.0f) : glm::vec3(0.95f, 0.64f, 0.27f),
+                                              glass ? std::vector<uint32_t>{} : std::vector<uint32_t>{0});
+        if (glass) {
+            GltfMaterialFactors green = test::clearGlass();
+            green.baseColorFactor = glm::vec4(0.3f, 0.9f, 0.5f, 1.0f);
+            box.scene.materials.push_back(mapMaterial(green));
+            test::addSlab(box, 2);
+        }
+        const char* name = glass ? "green glass" : "gold mirror";
+        const auto paths = makeSpecularPaths(box.scene, box.mesh, {});
+        ASSERT_TRUE(paths && paths->chromatic()) << name;
+        HemicubeSettings h;
+        h.resolution = 64;
+        const HemicubeCpu cpuHemicube(box.mesh, h, paths);
+        HemicubeGpu gpuHemicube(context(), box.mesh, h, paths);
+        ASSERT_EQ(gpuHemicube.channels(), 3u);
+        const std::vector<float> cpu = cpuHemicube.formFactorMatrix(nullptr, 3), gpu = gpuHemicube.formFactorMatrix(3);
+        const size_t n = box.mesh.size();
+        ASSERT_EQ(gpu.size(), 3 * n * n);
+        double worst = 0.0, apart = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            double redBlue = 0.0;
+            for (size_t c = 0; c < 3; ++c) {
+                double l1 = 0.0;
+                for (size_t j = 0; j < n; ++j) l1 += std::abs(double(gpu[(c * n + i) * n + j]) - cpu[(c * n + i) * n + j]);
+                worst = std::max(worst, l1);
+            }
+            for (size_t j = 0; j < n; ++j) redBlue += std::abs(double(cpu[i * n + j]) - cpu[(2 * n + i) * n + j]);
+            apart = std::max(apart, redBlue);
+        }
+        std::printf("%s: each channel's rows within %.2e of the CPU's (L1); red and blue rows up to %.3f apart\n", name,
+                    worst, apart);
+        EXPECT_LT(worst, 1e-4) << name;
+        EXPECT_GT(apart, 0.02) << name;  // measured 0.296 (gold), 0.047 (green glass)
+        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct}) {
+            RadiositySettings settings;
+            settings.solver = solver;
+            settings.hemicube = 32;
+            settings.solve.tolerance = 1e-6;
+            std::string why;
+            ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(n), settings, &why)) << why;
+            const RadiositySolution c = solveRadiosityCpu(box.scene, box.mesh, settings);
+            const GpuRadiositySolution g = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
+            double err = 0.0;
+            for (size_t i = 0; i < n; ++i)
+                for (int k = 0; k < 3; ++k)
+                    if (c.result.radiosity[i][k] > 0.0)
+                        err = std::max(err, std::abs(g.solution.result.radiosity[i][k] - c.result.radiosity[i][k]) /
+                                                c.result.radiosity[i][k]);
+            std::printf("%s, %s: B within %.2e of the CPU in every channel\n", name, solverName(solver), err);
+            EXPECT_LT(err, 1e-4) << name << ", " << solverName(solver);
+        }
+    }
+}
+
 // What the device does not do yet goes to the CPU, and says why: never the old rows.
 TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
@@ -260,10 +321,11 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     std::string why;
     const uint32_t n = uint32_t(grey.mesh.size());
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
+    EXPECT_TRUE(radiosityOnDevice(gold.scene, n, settings, &why)) << why;
+    settings.solver = Solver::progressive;
     EXPECT_FALSE(radiosityOnDevice(gold.scene, n, settings, &why));
     EXPECT_NE(why.find("tint"), std::string::npos) << why;
     EXPECT_THROW(solveRadiosityGpu(context(), gold.scene, gold.mesh, settings, false), Error);
-    settings.solver = Solver::progressive;
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
     EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));  // its rows would not all fit the cache
     settings.elements.subdivision.threshold = 0.1;  // patches and elements

@@ -33,7 +33,11 @@ const uint kSpecularShadingBinding = 10u;    // uint per triangle: its first sha
 const uint kSpecularNormalsBinding = 11u;    // vec4 per smooth triangle corner: unit shading normal
 const uint kSpecularRaysBinding = 12u;       // uint[hemicubes of the batch]: rays cast (added)
 const uint kSpecularThroughBinding = 13u;    // uint[hemicubes x patches]: the same deposits alone (the rows' specular part)
-const uint kSpecularBindings = 14u;
+// With tinting mirrors or glass (HemicubeSpecularPush::channels 3): each channel's deposits,
+// uint[3 x hemicubes x patches], channel c's at (c hemicubes + h) patches + j. The rows and
+// `through` then get their Rec. 709 luminance, as HemicubeCpu's one-channel rows.
+const uint kSpecularChannelsBinding = 14u;
+const uint kSpecularBindings = 15u;
 
 const uint kSpecularFrontOnly = 1u;  // TriangleSoup kFrontOnly: a double-sided surface's twin
 const uint kSpecularFlat = 0xffffffffu;
@@ -57,9 +61,11 @@ struct HemicubeSpecularPush {
     float minWeight;   // a branch whose product of k's (max channel) falls below is cut
     float offsetScale; // the path soup's offsetScale (raytrace/accel/ray.h)
     uint nodeCount;    // BVH nodes (0: no triangles)
+    uint channels;     // 1 (grey paths) or 3 (kSpecularChannelsBinding written)
+    uint pad0, pad1, pad2;
 };
 #ifdef __cplusplus
-static_assert(sizeof(HemicubeSpecularPush) == 32, "push constant layout");
+static_assert(sizeof(HemicubeSpecularPush) == 48, "push constant layout");
 #endif
 
 LUZ_NAMESPACE_END

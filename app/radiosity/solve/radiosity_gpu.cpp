@@ -53,7 +53,8 @@ bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySett
         reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
                       "%.0f MiB here, above %.0f MiB)",
                       12.0 * patches * patches / (1 << 20), double(shooterCacheBytes(settings)) / (1 << 20));
-    else if (sceneSpecularTints(scene)) reason = "where mirrors or glass tint the light (three channels of rows)";
+    else if (settings.solver == Solver::progressive && sceneSpecularTints(scene))
+        reason = "for progressive refinement's shots where mirrors or glass tint the light (three channels of rows)";
     else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
     else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
     if (reason.empty()) return true;
@@ -172,9 +173,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         return out;
     }
 
-    const uint64_t bytes = checkMatrixBudget(scene, settings, n);
+    const uint32_t channels = hemicube.channels();
+    const uint64_t bytes = checkMatrixBudget(scene, settings, n, channels);
     t0 = std::chrono::steady_clock::now();
-    if (settings.solver == Solver::jacobi) {
+    if (settings.solver == Solver::jacobi && channels == 1) {
         // The matrix stays where the hemicubes made it: only its row sums come to the host (the
         // sky's view, the stop test's bound), and the sweeps read it in place.
         std::vector<double> sums;
@@ -195,14 +197,25 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         s.solveSeconds = secondsSince(t0);
         return out;
     }
+    // Tinting mirrors or glass: three channels of rows (FormFactorMatrix::channels), which the GPU
+    // Jacobi sweeps do not take: they sweep on the CPU then, as Gauss-Seidel and direct do.
     FormFactorMatrix F;
     F.n = n;
-    F.values = hemicube.formFactorMatrix();
+    F.channels = channels;
+    F.values = hemicube.formFactorMatrix(channels);
     s.formFactorSeconds = pathSeconds + secondsSince(t0);
     logRays();
     s.matrixBytes = bytes;
+    // The view of the surfaces is one number a row: the luminance of the channels' sums (the
+    // hemicube's cells are one visibility; the paths' tint weighs their deposits).
+    std::vector<double> sums = rowSums(std::span<const float>(F.values).first(size_t(n) * n), n);
+    if (channels == 3) {
+        const std::vector<double> green = rowSums(std::span<const float>(F.values).subspan(size_t(n) * n, size_t(n) * n), n),
+                                  blue = rowSums(std::span<const float>(F.values).subspan(2 * size_t(n) * n), n);
+        for (uint32_t i = 0; i < n; ++i) sums[i] = luminance(glm::dvec3(sums[i], green[i], blue[i]));
+    }
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
-                                                      &s.sky, withBackFaces(rowSums(F.values, n), hemicube),
+                                                      &s.sky, withBackFaces(std::move(sums), hemicube),
                                                       specularSky(hemicube));
     s.bound = solutionBound(problem, settings);
     s.emission = problem.emission;
@@ -217,7 +230,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             s.result = solveDirect(F, problem);
             out.solveDevice = "cpu";
             break;
-        case Solver::jacobi:
+        case Solver::jacobi:  // three channels
+            s.result = solveJacobi(F, problem, settings.solve);
+            out.solveDevice = "cpu";
+            break;
         case Solver::progressive: break;
     }
     s.solveSeconds = secondsSince(t0);

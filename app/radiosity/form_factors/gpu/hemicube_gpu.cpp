@@ -241,9 +241,20 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                       VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                   VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        channels_ = specular_ && specular_->chromatic() ? 3 : 1;
+        if (channels_ == 3) {
+            const VkDeviceSize part = std::max<VkDeviceSize>(16, VkDeviceSize(batch_) * mesh.size() * sizeof(uint32_t));
+            channelThrough_ = vk::Buffer(context, 3 * part,
+                                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                         VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+            throughReadback_ = vk::Buffer::hostVisible(context, part, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+            channelReadback_ = vk::Buffer::hostVisible(context, 3 * part, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+        }
         const HemicubeVisibility::Buffers buffers{&patches_, &frames_, &setups_,   &draws_,
                                                   &seen_,    &coverage_, &delta_, &rows_,
-                                                  specular_ ? &through_ : nullptr};
+                                                  specular_ ? &through_ : nullptr,
+                                                  channels_ == 3 ? &channelThrough_ : nullptr};
         visibility_ = std::make_unique<HemicubeVisibility>(context, buffers, polygonCount_, uint32_t(mesh.size()), n, batch_,
                                                            settings.int64Atomics && context.report().int64Atomics,
                                                            specular_.get());
@@ -367,6 +378,11 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
     recordPasses(cmd, count, false, true);
     const VkBufferCopy copy{0, matrix ? VkDeviceSize(firstPatch) * mesh_.size() * sizeof(uint32_t) : 0, rowBytes};
     vkCmdCopyBuffer(cmd, rows_.handle(), matrix ? matrix->handle() : readback_.handle(), 1, &copy);
+    if (channels_ == 3 && !matrix) {  // each channel's specular parts, and the luminance ones they replace
+        vkCmdCopyBuffer(cmd, through_.handle(), throughReadback_.handle(), 1, &copy);
+        const VkBufferCopy channels{0, 0, 3 * rowBytes};
+        vkCmdCopyBuffer(cmd, channelThrough_.handle(), channelReadback_.handle(), 1, &channels);
+    }
     recordBackViewCopy(cmd, count);
     if (visibility_) {  // the raster pass's list lengths (the pass's last barrier covers them)
         const VkBufferCopy argsCopy{0, 0, visibility_->rasterArgs().size()};
@@ -424,6 +440,13 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
                           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_TRANSFER_WRITE_BIT);
         vkCmdFillBuffer(cmd, through_.handle(), 0, std::max<VkDeviceSize>(rowBytes, 4), 0);
+    }
+    if (channelThrough_.handle()) {
+        vk::bufferBarrier(cmd, channelThrough_.handle(),
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_TRANSFER_WRITE_BIT);
+        vkCmdFillBuffer(cmd, channelThrough_.handle(), 0, std::max<VkDeviceSize>(3 * rowBytes, 4), 0);
     }
     if (visibility_) {  // the compute rasterizer: its own setup, raster and reduction passes
         visibility_->record(cmd, count, coverage, nearPlane_, indirect, timed ? &timer_ : nullptr);
@@ -526,7 +549,8 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
     formFactorBatches(firstPatch, count, nullptr, rows.data());
 }
 
-void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows) {
+void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows,
+                                    float* channelMatrix) {
     const size_t patches = mesh_.size();
     const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
     auto lastReport = std::chrono::steady_clock::now();
@@ -552,6 +576,22 @@ void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const v
             const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
             float* out = rows + size_t(done) * patches;
             for (size_t k = 0; k < size_t(batch) * patches; ++k) out[k] = float(double(fixed[k]) * unit);
+        }
+        if (channelMatrix && channels_ == 3) {
+            // Channel c's entry: the row's own cells (the row less its luminance deposits, exact
+            // in fixed point) plus that channel's deposits.
+            const uint32_t* fixed = static_cast<const uint32_t*>(readback_.mapped());
+            const uint32_t* through = static_cast<const uint32_t*>(throughReadback_.mapped());
+            const uint32_t* channel = static_cast<const uint32_t*>(channelReadback_.mapped());
+            for (uint32_t h = 0; h < batch; ++h) {
+                const size_t row = size_t(firstPatch) + done + h;
+                for (size_t j = 0; j < patches; ++j) {
+                    const uint32_t own = fixed[h * patches + j] - through[h * patches + j];
+                    for (size_t c = 0; c < 3; ++c)
+                        channelMatrix[(c * patches + row) * patches + j] =
+                            float(double(own + channel[(c * batch + h) * patches + j]) * unit);
+                }
+            }
         }
         for (uint32_t h = 0; h < batch; ++h) readTail(h, batch, firstPatch + done + h);
         done += batch;
@@ -682,6 +722,17 @@ bool HemicubeGpu::int64Atomics() const { return visibility_ && visibility_->int6
 std::vector<float> HemicubeGpu::formFactorMatrix() {
     std::vector<float> matrix(mesh_.size() * mesh_.size());
     formFactorRows(0, uint32_t(mesh_.size()), matrix);
+    return matrix;
+}
+
+std::vector<float> HemicubeGpu::formFactorMatrix(uint32_t channels) {
+    if (channels == 1) return formFactorMatrix();
+    if (channels != channels_)
+        throw Error(strf("hemicube (GPU): %u channels of rows asked for, the paths give %u", channels, channels_));
+    const size_t n = mesh_.size();
+    std::vector<float> matrix(3 * n * n);
+    // The luminance rows land in channel 0's block first; its own rows then replace them.
+    formFactorBatches(0, uint32_t(n), nullptr, matrix.data(), matrix.data());
     return matrix;
 }
 

@@ -70,6 +70,12 @@ public:
 
     // The whole N x N matrix, row-major.
     std::vector<float> formFactorMatrix();
+    // The same in `channels` channels: 1 as above (where mirrors or glass tint, each entry's
+    // specular part is its Rec. 709 luminance), or channels() = 3: channel c's N x N block at
+    // c N^2 (FormFactorMatrix's layout), HemicubeCpu::formFactorMatrix's rows.
+    std::vector<float> formFactorMatrix(uint32_t channels);
+    // 3 where the specular pass's paths tint (SpecularPaths::chromatic): rows differ per channel.
+    uint32_t channels() const { return channels_; }
     // The same left on the device for a solver that reads it in place (jacobi_gpu.h): row-major,
     // fixed point (uint per entry, 2^-31 units, entry k is float(entry) * 2^-31 as
     // formFactorMatrix gives it), with each row's sum (exact, read back: N values) in rowSums if
@@ -157,7 +163,9 @@ private:
     void makeRasterPasses();  // the fixed-function path's images, render pass and pipelines
     // matrix: the rows go there (at row firstPatch), else to the host (readback_).
     void recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix = nullptr);
-    void formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows);
+    // channelMatrix (channels() 3 only): each channel's rows too, channel c's block at c N^2.
+    void formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows,
+                           float* channelMatrix = nullptr);
     // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
     // indirect: dispatch sizes written on the device (shooter mode), else computed here.
     void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);
@@ -210,6 +218,9 @@ private:
     uint64_t filled_ = 0;        // hemicubes fillShooterCache made
     vk::Buffer cached_, rowCache_, coverageCache_;  // per patch flag; patches x patches rows
     vk::Buffer through_, throughCache_;  // with a specular pass: the batch's and the cache's specular parts
+    uint32_t channels_ = 1;
+    // Tinting paths: each channel's specular parts (3 x batch x N), and host copies of a batch's.
+    vk::Buffer channelThrough_, throughReadback_, channelReadback_;
     vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;
     VkBuffer shooterState_ = VK_NULL_HANDLE;

@@ -27,8 +27,7 @@ vk::Buffer upload(vk::Context& context, const std::vector<T>& data) {
 
 bool deviceSpecularSupports(const SpecularPaths& paths, std::string* why) {
     const char* reason = nullptr;
-    if (paths.chromatic()) reason = "its mirrors or glass tint the light they pass on (three channels of rows)";
-    else if (paths.options().maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's 16";
+    if (paths.options().maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's 16";
     else if (paths.options().blockCells > sh::kSpecularMaxBlock) reason = "its cell blocks are above 8 cells a side";
     if (reason && why) *why = reason;
     return reason == nullptr;
@@ -80,11 +79,11 @@ HemicubeSpecularGpu::HemicubeSpecularGpu(vk::Context& context, const SpecularPat
                       sh::kSpecularNodesBinding == 7 && sh::kSpecularIndicesBinding == 8 &&
                       sh::kSpecularPatchesBinding == 9 && sh::kSpecularShadingBinding == 10 &&
                       sh::kSpecularNormalsBinding == 11 && sh::kSpecularRaysBinding == 12 &&
-                      sh::kSpecularThroughBinding == 13,
+                      sh::kSpecularThroughBinding == 13 && sh::kSpecularChannelsBinding == 14,
                   "makeSet lists the bindings in order");
     set_ = kernel_->makeSet({buffers.visibility, buffers.polygons, buffers.frames, buffers.cellDelta, buffers.rows,
                              &corners_, &triangles_, &nodes_, &indices_, &patches_, &shading_, &normals_, &rays_,
-                             buffers.through});
+                             buffers.through, buffers.channels});
 }
 
 HemicubeSpecularGpu::~HemicubeSpecularGpu() = default;
@@ -101,7 +100,11 @@ void HemicubeSpecularGpu::record(VkCommandBuffer cmd, uint32_t count, vk::GpuTim
                                         options.maxDepth,
                                         options.minWeight,
                                         paths_.offsetScale(),
-                                        nodeCount_};
+                                        nodeCount_,
+                                        paths_.chromatic() ? 3u : 1u,
+                                        0,
+                                        0,
+                                        0};
     const uint32_t scope = timer ? timer->begin(cmd, "specular") : 0;
     kernel_->dispatch(cmd, set_, &push, (blocks + sh::kSpecularGroupSize - 1) / sh::kSpecularGroupSize, count);
     if (timer) timer->end(cmd, scope);

@@ -9,8 +9,8 @@
 // it by reciprocity) and, in the rows' tail (shared/hemicube_gpu.h, kHemicubeRowTail), what the
 // continued cells absorbed and passed on to the sky (the sky's share, sky_light.h).
 //
-// Scope: one channel (grey mirrors and glass: deviceSpecularSupports says which), --max-depth up
-// to shared::kSpecularMaxDepth, the compute rasterizer; the callers solve other scenes on the CPU
+// Scope: --max-depth up to shared::kSpecularMaxDepth, the compute rasterizer
+// (deviceSpecularSupports); the callers solve other scenes on the CPU
 // (radiosity/solve/radiosity_gpu.h, radiosityOnDevice).
 #pragma once
 
@@ -36,8 +36,9 @@ class HemicubeSpecularGpu {
 public:
     // The rasterizer's and HemicubeGpu's buffers, which must outlive this object.
     struct Buffers {
-        // through: the rows' specular part alone (the same deposits), zeroed with the rows
-        const vk::Buffer *visibility, *polygons, *frames, *cellDelta, *rows, *through;
+        // through: the rows' specular part alone (the same deposits), zeroed with the rows;
+        // channels: each channel's deposits where the paths tint (3 x the rows; else unused)
+        const vk::Buffer *visibility, *polygons, *frames, *cellDelta, *rows, *through, *channels;
     };
     // Uploads the paths' soup, BVH, per-patch tables and shading normals. paths must outlive this
     // object. Throws luz::Error where deviceSpecularSupports is false.

@@ -75,7 +75,8 @@ HemicubeVisibility::HemicubeVisibility(vk::Context& context, const Buffers& buff
     if (specular)
         specular_ = std::make_unique<HemicubeSpecularGpu>(
             context, *specular,
-            HemicubeSpecularGpu::Buffers{&visibility_, in_.patches, in_.frames, in_.cellDelta, in_.rows, in_.through}, patchCount,
+            HemicubeSpecularGpu::Buffers{&visibility_, in_.patches, in_.frames, in_.cellDelta, in_.rows, in_.through,
+                                         in_.channels ? in_.channels : in_.through}, patchCount,
             resolution, batch);
 }
 

@@ -34,7 +34,8 @@ public:
     // HemicubeGpu's buffers, which must outlive this object.
     struct Buffers {
         const vk::Buffer *patches, *frames, *setups, *draws, *seen, *coverage, *cellDelta, *rows;
-        const vk::Buffer* through = nullptr;  // with a specular pass: the rows' specular part
+        const vk::Buffer* through = nullptr;   // with a specular pass: the rows' specular part
+        const vk::Buffer* channels = nullptr;  // and each channel's (HemicubeSpecularGpu::Buffers)
     };
     // int64Atomics: one pass of 64-bit atomics (the device must have them enabled), else two.
     // specular (may be null; must outlive this object): the cells that see mirrors and glass are
