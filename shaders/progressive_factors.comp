@@ -24,6 +24,7 @@ layout(std430, binding = kFactorFirst) readonly buffer First { uint first[]; };
 layout(std430, binding = kFactorOut) buffer Factor { float factor[]; };              // shooters x receivers
 layout(std430, binding = kFactorPartialsOut) writeonly buffer Landing { float rowLanding[]; };
 layout(std430, binding = kFactorThrough) readonly buffer Through { uint through[]; };  // shooters x receivers
+layout(std430, binding = kFactorChannelThrough) readonly buffer ChannelThrough { uint channelThrough[]; };  // 3 planes
 layout(push_constant) uniform Push { FactorBatchPush pc; };
 
 #define LUZ_SHOT_SCALE_OF_ONLY
@@ -50,6 +51,7 @@ void main() {
     if (s >= pc.shooters) return;  // the whole workgroup
     bool elements = (pc.flags & kFactorElements) != 0u;
     bool specularParts = (pc.flags & kFactorThroughSpecular) != 0u;
+    bool channels = (pc.flags & kFactorThroughChannels) != 0u;  // factor[] then has three planes
     uint skipFirst = elements ? first[s] : s, skipEnd = elements ? first[s + 1u] : s + 1u;
     uint base = s * pc.receivers;
     PatchGpu shooter = shooters[s];
@@ -85,15 +87,29 @@ void main() {
     // What came through mirrors and glass, by reciprocity after the scale (radiosity/solve/
     // shooting.cpp, addSpecularShot: F_ji += F_ij^s A_i / A_j, at most min(1, A_i / A_j); the
     // shooter's own image too).
+    // Tinting mirrors and glass: each channel's plane gets the direct part and its own specular
+    // part, and the landing fraction is the channels' mean (ambient.cpp, landingFraction).
+    uint plane = pc.shooters * pc.receivers;
     if (specularParts && area > 0.0)
         for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
-            float t = float(through[base + j]) * kRowFixedScale;
             float a = receivers[j].centreArea.w;
-            if (!(t > 0.0) || !(a > 0.0)) continue;
             float value = max(factor[base + j], 0.0);
-            float added = min(value + t * area / a, min(1.0, area / a));
-            after += a * (added - value);
-            factor[base + j] = added;
+            if (!channels) {
+                float t = float(through[base + j]) * kRowFixedScale;
+                if (!(t > 0.0) || !(a > 0.0)) continue;
+                float added = min(value + t * area / a, min(1.0, area / a));
+                after += a * (added - value);
+                factor[base + j] = added;
+                continue;
+            }
+            float gained = 0.0;
+            for (uint c = 0u; c < 3u; ++c) {
+                float t = float(channelThrough[c * plane + base + j]) * kRowFixedScale;
+                float added = t > 0.0 && a > 0.0 ? min(value + t * area / a, min(1.0, area / a)) : value;
+                gained += a * (added - value);
+                factor[c * plane + base + j] = added;
+            }
+            after += gained / 3.0;
         }
     float delivered = workgroupSum(vec2(after, 0.0)).x;
     if (lane == 0u) rowLanding[s] = area > 0.0 ? clamp(delivered / area, 0.0, 1.0) : 0.0;

@@ -104,9 +104,13 @@ void main() {
             REAL4 u = unshot[j];
             // j == s too: a shooter that sees itself in a mirror gets its image back as unshot
             // (its factor is 0 otherwise; progressive_stepper.cpp does the same).
-            float factor = factors[base + j];
-            if (factor > 0.0) {
-                REAL3 dB = REAL3(rho[j].xyz) * dBi * REAL(factor);
+            // Tinting mirrors and glass: a factor per channel, in three planes of n x n.
+            uint plane = pc.n * pc.n;
+            vec3 factor = pc.channels == 3u
+                              ? vec3(factors[base + j], factors[plane + base + j], factors[2u * plane + base + j])
+                              : vec3(factors[base + j]);
+            if (factor.x > 0.0 || factor.y > 0.0 || factor.z > 0.0) {
+                REAL3 dB = REAL3(rho[j].xyz) * dBi * REAL3(factor);
 #ifdef LUZ_F64
                 B[j].xyz += dB;
 #else

@@ -254,7 +254,8 @@ TEST(ExtendedRowsGpu, AnOpenMirrorBoxUnderASkyMatchesTheCpu) {
 // Tinting mirrors and glass (a gold mirror k_r (0.95, 0.64, 0.27); a green glass slab, tint
 // (0.3, 0.9, 0.5)): each channel of the device's matrix is the CPU's channel (1e-4 of a row, L1;
 // measured 1.5e-7; the red and blue rows differ by 0.05 to 0.3 of a row), and the matrix solvers'
-// B is the CPU's in every channel (Jacobi sweeps on the CPU for three channels).
+// B is the CPU's in every channel (Jacobi sweeps on the CPU for three channels), as progressive
+// refinement's on the device is (its factors in three planes, the direct part shared).
 TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
     for (bool glass : {false, true}) {
         test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, glass ? glm::vec3(1.0f) : glm::vec3(0.95f, 0.64f, 0.27f),
@@ -291,7 +292,7 @@ TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
                     worst, apart);
         EXPECT_LT(worst, 1e-4) << name;
         EXPECT_GT(apart, 0.02) << name;  // measured 0.296 (gold), 0.047 (green glass)
-        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct}) {
+        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive}) {
             RadiositySettings settings;
             settings.solver = solver;
             settings.hemicube = 32;
@@ -323,11 +324,13 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
     EXPECT_TRUE(radiosityOnDevice(gold.scene, n, settings, &why)) << why;
     settings.solver = Solver::progressive;
-    EXPECT_FALSE(radiosityOnDevice(gold.scene, n, settings, &why));
-    EXPECT_NE(why.find("tint"), std::string::npos) << why;
-    EXPECT_THROW(solveRadiosityGpu(context(), gold.scene, gold.mesh, settings, false), Error);
+    EXPECT_TRUE(radiosityOnDevice(gold.scene, n, settings, &why)) << why;
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
-    EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));  // its rows would not all fit the cache
+    // Their rows would not all fit the device cache (512 MiB without a budget): 12 N^2 bytes grey,
+    // 24 N^2 tinted.
+    EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));
+    EXPECT_TRUE(radiosityOnDevice(grey.scene, 6000, settings, &why)) << why;
+    EXPECT_FALSE(radiosityOnDevice(gold.scene, 6000, settings, &why));
     settings.elements.subdivision.threshold = 0.1;  // patches and elements
     EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
     settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for

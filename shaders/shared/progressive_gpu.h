@@ -111,11 +111,15 @@ const uint kFactorBindings = 9u;
 // progressive_factors.comp only: the specular part of each cached row (extended form factors,
 // HemicubeGpu::cachedThrough), given to the receivers by reciprocity after the direct part's scale.
 const uint kFactorThrough = 9u;    // uint[]: fixed point, as kFactorRow
-const uint kFactorBatchBindings = 10u;
+// With tinting mirrors or glass: each channel's specular part (HemicubeGpu::cachedChannelThrough,
+// three planes of shooters x receivers), and the factors out in three planes too.
+const uint kFactorChannelThrough = 10u;
+const uint kFactorBatchBindings = 11u;
 
 const uint kFactorRowIsReceiverFactor = 1u;  // flags: the row holds F_ji already (a matrix column)
 const uint kFactorElements = 2u;             // flags: skip first[s] .. first[s + 1], else skip j == s
 const uint kFactorThroughSpecular = 4u;      // flags: kFactorThrough holds the rows' specular parts
+const uint kFactorThroughChannels = 8u;      // flags: and kFactorChannelThrough each channel's
 
 struct FactorPush {
     uint receivers;
@@ -159,6 +163,8 @@ struct ShootLoopPush {
     uint maxShots;    // the shot limit (all dispatches)
     float stopPower;  // tolerance x emitted power: the device stops below it
     uint shots;       // shots this dispatch, at most kShootLoopMaxShots
+    uint channels;    // 1, or 3: the factors are three planes of n x n, R, G, B (tinting mirrors and glass)
+    uint pad0, pad1, pad2;
 };
 
 LUZ_NAMESPACE_END
@@ -171,7 +177,7 @@ static_assert(sizeof(luz::shared::ShotState) == 32);
 static_assert(sizeof(luz::shared::ShootPush) == 16);
 static_assert(sizeof(luz::shared::ElementShootPush) == 16);
 static_assert(sizeof(luz::shared::FactorBatchPush) == 16);
-static_assert(sizeof(luz::shared::ShootLoopPush) == 16);
+static_assert(sizeof(luz::shared::ShootLoopPush) == 32);
 #endif
 
 #endif

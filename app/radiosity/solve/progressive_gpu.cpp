@@ -145,13 +145,16 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     const vk::Buffer* cachedRows = rows.allRows ? rows.allRows() : nullptr;
     const vk::Buffer* cachedCoverage = rows.allCoverage ? rows.allCoverage() : nullptr;
     const bool batched = n > 0 && cachedRows && cachedCoverage && !rows.receiverFactors &&
-                         shooterFactorBytes(n, n) <= gpu.factorBytes;
+                         shooterFactorBytes(n, n, rows.channels) <= gpu.factorBytes;
     const vk::Buffer* cachedThrough = rows.allThrough ? rows.allThrough() : nullptr;
+    const vk::Buffer* cachedChannels = rows.allChannelThrough ? rows.allChannelThrough() : nullptr;
+    if (rows.channels == 3 && !cachedChannels)
+        throw Error("progressive refinement (GPU): three channels of rows without their specular parts");
     if (rows.specularParts && (!batched || !cachedThrough))
         throw Error(strf("progressive refinement (GPU): shots through mirrors and glass need every shooter's row and "
                          "factors on the device (%.0f MiB for %u patches, above the budget): use --solver jacobi, "
                          "fewer patches or --device cpu",
-                         double(shooterFactorBytes(n, n) + 12ull * n * n) / (1 << 20), n));
+                         double(shooterFactorBytes(n, n, rows.channels) + 12ull * rows.channels * n * n) / (1 << 20), n));
     std::optional<ShooterFactorsGpu> shooterFactors;
     std::optional<vk::ComputeKernel> shoot;
     VkDescriptorSet shootSet = VK_NULL_HANDLE;
@@ -162,7 +165,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         const auto t0 = std::chrono::steady_clock::now();
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
                                             *cachedCoverage, noFirst, false, &factorMs,
-                                            rows.specularParts ? cachedThrough : nullptr);
+                                            rows.specularParts ? cachedThrough : nullptr,
+                                            rows.channels == 3 ? cachedChannels : nullptr);
         gpuMs += factorMs;
         factorSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shoot.emplace(context, gpu.float64 ? std::span<const uint32_t>(spirv_progressive_shoot_f64_comp)
@@ -202,7 +206,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
             const uint32_t scope = timer.begin(cmd, "shots");
             for (uint32_t k = 0; batched && k < shots; k += shared::kShootLoopMaxShots) {
                 const shared::ShootLoopPush loop{n, uint32_t(limit), push.stopPower,
-                                                 std::min(shots - k, shared::kShootLoopMaxShots)};
+                                                 std::min(shots - k, shared::kShootLoopMaxShots), rows.channels, 0, 0, 0};
                 shoot->dispatch(cmd, shootSet, &loop, 1);
                 vk::computeBarrier(cmd);
             }

@@ -36,6 +36,10 @@ struct RowSource {
     // closed forms. Such a source must have every row cached (the per-shot path has no split).
     bool specularParts = false;
     std::function<const vk::Buffer*()> allThrough;
+    // 3 where mirrors or glass tint: each cached row's specular part per channel too (three
+    // planes of shooters x items), and the shots take a factor per channel.
+    uint32_t channels = 1;
+    std::function<const vk::Buffer*()> allChannelThrough;
 };
 
 struct ProgressiveGpuOptions {

@@ -49,12 +49,12 @@ bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySett
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
     if (settings.useElements()) reason = "over patches and elements";
-    else if (settings.solver == Solver::progressive && 12 * uint64_t(patches) * patches > shooterCacheBytes(settings))
+    else if (settings.solver == Solver::progressive &&
+             (sceneSpecularTints(scene) ? 24 : 12) * uint64_t(patches) * patches > shooterCacheBytes(settings))
         reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
                       "%.0f MiB here, above %.0f MiB)",
-                      12.0 * patches * patches / (1 << 20), double(shooterCacheBytes(settings)) / (1 << 20));
-    else if (settings.solver == Solver::progressive && sceneSpecularTints(scene))
-        reason = "for progressive refinement's shots where mirrors or glass tint the light (three channels of rows)";
+                      (sceneSpecularTints(scene) ? 24.0 : 12.0) * patches * patches / (1 << 20),
+                      double(shooterCacheBytes(settings)) / (1 << 20));
     else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
     else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
     if (reason.empty()) return true;

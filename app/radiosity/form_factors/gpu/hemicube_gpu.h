@@ -56,10 +56,10 @@ public:
     // settings or patches (as HemicubeCpu does) or when the device cannot hold one hemicube.
     // specular (may be null; over the same mesh): the cells that see mirrors and glass are
     // continued on the device, and the rows are extended form factors, HemicubeCpu's with the
-    // same paths (hemicube_specular_gpu.h; the compute rasterizer only, grey paths only: throws
-    // luz::Error otherwise). In the shooter mode below, every row must then be cached
-    // (fillShooterCache): a shot's specular part is kept apart (cachedThrough), and only the
-    // cached path splits it off.
+    // same paths (hemicube_specular_gpu.h; the compute rasterizer only: throws luz::Error
+    // otherwise; channels() 3 where they tint). In the shooter mode below, every row must then be
+    // cached (fillShooterCache): a shot's specular part is kept apart (cachedThrough,
+    // cachedChannelThrough), and only the cached path splits it off.
     HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings,
                 std::shared_ptr<const SpecularPaths> specular = nullptr);
     ~HemicubeGpu();
@@ -117,6 +117,10 @@ public:
     const vk::Buffer* cachedCoverage() const { return allCached_ ? &coverageCache_ : nullptr; }
     // With mirrors and glass: each cached row's specular part (the same layout), else null.
     const vk::Buffer* cachedThrough() const { return allCached_ && specular_ ? &throughCache_ : nullptr; }
+    // With tinting mirrors and glass: each channel's, three planes of shooters x items; else null.
+    const vk::Buffer* cachedChannelThrough() const { return allCached_ && channels_ == 3 ? &channelCache_ : nullptr; }
+    // Bytes per shooter and item the shooter mode caches: rows, coverage and the specular parts.
+    uint32_t cacheBytesPerEntry() const { return specular_ ? (channels_ == 3 ? 24 : 12) : 8; }
     // After fillShooterCache: each shooter's row sum, its view of the surfaces (0 for patches not
     // listed). Reads the cache back (4 N^2 bytes). Throws luz::Error without the cache.
     std::vector<double> cachedRowSums();
@@ -220,7 +224,7 @@ private:
     vk::Buffer through_, throughCache_;  // with a specular pass: the batch's and the cache's specular parts
     uint32_t channels_ = 1;
     // Tinting paths: each channel's specular parts (3 x batch x N), and host copies of a batch's.
-    vk::Buffer channelThrough_, throughReadback_, channelReadback_;
+    vk::Buffer channelThrough_, throughReadback_, channelReadback_, channelCache_;
     vk::Buffer indirect_;  // shooter mode: the passes' dispatch sizes (see kHemicubeIndirect*)
     VkDescriptorSet shooterSet_ = VK_NULL_HANDLE;
     VkBuffer shooterState_ = VK_NULL_HANDLE;

@@ -71,7 +71,7 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     // Rows and coverage, and with mirrors and glass each row's specular part: a shot takes its
     // direct part from closed forms and its specular part by reciprocity (shooting.h,
     // addSpecularShots), and only the cached path splits them (RowSource::specularParts).
-    useCache_ = (specular_ ? 12 : 8) * cells <= cacheBytes;
+    useCache_ = cacheBytesPerEntry() * cells <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT;  // src: cachedRowSums reads the rows back
     cached_ = vk::deviceBuffer(context_, uint64_t(shooterCount_) * sizeof(uint32_t));
@@ -80,6 +80,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     rowCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     coverageCache_ = vk::Buffer(context_, useCache_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     throughCache_ = vk::Buffer(context_, useCache_ && specular_ ? 4 * cells : 16, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    channelCache_ = vk::Buffer(context_, useCache_ && channels_ == 3 ? 12 * cells : 16, usage,
+                               VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     shooterKernel_.reset();
     cacheKernel_.reset();
     RowSource source;
@@ -91,6 +93,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     source.allCoverage = [this] { return cachedCoverage(); };
     source.specularParts = specular_ != nullptr;
     source.allThrough = [this] { return cachedThrough(); };
+    source.channels = channels_;
+    source.allChannelThrough = [this] { return cachedChannelThrough(); };
     return source;
 }
 
@@ -174,6 +178,16 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
             vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
             if (specular_) vkCmdCopyBuffer(cmd, through_.handle(), throughCache_.handle(), count, copies.data());
+            if (channels_ == 3) {  // plane c of the batch (c count + h) to plane c of the cache (c shooters + p)
+                std::vector<VkBufferCopy> planes;
+                for (uint32_t c = 0; c < 3; ++c)
+                    for (uint32_t h = 0; h < count; ++h)
+                        planes.push_back({(c * count + h) * rowBytes,
+                                          (VkDeviceSize(c) * shooterCount_ + views[done + h].rotationSeed) * rowBytes,
+                                          rowBytes});
+                vkCmdCopyBuffer(cmd, channelThrough_.handle(), channelCache_.handle(), uint32_t(planes.size()),
+                                planes.data());
+            }
             recordBackViewCopy(cmd, count);
             vk::computeBarrier(cmd);
         });

@@ -14,16 +14,20 @@ namespace luz {
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
-                                     bool elements, double* gpuMs, const vk::Buffer* through) {
-    ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount * receiverCount)),
+                                     bool elements, double* gpuMs, const vk::Buffer* through,
+                                     const vk::Buffer* channelThrough) {
+    const uint64_t planes = through && channelThrough ? 3 : 1;
+    ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, 4 * planes * shooterCount * receiverCount)),
                           vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount))};
     vk::ComputeKernel kernel(context, spirv_progressive_factors_comp, shared::kFactorBatchBindings,
                              sizeof(shared::FactorBatchPush), 1);
     // progressive_factors.comp reads no shot state (binding kFactorState), nor `through` without the
     // flag: any buffer will do.
     const VkDescriptorSet set = kernel.makeSet({&shooters, &receivers, &polygons, &out.landing, &rows, &coverage, &first,
-                                                &out.factors, &out.landing, through ? through : &rows});
-    const uint32_t flags = (elements ? shared::kFactorElements : 0u) | (through ? shared::kFactorThroughSpecular : 0u);
+                                                &out.factors, &out.landing, through ? through : &rows,
+                                                planes == 3 ? channelThrough : &rows});
+    const uint32_t flags = (elements ? shared::kFactorElements : 0u) | (through ? shared::kFactorThroughSpecular : 0u) |
+                           (planes == 3 ? shared::kFactorThroughChannels : 0u);
     // About 2^18 receiver factors per submission (a few closed forms each, ~0.1 s on lavapipe):
     // bounded work however large the scene.
     const uint32_t perSubmit = uint32_t(std::clamp<uint64_t>((uint64_t(1) << 18) / std::max(receiverCount, 1u), 1, 65535));
