@@ -313,6 +313,58 @@ TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
     }
 }
 
+// Patches and elements through a mirror (mirror_lit_room, split where the light's image falls):
+// the device's hemicubes over the elements continue their mirror cells as the CPU's do, and the
+// gathering solvers' element radiosity is the CPU's (same splits, each element within 1e-4 of its
+// own B); a gold mirror's three channels likewise.
+TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
+    const Scene room = loadScene(test::scenePath("mirror_lit_room.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 150;
+    const PatchMesh roomMesh = meshScene(room, meshing);
+    // A gold mirror box lit by the face opposite the mirror alone: the side walls' light varies.
+    test::MirrorBox gold = test::mirrorBox(4, 0.6f, 0.0f, glm::vec3(0.95f, 0.64f, 0.27f));
+    GltfMaterialFactors lamp;
+    lamp.name = "lamp";
+    lamp.baseColorFactor = glm::vec4(0.6f, 0.6f, 0.6f, 1.0f);
+    lamp.emissiveFactor = glm::vec3(float(1.0 / std::numbers::pi));  // E = 1
+    gold.scene.materials.push_back(mapMaterial(lamp));
+    for (uint32_t p = gold.k * gold.k; p < 2 * gold.k * gold.k; ++p) gold.mesh.patches[p].material = 2;
+    struct Case {
+        const char* name;
+        const Scene& scene;
+        const PatchMesh& mesh;
+        Solver solver;
+    };
+    for (const Case& c : {Case{"mirror-lit room, jacobi", room, roomMesh, Solver::jacobi},
+                          Case{"mirror-lit room, gauss-seidel", room, roomMesh, Solver::gaussSeidel},
+                          Case{"gold mirror box, jacobi", gold.scene, gold.mesh, Solver::jacobi}}) {
+        RadiositySettings settings;
+        settings.solver = c.solver;
+        settings.hemicube = 32;
+        settings.solve.tolerance = 1e-6;
+        settings.elements.subdivision.threshold = 0.1;
+        std::string why;
+        ASSERT_TRUE(radiosityOnDevice(c.scene, uint32_t(c.mesh.size()), settings, &why)) << why;
+        const RadiositySolution cpu = solveRadiosityCpu(c.scene, c.mesh, settings);
+        const GpuRadiositySolution gpu = solveRadiosityGpu(context(), c.scene, c.mesh, settings, false);
+        ASSERT_TRUE(cpu.elements && gpu.solution.elements) << c.name;
+        const auto& a = cpu.elements->elementRadiosity;
+        const auto& b = gpu.solution.elements->elementRadiosity;
+        ASSERT_EQ(a.size(), b.size()) << c.name << ": the splits differ";
+        double worst = 0.0, mean = 0.0;
+        for (const auto& v : a) mean += v.x + v.y + v.z;
+        mean /= 3.0 * double(a.size());
+        for (size_t e = 0; e < a.size(); ++e)
+            for (int k = 0; k < 3; ++k)
+                if (a[e][k] > 0.01 * mean) worst = std::max(worst, std::abs(b[e][k] - a[e][k]) / a[e][k]);
+        std::printf("%s: %zu elements on %zu patches, each within %.2e of the CPU\n", c.name, a.size(), c.mesh.size(),
+                    worst);
+        EXPECT_GT(a.size(), c.mesh.size()) << c.name << ": nothing was split";
+        EXPECT_LT(worst, 1e-4) << c.name;
+    }
+}
+
 // What the device does not do yet goes to the CPU, and says why: never the old rows.
 TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
@@ -331,7 +383,7 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));
     EXPECT_TRUE(radiosityOnDevice(grey.scene, 6000, settings, &why)) << why;
     EXPECT_FALSE(radiosityOnDevice(gold.scene, 6000, settings, &why));
-    settings.elements.subdivision.threshold = 0.1;  // patches and elements
+    settings.elements.subdivision.threshold = 0.1;  // patches and elements: their shots on the device have no split yet
     EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
     settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why));

@@ -47,30 +47,17 @@ private:
             const uint32_t p = shooters[k];
             const Patch& patch = patches_.patches[p];
             const uint32_t skipFirst = e.first[p], skipCount = e.first[p + 1] - e.first[p];
-            const std::span<float> mine = out.subspan(k * rowSize, rowSize);
-            // A mirror or pane with no diffuse part and no emission holds no radiosity (its column
-            // of the patch rows is 0): it sends nothing, and the elements that see it get what lies
-            // beyond it from the other senders' through parts. Its closed-form factors here only
-            // filled the element rows up to the cap of 1, and the cap then scaled down the light
-            // those rows do gather (mirror_lit_room: 324 of 404 rows capped, the image 0.72 of the
-            // patches').
             const SpecularPaths* paths = hemicube_->specularPaths();
-            if (paths && skipCount > 0 && paths->specular(skipFirst) && !paths->keepsOwnCells(skipFirst)) {
-                std::fill(mine.begin(), mine.end(), 0.0f);
+            if (shooterHoldsNoRadiosity(paths, e, p)) {  // no hemicube to make
+                std::fill_n(out.begin() + ptrdiff_t(k * rowSize), rowSize, 0.0f);
                 return;
             }
             std::vector<float> row(n), coverage(n), through(paths ? n : 0), throughChannels(channels == 3 ? 3 * n : 0);
             ExtendedRowParts parts{through, throughChannels};
             hemicube_->formFactorRow(HemicubeView{patch.centre, patch.normal, p, skipFirst, skipCount}, row, coverage,
                                      parts);
-            // The direct part by the closed forms, the same in every channel; what came through
-            // mirrors and glass by reciprocity, per channel where they tint.
-            std::fill(mine.begin(), mine.end(), 0.0f);
-            if (direct) {
-                for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
-                shootingFactors(patches_, p, e.mesh, skipFirst, skipCount, row, coverage, mine.first(n), segmentClear_);
-            }
-            addSpecularShots(patch.area, e.mesh, through, throughChannels, mine);
+            elementShotRow(patches_, p, e, paths, row, coverage, through, throughChannels,
+                           out.subspan(k * rowSize, rowSize), direct, segmentClear_);
         });
     }
 
@@ -83,6 +70,29 @@ private:
 };
 
 }  // namespace
+
+void elementShotRow(const PatchMesh& patches, uint32_t p, const ElementMesh& e, const SpecularPaths* paths,
+                    std::span<float> row, std::span<const float> coverage, std::span<const float> through,
+                    std::span<const float> throughChannels, std::span<float> out, bool direct,
+                    const SegmentClearFn& segmentClear) {
+    const Patch& patch = patches.patches[p];
+    const uint32_t skipFirst = e.first[p], skipCount = e.first[p + 1] - e.first[p];
+    std::fill(out.begin(), out.end(), 0.0f);
+    // A mirror or pane with no diffuse part and no emission holds no radiosity (its column of the
+    // patch rows is 0): it sends nothing, and the elements that see it get what lies beyond it
+    // from the other senders' through parts. Its closed-form factors here only filled the element
+    // rows up to the cap of 1, and the cap then scaled down the light those rows do gather
+    // (mirror_lit_room: 324 of 404 rows capped, the image 0.72 of the patches').
+    if (shooterHoldsNoRadiosity(paths, e, p)) return;
+    // The direct part by the closed forms, the same in every channel; what came through mirrors
+    // and glass by reciprocity, per channel where they tint.
+    const size_t n = e.size();
+    if (direct) {
+        for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
+        shootingFactors(patches, p, e.mesh, skipFirst, skipCount, row, coverage, out.first(n), segmentClear);
+    }
+    addSpecularShots(patch.area, e.mesh, through, throughChannels, out);
+}
 
 std::unique_ptr<ElementRowSource> cpuElementRows(const PatchMesh& patches, const HemicubeSettings& settings,
                                                  SegmentClearFn segmentClear, SpecularPathsFn specularFor) {

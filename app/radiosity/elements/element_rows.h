@@ -45,6 +45,24 @@ public:
 // factors, specular_paths.h; null for none); the shots then take their extended part by
 // reciprocity (shooting.h, addSpecularShot).
 using SpecularPathsFn = std::function<std::shared_ptr<const SpecularPaths>(const PatchMesh& elements)>;
+
+// One shot's receiver factors from patch p's hemicube over the elements, for the CPU's and the
+// device's hemicubes alike: out (channels x elements) gets the direct part by the closed forms
+// (shooting.h; only where `direct`) and what came through mirrors and glass by reciprocity
+// (addSpecularShots: through, and throughChannels where they tint, as ExtendedRowParts holds
+// them). row: the hemicube's whole row (its specular part is taken out of it here); paths: the
+// element mesh's (may be null). A shooter that holds no radiosity gets a row of 0.
+// Patch p is a pure mirror or pane (no diffuse part, no emission): it holds no radiosity, and its
+// shots' rows are 0 (element_rows.cpp says why).
+inline bool shooterHoldsNoRadiosity(const SpecularPaths* paths, const ElementMesh& e, uint32_t p) {
+    return paths && e.first[p + 1] > e.first[p] && paths->specular(e.first[p]) && !paths->keepsOwnCells(e.first[p]);
+}
+
+void elementShotRow(const PatchMesh& patches, uint32_t p, const ElementMesh& e, const SpecularPaths* paths,
+                    std::span<float> row, std::span<const float> coverage, std::span<const float> through,
+                    std::span<const float> throughChannels, std::span<float> out, bool direct,
+                    const SegmentClearFn& segmentClear);
+
 std::unique_ptr<ElementRowSource> cpuElementRows(const PatchMesh& patches, const HemicubeSettings& settings,
                                                  SegmentClearFn segmentClear = {}, SpecularPathsFn specularFor = {});
 

@@ -133,12 +133,14 @@ SegmentClearFn elementRowSegmentTest(const Scene& scene, const RadiositySettings
 RadiositySolution solveElementsCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings) {
     HemicubeSettings hemicubeSettings;
     hemicubeSettings.resolution = settings.hemicube;
-    const SpecularPathOptions specular = settings.specular;
     const auto rows = cpuElementRows(mesh, hemicubeSettings, elementRowSegmentTest(scene, settings),
-                                     [&scene, specular](const PatchMesh& elements) {
-                                         return makeSpecularPaths(scene, elements, specular);
-                                     });
+                                     elementSpecularPaths(scene, settings));
     return solveElements(scene, mesh, settings, *rows);
+}
+
+SpecularPathsFn elementSpecularPaths(const Scene& scene, const RadiositySettings& settings) {
+    const SpecularPathOptions specular = settings.specular;
+    return [&scene, specular](const PatchMesh& elements) { return makeSpecularPaths(scene, elements, specular); };
 }
 
 DirectLightOptions directLightOptions(const RadiositySettings& settings) {

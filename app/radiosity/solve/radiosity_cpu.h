@@ -136,6 +136,11 @@ std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicu
 // and takes it only with settings.fallbackRays, as its device twin has no such test.
 SegmentClearFn elementRowSegmentTest(const Scene& scene, const RadiositySettings& settings);
 
+// The specular paths over each element mesh (settings.specular; null where the scene has no
+// mirrors or glass), as the CPU and the device element rows take them (element_rows.h). scene
+// must outlive the function.
+SpecularPathsFn elementSpecularPaths(const Scene& scene, const RadiositySettings& settings);
+
 // Throws luz::Error if the solver needs a matrix larger than the budget (naming the size).
 RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings);
 

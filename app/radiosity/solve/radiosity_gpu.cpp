@@ -48,7 +48,8 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings) {
 bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings, std::string* why) {
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
-    if (settings.useElements()) reason = "over patches and elements";
+    if (settings.useElements() && settings.solver == Solver::progressive)
+        reason = "for progressive refinement over patches and elements";
     else if (settings.solver == Solver::progressive &&
              (sceneSpecularTints(scene) ? 24 : 12) * uint64_t(patches) * patches > shooterCacheBytes(settings))
         reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
@@ -79,8 +80,13 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             HemicubeSettings hemicubeSettings;
             hemicubeSettings.resolution = settings.hemicube;
             hemicubeSettings.raster = settings.hemicubeRaster;
-            const auto rows = gpuElementRows(context, mesh, hemicubeSettings, elementRowSegmentTest(scene, settings));
-            const bool jacobi = settings.solver == Solver::jacobi;
+            // Mirrors and glass: the hemicubes continue their specular cells on the device, over
+            // each element mesh (the CPU rows' own paths, solveElementsCpu).
+            const auto rows = gpuElementRows(context, mesh, hemicubeSettings, elementRowSegmentTest(scene, settings),
+                                             elementSpecularPaths(scene, settings));
+            // The device's element sweeps take one channel: tinting mirrors and glass sweep on the CPU.
+            const bool jacobi = settings.solver == Solver::jacobi &&
+                                !(settings.specular.maxDepth > 0 && sceneSpecularTints(scene));
             GpuSolveOptions gpu;
             gpu.float64 = float64;
             out.solution = solveElements(scene, mesh, settings, *rows,

@@ -26,8 +26,9 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings);
 
 // Whether solveRadiosityGpu solves this scene of `patches` patches: every scene without mirrors
 // and glass (or with --max-depth 0: they absorb). With them the rows are extended form factors
-// (specular_paths.h), which the device makes over patches (not elements) where the depth is at
-// most 16 and the hemicube rasterizer is compute (hemicube_specular_gpu.h), for every solver
+// (specular_paths.h), which the device makes where the depth is at most 16 and the hemicube
+// rasterizer is compute (hemicube_specular_gpu.h), for every solver over patches and for the
+// gathering solvers over patches and elements
 // (three channels of rows where mirrors or glass tint: Jacobi then sweeps on the CPU);
 // progressive refinement's shots then need every shooter's row in the device cache (12 N^2
 // bytes, 24 N^2 tinted, within shooterCacheBytes). Else false, with why

@@ -382,6 +382,9 @@ void HemicubeGpu::recordBatch(VkCommandBuffer cmd, uint32_t firstPatch, uint32_t
         vkCmdCopyBuffer(cmd, through_.handle(), throughReadback_.handle(), 1, &copy);
         const VkBufferCopy channels{0, 0, 3 * rowBytes};
         vkCmdCopyBuffer(cmd, channelThrough_.handle(), channelReadback_.handle(), 1, &channels);
+        for (VkBuffer b : {throughReadback_.handle(), channelReadback_.handle()})
+            vk::bufferBarrier(cmd, b, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                              VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     }
     recordBackViewCopy(cmd, count);
     if (visibility_) {  // the raster pass's list lengths (the pass's last barrier covers them)
@@ -618,10 +621,24 @@ void HemicubeGpu::formFactorRow(const HemicubeView& view, std::span<float> row, 
 }
 
 void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded) {
+    formFactorRows(views, rows, unoccluded, {}, {});
+}
+
+void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded,
+                                 std::span<float> through, std::span<float> throughChannels) {
     const size_t n = mesh_.size();
     if (rows.size() != views.size() * n || unoccluded.size() != views.size() * n)
         throw Error(strf("hemicube (GPU): %zu views need %zu row and coverage entries, got %zu and %zu", views.size(),
                          views.size() * n, rows.size(), unoccluded.size()));
+    const bool wantThrough = !through.empty() && specular_, wantChannels = !throughChannels.empty() && channels_ == 3;
+    if ((!through.empty() && through.size() != views.size() * n) ||
+        (!throughChannels.empty() && throughChannels.size() != 3 * views.size() * n))
+        throw Error(strf("hemicube (GPU): %zu views need %zu and %zu specular entries, got %zu and %zu", views.size(),
+                         views.size() * n, 3 * views.size() * n, through.size(), throughChannels.size()));
+    if (wantThrough && !throughReadback_.handle())
+        throughReadback_ = vk::Buffer::hostVisible(context_, through_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    std::fill(through.begin(), through.end(), 0.0f);
+    std::fill(throughChannels.begin(), throughChannels.end(), 0.0f);
     if (!visibility_ && !context_.report().fragmentStoresAndAtomics)
         throw Error("hemicube visibility on " + context_.report().name + " needs fragmentStoresAndAtomics; use --device cpu");
     if (!coverageReadback_.handle())
@@ -644,6 +661,17 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
             const VkBufferCopy copy{0, 0, std::max<VkDeviceSize>(bytes, 4)};
             vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &copy);
+            if (wantThrough) {
+                vkCmdCopyBuffer(cmd, through_.handle(), throughReadback_.handle(), 1, &copy);
+                vk::bufferBarrier(cmd, throughReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT,
+                                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+            }
+            if (wantChannels) {
+                const VkBufferCopy channels{0, 0, std::max<VkDeviceSize>(3 * bytes, 4)};
+                vkCmdCopyBuffer(cmd, channelThrough_.handle(), channelReadback_.handle(), 1, &channels);
+                vk::bufferBarrier(cmd, channelReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT,
+                                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+            }
             vk::bufferBarrier(cmd, readback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
             vk::bufferBarrier(cmd, coverageReadback_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -658,6 +686,17 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         for (size_t j = 0; j < size_t(count) * n; ++j) {
             outRow[j] = float(double(fixedRow[j]) * unit);
             outCoverage[j] = float(double(fixedCoverage[j]) * unit);
+        }
+        if (wantThrough) {
+            const uint32_t* fixed = static_cast<const uint32_t*>(throughReadback_.mapped());
+            for (size_t j = 0; j < size_t(count) * n; ++j) through[done * n + j] = float(double(fixed[j]) * unit);
+        }
+        if (wantChannels) {  // batch plane c, view h -> view h's channel c
+            const uint32_t* fixed = static_cast<const uint32_t*>(channelReadback_.mapped());
+            for (uint32_t h = 0; h < count; ++h)
+                for (size_t c = 0; c < 3; ++c)
+                    for (size_t j = 0; j < n; ++j)
+                        throughChannels[((done + h) * 3 + c) * n + j] = float(double(fixed[(c * count + h) * n + j]) * unit);
         }
         done += count;
     }

@@ -90,6 +90,11 @@ public:
     // The same for many views, batchSize() hemicubes per submission: rows and unoccluded hold
     // views.size() x mesh.size() floats, view after view.
     void formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded);
+    // The same with the rows' specular parts, HemicubeCpu's ExtendedRowParts: through (views x N,
+    // or empty) what came through mirrors and glass, throughChannels (views x 3 N, R then G then B
+    // per view, where channels() is 3; or empty) the same per channel.
+    void formFactorRows(std::span<const HemicubeView> views, std::span<float> rows, std::span<float> unoccluded,
+                        std::span<float> through, std::span<float> throughChannels);
 
     // For progressive refinement on the GPU: records the hemicube of the shooter the GPU chose
     // (shared::ShotState) into the solver's row buffer, and the cells each patch covers before
