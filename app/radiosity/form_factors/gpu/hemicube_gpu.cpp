@@ -415,6 +415,18 @@ void HemicubeGpu::recordBackViewCopy(VkCommandBuffer cmd, uint32_t count) {
                       VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
+void HemicubeGpu::recordCoveredPasses(VkCommandBuffer cmd, uint32_t count) {
+    vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_TRANSFER_WRITE_BIT);
+    vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
+    vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    recordPasses(cmd, count, true, true);
+    vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+}
+
 void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed,
                                const vk::Buffer* indirect) {
     auto dispatch = [&](uint32_t which, uint32_t x, uint32_t y) {
@@ -649,15 +661,7 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         writeFrames(views.subspan(done, count));
         const VkDeviceSize bytes = VkDeviceSize(count) * n * sizeof(uint32_t);
         context_.submitAndWait("hemicubes from views", [&](VkCommandBuffer cmd) {
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_TRANSFER_WRITE_BIT);
-            vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-            recordPasses(cmd, count, true, true);
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+            recordCoveredPasses(cmd, count);
             const VkBufferCopy copy{0, 0, std::max<VkDeviceSize>(bytes, 4)};
             vkCmdCopyBuffer(cmd, rows_.handle(), readback_.handle(), 1, &copy);
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageReadback_.handle(), 1, &copy);

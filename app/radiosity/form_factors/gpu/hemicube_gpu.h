@@ -178,6 +178,8 @@ private:
     // Setup, compaction, raster and reduction of `count` hemicubes whose frames are in frames_.
     // indirect: dispatch sizes written on the device (shooter mode), else computed here.
     void recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverage, bool timed, const vk::Buffer* indirect = nullptr);
+    // recordPasses with coverage, timed, the coverage zeroed before and ready for transfers after.
+    void recordCoveredPasses(VkCommandBuffer cmd, uint32_t count);
     void recordShooter(VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer& coverage);
     RowSource makeShooterSource(uint32_t shooters, uint64_t cacheBytes);
     void writeFrames(std::span<const HemicubeView> views);  // frames_[0 ..] from views

@@ -166,15 +166,7 @@ bool HemicubeGpu::fillShooterCache(std::span<const uint32_t> shooters) {
         std::vector<VkBufferCopy> copies(count);
         for (uint32_t h = 0; h < count; ++h) copies[h] = {h * rowBytes, views[done + h].rotationSeed * rowBytes, rowBytes};
         context_.submitAndWait("hemicubes of the shooters", [&](VkCommandBuffer cmd) {
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_TRANSFER_WRITE_BIT);
-            vkCmdFillBuffer(cmd, coverage_.handle(), 0, VK_WHOLE_SIZE, 0);
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-            recordPasses(cmd, count, true, true);
-            vk::bufferBarrier(cmd, coverage_.handle(), VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+            recordCoveredPasses(cmd, count);
             vkCmdCopyBuffer(cmd, rows_.handle(), rowCache_.handle(), count, copies.data());
             vkCmdCopyBuffer(cmd, coverage_.handle(), coverageCache_.handle(), count, copies.data());
             if (specular_) vkCmdCopyBuffer(cmd, through_.handle(), throughCache_.handle(), count, copies.data());
