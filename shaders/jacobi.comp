@@ -1,5 +1,6 @@
 #version 450
-// One Jacobi sweep on the GPU: B_out = E + rho * (F B_in) for the rows of this dispatch, and the
+// One Jacobi sweep on the GPU: B_out = E + rho * (F B_in) for the rows of this dispatch (per
+// channel with F_c where mirrors or glass tint: pc.channels 3), and the
 // sweep's residual max |B_out - B_in| reduced with atomicMax on float bits (non-negative floats
 // order like their bit patterns). LUZ_F64 accumulates and stores B in double precision.
 // LUZ_FIXED_F: F is the hemicube reduction's fixed point (uint, 2^-31 units), left on the device
@@ -46,7 +47,13 @@ void main() {
     REAL3 sum = REAL3(0);
     if (row < pc.n) {
         uint base = row * pc.n;
-        for (uint j = lane; j < pc.n; j += kJacobiWorkgroupSize) sum += REAL(ENTRY(base + j)) * Bin[j].xyz;
+        if (pc.channels == 3u) {  // channel c's row in block c (FormFactorMatrix's layout)
+            uint plane = pc.n * pc.n;
+            for (uint j = lane; j < pc.n; j += kJacobiWorkgroupSize)
+                sum += REAL3(ENTRY(base + j), ENTRY(plane + base + j), ENTRY(2u * plane + base + j)) * Bin[j].xyz;
+        } else {
+            for (uint j = lane; j < pc.n; j += kJacobiWorkgroupSize) sum += REAL(ENTRY(base + j)) * Bin[j].xyz;
+        }
     }
     partial[lane] = sum;
     barrier();

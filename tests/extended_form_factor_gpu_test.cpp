@@ -135,7 +135,9 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
         for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive}) {
             RadiositySettings settings;
             settings.solver = solver;
-            settings.hemicube = 64;
+            // A closed box's extended rows sum to 1 at any resolution; the shots' closed forms
+            // take their pattern from the cells (1.974 .. 2.022 at 32).
+            settings.hemicube = solver == Solver::progressive ? 64 : 32;
             settings.solve.tolerance = 1e-5;
             if (slab) settings.specular.maxDepth = shared::kSpecularMaxDepth;
             std::string why;
@@ -254,7 +256,7 @@ TEST(ExtendedRowsGpu, AnOpenMirrorBoxUnderASkyMatchesTheCpu) {
 // Tinting mirrors and glass (a gold mirror k_r (0.95, 0.64, 0.27); a green glass slab, tint
 // (0.3, 0.9, 0.5)): each channel of the device's matrix is the CPU's channel (1e-4 of a row, L1;
 // measured 1.5e-7; the red and blue rows differ by 0.05 to 0.3 of a row), and the matrix solvers'
-// B is the CPU's in every channel (Jacobi sweeps on the CPU for three channels), as progressive
+// B is the CPU's in every channel (Jacobi sweeping all three on the device), as progressive
 // refinement's on the device is (its factors in three planes, the direct part shared).
 TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
     for (bool glass : {false, true}) {
@@ -309,6 +311,8 @@ TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
                                                 c.result.radiosity[i][k]);
             std::printf("%s, %s: B within %.2e of the CPU in every channel\n", name, solverName(solver), err);
             EXPECT_LT(err, 1e-4) << name << ", " << solverName(solver);
+            const bool onDevice = solver == Solver::jacobi || solver == Solver::progressive;
+            EXPECT_STREQ(g.solveDevice, onDevice ? "gpu" : "cpu") << name << ", " << solverName(solver);
         }
     }
 }

@@ -20,7 +20,7 @@ const uint kJacobiBindingResidual = 5u;   // uint[2]: max |B_out - B_in| and max
 struct JacobiPush {
     uint n;
     uint rowOffset;  // first row of this dispatch (long jobs are split into bounded submissions)
-    uint pad0;
+    uint channels;   // 1, or 3: F holds three n x n blocks, R, G, B (tinting mirrors and glass)
     uint pad1;
 };
 

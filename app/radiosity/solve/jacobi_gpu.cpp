@@ -24,7 +24,8 @@ namespace luz {
 namespace {
 
 // fBuffer: float F (fixed: the hemicubes' fixed point), n x n; q: reflectedFractionBound.
-SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, uint32_t n, double q,
+// channels: 1, or 3 (fBuffer holds three n x n blocks).
+SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, uint32_t n, uint32_t channels, double q,
                   const RadiosityProblem& problem, const SolveOptions& options, const GpuSolveOptions& gpu) {
     if (gpu.float64 && !context.report().float64)
         throw Error("--precision double: " + context.report().name + " has no shaderFloat64");
@@ -72,7 +73,7 @@ SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, u
                     vkCmdFillBuffer(cmd, residualBuffer.handle(), 0, 16, 0);
                     vk::computeBarrier(cmd);
                 }
-                const shared::JacobiPush push{n, 0, 0, 0};
+                const shared::JacobiPush push{n, 0, channels, 0};
                 kernel.dispatch(cmd, sets[current], &push, n);
                 vk::computeBarrier(cmd);
                 current ^= 1u;
@@ -102,11 +103,14 @@ SolveResult sweep(vk::Context& context, const vk::Buffer& fBuffer, bool fixed, u
 
 SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
                            const SolveOptions& options, const GpuSolveOptions& gpu) {
-    // Scenes with mirrors or glass solve on the CPU (radiosity_gpu.cpp), so no tinted matrix comes here.
-    if (F.channels != 1) throw Error("Jacobi (GPU): a form-factor matrix of one channel only");
+    // Tinting mirrors and glass: three channels, each swept with its own block.
+    if (F.channels != 1 && F.channels != 3) throw Error(strf("Jacobi (GPU): a matrix of %u channels", F.channels));
+    if (uint64_t(F.channels) * F.n * F.n > UINT32_MAX)
+        throw Error(strf("Jacobi (GPU): %u channels of %u x %u entries are more than the shader indexes", F.channels, F.n,
+                         F.n));
     const auto fBuffer = vk::deviceBufferWith(context, F.values.data(), F.values.size() * sizeof(float));
-    // The stop test bounds the error (problem.h).
-    return sweep(context, fBuffer, false, F.n, reflectedFractionBound(F, problem), problem, options, gpu);
+    // The stop test bounds the error (problem.h; per channel's q where they tint).
+    return sweep(context, fBuffer, false, F.n, F.channels, reflectedFractionBound(F, problem), problem, options, gpu);
 }
 
 SolveResult solveJacobiGpu(vk::Context& context, const vk::Buffer& fixedF, const std::vector<double>& rowSums,
@@ -115,7 +119,7 @@ SolveResult solveJacobiGpu(vk::Context& context, const vk::Buffer& fixedF, const
     if (rowSums.size() != n || fixedF.size() < VkDeviceSize(n) * n * sizeof(uint32_t))
         throw Error(strf("jacobi (GPU): a device matrix of %llu bytes and %zu row sums for %u patches",
                          (unsigned long long)fixedF.size(), rowSums.size(), n));
-    return sweep(context, fixedF, true, n, reflectedFractionBound(rowSums, problem), problem, options, gpu);
+    return sweep(context, fixedF, true, n, 1, reflectedFractionBound(rowSums, problem), problem, options, gpu);
 }
 
 }  // namespace luz

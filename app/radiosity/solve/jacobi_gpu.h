@@ -21,7 +21,8 @@ struct GpuSolveOptions {
     double* gpuSeconds = nullptr;  // if set: GPU time of the sweeps (timestamps)
 };
 
-// Throws luz::Error when float64 is asked for and the device lacks it.
+// F of one channel, or of three (tinting mirrors and glass: each channel swept with its own
+// block). Throws luz::Error when float64 is asked for and the device lacks it.
 SolveResult solveJacobiGpu(vk::Context& context, const FormFactorMatrix& F, const RadiosityProblem& problem,
                            const SolveOptions& options, const GpuSolveOptions& gpu = {});
 

@@ -203,8 +203,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         s.solveSeconds = secondsSince(t0);
         return out;
     }
-    // Tinting mirrors or glass: three channels of rows (FormFactorMatrix::channels), which the GPU
-    // Jacobi sweeps do not take: they sweep on the CPU then, as Gauss-Seidel and direct do.
+    // Tinting mirrors or glass: three channels of rows (FormFactorMatrix::channels), made on the
+    // host from the device's rows and swept on the device (or solved on the CPU: Gauss-Seidel, direct).
     FormFactorMatrix F;
     F.n = n;
     F.channels = channels;
@@ -236,10 +236,12 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             s.result = solveDirect(F, problem);
             out.solveDevice = "cpu";
             break;
-        case Solver::jacobi:  // three channels
-            s.result = solveJacobi(F, problem, settings.solve);
-            out.solveDevice = "cpu";
+        case Solver::jacobi: {  // three channels
+            GpuSolveOptions gpu;
+            gpu.float64 = float64;
+            s.result = solveJacobiGpu(context, F, problem, settings.solve, gpu);
             break;
+        }
         case Solver::progressive: break;
     }
     s.solveSeconds = secondsSince(t0);

@@ -29,7 +29,8 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings);
 // (specular_paths.h), which the device makes where the depth is at most 16 and the hemicube
 // rasterizer is compute (hemicube_specular_gpu.h), for every solver over patches and for the
 // gathering solvers over patches and elements
-// (three channels of rows where mirrors or glass tint: Jacobi then sweeps on the CPU);
+// (three channels of rows where mirrors or glass tint; over elements their Jacobi sweeps run on
+// the CPU);
 // progressive refinement's shots then need every shooter's row in the device cache (12 N^2
 // bytes, 24 N^2 tinted, within shooterCacheBytes). Else false, with why
 // (for the log), and the scene's radiosity belongs on the CPU: the device must not give the old rows.
