@@ -148,13 +148,13 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                          shooterFactorBytes(n, n, rows.channels) <= gpu.factorBytes;
     const vk::Buffer* cachedThrough = rows.allThrough ? rows.allThrough() : nullptr;
     const vk::Buffer* cachedChannels = rows.allChannelThrough ? rows.allChannelThrough() : nullptr;
-    if (rows.channels == 3 && !cachedChannels)
-        throw Error("progressive refinement (GPU): three channels of rows without their specular parts");
-    if (rows.specularParts && (!batched || !cachedThrough))
+    if (rows.specularParts && (!batched || !cachedThrough || (rows.channels == 3 && !cachedChannels)))
         throw Error(strf("progressive refinement (GPU): shots through mirrors and glass need every shooter's row and "
                          "factors on the device (%.0f MiB for %u patches, above the budget): use --solver jacobi, "
                          "fewer patches or --device cpu",
-                         double(shooterFactorBytes(n, n, rows.channels) + 12ull * rows.channels * n * n) / (1 << 20), n));
+                         double(shooterFactorBytes(n, n, rows.channels) + (rows.channels == 3 ? 24ull : 12ull) * n * n) /
+                             (1 << 20),
+                         n));
     std::optional<ShooterFactorsGpu> shooterFactors;
     std::optional<vk::ComputeKernel> shoot;
     VkDescriptorSet shootSet = VK_NULL_HANDLE;

@@ -47,7 +47,8 @@ constexpr VkShaderStageFlags kRasterStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHA
 
 // The CPU's normalised delta form factors (all faces, its cell order) as fixed point with
 // kHemicubeFixedBits fraction bits, rounded so that they add up to exactly 2^kHemicubeFixedBits
-// (largest remainders get the leftover units): a row can never overflow 32 bits.
+// (largest remainders get the leftover units): a plain row can never overflow 32 bits (an
+// extended one, with mirrors and glass, below a row sum of 2: docs/extended_form_factors.md).
 std::vector<uint32_t> fixedDeltaFormFactors(const HemicubeCpu& cpu) {
     std::vector<double> scaled;
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
