@@ -1,6 +1,6 @@
 #version 450
 // One element Jacobi sweep (radiosity/elements/element_gathering.h): B_out[e] = E_e + rho_e sum_p F_e,p B_p
-// for the element rows of this dispatch, B_p the area means of B_in (element_patch_mean.comp), and
+// for the element rows of this dispatch (per channel where F has three), B_p the area means of B_in (element_patch_mean.comp), and
 // the sweep's residual max |B_out - B_in| reduced with atomicMax on float bits (non-negative floats
 // order like their bit patterns), as jacobi.comp does for patches. LUZ_F64: double accumulation.
 #extension GL_GOOGLE_include_directive : require
@@ -34,7 +34,13 @@ void main() {
     REAL3 sum = REAL3(0);
     if (row < pc.elements) {
         uint base = row * pc.patches;
-        for (uint p = lane; p < pc.patches; p += kElementJacobiWorkgroupSize) sum += REAL(F[base + p]) * Bp[p].xyz;
+        if (pc.channels == 3u) {  // each channel its own block (tinting mirrors and glass)
+            uint plane = pc.elements * pc.patches;
+            for (uint p = lane; p < pc.patches; p += kElementJacobiWorkgroupSize)
+                sum += REAL3(F[base + p], F[plane + base + p], F[2u * plane + base + p]) * Bp[p].xyz;
+        } else {
+            for (uint p = lane; p < pc.patches; p += kElementJacobiWorkgroupSize) sum += REAL(F[base + p]) * Bp[p].xyz;
+        }
     }
     partial[lane] = sum;
     barrier();

@@ -10,7 +10,8 @@
 // patches over elements (kFactorElements: the shooter's own elements get nothing). With mirrors
 // and glass (kFactorThroughSpecular), the closed forms and the scale take each row's direct part,
 // and its specular part is added by reciprocity after them, as radiosity/solve/radiosity_cpu.cpp's
-// extendedShootingRow does.
+// extendedShootingRow does. kFactorShotRow: one row alone, the shot's (a hemicube drawn inside the
+// shot where the rows do not all fit the cache), for patches over elements through mirrors.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
@@ -25,6 +26,7 @@ layout(std430, binding = kFactorOut) buffer Factor { float factor[]; };         
 layout(std430, binding = kFactorPartialsOut) writeonly buffer Landing { float rowLanding[]; };
 layout(std430, binding = kFactorThrough) readonly buffer Through { uint through[]; };  // shooters x receivers
 layout(std430, binding = kFactorChannelThrough) readonly buffer ChannelThrough { uint channelThrough[]; };  // 3 planes
+layout(std430, binding = kFactorState) readonly buffer State { ShotState state; };  // kFactorShotRow only
 layout(push_constant) uniform Push { FactorBatchPush pc; };
 
 #define LUZ_SHOT_SCALE_OF_ONLY
@@ -47,13 +49,14 @@ vec2 workgroupSum(vec2 value) {
 }
 
 void main() {
-    uint s = pc.firstShooter + gl_WorkGroupID.x, lane = gl_LocalInvocationID.x;
-    if (s >= pc.shooters) return;  // the whole workgroup
+    bool shotRow = (pc.flags & kFactorShotRow) != 0u;
+    uint s = shotRow ? state.shooter : pc.firstShooter + gl_WorkGroupID.x, lane = gl_LocalInvocationID.x;
+    if (s >= pc.shooters) return;  // the whole workgroup (shotRow: the shooting has stopped)
     bool elements = (pc.flags & kFactorElements) != 0u;
     bool specularParts = (pc.flags & kFactorThroughSpecular) != 0u;
     bool channels = (pc.flags & kFactorThroughChannels) != 0u;  // factor[] then has three planes
     uint skipFirst = elements ? first[s] : s, skipEnd = elements ? first[s + 1u] : s + 1u;
-    uint base = s * pc.receivers;
+    uint base = shotRow ? 0u : s * pc.receivers;
     PatchGpu shooter = shooters[s];
     float area = shooter.centreArea.w;
     // Each invocation makes, scales and caps its own receivers j = lane (mod size): only the
@@ -89,7 +92,7 @@ void main() {
     // shooter's own image too).
     // Tinting mirrors and glass: each channel's plane gets the direct part and its own specular
     // part, and the landing fraction is the channels' mean (ambient.cpp, landingFraction).
-    uint plane = pc.shooters * pc.receivers;
+    uint plane = shotRow ? pc.receivers : pc.shooters * pc.receivers;
     if (specularParts && area > 0.0)
         for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
             float a = receivers[j].centreArea.w;

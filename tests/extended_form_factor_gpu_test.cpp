@@ -172,6 +172,34 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
     }
 }
 
+// The mirror furnace over patches and elements on the device: every element of every diffuse wall
+// reads 2 within 2 % (the patches' tolerance above), with the device's element sweeps and shots.
+TEST(ExtendedRowsGpu, FurnaceOverElementsReadsEOverOneMinusRho) {
+    const test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f, {0});
+    for (Solver solver : {Solver::jacobi, Solver::progressive}) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = 64;  // the element rows' closed forms take their pattern from the cells
+        settings.solve.tolerance = 1e-5;
+        settings.elements.subdivision.threshold = 0.1;
+        const GpuRadiositySolution s = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
+        ASSERT_TRUE(s.solution.elements) << solverName(solver);
+        EXPECT_STREQ(s.solveDevice, "gpu") << solverName(solver);
+        const ElementSolution& e = *s.solution.elements;
+        double lo = 1e9, hi = 0.0;
+        for (size_t i = 0; i < e.elementRadiosity.size(); ++i) {
+            if (box.mirror(e.elements.parent[i])) continue;
+            lo = std::min(lo, e.elementRadiosity[i].x);
+            hi = std::max(hi, e.elementRadiosity[i].x);
+        }
+        std::printf("mirror furnace over %zu elements, %s on the device: %.5f .. %.5f\n", e.elementRadiosity.size(),
+                    solverName(solver), lo, hi);
+        EXPECT_NEAR(lo, 2.0, 0.02) << solverName(solver);
+        EXPECT_NEAR(hi, 2.0, 0.02) << solverName(solver);
+    }
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
+
 // The room lit only through a mirror (mirror_lit_room: a baffle hides the light from the floor,
 // the mirror shows it): most of the floor's light is the shots' specular part, given by
 // reciprocity (progressive) or the rows' (Jacobi). Each patch's B on the device is the CPU's over
@@ -319,8 +347,10 @@ TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
 
 // Patches and elements through a mirror (mirror_lit_room, split where the light's image falls):
 // the device's hemicubes over the elements continue their mirror cells as the CPU's do, and the
-// gathering solvers' element radiosity is the CPU's (same splits, each element within 1e-4 of its
-// own B); a gold mirror's three channels likewise.
+// gathering solvers' and progressive refinement's element radiosity is the CPU's (same splits,
+// each element within 1e-4 of its own B); a gold mirror's three channels likewise. The shots take
+// every shooter's whole factors from the cache, or (a cache of one byte) each its own from the
+// hemicube it draws.
 TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
     const Scene room = loadScene(test::scenePath("mirror_lit_room.gltf"));
     MeshingOptions meshing;
@@ -339,15 +369,22 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
         const Scene& scene;
         const PatchMesh& mesh;
         Solver solver;
+        uint64_t cacheBytes = 0;  // 0: the default budget
     };
     for (const Case& c : {Case{"mirror-lit room, jacobi", room, roomMesh, Solver::jacobi},
                           Case{"mirror-lit room, gauss-seidel", room, roomMesh, Solver::gaussSeidel},
-                          Case{"gold mirror box, jacobi", gold.scene, gold.mesh, Solver::jacobi}}) {
+                          Case{"mirror-lit room, progressive", room, roomMesh, Solver::progressive},
+                          Case{"mirror-lit room, progressive, shots' own factors", room, roomMesh, Solver::progressive, 1},
+                          Case{"gold mirror box, jacobi", gold.scene, gold.mesh, Solver::jacobi},
+                          Case{"gold mirror box, progressive", gold.scene, gold.mesh, Solver::progressive},
+                          Case{"gold mirror box, progressive, shots' own factors", gold.scene, gold.mesh,
+                               Solver::progressive, 1}}) {
         RadiositySettings settings;
         settings.solver = c.solver;
         settings.hemicube = 32;
         settings.solve.tolerance = 1e-6;
         settings.elements.subdivision.threshold = 0.1;
+        settings.matrixBudgetBytes = c.cacheBytes;
         std::string why;
         ASSERT_TRUE(radiosityOnDevice(c.scene, uint32_t(c.mesh.size()), settings, &why)) << why;
         const RadiositySolution cpu = solveRadiosityCpu(c.scene, c.mesh, settings);
@@ -355,7 +392,10 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
         ASSERT_TRUE(cpu.elements && gpu.solution.elements) << c.name;
         const auto& a = cpu.elements->elementRadiosity;
         const auto& b = gpu.solution.elements->elementRadiosity;
-        ASSERT_EQ(a.size(), b.size()) << c.name << ": the splits differ";
+        if (a.size() != b.size()) {  // the other cases still run
+            ADD_FAILURE() << c.name << ": the splits differ (" << a.size() << " and " << b.size() << " elements)";
+            continue;
+        }
         double worst = 0.0, mean = 0.0;
         for (const auto& v : a) mean += v.x + v.y + v.z;
         mean /= 3.0 * double(a.size());
@@ -366,7 +406,9 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
                     worst);
         EXPECT_GT(a.size(), c.mesh.size()) << c.name << ": nothing was split";
         EXPECT_LT(worst, 1e-4) << c.name;
+        EXPECT_STREQ(gpu.solveDevice, c.solver == Solver::gaussSeidel ? "cpu" : "gpu") << c.name;
     }
+    EXPECT_EQ(context().validationErrors(), 0u);
 }
 
 // What the device does not do yet goes to the CPU, and says why: never the old rows.
@@ -387,7 +429,9 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));
     EXPECT_TRUE(radiosityOnDevice(grey.scene, 6000, settings, &why)) << why;
     EXPECT_FALSE(radiosityOnDevice(gold.scene, 6000, settings, &why));
-    settings.elements.subdivision.threshold = 0.1;  // patches and elements: their shots on the device have no split yet
+    settings.elements.subdivision.threshold = 0.1;  // patches and elements: shots of their own factors beyond the cache
+    EXPECT_TRUE(radiosityOnDevice(grey.scene, 8000, settings, &why)) << why;
+    settings.specular.maxDepth = shared::kSpecularMaxDepth + 1;
     EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
     settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
     EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why));

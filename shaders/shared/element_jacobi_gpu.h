@@ -10,7 +10,7 @@ LUZ_NAMESPACE_BEGIN
 
 // element_jacobi.comp: one workgroup per element row of F (its invocations stride the patches).
 const uint kElementJacobiWorkgroupSize = 64u;
-const uint kElementJacobiBindingF = 0u;         // float F[elements * patches], element-major
+const uint kElementJacobiBindingF = 0u;         // float F[elements * patches], element-major (x channels)
 const uint kElementJacobiBindingEmission = 1u;  // vec4 E[elements] (xyz used)
 const uint kElementJacobiBindingRho = 2u;       // vec4 rho[elements]
 const uint kElementJacobiBindingIn = 3u;        // B_e this sweep reads: vec4 or dvec4 [elements]
@@ -29,7 +29,9 @@ struct ElementJacobiPush {
     uint elements;
     uint patches;
     uint rowOffset;  // first element row of this dispatch (at most 65535 workgroups per dispatch)
-    uint pad0;
+    // 3 where mirrors or glass tint (ElementMatrix::channels): channel c's block of F at
+    // c elements patches; 1: one block for all three.
+    uint channels;
 };
 
 LUZ_NAMESPACE_END

@@ -84,13 +84,24 @@ const uint kElementShootSent = 13u;         // vec4 or dvec4[patches]: all each 
 const uint kElementShootFactor = 14u;       // float[elements]: the shot's F_ei (progressive_factor.comp)
 const uint kElementShootPartials = 15u;     // vec2[groups]: its per-workgroup sums
 const uint kElementShootLanding = 16u;      // float[patches]: each shooter's landing fraction, -1 before
-const uint kElementShootBindings = 17u;
+// With kElementShootFactorRows: each shooter's landing fraction, made with its factors
+// (progressive_factors.comp), copied to kElementShootLanding when it shoots.
+const uint kElementShootRowLanding = 17u;   // float[patches]
+const uint kElementShootBindings = 18u;
+
+// Through mirrors and glass (extended form factors) the shot's factors are made whole before it:
+// kElementShootFactor holds progressive_factors.comp's, scaled, capped, their specular part added
+// (rowStride apart per shooter, or the shooter's alone at 0), and the distribution takes them as
+// they are; with kElementShootChannels, three planes of them (R, G, B), each
+// patches x elements (rowStride != 0) or elements (rowStride 0) long.
+const uint kElementShootFactorRows = 1u;
+const uint kElementShootChannels = 2u;
 
 struct ElementShootPush {
     uint elements;
     uint patches;
     uint rowStride;  // 0: row and coverage hold the shooter's; else every shooter's, rowStride apart
-    uint pad1;
+    uint flags;      // kElementShootFactorRows, kElementShootChannels
 };
 
 // The receiver factors of a shot, before its distribution (progressive_factor.comp, one
@@ -120,6 +131,10 @@ const uint kFactorRowIsReceiverFactor = 1u;  // flags: the row holds F_ji alread
 const uint kFactorElements = 2u;             // flags: skip first[s] .. first[s + 1], else skip j == s
 const uint kFactorThroughSpecular = 4u;      // flags: kFactorThrough holds the rows' specular parts
 const uint kFactorThroughChannels = 8u;      // flags: and kFactorChannelThrough each channel's
+// progressive_factors.comp, flags: one shot's row, of the shooter state.shooter (kFactorState),
+// at offset 0 of the row, coverage and specular parts (a hemicube made inside the shot), into
+// factor[0 ..] (planes `receivers` long) and its landing fraction; one workgroup.
+const uint kFactorShotRow = 16u;
 
 struct FactorPush {
     uint receivers;
@@ -140,7 +155,7 @@ struct FactorBatchPush {
     uint receivers;
     uint shooters;
     uint firstShooter;  // this dispatch's workgroup 0 (dispatches are split into bounded submissions)
-    uint flags;         // kFactorElements or 0
+    uint flags;         // kFactorElements, kFactorThroughSpecular, kFactorThroughChannels, kFactorShotRow
 };
 
 // progressive_shoot.comp: one workgroup; its invocations own receivers j = lane (mod size).

@@ -30,8 +30,9 @@ SolveResult solveElementJacobiGpu(vk::Context& context, const ElementMatrix& F, 
         throw Error("element Jacobi (GPU): matrix, elements and problem of different sizes");
     if (start.empty()) start = problem.emission;
     if (start.size() != n) throw Error("element Jacobi (GPU): a starting point of the wrong size");
-    // Scenes with mirrors or glass solve on the CPU (radiosity_gpu.cpp), so no tinted matrix comes here.
-    if (F.channels != 1) throw Error("element Jacobi (GPU): a matrix of one channel only");
+    if ((F.channels != 1 && F.channels != 3) || F.values.size() != size_t(F.channels) * n * patches)
+        throw Error(strf("element Jacobi (GPU): a matrix of %zu values for %u channels of %u x %u", F.values.size(),
+                         F.channels, n, patches));
     SolveResult r;
     r.solver = "jacobi";
 
@@ -84,7 +85,7 @@ SolveResult solveElementJacobiGpu(vk::Context& context, const ElementMatrix& F, 
     // Sweeps per submission: bounded work per submission even for big matrices (drivers kill long ones).
     const uint64_t maxCellsPerSubmit = uint64_t(1) << 28;
     const uint32_t sweepsPerSubmit = uint32_t(std::clamp<uint64_t>(
-        maxCellsPerSubmit / std::max<uint64_t>(uint64_t(n) * patches, 1), 1, std::max(gpu.checkEvery, 1u)));
+        maxCellsPerSubmit / std::max<uint64_t>(uint64_t(F.channels) * n * patches, 1), 1, std::max(gpu.checkEvery, 1u)));
     const uint32_t limit = options.maxIterations ? options.maxIterations : kDefaultMaxSweeps;
     const double q = elementReflectedFractionBound(F, elements, problem);  // the stop bounds the error (problem.h)
     const uint32_t maxGroups = 65535;  // per dispatch dimension (Vulkan's guaranteed minimum)
@@ -106,11 +107,11 @@ SolveResult solveElementJacobiGpu(vk::Context& context, const ElementMatrix& F, 
                     vk::computeBarrier(cmd);
                 }
                 for (uint32_t row = 0; row < n; row += maxGroups) {
-                    const shared::ElementJacobiPush push{n, patches, row, 0};
+                    const shared::ElementJacobiPush push{n, patches, row, F.channels};
                     sweep.dispatch(cmd, sweepSets[current], &push, std::min(maxGroups, n - row));
                 }
                 vk::computeBarrier(cmd);
-                const shared::ElementJacobiPush push{n, patches, 0, 0};
+                const shared::ElementJacobiPush push{n, patches, 0, F.channels};
                 mean.dispatch(cmd, meanSets[current], &push,
                               (patches + shared::kPatchMeanWorkgroupSize - 1) / shared::kPatchMeanWorkgroupSize);
                 vk::computeBarrier(cmd);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <optional>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -11,6 +12,7 @@
 #include "radiosity/solve/ambient.h"
 #include "radiosity/solve/gpu_real.h"
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/shooter_factors_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/progressive_element_distribute_comp.h"
@@ -18,6 +20,7 @@
 #include "spirv/progressive_element_gather_comp.h"
 #include "spirv/progressive_element_gather_f64_comp.h"
 #include "spirv/progressive_factor_comp.h"
+#include "spirv/progressive_factors_comp.h"
 #include "spirv/progressive_select_comp.h"
 #include "spirv/progressive_select_f64_comp.h"
 #include "vk/compute.h"
@@ -33,7 +36,7 @@ struct ElementShooterGpu::Impl {
     const PatchMesh& patches;
     HemicubeSettings hemicube;
     ElementShooterGpuOptions options;
-    vk::ComputeKernel select, factor, distribute, gather;
+    vk::ComputeKernel select, factor, shotFactors, distribute, gather;
     vk::GpuTimer timer;
     uint32_t submissions = 0;
     uint64_t hemicubes = 0;
@@ -44,6 +47,7 @@ struct ElementShooterGpu::Impl {
           select(c, o.float64 ? std::span<const uint32_t>(spirv_progressive_select_f64_comp) : spirv_progressive_select_comp,
                  sh::kShootBindings, sizeof(sh::ShootPush), 2),
           factor(c, spirv_progressive_factor_comp, sh::kFactorBindings, sizeof(sh::FactorPush), 2),
+          shotFactors(c, spirv_progressive_factors_comp, sh::kFactorBatchBindings, sizeof(sh::FactorBatchPush), 2),
           distribute(c, o.float64 ? std::span<const uint32_t>(spirv_progressive_element_distribute_f64_comp)
                                   : spirv_progressive_element_distribute_comp,
                      sh::kElementShootBindings, sizeof(sh::ElementShootPush), 2),
@@ -70,7 +74,8 @@ uint64_t ElementShooterGpu::hemicubes() const { return impl_->hemicubes; }
 double ElementShooterGpu::gpuSeconds() const { return impl_->gpuMs / 1e3; }
 
 void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& element, const RadiosityProblem& patch,
-                              ElementShotState& state, double tolerance, uint64_t limit) {
+                              ElementShotState& state, double tolerance, uint64_t limit,
+                              std::shared_ptr<const SpecularPaths> specular) {
     Impl& m = *impl_;
     vk::Context& context = m.context;
     const bool f64 = m.options.float64;
@@ -131,14 +136,25 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     initial.shots = uint32_t(std::min<uint64_t>(state.shots, UINT32_MAX));
     std::memcpy(stateBuffer.mapped(), &initial, sizeof(initial));
 
-    // The hemicube over these elements, placed at the patch the device chose.
-    HemicubeGpu hemicube(context, e.mesh, m.hemicube);
-    const RowSource rows = hemicube.shooterRowSource(m.patches, e.first, m.options.cacheBytes);
+    // The hemicube over these elements, placed at the patch the device chose; through mirrors and
+    // glass its specular cells continue on the device.
+    HemicubeGpu hemicube(context, e.mesh, m.hemicube, specular);
+    const bool extended = specular != nullptr;
+    const uint32_t channels = hemicube.channels();
+    // Extended rows need their factors made whole before a shot: every shooter's at once where
+    // rows and factors fit the cache together, else the shot's own from the hemicube it draws.
+    const uint64_t cacheBytes =
+        !extended || hemicube.cacheBytesPerEntry() * uint64_t(np) * ne + shooterFactorBytes(np, ne, channels) <=
+                m.options.cacheBytes
+            ? m.options.cacheBytes
+            : 0;
+    const RowSource rows = hemicube.shooterRowSource(m.patches, e.first, cacheBytes);
     // Where the rows fit the cache, every patch that can shoot (light to shoot now, or a
     // reflectance to get some) has its hemicube made first, batched: the shots then draw nothing.
     // Only from the start, when every patch with light will shoot: after a split the shooting goes
-    // on for a few shots (the patches' change), whose rows are better drawn as they come.
-    if (m.options.prefill && state.shots == 0) {
+    // on for a few shots (the patches' change), whose rows are better drawn as they come; but
+    // extended rows are all made again (their factors are made for every shooter at once).
+    if (m.options.prefill && (state.shots == 0 || extended)) {
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < np; ++p) {
             const glm::dvec3 u = state.unshot[p], r = patch.rho[p];
@@ -150,9 +166,21 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const bool inPlace = hemicube.cachedRows() != nullptr;
     const vk::Buffer& rowBinding = inPlace ? *hemicube.cachedRows() : rowBuffer;
     const vk::Buffer& coverageBinding = inPlace ? *hemicube.cachedCoverage() : coverageBuffer;
+    // Extended rows: each shooter's whole factors and landing fraction, made once here where every
+    // row is cached, else by each shot (shotFactorBuffer, shotLandingBuffer).
+    std::optional<ShooterFactorsGpu> whole;
+    if (extended && inPlace)
+        whole = makeShooterFactors(context, shooterBuffer, np, receiverBuffer, ne, polygonBuffer, *hemicube.cachedRows(),
+                                   *hemicube.cachedCoverage(), firstBuffer, true, &m.gpuMs, hemicube.cachedThrough(),
+                                   hemicube.cachedChannelThrough());
+    auto shotFactorBuffer = vk::deviceBuffer(context, VkDeviceSize(extended && !inPlace ? channels : 1) * ne * 4);
+    auto shotLandingBuffer = vk::deviceBuffer(context, VkDeviceSize(np) * 4);
+    const vk::Buffer& factorBinding = whole ? whole->factors : extended ? shotFactorBuffer : factorBuffer;
+    const vk::Buffer& rowLandingBinding = whole ? whole->landing : shotLandingBuffer;
 
     m.select.resetSets();
     m.factor.resetSets();
+    m.shotFactors.resetSets();
     m.distribute.resetSets();
     m.gather.resetSets();
     // progressive_select.comp reads patches (binding 0), unshot (4) and the state (5) only.
@@ -162,19 +190,32 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const std::initializer_list<vk::KernelBinding> bindings = {
         &shooterBuffer, &receiverBuffer, &rhoBuffer,   &receivedBuffer, &compensationBuffer,
         &stateBuffer,   &rowBinding,     &coverageBinding, &polygonBuffer, &deltaBuffer,
-        &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer,    &factorBuffer,
-        &partialBuffer, &landingBuffer};
+        &firstBuffer,   &weightBuffer,   &unshotBuffer, &sentBuffer,    &factorBinding,
+        &partialBuffer, &landingBuffer,  &rowLandingBinding};
     const VkDescriptorSet distributeSet = m.distribute.makeSet(bindings), gatherSet = m.gather.makeSet(bindings);
     const VkDescriptorSet factorSet = m.factor.makeSet({&shooterBuffer, &receiverBuffer, &polygonBuffer, &stateBuffer,
                                                         &rowBinding, &coverageBinding, &firstBuffer, &factorBuffer,
                                                         &partialBuffer});
     const sh::FactorPush factorPush{ne, np, inPlace ? ne : 0u, sh::kFactorElements};
+    // A shot's own extended factors (no cache): progressive_factors.comp on the row it drew.
+    const vk::Buffer* shotThrough = hemicube.shotThrough();
+    const vk::Buffer* shotChannels = hemicube.shotChannelThrough();
+    const VkDescriptorSet shotFactorSet =
+        extended && !inPlace
+            ? m.shotFactors.makeSet({&shooterBuffer, &receiverBuffer, &polygonBuffer, &stateBuffer, &rowBuffer,
+                                     &coverageBuffer, &firstBuffer, &shotFactorBuffer, &shotLandingBuffer,
+                                     shotThrough ? shotThrough : &rowBuffer, shotChannels ? shotChannels : &rowBuffer})
+            : VK_NULL_HANDLE;
+    const uint32_t specularFlags = sh::kFactorThroughSpecular | (channels == 3 ? sh::kFactorThroughChannels : 0u);
+    const sh::FactorBatchPush shotFactorPush{ne, np, 0, sh::kFactorElements | sh::kFactorShotRow | specularFlags};
 
     double emitted = 0.0;
     for (uint32_t p = 0; p < np; ++p)
         emitted += (patch.emission[p].x + patch.emission[p].y + patch.emission[p].z) * patch.area[p];
     const sh::ShootPush selectPush{np, 0, uint32_t(cap), float(tolerance * emitted)};
-    const sh::ElementShootPush push{ne, np, inPlace ? ne : 0u, 0};
+    const uint32_t shootFlags =
+        extended ? sh::kElementShootFactorRows | (channels == 3 ? sh::kElementShootChannels : 0u) : 0u;
+    const sh::ElementShootPush push{ne, np, inPlace ? ne : 0u, shootFlags};
     const uint32_t patchGroups = (np + sh::kDistributeWorkgroupSize - 1) / sh::kDistributeWorkgroupSize;
 
     std::vector<char> bytes(packReal(state.unshot, f64).size());
@@ -203,8 +244,13 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
                     rows.record(cmd, stateBuffer, rowBuffer, coverageBuffer);
                     vk::computeBarrier(cmd);
                 }
-                m.factor.dispatch(cmd, factorSet, &factorPush, elementGroups);
-                vk::computeBarrier(cmd);
+                if (!extended) {
+                    m.factor.dispatch(cmd, factorSet, &factorPush, elementGroups);
+                    vk::computeBarrier(cmd);
+                } else if (!inPlace) {
+                    m.shotFactors.dispatch(cmd, shotFactorSet, &shotFactorPush, 1);
+                    vk::computeBarrier(cmd);
+                }
                 m.distribute.dispatch(cmd, distributeSet, &push, elementGroups);
                 vk::computeBarrier(cmd);
                 m.gather.dispatch(cmd, gatherSet, &push, patchGroups);

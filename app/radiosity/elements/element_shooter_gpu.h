@@ -9,6 +9,12 @@
 // invocation per patch over its consecutive elements). Many shots per submission, the unshot
 // fraction read back once per submission. Between calls the caller may split elements (the CPU's
 // subdivision pass, element_split.h) and call again with the new mesh and the state it left.
+// Through mirrors and glass (extended form factors, Sillion & Puech 1989) the hemicubes continue
+// their specular cells on the device (HemicubeGpu's specular pass) and each shot's factors are
+// made whole first (progressive_factors.comp: the direct part by the closed forms and the scale,
+// the specular part by reciprocity, per channel where they tint, as element_rows.h's
+// elementShotRow): for every shooter at once where rows and factors fit the cache, else inside
+// each shot from the hemicube it draws.
 #pragma once
 
 #include <cstdint>
@@ -41,7 +47,9 @@ struct ElementShotState {
 struct ElementShooterGpuOptions {
     bool float64 = false;            // received light and unshot radiosity in double (needs shaderFloat64)
     uint32_t shotsPerSubmit = 32;    // to start with; then adapted to ~0.1-0.5 s per submission
-    uint64_t cacheBytes = uint64_t(512) << 20;  // device row cache (rows and coverage: 8 bytes per entry)
+    // Device row cache (rows and coverage: 8 bytes per entry; through mirrors and glass 12, or 24
+    // where they tint, plus the factors: 4 per entry and channel).
+    uint64_t cacheBytes = uint64_t(512) << 20;
     // Where the cache holds every row, the first call makes them all first, batched
     // (HemicubeGpu::fillShooterCache), so no shot draws; later calls (after a split: few shots)
     // and a cache too small draw each new shooter's hemicube inside its shot.
@@ -57,9 +65,11 @@ public:
 
     // Shoots over these elements (element: their E, rho and area; patch: the patches' area means,
     // patchProblemOf) until the unshot fraction is below tolerance or `limit` shots have been made
-    // in all. state: sized for these elements and patches on entry, updated on return.
+    // in all. state: sized for these elements and patches on entry, updated on return. specular
+    // (may be null): the mirrors' and glass's paths over these elements (specular_paths.h).
     void shoot(const ElementMesh& elements, const RadiosityProblem& element, const RadiosityProblem& patch,
-               ElementShotState& state, double tolerance, uint64_t limit);
+               ElementShotState& state, double tolerance, uint64_t limit,
+               std::shared_ptr<const SpecularPaths> specular = nullptr);
 
     uint32_t submissions() const;  // so far, all calls
     uint64_t hemicubes() const;    // rasterized so far, all calls (a shooter's row is cached per call)

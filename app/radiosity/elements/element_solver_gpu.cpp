@@ -13,7 +13,7 @@ namespace luz {
 ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches, const HemicubeSettings& hemicube,
                                  const ElementProblemFn& problemFor, const SolveOptions& solve,
                                  const ElementOptions& options, const ElementShooterGpuOptions& gpu,
-                                 ElementGpuTimes* times) {
+                                 ElementGpuTimes* times, const SpecularPathsFn& specularFor) {
     using Clock = std::chrono::steady_clock;
     ElementSolution out;
     ElementMesh& e = out.elements;
@@ -32,12 +32,12 @@ ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches,
     // Rows for the splits (batched GPU hemicubes, receiver factors on the CPU): what the main
     // shooters sent each element, and the children's new light where options.regatherRays is unset
     // (with it, the children re-gather by CPU shadow rays, element_split.h).
-    const auto regather = gpuElementRows(context, patches, hemicube);
+    const auto regather = gpuElementRows(context, patches, hemicube, {}, specularFor);
     ElementGpuTimes local;
     ElementGpuTimes& t = times ? *times : local;
     auto shoot = [&]() {
         const auto t0 = Clock::now();
-        shooter.shoot(e, element, patch, state, solve.tolerance, limit);
+        shooter.shoot(e, element, patch, state, solve.tolerance, limit, specularFor ? specularFor(e.mesh) : nullptr);
         t.shootSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
     };
     shoot();

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "radiosity/elements/element_options.h"
+#include "radiosity/elements/element_rows.h"
 #include "radiosity/elements/element_shooter_gpu.h"
 #include "radiosity/elements/element_solver.h"
 
@@ -23,10 +24,11 @@ struct ElementGpuTimes {
     double gpuSeconds = 0.0;      // device time of the shooting (zero without timestamps)
 };
 
-// context and patches must outlive the call.
+// context and patches must outlive the call. specularFor (may be empty): the specular paths over
+// each element mesh (extended form factors, element_rows.h), for the shots and the splits' rows.
 ElementSolution solveElementsGpu(vk::Context& context, const PatchMesh& patches, const HemicubeSettings& hemicube,
                                  const ElementProblemFn& problemFor, const SolveOptions& solve,
                                  const ElementOptions& options, const ElementShooterGpuOptions& gpu = {},
-                                 ElementGpuTimes* times = nullptr);
+                                 ElementGpuTimes* times = nullptr, const SpecularPathsFn& specularFor = {});
 
 }  // namespace luz

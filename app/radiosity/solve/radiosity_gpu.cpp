@@ -48,9 +48,7 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings) {
 bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings, std::string* why) {
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
-    if (settings.useElements() && settings.solver == Solver::progressive)
-        reason = "for progressive refinement over patches and elements";
-    else if (settings.solver == Solver::progressive &&
+    if (settings.solver == Solver::progressive && !settings.useElements() &&
              (sceneSpecularTints(scene) ? 24 : 12) * uint64_t(patches) * patches > shooterCacheBytes(settings))
         reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
                       "%.0f MiB here, above %.0f MiB)",
@@ -84,9 +82,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
             // each element mesh (the CPU rows' own paths, solveElementsCpu).
             const auto rows = gpuElementRows(context, mesh, hemicubeSettings, elementRowSegmentTest(scene, settings),
                                              elementSpecularPaths(scene, settings));
-            // The device's element sweeps take one channel: tinting mirrors and glass sweep on the CPU.
-            const bool jacobi = settings.solver == Solver::jacobi &&
-                                !(settings.specular.maxDepth > 0 && sceneSpecularTints(scene));
+            // The element sweeps on the device, each channel's block where mirrors and glass tint.
+            const bool jacobi = settings.solver == Solver::jacobi;
             GpuSolveOptions gpu;
             gpu.float64 = float64;
             out.solution = solveElements(scene, mesh, settings, *rows,
@@ -108,8 +105,11 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         gpu.cacheBytes = options.cacheBytes;
         ElementGpuTimes times;
         const auto t0 = std::chrono::steady_clock::now();
+        // Mirrors and glass: the shots' hemicubes continue their specular cells on the device.
+        const bool extended = settings.specular.maxDepth > 0 && sceneHasSpecular(scene);
         auto elements = std::make_shared<ElementSolution>(
-            solveElementsGpu(context, mesh, hemicubeSettings, problemFor, settings.solve, options, gpu, &times));
+            solveElementsGpu(context, mesh, hemicubeSettings, problemFor, settings.solve, options, gpu, &times,
+                             extended ? elementSpecularPaths(scene, settings) : SpecularPathsFn{}));
         // Shots interleave hemicubes and distribution in one submission: both are form factors here.
         s.formFactorSeconds = times.shootSeconds + times.regatherSeconds;
         s.solveSeconds = secondsSince(t0) - s.formFactorSeconds;  // the splits and uploads

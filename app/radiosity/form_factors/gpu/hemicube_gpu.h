@@ -124,6 +124,11 @@ public:
     const vk::Buffer* cachedThrough() const { return allCached_ && specular_ ? &throughCache_ : nullptr; }
     // With tinting mirrors and glass: each channel's, three planes of shooters x items; else null.
     const vk::Buffer* cachedChannelThrough() const { return allCached_ && channels_ == 3 ? &channelCache_ : nullptr; }
+    // Shooter mode without the cache: the specular parts of the hemicube the source's record()
+    // made last (the shot's: one row, and three planes of one row each where they tint, fixed
+    // point), read in the same submission after a barrier; null without them.
+    const vk::Buffer* shotThrough() const { return specular_ && !useCache_ ? &through_ : nullptr; }
+    const vk::Buffer* shotChannelThrough() const { return channels_ == 3 && !useCache_ ? &channelThrough_ : nullptr; }
     // Bytes per shooter and item the shooter mode caches: rows, coverage and the specular parts.
     uint32_t cacheBytesPerEntry() const { return specular_ ? (channels_ == 3 ? 24 : 12) : 8; }
     // After fillShooterCache: each shooter's row sum, its view of the surfaces (0 for patches not

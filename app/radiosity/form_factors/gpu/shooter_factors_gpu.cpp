@@ -21,9 +21,9 @@ ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& sho
                           vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount))};
     vk::ComputeKernel kernel(context, spirv_progressive_factors_comp, shared::kFactorBatchBindings,
                              sizeof(shared::FactorBatchPush), 1);
-    // progressive_factors.comp reads no shot state (binding kFactorState), nor `through` without the
-    // flag: any buffer will do.
-    const VkDescriptorSet set = kernel.makeSet({&shooters, &receivers, &polygons, &out.landing, &rows, &coverage, &first,
+    // progressive_factors.comp reads no shot state (binding kFactorState) without kFactorShotRow,
+    // nor `through` without its flag: any buffer will do.
+    const VkDescriptorSet set = kernel.makeSet({&shooters, &receivers, &polygons, &rows, &rows, &coverage, &first,
                                                 &out.factors, &out.landing, through ? through : &rows,
                                                 planes == 3 ? channelThrough : &rows});
     const uint32_t flags = (elements ? shared::kFactorElements : 0u) | (through ? shared::kFactorThroughSpecular : 0u) |
