@@ -3,7 +3,8 @@
 // progressive_factor.comp (the closed form from j's centre times the hemicube's visibility, after
 // Baum, Rushmeier, Winget 1989, as radiosity/solve/shooting.cpp does on the CPU) scaled so the shot sends
 // no more than the shooter's hemicube sees (shared/shot_scale.h). LUZ_F64: B and the unshot
-// radiosity accumulate in double precision.
+// radiosity accumulate in double precision. kShootWholeFactors (mirrors and glass): the factors
+// come whole, per channel where they tint, and the shooter's own image in a mirror is not skipped.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
@@ -27,6 +28,7 @@ layout(std430, binding = kShootBindingFactor) readonly buffer Factor { float fac
 layout(std430, binding = kShootBindingPartials) readonly buffer Partials { vec2 partials[]; };
 layout(std430, binding = kShootBindingLanding) buffer Landing { float landing[]; };
 layout(std430, binding = kShootBindingCompensation) buffer Compensation { vec4 compensation[]; };
+layout(std430, binding = kShootBindingRowLanding) readonly buffer RowLanding { float rowLanding[]; };
 layout(push_constant) uniform Push { ShootPush pc; };
 
 #include "shared/shot_scale.h"
@@ -34,14 +36,25 @@ layout(push_constant) uniform Push { ShootPush pc; };
 void main() {
     uint j = gl_GlobalInvocationID.x;
     uint s = state.shooter;
-    float shotLanding;
-    float scale = shotScale((pc.n + kDistributeWorkgroupSize - 1u) / kDistributeWorkgroupSize,
-                            s < pc.n ? patches[s].centreArea.w : 0.0, pc.rowIsReceiverFactor != 0u, shotLanding);
+    bool whole = (pc.flags & kShootWholeFactors) != 0u;
+    float shotLanding = 0.0, scale = 1.0;
+    if (whole) shotLanding = s < pc.n ? rowLanding[s] : 0.0;
+    else scale = shotScale((pc.n + kDistributeWorkgroupSize - 1u) / kDistributeWorkgroupSize,
+                           s < pc.n ? patches[s].centreArea.w : 0.0, (pc.flags & kShootRowIsReceiverFactor) != 0u,
+                           shotLanding);
     if (j == 0u && s < pc.n) landing[s] = shotLanding;
-    if (j >= pc.n || j == s || s >= pc.n) return;
-    float factor = min(factors[j] * scale, min(1.0, patches[s].centreArea.w / patches[j].centreArea.w));
-    if (factor <= 0.0) return;
-    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL(factor);
+    if (j >= pc.n || s >= pc.n) return;
+    vec3 factor;
+    if (!whole) {
+        if (j == s) return;
+        factor = vec3(min(factors[j] * scale, min(1.0, patches[s].centreArea.w / patches[j].centreArea.w)));
+    } else if ((pc.flags & kShootChannels) != 0u) {
+        factor = vec3(factors[j], factors[pc.n + j], factors[2u * pc.n + j]);
+    } else {
+        factor = vec3(factors[j]);
+    }
+    if (!any(greaterThan(factor, vec3(0.0)))) return;
+    REAL3 dB = REAL3(rho[j].xyz) * REAL3(state.shot.xyz) * REAL3(factor);
 #ifdef LUZ_F64
     B[j].xyz += dB;
 #else

@@ -16,6 +16,8 @@
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
 #include "shared/hemicube_specular_gpu.h"
 #include "scene/gltf_loader.h"
@@ -141,7 +143,7 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
             settings.solve.tolerance = 1e-5;
             if (slab) settings.specular.maxDepth = shared::kSpecularMaxDepth;
             std::string why;
-            ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(box.mesh.size()), settings, &why)) << why;
+            ASSERT_TRUE(radiosityOnDevice(box.scene, settings, &why)) << why;
             const GpuRadiositySolution s = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
             ASSERT_TRUE(s.solution.result.converged) << s.solution.result.message;
             double lo = 1e9, hi = 0.0;
@@ -254,7 +256,7 @@ TEST(ExtendedRowsGpu, AnOpenMirrorBoxUnderASkyMatchesTheCpu) {
         settings.solve.tolerance = 1e-5;
         settings.sky.radiance = 1.0;
         std::string why;
-        ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(box.mesh.size()), settings, &why)) << why;
+        ASSERT_TRUE(radiosityOnDevice(box.scene, settings, &why)) << why;
         const RadiositySolution cpu = solveRadiosityCpu(box.scene, box.mesh, settings);
         const GpuRadiositySolution gpu = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
         ASSERT_TRUE(cpu.sky.added && gpu.solution.sky.added);
@@ -328,7 +330,7 @@ TEST(ExtendedRowsGpu, TintingMirrorsAndGlassGiveEachChannelItsRows) {
             settings.hemicube = 32;
             settings.solve.tolerance = 1e-6;
             std::string why;
-            ASSERT_TRUE(radiosityOnDevice(box.scene, uint32_t(n), settings, &why)) << why;
+            ASSERT_TRUE(radiosityOnDevice(box.scene, settings, &why)) << why;
             const RadiositySolution c = solveRadiosityCpu(box.scene, box.mesh, settings);
             const GpuRadiositySolution g = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
             double err = 0.0;
@@ -386,7 +388,7 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
         settings.elements.subdivision.threshold = 0.1;
         settings.matrixBudgetBytes = c.cacheBytes;
         std::string why;
-        ASSERT_TRUE(radiosityOnDevice(c.scene, uint32_t(c.mesh.size()), settings, &why)) << why;
+        ASSERT_TRUE(radiosityOnDevice(c.scene, settings, &why)) << why;
         const RadiositySolution cpu = solveRadiosityCpu(c.scene, c.mesh, settings);
         const GpuRadiositySolution gpu = solveRadiosityGpu(context(), c.scene, c.mesh, settings, false);
         ASSERT_TRUE(cpu.elements && gpu.solution.elements) << c.name;
@@ -411,30 +413,83 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
     EXPECT_EQ(context().validationErrors(), 0u);
 }
 
-// What the device does not do yet goes to the CPU, and says why: never the old rows.
+// What the device does not do goes to the CPU, and says why: never the old rows. Every solver,
+// grey or tinting, patches or elements, is on the device; --max-depth above 16 and the raster
+// hemicube are not.
 TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
     const test::MirrorBox gold = test::mirrorBox(2, 0.5f, 1.0f, glm::vec3(0.95f, 0.64f, 0.27f));
-    RadiositySettings settings;
-    settings.solver = Solver::jacobi;
     std::string why;
-    const uint32_t n = uint32_t(grey.mesh.size());
-    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
-    EXPECT_TRUE(radiosityOnDevice(gold.scene, n, settings, &why)) << why;
-    settings.solver = Solver::progressive;
-    EXPECT_TRUE(radiosityOnDevice(gold.scene, n, settings, &why)) << why;
-    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why)) << why;
-    // Their rows would not all fit the device cache (512 MiB without a budget): 12 N^2 bytes grey,
-    // 24 N^2 tinted.
-    EXPECT_FALSE(radiosityOnDevice(grey.scene, 8000, settings, &why));
-    EXPECT_TRUE(radiosityOnDevice(grey.scene, 6000, settings, &why)) << why;
-    EXPECT_FALSE(radiosityOnDevice(gold.scene, 6000, settings, &why));
-    settings.elements.subdivision.threshold = 0.1;  // patches and elements: shots of their own factors beyond the cache
-    EXPECT_TRUE(radiosityOnDevice(grey.scene, 8000, settings, &why)) << why;
-    settings.specular.maxDepth = shared::kSpecularMaxDepth + 1;
-    EXPECT_FALSE(radiosityOnDevice(grey.scene, n, settings, &why));
-    settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
-    EXPECT_TRUE(radiosityOnDevice(grey.scene, n, settings, &why));
+    for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive})
+        for (double threshold : {0.0, 0.1}) {
+            RadiositySettings settings;
+            settings.solver = solver;
+            settings.elements.subdivision.threshold = threshold;
+            EXPECT_TRUE(radiosityOnDevice(grey.scene, settings, &why)) << why;
+            EXPECT_TRUE(radiosityOnDevice(gold.scene, settings, &why)) << why;
+            settings.specular.maxDepth = shared::kSpecularMaxDepth + 1;
+            EXPECT_FALSE(radiosityOnDevice(grey.scene, settings, &why));
+            EXPECT_NE(why.find("--max-depth 16"), std::string::npos) << why;
+            settings.specular.maxDepth = shared::kSpecularMaxDepth;
+            settings.hemicubeRaster = HemicubeRaster::raster;
+            EXPECT_FALSE(radiosityOnDevice(gold.scene, settings, &why));
+            EXPECT_NE(why.find("--hemicube-raster raster"), std::string::npos) << why;
+            settings.specular.maxDepth = 0;  // mirrors absorb: the plain rows are the answer asked for
+            EXPECT_TRUE(radiosityOnDevice(grey.scene, settings, &why));
+        }
+}
+
+// Progressive refinement over patches whose rows do not fit the device cache (a cache of one
+// byte): each shot draws its hemicube, makes its whole factors from that row (progressive_factors.comp,
+// kFactorShotRow) and distributes them; B is the CPU's within 1e-4 in every channel, for the
+// room lit through a mirror and a gold mirror box, as the cached path's.
+TEST(ExtendedRowsGpu, ShotsBeyondTheCacheMakeTheirOwnFactors) {
+    const Scene room = loadScene(test::scenePath("mirror_lit_room.gltf"));
+    MeshingOptions meshing;
+    meshing.maxPatches = 150;
+    const PatchMesh roomMesh = meshScene(room, meshing);
+    const test::MirrorBox gold = test::mirrorBox(4, 0.6f, 1.0f, glm::vec3(0.95f, 0.64f, 0.27f));
+    struct Case {
+        const char* name;
+        const Scene& scene;
+        const PatchMesh& mesh;
+    };
+    for (const Case& c : {Case{"mirror-lit room", room, roomMesh}, Case{"gold mirror box", gold.scene, gold.mesh}}) {
+        RadiositySettings settings;
+        settings.solver = Solver::progressive;
+        settings.hemicube = 32;
+        settings.solve.tolerance = 1e-5;
+        const RadiositySolution cpu = solveRadiosityCpu(c.scene, c.mesh, settings);
+        const RadiosityProblem problem = radiosityProblem(c.scene, c.mesh, directLightOptions(settings), nullptr);
+        std::vector<uint32_t> all(c.mesh.size());
+        for (uint32_t p = 0; p < all.size(); ++p) all[p] = p;
+        double mean = 0.0;
+        for (const auto& b : cpu.result.radiosity) mean += (b.x + b.y + b.z) / 3.0;
+        mean /= double(cpu.result.radiosity.size());
+        for (const bool cached : {true, false}) {
+            HemicubeSettings hemicubeSettings;
+            hemicubeSettings.resolution = settings.hemicube;
+            HemicubeGpu hemicube(context(), c.mesh, hemicubeSettings, makeSpecularPaths(c.scene, c.mesh, settings.specular));
+            const RowSource rows = hemicube.shooterRowSource(cached ? kShooterCacheBytes : 1);
+            if (cached) ASSERT_TRUE(hemicube.fillShooterCache(all));
+            else ASSERT_EQ(hemicube.cachedRows(), nullptr);
+            bool batched = !cached;
+            ProgressiveGpuOptions gpu;
+            gpu.batched = &batched;
+            const SolveResult g = solveProgressiveGpu(context(), c.mesh, problem, rows, settings.solve, gpu);
+            EXPECT_EQ(batched, cached) << c.name;
+            double err = 0.0;
+            for (size_t i = 0; i < c.mesh.size(); ++i)
+                for (int k = 0; k < 3; ++k)
+                    if (cpu.result.radiosity[i][k] > 0.01 * mean)
+                        err = std::max(err, std::abs(g.radiosity[i][k] - cpu.result.radiosity[i][k]) /
+                                                cpu.result.radiosity[i][k]);
+            std::printf("%s, %s: %u shots, B within %.2e of the CPU in every channel\n", c.name,
+                        cached ? "cached factors" : "each shot's own factors", g.iterations, err);
+            EXPECT_LT(err, 1e-4) << c.name << (cached ? ", cached" : ", per shot");
+        }
+    }
+    EXPECT_EQ(context().validationErrors(), 0u);
 }
 
 }  // namespace

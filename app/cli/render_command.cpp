@@ -161,7 +161,7 @@ int runRender(const RenderOptions& optionsIn) {
     if (options.memoryBudget == 0)  // on the device, a quarter of its memory, as the budget is stated
         deviceSettings.matrixBudgetBytes = std::max<uint64_t>(context.report().deviceLocalBytes / 4, 1);
     std::string why;
-    if (radiosityDevice == Device::gpu && !radiosityOnDevice(scene, uint32_t(mesh.size()), deviceSettings, &why)) {
+    if (radiosityDevice == Device::gpu && !radiosityOnDevice(scene, deviceSettings, &why)) {
         radiosityDevice = Device::cpu;
         why = scene.source.string() + ": " + why;
         if (options.device == Device::gpu) log::warn(why);

@@ -53,11 +53,20 @@ const uint kShootBindingCompensation = 9u;  // vec4[n]: Neumaier compensation of
 const uint kShootBindingFactor = 10u;    // float[n]: the shot's F_ji (progressive_factor.comp)
 const uint kShootBindingPartials = 11u;  // vec2[groups]: its per-workgroup sums (ShotPartial)
 const uint kShootBindingLanding = 12u;   // float[n]: each shooter's landing fraction, -1 before it shot
-const uint kShootBindings = 13u;
+// With kShootWholeFactors: the shooter's landing fraction, made with its factors
+// (progressive_factors.comp), copied to kShootBindingLanding when it shoots.
+const uint kShootBindingRowLanding = 13u;  // float[n]
+const uint kShootBindings = 14u;
+
+const uint kShootRowIsReceiverFactor = 1u;  // flags: row already holds F_ji (tests feed a matrix column)
+// flags: the factors come whole (mirrors and glass: progressive_factors.comp's of the shot's row,
+// kFactorShotRow), with kShootChannels one plane of n per channel.
+const uint kShootWholeFactors = 2u;
+const uint kShootChannels = 4u;
 
 struct ShootPush {
     uint n;
-    uint rowIsReceiverFactor;  // 1: row already holds F_ji (tests feed a matrix column)
+    uint flags;                // kShootRowIsReceiverFactor, kShootWholeFactors, kShootChannels
     uint maxShots;             // the shot limit: later shots of a submission do nothing
     float stopPower;           // tolerance x emitted power: below it later shots do nothing
 };

@@ -186,7 +186,7 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     // progressive_select.comp reads patches (binding 0), unshot (4) and the state (5) only.
     const VkDescriptorSet selectSet = m.select.makeSet(
         {&choiceBuffer, &dummy, &dummy, &dummy, &unshotBuffer, &stateBuffer, &dummy, &dummy, &dummy, &dummy, &dummy,
-         &dummy, &dummy});
+         &dummy, &dummy, &dummy});
     const std::initializer_list<vk::KernelBinding> bindings = {
         &shooterBuffer, &receiverBuffer, &rhoBuffer,   &receivedBuffer, &compensationBuffer,
         &stateBuffer,   &rowBinding,     &coverageBinding, &polygonBuffer, &deltaBuffer,

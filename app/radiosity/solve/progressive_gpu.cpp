@@ -19,6 +19,7 @@
 #include "spirv/progressive_distribute_comp.h"
 #include "spirv/progressive_distribute_f64_comp.h"
 #include "spirv/progressive_factor_comp.h"
+#include "spirv/progressive_factors_comp.h"
 #include "spirv/progressive_select_comp.h"
 #include "spirv/progressive_select_f64_comp.h"
 #include "spirv/progressive_shoot_comp.h"
@@ -77,7 +78,7 @@ RowSource MatrixColumnSource::source() {
     VkDescriptorSet set = VK_NULL_HANDLE;
     s.record = [impl, set](VkCommandBuffer cmd, const vk::Buffer& state, const vk::Buffer& row, const vk::Buffer&) mutable {
         if (!set) set = impl->kernel.makeSet({&impl->F, &state, &row});
-        const shared::ShootPush push{impl->n, 1, 0, 0};
+        const shared::ShootPush push{impl->n, shared::kShootRowIsReceiverFactor, 0, 0};
         impl->kernel.dispatch(cmd, set, &push, (impl->n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
     };
     return s;
@@ -112,7 +113,10 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     // The shot's receiver factors, their per-workgroup sums and each shooter's landing fraction
     // (progressive_factor.comp, shared/shot_scale.h).
     const uint32_t groups = std::max(1u, (n + shared::kDistributeWorkgroupSize - 1) / shared::kDistributeWorkgroupSize);
-    auto factorBuffer = vk::deviceBuffer(context, VkDeviceSize(std::max(n, 1u)) * 4);
+    // Mirrors and glass: a shot's factors are made whole first, a plane per channel where they tint.
+    const uint32_t shotPlanes = rows.specularParts ? rows.channels : 1u;
+    auto factorBuffer = vk::deviceBuffer(context, VkDeviceSize(shotPlanes) * std::max(n, 1u) * 4);
+    auto rowLandingBuffer = vk::deviceBuffer(context, VkDeviceSize(std::max(n, 1u)) * 4);
     auto partialBuffer = vk::deviceBuffer(context, VkDeviceSize(groups) * sizeof(glm::vec2));
     const std::vector<float> unknown(std::max(n, 1u), float(kLandingUnknown));
     auto landingBuffer = vk::deviceBufferWith(context, unknown.data(), unknown.size() * sizeof(float));
@@ -128,7 +132,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     std::initializer_list<vk::KernelBinding> bindings = {&patchBuffer,    &eBuffer,        &rhoBuffer,     &bBuffer,
                                                          &unshotBuffer,   &state,          &rowBuffer,     &coverageBuffer,
                                                          &polygonBuffer,  &compensationBuffer, &factorBuffer,
-                                                         &partialBuffer,  &landingBuffer};
+                                                         &partialBuffer,  &landingBuffer,  &rowLandingBuffer};
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
     const VkDescriptorSet factorSet = factor.makeSet({&patchBuffer, &patchBuffer, &polygonBuffer, &state, &rowBuffer,
                                                       &coverageBuffer, &noFirst, &factorBuffer, &partialBuffer});
@@ -137,7 +141,11 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
     const uint64_t limit = std::min<uint64_t>(
         options.maxIterations ? options.maxIterations : uint64_t(kDefaultShotsPerPatch) * std::max(n, 1u), UINT32_MAX);
-    const shared::ShootPush push{n, rows.receiverFactors ? 1u : 0u, uint32_t(limit), float(options.tolerance * emitted)};
+    const uint32_t shootFlags = rows.receiverFactors ? shared::kShootRowIsReceiverFactor
+                                : rows.specularParts ? shared::kShootWholeFactors |
+                                                           (rows.channels == 3 ? shared::kShootChannels : 0u)
+                                                     : 0u;
+    const shared::ShootPush push{n, shootFlags, uint32_t(limit), float(options.tolerance * emitted)};
     vk::GpuTimer timer(context, 1);
     double gpuMs = 0.0;
     // Every row cached: each shooter's factors once, then the shots in one dispatch
@@ -148,13 +156,30 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                          shooterFactorBytes(n, n, rows.channels) <= gpu.factorBytes;
     const vk::Buffer* cachedThrough = rows.allThrough ? rows.allThrough() : nullptr;
     const vk::Buffer* cachedChannels = rows.allChannelThrough ? rows.allChannelThrough() : nullptr;
-    if (rows.specularParts && (!batched || !cachedThrough || (rows.channels == 3 && !cachedChannels)))
-        throw Error(strf("progressive refinement (GPU): shots through mirrors and glass need every shooter's row and "
-                         "factors on the device (%.0f MiB for %u patches, above the budget): use --solver jacobi, "
-                         "fewer patches or --device cpu",
-                         double(shooterFactorBytes(n, n, rows.channels) + (rows.channels == 3 ? 24ull : 12ull) * n * n) /
-                             (1 << 20),
-                         n));
+    // Through mirrors and glass, the rows' specular parts: every cached row's (the factors made
+    // once for all shooters), else the part of the row each shot draws, whose whole factors the
+    // shot makes (progressive_factors.comp, kFactorShotRow) before its distribution.
+    const vk::Buffer* shotThrough = rows.shotThrough ? rows.shotThrough() : nullptr;
+    const vk::Buffer* shotChannels = rows.shotChannelThrough ? rows.shotChannelThrough() : nullptr;
+    const bool cachedParts = batched && cachedThrough && (rows.channels == 1 || cachedChannels);
+    const bool shotParts = !cachedRows && shotThrough && (rows.channels == 1 || shotChannels);
+    if (rows.specularParts && !cachedParts && !shotParts)
+        throw Error(strf("progressive refinement (GPU): shots through mirrors and glass with the rows of %u patches "
+                         "cached but not their factors (%.0f MiB, above the budget): use --device cpu",
+                         n, double(shooterFactorBytes(n, n, rows.channels)) / (1 << 20)));
+    std::optional<vk::ComputeKernel> shotFactors;
+    VkDescriptorSet shotFactorSet = VK_NULL_HANDLE;
+    const shared::FactorBatchPush shotFactorPush{
+        n, n, 0,
+        shared::kFactorShotRow | shared::kFactorThroughSpecular |
+            (rows.channels == 3 ? shared::kFactorThroughChannels : 0u)};
+    if (rows.specularParts && !cachedParts) {
+        shotFactors.emplace(context, spirv_progressive_factors_comp, shared::kFactorBatchBindings,
+                            sizeof(shared::FactorBatchPush), 1);
+        shotFactorSet = shotFactors->makeSet({&patchBuffer, &patchBuffer, &polygonBuffer, &state, &rowBuffer,
+                                              &coverageBuffer, &noFirst, &factorBuffer, &rowLandingBuffer, shotThrough,
+                                              shotChannels ? shotChannels : shotThrough});
+    }
     std::optional<ShooterFactorsGpu> shooterFactors;
     std::optional<vk::ComputeKernel> shoot;
     VkDescriptorSet shootSet = VK_NULL_HANDLE;
@@ -217,7 +242,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
                 vk::computeBarrier(cmd);
                 rows.record(cmd, state, rowBuffer, coverageBuffer);
                 vk::computeBarrier(cmd);
-                factor.dispatch(cmd, factorSet, &factorPush, groups);
+                if (shotFactors) shotFactors->dispatch(cmd, shotFactorSet, &shotFactorPush, 1);
+                else factor.dispatch(cmd, factorSet, &factorPush, groups);
                 vk::computeBarrier(cmd);
                 distribute.dispatch(cmd, distributeSet, &push, groups);
                 vk::computeBarrier(cmd);

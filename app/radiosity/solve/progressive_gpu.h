@@ -33,9 +33,11 @@ struct RowSource {
     std::function<const vk::Buffer*()> allRows, allCoverage;
     // Rows with a specular part (extended form factors through mirrors and glass): the part each
     // cached row holds (fixed point, as allRows), shot by reciprocity after the direct part's
-    // closed forms. Such a source must have every row cached (the per-shot path has no split).
+    // closed forms. Where the rows are not cached, shotThrough gives the part of the row record()
+    // made last (and shotChannelThrough its three channels, one row each), and each shot makes
+    // its own whole factors from them (progressive_factors.comp, kFactorShotRow).
     bool specularParts = false;
-    std::function<const vk::Buffer*()> allThrough;
+    std::function<const vk::Buffer*()> allThrough, shotThrough, shotChannelThrough;
     // 3 where mirrors or glass tint: each cached row's specular part per channel too (three
     // planes of shooters x items), and the shots take a factor per channel.
     uint32_t channels = 1;

@@ -45,16 +45,10 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings) {
     return std::max(settings.matrixBudgetBytes, kShooterCacheBytes);
 }
 
-bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings, std::string* why) {
+bool radiosityOnDevice(const Scene& scene, const RadiositySettings& settings, std::string* why) {
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
-    if (settings.solver == Solver::progressive && !settings.useElements() &&
-             (sceneSpecularTints(scene) ? 24 : 12) * uint64_t(patches) * patches > shooterCacheBytes(settings))
-        reason = strf("for progressive refinement beyond the memory budget (every shooter's row cached on the device, "
-                      "%.0f MiB here, above %.0f MiB)",
-                      (sceneSpecularTints(scene) ? 24.0 : 12.0) * patches * patches / (1 << 20),
-                      double(shooterCacheBytes(settings)) / (1 << 20));
-    else if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
+    if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
     else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
     if (reason.empty()) return true;
     if (why)
@@ -67,7 +61,7 @@ bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySett
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,
                                        const RadiositySettings& settings, bool float64) {
     std::string why;
-    if (!radiosityOnDevice(scene, uint32_t(mesh.size()), settings, &why)) throw Error(scene.source.string() + ": " + why);
+    if (!radiosityOnDevice(scene, settings, &why)) throw Error(scene.source.string() + ": " + why);
     GpuRadiositySolution out;
     if (settings.useElements()) {
         if (settings.solver != Solver::progressive) {

@@ -24,18 +24,15 @@ struct GpuRadiositySolution {
 // (settings.matrixBudgetBytes), at least HemicubeGpu's default (kShooterCacheBytes).
 uint64_t shooterCacheBytes(const RadiositySettings& settings);
 
-// Whether solveRadiosityGpu solves this scene of `patches` patches: every scene without mirrors
+// Whether solveRadiosityGpu solves this scene: every scene without mirrors
 // and glass (or with --max-depth 0: they absorb). With them the rows are extended form factors
 // (specular_paths.h), which the device makes where the depth is at most 16 and the hemicube
-// rasterizer is compute (hemicube_specular_gpu.h), for every solver over patches and for the
-// gathering solvers over patches and elements
-// (three channels of rows where mirrors or glass tint; over elements their Jacobi sweeps run on
-// the CPU);
-// progressive refinement's shots then need every shooter's row in the device cache (12 N^2
-// bytes, 24 N^2 tinted, within shooterCacheBytes). Else false, with why
-// (for the log), and the scene's radiosity belongs on the CPU: the device must not give the old rows.
-bool radiosityOnDevice(const Scene& scene, uint32_t patches, const RadiositySettings& settings,
-                       std::string* why = nullptr);
+// rasterizer is compute (hemicube_specular_gpu.h), for every solver over patches and over
+// patches and elements, in three channels where mirrors or glass tint; progressive refinement's
+// shots make their whole factors once for every shooter where the rows fit the device cache, else
+// each from the row it draws. Else false, with why (for the log), and the scene's radiosity
+// belongs on the CPU: the device must not give the old rows.
+bool radiosityOnDevice(const Scene& scene, const RadiositySettings& settings, std::string* why = nullptr);
 
 // Throws luz::Error where radiosityOnDevice is false.
 GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene, const PatchMesh& mesh,

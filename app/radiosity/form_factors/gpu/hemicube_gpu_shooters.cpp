@@ -70,7 +70,7 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     const uint64_t cells = uint64_t(shooterCount_) * n;  // shooters x items
     // Rows and coverage, and with mirrors and glass each row's specular part: a shot takes its
     // direct part from closed forms and its specular part by reciprocity (shooting.h,
-    // addSpecularShots), and only the cached path splits them (RowSource::specularParts).
+    // addSpecularShots; RowSource::specularParts).
     useCache_ = cacheBytesPerEntry() * cells <= cacheBytes;
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT;  // src: cachedRowSums reads the rows back
@@ -95,6 +95,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     source.allThrough = [this] { return cachedThrough(); };
     source.channels = channels_;
     source.allChannelThrough = [this] { return cachedChannelThrough(); };
+    source.shotThrough = [this] { return shotThrough(); };
+    source.shotChannelThrough = [this] { return shotChannelThrough(); };
     return source;
 }
 
