@@ -34,6 +34,8 @@ layout(std430, binding = kSpecularRaysBinding) buffer Rays { uint rayCount[]; };
 layout(std430, binding = kSpecularThroughBinding) buffer Through { uint through[]; };
 layout(std430, binding = kSpecularChannelsBinding) buffer Channels { uint channelThrough[]; };
 layout(push_constant) uniform Push { HemicubeSpecularPush pc; };
+// --max-depth + 2 (shared/hemicube_specular_gpu.h): the stack the pipeline's depth needs.
+layout(constant_id = kSpecularSpecStack) const uint kStackSize = kSpecularDefaultStack;
 
 const float kInfinity = 1e39;  // rounds to +inf, the CPU's kRayInfinity
 // A cell's item as the CPU's z-buffer holds it: a patch, a transmitting patch seen from behind
@@ -91,7 +93,7 @@ uint continuedDff = 0u, escapedDff = 0u, depositedDff = 0u;
 // that left the scene.
 uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
     escaped = 0u;
-    Branch stack[kSpecularStackSize];
+    Branch stack[kStackSize];
     uint top = 0u;
     stack[top++] = Branch(eye, dir, vec3(1.0), 0u);
     uint rays = 0u;
@@ -146,9 +148,9 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
         RaySpecularSplit split = raySpecularSplit(v, n, etaI, etaT, m.metal.rgb, m.metal.a, m.tint.rgb);
         vec3 wt = b.weight * split.kt, wr = b.weight * split.kr;
         // Transmission pushed first, so reflection is walked first, as on the CPU.
-        if (maxChannel(wt) > 0.0 && maxChannel(wt) >= pc.minWeight && top < kSpecularStackSize)
+        if (maxChannel(wt) > 0.0 && maxChannel(wt) >= pc.minWeight && top < kStackSize)
             stack[top++] = Branch(rayOffsetOrigin(point, -facing, pc.offsetScale), split.transmitted, wt, b.depth + 1u);
-        if (maxChannel(wr) > 0.0 && maxChannel(wr) >= pc.minWeight && top < kSpecularStackSize)
+        if (maxChannel(wr) > 0.0 && maxChannel(wr) >= pc.minWeight && top < kStackSize)
             stack[top++] = Branch(rayOffsetOrigin(point, facing, pc.offsetScale), rayMirrorDirection(v, n), wr,
                                   b.depth + 1u);
     }

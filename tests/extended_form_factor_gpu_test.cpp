@@ -141,7 +141,7 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
             // take their pattern from the cells (1.974 .. 2.022 at 32).
             settings.hemicube = solver == Solver::progressive ? 64 : 32;
             settings.solve.tolerance = 1e-5;
-            if (slab) settings.specular.maxDepth = shared::kSpecularMaxDepth;
+            if (slab) settings.specular.maxDepth = kMaxSpecularDepth;
             std::string why;
             ASSERT_TRUE(radiosityOnDevice(box.scene, settings, &why)) << why;
             const GpuRadiositySolution s = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
@@ -162,14 +162,12 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
                         slab ? "glass slab" : "mirror", solverName(solver), lo, hi, worst);
             // The device's solution is the CPU's over the same paths (the shots' closed forms in
             // float: measured 2.6e-6, bound 1e-4; a shooter's own image in a mirror, once dropped
-            // by the device's shots, cost 2.7e-3), and 2 within 1 %. The slab is a light guide
-            // that --max-depth 16 (the device's limit) cuts: 0.6 % of its light is lost at the
-            // cut, and progressive refinement's closed forms add their +-1 % pattern (shooting.h)
-            // on top: 1.5 %.
+            // by the device's shots, cost 2.7e-3), and 2 within 1 %. The slab is a light guide,
+            // followed to --max-depth 64 (at the device's old limit of 16, 0.6 % of its light was
+            // lost at the cut: 1.5 % with progressive refinement's closed forms on top).
             EXPECT_LT(worst, 1e-4) << solverName(solver);
-            const double tolerance = slab && solver == Solver::progressive ? 0.03 : 0.02;
-            EXPECT_NEAR(lo, 2.0, tolerance) << solverName(solver);
-            EXPECT_NEAR(hi, 2.0, tolerance) << solverName(solver);
+            EXPECT_NEAR(lo, 2.0, 0.02) << solverName(solver);
+            EXPECT_NEAR(hi, 2.0, 0.02) << solverName(solver);
         }
     }
 }
@@ -414,8 +412,8 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
 }
 
 // What the device does not do goes to the CPU, and says why: never the old rows. Every solver,
-// grey or tinting, patches or elements, is on the device; --max-depth above 16 and the raster
-// hemicube are not.
+// grey or tinting, patches or elements, at every --max-depth, is on the device; the raster
+// hemicube is not.
 TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
     const test::MirrorBox grey = test::mirrorBox(2, 0.5f, 1.0f, 1.0f);
     const test::MirrorBox gold = test::mirrorBox(2, 0.5f, 1.0f, glm::vec3(0.95f, 0.64f, 0.27f));
@@ -427,10 +425,8 @@ TEST(ExtendedRowsGpu, ScenesTheDeviceCannotSolveAreSentToTheCpu) {
             settings.elements.subdivision.threshold = threshold;
             EXPECT_TRUE(radiosityOnDevice(grey.scene, settings, &why)) << why;
             EXPECT_TRUE(radiosityOnDevice(gold.scene, settings, &why)) << why;
-            settings.specular.maxDepth = shared::kSpecularMaxDepth + 1;
-            EXPECT_FALSE(radiosityOnDevice(grey.scene, settings, &why));
-            EXPECT_NE(why.find("--max-depth 16"), std::string::npos) << why;
-            settings.specular.maxDepth = shared::kSpecularMaxDepth;
+            settings.specular.maxDepth = kMaxSpecularDepth;
+            EXPECT_TRUE(radiosityOnDevice(grey.scene, settings, &why)) << why;
             settings.hemicubeRaster = HemicubeRaster::raster;
             EXPECT_FALSE(radiosityOnDevice(gold.scene, settings, &why));
             EXPECT_NE(why.find("--hemicube-raster raster"), std::string::npos) << why;

@@ -140,7 +140,7 @@ options:
                                Whitted pass for mirrors and glass (auto: only if a material is
                                specular), ray tree depth (GPU: at most 16) and weight cuts; the
                                radiosity's paths through mirrors and glass take the same cuts
-                               (extended form factors, CPU; --max-depth 0: they absorb)
+                               (extended form factors, both devices; --max-depth 0: they absorb)
   --direct pixel|patch         the image: direct light at every visible point by shadow rays (to
                                points on the emitters, to each punctual light, and the sky's by
                                visibility rays), indirect light from the radiosity solution

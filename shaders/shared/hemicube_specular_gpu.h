@@ -11,10 +11,13 @@ LUZ_NAMESPACE_BEGIN
 // One invocation per block of cells (SpecularPathOptions::blockCells square) of one face of one
 // hemicube of the batch.
 const uint kSpecularGroupSize = 64u;
-// The deepest tree the pass follows (--max-depth; luz solves deeper ones on the CPU). Depth first,
-// each level leaves at most one sibling pending: kSpecularMaxDepth + 2 entries.
-const uint kSpecularMaxDepth = 16u;
-const uint kSpecularStackSize = kSpecularMaxDepth + 2u;
+// The deepest tree the pass follows: --max-depth's own limit (kMaxSpecularDepth, specular_paths.h).
+// Depth first, each level leaves at most one sibling pending: --max-depth + 2 entries, the size of
+// the pass's stack, a specialisation constant (kSpecularSpecStack), so a pipeline holds the stack
+// its depth needs and no more (private memory: registers on a GPU).
+const uint kSpecularMaxDepth = 64u;
+const uint kSpecularSpecStack = 0u;  // constant_id of the stack's size
+const uint kSpecularDefaultStack = 18u;  // the pipeline's size before specialisation (--max-depth 16)
 // The largest block side (its cells' centres are averaged in a fixed loop).
 const uint kSpecularMaxBlock = 8u;
 

@@ -48,8 +48,7 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings) {
 bool radiosityOnDevice(const Scene& scene, const RadiositySettings& settings, std::string* why) {
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
-    if (settings.specular.maxDepth > shared::kSpecularMaxDepth) reason = "beyond --max-depth 16";
-    else if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
+    if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
     if (reason.empty()) return true;
     if (why)
         *why = std::string("light through mirrors and glass (extended form factors) has no device path ") + reason +

@@ -27,7 +27,8 @@ vk::Buffer upload(vk::Context& context, const std::vector<T>& data) {
 
 bool deviceSpecularSupports(const SpecularPaths& paths, std::string* why) {
     const char* reason = nullptr;
-    if (paths.options().maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's 16";
+    static_assert(sh::kSpecularMaxDepth >= kMaxSpecularDepth, "the device follows every depth the paths take");
+    if (paths.options().maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's limit";
     else if (paths.options().blockCells > sh::kSpecularMaxBlock) reason = "its cell blocks are above 8 cells a side";
     if (reason && why) *why = reason;
     return reason == nullptr;
@@ -71,8 +72,11 @@ HemicubeSpecularGpu::HemicubeSpecularGpu(vk::Context& context, const SpecularPat
     normals_ = upload(context, normals);
     rays_ = vk::deviceBuffer(context, VkDeviceSize(batch) * sizeof(uint32_t));
     nodeCount_ = uint32_t(bvh.nodes.size());
+    // The stack this depth needs (a branch pending per level, plus the one being followed).
+    const uint32_t stack[] = {paths.options().maxDepth + 2};
     kernel_ = std::make_unique<vk::ComputeKernel>(context, spirv_hemicube_specular_comp, sh::kSpecularBindings,
-                                                  uint32_t(sizeof(sh::HemicubeSpecularPush)), 1);
+                                                  uint32_t(sizeof(sh::HemicubeSpecularPush)), 1, 0, stack);
+    static_assert(sh::kSpecularSpecStack == 0, "specialization[0] is the stack's size");
     static_assert(sh::kSpecularVisibilityBinding == 0 && sh::kSpecularPolygonsBinding == 1 &&
                       sh::kSpecularFramesBinding == 2 && sh::kSpecularDeltaBinding == 3 && sh::kSpecularRowsBinding == 4 &&
                       sh::kSpecularCornersBinding == 5 && sh::kSpecularTrianglesBinding == 6 &&

@@ -9,8 +9,8 @@
 // it by reciprocity) and, in the rows' tail (shared/hemicube_gpu.h, kHemicubeRowTail), what the
 // continued cells absorbed and passed on to the sky (the sky's share, sky_light.h).
 //
-// Scope: --max-depth up to shared::kSpecularMaxDepth, the compute rasterizer
-// (deviceSpecularSupports); the callers solve other scenes on the CPU
+// Scope: every --max-depth (the pipeline's stack is specialised to it), the compute rasterizer
+// (deviceSpecularSupports); the callers solve the raster hemicube's scenes on the CPU
 // (radiosity/solve/radiosity_gpu.h, radiosityOnDevice).
 #pragma once
 
