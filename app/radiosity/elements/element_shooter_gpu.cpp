@@ -142,19 +142,20 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const bool extended = specular != nullptr;
     const uint32_t channels = hemicube.channels();
     // Extended rows need their factors made whole before a shot: every shooter's at once where
-    // rows and factors fit the cache together, else the shot's own from the hemicube it draws.
-    const uint64_t cacheBytes =
-        !extended || hemicube.cacheBytesPerEntry() * uint64_t(np) * ne + shooterFactorBytes(np, ne, channels) <=
-                m.options.cacheBytes
-            ? m.options.cacheBytes
-            : 0;
+    // rows and factors fit the cache together and every shooter will shoot (the first call), else
+    // the shot's own from the hemicube it draws (after a split, a few shots: mirror_lit_room's
+    // element solve took 119 s on lavapipe when each pass made all 1 799 hemicubes again).
+    const bool wholeCache = !extended || (m.options.prefill && state.shots == 0 &&
+                                          hemicube.cacheBytesPerEntry() * uint64_t(np) * ne +
+                                                  shooterFactorBytes(np, ne, channels) <=
+                                              m.options.cacheBytes);
+    const uint64_t cacheBytes = wholeCache ? m.options.cacheBytes : 0;
     const RowSource rows = hemicube.shooterRowSource(m.patches, e.first, cacheBytes);
     // Where the rows fit the cache, every patch that can shoot (light to shoot now, or a
     // reflectance to get some) has its hemicube made first, batched: the shots then draw nothing.
     // Only from the start, when every patch with light will shoot: after a split the shooting goes
-    // on for a few shots (the patches' change), whose rows are better drawn as they come; but
-    // extended rows are all made again (their factors are made for every shooter at once).
-    if (m.options.prefill && (state.shots == 0 || extended)) {
+    // on for a few shots (the patches' change), whose rows are better drawn as they come.
+    if (m.options.prefill && state.shots == 0) {
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < np; ++p) {
             const glm::dvec3 u = state.unshot[p], r = patch.rho[p];
