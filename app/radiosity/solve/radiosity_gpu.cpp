@@ -106,7 +106,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         // Shots interleave hemicubes and distribution in one submission: both are form factors here.
         s.formFactorSeconds = times.shootSeconds + times.regatherSeconds;
         s.solveSeconds = secondsSince(t0) - s.formFactorSeconds;  // the splits and uploads
-        s.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * 8);
+        // The cache's bytes per patch and element: rows and coverage, through mirrors and glass
+        // their specular parts and the whole factors too (per channel where they tint).
+        const uint64_t perEntry = !extended ? 8 : sceneSpecularTints(scene) ? 40 : 16;
+        s.matrixBytes = std::min<uint64_t>(options.cacheBytes, uint64_t(mesh.size()) * elements->elements.size() * perEntry);
         s.result = elements->result;
         s.elements = std::move(elements);
         return out;

@@ -57,9 +57,9 @@ public:
     // specular (may be null; over the same mesh): the cells that see mirrors and glass are
     // continued on the device, and the rows are extended form factors, HemicubeCpu's with the
     // same paths (hemicube_specular_gpu.h; the compute rasterizer only: throws luz::Error
-    // otherwise; channels() 3 where they tint). In the shooter mode below, every row must then be
-    // cached (fillShooterCache): a shot's specular part is kept apart (cachedThrough,
-    // cachedChannelThrough), and only the cached path splits it off.
+    // otherwise; channels() 3 where they tint). In the shooter mode below, each row's specular
+    // part is kept apart: in the cache (cachedThrough, cachedChannelThrough) or, without it, the
+    // shot's (shotThrough, shotChannelThrough).
     HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings,
                 std::shared_ptr<const SpecularPaths> specular = nullptr);
     ~HemicubeGpu();
