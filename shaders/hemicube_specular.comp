@@ -91,7 +91,9 @@ uint continuedDff = 0u, escapedDff = 0u, depositedDff = 0u;
 // SpecularPaths::walk from the eye along dir, adding dff times each landing branch's weight to the
 // row of hemicube h (and to depositedDff); returns the rays cast, and in `escaped` the part of dff
 // that left the scene.
-uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
+// cellCounted: the cell's patch keeps its cells (the reduction counts the cell for it), so the
+// first landing, on that patch, adds nothing (SpecularPaths::followCell).
+uint follow(uint h, vec3 eye, vec3 dir, uint dff, bool cellCounted, out uint escaped) {
     escaped = 0u;
     Branch stack[kStackSize];
     uint top = 0u;
@@ -119,7 +121,7 @@ uint follow(uint h, vec3 eye, vec3 dir, uint dff, out uint escaped) {
         SpecularPatchGpu m = patches[owner];
         bool dielectric = m.metal.a > 0.0;
         if (!front && !dielectric) continue;  // the back of an opaque surface absorbs
-        if (front && m.info.y != 0u) {
+        if (front && m.info.y != 0u && !(cellCounted && b.depth == 0u)) {
             uint share = fixedShare(dff, luminance(b.weight));
             if (share != 0u) {
                 atomicAdd(rows[rowBase + owner], share);
@@ -195,7 +197,8 @@ void main() {
         b /= float(j1 - j0);
         vec3 l = a * right + b * up + forward;
         uint escaped;
-        rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff, escaped);
+        rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff,
+                       keepsOwn(first), escaped);
         if (!keepsOwn(first)) {  // its cells are a surface but for what left the scene
             continuedDff += dff;
             escapedDff += escaped;
@@ -212,7 +215,7 @@ void main() {
                 vec3 l = c.x * right + c.y * up + forward;
                 uint dff = delta[(faceRow + j) * n + i], escaped;
                 rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff,
-                               escaped);
+                               keepsOwn(item), escaped);
                 if (!keepsOwn(item)) {
                     continuedDff += dff;
                     escapedDff += escaped;

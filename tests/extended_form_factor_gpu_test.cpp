@@ -172,6 +172,38 @@ TEST(ExtendedRowsGpu, FurnacesReadEOverOneMinusRhoWithEverySolver) {
     }
 }
 
+// The half-mirror furnace (extended_form_factor_test.cpp: a wall both mirror and diffuse, its cells
+// counted once) on the device, every solver: the diffuse walls read 2 and the half mirror 1.5,
+// within 1 % (progressive refinement: its closed forms' pattern), each within 1e-4 of the CPU.
+TEST(ExtendedRowsGpu, HalfMirrorFurnaceReadsItsUniformFieldWithEverySolver) {
+    test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f);
+    test::makeHalfMirrors(box);
+    for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive}) {
+        RadiositySettings settings;
+        settings.solver = solver;
+        settings.hemicube = solver == Solver::progressive ? 64 : 32;
+        settings.solve.tolerance = 1e-5;
+        std::string why;
+        ASSERT_TRUE(radiosityOnDevice(box.scene, settings, &why)) << why;
+        const GpuRadiositySolution g = solveRadiosityGpu(context(), box.scene, box.mesh, settings, false);
+        const RadiositySolution c = solveRadiosityCpu(box.scene, box.mesh, settings);
+        double worst = 0.0, diffuse = 0.0, mirror = 0.0;  // the largest departures from 2 and 1.5
+        for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+            const double b = g.solution.result.radiosity[i].x;
+            worst = std::max(worst, std::abs(b - c.result.radiosity[i].x) / c.result.radiosity[i].x);
+            if (box.mirror(i)) mirror = std::max(mirror, std::abs(b - 1.5) / 1.5);
+            else diffuse = std::max(diffuse, std::abs(b - 2.0) / 2.0);
+        }
+        std::printf("half mirror, %s on the device: diffuse walls within %.2e of 2, the half mirror %.2e of 1.5 "
+                    "(CPU: within %.2e)\n",
+                    solverName(solver), diffuse, mirror, worst);
+        EXPECT_LT(diffuse, 0.01) << solverName(solver);
+        EXPECT_LT(mirror, 0.01) << solverName(solver);
+        EXPECT_LT(worst, 1e-4) << solverName(solver);
+    }
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
+
 // The mirror furnace over patches and elements on the device: every element of every diffuse wall
 // reads 2 within 2 % (the patches' tolerance above), with the device's element sweeps and shots.
 TEST(ExtendedRowsGpu, FurnaceOverElementsReadsEOverOneMinusRho) {
@@ -407,6 +439,62 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
         EXPECT_GT(a.size(), c.mesh.size()) << c.name << ": nothing was split";
         EXPECT_LT(worst, 1e-4) << c.name;
         EXPECT_STREQ(gpu.solveDevice, c.solver == Solver::gaussSeidel ? "cpu" : "gpu") << c.name;
+    }
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
+
+// Two smooth, partly metallic plates 5 cm apart (a hostile CAD part: sheet metal, polished): a
+// surface that is a mirror and diffuse keeps its cells and passes light on, so the plates deposit
+// the same cells again and again, and extended rows sum well above 1. extendedRowBound bounds
+// them (the CPU's rows stay below it); where it reaches 2 the device's fixed point would wrap
+// (its entries came out 2.0 below the CPU's at metallic 0.85), so such scenes go to the CPU and
+// the device's hemicube refuses them; below it the device's rows are the CPU's.
+TEST(ExtendedRowsGpu, RowsThatCouldPassTwoStayOffTheDevice) {
+    for (const float metallic : {0.85f, 0.45f}) {
+        test::MirrorBox plates = test::mirrorBox(1, 0.5f, 1.0f, 1.0f);
+        test::MeshBuilder b;
+        b.grid(glm::vec3(0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), 4);            // z = 0, facing +z
+        b.grid(glm::vec3(0, 0, 0.05f), glm::vec3(0, 1, 0), glm::vec3(1, 0, 0), 4);      // z = 0.05, facing -z
+        plates.mesh = b.mesh;
+        for (auto& p : plates.mesh.patches) p.material = 1;
+        GltfMaterialFactors polished;
+        polished.name = "polished";
+        polished.baseColorFactor = glm::vec4(1.0f);
+        polished.metallicFactor = metallic;
+        polished.roughnessFactor = 0.0f;
+        plates.scene.materials[1] = mapMaterial(polished);
+        SpecularPathOptions options;
+        options.maxDepth = 64;
+        const double bound = extendedRowBound(plates.scene, options);
+        const auto paths = makeSpecularPaths(plates.scene, plates.mesh, options);
+        HemicubeSettings settings;
+        settings.resolution = 32;
+        const std::vector<float> cpu = HemicubeCpu(plates.mesh, settings, paths).formFactorMatrix();
+        const size_t n = plates.mesh.size();
+        double maxSum = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            double sum = 0.0;
+            for (size_t j = 0; j < n; ++j) sum += cpu[i * n + j];
+            maxSum = std::max(maxSum, sum);
+        }
+        RadiositySettings radiosity;
+        radiosity.specular = options;
+        std::string why;
+        const bool onDevice = radiosityOnDevice(plates.scene, radiosity, &why);
+        std::printf("metallic %.2f: rows sum to %.3f on the CPU, bound %.3f; %s\n", metallic, maxSum, bound,
+                    onDevice ? "on the device" : why.c_str());
+        EXPECT_LE(maxSum, bound * (1.0 + 1e-5)) << metallic;
+        if (metallic > 0.5f) {
+            EXPECT_GT(maxSum, 2.0) << "the plates must pass 2 for the guard to matter";
+            EXPECT_FALSE(onDevice);
+            EXPECT_NE(why.find("fixed point"), std::string::npos) << why;
+            EXPECT_THROW(HemicubeGpu(context(), plates.mesh, settings, paths), Error);
+            continue;
+        }
+        ASSERT_TRUE(onDevice) << why;
+        const RowAgreement a = compareRows(plates.scene, plates.mesh, 32, options);
+        std::printf("metallic %.2f: the device's rows within %.2e (L1) of the CPU's\n", metallic, a.worstRow);
+        EXPECT_LT(a.worstRow, 1e-4);
     }
     EXPECT_EQ(context().validationErrors(), 0u);
 }

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "render/output/exr_io.h"
+#include "scene/materials.h"
 #include "support/mirror_box.h"
 #include "support/test_support.h"
 
@@ -59,6 +61,46 @@ TEST_P(MirrorFurnace, EveryDiffuseWallReadsEOverOneMinusRho) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, MirrorFurnace,
+                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
+                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
+                                                                                                      : solverName(info.param)); });
+
+// A wall that is half mirror, half diffuse (metallic 0.5, base colour 0.5, roughness 0: k_r = 0.25,
+// rho = 0.25), in a closed box whose other walls reflect 0.5 diffusely, every wall emitting 1.
+// Every surface returns half of what reaches it, so the light field is uniform: the diffuse walls'
+// irradiance is 2 (B = 1 + 0.5 x 2 = 2, the mirror image of the box included) and the half
+// mirror's own radiosity (its diffuse part) 1 + 0.25 x 2 = 1.5. Its cells count once for it and
+// its reflection goes on; a cell counted twice (once as the patch's, once as the walk's first
+// landing) read the diffuse walls up to 2.25 and the half mirror itself 1.5 (it sees none of
+// itself).
+class HalfMirrorFurnace : public ::testing::TestWithParam<Solver> {};
+
+TEST_P(HalfMirrorFurnace, EveryWallReadsItsUniformFieldValue) {
+    test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f);
+    test::makeHalfMirrors(box);
+    ASSERT_NEAR(box.scene.materials[1].metalReflectance.x, 0.25f, 1e-6f);
+    ASSERT_NEAR(box.scene.materials[1].rho.x, 0.25f, 1e-6f);
+    RadiositySettings settings;
+    settings.solver = GetParam();
+    settings.hemicube = 64;
+    settings.solve.tolerance = 1e-5;
+    const RadiositySolution s = solveRadiosityCpu(box.scene, box.mesh, settings);
+    ASSERT_TRUE(s.result.converged) << s.result.message;
+    double lo = 1e9, hi = 0.0, mirrorLo = 1e9, mirrorHi = 0.0;
+    for (uint32_t i = 0; i < box.mesh.size(); ++i) {
+        const double b = s.result.radiosity[i].x;
+        if (box.mirror(i)) mirrorLo = std::min(mirrorLo, b), mirrorHi = std::max(mirrorHi, b);
+        else lo = std::min(lo, b), hi = std::max(hi, b);
+    }
+    std::printf("%s: diffuse walls %.5f .. %.5f, the half mirror %.5f .. %.5f\n", solverName(GetParam()), lo, hi,
+                mirrorLo, mirrorHi);
+    EXPECT_NEAR(lo, 2.0, 0.02);
+    EXPECT_NEAR(hi, 2.0, 0.02);
+    EXPECT_NEAR(mirrorLo, 1.5, 0.015);
+    EXPECT_NEAR(mirrorHi, 1.5, 0.015);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, HalfMirrorFurnace,
                          ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
                          [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
                                                                                                       : solverName(info.param)); });

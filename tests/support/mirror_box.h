@@ -79,4 +79,18 @@ inline MirrorBox mirrorBox(uint32_t k, float rho, float exitance, float kr, std:
     return mirrorBox(k, rho, exitance, glm::vec3(kr), std::move(mirrorFaces));
 }
 
+// The mirror faces made half mirror, half diffuse (metallic 0.5, base colour 0.5, roughness 0:
+// k_r = 0.25, rho = 0.25) and emitting E = 1, as the walls do: with walls of rho 0.5 every surface
+// returns half of what reaches it, a uniform light field (the diffuse walls' B = 2, the half
+// mirrors' own 1 + 0.25 x 2 = 1.5).
+inline void makeHalfMirrors(MirrorBox& box) {
+    GltfMaterialFactors half;
+    half.name = "half mirror";
+    half.baseColorFactor = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f);
+    half.metallicFactor = 0.5f;
+    half.roughnessFactor = 0.0f;
+    half.emissiveFactor = glm::vec3(float(1.0 / std::numbers::pi));  // E = pi L_e = 1
+    box.scene.materials[1] = mapMaterial(half);
+}
+
 }  // namespace luz::test

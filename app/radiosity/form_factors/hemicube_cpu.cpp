@@ -652,10 +652,12 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
                 s.specularSky += escaped;
                 return;
             }
-            const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays);
-            // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells;
-            // a pure mirror's cells are a surface but for the share that left the scene.
-            if (specular_->keepsOwnCells(item)) {
+            // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells (once:
+            // the walk passes on only what it reflects and transmits); a pure mirror's cells are a
+            // surface but for the share that left the scene.
+            const bool keeps = specular_->keepsOwnCells(item);
+            const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays, nullptr, keeps);
+            if (keeps) {
                 s.rowSum[item] += dff;
             } else {
                 specularView += dff - escaped;

@@ -36,6 +36,28 @@ bool sceneSpecularTints(const Scene& scene) {
     return false;
 }
 
+double extendedRowBound(const Scene& scene, const SpecularPathOptions& options) {
+    // k: what a surface that keeps its own cells (specular and diffuse or emitting) passes on at
+    // most, its metal's k_r plus its glass's Fresnel terms times the tint (raySpecularSplit).
+    double k = 0.0;
+    for (const Material& m : scene.materials) {
+        if (!m.specular() || (m.rho == glm::vec3(0.0f) && !m.emits())) continue;
+        const glm::vec3 tint = m.transmissionTint;
+        const double metal = std::max({m.metalReflectance.r, m.metalReflectance.g, m.metalReflectance.b});
+        k = std::max(k, metal + double(m.dielectricWeight) * std::max({1.0f, tint.r, tint.g, tint.b}));
+    }
+    if (k == 0.0 || options.maxDepth == 0) return 1.0;
+    // Level 0 is the cell's own deposit; level n's branches weigh k^n at most together, and none
+    // lighter than --min-weight is followed.
+    double sum = 1.0, weight = 1.0;
+    for (uint32_t n = 1; n <= options.maxDepth + 1; ++n) {
+        weight *= std::min(k, 1.0);
+        if (weight < double(options.minWeight)) break;
+        sum += weight;
+    }
+    return sum;
+}
+
 SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, SpecularPathOptions options)
     : scene_(scene), mesh_(mesh), options_(options) {
     if (options.maxDepth > kMaxSpecularDepth)
@@ -145,11 +167,13 @@ void SpecularPaths::walk(const Ray& ray, Land&& land, Escape&& escape, uint64_t&
 }
 
 double SpecularPaths::followCell(const glm::vec3& eye, const glm::vec3& dir, double dff,
-                                 std::span<glm::dvec3> deposit, uint64_t& rays, double* throughSpecular) const {
+                                 std::span<glm::dvec3> deposit, uint64_t& rays, double* throughSpecular,
+                                 bool cellCounted) const {
     double escaped = 0.0;
     walk(
         Ray{eye, dir, 0.0f, kRayInfinity},
         [&](const SpecularLanding& l) {
+            if (cellCounted && l.depth == 0) return;  // the row has the cell for its patch already
             if (!deposit.empty()) deposit[l.patch] += dff * glm::dvec3(l.weight);
         },
         [&](const glm::vec3& weight, uint32_t depth) {

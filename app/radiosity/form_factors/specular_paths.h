@@ -92,9 +92,12 @@ public:
     // visibility is one number a patch); the rest of dff was absorbed by specular or back faces or
     // cut by depth or weight. rays: incremented per ray cast. throughSpecular (may be null): adds
     // the part of the return that left after one specular bounce or more (the sky seen in a
-    // mirror or through glass, which --direct pixel's sky rays do not follow).
+    // mirror or through glass, which --direct pixel's sky rays do not follow). cellCounted: the
+    // cell's own patch keeps its cells (a mirror that is also diffuse or emits) and the row counts
+    // the cell for it already, so the walk's first landing (depth 0, that patch) adds nothing:
+    // only what its reflection and transmission pass on goes further.
     double followCell(const glm::vec3& eye, const glm::vec3& dir, double dff, std::span<glm::dvec3> deposit,
-                      uint64_t& rays, double* throughSpecular = nullptr) const;
+                      uint64_t& rays, double* throughSpecular = nullptr, bool cellCounted = false) const;
 
     // Follows a light ray from `origin` along `dir` through specular surfaces per channel, calling
     // `land` for each diffuse patch a branch reaches (its front; the first hit too, at depth 0).
@@ -143,5 +146,14 @@ bool sceneHasSpecular(const Scene& scene);
 // between channels (SpecularPaths::chromatic of a mesh that uses it).
 bool specularTints(const Material& m);
 bool sceneSpecularTints(const Scene& scene);
+
+// The most an extended row's sum (and so any of its entries) can reach. A cell that sees a pure
+// mirror or pane deposits its delta form factor at most once (the branches' weights at a split
+// add up to at most what reached it), so plain and pure-specular rows stay within 1. A surface
+// that is a mirror and diffuse (or emits) keeps the cell and passes light on: two facing ones
+// deposit the same cell again and again (d (1 + k + k^2 + ...)): two smooth metallic-0.85 plates
+// 5 cm apart give entries of 2.4 and row sums of 5.9. Bound: sum over the levels the cuts keep
+// (--max-depth, --min-weight) of k^n, k the largest weight such a surface passes on.
+double extendedRowBound(const Scene& scene, const SpecularPathOptions& options);
 
 }  // namespace luz

@@ -11,6 +11,7 @@
 #include "radiosity/elements/element_jacobi_gpu.h"
 #include "radiosity/elements/element_rows_gpu.h"
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
+#include "radiosity/form_factors/gpu/hemicube_specular_gpu.h"
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
@@ -49,10 +50,11 @@ bool radiosityOnDevice(const Scene& scene, const RadiositySettings& settings, st
     if (settings.specular.maxDepth == 0 || !sceneHasSpecular(scene)) return true;
     std::string reason;
     if (settings.hemicubeRaster != HemicubeRaster::compute) reason = "with --hemicube-raster raster";
+    else if (std::string limit; !deviceSpecularSupports(scene, settings.specular, &limit)) reason = "here: " + limit;
     if (reason.empty()) return true;
     if (why)
         *why = std::string("light through mirrors and glass (extended form factors) has no device path ") + reason +
-               " yet: the radiosity is solved by the CPU hemicubes (--max-depth 0: specular surfaces absorb, on "
+               "; the radiosity is solved by the CPU hemicubes (--max-depth 0: specular surfaces absorb, on "
                "the device too)";
     return false;
 }

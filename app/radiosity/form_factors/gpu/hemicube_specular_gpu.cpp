@@ -25,13 +25,22 @@ vk::Buffer upload(vk::Context& context, const std::vector<T>& data) {
 
 }  // namespace
 
-bool deviceSpecularSupports(const SpecularPaths& paths, std::string* why) {
-    const char* reason = nullptr;
+bool deviceSpecularSupports(const Scene& scene, const SpecularPathOptions& options, std::string* why) {
+    std::string reason;
     static_assert(sh::kSpecularMaxDepth >= kMaxSpecularDepth, "the device follows every depth the paths take");
-    if (paths.options().maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's limit";
-    else if (paths.options().blockCells > sh::kSpecularMaxBlock) reason = "its cell blocks are above 8 cells a side";
-    if (reason && why) *why = reason;
-    return reason == nullptr;
+    if (options.maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's limit";
+    else if (options.blockCells > sh::kSpecularMaxBlock) reason = "its cell blocks are above 8 cells a side";
+    else if (const double bound = extendedRowBound(scene, options); bound >= kDeviceRowBound)
+        reason = strf("a surface that is both a mirror (or glass) and diffuse or emitting can make rows sum to %.2f "
+                      "(light passed between such surfaces again and again), beyond the device's fixed point (below "
+                      "2)",
+                      bound);
+    if (!reason.empty() && why) *why = reason;
+    return reason.empty();
+}
+
+bool deviceSpecularSupports(const SpecularPaths& paths, std::string* why) {
+    return deviceSpecularSupports(paths.scene(), paths.options(), why);
 }
 
 HemicubeSpecularGpu::HemicubeSpecularGpu(vk::Context& context, const SpecularPaths& paths, const Buffers& buffers,
