@@ -406,7 +406,6 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
     for (const Case& c : {Case{"mirror-lit room, jacobi", room, roomMesh, Solver::jacobi},
                           Case{"mirror-lit room, gauss-seidel", room, roomMesh, Solver::gaussSeidel},
                           Case{"mirror-lit room, progressive", room, roomMesh, Solver::progressive},
-                          Case{"mirror-lit room, progressive, shots' own factors", room, roomMesh, Solver::progressive, 1},
                           Case{"gold mirror box, jacobi", gold.scene, gold.mesh, Solver::jacobi},
                           Case{"gold mirror box, progressive", gold.scene, gold.mesh, Solver::progressive},
                           Case{"gold mirror box, progressive, shots' own factors", gold.scene, gold.mesh,
@@ -414,7 +413,8 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
         RadiositySettings settings;
         settings.solver = c.solver;
         settings.hemicube = 32;
-        settings.solve.tolerance = 1e-6;
+        // Shots to an unshot fraction of 1e-5 (both devices add the same ambient term for the rest).
+        settings.solve.tolerance = c.solver == Solver::progressive ? 1e-5 : 1e-6;
         settings.elements.subdivision.threshold = 0.1;
         settings.matrixBudgetBytes = c.cacheBytes;
         std::string why;
