@@ -268,6 +268,26 @@ TEST(Anchor, PointLightSeenOnlyInAMirrorAgainstThePathTracer) {
     EXPECT_LT(a.meanNoise, 0.01);  // the reference's mean is good to well under the bound
 }
 
+// The mirror Cornell box (scenes/mirror_cornell.gltf) with its back wall half mirror, half diffuse
+// (metallic 0.5, base colour 0.95: k_r 0.475, rho 0.475): a surface that keeps its cells and passes
+// light on (docs/extended_form_factors.md, "Surfaces both mirror and diffuse"). Reference 1 024
+// paths per pixel. Measured: mean ratio R 0.982, G 0.991, B 0.995; with each of its cells counted
+// twice (as before 2026-12-25) 1.322, 1.405, 1.415. Bound 3 % a channel, the goal for the
+// mirror scenes.
+TEST(Anchor, HalfMirrorCornellBoxAgainstThePathTracer) {
+    std::ifstream in(test::scenePath("mirror_cornell.gltf"));
+    nlohmann::json gltf = nlohmann::json::parse(in);
+    bool found = false;
+    for (auto& m : gltf["materials"])
+        if (m["name"] == "mirror") m["pbrMetallicRoughness"]["metallicFactor"] = 0.5, found = true;
+    ASSERT_TRUE(found);
+    const auto path = test::scratchDir("Anchor_half_mirror_cornell_scene") / "half_mirror_cornell.gltf";
+    test::writeFile(path, gltf.dump());
+    const Anchor a = renderAgainstReference("half_mirror_cornell", 48, 1024, path);
+    ASSERT_GT(a.error.pixels, 1000u);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.channelRatio[c], 1.0, 0.03) << "channel " << c;
+}
+
 // The room lit only through its mirror ceiling (scenes/mirror_lit_room.gltf) with a gold-like
 // mirror, k_r (0.95, 0.64, 0.27): the floor's light has come through the mirror, so each channel
 // is dimmed by its own k_r (tinted_specular_test.cpp checks the solve against grey mirrors).
