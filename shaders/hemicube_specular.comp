@@ -199,10 +199,11 @@ void main() {
         uint escaped;
         rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff,
                        keepsOwn(first), escaped);
-        if (!keepsOwn(first)) {  // its cells are a surface but for what left the scene
-            continuedDff += dff;
-            escapedDff += escaped;
-        }
+        // Its cells are a surface but for what left the scene; a patch that keeps its cells is a
+        // surface of its own, and what left along its reflection is the sky seen in it (the host:
+        // view = continued - escaped - deposited, HemicubeGpu::readTail).
+        if (!keepsOwn(first)) continuedDff += dff;
+        escapedDff += escaped;
         for (uint j = j0; j < j1; ++j)
             for (uint i = i0; i < i1; ++i) consume(cellIndex(h, faceRow + j, i), first);
     } else {
@@ -216,10 +217,8 @@ void main() {
                 uint dff = delta[(faceRow + j) * n + i], escaped;
                 rays += follow(h, eye, l.x * frame.axisX.xyz + l.y * frame.axisY.xyz + l.z * frame.axisZ.xyz, dff,
                                keepsOwn(item), escaped);
-                if (!keepsOwn(item)) {
-                    continuedDff += dff;
-                    escapedDff += escaped;
-                }
+                if (!keepsOwn(item)) continuedDff += dff;
+                escapedDff += escaped;
                 consume(cell, item);
             }
     }

@@ -151,6 +151,62 @@ TEST(Sky, RaysFollowMirrorsToTheSky) {
     }
 }
 
+// The same plate beside a half mirror that is also diffuse (metallic 0.5, base colour 1: k_r 0.5,
+// rho 0.5): it keeps its cells, and hides the sky behind it, but the sky it reflects still reaches
+// the plate, f + 0.5 (1 - f) as for the pure k_r 0.5 mirror. The hemicube rows (CPU, and the
+// device's, both through skyLightFromView) give the plate's area-weighted F_sky within 1 % of the
+// rays'; before 2026-12-25 the rows dropped what the surface's reflection carried to the sky
+// (the plate's F_sky read f).
+TEST(Sky, RowsSeeTheSkyInASurfaceBothMirrorAndDiffuse) {
+    test::GltfMesh half;
+    half.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
+    half.indices = {0, 1, 2, 0, 2, 3};
+    half.baseColor = glm::vec3(1.0f);
+    half.metallic = 0.5f;
+    half.roughness = 0.0f;
+    const Scene scene = sceneFrom("sky_half_mirror", {test::quadY(0.2f, -0.4f, 1.0f, 0.4f, 0.0f, true,
+                                                                   glm::vec3(float(kRho))), half}, {});
+    MeshingOptions m;
+    m.patchSize = 0.2f;
+    const PatchMesh mesh = meshScene(scene, m);
+    const auto paths = makeSpecularPaths(scene, mesh, SpecularPathOptions{});
+    ASSERT_TRUE(paths);
+    SkyOptions many{kSky};
+    many.directionsPerSide = 16;
+    const SkyLight plain = computeSkyLight(scene, mesh, many);
+    const SkyLight rays = computeSkyLight(scene, mesh, many, paths.get());
+    HemicubeSettings h;
+    h.resolution = 64;
+    std::vector<double> view, specularSky;
+    (void)HemicubeCpu(mesh, h, paths).formFactorMatrix(&view, 1, &specularSky);
+    const SkyLight rows = skyLightFromView(mesh, SkyOptions{kSky}, view, specularSky);
+    vk::Context context(test::validatedContext());
+    HemicubeGpu gpu(context, mesh, h, paths);
+    const std::vector<float> F = gpu.formFactorMatrix();
+    std::vector<double> gpuView(mesh.size(), 0.0);
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        for (size_t j = 0; j < mesh.size(); ++j) gpuView[i] += F[i * mesh.size() + j];
+        gpuView[i] += gpu.backFaceView()[i] + gpu.specularView()[i];
+    }
+    const std::span<const double> sky = gpu.specularSky();
+    const SkyLight device = skyLightFromView(mesh, SkyOptions{kSky}, gpuView, std::vector<double>(sky.begin(), sky.end()));
+    double f = 0.0, a = 0.0, b = 0.0, d = 0.0, area = 0.0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        if (mesh.patches[i].normal.y < 0.99f) continue;  // the plate's
+        const double w = double(mesh.patches[i].area);
+        f += w * plain.fraction[i], a += w * rows.fraction[i], b += w * rays.fraction[i], d += w * device.fraction[i];
+        area += w;
+    }
+    f /= area, a /= area, b /= area, d /= area;
+    std::printf("the plate's F_sky: plain rays %.4f, rays through the half mirror %.4f (f + 0.5 (1 - f) = %.4f), "
+                "rows %.4f, device rows %.4f\n", f, b, f + 0.5 * (1.0 - f), a, d);
+    EXPECT_LT(f, 0.9) << "the half mirror must hide part of the plate's sky";
+    EXPECT_NEAR(b, f + 0.5 * (1.0 - f), 0.01);
+    EXPECT_NEAR(a / b, 1.0, 0.01);
+    EXPECT_NEAR(d / a, 1.0, 1e-4);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
+
 TEST(Sky, RaysThatLeaveTheSceneReturnTheSkyRadiance) {
     // A mirror (k_r = 1 at every angle: metal, base colour 1) facing up: the reflected ray escapes.
     Scene scene = sceneFrom("sky_mirror", {test::quadY(-1, -1, 1, 1, 0, true, glm::vec3(1.0f))}, {});

@@ -654,14 +654,17 @@ void HemicubeCpu::gatherCells(const glm::vec3& eye, const glm::vec3 frame[3], st
             }
             // A patch with radiosity of its own (a diffuse or emitting part) keeps its cells (once:
             // the walk passes on only what it reflects and transmits); a pure mirror's cells are a
-            // surface but for the share that left the scene.
+            // surface but for the share that left the scene. Either way that share is the sky seen
+            // in the mirror: a surface that keeps its cells hides the sky behind it, not the sky it
+            // reflects (the sky's rays, computeSkyLight, count it so too).
             const bool keeps = specular_->keepsOwnCells(item);
             const double escaped = specular_->followCell(eye, dir, dff, s.extended, s.rays, nullptr, keeps);
+            s.specularSky += escaped;
             if (keeps) {
                 s.rowSum[item] += dff;
+                specularView -= escaped;
             } else {
                 specularView += dff - escaped;
-                s.specularSky += escaped;
             }
         };
         auto continued = [&](uint32_t item) {
