@@ -30,12 +30,12 @@ void main() {
     bool own = (pc.flags & kFactorElements) != 0u ? (s < pc.shooters && j >= first[s] && j < first[s + 1u]) : j == s;
     if (j < pc.receivers && s < pc.shooters && !own) {
         uint k = pc.rowStride * s + j;
-        float f = float(row[k]) * kRowFixedScale;
+        float f = float(row[k]) * pc.rowUnit;
         area = receivers[j].centreArea.w;
         if ((pc.flags & kFactorRowIsReceiverFactor) != 0u) {
             value = max(f, 0.0);
         } else {
-            value = cappedReceiverFactor(shooters[s], receivers[j], f, float(coverage[k]) * kRowFixedScale);
+            value = cappedReceiverFactor(shooters[s], receivers[j], f, float(coverage[k]) * pc.rowUnit);
             seen = f;
         }
     }

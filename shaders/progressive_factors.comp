@@ -70,8 +70,8 @@ void main() {
             // difference is exact).
             uint direct = row[base + j];
             if (specularParts) direct -= through[base + j];
-            float f = float(direct) * kRowFixedScale;
-            value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * kRowFixedScale);
+            float f = float(direct) * pc.rowUnit;
+            value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * pc.rowUnit);
             sum += vec2(receivers[j].centreArea.w * value, f);
         }
         factor[base + j] = value;
@@ -98,17 +98,17 @@ void main() {
             float a = receivers[j].centreArea.w;
             float value = max(factor[base + j], 0.0);
             if (!channels) {
-                float t = float(through[base + j]) * kRowFixedScale;
+                float t = float(through[base + j]) * pc.rowUnit;
                 if (!(t > 0.0) || !(a > 0.0)) continue;
-                float added = min(value + t * area / a, min(1.0, area / a));
+                float added = min(value + t * area / a, pc.specularCap * min(1.0, area / a));
                 after += a * (added - value);
                 factor[base + j] = added;
                 continue;
             }
             float gained = 0.0;
             for (uint c = 0u; c < 3u; ++c) {
-                float t = float(channelThrough[c * plane + base + j]) * kRowFixedScale;
-                float added = t > 0.0 && a > 0.0 ? min(value + t * area / a, min(1.0, area / a)) : value;
+                float t = float(channelThrough[c * plane + base + j]) * pc.rowUnit;
+                float added = t > 0.0 && a > 0.0 ? min(value + t * area / a, pc.specularCap * min(1.0, area / a)) : value;
                 gained += a * (added - value);
                 factor[c * plane + base + j] = added;
             }

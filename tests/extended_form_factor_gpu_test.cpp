@@ -443,26 +443,15 @@ TEST(ExtendedRowsGpu, ElementsThroughAMirrorMatchTheCpu) {
     EXPECT_EQ(context().validationErrors(), 0u);
 }
 
-// Two smooth, partly metallic plates 5 cm apart (a hostile CAD part: sheet metal, polished): a
-// surface that is a mirror and diffuse keeps its cells and passes light on, so the plates deposit
-// the same cells again and again, and extended rows sum well above 1. extendedRowBound bounds
-// them (the CPU's rows stay below it); where it reaches 2 the device's fixed point would wrap
-// (its entries came out 2.0 below the CPU's at metallic 0.85), so such scenes go to the CPU and
-// the device's hemicube refuses them; below it the device's rows are the CPU's.
-TEST(ExtendedRowsGpu, RowsThatCouldPassTwoStayOffTheDevice) {
+// Two smooth, partly metallic plates 2 cm apart (a hostile CAD part: sheet metal, polished), each
+// emitting 1: a surface that is a mirror and diffuse keeps its cells and passes light on, so the
+// plates deposit the same cells again and again, and extended rows sum well above 1.
+// extendedRowBound bounds them (the CPU's rows stay below it). In the device's 32-bit fixed point
+// of 2^-31 such rows wrap (an entry of 3 reads 1); the device takes rowFixedBits of the bound (29
+// here) and its rows, and every solver's B, are the CPU's.
+TEST(ExtendedRowsGpu, RowsThatPassTwoTakeACoarserFixedPoint) {
     for (const float metallic : {0.85f, 0.45f}) {
-        test::MirrorBox plates = test::mirrorBox(1, 0.5f, 1.0f, 1.0f);
-        test::MeshBuilder b;
-        b.grid(glm::vec3(0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), 4);            // z = 0, facing +z
-        b.grid(glm::vec3(0, 0, 0.05f), glm::vec3(0, 1, 0), glm::vec3(1, 0, 0), 4);      // z = 0.05, facing -z
-        plates.mesh = b.mesh;
-        for (auto& p : plates.mesh.patches) p.material = 1;
-        GltfMaterialFactors polished;
-        polished.name = "polished";
-        polished.baseColorFactor = glm::vec4(1.0f);
-        polished.metallicFactor = metallic;
-        polished.roughnessFactor = 0.0f;
-        plates.scene.materials[1] = mapMaterial(polished);
+        const test::MirrorBox plates = test::facingPlates(2, 0.02f, metallic);
         SpecularPathOptions options;
         options.maxDepth = 64;
         const double bound = extendedRowBound(plates.scene, options);
@@ -471,30 +460,45 @@ TEST(ExtendedRowsGpu, RowsThatCouldPassTwoStayOffTheDevice) {
         settings.resolution = 32;
         const std::vector<float> cpu = HemicubeCpu(plates.mesh, settings, paths).formFactorMatrix();
         const size_t n = plates.mesh.size();
-        double maxSum = 0.0;
+        double maxSum = 0.0, maxEntry = 0.0;
         for (size_t i = 0; i < n; ++i) {
             double sum = 0.0;
-            for (size_t j = 0; j < n; ++j) sum += cpu[i * n + j];
+            for (size_t j = 0; j < n; ++j) sum += cpu[i * n + j], maxEntry = std::max(maxEntry, double(cpu[i * n + j]));
             maxSum = std::max(maxSum, sum);
         }
-        RadiositySettings radiosity;
-        radiosity.specular = options;
-        std::string why;
-        const bool onDevice = radiosityOnDevice(plates.scene, radiosity, &why);
-        std::printf("metallic %.2f: rows sum to %.3f on the CPU, bound %.3f; %s\n", metallic, maxSum, bound,
-                    onDevice ? "on the device" : why.c_str());
-        EXPECT_LE(maxSum, bound * (1.0 + 1e-5)) << metallic;
-        if (metallic > 0.5f) {
-            EXPECT_GT(maxSum, 2.0) << "the plates must pass 2 for the guard to matter";
-            EXPECT_FALSE(onDevice);
-            EXPECT_NE(why.find("fixed point"), std::string::npos) << why;
-            EXPECT_THROW(HemicubeGpu(context(), plates.mesh, settings, paths), Error);
-            continue;
-        }
-        ASSERT_TRUE(onDevice) << why;
+        const uint32_t bits = HemicubeGpu(context(), plates.mesh, settings, paths).fixedBits();
         const RowAgreement a = compareRows(plates.scene, plates.mesh, 32, options);
-        std::printf("metallic %.2f: the device's rows within %.2e (L1) of the CPU's\n", metallic, a.worstRow);
-        EXPECT_LT(a.worstRow, 1e-4);
+        std::printf("metallic %.2f: rows sum to %.3f on the CPU (entries up to %.3f), bound %.3f, %u fraction bits; "
+                    "the device's rows within %.2e (L1) of the CPU's\n",
+                    metallic, maxSum, maxEntry, bound, bits, a.worstRow);
+        EXPECT_LE(maxSum, bound * (1.0 + 1e-5)) << metallic;
+        EXPECT_EQ(bits, rowFixedBits(bound)) << metallic;
+        if (metallic > 0.5f) {
+            EXPECT_GT(maxEntry, 2.0) << "an entry must pass 2 for the unit to matter";
+            EXPECT_LT(bits, 31u);
+        } else {
+            EXPECT_EQ(bits, 31u);
+        }
+        EXPECT_LT(a.worstRow, 1e-4 * maxSum) << metallic;
+        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::progressive}) {
+            RadiositySettings radiosity;
+            radiosity.solver = solver;
+            radiosity.hemicube = 32;
+            radiosity.specular = options;
+            radiosity.solve.tolerance = 1e-5;
+            radiosity.solve.maxIterations = 20000;  // the plates pass light back and forth: many shots
+            std::string why;
+            ASSERT_TRUE(radiosityOnDevice(plates.scene, radiosity, &why)) << why;
+            const GpuRadiositySolution g = solveRadiosityGpu(context(), plates.scene, plates.mesh, radiosity, false);
+            const RadiositySolution c = solveRadiosityCpu(plates.scene, plates.mesh, radiosity);
+            double worst = 0.0;
+            for (size_t i = 0; i < n; ++i)
+                worst = std::max(worst, std::abs(g.solution.result.radiosity[i].x - c.result.radiosity[i].x) /
+                                            c.result.radiosity[i].x);
+            std::printf("  %s on the device: B within %.2e of the CPU (B %.3f)\n", solverName(solver), worst,
+                        c.result.radiosity[0].x);
+            EXPECT_LT(worst, 1e-4) << metallic << ", " << solverName(solver);
+        }
     }
     EXPECT_EQ(context().validationErrors(), 0u);
 }

@@ -105,6 +105,34 @@ INSTANTIATE_TEST_SUITE_P(Solvers, HalfMirrorFurnace,
                          [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
                                                                                                       : solverName(info.param)); });
 
+// Two polished metallic-0.85 plates 2 cm apart (test::facingPlates: k_r 0.85, rho 0.15, each
+// emitting 1): each patch sees the facing one, and in it itself and the facing one again and
+// again, so its extended factor to the facing patch is about 3 (0.9 / (1 - 0.85^2)). Progressive
+// refinement's shots give the specular part by reciprocity, capped at the row bound
+// (extendedRowBound, 6.6 here): with the cap of 1 that plain and pure-mirror factors take, its B
+// read 0.20 of Jacobi's (1.58 for 7.89); now within 1 % of it (measured 0.18 %).
+TEST(ExtendedRows, ProgressiveShotsBetweenFacingHalfMirrorsAgreeWithJacobi) {
+    const test::MirrorBox plates = test::facingPlates(2, 0.02f, 0.85f);
+    RadiositySettings settings;
+    settings.hemicube = 32;
+    settings.specular.maxDepth = 64;
+    settings.solve.tolerance = 1e-5;
+    settings.solve.maxIterations = 20000;  // 8 patches that pass light back and forth: more than 50 shots each
+    settings.solver = Solver::jacobi;
+    const RadiositySolution jacobi = solveRadiosityCpu(plates.scene, plates.mesh, settings);
+    settings.solver = Solver::progressive;
+    const RadiositySolution progressive = solveRadiosityCpu(plates.scene, plates.mesh, settings);
+    ASSERT_TRUE(jacobi.result.converged) << jacobi.result.message;
+    ASSERT_TRUE(progressive.result.converged) << progressive.result.message;
+    double worst = 0.0;
+    for (size_t i = 0; i < plates.mesh.size(); ++i)
+        worst = std::max(worst, std::abs(progressive.result.radiosity[i].x / jacobi.result.radiosity[i].x - 1.0));
+    std::printf("facing half mirrors: B %.4f (Jacobi) and %.4f (progressive), worst ratio %.4f off 1\n",
+                jacobi.result.radiosity[0].x, progressive.result.radiosity[0].x, worst);
+    EXPECT_GT(jacobi.result.radiosity[0].x, 5.0) << "the plates must pass light back and forth";
+    EXPECT_LT(worst, 0.01);
+}
+
 // Row sums of the extended rows: 1 in the closed box with a lossless mirror (up to float sums:
 // 1e-4); with k_r = 0.5 the row loses half of what the plain hemicube sends to the mirror,
 // 1 - 0.5 F_i,mirror (a plane mirror in a convex box is met at most once per path).

@@ -10,7 +10,9 @@ LUZ_NAMESPACE_BEGIN
 
 const uint kSelectWorkgroupSize = 256u;
 const uint kDistributeWorkgroupSize = 64u;
-const float kRowFixedScale = 4.656612873077393e-10f;  // 2^-31: a row entry's unit
+// 2^-31: a row entry's unit (rows that can sum to 2 or more take a coarser one: HemicubeGpu::rowUnit,
+// passed in FactorPush and FactorBatchPush).
+const float kRowFixedScale = 4.656612873077393e-10f;
 // Receivers larger than this times the shooter's area take the closed form from the shooter's
 // centre, by reciprocity (radiosity/solve/shooting.cpp, kReceiverCentredAreaRatio).
 const float kReceiverCentredAreaRatio = 16.0f;
@@ -150,6 +152,8 @@ struct FactorPush {
     uint shooters;
     uint rowStride;  // 0: the row holds the shooter's; else every shooter's, rowStride apart
     uint flags;
+    float rowUnit;   // the rows' fixed-point unit (kRowFixedScale, or HemicubeGpu::rowUnit's)
+    uint pad0, pad1, pad2;
 };
 
 // Batched shooting, where every shooter's row is in the device cache (HemicubeGpu::
@@ -165,6 +169,10 @@ struct FactorBatchPush {
     uint shooters;
     uint firstShooter;  // this dispatch's workgroup 0 (dispatches are split into bounded submissions)
     uint flags;         // kFactorElements, kFactorThroughSpecular, kFactorThroughChannels, kFactorShotRow
+    float rowUnit;      // the rows' fixed-point unit (kRowFixedScale, or HemicubeGpu::rowUnit's)
+    // The specular part's cap (shooting.h, addSpecularShot): 1, or SpecularPaths::rowBound.
+    float specularCap;
+    uint pad0, pad1;
 };
 
 // progressive_shoot.comp: one workgroup; its invocations own receivers j = lane (mod size).
@@ -194,13 +202,13 @@ struct ShootLoopPush {
 LUZ_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(luz::shared::FactorPush) == 16);
+static_assert(sizeof(luz::shared::FactorPush) == 32);
 static_assert(sizeof(luz::shared::PatchGpu) == 48);
 static_assert(sizeof(luz::shared::PolygonGpu) == 64);
 static_assert(sizeof(luz::shared::ShotState) == 32);
 static_assert(sizeof(luz::shared::ShootPush) == 16);
 static_assert(sizeof(luz::shared::ElementShootPush) == 16);
-static_assert(sizeof(luz::shared::FactorBatchPush) == 16);
+static_assert(sizeof(luz::shared::FactorBatchPush) == 32);
 static_assert(sizeof(luz::shared::ShootLoopPush) == 32);
 #endif
 

@@ -93,4 +93,26 @@ inline void makeHalfMirrors(MirrorBox& box) {
     box.scene.materials[1] = mapMaterial(half);
 }
 
+// Two 1 m square plates `gap` apart facing each other (z = 0 facing +z, z = gap facing -z), each
+// k x k patches, smooth and partly metallic (base colour 1: k_r = metallic, rho = 1 - metallic),
+// emitting E = 1, open at the sides: surfaces both mirror and diffuse that pass light back and
+// forth (polished sheet metal), whose extended rows sum above 1.
+inline MirrorBox facingPlates(uint32_t k, float gap, float metallic) {
+    MirrorBox plates = mirrorBox(1, 0.5f, 1.0f, 1.0f);
+    MeshBuilder b;
+    b.grid(glm::vec3(0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), k);
+    b.grid(glm::vec3(0, 0, gap), glm::vec3(0, 1, 0), glm::vec3(1, 0, 0), k);
+    plates.mesh = b.mesh;
+    plates.k = k;
+    for (auto& p : plates.mesh.patches) p.material = 1;
+    GltfMaterialFactors polished;
+    polished.name = "polished";
+    polished.baseColorFactor = glm::vec4(1.0f);
+    polished.metallicFactor = metallic;
+    polished.roughnessFactor = 0.0f;
+    polished.emissiveFactor = glm::vec3(float(1.0 / std::numbers::pi));  // E = pi L_e = 1
+    plates.scene.materials[1] = mapMaterial(polished);
+    return plates;
+}
+
 }  // namespace luz::test

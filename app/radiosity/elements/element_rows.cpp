@@ -91,7 +91,7 @@ void elementShotRow(const PatchMesh& patches, uint32_t p, const ElementMesh& e, 
         for (size_t j = 0; j < through.size(); ++j) row[j] -= through[j];
         shootingFactors(patches, p, e.mesh, skipFirst, skipCount, row, coverage, out.first(n), segmentClear);
     }
-    addSpecularShots(patch.area, e.mesh, through, throughChannels, out);
+    addSpecularShots(patch.area, e.mesh, through, throughChannels, out, paths ? paths->rowBound() : 1.0);
 }
 
 std::unique_ptr<ElementRowSource> cpuElementRows(const PatchMesh& patches, const HemicubeSettings& settings,

@@ -172,8 +172,9 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     std::optional<ShooterFactorsGpu> whole;
     if (extended && inPlace)
         whole = makeShooterFactors(context, shooterBuffer, np, receiverBuffer, ne, polygonBuffer, *hemicube.cachedRows(),
-                                   *hemicube.cachedCoverage(), firstBuffer, true, &m.gpuMs, hemicube.cachedThrough(),
-                                   hemicube.cachedChannelThrough());
+                                   *hemicube.cachedCoverage(), firstBuffer, true, rows.rowUnit, rows.specularCap,
+                                   &m.gpuMs,
+                                   hemicube.cachedThrough(), hemicube.cachedChannelThrough());
     auto shotFactorBuffer = vk::deviceBuffer(context, VkDeviceSize(extended && !inPlace ? channels : 1) * ne * 4);
     auto shotLandingBuffer = vk::deviceBuffer(context, VkDeviceSize(np) * 4);
     const vk::Buffer& factorBinding = whole ? whole->factors : extended ? shotFactorBuffer : factorBuffer;
@@ -197,7 +198,7 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
     const VkDescriptorSet factorSet = m.factor.makeSet({&shooterBuffer, &receiverBuffer, &polygonBuffer, &stateBuffer,
                                                         &rowBinding, &coverageBinding, &firstBuffer, &factorBuffer,
                                                         &partialBuffer});
-    const sh::FactorPush factorPush{ne, np, inPlace ? ne : 0u, sh::kFactorElements};
+    const sh::FactorPush factorPush{ne, np, inPlace ? ne : 0u, sh::kFactorElements, rows.rowUnit, 0, 0, 0};
     // A shot's own extended factors (no cache): progressive_factors.comp on the row it drew.
     const vk::Buffer* shotThrough = hemicube.shotThrough();
     const vk::Buffer* shotChannels = hemicube.shotChannelThrough();
@@ -208,7 +209,8 @@ void ElementShooterGpu::shoot(const ElementMesh& e, const RadiosityProblem& elem
                                      shotThrough ? shotThrough : &rowBuffer, shotChannels ? shotChannels : &rowBuffer})
             : VK_NULL_HANDLE;
     const uint32_t specularFlags = sh::kFactorThroughSpecular | (channels == 3 ? sh::kFactorThroughChannels : 0u);
-    const sh::FactorBatchPush shotFactorPush{ne, np, 0, sh::kFactorElements | sh::kFactorShotRow | specularFlags};
+    const sh::FactorBatchPush shotFactorPush{
+        ne, np, 0, sh::kFactorElements | sh::kFactorShotRow | specularFlags, rows.rowUnit, rows.specularCap, 0, 0};
 
     double emitted = 0.0;
     for (uint32_t p = 0; p < np; ++p)

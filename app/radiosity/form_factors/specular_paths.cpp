@@ -64,6 +64,7 @@ SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, Specular
         throw Error(strf("extended form factors: --max-depth %u is above %u", options.maxDepth, kMaxSpecularDepth));
     if (!(options.minWeight >= 0.0f && options.minWeight <= 1.0f))
         throw Error(strf("extended form factors: --min-weight %g must be in [0, 1]", double(options.minWeight)));
+    rowBound_ = extendedRowBound(scene, options);
     specular_.assign(mesh.size(), 0);
     ownCells_.assign(mesh.size(), 1);
     transmits_.assign(mesh.size(), 0);

@@ -76,6 +76,8 @@ public:
     bool specular(uint32_t p) const { return specular_[p] != 0; }
     // Patch p also has radiosity of its own (a diffuse part or emission): its cells count for it too.
     bool keepsOwnCells(uint32_t p) const { return ownCells_[p] != 0; }
+    // extendedRowBound of these paths' scene and options: the most a row (or an entry) can sum to.
+    double rowBound() const { return rowBound_; }
     // Patch p transmits (smooth glass): light passes its back face too.
     bool transmits(uint32_t p) const { return transmits_[p] != 0; }
     // Triangle t (of mesh.triangleIndices()) is specular and not a flat mirror: glass, or a mirror
@@ -133,6 +135,7 @@ private:
     float offsetScale_ = 1.0f;
     bool any_ = false;
     bool chromatic_ = false;
+    double rowBound_ = 1.0;
 };
 
 // SpecularPaths for a scene and mesh when the scene has a specular material and maxDepth > 0;

@@ -136,7 +136,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     VkDescriptorSet selectSet = select.makeSet(bindings), distributeSet = distribute.makeSet(bindings);
     const VkDescriptorSet factorSet = factor.makeSet({&patchBuffer, &patchBuffer, &polygonBuffer, &state, &rowBuffer,
                                                       &coverageBuffer, &noFirst, &factorBuffer, &partialBuffer});
-    const shared::FactorPush factorPush{n, n, 0, rows.receiverFactors ? shared::kFactorRowIsReceiverFactor : 0u};
+    const shared::FactorPush factorPush{
+        n, n, 0, rows.receiverFactors ? shared::kFactorRowIsReceiverFactor : 0u, rows.rowUnit, 0, 0, 0};
     double emitted = 0.0;
     for (uint32_t i = 0; i < n; ++i) emitted += (problem.emission[i].x + problem.emission[i].y + problem.emission[i].z) * problem.area[i];
     const uint64_t limit = std::min<uint64_t>(
@@ -172,7 +173,8 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     const shared::FactorBatchPush shotFactorPush{
         n, n, 0,
         shared::kFactorShotRow | shared::kFactorThroughSpecular |
-            (rows.channels == 3 ? shared::kFactorThroughChannels : 0u)};
+            (rows.channels == 3 ? shared::kFactorThroughChannels : 0u),
+        rows.rowUnit, rows.specularCap, 0, 0};
     if (rows.specularParts && !cachedParts) {
         shotFactors.emplace(context, spirv_progressive_factors_comp, shared::kFactorBatchBindings,
                             sizeof(shared::FactorBatchPush), 1);
@@ -189,7 +191,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     if (batched) {
         const auto t0 = std::chrono::steady_clock::now();
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
-                                            *cachedCoverage, noFirst, false, &factorMs,
+                                            *cachedCoverage, noFirst, false, rows.rowUnit, rows.specularCap, &factorMs,
                                             rows.specularParts ? cachedThrough : nullptr,
                                             rows.channels == 3 ? cachedChannels : nullptr);
         gpuMs += factorMs;

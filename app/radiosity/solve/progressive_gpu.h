@@ -42,6 +42,10 @@ struct RowSource {
     // planes of shooters x items), and the shots take a factor per channel.
     uint32_t channels = 1;
     std::function<const vk::Buffer*()> allChannelThrough;
+    // The rows' fixed-point unit (HemicubeGpu::rowUnit: coarser where extended rows can pass 2).
+    float rowUnit = shared::kRowFixedScale;
+    // The specular part's cap (shooting.h, addSpecularShot; SpecularPaths::rowBound).
+    float specularCap = 1.0f;
 };
 
 struct ProgressiveGpuOptions {

@@ -55,7 +55,8 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
     // through mirrors and glass, reciprocity, per channel where they tint.
     for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
     shootingFactors(mesh, patch, hemicubeRow, coverage, out.first(n), segmentClear);
-    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out);
+    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out,
+                     hemicube.specularPaths() ? hemicube.specularPaths()->rowBound() : 1.0);
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,

@@ -15,6 +15,7 @@
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
+#include "shared/hemicube_gpu.h"
 #include "shared/hemicube_specular_gpu.h"
 
 namespace luz {
@@ -180,7 +181,9 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     const uint32_t channels = hemicube.channels();
     const uint64_t bytes = checkMatrixBudget(scene, settings, n, channels);
     t0 = std::chrono::steady_clock::now();
-    if (settings.solver == Solver::jacobi && channels == 1) {
+    // (jacobi.comp reads the matrix in place in units of 2^-31: rows that take a coarser unit, where
+    // extended rows can pass 2, come to the host as floats like the three-channel ones.)
+    if (settings.solver == Solver::jacobi && channels == 1 && hemicube.fixedBits() == shared::kHemicubeFixedBits) {
         // The matrix stays where the hemicubes made it: only its row sums come to the host (the
         // sky's view, the stop test's bound), and the sweeps read it in place.
         std::vector<double> sums;
@@ -202,7 +205,8 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         return out;
     }
     // Tinting mirrors or glass: three channels of rows (FormFactorMatrix::channels), made on the
-    // host from the device's rows and swept on the device (or solved on the CPU: Gauss-Seidel, direct).
+    // host from the device's rows and swept on the device (or solved on the CPU: Gauss-Seidel, direct);
+    // so too one channel in a coarser fixed point, and the matrix of Gauss-Seidel and direct.
     FormFactorMatrix F;
     F.n = n;
     F.channels = channels;

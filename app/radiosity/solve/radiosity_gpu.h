@@ -27,7 +27,7 @@ uint64_t shooterCacheBytes(const RadiositySettings& settings);
 // Whether solveRadiosityGpu solves this scene: every scene without mirrors
 // and glass (or with --max-depth 0: they absorb). With them the rows are extended form factors
 // (specular_paths.h), which the device makes at every --max-depth where the hemicube
-// rasterizer is compute and the rows stay below its fixed point's 2 (deviceSpecularSupports) (hemicube_specular_gpu.h), for every solver over patches and over
+// rasterizer is compute (deviceSpecularSupports) (hemicube_specular_gpu.h), for every solver over patches and over
 // patches and elements, in three channels where mirrors or glass tint; progressive refinement's
 // shots make their whole factors once for every shooter where the rows fit the device cache, else
 // each from the row it draws. Else false, with why (for the log), and the scene's radiosity

@@ -253,22 +253,22 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
 }
 
 void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
-                     std::span<float> out) {
+                     std::span<float> out, double cap) {
     const double area = double(shooterArea);
     if (!(area > 0.0)) return;
     for (size_t j = 0; j < out.size() && j < throughSpecular.size(); ++j) {
         if (!(throughSpecular[j] > 0.0f)) continue;
         const double a = double(receivers.patches[j].area);
         if (!(a > 0.0)) continue;
-        out[j] = float(std::min({double(out[j]) + double(throughSpecular[j]) * area / a, 1.0, area / a}));
+        out[j] = float(std::min({double(out[j]) + double(throughSpecular[j]) * area / a, cap, cap * area / a}));
     }
 }
 
 void addSpecularShots(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
-                      std::span<const float> throughChannels, std::span<float> out) {
+                      std::span<const float> throughChannels, std::span<float> out, double cap) {
     const size_t n = receivers.size();
     if (throughChannels.empty()) {
-        if (!throughSpecular.empty()) addSpecularShot(shooterArea, receivers, throughSpecular, out);
+        if (!throughSpecular.empty()) addSpecularShot(shooterArea, receivers, throughSpecular, out, cap);
         return;
     }
     if (throughChannels.size() != 3 * n || out.size() != 3 * n)
@@ -276,7 +276,7 @@ void addSpecularShots(float shooterArea, const PatchMesh& receivers, std::span<c
                          out.size(), n));
     for (size_t c = 1; c < 3; ++c) std::copy_n(out.begin(), n, out.begin() + ptrdiff_t(c * n));
     for (size_t c = 0; c < 3; ++c)
-        addSpecularShot(shooterArea, receivers, throughChannels.subspan(c * n, n), out.subspan(c * n, n));
+        addSpecularShot(shooterArea, receivers, throughChannels.subspan(c * n, n), out.subspan(c * n, n), cap);
 }
 
 }  // namespace luz

@@ -89,13 +89,16 @@ double conserveShot(float shooterArea, const PatchMesh& receivers, uint32_t skip
 // Extended form factors in a shot (radiosity/form_factors/specular_paths.h): throughSpecular[j] = F_ij^s, the
 // part of the shooter's hemicube row that reached j through mirrors and glass, given to the
 // receivers by reciprocity, out[j] += F_ij^s A_i / A_j (ideal specular paths are reciprocal,
-// Sillion & Puech 1989), each F_ji still at most min(1, A_i / A_j). The closed forms shootingFactors
+// Sillion & Puech 1989), each F_ji still at most cap min(1, A_i / A_j). cap: 1, or the row bound
+// where surfaces both mirror and diffuse visit a receiver again and again (two facing half-metal
+// plates: entries of 3, extendedRowBound, SpecularPaths::rowBound); a cap of 1 there cut the
+// plates' progressive B to 0.15 of Jacobi's. The closed forms shootingFactors
 // uses have no say on a reflected path, and the reciprocal form adds exactly A_i sum_j F_ij^s to
 // sum_j A_j F_ji: with the direct part scaled to the direct cells' view (conserveShot), a shot
 // delivers at most what the whole hemicube sees. The shooter may reach itself (a patch facing a
 // mirror sees its own image): out[shooter] gets F_ii^s too, and the shot gives it back.
 void addSpecularShot(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
-                     std::span<float> out);
+                     std::span<float> out, double cap = 1.0);
 
 // Receiver j's factor, per channel, in a row of `channels` channels (1: one factor for all three;
 // 3: channel c's at [c n + j], where mirrors or glass tint, HemicubeCpu::channels()).
@@ -108,6 +111,6 @@ inline glm::dvec3 receiverFactor(const float* row, size_t n, uint32_t channels, 
 // throughSpecularChannels) out is 3 n, and each channel gets the direct part plus its own
 // reciprocal part; else out is n and gets throughSpecular (n, or empty: nothing).
 void addSpecularShots(float shooterArea, const PatchMesh& receivers, std::span<const float> throughSpecular,
-                      std::span<const float> throughChannels, std::span<float> out);
+                      std::span<const float> throughChannels, std::span<float> out, double cap = 1.0);
 
 }  // namespace luz

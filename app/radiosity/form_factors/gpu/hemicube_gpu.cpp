@@ -13,6 +13,7 @@
 #include "core/strings.h"
 #include "radiosity/form_factors/gpu/hemicube_specular_gpu.h"
 #include "radiosity/form_factors/gpu/hemicube_visibility.h"
+#include "radiosity/form_factors/specular_paths.h"
 #include "shared/hemicube.h"
 #include "shared/hemicube_gpu.h"
 #include "spirv/hemicube_compact_comp.h"
@@ -45,17 +46,17 @@ constexpr uint64_t kMaxVerticesPerSubmission = uint64_t(1) << 23;  // vertex inv
 constexpr uint64_t kMaxSetupBytes = uint64_t(64) << 20;              // per-batch setup buffer
 constexpr VkShaderStageFlags kRasterStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
 
-// The CPU's normalised delta form factors (all faces, its cell order) as fixed point with
-// kHemicubeFixedBits fraction bits, rounded so that they add up to exactly 2^kHemicubeFixedBits
-// (largest remainders get the leftover units): a plain row can never overflow 32 bits (an
-// extended one, with mirrors and glass, below a row sum of 2: docs/extended_form_factors.md).
-std::vector<uint32_t> fixedDeltaFormFactors(const HemicubeCpu& cpu) {
+// The CPU's normalised delta form factors (all faces, its cell order) as fixed point with `bits`
+// fraction bits, rounded so that they add up to exactly 2^bits (largest remainders get the
+// leftover units): a plain row can never overflow 32 bits at 31 bits, nor an extended one whose
+// rows stay below 2^(32 - bits) (rowFixedBits).
+std::vector<uint32_t> fixedDeltaFormFactors(const HemicubeCpu& cpu, uint32_t bits) {
     std::vector<double> scaled;
     for (uint32_t face = 0; face < sh::kHemicubeFaces; ++face) {
         const auto d = cpu.deltaFormFactors(face);
         scaled.insert(scaled.end(), d.begin(), d.end());
     }
-    const double one = std::ldexp(1.0, int(sh::kHemicubeFixedBits));
+    const double one = std::ldexp(1.0, int(bits));
     std::vector<uint32_t> fixed(scaled.size());
     std::vector<double> remainder(scaled.size());
     int64_t total = 0;
@@ -132,6 +133,13 @@ vk::DescriptorSetLayout makeSetLayout(VkDevice device, const VkDescriptorSetLayo
 }
 
 }  // namespace
+
+uint32_t rowFixedBits(double bound) {
+    uint32_t bits = sh::kHemicubeFixedBits;
+    // A row of sum s holds s 2^bits units: below 2^32 with room for the delta form factors' rounding.
+    while (bits > 16 && std::ldexp(std::max(bound, 1.0), int(bits)) >= 0.9995 * 4294967296.0) --bits;
+    return bits;
+}
 
 HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSettings settings,
                          std::shared_ptr<const SpecularPaths> specular)
@@ -213,7 +221,10 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     indices_ = vk::Buffer::hostVisible(context, std::max<VkDeviceSize>(64, indices.size() * sizeof(uint32_t)),
                                        VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     indices_.upload(std::span<const uint32_t>(indices));
-    const std::vector<uint32_t> delta = fixedDeltaFormFactors(cpu);
+    // Extended rows can sum above 1 (surfaces both mirror and diffuse): fewer fraction bits where
+    // their bound needs the room, so no entry or sum wraps (rowFixedBits).
+    if (specular_) fixedBits_ = rowFixedBits(extendedRowBound(specular_->scene(), specular_->options()));
+    const std::vector<uint32_t> delta = fixedDeltaFormFactors(cpu, fixedBits_);
     delta_ = vk::Buffer::hostVisible(context, delta.size() * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     delta_.upload(std::span<const uint32_t>(delta));
     // The batch's rows, then each hemicube's back-face view (shared/hemicube_gpu.h, kHemicubeBackFace).
@@ -568,7 +579,7 @@ void HemicubeGpu::formFactorRows(uint32_t firstPatch, uint32_t count, std::span<
 void HemicubeGpu::formFactorBatches(uint32_t firstPatch, uint32_t count, const vk::Buffer* matrix, float* rows,
                                     float* channelMatrix) {
     const size_t patches = mesh_.size();
-    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    const double unit = rowUnit();
     auto lastReport = std::chrono::steady_clock::now();
     for (uint32_t done = 0; done < count;) {
         if (std::chrono::steady_clock::now() - lastReport > std::chrono::seconds(2)) {
@@ -656,7 +667,7 @@ void HemicubeGpu::formFactorRows(std::span<const HemicubeView> views, std::span<
         throw Error("hemicube visibility on " + context_.report().name + " needs fragmentStoresAndAtomics; use --device cpu");
     if (!coverageReadback_.handle())
         coverageReadback_ = vk::Buffer::hostVisible(context_, coverage_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    const double unit = rowUnit();
     for (size_t done = 0; done < views.size();) {
         const uint32_t count = uint32_t(std::min<size_t>(batch_, views.size() - done));
         writeFrames(views.subspan(done, count));
@@ -723,7 +734,7 @@ vk::Buffer HemicubeGpu::formFactorMatrixOnDevice(std::vector<double>* rowSums) {
         std::vector<uint32_t> fixed(n);
         if (n) vk::readBack(context_, sums, fixed.data(), fixed.size() * sizeof(uint32_t));
         rowSums->resize(n);
-        for (uint32_t i = 0; i < n; ++i) (*rowSums)[i] = double(fixed[i]) * double(sh::kRowFixedScale);
+        for (uint32_t i = 0; i < n; ++i) (*rowSums)[i] = double(fixed[i]) * rowUnit();
     }
     return matrix;
 }
@@ -740,7 +751,7 @@ void HemicubeGpu::addStageTimes() {
 }
 
 void HemicubeGpu::readTail(uint32_t h, uint32_t count, uint32_t patch) {
-    const double unit = std::ldexp(1.0, -int(sh::kHemicubeFixedBits));
+    const double unit = rowUnit();
     const uint32_t* tail = static_cast<const uint32_t*>(backReadback_.mapped());
     backView_[patch] = double(tail[h]) * unit;
     if (specularView_.empty()) return;

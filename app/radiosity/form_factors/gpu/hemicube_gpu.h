@@ -25,6 +25,7 @@
 // which assumes convex patches.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -49,6 +50,11 @@ class HemicubeVisibility;
 
 // The shooter mode's default row cache on the device (shooterRowSource).
 constexpr uint64_t kShooterCacheBytes = uint64_t(512) << 20;
+
+// Fraction bits of the rows' 32-bit fixed point for rows that sum to at most `bound`
+// (extendedRowBound, specular_paths.h): 31 (units of 2^-31) up to a sum of 2, one bit fewer for
+// each doubling above, so no entry or sum wraps; at least 16.
+uint32_t rowFixedBits(double bound);
 
 class HemicubeGpu {
 public:
@@ -76,8 +82,12 @@ public:
     std::vector<float> formFactorMatrix(uint32_t channels);
     // 3 where the specular pass's paths tint (SpecularPaths::chromatic): rows differ per channel.
     uint32_t channels() const { return channels_; }
+    // The rows' fixed-point unit on the device: 2^-31, or 2^-rowFixedBits where extended rows can
+    // sum to 2 or more. Device solvers read the rows with it (RowSource::rowUnit).
+    uint32_t fixedBits() const { return fixedBits_; }
+    double rowUnit() const { return std::ldexp(1.0, -int(fixedBits_)); }
     // The same left on the device for a solver that reads it in place (jacobi_gpu.h): row-major,
-    // fixed point (uint per entry, 2^-31 units, entry k is float(entry) * 2^-31 as
+    // fixed point (uint per entry, rowUnit() units, entry k is float(entry) * rowUnit() as
     // formFactorMatrix gives it), with each row's sum (exact, read back: N values) in rowSums if
     // given. The same batched submissions, no copy of the matrix to or from the host.
     vk::Buffer formFactorMatrixOnDevice(std::vector<double>* rowSums = nullptr);
@@ -195,6 +205,7 @@ private:
     HemicubeSettings settings_;
     std::shared_ptr<const SpecularPaths> specular_;
     float eyeOffset_ = 0.0f;
+    uint32_t fixedBits_ = 31;  // rowFixedBits of the paths' bound (shared::kHemicubeFixedBits without them)
     float nearPlane_ = 0.0f;
     float depthScale_ = 0.0f;  // a power of two <= nearPlane_ / 2: inverse depth times it is in (0, 1)
     uint32_t batch_ = 1;

@@ -54,7 +54,7 @@ std::vector<double> HemicubeGpu::cachedRowSums() {
     for (size_t p = 0; p < shooterCount_; ++p) {
         uint64_t fixed = 0;  // exact: n entries of at most 2^31 each
         for (size_t j = 0; j < n; ++j) fixed += rows[p * n + j];
-        sums[p] = double(fixed) * double(sh::kRowFixedScale);
+        sums[p] = double(fixed) * rowUnit();
     }
     return sums;
 }
@@ -97,6 +97,8 @@ RowSource HemicubeGpu::makeShooterSource(uint32_t shooters, uint64_t cacheBytes)
     source.allChannelThrough = [this] { return cachedChannelThrough(); };
     source.shotThrough = [this] { return shotThrough(); };
     source.shotChannelThrough = [this] { return shotChannelThrough(); };
+    source.rowUnit = float(rowUnit());
+    source.specularCap = specular_ ? float(specular_->rowBound()) : 1.0f;
     return source;
 }
 

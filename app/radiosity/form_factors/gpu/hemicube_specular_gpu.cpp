@@ -30,11 +30,8 @@ bool deviceSpecularSupports(const Scene& scene, const SpecularPathOptions& optio
     static_assert(sh::kSpecularMaxDepth >= kMaxSpecularDepth, "the device follows every depth the paths take");
     if (options.maxDepth > sh::kSpecularMaxDepth) reason = "--max-depth is above the device's limit";
     else if (options.blockCells > sh::kSpecularMaxBlock) reason = "its cell blocks are above 8 cells a side";
-    else if (const double bound = extendedRowBound(scene, options); bound >= kDeviceRowBound)
-        reason = strf("a surface that is both a mirror (or glass) and diffuse or emitting can make rows sum to %.2f "
-                      "(light passed between such surfaces again and again), beyond the device's fixed point (below "
-                      "2)",
-                      bound);
+    // Rows that can sum past 2 take fewer fraction bits (HemicubeGpu, rowFixedBits): the bound is
+    // at most --max-depth + 2 = 66, far within the 16 bits of room.
     if (!reason.empty() && why) *why = reason;
     return reason.empty();
 }

@@ -29,10 +29,6 @@ class Context;
 class GpuTimer;
 }  // namespace vk
 
-// The rows' 32-bit fixed point (2^-31 units, shared/hemicube_gpu.h) holds entries and sums below
-// 2: the device takes scenes whose extendedRowBound (specular_paths.h) stays below this.
-constexpr double kDeviceRowBound = 1.999;
-
 // Whether the specular pass can make these paths' rows: true, or false with why (for the log).
 // The scene's form also answers before a mesh exists (radiosityOnDevice).
 bool deviceSpecularSupports(const SpecularPaths& paths, std::string* why = nullptr);

@@ -14,7 +14,8 @@ namespace luz {
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
-                                     bool elements, double* gpuMs, const vk::Buffer* through,
+                                     bool elements, float rowUnit, float specularCap, double* gpuMs,
+                                     const vk::Buffer* through,
                                      const vk::Buffer* channelThrough) {
     const uint64_t planes = through && channelThrough ? 3 : 1;
     ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, 4 * planes * shooterCount * receiverCount)),
@@ -37,7 +38,7 @@ ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& sho
         context.submitAndWait("receiver factors of the shooters", [&](VkCommandBuffer cmd) {
             timer.reset(cmd);
             const uint32_t scope = timer.begin(cmd, "shooter factors");
-            const shared::FactorBatchPush push{receiverCount, shooterCount, done, flags};
+            const shared::FactorBatchPush push{receiverCount, shooterCount, done, flags, rowUnit, specularCap, 0, 0};
             kernel.dispatch(cmd, set, &push, count);
             timer.end(cmd, scope);
             vk::computeBarrier(cmd);

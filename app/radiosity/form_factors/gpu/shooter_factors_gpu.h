@@ -29,7 +29,8 @@ inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers, uint64
 
 // shooters, receivers: shared::PatchGpu; polygons: both's shared::PolygonGpu; rows, coverage: the
 // device cache (fixed point, shooters x receivers); first: uint[shooters + 1], the shooters' own
-// elements (elements: true), else any buffer (each shooter skips itself). through (may be null):
+// elements (elements: true), else any buffer (each shooter skips itself). rowUnit: the rows'
+// fixed-point unit (RowSource::rowUnit); specularCap: RowSource::specularCap. through (may be null):
 // each cached row's specular part (HemicubeGpu::cachedThrough), given by reciprocity;
 // channelThrough (may be null, with through): each channel's (three planes), and the factors are
 // then three planes of shooters x receivers, R, G, B. Bounded submissions; adds their device time
@@ -37,7 +38,8 @@ inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers, uint64
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
-                                     bool elements, double* gpuMs = nullptr, const vk::Buffer* through = nullptr,
+                                     bool elements, float rowUnit, float specularCap, double* gpuMs = nullptr,
+                                     const vk::Buffer* through = nullptr,
                                      const vk::Buffer* channelThrough = nullptr);
 
 }  // namespace luz
