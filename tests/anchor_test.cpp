@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -268,6 +269,21 @@ TEST(Anchor, PointLightSeenOnlyInAMirrorAgainstThePathTracer) {
     EXPECT_LT(a.meanNoise, 0.01);  // the reference's mean is good to well under the bound
 }
 
+// A shipped scene with its material "mirror" changed by `edit` (its pbrMetallicRoughness), written
+// as NAME.gltf in a scratch directory; empty where the scene has no such material.
+std::filesystem::path withMirror(const std::string& scene, const std::string& name,
+                                 const std::function<void(nlohmann::json&)>& edit) {
+    std::ifstream in(test::scenePath(scene + ".gltf"));
+    nlohmann::json gltf = nlohmann::json::parse(in);
+    bool found = false;
+    for (auto& m : gltf["materials"])
+        if (m["name"] == "mirror") edit(m["pbrMetallicRoughness"]), found = true;
+    if (!found) return {};
+    const auto path = test::scratchDir("Anchor_" + name + "_scene") / (name + ".gltf");
+    test::writeFile(path, gltf.dump());
+    return path;
+}
+
 // The mirror Cornell box (scenes/mirror_cornell.gltf) with its back wall half mirror, half diffuse
 // (metallic 0.5, base colour 0.95: k_r 0.475, rho 0.475): a surface that keeps its cells and passes
 // light on (docs/extended_form_factors.md, "Surfaces both mirror and diffuse"). Reference 1 024
@@ -275,14 +291,9 @@ TEST(Anchor, PointLightSeenOnlyInAMirrorAgainstThePathTracer) {
 // twice (as before 2026-12-25) 1.322, 1.405, 1.415. Bound 3 % a channel, the goal for the
 // mirror scenes.
 TEST(Anchor, HalfMirrorCornellBoxAgainstThePathTracer) {
-    std::ifstream in(test::scenePath("mirror_cornell.gltf"));
-    nlohmann::json gltf = nlohmann::json::parse(in);
-    bool found = false;
-    for (auto& m : gltf["materials"])
-        if (m["name"] == "mirror") m["pbrMetallicRoughness"]["metallicFactor"] = 0.5, found = true;
-    ASSERT_TRUE(found);
-    const auto path = test::scratchDir("Anchor_half_mirror_cornell_scene") / "half_mirror_cornell.gltf";
-    test::writeFile(path, gltf.dump());
+    const auto path = withMirror("mirror_cornell", "half_mirror_cornell",
+                                 [](nlohmann::json& pbr) { pbr["metallicFactor"] = 0.5; });
+    ASSERT_FALSE(path.empty());
     const Anchor a = renderAgainstReference("half_mirror_cornell", 48, 1024, path);
     ASSERT_GT(a.error.pixels, 1000u);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.channelRatio[c], 1.0, 0.03) << "channel " << c;
@@ -296,14 +307,10 @@ TEST(Anchor, HalfMirrorCornellBoxAgainstThePathTracer) {
 // before 2026-12-25) R 0.7536, G 1.0419, B 1.7978. Bound 3 % a channel, the goal for the
 // mirror scenes.
 TEST(Anchor, GoldMirrorLitRoomPerChannelAgainstThePathTracer) {
-    std::ifstream in(test::scenePath("mirror_lit_room.gltf"));
-    nlohmann::json gltf = nlohmann::json::parse(in);
-    bool found = false;
-    for (auto& m : gltf["materials"])
-        if (m["name"] == "mirror") m["pbrMetallicRoughness"]["baseColorFactor"] = {0.95, 0.64, 0.27, 1.0}, found = true;
-    ASSERT_TRUE(found);
-    const auto path = test::scratchDir("Anchor_gold_mirror_lit_room_scene") / "gold_mirror_lit_room.gltf";
-    test::writeFile(path, gltf.dump());
+    const auto path = withMirror("mirror_lit_room", "gold_mirror_lit_room", [](nlohmann::json& pbr) {
+        pbr["baseColorFactor"] = {0.95, 0.64, 0.27, 1.0};
+    });
+    ASSERT_FALSE(path.empty());
     const Anchor a = renderAgainstReference("gold_mirror_lit_room", 48, 1024, path);
     ASSERT_GT(a.error.pixels, 1000u);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.channelRatio[c], 1.0, 0.03) << "channel " << c;

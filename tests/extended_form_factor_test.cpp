@@ -39,13 +39,18 @@ double rowSum(const std::vector<float>& row) {
 // read 1.64 to 1.83.
 class MirrorFurnace : public ::testing::TestWithParam<Solver> {};
 
-TEST_P(MirrorFurnace, EveryDiffuseWallReadsEOverOneMinusRho) {
-    const test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f);
+// A furnace box solved at hemicube 64 to a tolerance of 1e-5.
+RadiositySolution solveFurnace(const test::MirrorBox& box, Solver solver) {
     RadiositySettings settings;
-    settings.solver = GetParam();
+    settings.solver = solver;
     settings.hemicube = 64;
     settings.solve.tolerance = 1e-5;
-    const RadiositySolution s = solveRadiosityCpu(box.scene, box.mesh, settings);
+    return solveRadiosityCpu(box.scene, box.mesh, settings);
+}
+
+TEST_P(MirrorFurnace, EveryDiffuseWallReadsEOverOneMinusRho) {
+    const test::MirrorBox box = test::mirrorBox(6, 0.5f, 1.0f, 1.0f);
+    const RadiositySolution s = solveFurnace(box, GetParam());
     ASSERT_TRUE(s.result.converged) << s.result.message;
     double lo = 1e9, hi = 0.0;
     for (uint32_t i = 0; i < box.mesh.size(); ++i) {
@@ -60,10 +65,13 @@ TEST_P(MirrorFurnace, EveryDiffuseWallReadsEOverOneMinusRho) {
     EXPECT_NEAR(hi, 2.0, 0.02);
 }
 
-INSTANTIATE_TEST_SUITE_P(Solvers, MirrorFurnace,
-                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
-                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
-                                                                                                      : solverName(info.param)); });
+// Every solver, named for gtest (no dash).
+const auto kEverySolver = ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive);
+std::string solverParamName(const ::testing::TestParamInfo<Solver>& info) {
+    return info.param == Solver::gaussSeidel ? "gauss_seidel" : solverName(info.param);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, MirrorFurnace, kEverySolver, solverParamName);
 
 // A wall that is half mirror, half diffuse (metallic 0.5, base colour 0.5, roughness 0: k_r = 0.25,
 // rho = 0.25), in a closed box whose other walls reflect 0.5 diffusely, every wall emitting 1.
@@ -80,11 +88,7 @@ TEST_P(HalfMirrorFurnace, EveryWallReadsItsUniformFieldValue) {
     test::makeHalfMirrors(box);
     ASSERT_NEAR(box.scene.materials[1].metalReflectance.x, 0.25f, 1e-6f);
     ASSERT_NEAR(box.scene.materials[1].rho.x, 0.25f, 1e-6f);
-    RadiositySettings settings;
-    settings.solver = GetParam();
-    settings.hemicube = 64;
-    settings.solve.tolerance = 1e-5;
-    const RadiositySolution s = solveRadiosityCpu(box.scene, box.mesh, settings);
+    const RadiositySolution s = solveFurnace(box, GetParam());
     ASSERT_TRUE(s.result.converged) << s.result.message;
     double lo = 1e9, hi = 0.0, mirrorLo = 1e9, mirrorHi = 0.0;
     for (uint32_t i = 0; i < box.mesh.size(); ++i) {
@@ -100,10 +104,7 @@ TEST_P(HalfMirrorFurnace, EveryWallReadsItsUniformFieldValue) {
     EXPECT_NEAR(mirrorHi, 1.5, 0.015);
 }
 
-INSTANTIATE_TEST_SUITE_P(Solvers, HalfMirrorFurnace,
-                         ::testing::Values(Solver::jacobi, Solver::gaussSeidel, Solver::direct, Solver::progressive),
-                         [](const auto& info) { return std::string(info.param == Solver::gaussSeidel ? "gauss_seidel"
-                                                                                                      : solverName(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Solvers, HalfMirrorFurnace, kEverySolver, solverParamName);
 
 // Two polished metallic-0.85 plates 2 cm apart (test::facingPlates: k_r 0.85, rho 0.15, each
 // emitting 1): each patch sees the facing one, and in it itself and the facing one again and

@@ -107,6 +107,18 @@ TEST(Sky, BoxOnAPlaneShadowsThePlaneAndItsTopSeesTheSky) {
     }
 }
 
+// The vertical 2 x 2 m quad x = 0 facing +x, smooth, of this base colour and metallic factor: a
+// mirror beside the plates of the tests below.
+test::GltfMesh verticalMirror(float base, float metallic) {
+    test::GltfMesh m;
+    m.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};
+    m.indices = {0, 1, 2, 0, 2, 3};
+    m.baseColor = glm::vec3(base);
+    m.metallic = metallic;
+    m.roughness = 0.0f;
+    return m;
+}
+
 // The sky seen in a mirror, where F_i,sky comes from rays (elements, rows beyond the memory budget:
 // no hemicube rows to take it from). A horizontal plate beside a vertical mirror whose lower edge
 // lies in the plate's plane: the plate's mirror image is coplanar with it and unseen, so every ray
@@ -116,15 +128,7 @@ TEST(Sky, BoxOnAPlaneShadowsThePlaneAndItsTopSeesTheSky) {
 // The problem's first shot carries it (rho pi L F_sky).
 TEST(Sky, RaysFollowMirrorsToTheSky) {
     const glm::vec3 c{float(kRho)};
-    auto mirror = [](float kr) {
-        test::GltfMesh m;
-        m.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
-        m.indices = {0, 1, 2, 0, 2, 3};
-        m.baseColor = glm::vec3(kr);
-        m.metallic = 1.0f;
-        m.roughness = 0.0f;
-        return m;
-    };
+    auto mirror = [](float kr) { return verticalMirror(kr, 1.0f); };
     for (const float kr : {1.0f, 0.5f}) {
         const Scene scene = sceneFrom(kr == 1.0f ? "sky_mirror_rays_1" : "sky_mirror_rays_05",
                                       {test::quadY(0.2f, -0.4f, 1.0f, 0.4f, 0.0f, true, c), mirror(kr)}, {});
@@ -158,12 +162,7 @@ TEST(Sky, RaysFollowMirrorsToTheSky) {
 // rays'; before 2026-12-25 the rows dropped what the surface's reflection carried to the sky
 // (the plate's F_sky read f).
 TEST(Sky, RowsSeeTheSkyInASurfaceBothMirrorAndDiffuse) {
-    test::GltfMesh half;
-    half.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
-    half.indices = {0, 1, 2, 0, 2, 3};
-    half.baseColor = glm::vec3(1.0f);
-    half.metallic = 0.5f;
-    half.roughness = 0.0f;
+    const test::GltfMesh half = verticalMirror(1.0f, 0.5f);
     const Scene scene = sceneFrom("sky_half_mirror", {test::quadY(0.2f, -0.4f, 1.0f, 0.4f, 0.0f, true,
                                                                    glm::vec3(float(kRho))), half}, {});
     MeshingOptions m;
@@ -362,12 +361,7 @@ TEST(Sky, TheDeviceRowsCountTheBackOfAOneSidedWallAsASurface) {
 // tiles by the mirror read down to 0.5645.
 TEST(Sky, DirectPixelKeepsTheSkySeenInAMirror) {
     const auto dir = test::scratchDir("sky_mirror_pixel");
-    test::GltfMesh mirror;
-    mirror.positions = {{0, 0, 1}, {0, 0, -1}, {0, 2, -1}, {0, 2, 1}};  // x = 0, facing +x
-    mirror.indices = {0, 1, 2, 0, 2, 3};
-    mirror.baseColor = glm::vec3(1.0f);
-    mirror.metallic = 1.0f;
-    mirror.roughness = 0.0f;
+    const test::GltfMesh mirror = verticalMirror(1.0f, 1.0f);
     test::GltfCamera camera;
     camera.eye = {0.6f, 1.2f, 1.2f};
     camera.target = {0.6f, 0.0f, 0.0f};
