@@ -11,7 +11,7 @@
 // and glass (kFactorThroughSpecular), the closed forms and the scale take each row's direct part,
 // and its specular part is added by reciprocity after them, as radiosity/solve/radiosity_cpu.cpp's
 // extendedShootingRow does. kFactorShotRow: one row alone, the shot's (a hemicube drawn inside the
-// shot where the rows do not all fit the cache), for patches over elements through mirrors.
+// shot where the rows do not all fit the cache), for patches and for patches over elements.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 

@@ -155,8 +155,9 @@ bool sceneSpecularTints(const Scene& scene);
 // add up to at most what reached it), so plain and pure-specular rows stay within 1. A surface
 // that is a mirror and diffuse (or emits) keeps the cell and passes light on: two facing ones
 // deposit the same cell again and again (d (1 + k + k^2 + ...)): two smooth metallic-0.85 plates
-// 5 cm apart give entries of 2.4 and row sums of 5.9. Bound: sum over the levels the cuts keep
-// (--max-depth, --min-weight) of k^n, k the largest weight such a surface passes on.
+// 2 cm apart give entries of 3.0 and row sums of 5.8 (bound 6.6). Bound: sum over the levels the
+// cuts keep (--max-depth, --min-weight) of k^n, k the largest weight such a surface passes on.
+// The device's fixed point (HemicubeGpu, rowFixedBits) and the shots' cap (addSpecularShot) take it.
 double extendedRowBound(const Scene& scene, const SpecularPathOptions& options);
 
 }  // namespace luz
