@@ -115,5 +115,7 @@ void main() {
             after += gained / 3.0;
         }
     float delivered = workgroupSum(vec2(after, 0.0)).x;
-    if (lane == 0u) rowLanding[s] = area > 0.0 ? clamp(delivered / area, 0.0, 1.0) : 0.0;
+    // Capped at the rows' bound, as the CPU's (ambient.h, landingFraction): 1 but where surfaces
+    // both mirror and diffuse land the same light again.
+    if (lane == 0u) rowLanding[s] = area > 0.0 ? clamp(delivered / area, 0.0, pc.specularCap) : 0.0;
 }

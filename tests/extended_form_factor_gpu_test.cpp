@@ -23,6 +23,7 @@
 #include "scene/gltf_loader.h"
 #include "support/gltf_writer.h"
 #include "support/mirror_box.h"
+#include "support/polished_plates.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -500,6 +501,25 @@ TEST(ExtendedRowsGpu, RowsThatPassTwoTakeACoarserFixedPoint) {
             EXPECT_LT(worst, 1e-4) << metallic << ", " << solverName(solver);
         }
     }
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
+
+// The polished half-metal plates of extended_form_factor_test.cpp (B near 50 E, 22 times the plain
+// bound) at luz's defaults on the device, patches and elements: within their bound, and
+// progressive refinement, stopped at its shot limit with light unshot, within 1 % of the
+// converged answer through its ambient term (the device's landing fractions capped at the rows'
+// bound, progressive_factors.comp; at 1 they read 0.80 of it). Elements: each patch's mean.
+TEST(ExtendedRowsGpu, PolishedPlatesAtTheDefaultsStayWithinTheirBound) {
+    const test::MirrorBox plates = test::polishedPlates();
+    test::forPolishedPlatesCases(plates, [&](RadiositySettings settings, const RadiositySolution& exact) {
+        for (Solver solver : {Solver::jacobi, Solver::progressive}) {
+            SCOPED_TRACE(solverName(solver));
+            settings.solver = solver;
+            const GpuRadiositySolution g = solveRadiosityGpu(context(), plates.scene, plates.mesh, settings, false);
+            EXPECT_STREQ(g.solveDevice, "gpu");
+            EXPECT_LT(test::polishedPlatesDeviation(plates, g.solution, exact), 0.01);
+        }
+    });
     EXPECT_EQ(context().validationErrors(), 0u);
 }
 

@@ -16,11 +16,13 @@
 
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
+#include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "render/output/exr_io.h"
 #include "scene/materials.h"
 #include "support/mirror_box.h"
+#include "support/polished_plates.h"
 #include "support/test_support.h"
 
 namespace luz {
@@ -132,6 +134,38 @@ TEST(ExtendedRows, ProgressiveShotsBetweenFacingHalfMirrorsAgreeWithJacobi) {
                 jacobi.result.radiosity[0].x, progressive.result.radiosity[0].x, worst);
     EXPECT_GT(jacobi.result.radiosity[0].x, 5.0) << "the plates must pass light back and forth";
     EXPECT_LT(worst, 0.01);
+}
+
+// Polished half-metal plates 2 cm apart (metallic 0.45, base colour 1: rho 0.55 + k_r 0.45, lossless
+// but at their edges), at luz's defaults: B is near 50 times E, far above the plain bound E / (1 -
+// rho_max) = 2.2, which `luz render` took for a bug in the solve and refused the scene with every
+// solver. The bound with what such surfaces pass on (physical_bounds.h: rho_max times the rows'
+// bound, 0.99 here) holds it. Three places took such rows for at most 1, and each is now checked:
+// - progressive refinement stops at its shot limit (50 a patch) with a fifth of the light unshot;
+//   its ambient term read 0.80 of the answer while a shot's landing fraction was clamped to 1 (the
+//   plates land 1.78 of each shot, ambient.h);
+// - the element matrix of Jacobi and Gauss-Seidel over elements scaled every row to at most 1
+//   (elementMatrix): the plates read 2.2;
+// - the bound itself.
+// Elements: each patch's mean against a converged progressive solve over elements.
+TEST(ExtendedRows, PolishedPlatesStayWithinTheirBoundAndTheAmbientCarriesWhatTheyPass) {
+    const test::MirrorBox plates = test::polishedPlates();
+    test::forPolishedPlatesCases(plates, [&](RadiositySettings settings, const RadiositySolution& exact) {
+        double maxB = 0.0;
+        for (const glm::dvec3& b : exact.result.radiosity) maxB = std::max(maxB, b.x);
+        const RadiosityBound plain = radiosityBound(RadiosityProblem::fromScene(plates.scene, plates.mesh));
+        std::printf("polished plates, threshold %.1f: max B %.3f; plain bound %.3f, with what they pass on %.3f (%s)\n",
+                    settings.elements.subdivision.threshold, maxB, plain.limit, exact.bound.limit, exact.bound.why.c_str());
+        EXPECT_GT(maxB, 10.0 * plain.limit) << "the plates must pass the plain bound by far";
+        EXPECT_LT(maxB, exact.bound.limit);
+        EXPECT_LT(exact.bound.limit, 200.0) << "the bound must stay finite and near the answer";
+        for (Solver solver : {Solver::jacobi, Solver::gaussSeidel, Solver::progressive}) {
+            SCOPED_TRACE(solverName(solver));
+            settings.solver = solver;
+            const RadiositySolution r = solveRadiosityCpu(plates.scene, plates.mesh, settings);
+            EXPECT_LT(test::polishedPlatesDeviation(plates, r, exact), 0.01);
+        }
+    });
 }
 
 // Row sums of the extended rows: 1 in the closed box with a lossless mirror (up to float sums:

@@ -29,6 +29,28 @@ TEST(PhysicalBounds, MaxEmissionOverOneMinusTheLargestReflectance) {
     EXPECT_DOUBLE_EQ(withSky(b, 0.0).limit, b.limit);
 }
 
+// Surfaces both mirror and diffuse raise rho_max to the smaller of rho_max S (S the rows' bound)
+// and their largest albedo. Pure mirrors keep rows within 1, and the plain bound. Polished plates
+// (rho 0.55, k_r 0.45, S 1.8) take rho_max S = 0.99. The half-mirror Cornell box (white walls
+// 0.725; its back wall metallic 0.5 of base colour 0.95: rho 0.475 + k_r 0.475, S 1.9) takes the
+// wall's albedo 0.95, where rho_max S = 1.38 would give none. With S at its limit 1 / (1 - k) and
+// albedo 1 there is no bound.
+TEST(PhysicalBounds, SurfacesBothMirrorAndDiffuseRaiseItOnlyAsFarAsTheyPassLightOn) {
+    RadiosityProblem p = twoPatches();
+    EXPECT_DOUBLE_EQ(radiosityBound(p, PassingSurfaces{1.0, 0.95}).rhoMax, 0.8) << "rows within 1: the plain bound";
+    p.rho = {glm::dvec3(0.55), glm::dvec3(0.55)};
+    const RadiosityBound plates = radiosityBound(p, PassingSurfaces{1.8, 1.0});
+    EXPECT_DOUBLE_EQ(plates.rhoMax, 0.55 * 1.8);
+    EXPECT_DOUBLE_EQ(plates.limit, 10.0 / (1.0 - 0.55 * 1.8));
+    EXPECT_NE(plates.why.find("rho_max S"), std::string::npos) << plates.why;
+    p.rho = {glm::dvec3(0.725), glm::dvec3(0.475)};
+    const RadiosityBound cornell = radiosityBound(p, PassingSurfaces{1.9, 0.95});
+    EXPECT_DOUBLE_EQ(cornell.rhoMax, 0.95);
+    EXPECT_NE(cornell.why.find("albedo"), std::string::npos) << cornell.why;
+    p.rho = {glm::dvec3(0.55), glm::dvec3(0.55)};
+    EXPECT_EQ(radiosityBound(p, PassingSurfaces{1.0 / 0.55, 1.0}).limit, INFINITY);
+}
+
 // Allowed: limit (1 + 1e-3 + 0.03 rho_max / (1 - rho_max)) + errorBound max B. Just below passes,
 // just above fails, and the error bound widens it; a NaN or an infinity anywhere fails.
 TEST(PhysicalBounds, TheToleranceIsRoundingDiscretisationAndTheSolversErrorBound) {

@@ -63,7 +63,7 @@ ElementLiveSolve::ElementLiveSolve(const Scene& scene, const PatchMesh& mesh, co
                 p.emission[i] += emitted[i] * (s - 1.0);
             }
         }
-        bound_ = solutionBound(p, settings_);
+        bound_ = solutionBound(scene_, p, settings_);
         return p;
     };
     restart();

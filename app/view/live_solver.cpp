@@ -61,6 +61,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
         progressive.cacheBytes = settings.memoryBudgetBytes;
         progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
         progressive.channels = hemicube_.channels();
+        progressive.rowBound = hemicube_.specularPaths() ? hemicube_.specularPaths()->rowBound() : 1.0;
         stepper_ = std::make_unique<ProgressiveStepper>(rowFn_, problem_, settings.solve, progressive);
     } else if (settings.solver == Solver::jacobi) {
         RadiositySettings check;
@@ -123,7 +124,7 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
         // violation is a bug, so the window stops with it (exit 1) rather than show it.
         boundsChecked_ = true;
         const double bound = stepper_ ? stepper_->result().errorBound : errorBound(residual_, q_);
-        checkPhysicalBounds(radiosity(), withSky(radiosityBound(problem_), settings_.sky.radiance), bound,
+        checkPhysicalBounds(radiosity(), solutionBound(scene_, problem_, settings_.specular, settings_.sky.radiance), bound,
                             scene_.source.string(), std::string(stepper_ ? "progressive" : "jacobi") + " solve in the window (CPU)",
                             "patch");
     }

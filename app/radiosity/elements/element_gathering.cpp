@@ -93,7 +93,10 @@ ElementMatrix elementMatrix(const ElementMesh& elements, ElementRowSource& rows,
         });
     }
     // No element receives from more than its whole hemisphere (in any channel): a row above 1 is
-    // scaled to 1.
+    // scaled to 1. Where surfaces both mirror and diffuse pass the same light on again and again,
+    // rows sum to more (two facing polished half-metal plates: 1.78): the cap is then the rows'
+    // bound (extendedRowBound), which at 1 had read those plates 2.2 for 50.
+    F.cap = rows.rowBound();
     if (!capRows) return F;
     std::vector<uint8_t> capped(F.elements, 0);
     tbb::parallel_for(uint32_t(0), F.elements, [&](uint32_t e) {
@@ -101,8 +104,8 @@ ElementMatrix elementMatrix(const ElementMesh& elements, ElementRowSource& rows,
             float* row = F.values.data() + c * block + size_t(e) * F.patches;
             double sum = 0.0;
             for (uint32_t p = 0; p < F.patches; ++p) sum += double(row[p]);
-            if (!(sum > 1.0)) continue;
-            for (uint32_t p = 0; p < F.patches; ++p) row[p] = float(double(row[p]) / sum);
+            if (!(sum > F.cap)) continue;
+            for (uint32_t p = 0; p < F.patches; ++p) row[p] = float(double(row[p]) * F.cap / sum);
             capped[e] = 1;
         }
     });
@@ -373,8 +376,8 @@ private:
 
     void finish() {
         if (F_.capped)
-            log::info(strf("%s: %u of %u element rows summed above 1 (receiver factors of small elements) and were "
-                           "scaled to 1", gather_.source.c_str(), F_.capped, F_.elements));
+            log::info(strf("%s: %u of %u element rows summed above %g (receiver factors of small elements) and were "
+                           "scaled to it", gather_.source.c_str(), F_.capped, F_.elements, F_.cap));
         if (out_.passes > 0)
             out_.result.message += strf("; the last of %u solves (one per subdivision pass), %u iterations in all",
                                         out_.passes + 1, out_.result.iterations);

@@ -20,7 +20,8 @@
 //   area mean of its elements' rho_e sum F_e,p). So |B - B*| <= residual (1 + q_e / (1 - q_p)),
 //   which is 1 / (1 - q) with q = q_e / (1 - q_p + q_e): the patch solvers' q when q_e = q_p (one
 //   element per patch). With the rows capped at 1 (elementMatrix), q_e <= max rho < 1, so the
-//   bound always exists.
+//   bound always exists (with surfaces both mirror and diffuse, capped at the rows' bound, it
+//   need not: then there is none).
 // - Direct: substituting the elements into the patch means gives the patch system
 //   (I - K) B_p = E_p with K_pq = sum_{e in p} (A_e / A_p) rho_e F_e,q (per channel, P x P),
 //   solved by the patch solver's Gaussian elimination; then each B_e by one gather.
@@ -50,7 +51,8 @@ namespace luz {
 struct ElementMatrix {
     uint32_t elements = 0, patches = 0;
     std::vector<float> values;  // values[e * patches + p] = F_e,p
-    uint32_t capped = 0;        // rows that summed above 1 and were scaled to 1 (elementMatrix)
+    uint32_t capped = 0;        // rows that summed above the cap and were scaled to it (elementMatrix)
+    double cap = 1.0;           // 1, or the rows' bound (ElementRowSource::rowBound)
     uint32_t channels = 1;
     const float* row(uint32_t e, int c = 0) const {
         return values.data() + (channels == 3 ? size_t(c) * elements * patches : 0) + size_t(e) * patches;
@@ -66,8 +68,10 @@ struct ElementMatrix {
 // receiver factors of a tiny element next to a big patch can sum to 1.45 (the Cornell box's 8 mm
 // floor elements at the short block: where no hemicube cell falls on a receiver, shooting.h counts
 // it as visible from every patch in front, so what the block hides from it is counted too), which
-// creates light and leaves the iteration no error bound (q >= 1). Progressive refinement uses the
-// rows as they are (capRows false: these rows too, for comparing the two).
+// creates light and leaves the iteration no error bound (q >= 1). Where surfaces both mirror and
+// diffuse land the same light again, the cap is the rows' bound instead (rows.rowBound()).
+// Progressive refinement uses the rows as they are (capRows false: these rows too, for comparing
+// the two).
 ElementMatrix elementMatrix(const ElementMesh& elements, ElementRowSource& rows, bool capRows = true);
 
 // B_p = area-weighted mean of p's elements' B (areas from the element problem).

@@ -25,6 +25,9 @@ public:
     }
 
     uint32_t channels() const override { return hemicube_ ? hemicube_->channels() : 1u; }
+    double rowBound() const override {
+        return hemicube_ && hemicube_->specularPaths() ? hemicube_->specularPaths()->rowBound() : 1.0;
+    }
 
     void rows(std::span<const uint32_t> shooters, std::span<float> out) override { make(shooters, out, true); }
 

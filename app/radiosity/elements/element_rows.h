@@ -27,6 +27,9 @@ public:
     // 3 where the mirrors and glass tint what they pass on (factors per channel, HemicubeCpu::
     // channels()), else 1; known after reset().
     virtual uint32_t channels() const { return 1; }
+    // The most a row sums to (SpecularPaths::rowBound where surfaces both mirror and diffuse pass
+    // light back and forth, else 1): the cap of a shot's landing fraction (ambient.h).
+    virtual double rowBound() const { return 1.0; }
     // How many rows one call makes at about the cost of one (a GPU's batch); 1: no gain.
     virtual uint32_t preferredBatch() const { return 1; }
     // The part of rows() that came through mirrors and glass alone (the receivers' factors by

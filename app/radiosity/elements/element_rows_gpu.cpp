@@ -26,6 +26,7 @@ public:
     }
 
     uint32_t channels() const override { return hemicube_ ? hemicube_->channels() : 1u; }
+    double rowBound() const override { return paths_ ? paths_->rowBound() : 1.0; }
 
     void rows(std::span<const uint32_t> shooters, std::span<float> out) override { make(shooters, out, true); }
 

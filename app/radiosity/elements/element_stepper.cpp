@@ -103,7 +103,7 @@ bool ElementStepper::shoot() {
     const size_t n = e.size();
     const uint32_t channels = rows_.channels();  // each channel its own factors where they tint
     auto factor = [&](size_t i) { return receiverFactor(row, n, channels, i); };
-    landing_[shooter] = landingFraction(row, element_.area, patch_.area[shooter], channels);
+    landing_[shooter] = landingFraction(row, element_.area, patch_.area[shooter], channels, rows_.rowBound());
     const glm::dvec3 shot = unshot_[shooter];
     unshot_[shooter] = glm::dvec3(0.0);
     shot_[shooter] += shot;

@@ -36,16 +36,24 @@ bool sceneSpecularTints(const Scene& scene) {
     return false;
 }
 
+namespace {
+
+// A surface that keeps its own cells: specular and diffuse, or specular and emitting.
+bool keepsOwnCells(const Material& m) { return m.specular() && (m.rho != glm::vec3(0.0f) || m.emits()); }
+
+// What such a surface passes on at most in channel c: its metal's k_r plus its glass's Fresnel
+// terms (which add up to 1) times the tint where it is above 1 (raySpecularSplit).
+double passedOn(const Material& m, int c) {
+    return double(m.metalReflectance[c]) + double(m.dielectricWeight) * std::max(1.0f, m.transmissionTint[c]);
+}
+
+}  // namespace
+
 double extendedRowBound(const Scene& scene, const SpecularPathOptions& options) {
-    // k: what a surface that keeps its own cells (specular and diffuse or emitting) passes on at
-    // most, its metal's k_r plus its glass's Fresnel terms times the tint (raySpecularSplit).
     double k = 0.0;
-    for (const Material& m : scene.materials) {
-        if (!m.specular() || (m.rho == glm::vec3(0.0f) && !m.emits())) continue;
-        const glm::vec3 tint = m.transmissionTint;
-        const double metal = std::max({m.metalReflectance.r, m.metalReflectance.g, m.metalReflectance.b});
-        k = std::max(k, metal + double(m.dielectricWeight) * std::max({1.0f, tint.r, tint.g, tint.b}));
-    }
+    for (const Material& m : scene.materials)
+        if (keepsOwnCells(m))
+            for (int c = 0; c < 3; ++c) k = std::max(k, passedOn(m, c));
     if (k == 0.0 || options.maxDepth == 0) return 1.0;
     // Level 0 is the cell's own deposit; level n's branches weigh k^n at most together, and none
     // lighter than --min-weight is followed.
@@ -56,6 +64,14 @@ double extendedRowBound(const Scene& scene, const SpecularPathOptions& options) 
         sum += weight;
     }
     return sum;
+}
+
+double passingAlbedo(const Scene& scene) {
+    double albedo = 0.0;
+    for (const Material& m : scene.materials)
+        if (keepsOwnCells(m))
+            for (int c = 0; c < 3; ++c) albedo = std::max(albedo, double(m.rho[c]) + passedOn(m, c));
+    return albedo;
 }
 
 SpecularPaths::SpecularPaths(const Scene& scene, const PatchMesh& mesh, SpecularPathOptions options)

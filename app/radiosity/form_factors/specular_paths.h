@@ -159,5 +159,9 @@ bool sceneSpecularTints(const Scene& scene);
 // cuts keep (--max-depth, --min-weight) of k^n, k the largest weight such a surface passes on.
 // The device's fixed point (HemicubeGpu, rowFixedBits) and the shots' cap (addSpecularShot) take it.
 double extendedRowBound(const Scene& scene, const SpecularPathOptions& options);
+// The most such a surface (specular and diffuse or emitting) sends back into the scene of what
+// reaches it, its diffuse rho plus what it passes on, in any channel; 0 without one. The radiosity's
+// physical bound takes it with extendedRowBound (physical_bounds.h, PassingSurfaces).
+double passingAlbedo(const Scene& scene);
 
 }  // namespace luz

@@ -27,9 +27,12 @@ namespace luz {
 
 // Landing fraction of a patch that has not shot yet.
 constexpr double kLandingUnknown = -1.0;
+// The most of the ambient light taken to land again, a guard (ambient.cpp).
+constexpr double kAmbientMaxReflected = 1.0 - 1e-6;
 
-// H_i per patch (per channel, W/m^2): the display adds rho_i H_i. landing[i] in [0, 1] or
-// kLandingUnknown; empty: all unknown.
+// H_i per patch (per channel, W/m^2): the display adds rho_i H_i. landing[i] in [0, 1] (up to the
+// rows' bound where surfaces both mirror and diffuse pass light back and forth: the same light
+// lands again and again, ProgressiveOptions::rowBound) or kLandingUnknown; empty: all unknown.
 std::vector<glm::dvec3> ambientIrradiance(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot,
                                           const std::vector<double>& landing);
 
@@ -39,11 +42,15 @@ double ambientShare(const RadiosityProblem& problem, const std::vector<glm::dvec
                     const std::vector<glm::dvec3>& displayed);
 
 // The landing fraction of a shot from the receiver factors it used: sum_j A_j F_ji / A_i over the
-// receivers (areas receiverArea), clamped to [0, 1].
-double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea);
+// receivers (areas receiverArea), clamped to [0, cap]: cap 1, or the rows' bound where a shot's
+// light can land more than once (ProgressiveOptions::rowBound). Two facing polished half-metal
+// plates land 1.78 of a shot (bound 1.80); clamped to 1, the ambient term took their light for
+// 0.55 reflected a bounce instead of 0.98 and showed 0.80 of the answer.
+double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea,
+                       double cap = 1.0);
 // The same for a row of `channels` channels (shooting.h's receiverFactor): one number a patch, the
 // channels' mean.
 double landingFraction(const float* receiverFactors, const std::vector<double>& receiverArea, double shooterArea,
-                       uint32_t channels);
+                       uint32_t channels, double cap = 1.0);
 
 }  // namespace luz

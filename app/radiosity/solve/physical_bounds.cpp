@@ -9,7 +9,7 @@
 
 namespace luz {
 
-RadiosityBound radiosityBound(const RadiosityProblem& problem) {
+RadiosityBound radiosityBound(const RadiosityProblem& problem, const PassingSurfaces& passing) {
     double maxE = 0.0, rhoMax = 0.0;
     for (size_t i = 0; i < problem.size(); ++i) {
         const glm::dvec3 e = problem.emission[i], r = problem.rho[i];
@@ -17,9 +17,18 @@ RadiosityBound radiosityBound(const RadiosityProblem& problem) {
         rhoMax = std::max({rhoMax, r.x, r.y, r.z});
     }
     RadiosityBound b;
-    b.limit = rhoMax < 1.0 ? maxE / (1.0 - rhoMax) : INFINITY;
     b.rhoMax = rhoMax;
     b.why = strf("max E / (1 - rho_max) = %.6g / (1 - %.6g)", maxE, rhoMax);
+    if (passing.rowBound > 1.0) {
+        const double byRows = rhoMax * passing.rowBound, byAlbedo = std::max(rhoMax, passing.albedo);
+        b.rhoMax = std::min(byRows, byAlbedo);
+        b.why = byRows <= byAlbedo
+                    ? strf("max E / (1 - rho_max S) = %.6g / (1 - %.6g x %.6g), S the bound of rows through surfaces both "
+                           "mirror and diffuse", maxE, rhoMax, passing.rowBound)
+                    : strf("max E / (1 - a) = %.6g / (1 - %.6g), a the largest albedo of a surface both mirror and "
+                           "diffuse, or rho_max", maxE, byAlbedo);
+    }
+    b.limit = b.rhoMax < 1.0 ? maxE / (1.0 - b.rhoMax) : INFINITY;
     return b;
 }
 

@@ -5,7 +5,10 @@
 // - Every value finite.
 // - No patch above max E / (1 - rho_max): B = E + rho F B with rows of F summing to at most 1 gives
 //   |B|_inf <= |E|_inf + rho_max |B|_inf (E here is the problem's: emission plus the first shots
-//   of punctual lights and of the sky).
+//   of punctual lights and of the sky). Surfaces both mirror and diffuse (PassingSurfaces) make
+//   rows that sum to more: then rho_max is the smaller of rho_max times the rows' bound (the same
+//   argument) and the largest albedo, diffuse plus specular, of any surface (what reaches a point
+//   is at most max E / (1 - albedo) / pi a steradian, and B_i = E_i + rho_i H_i, rho_i <= albedo).
 // - Under a uniform sky of radiance L and no other light, no radiance above L: B <= pi L (what
 //   reaches any point is at most L from every direction).
 //
@@ -42,12 +45,21 @@ constexpr double kViewExcess = 0.03;
 
 struct RadiosityBound {
     double limit = INFINITY;  // no channel of any B above this (the problem's units of exitance)
-    double rhoMax = 0.0;      // the largest reflectance of the problem (the tolerance's amplification)
+    double rhoMax = 0.0;      // the largest reflectance of the problem, as above (the tolerance's amplification)
     std::string why;          // which bound, with its numbers
 };
 
-// max E / (1 - rho_max) of the problem.
-RadiosityBound radiosityBound(const RadiosityProblem& problem);
+// Surfaces that keep their own radiosity and pass light on (specular and diffuse or emitting,
+// radiosity/form_factors/specular_paths.h): rowBound, the most an extended row sums to
+// (extendedRowBound); albedo, the most such a surface sends on of what reaches it (passingAlbedo).
+// The defaults: no such surface.
+struct PassingSurfaces {
+    double rowBound = 1.0;
+    double albedo = 0.0;
+};
+
+// max E / (1 - rho_max) of the problem, rho_max as above.
+RadiosityBound radiosityBound(const RadiosityProblem& problem, const PassingSurfaces& passing = {});
 // The tighter of `bound` and the sky's pi L (a scene lit only by a uniform sky of radiance L).
 RadiosityBound withSky(RadiosityBound bound, double skyRadiance);
 

@@ -115,7 +115,7 @@ void ProgressiveStepper::shoot() {
     // addSpecularShot): that light comes back to it as unshot.
     // Where mirrors or glass tint, each channel has its own factors (shooting.h's receiverFactor).
     const uint32_t channels = progressive_.channels;
-    landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter], channels);
+    landing_[shooter] = landingFraction(row, problem_.area, problem_.area[shooter], channels, progressive_.rowBound);
     for (uint32_t j = 0; j < n; ++j) {
         const glm::dvec3 factor = receiverFactor(row, n, channels, j);
         if (factor == glm::dvec3(0.0)) continue;

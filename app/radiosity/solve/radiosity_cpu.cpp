@@ -151,8 +151,10 @@ DirectLightOptions directLightOptions(const RadiositySettings& settings) {
     return options;
 }
 
-RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings) {
-    return withSky(radiosityBound(problem), settings.sky.radiance);
+RadiosityBound solutionBound(const Scene& scene, const RadiosityProblem& problem, const SpecularPathOptions& specular,
+                             double skyRadiance) {
+    const PassingSurfaces passing{extendedRowBound(scene, specular), passingAlbedo(scene)};
+    return withSky(radiosityBound(problem, passing), skyRadiance);
 }
 
 ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, const RadiositySettings& settings,
@@ -161,7 +163,7 @@ ElementProblemFn elementProblemFn(const Scene& scene, const PatchMesh& mesh, con
         // Children's own texture means (their parent's until now): rho and E of each element.
         if (!elements.texturing.empty() && elements.size() != mesh.size()) texturePatches(scene, elements);
         RadiosityProblem problem = radiosityProblem(scene, elements, directLightOptions(settings), directStats, settings.sky, skyStats);
-        if (bound) *bound = solutionBound(problem, settings);
+        if (bound) *bound = solutionBound(scene, problem, settings);
         return problem;
     };
 }
@@ -233,6 +235,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         double rowSeconds = pathSeconds;
         ProgressiveOptions progressive;
         progressive.channels = hemicube.channels();
+        progressive.rowBound = hemicube.specularPaths() ? hemicube.specularPaths()->rowBound() : 1.0;
         if (settings.matrixBudgetBytes) progressive.cacheBytes = settings.matrixBudgetBytes;
         // Eight rows a thread per miss: rows differ in cost (a shooter facing the cluttered part
         // of a model draws more), and with two a thread one slow row left the other core idle
@@ -259,7 +262,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky, &out.sky, view,
                              specularSky);
-        out.bound = solutionBound(problem, settings);
+        out.bound = solutionBound(scene, problem, settings);
         out.emission = problem.emission;
         out.mirroredShot = problem.mirroredShot;
         out.result = solveProgressive(rowFn, problem, settings.solve, progressive);
@@ -282,7 +285,7 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
     out.matrixBytes = bytes;
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &out.directLight, settings.sky,
                                                       &out.sky, surfaceView, specularSky);
-    out.bound = solutionBound(problem, settings);
+    out.bound = solutionBound(scene, problem, settings);
     out.emission = problem.emission;
     out.mirroredShot = problem.mirroredShot;
     t0 = std::chrono::steady_clock::now();

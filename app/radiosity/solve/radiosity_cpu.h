@@ -68,8 +68,13 @@ struct RadiositySolution {
 // (settings.specular: --max-depth, --min-weight; maxDepth 0: none).
 DirectLightOptions directLightOptions(const RadiositySettings& settings);
 
-// The bound of a problem solved with these settings: max E / (1 - rho_max), or the sky's pi L.
-RadiosityBound solutionBound(const RadiosityProblem& problem, const RadiositySettings& settings);
+// The bound of a problem of this scene solved with these settings: max E / (1 - rho_max), rho_max
+// with what surfaces both mirror and diffuse pass on (physical_bounds.h), or the sky's pi L.
+RadiosityBound solutionBound(const Scene& scene, const RadiosityProblem& problem, const SpecularPathOptions& specular,
+                             double skyRadiance);
+inline RadiosityBound solutionBound(const Scene& scene, const RadiosityProblem& problem, const RadiositySettings& settings) {
+    return solutionBound(scene, problem, settings.specular, settings.sky.radiance);
+}
 
 // Patches and elements with rows from `rows` (CPU or GPU hemicubes): progressive refinement
 // shoots (element_solver.h, on the CPU); Jacobi, Gauss-Seidel and direct gather with a patches x

@@ -166,7 +166,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const RadiosityProblem problem =
             radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky, &s.sky, view,
                              view.empty() ? std::vector<double>{} : specularSky(hemicube));
-        s.bound = solutionBound(problem, settings);
+        s.bound = solutionBound(scene, problem, settings);
         s.emission = problem.emission;
         s.mirroredShot = problem.mirroredShot;
         s.result = solveProgressiveGpu(context, mesh, problem, rows, settings.solve, gpu);
@@ -194,7 +194,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight,
                                                           settings.sky, &s.sky, withBackFaces(sums, hemicube),
                                                           specularSky(hemicube));
-        s.bound = solutionBound(problem, settings);
+        s.bound = solutionBound(scene, problem, settings);
         s.emission = problem.emission;  // --direct pixel takes the first shots out of it
         s.mirroredShot = problem.mirroredShot;
         t0 = std::chrono::steady_clock::now();
@@ -225,7 +225,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
     const RadiosityProblem problem = radiosityProblem(scene, mesh, directLightOptions(settings), &s.directLight, settings.sky,
                                                       &s.sky, withBackFaces(std::move(sums), hemicube),
                                                       specularSky(hemicube));
-    s.bound = solutionBound(problem, settings);
+    s.bound = solutionBound(scene, problem, settings);
     s.emission = problem.emission;
     s.mirroredShot = problem.mirroredShot;
     t0 = std::chrono::steady_clock::now();

@@ -52,6 +52,9 @@ struct ProgressiveOptions {
     // Channels of each row receiverFn makes: 1 (one for all three), or 3 where mirrors or glass
     // tint (rows of 3 n: channel c's F_ji at [c n + j], HemicubeCpu::channels()).
     uint32_t channels = 1;
+    // The most a row sums to: 1, or SpecularPaths::rowBound where surfaces both mirror and diffuse
+    // pass light back and forth; it caps a shot's landing fraction (ambient.h).
+    double rowBound = 1.0;
 };
 SolveResult solveProgressive(const FormFactorRowFn& receiverFn, const RadiosityProblem& problem, const SolveOptions& options,
                              const ProgressiveOptions& progressive = {});
