@@ -16,6 +16,7 @@
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "radiosity/mesh/mesher.h"
+#include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/radiosity_gpu.h"
@@ -520,6 +521,43 @@ TEST(ExtendedRowsGpu, PolishedPlatesAtTheDefaultsStayWithinTheirBound) {
             EXPECT_LT(test::polishedPlatesDeviation(plates, g.solution, exact), 0.01);
         }
     });
+    EXPECT_EQ(context().validationErrors(), 0u);
+}
+
+// The polished plates (lossless but at their edges) closer and closer: at 1 mm they trap nearly
+// all their light, and B reaches their bound E / (1 - rho_max S) (S the rows' bound) within 0.5 %
+// (a row 1 % short would halve it: rho S 0.9917 -> 0.982), CPU and device alike; 1 um apart or
+// coincident, nothing is seen between them (the hemicube's near plane, as for parts in contact)
+// and B is E. Every solve within the bound, no validation message.
+TEST(ExtendedRowsGpu, PolishedPlatesInNearContactReachTheirBoundOnBothDevices) {
+    for (const float gap : {1e-3f, 1e-6f, 0.0f}) {
+        SCOPED_TRACE(gap);
+        const test::MirrorBox plates = test::facingPlates(2, gap, 0.45f);
+        RadiositySettings settings = test::polishedPlatesSettings(0.0);
+        for (Solver solver : {Solver::jacobi, Solver::progressive}) {
+            SCOPED_TRACE(solverName(solver));
+            settings.solver = solver;
+            const RadiositySolution c = solveRadiosityCpu(plates.scene, plates.mesh, settings);
+            const GpuRadiositySolution g = solveRadiosityGpu(context(), plates.scene, plates.mesh, settings, false);
+            EXPECT_STREQ(g.solveDevice, "gpu");
+            double maxC = 0.0, worst = 0.0;
+            for (size_t i = 0; i < plates.mesh.size(); ++i) {
+                maxC = std::max(maxC, c.result.radiosity[i].x);
+                worst = std::max(worst, std::abs(g.solution.result.radiosity[i].x / c.result.radiosity[i].x - 1.0));
+            }
+            std::printf("plates %g m apart, %s: max B %.4f (bound %.4f), the device within %.2e\n", double(gap),
+                        solverName(solver), maxC, c.bound.limit, worst);
+            EXPECT_LT(worst, 1e-4);
+            EXPECT_FALSE(findBoundViolation(c.result.radiosity, c.bound, c.result.errorBound).has_value());
+            EXPECT_FALSE(findBoundViolation(g.solution.result.radiosity, g.solution.bound, g.solution.result.errorBound)
+                             .has_value());
+            if (gap > 1e-4f) EXPECT_GT(maxC, 0.995 * c.bound.limit);
+            else EXPECT_NEAR(maxC, 1.0, 1e-6);
+            // Jacobi's B (error bound 1e-3) keeps the bound itself, not only its tolerance, which
+            // near rho S = 1 allows 2.5 times it: a rows' bound one level short reads 54 here.
+            if (solver == Solver::jacobi) EXPECT_LT(maxC, c.bound.limit * (1.0 + 2e-3));
+        }
+    }
     EXPECT_EQ(context().validationErrors(), 0u);
 }
 
