@@ -233,13 +233,13 @@ void main() {
     const vec3 axisX = frames[h].axisX.xyz, axisY = frames[h].axisY.xyz, axisZ = frames[h].axisZ.xyz;
     const vec3 normal = patches[patchIndex].normal.xyz;
     // The CPU's side test: the eye behind patch j's plane makes it a back face (occludes,
-    // receives nothing); a plane through the eye (or NaN) has no solid angle.
+    // receives nothing); a plane through the eye, within rounding (or NaN), has no solid angle.
     precise vec3 toCentre = patches[patchIndex].centre.xyz - eye;
     const float planeD = dot3(normal, toCentre);
     const uint owner = patches[patchIndex].info.y;  // the polygon's patch: never its own hemicube's
     // Not the sender's own: items [info.x, info.x + max(info.z, 1)) (a patch, or with patches and
     // elements the patch's elements; unsigned, so owner < info.x wraps and is drawn).
-    if (owner - frames[h].info.x < max(frames[h].info.z, 1u) || !(planeD != 0.0)) return;
+    if (owner - frames[h].info.x < max(frames[h].info.z, 1u) || !(abs(planeD) > pc.planeEpsilon)) return;
     const uint count = min(patches[patchIndex].info.x, 4u);
 
     // Corners in the hemicube frame, as the CPU computes them; the CPU's cull of patches under

@@ -18,6 +18,7 @@
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "scene/gltf_loader.h"
+#include "support/cad_assembly.h"
 #include "support/patch_builder.h"
 #include "support/test_support.h"
 #include "vk/context.h"
@@ -220,6 +221,26 @@ TEST_P(GpuHemicube, ClutteredBoxMatchesCpu) {
     const std::vector<float> g = HemicubeGpu(context(), b.mesh, settings).formFactorMatrix();
     const std::vector<float> c = HemicubeCpu(b.mesh, settings).formFactorMatrix();
     expectAgreement("cluttered box", settings.resolution, g, c, count);
+}
+
+// A CAD-like assembly (tests/support/cad_assembly.h: parts pressed together, bolts sunk into
+// blocks, clusters of small triangles across parts): some hemicube eyes lie within rounding of
+// other polygons' planes (an eye 7.6 um off a bolt head's cluster, 3e-9 m from a tube facet's
+// plane), where the front/back side is rounding noise. Both devices skip such planes
+// (HemicubeCpu::planeEpsilon); drawn, they made two rows 0.81 apart (L1), 0.775 on the CPU and
+// 0.520 on the device, and the device's Jacobi 19 % off on those patches.
+TEST_P(GpuHemicube, CadAssemblyMatchesCpu) {
+    test::CadAssemblyOptions ao;
+    ao.stationsX = 5;
+    ao.stationsZ = 3;
+    ao.tubeSegments = 16;
+    MeshingOptions options;
+    options.maxPatches = 300;
+    const PatchMesh mesh = meshScene(test::cadScene(test::cadAssembly(ao)), options);
+    const HemicubeSettings settings = settingsFor(64);
+    const std::vector<float> g = HemicubeGpu(context(), mesh, settings).formFactorMatrix();
+    const std::vector<float> c = HemicubeCpu(mesh, settings).formFactorMatrix();
+    expectAgreement("cad assembly", settings.resolution, g, c, mesh.size());
 }
 
 TEST_P(GpuHemicube, RowsMatchMatrixAndAreReproducible) {

@@ -149,7 +149,8 @@ struct HemicubeSetupPush {
     float near;       // the CPU's near plane, metres
     float cell;       // 2 / N
     uint resolution;  // N (the compute rasterizer's cell ranges)
-    uint pad0, pad1, pad2;
+    float planeEpsilon;  // HemicubeCpu::planeEpsilon: a plane this near the eye has no solid angle
+    uint pad1, pad2;
 };
 #ifdef __cplusplus
 static_assert(sizeof(HemicubeSetupPush) == 32, "push constant layout");

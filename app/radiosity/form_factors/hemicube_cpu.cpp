@@ -195,6 +195,13 @@ HemicubeCpu::HemicubeCpu(const PatchMesh& mesh, HemicubeSettings settings,
     if (!mesh.patches.empty() && minArea < std::numeric_limits<float>::max())
         eyeOffset_ = std::min(eyeOffset_, 1e-3f * std::sqrt(minArea));
     eyeOffset_ = std::max(eyeOffset_, std::min(roundingFloor, settings.offsetFraction * diagonal));
+    // Where a polygon's plane passes within a few ulps of the eye, the sign of planeD (front or
+    // back face) is rounding noise, and the CPU and the device round it differently; nearly
+    // edge-on and microns away, such a polygon still covered a large part of the hemicube once
+    // projected (an eye 7.6 um off a bolt head's cluster, 3e-9 m from the planes of a tube's
+    // facets: its row summed to 0.775 on the CPU and 0.520 on the device). It subtends no
+    // measurable solid angle, so neither draws it; coplanar neighbours sit at -eyeOffset, above it.
+    planeEpsilon_ = roundingFloor / 4.0f;
     // Near plane for clipping only (the guard band clip already keeps forward > 0 away from the
     // eye); far below the eye offset so nothing the offset lets through is cut.
     nearPlane_ = std::max(1e-9f * diagonal, std::numeric_limits<float>::min());
@@ -387,7 +394,7 @@ void HemicubeCpu::computeRow(const HemicubeView& view, std::span<float> row, Scr
         if (j - view.skipFirst < view.skipCount) continue;  // the sender's own (unsigned: j >= skipFirst)
         // Plane of polygon j relative to the eye: dot(n_j, p - eye) = planeD for p on it.
         const float planeD = glm::dot(patch.normal, patch.point - eye);
-        if (!(planeD != 0.0f)) continue;  // plane through the eye (or NaN): no solid angle
+        if (!(std::abs(planeD) > planeEpsilon_)) continue;  // plane through the eye (or NaN): no solid angle
         const bool backFace = planeD > 0.0f;  // the eye is behind patch j: it absorbs
         const uint32_t itemId = !backFace ? j
                                 : specular_ && specular_->transmits(j) ? j | kBackOfGlass

@@ -122,6 +122,9 @@ public:
 
     uint32_t resolution() const { return settings_.resolution; }
     float eyeOffset() const { return eyeOffset_; }  // metres
+    // A polygon whose plane passes nearer the eye than this (4 ulps of the largest coordinate)
+    // is not drawn: its side is rounding noise there (hemicube_cpu.cpp).
+    float planeEpsilon() const { return planeEpsilon_; }
     // Null when cells are not continued (no specular patch, or none asked for).
     const SpecularPaths* specularPaths() const { return specular_.get(); }
 
@@ -140,6 +143,7 @@ private:
     std::vector<DrawPolygon> polygons_;
     HemicubeSettings settings_;
     float eyeOffset_ = 0.0f;
+    float planeEpsilon_ = 0.0f;
     float nearPlane_ = 0.0f;
     uint32_t faceOffset_[6] = {};  // first cell of each face in the per-cell arrays; [5] = total
     std::vector<float> cellA_[5];  // first face coordinate of each cell column (padded: kNarrowSpan more)

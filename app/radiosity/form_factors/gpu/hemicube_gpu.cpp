@@ -148,7 +148,7 @@ HemicubeGpu::HemicubeGpu(vk::Context& context, const PatchMesh& mesh, HemicubeSe
     // eye offset; the GPU takes them from it so both agree bit for bit on the inputs.
     const HemicubeCpu cpu(mesh, settings);
     const uint32_t n = settings.resolution;
-    eyeOffset_ = cpu.eyeOffset();
+    eyeOffset_ = cpu.eyeOffset(), planeEpsilon_ = cpu.planeEpsilon();
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const glm::vec3& v : mesh.vertices) {
         lo = glm::min(lo, v);
@@ -476,7 +476,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
         vkCmdFillBuffer(cmd, channelThrough_.handle(), 0, std::max<VkDeviceSize>(3 * rowBytes, 4), 0);
     }
     if (visibility_) {  // the compute rasterizer: its own setup, raster and reduction passes
-        visibility_->record(cmd, count, coverage, nearPlane_, indirect, timed ? &timer_ : nullptr);
+        visibility_->record(cmd, count, coverage, nearPlane_, planeEpsilon_, indirect, timed ? &timer_ : nullptr);
         return;
     }
 
@@ -486,7 +486,7 @@ void HemicubeGpu::recordPasses(VkCommandBuffer cmd, uint32_t count, bool coverag
     uint32_t scope = timed ? timer_.begin(cmd, "setup") : 0;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupPipeline_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, setupLayout_, 0, 1, &geometrySet_, 0, nullptr);
-    const sh::HemicubeSetupPush setupPush{polygonCount, count, nearPlane_, cell};
+    const sh::HemicubeSetupPush setupPush{polygonCount, count, nearPlane_, cell, 0, planeEpsilon_};
     vkCmdPushConstants(cmd, setupLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(setupPush), &setupPush);
     dispatch(sh::kHemicubeIndirectSetup, (polygonCount + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize, count);
     vk::bufferBarrier(cmd, seen_.handle(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,

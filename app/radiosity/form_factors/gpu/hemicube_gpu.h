@@ -204,7 +204,7 @@ private:
     const PatchMesh& mesh_;
     HemicubeSettings settings_;
     std::shared_ptr<const SpecularPaths> specular_;
-    float eyeOffset_ = 0.0f;
+    float eyeOffset_ = 0.0f, planeEpsilon_ = 0.0f;
     uint32_t fixedBits_ = 31;  // rowFixedBits of the paths' bound (shared::kHemicubeFixedBits without them)
     float nearPlane_ = 0.0f;
     float depthScale_ = 0.0f;  // a power of two <= nearPlane_ / 2: inverse depth times it is in (0, 1)

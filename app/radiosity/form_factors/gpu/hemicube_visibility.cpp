@@ -82,7 +82,7 @@ HemicubeVisibility::HemicubeVisibility(vk::Context& context, const Buffers& buff
 
 HemicubeVisibility::~HemicubeVisibility() = default;
 
-void HemicubeVisibility::record(VkCommandBuffer cmd, uint32_t count, bool coverage, float nearPlane,
+void HemicubeVisibility::record(VkCommandBuffer cmd, uint32_t count, bool coverage, float nearPlane, float planeEpsilon,
                                 const vk::Buffer* indirect, vk::GpuTimer* timer) {
     const uint32_t n = resolution_;
     // The previous batch read the lists and arguments (indirectly too) and the visibility buffer.
@@ -100,7 +100,7 @@ void HemicubeVisibility::record(VkCommandBuffer cmd, uint32_t count, bool covera
     // Setup: one invocation per (polygon, hemicube), all five faces, appending what it keeps.
     if (timer) timer->reset(cmd);
     uint32_t scope = timer ? timer->begin(cmd, "setup") : 0;
-    const sh::HemicubeSetupPush setupPush{polygonCount_, count, nearPlane, 2.0f / float(n), n, 0, 0, 0};
+    const sh::HemicubeSetupPush setupPush{polygonCount_, count, nearPlane, 2.0f / float(n), n, planeEpsilon, 0, 0};
     if (indirect) setup_->dispatchIndirect(cmd, setupSet_, &setupPush, *indirect, sh::kHemicubeIndirectSetup * 16);
     else
         setup_->dispatch(cmd, setupSet_, &setupPush, (polygonCount_ + sh::kHemicubeSetupGroupSize - 1) / sh::kHemicubeSetupGroupSize,

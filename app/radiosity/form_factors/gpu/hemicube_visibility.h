@@ -48,7 +48,7 @@ public:
     // frames are written, into rows (zeroed by the caller) and, with `coverage`, coverage
     // (likewise). indirect: the shooter mode's setup and reduction sizes (shared::
     // kHemicubeIndirect*), else computed here. timer: scopes setup, raster, specular, reduce. Ends with compute writes visible to compute and transfers.
-    void record(VkCommandBuffer cmd, uint32_t count, bool coverage, float nearPlane, const vk::Buffer* indirect,
+    void record(VkCommandBuffer cmd, uint32_t count, bool coverage, float nearPlane, float planeEpsilon, const vk::Buffer* indirect,
                 vk::GpuTimer* timer);
     // The raster pass's arguments (shared::kHemicubeSmallArgs, kHemicubeLargeArgs: lengths at + 3).
     const vk::Buffer& rasterArgs() const { return args_; }
