@@ -20,6 +20,7 @@ set(LUZ_SHADER_SOURCES
   progressive_distribute.comp
   progressive_factor.comp
   progressive_factors.comp
+  shot_balance.comp
   progressive_shoot.comp
   progressive_element_distribute.comp
   progressive_element_gather.comp

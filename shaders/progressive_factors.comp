@@ -12,6 +12,8 @@
 // and its specular part is added by reciprocity after them, as radiosity/solve/radiosity_cpu.cpp's
 // extendedShootingRow does. kFactorShotRow: one row alone, the shot's (a hemicube drawn inside the
 // shot where the rows do not all fit the cache), for patches and for patches over elements.
+// Batched patch rows take the column bound between the direct part and the rest: kFactorDirectOnly,
+// then shot_balance.comp, then kFactorFinish (shooter_factors_gpu.cpp).
 #extension GL_GOOGLE_include_directive : require
 #include "shared/progressive_gpu.h"
 
@@ -59,33 +61,42 @@ void main() {
     uint base = shotRow ? 0u : s * pc.receivers;
     PatchGpu shooter = shooters[s];
     float area = shooter.centreArea.w;
-    // Each invocation makes, scales and caps its own receivers j = lane (mod size): only the
-    // row's sums cross invocations (shared memory).
-    vec2 sum = vec2(0.0);
-    for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
-        float value = 0.0;
-        if (j < skipFirst || j >= skipEnd) {
-            // With mirrors and glass, the closed forms take the row's direct part only (the
-            // device adds every specular deposit to the row and to `through` alike, so the
-            // difference is exact).
-            uint direct = row[base + j];
-            if (specularParts) direct -= through[base + j];
-            float f = float(direct) * pc.rowUnit;
-            value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * pc.rowUnit);
-            sum += vec2(receivers[j].centreArea.w * value, f);
-        }
-        factor[base + j] = value;
-    }
-    float landing;
-    float scale = shotScaleOf(workgroupSum(sum), area, false, landing);
+    bool finish = (pc.flags & kFactorFinish) != 0u;
     float after = 0.0;
-    for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
-        float value = factor[base + j];
-        if (value <= 0.0) continue;
-        float a = receivers[j].centreArea.w;
-        value = min(value * scale, min(1.0, area / a));
-        factor[base + j] = value;
-        after += a * value;
+    if (!finish) {
+        // Each invocation makes, scales and caps its own receivers j = lane (mod size): only the
+        // row's sums cross invocations (shared memory).
+        vec2 sum = vec2(0.0);
+        for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
+            float value = 0.0;
+            if (j < skipFirst || j >= skipEnd) {
+                // With mirrors and glass, the closed forms take the row's direct part only (the
+                // device adds every specular deposit to the row and to `through` alike, so the
+                // difference is exact).
+                uint direct = row[base + j];
+                if (specularParts) direct -= through[base + j];
+                float f = float(direct) * pc.rowUnit;
+                value = cappedReceiverFactor(shooter, receivers[j], f, float(coverage[base + j]) * pc.rowUnit);
+                sum += vec2(receivers[j].centreArea.w * value, f);
+            }
+            factor[base + j] = value;
+        }
+        float landing;
+        float scale = shotScaleOf(workgroupSum(sum), area, false, landing);
+        for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize) {
+            float value = factor[base + j];
+            if (value <= 0.0) continue;
+            float a = receivers[j].centreArea.w;
+            value = min(value * scale, min(1.0, area / a));
+            factor[base + j] = value;
+            after += a * value;
+        }
+        // The column bound comes next (shot_balance.comp), then kFactorFinish adds the rest.
+        if ((pc.flags & kFactorDirectOnly) != 0u) return;
+    } else {
+        // The direct part as the column bound left it.
+        for (uint j = lane; j < pc.receivers; j += kDistributeWorkgroupSize)
+            after += receivers[j].centreArea.w * max(factor[base + j], 0.0);
     }
     // What came through mirrors and glass, by reciprocity after the scale (radiosity/solve/
     // shooting.cpp, addSpecularShot: F_ji += F_ij^s A_i / A_j, at most min(1, A_i / A_j); the

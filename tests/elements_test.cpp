@@ -265,7 +265,8 @@ TEST(Elements, PenumbraMatchesTheAreaLightsClosedForm) {
 }
 
 // Without subdivision the elements are the patches, and the element solver is the patch solver:
-// the same shots give the same B (1e-9 relative) as solveProgressive.
+// the same shots give the same B (1e-9 relative) as solveProgressive with rows made as shots need
+// them (a budget just below the matrix): the element rows take no column bound (shot_balance.h).
 TEST(Elements, OneElementPerPatchIsTheUniformSolve) {
     const Scene scene = loadScene(test::scenePath("cornell_box.gltf"));
     MeshingOptions meshing;
@@ -273,6 +274,7 @@ TEST(Elements, OneElementPerPatchIsTheUniformSolve) {
     const PatchMesh mesh = meshScene(scene, meshing);
     RadiositySettings uniform;
     uniform.hemicube = 32;
+    uniform.matrixBudgetBytes = 4 * mesh.size() * mesh.size() - 4;
     RadiositySettings elements = elementSettings(0.05, 1, 32);
     elements.elements.maxPasses = 0;
     const RadiositySolution a = solveRadiosityCpu(scene, mesh, uniform), b = solveRadiosityCpu(scene, mesh, elements);

@@ -7,6 +7,7 @@
 
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
+#include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/solve/shooting.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"
@@ -114,6 +115,16 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
             shootingFactors(s.mesh, i, f, c, row);
         },
         s.problem, o);
+    // The batched shots take the column bound on their factors (shot_balance.h), as the CPU's
+    // rows made all at once do: the twin for them is those rows.
+    std::vector<double> view;
+    ShotBalance balance;
+    const std::vector<float> allRows = shootingRows(s.mesh, cpuHemicube, {}, view, nullptr, &balance);
+    const size_t n = s.mesh.size();
+    const SolveResult cpuBalanced = solveProgressive(
+        [&](uint32_t i, std::span<float> row) { std::copy_n(allRows.begin() + ptrdiff_t(i * n), n, row.begin()); },
+        s.problem, o);
+    std::printf("column bound: %u receivers above 1 (at most %.4f)\n", balance.receiversAbove, balance.largestColumn);
     // Per patch and channel, relative to the patch's own B (support/agreement.h): measured 1.2e-4
     // (float32 factors and sums; the same shots); tolerance 5e-4.
     const test::Disagreement d =
@@ -124,13 +135,13 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
     // The batched shots are the same shots (the same rules, made once per shooter): the same
     // tolerance against the CPU twin, the same shot count within the few shots a float tie can
     // move, and the same unshot fraction to within the stop test's step.
-    const test::Disagreement b =
-        test::relativeDisagreement(batched.radiosity, cpu.radiosity, test::nearBlackFloor(cpu.radiosity, s.problem));
+    const test::Disagreement b = test::relativeDisagreement(batched.radiosity, cpuBalanced.radiosity,
+                                                           test::nearBlackFloor(cpuBalanced.radiosity, s.problem));
     std::printf("GPU batched shots vs CPU twin: %.3g of the patch's B (patch %zu; %u vs %u shots)\n", b.worst, b.patch,
-                batched.iterations, cpu.iterations);
+                batched.iterations, cpuBalanced.iterations);
     EXPECT_LT(b.worst, 5e-4) << "patch " << b.patch;
-    EXPECT_NEAR(double(batched.iterations), double(cpu.iterations), 0.01 * cpu.iterations);
-    EXPECT_NEAR(batched.unshotFraction, cpu.unshotFraction, 0.1 * o.tolerance);
+    EXPECT_NEAR(double(batched.iterations), double(cpuBalanced.iterations), 0.01 * cpuBalanced.iterations);
+    EXPECT_NEAR(batched.unshotFraction, cpuBalanced.unshotFraction, 0.1 * o.tolerance);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

@@ -10,13 +10,17 @@
 #include <numeric>
 #include <tuple>
 #include <cmath>
+#include <numbers>
 
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/progressive_gpu.h"
+#include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
+#include "radiosity/solve/radiosity_gpu.h"
 #include "radiosity/solve/solvers.h"
+#include "support/cad_assembly.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 #include "support/radiosity_system.h"
@@ -81,7 +85,16 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
     EXPECT_EQ(looped, batched);
     ASSERT_TRUE(all.converged) << all.message;
     const HemicubeCpu cpuHemicube(h.mesh, settings);
-    const SolveResult cpu = solveProgressive(shootingRowFn(h.mesh, cpuHemicube), problem, options);
+    // Batched factors take the column bound (shot_balance.h), as the CPU's rows made all at once.
+    std::vector<double> view;
+    const std::vector<float> allRows = batched ? shootingRows(h.mesh, cpuHemicube, {}, view) : std::vector<float>{};
+    const size_t n = h.mesh.size();
+    const SolveResult cpu =
+        batched ? solveProgressive([&](uint32_t i, std::span<float> row) {
+                      std::copy_n(allRows.begin() + ptrdiff_t(i * n), n, row.begin());
+                  },
+                                   problem, options)
+                : solveProgressive(shootingRowFn(h.mesh, cpuHemicube), problem, options);
     double worst = 0.0;
     for (size_t i = 0; i < problem.size(); ++i)
         for (int c = 0; c < 3; ++c)
@@ -98,6 +111,61 @@ TEST_P(ShotEnergyGpu, UnshotPowerNeverGrowsAndMatchesTheCpu) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Combine(::testing::Range<size_t>(0, 5), ::testing::Bool()));
+
+// A CAD assembly as a furnace (every part, the room and the light emit pi L_e = pi and reflect
+// 0.5: B = 2 pi wherever a patch's hemisphere sees surfaces). Progressive refinement's receiver
+// factors come from closed forms that sum every polygon of a clustered shooter, though they overlap
+// in the receiver's view: before the column bound (shot_balance.h) 150 of these 300 receivers
+// collected more than their hemisphere, up to 2.9 of it, and patches read up to 1.87 times
+// E / (1 - rho), past the physical bound (docs/cad_assemblies.md). Asserted on both devices, at
+// the defaults' solver (progressive, rows all made first): no patch above the bound (1e-3 for the
+// float rows and the stop test), the area-weighted mean near 2 pi, and the bound had work to do
+// (receivers above 1 before).
+TEST(ShotEnergyGpu, CadFurnaceStaysWithinItsBoundOnBothDevices) {
+    test::CadAssemblyOptions ao;
+    ao.stationsX = 5;
+    ao.stationsZ = 3;
+    ao.tubeSegments = 16;
+    const double rho = 0.5;
+    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
+    MeshingOptions m;
+    m.maxPatches = 300;
+    const PatchMesh mesh = meshScene(scene, m);
+    RadiositySettings settings;
+    settings.hemicube = 64;
+    settings.solve.tolerance = 1e-5;
+    settings.specular.maxDepth = 0;
+    vk::Context context(test::validatedContext());
+    const RadiositySolution cpu = solveRadiosityCpu(scene, mesh, settings);
+    const GpuRadiositySolution gpu = solveRadiosityGpu(context, scene, mesh, settings, false);
+    ASSERT_TRUE(cpu.result.converged) << cpu.result.message;
+    ASSERT_TRUE(gpu.solution.result.converged) << gpu.solution.result.message;
+    const double expected = std::numbers::pi / (1.0 - rho);
+    for (const RadiositySolution* s : {&cpu, &gpu.solution}) {
+        const char* device = s == &cpu ? "CPU" : "device";
+        double highest = 0.0, weighted = 0.0, area = 0.0;
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            highest = std::max(highest, s->result.radiosity[i].x);
+            weighted += s->result.radiosity[i].x * mesh.patches[i].area;
+            area += mesh.patches[i].area;
+        }
+        std::printf("%s: %u receivers above 1 (at most %.3f) before the bound; highest B %.5f, mean %.5f of E/(1-rho)\n",
+                    device, s->shotBalance.receiversAbove, s->shotBalance.largestColumn, highest / expected,
+                    weighted / area / expected);
+        EXPECT_GT(s->shotBalance.receiversAbove, 10u) << device;
+        EXPECT_LE(highest, expected * (1.0 + 1e-3)) << device;
+        // Measured 0.9929 (CPU) and 0.9888 (device): the device's receiver factors on these
+        // clusters differ from the CPU's (121 receivers above 1 against 157, patches up to 33 %
+        // apart; their hemicube rows agree within 1e-7, GpuHemicube.CadAssemblyMatchesCpu), a
+        // difference not yet found (docs/cad_assemblies.md). 1 % on the CPU, 1.5 % on the device.
+        EXPECT_NEAR(weighted / area, expected, (s == &cpu ? 0.01 : 0.015) * expected) << device;
+    }
+    double worst = 0.0;
+    for (size_t i = 0; i < mesh.size(); ++i)
+        worst = std::max(worst, std::abs(gpu.solution.result.radiosity[i].x / cpu.result.radiosity[i].x - 1.0));
+    std::printf("device against CPU: within %.2e of each patch's B (not asserted, above)\n", worst);
+    EXPECT_EQ(context.validationErrors(), 0u);
+}
 
 }  // namespace
 }  // namespace luz

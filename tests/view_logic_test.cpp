@@ -502,6 +502,9 @@ TEST_P(LiveSolverTest, SlicedSolveIsTheBatchSolve) {
     batch.solver = GetParam();
     batch.hemicube = 32;
     batch.solve.tolerance = 1e-4;
+    // The window makes rows as shots need them, and takes no column bound (shot_balance.h): the
+    // batch solve the same way (a budget below the matrix).
+    if (GetParam() == Solver::progressive) batch.matrixBudgetBytes = 4 * mesh.size() * mesh.size() - 4;
     const RadiositySolution reference = solveRadiosityCpu(scene, mesh, batch);
     const auto stats = live.stats();
     EXPECT_TRUE(stats.converged) << stats.message;

@@ -229,6 +229,13 @@ int runRender(const RenderOptions& optionsIn) {
     stats.seconds["form_factors"] = solution.formFactorSeconds;
     stats.seconds["solve"] = solution.solveSeconds;
     stats.formFactorBytes = solution.matrixBytes;
+    stats.receiversAboveHemisphere = solution.shotBalance.receiversAbove;
+    stats.largestReceiverSum = solution.shotBalance.largestColumn;
+    if (solution.shotBalance.receiversAbove)
+        log::info(strf("%u receivers' factors summed above their hemisphere (at most %.3f): scaled to 1 in %u passes, "
+                       "the shots keep %.4f of what they delivered (radiosity/solve/shot_balance.h)",
+                       solution.shotBalance.receiversAbove, solution.shotBalance.largestColumn,
+                       solution.shotBalance.passes, solution.shotBalance.delivered));
     stats.iterations = solution.result.iterations;
     if (solution.result.residual >= 0.0) stats.residual = solution.result.residual;
     if (solution.result.unshotFraction >= 0.0) stats.unshotFraction = solution.result.unshotFraction;

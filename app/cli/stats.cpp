@@ -41,6 +41,8 @@ void writeStats(const std::filesystem::path& path, const RunStats& s) {
     j["width"] = s.width;
     j["height"] = s.height;
     j["form_factor_bytes"] = s.formFactorBytes;
+    j["receivers_above_hemisphere"] = s.receiversAboveHemisphere;
+    j["largest_receiver_sum"] = s.largestReceiverSum;
     j["reflection_pixels"] = s.reflectionPixels;
     j["rays"] = s.rays;
     j["lights"] = s.lights;

@@ -31,6 +31,10 @@ struct RunStats {
     std::string precision;
     uint32_t width = 0, height = 0;
     uint64_t formFactorBytes = 0;
+    // Progressive with every row made first: receivers whose factors summed above 1 (their
+    // hemisphere) before the column bound (radiosity/solve/shot_balance.h), and the largest sum.
+    size_t receiversAboveHemisphere = 0;
+    double largestReceiverSum = 0.0;
     size_t reflectionPixels = 0;   // pixels the ray pass replaced
     uint64_t rays = 0;
     size_t lights = 0;              // KHR_lights_punctual lights

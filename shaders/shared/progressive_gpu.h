@@ -146,6 +146,39 @@ const uint kFactorThroughChannels = 8u;      // flags: and kFactorChannelThrough
 // at offset 0 of the row, coverage and specular parts (a hemicube made inside the shot), into
 // factor[0 ..] (planes `receivers` long) and its landing fraction; one workgroup.
 const uint kFactorShotRow = 16u;
+// progressive_factors.comp, flags, for the column bound on batched rows (shot_balance.comp):
+// kFactorDirectOnly makes and scales each row's direct part alone (no specular part added, no
+// landing fraction); kFactorFinish takes the factors as they are (balanced) and adds the specular
+// parts (with kFactorThroughSpecular) and writes the landing fractions.
+const uint kFactorDirectOnly = 32u;
+const uint kFactorFinish = 64u;
+
+// shot_balance.comp (radiosity/solve/shot_balance.h, the CPU's balanceShots): no receiver gathers
+// more than its hemisphere over every shooter's batched factors (float[n x n], row s shooter s's).
+const uint kBalanceReceivers = 0u;  // PatchGpu[n]: their areas
+const uint kBalanceFactors = 1u;    // float[n x n]
+const uint kBalanceColumns = 2u;    // float[n]: sum_s F_js per receiver j, this pass
+const uint kBalanceTargets = 3u;    // float[n]: what each row delivered before
+const uint kBalanceState = 4u;      // uint[kBalanceStateWords], zeroed before the first pass
+const uint kBalanceBindings = 5u;
+const uint kBalanceMaxPasses = 16u;  // shot_balance.cpp's kMaxPasses
+// State words: stopped (a pass found no column above), receivers above 1 and the largest column
+// (float bits) before, passes made, then one word per pass: a column was above in it.
+const uint kBalanceStopped = 0u;
+const uint kBalanceAbove = 1u;
+const uint kBalanceLargest = 2u;
+const uint kBalancePasses = 3u;
+const uint kBalancePassAbove = 4u;
+const uint kBalanceStateWords = kBalancePassAbove + kBalanceMaxPasses;
+const uint kBalanceModeTargets = 0u;  // a workgroup per row: targets
+const uint kBalanceModeColumns = 1u;  // an invocation per receiver: column sums
+const uint kBalanceModeRows = 2u;     // a workgroup per row: scale, then give back
+struct BalancePush {
+    uint n;
+    uint mode;
+    uint pass;
+    uint pad0;
+};
 
 struct FactorPush {
     uint receivers;
@@ -210,6 +243,7 @@ static_assert(sizeof(luz::shared::ShootPush) == 16);
 static_assert(sizeof(luz::shared::ElementShootPush) == 16);
 static_assert(sizeof(luz::shared::FactorBatchPush) == 32);
 static_assert(sizeof(luz::shared::ShootLoopPush) == 32);
+static_assert(sizeof(luz::shared::BalancePush) == 16);
 #endif
 
 #endif

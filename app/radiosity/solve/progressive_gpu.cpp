@@ -190,10 +190,17 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
     double factorSeconds = 0.0;
     if (batched) {
         const auto t0 = std::chrono::steady_clock::now();
+        // No receiver gathers more than its hemisphere (shot_balance.h), as on the CPU, over the
+        // rows of the patches that can shoot (they emit or reflect).
+        ShotBalance balance;
+        std::vector<uint8_t> canShoot(n);
+        for (uint32_t p = 0; p < n; ++p)
+            canShoot[p] = problem.emission[p] != glm::dvec3(0.0) || problem.rho[p] != glm::dvec3(0.0);
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
                                             *cachedCoverage, noFirst, false, rows.rowUnit, rows.specularCap, &factorMs,
                                             rows.specularParts ? cachedThrough : nullptr,
-                                            rows.channels == 3 ? cachedChannels : nullptr);
+                                            rows.channels == 3 ? cachedChannels : nullptr, &balance, canShoot);
+        if (gpu.shotBalance) *gpu.shotBalance = balance;
         gpuMs += factorMs;
         factorSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shoot.emplace(context, gpu.float64 ? std::span<const uint32_t>(spirv_progressive_shoot_f64_comp)

@@ -11,6 +11,7 @@
 
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
+#include "radiosity/solve/shot_balance.h"
 #include "shared/progressive_gpu.h"
 #include "vk/buffer.h"
 
@@ -59,6 +60,9 @@ struct ProgressiveGpuOptions {
     uint64_t factorBytes = uint64_t(512) << 20;
     double* gpuSeconds = nullptr;
     bool* batched = nullptr;  // if set: whether the shots looped on the device (every row cached)
+    // If set, with every row cached: what the column bound on the batched factors did
+    // (shot_balance.h; rows made one by one are not balanced, as on the CPU beyond its cache).
+    ShotBalance* shotBalance = nullptr;
 };
 
 SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, const RadiosityProblem& problem,

@@ -41,12 +41,16 @@ FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube
     };
 }
 
-void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
-                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                         std::span<float> out, double& view, double* specularSky) {
+namespace {
+
+// extendedShootingRow's direct part into out.first(n); what came through mirrors and glass into
+// throughSpecular (n, or empty where the hemicube has no specular paths) and throughChannels (3 n
+// where they tint, else empty).
+void directShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
+                       const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
+                       std::span<float> throughSpecular, std::span<float> throughChannels, std::span<float> out,
+                       double& view, double* specularSky) {
     const size_t n = mesh.size();
-    const uint32_t channels = hemicube.channels();
-    std::vector<float> throughSpecular(hemicube.specularPaths() ? n : 0), throughChannels(channels == 3 ? 3 * n : 0);
     ExtendedRowParts parts{throughSpecular, throughChannels};
     hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
     view = parts.surfaceView;
@@ -55,21 +59,64 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
     // through mirrors and glass, reciprocity, per channel where they tint.
     for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
     shootingFactors(mesh, patch, hemicubeRow, coverage, out.first(n), segmentClear);
-    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out,
-                     hemicube.specularPaths() ? hemicube.specularPaths()->rowBound() : 1.0);
+}
+
+double specularRowBound(const HemicubeCpu& hemicube) {
+    return hemicube.specularPaths() ? hemicube.specularPaths()->rowBound() : 1.0;
+}
+
+}  // namespace
+
+void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
+                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
+                         std::span<float> out, double& view, double* specularSky) {
+    const size_t n = mesh.size();
+    std::vector<float> throughSpecular(hemicube.specularPaths() ? n : 0), throughChannels(hemicube.channels() == 3 ? 3 * n : 0);
+    directShootingRow(mesh, hemicube, patch, segmentClear, hemicubeRow, coverage, throughSpecular, throughChannels, out,
+                      view, specularSky);
+    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out, specularRowBound(hemicube));
+}
+
+uint64_t shootingRowsBytes(const HemicubeCpu& hemicube, size_t n) {
+    const uint64_t through = (hemicube.specularPaths() ? 1 : 0) + (hemicube.channels() == 3 ? 3 : 0);
+    return uint64_t(n) * n * (hemicube.channels() + through) * sizeof(float);
 }
 
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view, std::vector<double>* specularSky) {
+                                std::vector<double>& view, std::vector<double>* specularSky, ShotBalance* balance,
+                                std::span<const uint8_t> canShoot) {
     const size_t n = mesh.size(), rowSize = hemicube.channels() * n;
     std::vector<float> rows(n * rowSize);
     view.assign(n, 0.0);
     if (specularSky) specularSky->assign(n, 0.0);
+    // What came through mirrors and glass is kept aside until the direct parts are balanced.
+    const size_t specularSize = hemicube.specularPaths() ? n : 0, channelSize = hemicube.channels() == 3 ? 3 * n : 0;
+    std::vector<float> through(n * (specularSize + channelSize));
+    const size_t throughSize = specularSize + channelSize;
+    const auto throughOf = [&](size_t i) { return std::span(through).subspan(i * throughSize, throughSize); };
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         std::vector<float> hemicubeRow(n), coverage(n);
-        extendedShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage,
-                            std::span(rows).subspan(i * rowSize, rowSize), view[i],
-                            specularSky ? &(*specularSky)[i] : nullptr);
+        const std::span<float> t = throughOf(i);
+        if (!canShoot.empty() && !canShoot[i]) {
+            // Never shoots: no row (as on the device), but its view for the sky.
+            directShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage, t.first(specularSize),
+                              t.subspan(specularSize), std::span(rows).subspan(i * rowSize, rowSize), view[i],
+                              specularSky ? &(*specularSky)[i] : nullptr);
+            std::fill_n(rows.begin() + ptrdiff_t(i * rowSize), rowSize, 0.0f);
+            std::fill(t.begin(), t.end(), 0.0f);
+            return;
+        }
+        directShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage, t.first(specularSize),
+                          t.subspan(specularSize), std::span(rows).subspan(i * rowSize, rowSize), view[i],
+                          specularSky ? &(*specularSky)[i] : nullptr);
+    });
+    const ShotBalance b = balanceShots(mesh, rows, rowSize);
+    if (balance) *balance = b;
+    if (throughSize == 0) return rows;
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        const std::span<float> t = throughOf(i);
+        addSpecularShots(mesh.patches[i].area, mesh, t.first(specularSize), t.subspan(specularSize),
+                         std::span(rows).subspan(i * rowSize, rowSize), specularRowBound(hemicube));
     });
     return rows;
 }
@@ -243,14 +290,23 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         progressive.prefetch = 8 * std::max(1u, std::thread::hardware_concurrency());
         progressive.rowSeconds = &rowSeconds;
         const auto t0 = std::chrono::steady_clock::now();
-        // Under a sky every patch has light to shoot: where they fit the cache, every row is made
-        // first, with each patch's view of the surfaces for its sky fraction (sky_light.h).
+        // Where they fit the cache, every row is made first (in parallel), so that no receiver
+        // gathers more than its hemisphere over all shooters (shot_balance.h), and with each
+        // patch's view of the surfaces for its sky fraction (sky_light.h). Nearly every patch of a
+        // closed scene shoots before the solve stops, so this makes few rows the lazy cache would
+        // not. Beyond the cache rows are made as shots need them, unbalanced (docs/stability.md).
         std::vector<float> rows;
         std::vector<double> view, specularSky;
         const uint64_t matrixBytes = FormFactorMatrix::bytesFor(n, progressive.channels);
-        if (settings.sky.radiance > 0.0 && matrixBytes <= progressive.cacheBytes) {
+        if (shootingRowsBytes(hemicube, n) <= progressive.cacheBytes) {
+            // A patch that neither emits nor reflects never shoots: its row is left out of the
+            // receivers' sums (the device makes no hemicube for it).
+            const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+            std::vector<uint8_t> canShoot(n);
+            for (uint32_t p = 0; p < n; ++p)
+                canShoot[p] = base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0);
             rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view,
-                                &specularSky);
+                                &specularSky, &out.shotBalance, canShoot);
             rowSeconds = pathSeconds + secondsSince(t0);
             const size_t rowSize = size_t(progressive.channels) * n;
             rowFn = [&rows, rowSize](uint32_t i, std::span<float> row) {

@@ -12,6 +12,7 @@
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shot_balance.h"
 #include "radiosity/solve/solvers.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "raytrace/light/direct_light.h"
@@ -47,6 +48,7 @@ struct RadiositySolution {
     double formFactorSeconds = 0.0;  // progressive: the hemicubes of all shots
     double solveSeconds = 0.0;       // progressive: the shooting without its hemicubes
     uint64_t matrixBytes = 0;        // memory of F (or of the row cache)
+    ShotBalance shotBalance;         // progressive with every row made first: the column bound's work
     DirectLightStats directLight;    // the punctual lights' shadow rays (zero without lights)
     SkyStats sky;                    // the sky's visibility rays (not added: zero)
     // E_i of the problem solved, per patch: the scene's emission plus the first shots of punctual
@@ -129,9 +131,15 @@ void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uin
 
 // Every row of receiver factors at once (rows of channels x n one after another, made in
 // parallel), and each patch's view of the surfaces, its hemicube row sum, into `view`;
-// specularSky (may be null): each row's sky through mirrors and glass.
+// specularSky (may be null): each row's sky through mirrors and glass. The direct parts are
+// balanced (shot_balance.h: no receiver gathers more than its hemisphere) before the parts
+// through mirrors and glass are added; balance (may be null) gets what that did. canShoot (empty:
+// all): patches whose rows are made; the others' rows are 0 (they never shoot).
 std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view, std::vector<double>* specularSky = nullptr);
+                                std::vector<double>& view, std::vector<double>* specularSky = nullptr,
+                                ShotBalance* balance = nullptr, std::span<const uint8_t> canShoot = {});
+// The memory shootingRows takes while it runs: the rows, and what came through mirrors and glass.
+uint64_t shootingRowsBytes(const HemicubeCpu& hemicube, size_t n);
 
 // The segment test the element rows give receivers no hemicube cell falls on (shooting.h): the
 // scene's, for the gathering solvers (Jacobi, Gauss-Seidel, direct), whose element matrix is those

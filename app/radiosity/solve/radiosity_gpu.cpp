@@ -141,6 +141,7 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         double gpuSeconds = 0.0;
         ProgressiveGpuOptions gpu;
         gpu.gpuSeconds = &gpuSeconds;
+        gpu.shotBalance = &s.shotBalance;
         gpu.float64 = float64;
         // The device's row cache and shooter factors take the memory budget (at least the default).
         const uint64_t cacheBytes = shooterCacheBytes(settings);

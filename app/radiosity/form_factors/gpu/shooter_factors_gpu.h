@@ -8,7 +8,9 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
+#include "radiosity/solve/shot_balance.h"
 #include "vk/buffer.h"
 
 namespace luz {
@@ -33,13 +35,23 @@ inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers, uint64
 // fixed-point unit (RowSource::rowUnit); specularCap: RowSource::specularCap. through (may be null):
 // each cached row's specular part (HemicubeGpu::cachedThrough), given by reciprocity;
 // channelThrough (may be null, with through): each channel's (three planes), and the factors are
-// then three planes of shooters x receivers, R, G, B. Bounded submissions; adds their device time
-// to *gpuMs if given.
+// then three planes of shooters x receivers, R, G, B. balance (patches only; may be null: none):
+// no receiver gathers more than its hemisphere (shot_balance.h), the column bound on the direct
+// parts before the specular parts are added, and what it did; canShoot: balanceShotsGpu's. Bounded submissions; adds their
+// device time to *gpuMs if given.
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
                                      const vk::Buffer& rows, const vk::Buffer& coverage, const vk::Buffer& first,
                                      bool elements, float rowUnit, float specularCap, double* gpuMs = nullptr,
                                      const vk::Buffer* through = nullptr,
-                                     const vk::Buffer* channelThrough = nullptr);
+                                     const vk::Buffer* channelThrough = nullptr, ShotBalance* balance = nullptr,
+                                     std::span<const uint8_t> canShoot = {});
+
+// balanceShots (shot_balance.h) on the device: factors float[n x n], row s shooter s's F_js;
+// patches: shared::PatchGpu[n]; canShoot (empty: all): rows of the others are set to 0 first
+// (patches that neither emit nor reflect never shoot, and the cache holds no row for them).
+// Bounded submissions, the stop test on the device.
+ShotBalance balanceShotsGpu(vk::Context& context, const vk::Buffer& patches, uint32_t n, const vk::Buffer& factors,
+                            std::span<const uint8_t> canShoot = {});
 
 }  // namespace luz
