@@ -31,7 +31,7 @@ if(LUZ_SANITIZE)
   # -g1 (line tables) after the build type's -g: reports keep file and line, the build takes
   # about 0.75 of the time. -O1 after its -O2, as the AddressSanitizer documentation suggests for
   # usable reports: under both sanitizers gcc compiles a source at -O1 in about 0.63 of -O2's CPU
-  # time (radiosity/solve/shooting.cpp, 2026-12-24), and the pass's tests spend most of their time in
+  # time (radiosity/solve/shooting/shooting.cpp, 2026-12-24), and the pass's tests spend most of their time in
   # the uninstrumented Vulkan driver.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1 -O1)
   add_link_options(-fsanitize=address,undefined)

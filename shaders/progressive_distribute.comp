@@ -1,7 +1,7 @@
 #version 450
 // Progressive refinement, step 3: every receiver j gathers dB_j = rho_j F_ji dB_shooter, F_ji from
 // progressive_factor.comp (the closed form from j's centre times the hemicube's visibility, after
-// Baum, Rushmeier, Winget 1989, as radiosity/solve/shooting.cpp does on the CPU) scaled so the shot sends
+// Baum, Rushmeier, Winget 1989, as radiosity/solve/shooting/shooting.cpp does on the CPU) scaled so the shot sends
 // no more than the shooter's hemicube sees (shared/shot_scale.h). LUZ_F64: B and the unshot
 // radiosity accumulate in double precision. kShootWholeFactors (mirrors and glass): the factors
 // come whole, per channel where they tint, and the shooter's own image in a mirror is not skipped.

@@ -2,7 +2,7 @@
 // Progressive refinement over patches and elements, the shot (Cohen, Greenberg, Immel & Brock
 // 1986): every element e not of the shooting patch i gathers dB_e = rho_e F_e,i dB_i, F_e,i from
 // progressive_factor.comp (the closed form from e's centre to i's polygons times the visibility
-// i's hemicube over the elements measured, as radiosity/solve/shooting.cpp does on the CPU) scaled so
+// i's hemicube over the elements measured, as radiosity/solve/shooting/shooting.cpp does on the CPU) scaled so
 // the shot sends no more than the hemicube sees (shared/shot_scale.h). dB_e goes into e's received
 // light and into delta[e], which progressive_element_gather.comp adds to the patches' unshot
 // radiosity. LUZ_F64: received light and deltas in double precision. With kElementShootFactorRows

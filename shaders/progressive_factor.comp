@@ -1,6 +1,6 @@
 #version 450
 // Progressive refinement, the receiver factors of a shot (for patches and for elements): F_ji of
-// every receiver j by radiosity/solve/shooting.cpp's rule (shared/receiver_factor.h: the closed form
+// every receiver j by radiosity/solve/shooting/shooting.cpp's rule (shared/receiver_factor.h: the closed form
 // from j's centre times the hemicube's visibility, Baum, Rushmeier & Winget 1989), at most
 // min(1, A_i / A_j) since F_ij <= 1, and each workgroup's sums of A_j F_ji and of the hemicube's
 // F_ij, from which the distribution (shared/shot_scale.h) makes the shot conserve energy.

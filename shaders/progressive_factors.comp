@@ -1,10 +1,10 @@
 #version 450
 // Progressive refinement with every shooter's row in the device cache: the receiver factors of
 // all of a shooter's shots at once (they depend on geometry only), one workgroup per shooter.
-// Each row is progressive_factor.comp's per-shot factors (radiosity/solve/shooting.cpp's rule: the
+// Each row is progressive_factor.comp's per-shot factors (radiosity/solve/shooting/shooting.cpp's rule: the
 // closed form from each receiver to the shooter times the hemicube's visibility, Baum, Rushmeier
 // & Winget 1989, at most min(1, A_i / A_j)), then scaled so the row delivers what the shooter's
-// hemicube sees and capped again (shared/shot_scale.h; radiosity/solve/shooting.cpp, conserveShot), and
+// hemicube sees and capped again (shared/shot_scale.h; radiosity/solve/shooting/shooting.cpp, conserveShot), and
 // the shooter's landing fraction, sum_j A_j F_ji / A_i after it, as the CPU's stepper takes it
 // (ambient.h). progressive_shoot.comp then reads the rows as they are. For patches and for
 // patches over elements (kFactorElements: the shooter's own elements get nothing). With mirrors

@@ -1,5 +1,5 @@
 #version 450
-// No receiver gathers more than its hemisphere (radiosity/solve/shot_balance.h; the CPU's
+// No receiver gathers more than its hemisphere (radiosity/solve/shooting/shot_balance.h; the CPU's
 // balanceShots, pass for pass): over every shooter's batched factors, columns above 1 are scaled
 // to 1 and each row gives what that took back to the receivers still below 1, in proportion to
 // what they take, each F_js at most min(1, A_s / A_j). The host records kBalanceMaxPasses passes

@@ -12,7 +12,7 @@
 #include "radiosity/mesh/contacts.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/mesher.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "scene/gltf_loader.h"
@@ -297,7 +297,7 @@ TEST(Contacts, FurnaceWithABoxOnTheFloorAndAWallThroughTheCeiling) {
             // The pieces against the contacts and everywhere within 3 % (measured 2.1 %, a piece
             // against a contact, with the cuts by segments; 1.6 % with whole-line cuts: the x = 1
             // wall's patches 7 cm behind the slab's end, 6.6 % before near receivers' closed forms
-            // were averaged over four points, radiosity/solve/shooting.cpp).
+            // were averaged over four points, radiosity/solve/shooting/shooting.cpp).
             EXPECT_GT(atContacts, 20u);
             EXPECT_LE(worstAtContacts, 0.03);
             EXPECT_LE(worst, 0.03);

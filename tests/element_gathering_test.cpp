@@ -52,7 +52,7 @@ TEST(ElementGathering, FurnaceGivesEOverOneMinusRhoForEverySolver) {
         for (size_t i = 0; i < e.elements.size(); ++i)
             for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(e.elementRadiosity[i][c] - expected));
         // The rows are receiver factors, scaled so each shooter delivers exactly what its hemicube
-        // sees (radiosity/solve/shooting.h): per-shot energy exact, per element a zero-mean pattern of
+        // sees (radiosity/solve/shooting/shooting.h): per-shot energy exact, per element a zero-mean pattern of
         // the factors' view (measured 1.55e-3 of E / (1 - rho); 1e-5 before the scaling, when the
         // closed forms' columns summed to 1 and their rows did not).
         EXPECT_LT(worst, 3e-3 * expected) << solverName(solver);

@@ -10,7 +10,7 @@
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "support/fine_meshes.h"
 #include "support/radiosity_system.h"
@@ -70,7 +70,7 @@ TEST(GroupingGpu, ProgressiveFurnaceOfFineTrianglesWithGpuHemicubes) {
     const SolveResult r = solveProgressiveGpu(context, mesh, problem, hemicube.shooterRowSource(), o, g);
     ASSERT_TRUE(r.converged) << r.message;
     const double expected = std::numbers::pi / (1.0 - rho);
-    // 1 %: shots deliver exactly what the shooter's hemicube sees (radiosity/solve/shooting.h), which
+    // 1 %: shots deliver exactly what the shooter's hemicube sees (radiosity/solve/shooting/shooting.h), which
     // leaves a zero-mean per-patch pattern of the receiver factors' view (measured below 1 %).
     for (const auto& b : r.radiosity) ASSERT_NEAR(b.x, expected, 0.01 * expected);
     EXPECT_EQ(context.validationErrors(), 0u);

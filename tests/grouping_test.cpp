@@ -12,7 +12,7 @@
 
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/mesher.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "radiosity/mesh/vertex_radiosity.h"
 #include "support/fine_meshes.h"
@@ -202,7 +202,7 @@ TEST(Grouping, FurnaceOfFineTrianglesReachesPiLeOverOneMinusRho) {
         },
         problem, so);
     EXPECT_TRUE(r.converged) << r.message;
-    // 2 %: shots deliver exactly what the shooter's hemicube sees (radiosity/solve/shooting.h), which
+    // 2 %: shots deliver exactly what the shooter's hemicube sees (radiosity/solve/shooting/shooting.h), which
     // leaves a per-patch pattern of the receiver factors' view: measured 1.4 % (0.5 % before the
     // scaling, whose columns summed to 1 here), the groups' single hemicube at their centre being
     // the coarsest view of the lot. The matrix solvers above stay within 0.5 %.

@@ -8,7 +8,7 @@
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/form_factors/gpu/hemicube_gpu.h"
 #include "radiosity/solve/radiosity_cpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"
 #include "radiosity/solve/solvers.h"
@@ -146,7 +146,7 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
 }
 
 // Furnace with GPU hemicubes: B = pi L_e / (1 - rho) within 1 %. Each shot delivers exactly what
-// the shooter's hemicube sees (radiosity/solve/shooting.h), so the total is exact; per patch the receiver
+// the shooter's hemicube sees (radiosity/solve/shooting/shooting.h), so the total is exact; per patch the receiver
 // factors' view leaves a zero-mean pattern (measured 0.50 %).
 TEST(ProgressiveGpu, FurnaceWithGpuHemicubes) {
     vk::Context context(validated());

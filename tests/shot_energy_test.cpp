@@ -15,7 +15,7 @@
 #include "radiosity/solve/progressive_stepper.h"
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/analytic_form_factor.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 #include "support/mirror_box.h"

@@ -9,7 +9,7 @@
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/radiosity_cpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 #include "core/error.h"
@@ -79,7 +79,7 @@ TEST_P(Furnace, EveryPatchReachesPiLeOverOneMinusRho) {
     }
     EXPECT_TRUE(r.converged) << r.message;
     // Progressive refinement's shots deliver exactly what the shooter's hemicube sees
-    // (radiosity/solve/shooting.h): the total is exact, and per patch the receiver factors' view leaves
+    // (radiosity/solve/shooting/shooting.h): the total is exact, and per patch the receiver factors' view leaves
     // a zero-mean pattern (measured 0.45 %, 0.50 %, 0.58 % at rho 0.5, 0.9, 0.99): 1 % there.
     const double tolerance = solver == Solver::progressive ? 0.01 : 0.005;
     for (size_t i = 0; i < r.radiosity.size(); ++i)

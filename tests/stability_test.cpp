@@ -9,7 +9,7 @@
 
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "support/extreme_scenes.h"
 #include "support/patch_builder.h"

@@ -502,9 +502,6 @@ TEST_P(LiveSolverTest, SlicedSolveIsTheBatchSolve) {
     batch.solver = GetParam();
     batch.hemicube = 32;
     batch.solve.tolerance = 1e-4;
-    // The window makes rows as shots need them, and takes no column bound (shot_balance.h): the
-    // batch solve the same way (a budget below the matrix).
-    if (GetParam() == Solver::progressive) batch.matrixBudgetBytes = 4 * mesh.size() * mesh.size() - 4;
     const RadiositySolution reference = solveRadiosityCpu(scene, mesh, batch);
     const auto stats = live.stats();
     EXPECT_TRUE(stats.converged) << stats.message;
@@ -572,8 +569,12 @@ TEST(LiveSolver, PauseStopsProgress) {
     live.setPaused(true);
     EXPECT_FALSE(live.step(std::chrono::milliseconds(50)));
     EXPECT_EQ(live.stats().iterations, 0u);
+    EXPECT_EQ(live.stats().rowsMade, 0u);
     live.setPaused(false);
-    EXPECT_TRUE(live.step(std::chrono::milliseconds(5)));
+    // The first slices make the rows (the column bound needs them all), then the shots start.
+    bool changed = false;
+    for (int k = 0; k < 200 && !changed; ++k) changed = live.step(std::chrono::milliseconds(5));
+    EXPECT_TRUE(changed);
     EXPECT_GT(live.stats().iterations, 0u);
 }
 

@@ -10,7 +10,7 @@
 #include "core/strings.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/mesher.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 

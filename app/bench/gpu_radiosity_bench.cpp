@@ -14,7 +14,7 @@
 #include "radiosity/solve/jacobi_gpu.h"
 #include "radiosity/mesh/mesher.h"
 #include "radiosity/solve/progressive_gpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/solve/solvers.h"
 #include "scene/gltf_loader.h"
 #include "vk/context.h"

@@ -233,7 +233,7 @@ int runRender(const RenderOptions& optionsIn) {
     stats.largestReceiverSum = solution.shotBalance.largestColumn;
     if (solution.shotBalance.receiversAbove)
         log::info(strf("%u receivers' factors summed above their hemisphere (at most %.3f): scaled to 1 in %u passes, "
-                       "the shots keep %.4f of what they delivered (radiosity/solve/shot_balance.h)",
+                       "the shots keep %.4f of what they delivered (radiosity/solve/shooting/shot_balance.h)",
                        solution.shotBalance.receiversAbove, solution.shotBalance.largestColumn,
                        solution.shotBalance.passes, solution.shotBalance.delivered));
     stats.iterations = solution.result.iterations;

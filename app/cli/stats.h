@@ -32,7 +32,7 @@ struct RunStats {
     uint32_t width = 0, height = 0;
     uint64_t formFactorBytes = 0;
     // Progressive with every row made first: receivers whose factors summed above 1 (their
-    // hemisphere) before the column bound (radiosity/solve/shot_balance.h), and the largest sum.
+    // hemisphere) before the column bound (radiosity/solve/shooting/shot_balance.h), and the largest sum.
     size_t receiversAboveHemisphere = 0;
     double largestReceiverSum = 0.0;
     size_t reflectionPixels = 0;   // pixels the ray pass replaced

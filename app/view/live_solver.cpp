@@ -2,6 +2,7 @@
 #include "view/live_solver.h"
 
 #include <algorithm>
+#include <span>
 #include <cmath>
 #include <thread>
 
@@ -57,12 +58,16 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
     directPart_.resize(n);
     for (uint32_t i = 0; i < n; ++i) directPart_[i] = problem_.emission[i] - baseEmission_[i];
     if (settings.solver == Solver::progressive) {
-        ProgressiveOptions progressive;
-        progressive.cacheBytes = settings.memoryBudgetBytes;
-        progressive.prefetch = 2 * std::max(1u, std::thread::hardware_concurrency());
-        progressive.channels = hemicube_.channels();
-        progressive.rowBound = hemicube_.specularPaths() ? hemicube_.specularPaths()->rowBound() : 1.0;
-        stepper_ = std::make_unique<ProgressiveStepper>(rowFn_, problem_, settings.solve, progressive);
+        B_ = problem_.emission;  // shown while the rows are made
+        if (shootingRowsBytes(hemicube_, n) <= settings.memoryBudgetBytes) {
+            // A patch that neither emits nor reflects never shoots (radiosity_cpu.cpp does the same).
+            std::vector<uint8_t> canShoot(n);
+            for (uint32_t p = 0; p < n; ++p)
+                canShoot[p] = baseEmission_[p] != glm::dvec3(0.0) || problem_.rho[p] != glm::dvec3(0.0);
+            builder_ = std::make_unique<ShootingRowsBuilder>(mesh, hemicube_, SegmentClearFn{}, std::move(canShoot));
+        } else {
+            startShooting(rowFn_, settings.memoryBudgetBytes, 2 * std::max(1u, std::thread::hardware_concurrency()));
+        }
     } else if (settings.solver == Solver::jacobi) {
         RadiositySettings check;
         check.solver = settings.solver;
@@ -80,6 +85,15 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
 
 LiveSolver::~LiveSolver() = default;
 
+void LiveSolver::startShooting(const FormFactorRowFn& rows, uint64_t cacheBytes, uint32_t prefetch) {
+    ProgressiveOptions progressive;
+    progressive.cacheBytes = cacheBytes;
+    progressive.prefetch = prefetch;
+    progressive.channels = hemicube_.channels();
+    progressive.rowBound = hemicube_.specularPaths() ? hemicube_.specularPaths()->rowBound() : 1.0;
+    stepper_ = std::make_unique<ProgressiveStepper>(rows, problem_, settings_.solve, progressive);
+}
+
 bool LiveSolver::done() const { return stepper_ ? stepper_->done() : jacobiDone_; }
 
 bool LiveSolver::step(std::chrono::duration<double> budget) {
@@ -87,7 +101,31 @@ bool LiveSolver::step(std::chrono::duration<double> budget) {
     const auto t0 = Clock::now();
     const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(budget);
     bool changed = false;
-    if (stepper_) {
+    if (builder_) {
+        // Rows a batch at a time (one per thread), at least one batch a slice, until the budget is spent.
+        const size_t n = builder_->size();
+        const size_t batch = std::max<size_t>(1, 2 * std::thread::hardware_concurrency());
+        do {
+            const size_t end = std::min(n, builderRows_ + batch);
+            builder_->make(builderRows_, end);
+            builderRows_ = end;
+        } while (builderRows_ < n && Clock::now() < deadline);
+        if (builderRows_ == n) {
+            balance_ = builder_->finish();
+            rows_ = std::move(builder_->rows());
+            builder_.reset();
+            const size_t rowSize = size_t(hemicube_.channels()) * n;
+            startShooting(
+                [this, rowSize](uint32_t i, std::span<float> row) {
+                    std::copy_n(rows_.begin() + ptrdiff_t(i * rowSize), rowSize, row.begin());
+                },
+                0, 1);  // served from rows_
+        }
+        matrixSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    if (builder_) {
+        // Still making rows: nothing shown changed.
+    } else if (stepper_) {
         changed = stepper_->step(std::numeric_limits<uint32_t>::max(), deadline) > 0 || stepper_->done();
     } else if (matrixRows_ < F_.n) {
         // Rows of F a batch at a time (one per thread), until the budget is spent.
@@ -136,13 +174,14 @@ void LiveSolver::restart() {
     ++restarts_;
     // The overlay's solve time is this solve's: the earlier runs' is set aside (the form factors,
     // kept and reused, are counted over the whole run).
-    solveSecondsBefore_ = stepper_ ? stepSeconds_ - stepper_->rowSeconds() : 0.0;
+    solveSecondsBefore_ = stepper_ ? stepSeconds_ - (rows_.empty() ? stepper_->rowSeconds() : matrixSeconds_) : 0.0;
     sweepSeconds_ = 0.0;
     if (stepper_) {
         stepper_->setEmission(problem_.emission);
         return;
     }
     B_ = problem_.emission;
+    if (builder_) return;  // the stepper starts from problem_ once the rows are made
     sweeps_ = 0;
     residual_ = 1.0;
     jacobiDone_ = false;
@@ -171,15 +210,25 @@ LiveSolverStats LiveSolver::stats() const {
     s.paused = paused_;
     s.restarts = restarts_;
     s.done = done();
+    if (builder_ || stepper_) {
+        s.measureName = "unshot fraction";
+        s.rowsMade = builderRows_;
+        s.formFactorSeconds = matrixSeconds_;
+        s.solveSeconds = 0.0;
+    }
+    if (builder_) return s;  // making rows: no shot yet
     if (stepper_) {
+        s.receiversAboveHemisphere = balance_.receiversAbove;
         s.iterations = stepper_->shots();
         s.measureName = "unshot fraction";
         s.measure = stepper_->unshotFraction();
         s.converged = s.measure < settings_.solve.tolerance;
         if (s.done) s.message = stepper_->result().message;
-        s.rowsMade = stepper_->rowsMade();
-        s.rowsRemade = stepper_->rowsRemade();
-        s.formFactorSeconds = stepper_->rowSeconds();
+        if (rows_.empty()) {  // rows as shots need them
+            s.rowsMade = stepper_->rowsMade();
+            s.rowsRemade = stepper_->rowsRemade();
+            s.formFactorSeconds = stepper_->rowSeconds();
+        }
         s.solveSeconds = std::max(0.0, stepSeconds_ - s.formFactorSeconds - solveSecondsBefore_);
     } else {
         s.iterations = sweeps_;

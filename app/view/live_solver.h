@@ -1,6 +1,7 @@
 // The radiosity solve of luz view, run in bounded slices between frames so the window stays
 // interactive: progressive refinement (a ProgressiveStepper: a few shots per slice, each frame
-// showing B plus the ambient term) or Jacobi (the matrix built a slice of rows at a time, then one
+// showing B plus the ambient term, after its rows are made a batch per slice where they fit the
+// budget, as luz render makes them) or Jacobi (the matrix built a slice of rows at a time, then one
 // sweep per slice, so each iteration is shown). CPU stages, as `luz render --device cpu`,
 // punctual lights included as their first shot (radiosity_cpu.h).
 //
@@ -18,6 +19,7 @@
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
+#include "radiosity/solve/shooting/shooting_rows.h"
 #include "radiosity/solve/solvers.h"
 #include "raytrace/light/specular/caustic_light.h"
 #include "raytrace/light/sky_light.h"
@@ -48,6 +50,9 @@ struct LiveSolverStats {
     bool done = false, converged = false, paused = false;
     uint64_t rowsMade = 0;       // form-factor rows made (hemicubes), over the whole run
     uint64_t rowsRemade = 0;     // rows made a second time (never, while they fit the budget)
+    // Progressive with every row made first: receivers whose factors summed above 1 before the
+    // column bound (shot_balance.h), 0 until the rows are made.
+    uint32_t receiversAboveHemisphere = 0;
     size_t matrixRows = 0;       // Jacobi: rows of F made so far (of patches)
     uint32_t restarts = 0;       // restart() and emission changes
     double formFactorSeconds = 0.0;  // every form factor made, over the whole run
@@ -104,6 +109,14 @@ private:
     HemicubeCpu hemicube_;
     FormFactorRowFn rowFn_;
     std::unique_ptr<ProgressiveStepper> stepper_;
+    // Progressive where every row fits the budget: the rows are made first, a batch per slice, and
+    // take the column bound (shot_balance.h) before the first shot, as luz render's do; the stepper
+    // then reads them. Null once done (or when they do not fit: rows as shots need them).
+    std::unique_ptr<ShootingRowsBuilder> builder_;
+    size_t builderRows_ = 0;
+    std::vector<float> rows_;
+    ShotBalance balance_;
+    void startShooting(const FormFactorRowFn& rows, uint64_t cacheBytes, uint32_t prefetch);
     // Jacobi state.
     FormFactorMatrix F_;
     size_t matrixRows_ = 0;

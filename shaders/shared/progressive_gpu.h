@@ -14,11 +14,11 @@ const uint kDistributeWorkgroupSize = 64u;
 // passed in FactorPush and FactorBatchPush).
 const float kRowFixedScale = 4.656612873077393e-10f;
 // Receivers larger than this times the shooter's area take the closed form from the shooter's
-// centre, by reciprocity (radiosity/solve/shooting.cpp, kReceiverCentredAreaRatio).
+// centre, by reciprocity (radiosity/solve/shooting/shooting.cpp, kReceiverCentredAreaRatio).
 const float kReceiverCentredAreaRatio = 16.0f;
 const float kShooterPointDistanceRatio = 10.0f;  // and only where the shooter's size is under 1/10 of the distance
-const float kNearReceiverRatio = 2.0f;  // radiosity/solve/shooting.h: four points a polygon for near receivers
-const float kFarPolygonRatio = 16.0f;   // radiosity/solve/shooting.h: the closed form's far field
+const float kNearReceiverRatio = 2.0f;  // radiosity/solve/shooting/shooting.h: four points a polygon for near receivers
+const float kFarPolygonRatio = 16.0f;   // radiosity/solve/shooting/shooting.h: the closed form's far field
 
 // A patch as the shaders see it: centre and area, normal, its polygons (one, or a group's).
 struct PatchGpu {
@@ -119,7 +119,7 @@ struct ElementShootPush {
 // invocation per receiver, for patches and for elements): F_ji by shooting.h's rule, at most
 // min(1, A_i / A_j), into factor[j]; each workgroup's sums (x: sum_j A_j F_ji, y: sum_j F_ij of the
 // hemicube) into partials[workgroup], from which the distribution scales the shot so it never
-// sends more than the shooter's hemicube sees (radiosity/solve/shooting.h: conserveShot). Bindings:
+// sends more than the shooter's hemicube sees (radiosity/solve/shooting/shooting.h: conserveShot). Bindings:
 const uint kFactorShooters = 0u;   // PatchGpu[shooters]
 const uint kFactorReceivers = 1u;  // PatchGpu[receivers]
 const uint kFactorPolygons = 2u;   // PolygonGpu[]: both's polygons
@@ -153,7 +153,7 @@ const uint kFactorShotRow = 16u;
 const uint kFactorDirectOnly = 32u;
 const uint kFactorFinish = 64u;
 
-// shot_balance.comp (radiosity/solve/shot_balance.h, the CPU's balanceShots): no receiver gathers
+// shot_balance.comp (radiosity/solve/shooting/shot_balance.h, the CPU's balanceShots): no receiver gathers
 // more than its hemisphere over every shooter's batched factors (float[n x n], row s shooter s's).
 const uint kBalanceReceivers = 0u;  // PatchGpu[n]: their areas
 const uint kBalanceFactors = 1u;    // float[n x n]

@@ -1,4 +1,4 @@
-// GLSL only: the receiver factor F_ji of a shot (radiosity/solve/shooting.cpp's rule, Baum, Rushmeier &
+// GLSL only: the receiver factor F_ji of a shot (radiosity/solve/shooting/shooting.cpp's rule, Baum, Rushmeier &
 // Winget 1989), for progressive_distribute.comp (patches) and progressive_element_distribute.comp
 // (patches over elements). The includer declares `PolygonGpu polygons[]`, every polygon the
 // shooter's and the receiver's PatchGpu::polygons index.
@@ -115,7 +115,7 @@ float receiverFactor(PatchGpu shooter, PatchGpu receiver, float f, float covered
     }
     if (!(visibility > 0.0)) return 0.0;
     // The closed form from the receiver's centre unless it is much larger than the shooter, then
-    // from the shooter's, by reciprocity (radiosity/solve/shooting.cpp says why). Only where the shooter
+    // from the shooter's, by reciprocity (radiosity/solve/shooting/shooting.cpp says why). Only where the shooter
     // is a point at that distance, and j faces it (the shooter-centred form clips to the
     // shooter's half-space only).
     vec3 d = receiver.centreArea.xyz - shooter.centreArea.xyz;

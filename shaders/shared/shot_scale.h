@@ -1,5 +1,5 @@
 // GLSL only: the scale that makes a shot conserve energy, from progressive_factor.comp's
-// per-workgroup sums (radiosity/solve/shooting.h, conserveShot: the row is scaled so sum_j A_j F_ji is
+// per-workgroup sums (radiosity/solve/shooting/shooting.h, conserveShot: the row is scaled so sum_j A_j F_ji is
 // A_i times what the shooter's hemicube sees). The includer declares
 // `vec2 partials[]` (or defines LUZ_SHOT_SCALE_OF_ONLY for shotScaleOf alone). Every invocation of
 // the workgroup must call shotScale (it has barriers).

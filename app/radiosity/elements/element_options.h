@@ -9,7 +9,7 @@
 
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "radiosity/mesh/subdivision.h"
 
 namespace luz {

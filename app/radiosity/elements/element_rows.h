@@ -12,7 +12,7 @@
 
 #include "radiosity/elements/elements.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 
 namespace luz {
 

@@ -12,7 +12,7 @@
 #include <span>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 
 namespace luz {
 

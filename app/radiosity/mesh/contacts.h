@@ -30,7 +30,7 @@
 #include <cstddef>
 
 #include "radiosity/mesh/patch_mesh.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "scene/scene.h"
 
 namespace luz {

@@ -11,7 +11,7 @@
 
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/problem.h"
-#include "radiosity/solve/shot_balance.h"
+#include "radiosity/solve/shooting/shot_balance.h"
 #include "shared/progressive_gpu.h"
 #include "vk/buffer.h"
 

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "radiosity/solve/ambient.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 
 namespace luz {
 

@@ -14,7 +14,7 @@
 #include "radiosity/elements/element_gathering.h"
 #include "radiosity/form_factors/hemicube_cpu.h"
 #include "radiosity/mesh/patch_textures.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 
 namespace luz {
 namespace {
@@ -24,102 +24,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
-
-FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear) {
-    return [&mesh, &hemicube, segmentClear](uint32_t patch, std::span<float> row) {
-        if (row.size() != hemicube.channels() * mesh.size())
-            throw Error(strf("receiver factors: a row of %zu for %u channels of %zu patches", row.size(),
-                             hemicube.channels(), mesh.size()));
-        std::vector<float> hemicubeRow(mesh.size()), coverage(mesh.size());
-        if (!hemicube.specularPaths()) {
-            hemicube.formFactorRow(patch, hemicubeRow, coverage);
-            shootingFactors(mesh, patch, hemicubeRow, coverage, row, segmentClear);
-            return;
-        }
-        double view = 0.0;
-        extendedShootingRow(mesh, hemicube, patch, segmentClear, hemicubeRow, coverage, row, view);
-    };
-}
-
-namespace {
-
-// extendedShootingRow's direct part into out.first(n); what came through mirrors and glass into
-// throughSpecular (n, or empty where the hemicube has no specular paths) and throughChannels (3 n
-// where they tint, else empty).
-void directShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
-                       const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                       std::span<float> throughSpecular, std::span<float> throughChannels, std::span<float> out,
-                       double& view, double* specularSky) {
-    const size_t n = mesh.size();
-    ExtendedRowParts parts{throughSpecular, throughChannels};
-    hemicube.formFactorRow(patch, hemicubeRow, coverage, parts);
-    view = parts.surfaceView;
-    if (specularSky) *specularSky = parts.skyThroughSpecular;
-    // The direct part takes the closed forms (shooting.h), the same in every channel; what came
-    // through mirrors and glass, reciprocity, per channel where they tint.
-    for (size_t j = 0; j < throughSpecular.size(); ++j) hemicubeRow[j] -= throughSpecular[j];
-    shootingFactors(mesh, patch, hemicubeRow, coverage, out.first(n), segmentClear);
-}
-
-double specularRowBound(const HemicubeCpu& hemicube) {
-    return hemicube.specularPaths() ? hemicube.specularPaths()->rowBound() : 1.0;
-}
-
-}  // namespace
-
-void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
-                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                         std::span<float> out, double& view, double* specularSky) {
-    const size_t n = mesh.size();
-    std::vector<float> throughSpecular(hemicube.specularPaths() ? n : 0), throughChannels(hemicube.channels() == 3 ? 3 * n : 0);
-    directShootingRow(mesh, hemicube, patch, segmentClear, hemicubeRow, coverage, throughSpecular, throughChannels, out,
-                      view, specularSky);
-    addSpecularShots(mesh.patches[patch].area, mesh, throughSpecular, throughChannels, out, specularRowBound(hemicube));
-}
-
-uint64_t shootingRowsBytes(const HemicubeCpu& hemicube, size_t n) {
-    const uint64_t through = (hemicube.specularPaths() ? 1 : 0) + (hemicube.channels() == 3 ? 3 : 0);
-    return uint64_t(n) * n * (hemicube.channels() + through) * sizeof(float);
-}
-
-std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view, std::vector<double>* specularSky, ShotBalance* balance,
-                                std::span<const uint8_t> canShoot) {
-    const size_t n = mesh.size(), rowSize = hemicube.channels() * n;
-    std::vector<float> rows(n * rowSize);
-    view.assign(n, 0.0);
-    if (specularSky) specularSky->assign(n, 0.0);
-    // What came through mirrors and glass is kept aside until the direct parts are balanced.
-    const size_t specularSize = hemicube.specularPaths() ? n : 0, channelSize = hemicube.channels() == 3 ? 3 * n : 0;
-    std::vector<float> through(n * (specularSize + channelSize));
-    const size_t throughSize = specularSize + channelSize;
-    const auto throughOf = [&](size_t i) { return std::span(through).subspan(i * throughSize, throughSize); };
-    tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        std::vector<float> hemicubeRow(n), coverage(n);
-        const std::span<float> t = throughOf(i);
-        if (!canShoot.empty() && !canShoot[i]) {
-            // Never shoots: no row (as on the device), but its view for the sky.
-            directShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage, t.first(specularSize),
-                              t.subspan(specularSize), std::span(rows).subspan(i * rowSize, rowSize), view[i],
-                              specularSky ? &(*specularSky)[i] : nullptr);
-            std::fill_n(rows.begin() + ptrdiff_t(i * rowSize), rowSize, 0.0f);
-            std::fill(t.begin(), t.end(), 0.0f);
-            return;
-        }
-        directShootingRow(mesh, hemicube, uint32_t(i), segmentClear, hemicubeRow, coverage, t.first(specularSize),
-                          t.subspan(specularSize), std::span(rows).subspan(i * rowSize, rowSize), view[i],
-                          specularSky ? &(*specularSky)[i] : nullptr);
-    });
-    const ShotBalance b = balanceShots(mesh, rows, rowSize);
-    if (balance) *balance = b;
-    if (throughSize == 0) return rows;
-    tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        const std::span<float> t = throughOf(i);
-        addSpecularShots(mesh.patches[i].area, mesh, t.first(specularSize), t.subspan(specularSize),
-                         std::span(rows).subspan(i * rowSize, rowSize), specularRowBound(hemicube));
-    });
-    return rows;
-}
 
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n, uint32_t channels) {
     const uint64_t bytes = FormFactorMatrix::bytesFor(n, channels);

@@ -11,8 +11,7 @@
 #include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/physical_bounds.h"
 #include "radiosity/solve/problem.h"
-#include "radiosity/solve/shooting.h"
-#include "radiosity/solve/shot_balance.h"
+#include "radiosity/solve/shooting/shooting_rows.h"
 #include "radiosity/solve/solvers.h"
 #include "radiosity/form_factors/specular_paths.h"
 #include "raytrace/light/direct_light.h"
@@ -114,32 +113,6 @@ std::vector<double> rowSums(std::span<const float> F, size_t n);
 // settings.matrixBudgetBytes. Checked before allocation.
 uint64_t checkMatrixBudget(const Scene& scene, const RadiositySettings& settings, uint32_t n, uint32_t channels = 1);
 
-// Receiver factors for progressive refinement (shooting.h) from a CPU hemicube: row[j] = F_ji for
-// shooter i, in hemicube.channels() channels (rows of channels x mesh.size(), channel c's at
-// [c n, (c + 1) n); ProgressiveOptions::channels). Thread-safe; mesh and hemicube must outlive the
-// function. segmentClear: the fallback's optional segment test (shooting.h, sceneSegmentTest in
-// contacts.h). Throws luz::Error on a row of another size.
-FormFactorRowFn shootingRowFn(const PatchMesh& mesh, const HemicubeCpu& hemicube, SegmentClearFn segmentClear = {});
-
-// One shooter's receiver factors (out[j] = F_ji; hemicube.channels() x mesh.size() of them) with
-// the extended part from hemicube's specular paths given by reciprocity (shooting.h,
-// addSpecularShot), per channel where they tint; hemicubeRow and coverage: scratch of
-// mesh.size(); view: the shooter's view of the surfaces (ExtendedRowParts::surfaceView).
-void extendedShootingRow(const PatchMesh& mesh, const HemicubeCpu& hemicube, uint32_t patch,
-                         const SegmentClearFn& segmentClear, std::span<float> hemicubeRow, std::span<float> coverage,
-                         std::span<float> out, double& view, double* specularSky = nullptr);
-
-// Every row of receiver factors at once (rows of channels x n one after another, made in
-// parallel), and each patch's view of the surfaces, its hemicube row sum, into `view`;
-// specularSky (may be null): each row's sky through mirrors and glass. The direct parts are
-// balanced (shot_balance.h: no receiver gathers more than its hemisphere) before the parts
-// through mirrors and glass are added; balance (may be null) gets what that did. canShoot (empty:
-// all): patches whose rows are made; the others' rows are 0 (they never shoot).
-std::vector<float> shootingRows(const PatchMesh& mesh, const HemicubeCpu& hemicube, const SegmentClearFn& segmentClear,
-                                std::vector<double>& view, std::vector<double>* specularSky = nullptr,
-                                ShotBalance* balance = nullptr, std::span<const uint8_t> canShoot = {});
-// The memory shootingRows takes while it runs: the rows, and what came through mirrors and glass.
-uint64_t shootingRowsBytes(const HemicubeCpu& hemicube, size_t n);
 
 // The segment test the element rows give receivers no hemicube cell falls on (shooting.h): the
 // scene's, for the gathering solvers (Jacobi, Gauss-Seidel, direct), whose element matrix is those

@@ -7,7 +7,7 @@
 // received: the punctual lights' and the sky's (already in the problem's E as rho_i H_i, so that
 // part is E_problem - E_scene), and the area emitters', sum_j F_ij E_j over the emitting patches
 // j, with F_ij from each emitter's own shooting hemicube (the receiver factors progressive
-// refinement shoots with, radiosity/solve/shooting.h). R keeps the emission E and every bounce after
+// refinement shoots with, radiosity/solve/shooting/shooting.h). R keeps the emission E and every bounce after
 // the first, so R - E is the indirect light and the pixel adds rho(x) H(x) / pi back.
 // Light that reaches the patch only through mirrors stays in R: the pixel's shadow rays do not
 // follow mirrors. For the area emitters the plain hemicubes above see no mirror paths; for the
@@ -24,7 +24,7 @@
 
 #include "radiosity/elements/element_solver.h"
 #include "radiosity/mesh/patch_mesh.h"
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "scene/scene.h"
 
 namespace luz {

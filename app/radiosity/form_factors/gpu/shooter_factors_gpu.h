@@ -1,6 +1,6 @@
 // Every shooter's receiver factors at once, on the device (shaders/progressive_factors.comp), for
 // progressive refinement where every shooter's hemicube row is in the device cache
-// (HemicubeGpu::fillShooterCache). A shot's factors F_ji (radiosity/solve/shooting.h: closed form from
+// (HemicubeGpu::fillShooterCache). A shot's factors F_ji (radiosity/solve/shooting/shooting.h: closed form from
 // the receiver times the hemicube's visibility, Baum, Rushmeier & Winget 1989, scaled so the row
 // delivers what the shooter's hemicube sees, then capped) depend on geometry only, so they are
 // made once per shooter instead of once per shot, and the shots read them in place
@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <span>
 
-#include "radiosity/solve/shot_balance.h"
+#include "radiosity/solve/shooting/shot_balance.h"
 #include "vk/buffer.h"
 
 namespace luz {

@@ -1,5 +1,5 @@
 // Receiver form factors for a shot: analytic factor times hemicube visibility.
-#include "radiosity/solve/shooting.h"
+#include "radiosity/solve/shooting/shooting.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 // Column bound on receiver factors by alternating column and row scaling.
-#include "radiosity/solve/shot_balance.h"
+#include "radiosity/solve/shooting/shot_balance.h"
 
 #include <algorithm>
 #include <vector>
