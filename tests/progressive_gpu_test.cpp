@@ -125,6 +125,8 @@ TEST(ProgressiveGpu, GpuHemicubeShotsMatchTheCpuTwin) {
         [&](uint32_t i, std::span<float> row) { std::copy_n(allRows.begin() + ptrdiff_t(i * n), n, row.begin()); },
         s.problem, o);
     std::printf("column bound: %u receivers above 1 (at most %.4f)\n", balance.receiversAbove, balance.largestColumn);
+    // The device's bound (shot_balance.comp) has work here: measured 31 receivers, up to 1.34.
+    EXPECT_GT(balance.receiversAbove, 10u);
     // Per patch and channel, relative to the patch's own B (support/agreement.h): measured 1.2e-4
     // (float32 factors and sums; the same shots); tolerance 5e-4.
     const test::Disagreement d =

@@ -115,12 +115,12 @@ INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Combine(::testing::R
 // A CAD assembly as a furnace (every part, the room and the light emit pi L_e = pi and reflect
 // 0.5: B = 2 pi wherever a patch's hemisphere sees surfaces). Progressive refinement's receiver
 // factors come from closed forms that sum every polygon of a clustered shooter, though they overlap
-// in the receiver's view: before the column bound (shot_balance.h) 150 of these 300 receivers
+// in the receiver's view: before the column bound (shot_balance.h) 157 of these 300 receivers
 // collected more than their hemisphere, up to 2.9 of it, and patches read up to 1.87 times
 // E / (1 - rho), past the physical bound (docs/cad_assemblies.md). Asserted on both devices, at
 // the defaults' solver (progressive, rows all made first): no patch above the bound (1e-3 for the
-// float rows and the stop test), the area-weighted mean near 2 pi, and the bound had work to do
-// (receivers above 1 before).
+// float rows and the stop test), the area-weighted mean within 1 % of 2 pi, the device within
+// 1e-3 of the CPU per patch, and the bound had work to do (receivers above 1 before).
 TEST(ShotEnergyGpu, CadFurnaceStaysWithinItsBoundOnBothDevices) {
     test::CadAssemblyOptions ao;
     ao.stationsX = 5;
@@ -154,16 +154,17 @@ TEST(ShotEnergyGpu, CadFurnaceStaysWithinItsBoundOnBothDevices) {
                     weighted / area / expected);
         EXPECT_GT(s->shotBalance.receiversAbove, 10u) << device;
         EXPECT_LE(highest, expected * (1.0 + 1e-3)) << device;
-        // Measured 0.9929 (CPU) and 0.9888 (device): the device's receiver factors on these
-        // clusters differ from the CPU's (121 receivers above 1 against 157, patches up to 33 %
-        // apart; their hemicube rows agree within 1e-7, GpuHemicube.CadAssemblyMatchesCpu), a
-        // difference not yet found (docs/cad_assemblies.md). 1 % on the CPU, 1.5 % on the device.
-        EXPECT_NEAR(weighted / area, expected, (s == &cpu ? 0.01 : 0.015) * expected) << device;
+        EXPECT_NEAR(weighted / area, expected, 0.01 * expected) << device;
     }
+    // The device's factors are the CPU's (measured 4.1e-5 of each patch's B). On lavapipe they are
+    // made on the host from the device's rows: its loop limit cut the shader's factors for these
+    // 700-polygon clusters short (121 receivers above 1 against 157, patches 33 % apart;
+    // shooter_factors_gpu.cpp).
     double worst = 0.0;
     for (size_t i = 0; i < mesh.size(); ++i)
         worst = std::max(worst, std::abs(gpu.solution.result.radiosity[i].x / cpu.result.radiosity[i].x - 1.0));
-    std::printf("device against CPU: within %.2e of each patch's B (not asserted, above)\n", worst);
+    std::printf("device against CPU: within %.2e of each patch's B\n", worst);
+    EXPECT_LT(worst, 1e-3);
     EXPECT_EQ(context.validationErrors(), 0u);
 }
 

@@ -16,6 +16,7 @@
 #include "radiosity/solve/radiosity_cpu.h"
 #include "radiosity/form_factors/analytic_form_factor.h"
 #include "radiosity/solve/shooting/shooting.h"
+#include "radiosity/solve/shooting/shot_balance.h"
 #include "support/extreme_scenes.h"
 #include "support/hostile_meshes.h"
 #include "support/mirror_box.h"
@@ -207,6 +208,63 @@ TEST(FarField, WithinItsStatedErrorOfTheClosedForm) {
     EXPECT_LE(worst, 4.5e-3);
     std::printf("far field: worst error %.3g of the facing factor, %.3g relative where over a tenth of it, over %d polygons\n",
                 worst, worstRelative, farCases);
+}
+
+}  // namespace
+}  // namespace luz
+
+namespace luz {
+namespace {
+
+// The column bound on hand-made rows (radiosity/solve/shooting/shot_balance.h): three unit-area
+// patches whose receivers 0 and 1 collect 1.2 and 1.5 of their hemisphere. Columns 0 and 1 are
+// scaled to 1; rows 0 and 1 give what that took from them (0.3 and 0.083) to receiver 2, the one
+// with room they reach, so they deliver what they did (1.0 and 0.8); row 2 reaches no receiver
+// with room and delivers 0.983 instead of 1.3. Then no column is above 1: one pass.
+TEST(ShotBalance, ColumnsAboveOneComeDownAndRowsGiveTheRestToReceiversWithRoom) {
+    PatchMesh mesh;
+    mesh.patches.resize(3);
+    for (Patch& p : mesh.patches) p.area = 1.0f;
+    std::vector<float> rows = {0.0f, 0.9f, 0.1f,   // shooter 0's F_j0
+                               0.5f, 0.0f, 0.3f,   // shooter 1's
+                               0.7f, 0.6f, 0.0f};  // shooter 2's
+    const std::vector<float> before = rows;
+    const ShotBalance b = balanceShots(mesh, rows, 3);
+    EXPECT_EQ(b.receiversAbove, 2u);
+    EXPECT_NEAR(b.largestColumn, 1.5, 1e-6);
+    std::array<double, 3> column{};
+    for (size_t i = 0; i < 3; ++i) {
+        double was = 0.0, now = 0.0;
+        for (size_t j = 0; j < 3; ++j) {
+            column[j] += rows[i * 3 + j];
+            was += before[i * 3 + j];
+            now += rows[i * 3 + j];
+            EXPECT_EQ(rows[i * 3 + j] == 0.0f, before[i * 3 + j] == 0.0f) << "a row reaches only whom it reached";
+        }
+        EXPECT_LE(now, was + 1e-6) << "row " << i;
+    }
+    for (size_t j = 0; j < 3; ++j) EXPECT_LE(column[j], 1.0 + 1e-6) << "receiver " << j;
+    EXPECT_NEAR(column[0], 1.0, 1e-6);
+    EXPECT_NEAR(column[1], 1.0, 1e-6);
+    EXPECT_NEAR(column[2], 0.4 + 0.3 + (0.5 - 0.5 / 1.2), 1e-6);
+    EXPECT_NEAR(rows[0] + rows[1] + rows[2], 1.0, 1e-6);
+    EXPECT_NEAR(rows[3] + rows[4] + rows[5], 0.8, 1e-6);
+    EXPECT_NEAR(rows[6] + rows[7] + rows[8], 0.7 / 1.2 + 0.6 / 1.5, 1e-6);
+    EXPECT_EQ(b.passes, 1u);
+    EXPECT_NEAR(b.delivered, (column[0] + column[1] + column[2]) / 3.1, 1e-6);  // of 1.0 + 0.8 + 1.3
+}
+
+// Rows whose columns are all within 1 are left exactly as they were.
+TEST(ShotBalance, RowsWithinTheBoundAreUntouched) {
+    PatchMesh mesh;
+    mesh.patches.resize(3);
+    for (Patch& p : mesh.patches) p.area = 1.0f;
+    std::vector<float> rows = {0.0f, 0.5f, 0.4f, 0.5f, 0.0f, 0.5f, 0.4f, 0.5f, 0.0f};
+    const std::vector<float> before = rows;
+    const ShotBalance b = balanceShots(mesh, rows, 3);
+    EXPECT_EQ(b.receiversAbove, 0u);
+    EXPECT_EQ(b.passes, 0u);
+    EXPECT_EQ(rows, before);
 }
 
 }  // namespace

@@ -199,7 +199,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
                                             *cachedCoverage, noFirst, false, rows.rowUnit, rows.specularCap, &factorMs,
                                             rows.specularParts ? cachedThrough : nullptr,
-                                            rows.channels == 3 ? cachedChannels : nullptr, &balance, canShoot);
+                                            rows.channels == 3 ? cachedChannels : nullptr, &balance, canShoot, &mesh);
         if (gpu.shotBalance) *gpu.shotBalance = balance;
         gpuMs += factorMs;
         factorSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -5,6 +5,11 @@
 #include <bit>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+
+#include "core/log.h"
+#include "core/strings.h"
+#include "radiosity/solve/shooting/shooting.h"
 #include "shared/progressive_gpu.h"
 #include "spirv/progressive_factors_comp.h"
 #include "spirv/shot_balance_comp.h"
@@ -13,6 +18,95 @@
 #include "vk/timer.h"
 
 namespace luz {
+
+namespace {
+
+// gallivm (lavapipe) ends an invocation's loops silently once its 8-lane group has run 65 535
+// loop iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS, counted over every loop of the shader;
+// docs/ray_pass.md). progressive_factors.comp's lanes each take receivers j = lane (mod 64), and a
+// receiver near a clustered shooter costs its points times the shooter's polygons: on a CAD
+// assembly (clusters of 700 polygons) lanes ran out and receivers got 0, half the factors of the
+// largest shooters lost (docs/cad_assemblies.md). The most iterations a group of shooter s needs,
+// counted generously (every loop of receiver_factor.h at its longest).
+constexpr uint64_t kLoopBudget = 60000;  // of gallivm's 65 535, a margin for loops not counted
+
+uint64_t factorLoopIterations(const PatchMesh& mesh, uint32_t s) {
+    const Patch& shooter = mesh.patches[s];
+    const uint64_t shooterPolygons = shooter.polygonCount();
+    const uint64_t perPoint = 1 + 14 * shooterPolygons;  // pointToPatch: per polygon two corner loops and a clip
+    uint64_t worst = 0;
+    const uint32_t n = uint32_t(mesh.size());
+    for (uint32_t group = 0; group < shared::kDistributeWorkgroupSize; group += 8) {
+        uint64_t total = 0;
+        for (uint32_t base = group; base < n; base += shared::kDistributeWorkgroupSize) {
+            uint64_t lanes = 0;
+            for (uint32_t l = 0; l < 8 && base + l < n; ++l) {
+                const Patch& r = mesh.patches[base + l];
+                const glm::vec3 d = r.centre - shooter.centre;
+                const bool near = !(r.area * kNearReceiverRatio * kNearReceiverRatio < glm::dot(d, d));
+                const uint64_t polygons = r.polygonCount();
+                const uint64_t cost = 3 + 22 * polygons + (near ? polygons * 4 * perPoint : perPoint);
+                lanes = std::max(lanes, cost);
+            }
+            total += lanes;
+        }
+        worst = std::max(worst, total);
+    }
+    return worst;
+}
+
+// The batched factors on the host, from the device's cached rows (fixed point), where a CPU
+// device's loop budget cannot make them (above): the CPU's rules (shooting.h), then the column
+// bound and the specular parts (shooting_rows.cpp), laid out as progressive_factors.comp writes them.
+ShooterFactorsGpu hostShooterFactors(vk::Context& context, const PatchMesh& mesh, const vk::Buffer& rows,
+                                     const vk::Buffer& coverage, float rowUnit, float specularCap,
+                                     const vk::Buffer* through, const vk::Buffer* channelThrough,
+                                     ShotBalance* balance, std::span<const uint8_t> canShoot) {
+    const size_t n = mesh.size(), cells = n * n;
+    const bool channels = through && channelThrough;
+    std::vector<uint32_t> rowFixed(cells), coverageFixed(cells), throughFixed(through ? cells : 0),
+        channelFixed(channels ? 3 * cells : 0);
+    vk::readBack(context, rows, rowFixed.data(), 4 * cells);
+    vk::readBack(context, coverage, coverageFixed.data(), 4 * cells);
+    if (through) vk::readBack(context, *through, throughFixed.data(), 4 * cells);
+    if (channels) vk::readBack(context, *channelThrough, channelFixed.data(), 12 * cells);
+    std::vector<float> direct(cells, 0.0f);
+    tbb::parallel_for(size_t(0), n, [&](size_t s) {
+        if (!canShoot.empty() && !canShoot[s]) return;  // never shoots: its cache row is stale
+        std::vector<float> row(n), cover(n);
+        for (size_t j = 0; j < n; ++j) {
+            const size_t k = s * n + j;
+            row[j] = float(rowFixed[k] - (through ? throughFixed[k] : 0u)) * rowUnit;
+            cover[j] = float(coverageFixed[k]) * rowUnit;
+        }
+        shootingFactors(mesh, uint32_t(s), row, cover, std::span(direct).subspan(s * n, n));
+    });
+    if (balance) *balance = balanceShots(mesh, direct, n);  // as the device's path: only where asked
+    const size_t planes = channels ? 3 : 1;
+    std::vector<float> factors(planes * cells), landing(n, 0.0f);
+    tbb::parallel_for(size_t(0), n, [&](size_t s) {
+        std::vector<float> out(planes * n), specular(through ? n : 0), perChannel(channels ? 3 * n : 0);
+        std::copy_n(direct.begin() + ptrdiff_t(s * n), n, out.begin());
+        if (canShoot.empty() || canShoot[s]) {
+            for (size_t j = 0; j < specular.size(); ++j) specular[j] = float(throughFixed[s * n + j]) * rowUnit;
+            for (size_t c = 0; c < 3 && channels; ++c)
+                for (size_t j = 0; j < n; ++j) perChannel[c * n + j] = float(channelFixed[c * cells + s * n + j]) * rowUnit;
+            addSpecularShots(mesh.patches[s].area, mesh, specular, perChannel, out, specularCap);
+        }
+        double delivered = 0.0;
+        for (size_t c = 0; c < planes; ++c)
+            for (size_t j = 0; j < n; ++j) {
+                factors[c * cells + s * n + j] = out[c * n + j];
+                delivered += double(mesh.patches[j].area) * double(out[c * n + j]) / double(planes);
+            }
+        const double area = double(mesh.patches[s].area);
+        landing[s] = area > 0.0 ? float(std::clamp(delivered / area, 0.0, double(specularCap))) : 0.0f;
+    });
+    return ShooterFactorsGpu{vk::deviceBufferWith(context, factors.data(), 4 * std::max<size_t>(factors.size(), 4)),
+                             vk::deviceBufferWith(context, landing.data(), 4 * std::max<size_t>(landing.size(), 4))};
+}
+
+}  // namespace
 
 ShotBalance balanceShotsGpu(vk::Context& context, const vk::Buffer& patches, uint32_t n, const vk::Buffer& factors,
                             std::span<const uint8_t> canShoot) {
@@ -70,7 +164,18 @@ ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& sho
                                      bool elements, float rowUnit, float specularCap, double* gpuMs,
                                      const vk::Buffer* through,
                                      const vk::Buffer* channelThrough, ShotBalance* balance,
-                                     std::span<const uint8_t> canShoot) {
+                                     std::span<const uint8_t> canShoot, const PatchMesh* mesh) {
+    if (mesh && !elements && context.report().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {
+        uint64_t worst = 0;
+        for (uint32_t s = 0; s < shooterCount; ++s) worst = std::max(worst, factorLoopIterations(*mesh, s));
+        if (worst > kLoopBudget) {
+            log::info(strf("receiver factors: a shooter's lanes need up to %llu loop iterations, past %s's limit of 65 535 "
+                           "(it stops loops silently): made on the host from the device's hemicube rows",
+                           (unsigned long long)worst, context.report().name.c_str()));
+            return hostShooterFactors(context, *mesh, rows, coverage, rowUnit, specularCap, through, channelThrough,
+                                      balance, canShoot);
+        }
+    }
     const uint64_t planes = through && channelThrough ? 3 : 1;
     ShooterFactorsGpu out{vk::deviceBuffer(context, std::max<uint64_t>(16, 4 * planes * shooterCount * receiverCount)),
                           vk::deviceBuffer(context, std::max<uint64_t>(16, uint64_t(4) * shooterCount))};

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <span>
 
+#include "radiosity/mesh/patch_mesh.h"
 #include "radiosity/solve/shooting/shot_balance.h"
 #include "vk/buffer.h"
 
@@ -37,7 +38,10 @@ inline uint64_t shooterFactorBytes(uint64_t shooters, uint64_t receivers, uint64
 // channelThrough (may be null, with through): each channel's (three planes), and the factors are
 // then three planes of shooters x receivers, R, G, B. balance (patches only; may be null: none):
 // no receiver gathers more than its hemisphere (shot_balance.h), the column bound on the direct
-// parts before the specular parts are added, and what it did; canShoot: balanceShotsGpu's. Bounded submissions; adds their
+// parts before the specular parts are added, and what it did; canShoot: balanceShotsGpu's. mesh
+// (patches, shooters == receivers; may be null): on a CPU device (lavapipe) whose loop limit the
+// factors of its clustered shooters would pass, they are made on the host from the cached rows
+// (shooter_factors_gpu.cpp says why). Bounded submissions; adds their
 // device time to *gpuMs if given.
 ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& shooters, uint32_t shooterCount,
                                      const vk::Buffer& receivers, uint32_t receiverCount, const vk::Buffer& polygons,
@@ -45,7 +49,7 @@ ShooterFactorsGpu makeShooterFactors(vk::Context& context, const vk::Buffer& sho
                                      bool elements, float rowUnit, float specularCap, double* gpuMs = nullptr,
                                      const vk::Buffer* through = nullptr,
                                      const vk::Buffer* channelThrough = nullptr, ShotBalance* balance = nullptr,
-                                     std::span<const uint8_t> canShoot = {});
+                                     std::span<const uint8_t> canShoot = {}, const PatchMesh* mesh = nullptr);
 
 // balanceShots (shot_balance.h) on the device: factors float[n x n], row s shooter s's F_js;
 // patches: shared::PatchGpu[n]; canShoot (empty: all): rows of the others are set to 0 first
