@@ -316,13 +316,17 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
     vec3 sum = vec3(0.0);
     uint emitterCount = kHasEmitters ? params.direct.z : 0u;
     uint m = emitterCount == 0u ? 0u : directBsdfSamples(n);
+    // Every emitter's bound at this point first: how many samples each takes (direct_sampling.h).
+    float total = 0.0;
+    for (uint e = 0u; e < emitterCount; ++e) total += directEmitterBound(point, emitters[e]);
     uint sampleIndex = 0u;
     for (uint e = 0u; e < emitterCount; ++e) {
         EmitterRange range = emitters[e];
         uint rotation = directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
-        for (uint j = 0u; j < n; ++j) {
+        uint ne = directEmitterSamples(n, directEmitterBound(point, range), total);
+        for (uint j = 0u; j < ne; ++j) {
             uint f = directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
-            vec2 uv = directEmitterStratum(f, n * slots, directRandom(pixel, shadingPoint, s, 0u),
+            vec2 uv = directEmitterStratum(f, ne * slots, directRandom(pixel, shadingPoint, s, 0u),
                                            directRandom(pixel, shadingPoint, s, 1u));
             float u = uv.x;
             EmitterEntry entry = emitterEntries[pickEmitterEntry(range, u)];
@@ -330,7 +334,7 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
             vec3 p0 = corner(t, 0u), p1 = corner(t, 1u), p2 = corner(t, 2u);
             vec3 ny = normalize(cross(p1 - p0, p2 - p0));
             vec3 y = directTrianglePoint(p0, p1, p2, u, uv.y);
-            vec3 term = directEmitterTerm(point, normal, y, ny, entry.radiance.rgb, range.area, n, m);
+            vec3 term = directEmitterTerm(point, normal, y, ny, entry.radiance.rgb, range.area, ne, m);
             if (!(maxChannel(term) > 0.0)) continue;
             ++directWork.x;
             if (!shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)) sum += term;
@@ -360,7 +364,8 @@ vec3 directIrradiance(vec3 point, vec3 normal, uint pixel, uint shadingPoint, fl
         EmitterRange range = emitters[triangleEmitter[t]];
         // Every entry of a range shares its material's L_e: the range's first entry holds it.
         vec3 radiance = emitterEntries[range.first].radiance.rgb;
-        vec3 term = directEmitterTerm(point, normal, y, ny, radiance, range.area, n, m);
+        uint ne = directEmitterSamples(n, directEmitterBound(point, range), total);
+        vec3 term = directEmitterTerm(point, normal, y, ny, radiance, range.area, ne, m);
         if (emitterFirst && (!(maxChannel(term) > 0.0) ||
                              shadowBvhOccluded(origin, rayOffsetOrigin(y, ny, offsetScale) - origin, params.weights.z)))
             continue;

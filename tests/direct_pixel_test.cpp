@@ -20,6 +20,7 @@
 #include "raytrace/whitted_cpu.h"
 #include "render/output/exr_io.h"
 #include "scene/gltf_loader.h"
+#include "support/cad_assembly.h"
 #include "support/gltf_writer.h"
 #include "support/render_run.h"
 #include "support/test_support.h"
@@ -75,6 +76,55 @@ TEST(DirectPixel, FurnacesAreUnchanged) {
         EXPECT_GT(r.stats["direct_shadow_rays"].get<uint64_t>(), 0u);
         EXPECT_GE(r.stats["shadow_rays"].get<uint64_t>(), r.stats["direct_shadow_rays"].get<uint64_t>());
     }
+}
+
+// Many emitters: a CAD assembly as a furnace (every one of its 84 parts, room and light emits
+// L_e = 1 and reflects 0.5: every pixel reads 1 / (1 - rho) = 2, up to the patches' own deficit,
+// 0.7 % at 300 patches: CadAssembly.FurnaceOnAClusteredAssemblyReadsEOverOneMinusRho). Each
+// emitter's irradiance at a point is bounded before any ray, and those far below the others take
+// fewer area samples (direct_sampling.h, after Ward 1991). Measured at 48 x 48: 16 samples per
+// emitter took 1 364 direct rays a pixel, image mean 0.9909 of 2, pixels 3.8 % from 2 on average;
+// shared by their light, 117 rays, 0.9915, 4.2 %. Asserted: the pixel image's mean within 0.5 % of
+// the patch image's (nothing counted twice or lost), its pixels within 5 % of 2 on average, and
+// fewer than 150 rays a pixel.
+TEST(DirectPixel, ManyEmittersShareTheSamplesByTheirLight) {
+    test::CadAssemblyOptions ao;
+    ao.stationsX = 5;
+    ao.stationsZ = 3;
+    ao.tubeSegments = 16;
+    test::CadAssembly assembly = test::cadAssembly(ao);
+    std::vector<test::GltfMesh> meshes = test::cadGltfMeshes(assembly);
+    for (test::GltfMesh& m : meshes) {
+        m.baseColor = glm::vec3(0.5f);
+        m.emissive = glm::vec3(1.0f);
+        m.metallic = 0.0f;
+        m.roughness = 1.0f;
+    }
+    ASSERT_GT(meshes.size(), 80u);
+    const std::filesystem::path path = test::scratchDir("direct_pixel_cad_furnace") / "cad_furnace.gltf";
+    test::writeFile(path, test::gltfScene(meshes, assembly.camera));
+    const std::string args = "--width 48 --height 48 --spp 1 --device cpu --max-patches 300 --hemicube 64 --direct ";
+    const Rendered r = render(path.string(), "many_emitters", args + "pixel");
+    const Rendered patch = render(path.string(), "many_emitters_patch", args + "patch");
+    ASSERT_EQ(r.image.width, 48u);
+    ASSERT_EQ(patch.image.width, 48u);
+    const double expected = 2.0;
+    double mre = 0.0;
+    for (float v : r.image.rgb) mre += std::fabs(v / expected - 1.0) / double(r.image.rgb.size());
+    const double rays = r.stats["direct_shadow_rays"].get<double>() / (48.0 * 48.0);
+    std::printf("CAD furnace --direct pixel: image mean / 2 = %.5f (patch image %.5f), per pixel mean |L / 2 - 1| %.4f, "
+                "%.1f direct rays a pixel\n", mean(r.image) / expected, mean(patch.image) / expected, mre, rays);
+    EXPECT_NEAR(mean(r.image) / mean(patch.image), 1.0, 0.005);
+    EXPECT_LT(mre, 0.05);
+    EXPECT_LT(rays, 150.0);
+    // The device's ray pass shares the samples the same way (the same points: the image within
+    // 1e-3 of the mean, as DirectPixel.CpuAndGpuAgree asks).
+    const Rendered gpu = render(path.string(), "many_emitters_gpu",
+                                "--width 48 --height 48 --spp 1 --device gpu --max-patches 300 --hemicube 64 --direct pixel");
+    ASSERT_EQ(gpu.image.width, 48u);
+    std::printf("device: image mean / 2 = %.5f, %.2e of the mean from the CPU's (L1)\n", mean(gpu.image) / expected,
+                relativeL1(gpu.image, r.image));
+    EXPECT_LT(relativeL1(gpu.image, r.image), 1e-3);
 }
 
 // A floor and a wall lit by one small emitter far above (0.2 m square, 8 m up: its solid angle

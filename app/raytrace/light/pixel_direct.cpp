@@ -2,6 +2,7 @@
 #include "raytrace/light/pixel_direct.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -33,7 +34,18 @@ EmitterTable emitterTable(const TraceScene& scene) {
         }
         if (!(total > 0.0)) continue;
         const glm::vec3 radiance = scene.materials[key.second].emittedRadiance;
-        shared::EmitterRange range{uint32_t(table.entries.size()), 0u, float(total), 0u};
+        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+        for (uint32_t t : tris)
+            for (uint32_t k = 0; k < 3; ++k) {
+                lo = glm::min(lo, scene.triangles.corner(t, k));
+                hi = glm::max(hi, scene.triangles.corner(t, k));
+            }
+        const glm::vec3 centre = 0.5f * (lo + hi);
+        float radius = 0.0f;
+        for (uint32_t t : tris)
+            for (uint32_t k = 0; k < 3; ++k) radius = std::max(radius, glm::length(scene.triangles.corner(t, k) - centre));
+        shared::EmitterRange range{uint32_t(table.entries.size()), 0u, float(total),
+                                   std::max(radiance.x, std::max(radiance.y, radiance.z)), glm::vec4(centre, radius)};
         double running = 0.0;
         for (size_t k = 0; k < tris.size(); ++k) {
             if (!(areas[k] > 0.0)) continue;
@@ -95,7 +107,8 @@ PixelDirectLight::PixelDirectLight(const TraceScene& scene, const ShadowTester& 
 }
 
 glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point,
-                                               const glm::vec3& normal, uint32_t n, uint32_t m, RayCounters& counters) const {
+                                               const glm::vec3& normal, uint32_t n, uint32_t m, float total,
+                                               RayCounters& counters) const {
     const PreparedRay ray = prepareRay(Ray{origin, dir, 0.0f, kRayInfinity});
     // With few emitters, the nearest one through their own BVH, then the segment to it as an area
     // sample's shadow ray tests it (ending off the emitter's surface): the two strategies of the
@@ -110,7 +123,8 @@ glm::vec3 PixelDirectLight::cosineRayEmission(const glm::vec3& origin, const glm
     const glm::vec3 ny = glm::normalize(triangleNormal(p0, p1, p2));
     const shared::EmitterRange& range = emitters_.ranges[emitters_.triangleEmitter[t]];
     const glm::vec3 radiance(emitters_.entries[range.first].radiance);  // one material per range
-    const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, radiance, range.area, n, m);
+    const uint32_t samples = shared::directEmitterSamples(n, shared::directEmitterBound(point, range), total);
+    const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, radiance, range.area, samples, m);
     if (!emitterFirst || !(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) return term;
     const glm::vec3 target = offsetRayOrigin(y, ny, offsetScale_);
     const bool blocked = shadows_.bvh().anyHit(prepareRay(Ray{origin, target - origin, 0.0f, kShadowRayEnd}), scene_.triangles, counters);
@@ -126,12 +140,16 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
     const uint32_t m = emitters_.empty() ? 0u : shared::directBsdfSamples(n);
     // Each set (an emitter's points, the cosine rays, the sky's) holds count x slots strata and
     // takes its numbers from sampleIndex + its stratum, so every slot reads the same set.
+    // Every emitter's bound at this point first: how many samples each takes (direct_sampling.h).
+    float total = 0.0f;
+    for (const shared::EmitterRange& range : emitters_.ranges) total += shared::directEmitterBound(point, range);
     uint32_t sampleIndex = 0;  // across emitters, so each emitter has its own numbers
     for (const shared::EmitterRange& range : emitters_.ranges) {
         const uint32_t rotation = shared::directSlotRotation(pixel, shadingPoint, sampleIndex, slots);
-        for (uint32_t j = 0; j < n; ++j) {
+        const uint32_t ne = shared::directEmitterSamples(n, shared::directEmitterBound(point, range), total);
+        for (uint32_t j = 0; j < ne; ++j) {
             const uint32_t f = shared::directSharedIndex(j, slot, slots, rotation), s = sampleIndex + f;
-            const glm::vec2 uv = shared::directEmitterStratum(f, n * slots,
+            const glm::vec2 uv = shared::directEmitterStratum(f, ne * slots,
                                                               shared::directRandom(pixel, shadingPoint, s, 0u),
                                                               shared::directRandom(pixel, shadingPoint, s, 1u));
             float u = uv.x;
@@ -141,7 +159,7 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
                             p2 = scene_.triangles.corner(e.triangle, 2);
             const glm::vec3 ny = entryNormal_[entry];
             const glm::vec3 y = shared::directTrianglePoint(p0, p1, p2, u, uv.y);
-            const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), range.area, n, m);
+            const glm::vec3 term = shared::directEmitterTerm(point, normal, y, ny, glm::vec3(e.radiance), range.area, ne, m);
             if (!(std::max(term.x, std::max(term.y, term.z)) > 0.0f)) continue;  // faces away: no ray
             if (shadows_.segmentClear(origin, offsetRayOrigin(y, ny, offsetScale_), stats)) sum += term;
         }
@@ -156,7 +174,7 @@ glm::vec3 PixelDirectLight::irradiance(const glm::vec3& point, const glm::vec3& 
         const glm::vec3 dir = shared::directCosineDirection(normal, uv.x, uv.y);
         ++stats.shadowRays;
         RayCounters counters;
-        const glm::vec3 radiance = cosineRayEmission(origin, dir, point, normal, n, m, counters);
+        const glm::vec3 radiance = cosineRayEmission(origin, dir, point, normal, n, m, total, counters);
         stats.triangleTests += counters.triangleTests;
         stats.boxTests += counters.boxTests;
         sum += radiance;

@@ -70,9 +70,10 @@ public:
     const PixelDirectOptions& options() const { return options_; }
 
 private:
-    // A cosine ray's share: the emitter it reaches first, unoccluded, weighted by the MIS.
+    // A cosine ray's share: the emitter it reaches first, unoccluded, weighted by the MIS (with
+    // that emitter's area samples at this point, from total: every emitter's bound summed).
     glm::vec3 cosineRayEmission(const glm::vec3& origin, const glm::vec3& dir, const glm::vec3& point, const glm::vec3& normal,
-                                uint32_t n, uint32_t m, RayCounters& counters) const;
+                                uint32_t n, uint32_t m, float total, RayCounters& counters) const;
 
     const TraceScene& scene_;
     const ShadowTester& shadows_;
