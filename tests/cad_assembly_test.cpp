@@ -15,6 +15,7 @@
 #include "radiosity/solve/problem.h"
 #include "radiosity/solve/solvers.h"
 #include "support/cad_assembly.h"
+#include "view/live_solver.h"
 #include "support/scene_area.h"
 
 namespace luz {
@@ -217,6 +218,34 @@ TEST(CadAssembly, FurnaceOnAClusteredAssemblyReadsEOverOneMinusRho) {
                 mesh.size(), mesh.clustering.clusters, worst, outside, 1.0 - areaWithin / area, weighted / area / expected);
     EXPECT_NEAR(weighted / area, expected, 0.01 * expected);
     EXPECT_GE(areaWithin / area, 0.95);
+}
+
+// The window on an all-emitting CAD assembly (ShotEnergyGpu.CadFurnaceStaysWithinItsBoundOnBothDevices
+// says why it is hostile): its progressive solve takes the column bound as luz render's does, so
+// it finishes within the physical bound (its check throws, and the window would close with exit 1,
+// before: the highest patch read 1.87 times E / (1 - rho)), and within 1e-3 of it.
+TEST(CadAssembly, TheWindowsSolveOfItsFurnaceStaysWithinItsBound) {
+    test::CadAssemblyOptions ao;
+    ao.stationsX = 5;
+    ao.stationsZ = 3;
+    ao.tubeSegments = 16;
+    const double rho = 0.5;
+    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
+    MeshingOptions m;
+    m.maxPatches = 300;
+    const PatchMesh mesh = meshScene(scene, m);
+    view::LiveSolverSettings settings;
+    settings.hemicube = 64;
+    settings.solve.tolerance = 1e-5;
+    settings.specular.maxDepth = 0;
+    view::LiveSolver live(scene, mesh, settings);
+    for (int slice = 0; slice < 100000 && !live.done(); ++slice) live.step(std::chrono::milliseconds(2));
+    ASSERT_TRUE(live.done());
+    EXPECT_TRUE(live.boundsChecked());
+    EXPECT_GT(live.stats().receiversAboveHemisphere, 10u);
+    double highest = 0.0;
+    for (const glm::dvec3& b : live.radiosity()) highest = std::max(highest, b.x);
+    EXPECT_LE(highest, std::numbers::pi / (1.0 - rho) * (1.0 + 1e-3));
 }
 
 }  // namespace

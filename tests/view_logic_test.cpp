@@ -25,7 +25,6 @@
 #include "render/raster/raster_mesh.h"
 #include "scene/gltf_loader.h"
 #include "scene/texture_pack.h"
-#include "support/cad_assembly.h"
 #include "support/mirror_box.h"
 #include "support/radiosity_system.h"
 #include "support/test_support.h"
@@ -486,33 +485,6 @@ double maxRelativeDifference(const std::vector<glm::dvec3>& a, const std::vector
 void runToEnd(view::LiveSolver& solver) {
     for (int slice = 0; slice < 100000 && !solver.done(); ++slice) solver.step(std::chrono::milliseconds(2));
     ASSERT_TRUE(solver.done());
-}
-
-// The window on an all-emitting CAD assembly (ShotEnergyGpu.CadFurnaceStaysWithinItsBoundOnBothDevices
-// says why it is hostile): its progressive solve takes the column bound as luz render's does, so
-// it finishes within the physical bound (its check throws, and the window would close with exit 1,
-// before: the highest patch read 1.87 times E / (1 - rho)), and within 1e-3 of it.
-TEST(LiveSolver, AnAllEmittingCadAssemblyStaysWithinItsBound) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
-    const double rho = 0.5;
-    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
-    MeshingOptions m;
-    m.maxPatches = 300;
-    const PatchMesh mesh = meshScene(scene, m);
-    view::LiveSolverSettings settings;
-    settings.hemicube = 64;
-    settings.solve.tolerance = 1e-5;
-    settings.specular.maxDepth = 0;
-    view::LiveSolver live(scene, mesh, settings);
-    runToEnd(live);
-    EXPECT_TRUE(live.boundsChecked());
-    EXPECT_GT(live.stats().receiversAboveHemisphere, 10u);
-    double highest = 0.0;
-    for (const glm::dvec3& b : live.radiosity()) highest = std::max(highest, b.x);
-    EXPECT_LE(highest, std::numbers::pi / (1.0 - rho) * (1.0 + 1e-3));
 }
 
 class LiveSolverTest : public ::testing::TestWithParam<Solver> {};
