@@ -56,11 +56,8 @@ TEST(CadAssembly, TheGeneratorMakesHundredsOfPartsAndTensOfThousandsOfTriangles)
 // (a smaller assembly: contacts.cpp takes 30 s on the full one, see docs/cad_assemblies.md).
 TEST(CadAssembly, PatchCountIsWithinTenPercentOfTheBudget) {
     for (const bool lit : {true, false}) {
-        test::CadAssemblyOptions ao;
+        test::CadAssemblyOptions ao = test::smallCadAssemblyOptions();
         ao.lit = lit;
-        ao.stationsX = 5;
-        ao.stationsZ = 3;
-        ao.tubeSegments = 16;
         const Scene scene = test::cadScene(test::cadAssembly(ao));
         // Without clustering the floor of one patch per surface is above these budgets.
         MeshingOptions coarse;
@@ -179,12 +176,8 @@ TEST(CadAssembly, ClustersKeepEveryPolygonTheAreaAndTheirRules) {
 // mean within 1 %, and 95 % of the area within 3 % (a row short by 3 % at rho = 0.5), so a
 // cluster rule that lets large clusters look into their parts fails.
 TEST(CadAssembly, FurnaceOnAClusteredAssemblyReadsEOverOneMinusRho) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
     const double rho = 0.5;
-    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
+    const Scene scene = test::cadFurnace(test::smallCadAssembly(), float(rho), 1.0f);
     MeshingOptions o;
     o.maxPatches = 300;
     const PatchMesh mesh = meshScene(scene, o);
@@ -225,12 +218,8 @@ TEST(CadAssembly, FurnaceOnAClusteredAssemblyReadsEOverOneMinusRho) {
 // it finishes within the physical bound (its check throws, and the window would close with exit 1,
 // before: the highest patch read 1.87 times E / (1 - rho)), and within 1e-3 of it.
 TEST(CadAssembly, TheWindowsSolveOfItsFurnaceStaysWithinItsBound) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
     const double rho = 0.5;
-    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
+    const Scene scene = test::cadFurnace(test::smallCadAssembly(), float(rho), 1.0f);
     MeshingOptions m;
     m.maxPatches = 300;
     const PatchMesh mesh = meshScene(scene, m);

@@ -88,11 +88,7 @@ TEST(DirectPixel, FurnacesAreUnchanged) {
 // the patch image's (nothing counted twice or lost), its pixels within 5 % of 2 on average, and
 // fewer than 150 rays a pixel.
 TEST(DirectPixel, ManyEmittersShareTheSamplesByTheirLight) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
-    test::CadAssembly assembly = test::cadAssembly(ao);
+    test::CadAssembly assembly = test::smallCadAssembly();
     std::vector<test::GltfMesh> meshes = test::cadGltfMeshes(assembly);
     for (test::GltfMesh& m : meshes) {
         m.baseColor = glm::vec3(0.5f);

@@ -230,13 +230,9 @@ TEST_P(GpuHemicube, ClutteredBoxMatchesCpu) {
 // (HemicubeCpu::planeEpsilon); drawn, they made two rows 0.81 apart (L1), 0.775 on the CPU and
 // 0.520 on the device, and the device's Jacobi 19 % off on those patches.
 TEST_P(GpuHemicube, CadAssemblyMatchesCpu) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
     MeshingOptions options;
     options.maxPatches = 300;
-    const PatchMesh mesh = meshScene(test::cadScene(test::cadAssembly(ao)), options);
+    const PatchMesh mesh = meshScene(test::cadScene(test::smallCadAssembly()), options);
     const HemicubeSettings settings = settingsFor(64);
     const std::vector<float> g = HemicubeGpu(context(), mesh, settings).formFactorMatrix();
     const std::vector<float> c = HemicubeCpu(mesh, settings).formFactorMatrix();

@@ -122,12 +122,8 @@ INSTANTIATE_TEST_SUITE_P(Hostile, ShotEnergyGpu, ::testing::Combine(::testing::R
 // float rows and the stop test), the area-weighted mean within 1 % of 2 pi, the device within
 // 1e-3 of the CPU per patch, and the bound had work to do (receivers above 1 before).
 TEST(ShotEnergyGpu, CadFurnaceStaysWithinItsBoundOnBothDevices) {
-    test::CadAssemblyOptions ao;
-    ao.stationsX = 5;
-    ao.stationsZ = 3;
-    ao.tubeSegments = 16;
     const double rho = 0.5;
-    const Scene scene = test::cadFurnace(test::cadAssembly(ao), float(rho), 1.0f);
+    const Scene scene = test::cadFurnace(test::smallCadAssembly(), float(rho), 1.0f);
     MeshingOptions m;
     m.maxPatches = 300;
     const PatchMesh mesh = meshScene(scene, m);

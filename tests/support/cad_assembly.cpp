@@ -243,6 +243,14 @@ Scene cadScene(const CadAssembly& a) {
     });
 }
 
+CadAssemblyOptions smallCadAssemblyOptions() {
+    CadAssemblyOptions o;
+    o.stationsX = 5;
+    o.stationsZ = 3;
+    o.tubeSegments = 16;
+    return o;
+}
+
 Scene cadFurnace(const CadAssembly& a, float rho, float emittedRadiance) {
     return sceneWith(a, [&](const CadPart&) {
         Material m;

@@ -54,4 +54,8 @@ Scene cadScene(const CadAssembly& assembly);
 // Every part (room included) reflecting rho and emitting radiance L_e: a furnace when lit.
 Scene cadFurnace(const CadAssembly& assembly, float rho, float emittedRadiance);
 
+// The small assembly the hostile tests share: 5 x 3 stations (84 parts), tubes of 16 segments.
+CadAssemblyOptions smallCadAssemblyOptions();
+inline CadAssembly smallCadAssembly() { return cadAssembly(smallCadAssemblyOptions()); }
+
 }  // namespace luz::test
