@@ -60,11 +60,7 @@ LiveSolver::LiveSolver(const Scene& scene, const PatchMesh& mesh, const LiveSolv
     if (settings.solver == Solver::progressive) {
         B_ = problem_.emission;  // shown while the rows are made
         if (shootingRowsBytes(hemicube_, n) <= settings.memoryBudgetBytes) {
-            // A patch that neither emits nor reflects never shoots (radiosity_cpu.cpp does the same).
-            std::vector<uint8_t> canShoot(n);
-            for (uint32_t p = 0; p < n; ++p)
-                canShoot[p] = baseEmission_[p] != glm::dvec3(0.0) || problem_.rho[p] != glm::dvec3(0.0);
-            builder_ = std::make_unique<ShootingRowsBuilder>(mesh, hemicube_, SegmentClearFn{}, std::move(canShoot));
+            builder_ = std::make_unique<ShootingRowsBuilder>(mesh, hemicube_, SegmentClearFn{}, problem_.canShoot());
         } else {
             startShooting(rowFn_, settings.memoryBudgetBytes, 2 * std::max(1u, std::thread::hardware_concurrency()));
         }

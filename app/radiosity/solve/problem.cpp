@@ -12,6 +12,12 @@
 
 namespace luz {
 
+std::vector<uint8_t> RadiosityProblem::canShoot() const {
+    std::vector<uint8_t> out(size());
+    for (size_t p = 0; p < out.size(); ++p) out[p] = emission[p] != glm::dvec3(0.0) || rho[p] != glm::dvec3(0.0);
+    return out;
+}
+
 RadiosityProblem RadiosityProblem::fromScene(const Scene& scene, const PatchMesh& mesh) {
     RadiosityProblem p;
     p.emission.reserve(mesh.size());

@@ -28,6 +28,9 @@ struct RadiosityProblem {
     std::vector<glm::dvec3> mirroredShot;
 
     size_t size() const { return area.size(); }
+    // 1 for each patch that can ever shoot (it emits or reflects): the others get no row of
+    // receiver factors (progressive refinement, on both devices) and never take part in a shot.
+    std::vector<uint8_t> canShoot() const;
     static RadiosityProblem fromScene(const Scene& scene, const PatchMesh& mesh);
     // Direct light as a first shot: E_i += rho_i H_i, H_i the patch's mean direct irradiance (from
     // punctual lights, raytrace/light/direct_light.h). Empty: nothing changes. Throws on a size mismatch.

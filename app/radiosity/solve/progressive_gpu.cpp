@@ -193,9 +193,7 @@ SolveResult solveProgressiveGpu(vk::Context& context, const PatchMesh& mesh, con
         // No receiver gathers more than its hemisphere (shot_balance.h), as on the CPU, over the
         // rows of the patches that can shoot (they emit or reflect).
         ShotBalance balance;
-        std::vector<uint8_t> canShoot(n);
-        for (uint32_t p = 0; p < n; ++p)
-            canShoot[p] = problem.emission[p] != glm::dvec3(0.0) || problem.rho[p] != glm::dvec3(0.0);
+        const std::vector<uint8_t> canShoot = problem.canShoot();
         shooterFactors = makeShooterFactors(context, patchBuffer, n, patchBuffer, n, polygonBuffer, *cachedRows,
                                             *cachedCoverage, noFirst, false, rows.rowUnit, rows.specularCap, &factorMs,
                                             rows.specularParts ? cachedThrough : nullptr,

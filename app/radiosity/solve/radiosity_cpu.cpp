@@ -205,12 +205,8 @@ RadiositySolution solveRadiosityCpu(const Scene& scene, const PatchMesh& mesh, c
         if (shootingRowsBytes(hemicube, n) <= progressive.cacheBytes) {
             // A patch that neither emits nor reflects never shoots: its row is left out of the
             // receivers' sums (the device makes no hemicube for it).
-            const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
-            std::vector<uint8_t> canShoot(n);
-            for (uint32_t p = 0; p < n; ++p)
-                canShoot[p] = base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0);
             rows = shootingRows(mesh, hemicube, settings.fallbackRays ? sceneSegmentTest(scene) : SegmentClearFn{}, view,
-                                &specularSky, &out.shotBalance, canShoot);
+                                &specularSky, &out.shotBalance, RadiosityProblem::fromScene(scene, mesh).canShoot());
             rowSeconds = pathSeconds + secondsSince(t0);
             const size_t rowSize = size_t(progressive.channels) * n;
             rowFn = [&rows, rowSize](uint32_t i, std::span<float> row) {

@@ -151,10 +151,10 @@ GpuRadiositySolution solveRadiosityGpu(vk::Context& context, const Scene& scene,
         // made first, batched: the shots then draw nothing (on lavapipe an empty hemicube pass
         // cost ~1 ms a shot). A patch can shoot if it emits or reflects (the first shots of lights
         // and sky are reflected light).
-        const RadiosityProblem base = RadiosityProblem::fromScene(scene, mesh);
+        const std::vector<uint8_t> canShoot = RadiosityProblem::fromScene(scene, mesh).canShoot();
         std::vector<uint32_t> able;
         for (uint32_t p = 0; p < n; ++p)
-            if (base.emission[p] != glm::dvec3(0.0) || base.rho[p] != glm::dvec3(0.0)) able.push_back(p);
+            if (canShoot[p]) able.push_back(p);
         const auto filling = std::chrono::steady_clock::now();
         hemicube.fillShooterCache(able);
         log::info(strf("progressive (GPU): %zu shooters' hemicubes into the device cache in %.3f s", able.size(),
